@@ -1,0 +1,538 @@
+//! The closed loop: plant, controller, reference and disturbance, run in
+//! one of the two modes of DESIGN.md.
+//!
+//! - continuous: the controller is part of the differential equation; the
+//!   ideal force sensor makes `tau -> lambda -> tau` algebraic, and the loop
+//!   solves it exactly (it is linear in `lambda`);
+//! - sampled: at `t_k` the controller reads `q_k`, `q'_k` and
+//!   `lambda(t_k-)` (the force under the torque held over the previous
+//!   period; zero torque before the start), holds `tau_k` for one period
+//!   while the plant advances by substeps, and its own states advance by
+//!   forward Euler over the period.
+//!
+//! Time is always `k * step` from an integer count.
+
+use crate::controller::{actuate, Controller, ControllerState};
+use crate::disturbance::Disturbance;
+use crate::error::{Error, Result};
+use crate::integrator::{Integrator, OdeState, Rate};
+use crate::linalg::solve;
+use crate::plant::{ConstraintKind, Plant, Terms};
+use crate::recorder::{Record, Row};
+use crate::reference::{RefSample, Reference};
+use nalgebra::{SMatrix, SVector};
+
+/// The integrated state: the plant's reduced state and the controller's own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopState<const P: usize, const R: usize, const C: usize> {
+    /// Position state (`q1`, or `q`).
+    pub pos: SVector<f64, P>,
+    /// Reduced velocity (`q1'`, or `z'`).
+    pub nu: SVector<f64, R>,
+    /// Force integral and bound estimates.
+    pub ctrl: ControllerState<C>,
+}
+
+impl<const P: usize, const R: usize, const C: usize> OdeState for LoopState<P, R, C> {
+    #[inline]
+    fn add_scaled(&self, h: f64, k: &Self) -> Self {
+        LoopState {
+            pos: self.pos + k.pos * h,
+            nu: self.nu + k.nu * h,
+            ctrl: ControllerState {
+                e_int: self.ctrl.e_int + k.ctrl.e_int * h,
+                c_hat: self.ctrl.c_hat + k.ctrl.c_hat * h,
+            },
+        }
+    }
+}
+
+impl<const P: usize, const R: usize, const C: usize> LoopState<P, R, C> {
+    fn zero() -> Self {
+        LoopState {
+            pos: SVector::zeros(),
+            nu: SVector::zeros(),
+            ctrl: ControllerState {
+                e_int: SVector::zeros(),
+                c_hat: SVector::zeros(),
+            },
+        }
+    }
+}
+
+/// How the controller meets the plant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The controller inside the differential equation.
+    Continuous,
+    /// Zero-order hold at the control period, `substeps` plant steps of `dt`
+    /// per period.
+    Sampled {
+        /// Plant steps per control period (>= 1).
+        substeps: usize,
+    },
+}
+
+/// Everything recorded at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// `q`.
+    pub q: SVector<f64, N>,
+    /// `q'`.
+    pub qdot: SVector<f64, N>,
+    /// `q''` from (1).
+    pub qddot: SVector<f64, N>,
+    /// Torque applied from this instant on.
+    pub tau: SVector<f64, M>,
+    /// Exact constraint force multiplier under `tau`.
+    pub lam: SVector<f64, C>,
+    /// Reference at this instant.
+    pub reference: RefSample<R, C>,
+    /// Tracking error `e`.
+    pub e: SVector<f64, R>,
+    /// Filtered error `s`.
+    pub s: SVector<f64, R>,
+    /// Controller state at this instant.
+    pub ctrl: ControllerState<C>,
+    /// Lyapunov function.
+    pub v: f64,
+    /// Constraint residual.
+    pub residual: f64,
+}
+
+impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M, R, C> {
+    fn push_to(&self, rec: &mut Record) {
+        let e_lam = self.lam - self.reference.lambda;
+        rec.push(Row {
+            t: self.t,
+            q: self.q.as_slice(),
+            qdot: self.qdot.as_slice(),
+            qddot: self.qddot.as_slice(),
+            tau: self.tau.as_slice(),
+            lam: self.lam.as_slice(),
+            e_lam: e_lam.as_slice(),
+            desired: self.reference.y.as_slice(),
+            e: self.e.as_slice(),
+            s: self.s.as_slice(),
+            c_hat: self.ctrl.c_hat.as_slice(),
+            v: self.v,
+            residual: self.residual,
+        });
+    }
+}
+
+/// A plant under a controller, with its reference and disturbance.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop<
+    Pl,
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+> {
+    /// The plant.
+    pub plant: Pl,
+    /// The controller.
+    pub controller: Controller<N, R, C>,
+    /// The reference.
+    pub reference: Reference<R, C>,
+    /// The disturbance `d(t)` of (1).
+    pub disturbance: Disturbance<N>,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Integration step (continuous) or plant substep (sampled), s.
+    pub dt: f64,
+    /// The loop mode.
+    pub mode: Mode,
+    /// A run stops as diverged when any state component exceeds this in
+    /// magnitude; default 1e6.
+    pub max_state: f64,
+}
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    ClosedLoop<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    /// Checks that the sizes fit the constraint kind.
+    pub fn check_sizes(&self) -> Result<()> {
+        let ok = R + C == N
+            && match Pl::KIND {
+                ConstraintKind::Holonomic => M == N && self.controller.force.is_some(),
+                ConstraintKind::Nonholonomic => M == R && self.controller.force.is_none(),
+            };
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::config(
+                "plant",
+                format!(
+                    "inconsistent sizes n = {N}, m = {M}, n - l = {R}, l = {C} for a {:?} plant",
+                    Pl::KIND
+                ),
+            ))
+        }
+    }
+
+    /// Time step of one `Run::step` (s): `dt`, or the control period.
+    pub fn step_len(&self) -> f64 {
+        match self.mode {
+            Mode::Continuous => self.dt,
+            Mode::Sampled { substeps } => self.dt * substeps as f64,
+        }
+    }
+
+    /// Solves (1) on the constraint for `nu'` and `lambda` given the applied
+    /// generalized force `bt0 + J^T diag(feed - 1) lambda`:
+    /// `[D W, -J^T diag(feed)] [nu'; lambda] = bt0 - D W' nu - C q' - G - d`.
+    #[inline]
+    fn accelerations(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        d: &SVector<f64, N>,
+        bt0: &SVector<f64, N>,
+        feed: &SVector<f64, C>,
+        t: f64,
+    ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
+        let dw = terms.d * terms.w;
+        let a = SMatrix::<f64, N, N>::from_fn(|i, j| {
+            if j < R {
+                dw[(i, j)]
+            } else {
+                -terms.j[(j - R, i)] * feed[j - R]
+            }
+        });
+        let rhs = bt0 - terms.d * (terms.w_dot * terms.nu) - terms.c * terms.qdot - terms.g - d;
+        let x = solve(&a, &rhs).ok_or(Error::Singular {
+            matrix: "[D W, -J^T (1 + K_lambda)]",
+            t,
+        })?;
+        Ok((
+            SVector::from_fn(|i, _| x[i]),
+            SVector::from_fn(|i, _| x[R + i]),
+        ))
+    }
+
+    fn sample(
+        &self,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        x: &LoopState<P, R, C>,
+        nu_dot: &SVector<f64, R>,
+        tau: SVector<f64, M>,
+        lam: SVector<f64, C>,
+        reference: RefSample<R, C>,
+        e: SVector<f64, R>,
+        s: SVector<f64, R>,
+    ) -> Sample<N, M, R, C> {
+        Sample {
+            t,
+            q: terms.q,
+            qdot: terms.qdot,
+            qddot: terms.w * nu_dot + terms.w_dot * terms.nu,
+            tau,
+            lam,
+            reference,
+            e,
+            s,
+            ctrl: x.ctrl,
+            v: self.controller.lyapunov(terms, &s, &x.ctrl),
+            residual: self.plant.residual(terms),
+        }
+    }
+
+    /// The continuous closed loop's right-hand side at `(t, x)`.
+    #[inline]
+    pub fn continuous_rate(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+    ) -> Result<Rate<LoopState<P, R, C>, Sample<N, M, R, C>>> {
+        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let r = self.reference.at(t);
+        let d = self.disturbance.at(t);
+        let mo = self.controller.motion(t, &terms, &x.ctrl, &r)?;
+        let (tau, nu_dot, lam) = match Pl::KIND {
+            ConstraintKind::Holonomic => {
+                let (a, feed) = self.controller.force_affine(&r, &x.ctrl);
+                let bt0 = mo.u - terms.j.transpose() * a;
+                let (nu_dot, lam) = self.accelerations(&terms, &d, &bt0, &feed, t)?;
+                let lam_c = a - (feed.add_scalar(-1.0)).component_mul(&lam);
+                (actuate(Pl::KIND, &terms, &mo.u, &lam_c, t)?, nu_dot, lam)
+            }
+            ConstraintKind::Nonholonomic => {
+                let tau = actuate(Pl::KIND, &terms, &mo.u, &SVector::zeros(), t)?;
+                let (nu_dot, lam) =
+                    self.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
+                (tau, nu_dot, lam)
+            }
+        };
+        let e_int_rate = if self.controller.force.is_some() {
+            lam - r.lambda
+        } else {
+            SVector::zeros()
+        };
+        let mut kick = LoopState::zero();
+        kick.pos = self.plant.position_rate(&terms, &nu_dot);
+        Ok(Rate {
+            dx: LoopState {
+                pos: self.plant.position_rate(&terms, &x.nu),
+                nu: nu_dot,
+                ctrl: ControllerState {
+                    e_int: e_int_rate,
+                    c_hat: mo.c_hat_rate,
+                },
+            },
+            kick,
+            out: self.sample(t, &terms, x, &nu_dot, tau, lam, r, mo.e, mo.s),
+        })
+    }
+
+    /// The plant alone under a held torque `tau`: the right-hand side of a
+    /// sampled-mode substep (the controller's states do not move).
+    #[inline]
+    fn held_rate(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+        tau: &SVector<f64, M>,
+    ) -> Result<Rate<LoopState<P, R, C>, ()>> {
+        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let d = self.disturbance.at(t);
+        let (nu_dot, _) =
+            self.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
+        let mut dx = LoopState::zero();
+        dx.pos = self.plant.position_rate(&terms, &x.nu);
+        dx.nu = nu_dot;
+        let mut kick = LoopState::zero();
+        kick.pos = self.plant.position_rate(&terms, &nu_dot);
+        Ok(Rate { dx, kick, out: () })
+    }
+
+    /// The exact force under a held torque at `(t, x)`.
+    fn held_force(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+        tau: &SVector<f64, M>,
+    ) -> Result<SVector<f64, C>> {
+        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let d = self.disturbance.at(t);
+        Ok(self
+            .accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?
+            .1)
+    }
+}
+
+/// What the controller decided at one sampling instant.
+#[derive(Clone, Copy, Debug)]
+struct Decision<const N: usize, const M: usize, const R: usize, const C: usize> {
+    tau: SVector<f64, M>,
+    ctrl_rate: ControllerState<C>,
+    sample: Sample<N, M, R, C>,
+}
+
+/// A closed loop being run: its state and step count.
+#[derive(Clone, Debug)]
+pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> {
+    /// The loop.
+    pub closed_loop: ClosedLoop<Pl, N, M, R, C, P>,
+    x0: LoopState<P, R, C>,
+    x: LoopState<P, R, C>,
+    k: u64,
+    /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
+    lam_meas: SVector<f64, C>,
+}
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    Run<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    /// Starts a run at `x0`, time 0.
+    pub fn new(closed_loop: ClosedLoop<Pl, N, M, R, C, P>, x0: LoopState<P, R, C>) -> Result<Self> {
+        closed_loop.check_sizes()?;
+        let lam_meas = match closed_loop.mode {
+            Mode::Continuous => SVector::zeros(),
+            Mode::Sampled { .. } => closed_loop.held_force(0.0, &x0, &SVector::zeros())?,
+        };
+        Ok(Run {
+            closed_loop,
+            x0,
+            x: x0,
+            k: 0,
+            lam_meas,
+        })
+    }
+
+    /// Back to the initial state at time 0.
+    pub fn reset(&mut self) -> Result<()> {
+        *self = Run::new(self.closed_loop.clone(), self.x0)?;
+        Ok(())
+    }
+
+    /// Current time (s): `k * step`.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.closed_loop.step_len()
+    }
+
+    /// Steps taken so far.
+    pub fn steps_taken(&self) -> u64 {
+        self.k
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &LoopState<P, R, C> {
+        &self.x
+    }
+
+    fn decide(&self) -> Result<Decision<N, M, R, C>> {
+        let lp = &self.closed_loop;
+        let t = self.time();
+        let terms = lp
+            .plant
+            .evaluate(&self.x.pos, &self.x.nu)
+            .map_err(|e| e.at(t))?;
+        let r = lp.reference.at(t);
+        let mo = lp.controller.motion(t, &terms, &self.x.ctrl, &r)?;
+        let lam_c = lp
+            .controller
+            .force_command(&self.lam_meas, &r, &self.x.ctrl);
+        let tau = actuate(Pl::KIND, &terms, &mo.u, &lam_c, t)?;
+        let d = lp.disturbance.at(t);
+        let (nu_dot, lam) =
+            lp.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
+        let e_int = if lp.controller.force.is_some() {
+            self.lam_meas - r.lambda
+        } else {
+            SVector::zeros()
+        };
+        Ok(Decision {
+            tau,
+            ctrl_rate: ControllerState {
+                e_int,
+                c_hat: mo.c_hat_rate,
+            },
+            sample: lp.sample(t, &terms, &self.x, &nu_dot, tau, lam, r, mo.e, mo.s),
+        })
+    }
+
+    /// Everything at the current instant, as the next step would record it.
+    pub fn current(&self) -> Result<Sample<N, M, R, C>> {
+        match self.closed_loop.mode {
+            Mode::Continuous => Ok(self.closed_loop.continuous_rate(self.time(), &self.x)?.out),
+            Mode::Sampled { .. } => Ok(self.decide()?.sample),
+        }
+    }
+
+    /// Advances one step (one `dt`, or one control period); returns what
+    /// held at the start of the step. On error the state is left unchanged.
+    pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
+        let lp = &self.closed_loop;
+        let t = self.time();
+        let (x, sample, lam_meas) = match lp.mode {
+            Mode::Continuous => {
+                let (x, s) = lp
+                    .integrator
+                    .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
+                check_state(&x, lp.max_state, (self.k + 1) as f64 * lp.dt)?;
+                (x, s, self.lam_meas)
+            }
+            Mode::Sampled { substeps } => {
+                let dec = self.decide()?;
+                let base = self.k * substeps as u64;
+                let mut x = self.x;
+                for j in 0..substeps as u64 {
+                    let tj = (base + j) as f64 * lp.dt;
+                    x = lp
+                        .integrator
+                        .step(tj, lp.dt, &x, |tt, xx| lp.held_rate(tt, xx, &dec.tau))?
+                        .0;
+                }
+                let period = lp.step_len();
+                x.ctrl = ControllerState {
+                    e_int: x.ctrl.e_int + dec.ctrl_rate.e_int * period,
+                    c_hat: x.ctrl.c_hat + dec.ctrl_rate.c_hat * period,
+                };
+                let t_next = (self.k + 1) as f64 * period;
+                check_state(&x, lp.max_state, t_next)?;
+                let lam_meas = lp.held_force(t_next, &x, &dec.tau)?;
+                (x, dec.sample, lam_meas)
+            }
+        };
+        check_sample(&sample)?;
+        self.x = x;
+        self.lam_meas = lam_meas;
+        self.k += 1;
+        Ok(sample)
+    }
+
+    /// Runs `steps` steps from the current state, recording every
+    /// `record_every`-th instant and the last one. A failure stops the run;
+    /// what was recorded up to it is returned with the error.
+    pub fn run(&mut self, steps: u64, record_every: u64) -> (Record, Option<Error>) {
+        let every = record_every.max(1);
+        let rows = (steps / every + 2) as usize;
+        let mut rec = Record::with_capacity(N, M, R, C, rows);
+        for i in 0..steps {
+            match self.step() {
+                Ok(s) => {
+                    if i % every == 0 {
+                        s.push_to(&mut rec);
+                    }
+                }
+                Err(e) => return (rec, Some(e)),
+            }
+        }
+        match self.current().and_then(|s| check_sample(&s).map(|_| s)) {
+            Ok(s) => s.push_to(&mut rec),
+            Err(e) => return (rec, Some(e)),
+        }
+        (rec, None)
+    }
+}
+
+fn check_state<const P: usize, const R: usize, const C: usize>(
+    x: &LoopState<P, R, C>,
+    bound: f64,
+    t: f64,
+) -> Result<()> {
+    let parts: [(&str, &[f64]); 4] = [
+        ("position", x.pos.as_slice()),
+        ("velocity", x.nu.as_slice()),
+        ("force integral", x.ctrl.e_int.as_slice()),
+        ("c_hat", x.ctrl.c_hat.as_slice()),
+    ];
+    for (name, v) in parts {
+        for (i, &xi) in v.iter().enumerate() {
+            if !xi.is_finite() || xi.abs() > bound {
+                return Err(Error::Diverged {
+                    t,
+                    quantity: format!("{name}[{i}] = {xi} (bound {bound})"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_sample<const N: usize, const M: usize, const R: usize, const C: usize>(
+    s: &Sample<N, M, R, C>,
+) -> Result<()> {
+    for (name, v) in [
+        ("tau", s.tau.as_slice()),
+        ("lambda", s.lam.as_slice()),
+        ("qddot", s.qddot.as_slice()),
+    ] {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Diverged {
+                t: s.t,
+                quantity: format!("{name}[{i}] = {x}"),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,561 @@
+//! Configuration: one schema for the TOML files, the Python dataclasses and
+//! the JSON the bindings pass in, and its validation. Every error names the
+//! dotted path of the key, as it appears in a TOML file.
+
+use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
+use crate::controller::{Controller, ControllerState, ForcePi, Law};
+use crate::disturbance::Disturbance;
+use crate::error::{Error, Result};
+use crate::integrator::Integrator;
+use crate::linalg::sym_eigenvalues;
+use crate::plant::Plant;
+use crate::reference::{Reference, Spline, Trajectory};
+use crate::schedule::{Schedule, Shape};
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+/// A whole simulation. All fields are required here; the Python layer fills
+/// in the documented defaults.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Simulated time (s), a multiple of `dt` (continuous) or of
+    /// `control_period` (sampled).
+    pub duration: f64,
+    /// Integration step (continuous) or plant substep (sampled), s.
+    pub dt: f64,
+    /// `continuous` or `sampled`.
+    pub mode: ModeKind,
+    /// Control period (s) in sampled mode, a multiple of `dt`; unused in
+    /// continuous mode.
+    pub control_period: f64,
+    /// `euler`, `semi-implicit-euler` or `rk4`.
+    pub integrator: IntegratorKind,
+    /// Record every k-th step (and always the last instant).
+    pub record_every: u64,
+    /// Divergence bound on every state component.
+    pub max_state: f64,
+    /// The plant and its initial state.
+    pub plant: PlantConfig,
+    /// The controller.
+    pub controller: ControllerConfig,
+    /// The reference trajectory and force.
+    pub reference: ReferenceConfig,
+    /// The disturbance `d(t)`.
+    pub disturbance: DisturbanceConfig,
+}
+
+/// Loop mode.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModeKind {
+    /// Controller inside the ODE.
+    Continuous,
+    /// Zero-order hold at the control period.
+    Sampled,
+}
+
+/// Integrator name.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Explicit Euler.
+    Euler,
+    /// Semi-implicit (symplectic) Euler.
+    SemiImplicitEuler,
+    /// Classical Runge-Kutta 4.
+    Rk4,
+}
+
+/// The plant, tagged by `kind`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PlantConfig {
+    /// The paper's two-link arm on a circle (section V-A).
+    TwoLinkCircle {
+        /// Link 1 mass (kg).
+        m1: f64,
+        /// Link 2 mass (kg).
+        m2: f64,
+        /// Link 1 length (m).
+        l1: f64,
+        /// Link 2 length (m).
+        l2: f64,
+        /// Circle radius (m).
+        r: f64,
+        /// Gravity (m/s^2).
+        g: f64,
+        /// Initial `q` (rad), on the constraint.
+        q0: Vec<f64>,
+        /// Initial `q'` (rad/s), on the constraint.
+        qdot0: Vec<f64>,
+    },
+}
+
+/// Control law name.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    /// (7) / (14).
+    Robust,
+    /// (15)-(16) / (20)-(21).
+    Adaptive,
+    /// Exact-model computed torque.
+    ComputedTorque,
+    /// PD on `s`.
+    Pd,
+}
+
+/// The controller.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// The law.
+    pub law: LawKind,
+    /// `K`, n x n rows, positive definite.
+    #[serde(rename = "K")]
+    pub k: Vec<Vec<f64>>,
+    /// `rho` (1/s), one per tracked coordinate.
+    pub rho: Vec<f64>,
+    /// `c1..c5` for the robust law.
+    pub bounds: Vec<f64>,
+    /// `gamma_1..gamma_5` for the adaptive law.
+    pub gamma: Vec<f64>,
+    /// Initial estimates `c_hat_1..c_hat_5`.
+    pub c_hat0: Vec<f64>,
+    /// Proportional force gains, one per constraint (holonomic).
+    #[serde(rename = "K_lambda")]
+    pub k_lambda: Vec<f64>,
+    /// Integral force gains (1/s), one per constraint (holonomic).
+    #[serde(rename = "K_I")]
+    pub k_i: Vec<f64>,
+    /// `delta(t)`.
+    pub delta: ScheduleConfig,
+    /// `sigma(t)`.
+    pub sigma: ScheduleConfig,
+}
+
+/// Schedule shape name.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScheduleKind {
+    /// `scale / (1 + t)^exponent`.
+    InversePower,
+    /// `scale * exp(-rate t)`.
+    Exponential,
+    /// `scale`.
+    Constant,
+}
+
+/// A schedule `max(scale * shape(t), floor)`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleConfig {
+    /// The shape.
+    pub kind: ScheduleKind,
+    /// Value at t = 0.
+    pub scale: f64,
+    /// Exponent of `inverse-power`.
+    pub exponent: f64,
+    /// Rate (1/s) of `exponential`.
+    pub rate: f64,
+    /// Lower bound.
+    pub floor: f64,
+}
+
+/// Reference kind.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceKind {
+    /// `offset + amplitude sin(omega t + phase)`.
+    Sinusoid,
+    /// `offset`.
+    Constant,
+    /// Natural cubic spline through `times`, `values`.
+    Table,
+}
+
+/// The reference.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceConfig {
+    /// The kind.
+    pub kind: ReferenceKind,
+    /// Sinusoid amplitude per tracked coordinate.
+    pub amplitude: Vec<f64>,
+    /// Sinusoid angular frequency (rad/s).
+    pub omega: Vec<f64>,
+    /// Sinusoid phase (rad).
+    pub phase: Vec<f64>,
+    /// Offset, or the constant set point.
+    pub offset: Vec<f64>,
+    /// Table sample times (s).
+    pub times: Vec<f64>,
+    /// Table rows, one per time.
+    pub values: Vec<Vec<f64>>,
+    /// Desired multiplier, one per constraint (holonomic).
+    pub lambda_d: Vec<f64>,
+}
+
+/// Disturbance kind.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisturbanceKind {
+    /// `d = 0`.
+    None,
+    /// `d = amplitude`.
+    Constant,
+    /// `amplitude sin(omega t + phase)`.
+    Sinusoid,
+    /// Seeded random multisine bounded by `amplitude`.
+    Random,
+}
+
+/// The disturbance.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceConfig {
+    /// The kind.
+    pub kind: DisturbanceKind,
+    /// Amplitude per coordinate (N or N m).
+    pub amplitude: Vec<f64>,
+    /// Sinusoid angular frequency (rad/s).
+    pub omega: Vec<f64>,
+    /// Sinusoid phase (rad).
+    pub phase: Vec<f64>,
+    /// Random: highest angular frequency (rad/s).
+    pub max_omega: f64,
+    /// Random: number of sinusoids per coordinate.
+    pub components: u64,
+    /// Random: seed.
+    pub seed: u64,
+}
+
+impl Config {
+    /// Parses the JSON the Python layer sends; errors name the key's path.
+    pub fn from_json(text: &str) -> Result<Config> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." {
+                "config".to_string()
+            } else {
+                path
+            };
+            Error::config(field, e.into_inner().to_string())
+        })
+    }
+
+    /// The number of steps of `duration`, and the loop mode.
+    pub fn timing(&self) -> Result<(u64, Mode)> {
+        positive(self.dt, "dt")?;
+        positive(self.duration, "duration")?;
+        positive(self.max_state, "max_state")?;
+        if self.record_every == 0 {
+            return Err(Error::config("record_every", "0: must be at least 1"));
+        }
+        let (step, mode) = match self.mode {
+            ModeKind::Continuous => (self.dt, Mode::Continuous),
+            ModeKind::Sampled => {
+                positive(self.control_period, "control_period")?;
+                let substeps = whole(
+                    self.control_period / self.dt,
+                    "control_period",
+                    "a multiple of dt",
+                )?;
+                (
+                    self.control_period,
+                    Mode::Sampled {
+                        substeps: substeps as usize,
+                    },
+                )
+            }
+        };
+        let steps = whole(
+            self.duration / step,
+            "duration",
+            "a multiple of the step (dt, or control_period in sampled mode)",
+        )?;
+        Ok((steps, mode))
+    }
+}
+
+/// `x` rounded to an integer >= 1, or an error when `x` is not one to 1e-9.
+fn whole(x: f64, field: &str, what: &str) -> Result<u64> {
+    let n = x.round();
+    if !(n >= 1.0 && (x - n).abs() <= 1e-9 * n && n < 1e15) {
+        return Err(Error::config(field, format!("must be {what} (ratio {x})")));
+    }
+    Ok(n as u64)
+}
+
+fn finite(x: f64, field: &str) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::config(field, format!("{x}: must be finite")))
+    }
+}
+
+/// `x` if finite and > 0.
+pub fn positive(x: f64, field: &str) -> Result<f64> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(Error::config(field, format!("{x}: must be finite and > 0")))
+    }
+}
+
+/// A vector of exactly `K` finite entries.
+pub fn vector<const K: usize>(v: &[f64], field: &str) -> Result<SVector<f64, K>> {
+    if v.len() != K {
+        return Err(Error::config(
+            field,
+            format!("has {} entries, needs {K}", v.len()),
+        ));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        finite(x, &format!("{field}[{i}]"))?;
+    }
+    Ok(SVector::from_column_slice(v))
+}
+
+fn array5(v: &[f64], field: &str) -> Result<[f64; 5]> {
+    Ok(vector::<5>(v, field)?.into())
+}
+
+/// A `K x K` matrix from rows.
+pub fn matrix<const K: usize>(rows: &[Vec<f64>], field: &str) -> Result<SMatrix<f64, K, K>> {
+    if rows.len() != K || rows.iter().any(|r| r.len() != K) {
+        return Err(Error::config(field, format!("must be {K} x {K}")));
+    }
+    let mut m = SMatrix::<f64, K, K>::zeros();
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &x) in row.iter().enumerate() {
+            m[(i, j)] = finite(x, &format!("{field}[{i}][{j}]"))?;
+        }
+    }
+    Ok(m)
+}
+
+/// Checks that the symmetric part of `m` is positive definite.
+pub fn positive_definite<const K: usize>(m: &SMatrix<f64, K, K>, field: &str) -> Result<()> {
+    let eig = sym_eigenvalues(&(0.5 * (m + m.transpose())));
+    if eig[0] > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(
+            field,
+            format!("not positive definite (eigenvalue {})", eig[0]),
+        ))
+    }
+}
+
+impl ScheduleConfig {
+    /// The validated schedule.
+    pub fn build(&self, field: &str) -> Result<Schedule> {
+        let shape = match self.kind {
+            ScheduleKind::InversePower => Shape::InversePower {
+                exponent: self.exponent,
+            },
+            ScheduleKind::Exponential => Shape::Exponential { rate: self.rate },
+            ScheduleKind::Constant => Shape::Constant,
+        };
+        let s = Schedule {
+            shape,
+            scale: self.scale,
+            floor: self.floor,
+        };
+        s.validate(field)?;
+        Ok(s)
+    }
+}
+
+impl ControllerConfig {
+    /// The validated controller; `force` says whether the plant's contact
+    /// force is controlled (holonomic).
+    pub fn build<const N: usize, const R: usize, const C: usize>(
+        &self,
+        force: bool,
+    ) -> Result<(Controller<N, R, C>, ControllerState<C>)> {
+        let k = matrix::<N>(&self.k, "controller.K")?;
+        positive_definite(&k, "controller.K")?;
+        let rho = vector::<R>(&self.rho, "controller.rho")?;
+        for i in 0..R {
+            positive(rho[i], &format!("controller.rho[{i}]"))?;
+        }
+        let law = match self.law {
+            LawKind::Robust => {
+                let bounds = array5(&self.bounds, "controller.bounds")?;
+                for (i, &c) in bounds.iter().enumerate() {
+                    if c < 0.0 {
+                        return Err(Error::config(
+                            format!("controller.bounds[{i}]"),
+                            format!("{c}: the bound c{} must be >= 0", i + 1),
+                        ));
+                    }
+                }
+                Law::Robust { bounds }
+            }
+            LawKind::Adaptive => {
+                let gamma = array5(&self.gamma, "controller.gamma")?;
+                for (i, &g) in gamma.iter().enumerate() {
+                    positive(g, &format!("controller.gamma[{i}]"))?;
+                }
+                Law::Adaptive { gamma }
+            }
+            LawKind::ComputedTorque => Law::ComputedTorque,
+            LawKind::Pd => Law::Pd,
+        };
+        let c_hat0 = if self.c_hat0.is_empty() {
+            [0.0; 5]
+        } else {
+            array5(&self.c_hat0, "controller.c_hat0")?
+        };
+        let force = if force {
+            let k_lambda = vector::<C>(&self.k_lambda, "controller.K_lambda")?;
+            let k_i = vector::<C>(&self.k_i, "controller.K_I")?;
+            for i in 0..C {
+                if !(k_lambda[i] > -1.0) {
+                    return Err(Error::config(
+                        format!("controller.K_lambda[{i}]"),
+                        format!("{}: must be > -1 (at -1, 1 + K_lambda = 0 and the force loop has no solution)", k_lambda[i]),
+                    ));
+                }
+                if k_i[i] < 0.0 {
+                    return Err(Error::config(
+                        format!("controller.K_I[{i}]"),
+                        format!("{}: must be >= 0", k_i[i]),
+                    ));
+                }
+            }
+            Some(ForcePi { k_lambda, k_i })
+        } else {
+            None
+        };
+        let ctrl = Controller {
+            law,
+            k,
+            rho,
+            delta: self.delta.build("controller.delta")?,
+            sigma: self.sigma.build("controller.sigma")?,
+            force,
+        };
+        Ok((ctrl, ControllerState::new(c_hat0)))
+    }
+}
+
+impl ReferenceConfig {
+    /// The validated reference.
+    pub fn build<const R: usize, const C: usize>(&self, force: bool) -> Result<Reference<R, C>> {
+        let trajectory = match self.kind {
+            ReferenceKind::Sinusoid => Trajectory::Sinusoid {
+                amplitude: vector::<R>(&self.amplitude, "reference.amplitude")?,
+                omega: vector::<R>(&self.omega, "reference.omega")?,
+                phase: vector::<R>(&self.phase, "reference.phase")?,
+                offset: vector::<R>(&self.offset, "reference.offset")?,
+            },
+            ReferenceKind::Constant => {
+                Trajectory::Constant(vector::<R>(&self.offset, "reference.offset")?)
+            }
+            ReferenceKind::Table => {
+                let mut rows = Vec::with_capacity(self.values.len());
+                for (k, row) in self.values.iter().enumerate() {
+                    rows.push(vector::<R>(row, &format!("reference.values[{k}]"))?);
+                }
+                Trajectory::Table(Spline::new(self.times.clone(), rows, "reference")?)
+            }
+        };
+        let lambda = if force {
+            vector::<C>(&self.lambda_d, "reference.lambda_d")?
+        } else {
+            SVector::zeros()
+        };
+        Ok(Reference { trajectory, lambda })
+    }
+}
+
+impl DisturbanceConfig {
+    /// The validated disturbance.
+    pub fn build<const N: usize>(&self) -> Result<Disturbance<N>> {
+        Ok(match self.kind {
+            DisturbanceKind::None => Disturbance::None,
+            DisturbanceKind::Constant => {
+                Disturbance::Constant(vector::<N>(&self.amplitude, "disturbance.amplitude")?)
+            }
+            DisturbanceKind::Sinusoid => Disturbance::Sinusoid {
+                amplitude: vector::<N>(&self.amplitude, "disturbance.amplitude")?,
+                omega: vector::<N>(&self.omega, "disturbance.omega")?,
+                phase: vector::<N>(&self.phase, "disturbance.phase")?,
+            },
+            DisturbanceKind::Random => {
+                let amplitude = vector::<N>(&self.amplitude, "disturbance.amplitude")?;
+                positive(self.max_omega, "disturbance.max_omega")?;
+                if self.components == 0 || self.components > 1000 {
+                    return Err(Error::config(
+                        "disturbance.components",
+                        format!("{}: must be 1 to 1000", self.components),
+                    ));
+                }
+                Disturbance::random(
+                    amplitude,
+                    self.max_omega,
+                    self.components as usize,
+                    self.seed,
+                )
+            }
+        })
+    }
+}
+
+/// A validated run of `plant` under `cfg`, with its initial full state, and
+/// the number of steps `cfg.duration` takes.
+pub fn build_run<
+    Pl,
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+>(
+    cfg: &Config,
+    plant: Pl,
+    q0: &[f64],
+    qdot0: &[f64],
+) -> Result<(Run<Pl, N, M, R, C, P>, u64)>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    let (steps, mode) = cfg.timing()?;
+    let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
+    let (controller, ctrl0) = cfg.controller.build::<N, R, C>(force)?;
+    let reference = cfg.reference.build::<R, C>(force)?;
+    let disturbance = cfg.disturbance.build::<N>()?;
+    let q0 = vector::<N>(q0, "plant.q0")?;
+    let qdot0 = vector::<N>(qdot0, "plant.qdot0")?;
+    let (pos, nu) = plant.reduce(&q0, &qdot0)?;
+    let integrator = match cfg.integrator {
+        IntegratorKind::Euler => Integrator::Euler,
+        IntegratorKind::SemiImplicitEuler => Integrator::SemiImplicitEuler,
+        IntegratorKind::Rk4 => Integrator::Rk4,
+    };
+    let lp = ClosedLoop {
+        plant,
+        controller,
+        reference,
+        disturbance,
+        integrator,
+        dt: cfg.dt,
+        mode,
+        max_state: cfg.max_state,
+    };
+    let run = Run::new(
+        lp,
+        LoopState {
+            pos,
+            nu,
+            ctrl: ctrl0,
+        },
+    )?;
+    Ok((run, steps))
+}

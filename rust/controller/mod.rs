@@ -1,0 +1,246 @@
+//! Control laws: robust (7)/(14), adaptive robust (15)-(16)/(20)-(21), PI
+//! force feedback, and two baselines (computed torque with the exact model,
+//! PD).
+//!
+//! Every law first computes a motion command `u` in generalized forces,
+//! `u = -K W s - W^+ r`, where `r` is the law's robust term in reduced
+//! coordinates and `W^+ = W (W^T W)^{-1}`. A holonomic plant then applies
+//! `B tau = u - J^T lambda_c` (7); a nonholonomic one
+//! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
+
+mod bounds;
+
+pub use bounds::bounding_functions;
+
+use crate::error::{Error, Result};
+use crate::linalg::solve;
+use crate::plant::{ConstraintKind, Terms};
+use crate::reference::RefSample;
+use crate::schedule::Schedule;
+use nalgebra::{SMatrix, SVector};
+
+/// Which control law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// (7) or (14) with known bounds `c1..c5` of Property 2 (c1 in kg m^2,
+    /// c2, c3 in kg m^2/s per unit velocity, c4, c5 in N m).
+    Robust {
+        /// `[c1, c2, c3, c4, c5]`.
+        bounds: [f64; 5],
+    },
+    /// (15)-(16) or (20)-(21): the bounds are estimated on line.
+    Adaptive {
+        /// Adaptation gains `gamma_i > 0`; paper: 0.1.
+        gamma: [f64; 5],
+    },
+    /// `u = D (W nu_r' + W' nu) + C q' + G - K W s`: exact model
+    /// cancellation (the disturbance is not known to it).
+    ComputedTorque,
+    /// `u = -K W s`: (7) without its robust term.
+    Pd,
+}
+
+/// PI force feedback `lambda_c = lambda_d - K_lambda e_lambda - K_I int e_lambda`
+/// with diagonal gains (holonomic plants only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForcePi<const C: usize> {
+    /// Proportional gains `k_lambda,i > -1` (dimensionless); paper: 0.1.
+    pub k_lambda: SVector<f64, C>,
+    /// Integral gains `k_I,i > 0` (1/s); paper: 1.
+    pub k_i: SVector<f64, C>,
+}
+
+/// The controller's own states, integrated with the plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerState<const C: usize> {
+    /// `int e_lambda dt` (N s).
+    pub e_int: SVector<f64, C>,
+    /// The estimates `c_hat_1..c_hat_5` (adaptive laws; zero otherwise).
+    pub c_hat: SVector<f64, 5>,
+}
+
+impl<const C: usize> ControllerState<C> {
+    /// Zero integral, estimates `c_hat0`.
+    pub fn new(c_hat0: [f64; 5]) -> Self {
+        ControllerState {
+            e_int: SVector::zeros(),
+            c_hat: SVector::from(c_hat0),
+        }
+    }
+}
+
+/// What a law computes at one instant, before the force loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<const N: usize, const R: usize> {
+    /// Motion command `u` in generalized forces.
+    pub u: SVector<f64, N>,
+    /// Tracking error `e = y - y_d`.
+    pub e: SVector<f64, R>,
+    /// Filtered error `s = e' + rho e`.
+    pub s: SVector<f64, R>,
+    /// `d/dt c_hat` from (16)/(21) (zero for the other laws).
+    pub c_hat_rate: SVector<f64, 5>,
+}
+
+/// A motion/force controller for a plant with `N` coordinates, `R` reduced
+/// coordinates and `C` constraints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller<const N: usize, const R: usize, const C: usize> {
+    /// The law.
+    pub law: Law,
+    /// Gain `K`, n x n, positive definite; paper: identity.
+    pub k: SMatrix<f64, N, N>,
+    /// `rho` (diagonal), 1/s, positive; paper: 5 (arm), 2 (trolley).
+    pub rho: SVector<f64, R>,
+    /// `delta(t)` of (7), (14)-(16), (20)-(21); paper: 1/(1+t)^2.
+    pub delta: Schedule,
+    /// `sigma(t)` of (16), (21); paper: 1/(1+t)^2.
+    pub sigma: Schedule,
+    /// Force feedback; `None` for nonholonomic plants, whose force is not
+    /// controlled.
+    pub force: Option<ForcePi<C>>,
+}
+
+impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
+    /// The motion command at `terms` for the reference sample `r` at time `t`.
+    #[inline]
+    pub fn motion<const M: usize>(
+        &self,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        state: &ControllerState<C>,
+        r: &RefSample<R, C>,
+    ) -> Result<Motion<N, R>> {
+        let e = terms.y - r.y;
+        let e_dot = terms.nu - r.ydot;
+        let s = e_dot + self.rho.component_mul(&e);
+        let nu_r = r.ydot - self.rho.component_mul(&e);
+        let nu_r_dot = r.yddot - self.rho.component_mul(&e_dot);
+        let mut u = -(self.k * (terms.w * s));
+        let mut c_hat_rate = SVector::<f64, 5>::zeros();
+        let robust = match self.law {
+            Law::Pd => None,
+            Law::ComputedTorque => {
+                u += terms.d * (terms.w * nu_r_dot + terms.w_dot * terms.nu)
+                    + terms.c * terms.qdot
+                    + terms.g;
+                None
+            }
+            Law::Robust { bounds } => {
+                let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
+                let total: f64 = (0..5).map(|i| bounds[i] * phi[i]).sum();
+                let delta = self.delta.at(t);
+                Some(bounds::robust_term(&s, s.norm(), total, delta))
+            }
+            Law::Adaptive { gamma } => {
+                let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
+                let (delta, sigma) = (self.delta.at(t), self.sigma.at(t));
+                let ns = s.norm();
+                let mut acc = SVector::<f64, R>::zeros();
+                for i in 0..5 {
+                    acc += bounds::robust_term(&s, ns, phi[i], delta) * state.c_hat[i];
+                    let den = phi[i] * ns + delta;
+                    c_hat_rate[i] =
+                        -sigma * state.c_hat[i] + gamma[i] * phi[i] * phi[i] * ns * ns / den;
+                }
+                Some(acc)
+            }
+        };
+        if let Some(rr) = robust {
+            // W^+ r = W (W^T W)^{-1} r
+            let gram = terms.w.transpose() * terms.w;
+            let x = solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?;
+            u -= terms.w * x;
+        }
+        Ok(Motion {
+            u,
+            e,
+            s,
+            c_hat_rate,
+        })
+    }
+
+    /// Commanded force `lambda_c` for measured `lambda` (zero when the plant
+    /// has no force control).
+    #[inline]
+    pub fn force_command(
+        &self,
+        lambda: &SVector<f64, C>,
+        r: &RefSample<R, C>,
+        state: &ControllerState<C>,
+    ) -> SVector<f64, C> {
+        match &self.force {
+            Some(f) => {
+                let e_lam = lambda - r.lambda;
+                r.lambda - f.k_lambda.component_mul(&e_lam) - f.k_i.component_mul(&state.e_int)
+            }
+            None => SVector::zeros(),
+        }
+    }
+
+    /// `lambda_c` as an affine function of the measured force:
+    /// `lambda_c = a - diag(K_lambda) lambda`; returns `(a, 1 + K_lambda)`.
+    /// The continuous loop uses it to solve the algebraic force loop exactly.
+    #[inline]
+    pub fn force_affine(
+        &self,
+        r: &RefSample<R, C>,
+        state: &ControllerState<C>,
+    ) -> (SVector<f64, C>, SVector<f64, C>) {
+        match &self.force {
+            Some(f) => (
+                r.lambda + f.k_lambda.component_mul(&r.lambda) - f.k_i.component_mul(&state.e_int),
+                f.k_lambda.add_scalar(1.0),
+            ),
+            None => (SVector::zeros(), SVector::repeat(1.0)),
+        }
+    }
+
+    /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus
+    /// `sum_i c_hat_i^2 / (2 gamma_i)` for the adaptive laws (18).
+    pub fn lyapunov<const M: usize>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        s: &SVector<f64, R>,
+        state: &ControllerState<C>,
+    ) -> f64 {
+        let dw = terms.w.transpose() * terms.d * terms.w;
+        let mut v = 0.5 * s.dot(&(dw * s));
+        if let Law::Adaptive { gamma } = self.law {
+            for i in 0..5 {
+                v += state.c_hat[i] * state.c_hat[i] / (2.0 * gamma[i]);
+            }
+        }
+        v
+    }
+}
+
+/// The generalized force `B tau` a controller asks for, given the motion
+/// command `u` and the commanded force `lambda_c`; solved for `tau`.
+///
+/// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
+/// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
+#[inline]
+pub fn actuate<const N: usize, const M: usize, const R: usize, const C: usize>(
+    kind: ConstraintKind,
+    terms: &Terms<N, M, R, C>,
+    u: &SVector<f64, N>,
+    lambda_c: &SVector<f64, C>,
+    t: f64,
+) -> Result<SVector<f64, M>> {
+    match kind {
+        ConstraintKind::Holonomic => {
+            let rhs = u - terms.j.transpose() * lambda_c;
+            let b = SMatrix::<f64, M, M>::from_fn(|i, j| terms.b[(i, j)]);
+            let rhs = SVector::<f64, M>::from_fn(|i, _| rhs[i]);
+            solve(&b, &rhs).ok_or(Error::Singular { matrix: "B", t })
+        }
+        ConstraintKind::Nonholonomic => {
+            let wtb = terms.w.transpose() * terms.b;
+            let wtu = terms.w.transpose() * u;
+            let a = SMatrix::<f64, M, M>::from_fn(|i, j| wtb[(i, j)]);
+            let rhs = SVector::<f64, M>::from_fn(|i, _| wtu[i]);
+            solve(&a, &rhs).ok_or(Error::Singular { matrix: "H^T B", t })
+        }
+    }
+}

@@ -1,0 +1,123 @@
+//! Fixed-step integrators: explicit Euler (order 1), semi-implicit Euler
+//! (order 1, symplectic on the mechanical part) and classical RK4 (order 4).
+
+use crate::error::Result;
+
+/// A state the integrators can combine: `x + h k`.
+pub trait OdeState: Copy {
+    /// `self + h * k`.
+    fn add_scaled(&self, h: f64, k: &Self) -> Self;
+}
+
+/// Which fixed-step method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// `x + h f(x)`.
+    Euler,
+    /// Velocities first, positions with the new velocities:
+    /// `x + h f(x) + h^2 kick(x)`, where `kick` holds the position rate of
+    /// the velocity increment (see [`Rate::kick`]).
+    SemiImplicitEuler,
+    /// The classical fourth-order Runge-Kutta method.
+    Rk4,
+}
+
+/// What the right-hand side returns at one state.
+pub struct Rate<S, O> {
+    /// `dx/dt`.
+    pub dx: S,
+    /// Zero but for the position part, which holds `A(pos) nu'` where the
+    /// position rate is `A(pos) nu`: adding `h^2 kick` to an Euler step turns
+    /// it into semi-implicit Euler.
+    pub kick: S,
+    /// Outputs computed on the way (torques, forces), recorded at stage 1.
+    pub out: O,
+}
+
+impl Integrator {
+    /// Number of right-hand-side evaluations per step.
+    pub fn stages(self) -> usize {
+        match self {
+            Integrator::Euler | Integrator::SemiImplicitEuler => 1,
+            Integrator::Rk4 => 4,
+        }
+    }
+
+    /// One step of size `h` (s) from `(t, x)`; returns the new state and the
+    /// outputs of the first stage, which are those at `(t, x)`.
+    #[inline]
+    pub fn step<S: OdeState, O, F>(self, t: f64, h: f64, x: &S, mut f: F) -> Result<(S, O)>
+    where
+        F: FnMut(f64, &S) -> Result<Rate<S, O>>,
+    {
+        let k1 = f(t, x)?;
+        match self {
+            Integrator::Euler => Ok((x.add_scaled(h, &k1.dx), k1.out)),
+            Integrator::SemiImplicitEuler => {
+                Ok((x.add_scaled(h, &k1.dx).add_scaled(h * h, &k1.kick), k1.out))
+            }
+            Integrator::Rk4 => {
+                let half = 0.5 * h;
+                let k2 = f(t + half, &x.add_scaled(half, &k1.dx))?;
+                let k3 = f(t + half, &x.add_scaled(half, &k2.dx))?;
+                let k4 = f(t + h, &x.add_scaled(h, &k3.dx))?;
+                let sixth = h / 6.0;
+                let next = x
+                    .add_scaled(sixth, &k1.dx)
+                    .add_scaled(2.0 * sixth, &k2.dx)
+                    .add_scaled(2.0 * sixth, &k3.dx)
+                    .add_scaled(sixth, &k4.dx);
+                Ok((next, k1.out))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Clone, Copy)]
+    struct Osc([f64; 2]);
+    impl OdeState for Osc {
+        fn add_scaled(&self, h: f64, k: &Self) -> Self {
+            Osc([self.0[0] + h * k.0[0], self.0[1] + h * k.0[1]])
+        }
+    }
+
+    fn error(method: Integrator, n: usize) -> f64 {
+        // Harmonic oscillator x'' = -x over [0, 1] (not a whole period, where
+        // symplectic Euler's errors would cancel to second order).
+        let h = 1.0 / n as f64;
+        let mut x = Osc([1.0, 0.0]);
+        for k in 0..n {
+            let (nx, ()) = method
+                .step(k as f64 * h, h, &x, |_, s| {
+                    Ok(Rate {
+                        dx: Osc([s.0[1], -s.0[0]]),
+                        kick: Osc([-s.0[0], 0.0]),
+                        out: (),
+                    })
+                })
+                .unwrap();
+            x = nx;
+        }
+        ((x.0[0] - 1f64.cos()).powi(2) + (x.0[1] + 1f64.sin()).powi(2)).sqrt()
+    }
+
+    #[test]
+    fn orders_of_convergence() {
+        for (method, order) in [
+            (Integrator::Euler, 1.0),
+            (Integrator::SemiImplicitEuler, 1.0),
+            (Integrator::Rk4, 4.0),
+        ] {
+            let ratio = error(method, 400) / error(method, 800);
+            let observed = ratio.log2();
+            assert!(
+                (observed - order).abs() < 0.15,
+                "{method:?}: order {observed}"
+            );
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! Plants: the model (1) of a constrained mechanical system, restricted to
+//! its constraint.
+//!
+//! A plant is evaluated at a *reduced* state, so that the constraint holds by
+//! construction: for a holonomic constraint (2)-(3) the position is `q1` and
+//! `q = (q1, v(q1))`; for a nonholonomic constraint (4)-(5) the position is
+//! the full `q`. The velocity is always the reduced `nu` (`q1'` or `z'`),
+//! with `q' = W nu` where `W` is `L(q1)` or `H(q)`.
+
+mod two_link;
+
+pub use two_link::{TwoLink, TwoLinkCircle};
+
+use crate::error::Result;
+use nalgebra::{SMatrix, SVector};
+
+/// Which kind of constraint a plant carries; it decides how a controller
+/// turns its motion command into torques.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConstraintKind {
+    /// `h(q) = 0`: `B` is square and the contact force is controlled (7).
+    Holonomic,
+    /// `J(q) q' = 0`, not integrable: torques through `(H^T B)^{-1}` (14).
+    Nonholonomic,
+}
+
+/// Everything the closed loop and the controllers need at one state, in SI
+/// units (rad, m, kg, N, N m, s).
+///
+/// `N` generalized coordinates, `M` inputs, `R = N - C` reduced coordinates,
+/// `C` constraints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Terms<const N: usize, const M: usize, const R: usize, const C: usize> {
+    /// Generalized coordinates `q`.
+    pub q: SVector<f64, N>,
+    /// Generalized velocities `q' = W nu`.
+    pub qdot: SVector<f64, N>,
+    /// Inertia matrix `D(q)`, symmetric positive definite.
+    pub d: SMatrix<f64, N, N>,
+    /// Coriolis and centripetal matrix `C(q, q')`, with `D' - 2C` skew.
+    pub c: SMatrix<f64, N, N>,
+    /// Gravity vector `G(q)`.
+    pub g: SVector<f64, N>,
+    /// Input matrix `B(q)`.
+    pub b: SMatrix<f64, N, M>,
+    /// Constraint Jacobian `J(q)`, full row rank.
+    pub j: SMatrix<f64, C, N>,
+    /// `W = L(q1)` (holonomic) or `H(q)` (nonholonomic): `q' = W nu`, `J W = 0`.
+    pub w: SMatrix<f64, N, R>,
+    /// The time derivative `W'` along the motion.
+    pub w_dot: SMatrix<f64, N, R>,
+    /// The tracked output: `q1` (holonomic) or `z(q)` (nonholonomic).
+    pub y: SVector<f64, R>,
+    /// The reduced velocity `nu` (`q1'` or `z'`), the rate of `y`.
+    pub nu: SVector<f64, R>,
+}
+
+/// A mechanical system (1) under `C` constraints, evaluated on the constraint.
+///
+/// `P` is the size of the position state: `R` for a holonomic plant (`q1`),
+/// `N` for a nonholonomic one (`q`).
+pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>:
+    Clone + Send + Sync
+{
+    /// The constraint kind.
+    const KIND: ConstraintKind;
+
+    /// All model terms at position `pos` and reduced velocity `nu`.
+    ///
+    /// Fails with [`crate::Error::Singular`] (time unset) where the reduction
+    /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley.
+    fn evaluate(&self, pos: &SVector<f64, P>, nu: &SVector<f64, R>) -> Result<Terms<N, M, R, C>>;
+
+    /// The rate of the position state for velocity `nu` at the position that
+    /// produced `terms`: `nu` itself (holonomic) or `W nu` (nonholonomic).
+    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &SVector<f64, R>) -> SVector<f64, P>;
+
+    /// The reduced state of a full initial state `(q, q')`, checking that it
+    /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.
+    fn reduce(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
+
+    /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
+    /// or `|J q'|` (nonholonomic). Zero to rounding along every run.
+    fn residual(&self, terms: &Terms<N, M, R, C>) -> f64;
+}
+
+/// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.
+pub const INITIAL_STATE_TOL: f64 = 1e-9;

@@ -1,0 +1,203 @@
+//! The paper's two-link planar arm (section V-A), and the arm with its end
+//! effector held on a circle centred on the first joint.
+
+use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::error::{Error, Result};
+use nalgebra::{Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
+
+/// A two-link planar arm moving in a vertical plane, joint angles `q1`
+/// (from the horizontal) and `q2` (relative), point masses at the link ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoLink {
+    /// Mass of link 1 (kg); paper: 1.
+    pub m1: f64,
+    /// Mass of link 2 (kg); paper: 2.
+    pub m2: f64,
+    /// Length of link 1 (m); paper: 1.
+    pub l1: f64,
+    /// Length of link 2 (m); paper: 1.
+    pub l2: f64,
+    /// Gravitational acceleration (m/s^2); paper: 9.8.
+    pub g: f64,
+}
+
+impl TwoLink {
+    /// `D(q)`, `C(q, q')` and `G(q)` of section V-A, with the full
+    /// `D12 = m2 l2^2 + m2 l1 l2 cos q2` (DESIGN.md, erratum 10).
+    pub fn dynamics(
+        &self,
+        q: &Vector2<f64>,
+        qdot: &Vector2<f64>,
+    ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
+        let TwoLink { m1, m2, l1, l2, g } = *self;
+        let (s2, c2) = q[1].sin_cos();
+        let (s1, c1) = q[0].sin_cos();
+        let c12 = c1 * c2 - s1 * s2;
+        let d11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
+        let d12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
+        let d22 = m2 * l2 * l2;
+        let h = m2 * l1 * l2 * s2;
+        let d = Matrix2::new(d11, d12, d12, d22);
+        let c = Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0);
+        let gv = Vector2::new(
+            (m1 + m2) * l1 * g * c1 + m2 * l2 * g * c12,
+            m2 * l2 * g * c12,
+        );
+        (d, c, gv)
+    }
+}
+
+/// The two-link arm with its end effector on the circle of radius `r` about
+/// the first joint: `h(q) = l1^2 + l2^2 + 2 l1 l2 cos q2 - r^2 = 0`, so `q2`
+/// is the constant `q2*` and the reduced coordinate is `q1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoLinkCircle {
+    /// The arm.
+    pub arm: TwoLink,
+    /// Radius of the circle (m); paper: sqrt(2).
+    pub r: f64,
+    q2_star: f64,
+}
+
+impl TwoLinkCircle {
+    /// The constrained arm; the elbow branch (sign of `q2*`) is `elbow`
+    /// (+1 or -1). Fails when no configuration reaches the circle or the
+    /// constraint is degenerate there (`sin q2* = 0`, `J = 0`).
+    pub fn new(arm: TwoLink, r: f64, elbow: f64) -> Result<Self> {
+        let cos_q2 = (r * r - arm.l1 * arm.l1 - arm.l2 * arm.l2) / (2.0 * arm.l1 * arm.l2);
+        if !(cos_q2.abs() < 1.0) {
+            return Err(Error::config(
+                "plant.r",
+                format!(
+                    "{r}: the circle is out of reach or at full stretch (cos q2* = {cos_q2}); the constraint needs |l1 - l2| < r < l1 + l2"
+                ),
+            ));
+        }
+        let q2_star = elbow.signum() * cos_q2.acos();
+        Ok(TwoLinkCircle { arm, r, q2_star })
+    }
+
+    /// The constant elbow angle `q2*` (rad) the circle imposes.
+    pub fn q2_star(&self) -> f64 {
+        self.q2_star
+    }
+
+    /// `h(q)` (m^2).
+    pub fn h(&self, q: &Vector2<f64>) -> f64 {
+        let TwoLink { l1, l2, .. } = self.arm;
+        l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * q[1].cos() - self.r * self.r
+    }
+}
+
+impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
+        let q = Vector2::new(pos[0], self.q2_star);
+        let qdot = Vector2::new(nu[0], 0.0);
+        let (d, c, g) = self.arm.dynamics(&q, &qdot);
+        let TwoLink { l1, l2, .. } = self.arm;
+        Ok(Terms {
+            q,
+            qdot,
+            d,
+            c,
+            g,
+            b: Matrix2::identity(),
+            j: Matrix1x2::new(0.0, -2.0 * l1 * l2 * self.q2_star.sin()),
+            w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
+            w_dot: SMatrix::<f64, 2, 1>::zeros(),
+            y: *pos,
+            nu: *nu,
+        })
+    }
+
+    fn position_rate(&self, _terms: &Terms<2, 2, 1, 1>, nu: &Vector1<f64>) -> Vector1<f64> {
+        *nu
+    }
+
+    fn reduce(
+        &self,
+        q: &Vector2<f64>,
+        qdot: &Vector2<f64>,
+    ) -> Result<(Vector1<f64>, Vector1<f64>)> {
+        let h = self.h(q);
+        if !(h.abs() <= INITIAL_STATE_TOL) || !((q[1] - self.q2_star).abs() <= INITIAL_STATE_TOL) {
+            return Err(Error::config(
+                "plant.q0",
+                format!(
+                    "[{}, {}] is off the constraint: h(q0) = {h:e}, q2 must be {} (the circle fixes the elbow)",
+                    q[0], q[1], self.q2_star
+                ),
+            ));
+        }
+        if !(qdot[1].abs() <= INITIAL_STATE_TOL) {
+            return Err(Error::config(
+                "plant.qdot0",
+                format!(
+                    "[{}, {}] is off the constraint: J q0' = {:e}, q2' must be 0",
+                    qdot[0],
+                    qdot[1],
+                    -2.0 * self.arm.l1 * self.arm.l2 * self.q2_star.sin() * qdot[1]
+                ),
+            ));
+        }
+        Ok((Vector1::new(q[0]), Vector1::new(qdot[0])))
+    }
+
+    fn residual(&self, t: &Terms<2, 2, 1, 1>) -> f64 {
+        self.h(&t.q).abs() + (t.j * t.qdot).norm()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> TwoLinkCircle {
+        let arm = TwoLink {
+            m1: 1.0,
+            m2: 2.0,
+            l1: 1.0,
+            l2: 1.0,
+            g: 9.8,
+        };
+        TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap()
+    }
+
+    #[test]
+    fn circle_fixes_elbow_at_right_angle() {
+        let p = paper();
+        assert!((p.q2_star() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        let t = p.evaluate(&Vector1::new(0.3), &Vector1::new(-1.2)).unwrap();
+        assert!(p.residual(&t) < 1e-15);
+        assert!((t.j * t.w).norm() < 1e-15);
+    }
+
+    #[test]
+    fn paper_initial_state_is_rejected_as_printed() {
+        // Erratum 1: q(0) = [1, 0] violates h(q) = 0.
+        let p = paper();
+        let err = p
+            .reduce(&Vector2::new(1.0, 0.0), &Vector2::zeros())
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::Config { ref field, .. } if field == "plant.q0"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn d_minus_2c_is_skew() {
+        let arm = paper().arm;
+        let q = Vector2::new(0.4, -1.1);
+        let qd = Vector2::new(0.7, 1.9);
+        let eps = 1e-6;
+        let (dp, _, _) = arm.dynamics(&(q + qd * eps), &qd);
+        let (dm, _, _) = arm.dynamics(&(q - qd * eps), &qd);
+        let ddot = (dp - dm) / (2.0 * eps);
+        let (_, c, _) = arm.dynamics(&q, &qd);
+        let n = ddot - 2.0 * c;
+        assert!((n + n.transpose()).amax() < 1e-8, "{n}");
+    }
+}

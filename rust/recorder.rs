@@ -1,0 +1,124 @@
+//! The recorder: signals of a run in preallocated row-major columns.
+
+/// One recorded instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// `q` (N).
+    pub q: &'a [f64],
+    /// `q'` (N).
+    pub qdot: &'a [f64],
+    /// `q''` (N), from (1) with the recorded torque and force.
+    pub qddot: &'a [f64],
+    /// Torques `tau` (M).
+    pub tau: &'a [f64],
+    /// Constraint force multiplier `lambda` (C), exact from (1).
+    pub lam: &'a [f64],
+    /// `lambda - lambda_d` (C).
+    pub e_lam: &'a [f64],
+    /// Desired output `y_d` (R).
+    pub desired: &'a [f64],
+    /// Tracking error `e` (R).
+    pub e: &'a [f64],
+    /// Filtered error `s` (R).
+    pub s: &'a [f64],
+    /// Estimates `c_hat` (5).
+    pub c_hat: &'a [f64],
+    /// Lyapunov function (10) or (18).
+    pub v: f64,
+    /// Constraint residual `|h(q)| + |J q'|` or `|J q'|`.
+    pub residual: f64,
+}
+
+/// The recorded signals of one run. Matrix signals are row-major with the
+/// widths given by `n`, `m`, `r`, `c`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Record {
+    /// Number of generalized coordinates.
+    pub n: usize,
+    /// Number of inputs.
+    pub m: usize,
+    /// Number of reduced (tracked) coordinates.
+    pub r: usize,
+    /// Number of constraints.
+    pub c: usize,
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// `q`, rows of `n`.
+    pub q: Vec<f64>,
+    /// `q'`, rows of `n`.
+    pub qdot: Vec<f64>,
+    /// `q''`, rows of `n`.
+    pub qddot: Vec<f64>,
+    /// `tau`, rows of `m`.
+    pub tau: Vec<f64>,
+    /// `lambda`, rows of `c`.
+    pub lam: Vec<f64>,
+    /// `lambda - lambda_d`, rows of `c`.
+    pub e_lam: Vec<f64>,
+    /// `y_d`, rows of `r`.
+    pub desired: Vec<f64>,
+    /// `e`, rows of `r`.
+    pub e: Vec<f64>,
+    /// `s`, rows of `r`.
+    pub s: Vec<f64>,
+    /// `c_hat`, rows of 5.
+    pub c_hat: Vec<f64>,
+    /// `V`.
+    pub v: Vec<f64>,
+    /// Constraint residual.
+    pub residual: Vec<f64>,
+}
+
+impl Record {
+    /// An empty record for the given sizes with room for `rows` rows.
+    pub fn with_capacity(n: usize, m: usize, r: usize, c: usize, rows: usize) -> Self {
+        Record {
+            n,
+            m,
+            r,
+            c,
+            t: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows * n),
+            qdot: Vec::with_capacity(rows * n),
+            qddot: Vec::with_capacity(rows * n),
+            tau: Vec::with_capacity(rows * m),
+            lam: Vec::with_capacity(rows * c),
+            e_lam: Vec::with_capacity(rows * c),
+            desired: Vec::with_capacity(rows * r),
+            e: Vec::with_capacity(rows * r),
+            s: Vec::with_capacity(rows * r),
+            c_hat: Vec::with_capacity(rows * 5),
+            v: Vec::with_capacity(rows),
+            residual: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Appends one row.
+    pub fn push(&mut self, row: Row<'_>) {
+        self.t.push(row.t);
+        self.q.extend_from_slice(row.q);
+        self.qdot.extend_from_slice(row.qdot);
+        self.qddot.extend_from_slice(row.qddot);
+        self.tau.extend_from_slice(row.tau);
+        self.lam.extend_from_slice(row.lam);
+        self.e_lam.extend_from_slice(row.e_lam);
+        self.desired.extend_from_slice(row.desired);
+        self.e.extend_from_slice(row.e);
+        self.s.extend_from_slice(row.s);
+        self.c_hat.extend_from_slice(row.c_hat);
+        self.v.push(row.v);
+        self.residual.push(row.residual);
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether no row was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}

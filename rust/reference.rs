@@ -1,0 +1,208 @@
+//! Desired trajectories: the tracked output `y_d(t)` with its first two
+//! derivatives, and the desired contact force `lambda_d`.
+
+use crate::error::{Error, Result};
+use nalgebra::SVector;
+
+/// One sample of the reference at time t.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefSample<const R: usize, const C: usize> {
+    /// Desired output `y_d` (`q1_d` or `z_d`), rad or m.
+    pub y: SVector<f64, R>,
+    /// Its time derivative (per s).
+    pub ydot: SVector<f64, R>,
+    /// Its second time derivative (per s^2).
+    pub yddot: SVector<f64, R>,
+    /// Desired multiplier `lambda_d` (N, or N m for joint-space forces).
+    pub lambda: SVector<f64, C>,
+}
+
+/// The shape of `y_d(t)`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Trajectory<const R: usize> {
+    /// `offset + amplitude * sin(omega t + phase)`, per coordinate.
+    Sinusoid {
+        /// Amplitude (rad or m).
+        amplitude: SVector<f64, R>,
+        /// Angular frequency (rad/s).
+        omega: SVector<f64, R>,
+        /// Phase (rad).
+        phase: SVector<f64, R>,
+        /// Offset (rad or m).
+        offset: SVector<f64, R>,
+    },
+    /// A constant set point.
+    Constant(SVector<f64, R>),
+    /// A natural cubic spline through sampled points (C2: bounded, continuous
+    /// second derivative, as Assumption 1 asks). Outside the table it holds
+    /// the end values with zero derivatives.
+    Table(Spline<R>),
+}
+
+/// The reference: a trajectory and a constant desired force.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference<const R: usize, const C: usize> {
+    /// The trajectory of the tracked output.
+    pub trajectory: Trajectory<R>,
+    /// Desired multiplier `lambda_d`, constant.
+    pub lambda: SVector<f64, C>,
+}
+
+impl<const R: usize, const C: usize> Reference<R, C> {
+    /// The reference at time `t` (s).
+    #[inline]
+    pub fn at(&self, t: f64) -> RefSample<R, C> {
+        let (y, ydot, yddot) = match &self.trajectory {
+            Trajectory::Sinusoid {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => {
+                let mut y = *offset;
+                let mut yd = SVector::zeros();
+                let mut ydd = SVector::zeros();
+                for i in 0..R {
+                    let (s, c) = (omega[i] * t + phase[i]).sin_cos();
+                    y[i] += amplitude[i] * s;
+                    yd[i] = amplitude[i] * omega[i] * c;
+                    ydd[i] = -amplitude[i] * omega[i] * omega[i] * s;
+                }
+                (y, yd, ydd)
+            }
+            Trajectory::Constant(v) => (*v, SVector::zeros(), SVector::zeros()),
+            Trajectory::Table(s) => s.at(t),
+        };
+        RefSample {
+            y,
+            ydot,
+            yddot,
+            lambda: self.lambda,
+        }
+    }
+}
+
+/// A natural cubic spline per coordinate through `(times[k], values[k])`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spline<const R: usize> {
+    times: Vec<f64>,
+    values: Vec<SVector<f64, R>>,
+    /// Second derivatives at the knots.
+    m: Vec<SVector<f64, R>>,
+}
+
+impl<const R: usize> Spline<R> {
+    /// Builds the spline; `times` strictly increasing, at least two points.
+    /// Errors name `field.times` or `field.values`.
+    pub fn new(times: Vec<f64>, values: Vec<SVector<f64, R>>, field: &str) -> Result<Self> {
+        let n = times.len();
+        if n < 2 || values.len() != n {
+            return Err(Error::config(
+                format!("{field}.values"),
+                format!(
+                    "needs at least 2 samples and one row per time ({n} times, {} rows)",
+                    values.len()
+                ),
+            ));
+        }
+        for k in 0..n {
+            if !times[k].is_finite() || (k > 0 && times[k] <= times[k - 1]) {
+                return Err(Error::config(
+                    format!("{field}.times"),
+                    format!(
+                        "must be finite and strictly increasing (entry {k} = {})",
+                        times[k]
+                    ),
+                ));
+            }
+            if values[k].iter().any(|v| !v.is_finite()) {
+                return Err(Error::config(
+                    format!("{field}.values"),
+                    format!("row {k} is not finite"),
+                ));
+            }
+        }
+        // Tridiagonal system for the knot second derivatives (Thomas algorithm),
+        // natural end conditions m_0 = m_{n-1} = 0.
+        let mut m = vec![SVector::<f64, R>::zeros(); n];
+        if n > 2 {
+            let mut cprime = vec![0.0; n];
+            let mut dprime = vec![SVector::<f64, R>::zeros(); n];
+            for i in 1..n - 1 {
+                let h0 = times[i] - times[i - 1];
+                let h1 = times[i + 1] - times[i];
+                let a = h0;
+                let b = 2.0 * (h0 + h1);
+                let c = h1;
+                let rhs =
+                    ((values[i + 1] - values[i]) / h1 - (values[i] - values[i - 1]) / h0) * 6.0;
+                let denom = b - a * cprime[i - 1];
+                cprime[i] = c / denom;
+                dprime[i] = (rhs - dprime[i - 1] * a) / denom;
+            }
+            for i in (1..n - 1).rev() {
+                m[i] = dprime[i] - m[i + 1] * cprime[i];
+            }
+        }
+        Ok(Spline { times, values, m })
+    }
+
+    /// Value, first and second derivative at `t`.
+    pub fn at(&self, t: f64) -> (SVector<f64, R>, SVector<f64, R>, SVector<f64, R>) {
+        let n = self.times.len();
+        if t <= self.times[0] {
+            return (self.values[0], SVector::zeros(), SVector::zeros());
+        }
+        if t >= self.times[n - 1] {
+            return (self.values[n - 1], SVector::zeros(), SVector::zeros());
+        }
+        let k = self.times.partition_point(|&x| x <= t) - 1;
+        let h = self.times[k + 1] - self.times[k];
+        let a = (self.times[k + 1] - t) / h;
+        let b = (t - self.times[k]) / h;
+        let (y0, y1, m0, m1) = (self.values[k], self.values[k + 1], self.m[k], self.m[k + 1]);
+        let y = y0 * a + y1 * b + (m0 * (a * a * a - a) + m1 * (b * b * b - b)) * (h * h / 6.0);
+        let yd = (y1 - y0) / h + (m1 * (3.0 * b * b - 1.0) - m0 * (3.0 * a * a - 1.0)) * (h / 6.0);
+        let ydd = m0 * a + m1 * b;
+        (y, yd, ydd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector1;
+
+    #[test]
+    fn spline_reproduces_a_cubic_inside_and_is_c2() {
+        // A natural spline interpolates exactly and has continuous y''.
+        let times: Vec<f64> = (0..41).map(|k| k as f64 * 0.05).collect();
+        let values: Vec<_> = times
+            .iter()
+            .map(|&t| Vector1::new((3.0 * t).sin()))
+            .collect();
+        let s = Spline::new(times, values, "reference").unwrap();
+        for k in 1..40 {
+            let t = k as f64 * 0.05;
+            if (8..32).contains(&k) {
+                // Away from the natural end conditions (y'' = 0) the spline
+                // converges like h^4, h^3, h^2.
+                let tt = t + 0.025;
+                let (y, yd, ydd) = s.at(tt);
+                assert!((y[0] - (3.0 * tt).sin()).abs() < 2e-5, "{k}");
+                assert!((yd[0] - 3.0 * (3.0 * tt).cos()).abs() < 1e-3, "{k}");
+                assert!((ydd[0] + 9.0 * (3.0 * tt).sin()).abs() < 0.05, "{k}");
+            }
+            assert!((s.at(t).0[0] - (3.0 * t).sin()).abs() < 1e-14);
+            let (_, _, left) = s.at(t - 1e-12);
+            let (_, _, right) = s.at(t + 1e-12);
+            assert!((left[0] - right[0]).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn spline_rejects_unsorted_times() {
+        let v = vec![Vector1::new(0.0); 3];
+        assert!(Spline::new(vec![0.0, 2.0, 1.0], v, "reference").is_err());
+    }
+}
