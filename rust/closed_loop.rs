@@ -113,6 +113,7 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             tau: self.tau.as_slice(),
             lam: self.lam.as_slice(),
             e_lam: e_lam.as_slice(),
+            e_lam_int: self.ctrl.e_int.as_slice(),
             desired: self.reference.y.as_slice(),
             e: self.e.as_slice(),
             s: self.s.as_slice(),

@@ -17,6 +17,8 @@ pub struct Row<'a> {
     pub lam: &'a [f64],
     /// `lambda - lambda_d` (C).
     pub e_lam: &'a [f64],
+    /// `int e_lambda dt` (C), the force controller's integral.
+    pub e_lam_int: &'a [f64],
     /// Desired output `y_d` (R).
     pub desired: &'a [f64],
     /// Tracking error `e` (R).
@@ -57,6 +59,8 @@ pub struct Record {
     pub lam: Vec<f64>,
     /// `lambda - lambda_d`, rows of `c`.
     pub e_lam: Vec<f64>,
+    /// `int e_lambda dt`, rows of `c`.
+    pub e_lam_int: Vec<f64>,
     /// `y_d`, rows of `r`.
     pub desired: Vec<f64>,
     /// `e`, rows of `r`.
@@ -86,6 +90,7 @@ impl Record {
             tau: Vec::with_capacity(rows * m),
             lam: Vec::with_capacity(rows * c),
             e_lam: Vec::with_capacity(rows * c),
+            e_lam_int: Vec::with_capacity(rows * c),
             desired: Vec::with_capacity(rows * r),
             e: Vec::with_capacity(rows * r),
             s: Vec::with_capacity(rows * r),
@@ -104,6 +109,7 @@ impl Record {
         self.tau.extend_from_slice(row.tau);
         self.lam.extend_from_slice(row.lam);
         self.e_lam.extend_from_slice(row.e_lam);
+        self.e_lam_int.extend_from_slice(row.e_lam_int);
         self.desired.extend_from_slice(row.desired);
         self.e.extend_from_slice(row.e);
         self.s.extend_from_slice(row.s);

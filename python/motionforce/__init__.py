@@ -1,0 +1,44 @@
+"""motionforce: robust and adaptive robust motion/force control of holonomic and
+nonholonomic mechanical systems.
+
+>>> import motionforce as mf
+>>> cfg = mf.scenario("paper-holonomic").replace(duration=1.0)
+>>> result = mf.simulate(cfg)
+>>> result.q.shape[1], float(result.t[-1])
+(2, 1.0)
+"""
+
+from . import _core
+from .config import (
+    Config,
+    Controller,
+    Disturbance,
+    PlantConfig,
+    Reference,
+    Schedule,
+    TwoLinkCircle,
+)
+from .errors import ConfigError, DivergenceError, MotionForceError, SingularMatrixError
+from .result import Result
+from .scenarios import scenario, scenarios
+from .simulation import simulate
+
+__version__ = _core.__version__
+
+__all__ = [
+    "Config",
+    "ConfigError",
+    "Controller",
+    "Disturbance",
+    "DivergenceError",
+    "MotionForceError",
+    "PlantConfig",
+    "Reference",
+    "Result",
+    "Schedule",
+    "SingularMatrixError",
+    "TwoLinkCircle",
+    "scenario",
+    "scenarios",
+    "simulate",
+]

@@ -1,0 +1,106 @@
+"""The command line: ``motionforce run|scenarios|show``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .config import Config, parse_assignment
+from .errors import MotionForceError
+from .result import Result
+from .scenarios import scenario, scenario_text, scenarios
+from .simulation import simulate
+
+
+def _load(name: str) -> Config:
+    if name.endswith(".toml") or Path(name).is_file():
+        return Config.load(name)
+    return scenario(name)
+
+
+def _windows(duration: float) -> list[tuple[float, float]]:
+    """Three equal windows of the run, [0, T/3], [T/3, 2T/3], [2T/3, T]."""
+    edges = np.linspace(0.0, duration, 4)
+    return [(float(edges[i]), float(edges[i + 1])) for i in range(3)]
+
+
+def summary(result: Result, duration: float) -> str:
+    """A short report: max |e| and max |e_lambda| per third of the run, max |tau|."""
+    lines = []
+    for t0, t1 in _windows(duration):
+        lines.append(
+            f"  t in [{t0:g}, {t1:g}] s: max|e| = {result.max_abs('e', t0, t1):.3e}, "
+            f"max|e_lambda| = {result.max_abs('e_lam', t0, t1):.3e}, "
+            f"max|tau| = {result.max_abs('tau', t0, t1):.3e}"
+        )
+    lines.append(f"  max constraint residual = {float(np.max(result.residual)):.2e}")
+    return "\n".join(lines)
+
+
+def _run(args: argparse.Namespace) -> int:
+    cfg = _load(args.scenario)
+    for item in args.set or []:
+        key, value = parse_assignment(item)
+        cfg = cfg.with_value(key, value)
+    start = time.perf_counter()
+    try:
+        result = simulate(cfg)
+        failure: MotionForceError | None = None
+    except MotionForceError as err:
+        if not isinstance(err.partial, Result):
+            raise
+        result, failure = err.partial, err
+    wall = time.perf_counter() - start
+    print(f"{args.scenario}: {len(result)} rows, {cfg.duration:g} s simulated in {wall:.3f} s")
+    if len(result):
+        print(summary(result, float(result.t[-1]) if failure else cfg.duration))
+    if args.out:
+        print(f"wrote {result.save(args.out)}")
+    if args.plot:
+        from .plotting import plot
+
+        plot(result, args.plot, title=args.scenario)
+        print(f"wrote {args.plot}")
+    if failure is not None:
+        raise failure
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="motionforce", description=__doc__)
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario or a TOML file")
+    run.add_argument("scenario", help="scenario name or FILE.toml")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
+    run.add_argument("--out", metavar="FILE", help="write the signals (.npz or .csv)")
+    run.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf, .svg)")
+    sub.add_parser("scenarios", help="list the built-in scenarios")
+    show = sub.add_parser("show", help="print a scenario's TOML")
+    show.add_argument("scenario")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "run":
+            return _run(args)
+        if args.command == "scenarios":
+            for name, text in scenarios().items():
+                print(f"{name:28s} {text}")
+            return 0
+        if args.command == "show":
+            print(scenario_text(args.scenario), end="")
+            return 0
+    except MotionForceError as err:
+        if args.debug:
+            raise
+        print(f"motionforce: error: {type(err).__name__}: {err}", file=sys.stderr)
+        return 2
+    return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

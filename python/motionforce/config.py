@@ -1,0 +1,329 @@
+"""Configuration as typed dataclasses, loadable from and savable to TOML.
+
+The schema is the Rust core's (``rust/config.rs``): the same keys, nested the
+same way, so a TOML file, a :class:`Config` and the JSON the core receives are
+three views of one thing. The defaults here are the paper's section V-A
+scenario (``paper-holonomic``); validation of values happens once, in the core,
+and every error names the dotted key path.
+
+Units are SI throughout: s, rad, m, kg, N, N m.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Union
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+import tomli_w
+
+from . import _core
+from .errors import ConfigError
+
+__all__ = [
+    "Config",
+    "Controller",
+    "Disturbance",
+    "PlantConfig",
+    "Reference",
+    "Schedule",
+    "TwoLinkCircle",
+    "PLANTS",
+]
+
+
+@dataclass
+class Schedule:
+    """A positive gain schedule ``max(scale * shape(t), floor)`` for delta(t) or sigma(t)."""
+
+    kind: str = "inverse-power"
+    """``inverse-power``: scale/(1+t)^exponent (paper: exponent 2);
+    ``exponential``: scale*exp(-rate t); ``constant``: scale."""
+    scale: float = 1.0
+    """Value at t = 0 (dimensionless for sigma; N m for delta). Default 1."""
+    exponent: float = 2.0
+    """Exponent of ``inverse-power``; > 1 keeps the integral finite. Default 2."""
+    rate: float = 1.0
+    """Decay rate of ``exponential`` (1/s). Default 1."""
+    floor: float = 0.0
+    """Lower bound; > 0 removes chattering, giving ultimate boundedness (Remark 1). Default 0."""
+
+
+@dataclass
+class TwoLinkCircle:
+    """The paper's two-link arm (section V-A) with its end effector on a circle of
+    radius ``r`` about the first joint. The circle fixes the elbow angle q2."""
+
+    kind: str = "two-link-circle"
+    m1: float = 1.0
+    """Mass of link 1 (kg). Default 1."""
+    m2: float = 2.0
+    """Mass of link 2 (kg). Default 2."""
+    l1: float = 1.0
+    """Length of link 1 (m). Default 1."""
+    l2: float = 1.0
+    """Length of link 2 (m). Default 1."""
+    r: float = math.sqrt(2.0)
+    """Radius of the circle (m). Default sqrt(2), which holds q2 at pi/2."""
+    g: float = 9.8
+    """Gravitational acceleration (m/s^2). Default 9.8."""
+    q0: list[float] = field(default_factory=lambda: [1.0, math.pi / 2])
+    """Initial joint angles (rad), on the constraint. Default [1, pi/2] (erratum 1:
+    the paper prints [1, 0], which is off the circle)."""
+    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """Initial joint velocities (rad/s), on the constraint (q2' = 0). Default 0."""
+
+
+PlantConfig = TwoLinkCircle
+"""Any plant configuration; the ``kind`` key selects the class."""
+
+PLANTS: dict[str, type] = {"two-link-circle": TwoLinkCircle}
+"""Plant configuration classes by ``kind``."""
+
+
+@dataclass
+class Controller:
+    """The motion/force controller. Defaults: the paper's (15)-(16) for the arm."""
+
+    law: str = "adaptive"
+    """``robust`` (7)/(14), ``adaptive`` (15)-(16)/(20)-(21), ``computed-torque``
+    (exact model), ``pd`` (7 without its robust term). Default ``adaptive``."""
+    K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
+    """Gain K, n x n, positive definite (N m s/rad). Default identity."""
+    rho: list[float] = field(default_factory=lambda: [5.0])
+    """rho (1/s), one per tracked coordinate, > 0. Default [5]."""
+    bounds: list[float] = field(default_factory=lambda: [0.0] * 5)
+    """Bounds c1..c5 of Property 2 for the robust law (kg m^2, kg m^2/s, kg m^2,
+    N m, N m). Default zeros."""
+    gamma: list[float] = field(default_factory=lambda: [0.1] * 5)
+    """Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law. Default 0.1."""
+    c_hat0: list[float] = field(default_factory=lambda: [0.0] * 5)
+    """Initial estimates c_hat_1..c_hat_5. Default 0."""
+    K_lambda: list[float] = field(default_factory=lambda: [0.1])
+    """Proportional force gains, one per constraint, > -1. Default [0.1]."""
+    K_I: list[float] = field(default_factory=lambda: [1.0])
+    """Integral force gains (1/s), one per constraint, >= 0. Default [1]."""
+    delta: Schedule = field(default_factory=Schedule)
+    """delta(t) (N m). Default 1/(1+t)^2."""
+    sigma: Schedule = field(default_factory=Schedule)
+    """sigma(t) (1/s) of the adaptation law. Default 1/(1+t)^2."""
+
+
+@dataclass
+class Reference:
+    """The desired trajectory of the tracked coordinates and the desired force."""
+
+    kind: str = "sinusoid"
+    """``sinusoid``: offset + amplitude sin(omega t + phase); ``constant``: offset;
+    ``table``: natural cubic spline through (times, values). Default ``sinusoid``."""
+    amplitude: list[float] = field(default_factory=lambda: [1.0])
+    """Sinusoid amplitude (rad or m), per tracked coordinate. Default [1]."""
+    omega: list[float] = field(default_factory=lambda: [1.0])
+    """Sinusoid angular frequency (rad/s). Default [1]."""
+    phase: list[float] = field(default_factory=lambda: [0.0])
+    """Sinusoid phase (rad). Default [0]."""
+    offset: list[float] = field(default_factory=lambda: [0.0])
+    """Offset, or the set point of ``constant``. Default [0]."""
+    times: list[float] = field(default_factory=list)
+    """Table sample times (s), strictly increasing."""
+    values: list[list[float]] = field(default_factory=list)
+    """Table rows, one per time, one column per tracked coordinate."""
+    lambda_d: list[float] = field(default_factory=lambda: [10.0])
+    """Desired multiplier lambda_d (N), one per constraint. Default [10]."""
+
+
+@dataclass
+class Disturbance:
+    """The external disturbance d(t) of (1). The paper's scenarios use none."""
+
+    kind: str = "none"
+    """``none``, ``constant`` (= amplitude), ``sinusoid``, or ``random`` (a seeded
+    multisine bounded by amplitude). Default ``none``."""
+    amplitude: list[float] = field(default_factory=list)
+    """Amplitude per generalized coordinate (N or N m)."""
+    omega: list[float] = field(default_factory=list)
+    """Sinusoid angular frequency (rad/s) per coordinate."""
+    phase: list[float] = field(default_factory=list)
+    """Sinusoid phase (rad) per coordinate."""
+    max_omega: float = 10.0
+    """Random: highest angular frequency (rad/s). Default 10."""
+    components: int = 8
+    """Random: sinusoids per coordinate. Default 8."""
+    seed: int = 0
+    """Random: seed. Default 0."""
+
+
+@dataclass
+class Config:
+    """A whole simulation. Defaults: the paper's section V-A scenario."""
+
+    duration: float = 30.0
+    """Simulated time (s), a whole number of steps. Default 30."""
+    dt: float = 1e-4
+    """Integration step (continuous) or plant substep (sampled), s. Default 1e-4."""
+    mode: str = "continuous"
+    """``continuous`` (controller inside the ODE, exact algebraic force loop) or
+    ``sampled`` (zero-order hold at ``control_period``). Default ``continuous``."""
+    control_period: float = 1e-3
+    """Control period (s) in sampled mode, a multiple of dt. Default 1e-3."""
+    integrator: str = "rk4"
+    """``euler``, ``semi-implicit-euler`` or ``rk4``. Default ``rk4``."""
+    record_every: int = 10
+    """Record every k-th step, and always the last instant. Default 10."""
+    max_state: float = 1e6
+    """A run whose state exceeds this in any component stops as diverged. Default 1e6."""
+    plant: PlantConfig = field(default_factory=TwoLinkCircle)
+    controller: Controller = field(default_factory=Controller)
+    reference: Reference = field(default_factory=Reference)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+
+    # -- conversions -------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """The configuration as nested plain dicts and lists."""
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        """The JSON the Rust core reads."""
+        return json.dumps(self.to_dict(), allow_nan=True)
+
+    def to_toml(self) -> str:
+        """The configuration as TOML text."""
+        return tomli_w.dumps(self.to_dict())
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Config:
+        """A configuration from nested dicts; missing keys take their defaults,
+        unknown keys and wrong types raise :class:`ConfigError` naming the key."""
+        return _build(cls, data, "")
+
+    @classmethod
+    def from_toml(cls, text: str) -> Config:
+        """A configuration from TOML text."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError.at("toml", str(exc)) from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Config:
+        """Reads a TOML file."""
+        return cls.from_toml(Path(path).read_text())
+
+    def save(self, path: str | Path) -> None:
+        """Writes the configuration as TOML."""
+        Path(path).write_text(self.to_toml())
+
+    def validate(self) -> Config:
+        """Checks every value in the core, without running; returns ``self``."""
+        _core.validate(self.to_json())
+        return self
+
+    def replace(self, **changes: Any) -> Config:
+        """A copy with top-level fields replaced."""
+        return dataclasses.replace(self, **changes)
+
+    def with_value(self, key: str, value: Any) -> Config:
+        """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
+        data = self.to_dict()
+        parts = key.split(".")
+        node = data
+        for i, part in enumerate(parts[:-1]):
+            child = node.get(part)
+            if not isinstance(child, dict):
+                raise ConfigError.at(".".join(parts[: i + 1]), "no such table")
+            node = child
+        if parts[-1] not in node:
+            raise ConfigError.at(key, "no such key")
+        node[parts[-1]] = value
+        if parts == ["plant", "kind"]:
+            data["plant"] = {"kind": value}
+        return Config.from_dict(data)
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """``key=value`` with a TOML value (``dt=1e-4``, ``controller.rho=[5.0]``,
+    ``mode="sampled"``; a bare word counts as a string)."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ConfigError.at(text, "expected key=value")
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+# -- building dataclasses from plain data -----------------------------------
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _coerce(value: Any, tp: Any, path: str) -> Any:
+    origin = typing.get_origin(tp)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError.at(path, f"expected a number, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError.at(path, f"expected an integer, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError.at(path, f"expected a string, got {value!r}")
+        return value
+    if origin is list:
+        (inner,) = typing.get_args(tp)
+        if inner is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+            return [float(value)]
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError.at(path, f"expected a list, got {value!r}")
+        return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]
+    if origin in (Union, types.UnionType):
+        raise TypeError(f"unsupported union at {path}")
+    if dataclasses.is_dataclass(tp):
+        if isinstance(value, tp):
+            return value
+        if not isinstance(value, dict):
+            raise ConfigError.at(path, f"expected a table, got {value!r}")
+        return _build(tp, value, path)
+    raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
+
+
+def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
+    if prefix == "plant" or cls is TwoLinkCircle:
+        kind = data.get("kind", "two-link-circle")
+        if kind not in PLANTS:
+            raise ConfigError.at(
+                f"{prefix}.kind", f"unknown plant {kind!r}; known: {', '.join(sorted(PLANTS))}"
+            )
+        cls = PLANTS[kind]
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    for key in data:
+        if key not in names:
+            where = f"{prefix}.{key}" if prefix else key
+            raise ConfigError.at(where, f"unknown key; known: {', '.join(sorted(names))}")
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if f.name in data:
+            where = f"{prefix}.{f.name}" if prefix else f.name
+            kwargs[f.name] = _coerce(data[f.name], hints[f.name], where)
+    return cls(**kwargs)

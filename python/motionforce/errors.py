@@ -1,0 +1,51 @@
+"""The exception hierarchy: every error motionforce raises is a MotionForceError.
+
+The Rust core maps each of its errors to one of these classes in one place
+(``rust/py/errors.rs``); the Python layer raises the same classes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class MotionForceError(Exception):
+    """Base class of every motionforce error.
+
+    ``partial`` holds what a failed run recorded before it failed (a
+    :class:`motionforce.Result`), or ``None``.
+    """
+
+    partial: Any = None
+
+
+class ConfigError(MotionForceError, ValueError):
+    """A configuration value is invalid. ``field`` is its dotted key path
+    (``controller.K``), ``reason`` what is wrong with it."""
+
+    field: str = ""
+    reason: str = ""
+
+    @classmethod
+    def at(cls, field: str, reason: str) -> ConfigError:
+        err = cls(f"{field}: {reason}")
+        err.field = field
+        err.reason = reason
+        return err
+
+
+class SingularMatrixError(MotionForceError, ArithmeticError):
+    """A matrix that must be invertible was singular during a run; ``matrix``
+    names it, ``t`` is the simulation time (s)."""
+
+    matrix: str = ""
+    t: float = float("nan")
+
+
+class DivergenceError(MotionForceError, ArithmeticError):
+    """A run's state became non-finite or exceeded ``max_state``; ``t`` is the
+    time (s), ``quantity`` the offending value, ``partial`` the signals
+    recorded up to it."""
+
+    t: float = float("nan")
+    quantity: str = ""

@@ -1,0 +1,114 @@
+"""The signals of a run, as numpy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .config import Config
+
+Array = npt.NDArray[np.float64]
+
+SIGNALS = (
+    "t",
+    "q",
+    "qdot",
+    "qddot",
+    "tau",
+    "lam",
+    "e_lam",
+    "e_lam_int",
+    "desired",
+    "e",
+    "s",
+    "c_hat",
+    "V",
+    "residual",
+)
+"""The recorded signals, in the order :meth:`Result.save` writes them."""
+
+
+@dataclass
+class Result:
+    """What a run recorded, one row per recorded instant.
+
+    Shapes, with k rows, n coordinates, m inputs, l constraints:
+
+    - ``t`` (k,): time (s), ``k * dt`` (or ``k * control_period``) exactly;
+    - ``q``, ``qdot``, ``qddot`` (k, n): coordinates, velocities, accelerations
+      from (1) under the recorded torque;
+    - ``tau`` (k, m): torque applied from that instant on;
+    - ``lam``, ``e_lam``, ``e_lam_int`` (k, l): the exact constraint multiplier lambda
+      from (1), ``e_lambda = lambda - lambda_d`` and the controller's integral of it;
+    - ``desired``, ``e``, ``s`` (k, n-l): the reference of the tracked
+      coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
+    - ``c_hat`` (k, 5): the bound estimates (adaptive laws);
+    - ``V`` (k,): the Lyapunov function (10), or (18) for adaptive laws;
+    - ``residual`` (k,): ``|h(q)| + |J q'|`` (holonomic) or ``|J q'|``.
+    """
+
+    t: Array
+    q: Array
+    qdot: Array
+    qddot: Array
+    tau: Array
+    lam: Array
+    e_lam: Array
+    e_lam_int: Array
+    desired: Array
+    e: Array
+    s: Array
+    c_hat: Array
+    V: Array
+    residual: Array
+    config: Config | None = field(default=None, repr=False, compare=False)
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, Any], config: Config | None = None) -> Result:
+        return cls(**{name: np.asarray(arrays[name]) for name in SIGNALS}, config=config)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def arrays(self) -> dict[str, Array]:
+        """The signals by name."""
+        return {name: getattr(self, name) for name in SIGNALS}
+
+    def window(self, t0: float, t1: float) -> npt.NDArray[np.bool_]:
+        """Mask of the rows with ``t0 <= t <= t1``."""
+        return (self.t >= t0) & (self.t <= t1)
+
+    def max_abs(self, signal: str, t0: float = -np.inf, t1: float = np.inf) -> float:
+        """``max |signal|`` over the rows with ``t0 <= t <= t1`` (NaN if none)."""
+        rows = getattr(self, signal)[self.window(t0, t1)]
+        return float(np.max(np.abs(rows))) if rows.size else float("nan")
+
+    def save(self, path: str | Path) -> Path:
+        """Writes the signals as named arrays: ``.npz`` (one array per signal), or
+        ``.csv`` (one column per component, ``q[0]``, ``q[1]``, ...)."""
+        path = Path(path)
+        if path.suffix == ".csv":
+            columns: list[Array] = []
+            names: list[str] = []
+            for name, arr in self.arrays().items():
+                arr2 = arr.reshape(len(self), -1)
+                for j in range(arr2.shape[1]):
+                    columns.append(arr2[:, j])
+                    names.append(name if arr.ndim == 1 else f"{name}[{j}]")
+            table = np.column_stack(columns) if columns else np.empty((0, 0))
+            np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+        else:
+            if path.suffix != ".npz":
+                path = path.with_suffix(path.suffix + ".npz")
+            np.savez(path, **self.arrays())
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Result:
+        """Reads a ``.npz`` written by :meth:`save`."""
+        with np.load(path) as data:
+            return cls.from_arrays({name: data[name] for name in SIGNALS})

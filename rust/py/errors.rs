@@ -1,0 +1,49 @@
+//! The one place where core errors become Python exceptions. The classes
+//! live in `motionforce/errors.py`, all under `MotionForceError`.
+
+use crate::error::Error;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::PyType;
+
+static CONFIG: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static SINGULAR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static DIVERGED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+fn build(
+    py: Python<'_>,
+    cell: &PyOnceLock<Py<PyType>>,
+    name: &str,
+    err: &Error,
+    partial: Option<Py<PyAny>>,
+) -> PyResult<PyErr> {
+    let ty = cell.import(py, "motionforce.errors", name)?;
+    let exc = ty.call1((err.to_string(),))?;
+    match err {
+        Error::Config { field, message } => {
+            exc.setattr("field", field)?;
+            exc.setattr("reason", message)?;
+        }
+        Error::Singular { matrix, t } => {
+            exc.setattr("matrix", *matrix)?;
+            exc.setattr("t", *t)?;
+        }
+        Error::Diverged { t, quantity } => {
+            exc.setattr("t", *t)?;
+            exc.setattr("quantity", quantity)?;
+        }
+    }
+    exc.setattr("partial", partial)?;
+    Ok(PyErr::from_value(exc))
+}
+
+/// The Python exception for `err`, carrying `partial` (the signals recorded
+/// before a run failed) where there is one.
+pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyErr {
+    let made = match err {
+        Error::Config { .. } => build(py, &CONFIG, "ConfigError", err, partial),
+        Error::Singular { .. } => build(py, &SINGULAR, "SingularMatrixError", err, partial),
+        Error::Diverged { .. } => build(py, &DIVERGED, "DivergenceError", err, partial),
+    };
+    made.unwrap_or_else(|e| e)
+}
