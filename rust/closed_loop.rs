@@ -12,7 +12,7 @@
 //!
 //! Time is always `k * step` from an integer count.
 
-use crate::controller::{actuate, Controller, ControllerState};
+use crate::controller::{actuate, Controller, ControllerState, Motion};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::{Integrator, OdeState, Rate};
@@ -222,25 +222,22 @@ where
         t: f64,
         terms: &Terms<N, M, R, C>,
         x: &LoopState<P, R, C>,
-        nu_dot: &SVector<f64, R>,
-        tau: SVector<f64, M>,
-        lam: SVector<f64, C>,
+        applied: Applied<M, R, C>,
         reference: RefSample<R, C>,
-        e: SVector<f64, R>,
-        s: SVector<f64, R>,
+        mo: &Motion<N, R>,
     ) -> Sample<N, M, R, C> {
         Sample {
             t,
             q: terms.q,
             qdot: terms.qdot,
-            qddot: terms.w * nu_dot + terms.w_dot * terms.nu,
-            tau,
-            lam,
+            qddot: terms.w * applied.nu_dot + terms.w_dot * terms.nu,
+            tau: applied.tau,
+            lam: applied.lam,
             reference,
-            e,
-            s,
+            e: mo.e,
+            s: mo.s,
             ctrl: x.ctrl,
-            v: self.controller.lyapunov(terms, &s, &x.ctrl),
+            v: self.controller.lyapunov(terms, &mo.s, &x.ctrl),
             residual: self.plant.residual(terms),
         }
     }
@@ -288,7 +285,7 @@ where
                 },
             },
             kick,
-            out: self.sample(t, &terms, x, &nu_dot, tau, lam, r, mo.e, mo.s),
+            out: self.sample(t, &terms, x, Applied { tau, lam, nu_dot }, r, &mo),
         })
     }
 
@@ -326,6 +323,14 @@ where
             .accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?
             .1)
     }
+}
+
+/// The torque applied at an instant and what it produces there.
+#[derive(Clone, Copy, Debug)]
+struct Applied<const M: usize, const R: usize, const C: usize> {
+    tau: SVector<f64, M>,
+    lam: SVector<f64, C>,
+    nu_dot: SVector<f64, R>,
 }
 
 /// What the controller decided at one sampling instant.
@@ -417,7 +422,7 @@ where
                 e_int,
                 c_hat: mo.c_hat_rate,
             },
-            sample: lp.sample(t, &terms, &self.x, &nu_dot, tau, lam, r, mo.e, mo.s),
+            sample: lp.sample(t, &terms, &self.x, Applied { tau, lam, nu_dot }, r, &mo),
         })
     }
 

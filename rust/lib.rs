@@ -23,6 +23,9 @@
 //! assert!(plant.residual(&terms) < 1e-15);
 //! ```
 #![deny(missing_docs)]
+// `!(x > 0.0)` is how validation rejects NaN along with the out-of-range
+// values; the suggested `partial_cmp` form hides that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod closed_loop;
 pub mod config;

@@ -299,7 +299,7 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     if origin in (Union, types.UnionType):
         raise TypeError(f"unsupported union at {path}")
     if dataclasses.is_dataclass(tp):
-        if isinstance(value, tp):
+        if isinstance(value, typing.cast(type, tp)):
             return value
         if not isinstance(value, dict):
             raise ConfigError.at(path, f"expected a table, got {value!r}")

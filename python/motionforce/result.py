@@ -104,7 +104,8 @@ class Result:
         else:
             if path.suffix != ".npz":
                 path = path.with_suffix(path.suffix + ".npz")
-            np.savez(path, **self.arrays())
+            arrays: dict[str, Any] = dict(self.arrays())
+            np.savez(path, **arrays)
         return path
 
     @classmethod

@@ -207,9 +207,12 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         let dw = terms.w.transpose() * terms.d * terms.w;
         let mut v = 0.5 * s.dot(&(dw * s));
         if let Law::Adaptive { gamma } = self.law {
-            for i in 0..5 {
-                v += state.c_hat[i] * state.c_hat[i] / (2.0 * gamma[i]);
-            }
+            v += state
+                .c_hat
+                .iter()
+                .zip(gamma)
+                .map(|(c, g)| c * c / (2.0 * g))
+                .sum::<f64>();
         }
         v
     }

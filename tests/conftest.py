@@ -1,0 +1,52 @@
+"""Shared helpers: an independent numpy model of the paper's arm."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+
+
+def arm_terms(q, qd, p):
+    """D, C, G, J of the two-link arm on a circle, written from section V-A
+    (with the full D12 of erratum 10), independently of the Rust core."""
+    m1, m2, l1, l2, g = p.m1, p.m2, p.l1, p.l2, p.g
+    c2, s2 = np.cos(q[1]), np.sin(q[1])
+    d11 = (m1 + m2) * l1**2 + m2 * l2**2 + 2 * m2 * l1 * l2 * c2
+    d12 = m2 * l2**2 + m2 * l1 * l2 * c2
+    d22 = m2 * l2**2
+    c12 = m2 * l1 * l2 * s2
+    D = np.array([[d11, d12], [d12, d22]])
+    C = np.array([[-c12 * qd[1], -c12 * (qd[0] + qd[1])], [c12 * qd[0], 0.0]])
+    G = np.array(
+        [
+            (m1 + m2) * l1 * g * np.cos(q[0]) + m2 * l2 * g * np.cos(q[0] + q[1]),
+            m2 * l2 * g * np.cos(q[0] + q[1]),
+        ]
+    )
+    J = np.array([[0.0, -2 * l1 * l2 * s2]])
+    return D, C, G, J
+
+
+def disturbance_at(cfg, t):
+    d = cfg.disturbance
+    n = len(cfg.plant.q0)
+    if d.kind == "none":
+        return np.zeros((len(t), n))
+    if d.kind == "sinusoid":
+        a, w, ph = (np.asarray(x) for x in (d.amplitude, d.omega, d.phase))
+        return a * np.sin(np.outer(t, w) + ph)
+    if d.kind == "constant":
+        return np.tile(np.asarray(d.amplitude), (len(t), 1))
+    raise NotImplementedError(d.kind)
+
+
+@pytest.fixture
+def paper():
+    return mf.scenario("paper-holonomic")
+
+
+@pytest.fixture
+def robust():
+    return mf.scenario("paper-holonomic-robust")

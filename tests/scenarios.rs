@@ -1,0 +1,76 @@
+//! The built-in scenario files, run from Rust: the same TOML the Python
+//! package ships, parsed by the same schema.
+
+use motionforce::config::Config;
+use motionforce::sim;
+
+fn scenario(name: &str) -> Config {
+    let path = format!(
+        "{}/python/motionforce/scenarios/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    toml::from_str(&text).unwrap()
+}
+
+fn short(mut cfg: Config, duration: f64) -> Config {
+    cfg.duration = duration;
+    cfg
+}
+
+#[test]
+fn paper_scenarios_parse_and_run_on_the_constraint() {
+    for name in ["paper-holonomic", "paper-holonomic-robust"] {
+        let cfg = short(scenario(name), 2.0);
+        let (rec, err) = sim::build(&cfg).unwrap().run_to_end();
+        assert!(err.is_none(), "{name}: {err:?}");
+        assert_eq!(rec.len(), 2001);
+        assert_eq!(*rec.t.last().unwrap(), 2.0);
+        assert!(rec.residual.iter().all(|&r| r < 1e-14));
+        assert!(rec.tau.iter().all(|x| x.is_finite()));
+    }
+}
+
+#[test]
+fn json_and_toml_describe_the_same_config() {
+    let cfg = scenario("paper-holonomic");
+    let json = serde_json::to_string(&cfg).unwrap();
+    assert_eq!(Config::from_json(&json).unwrap(), cfg);
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_name_the_path() {
+    let cfg = scenario("paper-holonomic");
+    let mut value = serde_json::to_value(&cfg).unwrap();
+    value["controller"]["Kp"] = serde_json::json!(1.0);
+    let err = Config::from_json(&value.to_string()).unwrap_err();
+    assert!(err.to_string().starts_with("controller"), "{err}");
+    let mut value = serde_json::to_value(&cfg).unwrap();
+    value["plant"]["m1"] = serde_json::json!("heavy");
+    let err = Config::from_json(&value.to_string()).unwrap_err();
+    // The plant table is tagged by `kind`, which serde buffers: the path ends
+    // at the table (the Python layer names the key itself).
+    assert!(
+        err.to_string()
+            .starts_with("plant: invalid type: string \"heavy\""),
+        "{err}"
+    );
+}
+
+#[test]
+fn decimation_keeps_every_kth_row_and_the_last() {
+    let mut cfg = short(scenario("paper-holonomic"), 1.0);
+    cfg.record_every = 1;
+    let (full, _) = sim::build(&cfg).unwrap().run_to_end();
+    cfg.record_every = 300;
+    let (dec, _) = sim::build(&cfg).unwrap().run_to_end();
+    let want: Vec<f64> = (0..full.len())
+        .filter(|k| k % 300 == 0 || *k == full.len() - 1)
+        .map(|k| full.t[k])
+        .collect();
+    assert_eq!(dec.t, want);
+    for (i, &t) in dec.t.iter().enumerate() {
+        let k = full.t.iter().position(|&x| x == t).unwrap();
+        assert_eq!(&dec.q[2 * i..2 * i + 2], &full.q[2 * k..2 * k + 2]);
+    }
+}
