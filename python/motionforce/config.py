@@ -11,6 +11,7 @@ Units are SI throughout: s, rad, m, kg, N, N m.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -232,8 +233,9 @@ class Config:
         return self
 
     def replace(self, **changes: Any) -> Config:
-        """A copy with top-level fields replaced."""
-        return dataclasses.replace(self, **changes)
+        """A deep copy with top-level fields replaced (editing the copy's nested
+        tables leaves ``self`` alone)."""
+        return dataclasses.replace(copy.deepcopy(self), **changes)
 
     def with_value(self, key: str, value: Any) -> Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""

@@ -1,0 +1,25 @@
+"""Run the paper's arm under each control law and compare the tracking error.
+
+    python examples/compare_laws.py
+
+The robust law uses the bounds derived in the README; computed torque uses
+the exact model; PD is (7) without its robust term.
+"""
+
+from __future__ import annotations
+
+import motionforce as mf
+
+WINDOWS = [(0.0, 10.0), (10.0, 20.0), (20.0, 30.0)]
+
+
+def main() -> None:
+    robust = mf.scenario("paper-holonomic-robust")
+    print(f"{'law':18s}" + "".join(f"  max|e| [{a:g},{b:g}]" for a, b in WINDOWS))
+    for law in ("adaptive", "robust", "computed-torque", "pd"):
+        r = mf.simulate(robust.with_value("controller.law", law))
+        print(f"{law:18s}" + "".join(f"  {r.max_abs('e', a, b):16.3e}" for a, b in WINDOWS))
+
+
+if __name__ == "__main__":
+    main()
