@@ -16,11 +16,10 @@ use crate::controller::{actuate, Controller, ControllerState, Motion};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::{Integrator, OdeState, Rate};
-use crate::linalg::solve;
-use crate::plant::{ConstraintKind, Plant, Terms};
+use crate::plant::{constrained_motion, ConstraintKind, Plant, Terms};
 use crate::recorder::{Record, Row};
 use crate::reference::{RefSample, Reference};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
 /// The integrated state: the plant's reduced state and the controller's own.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -186,9 +185,6 @@ where
         }
     }
 
-    /// Solves (1) on the constraint for `nu'` and `lambda` given the applied
-    /// generalized force `bt0 + J^T diag(feed - 1) lambda`:
-    /// `[D W, -J^T diag(feed)] [nu'; lambda] = bt0 - D W' nu - C q' - G - d`.
     #[inline]
     fn accelerations(
         &self,
@@ -198,23 +194,10 @@ where
         feed: &SVector<f64, C>,
         t: f64,
     ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
-        let dw = terms.d * terms.w;
-        let a = SMatrix::<f64, N, N>::from_fn(|i, j| {
-            if j < R {
-                dw[(i, j)]
-            } else {
-                -terms.j[(j - R, i)] * feed[j - R]
-            }
-        });
-        let rhs = bt0 - terms.d * (terms.w_dot * terms.nu) - terms.c * terms.qdot - terms.g - d;
-        let x = solve(&a, &rhs).ok_or(Error::Singular {
+        constrained_motion(terms, &(bt0 - d), feed).ok_or(Error::Singular {
             matrix: "[D W, -J^T (1 + K_lambda)]",
             t,
-        })?;
-        Ok((
-            SVector::from_fn(|i, _| x[i]),
-            SVector::from_fn(|i, _| x[R + i]),
-        ))
+        })
     }
 
     fn sample(

@@ -90,6 +90,66 @@ pub enum PlantConfig {
         /// Initial `q'` (rad/s), on the constraint.
         qdot0: Vec<f64>,
     },
+    /// The trolley of section V-B (nonholonomic).
+    Trolley {
+        /// Mass (kg).
+        m: f64,
+        /// Moment of inertia (kg m^2).
+        inertia: f64,
+        /// Wheel radius `P` (m).
+        wheel_radius: f64,
+        /// Half the wheel distance `L` (m).
+        half_width: f64,
+        /// Initial `q = [x, y, theta]` (m, m, rad).
+        q0: Vec<f64>,
+        /// Initial `q'`, on the constraint.
+        qdot0: Vec<f64>,
+    },
+    /// The knife edge (nonholonomic).
+    KnifeEdge {
+        /// Mass (kg).
+        m: f64,
+        /// Moment of inertia (kg m^2).
+        inertia: f64,
+        /// Initial `q = [x, y, phi]` (m, m, rad).
+        q0: Vec<f64>,
+        /// Initial `q'`, on the constraint.
+        qdot0: Vec<f64>,
+    },
+    /// An n-link planar arm (n = 2..6) with its end effector on a line or a
+    /// circle (holonomic).
+    NLinkArm {
+        /// Point mass at the end of each link (kg); n entries.
+        masses: Vec<f64>,
+        /// Link lengths (m); n entries.
+        lengths: Vec<f64>,
+        /// Gravity (m/s^2).
+        g: f64,
+        /// `line` or `circle`.
+        curve: CurveKind,
+        /// Line: direction of its normal (rad).
+        normal_angle: f64,
+        /// Line: signed distance from the base (m).
+        offset: f64,
+        /// Circle: centre (m), two entries.
+        center: Vec<f64>,
+        /// Circle: radius (m).
+        radius: f64,
+        /// Initial `q` (rad), on the constraint.
+        q0: Vec<f64>,
+        /// Initial `q'` (rad/s), on the constraint.
+        qdot0: Vec<f64>,
+    },
+}
+
+/// The curve of an n-link arm's constraint.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurveKind {
+    /// A straight line.
+    Line,
+    /// A circle.
+    Circle,
 }
 
 /// Control law name.

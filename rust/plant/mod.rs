@@ -7,11 +7,16 @@
 //! the full `q`. The velocity is always the reduced `nu` (`q1'` or `z'`),
 //! with `q' = W nu` where `W` is `L(q1)` or `H(q)`.
 
+mod nlink;
 mod two_link;
+mod vehicle;
 
+pub use nlink::{Curve, NLinkArm};
 pub use two_link::{TwoLink, TwoLinkCircle};
+pub use vehicle::{KnifeEdge, Trolley, HEADING_TOL};
 
 use crate::error::Result;
+use crate::linalg::solve;
 use nalgebra::{SMatrix, SVector};
 
 /// Which kind of constraint a plant carries; it decides how a controller
@@ -90,3 +95,32 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
 
 /// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.
 pub const INITIAL_STATE_TOL: f64 = 1e-9;
+
+/// Solves (1) on the constraint for the reduced acceleration `nu'` and the
+/// multiplier `lambda`, given the applied generalized force
+/// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
+/// `feed = 1 + K_lambda`: the continuous loop's force feedback):
+/// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`.
+///
+/// `None` when that matrix is singular. Requires `R + C = N`.
+#[inline]
+pub fn constrained_motion<const N: usize, const M: usize, const R: usize, const C: usize>(
+    terms: &Terms<N, M, R, C>,
+    f: &SVector<f64, N>,
+    feed: &SVector<f64, C>,
+) -> Option<(SVector<f64, R>, SVector<f64, C>)> {
+    let dw = terms.d * terms.w;
+    let a = SMatrix::<f64, N, N>::from_fn(|i, j| {
+        if j < R {
+            dw[(i, j)]
+        } else {
+            -terms.j[(j - R, i)] * feed[j - R]
+        }
+    });
+    let rhs = f - terms.d * (terms.w_dot * terms.nu) - terms.c * terms.qdot - terms.g;
+    let x = solve(&a, &rhs)?;
+    Some((
+        SVector::from_fn(|i, _| x[i]),
+        SVector::from_fn(|i, _| x[R + i]),
+    ))
+}

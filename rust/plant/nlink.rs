@@ -1,0 +1,353 @@
+//! An n-link planar arm in a vertical plane (point masses at the link ends,
+//! like the paper's two-link arm) whose end effector is held on a line or a
+//! circle: one holonomic constraint, reduced coordinates `q1 = (q_1..q_{n-1})`
+//! and the last joint `q_n = v(q1)`.
+//!
+//! For a line or a circle the completion has a closed form (the last link
+//! must reach the curve from the end of link n-1), so `v` is exact, with the
+//! branch of the initial state; where the last link becomes tangent to the
+//! curve, `dh/dq_n = 0`, the reduction breaks down and `evaluate` fails.
+
+use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::error::{Error, Result};
+use nalgebra::{SMatrix, SVector, Vector2};
+
+/// The curve the end effector is held on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Curve {
+    /// The line `n . p = offset`, `n = (cos angle, sin angle)`.
+    Line {
+        /// Direction of the line's normal (rad).
+        normal_angle: f64,
+        /// Signed distance of the line from the base (m).
+        offset: f64,
+    },
+    /// The circle `|p - center| = radius`.
+    Circle {
+        /// Centre (m).
+        center: [f64; 2],
+        /// Radius (m).
+        radius: f64,
+    },
+}
+
+/// The arm: `N` links, `R = N - 1` reduced coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NLinkArm<const N: usize, const R: usize> {
+    /// Point mass at the end of each link (kg).
+    pub masses: [f64; N],
+    /// Link lengths (m).
+    pub lengths: [f64; N],
+    /// Gravitational acceleration (m/s^2), along -y.
+    pub g: f64,
+    /// The constraint curve.
+    pub curve: Curve,
+    /// Which of the two solutions of the completion (+1 or -1).
+    pub branch: f64,
+    /// The last joint is wrapped into `(reference - pi, reference + pi]`.
+    pub reference: f64,
+}
+
+/// Sines and cosines of the links' absolute angles.
+struct Chain<const N: usize> {
+    s: [f64; N],
+    c: [f64; N],
+}
+
+impl<const N: usize, const R: usize> NLinkArm<N, R> {
+    /// The arm; the completion branch is taken from the initial `q0`.
+    pub fn new(
+        masses: [f64; N],
+        lengths: [f64; N],
+        g: f64,
+        curve: Curve,
+        q0: &[f64],
+    ) -> Result<Self> {
+        assert!(R + 1 == N, "NLinkArm<N, R> needs R = N - 1");
+        let mut arm = NLinkArm {
+            masses,
+            lengths,
+            g,
+            curve,
+            branch: 1.0,
+            reference: q0.get(N - 1).copied().unwrap_or(0.0),
+        };
+        if q0.len() == N {
+            let q1 = SVector::<f64, R>::from_fn(|i, _| q0[i]);
+            let (phi_prev, p_prev) = arm.partial_chain(&q1);
+            let (base, _) = arm.reach(&p_prev);
+            let phi_n = phi_prev + q0[N - 1];
+            arm.branch = if wrap(phi_n - base) >= 0.0 { 1.0 } else { -1.0 };
+        }
+        Ok(arm)
+    }
+
+    /// Absolute angle of link n-1 and the end point of link n-1.
+    fn partial_chain(&self, q1: &SVector<f64, R>) -> (f64, Vector2<f64>) {
+        let mut phi = 0.0;
+        let mut p = Vector2::zeros();
+        for j in 0..R {
+            phi += q1[j];
+            let (s, c) = phi.sin_cos();
+            p += Vector2::new(c, s) * self.lengths[j];
+        }
+        (phi, p)
+    }
+
+    /// For the end of link n-1 at `p`: `(base, kappa)` with the last link's
+    /// absolute angle `base + branch * acos(kappa)`.
+    fn reach(&self, p: &Vector2<f64>) -> (f64, f64) {
+        let ln = self.lengths[N - 1];
+        match self.curve {
+            Curve::Line {
+                normal_angle,
+                offset,
+            } => {
+                let a = Vector2::new(normal_angle.cos(), normal_angle.sin());
+                (normal_angle, (offset - a.dot(p)) / ln)
+            }
+            Curve::Circle { center, radius } => {
+                let w = p - Vector2::new(center[0], center[1]);
+                let nw = w.norm();
+                (
+                    w[1].atan2(w[0]),
+                    (radius * radius - nw * nw - ln * ln) / (2.0 * ln * nw),
+                )
+            }
+        }
+    }
+
+    /// The completion `q = (q1, v(q1))`.
+    pub fn complete(&self, q1: &SVector<f64, R>) -> Result<SVector<f64, N>> {
+        let (phi_prev, p_prev) = self.partial_chain(q1);
+        let (base, kappa) = self.reach(&p_prev);
+        if !(kappa.abs() < 1.0) {
+            return Err(Error::Singular {
+                matrix: "dh/dq_n (the last link cannot reach the curve, or is tangent to it)",
+                t: f64::NAN,
+            });
+        }
+        let phi_n = base + self.branch * kappa.acos();
+        let mut qn = wrap(phi_n - phi_prev - self.reference) + self.reference;
+        if !qn.is_finite() {
+            qn = f64::NAN;
+        }
+        Ok(SVector::from_fn(|i, _| if i < R { q1[i] } else { qn }))
+    }
+
+    /// `h(q)` (m for a line, m^2 for a circle).
+    pub fn h(&self, q: &SVector<f64, N>) -> f64 {
+        let p = self.end_point(q);
+        match self.curve {
+            Curve::Line {
+                normal_angle,
+                offset,
+            } => normal_angle.cos() * p[0] + normal_angle.sin() * p[1] - offset,
+            Curve::Circle { center, radius } => {
+                (p - Vector2::new(center[0], center[1])).norm_squared() - radius * radius
+            }
+        }
+    }
+
+    /// End point of link `N` (m).
+    pub fn end_point(&self, q: &SVector<f64, N>) -> Vector2<f64> {
+        let ch = self.chain(q);
+        (0..N)
+            .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
+            .sum()
+    }
+
+    fn chain(&self, q: &SVector<f64, N>) -> Chain<N> {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let mut phi = 0.0;
+        for j in 0..N {
+            phi += q[j];
+            (s[j], c[j]) = phi.sin_cos();
+        }
+        Chain { s, c }
+    }
+
+    /// `D(q)`, `C(q, q')`, `G(q)` of the unconstrained arm.
+    pub fn dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
+        let ch = self.chain(q);
+        let (t, u) = self.jacobians(&ch, qdot);
+        let mut d = SMatrix::<f64, N, N>::zeros();
+        let mut c = SMatrix::<f64, N, N>::zeros();
+        let mut g = SVector::<f64, N>::zeros();
+        // Point mass i moves with p_i' = sum_k T[i][k] q_k', so D = sum m_i T_i^T T_i,
+        // C = sum m_i T_i^T T_i' (then D' - 2C is skew) and G = grad of sum m_i g y_i.
+        for i in 0..N {
+            let mi = self.masses[i];
+            for k in 0..=i {
+                g[k] += mi * self.g * t[i][k][1];
+                for l in 0..=i {
+                    d[(k, l)] += mi * t[i][k].dot(&t[i][l]);
+                    c[(k, l)] += mi * t[i][k].dot(&u[i][l]);
+                }
+            }
+        }
+        (d, c, g)
+    }
+
+    /// `T[i][k] = dp_i/dq_k` and its time derivative `U[i][k]` (zero for k > i).
+    #[allow(clippy::type_complexity)]
+    fn jacobians(
+        &self,
+        ch: &Chain<N>,
+        qdot: &SVector<f64, N>,
+    ) -> ([[Vector2<f64>; N]; N], [[Vector2<f64>; N]; N]) {
+        let mut phidot = [0.0; N];
+        let mut acc = 0.0;
+        for j in 0..N {
+            acc += qdot[j];
+            phidot[j] = acc;
+        }
+        let mut t = [[Vector2::zeros(); N]; N];
+        let mut u = [[Vector2::zeros(); N]; N];
+        for i in 0..N {
+            // suffix sums over links k..=i
+            let mut ts = Vector2::zeros();
+            let mut us = Vector2::zeros();
+            for k in (0..=i).rev() {
+                let l = self.lengths[k];
+                ts += Vector2::new(-ch.s[k], ch.c[k]) * l;
+                us += Vector2::new(-ch.c[k], -ch.s[k]) * (l * phidot[k]);
+                t[i][k] = ts;
+                u[i][k] = us;
+            }
+        }
+        (t, u)
+    }
+
+    /// `J = dh/dq` and its time derivative `J'` at `(q, q')`.
+    pub fn constraint_jacobian(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
+        let ch = self.chain(q);
+        let (t, u) = self.jacobians(&ch, qdot);
+        let tn = &t[N - 1];
+        let un = &u[N - 1];
+        match self.curve {
+            Curve::Line { normal_angle, .. } => {
+                let a = Vector2::new(normal_angle.cos(), normal_angle.sin());
+                (
+                    SMatrix::from_fn(|_, k| a.dot(&tn[k])),
+                    SMatrix::from_fn(|_, k| a.dot(&un[k])),
+                )
+            }
+            Curve::Circle { center, .. } => {
+                let p = self.end_point(q);
+                let w = p - Vector2::new(center[0], center[1]);
+                let pdot: Vector2<f64> = (0..N).map(|k| tn[k] * qdot[k]).sum();
+                (
+                    SMatrix::from_fn(|_, k| 2.0 * w.dot(&tn[k])),
+                    SMatrix::from_fn(|_, k| 2.0 * (pdot.dot(&tn[k]) + w.dot(&un[k]))),
+                )
+            }
+        }
+    }
+}
+
+/// `x` wrapped into `(-pi, pi]`.
+fn wrap(x: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let y = x - tau * (x / tau).round();
+    if y <= -std::f64::consts::PI {
+        y + tau
+    } else {
+        y
+    }
+}
+
+impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    fn evaluate(&self, q1: &SVector<f64, R>, nu: &SVector<f64, R>) -> Result<Terms<N, N, R, 1>> {
+        let q = self.complete(q1)?;
+        let (j, _) = self.constraint_jacobian(&q, &SVector::zeros());
+        let jn = j[(0, N - 1)];
+        if !(jn.abs() > 1e-12 * j.norm()) {
+            return Err(Error::Singular {
+                matrix: "dh/dq_n",
+                t: f64::NAN,
+            });
+        }
+        // L = [I; -J_1 / J_n]: q' = L q1' and J L = 0.
+        let w = SMatrix::<f64, N, R>::from_fn(|i, k| match (i < R, i == k) {
+            (true, true) => 1.0,
+            (true, false) => 0.0,
+            (false, _) => -j[(0, k)] / jn,
+        });
+        let qdot = w * nu;
+        let (_, jdot) = self.constraint_jacobian(&q, &qdot);
+        let jdn = jdot[(0, N - 1)];
+        let w_dot = SMatrix::<f64, N, R>::from_fn(|i, k| {
+            if i < R {
+                0.0
+            } else {
+                -(jdot[(0, k)] * jn - j[(0, k)] * jdn) / (jn * jn)
+            }
+        });
+        let (d, c, g) = self.dynamics(&q, &qdot);
+        Ok(Terms {
+            q,
+            qdot,
+            d,
+            c,
+            g,
+            b: SMatrix::identity(),
+            j,
+            w,
+            w_dot,
+            y: *q1,
+            nu: *nu,
+        })
+    }
+
+    fn position_rate(&self, _terms: &Terms<N, N, R, 1>, nu: &SVector<f64, R>) -> SVector<f64, R> {
+        *nu
+    }
+
+    fn reduce(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
+        let q1 = SVector::<f64, R>::from_fn(|i, _| q[i]);
+        let nu = SVector::<f64, R>::from_fn(|i, _| qdot[i]);
+        let h = self.h(q);
+        let done = self.complete(&q1).map_err(|_| {
+            Error::config(
+                "plant.q0",
+                "the last link cannot reach the curve from this q0",
+            )
+        })?;
+        if !(h.abs() <= INITIAL_STATE_TOL) || !((done[N - 1] - q[N - 1]).abs() <= INITIAL_STATE_TOL)
+        {
+            return Err(Error::config(
+                "plant.q0",
+                format!("is off the constraint: h(q0) = {h:e}"),
+            ));
+        }
+        let (j, _) = self.constraint_jacobian(q, &SVector::zeros());
+        let jq = (j * qdot)[0];
+        if !(jq.abs() <= INITIAL_STATE_TOL) {
+            return Err(Error::config(
+                "plant.qdot0",
+                format!("is off the constraint: J q0' = {jq:e}"),
+            ));
+        }
+        Ok((q1, nu))
+    }
+
+    fn residual(&self, terms: &Terms<N, N, R, 1>) -> f64 {
+        self.h(&terms.q).abs() + (terms.j * terms.qdot).norm()
+    }
+}

@@ -1,0 +1,233 @@
+//! Nonholonomic vehicles on the plane, both Chaplygin systems the paper
+//! names: the wheeled trolley of section V-B and the knife edge.
+//!
+//! Both have `q = [x, y, theta]`, `D = diag(m, m, I)`, `C = 0`, `G = 0`, one
+//! velocity constraint, and outputs `z = [one coordinate, theta]` with
+//! `q' = H(q) z'`. `H` carries `tan theta` (or `tan phi`), so the reduction
+//! breaks down where the heading is perpendicular to the tracked
+//! coordinate; there `evaluate` fails with a singular-matrix error.
+
+use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::error::{Error, Result};
+use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
+
+/// `|cos theta|` below which `H` is taken as singular.
+pub const HEADING_TOL: f64 = 1e-9;
+
+/// The rigid trolley of section V-B, after its reference [3]:
+/// `m x'' = lambda cos theta - (tau1 + tau2) sin theta / P`,
+/// `m y'' = lambda sin theta + (tau1 + tau2) cos theta / P`,
+/// `I theta'' = L (tau1 - tau2) / P`; constraint `x' cos theta + y' sin theta = 0`,
+/// outputs `z = [y, theta]`, `H = [[-tan theta, 0], [1, 0], [0, 1]]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trolley {
+    /// Mass (kg); paper: 0.5.
+    pub m: f64,
+    /// Moment of inertia about the vertical axis (kg m^2); paper: 0.5.
+    pub inertia: f64,
+    /// Wheel radius `P` (m); paper: 1.
+    pub wheel_radius: f64,
+    /// Half the distance between the wheels `L` (m); paper: 1.
+    pub half_width: f64,
+}
+
+/// A knife edge in point contact with the plane: it moves only along its
+/// heading `phi`, pushed by a force `u1` along the heading and turned by a
+/// torque `u2`. Constraint `x' sin phi - y' cos phi = 0`, outputs
+/// `z = [x, phi]`, `H = [[1, 0], [tan phi, 0], [0, 1]]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KnifeEdge {
+    /// Mass (kg).
+    pub m: f64,
+    /// Moment of inertia about the contact point (kg m^2).
+    pub inertia: f64,
+}
+
+fn heading(theta: f64, t_name: &'static str) -> Result<(f64, f64)> {
+    let (s, c) = theta.sin_cos();
+    if c.abs() < HEADING_TOL {
+        return Err(Error::Singular {
+            matrix: t_name,
+            t: f64::NAN,
+        });
+    }
+    Ok((s, c))
+}
+
+fn inertia(m: f64, i: f64) -> Matrix3<f64> {
+    Matrix3::from_diagonal(&Vector3::new(m, m, i))
+}
+
+impl Plant<3, 2, 2, 1, 3> for Trolley {
+    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
+
+    fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
+        let (s, c) = heading(q[2], "H^T B (tan theta at theta = +-pi/2)")?;
+        let tan = s / c;
+        let w = Matrix3x2::new(-tan, 0.0, 1.0, 0.0, 0.0, 1.0);
+        // d/dt tan theta = theta' / cos^2 theta
+        let w_dot = Matrix3x2::new(-nu[1] / (c * c), 0.0, 0.0, 0.0, 0.0, 0.0);
+        let (p, l) = (self.wheel_radius, self.half_width);
+        let b = Matrix3x2::new(-s / p, -s / p, c / p, c / p, l / p, -l / p);
+        Ok(Terms {
+            q: *q,
+            qdot: w * nu,
+            d: inertia(self.m, self.inertia),
+            c: Matrix3::zeros(),
+            g: Vector3::zeros(),
+            b,
+            j: Matrix1x3::new(c, s, 0.0),
+            w,
+            w_dot,
+            y: Vector2::new(q[1], q[2]),
+            nu: *nu,
+        })
+    }
+
+    fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {
+        terms.w * nu
+    }
+
+    fn reduce(
+        &self,
+        q: &Vector3<f64>,
+        qdot: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
+        reduce_vehicle(
+            q,
+            qdot,
+            Matrix1x3::new(q[2].cos(), q[2].sin(), 0.0),
+            Vector2::new(qdot[1], qdot[2]),
+        )
+    }
+
+    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> f64 {
+        (terms.j * terms.qdot).norm()
+    }
+}
+
+impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
+    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
+
+    fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
+        let (s, c) = heading(q[2], "H^T B (tan phi at phi = +-pi/2)")?;
+        let tan = s / c;
+        let w = Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0);
+        let w_dot = Matrix3x2::new(0.0, 0.0, nu[1] / (c * c), 0.0, 0.0, 0.0);
+        Ok(Terms {
+            q: *q,
+            qdot: w * nu,
+            d: inertia(self.m, self.inertia),
+            c: Matrix3::zeros(),
+            g: Vector3::zeros(),
+            b: Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0),
+            j: Matrix1x3::new(s, -c, 0.0),
+            w,
+            w_dot,
+            y: Vector2::new(q[0], q[2]),
+            nu: *nu,
+        })
+    }
+
+    fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {
+        terms.w * nu
+    }
+
+    fn reduce(
+        &self,
+        q: &Vector3<f64>,
+        qdot: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
+        reduce_vehicle(
+            q,
+            qdot,
+            Matrix1x3::new(q[2].sin(), -q[2].cos(), 0.0),
+            Vector2::new(qdot[0], qdot[2]),
+        )
+    }
+
+    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> f64 {
+        (terms.j * terms.qdot).norm()
+    }
+}
+
+fn reduce_vehicle(
+    q: &Vector3<f64>,
+    qdot: &Vector3<f64>,
+    j: Matrix1x3<f64>,
+    nu: Vector2<f64>,
+) -> Result<(Vector3<f64>, Vector2<f64>)> {
+    if q[2].cos().abs() < HEADING_TOL {
+        return Err(Error::config(
+            "plant.q0",
+            format!(
+                "heading {} is where H (tan) is singular; start away from +-pi/2",
+                q[2]
+            ),
+        ));
+    }
+    let jq = (j * qdot)[0];
+    if !(jq.abs() <= INITIAL_STATE_TOL) {
+        return Err(Error::config(
+            "plant.qdot0",
+            format!(
+                "[{}, {}, {}] is off the constraint: J q0' = {jq:e}",
+                qdot[0], qdot[1], qdot[2]
+            ),
+        ));
+    }
+    Ok((*q, nu))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trolley() -> Trolley {
+        Trolley {
+            m: 0.5,
+            inertia: 0.5,
+            wheel_radius: 1.0,
+            half_width: 1.0,
+        }
+    }
+
+    #[test]
+    fn h_spans_the_null_space_of_j_and_w_dot_is_the_derivative() {
+        let q = Vector3::new(0.3, -1.0, 0.6);
+        let nu = Vector2::new(0.7, -1.3);
+        for terms in [
+            trolley().evaluate(&q, &nu).unwrap(),
+            KnifeEdge {
+                m: 1.0,
+                inertia: 0.2,
+            }
+            .evaluate(&q, &nu)
+            .unwrap(),
+        ] {
+            assert!((terms.j * terms.w).norm() < 1e-15);
+            let eps = 1e-6;
+            let qp = q + terms.qdot * eps;
+            let qm = q - terms.qdot * eps;
+            let wp = trolley_or_knife_w(&terms, &qp);
+            let wm = trolley_or_knife_w(&terms, &qm);
+            assert!(((wp - wm) / (2.0 * eps) - terms.w_dot).norm() < 1e-7);
+        }
+    }
+
+    fn trolley_or_knife_w(terms: &Terms<3, 2, 2, 1>, q: &Vector3<f64>) -> Matrix3x2<f64> {
+        let tan = q[2].tan();
+        if terms.w[(0, 0)] == 1.0 {
+            Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0)
+        } else {
+            Matrix3x2::new(-tan, 0.0, 1.0, 0.0, 0.0, 1.0)
+        }
+    }
+
+    #[test]
+    fn singular_heading_is_an_error() {
+        let q = Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let err = trolley().evaluate(&q, &Vector2::zeros()).unwrap_err();
+        assert!(matches!(err, Error::Singular { .. }), "{err}");
+    }
+}

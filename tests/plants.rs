@@ -1,0 +1,272 @@
+//! Every plant against an independent computation of its dynamics, at random
+//! states: the completion, `J W = 0`, `D` from the kinetic energy, `C q'` and
+//! `G` from Lagrange's equations by finite differences, Property 4, and the
+//! reduced solve against the full constrained (KKT) equations of (1).
+
+use motionforce::plant::{
+    constrained_motion, Curve, KnifeEdge, NLinkArm, Plant, Terms, Trolley, TwoLink, TwoLinkCircle,
+};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector1};
+use proptest::prelude::*;
+
+/// Point-mass positions of an n-link arm, written out from the geometry.
+fn positions<const N: usize>(lengths: &[f64; N], q: &SVector<f64, N>) -> Vec<[f64; 2]> {
+    let (mut phi, mut x, mut y) = (0.0, 0.0, 0.0);
+    (0..N)
+        .map(|i| {
+            phi += q[i];
+            x += lengths[i] * phi.cos();
+            y += lengths[i] * phi.sin();
+            [x, y]
+        })
+        .collect()
+}
+
+/// `D` from the kinetic energy `T = sum m_i |p_i'|^2 / 2`, with `p_i'` by
+/// central differences of the positions.
+fn energy_inertia<const N: usize>(
+    masses: &[f64; N],
+    lengths: &[f64; N],
+    q: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    let eps = 1e-6;
+    let ke = |v: &SVector<f64, N>| -> f64 {
+        let p = positions(lengths, &(q + v * eps));
+        let m = positions(lengths, &(q - v * eps));
+        (0..N)
+            .map(|i| {
+                0.5 * masses[i] * ((p[i][0] - m[i][0]).powi(2) + (p[i][1] - m[i][1]).powi(2))
+                    / (4.0 * eps * eps)
+            })
+            .sum()
+    };
+    let e = |k: usize| SVector::<f64, N>::from_fn(|i, _| f64::from(u8::from(i == k)));
+    SMatrix::from_fn(|k, l| {
+        if k == l {
+            2.0 * ke(&e(k))
+        } else {
+            ke(&(e(k) + e(l))) - ke(&e(k)) - ke(&e(l))
+        }
+    })
+}
+
+fn check_lagrange<const N: usize, const R: usize>(
+    arm: &NLinkArm<N, R>,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    let (d, c, g) = arm.dynamics(q, qd);
+    let de = energy_inertia(&arm.masses, &arm.lengths, q);
+    assert!((d - de).amax() < 1e-5 * d.amax(), "D {d} vs energy {de}");
+    assert!(motionforce::linalg::sym_eigenvalues(&d)[0] > 0.0);
+    // Lagrange: C q' = D' q' - grad_q (q'^T D q') / 2, and G = grad_q V.
+    let eps = 1e-6;
+    let ddot =
+        (arm.dynamics(&(q + qd * eps), qd).0 - arm.dynamics(&(q - qd * eps), qd).0) / (2.0 * eps);
+    let mut grad = SVector::<f64, N>::zeros();
+    let mut gpot = SVector::<f64, N>::zeros();
+    let pot = |qq: &SVector<f64, N>| -> f64 {
+        positions(&arm.lengths, qq)
+            .iter()
+            .zip(arm.masses)
+            .map(|(p, m)| m * arm.g * p[1])
+            .sum()
+    };
+    for k in 0..N {
+        let mut dq = SVector::<f64, N>::zeros();
+        dq[k] = eps;
+        let kin = |qq: &SVector<f64, N>| qd.dot(&(arm.dynamics(qq, qd).0 * qd));
+        grad[k] = (kin(&(q + dq)) - kin(&(q - dq))) / (2.0 * eps);
+        gpot[k] = (pot(&(q + dq)) - pot(&(q - dq))) / (2.0 * eps);
+    }
+    let cq = ddot * qd - grad * 0.5;
+    assert!(
+        (c * qd - cq).amax() < 1e-5 * (1.0 + cq.amax()),
+        "C q' {} vs {}",
+        c * qd,
+        cq
+    );
+    assert!((g - gpot).amax() < 1e-5 * (1.0 + g.amax()));
+    // Property 4 (unreduced): D' - 2C is skew.
+    let n = ddot - c * 2.0;
+    assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
+}
+
+/// The reduced solve against the full constrained equations
+/// `[D, -J^T; J, 0] [q''; lambda] = [tau - C q' - G; -J' q']`, solved densely.
+fn check_kkt<const N: usize, const M: usize, const R: usize, const C: usize>(
+    terms: &Terms<N, M, R, C>,
+    jdot_qdot: SVector<f64, C>,
+    tau: &SVector<f64, M>,
+) {
+    let f = terms.b * tau;
+    let (nu_dot, lam) = constrained_motion(terms, &f, &SVector::repeat(1.0)).unwrap();
+    let qdd = terms.w * nu_dot + terms.w_dot * terms.nu;
+    let mut a = DMatrix::<f64>::zeros(N + C, N + C);
+    let mut rhs = DVector::<f64>::zeros(N + C);
+    a.view_mut((0, 0), (N, N)).copy_from(&terms.d);
+    a.view_mut((0, N), (N, C))
+        .copy_from(&(-terms.j.transpose()));
+    a.view_mut((N, 0), (C, N)).copy_from(&terms.j);
+    rhs.rows_mut(0, N)
+        .copy_from(&(f - terms.c * terms.qdot - terms.g));
+    rhs.rows_mut(N, C).copy_from(&(-jdot_qdot));
+    let x = a.lu().solve(&rhs).unwrap();
+    let scale = 1.0 + qdd.amax() + lam.amax();
+    assert!(
+        (qdd - x.rows(0, N)).amax() < 1e-9 * scale,
+        "q'' {qdd} vs KKT {}",
+        x.rows(0, N)
+    );
+    assert!((lam - x.rows(N, C)).amax() < 1e-9 * scale);
+    assert!((terms.j * terms.w).amax() < 1e-12 * (1.0 + terms.j.amax() * terms.w.amax()));
+}
+
+fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) {
+    let q = SVector::<f64, N>::from_fn(|i, _| seed[i] * 2.0);
+    let qd = SVector::<f64, N>::from_fn(|i, _| seed[N + i] * 3.0);
+    let masses: [f64; N] = std::array::from_fn(|i| 0.5 + seed[2 * N + i].abs());
+    let lengths: [f64; N] = std::array::from_fn(|i| 0.4 + seed[3 * N + i].abs());
+    let p = positions(&lengths, &q)[N - 1];
+    let tau = SVector::<f64, N>::from_fn(|i, _| 5.0 * seed[4 * N + i]);
+    check_lagrange(
+        &NLinkArm::<N, R>::new(
+            masses,
+            lengths,
+            9.81,
+            Curve::Line {
+                normal_angle: 0.0,
+                offset: 0.0,
+            },
+            q.as_slice(),
+        )
+        .unwrap(),
+        &q,
+        &qd,
+    );
+    // Curves through the end point, so q lies on them.
+    let angle = seed[5 * N] * 3.0;
+    let center = [p[0] + seed[5 * N + 1], p[1] + seed[5 * N + 2]];
+    let radius = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+    for curve in [
+        Curve::Line {
+            normal_angle: angle,
+            offset: angle.cos() * p[0] + angle.sin() * p[1],
+        },
+        Curve::Circle { center, radius },
+    ] {
+        let arm = NLinkArm::<N, R>::new(masses, lengths, 9.81, curve, q.as_slice()).unwrap();
+        let q1 = SVector::<f64, R>::from_fn(|i, _| q[i]);
+        let nu = SVector::<f64, R>::from_fn(|i, _| qd[i]);
+        let Ok(terms) = arm.evaluate(&q1, &nu) else {
+            continue;
+        };
+        // Near a tangent last link (dh/dq_n -> 0) L and L' blow up and the
+        // finite differences below lose their digits: test well-posed states.
+        if terms.j[(0, N - 1)].abs() < 0.1 * terms.j.norm() {
+            continue;
+        }
+        assert!((terms.q - q).amax() < 1e-9, "completion {} vs {q}", terms.q);
+        assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
+        assert!(arm.residual(&terms) < 1e-11 * (1.0 + radius * radius) * (1.0 + qd.amax()));
+        let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
+        check_kkt(&terms, jdot * terms.qdot, &tau);
+        // L' is the time derivative of L along the motion.
+        let eps = 1e-6;
+        let wp = arm.evaluate(&(q1 + nu * eps), &nu).unwrap().w;
+        let wm = arm.evaluate(&(q1 - nu * eps), &nu).unwrap().w;
+        assert!(
+            ((wp - wm) / (2.0 * eps) - terms.w_dot).amax() < 1e-5 * (1.0 + terms.w_dot.amax()),
+            "{curve:?} N={N}: fd {} vs {}",
+            (wp - wm) / (2.0 * eps),
+            terms.w_dot
+        );
+    }
+}
+
+fn unit() -> impl Strategy<Value = f64> {
+    -1.0f64..1.0
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn nlink_arms_match_an_independent_model(seed in proptest::collection::vec(unit(), 40)) {
+        nlink_case::<2, 1>(&seed);
+        nlink_case::<3, 2>(&seed);
+        nlink_case::<4, 3>(&seed);
+        nlink_case::<5, 4>(&seed);
+        nlink_case::<6, 5>(&seed);
+    }
+
+    #[test]
+    fn vehicles_match_the_full_equations(seed in proptest::collection::vec(unit(), 8)) {
+        let q = SVector::<f64, 3>::new(seed[0], seed[1], seed[2] * 1.4);
+        let nu = SVector::<f64, 2>::new(seed[3] * 2.0, seed[4] * 2.0);
+        let tau = SVector::<f64, 2>::new(seed[5], seed[6]);
+        let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
+        let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
+        for terms in [trolley.evaluate(&q, &nu).unwrap(), knife.evaluate(&q, &nu).unwrap()] {
+            // J' q' for J = [cos t, sin t, 0] or [sin t, -cos t, 0]: d/dt along theta
+            let th = q[2];
+            let jdot = if terms.j[(0, 0)] == th.cos() {
+                SMatrix::<f64, 1, 3>::new(-th.sin(), th.cos(), 0.0) * nu[1]
+            } else {
+                SMatrix::<f64, 1, 3>::new(th.cos(), th.sin(), 0.0) * nu[1]
+            };
+            check_kkt(&terms, jdot * terms.qdot, &tau);
+            // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
+            let eps = 1e-6;
+            let dh = |qq: &SVector<f64, 3>, t: &Terms<3, 2, 2, 1>| -> SMatrix<f64, 2, 2> {
+                let w = if t.w[(0, 0)] == 1.0 {
+                    SMatrix::<f64, 3, 2>::new(1.0, 0.0, qq[2].tan(), 0.0, 0.0, 1.0)
+                } else {
+                    SMatrix::<f64, 3, 2>::new(-qq[2].tan(), 0.0, 1.0, 0.0, 0.0, 1.0)
+                };
+                w.transpose() * t.d * w
+            };
+            let dh_dot = (dh(&(q + terms.qdot * eps), &terms) - dh(&(q - terms.qdot * eps), &terms)) / (2.0 * eps);
+            let c2 = terms.d * terms.w_dot + terms.c * terms.w;
+            let n = dh_dot - terms.w.transpose() * c2 * 2.0;
+            prop_assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
+        }
+    }
+}
+
+#[test]
+fn two_link_nlink_is_the_paper_arm() {
+    let arm = TwoLink {
+        m1: 1.0,
+        m2: 2.0,
+        l1: 1.0,
+        l2: 1.0,
+        g: 9.8,
+    };
+    let paper = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
+    let q0 = [0.3, std::f64::consts::FRAC_PI_2];
+    let general = NLinkArm::<2, 1>::new(
+        [1.0, 2.0],
+        [1.0, 1.0],
+        9.8,
+        Curve::Circle {
+            center: [0.0, 0.0],
+            radius: 2f64.sqrt(),
+        },
+        &q0,
+    )
+    .unwrap();
+    for (q1, v) in [(0.3, 0.0), (-1.2, 0.7), (2.5, -3.0)] {
+        let a = paper.evaluate(&Vector1::new(q1), &Vector1::new(v)).unwrap();
+        let b = general
+            .evaluate(&Vector1::new(q1), &Vector1::new(v))
+            .unwrap();
+        for (x, y) in [(a.q, b.q), (a.qdot, b.qdot), (a.g, b.g)] {
+            assert!((x - y).amax() < 1e-13, "{x} vs {y}");
+        }
+        assert!((a.d - b.d).amax() < 1e-13 && (a.c - b.c).amax() < 1e-13);
+        assert!((a.w - b.w).amax() < 1e-13 && b.w_dot.amax() < 1e-13);
+        // J differs by its scale only: the circle's h is the same polynomial.
+        assert!((a.j - b.j).amax() < 1e-13, "{} vs {}", a.j, b.j);
+    }
+}
