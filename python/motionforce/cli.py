@@ -29,13 +29,15 @@ def _windows(duration: float) -> list[tuple[float, float]]:
     return [(float(edges[i]), float(edges[i + 1])) for i in range(3)]
 
 
-def summary(result: Result, duration: float) -> str:
-    """A short report: max |e| and max |e_lambda| per third of the run, max |tau|."""
+def summary(result: Result, duration: float, holonomic: bool = True) -> str:
+    """A short report per third of the run: max |e|, max |e_lambda| (holonomic) or
+    max |lambda| (nonholonomic, whose force is not controlled), max |tau|."""
     lines = []
+    force, label = ("e_lam", "e_lambda") if holonomic else ("lam", "lambda")
     for t0, t1 in _windows(duration):
         lines.append(
             f"  t in [{t0:g}, {t1:g}] s: max|e| = {result.max_abs('e', t0, t1):.3e}, "
-            f"max|e_lambda| = {result.max_abs('e_lam', t0, t1):.3e}, "
+            f"max|{label}| = {result.max_abs(force, t0, t1):.3e}, "
             f"max|tau| = {result.max_abs('tau', t0, t1):.3e}"
         )
     lines.append(f"  max constraint residual = {float(np.max(result.residual)):.2e}")
@@ -58,7 +60,8 @@ def _run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
     print(f"{args.scenario}: {len(result)} rows, {cfg.duration:g} s simulated in {wall:.3f} s")
     if len(result):
-        print(summary(result, float(result.t[-1]) if failure else cfg.duration))
+        end = float(result.t[-1]) if failure else cfg.duration
+        print(summary(result, end, cfg.holonomic))
     if args.out:
         print(f"wrote {result.save(args.out)}")
     if args.plot:

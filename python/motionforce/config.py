@@ -33,12 +33,16 @@ from . import _core
 from .errors import ConfigError
 
 __all__ = [
+    "NONHOLONOMIC",
     "Config",
     "Controller",
     "Disturbance",
     "PlantConfig",
     "Reference",
     "Schedule",
+    "KnifeEdge",
+    "NLinkArm",
+    "Trolley",
     "TwoLinkCircle",
     "PLANTS",
 ]
@@ -86,11 +90,86 @@ class TwoLinkCircle:
     """Initial joint velocities (rad/s), on the constraint (q2' = 0). Default 0."""
 
 
-PlantConfig = TwoLinkCircle
+@dataclass
+class Trolley:
+    """The paper's wheeled trolley (section V-B): q = [x, y, theta], it cannot slide
+    sideways (x' cos theta + y' sin theta = 0); outputs z = [y, theta]. Torques
+    tau1, tau2 of the two wheel motors. Nonholonomic: no force control."""
+
+    kind: str = "trolley"
+    m: float = 0.5
+    """Mass (kg). Default 0.5."""
+    inertia: float = 0.5
+    """Moment of inertia about the vertical axis (kg m^2). Default 0.5."""
+    wheel_radius: float = 1.0
+    """Wheel radius P (m). Default 1."""
+    half_width: float = 1.0
+    """Half the distance between the wheels, L (m). Default 1."""
+    q0: list[float] = field(default_factory=lambda: [0.0, 4.0, 0.785])
+    """Initial [x, y, theta] (m, m, rad). Default [0, 4, 0.785]."""
+    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Initial velocities, on the constraint. Default 0."""
+
+
+@dataclass
+class KnifeEdge:
+    """A knife edge on the plane: q = [x, y, phi], it moves only along its heading
+    (x' sin phi - y' cos phi = 0); outputs z = [x, phi]; inputs: a force along the
+    heading (N) and a torque (N m)."""
+
+    kind: str = "knife-edge"
+    m: float = 1.0
+    """Mass (kg). Default 1."""
+    inertia: float = 0.2
+    """Moment of inertia about the contact point (kg m^2). Default 0.2."""
+    q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.3])
+    """Initial [x, y, phi] (m, m, rad). Default [0, 0, 0.3]."""
+    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Initial velocities, on the constraint. Default 0."""
+
+
+@dataclass
+class NLinkArm:
+    """An n-link planar arm (n = 2..6) in a vertical plane, point masses at the link
+    ends, its end effector held on a line or a circle. Tracked: the first n-1 joints;
+    the last follows from the constraint."""
+
+    kind: str = "n-link-arm"
+    masses: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    """Point mass at the end of each link (kg); n entries."""
+    lengths: list[float] = field(default_factory=lambda: [0.6, 0.6, 0.6])
+    """Link lengths (m); n entries."""
+    g: float = 9.8
+    """Gravitational acceleration (m/s^2), along -y. Default 9.8."""
+    curve: str = "line"
+    """``line`` (n . p = offset) or ``circle`` (|p - center| = radius). Default ``line``."""
+    normal_angle: float = 0.0
+    """Line: direction of its normal (rad). Default 0 (a vertical wall)."""
+    offset: float = 1.2
+    """Line: signed distance from the base (m). Default 1.2."""
+    center: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    """Circle: centre (m)."""
+    radius: float = 1.0
+    """Circle: radius (m). Default 1."""
+    q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Initial joint angles (rad), on the constraint."""
+    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    """Initial joint velocities (rad/s), on the constraint."""
+
+
+PlantConfig = Union[TwoLinkCircle, Trolley, KnifeEdge, NLinkArm]
 """Any plant configuration; the ``kind`` key selects the class."""
 
-PLANTS: dict[str, type] = {"two-link-circle": TwoLinkCircle}
+PLANTS: dict[str, type] = {
+    "two-link-circle": TwoLinkCircle,
+    "trolley": Trolley,
+    "knife-edge": KnifeEdge,
+    "n-link-arm": NLinkArm,
+}
 """Plant configuration classes by ``kind``."""
+
+NONHOLONOMIC = frozenset({"trolley", "knife-edge"})
+"""The plant kinds with a nonholonomic constraint."""
 
 
 @dataclass
@@ -227,6 +306,11 @@ class Config:
         """Writes the configuration as TOML."""
         Path(path).write_text(self.to_toml())
 
+    @property
+    def holonomic(self) -> bool:
+        """Whether the plant's constraint is holonomic (its force is controlled)."""
+        return self.plant.kind not in NONHOLONOMIC
+
     def validate(self) -> Config:
         """Checks every value in the core, without running; returns ``self``."""
         _core.validate(self.to_json())
@@ -299,7 +383,17 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             raise ConfigError.at(path, f"expected a list, got {value!r}")
         return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]
     if origin in (Union, types.UnionType):
-        raise TypeError(f"unsupported union at {path}")
+        # the plant: a tagged union, selected by its ``kind`` key
+        members = typing.get_args(tp)
+        if isinstance(value, members):
+            return value
+        if not isinstance(value, dict):
+            raise ConfigError.at(path, f"expected a table, got {value!r}")
+        kind = value.get("kind", "two-link-circle")
+        if kind not in PLANTS:
+            known = ", ".join(sorted(PLANTS))
+            raise ConfigError.at(f"{path}.kind", f"unknown plant {kind!r}; known: {known}")
+        return _build(PLANTS[kind], value, path)
     if dataclasses.is_dataclass(tp):
         if isinstance(value, typing.cast(type, tp)):
             return value
@@ -310,13 +404,6 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
 
 
 def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
-    if prefix == "plant" or cls is TwoLinkCircle:
-        kind = data.get("kind", "two-link-circle")
-        if kind not in PLANTS:
-            raise ConfigError.at(
-                f"{prefix}.kind", f"unknown plant {kind!r}; known: {', '.join(sorted(PLANTS))}"
-            )
-        cls = PLANTS[kind]
     hints = typing.get_type_hints(cls)
     names = {f.name for f in dataclasses.fields(cls)}
     for key in data:

@@ -21,9 +21,62 @@ def _pyplot() -> Any:
 
 
 def plot(result: Result, path: str | Path | None = None, title: str | None = None) -> Any:
+    """The paper's figures for the result's plant: :func:`plot_holonomic` or
+    :func:`plot_nonholonomic`. Writes ``path`` if given; returns the figure."""
+    cfg = result.config
+    if cfg is not None and not cfg.holonomic:
+        return plot_nonholonomic(result, path, title)
+    return plot_holonomic(result, path, title)
+
+
+def plot_nonholonomic(
+    result: Result, path: str | Path | None = None, title: str | None = None
+) -> Any:
+    """Outputs z against the desired ones (Fig. 4), the torques (Fig. 5), the x-y
+    path and the constraint force lambda."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), constrained_layout=True)
+    t = result.t
+    names = ["y", r"\theta"]
+    if result.config is not None and result.config.plant.kind == "knife-edge":
+        names = ["x", r"\phi"]
+    ax = axes[0, 0]
+    for i in range(result.desired.shape[1]):
+        (line,) = ax.plot(t, result.e[:, i] + result.desired[:, i], label=f"${names[i]}$")
+        ax.plot(
+            t, result.desired[:, i], "--", color=line.get_color(), lw=1, label=f"${names[i]}_d$"
+        )
+    ax.set_title("outputs z (Fig. 4)")
+    ax.set_xlabel("t (s)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[0, 1]
+    for i in range(result.tau.shape[1]):
+        ax.plot(t, result.tau[:, i], lw=0.8, label=f"$\\tau_{i + 1}$")
+    ax.set_title("control torques (Fig. 5)")
+    ax.set_xlabel("t (s)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[1, 0]
+    ax.plot(result.q[:, 0], result.q[:, 1])
+    ax.plot(result.q[0, 0], result.q[0, 1], "o", label="start")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("path")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[1, 1]
+    ax.plot(t, result.lam[:, 0])
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("N")
+    ax.set_title(r"constraint force $\lambda$")
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def plot_holonomic(result: Result, path: str | Path | None = None, title: str | None = None) -> Any:
     """Joint responses against the desired ones (Fig. 1), the tracking error, the
-    force error e_lambda (Fig. 2) and the torques (Fig. 3). Writes ``path`` if
-    given; returns the matplotlib figure."""
+    force error e_lambda (Fig. 2) and the torques (Fig. 3)."""
     plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, constrained_layout=True)
     t = result.t

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
-pub const HEADING_TOL: f64 = 1e-9;
+pub const HEADING_TOL: f64 = 1e-3;
 
 /// The rigid trolley of section V-B, after its reference [3]:
 /// `m x'' = lambda cos theta - (tau1 + tau2) sin theta / P`,

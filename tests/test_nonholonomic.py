@@ -1,0 +1,151 @@
+"""The trolley and the knife edge, controllers (14) and (20)-(21); the n-link arm."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import disturbance_at
+from test_theory import readme_windows
+
+import motionforce as mf
+
+
+@pytest.fixture
+def trolley():
+    return mf.scenario("paper-nonholonomic")
+
+
+def trolley_residual_of_equation_1(cfg, r):
+    """The section V-B model written out: m x'' = lam cos th - (t1 + t2) sin th / P, ..."""
+    p = cfg.plant
+    th = r.q[:, 2]
+    u = (r.tau[:, 0] + r.tau[:, 1]) / p.wheel_radius
+    d = disturbance_at(cfg, r.t)
+    lam = r.lam[:, 0]
+    res = np.column_stack(
+        [
+            p.m * r.qddot[:, 0] + d[:, 0] - (lam * np.cos(th) - u * np.sin(th)),
+            p.m * r.qddot[:, 1] + d[:, 1] - (lam * np.sin(th) + u * np.cos(th)),
+            p.inertia * r.qddot[:, 2]
+            + d[:, 2]
+            - p.half_width / p.wheel_radius * (r.tau[:, 0] - r.tau[:, 1]),
+        ]
+    )
+    return float(np.max(np.abs(res)))
+
+
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+@pytest.mark.parametrize("integrator", ["euler", "semi-implicit-euler", "rk4"])
+def test_trolley_cannot_slide_and_lambda_satisfies_equation_1(trolley, mode, integrator):
+    cfg = trolley.replace(duration=5.0, mode=mode, integrator=integrator, record_every=25)
+    cfg.disturbance = mf.Disturbance(
+        kind="sinusoid", amplitude=[0.2, 0.1, 0.05], omega=[1.0, 2.0, 3.0], phase=[0.0, 0.5, 1.0]
+    )
+    r = mf.simulate(cfg)
+    th = r.q[:, 2]
+    slide = r.qdot[:, 0] * np.cos(th) + r.qdot[:, 1] * np.sin(th)
+    assert np.max(np.abs(slide)) < 1e-14 * (1 + np.max(np.abs(r.qdot)))
+    assert np.max(r.residual) < 1e-13
+    assert trolley_residual_of_equation_1(cfg, r) < 1e-12 * (1 + np.max(np.abs(r.tau)))
+
+
+def test_equation_1_check_catches_a_wrong_force(trolley):
+    cfg = trolley.replace(duration=1.0)
+    r = mf.simulate(cfg)
+    r.lam = r.lam + 1e-6
+    assert trolley_residual_of_equation_1(cfg, r) > 1e-7
+
+
+def theorem_2_margin(r, nu):
+    tf = np.linspace(0.0, r.t[-1], 200 * len(r.t) + 1)
+    delta = 1.0 / (1.0 + tf) ** 2
+    h = tf[1] - tf[0]
+    decay = np.exp(-nu * h)
+    integral = np.zeros_like(tf)
+    for k in range(1, len(tf)):
+        integral[k] = decay * integral[k - 1] + 0.5 * h * (decay * delta[k - 1] + delta[k])
+    bound = r.V[0] * np.exp(-nu * r.t) + np.interp(r.t, tf, integral)
+    return float(np.min(bound - r.V))
+
+
+def trolley_nu(cfg, r):
+    """nu = min over the run of lambda_min(H^T K H) / max over the run of lambda_max(D_H):
+    the constant the proof of Theorem 2 needs along this trajectory (H depends on theta)."""
+    K = np.asarray(cfg.controller.K)
+    p = cfg.plant
+    D = np.diag([p.m, p.m, p.inertia])
+    lo, hi = np.inf, 0.0
+    for th in r.q[:, 2]:
+        H = np.array([[-np.tan(th), 0.0], [1.0, 0.0], [0.0, 1.0]])
+        lo = min(lo, np.linalg.eigvalsh(H.T @ K @ H)[0])
+        hi = max(hi, np.linalg.eigvalsh(H.T @ D @ H)[-1])
+    return lo / hi
+
+
+def theorem_2_config(robust_bounds):
+    cfg = mf.scenario("paper-nonholonomic-robust").replace(duration=10.0, record_every=10)
+    amplitude = [0.3, 0.2, 0.1]
+    cfg.disturbance = mf.Disturbance(
+        kind="sinusoid", amplitude=amplitude, omega=[1.0, 3.0, 2.0], phase=[0.0, 0.0, 0.5]
+    )
+    cfg.controller.bounds = [*robust_bounds[:4], float(np.linalg.norm(amplitude))]
+    return cfg
+
+
+def test_theorem_2_lyapunov_bound_holds_with_the_readme_bounds():
+    cfg = theorem_2_config(mf.scenario("paper-nonholonomic-robust").controller.bounds)
+    r = mf.simulate(cfg)
+    nu = trolley_nu(cfg, r)
+    assert 0.05 < nu < 2.0
+    assert theorem_2_margin(r, nu) >= -1e-9
+    assert r.V[0] > 1.0 and r.V[-1] < 1e-2
+
+
+def test_theorem_2_check_fails_without_the_robust_term():
+    """With no robust term a steady push the bounds do not cover leaves s away
+    from 0, and V above the bound, which decays: the check must catch it."""
+    cfg = theorem_2_config([0.0] * 4)
+    cfg.controller.bounds = [0.0] * 5
+    cfg.disturbance = mf.Disturbance(kind="constant", amplitude=[0.0, 1.0, 0.0])
+    r = mf.simulate(cfg)
+    assert theorem_2_margin(r, trolley_nu(cfg, r)) < -1e-3
+
+
+WINDOWS = [(0, 5), (5, 10), (10, 20)]
+
+
+@pytest.mark.parametrize("name", ["paper-nonholonomic", "paper-nonholonomic-robust"])
+def test_paper_trolley_converges_as_the_readme_reports(name):
+    r = mf.simulate(mf.scenario(name))
+    got = [r.max_abs("e", a, b) for a, b in WINDOWS]
+    assert got[0] > got[1] > got[2]
+    np.testing.assert_allclose(got, readme_windows()[name], rtol=5e-3)
+
+
+def test_singular_heading_stops_the_run_with_what_it_recorded(trolley):
+    # Ask theta to go to 2 rad: the trolley must pass theta = pi/2, where H has tan theta.
+    cfg = trolley.replace(duration=10.0, record_every=1)
+    cfg.reference = mf.Reference(kind="constant", offset=[4.0, 2.0], lambda_d=[])
+    with pytest.raises(mf.SingularMatrixError) as info:
+        mf.simulate(cfg)
+    err = info.value
+    assert "tan theta" in err.matrix and 0 < err.t < 10.0
+    assert f"t = {err.t} s" in str(err)
+    part = err.partial
+    assert len(part) > 10 and np.all(np.abs(np.cos(part.q[:, 2])) > 0)
+    assert np.max(part.q[:, 2]) < np.pi / 2 < 2.0
+
+
+@pytest.mark.parametrize("name", ["knife-edge", "n-link-wall"])
+def test_more_plants_run_on_their_constraint_and_track(name):
+    r = mf.simulate(mf.scenario(name))
+    assert np.max(r.residual) < 1e-12
+    n = len(r)
+    assert r.max_abs("e", r.t[n // 2], r.t[-1]) < 0.5 * r.max_abs("s", 0.0, r.t[n // 4]) + 0.2
+
+
+def test_n_link_arm_lengths_must_match(paper):
+    cfg = mf.scenario("n-link-wall").with_value("plant.lengths", [0.6, 0.6])
+    with pytest.raises(mf.ConfigError) as info:
+        mf.simulate(cfg)
+    assert info.value.field == "plant.lengths"
