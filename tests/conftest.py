@@ -1,6 +1,10 @@
-"""Shared helpers: an independent numpy model of the paper's arm."""
+"""Shared helpers: an independent numpy model of the paper's arm, the Lyapunov
+bound of Theorems 1 and 2, the README's tables."""
 
 from __future__ import annotations
+
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -50,3 +54,31 @@ def paper():
 @pytest.fixture
 def robust():
     return mf.scenario("paper-holonomic-robust")
+
+
+def lyapunov_margin(r, nu, delta=lambda t: 1.0 / (1.0 + t) ** 2):
+    """min over rows of B(t) - V(t), with the bound of Theorems 1 and 2 (i)
+    B(t) = V(0) e^{-nu t} + int_0^t e^{-nu (t - r)} delta(r) dr.
+
+    The integral is accumulated exactly for the exponential and by the
+    trapezoid rule for delta on a grid 200 times finer than the record."""
+    tf = np.linspace(0.0, r.t[-1], 200 * len(r.t) + 1)
+    d = delta(tf)
+    h = tf[1] - tf[0]
+    decay = np.exp(-nu * h)
+    integral = np.zeros_like(tf)
+    for k in range(1, len(tf)):
+        integral[k] = decay * integral[k - 1] + 0.5 * h * (decay * d[k - 1] + d[k])
+    bound = r.V[0] * np.exp(-nu * r.t) + np.interp(r.t, tf, integral)
+    return float(np.min(bound - r.V))
+
+
+README_ROW = re.compile(
+    r"^\| `(?P<name>[\w-]+)` \| (?P<a>[\d.e+-]+) \| (?P<b>[\d.e+-]+) \| (?P<c>[\d.e+-]+) \|", re.M
+)
+
+
+def readme_windows():
+    """The README's tables of max |e| per window, by scenario name."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    return {m["name"]: [float(m[k]) for k in "abc"] for m in README_ROW.finditer(text)}

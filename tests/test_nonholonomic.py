@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import disturbance_at
-from test_theory import readme_windows
 
 import motionforce as mf
+from conftest import disturbance_at, lyapunov_margin, readme_windows
 
 
 @pytest.fixture
@@ -56,18 +55,6 @@ def test_equation_1_check_catches_a_wrong_force(trolley):
     assert trolley_residual_of_equation_1(cfg, r) > 1e-7
 
 
-def theorem_2_margin(r, nu):
-    tf = np.linspace(0.0, r.t[-1], 200 * len(r.t) + 1)
-    delta = 1.0 / (1.0 + tf) ** 2
-    h = tf[1] - tf[0]
-    decay = np.exp(-nu * h)
-    integral = np.zeros_like(tf)
-    for k in range(1, len(tf)):
-        integral[k] = decay * integral[k - 1] + 0.5 * h * (decay * delta[k - 1] + delta[k])
-    bound = r.V[0] * np.exp(-nu * r.t) + np.interp(r.t, tf, integral)
-    return float(np.min(bound - r.V))
-
-
 def trolley_nu(cfg, r):
     """nu = min over the run of lambda_min(H^T K H) / max over the run of lambda_max(D_H):
     the constant the proof of Theorem 2 needs along this trajectory (H depends on theta)."""
@@ -97,18 +84,18 @@ def test_theorem_2_lyapunov_bound_holds_with_the_readme_bounds():
     r = mf.simulate(cfg)
     nu = trolley_nu(cfg, r)
     assert 0.05 < nu < 2.0
-    assert theorem_2_margin(r, nu) >= -1e-9
+    assert lyapunov_margin(r, nu) >= -1e-9
     assert r.V[0] > 1.0 and r.V[-1] < 1e-2
 
 
 def test_theorem_2_check_fails_without_the_robust_term():
     """With no robust term a steady push the bounds do not cover leaves s away
     from 0, and V above the bound, which decays: the check must catch it."""
-    cfg = theorem_2_config([0.0] * 4)
+    cfg = theorem_2_config([0.0] * 4).replace(duration=40.0)
     cfg.controller.bounds = [0.0] * 5
     cfg.disturbance = mf.Disturbance(kind="constant", amplitude=[0.0, 1.0, 0.0])
     r = mf.simulate(cfg)
-    assert theorem_2_margin(r, trolley_nu(cfg, r)) < -1e-3
+    assert lyapunov_margin(r, trolley_nu(cfg, r)) < -1e-3
 
 
 WINDOWS = [(0, 5), (5, 10), (10, 20)]

@@ -3,13 +3,11 @@ Theorem 1, the paper scenario's convergence."""
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import motionforce as mf
+from conftest import lyapunov_margin, readme_windows
 
 
 def final_state(cfg):
@@ -46,22 +44,6 @@ def test_euler_methods_are_first_order(smooth, integrator):
     assert np.all(np.abs(orders - 1.0) < 0.1), orders
 
 
-def theorem_1_margin(r, cfg, nu):
-    """min over rows of B(t) - V(t), B(t) = V(0) e^{-nu t} + int_0^t e^{-nu (t - r)} delta(r) dr.
-
-    The integral is accumulated exactly for the exponential and by the
-    trapezoid rule for delta on a fine grid (error below 1e-9 here)."""
-    tf = np.linspace(0.0, r.t[-1], 200 * len(r.t) + 1)
-    delta = 1.0 / (1.0 + tf) ** 2
-    h = tf[1] - tf[0]
-    decay = np.exp(-nu * h)
-    integral = np.zeros_like(tf)
-    for k in range(1, len(tf)):
-        integral[k] = decay * integral[k - 1] + 0.5 * h * (decay * delta[k - 1] + delta[k])
-    bound = r.V[0] * np.exp(-nu * r.t) + np.interp(r.t, tf, integral)
-    return float(np.min(bound - r.V))
-
-
 def theorem_1_config(robust, bounds):
     cfg = robust.replace(duration=10.0, record_every=10)
     amplitude = [1.5, 2.0]
@@ -83,7 +65,7 @@ def test_theorem_1_lyapunov_bound_holds_with_the_readme_bounds(robust):
     D11 = (1 + 2) * 1 + 2 * 1
     nu = float(np.linalg.eigvalsh(L.T @ K @ L)[0] / D11)
     assert nu == pytest.approx(0.2)
-    assert theorem_1_margin(r, cfg, nu) >= -1e-9
+    assert lyapunov_margin(r, nu) >= -1e-9
     assert r.V[0] > 1.0 and r.V[-1] < 1e-3  # s was driven from far away to near 0
 
 
@@ -93,19 +75,7 @@ def test_theorem_1_check_fails_when_the_bounds_are_too_small(robust):
     cfg = theorem_1_config(robust, [0.0, 0.0, 0.0, 0.0])
     cfg.controller.bounds = [0.0] * 5
     r = mf.simulate(cfg)
-    assert theorem_1_margin(r, cfg, 0.2) < -1.0
-
-
-README_ROW = re.compile(
-    r"^\| `(?P<name>[\w-]+)` \| (?P<a>[\d.e+-]+) \| (?P<b>[\d.e+-]+) \| (?P<c>[\d.e+-]+) \|", re.M
-)
-
-
-def readme_windows():
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    return {
-        m["name"]: [float(m["a"]), float(m["b"]), float(m["c"])] for m in README_ROW.finditer(text)
-    }
+    assert lyapunov_margin(r, 0.2) < -1.0
 
 
 @pytest.mark.parametrize("name", ["paper-holonomic", "paper-holonomic-robust"])

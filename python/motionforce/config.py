@@ -157,7 +157,7 @@ class NLinkArm:
     """Initial joint velocities (rad/s), on the constraint."""
 
 
-PlantConfig = Union[TwoLinkCircle, Trolley, KnifeEdge, NLinkArm]
+PlantConfig = TwoLinkCircle | Trolley | KnifeEdge | NLinkArm
 """Any plant configuration; the ``kind`` key selects the class."""
 
 PLANTS: dict[str, type] = {
