@@ -12,7 +12,7 @@
 //!
 //! Time is always `k * step` from an integer count.
 
-use crate::controller::{actuate, Controller, ControllerState, Motion};
+use crate::controller::{actuate, Controller, ControllerState, Decision, Motion};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::{Integrator, OdeState, Rate};
@@ -292,20 +292,6 @@ where
         kick.pos = self.plant.position_rate(&terms, &nu_dot);
         Ok(Rate { dx, kick, out: () })
     }
-
-    /// The exact force under a held torque at `(t, x)`.
-    fn held_force(
-        &self,
-        t: f64,
-        x: &LoopState<P, R, C>,
-        tau: &SVector<f64, M>,
-    ) -> Result<SVector<f64, C>> {
-        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
-        let d = self.disturbance.at(t);
-        Ok(self
-            .accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?
-            .1)
-    }
 }
 
 /// The torque applied at an instant and what it produces there.
@@ -316,15 +302,11 @@ struct Applied<const M: usize, const R: usize, const C: usize> {
     nu_dot: SVector<f64, R>,
 }
 
-/// What the controller decided at one sampling instant.
-#[derive(Clone, Copy, Debug)]
-struct Decision<const N: usize, const M: usize, const R: usize, const C: usize> {
-    tau: SVector<f64, M>,
-    ctrl_rate: ControllerState<C>,
-    sample: Sample<N, M, R, C>,
-}
-
 /// A closed loop being run: its state and step count.
+///
+/// In sampled mode the plant terms at the current state are cached: the
+/// force the sensor reads at `t_k` and the controller's decision there use
+/// the same evaluation, and so does the first stage of the first substep.
 #[derive(Clone, Debug)]
 pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> {
     /// The loop.
@@ -332,8 +314,12 @@ pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usiz
     x0: LoopState<P, R, C>,
     x: LoopState<P, R, C>,
     k: u64,
+    /// Sampled mode: the plant terms at `x`.
+    terms: Option<Terms<N, M, R, C>>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
     lam_meas: SVector<f64, C>,
+    /// Sampled mode: the torque held over the last period (zero before the start).
+    tau_held: SVector<f64, M>,
 }
 
 impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
@@ -344,20 +330,46 @@ where
     /// Starts a run at `x0`, time 0.
     pub fn new(closed_loop: ClosedLoop<Pl, N, M, R, C, P>, x0: LoopState<P, R, C>) -> Result<Self> {
         closed_loop.check_sizes()?;
-        let lam_meas = match closed_loop.mode {
-            Mode::Continuous => SVector::zeros(),
-            Mode::Sampled { .. } => closed_loop.held_force(0.0, &x0, &SVector::zeros())?,
-        };
-        Ok(Run {
+        let mut run = Run {
             closed_loop,
             x0,
             x: x0,
             k: 0,
-            lam_meas,
-        })
+            terms: None,
+            lam_meas: SVector::zeros(),
+            tau_held: SVector::zeros(),
+        };
+        if let Mode::Sampled { .. } = run.closed_loop.mode {
+            run.sense()?;
+        }
+        Ok(run)
     }
 
-    /// Back to the initial state at time 0.
+    /// Sampled mode: evaluates the plant at the current state and reads the
+    /// force produced there by the held torque.
+    fn sense(&mut self) -> Result<()> {
+        let lp = &self.closed_loop;
+        let t = self.time();
+        let terms = lp
+            .plant
+            .evaluate(&self.x.pos, &self.x.nu)
+            .map_err(|e| e.at(t))?;
+        let d = lp.disturbance.at(t);
+        self.lam_meas = lp
+            .accelerations(
+                &terms,
+                &d,
+                &(terms.b * self.tau_held),
+                &SVector::repeat(1.0),
+                t,
+            )?
+            .1;
+        self.terms = Some(terms);
+        Ok(())
+    }
+
+    /// Back to the initial state at time 0 (keeping the current controller,
+    /// reference and disturbance).
     pub fn reset(&mut self) -> Result<()> {
         *self = Run::new(self.closed_loop.clone(), self.x0)?;
         Ok(())
@@ -378,43 +390,63 @@ where
         &self.x
     }
 
-    fn decide(&self) -> Result<Decision<N, M, R, C>> {
+    /// Sampled mode: what the force sensor reads now, `lambda(t_k-)`.
+    pub fn measured_force(&self) -> SVector<f64, C> {
+        self.lam_meas
+    }
+
+    /// Sampled mode: the torque held over the last period.
+    pub fn held_torque(&self) -> SVector<f64, M> {
+        self.tau_held
+    }
+
+    /// The controller's decision at the current sampling instant, and the
+    /// first-stage rate of the plant under it.
+    fn decide(&self) -> Result<(Decision<M, C>, Rate<LoopState<P, R, C>, Sample<N, M, R, C>>)> {
         let lp = &self.closed_loop;
         let t = self.time();
-        let terms = lp
-            .plant
-            .evaluate(&self.x.pos, &self.x.nu)
-            .map_err(|e| e.at(t))?;
+        let terms = match &self.terms {
+            Some(terms) => *terms,
+            None => lp
+                .plant
+                .evaluate(&self.x.pos, &self.x.nu)
+                .map_err(|e| e.at(t))?,
+        };
         let r = lp.reference.at(t);
-        let mo = lp.controller.motion(t, &terms, &self.x.ctrl, &r)?;
-        let lam_c = lp
-            .controller
-            .force_command(&self.lam_meas, &r, &self.x.ctrl);
-        let tau = actuate(Pl::KIND, &terms, &mo.u, &lam_c, t)?;
+        let (dec, mo) =
+            lp.controller
+                .decide(Pl::KIND, t, &terms, &self.x.ctrl, &r, &self.lam_meas)?;
         let d = lp.disturbance.at(t);
         let (nu_dot, lam) =
-            lp.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
-        let e_int = if lp.controller.force.is_some() {
-            self.lam_meas - r.lambda
-        } else {
-            SVector::zeros()
-        };
-        Ok(Decision {
-            tau,
-            ctrl_rate: ControllerState {
-                e_int,
-                c_hat: mo.c_hat_rate,
+            lp.accelerations(&terms, &d, &(terms.b * dec.tau), &SVector::repeat(1.0), t)?;
+        let mut kick = LoopState::zero();
+        kick.pos = lp.plant.position_rate(&terms, &nu_dot);
+        let mut dx = LoopState::zero();
+        dx.pos = lp.plant.position_rate(&terms, &self.x.nu);
+        dx.nu = nu_dot;
+        let out = lp.sample(
+            t,
+            &terms,
+            &self.x,
+            Applied {
+                tau: dec.tau,
+                lam,
+                nu_dot,
             },
-            sample: lp.sample(t, &terms, &self.x, Applied { tau, lam, nu_dot }, r, &mo),
-        })
+            r,
+            &mo,
+        );
+        Ok((dec, Rate { dx, kick, out }))
     }
 
     /// Everything at the current instant, as the next step would record it.
     pub fn current(&self) -> Result<Sample<N, M, R, C>> {
-        match self.closed_loop.mode {
-            Mode::Continuous => Ok(self.closed_loop.continuous_rate(self.time(), &self.x)?.out),
-            Mode::Sampled { .. } => Ok(self.decide()?.sample),
-        }
+        let s = match self.closed_loop.mode {
+            Mode::Continuous => self.closed_loop.continuous_rate(self.time(), &self.x)?.out,
+            Mode::Sampled { .. } => self.decide()?.1.out,
+        };
+        check_sample(&s)?;
+        Ok(s)
     }
 
     /// Advances one step (one `dt`, or one control period); returns what
@@ -422,65 +454,100 @@ where
     pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
         let lp = &self.closed_loop;
         let t = self.time();
-        let (x, sample, lam_meas) = match lp.mode {
+        let t_next = (self.k + 1) as f64 * lp.step_len();
+        let sample = match lp.mode {
             Mode::Continuous => {
                 let (x, s) = lp
                     .integrator
                     .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
-                check_state(&x, lp.max_state, (self.k + 1) as f64 * lp.dt)?;
-                (x, s, self.lam_meas)
+                check_state(&x, lp.max_state, t_next)?;
+                check_sample(&s)?;
+                self.x = x;
+                s
             }
             Mode::Sampled { substeps } => {
-                let dec = self.decide()?;
+                let (dec, first) = self.decide()?;
+                check_sample(&first.out)?;
+                let sample = first.out;
                 let base = self.k * substeps as u64;
-                let mut x = self.x;
-                for j in 0..substeps as u64 {
-                    let tj = (base + j) as f64 * lp.dt;
+                let held = |tt: f64, xx: &LoopState<P, R, C>| lp.held_rate(tt, xx, &dec.tau);
+                let mut x = lp
+                    .integrator
+                    .step_from(
+                        t,
+                        lp.dt,
+                        &self.x,
+                        Rate {
+                            dx: first.dx,
+                            kick: first.kick,
+                            out: (),
+                        },
+                        held,
+                    )?
+                    .0;
+                for j in 1..substeps as u64 {
                     x = lp
                         .integrator
-                        .step(tj, lp.dt, &x, |tt, xx| lp.held_rate(tt, xx, &dec.tau))?
+                        .step((base + j) as f64 * lp.dt, lp.dt, &x, held)?
                         .0;
                 }
                 let period = lp.step_len();
-                x.ctrl = ControllerState {
-                    e_int: x.ctrl.e_int + dec.ctrl_rate.e_int * period,
-                    c_hat: x.ctrl.c_hat + dec.ctrl_rate.c_hat * period,
-                };
-                let t_next = (self.k + 1) as f64 * period;
+                x.ctrl = x.ctrl.add_scaled(period, &dec.ctrl_rate);
                 check_state(&x, lp.max_state, t_next)?;
-                let lam_meas = lp.held_force(t_next, &x, &dec.tau)?;
-                (x, dec.sample, lam_meas)
+                let (saved_x, saved_tau, saved_lam, saved_terms) =
+                    (self.x, self.tau_held, self.lam_meas, self.terms);
+                self.x = x;
+                self.tau_held = dec.tau;
+                self.k += 1;
+                if let Err(e) = self.sense() {
+                    self.k -= 1;
+                    (self.x, self.tau_held, self.lam_meas, self.terms) =
+                        (saved_x, saved_tau, saved_lam, saved_terms);
+                    return Err(e);
+                }
+                return Ok(sample);
             }
         };
-        check_sample(&sample)?;
-        self.x = x;
-        self.lam_meas = lam_meas;
         self.k += 1;
         Ok(sample)
+    }
+
+    /// Advances `steps` steps, appending to `rec` the instants whose step
+    /// count is a multiple of `record_every` (counted from time 0, so that
+    /// stepping in pieces records what one run would).
+    pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
+        let every = record_every.max(1);
+        for _ in 0..steps {
+            let k = self.k;
+            let s = self.step()?;
+            if k % every == 0 {
+                s.push_to(rec);
+            }
+        }
+        Ok(())
+    }
+
+    /// An empty record sized for `steps` more steps recorded every
+    /// `record_every`.
+    pub fn new_record(&self, steps: u64, record_every: u64) -> Record {
+        Record::with_capacity(N, M, R, C, (steps / record_every.max(1) + 2) as usize)
+    }
+
+    /// Appends the current instant to `rec`: the last row of a run.
+    pub fn finish(&self, rec: &mut Record) -> Result<()> {
+        self.current()?.push_to(rec);
+        Ok(())
     }
 
     /// Runs `steps` steps from the current state, recording every
     /// `record_every`-th instant and the last one. A failure stops the run;
     /// what was recorded up to it is returned with the error.
     pub fn run(&mut self, steps: u64, record_every: u64) -> (Record, Option<Error>) {
-        let every = record_every.max(1);
-        let rows = (steps / every + 2) as usize;
-        let mut rec = Record::with_capacity(N, M, R, C, rows);
-        for i in 0..steps {
-            match self.step() {
-                Ok(s) => {
-                    if i % every == 0 {
-                        s.push_to(&mut rec);
-                    }
-                }
-                Err(e) => return (rec, Some(e)),
-            }
-        }
-        match self.current().and_then(|s| check_sample(&s).map(|_| s)) {
-            Ok(s) => s.push_to(&mut rec),
-            Err(e) => return (rec, Some(e)),
-        }
-        (rec, None)
+        let mut rec = self.new_record(steps, record_every);
+        let outcome = self
+            .advance(steps, record_every, &mut rec)
+            .and_then(|()| self.finish(&mut rec));
+        (rec, outcome.err())
     }
 }
 

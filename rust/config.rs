@@ -568,6 +568,27 @@ impl DisturbanceConfig {
     }
 }
 
+/// The parts of a closed loop a configuration gives besides the plant: the
+/// controller and its initial state, the reference, the disturbance.
+pub type LoopParts<const N: usize, const R: usize, const C: usize> = (
+    Controller<N, R, C>,
+    ControllerState<C>,
+    Reference<R, C>,
+    Disturbance<N>,
+);
+
+/// The validated controller, reference and disturbance of `cfg`; `force`
+/// says whether the plant's contact force is controlled (holonomic).
+pub fn loop_parts<const N: usize, const R: usize, const C: usize>(
+    cfg: &Config,
+    force: bool,
+) -> Result<LoopParts<N, R, C>> {
+    let (controller, ctrl0) = cfg.controller.build::<N, R, C>(force)?;
+    let reference = cfg.reference.build::<R, C>(force)?;
+    let disturbance = cfg.disturbance.build::<N>()?;
+    Ok((controller, ctrl0, reference, disturbance))
+}
+
 /// A validated run of `plant` under `cfg`, with its initial full state, and
 /// the number of steps `cfg.duration` takes.
 pub fn build_run<
@@ -588,9 +609,7 @@ where
 {
     let (steps, mode) = cfg.timing()?;
     let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
-    let (controller, ctrl0) = cfg.controller.build::<N, R, C>(force)?;
-    let reference = cfg.reference.build::<R, C>(force)?;
-    let disturbance = cfg.disturbance.build::<N>()?;
+    let (controller, ctrl0, reference, disturbance) = loop_parts::<N, R, C>(cfg, force)?;
     let q0 = vector::<N>(q0, "plant.q0")?;
     let qdot0 = vector::<N>(qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q0, &qdot0)?;

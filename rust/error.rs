@@ -15,6 +15,14 @@ pub enum Error {
         /// What is wrong, with the value.
         message: String,
     },
+    /// An argument passed at run time (an array given to a simulator or a
+    /// controller) has the wrong size or a non-finite value.
+    Input {
+        /// Which argument (`q`, `lam[0]`).
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A matrix that must be invertible was singular (to working precision)
     /// at time `t` (s).
     Singular {
@@ -55,6 +63,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Config { field, message } => write!(f, "{field}: {message}"),
+            Error::Input { what, message } => write!(f, "{what}: {message}"),
             Error::Singular { matrix, t } => {
                 write!(f, "{matrix} is singular at t = {t} s")
             }

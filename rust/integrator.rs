@@ -51,6 +51,22 @@ impl Integrator {
         F: FnMut(f64, &S) -> Result<Rate<S, O>>,
     {
         let k1 = f(t, x)?;
+        self.step_from(t, h, x, k1, f)
+    }
+
+    /// [`Integrator::step`] with the first stage `k1 = f(t, x)` already known.
+    #[inline]
+    pub fn step_from<S: OdeState, O, O2, F>(
+        self,
+        t: f64,
+        h: f64,
+        x: &S,
+        k1: Rate<S, O>,
+        mut f: F,
+    ) -> Result<(S, O)>
+    where
+        F: FnMut(f64, &S) -> Result<Rate<S, O2>>,
+    {
         match self {
             Integrator::Euler => Ok((x.add_scaled(h, &k1.dx), k1.out)),
             Integrator::SemiImplicitEuler => {

@@ -78,26 +78,15 @@ pub struct Record {
 impl Record {
     /// An empty record for the given sizes with room for `rows` rows.
     pub fn with_capacity(n: usize, m: usize, r: usize, c: usize, rows: usize) -> Self {
-        Record {
+        let mut rec = Record {
             n,
             m,
             r,
             c,
-            t: Vec::with_capacity(rows),
-            q: Vec::with_capacity(rows * n),
-            qdot: Vec::with_capacity(rows * n),
-            qddot: Vec::with_capacity(rows * n),
-            tau: Vec::with_capacity(rows * m),
-            lam: Vec::with_capacity(rows * c),
-            e_lam: Vec::with_capacity(rows * c),
-            e_lam_int: Vec::with_capacity(rows * c),
-            desired: Vec::with_capacity(rows * r),
-            e: Vec::with_capacity(rows * r),
-            s: Vec::with_capacity(rows * r),
-            c_hat: Vec::with_capacity(rows * 5),
-            v: Vec::with_capacity(rows),
-            residual: Vec::with_capacity(rows),
-        }
+            ..Record::default()
+        };
+        rec.reserve_rows(rows as u64);
+        rec
     }
 
     /// Appends one row.
@@ -116,6 +105,26 @@ impl Record {
         self.c_hat.extend_from_slice(row.c_hat);
         self.v.push(row.v);
         self.residual.push(row.residual);
+    }
+
+    /// Makes room for `rows` more rows.
+    pub fn reserve_rows(&mut self, rows: u64) {
+        let rows = rows as usize;
+        let (n, m, r, c) = (self.n, self.m, self.r, self.c);
+        self.t.reserve(rows);
+        self.q.reserve(rows * n);
+        self.qdot.reserve(rows * n);
+        self.qddot.reserve(rows * n);
+        self.tau.reserve(rows * m);
+        self.lam.reserve(rows * c);
+        self.e_lam.reserve(rows * c);
+        self.e_lam_int.reserve(rows * c);
+        self.desired.reserve(rows * r);
+        self.e.reserve(rows * r);
+        self.s.reserve(rows * r);
+        self.c_hat.reserve(rows * 5);
+        self.v.reserve(rows);
+        self.residual.reserve(rows);
     }
 
     /// Number of rows.

@@ -1,23 +1,124 @@
-//! From a configuration to a running simulation, whatever the plant: the
-//! one place where plant kinds are dispatched to their sizes.
+//! From a configuration to a running simulation or a standalone controller,
+//! whatever the plant: the one place where plant kinds are dispatched to
+//! their sizes, behind object-safe traits the bindings use.
 
 use crate::closed_loop::Run;
-use crate::config::{build_run, vector, Config, CurveKind, PlantConfig};
+use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, PlantConfig};
+use crate::controller::{ControllerState, Standalone};
 use crate::error::{Error, Result};
-use crate::plant::{Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle};
+use crate::plant::{
+    ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
+};
 use crate::recorder::Record;
+use nalgebra::SVector;
+
+/// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced
+/// coordinates, `c = l` constraints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// Generalized coordinates.
+    pub n: usize,
+    /// Inputs.
+    pub m: usize,
+    /// Reduced coordinates.
+    pub r: usize,
+    /// Constraints.
+    pub c: usize,
+}
+
+/// What can be read off a simulation between steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observation {
+    /// Time (s).
+    pub t: f64,
+    /// `q`.
+    pub q: Vec<f64>,
+    /// `q'`.
+    pub qdot: Vec<f64>,
+    /// The torque held over the last period (sampled; zero before the first step).
+    pub tau: Vec<f64>,
+    /// The force the sensor reads now, `lambda(t-)` (sampled mode).
+    pub lam: Vec<f64>,
+    /// `int e_lambda dt`.
+    pub e_int: Vec<f64>,
+    /// `c_hat`.
+    pub c_hat: [f64; 5],
+}
 
 /// A run of any plant, behind one interface.
-pub trait Simulation: Send {
-    /// Runs the configured duration from the current state. A failure stops
-    /// the run; the rows recorded up to it come back with the error.
+pub trait Simulation: Send + Sync {
+    /// The plant's sizes.
+    fn sizes(&self) -> Sizes;
+    /// Runs the rest of the configured duration and returns everything
+    /// recorded (the record is moved out). A failure stops the run; the rows
+    /// recorded up to it come back with the error.
     fn run_to_end(&mut self) -> (Record, Option<Error>);
+    /// Advances `n` steps, recording as configured. On error the state stays
+    /// at the last good step.
+    fn step(&mut self, n: u64) -> Result<()>;
+    /// Steps taken, and the configured total.
+    fn progress(&self) -> (u64, u64);
+    /// The current state.
+    fn observe(&self) -> Result<Observation>;
+    /// Back to time 0, the initial state, an empty record.
+    fn reset(&mut self) -> Result<()>;
+    /// Replaces the controller (keeping its current states), the reference
+    /// and the disturbance with those of `cfg`, from the next step on.
+    fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
+    /// What was recorded so far, plus the current instant: what a batch run
+    /// ending now returns.
+    fn result(&self) -> Result<Record>;
+    /// What was recorded so far.
+    fn record(&self) -> &Record;
+}
+
+/// A standalone controller of any plant, behind one interface.
+pub trait DynController: Send + Sync {
+    /// The plant's sizes.
+    fn sizes(&self) -> Sizes;
+    /// The default period (s).
+    fn period(&self) -> f64;
+    /// Writes the torque for time `t` and the measurements into `tau`, then
+    /// advances the controller's states over `period`. Slices must have the
+    /// plant's sizes (checked by the caller).
+    fn update(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        period: f64,
+        tau: &mut [f64],
+    ) -> Result<()>;
+    /// Back to the initial states.
+    fn reset(&mut self);
+    /// `(int e_lambda dt, c_hat)`.
+    fn state(&self) -> (Vec<f64>, [f64; 5]);
+    /// Sets the states; `e_int` must have `c` entries.
+    fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()>;
+    /// Replaces the law, gains and reference with those of `cfg`.
+    fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
 }
 
 struct Sim<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> {
     run: Run<Pl, N, M, R, C, P>,
     steps: u64,
     record_every: u64,
+    record: Record,
+}
+
+fn is_holonomic<
+    Pl,
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+>() -> bool
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    Pl::KIND == ConstraintKind::Holonomic
 }
 
 impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> Simulation
@@ -25,35 +126,201 @@ impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P
 where
     Pl: Plant<N, M, R, C, P> + 'static,
 {
+    fn sizes(&self) -> Sizes {
+        Sizes {
+            n: N,
+            m: M,
+            r: R,
+            c: C,
+        }
+    }
+
     fn run_to_end(&mut self) -> (Record, Option<Error>) {
         let remaining = self.steps.saturating_sub(self.run.steps_taken());
-        self.run.run(remaining, self.record_every)
+        self.record.reserve_rows(remaining / self.record_every + 2);
+        let out = self
+            .run
+            .advance(remaining, self.record_every, &mut self.record)
+            .and_then(|()| self.run.finish(&mut self.record));
+        (std::mem::take(&mut self.record), out.err())
+    }
+
+    fn step(&mut self, n: u64) -> Result<()> {
+        self.run.advance(n, self.record_every, &mut self.record)
+    }
+
+    fn progress(&self) -> (u64, u64) {
+        (self.run.steps_taken(), self.steps)
+    }
+
+    fn observe(&self) -> Result<Observation> {
+        let x = self.run.state();
+        let lp = &self.run.closed_loop;
+        let terms = lp
+            .plant
+            .evaluate(&x.pos, &x.nu)
+            .map_err(|e| e.at(self.run.time()))?;
+        Ok(Observation {
+            t: self.run.time(),
+            q: terms.q.as_slice().to_vec(),
+            qdot: terms.qdot.as_slice().to_vec(),
+            tau: self.run.held_torque().as_slice().to_vec(),
+            lam: self.run.measured_force().as_slice().to_vec(),
+            e_int: x.ctrl.e_int.as_slice().to_vec(),
+            c_hat: x.ctrl.c_hat.into(),
+        })
+    }
+
+    fn reset(&mut self) -> Result<()> {
+        self.run.reset()?;
+        self.record = self.run.new_record(self.steps, self.record_every);
+        Ok(())
+    }
+
+    fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
+        let (controller, _, reference, disturbance) =
+            loop_parts::<N, R, C>(cfg, is_holonomic::<Pl, N, M, R, C, P>())?;
+        let lp = &mut self.run.closed_loop;
+        lp.controller = controller;
+        lp.reference = reference;
+        lp.disturbance = disturbance;
+        Ok(())
+    }
+
+    fn result(&self) -> Result<Record> {
+        let mut rec = self.record.clone();
+        self.run.finish(&mut rec)?;
+        Ok(rec)
+    }
+
+    fn record(&self) -> &Record {
+        &self.record
     }
 }
 
-fn boxed<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>(
+struct Ctrl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>(
+    Standalone<Pl, N, M, R, C, P>,
+);
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    DynController for Ctrl<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P> + 'static,
+{
+    fn sizes(&self) -> Sizes {
+        Sizes {
+            n: N,
+            m: M,
+            r: R,
+            c: C,
+        }
+    }
+
+    fn period(&self) -> f64 {
+        self.0.period
+    }
+
+    #[inline]
+    fn update(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        period: f64,
+        tau: &mut [f64],
+    ) -> Result<()> {
+        let out = self.0.update(
+            t,
+            &SVector::from_column_slice(q),
+            &SVector::from_column_slice(qdot),
+            &SVector::from_column_slice(lam),
+            period,
+        )?;
+        tau.copy_from_slice(out.as_slice());
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+
+    fn state(&self) -> (Vec<f64>, [f64; 5]) {
+        (
+            self.0.state.e_int.as_slice().to_vec(),
+            self.0.state.c_hat.into(),
+        )
+    }
+
+    fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
+        self.0.state = ControllerState {
+            e_int: vector::<C>(e_int, "e_int")?,
+            c_hat: vector::<5>(c_hat, "c_hat")?,
+        };
+        Ok(())
+    }
+
+    fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
+        let (controller, _, reference, _) =
+            loop_parts::<N, R, C>(cfg, is_holonomic::<Pl, N, M, R, C, P>())?;
+        self.0.controller = controller;
+        self.0.reference = reference;
+        Ok(())
+    }
+}
+
+/// What to build for a plant once its sizes are known.
+enum Want {
+    Simulation,
+    Controller,
+}
+
+enum Built {
+    Simulation(Box<dyn Simulation>),
+    Controller(Box<dyn DynController>),
+}
+
+fn assemble<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
     qdot0: &[f64],
-) -> Result<Box<dyn Simulation>>
+    want: Want,
+) -> Result<Built>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
 {
     let (run, steps) = build_run::<Pl, N, M, R, C, P>(cfg, plant, q0, qdot0)?;
-    Ok(Box::new(Sim {
-        run,
-        steps,
-        record_every: cfg.record_every,
-    }))
+    Ok(match want {
+        Want::Simulation => {
+            let record = run.new_record(steps, cfg.record_every);
+            Built::Simulation(Box::new(Sim {
+                run,
+                steps,
+                record_every: cfg.record_every,
+                record,
+            }))
+        }
+        Want::Controller => {
+            let period = positive(cfg.control_period, "control_period")?;
+            let state = run.state().ctrl;
+            let lp = run.closed_loop;
+            Built::Controller(Box::new(Ctrl(Standalone::new(
+                lp.plant,
+                lp.controller,
+                lp.reference,
+                state,
+                period,
+            ))))
+        }
+    })
 }
 
 fn physical(x: f64, field: &str) -> Result<f64> {
-    crate::config::positive(x, field)
+    positive(x, field)
 }
 
-/// Builds the simulation `cfg` describes, validating every field.
-pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
     match &cfg.plant {
         PlantConfig::TwoLinkCircle {
             m1,
@@ -70,12 +337,12 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                 m2: physical(*m2, "plant.m2")?,
                 l1: physical(*l1, "plant.l1")?,
                 l2: physical(*l2, "plant.l2")?,
-                g: crate::config::vector::<1>(&[*g], "plant.g")?[0],
+                g: vector::<1>(&[*g], "plant.g")?[0],
             };
             physical(*r, "plant.r")?;
             let elbow = q0.get(1).copied().unwrap_or(1.0);
             let plant = TwoLinkCircle::new(arm, *r, if elbow < 0.0 { -1.0 } else { 1.0 })?;
-            boxed::<_, 2, 2, 1, 1, 1>(cfg, plant, q0, qdot0)
+            assemble::<_, 2, 2, 1, 1, 1>(cfg, plant, q0, qdot0, want)
         }
         PlantConfig::Trolley {
             m,
@@ -91,7 +358,7 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                 wheel_radius: physical(*wheel_radius, "plant.wheel_radius")?,
                 half_width: physical(*half_width, "plant.half_width")?,
             };
-            boxed::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0)
+            assemble::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0, want)
         }
         PlantConfig::KnifeEdge {
             m,
@@ -103,7 +370,7 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                 m: physical(*m, "plant.m")?,
                 inertia: physical(*inertia, "plant.inertia")?,
             };
-            boxed::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0)
+            assemble::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0, want)
         }
         PlantConfig::NLinkArm {
             masses,
@@ -128,18 +395,6 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                 },
             };
             let g = vector::<1>(&[*g], "plant.g")?[0];
-            macro_rules! arm {
-                ($n:literal, $r:literal) => {{
-                    let mut ms = [0.0; $n];
-                    let mut ls = [0.0; $n];
-                    for i in 0..$n {
-                        ms[i] = physical(masses[i], &format!("plant.masses[{i}]"))?;
-                        ls[i] = physical(lengths[i], &format!("plant.lengths[{i}]"))?;
-                    }
-                    let plant = NLinkArm::<$n, $r>::new(ms, ls, g, curve, q0)?;
-                    boxed::<_, $n, $n, $r, 1, $r>(cfg, plant, q0, qdot0)
-                }};
-            }
             if lengths.len() != masses.len() {
                 return Err(Error::config(
                     "plant.lengths",
@@ -149,6 +404,18 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                         masses.len()
                     ),
                 ));
+            }
+            macro_rules! arm {
+                ($n:literal, $r:literal) => {{
+                    let mut ms = [0.0; $n];
+                    let mut ls = [0.0; $n];
+                    for i in 0..$n {
+                        ms[i] = physical(masses[i], &format!("plant.masses[{i}]"))?;
+                        ls[i] = physical(lengths[i], &format!("plant.lengths[{i}]"))?;
+                    }
+                    let plant = NLinkArm::<$n, $r>::new(ms, ls, g, curve, q0)?;
+                    assemble::<_, $n, $n, $r, 1, $r>(cfg, plant, q0, qdot0, want)
+                }};
             }
             match masses.len() {
                 2 => arm!(2, 1),
@@ -162,6 +429,24 @@ pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
                 )),
             }
         }
+    }
+}
+
+/// Builds the simulation `cfg` describes, validating every field.
+pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    match dispatch(cfg, Want::Simulation)? {
+        Built::Simulation(s) => Ok(s),
+        Built::Controller(_) => unreachable!("asked for a simulation"),
+    }
+}
+
+/// Builds the standalone controller of `cfg`: its law, gains, reference and
+/// initial states, with the configured plant as its model and
+/// `control_period` as its default period.
+pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
+    match dispatch(cfg, Want::Controller)? {
+        Built::Controller(c) => Ok(c),
+        Built::Simulation(_) => unreachable!("asked for a controller"),
     }
 }
 

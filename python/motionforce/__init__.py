@@ -21,10 +21,17 @@ from .config import (
     Trolley,
     TwoLinkCircle,
 )
-from .errors import ConfigError, DivergenceError, MotionForceError, SingularMatrixError
+from .errors import (
+    ConfigError,
+    DivergenceError,
+    InputError,
+    MotionForceError,
+    SingularMatrixError,
+)
 from .result import Result
 from .scenarios import scenario, scenarios
 from .simulation import simulate
+from .simulator import Simulator, StandaloneController
 
 __version__ = _core.__version__
 
@@ -34,6 +41,7 @@ __all__ = [
     "Controller",
     "Disturbance",
     "DivergenceError",
+    "InputError",
     "KnifeEdge",
     "MotionForceError",
     "NLinkArm",
@@ -42,6 +50,8 @@ __all__ = [
     "Result",
     "Schedule",
     "SingularMatrixError",
+    "Simulator",
+    "StandaloneController",
     "Trolley",
     "TwoLinkCircle",
     "scenario",

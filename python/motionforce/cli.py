@@ -74,6 +74,26 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _realtime(args: argparse.Namespace) -> int:
+    from .realtime import realtime
+    from .simulator import Simulator
+
+    cfg = _load(args.scenario)
+    for item in args.set or []:
+        key, value = parse_assignment(item)
+        cfg = cfg.with_value(key, value)
+    period = 1.0 / args.rate
+    # the plant substep: the configured dt, or the period if that is shorter
+    cfg = cfg.replace(mode="sampled", control_period=period, duration=args.duration)
+    if cfg.dt > period:
+        cfg = cfg.replace(dt=period)
+    sim = Simulator(cfg)
+    print(f"{args.scenario}: {args.rate:g} Hz for {args.duration:g} s (plant dt {cfg.dt:g} s)")
+    report = realtime(sim, args.rate, args.duration, progress=True)
+    print(report.summary())
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="motionforce", description=__doc__)
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -83,6 +103,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     run.add_argument("--out", metavar="FILE", help="write the signals (.npz or .csv)")
     run.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf, .svg)")
+    rt = sub.add_parser("realtime", help="pace a scenario against the wall clock")
+    rt.add_argument("scenario", help="scenario name or FILE.toml")
+    rt.add_argument("--rate", type=float, default=1000.0, help="control rate (Hz)")
+    rt.add_argument("--duration", type=float, default=5.0, help="wall seconds to run")
+    rt.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     show = sub.add_parser("show", help="print a scenario's TOML")
     show.add_argument("scenario")
@@ -90,6 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "run":
             return _run(args)
+        if args.command == "realtime":
+            return _realtime(args)
         if args.command == "scenarios":
             for name, text in scenarios().items():
                 print(f"{name:28s} {text}")

@@ -16,7 +16,22 @@ class MotionForceError(Exception):
     :class:`motionforce.Result`), or ``None``.
     """
 
-    partial: Any = None
+    _partial: Any = None
+
+    @property
+    def partial(self) -> Any:
+        # The core attaches the signals as a dict of arrays; they become a Result
+        # on first access, so that every path (simulate, Simulator.step) hands
+        # back the same type.
+        if isinstance(self._partial, dict):
+            from .result import Result
+
+            self._partial = Result.from_arrays(self._partial)
+        return self._partial
+
+    @partial.setter
+    def partial(self, value: Any) -> None:
+        self._partial = value
 
 
 class ConfigError(MotionForceError, ValueError):
@@ -32,6 +47,14 @@ class ConfigError(MotionForceError, ValueError):
         err.field = field
         err.reason = reason
         return err
+
+
+class InputError(MotionForceError, ValueError):
+    """An array passed at run time (to a Simulator or a StandaloneController) has
+    the wrong shape, dtype or a non-finite value. ``field`` names the argument."""
+
+    field: str = ""
+    reason: str = ""
 
 
 class SingularMatrixError(MotionForceError, ArithmeticError):

@@ -20,7 +20,7 @@ def simulate(config: Config) -> Result:
     try:
         arrays = _core.simulate(config.to_json())
     except MotionForceError as err:
-        if isinstance(err.partial, dict):
-            err.partial = Result.from_arrays(err.partial, config)
+        if isinstance(err.partial, Result):
+            err.partial.config = config
         raise
     return Result.from_arrays(arrays, config)

@@ -9,8 +9,10 @@
 //! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
 
 mod bounds;
+mod standalone;
 
 pub use bounds::bounding_functions;
+pub use standalone::Standalone;
 
 use crate::error::{Error, Result};
 use crate::linalg::solve;
@@ -67,6 +69,24 @@ impl<const C: usize> ControllerState<C> {
             c_hat: SVector::from(c_hat0),
         }
     }
+
+    /// `self + h * rate`: a forward Euler step of the controller's states.
+    #[inline]
+    pub fn add_scaled(&self, h: f64, rate: &Self) -> Self {
+        ControllerState {
+            e_int: self.e_int + rate.e_int * h,
+            c_hat: self.c_hat + rate.c_hat * h,
+        }
+    }
+}
+
+/// What a digital controller decides at one sampling instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decision<const M: usize, const C: usize> {
+    /// The torque to hold until the next instant.
+    pub tau: SVector<f64, M>,
+    /// The rates of the controller's own states, for forward Euler over the period.
+    pub ctrl_rate: ControllerState<C>,
 }
 
 /// What a law computes at one instant, before the force loop.
@@ -158,6 +178,38 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             s,
             c_hat_rate,
         })
+    }
+
+    /// The sampled controller at one instant: torque and state rates from the
+    /// plant terms, the reference and the measured force `lambda`.
+    #[inline]
+    pub fn decide<const M: usize>(
+        &self,
+        kind: ConstraintKind,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        state: &ControllerState<C>,
+        r: &RefSample<R, C>,
+        lambda: &SVector<f64, C>,
+    ) -> Result<(Decision<M, C>, Motion<N, R>)> {
+        let mo = self.motion(t, terms, state, r)?;
+        let lam_c = self.force_command(lambda, r, state);
+        let tau = actuate(kind, terms, &mo.u, &lam_c, t)?;
+        let e_int = if self.force.is_some() {
+            lambda - r.lambda
+        } else {
+            SVector::zeros()
+        };
+        Ok((
+            Decision {
+                tau,
+                ctrl_rate: ControllerState {
+                    e_int,
+                    c_hat: mo.c_hat_rate,
+                },
+            },
+            mo,
+        ))
     }
 
     /// Commanded force `lambda_c` for measured `lambda` (zero when the plant

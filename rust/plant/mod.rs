@@ -80,6 +80,15 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     /// produced `terms`: `nu` itself (holonomic) or `W nu` (nonholonomic).
     fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &SVector<f64, R>) -> SVector<f64, P>;
 
+    /// The reduced state read off a measured full state `(q, q')`, without
+    /// checking the constraint (a controller on real hardware reads what its
+    /// sensors give): `(q1, q1')` or `(q, z')`.
+    fn measure(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> (SVector<f64, P>, SVector<f64, R>);
+
     /// The reduced state of a full initial state `(q, q')`, checking that it
     /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.
     fn reduce(

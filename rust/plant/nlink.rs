@@ -315,13 +315,23 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         *nu
     }
 
+    fn measure(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> (SVector<f64, R>, SVector<f64, R>) {
+        (
+            SVector::from_fn(|i, _| q[i]),
+            SVector::from_fn(|i, _| qdot[i]),
+        )
+    }
+
     fn reduce(
         &self,
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
     ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
-        let q1 = SVector::<f64, R>::from_fn(|i, _| q[i]);
-        let nu = SVector::<f64, R>::from_fn(|i, _| qdot[i]);
+        let (q1, nu) = self.measure(q, qdot);
         let h = self.h(q);
         let done = self.complete(&q1).map_err(|_| {
             Error::config(

@@ -29,8 +29,19 @@ impl TwoLink {
         q: &Vector2<f64>,
         qdot: &Vector2<f64>,
     ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
+        self.dynamics_with(q, qdot, q[1].sin_cos())
+    }
+
+    /// [`TwoLink::dynamics`] with `(sin q2, cos q2)` given, for callers that
+    /// know them (on the circle `q2` is constant).
+    #[inline]
+    pub fn dynamics_with(
+        &self,
+        q: &Vector2<f64>,
+        qdot: &Vector2<f64>,
+        (s2, c2): (f64, f64),
+    ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
         let TwoLink { m1, m2, l1, l2, g } = *self;
-        let (s2, c2) = q[1].sin_cos();
         let (s1, c1) = q[0].sin_cos();
         let c12 = c1 * c2 - s1 * s2;
         let d11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
@@ -57,6 +68,8 @@ pub struct TwoLinkCircle {
     /// Radius of the circle (m); paper: sqrt(2).
     pub r: f64,
     q2_star: f64,
+    /// `(sin q2*, cos q2*)`, computed once.
+    sc2: (f64, f64),
 }
 
 impl TwoLinkCircle {
@@ -74,7 +87,12 @@ impl TwoLinkCircle {
             ));
         }
         let q2_star = elbow.signum() * cos_q2.acos();
-        Ok(TwoLinkCircle { arm, r, q2_star })
+        Ok(TwoLinkCircle {
+            arm,
+            r,
+            q2_star,
+            sc2: q2_star.sin_cos(),
+        })
     }
 
     /// The constant elbow angle `q2*` (rad) the circle imposes.
@@ -85,7 +103,12 @@ impl TwoLinkCircle {
     /// `h(q)` (m^2).
     pub fn h(&self, q: &Vector2<f64>) -> f64 {
         let TwoLink { l1, l2, .. } = self.arm;
-        l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * q[1].cos() - self.r * self.r
+        let c2 = if q[1] == self.q2_star {
+            self.sc2.1
+        } else {
+            q[1].cos()
+        };
+        l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2 - self.r * self.r
     }
 }
 
@@ -95,7 +118,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
     fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
-        let (d, c, g) = self.arm.dynamics(&q, &qdot);
+        let (d, c, g) = self.arm.dynamics_with(&q, &qdot, self.sc2);
         let TwoLink { l1, l2, .. } = self.arm;
         Ok(Terms {
             q,
@@ -104,7 +127,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
             c,
             g,
             b: Matrix2::identity(),
-            j: Matrix1x2::new(0.0, -2.0 * l1 * l2 * self.q2_star.sin()),
+            j: Matrix1x2::new(0.0, -2.0 * l1 * l2 * self.sc2.0),
             w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
             w_dot: SMatrix::<f64, 2, 1>::zeros(),
             y: *pos,
@@ -114,6 +137,10 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
 
     fn position_rate(&self, _terms: &Terms<2, 2, 1, 1>, nu: &Vector1<f64>) -> Vector1<f64> {
         *nu
+    }
+
+    fn measure(&self, q: &Vector2<f64>, qdot: &Vector2<f64>) -> (Vector1<f64>, Vector1<f64>) {
+        (Vector1::new(q[0]), Vector1::new(qdot[0]))
     }
 
     fn reduce(
@@ -142,7 +169,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
                 ),
             ));
         }
-        Ok((Vector1::new(q[0]), Vector1::new(qdot[0])))
+        Ok(self.measure(q, qdot))
     }
 
     fn residual(&self, t: &Terms<2, 2, 1, 1>) -> f64 {

@@ -7,6 +7,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::PyType;
 
 static CONFIG: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static SINGULAR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static DIVERGED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
@@ -22,6 +23,10 @@ fn build(
     match err {
         Error::Config { field, message } => {
             exc.setattr("field", field)?;
+            exc.setattr("reason", message)?;
+        }
+        Error::Input { what, message } => {
+            exc.setattr("field", what)?;
             exc.setattr("reason", message)?;
         }
         Error::Singular { matrix, t } => {
@@ -42,6 +47,7 @@ fn build(
 pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyErr {
     let made = match err {
         Error::Config { .. } => build(py, &CONFIG, "ConfigError", err, partial),
+        Error::Input { .. } => build(py, &INPUT, "InputError", err, partial),
         Error::Singular { .. } => build(py, &SINGULAR, "SingularMatrixError", err, partial),
         Error::Diverged { .. } => build(py, &DIVERGED, "DivergenceError", err, partial),
     };

@@ -3,9 +3,12 @@
 
 mod errors;
 
+use crate::error::Error;
 use crate::recorder::Record;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyReadonlyArray1, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -42,11 +45,46 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
+fn err(py: Python<'_>, e: &Error) -> PyErr {
+    errors::to_pyerr(py, e, None)
+}
+
+/// Copies a 1-d float64 array of `len` finite entries into `out`, any strides.
+fn read_vector(name: &str, arr: &PyReadonlyArray1<'_, f64>, out: &mut [f64]) -> Result<(), Error> {
+    if arr.len() != out.len() {
+        return Err(Error::Input {
+            what: name.into(),
+            message: format!("has {} entries, needs {}", arr.len(), out.len()),
+        });
+    }
+    match arr.as_slice() {
+        Ok(s) => out.copy_from_slice(s),
+        Err(_) => out
+            .iter_mut()
+            .zip(arr.as_array().iter())
+            .for_each(|(o, x)| *o = *x),
+    }
+    if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+        return Err(Error::Input {
+            what: format!("{name}[{i}]"),
+            message: format!("{} is not finite", out[i]),
+        });
+    }
+    Ok(())
+}
+
+/// Largest stack buffer for one measured vector (plants have n <= 6).
+const MAX_N: usize = 8;
+
 #[pymodule]
 mod _core {
     use super::*;
     use crate::config::Config;
-    use crate::sim;
+    use crate::sim::{self, DynController, Simulation};
+
+    fn parse(py: Python<'_>, config_json: &str) -> PyResult<Config> {
+        Config::from_json(config_json).map_err(|e| err(py, &e))
+    }
 
     /// Runs the simulation a JSON configuration describes and returns its
     /// signals as a dict of numpy arrays. The run itself releases the GIL.
@@ -56,11 +94,11 @@ mod _core {
     /// up to the failure as `partial`.
     #[pyfunction]
     fn simulate<'py>(py: Python<'py>, config_json: &str) -> PyResult<Bound<'py, PyDict>> {
-        let cfg = Config::from_json(config_json).map_err(|e| errors::to_pyerr(py, &e, None))?;
-        let mut s = sim::build(&cfg).map_err(|e| errors::to_pyerr(py, &e, None))?;
-        let (rec, err) = py.detach(move || s.run_to_end());
+        let cfg = parse(py, config_json)?;
+        let mut s = sim::build(&cfg).map_err(|e| err(py, &e))?;
+        let (rec, e) = py.detach(move || s.run_to_end());
         let dict = record_to_dict(py, rec)?;
-        match err {
+        match e {
             None => Ok(dict),
             Some(e) => Err(errors::to_pyerr(py, &e, Some(dict.into_any().unbind()))),
         }
@@ -69,10 +107,249 @@ mod _core {
     /// Validates a JSON configuration without running it.
     #[pyfunction]
     fn validate(py: Python<'_>, config_json: &str) -> PyResult<()> {
-        let cfg = Config::from_json(config_json).map_err(|e| errors::to_pyerr(py, &e, None))?;
-        sim::build(&cfg)
-            .map(|_| ())
-            .map_err(|e| errors::to_pyerr(py, &e, None))
+        let cfg = parse(py, config_json)?;
+        sim::build(&cfg).map(|_| ()).map_err(|e| err(py, &e))
+    }
+
+    /// A closed loop stepped one control period at a time.
+    #[pyclass(subclass, dict, module = "motionforce._core")]
+    struct Simulator {
+        inner: Box<dyn Simulation>,
+    }
+
+    #[pymethods]
+    impl Simulator {
+        #[new]
+        fn new(py: Python<'_>, config_json: &str) -> PyResult<Self> {
+            let cfg = parse(py, config_json)?;
+            Ok(Simulator {
+                inner: sim::build(&cfg).map_err(|e| err(py, &e))?,
+            })
+        }
+
+        /// Advances `n` control periods (default 1). A failure leaves the state
+        /// at the last good step and raises with `partial` = the result so far.
+        #[pyo3(signature = (n = 1))]
+        fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+            // Releasing the GIL costs more than one short step.
+            let out = if n >= 64 {
+                py.detach(|| self.inner.step(n))
+            } else {
+                self.inner.step(n)
+            };
+            out.map_err(|e| {
+                let partial = self
+                    .inner
+                    .result()
+                    .ok()
+                    .and_then(|r| record_to_dict(py, r).ok())
+                    .map(|d| d.into_any().unbind());
+                errors::to_pyerr(py, &e, partial)
+            })
+        }
+
+        /// Back to time 0 and the initial state; the record is emptied.
+        fn reset(&mut self, py: Python<'_>) -> PyResult<()> {
+            self.inner.reset().map_err(|e| err(py, &e))
+        }
+
+        /// Takes the controller, reference and disturbance of a JSON
+        /// configuration from the next step on (the controller keeps its states).
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
+            let cfg = parse(py, config_json)?;
+            self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
+        }
+
+        /// The signals recorded so far and the current instant, as `simulate` returns them.
+        fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+            let rec = self.inner.result().map_err(|e| err(py, &e))?;
+            record_to_dict(py, rec)
+        }
+
+        /// Time (s): steps taken times the control period.
+        #[getter]
+        fn t(&self, py: Python<'_>) -> PyResult<f64> {
+            Ok(self.inner.observe().map_err(|e| err(py, &e))?.t)
+        }
+
+        /// Control periods taken.
+        #[getter]
+        fn steps_taken(&self) -> u64 {
+            self.inner.progress().0
+        }
+
+        /// Control periods in the configured duration.
+        #[getter]
+        fn total_steps(&self) -> u64 {
+            self.inner.progress().1
+        }
+
+        /// `q` now.
+        #[getter]
+        fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.observe().map_err(|e| err(py, &e))?.q,
+            ))
+        }
+
+        /// `q'` now.
+        #[getter]
+        fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.observe().map_err(|e| err(py, &e))?.qdot,
+            ))
+        }
+
+        /// The torque held over the last period.
+        #[getter]
+        fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.observe().map_err(|e| err(py, &e))?.tau,
+            ))
+        }
+
+        /// The force the sensor reads now, `lambda(t-)`.
+        #[getter]
+        fn lam<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.observe().map_err(|e| err(py, &e))?.lam,
+            ))
+        }
+
+        /// The force controller's integral `int e_lambda dt`.
+        #[getter]
+        fn e_int<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(
+                py,
+                self.inner.observe().map_err(|e| err(py, &e))?.e_int,
+            ))
+        }
+
+        /// The bound estimates `c_hat`.
+        #[getter]
+        fn c_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_slice(
+                py,
+                &self.inner.observe().map_err(|e| err(py, &e))?.c_hat,
+            ))
+        }
+    }
+
+    /// A controller called from the user's own loop.
+    #[pyclass(subclass, dict, module = "motionforce._core")]
+    struct Controller {
+        inner: Box<dyn DynController>,
+    }
+
+    #[pymethods]
+    impl Controller {
+        #[new]
+        fn new(py: Python<'_>, config_json: &str) -> PyResult<Self> {
+            let cfg = parse(py, config_json)?;
+            Ok(Controller {
+                inner: sim::build_controller(&cfg).map_err(|e| err(py, &e))?,
+            })
+        }
+
+        /// The torque at time `t` (s) for the measured `q`, `qdot` and constraint
+        /// force `lam` (1-d float64 arrays); the controller's states then advance
+        /// by forward Euler over `period` (s; default: the configured control period).
+        #[pyo3(signature = (t, q, qdot, lam, period = None))]
+        fn update<'py>(
+            &mut self,
+            py: Python<'py>,
+            t: f64,
+            q: PyArrayLike1<'py, f64, AllowTypeChange>,
+            qdot: PyArrayLike1<'py, f64, AllowTypeChange>,
+            lam: PyArrayLike1<'py, f64, AllowTypeChange>,
+            period: Option<f64>,
+        ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            let s = self.inner.sizes();
+            let mut buf = [0.0; 3 * MAX_N];
+            let (bq, rest) = buf.split_at_mut(MAX_N);
+            let (bqd, bl) = rest.split_at_mut(MAX_N);
+            let (bq, bqd, bl) = (&mut bq[..s.n], &mut bqd[..s.n], &mut bl[..s.c]);
+            let checked = (|| {
+                if !t.is_finite() {
+                    return Err(Error::Input {
+                        what: "t".into(),
+                        message: format!("{t} is not finite"),
+                    });
+                }
+                read_vector("q", &q, bq)?;
+                read_vector("qdot", &qdot, bqd)?;
+                read_vector("lam", &lam, bl)?;
+                let period = period.unwrap_or_else(|| self.inner.period());
+                if !(period.is_finite() && period >= 0.0) {
+                    return Err(Error::Input {
+                        what: "period".into(),
+                        message: format!("{period}: must be finite and >= 0"),
+                    });
+                }
+                let mut tau = [0.0; MAX_N];
+                self.inner.update(t, bq, bqd, bl, period, &mut tau[..s.m])?;
+                Ok(tau)
+            })();
+            let tau = checked.map_err(|e| err(py, &e))?;
+            Ok(PyArray1::from_slice(py, &tau[..s.m]))
+        }
+
+        /// Back to the initial states.
+        fn reset(&mut self) {
+            self.inner.reset();
+        }
+
+        /// Takes the law, gains and reference of a JSON configuration.
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
+            let cfg = parse(py, config_json)?;
+            self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
+        }
+
+        /// The default period (s).
+        #[getter]
+        fn period(&self) -> f64 {
+            self.inner.period()
+        }
+
+        /// The bound estimates `c_hat` (5 entries); settable.
+        #[getter]
+        fn get_c_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            PyArray1::from_slice(py, &self.inner.state().1)
+        }
+
+        #[setter]
+        fn set_c_hat(
+            &mut self,
+            py: Python<'_>,
+            value: PyArrayLike1<'_, f64, AllowTypeChange>,
+        ) -> PyResult<()> {
+            let mut c = [0.0; 5];
+            read_vector("c_hat", &value, &mut c).map_err(|e| err(py, &e))?;
+            let e_int = self.inner.state().0;
+            self.inner.set_state(&e_int, &c).map_err(|e| err(py, &e))
+        }
+
+        /// The force integral `int e_lambda dt` (l entries); settable.
+        #[getter]
+        fn get_e_int<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            PyArray1::from_vec(py, self.inner.state().0)
+        }
+
+        #[setter]
+        fn set_e_int(
+            &mut self,
+            py: Python<'_>,
+            value: PyArrayLike1<'_, f64, AllowTypeChange>,
+        ) -> PyResult<()> {
+            let c = self.inner.state().1;
+            let mut e = vec![0.0; self.inner.sizes().c];
+            read_vector("e_int", &value, &mut e).map_err(|er| err(py, &er))?;
+            self.inner.set_state(&e, &c).map_err(|er| err(py, &er))
+        }
     }
 
     #[pymodule_init]
