@@ -400,9 +400,17 @@ where
         self.tau_held
     }
 
-    /// The controller's decision at the current sampling instant, and the
-    /// first-stage rate of the plant under it.
-    fn decide(&self) -> Result<(Decision<M, C>, Rate<LoopState<P, R, C>, Sample<N, M, R, C>>)> {
+    /// The controller's decision at the current sampling instant, the
+    /// first-stage rate of the plant under it, and (if `want`) the sample.
+    #[allow(clippy::type_complexity)]
+    fn decide(
+        &self,
+        want: bool,
+    ) -> Result<(
+        Decision<M, C>,
+        Rate<LoopState<P, R, C>, ()>,
+        Option<Sample<N, M, R, C>>,
+    )> {
         let lp = &self.closed_loop;
         let t = self.time();
         let terms = match &self.terms {
@@ -419,31 +427,43 @@ where
         let d = lp.disturbance.at(t);
         let (nu_dot, lam) =
             lp.accelerations(&terms, &d, &(terms.b * dec.tau), &SVector::repeat(1.0), t)?;
+        if let Some((i, x)) = dec.tau.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                quantity: format!("tau[{i}] = {x}"),
+            });
+        }
         let mut kick = LoopState::zero();
         kick.pos = lp.plant.position_rate(&terms, &nu_dot);
         let mut dx = LoopState::zero();
         dx.pos = lp.plant.position_rate(&terms, &self.x.nu);
         dx.nu = nu_dot;
-        let out = lp.sample(
-            t,
-            &terms,
-            &self.x,
-            Applied {
-                tau: dec.tau,
-                lam,
-                nu_dot,
-            },
-            r,
-            &mo,
-        );
-        Ok((dec, Rate { dx, kick, out }))
+        let sample = if want {
+            let s = lp.sample(
+                t,
+                &terms,
+                &self.x,
+                Applied {
+                    tau: dec.tau,
+                    lam,
+                    nu_dot,
+                },
+                r,
+                &mo,
+            );
+            check_sample(&s)?;
+            Some(s)
+        } else {
+            None
+        };
+        Ok((dec, Rate { dx, kick, out: () }, sample))
     }
 
     /// Everything at the current instant, as the next step would record it.
     pub fn current(&self) -> Result<Sample<N, M, R, C>> {
         let s = match self.closed_loop.mode {
             Mode::Continuous => self.closed_loop.continuous_rate(self.time(), &self.x)?.out,
-            Mode::Sampled { .. } => self.decide()?.1.out,
+            Mode::Sampled { .. } => self.decide(true)?.2.expect("asked for the sample"),
         };
         check_sample(&s)?;
         Ok(s)
@@ -452,10 +472,16 @@ where
     /// Advances one step (one `dt`, or one control period); returns what
     /// held at the start of the step. On error the state is left unchanged.
     pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
+        Ok(self.step_inner(true)?.expect("asked for the sample"))
+    }
+
+    /// One step; the sample at its start is computed only if `want`
+    /// (sampled mode; the continuous loop computes it on the way).
+    fn step_inner(&mut self, want: bool) -> Result<Option<Sample<N, M, R, C>>> {
         let lp = &self.closed_loop;
         let t = self.time();
         let t_next = (self.k + 1) as f64 * lp.step_len();
-        let sample = match lp.mode {
+        match lp.mode {
             Mode::Continuous => {
                 let (x, s) = lp
                     .integrator
@@ -463,53 +489,34 @@ where
                 check_state(&x, lp.max_state, t_next)?;
                 check_sample(&s)?;
                 self.x = x;
-                s
+                self.k += 1;
+                Ok(Some(s))
             }
             Mode::Sampled { substeps } => {
-                let (dec, first) = self.decide()?;
-                check_sample(&first.out)?;
-                let sample = first.out;
+                let (dec, first, sample) = self.decide(want)?;
                 let base = self.k * substeps as u64;
                 let held = |tt: f64, xx: &LoopState<P, R, C>| lp.held_rate(tt, xx, &dec.tau);
-                let mut x = lp
-                    .integrator
-                    .step_from(
-                        t,
-                        lp.dt,
-                        &self.x,
-                        Rate {
-                            dx: first.dx,
-                            kick: first.kick,
-                            out: (),
-                        },
-                        held,
-                    )?
-                    .0;
+                let mut x = lp.integrator.step_from(t, lp.dt, &self.x, first, held)?.0;
                 for j in 1..substeps as u64 {
                     x = lp
                         .integrator
                         .step((base + j) as f64 * lp.dt, lp.dt, &x, held)?
                         .0;
                 }
-                let period = lp.step_len();
-                x.ctrl = x.ctrl.add_scaled(period, &dec.ctrl_rate);
+                x.ctrl = x.ctrl.add_scaled(lp.step_len(), &dec.ctrl_rate);
                 check_state(&x, lp.max_state, t_next)?;
-                let (saved_x, saved_tau, saved_lam, saved_terms) =
-                    (self.x, self.tau_held, self.lam_meas, self.terms);
+                let saved = (self.x, self.tau_held, self.lam_meas, self.terms);
                 self.x = x;
                 self.tau_held = dec.tau;
                 self.k += 1;
                 if let Err(e) = self.sense() {
                     self.k -= 1;
-                    (self.x, self.tau_held, self.lam_meas, self.terms) =
-                        (saved_x, saved_tau, saved_lam, saved_terms);
+                    (self.x, self.tau_held, self.lam_meas, self.terms) = saved;
                     return Err(e);
                 }
-                return Ok(sample);
+                Ok(sample)
             }
-        };
-        self.k += 1;
-        Ok(sample)
+        }
     }
 
     /// Advances `steps` steps, appending to `rec` the instants whose step
@@ -518,10 +525,10 @@ where
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
         for _ in 0..steps {
-            let k = self.k;
-            let s = self.step()?;
-            if k % every == 0 {
-                s.push_to(rec);
+            if let Some(s) = self.step_inner(self.k % every == 0)? {
+                if (self.k - 1) % every == 0 {
+                    s.push_to(rec);
+                }
             }
         }
         Ok(())

@@ -17,13 +17,25 @@ pub fn solve<const N: usize>(
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
-    let mut m = *a;
-    let mut x = *b;
-    let scale = m.amax();
+    let scale = a.amax();
     if !(scale.is_finite() && scale > 0.0) {
         return None;
     }
     let tol = scale * SINGULAR_TOL;
+    // The loop's own systems are 2 x 2 and 3 x 3 for the paper's plants:
+    // Cramer's rule there, with the same relative singularity test.
+    if N == 2 {
+        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        if !(det.abs() > tol * scale) {
+            return None;
+        }
+        let mut x = SVector::<f64, N>::zeros();
+        x[0] = (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det;
+        x[1] = (a[(0, 0)] * b[1] - b[0] * a[(1, 0)]) / det;
+        return Some(x);
+    }
+    let mut m = *a;
+    let mut x = *b;
     for k in 0..N {
         let mut p = k;
         let mut best = m[(k, k)].abs();
