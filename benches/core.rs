@@ -1,7 +1,11 @@
-//! `cargo bench`: the paper's holonomic scenario in the core, without Python.
+//! `cargo bench`: the core without Python. One right-hand-side evaluation,
+//! one integrator step, one controller update and a whole 10 s run for the
+//! paper's holonomic and nonholonomic scenarios in both loop modes, and the
+//! cost of one step of the n-link arm against n.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use motionforce::config::{Config, ModeKind};
+use motionforce::config::{build_run, Config, CurveKind, ModeKind, PlantConfig};
+use motionforce::plant::{Trolley, TwoLink, TwoLinkCircle};
 use motionforce::sim;
 use std::hint::black_box;
 
@@ -13,27 +17,197 @@ fn scenario(name: &str) -> Config {
     toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-fn whole_runs(c: &mut Criterion) {
-    let mut group = c.benchmark_group("paper-holonomic 10 s, dt 1e-4, rk4");
-    group.sample_size(20);
-    for (label, mode) in [
-        ("continuous", ModeKind::Continuous),
-        ("sampled 1 kHz", ModeKind::Sampled),
+fn with_mode(mut cfg: Config, mode: ModeKind) -> Config {
+    cfg.mode = mode;
+    cfg.control_period = 1e-3;
+    cfg.dt = 1e-4;
+    cfg
+}
+
+const MODES: [(&str, ModeKind); 2] = [
+    ("continuous", ModeKind::Continuous),
+    ("sampled 1 kHz", ModeKind::Sampled),
+];
+
+fn paper_arm() -> TwoLinkCircle {
+    TwoLinkCircle::new(
+        TwoLink {
+            m1: 1.0,
+            m2: 2.0,
+            l1: 1.0,
+            l2: 1.0,
+            g: 9.8,
+        },
+        2f64.sqrt(),
+        1.0,
+    )
+    .unwrap()
+}
+
+fn paper_trolley() -> Trolley {
+    Trolley {
+        m: 0.5,
+        inertia: 0.5,
+        wheel_radius: 1.0,
+        half_width: 1.0,
+    }
+}
+
+fn pieces(c: &mut Criterion) {
+    let mut group = c.benchmark_group("pieces");
+    let cfg = scenario("paper-holonomic");
+    let (run, _) = build_run::<_, 2, 2, 1, 1, 1>(
+        &cfg,
+        paper_arm(),
+        &[1.0, std::f64::consts::FRAC_PI_2],
+        &[0.0, 0.0],
+    )
+    .unwrap();
+    let x = *run.state();
+    group.bench_function("holonomic: right-hand side (continuous)", |b| {
+        b.iter(|| {
+            black_box(
+                run.closed_loop
+                    .continuous_rate(black_box(0.5), &x)
+                    .unwrap()
+                    .dx,
+            )
+        })
+    });
+    let cfg = scenario("paper-nonholonomic");
+    let (run_nh, _) =
+        build_run::<_, 3, 2, 2, 1, 3>(&cfg, paper_trolley(), &[0.0, 4.0, 0.785], &[0.0; 3])
+            .unwrap();
+    let xn = *run_nh.state();
+    group.bench_function("nonholonomic: right-hand side (continuous)", |b| {
+        b.iter(|| {
+            black_box(
+                run_nh
+                    .closed_loop
+                    .continuous_rate(black_box(0.5), &xn)
+                    .unwrap()
+                    .dx,
+            )
+        })
+    });
+    for (name, plant_kind) in [
+        ("holonomic", "paper-holonomic"),
+        ("nonholonomic", "paper-nonholonomic"),
     ] {
-        let mut cfg = scenario("paper-holonomic");
-        cfg.duration = 10.0;
-        cfg.mode = mode;
-        cfg.record_every = 100;
-        group.bench_function(label, |b| {
-            b.iter_batched(
+        for (label, mode) in MODES {
+            let cfg = with_mode(scenario(plant_kind), mode);
+            group.bench_function(format!("{name}: one step ({label})"), |b| {
+                b.iter_batched_ref(
+                    || sim::build(&cfg).unwrap(),
+                    |s| black_box(s.step(1).unwrap()),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+        let mut ctrl = sim::build_controller(&scenario(plant_kind)).unwrap();
+        let s = ctrl.sizes();
+        let (q, qd, lam) = if s.n == 2 {
+            (
+                vec![1.0, std::f64::consts::FRAC_PI_2],
+                vec![0.0; 2],
+                vec![8.0],
+            )
+        } else {
+            (vec![0.0, 4.0, 0.785], vec![0.0; 3], vec![0.0])
+        };
+        let mut tau = vec![0.0; s.m];
+        group.bench_function(format!("{name}: controller update"), |b| {
+            b.iter(|| {
+                ctrl.update(black_box(0.5), &q, &qd, &lam, 1e-3, &mut tau)
+                    .unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+fn whole_runs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("10 s run, dt 1e-4, rk4");
+    group.sample_size(10);
+    for (name, plant_kind) in [
+        ("holonomic", "paper-holonomic"),
+        ("nonholonomic", "paper-nonholonomic"),
+    ] {
+        for (label, mode) in MODES {
+            let mut cfg = with_mode(scenario(plant_kind), mode);
+            cfg.duration = 10.0;
+            cfg.record_every = 100;
+            group.bench_function(format!("{name} {label}"), |b| {
+                b.iter_batched(
+                    || sim::build(&cfg).unwrap(),
+                    |mut s| black_box(s.run_to_end()),
+                    BatchSize::SmallInput,
+                )
+            });
+        }
+    }
+    group.finish();
+}
+
+/// The n-link arm on a vertical line through its end point, tracking small
+/// sinusoids about its start: sampled at 1 kHz, one RK4 substep of 1e-3 s.
+fn nlink_config(n: usize) -> Config {
+    let mut cfg = scenario("n-link-wall");
+    let q0: Vec<f64> = (0..n).map(|i| if i == 0 { 0.9 } else { -0.5 }).collect();
+    let lengths = vec![0.6; n];
+    let x_end = end_x(&q0, &lengths);
+    cfg.plant = PlantConfig::NLinkArm {
+        masses: vec![1.0; n],
+        lengths,
+        g: 9.8,
+        curve: CurveKind::Line,
+        normal_angle: 0.0,
+        offset: x_end,
+        center: vec![0.0, 0.0],
+        radius: 1.0,
+        q0: q0.clone(),
+        qdot0: vec![0.0; n],
+    };
+    cfg.controller.k = (0..n)
+        .map(|i| (0..n).map(|j| if i == j { 20.0 } else { 0.0 }).collect())
+        .collect();
+    cfg.controller.rho = vec![5.0; n - 1];
+    cfg.reference.amplitude = vec![0.1; n - 1];
+    cfg.reference.omega = vec![1.0; n - 1];
+    cfg.reference.phase = vec![0.0; n - 1];
+    cfg.reference.offset = q0[..n - 1].to_vec();
+    cfg.mode = ModeKind::Sampled;
+    cfg.control_period = 1e-3;
+    cfg.dt = 1e-3;
+    cfg
+}
+
+/// x of the arm's end point.
+fn end_x(q0: &[f64], lengths: &[f64]) -> f64 {
+    let mut phi = 0.0;
+    q0.iter()
+        .zip(lengths)
+        .map(|(q, l)| {
+            phi += q;
+            l * phi.cos()
+        })
+        .sum()
+}
+
+fn nlink_scaling(c: &mut Criterion) {
+    let mut group = c.benchmark_group("n-link arm: one sampled RK4 step");
+    for n in 2..=6 {
+        let cfg = nlink_config(n);
+        group.bench_function(format!("n = {n}"), |b| {
+            b.iter_batched_ref(
                 || sim::build(&cfg).unwrap(),
-                |mut s| black_box(s.run_to_end()),
-                BatchSize::SmallInput,
+                |s| black_box(s.step(1).unwrap()),
+                BatchSize::LargeInput,
             )
         });
     }
     group.finish();
 }
 
-criterion_group!(benches, whole_runs);
+criterion_group!(benches, pieces, whole_runs, nlink_scaling);
 criterion_main!(benches);

@@ -537,7 +537,9 @@ where
     /// An empty record sized for `steps` more steps recorded every
     /// `record_every`.
     pub fn new_record(&self, steps: u64, record_every: u64) -> Record {
-        Record::with_capacity(N, M, R, C, (steps / record_every.max(1) + 2) as usize)
+        // Room for all rows up front, up to a million (beyond, the columns grow).
+        let rows = (steps / record_every.max(1) + 2).min(1 << 20);
+        Record::with_capacity(N, M, R, C, rows as usize)
     }
 
     /// Appends the current instant to `rec`: the last row of a run.

@@ -107,6 +107,11 @@ impl Record {
         self.residual.push(row.residual);
     }
 
+    /// Bytes one row takes for plants of these sizes.
+    pub fn row_bytes(n: usize, m: usize, r: usize, c: usize) -> usize {
+        8 * (3 + 3 * n + m + 3 * c + 3 * r + 5)
+    }
+
     /// Makes room for `rows` more rows.
     pub fn reserve_rows(&mut self, rows: u64) {
         let rows = rows as usize;

@@ -11,6 +11,7 @@ use crate::plant::{
 };
 use crate::recorder::Record;
 use nalgebra::SVector;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced
 /// coordinates, `c = l` constraints.
@@ -56,6 +57,13 @@ pub trait Simulation: Send + Sync {
     /// Advances `n` steps, recording as configured. On error the state stays
     /// at the last good step.
     fn step(&mut self, n: u64) -> Result<()>;
+    /// Advances at most `n` of the remaining steps of the configured
+    /// duration; `Ok(true)` once none remain. Long runs go in such chunks so
+    /// that the caller can look for an interrupt in between.
+    fn advance_chunk(&mut self, n: u64) -> Result<bool>;
+    /// Ends a run: the current instant is appended and the record is moved
+    /// out, with `error` (the failure that stopped the run, if any).
+    fn finish(&mut self, error: Option<Error>) -> (Record, Option<Error>);
     /// Steps taken, and the configured total.
     fn progress(&self) -> (u64, u64);
     /// The current state.
@@ -136,17 +144,27 @@ where
     }
 
     fn run_to_end(&mut self) -> (Record, Option<Error>) {
-        let remaining = self.steps.saturating_sub(self.run.steps_taken());
-        self.record.reserve_rows(remaining / self.record_every + 2);
-        let out = self
-            .run
-            .advance(remaining, self.record_every, &mut self.record)
-            .and_then(|()| self.run.finish(&mut self.record));
-        (std::mem::take(&mut self.record), out.err())
+        let out = self.advance_chunk(u64::MAX);
+        self.finish(out.err())
     }
 
     fn step(&mut self, n: u64) -> Result<()> {
         self.run.advance(n, self.record_every, &mut self.record)
+    }
+
+    fn advance_chunk(&mut self, n: u64) -> Result<bool> {
+        let remaining = self.steps.saturating_sub(self.run.steps_taken());
+        let n = n.min(remaining);
+        self.run.advance(n, self.record_every, &mut self.record)?;
+        Ok(n == remaining)
+    }
+
+    fn finish(&mut self, error: Option<Error>) -> (Record, Option<Error>) {
+        let error = match error {
+            Some(e) => Some(e),
+            None => self.run.finish(&mut self.record).err(),
+        };
+        (std::mem::take(&mut self.record), error)
     }
 
     fn progress(&self) -> (u64, u64) {
@@ -269,6 +287,9 @@ where
     }
 }
 
+/// The largest record a run may ask for (bytes): 4 GiB.
+pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+
 /// What to build for a plant once its sizes are known.
 enum Want {
     Simulation,
@@ -291,6 +312,19 @@ where
     Pl: Plant<N, M, R, C, P> + 'static,
 {
     let (run, steps) = build_run::<Pl, N, M, R, C, P>(cfg, plant, q0, qdot0)?;
+    let rows = steps / cfg.record_every + 2;
+    let bytes = rows as f64 * Record::row_bytes(N, M, R, C) as f64;
+    if matches!(want, Want::Simulation) && bytes > MAX_RECORD_BYTES {
+        return Err(Error::config(
+            "record_every",
+            format!(
+                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often",
+                cfg.record_every,
+                bytes / (1u64 << 30) as f64,
+                MAX_RECORD_BYTES / (1u64 << 30) as f64
+            ),
+        ));
+    }
     Ok(match want {
         Want::Simulation => {
             let record = run.new_record(steps, cfg.record_every);
@@ -448,6 +482,47 @@ pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
         Built::Controller(c) => Ok(c),
         Built::Simulation(_) => unreachable!("asked for a controller"),
     }
+}
+
+/// Runs `sim` to its end in chunks of `chunk` steps, stopping early (with
+/// what it recorded and no error) when `cancel` is set. Returns whether it
+/// was cancelled.
+pub fn run_cancellable(
+    sim: &mut dyn Simulation,
+    chunk: u64,
+    cancel: &AtomicBool,
+) -> ((Record, Option<Error>), bool) {
+    loop {
+        match sim.advance_chunk(chunk) {
+            Ok(true) => return (sim.finish(None), false),
+            Ok(false) if cancel.load(Ordering::Relaxed) => return (sim.finish(None), true),
+            Ok(false) => {}
+            Err(e) => return (sim.finish(Some(e)), false),
+        }
+    }
+}
+
+/// Runs every simulation on a pool of `threads` threads (default: one per
+/// core), in chunks that look at `cancel` between them. The results come
+/// back in order, each exactly what a run alone gives.
+pub fn run_many(
+    sims: Vec<Box<dyn Simulation>>,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
+) -> Result<Vec<(Record, Option<Error>)>> {
+    use rayon::prelude::*;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder
+        .build()
+        .map_err(|e| Error::config("threads", e.to_string()))?;
+    Ok(pool.install(|| {
+        sims.into_par_iter()
+            .map(|mut s| run_cancellable(s.as_mut(), 4096, cancel).0)
+            .collect()
+    }))
 }
 
 /// Parses, builds and runs a JSON configuration.

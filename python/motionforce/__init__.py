@@ -30,7 +30,7 @@ from .errors import (
 )
 from .result import Result
 from .scenarios import scenario, scenarios
-from .simulation import simulate
+from .simulation import simulate, simulate_many
 from .simulator import Simulator, StandaloneController
 
 __version__ = _core.__version__
@@ -57,4 +57,5 @@ __all__ = [
     "scenario",
     "scenarios",
     "simulate",
+    "simulate_many",
 ]

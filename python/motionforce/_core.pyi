@@ -1,11 +1,13 @@
 """The Rust core (built by maturin from rust/py/). Hand-written; checked against
 the built module with ``python -m mypy.stubtest motionforce._core``."""
 
+from typing import TypeAlias
+
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import TypeAlias, disjoint_base
+from typing_extensions import disjoint_base
 
-__all__ = ["Controller", "Simulator", "__version__", "simulate", "validate"]
+__all__ = ["Controller", "Simulator", "__version__", "simulate", "simulate_many", "validate"]
 __version__: str
 
 _Array: TypeAlias = npt.NDArray[np.float64]
@@ -13,6 +15,11 @@ _ArrayLike: TypeAlias = npt.ArrayLike
 
 def simulate(config_json: str) -> dict[str, _Array]:
     """Runs the JSON configuration; returns the recorded signals by name."""
+
+def simulate_many(
+    config_jsons: list[str], threads: int | None = None
+) -> list[dict[str, _Array] | Exception]:
+    """Runs many JSON configurations in parallel; a dict or an exception per run."""
 
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""

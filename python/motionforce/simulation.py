@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Literal
+
 from . import _core
 from .config import Config
 from .errors import MotionForceError
@@ -24,3 +27,36 @@ def simulate(config: Config) -> Result:
             err.partial.config = config
         raise
     return Result.from_arrays(arrays, config)
+
+
+def simulate_many(
+    configs: Iterable[Config],
+    threads: int | None = None,
+    errors: Literal["raise", "return"] = "raise",
+) -> list[Result | MotionForceError]:
+    """Runs many configurations in parallel in the Rust core (a rayon pool of
+    ``threads`` threads, default one per core; the GIL is released) and returns
+    their results in order, each identical to the last bit to :func:`simulate` of
+    the same configuration, whatever the thread count.
+
+    A bad configuration raises :class:`~motionforce.ConfigError` naming it
+    (``configs[3].dt``) before anything runs. A run that fails is, with
+    ``errors="return"``, its exception in place (``err.partial`` holds what it
+    recorded); with ``errors="raise"`` (the default) the first such exception is
+    raised once all runs have ended. Ctrl-C stops every run.
+    """
+    configs = list(configs)
+    outs = _core.simulate_many([c.to_json() for c in configs], threads)
+    results: list[Result | MotionForceError] = []
+    for cfg, out in zip(configs, outs, strict=True):
+        if isinstance(out, MotionForceError):
+            if isinstance(out.partial, Result):
+                out.partial.config = cfg
+            results.append(out)
+        else:
+            results.append(Result.from_arrays(out, cfg))
+    if errors == "raise":
+        for r in results:
+            if isinstance(r, MotionForceError):
+                raise r
+    return results

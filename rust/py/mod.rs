@@ -86,8 +86,25 @@ mod _core {
         Config::from_json(config_json).map_err(|e| err(py, &e))
     }
 
+    /// Steps per chunk of a long run: between chunks the GIL is taken back
+    /// to look for Ctrl-C (a chunk of the paper's arm takes about a millisecond).
+    const CHUNK: u64 = 4096;
+
+    fn outcome<'py>(
+        py: Python<'py>,
+        rec: Record,
+        e: Option<Error>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let dict = record_to_dict(py, rec)?;
+        match e {
+            None => Ok(dict),
+            Some(e) => Err(errors::to_pyerr(py, &e, Some(dict.into_any().unbind()))),
+        }
+    }
+
     /// Runs the simulation a JSON configuration describes and returns its
-    /// signals as a dict of numpy arrays. The run itself releases the GIL.
+    /// signals as a dict of numpy arrays. The run releases the GIL; Ctrl-C
+    /// stops it within a chunk with KeyboardInterrupt.
     ///
     /// Raises ConfigError for a bad configuration, SingularMatrixError or
     /// DivergenceError for a run that fails; these carry the signals recorded
@@ -96,12 +113,96 @@ mod _core {
     fn simulate<'py>(py: Python<'py>, config_json: &str) -> PyResult<Bound<'py, PyDict>> {
         let cfg = parse(py, config_json)?;
         let mut s = sim::build(&cfg).map_err(|e| err(py, &e))?;
-        let (rec, e) = py.detach(move || s.run_to_end());
-        let dict = record_to_dict(py, rec)?;
-        match e {
-            None => Ok(dict),
-            Some(e) => Err(errors::to_pyerr(py, &e, Some(dict.into_any().unbind()))),
+        loop {
+            match py.detach(|| s.advance_chunk(CHUNK)) {
+                Ok(false) => py.check_signals()?,
+                Ok(true) => {
+                    let (rec, e) = s.finish(None);
+                    return outcome(py, rec, e);
+                }
+                Err(e) => {
+                    let (rec, e) = s.finish(Some(e));
+                    return outcome(py, rec, e);
+                }
+            }
         }
+    }
+
+    /// Runs many JSON configurations on `threads` threads (default: one per
+    /// core) with the GIL released. Returns, in order, a dict of signals per
+    /// run, or the exception a failed run raises (with `partial`). A bad
+    /// configuration raises before anything runs; Ctrl-C stops all runs.
+    #[pyfunction]
+    #[pyo3(signature = (config_jsons, threads = None))]
+    fn simulate_many<'py>(
+        py: Python<'py>,
+        config_jsons: Vec<String>,
+        threads: Option<usize>,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        if threads == Some(0) {
+            return Err(err(
+                py,
+                &Error::config("threads", "0: needs at least one thread"),
+            ));
+        }
+        let mut sims = Vec::with_capacity(config_jsons.len());
+        for (i, text) in config_jsons.iter().enumerate() {
+            let cfg = Config::from_json(text)
+                .and_then(|c| sim::build(&c))
+                .map_err(|e| match e {
+                    Error::Config { field, message } => Error::Config {
+                        field: format!("configs[{i}].{field}"),
+                        message,
+                    },
+                    other => other,
+                });
+            sims.push(cfg.map_err(|e| err(py, &e))?);
+        }
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let (tx, rx) = std::sync::mpsc::channel();
+        // detach needs a Send closure; a Receiver is not Sync, a Mutex of one is
+        let rx = std::sync::Mutex::new(rx);
+        let results = std::thread::scope(|scope| -> PyResult<_> {
+            let cancel = &cancel;
+            scope.spawn(move || {
+                let _ = tx.send(sim::run_many(sims, threads, cancel));
+            });
+            loop {
+                let wait = || {
+                    rx.lock()
+                        .map_err(|_| std::sync::mpsc::RecvTimeoutError::Disconnected)?
+                        .recv_timeout(std::time::Duration::from_millis(50))
+                };
+                match py.detach(wait) {
+                    Ok(done) => return Ok(done),
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if let Err(interrupt) = py.check_signals() {
+                            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                            py.detach(|| {
+                                if let Ok(r) = rx.lock() {
+                                    let _ = r.recv();
+                                }
+                            });
+                            return Err(interrupt);
+                        }
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                            "internal: the worker thread stopped",
+                        ));
+                    }
+                }
+            }
+        })?;
+        let results = results.map_err(|e| err(py, &e))?;
+        let mut out = Vec::with_capacity(results.len());
+        for (rec, e) in results {
+            out.push(match outcome(py, rec, e) {
+                Ok(d) => d.into_any(),
+                Err(e) => e.into_value(py).into_bound(py).into_any(),
+            });
+        }
+        Ok(out)
     }
 
     /// Validates a JSON configuration without running it.
