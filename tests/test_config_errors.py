@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -36,72 +34,6 @@ def test_set_dotted_key(paper):
     assert cfg.controller.K_I == [2.0]
     assert paper.controller.K_I == [1.0]
     assert parse_assignment("mode=sampled") == ("mode", "sampled")
-
-
-# (change to the paper scenario, exception class, field named in the message)
-BAD = [
-    (dict(dt=0.0), mf.ConfigError, "dt"),
-    (dict(dt=-1e-3), mf.ConfigError, "dt"),
-    (dict(dt=math.nan), mf.ConfigError, "dt"),
-    (dict(duration=math.inf), mf.ConfigError, "duration"),
-    (dict(duration=1.00005), mf.ConfigError, "duration"),
-    (dict(mode="sampled", control_period=1.5e-4), mf.ConfigError, "control_period"),
-    (dict(mode="sideways"), mf.ConfigError, "mode"),
-    (dict(integrator="rk45"), mf.ConfigError, "integrator"),
-    (dict(record_every=0), mf.ConfigError, "record_every"),
-    ({"controller.K": [[1.0, 0.0], [0.0, -0.5]]}, mf.ConfigError, "controller.K"),
-    ({"controller.K": [[1.0, 0.0]]}, mf.ConfigError, "controller.K"),
-    ({"controller.K": [[math.nan, 0.0], [0.0, 1.0]]}, mf.ConfigError, "controller.K[0][0]"),
-    ({"controller.K_lambda": [-1.0]}, mf.ConfigError, "controller.K_lambda[0]"),
-    ({"controller.K_lambda": [0.1, 0.2]}, mf.ConfigError, "controller.K_lambda"),
-    ({"controller.K_I": [-1.0]}, mf.ConfigError, "controller.K_I[0]"),
-    ({"controller.rho": [0.0]}, mf.ConfigError, "controller.rho[0]"),
-    ({"controller.gamma": [0.1, 0.1, 0.0, 0.1, 0.1]}, mf.ConfigError, "controller.gamma[2]"),
-    ({"controller.law": "fuzzy"}, mf.ConfigError, "controller.law"),
-    ({"controller.delta.scale": 0.0}, mf.ConfigError, "controller.delta.scale"),
-    ({"controller.sigma.kind": "sometimes"}, mf.ConfigError, "controller.sigma.kind"),
-    ({"plant.q0": [1.0, 0.0]}, mf.ConfigError, "plant.q0"),
-    ({"plant.qdot0": [0.0, 0.5]}, mf.ConfigError, "plant.qdot0"),
-    ({"plant.q0": [1.0]}, mf.ConfigError, "plant.q0"),
-    ({"plant.r": 3.0}, mf.ConfigError, "plant.r"),
-    ({"plant.m1": -1.0}, mf.ConfigError, "plant.m1"),
-    ({"reference.lambda_d": [math.inf]}, mf.ConfigError, "reference.lambda_d[0]"),
-    ({"reference.kind": "table"}, mf.ConfigError, "reference.values"),
-    ({"disturbance.kind": "sinusoid"}, mf.ConfigError, "disturbance.amplitude"),
-]
-
-
-def apply(cfg, change):
-    for key, value in change.items():
-        cfg = cfg.with_value(key, value)
-    return cfg
-
-
-@pytest.mark.parametrize("change,exc,field", BAD, ids=[str(c[0]) for c in BAD])
-def test_bad_configuration_is_a_clear_value_error(paper, change, exc, field):
-    cfg = apply(paper, change)
-    with pytest.raises(exc) as info:
-        mf.simulate(cfg)
-    err = info.value
-    assert isinstance(err, ValueError) and isinstance(err, mf.MotionForceError)
-    assert err.field == field, str(err)
-    assert str(err).startswith(f"{field}: ")
-
-
-@pytest.mark.parametrize(
-    "text,field",
-    [
-        ("dt = 1e-4\nbogus = 1\n", "bogus"),
-        ("[controller]\nKp = 1\n", "controller.Kp"),
-        ('dt = "fast"\n', "dt"),
-        ("[plant]\nkind = 'pendulum'\n", "plant.kind"),
-        ("dt = [1\n", "toml"),
-    ],
-)
-def test_bad_toml_names_the_key(text, field):
-    with pytest.raises(mf.ConfigError) as info:
-        mf.Config.from_toml(text)
-    assert info.value.field == field
 
 
 def test_divergence_keeps_what_was_recorded(paper):

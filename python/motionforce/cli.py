@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Config, parse_assignment
-from .errors import MotionForceError
+from .config import Config, parse_assignment, with_line
+from .errors import ConfigError, MotionForceError
 from .result import Result
 from .scenarios import scenario, scenario_text, scenarios
 from .simulation import simulate
@@ -21,6 +21,17 @@ def _load(name: str) -> Config:
     if name.endswith(".toml") or Path(name).is_file():
         return Config.load(name)
     return scenario(name)
+
+
+def _source(name: str) -> str | None:
+    """The TOML text behind a scenario name or a file, for locating errors."""
+    path = Path(name)
+    if path.is_file():
+        return path.read_text()
+    try:
+        return scenario_text(name)
+    except MotionForceError:
+        return None
 
 
 def _windows(duration: float) -> list[tuple[float, float]]:
@@ -127,6 +138,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MotionForceError as err:
         if args.debug:
             raise
+        overridden = [item.partition("=")[0].strip() for item in getattr(args, "set", None) or []]
+        from_file = not any(getattr(err, "field", "").startswith(k) for k in overridden)
+        if (
+            isinstance(err, ConfigError)
+            and err.line is None
+            and from_file
+            and hasattr(args, "scenario")
+        ):
+            text = _source(args.scenario)
+            if text is not None:
+                err = with_line(err, text, args.scenario)
         print(f"motionforce: error: {type(err).__name__}: {err}", file=sys.stderr)
         return 2
     return 1

@@ -15,6 +15,7 @@ import copy
 import dataclasses
 import json
 import math
+import re
 import sys
 import types
 import typing
@@ -275,8 +276,11 @@ class Config:
         return dataclasses.asdict(self)
 
     def to_json(self) -> str:
-        """The JSON the Rust core reads."""
-        return json.dumps(self.to_dict(), allow_nan=True)
+        """The JSON the Rust core reads. JSON has no NaN or infinity, so a
+        non-finite number is refused here, naming its key."""
+        data = self.to_dict()
+        _check_finite(data, "")
+        return json.dumps(data, allow_nan=False)
 
     def to_toml(self) -> str:
         """The configuration as TOML text."""
@@ -289,18 +293,22 @@ class Config:
         return _build(cls, data, "")
 
     @classmethod
-    def from_toml(cls, text: str) -> Config:
-        """A configuration from TOML text."""
+    def from_toml(cls, text: str, source: str = "<toml>") -> Config:
+        """A configuration from TOML text; errors name the key and its line in
+        ``source``."""
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise ConfigError.at("toml", str(exc)) from None
-        return cls.from_dict(data)
+            raise ConfigError.at("toml", f"{source}: {exc}") from None
+        try:
+            return cls.from_dict(data)
+        except ConfigError as err:
+            raise with_line(err, text, source) from None
 
     @classmethod
     def load(cls, path: str | Path) -> Config:
         """Reads a TOML file."""
-        return cls.from_toml(Path(path).read_text())
+        return cls.from_toml(Path(path).read_text(), str(path))
 
     def save(self, path: str | Path) -> None:
         """Writes the configuration as TOML."""
@@ -339,6 +347,45 @@ class Config:
         return Config.from_dict(data)
 
 
+_TABLE = re.compile(r"^\s*\[\s*([A-Za-z0-9_.-]+)\s*\]")
+_KEY = re.compile(r"^\s*([A-Za-z0-9_-]+)\s*=")
+
+
+def key_lines(text: str) -> dict[str, int]:
+    """The line (1-based) of each table and key of a TOML text, by dotted path."""
+    lines: dict[str, int] = {}
+    table = ""
+    for number, line in enumerate(text.splitlines(), 1):
+        if m := _TABLE.match(line):
+            table = m[1]
+            lines.setdefault(table, number)
+        elif m := _KEY.match(line):
+            lines.setdefault(f"{table}.{m[1]}" if table else m[1], number)
+    return lines
+
+
+def locate(text: str, field: str) -> int | None:
+    """The line of ``field`` (``controller.K[0][1]``) in a TOML text, or of the
+    nearest enclosing key or table that is written there."""
+    lines = key_lines(text)
+    key = re.sub(r"\[\d+\]", "", field)
+    while key:
+        if key in lines:
+            return lines[key]
+        key = key.rpartition(".")[0]
+    return None
+
+
+def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
+    """``err`` with the file and line of its key appended, where they are known."""
+    line = locate(text, err.field)
+    if line is None:
+        return err
+    out = ConfigError.at(err.field, f"{err.reason} ({source}, line {line})")
+    out.line = line
+    return out
+
+
 def parse_assignment(text: str) -> tuple[str, Any]:
     """``key=value`` with a TOML value (``dt=1e-4``, ``controller.rho=[5.0]``,
     ``mode="sampled"``; a bare word counts as a string)."""
@@ -352,6 +399,18 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     except tomllib.TOMLDecodeError:
         value = raw
     return key, value
+
+
+def _check_finite(value: Any, path: str) -> None:
+    if isinstance(value, float) and not math.isfinite(value):
+        shown = "NaN" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+        raise ConfigError.at(path, f"{shown}: must be finite")
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(item, f"{path}.{key}" if path else key)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_finite(item, f"{path}[{i}]")
 
 
 # -- building dataclasses from plain data -----------------------------------

@@ -40,6 +40,8 @@ class ConfigError(MotionForceError, ValueError):
 
     field: str = ""
     reason: str = ""
+    line: int | None = None
+    """The line of the key in the TOML file it came from, where known."""
 
     @classmethod
     def at(cls, field: str, reason: str) -> ConfigError:

@@ -7,7 +7,8 @@ use crate::error::Error;
 use crate::recorder::Record;
 use numpy::ndarray::Array2;
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyReadonlyArray1, PyUntypedArrayMethods,
+    AllowTypeChange, IntoPyArray, PyArray1, PyArrayDescrMethods, PyArrayLike1, PyArrayMethods,
+    PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -71,6 +72,48 @@ fn read_vector(name: &str, arr: &PyReadonlyArray1<'_, f64>, out: &mut [f64]) -> 
         });
     }
     Ok(())
+}
+
+/// Reads any 1-d array of real numbers (float64 without a copy; other real
+/// dtypes and sequences converted) into `out`; everything else is an
+/// [`Error::Input`] naming the argument.
+fn read_any(name: &str, obj: &Bound<'_, PyAny>, out: &mut [f64]) -> Result<(), Error> {
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        return read_vector(name, &arr.readonly(), out);
+    }
+    let bad = |message: String| Error::Input {
+        what: name.into(),
+        message,
+    };
+    if let Ok(arr) = obj.cast::<PyUntypedArray>() {
+        if arr.ndim() != 1 {
+            return Err(bad(format!(
+                "must be a 1-d array, got shape {:?}",
+                arr.shape()
+            )));
+        }
+        let kind = arr.dtype().kind();
+        if !matches!(kind, b'f' | b'i' | b'u') {
+            return Err(bad(format!(
+                "must hold real numbers, got dtype {}",
+                arr.dtype()
+            )));
+        }
+    }
+    match obj.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+        Ok(arr) => read_vector(name, &arr, out),
+        Err(_) => {
+            let ty = obj
+                .get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "?".into());
+            Err(bad(format!(
+                "must be a 1-d array of {} numbers, got {ty}",
+                out.len()
+            )))
+        }
+    }
 }
 
 /// Largest stack buffer for one measured vector (plants have n <= 6).
@@ -364,9 +407,9 @@ mod _core {
             &mut self,
             py: Python<'py>,
             t: f64,
-            q: PyArrayLike1<'py, f64, AllowTypeChange>,
-            qdot: PyArrayLike1<'py, f64, AllowTypeChange>,
-            lam: PyArrayLike1<'py, f64, AllowTypeChange>,
+            q: &Bound<'py, PyAny>,
+            qdot: &Bound<'py, PyAny>,
+            lam: &Bound<'py, PyAny>,
             period: Option<f64>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
             let s = self.inner.sizes();
@@ -381,9 +424,9 @@ mod _core {
                         message: format!("{t} is not finite"),
                     });
                 }
-                read_vector("q", &q, bq)?;
-                read_vector("qdot", &qdot, bqd)?;
-                read_vector("lam", &lam, bl)?;
+                read_any("q", q, bq)?;
+                read_any("qdot", qdot, bqd)?;
+                read_any("lam", lam, bl)?;
                 let period = period.unwrap_or_else(|| self.inner.period());
                 if !(period.is_finite() && period >= 0.0) {
                     return Err(Error::Input {
