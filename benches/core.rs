@@ -99,7 +99,7 @@ fn pieces(c: &mut Criterion) {
             group.bench_function(format!("{name}: one step ({label})"), |b| {
                 b.iter_batched_ref(
                     || sim::build(&cfg).unwrap(),
-                    |s| black_box(s.step(1).unwrap()),
+                    |s| s.step(black_box(1)).unwrap(),
                     BatchSize::LargeInput,
                 )
             });
@@ -201,7 +201,7 @@ fn nlink_scaling(c: &mut Criterion) {
         group.bench_function(format!("n = {n}"), |b| {
             b.iter_batched_ref(
                 || sim::build(&cfg).unwrap(),
-                |s| black_box(s.step(1).unwrap()),
+                |s| s.step(black_box(1)).unwrap(),
                 BatchSize::LargeInput,
             )
         });
