@@ -8,7 +8,10 @@ use proptest::prelude::*;
 use serde_json::Value;
 
 fn scenario_json(name: &str) -> Value {
-    let path = format!("{}/python/motionforce/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/python/motionforce/scenarios/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let cfg: Config = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     serde_json::to_value(cfg).unwrap()
 }
@@ -61,17 +64,28 @@ fn wild_number() -> impl Strategy<Value = f64> {
 
 fn run_short(value: &Value) {
     let text = value.to_string();
-    let Ok(mut cfg) = Config::from_json(&text) else { return };
+    let Ok(mut cfg) = Config::from_json(&text) else {
+        return;
+    };
     // keep runs short: at most a few hundred steps
     if cfg.duration.is_finite() && cfg.dt.is_finite() && cfg.dt > 0.0 {
-        let step = if cfg.control_period.is_finite() && cfg.control_period > 0.0 { cfg.control_period.max(cfg.dt) } else { cfg.dt };
+        let step = if cfg.control_period.is_finite() && cfg.control_period > 0.0 {
+            cfg.control_period.max(cfg.dt)
+        } else {
+            cfg.dt
+        };
         cfg.duration = (cfg.duration.abs().min(300.0 * step)).max(step);
         cfg.duration = (cfg.duration / step).round().max(1.0) * step;
     }
     let Ok(mut s) = sim::build(&cfg) else { return };
     let (rec, err) = s.run_to_end();
     if err.is_none() {
-        assert!(rec.tau.iter().chain(&rec.q).chain(&rec.lam).all(|x| x.is_finite()));
+        assert!(rec
+            .tau
+            .iter()
+            .chain(&rec.q)
+            .chain(&rec.lam)
+            .all(|x| x.is_finite()));
     }
 }
 
