@@ -99,6 +99,11 @@ pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize
     pub v: f64,
     /// Constraint residual.
     pub residual: f64,
+    /// `delta(t)` of the law.
+    pub delta: f64,
+    /// `lambda_min(W^T K W) / lambda_max(W^T D W)`: the rate `nu` of
+    /// Theorems 1 and 2 at this instant.
+    pub nu: f64,
 }
 
 impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M, R, C> {
@@ -119,6 +124,8 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             c_hat: self.ctrl.c_hat.as_slice(),
             v: self.v,
             residual: self.residual,
+            delta: self.delta,
+            nu: self.nu,
         });
     }
 }
@@ -222,6 +229,8 @@ where
             ctrl: x.ctrl,
             v: self.controller.lyapunov(terms, &mo.s, &x.ctrl),
             residual: self.plant.residual(terms),
+            delta: self.controller.delta.at(t),
+            nu: self.controller.rate_bound(terms),
         }
     }
 

@@ -31,6 +31,10 @@ pub struct Row<'a> {
     pub v: f64,
     /// Constraint residual `|h(q)| + |J q'|` or `|J q'|`.
     pub residual: f64,
+    /// `delta(t)`.
+    pub delta: f64,
+    /// The rate `nu` of Theorems 1 and 2 at this instant.
+    pub nu: f64,
 }
 
 /// The recorded signals of one run. Matrix signals are row-major with the
@@ -73,6 +77,10 @@ pub struct Record {
     pub v: Vec<f64>,
     /// Constraint residual.
     pub residual: Vec<f64>,
+    /// `delta(t)`.
+    pub delta: Vec<f64>,
+    /// `lambda_min(W^T K W) / lambda_max(W^T D W)`.
+    pub nu: Vec<f64>,
 }
 
 impl Record {
@@ -105,11 +113,13 @@ impl Record {
         self.c_hat.extend_from_slice(row.c_hat);
         self.v.push(row.v);
         self.residual.push(row.residual);
+        self.delta.push(row.delta);
+        self.nu.push(row.nu);
     }
 
     /// Bytes one row takes for plants of these sizes.
     pub fn row_bytes(n: usize, m: usize, r: usize, c: usize) -> usize {
-        8 * (3 + 3 * n + m + 3 * c + 3 * r + 5)
+        8 * (5 + 3 * n + m + 3 * c + 3 * r + 5)
     }
 
     /// Makes room for `rows` more rows.
@@ -130,6 +140,8 @@ impl Record {
         self.c_hat.reserve(rows * 5);
         self.v.reserve(rows);
         self.residual.reserve(rows);
+        self.delta.reserve(rows);
+        self.nu.reserve(rows);
     }
 
     /// Number of rows.

@@ -45,7 +45,9 @@ def arm_configs(draw):
     cfg.plant.qdot0 = [draw(st.floats(-5.0, 5.0)), 0.0]
     amp = draw(st.floats(0.0, 20.0))
     if amp > 0:
-        cfg.disturbance = mf.Disturbance(kind="random", amplitude=[amp, amp], seed=draw(st.integers(0, 2**32)))
+        cfg.disturbance = mf.Disturbance(
+            kind="random", amplitude=[amp, amp], seed=draw(st.integers(0, 2**32))
+        )
     return cfg
 
 

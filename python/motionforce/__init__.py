@@ -32,6 +32,7 @@ from .result import Result
 from .scenarios import scenario, scenarios
 from .simulation import simulate, simulate_many
 from .simulator import Simulator, StandaloneController
+from .study import Study, StudyResult, study
 
 __version__ = _core.__version__
 
@@ -52,10 +53,13 @@ __all__ = [
     "SingularMatrixError",
     "Simulator",
     "StandaloneController",
+    "Study",
+    "StudyResult",
     "Trolley",
     "TwoLinkCircle",
     "scenario",
     "scenarios",
     "simulate",
     "simulate_many",
+    "study",
 ]

@@ -105,6 +105,40 @@ def _realtime(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study(args: argparse.Namespace) -> int:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .study import Study, plot_study, study
+
+    spec = Study.load(args.spec)
+    start = time.perf_counter()
+    if args.workers:
+        with ProcessPoolExecutor(args.workers) as pool:
+            result = study(spec, executor=pool, progress=True)
+    else:
+        result = study(spec, progress=True)
+    cols = result.columns
+    ok = cols["status"] == "ok"
+    print(
+        f"{args.spec}: {spec.runs} runs in {time.perf_counter() - start:.2f} s, "
+        f"{int(ok.sum())} ok, {int((~ok).sum())} failed"
+    )
+    for name, values in cols.items():
+        if values.dtype.kind == "f" and name.startswith(("max_", "rms_", "chatter", "bound")):
+            v = values[np.isfinite(values)]
+            if v.size:
+                print(
+                    f"  {name:24s} median {np.median(v):.3e}  5-95 % "
+                    f"[{np.percentile(v, 5):.3e}, {np.percentile(v, 95):.3e}]"
+                )
+    if args.out:
+        print(f"wrote {result.save(args.out)}")
+    if args.plot:
+        plot_study(result, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="motionforce", description=__doc__)
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -119,6 +153,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     rt.add_argument("--rate", type=float, default=1000.0, help="control rate (Hz)")
     rt.add_argument("--duration", type=float, default=5.0, help="wall seconds to run")
     rt.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
+    st = sub.add_parser("study", help="run a robustness study described in TOML")
+    st.add_argument("spec", help="FILE.toml")
+    st.add_argument("--out", metavar="FILE", help="write the table (.csv or .parquet)")
+    st.add_argument("--plot", metavar="FILE", help="write the distributions and envelopes")
+    st.add_argument("--workers", type=int, help="run batches on a process pool of N workers")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     show = sub.add_parser("show", help="print a scenario's TOML")
     show.add_argument("scenario")
@@ -128,6 +167,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _run(args)
         if args.command == "realtime":
             return _realtime(args)
+        if args.command == "study":
+            return _study(args)
         if args.command == "scenarios":
             for name, text in scenarios().items():
                 print(f"{name:28s} {text}")
@@ -146,9 +187,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             and from_file
             and hasattr(args, "scenario")
         ):
-            text = _source(args.scenario)
-            if text is not None:
-                err = with_line(err, text, args.scenario)
+            source = _source(args.scenario)
+            if source is not None:
+                err = with_line(err, source, args.scenario)
         print(f"motionforce: error: {type(err).__name__}: {err}", file=sys.stderr)
         return 2
     return 1

@@ -28,6 +28,8 @@ SIGNALS = (
     "c_hat",
     "V",
     "residual",
+    "delta",
+    "nu",
 )
 """The recorded signals, in the order :meth:`Result.save` writes them."""
 
@@ -48,7 +50,11 @@ class Result:
       coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
     - ``c_hat`` (k, 5): the bound estimates (adaptive laws);
     - ``V`` (k,): the Lyapunov function (10), or (18) for adaptive laws;
-    - ``residual`` (k,): ``|h(q)| + |J q'|`` (holonomic) or ``|J q'|``.
+    - ``residual`` (k,): ``|h(q)| + |J q'|`` (holonomic) or ``|J q'|``;
+    - ``delta`` (k,): the law's delta(t);
+    - ``nu`` (k,): ``lambda_min(W^T K W) / lambda_max(W^T D W)`` with ``W = L`` or ``H``,
+      the rate of Theorems 1 and 2 at that instant (its minimum along the run is the
+      constant their proofs use).
     """
 
     t: Array
@@ -65,6 +71,8 @@ class Result:
     c_hat: Array
     V: Array
     residual: Array
+    delta: Array
+    nu: Array
     config: Config | None = field(default=None, repr=False, compare=False)
 
     @classmethod

@@ -49,7 +49,8 @@ def simulate_many(
     outs = _core.simulate_many([c.to_json() for c in configs], threads)
     results: list[Result | MotionForceError] = []
     for cfg, out in zip(configs, outs, strict=True):
-        if isinstance(out, MotionForceError):
+        if isinstance(out, Exception):
+            assert isinstance(out, MotionForceError), out  # the core raises nothing else
             if isinstance(out.partial, Result):
                 out.partial.config = cfg
             results.append(out)

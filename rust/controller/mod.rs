@@ -248,6 +248,15 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         }
     }
 
+    /// `lambda_min(W^T K W) / lambda_max(W^T D W)` at `terms`: the `nu` of
+    /// Theorems 1 and 2, taken at one instant (its minimum along a run is the
+    /// constant the proofs need).
+    pub fn rate_bound<const M: usize>(&self, terms: &Terms<N, M, R, C>) -> f64 {
+        let wkw = terms.w.transpose() * self.k * terms.w;
+        let dw = terms.w.transpose() * terms.d * terms.w;
+        crate::linalg::sym_eigenvalues(&wkw)[0] / crate::linalg::sym_eigenvalues(&dw)[R - 1]
+    }
+
     /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus
     /// `sum_i c_hat_i^2 / (2 gamma_i)` for the adaptive laws (18).
     pub fn lyapunov<const M: usize>(

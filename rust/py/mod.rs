@@ -43,6 +43,8 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     d.set_item("c_hat", column(py, rec.c_hat, k, 5)?)?;
     d.set_item("V", PyArray1::from_vec(py, rec.v))?;
     d.set_item("residual", PyArray1::from_vec(py, rec.residual))?;
+    d.set_item("delta", PyArray1::from_vec(py, rec.delta))?;
+    d.set_item("nu", PyArray1::from_vec(py, rec.nu))?;
     Ok(d)
 }
 
