@@ -116,6 +116,23 @@ pub enum PlantConfig {
         /// Initial `q'`, on the constraint.
         qdot0: Vec<f64>,
     },
+    /// A plant written in Python: sizes and initial state here, its
+    /// callbacks beside the configuration, through the bindings.
+    Python {
+        /// Generalized coordinates `n`.
+        n: usize,
+        /// Constraints `l`.
+        l: usize,
+        /// Holonomic (`true`) or nonholonomic.
+        holonomic: bool,
+        /// Initial `q`, on the constraint.
+        q0: Vec<f64>,
+        /// Initial `q'`, on the constraint.
+        qdot0: Vec<f64>,
+        /// Relative step of the central differences for `L'` or `H'` when
+        /// they are not given.
+        fd_step: f64,
+    },
     /// An n-link planar arm (n = 2..6) with its end effector on a line or a
     /// circle (holonomic).
     NLinkArm {

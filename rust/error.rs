@@ -23,6 +23,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A plant callback written in Python raised; the exception itself is
+    /// kept by the bindings and raised in place of this error.
+    Callback {
+        /// Which callback (`D(q)`).
+        name: String,
+        /// Simulation time (s); NaN where none applies.
+        t: f64,
+    },
     /// A matrix that must be invertible was singular (to working precision)
     /// at time `t` (s).
     Singular {
@@ -54,6 +62,11 @@ impl Error {
         match self {
             Error::Singular { matrix, .. } => Error::Singular { matrix, t },
             Error::Diverged { quantity, .. } => Error::Diverged { t, quantity },
+            Error::Callback { name, t: old } if old.is_nan() => Error::Callback { name, t },
+            Error::Input { what, message } => Error::Input {
+                what,
+                message: format!("{message} (at t = {t} s)"),
+            },
             other => other,
         }
     }
@@ -64,6 +77,7 @@ impl fmt::Display for Error {
         match self {
             Error::Config { field, message } => write!(f, "{field}: {message}"),
             Error::Input { what, message } => write!(f, "{what}: {message}"),
+            Error::Callback { name, t } => write!(f, "the plant's {name} raised at t = {t} s"),
             Error::Singular { matrix, t } => {
                 write!(f, "{matrix} is singular at t = {t} s")
             }

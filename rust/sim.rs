@@ -291,17 +291,51 @@ where
 pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// What to build for a plant once its sizes are known.
-enum Want {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Want {
+    /// A [`Simulation`].
     Simulation,
+    /// A [`DynController`].
     Controller,
 }
 
-enum Built {
+/// A simulation or a controller, behind its trait.
+pub enum Built {
+    /// A simulation.
     Simulation(Box<dyn Simulation>),
+    /// A standalone controller.
     Controller(Box<dyn DynController>),
 }
 
-fn assemble<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>(
+impl Built {
+    /// The simulation (a logic error to ask for it after building a controller).
+    pub fn simulation(self) -> Box<dyn Simulation> {
+        match self {
+            Built::Simulation(s) => s,
+            Built::Controller(_) => unreachable!("asked for a simulation"),
+        }
+    }
+
+    /// The controller.
+    pub fn controller(self) -> Box<dyn DynController> {
+        match self {
+            Built::Controller(c) => c,
+            Built::Simulation(_) => unreachable!("asked for a controller"),
+        }
+    }
+}
+
+/// Builds what `want` asks for around `plant`, with everything but the plant
+/// from `cfg`: the one generic builder behind every plant kind (the bindings
+/// use it for plants written in Python).
+pub fn assemble<
+    Pl,
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
@@ -356,6 +390,10 @@ fn physical(x: f64, field: &str) -> Result<f64> {
 
 fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
     match &cfg.plant {
+        PlantConfig::Python { .. } => Err(Error::config(
+            "plant.kind",
+            "a python plant runs with its callbacks, through the Python package",
+        )),
         PlantConfig::TwoLinkCircle {
             m1,
             m2,
@@ -468,20 +506,14 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
 
 /// Builds the simulation `cfg` describes, validating every field.
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    match dispatch(cfg, Want::Simulation)? {
-        Built::Simulation(s) => Ok(s),
-        Built::Controller(_) => unreachable!("asked for a simulation"),
-    }
+    Ok(dispatch(cfg, Want::Simulation)?.simulation())
 }
 
 /// Builds the standalone controller of `cfg`: its law, gains, reference and
 /// initial states, with the configured plant as its model and
 /// `control_period` as its default period.
 pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
-    match dispatch(cfg, Want::Controller)? {
-        Built::Controller(c) => Ok(c),
-        Built::Simulation(_) => unreachable!("asked for a controller"),
-    }
+    Ok(dispatch(cfg, Want::Controller)?.controller())
 }
 
 /// Runs `sim` to its end in chunks of `chunk` steps, stopping early (with

@@ -1,6 +1,7 @@
 """The Rust core (built by maturin from rust/py/). Hand-written; checked against
 the built module with ``python -m mypy.stubtest motionforce._core``."""
 
+from collections.abc import Sequence
 from typing import TypeAlias
 
 import numpy as np
@@ -13,11 +14,13 @@ __version__: str
 _Array: TypeAlias = npt.NDArray[np.float64]
 _ArrayLike: TypeAlias = npt.ArrayLike
 
-def simulate(config_json: str) -> dict[str, _Array]:
+def simulate(config_json: str, plant: object | None = None) -> dict[str, _Array]:
     """Runs the JSON configuration; returns the recorded signals by name."""
 
 def simulate_many(
-    config_jsons: list[str], threads: int | None = None
+    config_jsons: list[str],
+    threads: int | None = None,
+    plants: Sequence[object | None] | None = None,
 ) -> list[dict[str, _Array] | Exception]:
     """Runs many JSON configurations in parallel; a dict or an exception per run."""
 
@@ -28,7 +31,7 @@ def validate(config_json: str) -> None:
 class Simulator:
     """A closed loop stepped one control period at a time."""
 
-    def __new__(cls, config_json: str) -> Simulator: ...
+    def __new__(cls, config_json: str, plant: object | None = None) -> Simulator: ...
     def step(self, n: int = 1) -> None: ...
     def reset(self) -> None: ...
     def reconfigure(self, config_json: str) -> None: ...
@@ -56,7 +59,7 @@ class Simulator:
 class Controller:
     """A controller called from the user's own loop."""
 
-    def __new__(cls, config_json: str) -> Controller: ...
+    def __new__(cls, config_json: str, plant: object | None = None) -> Controller: ...
     def update(
         self,
         t: float,

@@ -19,6 +19,7 @@ import re
 import sys
 import types
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Union
@@ -43,6 +44,7 @@ __all__ = [
     "Schedule",
     "KnifeEdge",
     "NLinkArm",
+    "PythonPlant",
     "Trolley",
     "TwoLinkCircle",
     "PLANTS",
@@ -158,7 +160,67 @@ class NLinkArm:
     """Initial joint velocities (rad/s), on the constraint."""
 
 
-PlantConfig = TwoLinkCircle | Trolley | KnifeEdge | NLinkArm
+Callback = Callable[..., Any]
+
+
+@dataclass
+class PythonPlant:
+    """A plant written in Python: callbacks returning numpy arrays, run by the
+    library's controllers, integrators, loop modes, Simulator and results.
+
+    Every plant gives ``D(q)`` (n x n), ``C(q, qd)`` (n x n), ``G(q)`` (n), ``B(q)``
+    (n x m) and ``J(q)`` (l x n). A holonomic plant (``holonomic=True``: m = n, the
+    contact force controlled) orders ``q = (q1, q2)`` with ``q1`` the first n - l
+    coordinates and gives ``L(q1)`` (n x (n-l), ``q' = L q1'``, ``J L = 0``) and
+    either ``v(q1)`` (``q2``, l entries) or ``h(q)`` (l entries, solved for ``q2`` by
+    Newton from the last solution). A nonholonomic plant (m = n - l) gives ``H(q)``
+    (n x (n-l), ``q' = H z'``, ``J H = 0``) and its outputs ``z(q)`` (n - l).
+    ``Ldot(q1, q1d)`` or ``Hdot(q, qd)`` may be given; where not, they are central
+    differences of ``L`` or ``H`` along the motion with relative step ``fd_step``
+    (error about ``fd_step**2`` relative to the second derivative; default 1e-6).
+    At construction the plant is checked at its initial state and a few states near
+    it: shapes, ``D`` symmetric positive definite, ``J L = 0`` or ``J H = 0``.
+    Supported sizes: 2 <= n <= 6, l = 1 or 2 (< n).
+
+    Python plants are built in Python, so they cannot come from a TOML file; their
+    other fields (``n``, ``l``, ``q0``, ...) do go to the core.
+    """
+
+    kind: str = "python"
+    n: int = 2
+    """Generalized coordinates."""
+    l: int = 1  # noqa: E741 - the paper's name for the number of constraints
+    """Constraints."""
+    holonomic: bool = True
+    q0: list[float] = field(default_factory=list)
+    """Initial q, on the constraint."""
+    qdot0: list[float] = field(default_factory=list)
+    """Initial q', on the constraint."""
+    fd_step: float = 1e-6
+    """Relative step of the central differences of L or H. Default 1e-6."""
+    D: Callback | None = field(default=None, metadata={"callback": True})
+    C: Callback | None = field(default=None, metadata={"callback": True})
+    G: Callback | None = field(default=None, metadata={"callback": True})
+    B: Callback | None = field(default=None, metadata={"callback": True})
+    J: Callback | None = field(default=None, metadata={"callback": True})
+    L: Callback | None = field(default=None, metadata={"callback": True})
+    Ldot: Callback | None = field(default=None, metadata={"callback": True})
+    v: Callback | None = field(default=None, metadata={"callback": True})
+    h: Callback | None = field(default=None, metadata={"callback": True})
+    H: Callback | None = field(default=None, metadata={"callback": True})
+    Hdot: Callback | None = field(default=None, metadata={"callback": True})
+    z: Callback | None = field(default=None, metadata={"callback": True})
+
+    def to_core(self) -> dict[str, Any]:
+        """The fields the core reads (the callbacks stay here)."""
+        return {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if not f.metadata.get("callback")
+        }
+
+
+PlantConfig = TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlant
 """Any plant configuration; the ``kind`` key selects the class."""
 
 PLANTS: dict[str, type] = {
@@ -170,7 +232,7 @@ PLANTS: dict[str, type] = {
 """Plant configuration classes by ``kind``."""
 
 NONHOLONOMIC = frozenset({"trolley", "knife-edge"})
-"""The plant kinds with a nonholonomic constraint."""
+"""The built-in plant kinds with a nonholonomic constraint."""
 
 
 @dataclass
@@ -272,7 +334,13 @@ class Config:
     # -- conversions -------------------------------------------------------
 
     def to_dict(self) -> dict[str, Any]:
-        """The configuration as nested plain dicts and lists."""
+        """The configuration as nested plain dicts and lists (a Python plant's
+        callbacks stay out)."""
+        plant = self.plant
+        if isinstance(plant, PythonPlant):
+            data = dataclasses.asdict(dataclasses.replace(self, plant=TwoLinkCircle()))
+            data["plant"] = plant.to_core()
+            return data
         return dataclasses.asdict(self)
 
     def to_json(self) -> str:
@@ -317,7 +385,14 @@ class Config:
     @property
     def holonomic(self) -> bool:
         """Whether the plant's constraint is holonomic (its force is controlled)."""
+        if isinstance(self.plant, PythonPlant):
+            return self.plant.holonomic
         return self.plant.kind not in NONHOLONOMIC
+
+    def python_plant(self) -> PythonPlant | None:
+        """The plant, if it is written in Python (its callbacks go to the core
+        beside the JSON)."""
+        return self.plant if isinstance(self.plant, PythonPlant) else None
 
     def validate(self) -> Config:
         """Checks every value in the core, without running; returns ``self``."""
@@ -331,6 +406,13 @@ class Config:
 
     def with_value(self, key: str, value: Any) -> Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
+        python_plant = self.python_plant()
+        if python_plant is not None:
+            if key.startswith("plant."):
+                raise ConfigError.at(key, "set a Python plant's fields on the PythonPlant")
+            out = self.replace(plant=TwoLinkCircle()).with_value(key, value)
+            out.plant = python_plant
+            return out
         data = self.to_dict()
         parts = key.split(".")
         node = data
@@ -449,6 +531,10 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         if not isinstance(value, dict):
             raise ConfigError.at(path, f"expected a table, got {value!r}")
         kind = value.get("kind", "two-link-circle")
+        if kind == "python":
+            raise ConfigError.at(
+                f"{path}.kind", "a Python plant is built in Python (motionforce.PythonPlant)"
+            )
         if kind not in PLANTS:
             known = ", ".join(sorted(PLANTS))
             raise ConfigError.at(f"{path}.kind", f"unknown plant {kind!r}; known: {known}")

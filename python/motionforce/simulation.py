@@ -21,10 +21,17 @@ def simulate(config: Config) -> Result:
     a :class:`Result`.
     """
     try:
-        arrays = _core.simulate(config.to_json())
+        arrays = _core.simulate(config.to_json(), config.python_plant())
     except MotionForceError as err:
         if isinstance(err.partial, Result):
             err.partial.config = config
+        raise
+    except Exception as err:
+        # an exception from a Python plant's callback: the core attached what
+        # the run had recorded
+        partial = getattr(err, "partial", None)
+        if isinstance(partial, dict):
+            err.partial = Result.from_arrays(partial, config)  # type: ignore[attr-defined]
         raise
     return Result.from_arrays(arrays, config)
 
@@ -46,7 +53,10 @@ def simulate_many(
     raised once all runs have ended. Ctrl-C stops every run.
     """
     configs = list(configs)
-    outs = _core.simulate_many([c.to_json() for c in configs], threads)
+    plants = [c.python_plant() for c in configs]
+    outs = _core.simulate_many(
+        [c.to_json() for c in configs], threads, plants if any(plants) else None
+    )
     results: list[Result | MotionForceError] = []
     for cfg, out in zip(configs, outs, strict=True):
         if isinstance(out, Exception):

@@ -33,7 +33,9 @@ class Simulator(_core.Simulator):
 
     def __new__(cls, config: Config) -> Simulator:
         sampled = config.replace(mode="sampled")
-        self = typing.cast(Simulator, super().__new__(cls, sampled.to_json()))
+        self = typing.cast(
+            Simulator, super().__new__(cls, sampled.to_json(), sampled.python_plant())
+        )
         self.config = sampled
         return self
 
@@ -83,7 +85,9 @@ class StandaloneController(_core.Controller):
     config: Config
 
     def __new__(cls, config: Config) -> StandaloneController:
-        self = typing.cast(StandaloneController, super().__new__(cls, config.to_json()))
+        self = typing.cast(
+            StandaloneController, super().__new__(cls, config.to_json(), config.python_plant())
+        )
         self.config = config
         return self
 

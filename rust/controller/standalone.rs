@@ -77,7 +77,7 @@ where
         lambda: &SVector<f64, C>,
         period: f64,
     ) -> Result<SVector<f64, M>> {
-        let (pos, nu) = self.plant.measure(q, qdot);
+        let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
         let terms = self.plant.evaluate(&pos, &nu).map_err(|e| e.at(t))?;
         let r = self.reference.at(t);
         let (dec, _) = self

@@ -87,7 +87,7 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
         &self,
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
-    ) -> (SVector<f64, P>, SVector<f64, R>);
+    ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
 
     /// The reduced state of a full initial state `(q, q')`, checking that it
     /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.

@@ -319,11 +319,11 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         &self,
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
-    ) -> (SVector<f64, R>, SVector<f64, R>) {
-        (
+    ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
+        Ok((
             SVector::from_fn(|i, _| q[i]),
             SVector::from_fn(|i, _| qdot[i]),
-        )
+        ))
     }
 
     fn reduce(
@@ -331,7 +331,7 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
     ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
-        let (q1, nu) = self.measure(q, qdot);
+        let (q1, nu) = self.measure(q, qdot)?;
         let h = self.h(q);
         let done = self.complete(&q1).map_err(|_| {
             Error::config(

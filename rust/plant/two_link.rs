@@ -139,8 +139,12 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         *nu
     }
 
-    fn measure(&self, q: &Vector2<f64>, qdot: &Vector2<f64>) -> (Vector1<f64>, Vector1<f64>) {
-        (Vector1::new(q[0]), Vector1::new(qdot[0]))
+    fn measure(
+        &self,
+        q: &Vector2<f64>,
+        qdot: &Vector2<f64>,
+    ) -> Result<(Vector1<f64>, Vector1<f64>)> {
+        Ok((Vector1::new(q[0]), Vector1::new(qdot[0])))
     }
 
     fn reduce(
@@ -169,7 +173,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
                 ),
             ));
         }
-        Ok(self.measure(q, qdot))
+        self.measure(q, qdot)
     }
 
     fn residual(&self, t: &Terms<2, 2, 1, 1>) -> f64 {

@@ -88,8 +88,12 @@ impl Plant<3, 2, 2, 1, 3> for Trolley {
         terms.w * nu
     }
 
-    fn measure(&self, q: &Vector3<f64>, qdot: &Vector3<f64>) -> (Vector3<f64>, Vector2<f64>) {
-        (*q, Vector2::new(qdot[1], qdot[2]))
+    fn measure(
+        &self,
+        q: &Vector3<f64>,
+        qdot: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
+        Ok((*q, Vector2::new(qdot[1], qdot[2])))
     }
 
     fn reduce(
@@ -101,7 +105,7 @@ impl Plant<3, 2, 2, 1, 3> for Trolley {
             q,
             qdot,
             Matrix1x3::new(q[2].cos(), q[2].sin(), 0.0),
-            self.measure(q, qdot).1,
+            self.measure(q, qdot)?.1,
         )
     }
 
@@ -137,8 +141,12 @@ impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
         terms.w * nu
     }
 
-    fn measure(&self, q: &Vector3<f64>, qdot: &Vector3<f64>) -> (Vector3<f64>, Vector2<f64>) {
-        (*q, Vector2::new(qdot[0], qdot[2]))
+    fn measure(
+        &self,
+        q: &Vector3<f64>,
+        qdot: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
+        Ok((*q, Vector2::new(qdot[0], qdot[2])))
     }
 
     fn reduce(
@@ -150,7 +158,7 @@ impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
             q,
             qdot,
             Matrix1x3::new(q[2].sin(), -q[2].cos(), 0.0),
-            self.measure(q, qdot).1,
+            self.measure(q, qdot)?.1,
         )
     }
 

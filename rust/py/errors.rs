@@ -29,6 +29,10 @@ fn build(
             exc.setattr("field", what)?;
             exc.setattr("reason", message)?;
         }
+        Error::Callback { name, t } => {
+            exc.setattr("field", name)?;
+            exc.setattr("t", *t)?;
+        }
         Error::Singular { matrix, t } => {
             exc.setattr("matrix", *matrix)?;
             exc.setattr("t", *t)?;
@@ -47,7 +51,9 @@ fn build(
 pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyErr {
     let made = match err {
         Error::Config { .. } => build(py, &CONFIG, "ConfigError", err, partial),
-        Error::Input { .. } => build(py, &INPUT, "InputError", err, partial),
+        Error::Input { .. } | Error::Callback { .. } => {
+            build(py, &INPUT, "InputError", err, partial)
+        }
         Error::Singular { .. } => build(py, &SINGULAR, "SingularMatrixError", err, partial),
         Error::Diverged { .. } => build(py, &DIVERGED, "DivergenceError", err, partial),
     };

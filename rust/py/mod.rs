@@ -2,6 +2,7 @@
 //! Nothing but conversion lives here.
 
 mod errors;
+mod plant;
 
 use crate::error::Error;
 use crate::recorder::Record;
@@ -50,6 +51,48 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
 
 fn err(py: Python<'_>, e: &Error) -> PyErr {
     errors::to_pyerr(py, e, None)
+}
+
+/// The Python exception for `e`: for a failed plant callback, the exception
+/// the callback raised, with the simulation time attached (`t`, and a note)
+/// and `partial`; otherwise the mapped core error.
+fn to_pyerr_with(
+    py: Python<'_>,
+    e: &Error,
+    callbacks: &plant::Callbacks,
+    partial: Option<Py<PyAny>>,
+) -> PyErr {
+    if let Error::Callback { name, t } = e {
+        let raised = callbacks
+            .raised
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        if let Some(original) = raised {
+            let value = original.value(py);
+            let _ = value.setattr("t", *t);
+            let _ = value.setattr("partial", partial.as_ref().map(|p| p.clone_ref(py)));
+            let _ = value.call_method1(
+                "add_note",
+                (format!("raised by the plant's {name} at t = {t} s"),),
+            );
+            return original;
+        }
+    }
+    errors::to_pyerr(py, e, partial)
+}
+
+/// Maps `e` with or without a Python plant's callbacks.
+fn map_err(
+    py: Python<'_>,
+    e: &Error,
+    callbacks: &Option<std::sync::Arc<plant::Callbacks>>,
+    partial: Option<Py<PyAny>>,
+) -> PyErr {
+    match callbacks {
+        Some(cb) => to_pyerr_with(py, e, cb, partial),
+        None => errors::to_pyerr(py, e, partial),
+    }
 }
 
 /// Copies a 1-d float64 array of `len` finite entries into `out`, any strides.
@@ -139,11 +182,31 @@ mod _core {
         py: Python<'py>,
         rec: Record,
         e: Option<Error>,
+        callbacks: &Option<std::sync::Arc<plant::Callbacks>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let dict = record_to_dict(py, rec)?;
         match e {
             None => Ok(dict),
-            Some(e) => Err(errors::to_pyerr(py, &e, Some(dict.into_any().unbind()))),
+            Some(e) => Err(map_err(py, &e, callbacks, Some(dict.into_any().unbind()))),
+        }
+    }
+
+    /// A simulation (or controller) of `cfg`, around the Python plant `obj` if given.
+    fn build_any(
+        py: Python<'_>,
+        cfg: &Config,
+        obj: Option<&Bound<'_, PyAny>>,
+        want: sim::Want,
+    ) -> PyResult<(sim::Built, Option<std::sync::Arc<plant::Callbacks>>)> {
+        match obj {
+            Some(o) if !o.is_none() => plant::build(cfg, o, want).map(|(b, cb)| (b, Some(cb))),
+            _ => {
+                let built = match want {
+                    sim::Want::Simulation => sim::build(cfg).map(sim::Built::Simulation),
+                    sim::Want::Controller => sim::build_controller(cfg).map(sim::Built::Controller),
+                };
+                Ok((built.map_err(|e| err(py, &e))?, None))
+            }
         }
     }
 
@@ -155,19 +218,25 @@ mod _core {
     /// DivergenceError for a run that fails; these carry the signals recorded
     /// up to the failure as `partial`.
     #[pyfunction]
-    fn simulate<'py>(py: Python<'py>, config_json: &str) -> PyResult<Bound<'py, PyDict>> {
+    #[pyo3(signature = (config_json, plant = None))]
+    fn simulate<'py>(
+        py: Python<'py>,
+        config_json: &str,
+        plant: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let cfg = parse(py, config_json)?;
-        let mut s = sim::build(&cfg).map_err(|e| err(py, &e))?;
+        let (built, cb) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
+        let mut s = built.simulation();
         loop {
             match py.detach(|| s.advance_chunk(CHUNK)) {
                 Ok(false) => py.check_signals()?,
                 Ok(true) => {
                     let (rec, e) = s.finish(None);
-                    return outcome(py, rec, e);
+                    return outcome(py, rec, e, &cb);
                 }
                 Err(e) => {
                     let (rec, e) = s.finish(Some(e));
-                    return outcome(py, rec, e);
+                    return outcome(py, rec, e, &cb);
                 }
             }
         }
@@ -178,11 +247,12 @@ mod _core {
     /// run, or the exception a failed run raises (with `partial`). A bad
     /// configuration raises before anything runs; Ctrl-C stops all runs.
     #[pyfunction]
-    #[pyo3(signature = (config_jsons, threads = None))]
+    #[pyo3(signature = (config_jsons, threads = None, plants = None))]
     fn simulate_many<'py>(
         py: Python<'py>,
         config_jsons: Vec<String>,
         threads: Option<usize>,
+        plants: Option<Vec<Bound<'py, PyAny>>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         if threads == Some(0) {
             return Err(err(
@@ -191,17 +261,30 @@ mod _core {
             ));
         }
         let mut sims = Vec::with_capacity(config_jsons.len());
+        let mut callbacks = Vec::with_capacity(config_jsons.len());
         for (i, text) in config_jsons.iter().enumerate() {
+            let index = |e: Error| match e {
+                Error::Config { field, message } => Error::Config {
+                    field: format!("configs[{i}].{field}"),
+                    message,
+                },
+                other => other,
+            };
             let cfg = Config::from_json(text)
-                .and_then(|c| sim::build(&c))
-                .map_err(|e| match e {
-                    Error::Config { field, message } => Error::Config {
-                        field: format!("configs[{i}].{field}"),
-                        message,
-                    },
-                    other => other,
-                });
-            sims.push(cfg.map_err(|e| err(py, &e))?);
+                .map_err(index)
+                .map_err(|e| err(py, &e))?;
+            let obj = plants.as_ref().and_then(|p| p.get(i));
+            let (built, cb) = match obj {
+                Some(o) if !o.is_none() => build_any(py, &cfg, Some(o), sim::Want::Simulation)?,
+                _ => (
+                    sim::Built::Simulation(
+                        sim::build(&cfg).map_err(index).map_err(|e| err(py, &e))?,
+                    ),
+                    None,
+                ),
+            };
+            sims.push(built.simulation());
+            callbacks.push(cb);
         }
         let cancel = std::sync::atomic::AtomicBool::new(false);
         let (tx, rx) = std::sync::mpsc::channel();
@@ -241,8 +324,8 @@ mod _core {
         })?;
         let results = results.map_err(|e| err(py, &e))?;
         let mut out = Vec::with_capacity(results.len());
-        for (rec, e) in results {
-            out.push(match outcome(py, rec, e) {
+        for ((rec, e), cb) in results.into_iter().zip(&callbacks) {
+            out.push(match outcome(py, rec, e, cb) {
                 Ok(d) => d.into_any(),
                 Err(e) => e.into_value(py).into_bound(py).into_any(),
             });
@@ -261,15 +344,23 @@ mod _core {
     #[pyclass(subclass, dict, module = "motionforce._core")]
     struct Simulator {
         inner: Box<dyn Simulation>,
+        callbacks: Option<std::sync::Arc<plant::Callbacks>>,
     }
 
     #[pymethods]
     impl Simulator {
         #[new]
-        fn new(py: Python<'_>, config_json: &str) -> PyResult<Self> {
+        #[pyo3(signature = (config_json, plant = None))]
+        fn new(
+            py: Python<'_>,
+            config_json: &str,
+            plant: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
+            let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
             Ok(Simulator {
-                inner: sim::build(&cfg).map_err(|e| err(py, &e))?,
+                inner: built.simulation(),
+                callbacks,
             })
         }
 
@@ -290,32 +381,43 @@ mod _core {
                     .ok()
                     .and_then(|r| record_to_dict(py, r).ok())
                     .map(|d| d.into_any().unbind());
-                errors::to_pyerr(py, &e, partial)
+                map_err(py, &e, &self.callbacks, partial)
             })
         }
 
         /// Back to time 0 and the initial state; the record is emptied.
         fn reset(&mut self, py: Python<'_>) -> PyResult<()> {
-            self.inner.reset().map_err(|e| err(py, &e))
+            self.inner
+                .reset()
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
         /// Takes the controller, reference and disturbance of a JSON
         /// configuration from the next step on (the controller keeps its states).
         fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
             let cfg = parse(py, config_json)?;
-            self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
+            self.inner
+                .reconfigure(&cfg)
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
         /// The signals recorded so far and the current instant, as `simulate` returns them.
         fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-            let rec = self.inner.result().map_err(|e| err(py, &e))?;
+            let rec = self
+                .inner
+                .result()
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))?;
             record_to_dict(py, rec)
         }
 
         /// Time (s): steps taken times the control period.
         #[getter]
         fn t(&self, py: Python<'_>) -> PyResult<f64> {
-            Ok(self.inner.observe().map_err(|e| err(py, &e))?.t)
+            Ok(self
+                .inner
+                .observe()
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                .t)
         }
 
         /// Control periods taken.
@@ -335,7 +437,10 @@ mod _core {
         fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_vec(
                 py,
-                self.inner.observe().map_err(|e| err(py, &e))?.q,
+                self.inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .q,
             ))
         }
 
@@ -344,7 +449,10 @@ mod _core {
         fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_vec(
                 py,
-                self.inner.observe().map_err(|e| err(py, &e))?.qdot,
+                self.inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .qdot,
             ))
         }
 
@@ -353,7 +461,10 @@ mod _core {
         fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_vec(
                 py,
-                self.inner.observe().map_err(|e| err(py, &e))?.tau,
+                self.inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .tau,
             ))
         }
 
@@ -362,7 +473,10 @@ mod _core {
         fn lam<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_vec(
                 py,
-                self.inner.observe().map_err(|e| err(py, &e))?.lam,
+                self.inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .lam,
             ))
         }
 
@@ -371,7 +485,10 @@ mod _core {
         fn e_int<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_vec(
                 py,
-                self.inner.observe().map_err(|e| err(py, &e))?.e_int,
+                self.inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .e_int,
             ))
         }
 
@@ -380,7 +497,11 @@ mod _core {
         fn c_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
             Ok(PyArray1::from_slice(
                 py,
-                &self.inner.observe().map_err(|e| err(py, &e))?.c_hat,
+                &self
+                    .inner
+                    .observe()
+                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
+                    .c_hat,
             ))
         }
     }
@@ -389,15 +510,23 @@ mod _core {
     #[pyclass(subclass, dict, module = "motionforce._core")]
     struct Controller {
         inner: Box<dyn DynController>,
+        callbacks: Option<std::sync::Arc<plant::Callbacks>>,
     }
 
     #[pymethods]
     impl Controller {
         #[new]
-        fn new(py: Python<'_>, config_json: &str) -> PyResult<Self> {
+        #[pyo3(signature = (config_json, plant = None))]
+        fn new(
+            py: Python<'_>,
+            config_json: &str,
+            plant: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
+            let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Controller)?;
             Ok(Controller {
-                inner: sim::build_controller(&cfg).map_err(|e| err(py, &e))?,
+                inner: built.controller(),
+                callbacks,
             })
         }
 
@@ -440,7 +569,7 @@ mod _core {
                 self.inner.update(t, bq, bqd, bl, period, &mut tau[..s.m])?;
                 Ok(tau)
             })();
-            let tau = checked.map_err(|e| err(py, &e))?;
+            let tau = checked.map_err(|e| map_err(py, &e, &self.callbacks, None))?;
             Ok(PyArray1::from_slice(py, &tau[..s.m]))
         }
 

@@ -1,0 +1,496 @@
+//! Plants written in Python: the core's `Plant` over user callbacks that
+//! return numpy arrays. Each evaluation takes the GIL back; an exception in a
+//! callback is kept here and raised in place of the core's error.
+
+use crate::config::{Config, PlantConfig};
+use crate::error::{Error, Result};
+use crate::linalg::{solve, sym_eigenvalues};
+use crate::plant::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::sim::{assemble, Built, Want};
+use nalgebra::{SMatrix, SVector};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use std::sync::{Arc, Mutex};
+
+/// The user's callbacks, and what they raised.
+pub struct Callbacks {
+    d: Py<PyAny>,
+    c: Py<PyAny>,
+    g: Py<PyAny>,
+    b: Py<PyAny>,
+    j: Py<PyAny>,
+    /// `L(q1)` or `H(q)`.
+    w: Py<PyAny>,
+    /// `L'(q1, q1')` or `H'(q, q')`, if given.
+    w_dot: Option<Py<PyAny>>,
+    /// Holonomic: `q2 = v(q1)`, if given.
+    v: Option<Py<PyAny>>,
+    /// Holonomic: `h(q)`, for the numerical completion.
+    h: Option<Py<PyAny>>,
+    /// Nonholonomic: the outputs `z(q)`.
+    z: Option<Py<PyAny>>,
+    fd_step: f64,
+    /// The first exception a callback raised.
+    pub raised: Mutex<Option<PyErr>>,
+    /// Holonomic with `h`: the last `q2`, where Newton starts.
+    last_q2: Mutex<Vec<f64>>,
+}
+
+impl Callbacks {
+    /// Reads the callbacks off a `motionforce.PythonPlant`.
+    pub fn from_object(
+        obj: &Bound<'_, PyAny>,
+        holonomic: bool,
+        fd_step: f64,
+        q0: &[f64],
+        l: usize,
+    ) -> PyResult<Self> {
+        let get = |name: &str| -> PyResult<Option<Py<PyAny>>> {
+            let v = obj.getattr(name)?;
+            Ok(if v.is_none() { None } else { Some(v.unbind()) })
+        };
+        let need = |name: &str| -> PyResult<Py<PyAny>> {
+            get(name)?.ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "plant.{name}: the plant needs this callback"
+                ))
+            })
+        };
+        let (w, w_dot) = if holonomic {
+            (need("L")?, get("Ldot")?)
+        } else {
+            (need("H")?, get("Hdot")?)
+        };
+        let (v, h) = if holonomic {
+            (get("v")?, get("h")?)
+        } else {
+            (None, None)
+        };
+        if holonomic && v.is_none() && h.is_none() {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "plant.v: a holonomic plant needs v(q1) or h(q)",
+            ));
+        }
+        Ok(Callbacks {
+            d: need("D")?,
+            c: need("C")?,
+            g: need("G")?,
+            b: need("B")?,
+            j: need("J")?,
+            w,
+            w_dot,
+            v,
+            h,
+            z: if holonomic { None } else { Some(need("z")?) },
+            fd_step,
+            raised: Mutex::new(None),
+            last_q2: Mutex::new(q0[q0.len().saturating_sub(l)..].to_vec()),
+        })
+    }
+
+    /// Calls `f(*args)` and reads an `A x B` array back; a 1-d array of
+    /// `A * B` entries is accepted for a row or a column.
+    fn call<const A: usize, const B: usize>(
+        &self,
+        name: &str,
+        f: &Py<PyAny>,
+        args: &[&[f64]],
+    ) -> Result<SMatrix<f64, A, B>> {
+        Python::attach(|py| {
+            let raised = |e: PyErr| {
+                let mut slot = self.raised.lock().unwrap_or_else(|p| p.into_inner());
+                if slot.is_none() {
+                    *slot = Some(e);
+                }
+                Error::Callback {
+                    name: name.to_string(),
+                    t: f64::NAN,
+                }
+            };
+            let arrays: Vec<Bound<'_, PyArray1<f64>>> =
+                args.iter().map(|a| PyArray1::from_slice(py, a)).collect();
+            let tuple = pyo3::types::PyTuple::new(py, arrays).map_err(raised)?;
+            let out = f.bind(py).call1(tuple).map_err(raised)?;
+            let bad = |message: String| Error::Input {
+                what: name.to_string(),
+                message,
+            };
+            let mut m = SMatrix::<f64, A, B>::zeros();
+            if let Ok(arr) = out.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
+                if arr.shape() != [A, B] {
+                    return Err(bad(format!(
+                        "returned shape {:?}, needs [{A}, {B}]",
+                        arr.shape()
+                    )));
+                }
+                for ((i, j), x) in arr.as_array().indexed_iter() {
+                    m[(i, j)] = *x;
+                }
+            } else if let Ok(arr) = out.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
+                if !(A == 1 || B == 1) || arr.len() != A * B {
+                    return Err(bad(format!(
+                        "returned shape [{}], needs [{A}, {B}]",
+                        arr.len()
+                    )));
+                }
+                for (k, x) in arr.as_array().iter().enumerate() {
+                    m[k] = *x;
+                }
+            } else {
+                return Err(bad(format!(
+                    "returned {}, not an array of numbers",
+                    out.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
+                )));
+            }
+            if let Some(k) = m.iter().position(|x| !x.is_finite()) {
+                return Err(bad(format!(
+                    "returned a non-finite entry ({}) at flat index {k}",
+                    m[k]
+                )));
+            }
+            Ok(m)
+        })
+    }
+}
+
+/// A plant written in Python, with `N` coordinates, `M` inputs, `R` reduced
+/// coordinates, `C` constraints, position state `P` (`R` holonomic, `N`
+/// nonholonomic).
+#[derive(Clone)]
+pub struct PyPlant<
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+    const HOLO: bool,
+> {
+    cb: Arc<Callbacks>,
+}
+
+impl<
+        const N: usize,
+        const M: usize,
+        const R: usize,
+        const C: usize,
+        const P: usize,
+        const HOLO: bool,
+    > PyPlant<N, M, R, C, P, HOLO>
+{
+    fn w(&self, pos: &[f64]) -> Result<SMatrix<f64, N, R>> {
+        self.cb
+            .call::<N, R>(if HOLO { "L(q1)" } else { "H(q)" }, &self.cb.w, &[pos])
+    }
+
+    /// `W'` along the motion: the callback, or central differences of `W`
+    /// along the direction of motion of the position state.
+    fn w_dot(&self, pos: &[f64], rate: &[f64], qdot: &[f64]) -> Result<SMatrix<f64, N, R>> {
+        if let Some(f) = &self.cb.w_dot {
+            let name = if HOLO { "Ldot(q1, q1')" } else { "Hdot(q, q')" };
+            return self
+                .cb
+                .call::<N, R>(name, f, &[pos, if HOLO { rate } else { qdot }]);
+        }
+        let speed = rate.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if speed == 0.0 {
+            return Ok(SMatrix::zeros());
+        }
+        let scale = pos.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        let eps = self.cb.fd_step * scale;
+        let shifted = |sign: f64| -> Vec<f64> {
+            pos.iter()
+                .zip(rate)
+                .map(|(p, r)| p + sign * eps * r / speed)
+                .collect()
+        };
+        let wp = self.w(&shifted(1.0))?;
+        let wm = self.w(&shifted(-1.0))?;
+        Ok((wp - wm) * (speed / (2.0 * eps)))
+    }
+
+    fn complete(&self, q1: &SVector<f64, R>) -> Result<SVector<f64, N>> {
+        let mut q = SVector::<f64, N>::zeros();
+        q.rows_mut(0, R).copy_from(q1);
+        if let Some(v) = &self.cb.v {
+            let q2 = self.cb.call::<C, 1>("v(q1)", v, &[q1.as_slice()])?;
+            q.rows_mut(R, C).copy_from(&q2);
+            return Ok(q);
+        }
+        // Newton on h(q1, q2) = 0 from the last solution, with dh/dq2 from J.
+        let h = self.cb.h.as_ref().expect("checked at construction: v or h");
+        let mut guard = self.cb.last_q2.lock().unwrap_or_else(|p| p.into_inner());
+        for i in 0..C {
+            q[R + i] = guard[i];
+        }
+        for _ in 0..50 {
+            let r = self.cb.call::<C, 1>("h(q)", h, &[q.as_slice()])?;
+            let j = self.cb.call::<C, N>("J(q)", &self.cb.j, &[q.as_slice()])?;
+            let j2 = SMatrix::<f64, C, C>::from_fn(|a, b| j[(a, R + b)]);
+            let step = solve(&j2, &SVector::from_fn(|a, _| r[a])).ok_or(Error::Singular {
+                matrix: "dh/dq2",
+                t: f64::NAN,
+            })?;
+            for i in 0..C {
+                q[R + i] -= step[i];
+            }
+            if step.amax() <= 1e-14 * (1.0 + q.amax()) {
+                for i in 0..C {
+                    guard[i] = q[R + i];
+                }
+                return Ok(q);
+            }
+        }
+        Err(Error::Singular {
+            matrix: "h(q1, q2) = 0 (Newton did not converge)",
+            t: f64::NAN,
+        })
+    }
+}
+
+impl<
+        const N: usize,
+        const M: usize,
+        const R: usize,
+        const C: usize,
+        const P: usize,
+        const HOLO: bool,
+    > Plant<N, M, R, C, P> for PyPlant<N, M, R, C, P, HOLO>
+{
+    const KIND: ConstraintKind = if HOLO {
+        ConstraintKind::Holonomic
+    } else {
+        ConstraintKind::Nonholonomic
+    };
+
+    fn evaluate(&self, pos: &SVector<f64, P>, nu: &SVector<f64, R>) -> Result<Terms<N, M, R, C>> {
+        let (q, w, y) = if HOLO {
+            let q1 = SVector::<f64, R>::from_fn(|i, _| pos[i]);
+            (self.complete(&q1)?, self.w(pos.as_slice())?, q1)
+        } else {
+            let q = SVector::<f64, N>::from_fn(|i, _| pos[i]);
+            let z = self.cb.z.as_ref().expect("nonholonomic plants have z");
+            let y = self.cb.call::<R, 1>("z(q)", z, &[q.as_slice()])?;
+            (q, self.w(q.as_slice())?, SVector::from_fn(|i, _| y[i]))
+        };
+        let qdot = w * nu;
+        let rate: Vec<f64> = if HOLO {
+            nu.as_slice().to_vec()
+        } else {
+            qdot.as_slice().to_vec()
+        };
+        let w_dot = self.w_dot(pos.as_slice(), &rate, qdot.as_slice())?;
+        let (qs, qds) = (q.as_slice(), qdot.as_slice());
+        Ok(Terms {
+            q,
+            qdot,
+            d: self.cb.call::<N, N>("D(q)", &self.cb.d, &[qs])?,
+            c: self.cb.call::<N, N>("C(q, q')", &self.cb.c, &[qs, qds])?,
+            g: self.cb.call::<N, 1>("G(q)", &self.cb.g, &[qs])?,
+            b: self.cb.call::<N, M>("B(q)", &self.cb.b, &[qs])?,
+            j: self.cb.call::<C, N>("J(q)", &self.cb.j, &[qs])?,
+            w,
+            w_dot,
+            y,
+            nu: *nu,
+        })
+    }
+
+    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &SVector<f64, R>) -> SVector<f64, P> {
+        if HOLO {
+            SVector::from_fn(|i, _| nu[i])
+        } else {
+            let r = terms.w * nu;
+            SVector::from_fn(|i, _| r[i])
+        }
+    }
+
+    fn measure(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, P>, SVector<f64, R>)> {
+        if HOLO {
+            return Ok((
+                SVector::from_fn(|i, _| q[i]),
+                SVector::from_fn(|i, _| qdot[i]),
+            ));
+        }
+        // z' from q' = H z' by least squares: (H^T H) z' = H^T q'
+        let w = self.w(q.as_slice())?;
+        let nu = solve(&(w.transpose() * w), &(w.transpose() * qdot)).ok_or(Error::Singular {
+            matrix: "H^T H",
+            t: f64::NAN,
+        })?;
+        Ok((SVector::from_fn(|i, _| q[i]), nu))
+    }
+
+    fn reduce(
+        &self,
+        q: &SVector<f64, N>,
+        qdot: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, P>, SVector<f64, R>)> {
+        let (pos, nu) = self
+            .measure(q, qdot)
+            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
+        let terms = self
+            .evaluate(&pos, &nu)
+            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
+        let off = (terms.q - q).amax();
+        if !(off <= INITIAL_STATE_TOL * (1.0 + q.amax())) {
+            return Err(Error::config(
+                "plant.q0",
+                format!("is off the constraint: q2 differs from its completion by {off:e}"),
+            ));
+        }
+        let slip = (terms.qdot - qdot).amax().max((terms.j * qdot).amax());
+        if !(slip <= INITIAL_STATE_TOL * (1.0 + qdot.amax())) {
+            return Err(Error::config(
+                "plant.qdot0",
+                format!("is off the constraint: J q0' or q0' - W nu is {slip:e}"),
+            ));
+        }
+        Ok((pos, nu))
+    }
+
+    fn residual(&self, terms: &Terms<N, M, R, C>) -> f64 {
+        let h = match (&self.cb.h, HOLO) {
+            (Some(h), true) => self
+                .cb
+                .call::<C, 1>("h(q)", h, &[terms.q.as_slice()])
+                .map(|r| r.amax())
+                .unwrap_or(f64::NAN),
+            _ => 0.0,
+        };
+        h + (terms.j * terms.qdot).norm()
+    }
+}
+
+/// Checks a plant at its initial state and a few states near it: `D`
+/// symmetric positive definite, `J W = 0`; errors name what failed.
+fn check<
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+    const HOLO: bool,
+>(
+    plant: &PyPlant<N, M, R, C, P, HOLO>,
+    pos0: &SVector<f64, P>,
+    nu0: &SVector<f64, R>,
+) -> Result<()> {
+    for k in 0..4 {
+        // deterministic nearby states
+        let pos = SVector::<f64, P>::from_fn(|i, _| {
+            pos0[i] + 0.01 * (k as f64) * ((i as f64 + 1.0) * 0.7).sin()
+        });
+        let nu = SVector::<f64, R>::from_fn(|i, _| {
+            nu0[i] + 0.1 * (k as f64) * ((i as f64 + 2.0) * 1.3).cos()
+        });
+        let t = plant.evaluate(&pos, &nu)?;
+        let asym = (t.d - t.d.transpose()).amax();
+        if !(asym <= 1e-9 * (1.0 + t.d.amax())) {
+            return Err(Error::config(
+                "plant.D",
+                format!(
+                    "not symmetric at q = {:?} (|D - D^T| = {asym:e})",
+                    t.q.as_slice()
+                ),
+            ));
+        }
+        let lo = sym_eigenvalues(&t.d)[0];
+        if !(lo > 0.0) {
+            return Err(Error::config(
+                "plant.D",
+                format!(
+                    "not positive definite at q = {:?} (eigenvalue {lo:e})",
+                    t.q.as_slice()
+                ),
+            ));
+        }
+        let jw = (t.j * t.w).amax();
+        if !(jw <= 1e-8 * (1.0 + t.j.amax() * t.w.amax())) {
+            let what = if HOLO { "plant.L" } else { "plant.H" };
+            let name = if HOLO { "L^T J^T" } else { "J H" };
+            return Err(Error::config(
+                what,
+                format!("{name} = {jw:e}, not 0, at q = {:?}", t.q.as_slice()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn build_sized<
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+    const HOLO: bool,
+>(
+    cfg: &Config,
+    cb: Arc<Callbacks>,
+    q0: &[f64],
+    qdot0: &[f64],
+    want: Want,
+) -> Result<Built> {
+    let plant = PyPlant::<N, M, R, C, P, HOLO> { cb };
+    let q = crate::config::vector::<N>(q0, "plant.q0")?;
+    let qd = crate::config::vector::<N>(qdot0, "plant.qdot0")?;
+    let (pos, nu) = plant.reduce(&q, &qd)?;
+    check(&plant, &pos, &nu)?;
+    assemble::<_, N, M, R, C, P>(cfg, plant, q0, qdot0, want)
+}
+
+/// Builds a simulation or a controller around the Python plant `obj`, the
+/// configuration's plant table giving its sizes and initial state.
+pub fn build(
+    cfg: &Config,
+    obj: &Bound<'_, PyAny>,
+    want: Want,
+) -> PyResult<(Built, Arc<Callbacks>)> {
+    let PlantConfig::Python {
+        n,
+        l,
+        holonomic,
+        q0,
+        qdot0,
+        fd_step,
+    } = &cfg.plant
+    else {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "plant: a Python plant object goes with plant.kind = \"python\"",
+        ));
+    };
+    let cb = Arc::new(Callbacks::from_object(obj, *holonomic, *fd_step, q0, *l)?);
+    macro_rules! sized {
+        ($(($n:literal, $l:literal)),*) => {
+            match (*holonomic, *n, *l) {
+                $(
+                    (true, $n, $l) => build_sized::<$n, $n, { $n - $l }, $l, { $n - $l }, true>(cfg, cb.clone(), q0, qdot0, want),
+                    (false, $n, $l) => build_sized::<$n, { $n - $l }, { $n - $l }, $l, $n, false>(cfg, cb.clone(), q0, qdot0, want),
+                )*
+                _ => Err(Error::config("plant.n", format!("n = {n}, l = {l}: Python plants have 2 <= n <= 6 and l = 1 or 2 < n"))),
+            }
+        };
+    }
+    let built = sized!(
+        (2, 1),
+        (3, 1),
+        (4, 1),
+        (5, 1),
+        (6, 1),
+        (3, 2),
+        (4, 2),
+        (5, 2),
+        (6, 2)
+    );
+    match built {
+        Ok(b) => Ok((b, cb)),
+        Err(e) => Err(super::to_pyerr_with(obj.py(), &e, &cb, None)),
+    }
+}

@@ -1,0 +1,133 @@
+"""Plants written in Python: the same controllers, loops and results as the
+built-in plants, and clear errors from their callbacks."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+from motionforce.result import SIGNALS
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import python_plants  # noqa: E402
+
+sys.path.pop(0)
+
+
+@pytest.mark.parametrize(
+    "name,plant,tol",
+    [
+        ("paper-nonholonomic", python_plants.trolley_plant(), 1e-12),
+        ("paper-holonomic", python_plants.arm_plant(), 1e-13),
+    ],
+)
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+def test_python_plants_match_the_built_in_ones(name, plant, tol, mode):
+    builtin = mf.scenario(name).replace(duration=2.0, mode=mode, record_every=20)
+    a = mf.simulate(builtin)
+    b = mf.simulate(builtin.replace(plant=plant))
+    for signal in ("q", "qdot", "tau", "lam", "e", "V"):
+        np.testing.assert_allclose(
+            getattr(b, signal), getattr(a, signal), rtol=0, atol=tol * 1e3, err_msg=signal
+        )
+    assert np.max(np.abs(b.q - a.q)) < tol * 1e2
+    assert np.max(b.residual) < 1e-12
+
+
+def test_finite_differences_of_H_match_the_given_derivative():
+    plant = python_plants.trolley_plant()
+    exact = dataclasses.replace(
+        plant,
+        Hdot=lambda q, qd: np.array([[-qd[2] / np.cos(q[2]) ** 2, 0.0], [0.0, 0.0], [0.0, 0.0]]),
+    )
+    cfg = mf.scenario("paper-nonholonomic").replace(duration=2.0)
+    a = mf.simulate(cfg.replace(plant=plant))
+    b = mf.simulate(cfg.replace(plant=exact))
+    assert np.max(np.abs(a.q - b.q)) < 1e-8
+
+
+def test_python_plant_steps_and_drives_a_standalone_controller():
+    cfg = mf.scenario("paper-holonomic").replace(
+        duration=0.2, mode="sampled", plant=python_plants.arm_plant()
+    )
+    sim = mf.Simulator(cfg)
+    ctrl = mf.StandaloneController(cfg)
+    for _ in range(sim.total_steps):
+        tau = ctrl.update(sim.t, sim.q, sim.qdot, sim.lam)
+        sim.step()
+        assert np.array_equal(tau, sim.tau)
+    batch = mf.simulate(cfg)
+    stepped = sim.result()
+    for k in SIGNALS:
+        assert np.array_equal(getattr(batch, k), getattr(stepped, k)), k
+    sim.set("controller.K_I", [2.0])  # live changes work with Python plants too
+    many = mf.simulate_many([cfg, mf.scenario("paper-holonomic").replace(duration=0.2)])
+    assert np.array_equal(many[0].q, batch.q)
+
+
+class Boom(RuntimeError):
+    pass
+
+
+def test_an_exception_in_a_callback_reaches_the_caller_with_the_time():
+    calls = {"n": 0}
+    base = python_plants.arm_plant()
+
+    def G(q):
+        calls["n"] += 1
+        if calls["n"] > 400:
+            raise Boom("sensor model broke")
+        return base.G(q)
+
+    cfg = mf.scenario("paper-holonomic").replace(
+        duration=1.0, record_every=1, plant=dataclasses.replace(base, G=G)
+    )
+    with pytest.raises(Boom, match="sensor model broke") as info:
+        mf.simulate(cfg)
+    err = info.value
+    assert 0 < err.t < 1.0
+    assert any("raised by the plant's G(q) at t = " in n for n in err.__notes__)
+    assert isinstance(err.partial, mf.Result) and len(err.partial) > 10
+    assert err.partial.t[-1] <= err.t
+
+
+@pytest.mark.parametrize(
+    "field,value,message",
+    [
+        ("D", lambda q: np.eye(3), r"D\(q\): returned shape \[3, 3\], needs \[2, 2\]"),
+        ("G", lambda q: np.array([np.nan, 0.0]), r"G\(q\): returned a non-finite entry \(NaN\)"),
+        ("J", lambda q: "no", r"J\(q\): returned str, not an array of numbers"),
+    ],
+)
+def test_a_callback_returning_the_wrong_shape_or_nan_is_a_clear_error(field, value, message):
+    plant = dataclasses.replace(python_plants.arm_plant(), **{field: value})
+    cfg = mf.scenario("paper-holonomic").replace(duration=0.1, plant=plant)
+    with pytest.raises(mf.MotionForceError, match=message):
+        mf.simulate(cfg)
+
+
+@pytest.mark.parametrize(
+    "changes,field,message",
+    [
+        (dict(D=lambda q: np.array([[5.0, 1.0], [0.0, 2.0]])), "plant.D", "not symmetric"),
+        (dict(D=lambda q: np.array([[1.0, 2.0], [2.0, 1.0]])), "plant.D", "not positive definite"),
+        (dict(L=lambda q1: np.array([[1.0], [1.0]])), "plant.L", "L^T J^T = "),
+        (dict(q0=[1.0, 0.3]), "plant.q0", "off the constraint"),
+        (dict(qdot0=[0.0, 1.0]), "plant.qdot0", "off the constraint"),
+    ],
+)
+def test_construction_checks_name_what_failed(changes, field, message):
+    plant = dataclasses.replace(python_plants.arm_plant(), **changes)
+    with pytest.raises(mf.ConfigError) as info:
+        mf.simulate(mf.scenario("paper-holonomic").replace(duration=0.1, plant=plant))
+    assert info.value.field == field and message in str(info.value)
+
+
+def test_python_plants_do_not_come_from_toml():
+    with pytest.raises(mf.ConfigError, match="plant.kind: a Python plant is built in Python"):
+        mf.Config.from_toml('[plant]\nkind = "python"\n')
