@@ -13,7 +13,7 @@ mod vehicle;
 
 pub use nlink::{Curve, NLinkArm};
 pub use two_link::{TwoLink, TwoLinkCircle};
-pub use vehicle::{KnifeEdge, Trolley, HEADING_TOL};
+pub use vehicle::{KnifeEdge, PlanarVehicle, Trolley, HEADING_TOL};
 
 use crate::error::Result;
 use crate::linalg::solve;

@@ -54,85 +54,89 @@ fn heading(theta: f64, t_name: &'static str) -> Result<(f64, f64)> {
     Ok((s, c))
 }
 
-fn inertia(m: f64, i: f64) -> Matrix3<f64> {
-    Matrix3::from_diagonal(&Vector3::new(m, m, i))
+/// What distinguishes one planar Chaplygin vehicle from another: its inputs,
+/// its constraint and its choice of outputs; [`Plant`] is implemented once
+/// for all of them.
+pub trait PlanarVehicle: Clone + Send + Sync {
+    /// The name of `H^T B` where the heading makes `H` singular.
+    const SINGULAR: &'static str;
+    /// Which planar coordinate is tracked with the heading: 0 (x) or 1 (y).
+    const TRACKED: usize;
+    /// The other planar coordinate moves with `SIGN * tan(heading)` times the
+    /// tracked one (the constraint's sign: -1 for the trolley, +1 for the knife edge).
+    const SIGN: f64;
+    /// `(m, I)`: mass (kg) and moment of inertia (kg m^2).
+    fn mass(&self) -> (f64, f64);
+    /// `B(q)` from `(sin, cos)` of the heading.
+    fn input(&self, s: f64, c: f64) -> Matrix3x2<f64>;
+    /// `J(q)` from `(sin, cos)` of the heading.
+    fn constraint(s: f64, c: f64) -> Matrix1x3<f64>;
 }
 
-impl Plant<3, 2, 2, 1, 3> for Trolley {
-    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
+impl PlanarVehicle for Trolley {
+    const SINGULAR: &'static str = "H^T B (tan theta at theta = +-pi/2)";
+    const TRACKED: usize = 1;
+    const SIGN: f64 = -1.0;
 
-    fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
-        let (s, c) = heading(q[2], "H^T B (tan theta at theta = +-pi/2)")?;
-        let tan = s / c;
-        let w = Matrix3x2::new(-tan, 0.0, 1.0, 0.0, 0.0, 1.0);
-        // d/dt tan theta = theta' / cos^2 theta
-        let w_dot = Matrix3x2::new(-nu[1] / (c * c), 0.0, 0.0, 0.0, 0.0, 0.0);
+    fn mass(&self) -> (f64, f64) {
+        (self.m, self.inertia)
+    }
+
+    fn input(&self, s: f64, c: f64) -> Matrix3x2<f64> {
         let (p, l) = (self.wheel_radius, self.half_width);
-        let b = Matrix3x2::new(-s / p, -s / p, c / p, c / p, l / p, -l / p);
-        Ok(Terms {
-            q: *q,
-            qdot: w * nu,
-            d: inertia(self.m, self.inertia),
-            c: Matrix3::zeros(),
-            g: Vector3::zeros(),
-            b,
-            j: Matrix1x3::new(c, s, 0.0),
-            w,
-            w_dot,
-            y: Vector2::new(q[1], q[2]),
-            nu: *nu,
-        })
+        Matrix3x2::new(-s / p, -s / p, c / p, c / p, l / p, -l / p)
     }
 
-    fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {
-        terms.w * nu
-    }
-
-    fn measure(
-        &self,
-        q: &Vector3<f64>,
-        qdot: &Vector3<f64>,
-    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        Ok((*q, Vector2::new(qdot[1], qdot[2])))
-    }
-
-    fn reduce(
-        &self,
-        q: &Vector3<f64>,
-        qdot: &Vector3<f64>,
-    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        reduce_vehicle(
-            q,
-            qdot,
-            Matrix1x3::new(q[2].cos(), q[2].sin(), 0.0),
-            self.measure(q, qdot)?.1,
-        )
-    }
-
-    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> f64 {
-        (terms.j * terms.qdot).norm()
+    fn constraint(s: f64, c: f64) -> Matrix1x3<f64> {
+        Matrix1x3::new(c, s, 0.0)
     }
 }
 
-impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
+impl PlanarVehicle for KnifeEdge {
+    const SINGULAR: &'static str = "H^T B (tan phi at phi = +-pi/2)";
+    const TRACKED: usize = 0;
+    const SIGN: f64 = 1.0;
+
+    fn mass(&self) -> (f64, f64) {
+        (self.m, self.inertia)
+    }
+
+    fn input(&self, s: f64, c: f64) -> Matrix3x2<f64> {
+        Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0)
+    }
+
+    fn constraint(s: f64, c: f64) -> Matrix1x3<f64> {
+        Matrix1x3::new(s, -c, 0.0)
+    }
+}
+
+impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
     fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
-        let (s, c) = heading(q[2], "H^T B (tan phi at phi = +-pi/2)")?;
-        let tan = s / c;
-        let w = Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0);
-        let w_dot = Matrix3x2::new(0.0, 0.0, nu[1] / (c * c), 0.0, 0.0, 0.0);
+        let (s, c) = heading(q[2], V::SINGULAR)?;
+        // H: the tracked coordinate moves with z'_1, the other with
+        // SIGN tan(heading) z'_1, the heading with z'_2.
+        let other = 1 - V::TRACKED;
+        let mut w = Matrix3x2::zeros();
+        w[(V::TRACKED, 0)] = 1.0;
+        w[(other, 0)] = V::SIGN * s / c;
+        w[(2, 1)] = 1.0;
+        // d/dt tan(heading) = heading' / cos^2(heading)
+        let mut w_dot = Matrix3x2::zeros();
+        w_dot[(other, 0)] = V::SIGN * nu[1] / (c * c);
+        let (m, i) = self.mass();
         Ok(Terms {
             q: *q,
             qdot: w * nu,
-            d: inertia(self.m, self.inertia),
+            d: Matrix3::from_diagonal(&Vector3::new(m, m, i)),
             c: Matrix3::zeros(),
             g: Vector3::zeros(),
-            b: Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0),
-            j: Matrix1x3::new(s, -c, 0.0),
+            b: self.input(s, c),
+            j: V::constraint(s, c),
             w,
             w_dot,
-            y: Vector2::new(q[0], q[2]),
+            y: Vector2::new(q[V::TRACKED], q[2]),
             nu: *nu,
         })
     }
@@ -146,7 +150,7 @@ impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
         q: &Vector3<f64>,
         qdot: &Vector3<f64>,
     ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        Ok((*q, Vector2::new(qdot[0], qdot[2])))
+        Ok((*q, Vector2::new(qdot[V::TRACKED], qdot[2])))
     }
 
     fn reduce(
@@ -154,12 +158,8 @@ impl Plant<3, 2, 2, 1, 3> for KnifeEdge {
         q: &Vector3<f64>,
         qdot: &Vector3<f64>,
     ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        reduce_vehicle(
-            q,
-            qdot,
-            Matrix1x3::new(q[2].sin(), -q[2].cos(), 0.0),
-            self.measure(q, qdot)?.1,
-        )
+        let (s, c) = q[2].sin_cos();
+        reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 
     fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> f64 {
