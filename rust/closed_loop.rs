@@ -38,10 +38,7 @@ impl<const P: usize, const R: usize, const C: usize> OdeState for LoopState<P, R
         LoopState {
             pos: self.pos + k.pos * h,
             nu: self.nu + k.nu * h,
-            ctrl: ControllerState {
-                e_int: self.ctrl.e_int + k.ctrl.e_int * h,
-                c_hat: self.ctrl.c_hat + k.ctrl.c_hat * h,
-            },
+            ctrl: self.ctrl.add_scaled(h, &k.ctrl),
         }
     }
 }
@@ -87,6 +84,9 @@ pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize
     pub tau: SVector<f64, M>,
     /// Exact constraint force multiplier under `tau`.
     pub lam: SVector<f64, C>,
+    /// The force the controller read: `lambda(t-)` under the torque held
+    /// before this instant (sampled mode); `lam` in continuous mode.
+    pub lam_sensed: SVector<f64, C>,
     /// Reference at this instant.
     pub reference: RefSample<R, C>,
     /// Tracking error `e`.
@@ -118,6 +118,7 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             lam: self.lam.as_slice(),
             e_lam: e_lam.as_slice(),
             e_lam_int: self.ctrl.e_int.as_slice(),
+            lam_sensed: self.lam_sensed.as_slice(),
             desired: self.reference.y.as_slice(),
             e: self.e.as_slice(),
             s: self.s.as_slice(),
@@ -128,6 +129,16 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             nu: self.nu,
         });
     }
+}
+
+/// What the continuous right-hand side computes at one state besides the
+/// rate: enough to build the [`Sample`] of a recorded instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Stage<const N: usize, const M: usize, const R: usize, const C: usize> {
+    terms: Terms<N, M, R, C>,
+    applied: Applied<M, R, C>,
+    reference: RefSample<R, C>,
+    motion: Motion<N, R>,
 }
 
 /// A plant under a controller, with its reference and disturbance.
@@ -215,23 +226,36 @@ where
         applied: Applied<M, R, C>,
         reference: RefSample<R, C>,
         mo: &Motion<N, R>,
-    ) -> Sample<N, M, R, C> {
-        Sample {
+    ) -> Result<Sample<N, M, R, C>> {
+        let s = Sample {
             t,
             q: terms.q,
             qdot: terms.qdot,
             qddot: terms.w * applied.nu_dot + terms.w_dot * terms.nu,
             tau: applied.tau,
             lam: applied.lam,
+            lam_sensed: applied.lam_sensed,
             reference,
             e: mo.e,
             s: mo.s,
             ctrl: x.ctrl,
             v: self.controller.lyapunov(terms, &mo.s, &x.ctrl),
-            residual: self.plant.residual(terms),
+            residual: self.plant.residual(terms).map_err(|e| e.at(t))?,
             delta: self.controller.delta.at(t),
             nu: self.controller.rate_bound(terms),
-        }
+        };
+        check_sample(&s)?;
+        Ok(s)
+    }
+
+    /// The sample of a continuous-loop stage at `(t, x)`.
+    fn stage_sample(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+        st: &Stage<N, M, R, C>,
+    ) -> Result<Sample<N, M, R, C>> {
+        self.sample(t, &st.terms, x, st.applied, st.reference, &st.motion)
     }
 
     /// The continuous closed loop's right-hand side at `(t, x)`.
@@ -240,7 +264,7 @@ where
         &self,
         t: f64,
         x: &LoopState<P, R, C>,
-    ) -> Result<Rate<LoopState<P, R, C>, Sample<N, M, R, C>>> {
+    ) -> Result<Rate<LoopState<P, R, C>, Stage<N, M, R, C>>> {
         let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
         let r = self.reference.at(t);
         let d = self.disturbance.at(t);
@@ -277,7 +301,17 @@ where
                 },
             },
             kick,
-            out: self.sample(t, &terms, x, Applied { tau, lam, nu_dot }, r, &mo),
+            out: Stage {
+                terms,
+                applied: Applied {
+                    tau,
+                    lam,
+                    nu_dot,
+                    lam_sensed: lam,
+                },
+                reference: r,
+                motion: mo,
+            },
         })
     }
 
@@ -309,6 +343,8 @@ struct Applied<const M: usize, const R: usize, const C: usize> {
     tau: SVector<f64, M>,
     lam: SVector<f64, C>,
     nu_dot: SVector<f64, R>,
+    /// The force the controller read: `lambda(t_k-)` sampled, `lam` continuous.
+    lam_sensed: SVector<f64, C>,
 }
 
 /// A closed loop being run: its state and step count.
@@ -380,6 +416,7 @@ where
     /// Back to the initial state at time 0 (keeping the current controller,
     /// reference and disturbance).
     pub fn reset(&mut self) -> Result<()> {
+        self.closed_loop.plant.reset();
         *self = Run::new(self.closed_loop.clone(), self.x0)?;
         Ok(())
     }
@@ -397,6 +434,19 @@ where
     /// The current state.
     pub fn state(&self) -> &LoopState<P, R, C> {
         &self.x
+    }
+
+    /// The plant terms at the current state: the cached evaluation in
+    /// sampled mode, a fresh one in continuous mode.
+    pub fn terms(&self) -> Result<Terms<N, M, R, C>> {
+        match &self.terms {
+            Some(t) => Ok(*t),
+            None => self
+                .closed_loop
+                .plant
+                .evaluate(&self.x.pos, &self.x.nu)
+                .map_err(|e| e.at(self.time())),
+        }
     }
 
     /// Sampled mode: what the force sensor reads now, `lambda(t_k-)`.
@@ -436,32 +486,28 @@ where
         let d = lp.disturbance.at(t);
         let (nu_dot, lam) =
             lp.accelerations(&terms, &d, &(terms.b * dec.tau), &SVector::repeat(1.0), t)?;
-        if let Some((i, x)) = dec.tau.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(Error::Diverged {
-                t,
-                quantity: format!("tau[{i}] = {x}"),
-            });
-        }
+        check_finite(
+            t,
+            &Applied {
+                tau: dec.tau,
+                lam,
+                nu_dot,
+                lam_sensed: self.lam_meas,
+            },
+        )?;
         let mut kick = LoopState::zero();
         kick.pos = lp.plant.position_rate(&terms, &nu_dot);
         let mut dx = LoopState::zero();
         dx.pos = lp.plant.position_rate(&terms, &self.x.nu);
         dx.nu = nu_dot;
         let sample = if want {
-            let s = lp.sample(
-                t,
-                &terms,
-                &self.x,
-                Applied {
-                    tau: dec.tau,
-                    lam,
-                    nu_dot,
-                },
-                r,
-                &mo,
-            );
-            check_sample(&s)?;
-            Some(s)
+            let applied = Applied {
+                tau: dec.tau,
+                lam,
+                nu_dot,
+                lam_sensed: self.lam_meas,
+            };
+            Some(lp.sample(t, &terms, &self.x, applied, r, &mo)?)
         } else {
             None
         };
@@ -470,12 +516,14 @@ where
 
     /// Everything at the current instant, as the next step would record it.
     pub fn current(&self) -> Result<Sample<N, M, R, C>> {
-        let s = match self.closed_loop.mode {
-            Mode::Continuous => self.closed_loop.continuous_rate(self.time(), &self.x)?.out,
-            Mode::Sampled { .. } => self.decide(true)?.2.expect("asked for the sample"),
-        };
-        check_sample(&s)?;
-        Ok(s)
+        let lp = &self.closed_loop;
+        match lp.mode {
+            Mode::Continuous => {
+                let t = self.time();
+                lp.stage_sample(t, &self.x, &lp.continuous_rate(t, &self.x)?.out)
+            }
+            Mode::Sampled { .. } => Ok(self.decide(true)?.2.expect("asked for the sample")),
+        }
     }
 
     /// Advances one step (one `dt`, or one control period); returns what
@@ -484,22 +532,26 @@ where
         Ok(self.step_inner(true)?.expect("asked for the sample"))
     }
 
-    /// One step; the sample at its start is computed only if `want`
-    /// (sampled mode; the continuous loop computes it on the way).
+    /// One step; the sample at its start is built only if `want`.
     fn step_inner(&mut self, want: bool) -> Result<Option<Sample<N, M, R, C>>> {
         let lp = &self.closed_loop;
         let t = self.time();
         let t_next = (self.k + 1) as f64 * lp.step_len();
         match lp.mode {
             Mode::Continuous => {
-                let (x, s) = lp
+                let (x, stage) = lp
                     .integrator
                     .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
                 check_state(&x, lp.max_state, t_next)?;
-                check_sample(&s)?;
+                let sample = if want {
+                    Some(lp.stage_sample(t, &self.x, &stage)?)
+                } else {
+                    check_finite(t, &stage.applied)?;
+                    None
+                };
                 self.x = x;
                 self.k += 1;
-                Ok(Some(s))
+                Ok(sample)
             }
             Mode::Sampled { substeps } => {
                 let (dec, first, sample) = self.decide(want)?;
@@ -588,6 +640,22 @@ fn check_state<const P: usize, const R: usize, const C: usize>(
                     quantity: format!("{name}[{i}] = {xi} (bound {bound})"),
                 });
             }
+        }
+    }
+    Ok(())
+}
+
+/// The torque and force applied at `t` are finite.
+fn check_finite<const M: usize, const R: usize, const C: usize>(
+    t: f64,
+    a: &Applied<M, R, C>,
+) -> Result<()> {
+    for (name, v) in [("tau", a.tau.as_slice()), ("lambda", a.lam.as_slice())] {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                quantity: format!("{name}[{i}] = {x}"),
+            });
         }
     }
     Ok(())

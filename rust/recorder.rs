@@ -19,6 +19,8 @@ pub struct Row<'a> {
     pub e_lam: &'a [f64],
     /// `int e_lambda dt` (C), the force controller's integral.
     pub e_lam_int: &'a [f64],
+    /// The force the controller read (C).
+    pub lam_sensed: &'a [f64],
     /// Desired output `y_d` (R).
     pub desired: &'a [f64],
     /// Tracking error `e` (R).
@@ -65,6 +67,8 @@ pub struct Record {
     pub e_lam: Vec<f64>,
     /// `int e_lambda dt`, rows of `c`.
     pub e_lam_int: Vec<f64>,
+    /// The force the controller read, rows of `c`.
+    pub lam_sensed: Vec<f64>,
     /// `y_d`, rows of `r`.
     pub desired: Vec<f64>,
     /// `e`, rows of `r`.
@@ -107,6 +111,7 @@ impl Record {
         self.lam.extend_from_slice(row.lam);
         self.e_lam.extend_from_slice(row.e_lam);
         self.e_lam_int.extend_from_slice(row.e_lam_int);
+        self.lam_sensed.extend_from_slice(row.lam_sensed);
         self.desired.extend_from_slice(row.desired);
         self.e.extend_from_slice(row.e);
         self.s.extend_from_slice(row.s);
@@ -119,7 +124,7 @@ impl Record {
 
     /// Bytes one row takes for plants of these sizes.
     pub fn row_bytes(n: usize, m: usize, r: usize, c: usize) -> usize {
-        8 * (5 + 3 * n + m + 3 * c + 3 * r + 5)
+        8 * (5 + 3 * n + m + 4 * c + 3 * r + 5)
     }
 
     /// Makes room for `rows` more rows.
@@ -134,6 +139,7 @@ impl Record {
         self.lam.reserve(rows * c);
         self.e_lam.reserve(rows * c);
         self.e_lam_int.reserve(rows * c);
+        self.lam_sensed.reserve(rows * c);
         self.desired.reserve(rows * r);
         self.e.reserve(rows * r);
         self.s.reserve(rows * r);

@@ -45,7 +45,9 @@ impl Schedule {
     }
 
     /// Checks that the schedule is positive for every `t >= 0`; `field` names
-    /// it in the error.
+    /// it in the error. A schedule whose integral diverges (exponent <= 1,
+    /// rate 0, a floor, a constant) is allowed: it is Remark 1's trade of
+    /// asymptotic convergence for ultimate boundedness, not an error.
     pub fn validate(&self, field: &str) -> Result<()> {
         let finite = self.scale.is_finite() && self.floor.is_finite();
         if !finite || self.scale < 0.0 || self.floor < 0.0 {

@@ -68,6 +68,8 @@ pub trait Simulation: Send + Sync {
     fn progress(&self) -> (u64, u64);
     /// The current state.
     fn observe(&self) -> Result<Observation>;
+    /// The current time (s).
+    fn time(&self) -> f64;
     /// Back to time 0, the initial state, an empty record.
     fn reset(&mut self) -> Result<()>;
     /// Replaces the controller (keeping its current states), the reference
@@ -87,8 +89,8 @@ pub trait DynController: Send + Sync {
     /// The default period (s).
     fn period(&self) -> f64;
     /// Writes the torque for time `t` and the measurements into `tau`, then
-    /// advances the controller's states over `period`. Slices must have the
-    /// plant's sizes (checked by the caller).
+    /// advances the controller's states over `period`. Slices of other sizes
+    /// than the plant's are an [`Error::Input`].
     fn update(
         &mut self,
         t: f64,
@@ -173,11 +175,7 @@ where
 
     fn observe(&self) -> Result<Observation> {
         let x = self.run.state();
-        let lp = &self.run.closed_loop;
-        let terms = lp
-            .plant
-            .evaluate(&x.pos, &x.nu)
-            .map_err(|e| e.at(self.run.time()))?;
+        let terms = self.run.terms()?;
         Ok(Observation {
             t: self.run.time(),
             q: terms.q.as_slice().to_vec(),
@@ -187,6 +185,10 @@ where
             e_int: x.ctrl.e_int.as_slice().to_vec(),
             c_hat: x.ctrl.c_hat.into(),
         })
+    }
+
+    fn time(&self) -> f64 {
+        self.run.time()
     }
 
     fn reset(&mut self) -> Result<()> {
@@ -384,9 +386,7 @@ where
     })
 }
 
-fn physical(x: f64, field: &str) -> Result<f64> {
-    positive(x, field)
-}
+use positive as physical;
 
 fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
     match &cfg.plant {

@@ -122,7 +122,11 @@ fn check_kkt<const N: usize, const M: usize, const R: usize, const C: usize>(
     assert!((terms.j * terms.w).amax() < 1e-12 * (1.0 + terms.j.amax() * terms.w.amax()));
 }
 
-fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) {
+/// Checks the arm at the state `seed` gives, on a line and on a circle
+/// through its end point; returns how many of the two were well posed enough
+/// to check.
+fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) -> usize {
+    let mut checked = 0;
     let q = SVector::<f64, N>::from_fn(|i, _| seed[i] * 2.0);
     let qd = SVector::<f64, N>::from_fn(|i, _| seed[N + i] * 3.0);
     let masses: [f64; N] = std::array::from_fn(|i| 0.5 + seed[2 * N + i].abs());
@@ -168,7 +172,9 @@ fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) {
         }
         assert!((terms.q - q).amax() < 1e-9, "completion {} vs {q}", terms.q);
         assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
-        assert!(arm.residual(&terms) < 1e-11 * (1.0 + radius * radius) * (1.0 + qd.amax()));
+        assert!(
+            arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd.amax())
+        );
         let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
         check_kkt(&terms, jdot * terms.qdot, &tau);
         // L' is the time derivative of L along the motion.
@@ -176,12 +182,15 @@ fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) {
         let wp = arm.evaluate(&(q1 + nu * eps), &nu).unwrap().w;
         let wm = arm.evaluate(&(q1 - nu * eps), &nu).unwrap().w;
         assert!(
-            ((wp - wm) / (2.0 * eps) - terms.w_dot).amax() < 1e-5 * (1.0 + terms.w_dot.amax()),
+            // central differences: O(eps^2) times the third derivative, large on tight circles
+            ((wp - wm) / (2.0 * eps) - terms.w_dot).amax() < 1e-4 * (1.0 + terms.w_dot.amax()),
             "{curve:?} N={N}: fd {} vs {}",
             (wp - wm) / (2.0 * eps),
             terms.w_dot
         );
+        checked += 1;
     }
+    checked
 }
 
 fn unit() -> impl Strategy<Value = f64> {
@@ -232,6 +241,26 @@ proptest! {
             prop_assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
         }
     }
+}
+
+#[test]
+fn most_random_nlink_states_are_checked() {
+    // the property test skips ill-posed states; make sure it is not skipping them all
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut checked = 0;
+    for _ in 0..100 {
+        let seed: Vec<f64> = (0..40).map(|_| next()).collect();
+        checked +=
+            nlink_case::<2, 1>(&seed) + nlink_case::<3, 2>(&seed) + nlink_case::<4, 3>(&seed);
+        checked += nlink_case::<5, 4>(&seed) + nlink_case::<6, 5>(&seed);
+    }
+    assert!(checked >= 500, "only {checked} of 1000 states were checked");
 }
 
 #[test]

@@ -113,3 +113,28 @@ def test_time_is_an_integer_multiple_of_the_step(paper):
     k = np.round(r.t / 1e-4)
     assert np.array_equal(r.t, k * 1e-4)
     assert r.t[-1] == 1.0
+
+
+def test_sampled_mode_senses_the_force_of_the_torque_held_before(paper):
+    """lam_sensed[k] is lambda(t_k-): the force at state k under tau[k-1] (zero
+    torque before the start), computed here from the numpy model; the PI integral
+    advances by forward Euler on it; lam is the force under tau[k]."""
+    cfg = paper.replace(duration=0.3, mode="sampled", control_period=1e-3, record_every=1)
+    r = mf.simulate(cfg)
+    period = cfg.control_period
+
+    def force(k, tau):
+        D, C, G, J = arm_terms(r.q[k], r.qdot[k], cfg.plant)
+        # on the circle q2'' = 0: unknowns q1'' and lambda
+        a = np.column_stack([D[:, 0], -J[0]])
+        return np.linalg.solve(a, tau - C @ r.qdot[k] - G)[1]
+
+    for k in range(len(r)):
+        held = r.tau[k - 1] if k > 0 else np.zeros(2)
+        assert r.lam_sensed[k, 0] == pytest.approx(force(k, held), rel=1e-10, abs=1e-10)
+        assert r.lam[k, 0] == pytest.approx(force(k, r.tau[k]), rel=1e-10, abs=1e-10)
+    steps = np.diff(r.e_lam_int[:, 0])
+    np.testing.assert_allclose(
+        steps, period * (r.lam_sensed[:-1, 0] - 10.0), rtol=1e-12, atol=1e-15
+    )
+    assert np.max(np.abs(r.lam - r.lam_sensed)) > 0.1  # the two do differ

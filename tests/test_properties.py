@@ -77,7 +77,7 @@ def check(cfg):
     except (mf.DivergenceError, mf.SingularMatrixError) as err:
         assert isinstance(err.partial, mf.Result)
         assert all(np.all(np.isfinite(a)) for a in err.partial.arrays().values())
-        assert math.isfinite(err.t) or err.t != err.t
+        assert math.isfinite(err.t) and 0.0 <= err.t <= cfg.duration + cfg.dt
         return
     for name, arr in r.arrays().items():
         assert np.all(np.isfinite(arr)), name

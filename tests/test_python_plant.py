@@ -65,7 +65,14 @@ def test_python_plant_steps_and_drives_a_standalone_controller():
     stepped = sim.result()
     for k in SIGNALS:
         assert np.array_equal(getattr(batch, k), getattr(stepped, k)), k
-    sim.set("controller.K_I", [2.0])  # live changes work with Python plants too
+    # live changes work with Python plants too
+    a, b = mf.Simulator(cfg), mf.Simulator(cfg)
+    a.step(50)
+    b.step(50)
+    b.set("controller.K_I", [5.0])
+    a.step()
+    b.step()
+    assert not np.array_equal(a.tau, b.tau)
     many = mf.simulate_many([cfg, mf.scenario("paper-holonomic").replace(duration=0.2)])
     assert np.array_equal(many[0].q, batch.q)
 
@@ -94,6 +101,41 @@ def test_an_exception_in_a_callback_reaches_the_caller_with_the_time():
     assert any("raised by the plant's G(q) at t = " in n for n in err.__notes__)
     assert isinstance(err.partial, mf.Result) and len(err.partial) > 10
     assert err.partial.t[-1] <= err.t
+
+
+def failing_after(calls):
+    count = {"n": 0}
+    base = python_plants.arm_plant()
+
+    def G(q):
+        count["n"] += 1
+        if count["n"] > calls:
+            raise Boom("late failure")
+        return base.G(q)
+
+    return dataclasses.replace(base, G=G)
+
+
+def test_a_callback_exception_in_simulate_many_is_that_runs_result():
+    ok = mf.scenario("paper-holonomic").replace(duration=0.5)
+    bad = ok.replace(plant=failing_after(300))
+    out = mf.simulate_many([ok, bad, ok], errors="return")
+    assert isinstance(out[0], mf.Result) and isinstance(out[2], mf.Result)
+    assert isinstance(out[1], Boom) and 0 < out[1].t < 0.5
+    assert isinstance(out[1].partial, mf.Result) and out[1].partial.config is bad
+    with pytest.raises(Boom):
+        mf.simulate_many([ok, ok.replace(plant=failing_after(300))])
+
+
+def test_a_callback_exception_while_stepping_keeps_the_state():
+    cfg = mf.scenario("paper-holonomic").replace(
+        duration=1.0, mode="sampled", plant=failing_after(100)
+    )
+    sim = mf.Simulator(cfg)
+    with pytest.raises(Boom) as info:
+        sim.step(1000)
+    assert info.value.t == pytest.approx(sim.t, abs=1e-3)
+    assert isinstance(info.value.partial, dict) or isinstance(info.value.partial, mf.Result)
 
 
 @pytest.mark.parametrize(

@@ -22,6 +22,7 @@ SIGNALS = (
     "lam",
     "e_lam",
     "e_lam_int",
+    "lam_sensed",
     "desired",
     "e",
     "s",
@@ -45,7 +46,12 @@ class Result:
       from (1) under the recorded torque;
     - ``tau`` (k, m): torque applied from that instant on;
     - ``lam``, ``e_lam``, ``e_lam_int`` (k, l): the exact constraint multiplier lambda
-      from (1), ``e_lambda = lambda - lambda_d`` and the controller's integral of it;
+      from (1) under the recorded torque, ``e_lambda = lambda - lambda_d`` and the
+      controller's integral of ``lam_sensed - lambda_d``;
+    - ``lam_sensed`` (k, l): the force the controller read: in sampled mode
+      ``lambda(t_k-)``, produced by the torque held over the previous period (zero
+      torque before the start), so ``lam`` is ``lambda(t_k+)``; in continuous mode
+      the same as ``lam``;
     - ``desired``, ``e``, ``s`` (k, n-l): the reference of the tracked
       coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
     - ``c_hat`` (k, 5): the bound estimates (adaptive laws);
@@ -65,6 +71,7 @@ class Result:
     lam: Array
     e_lam: Array
     e_lam_int: Array
+    lam_sensed: Array
     desired: Array
     e: Array
     s: Array

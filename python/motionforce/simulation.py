@@ -40,7 +40,7 @@ def simulate_many(
     configs: Iterable[Config],
     threads: int | None = None,
     errors: Literal["raise", "return"] = "raise",
-) -> list[Result | MotionForceError]:
+) -> list[Result | Exception]:
     """Runs many configurations in parallel in the Rust core (a rayon pool of
     ``threads`` threads, default one per core; the GIL is released) and returns
     their results in order, each identical to the last bit to :func:`simulate` of
@@ -49,7 +49,8 @@ def simulate_many(
     A bad configuration raises :class:`~motionforce.ConfigError` naming it
     (``configs[3].dt``) before anything runs. A run that fails is, with
     ``errors="return"``, its exception in place (``err.partial`` holds what it
-    recorded); with ``errors="raise"`` (the default) the first such exception is
+    recorded; for a Python plant, the exception its callback raised); with
+    ``errors="raise"`` (the default) the first such exception is
     raised once all runs have ended. Ctrl-C stops every run.
     """
     configs = list(configs)
@@ -57,17 +58,21 @@ def simulate_many(
     outs = _core.simulate_many(
         [c.to_json() for c in configs], threads, plants if any(plants) else None
     )
-    results: list[Result | MotionForceError] = []
+    results: list[Result | Exception] = []
     for cfg, out in zip(configs, outs, strict=True):
         if isinstance(out, Exception):
-            assert isinstance(out, MotionForceError), out  # the core raises nothing else
-            if isinstance(out.partial, Result):
-                out.partial.config = cfg
+            # a library error, or the exception a Python plant's callback raised;
+            # either carries what the run recorded
+            partial = getattr(out, "partial", None)
+            if isinstance(partial, dict):
+                out.partial = Result.from_arrays(partial, cfg)  # type: ignore[attr-defined]
+            elif isinstance(partial, Result):
+                partial.config = cfg
             results.append(out)
         else:
             results.append(Result.from_arrays(out, cfg))
     if errors == "raise":
         for r in results:
-            if isinstance(r, MotionForceError):
+            if isinstance(r, Exception):
                 raise r
     return results

@@ -32,7 +32,7 @@ pub fn bounding_functions<const N: usize, const M: usize, const R: usize, const 
 }
 
 /// The robust term `s Phi^2 / (|s| Phi + delta)` for one bounding function
-/// `phi`, scaled by `gain`; zero when `phi = 0`.
+/// `phi` (`norm_s = |s|`); zero when `phi = 0`.
 #[inline]
 pub fn robust_term<const R: usize>(
     s: &SVector<f64, R>,

@@ -48,7 +48,8 @@ pub enum Law {
 pub struct ForcePi<const C: usize> {
     /// Proportional gains `k_lambda,i > -1` (dimensionless); paper: 0.1.
     pub k_lambda: SVector<f64, C>,
-    /// Integral gains `k_I,i > 0` (1/s); paper: 1.
+    /// Integral gains `k_I,i >= 0` (1/s; the paper asks > 0, and 0 leaves
+    /// proportional feedback only); paper: 1.
     pub k_i: SVector<f64, C>,
 }
 

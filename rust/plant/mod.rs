@@ -97,9 +97,13 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
         qdot: &SVector<f64, N>,
     ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
 
+    /// Forgets any state kept between evaluations (a warm start), for a run
+    /// that starts over. Most plants keep none.
+    fn reset(&self) {}
+
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
     /// or `|J q'|` (nonholonomic). Zero to rounding along every run.
-    fn residual(&self, terms: &Terms<N, M, R, C>) -> f64;
+    fn residual(&self, terms: &Terms<N, M, R, C>) -> Result<f64>;
 }
 
 /// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.

@@ -63,7 +63,12 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         curve: Curve,
         q0: &[f64],
     ) -> Result<Self> {
-        assert!(R + 1 == N, "NLinkArm<N, R> needs R = N - 1");
+        if R + 1 != N {
+            return Err(Error::config(
+                "plant.masses",
+                format!("NLinkArm<{N}, {R}> needs R = N - 1"),
+            ));
+        }
         let mut arm = NLinkArm {
             masses,
             lengths,
@@ -357,7 +362,7 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         Ok((q1, nu))
     }
 
-    fn residual(&self, terms: &Terms<N, N, R, 1>) -> f64 {
-        self.h(&terms.q).abs() + (terms.j * terms.qdot).norm()
+    fn residual(&self, terms: &Terms<N, N, R, 1>) -> Result<f64> {
+        Ok(self.h(&terms.q).abs() + (terms.j * terms.qdot).norm())
     }
 }

@@ -176,8 +176,8 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         self.measure(q, qdot)
     }
 
-    fn residual(&self, t: &Terms<2, 2, 1, 1>) -> f64 {
-        self.h(&t.q).abs() + (t.j * t.qdot).norm()
+    fn residual(&self, t: &Terms<2, 2, 1, 1>) -> Result<f64> {
+        Ok(self.h(&t.q).abs() + (t.j * t.qdot).norm())
     }
 }
 
@@ -201,7 +201,7 @@ mod tests {
         let p = paper();
         assert!((p.q2_star() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         let t = p.evaluate(&Vector1::new(0.3), &Vector1::new(-1.2)).unwrap();
-        assert!(p.residual(&t) < 1e-15);
+        assert!(p.residual(&t).unwrap() < 1e-15);
         assert!((t.j * t.w).norm() < 1e-15);
     }
 

@@ -162,8 +162,8 @@ impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
         reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 
-    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> f64 {
-        (terms.j * terms.qdot).norm()
+    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> Result<f64> {
+        Ok((terms.j * terms.qdot).norm())
     }
 }
 

@@ -38,6 +38,7 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     d.set_item("lam", column(py, rec.lam, k, rec.c)?)?;
     d.set_item("e_lam", column(py, rec.e_lam, k, rec.c)?)?;
     d.set_item("e_lam_int", column(py, rec.e_lam_int, k, rec.c)?)?;
+    d.set_item("lam_sensed", column(py, rec.lam_sensed, k, rec.c)?)?;
     d.set_item("desired", column(py, rec.desired, k, rec.r)?)?;
     d.set_item("e", column(py, rec.e, k, rec.r)?)?;
     d.set_item("s", column(py, rec.s, k, rec.r)?)?;
@@ -368,11 +369,22 @@ mod _core {
         /// at the last good step and raises with `partial` = the result so far.
         #[pyo3(signature = (n = 1))]
         fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
-            // Releasing the GIL costs more than one short step.
-            let out = if n >= 64 {
-                py.detach(|| self.inner.step(n))
-            } else {
+            // Releasing the GIL costs more than one short step; long calls go
+            // in chunks, looking for Ctrl-C in between.
+            let out = if n < 64 {
                 self.inner.step(n)
+            } else {
+                let mut left = n;
+                let mut out = Ok(());
+                while left > 0 && out.is_ok() {
+                    let chunk = left.min(CHUNK);
+                    out = py.detach(|| self.inner.step(chunk));
+                    left -= chunk;
+                    if out.is_ok() && left > 0 {
+                        py.check_signals()?;
+                    }
+                }
+                out
             };
             out.map_err(|e| {
                 let partial = self
@@ -412,12 +424,8 @@ mod _core {
 
         /// Time (s): steps taken times the control period.
         #[getter]
-        fn t(&self, py: Python<'_>) -> PyResult<f64> {
-            Ok(self
-                .inner
-                .observe()
-                .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                .t)
+        fn t(&self) -> f64 {
+            self.inner.time()
         }
 
         /// Control periods taken.

@@ -34,6 +34,8 @@ pub struct Callbacks {
     pub raised: Mutex<Option<PyErr>>,
     /// Holonomic with `h`: the last `q2`, where Newton starts.
     last_q2: Mutex<Vec<f64>>,
+    /// `q2` of the initial state, where a run starts over.
+    q2_start: Vec<f64>,
 }
 
 impl Callbacks {
@@ -85,6 +87,7 @@ impl Callbacks {
             fd_step,
             raised: Mutex::new(None),
             last_q2: Mutex::new(q0[q0.len().saturating_sub(l)..].to_vec()),
+            q2_start: q0[q0.len().saturating_sub(l)..].to_vec(),
         })
     }
 
@@ -98,10 +101,8 @@ impl Callbacks {
     ) -> Result<SMatrix<f64, A, B>> {
         Python::attach(|py| {
             let raised = |e: PyErr| {
-                let mut slot = self.raised.lock().unwrap_or_else(|p| p.into_inner());
-                if slot.is_none() {
-                    *slot = Some(e);
-                }
+                // a failure ends the evaluation at once: the latest is the one
+                *self.raised.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
                 Error::Callback {
                     name: name.to_string(),
                     t: f64::NAN,
@@ -332,12 +333,8 @@ impl<
         q: &SVector<f64, N>,
         qdot: &SVector<f64, N>,
     ) -> Result<(SVector<f64, P>, SVector<f64, R>)> {
-        let (pos, nu) = self
-            .measure(q, qdot)
-            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
-        let terms = self
-            .evaluate(&pos, &nu)
-            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
+        let (pos, nu) = self.measure(q, qdot).map_err(at_q0)?;
+        let terms = self.evaluate(&pos, &nu).map_err(at_q0)?;
         let off = (terms.q - q).amax();
         if !(off <= INITIAL_STATE_TOL * (1.0 + q.amax())) {
             return Err(Error::config(
@@ -355,16 +352,29 @@ impl<
         Ok((pos, nu))
     }
 
-    fn residual(&self, terms: &Terms<N, M, R, C>) -> f64 {
+    fn reset(&self) {
+        let mut guard = self.cb.last_q2.lock().unwrap_or_else(|p| p.into_inner());
+        guard.clone_from(&self.cb.q2_start);
+    }
+
+    fn residual(&self, terms: &Terms<N, M, R, C>) -> Result<f64> {
         let h = match (&self.cb.h, HOLO) {
             (Some(h), true) => self
                 .cb
-                .call::<C, 1>("h(q)", h, &[terms.q.as_slice()])
-                .map(|r| r.amax())
-                .unwrap_or(f64::NAN),
+                .call::<C, 1>("h(q)", h, &[terms.q.as_slice()])?
+                .amax(),
             _ => 0.0,
         };
-        h + (terms.j * terms.qdot).norm()
+        Ok(h + (terms.j * terms.qdot).norm())
+    }
+}
+
+/// A failure at the initial state, as a configuration error of `plant.q0`;
+/// a callback's own exception goes through as it is.
+fn at_q0(e: Error) -> Error {
+    match e {
+        Error::Callback { .. } => e,
+        other => Error::config("plant.q0", other.to_string()),
     }
 }
 
@@ -411,6 +421,23 @@ fn check<
                 ),
             ));
         }
+        let square = if HOLO {
+            SMatrix::<f64, M, M>::from_fn(|i, j| t.b[(i, j)])
+        } else {
+            let wtb = t.w.transpose() * t.b;
+            SMatrix::<f64, M, M>::from_fn(|i, j| wtb[(i, j)])
+        };
+        if solve(&square, &SVector::repeat(1.0)).is_none() {
+            let (field, name) = if HOLO {
+                ("plant.B", "B")
+            } else {
+                ("plant.B", "H^T B")
+            };
+            return Err(Error::config(
+                field,
+                format!("{name} is singular at q = {:?}", t.q.as_slice()),
+            ));
+        }
         let jw = (t.j * t.w).amax();
         if !(jw <= 1e-8 * (1.0 + t.j.amax() * t.w.amax())) {
             let what = if HOLO { "plant.L" } else { "plant.H" };
@@ -443,6 +470,7 @@ fn build_sized<
     let qd = crate::config::vector::<N>(qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q, &qd)?;
     check(&plant, &pos, &nu)?;
+    plant.reset();
     assemble::<_, N, M, R, C, P>(cfg, plant, q0, qdot0, want)
 }
 
