@@ -24,6 +24,16 @@ fn with_mode(mut cfg: Config, mode: ModeKind) -> Config {
     cfg
 }
 
+/// A simulation one step in, so that the timed step is not a recorded one
+/// (with `record_every` large): what most steps of a decimated run cost.
+fn one_step_in(cfg: &Config) -> Box<dyn sim::Simulation> {
+    let mut cfg = cfg.clone();
+    cfg.record_every = 1 << 40;
+    let mut s = sim::build(&cfg).unwrap();
+    s.step(1).unwrap();
+    s
+}
+
 const MODES: [(&str, ModeKind); 2] = [
     ("continuous", ModeKind::Continuous),
     ("sampled 1 kHz", ModeKind::Sampled),
@@ -98,7 +108,7 @@ fn pieces(c: &mut Criterion) {
             let cfg = with_mode(scenario(plant_kind), mode);
             group.bench_function(format!("{name}: one step ({label})"), |b| {
                 b.iter_batched_ref(
-                    || sim::build(&cfg).unwrap(),
+                    || one_step_in(&cfg),
                     |s| s.step(black_box(1)).unwrap(),
                     BatchSize::LargeInput,
                 )
@@ -200,7 +210,7 @@ fn nlink_scaling(c: &mut Criterion) {
         let cfg = nlink_config(n);
         group.bench_function(format!("n = {n}"), |b| {
             b.iter_batched_ref(
-                || sim::build(&cfg).unwrap(),
+                || one_step_in(&cfg),
                 |s| s.step(black_box(1)).unwrap(),
                 BatchSize::LargeInput,
             )
