@@ -443,74 +443,46 @@ mod _core {
         /// `q` now.
         #[getter]
         fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(
-                py,
-                self.inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .q,
-            ))
+            Ok(PyArray1::from_vec(py, self.observed(py)?.q))
         }
 
         /// `q'` now.
         #[getter]
         fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(
-                py,
-                self.inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .qdot,
-            ))
+            Ok(PyArray1::from_vec(py, self.observed(py)?.qdot))
         }
 
         /// The torque held over the last period.
         #[getter]
         fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(
-                py,
-                self.inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .tau,
-            ))
+            Ok(PyArray1::from_vec(py, self.observed(py)?.tau))
         }
 
         /// The force the sensor reads now, `lambda(t-)`.
         #[getter]
         fn lam<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(
-                py,
-                self.inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .lam,
-            ))
+            Ok(PyArray1::from_vec(py, self.observed(py)?.lam))
         }
 
         /// The force controller's integral `int e_lambda dt`.
         #[getter]
         fn e_int<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(
-                py,
-                self.inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .e_int,
-            ))
+            Ok(PyArray1::from_vec(py, self.observed(py)?.e_int))
         }
 
         /// The bound estimates `c_hat`.
         #[getter]
         fn c_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_slice(
-                py,
-                &self
-                    .inner
-                    .observe()
-                    .map_err(|e| map_err(py, &e, &self.callbacks, None))?
-                    .c_hat,
-            ))
+            Ok(PyArray1::from_slice(py, &self.observed(py)?.c_hat))
+        }
+    }
+
+    impl Simulator {
+        /// The current state, with a Python plant's exception mapped.
+        fn observed(&self, py: Python<'_>) -> PyResult<sim::Observation> {
+            self.inner
+                .observe()
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
     }
 
