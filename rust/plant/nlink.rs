@@ -48,6 +48,9 @@ pub struct NLinkArm<const N: usize, const R: usize> {
     pub reference: f64,
 }
 
+/// `[i][k]`: a vector per point mass `i` and joint `k`.
+type Jacobians<const N: usize> = [[Vector2<f64>; N]; N];
+
 /// Sines and cosines of the links' absolute angles.
 struct Chain<const N: usize> {
     s: [f64; N],
@@ -181,6 +184,15 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
         let ch = self.chain(q);
         let (t, u) = self.jacobians(&ch, qdot);
+        self.mass_terms(&t, &u)
+    }
+
+    /// `D`, `C`, `G` from the point masses' Jacobians `T` and their rates `U`.
+    fn mass_terms(
+        &self,
+        t: &Jacobians<N>,
+        u: &Jacobians<N>,
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
         let mut d = SMatrix::<f64, N, N>::zeros();
         let mut c = SMatrix::<f64, N, N>::zeros();
         let mut g = SVector::<f64, N>::zeros();
@@ -200,33 +212,40 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// `T[i][k] = dp_i/dq_k` and its time derivative `U[i][k]` (zero for k > i).
-    #[allow(clippy::type_complexity)]
-    fn jacobians(
-        &self,
-        ch: &Chain<N>,
-        qdot: &SVector<f64, N>,
-    ) -> ([[Vector2<f64>; N]; N], [[Vector2<f64>; N]; N]) {
-        let mut phidot = [0.0; N];
-        let mut acc = 0.0;
-        for j in 0..N {
-            acc += qdot[j];
-            phidot[j] = acc;
-        }
+    fn jacobians(&self, ch: &Chain<N>, qdot: &SVector<f64, N>) -> (Jacobians<N>, Jacobians<N>) {
+        (self.position_jacobians(ch), self.rate_jacobians(ch, qdot))
+    }
+
+    /// `T[i][k] = dp_i/dq_k = sum_{j=k..i} l_j (-sin phi_j, cos phi_j)`.
+    fn position_jacobians(&self, ch: &Chain<N>) -> Jacobians<N> {
         let mut t = [[Vector2::zeros(); N]; N];
-        let mut u = [[Vector2::zeros(); N]; N];
-        for i in 0..N {
-            // suffix sums over links k..=i
-            let mut ts = Vector2::zeros();
-            let mut us = Vector2::zeros();
+        for (i, ti) in t.iter_mut().enumerate() {
+            let mut acc = Vector2::zeros();
             for k in (0..=i).rev() {
-                let l = self.lengths[k];
-                ts += Vector2::new(-ch.s[k], ch.c[k]) * l;
-                us += Vector2::new(-ch.c[k], -ch.s[k]) * (l * phidot[k]);
-                t[i][k] = ts;
-                u[i][k] = us;
+                acc += Vector2::new(-ch.s[k], ch.c[k]) * self.lengths[k];
+                ti[k] = acc;
             }
         }
-        (t, u)
+        t
+    }
+
+    /// `U[i][k] = d/dt T[i][k] = -sum_{j=k..i} l_j phi_j' (cos phi_j, sin phi_j)`.
+    fn rate_jacobians(&self, ch: &Chain<N>, qdot: &SVector<f64, N>) -> Jacobians<N> {
+        let mut phidot = [0.0; N];
+        let mut sum = 0.0;
+        for j in 0..N {
+            sum += qdot[j];
+            phidot[j] = sum;
+        }
+        let mut u = [[Vector2::zeros(); N]; N];
+        for (i, ui) in u.iter_mut().enumerate() {
+            let mut acc = Vector2::zeros();
+            for k in (0..=i).rev() {
+                acc += Vector2::new(-ch.c[k], -ch.s[k]) * (self.lengths[k] * phidot[k]);
+                ui[k] = acc;
+            }
+        }
+        u
     }
 
     /// `J = dh/dq` and its time derivative `J'` at `(q, q')`.
@@ -237,8 +256,19 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
         let ch = self.chain(q);
         let (t, u) = self.jacobians(&ch, qdot);
-        let tn = &t[N - 1];
-        let un = &u[N - 1];
+        self.constraint_terms(&ch, &t, &u, qdot)
+    }
+
+    /// `J` and `J'` from the chain, the end point's Jacobian `T[N-1]` and its
+    /// rate `U[N-1]`.
+    fn constraint_terms(
+        &self,
+        ch: &Chain<N>,
+        t: &Jacobians<N>,
+        u: &Jacobians<N>,
+        qdot: &SVector<f64, N>,
+    ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
+        let (tn, un) = (&t[N - 1], &u[N - 1]);
         match self.curve {
             Curve::Line { normal_angle, .. } => {
                 let a = Vector2::new(normal_angle.cos(), normal_angle.sin());
@@ -248,7 +278,9 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
                 )
             }
             Curve::Circle { center, .. } => {
-                let p = self.end_point(q);
+                let p: Vector2<f64> = (0..N)
+                    .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
+                    .sum();
                 let w = p - Vector2::new(center[0], center[1]);
                 let pdot: Vector2<f64> = (0..N).map(|k| tn[k] * qdot[k]).sum();
                 (
@@ -276,7 +308,11 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
 
     fn evaluate(&self, q1: &SVector<f64, R>, nu: &SVector<f64, R>) -> Result<Terms<N, N, R, 1>> {
         let q = self.complete(q1)?;
-        let (j, _) = self.constraint_jacobian(&q, &SVector::zeros());
+        // one pass over the chain serves J, J', D, C and G
+        let ch = self.chain(&q);
+        let t = self.position_jacobians(&ch);
+        let zero = [[Vector2::zeros(); N]; N];
+        let (j, _) = self.constraint_terms(&ch, &t, &zero, &SVector::zeros());
         let jn = j[(0, N - 1)];
         if !(jn.abs() > 1e-12 * j.norm()) {
             return Err(Error::Singular {
@@ -291,7 +327,8 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
             (false, _) => -j[(0, k)] / jn,
         });
         let qdot = w * nu;
-        let (_, jdot) = self.constraint_jacobian(&q, &qdot);
+        let u = self.rate_jacobians(&ch, &qdot);
+        let (_, jdot) = self.constraint_terms(&ch, &t, &u, &qdot);
         let jdn = jdot[(0, N - 1)];
         let w_dot = SMatrix::<f64, N, R>::from_fn(|i, k| {
             if i < R {
@@ -300,7 +337,7 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
                 -(jdot[(0, k)] * jn - j[(0, k)] * jdn) / (jn * jn)
             }
         });
-        let (d, c, g) = self.dynamics(&q, &qdot);
+        let (d, c, g) = self.mass_terms(&t, &u);
         Ok(Terms {
             q,
             qdot,
