@@ -192,6 +192,10 @@ pub struct ControllerConfig {
     /// `K`, n x n rows, positive definite.
     #[serde(rename = "K")]
     pub k: Vec<Vec<f64>>,
+    /// Optional reduced gain `K_z`, (n-l) x (n-l) rows, positive definite,
+    /// used in place of `W^T K W`; empty: not used.
+    #[serde(rename = "K_z", default)]
+    pub k_z: Vec<Vec<f64>>,
     /// `rho` (1/s), one per tracked coordinate.
     pub rho: Vec<f64>,
     /// `c1..c5` for the robust law.
@@ -457,6 +461,13 @@ impl ControllerConfig {
     ) -> Result<(Controller<N, R, C>, ControllerState<C>)> {
         let k = matrix::<N>(&self.k, "controller.K")?;
         positive_definite(&k, "controller.K")?;
+        let k_reduced = if self.k_z.is_empty() {
+            None
+        } else {
+            let kz = matrix::<R>(&self.k_z, "controller.K_z")?;
+            positive_definite(&kz, "controller.K_z")?;
+            Some(kz)
+        };
         let rho = vector::<R>(&self.rho, "controller.rho")?;
         for i in 0..R {
             positive(rho[i], &format!("controller.rho[{i}]"))?;
@@ -513,6 +524,7 @@ impl ControllerConfig {
         let ctrl = Controller {
             law,
             k,
+            k_reduced,
             rho,
             delta: self.delta.build("controller.delta")?,
             sigma: self.sigma.build("controller.sigma")?,

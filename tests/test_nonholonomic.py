@@ -136,3 +136,17 @@ def test_n_link_arm_lengths_must_match(paper):
     with pytest.raises(mf.ConfigError) as info:
         mf.simulate(cfg)
     assert info.value.field == "plant.lengths"
+
+
+def test_a_reduced_gain_replaces_w_t_k_w(paper):
+    """K_z = L^T K L gives the arm the same command as K (L = [1, 0]^T, K = I);
+    on the trolley a constant K_z in place of the varying H^T K H still tracks."""
+    cfg = paper.replace(duration=2.0)
+    a = mf.simulate(cfg)
+    b = mf.simulate(cfg.with_value("controller.K_z", [[1.0]]))
+    np.testing.assert_allclose(b.tau, a.tau, rtol=1e-12, atol=1e-12)
+    trolley = mf.scenario("paper-nonholonomic")
+    r = mf.simulate(trolley.with_value("controller.K_z", [[1.0, 0.0], [0.0, 1.0]]))
+    assert r.max_abs("e", 10.0, 20.0) < 0.05
+    # nu = lambda_min(K_z) / lambda_max(H^T D H) = 1 / (m (1 + tan^2 theta)) = 2 cos^2 theta
+    np.testing.assert_allclose(r.nu, 2.0 * np.cos(r.q[:, 2]) ** 2, rtol=1e-12)

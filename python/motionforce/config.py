@@ -244,6 +244,10 @@ class Controller:
     (exact model), ``pd`` (7 without its robust term). Default ``adaptive``."""
     K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
     """Gain K, n x n, positive definite (N m s/rad). Default identity."""
+    K_z: list[list[float]] = field(default_factory=list)
+    """Optional reduced gain K_z, (n-l) x (n-l), positive definite, used in place of
+    W^T K W (W = L or H): the command becomes -W^+ (K_z s + robust term). Default
+    empty: K as the paper writes it."""
     rho: list[float] = field(default_factory=lambda: [5.0])
     """rho (1/s), one per tracked coordinate, > 0. Default [5]."""
     bounds: list[float] = field(default_factory=lambda: [0.0] * 5)

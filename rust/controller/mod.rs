@@ -111,6 +111,9 @@ pub struct Controller<const N: usize, const R: usize, const C: usize> {
     pub law: Law,
     /// Gain `K`, n x n, positive definite; paper: identity.
     pub k: SMatrix<f64, N, N>,
+    /// A reduced gain `K_z`, (n-l) x (n-l), used in place of `W^T K W`
+    /// (DESIGN.md, Conventions); `None`: `K` as the paper writes it.
+    pub k_reduced: Option<SMatrix<f64, R, R>>,
     /// `rho` (diagonal), 1/s, positive; paper: 5 (arm), 2 (trolley).
     pub rho: SVector<f64, R>,
     /// `delta(t)` of (7), (14)-(16), (20)-(21); paper: 1/(1+t)^2.
@@ -137,7 +140,12 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         let s = e_dot + self.rho.component_mul(&e);
         let nu_r = r.ydot - self.rho.component_mul(&e);
         let nu_r_dot = r.yddot - self.rho.component_mul(&e_dot);
-        let mut u = -(self.k * (terms.w * s));
+        // With a reduced gain the whole command goes through W^+:
+        // W^T u = -K_z s - r, in place of -W^T K W s - r.
+        let mut u = match &self.k_reduced {
+            Some(_) => SVector::zeros(),
+            None => -(self.k * (terms.w * s)),
+        };
         let mut c_hat_rate = SVector::<f64, 5>::zeros();
         let robust = match self.law {
             Law::Pd => None,
@@ -167,7 +175,12 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 Some(acc)
             }
         };
-        if let Some(rr) = robust {
+        let reduced = match (&self.k_reduced, robust) {
+            (Some(kz), Some(rr)) => Some(kz * s + rr),
+            (Some(kz), None) => Some(kz * s),
+            (None, rr) => rr,
+        };
+        if let Some(rr) = reduced {
             // W^+ r = W (W^T W)^{-1} r
             let gram = terms.w.transpose() * terms.w;
             let x = solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?;
@@ -253,7 +266,10 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// Theorems 1 and 2, taken at one instant (its minimum along a run is the
     /// constant the proofs need).
     pub fn rate_bound<const M: usize>(&self, terms: &Terms<N, M, R, C>) -> f64 {
-        let wkw = terms.w.transpose() * self.k * terms.w;
+        let wkw = match &self.k_reduced {
+            Some(kz) => 0.5 * (kz + kz.transpose()),
+            None => terms.w.transpose() * self.k * terms.w,
+        };
         let dw = terms.w.transpose() * terms.d * terms.w;
         crate::linalg::sym_eigenvalues(&wkw)[0] / crate::linalg::sym_eigenvalues(&dw)[R - 1]
     }
