@@ -284,11 +284,7 @@ where
                 (tau, nu_dot, lam)
             }
         };
-        let e_int_rate = if self.controller.force.is_some() {
-            lam - r.lambda
-        } else {
-            SVector::zeros()
-        };
+        let e_int_rate = self.controller.integral_rate(&lam, &r);
         let mut kick = LoopState::zero();
         kick.pos = self.plant.position_rate(&terms, &nu_dot);
         Ok(Rate {

@@ -69,7 +69,6 @@ fn controller_update_and_loop_step_allocate_nothing() {
     }
 
     let mut cfg = scenario("paper-holonomic");
-    cfg.mode = ModeKind::Sampled;
     let arm = TwoLink {
         m1: 1.0,
         m2: 2.0,
@@ -78,31 +77,20 @@ fn controller_update_and_loop_step_allocate_nothing() {
         g: 9.8,
     };
     let plant = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
-    let (mut run, _) = build_run::<_, 2, 2, 1, 1, 1>(
-        &cfg,
-        plant,
-        &[1.0, std::f64::consts::FRAC_PI_2],
-        &[0.0, 0.0],
-    )
-    .unwrap();
-    let n = allocations_during(|| {
-        for _ in 0..1000 {
-            run.step().unwrap();
-        }
-    });
-    assert_eq!(n, 0, "sampled step allocated {n} times");
-    cfg.mode = ModeKind::Continuous;
-    let (mut run, _) = build_run::<_, 2, 2, 1, 1, 1>(
-        &cfg,
-        plant,
-        &[1.0, std::f64::consts::FRAC_PI_2],
-        &[0.0, 0.0],
-    )
-    .unwrap();
-    let n = allocations_during(|| {
-        for _ in 0..1000 {
-            run.step().unwrap();
-        }
-    });
-    assert_eq!(n, 0, "continuous step allocated {n} times");
+    for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+        cfg.mode = mode;
+        let (mut run, _) = build_run::<_, 2, 2, 1, 1, 1>(
+            &cfg,
+            plant,
+            &[1.0, std::f64::consts::FRAC_PI_2],
+            &[0.0, 0.0],
+        )
+        .unwrap();
+        let n = allocations_during(|| {
+            for _ in 0..1000 {
+                run.step().unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{mode:?} step allocated {n} times");
+    }
 }

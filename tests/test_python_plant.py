@@ -135,7 +135,12 @@ def test_a_callback_exception_while_stepping_keeps_the_state():
     with pytest.raises(Boom) as info:
         sim.step(1000)
     assert info.value.t == pytest.approx(sim.t, abs=1e-3)
-    assert isinstance(info.value.partial, dict) or isinstance(info.value.partial, mf.Result)
+    # the state stays at the last good step; what was recorded up to it comes
+    # with the exception, ending at that step
+    partial = info.value.partial
+    assert isinstance(partial, dict) or isinstance(partial, mf.Result)
+    t = partial["t"] if isinstance(partial, dict) else partial.t
+    assert 0 < sim.steps_taken < 1000 and t[-1] == sim.t
 
 
 @pytest.mark.parametrize(

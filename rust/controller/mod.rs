@@ -209,11 +209,7 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         let mo = self.motion(t, terms, state, r)?;
         let lam_c = self.force_command(lambda, r, state);
         let tau = actuate(kind, terms, &mo.u, &lam_c, t)?;
-        let e_int = if self.force.is_some() {
-            lambda - r.lambda
-        } else {
-            SVector::zeros()
-        };
+        let e_int = self.integral_rate(lambda, r);
         Ok((
             Decision {
                 tau,
@@ -224,6 +220,16 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             },
             mo,
         ))
+    }
+
+    /// `d/dt int e_lambda = lambda - lambda_d` for the sensed force (zero
+    /// when the plant has no force control).
+    #[inline]
+    pub fn integral_rate(&self, lambda: &SVector<f64, C>, r: &RefSample<R, C>) -> SVector<f64, C> {
+        match self.force {
+            Some(_) => lambda - r.lambda,
+            None => SVector::zeros(),
+        }
     }
 
     /// Commanded force `lambda_c` for measured `lambda` (zero when the plant
