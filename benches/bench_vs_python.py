@@ -47,6 +47,8 @@ def motionforce_loop(duration: float):
         dt=ref.PERIOD,
         integrator="rk4",
         record_every=1,
+        # what the reference loops record: t, q, tau, lam at every instant
+        signals=["q", "tau", "lam"],
     )
 
     def run():

@@ -16,8 +16,8 @@ use crate::controller::{actuate, Controller, ControllerState, Decision, Motion};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::{Integrator, OdeState, Rate};
-use crate::plant::{constrained_motion, ConstraintKind, Plant, Terms};
-use crate::recorder::{Record, Row};
+use crate::plant::{ConstraintKind, Plant, Terms};
+use crate::recorder::{Record, Row, Signal, Signals};
 use crate::reference::{RefSample, Reference};
 use nalgebra::SVector;
 
@@ -56,6 +56,24 @@ impl<const P: usize, const R: usize, const C: usize> LoopState<P, R, C> {
     }
 }
 
+/// The plant's part of the state: what a sampled-mode substep integrates
+/// (the controller's states stay put over the period).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PlantState<const P: usize, const R: usize> {
+    pos: SVector<f64, P>,
+    nu: SVector<f64, R>,
+}
+
+impl<const P: usize, const R: usize> OdeState for PlantState<P, R> {
+    #[inline]
+    fn add_scaled(&self, h: f64, k: &Self) -> Self {
+        PlantState {
+            pos: self.pos + k.pos * h,
+            nu: self.nu + k.nu * h,
+        }
+    }
+}
+
 /// How the controller meets the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
@@ -69,7 +87,8 @@ pub enum Mode {
     },
 }
 
-/// Everything recorded at one instant.
+/// Everything recorded at one instant; a signal the loop does not record
+/// ([`ClosedLoop::signals`]) is NaN.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize> {
     /// Time (s).
@@ -168,6 +187,9 @@ pub struct ClosedLoop<
     /// A run stops as diverged when any state component exceeds this in
     /// magnitude; default 1e6.
     pub max_state: f64,
+    /// The signals a run records; default all. Those left out are not
+    /// computed either (`V`, `residual` and `nu` cost the most).
+    pub signals: Signals,
 }
 
 impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
@@ -203,7 +225,7 @@ where
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn accelerations(
         &self,
         terms: &Terms<N, M, R, C>,
@@ -212,10 +234,12 @@ where
         feed: &SVector<f64, C>,
         t: f64,
     ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
-        constrained_motion(terms, &(bt0 - d), feed).ok_or(Error::Singular {
-            matrix: "[D W, -J^T (1 + K_lambda)]",
-            t,
-        })
+        self.plant
+            .constrained_motion(terms, &(bt0 - d), feed)
+            .ok_or(Error::Singular {
+                matrix: "[D W, -J^T (1 + K_lambda)]",
+                t,
+            })
     }
 
     fn sample(
@@ -227,11 +251,17 @@ where
         reference: RefSample<R, C>,
         mo: &Motion<N, R>,
     ) -> Result<Sample<N, M, R, C>> {
+        // A signal left out of the record is not computed (NaN in its place).
+        let want = |sig| self.signals.has(sig);
         let s = Sample {
             t,
             q: terms.q,
             qdot: terms.qdot,
-            qddot: terms.w * applied.nu_dot + terms.w_dot * terms.nu,
+            qddot: if want(Signal::Qddot) {
+                terms.w * applied.nu_dot + terms.w_dot * terms.nu
+            } else {
+                SVector::repeat(f64::NAN)
+            },
             tau: applied.tau,
             lam: applied.lam,
             lam_sensed: applied.lam_sensed,
@@ -239,12 +269,24 @@ where
             e: mo.e,
             s: mo.s,
             ctrl: x.ctrl,
-            v: self.controller.lyapunov(terms, &mo.s, &x.ctrl),
-            residual: self.plant.residual(terms).map_err(|e| e.at(t))?,
+            v: if want(Signal::V) {
+                self.controller.lyapunov(terms, &mo.s, &x.ctrl)
+            } else {
+                f64::NAN
+            },
+            residual: if want(Signal::Residual) {
+                self.plant.residual(terms).map_err(|e| e.at(t))?
+            } else {
+                f64::NAN
+            },
             delta: self.controller.delta.at(t),
-            nu: self.controller.rate_bound(terms),
+            nu: if want(Signal::Nu) {
+                self.controller.rate_bound(terms)
+            } else {
+                f64::NAN
+            },
         };
-        check_sample(&s)?;
+        check_sample(&s, want(Signal::Qddot))?;
         Ok(s)
     }
 
@@ -312,24 +354,64 @@ where
     }
 
     /// The plant alone under a held torque `tau`: the right-hand side of a
-    /// sampled-mode substep (the controller's states do not move).
-    #[inline]
+    /// sampled-mode substep.
+    #[inline(always)]
     fn held_rate(
+        &self,
+        t: f64,
+        x: &PlantState<P, R>,
+        tau: &SVector<f64, M>,
+    ) -> Result<Rate<PlantState<P, R>, ()>> {
+        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let (nu_dot, _) = self.held_motion(&terms, tau, t)?;
+        Ok(self.plant_rate(&terms, &x.nu, &nu_dot))
+    }
+
+    /// `(nu', lambda)` of the plant at `terms` under the held torque `tau`.
+    #[inline(always)]
+    fn held_motion(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        tau: &SVector<f64, M>,
+        t: f64,
+    ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
+        let d = self.disturbance.at(t);
+        self.accelerations(terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)
+    }
+
+    /// The rate of the plant's state (and its semi-implicit kick) at `terms`.
+    #[inline(always)]
+    fn plant_rate(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        nu: &SVector<f64, R>,
+        nu_dot: &SVector<f64, R>,
+    ) -> Rate<PlantState<P, R>, ()> {
+        Rate {
+            dx: PlantState {
+                pos: self.plant.position_rate(terms, nu),
+                nu: *nu_dot,
+            },
+            kick: PlantState {
+                pos: self.plant.position_rate(terms, nu_dot),
+                nu: SVector::zeros(),
+            },
+            out: (),
+        }
+    }
+
+    /// Sampled mode: the plant terms at `x` (time `t`) and the force the
+    /// sensor reads there under the torque `tau` held before `t`.
+    #[inline(always)]
+    fn sense(
         &self,
         t: f64,
         x: &LoopState<P, R, C>,
         tau: &SVector<f64, M>,
-    ) -> Result<Rate<LoopState<P, R, C>, ()>> {
+    ) -> Result<(Terms<N, M, R, C>, SVector<f64, C>)> {
         let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
-        let d = self.disturbance.at(t);
-        let (nu_dot, _) =
-            self.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
-        let mut dx = LoopState::zero();
-        dx.pos = self.plant.position_rate(&terms, &x.nu);
-        dx.nu = nu_dot;
-        let mut kick = LoopState::zero();
-        kick.pos = self.plant.position_rate(&terms, &nu_dot);
-        Ok(Rate { dx, kick, out: () })
+        let (_, lam) = self.held_motion(&terms, tau, t)?;
+        Ok((terms, lam))
     }
 }
 
@@ -381,32 +463,11 @@ where
             tau_held: SVector::zeros(),
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
-            run.sense()?;
+            let (terms, lam) = run.closed_loop.sense(0.0, &x0, &run.tau_held)?;
+            run.terms = Some(terms);
+            run.lam_meas = lam;
         }
         Ok(run)
-    }
-
-    /// Sampled mode: evaluates the plant at the current state and reads the
-    /// force produced there by the held torque.
-    fn sense(&mut self) -> Result<()> {
-        let lp = &self.closed_loop;
-        let t = self.time();
-        let terms = lp
-            .plant
-            .evaluate(&self.x.pos, &self.x.nu)
-            .map_err(|e| e.at(t))?;
-        let d = lp.disturbance.at(t);
-        self.lam_meas = lp
-            .accelerations(
-                &terms,
-                &d,
-                &(terms.b * self.tau_held),
-                &SVector::repeat(1.0),
-                t,
-            )?
-            .1;
-        self.terms = Some(terms);
-        Ok(())
     }
 
     /// Back to the initial state at time 0 (keeping the current controller,
@@ -458,56 +519,47 @@ where
     /// The controller's decision at the current sampling instant, the
     /// first-stage rate of the plant under it, and (if `want`) the sample.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     fn decide(
         &self,
         want: bool,
     ) -> Result<(
         Decision<M, C>,
-        Rate<LoopState<P, R, C>, ()>,
+        Rate<PlantState<P, R>, ()>,
         Option<Sample<N, M, R, C>>,
     )> {
         let lp = &self.closed_loop;
         let t = self.time();
+        let fresh;
         let terms = match &self.terms {
-            Some(terms) => *terms,
-            None => lp
-                .plant
-                .evaluate(&self.x.pos, &self.x.nu)
-                .map_err(|e| e.at(t))?,
+            Some(terms) => terms,
+            None => {
+                fresh = lp
+                    .plant
+                    .evaluate(&self.x.pos, &self.x.nu)
+                    .map_err(|e| e.at(t))?;
+                &fresh
+            }
         };
         let r = lp.reference.at(t);
         let (dec, mo) =
             lp.controller
-                .decide(Pl::KIND, t, &terms, &self.x.ctrl, &r, &self.lam_meas)?;
-        let d = lp.disturbance.at(t);
-        let (nu_dot, lam) =
-            lp.accelerations(&terms, &d, &(terms.b * dec.tau), &SVector::repeat(1.0), t)?;
-        check_finite(
-            t,
-            &Applied {
-                tau: dec.tau,
-                lam,
-                nu_dot,
-                lam_sensed: self.lam_meas,
-            },
-        )?;
-        let mut kick = LoopState::zero();
-        kick.pos = lp.plant.position_rate(&terms, &nu_dot);
-        let mut dx = LoopState::zero();
-        dx.pos = lp.plant.position_rate(&terms, &self.x.nu);
-        dx.nu = nu_dot;
+                .decide(Pl::KIND, t, terms, &self.x.ctrl, &r, &self.lam_meas)?;
+        let (nu_dot, lam) = lp.held_motion(terms, &dec.tau, t)?;
+        let applied = Applied {
+            tau: dec.tau,
+            lam,
+            nu_dot,
+            lam_sensed: self.lam_meas,
+        };
+        check_finite(t, &applied)?;
+        let first = lp.plant_rate(terms, &self.x.nu, &nu_dot);
         let sample = if want {
-            let applied = Applied {
-                tau: dec.tau,
-                lam,
-                nu_dot,
-                lam_sensed: self.lam_meas,
-            };
-            Some(lp.sample(t, &terms, &self.x, applied, r, &mo)?)
+            Some(lp.sample(t, terms, &self.x, applied, r, &mo)?)
         } else {
             None
         };
-        Ok((dec, Rate { dx, kick, out: () }, sample))
+        Ok((dec, first, sample))
     }
 
     /// Everything at the current instant, as the next step would record it.
@@ -525,11 +577,16 @@ where
     /// Advances one step (one `dt`, or one control period); returns what
     /// held at the start of the step. On error the state is left unchanged.
     pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
-        Ok(self.step_inner(true)?.expect("asked for the sample"))
+        let mut out = None;
+        self.step_inner(true, |s| out = Some(*s))?;
+        Ok(out.expect("asked for the sample"))
     }
 
-    /// One step; the sample at its start is built only if `want`.
-    fn step_inner(&mut self, want: bool) -> Result<Option<Sample<N, M, R, C>>> {
+    /// One step; the sample at its start is built only if `want`, and handed
+    /// to `keep` once the step has succeeded. Inlined so that the large
+    /// values of a step stay in registers rather than being moved around.
+    #[inline(always)]
+    fn step_inner(&mut self, want: bool, keep: impl FnOnce(&Sample<N, M, R, C>)) -> Result<()> {
         let lp = &self.closed_loop;
         let t = self.time();
         let t_next = (self.k + 1) as f64 * lp.step_len();
@@ -547,31 +604,44 @@ where
                 };
                 self.x = x;
                 self.k += 1;
-                Ok(sample)
+                if let Some(s) = &sample {
+                    keep(s);
+                }
+                Ok(())
             }
             Mode::Sampled { substeps } => {
                 let (dec, first, sample) = self.decide(want)?;
                 let base = self.k * substeps as u64;
-                let held = |tt: f64, xx: &LoopState<P, R, C>| lp.held_rate(tt, xx, &dec.tau);
-                let mut x = lp.integrator.step_from(t, lp.dt, &self.x, first, held)?.0;
+                let held = |tt: f64, xx: &PlantState<P, R>| lp.held_rate(tt, xx, &dec.tau);
+                let start = PlantState {
+                    pos: self.x.pos,
+                    nu: self.x.nu,
+                };
+                let mut p = lp.integrator.step_from(t, lp.dt, &start, first, held)?.0;
                 for j in 1..substeps as u64 {
-                    x = lp
+                    p = lp
                         .integrator
-                        .step((base + j) as f64 * lp.dt, lp.dt, &x, held)?
+                        .step((base + j) as f64 * lp.dt, lp.dt, &p, held)?
                         .0;
                 }
-                x.ctrl = x.ctrl.add_scaled(lp.step_len(), &dec.ctrl_rate);
+                let x = LoopState {
+                    pos: p.pos,
+                    nu: p.nu,
+                    ctrl: self.x.ctrl.add_scaled(lp.step_len(), &dec.ctrl_rate),
+                };
                 check_state(&x, lp.max_state, t_next)?;
-                let saved = (self.x, self.tau_held, self.lam_meas, self.terms);
+                // Everything of the next instant is computed before any of it is
+                // kept, so that on error the run stays at the last good step.
+                let (terms, lam) = lp.sense(t_next, &x, &dec.tau)?;
                 self.x = x;
                 self.tau_held = dec.tau;
+                self.terms = Some(terms);
+                self.lam_meas = lam;
                 self.k += 1;
-                if let Err(e) = self.sense() {
-                    self.k -= 1;
-                    (self.x, self.tau_held, self.lam_meas, self.terms) = saved;
-                    return Err(e);
+                if let Some(s) = &sample {
+                    keep(s);
                 }
-                Ok(sample)
+                Ok(())
             }
         }
     }
@@ -582,11 +652,7 @@ where
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
         for _ in 0..steps {
-            if let Some(s) = self.step_inner(self.k % every == 0)? {
-                if (self.k - 1) % every == 0 {
-                    s.push_to(rec);
-                }
-            }
+            self.step_inner(self.k % every == 0, |s| s.push_to(rec))?;
         }
         Ok(())
     }
@@ -596,7 +662,7 @@ where
     pub fn new_record(&self, steps: u64, record_every: u64) -> Record {
         // Room for all rows up front, up to a million (beyond, the columns grow).
         let rows = (steps / record_every.max(1) + 2).min(1 << 20);
-        Record::with_capacity(N, M, R, C, rows as usize)
+        Record::with_capacity(N, M, R, C, self.closed_loop.signals, rows as usize)
     }
 
     /// Appends the current instant to `rec`: the last row of a run.
@@ -659,11 +725,13 @@ fn check_finite<const M: usize, const R: usize, const C: usize>(
 
 fn check_sample<const N: usize, const M: usize, const R: usize, const C: usize>(
     s: &Sample<N, M, R, C>,
+    qddot: bool,
 ) -> Result<()> {
+    let qddot: &[f64] = if qddot { s.qddot.as_slice() } else { &[] };
     for (name, v) in [
         ("tau", s.tau.as_slice()),
         ("lambda", s.lam.as_slice()),
-        ("qddot", s.qddot.as_slice()),
+        ("qddot", qddot),
     ] {
         if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(Error::Diverged {

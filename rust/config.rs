@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::integrator::Integrator;
 use crate::linalg::sym_eigenvalues;
 use crate::plant::Plant;
+use crate::recorder::{Signals, SIGNAL_NAMES};
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
 use nalgebra::{SMatrix, SVector};
@@ -33,6 +34,10 @@ pub struct Config {
     pub integrator: IntegratorKind,
     /// Record every k-th step (and always the last instant).
     pub record_every: u64,
+    /// The signals to record (`t` always is); default all of
+    /// [`crate::recorder::SIGNAL_NAMES`].
+    #[serde(default = "all_signals")]
+    pub signals: Vec<String>,
     /// Divergence bound on every state component.
     pub max_state: f64,
     /// The plant and its initial state.
@@ -43,6 +48,10 @@ pub struct Config {
     pub reference: ReferenceConfig,
     /// The disturbance `d(t)`.
     pub disturbance: DisturbanceConfig,
+}
+
+fn all_signals() -> Vec<String> {
+    SIGNAL_NAMES.iter().map(|s| s.to_string()).collect()
 }
 
 /// Loop mode.
@@ -656,6 +665,7 @@ where
         dt: cfg.dt,
         mode,
         max_state: cfg.max_state,
+        signals: Signals::parse(&cfg.signals)?,
     };
     let run = Run::new(
         lp,

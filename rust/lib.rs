@@ -39,6 +39,7 @@ pub mod recorder;
 pub mod reference;
 pub mod schedule;
 pub mod sim;
+pub mod sincos;
 
 #[cfg(feature = "python")]
 mod py;

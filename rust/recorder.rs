@@ -1,4 +1,112 @@
-//! The recorder: signals of a run in preallocated row-major columns.
+//! The recorder: signals of a run in preallocated row-major columns, only
+//! those a run was asked to record.
+
+use crate::error::{Error, Result};
+
+/// The signals a record can hold besides `t`, which it always holds; their
+/// names are those of the Python `Result`.
+pub const SIGNAL_NAMES: [&str; 16] = [
+    "q",
+    "qdot",
+    "qddot",
+    "tau",
+    "lam",
+    "e_lam",
+    "e_lam_int",
+    "lam_sensed",
+    "desired",
+    "e",
+    "s",
+    "c_hat",
+    "V",
+    "residual",
+    "delta",
+    "nu",
+];
+
+/// One signal of [`SIGNAL_NAMES`], by position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Signal {
+    Q,
+    Qdot,
+    Qddot,
+    Tau,
+    Lam,
+    ELam,
+    ELamInt,
+    LamSensed,
+    Desired,
+    E,
+    S,
+    CHat,
+    V,
+    Residual,
+    Delta,
+    Nu,
+}
+
+/// A set of signals to record. Default: all of them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signals(u32);
+
+impl Default for Signals {
+    fn default() -> Self {
+        Signals::ALL
+    }
+}
+
+impl Signals {
+    /// Every signal.
+    pub const ALL: Signals = Signals((1 << SIGNAL_NAMES.len()) - 1);
+
+    /// The set named by `names` (each one of [`SIGNAL_NAMES`]; `t` is
+    /// accepted and always recorded). Errors name the key `signals`.
+    pub fn parse<S: AsRef<str>>(names: &[S]) -> Result<Self> {
+        let mut bits = 0;
+        for (i, name) in names.iter().enumerate() {
+            let name = name.as_ref();
+            if name == "t" {
+                continue;
+            }
+            match SIGNAL_NAMES.iter().position(|&n| n == name) {
+                Some(k) => bits |= 1 << k,
+                None => {
+                    return Err(Error::config(
+                        format!("signals[{i}]"),
+                        format!(
+                            "{name:?} is not a signal; the signals are t, {}",
+                            SIGNAL_NAMES.join(", ")
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(Signals(bits))
+    }
+
+    /// Whether `s` is in the set.
+    #[inline(always)]
+    pub fn has(self, s: Signal) -> bool {
+        self.0 & (1 << s as u32) != 0
+    }
+
+    /// The names in the set, in the order of [`SIGNAL_NAMES`].
+    pub fn names(self) -> Vec<&'static str> {
+        SIGNAL_NAMES
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| self.0 & (1 << k) != 0)
+            .map(|(_, &n)| n)
+            .collect()
+    }
+
+    /// Numbers per row of each signal for plants of these sizes, in the order
+    /// of [`SIGNAL_NAMES`].
+    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; 16] {
+        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1]
+    }
+}
 
 /// One recorded instant.
 #[derive(Clone, Copy, Debug)]
@@ -40,9 +148,11 @@ pub struct Row<'a> {
 }
 
 /// The recorded signals of one run. Matrix signals are row-major with the
-/// widths given by `n`, `m`, `r`, `c`.
+/// widths given by `n`, `m`, `r`, `c`; a signal not in `signals` stays empty.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Record {
+    /// The signals recorded (`t` always is).
+    pub signals: Signals,
     /// Number of generalized coordinates.
     pub n: usize,
     /// Number of inputs.
@@ -88,9 +198,17 @@ pub struct Record {
 }
 
 impl Record {
-    /// An empty record for the given sizes with room for `rows` rows.
-    pub fn with_capacity(n: usize, m: usize, r: usize, c: usize, rows: usize) -> Self {
+    /// An empty record of `signals` for the given sizes with room for `rows` rows.
+    pub fn with_capacity(
+        n: usize,
+        m: usize,
+        r: usize,
+        c: usize,
+        signals: Signals,
+        rows: usize,
+    ) -> Self {
         let mut rec = Record {
+            signals,
             n,
             m,
             r,
@@ -101,53 +219,106 @@ impl Record {
         rec
     }
 
-    /// Appends one row.
-    pub fn push(&mut self, row: Row<'_>) {
-        self.t.push(row.t);
-        self.q.extend_from_slice(row.q);
-        self.qdot.extend_from_slice(row.qdot);
-        self.qddot.extend_from_slice(row.qddot);
-        self.tau.extend_from_slice(row.tau);
-        self.lam.extend_from_slice(row.lam);
-        self.e_lam.extend_from_slice(row.e_lam);
-        self.e_lam_int.extend_from_slice(row.e_lam_int);
-        self.lam_sensed.extend_from_slice(row.lam_sensed);
-        self.desired.extend_from_slice(row.desired);
-        self.e.extend_from_slice(row.e);
-        self.s.extend_from_slice(row.s);
-        self.c_hat.extend_from_slice(row.c_hat);
-        self.v.push(row.v);
-        self.residual.push(row.residual);
-        self.delta.push(row.delta);
-        self.nu.push(row.nu);
+    /// The columns in the order of [`SIGNAL_NAMES`].
+    fn columns_mut(&mut self) -> [&mut Vec<f64>; 16] {
+        [
+            &mut self.q,
+            &mut self.qdot,
+            &mut self.qddot,
+            &mut self.tau,
+            &mut self.lam,
+            &mut self.e_lam,
+            &mut self.e_lam_int,
+            &mut self.lam_sensed,
+            &mut self.desired,
+            &mut self.e,
+            &mut self.s,
+            &mut self.c_hat,
+            &mut self.v,
+            &mut self.residual,
+            &mut self.delta,
+            &mut self.nu,
+        ]
     }
 
-    /// Bytes one row takes for plants of these sizes.
-    pub fn row_bytes(n: usize, m: usize, r: usize, c: usize) -> usize {
-        8 * (5 + 3 * n + m + 4 * c + 3 * r + 5)
+    /// Appends one row: `t` and the signals of the record's set.
+    #[inline]
+    pub fn push(&mut self, row: Row<'_>) {
+        // One test per signal, written out: a loop over the columns costs more
+        // than the copies themselves for the short rows of the paper's plants.
+        let has = |s: Signal| self.signals.has(s);
+        let (q, qd, qdd, tau, lam) = (
+            has(Signal::Q),
+            has(Signal::Qdot),
+            has(Signal::Qddot),
+            has(Signal::Tau),
+            has(Signal::Lam),
+        );
+        let (el, eli, ls, des, e, s, ch) = (
+            has(Signal::ELam),
+            has(Signal::ELamInt),
+            has(Signal::LamSensed),
+            has(Signal::Desired),
+            has(Signal::E),
+            has(Signal::S),
+            has(Signal::CHat),
+        );
+        let (v, res, delta, nu) = (
+            has(Signal::V),
+            has(Signal::Residual),
+            has(Signal::Delta),
+            has(Signal::Nu),
+        );
+        self.t.push(row.t);
+        let put = |on: bool, col: &mut Vec<f64>, x: &[f64]| {
+            if on {
+                col.extend_from_slice(x);
+            }
+        };
+        put(q, &mut self.q, row.q);
+        put(qd, &mut self.qdot, row.qdot);
+        put(qdd, &mut self.qddot, row.qddot);
+        put(tau, &mut self.tau, row.tau);
+        put(lam, &mut self.lam, row.lam);
+        put(el, &mut self.e_lam, row.e_lam);
+        put(eli, &mut self.e_lam_int, row.e_lam_int);
+        put(ls, &mut self.lam_sensed, row.lam_sensed);
+        put(des, &mut self.desired, row.desired);
+        put(e, &mut self.e, row.e);
+        put(s, &mut self.s, row.s);
+        put(ch, &mut self.c_hat, row.c_hat);
+        let one = |on: bool, col: &mut Vec<f64>, x: f64| {
+            if on {
+                col.push(x);
+            }
+        };
+        one(v, &mut self.v, row.v);
+        one(res, &mut self.residual, row.residual);
+        one(delta, &mut self.delta, row.delta);
+        one(nu, &mut self.nu, row.nu);
+    }
+
+    /// Bytes one row of `signals` takes for plants of these sizes.
+    pub fn row_bytes(n: usize, m: usize, r: usize, c: usize, signals: Signals) -> usize {
+        let widths = Signals::widths(n, m, r, c);
+        8 * (1
+            + (0..widths.len())
+                .filter(|k| signals.0 & (1 << k) != 0)
+                .map(|k| widths[k])
+                .sum::<usize>())
     }
 
     /// Makes room for `rows` more rows.
     pub fn reserve_rows(&mut self, rows: u64) {
         let rows = rows as usize;
-        let (n, m, r, c) = (self.n, self.m, self.r, self.c);
+        let widths = Signals::widths(self.n, self.m, self.r, self.c);
+        let bits = self.signals.0;
         self.t.reserve(rows);
-        self.q.reserve(rows * n);
-        self.qdot.reserve(rows * n);
-        self.qddot.reserve(rows * n);
-        self.tau.reserve(rows * m);
-        self.lam.reserve(rows * c);
-        self.e_lam.reserve(rows * c);
-        self.e_lam_int.reserve(rows * c);
-        self.lam_sensed.reserve(rows * c);
-        self.desired.reserve(rows * r);
-        self.e.reserve(rows * r);
-        self.s.reserve(rows * r);
-        self.c_hat.reserve(rows * 5);
-        self.v.reserve(rows);
-        self.residual.reserve(rows);
-        self.delta.reserve(rows);
-        self.nu.reserve(rows);
+        for (k, col) in self.columns_mut().into_iter().enumerate() {
+            if bits & (1 << k) != 0 {
+                col.reserve(rows * widths[k]);
+            }
+        }
     }
 
     /// Number of rows.
@@ -158,5 +329,50 @@ impl Record {
     /// Whether no row was recorded.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_chosen_signals_are_kept() {
+        let signals = Signals::parse(&["t", "q", "V"]).unwrap();
+        assert_eq!(signals.names(), ["q", "V"]);
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, signals), 8 * (1 + 2 + 1));
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 25);
+        let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4);
+        let (two, one, five) = ([1.0, 2.0], [3.0], [0.5; 5]);
+        rec.push(Row {
+            t: 0.1,
+            q: &two,
+            qdot: &two,
+            qddot: &two,
+            tau: &two,
+            lam: &one,
+            e_lam: &one,
+            e_lam_int: &one,
+            lam_sensed: &one,
+            desired: &one,
+            e: &one,
+            s: &one,
+            c_hat: &five,
+            v: 7.0,
+            residual: 8.0,
+            delta: 9.0,
+            nu: 10.0,
+        });
+        assert_eq!(
+            (rec.t.as_slice(), rec.q.as_slice()),
+            (&[0.1][..], &[1.0, 2.0][..])
+        );
+        assert_eq!(rec.v, [7.0]);
+        assert!(rec.qdot.is_empty() && rec.c_hat.is_empty() && rec.nu.is_empty());
+        let err = Signals::parse(&["q", "torque"]).unwrap_err().to_string();
+        assert!(
+            err.contains("signals[1]") && err.contains("\"torque\""),
+            "{err}"
+        );
     }
 }

@@ -63,7 +63,7 @@ impl<const R: usize, const C: usize> Reference<R, C> {
                 let mut yd = SVector::zeros();
                 let mut ydd = SVector::zeros();
                 for i in 0..R {
-                    let (s, c) = (omega[i] * t + phase[i]).sin_cos();
+                    let (s, c) = crate::sincos::sin_cos(omega[i] * t + phase[i]);
                     y[i] += amplitude[i] * s;
                     yd[i] = amplitude[i] * omega[i] * c;
                     ydd[i] = -amplitude[i] * omega[i] * omega[i] * s;

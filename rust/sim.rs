@@ -349,12 +349,12 @@ where
 {
     let (run, steps) = build_run::<Pl, N, M, R, C, P>(cfg, plant, q0, qdot0)?;
     let rows = steps / cfg.record_every + 2;
-    let bytes = rows as f64 * Record::row_bytes(N, M, R, C) as f64;
+    let bytes = rows as f64 * Record::row_bytes(N, M, R, C, run.closed_loop.signals) as f64;
     if matches!(want, Want::Simulation) && bytes > MAX_RECORD_BYTES {
         return Err(Error::config(
             "record_every",
             format!(
-                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often",
+                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
                 cfg.record_every,
                 bytes / (1u64 << 30) as f64,
                 MAX_RECORD_BYTES / (1u64 << 30) as f64

@@ -210,16 +210,39 @@ proptest! {
     }
 
     #[test]
+    fn the_circle_arms_closed_form_is_the_general_solve(seed in proptest::collection::vec(unit(), 5)) {
+        // TwoLinkCircle overrides Plant::constrained_motion with its closed form.
+        let arm = TwoLinkCircle::new(
+            TwoLink { m1: 1.0 + seed[4].abs(), m2: 2.0, l1: 1.0, l2: 0.7, g: 9.8 },
+            1.3,
+            seed[4].signum(),
+        )
+        .unwrap();
+        let terms = arm
+            .evaluate(&SVector::<f64, 1>::new(seed[0] * 4.0), &SVector::<f64, 1>::new(seed[1] * 3.0))
+            .unwrap();
+        let f = SVector::<f64, 2>::new(seed[2] * 20.0, seed[3] * 20.0);
+        let feed = SVector::<f64, 1>::new(1.0 + 0.9 * seed[4]);
+        let (a, la) = arm.constrained_motion(&terms, &f, &feed).unwrap();
+        let (b, lb) = constrained_motion(&terms, &f, &feed).unwrap();
+        let scale = 1.0 + b.amax() + lb.amax();
+        prop_assert!((a - b).amax() < 1e-13 * scale && (la - lb).amax() < 1e-13 * scale,
+            "closed form ({a}, {la}) against ({b}, {lb})");
+        // and both against the full equations (J' q' = 0: q2 stays at q2*)
+        check_kkt(&terms, SVector::zeros(), &f);
+    }
+
+    #[test]
     fn vehicles_match_the_full_equations(seed in proptest::collection::vec(unit(), 8)) {
         let q = SVector::<f64, 3>::new(seed[0], seed[1], seed[2] * 1.4);
         let nu = SVector::<f64, 2>::new(seed[3] * 2.0, seed[4] * 2.0);
         let tau = SVector::<f64, 2>::new(seed[5], seed[6]);
         let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
         let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
-        for terms in [trolley.evaluate(&q, &nu).unwrap(), knife.evaluate(&q, &nu).unwrap()] {
-            // J' q' for J = [cos t, sin t, 0] or [sin t, -cos t, 0]: d/dt along theta
+        for (terms, is_trolley) in [(trolley.evaluate(&q, &nu).unwrap(), true), (knife.evaluate(&q, &nu).unwrap(), false)] {
+            // J' q' for J = [cos t, sin t, 0] (trolley) or [sin t, -cos t, 0]: d/dt along theta
             let th = q[2];
-            let jdot = if terms.j[(0, 0)] == th.cos() {
+            let jdot = if is_trolley {
                 SMatrix::<f64, 1, 3>::new(-th.sin(), th.cos(), 0.0) * nu[1]
             } else {
                 SMatrix::<f64, 1, 3>::new(th.cos(), th.sin(), 0.0) * nu[1]
@@ -228,7 +251,7 @@ proptest! {
             // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
             let eps = 1e-6;
             let dh = |qq: &SVector<f64, 3>, t: &Terms<3, 2, 2, 1>| -> SMatrix<f64, 2, 2> {
-                let w = if t.w[(0, 0)] == 1.0 {
+                let w = if is_trolley {
                     SMatrix::<f64, 3, 2>::new(1.0, 0.0, qq[2].tan(), 0.0, 0.0, 1.0)
                 } else {
                     SMatrix::<f64, 3, 2>::new(-qq[2].tan(), 0.0, 1.0, 0.0, 0.0, 1.0)

@@ -27,6 +27,7 @@ from .errors import (
     DivergenceError,
     InputError,
     MotionForceError,
+    NotRecordedError,
     SingularMatrixError,
 )
 from .result import Result
@@ -47,6 +48,7 @@ __all__ = [
     "KnifeEdge",
     "MotionForceError",
     "NLinkArm",
+    "NotRecordedError",
     "PlantConfig",
     "PythonPlant",
     "Reference",

@@ -51,6 +51,27 @@ __all__ = [
 ]
 
 
+SIGNALS = (
+    "t",
+    "q",
+    "qdot",
+    "qddot",
+    "tau",
+    "lam",
+    "e_lam",
+    "e_lam_int",
+    "lam_sensed",
+    "desired",
+    "e",
+    "s",
+    "c_hat",
+    "V",
+    "residual",
+    "delta",
+    "nu",
+)
+"""The recorded signals, in the order :meth:`Result.save` writes them."""
+
 @dataclass
 class Schedule:
     """A positive gain schedule ``max(scale * shape(t), floor)`` for delta(t) or sigma(t)."""
@@ -328,6 +349,10 @@ class Config:
     """``euler``, ``semi-implicit-euler`` or ``rk4``. Default ``rk4``."""
     record_every: int = 10
     """Record every k-th step, and always the last instant. Default 10."""
+    signals: list[str] = field(default_factory=lambda: list(SIGNALS[1:]))
+    """The signals to record besides ``t``, by their :class:`Result` names. Those left
+    out are neither stored nor computed: ``["q", "tau", "lam"]`` records a long run in a
+    fraction of the memory and time. Default: all of them."""
     max_state: float = 1e6
     """A run whose state exceeds this in any component stops as diverged. Default 1e6."""
     plant: PlantConfig = field(default_factory=TwoLinkCircle)

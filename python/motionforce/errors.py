@@ -74,3 +74,10 @@ class DivergenceError(MotionForceError, ArithmeticError):
 
     t: float = float("nan")
     quantity: str = ""
+
+
+class NotRecordedError(MotionForceError, AttributeError):
+    """A :class:`motionforce.Result` was asked for a signal its run did not
+    record (see ``Config.signals``); ``signal`` names it."""
+
+    signal: str = ""

@@ -2,42 +2,28 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .config import Config
+from .config import SIGNALS, Config
+from .errors import NotRecordedError
 
 Array = npt.NDArray[np.float64]
 
-SIGNALS = (
-    "t",
-    "q",
-    "qdot",
-    "qddot",
-    "tau",
-    "lam",
-    "e_lam",
-    "e_lam_int",
-    "lam_sensed",
-    "desired",
-    "e",
-    "s",
-    "c_hat",
-    "V",
-    "residual",
-    "delta",
-    "nu",
-)
-"""The recorded signals, in the order :meth:`Result.save` writes them."""
+__all__ = ["SIGNALS", "Result"]
 
 
-@dataclass
+
+
 class Result:
-    """What a run recorded, one row per recorded instant.
+    """What a run recorded, one row per recorded instant: ``t`` and the signals
+    named in its configuration's ``signals`` (all of :data:`SIGNALS` by default).
+    Asking for a signal the run did not record raises :class:`NotRecordedError`
+    (an ``AttributeError``) naming it.
 
     Shapes, with k rows, n coordinates, m inputs, l constraints:
 
@@ -63,35 +49,68 @@ class Result:
       constant their proofs use).
     """
 
-    t: Array
-    q: Array
-    qdot: Array
-    qddot: Array
-    tau: Array
-    lam: Array
-    e_lam: Array
-    e_lam_int: Array
-    lam_sensed: Array
-    desired: Array
-    e: Array
-    s: Array
-    c_hat: Array
-    V: Array
-    residual: Array
-    delta: Array
-    nu: Array
-    config: Config | None = field(default=None, repr=False, compare=False)
+    if TYPE_CHECKING:
+        t: Array
+        q: Array
+        qdot: Array
+        qddot: Array
+        tau: Array
+        lam: Array
+        e_lam: Array
+        e_lam_int: Array
+        lam_sensed: Array
+        desired: Array
+        e: Array
+        s: Array
+        c_hat: Array
+        V: Array
+        residual: Array
+        delta: Array
+        nu: Array
+
+    config: Config | None
+
+    def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
+        if "t" not in arrays:
+            raise ValueError("a Result needs the time signal t")
+        unknown = sorted(set(arrays) - set(SIGNALS))
+        if unknown:
+            raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
+        # The recorded signals are plain attributes; __getattr__ only sees the others.
+        for name in SIGNALS:
+            if name in arrays:
+                setattr(self, name, np.asarray(arrays[name]))
+        self.config = config
+
+    def __getattr__(self, name: str) -> Any:
+        if name in SIGNALS:
+            err = NotRecordedError(
+                f"the run did not record {name!r}; add it to the configuration's signals "
+                f"(recorded: {', '.join(self.signals)})"
+            )
+            err.signal = name
+            raise err
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @property
+    def signals(self) -> tuple[str, ...]:
+        """The names of the recorded signals, ``t`` first, in the order of :data:`SIGNALS`."""
+        return tuple(name for name in SIGNALS if name in self.__dict__)
+
+    def __repr__(self) -> str:
+        return f"Result({len(self)} rows: {', '.join(self.signals)})"
 
     @classmethod
-    def from_arrays(cls, arrays: dict[str, Any], config: Config | None = None) -> Result:
-        return cls(**{name: np.asarray(arrays[name]) for name in SIGNALS}, config=config)
+    def from_arrays(cls, arrays: Mapping[str, Any], config: Config | None = None) -> Result:
+        """The result of the named arrays (``t`` and any of :data:`SIGNALS`)."""
+        return cls(arrays, config)
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
     def arrays(self) -> dict[str, Array]:
-        """The signals by name."""
-        return {name: getattr(self, name) for name in SIGNALS}
+        """The recorded signals by name."""
+        return {name: getattr(self, name) for name in self.signals}
 
     def window(self, t0: float, t1: float) -> npt.NDArray[np.bool_]:
         """Mask of the rows with ``t0 <= t <= t1``."""
@@ -127,4 +146,4 @@ class Result:
     def load(cls, path: str | Path) -> Result:
         """Reads a ``.npz`` written by :meth:`save`."""
         with np.load(path) as data:
-            return cls.from_arrays({name: data[name] for name in SIGNALS})
+            return cls.from_arrays({name: data[name] for name in SIGNALS if name in data})

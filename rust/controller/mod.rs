@@ -318,8 +318,12 @@ pub fn actuate<const N: usize, const M: usize, const R: usize, const C: usize>(
     match kind {
         ConstraintKind::Holonomic => {
             let rhs = u - terms.j.transpose() * lambda_c;
-            let b = SMatrix::<f64, M, M>::from_fn(|i, j| terms.b[(i, j)]);
             let rhs = SVector::<f64, M>::from_fn(|i, _| rhs[i]);
+            // Joint torques on every coordinate (B = I) are the common case.
+            if terms.b == SMatrix::<f64, N, M>::identity() {
+                return Ok(rhs);
+            }
+            let b = SMatrix::<f64, M, M>::from_fn(|i, j| terms.b[(i, j)]);
             solve(&b, &rhs).ok_or(Error::Singular { matrix: "B", t })
         }
         ConstraintKind::Nonholonomic => {

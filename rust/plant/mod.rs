@@ -97,6 +97,20 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
         qdot: &SVector<f64, N>,
     ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
 
+    /// `(nu', lambda)` of (1) on the constraint at `terms`: what the free
+    /// function [`constrained_motion`] computes, which is the default. A plant
+    /// whose `W`, `W'` and `J` have known zeros overrides it with the closed
+    /// form (IEEE arithmetic cannot drop a product with a zero on its own).
+    #[inline]
+    fn constrained_motion(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        f: &SVector<f64, N>,
+        feed: &SVector<f64, C>,
+    ) -> Option<(SVector<f64, R>, SVector<f64, C>)> {
+        constrained_motion(terms, f, feed)
+    }
+
     /// Forgets any state kept between evaluations (a warm start), for a run
     /// that starts over. Most plants keep none.
     fn reset(&self) {}

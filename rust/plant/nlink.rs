@@ -96,7 +96,7 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         let mut p = Vector2::zeros();
         for j in 0..R {
             phi += q1[j];
-            let (s, c) = phi.sin_cos();
+            let (s, c) = crate::sincos::sin_cos(phi);
             p += Vector2::new(c, s) * self.lengths[j];
         }
         (phi, p)
@@ -171,7 +171,7 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         let mut phi = 0.0;
         for j in 0..N {
             phi += q[j];
-            (s[j], c[j]) = phi.sin_cos();
+            (s[j], c[j]) = crate::sincos::sin_cos(phi);
         }
         Chain { s, c }
     }

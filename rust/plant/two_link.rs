@@ -29,12 +29,12 @@ impl TwoLink {
         q: &Vector2<f64>,
         qdot: &Vector2<f64>,
     ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
-        self.dynamics_with(q, qdot, q[1].sin_cos())
+        self.dynamics_with(q, qdot, crate::sincos::sin_cos(q[1]))
     }
 
     /// [`TwoLink::dynamics`] with `(sin q2, cos q2)` given, for callers that
     /// know them (on the circle `q2` is constant).
-    #[inline]
+    #[inline(always)]
     pub fn dynamics_with(
         &self,
         q: &Vector2<f64>,
@@ -42,7 +42,7 @@ impl TwoLink {
         (s2, c2): (f64, f64),
     ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
         let TwoLink { m1, m2, l1, l2, g } = *self;
-        let (s1, c1) = q[0].sin_cos();
+        let (s1, c1) = crate::sincos::sin_cos(q[0]);
         let c12 = c1 * c2 - s1 * s2;
         let d11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
         let d12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
@@ -115,6 +115,7 @@ impl TwoLinkCircle {
 impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
+    #[inline(always)]
     fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
@@ -135,6 +136,24 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         })
     }
 
+    /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
+    /// gives `q1''` alone and the second then `lambda`.
+    #[inline]
+    fn constrained_motion(
+        &self,
+        terms: &Terms<2, 2, 1, 1>,
+        f: &Vector2<f64>,
+        feed: &Vector1<f64>,
+    ) -> Option<(Vector1<f64>, Vector1<f64>)> {
+        let (d, c, g, nu) = (&terms.d, &terms.c, &terms.g, terms.nu[0]);
+        let b0 = f[0] - c[(0, 0)] * nu - g[0];
+        let b1 = f[1] - c[(1, 0)] * nu - g[1];
+        let q1ddot = b0 / d[(0, 0)];
+        let lam = (d[(1, 0)] * q1ddot - b1) / (terms.j[(0, 1)] * feed[0]);
+        Some((Vector1::new(q1ddot), Vector1::new(lam)))
+    }
+
+    #[inline]
     fn position_rate(&self, _terms: &Terms<2, 2, 1, 1>, nu: &Vector1<f64>) -> Vector1<f64> {
         *nu
     }

@@ -44,7 +44,7 @@ pub struct KnifeEdge {
 }
 
 fn heading(theta: f64, t_name: &'static str) -> Result<(f64, f64)> {
-    let (s, c) = theta.sin_cos();
+    let (s, c) = crate::sincos::sin_cos(theta);
     if c.abs() < HEADING_TOL {
         return Err(Error::Singular {
             matrix: t_name,
@@ -158,7 +158,7 @@ impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
         q: &Vector3<f64>,
         qdot: &Vector3<f64>,
     ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        let (s, c) = q[2].sin_cos();
+        let (s, c) = crate::sincos::sin_cos(q[2]);
         reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 

@@ -26,27 +26,44 @@ fn column<'py>(
     Ok(arr.into_pyarray(py).into_any())
 }
 
-/// The record as a dict of numpy arrays, moved without a copy.
+/// The record as a dict of numpy arrays, moved without a copy: `t` and the
+/// signals the run recorded.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let k = rec.len();
+    let (n, m, r, c) = (rec.n, rec.m, rec.r, rec.c);
+    let signals = rec.signals;
     let d = PyDict::new(py);
     d.set_item("t", PyArray1::from_vec(py, rec.t))?;
-    d.set_item("q", column(py, rec.q, k, rec.n)?)?;
-    d.set_item("qdot", column(py, rec.qdot, k, rec.n)?)?;
-    d.set_item("qddot", column(py, rec.qddot, k, rec.n)?)?;
-    d.set_item("tau", column(py, rec.tau, k, rec.m)?)?;
-    d.set_item("lam", column(py, rec.lam, k, rec.c)?)?;
-    d.set_item("e_lam", column(py, rec.e_lam, k, rec.c)?)?;
-    d.set_item("e_lam_int", column(py, rec.e_lam_int, k, rec.c)?)?;
-    d.set_item("lam_sensed", column(py, rec.lam_sensed, k, rec.c)?)?;
-    d.set_item("desired", column(py, rec.desired, k, rec.r)?)?;
-    d.set_item("e", column(py, rec.e, k, rec.r)?)?;
-    d.set_item("s", column(py, rec.s, k, rec.r)?)?;
-    d.set_item("c_hat", column(py, rec.c_hat, k, 5)?)?;
-    d.set_item("V", PyArray1::from_vec(py, rec.v))?;
-    d.set_item("residual", PyArray1::from_vec(py, rec.residual))?;
-    d.set_item("delta", PyArray1::from_vec(py, rec.delta))?;
-    d.set_item("nu", PyArray1::from_vec(py, rec.nu))?;
+    // (name, data, width; 0 for a 1-d signal), in the order of SIGNAL_NAMES.
+    let columns: [(&str, Vec<f64>, usize); 16] = [
+        ("q", rec.q, n),
+        ("qdot", rec.qdot, n),
+        ("qddot", rec.qddot, n),
+        ("tau", rec.tau, m),
+        ("lam", rec.lam, c),
+        ("e_lam", rec.e_lam, c),
+        ("e_lam_int", rec.e_lam_int, c),
+        ("lam_sensed", rec.lam_sensed, c),
+        ("desired", rec.desired, r),
+        ("e", rec.e, r),
+        ("s", rec.s, r),
+        ("c_hat", rec.c_hat, 5),
+        ("V", rec.v, 0),
+        ("residual", rec.residual, 0),
+        ("delta", rec.delta, 0),
+        ("nu", rec.nu, 0),
+    ];
+    let chosen = signals.names();
+    for (name, data, width) in columns {
+        if !chosen.contains(&name) {
+            continue;
+        }
+        if width == 0 {
+            d.set_item(name, PyArray1::from_vec(py, data))?;
+        } else {
+            d.set_item(name, column(py, data, k, width)?)?;
+        }
+    }
     Ok(d)
 }
 
