@@ -72,6 +72,7 @@ SIGNALS = (
 )
 """The recorded signals, in the order :meth:`Result.save` writes them."""
 
+
 @dataclass
 class Schedule:
     """A positive gain schedule ``max(scale * shape(t), floor)`` for delta(t) or sigma(t)."""

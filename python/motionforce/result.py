@@ -17,8 +17,6 @@ Array = npt.NDArray[np.float64]
 __all__ = ["SIGNALS", "Result"]
 
 
-
-
 class Result:
     """What a run recorded, one row per recorded instant: ``t`` and the signals
     named in its configuration's ``signals`` (all of :data:`SIGNALS` by default).
