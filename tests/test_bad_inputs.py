@@ -97,6 +97,12 @@ CONFIG_CASES = [
         r"record_every: 1: the run would record",
     ),
     Case(
+        "signal-unknown",
+        config(signals=["q", "torque"]),
+        mf.ConfigError,
+        r"signals\[1\]: \"torque\" is not a signal; the signals are t, q, qdot",
+    ),
+    Case(
         "K-not-pd",
         config(controller__K=[[1.0, 0.0], [0.0, -0.5]]),
         mf.ConfigError,
