@@ -126,6 +126,7 @@ pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize
 }
 
 impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M, R, C> {
+    #[inline(always)]
     fn push_to(&self, rec: &mut Record) {
         let e_lam = self.lam - self.reference.lambda;
         rec.push(Row {
@@ -242,6 +243,7 @@ where
             })
     }
 
+    #[inline(always)]
     fn sample(
         &self,
         t: f64,
@@ -694,9 +696,17 @@ fn check_state<const P: usize, const R: usize, const C: usize>(
         ("force integral", x.ctrl.e_int.as_slice()),
         ("c_hat", x.ctrl.c_hat.as_slice()),
     ];
+    // One branch-free pass on the way through (`<=` is false for NaN); the
+    // culprit is looked up only when there is one.
+    let ok = parts.iter().fold(true, |ok, (_, v)| {
+        ok & v.iter().fold(true, |o, xi| o & (xi.abs() <= bound))
+    });
+    if ok {
+        return Ok(());
+    }
     for (name, v) in parts {
         for (i, &xi) in v.iter().enumerate() {
-            if !xi.is_finite() || xi.abs() > bound {
+            if !(xi.abs() <= bound) {
                 return Err(Error::Diverged {
                     t,
                     quantity: format!("{name}[{i}] = {xi} (bound {bound})"),

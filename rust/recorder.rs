@@ -242,7 +242,7 @@ impl Record {
     }
 
     /// Appends one row: `t` and the signals of the record's set.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, row: Row<'_>) {
         // One test per signal, written out: a loop over the columns costs more
         // than the copies themselves for the short rows of the paper's plants.

@@ -40,10 +40,16 @@ pub fn robust_term<const R: usize>(
     phi: f64,
     delta: f64,
 ) -> SVector<f64, R> {
-    let den = norm_s * phi + delta;
+    s * weight(norm_s, phi, delta)
+}
+
+/// `Phi^2 / (|s| Phi + delta)`, zero when `phi = 0` (even where `delta` has
+/// decayed to zero).
+#[inline]
+pub fn weight(norm_s: f64, phi: f64, delta: f64) -> f64 {
     if phi == 0.0 {
-        SVector::zeros()
+        0.0
     } else {
-        s * (phi * phi / den)
+        phi * phi / (norm_s * phi + delta)
     }
 }

@@ -167,10 +167,11 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 let ns = s.norm();
                 let mut acc = SVector::<f64, R>::zeros();
                 for i in 0..5 {
-                    acc += bounds::robust_term(&s, ns, phi[i], delta) * state.c_hat[i];
-                    let den = phi[i] * ns + delta;
-                    c_hat_rate[i] =
-                        -sigma * state.c_hat[i] + gamma[i] * phi[i] * phi[i] * ns * ns / den;
+                    // One division serves both (16) and the robust term: both
+                    // carry Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
+                    let w = bounds::weight(ns, phi[i], delta);
+                    acc += s * (w * state.c_hat[i]);
+                    c_hat_rate[i] = -sigma * state.c_hat[i] + gamma[i] * w * ns * ns;
                 }
                 Some(acc)
             }
