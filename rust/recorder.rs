@@ -108,6 +108,9 @@ impl Signals {
     }
 }
 
+/// One signal's column taken out of a record: `(name, data, width)`.
+pub type Column = (&'static str, Vec<f64>, usize);
+
 /// One recorded instant.
 #[derive(Clone, Copy, Debug)]
 pub struct Row<'a> {
@@ -321,6 +324,31 @@ impl Record {
         }
     }
 
+    /// The record taken apart: `t`, then `(name, data, width)` of each
+    /// recorded signal in the order of [`SIGNAL_NAMES`], `width` 0 for a
+    /// signal of one number a row (data row-major, `len() * width` long).
+    pub fn into_columns(mut self) -> (Vec<f64>, Vec<Column>) {
+        let widths = Signals::widths(self.n, self.m, self.r, self.c);
+        let bits = self.signals.0;
+        let t = std::mem::take(&mut self.t);
+        let columns = self
+            .columns_mut()
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| bits & (1 << k) != 0)
+            .map(|(k, col)| {
+                // V, residual, delta and nu come last, one number a row.
+                let width = if k >= Signal::V as usize {
+                    0
+                } else {
+                    widths[k]
+                };
+                (SIGNAL_NAMES[k], std::mem::take(col), width)
+            })
+            .collect();
+        (t, columns)
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -369,6 +397,9 @@ mod tests {
         );
         assert_eq!(rec.v, [7.0]);
         assert!(rec.qdot.is_empty() && rec.c_hat.is_empty() && rec.nu.is_empty());
+        let (t, columns) = rec.into_columns();
+        assert_eq!(t, [0.1]);
+        assert_eq!(columns, [("q", vec![1.0, 2.0], 2), ("V", vec![7.0], 0)]);
         let err = Signals::parse(&["q", "torque"]).unwrap_err().to_string();
         assert!(
             err.contains("signals[1]") && err.contains("\"torque\""),

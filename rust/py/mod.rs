@@ -30,34 +30,10 @@ fn column<'py>(
 /// signals the run recorded.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let k = rec.len();
-    let (n, m, r, c) = (rec.n, rec.m, rec.r, rec.c);
-    let signals = rec.signals;
+    let (t, columns) = rec.into_columns();
     let d = PyDict::new(py);
-    d.set_item("t", PyArray1::from_vec(py, rec.t))?;
-    // (name, data, width; 0 for a 1-d signal), in the order of SIGNAL_NAMES.
-    let columns: [(&str, Vec<f64>, usize); 16] = [
-        ("q", rec.q, n),
-        ("qdot", rec.qdot, n),
-        ("qddot", rec.qddot, n),
-        ("tau", rec.tau, m),
-        ("lam", rec.lam, c),
-        ("e_lam", rec.e_lam, c),
-        ("e_lam_int", rec.e_lam_int, c),
-        ("lam_sensed", rec.lam_sensed, c),
-        ("desired", rec.desired, r),
-        ("e", rec.e, r),
-        ("s", rec.s, r),
-        ("c_hat", rec.c_hat, 5),
-        ("V", rec.v, 0),
-        ("residual", rec.residual, 0),
-        ("delta", rec.delta, 0),
-        ("nu", rec.nu, 0),
-    ];
-    let chosen = signals.names();
+    d.set_item("t", PyArray1::from_vec(py, t))?;
     for (name, data, width) in columns {
-        if !chosen.contains(&name) {
-            continue;
-        }
         if width == 0 {
             d.set_item(name, PyArray1::from_vec(py, data))?;
         } else {
