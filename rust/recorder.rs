@@ -247,58 +247,39 @@ impl Record {
     /// Appends one row: `t` and the signals of the record's set.
     #[inline(always)]
     pub fn push(&mut self, row: Row<'_>) {
-        // One test per signal, written out: a loop over the columns costs more
-        // than the copies themselves for the short rows of the paper's plants.
-        let has = |s: Signal| self.signals.has(s);
-        let (q, qd, qdd, tau, lam) = (
-            has(Signal::Q),
-            has(Signal::Qdot),
-            has(Signal::Qddot),
-            has(Signal::Tau),
-            has(Signal::Lam),
-        );
-        let (el, eli, ls, des, e, s, ch) = (
-            has(Signal::ELam),
-            has(Signal::ELamInt),
-            has(Signal::LamSensed),
-            has(Signal::Desired),
-            has(Signal::E),
-            has(Signal::S),
-            has(Signal::CHat),
-        );
-        let (v, res, delta, nu) = (
-            has(Signal::V),
-            has(Signal::Residual),
-            has(Signal::Delta),
-            has(Signal::Nu),
-        );
-        self.t.push(row.t);
-        let put = |on: bool, col: &mut Vec<f64>, x: &[f64]| {
-            if on {
+        // One test per signal, written out: a loop over `columns_mut` costs
+        // more than the copies themselves for the short rows of the paper's plants.
+        let on = self.signals;
+        let put = |s: Signal, col: &mut Vec<f64>, x: &[f64]| {
+            if on.has(s) {
                 col.extend_from_slice(x);
             }
         };
-        put(q, &mut self.q, row.q);
-        put(qd, &mut self.qdot, row.qdot);
-        put(qdd, &mut self.qddot, row.qddot);
-        put(tau, &mut self.tau, row.tau);
-        put(lam, &mut self.lam, row.lam);
-        put(el, &mut self.e_lam, row.e_lam);
-        put(eli, &mut self.e_lam_int, row.e_lam_int);
-        put(ls, &mut self.lam_sensed, row.lam_sensed);
-        put(des, &mut self.desired, row.desired);
-        put(e, &mut self.e, row.e);
-        put(s, &mut self.s, row.s);
-        put(ch, &mut self.c_hat, row.c_hat);
-        let one = |on: bool, col: &mut Vec<f64>, x: f64| {
-            if on {
-                col.push(x);
-            }
-        };
-        one(v, &mut self.v, row.v);
-        one(res, &mut self.residual, row.residual);
-        one(delta, &mut self.delta, row.delta);
-        one(nu, &mut self.nu, row.nu);
+        self.t.push(row.t);
+        put(Signal::Q, &mut self.q, row.q);
+        put(Signal::Qdot, &mut self.qdot, row.qdot);
+        put(Signal::Qddot, &mut self.qddot, row.qddot);
+        put(Signal::Tau, &mut self.tau, row.tau);
+        put(Signal::Lam, &mut self.lam, row.lam);
+        put(Signal::ELam, &mut self.e_lam, row.e_lam);
+        put(Signal::ELamInt, &mut self.e_lam_int, row.e_lam_int);
+        put(Signal::LamSensed, &mut self.lam_sensed, row.lam_sensed);
+        put(Signal::Desired, &mut self.desired, row.desired);
+        put(Signal::E, &mut self.e, row.e);
+        put(Signal::S, &mut self.s, row.s);
+        put(Signal::CHat, &mut self.c_hat, row.c_hat);
+        put(Signal::V, &mut self.v, std::slice::from_ref(&row.v));
+        put(
+            Signal::Residual,
+            &mut self.residual,
+            std::slice::from_ref(&row.residual),
+        );
+        put(
+            Signal::Delta,
+            &mut self.delta,
+            std::slice::from_ref(&row.delta),
+        );
+        put(Signal::Nu, &mut self.nu, std::slice::from_ref(&row.nu));
     }
 
     /// Bytes one row of `signals` takes for plants of these sizes.

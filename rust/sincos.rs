@@ -63,6 +63,15 @@ fn exponent(x: f64) -> i64 {
     ((x.to_bits() >> 52) & 0x7ff) as i64
 }
 
+/// One more round of the reduction of the remainder `r` by `f` times the next
+/// piece `p` of pi/2 (tail `pt`): the new remainder and its correction.
+#[inline(always)]
+fn next_round(r: f64, f: f64, p: f64, pt: f64) -> (f64, f64) {
+    let w = f * p;
+    let rr = r - w;
+    (rr, f * pt - ((r - rr) - w))
+}
+
 /// `x = n pi/2 + y0 + y1` with `|y0 + y1| <= pi/4` (about), for `|x| < MEDIUM`.
 #[inline(always)]
 fn reduce(x: f64) -> (i64, f64, f64) {
@@ -84,16 +93,10 @@ fn reduce(x: f64) -> (i64, f64, f64) {
     // Cancellation took more than 16 bits: a second piece of pi/2, and a
     // third past 49 bits (this covers every double below MEDIUM).
     if ex - exponent(y0) > 16 {
-        let t = r;
-        w = f * PIO2_2;
-        r = t - w;
-        w = f * PIO2_2T - ((t - r) - w);
+        (r, w) = next_round(r, f, PIO2_2, PIO2_2T);
         y0 = r - w;
         if ex - exponent(y0) > 49 {
-            let t = r;
-            w = f * PIO2_3;
-            r = t - w;
-            w = f * PIO2_3T - ((t - r) - w);
+            (r, w) = next_round(r, f, PIO2_3, PIO2_3T);
             y0 = r - w;
         }
     }
@@ -168,12 +171,17 @@ mod tests {
                     // Both are within an ulp of sin x, so they differ by at most
                     // one ulp where the exact value is near a rounding midpoint.
                     assert!(d <= 1.0, "x = {x:e}: {got:e} against {want:e}, {d} ulp");
-                    exact += (d == 0.0) as usize;
-                    total += 1;
+                    // Beyond MEDIUM both are the standard library's: not counted.
+                    if x.abs() < MEDIUM {
+                        exact += (d == 0.0) as usize;
+                        total += 1;
+                    }
                 }
             }
         }
-        // Most results are the correctly rounded ones (97.7 % when last counted).
+        // Most results are the correctly rounded ones; `cargo test --lib sincos
+        // -- --nocapture` prints how many.
+        eprintln!("sin_cos: {exact} of {total} results identical to the standard library's");
         assert!(exact as f64 > 0.95 * total as f64, "{exact} of {total}");
     }
 

@@ -8,8 +8,18 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import disjoint_base
 
-__all__ = ["Controller", "Simulator", "__version__", "simulate", "simulate_many", "validate"]
+__all__ = [
+    "SIGNAL_NAMES",
+    "Controller",
+    "Simulator",
+    "__version__",
+    "simulate",
+    "simulate_many",
+    "validate",
+]
 __version__: str
+SIGNAL_NAMES: tuple[str, ...]
+"""The signals a record can hold besides ``t``, in the order the core keeps them."""
 
 _Array: TypeAlias = npt.NDArray[np.float64]
 _ArrayLike: TypeAlias = npt.ArrayLike

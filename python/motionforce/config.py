@@ -51,25 +51,7 @@ __all__ = [
 ]
 
 
-SIGNALS = (
-    "t",
-    "q",
-    "qdot",
-    "qddot",
-    "tau",
-    "lam",
-    "e_lam",
-    "e_lam_int",
-    "lam_sensed",
-    "desired",
-    "e",
-    "s",
-    "c_hat",
-    "V",
-    "residual",
-    "delta",
-    "nu",
-)
+SIGNALS: tuple[str, ...] = ("t", *_core.SIGNAL_NAMES)
 """The recorded signals, in the order :meth:`Result.save` writes them."""
 
 

@@ -602,6 +602,12 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
-        m.add("__version__", env!("CARGO_PKG_VERSION"))
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        // The names of the signals a record can hold besides t: the Python
+        // layer's list is this one.
+        m.add(
+            "SIGNAL_NAMES",
+            pyo3::types::PyTuple::new(m.py(), crate::recorder::SIGNAL_NAMES)?,
+        )
     }
 }
