@@ -22,8 +22,13 @@ pub fn solve<const N: usize>(
         return None;
     }
     let tol = scale * SINGULAR_TOL;
-    // The loop's own systems are 2 x 2 and 3 x 3 for the paper's plants:
-    // Cramer's rule there, with the same relative singularity test.
+    // The loop's own systems are 1 x 1 to 3 x 3 for the paper's plants: a
+    // division and Cramer's rule there, with the same relative singularity test.
+    if N == 1 {
+        let mut x = SVector::<f64, N>::zeros();
+        x[0] = b[0] / a[(0, 0)];
+        return Some(x);
+    }
     if N == 2 {
         let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
         if !(det.abs() > tol * scale) {

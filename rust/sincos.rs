@@ -75,19 +75,12 @@ fn next_round(r: f64, f: f64, p: f64, pt: f64) -> (f64, f64) {
 /// `x = n pi/2 + y0 + y1` with `|y0 + y1| <= pi/4` (about), for `|x| < MEDIUM`.
 #[inline(always)]
 fn reduce(x: f64) -> (i64, f64, f64) {
-    let mut f = x * INVPIO2 + TOINT - TOINT;
+    // Round to nearest is the only rounding mode Rust code runs in (LLVM
+    // assumes the default environment), so the quotient is never off by one
+    // and musl's corrections for directed rounding are left out.
+    let f = x * INVPIO2 + TOINT - TOINT;
     let mut r = x - f * PIO2_1;
     let mut w = f * PIO2_1T;
-    // Only under directed rounding can the rounded quotient miss by one.
-    if r - w < -PIO4 {
-        f -= 1.0;
-        r = x - f * PIO2_1;
-        w = f * PIO2_1T;
-    } else if r - w > PIO4 {
-        f += 1.0;
-        r = x - f * PIO2_1;
-        w = f * PIO2_1T;
-    }
     let mut y0 = r - w;
     let ex = exponent(x);
     // Cancellation took more than 16 bits: a second piece of pi/2, and a

@@ -29,32 +29,41 @@ impl TwoLink {
         q: &Vector2<f64>,
         qdot: &Vector2<f64>,
     ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
-        self.dynamics_with(q, qdot, crate::sincos::sin_cos(q[1]))
+        let sc1 = crate::sincos::sin_cos(q[0]);
+        let (s2, c2) = crate::sincos::sin_cos(q[1]);
+        (
+            self.inertia(c2),
+            self.coriolis(s2, qdot),
+            self.gravity(sc1, (s2, c2)),
+        )
     }
 
-    /// [`TwoLink::dynamics`] with `(sin q2, cos q2)` given, for callers that
-    /// know them (on the circle `q2` is constant).
+    /// `D(q)`, which depends on `q2` alone, from `cos q2`.
     #[inline(always)]
-    pub fn dynamics_with(
-        &self,
-        q: &Vector2<f64>,
-        qdot: &Vector2<f64>,
-        (s2, c2): (f64, f64),
-    ) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
-        let TwoLink { m1, m2, l1, l2, g } = *self;
-        let (s1, c1) = crate::sincos::sin_cos(q[0]);
-        let c12 = c1 * c2 - s1 * s2;
+    pub fn inertia(&self, c2: f64) -> Matrix2<f64> {
+        let TwoLink { m1, m2, l1, l2, .. } = *self;
         let d11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
         let d12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
         let d22 = m2 * l2 * l2;
-        let h = m2 * l1 * l2 * s2;
-        let d = Matrix2::new(d11, d12, d12, d22);
-        let c = Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0);
-        let gv = Vector2::new(
+        Matrix2::new(d11, d12, d12, d22)
+    }
+
+    /// `C(q, q')` from `sin q2`.
+    #[inline(always)]
+    pub fn coriolis(&self, s2: f64, qdot: &Vector2<f64>) -> Matrix2<f64> {
+        let h = self.m2 * self.l1 * self.l2 * s2;
+        Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0)
+    }
+
+    /// `G(q)` from `(sin q1, cos q1)` and `(sin q2, cos q2)`.
+    #[inline(always)]
+    pub fn gravity(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64)) -> Vector2<f64> {
+        let TwoLink { m1, m2, l1, l2, g } = *self;
+        let c12 = c1 * c2 - s1 * s2;
+        Vector2::new(
             (m1 + m2) * l1 * g * c1 + m2 * l2 * g * c12,
             m2 * l2 * g * c12,
-        );
-        (d, c, gv)
+        )
     }
 }
 
@@ -70,6 +79,9 @@ pub struct TwoLinkCircle {
     q2_star: f64,
     /// `(sin q2*, cos q2*)`, computed once.
     sc2: (f64, f64),
+    /// `D(q2*)` and `J`, constant on the circle: computed once.
+    d: Matrix2<f64>,
+    j: Matrix1x2<f64>,
 }
 
 impl TwoLinkCircle {
@@ -87,11 +99,14 @@ impl TwoLinkCircle {
             ));
         }
         let q2_star = elbow.signum() * cos_q2.acos();
+        let sc2 = q2_star.sin_cos();
         Ok(TwoLinkCircle {
             arm,
             r,
             q2_star,
-            sc2: q2_star.sin_cos(),
+            sc2,
+            d: arm.inertia(sc2.1),
+            j: Matrix1x2::new(0.0, -2.0 * arm.l1 * arm.l2 * sc2.0),
         })
     }
 
@@ -119,16 +134,14 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
     fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
-        let (d, c, g) = self.arm.dynamics_with(&q, &qdot, self.sc2);
-        let TwoLink { l1, l2, .. } = self.arm;
         Ok(Terms {
             q,
             qdot,
-            d,
-            c,
-            g,
+            d: self.d,
+            c: self.arm.coriolis(self.sc2.0, &qdot),
+            g: self.arm.gravity(crate::sincos::sin_cos(pos[0]), self.sc2),
             b: Matrix2::identity(),
-            j: Matrix1x2::new(0.0, -2.0 * l1 * l2 * self.sc2.0),
+            j: self.j,
             w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
             w_dot: SMatrix::<f64, 2, 1>::zeros(),
             y: *pos,
