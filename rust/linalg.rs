@@ -9,6 +9,17 @@ use nalgebra::{SMatrix, SVector};
 /// Relative pivot size below which a matrix counts as singular.
 pub const SINGULAR_TOL: f64 = 1e-12;
 
+/// The Euclidean norm; `|v0|` for one component, which is what `sqrt(v0^2)`
+/// gives without the square root's latency (or its overflow).
+#[inline(always)]
+pub fn norm<const N: usize>(v: &SVector<f64, N>) -> f64 {
+    if N == 1 {
+        v[0].abs()
+    } else {
+        v.norm()
+    }
+}
+
 /// Solves `a x = b` by Gaussian elimination with partial pivoting.
 ///
 /// Returns `None` when a pivot falls below [`SINGULAR_TOL`] times the largest
@@ -147,7 +158,7 @@ pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R
 /// Induced 2-norm (largest singular value) of `w`.
 pub fn spectral_norm<const N: usize, const R: usize>(w: &SMatrix<f64, N, R>) -> f64 {
     if R == 1 {
-        return w.norm();
+        return norm(&w.column(0).into_owned());
     }
     let gram = w.transpose() * w;
     sym_eigenvalues(&gram)[R - 1].max(0.0).sqrt()

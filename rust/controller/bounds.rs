@@ -6,7 +6,7 @@
 //! `Phi_3 = |W| |q'| |W nu_r|`, `Phi_4 = Phi_5 = |W|`. The robust laws (7)
 //! and (14) use `Phi = sum_i c_i Phi_i`.
 
-use crate::linalg::spectral_norm;
+use crate::linalg::{norm, spectral_norm};
 use crate::plant::Terms;
 use nalgebra::SVector;
 
@@ -21,11 +21,11 @@ pub fn bounding_functions<const N: usize, const M: usize, const R: usize, const 
     let norm_w = spectral_norm(&terms.w);
     let v_r = terms.w * nu_r;
     let a_r = terms.w_dot * nu_r + terms.w * nu_r_dot;
-    let nv = v_r.norm();
+    let nv = norm(&v_r);
     [
-        norm_w * a_r.norm(),
+        norm_w * norm(&a_r),
         norm_w * nv,
-        norm_w * terms.qdot.norm() * nv,
+        norm_w * norm(&terms.qdot) * nv,
         norm_w,
         norm_w,
     ]

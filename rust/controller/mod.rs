@@ -15,7 +15,7 @@ pub use bounds::bounding_functions;
 pub use standalone::Standalone;
 
 use crate::error::{Error, Result};
-use crate::linalg::solve;
+use crate::linalg::{norm, solve};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
@@ -127,7 +127,7 @@ pub struct Controller<const N: usize, const R: usize, const C: usize> {
 
 impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// The motion command at `terms` for the reference sample `r` at time `t`.
-    #[inline]
+    #[inline(always)]
     pub fn motion<const M: usize>(
         &self,
         t: f64,
@@ -159,12 +159,12 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
                 let total: f64 = (0..5).map(|i| bounds[i] * phi[i]).sum();
                 let delta = self.delta.at(t);
-                Some(bounds::robust_term(&s, s.norm(), total, delta))
+                Some(bounds::robust_term(&s, norm(&s), total, delta))
             }
             Law::Adaptive { gamma } => {
                 let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
                 let (delta, sigma) = (self.delta.at(t), self.sigma.at(t));
-                let ns = s.norm();
+                let ns = norm(&s);
                 let mut acc = SVector::<f64, R>::zeros();
                 for i in 0..5 {
                     // One division serves both (16) and the robust term: both
@@ -182,9 +182,14 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             (None, rr) => rr,
         };
         if let Some(rr) = reduced {
-            // W^+ r = W (W^T W)^{-1} r
+            // W^+ r = W (W^T W)^{-1} r; orthonormal columns (the arms' W =
+            // L = (1, 0, ...)) need no solve.
             let gram = terms.w.transpose() * terms.w;
-            let x = solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?;
+            let x = if gram == SMatrix::<f64, R, R>::identity() {
+                rr
+            } else {
+                solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?
+            };
             u -= terms.w * x;
         }
         Ok(Motion {

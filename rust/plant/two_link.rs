@@ -82,6 +82,12 @@ pub struct TwoLinkCircle {
     /// `D(q2*)` and `J`, constant on the circle: computed once.
     d: Matrix2<f64>,
     j: Matrix1x2<f64>,
+    /// `1 / D11(q2*)`, `D21 / D11` and `1 / J2`: the closed form of (1)
+    /// multiplies by them, which keeps its divisions off the chain of RK4
+    /// stages (each stage waits for the last one's `q1''`).
+    inv_d11: f64,
+    d21_d11: f64,
+    inv_j2: f64,
 }
 
 impl TwoLinkCircle {
@@ -100,13 +106,18 @@ impl TwoLinkCircle {
         }
         let q2_star = elbow.signum() * cos_q2.acos();
         let sc2 = q2_star.sin_cos();
+        let d = arm.inertia(sc2.1);
+        let j2 = -2.0 * arm.l1 * arm.l2 * sc2.0;
         Ok(TwoLinkCircle {
             arm,
             r,
             q2_star,
             sc2,
-            d: arm.inertia(sc2.1),
-            j: Matrix1x2::new(0.0, -2.0 * arm.l1 * arm.l2 * sc2.0),
+            d,
+            j: Matrix1x2::new(0.0, j2),
+            inv_d11: 1.0 / d[(0, 0)],
+            d21_d11: d[(1, 0)] / d[(0, 0)],
+            inv_j2: 1.0 / j2,
         })
     }
 
@@ -150,7 +161,8 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
     }
 
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
-    /// gives `q1''` alone and the second then `lambda`.
+    /// gives `q1''` alone and the second then `lambda`; `terms` must come
+    /// from this plant (its `D` and `J` are the constants kept here).
     #[inline]
     fn constrained_motion(
         &self,
@@ -158,11 +170,13 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         f: &Vector2<f64>,
         feed: &Vector1<f64>,
     ) -> Option<(Vector1<f64>, Vector1<f64>)> {
-        let (d, c, g, nu) = (&terms.d, &terms.c, &terms.g, terms.nu[0]);
+        let (c, g, nu) = (&terms.c, &terms.g, terms.nu[0]);
         let b0 = f[0] - c[(0, 0)] * nu - g[0];
         let b1 = f[1] - c[(1, 0)] * nu - g[1];
-        let q1ddot = b0 / d[(0, 0)];
-        let lam = (d[(1, 0)] * q1ddot - b1) / (terms.j[(0, 1)] * feed[0]);
+        let q1ddot = b0 * self.inv_d11;
+        // lambda from b0 directly rather than from q1'', so that the two
+        // products run side by side.
+        let lam = (self.d21_d11 * b0 - b1) * self.inv_j2 / feed[0];
         Some((Vector1::new(q1ddot), Vector1::new(lam)))
     }
 
