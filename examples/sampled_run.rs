@@ -1,6 +1,7 @@
 //! The run `benches/bench_vs_python.py` times, in Rust alone, for profilers:
 //! the paper's holonomic scenario sampled at 10 kHz with one RK4 step per
-//! period, 10 s (100 000 steps). Prints the median time per step.
+//! period, 10 s (100 000 steps). Prints the median time per step, and the
+//! fastest.
 //!
 //! ```text
 //! cargo build --release --example sampled_run
@@ -56,10 +57,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     seconds.sort_by(f64::total_cmp);
     let steps = (cfg.duration / cfg.dt).round();
+    // The fastest run is the one least disturbed by whatever else shares the
+    // machine: compare two builds by it when the median wanders.
     println!(
-        "median {:.1} ns per step over {} runs",
+        "median {:.1} ns per step over {} runs (fastest {:.1})",
         seconds[seconds.len() / 2] / steps * 1e9,
-        seconds.len()
+        seconds.len(),
+        seconds[0] / steps * 1e9
     );
     Ok(())
 }

@@ -281,7 +281,11 @@ where
             } else {
                 f64::NAN
             },
-            delta: self.controller.delta.at(t),
+            delta: if want(Signal::Delta) {
+                self.controller.delta.at(t)
+            } else {
+                f64::NAN
+            },
             nu: if want(Signal::Nu) {
                 self.controller.rate_bound(terms)
             } else {
@@ -356,15 +360,19 @@ where
     }
 
     /// The plant alone under a held torque `tau`: the right-hand side of a
-    /// sampled-mode substep.
+    /// sampled-mode substep, evaluated near the substep's `anchor`.
     #[inline(always)]
     fn held_rate(
         &self,
+        anchor: &Pl::Anchor,
         t: f64,
         x: &PlantState<P, R>,
         tau: &SVector<f64, M>,
     ) -> Result<Rate<PlantState<P, R>, ()>> {
-        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let terms = self
+            .plant
+            .evaluate_near(anchor, &x.pos, &x.nu)
+            .map_err(|e| e.at(t))?;
         let (nu_dot, _) = self.held_motion(&terms, tau, t)?;
         Ok(self.plant_rate(&terms, &x.nu, &nu_dot))
     }
@@ -402,18 +410,16 @@ where
         }
     }
 
-    /// Sampled mode: the plant terms at `x` (time `t`) and the force the
-    /// sensor reads there under the torque `tau` held before `t`.
+    /// Sampled mode: the force the sensor reads at `terms` (time `t`) under
+    /// the torque `tau` held before `t`.
     #[inline(always)]
     fn sense(
         &self,
         t: f64,
-        x: &LoopState<P, R, C>,
+        terms: &Terms<N, M, R, C>,
         tau: &SVector<f64, M>,
-    ) -> Result<(Terms<N, M, R, C>, SVector<f64, C>)> {
-        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
-        let (_, lam) = self.held_motion(&terms, tau, t)?;
-        Ok((terms, lam))
+    ) -> Result<SVector<f64, C>> {
+        Ok(self.held_motion(terms, tau, t)?.1)
     }
 }
 
@@ -465,9 +471,10 @@ where
             tau_held: SVector::zeros(),
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
-            let (terms, lam) = run.closed_loop.sense(0.0, &x0, &run.tau_held)?;
+            let lp = &run.closed_loop;
+            let terms = lp.plant.evaluate(&x0.pos, &x0.nu).map_err(|e| e.at(0.0))?;
+            run.lam_meas = lp.sense(0.0, &terms, &run.tau_held)?;
             run.terms = Some(terms);
-            run.lam_meas = lam;
         }
         Ok(run)
     }
@@ -518,18 +525,15 @@ where
         self.tau_held
     }
 
-    /// The controller's decision at the current sampling instant, the
-    /// first-stage rate of the plant under it, and (if `want`) the sample.
-    #[allow(clippy::type_complexity)]
+    /// The controller's decision at the current sampling instant and the
+    /// first-stage rate of the plant under it; if `want`, the sample is built
+    /// and handed to `keep` there and then.
     #[inline(always)]
     fn decide(
         &self,
         want: bool,
-    ) -> Result<(
-        Decision<M, C>,
-        Rate<PlantState<P, R>, ()>,
-        Option<Sample<N, M, R, C>>,
-    )> {
+        keep: impl FnOnce(&Sample<N, M, R, C>),
+    ) -> Result<(Decision<M, C>, Rate<PlantState<P, R>, ()>)> {
         let lp = &self.closed_loop;
         let t = self.time();
         let fresh;
@@ -556,12 +560,10 @@ where
         };
         check_finite(t, &applied)?;
         let first = lp.plant_rate(terms, &self.x.nu, &nu_dot);
-        let sample = if want {
-            Some(lp.sample(t, terms, &self.x, applied, r, &mo)?)
-        } else {
-            None
-        };
-        Ok((dec, first, sample))
+        if want {
+            keep(&lp.sample(t, terms, &self.x, applied, r, &mo)?);
+        }
+        Ok((dec, first))
     }
 
     /// Everything at the current instant, as the next step would record it.
@@ -572,7 +574,11 @@ where
                 let t = self.time();
                 lp.stage_sample(t, &self.x, &lp.continuous_rate(t, &self.x)?.out)
             }
-            Mode::Sampled { .. } => Ok(self.decide(true)?.2.expect("asked for the sample")),
+            Mode::Sampled { .. } => {
+                let mut out = None;
+                self.decide(true, |s| out = Some(*s))?;
+                Ok(out.expect("asked for the sample"))
+            }
         }
     }
 
@@ -585,8 +591,10 @@ where
     }
 
     /// One step; the sample at its start is built only if `want`, and handed
-    /// to `keep` once the step has succeeded. Inlined so that the large
-    /// values of a step stay in registers rather than being moved around.
+    /// to `keep` as soon as it is (so that it is not carried through the
+    /// step): if the step then fails, the caller discards what `keep` did.
+    /// Inlined so that the large values of a step stay in registers rather
+    /// than being moved around.
     #[inline(always)]
     fn step_inner(&mut self, want: bool, keep: impl FnOnce(&Sample<N, M, R, C>)) -> Result<()> {
         let lp = &self.closed_loop;
@@ -598,32 +606,39 @@ where
                     .integrator
                     .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
                 check_state(&x, lp.max_state, t_next)?;
-                let sample = if want {
-                    Some(lp.stage_sample(t, &self.x, &stage)?)
+                if want {
+                    keep(&lp.stage_sample(t, &self.x, &stage)?);
                 } else {
                     check_finite(t, &stage.applied)?;
-                    None
-                };
+                }
                 self.x = x;
                 self.k += 1;
-                if let Some(s) = &sample {
-                    keep(s);
-                }
                 Ok(())
             }
             Mode::Sampled { substeps } => {
-                let (dec, first, sample) = self.decide(want)?;
+                // A substep's later stages are evaluated near its start, by a
+                // rotation from there (the first anchor is made here, ahead
+                // of the decision, which does not need it).
+                let mut anchor = lp.plant.anchor(&self.x.pos);
+                let (dec, first) = self.decide(want, keep)?;
                 let base = self.k * substeps as u64;
-                let held = |tt: f64, xx: &PlantState<P, R>| lp.held_rate(tt, xx, &dec.tau);
                 let start = PlantState {
                     pos: self.x.pos,
                     nu: self.x.nu,
                 };
-                let mut p = lp.integrator.step_from(t, lp.dt, &start, first, held)?.0;
+                let mut p = lp
+                    .integrator
+                    .step_from(t, lp.dt, &start, first, |tt, xx| {
+                        lp.held_rate(&anchor, tt, xx, &dec.tau)
+                    })?
+                    .0;
                 for j in 1..substeps as u64 {
+                    anchor = lp.plant.anchor(&p.pos);
                     p = lp
                         .integrator
-                        .step((base + j) as f64 * lp.dt, lp.dt, &p, held)?
+                        .step((base + j) as f64 * lp.dt, lp.dt, &p, |tt, xx| {
+                            lp.held_rate(&anchor, tt, xx, &dec.tau)
+                        })?
                         .0;
                 }
                 let x = LoopState {
@@ -634,15 +649,15 @@ where
                 check_state(&x, lp.max_state, t_next)?;
                 // Everything of the next instant is computed before any of it is
                 // kept, so that on error the run stays at the last good step.
-                let (terms, lam) = lp.sense(t_next, &x, &dec.tau)?;
+                // The next decision reads a fresh evaluation, what a
+                // controller given the measured state computes.
+                let terms = lp.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t_next))?;
+                let lam = lp.sense(t_next, &terms, &dec.tau)?;
                 self.x = x;
                 self.tau_held = dec.tau;
                 self.terms = Some(terms);
                 self.lam_meas = lam;
                 self.k += 1;
-                if let Some(s) = &sample {
-                    keep(s);
-                }
                 Ok(())
             }
         }
@@ -654,7 +669,11 @@ where
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
         for _ in 0..steps {
-            self.step_inner(self.k % every == 0, |s| s.push_to(rec))?;
+            let rows = rec.len();
+            if let Err(e) = self.step_inner(self.k % every == 0, |s| s.push_to(rec)) {
+                rec.truncate(rows);
+                return Err(e);
+            }
         }
         Ok(())
     }

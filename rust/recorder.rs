@@ -330,6 +330,16 @@ impl Record {
         (t, columns)
     }
 
+    /// Drops the rows after the first `rows`: a step that fails after its
+    /// row was pushed takes the row back.
+    pub fn truncate(&mut self, rows: usize) {
+        let widths = Signals::widths(self.n, self.m, self.r, self.c);
+        self.t.truncate(rows);
+        for (k, col) in self.columns_mut().into_iter().enumerate() {
+            col.truncate(rows * widths[k]);
+        }
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.t.len()

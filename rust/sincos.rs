@@ -7,6 +7,11 @@
 //! FreeBSD's msun: Cody-Waite reduction by `pi/2` in up to three rounds, then
 //! the degree-13 and degree-14 kernels), with an error below one ulp. Angles
 //! beyond `2^20 pi/2` go to the standard library, which reduces them exactly.
+//!
+//! [`Angle`] serves evaluations a small step away from an angle whose sine
+//! and cosine are known, as the stages of one integrator step are: a rotation
+//! by the step, a few multiplications with no range reduction, and so a short
+//! chain of dependent operations between one stage and the next.
 
 /// Largest `|x|` reduced here (`2^20 pi/2`); beyond it, the standard library.
 const MEDIUM: f64 = 1_647_099.0;
@@ -126,6 +131,61 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// Largest `|y - x|` that [`Angle::sin_cos_at`] rotates by; beyond it,
+/// [`sin_cos`]. At `2^-7` the series below are exact to a fraction of an ulp.
+const NEAR: f64 = 1.0 / 128.0;
+
+/// An angle `x` (rad) with its sine and cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Angle {
+    /// The angle (rad).
+    pub x: f64,
+    /// `sin x`.
+    pub sin: f64,
+    /// `cos x`.
+    pub cos: f64,
+}
+
+impl Angle {
+    /// `x` with [`sin_cos`] of it.
+    #[inline(always)]
+    pub fn new(x: f64) -> Self {
+        let (sin, cos) = sin_cos(x);
+        Angle { x, sin, cos }
+    }
+
+    /// `(sin y, cos y)` for `y` near `x`: `x`'s rotated by `d = y - x` when
+    /// `|d| <= 2^-7`, [`sin_cos`] otherwise (and for NaN). The rotation adds
+    /// a correction of size `|d|` to `x`'s sine and cosine, so its error is
+    /// theirs plus a few ulps of `|d|`: within `2^-52` of the exact value,
+    /// and within one ulp of it except where `sin y` or `cos y` is much
+    /// smaller than `|d|` (the rounding of `y` itself moves the exact value
+    /// by up to `2^-53 |y|` anyway).
+    #[inline(always)]
+    pub fn sin_cos_at(&self, y: f64) -> (f64, f64) {
+        let d = y - self.x;
+        if !(d.abs() <= NEAR) {
+            return exact(y);
+        }
+        let z = d * d;
+        // sin d = d - d^3/6 + d^5/120 and cos d - 1 = -d^2/2 + d^4/24 - d^6/720,
+        // both to within 2^-56 of their size for |d| <= 2^-7.
+        let sd = d - d * z * (1.0 / 6.0 - z * (1.0 / 120.0));
+        let cm1 = -z * (0.5 - z * (1.0 / 24.0 - z * (1.0 / 720.0)));
+        (
+            self.sin + (self.cos * sd + self.sin * cm1),
+            self.cos + (self.cos * cm1 - self.sin * sd),
+        )
+    }
+}
+
+/// [`sin_cos`] out of line, for the rare far step of [`Angle::sin_cos_at`].
+#[cold]
+#[inline(never)]
+fn exact(y: f64) -> (f64, f64) {
+    sin_cos(y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,5 +259,44 @@ mod tests {
             let (s, c) = sin_cos(x);
             assert!(s.is_nan() && c.is_nan(), "{x}");
         }
+    }
+
+    #[test]
+    fn a_rotation_agrees_with_a_fresh_evaluation() {
+        let mut seed = 11;
+        let (mut exact, mut total) = (0usize, 0usize);
+        for scale in [1e-6, 1.0, 4.0, 40.0, 1e4] {
+            for _ in 0..20_000 {
+                let x = scale * uniform(&mut seed);
+                let a = Angle::new(x);
+                for step in [1e-9, 1e-5, 1e-3, NEAR, 0.1] {
+                    let y = x + step * uniform(&mut seed);
+                    let (s, c) = a.sin_cos_at(y);
+                    let (es, ec) = y.sin_cos();
+                    for (got, want) in [(s, es), (c, ec)] {
+                        // In absolute terms, 2^-52; within one ulp wherever the
+                        // value is not much smaller than the step.
+                        assert!(
+                            (got - want).abs() <= f64::EPSILON,
+                            "x = {x:e}, y = {y:e}: {got:e} against {want:e}"
+                        );
+                        if want.abs() > 0.1 {
+                            let d = ulps(got, want);
+                            assert!(d <= 1.0, "x = {x:e}, y = {y:e}: {d} ulp");
+                            exact += (d == 0.0) as usize;
+                            total += 1;
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "Angle::sin_cos_at: {exact} of {total} results identical to the standard library's"
+        );
+        assert!(exact as f64 > 0.75 * total as f64, "{exact} of {total}");
+        let a = Angle::new(0.3);
+        assert_eq!(a.sin_cos_at(0.3), sin_cos(0.3));
+        let (s, c) = a.sin_cos_at(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 }

@@ -264,6 +264,50 @@ proptest! {
             prop_assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
         }
     }
+
+    #[test]
+    fn an_evaluation_near_an_anchor_is_a_fresh_one(seed in proptest::collection::vec(unit(), 6)) {
+        // What the sampled loop's stages compute (a rotation from the anchor)
+        // against the plant evaluated from scratch, steps up to 0.1 rad (past
+        // 2^-7 the rotation gives way to a fresh sin_cos).
+        let step = 0.1 * seed[5] * seed[5].abs().powi(3);
+        let arm = TwoLinkCircle::new(TwoLink { m1: 1.0, m2: 2.0, l1: 1.0, l2: 1.0, g: 9.8 }, 2f64.sqrt(), 1.0).unwrap();
+        let (p, v) = (Vector1::new(seed[0] * 20.0), Vector1::new(seed[1] * 3.0));
+        let near = arm.evaluate_near(&arm.anchor(&p), &(p.add_scalar(step)), &v).unwrap();
+        let fresh = arm.evaluate(&p.add_scalar(step), &v).unwrap();
+        prop_assert!(same_terms(&near, &fresh), "arm, step {step}: {:?} against {:?}", near.g, fresh.g);
+        let q = SVector::<f64, 3>::new(seed[2], seed[3], seed[4] * 1.4);
+        let (q2, nu) = (q + SVector::<f64, 3>::new(0.0, 0.0, step), SVector::<f64, 2>::new(seed[0], seed[1]));
+        let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
+        let near = trolley.evaluate_near(&trolley.anchor(&q), &q2, &nu).unwrap();
+        prop_assert!(same_terms(&near, &trolley.evaluate(&q2, &nu).unwrap()), "trolley, step {step}");
+        let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
+        let near = knife.evaluate_near(&knife.anchor(&q), &q2, &nu).unwrap();
+        prop_assert!(same_terms(&near, &knife.evaluate(&q2, &nu).unwrap()), "knife edge, step {step}");
+    }
+}
+
+/// Terms equal to a few ulps of their largest entries: what two evaluations
+/// whose sines and cosines differ by an ulp give.
+fn same_terms<const N: usize, const M: usize, const R: usize, const C: usize>(
+    a: &Terms<N, M, R, C>,
+    b: &Terms<N, M, R, C>,
+) -> bool {
+    let close = |x: &[f64], y: &[f64]| {
+        let scale = x.iter().chain(y).fold(1.0f64, |m, v| m.max(v.abs()));
+        x.iter()
+            .zip(y)
+            .all(|(u, v)| (u - v).abs() <= 8.0 * f64::EPSILON * scale)
+    };
+    a.q == b.q
+        && close(a.qdot.as_slice(), b.qdot.as_slice())
+        && close(a.d.as_slice(), b.d.as_slice())
+        && close(a.c.as_slice(), b.c.as_slice())
+        && close(a.g.as_slice(), b.g.as_slice())
+        && close(a.b.as_slice(), b.b.as_slice())
+        && close(a.j.as_slice(), b.j.as_slice())
+        && close(a.w.as_slice(), b.w.as_slice())
+        && close(a.w_dot.as_slice(), b.w_dot.as_slice())
 }
 
 #[test]

@@ -36,8 +36,9 @@ def test_set_dotted_key(paper):
     assert parse_assignment("mode=sampled") == ("mode", "sampled")
 
 
-def test_divergence_keeps_what_was_recorded(paper):
-    cfg = paper.replace(duration=5.0, max_state=1.5, record_every=1)
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+def test_divergence_keeps_what_was_recorded(paper, mode):
+    cfg = paper.replace(duration=5.0, max_state=1.5, record_every=1, mode=mode)
     with pytest.raises(mf.DivergenceError) as info:
         mf.simulate(cfg)
     err = info.value
@@ -45,7 +46,10 @@ def test_divergence_keeps_what_was_recorded(paper):
     assert f"t = {err.t} s" in str(err)
     partial = err.partial
     assert isinstance(partial, mf.Result) and len(partial) > 10
-    assert partial.t[-1] < err.t
+    # The step from t_k failed at t_k+1 = err.t: its row (t_k) is not kept,
+    # those before it are.
+    step = cfg.control_period if mode == "sampled" else cfg.dt
+    assert len(partial) == round(err.t / step) - 1
     # the rows kept are exactly those of the same run without the bound
     full = mf.simulate(cfg.replace(max_state=1e6))
     k = len(partial)

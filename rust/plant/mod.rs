@@ -70,6 +70,30 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     /// The constraint kind.
     const KIND: ConstraintKind;
 
+    /// What evaluations near one position can share, such as the sines and
+    /// cosines of its angles; `()` for a plant that shares nothing.
+    type Anchor: Copy + std::fmt::Debug + Send + Sync;
+
+    /// The anchor at `pos`. The sampled loop makes one at the start of each
+    /// substep, for the substep's later stages; the instants a controller
+    /// reads are evaluated afresh.
+    fn anchor(&self, pos: &SVector<f64, P>) -> Self::Anchor;
+
+    /// [`Plant::evaluate`] at a position near the one `anchor` was made at
+    /// (one integrator step away), which may start from the anchor: a
+    /// rotation by the step in place of a fresh `sin_cos`, within an ulp or
+    /// so of `evaluate`. The default is `evaluate`.
+    #[inline]
+    fn evaluate_near(
+        &self,
+        anchor: &Self::Anchor,
+        pos: &SVector<f64, P>,
+        nu: &SVector<f64, R>,
+    ) -> Result<Terms<N, M, R, C>> {
+        let _ = anchor;
+        self.evaluate(pos, nu)
+    }
+
     /// All model terms at position `pos` and reduced velocity `nu`.
     ///
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction

@@ -306,6 +306,10 @@ fn wrap(x: f64) -> f64 {
 impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
+    type Anchor = ();
+
+    fn anchor(&self, _: &SVector<f64, R>) {}
+
     fn evaluate(&self, q1: &SVector<f64, R>, nu: &SVector<f64, R>) -> Result<Terms<N, N, R, 1>> {
         let q = self.complete(q1)?;
         // one pass over the chain serves J, J', D, C and G

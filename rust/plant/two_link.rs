@@ -3,6 +3,7 @@
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::error::{Error, Result};
+use crate::sincos::Angle;
 use nalgebra::{Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
 /// A two-link planar arm moving in a vertical plane, joint angles `q1`
@@ -138,26 +139,52 @@ impl TwoLinkCircle {
     }
 }
 
-impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
-    const KIND: ConstraintKind = ConstraintKind::Holonomic;
-
+impl TwoLinkCircle {
+    /// The terms at `q1 = pos`, `q1' = nu`, from `(sin q1, cos q1)`.
     #[inline(always)]
-    fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
+    fn terms(&self, sc1: (f64, f64), pos: &Vector1<f64>, nu: &Vector1<f64>) -> Terms<2, 2, 1, 1> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
-        Ok(Terms {
+        Terms {
             q,
             qdot,
             d: self.d,
             c: self.arm.coriolis(self.sc2.0, &qdot),
-            g: self.arm.gravity(crate::sincos::sin_cos(pos[0]), self.sc2),
+            g: self.arm.gravity(sc1, self.sc2),
             b: Matrix2::identity(),
             j: self.j,
             w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
             w_dot: SMatrix::<f64, 2, 1>::zeros(),
             y: *pos,
             nu: *nu,
-        })
+        }
+    }
+}
+
+impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    /// `q1` with its sine and cosine.
+    type Anchor = Angle;
+
+    #[inline(always)]
+    fn anchor(&self, pos: &Vector1<f64>) -> Angle {
+        Angle::new(pos[0])
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
+        Ok(self.terms(crate::sincos::sin_cos(pos[0]), pos, nu))
+    }
+
+    #[inline(always)]
+    fn evaluate_near(
+        &self,
+        anchor: &Angle,
+        pos: &Vector1<f64>,
+        nu: &Vector1<f64>,
+    ) -> Result<Terms<2, 2, 1, 1>> {
+        Ok(self.terms(anchor.sin_cos_at(pos[0]), pos, nu))
     }
 
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)

@@ -9,6 +9,7 @@
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::error::{Error, Result};
+use crate::sincos::Angle;
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
@@ -43,8 +44,8 @@ pub struct KnifeEdge {
     pub inertia: f64,
 }
 
-fn heading(theta: f64, t_name: &'static str) -> Result<(f64, f64)> {
-    let (s, c) = crate::sincos::sin_cos(theta);
+/// `(sin, cos)` of the heading, checked against the singular `cos = 0`.
+fn heading((s, c): (f64, f64), t_name: &'static str) -> Result<(f64, f64)> {
     if c.abs() < HEADING_TOL {
         return Err(Error::Singular {
             matrix: t_name,
@@ -110,35 +111,65 @@ impl PlanarVehicle for KnifeEdge {
     }
 }
 
+/// The terms of vehicle `v` at `q`, `nu`, from `(sin, cos)` of the heading.
+#[inline(always)]
+fn vehicle_terms<V: PlanarVehicle>(
+    v: &V,
+    sc: (f64, f64),
+    q: &Vector3<f64>,
+    nu: &Vector2<f64>,
+) -> Result<Terms<3, 2, 2, 1>> {
+    let (s, c) = heading(sc, V::SINGULAR)?;
+    // H: the tracked coordinate moves with z'_1, the other with
+    // SIGN tan(heading) z'_1, the heading with z'_2.
+    let other = 1 - V::TRACKED;
+    let mut w = Matrix3x2::zeros();
+    w[(V::TRACKED, 0)] = 1.0;
+    w[(other, 0)] = V::SIGN * s / c;
+    w[(2, 1)] = 1.0;
+    // d/dt tan(heading) = heading' / cos^2(heading)
+    let mut w_dot = Matrix3x2::zeros();
+    w_dot[(other, 0)] = V::SIGN * nu[1] / (c * c);
+    let (m, i) = v.mass();
+    Ok(Terms {
+        q: *q,
+        qdot: w * nu,
+        d: Matrix3::from_diagonal(&Vector3::new(m, m, i)),
+        c: Matrix3::zeros(),
+        g: Vector3::zeros(),
+        b: v.input(s, c),
+        j: V::constraint(s, c),
+        w,
+        w_dot,
+        y: Vector2::new(q[V::TRACKED], q[2]),
+        nu: *nu,
+    })
+}
+
 impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
+    /// The heading with its sine and cosine.
+    type Anchor = Angle;
+
+    #[inline(always)]
+    fn anchor(&self, q: &Vector3<f64>) -> Angle {
+        Angle::new(q[2])
+    }
+
+    #[inline]
     fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
-        let (s, c) = heading(q[2], V::SINGULAR)?;
-        // H: the tracked coordinate moves with z'_1, the other with
-        // SIGN tan(heading) z'_1, the heading with z'_2.
-        let other = 1 - V::TRACKED;
-        let mut w = Matrix3x2::zeros();
-        w[(V::TRACKED, 0)] = 1.0;
-        w[(other, 0)] = V::SIGN * s / c;
-        w[(2, 1)] = 1.0;
-        // d/dt tan(heading) = heading' / cos^2(heading)
-        let mut w_dot = Matrix3x2::zeros();
-        w_dot[(other, 0)] = V::SIGN * nu[1] / (c * c);
-        let (m, i) = self.mass();
-        Ok(Terms {
-            q: *q,
-            qdot: w * nu,
-            d: Matrix3::from_diagonal(&Vector3::new(m, m, i)),
-            c: Matrix3::zeros(),
-            g: Vector3::zeros(),
-            b: self.input(s, c),
-            j: V::constraint(s, c),
-            w,
-            w_dot,
-            y: Vector2::new(q[V::TRACKED], q[2]),
-            nu: *nu,
-        })
+        vehicle_terms(self, crate::sincos::sin_cos(q[2]), q, nu)
+    }
+
+    #[inline]
+    fn evaluate_near(
+        &self,
+        anchor: &Angle,
+        q: &Vector3<f64>,
+        nu: &Vector2<f64>,
+    ) -> Result<Terms<3, 2, 2, 1>> {
+        vehicle_terms(self, anchor.sin_cos_at(q[2]), q, nu)
     }
 
     fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {

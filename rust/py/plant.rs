@@ -266,6 +266,10 @@ impl<
         ConstraintKind::Nonholonomic
     };
 
+    type Anchor = ();
+
+    fn anchor(&self, _: &SVector<f64, P>) {}
+
     fn evaluate(&self, pos: &SVector<f64, P>, nu: &SVector<f64, R>) -> Result<Terms<N, M, R, C>> {
         let (q, w, y) = if HOLO {
             let q1 = SVector::<f64, R>::from_fn(|i, _| pos[i]);
