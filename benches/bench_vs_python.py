@@ -29,14 +29,23 @@ import reference_loops as ref  # noqa: E402
 TOLERANCE = 1e-8  # max |difference| of q and tau allowed between any two implementations
 
 
-def median_seconds(run: Callable[[], object], repeat: int) -> float:
-    run()  # warm up: caches, allocator, and numba's compilation when not done yet
-    times = []
+def interleaved_seconds(
+    runs: dict[str, Callable[[], object]], repeat: int
+) -> dict[str, list[float]]:
+    """Seconds of each run in each of ``repeat`` rounds, each round running every one once.
+
+    Interleaved so that a change in what else the shared machine is doing falls on all
+    of them alike, and each round's ratios compare runs made moments apart.
+    """
+    for run in runs.values():
+        run()  # warm up: caches, allocator, and numba's compilation when not done yet
+    times: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run()
+            times[name].append(time.perf_counter() - start)
+    return times
 
 
 def motionforce_loop(duration: float):
@@ -108,21 +117,28 @@ def main() -> None:
 
     print(
         f"\nsampled 10 kHz, RK4, dt = {ref.PERIOD:g} s, every instant recorded; "
-        f"median of {args.repeat} runs"
+        f"median of {args.repeat} interleaved rounds"
     )
+    times = interleaved_seconds({name: run for name, (_, run) in loops.items()}, args.repeat)
     per_step = {}
-    for name, (duration, run) in loops.items():
+    for name, (duration, _) in loops.items():
         steps = ref.steps_for(duration)
-        seconds = median_seconds(run, args.repeat)
-        per_step[name] = seconds / steps
+        per_step[name] = [sec / steps for sec in times[name]]
+        seconds = statistics.median(times[name])
         print(
             f"{name:>11s}: {seconds * 1e3:10.2f} ms per {duration:g} s run ({steps} steps), "
-            f"{per_step[name] * 1e9:9.1f} ns per step"
+            f"{seconds / steps * 1e9:9.1f} ns per step"
         )
     for name in per_step:
         if name != "motionforce":
-            ratio = per_step[name] / per_step["motionforce"]
-            print(f"{name}/motionforce per step: {ratio:.2f}x")
+            # The ratio within each round, then the median and range over the rounds.
+            ratios = sorted(
+                a / b for a, b in zip(per_step[name], per_step["motionforce"], strict=True)
+            )
+            print(
+                f"{name}/motionforce per step: {statistics.median(ratios):.2f}x "
+                f"(rounds {ratios[0]:.2f}x to {ratios[-1]:.2f}x)"
+            )
 
 
 if __name__ == "__main__":

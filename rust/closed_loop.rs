@@ -151,6 +151,29 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
     }
 }
 
+/// Where a step hands the sample of the instant it starts from: a record
+/// appends it, an `Option` holds it. A trait rather than a closure so that
+/// the push is inlined into the loop (closures cannot be marked so).
+trait Keep<S> {
+    fn keep(self, s: &S);
+}
+
+impl<const N: usize, const M: usize, const R: usize, const C: usize> Keep<Sample<N, M, R, C>>
+    for &mut Record
+{
+    #[inline(always)]
+    fn keep(self, s: &Sample<N, M, R, C>) {
+        s.push_to(self);
+    }
+}
+
+impl<S: Copy> Keep<S> for &mut Option<S> {
+    #[inline(always)]
+    fn keep(self, s: &S) {
+        *self = Some(*s);
+    }
+}
+
 /// What the continuous right-hand side computes at one state besides the
 /// rate: enough to build the [`Sample`] of a recorded instant.
 #[derive(Clone, Copy, Debug)]
@@ -532,7 +555,7 @@ where
     fn decide(
         &self,
         want: bool,
-        keep: impl FnOnce(&Sample<N, M, R, C>),
+        keep: impl Keep<Sample<N, M, R, C>>,
     ) -> Result<(Decision<M, C>, Rate<PlantState<P, R>, ()>)> {
         let lp = &self.closed_loop;
         let t = self.time();
@@ -561,7 +584,7 @@ where
         check_finite(t, &applied)?;
         let first = lp.plant_rate(terms, &self.x.nu, &nu_dot);
         if want {
-            keep(&lp.sample(t, terms, &self.x, applied, r, &mo)?);
+            keep.keep(&lp.sample(t, terms, &self.x, applied, r, &mo)?);
         }
         Ok((dec, first))
     }
@@ -576,7 +599,7 @@ where
             }
             Mode::Sampled { .. } => {
                 let mut out = None;
-                self.decide(true, |s| out = Some(*s))?;
+                self.decide(true, &mut out)?;
                 Ok(out.expect("asked for the sample"))
             }
         }
@@ -586,7 +609,7 @@ where
     /// held at the start of the step. On error the state is left unchanged.
     pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
         let mut out = None;
-        self.step_inner(true, |s| out = Some(*s))?;
+        self.step_inner(true, &mut out)?;
         Ok(out.expect("asked for the sample"))
     }
 
@@ -596,7 +619,7 @@ where
     /// Inlined so that the large values of a step stay in registers rather
     /// than being moved around.
     #[inline(always)]
-    fn step_inner(&mut self, want: bool, keep: impl FnOnce(&Sample<N, M, R, C>)) -> Result<()> {
+    fn step_inner(&mut self, want: bool, keep: impl Keep<Sample<N, M, R, C>>) -> Result<()> {
         let lp = &self.closed_loop;
         let t = self.time();
         let t_next = (self.k + 1) as f64 * lp.step_len();
@@ -607,7 +630,7 @@ where
                     .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
                 check_state(&x, lp.max_state, t_next)?;
                 if want {
-                    keep(&lp.stage_sample(t, &self.x, &stage)?);
+                    keep.keep(&lp.stage_sample(t, &self.x, &stage)?);
                 } else {
                     check_finite(t, &stage.applied)?;
                 }
@@ -670,7 +693,7 @@ where
         let every = record_every.max(1);
         for _ in 0..steps {
             let rows = rec.len();
-            if let Err(e) = self.step_inner(self.k % every == 0, |s| s.push_to(rec)) {
+            if let Err(e) = self.step_inner(self.k % every == 0, &mut *rec) {
                 rec.truncate(rows);
                 return Err(e);
             }
