@@ -50,7 +50,7 @@ pub struct Reference<const R: usize, const C: usize> {
 
 impl<const R: usize, const C: usize> Reference<R, C> {
     /// The reference at time `t` (s).
-    #[inline]
+    #[inline(always)]
     pub fn at(&self, t: f64) -> RefSample<R, C> {
         let (y, ydot, yddot) = match &self.trajectory {
             Trajectory::Sinusoid {

@@ -202,7 +202,7 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
 
     /// The sampled controller at one instant: torque and state rates from the
     /// plant terms, the reference and the measured force `lambda`.
-    #[inline]
+    #[inline(always)]
     pub fn decide<const M: usize>(
         &self,
         kind: ConstraintKind,
