@@ -15,7 +15,7 @@
 use crate::controller::{actuate, Controller, ControllerState, Decision, Motion};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
-use crate::integrator::{Integrator, OdeState, Rate};
+use crate::integrator::{Integrator, OdeState, Rate, RightHandSide};
 use crate::plant::{ConstraintKind, Plant, Terms};
 use crate::recorder::{Record, Row, Signal, Signals};
 use crate::reference::{RefSample, Reference};
@@ -446,6 +446,29 @@ where
     }
 }
 
+/// The right-hand side of a sampled-mode substep: the plant under the held
+/// torque, its later stages evaluated near the substep's start (a rotation
+/// from the anchor made there).
+struct Held<'a, Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    anchor: Pl::Anchor,
+    tau: SVector<f64, M>,
+}
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    RightHandSide<PlantState<P, R>, ()> for &mut Held<'_, Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    #[inline(always)]
+    fn rate(&mut self, t: f64, x: &PlantState<P, R>) -> Result<Rate<PlantState<P, R>, ()>> {
+        self.lp.held_rate(&self.anchor, t, x, &self.tau)
+    }
+}
+
 /// The torque applied at an instant and what it produces there.
 #[derive(Clone, Copy, Debug)]
 struct Applied<const M: usize, const R: usize, const C: usize> {
@@ -625,9 +648,11 @@ where
         let t_next = (self.k + 1) as f64 * lp.step_len();
         match lp.mode {
             Mode::Continuous => {
-                let (x, stage) = lp
-                    .integrator
-                    .step(t, lp.dt, &self.x, |tt, xx| lp.continuous_rate(tt, xx))?;
+                let (x, stage) =
+                    lp.integrator
+                        .step(t, lp.dt, &self.x, |tt, xx: &LoopState<P, R, C>| {
+                            lp.continuous_rate(tt, xx)
+                        })?;
                 check_state(&x, lp.max_state, t_next)?;
                 if want {
                     keep.keep(&lp.stage_sample(t, &self.x, &stage)?);
@@ -639,29 +664,26 @@ where
                 Ok(())
             }
             Mode::Sampled { substeps } => {
-                // A substep's later stages are evaluated near its start, by a
-                // rotation from there (the first anchor is made here, ahead
-                // of the decision, which does not need it).
-                let mut anchor = lp.plant.anchor(&self.x.pos);
                 let (dec, first) = self.decide(want, keep)?;
                 let base = self.k * substeps as u64;
                 let start = PlantState {
                     pos: self.x.pos,
                     nu: self.x.nu,
                 };
+                let mut held = Held {
+                    lp,
+                    anchor: lp.plant.anchor(&self.x.pos),
+                    tau: dec.tau,
+                };
                 let mut p = lp
                     .integrator
-                    .step_from(t, lp.dt, &start, first, |tt, xx| {
-                        lp.held_rate(&anchor, tt, xx, &dec.tau)
-                    })?
+                    .step_from(t, lp.dt, &start, first, &mut held)?
                     .0;
                 for j in 1..substeps as u64 {
-                    anchor = lp.plant.anchor(&p.pos);
+                    held.anchor = lp.plant.anchor(&p.pos);
                     p = lp
                         .integrator
-                        .step((base + j) as f64 * lp.dt, lp.dt, &p, |tt, xx| {
-                            lp.held_rate(&anchor, tt, xx, &dec.tau)
-                        })?
+                        .step((base + j) as f64 * lp.dt, lp.dt, &p, &mut held)?
                         .0;
                 }
                 let x = LoopState {

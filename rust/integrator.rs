@@ -34,6 +34,22 @@ pub struct Rate<S, O> {
     pub out: O,
 }
 
+/// A right-hand side `f(t, x)`: any closure of that shape, or a type whose
+/// `rate` is marked `#[inline(always)]`, so that its three later RK4 stages
+/// are inlined into the step (a closure cannot be marked so, and LLVM keeps a
+/// large one out of line, its rates passed through memory).
+pub trait RightHandSide<S, O> {
+    /// The rate at `(t, x)`.
+    fn rate(&mut self, t: f64, x: &S) -> Result<Rate<S, O>>;
+}
+
+impl<S, O, F: FnMut(f64, &S) -> Result<Rate<S, O>>> RightHandSide<S, O> for F {
+    #[inline]
+    fn rate(&mut self, t: f64, x: &S) -> Result<Rate<S, O>> {
+        self(t, x)
+    }
+}
+
 impl Integrator {
     /// Number of right-hand-side evaluations per step.
     pub fn stages(self) -> usize {
@@ -48,9 +64,9 @@ impl Integrator {
     #[inline]
     pub fn step<S: OdeState, O, F>(self, t: f64, h: f64, x: &S, mut f: F) -> Result<(S, O)>
     where
-        F: FnMut(f64, &S) -> Result<Rate<S, O>>,
+        F: RightHandSide<S, O>,
     {
-        let k1 = f(t, x)?;
+        let k1 = f.rate(t, x)?;
         self.step_from(t, h, x, k1, f)
     }
 
@@ -65,7 +81,7 @@ impl Integrator {
         mut f: F,
     ) -> Result<(S, O)>
     where
-        F: FnMut(f64, &S) -> Result<Rate<S, O2>>,
+        F: RightHandSide<S, O2>,
     {
         match self {
             Integrator::Euler => Ok((x.add_scaled(h, &k1.dx), k1.out)),
@@ -74,9 +90,9 @@ impl Integrator {
             }
             Integrator::Rk4 => {
                 let half = 0.5 * h;
-                let k2 = f(t + half, &x.add_scaled(half, &k1.dx))?;
-                let k3 = f(t + half, &x.add_scaled(half, &k2.dx))?;
-                let k4 = f(t + h, &x.add_scaled(h, &k3.dx))?;
+                let k2 = f.rate(t + half, &x.add_scaled(half, &k1.dx))?;
+                let k3 = f.rate(t + half, &x.add_scaled(half, &k2.dx))?;
+                let k4 = f.rate(t + h, &x.add_scaled(h, &k3.dx))?;
                 let sixth = h / 6.0;
                 let next = x
                     .add_scaled(sixth, &k1.dx)
@@ -108,7 +124,7 @@ mod tests {
         let mut x = Osc([1.0, 0.0]);
         for k in 0..n {
             let (nx, ()) = method
-                .step(k as f64 * h, h, &x, |_, s| {
+                .step(k as f64 * h, h, &x, |_, s: &Osc| {
                     Ok(Rate {
                         dx: Osc([s.0[1], -s.0[0]]),
                         kick: Osc([-s.0[0], 0.0]),
