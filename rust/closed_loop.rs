@@ -485,7 +485,10 @@ struct Applied<const M: usize, const R: usize, const C: usize> {
 /// force the sensor reads at `t_k` and the controller's decision there use
 /// the same evaluation, and so does the first stage of the first substep.
 #[derive(Clone, Debug)]
-pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> {
+pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
     /// The loop.
     pub closed_loop: ClosedLoop<Pl, N, M, R, C, P>,
     x0: LoopState<P, R, C>,
@@ -497,6 +500,9 @@ pub struct Run<Pl, const N: usize, const M: usize, const R: usize, const C: usiz
     lam_meas: SVector<f64, C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
     tau_held: SVector<f64, M>,
+    /// Sampled mode: the plant's anchor at `x`, made with `terms` (from the
+    /// same sines and cosines), for the stages of the next step.
+    anchor: Pl::Anchor,
 }
 
 impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
@@ -507,6 +513,7 @@ where
     /// Starts a run at `x0`, time 0.
     pub fn new(closed_loop: ClosedLoop<Pl, N, M, R, C, P>, x0: LoopState<P, R, C>) -> Result<Self> {
         closed_loop.check_sizes()?;
+        let anchor = closed_loop.plant.anchor(&x0.pos);
         let mut run = Run {
             closed_loop,
             x0,
@@ -515,10 +522,14 @@ where
             terms: None,
             lam_meas: SVector::zeros(),
             tau_held: SVector::zeros(),
+            anchor,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
-            let terms = lp.plant.evaluate(&x0.pos, &x0.nu).map_err(|e| e.at(0.0))?;
+            let terms = lp
+                .plant
+                .evaluate_at_anchor(&anchor, &x0.pos, &x0.nu)
+                .map_err(|e| e.at(0.0))?;
             run.lam_meas = lp.sense(0.0, &terms, &run.tau_held)?;
             run.terms = Some(terms);
         }
@@ -672,7 +683,7 @@ where
                 };
                 let mut held = Held {
                     lp,
-                    anchor: lp.plant.anchor(&self.x.pos),
+                    anchor: self.anchor,
                     tau: dec.tau,
                 };
                 let mut p = lp
@@ -695,9 +706,15 @@ where
                 // Everything of the next instant is computed before any of it is
                 // kept, so that on error the run stays at the last good step.
                 // The next decision reads a fresh evaluation, what a
-                // controller given the measured state computes.
-                let terms = lp.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t_next))?;
+                // controller given the measured state computes; its anchor
+                // serves the next step's stages.
+                let next = lp.plant.anchor(&x.pos);
+                let terms = lp
+                    .plant
+                    .evaluate_at_anchor(&next, &x.pos, &x.nu)
+                    .map_err(|e| e.at(t_next))?;
                 let lam = lp.sense(t_next, &terms, &dec.tau)?;
+                self.anchor = next;
                 self.x = x;
                 self.tau_held = dec.tau;
                 self.terms = Some(terms);

@@ -110,7 +110,10 @@ pub trait DynController: Send + Sync {
     fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
 }
 
-struct Sim<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> {
+struct Sim<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
     run: Run<Pl, N, M, R, C, P>,
     steps: u64,
     record_every: u64,

@@ -74,10 +74,24 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     /// cosines of its angles; `()` for a plant that shares nothing.
     type Anchor: Copy + std::fmt::Debug + Send + Sync;
 
-    /// The anchor at `pos`. The sampled loop makes one at the start of each
-    /// substep, for the substep's later stages; the instants a controller
-    /// reads are evaluated afresh.
+    /// The anchor at `pos`. The sampled loop makes one at each instant it
+    /// evaluates afresh (the instants a controller reads, and the start of
+    /// each later substep), for the stages of the substep that starts there.
     fn anchor(&self, pos: &SVector<f64, P>) -> Self::Anchor;
+
+    /// [`Plant::evaluate`] at the very position `anchor` was made at, from
+    /// what it holds: the same terms, bit for bit, without computing its
+    /// sines and cosines again. The default is `evaluate`.
+    #[inline]
+    fn evaluate_at_anchor(
+        &self,
+        anchor: &Self::Anchor,
+        pos: &SVector<f64, P>,
+        nu: &SVector<f64, R>,
+    ) -> Result<Terms<N, M, R, C>> {
+        let _ = anchor;
+        self.evaluate(pos, nu)
+    }
 
     /// [`Plant::evaluate`] at a position near the one `anchor` was made at
     /// (one integrator step away), which may start from the anchor: a

@@ -187,6 +187,16 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         Ok(self.terms(anchor.sin_cos_at(pos[0]), pos, nu))
     }
 
+    #[inline(always)]
+    fn evaluate_at_anchor(
+        &self,
+        anchor: &Angle,
+        pos: &Vector1<f64>,
+        nu: &Vector1<f64>,
+    ) -> Result<Terms<2, 2, 1, 1>> {
+        Ok(self.terms((anchor.sin, anchor.cos), pos, nu))
+    }
+
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
     /// gives `q1''` alone and the second then `lambda`; `terms` must come
     /// from this plant (its `D` and `J` are the constants kept here).

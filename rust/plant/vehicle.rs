@@ -172,6 +172,16 @@ impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
         vehicle_terms(self, anchor.sin_cos_at(q[2]), q, nu)
     }
 
+    #[inline]
+    fn evaluate_at_anchor(
+        &self,
+        anchor: &Angle,
+        q: &Vector3<f64>,
+        nu: &Vector2<f64>,
+    ) -> Result<Terms<3, 2, 2, 1>> {
+        vehicle_terms(self, (anchor.sin, anchor.cos), q, nu)
+    }
+
     fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {
         terms.w * nu
     }
