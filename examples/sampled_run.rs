@@ -5,12 +5,13 @@
 //!
 //! ```text
 //! cargo build --release --example sampled_run
-//! target/release/examples/sampled_run [--record SIGNALS] [--repeat N]
+//! target/release/examples/sampled_run [--record SIGNALS] [--repeat N] [--mode continuous]
 //! valgrind --tool=callgrind target/release/examples/sampled_run --repeat 1
 //! ```
 //!
 //! Without `--record` only the last instant is recorded; `--record q,tau,lam`
 //! records those signals at every instant (`--record all`: all of them).
+//! `--mode continuous` runs the continuous loop instead (RK4, `dt = 1e-4`).
 
 use motionforce::config::{Config, ModeKind};
 use motionforce::recorder::SIGNAL_NAMES;
@@ -41,6 +42,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
             }
             "--repeat" => repeat = value.parse()?,
+            "--mode" => {
+                cfg.mode = match value.as_str() {
+                    "sampled" => ModeKind::Sampled,
+                    "continuous" => ModeKind::Continuous,
+                    _ => return Err(format!("--mode {value}: sampled or continuous").into()),
+                }
+            }
             _ => return Err(format!("unknown argument {arg}").into()),
         }
     }
