@@ -137,9 +137,7 @@ impl TwoLinkCircle {
         };
         l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2 - self.r * self.r
     }
-}
 
-impl TwoLinkCircle {
     /// The terms at `q1 = pos`, `q1' = nu`, from `(sin q1, cos q1)`.
     #[inline(always)]
     fn terms(&self, sc1: (f64, f64), pos: &Vector1<f64>, nu: &Vector1<f64>) -> Terms<2, 2, 1, 1> {
