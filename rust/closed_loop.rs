@@ -337,7 +337,19 @@ where
         x: &LoopState<P, R, C>,
     ) -> Result<Rate<LoopState<P, R, C>, Stage<N, M, R, C>>> {
         let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
-        let r = self.reference.at(t);
+        self.continuous_rate_at(t, x, terms, self.reference.at(t))
+    }
+
+    /// [`ClosedLoop::continuous_rate`] from the plant terms at `x` and the
+    /// reference at `t`.
+    #[inline(always)]
+    fn continuous_rate_at(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+        terms: Terms<N, M, R, C>,
+        r: RefSample<R, C>,
+    ) -> Result<Rate<LoopState<P, R, C>, Stage<N, M, R, C>>> {
         let d = self.disturbance.at(t);
         let mo = self.controller.motion(t, &terms, &x.ctrl, &r)?;
         let (tau, nu_dot, lam) = match Pl::KIND {
@@ -466,6 +478,54 @@ where
     #[inline(always)]
     fn rate(&mut self, t: f64, x: &PlantState<P, R>) -> Result<Rate<PlantState<P, R>, ()>> {
         self.lp.held_rate(&self.anchor, t, x, &self.tau)
+    }
+}
+
+/// The later stages of a continuous-mode step: the plant evaluated near the
+/// step's start (a rotation from the anchor made there), and the reference
+/// at `t + h/2` computed once for the two RK4 stages there.
+struct ContinuousNear<
+    'a,
+    Pl,
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+> where
+    Pl: Plant<N, M, R, C, P>,
+{
+    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    anchor: Pl::Anchor,
+    reference: Option<(f64, RefSample<R, C>)>,
+}
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    RightHandSide<LoopState<P, R, C>, Stage<N, M, R, C>>
+    for &mut ContinuousNear<'_, Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    #[inline(always)]
+    fn rate(
+        &mut self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+    ) -> Result<Rate<LoopState<P, R, C>, Stage<N, M, R, C>>> {
+        let terms = self
+            .lp
+            .plant
+            .evaluate_near(&self.anchor, &x.pos, &x.nu)
+            .map_err(|e| e.at(t))?;
+        let r = match self.reference {
+            Some((at, r)) if at == t => r,
+            _ => {
+                let r = self.lp.reference.at(t);
+                self.reference = Some((t, r));
+                r
+            }
+        };
+        self.lp.continuous_rate_at(t, x, terms, r)
     }
 }
 
@@ -659,11 +719,20 @@ where
         let t_next = (self.k + 1) as f64 * lp.step_len();
         match lp.mode {
             Mode::Continuous => {
-                let (x, stage) =
-                    lp.integrator
-                        .step(t, lp.dt, &self.x, |tt, xx: &LoopState<P, R, C>| {
-                            lp.continuous_rate(tt, xx)
-                        })?;
+                // The first stage is the instant itself, evaluated afresh;
+                // the later ones near it, from its anchor.
+                let anchor = lp.plant.anchor(&self.x.pos);
+                let terms = lp
+                    .plant
+                    .evaluate_at_anchor(&anchor, &self.x.pos, &self.x.nu)
+                    .map_err(|e| e.at(t))?;
+                let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
+                let mut near = ContinuousNear {
+                    lp,
+                    anchor,
+                    reference: None,
+                };
+                let (x, stage) = lp.integrator.step_from(t, lp.dt, &self.x, k1, &mut near)?;
                 check_state(&x, lp.max_state, t_next)?;
                 if want {
                     keep.keep(&lp.stage_sample(t, &self.x, &stage)?);
