@@ -40,12 +40,16 @@ pub struct NLinkArm<const N: usize, const R: usize> {
     pub lengths: [f64; N],
     /// Gravitational acceleration (m/s^2), along -y.
     pub g: f64,
-    /// The constraint curve.
-    pub curve: Curve,
+    /// The constraint curve; set by [`NLinkArm::new`], which derives the
+    /// line's normal from it ([`NLinkArm::curve`] reads it).
+    curve: Curve,
     /// Which of the two solutions of the completion (+1 or -1).
     pub branch: f64,
     /// The last joint is wrapped into `(reference - pi, reference + pi]`.
     pub reference: f64,
+    /// A line's unit normal `(cos angle, sin angle)`, computed once (zero for
+    /// a circle).
+    normal: Vector2<f64>,
 }
 
 /// `[i][k]`: a vector per point mass `i` and joint `k`.
@@ -72,11 +76,19 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
                 format!("NLinkArm<{N}, {R}> needs R = N - 1"),
             ));
         }
+        let normal = match curve {
+            Curve::Line { normal_angle, .. } => {
+                let (s, c) = normal_angle.sin_cos();
+                Vector2::new(c, s)
+            }
+            Curve::Circle { .. } => Vector2::zeros(),
+        };
         let mut arm = NLinkArm {
             masses,
             lengths,
             g,
             curve,
+            normal,
             branch: 1.0,
             reference: q0.get(N - 1).copied().unwrap_or(0.0),
         };
@@ -88,6 +100,11 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
             arm.branch = if wrap(phi_n - base) >= 0.0 { 1.0 } else { -1.0 };
         }
         Ok(arm)
+    }
+
+    /// The constraint curve.
+    pub fn curve(&self) -> Curve {
+        self.curve
     }
 
     /// Absolute angle of link n-1 and the end point of link n-1.
@@ -110,10 +127,7 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
             Curve::Line {
                 normal_angle,
                 offset,
-            } => {
-                let a = Vector2::new(normal_angle.cos(), normal_angle.sin());
-                (normal_angle, (offset - a.dot(p)) / ln)
-            }
+            } => (normal_angle, (offset - self.normal.dot(p)) / ln),
             Curve::Circle { center, radius } => {
                 let w = p - Vector2::new(center[0], center[1]);
                 let nw = w.norm();
@@ -147,10 +161,7 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     pub fn h(&self, q: &SVector<f64, N>) -> f64 {
         let p = self.end_point(q);
         match self.curve {
-            Curve::Line {
-                normal_angle,
-                offset,
-            } => normal_angle.cos() * p[0] + normal_angle.sin() * p[1] - offset,
+            Curve::Line { offset, .. } => self.normal.dot(&p) - offset,
             Curve::Circle { center, radius } => {
                 (p - Vector2::new(center[0], center[1])).norm_squared() - radius * radius
             }
@@ -270,8 +281,8 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
         let (tn, un) = (&t[N - 1], &u[N - 1]);
         match self.curve {
-            Curve::Line { normal_angle, .. } => {
-                let a = Vector2::new(normal_angle.cos(), normal_angle.sin());
+            Curve::Line { .. } => {
+                let a = self.normal;
                 (
                     SMatrix::from_fn(|_, k| a.dot(&tn[k])),
                     SMatrix::from_fn(|_, k| a.dot(&un[k])),
