@@ -160,7 +160,7 @@ impl Angle {
     /// theirs plus a few ulps of `|d|`: within `2^-52` of the exact value,
     /// and within one ulp of it except where `sin y` or `cos y` is much
     /// smaller than `|d|` (the rounding of `y` itself moves the exact value
-    /// by up to `2^-53 |y|` anyway).
+    /// by up to `2^-53 |y|` anyway). At `y = x` it gives `x`'s own values.
     #[inline(always)]
     pub fn sin_cos_at(&self, y: f64) -> (f64, f64) {
         let d = y - self.x;
