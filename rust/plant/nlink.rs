@@ -109,14 +109,25 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
 
     /// Absolute angle of link n-1 and the end point of link n-1.
     fn partial_chain(&self, q1: &SVector<f64, R>) -> (f64, Vector2<f64>) {
+        let (phi, p, _) = self.partial_chain_with(q1);
+        (phi, p)
+    }
+
+    /// [`NLinkArm::partial_chain`], and the sines and cosines of links
+    /// 1..n-1 in a chain whose last entry is left for link n.
+    fn partial_chain_with(&self, q1: &SVector<f64, R>) -> (f64, Vector2<f64>, Chain<N>) {
+        let mut ch = Chain {
+            s: [0.0; N],
+            c: [0.0; N],
+        };
         let mut phi = 0.0;
         let mut p = Vector2::zeros();
         for j in 0..R {
             phi += q1[j];
-            let (s, c) = crate::sincos::sin_cos(phi);
-            p += Vector2::new(c, s) * self.lengths[j];
+            (ch.s[j], ch.c[j]) = crate::sincos::sin_cos(phi);
+            p += Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j];
         }
-        (phi, p)
+        (phi, p, ch)
     }
 
     /// For the end of link n-1 at `p`: `(base, kappa)` with the last link's
@@ -141,7 +152,14 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
 
     /// The completion `q = (q1, v(q1))`.
     pub fn complete(&self, q1: &SVector<f64, R>) -> Result<SVector<f64, N>> {
-        let (phi_prev, p_prev) = self.partial_chain(q1);
+        Ok(self.complete_with_chain(q1)?.0)
+    }
+
+    /// The completion and the chain's sines and cosines at it, those of the
+    /// first n-1 links kept from the completion itself (the same sums of
+    /// the same angles as [`NLinkArm::chain`] takes).
+    fn complete_with_chain(&self, q1: &SVector<f64, R>) -> Result<(SVector<f64, N>, Chain<N>)> {
+        let (phi_prev, p_prev, mut ch) = self.partial_chain_with(q1);
         let (base, kappa) = self.reach(&p_prev);
         if !(kappa.abs() < 1.0) {
             return Err(Error::Singular {
@@ -154,7 +172,8 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         if !qn.is_finite() {
             qn = f64::NAN;
         }
-        Ok(SVector::from_fn(|i, _| if i < R { q1[i] } else { qn }))
+        (ch.s[N - 1], ch.c[N - 1]) = crate::sincos::sin_cos(phi_prev + qn);
+        Ok((SVector::from_fn(|i, _| if i < R { q1[i] } else { qn }), ch))
     }
 
     /// `h(q)` (m for a line, m^2 for a circle).
@@ -322,9 +341,8 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
     fn anchor(&self, _: &SVector<f64, R>) {}
 
     fn evaluate(&self, q1: &SVector<f64, R>, nu: &SVector<f64, R>) -> Result<Terms<N, N, R, 1>> {
-        let q = self.complete(q1)?;
         // one pass over the chain serves J, J', D, C and G
-        let ch = self.chain(&q);
+        let (q, ch) = self.complete_with_chain(q1)?;
         let t = self.position_jacobians(&ch);
         let zero = [[Vector2::zeros(); N]; N];
         let (j, _) = self.constraint_terms(&ch, &t, &zero, &SVector::zeros());
