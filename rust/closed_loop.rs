@@ -394,22 +394,18 @@ where
         })
     }
 
-    /// The plant alone under a held torque `tau`: the right-hand side of a
-    /// sampled-mode substep, evaluated near the substep's `anchor`.
+    /// The plant alone under a held torque `tau`, at `terms` (whose reduced
+    /// velocity is `nu`): the right-hand side of a sampled-mode substep.
     #[inline(always)]
     fn held_rate(
         &self,
-        anchor: &Pl::Anchor,
+        terms: &Terms<N, M, R, C>,
         t: f64,
-        x: &PlantState<P, R>,
+        nu: &SVector<f64, R>,
         tau: &SVector<f64, M>,
     ) -> Result<Rate<PlantState<P, R>, ()>> {
-        let terms = self
-            .plant
-            .evaluate_near(anchor, &x.pos, &x.nu)
-            .map_err(|e| e.at(t))?;
-        let (nu_dot, _) = self.held_motion(&terms, tau, t)?;
-        Ok(self.plant_rate(&terms, &x.nu, &nu_dot))
+        let (nu_dot, _) = self.held_motion(terms, tau, t)?;
+        Ok(self.plant_rate(terms, nu, &nu_dot))
     }
 
     /// `(nu', lambda)` of the plant at `terms` under the held torque `tau`.
@@ -477,7 +473,30 @@ where
 {
     #[inline(always)]
     fn rate(&mut self, t: f64, x: &PlantState<P, R>) -> Result<Rate<PlantState<P, R>, ()>> {
-        self.lp.held_rate(&self.anchor, t, x, &self.tau)
+        let terms = self
+            .lp
+            .plant
+            .evaluate_near(&self.anchor, &x.pos, &x.nu)
+            .map_err(|e| e.at(t))?;
+        self.lp.held_rate(&terms, t, &x.nu, &self.tau)
+    }
+}
+
+impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+    Held<'_, Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+{
+    /// The first stage of a later substep, at its start `x`: the anchor of
+    /// the substep is made there, and the stage evaluated from it.
+    #[inline(always)]
+    fn start(&mut self, t: f64, x: &PlantState<P, R>) -> Result<Rate<PlantState<P, R>, ()>> {
+        let plant = &self.lp.plant;
+        self.anchor = plant.anchor(&x.pos);
+        let terms = plant
+            .evaluate_at_anchor(&self.anchor, &x.pos, &x.nu)
+            .map_err(|e| e.at(t))?;
+        self.lp.held_rate(&terms, t, &x.nu, &self.tau)
     }
 }
 
@@ -760,11 +779,9 @@ where
                     .step_from(t, lp.dt, &start, first, &mut held)?
                     .0;
                 for j in 1..substeps as u64 {
-                    held.anchor = lp.plant.anchor(&p.pos);
-                    p = lp
-                        .integrator
-                        .step((base + j) as f64 * lp.dt, lp.dt, &p, &mut held)?
-                        .0;
+                    let tj = (base + j) as f64 * lp.dt;
+                    let k1 = held.start(tj, &p)?;
+                    p = lp.integrator.step_from(tj, lp.dt, &p, k1, &mut held)?.0;
                 }
                 let x = LoopState {
                     pos: p.pos,
