@@ -54,8 +54,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut seconds = Vec::with_capacity(repeat);
     for _ in 0..repeat.max(1) {
-        let mut run = sim::build(&cfg)?;
+        // Built inside the timing: the record's columns are allocated there.
         let start = Instant::now();
+        let mut run = sim::build(&cfg)?;
         let (record, error) = run.run_to_end();
         seconds.push(start.elapsed().as_secs_f64());
         if let Some(e) = error {

@@ -52,20 +52,46 @@ impl TwoLink {
     /// `C(q, q')` from `sin q2`.
     #[inline(always)]
     pub fn coriolis(&self, s2: f64, qdot: &Vector2<f64>) -> Matrix2<f64> {
-        let h = self.m2 * self.l1 * self.l2 * s2;
-        Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0)
+        coriolis_scaled(self.coriolis_scale(s2), qdot)
+    }
+
+    /// `m2 l1 l2 sin q2` (kg m^2), the scale of `C(q, q')`.
+    #[inline(always)]
+    fn coriolis_scale(&self, s2: f64) -> f64 {
+        self.m2 * self.l1 * self.l2 * s2
     }
 
     /// `G(q)` from `(sin q1, cos q1)` and `(sin q2, cos q2)`.
     #[inline(always)]
-    pub fn gravity(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64)) -> Vector2<f64> {
-        let TwoLink { m1, m2, l1, l2, g } = *self;
-        let c12 = c1 * c2 - s1 * s2;
-        Vector2::new(
-            (m1 + m2) * l1 * g * c1 + m2 * l2 * g * c12,
-            m2 * l2 * g * c12,
-        )
+    pub fn gravity(&self, sc1: (f64, f64), sc2: (f64, f64)) -> Vector2<f64> {
+        gravity_weighted(self.gravity_weights(), sc1, sc2)
     }
+
+    /// `((m1 + m2) l1 g, m2 l2 g)` (N m): `G` is these times cosines.
+    #[inline(always)]
+    fn gravity_weights(&self) -> (f64, f64) {
+        let TwoLink { m1, m2, l1, l2, g } = *self;
+        ((m1 + m2) * l1 * g, m2 * l2 * g)
+    }
+}
+
+/// `C(q, q')` from its scale `h = m2 l1 l2 sin q2`.
+#[inline(always)]
+fn coriolis_scaled(h: f64, qdot: &Vector2<f64>) -> Matrix2<f64> {
+    Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0)
+}
+
+/// `G(q)` from [`TwoLink::gravity_weights`] `(w1, w2)`. Products associate
+/// from the left, so `w1 c1` is `(m1 + m2) * l1 * g * c1` bit for bit: the
+/// circle arm, which keeps the weights, gets the arm's `G` exactly.
+#[inline(always)]
+fn gravity_weighted(
+    (w1, w2): (f64, f64),
+    (s1, c1): (f64, f64),
+    (s2, c2): (f64, f64),
+) -> Vector2<f64> {
+    let c12 = c1 * c2 - s1 * s2;
+    Vector2::new(w1 * c1 + w2 * c12, w2 * c12)
 }
 
 /// The two-link arm with its end effector on the circle of radius `r` about
@@ -89,6 +115,10 @@ pub struct TwoLinkCircle {
     inv_d11: f64,
     d21_d11: f64,
     inv_j2: f64,
+    /// The arm's `C` scale at `q2*` and its gravity weights, which the terms
+    /// of every stage would otherwise multiply out again.
+    h_star: f64,
+    gravity_weights: (f64, f64),
 }
 
 impl TwoLinkCircle {
@@ -119,6 +149,8 @@ impl TwoLinkCircle {
             inv_d11: 1.0 / d[(0, 0)],
             d21_d11: d[(1, 0)] / d[(0, 0)],
             inv_j2: 1.0 / j2,
+            h_star: arm.coriolis_scale(sc2.0),
+            gravity_weights: arm.gravity_weights(),
         })
     }
 
@@ -147,8 +179,8 @@ impl TwoLinkCircle {
             q,
             qdot,
             d: self.d,
-            c: self.arm.coriolis(self.sc2.0, &qdot),
-            g: self.arm.gravity(sc1, self.sc2),
+            c: coriolis_scaled(self.h_star, &qdot),
+            g: gravity_weighted(self.gravity_weights, sc1, self.sc2),
             b: Matrix2::identity(),
             j: self.j,
             w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
