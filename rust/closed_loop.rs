@@ -249,17 +249,19 @@ where
         }
     }
 
+    /// `(nu', lambda)` under the generalized force `bt0` (before the
+    /// disturbance), at time `t`.
     #[inline(always)]
     fn accelerations(
         &self,
         terms: &Terms<N, M, R, C>,
-        d: &SVector<f64, N>,
-        bt0: &SVector<f64, N>,
+        bt0: SVector<f64, N>,
         feed: &SVector<f64, C>,
         t: f64,
     ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
+        let f = self.disturbance.subtract_from(t, bt0);
         self.plant
-            .constrained_motion(terms, &(bt0 - d), feed)
+            .constrained_motion(terms, &f, feed)
             .ok_or(Error::Singular {
                 matrix: "[D W, -J^T (1 + K_lambda)]",
                 t,
@@ -350,20 +352,23 @@ where
         terms: Terms<N, M, R, C>,
         r: RefSample<R, C>,
     ) -> Result<Rate<LoopState<P, R, C>, Stage<N, M, R, C>>> {
-        let d = self.disturbance.at(t);
         let mo = self.controller.motion(t, &terms, &x.ctrl, &r)?;
         let (tau, nu_dot, lam) = match Pl::KIND {
             ConstraintKind::Holonomic => {
                 let (a, feed) = self.controller.force_affine(&r, &x.ctrl);
                 let bt0 = mo.u - terms.j.transpose() * a;
-                let (nu_dot, lam) = self.accelerations(&terms, &d, &bt0, &feed, t)?;
+                let (nu_dot, lam) = self.accelerations(&terms, bt0, &feed, t)?;
                 let lam_c = a - (feed.add_scalar(-1.0)).component_mul(&lam);
                 (actuate(Pl::KIND, &terms, &mo.u, &lam_c, t)?, nu_dot, lam)
             }
             ConstraintKind::Nonholonomic => {
                 let tau = actuate(Pl::KIND, &terms, &mo.u, &SVector::zeros(), t)?;
-                let (nu_dot, lam) =
-                    self.accelerations(&terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)?;
+                let (nu_dot, lam) = self.accelerations(
+                    &terms,
+                    self.plant.input_force(&terms, &tau),
+                    &SVector::repeat(1.0),
+                    t,
+                )?;
                 (tau, nu_dot, lam)
             }
         };
@@ -416,8 +421,12 @@ where
         tau: &SVector<f64, M>,
         t: f64,
     ) -> Result<(SVector<f64, R>, SVector<f64, C>)> {
-        let d = self.disturbance.at(t);
-        self.accelerations(terms, &d, &(terms.b * tau), &SVector::repeat(1.0), t)
+        self.accelerations(
+            terms,
+            self.plant.input_force(terms, tau),
+            &SVector::repeat(1.0),
+            t,
+        )
     }
 
     /// The rate of the plant's state (and its semi-implicit kick) at `terms`.

@@ -82,6 +82,16 @@ impl<const N: usize> Disturbance<N> {
         }
     }
 
+    /// `f - d(t)`: with no disturbance, `f` itself (subtracting zeros would
+    /// still cost one subtraction per coordinate in every stage).
+    #[inline(always)]
+    pub fn subtract_from(&self, t: f64, f: SVector<f64, N>) -> SVector<f64, N> {
+        match self {
+            Disturbance::None => f,
+            _ => f - self.at(t),
+        }
+    }
+
     /// A bound on `sup_t |d(t)|` (the constant `c5`).
     pub fn bound(&self) -> f64 {
         match self {

@@ -149,6 +149,14 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
         constrained_motion(terms, f, feed)
     }
 
+    /// The generalized force `B tau` of the input `tau` at `terms`. A plant
+    /// whose `B` is the identity returns `tau` (IEEE arithmetic cannot drop
+    /// the products with its zeros on its own).
+    #[inline(always)]
+    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &SVector<f64, M>) -> SVector<f64, N> {
+        terms.b * tau
+    }
+
     /// Forgets any state kept between evaluations (a warm start), for a run
     /// that starts over. Most plants keep none.
     fn reset(&self) {}

@@ -386,6 +386,12 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         })
     }
 
+    /// `B = I`.
+    #[inline(always)]
+    fn input_force(&self, _terms: &Terms<N, N, R, 1>, tau: &SVector<f64, N>) -> SVector<f64, N> {
+        *tau
+    }
+
     fn position_rate(&self, _terms: &Terms<N, N, R, 1>, nu: &SVector<f64, R>) -> SVector<f64, R> {
         *nu
     }

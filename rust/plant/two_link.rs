@@ -247,6 +247,12 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         Some((Vector1::new(q1ddot), Vector1::new(lam)))
     }
 
+    /// `B = I`.
+    #[inline(always)]
+    fn input_force(&self, _terms: &Terms<2, 2, 1, 1>, tau: &Vector2<f64>) -> Vector2<f64> {
+        *tau
+    }
+
     #[inline]
     fn position_rate(&self, _terms: &Terms<2, 2, 1, 1>, nu: &Vector1<f64>) -> Vector1<f64> {
         *nu
