@@ -21,6 +21,14 @@ use crate::recorder::{Record, Row, Signal, Signals};
 use crate::reference::{RefSample, Reference};
 use nalgebra::SVector;
 
+/// A step or substep count as a float, the same value as `k as f64` for every
+/// count a run reaches (below 2^63): through `i64`, which x86-64 converts in
+/// one instruction where `u64` takes a branch and several.
+#[inline(always)]
+fn count(k: u64) -> f64 {
+    k as i64 as f64
+}
+
 /// The integrated state: the plant's reduced state and the controller's own.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoopState<const P: usize, const R: usize, const C: usize> {
@@ -245,7 +253,7 @@ where
     pub fn step_len(&self) -> f64 {
         match self.mode {
             Mode::Continuous => self.dt,
-            Mode::Sampled { substeps } => self.dt * substeps as f64,
+            Mode::Sampled { substeps } => self.dt * count(substeps as u64),
         }
     }
 
@@ -317,7 +325,10 @@ where
                 f64::NAN
             },
         };
-        check_sample(&s, want(Signal::Qddot))?;
+        // tau and lambda were checked where they were computed.
+        if want(Signal::Qddot) {
+            check_qddot(t, &s.qddot)?;
+        }
         Ok(s)
     }
 
@@ -328,6 +339,7 @@ where
         x: &LoopState<P, R, C>,
         st: &Stage<N, M, R, C>,
     ) -> Result<Sample<N, M, R, C>> {
+        check_finite(t, &st.applied)?;
         self.sample(t, &st.terms, x, st.applied, st.reference, &st.motion)
     }
 
@@ -634,7 +646,7 @@ where
 
     /// Current time (s): `k * step`.
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.closed_loop.step_len()
+        count(self.k) * self.closed_loop.step_len()
     }
 
     /// Steps taken so far.
@@ -744,7 +756,7 @@ where
     fn step_inner(&mut self, want: bool, keep: impl Keep<Sample<N, M, R, C>>) -> Result<()> {
         let lp = &self.closed_loop;
         let t = self.time();
-        let t_next = (self.k + 1) as f64 * lp.step_len();
+        let t_next = count(self.k + 1) * lp.step_len();
         match lp.mode {
             Mode::Continuous => {
                 // The first stage is the instant itself, evaluated afresh;
@@ -788,7 +800,7 @@ where
                     .step_from(t, lp.dt, &start, first, &mut held)?
                     .0;
                 for j in 1..substeps as u64 {
-                    let tj = (base + j) as f64 * lp.dt;
+                    let tj = count(base + j) * lp.dt;
                     let k1 = held.start(tj, &p)?;
                     p = lp.integrator.step_from(tj, lp.dt, &p, k1, &mut held)?.0;
                 }
@@ -825,12 +837,16 @@ where
     /// stepping in pieces records what one run would).
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
+        // Steps to go until the next recorded instant: a countdown rather
+        // than `k % every` (a 64-bit division) at every step.
+        let mut due = (every - self.k % every) % every;
         for _ in 0..steps {
             let rows = rec.len();
-            if let Err(e) = self.step_inner(self.k % every == 0, &mut *rec) {
+            if let Err(e) = self.step_inner(due == 0, &mut *rec) {
                 rec.truncate(rows);
                 return Err(e);
             }
+            due = if due == 0 { every - 1 } else { due - 1 };
         }
         Ok(())
     }
@@ -909,22 +925,12 @@ fn check_finite<const M: usize, const R: usize, const C: usize>(
     Ok(())
 }
 
-fn check_sample<const N: usize, const M: usize, const R: usize, const C: usize>(
-    s: &Sample<N, M, R, C>,
-    qddot: bool,
-) -> Result<()> {
-    let qddot: &[f64] = if qddot { s.qddot.as_slice() } else { &[] };
-    for (name, v) in [
-        ("tau", s.tau.as_slice()),
-        ("lambda", s.lam.as_slice()),
-        ("qddot", qddot),
-    ] {
-        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(Error::Diverged {
-                t: s.t,
-                quantity: format!("{name}[{i}] = {x}"),
-            });
-        }
+fn check_qddot<const N: usize>(t: f64, qddot: &SVector<f64, N>) -> Result<()> {
+    if let Some((i, x)) = qddot.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::Diverged {
+            t,
+            quantity: format!("qddot[{i}] = {x}"),
+        });
     }
     Ok(())
 }

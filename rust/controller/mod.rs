@@ -163,7 +163,14 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             }
             Law::Adaptive { gamma } => {
                 let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
-                let (delta, sigma) = (self.delta.at(t), self.sigma.at(t));
+                let delta = self.delta.at(t);
+                // The paper takes sigma_i = delta_i: the same schedule is
+                // not evaluated twice (a comparison costs less than its division).
+                let sigma = if self.sigma == self.delta {
+                    delta
+                } else {
+                    self.sigma.at(t)
+                };
                 let ns = norm(&s);
                 let mut acc = SVector::<f64, R>::zeros();
                 for i in 0..5 {
