@@ -877,36 +877,55 @@ where
     }
 }
 
+/// Inlined: the test runs on the state where the step left it, in registers;
+/// the culprit is looked up out of line, only when there is one.
+#[inline(always)]
 fn check_state<const P: usize, const R: usize, const C: usize>(
     x: &LoopState<P, R, C>,
     bound: f64,
     t: f64,
 ) -> Result<()> {
+    // One branch-free pass on the way through (`<=` is false for NaN).
+    let within = |v: &[f64]| v.iter().fold(true, |o, xi| o & (xi.abs() <= bound));
+    let ok = within(x.pos.as_slice())
+        & within(x.nu.as_slice())
+        & within(x.ctrl.e_int.as_slice())
+        & within(x.ctrl.c_hat.as_slice());
+    if ok {
+        Ok(())
+    } else {
+        Err(out_of_bounds(x, bound, t))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_bounds<const P: usize, const R: usize, const C: usize>(
+    x: &LoopState<P, R, C>,
+    bound: f64,
+    t: f64,
+) -> Error {
     let parts: [(&str, &[f64]); 4] = [
         ("position", x.pos.as_slice()),
         ("velocity", x.nu.as_slice()),
         ("force integral", x.ctrl.e_int.as_slice()),
         ("c_hat", x.ctrl.c_hat.as_slice()),
     ];
-    // One branch-free pass on the way through (`<=` is false for NaN); the
-    // culprit is looked up only when there is one.
-    let ok = parts.iter().fold(true, |ok, (_, v)| {
-        ok & v.iter().fold(true, |o, xi| o & (xi.abs() <= bound))
-    });
-    if ok {
-        return Ok(());
-    }
     for (name, v) in parts {
         for (i, &xi) in v.iter().enumerate() {
             if !(xi.abs() <= bound) {
-                return Err(Error::Diverged {
+                return Error::Diverged {
                     t,
                     quantity: format!("{name}[{i}] = {xi} (bound {bound})"),
-                });
+                };
             }
         }
     }
-    Ok(())
+    // Not reached: check_state calls this only when a component is out.
+    Error::Diverged {
+        t,
+        quantity: format!("state (bound {bound})"),
+    }
 }
 
 /// The torque and force applied at `t` are finite.

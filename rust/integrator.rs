@@ -71,7 +71,7 @@ impl Integrator {
     }
 
     /// [`Integrator::step`] with the first stage `k1 = f(t, x)` already known.
-    #[inline]
+    #[inline(always)]
     pub fn step_from<S: OdeState, O, O2, F>(
         self,
         t: f64,

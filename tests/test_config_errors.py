@@ -42,6 +42,8 @@ def test_divergence_keeps_what_was_recorded(paper, mode):
     with pytest.raises(mf.DivergenceError) as info:
         mf.simulate(cfg)
     err = info.value
+    # The component that left the bound is named, with its value.
+    assert err.quantity.startswith("force integral[0] = 1.50"), err.quantity
     assert "(bound 1.5)" in err.quantity and 0 < err.t < 5.0
     assert f"t = {err.t} s" in str(err)
     partial = err.partial
