@@ -237,8 +237,10 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         f: &Vector2<f64>,
         feed: &Vector1<f64>,
     ) -> Option<(Vector1<f64>, Vector1<f64>)> {
+        // C q' = (0, h q1'^2): with q2' = 0 the first row of C q' vanishes
+        // exactly (its entries are multiples of q2').
         let (c, g, nu) = (&terms.c, &terms.g, terms.nu[0]);
-        let b0 = f[0] - c[(0, 0)] * nu - g[0];
+        let b0 = f[0] - g[0];
         let b1 = f[1] - c[(1, 0)] * nu - g[1];
         let q1ddot = b0 * self.inv_d11;
         // lambda from b0 directly rather than from q1'', so that the two
