@@ -797,12 +797,15 @@ where
                 };
                 let mut p = lp
                     .integrator
-                    .step_from(t, lp.dt, &start, first, &mut held)?
+                    .step_from_inlined(t, lp.dt, &start, first, &mut held)?
                     .0;
                 for j in 1..substeps as u64 {
                     let tj = count(base + j) * lp.dt;
                     let k1 = held.start(tj, &p)?;
-                    p = lp.integrator.step_from(tj, lp.dt, &p, k1, &mut held)?.0;
+                    p = lp
+                        .integrator
+                        .step_from_inlined(tj, lp.dt, &p, k1, &mut held)?
+                        .0;
                 }
                 let x = LoopState {
                     pos: p.pos,

@@ -71,8 +71,28 @@ impl Integrator {
     }
 
     /// [`Integrator::step`] with the first stage `k1 = f(t, x)` already known.
-    #[inline(always)]
+    #[inline]
     pub fn step_from<S: OdeState, O, O2, F>(
+        self,
+        t: f64,
+        h: f64,
+        x: &S,
+        k1: Rate<S, O>,
+        f: F,
+    ) -> Result<(S, O)>
+    where
+        F: RightHandSide<S, O2>,
+    {
+        self.step_from_inlined(t, h, x, k1, f)
+    }
+
+    /// [`Integrator::step_from`], always inlined into its caller: for a step
+    /// with a small right-hand side (the sampled loop's plant under a held
+    /// torque), whose state then stays in registers from stage to stage. A
+    /// large one (the continuous loop's, with the controller in it) is better
+    /// left to LLVM, which keeps the step out of line.
+    #[inline(always)]
+    pub fn step_from_inlined<S: OdeState, O, O2, F>(
         self,
         t: f64,
         h: f64,
