@@ -172,15 +172,19 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                     self.sigma.at(t)
                 };
                 let ns = norm(&s);
-                let mut acc = SVector::<f64, R>::zeros();
+                let mut wc = [0.0; 5];
                 for i in 0..5 {
                     // One division serves both (16) and the robust term: both
                     // carry Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
                     let w = bounds::weight(ns, phi[i], delta);
-                    acc += s * (w * state.c_hat[i]);
+                    wc[i] = w * state.c_hat[i];
                     c_hat_rate[i] = -sigma * state.c_hat[i] + gamma[i] * w * ns * ns;
                 }
-                Some(acc)
+                // The robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta),
+                // summed in pairs: the torque waits for this sum (and the next
+                // state for the torque), so its additions are not made one
+                // after another.
+                Some(s * (((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]))
             }
         };
         let reduced = match (&self.k_reduced, robust) {
