@@ -8,7 +8,7 @@
 
 use crate::linalg::{norm, spectral_norm};
 use crate::plant::Terms;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 /// `[Phi_1, ..., Phi_5]` at `terms` for reference velocity `nu_r` and its
 /// rate `nu_r_dot = y_d'' - rho e'` (no measured acceleration enters).
@@ -18,6 +18,30 @@ pub fn bounding_functions<const N: usize, const M: usize, const R: usize, const 
     nu_r: &SVector<f64, R>,
     nu_r_dot: &SVector<f64, R>,
 ) -> [f64; 5] {
+    let orthonormal = terms.w.transpose() * terms.w == SMatrix::<f64, R, R>::identity();
+    bounding_functions_with(terms, nu_r, nu_r_dot, orthonormal)
+}
+
+/// [`bounding_functions`] when it is known whether `W` has orthonormal
+/// columns (`W^T W = I`, which the controller tests anyway for `W^+`).
+///
+/// Such a `W` keeps lengths, and with `W' = 0` (the arms' `W = L = (1, 0,
+/// ...)`) the norms need no square root: `|W| = 1`, `|d/dt[W nu_r]| =
+/// |nu_r'|`, `|W nu_r| = |nu_r|` and `|q'| = |W nu| = |nu|`. Where no square
+/// underflows these are the general formulas' values bit for bit
+/// (`sqrt(x^2) = |x|` in IEEE arithmetic), and they take the square roots off
+/// the chain the torque waits for.
+#[inline]
+pub fn bounding_functions_with<const N: usize, const M: usize, const R: usize, const C: usize>(
+    terms: &Terms<N, M, R, C>,
+    nu_r: &SVector<f64, R>,
+    nu_r_dot: &SVector<f64, R>,
+    orthonormal: bool,
+) -> [f64; 5] {
+    if orthonormal && terms.w_dot == SMatrix::<f64, N, R>::zeros() {
+        let nv = norm(nu_r);
+        return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
+    }
     let norm_w = spectral_norm(&terms.w);
     let v_r = terms.w * nu_r;
     let a_r = terms.w_dot * nu_r + terms.w * nu_r_dot;
@@ -51,5 +75,44 @@ pub fn weight(norm_s: f64, phi: f64, delta: f64) -> f64 {
         0.0
     } else {
         phi * phi / (norm_s * phi + delta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{Plant, TwoLink, TwoLinkCircle};
+    use nalgebra::Vector1;
+
+    /// The shortcut for an orthonormal `W` with `W' = 0` gives the general
+    /// formulas' values bit for bit, over magnitudes from 1e-100 to 1e100.
+    #[test]
+    fn orthonormal_shortcut_is_the_general_formula() {
+        let arm = TwoLink {
+            m1: 1.0,
+            m2: 2.0,
+            l1: 1.0,
+            l2: 1.0,
+            g: 9.8,
+        };
+        let plant = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            (2.0 * unit - 1.0) * 10f64.powf(200.0 * unit - 100.0)
+        };
+        for _ in 0..10_000 {
+            let terms = plant
+                .evaluate(&Vector1::new(next()), &Vector1::new(next()))
+                .unwrap();
+            let (nu_r, nu_r_dot) = (Vector1::new(next()), Vector1::new(next()));
+            let fast = bounding_functions_with(&terms, &nu_r, &nu_r_dot, true);
+            let general = bounding_functions_with(&terms, &nu_r, &nu_r_dot, false);
+            assert_eq!(fast, general, "nu = {}, nu_r = {nu_r}", terms.nu);
+            assert_eq!(bounding_functions(&terms, &nu_r, &nu_r_dot), fast);
+        }
     }
 }

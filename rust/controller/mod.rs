@@ -147,6 +147,9 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             None => -(self.k * (terms.w * s)),
         };
         let mut c_hat_rate = SVector::<f64, 5>::zeros();
+        // Orthonormal columns (the arms' W = L = (1, 0, ...)) simplify both
+        // the bounding functions and W^+.
+        let orthonormal = terms.w.transpose() * terms.w == SMatrix::<f64, R, R>::identity();
         let robust = match self.law {
             Law::Pd => None,
             Law::ComputedTorque => {
@@ -156,13 +159,13 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 None
             }
             Law::Robust { bounds } => {
-                let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
+                let phi = bounds::bounding_functions_with(terms, &nu_r, &nu_r_dot, orthonormal);
                 let total: f64 = (0..5).map(|i| bounds[i] * phi[i]).sum();
                 let delta = self.delta.at(t);
                 Some(bounds::robust_term(&s, norm(&s), total, delta))
             }
             Law::Adaptive { gamma } => {
-                let phi = bounding_functions(terms, &nu_r, &nu_r_dot);
+                let phi = bounds::bounding_functions_with(terms, &nu_r, &nu_r_dot, orthonormal);
                 let delta = self.delta.at(t);
                 // The paper takes sigma_i = delta_i: the same schedule is
                 // not evaluated twice (a comparison costs less than its division).
@@ -195,10 +198,10 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         if let Some(rr) = reduced {
             // W^+ r = W (W^T W)^{-1} r; orthonormal columns (the arms' W =
             // L = (1, 0, ...)) need no solve.
-            let gram = terms.w.transpose() * terms.w;
-            let x = if gram == SMatrix::<f64, R, R>::identity() {
+            let x = if orthonormal {
                 rr
             } else {
+                let gram = terms.w.transpose() * terms.w;
                 solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?
             };
             u -= terms.w * x;
