@@ -1,11 +1,14 @@
 """`motionforce.simulate_many`: the speed-up of running on all cores, and the
 peak memory of many runs.
 
-    python benches/bench_many.py [--runs 40] [--memory-runs 1000]
+    python benches/bench_many.py [--runs 40] [--rounds 7] [--memory-runs 1000]
 
 Speed-up: `--runs` runs of the paper's holonomic scenario (10 s, continuous,
 RK4, dt = 1e-4, recording every 100th step), each with its own integral gain,
-on 1 thread and on every core, median of 3, in one process. Memory:
+on 1 thread and on every core, in one process: `--rounds` rounds (default 7),
+each timing both once, one after the other, so that a slow spell of the shared
+machine falls on both; the speed-up is the median of the rounds' ratios, with
+their range. Memory:
 `--memory-runs` runs of 10 s in sampled mode at 1 kHz recording every 100th
 period, in a fresh child process, its peak resident set (ru_maxrss) against
 a child that only imports motionforce.
@@ -28,13 +31,10 @@ def configs(n: int) -> list[mf.Config]:
     return [base.with_value("controller.K_I", [0.5 + i / n]) for i in range(n)]
 
 
-def median_time(cfgs: list[mf.Config], threads: int | None) -> float:
-    samples = []
-    for _ in range(3):
-        start = time.perf_counter()
-        mf.simulate_many(cfgs, threads=threads)
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
+def seconds(cfgs: list[mf.Config], threads: int | None) -> float:
+    start = time.perf_counter()
+    mf.simulate_many(cfgs, threads=threads)
+    return time.perf_counter() - start
 
 
 CHILD = """
@@ -59,15 +59,21 @@ def child_peak_kib(n: int) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=40)
+    parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--memory-runs", type=int, default=1000)
     args = parser.parse_args()
     cores = os.cpu_count() or 1
     cfgs = configs(args.runs)
-    one = median_time(cfgs, 1)
-    every = median_time(cfgs, None)
+    ones, everys = [], []
+    for _ in range(max(args.rounds, 1)):
+        ones.append(seconds(cfgs, 1))
+        everys.append(seconds(cfgs, None))
+    ratios = [a / b for a, b in zip(ones, everys, strict=True)]
     print(
-        f"{args.runs} runs of 10 s: 1 thread {one:.3f} s, {cores} threads {every:.3f} s, "
-        f"speed-up {one / every:.2f}x"
+        f"{args.runs} runs of 10 s, median of {len(ratios)} rounds: 1 thread "
+        f"{statistics.median(ones):.3f} s, {cores} threads {statistics.median(everys):.3f} s, "
+        f"speed-up {statistics.median(ratios):.2f}x (rounds {min(ratios):.2f}x to "
+        f"{max(ratios):.2f}x)"
     )
     base = child_peak_kib(0)
     peak = child_peak_kib(args.memory_runs)
