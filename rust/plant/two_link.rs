@@ -97,12 +97,13 @@ fn gravity_weighted(
 /// The two-link arm with its end effector on the circle of radius `r` about
 /// the first joint: `h(q) = l1^2 + l2^2 + 2 l1 l2 cos q2 - r^2 = 0`, so `q2`
 /// is the constant `q2*` and the reduced coordinate is `q1`.
+///
+/// Everything else is computed from the arm and `r` in [`TwoLinkCircle::new`],
+/// so both are read through getters: changing one would leave the rest stale.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoLinkCircle {
-    /// The arm.
-    pub arm: TwoLink,
-    /// Radius of the circle (m); paper: sqrt(2).
-    pub r: f64,
+    arm: TwoLink,
+    r: f64,
     q2_star: f64,
     /// `(sin q2*, cos q2*)`, computed once.
     sc2: (f64, f64),
@@ -152,6 +153,16 @@ impl TwoLinkCircle {
             h_star: arm.coriolis_scale(sc2.0),
             gravity_weights: arm.gravity_weights(),
         })
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &TwoLink {
+        &self.arm
+    }
+
+    /// Radius of the circle (m); paper: sqrt(2).
+    pub fn r(&self) -> f64 {
+        self.r
     }
 
     /// The constant elbow angle `q2*` (rad) the circle imposes.
