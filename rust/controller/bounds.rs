@@ -101,8 +101,10 @@ mod tests {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
-            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64;
-            (2.0 * unit - 1.0) * 10f64.powf(200.0 * unit - 100.0)
+            // Sign from the lowest bit, magnitude from the top 52.
+            let unit = (seed >> 12) as f64 / (1u64 << 52) as f64;
+            let sign = if seed & 1 == 0 { 1.0 } else { -1.0 };
+            sign * 10f64.powf(200.0 * unit - 100.0)
         };
         for _ in 0..10_000 {
             let terms = plant
