@@ -233,6 +233,29 @@ proptest! {
     }
 
     #[test]
+    fn the_circle_arms_terms_are_the_arms_dynamics_at_q2_star(seed in proptest::collection::vec(unit(), 4)) {
+        // The circle arm folds q2* into its constants (G by the angle-sum formula);
+        // the free arm's D, C and G at q = (q1, q2*), q' = (q1', 0) are computed
+        // from scratch.
+        let arm = TwoLink { m1: 1.0 + seed[3].abs(), m2: 2.0, l1: 1.0, l2: 0.7, g: 9.8 };
+        let circle = TwoLinkCircle::new(arm, 1.3, seed[3].signum()).unwrap();
+        let (q1, nu) = (seed[0] * 8.0, seed[1] * 3.0);
+        let terms = circle
+            .evaluate(&SVector::<f64, 1>::new(q1), &SVector::<f64, 1>::new(nu))
+            .unwrap();
+        let q = SVector::<f64, 2>::new(q1, circle.q2_star());
+        let qd = SVector::<f64, 2>::new(nu, 0.0);
+        let (d, c, g) = circle.arm().dynamics(&q, &qd);
+        prop_assert_eq!(terms.q, q);
+        prop_assert_eq!(terms.qdot, qd);
+        // Each to a few ulps of the largest term it is a sum of.
+        prop_assert!((terms.d - d).amax() <= 1e-15 * d.amax(), "D {} against {}", terms.d, d);
+        prop_assert!((terms.c - c).amax() <= 1e-15 * (1.0 + c.amax()), "C {} against {}", terms.c, c);
+        let scale = (arm.m1 + arm.m2) * arm.l1 * arm.g + arm.m2 * arm.l2 * arm.g;
+        prop_assert!((terms.g - g).amax() <= 4e-16 * scale, "G {} against {}", terms.g, g);
+    }
+
+    #[test]
     fn vehicles_match_the_full_equations(seed in proptest::collection::vec(unit(), 8)) {
         let q = SVector::<f64, 3>::new(seed[0], seed[1], seed[2] * 1.4);
         let nu = SVector::<f64, 2>::new(seed[3] * 2.0, seed[4] * 2.0);

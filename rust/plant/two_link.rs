@@ -63,8 +63,10 @@ impl TwoLink {
 
     /// `G(q)` from `(sin q1, cos q1)` and `(sin q2, cos q2)`.
     #[inline(always)]
-    pub fn gravity(&self, sc1: (f64, f64), sc2: (f64, f64)) -> Vector2<f64> {
-        gravity_weighted(self.gravity_weights(), sc1, sc2)
+    pub fn gravity(&self, (s1, c1): (f64, f64), (s2, c2): (f64, f64)) -> Vector2<f64> {
+        let (w1, w2) = self.gravity_weights();
+        let c12 = c1 * c2 - s1 * s2;
+        Vector2::new(w1 * c1 + w2 * c12, w2 * c12)
     }
 
     /// `((m1 + m2) l1 g, m2 l2 g)` (N m): `G` is these times cosines.
@@ -79,19 +81,6 @@ impl TwoLink {
 #[inline(always)]
 fn coriolis_scaled(h: f64, qdot: &Vector2<f64>) -> Matrix2<f64> {
     Matrix2::new(-h * qdot[1], -h * (qdot[0] + qdot[1]), h * qdot[0], 0.0)
-}
-
-/// `G(q)` from [`TwoLink::gravity_weights`] `(w1, w2)`. Products associate
-/// from the left, so `w1 c1` is `(m1 + m2) * l1 * g * c1` bit for bit: the
-/// circle arm, which keeps the weights, gets the arm's `G` exactly.
-#[inline(always)]
-fn gravity_weighted(
-    (w1, w2): (f64, f64),
-    (s1, c1): (f64, f64),
-    (s2, c2): (f64, f64),
-) -> Vector2<f64> {
-    let c12 = c1 * c2 - s1 * s2;
-    Vector2::new(w1 * c1 + w2 * c12, w2 * c12)
 }
 
 /// The two-link arm with its end effector on the circle of radius `r` about
@@ -116,10 +105,16 @@ pub struct TwoLinkCircle {
     inv_d11: f64,
     d21_d11: f64,
     inv_j2: f64,
-    /// The arm's `C` scale at `q2*` and its gravity weights, which the terms
-    /// of every stage would otherwise multiply out again.
+    /// The arm's `C` scale at `q2*`, which the terms of every stage would
+    /// otherwise multiply out again.
     h_star: f64,
-    gravity_weights: (f64, f64),
+    /// `(a, b, c)` with `G(q1, q2*) = (a cos q1 - b sin q1, c cos q1 - b sin q1)`:
+    /// `G` with `q2*` folded into `cos(q1 + q2*)` by the angle-sum formula
+    /// (`a = w1 + w2 cos q2*`, `b = w2 sin q2*`, `c = w2 cos q2*` for the
+    /// weights `(w1, w2)` of [`TwoLink::gravity`]). One product and one
+    /// difference from `(sin q1, cos q1)` rather than two of each, on the
+    /// chain of RK4 stages; the same `G` to rounding.
+    gravity_at_q2: (f64, f64, f64),
 }
 
 impl TwoLinkCircle {
@@ -151,7 +146,10 @@ impl TwoLinkCircle {
             d21_d11: d[(1, 0)] / d[(0, 0)],
             inv_j2: 1.0 / j2,
             h_star: arm.coriolis_scale(sc2.0),
-            gravity_weights: arm.gravity_weights(),
+            gravity_at_q2: {
+                let (w1, w2) = arm.gravity_weights();
+                (w1 + w2 * sc2.1, w2 * sc2.0, w2 * sc2.1)
+            },
         })
     }
 
@@ -191,7 +189,10 @@ impl TwoLinkCircle {
             qdot,
             d: self.d,
             c: coriolis_scaled(self.h_star, &qdot),
-            g: gravity_weighted(self.gravity_weights, sc1, self.sc2),
+            g: {
+                let ((s1, c1), (a, b, c)) = (sc1, self.gravity_at_q2);
+                Vector2::new(a * c1 - b * s1, c * c1 - b * s1)
+            },
             b: Matrix2::identity(),
             j: self.j,
             w: SMatrix::<f64, 2, 1>::new(1.0, 0.0),
