@@ -2,7 +2,7 @@
 //! standalone controller's update and the closed loop's step.
 
 use motionforce::config::{build_run, Config, ModeKind};
-use motionforce::plant::{TwoLink, TwoLinkCircle};
+use motionforce::plant::TwoLinkCircle;
 use motionforce::sim;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -69,14 +69,7 @@ fn controller_update_and_loop_step_allocate_nothing() {
     }
 
     let mut cfg = scenario("paper-holonomic");
-    let arm = TwoLink {
-        m1: 1.0,
-        m2: 2.0,
-        l1: 1.0,
-        l2: 1.0,
-        g: 9.8,
-    };
-    let plant = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
+    let plant = TwoLinkCircle::paper();
     for mode in [ModeKind::Sampled, ModeKind::Continuous] {
         cfg.mode = mode;
         let (mut run, _) = build_run::<_, 2, 2, 1, 1, 1>(

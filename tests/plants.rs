@@ -294,7 +294,7 @@ proptest! {
         // against the plant evaluated from scratch, steps up to 0.1 rad (past
         // 2^-7 the rotation gives way to a fresh sin_cos).
         let step = 0.1 * seed[5] * seed[5].abs().powi(3);
-        let arm = TwoLinkCircle::new(TwoLink { m1: 1.0, m2: 2.0, l1: 1.0, l2: 1.0, g: 9.8 }, 2f64.sqrt(), 1.0).unwrap();
+        let arm = TwoLinkCircle::paper();
         let (p, v) = (Vector1::new(seed[0] * 20.0), Vector1::new(seed[1] * 3.0));
         let near = arm.evaluate_near(&arm.anchor(&p), &(p.add_scalar(step)), &v).unwrap();
         let fresh = arm.evaluate(&p.add_scalar(step), &v).unwrap();
@@ -355,14 +355,7 @@ fn most_random_nlink_states_are_checked() {
 
 #[test]
 fn two_link_nlink_is_the_paper_arm() {
-    let arm = TwoLink {
-        m1: 1.0,
-        m2: 2.0,
-        l1: 1.0,
-        l2: 1.0,
-        g: 9.8,
-    };
-    let paper = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
+    let paper = TwoLinkCircle::paper();
     let q0 = [0.3, std::f64::consts::FRAC_PI_2];
     let general = NLinkArm::<2, 1>::new(
         [1.0, 2.0],

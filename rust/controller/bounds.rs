@@ -81,21 +81,14 @@ pub fn weight(norm_s: f64, phi: f64, delta: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::{Plant, TwoLink, TwoLinkCircle};
+    use crate::plant::{Plant, TwoLinkCircle};
     use nalgebra::Vector1;
 
     /// The shortcut for an orthonormal `W` with `W' = 0` gives the general
     /// formulas' values bit for bit, over magnitudes from 1e-100 to 1e100.
     #[test]
     fn orthonormal_shortcut_is_the_general_formula() {
-        let arm = TwoLink {
-            m1: 1.0,
-            m2: 2.0,
-            l1: 1.0,
-            l2: 1.0,
-            g: 9.8,
-        };
-        let plant = TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap();
+        let plant = TwoLinkCircle::paper();
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
             seed ^= seed << 13;

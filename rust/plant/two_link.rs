@@ -23,6 +23,17 @@ pub struct TwoLink {
 }
 
 impl TwoLink {
+    /// The paper's arm (section V-A): `m1 = 1`, `m2 = 2`, `l1 = l2 = 1`, `g = 9.8`.
+    pub fn paper() -> Self {
+        TwoLink {
+            m1: 1.0,
+            m2: 2.0,
+            l1: 1.0,
+            l2: 1.0,
+            g: 9.8,
+        }
+    }
+
     /// `D(q)`, `C(q, q')` and `G(q)` of section V-A, with the full
     /// `D12 = m2 l2^2 + m2 l1 l2 cos q2` (DESIGN.md, erratum 10).
     pub fn dynamics(
@@ -151,6 +162,13 @@ impl TwoLinkCircle {
                 (w1 + w2 * sc2.1, w2 * sc2.0, w2 * sc2.1)
             },
         })
+    }
+
+    /// The paper's arm on the paper's circle, `r = sqrt(2)`, elbow branch
+    /// `+1` (`q2* = pi/2`).
+    pub fn paper() -> Self {
+        TwoLinkCircle::new(TwoLink::paper(), std::f64::consts::SQRT_2, 1.0)
+            .expect("the paper's circle is within reach")
     }
 
     /// The arm.
@@ -318,20 +336,9 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
 mod tests {
     use super::*;
 
-    fn paper() -> TwoLinkCircle {
-        let arm = TwoLink {
-            m1: 1.0,
-            m2: 2.0,
-            l1: 1.0,
-            l2: 1.0,
-            g: 9.8,
-        };
-        TwoLinkCircle::new(arm, 2f64.sqrt(), 1.0).unwrap()
-    }
-
     #[test]
     fn circle_fixes_elbow_at_right_angle() {
-        let p = paper();
+        let p = TwoLinkCircle::paper();
         assert!((p.q2_star() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         let t = p.evaluate(&Vector1::new(0.3), &Vector1::new(-1.2)).unwrap();
         assert!(p.residual(&t).unwrap() < 1e-15);
@@ -341,7 +348,7 @@ mod tests {
     #[test]
     fn paper_initial_state_is_rejected_as_printed() {
         // Erratum 1: q(0) = [1, 0] violates h(q) = 0.
-        let p = paper();
+        let p = TwoLinkCircle::paper();
         let err = p
             .reduce(&Vector2::new(1.0, 0.0), &Vector2::zeros())
             .unwrap_err();
@@ -353,7 +360,7 @@ mod tests {
 
     #[test]
     fn d_minus_2c_is_skew() {
-        let arm = paper().arm;
+        let arm = TwoLinkCircle::paper().arm;
         let q = Vector2::new(0.4, -1.1);
         let qd = Vector2::new(0.7, 1.9);
         let eps = 1e-6;
