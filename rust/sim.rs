@@ -211,7 +211,8 @@ where
     }
 
     fn result(&self) -> Result<Record> {
-        let mut rec = self.record.clone();
+        // Room for the current instant, which `finish` appends.
+        let mut rec = self.record.copy_with_room(1);
         self.run.finish(&mut rec)?;
         Ok(rec)
     }

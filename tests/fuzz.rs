@@ -3,6 +3,7 @@
 //! panics, and a run that ends `Ok` has finite signals.
 
 use motionforce::config::Config;
+use motionforce::recorder::Signal;
 use motionforce::sim;
 use proptest::prelude::*;
 use serde_json::Value;
@@ -80,11 +81,9 @@ fn run_short(value: &Value) {
     let Ok(mut s) = sim::build(&cfg) else { return };
     let (rec, err) = s.run_to_end();
     if err.is_none() {
-        assert!(rec
-            .tau
+        assert!([Signal::Tau, Signal::Q, Signal::Lam]
             .iter()
-            .chain(&rec.q)
-            .chain(&rec.lam)
+            .flat_map(|&s| rec.get(s))
             .all(|x| x.is_finite()));
     }
 }

@@ -2,6 +2,7 @@
 //! package ships, parsed by the same schema.
 
 use motionforce::config::Config;
+use motionforce::recorder::Signal;
 use motionforce::sim;
 
 fn scenario(name: &str) -> Config {
@@ -25,9 +26,9 @@ fn paper_scenarios_parse_and_run_on_the_constraint() {
         let (rec, err) = sim::build(&cfg).unwrap().run_to_end();
         assert!(err.is_none(), "{name}: {err:?}");
         assert_eq!(rec.len(), 2001);
-        assert_eq!(*rec.t.last().unwrap(), 2.0);
-        assert!(rec.residual.iter().all(|&r| r < 1e-14));
-        assert!(rec.tau.iter().all(|x| x.is_finite()));
+        assert_eq!(*rec.t().last().unwrap(), 2.0);
+        assert!(rec.get(Signal::Residual).iter().all(|&r| r < 1e-14));
+        assert!(rec.get(Signal::Tau).iter().all(|x| x.is_finite()));
     }
 }
 
@@ -66,11 +67,14 @@ fn decimation_keeps_every_kth_row_and_the_last() {
     let (dec, _) = sim::build(&cfg).unwrap().run_to_end();
     let want: Vec<f64> = (0..full.len())
         .filter(|k| k % 300 == 0 || *k == full.len() - 1)
-        .map(|k| full.t[k])
+        .map(|k| full.t()[k])
         .collect();
-    assert_eq!(dec.t, want);
-    for (i, &t) in dec.t.iter().enumerate() {
-        let k = full.t.iter().position(|&x| x == t).unwrap();
-        assert_eq!(&dec.q[2 * i..2 * i + 2], &full.q[2 * k..2 * k + 2]);
+    assert_eq!(dec.t(), want);
+    for (i, &t) in dec.t().iter().enumerate() {
+        let k = full.t().iter().position(|&x| x == t).unwrap();
+        assert_eq!(
+            &dec.get(Signal::Q)[2 * i..2 * i + 2],
+            &full.get(Signal::Q)[2 * k..2 * k + 2]
+        );
     }
 }

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import gc
+
 import numpy as np
 import pytest
 
@@ -96,3 +98,25 @@ def test_signals_round_trip_through_toml():
     back = mf.Config.from_toml(cfg.to_toml())
     assert back.signals == ["q", "nu"]
     assert mf.simulate(back).signals == ("t", "q", "nu")
+
+
+def test_arrays_view_one_record_that_outlives_the_result():
+    # Long enough (about 2.4 MB of all signals) for the record's block to be
+    # the huge-page kind.
+    cfg = mf.scenario("paper-holonomic").replace(duration=1.2, dt=1e-4, record_every=1)
+    r = mf.simulate(cfg)
+    assert len(r) == 12001 and r.q.shape == (12001, 2) and r.V.shape == (12001,)
+    arrays = r.arrays()
+    kept = {name: a.copy() for name, a in arrays.items()}
+    assert all(a.flags.c_contiguous and a.flags.writeable for a in arrays.values())
+    # Separate columns of one block, which every array keeps alive.
+    assert len({id(a.base) for a in arrays.values()}) == 1
+    assert not np.shares_memory(r.q, r.tau)
+    q, t = r.q, r.t
+    del r, arrays
+    gc.collect()
+    mf.simulate(cfg)  # would reuse the memory, had it been freed
+    np.testing.assert_array_equal(q, kept["q"])
+    np.testing.assert_array_equal(t, kept["t"])
+    q[0, 0] = 7.0  # a user may write into their result
+    assert t[0] == 0.0

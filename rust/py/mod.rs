@@ -6,39 +6,52 @@ mod plant;
 
 use crate::error::Error;
 use crate::recorder::Record;
-use numpy::ndarray::Array2;
+use numpy::ndarray::{ArrayView1, ArrayView2, ShapeError};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArrayDescrMethods, PyArrayLike1, PyArrayMethods,
+    AllowTypeChange, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLike1, PyArrayMethods,
     PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods,
 };
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn column<'py>(
-    py: Python<'py>,
-    data: Vec<f64>,
+/// A finished record, kept alive by the numpy arrays that view its columns.
+#[pyclass(frozen, module = "motionforce._core")]
+struct RecordMemory(Record);
+
+/// A view of `data` (`rows` rows of `width`, or one dimension for width 0)
+/// that keeps `owner`, which holds `data`, alive.
+fn view<'py>(
+    owner: &Bound<'py, RecordMemory>,
+    data: &[f64],
     rows: usize,
     width: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let arr = Array2::from_shape_vec((rows, width), data).map_err(|e| {
-        pyo3::exceptions::PyRuntimeError::new_err(format!("internal: record shape: {e}"))
-    })?;
-    Ok(arr.into_pyarray(py).into_any())
+    let internal = |e: ShapeError| PyRuntimeError::new_err(format!("internal: record shape: {e}"));
+    // SAFETY: `data` lies in the record `owner` holds, which is frozen (it is
+    // never changed, so never moved) and outlives the array, its base.
+    Ok(unsafe {
+        if width == 0 {
+            let a = ArrayView1::from_shape(rows, data).map_err(internal)?;
+            PyArray1::borrow_from_array(&a, owner.clone().into_any()).into_any()
+        } else {
+            let a = ArrayView2::from_shape((rows, width), data).map_err(internal)?;
+            PyArray2::borrow_from_array(&a, owner.clone().into_any()).into_any()
+        }
+    })
 }
 
 /// The record as a dict of numpy arrays, moved without a copy: `t` and the
-/// signals the run recorded.
+/// signals the run recorded, each a view of the record's memory (which the
+/// arrays keep alive between them).
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
-    let k = rec.len();
-    let (t, columns) = rec.into_columns();
+    let owner = Bound::new(py, RecordMemory(rec))?;
+    let rec = &owner.get().0;
+    let rows = rec.len();
     let d = PyDict::new(py);
-    d.set_item("t", PyArray1::from_vec(py, t))?;
-    for (name, data, width) in columns {
-        if width == 0 {
-            d.set_item(name, PyArray1::from_vec(py, data))?;
-        } else {
-            d.set_item(name, column(py, data, k, width)?)?;
-        }
+    d.set_item("t", view(&owner, rec.t(), rows, 0)?)?;
+    for (name, data, width) in rec.columns() {
+        d.set_item(name, view(&owner, data, rows, width)?)?;
     }
     Ok(d)
 }

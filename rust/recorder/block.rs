@@ -1,0 +1,144 @@
+//! The record's memory: one uninitialised block of `f64` for all its
+//! columns, laid out so that the kernel can back it with huge pages.
+//!
+//! A recorded run writes its record once, front to back, into memory it has
+//! just allocated. Each 4 KiB page of that memory is a page fault the first
+//! time it is written, which costs more than the row itself: about 20 ns a
+//! 48-byte row on this project's machines, against about 3 ns in a 2 MiB
+//! transparent huge page (one fault per 2 MiB). So a block of at least
+//! [`HUGE_PAGE`] is allocated on a huge-page boundary, its size rounded up
+//! to whole huge pages, and advised as such (`madvise(MADV_HUGEPAGE)`, the
+//! kernel's opt-in when transparent huge pages are set to `madvise`). As in
+//! PyTorch's CPU allocator, smaller blocks are left to the allocator as they
+//! are. What the rounding can add is less than one huge page a record.
+
+use std::alloc::{self, Layout};
+use std::ptr::NonNull;
+
+/// Bytes of a transparent huge page (x86-64, and aarch64 with 4 KiB pages).
+pub const HUGE_PAGE: usize = 2 << 20;
+
+/// Room for `len` numbers, none of them initialised; owns its memory.
+pub(crate) struct Block {
+    ptr: NonNull<f64>,
+    len: usize,
+}
+
+// SAFETY: a `Block` owns its memory alone, like a `Box<[f64]>`.
+unsafe impl Send for Block {}
+// SAFETY: shared access only reads (`slice`); writing takes `&mut self`.
+unsafe impl Sync for Block {}
+
+impl Block {
+    /// The layout of a block of `len` numbers; `None` for no memory at all.
+    fn layout(len: usize) -> Option<Layout> {
+        let bytes = len.checked_mul(size_of::<f64>())?;
+        if bytes == 0 {
+            None
+        } else if bytes >= HUGE_PAGE {
+            Layout::from_size_align(bytes.div_ceil(HUGE_PAGE) * HUGE_PAGE, HUGE_PAGE).ok()
+        } else {
+            Layout::array::<f64>(len).ok()
+        }
+    }
+
+    /// Room for `len` numbers. Aborts, as `Vec` does, when memory runs out.
+    pub fn new(len: usize) -> Block {
+        let Some(layout) = Block::layout(len) else {
+            if len == 0 {
+                return Block {
+                    ptr: NonNull::dangling(),
+                    len,
+                };
+            }
+            panic!("a record of {len} numbers does not fit in memory");
+        };
+        // SAFETY: `layout` has a non-zero size.
+        let raw = unsafe { alloc::alloc(layout) };
+        let Some(ptr) = NonNull::new(raw.cast::<f64>()) else {
+            alloc::handle_alloc_error(layout)
+        };
+        if layout.align() == HUGE_PAGE {
+            advise_huge_pages(raw, layout.size());
+        }
+        Block { ptr, len }
+    }
+
+    /// Writes `x` from position `at` on.
+    #[inline(always)]
+    pub fn write(&mut self, at: usize, x: &[f64]) {
+        assert!(at <= self.len && x.len() <= self.len - at);
+        // SAFETY: in bounds (checked above); `x` cannot overlap a block
+        // borrowed mutably.
+        unsafe { std::ptr::copy_nonoverlapping(x.as_ptr(), self.ptr.as_ptr().add(at), x.len()) }
+    }
+
+    /// The `len` numbers from position `at` on.
+    ///
+    /// # Safety
+    /// They must all have been written.
+    #[inline]
+    pub unsafe fn slice(&self, at: usize, len: usize) -> &[f64] {
+        assert!(at <= self.len && len <= self.len - at);
+        // SAFETY: in bounds, and initialised by the caller's promise.
+        unsafe { std::slice::from_raw_parts(self.ptr.as_ptr().add(at), len) }
+    }
+}
+
+impl Drop for Block {
+    fn drop(&mut self) {
+        if let Some(layout) = Block::layout(self.len) {
+            // SAFETY: allocated in `new` with this same layout.
+            unsafe { alloc::dealloc(self.ptr.as_ptr().cast(), layout) }
+        }
+    }
+}
+
+/// Asks the kernel for huge pages over `[ptr, ptr + bytes)`, `ptr` on a
+/// huge-page boundary. Advice only: where it is not taken (transparent huge
+/// pages off, another system), the memory works as any other.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(ptr: *mut u8, bytes: usize) {
+    // SAFETY: the range is memory this process has just allocated; advice
+    // does not change its contents.
+    let _ = unsafe { libc::madvise(ptr.cast(), bytes, libc::MADV_HUGEPAGE) };
+}
+
+#[cfg(not(target_os = "linux"))]
+fn advise_huge_pages(_ptr: *mut u8, _bytes: usize) {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_and_huge_blocks_keep_what_is_written() {
+        for len in [
+            0,
+            2,
+            1000,
+            HUGE_PAGE / 8 - 1,
+            HUGE_PAGE / 8,
+            3 * HUGE_PAGE / 8 + 5,
+        ] {
+            let mut b = Block::new(len);
+            assert_eq!(b.len, len);
+            if len > 0 {
+                b.write(0, &[1.5]);
+                b.write(len - 1, &[2.5]);
+                // SAFETY: both written just above.
+                let (first, last) = unsafe { (b.slice(0, 1)[0], b.slice(len - 1, 1)[0]) };
+                assert_eq!((first, last), (1.5, 2.5));
+            }
+            if len >= HUGE_PAGE / 8 {
+                assert_eq!(b.ptr.as_ptr() as usize % HUGE_PAGE, 0, "len {len}");
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic]
+    fn a_write_past_the_end_is_refused() {
+        Block::new(4).write(3, &[1.0, 2.0]);
+    }
+}

@@ -1,0 +1,504 @@
+//! The recorder: signals of a run in preallocated row-major columns, only
+//! those a run was asked to record.
+
+mod block;
+
+pub use block::HUGE_PAGE;
+
+use crate::error::{Error, Result};
+use block::Block;
+
+/// The signals a record can hold besides `t`, which it always holds; their
+/// names are those of the Python `Result`.
+pub const SIGNAL_NAMES: [&str; 16] = [
+    "q",
+    "qdot",
+    "qddot",
+    "tau",
+    "lam",
+    "e_lam",
+    "e_lam_int",
+    "lam_sensed",
+    "desired",
+    "e",
+    "s",
+    "c_hat",
+    "V",
+    "residual",
+    "delta",
+    "nu",
+];
+
+/// One signal of [`SIGNAL_NAMES`], by position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Signal {
+    Q,
+    Qdot,
+    Qddot,
+    Tau,
+    Lam,
+    ELam,
+    ELamInt,
+    LamSensed,
+    Desired,
+    E,
+    S,
+    CHat,
+    V,
+    Residual,
+    Delta,
+    Nu,
+}
+
+/// A set of signals to record. Default: all of them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signals(u32);
+
+impl Default for Signals {
+    fn default() -> Self {
+        Signals::ALL
+    }
+}
+
+impl Signals {
+    /// Every signal.
+    pub const ALL: Signals = Signals((1 << SIGNAL_NAMES.len()) - 1);
+
+    /// The set named by `names` (each one of [`SIGNAL_NAMES`]; `t` is
+    /// accepted and always recorded). Errors name the key `signals`.
+    pub fn parse<S: AsRef<str>>(names: &[S]) -> Result<Self> {
+        let mut bits = 0;
+        for (i, name) in names.iter().enumerate() {
+            let name = name.as_ref();
+            if name == "t" {
+                continue;
+            }
+            match SIGNAL_NAMES.iter().position(|&n| n == name) {
+                Some(k) => bits |= 1 << k,
+                None => {
+                    return Err(Error::config(
+                        format!("signals[{i}]"),
+                        format!(
+                            "{name:?} is not a signal; the signals are t, {}",
+                            SIGNAL_NAMES.join(", ")
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(Signals(bits))
+    }
+
+    /// Whether `s` is in the set.
+    #[inline(always)]
+    pub fn has(self, s: Signal) -> bool {
+        self.0 & (1 << s as u32) != 0
+    }
+
+    /// The names in the set, in the order of [`SIGNAL_NAMES`].
+    pub fn names(self) -> Vec<&'static str> {
+        SIGNAL_NAMES
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| self.0 & (1 << k) != 0)
+            .map(|(_, &n)| n)
+            .collect()
+    }
+
+    /// Numbers per row of each signal for plants of these sizes, in the order
+    /// of [`SIGNAL_NAMES`].
+    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; 16] {
+        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1]
+    }
+}
+
+/// One recorded instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// `q` (N).
+    pub q: &'a [f64],
+    /// `q'` (N).
+    pub qdot: &'a [f64],
+    /// `q''` (N), from (1) with the recorded torque and force.
+    pub qddot: &'a [f64],
+    /// Torques `tau` (M).
+    pub tau: &'a [f64],
+    /// Constraint force multiplier `lambda` (C), exact from (1).
+    pub lam: &'a [f64],
+    /// `lambda - lambda_d` (C).
+    pub e_lam: &'a [f64],
+    /// `int e_lambda dt` (C), the force controller's integral.
+    pub e_lam_int: &'a [f64],
+    /// The force the controller read (C).
+    pub lam_sensed: &'a [f64],
+    /// Desired output `y_d` (R).
+    pub desired: &'a [f64],
+    /// Tracking error `e` (R).
+    pub e: &'a [f64],
+    /// Filtered error `s` (R).
+    pub s: &'a [f64],
+    /// Estimates `c_hat` (5).
+    pub c_hat: &'a [f64],
+    /// Lyapunov function (10) or (18).
+    pub v: f64,
+    /// Constraint residual `|h(q)| + |J q'|` or `|J q'|`.
+    pub residual: f64,
+    /// `delta(t)`.
+    pub delta: f64,
+    /// The rate `nu` of Theorems 1 and 2 at this instant.
+    pub nu: f64,
+}
+
+/// The recorded signals of one run, in one [`Block`]: column after column,
+/// each with room for `capacity` rows (matrix signals row-major, with the
+/// widths given by `n`, `m`, `r`, `c`). A signal not in `signals` takes no
+/// room and reads as empty.
+pub struct Record {
+    /// The signals recorded (`t` always is).
+    pub signals: Signals,
+    /// Number of generalized coordinates.
+    pub n: usize,
+    /// Number of inputs.
+    pub m: usize,
+    /// Number of reduced (tracked) coordinates.
+    pub r: usize,
+    /// Number of constraints.
+    pub c: usize,
+    rows: usize,
+    capacity: usize,
+    /// Numbers a row of each signal, 0 for one not recorded.
+    widths: [usize; 16],
+    /// Where each signal's column starts in `block`; `t`'s starts at 0.
+    starts: [usize; 16],
+    block: Block,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record::with_capacity(0, 0, 0, 0, Signals(0), 0)
+    }
+}
+
+impl Record {
+    /// An empty record of `signals` for the given sizes with room for `rows` rows.
+    pub fn with_capacity(
+        n: usize,
+        m: usize,
+        r: usize,
+        c: usize,
+        signals: Signals,
+        rows: usize,
+    ) -> Self {
+        let mut widths = Signals::widths(n, m, r, c);
+        for (k, w) in widths.iter_mut().enumerate() {
+            if signals.0 & (1 << k) == 0 {
+                *w = 0;
+            }
+        }
+        let mut rec = Record {
+            signals,
+            n,
+            m,
+            r,
+            c,
+            rows: 0,
+            capacity: 0,
+            widths,
+            starts: [0; 16],
+            block: Block::new(0),
+        };
+        rec.relocate(rows);
+        rec
+    }
+
+    /// Moves the rows into a new block with room for `capacity` rows (at
+    /// least the rows there are).
+    fn relocate(&mut self, capacity: usize) {
+        let capacity = capacity.max(self.rows);
+        let mut starts = [0; 16];
+        let mut end = capacity;
+        for (start, &w) in starts.iter_mut().zip(&self.widths) {
+            *start = end;
+            end += capacity * w;
+        }
+        let mut block = Block::new(end);
+        block.write(0, self.t());
+        for (k, &start) in starts.iter().enumerate() {
+            let col = self.column(k);
+            block.write(start, col);
+        }
+        self.block = block;
+        self.starts = starts;
+        self.capacity = capacity;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self) {
+        self.relocate((2 * self.capacity).max(16));
+    }
+
+    /// Signal `k`'s recorded numbers (empty when it is not recorded).
+    fn column(&self, k: usize) -> &[f64] {
+        // SAFETY: `push` has written the first `rows` rows of every column.
+        unsafe { self.block.slice(self.starts[k], self.rows * self.widths[k]) }
+    }
+
+    /// Time (s) of each row.
+    pub fn t(&self) -> &[f64] {
+        // SAFETY: as in `column`.
+        unsafe { self.block.slice(0, self.rows) }
+    }
+
+    /// Signal `s`'s rows, row-major (empty when it is not recorded).
+    pub fn get(&self, s: Signal) -> &[f64] {
+        self.column(s as usize)
+    }
+
+    /// Appends one row: `t` and the signals of the record's set. Each slice
+    /// of `row` has its signal's width.
+    #[inline(always)]
+    pub fn push(&mut self, row: Row<'_>) {
+        if self.rows == self.capacity {
+            self.grow();
+        }
+        let k = self.rows;
+        // One test per signal, written out: a loop over the columns costs
+        // more than the copies themselves for the short rows of the paper's plants.
+        let on = self.signals;
+        let (starts, block) = (&self.starts, &mut self.block);
+        let mut put = |s: Signal, x: &[f64]| {
+            if on.has(s) {
+                block.write(starts[s as usize] + k * x.len(), x);
+            }
+        };
+        put(Signal::Q, row.q);
+        put(Signal::Qdot, row.qdot);
+        put(Signal::Qddot, row.qddot);
+        put(Signal::Tau, row.tau);
+        put(Signal::Lam, row.lam);
+        put(Signal::ELam, row.e_lam);
+        put(Signal::ELamInt, row.e_lam_int);
+        put(Signal::LamSensed, row.lam_sensed);
+        put(Signal::Desired, row.desired);
+        put(Signal::E, row.e);
+        put(Signal::S, row.s);
+        put(Signal::CHat, row.c_hat);
+        put(Signal::V, std::slice::from_ref(&row.v));
+        put(Signal::Residual, std::slice::from_ref(&row.residual));
+        put(Signal::Delta, std::slice::from_ref(&row.delta));
+        put(Signal::Nu, std::slice::from_ref(&row.nu));
+        block.write(k, &[row.t]);
+        self.rows = k + 1;
+    }
+
+    /// Bytes one row of `signals` takes for plants of these sizes.
+    pub fn row_bytes(n: usize, m: usize, r: usize, c: usize, signals: Signals) -> usize {
+        let widths = Signals::widths(n, m, r, c);
+        8 * (1
+            + (0..widths.len())
+                .filter(|k| signals.0 & (1 << k) != 0)
+                .map(|k| widths[k])
+                .sum::<usize>())
+    }
+
+    /// Makes room for `rows` more rows.
+    pub fn reserve_rows(&mut self, rows: usize) {
+        if self.capacity - self.rows < rows {
+            self.relocate(self.rows + rows);
+        }
+    }
+
+    /// A copy with room for `extra` more rows.
+    pub fn copy_with_room(&self, extra: usize) -> Record {
+        let mut rec = Record {
+            rows: 0,
+            capacity: 0,
+            starts: [0; 16],
+            block: Block::new(0),
+            ..*self
+        };
+        rec.relocate(self.rows + extra);
+        for (k, &start) in rec.starts.iter().enumerate() {
+            rec.block.write(start, self.column(k));
+        }
+        rec.block.write(0, self.t());
+        rec.rows = self.rows;
+        rec
+    }
+
+    /// The recorded signals in the order of [`SIGNAL_NAMES`]: `(name, data,
+    /// width)`, `width` 0 for a signal of one number a row (data row-major,
+    /// `len() * width` long, or `len()` for width 0).
+    pub fn columns(&self) -> impl Iterator<Item = (&'static str, &[f64], usize)> {
+        (0..SIGNAL_NAMES.len())
+            .filter(|&k| self.signals.0 & (1 << k) != 0)
+            .map(|k| {
+                // V, residual, delta and nu come last, one number a row.
+                let width = if k >= Signal::V as usize {
+                    0
+                } else {
+                    self.widths[k]
+                };
+                (SIGNAL_NAMES[k], self.column(k), width)
+            })
+    }
+
+    /// Drops the rows after the first `rows`: a step that fails after its
+    /// row was pushed takes the row back.
+    pub fn truncate(&mut self, rows: usize) {
+        self.rows = self.rows.min(rows);
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+
+    /// Whether no row was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+}
+
+impl Clone for Record {
+    fn clone(&self) -> Self {
+        self.copy_with_room(0)
+    }
+}
+
+/// Equal when they hold the same signals of the same sizes, row for row.
+impl PartialEq for Record {
+    fn eq(&self, other: &Self) -> bool {
+        (self.signals, self.n, self.m, self.r, self.c)
+            == (other.signals, other.n, other.m, other.r, other.c)
+            && self.t() == other.t()
+            && (0..SIGNAL_NAMES.len()).all(|k| self.column(k) == other.column(k))
+    }
+}
+
+impl std::fmt::Debug for Record {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Record");
+        d.field("t", &self.t());
+        for (name, data, _) in self.columns() {
+            d.field(name, &data);
+        }
+        d.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_chosen_signals_are_kept() {
+        let signals = Signals::parse(&["t", "q", "V"]).unwrap();
+        assert_eq!(signals.names(), ["q", "V"]);
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, signals), 8 * (1 + 2 + 1));
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 25);
+        let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4);
+        let (two, one, five) = ([1.0, 2.0], [3.0], [0.5; 5]);
+        rec.push(Row {
+            t: 0.1,
+            q: &two,
+            qdot: &two,
+            qddot: &two,
+            tau: &two,
+            lam: &one,
+            e_lam: &one,
+            e_lam_int: &one,
+            lam_sensed: &one,
+            desired: &one,
+            e: &one,
+            s: &one,
+            c_hat: &five,
+            v: 7.0,
+            residual: 8.0,
+            delta: 9.0,
+            nu: 10.0,
+        });
+        assert_eq!((rec.t(), rec.get(Signal::Q)), (&[0.1][..], &[1.0, 2.0][..]));
+        assert_eq!(rec.get(Signal::V), [7.0]);
+        assert!([Signal::Qdot, Signal::CHat, Signal::Nu]
+            .iter()
+            .all(|&s| rec.get(s).is_empty()));
+        let columns: Vec<_> = rec.columns().collect();
+        assert_eq!(columns, [("q", &[1.0, 2.0][..], 2), ("V", &[7.0][..], 0)]);
+        let err = Signals::parse(&["q", "torque"]).unwrap_err().to_string();
+        assert!(
+            err.contains("signals[1]") && err.contains("\"torque\""),
+            "{err}"
+        );
+    }
+
+    /// A row whose every signal holds `k` plus its position in the row.
+    fn row_of(k: usize, buf: &mut [f64; 25]) -> Row<'_> {
+        for (i, x) in buf.iter_mut().enumerate() {
+            *x = (k * 100 + i) as f64;
+        }
+        let (q, rest) = buf.split_at(2);
+        let (qdot, rest) = rest.split_at(2);
+        let (qddot, rest) = rest.split_at(2);
+        let (tau, rest) = rest.split_at(2);
+        let (lam, rest) = rest.split_at(1);
+        let (c_hat, rest) = rest.split_at(5);
+        Row {
+            t: k as f64,
+            q,
+            qdot,
+            qddot,
+            tau,
+            lam,
+            e_lam: &rest[0..1],
+            e_lam_int: &rest[1..2],
+            lam_sensed: &rest[2..3],
+            desired: &rest[3..4],
+            e: &rest[4..5],
+            s: &rest[5..6],
+            c_hat,
+            v: rest[6],
+            residual: rest[7],
+            delta: rest[8],
+            nu: rest[9],
+        }
+    }
+
+    #[test]
+    fn rows_outlive_growth_copies_and_truncation() {
+        let signals = Signals::parse(&["q", "lam", "c_hat", "nu"]).unwrap();
+        let mut buf = [0.0; 25];
+        let mut small = Record::with_capacity(2, 2, 1, 1, signals, 3);
+        // Enough rows to grow past a huge page.
+        let rows = 2 * HUGE_PAGE / (8 * 9);
+        let mut big = Record::with_capacity(2, 2, 1, 1, signals, rows);
+        for k in 0..rows {
+            small.push(row_of(k, &mut buf));
+            big.push(row_of(k, &mut buf));
+        }
+        assert_eq!(small, big);
+        assert_eq!(small.len(), rows);
+        for k in [0, 1, rows / 2, rows - 1] {
+            let row = row_of(k, &mut buf);
+            assert_eq!(big.t()[k], row.t);
+            assert_eq!(&big.get(Signal::Q)[2 * k..2 * k + 2], row.q);
+            assert_eq!(big.get(Signal::Lam)[k], row.lam[0]);
+            assert_eq!(&big.get(Signal::CHat)[5 * k..5 * k + 5], row.c_hat);
+            assert_eq!(big.get(Signal::Nu)[k], row.nu);
+        }
+        let mut copy = big.copy_with_room(1);
+        assert_eq!(copy, big);
+        copy.push(row_of(rows, &mut buf));
+        assert_ne!(copy, big);
+        copy.truncate(rows);
+        assert_eq!(copy, big);
+        big.truncate(5);
+        assert_eq!(big.len(), 5);
+        assert_eq!(big.get(Signal::CHat).len(), 25);
+        assert_ne!(big, small);
+    }
+}
