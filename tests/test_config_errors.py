@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+import json
+
 import numpy as np
 import pytest
 
@@ -56,3 +60,16 @@ def test_divergence_keeps_what_was_recorded(paper, mode):
     full = mf.simulate(cfg.replace(max_state=1e6))
     k = len(partial)
     assert np.array_equal(full.q[:k], partial.q) and np.array_equal(full.tau[:k], partial.tau)
+
+
+@pytest.mark.parametrize("name", sorted(mf.scenarios()))
+def test_to_dict_is_asdict_and_shares_nothing(name):
+    cfg = mf.scenario(name)
+    data = cfg.to_dict()
+    assert data == dataclasses.asdict(cfg)
+    assert cfg.to_json() == json.dumps(dataclasses.asdict(cfg))
+    before = copy.deepcopy(cfg)
+    data["controller"]["K"][0][0] = -1.0
+    data["plant"]["kind"] = "changed"
+    data["signals"].clear()
+    assert cfg == before

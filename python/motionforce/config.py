@@ -348,19 +348,20 @@ class Config:
     def to_dict(self) -> dict[str, Any]:
         """The configuration as nested plain dicts and lists (a Python plant's
         callbacks stay out)."""
-        plant = self.plant
-        if isinstance(plant, PythonPlant):
-            data = dataclasses.asdict(dataclasses.replace(self, plant=TwoLinkCircle()))
-            data["plant"] = plant.to_core()
-            return data
-        return dataclasses.asdict(self)
+        data = _plain(self)
+        if isinstance(self.plant, PythonPlant):
+            data["plant"] = self.plant.to_core()
+        return data
 
     def to_json(self) -> str:
         """The JSON the Rust core reads. JSON has no NaN or infinity, so a
         non-finite number is refused here, naming its key."""
         data = self.to_dict()
-        _check_finite(data, "")
-        return json.dumps(data, allow_nan=False)
+        try:
+            return json.dumps(data, allow_nan=False)
+        except ValueError:
+            _check_finite(data, "")  # raises, naming the key
+            raise
 
     def to_toml(self) -> str:
         """The configuration as TOML text."""
@@ -493,6 +494,30 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     except tomllib.TOMLDecodeError:
         value = raw
     return key, value
+
+
+_FIELD_NAMES: dict[type, tuple[str, ...] | None] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...] | None:
+    """The field names of a dataclass ``cls``, ``None`` for any other type."""
+    if cls not in _FIELD_NAMES:
+        is_dc = dataclasses.is_dataclass(cls)
+        _FIELD_NAMES[cls] = tuple(f.name for f in dataclasses.fields(cls)) if is_dc else None
+    return _FIELD_NAMES[cls]
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as nested plain dicts and lists, sharing nothing with it: what
+    ``dataclasses.asdict`` returns for a configuration, without its deep copy of
+    every number (a configuration holds only dataclasses, lists, numbers, strings
+    and, in a Python plant, callables, which the caller replaces)."""
+    if isinstance(value, list):
+        return [_plain(item) for item in value]
+    names = _field_names(type(value))
+    if names is None:
+        return value
+    return {name: _plain(getattr(value, name)) for name in names}
 
 
 def _check_finite(value: Any, path: str) -> None:
