@@ -11,23 +11,81 @@
 //! kernel's opt-in when transparent huge pages are set to `madvise`). As in
 //! PyTorch's CPU allocator, smaller blocks are left to the allocator as they
 //! are. What the rounding can add is less than one huge page a record.
+//!
+//! Even on huge pages, the kernel zeroes each fresh page, about 6 ns a
+//! 48-byte row. So, as allocators keep freed memory for the next request,
+//! the last huge block freed (of at most [`MAX_SPARE`] bytes) is kept for the
+//! next record that fits it, whose rows then go to memory already mapped:
+//! a program that runs one simulation after another pays for fresh pages
+//! once. No more than that one block is kept.
 
 use std::alloc::{self, Layout};
 use std::ptr::NonNull;
+use std::sync::Mutex;
 
 /// Bytes of a transparent huge page (x86-64, and aarch64 with 4 KiB pages).
 pub const HUGE_PAGE: usize = 2 << 20;
+
+/// Bytes of the largest freed block kept for reuse: 64 MiB, a million rows
+/// of eight signals.
+pub const MAX_SPARE: usize = 64 << 20;
 
 /// Room for `len` numbers, none of them initialised; owns its memory.
 pub(crate) struct Block {
     ptr: NonNull<f64>,
     len: usize,
+    /// The layout it was allocated with, `None` for no memory.
+    layout: Option<Layout>,
+    /// Where it goes when freed, if huge.
+    slot: &'static Slot,
 }
 
 // SAFETY: a `Block` owns its memory alone, like a `Box<[f64]>`.
 unsafe impl Send for Block {}
 // SAFETY: shared access only reads (`slice`); writing takes `&mut self`.
 unsafe impl Sync for Block {}
+
+/// Memory of a freed huge block: a pointer and the layout it was allocated with.
+struct Spare(NonNull<f64>, Layout);
+
+// SAFETY: memory nobody else refers to, owned by whoever takes it.
+unsafe impl Send for Spare {}
+
+/// Where a freed huge block waits for the next record.
+pub(crate) struct Slot(Mutex<Option<Spare>>);
+
+impl Slot {
+    const fn new() -> Slot {
+        Slot(Mutex::new(None))
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<Spare>> {
+        // The lock guards no invariant a panic could break: take it regardless.
+        self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The spare, if it has room for `layout` and not more than twice that.
+    fn take_fitting(&self, layout: Layout) -> Option<Spare> {
+        let mut kept = self.lock();
+        match *kept {
+            Some(Spare(_, had)) if (layout.size()..=2 * layout.size()).contains(&had.size()) => {
+                kept.take()
+            }
+            _ => None,
+        }
+    }
+
+    /// Keeps `freed` in place of the spare; returns what is let go.
+    fn keep(&self, freed: Spare) -> Option<Spare> {
+        if freed.1.size() > MAX_SPARE {
+            return Some(freed);
+        }
+        self.lock().replace(freed)
+    }
+}
+
+/// The slot of every record's blocks.
+static SPARE: Slot = Slot::new();
 
 impl Block {
     /// The layout of a block of `len` numbers; `None` for no memory at all.
@@ -44,15 +102,32 @@ impl Block {
 
     /// Room for `len` numbers. Aborts, as `Vec` does, when memory runs out.
     pub fn new(len: usize) -> Block {
+        Block::new_in(len, &SPARE)
+    }
+
+    /// [`Block::new`] with the spare of `slot`.
+    fn new_in(len: usize, slot: &'static Slot) -> Block {
         let Some(layout) = Block::layout(len) else {
             if len == 0 {
                 return Block {
                     ptr: NonNull::dangling(),
                     len,
+                    layout: None,
+                    slot,
                 };
             }
             panic!("a record of {len} numbers does not fit in memory");
         };
+        if layout.align() == HUGE_PAGE {
+            if let Some(Spare(ptr, had)) = slot.take_fitting(layout) {
+                return Block {
+                    ptr,
+                    len,
+                    layout: Some(had),
+                    slot,
+                };
+            }
+        }
         // SAFETY: `layout` has a non-zero size.
         let raw = unsafe { alloc::alloc(layout) };
         let Some(ptr) = NonNull::new(raw.cast::<f64>()) else {
@@ -61,7 +136,12 @@ impl Block {
         if layout.align() == HUGE_PAGE {
             advise_huge_pages(raw, layout.size());
         }
-        Block { ptr, len }
+        Block {
+            ptr,
+            len,
+            layout: Some(layout),
+            slot,
+        }
     }
 
     /// Writes `x` from position `at` on.
@@ -87,9 +167,17 @@ impl Block {
 
 impl Drop for Block {
     fn drop(&mut self) {
-        if let Some(layout) = Block::layout(self.len) {
-            // SAFETY: allocated in `new` with this same layout.
-            unsafe { alloc::dealloc(self.ptr.as_ptr().cast(), layout) }
+        let Some(layout) = self.layout else { return };
+        let freed = Spare(self.ptr, layout);
+        let freed = if layout.align() == HUGE_PAGE {
+            self.slot.keep(freed)
+        } else {
+            Some(freed)
+        };
+        if let Some(Spare(ptr, layout)) = freed {
+            // SAFETY: allocated in `new` with this same layout, and no
+            // longer referred to.
+            unsafe { alloc::dealloc(ptr.as_ptr().cast(), layout) }
         }
     }
 }
@@ -134,6 +222,36 @@ mod tests {
                 assert_eq!(b.ptr.as_ptr() as usize % HUGE_PAGE, 0, "len {len}");
             }
         }
+    }
+
+    #[test]
+    fn the_last_huge_block_freed_serves_the_next_that_fits() {
+        let slot: &'static Slot = Box::leak(Box::new(Slot::new()));
+        let huge = HUGE_PAGE / 8;
+        let at = |b: &Block| b.ptr.as_ptr() as usize;
+        let first = Block::new_in(3 * huge, slot);
+        let was = at(&first);
+        drop(first);
+        // Kept: a block of two huge pages' room fits the three it had, one does not.
+        let small = Block::new_in(huge, slot);
+        assert_ne!(at(&small), was);
+        let mut again = Block::new_in(2 * huge, slot);
+        assert_eq!(at(&again), was);
+        again.write(2 * huge - 1, &[1.0]);
+        // Taken, so no longer kept: the next one is fresh memory.
+        let other = Block::new_in(2 * huge, slot);
+        assert_ne!(at(&other), was);
+        drop((small, again, other));
+        // Small blocks and those beyond MAX_SPARE are not kept.
+        let (tiny, big) = (
+            Block::new_in(100, slot),
+            Block::new_in(MAX_SPARE / 8 + 1, slot),
+        );
+        drop((tiny, big));
+        assert!(slot
+            .lock()
+            .as_ref()
+            .is_some_and(|s| s.1.size() == 2 * HUGE_PAGE));
     }
 
     #[test]
