@@ -5,13 +5,14 @@
 //!
 //! ```text
 //! cargo build --release --example sampled_run
-//! target/release/examples/sampled_run [--record SIGNALS] [--repeat N] [--mode continuous]
+//! target/release/examples/sampled_run [--record SIGNALS] [--repeat N] [--mode continuous] [--duration S]
 //! valgrind --tool=callgrind target/release/examples/sampled_run --repeat 1
 //! ```
 //!
 //! Without `--record` only the last instant is recorded; `--record q,tau,lam`
 //! records those signals at every instant (`--record all`: all of them).
-//! `--mode continuous` runs the continuous loop instead (RK4, `dt = 1e-4`).
+//! `--mode continuous` runs the continuous loop instead (RK4, `dt = 1e-4`);
+//! `--duration S` runs `S` seconds instead of 10.
 
 use motionforce::config::{Config, ModeKind};
 use motionforce::recorder::SIGNAL_NAMES;
@@ -42,6 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
             }
             "--repeat" => repeat = value.parse()?,
+            "--duration" => cfg.duration = value.parse()?,
             "--mode" => {
                 cfg.mode = match value.as_str() {
                     "sampled" => ModeKind::Sampled,
