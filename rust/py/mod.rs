@@ -19,24 +19,27 @@ use pyo3::types::PyDict;
 #[pyclass(frozen, module = "motionforce._core")]
 struct RecordMemory(Record);
 
-/// A view of `data` (`rows` rows of `width`, or one dimension for width 0)
-/// that keeps `owner`, which holds `data`, alive.
+/// A view of `data`, `rows` rows of `width` (one dimension for `None`), that
+/// keeps `owner`, which holds `data`, alive.
 fn view<'py>(
     owner: &Bound<'py, RecordMemory>,
     data: &[f64],
     rows: usize,
-    width: usize,
+    width: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let internal = |e: ShapeError| PyRuntimeError::new_err(format!("internal: record shape: {e}"));
     // SAFETY: `data` lies in the record `owner` holds, which is frozen (it is
     // never changed, so never moved) and outlives the array, its base.
     Ok(unsafe {
-        if width == 0 {
-            let a = ArrayView1::from_shape(rows, data).map_err(internal)?;
-            PyArray1::borrow_from_array(&a, owner.clone().into_any()).into_any()
-        } else {
-            let a = ArrayView2::from_shape((rows, width), data).map_err(internal)?;
-            PyArray2::borrow_from_array(&a, owner.clone().into_any()).into_any()
+        match width {
+            None => {
+                let a = ArrayView1::from_shape(rows, data).map_err(internal)?;
+                PyArray1::borrow_from_array(&a, owner.clone().into_any()).into_any()
+            }
+            Some(w) => {
+                let a = ArrayView2::from_shape((rows, w), data).map_err(internal)?;
+                PyArray2::borrow_from_array(&a, owner.clone().into_any()).into_any()
+            }
         }
     })
 }
@@ -49,7 +52,7 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     let rec = &owner.get().0;
     let rows = rec.len();
     let d = PyDict::new(py);
-    d.set_item("t", view(&owner, rec.t(), rows, 0)?)?;
+    d.set_item("t", view(&owner, rec.t(), rows, None)?)?;
     for (name, data, width) in rec.columns() {
         d.set_item(name, view(&owner, data, rows, width)?)?;
     }

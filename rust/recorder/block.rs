@@ -10,7 +10,8 @@
 //! to whole huge pages, and advised as such (`madvise(MADV_HUGEPAGE)`, the
 //! kernel's opt-in when transparent huge pages are set to `madvise`). As in
 //! PyTorch's CPU allocator, smaller blocks are left to the allocator as they
-//! are. What the rounding can add is less than one huge page a record.
+//! are. What the rounding adds is less than one huge page a record (the
+//! block kept, below, may serve a record of half its size).
 //!
 //! Even on huge pages, the kernel zeroes each fresh page, about 6 ns a
 //! 48-byte row. So, as allocators keep freed memory for the next request,
@@ -94,13 +95,14 @@ impl Block {
         if bytes == 0 {
             None
         } else if bytes >= HUGE_PAGE {
-            Layout::from_size_align(bytes.div_ceil(HUGE_PAGE) * HUGE_PAGE, HUGE_PAGE).ok()
+            Layout::from_size_align(bytes.checked_next_multiple_of(HUGE_PAGE)?, HUGE_PAGE).ok()
         } else {
             Layout::array::<f64>(len).ok()
         }
     }
 
-    /// Room for `len` numbers. Aborts, as `Vec` does, when memory runs out.
+    /// Room for `len` numbers. Aborts, as `Vec` does, when memory runs out,
+    /// and panics, as `Vec` does, when `len` numbers exceed the address space.
     pub fn new(len: usize) -> Block {
         Block::new_in(len, &SPARE)
     }

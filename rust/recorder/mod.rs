@@ -222,7 +222,10 @@ impl Record {
         let mut end = capacity;
         for (start, &w) in starts.iter_mut().zip(&self.widths) {
             *start = end;
-            end += capacity * w;
+            end = capacity
+                .checked_mul(w)
+                .and_then(|n| n.checked_add(end))
+                .expect("capacity overflow");
         }
         let mut block = Block::new(end);
         block.write(0, self.t());
@@ -258,8 +261,11 @@ impl Record {
         self.column(s as usize)
     }
 
-    /// Appends one row: `t` and the signals of the record's set. Each slice
-    /// of `row` has its signal's width.
+    /// Appends one row: `t` and the signals of the record's set.
+    ///
+    /// # Panics
+    /// If a slice of `row` is not as long as the record's sizes say (the
+    /// loops build rows of their plant's sizes, so never there).
     #[inline(always)]
     pub fn push(&mut self, row: Row<'_>) {
         if self.rows == self.capacity {
@@ -269,6 +275,23 @@ impl Record {
         // One test per signal, written out: a loop over the columns costs
         // more than the copies themselves for the short rows of the paper's plants.
         let on = self.signals;
+        // The row must have the record's sizes, or a short slice would leave
+        // a gap in its column. Checked as four numbers, not sixteen widths:
+        // inlined into a loop, the slices' lengths are constants and the
+        // comparisons among them fold away.
+        let sizes = (row.q.len(), row.tau.len(), row.desired.len(), row.lam.len());
+        let (n, _, r, c) = sizes;
+        let alike = row.qdot.len() == n
+            && row.qddot.len() == n
+            && row.e_lam.len() == c
+            && row.e_lam_int.len() == c
+            && row.lam_sensed.len() == c
+            && row.e.len() == r
+            && row.s.len() == r
+            && row.c_hat.len() == 5;
+        if !alike || sizes != (self.n, self.m, self.r, self.c) {
+            wrong_sizes(sizes, alike, (self.n, self.m, self.r, self.c));
+        }
         let (starts, block) = (&self.starts, &mut self.block);
         let mut put = |s: Signal, x: &[f64]| {
             if on.has(s) {
@@ -331,18 +354,15 @@ impl Record {
     }
 
     /// The recorded signals in the order of [`SIGNAL_NAMES`]: `(name, data,
-    /// width)`, `width` 0 for a signal of one number a row (data row-major,
-    /// `len() * width` long, or `len()` for width 0).
-    pub fn columns(&self) -> impl Iterator<Item = (&'static str, &[f64], usize)> {
+    /// width)`, data row-major, `len()` rows of `width` numbers; `width` is
+    /// `None` for the signals of one number a row (`V`, `residual`, `delta`,
+    /// `nu`), which have no second dimension.
+    pub fn columns(&self) -> impl Iterator<Item = (&'static str, &[f64], Option<usize>)> {
         (0..SIGNAL_NAMES.len())
             .filter(|&k| self.signals.0 & (1 << k) != 0)
             .map(|k| {
-                // V, residual, delta and nu come last, one number a row.
-                let width = if k >= Signal::V as usize {
-                    0
-                } else {
-                    self.widths[k]
-                };
+                // V, residual, delta and nu come last.
+                let width = (k < Signal::V as usize).then_some(self.widths[k]);
                 (SIGNAL_NAMES[k], self.column(k), width)
             })
     }
@@ -362,6 +382,21 @@ impl Record {
     pub fn is_empty(&self) -> bool {
         self.rows == 0
     }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_sizes(
+    row: (usize, usize, usize, usize),
+    alike: bool,
+    record: (usize, usize, usize, usize),
+) -> ! {
+    let how = if alike {
+        ""
+    } else {
+        ", and slices of one size differ in length"
+    };
+    panic!("a row of sizes (n, m, r, c) = {row:?} in a record of {record:?}{how}")
 }
 
 impl Clone for Record {
@@ -428,7 +463,10 @@ mod tests {
             .iter()
             .all(|&s| rec.get(s).is_empty()));
         let columns: Vec<_> = rec.columns().collect();
-        assert_eq!(columns, [("q", &[1.0, 2.0][..], 2), ("V", &[7.0][..], 0)]);
+        assert_eq!(
+            columns,
+            [("q", &[1.0, 2.0][..], Some(2)), ("V", &[7.0][..], None)]
+        );
         let err = Signals::parse(&["q", "torque"]).unwrap_err().to_string();
         assert!(
             err.contains("signals[1]") && err.contains("\"torque\""),
@@ -500,5 +538,23 @@ mod tests {
         assert_eq!(big.len(), 5);
         assert_eq!(big.get(Signal::CHat).len(), 25);
         assert_ne!(big, small);
+    }
+
+    #[test]
+    #[should_panic(
+        expected = "a row of sizes (n, m, r, c) = (1, 2, 1, 1) in a record of (2, 2, 1, 1)"
+    )]
+    fn a_row_of_the_wrong_width_is_refused() {
+        let mut buf = [0.0; 25];
+        let mut rec = Record::with_capacity(2, 2, 1, 1, Signals::ALL, 4);
+        let mut row = row_of(0, &mut buf);
+        row.q = &row.q[..1];
+        rec.push(row);
+    }
+
+    #[test]
+    #[should_panic(expected = "capacity overflow")]
+    fn a_record_beyond_the_address_space_is_refused() {
+        Record::with_capacity(2, 2, 1, 1, Signals::ALL, usize::MAX / 8);
     }
 }
