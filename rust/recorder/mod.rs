@@ -219,8 +219,13 @@ impl Record {
     fn relocate(&mut self, capacity: usize) {
         let capacity = capacity.max(self.rows);
         let mut starts = [0; 16];
+        // Each column starts a cache line (8 numbers) further from the
+        // previous one's end: with a capacity of a power of two rows, the
+        // columns' rows would otherwise lie a multiple of a large power of
+        // two apart, all in the same cache sets.
         let mut end = capacity;
         for (start, &w) in starts.iter_mut().zip(&self.widths) {
+            end = end.checked_add(8).expect("capacity overflow");
             *start = end;
             end = capacity
                 .checked_mul(w)
