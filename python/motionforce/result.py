@@ -21,7 +21,9 @@ class Result:
     """What a run recorded, one row per recorded instant: ``t`` and the signals
     named in its configuration's ``signals`` (all of :data:`SIGNALS` by default).
     Asking for a signal the run did not record raises :class:`NotRecordedError`
-    (an ``AttributeError``) naming it.
+    (an ``AttributeError``) naming it. The arrays a simulation returns are views of
+    one block of memory that the core filled, with no copy; the block lives as long
+    as any of them does (``arr.copy()`` keeps one signal alone).
 
     Shapes, with k rows, n coordinates, m inputs, l constraints:
 
