@@ -288,15 +288,27 @@ where
     ) -> Result<Sample<N, M, R, C>> {
         // A signal left out of the record is not computed (NaN in its place).
         let want = |sig| self.signals.has(sig);
-        let s = Sample {
+        // What can fail comes first, so that the sample is built in the
+        // place it is returned in (building it and then moving it into `Ok`
+        // copied all of it: 54 instructions a recorded step).
+        let residual = if want(Signal::Residual) {
+            self.plant.residual(terms).map_err(|e| e.at(t))?
+        } else {
+            f64::NAN
+        };
+        let qddot = if want(Signal::Qddot) {
+            let qddot = terms.w * applied.nu_dot + terms.w_dot * terms.nu;
+            // tau and lambda were checked where they were computed.
+            check_qddot(t, &qddot)?;
+            qddot
+        } else {
+            SVector::repeat(f64::NAN)
+        };
+        Ok(Sample {
             t,
             q: terms.q,
             qdot: terms.qdot,
-            qddot: if want(Signal::Qddot) {
-                terms.w * applied.nu_dot + terms.w_dot * terms.nu
-            } else {
-                SVector::repeat(f64::NAN)
-            },
+            qddot,
             tau: applied.tau,
             lam: applied.lam,
             lam_sensed: applied.lam_sensed,
@@ -309,11 +321,7 @@ where
             } else {
                 f64::NAN
             },
-            residual: if want(Signal::Residual) {
-                self.plant.residual(terms).map_err(|e| e.at(t))?
-            } else {
-                f64::NAN
-            },
+            residual,
             delta: if want(Signal::Delta) {
                 self.controller.delta.at(t)
             } else {
@@ -324,12 +332,7 @@ where
             } else {
                 f64::NAN
             },
-        };
-        // tau and lambda were checked where they were computed.
-        if want(Signal::Qddot) {
-            check_qddot(t, &s.qddot)?;
-        }
-        Ok(s)
+        })
     }
 
     /// The sample of a continuous-loop stage at `(t, x)`.
