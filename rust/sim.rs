@@ -80,6 +80,9 @@ pub trait Simulation: Send + Sync {
     fn result(&self) -> Result<Record>;
     /// What was recorded so far.
     fn record(&self) -> &Record;
+    /// Keeps the record off huge pages, for a simulation stepped against a
+    /// clock (see [`Record::on_small_pages`]); a run to the end is faster on them.
+    fn on_small_pages(&mut self);
 }
 
 /// A standalone controller of any plant, behind one interface.
@@ -118,6 +121,7 @@ where
     steps: u64,
     record_every: u64,
     record: Record,
+    small_pages: bool,
 }
 
 fn is_holonomic<
@@ -197,6 +201,9 @@ where
     fn reset(&mut self) -> Result<()> {
         self.run.reset()?;
         self.record = self.run.new_record(self.steps, self.record_every);
+        if self.small_pages {
+            self.record.on_small_pages();
+        }
         Ok(())
     }
 
@@ -219,6 +226,11 @@ where
 
     fn record(&self) -> &Record {
         &self.record
+    }
+
+    fn on_small_pages(&mut self) {
+        self.small_pages = true;
+        self.record.on_small_pages();
     }
 }
 
@@ -373,6 +385,7 @@ where
                 steps,
                 record_every: cfg.record_every,
                 record,
+                small_pages: false,
             }))
         }
         Want::Controller => {

@@ -368,10 +368,10 @@ mod _core {
         ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
             let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
-            Ok(Simulator {
-                inner: built.simulation(),
-                callbacks,
-            })
+            let mut inner = built.simulation();
+            // Stepped, perhaps against a clock: no step may wait for a huge page.
+            inner.on_small_pages();
+            Ok(Simulator { inner, callbacks })
         }
 
         /// Advances `n` control periods (default 1). A failure leaves the state

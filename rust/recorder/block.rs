@@ -89,27 +89,30 @@ impl Slot {
 static SPARE: Slot = Slot::new();
 
 impl Block {
-    /// The layout of a block of `len` numbers; `None` for no memory at all.
-    fn layout(len: usize) -> Option<Layout> {
+    /// The layout of a block of `len` numbers, on huge pages if `huge` and
+    /// large enough; `None` for no memory at all.
+    fn layout(len: usize, huge: bool) -> Option<Layout> {
         let bytes = len.checked_mul(size_of::<f64>())?;
         if bytes == 0 {
             None
-        } else if bytes >= HUGE_PAGE {
+        } else if huge && bytes >= HUGE_PAGE {
             Layout::from_size_align(bytes.checked_next_multiple_of(HUGE_PAGE)?, HUGE_PAGE).ok()
         } else {
             Layout::array::<f64>(len).ok()
         }
     }
 
-    /// Room for `len` numbers. Aborts, as `Vec` does, when memory runs out,
-    /// and panics, as `Vec` does, when `len` numbers exceed the address space.
-    pub fn new(len: usize) -> Block {
-        Block::new_in(len, &SPARE)
+    /// Room for `len` numbers, on huge pages (and from the spare) if `huge`
+    /// and at least [`HUGE_PAGE`]. Aborts, as `Vec` does, when memory runs
+    /// out, and panics, as `Vec` does, when `len` numbers exceed the address
+    /// space.
+    pub fn new(len: usize, huge: bool) -> Block {
+        Block::new_in(len, huge, &SPARE)
     }
 
     /// [`Block::new`] with the spare of `slot`.
-    fn new_in(len: usize, slot: &'static Slot) -> Block {
-        let Some(layout) = Block::layout(len) else {
+    fn new_in(len: usize, huge: bool, slot: &'static Slot) -> Block {
+        let Some(layout) = Block::layout(len, huge) else {
             if len == 0 {
                 return Block {
                     ptr: NonNull::dangling(),
@@ -144,6 +147,12 @@ impl Block {
             layout: Some(layout),
             slot,
         }
+    }
+
+    /// Whether it lies on huge pages.
+    #[cfg(test)]
+    pub fn is_huge(&self) -> bool {
+        self.layout.is_some_and(|l| l.align() == HUGE_PAGE)
     }
 
     /// Writes `x` from position `at` on.
@@ -211,7 +220,7 @@ mod tests {
             HUGE_PAGE / 8,
             3 * HUGE_PAGE / 8 + 5,
         ] {
-            let mut b = Block::new(len);
+            let mut b = Block::new(len, true);
             assert_eq!(b.len, len);
             if len > 0 {
                 b.write(0, &[1.5]);
@@ -231,23 +240,28 @@ mod tests {
         let slot: &'static Slot = Box::leak(Box::new(Slot::new()));
         let huge = HUGE_PAGE / 8;
         let at = |b: &Block| b.ptr.as_ptr() as usize;
-        let first = Block::new_in(3 * huge, slot);
+        let first = Block::new_in(3 * huge, true, slot);
         let was = at(&first);
         drop(first);
         // Kept: a block of two huge pages' room fits the three it had, one does not.
-        let small = Block::new_in(huge, slot);
+        let small = Block::new_in(huge, true, slot);
         assert_ne!(at(&small), was);
-        let mut again = Block::new_in(2 * huge, slot);
+        let mut again = Block::new_in(2 * huge, true, slot);
         assert_eq!(at(&again), was);
         again.write(2 * huge - 1, &[1.0]);
         // Taken, so no longer kept: the next one is fresh memory.
-        let other = Block::new_in(2 * huge, slot);
+        let other = Block::new_in(2 * huge, true, slot);
         assert_ne!(at(&other), was);
         drop((small, again, other));
-        // Small blocks and those beyond MAX_SPARE are not kept.
+        // Small blocks, blocks on small pages and those beyond MAX_SPARE are not kept.
+        drop(Block::new_in(3 * huge, false, slot));
+        assert!(slot
+            .lock()
+            .as_ref()
+            .is_some_and(|s| s.1.size() == 2 * HUGE_PAGE));
         let (tiny, big) = (
-            Block::new_in(100, slot),
-            Block::new_in(MAX_SPARE / 8 + 1, slot),
+            Block::new_in(100, true, slot),
+            Block::new_in(MAX_SPARE / 8 + 1, true, slot),
         );
         drop((tiny, big));
         assert!(slot
@@ -259,6 +273,6 @@ mod tests {
     #[test]
     #[should_panic]
     fn a_write_past_the_end_is_refused() {
-        Block::new(4).write(3, &[1.0, 2.0]);
+        Block::new(4, true).write(3, &[1.0, 2.0]);
     }
 }

@@ -174,6 +174,8 @@ pub struct Record {
     /// Where each signal's column starts in `block`; `t`'s starts at 0.
     starts: [usize; 16],
     block: Block,
+    /// Whether a large block goes on huge pages (see [`Record::on_small_pages`]).
+    huge_pages: bool,
 }
 
 impl Default for Record {
@@ -208,10 +210,23 @@ impl Record {
             capacity: 0,
             widths,
             starts: [0; 16],
-            block: Block::new(0),
+            block: Block::new(0, true),
+            huge_pages: true,
         };
         rec.relocate(rows);
         rec
+    }
+
+    /// Keeps the record off huge pages from now on, for a run stepped against
+    /// a clock: a huge page is zeroed (and, in a virtual machine, often
+    /// backed by the host) all at once at its first write, which stalled one
+    /// step of a 10 kHz loop for 1 to 15 ms on this project's machines,
+    /// against 0.3 ms at most on small pages. Moves the rows there are.
+    pub fn on_small_pages(&mut self) {
+        if self.huge_pages {
+            self.huge_pages = false;
+            self.relocate(self.capacity);
+        }
     }
 
     /// Moves the rows into a new block with room for `capacity` rows (at
@@ -232,7 +247,7 @@ impl Record {
                 .and_then(|n| n.checked_add(end))
                 .expect("capacity overflow");
         }
-        let mut block = Block::new(end);
+        let mut block = Block::new(end, self.huge_pages);
         block.write(0, self.t());
         for (k, &start) in starts.iter().enumerate() {
             let col = self.column(k);
@@ -346,7 +361,7 @@ impl Record {
             rows: 0,
             capacity: 0,
             starts: [0; 16],
-            block: Block::new(0),
+            block: Block::new(0, self.huge_pages),
             ..*self
         };
         rec.relocate(self.rows + extra);
@@ -555,6 +570,29 @@ mod tests {
         let mut row = row_of(0, &mut buf);
         row.q = &row.q[..1];
         rec.push(row);
+    }
+
+    #[test]
+    fn a_record_moved_to_small_pages_keeps_its_rows_and_stays_there() {
+        let mut buf = [0.0; 25];
+        let rows = HUGE_PAGE / 8; // of 25 numbers: a huge block
+        let mut huge = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows);
+        let mut small = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows);
+        assert!(huge.block.is_huge() && small.block.is_huge());
+        for k in 0..10 {
+            huge.push(row_of(k, &mut buf));
+            small.push(row_of(k, &mut buf));
+        }
+        small.on_small_pages();
+        assert!(!small.block.is_huge());
+        assert_eq!(small, huge);
+        // It grows, and is copied, on small pages too.
+        for k in 10..rows + 10 {
+            huge.push(row_of(k, &mut buf));
+            small.push(row_of(k, &mut buf));
+        }
+        assert!(!small.block.is_huge() && !small.copy_with_room(1).block.is_huge());
+        assert_eq!(small, huge);
     }
 
     #[test]
