@@ -5,7 +5,10 @@ called from Python, for the paper's holonomic scenario at a 1e-4 s period.
 
 Each figure is the median over `--repeat` timed batches of `--calls` calls, in
 one process; the ratio to the period says how much of a 10 kHz budget one call
-takes. Wall-clock pacing is measured by `motionforce realtime`, not here.
+takes. Then `--calls` recorded steps of a fresh simulator are timed one by one: the
+median, the 99.9th percentile and the slowest, the figures a loop paced against a
+clock cares about (the slowest includes the steps whose record first writes fresh
+memory). Wall-clock pacing is measured by `motionforce realtime`, not here.
 """
 
 from __future__ import annotations
@@ -56,12 +59,25 @@ def main() -> None:
         ctrl.update(t, q, qd, lam)
 
     upd = per_call(update, args.calls, args.repeat)
+
+    # One step at a time, from a fresh simulator with room for every row.
+    fresh = mf.Simulator(cfg)
+    each = np.empty(args.calls)
+    clock = time.perf_counter
+    for i in range(args.calls):
+        start = clock()
+        fresh.step()
+        each[i] = clock() - start
     for label, cost in [
         ("Simulator.step(), recording every step", step),
         ("Simulator.step(), not recording", step_unrecorded),
         ("StandaloneController.update(...)", upd),
     ]:
         print(f"{label:42s} median {cost * 1e9:8.1f} ns ({100 * cost / period:5.2f} % of 1e-4 s)")
+    print(
+        f"{args.calls} recorded steps timed one by one: median {np.median(each) * 1e6:.2f} us, "
+        f"p99.9 {np.percentile(each, 99.9) * 1e6:.1f} us, slowest {each.max() * 1e6:.1f} us"
+    )
 
 
 if __name__ == "__main__":
