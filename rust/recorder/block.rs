@@ -19,6 +19,10 @@
 //! next record that fits it, whose rows then go to memory already mapped:
 //! a program that runs one simulation after another pays for fresh pages
 //! once. No more than that one block is kept.
+//!
+//! A run stepped against a clock asks for small pages instead
+//! (`Record::on_small_pages`): a huge page's first write is one long stall
+//! where small pages spread the cost over many steps.
 
 use std::alloc::{self, Layout};
 use std::ptr::NonNull;

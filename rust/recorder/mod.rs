@@ -3,7 +3,8 @@
 
 mod block;
 
-pub use block::HUGE_PAGE;
+#[cfg(test)]
+use block::HUGE_PAGE;
 
 use crate::error::{Error, Result};
 use block::Block;
@@ -346,13 +347,6 @@ impl Record {
                 .filter(|k| signals.0 & (1 << k) != 0)
                 .map(|k| widths[k])
                 .sum::<usize>())
-    }
-
-    /// Makes room for `rows` more rows.
-    pub fn reserve_rows(&mut self, rows: usize) {
-        if self.capacity - self.rows < rows {
-            self.relocate(self.rows + rows);
-        }
     }
 
     /// A copy with room for `extra` more rows.
