@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use motionforce::config::{build_run, Config, CurveKind, ModeKind, PlantConfig};
-use motionforce::plant::{Trolley, TwoLink, TwoLinkCircle};
+use motionforce::plant::{Trolley, TwoLinkCircle};
 use motionforce::sim;
 use std::hint::black_box;
 
@@ -39,21 +39,6 @@ const MODES: [(&str, ModeKind); 2] = [
     ("sampled 1 kHz", ModeKind::Sampled),
 ];
 
-fn paper_arm() -> TwoLinkCircle {
-    TwoLinkCircle::new(
-        TwoLink {
-            m1: 1.0,
-            m2: 2.0,
-            l1: 1.0,
-            l2: 1.0,
-            g: 9.8,
-        },
-        2f64.sqrt(),
-        1.0,
-    )
-    .unwrap()
-}
-
 fn paper_trolley() -> Trolley {
     Trolley {
         m: 0.5,
@@ -68,7 +53,7 @@ fn pieces(c: &mut Criterion) {
     let cfg = scenario("paper-holonomic");
     let (run, _) = build_run::<_, 2, 2, 1, 1, 1>(
         &cfg,
-        paper_arm(),
+        TwoLinkCircle::paper(),
         &[1.0, std::f64::consts::FRAC_PI_2],
         &[0.0, 0.0],
     )
