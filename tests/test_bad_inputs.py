@@ -393,7 +393,18 @@ ARRAY_CASES = [
     ),
 ]
 
-CASES = CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES
+# Files, paths, pipes and the command line's own flags (cli.py, result.py, realtime.py).
+FILE_CASES: list[Case] = []
+
+# Robustness studies: the spec, its draws, its table (study.py).
+STUDY_CASES: list[Case] = []
+
+# What a valid run can reach at run time: memory, limits, non-finite outputs (the core).
+RUNTIME_CASES: list[Case] = []
+
+CASES = (
+    CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES + FILE_CASES + STUDY_CASES + RUNTIME_CASES
+)
 
 
 def test_there_are_at_least_thirty_cases():

@@ -23,8 +23,10 @@ from .config import (
     TwoLinkCircle,
 )
 from .errors import (
+    AllocationError,
     ConfigError,
     DivergenceError,
+    FileError,
     InputError,
     MotionForceError,
     NotRecordedError,
@@ -39,11 +41,13 @@ from .study import Study, StudyResult, study
 __version__ = _core.__version__
 
 __all__ = [
+    "AllocationError",
     "Config",
     "ConfigError",
     "Controller",
     "Disturbance",
     "DivergenceError",
+    "FileError",
     "InputError",
     "KnifeEdge",
     "MotionForceError",

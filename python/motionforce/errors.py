@@ -81,3 +81,24 @@ class NotRecordedError(MotionForceError, AttributeError):
     record (see ``Config.signals``); ``signal`` names it."""
 
     signal: str = ""
+
+
+class FileError(MotionForceError, OSError):
+    """A file could not be read or written: missing, a directory, unreadable, not
+    UTF-8 text, not in the format its name says, or in a folder that does not
+    exist. ``path`` names the file."""
+
+    path: str = ""
+
+    @classmethod
+    def at(cls, path: str | object, reason: str) -> FileError:
+        err = cls(f"{path}: {reason}")
+        err.path = str(path)
+        return err
+
+
+class AllocationError(MotionForceError, MemoryError):
+    """Memory for a run's record or another buffer could not be had, or the request
+    exceeds a stated limit. ``bytes`` is the size asked for (0 where unknown)."""
+
+    bytes: int = 0

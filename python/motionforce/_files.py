@@ -1,0 +1,76 @@
+"""Writing files atomically: a file is either its old self or its whole new self.
+
+Every writer of the library (results, configurations, study tables, figures)
+goes through :func:`atomic_open`, which writes a temporary file in the target's
+folder and renames it over the target only once it is complete, so an
+interrupted write (Ctrl-C, a full disk, a killed process) leaves the old file
+intact.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from .errors import FileError
+
+
+def _new_file_mode(path: Path) -> int:
+    """The permission bits the written file gets: the old file's, or what the
+    umask leaves of rw-rw-rw- (what ``open(path, "w")`` would have given)."""
+    try:
+        return path.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def check_writable(path: str | Path, suffixes: tuple[str, ...] | None = None) -> Path:
+    """Checks, before any work, that ``path`` can be written: its folder exists
+    and is writable, it is not a directory, and (if ``suffixes`` is given) its
+    extension is one of them. Raises :class:`FileError` naming the path."""
+    path = Path(path)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        shown = path.suffix or "no extension"
+        raise FileError.at(path, f"{shown}: the file name must end in {', '.join(suffixes)}")
+    if path.is_dir():
+        raise FileError.at(path, "is a directory")
+    folder = path.parent
+    if not folder.is_dir():
+        raise FileError.at(path, f"the folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise FileError.at(path, f"the folder {str(folder)!r} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[IO[Any]]:
+    """Opens a temporary file beside ``path`` for writing (``mode`` ``"wb"`` or
+    ``"w"``); when the block ends without an exception the file is flushed to disk
+    and renamed over ``path`` in one step, else it is removed and ``path`` is left
+    as it was. An ``OSError`` becomes a :class:`FileError` naming ``path``."""
+    path = Path(path)
+    if "w" not in mode:
+        raise ValueError(f"atomic_open writes; mode {mode!r}")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
+    try:
+        with os.fdopen(fd, mode, **kwargs) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, _new_file_mode(path))
+        os.replace(tmp, path)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, FileError):
+            raise FileError.at(path, exc.strerror or str(exc)) from exc
+        raise
