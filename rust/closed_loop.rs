@@ -14,7 +14,7 @@
 
 use crate::controller::{actuate, Controller, ControllerState, Decision, Motion};
 use crate::disturbance::Disturbance;
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::integrator::{Integrator, OdeState, Rate, RightHandSide};
 use crate::plant::{ConstraintKind, Plant, Terms};
 use crate::recorder::{Record, Row, Signal, Signals};
@@ -135,7 +135,7 @@ pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize
 
 impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M, R, C> {
     #[inline(always)]
-    fn push_to(&self, rec: &mut Record) {
+    fn push_to(&self, rec: &mut Record) -> Result<()> {
         let e_lam = self.lam - self.reference.lambda;
         rec.push(Row {
             t: self.t,
@@ -155,7 +155,7 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             residual: self.residual,
             delta: self.delta,
             nu: self.nu,
-        });
+        })
     }
 }
 
@@ -163,22 +163,23 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
 /// appends it, an `Option` holds it. A trait rather than a closure so that
 /// the push is inlined into the loop (closures cannot be marked so).
 trait Keep<S> {
-    fn keep(self, s: &S);
+    fn keep(self, s: &S) -> Result<()>;
 }
 
 impl<const N: usize, const M: usize, const R: usize, const C: usize> Keep<Sample<N, M, R, C>>
     for &mut Record
 {
     #[inline(always)]
-    fn keep(self, s: &Sample<N, M, R, C>) {
-        s.push_to(self);
+    fn keep(self, s: &Sample<N, M, R, C>) -> Result<()> {
+        s.push_to(self)
     }
 }
 
 impl<S: Copy> Keep<S> for &mut Option<S> {
     #[inline(always)]
-    fn keep(self, s: &S) {
+    fn keep(self, s: &S) -> Result<()> {
         *self = Some(*s);
+        Ok(())
     }
 }
 
@@ -721,7 +722,7 @@ where
         check_finite(t, &applied)?;
         let first = lp.plant_rate(terms, &self.x.nu, &nu_dot);
         if want {
-            keep.keep(&lp.sample(t, terms, &self.x, applied, r, &mo)?);
+            keep.keep(&lp.sample(t, terms, &self.x, applied, r, &mo)?)?;
         }
         Ok((dec, first))
     }
@@ -778,7 +779,7 @@ where
                 let (x, stage) = lp.integrator.step_from(t, lp.dt, &self.x, k1, &mut near)?;
                 check_state(&x, lp.max_state, t_next)?;
                 if want {
-                    keep.keep(&lp.stage_sample(t, &self.x, &stage)?);
+                    keep.keep(&lp.stage_sample(t, &self.x, &stage)?)?;
                 } else {
                     check_finite(t, &stage.applied)?;
                 }
@@ -858,8 +859,8 @@ where
     }
 
     /// An empty record sized for `steps` more steps recorded every
-    /// `record_every`.
-    pub fn new_record(&self, steps: u64, record_every: u64) -> Record {
+    /// `record_every`; [`Error::Memory`] when the room cannot be had.
+    pub fn new_record(&self, steps: u64, record_every: u64) -> Result<Record> {
         // Room for all rows up front, up to a million (beyond, the columns grow).
         let rows = (steps / record_every.max(1) + 2).min(1 << 20);
         Record::with_capacity(N, M, R, C, self.closed_loop.signals, rows as usize)
@@ -867,15 +868,17 @@ where
 
     /// Appends the current instant to `rec`: the last row of a run.
     pub fn finish(&self, rec: &mut Record) -> Result<()> {
-        self.current()?.push_to(rec);
-        Ok(())
+        self.current()?.push_to(rec)
     }
 
     /// Runs `steps` steps from the current state, recording every
     /// `record_every`-th instant and the last one. A failure stops the run;
     /// what was recorded up to it is returned with the error.
     pub fn run(&mut self, steps: u64, record_every: u64) -> (Record, Option<Error>) {
-        let mut rec = self.new_record(steps, record_every);
+        let mut rec = match self.new_record(steps, record_every) {
+            Ok(rec) => rec,
+            Err(e) => return (Record::default(), Some(e)),
+        };
         let outcome = self
             .advance(steps, record_every, &mut rec)
             .and_then(|()| self.finish(&mut rec));
@@ -922,7 +925,7 @@ fn out_of_bounds<const P: usize, const R: usize, const C: usize>(
             if !(xi.abs() <= bound) {
                 return Error::Diverged {
                     t,
-                    quantity: format!("{name}[{i}] = {xi} (bound {bound})"),
+                    quantity: format!("{name}[{i}] = {} (bound {})", Num(xi), Num(bound)),
                 };
             }
         }
@@ -930,7 +933,7 @@ fn out_of_bounds<const P: usize, const R: usize, const C: usize>(
     // Not reached: check_state calls this only when a component is out.
     Error::Diverged {
         t,
-        quantity: format!("state (bound {bound})"),
+        quantity: format!("state (bound {})", Num(bound)),
     }
 }
 
@@ -943,7 +946,7 @@ fn check_finite<const M: usize, const R: usize, const C: usize>(
         if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(Error::Diverged {
                 t,
-                quantity: format!("{name}[{i}] = {x}"),
+                quantity: format!("{name}[{i}] = {}", Num(*x)),
             });
         }
     }
@@ -954,7 +957,7 @@ fn check_qddot<const N: usize>(t: f64, qddot: &SVector<f64, N>) -> Result<()> {
     if let Some((i, x)) = qddot.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(Error::Diverged {
             t,
-            quantity: format!("qddot[{i}] = {x}"),
+            quantity: format!("qddot[{i}] = {}", Num(*x)),
         });
     }
     Ok(())

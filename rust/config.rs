@@ -5,7 +5,7 @@
 use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
 use crate::controller::{Controller, ControllerState, ForcePi, Law};
 use crate::disturbance::Disturbance;
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::integrator::Integrator;
 use crate::linalg::sym_eigenvalues;
 use crate::plant::Plant;
@@ -332,7 +332,7 @@ impl Config {
             } else {
                 path
             };
-            Error::config(field, e.into_inner().to_string())
+            Error::config(field, serde_message(&e.into_inner()))
         })
     }
 
@@ -370,11 +370,43 @@ impl Config {
     }
 }
 
+/// serde's message for a value that does not fit its key, in the words of
+/// the configuration: without the position in the JSON text (which the user
+/// never wrote), and with an integer too large for its key called what it is
+/// (JSON integers beyond 64 bits reach the parser as floating point).
+fn serde_message(e: &serde_json::Error) -> String {
+    let mut text = e.to_string();
+    if e.line() > 0 {
+        let suffix = format!(" at line {} column {}", e.line(), e.column());
+        if let Some(stripped) = text.strip_suffix(&suffix) {
+            text = stripped.to_string();
+        }
+    }
+    if let Some(rest) = text.strip_prefix("invalid type: floating point `") {
+        if let Some((value, expected)) = rest.split_once("`, expected ") {
+            if matches!(expected, "u64" | "usize" | "u32" | "u16" | "u8") {
+                return format!("{value}: expected an integer from 0 to {}", u64::MAX);
+            }
+        }
+    }
+    if let Some(rest) = text.strip_prefix("invalid value: integer `") {
+        if let Some((value, expected)) = rest.split_once("`, expected ") {
+            if matches!(expected, "u64" | "usize" | "u32" | "u16" | "u8") {
+                return format!("{value}: expected an integer from 0 to {}", u64::MAX);
+            }
+        }
+    }
+    text
+}
+
 /// `x` rounded to an integer >= 1, or an error when `x` is not one to 1e-9.
 fn whole(x: f64, field: &str, what: &str) -> Result<u64> {
     let n = x.round();
     if !(n >= 1.0 && (x - n).abs() <= 1e-9 * n && n < 1e15) {
-        return Err(Error::config(field, format!("must be {what} (ratio {x})")));
+        return Err(Error::config(
+            field,
+            format!("must be {what} (ratio {})", Num(x)),
+        ));
     }
     Ok(n as u64)
 }
@@ -383,7 +415,7 @@ fn finite(x: f64, field: &str) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(Error::config(field, format!("{x}: must be finite")))
+        Err(Error::config(field, format!("{}: must be finite", Num(x))))
     }
 }
 
@@ -392,7 +424,10 @@ pub fn positive(x: f64, field: &str) -> Result<f64> {
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(Error::config(field, format!("{x}: must be finite and > 0")))
+        Err(Error::config(
+            field,
+            format!("{}: must be finite and > 0", Num(x)),
+        ))
     }
 }
 
@@ -436,7 +471,7 @@ pub fn positive_definite<const K: usize>(m: &SMatrix<f64, K, K>, field: &str) ->
     } else {
         Err(Error::config(
             field,
-            format!("not positive definite (eigenvalue {})", eig[0]),
+            format!("not positive definite (eigenvalue {})", Num(eig[0])),
         ))
     }
 }
@@ -488,7 +523,7 @@ impl ControllerConfig {
                     if c < 0.0 {
                         return Err(Error::config(
                             format!("controller.bounds[{i}]"),
-                            format!("{c}: the bound c{} must be >= 0", i + 1),
+                            format!("{}: the bound c{} must be >= 0", Num(c), i + 1),
                         ));
                     }
                 }
@@ -516,13 +551,13 @@ impl ControllerConfig {
                 if !(k_lambda[i] > -1.0) {
                     return Err(Error::config(
                         format!("controller.K_lambda[{i}]"),
-                        format!("{}: must be > -1 (at -1, 1 + K_lambda = 0 and the force loop has no solution)", k_lambda[i]),
+                        format!("{}: must be > -1 (at -1, 1 + K_lambda = 0 and the force loop has no solution)", Num(k_lambda[i])),
                     ));
                 }
                 if k_i[i] < 0.0 {
                     return Err(Error::config(
                         format!("controller.K_I[{i}]"),
-                        format!("{}: must be >= 0", k_i[i]),
+                        format!("{}: must be >= 0", Num(k_i[i])),
                     ));
                 }
             }

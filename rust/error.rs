@@ -46,6 +46,14 @@ pub enum Error {
         /// Which quantity, and its value.
         quantity: String,
     },
+    /// Memory could not be had: `bytes` were asked for `what` (a record,
+    /// its growth), or the request exceeds a stated limit.
+    Memory {
+        /// What the memory was for.
+        what: &'static str,
+        /// Bytes asked for (`usize::MAX` where the size itself overflows).
+        bytes: usize,
+    },
 }
 
 impl Error {
@@ -63,9 +71,9 @@ impl Error {
             Error::Singular { matrix, .. } => Error::Singular { matrix, t },
             Error::Diverged { quantity, .. } => Error::Diverged { t, quantity },
             Error::Callback { name, t: old } if old.is_nan() => Error::Callback { name, t },
-            Error::Input { what, message } => Error::Input {
+            Error::Input { what, message } if !t.is_nan() => Error::Input {
                 what,
-                message: format!("{message} (at t = {t} s)"),
+                message: format!("{message} ({})", When(t)),
             },
             other => other,
         }
@@ -77,13 +85,53 @@ impl fmt::Display for Error {
         match self {
             Error::Config { field, message } => write!(f, "{field}: {message}"),
             Error::Input { what, message } => write!(f, "{what}: {message}"),
-            Error::Callback { name, t } => write!(f, "the plant's {name} raised at t = {t} s"),
-            Error::Singular { matrix, t } => {
-                write!(f, "{matrix} is singular at t = {t} s")
-            }
+            Error::Callback { name, t } => write!(f, "the plant's {name} raised {}", When(*t)),
+            Error::Singular { matrix, t } => write!(f, "{matrix} is singular {}", When(*t)),
             Error::Diverged { t, quantity } => {
-                write!(f, "run diverged at t = {t} s: {quantity}")
+                write!(f, "run diverged {}: {quantity}", When(*t))
             }
+            Error::Memory { what, bytes } if *bytes == usize::MAX => {
+                write!(
+                    f,
+                    "cannot allocate {what}: its size overflows the address space"
+                )
+            }
+            Error::Memory { what, bytes } => write!(
+                f,
+                "cannot allocate {bytes} bytes ({:.3} GiB) for {what}",
+                *bytes as f64 / (1u64 << 30) as f64
+            ),
+        }
+    }
+}
+
+/// "at t = 0.5 s", or "at the initial state" for an error raised while
+/// setting a run up, which has no time yet (NaN).
+pub(crate) struct When(pub f64);
+
+impl fmt::Display for When {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_nan() {
+            write!(f, "at the initial state")
+        } else {
+            write!(f, "at t = {} s", Num(self.0))
+        }
+    }
+}
+
+/// A number for a message: Rust's shortest round-trip digits, in exponent
+/// form outside [1e-4, 1e16), where the plain form would print hundreds of
+/// digits (`1e300`, not a 1 and 300 zeros).
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e16).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
         }
     }
 }
@@ -92,3 +140,42 @@ impl std::error::Error for Error {}
 
 /// The core's result type.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        for (x, shown) in [
+            (0.0, "0"),
+            (-1.0, "-1"),
+            (0.001, "0.001"),
+            (1e300, "1e300"),
+            (-2.5e-300, "-2.5e-300"),
+            (1e-7, "1e-7"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+        ] {
+            assert_eq!(Num(x).to_string(), shown);
+        }
+    }
+
+    #[test]
+    fn an_error_with_no_time_says_so() {
+        let e = Error::Singular {
+            matrix: "H^T B",
+            t: f64::NAN,
+        };
+        assert_eq!(e.to_string(), "H^T B is singular at the initial state");
+        assert_eq!(e.at(0.5).to_string(), "H^T B is singular at t = 0.5 s");
+        let e = Error::Memory {
+            what: "the record",
+            bytes: 3 << 30,
+        };
+        assert_eq!(
+            e.to_string(),
+            "cannot allocate 3221225472 bytes (3.000 GiB) for the record"
+        );
+    }
+}

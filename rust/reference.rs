@@ -1,7 +1,7 @@
 //! Desired trajectories: the tracked output `y_d(t)` with its first two
 //! derivatives, and the desired contact force `lambda_d`.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use nalgebra::SVector;
 
 /// One sample of the reference at time t.
@@ -111,7 +111,7 @@ impl<const R: usize> Spline<R> {
                     format!("{field}.times"),
                     format!(
                         "must be finite and strictly increasing (entry {k} = {})",
-                        times[k]
+                        Num(times[k])
                     ),
                 ));
             }

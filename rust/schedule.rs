@@ -1,6 +1,6 @@
 //! Time-varying gains `delta(t)` and `sigma(t)` of (7), (14)-(16), (20)-(21).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 
 /// The shape of a schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,7 +55,8 @@ impl Schedule {
                 field,
                 format!(
                     "scale = {}, floor = {}: both must be finite and >= 0",
-                    self.scale, self.floor
+                    Num(self.scale),
+                    Num(self.floor)
                 ),
             ));
         }
@@ -63,13 +64,13 @@ impl Schedule {
             Shape::InversePower { exponent } if !(exponent.is_finite() && exponent >= 0.0) => {
                 return Err(Error::config(
                     format!("{field}.exponent"),
-                    format!("{exponent}: must be finite and >= 0"),
+                    format!("{}: must be finite and >= 0", Num(exponent)),
                 ));
             }
             Shape::Exponential { rate } if !(rate.is_finite() && rate >= 0.0) => {
                 return Err(Error::config(
                     format!("{field}.rate"),
-                    format!("{rate}: must be finite and >= 0"),
+                    format!("{}: must be finite and >= 0", Num(rate)),
                 ));
             }
             _ => {}

@@ -5,7 +5,7 @@
 use crate::closed_loop::Run;
 use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, PlantConfig};
 use crate::controller::{ControllerState, Standalone};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::plant::{
     ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
 };
@@ -82,7 +82,7 @@ pub trait Simulation: Send + Sync {
     fn record(&self) -> &Record;
     /// Keeps the record off huge pages, for a simulation stepped against a
     /// clock (see [`Record::on_small_pages`]); a run to the end is faster on them.
-    fn on_small_pages(&mut self);
+    fn on_small_pages(&mut self) -> Result<()>;
 }
 
 /// A standalone controller of any plant, behind one interface.
@@ -158,6 +158,10 @@ where
     }
 
     fn step(&mut self, n: u64) -> Result<()> {
+        let (taken, total) = (self.run.steps_taken(), self.steps);
+        if n > total - taken {
+            return Err(past_the_duration(n, taken, total, self.run.time()));
+        }
         self.run.advance(n, self.record_every, &mut self.record)
     }
 
@@ -200,9 +204,9 @@ where
 
     fn reset(&mut self) -> Result<()> {
         self.run.reset()?;
-        self.record = self.run.new_record(self.steps, self.record_every);
+        self.record = self.run.new_record(self.steps, self.record_every)?;
         if self.small_pages {
-            self.record.on_small_pages();
+            self.record.on_small_pages()?;
         }
         Ok(())
     }
@@ -219,7 +223,7 @@ where
 
     fn result(&self) -> Result<Record> {
         // Room for the current instant, which `finish` appends.
-        let mut rec = self.record.copy_with_room(1);
+        let mut rec = self.record.copy_with_room(1)?;
         self.run.finish(&mut rec)?;
         Ok(rec)
     }
@@ -228,9 +232,26 @@ where
         &self.record
     }
 
-    fn on_small_pages(&mut self) {
+    fn on_small_pages(&mut self) -> Result<()> {
         self.small_pages = true;
-        self.record.on_small_pages();
+        self.record.on_small_pages()
+    }
+}
+
+/// A stepped simulation stops at its configured duration: its record was
+/// sized for that, and a record growing without end would take the process's
+/// memory. The error says how to go on.
+#[cold]
+fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
+    let left = total - taken;
+    let message = if left == 0 {
+        format!("the configured duration has been stepped ({total} periods, t = {} s); reset() starts over, and a longer duration steps further", Num(t))
+    } else {
+        format!("{n} periods would pass the configured duration: {left} of its {total} periods are left")
+    };
+    Error::Input {
+        what: "step".into(),
+        message,
     }
 }
 
@@ -379,7 +400,7 @@ where
     }
     Ok(match want {
         Want::Simulation => {
-            let record = run.new_record(steps, cfg.record_every);
+            let record = run.new_record(steps, cfg.record_every)?;
             Built::Simulation(Box::new(Sim {
                 run,
                 steps,
@@ -551,15 +572,33 @@ pub fn run_cancellable(
     }
 }
 
+/// The most threads [`run_many`] starts: a pool far larger than the machine's
+/// cores only spends its time creating threads (100 000 took 107 s).
+pub const MAX_THREADS: usize = 1024;
+
+/// Checks a thread count for [`run_many`]: `None` (one per core) or 1 to
+/// [`MAX_THREADS`].
+pub fn check_threads(threads: Option<usize>) -> Result<()> {
+    match threads {
+        Some(0) => Err(Error::config("threads", "0: needs at least one thread")),
+        Some(n) if n > MAX_THREADS => Err(Error::config(
+            "threads",
+            format!("{n}: at most {MAX_THREADS} threads (None: one per core)"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Runs every simulation on a pool of `threads` threads (default: one per
-/// core), in chunks that look at `cancel` between them. The results come
-/// back in order, each exactly what a run alone gives.
+/// core; see [`check_threads`]), in chunks that look at `cancel` between
+/// them. The results come back in order, each exactly what a run alone gives.
 pub fn run_many(
     sims: Vec<Box<dyn Simulation>>,
     threads: Option<usize>,
     cancel: &AtomicBool,
 ) -> Result<Vec<(Record, Option<Error>)>> {
     use rayon::prelude::*;
+    check_threads(threads)?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         builder = builder.num_threads(n);

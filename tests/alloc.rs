@@ -1,26 +1,46 @@
 //! The hot path allocates nothing: a counting global allocator around the
 //! standalone controller's update and the closed loop's step.
+//!
+//! The count is per thread: the test harness's other threads (its output
+//! capture, other tests) allocate whenever they like, and a global counter
+//! would count them too.
 
 use motionforce::config::{build_run, Config, ModeKind};
 use motionforce::plant::TwoLinkCircle;
 use motionforce::sim;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Const-initialised and without a destructor, so the allocator may touch
+    // it at any time, even while a thread is being torn down.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+fn allocations_so_far() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count_one();
+        unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_one();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -36,14 +56,33 @@ fn scenario(name: &str) -> Config {
     toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// Allocations made by this thread while `f` runs.
 fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations_so_far();
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    allocations_so_far() - before
 }
 
-// One test function: the counter is global, and tests in one binary run on
-// several threads.
+#[test]
+fn the_counter_sees_this_threads_allocations_and_no_others() {
+    assert_eq!(
+        allocations_during(|| drop(std::hint::black_box(vec![1u8; 64]))),
+        1
+    );
+    let other = allocations_during(|| {
+        std::thread::spawn(|| {
+            for _ in 0..100 {
+                drop(std::hint::black_box(vec![1u8; 64]));
+            }
+        })
+        .join()
+        .unwrap();
+    });
+    // Spawning a thread allocates a little on this side; the other thread's
+    // hundred allocations are not counted here.
+    assert!(other < 100, "counted another thread's allocations: {other}");
+}
+
 #[test]
 fn controller_update_and_loop_step_allocate_nothing() {
     // The counter counts: building a controller allocates.

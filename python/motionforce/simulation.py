@@ -5,9 +5,11 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Literal
 
+import numpy as np
+
 from . import _core
 from .config import Config
-from .errors import MotionForceError
+from .errors import ConfigError, MotionForceError
 from .result import Result
 
 
@@ -51,14 +53,37 @@ def simulate_many(
     ``errors="return"``, its exception in place (``err.partial`` holds what it
     recorded; for a Python plant, the exception its callback raised); with
     ``errors="raise"`` (the default) the first such exception is
-    raised once all runs have ended. Ctrl-C stops every run.
+    raised once all runs have ended. Ctrl-C stops every run, and a
+    ``BaseException`` that is not an ``Exception`` (``KeyboardInterrupt``,
+    ``SystemExit``) raised in a Python plant's callback propagates as itself.
+    ``threads`` is 1 to 1024 (``ConfigError`` otherwise).
     """
+    if errors not in ("raise", "return"):
+        raise ConfigError.at("errors", f"{errors!r}: one of 'raise', 'return'")
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
+    ):
+        raise ConfigError.at("threads", f"{threads!r}: a whole number >= 1, or None (one per core)")
     configs = list(configs)
+    for i, cfg in enumerate(configs):
+        if not isinstance(cfg, Config):
+            raise ConfigError.at(f"configs[{i}]", f"expected a Config, got {type(cfg).__name__}")
     plants = [c.python_plant() for c in configs]
+    jsons = []
+    for i, c in enumerate(configs):
+        try:
+            jsons.append(c.to_json())
+        except ConfigError as err:
+            raise ConfigError.at(f"configs[{i}].{err.field}", err.reason) from None
     outs = _core.simulate_many(
-        [c.to_json() for c in configs], threads, plants if any(plants) else None
+        jsons, None if threads is None else int(threads), plants if any(plants) else None
     )
     results: list[Result | Exception] = []
+    for out in outs:
+        # A KeyboardInterrupt, SystemExit or other BaseException raised in a
+        # Python plant's callback is no run's failure: it goes on as itself.
+        if isinstance(out, BaseException) and not isinstance(out, Exception):
+            raise out
     for cfg, out in zip(configs, outs, strict=True):
         if isinstance(out, Exception):
             # a library error, or the exception a Python plant's callback raised;

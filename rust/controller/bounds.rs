@@ -67,20 +67,41 @@ pub fn robust_term<const R: usize>(
     s * weight(norm_s, phi, delta)
 }
 
-/// `Phi^2 / (|s| Phi + delta)`, zero when `phi = 0` (even where `delta` has
-/// decayed to zero).
+/// `Phi^2 / (|s| Phi + delta)`, and zero when `phi = 0` or `|s| = 0`, where
+/// the robust term `s Phi^2 / (|s| Phi + delta)` and the adaptation's
+/// `|s|^2 Phi^2 / (|s| Phi + delta)` are zero whatever `delta` is.
+///
+/// `delta(t)` can reach exactly 0 in a valid configuration (an exponential
+/// schedule with no floor underflows after about 745 / rate seconds): the law
+/// is then the discontinuous sliding-mode law `Phi s / |s|`, and this guard
+/// keeps its value at `s = 0` (where the division is 0/0) at 0.
 #[inline]
 pub fn weight(norm_s: f64, phi: f64, delta: f64) -> f64 {
-    if phi == 0.0 {
+    let den = norm_s * phi + delta;
+    if phi == 0.0 || norm_s == 0.0 || den == 0.0 {
         0.0
     } else {
-        phi * phi / (norm_s * phi + delta)
+        phi * phi / den
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_robust_term_is_zero_at_s_zero_whatever_delta() {
+        for delta in [0.0, 5e-324, 1e-300, 1.0] {
+            assert_eq!(weight(0.0, 2.0, delta), 0.0, "delta {delta}");
+            let term = robust_term(&nalgebra::Vector2::zeros(), 0.0, 2.0, delta);
+            assert!(term.iter().all(|x| *x == 0.0), "delta {delta}: {term}");
+        }
+        // Off s = 0 with delta = 0: the sliding-mode limit Phi s / |s|.
+        let s = nalgebra::Vector2::new(3.0, 4.0);
+        assert_eq!(robust_term(&s, 5.0, 2.0, 0.0), s * (2.0 / 5.0));
+        // An underflowing |s| Phi with delta = 0 is no division by zero.
+        assert_eq!(weight(1e-200, 1e-200, 0.0), 0.0);
+    }
     use crate::plant::{Plant, TwoLinkCircle};
     use nalgebra::Vector1;
 

@@ -3,7 +3,7 @@
 //! calls `update(time, period)`.
 
 use super::{Controller, ControllerState};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::reference::Reference;
 use nalgebra::SVector;
@@ -68,6 +68,11 @@ where
     /// The torque at time `t` (s) for the measured `q`, `q'` and force
     /// `lambda` (the force under the torque held until now); the controller's
     /// states then advance by forward Euler over `period` (s).
+    ///
+    /// A torque or a next state that is not finite (measurements or a period
+    /// so large that the law overflows) is an [`Error::Diverged`] naming it,
+    /// and the states stay as they were: a component that drives hardware
+    /// never hands out a NaN.
     #[inline]
     pub fn update(
         &mut self,
@@ -83,12 +88,46 @@ where
         let (dec, _) = self
             .controller
             .decide(Pl::KIND, t, &terms, &self.state, &r, lambda)?;
-        self.state = self.state.add_scaled(period, &dec.ctrl_rate);
+        let next = self.state.add_scaled(period, &dec.ctrl_rate);
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(dec.tau.as_slice())
+            && finite(next.e_int.as_slice())
+            && finite(next.c_hat.as_slice()))
+        {
+            return Err(not_finite(t, &dec.tau, &next));
+        }
+        self.state = next;
         Ok(dec.tau)
     }
 
     /// Back to the initial states.
     pub fn reset(&mut self) {
         self.state = self.initial;
+    }
+}
+
+/// The first non-finite entry of the torque or the next states, named.
+#[cold]
+#[inline(never)]
+fn not_finite<const M: usize, const C: usize>(
+    t: f64,
+    tau: &SVector<f64, M>,
+    next: &ControllerState<C>,
+) -> Error {
+    let parts: [(&str, &[f64]); 3] = [
+        ("tau", tau.as_slice()),
+        ("the next e_int", next.e_int.as_slice()),
+        ("the next c_hat", next.c_hat.as_slice()),
+    ];
+    let quantity = parts
+        .iter()
+        .find_map(|(name, v)| {
+            let i = v.iter().position(|x| !x.is_finite())?;
+            Some(format!("{name}[{i}] = {}", v[i]))
+        })
+        .unwrap_or_default();
+    Error::Diverged {
+        t,
+        quantity: format!("{quantity}; the controller's states are left as they were"),
     }
 }

@@ -2,7 +2,7 @@
 //! effector held on a circle centred on the first joint.
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::sincos::Angle;
 use nalgebra::{Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
@@ -138,7 +138,7 @@ impl TwoLinkCircle {
             return Err(Error::config(
                 "plant.r",
                 format!(
-                    "{r}: the circle is out of reach or at full stretch (cos q2* = {cos_q2}); the constraint needs |l1 - l2| < r < l1 + l2"
+                    "{}: the circle is out of reach or at full stretch (cos q2* = {}); the constraint needs |l1 - l2| < r < l1 + l2", Num(r), Num(cos_q2)
                 ),
             ));
         }
@@ -309,7 +309,9 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
                 "plant.q0",
                 format!(
                     "[{}, {}] is off the constraint: h(q0) = {h:e}, q2 must be {} (the circle fixes the elbow)",
-                    q[0], q[1], self.q2_star
+                    Num(q[0]),
+                    Num(q[1]),
+                    Num(self.q2_star)
                 ),
             ));
         }
@@ -318,8 +320,8 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
                 "plant.qdot0",
                 format!(
                     "[{}, {}] is off the constraint: J q0' = {:e}, q2' must be 0",
-                    qdot[0],
-                    qdot[1],
+                    Num(qdot[0]),
+                    Num(qdot[1]),
                     -2.0 * self.arm.l1 * self.arm.l2 * self.q2_star.sin() * qdot[1]
                 ),
             ));

@@ -8,7 +8,7 @@
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::sincos::Angle;
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
@@ -219,7 +219,7 @@ fn reduce_vehicle(
             "plant.q0",
             format!(
                 "heading {} is where H (tan) is singular; start away from +-pi/2",
-                q[2]
+                Num(q[2])
             ),
         ));
     }
@@ -229,7 +229,9 @@ fn reduce_vehicle(
             "plant.qdot0",
             format!(
                 "[{}, {}, {}] is off the constraint: J q0' = {jq:e}",
-                qdot[0], qdot[1], qdot[2]
+                Num(qdot[0]),
+                Num(qdot[1]),
+                Num(qdot[2])
             ),
         ));
     }

@@ -10,6 +10,7 @@ static CONFIG: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static SINGULAR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static DIVERGED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static MEMORY: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 fn build(
     py: Python<'_>,
@@ -41,6 +42,9 @@ fn build(
             exc.setattr("t", *t)?;
             exc.setattr("quantity", quantity)?;
         }
+        Error::Memory { bytes, .. } => {
+            exc.setattr("bytes", *bytes)?;
+        }
     }
     exc.setattr("partial", partial)?;
     Ok(PyErr::from_value(exc))
@@ -56,6 +60,7 @@ pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyEr
         }
         Error::Singular { .. } => build(py, &SINGULAR, "SingularMatrixError", err, partial),
         Error::Diverged { .. } => build(py, &DIVERGED, "DivergenceError", err, partial),
+        Error::Memory { .. } => build(py, &MEMORY, "AllocationError", err, partial),
     };
     made.unwrap_or_else(|e| e)
 }

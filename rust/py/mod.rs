@@ -4,7 +4,7 @@
 mod errors;
 mod plant;
 
-use crate::error::Error;
+use crate::error::{Error, Num, When};
 use crate::recorder::Record;
 use numpy::ndarray::{ArrayView1, ArrayView2, ShapeError};
 use numpy::{
@@ -84,7 +84,7 @@ fn to_pyerr_with(
             let _ = value.setattr("partial", partial.as_ref().map(|p| p.clone_ref(py)));
             let _ = value.call_method1(
                 "add_note",
-                (format!("raised by the plant's {name} at t = {t} s"),),
+                (format!("raised by the plant's {name} {}", When(*t)),),
             );
             return original;
         }
@@ -123,7 +123,7 @@ fn read_vector(name: &str, arr: &PyReadonlyArray1<'_, f64>, out: &mut [f64]) -> 
     if let Some(i) = out.iter().position(|x| !x.is_finite()) {
         return Err(Error::Input {
             what: format!("{name}[{i}]"),
-            message: format!("{} is not finite", out[i]),
+            message: format!("{} is not finite", Num(out[i])),
         });
     }
     Ok(())
@@ -264,12 +264,7 @@ mod _core {
         threads: Option<usize>,
         plants: Option<Vec<Bound<'py, PyAny>>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        if threads == Some(0) {
-            return Err(err(
-                py,
-                &Error::config("threads", "0: needs at least one thread"),
-            ));
-        }
+        sim::check_threads(threads).map_err(|e| err(py, &e))?;
         let mut sims = Vec::with_capacity(config_jsons.len());
         let mut callbacks = Vec::with_capacity(config_jsons.len());
         for (i, text) in config_jsons.iter().enumerate() {
@@ -370,7 +365,7 @@ mod _core {
             let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
             let mut inner = built.simulation();
             // Stepped, perhaps against a clock: no step may wait for a huge page.
-            inner.on_small_pages();
+            inner.on_small_pages().map_err(|e| err(py, &e))?;
             Ok(Simulator { inner, callbacks })
         }
 
@@ -551,7 +546,7 @@ mod _core {
                 if !(period.is_finite() && period >= 0.0) {
                     return Err(Error::Input {
                         what: "period".into(),
-                        message: format!("{period}: must be finite and >= 0"),
+                        message: format!("{}: must be finite and >= 0", Num(period)),
                     });
                 }
                 let mut tau = [0.0; MAX_N];

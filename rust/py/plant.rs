@@ -51,11 +51,12 @@ impl Callbacks {
             let v = obj.getattr(name)?;
             Ok(if v.is_none() { None } else { Some(v.unbind()) })
         };
+        let config_error = |field: &str, message: &str| {
+            super::errors::to_pyerr(obj.py(), &Error::config(field, message), None)
+        };
         let need = |name: &str| -> PyResult<Py<PyAny>> {
             get(name)?.ok_or_else(|| {
-                pyo3::exceptions::PyValueError::new_err(format!(
-                    "plant.{name}: the plant needs this callback"
-                ))
+                config_error(&format!("plant.{name}"), "the plant needs this callback")
             })
         };
         let (w, w_dot) = if holonomic {
@@ -69,8 +70,15 @@ impl Callbacks {
             (None, None)
         };
         if holonomic && v.is_none() && h.is_none() {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "plant.v: a holonomic plant needs v(q1) or h(q)",
+            return Err(config_error(
+                "plant.v",
+                "a holonomic plant needs v(q1) or h(q)",
+            ));
+        }
+        if !(fd_step.is_finite() && fd_step > 0.0) {
+            return Err(config_error(
+                "plant.fd_step",
+                &format!("{}: must be finite and > 0", crate::error::Num(fd_step)),
             ));
         }
         Ok(Callbacks {
@@ -116,6 +124,9 @@ impl Callbacks {
                 what: name.to_string(),
                 message,
             };
+            // Real numbers only: numpy would turn strings, complex numbers and
+            // bools into floats without a word (dropping an imaginary part).
+            let out = real_numbers(py, out).map_err(bad)?;
             let mut m = SMatrix::<f64, A, B>::zeros();
             if let Ok(arr) = out.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
                 if arr.shape() != [A, B] {
@@ -154,6 +165,47 @@ impl Callbacks {
             }
             Ok(m)
         })
+    }
+}
+
+/// `out` as an array of real numbers (integers or floats), or why it is not one.
+fn real_numbers<'py>(
+    py: Python<'py>,
+    out: Bound<'py, PyAny>,
+) -> std::result::Result<Bound<'py, PyAny>, String> {
+    use numpy::{PyArrayDescrMethods, PyUntypedArray};
+    let type_name = || {
+        out.get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default()
+    };
+    let is_array = out.cast::<PyUntypedArray>().is_ok();
+    let arr = match out.cast::<PyUntypedArray>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let converted = py
+                .import("numpy")
+                .and_then(|np| np.call_method1("asarray", (&out,)))
+                .map_err(|_| format!("returned {}, not an array of numbers", type_name()))?;
+            match converted.cast_into::<PyUntypedArray>() {
+                Ok(a) => a,
+                Err(_) => return Err(format!("returned {}, not an array of numbers", type_name())),
+            }
+        }
+    };
+    let dtype = arr.dtype();
+    if matches!(dtype.kind(), b'f' | b'i' | b'u') {
+        Ok(arr.into_any())
+    } else if is_array {
+        Err(format!(
+            "returned an array of dtype {dtype}, not of real numbers"
+        ))
+    } else {
+        Err(format!(
+            "returned {}, not an array of numbers (numpy reads it as dtype {dtype})",
+            type_name()
+        ))
     }
 }
 

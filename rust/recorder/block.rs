@@ -24,6 +24,7 @@
 //! (`Record::on_small_pages`): a huge page's first write is one long stall
 //! where small pages spread the cost over many steps.
 
+use crate::error::{Error, Result};
 use std::alloc::{self, Layout};
 use std::ptr::NonNull;
 use std::sync::Mutex;
@@ -106,51 +107,64 @@ impl Block {
         }
     }
 
+    /// No memory at all.
+    pub const fn empty() -> Block {
+        Block {
+            ptr: NonNull::dangling(),
+            len: 0,
+            layout: None,
+            slot: &SPARE,
+        }
+    }
+
     /// Room for `len` numbers, on huge pages (and from the spare) if `huge`
-    /// and at least [`HUGE_PAGE`]. Aborts, as `Vec` does, when memory runs
-    /// out, and panics, as `Vec` does, when `len` numbers exceed the address
-    /// space.
-    pub fn new(len: usize, huge: bool) -> Block {
+    /// and at least [`HUGE_PAGE`]. When the memory cannot be had, or `len`
+    /// numbers exceed the address space, an [`Error::Memory`] with the bytes
+    /// asked: a record too large for the machine is an error the caller
+    /// reports, not an abort of the process.
+    pub fn new(len: usize, huge: bool) -> Result<Block> {
         Block::new_in(len, huge, &SPARE)
     }
 
     /// [`Block::new`] with the spare of `slot`.
-    fn new_in(len: usize, huge: bool, slot: &'static Slot) -> Block {
+    fn new_in(len: usize, huge: bool, slot: &'static Slot) -> Result<Block> {
+        let out_of_memory = |bytes| Error::Memory {
+            what: "the record",
+            bytes,
+        };
         let Some(layout) = Block::layout(len, huge) else {
             if len == 0 {
-                return Block {
-                    ptr: NonNull::dangling(),
-                    len,
-                    layout: None,
+                return Ok(Block {
                     slot,
-                };
+                    ..Block::empty()
+                });
             }
-            panic!("a record of {len} numbers does not fit in memory");
+            return Err(out_of_memory(len.saturating_mul(8)));
         };
         if layout.align() == HUGE_PAGE {
             if let Some(Spare(ptr, had)) = slot.take_fitting(layout) {
-                return Block {
+                return Ok(Block {
                     ptr,
                     len,
                     layout: Some(had),
                     slot,
-                };
+                });
             }
         }
         // SAFETY: `layout` has a non-zero size.
         let raw = unsafe { alloc::alloc(layout) };
         let Some(ptr) = NonNull::new(raw.cast::<f64>()) else {
-            alloc::handle_alloc_error(layout)
+            return Err(out_of_memory(layout.size()));
         };
         if layout.align() == HUGE_PAGE {
             advise_huge_pages(raw, layout.size());
         }
-        Block {
+        Ok(Block {
             ptr,
             len,
             layout: Some(layout),
             slot,
-        }
+        })
     }
 
     /// Whether it lies on huge pages.
@@ -224,7 +238,7 @@ mod tests {
             HUGE_PAGE / 8,
             3 * HUGE_PAGE / 8 + 5,
         ] {
-            let mut b = Block::new(len, true);
+            let mut b = Block::new(len, true).unwrap();
             assert_eq!(b.len, len);
             if len > 0 {
                 b.write(0, &[1.5]);
@@ -244,28 +258,28 @@ mod tests {
         let slot: &'static Slot = Box::leak(Box::new(Slot::new()));
         let huge = HUGE_PAGE / 8;
         let at = |b: &Block| b.ptr.as_ptr() as usize;
-        let first = Block::new_in(3 * huge, true, slot);
+        let first = Block::new_in(3 * huge, true, slot).unwrap();
         let was = at(&first);
         drop(first);
         // Kept: a block of two huge pages' room fits the three it had, one does not.
-        let small = Block::new_in(huge, true, slot);
+        let small = Block::new_in(huge, true, slot).unwrap();
         assert_ne!(at(&small), was);
-        let mut again = Block::new_in(2 * huge, true, slot);
+        let mut again = Block::new_in(2 * huge, true, slot).unwrap();
         assert_eq!(at(&again), was);
         again.write(2 * huge - 1, &[1.0]);
         // Taken, so no longer kept: the next one is fresh memory.
-        let other = Block::new_in(2 * huge, true, slot);
+        let other = Block::new_in(2 * huge, true, slot).unwrap();
         assert_ne!(at(&other), was);
         drop((small, again, other));
         // Small blocks, blocks on small pages and those beyond MAX_SPARE are not kept.
-        drop(Block::new_in(3 * huge, false, slot));
+        drop(Block::new_in(3 * huge, false, slot).unwrap());
         assert!(slot
             .lock()
             .as_ref()
             .is_some_and(|s| s.1.size() == 2 * HUGE_PAGE));
         let (tiny, big) = (
-            Block::new_in(100, true, slot),
-            Block::new_in(MAX_SPARE / 8 + 1, true, slot),
+            Block::new_in(100, true, slot).unwrap(),
+            Block::new_in(MAX_SPARE / 8 + 1, true, slot).unwrap(),
         );
         drop((tiny, big));
         assert!(slot
@@ -277,6 +291,24 @@ mod tests {
     #[test]
     #[should_panic]
     fn a_write_past_the_end_is_refused() {
-        Block::new(4, true).write(3, &[1.0, 2.0]);
+        Block::new(4, true).unwrap().write(3, &[1.0, 2.0]);
+    }
+
+    #[test]
+    fn memory_that_cannot_be_had_is_an_error_with_its_size() {
+        // Beyond the address space, and within it but beyond any machine
+        // (an allocator refuses a request over isize::MAX bytes).
+        assert_eq!(
+            Block::new(usize::MAX / 4, false).err(),
+            Some(Error::Memory {
+                what: "the record",
+                bytes: usize::MAX
+            })
+        );
+        let bytes = (isize::MAX as usize / 8 - 7) * 8;
+        match Block::new(bytes / 8, true) {
+            Err(Error::Memory { bytes: asked, .. }) => assert!(asked >= bytes),
+            other => panic!("expected a memory error, got {:?}", other.map(|b| b.len)),
+        }
     }
 }

@@ -67,11 +67,18 @@ impl Signals {
     pub const ALL: Signals = Signals((1 << SIGNAL_NAMES.len()) - 1);
 
     /// The set named by `names` (each one of [`SIGNAL_NAMES`]; `t` is
-    /// accepted and always recorded). Errors name the key `signals`.
+    /// accepted and always recorded), each at most once. Errors name the
+    /// key `signals`.
     pub fn parse<S: AsRef<str>>(names: &[S]) -> Result<Self> {
         let mut bits = 0;
         for (i, name) in names.iter().enumerate() {
             let name = name.as_ref();
+            if let Some(first) = names[..i].iter().position(|n| n.as_ref() == name) {
+                return Err(Error::config(
+                    format!("signals[{i}]"),
+                    format!("{name:?} is listed twice (also signals[{first}])"),
+                ));
+            }
             if name == "t" {
                 continue;
             }
@@ -180,13 +187,27 @@ pub struct Record {
 }
 
 impl Default for Record {
+    /// A record of nothing, with no memory (what a finished run leaves behind).
     fn default() -> Self {
-        Record::with_capacity(0, 0, 0, 0, Signals(0), 0)
+        Record {
+            signals: Signals(0),
+            n: 0,
+            m: 0,
+            r: 0,
+            c: 0,
+            rows: 0,
+            capacity: 0,
+            widths: [0; 16],
+            starts: [0; 16],
+            block: Block::empty(),
+            huge_pages: true,
+        }
     }
 }
 
 impl Record {
-    /// An empty record of `signals` for the given sizes with room for `rows` rows.
+    /// An empty record of `signals` for the given sizes with room for `rows`
+    /// rows; [`Error::Memory`] when that room cannot be had.
     pub fn with_capacity(
         n: usize,
         m: usize,
@@ -194,7 +215,7 @@ impl Record {
         c: usize,
         signals: Signals,
         rows: usize,
-    ) -> Self {
+    ) -> Result<Self> {
         let mut widths = Signals::widths(n, m, r, c);
         for (k, w) in widths.iter_mut().enumerate() {
             if signals.0 & (1 << k) == 0 {
@@ -211,44 +232,54 @@ impl Record {
             capacity: 0,
             widths,
             starts: [0; 16],
-            block: Block::new(0, true),
+            block: Block::empty(),
             huge_pages: true,
         };
-        rec.relocate(rows);
-        rec
+        rec.relocate(rows)?;
+        Ok(rec)
     }
 
     /// Keeps the record off huge pages from now on, for a run stepped against
     /// a clock: a huge page is zeroed (and, in a virtual machine, often
     /// backed by the host) all at once at its first write, which stalled one
     /// step of a 10 kHz loop for 1 to 15 ms on this project's machines,
-    /// against 0.3 ms at most on small pages. Moves the rows there are.
-    pub fn on_small_pages(&mut self) {
+    /// against 0.3 ms at most on small pages. Moves the rows there are; on
+    /// [`Error::Memory`] the record stays as it was.
+    pub fn on_small_pages(&mut self) -> Result<()> {
         if self.huge_pages {
             self.huge_pages = false;
-            self.relocate(self.capacity);
+            if let Err(e) = self.relocate(self.capacity) {
+                self.huge_pages = true;
+                return Err(e);
+            }
         }
+        Ok(())
     }
 
     /// Moves the rows into a new block with room for `capacity` rows (at
-    /// least the rows there are).
-    fn relocate(&mut self, capacity: usize) {
+    /// least the rows there are). When the new block cannot be had, an
+    /// [`Error::Memory`], and the record keeps its old block and rows.
+    fn relocate(&mut self, capacity: usize) -> Result<()> {
         let capacity = capacity.max(self.rows);
         let mut starts = [0; 16];
         // Each column starts a cache line (8 numbers) further from the
         // previous one's end: with a capacity of a power of two rows, the
         // columns' rows would otherwise lie a multiple of a large power of
         // two apart, all in the same cache sets.
+        let overflow = Error::Memory {
+            what: "the record",
+            bytes: usize::MAX,
+        };
         let mut end = capacity;
         for (start, &w) in starts.iter_mut().zip(&self.widths) {
-            end = end.checked_add(8).expect("capacity overflow");
+            end = end.checked_add(8).ok_or(overflow.clone())?;
             *start = end;
             end = capacity
                 .checked_mul(w)
                 .and_then(|n| n.checked_add(end))
-                .expect("capacity overflow");
+                .ok_or(overflow.clone())?;
         }
-        let mut block = Block::new(end, self.huge_pages);
+        let mut block = Block::new(end, self.huge_pages)?;
         block.write(0, self.t());
         for (k, &start) in starts.iter().enumerate() {
             let col = self.column(k);
@@ -257,12 +288,17 @@ impl Record {
         self.block = block;
         self.starts = starts;
         self.capacity = capacity;
+        Ok(())
     }
 
     #[cold]
     #[inline(never)]
-    fn grow(&mut self) {
-        self.relocate((2 * self.capacity).max(16));
+    fn grow(&mut self) -> Result<()> {
+        let doubled = self.capacity.checked_mul(2).ok_or(Error::Memory {
+            what: "the record",
+            bytes: usize::MAX,
+        })?;
+        self.relocate(doubled.max(16))
     }
 
     /// Signal `k`'s recorded numbers (empty when it is not recorded).
@@ -282,15 +318,17 @@ impl Record {
         self.column(s as usize)
     }
 
-    /// Appends one row: `t` and the signals of the record's set.
+    /// Appends one row: `t` and the signals of the record's set. A record
+    /// full to its capacity grows (doubling); when the memory for that cannot
+    /// be had, an [`Error::Memory`], and the record keeps the rows it has.
     ///
     /// # Panics
     /// If a slice of `row` is not as long as the record's sizes say (the
     /// loops build rows of their plant's sizes, so never there).
     #[inline(always)]
-    pub fn push(&mut self, row: Row<'_>) {
+    pub fn push(&mut self, row: Row<'_>) -> Result<()> {
         if self.rows == self.capacity {
-            self.grow();
+            self.grow()?;
         }
         let k = self.rows;
         // One test per signal, written out: a loop over the columns costs
@@ -337,6 +375,7 @@ impl Record {
         put(Signal::Nu, std::slice::from_ref(&row.nu));
         block.write(k, &[row.t]);
         self.rows = k + 1;
+        Ok(())
     }
 
     /// Bytes one row of `signals` takes for plants of these sizes.
@@ -349,22 +388,23 @@ impl Record {
                 .sum::<usize>())
     }
 
-    /// A copy with room for `extra` more rows.
-    pub fn copy_with_room(&self, extra: usize) -> Record {
+    /// A copy with room for `extra` more rows; [`Error::Memory`] when that
+    /// room cannot be had.
+    pub fn copy_with_room(&self, extra: usize) -> Result<Record> {
         let mut rec = Record {
             rows: 0,
             capacity: 0,
             starts: [0; 16],
-            block: Block::new(0, self.huge_pages),
+            block: Block::empty(),
             ..*self
         };
-        rec.relocate(self.rows + extra);
+        rec.relocate(self.rows.saturating_add(extra))?;
         for (k, &start) in rec.starts.iter().enumerate() {
             rec.block.write(start, self.column(k));
         }
         rec.block.write(0, self.t());
         rec.rows = self.rows;
-        rec
+        Ok(rec)
     }
 
     /// The recorded signals in the order of [`SIGNAL_NAMES`]: `(name, data,
@@ -413,12 +453,6 @@ fn wrong_sizes(
     panic!("a row of sizes (n, m, r, c) = {row:?} in a record of {record:?}{how}")
 }
 
-impl Clone for Record {
-    fn clone(&self) -> Self {
-        self.copy_with_room(0)
-    }
-}
-
 /// Equal when they hold the same signals of the same sizes, row for row.
 impl PartialEq for Record {
     fn eq(&self, other: &Self) -> bool {
@@ -450,7 +484,7 @@ mod tests {
         assert_eq!(signals.names(), ["q", "V"]);
         assert_eq!(Record::row_bytes(2, 2, 1, 1, signals), 8 * (1 + 2 + 1));
         assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 25);
-        let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4);
+        let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4).unwrap();
         let (two, one, five) = ([1.0, 2.0], [3.0], [0.5; 5]);
         rec.push(Row {
             t: 0.1,
@@ -470,7 +504,8 @@ mod tests {
             residual: 8.0,
             delta: 9.0,
             nu: 10.0,
-        });
+        })
+        .unwrap();
         assert_eq!((rec.t(), rec.get(Signal::Q)), (&[0.1][..], &[1.0, 2.0][..]));
         assert_eq!(rec.get(Signal::V), [7.0]);
         assert!([Signal::Qdot, Signal::CHat, Signal::Nu]
@@ -481,6 +516,8 @@ mod tests {
             columns,
             [("q", &[1.0, 2.0][..], Some(2)), ("V", &[7.0][..], None)]
         );
+        let err = Signals::parse(&["q", "tau", "q"]).unwrap_err().to_string();
+        assert_eq!(err, "signals[2]: \"q\" is listed twice (also signals[0])");
         let err = Signals::parse(&["q", "torque"]).unwrap_err().to_string();
         assert!(
             err.contains("signals[1]") && err.contains("\"torque\""),
@@ -524,13 +561,13 @@ mod tests {
     fn rows_outlive_growth_copies_and_truncation() {
         let signals = Signals::parse(&["q", "lam", "c_hat", "nu"]).unwrap();
         let mut buf = [0.0; 25];
-        let mut small = Record::with_capacity(2, 2, 1, 1, signals, 3);
+        let mut small = Record::with_capacity(2, 2, 1, 1, signals, 3).unwrap();
         // Enough rows to grow past a huge page.
         let rows = 2 * HUGE_PAGE / (8 * 9);
-        let mut big = Record::with_capacity(2, 2, 1, 1, signals, rows);
+        let mut big = Record::with_capacity(2, 2, 1, 1, signals, rows).unwrap();
         for k in 0..rows {
-            small.push(row_of(k, &mut buf));
-            big.push(row_of(k, &mut buf));
+            small.push(row_of(k, &mut buf)).unwrap();
+            big.push(row_of(k, &mut buf)).unwrap();
         }
         assert_eq!(small, big);
         assert_eq!(small.len(), rows);
@@ -542,9 +579,9 @@ mod tests {
             assert_eq!(&big.get(Signal::CHat)[5 * k..5 * k + 5], row.c_hat);
             assert_eq!(big.get(Signal::Nu)[k], row.nu);
         }
-        let mut copy = big.copy_with_room(1);
+        let mut copy = big.copy_with_room(1).unwrap();
         assert_eq!(copy, big);
-        copy.push(row_of(rows, &mut buf));
+        copy.push(row_of(rows, &mut buf)).unwrap();
         assert_ne!(copy, big);
         copy.truncate(rows);
         assert_eq!(copy, big);
@@ -560,38 +597,49 @@ mod tests {
     )]
     fn a_row_of_the_wrong_width_is_refused() {
         let mut buf = [0.0; 25];
-        let mut rec = Record::with_capacity(2, 2, 1, 1, Signals::ALL, 4);
+        let mut rec = Record::with_capacity(2, 2, 1, 1, Signals::ALL, 4).unwrap();
         let mut row = row_of(0, &mut buf);
         row.q = &row.q[..1];
-        rec.push(row);
+        rec.push(row).unwrap();
     }
 
     #[test]
     fn a_record_moved_to_small_pages_keeps_its_rows_and_stays_there() {
         let mut buf = [0.0; 25];
         let rows = HUGE_PAGE / 8; // of 25 numbers: a huge block
-        let mut huge = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows);
-        let mut small = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows);
+        let mut huge = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();
+        let mut small = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();
         assert!(huge.block.is_huge() && small.block.is_huge());
         for k in 0..10 {
-            huge.push(row_of(k, &mut buf));
-            small.push(row_of(k, &mut buf));
+            huge.push(row_of(k, &mut buf)).unwrap();
+            small.push(row_of(k, &mut buf)).unwrap();
         }
-        small.on_small_pages();
+        small.on_small_pages().unwrap();
         assert!(!small.block.is_huge());
         assert_eq!(small, huge);
         // It grows, and is copied, on small pages too.
         for k in 10..rows + 10 {
-            huge.push(row_of(k, &mut buf));
-            small.push(row_of(k, &mut buf));
+            huge.push(row_of(k, &mut buf)).unwrap();
+            small.push(row_of(k, &mut buf)).unwrap();
         }
-        assert!(!small.block.is_huge() && !small.copy_with_room(1).block.is_huge());
+        assert!(!small.block.is_huge() && !small.copy_with_room(1).unwrap().block.is_huge());
         assert_eq!(small, huge);
     }
 
     #[test]
-    #[should_panic(expected = "capacity overflow")]
-    fn a_record_beyond_the_address_space_is_refused() {
-        Record::with_capacity(2, 2, 1, 1, Signals::ALL, usize::MAX / 8);
+    fn a_record_beyond_the_address_space_is_a_memory_error() {
+        let err = Record::with_capacity(2, 2, 1, 1, Signals::ALL, usize::MAX / 8).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::Memory {
+                    bytes: usize::MAX,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        let err = Record::with_capacity(2, 2, 1, 1, Signals::ALL, usize::MAX / 64).unwrap_err();
+        assert!(matches!(err, Error::Memory { .. }), "{err:?}");
     }
 }
