@@ -13,6 +13,17 @@ from .errors import ConfigError, MotionForceError
 from .result import Result
 
 
+def _check_config(config: object, where: str) -> None:
+    """A configuration must be a :class:`Config`: a file name or a dict is not one."""
+    if not isinstance(config, Config):
+        hint = (
+            "; mf.scenario(name) or mf.Config.load(path) gives one"
+            if isinstance(config, (str, dict))
+            else ""
+        )
+        raise ConfigError.at(where, f"expected a Config, got {type(config).__name__}{hint}")
+
+
 def simulate(config: Config) -> Result:
     """Runs ``config`` in the Rust core (the GIL is released while it runs).
 
@@ -22,6 +33,7 @@ def simulate(config: Config) -> Result:
     exception carries the rows recorded before the failure as ``err.partial``,
     a :class:`Result`.
     """
+    _check_config(config, "config")
     try:
         arrays = _core.simulate(config.to_json(), config.python_plant())
     except MotionForceError as err:
@@ -66,8 +78,7 @@ def simulate_many(
         raise ConfigError.at("threads", f"{threads!r}: a whole number >= 1, or None (one per core)")
     configs = list(configs)
     for i, cfg in enumerate(configs):
-        if not isinstance(cfg, Config):
-            raise ConfigError.at(f"configs[{i}]", f"expected a Config, got {type(cfg).__name__}")
+        _check_config(cfg, f"configs[{i}]")
     plants = [c.python_plant() for c in configs]
     jsons = []
     for i, c in enumerate(configs):

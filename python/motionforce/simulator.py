@@ -9,6 +9,7 @@ from . import _core
 from .config import Config, Reference
 from .errors import ConfigError
 from .result import Result
+from .simulation import _check_config
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller.", "reference.", "disturbance.")
@@ -32,6 +33,7 @@ class Simulator(_core.Simulator):
     config: Config
 
     def __new__(cls, config: Config) -> Simulator:
+        _check_config(config, "config")
         sampled = config.replace(mode="sampled")
         self = typing.cast(
             Simulator, super().__new__(cls, sampled.to_json(), sampled.python_plant())
@@ -85,6 +87,7 @@ class StandaloneController(_core.Controller):
     config: Config
 
     def __new__(cls, config: Config) -> StandaloneController:
+        _check_config(config, "config")
         self = typing.cast(
             StandaloneController, super().__new__(cls, config.to_json(), config.python_plant())
         )

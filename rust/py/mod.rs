@@ -372,7 +372,14 @@ mod _core {
         /// Advances `n` control periods (default 1). A failure leaves the state
         /// at the last good step and raises with `partial` = the result so far.
         #[pyo3(signature = (n = 1))]
-        fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        fn step(&mut self, py: Python<'_>, n: i64) -> PyResult<()> {
+            let Ok(n) = u64::try_from(n) else {
+                let e = Error::Input {
+                    what: "n".into(),
+                    message: format!("{n}: the periods to step must be >= 0"),
+                };
+                return Err(err(py, &e));
+            };
             // Releasing the GIL costs more than one short step; long calls go
             // in chunks, looking for Ctrl-C in between.
             let out = if n < 64 {
