@@ -5,8 +5,11 @@ raise. The README lists the cases (a test below keeps the two in step)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 import re
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,6 +19,8 @@ import pytest
 
 import motionforce as mf
 from motionforce.cli import main
+from motionforce.config import parse_assignment
+from motionforce.realtime import pace, realtime
 
 
 @dataclass
@@ -394,13 +399,942 @@ ARRAY_CASES = [
 ]
 
 # Files, paths, pipes and the command line's own flags (cli.py, result.py, realtime.py).
-FILE_CASES: list[Case] = []
+_TMP = tempfile.TemporaryDirectory(prefix="motionforce-bad-files-")  # removed at exit
+_FILES = Path(_TMP.name)
+
+
+def _file(name: str, data: bytes | str | dict[str, Any] | None = None) -> str:
+    """A file (or, with no data, a folder) in a temporary folder; its path."""
+    path = _FILES / name
+    if data is None:
+        path.mkdir(exist_ok=True)
+    elif isinstance(data, dict):
+        np.savez(path, **data)
+    else:
+        path.write_bytes(data.encode() if isinstance(data, str) else data)
+    return str(path)
+
+
+def cli(*argv: str):
+    return lambda: main(list(argv))
+
+
+def unreadable():
+    if os.geteuid() == 0:
+        pytest.skip("root reads a chmod 000 file")
+    path = _file("unreadable.toml", "dt = 1e-4\n")
+    os.chmod(path, 0)
+    return main(["run", path])
+
+
+def load(name: str, data: bytes | str | dict[str, Any] | None):
+    path = _file(name, data) if data is not None else str(_FILES / name)
+    return lambda: mf.Result.load(path)
+
+
+_RUN = mf.Result.from_arrays({"t": np.zeros(3), "lam": np.zeros((3, 1))})
+_GOOD_NPZ = _RUN.save(_FILES / "good.npz").read_bytes()
+_STUDY = str(Path(__file__).resolve().parents[1] / "examples" / "study-robust.toml")
+_MISSING = str(_FILES / "missing.toml")
+
+FILE_CASES: list[Case] = [
+    Case(
+        "cli-config-missing",
+        cli("run", _MISSING),
+        int,
+        r"motionforce: error: FileError: .*missing.toml: file not found$",
+    ),
+    Case(
+        "cli-config-directory",
+        cli("run", _file("folder.toml")),
+        int,
+        r"motionforce: error: FileError: .*folder.toml: is a directory$",
+    ),
+    Case(
+        "cli-config-under-a-file",
+        cli("run", _file("plain", "x") + "/x.toml"),
+        int,
+        r"motionforce: error: FileError: .*plain/x.toml: Not a directory$",
+    ),
+    Case(
+        "cli-config-unreadable",
+        unreadable,
+        int,
+        r"motionforce: error: FileError: .*unreadable.toml: Permission denied$",
+    ),
+    Case(
+        "cli-config-not-utf8",
+        cli("run", _file("latin1.toml", b'mode = "\xe9"\n')),
+        int,
+        r"motionforce: error: FileError: .*latin1.toml: not UTF-8 text \(byte 0xe9 at offset 8\)$",
+    ),
+    Case(
+        "cli-config-too-deep",
+        cli("run", _file("deep.toml", "a = " + "[" * 100_000 + "]" * 100_000)),
+        int,
+        r"motionforce: error: ConfigError: toml: .*deep.toml: nested too deeply to read$",
+    ),
+    Case(
+        "cli-path-not-found",
+        cli("run", "../no/such"),
+        int,
+        r"motionforce: error: FileError: ../no/such: file not found$",
+    ),
+    Case(
+        "cli-scenario-or-file",
+        cli("run", "mine"),
+        int,
+        r"motionforce: error: ConfigError: scenario: unknown scenario 'mine'; known: .*; "
+        r"to run a file, give its path, e.g. ./mine.toml$",
+    ),
+    Case(
+        "cli-show-unknown",
+        cli("show", "no-such"),
+        int,
+        r"motionforce: error: ConfigError: scenario: unknown scenario 'no-such'",
+    ),
+    Case(
+        "cli-set-line-break",
+        cli("run", "paper-holonomic", "--set", 'duration=1\nsignals=["q"]'),
+        int,
+        r"motionforce: error: ConfigError: duration: the value has a line break",
+    ),
+    Case(
+        "cli-set-too-deep",
+        cli("run", "paper-holonomic", "--set", "controller.K=" + "[" * 100_000),
+        int,
+        r"motionforce: error: ConfigError: controller.K: nested more than 32 deep$",
+    ),
+    Case(
+        "cli-set-bad-key",
+        cli("run", "paper-holonomic", "--set", "controller K=1"),
+        int,
+        r"motionforce: error: ConfigError: 'controller K': not a key",
+    ),
+    Case(
+        "cli-rate-zero",
+        cli("realtime", "paper-holonomic", "--rate", "0"),
+        int,
+        r"motionforce: error: ConfigError: --rate: 0: must be finite and > 0$",
+    ),
+    Case(
+        "cli-rate-negative",
+        cli("realtime", "paper-holonomic", "--rate", "-100"),
+        int,
+        r"motionforce: error: ConfigError: --rate: -100: must be finite and > 0$",
+    ),
+    Case(
+        "cli-rate-nan",
+        cli("realtime", "paper-holonomic", "--rate", "nan"),
+        int,
+        r"motionforce: error: ConfigError: --rate: nan: must be finite and > 0$",
+    ),
+    Case(
+        "cli-rate-too-high",
+        cli("realtime", "paper-holonomic", "--rate", "1e9", "--duration", "1"),
+        int,
+        r"motionforce: error: ConfigError: --rate: 1e\+09: at most 1e\+06 Hz$",
+    ),
+    Case(
+        "cli-duration-inf",
+        cli("realtime", "paper-holonomic", "--duration", "inf"),
+        int,
+        r"motionforce: error: ConfigError: --duration: inf: must be finite and > 0$",
+    ),
+    Case(
+        "cli-duration-negative",
+        cli("realtime", "paper-holonomic", "--duration", "-1"),
+        int,
+        r"motionforce: error: ConfigError: --duration: -1: must be finite and > 0$",
+    ),
+    Case(
+        "cli-too-many-steps",
+        cli("realtime", "paper-holonomic", "--rate", "1e5", "--duration", "1000"),
+        int,
+        r"motionforce: error: ConfigError: --duration: 1000 s at 100000 Hz is 100000000 steps; "
+        r"at most 10000000",
+    ),
+    Case(
+        "cli-no-step",
+        cli("realtime", "paper-holonomic", "--rate", "10", "--duration", "0.01"),
+        int,
+        r"motionforce: error: ConfigError: --duration: 0.01 s at 10 Hz is no step",
+    ),
+    Case(
+        "cli-rate-not-a-number",
+        cli("realtime", "paper-holonomic", "--rate", "fast"),
+        int,
+        r"motionforce realtime: error: argument --rate: invalid float value: 'fast' "
+        r"\(see motionforce realtime --help\)$",
+    ),
+    Case(
+        "cli-no-command",
+        cli(),
+        int,
+        r"motionforce: error: the following arguments are required: command",
+    ),
+    Case(
+        "cli-out-extension",
+        cli("run", "paper-holonomic", "--out", str(_FILES / "run.xlsx")),
+        int,
+        r"motionforce: error: FileError: .*run.xlsx: .xlsx: the file name must end in .npz, .csv$",
+    ),
+    Case(
+        "cli-out-no-folder",
+        cli("run", "paper-holonomic", "--out", str(_FILES / "no" / "run.npz")),
+        int,
+        r"motionforce: error: FileError: .*run.npz: the folder '.*no' does not exist$",
+    ),
+    Case(
+        "cli-out-directory",
+        cli("run", "paper-holonomic", "--out", _file("adir.npz")),
+        int,
+        r"motionforce: error: FileError: .*adir.npz: is a directory$",
+    ),
+    Case(
+        "cli-plot-extension",
+        cli("run", "paper-holonomic", "--plot", str(_FILES / "x.foo")),
+        int,
+        r"motionforce: error: FileError: .*x.foo: .foo: the file name must end in .png, .pdf, "
+        r".svg$",
+    ),
+    Case(
+        "cli-plot-no-extension",
+        cli("run", "paper-holonomic", "--plot", str(_FILES / "plotnoext")),
+        int,
+        r"motionforce: error: FileError: .*plotnoext: no extension: the file name must end in",
+    ),
+    Case(
+        "cli-study-workers-negative",
+        cli("study", _STUDY, "--workers", "-1"),
+        int,
+        r"motionforce: error: ConfigError: --workers: -1: must be at least 1",
+    ),
+    Case(
+        "cli-study-workers-zero",
+        cli("study", _STUDY, "--workers", "0"),
+        int,
+        r"motionforce: error: ConfigError: --workers: 0: must be at least 1",
+    ),
+    Case(
+        "cli-study-out-extension",
+        cli("study", _STUDY, "--out", str(_FILES / "st.xlsx")),
+        int,
+        r"motionforce: error: FileError: .*st.xlsx: .xlsx: the file name must end in .csv, "
+        r".parquet$",
+    ),
+    Case(
+        "cli-study-plot-extension",
+        cli("study", _STUDY, "--plot", str(_FILES / "st.gif")),
+        int,
+        r"motionforce: error: FileError: .*st.gif: .gif: the file name must end in .png",
+    ),
+    Case(
+        "cli-study-missing",
+        cli("study", _MISSING),
+        int,
+        r"motionforce: error: FileError: .*missing.toml: ",
+    ),
+    Case(
+        "load-missing",
+        load("missing.npz", None),
+        mf.FileError,
+        r".*missing.npz: file not found$",
+    ),
+    Case(
+        "load-not-zip",
+        load("text.npz", "t\n0\n"),
+        mf.FileError,
+        r".*text.npz: not an .npz archive \(not a zip file\)$",
+    ),
+    Case(
+        "load-truncated",
+        load("cut.npz", _GOOD_NPZ[: len(_GOOD_NPZ) // 2]),
+        mf.FileError,
+        r".*cut.npz: a truncated or corrupt .npz archive",
+    ),
+    Case(
+        "load-object-array",
+        load("object.npz", {"t": np.array([0.0, None], dtype=object)}),
+        mf.FileError,
+        r".*object.npz: holds object \(pickled\) arrays, which are not loaded$",
+    ),
+    Case(
+        "load-unknown-name",
+        load("unknown.npz", {"t": np.zeros(2), "torque": np.zeros((2, 2))}),
+        mf.FileError,
+        r".*unknown.npz: not signals: torque; the signals are t, q, ",
+    ),
+    Case(
+        "load-wrong-rows",
+        load("rows.npz", {"t": np.zeros(3), "q": np.zeros((4, 2))}),
+        mf.FileError,
+        r".*rows.npz: q: 4 rows, t has 3$",
+    ),
+    Case(
+        "load-wrong-dims",
+        load("dims.npz", {"t": np.zeros(3), "lam": np.zeros(3)}),
+        mf.FileError,
+        r".*dims.npz: lam: shape \[3\], expected 2 dimension",
+    ),
+    Case(
+        "load-wrong-dtype",
+        load("dtype.npz", {"t": np.zeros(3), "q": np.zeros((3, 2), dtype=complex)}),
+        mf.FileError,
+        r".*dtype.npz: q: dtype complex128, expected real numbers$",
+    ),
+    Case(
+        "load-csv-short-row",
+        load("short.csv", "t,q[0],q[1]\n0,1,2\n1,2\n"),
+        mf.FileError,
+        r".*short.csv: line 3: 2 columns, the header has 3$",
+    ),
+    Case(
+        "load-csv-not-a-number",
+        load("word.csv", "t,lam[0]\n0,ten\n"),
+        mf.FileError,
+        r".*word.csv: line 2, column 2: 'ten' is not a number$",
+    ),
+    Case(
+        "load-extension",
+        load("run.mat", "x"),
+        mf.FileError,
+        r".*run.mat: .mat: can read .npz, .csv files$",
+    ),
+    Case(
+        "save-extension",
+        lambda: _RUN.save(_FILES / "run"),
+        mf.FileError,
+        r".*run: no extension: the file name must end in .npz, .csv$",
+    ),
+    Case(
+        "save-no-folder",
+        lambda: _RUN.save(_FILES / "no" / "run.npz"),
+        mf.FileError,
+        r".*run.npz: the folder '.*no' does not exist$",
+    ),
+    Case(
+        "config-load-missing",
+        lambda: mf.Config.load(_MISSING),
+        mf.FileError,
+        r".*missing.toml: file not found$",
+    ),
+    Case(
+        "config-save-directory",
+        lambda: paper().save(_file("cfg.toml")),
+        mf.FileError,
+        r".*cfg.toml: is a directory$",
+    ),
+    Case(
+        "scenario-path",
+        lambda: mf.scenario("../scenarios/paper-holonomic"),
+        mf.ConfigError,
+        r"scenario: unknown scenario '../scenarios/paper-holonomic'",
+    ),
+    Case(
+        "assignment-line-break",
+        lambda: parse_assignment("dt=1e-4\nmode=1"),
+        mf.ConfigError,
+        r"dt: the value has a line break; give one TOML value on one line$",
+    ),
+    Case(
+        "pace-no-steps",
+        lambda: pace(lambda: None, 1000.0, 0),
+        mf.ConfigError,
+        r"steps: 0: must be from 1 to 10000000$",
+    ),
+    Case(
+        "pace-rate-nan",
+        lambda: pace(lambda: None, math.nan, 1),
+        mf.ConfigError,
+        r"rate: nan: must be finite and > 0$",
+    ),
+    Case(
+        "realtime-no-step",
+        lambda: realtime(None, 10.0, 1e-3),
+        mf.ConfigError,
+        r"duration: 0.001 s at 10 Hz is no step",
+    ),
+]
 
 # Robustness studies: the spec, its draws, its table (study.py).
 STUDY_CASES: list[Case] = []
 
+
+def spec_dict(**changes):
+    """A small valid study, with ``changes`` to its top-level keys."""
+    spec = {
+        "base": "paper-holonomic",
+        "runs": 4,
+        "overrides": {"duration": 1.0, "record_every": 50},
+        "params": {"plant.m1": {"dist": "uniform", "low": 0.8, "high": 1.2}},
+    }
+    spec.update(changes)
+    return spec
+
+
+def study_spec(**changes):
+    spec = spec_dict(**changes)
+    return lambda: mf.study(spec)
+
+
+def study_in_flight(n):
+    def run():
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            return mf.study(spec_dict(), executor=pool, in_flight=n)
+
+    return run
+
+
+def nested(depth):
+    tree: dict[str, Any] = {"x": 1}
+    for _ in range(depth):
+        tree = {"a": tree}
+    return tree
+
+
+def study_param(key, **spec):
+    return study_spec(params={key: spec})
+
+
+def study_file(name, data=None):
+    """Study.load of a file ``name`` holding ``data`` (bytes) in a fresh folder;
+    no file if ``data`` is None, the folder itself if ``name`` is empty."""
+
+    def run():
+        import tempfile
+
+        from motionforce.study import Study
+
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / name
+            if data is not None:
+                path.write_bytes(data)
+            return Study.load(path)
+
+    return run
+
+
+def study_result_save(name):
+    def run():
+        import tempfile
+
+        result = study_spec(runs=1)()
+        with tempfile.TemporaryDirectory() as folder:
+            return result.save(Path(folder) / name)
+
+    return run
+
+
+SCENARIO_FILE = Path(mf.__file__).parent / "scenarios" / "paper-holonomic.toml"
+SC = mf.ConfigError
+
+STUDY_CASES += [
+    Case("study-unknown-key", study_spec(bogus=1), SC, r"bogus: unknown study key; known: base"),
+    Case(
+        "study-scenario-file",
+        lambda: mf.study(SCENARIO_FILE),
+        SC,
+        r"duration: not a study key: this looks like a scenario file; a study names a scenario "
+        r"or scenario file as its base",
+    ),
+    Case("study-not-a-table", lambda: mf.study([1]), SC, r"study: expected a Study, a dict"),
+    Case("study-runs-float", study_spec(runs=2.5), SC, r"runs: expected an integer, got 2.5"),
+    Case("study-runs-bool", study_spec(runs=True), SC, r"runs: expected an integer, got True"),
+    Case("study-runs-string", study_spec(runs="10"), SC, r"runs: expected an integer, got '10'"),
+    Case("study-runs-zero", study_spec(runs=0), SC, r"runs: 0: must be at least 1"),
+    Case("study-runs-negative", study_spec(runs=-1), SC, r"runs: -1: must be at least 1"),
+    Case(
+        "study-runs-huge",
+        study_spec(runs=10**7),
+        SC,
+        r"runs: 10000000: the table and traces would take [\d.]+ GiB, more than the 2 GiB limit",
+    ),
+    Case(
+        "study-batch-huge",
+        study_spec(runs=10**6, batch=10**6, trace_points=2),
+        SC,
+        r"batch: 1000000: 1 batch\(es\) in flight and the table would take",
+    ),
+    Case("study-batch-zero", study_spec(batch=0), SC, r"batch: 0: must be at least 1"),
+    Case("study-batch-string", study_spec(batch="a"), SC, r"batch: expected an integer, got 'a'"),
+    Case("study-seed-negative", study_spec(seed=-1), SC, r"seed: -1: must be at least 0"),
+    Case("study-seed-float", study_spec(seed=1.5), SC, r"seed: expected an integer, got 1.5"),
+    Case(
+        "study-trace-points-one",
+        study_spec(trace_points=1),
+        SC,
+        r"trace_points: 1: must be at least 2",
+    ),
+    Case(
+        "study-trace-points-string",
+        study_spec(trace_points="many"),
+        SC,
+        r"trace_points: expected an integer, got 'many'",
+    ),
+    Case(
+        "study-in-flight-zero",
+        study_in_flight(0),
+        SC,
+        r"in_flight: 0: must be at least 1",
+    ),
+    Case(
+        "study-base-missing-file",
+        study_spec(base="nofile.toml"),
+        SC,
+        r"base: nofile.toml: no such file",
+    ),
+    Case(
+        "study-base-unknown-scenario",
+        study_spec(base="no-such"),
+        SC,
+        r"base: 'no-such': no such scenario \(knife-edge, ",
+    ),
+    Case(
+        "study-base-directory",
+        study_spec(base=str(Path(__file__).resolve().parent) + "/"),
+        mf.FileError,
+        r".*tests: is a directory, not a scenario file",
+    ),
+    Case("study-base-wrong-type", study_spec(base=3), SC, r"base: expected a scenario name or"),
+    Case(
+        "study-base-python-plant",
+        lambda: mf.study(mf.Study(base=paper().replace(plant=mf.PythonPlant()))),
+        SC,
+        r"base: a Python plant cannot be sent to a study's runs",
+    ),
+    Case(
+        "study-choice-strings-for-number",
+        study_param("plant.m1", dist="choice", values=["a", "b"]),
+        SC,
+        r"params.plant.m1.values\[0\]: 'a': the field is a number",
+    ),
+    Case(
+        "study-choice-unknown-law",
+        study_param("controller.law", dist="choice", values=["robust", "fuzzy"]),
+        SC,
+        r"params.controller.law.values\[1\]: 'fuzzy': unknown variant `fuzzy`, expected one of",
+    ),
+    Case(
+        "study-uniform-for-string",
+        study_param("controller.law", dist="uniform"),
+        SC,
+        r"params.controller.law: a string field: use dist = \"choice\"",
+    ),
+    Case(
+        "study-uniform-for-integer",
+        study_param("disturbance.seed", dist="uniform", low=0, high=9),
+        SC,
+        r"params.disturbance.seed: an integer field: dist 'uniform' draws real numbers",
+    ),
+    Case(
+        "study-choice-fraction-for-integer",
+        study_param("disturbance.seed", dist="choice", values=[1, 2.5]),
+        SC,
+        r"params.disturbance.seed.values\[1\]: 2.5: the field is an integer",
+    ),
+    Case(
+        "study-window-one-element",
+        study_spec(windows=[[1.0]]),
+        SC,
+        r"windows\[0\]: \[1.0\]: a window is a pair \[t0, t1\]",
+    ),
+    Case(
+        "study-windows-not-list",
+        study_spec(windows=3),
+        SC,
+        r"windows: expected a list of \[t0, t1\] pairs, got 3",
+    ),
+    Case(
+        "study-window-reversed",
+        study_spec(windows=[[0.5, 0.2]]),
+        SC,
+        r"windows\[0\]: \[0.5, 0.2\]: needs t0 < t1",
+    ),
+    Case(
+        "study-window-nan",
+        study_spec(windows=[[0.0, math.nan]]),
+        SC,
+        r"windows\[0\]: \[0, nan\]: t0 and t1 must be finite",
+    ),
+    Case(
+        "study-window-outside",
+        study_spec(windows=[[0.0, 5.0]]),
+        SC,
+        r"windows\[0\]: \[0, 5\]: outside the run, \[0, 1\] s",
+    ),
+    Case(
+        "study-window-strings",
+        study_spec(windows=[["a", 1]]),
+        SC,
+        r"windows\[0\]: \['a', 1\]: t0 and t1 are numbers",
+    ),
+    Case(
+        "study-window-same-column",
+        study_spec(windows=[[0.0, 0.5], [0.0, 0.5000001]]),
+        SC,
+        r"windows\[1\]: .*: its column max_e\[0,0.5\] is also windows\[0\]'s",
+    ),
+    Case(
+        "study-dist-unknown",
+        study_param("plant.m1", dist="cauchy"),
+        SC,
+        r"params.plant.m1.dist: 'cauchy': one of uniform, normal, choice",
+    ),
+    Case(
+        "study-param-wrong-type",
+        study_param("plant.m1", low="a"),
+        SC,
+        r"params.plant.m1.low: expected a number, got 'a'",
+    ),
+    Case(
+        "study-param-low-inf",
+        study_param("plant.m1", low=-math.inf),
+        SC,
+        r"params.plant.m1.low: -inf: must be finite",
+    ),
+    Case(
+        "study-param-high-nan",
+        study_param("plant.m1", high=math.nan),
+        SC,
+        r"params.plant.m1.high: nan: must be finite",
+    ),
+    Case(
+        "study-param-other-dist",
+        study_param("plant.m1", dist="uniform", std=1.0),
+        SC,
+        r"params.plant.m1.std: not a parameter of dist 'uniform', which takes low, high",
+    ),
+    Case(
+        "study-param-unknown-key",
+        study_param("plant.m1", lo=1.0),
+        SC,
+        r"params.plant.m1.lo: unknown key; known: dist, high, low",
+    ),
+    Case(
+        "study-param-low-above-high",
+        study_param("plant.m1", low=2.0, high=1.0),
+        SC,
+        r"params.plant.m1: low 2.0 > high 1.0",
+    ),
+    Case(
+        "study-param-std-negative",
+        study_param("plant.m1", dist="normal", std=-1.0),
+        SC,
+        r"params.plant.m1.std: -1.0: must be >= 0",
+    ),
+    Case(
+        "study-param-no-such-key",
+        study_param("plant.mass"),
+        SC,
+        r"params.plant.mass: no such key in the base configuration",
+    ),
+    Case(
+        "study-param-index-out-of-range",
+        study_param("plant.q0[5]"),
+        SC,
+        r"params.plant.q0\[5\]: no such entry: plant.q0 has 2 entries",
+    ),
+    Case(
+        "study-param-table",
+        study_param("controller"),
+        SC,
+        r"params.controller: a table, not a value",
+    ),
+    Case(
+        "study-param-list-of-lists",
+        study_param("controller.K"),
+        SC,
+        r"params.controller.K: a list of lists: draw one row \(controller.K\[0\]\)",
+    ),
+    Case(
+        "study-param-empty-list",
+        study_param("disturbance.amplitude"),
+        SC,
+        r"params.disturbance.amplitude: an empty list in the base",
+    ),
+    Case(
+        "study-param-drawn-twice",
+        study_spec(params={"plant.q0": {}, "plant.q0[0]": {}}),
+        SC,
+        r"params.plant.q0\[0\]: draws plant.q0\[0\], which params.plant.q0 draws too",
+    ),
+    Case(
+        "study-param-plant-kind",
+        study_param("plant.kind", dist="choice", values=["trolley"]),
+        SC,
+        r"params.plant.kind: the plant's kind cannot be drawn",
+    ),
+    Case(
+        "study-param-not-table",
+        study_spec(params={"plant.m1": 3}),
+        SC,
+        r"params.plant.m1: expected a table",
+    ),
+    Case("study-params-not-table", study_spec(params=3), SC, r"params: expected a table"),
+    Case(
+        "study-values-not-list",
+        study_param("plant.m1", dist="choice", values="abc"),
+        SC,
+        r"params.plant.m1.values: expected a list, got 'abc'",
+    ),
+    Case(
+        "study-values-empty",
+        study_param("plant.m1", dist="choice", values=[]),
+        SC,
+        r"params.plant.m1.values: needs at least one value",
+    ),
+    Case(
+        "study-override-unknown",
+        study_spec(overrides={"nokey": 1}),
+        SC,
+        r"overrides.nokey: no such key",
+    ),
+    Case(
+        "study-override-wrong-type",
+        study_spec(overrides={"dt": "x"}),
+        SC,
+        r"overrides.dt: expected a number, got 'x'",
+    ),
+    Case(
+        "study-override-invalid",
+        study_spec(overrides={"dt": 0.0}),
+        SC,
+        r"overrides.dt: 0: must be finite and > 0 \(the study's base, before any draw\)",
+    ),
+    Case(
+        "study-override-signals",
+        study_spec(overrides={"signals": ["q"]}),
+        SC,
+        r"overrides.signals: a study's metrics need e, tau, e_lam recorded",
+    ),
+    Case("study-overrides-not-table", study_spec(overrides=3), SC, r"overrides: expected a table"),
+    Case(
+        "study-overrides-deep",
+        study_spec(overrides=nested(40)),
+        SC,
+        r"overrides(\.a)+: nested too deeply",
+    ),
+    Case("study-load-missing", study_file("nope.toml"), mf.FileError, r".*nope.toml: no such file"),
+    Case(
+        "study-load-directory",
+        study_file(""),
+        mf.FileError,
+        r".*: is a directory, not a study file",
+    ),
+    Case(
+        "study-load-not-utf8",
+        study_file("s.toml", b"runs = 1\n\xff\xfe\n"),
+        mf.FileError,
+        r".*s.toml: not UTF-8 text",
+    ),
+    Case(
+        "study-load-bad-toml",
+        study_file("s.toml", b"runs = [1\n"),
+        SC,
+        r"toml: .*s.toml: ",
+    ),
+    Case(
+        "study-load-deep-toml",
+        study_file("s.toml", b"runs = " + b"[" * 5000 + b"]" * 5000 + b"\n"),
+        SC,
+        r"toml: .*s.toml: nested too deeply",
+    ),
+    Case(
+        "study-load-line",
+        study_file("s.toml", b'base = "paper-holonomic"\nruns = 2.5\n'),
+        SC,
+        r"runs: expected an integer, got 2.5 \(.*s.toml, line 2\)",
+    ),
+    Case(
+        "study-save-extension",
+        study_result_save("s.txt"),
+        mf.FileError,
+        r".*s.txt: .txt: the file name must end in .csv, .parquet",
+    ),
+]
+
 # What a valid run can reach at run time: memory, limits, non-finite outputs (the core).
-RUNTIME_CASES: list[Case] = []
+
+
+def python_arm(**changes):
+    """The paper's arm written as a Python plant (examples/python_plants.py)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+    try:
+        import python_plants
+    finally:
+        sys.path.pop(0)
+    return dataclasses.replace(python_plants.arm_plant(), **changes)
+
+
+def python_plant_run(**changes):
+    return lambda: mf.simulate(paper().replace(duration=0.01, plant=python_arm(**changes)))
+
+
+def stepped_past_the_end(first, then):
+    def run():
+        sim = mf.Simulator(paper().replace(duration=0.01))
+        sim.step(first)
+        sim.step(then)
+
+    return run
+
+
+def under_memory_limit(run, headroom=64 << 20):
+    """Calls ``run()`` with this process's address space limited to what it
+    uses now plus ``headroom`` bytes, then lifts the limit again."""
+
+    def limited():
+        import resource
+
+        status = Path("/proc/self/status").read_text()
+        used = int(re.search(r"VmSize:\s+(\d+) kB", status)[1]) * 1024
+        old = resource.getrlimit(resource.RLIMIT_AS)
+        resource.setrlimit(resource.RLIMIT_AS, (used + headroom, old[1]))
+        try:
+            run()
+        finally:
+            resource.setrlimit(resource.RLIMIT_AS, old)
+
+    return limited
+
+
+RUNTIME_CASES: list[Case] = [
+    Case(
+        "record-out-of-memory",
+        under_memory_limit(lambda: mf.simulate(paper().replace(duration=1000.0, record_every=1))),
+        mf.AllocationError,
+        r"cannot allocate \d+ bytes \(0.\d+ GiB\) for the record$",
+    ),
+    Case(
+        "controller-torque-not-finite",
+        update(qdot=np.array([1e155, 0.0])),
+        mf.DivergenceError,
+        r"run diverged at t = 0 s: tau\[0\] = NaN; the controller's states are left as they were",
+    ),
+    Case(
+        "controller-state-not-finite",
+        update(lam=np.array([1e300]), period=1e300),
+        mf.DivergenceError,
+        r"run diverged at t = 0 s: the next e_int\[0\] = inf; the controller's states are left",
+    ),
+    Case(
+        "simulator-past-duration",
+        stepped_past_the_end(10, 1),
+        mf.InputError,
+        r"step: the configured duration has been stepped \(10 periods, t = 0.01 s\); reset\(\)",
+    ),
+    Case(
+        "simulator-step-too-many",
+        stepped_past_the_end(8, 5),
+        mf.InputError,
+        r"step: 5 periods would pass the configured duration: 2 of its 10 periods are left",
+    ),
+    Case(
+        "many-threads-limit",
+        lambda: mf.simulate_many([paper()], threads=100_000),
+        mf.ConfigError,
+        r"threads: 100000: at most 1024 threads",
+    ),
+    Case(
+        "many-threads-negative",
+        lambda: mf.simulate_many([paper()], threads=-1),
+        mf.ConfigError,
+        r"threads: -1: a whole number >= 1, or None",
+    ),
+    Case(
+        "many-errors-unknown",
+        lambda: mf.simulate_many([paper()], errors="bogus"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"errors: 'bogus': one of 'raise', 'return'",
+    ),
+    Case(
+        "toml-text-nested-too-deep",
+        toml("a = " + "[" * 100_000 + "]" * 100_000),
+        mf.ConfigError,
+        r"toml: bad.toml: nested too deeply to read$",
+    ),
+    Case(
+        "simulate-not-a-config",
+        lambda: mf.simulate("paper-holonomic"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"config: expected a Config, got str; mf.scenario\(name\) or mf.Config.load\(path\)",
+    ),
+    Case(
+        "simulator-step-negative",
+        lambda: mf.Simulator(paper()).step(-1),
+        mf.InputError,
+        r"n: -1: the periods to step must be >= 0",
+    ),
+    Case(
+        "many-not-a-config",
+        lambda: mf.simulate_many([paper(), {"dt": 1e-3}]),  # type: ignore[list-item]
+        mf.ConfigError,
+        r"configs\[1\]: expected a Config, got dict",
+    ),
+    Case(
+        "integer-beyond-64-bits",
+        lambda: mf.simulate(paper().replace(record_every=10**20)),
+        mf.ConfigError,
+        r"record_every: 1e\+?20: expected an integer from 0 to 18446744073709551615$",
+    ),
+    Case(
+        "no-json-position",
+        lambda: mf.simulate(paper().replace(duration="fast")),
+        mf.ConfigError,
+        r'duration: invalid type: string "fast", expected f64$',
+    ),
+    Case(
+        "number-in-exponent-form",
+        config(controller__K_lambda=[-1e300]),
+        mf.ConfigError,
+        r"controller.K_lambda\[0\]: -1e300: must be > -1",
+    ),
+    Case(
+        "signal-twice",
+        config(signals=["q", "tau", "q"]),
+        mf.ConfigError,
+        r'signals\[2\]: "q" is listed twice \(also signals\[0\]\)',
+    ),
+    Case(
+        "numpy-values-accepted",
+        lambda: mf.simulate(
+            paper()
+            .with_value("controller.K", np.eye(2) * np.float64(-1.0))
+            .replace(duration=np.float64(0.1))
+        ),
+        mf.ConfigError,
+        r"controller.K: not positive definite \(eigenvalue -1\)",
+    ),
+    Case(
+        "python-plant-fd-step-zero",
+        python_plant_run(fd_step=0.0),
+        mf.ConfigError,
+        r"plant.fd_step: 0: must be finite and > 0",
+    ),
+    Case(
+        "callback-returns-complex",
+        python_plant_run(D=lambda q: np.eye(2) * (1 + 1j)),
+        mf.ConfigError,
+        r"plant.q0: D\(q\): returned an array of dtype complex128, not of real numbers",
+    ),
+    Case(
+        "callback-returns-bools",
+        python_plant_run(G=lambda q: np.array([True, False])),
+        mf.ConfigError,
+        r"plant.q0: G\(q\): returned an array of dtype bool, not of real numbers",
+    ),
+    Case(
+        "callback-returns-strings",
+        python_plant_run(G=lambda q: ["1.0", "2.0"]),
+        mf.ConfigError,
+        r"plant.q0: G\(q\): returned list, not an array of numbers \(numpy reads it as dtype <U3\)",
+    ),
+]
 
 CASES = (
     CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES + FILE_CASES + STUDY_CASES + RUNTIME_CASES

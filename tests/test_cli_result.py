@@ -59,4 +59,5 @@ def test_diverged_run_still_writes_its_output(tmp_path, capsys):
     code = main(["run", "paper-holonomic", "--set", "max_state=1.5", "--out", str(out)])
     assert code == 2
     assert "DivergenceError" in capsys.readouterr().err
-    assert len(mf.Result.load(out)) > 10
+    assert not out.exists()  # the partial record goes beside it, under a name that says so
+    assert len(mf.Result.load(tmp_path / "r.partial.npz")) > 10

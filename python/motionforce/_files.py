@@ -35,11 +35,11 @@ def check_writable(path: str | Path, suffixes: tuple[str, ...] | None = None) ->
     and is writable, it is not a directory, and (if ``suffixes`` is given) its
     extension is one of them. Raises :class:`FileError` naming the path."""
     path = Path(path)
+    if path.is_dir():
+        raise FileError.at(path, "is a directory")
     if suffixes is not None and path.suffix.lower() not in suffixes:
         shown = path.suffix or "no extension"
         raise FileError.at(path, f"{shown}: the file name must end in {', '.join(suffixes)}")
-    if path.is_dir():
-        raise FileError.at(path, "is a directory")
     folder = path.parent
     if not folder.is_dir():
         raise FileError.at(path, f"the folder {str(folder)!r} does not exist")

@@ -1,37 +1,40 @@
-"""The command line: ``motionforce run|scenarios|show``."""
+"""The command line: ``motionforce run|realtime|study|scenarios|show``.
+
+``NAME`` is a built-in scenario if it has no path separator and no ``.toml``
+suffix, else a file path. Output paths (``--out``, ``--plot``) are checked
+before any work, files are written atomically and before anything is printed.
+Errors print one line on stderr, ``motionforce: error: Class: message``, and exit
+2; ``--debug`` shows the traceback. Ctrl-C prints ``motionforce: interrupted``
+and exits 130. A closed stdout (``motionforce run ... | head -1``) ends the
+command quietly with exit status 141 (128 + SIGPIPE, what a Unix tool killed by
+SIGPIPE reports), after the files have been written.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
+import os
+import re
 import sys
 import time
-from collections.abc import Sequence
+import typing
+from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, MotionForceError
-from .result import Result
-from .scenarios import scenario, scenario_text, scenarios
+from .result import SUFFIXES, Result
+from .scenarios import resolve, scenario_text, scenarios
 from .simulation import simulate
 
-
-def _load(name: str) -> Config:
-    if name.endswith(".toml") or Path(name).is_file():
-        return Config.load(name)
-    return scenario(name)
-
-
-def _source(name: str) -> str | None:
-    """The TOML text behind a scenario name or a file, for locating errors."""
-    path = Path(name)
-    if path.is_file():
-        return path.read_text()
-    try:
-        return scenario_text(name)
-    except MotionForceError:
-        return None
+EXIT_ERROR = 2
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
 
 
 def _windows(duration: float) -> list[tuple[float, float]]:
@@ -42,65 +45,182 @@ def _windows(duration: float) -> list[tuple[float, float]]:
 
 def summary(result: Result, duration: float, holonomic: bool = True) -> str:
     """A short report per third of the run: max |e|, max |e_lambda| (holonomic) or
-    max |lambda| (nonholonomic, whose force is not controlled), max |tau|."""
-    lines = []
+    max |lambda| (nonholonomic, whose force is not controlled), max |tau|, and the
+    largest constraint residual; each only if the run recorded it."""
     force, label = ("e_lam", "e_lambda") if holonomic else ("lam", "lambda")
-    for t0, t1 in _windows(duration):
-        lines.append(
-            f"  t in [{t0:g}, {t1:g}] s: max|e| = {result.max_abs('e', t0, t1):.3e}, "
-            f"max|{label}| = {result.max_abs(force, t0, t1):.3e}, "
-            f"max|tau| = {result.max_abs('tau', t0, t1):.3e}"
-        )
-    lines.append(f"  max constraint residual = {float(np.max(result.residual)):.2e}")
+    shown = [(name, text) for name, text in (("e", "e"), (force, label), ("tau", "tau"))]
+    shown = [(name, text) for name, text in shown if name in result.signals]
+    lines = []
+    if shown:
+        for t0, t1 in _windows(duration):
+            parts = [f"max|{text}| = {result.max_abs(name, t0, t1):.3e}" for name, text in shown]
+            lines.append(f"  t in [{t0:g}, {t1:g}] s: " + ", ".join(parts))
+    if "residual" in result.signals and len(result):
+        lines.append(f"  max constraint residual = {float(np.max(result.residual)):.2e}")
+    if not lines:
+        lines.append(f"  (recorded: {', '.join(result.signals)}; nothing to summarise)")
     return "\n".join(lines)
 
 
-def _run(args: argparse.Namespace) -> int:
-    cfg = _load(args.scenario)
-    for item in args.set or []:
-        key, value = parse_assignment(item)
-        cfg = cfg.with_value(key, value)
-    start = time.perf_counter()
-    try:
-        result = simulate(cfg)
-        failure: MotionForceError | None = None
-    except MotionForceError as err:
-        if not isinstance(err.partial, Result):
-            raise
-        result, failure = err.partial, err
-    wall = time.perf_counter() - start
-    print(f"{args.scenario}: {len(result)} rows, {cfg.duration:g} s simulated in {wall:.3f} s")
-    if len(result):
-        end = float(result.t[-1]) if failure else cfg.duration
-        print(summary(result, end, cfg.holonomic))
-    if args.out:
-        print(f"wrote {result.save(args.out)}")
-    if args.plot:
-        from .plotting import plot
+# -- configurations, overrides and where an error comes from -------------------
 
-        plot(result, args.plot, title=args.scenario)
-        print(f"wrote {args.plot}")
-    if failure is not None:
-        raise failure
-    return 0
+
+def _strip_index(field: str) -> str:
+    return re.sub(r"\[\d+\]", "", field)
+
+
+def _overridden(field: str, keys: set[str]) -> bool:
+    """Whether an error about ``field`` concerns one of the keys set on the command
+    line (the key itself, inside it, or a table around it)."""
+    field = _strip_index(field)
+    if "plant.kind" in keys and field.startswith("plant"):
+        return True  # a new plant kind starts from that plant's defaults
+    return any(
+        field == key or field.startswith(key + ".") or key.startswith(field + ".") for key in keys
+    )
+
+
+class _Source:
+    """A configuration named on the command line, its TOML text, and the keys the
+    command line changed (whose errors get no file line)."""
+
+    def __init__(self, name: str, assignments: Sequence[str] | None) -> None:
+        self.name = name
+        self.config, self.text = resolve(name)
+        self.keys: set[str] = set()
+        for item in assignments or []:
+            key, value = parse_assignment(item)
+            self.config = self.config.with_value(key, value)
+            self.keys.add(key)
+
+    def replace(self, **changes: Any) -> Config:
+        """The configuration with top-level fields set by flags (not the file)."""
+        self.keys.update(changes)
+        self.config = self.config.replace(**changes)
+        return self.config
+
+    @contextlib.contextmanager
+    def locating(self) -> Iterator[None]:
+        """Gives a ConfigError raised inside the block the file line of its key, if
+        the key comes from the file rather than from ``--set`` or a flag."""
+        try:
+            yield
+        except ConfigError as err:
+            if err.line is not None or _overridden(err.field, self.keys):
+                raise
+            raise with_line(err, self.text, self.name) from None
+
+
+# -- output files --------------------------------------------------------------
+
+
+def _check_plot(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    from .plotting import check_figure_path
+
+    return check_figure_path(path)
+
+
+def _partial_path(path: Path) -> Path:
+    """``run.npz`` -> ``run.partial.npz``: where a failed run's record goes."""
+    return path.with_name(f"{path.stem}.partial{path.suffix}")
+
+
+def _write_plot(result: Result, path: Path, title: str) -> Path:
+    from .plotting import _pyplot, plot, save_figure
+
+    fig = plot(result, title=title)
+    try:
+        return save_figure(fig, path)
+    finally:
+        _pyplot().close(fig)
+
+
+# -- subcommands ---------------------------------------------------------------
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ._files import check_writable
+
+    out = check_writable(args.out, SUFFIXES) if args.out else None
+    plot_path = _check_plot(args.plot)
+    source = _Source(args.scenario, args.set)
+    cfg = source.config
+    with source.locating():
+        cfg.validate()
+    start = time.perf_counter()
+    failure: MotionForceError | None = None
+    with source.locating():
+        try:
+            result = simulate(cfg)
+        except MotionForceError as err:
+            if not isinstance(err.partial, Result):
+                raise
+            result, failure = err.partial, err
+    wall = time.perf_counter() - start
+    written: list[str] = []
+    if failure is not None and len(result) == 0:
+        out = plot_path = None  # nothing was recorded: keep the files as they are
+    elif failure is not None:
+        out = _partial_path(out) if out else None
+        plot_path = _partial_path(plot_path) if plot_path else None
+    note = " (the record up to the failure)" if failure is not None else ""
+    if out is not None:
+        written.append(f"wrote {result.save(out)}{note}")
+    if plot_path is not None:
+        written.append(f"wrote {_write_plot(result, plot_path, args.scenario)}{note}")
+    lines = []
+    if failure is None:
+        lines.append(
+            f"{args.scenario}: {len(result)} rows, {cfg.duration:g} s simulated in {wall:.3f} s"
+        )
+        end = cfg.duration
+    else:
+        end = float(result.t[-1]) if len(result) else 0.0
+        t_fail = getattr(failure, "t", math.nan)
+        at = f"t = {t_fail:g} s" if math.isfinite(t_fail) else f"{end:g} s"
+        lines.append(
+            f"{args.scenario}: failed at {at} of {cfg.duration:g} s; "
+            f"{len(result)} rows recorded in {wall:.3f} s"
+        )
+    if len(result):
+        lines.append(summary(result, end, cfg.holonomic))
+    lines += written
+    if failure is None:
+        print("\n".join(lines))
+        return 0
+    try:
+        print("\n".join(lines))
+    except BrokenPipeError:  # the failure still gets its line on stderr
+        _quiet_closed_pipe([sys.stdout])
+    raise failure
 
 
 def _realtime(args: argparse.Namespace) -> int:
-    from .realtime import realtime
+    from .realtime import realtime, steps_for
     from .simulator import Simulator
 
-    cfg = _load(args.scenario)
-    for item in args.set or []:
-        key, value = parse_assignment(item)
-        cfg = cfg.with_value(key, value)
-    period = 1.0 / args.rate
-    # the plant substep: the configured dt, or the period if that is shorter
-    cfg = cfg.replace(mode="sampled", control_period=period, duration=args.duration)
-    if cfg.dt > period:
-        cfg = cfg.replace(dt=period)
-    sim = Simulator(cfg)
-    print(f"{args.scenario}: {args.rate:g} Hz for {args.duration:g} s (plant dt {cfg.dt:g} s)")
-    report = realtime(sim, args.rate, args.duration, progress=True)
+    steps = steps_for(args.rate, args.duration, ("--rate", "--duration"))
+    rate = float(args.rate)
+    source = _Source(args.scenario, args.set)
+    period = 1.0 / rate
+    # the plant substep: the configured dt if it divides the period, else the
+    # largest step below it that does (the period itself if dt is longer)
+    changes: dict[str, Any] = {"mode": "sampled", "control_period": period}
+    changes["duration"] = steps * period
+    dt = source.config.dt
+    if isinstance(dt, float) and math.isfinite(dt) and dt > 0:  # else validation names it
+        substeps = max(1, math.ceil(period / dt - 1e-9))
+        if not math.isclose(substeps * dt, period, rel_tol=1e-9):
+            changes["dt"] = period / substeps
+    cfg = source.replace(**changes)
+    with source.locating():
+        cfg.validate()
+        sim = Simulator(cfg)
+    print(f"{args.scenario}: {rate:g} Hz for {steps * period:g} s (plant dt {cfg.dt:g} s)")
+    sys.stdout.flush()
+    report = realtime(sim, rate, steps * period, progress=True)
     print(report.summary())
     return 0
 
@@ -108,8 +228,22 @@ def _realtime(args: argparse.Namespace) -> int:
 def _study(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
+    from ._files import check_writable
     from .study import Study, plot_study, study
 
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError.at(
+            "--workers",
+            f"{args.workers}: must be at least 1 (without it, the runs use all cores here)",
+        )
+    out = check_writable(args.out, (".csv", ".parquet")) if args.out else None
+    if out is not None and out.suffix.lower() == ".parquet":
+        try:
+            import pandas  # type: ignore[import-untyped]  # noqa: F401
+            import pyarrow  # type: ignore[import-untyped]  # noqa: F401
+        except ImportError:
+            raise ConfigError.at("--out", ".parquet needs pandas and pyarrow installed") from None
+    plot_path = _check_plot(args.plot)
     spec = Study.load(args.spec)
     start = time.perf_counter()
     if args.workers:
@@ -117,10 +251,22 @@ def _study(args: argparse.Namespace) -> int:
             result = study(spec, executor=pool, progress=True)
     else:
         result = study(spec, progress=True)
+    wall = time.perf_counter() - start
+    written = []
+    if out is not None:
+        written.append(f"wrote {result.save(out)}")
+    if plot_path is not None:
+        from .plotting import _pyplot, save_figure
+
+        fig = plot_study(result)
+        try:
+            written.append(f"wrote {save_figure(fig, plot_path, dpi=110)}")
+        finally:
+            _pyplot().close(fig)
     cols = result.columns
     ok = cols["status"] == "ok"
     print(
-        f"{args.spec}: {spec.runs} runs in {time.perf_counter() - start:.2f} s, "
+        f"{args.spec}: {spec.runs} runs in {wall:.2f} s, "
         f"{int(ok.sum())} ok, {int((~ok).sum())} failed"
     )
     for name, values in cols.items():
@@ -131,68 +277,142 @@ def _study(args: argparse.Namespace) -> int:
                     f"  {name:24s} median {np.median(v):.3e}  5-95 % "
                     f"[{np.percentile(v, 5):.3e}, {np.percentile(v, 95):.3e}]"
                 )
-    if args.out:
-        print(f"wrote {result.save(args.out)}")
-    if args.plot:
-        plot_study(result, args.plot)
-        print(f"wrote {args.plot}")
+    for line in written:
+        print(line)
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="motionforce", description=__doc__)
+def _show(args: argparse.Namespace) -> int:
+    from .scenarios import is_scenario_name
+
+    if is_scenario_name(args.scenario):
+        print(scenario_text(args.scenario), end="")
+    else:
+        print(resolve(args.scenario)[0].to_toml(), end="")
+    return 0
+
+
+def _scenarios(args: argparse.Namespace) -> int:
+    for name, text in scenarios().items():
+        print(f"{name:28s} {text}")
+    return 0
+
+
+# -- the entry point -------------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr, exit 2."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        self.exit(EXIT_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="motionforce",
+        description="Robust motion/force control of constrained mechanical systems.",
+        epilog="NAME: a built-in scenario (see `motionforce scenarios`) or a TOML file's "
+        "path (./mine.toml). Exit status: 0, 2 on an error (one line on stderr), "
+        "130 when interrupted, 141 when stdout is closed (| head).",
+    )
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scenario or a TOML file")
-    run.add_argument("scenario", help="scenario name or FILE.toml")
+    run.add_argument("scenario", metavar="NAME", help="scenario name or path of a TOML file")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     run.add_argument("--out", metavar="FILE", help="write the signals (.npz or .csv)")
-    run.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf, .svg)")
+    run.add_argument("--plot", metavar="FILE", help="write a figure (.png, .pdf or .svg)")
     rt = sub.add_parser("realtime", help="pace a scenario against the wall clock")
-    rt.add_argument("scenario", help="scenario name or FILE.toml")
-    rt.add_argument("--rate", type=float, default=1000.0, help="control rate (Hz)")
+    rt.add_argument("scenario", metavar="NAME", help="scenario name or path of a TOML file")
+    rt.add_argument("--rate", type=float, default=1000.0, help="control rate (Hz), at most 1e6")
     rt.add_argument("--duration", type=float, default=5.0, help="wall seconds to run")
     rt.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     st = sub.add_parser("study", help="run a robustness study described in TOML")
     st.add_argument("spec", help="FILE.toml")
     st.add_argument("--out", metavar="FILE", help="write the table (.csv or .parquet)")
     st.add_argument("--plot", metavar="FILE", help="write the distributions and envelopes")
-    st.add_argument("--workers", type=int, help="run batches on a process pool of N workers")
+    st.add_argument("--workers", type=int, help="run batches on a process pool of N >= 1 workers")
     sub.add_parser("scenarios", help="list the built-in scenarios")
-    show = sub.add_parser("show", help="print a scenario's TOML")
-    show.add_argument("scenario")
-    args = parser.parse_args(argv)
+    show = sub.add_parser("show", help="print a scenario's TOML (a file's, completed)")
+    show.add_argument("scenario", metavar="NAME")
+    return parser
+
+
+COMMANDS = {
+    "run": _run,
+    "realtime": _realtime,
+    "study": _study,
+    "scenarios": _scenarios,
+    "show": _show,
+}
+
+
+def _quiet_closed_pipe(streams: Sequence[typing.TextIO] | None = None) -> None:
+    """After a write to a closed pipe: points ``streams`` (stdout and stderr) at
+    /dev/null, so that nothing more is written, reported or failed at exit (the
+    recipe of the Python documentation, "Note on SIGPIPE"). Streams that are not
+    real files (captured output) are left alone."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
     try:
-        if args.command == "run":
-            return _run(args)
-        if args.command == "realtime":
-            return _realtime(args)
-        if args.command == "study":
-            return _study(args)
-        if args.command == "scenarios":
-            for name, text in scenarios().items():
-                print(f"{name:28s} {text}")
-            return 0
-        if args.command == "show":
-            print(scenario_text(args.scenario), end="")
-            return 0
+        for stream in streams or (sys.stdout, sys.stderr):
+            try:
+                fd = stream.fileno()
+            except (OSError, ValueError, AttributeError):
+                continue
+            os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
+
+
+def _flush_stdout() -> bool:
+    """Flushes stdout; whether it was open (if not, it now points at /dev/null)."""
+    try:
+        sys.stdout.flush()
+    except (BrokenPipeError, ValueError):
+        _quiet_closed_pipe([sys.stdout])
+        return False
+    return True
+
+
+def _error(message: str) -> None:
+    _flush_stdout()  # what was printed comes before the error
+    try:
+        print(f"motionforce: {message}", file=sys.stderr)
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):
+        _quiet_closed_pipe([sys.stderr])
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line ``argv`` (default ``sys.argv[1:]``); returns the exit
+    status: 0, 2 for an error, 130 when interrupted, 141 when stdout was closed."""
+    debug = False
+    try:
+        try:
+            args = _parser().parse_args(argv)
+        except SystemExit as exit:  # --help, or a usage error (printed)
+            code = exit.code if isinstance(exit.code, int) else EXIT_ERROR
+            return code if _flush_stdout() or code else EXIT_BROKEN_PIPE
+        debug = args.debug
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()
+        return code
     except MotionForceError as err:
-        if args.debug:
+        if debug:
             raise
-        overridden = [item.partition("=")[0].strip() for item in getattr(args, "set", None) or []]
-        from_file = not any(getattr(err, "field", "").startswith(k) for k in overridden)
-        if (
-            isinstance(err, ConfigError)
-            and err.line is None
-            and from_file
-            and hasattr(args, "scenario")
-        ):
-            source = _source(args.scenario)
-            if source is not None:
-                err = with_line(err, source, args.scenario)
-        print(f"motionforce: error: {type(err).__name__}: {err}", file=sys.stderr)
-        return 2
-    return 1
+        _error(f"error: {type(err).__name__}: {err}")
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        _error("interrupted")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        if debug:
+            raise
+        _quiet_closed_pipe()
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

@@ -29,10 +29,12 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+import numpy as np
 import tomli_w
 
 from . import _core
-from .errors import ConfigError
+from ._files import atomic_open, check_writable
+from .errors import ConfigError, FileError
 
 __all__ = [
     "NONHOLONOMIC",
@@ -381,19 +383,31 @@ class Config:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError.at("toml", f"{source}: {exc}") from None
+        except RecursionError:
+            # tomllib recurses once per level of nested arrays and tables
+            raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
         try:
             return cls.from_dict(data)
         except ConfigError as err:
             raise with_line(err, text, source) from None
+        except RecursionError:
+            raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
 
     @classmethod
     def load(cls, path: str | Path) -> Config:
-        """Reads a TOML file."""
-        return cls.from_toml(Path(path).read_text(), str(path))
+        """Reads a TOML file. A file that cannot be read (missing, a directory,
+        unreadable, not UTF-8) raises :class:`FileError`; its content,
+        :class:`ConfigError` naming the key and its line."""
+        return load_toml_file(path)[0]
 
-    def save(self, path: str | Path) -> None:
-        """Writes the configuration as TOML."""
-        Path(path).write_text(self.to_toml())
+    def save(self, path: str | Path) -> Path:
+        """Writes the configuration as TOML, atomically (an interrupted save leaves
+        the old file as it was); returns the path."""
+        text = self.to_toml()
+        path = check_writable(path)
+        with atomic_open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+        return path
 
     @property
     def holonomic(self) -> bool:
@@ -481,18 +495,77 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     return out
 
 
+def read_text(path: str | Path) -> str:
+    """The UTF-8 text of the file ``path``; :class:`FileError` naming it if it is
+    missing, a directory, unreadable or not UTF-8."""
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise FileError.at(path, "file not found") from None
+    except IsADirectoryError:
+        raise FileError.at(path, "is a directory") from None
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError.at(
+            path, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
+        ) from None
+
+
+def load_toml_file(path: str | Path) -> tuple[Config, str]:
+    """The configuration in the TOML file ``path`` and the file's text (for
+    locating errors found later)."""
+    text = read_text(path)
+    return Config.from_toml(text, str(path)), text
+
+
+_MAX_DEPTH = 32
+
+
+def _depth(value: Any) -> int:
+    """How deeply lists and tables nest in ``value`` (0 for a scalar), counted
+    without recursion and only up to one past :data:`_MAX_DEPTH`."""
+    depth, level = 0, [value]
+    while depth <= _MAX_DEPTH:
+        level = [
+            child
+            for v in level
+            if isinstance(v, (list, dict))
+            for child in (v.values() if isinstance(v, dict) else v)
+        ]
+        if not level:
+            break
+        depth += 1
+    return depth
+
+
 def parse_assignment(text: str) -> tuple[str, Any]:
-    """``key=value`` with a TOML value (``dt=1e-4``, ``controller.rho=[5.0]``,
-    ``mode="sampled"``; a bare word counts as a string)."""
+    """``key=value`` with one TOML value on one line (``dt=1e-4``,
+    ``controller.rho=[5.0]``, ``mode="sampled"``); a value that is not TOML counts
+    as a plain string (``mode=sampled``). A line break in the value, a key that is
+    not a dotted name, or lists nested more than 32 deep raise :class:`ConfigError`."""
     key, sep, raw = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise ConfigError.at(text, "expected key=value")
+        raise ConfigError.at(text if text.isprintable() else repr(text), "expected key=value")
+    if not key.isprintable() or any(c.isspace() for c in key):
+        raise ConfigError.at(repr(key), "not a key (a dotted name such as controller.K_I)")
     raw = raw.strip()
+    if len(f"<{raw}>".splitlines()) > 1:
+        raise ConfigError.at(key, "the value has a line break; give one TOML value on one line")
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        parsed = tomllib.loads(f"v = {raw}")
     except tomllib.TOMLDecodeError:
-        value = raw
+        return key, raw
+    except RecursionError:
+        raise ConfigError.at(key, f"nested more than {_MAX_DEPTH} deep") from None
+    if set(parsed) != {"v"}:  # pragma: no cover - needs a line break, refused above
+        raise ConfigError.at(key, f"{raw!r} is more than one TOML value")
+    value = parsed["v"]
+    if _depth(value) > _MAX_DEPTH:
+        raise ConfigError.at(key, f"nested more than {_MAX_DEPTH} deep")
     return key, value
 
 
@@ -511,13 +584,26 @@ def _plain(value: Any) -> Any:
     """``value`` as nested plain dicts and lists, sharing nothing with it: what
     ``dataclasses.asdict`` returns for a configuration, without its deep copy of
     every number (a configuration holds only dataclasses, lists, numbers, strings
-    and, in a Python plant, callables, which the caller replaces)."""
+    and, in a Python plant, callables, which the caller replaces). numpy arrays
+    and scalars, which users assign all the time, become lists and numbers."""
     if isinstance(value, list):
         return [_plain(item) for item in value]
     names = _field_names(type(value))
     if names is None:
-        return value
+        return _from_numpy(value)
     return {name: _plain(getattr(value, name)) for name in names}
+
+
+def _from_numpy(value: Any) -> Any:
+    """A numpy array as nested lists, a numpy scalar as the Python number (or
+    bool, string) it holds; anything else as it is."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, tuple):
+        return [_plain(item) for item in value]
+    return value
 
 
 def _check_finite(value: Any, path: str) -> None:
@@ -540,6 +626,7 @@ def _type_name(tp: Any) -> str:
 
 
 def _coerce(value: Any, tp: Any, path: str) -> Any:
+    value = _from_numpy(value)
     origin = typing.get_origin(tp)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):

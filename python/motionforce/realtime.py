@@ -5,10 +5,17 @@ and measures. Deadlines are ``start + k * period`` from the integer step count,
 so they never drift; a step that overruns does not move the later deadlines
 (the loop catches up) and counts as a miss. The clock is injectable, so the
 pacing logic is tested with a fake clock, deterministically.
+
+Limits: the rate is at most :data:`MAX_RATE` (1 MHz: a period under a
+microsecond is below what the sleep-and-spin loop can hold), and a run takes at
+most :data:`MAX_STEPS` (10 million) steps, since the compute time and the jitter
+of every step are kept (16 bytes a step, 160 MB at the limit). Out-of-range
+arguments raise :class:`motionforce.ConfigError` (a ``ValueError``) naming them.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -16,6 +23,61 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+
+from .errors import ConfigError
+
+MAX_RATE = 1e6
+"""The highest pacing rate (Hz)."""
+MAX_STEPS = 10_000_000
+"""The most steps one paced run takes."""
+
+
+def check_rate(rate: float, name: str = "rate") -> float:
+    """``rate`` as a float, if finite, > 0 and at most :data:`MAX_RATE`."""
+    rate = _number(rate, name)
+    if not (math.isfinite(rate) and rate > 0):
+        raise ConfigError.at(name, f"{rate:g}: must be finite and > 0")
+    if rate > MAX_RATE:
+        raise ConfigError.at(name, f"{rate:g}: at most {MAX_RATE:g} Hz")
+    return rate
+
+
+def check_steps(steps: int, name: str = "steps") -> int:
+    """``steps`` if it is a whole number from 1 to :data:`MAX_STEPS`."""
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)):
+        raise ConfigError.at(name, f"expected a whole number, got {steps!r}")
+    if not 1 <= steps <= MAX_STEPS:
+        raise ConfigError.at(name, f"{steps}: must be from 1 to {MAX_STEPS}")
+    return int(steps)
+
+
+def steps_for(rate: float, duration: float, names: tuple[str, str] = ("rate", "duration")) -> int:
+    """The number of steps of ``duration`` seconds at ``rate`` Hz, checked: both
+    finite and > 0, the rate at most :data:`MAX_RATE`, at least one step and at
+    most :data:`MAX_STEPS`. ``names`` name the two in errors (the command line
+    passes its flags)."""
+    rate = check_rate(rate, names[0])
+    duration = _number(duration, names[1])
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigError.at(names[1], f"{duration:g}: must be finite and > 0")
+    steps = round(duration * rate)
+    if steps < 1:
+        raise ConfigError.at(
+            names[1], f"{duration:g} s at {rate:g} Hz is no step; needs at least one period"
+        )
+    if steps > MAX_STEPS:
+        raise ConfigError.at(
+            names[1],
+            f"{duration:g} s at {rate:g} Hz is {steps} steps; at most {MAX_STEPS} "
+            f"(the timing of every step is kept)",
+        )
+    return steps
+
+
+def _number(value: float, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError.at(name, f"expected a number, got {value!r}")
+    return float(value)
 
 
 class Clock(Protocol):
@@ -87,15 +149,19 @@ def pace(
     progress: Callable[[int, int, int], None] | None = None,
     progress_every: float = 0.25,
 ) -> RealtimeReport:
-    """Calls ``step()`` ``steps`` times at ``rate`` Hz against ``clock``.
+    """Calls ``step()`` ``steps`` times (1 to :data:`MAX_STEPS`) at ``rate`` Hz (at
+    most :data:`MAX_RATE`) against ``clock``.
 
     Sleeps until ``spin`` seconds before each deadline (the OS wakes a sleeper
     late by tens of microseconds), then spins. ``progress(k, steps, misses)`` is
     called about every ``progress_every`` seconds of clock time.
     """
     clock = clock or WallClock()
-    if not (rate > 0 and np.isfinite(rate)):
-        raise ValueError(f"rate: {rate}: must be finite and > 0")
+    rate = check_rate(rate)
+    steps = check_steps(steps)
+    for name, value in (("spin", spin), ("progress_every", progress_every)):
+        if not (math.isfinite(_number(value, name)) and value >= 0):
+            raise ConfigError.at(name, f"{value:g}: must be finite and >= 0")
     period = 1.0 / rate
     compute = np.empty(steps)
     jitter = np.empty(steps)
@@ -131,6 +197,24 @@ def progress_line(k: int, steps: int, misses: int) -> None:
         sys.stderr.write("\n")
 
 
+class ProgressLine:
+    """:func:`progress_line` for one run: ends the line once, and stops drawing,
+    without failing the run, if stderr is closed (``2>&1 | head``)."""
+
+    def __init__(self) -> None:
+        self.finished = False
+
+    def __call__(self, k: int, steps: int, misses: int) -> None:
+        if self.finished:
+            return
+        self.finished = k == steps
+        try:
+            progress_line(k, steps, misses)
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            self.finished = True
+
+
 def realtime(
     sim: object,
     rate: float,
@@ -140,10 +224,12 @@ def realtime(
 ) -> RealtimeReport:
     """Paces ``sim.step`` (a :class:`motionforce.Simulator` whose control period is
     ``1 / rate``) for ``duration`` seconds against ``clock`` (default: the wall
-    clock), and reports compute time, jitter and misses."""
-    steps = int(round(duration * rate))
+    clock), and reports compute time, jitter and misses. ``duration * rate`` is
+    rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`."""
+    steps = steps_for(rate, duration)
     step = sim.step  # type: ignore[attr-defined]
-    report = pace(step, rate, steps, clock, progress=progress_line if progress else None)
-    if progress:
-        progress_line(steps, steps, report.misses)
+    line = ProgressLine() if progress else None
+    report = pace(step, rate, steps, clock, progress=line)
+    if line is not None:
+        line(steps, steps, report.misses)
     return report

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+import zipfile
+import zlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -9,8 +12,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from ._files import atomic_open, check_writable
 from .config import SIGNALS, Config
-from .errors import NotRecordedError
+from .errors import FileError, NotRecordedError
 
 Array = npt.NDArray[np.float64]
 
@@ -122,28 +126,196 @@ class Result:
         return float(np.max(np.abs(rows))) if rows.size else float("nan")
 
     def save(self, path: str | Path) -> Path:
-        """Writes the signals as named arrays: ``.npz`` (one array per signal), or
-        ``.csv`` (one column per component, ``q[0]``, ``q[1]``, ...)."""
-        path = Path(path)
-        if path.suffix == ".csv":
-            columns: list[Array] = []
+        """Writes the signals, atomically (an interrupted save leaves the old file
+        as it was): ``.npz`` (one array per signal, no pickle) or ``.csv`` (a header
+        row, then one row per instant and one column per component: a 1-d signal
+        is one column ``V``, a 2-d one a column per entry ``q[0]``, ``q[1]``, ...,
+        so ``lam`` (k, 1) stays 2-d). :meth:`load` reads both back exactly. Any
+        other extension raises :class:`FileError`; returns the path written."""
+        path = check_writable(path, SUFFIXES)
+        if path.suffix.lower() == ".csv":
             names: list[str] = []
+            columns: list[Array] = []
             for name, arr in self.arrays().items():
-                arr2 = arr.reshape(len(self), -1)
-                for j in range(arr2.shape[1]):
-                    columns.append(arr2[:, j])
-                    names.append(name if arr.ndim == 1 else f"{name}[{j}]")
-            table = np.column_stack(columns) if columns else np.empty((0, 0))
-            np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+                if arr.ndim == 1:
+                    names.append(name)
+                    columns.append(arr)
+                    continue
+                if arr.shape[1] == 0:
+                    raise FileError.at(
+                        path, f"{name} has no columns, which CSV cannot keep; use .npz"
+                    )
+                for j in range(arr.shape[1]):
+                    names.append(f"{name}[{j}]")
+                    columns.append(arr[:, j])
+            table = np.column_stack(columns)
+            with atomic_open(path, "w", encoding="utf-8", newline="") as f:
+                f.write(",".join(names) + "\n")
+                np.savetxt(f, table, delimiter=",", fmt="%.17g")
         else:
-            if path.suffix != ".npz":
-                path = path.with_suffix(path.suffix + ".npz")
             arrays: dict[str, Any] = dict(self.arrays())
-            np.savez(path, **arrays)
+            with atomic_open(path, "wb") as f:
+                np.savez(f, **arrays)
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> Result:
-        """Reads a ``.npz`` written by :meth:`save`."""
-        with np.load(path) as data:
-            return cls.from_arrays({name: data[name] for name in SIGNALS if name in data})
+        """Reads a ``.npz`` or ``.csv`` file written by :meth:`save`. What it reads is
+        checked: known signal names, ``t`` present, real numbers, one row per
+        instant, the documented number of dimensions, and equal widths within
+        ``q``/``qdot``/``qddot``, the force signals and ``desired``/``e``/``s``;
+        anything else (and a missing, truncated or corrupt file) raises
+        :class:`FileError` naming the file and what is wrong. Pickled data is never
+        loaded."""
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix not in SUFFIXES:
+            shown = path.suffix or "no extension"
+            raise FileError.at(path, f"{shown}: can read {', '.join(SUFFIXES)} files")
+        data = _read_csv(path) if suffix == ".csv" else _read_npz(path)
+        return cls.from_arrays(_checked(path, data))
+
+
+SUFFIXES = (".npz", ".csv")
+"""The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""
+
+ONE_D = frozenset({"t", "V", "residual", "delta", "nu"})
+"""The signals with one value per instant; the others have a row per instant."""
+
+_SAME_WIDTH = (
+    ("q", "qdot", "qddot"),
+    ("lam", "e_lam", "e_lam_int", "lam_sensed"),
+    ("desired", "e", "s"),
+)
+_WIDTH = {"c_hat": 5}
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _open(path: Path) -> Any:
+    try:
+        return path.open("rb")
+    except FileNotFoundError:
+        raise FileError.at(path, "file not found") from None
+    except IsADirectoryError:
+        raise FileError.at(path, "is a directory") from None
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
+
+
+def _read_npz(path: Path) -> dict[str, Any]:
+    with _open(path) as f:
+        if f.read(4) != b"PK\x03\x04":
+            raise FileError.at(path, "not an .npz archive (not a zip file)")
+        f.seek(0)
+        try:
+            with np.load(f, allow_pickle=False) as archive:
+                return {name: archive[name] for name in archive.files}
+        except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            if "pickle" in str(exc) or "Object arrays" in str(exc):
+                raise FileError.at(
+                    path, "holds object (pickled) arrays, which are not loaded"
+                ) from None
+            raise FileError.at(
+                path, f"a truncated or corrupt .npz archive ({_one_line(exc)})"
+            ) from None
+
+
+_COLUMN = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
+
+
+def _read_csv(path: Path) -> dict[str, Any]:
+    with _open(path) as f:
+        raw = f.read()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError.at(path, f"not UTF-8 text (offset {exc.start})") from None
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise FileError.at(path, "empty: expected a header row t,q[0],...")
+    header = [name.strip() for name in lines[0].split(",")]
+    # where each signal's columns are: a 1-d signal one column, a 2-d one its entries in order
+    layout: dict[str, list[int]] = {}
+    indexed: dict[str, bool] = {}
+    for col, name in enumerate(header):
+        m = _COLUMN.fullmatch(name)
+        if m is None:
+            raise FileError.at(path, f"header column {col + 1}: {name!r} is not a signal name")
+        signal, index = m[1], m[2]
+        if signal in layout and indexed[signal] != (index is not None):
+            raise FileError.at(path, f"header: {signal} appears both with and without an index")
+        indexed[signal] = index is not None
+        cols = layout.setdefault(signal, [])
+        expected = len(cols)
+        if (index is None and cols) or (index is not None and int(index) != expected):
+            want = f"{signal}[{expected}]" if index is not None else "once"
+            raise FileError.at(path, f"header column {col + 1}: {name!r}, expected {want}")
+        cols.append(col)
+    numbered = [(number, line) for number, line in enumerate(lines[1:], 2) if line.strip()]
+    for number, line in numbered:
+        if line.count(",") != len(header) - 1:
+            raise FileError.at(
+                path, f"line {number}: {line.count(',') + 1} columns, the header has {len(header)}"
+            )
+    if numbered:
+        rows = [line for _, line in numbered]
+        try:
+            table = np.loadtxt(rows, delimiter=",", dtype=np.float64, ndmin=2)
+        except ValueError:
+            raise FileError.at(path, _bad_cell(numbered)) from None
+    else:
+        table = np.empty((0, len(header)))
+    return {
+        name: table[:, cols[0]].copy() if not indexed[name] else table[:, cols].copy()
+        for name, cols in layout.items()
+    }
+
+
+def _bad_cell(numbered: list[tuple[int, str]]) -> str:
+    """Where the first cell that is not a number is."""
+    for number, line in numbered:
+        for col, cell in enumerate(line.split(","), 1):
+            try:
+                float(cell)
+            except ValueError:
+                return f"line {number}, column {col}: {cell.strip()[:40]!r} is not a number"
+    return "data that is not numbers"
+
+
+def _checked(path: Path, data: dict[str, Any]) -> dict[str, Array]:
+    """``data`` as float arrays, if they are the signals of one run."""
+    unknown = sorted(set(data) - set(SIGNALS))
+    if unknown:
+        raise FileError.at(
+            path, f"not signals: {', '.join(unknown)}; the signals are {', '.join(SIGNALS)}"
+        )
+    if "t" not in data:
+        raise FileError.at(path, "has no time signal t")
+    out: dict[str, Array] = {}
+    for name in SIGNALS:
+        if name not in data:
+            continue
+        arr = np.asarray(data[name])
+        if arr.dtype.kind not in "fiu":
+            raise FileError.at(path, f"{name}: dtype {arr.dtype}, expected real numbers")
+        ndim = 1 if name in ONE_D else 2
+        if arr.ndim != ndim:
+            raise FileError.at(
+                path, f"{name}: shape {list(arr.shape)}, expected {ndim} dimension(s)"
+            )
+        out[name] = arr.astype(np.float64, copy=False)
+    rows = out["t"].shape[0]
+    for name, arr in out.items():
+        if arr.shape[0] != rows:
+            raise FileError.at(path, f"{name}: {arr.shape[0]} rows, t has {rows}")
+        if name in _WIDTH and arr.shape[1] != _WIDTH[name]:
+            raise FileError.at(path, f"{name}: {arr.shape[1]} columns, expected {_WIDTH[name]}")
+    for group in _SAME_WIDTH:
+        widths = {name: out[name].shape[1] for name in group if name in out}
+        if len(set(widths.values())) > 1:
+            shown = ", ".join(f"{k} {v}" for k, v in widths.items())
+            raise FileError.at(path, f"widths differ ({shown} columns)")
+    return out

@@ -8,16 +8,24 @@ index for one entry of a list: ``plant.m1``, ``plant.q0[0]``,
 ``disturbance.amplitude``), a seed, a number of runs, and the windows of the
 max-|e| metrics. Every draw happens here, in order, from the seed: the table is
 the same wherever the runs go.
+
+The configurations are built batch by batch as the runs go (never all at once),
+at most a few batches are in flight at a time, and a study whose table, traces
+and batches in flight would take more than :data:`MEMORY_LIMIT` bytes is refused
+before anything runs. Every bad spec raises a :class:`ConfigError` naming its
+key (or a :class:`FileError` for a file), before any run.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import math
+import os
 import re
 import sys
-from collections.abc import Callable, Iterable
-from concurrent.futures import Executor, Future
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,13 +33,34 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .config import Config, tomllib
-from .errors import ConfigError
+from ._files import atomic_open, check_writable
+from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
+from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
-from .scenarios import scenario
+from .scenarios import scenario, scenarios
 from .theory import lyapunov_margin
 
 DISTRIBUTIONS = ("uniform", "normal", "choice")
+
+DIST_KEYS: dict[str, tuple[str, ...]] = {
+    "uniform": ("low", "high"),
+    "normal": ("mean", "std"),
+    "choice": ("values",),
+}
+"""The parameters each distribution takes (besides ``dist``)."""
+
+STUDY_KEYS = ("base", "overrides", "params", "runs", "seed", "windows", "batch", "trace_points")
+"""The top-level keys of a study spec."""
+
+SAVE_SUFFIXES = (".csv", ".parquet")
+"""The file types :meth:`StudyResult.save` writes."""
+
+MEMORY_LIMIT = 2 * 2**30
+"""The most memory (bytes) a study may plan to hold: its table and traces (8 bytes
+per number: ``runs * (2 * trace_points + columns)``) plus the batches in flight
+(their configurations and traces). 2 GiB; a larger study is refused with a
+:class:`ConfigError` before anything runs. The text of failed runs' errors comes on
+top. Set ``motionforce.study.MEMORY_LIMIT`` to change it."""
 
 METRICS = ("max_e", "rms_e", "max_e_lam", "max_tau", "chattering", "bound_held")
 """The summary of each run: max |e| per window (one column per window), RMS of
@@ -39,12 +68,31 @@ METRICS = ("max_e", "rms_e", "max_e_lam", "max_tau", "chattering", "bound_held")
 over its components, N m), and whether the Lyapunov bound of Theorem 1 or 2
 held along the run (robust laws (7) and (14) only; NaN otherwise)."""
 
+_MAX_DEPTH = 16
+"""How deep the tables of a spec may nest (a configuration nests three deep)."""
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(
+        x, (bool, np.bool_)
+    )
+
+
+def _is_int(x: Any) -> bool:
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
 
 @dataclass
 class Param:
-    """One drawn parameter: ``dist`` is ``uniform`` (``low``, ``high``), ``normal``
-    (``mean``, ``std``) or ``choice`` (``values``). A list-valued key without an
-    index gets one independent draw per entry."""
+    """One drawn parameter: ``dist`` is ``uniform`` (``low``, ``high``; default 0,
+    1), ``normal`` (``mean``, ``std``; default 0, 1) or ``choice`` (``values``). A
+    list-valued key without an index gets one independent draw per entry.
+
+    Every drawn value takes the type of the field it goes to: a float field gets
+    floats, an integer field (``disturbance.seed``, ``record_every``) integers and
+    a string field (``controller.law``) strings. Integer and string fields take
+    ``choice`` only (a float with an integral value counts as an integer);
+    ``uniform`` and ``normal`` draw real numbers, for float fields."""
 
     key: str
     dist: str = "uniform"
@@ -52,34 +100,93 @@ class Param:
     high: float = 1.0
     mean: float = 0.0
     std: float = 1.0
-    values: list[float] = field(default_factory=list)
+    values: list[Any] = field(default_factory=list)
 
-    def draw(self, rng: np.random.Generator) -> float:
+    def draw(self, rng: np.random.Generator) -> Any:
+        """One draw (a float, or for a choice the value itself, as a float if it
+        is a number)."""
         if self.dist == "uniform":
             return float(rng.uniform(self.low, self.high))
         if self.dist == "normal":
             return float(rng.normal(self.mean, self.std))
-        return float(self.values[int(rng.integers(len(self.values)))])
+        value = self.values[int(rng.integers(len(self.values)))]
+        return float(value) if _is_number(value) else value
 
     def check(self) -> None:
+        """Checks the distribution on its own (the field it draws for is checked
+        by :meth:`Study.check`)."""
         where = f"params.{self.key}"
-        if self.dist not in DISTRIBUTIONS:
+        if not isinstance(self.dist, str) or self.dist not in DISTRIBUTIONS:
             raise ConfigError.at(
                 f"{where}.dist", f"{self.dist!r}: one of {', '.join(DISTRIBUTIONS)}"
             )
-        if self.dist == "uniform" and not self.low <= self.high:
-            raise ConfigError.at(where, f"low {self.low} > high {self.high}")
-        if self.dist == "normal" and not self.std >= 0:
-            raise ConfigError.at(f"{where}.std", f"{self.std}: must be >= 0")
-        if self.dist == "choice" and not self.values:
-            raise ConfigError.at(f"{where}.values", "needs at least one value")
+        for name in DIST_KEYS[self.dist]:
+            value = getattr(self, name)
+            if name == "values":
+                if not isinstance(value, (list, tuple)):
+                    raise ConfigError.at(f"{where}.values", f"expected a list, got {value!r}")
+                continue
+            if not _is_number(value):
+                raise ConfigError.at(f"{where}.{name}", f"expected a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ConfigError.at(f"{where}.{name}", f"{value}: must be finite")
+        if self.dist == "uniform":
+            if not self.low <= self.high:
+                raise ConfigError.at(where, f"low {self.low} > high {self.high}")
+            if not math.isfinite(float(self.high) - float(self.low)):
+                raise ConfigError.at(where, "low and high so far apart that draws overflow")
+        if self.dist == "normal":
+            if not self.std >= 0:
+                raise ConfigError.at(f"{where}.std", f"{self.std}: must be >= 0")
+            if not math.isfinite(abs(float(self.mean)) + 64.0 * float(self.std)):
+                raise ConfigError.at(f"{where}.std", f"{self.std}: so large that draws overflow")
+        if self.dist == "choice":
+            if not self.values:
+                raise ConfigError.at(f"{where}.values", "needs at least one value")
+            for i, v in enumerate(self.values):
+                if not (_is_number(v) or isinstance(v, str)):
+                    raise ConfigError.at(
+                        f"{where}.values[{i}]", f"{v!r}: the values are numbers or strings"
+                    )
+                if _is_number(v) and not math.isfinite(v):
+                    raise ConfigError.at(f"{where}.values[{i}]", f"{v}: must be finite")
+
+
+@dataclass
+class _Target:
+    """Where one parameter's draws go in the configuration's dict, and how."""
+
+    param: Param
+    key: str
+    """The key without its indices, ``plant.q0``."""
+    container: Any
+    """The dict or list (inside the study's working dict) that holds the slots."""
+    slots: list[Any]
+    """The keys or indices in ``container`` written, one draw each, in order."""
+    columns: list[str]
+    kind: str
+    """``float``, ``int`` or ``str``: the type of the drawn values."""
+    values: list[Any]
+    """A choice's values, converted to ``kind``."""
+
+
+@dataclass
+class _Plan:
+    data: dict[str, Any]
+    """The base as a dict, which the draws overwrite in place run after run."""
+    targets: list[_Target]
+    dtypes: dict[str, Any]
+    """The drawn columns and their numpy dtypes, in table order."""
 
 
 @dataclass
 class Study:
     """A study: ``base`` (a Config), the ``params`` to draw, ``runs``, ``seed``,
     the ``windows`` (s) of the max-|e| metrics, and ``batch``: runs per task
-    sent to an executor."""
+    sent to an executor (and per call of the core locally).
+
+    A study is refused (:class:`ConfigError`) when its table, traces and batches
+    in flight would take more than :data:`MEMORY_LIMIT` (2 GiB)."""
 
     base: Config
     params: list[Param] = field(default_factory=list)
@@ -91,78 +198,532 @@ class Study:
     """Points of the common time grid on which e(t) and tau(t) are kept per run."""
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> Study:
-        data = dict(data)
-        base = data.pop("base", "paper-holonomic")
-        cfg = (
-            scenario(base)
-            if isinstance(base, str) and not base.endswith(".toml")
-            else (Config.load(base) if isinstance(base, str) else Config.from_dict(base))
-        )
-        overrides = data.pop("overrides", {})
-        for key, value in _flatten(overrides):
-            cfg = cfg.with_value(key, value)
+    def from_dict(cls, data: dict[str, Any], root: str | Path | None = None) -> Study:
+        """A study from a dict (a parsed TOML file). A relative ``base`` path is
+        looked up in ``root`` (the study file's folder) first, then in the working
+        directory."""
+        if not isinstance(data, dict):
+            raise ConfigError.at("study", f"expected a table, got {type(data).__name__}")
+        config_keys = set(Config.__dataclass_fields__)
+        for key in data:
+            if key in STUDY_KEYS:
+                continue
+            if key in config_keys:
+                raise ConfigError.at(
+                    str(key),
+                    "not a study key: this looks like a scenario file; a study names a "
+                    'scenario or scenario file as its base (base = "mine.toml") and changes '
+                    f"it under [overrides]; study keys: {', '.join(STUDY_KEYS)}",
+                )
+            raise ConfigError.at(
+                str(key), f"unknown study key; known: {', '.join(sorted(STUDY_KEYS))}"
+            )
+        cfg = _base(data.get("base", "paper-holonomic"), root)
+        overrides = data.get("overrides", {})
+        if not isinstance(overrides, dict):
+            raise ConfigError.at("overrides", f"expected a table, got {overrides!r}")
+        for key, value in _flatten(overrides, "overrides"):
+            try:
+                cfg = cfg.with_value(key, value)
+            except ConfigError as err:
+                raise ConfigError.at(f"overrides.{err.field}", err.reason) from None
+        specs = data.get("params", {})
+        if not isinstance(specs, dict):
+            raise ConfigError.at("params", f"expected a table of parameters, got {specs!r}")
         params = []
-        for key, spec in data.pop("params", {}).items():
+        for key, spec in _param_specs(specs):
             if not isinstance(spec, dict):
                 raise ConfigError.at(f"params.{key}", "expected a table (dist = ..., ...)")
-            unknown = set(spec) - {"dist", "low", "high", "mean", "std", "values"}
-            if unknown:
-                raise ConfigError.at(f"params.{key}", f"unknown keys {sorted(unknown)}")
+            dist = spec.get("dist", "uniform")
+            if not isinstance(dist, str) or dist not in DISTRIBUTIONS:
+                raise ConfigError.at(
+                    f"params.{key}.dist", f"{dist!r}: one of {', '.join(DISTRIBUTIONS)}"
+                )
+            allowed = ("dist", *DIST_KEYS[dist])
+            for name in spec:
+                if name in allowed:
+                    continue
+                if any(name in keys for keys in DIST_KEYS.values()):
+                    takes = ", ".join(DIST_KEYS[dist])
+                    raise ConfigError.at(
+                        f"params.{key}.{name}",
+                        f"not a parameter of dist {dist!r}, which takes {takes}",
+                    )
+                known = sorted({"dist", *(k for keys in DIST_KEYS.values() for k in keys)})
+                raise ConfigError.at(
+                    f"params.{key}.{name}", f"unknown key; known: {', '.join(known)}"
+                )
             params.append(Param(key=key, **spec))
-        windows = [tuple(map(float, w)) for w in data.pop("windows", [])]
-        study = cls(base=cfg, params=params, windows=windows, **data)  # type: ignore[arg-type]
-        study.check()
+        windows = data.get("windows", [])
+        if not isinstance(windows, (list, tuple)):
+            raise ConfigError.at("windows", f"expected a list of [t0, t1] pairs, got {windows!r}")
+        kwargs = {k: data[k] for k in ("runs", "seed", "batch", "trace_points") if k in data}
+        study = cls(base=cfg, params=params, windows=list(windows), **kwargs)
+        try:
+            study.check()
+        except ConfigError as err:
+            # the base is checked as a whole: name an override where one is at fault
+            rest = err.field.removeprefix("base.")
+            if rest != err.field and any(_related(rest, k) for k, _ in _flatten(overrides, "")):
+                raise ConfigError.at(f"overrides.{rest}", err.reason) from None
+            raise
         return study
 
     @classmethod
     def load(cls, path: str | Path) -> Study:
+        """Reads a study from a TOML file; errors name the file (and, where
+        known, the key's line)."""
+        text = _read_text(path)
         try:
-            data = tomllib.loads(Path(path).read_text())
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError.at("toml", f"{path}: {exc}") from None
-        return cls.from_dict(data)
+        except RecursionError:
+            raise ConfigError.at("toml", f"{path}: nested too deeply") from None
+        try:
+            return cls.from_dict(data, root=Path(path).parent)
+        except ConfigError as err:
+            if err.line is not None:
+                raise
+            raise with_line(err, text, str(path)) from None
 
     def check(self) -> None:
-        if self.runs < 1:
-            raise ConfigError.at("runs", f"{self.runs}: must be at least 1")
-        if self.batch < 1:
-            raise ConfigError.at("batch", f"{self.batch}: must be at least 1")
+        """Checks the whole spec against its base, without running anything:
+        types and ranges of every key, every parameter's field and values, and the
+        memory the study would take. Fills in the default windows (the thirds of
+        the duration)."""
+        self._plan()
+
+    def _plan(self, in_flight: int = 1) -> _Plan:
+        if not isinstance(self.base, Config):
+            raise ConfigError.at("base", f"expected a Config, got {type(self.base).__name__}")
+        if isinstance(self.base.plant, PythonPlant):
+            raise ConfigError.at(
+                "base", "a Python plant cannot be sent to a study's runs; use a built-in plant"
+            )
+        _check_int("runs", self.runs, 1)
+        _check_int("seed", self.seed, 0)
+        _check_int("batch", self.batch, 1)
+        _check_int("trace_points", self.trace_points, 2)
+        if not isinstance(self.params, (list, tuple)) or not all(
+            isinstance(p, Param) for p in self.params
+        ):
+            raise ConfigError.at("params", "expected a list of Param")
         for p in self.params:
+            if not isinstance(p.key, str) or not p.key:
+                raise ConfigError.at("params", f"{p.key!r}: a key is a dotted name")
             p.check()
-            _get(self.base, p.key)  # the key exists
+        plan = self._targets()
+        self._check_base(plan)
+        self._check_windows(any(t.key == "duration" for t in plan.targets))
+        self._check_memory(plan, in_flight)
+        return plan
+
+    def _targets(self) -> _Plan:
+        data = self.base.to_dict()
+        targets: list[_Target] = []
+        dtypes: dict[str, Any] = {}
+        taken: dict[str, str] = {}
+        for p in self.params:
+            where = f"params.{p.key}"
+            path, indices = _parse_key(p.key)
+            node: Any = data
+            for part in path:
+                if not isinstance(node, dict) or part not in node:
+                    raise ConfigError.at(where, "no such key in the base configuration")
+                node = node[part]
+            container: Any = None
+            slot: Any = None
+            for depth, index in enumerate(indices):
+                if not isinstance(node, list):
+                    raise ConfigError.at(where, "not a list in the base configuration")
+                if index >= len(node):
+                    shown = f"{'.'.join(path)}{''.join(f'[{i}]' for i in indices[:depth])}"
+                    raise ConfigError.at(
+                        where, f"no such entry: {shown} has {len(node)} entries in the base"
+                    )
+                container, slot, node = node, index, node[index]
+            if isinstance(node, dict):
+                raise ConfigError.at(where, "a table, not a value: draw one of its keys")
+            if ".".join(path) == "plant.kind":
+                raise ConfigError.at(
+                    where, "the plant's kind cannot be drawn (each kind has its own fields)"
+                )
+            name = "".join([".".join(path), *(f"[{i}]" for i in indices)])
+            if isinstance(node, list):
+                if not node:
+                    raise ConfigError.at(
+                        where, "an empty list in the base: there is no entry to draw"
+                    )
+                if any(isinstance(v, (list, dict)) for v in node):
+                    raise ConfigError.at(
+                        where, f"a list of lists: draw one row ({name}[0]) or entry ({name}[0][0])"
+                    )
+                container, slots = node, list(range(len(node)))
+                columns = [f"{name}[{i}]" for i in slots]
+                entries = node
+            else:
+                if container is None:
+                    parent: Any = data
+                    for part in path[:-1]:
+                        parent = parent[part]
+                    container, slot = parent, path[-1]
+                slots, columns, entries = [slot], [name], [node]
+            kinds = {_kind(v) for v in entries}
+            if len(kinds) != 1 or None in kinds:
+                raise ConfigError.at(where, "only numbers and strings can be drawn")
+            kind = kinds.pop()
+            assert kind is not None
+            for column in columns:
+                if column in taken:
+                    raise ConfigError.at(where, f"draws {column}, which {taken[column]} draws too")
+                taken[column] = where
+            values = self._choice_values(p, kind, where)
+            targets.append(_Target(p, ".".join(path), container, slots, columns, kind, values))
+            for column in columns:
+                if kind == "str":
+                    dtypes[column] = np.dtype(f"<U{max(1, *(len(v) for v in values))}")
+                else:
+                    dtypes[column] = np.dtype(np.int64 if kind == "int" else np.float64)
+        signals = data.get("signals", [])
+        needed = ["e", "tau"] + (["e_lam"] if self.base.holonomic else [])
+        if data["controller"]["law"] == "robust" or any(t.key == "controller.law" for t in targets):
+            needed += ["V", "nu", "delta"]
+        missing = [s for s in needed if s not in signals]
+        if missing and not any(t.key == "signals" for t in targets):
+            raise ConfigError.at(
+                "overrides.signals",
+                f"a study's metrics need {', '.join(missing)} recorded "
+                f"(the signals are {', '.join(SIGNALS[1:])})",
+            )
+        return _Plan(data, targets, dtypes)
+
+    def _choice_values(self, p: Param, kind: str, where: str) -> list[Any]:
+        if p.dist != "choice":
+            if kind == "int":
+                raise ConfigError.at(
+                    where,
+                    f"an integer field: dist {p.dist!r} draws real numbers; "
+                    'use dist = "choice" with integer values',
+                )
+            if kind == "str":
+                raise ConfigError.at(
+                    where, f'a string field: use dist = "choice" with string values, not {p.dist!r}'
+                )
+            return []
+        out: list[Any] = []
+        for i, v in enumerate(p.values):
+            at = f"{where}.values[{i}]"
+            if kind == "str":
+                if not isinstance(v, str):
+                    raise ConfigError.at(at, f"{v!r}: the field is a string, so are its values")
+                out.append(v)
+            elif isinstance(v, str):
+                raise ConfigError.at(at, f"{v!r}: the field is a number, so are its values")
+            elif kind == "int":
+                if not (_is_int(v) or float(v).is_integer()):
+                    raise ConfigError.at(at, f"{v!r}: the field is an integer")
+                value = int(v)
+                if not -(2**63) <= value < 2**63:
+                    raise ConfigError.at(at, f"{value}: out of the 64-bit range")
+                out.append(value)
+            else:
+                out.append(float(v))
+        if kind == "str":
+            # a string is a variant (controller.law, mode, ...): each must be one
+            for i, v in enumerate(out):
+                data = self.base.to_dict()
+                _assign(data, p.key, v)
+                try:
+                    _core.validate(json.dumps(data))
+                except ConfigError as err:
+                    if _related(err.field, p.key):
+                        raise ConfigError.at(
+                            f"{where}.values[{i}]", f"{v!r}: {err.reason}"
+                        ) from None
+        return out
+
+    def _check_base(self, plan: _Plan) -> None:
+        """The base must be valid where no draw changes it: else every run fails."""
+        try:
+            self.base.validate()
+        except ConfigError as err:
+            if any(_related(err.field, t.key) for t in plan.targets):
+                return
+            raise ConfigError.at(
+                f"base.{err.field}", f"{err.reason} (the study's base, before any draw)"
+            ) from None
+
+    def _check_windows(self, duration_drawn: bool) -> None:
+        if not isinstance(self.windows, (list, tuple)):
+            raise ConfigError.at(
+                "windows", f"expected a list of [t0, t1] pairs, got {self.windows!r}"
+            )
+        d = self.base.duration
         if not self.windows:
-            d = self.base.duration
             self.windows = [(0.0, d / 3), (d / 3, 2 * d / 3), (2 * d / 3, d)]
+            return
+        windows: list[tuple[float, float]] = []
+        names: dict[str, int] = {}
+        for i, w in enumerate(self.windows):
+            at = f"windows[{i}]"
+            if not isinstance(w, (list, tuple)) or len(w) != 2:
+                raise ConfigError.at(at, f"{w!r}: a window is a pair [t0, t1] (s)")
+            if not all(_is_number(x) for x in w):
+                raise ConfigError.at(at, f"{list(w)!r}: t0 and t1 are numbers (s)")
+            a, b = float(w[0]), float(w[1])
+            if not (math.isfinite(a) and math.isfinite(b)):
+                raise ConfigError.at(at, f"[{a:g}, {b:g}]: t0 and t1 must be finite")
+            if not a < b:
+                raise ConfigError.at(at, f"[{a:g}, {b:g}]: needs t0 < t1")
+            if a < 0 or (not duration_drawn and b > d * (1 + 1e-12)):
+                raise ConfigError.at(
+                    at, f"[{a:g}, {b:g}]: outside the run, [0, {d:g}] s (the base's duration)"
+                )
+            name = f"max_e[{a:g},{b:g}]"
+            if name in names:
+                raise ConfigError.at(
+                    at, f"[{a!r}, {b!r}]: its column {name} is also windows[{names[name]}]'s"
+                )
+            names[name] = i
+            windows.append((a, b))
+        self.windows = windows
+
+    def memory(self, in_flight: int = 1) -> int:
+        """The memory (bytes) the study plans to hold: the table and the traces,
+        and ``in_flight`` batches' configurations and traces."""
+        return self._memory(self._targets(), in_flight)[0]
+
+    def _memory(self, plan: _Plan, in_flight: int) -> tuple[int, int]:
+        """(everything, the table and traces alone), bytes."""
+        columns = 1 + len(self.windows) + len(METRICS) - 1  # run and the metrics
+        per_run = 8 * columns + sum(dt.itemsize for dt in plan.dtypes.values())
+        per_run += np.dtype("<U6").itemsize + 8  # status, and error (an object)
+        per_run += 8 * 2 * self.trace_points  # |e| and |tau| on the grid
+        table = self.runs * per_run
+        config_bytes = len(json.dumps(plan.data)) + 64
+        per_run_in_flight = config_bytes + 2 * (8 * 2 * self.trace_points) + 1024
+        return table + in_flight * min(self.batch, self.runs) * per_run_in_flight, table
+
+    def _check_memory(self, plan: _Plan, in_flight: int) -> None:
+        total, table = self._memory(plan, in_flight)
+        if total <= MEMORY_LIMIT:
+            return
+        limit = f"the {MEMORY_LIMIT / 2**30:g} GiB limit (motionforce.study.MEMORY_LIMIT)"
+        if table > MEMORY_LIMIT:
+            raise ConfigError.at(
+                "runs",
+                f"{self.runs}: the table and traces would take {table / 2**30:.1f} GiB, "
+                f"more than {limit}; run fewer runs or fewer trace_points, or split the "
+                "study by seed",
+            )
+        raise ConfigError.at(
+            "batch",
+            f"{self.batch}: {in_flight} batch(es) in flight and the table would take "
+            f"{total / 2**30:.1f} GiB, more than {limit}; use a smaller batch",
+        )
+
+    def batches(self) -> Iterator[tuple[int, list[str], dict[str, np.ndarray]]]:
+        """The runs' configurations, ``batch`` at a time, as ``(first run, JSON
+        texts, drawn values by column)``; the draws come in order from the seed,
+        so they do not depend on the batch size."""
+        return self._batches(self._plan())
+
+    def _batches(self, plan: _Plan) -> Iterator[tuple[int, list[str], dict[str, np.ndarray]]]:
+        rng = np.random.default_rng(self.seed)
+        draws = [_drawer(t, rng) for t in plan.targets]
+        data = plan.data
+        for start in range(0, self.runs, self.batch):
+            n = min(self.batch, self.runs - start)
+            columns = {name: np.empty(n, dtype=dt) for name, dt in plan.dtypes.items()}
+            jsons = []
+            for row in range(n):
+                for t, draw in zip(plan.targets, draws, strict=True):
+                    for slot, column in zip(t.slots, t.columns, strict=True):
+                        v = draw()
+                        t.container[slot] = v
+                        columns[column][row] = v
+                try:
+                    jsons.append(json.dumps(data, allow_nan=False))
+                except ValueError:
+                    _raise_non_finite(data)
+                    raise
+            yield start, jsons, columns
 
     def configs(self) -> tuple[list[Config], dict[str, np.ndarray]]:
-        """The runs' configurations and the drawn values, by column."""
-        rng = np.random.default_rng(self.seed)
-        columns: dict[str, list[float]] = {}
-        configs = []
-        for _ in range(self.runs):
-            data = self.base.to_dict()
-            for p in self.params:
-                current = _get(self.base, p.key)
-                if isinstance(current, list):
-                    drawn = [p.draw(rng) for _ in current]
-                    for i, v in enumerate(drawn):
-                        columns.setdefault(f"{p.key}[{i}]", []).append(v)
-                    _set(data, p.key, drawn)
-                else:
-                    v = p.draw(rng)
-                    columns.setdefault(p.key, []).append(v)
-                    _set(data, p.key, v)
-            configs.append(Config.from_dict(data))
-        return configs, {k: np.asarray(v) for k, v in columns.items()}
+        """All the runs' configurations and the drawn values, by column (at
+        once: for looking at a small study; :func:`study` streams them)."""
+        configs: list[Config] = []
+        parts: list[dict[str, np.ndarray]] = []
+        for _, jsons, columns in self.batches():
+            configs.extend(Config.from_dict(json.loads(text)) for text in jsons)
+            parts.append(columns)
+        names = parts[0] if parts else {}
+        return configs, {k: np.concatenate([p[k] for p in parts]) for k in names}
+
+
+def _check_int(name: str, value: Any, least: int) -> None:
+    if not _is_int(value):
+        raise ConfigError.at(name, f"expected an integer, got {value!r}")
+    if value < least:
+        raise ConfigError.at(name, f"{value}: must be at least {least}")
+
+
+def _kind(value: Any) -> str | None:
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, float):
+        return "float"
+    if isinstance(value, int):
+        return "int"
+    if isinstance(value, str):
+        return "str"
+    return None
+
+
+def _drawer(t: _Target, rng: np.random.Generator) -> Callable[[], Any]:
+    """One draw for ``t``: the same calls on ``rng`` as :meth:`Param.draw`."""
+    p = t.param
+    if p.dist == "uniform":
+        low, high = p.low, p.high
+        return lambda: float(rng.uniform(low, high))
+    if p.dist == "normal":
+        mean, std = p.mean, p.std
+        return lambda: float(rng.normal(mean, std))
+    values, n = t.values, len(t.values)
+    return lambda: values[int(rng.integers(n))]
+
+
+def _raise_non_finite(data: dict[str, Any]) -> None:
+    from .config import _check_finite
+
+    _check_finite(data, "")
+
+
+def _read_text(path: str | Path, what: str = "a study file") -> str:
+    """A file's text, or a FileError naming it."""
+    p = Path(path)
+    if p.is_dir():
+        raise FileError.at(path, f"is a directory, not {what}")
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise FileError.at(path, "no such file") from None
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError.at(path, f"not UTF-8 text (byte {exc.start})") from None
+
+
+def _base(base: Any, root: str | Path | None) -> Config:
+    """The base configuration: a Config, a dict, a scenario name or a TOML file (a
+    relative path is looked up in ``root`` first, then in the working directory)."""
+    if isinstance(base, Config):
+        return base
+    if isinstance(base, dict):
+        try:
+            return Config.from_dict(base)
+        except ConfigError as err:
+            raise ConfigError.at(f"base.{err.field}", err.reason) from None
+        except RecursionError:
+            raise ConfigError.at("base", "nested too deeply") from None
+    if not isinstance(base, (str, Path)) or not str(base):
+        raise ConfigError.at("base", f"expected a scenario name or a TOML file, got {base!r}")
+    text = str(base)
+    looks_like_file = isinstance(base, Path) or text.lower().endswith(".toml") or "/" in text
+    if not looks_like_file and text in scenarios():
+        return scenario(text)
+    candidates = [Path(text)]
+    if root is not None and not Path(text).is_absolute():
+        candidates.insert(0, Path(root) / text)
+    found = next((c for c in candidates if c.exists()), None)
+    if found is None:
+        if looks_like_file:
+            raise ConfigError.at("base", f"{text}: no such file")
+        known = ", ".join(scenarios())
+        raise ConfigError.at("base", f"{text!r}: no such scenario ({known}) or file")
+    source = _read_text(found, "a scenario file (the study's base)")
+    try:
+        return Config.from_toml(source, str(found))
+    except RecursionError:
+        raise ConfigError.at("base", f"{found}: nested too deeply") from None
+
+
+def _flatten(tree: dict[str, Any], prefix: str, depth: int = 0) -> Iterable[tuple[str, Any]]:
+    """The leaves of nested tables as ``(dotted key, value)``, the key relative to
+    ``prefix`` (which names the table in errors)."""
+    if depth > _MAX_DEPTH:
+        raise ConfigError.at(prefix, "nested too deeply")
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            for key, value in _flatten(v, f"{prefix}.{k}", depth + 1):
+                yield f"{k}.{key}", value
+        else:
+            yield str(k), v
+
+
+def _param_specs(
+    tree: dict[str, Any], prefix: str = "", depth: int = 0
+) -> Iterable[tuple[str, Any]]:
+    """``params``' entries by dotted key: ``[params."plant.m1"]`` and
+    ``[params.plant.m1]`` (tables nested by the key's dots) alike."""
+    if depth > _MAX_DEPTH:
+        raise ConfigError.at(f"params.{prefix}", "nested too deeply")
+    spec_keys = {"dist", *(k for keys in DIST_KEYS.values() for k in keys)}
+    for k, v in tree.items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        nested = (
+            isinstance(v, dict)
+            and v
+            and all(isinstance(x, dict) for x in v.values())
+            and not set(v) & spec_keys
+        )
+        if nested:
+            yield from _param_specs(v, key, depth + 1)
+        else:
+            yield key, v
+
+
+_KEY = re.compile(r"^([^\[\]]+)((?:\[\d+\])*)$")
+
+
+def _parse_key(key: str) -> tuple[list[str], list[int]]:
+    m = _KEY.match(key)
+    if m is None or any(not part for part in m[1].split(".")):
+        raise ConfigError.at(f"params.{key}", "not a key: dotted names, then [i] indices")
+    return m[1].split("."), [int(i) for i in re.findall(r"\[(\d+)\]", m[2])]
+
+
+def _assign(data: dict[str, Any], key: str, value: Any) -> None:
+    """Sets ``key`` (a key :func:`_parse_key` accepts, present in ``data``)."""
+    path, indices = _parse_key(key)
+    node: Any = data
+    for part in path[:-1]:
+        node = node[part]
+    if not indices:
+        node[path[-1]] = value
+        return
+    node = node[path[-1]]
+    for index in indices[:-1]:
+        node = node[index]
+    node[indices[-1]] = value
+
+
+def _related(a: str, b: str) -> bool:
+    """Whether one of two keys (``plant.q0``, ``plant.q0[1]``) lies within the other."""
+    a, b = re.sub(r"\[\d+\]", "", a), re.sub(r"\[\d+\]", "", b)
+    return a == b or a.startswith(b + ".") or b.startswith(a + ".")
 
 
 @dataclass
 class StudyResult:
     """A study's table (one row per run) and the runs' traces on a common grid.
 
-    ``columns`` is the table as a dict of numpy arrays; ``table`` is the same as a
-    pandas DataFrame where pandas is installed, else that dict."""
+    ``columns`` is the table as a dict of numpy arrays (``run``, the drawn values,
+    ``status``, ``error``, the metrics); ``table`` is the same as a pandas DataFrame
+    where pandas is installed, else that dict."""
 
     columns: dict[str, np.ndarray]
     t: np.ndarray
@@ -186,65 +747,40 @@ class StudyResult:
         return pd.DataFrame(self.columns)
 
     def save(self, path: str | Path) -> Path:
-        """Writes the table: ``.parquet`` (needs pandas and pyarrow) or ``.csv``."""
-        path = Path(path)
-        if path.suffix == ".parquet":
-            self.frame().to_parquet(path)
+        """Writes the table, atomically (the file is its old self or its whole new
+        self): ``.csv`` (RFC 4180 quoting, floats as their shortest round-trip
+        text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
+        missing folder or a missing library raises :class:`FileError` before
+        anything is written."""
+        path = check_writable(path, SAVE_SUFFIXES)
+        if path.suffix.lower() == ".parquet":
+            try:
+                import pandas as pd  # type: ignore[import-untyped]  # noqa: F401
+                import pyarrow  # type: ignore[import-untyped]  # noqa: F401
+            except ImportError as exc:
+                raise FileError.at(
+                    path, f"writing .parquet needs pandas and pyarrow ({exc})"
+                ) from None
+            frame = self.frame()
+            with atomic_open(path, "wb") as f:
+                frame.to_parquet(f)
             return path
         names = list(self.columns)
-        n = len(next(iter(self.columns.values())))
-        with path.open("w") as f:
-            f.write(",".join(names) + "\n")
+        n = len(next(iter(self.columns.values()))) if names else 0
+        with atomic_open(path, "w", newline="", encoding="utf-8") as f:
+            writer = csv.writer(f, lineterminator="\n")
+            writer.writerow(names)
             for i in range(n):
-                f.write(",".join(_cell(self.columns[k][i]) for k in names) + "\n")
+                writer.writerow([_cell(self.columns[k][i]) for k in names])
         return path
 
 
 def _cell(x: Any) -> str:
     if isinstance(x, (float, np.floating)):
         return repr(float(x))
-    text = str(x)
-    return '"' + text.replace('"', '""') + '"' if ("," in text or '"' in text) else text
-
-
-def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterable[tuple[str, Any]]:
-    for k, v in tree.items():
-        key = f"{prefix}.{k}" if prefix else k
-        if isinstance(v, dict):
-            yield from _flatten(v, key)
-        else:
-            yield key, v
-
-
-_INDEX = re.compile(r"^(.*)\[(\d+)\]$")
-
-
-def _get(cfg: Config, key: str) -> Any:
-    node: Any = cfg.to_dict()
-    m = _INDEX.match(key)
-    path, index = (m[1], int(m[2])) if m else (key, None)
-    for part in path.split("."):
-        if not isinstance(node, dict) or part not in node:
-            raise ConfigError.at(f"params.{key}", "no such key in the base configuration")
-        node = node[part]
-    if index is not None:
-        if not isinstance(node, list) or index >= len(node):
-            raise ConfigError.at(f"params.{key}", "no such entry in the base configuration")
-        return node[index]
-    return node
-
-
-def _set(data: dict[str, Any], key: str, value: Any) -> None:
-    m = _INDEX.match(key)
-    path, index = (m[1], int(m[2])) if m else (key, None)
-    parts = path.split(".")
-    node = data
-    for part in parts[:-1]:
-        node = node[part]
-    if index is None:
-        node[parts[-1]] = value
-    else:
-        node[parts[-1]][index] = value
+    if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
+        return str(int(x))
+    return str(x)
 
 
 def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict[str, float]:
@@ -263,89 +799,169 @@ def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict
     return out
 
 
+_INDEXED = re.compile(r"^configs\[(\d+)\]\.(.*)$")
+
+
+def _simulate(config_jsons: list[str]) -> list[Any]:
+    """``simulate_many`` over the configurations, a dict or an exception per run;
+    a configuration the core refuses is that run's ConfigError, not the batch's."""
+    outs: list[Any] = [None] * len(config_jsons)
+    pending = list(range(len(config_jsons)))
+    while pending:
+        try:
+            done = _core.simulate_many([config_jsons[i] for i in pending], None)
+        except MotionForceError as err:
+            m = _INDEXED.match(getattr(err, "field", "") or "")
+            if isinstance(err, ConfigError) and m and int(m[1]) < len(pending):
+                outs[pending.pop(int(m[1]))] = ConfigError.at(m[2], err.reason)
+                continue
+            if len(pending) == 1:
+                outs[pending[0]] = err
+                return outs
+            for i in pending:  # which one is not known: each on its own
+                outs[i] = _simulate([config_jsons[i]])[0]
+            return outs
+        for i, out in zip(pending, done, strict=True):
+            outs[i] = out
+        return outs
+    return outs
+
+
+_CHUNK = 4 * (os.cpu_count() or 1)
+"""Runs per call of the core within a batch: their records exist at once."""
+
+
 def run_batch(
     config_jsons: list[str], windows: list[tuple[float, float]], grid: list[float]
-) -> list[tuple[str, str, dict[str, float], list[float], list[float]]]:
+) -> list[tuple[str, str, dict[str, float], np.ndarray, np.ndarray]]:
     """Runs one batch (in whatever process it lands) and returns per run
     (status, error, metrics, |e| on the grid, |tau| on the grid). Importable at
-    top level so that process pools and Dask can ship it."""
-    outs = _core.simulate_many(config_jsons, None)
+    top level so that process pools and Dask can ship it. A run that fails is
+    ``("failed", "Class: message", ...)``; a ``BaseException`` that is not an
+    ``Exception`` (``KeyboardInterrupt``) propagates."""
     rows = []
-    t = np.asarray(grid)
-    for text, out in zip(config_jsons, outs, strict=True):
-        cfg = Config.from_dict(json.loads(text))
-        if isinstance(out, Exception):
-            partial = getattr(out, "partial", None)
-            status, error = "failed", f"{type(out).__name__}: {out}"
-        else:
-            partial, status, error = Result.from_arrays(out, cfg), "ok", ""
-        if isinstance(partial, Result) and len(partial) > 0:
-            metrics = _metrics(partial, cfg, windows) if status == "ok" else {}
-            e = np.abs(partial.e).max(axis=1)
-            tau = np.abs(partial.tau).max(axis=1)
-            end = partial.t[-1]
-            e_grid = np.where(t <= end, np.interp(t, partial.t, e), np.nan)
-            tau_grid = np.where(t <= end, np.interp(t, partial.t, tau), np.nan)
-        else:
-            metrics, e_grid, tau_grid = {}, np.full(len(t), np.nan), np.full(len(t), np.nan)
-        rows.append((status, error, metrics, e_grid.tolist(), tau_grid.tolist()))
+    t = np.asarray(grid, dtype=float)
+    for start in range(0, len(config_jsons), _CHUNK):
+        chunk = config_jsons[start : start + _CHUNK]
+        outs = _simulate(chunk)
+        for text, out in zip(chunk, outs, strict=True):
+            rows.append(_row(text, out, windows, t))
     return rows
+
+
+def _row(
+    text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray
+) -> tuple[str, str, dict[str, float], np.ndarray, np.ndarray]:
+    if isinstance(out, BaseException) and not isinstance(out, Exception):
+        raise out
+    cfg = Config.from_dict(json.loads(text))
+    metrics: dict[str, float] = {}
+    if isinstance(out, Exception):
+        partial = getattr(out, "partial", None)
+        status, error = "failed", f"{type(out).__name__}: {out}"
+    else:
+        partial, status, error = Result.from_arrays(out, cfg), "ok", ""
+    if isinstance(partial, Result) and len(partial) > 0:
+        if status == "ok":
+            try:
+                metrics = _metrics(partial, cfg, windows)
+            except MotionForceError as err:
+                status, error = "failed", f"{type(err).__name__}: {err}"
+        e = np.abs(partial.e).max(axis=1)
+        tau = np.abs(partial.tau).max(axis=1)
+        end = partial.t[-1]
+        e_grid = np.where(t <= end, np.interp(t, partial.t, e), np.nan)
+        tau_grid = np.where(t <= end, np.interp(t, partial.t, tau), np.nan)
+    else:
+        e_grid, tau_grid = np.full(len(t), np.nan), np.full(len(t), np.nan)
+    return status, error, metrics, e_grid, tau_grid
 
 
 def study(
     spec: Study | dict[str, Any] | str | Path,
     executor: Executor | None = None,
     progress: bool | Callable[[int, int], None] = False,
+    in_flight: int | None = None,
 ) -> StudyResult:
     """Runs a study. Locally (``executor=None``) in batches through
     :func:`motionforce.simulate_many` on all cores; with any
     ``concurrent.futures.Executor`` (a ``ProcessPoolExecutor``, a Dask
-    ``Client.get_executor()``) one task per batch. A run that fails is a row with
-    status ``failed`` and its error; the study goes on. ``progress=True`` draws a
-    progress line on stderr."""
+    ``Client.get_executor()``) one task per batch, with at most ``in_flight``
+    batches submitted and not yet done (default: twice the executor's workers
+    where it says, else 16). The configurations are drawn batch by batch as the
+    runs go. A run that fails is a row with status ``failed`` and its error; the
+    study goes on. ``progress=True`` draws a progress line on stderr (a callable
+    gets ``(runs done, runs)``, from ``(0, runs)`` on)."""
     if isinstance(spec, (str, Path)):
         spec = Study.load(spec)
     elif isinstance(spec, dict):
         spec = Study.from_dict(spec)
-    configs, drawn = spec.configs()
-    jsons = [c.to_json() for c in configs]
-    grid = np.linspace(0.0, spec.base.duration, spec.trace_points).tolist()
-    batches = [jsons[i : i + spec.batch] for i in range(0, len(jsons), spec.batch)]
-    report = _progress_line if progress is True else (progress or None)
-    results: list[list[Any]] = [[] for _ in batches]
-    done = 0
+    elif not isinstance(spec, Study):
+        raise ConfigError.at("study", f"expected a Study, a dict or a file, got {spec!r}")
     if executor is None:
-        for i, b in enumerate(batches):
-            results[i] = run_batch(b, spec.windows, grid)
-            done += len(b)
-            if report:
-                report(done, len(jsons))
+        window = 1
+    elif in_flight is not None:
+        _check_int("in_flight", in_flight, 1)
+        window = in_flight
     else:
-        futures: dict[Future[Any], int] = {
-            executor.submit(run_batch, b, spec.windows, grid): i for i, b in enumerate(batches)
-        }
-        from concurrent.futures import as_completed
+        workers = getattr(executor, "_max_workers", None)
+        window = 2 * workers if isinstance(workers, int) and workers > 0 else 16
+    plan = spec._plan(window)
+    runs, windows = spec.runs, list(spec.windows)
+    grid = np.linspace(0.0, spec.base.duration, spec.trace_points)
+    names = [f"max_e[{a:g},{b:g}]" for a, b in windows] + list(METRICS[1:])
+    table: dict[str, np.ndarray] = {"run": np.arange(runs)}
+    table.update({k: np.empty(runs, dtype=dt) for k, dt in plan.dtypes.items()})
+    table["status"] = np.full(runs, "", dtype="<U6")
+    table["error"] = np.full(runs, "", dtype=object)
+    table.update({name: np.full(runs, math.nan) for name in names})
+    e = np.full((runs, len(grid)), math.nan)
+    tau = np.full((runs, len(grid)), math.nan)
+    report = _progress_line if progress is True else (progress or None)
+    done = 0
 
-        for fut in as_completed(futures):
-            i = futures[fut]
-            results[i] = fut.result()
-            done += len(batches[i])
-            if report:
-                report(done, len(jsons))
-    rows = [row for batch in results for row in batch]
-    table: dict[str, np.ndarray] = {"run": np.arange(len(rows))}
-    table.update(drawn)
-    table["status"] = np.asarray([r[0] for r in rows])
-    table["error"] = np.asarray([r[1] for r in rows])
-    names = [f"max_e[{a:g},{b:g}]" for a, b in spec.windows] + list(METRICS[1:])
-    for name in names:
-        table[name] = np.asarray([r[2].get(name, math.nan) for r in rows], dtype=float)
-    return StudyResult(
-        columns=table,
-        t=np.asarray(grid),
-        e=np.asarray([r[3] for r in rows], dtype=float),
-        tau=np.asarray([r[4] for r in rows], dtype=float),
-    )
+    def store(start: int, rows: list[Any]) -> None:
+        nonlocal done
+        for i, (status, error, metrics, e_row, tau_row) in enumerate(rows, start):
+            table["status"][i], table["error"][i] = status, error
+            for name, value in metrics.items():
+                table[name][i] = value
+            e[i], tau[i] = e_row, tau_row
+        done += len(rows)
+        if report:
+            report(done, runs)
+
+    if report:
+        report(0, runs)
+    grid_list = grid.tolist()
+    batches = spec._batches(plan)
+    if executor is None:
+        for start, jsons, drawn in batches:
+            for k, v in drawn.items():
+                table[k][start : start + len(jsons)] = v
+            store(start, run_batch(jsons, windows, grid_list))
+    else:
+        pending: dict[Future[Any], int] = {}
+
+        def collect() -> None:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                store(pending.pop(fut), fut.result())
+
+        try:
+            for start, jsons, drawn in batches:
+                for k, v in drawn.items():
+                    table[k][start : start + len(jsons)] = v
+                while len(pending) >= window:
+                    collect()
+                pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
+            while pending:
+                collect()
+        except BaseException:
+            for fut in pending:
+                fut.cancel()
+            raise
+    return StudyResult(columns=table, t=grid, e=e, tau=tau)
 
 
 def _progress_line(done: int, total: int) -> None:
@@ -392,5 +1008,7 @@ def plot_study(result: StudyResult, path: str | Path | None = None) -> Any:
     for ax in axes[1:].ravel()[len(metrics) :]:
         ax.axis("off")
     if path is not None:
-        fig.savefig(path, dpi=110)
+        from .plotting import save_figure
+
+        save_figure(fig, path, dpi=110)
     return fig
