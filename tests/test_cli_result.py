@@ -61,3 +61,9 @@ def test_diverged_run_still_writes_its_output(tmp_path, capsys):
     assert "DivergenceError" in capsys.readouterr().err
     assert not out.exists()  # the partial record goes beside it, under a name that says so
     assert len(mf.Result.load(tmp_path / "r.partial.npz")) > 10
+
+
+def test_version_prints_the_package_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"motionforce {mf.__version__}"
+    assert mf.__version__ == mf._core.__version__

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, MotionForceError
 from .result import SUFFIXES, Result
@@ -317,6 +318,7 @@ def _parser() -> argparse.ArgumentParser:
         "130 when interrupted, 141 when stdout is closed (| head).",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    parser.add_argument("--version", action="version", version=f"motionforce {_core.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a scenario or a TOML file")
     run.add_argument("scenario", metavar="NAME", help="scenario name or path of a TOML file")
