@@ -1117,7 +1117,9 @@ STUDY_CASES += [
         SC,
         r"overrides(\.a)+: nested too deeply",
     ),
-    Case("study-load-missing", study_file("nope.toml"), mf.FileError, r".*nope.toml: no such file"),
+    Case(
+        "study-load-missing", study_file("nope.toml"), mf.FileError, r".*nope.toml: file not found"
+    ),
     Case(
         "study-load-directory",
         study_file(""),

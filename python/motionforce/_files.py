@@ -19,6 +19,37 @@ from typing import IO, Any
 from .errors import FileError
 
 
+def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
+    """``path`` opened for reading in binary; :class:`FileError` naming it if it is
+    missing, a directory (``what`` says what was expected there) or unreadable."""
+    p = Path(path)
+    try:
+        return p.open("rb")
+    except FileNotFoundError:
+        raise FileError.at(path, "file not found") from None
+    except IsADirectoryError:
+        reason = f"is a directory, not {what}" if what else "is a directory"
+        raise FileError.at(path, reason) from None
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
+
+
+def read_text(path: str | Path, what: str = "") -> str:
+    """The UTF-8 text of the file ``path``; :class:`FileError` naming it if it is
+    missing, a directory, unreadable or not UTF-8."""
+    with open_for_reading(path, what) as f:
+        try:
+            data = f.read()
+        except OSError as exc:  # a directory on some systems, a failing disk
+            raise FileError.at(path, exc.strerror or str(exc)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError.at(
+            path, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
+        ) from None
+
+
 def _new_file_mode(path: Path) -> int:
     """The permission bits the written file gets: the old file's, or what the
     umask leaves of rw-rw-rw- (what ``open(path, "w")`` would have given)."""

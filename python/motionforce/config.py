@@ -33,8 +33,8 @@ import numpy as np
 import tomli_w
 
 from . import _core
-from ._files import atomic_open, check_writable
-from .errors import ConfigError, FileError
+from ._files import atomic_open, check_writable, read_text
+from .errors import ConfigError
 
 __all__ = [
     "NONHOLONOMIC",
@@ -493,25 +493,6 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     out = ConfigError.at(err.field, f"{err.reason} ({source}, line {line})")
     out.line = line
     return out
-
-
-def read_text(path: str | Path) -> str:
-    """The UTF-8 text of the file ``path``; :class:`FileError` naming it if it is
-    missing, a directory, unreadable or not UTF-8."""
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise FileError.at(path, "file not found") from None
-    except IsADirectoryError:
-        raise FileError.at(path, "is a directory") from None
-    except OSError as exc:
-        raise FileError.at(path, exc.strerror or str(exc)) from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise FileError.at(
-            path, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
-        ) from None
 
 
 def load_toml_file(path: str | Path) -> tuple[Config, str]:

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ._files import atomic_open, check_writable
+from ._files import atomic_open, check_writable, open_for_reading
 from .config import SIGNALS, Config
 from .errors import FileError, NotRecordedError
 
@@ -195,14 +195,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _open(path: Path) -> Any:
-    try:
-        return path.open("rb")
-    except FileNotFoundError:
-        raise FileError.at(path, "file not found") from None
-    except IsADirectoryError:
-        raise FileError.at(path, "is a directory") from None
-    except OSError as exc:
-        raise FileError.at(path, exc.strerror or str(exc)) from None
+    return open_for_reading(path)
 
 
 def _read_npz(path: Path) -> dict[str, Any]:

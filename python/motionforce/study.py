@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._files import atomic_open, check_writable
+from ._files import atomic_open, check_writable, read_text
 from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
@@ -602,19 +602,7 @@ def _raise_non_finite(data: dict[str, Any]) -> None:
 
 def _read_text(path: str | Path, what: str = "a study file") -> str:
     """A file's text, or a FileError naming it."""
-    p = Path(path)
-    if p.is_dir():
-        raise FileError.at(path, f"is a directory, not {what}")
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise FileError.at(path, "no such file") from None
-    except OSError as exc:
-        raise FileError.at(path, exc.strerror or str(exc)) from None
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise FileError.at(path, f"not UTF-8 text (byte {exc.start})") from None
+    return read_text(path, what)
 
 
 def _base(base: Any, root: str | Path | None) -> Config:
