@@ -128,9 +128,12 @@ pub struct Sample<const N: usize, const M: usize, const R: usize, const C: usize
     pub residual: f64,
     /// `delta(t)` of the law.
     pub delta: f64,
-    /// `lambda_min(W^T K W) / lambda_max(W^T D W)`: the rate `nu` of
-    /// Theorems 1 and 2 at this instant.
+    /// The rate `nu` at this instant: Theorems 1 and 2 for the robust laws
+    /// and the baselines, 3 and 4 for the adaptive laws
+    /// ([`Controller::rate_bound`]).
     pub nu: f64,
+    /// `delta_bar(t)` ([`Controller::delta_bar`]; NaN where unknown).
+    pub delta_bar: f64,
 }
 
 impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M, R, C> {
@@ -155,6 +158,7 @@ impl<const N: usize, const M: usize, const R: usize, const C: usize> Sample<N, M
             residual: self.residual,
             delta: self.delta,
             nu: self.nu,
+            delta_bar: self.delta_bar,
         })
     }
 }
@@ -329,7 +333,12 @@ where
                 f64::NAN
             },
             nu: if want(Signal::Nu) {
-                self.controller.rate_bound(terms)
+                self.controller.rate_bound(t, terms)
+            } else {
+                f64::NAN
+            },
+            delta_bar: if want(Signal::DeltaBar) {
+                self.controller.delta_bar(t)
             } else {
                 f64::NAN
             },

@@ -207,7 +207,8 @@ pub struct ControllerConfig {
     pub k_z: Vec<Vec<f64>>,
     /// `rho` (1/s), one per tracked coordinate.
     pub rho: Vec<f64>,
-    /// `c1..c5` for the robust law.
+    /// `c1..c5` for the robust law; for the adaptive law the true bounds, used
+    /// only to record `V` and `delta_bar` (Theorems 3 and 4); all zero: unknown.
     pub bounds: Vec<f64>,
     /// `gamma_1..gamma_5` for the adaptive law.
     pub gamma: Vec<f64>,
@@ -516,25 +517,34 @@ impl ControllerConfig {
         for i in 0..R {
             positive(rho[i], &format!("controller.rho[{i}]"))?;
         }
-        let law = match self.law {
-            LawKind::Robust => {
-                let bounds = array5(&self.bounds, "controller.bounds")?;
-                for (i, &c) in bounds.iter().enumerate() {
-                    if c < 0.0 {
-                        return Err(Error::config(
-                            format!("controller.bounds[{i}]"),
-                            format!("{}: the bound c{} must be >= 0", Num(c), i + 1),
-                        ));
-                    }
+        let bounds = || -> Result<[f64; 5]> {
+            let bounds = array5(&self.bounds, "controller.bounds")?;
+            for (i, &c) in bounds.iter().enumerate() {
+                if c < 0.0 {
+                    return Err(Error::config(
+                        format!("controller.bounds[{i}]"),
+                        format!("{}: the bound c{} must be >= 0", Num(c), i + 1),
+                    ));
                 }
-                Law::Robust { bounds }
             }
+            Ok(bounds)
+        };
+        let law = match self.law {
+            LawKind::Robust => Law::Robust { bounds: bounds()? },
             LawKind::Adaptive => {
                 let gamma = array5(&self.gamma, "controller.gamma")?;
                 for (i, &g) in gamma.iter().enumerate() {
                     positive(g, &format!("controller.gamma[{i}]"))?;
                 }
-                Law::Adaptive { gamma }
+                // The adaptive law never reads the bounds: when given (not all
+                // zero) they are the true bounds, used only to record V with
+                // c_tilde and delta_bar (Theorems 3 and 4, erratum 11).
+                let true_bounds = if self.bounds.is_empty() {
+                    None
+                } else {
+                    Some(bounds()?).filter(|c| c.iter().any(|&x| x != 0.0))
+                };
+                Law::Adaptive { gamma, true_bounds }
             }
             LawKind::ComputedTorque => Law::ComputedTorque,
             LawKind::Pd => Law::Pd,

@@ -78,3 +78,34 @@ fn decimation_keeps_every_kth_row_and_the_last() {
         );
     }
 }
+
+#[test]
+fn the_adaptive_law_records_v_with_c_tilde_only_when_the_true_bounds_are_given() {
+    let printed = short(scenario("paper-holonomic"), 0.5);
+    let mut known = printed.clone();
+    known.controller.bounds = vec![6.0, 0.0, 2.0, 37.35, 0.0];
+    let (a, err) = sim::build(&printed).unwrap().run_to_end();
+    assert!(err.is_none());
+    let (b, err) = sim::build(&known).unwrap().run_to_end();
+    assert!(err.is_none());
+    // The law never reads the bounds: the same run.
+    assert_eq!(a.get(Signal::Q), b.get(Signal::Q));
+    assert_eq!(a.get(Signal::CHat), b.get(Signal::CHat));
+    // V differs by sum (c_tilde^2 - c_hat^2) / (2 gamma); at t = 0, c_hat = 0.
+    let c2: f64 = [6.0f64, 0.0, 2.0, 37.35, 0.0]
+        .iter()
+        .map(|c| c * c / 0.2)
+        .sum();
+    assert!((b.get(Signal::V)[0] - a.get(Signal::V)[0] - c2).abs() < 1e-9 * c2);
+    assert!(a.get(Signal::DeltaBar).iter().all(|x| x.is_nan()));
+    // delta_bar(0) = delta(0) sum c + sigma(0) sum c^2 / (2 gamma)
+    let expected = 45.35 + c2;
+    assert!((b.get(Signal::DeltaBar)[0] - expected).abs() < 1e-9 * expected);
+    // nu(0) = min{1, 1 / 0.2} / max{D11 = 5, 10} = 0.1, the same with or without
+    assert_eq!(a.get(Signal::Nu), b.get(Signal::Nu));
+    assert!((a.get(Signal::Nu)[0] - 0.1).abs() < 1e-12);
+    // a negative true bound is refused, as for the robust law
+    known.controller.bounds[1] = -1.0;
+    let err = sim::build(&known).err().unwrap().to_string();
+    assert!(err.contains("controller.bounds[1]"), "{err}");
+}

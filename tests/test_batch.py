@@ -26,8 +26,10 @@ def configs(n=6):
 
 
 def same(a, b):
+    # delta_bar is NaN where no true bounds are known: NaN in both is the same.
     return all(
-        getattr(a, k).shape == getattr(b, k).shape and np.array_equal(getattr(a, k), getattr(b, k))
+        getattr(a, k).shape == getattr(b, k).shape
+        and np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True)
         for k in SIGNALS
     )
 

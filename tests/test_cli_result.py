@@ -19,7 +19,7 @@ def test_run_writes_signals_and_figure(tmp_path, capsys):
     saved = mf.Result.load(out)
     direct = mf.simulate(mf.scenario("paper-holonomic").replace(duration=2.0))
     for name, arr in direct.arrays().items():
-        assert np.array_equal(getattr(saved, name), arr), name
+        assert np.array_equal(getattr(saved, name), arr, equal_nan=True), name
     assert fig.stat().st_size > 10_000
 
 

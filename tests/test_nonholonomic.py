@@ -148,5 +148,13 @@ def test_a_reduced_gain_replaces_w_t_k_w(paper):
     trolley = mf.scenario("paper-nonholonomic")
     r = mf.simulate(trolley.with_value("controller.K_z", [[1.0, 0.0], [0.0, 1.0]]))
     assert r.max_abs("e", 10.0, 20.0) < 0.05
-    # nu = lambda_min(K_z) / lambda_max(H^T D H) = 1 / (m (1 + tan^2 theta)) = 2 cos^2 theta
-    np.testing.assert_allclose(r.nu, 2.0 * np.cos(r.q[:, 2]) ** 2, rtol=1e-12)
+    # Theorem 4's nu = min{lambda_min(K_z), sigma/(2 gamma)} / max{lambda_max(H^T D H), 1/gamma}
+    # with lambda_max(H^T D H) = m (1 + tan^2 theta) = 1 / (2 cos^2 theta), gamma = 0.1 and
+    # sigma = 1/(1+t)^2
+    sigma = 1.0 / (1.0 + r.t) ** 2
+    expected = np.minimum(1.0, sigma / 0.2) / np.maximum(0.5 / np.cos(r.q[:, 2]) ** 2, 10.0)
+    np.testing.assert_allclose(r.nu, expected, rtol=1e-12)
+    # the robust law's nu (Theorem 2) = lambda_min(K_z) / lambda_max(H^T D H) = 2 cos^2 theta
+    robust = mf.scenario("paper-nonholonomic-robust").replace(duration=2.0)
+    rr = mf.simulate(robust.with_value("controller.K_z", [[1.0, 0.0], [0.0, 1.0]]))
+    np.testing.assert_allclose(rr.nu, 2.0 * np.cos(rr.q[:, 2]) ** 2, rtol=1e-12)

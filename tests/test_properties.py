@@ -71,16 +71,27 @@ def trolley_configs(draw):
     return cfg
 
 
+def all_finite(cfg, r):
+    """Every signal finite, but delta_bar, which is NaN (unknown) for the baselines
+    and for the adaptive law run without its true bounds."""
+    law = cfg.controller.law
+    known = law == "robust" or (law == "adaptive" and any(cfg.controller.bounds))
+    for name, arr in r.arrays().items():
+        if name == "delta_bar" and not known:
+            assert np.all(np.isnan(arr)), name
+        else:
+            assert np.all(np.isfinite(arr)), name
+
+
 def check(cfg):
     try:
         r = mf.simulate(cfg)
     except (mf.DivergenceError, mf.SingularMatrixError) as err:
         assert isinstance(err.partial, mf.Result)
-        assert all(np.all(np.isfinite(a)) for a in err.partial.arrays().values())
+        all_finite(cfg, err.partial)
         assert math.isfinite(err.t) and 0.0 <= err.t <= cfg.duration + cfg.dt
         return
-    for name, arr in r.arrays().items():
-        assert np.all(np.isfinite(arr)), name
+    all_finite(cfg, r)
     assert r.t[-1] == pytest.approx(cfg.duration, rel=1e-12)  # k * step, not the sum
 
 

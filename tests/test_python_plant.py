@@ -64,7 +64,7 @@ def test_python_plant_steps_and_drives_a_standalone_controller():
     batch = mf.simulate(cfg)
     stepped = sim.result()
     for k in SIGNALS:
-        assert np.array_equal(getattr(batch, k), getattr(stepped, k)), k
+        assert np.array_equal(getattr(batch, k), getattr(stepped, k), equal_nan=True), k
     # live changes work with Python plants too
     a, b = mf.Simulator(cfg), mf.Simulator(cfg)
     a.step(50)

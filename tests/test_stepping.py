@@ -29,7 +29,7 @@ def sampled(name, integrator="rk4", duration=0.5):
 def assert_identical(a, b):
     for name in SIGNALS:
         x, y = getattr(a, name), getattr(b, name)
-        assert x.shape == y.shape and np.array_equal(x, y), name
+        assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -256,7 +256,9 @@ class Controller:
     """rho (1/s), one per tracked coordinate, > 0. Default [5]."""
     bounds: list[float] = field(default_factory=lambda: [0.0] * 5)
     """Bounds c1..c5 of Property 2 for the robust law (kg m^2, kg m^2/s, kg m^2,
-    N m, N m). Default zeros."""
+    N m, N m). For the adaptive law, the true bounds, used only to record V (with
+    c_tilde = c_hat - c) and delta_bar for the Theorem 3/4 check; the law never reads
+    them. Default zeros (for the adaptive law: unknown, V is the printed (18))."""
     gamma: list[float] = field(default_factory=lambda: [0.1] * 5)
     """Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law. Default 0.1."""
     c_hat0: list[float] = field(default_factory=lambda: [0.0] * 5)

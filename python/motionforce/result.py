@@ -41,12 +41,23 @@ class Result:
     - ``desired``, ``e``, ``s`` (k, n-l): the reference of the tracked
       coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
     - ``c_hat`` (k, 5): the bound estimates (adaptive laws);
-    - ``V`` (k,): the Lyapunov function (10), or (18) for adaptive laws;
+    - ``V`` (k,): the Lyapunov function: (10), ``s^T D_W s / 2``, for the robust laws
+      and the baselines; for the adaptive laws ``s^T D_W s / 2 + sum c_tilde_i^2 /
+      (2 gamma_i)`` with ``c_tilde = c_hat - c`` when the configuration gives the true
+      bounds ``c`` (``controller.bounds`` not all zero; the adaptive law never reads
+      them), else the printed (18), with ``c_hat`` (erratum 11: no theorem bounds it).
+      :attr:`lyapunov_function` names the one a result holds;
     - ``residual`` (k,): ``|h(q)| + |J q'|`` (holonomic) or ``|J q'|``;
     - ``delta`` (k,): the law's delta(t);
-    - ``nu`` (k,): ``lambda_min(W^T K W) / lambda_max(W^T D W)`` with ``W = L`` or ``H``,
-      the rate of Theorems 1 and 2 at that instant (its minimum along the run is the
-      constant their proofs use).
+    - ``nu`` (k,): the rate at that instant: for the robust laws and the baselines
+      ``lambda_min(W^T K W) / lambda_max(W^T D W)`` with ``W = L`` or ``H`` (Theorems 1
+      and 2; its minimum along the run is the constant their proofs use); for the
+      adaptive laws ``min{lambda_min(W^T K W), sigma(t) / (2 gamma_i)} /
+      max{lambda_max(W^T D W), 1 / gamma_i}`` (Theorems 3 and 4); ``K_z`` in place of
+      ``W^T K W`` where configured;
+    - ``delta_bar`` (k,): the additive term of ``V' <= -nu V + delta_bar``: delta(t)
+      for the robust laws, ``delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`` for
+      the adaptive laws with known true bounds, NaN otherwise.
     """
 
     if TYPE_CHECKING:
@@ -67,6 +78,7 @@ class Result:
         residual: Array
         delta: Array
         nu: Array
+        delta_bar: Array
 
     config: Config | None
 
@@ -96,6 +108,19 @@ class Result:
     def signals(self) -> tuple[str, ...]:
         """The names of the recorded signals, ``t`` first, in the order of :data:`SIGNALS`."""
         return tuple(name for name in SIGNALS if name in self.__dict__)
+
+    @property
+    def lyapunov_function(self) -> str | None:
+        """Which Lyapunov function ``V`` holds, from the configuration: ``"(10)"``
+        (robust laws and baselines), ``"(18) with c_tilde"`` (adaptive laws with the
+        true bounds given), ``"(18) as printed"`` (adaptive laws without them, ``c_hat``
+        in place of ``c_tilde``); None for a result without a configuration."""
+        if self.config is None:
+            return None
+        ctrl = self.config.controller
+        if ctrl.law != "adaptive":
+            return "(10)"
+        return "(18) with c_tilde" if any(c != 0.0 for c in ctrl.bounds) else "(18) as printed"
 
     def __repr__(self) -> str:
         return f"Result({len(self)} rows: {', '.join(self.signals)})"

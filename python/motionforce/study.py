@@ -29,7 +29,7 @@ from .config import Config, tomllib
 from .errors import ConfigError
 from .result import Result
 from .scenarios import scenario
-from .theory import lyapunov_margin
+from .theory import lyapunov_margin, theorem_margin
 
 DISTRIBUTIONS = ("uniform", "normal", "choice")
 
@@ -258,6 +258,10 @@ def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict
     out["chattering"] = float(np.abs(np.diff(r.tau, axis=0)).sum()) if len(r) > 1 else 0.0
     if cfg.controller.law == "robust":
         out["bound_held"] = float(lyapunov_margin(r) >= -1e-9 * (1.0 + float(r.V[0])))
+    elif cfg.controller.law == "adaptive" and any(c != 0.0 for c in cfg.controller.bounds):
+        # Theorems 3 and 4 with the true bounds given (V recorded with c_tilde).
+        margin = theorem_margin(r, "adaptive")
+        out["bound_held"] = float(margin >= -1e-9 * (1.0 + float(r.V[0])))
     else:
         out["bound_held"] = math.nan
     return out

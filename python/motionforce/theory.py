@@ -1,10 +1,19 @@
-"""Checks of the theory along a recorded run."""
+"""Checks of the theory along a recorded run (docs/theory.md says what each
+check means)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .result import Result
+
+__all__ = [
+    "adaptive_lyapunov_bound",
+    "lyapunov_bound",
+    "lyapunov_margin",
+    "theorem_bound",
+    "theorem_margin",
+]
 
 
 def lyapunov_bound(r: Result) -> np.ndarray:
@@ -13,7 +22,7 @@ def lyapunov_bound(r: Result) -> np.ndarray:
     smallest ``lambda_min(W^T K W) / lambda_max(D_W)`` recorded along the run
     (``r.nu``; ``W = L`` or ``H``) and ``delta`` as recorded (``r.delta``). The
     integral is exact for the exponential and trapezoidal for delta between
-    recorded instants."""
+    recorded instants. For the robust laws (7) and (14)."""
     nu = float(np.min(r.nu))
     bound = np.empty_like(r.V)
     integral = 0.0
@@ -30,3 +39,58 @@ def lyapunov_margin(r: Result) -> float:
     """``min_t (bound - V)``: >= 0 (to rounding) where Theorem 1 or 2 (i) holds.
     Meaningful for the robust laws (7) and (14) with bounds that hold."""
     return float(np.min(lyapunov_bound(r) - r.V))
+
+
+def adaptive_lyapunov_bound(r: Result) -> np.ndarray:
+    """The bound of Theorems 3 and 4 (i) along ``r``, with the time-varying rate:
+    ``V(0) exp(-int_0^t nu) + int_0^t exp(-int_r^t nu) delta_bar(r) dr``, with
+    ``nu(t)`` and ``delta_bar(t)`` as recorded (``r.nu``, ``r.delta_bar``). Both
+    integrals are trapezoidal between recorded instants. For the adaptive laws
+    (15)-(16) and (20)-(21) with the true bounds given (``controller.bounds``),
+    and ``V`` recorded with ``c_tilde = c_hat - c``; raises ``ValueError`` when
+    ``delta_bar`` is not finite (the true bounds are unknown)."""
+    nu, db = np.asarray(r.nu), np.asarray(r.delta_bar)
+    if not np.all(np.isfinite(db)):
+        raise ValueError(
+            "delta_bar is not known along this run: the adaptive laws' bound needs the "
+            "true bounds c1..c5 in controller.bounds"
+        )
+    bound = np.empty_like(r.V)
+    bound[0] = r.V[0]
+    integral = 0.0
+    # exp(-int_0^t nu), step by step.
+    free = 1.0
+    for k in range(1, len(r.t)):
+        h = r.t[k] - r.t[k - 1]
+        decay = np.exp(-0.5 * h * (nu[k - 1] + nu[k]))
+        free *= decay
+        integral = decay * integral + 0.5 * h * (decay * db[k - 1] + db[k])
+        bound[k] = r.V[0] * free + integral
+    return bound
+
+
+def _law(r: Result, law: str | None) -> str:
+    if law is not None:
+        return law
+    if r.config is None:
+        raise ValueError("the result has no configuration: name the law")
+    return r.config.controller.law
+
+
+def theorem_bound(r: Result, law: str | None = None) -> np.ndarray:
+    """The bound on ``V`` that the paper's theorem for the run's law gives:
+    :func:`lyapunov_bound` (Theorems 1 and 2, constant ``nu``) for ``"robust"``,
+    :func:`adaptive_lyapunov_bound` (Theorems 3 and 4, time-varying ``nu``) for
+    ``"adaptive"``. ``law`` defaults to the result's configuration's."""
+    name = _law(r, law)
+    if name == "robust":
+        return lyapunov_bound(r)
+    if name == "adaptive":
+        return adaptive_lyapunov_bound(r)
+    raise ValueError(f"no theorem bounds V for the law {name!r}")
+
+
+def theorem_margin(r: Result, law: str | None = None) -> float:
+    """``min_t (theorem_bound - V)``: >= 0 (to rounding) where the theorem's
+    (i) holds along the run."""
+    return float(np.min(theorem_bound(r, law) - r.V))

@@ -34,6 +34,11 @@ pub enum Law {
     Adaptive {
         /// Adaptation gains `gamma_i > 0`; paper: 0.1.
         gamma: [f64; 5],
+        /// The true bounds `c1..c5` of Property 2 when they are known: the law
+        /// never reads them; they are used only to record the Lyapunov function
+        /// of Theorems 3/4 with `c_tilde = c_hat - c` and its `delta_bar`
+        /// (erratum 11). `None`: `V` is the printed (18), with `c_hat`.
+        true_bounds: Option<[f64; 5]>,
     },
     /// `u = D (W nu_r' + W' nu) + C q' + G - K W s`: exact model
     /// cancellation (the disturbance is not known to it).
@@ -164,7 +169,7 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 let delta = self.delta.at(t);
                 Some(bounds::robust_term(&s, norm(&s), total, delta))
             }
-            Law::Adaptive { gamma } => {
+            Law::Adaptive { gamma, .. } => {
                 let phi = bounds::bounding_functions_with(terms, &nu_r, &nu_r_dot, orthonormal);
                 let delta = self.delta.at(t);
                 // The paper takes sigma_i = delta_i: the same schedule is
@@ -288,20 +293,67 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         }
     }
 
-    /// `lambda_min(W^T K W) / lambda_max(W^T D W)` at `terms`: the `nu` of
-    /// Theorems 1 and 2, taken at one instant (its minimum along a run is the
-    /// constant the proofs need).
-    pub fn rate_bound<const M: usize>(&self, terms: &Terms<N, M, R, C>) -> f64 {
+    /// `(lambda_min(W^T K W), lambda_max(W^T D W))` at `terms` (`K_z` in
+    /// place of `W^T K W` when it is configured).
+    fn gain_and_inertia<const M: usize>(&self, terms: &Terms<N, M, R, C>) -> (f64, f64) {
         let wkw = match &self.k_reduced {
             Some(kz) => 0.5 * (kz + kz.transpose()),
             None => terms.w.transpose() * self.k * terms.w,
         };
         let dw = terms.w.transpose() * terms.d * terms.w;
-        crate::linalg::sym_eigenvalues(&wkw)[0] / crate::linalg::sym_eigenvalues(&dw)[R - 1]
+        (
+            crate::linalg::sym_eigenvalues(&wkw)[0],
+            crate::linalg::sym_eigenvalues(&dw)[R - 1],
+        )
     }
 
-    /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus
-    /// `sum_i c_hat_i^2 / (2 gamma_i)` for the adaptive laws (18).
+    /// The rate `nu` of the theorems at `terms` and time `t`, taken at one
+    /// instant. Robust laws and the baselines: Theorems 1 and 2,
+    /// `lambda_min(W^T K W) / lambda_max(W^T D W)` (its minimum along a run is
+    /// the constant the proofs need). Adaptive laws: Theorems 3 and 4,
+    /// `min{lambda_min(W^T K W), sigma(t) / (2 gamma_i)} / max{lambda_max(W^T D W),
+    /// 1 / gamma_i}` over `i` (the paper's form; docs/theory.md derives it).
+    pub fn rate_bound<const M: usize>(&self, t: f64, terms: &Terms<N, M, R, C>) -> f64 {
+        let (lk, ld) = self.gain_and_inertia(terms);
+        match self.law {
+            Law::Adaptive { gamma, .. } => {
+                let sigma = self.sigma.at(t);
+                let (mut lo, mut hi) = (lk, ld);
+                for g in gamma {
+                    lo = lo.min(sigma / (2.0 * g));
+                    hi = hi.max(1.0 / g);
+                }
+                lo / hi
+            }
+            _ => lk / ld,
+        }
+    }
+
+    /// The additive term `delta_bar(t)` of `V' <= -nu V + delta_bar`: `delta(t)`
+    /// for the robust laws (Theorems 1 and 2); for the adaptive laws with known
+    /// true bounds `c`, `delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`
+    /// (Theorems 3 and 4, docs/theory.md); NaN otherwise (no bound is known).
+    pub fn delta_bar(&self, t: f64) -> f64 {
+        match self.law {
+            Law::Robust { .. } => self.delta.at(t),
+            Law::Adaptive {
+                gamma,
+                true_bounds: Some(c),
+            } => {
+                let delta = self.delta.at(t);
+                let sigma = self.sigma.at(t);
+                (0..5)
+                    .map(|i| delta * c[i] + sigma * c[i] * c[i] / (2.0 * gamma[i]))
+                    .sum()
+            }
+            _ => f64::NAN,
+        }
+    }
+
+    /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus for the adaptive
+    /// laws `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when
+    /// the true bounds `c` are known (erratum 11), else the printed (18),
+    /// `sum_i c_hat_i^2 / (2 gamma_i)`.
     pub fn lyapunov<const M: usize>(
         &self,
         terms: &Terms<N, M, R, C>,
@@ -310,12 +362,13 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     ) -> f64 {
         let dw = terms.w.transpose() * terms.d * terms.w;
         let mut v = 0.5 * s.dot(&(dw * s));
-        if let Law::Adaptive { gamma } = self.law {
-            v += state
-                .c_hat
-                .iter()
-                .zip(gamma)
-                .map(|(c, g)| c * c / (2.0 * g))
+        if let Law::Adaptive { gamma, true_bounds } = self.law {
+            let c = true_bounds.unwrap_or([0.0; 5]);
+            v += (0..5)
+                .map(|i| {
+                    let ct = state.c_hat[i] - c[i];
+                    ct * ct / (2.0 * gamma[i])
+                })
                 .sum::<f64>();
         }
         v

@@ -11,7 +11,7 @@ use block::Block;
 
 /// The signals a record can hold besides `t`, which it always holds; their
 /// names are those of the Python `Result`.
-pub const SIGNAL_NAMES: [&str; 16] = [
+pub const SIGNAL_NAMES: [&str; 17] = [
     "q",
     "qdot",
     "qddot",
@@ -28,6 +28,7 @@ pub const SIGNAL_NAMES: [&str; 16] = [
     "residual",
     "delta",
     "nu",
+    "delta_bar",
 ];
 
 /// One signal of [`SIGNAL_NAMES`], by position.
@@ -50,6 +51,7 @@ pub enum Signal {
     Residual,
     Delta,
     Nu,
+    DeltaBar,
 }
 
 /// A set of signals to record. Default: all of them.
@@ -116,8 +118,8 @@ impl Signals {
 
     /// Numbers per row of each signal for plants of these sizes, in the order
     /// of [`SIGNAL_NAMES`].
-    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; 16] {
-        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1]
+    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; 17] {
+        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1, 1]
     }
 }
 
@@ -156,8 +158,11 @@ pub struct Row<'a> {
     pub residual: f64,
     /// `delta(t)`.
     pub delta: f64,
-    /// The rate `nu` of Theorems 1 and 2 at this instant.
+    /// The rate `nu` of Theorems 1 and 2 (robust laws) or 3 and 4 (adaptive
+    /// laws) at this instant.
     pub nu: f64,
+    /// `delta_bar(t)` of `V' <= -nu V + delta_bar` (NaN where unknown).
+    pub delta_bar: f64,
 }
 
 /// The recorded signals of one run, in one [`Block`]: column after column,
@@ -178,9 +183,9 @@ pub struct Record {
     rows: usize,
     capacity: usize,
     /// Numbers a row of each signal, 0 for one not recorded.
-    widths: [usize; 16],
+    widths: [usize; 17],
     /// Where each signal's column starts in `block`; `t`'s starts at 0.
-    starts: [usize; 16],
+    starts: [usize; 17],
     block: Block,
     /// Whether a large block goes on huge pages (see [`Record::on_small_pages`]).
     huge_pages: bool,
@@ -197,8 +202,8 @@ impl Default for Record {
             c: 0,
             rows: 0,
             capacity: 0,
-            widths: [0; 16],
-            starts: [0; 16],
+            widths: [0; 17],
+            starts: [0; 17],
             block: Block::empty(),
             huge_pages: true,
         }
@@ -231,7 +236,7 @@ impl Record {
             rows: 0,
             capacity: 0,
             widths,
-            starts: [0; 16],
+            starts: [0; 17],
             block: Block::empty(),
             huge_pages: true,
         };
@@ -261,7 +266,7 @@ impl Record {
     /// [`Error::Memory`], and the record keeps its old block and rows.
     fn relocate(&mut self, capacity: usize) -> Result<()> {
         let capacity = capacity.max(self.rows);
-        let mut starts = [0; 16];
+        let mut starts = [0; 17];
         // Each column starts a cache line (8 numbers) further from the
         // previous one's end: with a capacity of a power of two rows, the
         // columns' rows would otherwise lie a multiple of a large power of
@@ -373,6 +378,7 @@ impl Record {
         put(Signal::Residual, std::slice::from_ref(&row.residual));
         put(Signal::Delta, std::slice::from_ref(&row.delta));
         put(Signal::Nu, std::slice::from_ref(&row.nu));
+        put(Signal::DeltaBar, std::slice::from_ref(&row.delta_bar));
         block.write(k, &[row.t]);
         self.rows = k + 1;
         Ok(())
@@ -394,7 +400,7 @@ impl Record {
         let mut rec = Record {
             rows: 0,
             capacity: 0,
-            starts: [0; 16],
+            starts: [0; 17],
             block: Block::empty(),
             ..*self
         };
@@ -410,12 +416,12 @@ impl Record {
     /// The recorded signals in the order of [`SIGNAL_NAMES`]: `(name, data,
     /// width)`, data row-major, `len()` rows of `width` numbers; `width` is
     /// `None` for the signals of one number a row (`V`, `residual`, `delta`,
-    /// `nu`), which have no second dimension.
+    /// `nu`, `delta_bar`), which have no second dimension.
     pub fn columns(&self) -> impl Iterator<Item = (&'static str, &[f64], Option<usize>)> {
         (0..SIGNAL_NAMES.len())
             .filter(|&k| self.signals.0 & (1 << k) != 0)
             .map(|k| {
-                // V, residual, delta and nu come last.
+                // V, residual, delta, nu and delta_bar come last.
                 let width = (k < Signal::V as usize).then_some(self.widths[k]);
                 (SIGNAL_NAMES[k], self.column(k), width)
             })
@@ -483,7 +489,7 @@ mod tests {
         let signals = Signals::parse(&["t", "q", "V"]).unwrap();
         assert_eq!(signals.names(), ["q", "V"]);
         assert_eq!(Record::row_bytes(2, 2, 1, 1, signals), 8 * (1 + 2 + 1));
-        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 25);
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 26);
         let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4).unwrap();
         let (two, one, five) = ([1.0, 2.0], [3.0], [0.5; 5]);
         rec.push(Row {
@@ -504,6 +510,7 @@ mod tests {
             residual: 8.0,
             delta: 9.0,
             nu: 10.0,
+            delta_bar: 11.0,
         })
         .unwrap();
         assert_eq!((rec.t(), rec.get(Signal::Q)), (&[0.1][..], &[1.0, 2.0][..]));
@@ -526,7 +533,7 @@ mod tests {
     }
 
     /// A row whose every signal holds `k` plus its position in the row.
-    fn row_of(k: usize, buf: &mut [f64; 25]) -> Row<'_> {
+    fn row_of(k: usize, buf: &mut [f64; 26]) -> Row<'_> {
         for (i, x) in buf.iter_mut().enumerate() {
             *x = (k * 100 + i) as f64;
         }
@@ -554,13 +561,14 @@ mod tests {
             residual: rest[7],
             delta: rest[8],
             nu: rest[9],
+            delta_bar: rest[10],
         }
     }
 
     #[test]
     fn rows_outlive_growth_copies_and_truncation() {
         let signals = Signals::parse(&["q", "lam", "c_hat", "nu"]).unwrap();
-        let mut buf = [0.0; 25];
+        let mut buf = [0.0; 26];
         let mut small = Record::with_capacity(2, 2, 1, 1, signals, 3).unwrap();
         // Enough rows to grow past a huge page.
         let rows = 2 * HUGE_PAGE / (8 * 9);
@@ -596,7 +604,7 @@ mod tests {
         expected = "a row of sizes (n, m, r, c) = (1, 2, 1, 1) in a record of (2, 2, 1, 1)"
     )]
     fn a_row_of_the_wrong_width_is_refused() {
-        let mut buf = [0.0; 25];
+        let mut buf = [0.0; 26];
         let mut rec = Record::with_capacity(2, 2, 1, 1, Signals::ALL, 4).unwrap();
         let mut row = row_of(0, &mut buf);
         row.q = &row.q[..1];
@@ -605,7 +613,7 @@ mod tests {
 
     #[test]
     fn a_record_moved_to_small_pages_keeps_its_rows_and_stays_there() {
-        let mut buf = [0.0; 25];
+        let mut buf = [0.0; 26];
         let rows = HUGE_PAGE / 8; // of 25 numbers: a huge block
         let mut huge = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();
         let mut small = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();
