@@ -130,3 +130,15 @@ def test_plot_study(tmp_path):
     path = tmp_path / "s.png"
     plot_study(mf.study(small_spec()), path)
     assert path.stat().st_size > 10_000
+
+
+def test_bound_held_reports_theorem_3_for_adaptive_runs_with_the_true_bounds():
+    spec = small_spec(runs=4, batch=2)
+    assert np.all(np.isnan(mf.study(spec).columns["bound_held"]))  # bounds unknown
+    spec["overrides"]["controller.bounds"] = [6.0, 0.0, 2.0, 37.35, 0.0]
+    assert np.all(mf.study(spec).columns["bound_held"] == 1.0)
+    # a steady push far above the claimed c5 = 0 breaks it
+    spec["overrides"].update(
+        {"duration": 10.0, "disturbance.kind": "constant", "disturbance.amplitude": [200.0, 0.0]}
+    )
+    assert np.all(mf.study(spec).columns["bound_held"] == 0.0)

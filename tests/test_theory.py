@@ -1,5 +1,5 @@
-"""Numbers the theory predicts: orders of convergence, the Lyapunov bound of
-Theorem 1, the paper scenario's convergence."""
+"""Numbers the theory predicts: orders of convergence, the Lyapunov bounds of
+Theorems 1, 3 and 4, the paper scenario's convergence."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import motionforce as mf
-from conftest import lyapunov_margin, readme_windows
+from conftest import arm_terms, lyapunov_margin, readme_windows
+from motionforce.theory import adaptive_lyapunov_bound, theorem_margin
 
 
 def final_state(cfg):
@@ -76,6 +77,166 @@ def test_theorem_1_check_fails_when_the_bounds_are_too_small(robust):
     cfg.controller.bounds = [0.0] * 5
     r = mf.simulate(cfg)
     assert lyapunov_margin(r, 0.2) < -1.0
+
+
+# Theorems 3 and 4: the adaptive laws with the true bounds given (controller.bounds;
+# the law never reads them, they only enter V = s^T D_W s / 2 + sum c_tilde^2 / (2 gamma)
+# and delta_bar). The bounds are those of paper-holonomic-robust and
+# paper-nonholonomic-robust, with c5 covering the disturbance.
+ARM_BOUNDS = [6.0, 0.0, 2.0, 37.35, 0.0]
+TROLLEY_BOUNDS = [0.5, 0.0, 0.0, 0.0, 0.0]
+ARM_SINUSOID = mf.Disturbance(
+    kind="sinusoid", amplitude=[1.5, 2.0], omega=[2.0, 5.0], phase=[0.3, 0.0]
+)
+TROLLEY_SINUSOID = mf.Disturbance(
+    kind="sinusoid", amplitude=[0.3, 0.2, 0.1], omega=[1.0, 3.0, 2.0], phase=[0.0, 0.0, 0.5]
+)
+
+
+def adaptive_config(name, bounds, disturbance=None, duration=10.0):
+    cfg = mf.scenario(name).replace(duration=duration, record_every=10)
+    c = list(bounds)
+    if disturbance is not None:
+        cfg.disturbance = disturbance
+        if disturbance.kind == "sinusoid":
+            c[4] = float(np.linalg.norm(disturbance.amplitude))  # sup |d(t)| <= |amplitude|
+    cfg.controller.bounds = c
+    return cfg
+
+
+def margin_ok(r):
+    return theorem_margin(r) >= -1e-9 * (1.0 + float(r.V[0]))
+
+
+@pytest.mark.parametrize(
+    ("name", "bounds", "disturbance", "duration"),
+    [
+        ("paper-holonomic", ARM_BOUNDS, None, 10.0),
+        ("paper-holonomic", ARM_BOUNDS, ARM_SINUSOID, 10.0),
+        ("paper-nonholonomic", TROLLEY_BOUNDS, None, 20.0),
+        ("paper-nonholonomic", TROLLEY_BOUNDS, TROLLEY_SINUSOID, 20.0),
+    ],
+)
+def test_theorems_3_and_4_lyapunov_bound_holds_with_the_true_bounds(
+    name, bounds, disturbance, duration
+):
+    """V(t) <= V(0) exp(-int_0^t nu) + int_0^t exp(-int_r^t nu) delta_bar(r) dr along
+    (15)-(16) on the arm (Theorem 3) and (20)-(21) on the trolley (Theorem 4)."""
+    cfg = adaptive_config(name, bounds, disturbance, duration)
+    r = mf.simulate(cfg)
+    assert r.lyapunov_function == "(18) with c_tilde"
+    assert np.all(np.isfinite(r.delta_bar)) and np.all(r.nu > 0)
+    assert margin_ok(r)
+    # not vacuous: the bound comes within 1 % of V after the start
+    bound = adaptive_lyapunov_bound(r)
+    assert np.min((bound - r.V)[1:] / bound[1:]) < 1e-2
+
+
+def test_theorem_3_check_fails_with_the_printed_18():
+    """Erratum 11: with c_hat in place of c_tilde (the printed (18)) nothing bounds
+    V. The law never reads the bounds, so the run without them is the same run,
+    recording the printed (18); against the bound the printed (19) gives
+    (delta_bar = delta sum c_i), its V leaves the bound."""
+    cfg = adaptive_config("paper-holonomic", ARM_BOUNDS, ARM_SINUSOID)
+    r = mf.simulate(cfg)
+    printed = mf.simulate(cfg.with_value("controller.bounds", [0.0] * 5))
+    np.testing.assert_array_equal(printed.q, r.q)
+    np.testing.assert_array_equal(printed.c_hat, r.c_hat)
+    assert printed.lyapunov_function == "(18) as printed"
+    assert np.all(np.isnan(printed.delta_bar))
+    with pytest.raises(ValueError, match="true bounds"):
+        theorem_margin(printed)
+    c = np.asarray(cfg.controller.bounds)
+    as_printed = mf.Result.from_arrays(
+        {"t": r.t, "V": printed.V, "nu": r.nu, "delta_bar": r.delta * c.sum()}
+    )
+    assert theorem_margin(as_printed, "adaptive") < -100.0
+    assert printed.V[-1] > 10 * printed.V[0]
+
+
+@pytest.mark.parametrize(
+    ("name", "bounds", "push", "duration"),
+    [
+        ("paper-holonomic", ARM_BOUNDS, [200.0, 0.0], 10.0),
+        ("paper-nonholonomic", TROLLEY_BOUNDS, [0.0, 20.0, 0.0], 40.0),
+    ],
+)
+def test_theorems_3_and_4_check_fails_outside_the_bounds(name, bounds, push, duration):
+    """A steady push far above the c5 = 0 the bounds claim: the estimates grow away
+    from the claimed c, and V (with c_tilde) above the bound."""
+    cfg = adaptive_config(name, bounds, duration=duration)
+    cfg.disturbance = mf.Disturbance(kind="constant", amplitude=push)
+    r = mf.simulate(cfg)
+    assert theorem_margin(r) < -100.0
+
+
+def paper_schedule(t):
+    return 1.0 / (1.0 + t) ** 2
+
+
+def check_paper_schedules(cfg):
+    for sched in (cfg.controller.delta, cfg.controller.sigma):
+        assert (sched.kind, sched.scale, sched.exponent, sched.floor) == (
+            "inverse-power",
+            1.0,
+            2.0,
+            0.0,
+        )
+
+
+def arm_d11(r, plant):
+    """D_L = L^T D L = D11 at the recorded states."""
+    return np.array([arm_terms(q, qd, plant)[0][0, 0] for q, qd in zip(r.q, r.qdot, strict=True)])
+
+
+def test_recorded_nu_delta_bar_and_v_match_numpy_on_the_arm():
+    """Theorem 3's nu(t) = min{lambda_min(L^T K L), sigma/(2 gamma_i)} /
+    max{lambda_max(D_L), 1/gamma_i}, delta_bar(t) = delta sum c_i + sigma sum c_i^2 /
+    (2 gamma_i) and V = s^T D_L s / 2 + sum (c_hat_i - c_i)^2 / (2 gamma_i), recomputed
+    at the recorded states with L = [1, 0]^T (q2 is held on the circle)."""
+    cfg = adaptive_config("paper-holonomic", ARM_BOUNDS, ARM_SINUSOID, duration=2.0)
+    check_paper_schedules(cfg)
+    r = mf.simulate(cfg)
+    K = np.asarray(cfg.controller.K)
+    g = np.asarray(cfg.controller.gamma)
+    c = np.asarray(cfg.controller.bounds)
+    sigma = delta = paper_schedule(r.t)
+    np.testing.assert_allclose(r.delta, delta, rtol=1e-15)
+    d11 = arm_d11(r, cfg.plant)
+    nu = np.minimum(K[0, 0], sigma / (2 * g.max())) / np.maximum(d11, 1 / g.min())
+    np.testing.assert_allclose(r.nu, nu, rtol=1e-12)
+    np.testing.assert_allclose(r.delta_bar, delta * c.sum() + sigma * (c**2 / (2 * g)).sum())
+    v = 0.5 * d11 * r.s[:, 0] ** 2 + ((r.c_hat - c) ** 2 / (2 * g)).sum(axis=1)
+    np.testing.assert_allclose(r.V, v, rtol=1e-12)
+    # the robust law keeps Theorem 1's nu and delta_bar = delta
+    rob_cfg = theorem_1_config(mf.scenario("paper-holonomic-robust"), ARM_BOUNDS)
+    rob = mf.simulate(rob_cfg.replace(duration=2.0))
+    assert rob.lyapunov_function == "(10)"
+    np.testing.assert_allclose(rob.nu, K[0, 0] / arm_d11(rob, rob_cfg.plant), rtol=1e-12)
+    np.testing.assert_array_equal(rob.delta_bar, rob.delta)
+
+
+def test_recorded_nu_and_delta_bar_match_numpy_on_the_trolley():
+    """Theorem 4's nu(t) with H = [[-tan theta, 0], [1, 0], [0, 1]], D = diag(m, m, I)."""
+    cfg = adaptive_config("paper-nonholonomic", TROLLEY_BOUNDS, TROLLEY_SINUSOID, duration=2.0)
+    check_paper_schedules(cfg)
+    r = mf.simulate(cfg)
+    K = np.asarray(cfg.controller.K)
+    p = cfg.plant
+    D = np.diag([p.m, p.m, p.inertia])
+    g = np.asarray(cfg.controller.gamma)
+    c = np.asarray(cfg.controller.bounds)
+    sigma = delta = paper_schedule(r.t)
+    nu, v = [], []
+    for th, sig, s, ch in zip(r.q[:, 2], sigma, r.s, r.c_hat, strict=True):
+        H = np.array([[-np.tan(th), 0.0], [1.0, 0.0], [0.0, 1.0]])
+        lo = min(np.linalg.eigvalsh(H.T @ K @ H)[0], *(sig / (2 * g)))
+        hi = max(np.linalg.eigvalsh(H.T @ D @ H)[-1], *(1 / g))
+        nu.append(lo / hi)
+        v.append(0.5 * s @ (H.T @ D @ H) @ s + ((ch - c) ** 2 / (2 * g)).sum())
+    np.testing.assert_allclose(r.nu, nu, rtol=1e-12)
+    np.testing.assert_allclose(r.V, v, rtol=1e-12)
+    np.testing.assert_allclose(r.delta_bar, delta * c.sum() + sigma * (c**2 / (2 * g)).sum())
 
 
 @pytest.mark.parametrize("name", ["paper-holonomic", "paper-holonomic-robust"])
