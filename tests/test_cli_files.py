@@ -394,3 +394,11 @@ def test_head_minus_one_through_a_shell_pipe(tmp_path):
     assert proc.returncode == 0
     assert (tmp_path / "err.txt").read_text() == ""
     assert len(mf.Result.load(tmp_path / "x.npz")) == 1001
+
+
+def test_one_d_signals_are_those_the_core_returns_flat():
+    from motionforce.result import ONE_D
+
+    for name in ("paper-holonomic", "paper-nonholonomic"):
+        r = mf.simulate(mf.scenario(name).replace(duration=0.01))
+        assert {s for s, a in r.arrays().items() if a.ndim == 1} == ONE_D

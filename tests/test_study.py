@@ -497,3 +497,15 @@ def test_a_keyboard_interrupt_stops_the_study(monkeypatch, where):
             with ThreadPoolExecutor(1) as pool:
                 mf.study(small_spec(runs=40, batch=2), executor=pool)
     assert len(calls) <= 3  # it stopped, the rest cancelled
+
+
+def test_bound_held_reports_theorem_3_for_adaptive_runs_with_the_true_bounds():
+    spec = small_spec(runs=4, batch=2)
+    assert np.all(np.isnan(mf.study(spec).columns["bound_held"]))  # bounds unknown
+    spec["overrides"]["controller.bounds"] = [6.0, 0.0, 2.0, 37.35, 0.0]
+    assert np.all(mf.study(spec).columns["bound_held"] == 1.0)
+    # a steady push far above the claimed c5 = 0 breaks it
+    spec["overrides"].update(
+        {"duration": 10.0, "disturbance.kind": "constant", "disturbance.amplitude": [200.0, 0.0]}
+    )
+    assert np.all(mf.study(spec).columns["bound_held"] == 0.0)

@@ -38,7 +38,7 @@ from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
 from .scenarios import scenario, scenarios
-from .theory import lyapunov_margin
+from .theory import lyapunov_margin, theorem_margin
 
 DISTRIBUTIONS = ("uniform", "normal", "choice")
 
@@ -387,8 +387,15 @@ class Study:
                     dtypes[column] = np.dtype(np.int64 if kind == "int" else np.float64)
         signals = data.get("signals", [])
         needed = ["e", "tau"] + (["e_lam"] if self.base.holonomic else [])
-        if data["controller"]["law"] == "robust" or any(t.key == "controller.law" for t in targets):
+        law_drawn = any(t.key == "controller.law" for t in targets)
+        if data["controller"]["law"] == "robust" or law_drawn:
             needed += ["V", "nu", "delta"]
+        bounds_given = any(c != 0 for c in data["controller"]["bounds"]) or any(
+            t.key.startswith("controller.bounds") for t in targets
+        )
+        if (data["controller"]["law"] == "adaptive" or law_drawn) and bounds_given:
+            needed += ["V", "nu", "delta_bar"]  # Theorems 3/4 with the true bounds
+        needed = list(dict.fromkeys(needed))
         missing = [s for s in needed if s not in signals]
         if missing and not any(t.key == "signals" for t in targets):
             raise ConfigError.at(
@@ -782,6 +789,10 @@ def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict
     out["chattering"] = float(np.abs(np.diff(r.tau, axis=0)).sum()) if len(r) > 1 else 0.0
     if cfg.controller.law == "robust":
         out["bound_held"] = float(lyapunov_margin(r) >= -1e-9 * (1.0 + float(r.V[0])))
+    elif cfg.controller.law == "adaptive" and any(c != 0.0 for c in cfg.controller.bounds):
+        # Theorems 3 and 4 with the true bounds given (V recorded with c_tilde).
+        margin = theorem_margin(r, "adaptive")
+        out["bound_held"] = float(margin >= -1e-9 * (1.0 + float(r.V[0])))
     else:
         out["bound_held"] = math.nan
     return out
