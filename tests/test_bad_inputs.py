@@ -608,13 +608,13 @@ FILE_CASES: list[Case] = [
         "cli-study-workers-negative",
         cli("study", _STUDY, "--workers", "-1"),
         int,
-        r"motionforce: error: ConfigError: --workers: -1: must be at least 1",
+        r"motionforce: error: ConfigError: --workers: -1: must be 1 to 1024",
     ),
     Case(
         "cli-study-workers-zero",
         cli("study", _STUDY, "--workers", "0"),
         int,
-        r"motionforce: error: ConfigError: --workers: 0: must be at least 1",
+        r"motionforce: error: ConfigError: --workers: 0: must be 1 to 1024",
     ),
     Case(
         "cli-study-out-extension",
@@ -1186,6 +1186,13 @@ def stepped_past_the_end(first, then):
     return run
 
 
+def _fifo() -> str:
+    """A named pipe: reading it would wait for a writer forever."""
+    path = Path(tempfile.mkdtemp()) / "fifo.toml"
+    os.mkfifo(path)
+    return str(path)
+
+
 def under_memory_limit(run, headroom=64 << 20):
     """Calls ``run()`` with this process's address space limited to what it
     uses now plus ``headroom`` bytes, then lifts the limit again."""
@@ -1259,6 +1266,36 @@ RUNTIME_CASES: list[Case] = [
         toml("a = " + "[" * 100_000 + "]" * 100_000),
         mf.ConfigError,
         r"toml: bad.toml: nested too deeply to read$",
+    ),
+    Case(
+        "save-over-a-device",
+        lambda: paper().save("/dev/null"),
+        mf.FileError,
+        r"/dev/null: not a regular file$",
+    ),
+    Case(
+        "load-a-fifo",
+        lambda: mf.Config.load(_fifo()),
+        mf.FileError,
+        r".*fifo.toml: not a regular file$",
+    ),
+    Case(
+        "plant-kind-not-a-string",
+        lambda: paper().with_value("plant.kind", [1]),
+        mf.ConfigError,
+        r"plant.kind: expected a string, got \[1\]$",
+    ),
+    Case(
+        "toml-integer-of-5000-digits",
+        toml("duration = " + "9" * 5000),
+        mf.ConfigError,
+        r"toml: bad.toml: Exceeds the limit \(4300 digits\)",
+    ),
+    Case(
+        "cli-workers-too-many",
+        lambda: main(["study", "examples/study-robust.toml", "--workers", "5000"]),
+        int,
+        r"motionforce: error: ConfigError: --workers: 5000: must be 1 to 1024",
     ),
     Case(
         "simulate-not-a-config",

@@ -271,8 +271,8 @@ def test_study_paths_and_workers_are_checked_before_the_study(tmp_path, monkeypa
             r"FileError: .*\.xlsx: the file name must end in \.csv",
         ),
         (["--plot", str(tmp_path / "st")], "FileError: .*no extension"),
-        (["--workers", "0"], "ConfigError: --workers: 0: must be at least 1"),
-        (["--workers", "-1"], "ConfigError: --workers: -1: must be at least 1"),
+        (["--workers", "0"], "ConfigError: --workers: 0: must be 1 to 1024"),
+        (["--workers", "-1"], "ConfigError: --workers: -1: must be 1 to 1024"),
     ]:
         assert main(["study", str(spec), *argv]) == 2
         err = capsys.readouterr().err.strip().splitlines()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -23,6 +24,9 @@ def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
     """``path`` opened for reading in binary; :class:`FileError` naming it if it is
     missing, a directory (``what`` says what was expected there) or unreadable."""
     p = Path(path)
+    # a FIFO or a device would block or never end: only regular files are read
+    if p.exists() and not p.is_dir() and not stat.S_ISREG(p.stat().st_mode):
+        raise FileError.at(path, "not a regular file")
     try:
         return p.open("rb")
     except FileNotFoundError:
@@ -68,6 +72,9 @@ def check_writable(path: str | Path, suffixes: tuple[str, ...] | None = None) ->
     path = Path(path)
     if path.is_dir():
         raise FileError.at(path, "is a directory")
+    if path.exists() and not stat.S_ISREG(path.stat().st_mode):
+        # renaming over a device or a FIFO would replace it with a file
+        raise FileError.at(path, "not a regular file")
     if suffixes is not None and path.suffix.lower() not in suffixes:
         shown = path.suffix or "no extension"
         raise FileError.at(path, f"{shown}: the file name must end in {', '.join(suffixes)}")
@@ -85,9 +92,12 @@ def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[I
     ``"w"``); when the block ends without an exception the file is flushed to disk
     and renamed over ``path`` in one step, else it is removed and ``path`` is left
     as it was. An ``OSError`` becomes a :class:`FileError` naming ``path``."""
-    path = Path(path)
+    # through a symbolic link, the file it names is written, not the link replaced
+    path = Path(os.path.realpath(path))
     if "w" not in mode:
         raise ValueError(f"atomic_open writes; mode {mode!r}")
+    if path.exists() and not stat.S_ISREG(path.stat().st_mode):
+        raise FileError.at(path, "not a regular file")
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
     except OSError as exc:

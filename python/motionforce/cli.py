@@ -37,6 +37,9 @@ EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
 
+MAX_WORKERS = 1024
+"""The most processes ``study --workers`` starts, as ``simulate_many``'s threads."""
+
 
 def _windows(duration: float) -> list[tuple[float, float]]:
     """Three equal windows of the run, [0, T/3], [T/3, 2T/3], [2T/3, T]."""
@@ -232,10 +235,10 @@ def _study(args: argparse.Namespace) -> int:
     from ._files import check_writable
     from .study import Study, plot_study, study
 
-    if args.workers is not None and args.workers < 1:
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise ConfigError.at(
             "--workers",
-            f"{args.workers}: must be at least 1 (without it, the runs use all cores here)",
+            f"{args.workers}: must be 1 to {MAX_WORKERS} (without it, the runs use all cores here)",
         )
     out = check_writable(args.out, (".csv", ".parquet")) if args.out else None
     if out is not None and out.suffix.lower() == ".parquet":
@@ -390,6 +393,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default ``sys.argv[1:]``); returns the exit
     status: 0, 2 for an error, 130 when interrupted, 141 when stdout was closed."""
     debug = False
+    for name in ("stdout", "stderr"):
+        if getattr(sys, name) is None:  # started with the stream closed (>&-)
+            setattr(sys, name, open(os.devnull, "w"))  # noqa: SIM115 - for the process's life
     try:
         try:
             args = _parser().parse_args(argv)
@@ -415,6 +421,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         _quiet_closed_pipe()
         return EXIT_BROKEN_PIPE
+    except OSError as err:  # stdout on a full disk (/dev/full), or closed (>&-)
+        if debug:
+            raise
+        _error(f"error: cannot write the output: {err.strerror or err}")
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

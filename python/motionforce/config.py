@@ -383,7 +383,7 @@ class Config:
         ``source``."""
         try:
             data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
+        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
             raise ConfigError.at("toml", f"{source}: {exc}") from None
         except RecursionError:
             # tomllib recurses once per level of nested arrays and tables
@@ -542,6 +542,8 @@ def parse_assignment(text: str) -> tuple[str, Any]:
         parsed = tomllib.loads(f"v = {raw}")
     except tomllib.TOMLDecodeError:
         return key, raw
+    except ValueError as exc:  # an integer of over 4300 digits
+        raise ConfigError.at(key, str(exc)) from None
     except RecursionError:
         raise ConfigError.at(key, f"nested more than {_MAX_DEPTH} deep") from None
     if set(parsed) != {"v"}:  # pragma: no cover - needs a line break, refused above
@@ -638,6 +640,8 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         if not isinstance(value, dict):
             raise ConfigError.at(path, f"expected a table, got {value!r}")
         kind = value.get("kind", "two-link-circle")
+        if not isinstance(kind, str):
+            raise ConfigError.at(f"{path}.kind", f"expected a string, got {kind!r}")
         if kind == "python":
             raise ConfigError.at(
                 f"{path}.kind", "a Python plant is built in Python (motionforce.PythonPlant)"

@@ -276,7 +276,7 @@ class Study:
         text = _read_text(path)
         try:
             data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
+        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
             raise ConfigError.at("toml", f"{path}: {exc}") from None
         except RecursionError:
             raise ConfigError.at("toml", f"{path}: nested too deeply") from None
