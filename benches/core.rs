@@ -51,14 +51,14 @@ fn paper_trolley() -> Trolley {
 fn pieces(c: &mut Criterion) {
     let mut group = c.benchmark_group("pieces");
     let cfg = scenario("paper-holonomic");
-    let (run, _) = build_run::<_, 2, 2, 1, 1, 1>(
+    let (run, _) = build_run(
         &cfg,
         TwoLinkCircle::paper(),
         &[1.0, std::f64::consts::FRAC_PI_2],
         &[0.0, 0.0],
     )
     .unwrap();
-    let x = *run.state();
+    let x = run.state().clone();
     group.bench_function("holonomic: right-hand side (continuous)", |b| {
         b.iter(|| {
             black_box(
@@ -70,10 +70,8 @@ fn pieces(c: &mut Criterion) {
         })
     });
     let cfg = scenario("paper-nonholonomic");
-    let (run_nh, _) =
-        build_run::<_, 3, 2, 2, 1, 3>(&cfg, paper_trolley(), &[0.0, 4.0, 0.785], &[0.0; 3])
-            .unwrap();
-    let xn = *run_nh.state();
+    let (run_nh, _) = build_run(&cfg, paper_trolley(), &[0.0, 4.0, 0.785], &[0.0; 3]).unwrap();
+    let xn = run_nh.state().clone();
     group.bench_function("nonholonomic: right-hand side (continuous)", |b| {
         b.iter(|| {
             black_box(

@@ -4,6 +4,7 @@
 
 use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
 use crate::controller::{Controller, ControllerState, ForcePi, Law};
+use crate::dims::{Dims, LoopAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Num, Result};
 use crate::integrator::Integrator;
@@ -12,7 +13,8 @@ use crate::plant::Plant;
 use crate::recorder::{Signals, SIGNAL_NAMES};
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 use serde::{Deserialize, Serialize};
 
 /// A whole simulation. All fields are required here; the Python layer fills
@@ -432,30 +434,38 @@ pub fn positive(x: f64, field: &str) -> Result<f64> {
     }
 }
 
-/// A vector of exactly `K` finite entries.
-pub fn vector<const K: usize>(v: &[f64], field: &str) -> Result<SVector<f64, K>> {
-    if v.len() != K {
+/// A vector of exactly `k` finite entries.
+pub fn vector<K: Dim>(k: K, v: &[f64], field: &str) -> Result<OVector<f64, K>>
+where
+    DefaultAllocator: Allocator<K>,
+{
+    let want = k.value();
+    if v.len() != want {
         return Err(Error::config(
             field,
-            format!("has {} entries, needs {K}", v.len()),
+            format!("has {} entries, needs {want}", v.len()),
         ));
     }
     for (i, &x) in v.iter().enumerate() {
         finite(x, &format!("{field}[{i}]"))?;
     }
-    Ok(SVector::from_column_slice(v))
+    Ok(OVector::from_column_slice_generic(k, U1, v))
 }
 
 fn array5(v: &[f64], field: &str) -> Result<[f64; 5]> {
-    Ok(vector::<5>(v, field)?.into())
+    Ok(vector(U5, v, field)?.into())
 }
 
-/// A `K x K` matrix from rows.
-pub fn matrix<const K: usize>(rows: &[Vec<f64>], field: &str) -> Result<SMatrix<f64, K, K>> {
-    if rows.len() != K || rows.iter().any(|r| r.len() != K) {
-        return Err(Error::config(field, format!("must be {K} x {K}")));
+/// A `k x k` matrix from rows.
+pub fn matrix<K: Dim>(k: K, rows: &[Vec<f64>], field: &str) -> Result<OMatrix<f64, K, K>>
+where
+    DefaultAllocator: Allocator<K, K>,
+{
+    let n = k.value();
+    if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+        return Err(Error::config(field, format!("must be {n} x {n}")));
     }
-    let mut m = SMatrix::<f64, K, K>::zeros();
+    let mut m = OMatrix::<f64, K, K>::zeros_generic(k, k);
     for (i, row) in rows.iter().enumerate() {
         for (j, &x) in row.iter().enumerate() {
             m[(i, j)] = finite(x, &format!("{field}[{i}][{j}]"))?;
@@ -465,7 +475,10 @@ pub fn matrix<const K: usize>(rows: &[Vec<f64>], field: &str) -> Result<SMatrix<
 }
 
 /// Checks that the symmetric part of `m` is positive definite.
-pub fn positive_definite<const K: usize>(m: &SMatrix<f64, K, K>, field: &str) -> Result<()> {
+pub fn positive_definite<K: Dim>(m: &OMatrix<f64, K, K>, field: &str) -> Result<()>
+where
+    DefaultAllocator: Allocator<K, K> + Allocator<K>,
+{
     let eig = sym_eigenvalues(&(0.5 * (m + m.transpose())));
     if eig[0] > 0.0 {
         Ok(())
@@ -500,21 +513,30 @@ impl ScheduleConfig {
 impl ControllerConfig {
     /// The validated controller; `force` says whether the plant's contact
     /// force is controlled (holonomic).
-    pub fn build<const N: usize, const R: usize, const C: usize>(
+    pub fn build<N: Dim, R: Dim, C: Dim>(
         &self,
         force: bool,
-    ) -> Result<(Controller<N, R, C>, ControllerState<C>)> {
-        let k = matrix::<N>(&self.k, "controller.K")?;
+        (n, r, c): (N, R, C),
+    ) -> Result<(Controller<N, R, C>, ControllerState<C>)>
+    where
+        DefaultAllocator: Allocator<N, N>
+            + Allocator<N>
+            + Allocator<R, R>
+            + Allocator<R>
+            + Allocator<C>
+            + Allocator<U5>,
+    {
+        let k = matrix(n, &self.k, "controller.K")?;
         positive_definite(&k, "controller.K")?;
         let k_reduced = if self.k_z.is_empty() {
             None
         } else {
-            let kz = matrix::<R>(&self.k_z, "controller.K_z")?;
+            let kz = matrix(r, &self.k_z, "controller.K_z")?;
             positive_definite(&kz, "controller.K_z")?;
             Some(kz)
         };
-        let rho = vector::<R>(&self.rho, "controller.rho")?;
-        for i in 0..R {
+        let rho = vector(r, &self.rho, "controller.rho")?;
+        for i in 0..r.value() {
             positive(rho[i], &format!("controller.rho[{i}]"))?;
         }
         let bounds = || -> Result<[f64; 5]> {
@@ -555,9 +577,9 @@ impl ControllerConfig {
             array5(&self.c_hat0, "controller.c_hat0")?
         };
         let force = if force {
-            let k_lambda = vector::<C>(&self.k_lambda, "controller.K_lambda")?;
-            let k_i = vector::<C>(&self.k_i, "controller.K_I")?;
-            for i in 0..C {
+            let k_lambda = vector(c, &self.k_lambda, "controller.K_lambda")?;
+            let k_i = vector(c, &self.k_i, "controller.K_I")?;
+            for i in 0..c.value() {
                 if !(k_lambda[i] > -1.0) {
                     return Err(Error::config(
                         format!("controller.K_lambda[{i}]"),
@@ -584,35 +606,38 @@ impl ControllerConfig {
             sigma: self.sigma.build("controller.sigma")?,
             force,
         };
-        Ok((ctrl, ControllerState::new(c_hat0)))
+        Ok((ctrl, ControllerState::new(c, c_hat0)))
     }
 }
 
 impl ReferenceConfig {
     /// The validated reference.
-    pub fn build<const R: usize, const C: usize>(&self, force: bool) -> Result<Reference<R, C>> {
+    pub fn build<R: Dim, C: Dim>(&self, force: bool, (r, c): (R, C)) -> Result<Reference<R, C>>
+    where
+        DefaultAllocator: Allocator<R> + Allocator<C>,
+    {
         let trajectory = match self.kind {
             ReferenceKind::Sinusoid => Trajectory::Sinusoid {
-                amplitude: vector::<R>(&self.amplitude, "reference.amplitude")?,
-                omega: vector::<R>(&self.omega, "reference.omega")?,
-                phase: vector::<R>(&self.phase, "reference.phase")?,
-                offset: vector::<R>(&self.offset, "reference.offset")?,
+                amplitude: vector(r, &self.amplitude, "reference.amplitude")?,
+                omega: vector(r, &self.omega, "reference.omega")?,
+                phase: vector(r, &self.phase, "reference.phase")?,
+                offset: vector(r, &self.offset, "reference.offset")?,
             },
             ReferenceKind::Constant => {
-                Trajectory::Constant(vector::<R>(&self.offset, "reference.offset")?)
+                Trajectory::Constant(vector(r, &self.offset, "reference.offset")?)
             }
             ReferenceKind::Table => {
                 let mut rows = Vec::with_capacity(self.values.len());
                 for (k, row) in self.values.iter().enumerate() {
-                    rows.push(vector::<R>(row, &format!("reference.values[{k}]"))?);
+                    rows.push(vector(r, row, &format!("reference.values[{k}]"))?);
                 }
                 Trajectory::Table(Spline::new(self.times.clone(), rows, "reference")?)
             }
         };
         let lambda = if force {
-            vector::<C>(&self.lambda_d, "reference.lambda_d")?
+            vector(c, &self.lambda_d, "reference.lambda_d")?
         } else {
-            SVector::zeros()
+            OVector::zeros_generic(c, U1)
         };
         Ok(Reference { trajectory, lambda })
     }
@@ -620,19 +645,22 @@ impl ReferenceConfig {
 
 impl DisturbanceConfig {
     /// The validated disturbance.
-    pub fn build<const N: usize>(&self) -> Result<Disturbance<N>> {
+    pub fn build<N: Dim>(&self, n: N) -> Result<Disturbance<N>>
+    where
+        DefaultAllocator: Allocator<N>,
+    {
         Ok(match self.kind {
             DisturbanceKind::None => Disturbance::None,
             DisturbanceKind::Constant => {
-                Disturbance::Constant(vector::<N>(&self.amplitude, "disturbance.amplitude")?)
+                Disturbance::Constant(vector(n, &self.amplitude, "disturbance.amplitude")?)
             }
             DisturbanceKind::Sinusoid => Disturbance::Sinusoid {
-                amplitude: vector::<N>(&self.amplitude, "disturbance.amplitude")?,
-                omega: vector::<N>(&self.omega, "disturbance.omega")?,
-                phase: vector::<N>(&self.phase, "disturbance.phase")?,
+                amplitude: vector(n, &self.amplitude, "disturbance.amplitude")?,
+                omega: vector(n, &self.omega, "disturbance.omega")?,
+                phase: vector(n, &self.phase, "disturbance.phase")?,
             },
             DisturbanceKind::Random => {
-                let amplitude = vector::<N>(&self.amplitude, "disturbance.amplitude")?;
+                let amplitude = vector(n, &self.amplitude, "disturbance.amplitude")?;
                 positive(self.max_omega, "disturbance.max_omega")?;
                 if self.components == 0 || self.components > 1000 {
                     return Err(Error::config(
@@ -653,7 +681,7 @@ impl DisturbanceConfig {
 
 /// The parts of a closed loop a configuration gives besides the plant: the
 /// controller and its initial state, the reference, the disturbance.
-pub type LoopParts<const N: usize, const R: usize, const C: usize> = (
+pub type LoopParts<N, R, C> = (
     Controller<N, R, C>,
     ControllerState<C>,
     Reference<R, C>,
@@ -662,39 +690,41 @@ pub type LoopParts<const N: usize, const R: usize, const C: usize> = (
 
 /// The validated controller, reference and disturbance of `cfg`; `force`
 /// says whether the plant's contact force is controlled (holonomic).
-pub fn loop_parts<const N: usize, const R: usize, const C: usize>(
+pub fn loop_parts<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     cfg: &Config,
     force: bool,
-) -> Result<LoopParts<N, R, C>> {
-    let (controller, ctrl0) = cfg.controller.build::<N, R, C>(force)?;
-    let reference = cfg.reference.build::<R, C>(force)?;
-    let disturbance = cfg.disturbance.build::<N>()?;
+    dims: Dims<N, M, R, C, P>,
+) -> Result<LoopParts<N, R, C>>
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    let (controller, ctrl0) = cfg.controller.build(force, (dims.n, dims.r, dims.c))?;
+    let reference = cfg.reference.build(force, (dims.r, dims.c))?;
+    let disturbance = cfg.disturbance.build(dims.n)?;
     Ok((controller, ctrl0, reference, disturbance))
 }
 
+/// A run and the number of steps its configured duration takes.
+pub type RunAndSteps<Pl, N, M, R, C, P> = (Run<Pl, N, M, R, C, P>, u64);
+
 /// A validated run of `plant` under `cfg`, with its initial full state, and
 /// the number of steps `cfg.duration` takes.
-pub fn build_run<
-    Pl,
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
->(
+pub fn build_run<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
     qdot0: &[f64],
-) -> Result<(Run<Pl, N, M, R, C, P>, u64)>
+) -> Result<RunAndSteps<Pl, N, M, R, C, P>>
 where
     Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     let (steps, mode) = cfg.timing()?;
     let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
-    let (controller, ctrl0, reference, disturbance) = loop_parts::<N, R, C>(cfg, force)?;
-    let q0 = vector::<N>(q0, "plant.q0")?;
-    let qdot0 = vector::<N>(qdot0, "plant.qdot0")?;
+    let dims = plant.dims();
+    let (controller, ctrl0, reference, disturbance) = loop_parts(cfg, force, dims)?;
+    let q0 = vector(dims.n, q0, "plant.q0")?;
+    let qdot0 = vector(dims.n, qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q0, &qdot0)?;
     let integrator = match cfg.integrator {
         IntegratorKind::Euler => Integrator::Euler,
@@ -711,6 +741,7 @@ where
         mode,
         max_state: cfg.max_state,
         signals: Signals::parse(&cfg.signals)?,
+        _dims: std::marker::PhantomData,
     };
     let run = Run::new(
         lp,

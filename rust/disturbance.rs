@@ -1,24 +1,28 @@
 //! External disturbances `d(t)` added to the plant as in (1). The paper's
 //! scenarios use none (DESIGN.md, erratum 8).
 
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// A disturbance, bounded by `sup |d(t)| <= |amplitude|` (the `c5` of
 /// Property 2).
 #[derive(Clone, Debug, PartialEq)]
-pub enum Disturbance<const N: usize> {
+pub enum Disturbance<N: Dim>
+where
+    DefaultAllocator: Allocator<N>,
+{
     /// `d = 0`.
     None,
     /// A constant generalized force (N or N m).
-    Constant(SVector<f64, N>),
+    Constant(OVector<f64, N>),
     /// `amplitude * sin(omega t + phase)`, per coordinate.
     Sinusoid {
         /// Amplitude (N or N m).
-        amplitude: SVector<f64, N>,
+        amplitude: OVector<f64, N>,
         /// Angular frequency (rad/s).
-        omega: SVector<f64, N>,
+        omega: OVector<f64, N>,
         /// Phase (rad).
-        phase: SVector<f64, N>,
+        phase: OVector<f64, N>,
     },
     /// A seeded random multisine: coordinate `i` is
     /// `amplitude_i * sum_j w_ij sin(omega_ij t + phi_ij)`, weights summing to
@@ -26,25 +30,32 @@ pub enum Disturbance<const N: usize> {
     /// amplitude.
     Random {
         /// Bound per coordinate (N or N m).
-        amplitude: SVector<f64, N>,
+        amplitude: OVector<f64, N>,
         /// `(weight, omega, phase)` per component and coordinate.
-        components: Vec<[SVector<f64, N>; 3]>,
+        components: Vec<[OVector<f64, N>; 3]>,
     },
 }
 
-impl<const N: usize> Disturbance<N> {
+impl<N: Dim> Disturbance<N>
+where
+    DefaultAllocator: Allocator<N>,
+{
     /// A random multisine with `count` components, frequencies up to
     /// `max_omega` (rad/s), drawn from `seed`. Equal seeds give equal signals
     /// on every platform.
-    pub fn random(amplitude: SVector<f64, N>, max_omega: f64, count: usize, seed: u64) -> Self {
+    pub fn random(amplitude: OVector<f64, N>, max_omega: f64, count: usize, seed: u64) -> Self {
         let mut rng = SplitMix64(seed);
         let mut comps = Vec::with_capacity(count);
-        let mut total = SVector::<f64, N>::zeros();
+        let n = amplitude.shape_generic().0;
+        let mut total = OVector::<f64, N>::zeros_generic(n, U1);
         for _ in 0..count {
-            let w = SVector::<f64, N>::from_fn(|_, _| rng.unit() + 1e-3);
-            let om = SVector::<f64, N>::from_fn(|_, _| (1.0 - rng.unit()) * max_omega);
-            let ph = SVector::<f64, N>::from_fn(|_, _| rng.unit() * std::f64::consts::TAU);
-            total += w;
+            let w = OVector::<f64, N>::from_fn_generic(n, U1, |_, _| rng.unit() + 1e-3);
+            let om =
+                OVector::<f64, N>::from_fn_generic(n, U1, |_, _| (1.0 - rng.unit()) * max_omega);
+            let ph = OVector::<f64, N>::from_fn_generic(n, U1, |_, _| {
+                rng.unit() * std::f64::consts::TAU
+            });
+            total += &w;
             comps.push([w, om, ph]);
         }
         for c in &mut comps {
@@ -56,24 +67,26 @@ impl<const N: usize> Disturbance<N> {
         }
     }
 
-    /// The disturbance at time `t` (s).
+    /// The disturbance at time `t` (s) on `n` coordinates.
     #[inline]
-    pub fn at(&self, t: f64) -> SVector<f64, N> {
+    pub fn at(&self, t: f64, n: N) -> OVector<f64, N> {
         match self {
-            Disturbance::None => SVector::zeros(),
-            Disturbance::Constant(v) => *v,
+            Disturbance::None => OVector::zeros_generic(n, U1),
+            Disturbance::Constant(v) => v.clone(),
             Disturbance::Sinusoid {
                 amplitude,
                 omega,
                 phase,
-            } => SVector::from_fn(|i, _| amplitude[i] * (omega[i] * t + phase[i]).sin()),
+            } => OVector::from_fn_generic(n, U1, |i, _| {
+                amplitude[i] * (omega[i] * t + phase[i]).sin()
+            }),
             Disturbance::Random {
                 amplitude,
                 components,
             } => {
-                let mut d = SVector::<f64, N>::zeros();
+                let mut d = OVector::<f64, N>::zeros_generic(n, U1);
                 for [w, om, ph] in components {
-                    for i in 0..N {
+                    for i in 0..n.value() {
                         d[i] += w[i] * (om[i] * t + ph[i]).sin();
                     }
                 }
@@ -85,10 +98,13 @@ impl<const N: usize> Disturbance<N> {
     /// `f - d(t)`: with no disturbance, `f` itself (subtracting zeros would
     /// still cost one subtraction per coordinate in every stage).
     #[inline(always)]
-    pub fn subtract_from(&self, t: f64, f: SVector<f64, N>) -> SVector<f64, N> {
+    pub fn subtract_from(&self, t: f64, f: OVector<f64, N>) -> OVector<f64, N> {
         match self {
             Disturbance::None => f,
-            _ => f - self.at(t),
+            _ => {
+                let n = f.shape_generic().0;
+                f - self.at(t, n)
+            }
         }
     }
 
@@ -137,9 +153,10 @@ mod tests {
         let mut differs = false;
         for k in 0..2000 {
             let t = k as f64 * 0.01;
-            let v = d1.at(t);
-            assert_eq!(v, d2.at(t));
-            differs |= v != d3.at(t);
+            let n = nalgebra::U2;
+            let v = d1.at(t, n);
+            assert_eq!(v, d2.at(t, n));
+            differs |= v != d3.at(t, n);
             assert!(v[0].abs() <= 0.5 && v[1].abs() <= 2.0);
         }
         assert!(differs);

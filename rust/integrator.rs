@@ -4,7 +4,7 @@
 use crate::error::Result;
 
 /// A state the integrators can combine: `x + h k`.
-pub trait OdeState: Copy {
+pub trait OdeState: Clone {
     /// `self + h * k`.
     fn add_scaled(&self, h: f64, k: &Self) -> Self;
 }

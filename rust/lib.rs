@@ -30,6 +30,7 @@
 pub mod closed_loop;
 pub mod config;
 pub mod controller;
+pub mod dims;
 pub mod disturbance;
 pub mod error;
 pub mod integrator;

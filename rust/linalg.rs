@@ -1,10 +1,12 @@
-//! Small dense linear algebra on fixed-size matrices, without allocation.
+//! Small dense linear algebra over any nalgebra dimension, fixed or dynamic.
 //!
-//! nalgebra's decompositions need dimension-arithmetic bounds that do not
-//! hold for a bare `const N: usize`, so the few operations the hot path needs
-//! are written here once for every size.
+//! nalgebra's decompositions need dimension-arithmetic bounds (`DimSub`,
+//! `DimMin`) that a generic dimension does not carry, so the few operations
+//! the hot path needs are written here once for every size. On fixed sizes
+//! they allocate nothing.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Relative pivot size below which a matrix counts as singular.
 pub const SINGULAR_TOL: f64 = 1e-12;
@@ -12,8 +14,11 @@ pub const SINGULAR_TOL: f64 = 1e-12;
 /// The Euclidean norm; `|v0|` for one component, which is what `sqrt(v0^2)`
 /// gives without the square root's latency (or its overflow).
 #[inline(always)]
-pub fn norm<const N: usize>(v: &SVector<f64, N>) -> f64 {
-    if N == 1 {
+pub fn norm<N: Dim>(v: &OVector<f64, N>) -> f64
+where
+    DefaultAllocator: Allocator<N>,
+{
+    if v.nrows() == 1 {
         v[0].abs()
     } else {
         v.norm()
@@ -24,10 +29,11 @@ pub fn norm<const N: usize>(v: &SVector<f64, N>) -> f64 {
 ///
 /// Returns `None` when a pivot falls below [`SINGULAR_TOL`] times the largest
 /// entry of `a`, or when `a` holds a non-finite entry.
-pub fn solve<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-) -> Option<SVector<f64, N>> {
+pub fn solve<N: Dim>(a: &OMatrix<f64, N, N>, b: &OVector<f64, N>) -> Option<OVector<f64, N>>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let n = a.nrows();
     let scale = a.amax();
     if !(scale.is_finite() && scale > 0.0) {
         return None;
@@ -35,27 +41,27 @@ pub fn solve<const N: usize>(
     let tol = scale * SINGULAR_TOL;
     // The loop's own systems are 1 x 1 to 3 x 3 for the paper's plants: a
     // division and Cramer's rule there, with the same relative singularity test.
-    if N == 1 {
-        let mut x = SVector::<f64, N>::zeros();
+    if n == 1 {
+        let mut x = b.clone();
         x[0] = b[0] / a[(0, 0)];
         return Some(x);
     }
-    if N == 2 {
+    if n == 2 {
         let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
         if !(det.abs() > tol * scale) {
             return None;
         }
-        let mut x = SVector::<f64, N>::zeros();
+        let mut x = b.clone();
         x[0] = (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det;
         x[1] = (a[(0, 0)] * b[1] - b[0] * a[(1, 0)]) / det;
         return Some(x);
     }
-    let mut m = *a;
-    let mut x = *b;
-    for k in 0..N {
+    let mut m = a.clone();
+    let mut x = b.clone();
+    for k in 0..n {
         let mut p = k;
         let mut best = m[(k, k)].abs();
-        for i in k + 1..N {
+        for i in k + 1..n {
             let v = m[(i, k)].abs();
             if v > best {
                 best = v;
@@ -70,19 +76,19 @@ pub fn solve<const N: usize>(
             x.swap_rows(k, p);
         }
         let pivot = m[(k, k)];
-        for i in k + 1..N {
+        for i in k + 1..n {
             let f = m[(i, k)] / pivot;
             if f != 0.0 {
-                for j in k + 1..N {
+                for j in k + 1..n {
                     m[(i, j)] -= f * m[(k, j)];
                 }
                 x[i] -= f * x[k];
             }
         }
     }
-    for k in (0..N).rev() {
+    for k in (0..n).rev() {
         let mut acc = x[k];
-        for j in k + 1..N {
+        for j in k + 1..n {
             acc -= m[(k, j)] * x[j];
         }
         x[k] = acc / m[(k, k)];
@@ -94,9 +100,14 @@ pub fn solve<const N: usize>(
 ///
 /// Closed forms for sizes 1 and 2, cyclic Jacobi rotations above; only the
 /// symmetric part of `a` is read.
-pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R> {
-    let mut out = SVector::<f64, R>::zeros();
-    match R {
+pub fn sym_eigenvalues<R: Dim>(a: &OMatrix<f64, R, R>) -> OVector<f64, R>
+where
+    DefaultAllocator: Allocator<R, R> + Allocator<R>,
+{
+    let (r, _) = a.shape_generic();
+    let mut out = OVector::<f64, R>::zeros_generic(r, U1);
+    let r = r.value();
+    match r {
         0 => {}
         1 => out[0] = a[(0, 0)],
         2 => {
@@ -111,16 +122,16 @@ pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R
             let mut m = 0.5 * (a + a.transpose());
             for _sweep in 0..64 {
                 let mut off = 0.0;
-                for i in 0..R {
-                    for j in i + 1..R {
+                for i in 0..r {
+                    for j in i + 1..r {
                         off += m[(i, j)] * m[(i, j)];
                     }
                 }
                 if off <= 1e-300 || off.sqrt() <= f64::EPSILON * 1e-3 * m.amax() {
                     break;
                 }
-                for p in 0..R {
-                    for q in p + 1..R {
+                for p in 0..r {
+                    for q in p + 1..r {
                         let apq = m[(p, q)];
                         if apq == 0.0 {
                             continue;
@@ -130,13 +141,13 @@ pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R
                         let t = if theta == 0.0 { 1.0 } else { t };
                         let c = 1.0 / (t * t + 1.0).sqrt();
                         let s = t * c;
-                        for k in 0..R {
+                        for k in 0..r {
                             let mkp = m[(k, p)];
                             let mkq = m[(k, q)];
                             m[(k, p)] = c * mkp - s * mkq;
                             m[(k, q)] = s * mkp + c * mkq;
                         }
-                        for k in 0..R {
+                        for k in 0..r {
                             let mpk = m[(p, k)];
                             let mqk = m[(q, k)];
                             m[(p, k)] = c * mpk - s * mqk;
@@ -145,7 +156,7 @@ pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R
                     }
                 }
             }
-            for i in 0..R {
+            for i in 0..r {
                 out[i] = m[(i, i)];
             }
             let s = out.as_mut_slice();
@@ -156,12 +167,17 @@ pub fn sym_eigenvalues<const R: usize>(a: &SMatrix<f64, R, R>) -> SVector<f64, R
 }
 
 /// Induced 2-norm (largest singular value) of `w`.
-pub fn spectral_norm<const N: usize, const R: usize>(w: &SMatrix<f64, N, R>) -> f64 {
-    if R == 1 {
+pub fn spectral_norm<N: Dim, R: Dim>(w: &OMatrix<f64, N, R>) -> f64
+where
+    DefaultAllocator:
+        Allocator<N, R> + Allocator<R, N> + Allocator<R, R> + Allocator<N> + Allocator<R>,
+{
+    let r = w.ncols();
+    if r == 1 {
         return norm(&w.column(0).into_owned());
     }
     let gram = w.transpose() * w;
-    sym_eigenvalues(&gram)[R - 1].max(0.0).sqrt()
+    sym_eigenvalues(&gram)[r - 1].max(0.0).sqrt()
 }
 
 #[cfg(test)]

@@ -2,37 +2,44 @@
 //! derivatives, and the desired contact force `lambda_d`.
 
 use crate::error::{Error, Num, Result};
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// One sample of the reference at time t.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RefSample<const R: usize, const C: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefSample<R: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<R> + Allocator<C>,
+{
     /// Desired output `y_d` (`q1_d` or `z_d`), rad or m.
-    pub y: SVector<f64, R>,
+    pub y: OVector<f64, R>,
     /// Its time derivative (per s).
-    pub ydot: SVector<f64, R>,
+    pub ydot: OVector<f64, R>,
     /// Its second time derivative (per s^2).
-    pub yddot: SVector<f64, R>,
+    pub yddot: OVector<f64, R>,
     /// Desired multiplier `lambda_d` (N, or N m for joint-space forces).
-    pub lambda: SVector<f64, C>,
+    pub lambda: OVector<f64, C>,
 }
 
 /// The shape of `y_d(t)`.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Trajectory<const R: usize> {
+pub enum Trajectory<R: Dim>
+where
+    DefaultAllocator: Allocator<R>,
+{
     /// `offset + amplitude * sin(omega t + phase)`, per coordinate.
     Sinusoid {
         /// Amplitude (rad or m).
-        amplitude: SVector<f64, R>,
+        amplitude: OVector<f64, R>,
         /// Angular frequency (rad/s).
-        omega: SVector<f64, R>,
+        omega: OVector<f64, R>,
         /// Phase (rad).
-        phase: SVector<f64, R>,
+        phase: OVector<f64, R>,
         /// Offset (rad or m).
-        offset: SVector<f64, R>,
+        offset: OVector<f64, R>,
     },
     /// A constant set point.
-    Constant(SVector<f64, R>),
+    Constant(OVector<f64, R>),
     /// A natural cubic spline through sampled points (C2: bounded, continuous
     /// second derivative, as Assumption 1 asks). Outside the table it holds
     /// the end values with zero derivatives.
@@ -41,14 +48,20 @@ pub enum Trajectory<const R: usize> {
 
 /// The reference: a trajectory and a constant desired force.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Reference<const R: usize, const C: usize> {
+pub struct Reference<R: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<R> + Allocator<C>,
+{
     /// The trajectory of the tracked output.
     pub trajectory: Trajectory<R>,
     /// Desired multiplier `lambda_d`, constant.
-    pub lambda: SVector<f64, C>,
+    pub lambda: OVector<f64, C>,
 }
 
-impl<const R: usize, const C: usize> Reference<R, C> {
+impl<R: Dim, C: Dim> Reference<R, C>
+where
+    DefaultAllocator: Allocator<R> + Allocator<C>,
+{
     /// The reference at time `t` (s).
     #[inline(always)]
     pub fn at(&self, t: f64) -> RefSample<R, C> {
@@ -59,10 +72,11 @@ impl<const R: usize, const C: usize> Reference<R, C> {
                 phase,
                 offset,
             } => {
-                let mut y = *offset;
-                let mut yd = SVector::zeros();
-                let mut ydd = SVector::zeros();
-                for i in 0..R {
+                let r = offset.shape_generic().0;
+                let mut y = offset.clone();
+                let mut yd = OVector::zeros_generic(r, U1);
+                let mut ydd = OVector::zeros_generic(r, U1);
+                for i in 0..r.value() {
                     let (s, c) = crate::sincos::sin_cos(omega[i] * t + phase[i]);
                     y[i] += amplitude[i] * s;
                     yd[i] = amplitude[i] * omega[i] * c;
@@ -70,31 +84,44 @@ impl<const R: usize, const C: usize> Reference<R, C> {
                 }
                 (y, yd, ydd)
             }
-            Trajectory::Constant(v) => (*v, SVector::zeros(), SVector::zeros()),
+            Trajectory::Constant(v) => {
+                let r = v.shape_generic().0;
+                (
+                    v.clone(),
+                    OVector::zeros_generic(r, U1),
+                    OVector::zeros_generic(r, U1),
+                )
+            }
             Trajectory::Table(s) => s.at(t),
         };
         RefSample {
             y,
             ydot,
             yddot,
-            lambda: self.lambda,
+            lambda: self.lambda.clone(),
         }
     }
 }
 
 /// A natural cubic spline per coordinate through `(times[k], values[k])`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Spline<const R: usize> {
+pub struct Spline<R: Dim>
+where
+    DefaultAllocator: Allocator<R>,
+{
     times: Vec<f64>,
-    values: Vec<SVector<f64, R>>,
+    values: Vec<OVector<f64, R>>,
     /// Second derivatives at the knots.
-    m: Vec<SVector<f64, R>>,
+    m: Vec<OVector<f64, R>>,
 }
 
-impl<const R: usize> Spline<R> {
+impl<R: Dim> Spline<R>
+where
+    DefaultAllocator: Allocator<R>,
+{
     /// Builds the spline; `times` strictly increasing, at least two points.
     /// Errors name `field.times` or `field.values`.
-    pub fn new(times: Vec<f64>, values: Vec<SVector<f64, R>>, field: &str) -> Result<Self> {
+    pub fn new(times: Vec<f64>, values: Vec<OVector<f64, R>>, field: &str) -> Result<Self> {
         let n = times.len();
         if n < 2 || values.len() != n {
             return Err(Error::config(
@@ -124,10 +151,11 @@ impl<const R: usize> Spline<R> {
         }
         // Tridiagonal system for the knot second derivatives (Thomas algorithm),
         // natural end conditions m_0 = m_{n-1} = 0.
-        let mut m = vec![SVector::<f64, R>::zeros(); n];
+        let zero = OVector::<f64, R>::zeros_generic(values[0].shape_generic().0, U1);
+        let mut m = vec![zero.clone(); n];
         if n > 2 {
             let mut cprime = vec![0.0; n];
-            let mut dprime = vec![SVector::<f64, R>::zeros(); n];
+            let mut dprime = vec![zero; n];
             for i in 1..n - 1 {
                 let h0 = times[i] - times[i - 1];
                 let h1 = times[i + 1] - times[i];
@@ -135,32 +163,35 @@ impl<const R: usize> Spline<R> {
                 let b = 2.0 * (h0 + h1);
                 let c = h1;
                 let rhs =
-                    ((values[i + 1] - values[i]) / h1 - (values[i] - values[i - 1]) / h0) * 6.0;
+                    ((&values[i + 1] - &values[i]) / h1 - (&values[i] - &values[i - 1]) / h0) * 6.0;
                 let denom = b - a * cprime[i - 1];
                 cprime[i] = c / denom;
-                dprime[i] = (rhs - dprime[i - 1] * a) / denom;
+                dprime[i] = (rhs - &dprime[i - 1] * a) / denom;
             }
             for i in (1..n - 1).rev() {
-                m[i] = dprime[i] - m[i + 1] * cprime[i];
+                m[i] = &dprime[i] - &m[i + 1] * cprime[i];
             }
         }
         Ok(Spline { times, values, m })
     }
 
     /// Value, first and second derivative at `t`.
-    pub fn at(&self, t: f64) -> (SVector<f64, R>, SVector<f64, R>, SVector<f64, R>) {
+    pub fn at(&self, t: f64) -> (OVector<f64, R>, OVector<f64, R>, OVector<f64, R>) {
         let n = self.times.len();
+        let r = self.values[0].shape_generic().0;
+        let zero = || OVector::zeros_generic(r, U1);
         if t <= self.times[0] {
-            return (self.values[0], SVector::zeros(), SVector::zeros());
+            return (self.values[0].clone(), zero(), zero());
         }
         if t >= self.times[n - 1] {
-            return (self.values[n - 1], SVector::zeros(), SVector::zeros());
+            return (self.values[n - 1].clone(), zero(), zero());
         }
         let k = self.times.partition_point(|&x| x <= t) - 1;
         let h = self.times[k + 1] - self.times[k];
         let a = (self.times[k + 1] - t) / h;
         let b = (t - self.times[k]) / h;
-        let (y0, y1, m0, m1) = (self.values[k], self.values[k + 1], self.m[k], self.m[k + 1]);
+        let (y0, y1) = (&self.values[k], &self.values[k + 1]);
+        let (m0, m1) = (&self.m[k], &self.m[k + 1]);
         let y = y0 * a + y1 * b + (m0 * (a * a * a - a) + m1 * (b * b * b - b)) * (h * h / 6.0);
         let yd = (y1 - y0) / h + (m1 * (3.0 * b * b - 1.0) - m0 * (3.0 * a * a - 1.0)) * (h / 6.0);
         let ydd = m0 * a + m1 * b;

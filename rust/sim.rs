@@ -5,12 +5,13 @@
 use crate::closed_loop::Run;
 use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, PlantConfig};
 use crate::controller::{ControllerState, Standalone};
+use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
 use crate::plant::{
     ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
 };
 use crate::recorder::Record;
-use nalgebra::SVector;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1, U2, U5};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced
@@ -113,9 +114,10 @@ pub trait DynController: Send + Sync {
     fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
 }
 
-struct Sim<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
+struct Sim<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     run: Run<Pl, N, M, R, C, P>,
     steps: u64,
@@ -124,32 +126,22 @@ where
     small_pages: bool,
 }
 
-fn is_holonomic<
-    Pl,
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
->() -> bool
+fn is_holonomic<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>() -> bool
 where
     Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     Pl::KIND == ConstraintKind::Holonomic
 }
 
-impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize> Simulation
-    for Sim<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for Sim<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Run<Pl, N, M, R, C, P>: Send + Sync,
 {
     fn sizes(&self) -> Sizes {
-        Sizes {
-            n: N,
-            m: M,
-            r: R,
-            c: C,
-        }
+        self.run.closed_loop.plant.dims().sizes()
     }
 
     fn run_to_end(&mut self) -> (Record, Option<Error>) {
@@ -212,9 +204,9 @@ where
     }
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
-        let (controller, _, reference, disturbance) =
-            loop_parts::<N, R, C>(cfg, is_holonomic::<Pl, N, M, R, C, P>())?;
         let lp = &mut self.run.closed_loop;
+        let (controller, _, reference, disturbance) =
+            loop_parts(cfg, is_holonomic::<Pl, N, M, R, C, P>(), lp.plant.dims())?;
         lp.controller = controller;
         lp.reference = reference;
         lp.disturbance = disturbance;
@@ -255,22 +247,18 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
     }
 }
 
-struct Ctrl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>(
-    Standalone<Pl, N, M, R, C, P>,
-);
+struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(Standalone<Pl, N, M, R, C, P>)
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>;
 
-impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
-    DynController for Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> DynController for Ctrl<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Standalone<Pl, N, M, R, C, P>: Send + Sync,
 {
     fn sizes(&self) -> Sizes {
-        Sizes {
-            n: N,
-            m: M,
-            r: R,
-            c: C,
-        }
+        self.0.plant.dims().sizes()
     }
 
     fn period(&self) -> f64 {
@@ -287,11 +275,12 @@ where
         period: f64,
         tau: &mut [f64],
     ) -> Result<()> {
+        let d = self.0.plant.dims();
         let out = self.0.update(
             t,
-            &SVector::from_column_slice(q),
-            &SVector::from_column_slice(qdot),
-            &SVector::from_column_slice(lam),
+            &OVector::from_column_slice_generic(d.n, U1, q),
+            &OVector::from_column_slice_generic(d.n, U1, qdot),
+            &OVector::from_column_slice_generic(d.c, U1, lam),
             period,
         )?;
         tau.copy_from_slice(out.as_slice());
@@ -311,15 +300,18 @@ where
 
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
         self.0.state = ControllerState {
-            e_int: vector::<C>(e_int, "e_int")?,
-            c_hat: vector::<5>(c_hat, "c_hat")?,
+            e_int: vector(self.0.plant.dims().c, e_int, "e_int")?,
+            c_hat: vector(U5, c_hat, "c_hat")?,
         };
         Ok(())
     }
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
-        let (controller, _, reference, _) =
-            loop_parts::<N, R, C>(cfg, is_holonomic::<Pl, N, M, R, C, P>())?;
+        let (controller, _, reference, _) = loop_parts(
+            cfg,
+            is_holonomic::<Pl, N, M, R, C, P>(),
+            self.0.plant.dims(),
+        )?;
         self.0.controller = controller;
         self.0.reference = reference;
         Ok(())
@@ -331,7 +323,7 @@ pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// What to build for a plant once its sizes are known.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Want {
+pub enum Target {
     /// A [`Simulation`].
     Simulation,
     /// A [`DynController`].
@@ -339,55 +331,52 @@ pub enum Want {
 }
 
 /// A simulation or a controller, behind its trait.
-pub enum Built {
+pub enum Assembled {
     /// A simulation.
     Simulation(Box<dyn Simulation>),
     /// A standalone controller.
     Controller(Box<dyn DynController>),
 }
 
-impl Built {
+impl Assembled {
     /// The simulation (a logic error to ask for it after building a controller).
     pub fn simulation(self) -> Box<dyn Simulation> {
         match self {
-            Built::Simulation(s) => s,
-            Built::Controller(_) => unreachable!("asked for a simulation"),
+            Assembled::Simulation(s) => s,
+            Assembled::Controller(_) => unreachable!("asked for a simulation"),
         }
     }
 
     /// The controller.
     pub fn controller(self) -> Box<dyn DynController> {
         match self {
-            Built::Controller(c) => c,
-            Built::Simulation(_) => unreachable!("asked for a controller"),
+            Assembled::Controller(c) => c,
+            Assembled::Simulation(_) => unreachable!("asked for a controller"),
         }
     }
 }
 
-/// Builds what `want` asks for around `plant`, with everything but the plant
+/// Builds what `target` asks for around `plant`, with everything but the plant
 /// from `cfg`: the one generic builder behind every plant kind (the bindings
 /// use it for plants written in Python).
-pub fn assemble<
-    Pl,
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
->(
+pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
     qdot0: &[f64],
-    want: Want,
-) -> Result<Built>
+    target: Target,
+) -> Result<Assembled>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Run<Pl, N, M, R, C, P>: Send + Sync,
+    Standalone<Pl, N, M, R, C, P>: Send + Sync,
 {
-    let (run, steps) = build_run::<Pl, N, M, R, C, P>(cfg, plant, q0, qdot0)?;
+    let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
     let rows = steps / cfg.record_every + 2;
-    let bytes = rows as f64 * Record::row_bytes(N, M, R, C, run.closed_loop.signals) as f64;
-    if matches!(want, Want::Simulation) && bytes > MAX_RECORD_BYTES {
+    let d = run.closed_loop.plant.dims().sizes();
+    let bytes = rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
+    if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
         return Err(Error::config(
             "record_every",
             format!(
@@ -398,10 +387,10 @@ where
             ),
         ));
     }
-    Ok(match want {
-        Want::Simulation => {
+    Ok(match target {
+        Target::Simulation => {
             let record = run.new_record(steps, cfg.record_every)?;
-            Built::Simulation(Box::new(Sim {
+            Assembled::Simulation(Box::new(Sim {
                 run,
                 steps,
                 record_every: cfg.record_every,
@@ -409,11 +398,11 @@ where
                 small_pages: false,
             }))
         }
-        Want::Controller => {
+        Target::Controller => {
             let period = positive(cfg.control_period, "control_period")?;
-            let state = run.state().ctrl;
+            let state = run.state().ctrl.clone();
             let lp = run.closed_loop;
-            Built::Controller(Box::new(Ctrl(Standalone::new(
+            Assembled::Controller(Box::new(Ctrl(Standalone::new(
                 lp.plant,
                 lp.controller,
                 lp.reference,
@@ -424,9 +413,7 @@ where
     })
 }
 
-use positive as physical;
-
-fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
+fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
     match &cfg.plant {
         PlantConfig::Python { .. } => Err(Error::config(
             "plant.kind",
@@ -443,16 +430,18 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
             qdot0,
         } => {
             let arm = TwoLink {
-                m1: physical(*m1, "plant.m1")?,
-                m2: physical(*m2, "plant.m2")?,
-                l1: physical(*l1, "plant.l1")?,
-                l2: physical(*l2, "plant.l2")?,
-                g: vector::<1>(&[*g], "plant.g")?[0],
+                m1: positive(*m1, "plant.m1")?,
+                m2: positive(*m2, "plant.m2")?,
+                l1: positive(*l1, "plant.l1")?,
+                l2: positive(*l2, "plant.l2")?,
+                g: vector(U1, &[*g], "plant.g")?[0],
             };
-            physical(*r, "plant.r")?;
+            positive(*r, "plant.r")?;
             let elbow = q0.get(1).copied().unwrap_or(1.0);
             let plant = TwoLinkCircle::new(arm, *r, if elbow < 0.0 { -1.0 } else { 1.0 })?;
-            assemble::<_, 2, 2, 1, 1, 1>(cfg, plant, q0, qdot0, want)
+            assemble::<_, Const<2>, Const<2>, Const<1>, Const<1>, Const<1>>(
+                cfg, plant, q0, qdot0, target,
+            )
         }
         PlantConfig::Trolley {
             m,
@@ -463,12 +452,14 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
             qdot0,
         } => {
             let plant = Trolley {
-                m: physical(*m, "plant.m")?,
-                inertia: physical(*inertia, "plant.inertia")?,
-                wheel_radius: physical(*wheel_radius, "plant.wheel_radius")?,
-                half_width: physical(*half_width, "plant.half_width")?,
+                m: positive(*m, "plant.m")?,
+                inertia: positive(*inertia, "plant.inertia")?,
+                wheel_radius: positive(*wheel_radius, "plant.wheel_radius")?,
+                half_width: positive(*half_width, "plant.half_width")?,
             };
-            assemble::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0, want)
+            assemble::<_, Const<3>, Const<2>, Const<2>, Const<1>, Const<3>>(
+                cfg, plant, q0, qdot0, target,
+            )
         }
         PlantConfig::KnifeEdge {
             m,
@@ -477,10 +468,12 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
             qdot0,
         } => {
             let plant = KnifeEdge {
-                m: physical(*m, "plant.m")?,
-                inertia: physical(*inertia, "plant.inertia")?,
+                m: positive(*m, "plant.m")?,
+                inertia: positive(*inertia, "plant.inertia")?,
             };
-            assemble::<_, 3, 2, 2, 1, 3>(cfg, plant, q0, qdot0, want)
+            assemble::<_, Const<3>, Const<2>, Const<2>, Const<1>, Const<3>>(
+                cfg, plant, q0, qdot0, target,
+            )
         }
         PlantConfig::NLinkArm {
             masses,
@@ -496,15 +489,15 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
         } => {
             let curve = match curve {
                 CurveKind::Line => Curve::Line {
-                    normal_angle: vector::<1>(&[*normal_angle], "plant.normal_angle")?[0],
-                    offset: vector::<1>(&[*offset], "plant.offset")?[0],
+                    normal_angle: vector(U1, &[*normal_angle], "plant.normal_angle")?[0],
+                    offset: vector(U1, &[*offset], "plant.offset")?[0],
                 },
                 CurveKind::Circle => Curve::Circle {
-                    center: vector::<2>(center, "plant.center")?.into(),
-                    radius: physical(*radius, "plant.radius")?,
+                    center: vector(U2, center, "plant.center")?.into(),
+                    radius: positive(*radius, "plant.radius")?,
                 },
             };
-            let g = vector::<1>(&[*g], "plant.g")?[0];
+            let g = vector(U1, &[*g], "plant.g")?[0];
             if lengths.len() != masses.len() {
                 return Err(Error::config(
                     "plant.lengths",
@@ -515,43 +508,54 @@ fn dispatch(cfg: &Config, want: Want) -> Result<Built> {
                     ),
                 ));
             }
-            macro_rules! arm {
+            for (i, (&m, &l)) in masses.iter().zip(lengths).enumerate() {
+                positive(m, &format!("plant.masses[{i}]"))?;
+                positive(l, &format!("plant.lengths[{i}]"))?;
+            }
+            // Up to six links the sizes are fixed at compile time (the
+            // vectors live in registers); beyond, they are chosen at run time.
+            macro_rules! fixed {
                 ($n:literal, $r:literal) => {{
                     let mut ms = [0.0; $n];
                     let mut ls = [0.0; $n];
-                    for i in 0..$n {
-                        ms[i] = physical(masses[i], &format!("plant.masses[{i}]"))?;
-                        ls[i] = physical(lengths[i], &format!("plant.lengths[{i}]"))?;
-                    }
-                    let plant = NLinkArm::<$n, $r>::new(ms, ls, g, curve, q0)?;
-                    assemble::<_, $n, $n, $r, 1, $r>(cfg, plant, q0, qdot0, want)
+                    ms.copy_from_slice(masses);
+                    ls.copy_from_slice(lengths);
+                    let plant = NLinkArm::<Const<$n>, Const<$r>>::new(ms, ls, g, curve, q0)?;
+                    assemble(cfg, plant, q0, qdot0, target)
                 }};
             }
             match masses.len() {
-                2 => arm!(2, 1),
-                3 => arm!(3, 2),
-                4 => arm!(4, 3),
-                5 => arm!(5, 4),
-                6 => arm!(6, 5),
+                2 => fixed!(2, 1),
+                3 => fixed!(3, 2),
+                4 => fixed!(4, 3),
+                5 => fixed!(5, 4),
+                6 => fixed!(6, 5),
+                n if (7..=MAX_LINKS).contains(&n) => {
+                    let plant = NLinkArm::dynamic(masses, lengths, g, curve, q0)?;
+                    assemble(cfg, plant, q0, qdot0, target)
+                }
                 n => Err(Error::config(
                     "plant.masses",
-                    format!("has {n} entries: the arm has 2 to 6 links"),
+                    format!("has {n} entries: the arm has 2 to {MAX_LINKS} links"),
                 )),
             }
         }
     }
 }
 
+/// The most links an `n-link-arm` may have.
+pub const MAX_LINKS: usize = 100;
+
 /// Builds the simulation `cfg` describes, validating every field.
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    Ok(dispatch(cfg, Want::Simulation)?.simulation())
+    Ok(dispatch(cfg, Target::Simulation)?.simulation())
 }
 
 /// Builds the standalone controller of `cfg`: its law, gains, reference and
 /// initial states, with the configured plant as its model and
 /// `control_period` as its default period.
 pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
-    Ok(dispatch(cfg, Want::Controller)?.controller())
+    Ok(dispatch(cfg, Target::Controller)?.controller())
 }
 
 /// Runs `sim` to its end in chunks of `chunk` steps, stopping early (with

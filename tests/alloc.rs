@@ -111,7 +111,7 @@ fn controller_update_and_loop_step_allocate_nothing() {
     let plant = TwoLinkCircle::paper();
     for mode in [ModeKind::Sampled, ModeKind::Continuous] {
         cfg.mode = mode;
-        let (mut run, _) = build_run::<_, 2, 2, 1, 1, 1>(
+        let (mut run, _) = build_run(
             &cfg,
             plant,
             &[1.0, std::f64::consts::FRAC_PI_2],

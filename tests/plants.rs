@@ -3,16 +3,26 @@
 //! `G` from Lagrange's equations by finite differences, Property 4, and the
 //! reduced solve against the full constrained (KKT) equations of (1).
 
+use motionforce::dims::{LoopAllocator, TermsAllocator};
 use motionforce::plant::{
-    constrained_motion, Curve, KnifeEdge, NLinkArm, Plant, Terms, Trolley, TwoLink, TwoLinkCircle,
+    constrained_motion, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, Terms, Trolley, TwoLink,
+    TwoLinkCircle,
 };
-use nalgebra::{DMatrix, DVector, SMatrix, SVector, Vector1};
+use nalgebra::{
+    Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
+    SVector, Vector1, U1,
+};
 use proptest::prelude::*;
 
+/// Any matrix as a `DMatrix`, so that fixed and dynamic sizes compare alike.
+fn dm<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
 /// Point-mass positions of an n-link arm, written out from the geometry.
-fn positions<const N: usize>(lengths: &[f64; N], q: &SVector<f64, N>) -> Vec<[f64; 2]> {
+fn positions(lengths: &[f64], q: &[f64]) -> Vec<[f64; 2]> {
     let (mut phi, mut x, mut y) = (0.0, 0.0, 0.0);
-    (0..N)
+    (0..q.len())
         .map(|i| {
             phi += q[i];
             x += lengths[i] * phi.cos();
@@ -24,24 +34,21 @@ fn positions<const N: usize>(lengths: &[f64; N], q: &SVector<f64, N>) -> Vec<[f6
 
 /// `D` from the kinetic energy `T = sum m_i |p_i'|^2 / 2`, with `p_i'` by
 /// central differences of the positions.
-fn energy_inertia<const N: usize>(
-    masses: &[f64; N],
-    lengths: &[f64; N],
-    q: &SVector<f64, N>,
-) -> SMatrix<f64, N, N> {
+fn energy_inertia(masses: &[f64], lengths: &[f64], q: &DVector<f64>) -> DMatrix<f64> {
+    let n = q.len();
     let eps = 1e-6;
-    let ke = |v: &SVector<f64, N>| -> f64 {
-        let p = positions(lengths, &(q + v * eps));
-        let m = positions(lengths, &(q - v * eps));
-        (0..N)
+    let ke = |v: &DVector<f64>| -> f64 {
+        let p = positions(lengths, (q + v * eps).as_slice());
+        let m = positions(lengths, (q - v * eps).as_slice());
+        (0..n)
             .map(|i| {
                 0.5 * masses[i] * ((p[i][0] - m[i][0]).powi(2) + (p[i][1] - m[i][1]).powi(2))
                     / (4.0 * eps * eps)
             })
             .sum()
     };
-    let e = |k: usize| SVector::<f64, N>::from_fn(|i, _| f64::from(u8::from(i == k)));
-    SMatrix::from_fn(|k, l| {
+    let e = |k: usize| DVector::<f64>::from_fn(n, |i, _| f64::from(u8::from(i == k)));
+    DMatrix::from_fn(n, n, |k, l| {
         if k == l {
             2.0 * ke(&e(k))
         } else {
@@ -50,107 +57,143 @@ fn energy_inertia<const N: usize>(
     })
 }
 
-fn check_lagrange<const N: usize, const R: usize>(
-    arm: &NLinkArm<N, R>,
-    q: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) {
-    let (d, c, g) = arm.dynamics(q, qd);
-    let de = energy_inertia(&arm.masses, &arm.lengths, q);
-    assert!((d - de).amax() < 1e-5 * d.amax(), "D {d} vs energy {de}");
+/// `D` from the kinetic energy, `C q'` and `G` from Lagrange's equations by
+/// finite differences, and Property 4 (unreduced) for the free arm at `(q, q')`.
+fn check_lagrange<N: Dim, R: Dim>(arm: &NLinkArm<N, R>, q: &OVector<f64, N>, qd: &OVector<f64, N>)
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+{
+    let n = q.len();
+    let dynamics = |qq: &DVector<f64>| {
+        let qq =
+            OVector::<f64, N>::from_column_slice_generic(q.shape_generic().0, U1, qq.as_slice());
+        let (d, c, g) = arm.dynamics(&qq, qd);
+        (dm(&d), dm(&c), dm(&g))
+    };
+    let (q, qd) = (dm(q).column(0).into_owned(), dm(qd).column(0).into_owned());
+    let (d, c, g) = dynamics(&q);
+    let de = energy_inertia(arm.masses.as_slice(), arm.lengths.as_slice(), &q);
+    assert!((&d - &de).amax() < 1e-5 * d.amax(), "D {d} vs energy {de}");
     assert!(motionforce::linalg::sym_eigenvalues(&d)[0] > 0.0);
     // Lagrange: C q' = D' q' - grad_q (q'^T D q') / 2, and G = grad_q V.
     let eps = 1e-6;
-    let ddot =
-        (arm.dynamics(&(q + qd * eps), qd).0 - arm.dynamics(&(q - qd * eps), qd).0) / (2.0 * eps);
-    let mut grad = SVector::<f64, N>::zeros();
-    let mut gpot = SVector::<f64, N>::zeros();
-    let pot = |qq: &SVector<f64, N>| -> f64 {
-        positions(&arm.lengths, qq)
+    let ddot = (dynamics(&(&q + &qd * eps)).0 - dynamics(&(&q - &qd * eps)).0) / (2.0 * eps);
+    let mut grad = DVector::<f64>::zeros(n);
+    let mut gpot = DVector::<f64>::zeros(n);
+    let pot = |qq: &DVector<f64>| -> f64 {
+        positions(arm.lengths.as_slice(), qq.as_slice())
             .iter()
-            .zip(arm.masses)
+            .zip(arm.masses.iter())
             .map(|(p, m)| m * arm.g * p[1])
             .sum()
     };
-    for k in 0..N {
-        let mut dq = SVector::<f64, N>::zeros();
+    for k in 0..n {
+        let mut dq = DVector::<f64>::zeros(n);
         dq[k] = eps;
-        let kin = |qq: &SVector<f64, N>| qd.dot(&(arm.dynamics(qq, qd).0 * qd));
-        grad[k] = (kin(&(q + dq)) - kin(&(q - dq))) / (2.0 * eps);
-        gpot[k] = (pot(&(q + dq)) - pot(&(q - dq))) / (2.0 * eps);
+        let kin = |qq: &DVector<f64>| qd.dot(&(dynamics(qq).0 * &qd));
+        grad[k] = (kin(&(&q + &dq)) - kin(&(&q - &dq))) / (2.0 * eps);
+        gpot[k] = (pot(&(&q + &dq)) - pot(&(&q - &dq))) / (2.0 * eps);
     }
-    let cq = ddot * qd - grad * 0.5;
+    let cq = &ddot * &qd - grad * 0.5;
     assert!(
-        (c * qd - cq).amax() < 1e-5 * (1.0 + cq.amax()),
+        (&c * &qd - &cq).amax() < 1e-5 * (1.0 + cq.amax()),
         "C q' {} vs {}",
-        c * qd,
+        &c * &qd,
         cq
     );
-    assert!((g - gpot).amax() < 1e-5 * (1.0 + g.amax()));
+    assert!((g.column(0) - &gpot).amax() < 1e-5 * (1.0 + g.amax()));
     // Property 4 (unreduced): D' - 2C is skew.
-    let n = ddot - c * 2.0;
-    assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
+    let skew = ddot - c * 2.0;
+    assert!((&skew + skew.transpose()).amax() < 1e-6 * (1.0 + skew.amax()));
 }
 
 /// The reduced solve against the full constrained equations
 /// `[D, -J^T; J, 0] [q''; lambda] = [tau - C q' - G; -J' q']`, solved densely.
-fn check_kkt<const N: usize, const M: usize, const R: usize, const C: usize>(
+fn check_kkt<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
-    jdot_qdot: SVector<f64, C>,
-    tau: &SVector<f64, M>,
-) {
-    let f = terms.b * tau;
-    let (nu_dot, lam) = constrained_motion(terms, &f, &SVector::repeat(1.0)).unwrap();
-    let qdd = terms.w * nu_dot + terms.w_dot * terms.nu;
-    let mut a = DMatrix::<f64>::zeros(N + C, N + C);
-    let mut rhs = DVector::<f64>::zeros(N + C);
-    a.view_mut((0, 0), (N, N)).copy_from(&terms.d);
-    a.view_mut((0, N), (N, C))
-        .copy_from(&(-terms.j.transpose()));
-    a.view_mut((N, 0), (C, N)).copy_from(&terms.j);
-    rhs.rows_mut(0, N)
-        .copy_from(&(f - terms.c * terms.qdot - terms.g));
-    rhs.rows_mut(N, C).copy_from(&(-jdot_qdot));
+    jdot_qdot: OVector<f64, C>,
+    tau: &OVector<f64, M>,
+) where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let f = &terms.b * tau;
+    let feed = OVector::<f64, C>::repeat_generic(jdot_qdot.shape_generic().0, U1, 1.0);
+    let (nu_dot, lam) = constrained_motion(terms, &f, &feed).unwrap();
+    let qdd = dm(&(&terms.w * nu_dot + &terms.w_dot * &terms.nu));
+    let (n, c) = (terms.q.len(), jdot_qdot.len());
+    let mut a = DMatrix::<f64>::zeros(n + c, n + c);
+    let mut rhs = DVector::<f64>::zeros(n + c);
+    a.view_mut((0, 0), (n, n)).copy_from(&dm(&terms.d));
+    a.view_mut((0, n), (n, c))
+        .copy_from(&(-dm(&terms.j).transpose()));
+    a.view_mut((n, 0), (c, n)).copy_from(&dm(&terms.j));
+    rhs.rows_mut(0, n)
+        .copy_from(&dm(&(f - &terms.c * &terms.qdot - &terms.g)));
+    rhs.rows_mut(n, c).copy_from(&(-dm(&jdot_qdot)));
     let x = a.lu().solve(&rhs).unwrap();
+    let lam = dm(&lam);
     let scale = 1.0 + qdd.amax() + lam.amax();
     assert!(
-        (qdd - x.rows(0, N)).amax() < 1e-9 * scale,
+        (&qdd - x.rows(0, n)).amax() < 1e-9 * scale,
         "q'' {qdd} vs KKT {}",
-        x.rows(0, N)
+        x.rows(0, n)
     );
-    assert!((lam - x.rows(N, C)).amax() < 1e-9 * scale);
-    assert!((terms.j * terms.w).amax() < 1e-12 * (1.0 + terms.j.amax() * terms.w.amax()));
+    assert!((lam - x.rows(n, c)).amax() < 1e-9 * scale);
+    assert!((&terms.j * &terms.w).amax() < 1e-12 * (1.0 + terms.j.amax() * terms.w.amax()));
 }
 
-/// Checks the arm at the state `seed` gives, on a line and on a circle
-/// through its end point; returns how many of the two were well posed enough
-/// to check.
-fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) -> usize {
+/// `count` numbers in [-1, 1) drawn from `seed`: as many as an arm of any
+/// size needs, from the few a property test draws.
+fn expand(seed: &[f64], count: usize) -> Vec<f64> {
+    let mut state = seed.iter().fold(0x9E37_79B9_7F4A_7C15u64, |h, x| {
+        (h ^ x.to_bits()).wrapping_mul(0x100_0000_01B3)
+    });
+    (0..count)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        })
+        .collect()
+}
+
+/// Checks the arm of `n` links at the state `seed` gives, on a line and on a
+/// circle through its end point, building it with `arm` (a fixed or a
+/// dynamic size); returns how many of the two were well posed enough to check.
+fn nlink_case<N: Dim, R: Dim>(
+    n: usize,
+    seed: &[f64],
+    arm: impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<N, R>,
+) -> usize
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    NLinkArm<N, R>: Plant<N, N, R, U1, R>,
+{
+    let seed = expand(seed, 5 * n + 3);
     let mut checked = 0;
-    let q = SVector::<f64, N>::from_fn(|i, _| seed[i] * 2.0);
-    let qd = SVector::<f64, N>::from_fn(|i, _| seed[N + i] * 3.0);
-    let masses: [f64; N] = std::array::from_fn(|i| 0.5 + seed[2 * N + i].abs());
-    let lengths: [f64; N] = std::array::from_fn(|i| 0.4 + seed[3 * N + i].abs());
-    let p = positions(&lengths, &q)[N - 1];
-    let tau = SVector::<f64, N>::from_fn(|i, _| 5.0 * seed[4 * N + i]);
-    check_lagrange(
-        &NLinkArm::<N, R>::new(
-            masses,
-            lengths,
-            9.81,
-            Curve::Line {
-                normal_angle: 0.0,
-                offset: 0.0,
-            },
-            q.as_slice(),
-        )
-        .unwrap(),
+    let q: Vec<f64> = (0..n).map(|i| seed[i] * 2.0).collect();
+    let qd: Vec<f64> = (0..n).map(|i| seed[n + i] * 3.0).collect();
+    let masses: Vec<f64> = (0..n).map(|i| 0.5 + seed[2 * n + i].abs()).collect();
+    let lengths: Vec<f64> = (0..n).map(|i| 0.4 + seed[3 * n + i].abs()).collect();
+    let p = positions(&lengths, &q)[n - 1];
+    let tau: Vec<f64> = (0..n).map(|i| 5.0 * seed[4 * n + i]).collect();
+    let line0 = arm(
+        &masses,
+        &lengths,
+        Curve::Line {
+            normal_angle: 0.0,
+            offset: 0.0,
+        },
         &q,
-        &qd,
     );
+    let dims = line0.dims();
+    let vec_n = |v: &[f64]| OVector::<f64, N>::from_column_slice_generic(dims.n, U1, v);
+    let vec_r = |v: &[f64]| OVector::<f64, R>::from_column_slice_generic(dims.r, U1, &v[..n - 1]);
+    check_lagrange(&line0, &vec_n(&q), &vec_n(&qd));
     // Curves through the end point, so q lies on them.
-    let angle = seed[5 * N] * 3.0;
-    let center = [p[0] + seed[5 * N + 1], p[1] + seed[5 * N + 2]];
+    let angle = seed[5 * n] * 3.0;
+    let center = [p[0] + seed[5 * n + 1], p[1] + seed[5 * n + 2]];
     let radius = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
     for curve in [
         Curve::Line {
@@ -159,36 +202,73 @@ fn nlink_case<const N: usize, const R: usize>(seed: &[f64]) -> usize {
         },
         Curve::Circle { center, radius },
     ] {
-        let arm = NLinkArm::<N, R>::new(masses, lengths, 9.81, curve, q.as_slice()).unwrap();
-        let q1 = SVector::<f64, R>::from_fn(|i, _| q[i]);
-        let nu = SVector::<f64, R>::from_fn(|i, _| qd[i]);
+        let arm = arm(&masses, &lengths, curve, &q);
+        let (q1, nu) = (vec_r(&q), vec_r(&qd));
         let Ok(terms) = arm.evaluate(&q1, &nu) else {
             continue;
         };
         // Near a tangent last link (dh/dq_n -> 0) L and L' blow up and the
         // finite differences below lose their digits: test well-posed states.
-        if terms.j[(0, N - 1)].abs() < 0.1 * terms.j.norm() {
+        if terms.j[(0, n - 1)].abs() < 0.1 * terms.j.norm() {
             continue;
         }
-        assert!((terms.q - q).amax() < 1e-9, "completion {} vs {q}", terms.q);
-        assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
+        let qv = vec_n(&q);
         assert!(
-            arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd.amax())
+            (&terms.q - &qv).amax() < 1e-9,
+            "completion {} vs {qv}",
+            terms.q
         );
+        assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
+        let qd_max = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd_max));
         let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
-        check_kkt(&terms, jdot * terms.qdot, &tau);
+        check_kkt(&terms, jdot * &terms.qdot, &vec_n(&tau));
         // L' is the time derivative of L along the motion.
         let eps = 1e-6;
-        let wp = arm.evaluate(&(q1 + nu * eps), &nu).unwrap().w;
-        let wm = arm.evaluate(&(q1 - nu * eps), &nu).unwrap().w;
+        let wp = arm.evaluate(&(&q1 + &nu * eps), &nu).unwrap().w;
+        let wm = arm.evaluate(&(&q1 - &nu * eps), &nu).unwrap().w;
+        let fd = (wp - wm) / (2.0 * eps);
         assert!(
             // central differences: O(eps^2) times the third derivative, large on tight circles
-            ((wp - wm) / (2.0 * eps) - terms.w_dot).amax() < 1e-4 * (1.0 + terms.w_dot.amax()),
-            "{curve:?} N={N}: fd {} vs {}",
-            (wp - wm) / (2.0 * eps),
+            (&fd - &terms.w_dot).amax() < 1e-4 * (1.0 + terms.w_dot.amax()),
+            "{curve:?} n = {n}: fd {fd} vs {}",
             terms.w_dot
         );
         checked += 1;
+    }
+    checked
+}
+
+/// An arm of `N` links of a size fixed at compile time.
+fn fixed<const N: usize, const R: usize>(
+) -> impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<Const<N>, Const<R>> {
+    |m, l, curve, q0| {
+        NLinkArm::new(
+            m.try_into().unwrap(),
+            l.try_into().unwrap(),
+            9.81,
+            curve,
+            q0,
+        )
+        .unwrap()
+    }
+}
+
+/// An arm of a size chosen at run time.
+fn dynamic(m: &[f64], l: &[f64], curve: Curve, q0: &[f64]) -> NLinkArm<Dyn, Dyn> {
+    NLinkArm::dynamic(m, l, 9.81, curve, q0).unwrap()
+}
+
+/// Every arm size the checks run on: the fixed sizes, the same sizes through
+/// the dynamic path, and dynamic arms of 8, 12 and 32 links.
+fn all_sizes(seed: &[f64]) -> usize {
+    let mut checked = nlink_case(2, seed, fixed::<2, 1>())
+        + nlink_case(3, seed, fixed::<3, 2>())
+        + nlink_case(4, seed, fixed::<4, 3>())
+        + nlink_case(5, seed, fixed::<5, 4>())
+        + nlink_case(6, seed, fixed::<6, 5>());
+    for n in [2, 3, 6, 8, 12, 32] {
+        checked += nlink_case(n, seed, dynamic);
     }
     checked
 }
@@ -201,12 +281,8 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
-    fn nlink_arms_match_an_independent_model(seed in proptest::collection::vec(unit(), 40)) {
-        nlink_case::<2, 1>(&seed);
-        nlink_case::<3, 2>(&seed);
-        nlink_case::<4, 3>(&seed);
-        nlink_case::<5, 4>(&seed);
-        nlink_case::<6, 5>(&seed);
+    fn nlink_arms_match_an_independent_model(seed in proptest::collection::vec(unit(), 8)) {
+        all_sizes(&seed);
     }
 
     #[test]
@@ -273,7 +349,7 @@ proptest! {
             check_kkt(&terms, jdot * terms.qdot, &tau);
             // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
             let eps = 1e-6;
-            let dh = |qq: &SVector<f64, 3>, t: &Terms<3, 2, 2, 1>| -> SMatrix<f64, 2, 2> {
+            let dh = |qq: &SVector<f64, 3>, t: &FixedTerms<3, 2, 2, 1>| -> SMatrix<f64, 2, 2> {
                 let w = if is_trolley {
                     SMatrix::<f64, 3, 2>::new(1.0, 0.0, qq[2].tan(), 0.0, 0.0, 1.0)
                 } else {
@@ -296,16 +372,16 @@ proptest! {
         let step = 0.1 * seed[5] * seed[5].abs().powi(3);
         let arm = TwoLinkCircle::paper();
         let (p, v) = (Vector1::new(seed[0] * 20.0), Vector1::new(seed[1] * 3.0));
-        let near = arm.evaluate_near(&arm.anchor(&p), &(p.add_scalar(step)), &v).unwrap();
+        let near = arm.evaluate_near(&arm.precompute(&p), &(p.add_scalar(step)), &v).unwrap();
         let fresh = arm.evaluate(&p.add_scalar(step), &v).unwrap();
         prop_assert!(same_terms(&near, &fresh), "arm, step {step}: {:?} against {:?}", near.g, fresh.g);
         let q = SVector::<f64, 3>::new(seed[2], seed[3], seed[4] * 1.4);
         let (q2, nu) = (q + SVector::<f64, 3>::new(0.0, 0.0, step), SVector::<f64, 2>::new(seed[0], seed[1]));
         let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
-        let near = trolley.evaluate_near(&trolley.anchor(&q), &q2, &nu).unwrap();
+        let near = trolley.evaluate_near(&trolley.precompute(&q), &q2, &nu).unwrap();
         prop_assert!(same_terms(&near, &trolley.evaluate(&q2, &nu).unwrap()), "trolley, step {step}");
         let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
-        let near = knife.evaluate_near(&knife.anchor(&q), &q2, &nu).unwrap();
+        let near = knife.evaluate_near(&knife.precompute(&q), &q2, &nu).unwrap();
         prop_assert!(same_terms(&near, &knife.evaluate(&q2, &nu).unwrap()), "knife edge, step {step}");
     }
 }
@@ -313,8 +389,8 @@ proptest! {
 /// Terms equal to a few ulps of their largest entries: what two evaluations
 /// whose sines and cosines differ by an ulp give.
 fn same_terms<const N: usize, const M: usize, const R: usize, const C: usize>(
-    a: &Terms<N, M, R, C>,
-    b: &Terms<N, M, R, C>,
+    a: &FixedTerms<N, M, R, C>,
+    b: &FixedTerms<N, M, R, C>,
 ) -> bool {
     let close = |x: &[f64], y: &[f64]| {
         let scale = x.iter().chain(y).fold(1.0f64, |m, v| m.max(v.abs()));
@@ -345,19 +421,20 @@ fn most_random_nlink_states_are_checked() {
     };
     let mut checked = 0;
     for _ in 0..100 {
-        let seed: Vec<f64> = (0..40).map(|_| next()).collect();
-        checked +=
-            nlink_case::<2, 1>(&seed) + nlink_case::<3, 2>(&seed) + nlink_case::<4, 3>(&seed);
-        checked += nlink_case::<5, 4>(&seed) + nlink_case::<6, 5>(&seed);
+        let seed: Vec<f64> = (0..8).map(|_| next()).collect();
+        checked += all_sizes(&seed);
     }
-    assert!(checked >= 500, "only {checked} of 1000 states were checked");
+    assert!(
+        checked >= 1100,
+        "only {checked} of 2200 states were checked"
+    );
 }
 
 #[test]
 fn two_link_nlink_is_the_paper_arm() {
     let paper = TwoLinkCircle::paper();
     let q0 = [0.3, std::f64::consts::FRAC_PI_2];
-    let general = NLinkArm::<2, 1>::new(
+    let general = NLinkArm::<Const<2>, Const<1>>::new(
         [1.0, 2.0],
         [1.0, 1.0],
         9.8,
@@ -381,4 +458,53 @@ fn two_link_nlink_is_the_paper_arm() {
         // J differs by its scale only: the circle's h is the same polynomial.
         assert!((a.j - b.j).amax() < 1e-13, "{} vs {}", a.j, b.j);
     }
+}
+
+/// The fixed-size and the dynamic-size arm are one computation: the same
+/// terms to the last bit at the same state.
+#[test]
+fn fixed_and_dynamic_arms_agree_bit_for_bit() {
+    fn compare<const N: usize, const R: usize>(seed: &[f64]) -> usize {
+        let v = expand(seed, 4 * N);
+        let q: Vec<f64> = (0..N).map(|i| v[i] * 2.0).collect();
+        let masses: Vec<f64> = (0..N).map(|i| 0.5 + v[N + i].abs()).collect();
+        let lengths: Vec<f64> = (0..N).map(|i| 0.4 + v[2 * N + i].abs()).collect();
+        let p = positions(&lengths, &q)[N - 1];
+        let curve = Curve::Circle {
+            center: [p[0] + 0.3, p[1] - 0.2],
+            radius: (0.09f64 + 0.04).sqrt(),
+        };
+        let a = fixed::<N, R>()(&masses, &lengths, curve, &q);
+        let b = dynamic(&masses, &lengths, curve, &q);
+        let q1 = SVector::<f64, R>::from_fn(|i, _| q[i]);
+        let nu = SVector::<f64, R>::from_fn(|i, _| v[3 * N + i]);
+        let (Ok(ta), Ok(tb)) = (
+            a.evaluate(&q1, &nu),
+            b.evaluate(
+                &DVector::from_column_slice(q1.as_slice()),
+                &dm(&nu).column(0).into_owned(),
+            ),
+        ) else {
+            return 0;
+        };
+        for (x, y) in [
+            (dm(&ta.q), dm(&tb.q)),
+            (dm(&ta.qdot), dm(&tb.qdot)),
+            (dm(&ta.d), dm(&tb.d)),
+            (dm(&ta.c), dm(&tb.c)),
+            (dm(&ta.g), dm(&tb.g)),
+            (dm(&ta.j), dm(&tb.j)),
+            (dm(&ta.w), dm(&tb.w)),
+            (dm(&ta.w_dot), dm(&tb.w_dot)),
+        ] {
+            assert_eq!(x, y, "n = {N}");
+        }
+        1
+    }
+    let mut compared = 0;
+    for k in 0..50 {
+        let seed = [k as f64 * 0.1, 0.3, -0.7];
+        compared += compare::<2, 1>(&seed) + compare::<3, 2>(&seed) + compare::<6, 5>(&seed);
+    }
+    assert!(compared >= 100, "only {compared} of 150 states compared");
 }

@@ -6,19 +6,26 @@
 //! `Phi_3 = |W| |q'| |W nu_r|`, `Phi_4 = Phi_5 = |W|`. The robust laws (7)
 //! and (14) use `Phi = sum_i c_i Phi_i`.
 
+use crate::dims::TermsAllocator;
 use crate::linalg::{norm, spectral_norm};
 use crate::plant::Terms;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
 /// `[Phi_1, ..., Phi_5]` at `terms` for reference velocity `nu_r` and its
 /// rate `nu_r_dot = y_d'' - rho e'` (no measured acceleration enters).
 #[inline]
-pub fn bounding_functions<const N: usize, const M: usize, const R: usize, const C: usize>(
+pub fn bounding_functions<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
-    nu_r: &SVector<f64, R>,
-    nu_r_dot: &SVector<f64, R>,
-) -> [f64; 5] {
-    let orthonormal = terms.w.transpose() * terms.w == SMatrix::<f64, R, R>::identity();
+    nu_r: &OVector<f64, R>,
+    nu_r_dot: &OVector<f64, R>,
+) -> [f64; 5]
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let r = terms.w.shape_generic().1;
+    let orthonormal =
+        terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(r, r);
     bounding_functions_with(terms, nu_r, nu_r_dot, orthonormal)
 }
 
@@ -32,19 +39,22 @@ pub fn bounding_functions<const N: usize, const M: usize, const R: usize, const 
 /// (`sqrt(x^2) = |x|` in IEEE arithmetic), and they take the square roots off
 /// the chain the torque waits for.
 #[inline]
-pub fn bounding_functions_with<const N: usize, const M: usize, const R: usize, const C: usize>(
+pub fn bounding_functions_with<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
-    nu_r: &SVector<f64, R>,
-    nu_r_dot: &SVector<f64, R>,
+    nu_r: &OVector<f64, R>,
+    nu_r_dot: &OVector<f64, R>,
     orthonormal: bool,
-) -> [f64; 5] {
-    if orthonormal && terms.w_dot == SMatrix::<f64, N, R>::zeros() {
+) -> [f64; 5]
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    if orthonormal && terms.w_dot.iter().all(|x| *x == 0.0) {
         let nv = norm(nu_r);
         return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
     }
     let norm_w = spectral_norm(&terms.w);
-    let v_r = terms.w * nu_r;
-    let a_r = terms.w_dot * nu_r + terms.w * nu_r_dot;
+    let v_r = &terms.w * nu_r;
+    let a_r = &terms.w_dot * nu_r + &terms.w * nu_r_dot;
     let nv = norm(&v_r);
     [
         norm_w * norm(&a_r),
@@ -58,12 +68,15 @@ pub fn bounding_functions_with<const N: usize, const M: usize, const R: usize, c
 /// The robust term `s Phi^2 / (|s| Phi + delta)` for one bounding function
 /// `phi` (`norm_s = |s|`); zero when `phi = 0`.
 #[inline]
-pub fn robust_term<const R: usize>(
-    s: &SVector<f64, R>,
+pub fn robust_term<R: Dim>(
+    s: &OVector<f64, R>,
     norm_s: f64,
     phi: f64,
     delta: f64,
-) -> SVector<f64, R> {
+) -> OVector<f64, R>
+where
+    DefaultAllocator: Allocator<R>,
+{
     s * weight(norm_s, phi, delta)
 }
 

@@ -14,12 +14,14 @@ mod standalone;
 pub use bounds::bounding_functions;
 pub use standalone::Standalone;
 
+use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
 use crate::linalg::{norm, solve};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 
 /// Which control law.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,30 +51,39 @@ pub enum Law {
 
 /// PI force feedback `lambda_c = lambda_d - K_lambda e_lambda - K_I int e_lambda`
 /// with diagonal gains (holonomic plants only).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ForcePi<const C: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForcePi<C: Dim>
+where
+    DefaultAllocator: Allocator<C>,
+{
     /// Proportional gains `k_lambda,i > -1` (dimensionless); paper: 0.1.
-    pub k_lambda: SVector<f64, C>,
+    pub k_lambda: OVector<f64, C>,
     /// Integral gains `k_I,i >= 0` (1/s; the paper asks > 0, and 0 leaves
     /// proportional feedback only); paper: 1.
-    pub k_i: SVector<f64, C>,
+    pub k_i: OVector<f64, C>,
 }
 
 /// The controller's own states, integrated with the plant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ControllerState<const C: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerState<C: Dim>
+where
+    DefaultAllocator: Allocator<C> + Allocator<U5>,
+{
     /// `int e_lambda dt` (N s).
-    pub e_int: SVector<f64, C>,
+    pub e_int: OVector<f64, C>,
     /// The estimates `c_hat_1..c_hat_5` (adaptive laws; zero otherwise).
-    pub c_hat: SVector<f64, 5>,
+    pub c_hat: OVector<f64, U5>,
 }
 
-impl<const C: usize> ControllerState<C> {
-    /// Zero integral, estimates `c_hat0`.
-    pub fn new(c_hat0: [f64; 5]) -> Self {
+impl<C: Dim> ControllerState<C>
+where
+    DefaultAllocator: Allocator<C> + Allocator<U5>,
+{
+    /// Zero integral over `c` constraints, estimates `c_hat0`.
+    pub fn new(c: C, c_hat0: [f64; 5]) -> Self {
         ControllerState {
-            e_int: SVector::zeros(),
-            c_hat: SVector::from(c_hat0),
+            e_int: OVector::zeros_generic(c, U1),
+            c_hat: OVector::<f64, U5>::from(c_hat0),
         }
     }
 
@@ -80,47 +91,56 @@ impl<const C: usize> ControllerState<C> {
     #[inline]
     pub fn add_scaled(&self, h: f64, rate: &Self) -> Self {
         ControllerState {
-            e_int: self.e_int + rate.e_int * h,
+            e_int: &self.e_int + &rate.e_int * h,
             c_hat: self.c_hat + rate.c_hat * h,
         }
     }
 }
 
 /// What a digital controller decides at one sampling instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Decision<const M: usize, const C: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision<M: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+{
     /// The torque to hold until the next instant.
-    pub tau: SVector<f64, M>,
+    pub tau: OVector<f64, M>,
     /// The rates of the controller's own states, for forward Euler over the period.
     pub ctrl_rate: ControllerState<C>,
 }
 
 /// What a law computes at one instant, before the force loop.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion<const N: usize, const R: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motion<N: Dim, R: Dim>
+where
+    DefaultAllocator: Allocator<N> + Allocator<R> + Allocator<U5>,
+{
     /// Motion command `u` in generalized forces.
-    pub u: SVector<f64, N>,
+    pub u: OVector<f64, N>,
     /// Tracking error `e = y - y_d`.
-    pub e: SVector<f64, R>,
+    pub e: OVector<f64, R>,
     /// Filtered error `s = e' + rho e`.
-    pub s: SVector<f64, R>,
+    pub s: OVector<f64, R>,
     /// `d/dt c_hat` from (16)/(21) (zero for the other laws).
-    pub c_hat_rate: SVector<f64, 5>,
+    pub c_hat_rate: OVector<f64, U5>,
 }
 
 /// A motion/force controller for a plant with `N` coordinates, `R` reduced
 /// coordinates and `C` constraints.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Controller<const N: usize, const R: usize, const C: usize> {
+pub struct Controller<N: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<R, R> + Allocator<R> + Allocator<C>,
+{
     /// The law.
     pub law: Law,
     /// Gain `K`, n x n, positive definite; paper: identity.
-    pub k: SMatrix<f64, N, N>,
+    pub k: OMatrix<f64, N, N>,
     /// A reduced gain `K_z`, (n-l) x (n-l), used in place of `W^T K W`
     /// (DESIGN.md, Conventions); `None`: `K` as the paper writes it.
-    pub k_reduced: Option<SMatrix<f64, R, R>>,
+    pub k_reduced: Option<OMatrix<f64, R, R>>,
     /// `rho` (diagonal), 1/s, positive; paper: 5 (arm), 2 (trolley).
-    pub rho: SVector<f64, R>,
+    pub rho: OVector<f64, R>,
     /// `delta(t)` of (7), (14)-(16), (20)-(21); paper: 1/(1+t)^2.
     pub delta: Schedule,
     /// `sigma(t)` of (16), (21); paper: 1/(1+t)^2.
@@ -130,37 +150,45 @@ pub struct Controller<const N: usize, const R: usize, const C: usize> {
     pub force: Option<ForcePi<C>>,
 }
 
-impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
+impl<N: Dim, R: Dim, C: Dim> Controller<N, R, C>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<R, R> + Allocator<R> + Allocator<C>,
+{
     /// The motion command at `terms` for the reference sample `r` at time `t`.
     #[inline(always)]
-    pub fn motion<const M: usize>(
+    pub fn motion<M: Dim>(
         &self,
         t: f64,
         terms: &Terms<N, M, R, C>,
         state: &ControllerState<C>,
         r: &RefSample<R, C>,
-    ) -> Result<Motion<N, R>> {
-        let e = terms.y - r.y;
-        let e_dot = terms.nu - r.ydot;
-        let s = e_dot + self.rho.component_mul(&e);
-        let nu_r = r.ydot - self.rho.component_mul(&e);
-        let nu_r_dot = r.yddot - self.rho.component_mul(&e_dot);
+    ) -> Result<Motion<N, R>>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let (n, rd) = terms.w.shape_generic();
+        let e = &terms.y - &r.y;
+        let e_dot = &terms.nu - &r.ydot;
+        let s = &e_dot + self.rho.component_mul(&e);
+        let nu_r = &r.ydot - self.rho.component_mul(&e);
+        let nu_r_dot = &r.yddot - self.rho.component_mul(&e_dot);
         // With a reduced gain the whole command goes through W^+:
         // W^T u = -K_z s - r, in place of -W^T K W s - r.
         let mut u = match &self.k_reduced {
-            Some(_) => SVector::zeros(),
-            None => -(self.k * (terms.w * s)),
+            Some(_) => OVector::<f64, N>::zeros_generic(n, U1),
+            None => -(&self.k * (&terms.w * &s)),
         };
-        let mut c_hat_rate = SVector::<f64, 5>::zeros();
+        let mut c_hat_rate = OVector::<f64, U5>::zeros();
         // Orthonormal columns (the arms' W = L = (1, 0, ...)) simplify both
         // the bounding functions and W^+.
-        let orthonormal = terms.w.transpose() * terms.w == SMatrix::<f64, R, R>::identity();
+        let orthonormal =
+            terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(rd, rd);
         let robust = match self.law {
             Law::Pd => None,
             Law::ComputedTorque => {
-                u += terms.d * (terms.w * nu_r_dot + terms.w_dot * terms.nu)
-                    + terms.c * terms.qdot
-                    + terms.g;
+                u += &terms.d * (&terms.w * &nu_r_dot + &terms.w_dot * &terms.nu)
+                    + &terms.c * &terms.qdot
+                    + &terms.g;
                 None
             }
             Law::Robust { bounds } => {
@@ -192,12 +220,12 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
                 // summed in pairs: the torque waits for this sum (and the next
                 // state for the torque), so its additions are not made one
                 // after another.
-                Some(s * (((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]))
+                Some(&s * (((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]))
             }
         };
         let reduced = match (&self.k_reduced, robust) {
-            (Some(kz), Some(rr)) => Some(kz * s + rr),
-            (Some(kz), None) => Some(kz * s),
+            (Some(kz), Some(rr)) => Some(kz * &s + rr),
+            (Some(kz), None) => Some(kz * &s),
             (None, rr) => rr,
         };
         if let Some(rr) = reduced {
@@ -206,10 +234,10 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
             let x = if orthonormal {
                 rr
             } else {
-                let gram = terms.w.transpose() * terms.w;
+                let gram = terms.w.transpose() * &terms.w;
                 solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?
             };
-            u -= terms.w * x;
+            u -= &terms.w * x;
         }
         Ok(Motion {
             u,
@@ -222,15 +250,18 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// The sampled controller at one instant: torque and state rates from the
     /// plant terms, the reference and the measured force `lambda`.
     #[inline(always)]
-    pub fn decide<const M: usize>(
+    pub fn decide<M: Dim>(
         &self,
         kind: ConstraintKind,
         t: f64,
         terms: &Terms<N, M, R, C>,
         state: &ControllerState<C>,
         r: &RefSample<R, C>,
-        lambda: &SVector<f64, C>,
-    ) -> Result<(Decision<M, C>, Motion<N, R>)> {
+        lambda: &OVector<f64, C>,
+    ) -> Result<(Decision<M, C>, Motion<N, R>)>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
         let mo = self.motion(t, terms, state, r)?;
         let lam_c = self.force_command(lambda, r, state);
         let tau = actuate(kind, terms, &mo.u, &lam_c, t)?;
@@ -250,10 +281,10 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// `d/dt int e_lambda = lambda - lambda_d` for the sensed force (zero
     /// when the plant has no force control).
     #[inline]
-    pub fn integral_rate(&self, lambda: &SVector<f64, C>, r: &RefSample<R, C>) -> SVector<f64, C> {
+    pub fn integral_rate(&self, lambda: &OVector<f64, C>, r: &RefSample<R, C>) -> OVector<f64, C> {
         match self.force {
-            Some(_) => lambda - r.lambda,
-            None => SVector::zeros(),
+            Some(_) => lambda - &r.lambda,
+            None => OVector::zeros_generic(lambda.shape_generic().0, U1),
         }
     }
 
@@ -262,16 +293,16 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     #[inline]
     pub fn force_command(
         &self,
-        lambda: &SVector<f64, C>,
+        lambda: &OVector<f64, C>,
         r: &RefSample<R, C>,
         state: &ControllerState<C>,
-    ) -> SVector<f64, C> {
+    ) -> OVector<f64, C> {
         match &self.force {
             Some(f) => {
-                let e_lam = lambda - r.lambda;
-                r.lambda - f.k_lambda.component_mul(&e_lam) - f.k_i.component_mul(&state.e_int)
+                let e_lam = lambda - &r.lambda;
+                &r.lambda - f.k_lambda.component_mul(&e_lam) - f.k_i.component_mul(&state.e_int)
             }
-            None => SVector::zeros(),
+            None => OVector::zeros_generic(lambda.shape_generic().0, U1),
         }
     }
 
@@ -283,27 +314,36 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
         &self,
         r: &RefSample<R, C>,
         state: &ControllerState<C>,
-    ) -> (SVector<f64, C>, SVector<f64, C>) {
+    ) -> (OVector<f64, C>, OVector<f64, C>) {
         match &self.force {
             Some(f) => (
-                r.lambda + f.k_lambda.component_mul(&r.lambda) - f.k_i.component_mul(&state.e_int),
+                &r.lambda + f.k_lambda.component_mul(&r.lambda) - f.k_i.component_mul(&state.e_int),
                 f.k_lambda.add_scalar(1.0),
             ),
-            None => (SVector::zeros(), SVector::repeat(1.0)),
+            None => {
+                let c = r.lambda.shape_generic().0;
+                (
+                    OVector::zeros_generic(c, U1),
+                    OVector::repeat_generic(c, U1, 1.0),
+                )
+            }
         }
     }
 
     /// `(lambda_min(W^T K W), lambda_max(W^T D W))` at `terms` (`K_z` in
     /// place of `W^T K W` when it is configured).
-    fn gain_and_inertia<const M: usize>(&self, terms: &Terms<N, M, R, C>) -> (f64, f64) {
+    fn gain_and_inertia<M: Dim>(&self, terms: &Terms<N, M, R, C>) -> (f64, f64)
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
         let wkw = match &self.k_reduced {
             Some(kz) => 0.5 * (kz + kz.transpose()),
-            None => terms.w.transpose() * self.k * terms.w,
+            None => terms.w.transpose() * &self.k * &terms.w,
         };
-        let dw = terms.w.transpose() * terms.d * terms.w;
+        let dw = terms.w.transpose() * &terms.d * &terms.w;
         (
             crate::linalg::sym_eigenvalues(&wkw)[0],
-            crate::linalg::sym_eigenvalues(&dw)[R - 1],
+            crate::linalg::sym_eigenvalues(&dw)[terms.w.ncols() - 1],
         )
     }
 
@@ -313,7 +353,10 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// the constant the proofs need). Adaptive laws: Theorems 3 and 4,
     /// `min{lambda_min(W^T K W), sigma(t) / (2 gamma_i)} / max{lambda_max(W^T D W),
     /// 1 / gamma_i}` over `i` (the paper's form; docs/theory.md derives it).
-    pub fn rate_bound<const M: usize>(&self, t: f64, terms: &Terms<N, M, R, C>) -> f64 {
+    pub fn rate_bound<M: Dim>(&self, t: f64, terms: &Terms<N, M, R, C>) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
         let (lk, ld) = self.gain_and_inertia(terms);
         match self.law {
             Law::Adaptive { gamma, .. } => {
@@ -354,13 +397,16 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
     /// laws `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when
     /// the true bounds `c` are known (erratum 11), else the printed (18),
     /// `sum_i c_hat_i^2 / (2 gamma_i)`.
-    pub fn lyapunov<const M: usize>(
+    pub fn lyapunov<M: Dim>(
         &self,
         terms: &Terms<N, M, R, C>,
-        s: &SVector<f64, R>,
+        s: &OVector<f64, R>,
         state: &ControllerState<C>,
-    ) -> f64 {
-        let dw = terms.w.transpose() * terms.d * terms.w;
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let dw = terms.w.transpose() * &terms.d * &terms.w;
         let mut v = 0.5 * s.dot(&(dw * s));
         if let Law::Adaptive { gamma, true_bounds } = self.law {
             let c = true_bounds.unwrap_or([0.0; 5]);
@@ -381,29 +427,33 @@ impl<const N: usize, const R: usize, const C: usize> Controller<N, R, C> {
 /// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
 /// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
 #[inline]
-pub fn actuate<const N: usize, const M: usize, const R: usize, const C: usize>(
+pub fn actuate<N: Dim, M: Dim, R: Dim, C: Dim>(
     kind: ConstraintKind,
     terms: &Terms<N, M, R, C>,
-    u: &SVector<f64, N>,
-    lambda_c: &SVector<f64, C>,
+    u: &OVector<f64, N>,
+    lambda_c: &OVector<f64, C>,
     t: f64,
-) -> Result<SVector<f64, M>> {
+) -> Result<OVector<f64, M>>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let (n, m) = terms.b.shape_generic();
     match kind {
         ConstraintKind::Holonomic => {
             let rhs = u - terms.j.transpose() * lambda_c;
-            let rhs = SVector::<f64, M>::from_fn(|i, _| rhs[i]);
+            let rhs = OVector::<f64, M>::from_fn_generic(m, U1, |i, _| rhs[i]);
             // Joint torques on every coordinate (B = I) are the common case.
-            if terms.b == SMatrix::<f64, N, M>::identity() {
+            if terms.b == OMatrix::<f64, N, M>::identity_generic(n, m) {
                 return Ok(rhs);
             }
-            let b = SMatrix::<f64, M, M>::from_fn(|i, j| terms.b[(i, j)]);
+            let b = OMatrix::<f64, M, M>::from_fn_generic(m, m, |i, j| terms.b[(i, j)]);
             solve(&b, &rhs).ok_or(Error::Singular { matrix: "B", t })
         }
         ConstraintKind::Nonholonomic => {
-            let wtb = terms.w.transpose() * terms.b;
+            let wtb = terms.w.transpose() * &terms.b;
             let wtu = terms.w.transpose() * u;
-            let a = SMatrix::<f64, M, M>::from_fn(|i, j| wtb[(i, j)]);
-            let rhs = SVector::<f64, M>::from_fn(|i, _| wtu[i]);
+            let a = OMatrix::<f64, M, M>::from_fn_generic(m, m, |i, j| wtb[(i, j)]);
+            let rhs = OVector::<f64, M>::from_fn_generic(m, U1, |i, _| wtu[i]);
             solve(&a, &rhs).ok_or(Error::Singular { matrix: "H^T B", t })
         }
     }

@@ -3,10 +3,12 @@
 //! calls `update(time, period)`.
 
 use super::{Controller, ControllerState};
+use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::reference::Reference;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use std::marker::PhantomData;
 
 /// A sampled controller with its own states, its reference and a model of
@@ -17,14 +19,10 @@ use std::marker::PhantomData;
 /// fed the loop's own measurements it returns the loop's torque, and it
 /// allocates nothing.
 #[derive(Clone, Debug)]
-pub struct Standalone<
-    Pl,
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
-> {
+pub struct Standalone<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
     /// The plant model.
     pub plant: Pl,
     /// The law and its gains.
@@ -37,13 +35,13 @@ pub struct Standalone<
     pub initial: ControllerState<C>,
     /// Default period (s) over which the states advance per update.
     pub period: f64,
-    _sizes: PhantomData<[(); M]>,
+    _sizes: PhantomData<(M, P)>,
 }
 
-impl<Pl, const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>
-    Standalone<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Standalone<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// A controller starting from `state`, advancing its states by `period` (s)
     /// per update.
@@ -58,8 +56,8 @@ where
             plant,
             controller,
             reference,
+            initial: state.clone(),
             state,
-            initial: state,
             period,
             _sizes: PhantomData,
         }
@@ -77,11 +75,11 @@ where
     pub fn update(
         &mut self,
         t: f64,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-        lambda: &SVector<f64, C>,
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+        lambda: &OVector<f64, C>,
         period: f64,
-    ) -> Result<SVector<f64, M>> {
+    ) -> Result<OVector<f64, M>> {
         let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
         let terms = self.plant.evaluate(&pos, &nu).map_err(|e| e.at(t))?;
         let r = self.reference.at(t);
@@ -102,18 +100,17 @@ where
 
     /// Back to the initial states.
     pub fn reset(&mut self) {
-        self.state = self.initial;
+        self.state = self.initial.clone();
     }
 }
 
 /// The first non-finite entry of the torque or the next states, named.
 #[cold]
 #[inline(never)]
-fn not_finite<const M: usize, const C: usize>(
-    t: f64,
-    tau: &SVector<f64, M>,
-    next: &ControllerState<C>,
-) -> Error {
+fn not_finite<M: Dim, C: Dim>(t: f64, tau: &OVector<f64, M>, next: &ControllerState<C>) -> Error
+where
+    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<nalgebra::U5>,
+{
     let parts: [(&str, &[f64]); 3] = [
         ("tau", tau.as_slice()),
         ("the next e_int", next.e_int.as_slice()),

@@ -15,9 +15,10 @@ pub use nlink::{Curve, NLinkArm};
 pub use two_link::{TwoLink, TwoLinkCircle};
 pub use vehicle::{KnifeEdge, PlanarVehicle, Trolley, HEADING_TOL};
 
+use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;
 use crate::linalg::solve;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
 /// turns its motion command into torques.
@@ -33,78 +34,90 @@ pub enum ConstraintKind {
 /// units (rad, m, kg, N, N m, s).
 ///
 /// `N` generalized coordinates, `M` inputs, `R = N - C` reduced coordinates,
-/// `C` constraints.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Terms<const N: usize, const M: usize, const R: usize, const C: usize> {
+/// `C` constraints (fixed or dynamic dimensions, see [`crate::dims`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Terms<N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
     /// Generalized coordinates `q`.
-    pub q: SVector<f64, N>,
+    pub q: OVector<f64, N>,
     /// Generalized velocities `q' = W nu`.
-    pub qdot: SVector<f64, N>,
+    pub qdot: OVector<f64, N>,
     /// Inertia matrix `D(q)`, symmetric positive definite.
-    pub d: SMatrix<f64, N, N>,
+    pub d: OMatrix<f64, N, N>,
     /// Coriolis and centripetal matrix `C(q, q')`, with `D' - 2C` skew.
-    pub c: SMatrix<f64, N, N>,
+    pub c: OMatrix<f64, N, N>,
     /// Gravity vector `G(q)`.
-    pub g: SVector<f64, N>,
+    pub g: OVector<f64, N>,
     /// Input matrix `B(q)`.
-    pub b: SMatrix<f64, N, M>,
+    pub b: OMatrix<f64, N, M>,
     /// Constraint Jacobian `J(q)`, full row rank.
-    pub j: SMatrix<f64, C, N>,
+    pub j: OMatrix<f64, C, N>,
     /// `W = L(q1)` (holonomic) or `H(q)` (nonholonomic): `q' = W nu`, `J W = 0`.
-    pub w: SMatrix<f64, N, R>,
+    pub w: OMatrix<f64, N, R>,
     /// The time derivative `W'` along the motion.
-    pub w_dot: SMatrix<f64, N, R>,
+    pub w_dot: OMatrix<f64, N, R>,
     /// The tracked output: `q1` (holonomic) or `z(q)` (nonholonomic).
-    pub y: SVector<f64, R>,
+    pub y: OVector<f64, R>,
     /// The reduced velocity `nu` (`q1'` or `z'`), the rate of `y`.
-    pub nu: SVector<f64, R>,
+    pub nu: OVector<f64, R>,
 }
+
+/// The terms of a plant of fixed size.
+pub type FixedTerms<const N: usize, const M: usize, const R: usize, const C: usize> =
+    Terms<Const<N>, Const<M>, Const<R>, Const<C>>;
 
 /// A mechanical system (1) under `C` constraints, evaluated on the constraint.
 ///
 /// `P` is the size of the position state: `R` for a holonomic plant (`q1`),
 /// `N` for a nonholonomic one (`q`).
-pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, const P: usize>:
-    Clone + Send + Sync
+pub trait Plant<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>: Clone + Send + Sync
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// The constraint kind.
     const KIND: ConstraintKind;
 
-    /// What evaluations near one position can share, such as the sines and
-    /// cosines of its angles; `()` for a plant that shares nothing.
-    type Anchor: Copy + std::fmt::Debug + Send + Sync;
+    /// The plant's dimensions.
+    fn dims(&self) -> Dims<N, M, R, C, P>;
 
-    /// The anchor at `pos`. The sampled loop makes one at each instant it
-    /// evaluates afresh (the instants a controller reads, and the start of
-    /// each later substep), for the stages of the substep that starts there.
-    fn anchor(&self, pos: &SVector<f64, P>) -> Self::Anchor;
+    /// What the evaluations at and near one position can share, such as the
+    /// sines and cosines of its angles; `()` for a plant that shares nothing.
+    type Precomputed: Copy + std::fmt::Debug + Send + Sync;
 
-    /// [`Plant::evaluate`] at the very position `anchor` was made at, from
-    /// what it holds: the same terms, bit for bit, without computing its
+    /// What is shared at `pos`. The sampled loop precomputes it at each
+    /// instant it evaluates afresh (the instants a controller reads, and the
+    /// start of each later substep), for the stages of the substep that
+    /// starts there.
+    fn precompute(&self, pos: &OVector<f64, P>) -> Self::Precomputed;
+
+    /// [`Plant::evaluate`] at the very position `base` was precomputed at,
+    /// from what it holds: the same terms, bit for bit, without computing its
     /// sines and cosines again. The default is `evaluate`.
     #[inline]
-    fn evaluate_at_anchor(
+    fn evaluate_precomputed(
         &self,
-        anchor: &Self::Anchor,
-        pos: &SVector<f64, P>,
-        nu: &SVector<f64, R>,
+        base: &Self::Precomputed,
+        pos: &OVector<f64, P>,
+        nu: &OVector<f64, R>,
     ) -> Result<Terms<N, M, R, C>> {
-        let _ = anchor;
+        let _ = base;
         self.evaluate(pos, nu)
     }
 
-    /// [`Plant::evaluate`] at a position near the one `anchor` was made at
-    /// (one integrator step away), which may start from the anchor: a
-    /// rotation by the step in place of a fresh `sin_cos`, within an ulp or
-    /// so of `evaluate`. The default is `evaluate`.
+    /// [`Plant::evaluate`] at a position near the one `base` was precomputed
+    /// at (one integrator step away), which may start from it: a rotation by
+    /// the step in place of a fresh `sin_cos`, within an ulp or so of
+    /// `evaluate`. The default is `evaluate`.
     #[inline]
     fn evaluate_near(
         &self,
-        anchor: &Self::Anchor,
-        pos: &SVector<f64, P>,
-        nu: &SVector<f64, R>,
+        base: &Self::Precomputed,
+        pos: &OVector<f64, P>,
+        nu: &OVector<f64, R>,
     ) -> Result<Terms<N, M, R, C>> {
-        let _ = anchor;
+        let _ = base;
         self.evaluate(pos, nu)
     }
 
@@ -112,28 +125,28 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     ///
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction
     /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley.
-    fn evaluate(&self, pos: &SVector<f64, P>, nu: &SVector<f64, R>) -> Result<Terms<N, M, R, C>>;
+    fn evaluate(&self, pos: &OVector<f64, P>, nu: &OVector<f64, R>) -> Result<Terms<N, M, R, C>>;
 
     /// The rate of the position state for velocity `nu` at the position that
     /// produced `terms`: `nu` itself (holonomic) or `W nu` (nonholonomic).
-    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &SVector<f64, R>) -> SVector<f64, P>;
+    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &OVector<f64, R>) -> OVector<f64, P>;
 
     /// The reduced state read off a measured full state `(q, q')`, without
     /// checking the constraint (a controller on real hardware reads what its
     /// sensors give): `(q1, q1')` or `(q, z')`.
     fn measure(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+    ) -> Result<(OVector<f64, P>, OVector<f64, R>)>;
 
     /// The reduced state of a full initial state `(q, q')`, checking that it
     /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.
     fn reduce(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, P>, SVector<f64, R>)>;
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+    ) -> Result<(OVector<f64, P>, OVector<f64, R>)>;
 
     /// `(nu', lambda)` of (1) on the constraint at `terms`: what the free
     /// function [`constrained_motion`] computes, which is the default. A plant
@@ -143,9 +156,9 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     fn constrained_motion(
         &self,
         terms: &Terms<N, M, R, C>,
-        f: &SVector<f64, N>,
-        feed: &SVector<f64, C>,
-    ) -> Option<(SVector<f64, R>, SVector<f64, C>)> {
+        f: &OVector<f64, N>,
+        feed: &OVector<f64, C>,
+    ) -> Option<(OVector<f64, R>, OVector<f64, C>)> {
         constrained_motion(terms, f, feed)
     }
 
@@ -153,8 +166,8 @@ pub trait Plant<const N: usize, const M: usize, const R: usize, const C: usize, 
     /// whose `B` is the identity returns `tau` (IEEE arithmetic cannot drop
     /// the products with its zeros on its own).
     #[inline(always)]
-    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &SVector<f64, M>) -> SVector<f64, N> {
-        terms.b * tau
+    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &OVector<f64, M>) -> OVector<f64, N> {
+        &terms.b * tau
     }
 
     /// Forgets any state kept between evaluations (a warm start), for a run
@@ -177,23 +190,29 @@ pub const INITIAL_STATE_TOL: f64 = 1e-9;
 ///
 /// `None` when that matrix is singular. Requires `R + C = N`.
 #[inline]
-pub fn constrained_motion<const N: usize, const M: usize, const R: usize, const C: usize>(
+pub fn constrained_motion<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
-    f: &SVector<f64, N>,
-    feed: &SVector<f64, C>,
-) -> Option<(SVector<f64, R>, SVector<f64, C>)> {
-    let dw = terms.d * terms.w;
-    let a = SMatrix::<f64, N, N>::from_fn(|i, j| {
-        if j < R {
+    f: &OVector<f64, N>,
+    feed: &OVector<f64, C>,
+) -> Option<(OVector<f64, R>, OVector<f64, C>)>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let (n, r) = terms.w.shape_generic();
+    let (c, _) = terms.j.shape_generic();
+    let rv = r.value();
+    let dw = &terms.d * &terms.w;
+    let a = OMatrix::<f64, N, N>::from_fn_generic(n, n, |i, j| {
+        if j < rv {
             dw[(i, j)]
         } else {
-            -terms.j[(j - R, i)] * feed[j - R]
+            -terms.j[(j - rv, i)] * feed[j - rv]
         }
     });
-    let rhs = f - terms.d * (terms.w_dot * terms.nu) - terms.c * terms.qdot - terms.g;
+    let rhs = f - &terms.d * (&terms.w_dot * &terms.nu) - &terms.c * &terms.qdot - &terms.g;
     let x = solve(&a, &rhs)?;
     Some((
-        SVector::from_fn(|i, _| x[i]),
-        SVector::from_fn(|i, _| x[R + i]),
+        OVector::from_fn_generic(r, U1, |i, _| x[i]),
+        OVector::from_fn_generic(c, U1, |i, _| x[rv + i]),
     ))
 }

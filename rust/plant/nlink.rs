@@ -7,10 +7,14 @@
 //! must reach the curve from the end of link n-1), so `v` is exact, with the
 //! branch of the initial state; where the last link becomes tangent to the
 //! curve, `dh/dq_n = 0`, the reduction breaks down and `evaluate` fails.
+//!
+//! The arm has any number of links: `NLinkArm<Const<N>, Const<N - 1>>` of a
+//! size fixed at compile time, `NLinkArm<Dyn, Dyn>` of one chosen at run time.
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::dims::{Dims, LoopAllocator};
 use crate::error::{Error, Result};
-use nalgebra::{SMatrix, SVector, Vector2};
+use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, Vector2, U1};
 
 /// The curve the end effector is held on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,12 +36,15 @@ pub enum Curve {
 }
 
 /// The arm: `N` links, `R = N - 1` reduced coordinates.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NLinkArm<const N: usize, const R: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct NLinkArm<N: Dim, R: Dim>
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+{
     /// Point mass at the end of each link (kg).
-    pub masses: [f64; N],
+    pub masses: OVector<f64, N>,
     /// Link lengths (m).
-    pub lengths: [f64; N],
+    pub lengths: OVector<f64, N>,
     /// Gravitational acceleration (m/s^2), along -y.
     pub g: f64,
     /// The constraint curve; set by [`NLinkArm::new`], which derives the
@@ -50,19 +57,27 @@ pub struct NLinkArm<const N: usize, const R: usize> {
     /// A line's unit normal `(cos angle, sin angle)`, computed once (zero for
     /// a circle).
     normal: Vector2<f64>,
+    dims: Dims<N, N, R, U1, R>,
 }
 
-/// `[i][k]`: a vector per point mass `i` and joint `k`.
-type Jacobians<const N: usize> = [[Vector2<f64>; N]; N];
+/// `(D, C, G)` of the unconstrained arm.
+pub type Dynamics<N> = (OMatrix<f64, N, N>, OMatrix<f64, N, N>, OVector<f64, N>);
+
+/// `(i, k)`: a vector per point mass `i` and joint `k`.
+type Jacobians<N> = OMatrix<Vector2<f64>, N, N>;
 
 /// Sines and cosines of the links' absolute angles.
-struct Chain<const N: usize> {
-    s: [f64; N],
-    c: [f64; N],
+struct Chain<N: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+{
+    s: OVector<f64, N>,
+    c: OVector<f64, N>,
 }
 
-impl<const N: usize, const R: usize> NLinkArm<N, R> {
-    /// The arm; the completion branch is taken from the initial `q0`.
+impl<const N: usize, const R: usize> NLinkArm<Const<N>, Const<R>> {
+    /// The arm of `N` links, a size fixed at compile time; the completion
+    /// branch is taken from the initial `q0`.
     pub fn new(
         masses: [f64; N],
         lengths: [f64; N],
@@ -70,10 +85,60 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         curve: Curve,
         q0: &[f64],
     ) -> Result<Self> {
-        if R + 1 != N {
+        Self::with_dims(Dims::fixed(), &masses, &lengths, g, curve, q0)
+    }
+}
+
+impl NLinkArm<Dyn, Dyn> {
+    /// The arm of `masses.len()` links (at least 2), a size chosen at run
+    /// time; the completion branch is taken from the initial `q0`.
+    pub fn dynamic(
+        masses: &[f64],
+        lengths: &[f64],
+        g: f64,
+        curve: Curve,
+        q0: &[f64],
+    ) -> Result<Self> {
+        let n = masses.len();
+        if n < 2 {
             return Err(Error::config(
                 "plant.masses",
-                format!("NLinkArm<{N}, {R}> needs R = N - 1"),
+                format!("has {n} entries: the arm has at least 2 links"),
+            ));
+        }
+        let dims = Dims {
+            n: Dyn(n),
+            m: Dyn(n),
+            r: Dyn(n - 1),
+            c: U1,
+            p: Dyn(n - 1),
+        };
+        Self::with_dims(dims, masses, lengths, g, curve, q0)
+    }
+}
+
+impl<N: Dim, R: Dim> NLinkArm<N, R>
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R> + nalgebra::allocator::Allocator<N, N>,
+{
+    fn with_dims(
+        dims: Dims<N, N, R, U1, R>,
+        masses: &[f64],
+        lengths: &[f64],
+        g: f64,
+        curve: Curve,
+        q0: &[f64],
+    ) -> Result<Self> {
+        let (n, r) = (dims.n.value(), dims.r.value());
+        if r + 1 != n || masses.len() != n || lengths.len() != n {
+            return Err(Error::config(
+                "plant.masses",
+                format!(
+                    "an arm of {n} links needs {} reduced coordinates and {n} masses and lengths ({r}, {}, {} given)",
+                    n - 1,
+                    masses.len(),
+                    lengths.len()
+                ),
             ));
         }
         let normal = match curve {
@@ -84,22 +149,28 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
             Curve::Circle { .. } => Vector2::zeros(),
         };
         let mut arm = NLinkArm {
-            masses,
-            lengths,
+            masses: OVector::from_column_slice_generic(dims.n, U1, masses),
+            lengths: OVector::from_column_slice_generic(dims.n, U1, lengths),
             g,
             curve,
             normal,
             branch: 1.0,
-            reference: q0.get(N - 1).copied().unwrap_or(0.0),
+            reference: q0.get(n - 1).copied().unwrap_or(0.0),
+            dims,
         };
-        if q0.len() == N {
-            let q1 = SVector::<f64, R>::from_fn(|i, _| q0[i]);
+        if q0.len() == n {
+            let q1 = OVector::<f64, R>::from_fn_generic(dims.r, U1, |i, _| q0[i]);
             let (phi_prev, p_prev) = arm.partial_chain(&q1);
             let (base, _) = arm.reach(&p_prev);
-            let phi_n = phi_prev + q0[N - 1];
+            let phi_n = phi_prev + q0[n - 1];
             arm.branch = if wrap(phi_n - base) >= 0.0 { 1.0 } else { -1.0 };
         }
         Ok(arm)
+    }
+
+    /// The number of links.
+    fn links(&self) -> usize {
+        self.dims.n.value()
     }
 
     /// The constraint curve.
@@ -108,21 +179,22 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// Absolute angle of link n-1 and the end point of link n-1.
-    fn partial_chain(&self, q1: &SVector<f64, R>) -> (f64, Vector2<f64>) {
+    fn partial_chain(&self, q1: &OVector<f64, R>) -> (f64, Vector2<f64>) {
         let (phi, p, _) = self.partial_chain_with(q1);
         (phi, p)
     }
 
     /// [`NLinkArm::partial_chain`], and the sines and cosines of links
     /// 1..n-1 in a chain whose last entry is left for link n.
-    fn partial_chain_with(&self, q1: &SVector<f64, R>) -> (f64, Vector2<f64>, Chain<N>) {
+    fn partial_chain_with(&self, q1: &OVector<f64, R>) -> (f64, Vector2<f64>, Chain<N>) {
+        let n = self.dims.n;
         let mut ch = Chain {
-            s: [0.0; N],
-            c: [0.0; N],
+            s: OVector::zeros_generic(n, U1),
+            c: OVector::zeros_generic(n, U1),
         };
         let mut phi = 0.0;
         let mut p = Vector2::zeros();
-        for j in 0..R {
+        for j in 0..self.dims.r.value() {
             phi += q1[j];
             (ch.s[j], ch.c[j]) = crate::sincos::sin_cos(phi);
             p += Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j];
@@ -133,7 +205,7 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     /// For the end of link n-1 at `p`: `(base, kappa)` with the last link's
     /// absolute angle `base + branch * acos(kappa)`.
     fn reach(&self, p: &Vector2<f64>) -> (f64, f64) {
-        let ln = self.lengths[N - 1];
+        let ln = self.lengths[self.links() - 1];
         match self.curve {
             Curve::Line {
                 normal_angle,
@@ -151,14 +223,15 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// The completion `q = (q1, v(q1))`.
-    pub fn complete(&self, q1: &SVector<f64, R>) -> Result<SVector<f64, N>> {
+    pub fn complete(&self, q1: &OVector<f64, R>) -> Result<OVector<f64, N>> {
         Ok(self.complete_with_chain(q1)?.0)
     }
 
     /// The completion and the chain's sines and cosines at it, those of the
     /// first n-1 links kept from the completion itself (the same sums of
     /// the same angles as [`NLinkArm::chain`] takes).
-    fn complete_with_chain(&self, q1: &SVector<f64, R>) -> Result<(SVector<f64, N>, Chain<N>)> {
+    fn complete_with_chain(&self, q1: &OVector<f64, R>) -> Result<(OVector<f64, N>, Chain<N>)> {
+        let (n, r) = (self.links(), self.dims.r.value());
         let (phi_prev, p_prev, mut ch) = self.partial_chain_with(q1);
         let (base, kappa) = self.reach(&p_prev);
         if !(kappa.abs() < 1.0) {
@@ -172,12 +245,13 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         if !qn.is_finite() {
             qn = f64::NAN;
         }
-        (ch.s[N - 1], ch.c[N - 1]) = crate::sincos::sin_cos(phi_prev + qn);
-        Ok((SVector::from_fn(|i, _| if i < R { q1[i] } else { qn }), ch))
+        (ch.s[n - 1], ch.c[n - 1]) = crate::sincos::sin_cos(phi_prev + qn);
+        let q = OVector::from_fn_generic(self.dims.n, U1, |i, _| if i < r { q1[i] } else { qn });
+        Ok((q, ch))
     }
 
     /// `h(q)` (m for a line, m^2 for a circle).
-    pub fn h(&self, q: &SVector<f64, N>) -> f64 {
+    pub fn h(&self, q: &OVector<f64, N>) -> f64 {
         let p = self.end_point(q);
         match self.curve {
             Curve::Line { offset, .. } => self.normal.dot(&p) - offset,
@@ -188,18 +262,19 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// End point of link `N` (m).
-    pub fn end_point(&self, q: &SVector<f64, N>) -> Vector2<f64> {
+    pub fn end_point(&self, q: &OVector<f64, N>) -> Vector2<f64> {
         let ch = self.chain(q);
-        (0..N)
+        (0..self.links())
             .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
             .sum()
     }
 
-    fn chain(&self, q: &SVector<f64, N>) -> Chain<N> {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
+    fn chain(&self, q: &OVector<f64, N>) -> Chain<N> {
+        let n = self.dims.n;
+        let mut s = OVector::zeros_generic(n, U1);
+        let mut c = OVector::zeros_generic(n, U1);
         let mut phi = 0.0;
-        for j in 0..N {
+        for j in 0..n.value() {
             phi += q[j];
             (s[j], c[j]) = crate::sincos::sin_cos(phi);
         }
@@ -207,34 +282,27 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// `D(q)`, `C(q, q')`, `G(q)` of the unconstrained arm.
-    pub fn dynamics(
-        &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
+    pub fn dynamics(&self, q: &OVector<f64, N>, qdot: &OVector<f64, N>) -> Dynamics<N> {
         let ch = self.chain(q);
         let (t, u) = self.jacobians(&ch, qdot);
         self.mass_terms(&t, &u)
     }
 
     /// `D`, `C`, `G` from the point masses' Jacobians `T` and their rates `U`.
-    fn mass_terms(
-        &self,
-        t: &Jacobians<N>,
-        u: &Jacobians<N>,
-    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
-        let mut d = SMatrix::<f64, N, N>::zeros();
-        let mut c = SMatrix::<f64, N, N>::zeros();
-        let mut g = SVector::<f64, N>::zeros();
+    fn mass_terms(&self, t: &Jacobians<N>, u: &Jacobians<N>) -> Dynamics<N> {
+        let n = self.dims.n;
+        let mut d = OMatrix::<f64, N, N>::zeros_generic(n, n);
+        let mut c = OMatrix::<f64, N, N>::zeros_generic(n, n);
+        let mut g = OVector::<f64, N>::zeros_generic(n, U1);
         // Point mass i moves with p_i' = sum_k T[i][k] q_k', so D = sum m_i T_i^T T_i,
         // C = sum m_i T_i^T T_i' (then D' - 2C is skew) and G = grad of sum m_i g y_i.
-        for i in 0..N {
+        for i in 0..n.value() {
             let mi = self.masses[i];
             for k in 0..=i {
-                g[k] += mi * self.g * t[i][k][1];
+                g[k] += mi * self.g * t[(i, k)][1];
                 for l in 0..=i {
-                    d[(k, l)] += mi * t[i][k].dot(&t[i][l]);
-                    c[(k, l)] += mi * t[i][k].dot(&u[i][l]);
+                    d[(k, l)] += mi * t[(i, k)].dot(&t[(i, l)]);
+                    c[(k, l)] += mi * t[(i, k)].dot(&u[(i, l)]);
                 }
             }
         }
@@ -242,37 +310,43 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     }
 
     /// `T[i][k] = dp_i/dq_k` and its time derivative `U[i][k]` (zero for k > i).
-    fn jacobians(&self, ch: &Chain<N>, qdot: &SVector<f64, N>) -> (Jacobians<N>, Jacobians<N>) {
+    fn jacobians(&self, ch: &Chain<N>, qdot: &OVector<f64, N>) -> (Jacobians<N>, Jacobians<N>) {
         (self.position_jacobians(ch), self.rate_jacobians(ch, qdot))
+    }
+
+    fn zero_jacobians(&self) -> Jacobians<N> {
+        let n = self.dims.n;
+        Jacobians::from_element_generic(n, n, Vector2::zeros())
     }
 
     /// `T[i][k] = dp_i/dq_k = sum_{j=k..i} l_j (-sin phi_j, cos phi_j)`.
     fn position_jacobians(&self, ch: &Chain<N>) -> Jacobians<N> {
-        let mut t = [[Vector2::zeros(); N]; N];
-        for (i, ti) in t.iter_mut().enumerate() {
+        let mut t = self.zero_jacobians();
+        for i in 0..self.links() {
             let mut acc = Vector2::zeros();
             for k in (0..=i).rev() {
                 acc += Vector2::new(-ch.s[k], ch.c[k]) * self.lengths[k];
-                ti[k] = acc;
+                t[(i, k)] = acc;
             }
         }
         t
     }
 
     /// `U[i][k] = d/dt T[i][k] = -sum_{j=k..i} l_j phi_j' (cos phi_j, sin phi_j)`.
-    fn rate_jacobians(&self, ch: &Chain<N>, qdot: &SVector<f64, N>) -> Jacobians<N> {
-        let mut phidot = [0.0; N];
+    fn rate_jacobians(&self, ch: &Chain<N>, qdot: &OVector<f64, N>) -> Jacobians<N> {
+        let n = self.links();
+        let mut phidot = OVector::<f64, N>::zeros_generic(self.dims.n, U1);
         let mut sum = 0.0;
-        for j in 0..N {
+        for j in 0..n {
             sum += qdot[j];
             phidot[j] = sum;
         }
-        let mut u = [[Vector2::zeros(); N]; N];
-        for (i, ui) in u.iter_mut().enumerate() {
+        let mut u = self.zero_jacobians();
+        for i in 0..n {
             let mut acc = Vector2::zeros();
             for k in (0..=i).rev() {
                 acc += Vector2::new(-ch.c[k], -ch.s[k]) * (self.lengths[k] * phidot[k]);
-                ui[k] = acc;
+                u[(i, k)] = acc;
             }
         }
         u
@@ -281,9 +355,9 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
     /// `J = dh/dq` and its time derivative `J'` at `(q, q')`.
     pub fn constraint_jacobian(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+    ) -> (OMatrix<f64, U1, N>, OMatrix<f64, U1, N>) {
         let ch = self.chain(q);
         let (t, u) = self.jacobians(&ch, qdot);
         self.constraint_terms(&ch, &t, &u, qdot)
@@ -296,26 +370,31 @@ impl<const N: usize, const R: usize> NLinkArm<N, R> {
         ch: &Chain<N>,
         t: &Jacobians<N>,
         u: &Jacobians<N>,
-        qdot: &SVector<f64, N>,
-    ) -> (SMatrix<f64, 1, N>, SMatrix<f64, 1, N>) {
-        let (tn, un) = (&t[N - 1], &u[N - 1]);
+        qdot: &OVector<f64, N>,
+    ) -> (OMatrix<f64, U1, N>, OMatrix<f64, U1, N>) {
+        let (nd, n) = (self.dims.n, self.links());
+        let last = n - 1;
+        let tn = |k: usize| t[(last, k)];
+        let un = |k: usize| u[(last, k)];
         match self.curve {
             Curve::Line { .. } => {
                 let a = self.normal;
                 (
-                    SMatrix::from_fn(|_, k| a.dot(&tn[k])),
-                    SMatrix::from_fn(|_, k| a.dot(&un[k])),
+                    OMatrix::from_fn_generic(U1, nd, |_, k| a.dot(&tn(k))),
+                    OMatrix::from_fn_generic(U1, nd, |_, k| a.dot(&un(k))),
                 )
             }
             Curve::Circle { center, .. } => {
-                let p: Vector2<f64> = (0..N)
+                let p: Vector2<f64> = (0..n)
                     .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
                     .sum();
                 let w = p - Vector2::new(center[0], center[1]);
-                let pdot: Vector2<f64> = (0..N).map(|k| tn[k] * qdot[k]).sum();
+                let pdot: Vector2<f64> = (0..n).map(|k| tn(k) * qdot[k]).sum();
                 (
-                    SMatrix::from_fn(|_, k| 2.0 * w.dot(&tn[k])),
-                    SMatrix::from_fn(|_, k| 2.0 * (pdot.dot(&tn[k]) + w.dot(&un[k]))),
+                    OMatrix::from_fn_generic(U1, nd, |_, k| 2.0 * w.dot(&tn(k))),
+                    OMatrix::from_fn_generic(U1, nd, |_, k| {
+                        2.0 * (pdot.dot(&tn(k)) + w.dot(&un(k)))
+                    }),
                 )
             }
         }
@@ -333,20 +412,30 @@ fn wrap(x: f64) -> f64 {
     }
 }
 
-impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
+impl<N: Dim, R: Dim> Plant<N, N, R, U1, R> for NLinkArm<N, R>
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R> + nalgebra::allocator::Allocator<N, N>,
+    NLinkArm<N, R>: Send + Sync,
+{
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
-    type Anchor = ();
+    fn dims(&self) -> Dims<N, N, R, U1, R> {
+        self.dims
+    }
 
-    fn anchor(&self, _: &SVector<f64, R>) {}
+    type Precomputed = ();
 
-    fn evaluate(&self, q1: &SVector<f64, R>, nu: &SVector<f64, R>) -> Result<Terms<N, N, R, 1>> {
+    fn precompute(&self, _: &OVector<f64, R>) {}
+
+    fn evaluate(&self, q1: &OVector<f64, R>, nu: &OVector<f64, R>) -> Result<Terms<N, N, R, U1>> {
+        let (nd, rd) = (self.dims.n, self.dims.r);
+        let (n, r) = (nd.value(), rd.value());
         // one pass over the chain serves J, J', D, C and G
         let (q, ch) = self.complete_with_chain(q1)?;
         let t = self.position_jacobians(&ch);
-        let zero = [[Vector2::zeros(); N]; N];
-        let (j, _) = self.constraint_terms(&ch, &t, &zero, &SVector::zeros());
-        let jn = j[(0, N - 1)];
+        let zero = self.zero_jacobians();
+        let (j, _) = self.constraint_terms(&ch, &t, &zero, &OVector::zeros_generic(nd, U1));
+        let jn = j[(0, n - 1)];
         if !(jn.abs() > 1e-12 * j.norm()) {
             return Err(Error::Singular {
                 matrix: "dh/dq_n",
@@ -354,17 +443,17 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
             });
         }
         // L = [I; -J_1 / J_n]: q' = L q1' and J L = 0.
-        let w = SMatrix::<f64, N, R>::from_fn(|i, k| match (i < R, i == k) {
+        let w = OMatrix::<f64, N, R>::from_fn_generic(nd, rd, |i, k| match (i < r, i == k) {
             (true, true) => 1.0,
             (true, false) => 0.0,
             (false, _) => -j[(0, k)] / jn,
         });
-        let qdot = w * nu;
+        let qdot = &w * nu;
         let u = self.rate_jacobians(&ch, &qdot);
         let (_, jdot) = self.constraint_terms(&ch, &t, &u, &qdot);
-        let jdn = jdot[(0, N - 1)];
-        let w_dot = SMatrix::<f64, N, R>::from_fn(|i, k| {
-            if i < R {
+        let jdn = jdot[(0, n - 1)];
+        let w_dot = OMatrix::<f64, N, R>::from_fn_generic(nd, rd, |i, k| {
+            if i < r {
                 0.0
             } else {
                 -(jdot[(0, k)] * jn - j[(0, k)] * jdn) / (jn * jn)
@@ -377,41 +466,42 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
             d,
             c,
             g,
-            b: SMatrix::identity(),
+            b: OMatrix::identity_generic(nd, nd),
             j,
             w,
             w_dot,
-            y: *q1,
-            nu: *nu,
+            y: q1.clone(),
+            nu: nu.clone(),
         })
     }
 
     /// `B = I`.
     #[inline(always)]
-    fn input_force(&self, _terms: &Terms<N, N, R, 1>, tau: &SVector<f64, N>) -> SVector<f64, N> {
-        *tau
+    fn input_force(&self, _terms: &Terms<N, N, R, U1>, tau: &OVector<f64, N>) -> OVector<f64, N> {
+        tau.clone()
     }
 
-    fn position_rate(&self, _terms: &Terms<N, N, R, 1>, nu: &SVector<f64, R>) -> SVector<f64, R> {
-        *nu
+    fn position_rate(&self, _terms: &Terms<N, N, R, U1>, nu: &OVector<f64, R>) -> OVector<f64, R> {
+        nu.clone()
     }
 
     fn measure(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+    ) -> Result<(OVector<f64, R>, OVector<f64, R>)> {
+        let r = self.dims.r;
         Ok((
-            SVector::from_fn(|i, _| q[i]),
-            SVector::from_fn(|i, _| qdot[i]),
+            OVector::from_fn_generic(r, U1, |i, _| q[i]),
+            OVector::from_fn_generic(r, U1, |i, _| qdot[i]),
         ))
     }
 
     fn reduce(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, R>, SVector<f64, R>)> {
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+    ) -> Result<(OVector<f64, R>, OVector<f64, R>)> {
         let (q1, nu) = self.measure(q, qdot)?;
         let h = self.h(q);
         let done = self.complete(&q1).map_err(|_| {
@@ -420,14 +510,15 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
                 "the last link cannot reach the curve from this q0",
             )
         })?;
-        if !(h.abs() <= INITIAL_STATE_TOL) || !((done[N - 1] - q[N - 1]).abs() <= INITIAL_STATE_TOL)
+        if !(h.abs() <= INITIAL_STATE_TOL)
+            || !((done[self.links() - 1] - q[self.links() - 1]).abs() <= INITIAL_STATE_TOL)
         {
             return Err(Error::config(
                 "plant.q0",
                 format!("is off the constraint: h(q0) = {h:e}"),
             ));
         }
-        let (j, _) = self.constraint_jacobian(q, &SVector::zeros());
+        let (j, _) = self.constraint_jacobian(q, &OVector::zeros_generic(self.dims.n, U1));
         let jq = (j * qdot)[0];
         if !(jq.abs() <= INITIAL_STATE_TOL) {
             return Err(Error::config(
@@ -438,7 +529,7 @@ impl<const N: usize, const R: usize> Plant<N, N, R, 1, R> for NLinkArm<N, R> {
         Ok((q1, nu))
     }
 
-    fn residual(&self, terms: &Terms<N, N, R, 1>) -> Result<f64> {
-        Ok(self.h(&terms.q).abs() + (terms.j * terms.qdot).norm())
+    fn residual(&self, terms: &Terms<N, N, R, U1>) -> Result<f64> {
+        Ok(self.h(&terms.q).abs() + (&terms.j * &terms.qdot).norm())
     }
 }

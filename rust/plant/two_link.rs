@@ -2,9 +2,10 @@
 //! effector held on a circle centred on the first joint.
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::sincos::Angle;
-use nalgebra::{Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
+use nalgebra::{Const, Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
 /// A two-link planar arm moving in a vertical plane, joint angles `q1`
 /// (from the horizontal) and `q2` (relative), point masses at the link ends.
@@ -199,7 +200,12 @@ impl TwoLinkCircle {
 
     /// The terms at `q1 = pos`, `q1' = nu`, from `(sin q1, cos q1)`.
     #[inline(always)]
-    fn terms(&self, sc1: (f64, f64), pos: &Vector1<f64>, nu: &Vector1<f64>) -> Terms<2, 2, 1, 1> {
+    fn terms(
+        &self,
+        sc1: (f64, f64),
+        pos: &Vector1<f64>,
+        nu: &Vector1<f64>,
+    ) -> Terms<Const<2>, Const<2>, Const<1>, Const<1>> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
         Terms {
@@ -221,19 +227,27 @@ impl TwoLinkCircle {
     }
 }
 
-impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
+impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
+    fn dims(&self) -> Dims<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> {
+        Dims::fixed()
+    }
+
     /// `q1` with its sine and cosine.
-    type Anchor = Angle;
+    type Precomputed = Angle;
 
     #[inline(always)]
-    fn anchor(&self, pos: &Vector1<f64>) -> Angle {
+    fn precompute(&self, pos: &Vector1<f64>) -> Angle {
         Angle::new(pos[0])
     }
 
     #[inline(always)]
-    fn evaluate(&self, pos: &Vector1<f64>, nu: &Vector1<f64>) -> Result<Terms<2, 2, 1, 1>> {
+    fn evaluate(
+        &self,
+        pos: &Vector1<f64>,
+        nu: &Vector1<f64>,
+    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
         Ok(self.terms(crate::sincos::sin_cos(pos[0]), pos, nu))
     }
 
@@ -243,17 +257,17 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         anchor: &Angle,
         pos: &Vector1<f64>,
         nu: &Vector1<f64>,
-    ) -> Result<Terms<2, 2, 1, 1>> {
+    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
         Ok(self.terms(anchor.sin_cos_at(pos[0]), pos, nu))
     }
 
     #[inline(always)]
-    fn evaluate_at_anchor(
+    fn evaluate_precomputed(
         &self,
         anchor: &Angle,
         pos: &Vector1<f64>,
         nu: &Vector1<f64>,
-    ) -> Result<Terms<2, 2, 1, 1>> {
+    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
         Ok(self.terms((anchor.sin, anchor.cos), pos, nu))
     }
 
@@ -263,7 +277,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
     #[inline]
     fn constrained_motion(
         &self,
-        terms: &Terms<2, 2, 1, 1>,
+        terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
         f: &Vector2<f64>,
         feed: &Vector1<f64>,
     ) -> Option<(Vector1<f64>, Vector1<f64>)> {
@@ -281,12 +295,20 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
 
     /// `B = I`.
     #[inline(always)]
-    fn input_force(&self, _terms: &Terms<2, 2, 1, 1>, tau: &Vector2<f64>) -> Vector2<f64> {
+    fn input_force(
+        &self,
+        _terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        tau: &Vector2<f64>,
+    ) -> Vector2<f64> {
         *tau
     }
 
     #[inline]
-    fn position_rate(&self, _terms: &Terms<2, 2, 1, 1>, nu: &Vector1<f64>) -> Vector1<f64> {
+    fn position_rate(
+        &self,
+        _terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        nu: &Vector1<f64>,
+    ) -> Vector1<f64> {
         *nu
     }
 
@@ -329,7 +351,7 @@ impl Plant<2, 2, 1, 1, 1> for TwoLinkCircle {
         self.measure(q, qdot)
     }
 
-    fn residual(&self, t: &Terms<2, 2, 1, 1>) -> Result<f64> {
+    fn residual(&self, t: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>) -> Result<f64> {
         Ok(self.h(&t.q).abs() + (t.j * t.qdot).norm())
     }
 }

@@ -8,9 +8,10 @@
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::sincos::Angle;
-use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
 pub const HEADING_TOL: f64 = 1e-3;
@@ -118,7 +119,7 @@ fn vehicle_terms<V: PlanarVehicle>(
     sc: (f64, f64),
     q: &Vector3<f64>,
     nu: &Vector2<f64>,
-) -> Result<Terms<3, 2, 2, 1>> {
+) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
     let (s, c) = heading(sc, V::SINGULAR)?;
     // H: the tracked coordinate moves with z'_1, the other with
     // SIGN tan(heading) z'_1, the heading with z'_2.
@@ -146,19 +147,27 @@ fn vehicle_terms<V: PlanarVehicle>(
     })
 }
 
-impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
+impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> for V {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
+    fn dims(&self) -> Dims<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> {
+        Dims::fixed()
+    }
+
     /// The heading with its sine and cosine.
-    type Anchor = Angle;
+    type Precomputed = Angle;
 
     #[inline(always)]
-    fn anchor(&self, q: &Vector3<f64>) -> Angle {
+    fn precompute(&self, q: &Vector3<f64>) -> Angle {
         Angle::new(q[2])
     }
 
     #[inline]
-    fn evaluate(&self, q: &Vector3<f64>, nu: &Vector2<f64>) -> Result<Terms<3, 2, 2, 1>> {
+    fn evaluate(
+        &self,
+        q: &Vector3<f64>,
+        nu: &Vector2<f64>,
+    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
         vehicle_terms(self, crate::sincos::sin_cos(q[2]), q, nu)
     }
 
@@ -168,21 +177,25 @@ impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
         anchor: &Angle,
         q: &Vector3<f64>,
         nu: &Vector2<f64>,
-    ) -> Result<Terms<3, 2, 2, 1>> {
+    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
         vehicle_terms(self, anchor.sin_cos_at(q[2]), q, nu)
     }
 
     #[inline]
-    fn evaluate_at_anchor(
+    fn evaluate_precomputed(
         &self,
         anchor: &Angle,
         q: &Vector3<f64>,
         nu: &Vector2<f64>,
-    ) -> Result<Terms<3, 2, 2, 1>> {
+    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
         vehicle_terms(self, (anchor.sin, anchor.cos), q, nu)
     }
 
-    fn position_rate(&self, terms: &Terms<3, 2, 2, 1>, nu: &Vector2<f64>) -> Vector3<f64> {
+    fn position_rate(
+        &self,
+        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+        nu: &Vector2<f64>,
+    ) -> Vector3<f64> {
         terms.w * nu
     }
 
@@ -203,7 +216,7 @@ impl<V: PlanarVehicle> Plant<3, 2, 2, 1, 3> for V {
         reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 
-    fn residual(&self, terms: &Terms<3, 2, 2, 1>) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>) -> Result<f64> {
         Ok((terms.j * terms.qdot).norm())
     }
 }
@@ -274,7 +287,10 @@ mod tests {
         }
     }
 
-    fn trolley_or_knife_w(terms: &Terms<3, 2, 2, 1>, q: &Vector3<f64>) -> Matrix3x2<f64> {
+    fn trolley_or_knife_w(
+        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+        q: &Vector3<f64>,
+    ) -> Matrix3x2<f64> {
         let tan = q[2].tan();
         if terms.w[(0, 0)] == 1.0 {
             Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0)

@@ -206,14 +206,16 @@ mod _core {
         py: Python<'_>,
         cfg: &Config,
         obj: Option<&Bound<'_, PyAny>>,
-        want: sim::Want,
-    ) -> PyResult<(sim::Built, Option<std::sync::Arc<plant::Callbacks>>)> {
+        target: sim::Target,
+    ) -> PyResult<(sim::Assembled, Option<std::sync::Arc<plant::Callbacks>>)> {
         match obj {
-            Some(o) if !o.is_none() => plant::build(cfg, o, want).map(|(b, cb)| (b, Some(cb))),
+            Some(o) if !o.is_none() => plant::build(cfg, o, target).map(|(b, cb)| (b, Some(cb))),
             _ => {
-                let built = match want {
-                    sim::Want::Simulation => sim::build(cfg).map(sim::Built::Simulation),
-                    sim::Want::Controller => sim::build_controller(cfg).map(sim::Built::Controller),
+                let built = match target {
+                    sim::Target::Simulation => sim::build(cfg).map(sim::Assembled::Simulation),
+                    sim::Target::Controller => {
+                        sim::build_controller(cfg).map(sim::Assembled::Controller)
+                    }
                 };
                 Ok((built.map_err(|e| err(py, &e))?, None))
             }
@@ -235,7 +237,7 @@ mod _core {
         plant: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let cfg = parse(py, config_json)?;
-        let (built, cb) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
+        let (built, cb) = build_any(py, &cfg, plant, sim::Target::Simulation)?;
         let mut s = built.simulation();
         loop {
             match py.detach(|| s.advance_chunk(CHUNK)) {
@@ -280,9 +282,9 @@ mod _core {
                 .map_err(|e| err(py, &e))?;
             let obj = plants.as_ref().and_then(|p| p.get(i));
             let (built, cb) = match obj {
-                Some(o) if !o.is_none() => build_any(py, &cfg, Some(o), sim::Want::Simulation)?,
+                Some(o) if !o.is_none() => build_any(py, &cfg, Some(o), sim::Target::Simulation)?,
                 _ => (
-                    sim::Built::Simulation(
+                    sim::Assembled::Simulation(
                         sim::build(&cfg).map_err(index).map_err(|e| err(py, &e))?,
                     ),
                     None,
@@ -362,7 +364,7 @@ mod _core {
             plant: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
-            let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Simulation)?;
+            let (built, callbacks) = build_any(py, &cfg, plant, sim::Target::Simulation)?;
             let mut inner = built.simulation();
             // Stepped, perhaps against a clock: no step may wait for a huge page.
             inner.on_small_pages().map_err(|e| err(py, &e))?;
@@ -514,7 +516,7 @@ mod _core {
             plant: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
-            let (built, callbacks) = build_any(py, &cfg, plant, sim::Want::Controller)?;
+            let (built, callbacks) = build_any(py, &cfg, plant, sim::Target::Controller)?;
             Ok(Controller {
                 inner: built.controller(),
                 callbacks,

@@ -3,11 +3,12 @@
 //! callback is kept here and raised in place of the core's error.
 
 use crate::config::{Config, PlantConfig};
+use crate::dims::Dims;
 use crate::error::{Error, Result};
 use crate::linalg::{solve, sym_eigenvalues};
 use crate::plant::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::sim::{assemble, Built, Want};
-use nalgebra::{SMatrix, SVector};
+use crate::sim::{assemble, Assembled, Target};
+use nalgebra::{DMatrix, DVector, Dyn};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::{Arc, Mutex};
@@ -99,14 +100,15 @@ impl Callbacks {
         })
     }
 
-    /// Calls `f(*args)` and reads an `A x B` array back; a 1-d array of
-    /// `A * B` entries is accepted for a row or a column.
-    fn call<const A: usize, const B: usize>(
+    /// Calls `f(*args)` and reads an `rows x cols` array back; a 1-d array
+    /// of `rows * cols` entries is accepted for a row or a column.
+    fn call(
         &self,
         name: &str,
         f: &Py<PyAny>,
         args: &[&[f64]],
-    ) -> Result<SMatrix<f64, A, B>> {
+        (rows, cols): (usize, usize),
+    ) -> Result<DMatrix<f64>> {
         Python::attach(|py| {
             let raised = |e: PyErr| {
                 // a failure ends the evaluation at once: the latest is the one
@@ -127,11 +129,11 @@ impl Callbacks {
             // Real numbers only: numpy would turn strings, complex numbers and
             // bools into floats without a word (dropping an imaginary part).
             let out = real_numbers(py, out).map_err(bad)?;
-            let mut m = SMatrix::<f64, A, B>::zeros();
+            let mut m = DMatrix::<f64>::zeros(rows, cols);
             if let Ok(arr) = out.extract::<PyArrayLike2<'_, f64, AllowTypeChange>>() {
-                if arr.shape() != [A, B] {
+                if arr.shape() != [rows, cols] {
                     return Err(bad(format!(
-                        "returned shape {:?}, needs [{A}, {B}]",
+                        "returned shape {:?}, needs [{rows}, {cols}]",
                         arr.shape()
                     )));
                 }
@@ -139,9 +141,9 @@ impl Callbacks {
                     m[(i, j)] = *x;
                 }
             } else if let Ok(arr) = out.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
-                if !(A == 1 || B == 1) || arr.len() != A * B {
+                if !(rows == 1 || cols == 1) || arr.len() != rows * cols {
                     return Err(bad(format!(
-                        "returned shape [{}], needs [{A}, {B}]",
+                        "returned shape [{}], needs [{rows}, {cols}]",
                         arr.len()
                     )));
                 }
@@ -165,6 +167,18 @@ impl Callbacks {
             }
             Ok(m)
         })
+    }
+
+    /// [`Callbacks::call`] for a column of `rows` entries.
+    fn call_vector(
+        &self,
+        name: &str,
+        f: &Py<PyAny>,
+        args: &[&[f64]],
+        rows: usize,
+    ) -> Result<DVector<f64>> {
+        let m = self.call(name, f, args, (rows, 1))?;
+        Ok(DVector::from_column_slice(m.as_slice()))
     }
 }
 
@@ -209,47 +223,44 @@ fn real_numbers<'py>(
     }
 }
 
-/// A plant written in Python, with `N` coordinates, `M` inputs, `R` reduced
-/// coordinates, `C` constraints, position state `P` (`R` holonomic, `N`
-/// nonholonomic).
+/// A plant written in Python, of any size: `n` coordinates, `m` inputs,
+/// `r = n - l` reduced coordinates, `l` constraints, a position state of `r`
+/// (holonomic) or `n` (nonholonomic) entries.
 #[derive(Clone)]
-pub struct PyPlant<
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
-    const HOLO: bool,
-> {
+pub struct PyPlant<const HOLO: bool> {
     cb: Arc<Callbacks>,
+    dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
 }
 
-impl<
-        const N: usize,
-        const M: usize,
-        const R: usize,
-        const C: usize,
-        const P: usize,
-        const HOLO: bool,
-    > PyPlant<N, M, R, C, P, HOLO>
-{
-    fn w(&self, pos: &[f64]) -> Result<SMatrix<f64, N, R>> {
-        self.cb
-            .call::<N, R>(if HOLO { "L(q1)" } else { "H(q)" }, &self.cb.w, &[pos])
+impl<const HOLO: bool> PyPlant<HOLO> {
+    fn sizes(&self) -> (usize, usize, usize, usize) {
+        let d = self.dims.sizes();
+        (d.n, d.m, d.r, d.c)
+    }
+
+    fn w(&self, pos: &[f64]) -> Result<DMatrix<f64>> {
+        let (n, _, r, _) = self.sizes();
+        self.cb.call(
+            if HOLO { "L(q1)" } else { "H(q)" },
+            &self.cb.w,
+            &[pos],
+            (n, r),
+        )
     }
 
     /// `W'` along the motion: the callback, or central differences of `W`
     /// along the direction of motion of the position state.
-    fn w_dot(&self, pos: &[f64], rate: &[f64], qdot: &[f64]) -> Result<SMatrix<f64, N, R>> {
+    fn w_dot(&self, pos: &[f64], rate: &[f64], qdot: &[f64]) -> Result<DMatrix<f64>> {
+        let (n, _, r, _) = self.sizes();
         if let Some(f) = &self.cb.w_dot {
             let name = if HOLO { "Ldot(q1, q1')" } else { "Hdot(q, q')" };
             return self
                 .cb
-                .call::<N, R>(name, f, &[pos, if HOLO { rate } else { qdot }]);
+                .call(name, f, &[pos, if HOLO { rate } else { qdot }], (n, r));
         }
         let speed = rate.iter().map(|x| x * x).sum::<f64>().sqrt();
         if speed == 0.0 {
-            return Ok(SMatrix::zeros());
+            return Ok(DMatrix::zeros(n, r));
         }
         let scale = pos.iter().fold(1.0f64, |a, x| a.max(x.abs()));
         let eps = self.cb.fd_step * scale;
@@ -264,34 +275,35 @@ impl<
         Ok((wp - wm) * (speed / (2.0 * eps)))
     }
 
-    fn complete(&self, q1: &SVector<f64, R>) -> Result<SVector<f64, N>> {
-        let mut q = SVector::<f64, N>::zeros();
-        q.rows_mut(0, R).copy_from(q1);
+    fn complete(&self, q1: &DVector<f64>) -> Result<DVector<f64>> {
+        let (n, _, r, c) = self.sizes();
+        let mut q = DVector::<f64>::zeros(n);
+        q.rows_mut(0, r).copy_from(q1);
         if let Some(v) = &self.cb.v {
-            let q2 = self.cb.call::<C, 1>("v(q1)", v, &[q1.as_slice()])?;
-            q.rows_mut(R, C).copy_from(&q2);
+            let q2 = self.cb.call_vector("v(q1)", v, &[q1.as_slice()], c)?;
+            q.rows_mut(r, c).copy_from(&q2);
             return Ok(q);
         }
         // Newton on h(q1, q2) = 0 from the last solution, with dh/dq2 from J.
         let h = self.cb.h.as_ref().expect("checked at construction: v or h");
         let mut guard = self.cb.last_q2.lock().unwrap_or_else(|p| p.into_inner());
-        for i in 0..C {
-            q[R + i] = guard[i];
+        for i in 0..c {
+            q[r + i] = guard[i];
         }
         for _ in 0..50 {
-            let r = self.cb.call::<C, 1>("h(q)", h, &[q.as_slice()])?;
-            let j = self.cb.call::<C, N>("J(q)", &self.cb.j, &[q.as_slice()])?;
-            let j2 = SMatrix::<f64, C, C>::from_fn(|a, b| j[(a, R + b)]);
-            let step = solve(&j2, &SVector::from_fn(|a, _| r[a])).ok_or(Error::Singular {
+            let res = self.cb.call_vector("h(q)", h, &[q.as_slice()], c)?;
+            let j = self.cb.call("J(q)", &self.cb.j, &[q.as_slice()], (c, n))?;
+            let j2 = DMatrix::<f64>::from_fn(c, c, |a, b| j[(a, r + b)]);
+            let step = solve(&j2, &res).ok_or(Error::Singular {
                 matrix: "dh/dq2",
                 t: f64::NAN,
             })?;
-            for i in 0..C {
-                q[R + i] -= step[i];
+            for i in 0..c {
+                q[r + i] -= step[i];
             }
             if step.amax() <= 1e-14 * (1.0 + q.amax()) {
-                for i in 0..C {
-                    guard[i] = q[R + i];
+                for i in 0..c {
+                    guard[i] = q[r + i];
                 }
                 return Ok(q);
             }
@@ -303,36 +315,33 @@ impl<
     }
 }
 
-impl<
-        const N: usize,
-        const M: usize,
-        const R: usize,
-        const C: usize,
-        const P: usize,
-        const HOLO: bool,
-    > Plant<N, M, R, C, P> for PyPlant<N, M, R, C, P, HOLO>
-{
+impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
     const KIND: ConstraintKind = if HOLO {
         ConstraintKind::Holonomic
     } else {
         ConstraintKind::Nonholonomic
     };
 
-    type Anchor = ();
+    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
+        self.dims
+    }
 
-    fn anchor(&self, _: &SVector<f64, P>) {}
+    type Precomputed = ();
 
-    fn evaluate(&self, pos: &SVector<f64, P>, nu: &SVector<f64, R>) -> Result<Terms<N, M, R, C>> {
+    fn precompute(&self, _: &DVector<f64>) {}
+
+    fn evaluate(&self, pos: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+        let (n, m, r, c) = self.sizes();
         let (q, w, y) = if HOLO {
-            let q1 = SVector::<f64, R>::from_fn(|i, _| pos[i]);
+            let q1 = DVector::<f64>::from_fn(r, |i, _| pos[i]);
             (self.complete(&q1)?, self.w(pos.as_slice())?, q1)
         } else {
-            let q = SVector::<f64, N>::from_fn(|i, _| pos[i]);
+            let q = DVector::<f64>::from_fn(n, |i, _| pos[i]);
             let z = self.cb.z.as_ref().expect("nonholonomic plants have z");
-            let y = self.cb.call::<R, 1>("z(q)", z, &[q.as_slice()])?;
-            (q, self.w(q.as_slice())?, SVector::from_fn(|i, _| y[i]))
+            let y = self.cb.call_vector("z(q)", z, &[q.as_slice()], r)?;
+            (q.clone(), self.w(q.as_slice())?, y)
         };
-        let qdot = w * nu;
+        let qdot = &w * nu;
         let rate: Vec<f64> = if HOLO {
             nu.as_slice().to_vec()
         } else {
@@ -340,65 +349,63 @@ impl<
         };
         let w_dot = self.w_dot(pos.as_slice(), &rate, qdot.as_slice())?;
         let (qs, qds) = (q.as_slice(), qdot.as_slice());
+        let cb = &self.cb;
         Ok(Terms {
+            d: cb.call("D(q)", &cb.d, &[qs], (n, n))?,
+            c: cb.call("C(q, q')", &cb.c, &[qs, qds], (n, n))?,
+            g: cb.call_vector("G(q)", &cb.g, &[qs], n)?,
+            b: cb.call("B(q)", &cb.b, &[qs], (n, m))?,
+            j: cb.call("J(q)", &cb.j, &[qs], (c, n))?,
             q,
             qdot,
-            d: self.cb.call::<N, N>("D(q)", &self.cb.d, &[qs])?,
-            c: self.cb.call::<N, N>("C(q, q')", &self.cb.c, &[qs, qds])?,
-            g: self.cb.call::<N, 1>("G(q)", &self.cb.g, &[qs])?,
-            b: self.cb.call::<N, M>("B(q)", &self.cb.b, &[qs])?,
-            j: self.cb.call::<C, N>("J(q)", &self.cb.j, &[qs])?,
             w,
             w_dot,
             y,
-            nu: *nu,
+            nu: nu.clone(),
         })
     }
 
-    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &SVector<f64, R>) -> SVector<f64, P> {
+    fn position_rate(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
         if HOLO {
-            SVector::from_fn(|i, _| nu[i])
+            nu.clone()
         } else {
-            let r = terms.w * nu;
-            SVector::from_fn(|i, _| r[i])
+            &terms.w * nu
         }
     }
 
     fn measure(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, P>, SVector<f64, R>)> {
+        q: &DVector<f64>,
+        qdot: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DVector<f64>)> {
+        let (_, _, r, _) = self.sizes();
         if HOLO {
-            return Ok((
-                SVector::from_fn(|i, _| q[i]),
-                SVector::from_fn(|i, _| qdot[i]),
-            ));
+            return Ok((q.rows(0, r).into_owned(), qdot.rows(0, r).into_owned()));
         }
         // z' from q' = H z' by least squares: (H^T H) z' = H^T q'
         let w = self.w(q.as_slice())?;
-        let nu = solve(&(w.transpose() * w), &(w.transpose() * qdot)).ok_or(Error::Singular {
+        let nu = solve(&(w.transpose() * &w), &(w.transpose() * qdot)).ok_or(Error::Singular {
             matrix: "H^T H",
             t: f64::NAN,
         })?;
-        Ok((SVector::from_fn(|i, _| q[i]), nu))
+        Ok((q.clone(), nu))
     }
 
     fn reduce(
         &self,
-        q: &SVector<f64, N>,
-        qdot: &SVector<f64, N>,
-    ) -> Result<(SVector<f64, P>, SVector<f64, R>)> {
+        q: &DVector<f64>,
+        qdot: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DVector<f64>)> {
         let (pos, nu) = self.measure(q, qdot).map_err(at_q0)?;
         let terms = self.evaluate(&pos, &nu).map_err(at_q0)?;
-        let off = (terms.q - q).amax();
+        let off = (&terms.q - q).amax();
         if !(off <= INITIAL_STATE_TOL * (1.0 + q.amax())) {
             return Err(Error::config(
                 "plant.q0",
                 format!("is off the constraint: q2 differs from its completion by {off:e}"),
             ));
         }
-        let slip = (terms.qdot - qdot).amax().max((terms.j * qdot).amax());
+        let slip = (&terms.qdot - qdot).amax().max((&terms.j * qdot).amax());
         if !(slip <= INITIAL_STATE_TOL * (1.0 + qdot.amax())) {
             return Err(Error::config(
                 "plant.qdot0",
@@ -413,15 +420,16 @@ impl<
         guard.clone_from(&self.cb.q2_start);
     }
 
-    fn residual(&self, terms: &Terms<N, M, R, C>) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
+        let (_, _, _, c) = self.sizes();
         let h = match (&self.cb.h, HOLO) {
             (Some(h), true) => self
                 .cb
-                .call::<C, 1>("h(q)", h, &[terms.q.as_slice()])?
+                .call_vector("h(q)", h, &[terms.q.as_slice()], c)?
                 .amax(),
             _ => 0.0,
         };
-        Ok(h + (terms.j * terms.qdot).norm())
+        Ok(h + (&terms.j * &terms.qdot).norm())
     }
 }
 
@@ -436,28 +444,22 @@ fn at_q0(e: Error) -> Error {
 
 /// Checks a plant at its initial state and a few states near it: `D`
 /// symmetric positive definite, `J W = 0`; errors name what failed.
-fn check<
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
-    const HOLO: bool,
->(
-    plant: &PyPlant<N, M, R, C, P, HOLO>,
-    pos0: &SVector<f64, P>,
-    nu0: &SVector<f64, R>,
+fn check<const HOLO: bool>(
+    plant: &PyPlant<HOLO>,
+    pos0: &DVector<f64>,
+    nu0: &DVector<f64>,
 ) -> Result<()> {
+    let (_, m, _, _) = plant.sizes();
     for k in 0..4 {
         // deterministic nearby states
-        let pos = SVector::<f64, P>::from_fn(|i, _| {
+        let pos = DVector::<f64>::from_fn(pos0.len(), |i, _| {
             pos0[i] + 0.01 * (k as f64) * ((i as f64 + 1.0) * 0.7).sin()
         });
-        let nu = SVector::<f64, R>::from_fn(|i, _| {
+        let nu = DVector::<f64>::from_fn(nu0.len(), |i, _| {
             nu0[i] + 0.1 * (k as f64) * ((i as f64 + 2.0) * 1.3).cos()
         });
         let t = plant.evaluate(&pos, &nu)?;
-        let asym = (t.d - t.d.transpose()).amax();
+        let asym = (&t.d - t.d.transpose()).amax();
         if !(asym <= 1e-9 * (1.0 + t.d.amax())) {
             return Err(Error::config(
                 "plant.D",
@@ -478,23 +480,19 @@ fn check<
             ));
         }
         let square = if HOLO {
-            SMatrix::<f64, M, M>::from_fn(|i, j| t.b[(i, j)])
+            DMatrix::<f64>::from_fn(m, m, |i, j| t.b[(i, j)])
         } else {
-            let wtb = t.w.transpose() * t.b;
-            SMatrix::<f64, M, M>::from_fn(|i, j| wtb[(i, j)])
+            let wtb = t.w.transpose() * &t.b;
+            DMatrix::<f64>::from_fn(m, m, |i, j| wtb[(i, j)])
         };
-        if solve(&square, &SVector::repeat(1.0)).is_none() {
-            let (field, name) = if HOLO {
-                ("plant.B", "B")
-            } else {
-                ("plant.B", "H^T B")
-            };
+        if solve(&square, &DVector::repeat(m, 1.0)).is_none() {
+            let name = if HOLO { "B" } else { "H^T B" };
             return Err(Error::config(
-                field,
+                "plant.B",
                 format!("{name} is singular at q = {:?}", t.q.as_slice()),
             ));
         }
-        let jw = (t.j * t.w).amax();
+        let jw = (&t.j * &t.w).amax();
         if !(jw <= 1e-8 * (1.0 + t.j.amax() * t.w.amax())) {
             let what = if HOLO { "plant.L" } else { "plant.H" };
             let name = if HOLO { "L^T J^T" } else { "J H" };
@@ -507,36 +505,33 @@ fn check<
     Ok(())
 }
 
-fn build_sized<
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
-    const HOLO: bool,
->(
+fn build_with<const HOLO: bool>(
     cfg: &Config,
-    cb: Arc<Callbacks>,
+    plant: PyPlant<HOLO>,
     q0: &[f64],
     qdot0: &[f64],
-    want: Want,
-) -> Result<Built> {
-    let plant = PyPlant::<N, M, R, C, P, HOLO> { cb };
-    let q = crate::config::vector::<N>(q0, "plant.q0")?;
-    let qd = crate::config::vector::<N>(qdot0, "plant.qdot0")?;
+    target: Target,
+) -> Result<Assembled> {
+    let n = plant.dims.n;
+    let q = crate::config::vector(n, q0, "plant.q0")?;
+    let qd = crate::config::vector(n, qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q, &qd)?;
     check(&plant, &pos, &nu)?;
     plant.reset();
-    assemble::<_, N, M, R, C, P>(cfg, plant, q0, qdot0, want)
+    assemble(cfg, plant, q0, qdot0, target)
 }
+
+/// The most coordinates a Python plant may have: far beyond any robot arm,
+/// small enough that its matrices stay a few megabytes.
+pub const MAX_COORDINATES: usize = 1000;
 
 /// Builds a simulation or a controller around the Python plant `obj`, the
 /// configuration's plant table giving its sizes and initial state.
 pub fn build(
     cfg: &Config,
     obj: &Bound<'_, PyAny>,
-    want: Want,
-) -> PyResult<(Built, Arc<Callbacks>)> {
+    target: Target,
+) -> PyResult<(Assembled, Arc<Callbacks>)> {
     let PlantConfig::Python {
         n,
         l,
@@ -551,28 +546,51 @@ pub fn build(
         ));
     };
     let cb = Arc::new(Callbacks::from_object(obj, *holonomic, *fd_step, q0, *l)?);
-    macro_rules! sized {
-        ($(($n:literal, $l:literal)),*) => {
-            match (*holonomic, *n, *l) {
-                $(
-                    (true, $n, $l) => build_sized::<$n, $n, { $n - $l }, $l, { $n - $l }, true>(cfg, cb.clone(), q0, qdot0, want),
-                    (false, $n, $l) => build_sized::<$n, { $n - $l }, { $n - $l }, $l, $n, false>(cfg, cb.clone(), q0, qdot0, want),
-                )*
-                _ => Err(Error::config("plant.n", format!("n = {n}, l = {l}: Python plants have 2 <= n <= 6 and l = 1 or 2 < n"))),
-            }
+    let (n, l) = (*n, *l);
+    let built = if !(1..=MAX_COORDINATES).contains(&n) || !(1..n).contains(&l) {
+        Err(Error::config(
+            "plant.n",
+            format!(
+                "n = {n}, l = {l}: a Python plant has 2 <= n <= {MAX_COORDINATES} and 1 <= l < n"
+            ),
+        ))
+    } else if *holonomic {
+        let dims = Dims {
+            n: Dyn(n),
+            m: Dyn(n),
+            r: Dyn(n - l),
+            c: Dyn(l),
+            p: Dyn(n - l),
         };
-    }
-    let built = sized!(
-        (2, 1),
-        (3, 1),
-        (4, 1),
-        (5, 1),
-        (6, 1),
-        (3, 2),
-        (4, 2),
-        (5, 2),
-        (6, 2)
-    );
+        build_with(
+            cfg,
+            PyPlant::<true> {
+                cb: cb.clone(),
+                dims,
+            },
+            q0,
+            qdot0,
+            target,
+        )
+    } else {
+        let dims = Dims {
+            n: Dyn(n),
+            m: Dyn(n - l),
+            r: Dyn(n - l),
+            c: Dyn(l),
+            p: Dyn(n),
+        };
+        build_with(
+            cfg,
+            PyPlant::<false> {
+                cb: cb.clone(),
+                dims,
+            },
+            q0,
+            qdot0,
+            target,
+        )
+    };
     match built {
         Ok(b) => Ok((b, cb)),
         Err(e) => Err(super::to_pyerr_with(obj.py(), &e, &cb, None)),

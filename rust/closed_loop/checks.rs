@@ -1,0 +1,88 @@
+//! What a run checks as it goes: every state component within the loop's
+//! bound, and finite torques, forces and accelerations; each failure names
+//! the first offending component and the time.
+
+use super::state::LoopState;
+use crate::error::{Error, Num, Result};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+
+/// Inlined: the test runs on the state where the step left it, in registers;
+/// the culprit is looked up out of line, only when there is one.
+#[inline(always)]
+pub(crate) fn check_state<P: Dim, R: Dim, C: Dim>(
+    x: &LoopState<P, R, C>,
+    bound: f64,
+    t: f64,
+) -> Result<()>
+where
+    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+{
+    // One branch-free pass on the way through (`<=` is false for NaN).
+    let within = |v: &[f64]| v.iter().fold(true, |o, xi| o & (xi.abs() <= bound));
+    let ok = within(x.pos.as_slice())
+        & within(x.nu.as_slice())
+        & within(x.ctrl.e_int.as_slice())
+        & within(x.ctrl.c_hat.as_slice());
+    if ok {
+        Ok(())
+    } else {
+        Err(out_of_bounds(x, bound, t))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_bounds<P: Dim, R: Dim, C: Dim>(x: &LoopState<P, R, C>, bound: f64, t: f64) -> Error
+where
+    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+{
+    let parts: [(&str, &[f64]); 4] = [
+        ("position", x.pos.as_slice()),
+        ("velocity", x.nu.as_slice()),
+        ("force integral", x.ctrl.e_int.as_slice()),
+        ("c_hat", x.ctrl.c_hat.as_slice()),
+    ];
+    for (name, v) in parts {
+        for (i, &xi) in v.iter().enumerate() {
+            if !(xi.abs() <= bound) {
+                return Error::Diverged {
+                    t,
+                    quantity: format!("{name}[{i}] = {} (bound {})", Num(xi), Num(bound)),
+                };
+            }
+        }
+    }
+    // Not reached: check_state calls this only when a component is out.
+    Error::Diverged {
+        t,
+        quantity: format!("state (bound {})", Num(bound)),
+    }
+}
+
+/// The torque `tau` and force `lambda` applied at `t` are finite.
+pub(crate) fn check_finite(t: f64, tau: &[f64], lambda: &[f64]) -> Result<()> {
+    for (name, v) in [("tau", tau), ("lambda", lambda)] {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                quantity: format!("{name}[{i}] = {}", Num(*x)),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The acceleration `q''` recorded at `t` is finite.
+pub(crate) fn check_qddot<N: Dim>(t: f64, qddot: &OVector<f64, N>) -> Result<()>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    if let Some((i, x)) = qddot.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::Diverged {
+            t,
+            quantity: format!("qddot[{i}] = {}", Num(*x)),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,131 @@
+//! What a run records at one instant, and where a step hands it.
+
+use crate::controller::ControllerState;
+use crate::dims::TermsAllocator;
+use crate::error::Result;
+use crate::recorder::{Record, Row};
+use crate::reference::RefSample;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
+
+/// Everything recorded at one instant; a signal the loop does not record
+/// ([`super::ClosedLoop::signals`]) is NaN.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample<N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// Time (s).
+    pub t: f64,
+    /// `q`.
+    pub q: OVector<f64, N>,
+    /// `q'`.
+    pub qdot: OVector<f64, N>,
+    /// `q''` from (1).
+    pub qddot: OVector<f64, N>,
+    /// Torque applied from this instant on.
+    pub tau: OVector<f64, M>,
+    /// Exact constraint force multiplier under `tau`.
+    pub lam: OVector<f64, C>,
+    /// The force the controller read: `lambda(t-)` under the torque held
+    /// before this instant (sampled mode); `lam` in continuous mode.
+    pub lam_sensed: OVector<f64, C>,
+    /// Reference at this instant.
+    pub reference: RefSample<R, C>,
+    /// Tracking error `e`.
+    pub e: OVector<f64, R>,
+    /// Filtered error `s`.
+    pub s: OVector<f64, R>,
+    /// Controller state at this instant.
+    pub ctrl: ControllerState<C>,
+    /// Lyapunov function.
+    pub v: f64,
+    /// Constraint residual.
+    pub residual: f64,
+    /// `delta(t)` of the law.
+    pub delta: f64,
+    /// The rate `nu` at this instant: Theorems 1 and 2 for the robust laws
+    /// and the baselines, 3 and 4 for the adaptive laws
+    /// ([`crate::controller::Controller::rate_bound`]).
+    pub nu: f64,
+    /// `delta_bar(t)` ([`crate::controller::Controller::delta_bar`]; NaN where unknown).
+    pub delta_bar: f64,
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> Sample<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    #[inline(always)]
+    pub(crate) fn push_to(&self, rec: &mut Record) -> Result<()> {
+        let e_lam = &self.lam - &self.reference.lambda;
+        rec.push(Row {
+            t: self.t,
+            q: self.q.as_slice(),
+            qdot: self.qdot.as_slice(),
+            qddot: self.qddot.as_slice(),
+            tau: self.tau.as_slice(),
+            lam: self.lam.as_slice(),
+            e_lam: e_lam.as_slice(),
+            e_lam_int: self.ctrl.e_int.as_slice(),
+            lam_sensed: self.lam_sensed.as_slice(),
+            desired: self.reference.y.as_slice(),
+            e: self.e.as_slice(),
+            s: self.s.as_slice(),
+            c_hat: self.ctrl.c_hat.as_slice(),
+            v: self.v,
+            residual: self.residual,
+            delta: self.delta,
+            nu: self.nu,
+            delta_bar: self.delta_bar,
+        })
+    }
+}
+
+/// Where a step hands the sample of the instant it starts from: a record
+/// appends it, an `Option` holds it. A trait rather than a closure so that
+/// the push is inlined into the loop (closures cannot be marked so).
+pub(crate) trait SampleSink<S> {
+    fn take(self, s: &S) -> Result<()>;
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<Sample<N, M, R, C>> for &mut Record
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    #[inline(always)]
+    fn take(self, s: &Sample<N, M, R, C>) -> Result<()> {
+        s.push_to(self)
+    }
+}
+
+impl<S: Clone> SampleSink<S> for &mut Option<S> {
+    #[inline(always)]
+    fn take(self, s: &S) -> Result<()> {
+        *self = Some(s.clone());
+        Ok(())
+    }
+}
+
+/// The torque applied at an instant and what it produces there.
+#[derive(Clone, Debug)]
+pub(crate) struct Actuation<M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<M> + Allocator<R> + Allocator<C>,
+{
+    pub tau: OVector<f64, M>,
+    pub lam: OVector<f64, C>,
+    pub nu_dot: OVector<f64, R>,
+    /// The force the controller read: `lambda(t_k-)` sampled, `lam` continuous.
+    pub lam_sensed: OVector<f64, C>,
+}
+
+impl<M: Dim, R: Dim, C: Dim> Actuation<M, R, C>
+where
+    DefaultAllocator: Allocator<M> + Allocator<R> + Allocator<C>,
+{
+    /// The torque and force are finite.
+    pub(crate) fn check_finite(&self, t: f64) -> Result<()> {
+        super::checks::check_finite(t, self.tau.as_slice(), self.lam.as_slice())
+    }
+}
