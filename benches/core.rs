@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use motionforce::config::{build_run, Config, CurveKind, ModeKind, PlantConfig};
-use motionforce::plant::{Trolley, TwoLinkCircle};
+use motionforce::plant::{Curve, NLinkArm, Trolley, TwoLinkCircle};
 use motionforce::sim;
 use std::hint::black_box;
 
@@ -187,13 +187,55 @@ fn end_x(q0: &[f64], lengths: &[f64]) -> f64 {
         .sum()
 }
 
+/// [`one_step_in`] for the arm of `cfg` on the dynamic-size path, whatever
+/// its size (the configuration dispatches arms of up to six links to the
+/// fixed-size path).
+fn one_step_in_dynamic(cfg: &Config) -> Box<dyn sim::Simulation> {
+    let mut cfg = cfg.clone();
+    cfg.record_every = 1 << 40;
+    let PlantConfig::NLinkArm {
+        masses,
+        lengths,
+        g,
+        offset,
+        q0,
+        qdot0,
+        ..
+    } = &cfg.plant
+    else {
+        unreachable!("an n-link arm")
+    };
+    let curve = Curve::Line {
+        normal_angle: 0.0,
+        offset: *offset,
+    };
+    let arm = NLinkArm::dynamic(masses, lengths, *g, curve, q0).unwrap();
+    let (q0, qdot0) = (q0.clone(), qdot0.clone());
+    let mut s = sim::assemble(&cfg, arm, &q0, &qdot0, sim::Target::Simulation)
+        .unwrap()
+        .simulation();
+    s.step(1).unwrap();
+    s
+}
+
+/// The cost of a step against the number of links, on the fixed-size path
+/// (up to six links) and on the dynamic-size path, side by side.
 fn nlink_scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("n-link arm: one sampled RK4 step");
-    for n in 2..=6 {
+    for n in [2, 3, 4, 5, 6, 8, 12, 16, 24, 32] {
         let cfg = nlink_config(n);
-        group.bench_function(format!("n = {n}"), |b| {
+        if n <= 6 {
+            group.bench_function(format!("fixed, n = {n}"), |b| {
+                b.iter_batched_ref(
+                    || one_step_in(&cfg),
+                    |s| s.step(black_box(1)).unwrap(),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+        group.bench_function(format!("dynamic, n = {n}"), |b| {
             b.iter_batched_ref(
-                || one_step_in(&cfg),
+                || one_step_in_dynamic(&cfg),
                 |s| s.step(black_box(1)).unwrap(),
                 BatchSize::LargeInput,
             )

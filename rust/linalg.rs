@@ -166,18 +166,39 @@ where
     out
 }
 
-/// Induced 2-norm (largest singular value) of `w`.
-pub fn spectral_norm<N: Dim, R: Dim>(w: &OMatrix<f64, N, R>) -> f64
+/// Induced 2-norm (largest singular value) of `w`, `n x r` with `c = n - r`.
+///
+/// A `w = [I; A]` (what a holonomic reduction `L` is) has `w^T w = I + A^T A`,
+/// whose largest eigenvalue is `1 + lambda_max(A A^T)`: a `c x c` problem in
+/// place of an `r x r` one, which keeps the cost of the robust laws' `|W|` at
+/// the size of the constraint for arms of many joints.
+pub fn spectral_norm<N: Dim, R: Dim, C: Dim>(w: &OMatrix<f64, N, R>, c: C) -> f64
 where
-    DefaultAllocator:
-        Allocator<N, R> + Allocator<R, N> + Allocator<R, R> + Allocator<N> + Allocator<R>,
+    DefaultAllocator: Allocator<N, R>
+        + Allocator<R, N>
+        + Allocator<R, R>
+        + Allocator<C, R>
+        + Allocator<R, C>
+        + Allocator<C, C>
+        + Allocator<N>
+        + Allocator<R>
+        + Allocator<C>,
 {
-    let r = w.ncols();
-    if r == 1 {
+    let (rows, r) = w.shape_generic();
+    let (n, rv) = (rows.value(), r.value());
+    if rv == 1 {
         return norm(&w.column(0).into_owned());
     }
+    let identity_on_top = n == rv + c.value()
+        && (0..rv).all(|i| (0..rv).all(|j| w[(i, j)] == f64::from(u8::from(i == j))));
+    if identity_on_top {
+        let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rv + i, j)]);
+        let aat = &a * a.transpose();
+        let top = sym_eigenvalues(&aat)[c.value() - 1];
+        return (1.0 + top.max(0.0)).sqrt();
+    }
     let gram = w.transpose() * w;
-    sym_eigenvalues(&gram)[r - 1].max(0.0).sqrt()
+    sym_eigenvalues(&gram)[rv - 1].max(0.0).sqrt()
 }
 
 #[cfg(test)]
@@ -223,6 +244,12 @@ mod tests {
     fn spectral_norm_is_largest_singular_value() {
         let w = nalgebra::Matrix3x2::new(-1.0, 0.0, 1.0, 0.0, 0.0, 1.0);
         let want = w.singular_values().max();
-        assert!((spectral_norm(&w) - want).abs() < 1e-14);
+        assert!((spectral_norm(&w, nalgebra::U1) - want).abs() < 1e-14);
+        // [I; A], as a holonomic reduction L is: through the small A A^T.
+        let l = nalgebra::Matrix5x3::new(
+            1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.3, -2.0, 0.7, -1.1, 0.4, 2.5,
+        );
+        let want = l.singular_values().max();
+        assert!((spectral_norm(&l, nalgebra::U2) - want).abs() < 1e-13 * want);
     }
 }

@@ -7,9 +7,11 @@ A change to the core that is meant to keep every result (a restructuring, a new
 code path for the same plants) keeps every record identical to the last bit. Each
 case is a built-in scenario in both loop modes, each law on the paper's arm, and
 the paper's two plants written in Python; ``compare`` prints, per case, how many
-values differ and the largest relative difference, and exits 1 when a value
-moved by more than ``--tol`` (default 1e-12 relative) or a case failed
-differently.
+values differ and the largest difference relative to the signal's largest
+magnitude over the run, and exits 1 when a value moved by more than ``--tol``
+(default 1e-12) or a case failed differently. A run that stops at an error may
+stop a row earlier or later when rounding moves the instant the error trips;
+its rows are compared as far as both go, and the change is printed.
 """
 
 from __future__ import annotations
@@ -30,6 +32,11 @@ sys.path.insert(0, str(HERE.parent / "examples"))
 # The paper's runs are 20 to 30 s; a few seconds show every part of the loop
 # (the transient, the force loop settling) and keep a comparison quick.
 DURATION = 4.0
+
+
+# The constraint residual is rounding itself (1e-17 along a run): its scale is
+# the constraint's, 1, not its own magnitude.
+SCALE_FLOOR = {"residual": 1.0}
 
 
 def cases() -> Iterator[tuple[str, Callable[[], mf.Config]]]:
@@ -102,17 +109,26 @@ def compare(folder: Path, tol: float) -> int:
             if key == "error":
                 continue
             a, b = old.get(key), new.get(key)
-            if a is None or b is None or a.shape != b.shape:
+            if a is None or b is None or a.shape[1:] != b.shape[1:]:
                 shapes = getattr(a, "shape", None), getattr(b, "shape", None)
                 print(f"{name}: {key} is {shapes[0]} -> {shapes[1]}")
                 failed = True
                 continue
+            if len(a) != len(b):
+                # a run that stops at an error can stop a row earlier or later
+                print(f"{name}: {key} has {len(a)} -> {len(b)} rows (compared on the first)")
+                rows = min(len(a), len(b))
+                a, b = a[:rows], b[:rows]
             same = (a == b) | (np.isnan(a) & np.isnan(b))
             differing += int((~same).sum())
             if not same.all():
-                scale = np.maximum(np.abs(a), np.abs(b))
-                rel = np.abs(a - b)[~same] / np.where(scale[~same] > 0, scale[~same], 1.0)
-                rel = np.where(np.isnan(rel), math.inf, rel)
+                # relative to the signal's scale over the run (per column), so that
+                # a value crossing zero does not count as a large difference
+                scale = np.nanmax(np.abs(a), axis=0, keepdims=True)
+                scale = np.maximum(scale, SCALE_FLOOR.get(key, 0.0))
+                scale = np.where(scale > 0, scale, 1.0)
+                rel = np.abs(a - b) / scale
+                rel = np.where(same, 0.0, np.where(np.isnan(rel), math.inf, rel))
                 largest = max(largest, float(rel.max()))
         worst = max(worst, largest)
         print(f"{name}: {differing} values differ, largest relative difference {largest:.3g}")

@@ -139,9 +139,11 @@ class KnifeEdge:
 
 @dataclass
 class NLinkArm:
-    """An n-link planar arm (n = 2..6) in a vertical plane, point masses at the link
-    ends, its end effector held on a line or a circle. Tracked: the first n-1 joints;
-    the last follows from the constraint."""
+    """An n-link planar arm (2 to 100 links) in a vertical plane, point masses at the
+    link ends, its end effector held on a line or a circle. Tracked: the first n-1
+    joints; the last follows from the constraint. Up to six links the core's sizes
+    are fixed at compile time (the fastest path); beyond, they are chosen at run
+    time (docs/performance.md compares the two)."""
 
     kind: str = "n-link-arm"
     masses: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
@@ -186,7 +188,7 @@ class PythonPlant:
     (error about ``fd_step**2`` relative to the second derivative; default 1e-6).
     At construction the plant is checked at its initial state and a few states near
     it: shapes, ``D`` symmetric positive definite, ``J L = 0`` or ``J H = 0``.
-    Supported sizes: 2 <= n <= 6, l = 1 or 2 (< n).
+    Sizes: 2 <= n <= 1000 and 1 <= l < n.
 
     Python plants are built in Python, so they cannot come from a TOML file; their
     other fields (``n``, ``l``, ``q0``, ...) do go to the core.

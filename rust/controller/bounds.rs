@@ -52,7 +52,7 @@ where
         let nv = norm(nu_r);
         return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
     }
-    let norm_w = spectral_norm(&terms.w);
+    let norm_w = spectral_norm(&terms.w, terms.j.shape_generic().0);
     let v_r = &terms.w * nu_r;
     let a_r = &terms.w_dot * nu_r + &terms.w * nu_r_dot;
     let nv = norm(&v_r);
