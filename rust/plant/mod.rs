@@ -7,9 +7,13 @@
 //! the full `q`. The velocity is always the reduced `nu` (`q1'` or `z'`),
 //! with `q' = W nu` where `W` is `L(q1)` or `H(q)`.
 
+mod check;
+pub mod completion;
 mod nlink;
 mod two_link;
 mod vehicle;
+
+pub use check::check_plant;
 
 pub use nlink::{Curve, NLinkArm};
 pub use two_link::{TwoLink, TwoLinkCircle};

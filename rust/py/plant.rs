@@ -5,7 +5,9 @@
 use crate::config::{Config, PlantConfig};
 use crate::dims::Dims;
 use crate::error::{Error, Result};
-use crate::linalg::{solve, sym_eigenvalues};
+use crate::linalg::solve;
+use crate::plant::check_plant;
+use crate::plant::completion::{derivative_along, Completion};
 use crate::plant::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::sim::{assemble, Assembled, Target};
 use nalgebra::{DMatrix, DVector, Dyn};
@@ -33,10 +35,8 @@ pub struct Callbacks {
     fd_step: f64,
     /// The first exception a callback raised.
     pub raised: Mutex<Option<PyErr>>,
-    /// Holonomic with `h`: the last `q2`, where Newton starts.
-    last_q2: Mutex<Vec<f64>>,
-    /// `q2` of the initial state, where a run starts over.
-    q2_start: Vec<f64>,
+    /// Holonomic with `h`: Newton's warm start.
+    completion: Completion,
 }
 
 impl Callbacks {
@@ -95,8 +95,7 @@ impl Callbacks {
             z: if holonomic { None } else { Some(need("z")?) },
             fd_step,
             raised: Mutex::new(None),
-            last_q2: Mutex::new(q0[q0.len().saturating_sub(l)..].to_vec()),
-            q2_start: q0[q0.len().saturating_sub(l)..].to_vec(),
+            completion: Completion::new(q0[q0.len().saturating_sub(l)..].to_vec()),
         })
     }
 
@@ -258,59 +257,24 @@ impl<const HOLO: bool> PyPlant<HOLO> {
                 .cb
                 .call(name, f, &[pos, if HOLO { rate } else { qdot }], (n, r));
         }
-        let speed = rate.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if speed == 0.0 {
-            return Ok(DMatrix::zeros(n, r));
-        }
-        let scale = pos.iter().fold(1.0f64, |a, x| a.max(x.abs()));
-        let eps = self.cb.fd_step * scale;
-        let shifted = |sign: f64| -> Vec<f64> {
-            pos.iter()
-                .zip(rate)
-                .map(|(p, r)| p + sign * eps * r / speed)
-                .collect()
-        };
-        let wp = self.w(&shifted(1.0))?;
-        let wm = self.w(&shifted(-1.0))?;
-        Ok((wp - wm) * (speed / (2.0 * eps)))
+        derivative_along(pos, rate, self.cb.fd_step, (n, r), |p| self.w(p))
     }
 
     fn complete(&self, q1: &DVector<f64>) -> Result<DVector<f64>> {
         let (n, _, r, c) = self.sizes();
-        let mut q = DVector::<f64>::zeros(n);
-        q.rows_mut(0, r).copy_from(q1);
         if let Some(v) = &self.cb.v {
             let q2 = self.cb.call_vector("v(q1)", v, &[q1.as_slice()], c)?;
+            let mut q = DVector::<f64>::zeros(n);
+            q.rows_mut(0, r).copy_from(q1);
             q.rows_mut(r, c).copy_from(&q2);
             return Ok(q);
         }
         // Newton on h(q1, q2) = 0 from the last solution, with dh/dq2 from J.
         let h = self.cb.h.as_ref().expect("checked at construction: v or h");
-        let mut guard = self.cb.last_q2.lock().unwrap_or_else(|p| p.into_inner());
-        for i in 0..c {
-            q[r + i] = guard[i];
-        }
-        for _ in 0..50 {
+        self.cb.completion.solve(q1.as_slice(), |q| {
             let res = self.cb.call_vector("h(q)", h, &[q.as_slice()], c)?;
             let j = self.cb.call("J(q)", &self.cb.j, &[q.as_slice()], (c, n))?;
-            let j2 = DMatrix::<f64>::from_fn(c, c, |a, b| j[(a, r + b)]);
-            let step = solve(&j2, &res).ok_or(Error::Singular {
-                matrix: "dh/dq2",
-                t: f64::NAN,
-            })?;
-            for i in 0..c {
-                q[r + i] -= step[i];
-            }
-            if step.amax() <= 1e-14 * (1.0 + q.amax()) {
-                for i in 0..c {
-                    guard[i] = q[r + i];
-                }
-                return Ok(q);
-            }
-        }
-        Err(Error::Singular {
-            matrix: "h(q1, q2) = 0 (Newton did not converge)",
-            t: f64::NAN,
+            Ok((res, j))
         })
     }
 }
@@ -416,8 +380,7 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
     }
 
     fn reset(&self) {
-        let mut guard = self.cb.last_q2.lock().unwrap_or_else(|p| p.into_inner());
-        guard.clone_from(&self.cb.q2_start);
+        self.cb.completion.reset();
     }
 
     fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
@@ -442,69 +405,6 @@ fn at_q0(e: Error) -> Error {
     }
 }
 
-/// Checks a plant at its initial state and a few states near it: `D`
-/// symmetric positive definite, `J W = 0`; errors name what failed.
-fn check<const HOLO: bool>(
-    plant: &PyPlant<HOLO>,
-    pos0: &DVector<f64>,
-    nu0: &DVector<f64>,
-) -> Result<()> {
-    let (_, m, _, _) = plant.sizes();
-    for k in 0..4 {
-        // deterministic nearby states
-        let pos = DVector::<f64>::from_fn(pos0.len(), |i, _| {
-            pos0[i] + 0.01 * (k as f64) * ((i as f64 + 1.0) * 0.7).sin()
-        });
-        let nu = DVector::<f64>::from_fn(nu0.len(), |i, _| {
-            nu0[i] + 0.1 * (k as f64) * ((i as f64 + 2.0) * 1.3).cos()
-        });
-        let t = plant.evaluate(&pos, &nu)?;
-        let asym = (&t.d - t.d.transpose()).amax();
-        if !(asym <= 1e-9 * (1.0 + t.d.amax())) {
-            return Err(Error::config(
-                "plant.D",
-                format!(
-                    "not symmetric at q = {:?} (|D - D^T| = {asym:e})",
-                    t.q.as_slice()
-                ),
-            ));
-        }
-        let lo = sym_eigenvalues(&t.d)[0];
-        if !(lo > 0.0) {
-            return Err(Error::config(
-                "plant.D",
-                format!(
-                    "not positive definite at q = {:?} (eigenvalue {lo:e})",
-                    t.q.as_slice()
-                ),
-            ));
-        }
-        let square = if HOLO {
-            DMatrix::<f64>::from_fn(m, m, |i, j| t.b[(i, j)])
-        } else {
-            let wtb = t.w.transpose() * &t.b;
-            DMatrix::<f64>::from_fn(m, m, |i, j| wtb[(i, j)])
-        };
-        if solve(&square, &DVector::repeat(m, 1.0)).is_none() {
-            let name = if HOLO { "B" } else { "H^T B" };
-            return Err(Error::config(
-                "plant.B",
-                format!("{name} is singular at q = {:?}", t.q.as_slice()),
-            ));
-        }
-        let jw = (&t.j * &t.w).amax();
-        if !(jw <= 1e-8 * (1.0 + t.j.amax() * t.w.amax())) {
-            let what = if HOLO { "plant.L" } else { "plant.H" };
-            let name = if HOLO { "L^T J^T" } else { "J H" };
-            return Err(Error::config(
-                what,
-                format!("{name} = {jw:e}, not 0, at q = {:?}", t.q.as_slice()),
-            ));
-        }
-    }
-    Ok(())
-}
-
 fn build_with<const HOLO: bool>(
     cfg: &Config,
     plant: PyPlant<HOLO>,
@@ -516,7 +416,7 @@ fn build_with<const HOLO: bool>(
     let q = crate::config::vector(n, q0, "plant.q0")?;
     let qd = crate::config::vector(n, qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q, &qd)?;
-    check(&plant, &pos, &nu)?;
+    check_plant(&plant, &pos, &nu)?;
     plant.reset();
     assemble(cfg, plant, q0, qdot0, target)
 }

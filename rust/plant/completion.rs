@@ -1,0 +1,182 @@
+//! The numerical completion of a holonomic constraint: `q2` from `q1` by
+//! Newton on `h(q1, q2) = 0`, started from the last solution, and the
+//! reduction `L = [I; -J2^{-1} J1]` it gives. For plants whose completion
+//! has no closed form (a plant written in Python with only `h`, a robot from
+//! a URDF).
+
+use crate::error::{Error, Result};
+use crate::linalg::solve;
+use nalgebra::{DMatrix, DVector};
+use std::sync::Mutex;
+
+/// Newton iterations before the completion gives up.
+pub const MAX_NEWTON_STEPS: usize = 50;
+
+/// A Newton step below this times `1 + |q|_max` ends the iteration.
+pub const NEWTON_TOL: f64 = 1e-14;
+
+/// The completion's warm start: the last `q2` found, where the next Newton
+/// iteration starts (consecutive evaluations of a run are a step apart), and
+/// the initial `q2`, where a run starts over.
+#[derive(Debug)]
+pub struct Completion {
+    last: Mutex<Vec<f64>>,
+    start: Vec<f64>,
+}
+
+impl Clone for Completion {
+    fn clone(&self) -> Self {
+        Completion {
+            last: Mutex::new(self.last_q2()),
+            start: self.start.clone(),
+        }
+    }
+}
+
+impl Completion {
+    /// A completion starting from `q2_start` (the initial state's `q2`).
+    pub fn new(q2_start: Vec<f64>) -> Self {
+        Completion {
+            last: Mutex::new(q2_start.clone()),
+            start: q2_start,
+        }
+    }
+
+    /// The last `q2` found.
+    pub fn last_q2(&self) -> Vec<f64> {
+        self.last.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+
+    /// Back to the initial `q2`.
+    pub fn reset(&self) {
+        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+        last.clone_from(&self.start);
+    }
+
+    /// `q = (q1, q2)` with `h(q) = 0`, by Newton on `q2` from the last solution;
+    /// `h_and_j(q)` gives `h(q)` (l entries) and `J(q)` (l x n), whose last l
+    /// columns are `dh/dq2`.
+    ///
+    /// Fails with [`Error::Singular`] naming `dh/dq2` when that block is
+    /// singular, or when Newton does not converge in [`MAX_NEWTON_STEPS`].
+    pub fn solve(
+        &self,
+        q1: &[f64],
+        mut h_and_j: impl FnMut(&DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>)>,
+    ) -> Result<DVector<f64>> {
+        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+        let (r, l) = (q1.len(), last.len());
+        let mut q = DVector::<f64>::from_iterator(r + l, q1.iter().chain(last.iter()).copied());
+        for _ in 0..MAX_NEWTON_STEPS {
+            let (h, j) = h_and_j(&q)?;
+            let j2 = j.view((0, r), (l, l)).into_owned();
+            let step = solve(&j2, &h).ok_or(Error::Singular {
+                matrix: "dh/dq2",
+                t: f64::NAN,
+            })?;
+            for i in 0..l {
+                q[r + i] -= step[i];
+            }
+            if step.amax() <= NEWTON_TOL * (1.0 + q.amax()) {
+                last.copy_from_slice(&q.as_slice()[r..]);
+                return Ok(q);
+            }
+        }
+        Err(Error::Singular {
+            matrix: "h(q1, q2) = 0 (Newton did not converge)",
+            t: f64::NAN,
+        })
+    }
+}
+
+/// The reduction `L = [I; -J2^{-1} J1]` of `J = [J1, J2]` (l x n, `J2` the
+/// last l columns): `q' = L q1'` keeps `J q' = 0`.
+pub fn reduction_basis(j: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    let (l, n) = j.shape();
+    let r = n - l;
+    let j2 = j.view((0, r), (l, l)).into_owned();
+    let mut w = DMatrix::<f64>::zeros(n, r);
+    for k in 0..r {
+        w[(k, k)] = 1.0;
+        let col = j.column(k).into_owned();
+        let x = solve(&j2, &col).ok_or(Error::Singular {
+            matrix: "dh/dq2",
+            t: f64::NAN,
+        })?;
+        for i in 0..l {
+            w[(r + i, k)] = -x[i];
+        }
+    }
+    Ok(w)
+}
+
+/// The time derivative of `W(pos)` along the motion `pos' = rate`, by central
+/// differences with a step of `fd_step` relative to the position's scale:
+/// for a plant that does not give `W'` itself.
+pub fn derivative_along(
+    pos: &[f64],
+    rate: &[f64],
+    fd_step: f64,
+    (rows, cols): (usize, usize),
+    mut w: impl FnMut(&[f64]) -> Result<DMatrix<f64>>,
+) -> Result<DMatrix<f64>> {
+    let speed = rate.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if speed == 0.0 {
+        return Ok(DMatrix::zeros(rows, cols));
+    }
+    let scale = pos.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+    let eps = fd_step * scale;
+    let shifted = |sign: f64| -> Vec<f64> {
+        pos.iter()
+            .zip(rate)
+            .map(|(p, r)| p + sign * eps * r / speed)
+            .collect()
+    };
+    let wp = w(&shifted(1.0))?;
+    let wm = w(&shifted(-1.0))?;
+    Ok((wp - wm) * (speed / (2.0 * eps)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The circle `q1^2 + q2^2 = 4`, completed from `q2 = 1` on the upper branch.
+    #[test]
+    fn newton_finds_the_branch_it_starts_on_and_l_is_tangent() {
+        let c = Completion::new(vec![1.0]);
+        let circle = |q: &DVector<f64>| {
+            Ok((
+                DVector::from_element(1, q[0] * q[0] + q[1] * q[1] - 4.0),
+                DMatrix::from_row_slice(1, 2, &[2.0 * q[0], 2.0 * q[1]]),
+            ))
+        };
+        let q = c.solve(&[1.2], circle).unwrap();
+        assert!((q[1] - (4.0f64 - 1.44).sqrt()).abs() < 1e-14);
+        assert_eq!(c.last_q2(), vec![q[1]]);
+        let j = DMatrix::from_row_slice(1, 2, &[2.0 * q[0], 2.0 * q[1]]);
+        let l = reduction_basis(&j).unwrap();
+        assert!((&j * &l).amax() < 1e-15);
+        // At q2 = 0 the constraint cannot be solved for q2.
+        let c0 = Completion::new(vec![0.0]);
+        assert!(matches!(
+            c0.solve(&[2.0], circle),
+            Err(Error::Singular {
+                matrix: "dh/dq2",
+                ..
+            })
+        ));
+        c.reset();
+        assert_eq!(c.last_q2(), vec![1.0]);
+    }
+
+    #[test]
+    fn the_derivative_along_the_motion_is_the_chain_rule() {
+        // W(p) = [[sin p0], [p0 p1]] along rate (0.3, -0.2): W' = [[0.3 cos p0], [0.3 p1 - 0.2 p0]]
+        let w = |p: &[f64]| Ok(DMatrix::from_column_slice(2, 1, &[p[0].sin(), p[0] * p[1]]));
+        let (p, rate) = ([0.7, 1.1], [0.3, -0.2]);
+        let d = derivative_along(&p, &rate, 1e-6, (2, 1), w).unwrap();
+        assert!((d[0] - 0.3 * 0.7f64.cos()).abs() < 1e-9);
+        assert!((d[1] - (0.3 * 1.1 - 0.2 * 0.7)).abs() < 1e-9);
+    }
+}
