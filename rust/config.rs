@@ -3,6 +3,7 @@
 //! dotted path of the key, as it appears in a TOML file.
 
 use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
+use crate::controller::law::{Adaptive, ComputedTorque, Pd, Robust};
 use crate::controller::{Controller, ControllerState, ForcePi, Law};
 use crate::dims::{Dims, LoopAllocator};
 use crate::disturbance::Disturbance;
@@ -552,7 +553,7 @@ impl ControllerConfig {
             Ok(bounds)
         };
         let law = match self.law {
-            LawKind::Robust => Law::Robust { bounds: bounds()? },
+            LawKind::Robust => Law::Robust(Robust { bounds: bounds()? }),
             LawKind::Adaptive => {
                 let gamma = array5(&self.gamma, "controller.gamma")?;
                 for (i, &g) in gamma.iter().enumerate() {
@@ -566,10 +567,10 @@ impl ControllerConfig {
                 } else {
                     Some(bounds()?).filter(|c| c.iter().any(|&x| x != 0.0))
                 };
-                Law::Adaptive { gamma, true_bounds }
+                Law::Adaptive(Adaptive { gamma, true_bounds })
             }
-            LawKind::ComputedTorque => Law::ComputedTorque,
-            LawKind::Pd => Law::Pd,
+            LawKind::ComputedTorque => Law::ComputedTorque(ComputedTorque),
+            LawKind::Pd => Law::Pd(Pd),
         };
         let c_hat0 = if self.c_hat0.is_empty() {
             [0.0; 5]

@@ -9,45 +9,22 @@
 //! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
 
 mod bounds;
+pub mod law;
 mod standalone;
 
 pub use bounds::bounding_functions;
+pub use law::{ControlLaw, Law};
 pub use standalone::Standalone;
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
-use crate::linalg::{norm, solve};
+use crate::linalg::solve;
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
+use law::LawInputs;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
-
-/// Which control law.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Law {
-    /// (7) or (14) with known bounds `c1..c5` of Property 2 (c1 in kg m^2,
-    /// c2, c3 in kg m^2/s per unit velocity, c4, c5 in N m).
-    Robust {
-        /// `[c1, c2, c3, c4, c5]`.
-        bounds: [f64; 5],
-    },
-    /// (15)-(16) or (20)-(21): the bounds are estimated on line.
-    Adaptive {
-        /// Adaptation gains `gamma_i > 0`; paper: 0.1.
-        gamma: [f64; 5],
-        /// The true bounds `c1..c5` of Property 2 when they are known: the law
-        /// never reads them; they are used only to record the Lyapunov function
-        /// of Theorems 3/4 with `c_tilde = c_hat - c` and its `delta_bar`
-        /// (erratum 11). `None`: `V` is the printed (18), with `c_hat`.
-        true_bounds: Option<[f64; 5]>,
-    },
-    /// `u = D (W nu_r' + W' nu) + C q' + G - K W s`: exact model
-    /// cancellation (the disturbance is not known to it).
-    ComputedTorque,
-    /// `u = -K W s`: (7) without its robust term.
-    Pd,
-}
 
 /// PI force feedback `lambda_c = lambda_d - K_lambda e_lambda - K_I int e_lambda`
 /// with diagonal gains (holonomic plants only).
@@ -178,51 +155,36 @@ where
             Some(_) => OVector::<f64, N>::zeros_generic(n, U1),
             None => -(&self.k * (&terms.w * &s)),
         };
-        let mut c_hat_rate = OVector::<f64, U5>::zeros();
         // Orthonormal columns (the arms' W = L = (1, 0, ...)) simplify both
         // the bounding functions and W^+.
         let orthonormal =
             terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(rd, rd);
-        let robust = match self.law {
-            Law::Pd => None,
-            Law::ComputedTorque => {
-                u += &terms.d * (&terms.w * &nu_r_dot + &terms.w_dot * &terms.nu)
-                    + &terms.c * &terms.qdot
-                    + &terms.g;
-                None
-            }
-            Law::Robust { bounds } => {
-                let phi = bounds::bounding_functions_with(terms, &nu_r, &nu_r_dot, orthonormal);
-                let total: f64 = (0..5).map(|i| bounds[i] * phi[i]).sum();
-                let delta = self.delta.at(t);
-                Some(bounds::robust_term(&s, norm(&s), total, delta))
-            }
-            Law::Adaptive { gamma, .. } => {
-                let phi = bounds::bounding_functions_with(terms, &nu_r, &nu_r_dot, orthonormal);
-                let delta = self.delta.at(t);
-                // The paper takes sigma_i = delta_i: the same schedule is
-                // not evaluated twice (a comparison costs less than its division).
-                let sigma = if self.sigma == self.delta {
-                    delta
-                } else {
-                    self.sigma.at(t)
-                };
-                let ns = norm(&s);
-                let mut wc = [0.0; 5];
-                for i in 0..5 {
-                    // One division serves both (16) and the robust term: both
-                    // carry Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
-                    let w = bounds::weight(ns, phi[i], delta);
-                    wc[i] = w * state.c_hat[i];
-                    c_hat_rate[i] = -sigma * state.c_hat[i] + gamma[i] * w * ns * ns;
-                }
-                // The robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta),
-                // summed in pairs: the torque waits for this sum (and the next
-                // state for the torque), so its additions are not made one
-                // after another.
-                Some(&s * (((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]))
-            }
+        let delta = self.delta.at(t);
+        // The paper takes sigma_i = delta_i: the same schedule is not
+        // evaluated twice (a comparison costs less than its division).
+        let sigma = if !self.law.adapts() {
+            f64::NAN
+        } else if self.sigma == self.delta {
+            delta
+        } else {
+            self.sigma.at(t)
         };
+        let law = self.law.terms(&LawInputs {
+            t,
+            terms,
+            s: &s,
+            nu_r: &nu_r,
+            nu_r_dot: &nu_r_dot,
+            orthonormal,
+            c_hat: &state.c_hat,
+            delta,
+            sigma,
+        });
+        if let Some(model) = law.model {
+            u += model;
+        }
+        let robust = law.robust;
+        let c_hat_rate = law.c_hat_rate;
         let reduced = match (&self.k_reduced, robust) {
             (Some(kz), Some(rr)) => Some(kz * &s + rr),
             (Some(kz), None) => Some(kz * &s),
@@ -358,18 +320,12 @@ where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let (lk, ld) = self.gain_and_inertia(terms);
-        match self.law {
-            Law::Adaptive { gamma, .. } => {
-                let sigma = self.sigma.at(t);
-                let (mut lo, mut hi) = (lk, ld);
-                for g in gamma {
-                    lo = lo.min(sigma / (2.0 * g));
-                    hi = hi.max(1.0 / g);
-                }
-                lo / hi
-            }
-            _ => lk / ld,
-        }
+        let sigma = if self.law.adapts() {
+            self.sigma.at(t)
+        } else {
+            f64::NAN
+        };
+        self.law.rate_bound(lk, ld, sigma)
     }
 
     /// The additive term `delta_bar(t)` of `V' <= -nu V + delta_bar`: `delta(t)`
@@ -377,20 +333,7 @@ where
     /// true bounds `c`, `delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`
     /// (Theorems 3 and 4, docs/theory.md); NaN otherwise (no bound is known).
     pub fn delta_bar(&self, t: f64) -> f64 {
-        match self.law {
-            Law::Robust { .. } => self.delta.at(t),
-            Law::Adaptive {
-                gamma,
-                true_bounds: Some(c),
-            } => {
-                let delta = self.delta.at(t);
-                let sigma = self.sigma.at(t);
-                (0..5)
-                    .map(|i| delta * c[i] + sigma * c[i] * c[i] / (2.0 * gamma[i]))
-                    .sum()
-            }
-            _ => f64::NAN,
-        }
+        self.law.delta_bar(self.delta.at(t), self.sigma.at(t))
     }
 
     /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus for the adaptive
@@ -407,17 +350,12 @@ where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let dw = terms.w.transpose() * &terms.d * &terms.w;
-        let mut v = 0.5 * s.dot(&(dw * s));
-        if let Law::Adaptive { gamma, true_bounds } = self.law {
-            let c = true_bounds.unwrap_or([0.0; 5]);
-            v += (0..5)
-                .map(|i| {
-                    let ct = state.c_hat[i] - c[i];
-                    ct * ct / (2.0 * gamma[i])
-                })
-                .sum::<f64>();
+        let v = 0.5 * s.dot(&(dw * s));
+        if self.law.adapts() {
+            v + self.law.estimates_energy(&state.c_hat)
+        } else {
+            v
         }
-        v
     }
 }
 

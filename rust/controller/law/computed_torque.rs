@@ -1,0 +1,28 @@
+//! Computed torque: `u = D (W nu_r' + W' nu) + C q' + G - K W s`, exact
+//! model cancellation (the disturbance is not known to it), a baseline.
+
+use super::{ControlLaw, LawInputs, LawTerms};
+use crate::dims::TermsAllocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+
+/// The computed-torque baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ComputedTorque;
+
+impl ControlLaw for ComputedTorque {
+    #[inline(always)]
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+    ) -> LawTerms<N, R>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let t = at.terms;
+        LawTerms {
+            model: Some(&t.d * (&t.w * at.nu_r_dot + &t.w_dot * &t.nu) + &t.c * &t.qdot + &t.g),
+            robust: None,
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
+}

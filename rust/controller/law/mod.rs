@@ -1,0 +1,149 @@
+//! The control laws, one file each behind [`ControlLaw`]: what a law adds to
+//! the motion command `u = -K W s - W^+ r` (its robust term `r`, or a model
+//! term), how its estimates adapt, and the terms of its Lyapunov function and
+//! theorem. The sliding variable `s`, the reference velocity `nu_r` and the
+//! bounding functions are shared ([`super::Controller::motion`],
+//! [`super::bounds`]), as sections III and IV of the paper share them.
+
+mod adaptive;
+mod computed_torque;
+mod pd;
+mod robust;
+
+pub use adaptive::Adaptive;
+pub use computed_torque::ComputedTorque;
+pub use pd::Pd;
+pub use robust::Robust;
+
+use crate::dims::TermsAllocator;
+use crate::plant::Terms;
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+
+/// What a law reads at one instant.
+pub struct LawInputs<'a, N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// Time (s).
+    pub t: f64,
+    /// The plant's terms.
+    pub terms: &'a Terms<N, M, R, C>,
+    /// The sliding variable `s = e' + rho e`.
+    pub s: &'a OVector<f64, R>,
+    /// The reference velocity `nu_r = y_d' - rho e` and its rate `nu_r'`.
+    pub nu_r: &'a OVector<f64, R>,
+    /// `nu_r' = y_d'' - rho e'`.
+    pub nu_r_dot: &'a OVector<f64, R>,
+    /// Whether `W` has orthonormal columns (`W^T W = I`).
+    pub orthonormal: bool,
+    /// The estimates `c_hat`.
+    pub c_hat: &'a OVector<f64, U5>,
+    /// `delta(t)` and `sigma(t)` of the law's schedules.
+    pub delta: f64,
+    /// `sigma(t)` (adaptive laws).
+    pub sigma: f64,
+}
+
+/// What a law adds to the motion command.
+pub struct LawTerms<N: Dim, R: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<R>,
+{
+    /// A term in generalized forces added to `u` (computed torque's model).
+    pub model: Option<OVector<f64, N>>,
+    /// The robust term `r` in reduced coordinates (`u -= W^+ r`).
+    pub robust: Option<OVector<f64, R>>,
+    /// `d/dt c_hat` (zero for the laws that do not adapt).
+    pub c_hat_rate: OVector<f64, U5>,
+}
+
+/// A control law of the paper or a baseline.
+pub trait ControlLaw {
+    /// Whether the law reads `sigma(t)` (the adaptive laws).
+    fn adapts(&self) -> bool {
+        false
+    }
+
+    /// The law's terms at one instant.
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+    ) -> LawTerms<N, R>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>;
+
+    /// The rate `nu` of the law's theorem from `lambda_min(W^T K W)` and
+    /// `lambda_max(W^T D W)` at `sigma(t)`: Theorems 1 and 2 by default.
+    fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {
+        let _ = sigma;
+        gain / inertia
+    }
+
+    /// `delta_bar(t)` of `V' <= -nu V + delta_bar` at `delta(t)`, `sigma(t)`;
+    /// NaN where no bound is known (the default).
+    fn delta_bar(&self, delta: f64, sigma: f64) -> f64 {
+        let _ = (delta, sigma);
+        f64::NAN
+    }
+
+    /// The part of the Lyapunov function beyond `s^T D_W s / 2` (the
+    /// estimates' for the adaptive laws; zero by default).
+    fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
+        let _ = c_hat;
+        0.0
+    }
+}
+
+/// Which control law, each one of the files of this module.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// (7) or (14) with known bounds.
+    Robust(Robust),
+    /// (15)-(16) or (20)-(21): the bounds estimated on line.
+    Adaptive(Adaptive),
+    /// Exact model cancellation (a baseline).
+    ComputedTorque(ComputedTorque),
+    /// (7) without its robust term (a baseline).
+    Pd(Pd),
+}
+
+/// Calls the same method on whichever law `$law` is.
+macro_rules! each_law {
+    ($law:expr, $l:ident => $body:expr) => {
+        match $law {
+            Law::Robust($l) => $body,
+            Law::Adaptive($l) => $body,
+            Law::ComputedTorque($l) => $body,
+            Law::Pd($l) => $body,
+        }
+    };
+}
+
+impl ControlLaw for Law {
+    fn adapts(&self) -> bool {
+        each_law!(self, l => l.adapts())
+    }
+
+    #[inline(always)]
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+    ) -> LawTerms<N, R>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        each_law!(self, l => l.terms(at))
+    }
+
+    fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {
+        each_law!(self, l => l.rate_bound(gain, inertia, sigma))
+    }
+
+    fn delta_bar(&self, delta: f64, sigma: f64) -> f64 {
+        each_law!(self, l => l.delta_bar(delta, sigma))
+    }
+
+    fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
+        each_law!(self, l => l.estimates_energy(c_hat))
+    }
+}

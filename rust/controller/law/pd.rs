@@ -1,0 +1,23 @@
+//! `u = -K W s`: the robust law (7) without its robust term, a baseline.
+
+use super::{ControlLaw, LawInputs, LawTerms};
+use crate::dims::TermsAllocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+
+/// The PD baseline: nothing beyond `-K W s`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pd;
+
+impl ControlLaw for Pd {
+    #[inline(always)]
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, _: &LawInputs<'_, N, M, R, C>) -> LawTerms<N, R>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        LawTerms {
+            model: None,
+            robust: None,
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
+}

@@ -1,0 +1,41 @@
+//! The robust laws (7) (holonomic) and (14) (nonholonomic): the robust term
+//! `r = s Phi^2 / (|s| Phi + delta)` with `Phi = sum_i c_i Phi_i` from known
+//! bounds `c1..c5` of Property 2 (Theorems 1 and 2).
+
+use super::{ControlLaw, LawInputs, LawTerms};
+use crate::controller::bounds;
+use crate::dims::TermsAllocator;
+use crate::linalg::norm;
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+
+/// The robust law with its bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Robust {
+    /// `[c1, c2, c3, c4, c5]` of Property 2 (c1 in kg m^2, c2, c3 in kg m^2/s
+    /// per unit velocity, c4, c5 in N m).
+    pub bounds: [f64; 5],
+}
+
+impl ControlLaw for Robust {
+    #[inline(always)]
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+    ) -> LawTerms<N, R>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
+        let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
+        LawTerms {
+            model: None,
+            robust: Some(bounds::robust_term(at.s, norm(at.s), total, at.delta)),
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
+
+    /// Theorems 1 and 2: `delta_bar = delta(t)`.
+    fn delta_bar(&self, delta: f64, _sigma: f64) -> f64 {
+        delta
+    }
+}
