@@ -7,6 +7,7 @@ use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, 
 use crate::controller::{ControllerState, Standalone};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
+use crate::plant::property2::{estimate_bounds, BoundsEstimate, BoundsRequest};
 use crate::plant::{
     ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
 };
@@ -322,20 +323,24 @@ where
 pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// What to build for a plant once its sizes are known.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Target {
     /// A [`Simulation`].
     Simulation,
     /// A [`DynController`].
     Controller,
+    /// An estimate of Property 2's bounds for the configured plant.
+    Bounds(BoundsRequest),
 }
 
-/// A simulation or a controller, behind its trait.
+/// A simulation or a controller, behind its trait, or a bounds estimate.
 pub enum Assembled {
     /// A simulation.
     Simulation(Box<dyn Simulation>),
     /// A standalone controller.
     Controller(Box<dyn DynController>),
+    /// Property 2's bounds estimated for the plant.
+    Bounds(BoundsEstimate),
 }
 
 impl Assembled {
@@ -343,7 +348,7 @@ impl Assembled {
     pub fn simulation(self) -> Box<dyn Simulation> {
         match self {
             Assembled::Simulation(s) => s,
-            Assembled::Controller(_) => unreachable!("asked for a simulation"),
+            _ => unreachable!("asked for a simulation"),
         }
     }
 
@@ -351,7 +356,7 @@ impl Assembled {
     pub fn controller(self) -> Box<dyn DynController> {
         match self {
             Assembled::Controller(c) => c,
-            Assembled::Simulation(_) => unreachable!("asked for a controller"),
+            _ => unreachable!("asked for a controller"),
         }
     }
 }
@@ -372,6 +377,9 @@ where
     Run<Pl, N, M, R, C, P>: Send + Sync,
     Standalone<Pl, N, M, R, C, P>: Send + Sync,
 {
+    if let Target::Bounds(request) = &target {
+        return Ok(Assembled::Bounds(estimate_bounds(&plant, request)?));
+    }
     let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
     let rows = steps / cfg.record_every + 2;
     let d = run.closed_loop.plant.dims().sizes();
@@ -398,6 +406,7 @@ where
                 small_pages: false,
             }))
         }
+        Target::Bounds(_) => unreachable!("estimated above"),
         Target::Controller => {
             let period = positive(cfg.control_period, "control_period")?;
             let state = run.state().ctrl.clone();
@@ -549,6 +558,15 @@ pub const MAX_LINKS: usize = 100;
 /// Builds the simulation `cfg` describes, validating every field.
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
     Ok(dispatch(cfg, Target::Simulation)?.simulation())
+}
+
+/// Estimates Property 2's bounds `c1..c4` for the plant of `cfg` over the
+/// region of `request` (see [`estimate_bounds`]).
+pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<BoundsEstimate> {
+    match dispatch(cfg, Target::Bounds(request))? {
+        Assembled::Bounds(b) => Ok(b),
+        _ => unreachable!("asked for bounds"),
+    }
 }
 
 /// Builds the standalone controller of `cfg`: its law, gains, reference and

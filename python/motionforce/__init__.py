@@ -32,6 +32,7 @@ from .errors import (
     NotRecordedError,
     SingularMatrixError,
 )
+from .property2 import BoundsEstimate, bounds
 from .result import Result
 from .scenarios import scenario, scenarios
 from .simulation import simulate, simulate_many
@@ -42,6 +43,7 @@ __version__ = _core.__version__
 
 __all__ = [
     "AllocationError",
+    "BoundsEstimate",
     "Config",
     "ConfigError",
     "Controller",
@@ -65,6 +67,7 @@ __all__ = [
     "StudyResult",
     "Trolley",
     "TwoLinkCircle",
+    "bounds",
     "scenario",
     "scenarios",
     "simulate",

@@ -34,6 +34,17 @@ def simulate_many(
 ) -> list[dict[str, _Array] | Exception]:
     """Runs many JSON configurations in parallel; a dict or an exception per run."""
 
+def estimate_bounds(
+    config_json: str,
+    ranges: list[tuple[float, float]],
+    velocity: float,
+    samples: int,
+    safety: float,
+    seed: int,
+    plant: object | None = None,
+) -> tuple[list[float], list[float], int, int]:
+    """Property 2's c1..c4 of the plant over seeded states: (bounds, largest
+    values met, states evaluated, states skipped)."""
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""
 

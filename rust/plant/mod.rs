@@ -10,6 +10,7 @@
 mod check;
 pub mod completion;
 mod nlink;
+pub mod property2;
 mod two_link;
 mod vehicle;
 

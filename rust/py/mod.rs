@@ -216,9 +216,44 @@ mod _core {
                     sim::Target::Controller => {
                         sim::build_controller(cfg).map(sim::Assembled::Controller)
                     }
+                    sim::Target::Bounds(request) => {
+                        sim::estimate_plant_bounds(cfg, request).map(sim::Assembled::Bounds)
+                    }
                 };
                 Ok((built.map_err(|e| err(py, &e))?, None))
             }
+        }
+    }
+
+    /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the
+    /// Python plant `plant`) over the position ranges `ranges` and speeds up
+    /// to `velocity`, from `samples` seeded states; returns `(bounds,
+    /// largest, evaluated, skipped)`, `bounds` being `largest` times `safety`.
+    #[pyfunction]
+    #[pyo3(signature = (config_json, ranges, velocity, samples, safety, seed, plant = None))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn estimate_bounds<'py>(
+        py: Python<'py>,
+        config_json: &str,
+        ranges: Vec<(f64, f64)>,
+        velocity: f64,
+        samples: usize,
+        safety: f64,
+        seed: u64,
+        plant: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<([f64; 4], [f64; 4], usize, usize)> {
+        let cfg = parse(py, config_json)?;
+        let request = crate::plant::property2::BoundsRequest {
+            ranges,
+            velocity,
+            samples,
+            safety,
+            seed,
+        };
+        let (built, _) = build_any(py, &cfg, plant, sim::Target::Bounds(request))?;
+        match built {
+            sim::Assembled::Bounds(b) => Ok((b.bounds, b.largest, b.samples, b.skipped)),
+            _ => unreachable!("asked for bounds"),
         }
     }
 
