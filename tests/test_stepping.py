@@ -54,6 +54,42 @@ def test_time_is_k_times_the_period():
         assert sim.t == k * 1e-3
 
 
+def test_step_takes_whole_numbers_of_periods_only():
+    sim = mf.Simulator(sampled("paper-holonomic"))
+    sim.step()  # one period
+    sim.step(None)  # the default, one period
+    sim.step(np.int64(3))  # a numpy integer is a whole number
+    sim.step(np.uint8(2))
+    sim.step(0)
+    assert sim.steps_taken == 7
+    for bad in (True, np.True_, 1.0, np.float64(1.0), "1", [1], -1, 2**64, 10**400):
+        with pytest.raises(mf.InputError, match=r"^step: n = "):
+            sim.step(bad)
+    assert sim.steps_taken == 7
+    assert "n=1" in str(mf.Simulator.step.__text_signature__)
+
+
+def test_update_takes_real_numbers_for_time_and_period():
+    ctrl = mf.StandaloneController(sampled("paper-holonomic"))
+    q, qd, lam = np.array([1.0, np.pi / 2]), np.zeros(2), np.array([8.0])
+    ref = ctrl.update(0.0, q, qd, lam, period=1e-3)
+    ctrl.reset()
+    # an int, a numpy float and a numpy int are numbers; None is the default period
+    assert np.array_equal(ctrl.update(0, q, qd, lam, period=np.float64(1e-3)), ref)
+    ctrl.reset()
+    assert np.array_equal(ctrl.update(np.int64(0), q, qd, lam, period=None), ref)
+    for name, kw in [
+        ("t", {"t": np.True_}),
+        ("t", {"t": None}),
+        ("t", {"t": 1j}),
+        ("period", {"period": np.False_}),
+        ("period", {"period": [1e-3]}),
+    ]:
+        args = {"t": 0.0, "period": 1e-3, **kw}
+        with pytest.raises(mf.InputError, match=rf"^{name}: "):
+            ctrl.update(args["t"], q, qd, lam, period=args["period"])
+
+
 def test_reset_starts_over():
     cfg = sampled("paper-holonomic")
     sim = mf.Simulator(cfg)

@@ -11,9 +11,10 @@ use numpy::{
     AllowTypeChange, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLike1, PyArrayMethods,
     PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods,
 };
+use pyo3::exceptions::PyOverflowError;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 
 /// A finished record, kept alive by the numpy arrays that view its columns.
 #[pyclass(frozen, module = "motionforce._core")]
@@ -169,6 +170,95 @@ fn read_any(name: &str, obj: &Bound<'_, PyAny>, out: &mut [f64]) -> Result<(), E
             )))
         }
     }
+}
+
+/// `obj` as an error message shows it: its repr, cut to 40 characters (an
+/// integer of 10**400 would fill the line; one of over 4300 digits has none).
+fn shown(obj: &Bound<'_, PyAny>) -> String {
+    let text = obj
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| format!("a {}", type_name(obj)));
+    if text.chars().count() <= 40 {
+        return text;
+    }
+    let head: String = text.chars().take(20).collect();
+    format!("{head}... ({} characters)", text.chars().count())
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into())
+}
+
+/// Whether `obj` is a Python or a numpy bool (which count as numbers in Python,
+/// but are no count of periods and no time).
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<PyBool>()
+        || obj
+            .is_instance(numpy::dtype::<bool>(obj.py()).typeobj().as_any())
+            .unwrap_or(false)
+}
+
+/// The `n` of `Simulator.step`: a whole number (an int or a numpy integer) from
+/// 0 to `u64::MAX`, not a bool; anything else is an [`Error::Input`] of `step`.
+fn periods(obj: &Bound<'_, PyAny>) -> Result<u64, Error> {
+    // the common call, `step(k)` with a Python int: one type check more
+    if obj.is_exact_instance_of::<PyInt>() {
+        if let Ok(n) = obj.extract::<u64>() {
+            return Ok(n);
+        }
+    }
+    let bad = |message: String| Error::Input {
+        what: "step".into(),
+        message: format!("n = {}: {message}", shown(obj)),
+    };
+    if is_bool(obj) {
+        return Err(bad(
+            "a bool is not a number of periods; give a whole number >= 0".into(),
+        ));
+    }
+    let index = obj
+        .py()
+        .import("operator")
+        .and_then(|m| m.call_method1("index", (obj,)));
+    let Ok(index) = index else {
+        return Err(bad(format!(
+            "a {}, not a whole number of periods (>= 0)",
+            type_name(obj)
+        )));
+    };
+    if let Ok(n) = index.extract::<u64>() {
+        return Ok(n);
+    }
+    if index.lt(0).unwrap_or(false) {
+        return Err(bad("the periods to step must be >= 0".into()));
+    }
+    Err(bad(format!("at most {} periods", u64::MAX)))
+}
+
+/// A real-number argument (`t`, `period`): a float, an int or a numpy scalar,
+/// not a bool; anything else is an [`Error::Input`] naming it.
+fn read_number(name: &str, obj: &Bound<'_, PyAny>) -> Result<f64, Error> {
+    if let Ok(x) = obj.cast_exact::<PyFloat>() {
+        return Ok(x.value());
+    }
+    let bad = |message: String| Error::Input {
+        what: name.into(),
+        message,
+    };
+    if is_bool(obj) {
+        return Err(bad(format!("{}: a bool, not a number", shown(obj))));
+    }
+    obj.extract::<f64>().map_err(|e| {
+        if e.is_instance_of::<PyOverflowError>(obj.py()) {
+            bad(format!("{}: too large for a float64", shown(obj)))
+        } else {
+            bad(format!("expected a number, got {}", type_name(obj)))
+        }
+    })
 }
 
 /// Largest stack buffer for one measured vector (plants have n <= 6).
@@ -371,14 +461,11 @@ mod _core {
 
         /// Advances `n` control periods (default 1). A failure leaves the state
         /// at the last good step and raises with `partial` = the result so far.
-        #[pyo3(signature = (n = 1))]
-        fn step(&mut self, py: Python<'_>, n: i64) -> PyResult<()> {
-            let Ok(n) = u64::try_from(n) else {
-                let e = Error::Input {
-                    what: "n".into(),
-                    message: format!("{n}: the periods to step must be >= 0"),
-                };
-                return Err(err(py, &e));
+        #[pyo3(signature = (n = None), text_signature = "($self, n=1)")]
+        fn step(&mut self, py: Python<'_>, n: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+            let n = match n {
+                None => 1,
+                Some(obj) => periods(obj).map_err(|e| err(py, &e))?,
             };
             // Releasing the GIL costs more than one short step; long calls go
             // in chunks, looking for Ctrl-C in between.
@@ -528,11 +615,11 @@ mod _core {
         fn update<'py>(
             &mut self,
             py: Python<'py>,
-            t: f64,
+            t: &Bound<'py, PyAny>,
             q: &Bound<'py, PyAny>,
             qdot: &Bound<'py, PyAny>,
             lam: &Bound<'py, PyAny>,
-            period: Option<f64>,
+            period: Option<&Bound<'py, PyAny>>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
             let s = self.inner.sizes();
             let mut buf = [0.0; 3 * MAX_N];
@@ -540,6 +627,7 @@ mod _core {
             let (bqd, bl) = rest.split_at_mut(MAX_N);
             let (bq, bqd, bl) = (&mut bq[..s.n], &mut bqd[..s.n], &mut bl[..s.c]);
             let checked = (|| {
+                let t = read_number("t", t)?;
                 if !t.is_finite() {
                     return Err(Error::Input {
                         what: "t".into(),
@@ -549,7 +637,10 @@ mod _core {
                 read_any("q", q, bq)?;
                 read_any("qdot", qdot, bqd)?;
                 read_any("lam", lam, bl)?;
-                let period = period.unwrap_or_else(|| self.inner.period());
+                let period = match period {
+                    Some(p) if !p.is_none() => read_number("period", p)?,
+                    _ => self.inner.period(),
+                };
                 if !(period.is_finite() && period >= 0.0) {
                     return Err(Error::Input {
                         what: "period".into(),
@@ -588,13 +679,9 @@ mod _core {
         }
 
         #[setter]
-        fn set_c_hat(
-            &mut self,
-            py: Python<'_>,
-            value: PyArrayLike1<'_, f64, AllowTypeChange>,
-        ) -> PyResult<()> {
+        fn set_c_hat(&mut self, py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
             let mut c = [0.0; 5];
-            read_vector("c_hat", &value, &mut c).map_err(|e| err(py, &e))?;
+            read_any("c_hat", value, &mut c).map_err(|e| err(py, &e))?;
             let e_int = self.inner.state().0;
             self.inner.set_state(&e_int, &c).map_err(|e| err(py, &e))
         }
@@ -606,14 +693,10 @@ mod _core {
         }
 
         #[setter]
-        fn set_e_int(
-            &mut self,
-            py: Python<'_>,
-            value: PyArrayLike1<'_, f64, AllowTypeChange>,
-        ) -> PyResult<()> {
+        fn set_e_int(&mut self, py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
             let c = self.inner.state().1;
             let mut e = vec![0.0; self.inner.sizes().c];
-            read_vector("e_int", &value, &mut e).map_err(|er| err(py, &er))?;
+            read_any("e_int", value, &mut e).map_err(|er| err(py, &er))?;
             self.inner.set_state(&e, &c).map_err(|er| err(py, &er))
         }
     }
