@@ -276,6 +276,36 @@ TOML_CASES = [
         mf.ConfigError,
         r"duration: expected a number, got True",
     ),
+    Case(
+        "toml-key-of-100000-parts",
+        toml("a." * 99_999 + "a = 1\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: line 1: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "toml-table-of-5000-parts",
+        toml("dt = 1e-4\n[" + "a." * 4999 + "a]\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: line 2: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "toml-text-over-1-mib",
+        toml("# " + "x" * 2**20 + "\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: more than 1 MiB, the most a configuration or study file may have$",
+    ),
+    Case(
+        "toml-empty",
+        toml("# nothing but a comment\n\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: empty, no key is set \(for the defaults, set one: duration = 30.0\)$",
+    ),
+    Case(
+        "toml-byte-order-mark",
+        toml("\ufeffbogus = 1\n"),
+        mf.ConfigError,
+        r"bogus: unknown key; known: .* \(bad.toml, line 1\)$",
+    ),
 ]
 
 CLI_CASES = [
@@ -473,6 +503,24 @@ FILE_CASES: list[Case] = [
         cli("run", _file("deep.toml", "a = " + "[" * 100_000 + "]" * 100_000)),
         int,
         r"motionforce: error: ConfigError: toml: .*deep.toml: nested too deeply to read$",
+    ),
+    Case(
+        "cli-config-empty",
+        cli("run", _file("empty.toml", "")),
+        int,
+        r"motionforce: error: ConfigError: toml: .*empty.toml: empty, no key is set",
+    ),
+    Case(
+        "cli-set-key-of-many-parts",
+        cli("run", "paper-holonomic", "--set", "controller.K={" + "a." * 5000 + "a=1}"),
+        int,
+        r"motionforce: error: ConfigError: controller.K: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "config-file-over-1-mib",
+        lambda: mf.Config.load(_file("big.toml", "# " + "x" * 2**20 + "\n")),
+        mf.ConfigError,
+        r"toml: .*big.toml: more than 1 MiB, the most a configuration or study file may have$",
     ),
     Case(
         "cli-path-not-found",
@@ -1143,6 +1191,19 @@ STUDY_CASES += [
         study_file("s.toml", b"runs = " + b"[" * 5000 + b"]" * 5000 + b"\n"),
         SC,
         r"toml: .*s.toml: nested too deeply",
+    ),
+    Case(
+        "study-load-key-of-many-parts",
+        study_file("s.toml", b"a." * 5000 + b"a = 1\n"),
+        SC,
+        r"toml: .*s.toml: line 1: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "study-load-empty",
+        study_file("s.toml", b"\n# nothing\n"),
+        SC,
+        r"toml: .*s.toml: empty, no key is set \(for the defaults, set one: "
+        r"base = \"paper-holonomic\"\)$",
     ),
     Case(
         "study-load-line",

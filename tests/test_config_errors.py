@@ -32,6 +32,62 @@ def test_partial_toml_takes_defaults():
     assert cfg.controller.K == [[1.0, 0.0], [0.0, 1.0]]
 
 
+def test_a_byte_order_mark_is_dropped(paper, tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_text('duration = 2.0\n[controller]\nlaw = "robust"\n', encoding="utf-8-sig")
+    assert path.read_bytes().startswith(b"\xef\xbb\xbf")
+    cfg = mf.Config.load(path)
+    assert cfg.duration == 2.0 and cfg.controller.law == "robust"
+    assert mf.Config.from_toml("\ufeff" + paper.to_toml()) == paper
+    with pytest.raises(mf.ConfigError, match=r"^dt: expected a number, got 'x' \(.*, line 1\)$"):
+        mf.Config.from_toml('\ufeffdt = "x"\n', "bom.toml")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        # dots in values, strings and comments are no key's parts
+        "[reference]\nkind = 'table'\ntimes = [" + ", ".join(f"{i}.5" for i in range(200)) + "]\n",
+        'mode = "continuous" # ' + "." * 100 + "\n",
+        "[plant]\nkind = 'n-link-arm'\ncurve = '''line''' # '" + "." * 100 + "\n",
+        'mode = """\ncontinuous""" # """' + "a." * 100 + "\n",
+        '"a.b.c".d = 1 # ' + "x." * 40 + "\n",
+        'a = "\\"' + "." * 50 + '"\n',
+        "a = '''x''''' # " + "." * 50 + "\n",
+    ],
+)
+def test_dots_outside_keys_are_not_counted(text):
+    # each is read (into an unknown key, or a value that is checked later)
+    try:
+        mf.Config.from_toml(text, "ok.toml")
+    except mf.ConfigError as err:
+        assert "dotted parts" not in str(err), err
+
+
+def test_a_key_of_32_parts_is_read_one_of_33_is_not():
+    with pytest.raises(mf.ConfigError, match=r"^a: unknown key"):
+        mf.Config.from_toml("a." * 31 + "a = 1\n")
+    with pytest.raises(mf.ConfigError, match=r"a key of more than 32 dotted parts$"):
+        mf.Config.from_toml("a." * 32 + "a = 1\n")
+    # quoted parts count, whatever they hold
+    with pytest.raises(mf.ConfigError, match=r"a key of more than 32 dotted parts$"):
+        mf.Config.from_toml('"=".' * 40 + "a = 1\n")
+    # a string that is not closed on its line ends there, as for tomllib
+    with pytest.raises(mf.ConfigError, match=r"a key of more than 32 dotted parts$"):
+        mf.Config.from_toml('x = "open\n' + "a." * 40 + "a = 1\n")
+
+
+def test_a_text_of_1_mib_is_read(tmp_path):
+    text = "duration = 2.0\n" + "#" * (2**20 - 16) + "\n"
+    assert len(text.encode()) == 2**20
+    path = tmp_path / "limit.toml"
+    path.write_text(text)
+    assert mf.Config.load(path).duration == 2.0
+    path.write_text(text + " ")
+    with pytest.raises(mf.ConfigError, match="more than 1 MiB"):
+        mf.Config.load(path)
+
+
 def test_set_dotted_key(paper):
     key, value = parse_assignment("controller.K_I=[2.0]")
     cfg = paper.with_value(key, value)

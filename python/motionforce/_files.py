@@ -17,7 +17,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from .errors import FileError
+from .errors import ConfigError, FileError
 
 
 def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
@@ -38,20 +38,30 @@ def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
         raise FileError.at(path, exc.strerror or str(exc)) from None
 
 
-def read_text(path: str | Path, what: str = "") -> str:
+def read_text(path: str | Path, what: str = "", limit: int | None = None) -> str:
     """The UTF-8 text of the file ``path``; :class:`FileError` naming it if it is
-    missing, a directory, unreadable or not UTF-8."""
+    missing, a directory, unreadable or not UTF-8. A file of more than ``limit``
+    bytes (a configuration or study file, which is a few kB) raises
+    :class:`ConfigError` naming it, without being read past the limit."""
     with open_for_reading(path, what) as f:
         try:
-            data = f.read()
+            data = f.read() if limit is None else f.read(limit + 1)
         except OSError as exc:  # a directory on some systems, a failing disk
             raise FileError.at(path, exc.strerror or str(exc)) from None
+    if limit is not None and len(data) > limit:
+        raise ConfigError.at("toml", f"{path}: {too_large(limit)}")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise FileError.at(
             path, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
         ) from None
+
+
+def too_large(limit: int) -> str:
+    """What is wrong with a TOML text of more than ``limit`` bytes."""
+    size = f"{limit // 2**20} MiB" if limit % 2**20 == 0 else f"{limit} bytes"
+    return f"more than {size}, the most a configuration or study file may have"
 
 
 def _new_file_mode(path: Path) -> int:

@@ -33,7 +33,7 @@ import numpy as np
 import tomli_w
 
 from . import _core
-from ._files import atomic_open, check_writable, read_text
+from ._files import atomic_open, check_writable, read_text, too_large
 from .errors import ConfigError
 
 __all__ = [
@@ -380,14 +380,12 @@ class Config:
     @classmethod
     def from_toml(cls, text: str, source: str = "<toml>") -> Config:
         """A configuration from TOML text; errors name the key and its line in
-        ``source``."""
-        try:
-            data = tomllib.loads(text)
-        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
-            raise ConfigError.at("toml", f"{source}: {exc}") from None
-        except RecursionError:
-            # tomllib recurses once per level of nested arrays and tables
-            raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
+        ``source``. A text of more than 1 MiB, one with a key of more than 32
+        dotted parts, and one with no key at all (an empty file would run the
+        defaults) raise :class:`ConfigError`; a leading byte order mark is
+        ignored."""
+        text = text.removeprefix(BOM)
+        data = loads_toml(text, source)
         try:
             return cls.from_dict(data)
         except ConfigError as err:
@@ -497,11 +495,120 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     return out
 
 
+def read_toml(path: str | Path, what: str = "") -> str:
+    """The text of the TOML file ``path``, without a leading byte order mark;
+    :class:`FileError` if it cannot be read, :class:`ConfigError` if it is over
+    :data:`MAX_TOML_BYTES`."""
+    return read_text(path, what, limit=MAX_TOML_BYTES).removeprefix(BOM)
+
+
 def load_toml_file(path: str | Path) -> tuple[Config, str]:
     """The configuration in the TOML file ``path`` and the file's text (for
     locating errors found later)."""
-    text = read_text(path)
+    text = read_toml(path)
     return Config.from_toml(text, str(path)), text
+
+
+MAX_TOML_BYTES = 2**20
+"""The largest TOML text (bytes) read: 1 MiB (the paper's scenario is 1.5 kB; a
+reference table of ten thousand rows fits)."""
+
+MAX_KEY_PARTS = 32
+"""The most dotted parts of a TOML key (``controller.delta.scale`` has three):
+tomllib's time and memory grow with the square of a key's parts."""
+
+BOM = "\ufeff"
+"""A byte order mark (U+FEFF), which some editors write at the start of a UTF-8
+file; it is no part of the TOML and is dropped."""
+
+_DOTS_OR_BREAKS = re.compile(r"[#\"'.=,\[\]{}\n]")
+
+
+def _longest_key(text: str) -> tuple[int, int]:
+    """(the most dots between two of ``= , [ ] { }`` or line ends outside strings
+    and comments, the offset of the last of them): in TOML only a dotted key has
+    more than one. Strings are skipped by TOML's rules, escapes included."""
+    most, where, run = 0, 0, 0
+    i, n = 0, len(text)
+    while True:
+        m = _DOTS_OR_BREAKS.search(text, i)
+        if m is None:
+            return most, where
+        c, i = m[0], m.end()
+        if c == ".":
+            run += 1
+            if run > most:
+                most, where = run, m.start()
+        elif c == "#":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+        elif c in "\"'":
+            i = _string_end(text, m.start())
+        else:
+            run = 0
+
+
+def _string_end(text: str, start: int) -> int:
+    """The offset just past the TOML string that starts at ``start`` (where a
+    single-line string is not closed, its line's end)."""
+    quote = text[start]
+    n = len(text)
+    multi = text.startswith(quote * 3, start)
+    i = start + (3 if multi else 1)
+    while i < n:
+        c = text[i]
+        if c == "\\" and quote == '"':
+            i += 2
+            continue
+        if c == "\n" and not multi:
+            return i
+        if c == quote:
+            if not multi:
+                return i + 1
+            if text.startswith(quote * 3, i):
+                # up to two more quotes belong to the string: '''a''''' is a + ''
+                i += 3
+                for _ in range(2):
+                    if i < n and text[i] == quote:
+                        i += 1
+                return i
+        i += 1
+    return n
+
+
+def check_toml_text(text: str, source: str, field: str = "toml") -> None:
+    """Refuses, before tomllib reads it, a TOML text over :data:`MAX_TOML_BYTES`
+    or with a key of more than :data:`MAX_KEY_PARTS` dotted parts (either would
+    take tomllib far more memory and time than any configuration needs)."""
+    where = f"{source}: " if field == "toml" else ""
+    if len(text) > MAX_TOML_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_TOML_BYTES:
+        raise ConfigError.at(field, f"{where}{too_large(MAX_TOML_BYTES)}")
+    # a key lies on one line: only a line with that many dots can hold one
+    if max((line.count(".") for line in text.split("\n")), default=0) < MAX_KEY_PARTS:
+        return
+    dots, at = _longest_key(text)
+    if dots >= MAX_KEY_PARTS:
+        line = f"line {text.count(chr(10), 0, at) + 1}: " if field == "toml" else ""
+        raise ConfigError.at(field, f"{where}{line}a key of more than {MAX_KEY_PARTS} dotted parts")
+
+
+def loads_toml(text: str, source: str, example: str = "duration = 30.0") -> dict[str, Any]:
+    """The TOML ``text`` parsed, checked by :func:`check_toml_text` first; every
+    error is a :class:`ConfigError` naming ``source``, as is a text without a
+    single key (an empty file: ``example`` is a key that would give the defaults)."""
+    check_toml_text(text, source)
+    try:
+        data = tomllib.loads(text)
+    except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
+        raise ConfigError.at("toml", f"{source}: {exc}") from None
+    except RecursionError:
+        # tomllib recurses once per level of nested arrays and tables
+        raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
+    if not data:
+        raise ConfigError.at(
+            "toml", f"{source}: empty, no key is set (for the defaults, set one: {example})"
+        )
+    return data
 
 
 _MAX_DEPTH = 32
@@ -538,6 +645,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     raw = raw.strip()
     if len(f"<{raw}>".splitlines()) > 1:
         raise ConfigError.at(key, "the value has a line break; give one TOML value on one line")
+    check_toml_text(f"v = {raw}", "", field=key)
     try:
         parsed = tomllib.loads(f"v = {raw}")
     except tomllib.TOMLDecodeError:

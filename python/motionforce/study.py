@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._files import atomic_open, check_writable, read_text
-from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
+from ._files import atomic_open, check_writable
+from .config import SIGNALS, Config, PythonPlant, loads_toml, read_toml, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
 from .scenarios import scenario, scenarios
@@ -274,12 +274,7 @@ class Study:
         """Reads a study from a TOML file; errors name the file (and, where
         known, the key's line)."""
         text = _read_text(path)
-        try:
-            data = tomllib.loads(text)
-        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
-            raise ConfigError.at("toml", f"{path}: {exc}") from None
-        except RecursionError:
-            raise ConfigError.at("toml", f"{path}: nested too deeply") from None
+        data = loads_toml(text, str(path), example='base = "paper-holonomic"')
         try:
             return cls.from_dict(data, root=Path(path).parent)
         except ConfigError as err:
@@ -608,8 +603,9 @@ def _raise_non_finite(data: dict[str, Any]) -> None:
 
 
 def _read_text(path: str | Path, what: str = "a study file") -> str:
-    """A file's text, or a FileError naming it."""
-    return read_text(path, what)
+    """A TOML file's text, or a FileError naming it (a ConfigError if it is
+    over 1 MiB)."""
+    return read_toml(path, what)
 
 
 def _base(base: Any, root: str | Path | None) -> Config:
