@@ -762,6 +762,55 @@ FILE_CASES: list[Case] = [
         r".*run.npz: the folder '.*no' does not exist$",
     ),
     Case(
+        "save-name-too-long",
+        lambda: _RUN.save(_FILES / ("n" * 300 + ".npz")),
+        mf.FileError,
+        r".*\.npz: the file name is 304 bytes long; at most 255 here$",
+    ),
+    Case(
+        "load-name-too-long",
+        lambda: mf.Result.load(_FILES / ("n" * 300 + ".npz")),
+        mf.FileError,
+        r".*\.npz: File name too long$",
+    ),
+    Case(
+        "cli-out-partial-name-too-long",
+        cli("run", "paper-holonomic", "--out", str(_FILES / ("p" * 248 + ".npz"))),
+        int,
+        r"motionforce: error: FileError: .*\.npz: the file name is 260 bytes long with .partial "
+        r"added \(where the record of a failed run goes\); at most 255 here$",
+    ),
+    Case(
+        "save-path-none",
+        lambda: _RUN.save(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
+    ),
+    Case(
+        "load-path-null-byte",
+        lambda: mf.Result.load("x\0.npz"),
+        mf.InputError,
+        r"path: 'x\\x00.npz' holds a null byte, which no file name can$",
+    ),
+    Case(
+        "config-load-path-none",
+        lambda: mf.Config.load(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
+    ),
+    Case(
+        "config-save-path-int",
+        lambda: paper().save(3),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got int$",
+    ),
+    Case(
+        "study-load-path-none",
+        lambda: mf.Study.load(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
+    ),
+    Case(
         "config-load-missing",
         lambda: mf.Config.load(_MISSING),
         mf.FileError,

@@ -34,6 +34,45 @@ def assert_same(a: mf.Result, b: mf.Result) -> None:
         assert np.array_equal(x, y, equal_nan=True), name
 
 
+@pytest.mark.parametrize("suffix", [".npz", ".csv", ".toml", ".png"])
+def test_a_name_of_255_bytes_is_written(tmp_path, suffix):
+    # the temporary file beside it has a shorter name, so the longest name works
+    path = tmp_path / ("a" * (255 - len(suffix)) + suffix)
+    result = mf.simulate(short())
+    if suffix == ".toml":
+        short().save(path)
+        assert mf.Config.load(path) == short()
+    elif suffix == ".png":
+        pytest.importorskip("matplotlib")
+        from motionforce.plotting import save_figure
+
+        save_figure(mf.plotting.plot(result), path)
+    else:
+        result.save(path)
+        assert_same(mf.Result.load(path), result)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_name_of_255_multibyte_characters_keeps_its_temporary_name_short(tmp_path):
+    # 63 four-byte characters: 252 bytes + ".npz" is 256, one too many
+    with pytest.raises(mf.FileError, match="the file name is 256 bytes long; at most 255 here"):
+        mf.Result.from_arrays({"t": np.zeros(2)}).save(tmp_path / ("\U0001f600" * 63 + ".npz"))
+    path = tmp_path / ("\U0001f600" * 62 + "ab.npz")
+    mf.Result.from_arrays({"t": np.zeros(2)}).save(path)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_bytes_path_is_a_path(tmp_path):
+    result = mf.simulate(short())
+    path = os.fsencode(tmp_path / "r.npz")
+    result.save(path)
+    assert_same(mf.Result.load(path), result)
+    short().save(os.fsencode(tmp_path / "c.toml"))
+    assert mf.Config.load(os.fsencode(tmp_path / "c.toml")) == short()
+    with pytest.raises(mf.FileError, match=r"^.*missing.toml: file not found$"):
+        mf.Config.load(os.fsencode(tmp_path / "missing.toml"))
+
+
 SIGNAL_SETS = [None, ["q", "tau", "lam"], ["lam"], ["V", "c_hat", "e_lam"]]
 
 

@@ -17,15 +17,74 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from .errors import ConfigError, FileError
+from .errors import ConfigError, FileError, InputError
+
+NAME_MAX = 255
+"""The longest file name (bytes) where the system does not say."""
+
+_TEMP_NAME = 100
+"""The most bytes of the target's name in a temporary file's name (the rest of it,
+``.`` + ``.`` + 8 random characters + ``.part``, takes 15 more)."""
+
+
+def as_path(path: object, name: str = "path") -> Path:
+    """``path`` (a ``str``, ``bytes`` or ``os.PathLike``) as a :class:`Path`;
+    anything else, or a name with a null byte, raises :class:`InputError` naming
+    the argument ``name``."""
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError.at(
+            name, f"expected a file path (a str or os.PathLike), got {type(path).__name__}"
+        )
+    try:
+        out = Path(path)
+    except TypeError:  # an os.PathLike whose __fspath__ gives neither str nor bytes
+        raise InputError.at(name, f"{type(path).__name__} gives no file path") from None
+    if "\0" in str(out):
+        raise InputError.at(name, f"{str(out)!r} holds a null byte, which no file name can")
+    return out
+
+
+def name_max(folder: Path) -> int:
+    """The longest file name (bytes) the file system under ``folder`` takes."""
+    try:
+        return int(os.pathconf(folder if folder.is_dir() else ".", "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        return NAME_MAX
+
+
+def check_name_length(path: Path, extra: str = "", why: str = "") -> None:
+    """Raises :class:`FileError` naming ``path`` if its name, with ``extra`` added
+    (``.partial``; ``why`` says what for), is longer than its file system takes."""
+    length = len(os.fsencode(path.name)) + len(os.fsencode(extra))
+    longest = name_max(path.parent)
+    if length > longest:
+        shown = f" with {extra} added ({why})" if extra else ""
+        raise FileError.at(
+            path, f"the file name is {length} bytes long{shown}; at most {longest} here"
+        )
+
+
+def _stat(path: Path) -> os.stat_result | None:
+    """``path``'s status, ``None`` if there is no such file; :class:`FileError`
+    naming it for a path the system refuses (a name too long, a loop of links)."""
+    try:
+        return path.stat()
+    except (FileNotFoundError, NotADirectoryError):
+        return None
+    except OSError as exc:
+        raise FileError.at(path, exc.strerror or str(exc)) from None
 
 
 def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
     """``path`` opened for reading in binary; :class:`FileError` naming it if it is
     missing, a directory (``what`` says what was expected there) or unreadable."""
-    p = Path(path)
+    p = as_path(path)
+    path = os.fsdecode(path) if isinstance(path, bytes) else path  # as errors show it
     # a FIFO or a device would block or never end: only regular files are read
-    if p.exists() and not p.is_dir() and not stat.S_ISREG(p.stat().st_mode):
+    st = _stat(p)
+    if st is not None and not stat.S_ISDIR(st.st_mode) and not stat.S_ISREG(st.st_mode):
         raise FileError.at(path, "not a regular file")
     try:
         return p.open("rb")
@@ -43,6 +102,8 @@ def read_text(path: str | Path, what: str = "", limit: int | None = None) -> str
     missing, a directory, unreadable or not UTF-8. A file of more than ``limit``
     bytes (a configuration or study file, which is a few kB) raises
     :class:`ConfigError` naming it, without being read past the limit."""
+    as_path(path)
+    path = os.fsdecode(path) if isinstance(path, bytes) else path  # as errors show it
     with open_for_reading(path, what) as f:
         try:
             data = f.read() if limit is None else f.read(limit + 1)
@@ -79,17 +140,20 @@ def check_writable(path: str | Path, suffixes: tuple[str, ...] | None = None) ->
     """Checks, before any work, that ``path`` can be written: its folder exists
     and is writable, it is not a directory, and (if ``suffixes`` is given) its
     extension is one of them. Raises :class:`FileError` naming the path."""
-    path = Path(path)
-    if path.is_dir():
+    path = as_path(path)
+    check_name_length(path)
+    st = _stat(path)
+    if st is not None and stat.S_ISDIR(st.st_mode):
         raise FileError.at(path, "is a directory")
-    if path.exists() and not stat.S_ISREG(path.stat().st_mode):
+    if st is not None and not stat.S_ISREG(st.st_mode):
         # renaming over a device or a FIFO would replace it with a file
         raise FileError.at(path, "not a regular file")
     if suffixes is not None and path.suffix.lower() not in suffixes:
         shown = path.suffix or "no extension"
         raise FileError.at(path, f"{shown}: the file name must end in {', '.join(suffixes)}")
     folder = path.parent
-    if not folder.is_dir():
+    st = _stat(folder)
+    if st is None or not stat.S_ISDIR(st.st_mode):
         raise FileError.at(path, f"the folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise FileError.at(path, f"the folder {str(folder)!r} is not writable")
@@ -103,13 +167,17 @@ def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[I
     and renamed over ``path`` in one step, else it is removed and ``path`` is left
     as it was. An ``OSError`` becomes a :class:`FileError` naming ``path``."""
     # through a symbolic link, the file it names is written, not the link replaced
-    path = Path(os.path.realpath(path))
+    path = Path(os.path.realpath(as_path(path)))
     if "w" not in mode:
         raise ValueError(f"atomic_open writes; mode {mode!r}")
-    if path.exists() and not stat.S_ISREG(path.stat().st_mode):
+    st = _stat(path)
+    if st is not None and not stat.S_ISREG(st.st_mode):
         raise FileError.at(path, "not a regular file")
+    # the temporary name stays short whatever the target's: a name of 250 bytes
+    # is a valid target, its temporary file's name would not be
+    stem = os.fsdecode(os.fsencode(path.name)[:_TEMP_NAME])
     try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{stem}.", suffix=".part")
     except OSError as exc:
         raise FileError.at(path, exc.strerror or str(exc)) from None
     try:

@@ -145,10 +145,13 @@ def _write_plot(result: Result, path: Path, title: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ._files import check_writable
+    from ._files import check_name_length, check_writable
 
     out = check_writable(args.out, SUFFIXES) if args.out else None
     plot_path = _check_plot(args.plot)
+    for path in (out, plot_path):
+        if path is not None:  # where a failed run's record would go must be a name too
+            check_name_length(path, ".partial", "where the record of a failed run goes")
     source = _Source(args.scenario, args.set)
     cfg = source.config
     with source.locating():

@@ -15,6 +15,7 @@ import copy
 import dataclasses
 import json
 import math
+import os
 import re
 import sys
 import types
@@ -403,8 +404,8 @@ class Config:
     def save(self, path: str | Path) -> Path:
         """Writes the configuration as TOML, atomically (an interrupted save leaves
         the old file as it was); returns the path."""
-        text = self.to_toml()
         path = check_writable(path)
+        text = self.to_toml()
         with atomic_open(path, "w", encoding="utf-8") as f:
             f.write(text)
         return path
@@ -506,7 +507,8 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     """The configuration in the TOML file ``path`` and the file's text (for
     locating errors found later)."""
     text = read_toml(path)
-    return Config.from_toml(text, str(path)), text
+    source = os.fsdecode(path) if isinstance(path, bytes) else str(path)
+    return Config.from_toml(text, source), text
 
 
 MAX_TOML_BYTES = 2**20

@@ -52,11 +52,20 @@ class ConfigError(MotionForceError, ValueError):
 
 
 class InputError(MotionForceError, ValueError):
-    """An array passed at run time (to a Simulator or a StandaloneController) has
-    the wrong shape, dtype or a non-finite value. ``field`` names the argument."""
+    """An argument passed at run time has the wrong type or value: an array (to a
+    Simulator or a StandaloneController) of the wrong shape, dtype or with a
+    non-finite value, a count of steps that is no whole number, a file path that
+    is none. ``field`` names the argument."""
 
     field: str = ""
     reason: str = ""
+
+    @classmethod
+    def at(cls, field: str, reason: str) -> InputError:
+        err = cls(f"{field}: {reason}")
+        err.field = field
+        err.reason = reason
+        return err
 
 
 class SingularMatrixError(MotionForceError, ArithmeticError):

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ._files import atomic_open, check_writable, open_for_reading
+from ._files import as_path, atomic_open, check_writable, open_for_reading
 from .config import SIGNALS, Config
 from .errors import FileError, NotRecordedError
 
@@ -192,7 +192,7 @@ class Result:
         anything else (and a missing, truncated or corrupt file) raises
         :class:`FileError` naming the file and what is wrong. Pickled data is never
         loaded."""
-        path = Path(path)
+        path = as_path(path)
         suffix = path.suffix.lower()
         if suffix not in SUFFIXES:
             shown = path.suffix or "no extension"

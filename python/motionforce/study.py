@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._files import atomic_open, check_writable
+from ._files import as_path, atomic_open, check_writable
 from .config import SIGNALS, Config, PythonPlant, loads_toml, read_toml, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
@@ -273,10 +273,11 @@ class Study:
     def load(cls, path: str | Path) -> Study:
         """Reads a study from a TOML file; errors name the file (and, where
         known, the key's line)."""
+        path = as_path(path)
         text = _read_text(path)
         data = loads_toml(text, str(path), example='base = "paper-holonomic"')
         try:
-            return cls.from_dict(data, root=Path(path).parent)
+            return cls.from_dict(data, root=path.parent)
         except ConfigError as err:
             if err.line is not None:
                 raise
