@@ -640,6 +640,22 @@ FILE_CASES: list[Case] = [
         r"motionforce: error: FileError: .*adir.npz: is a directory$",
     ),
     Case(
+        "cli-partial-is-a-directory",
+        cli(
+            "run",
+            "paper-holonomic",
+            "--set",
+            "max_state=1.2",
+            "--set",
+            "duration=1",
+            "--out",
+            str(Path(_file("blocked.partial.npz")).with_name("blocked.npz")),
+        ),
+        int,
+        r"motionforce: error: DivergenceError: run diverged at t = 0.1567 s: .*; the record up to "
+        r"the failure was not saved: FileError: .*blocked.partial.npz: is a directory$",
+    ),
+    Case(
         "cli-plot-extension",
         cli("run", "paper-holonomic", "--plot", str(_FILES / "x.foo")),
         int,

@@ -274,6 +274,27 @@ def test_a_diverging_run_keeps_its_partial_beside_the_asked_file(tmp_path, capsy
     assert len(err) == 1 and err[0].startswith("motionforce: error: DivergenceError: ")
 
 
+def test_a_partial_that_cannot_be_saved_does_not_hide_the_runs_error(tmp_path, capsys):
+    out, fig = tmp_path / "run.npz", tmp_path / "run.png"
+    (tmp_path / "run.partial.npz").mkdir()  # the record cannot go there
+    code = main(
+        ["run", "paper-holonomic", "--set", "max_state=1.5", "--set", "duration=10"]
+        + ["--out", str(out), "--plot", str(fig)]
+    )
+    text = capsys.readouterr()
+    assert code == 2
+    assert (tmp_path / "run.partial.png").stat().st_size > 10_000  # the figure still is
+    assert f"wrote {tmp_path / 'run.partial.png'}" in text.out
+    assert "failed at t = " in text.out.splitlines()[0]
+    err = text.err.strip().splitlines()
+    assert len(err) == 1, err
+    assert re.match(
+        r"motionforce: error: DivergenceError: run diverged at t = .*; the record up to the "
+        r"failure was not saved: FileError: .*run.partial.npz: is a directory$",
+        err[0],
+    )
+
+
 @pytest.mark.parametrize(
     "flag, name, message",
     [

@@ -173,10 +173,20 @@ def _run(args: argparse.Namespace) -> int:
         out = _partial_path(out) if out else None
         plot_path = _partial_path(plot_path) if plot_path else None
     note = " (the record up to the failure)" if failure is not None else ""
-    if out is not None:
-        written.append(f"wrote {result.save(out)}{note}")
-    if plot_path is not None:
-        written.append(f"wrote {_write_plot(result, plot_path, args.scenario)}{note}")
+    unsaved: list[str] = []  # a failed run's record that could not be written, and why
+    for path, write in (
+        (out, lambda p: result.save(p)),
+        (plot_path, lambda p: _write_plot(result, p, args.scenario)),
+    ):
+        if path is None:
+            continue
+        if failure is None:
+            written.append(f"wrote {write(path)}")
+            continue
+        try:
+            written.append(f"wrote {write(path)}{note}")
+        except MotionForceError as err:  # the run's own error is still the one reported
+            unsaved.append(f"{type(err).__name__}: {err}")
     lines = []
     if failure is None:
         lines.append(
@@ -201,6 +211,11 @@ def _run(args: argparse.Namespace) -> int:
         print("\n".join(lines))
     except BrokenPipeError:  # the failure still gets its line on stderr
         _quiet_closed_pipe([sys.stdout])
+    if unsaved:
+        # one line still: the run's error, then why its record was not written
+        failure.args = (
+            f"{failure}; the record up to the failure was not saved: " + "; ".join(unsaved),
+        )
     raise failure
 
 
