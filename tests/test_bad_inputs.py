@@ -1338,12 +1338,67 @@ def under_memory_limit(run, headroom=64 << 20):
     return limited
 
 
+def _npz_patched(name: str, method: int | None = None, encrypted: bool = False) -> str:
+    """good.npz with its members' compression method or encryption flag changed in
+    the local and the central headers; the file's path."""
+    data = bytearray(_GOOD_NPZ)
+    for magic, method_at, flags_at in ((b"PK\x03\x04", 8, 6), (b"PK\x01\x02", 10, 8)):
+        i = data.find(magic)
+        while i != -1:
+            if method is not None:
+                data[i + method_at : i + method_at + 2] = method.to_bytes(2, "little")
+            if encrypted:
+                data[i + flags_at] |= 1
+            i = data.find(magic, i + 1)
+    return _file(name, bytes(data))
+
+
+def _npz_claiming(name: str, shape: str) -> str:
+    """An .npz whose t.npy header claims ``shape`` and holds 64 bytes; its path."""
+    import io
+    import zipfile
+
+    header = f"{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}"
+    header += " " * (117 - len(header)) + "\n"
+    npy = b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as archive:
+        archive.writestr("t.npy", npy + b"\0" * 64)
+    return _file(name, buffer.getvalue())
+
+
 RUNTIME_CASES: list[Case] = [
     Case(
         "record-out-of-memory",
         under_memory_limit(lambda: mf.simulate(paper().replace(duration=1000.0, record_every=1))),
         mf.AllocationError,
         r"cannot allocate \d+ bytes \(0.\d+ GiB\) for the record$",
+    ),
+    Case(
+        "load-npz-unknown-compression",
+        lambda: mf.Result.load(_npz_patched("method99.npz", method=99)),
+        mf.FileError,
+        r".*method99.npz: member t.npy: compression method 99, not one that is read "
+        r"\(stored, deflate, bzip2, lzma\)$",
+    ),
+    Case(
+        "load-npz-encrypted",
+        lambda: mf.Result.load(_npz_patched("encrypted.npz", encrypted=True)),
+        mf.FileError,
+        r".*encrypted.npz: member t.npy: encrypted, which is not read$",
+    ),
+    Case(
+        "load-npz-huge-shape",
+        under_memory_limit(lambda: mf.Result.load(_npz_claiming("huge.npz", "(100000000,)"))),
+        mf.FileError,
+        r".*huge.npz: member t.npy: its header claims shape \[100000000\] of float64 "
+        r"\(800000000 bytes\), but the member holds 64$",
+    ),
+    Case(
+        "load-npz-negative-shape",
+        lambda: mf.Result.load(_npz_claiming("negative.npz", "(-1,)")),
+        mf.FileError,
+        r".*negative.npz: member t.npy: a negative shape \[-1\]$",
     ),
     Case(
         "controller-torque-not-finite",

@@ -73,6 +73,27 @@ def test_a_bytes_path_is_a_path(tmp_path):
         mf.Config.load(os.fsencode(tmp_path / "missing.toml"))
 
 
+@pytest.mark.parametrize("method", ["stored", "deflate", "bzip2", "lzma"])
+def test_npz_members_of_every_method_zipfile_reads_are_loaded(tmp_path, method):
+    import io
+    import zipfile
+
+    result = mf.simulate(short())
+    compression = {
+        "stored": zipfile.ZIP_STORED,
+        "deflate": zipfile.ZIP_DEFLATED,
+        "bzip2": zipfile.ZIP_BZIP2,
+        "lzma": zipfile.ZIP_LZMA,
+    }[method]
+    path = tmp_path / "r.npz"
+    with zipfile.ZipFile(path, "w", compression=compression) as archive:
+        for name, values in result.arrays().items():
+            buffer = io.BytesIO()
+            np.save(buffer, values)
+            archive.writestr(f"{name}.npy", buffer.getvalue())
+    assert_same(mf.Result.load(path), result)
+
+
 SIGNAL_SETS = [None, ["q", "tau", "lam"], ["lam"], ["V", "c_hat", "e_lam"]]
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import zipfile
 import zlib
@@ -225,15 +226,68 @@ def _open(path: Path) -> Any:
     return open_for_reading(path)
 
 
+_ZIP_METHODS = {
+    zipfile.ZIP_STORED: "stored",
+    zipfile.ZIP_DEFLATED: "deflate",
+    zipfile.ZIP_BZIP2: "bzip2",
+    zipfile.ZIP_LZMA: "lzma",
+}
+"""The compression methods of the zip members read (numpy writes the first two)."""
+
+
+def _check_members(path: Path, f: Any) -> None:
+    """Checks, before numpy reads them, that the members of the zip archive ``f``
+    can be read and hold what their headers claim: no encryption, a compression
+    method zipfile knows, and for each ``.npy`` member a shape whose bytes
+    (shape x itemsize) the member holds, so that a crafted header claiming a
+    huge shape is refused before numpy allocates it."""
+    with zipfile.ZipFile(f) as archive:
+        for info in archive.infolist():
+            name = info.filename
+            if info.flag_bits & 0x1:
+                raise FileError.at(path, f"member {name}: encrypted, which is not read")
+            if info.compress_type not in _ZIP_METHODS:
+                known = ", ".join(_ZIP_METHODS.values())
+                raise FileError.at(
+                    path,
+                    f"member {name}: compression method {info.compress_type}, "
+                    f"not one that is read ({known})",
+                )
+            if not name.endswith(".npy"):
+                continue
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+                else:  # 2.0 and 3.0 differ only in the header's encoding
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+                held = info.file_size - member.tell()
+            if any(d < 0 for d in shape):
+                raise FileError.at(path, f"member {name}: a negative shape {list(shape)}")
+            if dtype.hasobject:
+                continue  # refused by np.load (allow_pickle=False)
+            claimed = math.prod(shape) * dtype.itemsize
+            if claimed > held:
+                raise FileError.at(
+                    path,
+                    f"member {name}: its header claims shape {list(shape)} of {dtype} "
+                    f"({claimed} bytes), but the member holds {max(held, 0)}",
+                )
+
+
 def _read_npz(path: Path) -> dict[str, Any]:
     with _open(path) as f:
         if f.read(4) != b"PK\x03\x04":
             raise FileError.at(path, "not an .npz archive (not a zip file)")
-        f.seek(0)
         try:
+            f.seek(0)
+            _check_members(path, f)
+            f.seek(0)
             with np.load(f, allow_pickle=False) as archive:
                 return {name: archive[name] for name in archive.files}
         except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            if isinstance(exc, FileError):
+                raise
             if "pickle" in str(exc) or "Object arrays" in str(exc):
                 raise FileError.at(
                     path, "holds object (pickled) arrays, which are not loaded"
@@ -241,6 +295,12 @@ def _read_npz(path: Path) -> dict[str, Any]:
             raise FileError.at(
                 path, f"a truncated or corrupt .npz archive ({_one_line(exc)})"
             ) from None
+        except (NotImplementedError, RuntimeError) as exc:  # what zipfile cannot read
+            raise FileError.at(
+                path, f"an .npz archive that cannot be read ({_one_line(exc)})"
+            ) from None
+        except MemoryError:
+            raise FileError.at(path, "too large to load into memory") from None
 
 
 _COLUMN = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
