@@ -306,6 +306,12 @@ TOML_CASES = [
         mf.ConfigError,
         r"bogus: unknown key; known: .* \(bad.toml, line 1\)$",
     ),
+    Case(
+        "toml-number-beyond-a-float",
+        toml("duration = 1" + "0" * 400 + "\n"),
+        mf.ConfigError,
+        r"duration: about 1e400: too large for a float \(bad.toml, line 1\)$",
+    ),
 ]
 
 CLI_CASES = [
@@ -964,6 +970,60 @@ STUDY_CASES += [
         study_spec(runs=10**7),
         SC,
         r"runs: 10000000: the table and traces would take [\d.]+ GiB, more than the 2 GiB limit",
+    ),
+    Case(
+        "study-runs-beyond-64-bits",
+        study_spec(runs=10**400),
+        SC,
+        r"runs: about 1e400: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-trace-points-beyond-64-bits",
+        study_spec(trace_points=10**400),
+        SC,
+        r"trace_points: about 1e400: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-seed-beyond-64-bits",
+        study_spec(seed=2**64),
+        SC,
+        r"seed: 18446744073709551616: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-window-beyond-a-float",
+        study_spec(windows=[[0.0, 10**400]]),
+        SC,
+        r"windows\[0\]: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-param-high-beyond-a-float",
+        study_param("plant.m1", high=10**400),
+        SC,
+        r"params.plant.m1.high: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-param-std-beyond-a-float",
+        study_param("plant.m1", dist="normal", std=-(10**400)),
+        SC,
+        r"params.plant.m1.std: about -1e400: too large for a float$",
+    ),
+    Case(
+        "study-choice-beyond-a-float",
+        study_param("plant.m1", dist="choice", values=[1.0, 10**400]),
+        SC,
+        r"params.plant.m1.values\[1\]: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-override-beyond-a-float",
+        study_spec(overrides={"duration": 10**400}),
+        SC,
+        r"overrides.duration: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-load-integer-beyond-64-bits",
+        study_file("s.toml", b"runs = 1" + b"0" * 400 + b"\n"),
+        SC,
+        r"runs: about 1e400: must be less than 2\*\*63 \(.*s.toml, line 1\)$",
     ),
     Case(
         "study-batch-huge",

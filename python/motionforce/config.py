@@ -713,6 +713,15 @@ def _check_finite(value: Any, path: str) -> None:
             _check_finite(item, f"{path}[{i}]")
 
 
+def shown(value: Any) -> str:
+    """``value`` as an error message shows it: its repr, cut to 40 characters (an
+    integer of 10**400 would fill the line, one of over 4300 digits has no repr)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
+        return f"about {'-' if value < 0 else ''}1e{math.floor(math.log10(abs(value)))}"
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
+
+
 # -- building dataclasses from plain data -----------------------------------
 
 
@@ -725,8 +734,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     origin = typing.get_origin(tp)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError.at(path, f"expected a number, got {value!r}")
-        return float(value)
+            raise ConfigError.at(path, f"expected a number, got {shown(value)}")
+        try:
+            return float(value)
+        except OverflowError:
+            raise ConfigError.at(path, f"{shown(value)}: too large for a float") from None
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError.at(path, f"expected an integer, got {value!r}")
@@ -738,7 +750,7 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     if origin is list:
         (inner,) = typing.get_args(tp)
         if inner is float and isinstance(value, (int, float)) and not isinstance(value, bool):
-            return [float(value)]
+            return [_coerce(value, float, path)]
         if not isinstance(value, (list, tuple)):
             raise ConfigError.at(path, f"expected a list, got {value!r}")
         return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]

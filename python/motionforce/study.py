@@ -34,7 +34,7 @@ import numpy as np
 
 from . import _core
 from ._files import as_path, atomic_open, check_writable
-from .config import SIGNALS, Config, PythonPlant, loads_toml, read_toml, with_line
+from .config import SIGNALS, Config, PythonPlant, loads_toml, read_toml, shown, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
 from .scenarios import scenario, scenarios
@@ -127,8 +127,8 @@ class Param:
                     raise ConfigError.at(f"{where}.values", f"expected a list, got {value!r}")
                 continue
             if not _is_number(value):
-                raise ConfigError.at(f"{where}.{name}", f"expected a number, got {value!r}")
-            if not math.isfinite(value):
+                raise ConfigError.at(f"{where}.{name}", f"expected a number, got {shown(value)}")
+            if not math.isfinite(_float(value, f"{where}.{name}")):
                 raise ConfigError.at(f"{where}.{name}", f"{value}: must be finite")
         if self.dist == "uniform":
             if not self.low <= self.high:
@@ -148,7 +148,7 @@ class Param:
                     raise ConfigError.at(
                         f"{where}.values[{i}]", f"{v!r}: the values are numbers or strings"
                     )
-                if _is_number(v) and not math.isfinite(v):
+                if isinstance(v, (float, np.floating)) and not math.isfinite(v):
                     raise ConfigError.at(f"{where}.values[{i}]", f"{v}: must be finite")
 
 
@@ -428,10 +428,10 @@ class Study:
                     raise ConfigError.at(at, f"{v!r}: the field is an integer")
                 value = int(v)
                 if not -(2**63) <= value < 2**63:
-                    raise ConfigError.at(at, f"{value}: out of the 64-bit range")
+                    raise ConfigError.at(at, f"{shown(value)}: out of the 64-bit range")
                 out.append(value)
             else:
-                out.append(float(v))
+                out.append(_float(v, at))
         if kind == "str":
             # a string is a variant (controller.law, mode, ...): each must be one
             for i, v in enumerate(out):
@@ -474,7 +474,7 @@ class Study:
                 raise ConfigError.at(at, f"{w!r}: a window is a pair [t0, t1] (s)")
             if not all(_is_number(x) for x in w):
                 raise ConfigError.at(at, f"{list(w)!r}: t0 and t1 are numbers (s)")
-            a, b = float(w[0]), float(w[1])
+            a, b = _float(w[0], at), _float(w[1], at)
             if not (math.isfinite(a) and math.isfinite(b)):
                 raise ConfigError.at(at, f"[{a:g}, {b:g}]: t0 and t1 must be finite")
             if not a < b:
@@ -567,9 +567,19 @@ class Study:
 
 def _check_int(name: str, value: Any, least: int) -> None:
     if not _is_int(value):
-        raise ConfigError.at(name, f"expected an integer, got {value!r}")
+        raise ConfigError.at(name, f"expected an integer, got {shown(value)}")
     if value < least:
-        raise ConfigError.at(name, f"{value}: must be at least {least}")
+        raise ConfigError.at(name, f"{shown(value)}: must be at least {least}")
+    if value >= 2**63:
+        raise ConfigError.at(name, f"{shown(value)}: must be less than 2**63")
+
+
+def _float(value: Any, name: str) -> float:
+    """A number as a float; an integer too large for one is a ConfigError."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError.at(name, f"{shown(value)}: too large for a float") from None
 
 
 def _kind(value: Any) -> str | None:
