@@ -1552,13 +1552,13 @@ RUNTIME_CASES: list[Case] = [
     ),
     Case(
         "simulator-step-string",
-        lambda: mf.Simulator(paper()).step("a"),
+        lambda: mf.Simulator(paper()).step("a"),  # type: ignore[arg-type]
         mf.InputError,
         r"step: n = 'a': a str, not a whole number of periods \(>= 0\)$",
     ),
     Case(
         "simulator-step-float",
-        lambda: mf.Simulator(paper()).step(2.0),
+        lambda: mf.Simulator(paper()).step(2.0),  # type: ignore[arg-type]
         mf.InputError,
         r"step: n = 2.0: a float, not a whole number of periods \(>= 0\)$",
     ),
@@ -1669,6 +1669,121 @@ RUNTIME_CASES: list[Case] = [
         python_plant_run(G=lambda q: ["1.0", "2.0"]),
         mf.ConfigError,
         r"plant.q0: G\(q\): returned list, not an array of numbers \(numpy reads it as dtype <U3\)",
+    ),
+    Case(
+        "max-abs-unknown-signal",
+        lambda: _RUN.max_abs("bogus"),
+        mf.InputError,
+        r"signal: 'bogus' is not a signal; the signals are t, q, qdot, ",
+    ),
+    Case(
+        "max-abs-signal-not-a-string",
+        lambda: _RUN.max_abs(3),  # type: ignore[arg-type]
+        mf.InputError,
+        r"signal: 3 is not a signal; the signals are t, q, qdot, ",
+    ),
+    Case(
+        "max-abs-window-string",
+        lambda: _RUN.max_abs("t", "a", 1.0),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t0: expected a time in s \(a number\), got 'a'$",
+    ),
+    Case(
+        "window-none",
+        lambda: _RUN.window(0.0, None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t1: expected a time in s \(a number\), got None$",
+    ),
+    Case(
+        "config-complex-to-json",
+        lambda: paper().replace(duration=1j).to_json(),
+        mf.ConfigError,
+        r"duration: expected a number, a string or a list, got 1j \(complex\)$",
+    ),
+    Case(
+        "config-none-to-toml",
+        lambda: paper().replace(duration=None).to_toml(),
+        mf.ConfigError,
+        r"duration: expected a number, a string or a list, got None \(NoneType\)$",
+    ),
+    Case(
+        "config-replace-unknown-field",
+        lambda: paper().replace(bogus=1),
+        mf.ConfigError,
+        r"bogus: unknown key; known: control_period, controller, ",
+    ),
+    Case(
+        "with-value-key-not-a-string",
+        lambda: paper().with_value(3, 1),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"key: expected a dotted key such as controller.K_I, got int$",
+    ),
+    Case(
+        "simulator-set-key-not-a-string",
+        simulator_set(3, 1),
+        mf.ConfigError,
+        r"key: expected a dotted key such as controller.K_I, got int$",
+    ),
+    Case(
+        "from-dict-none",
+        lambda: mf.Config.from_dict(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"config: expected a table \(a dict of keys\), got NoneType$",
+    ),
+    Case(
+        "from-toml-none",
+        lambda: mf.Config.from_toml(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"toml: <toml>: expected the TOML text as a str, got NoneType$",
+    ),
+    Case(
+        "from-toml-bytes",
+        lambda: mf.Config.from_toml(b"dt = 1e-4\n"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"toml: <toml>: expected the TOML text as a str, got bytes; decode it, or read the file "
+        r"with Config.load$",
+    ),
+    Case(
+        "many-none",
+        lambda: mf.simulate_many(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"configs: expected a list of Config, got NoneType$",
+    ),
+    Case(
+        "many-one-config",
+        lambda: mf.simulate_many(paper()),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"configs: expected a list of Config, got Config; simulate\(config\) runs one$",
+    ),
+    Case(
+        "many-threads-beyond-64-bits",
+        lambda: mf.simulate_many([paper()], threads=2**70),
+        mf.ConfigError,
+        r"threads: 1180591620717411303424: at most 1024 threads \(None: one per core\)$",
+    ),
+    Case(
+        "study-progress-string",
+        lambda: mf.study(spec_dict(), progress="yes"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"progress: 'yes': True, False or a callable taking \(done, runs\)$",
+    ),
+    Case(
+        "study-executor-not-one",
+        lambda: mf.study(spec_dict(), executor=3),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"executor: expected a concurrent.futures.Executor \(or None\), got int$",
+    ),
+    Case(
+        "realtime-rate-beyond-a-float",
+        lambda: realtime(mf.Simulator(paper()), 10**400, 0.01),
+        mf.ConfigError,
+        r"rate: about 1e400: too large for a float$",
+    ),
+    Case(
+        "realtime-not-a-simulator",
+        lambda: realtime(None, 1000.0, 0.01),
+        mf.ConfigError,
+        r"sim: expected a motionforce.Simulator, got NoneType$",
     ),
 ]
 

@@ -360,22 +360,33 @@ class Config:
 
     def to_json(self) -> str:
         """The JSON the Rust core reads. JSON has no NaN or infinity, so a
-        non-finite number is refused here, naming its key."""
+        non-finite number is refused here, naming its key, as is a value that is
+        no number, string, bool or list (``duration=1j``)."""
         data = self.to_dict()
         try:
             return json.dumps(data, allow_nan=False)
-        except ValueError:
-            _check_finite(data, "")  # raises, naming the key
+        except (TypeError, ValueError):
+            _check_plain(data, "", toml=False)  # raises, naming the key
             raise
 
     def to_toml(self) -> str:
-        """The configuration as TOML text."""
-        return tomli_w.dumps(self.to_dict())
+        """The configuration as TOML text. A value TOML cannot hold (``None``,
+        ``1j``) raises :class:`ConfigError` naming its key."""
+        data = self.to_dict()
+        try:
+            return tomli_w.dumps(data)
+        except (TypeError, ValueError):
+            _check_plain(data, "", toml=True)
+            raise
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Config:
         """A configuration from nested dicts; missing keys take their defaults,
         unknown keys and wrong types raise :class:`ConfigError` naming the key."""
+        if not isinstance(data, dict):
+            raise ConfigError.at(
+                "config", f"expected a table (a dict of keys), got {type(data).__name__}"
+            )
         return _build(cls, data, "")
 
     @classmethod
@@ -385,6 +396,11 @@ class Config:
         dotted parts, and one with no key at all (an empty file would run the
         defaults) raise :class:`ConfigError`; a leading byte order mark is
         ignored."""
+        if not isinstance(text, str):
+            got = type(text).__name__
+            if isinstance(text, (bytes, bytearray)):
+                got += "; decode it, or read the file with Config.load"
+            raise ConfigError.at("toml", f"{source}: expected the TOML text as a str, got {got}")
         text = text.removeprefix(BOM)
         data = loads_toml(text, source)
         try:
@@ -429,11 +445,16 @@ class Config:
 
     def replace(self, **changes: Any) -> Config:
         """A deep copy with top-level fields replaced (editing the copy's nested
-        tables leaves ``self`` alone)."""
+        tables leaves ``self`` alone). An unknown field raises :class:`ConfigError`."""
+        names = _field_names(type(self)) or ()
+        for key in changes:
+            if key not in names:
+                raise ConfigError.at(key, f"unknown key; known: {', '.join(sorted(names))}")
         return dataclasses.replace(copy.deepcopy(self), **changes)
 
     def with_value(self, key: str, value: Any) -> Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
+        check_key(key)
         python_plant = self.python_plant()
         if python_plant is not None:
             if key.startswith("plant."):
@@ -494,6 +515,15 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     out = ConfigError.at(err.field, f"{err.reason} ({source}, line {line})")
     out.line = line
     return out
+
+
+def check_key(key: object) -> str:
+    """``key`` if it is a string (a dotted key); :class:`ConfigError` otherwise."""
+    if not isinstance(key, str):
+        raise ConfigError.at(
+            "key", f"expected a dotted key such as controller.K_I, got {type(key).__name__}"
+        )
+    return key
 
 
 def read_toml(path: str | Path, what: str = "") -> str:
@@ -720,6 +750,34 @@ def shown(value: Any) -> str:
         return f"about {'-' if value < 0 else ''}1e{math.floor(math.log10(abs(value)))}"
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
+
+
+def _check_plain(value: Any, path: str, toml: bool) -> None:
+    """Raises :class:`ConfigError` naming the first value under ``value`` that is
+    not a number, string, bool, list or table (or, for JSON, ``None``), that is
+    not finite (JSON), or that is an integer too long to write."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_plain(item, f"{path}.{key}" if path else str(key), toml)
+        return
+    if isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_plain(item, f"{path}[{i}]", toml)
+        return
+    if isinstance(value, int) and value.bit_length() > 14_000:  # over 4300 digits
+        raise ConfigError.at(path, f"{shown(value)}: an integer of over 4300 digits")
+    if isinstance(value, (bool, int, str)):
+        return
+    if isinstance(value, float):
+        if not toml:
+            _check_finite(value, path)
+        return
+    if value is None and not toml:
+        return  # the core names it
+    raise ConfigError.at(
+        path,
+        f"expected a number, a string or a list, got {shown(value)} ({type(value).__name__})",
+    )
 
 
 # -- building dataclasses from plain data -----------------------------------

@@ -24,6 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .config import shown
 from .errors import ConfigError
 
 MAX_RATE = 1e6
@@ -75,9 +76,14 @@ def steps_for(rate: float, duration: float, names: tuple[str, str] = ("rate", "d
 
 
 def _number(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError.at(name, f"expected a number, got {value!r}")
-    return float(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise ConfigError.at(name, f"expected a number, got {shown(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError.at(name, f"{shown(value)}: too large for a float") from None
 
 
 class Clock(Protocol):
@@ -226,10 +232,13 @@ def realtime(
     ``1 / rate``) for ``duration`` seconds against ``clock`` (default: the wall
     clock), and reports compute time, jitter and misses. ``duration * rate`` is
     rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`."""
+    from .simulator import Simulator
+
     steps = steps_for(rate, duration)
-    step = sim.step  # type: ignore[attr-defined]
+    if not isinstance(sim, Simulator):
+        raise ConfigError.at("sim", f"expected a motionforce.Simulator, got {type(sim).__name__}")
     line = ProgressLine() if progress else None
-    report = pace(step, rate, steps, clock, progress=line)
+    report = pace(sim.step, rate, steps, clock, progress=line)
     if line is not None:
         line(steps, steps, report.misses)
     return report

@@ -15,7 +15,7 @@ import numpy.typing as npt
 
 from ._files import as_path, atomic_open, check_writable, open_for_reading
 from .config import SIGNALS, Config
-from .errors import FileError, NotRecordedError
+from .errors import FileError, InputError, NotRecordedError
 
 Array = npt.NDArray[np.float64]
 
@@ -143,11 +143,18 @@ class Result:
         return {name: getattr(self, name) for name in self.signals}
 
     def window(self, t0: float, t1: float) -> npt.NDArray[np.bool_]:
-        """Mask of the rows with ``t0 <= t <= t1``."""
-        return (self.t >= t0) & (self.t <= t1)
+        """Mask of the rows with ``t0 <= t <= t1`` (s; real numbers, else
+        :class:`InputError`)."""
+        return (self.t >= _time(t0, "t0")) & (self.t <= _time(t1, "t1"))
 
     def max_abs(self, signal: str, t0: float = -np.inf, t1: float = np.inf) -> float:
-        """``max |signal|`` over the rows with ``t0 <= t <= t1`` (NaN if none)."""
+        """``max |signal|`` over the rows with ``t0 <= t <= t1`` (NaN if none). A
+        name that is no signal raises :class:`InputError`; a signal the run did not
+        record, :class:`NotRecordedError`."""
+        if not isinstance(signal, str) or signal not in SIGNALS:
+            raise InputError.at(
+                "signal", f"{signal!r} is not a signal; the signals are {', '.join(SIGNALS)}"
+            )
         rows = getattr(self, signal)[self.window(t0, t1)]
         return float(np.max(np.abs(rows))) if rows.size else float("nan")
 
@@ -216,6 +223,19 @@ _SAME_WIDTH = (
     ("desired", "e", "s"),
 )
 _WIDTH = {"c_hat": 5}
+
+
+def _time(value: Any, name: str) -> float:
+    """A window's bound: a real number (an int, a float or a numpy scalar, not a
+    bool), as a float; ``InputError`` naming it otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise InputError.at(name, f"expected a time in s (a number), got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond a float: past every row
+        return math.inf if value > 0 else -math.inf
 
 
 def _one_line(exc: BaseException) -> str:

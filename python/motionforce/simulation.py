@@ -8,9 +8,12 @@ from typing import Literal
 import numpy as np
 
 from . import _core
-from .config import Config
+from .config import Config, shown
 from .errors import ConfigError, MotionForceError
 from .result import Result
+
+MAX_THREADS = 1024
+"""The most threads :func:`simulate_many` runs on (the core's limit)."""
 
 
 def _check_config(config: object, where: str) -> None:
@@ -76,6 +79,16 @@ def simulate_many(
         isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
     ):
         raise ConfigError.at("threads", f"{threads!r}: a whole number >= 1, or None (one per core)")
+    if threads is not None and threads > MAX_THREADS:  # as the core says it, before the core
+        raise ConfigError.at(
+            "threads", f"{shown(threads)}: at most {MAX_THREADS} threads (None: one per core)"
+        )
+    if isinstance(configs, Config) or not isinstance(configs, Iterable):
+        raise ConfigError.at(
+            "configs",
+            f"expected a list of Config, got {type(configs).__name__}"
+            + ("; simulate(config) runs one" if isinstance(configs, Config) else ""),
+        )
     configs = list(configs)
     for i, cfg in enumerate(configs):
         _check_config(cfg, f"configs[{i}]")

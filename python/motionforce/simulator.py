@@ -6,7 +6,7 @@ import typing
 from typing import Any
 
 from . import _core
-from .config import Config, Reference
+from .config import Config, Reference, check_key
 from .errors import ConfigError
 from .result import Result
 from .simulation import _check_config
@@ -48,7 +48,7 @@ class Simulator(_core.Simulator):
     def set(self, key: str, value: Any) -> None:
         """Sets a controller, reference or disturbance key (``controller.K_I``);
         it takes effect at the next step. The controller keeps its states."""
-        if not key.startswith(_LIVE):
+        if not check_key(key).startswith(_LIVE):
             raise ConfigError.at(
                 key, "only controller.*, reference.* and disturbance.* change live"
             )
@@ -99,7 +99,7 @@ class StandaloneController(_core.Controller):
 
     def set(self, key: str, value: Any) -> None:
         """Sets a controller or reference key; the states are kept."""
-        if not key.startswith(_LIVE[:2]):
+        if not check_key(key).startswith(_LIVE[:2]):
             raise ConfigError.at(key, "only controller.* and reference.* change live")
         cfg = self.config.with_value(key, value)
         self.reconfigure(cfg.to_json())

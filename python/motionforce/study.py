@@ -903,7 +903,16 @@ def study(
     elif isinstance(spec, dict):
         spec = Study.from_dict(spec)
     elif not isinstance(spec, Study):
-        raise ConfigError.at("study", f"expected a Study, a dict or a file, got {spec!r}")
+        raise ConfigError.at("study", f"expected a Study, a dict or a file, got {shown(spec)}")
+    if not (isinstance(progress, bool) or callable(progress)):
+        raise ConfigError.at(
+            "progress", f"{shown(progress)}: True, False or a callable taking (done, runs)"
+        )
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ConfigError.at(
+            "executor",
+            f"expected a concurrent.futures.Executor (or None), got {type(executor).__name__}",
+        )
     if executor is None:
         window = 1
     elif in_flight is not None:
