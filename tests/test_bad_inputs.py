@@ -1785,6 +1785,20 @@ RUNTIME_CASES: list[Case] = [
         mf.ConfigError,
         r"sim: expected a motionforce.Simulator, got NoneType$",
     ),
+    Case(
+        "realtime-rate-not-the-control-rate",
+        lambda: realtime(mf.Simulator(paper()), 777.0, 0.01),
+        mf.ConfigError,
+        r"rate: 777 Hz: the simulator steps one control period, 0.001 s, a step \(1000 Hz\); "
+        r"pace it at that rate or build it with control_period = 1/rate$",
+    ),
+    Case(
+        "realtime-past-the-duration",
+        lambda: realtime(mf.Simulator(paper().replace(duration=0.01)), 1000.0, 1.0),
+        mf.ConfigError,
+        r"duration: 1 s at 1000 Hz is 1000 steps; the simulator has 10 of its 10 left "
+        r"\(its configured duration, 0.01 s\)$",
+    ),
 ]
 
 CASES = (

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
-from motionforce.realtime import pace
+from motionforce.realtime import pace, realtime
 from motionforce.result import SIGNALS
 
 SCENARIOS = ["paper-holonomic", "paper-nonholonomic", "n-link-wall"]
@@ -235,6 +235,20 @@ def test_pacing_has_no_drift_over_a_million_periods():
     # as the first: the deadlines have not drifted
     assert np.max(report.jitter) < 5e-9
     assert abs(report.jitter[-1] - report.jitter[0]) < 5e-9
+
+
+def test_realtime_paces_what_the_simulator_has_left_at_its_own_rate():
+    cfg = sampled("paper-holonomic", duration=0.02)
+    sim = mf.Simulator(cfg)
+    sim.step(5)
+    # 15 periods are left: 15 are paced, 16 are refused before any step
+    with pytest.raises(mf.ConfigError, match=r"^duration: 0.016 s at 1000 Hz is 16 steps; "):
+        realtime(sim, 1000.0, 0.016, clock=FakeClock())
+    with pytest.raises(mf.ConfigError, match=r"^rate: 500 Hz: the simulator steps one control "):
+        realtime(sim, 500.0, 0.01, clock=FakeClock())
+    assert sim.steps_taken == 5
+    report = realtime(sim, 1000.0, 0.015, clock=FakeClock())
+    assert report.steps == 15 and sim.steps_taken == sim.total_steps == 20
 
 
 def test_python_plant_example_tracks():

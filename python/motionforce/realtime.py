@@ -231,12 +231,32 @@ def realtime(
     """Paces ``sim.step`` (a :class:`motionforce.Simulator` whose control period is
     ``1 / rate``) for ``duration`` seconds against ``clock`` (default: the wall
     clock), and reports compute time, jitter and misses. ``duration * rate`` is
-    rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`."""
+    rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`.
+
+    Checked before the first step (:class:`motionforce.ConfigError`): the rate is
+    the simulator's control rate, and the simulator has that many steps left of
+    its configured duration (else it would stop part way with an InputError)."""
     from .simulator import Simulator
 
     steps = steps_for(rate, duration)
+    rate = float(rate)
     if not isinstance(sim, Simulator):
         raise ConfigError.at("sim", f"expected a motionforce.Simulator, got {type(sim).__name__}")
+    period = sim.config.control_period
+    if not math.isclose(rate * period, 1.0, rel_tol=1e-9):
+        raise ConfigError.at(
+            "rate",
+            f"{rate:g} Hz: the simulator steps one control period, {period:g} s, a step "
+            f"({1 / period:g} Hz); pace it at that rate or build it with "
+            f"control_period = 1/rate",
+        )
+    left = sim.total_steps - sim.steps_taken
+    if steps > left:
+        raise ConfigError.at(
+            "duration",
+            f"{duration:g} s at {rate:g} Hz is {steps} steps; the simulator has {left} of its "
+            f"{sim.total_steps} left (its configured duration, {sim.config.duration:g} s)",
+        )
     line = ProgressLine() if progress else None
     report = pace(sim.step, rate, steps, clock, progress=line)
     if line is not None:
