@@ -317,6 +317,52 @@ def test_a_partial_that_cannot_be_saved_does_not_hide_the_runs_error(tmp_path, c
 
 
 @pytest.mark.parametrize(
+    "raised, code, line",
+    [
+        (KeyboardInterrupt(), 130, "motionforce: interrupted"),
+        (mf.ConfigError("x: broken"), 2, "motionforce: error: ConfigError: x: broken"),
+    ],
+)
+def test_an_interrupted_study_ends_its_progress_line_first(
+    tmp_path, monkeypatch, capsys, raised, code, line
+):
+    import importlib
+
+    study_module = importlib.import_module("motionforce.study")
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        'base = "paper-holonomic"\nruns = 4\nbatch = 1\n'
+        "[overrides]\nduration = 0.05\nrecord_every = 50\n"
+    )
+    real, calls = study_module.run_batch, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise raised
+        return real(*args)
+
+    monkeypatch.setattr(study_module, "run_batch", interrupted)
+    assert main(["study", str(spec)]) == code
+    err = capsys.readouterr().err
+    assert err.endswith(f"2/4 runs\n{line}\n"), repr(err)
+
+
+def test_an_interrupted_realtime_run_ends_its_progress_line_first(monkeypatch, capsys):
+    from motionforce import realtime as realtime_module
+
+    def interrupted(step, rate, steps, clock=None, progress=None, **kw):
+        step()
+        progress(1, steps, 0)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(realtime_module, "pace", interrupted)
+    assert main(["realtime", "paper-holonomic", "--duration", "0.01"]) == 130
+    err = capsys.readouterr().err
+    assert err.endswith("misses 0   \nmotionforce: interrupted\n"), repr(err)
+
+
+@pytest.mark.parametrize(
     "flag, name, message",
     [
         ("--out", "nodir/r.npz", "the folder .* does not exist"),

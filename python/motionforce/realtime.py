@@ -209,6 +209,7 @@ class ProgressLine:
 
     def __init__(self) -> None:
         self.finished = False
+        self.drawn = False
 
     def __call__(self, k: int, steps: int, misses: int) -> None:
         if self.finished:
@@ -217,8 +218,19 @@ class ProgressLine:
         try:
             progress_line(k, steps, misses)
             sys.stderr.flush()
+            self.drawn = True
         except (OSError, ValueError):
             self.finished = True
+
+    def end(self) -> None:
+        """Ends the line if it is drawn and not finished (a run stopped early)."""
+        if self.drawn and not self.finished:
+            self.finished = True
+            try:
+                sys.stderr.write("\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
 
 
 def realtime(
@@ -258,7 +270,12 @@ def realtime(
             f"{sim.total_steps} left (its configured duration, {sim.config.duration:g} s)",
         )
     line = ProgressLine() if progress else None
-    report = pace(sim.step, rate, steps, clock, progress=line)
+    try:
+        report = pace(sim.step, rate, steps, clock, progress=line)
+    except BaseException:
+        if line is not None:
+            line.end()  # what is printed next (the error, "interrupted") gets its own line
+        raise
     if line is not None:
         line(steps, steps, report.misses)
     return report

@@ -932,7 +932,10 @@ def study(
     table.update({name: np.full(runs, math.nan) for name in names})
     e = np.full((runs, len(grid)), math.nan)
     tau = np.full((runs, len(grid)), math.nan)
-    report = _progress_line if progress is True else (progress or None)
+    line = _ProgressLine() if progress is True else None
+    report: Callable[[int, int], None] | None = (
+        line if line is not None else (progress if callable(progress) else None)
+    )
     done = 0
 
     def store(start: int, rows: list[Any]) -> None:
@@ -943,40 +946,60 @@ def study(
                 table[name][i] = value
             e[i], tau[i] = e_row, tau_row
         done += len(rows)
-        if report:
+        if report is not None:
             report(done, runs)
 
-    if report:
-        report(0, runs)
-    grid_list = grid.tolist()
+    try:
+        if report is not None:
+            report(0, runs)
+        _run_batches(spec, plan, executor, window, windows, grid.tolist(), table, store)
+    except BaseException:
+        if line is not None:
+            line.end()  # what is printed next (the error, "interrupted") gets its own line
+        raise
+    return StudyResult(columns=table, t=grid, e=e, tau=tau)
+
+
+def _run_batches(
+    spec: Study,
+    plan: _Plan,
+    executor: Executor | None,
+    window: int,
+    windows: list[tuple[float, float]],
+    grid_list: list[float],
+    table: dict[str, np.ndarray],
+    store: Callable[[int, list[Any]], None],
+) -> None:
+    """Runs the study's batches here or on ``executor`` (at most ``window`` in
+    flight), filling the drawn columns of ``table`` and handing each batch's rows
+    to ``store``."""
     batches = spec._batches(plan)
     if executor is None:
         for start, jsons, drawn in batches:
             for k, v in drawn.items():
                 table[k][start : start + len(jsons)] = v
             store(start, run_batch(jsons, windows, grid_list))
-    else:
-        pending: dict[Future[Any], int] = {}
+        return
+    pending: dict[Future[Any], int] = {}
 
-        def collect() -> None:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                store(pending.pop(fut), fut.result())
+    def collect() -> None:
+        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+        for fut in finished:
+            store(pending.pop(fut), fut.result())
 
-        try:
-            for start, jsons, drawn in batches:
-                for k, v in drawn.items():
-                    table[k][start : start + len(jsons)] = v
-                while len(pending) >= window:
-                    collect()
-                pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
-            while pending:
+    try:
+        for start, jsons, drawn in batches:
+            for k, v in drawn.items():
+                table[k][start : start + len(jsons)] = v
+            while len(pending) >= window:
                 collect()
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
-    return StudyResult(columns=table, t=grid, e=e, tau=tau)
+            pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
+        while pending:
+            collect()
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        raise
 
 
 def _progress_line(done: int, total: int) -> None:
@@ -986,6 +1009,27 @@ def _progress_line(done: int, total: int) -> None:
     if done == total:
         sys.stderr.write("\n")
     sys.stderr.flush()
+
+
+class _ProgressLine:
+    """:func:`_progress_line` for one study, which knows whether its line is open
+    (drawn and not yet ended), so that a study that stops early ends it."""
+
+    def __init__(self) -> None:
+        self.open = False
+
+    def __call__(self, done: int, total: int) -> None:
+        _progress_line(done, total)
+        self.open = done < total
+
+    def end(self) -> None:
+        if self.open:
+            self.open = False
+            try:
+                sys.stderr.write("\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
 
 
 def plot_study(result: StudyResult, path: str | Path | None = None) -> Any:
