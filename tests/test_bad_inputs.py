@@ -766,6 +766,18 @@ FILE_CASES: list[Case] = [
         r".*word.csv: line 2, column 2: 'ten' is not a number$",
     ),
     Case(
+        "load-csv-line-separator-in-a-cell",
+        load("separator.csv", "t\n1\u20282\n"),
+        mf.FileError,
+        r".*separator.csv: line 2, column 1: '1\\u20282' is not a number$",
+    ),
+    Case(
+        "load-csv-comment-line",
+        load("hash.csv", "t\n0\n# a comment\n"),
+        mf.FileError,
+        r".*hash.csv: line 3, column 1: '# a comment' is not a number$",
+    ),
+    Case(
         "load-extension",
         load("run.mat", "x"),
         mf.FileError,

@@ -94,6 +94,14 @@ def test_npz_members_of_every_method_zipfile_reads_are_loaded(tmp_path, method):
     assert_same(mf.Result.load(path), result)
 
 
+def test_a_csv_with_a_byte_order_mark_is_read(tmp_path):
+    # spreadsheet programs write "CSV UTF-8" with one
+    path = tmp_path / "bom.csv"
+    path.write_text("t,lam[0]\r\n0,1\r\n0.5,2\r\n", encoding="utf-8-sig")
+    result = mf.Result.load(path)
+    assert result.t.tolist() == [0.0, 0.5] and result.lam.tolist() == [[1.0], [2.0]]
+
+
 SIGNAL_SETS = [None, ["q", "tau", "lam"], ["lam"], ["V", "c_hat", "e_lam"]]
 
 

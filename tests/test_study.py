@@ -181,6 +181,55 @@ def test_csv_reads_back_exactly_with_pandas_and_csv(tmp_path):
     assert frame["record_every"].dtype.kind == "i"
 
 
+TRICKY = [
+    "#leading hash",
+    "a\u2028line separator",
+    "para\u2029graph",
+    "next\x85line",
+    "carriage\rreturn",
+    "line\nfeed",
+    "crlf\r\nend",
+    'a "quoted" word',
+    "a, comma",
+    " spaces ",
+    "",
+    "nan",
+    "1e5",
+    "tab\tand\x0bvertical\x0cfeed",
+]
+
+
+def test_csv_round_trips_any_string(tmp_path):
+    pd = pytest.importorskip("pandas")
+    n = len(TRICKY)
+    cols = {
+        "run": np.arange(n),
+        "status": np.array(["failed"] * n, dtype="<U6"),
+        "error": np.array(TRICKY, dtype=object),
+        "max_tau": np.linspace(0.1, 1.0, n),
+    }
+    result = mf.StudyResult(columns=cols, t=np.zeros(2), e=np.zeros((n, 2)), tau=np.zeros((n, 2)))
+    path = result.save(tmp_path / "tricky.csv")
+    with path.open(newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == list(cols)
+    assert [row[2] for row in rows[1:]] == TRICKY
+    assert [float(row[3]) for row in rows[1:]] == list(cols["max_tau"])
+    for comment in (None, "#"):
+        frame = pd.read_csv(path, keep_default_na=False, dtype={"error": str}, comment=comment)
+        assert list(frame["error"]) == TRICKY, comment
+        assert list(frame["run"]) == list(range(n))
+
+
+def test_a_failed_runs_error_is_one_line_of_the_table():
+    # an error whose text breaks lines (U+2028 too) is one line in the table, so one
+    # row of the CSV is one line of the file for any reader
+    text = mf.scenario("paper-holonomic").to_json()
+    grid = np.linspace(0.0, 1.0, 5)
+    status, error, *_ = study_module._row(text, mf.ConfigError("a\nb\u2028c\r\nd"), [], grid)
+    assert (status, error) == ("failed", "ConfigError: a b c d")
+
+
 def test_parquet_reads_back_exactly(tmp_path):
     pd = pytest.importorskip("pandas")
     pytest.importorskip("pyarrow")

@@ -324,6 +324,7 @@ def _read_npz(path: Path) -> dict[str, Any]:
 
 
 _COLUMN = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
+_LINE_END = re.compile(r"\r\n|\n|\r")
 
 
 def _read_csv(path: Path) -> dict[str, Any]:
@@ -333,7 +334,11 @@ def _read_csv(path: Path) -> dict[str, Any]:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise FileError.at(path, f"not UTF-8 text (offset {exc.start})") from None
-    lines = text.splitlines()
+    # CSV's line ends only: str.splitlines would also split at U+2028, U+0085, a
+    # form feed..., which are no line end of a CSV file but text in a cell
+    lines = _LINE_END.split(text.removeprefix("\ufeff"))  # a byte order mark is no header
+    if lines and lines[-1] == "":
+        lines.pop()
     if not lines or not lines[0].strip():
         raise FileError.at(path, "empty: expected a header row t,q[0],...")
     header = [name.strip() for name in lines[0].split(",")]
@@ -363,7 +368,8 @@ def _read_csv(path: Path) -> dict[str, Any]:
     if numbered:
         rows = [line for _, line in numbered]
         try:
-            table = np.loadtxt(rows, delimiter=",", dtype=np.float64, ndmin=2)
+            # no comment character: a "#" is a cell that is not a number, as in the writer
+            table = np.loadtxt(rows, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
         except ValueError:
             raise FileError.at(path, _bad_cell(numbered)) from None
     else:

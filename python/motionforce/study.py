@@ -750,8 +750,10 @@ class StudyResult:
 
     def save(self, path: str | Path) -> Path:
         """Writes the table, atomically (the file is its old self or its whole new
-        self): ``.csv`` (RFC 4180 quoting, floats as their shortest round-trip
-        text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
+        self): ``.csv`` (RFC 4180: every text cell and the header in quotes, so
+        that any string, one with a comma, a quote, a line break or a leading
+        ``#``, reads back as itself; numbers bare, floats as their shortest
+        round-trip text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
         missing folder or a missing library raises :class:`FileError` before
         anything is written."""
         path = check_writable(path, SAVE_SUFFIXES)
@@ -770,19 +772,29 @@ class StudyResult:
         names = list(self.columns)
         n = len(next(iter(self.columns.values()))) if names else 0
         with atomic_open(path, "w", newline="", encoding="utf-8") as f:
-            writer = csv.writer(f, lineterminator="\n")
+            # minimal quoting would leave a carriage return (not in the line
+            # terminator) or a leading # bare: text is always quoted
+            writer = csv.writer(f, lineterminator="\n", quoting=csv.QUOTE_NONNUMERIC)
             writer.writerow(names)
             for i in range(n):
                 writer.writerow([_cell(self.columns[k][i]) for k in names])
         return path
 
 
-def _cell(x: Any) -> str:
+def _cell(x: Any) -> float | int | str:
+    """A cell as the csv module writes it: a number bare (a float as its shortest
+    round-trip text), anything else as its text, quoted."""
     if isinstance(x, (float, np.floating)):
-        return repr(float(x))
+        return float(x)
     if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
-        return str(int(x))
+        return int(x)
     return str(x)
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line: every run of whitespace (line breaks, U+2028
+    included) one space, so that a row of the table is one line of its CSV."""
+    return " ".join(text.split())
 
 
 def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict[str, float]:
@@ -864,7 +876,7 @@ def _row(
     metrics: dict[str, float] = {}
     if isinstance(out, Exception):
         partial = getattr(out, "partial", None)
-        status, error = "failed", f"{type(out).__name__}: {out}"
+        status, error = "failed", _one_line(f"{type(out).__name__}: {out}")
     else:
         partial, status, error = Result.from_arrays(out, cfg), "ok", ""
     if isinstance(partial, Result) and len(partial) > 0:
@@ -872,7 +884,7 @@ def _row(
             try:
                 metrics = _metrics(partial, cfg, windows)
             except MotionForceError as err:
-                status, error = "failed", f"{type(err).__name__}: {err}"
+                status, error = "failed", _one_line(f"{type(err).__name__}: {err}")
         e = np.abs(partial.e).max(axis=1)
         tau = np.abs(partial.tau).max(axis=1)
         end = partial.t[-1]
