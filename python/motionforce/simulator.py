@@ -20,12 +20,14 @@ class Simulator(_core.Simulator):
 
     ``step()`` advances one period (the controller reads ``q``, ``q'`` and the force
     ``lambda(t-)``, holds its torque, the plant advances by its substeps), ``step(n)``
-    n periods. Between steps read ``t``, ``q``, ``qdot``, ``lam`` (what the sensor
-    reads now), ``tau`` (the torque held over the last period), ``e_int`` and
-    ``c_hat``; change gains, the reference or the disturbance with :meth:`set` or
-    :meth:`set_reference`; they take effect at the next step. ``result()`` is what
-    :func:`motionforce.simulate` returns for the same configuration in sampled mode,
-    bit for bit, once the configured duration has been stepped.
+    n periods (a whole number >= 0, an int or a numpy integer; a bool, a float or a
+    string is an :class:`InputError`). Between steps read ``t``, ``q``, ``qdot``,
+    ``lam`` (what the sensor reads now), ``tau`` (the torque held over the last
+    period), ``e_int`` and ``c_hat``; change gains, the reference or the disturbance
+    with :meth:`set` or :meth:`set_reference`; they take effect at the next step.
+    ``result()`` is what :func:`motionforce.simulate` returns for the same
+    configuration in sampled mode, bit for bit, once the configured duration has been
+    stepped.
 
     ``step`` is the Rust method itself: no Python frame is added to the call.
     """
