@@ -276,6 +276,42 @@ TOML_CASES = [
         mf.ConfigError,
         r"duration: expected a number, got True",
     ),
+    Case(
+        "toml-key-of-100000-parts",
+        toml("a." * 99_999 + "a = 1\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: line 1: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "toml-table-of-5000-parts",
+        toml("dt = 1e-4\n[" + "a." * 4999 + "a]\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: line 2: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "toml-text-over-1-mib",
+        toml("# " + "x" * 2**20 + "\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: more than 1 MiB, the most a configuration or study file may have$",
+    ),
+    Case(
+        "toml-empty",
+        toml("# nothing but a comment\n\n"),
+        mf.ConfigError,
+        r"toml: bad.toml: empty, no key is set \(for the defaults, set one: duration = 30.0\)$",
+    ),
+    Case(
+        "toml-byte-order-mark",
+        toml("\ufeffbogus = 1\n"),
+        mf.ConfigError,
+        r"bogus: unknown key; known: .* \(bad.toml, line 1\)$",
+    ),
+    Case(
+        "toml-number-beyond-a-float",
+        toml("duration = 1" + "0" * 400 + "\n"),
+        mf.ConfigError,
+        r"duration: about 1e400: too large for a float \(bad.toml, line 1\)$",
+    ),
 ]
 
 CLI_CASES = [
@@ -475,6 +511,24 @@ FILE_CASES: list[Case] = [
         r"motionforce: error: ConfigError: toml: .*deep.toml: nested too deeply to read$",
     ),
     Case(
+        "cli-config-empty",
+        cli("run", _file("empty.toml", "")),
+        int,
+        r"motionforce: error: ConfigError: toml: .*empty.toml: empty, no key is set",
+    ),
+    Case(
+        "cli-set-key-of-many-parts",
+        cli("run", "paper-holonomic", "--set", "controller.K={" + "a." * 5000 + "a=1}"),
+        int,
+        r"motionforce: error: ConfigError: controller.K: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "config-file-over-1-mib",
+        lambda: mf.Config.load(_file("big.toml", "# " + "x" * 2**20 + "\n")),
+        mf.ConfigError,
+        r"toml: .*big.toml: more than 1 MiB, the most a configuration or study file may have$",
+    ),
+    Case(
         "cli-path-not-found",
         cli("run", "../no/such"),
         int,
@@ -592,6 +646,22 @@ FILE_CASES: list[Case] = [
         r"motionforce: error: FileError: .*adir.npz: is a directory$",
     ),
     Case(
+        "cli-partial-is-a-directory",
+        cli(
+            "run",
+            "paper-holonomic",
+            "--set",
+            "max_state=1.2",
+            "--set",
+            "duration=1",
+            "--out",
+            str(Path(_file("blocked.partial.npz")).with_name("blocked.npz")),
+        ),
+        int,
+        r"motionforce: error: DivergenceError: run diverged at t = 0.1567 s: .*; the record up to "
+        r"the failure was not saved: FileError: .*blocked.partial.npz: is a directory$",
+    ),
+    Case(
         "cli-plot-extension",
         cli("run", "paper-holonomic", "--plot", str(_FILES / "x.foo")),
         int,
@@ -696,6 +766,18 @@ FILE_CASES: list[Case] = [
         r".*word.csv: line 2, column 2: 'ten' is not a number$",
     ),
     Case(
+        "load-csv-line-separator-in-a-cell",
+        load("separator.csv", "t\n1\u20282\n"),
+        mf.FileError,
+        r".*separator.csv: line 2, column 1: '1\\u20282' is not a number$",
+    ),
+    Case(
+        "load-csv-comment-line",
+        load("hash.csv", "t\n0\n# a comment\n"),
+        mf.FileError,
+        r".*hash.csv: line 3, column 1: '# a comment' is not a number$",
+    ),
+    Case(
         "load-extension",
         load("run.mat", "x"),
         mf.FileError,
@@ -712,6 +794,55 @@ FILE_CASES: list[Case] = [
         lambda: _RUN.save(_FILES / "no" / "run.npz"),
         mf.FileError,
         r".*run.npz: the folder '.*no' does not exist$",
+    ),
+    Case(
+        "save-name-too-long",
+        lambda: _RUN.save(_FILES / ("n" * 300 + ".npz")),
+        mf.FileError,
+        r".*\.npz: the file name is 304 bytes long; at most 255 here$",
+    ),
+    Case(
+        "load-name-too-long",
+        lambda: mf.Result.load(_FILES / ("n" * 300 + ".npz")),
+        mf.FileError,
+        r".*\.npz: File name too long$",
+    ),
+    Case(
+        "cli-out-partial-name-too-long",
+        cli("run", "paper-holonomic", "--out", str(_FILES / ("p" * 248 + ".npz"))),
+        int,
+        r"motionforce: error: FileError: .*\.npz: the file name is 260 bytes long with .partial "
+        r"added \(where the record of a failed run goes\); at most 255 here$",
+    ),
+    Case(
+        "save-path-none",
+        lambda: _RUN.save(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
+    ),
+    Case(
+        "load-path-null-byte",
+        lambda: mf.Result.load("x\0.npz"),
+        mf.InputError,
+        r"path: 'x\\x00.npz' holds a null byte, which no file name can$",
+    ),
+    Case(
+        "config-load-path-none",
+        lambda: mf.Config.load(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
+    ),
+    Case(
+        "config-save-path-int",
+        lambda: paper().save(3),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got int$",
+    ),
+    Case(
+        "study-load-path-none",
+        lambda: mf.Study.load(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a file path \(a str or os.PathLike\), got NoneType$",
     ),
     Case(
         "config-load-missing",
@@ -851,6 +982,60 @@ STUDY_CASES += [
         study_spec(runs=10**7),
         SC,
         r"runs: 10000000: the table and traces would take [\d.]+ GiB, more than the 2 GiB limit",
+    ),
+    Case(
+        "study-runs-beyond-64-bits",
+        study_spec(runs=10**400),
+        SC,
+        r"runs: about 1e400: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-trace-points-beyond-64-bits",
+        study_spec(trace_points=10**400),
+        SC,
+        r"trace_points: about 1e400: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-seed-beyond-64-bits",
+        study_spec(seed=2**64),
+        SC,
+        r"seed: 18446744073709551616: must be less than 2\*\*63$",
+    ),
+    Case(
+        "study-window-beyond-a-float",
+        study_spec(windows=[[0.0, 10**400]]),
+        SC,
+        r"windows\[0\]: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-param-high-beyond-a-float",
+        study_param("plant.m1", high=10**400),
+        SC,
+        r"params.plant.m1.high: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-param-std-beyond-a-float",
+        study_param("plant.m1", dist="normal", std=-(10**400)),
+        SC,
+        r"params.plant.m1.std: about -1e400: too large for a float$",
+    ),
+    Case(
+        "study-choice-beyond-a-float",
+        study_param("plant.m1", dist="choice", values=[1.0, 10**400]),
+        SC,
+        r"params.plant.m1.values\[1\]: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-override-beyond-a-float",
+        study_spec(overrides={"duration": 10**400}),
+        SC,
+        r"overrides.duration: about 1e400: too large for a float$",
+    ),
+    Case(
+        "study-load-integer-beyond-64-bits",
+        study_file("s.toml", b"runs = 1" + b"0" * 400 + b"\n"),
+        SC,
+        r"runs: about 1e400: must be less than 2\*\*63 \(.*s.toml, line 1\)$",
     ),
     Case(
         "study-batch-huge",
@@ -1145,6 +1330,19 @@ STUDY_CASES += [
         r"toml: .*s.toml: nested too deeply",
     ),
     Case(
+        "study-load-key-of-many-parts",
+        study_file("s.toml", b"a." * 5000 + b"a = 1\n"),
+        SC,
+        r"toml: .*s.toml: line 1: a key of more than 32 dotted parts$",
+    ),
+    Case(
+        "study-load-empty",
+        study_file("s.toml", b"\n# nothing\n"),
+        SC,
+        r"toml: .*s.toml: empty, no key is set \(for the defaults, set one: "
+        r"base = \"paper-holonomic\"\)$",
+    ),
+    Case(
         "study-load-line",
         study_file("s.toml", b'base = "paper-holonomic"\nruns = 2.5\n'),
         SC,
@@ -1212,12 +1410,67 @@ def under_memory_limit(run, headroom=64 << 20):
     return limited
 
 
+def _npz_patched(name: str, method: int | None = None, encrypted: bool = False) -> str:
+    """good.npz with its members' compression method or encryption flag changed in
+    the local and the central headers; the file's path."""
+    data = bytearray(_GOOD_NPZ)
+    for magic, method_at, flags_at in ((b"PK\x03\x04", 8, 6), (b"PK\x01\x02", 10, 8)):
+        i = data.find(magic)
+        while i != -1:
+            if method is not None:
+                data[i + method_at : i + method_at + 2] = method.to_bytes(2, "little")
+            if encrypted:
+                data[i + flags_at] |= 1
+            i = data.find(magic, i + 1)
+    return _file(name, bytes(data))
+
+
+def _npz_claiming(name: str, shape: str) -> str:
+    """An .npz whose t.npy header claims ``shape`` and holds 64 bytes; its path."""
+    import io
+    import zipfile
+
+    header = f"{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}"
+    header += " " * (117 - len(header)) + "\n"
+    npy = b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header.encode()
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as archive:
+        archive.writestr("t.npy", npy + b"\0" * 64)
+    return _file(name, buffer.getvalue())
+
+
 RUNTIME_CASES: list[Case] = [
     Case(
         "record-out-of-memory",
         under_memory_limit(lambda: mf.simulate(paper().replace(duration=1000.0, record_every=1))),
         mf.AllocationError,
         r"cannot allocate \d+ bytes \(0.\d+ GiB\) for the record$",
+    ),
+    Case(
+        "load-npz-unknown-compression",
+        lambda: mf.Result.load(_npz_patched("method99.npz", method=99)),
+        mf.FileError,
+        r".*method99.npz: member t.npy: compression method 99, not one that is read "
+        r"\(stored, deflate, bzip2, lzma\)$",
+    ),
+    Case(
+        "load-npz-encrypted",
+        lambda: mf.Result.load(_npz_patched("encrypted.npz", encrypted=True)),
+        mf.FileError,
+        r".*encrypted.npz: member t.npy: encrypted, which is not read$",
+    ),
+    Case(
+        "load-npz-huge-shape",
+        under_memory_limit(lambda: mf.Result.load(_npz_claiming("huge.npz", "(100000000,)"))),
+        mf.FileError,
+        r".*huge.npz: member t.npy: its header claims shape \[100000000\] of float64 "
+        r"\(800000000 bytes\), but the member holds 64$",
+    ),
+    Case(
+        "load-npz-negative-shape",
+        lambda: mf.Result.load(_npz_claiming("negative.npz", "(-1,)")),
+        mf.FileError,
+        r".*negative.npz: member t.npy: a negative shape \[-1\]$",
     ),
     Case(
         "controller-torque-not-finite",
@@ -1307,7 +1560,63 @@ RUNTIME_CASES: list[Case] = [
         "simulator-step-negative",
         lambda: mf.Simulator(paper()).step(-1),
         mf.InputError,
-        r"n: -1: the periods to step must be >= 0",
+        r"step: n = -1: the periods to step must be >= 0$",
+    ),
+    Case(
+        "simulator-step-string",
+        lambda: mf.Simulator(paper()).step("a"),  # type: ignore[arg-type]
+        mf.InputError,
+        r"step: n = 'a': a str, not a whole number of periods \(>= 0\)$",
+    ),
+    Case(
+        "simulator-step-float",
+        lambda: mf.Simulator(paper()).step(2.0),  # type: ignore[arg-type]
+        mf.InputError,
+        r"step: n = 2.0: a float, not a whole number of periods \(>= 0\)$",
+    ),
+    Case(
+        "simulator-step-bool",
+        lambda: mf.Simulator(paper()).step(True),
+        mf.InputError,
+        r"step: n = True: a bool is not a number of periods; give a whole number >= 0$",
+    ),
+    Case(
+        "simulator-step-beyond-64-bits",
+        lambda: mf.Simulator(paper()).step(2**64),
+        mf.InputError,
+        r"step: n = 18446744073709551616: at most 18446744073709551615 periods$",
+    ),
+    Case("update-time-string", update(t="a"), mf.InputError, r"t: expected a number, got str$"),
+    Case("update-time-bool", update(t=True), mf.InputError, r"t: True: a bool, not a number$"),
+    Case(
+        "update-time-beyond-a-float",
+        update(t=10**400),
+        mf.InputError,
+        r"t: 1(0){19}\.\.\. \(401 characters\): too large for a float64$",
+    ),
+    Case(
+        "update-period-bool",
+        update(period=True),
+        mf.InputError,
+        r"period: True: a bool, not a number$",
+    ),
+    Case(
+        "update-period-string",
+        update(period="1ms"),
+        mf.InputError,
+        r"period: expected a number, got str$",
+    ),
+    Case(
+        "c-hat-string",
+        lambda: setattr(controller(), "c_hat", "abc"),
+        mf.InputError,
+        r"c_hat: must be a 1-d array of 5 numbers, got str$",
+    ),
+    Case(
+        "e-int-none",
+        lambda: setattr(controller(), "e_int", None),
+        mf.InputError,
+        r"e_int: must be a 1-d array of 1 numbers, got NoneType$",
     ),
     Case(
         "many-not-a-config",
@@ -1372,6 +1681,135 @@ RUNTIME_CASES: list[Case] = [
         python_plant_run(G=lambda q: ["1.0", "2.0"]),
         mf.ConfigError,
         r"plant.q0: G\(q\): returned list, not an array of numbers \(numpy reads it as dtype <U3\)",
+    ),
+    Case(
+        "max-abs-unknown-signal",
+        lambda: _RUN.max_abs("bogus"),
+        mf.InputError,
+        r"signal: 'bogus' is not a signal; the signals are t, q, qdot, ",
+    ),
+    Case(
+        "max-abs-signal-not-a-string",
+        lambda: _RUN.max_abs(3),  # type: ignore[arg-type]
+        mf.InputError,
+        r"signal: 3 is not a signal; the signals are t, q, qdot, ",
+    ),
+    Case(
+        "max-abs-window-string",
+        lambda: _RUN.max_abs("t", "a", 1.0),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t0: expected a time in s \(a number\), got 'a'$",
+    ),
+    Case(
+        "window-none",
+        lambda: _RUN.window(0.0, None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t1: expected a time in s \(a number\), got None$",
+    ),
+    Case(
+        "config-complex-to-json",
+        lambda: paper().replace(duration=1j).to_json(),
+        mf.ConfigError,
+        r"duration: expected a number, a string or a list, got 1j \(complex\)$",
+    ),
+    Case(
+        "config-none-to-toml",
+        lambda: paper().replace(duration=None).to_toml(),
+        mf.ConfigError,
+        r"duration: expected a number, a string or a list, got None \(NoneType\)$",
+    ),
+    Case(
+        "config-replace-unknown-field",
+        lambda: paper().replace(bogus=1),
+        mf.ConfigError,
+        r"bogus: unknown key; known: control_period, controller, ",
+    ),
+    Case(
+        "with-value-key-not-a-string",
+        lambda: paper().with_value(3, 1),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"key: expected a dotted key such as controller.K_I, got int$",
+    ),
+    Case(
+        "simulator-set-key-not-a-string",
+        simulator_set(3, 1),
+        mf.ConfigError,
+        r"key: expected a dotted key such as controller.K_I, got int$",
+    ),
+    Case(
+        "from-dict-none",
+        lambda: mf.Config.from_dict(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"config: expected a table \(a dict of keys\), got NoneType$",
+    ),
+    Case(
+        "from-toml-none",
+        lambda: mf.Config.from_toml(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"toml: <toml>: expected the TOML text as a str, got NoneType$",
+    ),
+    Case(
+        "from-toml-bytes",
+        lambda: mf.Config.from_toml(b"dt = 1e-4\n"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"toml: <toml>: expected the TOML text as a str, got bytes; decode it, or read the file "
+        r"with Config.load$",
+    ),
+    Case(
+        "many-none",
+        lambda: mf.simulate_many(None),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"configs: expected a list of Config, got NoneType$",
+    ),
+    Case(
+        "many-one-config",
+        lambda: mf.simulate_many(paper()),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"configs: expected a list of Config, got Config; simulate\(config\) runs one$",
+    ),
+    Case(
+        "many-threads-beyond-64-bits",
+        lambda: mf.simulate_many([paper()], threads=2**70),
+        mf.ConfigError,
+        r"threads: 1180591620717411303424: at most 1024 threads \(None: one per core\)$",
+    ),
+    Case(
+        "study-progress-string",
+        lambda: mf.study(spec_dict(), progress="yes"),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"progress: 'yes': True, False or a callable taking \(done, runs\)$",
+    ),
+    Case(
+        "study-executor-not-one",
+        lambda: mf.study(spec_dict(), executor=3),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"executor: expected a concurrent.futures.Executor \(or None\), got int$",
+    ),
+    Case(
+        "realtime-rate-beyond-a-float",
+        lambda: realtime(mf.Simulator(paper()), 10**400, 0.01),
+        mf.ConfigError,
+        r"rate: about 1e400: too large for a float$",
+    ),
+    Case(
+        "realtime-not-a-simulator",
+        lambda: realtime(None, 1000.0, 0.01),
+        mf.ConfigError,
+        r"sim: expected a motionforce.Simulator, got NoneType$",
+    ),
+    Case(
+        "realtime-rate-not-the-control-rate",
+        lambda: realtime(mf.Simulator(paper()), 777.0, 0.01),
+        mf.ConfigError,
+        r"rate: 777 Hz: the simulator steps one control period, 0.001 s, a step \(1000 Hz\); "
+        r"pace it at that rate or build it with control_period = 1/rate$",
+    ),
+    Case(
+        "realtime-past-the-duration",
+        lambda: realtime(mf.Simulator(paper().replace(duration=0.01)), 1000.0, 1.0),
+        mf.ConfigError,
+        r"duration: 1 s at 1000 Hz is 1000 steps; the simulator has 10 of its 10 left "
+        r"\(its configured duration, 0.01 s\)$",
     ),
 ]
 

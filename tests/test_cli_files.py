@@ -34,6 +34,74 @@ def assert_same(a: mf.Result, b: mf.Result) -> None:
         assert np.array_equal(x, y, equal_nan=True), name
 
 
+@pytest.mark.parametrize("suffix", [".npz", ".csv", ".toml", ".png"])
+def test_a_name_of_255_bytes_is_written(tmp_path, suffix):
+    # the temporary file beside it has a shorter name, so the longest name works
+    path = tmp_path / ("a" * (255 - len(suffix)) + suffix)
+    result = mf.simulate(short())
+    if suffix == ".toml":
+        short().save(path)
+        assert mf.Config.load(path) == short()
+    elif suffix == ".png":
+        pytest.importorskip("matplotlib")
+        from motionforce.plotting import save_figure
+
+        save_figure(mf.plotting.plot(result), path)
+    else:
+        result.save(path)
+        assert_same(mf.Result.load(path), result)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_name_of_255_multibyte_characters_keeps_its_temporary_name_short(tmp_path):
+    # 63 four-byte characters: 252 bytes + ".npz" is 256, one too many
+    with pytest.raises(mf.FileError, match="the file name is 256 bytes long; at most 255 here"):
+        mf.Result.from_arrays({"t": np.zeros(2)}).save(tmp_path / ("\U0001f600" * 63 + ".npz"))
+    path = tmp_path / ("\U0001f600" * 62 + "ab.npz")
+    mf.Result.from_arrays({"t": np.zeros(2)}).save(path)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def test_a_bytes_path_is_a_path(tmp_path):
+    result = mf.simulate(short())
+    path = os.fsencode(tmp_path / "r.npz")
+    result.save(path)
+    assert_same(mf.Result.load(path), result)
+    short().save(os.fsencode(tmp_path / "c.toml"))
+    assert mf.Config.load(os.fsencode(tmp_path / "c.toml")) == short()
+    with pytest.raises(mf.FileError, match=r"^.*missing.toml: file not found$"):
+        mf.Config.load(os.fsencode(tmp_path / "missing.toml"))
+
+
+@pytest.mark.parametrize("method", ["stored", "deflate", "bzip2", "lzma"])
+def test_npz_members_of_every_method_zipfile_reads_are_loaded(tmp_path, method):
+    import io
+    import zipfile
+
+    result = mf.simulate(short())
+    compression = {
+        "stored": zipfile.ZIP_STORED,
+        "deflate": zipfile.ZIP_DEFLATED,
+        "bzip2": zipfile.ZIP_BZIP2,
+        "lzma": zipfile.ZIP_LZMA,
+    }[method]
+    path = tmp_path / "r.npz"
+    with zipfile.ZipFile(path, "w", compression=compression) as archive:
+        for name, values in result.arrays().items():
+            buffer = io.BytesIO()
+            np.save(buffer, values)
+            archive.writestr(f"{name}.npy", buffer.getvalue())
+    assert_same(mf.Result.load(path), result)
+
+
+def test_a_csv_with_a_byte_order_mark_is_read(tmp_path):
+    # spreadsheet programs write "CSV UTF-8" with one
+    path = tmp_path / "bom.csv"
+    path.write_text("t,lam[0]\r\n0,1\r\n0.5,2\r\n", encoding="utf-8-sig")
+    result = mf.Result.load(path)
+    assert result.t.tolist() == [0.0, 0.5] and result.lam.tolist() == [[1.0], [2.0]]
+
+
 SIGNAL_SETS = [None, ["q", "tau", "lam"], ["lam"], ["V", "c_hat", "e_lam"]]
 
 
@@ -233,6 +301,73 @@ def test_a_diverging_run_keeps_its_partial_beside_the_asked_file(tmp_path, capsy
     assert f"wrote {tmp_path / 'run.partial.npz'}" in text.out
     err = text.err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("motionforce: error: DivergenceError: ")
+
+
+def test_a_partial_that_cannot_be_saved_does_not_hide_the_runs_error(tmp_path, capsys):
+    out, fig = tmp_path / "run.npz", tmp_path / "run.png"
+    (tmp_path / "run.partial.npz").mkdir()  # the record cannot go there
+    code = main(
+        ["run", "paper-holonomic", "--set", "max_state=1.5", "--set", "duration=10"]
+        + ["--out", str(out), "--plot", str(fig)]
+    )
+    text = capsys.readouterr()
+    assert code == 2
+    assert (tmp_path / "run.partial.png").stat().st_size > 10_000  # the figure still is
+    assert f"wrote {tmp_path / 'run.partial.png'}" in text.out
+    assert "failed at t = " in text.out.splitlines()[0]
+    err = text.err.strip().splitlines()
+    assert len(err) == 1, err
+    assert re.match(
+        r"motionforce: error: DivergenceError: run diverged at t = .*; the record up to the "
+        r"failure was not saved: FileError: .*run.partial.npz: is a directory$",
+        err[0],
+    )
+
+
+@pytest.mark.parametrize(
+    "raised, code, line",
+    [
+        (KeyboardInterrupt(), 130, "motionforce: interrupted"),
+        (mf.ConfigError("x: broken"), 2, "motionforce: error: ConfigError: x: broken"),
+    ],
+)
+def test_an_interrupted_study_ends_its_progress_line_first(
+    tmp_path, monkeypatch, capsys, raised, code, line
+):
+    import importlib
+
+    study_module = importlib.import_module("motionforce.study")
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        'base = "paper-holonomic"\nruns = 4\nbatch = 1\n'
+        "[overrides]\nduration = 0.05\nrecord_every = 50\n"
+    )
+    real, calls = study_module.run_batch, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise raised
+        return real(*args)
+
+    monkeypatch.setattr(study_module, "run_batch", interrupted)
+    assert main(["study", str(spec)]) == code
+    err = capsys.readouterr().err
+    assert err.endswith(f"2/4 runs\n{line}\n"), repr(err)
+
+
+def test_an_interrupted_realtime_run_ends_its_progress_line_first(monkeypatch, capsys):
+    from motionforce import realtime as realtime_module
+
+    def interrupted(step, rate, steps, clock=None, progress=None, **kw):
+        step()
+        progress(1, steps, 0)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(realtime_module, "pace", interrupted)
+    assert main(["realtime", "paper-holonomic", "--duration", "0.01"]) == 130
+    err = capsys.readouterr().err
+    assert err.endswith("misses 0   \nmotionforce: interrupted\n"), repr(err)
 
 
 @pytest.mark.parametrize(

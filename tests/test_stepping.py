@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
-from motionforce.realtime import pace
+from motionforce.realtime import pace, realtime
 from motionforce.result import SIGNALS
 
 SCENARIOS = ["paper-holonomic", "paper-nonholonomic", "n-link-wall"]
@@ -52,6 +52,42 @@ def test_time_is_k_times_the_period():
     for k in range(1, 400):
         sim.step()
         assert sim.t == k * 1e-3
+
+
+def test_step_takes_whole_numbers_of_periods_only():
+    sim = mf.Simulator(sampled("paper-holonomic"))
+    sim.step()  # one period
+    sim.step(None)  # the default, one period
+    sim.step(np.int64(3))  # a numpy integer is a whole number
+    sim.step(np.uint8(2))
+    sim.step(0)
+    assert sim.steps_taken == 7
+    for bad in (True, np.True_, 1.0, np.float64(1.0), "1", [1], -1, 2**64, 10**400):
+        with pytest.raises(mf.InputError, match=r"^step: n = "):
+            sim.step(bad)
+    assert sim.steps_taken == 7
+    assert "n=1" in str(mf.Simulator.step.__text_signature__)
+
+
+def test_update_takes_real_numbers_for_time_and_period():
+    ctrl = mf.StandaloneController(sampled("paper-holonomic"))
+    q, qd, lam = np.array([1.0, np.pi / 2]), np.zeros(2), np.array([8.0])
+    ref = ctrl.update(0.0, q, qd, lam, period=1e-3)
+    ctrl.reset()
+    # an int, a numpy float and a numpy int are numbers; None is the default period
+    assert np.array_equal(ctrl.update(0, q, qd, lam, period=np.float64(1e-3)), ref)
+    ctrl.reset()
+    assert np.array_equal(ctrl.update(np.int64(0), q, qd, lam, period=None), ref)
+    for name, kw in [
+        ("t", {"t": np.True_}),
+        ("t", {"t": None}),
+        ("t", {"t": 1j}),
+        ("period", {"period": np.False_}),
+        ("period", {"period": [1e-3]}),
+    ]:
+        args = {"t": 0.0, "period": 1e-3, **kw}
+        with pytest.raises(mf.InputError, match=rf"^{name}: "):
+            ctrl.update(args["t"], q, qd, lam, period=args["period"])
 
 
 def test_reset_starts_over():
@@ -199,6 +235,20 @@ def test_pacing_has_no_drift_over_a_million_periods():
     # as the first: the deadlines have not drifted
     assert np.max(report.jitter) < 5e-9
     assert abs(report.jitter[-1] - report.jitter[0]) < 5e-9
+
+
+def test_realtime_paces_what_the_simulator_has_left_at_its_own_rate():
+    cfg = sampled("paper-holonomic", duration=0.02)
+    sim = mf.Simulator(cfg)
+    sim.step(5)
+    # 15 periods are left: 15 are paced, 16 are refused before any step
+    with pytest.raises(mf.ConfigError, match=r"^duration: 0.016 s at 1000 Hz is 16 steps; "):
+        realtime(sim, 1000.0, 0.016, clock=FakeClock())
+    with pytest.raises(mf.ConfigError, match=r"^rate: 500 Hz: the simulator steps one control "):
+        realtime(sim, 500.0, 0.01, clock=FakeClock())
+    assert sim.steps_taken == 5
+    report = realtime(sim, 1000.0, 0.015, clock=FakeClock())
+    assert report.steps == 15 and sim.steps_taken == sim.total_steps == 20
 
 
 def test_python_plant_example_tracks():

@@ -15,6 +15,7 @@ import copy
 import dataclasses
 import json
 import math
+import os
 import re
 import sys
 import types
@@ -33,7 +34,7 @@ import numpy as np
 import tomli_w
 
 from . import _core
-from ._files import atomic_open, check_writable, read_text
+from ._files import atomic_open, check_writable, read_text, too_large
 from .errors import ConfigError
 
 __all__ = [
@@ -361,35 +362,49 @@ class Config:
 
     def to_json(self) -> str:
         """The JSON the Rust core reads. JSON has no NaN or infinity, so a
-        non-finite number is refused here, naming its key."""
+        non-finite number is refused here, naming its key, as is a value that is
+        no number, string, bool or list (``duration=1j``)."""
         data = self.to_dict()
         try:
             return json.dumps(data, allow_nan=False)
-        except ValueError:
-            _check_finite(data, "")  # raises, naming the key
+        except (TypeError, ValueError):
+            _check_plain(data, "", toml=False)  # raises, naming the key
             raise
 
     def to_toml(self) -> str:
-        """The configuration as TOML text."""
-        return tomli_w.dumps(self.to_dict())
+        """The configuration as TOML text. A value TOML cannot hold (``None``,
+        ``1j``) raises :class:`ConfigError` naming its key."""
+        data = self.to_dict()
+        try:
+            return tomli_w.dumps(data)
+        except (TypeError, ValueError):
+            _check_plain(data, "", toml=True)
+            raise
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Config:
         """A configuration from nested dicts; missing keys take their defaults,
         unknown keys and wrong types raise :class:`ConfigError` naming the key."""
+        if not isinstance(data, dict):
+            raise ConfigError.at(
+                "config", f"expected a table (a dict of keys), got {type(data).__name__}"
+            )
         return _build(cls, data, "")
 
     @classmethod
     def from_toml(cls, text: str, source: str = "<toml>") -> Config:
         """A configuration from TOML text; errors name the key and its line in
-        ``source``."""
-        try:
-            data = tomllib.loads(text)
-        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
-            raise ConfigError.at("toml", f"{source}: {exc}") from None
-        except RecursionError:
-            # tomllib recurses once per level of nested arrays and tables
-            raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
+        ``source``. A text of more than 1 MiB, one with a key of more than 32
+        dotted parts, and one with no key at all (an empty file would run the
+        defaults) raise :class:`ConfigError`; a leading byte order mark is
+        ignored."""
+        if not isinstance(text, str):
+            got = type(text).__name__
+            if isinstance(text, (bytes, bytearray)):
+                got += "; decode it, or read the file with Config.load"
+            raise ConfigError.at("toml", f"{source}: expected the TOML text as a str, got {got}")
+        text = text.removeprefix(BOM)
+        data = loads_toml(text, source)
         try:
             return cls.from_dict(data)
         except ConfigError as err:
@@ -407,8 +422,8 @@ class Config:
     def save(self, path: str | Path) -> Path:
         """Writes the configuration as TOML, atomically (an interrupted save leaves
         the old file as it was); returns the path."""
-        text = self.to_toml()
         path = check_writable(path)
+        text = self.to_toml()
         with atomic_open(path, "w", encoding="utf-8") as f:
             f.write(text)
         return path
@@ -432,11 +447,16 @@ class Config:
 
     def replace(self, **changes: Any) -> Config:
         """A deep copy with top-level fields replaced (editing the copy's nested
-        tables leaves ``self`` alone)."""
+        tables leaves ``self`` alone). An unknown field raises :class:`ConfigError`."""
+        names = _field_names(type(self)) or ()
+        for key in changes:
+            if key not in names:
+                raise ConfigError.at(key, f"unknown key; known: {', '.join(sorted(names))}")
         return dataclasses.replace(copy.deepcopy(self), **changes)
 
     def with_value(self, key: str, value: Any) -> Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
+        check_key(key)
         python_plant = self.python_plant()
         if python_plant is not None:
             if key.startswith("plant."):
@@ -499,11 +519,130 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     return out
 
 
+def check_key(key: object) -> str:
+    """``key`` if it is a string (a dotted key); :class:`ConfigError` otherwise."""
+    if not isinstance(key, str):
+        raise ConfigError.at(
+            "key", f"expected a dotted key such as controller.K_I, got {type(key).__name__}"
+        )
+    return key
+
+
+def read_toml(path: str | Path, what: str = "") -> str:
+    """The text of the TOML file ``path``, without a leading byte order mark;
+    :class:`FileError` if it cannot be read, :class:`ConfigError` if it is over
+    :data:`MAX_TOML_BYTES`."""
+    return read_text(path, what, limit=MAX_TOML_BYTES).removeprefix(BOM)
+
+
 def load_toml_file(path: str | Path) -> tuple[Config, str]:
     """The configuration in the TOML file ``path`` and the file's text (for
     locating errors found later)."""
-    text = read_text(path)
-    return Config.from_toml(text, str(path)), text
+    text = read_toml(path)
+    source = os.fsdecode(path) if isinstance(path, bytes) else str(path)
+    return Config.from_toml(text, source), text
+
+
+MAX_TOML_BYTES = 2**20
+"""The largest TOML text (bytes) read: 1 MiB (the paper's scenario is 1.5 kB; a
+reference table of ten thousand rows fits)."""
+
+MAX_KEY_PARTS = 32
+"""The most dotted parts of a TOML key (``controller.delta.scale`` has three):
+tomllib's time and memory grow with the square of a key's parts."""
+
+BOM = "\ufeff"
+"""A byte order mark (U+FEFF), which some editors write at the start of a UTF-8
+file; it is no part of the TOML and is dropped."""
+
+_DOTS_OR_BREAKS = re.compile(r"[#\"'.=,\[\]{}\n]")
+
+
+def _longest_key(text: str) -> tuple[int, int]:
+    """(the most dots between two of ``= , [ ] { }`` or line ends outside strings
+    and comments, the offset of the last of them): in TOML only a dotted key has
+    more than one. Strings are skipped by TOML's rules, escapes included."""
+    most, where, run = 0, 0, 0
+    i, n = 0, len(text)
+    while True:
+        m = _DOTS_OR_BREAKS.search(text, i)
+        if m is None:
+            return most, where
+        c, i = m[0], m.end()
+        if c == ".":
+            run += 1
+            if run > most:
+                most, where = run, m.start()
+        elif c == "#":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+        elif c in "\"'":
+            i = _string_end(text, m.start())
+        else:
+            run = 0
+
+
+def _string_end(text: str, start: int) -> int:
+    """The offset just past the TOML string that starts at ``start`` (where a
+    single-line string is not closed, its line's end)."""
+    quote = text[start]
+    n = len(text)
+    multi = text.startswith(quote * 3, start)
+    i = start + (3 if multi else 1)
+    while i < n:
+        c = text[i]
+        if c == "\\" and quote == '"':
+            i += 2
+            continue
+        if c == "\n" and not multi:
+            return i
+        if c == quote:
+            if not multi:
+                return i + 1
+            if text.startswith(quote * 3, i):
+                # up to two more quotes belong to the string: '''a''''' is a + ''
+                i += 3
+                for _ in range(2):
+                    if i < n and text[i] == quote:
+                        i += 1
+                return i
+        i += 1
+    return n
+
+
+def check_toml_text(text: str, source: str, field: str = "toml") -> None:
+    """Refuses, before tomllib reads it, a TOML text over :data:`MAX_TOML_BYTES`
+    or with a key of more than :data:`MAX_KEY_PARTS` dotted parts (either would
+    take tomllib far more memory and time than any configuration needs)."""
+    where = f"{source}: " if field == "toml" else ""
+    if len(text) > MAX_TOML_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_TOML_BYTES:
+        raise ConfigError.at(field, f"{where}{too_large(MAX_TOML_BYTES)}")
+    # a key lies on one line: only a line with that many dots can hold one
+    if max((line.count(".") for line in text.split("\n")), default=0) < MAX_KEY_PARTS:
+        return
+    dots, at = _longest_key(text)
+    if dots >= MAX_KEY_PARTS:
+        line = f"line {text.count(chr(10), 0, at) + 1}: " if field == "toml" else ""
+        raise ConfigError.at(field, f"{where}{line}a key of more than {MAX_KEY_PARTS} dotted parts")
+
+
+def loads_toml(text: str, source: str, example: str = "duration = 30.0") -> dict[str, Any]:
+    """The TOML ``text`` parsed, checked by :func:`check_toml_text` first; every
+    error is a :class:`ConfigError` naming ``source``, as is a text without a
+    single key (an empty file: ``example`` is a key that would give the defaults)."""
+    check_toml_text(text, source)
+    try:
+        data = tomllib.loads(text)
+    except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
+        raise ConfigError.at("toml", f"{source}: {exc}") from None
+    except RecursionError:
+        # tomllib recurses once per level of nested arrays and tables
+        raise ConfigError.at("toml", f"{source}: nested too deeply to read") from None
+    if not data:
+        raise ConfigError.at(
+            "toml", f"{source}: empty, no key is set (for the defaults, set one: {example})"
+        )
+    return data
 
 
 _MAX_DEPTH = 32
@@ -540,6 +679,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     raw = raw.strip()
     if len(f"<{raw}>".splitlines()) > 1:
         raise ConfigError.at(key, "the value has a line break; give one TOML value on one line")
+    check_toml_text(f"v = {raw}", "", field=key)
     try:
         parsed = tomllib.loads(f"v = {raw}")
     except tomllib.TOMLDecodeError:
@@ -605,6 +745,43 @@ def _check_finite(value: Any, path: str) -> None:
             _check_finite(item, f"{path}[{i}]")
 
 
+def shown(value: Any) -> str:
+    """``value`` as an error message shows it: its repr, cut to 40 characters (an
+    integer of 10**400 would fill the line, one of over 4300 digits has no repr)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
+        return f"about {'-' if value < 0 else ''}1e{math.floor(math.log10(abs(value)))}"
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
+
+
+def _check_plain(value: Any, path: str, toml: bool) -> None:
+    """Raises :class:`ConfigError` naming the first value under ``value`` that is
+    not a number, string, bool, list or table (or, for JSON, ``None``), that is
+    not finite (JSON), or that is an integer too long to write."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_plain(item, f"{path}.{key}" if path else str(key), toml)
+        return
+    if isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_plain(item, f"{path}[{i}]", toml)
+        return
+    if isinstance(value, int) and value.bit_length() > 14_000:  # over 4300 digits
+        raise ConfigError.at(path, f"{shown(value)}: an integer of over 4300 digits")
+    if isinstance(value, (bool, int, str)):
+        return
+    if isinstance(value, float):
+        if not toml:
+            _check_finite(value, path)
+        return
+    if value is None and not toml:
+        return  # the core names it
+    raise ConfigError.at(
+        path,
+        f"expected a number, a string or a list, got {shown(value)} ({type(value).__name__})",
+    )
+
+
 # -- building dataclasses from plain data -----------------------------------
 
 
@@ -617,8 +794,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     origin = typing.get_origin(tp)
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError.at(path, f"expected a number, got {value!r}")
-        return float(value)
+            raise ConfigError.at(path, f"expected a number, got {shown(value)}")
+        try:
+            return float(value)
+        except OverflowError:
+            raise ConfigError.at(path, f"{shown(value)}: too large for a float") from None
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError.at(path, f"expected an integer, got {value!r}")
@@ -630,7 +810,7 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     if origin is list:
         (inner,) = typing.get_args(tp)
         if inner is float and isinstance(value, (int, float)) and not isinstance(value, bool):
-            return [float(value)]
+            return [_coerce(value, float, path)]
         if not isinstance(value, (list, tuple)):
             raise ConfigError.at(path, f"expected a list, got {value!r}")
         return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]

@@ -24,6 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .config import shown
 from .errors import ConfigError
 
 MAX_RATE = 1e6
@@ -75,9 +76,14 @@ def steps_for(rate: float, duration: float, names: tuple[str, str] = ("rate", "d
 
 
 def _number(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError.at(name, f"expected a number, got {value!r}")
-    return float(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise ConfigError.at(name, f"expected a number, got {shown(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError.at(name, f"{shown(value)}: too large for a float") from None
 
 
 class Clock(Protocol):
@@ -203,6 +209,7 @@ class ProgressLine:
 
     def __init__(self) -> None:
         self.finished = False
+        self.drawn = False
 
     def __call__(self, k: int, steps: int, misses: int) -> None:
         if self.finished:
@@ -211,8 +218,19 @@ class ProgressLine:
         try:
             progress_line(k, steps, misses)
             sys.stderr.flush()
+            self.drawn = True
         except (OSError, ValueError):
             self.finished = True
+
+    def end(self) -> None:
+        """Ends the line if it is drawn and not finished (a run stopped early)."""
+        if self.drawn and not self.finished:
+            self.finished = True
+            try:
+                sys.stderr.write("\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
 
 
 def realtime(
@@ -225,11 +243,39 @@ def realtime(
     """Paces ``sim.step`` (a :class:`motionforce.Simulator` whose control period is
     ``1 / rate``) for ``duration`` seconds against ``clock`` (default: the wall
     clock), and reports compute time, jitter and misses. ``duration * rate`` is
-    rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`."""
+    rounded to a whole number of steps, at least 1 and at most :data:`MAX_STEPS`.
+
+    Checked before the first step (:class:`motionforce.ConfigError`): the rate is
+    the simulator's control rate, and the simulator has that many steps left of
+    its configured duration (else it would stop part way with an InputError)."""
+    from .simulator import Simulator
+
     steps = steps_for(rate, duration)
-    step = sim.step  # type: ignore[attr-defined]
+    rate = float(rate)
+    if not isinstance(sim, Simulator):
+        raise ConfigError.at("sim", f"expected a motionforce.Simulator, got {type(sim).__name__}")
+    period = sim.config.control_period
+    if not math.isclose(rate * period, 1.0, rel_tol=1e-9):
+        raise ConfigError.at(
+            "rate",
+            f"{rate:g} Hz: the simulator steps one control period, {period:g} s, a step "
+            f"({1 / period:g} Hz); pace it at that rate or build it with "
+            f"control_period = 1/rate",
+        )
+    left = sim.total_steps - sim.steps_taken
+    if steps > left:
+        raise ConfigError.at(
+            "duration",
+            f"{duration:g} s at {rate:g} Hz is {steps} steps; the simulator has {left} of its "
+            f"{sim.total_steps} left (its configured duration, {sim.config.duration:g} s)",
+        )
     line = ProgressLine() if progress else None
-    report = pace(step, rate, steps, clock, progress=line)
+    try:
+        report = pace(sim.step, rate, steps, clock, progress=line)
+    except BaseException:
+        if line is not None:
+            line.end()  # what is printed next (the error, "interrupted") gets its own line
+        raise
     if line is not None:
         line(steps, steps, report.misses)
     return report

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import zipfile
 import zlib
@@ -12,9 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ._files import atomic_open, check_writable, open_for_reading
+from ._files import as_path, atomic_open, check_writable, open_for_reading
 from .config import SIGNALS, Config
-from .errors import FileError, NotRecordedError
+from .errors import FileError, InputError, NotRecordedError
 
 Array = npt.NDArray[np.float64]
 
@@ -142,11 +143,18 @@ class Result:
         return {name: getattr(self, name) for name in self.signals}
 
     def window(self, t0: float, t1: float) -> npt.NDArray[np.bool_]:
-        """Mask of the rows with ``t0 <= t <= t1``."""
-        return (self.t >= t0) & (self.t <= t1)
+        """Mask of the rows with ``t0 <= t <= t1`` (s; real numbers, else
+        :class:`InputError`)."""
+        return (self.t >= _time(t0, "t0")) & (self.t <= _time(t1, "t1"))
 
     def max_abs(self, signal: str, t0: float = -np.inf, t1: float = np.inf) -> float:
-        """``max |signal|`` over the rows with ``t0 <= t <= t1`` (NaN if none)."""
+        """``max |signal|`` over the rows with ``t0 <= t <= t1`` (NaN if none). A
+        name that is no signal raises :class:`InputError`; a signal the run did not
+        record, :class:`NotRecordedError`."""
+        if not isinstance(signal, str) or signal not in SIGNALS:
+            raise InputError.at(
+                "signal", f"{signal!r} is not a signal; the signals are {', '.join(SIGNALS)}"
+            )
         rows = getattr(self, signal)[self.window(t0, t1)]
         return float(np.max(np.abs(rows))) if rows.size else float("nan")
 
@@ -192,7 +200,7 @@ class Result:
         anything else (and a missing, truncated or corrupt file) raises
         :class:`FileError` naming the file and what is wrong. Pickled data is never
         loaded."""
-        path = Path(path)
+        path = as_path(path)
         suffix = path.suffix.lower()
         if suffix not in SUFFIXES:
             shown = path.suffix or "no extension"
@@ -217,6 +225,19 @@ _SAME_WIDTH = (
 _WIDTH = {"c_hat": 5}
 
 
+def _time(value: Any, name: str) -> float:
+    """A window's bound: a real number (an int, a float or a numpy scalar, not a
+    bool), as a float; ``InputError`` naming it otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise InputError.at(name, f"expected a time in s (a number), got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond a float: past every row
+        return math.inf if value > 0 else -math.inf
+
+
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
@@ -225,15 +246,68 @@ def _open(path: Path) -> Any:
     return open_for_reading(path)
 
 
+_ZIP_METHODS = {
+    zipfile.ZIP_STORED: "stored",
+    zipfile.ZIP_DEFLATED: "deflate",
+    zipfile.ZIP_BZIP2: "bzip2",
+    zipfile.ZIP_LZMA: "lzma",
+}
+"""The compression methods of the zip members read (numpy writes the first two)."""
+
+
+def _check_members(path: Path, f: Any) -> None:
+    """Checks, before numpy reads them, that the members of the zip archive ``f``
+    can be read and hold what their headers claim: no encryption, a compression
+    method zipfile knows, and for each ``.npy`` member a shape whose bytes
+    (shape x itemsize) the member holds, so that a crafted header claiming a
+    huge shape is refused before numpy allocates it."""
+    with zipfile.ZipFile(f) as archive:
+        for info in archive.infolist():
+            name = info.filename
+            if info.flag_bits & 0x1:
+                raise FileError.at(path, f"member {name}: encrypted, which is not read")
+            if info.compress_type not in _ZIP_METHODS:
+                known = ", ".join(_ZIP_METHODS.values())
+                raise FileError.at(
+                    path,
+                    f"member {name}: compression method {info.compress_type}, "
+                    f"not one that is read ({known})",
+                )
+            if not name.endswith(".npy"):
+                continue
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(member)
+                else:  # 2.0 and 3.0 differ only in the header's encoding
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(member)
+                held = info.file_size - member.tell()
+            if any(d < 0 for d in shape):
+                raise FileError.at(path, f"member {name}: a negative shape {list(shape)}")
+            if dtype.hasobject:
+                continue  # refused by np.load (allow_pickle=False)
+            claimed = math.prod(shape) * dtype.itemsize
+            if claimed > held:
+                raise FileError.at(
+                    path,
+                    f"member {name}: its header claims shape {list(shape)} of {dtype} "
+                    f"({claimed} bytes), but the member holds {max(held, 0)}",
+                )
+
+
 def _read_npz(path: Path) -> dict[str, Any]:
     with _open(path) as f:
         if f.read(4) != b"PK\x03\x04":
             raise FileError.at(path, "not an .npz archive (not a zip file)")
-        f.seek(0)
         try:
+            f.seek(0)
+            _check_members(path, f)
+            f.seek(0)
             with np.load(f, allow_pickle=False) as archive:
                 return {name: archive[name] for name in archive.files}
         except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+            if isinstance(exc, FileError):
+                raise
             if "pickle" in str(exc) or "Object arrays" in str(exc):
                 raise FileError.at(
                     path, "holds object (pickled) arrays, which are not loaded"
@@ -241,9 +315,16 @@ def _read_npz(path: Path) -> dict[str, Any]:
             raise FileError.at(
                 path, f"a truncated or corrupt .npz archive ({_one_line(exc)})"
             ) from None
+        except (NotImplementedError, RuntimeError) as exc:  # what zipfile cannot read
+            raise FileError.at(
+                path, f"an .npz archive that cannot be read ({_one_line(exc)})"
+            ) from None
+        except MemoryError:
+            raise FileError.at(path, "too large to load into memory") from None
 
 
 _COLUMN = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
+_LINE_END = re.compile(r"\r\n|\n|\r")
 
 
 def _read_csv(path: Path) -> dict[str, Any]:
@@ -253,7 +334,11 @@ def _read_csv(path: Path) -> dict[str, Any]:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise FileError.at(path, f"not UTF-8 text (offset {exc.start})") from None
-    lines = text.splitlines()
+    # CSV's line ends only: str.splitlines would also split at U+2028, U+0085, a
+    # form feed..., which are no line end of a CSV file but text in a cell
+    lines = _LINE_END.split(text.removeprefix("\ufeff"))  # a byte order mark is no header
+    if lines and lines[-1] == "":
+        lines.pop()
     if not lines or not lines[0].strip():
         raise FileError.at(path, "empty: expected a header row t,q[0],...")
     header = [name.strip() for name in lines[0].split(",")]
@@ -283,7 +368,8 @@ def _read_csv(path: Path) -> dict[str, Any]:
     if numbered:
         rows = [line for _, line in numbered]
         try:
-            table = np.loadtxt(rows, delimiter=",", dtype=np.float64, ndmin=2)
+            # no comment character: a "#" is a cell that is not a number, as in the writer
+            table = np.loadtxt(rows, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
         except ValueError:
             raise FileError.at(path, _bad_cell(numbered)) from None
     else:

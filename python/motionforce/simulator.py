@@ -6,7 +6,7 @@ import typing
 from typing import Any
 
 from . import _core
-from .config import Config, Reference
+from .config import Config, Reference, check_key
 from .errors import ConfigError
 from .result import Result
 from .simulation import _check_config
@@ -20,12 +20,14 @@ class Simulator(_core.Simulator):
 
     ``step()`` advances one period (the controller reads ``q``, ``q'`` and the force
     ``lambda(t-)``, holds its torque, the plant advances by its substeps), ``step(n)``
-    n periods. Between steps read ``t``, ``q``, ``qdot``, ``lam`` (what the sensor
-    reads now), ``tau`` (the torque held over the last period), ``e_int`` and
-    ``c_hat``; change gains, the reference or the disturbance with :meth:`set` or
-    :meth:`set_reference`; they take effect at the next step. ``result()`` is what
-    :func:`motionforce.simulate` returns for the same configuration in sampled mode,
-    bit for bit, once the configured duration has been stepped.
+    n periods (a whole number >= 0, an int or a numpy integer; a bool, a float or a
+    string is an :class:`InputError`). Between steps read ``t``, ``q``, ``qdot``,
+    ``lam`` (what the sensor reads now), ``tau`` (the torque held over the last
+    period), ``e_int`` and ``c_hat``; change gains, the reference or the disturbance
+    with :meth:`set` or :meth:`set_reference`; they take effect at the next step.
+    ``result()`` is what :func:`motionforce.simulate` returns for the same
+    configuration in sampled mode, bit for bit, once the configured duration has been
+    stepped.
 
     ``step`` is the Rust method itself: no Python frame is added to the call.
     """
@@ -48,7 +50,7 @@ class Simulator(_core.Simulator):
     def set(self, key: str, value: Any) -> None:
         """Sets a controller, reference or disturbance key (``controller.K_I``);
         it takes effect at the next step. The controller keeps its states."""
-        if not key.startswith(_LIVE):
+        if not check_key(key).startswith(_LIVE):
             raise ConfigError.at(
                 key, "only controller.*, reference.* and disturbance.* change live"
             )
@@ -99,7 +101,7 @@ class StandaloneController(_core.Controller):
 
     def set(self, key: str, value: Any) -> None:
         """Sets a controller or reference key; the states are kept."""
-        if not key.startswith(_LIVE[:2]):
+        if not check_key(key).startswith(_LIVE[:2]):
             raise ConfigError.at(key, "only controller.* and reference.* change live")
         cfg = self.config.with_value(key, value)
         self.reconfigure(cfg.to_json())

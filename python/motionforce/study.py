@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._files import atomic_open, check_writable, read_text
-from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
+from ._files import as_path, atomic_open, check_writable
+from .config import SIGNALS, Config, PythonPlant, loads_toml, read_toml, shown, with_line
 from .errors import ConfigError, FileError, MotionForceError
 from .result import Result
 from .scenarios import scenario, scenarios
@@ -127,8 +127,8 @@ class Param:
                     raise ConfigError.at(f"{where}.values", f"expected a list, got {value!r}")
                 continue
             if not _is_number(value):
-                raise ConfigError.at(f"{where}.{name}", f"expected a number, got {value!r}")
-            if not math.isfinite(value):
+                raise ConfigError.at(f"{where}.{name}", f"expected a number, got {shown(value)}")
+            if not math.isfinite(_float(value, f"{where}.{name}")):
                 raise ConfigError.at(f"{where}.{name}", f"{value}: must be finite")
         if self.dist == "uniform":
             if not self.low <= self.high:
@@ -148,7 +148,7 @@ class Param:
                     raise ConfigError.at(
                         f"{where}.values[{i}]", f"{v!r}: the values are numbers or strings"
                     )
-                if _is_number(v) and not math.isfinite(v):
+                if isinstance(v, (float, np.floating)) and not math.isfinite(v):
                     raise ConfigError.at(f"{where}.values[{i}]", f"{v}: must be finite")
 
 
@@ -273,15 +273,11 @@ class Study:
     def load(cls, path: str | Path) -> Study:
         """Reads a study from a TOML file; errors name the file (and, where
         known, the key's line)."""
+        path = as_path(path)
         text = _read_text(path)
+        data = loads_toml(text, str(path), example='base = "paper-holonomic"')
         try:
-            data = tomllib.loads(text)
-        except ValueError as exc:  # TOMLDecodeError, or an integer of over 4300 digits
-            raise ConfigError.at("toml", f"{path}: {exc}") from None
-        except RecursionError:
-            raise ConfigError.at("toml", f"{path}: nested too deeply") from None
-        try:
-            return cls.from_dict(data, root=Path(path).parent)
+            return cls.from_dict(data, root=path.parent)
         except ConfigError as err:
             if err.line is not None:
                 raise
@@ -432,10 +428,10 @@ class Study:
                     raise ConfigError.at(at, f"{v!r}: the field is an integer")
                 value = int(v)
                 if not -(2**63) <= value < 2**63:
-                    raise ConfigError.at(at, f"{value}: out of the 64-bit range")
+                    raise ConfigError.at(at, f"{shown(value)}: out of the 64-bit range")
                 out.append(value)
             else:
-                out.append(float(v))
+                out.append(_float(v, at))
         if kind == "str":
             # a string is a variant (controller.law, mode, ...): each must be one
             for i, v in enumerate(out):
@@ -478,7 +474,7 @@ class Study:
                 raise ConfigError.at(at, f"{w!r}: a window is a pair [t0, t1] (s)")
             if not all(_is_number(x) for x in w):
                 raise ConfigError.at(at, f"{list(w)!r}: t0 and t1 are numbers (s)")
-            a, b = float(w[0]), float(w[1])
+            a, b = _float(w[0], at), _float(w[1], at)
             if not (math.isfinite(a) and math.isfinite(b)):
                 raise ConfigError.at(at, f"[{a:g}, {b:g}]: t0 and t1 must be finite")
             if not a < b:
@@ -571,9 +567,19 @@ class Study:
 
 def _check_int(name: str, value: Any, least: int) -> None:
     if not _is_int(value):
-        raise ConfigError.at(name, f"expected an integer, got {value!r}")
+        raise ConfigError.at(name, f"expected an integer, got {shown(value)}")
     if value < least:
-        raise ConfigError.at(name, f"{value}: must be at least {least}")
+        raise ConfigError.at(name, f"{shown(value)}: must be at least {least}")
+    if value >= 2**63:
+        raise ConfigError.at(name, f"{shown(value)}: must be less than 2**63")
+
+
+def _float(value: Any, name: str) -> float:
+    """A number as a float; an integer too large for one is a ConfigError."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError.at(name, f"{shown(value)}: too large for a float") from None
 
 
 def _kind(value: Any) -> str | None:
@@ -608,8 +614,9 @@ def _raise_non_finite(data: dict[str, Any]) -> None:
 
 
 def _read_text(path: str | Path, what: str = "a study file") -> str:
-    """A file's text, or a FileError naming it."""
-    return read_text(path, what)
+    """A TOML file's text, or a FileError naming it (a ConfigError if it is
+    over 1 MiB)."""
+    return read_toml(path, what)
 
 
 def _base(base: Any, root: str | Path | None) -> Config:
@@ -743,8 +750,10 @@ class StudyResult:
 
     def save(self, path: str | Path) -> Path:
         """Writes the table, atomically (the file is its old self or its whole new
-        self): ``.csv`` (RFC 4180 quoting, floats as their shortest round-trip
-        text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
+        self): ``.csv`` (RFC 4180: every text cell and the header in quotes, so
+        that any string, one with a comma, a quote, a line break or a leading
+        ``#``, reads back as itself; numbers bare, floats as their shortest
+        round-trip text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
         missing folder or a missing library raises :class:`FileError` before
         anything is written."""
         path = check_writable(path, SAVE_SUFFIXES)
@@ -763,19 +772,29 @@ class StudyResult:
         names = list(self.columns)
         n = len(next(iter(self.columns.values()))) if names else 0
         with atomic_open(path, "w", newline="", encoding="utf-8") as f:
-            writer = csv.writer(f, lineterminator="\n")
+            # minimal quoting would leave a carriage return (not in the line
+            # terminator) or a leading # bare: text is always quoted
+            writer = csv.writer(f, lineterminator="\n", quoting=csv.QUOTE_NONNUMERIC)
             writer.writerow(names)
             for i in range(n):
                 writer.writerow([_cell(self.columns[k][i]) for k in names])
         return path
 
 
-def _cell(x: Any) -> str:
+def _cell(x: Any) -> float | int | str:
+    """A cell as the csv module writes it: a number bare (a float as its shortest
+    round-trip text), anything else as its text, quoted."""
     if isinstance(x, (float, np.floating)):
-        return repr(float(x))
+        return float(x)
     if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)):
-        return str(int(x))
+        return int(x)
     return str(x)
+
+
+def _one_line(text: str) -> str:
+    """``text`` on one line: every run of whitespace (line breaks, U+2028
+    included) one space, so that a row of the table is one line of its CSV."""
+    return " ".join(text.split())
 
 
 def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict[str, float]:
@@ -857,7 +876,7 @@ def _row(
     metrics: dict[str, float] = {}
     if isinstance(out, Exception):
         partial = getattr(out, "partial", None)
-        status, error = "failed", f"{type(out).__name__}: {out}"
+        status, error = "failed", _one_line(f"{type(out).__name__}: {out}")
     else:
         partial, status, error = Result.from_arrays(out, cfg), "ok", ""
     if isinstance(partial, Result) and len(partial) > 0:
@@ -865,7 +884,7 @@ def _row(
             try:
                 metrics = _metrics(partial, cfg, windows)
             except MotionForceError as err:
-                status, error = "failed", f"{type(err).__name__}: {err}"
+                status, error = "failed", _one_line(f"{type(err).__name__}: {err}")
         e = np.abs(partial.e).max(axis=1)
         tau = np.abs(partial.tau).max(axis=1)
         end = partial.t[-1]
@@ -896,7 +915,16 @@ def study(
     elif isinstance(spec, dict):
         spec = Study.from_dict(spec)
     elif not isinstance(spec, Study):
-        raise ConfigError.at("study", f"expected a Study, a dict or a file, got {spec!r}")
+        raise ConfigError.at("study", f"expected a Study, a dict or a file, got {shown(spec)}")
+    if not (isinstance(progress, bool) or callable(progress)):
+        raise ConfigError.at(
+            "progress", f"{shown(progress)}: True, False or a callable taking (done, runs)"
+        )
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise ConfigError.at(
+            "executor",
+            f"expected a concurrent.futures.Executor (or None), got {type(executor).__name__}",
+        )
     if executor is None:
         window = 1
     elif in_flight is not None:
@@ -916,7 +944,10 @@ def study(
     table.update({name: np.full(runs, math.nan) for name in names})
     e = np.full((runs, len(grid)), math.nan)
     tau = np.full((runs, len(grid)), math.nan)
-    report = _progress_line if progress is True else (progress or None)
+    line = _ProgressLine() if progress is True else None
+    report: Callable[[int, int], None] | None = (
+        line if line is not None else (progress if callable(progress) else None)
+    )
     done = 0
 
     def store(start: int, rows: list[Any]) -> None:
@@ -927,40 +958,60 @@ def study(
                 table[name][i] = value
             e[i], tau[i] = e_row, tau_row
         done += len(rows)
-        if report:
+        if report is not None:
             report(done, runs)
 
-    if report:
-        report(0, runs)
-    grid_list = grid.tolist()
+    try:
+        if report is not None:
+            report(0, runs)
+        _run_batches(spec, plan, executor, window, windows, grid.tolist(), table, store)
+    except BaseException:
+        if line is not None:
+            line.end()  # what is printed next (the error, "interrupted") gets its own line
+        raise
+    return StudyResult(columns=table, t=grid, e=e, tau=tau)
+
+
+def _run_batches(
+    spec: Study,
+    plan: _Plan,
+    executor: Executor | None,
+    window: int,
+    windows: list[tuple[float, float]],
+    grid_list: list[float],
+    table: dict[str, np.ndarray],
+    store: Callable[[int, list[Any]], None],
+) -> None:
+    """Runs the study's batches here or on ``executor`` (at most ``window`` in
+    flight), filling the drawn columns of ``table`` and handing each batch's rows
+    to ``store``."""
     batches = spec._batches(plan)
     if executor is None:
         for start, jsons, drawn in batches:
             for k, v in drawn.items():
                 table[k][start : start + len(jsons)] = v
             store(start, run_batch(jsons, windows, grid_list))
-    else:
-        pending: dict[Future[Any], int] = {}
+        return
+    pending: dict[Future[Any], int] = {}
 
-        def collect() -> None:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                store(pending.pop(fut), fut.result())
+    def collect() -> None:
+        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+        for fut in finished:
+            store(pending.pop(fut), fut.result())
 
-        try:
-            for start, jsons, drawn in batches:
-                for k, v in drawn.items():
-                    table[k][start : start + len(jsons)] = v
-                while len(pending) >= window:
-                    collect()
-                pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
-            while pending:
+    try:
+        for start, jsons, drawn in batches:
+            for k, v in drawn.items():
+                table[k][start : start + len(jsons)] = v
+            while len(pending) >= window:
                 collect()
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
-    return StudyResult(columns=table, t=grid, e=e, tau=tau)
+            pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
+        while pending:
+            collect()
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        raise
 
 
 def _progress_line(done: int, total: int) -> None:
@@ -970,6 +1021,27 @@ def _progress_line(done: int, total: int) -> None:
     if done == total:
         sys.stderr.write("\n")
     sys.stderr.flush()
+
+
+class _ProgressLine:
+    """:func:`_progress_line` for one study, which knows whether its line is open
+    (drawn and not yet ended), so that a study that stops early ends it."""
+
+    def __init__(self) -> None:
+        self.open = False
+
+    def __call__(self, done: int, total: int) -> None:
+        _progress_line(done, total)
+        self.open = done < total
+
+    def end(self) -> None:
+        if self.open:
+            self.open = False
+            try:
+                sys.stderr.write("\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass
 
 
 def plot_study(result: StudyResult, path: str | Path | None = None) -> Any:
