@@ -75,3 +75,14 @@ def test_the_robust_law_with_estimated_bounds_tracks_like_the_hand_derived_ones(
     est = mf.bounds(cfg, velocity=3.0, samples=2000)
     mine = mf.simulate(cfg.with_value("controller.bounds", list(est.c)))
     assert mine.max_abs("e", 5.0, 10.0) < 1e-3
+
+
+def test_the_command_line_prints_one_line_of_bounds(capsys):
+    from motionforce.cli import main
+
+    assert main(["bounds", "paper-holonomic", "--velocity", "3", "--safety", "1"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and out[0].startswith("controller.bounds = [6, 0, 2, 37.3")
+    assert main(["bounds", "paper-holonomic", "--safety", "0.5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bounds.safety" in err[0]

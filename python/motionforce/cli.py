@@ -314,6 +314,27 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bounds(args: argparse.Namespace) -> int:
+    from .property2 import bounds
+
+    source = _Source(args.scenario, args.set)
+    with source.locating():
+        source.config.validate()
+    est = bounds(
+        source.config,
+        velocity=args.velocity,
+        samples=args.samples,
+        safety=args.safety,
+        seed=args.seed,
+    )
+    values = ", ".join(f"{c:.6g}" for c in est.c)
+    print(
+        f"controller.bounds = [{values}]  (c1..c4 estimated from {est.samples} states, "
+        f"{est.skipped} skipped, times {est.safety:g}; c5 from the disturbance)"
+    )
+    return 0
+
+
 def _scenarios(args: argparse.Namespace) -> int:
     for name, text in scenarios().items():
         print(f"{name:28s} {text}")
@@ -356,6 +377,13 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--out", metavar="FILE", help="write the table (.csv or .parquet)")
     st.add_argument("--plot", metavar="FILE", help="write the distributions and envelopes")
     st.add_argument("--workers", type=int, help="run batches on a process pool of N >= 1 workers")
+    bd = sub.add_parser("bounds", help="estimate Property 2's bounds c1..c5 of a model")
+    bd.add_argument("scenario", metavar="NAME", help="scenario name or path of a TOML file")
+    bd.add_argument("--velocity", type=float, default=1.0, help="largest speed sampled")
+    bd.add_argument("--samples", type=int, default=2000, help="states sampled (default 2000)")
+    bd.add_argument("--safety", type=float, default=1.2, help="factor >= 1 (default 1.2)")
+    bd.add_argument("--seed", type=int, default=0, help="seed of the sampler")
+    bd.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key")
     sub.add_parser("scenarios", help="list the built-in scenarios")
     show = sub.add_parser("show", help="print a scenario's TOML (a file's, completed)")
     show.add_argument("scenario", metavar="NAME")
@@ -366,6 +394,7 @@ COMMANDS = {
     "run": _run,
     "realtime": _realtime,
     "study": _study,
+    "bounds": _bounds,
     "scenarios": _scenarios,
     "show": _show,
 }
