@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use motionforce::config::{build_run, Config, CurveKind, ModeKind, PlantConfig};
-use motionforce::plant::{Curve, NLinkArm, Trolley, TwoLinkCircle};
+use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, Trolley, TwoLinkCircle};
 use motionforce::sim;
 use std::hint::black_box;
 
@@ -149,7 +149,7 @@ fn nlink_config(n: usize) -> Config {
     let q0: Vec<f64> = (0..n).map(|i| if i == 0 { 0.9 } else { -0.5 }).collect();
     let lengths = vec![0.6; n];
     let x_end = end_x(&q0, &lengths);
-    cfg.plant = PlantConfig::NLinkArm {
+    cfg.plant = PlantConfig::NLinkArm(NLinkArmTable {
         masses: vec![1.0; n],
         lengths,
         g: 9.8,
@@ -160,7 +160,7 @@ fn nlink_config(n: usize) -> Config {
         radius: 1.0,
         q0: q0.clone(),
         qdot0: vec![0.0; n],
-    };
+    });
     cfg.controller.k = (0..n)
         .map(|i| (0..n).map(|j| if i == j { 20.0 } else { 0.0 }).collect())
         .collect();
@@ -193,7 +193,7 @@ fn end_x(q0: &[f64], lengths: &[f64]) -> f64 {
 fn one_step_in_dynamic(cfg: &Config) -> Box<dyn sim::Simulation> {
     let mut cfg = cfg.clone();
     cfg.record_every = 1 << 40;
-    let PlantConfig::NLinkArm {
+    let PlantConfig::NLinkArm(NLinkArmTable {
         masses,
         lengths,
         g,
@@ -201,7 +201,7 @@ fn one_step_in_dynamic(cfg: &Config) -> Box<dyn sim::Simulation> {
         q0,
         qdot0,
         ..
-    } = &cfg.plant
+    }) = &cfg.plant
     else {
         unreachable!("an n-link arm")
     };

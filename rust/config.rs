@@ -11,6 +11,7 @@ use crate::error::{Error, Num, Result};
 use crate::integrator::Integrator;
 use crate::linalg::sym_eigenvalues;
 use crate::plant::Plant;
+pub use crate::plant::{CurveKind, PlantConfig};
 use crate::recorder::{Signals, SIGNAL_NAMES};
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
@@ -77,108 +78,6 @@ pub enum IntegratorKind {
     SemiImplicitEuler,
     /// Classical Runge-Kutta 4.
     Rk4,
-}
-
-/// The plant, tagged by `kind`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum PlantConfig {
-    /// The paper's two-link arm on a circle (section V-A).
-    TwoLinkCircle {
-        /// Link 1 mass (kg).
-        m1: f64,
-        /// Link 2 mass (kg).
-        m2: f64,
-        /// Link 1 length (m).
-        l1: f64,
-        /// Link 2 length (m).
-        l2: f64,
-        /// Circle radius (m).
-        r: f64,
-        /// Gravity (m/s^2).
-        g: f64,
-        /// Initial `q` (rad), on the constraint.
-        q0: Vec<f64>,
-        /// Initial `q'` (rad/s), on the constraint.
-        qdot0: Vec<f64>,
-    },
-    /// The trolley of section V-B (nonholonomic).
-    Trolley {
-        /// Mass (kg).
-        m: f64,
-        /// Moment of inertia (kg m^2).
-        inertia: f64,
-        /// Wheel radius `P` (m).
-        wheel_radius: f64,
-        /// Half the wheel distance `L` (m).
-        half_width: f64,
-        /// Initial `q = [x, y, theta]` (m, m, rad).
-        q0: Vec<f64>,
-        /// Initial `q'`, on the constraint.
-        qdot0: Vec<f64>,
-    },
-    /// The knife edge (nonholonomic).
-    KnifeEdge {
-        /// Mass (kg).
-        m: f64,
-        /// Moment of inertia (kg m^2).
-        inertia: f64,
-        /// Initial `q = [x, y, phi]` (m, m, rad).
-        q0: Vec<f64>,
-        /// Initial `q'`, on the constraint.
-        qdot0: Vec<f64>,
-    },
-    /// A plant written in Python: sizes and initial state here, its
-    /// callbacks beside the configuration, through the bindings.
-    Python {
-        /// Generalized coordinates `n`.
-        n: usize,
-        /// Constraints `l`.
-        l: usize,
-        /// Holonomic (`true`) or nonholonomic.
-        holonomic: bool,
-        /// Initial `q`, on the constraint.
-        q0: Vec<f64>,
-        /// Initial `q'`, on the constraint.
-        qdot0: Vec<f64>,
-        /// Relative step of the central differences for `L'` or `H'` when
-        /// they are not given.
-        fd_step: f64,
-    },
-    /// An n-link planar arm (n = 2..6) with its end effector on a line or a
-    /// circle (holonomic).
-    NLinkArm {
-        /// Point mass at the end of each link (kg); n entries.
-        masses: Vec<f64>,
-        /// Link lengths (m); n entries.
-        lengths: Vec<f64>,
-        /// Gravity (m/s^2).
-        g: f64,
-        /// `line` or `circle`.
-        curve: CurveKind,
-        /// Line: direction of its normal (rad).
-        normal_angle: f64,
-        /// Line: signed distance from the base (m).
-        offset: f64,
-        /// Circle: centre (m), two entries.
-        center: Vec<f64>,
-        /// Circle: radius (m).
-        radius: f64,
-        /// Initial `q` (rad), on the constraint.
-        q0: Vec<f64>,
-        /// Initial `q'` (rad/s), on the constraint.
-        qdot0: Vec<f64>,
-    },
-}
-
-/// The curve of an n-link arm's constraint.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum CurveKind {
-    /// A straight line.
-    Line,
-    /// A circle.
-    Circle,
 }
 
 /// Control law name.
@@ -415,7 +314,8 @@ fn whole(x: f64, field: &str, what: &str) -> Result<u64> {
     Ok(n as u64)
 }
 
-fn finite(x: f64, field: &str) -> Result<f64> {
+/// `x` if finite; errors name `field`.
+pub fn finite(x: f64, field: &str) -> Result<f64> {
     if x.is_finite() {
         Ok(x)
     } else {

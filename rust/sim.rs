@@ -3,16 +3,14 @@
 //! their sizes, behind object-safe traits the bindings use.
 
 use crate::closed_loop::Run;
-use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, PlantConfig};
+use crate::config::{build_run, loop_parts, positive, vector, Config};
 use crate::controller::{ControllerState, Standalone};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
 use crate::plant::property2::{estimate_bounds, BoundsEstimate, BoundsRequest};
-use crate::plant::{
-    ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
-};
+use crate::plant::{ConstraintKind, Plant};
 use crate::recorder::Record;
-use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1, U2, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced
@@ -423,137 +421,8 @@ where
 }
 
 fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
-    match &cfg.plant {
-        PlantConfig::Python { .. } => Err(Error::config(
-            "plant.kind",
-            "a python plant runs with its callbacks, through the Python package",
-        )),
-        PlantConfig::TwoLinkCircle {
-            m1,
-            m2,
-            l1,
-            l2,
-            r,
-            g,
-            q0,
-            qdot0,
-        } => {
-            let arm = TwoLink {
-                m1: positive(*m1, "plant.m1")?,
-                m2: positive(*m2, "plant.m2")?,
-                l1: positive(*l1, "plant.l1")?,
-                l2: positive(*l2, "plant.l2")?,
-                g: vector(U1, &[*g], "plant.g")?[0],
-            };
-            positive(*r, "plant.r")?;
-            let elbow = q0.get(1).copied().unwrap_or(1.0);
-            let plant = TwoLinkCircle::new(arm, *r, if elbow < 0.0 { -1.0 } else { 1.0 })?;
-            assemble::<_, Const<2>, Const<2>, Const<1>, Const<1>, Const<1>>(
-                cfg, plant, q0, qdot0, target,
-            )
-        }
-        PlantConfig::Trolley {
-            m,
-            inertia,
-            wheel_radius,
-            half_width,
-            q0,
-            qdot0,
-        } => {
-            let plant = Trolley {
-                m: positive(*m, "plant.m")?,
-                inertia: positive(*inertia, "plant.inertia")?,
-                wheel_radius: positive(*wheel_radius, "plant.wheel_radius")?,
-                half_width: positive(*half_width, "plant.half_width")?,
-            };
-            assemble::<_, Const<3>, Const<2>, Const<2>, Const<1>, Const<3>>(
-                cfg, plant, q0, qdot0, target,
-            )
-        }
-        PlantConfig::KnifeEdge {
-            m,
-            inertia,
-            q0,
-            qdot0,
-        } => {
-            let plant = KnifeEdge {
-                m: positive(*m, "plant.m")?,
-                inertia: positive(*inertia, "plant.inertia")?,
-            };
-            assemble::<_, Const<3>, Const<2>, Const<2>, Const<1>, Const<3>>(
-                cfg, plant, q0, qdot0, target,
-            )
-        }
-        PlantConfig::NLinkArm {
-            masses,
-            lengths,
-            g,
-            curve,
-            normal_angle,
-            offset,
-            center,
-            radius,
-            q0,
-            qdot0,
-        } => {
-            let curve = match curve {
-                CurveKind::Line => Curve::Line {
-                    normal_angle: vector(U1, &[*normal_angle], "plant.normal_angle")?[0],
-                    offset: vector(U1, &[*offset], "plant.offset")?[0],
-                },
-                CurveKind::Circle => Curve::Circle {
-                    center: vector(U2, center, "plant.center")?.into(),
-                    radius: positive(*radius, "plant.radius")?,
-                },
-            };
-            let g = vector(U1, &[*g], "plant.g")?[0];
-            if lengths.len() != masses.len() {
-                return Err(Error::config(
-                    "plant.lengths",
-                    format!(
-                        "has {} entries, plant.masses has {}",
-                        lengths.len(),
-                        masses.len()
-                    ),
-                ));
-            }
-            for (i, (&m, &l)) in masses.iter().zip(lengths).enumerate() {
-                positive(m, &format!("plant.masses[{i}]"))?;
-                positive(l, &format!("plant.lengths[{i}]"))?;
-            }
-            // Up to six links the sizes are fixed at compile time (the
-            // vectors live in registers); beyond, they are chosen at run time.
-            macro_rules! fixed {
-                ($n:literal, $r:literal) => {{
-                    let mut ms = [0.0; $n];
-                    let mut ls = [0.0; $n];
-                    ms.copy_from_slice(masses);
-                    ls.copy_from_slice(lengths);
-                    let plant = NLinkArm::<Const<$n>, Const<$r>>::new(ms, ls, g, curve, q0)?;
-                    assemble(cfg, plant, q0, qdot0, target)
-                }};
-            }
-            match masses.len() {
-                2 => fixed!(2, 1),
-                3 => fixed!(3, 2),
-                4 => fixed!(4, 3),
-                5 => fixed!(5, 4),
-                6 => fixed!(6, 5),
-                n if (7..=MAX_LINKS).contains(&n) => {
-                    let plant = NLinkArm::dynamic(masses, lengths, g, curve, q0)?;
-                    assemble(cfg, plant, q0, qdot0, target)
-                }
-                n => Err(Error::config(
-                    "plant.masses",
-                    format!("has {n} entries: the arm has 2 to {MAX_LINKS} links"),
-                )),
-            }
-        }
-    }
+    cfg.plant.assemble(cfg, target)
 }
-
-/// The most links an `n-link-arm` may have.
-pub const MAX_LINKS: usize = 100;
 
 /// Builds the simulation `cfg` describes, validating every field.
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {

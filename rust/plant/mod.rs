@@ -7,18 +7,30 @@
 //! the full `q`. The velocity is always the reduced `nu` (`q1'` or `z'`),
 //! with `q' = W nu` where `W` is `L(q1)` or `H(q)`.
 
+pub mod registry;
+
 mod check;
 pub mod completion;
+mod external;
 mod nlink;
 pub mod property2;
 mod two_link;
 mod vehicle;
 
 pub use check::check_plant;
+pub use external::PythonPlantTable;
+pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
+pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
+pub use vehicle::{KnifeEdge, KnifeEdgeTable, PlanarVehicle, Trolley, TrolleyTable, HEADING_TOL};
 
-pub use nlink::{Curve, NLinkArm};
-pub use two_link::{TwoLink, TwoLinkCircle};
-pub use vehicle::{KnifeEdge, PlanarVehicle, Trolley, HEADING_TOL};
+// The registry of the built-in plant kinds: one line each.
+registry::plant_registry! {
+    TwoLinkCircle = "two-link-circle" => TwoLinkCircleTable,
+    Trolley = "trolley" => TrolleyTable,
+    KnifeEdge = "knife-edge" => KnifeEdgeTable,
+    NLinkArm = "n-link-arm" => NLinkArmTable,
+    PythonPlant = "python" => PythonPlantTable,
+}
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;

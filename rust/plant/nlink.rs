@@ -11,10 +11,13 @@
 //! The arm has any number of links: `NLinkArm<Const<N>, Const<N - 1>>` of a
 //! size fixed at compile time, `NLinkArm<Dyn, Dyn>` of one chosen at run time.
 
+use super::registry::{plant_table, PlantTable, TableSchema};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::config::{finite, positive, vector, Config};
 use crate::dims::{Dims, LoopAllocator};
 use crate::error::{Error, Result};
-use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, Vector2, U1};
+use crate::sim::{assemble, Assembled, Target};
+use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, Vector2, U1, U2};
 
 /// The curve the end effector is held on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -531,5 +534,114 @@ where
 
     fn residual(&self, terms: &Terms<N, N, R, U1>) -> Result<f64> {
         Ok(self.h(&terms.q).abs() + (&terms.j * &terms.qdot).norm())
+    }
+}
+
+/// The curve of an n-link arm's constraint, as the configuration names it.
+#[derive(Clone, Copy, Debug, serde::Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurveKind {
+    /// A straight line.
+    Line,
+    /// A circle.
+    Circle,
+}
+
+/// The most links an `n-link-arm` may have.
+pub const MAX_LINKS: usize = 100;
+
+plant_table! {
+    /// An n-link planar arm (2 to 100 links) in a vertical plane, point
+    /// masses at the link ends, its end effector held on a line
+    /// (`h = n . p - offset`, m; `lambda` in N along the normal) or a circle
+    /// (`h = |p - center|^2 - radius^2`, m^2; `lambda` in N/m). Tracked: the
+    /// first n-1 joints; the last follows from the constraint. Up to six
+    /// links the sizes are fixed at compile time, beyond they are chosen at
+    /// run time.
+    pub struct NLinkArmTable {
+        /// Point mass at the end of each link (kg); n entries. Default [1, 1, 1].
+        pub masses: Vec<f64> = vec![1.0, 1.0, 1.0],
+        /// Link lengths (m); n entries. Default [0.6, 0.6, 0.6].
+        pub lengths: Vec<f64> = vec![0.6, 0.6, 0.6],
+        /// Gravitational acceleration (m/s^2), along -y. Default 9.8.
+        pub g: f64 = 9.8,
+        /// `line` (n . p = offset) or `circle` (|p - center| = radius). Default `line`.
+        pub curve: CurveKind = CurveKind::Line,
+        /// Line: direction of its normal (rad). Default 0 (a vertical wall).
+        pub normal_angle: f64 = 0.0,
+        /// Line: signed distance from the base (m). Default 1.2.
+        pub offset: f64 = 1.2,
+        /// Circle: centre (m). Default [0, 0].
+        pub center: Vec<f64> = vec![0.0, 0.0],
+        /// Circle: radius (m). Default 1.
+        pub radius: f64 = 1.0,
+        /// Initial joint angles (rad), on the constraint. Default [0, 0, 0].
+        pub q0: Vec<f64> = vec![0.0, 0.0, 0.0],
+        /// Initial joint velocities (rad/s), on the constraint. Default 0.
+        pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0],
+    }
+}
+
+impl PlantTable for NLinkArmTable {
+    const HOLONOMIC: Option<bool> = Some(true);
+
+    fn schema() -> TableSchema {
+        Self::table_schema()
+    }
+
+    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+        let curve = match self.curve {
+            CurveKind::Line => Curve::Line {
+                normal_angle: finite(self.normal_angle, "plant.normal_angle")?,
+                offset: finite(self.offset, "plant.offset")?,
+            },
+            CurveKind::Circle => Curve::Circle {
+                center: vector(U2, &self.center, "plant.center")?.into(),
+                radius: positive(self.radius, "plant.radius")?,
+            },
+        };
+        let g = finite(self.g, "plant.g")?;
+        let (masses, lengths, q0, qdot0) = (&self.masses, &self.lengths, &self.q0, &self.qdot0);
+        if lengths.len() != masses.len() {
+            return Err(Error::config(
+                "plant.lengths",
+                format!(
+                    "has {} entries, plant.masses has {}",
+                    lengths.len(),
+                    masses.len()
+                ),
+            ));
+        }
+        for (i, (&m, &l)) in masses.iter().zip(lengths).enumerate() {
+            positive(m, &format!("plant.masses[{i}]"))?;
+            positive(l, &format!("plant.lengths[{i}]"))?;
+        }
+        // Up to six links the sizes are fixed at compile time (the vectors
+        // live in registers); beyond, they are chosen at run time.
+        macro_rules! fixed {
+            ($n:literal, $r:literal) => {{
+                let mut ms = [0.0; $n];
+                let mut ls = [0.0; $n];
+                ms.copy_from_slice(masses);
+                ls.copy_from_slice(lengths);
+                let plant = NLinkArm::<Const<$n>, Const<$r>>::new(ms, ls, g, curve, q0)?;
+                assemble(cfg, plant, q0, qdot0, target)
+            }};
+        }
+        match masses.len() {
+            2 => fixed!(2, 1),
+            3 => fixed!(3, 2),
+            4 => fixed!(4, 3),
+            5 => fixed!(5, 4),
+            6 => fixed!(6, 5),
+            n if (7..=MAX_LINKS).contains(&n) => {
+                let plant = NLinkArm::dynamic(masses, lengths, g, curve, q0)?;
+                assemble(cfg, plant, q0, qdot0, target)
+            }
+            n => Err(Error::config(
+                "plant.masses",
+                format!("has {n} entries: the arm has 2 to {MAX_LINKS} links"),
+            )),
+        }
     }
 }

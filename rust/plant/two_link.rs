@@ -1,9 +1,12 @@
 //! The paper's two-link planar arm (section V-A), and the arm with its end
 //! effector held on a circle centred on the first joint.
 
+use super::registry::{plant_table, PlantTable, TableSchema};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::config::{finite, positive, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
+use crate::sim::{assemble, Assembled, Target};
 use crate::sincos::Angle;
 use nalgebra::{Const, Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
@@ -353,6 +356,55 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
 
     fn residual(&self, t: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>) -> Result<f64> {
         Ok(self.h(&t.q).abs() + (t.j * t.qdot).norm())
+    }
+}
+
+plant_table! {
+    /// The paper's two-link arm (section V-A) with its end effector on a
+    /// circle of radius `r` about the first joint, `h(q) = |p|^2 - r^2` (so
+    /// `lambda` is in N/m and the force on the tip is `2 lambda p`). The
+    /// circle fixes the elbow angle q2; q1 is tracked.
+    pub struct TwoLinkCircleTable {
+        /// Mass of link 1 (kg). Default 1.
+        pub m1: f64 = 1.0,
+        /// Mass of link 2 (kg). Default 2.
+        pub m2: f64 = 2.0,
+        /// Length of link 1 (m). Default 1.
+        pub l1: f64 = 1.0,
+        /// Length of link 2 (m). Default 1.
+        pub l2: f64 = 1.0,
+        /// Radius of the circle (m). Default sqrt(2), which holds q2 at pi/2.
+        pub r: f64 = std::f64::consts::SQRT_2,
+        /// Gravitational acceleration (m/s^2). Default 9.8.
+        pub g: f64 = 9.8,
+        /// Initial joint angles (rad), on the constraint. Default [1, pi/2]
+        /// (erratum 1: the paper prints [1, 0], which is off the circle).
+        pub q0: Vec<f64> = vec![1.0, std::f64::consts::FRAC_PI_2],
+        /// Initial joint velocities (rad/s), on the constraint (q2' = 0). Default 0.
+        pub qdot0: Vec<f64> = vec![0.0, 0.0],
+    }
+}
+
+impl PlantTable for TwoLinkCircleTable {
+    const HOLONOMIC: Option<bool> = Some(true);
+
+    fn schema() -> TableSchema {
+        Self::table_schema()
+    }
+
+    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+        let arm = TwoLink {
+            m1: positive(self.m1, "plant.m1")?,
+            m2: positive(self.m2, "plant.m2")?,
+            l1: positive(self.l1, "plant.l1")?,
+            l2: positive(self.l2, "plant.l2")?,
+            g: finite(self.g, "plant.g")?,
+        };
+        positive(self.r, "plant.r")?;
+        // the elbow's sign in q0 picks the branch of the circle
+        let elbow = self.q0.get(1).copied().unwrap_or(1.0);
+        let plant = TwoLinkCircle::new(arm, self.r, if elbow < 0.0 { -1.0 } else { 1.0 })?;
+        assemble(cfg, plant, &self.q0, &self.qdot0, target)
     }
 }
 

@@ -7,9 +7,12 @@
 //! breaks down where the heading is perpendicular to the tracked
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
+use super::registry::{plant_table, PlantTable, TableSchema};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::config::{positive, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
+use crate::sim::{assemble, Assembled, Target};
 use crate::sincos::Angle;
 use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
@@ -249,6 +252,78 @@ fn reduce_vehicle(
         ));
     }
     Ok((*q, nu))
+}
+
+plant_table! {
+    /// The paper's wheeled trolley (section V-B): q = [x, y, theta], it
+    /// cannot slide sideways, `J q' = x' cos theta + y' sin theta = 0`;
+    /// outputs z = [y, theta]; torques tau1, tau2 of the two wheel motors.
+    /// Nonholonomic: no force control (`lambda`, in N, is the lateral force
+    /// the wheels take).
+    pub struct TrolleyTable {
+        /// Mass (kg). Default 0.5.
+        pub m: f64 = 0.5,
+        /// Moment of inertia about the vertical axis (kg m^2). Default 0.5.
+        pub inertia: f64 = 0.5,
+        /// Wheel radius P (m). Default 1.
+        pub wheel_radius: f64 = 1.0,
+        /// Half the distance between the wheels, L (m). Default 1.
+        pub half_width: f64 = 1.0,
+        /// Initial [x, y, theta] (m, m, rad). Default [0, 4, 0.785].
+        pub q0: Vec<f64> = vec![0.0, 4.0, 0.785],
+        /// Initial velocities, on the constraint. Default 0.
+        pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0],
+    }
+}
+
+impl PlantTable for TrolleyTable {
+    const HOLONOMIC: Option<bool> = Some(false);
+
+    fn schema() -> TableSchema {
+        Self::table_schema()
+    }
+
+    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+        let plant = Trolley {
+            m: positive(self.m, "plant.m")?,
+            inertia: positive(self.inertia, "plant.inertia")?,
+            wheel_radius: positive(self.wheel_radius, "plant.wheel_radius")?,
+            half_width: positive(self.half_width, "plant.half_width")?,
+        };
+        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+    }
+}
+
+plant_table! {
+    /// A knife edge on the plane: q = [x, y, phi], it moves only along its
+    /// heading, `J q' = x' sin phi - y' cos phi = 0`; outputs z = [x, phi];
+    /// inputs: a force along the heading (N) and a torque (N m).
+    pub struct KnifeEdgeTable {
+        /// Mass (kg). Default 1.
+        pub m: f64 = 1.0,
+        /// Moment of inertia about the contact point (kg m^2). Default 0.2.
+        pub inertia: f64 = 0.2,
+        /// Initial [x, y, phi] (m, m, rad). Default [0, 0, 0.3].
+        pub q0: Vec<f64> = vec![0.0, 0.0, 0.3],
+        /// Initial velocities, on the constraint. Default 0.
+        pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0],
+    }
+}
+
+impl PlantTable for KnifeEdgeTable {
+    const HOLONOMIC: Option<bool> = Some(false);
+
+    fn schema() -> TableSchema {
+        Self::table_schema()
+    }
+
+    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+        let plant = KnifeEdge {
+            m: positive(self.m, "plant.m")?,
+            inertia: positive(self.inertia, "plant.inertia")?,
+        };
+        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+    }
 }
 
 #[cfg(test)]

@@ -432,14 +432,14 @@ pub fn build(
     obj: &Bound<'_, PyAny>,
     target: Target,
 ) -> PyResult<(Assembled, Arc<Callbacks>)> {
-    let PlantConfig::Python {
+    let PlantConfig::PythonPlant(crate::plant::PythonPlantTable {
         n,
         l,
         holonomic,
         q0,
         qdot0,
         fd_step,
-    } = &cfg.plant
+    }) = &cfg.plant
     else {
         return Err(pyo3::exceptions::PyValueError::new_err(
             "plant: a Python plant object goes with plant.kind = \"python\"",
