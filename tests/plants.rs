@@ -508,3 +508,34 @@ fn fixed_and_dynamic_arms_agree_bit_for_bit() {
     }
     assert!(compared >= 100, "only {compared} of 150 states compared");
 }
+
+/// The cart on a rail against its equations of motion written out: `m x'' =
+/// f_x`, `0 = f_y - m g + lambda` (y stays 0), `I theta'' = tau`.
+#[test]
+fn the_cart_on_a_rail_obeys_its_equations_of_motion() {
+    use motionforce::plant::CartOnRail;
+    let cart = CartOnRail {
+        m: 2.0,
+        inertia: 0.5,
+        g: 9.8,
+    };
+    let seed = expand(&[0.3, -0.1], 5 * 20);
+    for k in 0..20 {
+        let s = &seed[5 * k..5 * k + 5];
+        let (q1, nu) = (
+            SVector::<f64, 2>::new(s[0] * 3.0, s[1]),
+            SVector::<f64, 2>::new(s[2], s[3]),
+        );
+        let terms = cart.evaluate(&q1, &nu).unwrap();
+        let f = SVector::<f64, 3>::new(s[4] * 10.0, s[0] * 30.0, s[1] * 5.0);
+        let (nu_dot, lam) = constrained_motion(&terms, &f, &SVector::repeat(1.0)).unwrap();
+        assert!((nu_dot[0] - f[0] / 2.0).abs() < 1e-15);
+        assert!((nu_dot[1] - f[2] / 0.5).abs() < 1e-15);
+        assert!((lam[0] - (2.0 * 9.8 - f[1])).abs() < 1e-13);
+        assert_eq!(cart.residual(&terms).unwrap(), 0.0);
+        check_kkt(&terms, SVector::zeros(), &f);
+    }
+    assert!(cart
+        .reduce(&SVector::<f64, 3>::new(0.0, 1e-3, 0.0), &SVector::zeros())
+        .is_err());
+}

@@ -41,6 +41,13 @@ from .study import Study, StudyResult, study
 
 __version__ = _core.__version__
 
+# Plant kinds of the core's registry that have no class written out in config.py
+# get one made from their schema there; they are exported like the others.
+from .config import PLANTS as _PLANTS  # noqa: E402
+
+_MADE = {c.__name__: c for c in _PLANTS.values() if c.__name__ not in globals()}
+globals().update(_MADE)
+
 __all__ = [
     "AllocationError",
     "BoundsEstimate",
@@ -73,4 +80,5 @@ __all__ = [
     "simulate",
     "simulate_many",
     "study",
+    *_MADE,
 ]

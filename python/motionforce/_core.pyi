@@ -34,6 +34,9 @@ def simulate_many(
 ) -> list[dict[str, _Array] | Exception]:
     """Runs many JSON configurations in parallel; a dict or an exception per run."""
 
+def plant_schemas() -> str:
+    """The built-in plant kinds' tables as the core declares them (JSON)."""
+
 def estimate_bounds(
     config_json: str,
     ranges: list[tuple[float, float]],

@@ -75,98 +75,59 @@ class Schedule:
     """Lower bound; > 0 removes chattering, giving ultimate boundedness (Remark 1). Default 0."""
 
 
+# The built-in plants' tables are declared once, in the core (each plant's Rust
+# file: fields, units, defaults, docs; ``PLANT_SCHEMAS`` below). The classes
+# written out here give those kinds static types; their fields and defaults are
+# held to the core's by tests/test_plant_schema.py, and their docstrings are the
+# core's. A kind with no class here gets one made from its schema.
+
+
 @dataclass
 class TwoLinkCircle:
-    """The paper's two-link arm (section V-A) with its end effector on a circle of
-    radius ``r`` about the first joint. The circle fixes the elbow angle q2."""
-
     kind: str = "two-link-circle"
     m1: float = 1.0
-    """Mass of link 1 (kg). Default 1."""
     m2: float = 2.0
-    """Mass of link 2 (kg). Default 2."""
     l1: float = 1.0
-    """Length of link 1 (m). Default 1."""
     l2: float = 1.0
-    """Length of link 2 (m). Default 1."""
     r: float = math.sqrt(2.0)
-    """Radius of the circle (m). Default sqrt(2), which holds q2 at pi/2."""
     g: float = 9.8
-    """Gravitational acceleration (m/s^2). Default 9.8."""
     q0: list[float] = field(default_factory=lambda: [1.0, math.pi / 2])
-    """Initial joint angles (rad), on the constraint. Default [1, pi/2] (erratum 1:
-    the paper prints [1, 0], which is off the circle)."""
     qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    """Initial joint velocities (rad/s), on the constraint (q2' = 0). Default 0."""
 
 
 @dataclass
 class Trolley:
-    """The paper's wheeled trolley (section V-B): q = [x, y, theta], it cannot slide
-    sideways (x' cos theta + y' sin theta = 0); outputs z = [y, theta]. Torques
-    tau1, tau2 of the two wheel motors. Nonholonomic: no force control."""
-
     kind: str = "trolley"
     m: float = 0.5
-    """Mass (kg). Default 0.5."""
     inertia: float = 0.5
-    """Moment of inertia about the vertical axis (kg m^2). Default 0.5."""
     wheel_radius: float = 1.0
-    """Wheel radius P (m). Default 1."""
     half_width: float = 1.0
-    """Half the distance between the wheels, L (m). Default 1."""
     q0: list[float] = field(default_factory=lambda: [0.0, 4.0, 0.785])
-    """Initial [x, y, theta] (m, m, rad). Default [0, 4, 0.785]."""
     qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """Initial velocities, on the constraint. Default 0."""
 
 
 @dataclass
 class KnifeEdge:
-    """A knife edge on the plane: q = [x, y, phi], it moves only along its heading
-    (x' sin phi - y' cos phi = 0); outputs z = [x, phi]; inputs: a force along the
-    heading (N) and a torque (N m)."""
-
     kind: str = "knife-edge"
     m: float = 1.0
-    """Mass (kg). Default 1."""
     inertia: float = 0.2
-    """Moment of inertia about the contact point (kg m^2). Default 0.2."""
     q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.3])
-    """Initial [x, y, phi] (m, m, rad). Default [0, 0, 0.3]."""
     qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """Initial velocities, on the constraint. Default 0."""
 
 
 @dataclass
 class NLinkArm:
-    """An n-link planar arm (2 to 100 links) in a vertical plane, point masses at the
-    link ends, its end effector held on a line or a circle. Tracked: the first n-1
-    joints; the last follows from the constraint. Up to six links the core's sizes
-    are fixed at compile time (the fastest path); beyond, they are chosen at run
-    time (docs/performance.md compares the two)."""
-
     kind: str = "n-link-arm"
     masses: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
-    """Point mass at the end of each link (kg); n entries."""
     lengths: list[float] = field(default_factory=lambda: [0.6, 0.6, 0.6])
-    """Link lengths (m); n entries."""
     g: float = 9.8
-    """Gravitational acceleration (m/s^2), along -y. Default 9.8."""
     curve: str = "line"
-    """``line`` (n . p = offset) or ``circle`` (|p - center| = radius). Default ``line``."""
     normal_angle: float = 0.0
-    """Line: direction of its normal (rad). Default 0 (a vertical wall)."""
     offset: float = 1.2
-    """Line: signed distance from the base (m). Default 1.2."""
     center: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    """Circle: centre (m)."""
     radius: float = 1.0
-    """Circle: radius (m). Default 1."""
     q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """Initial joint angles (rad), on the constraint."""
     qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """Initial joint velocities (rad/s), on the constraint."""
 
 
 Callback = Callable[..., Any]
@@ -232,15 +193,64 @@ class PythonPlant:
 PlantConfig = TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlant
 """Any plant configuration; the ``kind`` key selects the class."""
 
-PLANTS: dict[str, type] = {
-    "two-link-circle": TwoLinkCircle,
-    "trolley": Trolley,
-    "knife-edge": KnifeEdge,
-    "n-link-arm": NLinkArm,
+PLANT_SCHEMAS: dict[str, dict[str, Any]] = {
+    schema["kind"]: schema for schema in json.loads(_core.plant_schemas())
 }
-"""Plant configuration classes by ``kind``."""
+"""Each built-in plant kind's table as the core declares it: its ``class_name``,
+whether it is ``holonomic`` (``None``: its ``holonomic`` field says), and its
+``table`` (``doc``, and ``fields`` with ``name``, ``doc``, Rust type ``ty`` and
+``default``)."""
 
-NONHOLONOMIC = frozenset({"trolley", "knife-edge"})
+_PYTHON_TYPES: dict[str, Any] = {
+    "f64": float,
+    "usize": int,
+    "u64": int,
+    "bool": bool,
+    "Vec<f64>": list[float],
+}
+"""The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
+
+
+def _plant_docstring(schema: dict[str, Any]) -> str:
+    lines = [schema["table"]["doc"], "", "Fields (SI units):", ""]
+    lines += [f"- ``{f['name']}``: {f['doc']}" for f in schema["table"]["fields"]]
+    return "\n".join(lines)
+
+
+def _plant_class(schema: dict[str, Any]) -> type:
+    """A dataclass for a plant kind from its schema alone."""
+    fields: list[tuple[str, Any, Any]] = [("kind", str, field(default=schema["kind"]))]
+    for f in schema["table"]["fields"]:
+        default = f["default"]
+        spec = (
+            field(default_factory=lambda d=default: copy.deepcopy(d))
+            if isinstance(default, (list, dict))
+            else field(default=default)
+        )
+        fields.append((f["name"], _PYTHON_TYPES.get(f["ty"], str), spec))
+    cls = dataclasses.make_dataclass(schema["class_name"], fields)
+    cls.__module__ = __name__
+    return cls
+
+
+_TYPED_PLANTS: tuple[type, ...] = (TwoLinkCircle, Trolley, KnifeEdge, NLinkArm)
+
+PLANTS: dict[str, type] = {}
+"""Plant configuration classes by ``kind`` (the Python plant aside), one per kind
+of the core's registry."""
+
+for _schema in PLANT_SCHEMAS.values():
+    if _schema["kind"] == "python":
+        continue
+    _cls = next((c for c in _TYPED_PLANTS if c.kind == _schema["kind"]), None)  # type: ignore[attr-defined]
+    if _cls is None:
+        _cls = _plant_class(_schema)
+        globals()[_cls.__name__] = _cls
+        __all__.append(_cls.__name__)
+    _cls.__doc__ = _plant_docstring(_schema)
+    PLANTS[_schema["kind"]] = _cls
+
+NONHOLONOMIC = frozenset(k for k, s in PLANT_SCHEMAS.items() if s["holonomic"] is False)
 """The built-in plant kinds with a nonholonomic constraint."""
 
 

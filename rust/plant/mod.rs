@@ -9,6 +9,7 @@
 
 pub mod registry;
 
+mod cart;
 mod check;
 pub mod completion;
 mod external;
@@ -17,6 +18,7 @@ pub mod property2;
 mod two_link;
 mod vehicle;
 
+pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
 pub use external::PythonPlantTable;
 pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
@@ -30,6 +32,7 @@ registry::plant_registry! {
     KnifeEdge = "knife-edge" => KnifeEdgeTable,
     NLinkArm = "n-link-arm" => NLinkArmTable,
     PythonPlant = "python" => PythonPlantTable,
+    CartOnRail = "cart-on-rail" => CartOnRailTable,
 }
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};

@@ -315,6 +315,15 @@ mod _core {
         }
     }
 
+    /// The built-in plant kinds' schemas as JSON: per kind its `kind` key,
+    /// Python class name, whether it is holonomic, and its table's doc and
+    /// fields (name, doc, Rust type, default), as the core declares them.
+    #[pyfunction]
+    fn plant_schemas(py: Python<'_>) -> PyResult<String> {
+        serde_json::to_string(&crate::plant::plant_schemas())
+            .map_err(|e| err(py, &Error::config("plant", e.to_string())))
+    }
+
     /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the
     /// Python plant `plant`) over the position ranges `ranges` and speeds up
     /// to `velocity`, from `samples` seeded states; returns `(bounds,
