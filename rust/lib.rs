@@ -6,6 +6,7 @@
 //! Equation numbers in these docs are the paper's.
 //!
 //! - [`plant`]: the model (1) restricted to its constraint (3), (5);
+//! - [`rigid_body`]: the terms of (1) for a URDF robot (CRBA, RNEA, Coriolis, Jacobian);
 //! - [`controller`]: the laws (7), (14), (15)-(16), (20)-(21) and PI force feedback;
 //! - [`integrator`]: fixed-step Euler, semi-implicit Euler and RK4;
 //! - [`closed_loop`]: the continuous and the sampled loop;
@@ -38,6 +39,7 @@ pub mod linalg;
 pub mod plant;
 pub mod recorder;
 pub mod reference;
+pub mod rigid_body;
 pub mod schedule;
 pub mod sim;
 pub mod sincos;
