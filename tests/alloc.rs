@@ -126,3 +126,33 @@ fn controller_update_and_loop_step_allocate_nothing() {
         assert_eq!(n, 0, "{mode:?} step allocated {n} times");
     }
 }
+
+#[test]
+fn rigid_body_evaluations_allocate_nothing() {
+    use motionforce::rigid_body::{Model, Options};
+    let path = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));
+    let mut options = Options::new("tool_tip");
+    options.locked = vec![("z_branch_twist".into(), 0.3)];
+    let model = Model::from_urdf_file(path, &options).unwrap();
+    let mut ws = model.workspace();
+    let n = model.nq();
+    let q: Vec<f64> = (0..n).map(|k| 0.3 * k as f64 - 0.5).collect();
+    let qd: Vec<f64> = (0..n).map(|k| 0.7 - 0.2 * k as f64).collect();
+    let during = allocations_during(|| {
+        for _ in 0..10 {
+            model.evaluate(&q, &qd, &mut ws).unwrap();
+            std::hint::black_box(ws.inertia()[(0, 0)] + ws.tip_jdot_qdot()[2]);
+            std::hint::black_box(model.inertia(&q, &mut ws).unwrap()[(0, 0)]);
+            std::hint::black_box(model.coriolis(&q, &qd, &mut ws).unwrap()[(0, 1)]);
+            std::hint::black_box(model.bias(&q, &qd, &mut ws).unwrap()[0]);
+            std::hint::black_box(model.gravity_torque(&q, &mut ws).unwrap()[0]);
+            std::hint::black_box(model.tip_position(&q, &mut ws).unwrap()[0]);
+            std::hint::black_box(model.tip_jacobian(&q, &mut ws).unwrap()[(0, 0)]);
+            std::hint::black_box(model.tip_jdot_qdot(&q, &qd, &mut ws).unwrap()[0]);
+        }
+    });
+    assert_eq!(
+        during, 0,
+        "the rigid-body evaluations allocated {during} times"
+    );
+}

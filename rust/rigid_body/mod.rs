@@ -1,9 +1,68 @@
 //! Rigid-body dynamics of a fixed-base robot read from a URDF file, after
 //! Featherstone's *Rigid Body Dynamics Algorithms* and as Pinocchio computes
-//! them.
+//! them: the terms of the model (1), `D(q) q'' + C(q, q') q' + G(q) = tau`,
+//! and the kinematics of one tip point.
 //!
 //! - [`urdf`]: reading and checking the description;
-//! - [`spatial`]: motion and force vectors, transforms, inertias.
+//! - [`model`]: the tree of bodies (fixed and locked joints merged);
+//! - [`spatial`]: motion and force vectors, transforms, inertias;
+//! - `crba`, `rnea`, `coriolis`, `jacobian`: `D`, `C q' + G` and `G`, `C`,
+//!   and the tip's position, Jacobian and `J' q'`.
+//!
+//! Every evaluation writes into a [`Workspace`] made once for the model and
+//! allocates nothing; [`Model::evaluate`] fills every term in one pass.
+//!
+//! ```
+//! use motionforce::rigid_body::{Model, Options};
+//!
+//! let urdf = r#"<robot name="pendulum">
+//!   <link name="base"/>
+//!   <link name="rod"><inertial><origin xyz="0 0 -1"/><mass value="2"/>
+//!     <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+//!   <joint name="hinge" type="continuous"><parent link="base"/><child link="rod"/>
+//!     <axis xyz="0 1 0"/></joint>
+//! </robot>"#;
+//! let model = Model::from_urdf_str(urdf, &Options::new("rod")).unwrap();
+//! let mut ws = model.workspace();
+//! model.evaluate(&[0.5], &[0.0], &mut ws).unwrap();
+//! // A point mass of 2 kg at 1 m: D = m l², G = m g l sin q.
+//! assert!((ws.inertia()[(0, 0)] - 2.0).abs() < 1e-15);
+//! assert!((ws.gravity_torque()[0] - 2.0 * 9.81 * 0.5f64.sin()).abs() < 1e-14);
+//! ```
 
+mod coriolis;
+mod crba;
+mod jacobian;
+mod kinematics;
+pub mod model;
+mod rnea;
 pub mod spatial;
 pub mod urdf;
+mod workspace;
+
+pub use model::{Model, Options};
+pub use workspace::Workspace;
+
+use crate::error::Result;
+
+impl Model {
+    /// Every term at `(q, q')` in one pass, into `ws`: `D`, `C`, `C q' + G`,
+    /// `G`, and the tip's position, Jacobian and `J' q'` (read them with the
+    /// workspace's accessors).
+    pub fn evaluate(&self, q: &[f64], qdot: &[f64], ws: &mut Workspace) -> Result<()> {
+        self.check("q", q)?;
+        self.check("qdot", qdot)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        kinematics::velocities(self, qdot, ws);
+        crba::composite_inertias(self, ws);
+        crba::fill_inertia(self, ws);
+        rnea::fill_bias(self, ws);
+        rnea::fill_gravity(self, ws);
+        coriolis::fill_coriolis(self, ws);
+        jacobian::fill_position(self, ws);
+        jacobian::fill_jacobian(self, ws);
+        jacobian::fill_jdot_qdot(self, ws);
+        Ok(())
+    }
+}

@@ -1,0 +1,77 @@
+//! The Coriolis matrix `C(q, q')` itself, the one with `D' - 2C`
+//! skew-symmetric (the Christoffel-symbol factorisation), after Echeandia
+//! and Wensing (2021) as Pinocchio's `computeCoriolisMatrix` computes it.
+//!
+//! With `S_k` body `k`'s joint axis and `S'_k = v_k × S_k` its rate in the
+//! world frame, `I^c_k` the composite inertia and `B^c_k` the sum over the
+//! subtree of `B = ½ (v ×* I − I v× + (I v) ×̄)`:
+//! `C[i][j] = S_i · (I^c_j S'_j + B^c_j S_j)` for `i` on the path from `j`
+//! to the base, `C[j][i] = S'_i · I^c_j S_j + S_i · (B^c_j)ᵀ S_j` for `i`
+//! strictly above `j`, and 0 for joints on different branches.
+
+use super::crba;
+use super::kinematics;
+use super::model::Model;
+use super::spatial::Force;
+use super::workspace::Workspace;
+use crate::error::Result;
+use nalgebra::DMatrix;
+
+/// Each subtree's `B`, after both kinematic passes.
+fn subtree_b(model: &Model, ws: &mut Workspace) {
+    for k in 0..model.nq() {
+        let y = &ws.body_inertia[k];
+        let v = &ws.velocity[k];
+        let i = y.matrix();
+        let vx = v.cross_matrix();
+        // v ×* is -(v ×)ᵀ.
+        ws.coriolis_b[k] = (-(vx.transpose() * i) - i * vx + y.apply(v).cross_matrix_bar()) * 0.5;
+    }
+    for k in (0..model.nq()).rev() {
+        if let Some(p) = model.parent[k] {
+            let child = ws.coriolis_b[k];
+            ws.coriolis_b[p] += child;
+        }
+    }
+}
+
+/// `C`, after both kinematic passes and [`crba::composite_inertias`].
+pub(super) fn fill_coriolis(model: &Model, ws: &mut Workspace) {
+    subtree_b(model, ws);
+    ws.c.fill(0.0);
+    for j in 0..model.nq() {
+        let s = ws.axis[j].to_vector();
+        let b = &ws.coriolis_b[j];
+        let column = ws.composite[j]
+            .apply(&ws.axis_rate[j])
+            .add(&Force::from_vector(&(b * s)));
+        for i in model.chain(j) {
+            ws.c[(i, j)] = ws.axis[i].dot(&column);
+        }
+        let momentum = ws.composite[j].apply(&ws.axis[j]);
+        let row = Force::from_vector(&(b.transpose() * s));
+        for i in model.chain(j).skip(1) {
+            ws.c[(j, i)] = ws.axis_rate[i].dot(&momentum) + ws.axis[i].dot(&row);
+        }
+    }
+}
+
+impl Model {
+    /// The Coriolis matrix `C(q, q')`: `C q'` is the velocity part of
+    /// [`Model::bias`], and `D' - 2C` is skew-symmetric.
+    pub fn coriolis<'w>(
+        &self,
+        q: &[f64],
+        qdot: &[f64],
+        ws: &'w mut Workspace,
+    ) -> Result<&'w DMatrix<f64>> {
+        self.check("q", q)?;
+        self.check("qdot", qdot)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        kinematics::velocities(self, qdot, ws);
+        crba::composite_inertias(self, ws);
+        fill_coriolis(self, ws);
+        Ok(&ws.c)
+    }
+}

@@ -1,0 +1,84 @@
+//! The tip point: its world position, its world-frame linear Jacobian
+//! (3 x n) and `J'(q, q') q'`, its acceleration when `q'' = 0`.
+
+use super::kinematics;
+use super::model::Model;
+use super::workspace::Workspace;
+use crate::error::Result;
+use nalgebra::{Matrix3xX, Vector3};
+
+/// The tip's position, after [`kinematics::positions`].
+pub(super) fn fill_position(model: &Model, ws: &mut Workspace) {
+    ws.position = match model.tip.body {
+        Some(b) => ws.placement[b].point(&model.tip.point),
+        None => model.tip.point,
+    };
+}
+
+/// The Jacobian, after [`fill_position`]: a joint's column is the velocity of
+/// the point from its unit twist, `v + ω × x`.
+pub(super) fn fill_jacobian(model: &Model, ws: &mut Workspace) {
+    ws.jacobian.fill(0.0);
+    if let Some(b) = model.tip.body {
+        let x = ws.position;
+        for i in model.chain(b) {
+            let s = &ws.axis[i];
+            ws.jacobian.set_column(i, &(s.linear + s.angular.cross(&x)));
+        }
+    }
+}
+
+/// `J' q'`, after [`fill_position`] and both kinematic passes: the classical
+/// acceleration `a + α × x + ω × x'` of the point from the body's spatial
+/// acceleration `(a, α)` and twist `(v, ω)`, with `x' = v + ω × x`.
+pub(super) fn fill_jdot_qdot(model: &Model, ws: &mut Workspace) {
+    ws.jdot_qdot = match model.tip.body {
+        Some(b) => {
+            let x = ws.position;
+            let (v, a) = (&ws.velocity[b], &ws.acceleration[b]);
+            let xdot = v.linear + v.angular.cross(&x);
+            a.linear + a.angular.cross(&x) + v.angular.cross(&xdot)
+        }
+        None => Vector3::zeros(),
+    };
+}
+
+impl Model {
+    /// The tip point's world position (m).
+    pub fn tip_position<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w Vector3<f64>> {
+        self.check("q", q)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        fill_position(self, ws);
+        Ok(&ws.position)
+    }
+
+    /// The tip point's linear Jacobian in the world frame (3 x n): its
+    /// velocity is `J q'`.
+    pub fn tip_jacobian<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w Matrix3xX<f64>> {
+        self.check("q", q)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        fill_position(self, ws);
+        fill_jacobian(self, ws);
+        Ok(&ws.jacobian)
+    }
+
+    /// `J'(q, q') q'` (m/s²): the tip point's acceleration when `q'' = 0`, so
+    /// that its acceleration is `J q'' + J' q'`.
+    pub fn tip_jdot_qdot<'w>(
+        &self,
+        q: &[f64],
+        qdot: &[f64],
+        ws: &'w mut Workspace,
+    ) -> Result<&'w Vector3<f64>> {
+        self.check("q", q)?;
+        self.check("qdot", qdot)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        kinematics::velocities(self, qdot, ws);
+        fill_position(self, ws);
+        fill_jdot_qdot(self, ws);
+        Ok(&ws.jdot_qdot)
+    }
+}

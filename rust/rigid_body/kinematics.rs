@@ -1,0 +1,50 @@
+//! The forward pass every algorithm starts from: each body's placement,
+//! joint axis and inertia in the world frame at `q`, then its twist, the
+//! rate of its axis and its acceleration at `q'' = 0` at `(q, q')`.
+
+use super::model::{JointMotion, Model};
+use super::spatial::Motion;
+use super::workspace::Workspace;
+use nalgebra::Vector3;
+
+/// Placements, axes and world inertias at `q` (checked by the caller).
+pub(super) fn positions(model: &Model, q: &[f64], ws: &mut Workspace) {
+    for (k, &qk) in q.iter().enumerate() {
+        let local = model.placement[k].compose(&model.motion[k].transform(qk));
+        let world = match model.parent[k] {
+            Some(p) => ws.placement[p].compose(&local),
+            None => local,
+        };
+        // The axis is fixed in the joint frame, and so in the body frame.
+        let axis = match model.motion[k] {
+            JointMotion::Revolute(a) => Motion {
+                linear: Vector3::zeros(),
+                angular: a,
+            },
+            JointMotion::Prismatic(a) => Motion {
+                linear: a,
+                angular: Vector3::zeros(),
+            },
+        };
+        ws.placement[k] = world;
+        ws.axis[k] = world.motion(&axis);
+        ws.body_inertia[k] = world.inertia(&model.inertia[k]);
+    }
+}
+
+/// Twists, axis rates and accelerations at `q'' = 0` (without gravity) at
+/// `qdot`, after [`positions`].
+pub(super) fn velocities(model: &Model, qdot: &[f64], ws: &mut Workspace) {
+    for (k, &qdk) in qdot.iter().enumerate() {
+        let (v_parent, a_parent) = match model.parent[k] {
+            Some(p) => (ws.velocity[p], ws.acceleration[p]),
+            None => (Motion::zero(), Motion::zero()),
+        };
+        let v = v_parent.add(&ws.axis[k].scale(qdk));
+        // A world-frame axis turns with its body: d/dt S_k = v_k × S_k.
+        let rate = v.cross(&ws.axis[k]);
+        ws.velocity[k] = v;
+        ws.axis_rate[k] = rate;
+        ws.acceleration[k] = a_parent.add(&rate.scale(qdk));
+    }
+}

@@ -1,0 +1,126 @@
+//! Everything one evaluation of a [`Model`] writes: the per-body
+//! intermediates of the recursions and the outputs, allocated once for the
+//! model's size so that an evaluation allocates nothing.
+
+use super::model::Model;
+use super::spatial::{Force, Inertia, Motion, Transform};
+use crate::error::{Error, Result};
+use nalgebra::{DMatrix, DVector, Matrix3xX, Matrix6, Vector3};
+
+/// Buffers for one model's evaluations: make one with [`Model::workspace`]
+/// (or [`Workspace::new`]) and pass it to every call. Each body's quantities
+/// are in the base (world) frame, at its origin.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// Each body's frame in the world.
+    pub(super) placement: Vec<Transform>,
+    /// Each joint's motion subspace (its unit twist) in the world frame:
+    /// the columns of the body Jacobians.
+    pub(super) axis: Vec<Motion>,
+    /// Each body's twist.
+    pub(super) velocity: Vec<Motion>,
+    /// The rate of each joint's world-frame axis, `v_k × S_k`.
+    pub(super) axis_rate: Vec<Motion>,
+    /// Each body's spatial acceleration at `q'' = 0`, without gravity.
+    pub(super) acceleration: Vec<Motion>,
+    /// Each body's inertia, in the world frame.
+    pub(super) body_inertia: Vec<Inertia>,
+    /// The inertia of each body with all the bodies it carries.
+    pub(super) composite: Vec<Inertia>,
+    /// The force each joint transmits (Newton-Euler's backward pass).
+    pub(super) force: Vec<Force>,
+    /// The Coriolis recursion's `B` of each body's subtree (Echeandia and
+    /// Wensing's 6 x 6 matrix, as in Pinocchio's `computeCoriolisMatrix`).
+    pub(super) coriolis_b: Vec<Matrix6<f64>>,
+    pub(super) d: DMatrix<f64>,
+    pub(super) c: DMatrix<f64>,
+    pub(super) bias: DVector<f64>,
+    pub(super) g: DVector<f64>,
+    pub(super) position: Vector3<f64>,
+    pub(super) jacobian: Matrix3xX<f64>,
+    pub(super) jdot_qdot: Vector3<f64>,
+}
+
+impl Workspace {
+    /// Buffers for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.nq();
+        Workspace {
+            placement: vec![Transform::identity(); n],
+            axis: vec![Motion::zero(); n],
+            velocity: vec![Motion::zero(); n],
+            axis_rate: vec![Motion::zero(); n],
+            acceleration: vec![Motion::zero(); n],
+            body_inertia: vec![Inertia::zero(); n],
+            composite: vec![Inertia::zero(); n],
+            force: vec![Force::zero(); n],
+            coriolis_b: vec![Matrix6::zeros(); n],
+            d: DMatrix::zeros(n, n),
+            c: DMatrix::zeros(n, n),
+            bias: DVector::zeros(n),
+            g: DVector::zeros(n),
+            position: Vector3::zeros(),
+            jacobian: Matrix3xX::zeros(n),
+            jdot_qdot: Vector3::zeros(),
+        }
+    }
+
+    /// Checks that this workspace was made for a model of `n` joints.
+    pub(super) fn check(&self, n: usize) -> Result<()> {
+        if self.placement.len() == n {
+            Ok(())
+        } else {
+            Err(Error::Input {
+                what: "workspace".into(),
+                message: format!(
+                    "was made for a model of {} joints, this one has {n}",
+                    self.placement.len()
+                ),
+            })
+        }
+    }
+
+    /// The joint-space inertia matrix `D(q)` (kg m², kg m or kg by joint
+    /// kinds), as last computed.
+    pub fn inertia(&self) -> &DMatrix<f64> {
+        &self.d
+    }
+
+    /// The Coriolis matrix `C(q, q')`, as last computed.
+    pub fn coriolis(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+
+    /// `C(q, q') q' + G(q)` (N m or N), as last computed.
+    pub fn bias(&self) -> &DVector<f64> {
+        &self.bias
+    }
+
+    /// The gravity torques `G(q)` (N m or N), as last computed.
+    pub fn gravity_torque(&self) -> &DVector<f64> {
+        &self.g
+    }
+
+    /// The tip point's world position (m), as last computed.
+    pub fn tip_position(&self) -> &Vector3<f64> {
+        &self.position
+    }
+
+    /// The tip point's world-frame linear Jacobian (3 x n), as last computed.
+    pub fn tip_jacobian(&self) -> &Matrix3xX<f64> {
+        &self.jacobian
+    }
+
+    /// `J'(q, q') q'` (m/s²): the tip point's acceleration at `q'' = 0`, as
+    /// last computed.
+    pub fn tip_jdot_qdot(&self) -> &Vector3<f64> {
+        &self.jdot_qdot
+    }
+}
+
+impl Model {
+    /// Buffers for this model's evaluations.
+    pub fn workspace(&self) -> Workspace {
+        Workspace::new(self)
+    }
+}
