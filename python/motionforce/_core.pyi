@@ -1,8 +1,9 @@
 """The Rust core (built by maturin from rust/py/). Hand-written; checked against
 the built module with ``python -m mypy.stubtest motionforce._core``."""
 
-from collections.abc import Sequence
-from typing import TypeAlias
+import os
+from collections.abc import Mapping, Sequence
+from typing import TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +12,7 @@ from typing_extensions import disjoint_base
 __all__ = [
     "SIGNAL_NAMES",
     "Controller",
+    "RigidBodyModel",
     "Simulator",
     "__version__",
     "simulate",
@@ -90,3 +92,30 @@ class Controller:
     def e_int(self) -> _Array: ...
     @e_int.setter
     def e_int(self, value: _ArrayLike) -> None: ...
+
+@final
+class RigidBodyModel:
+    """The rigid-body terms of a fixed-base URDF robot and the kinematics of a
+    point fixed in the frame ``tip`` (a link or joint name): ``point`` in m in
+    that frame, ``gravity`` in m/s^2 in the base frame, ``locked`` joints held
+    at the given values (rad or m)."""
+
+    def __new__(
+        cls,
+        urdf_path: str | os.PathLike[str],
+        tip: str,
+        point: Sequence[float] = ...,
+        gravity: Sequence[float] = ...,
+        locked: Mapping[str, float] | None = None,
+    ) -> RigidBodyModel: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def nq(self) -> int: ...
+    def inertia(self, q: _ArrayLike) -> _Array: ...
+    def bias(self, q: _ArrayLike, qdot: _ArrayLike) -> _Array: ...
+    def gravity_torque(self, q: _ArrayLike) -> _Array: ...
+    def coriolis(self, q: _ArrayLike, qdot: _ArrayLike) -> _Array: ...
+    def tip_position(self, q: _ArrayLike) -> _Array: ...
+    def tip_jacobian(self, q: _ArrayLike) -> _Array: ...
+    def tip_jdot_qdot(self, q: _ArrayLike, qdot: _ArrayLike) -> _Array: ...

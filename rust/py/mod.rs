@@ -3,6 +3,7 @@
 
 mod errors;
 mod plant;
+mod rigid_body;
 
 use crate::error::{Error, Num, When};
 use crate::recorder::Record;
@@ -177,6 +178,9 @@ const MAX_N: usize = 8;
 #[pymodule]
 mod _core {
     use super::*;
+
+    #[pymodule_export]
+    use super::rigid_body::RigidBodyModel;
     use crate::config::Config;
     use crate::sim::{self, DynController, Simulation};
 

@@ -1,0 +1,220 @@
+//! `RigidBodyModel`: the rigid-body terms of a URDF robot, for inspection and
+//! tests. Conversion only; the algorithms are in `crate::rigid_body`.
+
+use super::{err, read_any};
+use crate::error::Error;
+use crate::rigid_body::{Model, Options, Workspace};
+use nalgebra::{DMatrix, Matrix3xX};
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// The model of a fixed-base URDF robot: `D(q)`, `C(q, q')`, `G(q)` and the
+/// kinematics of a point fixed in the frame `tip`.
+#[pyclass(module = "motionforce._core")]
+pub struct RigidBodyModel {
+    model: Model,
+    ws: Workspace,
+    /// Scratch for `q` and `qdot`, read from Python.
+    q: Vec<f64>,
+    qdot: Vec<f64>,
+}
+
+fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(
+        py,
+        Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]),
+    )
+}
+
+fn matrix3x<'py>(py: Python<'py>, m: &Matrix3xX<f64>) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(
+        py,
+        Array2::from_shape_fn((3, m.ncols()), |(i, j)| m[(i, j)]),
+    )
+}
+
+/// A `FileError` for `path`.
+fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyErr {
+    let made = (|| {
+        let cls = py.import("motionforce.errors")?.getattr("FileError")?;
+        let exc = cls.call_method1("at", (path.display().to_string(), reason))?;
+        Ok::<_, PyErr>(PyErr::from_value(exc))
+    })();
+    made.unwrap_or_else(|e| e)
+}
+
+impl RigidBodyModel {
+    fn read(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
+        read_any("q", q, &mut self.q).map_err(|e| err(py, &e))
+    }
+
+    fn read_both(
+        &mut self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        qdot: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        self.read(py, q)?;
+        read_any("qdot", qdot, &mut self.qdot).map_err(|e| err(py, &e))
+    }
+}
+
+#[pymethods]
+impl RigidBodyModel {
+    /// Reads the URDF at `urdf_path`. `tip` names the link (or joint) that
+    /// carries the point `point` (m, in its frame); `gravity` (m/s²) is in
+    /// the base frame; `locked` maps joints held fixed to their values.
+    #[new]
+    #[pyo3(signature = (urdf_path, tip, point = [0.0, 0.0, 0.0], gravity = [0.0, 0.0, -9.81], locked = None))]
+    fn new(
+        py: Python<'_>,
+        urdf_path: PathBuf,
+        tip: String,
+        point: [f64; 3],
+        gravity: [f64; 3],
+        locked: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&urdf_path)
+            .map_err(|e| file_error(py, &urdf_path, e.to_string()))?;
+        let mut options = Options::new(tip);
+        options.point = point;
+        options.gravity = gravity;
+        if let Some(d) = locked {
+            for (k, v) in d.iter() {
+                options.locked.push((k.extract()?, v.extract()?));
+            }
+        }
+        let model = Model::from_urdf_str(&text, &options).map_err(|e| {
+            let e = match e {
+                Error::Config { field, message } if field == "urdf" => {
+                    Error::config("urdf_path", format!("{}: {message}", urdf_path.display()))
+                }
+                other => other,
+            };
+            err(py, &e)
+        })?;
+        let n = model.nq();
+        Ok(RigidBodyModel {
+            ws: model.workspace(),
+            model,
+            q: vec![0.0; n],
+            qdot: vec![0.0; n],
+        })
+    }
+
+    /// The moving joints' names, in the order of `q`.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().to_vec()
+    }
+
+    /// The number of moving joints.
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+
+    /// `D(q)`, n x n.
+    fn inertia<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.read(py, q)?;
+        let d = self
+            .model
+            .inertia(&self.q, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(matrix(py, d))
+    }
+
+    /// `C(q, q') q' + G(q)`, n entries.
+    fn bias<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.read_both(py, q, qdot)?;
+        let b = self
+            .model
+            .bias(&self.q, &self.qdot, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(PyArray1::from_slice(py, b.as_slice()))
+    }
+
+    /// `G(q)`, n entries.
+    fn gravity_torque<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.read(py, q)?;
+        let g = self
+            .model
+            .gravity_torque(&self.q, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(PyArray1::from_slice(py, g.as_slice()))
+    }
+
+    /// `C(q, q')`, n x n, with `D' - 2C` skew-symmetric.
+    fn coriolis<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.read_both(py, q, qdot)?;
+        let c = self
+            .model
+            .coriolis(&self.q, &self.qdot, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(matrix(py, c))
+    }
+
+    /// The tip point's world position (m), 3 entries.
+    fn tip_position<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.read(py, q)?;
+        let x = self
+            .model
+            .tip_position(&self.q, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(PyArray1::from_slice(py, x.as_slice()))
+    }
+
+    /// The tip point's world-frame linear Jacobian, 3 x n.
+    fn tip_jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.read(py, q)?;
+        let j = self
+            .model
+            .tip_jacobian(&self.q, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(matrix3x(py, j))
+    }
+
+    /// `J'(q, q') q'` (m/s²): the tip point's acceleration at `q'' = 0`.
+    fn tip_jdot_qdot<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.read_both(py, q, qdot)?;
+        let a = self
+            .model
+            .tip_jdot_qdot(&self.q, &self.qdot, &mut self.ws)
+            .map_err(|e| err(py, &e))?;
+        Ok(PyArray1::from_slice(py, a.as_slice()))
+    }
+}

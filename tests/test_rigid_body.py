@@ -1,0 +1,234 @@
+"""The core's rigid-body model (``motionforce._core.RigidBodyModel``) against
+Pinocchio at 1000 random states of each of three robots: the UR5 and the Panda
+(its fingers locked) of example-robot-data, and tests/data/seven_joint.urdf (a
+tree with prismatic and continuous joints).
+
+Agreement is asked to ``|a - b|_max <= 1e-12 (1 + |b|_max)`` for each term:
+``D``, ``C q' + G``, ``G``, ``C``, the tip point's position, its world-frame
+linear Jacobian and ``J' q'``. Both sides compute in double precision by the
+same recursions in different frames; what differs is rounding, some 1e-15 of
+the largest entry.
+
+Skipped where Pinocchio (``pin`` on PyPI) or example-robot-data is not
+installed. example-robot-data 6 ships the URDF files only (no Python module):
+they are found through the package's installed files.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from motionforce import errors
+from motionforce._core import RigidBodyModel
+
+pin = pytest.importorskip("pinocchio")
+
+DATA = Path(__file__).parent / "data"
+STATES = 1000
+RTOL = 1e-12
+
+
+def example_robot(relative: str) -> Path:
+    """The file ``robots/<relative>`` of the installed example-robot-data."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    suffix = "example-robot-data/robots/" + relative
+    for f in dist.files or []:
+        if f.as_posix().endswith(suffix):
+            return Path(str(dist.locate_file(f)))
+    pytest.skip(f"example-robot-data has no {relative}")
+
+
+class Reference:
+    """Pinocchio's model of the same robot, with a frame at the tip point."""
+
+    def __init__(self, urdf, tip, point, gravity, locked):
+        full = pin.buildModelFromUrdf(str(urdf))
+        if locked:
+            q_ref = pin.neutral(full)
+            for name, value in locked.items():
+                joint = full.joints[full.getJointId(name)]
+                q_ref[joint.idx_q] = value
+            ids = [full.getJointId(name) for name in locked]
+            full = pin.buildReducedModel(full, ids, q_ref)
+        self.model = full
+        self.model.gravity.linear = np.asarray(gravity, dtype=float)
+        tip_frame = self.model.frames[self.model.getFrameId(tip)]
+        placement = tip_frame.placement * pin.SE3(np.eye(3), np.asarray(point, dtype=float))
+        self.frame = self.model.addFrame(
+            pin.Frame(
+                "tip_point",
+                tip_frame.parentJoint,
+                self.model.getFrameId(tip),
+                placement,
+                pin.FrameType.OP_FRAME,
+            )
+        )
+        self.data = self.model.createData()
+
+    def configuration(self, q):
+        """Pinocchio's configuration for angles ``q``: a continuous joint is
+        the pair (cos, sin) there."""
+        out = np.empty(self.model.nq)
+        for joint in self.model.joints[1:]:
+            angle = q[joint.idx_v]
+            if joint.nq == 2:
+                out[joint.idx_q : joint.idx_q + 2] = np.cos(angle), np.sin(angle)
+            else:
+                out[joint.idx_q] = angle
+        return out
+
+    def terms(self, q, v):
+        m, d = self.model, self.data
+        qp = self.configuration(q)
+        inertia = pin.crba(m, d, qp)
+        # Older Pinocchio fills the upper triangle only.
+        inertia = np.triu(inertia) + np.triu(inertia, 1).T
+        out = {
+            "D": inertia.copy(),
+            "bias": pin.rnea(m, d, qp, v, np.zeros(m.nv)).copy(),
+            "G": pin.computeGeneralizedGravity(m, d, qp).copy(),
+            "C": pin.computeCoriolisMatrix(m, d, qp, v).copy(),
+        }
+        pin.forwardKinematics(m, d, qp, v, np.zeros(m.nv))
+        pin.updateFramePlacements(m, d)
+        out["position"] = d.oMf[self.frame].translation.copy()
+        jac = pin.computeFrameJacobian(m, d, qp, self.frame, pin.LOCAL_WORLD_ALIGNED)
+        out["J"] = jac[:3].copy()
+        # computeFrameJacobian reran the kinematics at zero velocity.
+        pin.forwardKinematics(m, d, qp, v, np.zeros(m.nv))
+        acc = pin.getFrameClassicalAcceleration(m, d, self.frame, pin.LOCAL_WORLD_ALIGNED)
+        out["Jdot_qdot"] = acc.linear.copy()
+        return out
+
+
+def ours(model: RigidBodyModel, q, v):
+    return {
+        "D": model.inertia(q),
+        "bias": model.bias(q, v),
+        "G": model.gravity_torque(q),
+        "C": model.coriolis(q, v),
+        "position": model.tip_position(q),
+        "J": model.tip_jacobian(q),
+        "Jdot_qdot": model.tip_jdot_qdot(q, v),
+    }
+
+
+def relative_error(a, b):
+    return float(np.max(np.abs(a - b)) / (1.0 + np.max(np.abs(b))))
+
+
+ROBOTS = {
+    "ur5": dict(
+        urdf=lambda: example_robot("ur_description/urdf/ur5_robot.urdf"),
+        tip="tool0",
+        point=(0.01, -0.02, 0.15),
+        gravity=(0.0, 0.0, -9.81),
+        locked={},
+    ),
+    "panda": dict(
+        urdf=lambda: example_robot("panda_description/urdf/panda.urdf"),
+        tip="panda_hand_tcp",
+        point=(0.0, 0.01, -0.02),
+        gravity=(0.0, 0.0, -9.81),
+        locked={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.035},
+    ),
+    "seven_joint": dict(
+        urdf=lambda: DATA / "seven_joint.urdf",
+        tip="tool_tip",
+        point=(0.01, -0.02, 0.03),
+        # Tilted, to check that gravity is taken as given.
+        gravity=(0.5, -1.0, -9.7),
+        locked={},
+    ),
+}
+
+
+def build(name):
+    spec = ROBOTS[name]
+    urdf = spec["urdf"]()
+    args = (spec["tip"], spec["point"], spec["gravity"], spec["locked"])
+    return RigidBodyModel(str(urdf), *args), Reference(urdf, *args)
+
+
+def compare(model, reference, states, seed):
+    """The largest relative error of each term over ``states`` random states."""
+    rng = np.random.default_rng(seed)
+    worst: dict[str, float] = {}
+    for _ in range(states):
+        q = rng.uniform(-np.pi, np.pi, model.nq)
+        v = rng.uniform(-2.0, 2.0, model.nq)
+        got, want = ours(model, q, v), reference.terms(q, v)
+        for key, b in want.items():
+            worst[key] = max(worst.get(key, 0.0), relative_error(got[key], b))
+    return worst
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_the_terms_agree_with_pinocchio(name):
+    model, reference = build(name)
+    assert model.joint_names == list(reference.model.names)[1:]
+    assert model.nq == reference.model.nv
+    worst = compare(model, reference, STATES, seed=2024)
+    print(f"\n{name}: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+    bad = {k: v for k, v in worst.items() if not v <= RTOL}
+    assert not bad, f"{name}: relative errors over {RTOL}: {bad}"
+
+
+def test_a_changed_inertia_is_seen(tmp_path):
+    # The comparison can fail: one product of inertia of the Panda's fourth
+    # link changed in our copy shows in D, C, G and C q' + G.
+    text = example_robot("panda_description/urdf/panda.urdf").read_text()
+    changed = text.replace('ixy="0.007796"', 'ixy="0.007797"', 1)
+    assert changed != text
+    path = tmp_path / "panda.urdf"
+    path.write_text(changed)
+    spec = ROBOTS["panda"]
+    args = (spec["tip"], spec["point"], spec["gravity"], spec["locked"])
+    model = RigidBodyModel(str(path), *args)
+    reference = Reference(example_robot("panda_description/urdf/panda.urdf"), *args)
+    worst = compare(model, reference, 20, seed=1)
+    assert worst["D"] > 1e-8 and worst["C"] > 1e-8 and worst["bias"] > 1e-8
+    assert worst["J"] < RTOL and worst["position"] < RTOL
+
+
+def test_bad_arguments_raise_the_projects_errors(tmp_path):
+    urdf = str(DATA / "seven_joint.urdf")
+    with pytest.raises(errors.FileError) as e:
+        RigidBodyModel(str(tmp_path / "missing.urdf"), "tool")
+    assert "missing.urdf" in e.value.path
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(urdf, "no_such_link")
+    assert e.value.field == "tip"
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(urdf, "tool", locked={"nope": 0.0})
+    assert e.value.field == "locked.nope"
+    broken = tmp_path / "broken.urdf"
+    broken.write_text("<robot name='x'><link name='a'/>")
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(str(broken), "a")
+    assert e.value.field == "urdf_path" and "not a URDF" in str(e.value)
+    floating = tmp_path / "floating.urdf"
+    floating.write_text(
+        "<robot name='x'><link name='a'/><link name='b'/>"
+        "<joint name='free' type='floating'><parent link='a'/><child link='b'/></joint>"
+        "</robot>"
+    )
+    with pytest.raises(errors.ConfigError, match="floating base"):
+        RigidBodyModel(str(floating), "b")
+
+    model = RigidBodyModel(urdf, "tool")
+    with pytest.raises(errors.InputError) as e:
+        model.inertia(np.zeros(6))
+    assert e.value.field == "q"
+    with pytest.raises(errors.InputError) as e:
+        model.bias(np.zeros(7), [0, 0, np.nan, 0, 0, 0, 0])
+    assert e.value.field == "qdot[2]"
+    assert model.tip_jacobian(np.zeros(7)).shape == (3, 7)
+    assert model.coriolis(np.zeros(7), np.ones(7)).shape == (7, 7)
