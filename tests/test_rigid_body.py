@@ -9,9 +9,9 @@ linear Jacobian and ``J' q'``. Both sides compute in double precision by the
 same recursions in different frames; what differs is rounding, some 1e-15 of
 the largest entry.
 
-Skipped where Pinocchio (``pin`` on PyPI) or example-robot-data is not
-installed. example-robot-data 6 ships the URDF files only (no Python module):
-they are found through the package's installed files.
+The comparisons are skipped where Pinocchio (``pin`` on PyPI) or
+example-robot-data is not installed. example-robot-data 6 ships the URDF files
+only (no Python module): they are found through the package's installed files.
 """
 
 from __future__ import annotations
@@ -25,11 +25,15 @@ import pytest
 from motionforce import errors
 from motionforce._core import RigidBodyModel
 
-pin = pytest.importorskip("pinocchio")
-
 DATA = Path(__file__).parent / "data"
 STATES = 1000
 RTOL = 1e-12
+
+
+def pinocchio():
+    """Pinocchio, or a skip where it is not installed (the tests of bad
+    arguments run without it)."""
+    return pytest.importorskip("pinocchio")
 
 
 def example_robot(relative: str) -> Path:
@@ -49,6 +53,7 @@ class Reference:
     """Pinocchio's model of the same robot, with a frame at the tip point."""
 
     def __init__(self, urdf, tip, point, gravity, locked):
+        pin = pinocchio()
         full = pin.buildModelFromUrdf(str(urdf))
         if locked:
             q_ref = pin.neutral(full)
@@ -85,6 +90,7 @@ class Reference:
         return out
 
     def terms(self, q, v):
+        pin = pinocchio()
         m, d = self.model, self.data
         qp = self.configuration(q)
         inertia = pin.crba(m, d, qp)
@@ -209,6 +215,15 @@ def test_bad_arguments_raise_the_projects_errors(tmp_path):
     with pytest.raises(errors.ConfigError) as e:
         RigidBodyModel(urdf, "tool", locked={"nope": 0.0})
     assert e.value.field == "locked.nope"
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(urdf, "tool", locked={"elbow": "straight"})
+    assert e.value.field == "locked.elbow"
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(urdf, "tool", point=(1.0, 2.0))
+    assert e.value.field == "point"
+    with pytest.raises(errors.ConfigError) as e:
+        RigidBodyModel(urdf, "tool", gravity=[0.0, np.inf, -9.81])
+    assert e.value.field == "gravity[1]"
     broken = tmp_path / "broken.urdf"
     broken.write_text("<robot name='x'><link name='a'/>")
     with pytest.raises(errors.ConfigError) as e:

@@ -104,8 +104,8 @@ class RigidBodyModel:
         cls,
         urdf_path: str | os.PathLike[str],
         tip: str,
-        point: Sequence[float] = ...,
-        gravity: Sequence[float] = ...,
+        point: _ArrayLike | None = None,
+        gravity: _ArrayLike | None = None,
         locked: Mapping[str, float] | None = None,
     ) -> RigidBodyModel: ...
     @property

@@ -46,6 +46,20 @@ fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyErr {
     made.unwrap_or_else(|e| e)
 }
 
+/// A constructor's 3-vector argument; a [`Error::Config`] for `field` if it
+/// is not three finite numbers.
+fn three(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    let mut out = [0.0; 3];
+    read_any(field, obj, &mut out).map_err(|e| {
+        let e = match e {
+            Error::Input { what, message } => Error::config(what, message),
+            other => other,
+        };
+        err(py, &e)
+    })?;
+    Ok(out)
+}
+
 impl RigidBodyModel {
     fn read(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
         read_any("q", q, &mut self.q).map_err(|e| err(py, &e))
@@ -65,26 +79,36 @@ impl RigidBodyModel {
 #[pymethods]
 impl RigidBodyModel {
     /// Reads the URDF at `urdf_path`. `tip` names the link (or joint) that
-    /// carries the point `point` (m, in its frame); `gravity` (m/s²) is in
-    /// the base frame; `locked` maps joints held fixed to their values.
+    /// carries the point `point` (m, in its frame; default its origin);
+    /// `gravity` (m/s², default `(0, 0, -9.81)`) is in the base frame;
+    /// `locked` maps joints held fixed to their values (rad or m).
     #[new]
-    #[pyo3(signature = (urdf_path, tip, point = [0.0, 0.0, 0.0], gravity = [0.0, 0.0, -9.81], locked = None))]
+    #[pyo3(signature = (urdf_path, tip, point = None, gravity = None, locked = None))]
     fn new(
         py: Python<'_>,
         urdf_path: PathBuf,
         tip: String,
-        point: [f64; 3],
-        gravity: [f64; 3],
+        point: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
         locked: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let text = std::fs::read_to_string(&urdf_path)
             .map_err(|e| file_error(py, &urdf_path, e.to_string()))?;
         let mut options = Options::new(tip);
-        options.point = point;
-        options.gravity = gravity;
+        if let Some(p) = point {
+            options.point = three(py, "point", p)?;
+        }
+        if let Some(g) = gravity {
+            options.gravity = three(py, "gravity", g)?;
+        }
         if let Some(d) = locked {
             for (k, v) in d.iter() {
-                options.locked.push((k.extract()?, v.extract()?));
+                let name: String = k.extract()?;
+                let value = v.extract::<f64>().map_err(|_| {
+                    let e = Error::config(format!("locked.{name}"), "must be a number");
+                    err(py, &e)
+                })?;
+                options.locked.push((name, value));
             }
         }
         let model = Model::from_urdf_str(&text, &options).map_err(|e| {

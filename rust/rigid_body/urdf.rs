@@ -55,17 +55,18 @@ pub struct Joint {
     pub child: usize,
 }
 
-/// A checked robot description: links, joints and the tree they form.
+/// A checked robot description: links, joints and the tree they form. Only
+/// [`read_file`] and [`read_str`] make one, so that its indices are valid.
 #[derive(Clone, Debug)]
 pub struct Description {
     /// The links, in file order.
-    pub links: Vec<Link>,
+    pub(super) links: Vec<Link>,
     /// The joints, in file order.
-    pub joints: Vec<Joint>,
+    pub(super) joints: Vec<Joint>,
     /// The root link (the one that is no joint's child): the fixed base.
-    pub root: usize,
+    pub(super) root: usize,
     /// For each link, the joints whose parent it is, sorted by joint name.
-    pub children: Vec<Vec<usize>>,
+    pub(super) children: Vec<Vec<usize>>,
 }
 
 fn bad(message: impl Into<String>) -> Error {
@@ -252,6 +253,21 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
 }
 
 impl Description {
+    /// The links, in file order.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// The joints, in file order.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The root link's index in [`Description::links`].
+    pub fn root(&self) -> usize {
+        self.root
+    }
+
     /// The joints in depth-first order from the root, each link's children
     /// in the order of [`Description::children`]: Pinocchio's order.
     pub fn preorder(&self) -> Vec<usize> {
