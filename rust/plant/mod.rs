@@ -16,6 +16,7 @@ mod external;
 mod nlink;
 pub mod property2;
 mod two_link;
+mod urdf;
 mod vehicle;
 
 pub use cart::{CartOnRail, CartOnRailTable};
@@ -23,6 +24,7 @@ pub use check::check_plant;
 pub use external::PythonPlantTable;
 pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
+pub use urdf::{Surface, SurfaceTable, UrdfPlant, UrdfTable};
 pub use vehicle::{KnifeEdge, KnifeEdgeTable, PlanarVehicle, Trolley, TrolleyTable, HEADING_TOL};
 
 // The registry of the built-in plant kinds: one line each.
@@ -33,6 +35,7 @@ registry::plant_registry! {
     NLinkArm = "n-link-arm" => NLinkArmTable,
     PythonPlant = "python" => PythonPlantTable,
     CartOnRail = "cart-on-rail" => CartOnRailTable,
+    UrdfRobot = "urdf" => UrdfTable,
 }
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};

@@ -1,0 +1,573 @@
+//! A robot read from a URDF file whose tip is held on a surface: a plane
+//! (`n . p = offset`, `lambda` the normal force in N), a sphere (`|p - c| =
+//! radius`, `lambda` the radial force in N) or a point (`p = position`, three
+//! forces in N). The rigid-body terms come from [`crate::rigid_body`]; the
+//! constraint is solved for the `dependent` joints `q2` by Newton from the
+//! last solution ([`super::completion`]), the others `q1` are tracked.
+//!
+//! `q` keeps the URDF's joint order. `W = L` has an identity row for each
+//! tracked joint and `-J2^{-1} J1` on the dependent ones; `L' = [0;
+//! -J2^{-1} J' L]`, with `J'(q, q') L` exact from `J'(q, v) v` by
+//! polarization (`J'(q, a) b` is symmetric in `a`, `b`: `J = dh/dq`).
+
+use super::completion::Completion;
+use super::registry::{plant_table, PlantTable, TableSchema};
+use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::config::{finite, Config};
+use crate::dims::Dims;
+use crate::error::{Error, Num, Result};
+use crate::linalg::solve;
+use crate::rigid_body::{Model, Options, Workspace};
+use crate::sim::{assemble, Assembled, Target};
+use nalgebra::{DMatrix, DVector, Dyn, Vector3};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+
+/// The surface the tip is held on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Surface {
+    /// `normal . p = offset`, `normal` a unit vector: one constraint.
+    Plane {
+        /// Unit normal.
+        normal: Vector3<f64>,
+        /// Offset along the normal (m).
+        offset: f64,
+    },
+    /// `|p - center| = radius`: one constraint.
+    Sphere {
+        /// Centre (m).
+        center: Vector3<f64>,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// `p = position`: three constraints.
+    Point {
+        /// The point held (m).
+        position: Vector3<f64>,
+    },
+}
+
+impl Surface {
+    /// Constraints the surface imposes.
+    pub fn count(&self) -> usize {
+        match self {
+            Surface::Point { .. } => 3,
+            _ => 1,
+        }
+    }
+
+    /// `h(p)` into `h` (m).
+    fn h(&self, p: &Vector3<f64>, h: &mut [f64]) {
+        match self {
+            Surface::Plane { normal, offset } => h[0] = normal.dot(p) - offset,
+            Surface::Sphere { center, radius } => h[0] = (p - center).norm() - radius,
+            Surface::Point { position } => h.copy_from_slice((p - position).as_slice()),
+        }
+    }
+
+    /// `J = dh/dp Jp` (l x n) from the tip's Jacobian `jp` (3 x n) at `p`.
+    fn jacobian(&self, p: &Vector3<f64>, jp: &nalgebra::Matrix3xX<f64>) -> DMatrix<f64> {
+        match self {
+            Surface::Plane { normal, .. } => {
+                DMatrix::from_fn(1, jp.ncols(), |_, k| normal.dot(&jp.column(k).into_owned()))
+            }
+            Surface::Sphere { center, .. } => {
+                let u = (p - center).normalize();
+                DMatrix::from_fn(1, jp.ncols(), |_, k| u.dot(&jp.column(k).into_owned()))
+            }
+            Surface::Point { .. } => DMatrix::from_fn(3, jp.ncols(), |i, k| jp[(i, k)]),
+        }
+    }
+
+    /// `J'(q, v) v` from the tip's velocity `pv = Jp v` and acceleration bias
+    /// `a = Jp'(q, v) v` at `p`.
+    fn jdot_v(&self, p: &Vector3<f64>, pv: &Vector3<f64>, a: &Vector3<f64>) -> DVector<f64> {
+        match self {
+            Surface::Plane { normal, .. } => DVector::from_element(1, normal.dot(a)),
+            Surface::Sphere { center, .. } => {
+                // d/dt (u^T pv) with u = (p - c)/|p - c|: u^T a + (|pv|^2 - (u.pv)^2)/|p - c|
+                let w = p - center;
+                let dist = w.norm();
+                let u = w / dist;
+                let along = u.dot(pv);
+                DVector::from_element(1, u.dot(a) + (pv.norm_squared() - along * along) / dist)
+            }
+            Surface::Point { .. } => DVector::from_column_slice(a.as_slice()),
+        }
+    }
+}
+
+/// A URDF robot with its tip on a [`Surface`].
+pub struct UrdfPlant {
+    model: Arc<Model>,
+    surface: Surface,
+    /// Joints tracked (`q1`), in URDF order.
+    independent: Vec<usize>,
+    /// Joints the constraint solves (`q2`), in the order given.
+    dependent: Vec<usize>,
+    completion: Completion,
+    workspace: Mutex<Workspace>,
+    dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
+}
+
+impl Clone for UrdfPlant {
+    fn clone(&self) -> Self {
+        UrdfPlant {
+            model: self.model.clone(),
+            surface: self.surface,
+            independent: self.independent.clone(),
+            dependent: self.dependent.clone(),
+            completion: self.completion.clone(),
+            workspace: Mutex::new(self.model.workspace()),
+            dims: self.dims,
+        }
+    }
+}
+
+impl UrdfPlant {
+    /// The plant of `model` with its tip on `surface`, `dependent` naming the
+    /// joints `q2` the constraint solves (empty: the rule of
+    /// [`UrdfPlant::default_dependent`] at `q0`), starting at `q0`.
+    pub fn new(model: Model, surface: Surface, dependent: &[String], q0: &[f64]) -> Result<Self> {
+        let (n, l) = (model.nq(), surface.count());
+        if n <= l {
+            return Err(Error::config(
+                "plant.path",
+                format!("the robot has {n} moving joints; holding its tip on the surface takes {l}, and leaves none to move"),
+            ));
+        }
+        if q0.len() != n {
+            return Err(Error::config(
+                "plant.q0",
+                format!("has {} entries, the robot has {n} moving joints", q0.len()),
+            ));
+        }
+        let mut workspace = model.workspace();
+        let dependent = if dependent.is_empty() {
+            Self::default_dependent(&model, &surface, q0, &mut workspace)?
+        } else {
+            let names = model.joint_names();
+            let mut idx = Vec::with_capacity(dependent.len());
+            for (i, name) in dependent.iter().enumerate() {
+                let k = names.iter().position(|n| n == name).ok_or_else(|| {
+                    Error::config(
+                        format!("plant.dependent[{i}]"),
+                        format!(
+                            "{name:?} is not a moving joint (joints: {})",
+                            names.join(", ")
+                        ),
+                    )
+                })?;
+                if idx.contains(&k) {
+                    return Err(Error::config(
+                        format!("plant.dependent[{i}]"),
+                        format!("{name:?} is listed twice"),
+                    ));
+                }
+                idx.push(k);
+            }
+            if idx.len() != l {
+                return Err(Error::config(
+                    "plant.dependent",
+                    format!("names {} joints; the surface takes {l}", idx.len()),
+                ));
+            }
+            idx
+        };
+        let independent = (0..n).filter(|k| !dependent.contains(k)).collect();
+        let q2: Vec<f64> = dependent.iter().map(|&k| q0[k]).collect();
+        let r = n - l;
+        Ok(UrdfPlant {
+            model: Arc::new(model),
+            surface,
+            independent,
+            dependent,
+            completion: Completion::new(q2),
+            workspace: Mutex::new(workspace),
+            dims: Dims {
+                n: Dyn(n),
+                m: Dyn(n),
+                r: Dyn(r),
+                c: Dyn(l),
+                p: Dyn(r),
+            },
+        })
+    }
+
+    /// The default `q2`: at `q0`, the `l` joints chosen one by one, each the
+    /// one whose column of `J` adds most to `|det J2|` (for a plane, the
+    /// joint that moves the tip fastest along the normal). A run whose `J2`
+    /// loses rank later stops with `SingularMatrixError`; name other joints.
+    pub fn default_dependent(
+        model: &Model,
+        surface: &Surface,
+        q0: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<Vec<usize>> {
+        let zero = vec![0.0; q0.len()];
+        model.evaluate(q0, &zero, ws)?;
+        let j = surface.jacobian(ws.tip_position(), ws.tip_jacobian());
+        let l = j.nrows();
+        let mut chosen: Vec<usize> = Vec::with_capacity(l);
+        for _ in 0..l {
+            let mut best = (f64::NEG_INFINITY, usize::MAX);
+            for k in (0..j.ncols()).filter(|k| !chosen.contains(k)) {
+                let cols: Vec<usize> = chosen.iter().copied().chain([k]).collect();
+                let sub = DMatrix::from_fn(cols.len(), cols.len(), |a, b| j[(a, cols[b])]);
+                let gram = &sub * sub.transpose();
+                let det = gram.determinant().abs();
+                if det > best.0 {
+                    best = (det, k);
+                }
+            }
+            chosen.push(best.1);
+        }
+        Ok(chosen)
+    }
+
+    /// The full `q` of the tracked joints `q1`: `q2` by Newton on `h = 0`.
+    fn complete(&self, q1: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
+        let n = self.model.nq();
+        let l = self.dependent.len();
+        let zero = vec![0.0; n];
+        let mut full = vec![0.0; n];
+        let q = self.completion.solve(q1, |q_ordered| {
+            // the completion orders (q1, q2); the model takes URDF order
+            for (i, &k) in self.independent.iter().enumerate() {
+                full[k] = q_ordered[i];
+            }
+            for (i, &k) in self.dependent.iter().enumerate() {
+                full[k] = q_ordered[q1.len() + i];
+            }
+            self.model.evaluate(&full, &zero, ws)?;
+            let p = *ws.tip_position();
+            let mut h = vec![0.0; l];
+            self.surface.h(&p, &mut h);
+            let j = self.surface.jacobian(&p, ws.tip_jacobian());
+            let ordered = DMatrix::from_fn(l, n, |a, b| {
+                let k = if b < q1.len() {
+                    self.independent[b]
+                } else {
+                    self.dependent[b - q1.len()]
+                };
+                j[(a, k)]
+            });
+            Ok((DVector::from_vec(h), ordered))
+        });
+        let q = q.map_err(|e| match e {
+            Error::Singular { .. } => Error::Singular {
+                matrix: "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)",
+                t: f64::NAN,
+            },
+            other => other,
+        })?;
+        let mut out = DVector::zeros(n);
+        for (i, &k) in self.independent.iter().enumerate() {
+            out[k] = q[i];
+        }
+        for (i, &k) in self.dependent.iter().enumerate() {
+            out[k] = q[q1.len() + i];
+        }
+        Ok(out)
+    }
+
+    /// `J'(q, v) v` at the configuration last evaluated into `ws`'s model
+    /// state `q` (a fresh kinematic pass with velocity `v`).
+    fn jdot_v(&self, q: &[f64], v: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
+        self.model.evaluate(q, v, ws)?;
+        let p = *ws.tip_position();
+        let pv = ws.tip_jacobian() * DVector::from_column_slice(v);
+        let pv = Vector3::new(pv[0], pv[1], pv[2]);
+        Ok(self.surface.jdot_v(&p, &pv, ws.tip_jdot_qdot()))
+    }
+}
+
+impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
+        self.dims
+    }
+
+    type Precomputed = ();
+
+    fn precompute(&self, _: &DVector<f64>) {}
+
+    fn evaluate(&self, q1: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+        let (n, r, l) = (
+            self.model.nq(),
+            self.independent.len(),
+            self.dependent.len(),
+        );
+        let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
+        let q = self.complete(q1.as_slice(), &mut ws)?;
+        let zero = vec![0.0; n];
+        self.model.evaluate(q.as_slice(), &zero, &mut ws)?;
+        let j = self.surface.jacobian(ws.tip_position(), ws.tip_jacobian());
+        let j1 = DMatrix::from_fn(l, r, |a, b| j[(a, self.independent[b])]);
+        let j2 = DMatrix::from_fn(l, l, |a, b| j[(a, self.dependent[b])]);
+        let mut w = DMatrix::<f64>::zeros(n, r);
+        for (i, &k) in self.independent.iter().enumerate() {
+            w[(k, i)] = 1.0;
+        }
+        for c in 0..r {
+            let x = solve(&j2, &j1.column(c).into_owned()).ok_or(Error::Singular {
+                matrix: "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)",
+                t: f64::NAN,
+            })?;
+            for (a, &k) in self.dependent.iter().enumerate() {
+                w[(k, c)] = -x[a];
+            }
+        }
+        let qdot = &w * nu;
+        // J' W by polarization of J'(q, v) v: column c is
+        // (Q(q' + s w_c) - Q(q') - Q(s w_c)) / (2 s), s scaling w_c to |q'|.
+        let speed = qdot.norm();
+        let mut jdot_w = DMatrix::<f64>::zeros(l, r);
+        if speed > 0.0 {
+            let qq = self.jdot_v(q.as_slice(), qdot.as_slice(), &mut ws)?;
+            for c in 0..r {
+                let wc = w.column(c).into_owned();
+                let s = speed / wc.norm();
+                let sw = &wc * s;
+                let both = self.jdot_v(q.as_slice(), (&qdot + &sw).as_slice(), &mut ws)?;
+                let alone = self.jdot_v(q.as_slice(), sw.as_slice(), &mut ws)?;
+                jdot_w.set_column(c, &((both - &qq - alone) / (2.0 * s)));
+            }
+        }
+        let mut w_dot = DMatrix::<f64>::zeros(n, r);
+        for c in 0..r {
+            let x = solve(&j2, &jdot_w.column(c).into_owned()).ok_or(Error::Singular {
+                matrix: "dh/dq2",
+                t: f64::NAN,
+            })?;
+            for (a, &k) in self.dependent.iter().enumerate() {
+                w_dot[(k, c)] = -x[a];
+            }
+        }
+        // D, C, G at (q, q')
+        self.model
+            .evaluate(q.as_slice(), qdot.as_slice(), &mut ws)?;
+        Ok(Terms {
+            d: ws.inertia().clone(),
+            c: ws.coriolis().clone(),
+            g: ws.gravity_torque().clone(),
+            b: DMatrix::identity(n, n),
+            j,
+            w,
+            w_dot,
+            y: q1.clone(),
+            nu: nu.clone(),
+            q,
+            qdot,
+        })
+    }
+
+    fn position_rate(&self, _terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
+        nu.clone()
+    }
+
+    fn measure(
+        &self,
+        q: &DVector<f64>,
+        qdot: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DVector<f64>)> {
+        let pick = |v: &DVector<f64>| {
+            DVector::from_iterator(
+                self.independent.len(),
+                self.independent.iter().map(|&k| v[k]),
+            )
+        };
+        Ok((pick(q), pick(qdot)))
+    }
+
+    fn reduce(
+        &self,
+        q: &DVector<f64>,
+        qdot: &DVector<f64>,
+    ) -> Result<(DVector<f64>, DVector<f64>)> {
+        let (q1, nu) = self.measure(q, qdot)?;
+        let at_q0 = |e: Error| match e {
+            Error::Singular { .. } | Error::Config { .. } => {
+                Error::config("plant.q0", e.to_string())
+            }
+            other => other,
+        };
+        let terms = self.evaluate(&q1, &nu).map_err(at_q0)?;
+        let off = (&terms.q - q).amax();
+        if !(off <= 1e-6 * (1.0 + q.amax())) {
+            return Err(Error::config(
+                "plant.q0",
+                format!("the tip is off the surface: the dependent joints differ from the surface's solution by {} rad", Num(off)),
+            ));
+        }
+        let slip = (&terms.j * qdot).amax();
+        if !(slip <= INITIAL_STATE_TOL * (1.0 + qdot.amax())) {
+            return Err(Error::config(
+                "plant.qdot0",
+                format!("moves the tip off the surface: J q0' = {}", Num(slip)),
+            ));
+        }
+        self.completion.reset();
+        Ok((q1, nu))
+    }
+
+    fn reset(&self) {
+        self.completion.reset();
+    }
+
+    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
+        let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
+        let zero = vec![0.0; self.model.nq()];
+        self.model.evaluate(terms.q.as_slice(), &zero, &mut ws)?;
+        let mut h = vec![0.0; self.dependent.len()];
+        self.surface.h(ws.tip_position(), &mut h);
+        let hmax = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        Ok(hmax + (&terms.j * &terms.qdot).norm())
+    }
+}
+
+/// The surface of a URDF plant's table, tagged by `kind`.
+#[derive(Clone, Debug, serde::Deserialize, serde::Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SurfaceTable {
+    /// `normal . p = offset`; `lambda` is the normal force (N).
+    Plane {
+        /// The normal (normalized here). Default [0, 0, 1].
+        #[serde(default = "up")]
+        normal: Vec<f64>,
+        /// Offset along the unit normal (m). Default 0.
+        #[serde(default)]
+        offset: f64,
+    },
+    /// `|p - center| = radius`; `lambda` is the radial force (N).
+    Sphere {
+        /// Centre (m).
+        center: Vec<f64>,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// `p = position`; `lambda` is the force on the tip (N, three entries).
+    Point {
+        /// The point held (m).
+        position: Vec<f64>,
+    },
+}
+
+fn up() -> Vec<f64> {
+    vec![0.0, 0.0, 1.0]
+}
+
+fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
+    if v.len() != 3 {
+        return Err(Error::config(
+            field,
+            format!("has {} entries, needs 3", v.len()),
+        ));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        finite(x, &format!("{field}[{i}]"))?;
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+impl SurfaceTable {
+    fn build(&self) -> Result<Surface> {
+        Ok(match self {
+            SurfaceTable::Plane { normal, offset } => {
+                let n = vector3(normal, "plant.surface.normal")?;
+                let len = n.norm();
+                if !(len > 0.0) {
+                    return Err(Error::config("plant.surface.normal", "must not be zero"));
+                }
+                Surface::Plane {
+                    normal: n / len,
+                    offset: finite(*offset, "plant.surface.offset")?,
+                }
+            }
+            SurfaceTable::Sphere { center, radius } => Surface::Sphere {
+                center: vector3(center, "plant.surface.center")?,
+                radius: crate::config::positive(*radius, "plant.surface.radius")?,
+            },
+            SurfaceTable::Point { position } => Surface::Point {
+                position: vector3(position, "plant.surface.position")?,
+            },
+        })
+    }
+}
+
+plant_table! {
+    /// A robot read from a URDF file (revolute, continuous, prismatic and
+    /// fixed joints; a fixed base) whose tip point is held on a surface:
+    /// q is its moving joints in URDF order (rad or m), the `dependent`
+    /// joints q2 follow from the surface, the others q1 are tracked;
+    /// `lambda` is the surface's force on the tip in N (the normal force of
+    /// a plane, the radial force of a sphere, three components for a point).
+    pub struct UrdfTable {
+        /// The URDF file (a path; relative to the working directory).
+        pub path: String = String::new(),
+        /// The link (or joint) whose frame carries the tip point.
+        pub tip: String = String::new(),
+        /// The tip point in the tip frame (m). Default [0, 0, 0].
+        pub point: Vec<f64> = vec![0.0, 0.0, 0.0],
+        /// Gravity in the base frame (m/s^2). Default [0, 0, -9.81].
+        pub gravity: Vec<f64> = vec![0.0, 0.0, -9.81],
+        /// The joints the surface solves for (as many as it has constraints),
+        /// by name. Default empty: at q0, the joints that move the tip most
+        /// across the surface.
+        pub dependent: Vec<String> = Vec::new(),
+        /// Joints held fixed, by name, at their values (rad or m), such as a
+        /// gripper's fingers. Default none.
+        pub locked: BTreeMap<String, f64> = BTreeMap::new(),
+        /// The surface: `kind = "plane"` (`normal`, `offset`), `"sphere"`
+        /// (`center`, `radius`) or `"point"` (`position`). Default the plane z = 0.
+        pub surface: SurfaceTable = SurfaceTable::Plane { normal: up(), offset: 0.0 },
+        /// Initial joint values over the moving joints in URDF order, the tip on the surface.
+        pub q0: Vec<f64> = Vec::new(),
+        /// Initial joint velocities, the tip on the surface.
+        pub qdot0: Vec<f64> = Vec::new(),
+    }
+}
+
+impl PlantTable for UrdfTable {
+    const HOLONOMIC: Option<bool> = Some(true);
+
+    fn schema() -> TableSchema {
+        Self::table_schema()
+    }
+
+    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+        if self.path.is_empty() {
+            return Err(Error::config("plant.path", "names no URDF file"));
+        }
+        if self.tip.is_empty() {
+            return Err(Error::config("plant.tip", "names no link"));
+        }
+        let options = Options {
+            tip: self.tip.clone(),
+            point: vector3(&self.point, "plant.point")?.into(),
+            gravity: vector3(&self.gravity, "plant.gravity")?.into(),
+            locked: self.locked.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        };
+        let model = Model::from_urdf_file(&self.path, &options).map_err(|e| match e {
+            Error::Config { field, message } if !field.starts_with("plant.") => {
+                Error::config(format!("plant.{field}"), message)
+            }
+            other => other,
+        })?;
+        let surface = self.surface.build()?;
+        let plant = UrdfPlant::new(model, surface, &self.dependent, &self.q0)?;
+        super::check_plant(
+            &plant,
+            &plant
+                .measure(
+                    &DVector::from_column_slice(&self.q0),
+                    &DVector::zeros(self.q0.len()),
+                )?
+                .0,
+            &DVector::zeros(plant.independent.len()),
+        )?;
+        plant.reset();
+        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+    }
+}

@@ -1,0 +1,126 @@
+//! A URDF robot with its tip held on a surface, as a plant: the completion
+//! puts the tip on the surface, `J L = 0`, `L'` is the time derivative of `L`
+//! along the motion, and the reduced solve agrees with the full constrained
+//! equations built from the rigid-body model alone.
+
+use motionforce::plant::{constrained_motion, Plant, Surface, UrdfPlant};
+use motionforce::rigid_body::{Model, Options};
+use nalgebra::{DMatrix, DVector, Vector3};
+
+fn model() -> Model {
+    let file = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));
+    Model::from_urdf_file(file, &Options::new("tool_tip")).unwrap()
+}
+
+/// A state with the tip at height `z0`, and the plane z = z0 through it.
+fn on_a_plane(q: &[f64]) -> (Surface, f64) {
+    let m = model();
+    let mut ws = m.workspace();
+    m.evaluate(q, &vec![0.0; q.len()], &mut ws).unwrap();
+    let z0 = ws.tip_position()[2];
+    (
+        Surface::Plane {
+            normal: Vector3::new(0.0, 0.0, 1.0),
+            offset: z0,
+        },
+        z0,
+    )
+}
+
+#[test]
+fn the_tip_stays_on_its_plane_and_the_reduced_solve_is_the_full_one() {
+    let m = model();
+    let n = m.nq();
+    let q0: Vec<f64> = (0..n).map(|k| 0.3 + 0.17 * k as f64).collect();
+    let (plane, z0) = on_a_plane(&q0);
+    let plant = UrdfPlant::new(model(), plane, &[], &q0).unwrap();
+    let r = n - 1;
+    let pos0 = plant
+        .measure(&DVector::from_column_slice(&q0), &DVector::zeros(n))
+        .unwrap()
+        .0;
+    let mut checked = 0;
+    for k in 0..20 {
+        let pos = DVector::from_fn(r, |i, _| pos0[i] + 0.02 * ((k * r + i) as f64).sin());
+        let nu = DVector::from_fn(r, |i, _| 0.7 * ((k + 3 * i) as f64).cos());
+        let Ok(t) = plant.evaluate(&pos, &nu) else {
+            continue;
+        };
+        // on the plane, moving along it
+        let mut ws = m.workspace();
+        m.evaluate(t.q.as_slice(), t.qdot.as_slice(), &mut ws)
+            .unwrap();
+        assert!(
+            (ws.tip_position()[2] - z0).abs() < 1e-12,
+            "h = {}",
+            ws.tip_position()[2] - z0
+        );
+        assert!((&t.j * &t.w).amax() < 1e-12 * (1.0 + t.j.amax() * t.w.amax()));
+        assert!(plant.residual(&t).unwrap() < 1e-11);
+        // L' against central differences of L along the motion
+        let eps = 1e-6;
+        let wp = plant.evaluate(&(&pos + &nu * eps), &nu).unwrap().w;
+        let wm = plant.evaluate(&(&pos - &nu * eps), &nu).unwrap().w;
+        let fd = (wp - wm) / (2.0 * eps);
+        assert!(
+            (&fd - &t.w_dot).amax() < 1e-6 * (1.0 + t.w_dot.amax()),
+            "fd {fd} vs {}",
+            t.w_dot
+        );
+        // the full equations [D, -J^T; J, 0] [q''; lambda] = [tau - C q' - G; -J' q']
+        let tau = DVector::from_fn(n, |i, _| 3.0 * ((k + i) as f64).sin());
+        let jdot_qdot = ws.tip_jdot_qdot()[2];
+        let (nu_dot, lam) = constrained_motion(&t, &tau, &DVector::from_element(1, 1.0)).unwrap();
+        let qdd = &t.w * nu_dot + &t.w_dot * &t.nu;
+        let mut a = DMatrix::<f64>::zeros(n + 1, n + 1);
+        a.view_mut((0, 0), (n, n)).copy_from(&t.d);
+        for i in 0..n {
+            a[(i, n)] = -t.j[(0, i)];
+            a[(n, i)] = t.j[(0, i)];
+        }
+        let mut rhs = DVector::<f64>::zeros(n + 1);
+        rhs.rows_mut(0, n)
+            .copy_from(&(&tau - &t.c * &t.qdot - &t.g));
+        rhs[n] = -jdot_qdot;
+        let x = a.lu().solve(&rhs).unwrap();
+        let scale = 1.0 + qdd.amax() + lam.amax();
+        assert!(
+            (&qdd - x.rows(0, n)).amax() < 1e-10 * scale,
+            "{qdd} vs {}",
+            x.rows(0, n)
+        );
+        assert!((lam[0] - x[n]).abs() < 1e-10 * scale);
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} of 20 states evaluated");
+}
+
+#[test]
+fn named_dependent_joints_are_checked() {
+    let m = model();
+    let q0: Vec<f64> = (0..m.nq()).map(|k| 0.3 + 0.17 * k as f64).collect();
+    let (plane, _) = on_a_plane(&q0);
+    for (names, field) in [
+        (vec!["nope".to_string()], "plant.dependent[0]"),
+        (
+            vec!["elbow".to_string(), "wrist".to_string()],
+            "plant.dependent",
+        ),
+    ] {
+        match UrdfPlant::new(model(), plane, &names, &q0) {
+            Err(motionforce::Error::Config { field: f, .. }) => assert_eq!(f, field),
+            Err(e) => panic!("{e}"),
+            Ok(_) => panic!("{names:?} accepted"),
+        }
+    }
+    // the base yaw cannot move the tip along z: J2 = 0, refused at the start
+    let yaw = UrdfPlant::new(model(), plane, &["shoulder_yaw".to_string()], &q0).unwrap();
+    let pos = yaw
+        .measure(&DVector::from_column_slice(&q0), &DVector::zeros(q0.len()))
+        .unwrap()
+        .0;
+    assert!(matches!(
+        yaw.evaluate(&pos, &DVector::zeros(pos.len())),
+        Err(motionforce::Error::Singular { .. })
+    ));
+}
