@@ -1075,7 +1075,7 @@ STUDY_CASES += [
         "study-base-unknown-scenario",
         study_spec(base="no-such"),
         SC,
-        r"base: 'no-such': no such scenario \(knife-edge, ",
+        r"base: 'no-such': no such scenario \(cart-on-rail, knife-edge, ",
     ),
     Case(
         "study-base-directory",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -53,6 +54,9 @@ __all__ = [
     "PLANTS",
 ]
 
+
+ROBOT_PREFIX = "robot:"
+"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra."""
 
 SIGNALS: tuple[str, ...] = ("t", *_core.SIGNAL_NAMES)
 """The recorded signals, in the order :meth:`Result.save` writes them."""
@@ -207,6 +211,10 @@ _PYTHON_TYPES: dict[str, Any] = {
     "u64": int,
     "bool": bool,
     "Vec<f64>": list[float],
+    "String": str,
+    "Vec<String>": list[str],
+    "BTreeMap<String, f64>": dict[str, float],
+    "SurfaceTable": dict[str, Any],
 }
 """The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
 
@@ -223,7 +231,7 @@ def _plant_class(schema: dict[str, Any]) -> type:
     for f in schema["table"]["fields"]:
         default = f["default"]
         spec = (
-            field(default_factory=lambda d=default: copy.deepcopy(d))
+            field(default_factory=functools.partial(copy.deepcopy, default))
             if isinstance(default, (list, dict))
             else field(default=default)
         )
@@ -373,8 +381,17 @@ class Config:
     def to_json(self) -> str:
         """The JSON the Rust core reads. JSON has no NaN or infinity, so a
         non-finite number is refused here, naming its key, as is a value that is
-        no number, string, bool or list (``duration=1j``)."""
+        no number, string, bool or list (``duration=1j``). A plant's file named
+        ``robot:NAME`` (a URDF's ``path``) is the file :func:`motionforce.robots.path`
+        finds for ``NAME``."""
         data = self.to_dict()
+        plant = data.get("plant")
+        if isinstance(plant, dict):
+            for key, value in plant.items():
+                if isinstance(value, str) and value.startswith(ROBOT_PREFIX):
+                    from .robots import path as robot_path
+
+                    plant[key] = str(robot_path(value[len(ROBOT_PREFIX) :]))
         try:
             return json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
@@ -817,6 +834,17 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         if not isinstance(value, str):
             raise ConfigError.at(path, f"expected a string, got {value!r}")
         return value
+    if origin is dict:
+        # a table of the core's (a URDF plant's locked joints or its surface)
+        if not isinstance(value, dict):
+            raise ConfigError.at(path, f"expected a table, got {shown(value)}")
+        _, inner = typing.get_args(tp)
+        out: dict[str, Any] = {}
+        for key, item in value.items():
+            if not isinstance(key, str):
+                raise ConfigError.at(path, f"expected string keys, got {shown(key)}")
+            out[key] = item if inner is Any else _coerce(item, inner, f"{path}.{key}")
+        return out
     if origin is list:
         (inner,) = typing.get_args(tp)
         if inner is float and isinstance(value, (int, float)) and not isinstance(value, bool):

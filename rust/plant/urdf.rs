@@ -204,9 +204,8 @@ impl UrdfPlant {
         q0: &[f64],
         ws: &mut Workspace,
     ) -> Result<Vec<usize>> {
-        let zero = vec![0.0; q0.len()];
-        model.evaluate(q0, &zero, ws)?;
-        let j = surface.jacobian(ws.tip_position(), ws.tip_jacobian());
+        let jp = model.tip_jacobian(q0, ws)?.clone();
+        let j = surface.jacobian(ws.tip_position(), &jp);
         let l = j.nrows();
         let mut chosen: Vec<usize> = Vec::with_capacity(l);
         for _ in 0..l {
@@ -229,7 +228,6 @@ impl UrdfPlant {
     fn complete(&self, q1: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
         let n = self.model.nq();
         let l = self.dependent.len();
-        let zero = vec![0.0; n];
         let mut full = vec![0.0; n];
         let q = self.completion.solve(q1, |q_ordered| {
             // the completion orders (q1, q2); the model takes URDF order
@@ -239,11 +237,12 @@ impl UrdfPlant {
             for (i, &k) in self.dependent.iter().enumerate() {
                 full[k] = q_ordered[q1.len() + i];
             }
-            self.model.evaluate(&full, &zero, ws)?;
+            // kinematics only: the position and the Jacobian at full
+            let jp = self.model.tip_jacobian(&full, ws)?.clone();
             let p = *ws.tip_position();
             let mut h = vec![0.0; l];
             self.surface.h(&p, &mut h);
-            let j = self.surface.jacobian(&p, ws.tip_jacobian());
+            let j = self.surface.jacobian(&p, &jp);
             let ordered = DMatrix::from_fn(l, n, |a, b| {
                 let k = if b < q1.len() {
                     self.independent[b]
@@ -271,14 +270,20 @@ impl UrdfPlant {
         Ok(out)
     }
 
-    /// `J'(q, v) v` at the configuration last evaluated into `ws`'s model
-    /// state `q` (a fresh kinematic pass with velocity `v`).
-    fn jdot_v(&self, q: &[f64], v: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
-        self.model.evaluate(q, v, ws)?;
-        let p = *ws.tip_position();
-        let pv = ws.tip_jacobian() * DVector::from_column_slice(v);
+    /// `J'(q, v) v` at `q`, whose tip is at `p` with Jacobian `jp` (a
+    /// kinematic pass with velocity `v`).
+    fn jdot_v(
+        &self,
+        q: &[f64],
+        p: &Vector3<f64>,
+        jp: &nalgebra::Matrix3xX<f64>,
+        v: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<DVector<f64>> {
+        let a = *self.model.tip_jdot_qdot(q, v, ws)?;
+        let pv = jp * DVector::from_column_slice(v);
         let pv = Vector3::new(pv[0], pv[1], pv[2]);
-        Ok(self.surface.jdot_v(&p, &pv, ws.tip_jdot_qdot()))
+        Ok(self.surface.jdot_v(p, &pv, &a))
     }
 }
 
@@ -301,9 +306,9 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         );
         let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
         let q = self.complete(q1.as_slice(), &mut ws)?;
-        let zero = vec![0.0; n];
-        self.model.evaluate(q.as_slice(), &zero, &mut ws)?;
-        let j = self.surface.jacobian(ws.tip_position(), ws.tip_jacobian());
+        let jp = self.model.tip_jacobian(q.as_slice(), &mut ws)?.clone();
+        let p = *ws.tip_position();
+        let j = self.surface.jacobian(&p, &jp);
         let j1 = DMatrix::from_fn(l, r, |a, b| j[(a, self.independent[b])]);
         let j2 = DMatrix::from_fn(l, l, |a, b| j[(a, self.dependent[b])]);
         let mut w = DMatrix::<f64>::zeros(n, r);
@@ -325,13 +330,13 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         let speed = qdot.norm();
         let mut jdot_w = DMatrix::<f64>::zeros(l, r);
         if speed > 0.0 {
-            let qq = self.jdot_v(q.as_slice(), qdot.as_slice(), &mut ws)?;
+            let qq = self.jdot_v(q.as_slice(), &p, &jp, qdot.as_slice(), &mut ws)?;
             for c in 0..r {
                 let wc = w.column(c).into_owned();
                 let s = speed / wc.norm();
                 let sw = &wc * s;
-                let both = self.jdot_v(q.as_slice(), (&qdot + &sw).as_slice(), &mut ws)?;
-                let alone = self.jdot_v(q.as_slice(), sw.as_slice(), &mut ws)?;
+                let both = self.jdot_v(q.as_slice(), &p, &jp, (&qdot + &sw).as_slice(), &mut ws)?;
+                let alone = self.jdot_v(q.as_slice(), &p, &jp, sw.as_slice(), &mut ws)?;
                 jdot_w.set_column(c, &((both - &qq - alone) / (2.0 * s)));
             }
         }
@@ -418,10 +423,9 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
         let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
-        let zero = vec![0.0; self.model.nq()];
-        self.model.evaluate(terms.q.as_slice(), &zero, &mut ws)?;
+        let p = *self.model.tip_position(terms.q.as_slice(), &mut ws)?;
         let mut h = vec![0.0; self.dependent.len()];
-        self.surface.h(ws.tip_position(), &mut h);
+        self.surface.h(&p, &mut h);
         let hmax = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         Ok(hmax + (&terms.j * &terms.qdot).norm())
     }

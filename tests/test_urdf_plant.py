@@ -1,0 +1,102 @@
+"""A URDF robot as a plant: the UR5 of example-robot-data holding its tool on a
+horizontal plane, checked against Pinocchio's equations of motion along the run."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+from motionforce import _core, robots
+
+if "ur5" not in robots.available():
+    pytest.skip("the robots extra (example-robot-data) is not installed", allow_module_level=True)
+
+Q0 = np.array([0.0, -1.3, 1.6, -1.87, -1.57, 0.0])
+
+
+def ur5_on_a_plane(law: str, duration: float = 1.0) -> tuple[mf.Config, list[int]]:
+    """The UR5's tool0 on the plane z = its height at Q0, pressed with 10 N; the
+    reference moves each tracked joint by 0.05 (1 - cos t)."""
+    path = robots.path("ur5")
+    model = _core.RigidBodyModel(str(path), "tool0")
+    z = float(model.tip_position(Q0)[2])
+    # the plant's rule for the dependent joint on a plane: the largest |dz/dq_k| at q0
+    dependent = int(np.argmax(np.abs(model.tip_jacobian(Q0)[2])))
+    tracked = [k for k in range(6) if k != dependent]
+    plant = mf.UrdfRobot(
+        path="robot:ur5",
+        tip="tool0",
+        surface={"kind": "plane", "normal": [0.0, 0.0, 1.0], "offset": z},
+        q0=list(Q0),
+        qdot0=[0.0] * 6,
+    )
+    base = mf.scenario("paper-holonomic")
+    ctrl = dataclasses.replace(
+        base.controller, law=law, K=(10.0 * np.eye(6)).tolist(), rho=[5.0] * 5
+    )
+    ref = dataclasses.replace(
+        base.reference,
+        amplitude=[0.05] * 5,
+        omega=[1.0] * 5,
+        phase=[math.pi / 2] * 5,
+        offset=[Q0[k] - 0.05 for k in tracked],
+        lambda_d=[10.0],
+    )
+    cfg = base.replace(plant=plant, controller=ctrl, reference=ref, duration=duration)
+    return cfg, tracked
+
+
+def test_the_tool_stays_on_the_plane_and_obeys_pinocchios_equations():
+    pin = pytest.importorskip("pinocchio")
+    cfg, tracked = ur5_on_a_plane("computed-torque")
+    r = mf.simulate(cfg)
+    assert np.max(r.residual) < 1e-9
+    # computed torque with the exact model: the tracked joints follow the reference
+    assert r.max_abs("e") < 1e-6
+    assert abs(r.lam[-1, 0] - 10.0) < 0.5
+    model = pin.buildModelFromUrdf(str(robots.path("ur5")))
+    data = model.createData()
+    frame = model.getFrameId("tool0")
+    worst = 0.0
+    for i in range(0, len(r), max(1, len(r) // 50)):
+        q, v, a = r.q[i], r.qdot[i], r.qddot[i]
+        # (1): D q'' + C q' + G = tau + J^T lambda, J = n^T (tool0's linear Jacobian)
+        lhs = pin.rnea(model, data, q, v, a)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        jac = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+        rhs = r.tau[i] + jac[2] * r.lam[i, 0]
+        worst = max(worst, float(np.max(np.abs(lhs - rhs)) / (1 + np.max(np.abs(rhs)))))
+        # the tool on the plane
+        assert abs(data.oMf[frame].translation[2] - cfg.plant.surface["offset"]) < 1e-10
+    assert worst < 1e-10, worst
+
+
+def test_the_adaptive_law_holds_the_tool_on_the_plane():
+    cfg, _ = ur5_on_a_plane("adaptive", duration=2.0)
+    r = mf.simulate(cfg)
+    assert np.max(r.residual) < 1e-9
+    # from zero estimates the arm sags at first (max |e| 0.085, 0.098, 0.109 rad over
+    # [0, 0.5], [0.5, 1], [1, 2] s) while the PI loop brings the force from 43.6 N at
+    # the start down toward the 10 N asked (17.0 N at 2 s)
+    assert r.max_abs("e") < 0.15
+    lam = r.lam[:, 0]
+    assert np.all(np.diff(lam[len(lam) // 2 :]) < 0) and 10.0 < lam[-1] < 20.0
+
+
+def test_bad_robot_tables_name_their_key():
+    cfg, _ = ur5_on_a_plane("adaptive")
+    for changes, field in [
+        ({"tip": "no_such_link"}, "plant.tip"),
+        ({"dependent": ["no_such_joint"]}, "plant.dependent[0]"),
+        ({"q0": [0.0] * 5}, "plant.q0"),
+        ({"surface": {"kind": "plane", "normal": [0, 0, 0]}}, "plant.surface.normal"),
+        ({"path": "robot:no-such-robot"}, "no-such-robot"),
+    ]:
+        bad = cfg.replace(plant=dataclasses.replace(cfg.plant, **changes))
+        with pytest.raises(mf.MotionForceError, match=field):
+            mf.simulate(bad)
