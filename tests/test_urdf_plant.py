@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -98,5 +99,5 @@ def test_bad_robot_tables_name_their_key():
         ({"path": "robot:no-such-robot"}, "no-such-robot"),
     ]:
         bad = cfg.replace(plant=dataclasses.replace(cfg.plant, **changes))
-        with pytest.raises(mf.MotionForceError, match=field):
+        with pytest.raises(mf.MotionForceError, match=re.escape(field)):
             mf.simulate(bad)
