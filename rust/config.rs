@@ -3,7 +3,7 @@
 //! dotted path of the key, as it appears in a TOML file.
 
 use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
-use crate::controller::{Controller, ControllerState, ForcePi, Law};
+use crate::controller::{Controller, ControllerState, ForcePi, Guard, Law, OnDrift, DRIFT_TOL};
 use crate::dims::{Dims, LoopAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Num, Result};
@@ -226,6 +226,22 @@ pub struct ControllerConfig {
     pub delta: ScheduleConfig,
     /// `sigma(t)`.
     pub sigma: ScheduleConfig,
+    /// Torque limits (N m or N), one per input, each > 0, for the standalone
+    /// controller (the simulated loop applies none); empty: none.
+    #[serde(default)]
+    pub tau_max: Vec<f64>,
+    /// The largest drift of a measured state off the constraint the
+    /// standalone controller accepts (relative, see
+    /// [`crate::controller::drift`]), >= 0; default 1e-6.
+    #[serde(default = "default_drift_tol")]
+    pub drift_tol: f64,
+    /// What a larger drift does: `warn` (default), `raise` or `ignore`.
+    #[serde(default)]
+    pub on_drift: OnDrift,
+}
+
+fn default_drift_tol() -> f64 {
+    DRIFT_TOL
 }
 
 /// Schedule shape name.
@@ -336,6 +352,23 @@ impl Config {
                 path
             };
             Error::config(field, serde_message(&e.into_inner()))
+        })
+    }
+
+    /// Parses a whole configuration in TOML (what `Config.to_toml()` writes,
+    /// every key given); errors name the key's path, or its line when the
+    /// text is not TOML.
+    pub fn from_toml(text: &str) -> Result<Config> {
+        let de = toml::Deserializer::parse(text)
+            .map_err(|e| Error::config("toml", e.to_string().trim_end().replace('\n', " ")))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." {
+                "config".to_string()
+            } else {
+                path
+            };
+            Error::config(field, e.into_inner().message().to_string())
         })
     }
 
@@ -607,6 +640,36 @@ impl ControllerConfig {
             force,
         };
         Ok((ctrl, ControllerState::new(c, c_hat0)))
+    }
+}
+
+impl ControllerConfig {
+    /// The validated limits and drift tolerance of a standalone controller
+    /// with `m` inputs.
+    pub fn guard<M: Dim>(&self, m: M) -> Result<Guard<M>>
+    where
+        DefaultAllocator: Allocator<M>,
+    {
+        let tau_max = if self.tau_max.is_empty() {
+            None
+        } else {
+            let v = vector(m, &self.tau_max, "controller.tau_max")?;
+            for (i, &x) in v.iter().enumerate() {
+                positive(x, &format!("controller.tau_max[{i}]"))?;
+            }
+            Some(v)
+        };
+        if !(self.drift_tol.is_finite() && self.drift_tol >= 0.0) {
+            return Err(Error::config(
+                "controller.drift_tol",
+                format!("{}: must be finite and >= 0", Num(self.drift_tol)),
+            ));
+        }
+        Ok(Guard {
+            tau_max,
+            drift_tol: self.drift_tol,
+            on_drift: self.on_drift,
+        })
     }
 }
 

@@ -46,6 +46,16 @@ pub enum Error {
         /// Which quantity, and its value.
         quantity: String,
     },
+    /// A measured state lies off the constraint by more than the tolerance
+    /// (a standalone controller with `on_drift = "raise"`).
+    Drift {
+        /// Time (s) of the measurement.
+        t: f64,
+        /// How far off (see [`crate::controller::drift`]).
+        drift: f64,
+        /// The tolerance, `controller.drift_tol`.
+        tol: f64,
+    },
     /// Memory could not be had: `bytes` were asked for `what` (a record,
     /// its growth), or the request exceeds a stated limit.
     Memory {
@@ -70,6 +80,7 @@ impl Error {
         match self {
             Error::Singular { matrix, .. } => Error::Singular { matrix, t },
             Error::Diverged { quantity, .. } => Error::Diverged { t, quantity },
+            Error::Drift { drift, tol, .. } => Error::Drift { t, drift, tol },
             Error::Callback { name, t: old } if old.is_nan() => Error::Callback { name, t },
             Error::Input { what, message } if !t.is_nan() => Error::Input {
                 what,
@@ -90,6 +101,13 @@ impl fmt::Display for Error {
             Error::Diverged { t, quantity } => {
                 write!(f, "run diverged {}: {quantity}", When(*t))
             }
+            Error::Drift { t, drift, tol } => write!(
+                f,
+                "the measured state is off the constraint by {} {}, more than controller.drift_tol = {}; the controller's states are left as they were",
+                Num(*drift),
+                When(*t),
+                Num(*tol)
+            ),
             Error::Memory { what, bytes } if *bytes == usize::MAX => {
                 write!(
                     f,

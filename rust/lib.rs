@@ -35,6 +35,7 @@ pub mod disturbance;
 pub mod error;
 pub mod integrator;
 pub mod linalg;
+pub mod live;
 pub mod plant;
 pub mod recorder;
 pub mod reference;

@@ -4,9 +4,10 @@
 
 use crate::closed_loop::Run;
 use crate::config::{build_run, loop_parts, positive, vector, Config, CurveKind, PlantConfig};
-use crate::controller::{ControllerState, Standalone};
+use crate::controller::{check_period, ControllerState, Standalone, Status};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
+use crate::live::{Section, Sections};
 use crate::plant::{
     ConstraintKind, Curve, KnifeEdge, NLinkArm, Plant, Trolley, TwoLink, TwoLinkCircle,
 };
@@ -76,6 +77,10 @@ pub trait Simulation: Send + Sync {
     /// Replaces the controller (keeping its current states), the reference
     /// and the disturbance with those of `cfg`, from the next step on.
     fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
+    /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to the
+    /// JSON text `value` from the next step on, validating its section only
+    /// (what [`Simulation::reconfigure`] with that one change does).
+    fn set_value(&mut self, key: &str, value: &str) -> Result<()>;
     /// What was recorded so far, plus the current instant: what a batch run
     /// ending now returns.
     fn result(&self) -> Result<Record>;
@@ -87,14 +92,17 @@ pub trait Simulation: Send + Sync {
 }
 
 /// A standalone controller of any plant, behind one interface.
+///
+/// Slices of other sizes than the plant's are an [`Error::Input`]; on any
+/// error the controller's states are left as they were.
 pub trait DynController: Send + Sync {
     /// The plant's sizes.
     fn sizes(&self) -> Sizes;
     /// The default period (s).
     fn period(&self) -> f64;
     /// Writes the torque for time `t` and the measurements into `tau`, then
-    /// advances the controller's states over `period`. Slices of other sizes
-    /// than the plant's are an [`Error::Input`].
+    /// advances the controller's states over `period` (see
+    /// [`Standalone::update`]).
     fn update(
         &mut self,
         t: f64,
@@ -103,15 +111,50 @@ pub trait DynController: Send + Sync {
         lam: &[f64],
         period: f64,
         tau: &mut [f64],
-    ) -> Result<()>;
+    ) -> Result<Status>;
+    /// Writes the torque into `tau` without advancing the states (see
+    /// [`Standalone::torque`]).
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        tau: &mut [f64],
+    ) -> Result<Status>;
+    /// Advances the states over `period` at the rates of the last torque
+    /// (see [`Standalone::advance`]).
+    fn advance(&mut self, period: f64) -> Result<()>;
+    /// Writes the torque and the rates of the states (`c` and 5 entries)
+    /// and changes nothing (see [`Standalone::rates`]).
+    #[allow(clippy::too_many_arguments)]
+    fn rates(
+        &self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        tau: &mut [f64],
+        e_int_rate: &mut [f64],
+        c_hat_rate: &mut [f64],
+    ) -> Result<Status>;
     /// Back to the initial states.
     fn reset(&mut self);
     /// `(int e_lambda dt, c_hat)`.
     fn state(&self) -> (Vec<f64>, [f64; 5]);
+    /// Writes `int e_lambda dt` (`c` entries) and `c_hat` (5) into the slices.
+    fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()>;
     /// Sets the states; `e_int` must have `c` entries.
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()>;
-    /// Replaces the law, gains and reference with those of `cfg`.
+    /// Periods advanced under a saturated torque since the start or reset.
+    fn saturations(&self) -> u64;
+    /// The largest drift off the constraint accepted, `controller.drift_tol`.
+    fn drift_tol(&self) -> f64;
+    /// Replaces the law, gains, limits and reference with those of `cfg`.
     fn reconfigure(&mut self, cfg: &Config) -> Result<()>;
+    /// Sets one `controller.*` or `reference.*` key to the JSON text
+    /// `value`, validating its section only; the states are kept.
+    fn set_value(&mut self, key: &str, value: &str) -> Result<()>;
 }
 
 struct Sim<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
@@ -124,6 +167,7 @@ where
     record_every: u64,
     record: Record,
     small_pages: bool,
+    sections: Sections,
 }
 
 fn is_holonomic<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>() -> bool
@@ -204,12 +248,38 @@ where
     }
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
+        no_limits_in_a_simulation(&cfg.controller)?;
         let lp = &mut self.run.closed_loop;
         let (controller, _, reference, disturbance) =
             loop_parts(cfg, is_holonomic::<Pl, N, M, R, C, P>(), lp.plant.dims())?;
         lp.controller = controller;
         lp.reference = reference;
         lp.disturbance = disturbance;
+        self.sections = Sections::of(cfg);
+        Ok(())
+    }
+
+    fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
+        const LIVE: [Section; 3] = [
+            Section::Controller,
+            Section::Reference,
+            Section::Disturbance,
+        ];
+        let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
+        let lp = &mut self.run.closed_loop;
+        let force = is_holonomic::<Pl, N, M, R, C, P>();
+        let d = lp.plant.dims();
+        match which {
+            Section::Controller => {
+                no_limits_in_a_simulation(&sections.controller)?;
+                let (controller, _) = sections.controller.build(force, (d.n, d.r, d.c))?;
+                sections.controller.guard(d.m)?;
+                lp.controller = controller;
+            }
+            Section::Reference => lp.reference = sections.reference.build(force, (d.r, d.c))?,
+            Section::Disturbance => lp.disturbance = sections.disturbance.build(d.n)?,
+        }
+        self.sections = sections;
         Ok(())
     }
 
@@ -247,9 +317,87 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
     }
 }
 
-struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(Standalone<Pl, N, M, R, C, P>)
+struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>;
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    standalone: Standalone<Pl, N, M, R, C, P>,
+    sections: Sections,
+}
+
+/// A slice of `want` entries, or an [`Error::Input`] naming it.
+#[inline]
+fn sized(what: &str, v: &[f64], want: usize) -> Result<()> {
+    if v.len() == want {
+        Ok(())
+    } else {
+        Err(wrong_size(what, v.len(), want))
+    }
+}
+
+/// A measurement of `want` finite entries, or an [`Error::Input`] naming
+/// the first bad one: the controller never computes from a NaN.
+#[inline]
+fn measured(what: &str, v: &[f64], want: usize) -> Result<()> {
+    sized(what, v, want)?;
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(not_finite_input(what, i, v[i])),
+    }
+}
+
+#[cold]
+fn wrong_size(what: &str, got: usize, want: usize) -> Error {
+    Error::Input {
+        what: what.into(),
+        message: format!("has {got} entries, needs {want}"),
+    }
+}
+
+#[cold]
+fn not_finite_input(what: &str, i: usize, x: f64) -> Error {
+    Error::Input {
+        what: format!("{what}[{i}]"),
+        message: format!("{} is not finite", Num(x)),
+    }
+}
+
+/// `(q, q', lambda)` as vectors.
+type Measured<N, C> = (OVector<f64, N>, OVector<f64, N>, OVector<f64, C>);
+
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Ctrl<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// The measurements as vectors, their sizes checked.
+    #[inline(always)]
+    fn inputs(
+        &self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        tau: &[f64],
+    ) -> Result<Measured<N, C>> {
+        let d = self.standalone.plant.dims();
+        if !t.is_finite() {
+            return Err(Error::Input {
+                what: "t".into(),
+                message: format!("{} is not finite", Num(t)),
+            });
+        }
+        measured("q", q, d.n.value())?;
+        measured("qdot", qdot, d.n.value())?;
+        measured("lam", lam, d.c.value())?;
+        sized("tau", tau, d.m.value())?;
+        Ok((
+            OVector::from_column_slice_generic(d.n, U1, q),
+            OVector::from_column_slice_generic(d.n, U1, qdot),
+            OVector::from_column_slice_generic(d.c, U1, lam),
+        ))
+    }
+}
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> DynController for Ctrl<Pl, N, M, R, C, P>
 where
@@ -258,11 +406,11 @@ where
     Standalone<Pl, N, M, R, C, P>: Send + Sync,
 {
     fn sizes(&self) -> Sizes {
-        self.0.plant.dims().sizes()
+        self.standalone.plant.dims().sizes()
     }
 
     fn period(&self) -> f64 {
-        self.0.period
+        self.standalone.period
     }
 
     #[inline]
@@ -274,47 +422,134 @@ where
         lam: &[f64],
         period: f64,
         tau: &mut [f64],
-    ) -> Result<()> {
-        let d = self.0.plant.dims();
-        let out = self.0.update(
-            t,
-            &OVector::from_column_slice_generic(d.n, U1, q),
-            &OVector::from_column_slice_generic(d.n, U1, qdot),
-            &OVector::from_column_slice_generic(d.c, U1, lam),
-            period,
-        )?;
+    ) -> Result<Status> {
+        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
+        check_period(period)?;
+        let (out, status) = self.standalone.update(t, &q, &qdot, &lam, period)?;
         tau.copy_from_slice(out.as_slice());
-        Ok(())
+        Ok(status)
+    }
+
+    #[inline]
+    fn torque(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        tau: &mut [f64],
+    ) -> Result<Status> {
+        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
+        let (out, status) = self.standalone.torque(t, &q, &qdot, &lam)?;
+        tau.copy_from_slice(out.as_slice());
+        Ok(status)
+    }
+
+    #[inline]
+    fn advance(&mut self, period: f64) -> Result<()> {
+        self.standalone.advance(period)
+    }
+
+    fn rates(
+        &self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        lam: &[f64],
+        tau: &mut [f64],
+        e_int_rate: &mut [f64],
+        c_hat_rate: &mut [f64],
+    ) -> Result<Status> {
+        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
+        sized("e_int_rate", e_int_rate, lam.len())?;
+        sized("c_hat_rate", c_hat_rate, 5)?;
+        let out = self.standalone.rates(t, &q, &qdot, &lam)?;
+        tau.copy_from_slice(out.tau.as_slice());
+        e_int_rate.copy_from_slice(out.rate.e_int.as_slice());
+        c_hat_rate.copy_from_slice(out.rate.c_hat.as_slice());
+        Ok(out.status)
     }
 
     fn reset(&mut self) {
-        self.0.reset();
+        self.standalone.reset();
     }
 
     fn state(&self) -> (Vec<f64>, [f64; 5]) {
-        (
-            self.0.state.e_int.as_slice().to_vec(),
-            self.0.state.c_hat.into(),
-        )
+        let x = self.standalone.state();
+        (x.e_int.as_slice().to_vec(), x.c_hat.into())
+    }
+
+    fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()> {
+        let x = self.standalone.state();
+        sized("e_int", e_int, x.e_int.len())?;
+        sized("c_hat", c_hat, 5)?;
+        e_int.copy_from_slice(x.e_int.as_slice());
+        c_hat.copy_from_slice(x.c_hat.as_slice());
+        Ok(())
     }
 
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
-        self.0.state = ControllerState {
-            e_int: vector(self.0.plant.dims().c, e_int, "e_int")?,
+        let state = ControllerState {
+            e_int: vector(self.standalone.plant.dims().c, e_int, "e_int")?,
             c_hat: vector(U5, c_hat, "c_hat")?,
         };
+        self.standalone.set_state(state);
         Ok(())
     }
 
+    fn saturations(&self) -> u64 {
+        self.standalone.saturations()
+    }
+
+    fn drift_tol(&self) -> f64 {
+        self.standalone.guard.drift_tol
+    }
+
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
-        let (controller, _, reference, _) = loop_parts(
-            cfg,
-            is_holonomic::<Pl, N, M, R, C, P>(),
-            self.0.plant.dims(),
-        )?;
-        self.0.controller = controller;
-        self.0.reference = reference;
+        let d = self.standalone.plant.dims();
+        let (controller, _, reference, _) =
+            loop_parts(cfg, is_holonomic::<Pl, N, M, R, C, P>(), d)?;
+        let guard = cfg.controller.guard(d.m)?;
+        let s = &mut self.standalone;
+        s.controller = controller;
+        s.reference = reference;
+        s.guard = guard;
+        self.sections = Sections::of(cfg);
         Ok(())
+    }
+
+    fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
+        const LIVE: [Section; 2] = [Section::Controller, Section::Reference];
+        let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
+        let force = is_holonomic::<Pl, N, M, R, C, P>();
+        let d = self.standalone.plant.dims();
+        let s = &mut self.standalone;
+        match which {
+            Section::Controller => {
+                let (controller, _) = sections.controller.build(force, (d.n, d.r, d.c))?;
+                s.guard = sections.controller.guard(d.m)?;
+                s.controller = controller;
+            }
+            Section::Reference => s.reference = sections.reference.build(force, (d.r, d.c))?,
+            Section::Disturbance => unreachable!("refused by with_value"),
+        }
+        self.sections = sections;
+        Ok(())
+    }
+}
+
+/// The simulated loop applies no torque limits: `controller.tau_max` is the
+/// standalone controller's, and a simulation refuses it rather than run
+/// without the limits it was given.
+fn no_limits_in_a_simulation(c: &crate::config::ControllerConfig) -> Result<()> {
+    if c.tau_max.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::config(
+            "controller.tau_max",
+            "the simulated loop applies no torque limits: tau_max is for the standalone \
+             controller (leave it empty in a simulation)",
+        ))
     }
 }
 
@@ -387,8 +622,10 @@ where
             ),
         ));
     }
+    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m)?;
     Ok(match target {
         Target::Simulation => {
+            no_limits_in_a_simulation(&cfg.controller)?;
             let record = run.new_record(steps, cfg.record_every)?;
             Assembled::Simulation(Box::new(Sim {
                 run,
@@ -396,19 +633,20 @@ where
                 record_every: cfg.record_every,
                 record,
                 small_pages: false,
+                sections: Sections::of(cfg),
             }))
         }
         Target::Controller => {
             let period = positive(cfg.control_period, "control_period")?;
             let state = run.state().ctrl.clone();
             let lp = run.closed_loop;
-            Assembled::Controller(Box::new(Ctrl(Standalone::new(
-                lp.plant,
-                lp.controller,
-                lp.reference,
-                state,
-                period,
-            ))))
+            let mut standalone =
+                Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
+            standalone.guard = guard;
+            Assembled::Controller(Box::new(Ctrl {
+                standalone,
+                sections: Sections::of(cfg),
+            }))
         }
     })
 }

@@ -105,6 +105,17 @@ fn controller_update_and_loop_step_allocate_nothing() {
         });
         assert_eq!(n, 0, "{name}: controller update allocated {n} times");
         assert!(tau.iter().all(|x| x.is_finite()));
+        let (mut e, mut c) = (vec![0.0; s.c], [0.0; 5]);
+        let n = allocations_during(|| {
+            for k in 0..1000 {
+                let t = k as f64 * 1e-3;
+                ctrl.torque(t, &q, &qdot, &lam, &mut tau).unwrap();
+                ctrl.advance(1e-3).unwrap();
+                ctrl.rates(t, &q, &qdot, &lam, &mut tau, &mut e, &mut c)
+                    .unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{name}: torque, advance, rates allocated {n} times");
     }
 
     let mut cfg = scenario("paper-holonomic");
@@ -126,3 +137,4 @@ fn controller_update_and_loop_step_allocate_nothing() {
         assert_eq!(n, 0, "{mode:?} step allocated {n} times");
     }
 }
+

@@ -113,7 +113,9 @@ def test_trolley_runs_finish_finite_or_raise_a_library_error(cfg):
     st.floats(allow_nan=True, allow_infinity=True),
 )
 def test_controller_update_never_panics(values, t):
-    ctrl = mf.StandaloneController(mf.scenario("paper-holonomic"))
+    cfg = mf.scenario("paper-holonomic")
+    cfg.controller.on_drift = "ignore"  # random states are off the circle
+    ctrl = mf.StandaloneController(cfg)
     q = np.array((values + [1.0, 1.5])[:2]) if len(values) >= 2 else np.array(values)
     try:
         tau = ctrl.update(t, q, np.zeros(2), np.array([1.0]))

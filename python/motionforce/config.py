@@ -275,6 +275,20 @@ class Controller:
     """delta(t) (N m). Default 1/(1+t)^2."""
     sigma: Schedule = field(default_factory=Schedule)
     """sigma(t) (1/s) of the adaptation law. Default 1/(1+t)^2."""
+    tau_max: list[float] = field(default_factory=list)
+    """Torque limits (N m or N), one per input, each > 0, for the
+    :class:`StandaloneController`: the torque is clamped to them, and while it is the
+    force integral and c_hat hold (conditional integration). A simulation refuses
+    them (its loop applies no limits). Default empty: none."""
+    drift_tol: float = 1e-6
+    """The largest drift off the constraint of a measured state the
+    :class:`StandaloneController` accepts, >= 0: max(|q - q_c| / (1 + |q|),
+    |q' - q_c'| / (1 + |q'|)) with (q_c, q_c') the plant's own state on the
+    constraint read off the measurement. Default 1e-6."""
+    on_drift: str = "warn"
+    """What a larger drift does: ``warn`` (a :class:`ConstraintDriftWarning`),
+    ``raise`` (:class:`ConstraintDriftError`, the states unchanged) or ``ignore``.
+    Default ``warn``."""
 
 
 @dataclass

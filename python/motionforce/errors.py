@@ -59,6 +59,17 @@ class InputError(MotionForceError, ValueError):
     reason: str = ""
 
 
+class ConstraintDriftError(InputError):
+    """A measured state given to a :class:`motionforce.StandaloneController` with
+    ``on_drift = "raise"`` lies off the constraint by more than
+    ``controller.drift_tol``: ``drift`` is how far (see the README), ``tol`` the
+    tolerance, ``t`` the time (s). The controller's states are left as they were."""
+
+    t: float = float("nan")
+    drift: float = float("nan")
+    tol: float = float("nan")
+
+
 class SingularMatrixError(MotionForceError, ArithmeticError):
     """A matrix that must be invertible was singular during a run; ``matrix``
     names it, ``t`` is the simulation time (s)."""
@@ -102,3 +113,14 @@ class AllocationError(MotionForceError, MemoryError):
     exceeds a stated limit. ``bytes`` is the size asked for (0 where unknown)."""
 
     bytes: int = 0
+
+
+class MotionForceWarning(UserWarning):
+    """Base class of every warning motionforce issues."""
+
+
+class ConstraintDriftWarning(MotionForceWarning):
+    """A measured state given to a :class:`motionforce.StandaloneController` (with
+    the default ``on_drift = "warn"``) lies off the constraint by more than
+    ``controller.drift_tol``; the torque was computed from the state on the
+    constraint that the plant reads off the measurement."""

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
+import math
 import typing
 from typing import Any
 
 from . import _core
-from .config import Config, Reference
+from .config import Config, Reference, _from_numpy
 from .errors import ConfigError
 from .result import Result
 from .simulation import _check_config
@@ -15,7 +17,60 @@ from .simulation import _check_config
 _LIVE = ("controller.", "reference.", "disturbance.")
 
 
-class Simulator(_core.Simulator):
+def _value_json(key: str, value: Any) -> str:
+    """``value`` as the JSON text the core reads; a non-finite number is refused
+    here, naming ``key`` (JSON has no NaN or infinity)."""
+
+    def plain(v: Any) -> Any:
+        v = _from_numpy(v)
+        if isinstance(v, float) and not math.isfinite(v):
+            shown = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+            raise ConfigError.at(key, f"{shown}: must be finite")
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        return v
+
+    try:
+        return json.dumps(value, allow_nan=False)
+    except (ValueError, TypeError):
+        return json.dumps(plain(value), allow_nan=False)
+
+
+class _Live:
+    """A live ``set`` validated and applied in the core, one key at a time; the
+    ``config`` attribute catches up with the changes when it is read (rebuilding a
+    whole configuration per change would cost far more than a step)."""
+
+    _config: Config
+    _pending: list[tuple[str, str]]
+
+    if typing.TYPE_CHECKING:
+
+        def set_value(self, key: str, value_json: str) -> None: ...  # the core's
+
+    def _set(self, key: str, value: Any) -> None:
+        text = _value_json(key, value)
+        self.set_value(key, text)
+        self._pending.append((key, text))
+
+    def _replace_config(self, cfg: Config) -> None:
+        self._config = cfg
+        self._pending = []
+
+    @property
+    def config(self) -> Config:
+        """The configuration, with every change made by ``set`` so far."""
+        if self._pending:
+            cfg = self._config
+            for key, text in self._pending:
+                cfg = cfg.with_value(key, json.loads(text))
+            self._replace_config(cfg)
+        return self._config
+
+
+class Simulator(_Live, _core.Simulator):
     """The closed loop of ``config`` in sampled mode, one control period per step.
 
     ``step()`` advances one period (the controller reads ``q``, ``q'`` and the force
@@ -30,15 +85,13 @@ class Simulator(_core.Simulator):
     ``step`` is the Rust method itself: no Python frame is added to the call.
     """
 
-    config: Config
-
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
         sampled = config.replace(mode="sampled")
         self = typing.cast(
             Simulator, super().__new__(cls, sampled.to_json(), sampled.python_plant())
         )
-        self.config = sampled
+        self._replace_config(sampled)
         return self
 
     def __init__(self, config: Config) -> None:
@@ -47,20 +100,19 @@ class Simulator(_core.Simulator):
 
     def set(self, key: str, value: Any) -> None:
         """Sets a controller, reference or disturbance key (``controller.K_I``);
-        it takes effect at the next step. The controller keeps its states."""
+        it takes effect at the next step. The controller keeps its states. Only
+        the key's section is validated again (a few microseconds)."""
         if not key.startswith(_LIVE):
             raise ConfigError.at(
                 key, "only controller.*, reference.* and disturbance.* change live"
             )
-        cfg = self.config.with_value(key, value)
-        self.reconfigure(cfg.to_json())
-        self.config = cfg
+        self._set(key, value)
 
     def set_reference(self, reference: Reference) -> None:
         """Replaces the reference from the next step on."""
         cfg = self.config.replace(reference=reference)
         self.reconfigure(cfg.to_json())
-        self.config = cfg
+        self._replace_config(cfg)
 
     def result(self) -> Result:  # type: ignore[override]
         """The signals recorded so far plus the current instant."""
@@ -72,7 +124,7 @@ class Simulator(_core.Simulator):
         return self.result()
 
 
-class StandaloneController(_core.Controller):
+class StandaloneController(_Live, _core.Controller):
     """The controller of ``config`` alone, for the user's own loop and plant:
     ``tau = ctrl.update(t, q, qdot, lam)`` with 1-d float64 numpy arrays in and out,
     the way ros2_control calls ``update(time, period)``.
@@ -82,25 +134,34 @@ class StandaloneController(_core.Controller):
     own states (``e_int``, ``c_hat``; both readable and settable) by forward Euler
     over ``period`` (default: the configured ``control_period``). Fed a simulator's
     own measurements it returns the simulator's torque exactly.
-    """
 
-    config: Config
+    ``update`` is ``torque`` (the output alone; it changes no state) then
+    ``advance(period)`` (the states by the rates of that torque; refused with
+    :class:`InputError` when no torque was computed since the last advance).
+    ``rates(t, q, qdot, lam)`` returns ``(tau, e_int_rate, c_hat_rate)`` for a host
+    that integrates the states itself.
+
+    A measured state off the constraint by more than ``controller.drift_tol`` warns
+    (:class:`ConstraintDriftWarning`), raises (:class:`ConstraintDriftError`) or
+    passes, as ``controller.on_drift`` says. With ``controller.tau_max`` the torque is
+    clamped to it, the states hold while it is (conditional integration), and
+    ``saturations`` counts the periods advanced so.
+    """
 
     def __new__(cls, config: Config) -> StandaloneController:
         _check_config(config, "config")
         self = typing.cast(
             StandaloneController, super().__new__(cls, config.to_json(), config.python_plant())
         )
-        self.config = config
+        self._replace_config(config)
         return self
 
     def __init__(self, config: Config) -> None:
         pass
 
     def set(self, key: str, value: Any) -> None:
-        """Sets a controller or reference key; the states are kept."""
+        """Sets a controller or reference key; the states are kept. Only the key's
+        section is validated again (a few microseconds)."""
         if not key.startswith(_LIVE[:2]):
             raise ConfigError.at(key, "only controller.* and reference.* change live")
-        cfg = self.config.with_value(key, value)
-        self.reconfigure(cfg.to_json())
-        self.config = cfg
+        self._set(key, value)

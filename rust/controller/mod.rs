@@ -9,10 +9,13 @@
 //! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
 
 mod bounds;
+mod guard;
 mod standalone;
 
 pub use bounds::bounding_functions;
-pub use standalone::Standalone;
+pub use guard::{drift, Guard, OnDrift, Status, DRIFT_TOL};
+pub(crate) use standalone::check_period;
+pub use standalone::{Output, Standalone};
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};

@@ -1,14 +1,21 @@
 //! The controller as a component: called from the user's own loop against
 //! the user's own plant (another simulator, hardware), the way ros2_control
 //! calls `update(time, period)`.
+//!
+//! The update splits in two for hosts that step a controller's states
+//! themselves: [`Standalone::torque`] is the output alone, and
+//! [`Standalone::advance`] moves the states by the rates of the last torque;
+//! [`Standalone::rates`] hands out those rates for a host that integrates
+//! them (a Drake `LeafSystem`, a python-control `nlsys`).
 
+use super::guard::{drift, Guard, OnDrift, Status};
 use super::{Controller, ControllerState};
 use crate::dims::LoopAllocator;
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::plant::Plant;
 use crate::reference::Reference;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
 use std::marker::PhantomData;
 
 /// A sampled controller with its own states, its reference and a model of
@@ -17,7 +24,7 @@ use std::marker::PhantomData;
 ///
 /// [`Standalone::update`] is exactly the controller of the sampled loop:
 /// fed the loop's own measurements it returns the loop's torque, and it
-/// allocates nothing.
+/// allocates nothing (plants of fixed size).
 #[derive(Clone, Debug)]
 pub struct Standalone<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
@@ -29,13 +36,45 @@ where
     pub controller: Controller<N, R, C>,
     /// The reference.
     pub reference: Reference<R, C>,
+    /// Torque limits and the tolerance for a measured state off the constraint.
+    pub guard: Guard<M>,
     /// Force integral and bound estimates.
-    pub state: ControllerState<C>,
+    state: ControllerState<C>,
     /// The state `reset` returns to.
     pub initial: ControllerState<C>,
     /// Default period (s) over which the states advance per update.
     pub period: f64,
+    /// The last torque not yet advanced over: its time, state rates and
+    /// whether it was saturated.
+    pending: Option<Pending<C>>,
+    /// Periods advanced under a saturated torque since the start or `reset`.
+    saturations: u64,
     _sizes: PhantomData<(M, P)>,
+}
+
+#[derive(Clone, Debug)]
+struct Pending<C: Dim>
+where
+    DefaultAllocator: Allocator<C> + Allocator<U5>,
+{
+    t: f64,
+    rate: ControllerState<C>,
+    saturated: bool,
+}
+
+/// A torque, the rates of the controller's states under it, and what the
+/// computation reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output<M: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+{
+    /// The torque, within its limits.
+    pub tau: OVector<f64, M>,
+    /// `d/dt (int e_lambda dt, c_hat)`; zero while the torque is saturated.
+    pub rate: ControllerState<C>,
+    /// Drift and saturation.
+    pub status: Status,
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Standalone<Pl, N, M, R, C, P>
@@ -44,7 +83,7 @@ where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// A controller starting from `state`, advancing its states by `period` (s)
-    /// per update.
+    /// per update, with no torque limits.
     pub fn new(
         plant: Pl,
         controller: Controller<N, R, C>,
@@ -56,11 +95,159 @@ where
             plant,
             controller,
             reference,
+            guard: Guard::none(),
             initial: state.clone(),
             state,
             period,
+            pending: None,
+            saturations: 0,
             _sizes: PhantomData,
         }
+    }
+
+    /// The force integral and the bound estimates now.
+    pub fn state(&self) -> &ControllerState<C> {
+        &self.state
+    }
+
+    /// Sets the states; a torque computed before is no longer advanced over
+    /// (its rates were those of the old states).
+    pub fn set_state(&mut self, state: ControllerState<C>) {
+        self.state = state;
+        self.pending = None;
+    }
+
+    /// Periods advanced under a saturated torque since the start or `reset`.
+    pub fn saturations(&self) -> u64 {
+        self.saturations
+    }
+
+    /// The torque and the state rates at time `t` (s) for the measured `q`,
+    /// `q'` and force `lambda`, without the check of the rates.
+    #[inline(always)]
+    fn compute(
+        &self,
+        t: f64,
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+        lambda: &OVector<f64, C>,
+    ) -> Result<Output<M, C>> {
+        let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
+        let terms = self.plant.evaluate(&pos, &nu).map_err(|e| e.at(t))?;
+        let g = &self.guard;
+        let off = drift(q, qdot, &terms.q, &terms.qdot);
+        // `!(<=)` counts a NaN drift (a non-finite measurement) as too far.
+        let over = g.on_drift != OnDrift::Ignore && !(off <= g.drift_tol);
+        if over && g.on_drift == OnDrift::Raise {
+            return Err(Error::Drift {
+                t,
+                drift: off,
+                tol: g.drift_tol,
+            });
+        }
+        let r = self.reference.at(t);
+        let (dec, _) = self
+            .controller
+            .decide(Pl::KIND, t, &terms, &self.state, &r, lambda)?;
+        let mut tau = dec.tau;
+        if !finite(tau.as_slice()) {
+            return Err(not_finite(t, &[("tau", tau.as_slice())]));
+        }
+        let saturated = g.saturate(&mut tau);
+        // Conditional integration: under a saturated torque the states hold.
+        let rate = if saturated {
+            ControllerState {
+                e_int: OVector::zeros_generic(lambda.shape_generic().0, U1),
+                c_hat: OVector::<f64, U5>::zeros(),
+            }
+        } else {
+            dec.ctrl_rate
+        };
+        Ok(Output {
+            tau,
+            rate,
+            status: Status {
+                drift: off,
+                drifted: over,
+                saturated,
+            },
+        })
+    }
+
+    /// The torque at time `t` (s) for the measured `q`, `q'` and force
+    /// `lambda` (the force under the torque held until now), and the rates of
+    /// the controller's states, `d/dt int e_lambda dt` and `d/dt c_hat`
+    /// (zero while the torque is saturated), for a host that integrates
+    /// them itself. Changes nothing.
+    ///
+    /// A non-finite torque or rate is an [`Error::Diverged`] naming it; a
+    /// state off the constraint by more than the tolerance with
+    /// [`OnDrift::Raise`] an [`Error::Drift`].
+    pub fn rates(
+        &self,
+        t: f64,
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+        lambda: &OVector<f64, C>,
+    ) -> Result<Output<M, C>> {
+        let out = self.compute(t, q, qdot, lambda)?;
+        let (e, c) = (out.rate.e_int.as_slice(), out.rate.c_hat.as_slice());
+        if !(finite(e) && finite(c)) {
+            return Err(not_finite(
+                t,
+                &[("the e_int rate", e), ("the c_hat rate", c)],
+            ));
+        }
+        Ok(out)
+    }
+
+    /// The torque of [`Standalone::update`] without advancing the states: a
+    /// pure output (calling it twice gives the same torque). Its state rates
+    /// are kept for [`Standalone::advance`]; a failed call keeps none.
+    #[inline]
+    pub fn torque(
+        &mut self,
+        t: f64,
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+        lambda: &OVector<f64, C>,
+    ) -> Result<(OVector<f64, M>, Status)> {
+        self.pending = None;
+        let out = self.compute(t, q, qdot, lambda)?;
+        self.pending = Some(Pending {
+            t,
+            rate: out.rate,
+            saturated: out.status.saturated,
+        });
+        Ok((out.tau, out.status))
+    }
+
+    /// Advances the states by forward Euler over `period` (s, finite, not
+    /// negative) at the rates of the last [`Standalone::torque`]: `torque`
+    /// then `advance` is [`Standalone::update`], bit for bit.
+    ///
+    /// Without a torque since the last advance (or update, reset, or set
+    /// state) there is nothing to advance by: an [`Error::Input`], so that a
+    /// host that misses a torque does not integrate stale rates twice. A
+    /// next state that is not finite is an [`Error::Diverged`]; on error the
+    /// states stay as they were (and the torque stays pending).
+    #[inline]
+    pub fn advance(&mut self, period: f64) -> Result<()> {
+        check_period(period)?;
+        let Some(p) = &self.pending else {
+            return Err(Error::Input {
+                what: "advance".into(),
+                message: "no torque was computed since the last advance (or update, reset, \
+                          set state): call torque first"
+                    .into(),
+            });
+        };
+        let next = self.state.add_scaled(period, &p.rate);
+        check_next(p.t, &next)?;
+        self.saturations += u64::from(p.saturated);
+        self.state = next;
+        self.pending = None;
+        Ok(())
     }
 
     /// The torque at time `t` (s) for the measured `q`, `q'` and force
@@ -79,43 +266,60 @@ where
         qdot: &OVector<f64, N>,
         lambda: &OVector<f64, C>,
         period: f64,
-    ) -> Result<OVector<f64, M>> {
-        let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
-        let terms = self.plant.evaluate(&pos, &nu).map_err(|e| e.at(t))?;
-        let r = self.reference.at(t);
-        let (dec, _) = self
-            .controller
-            .decide(Pl::KIND, t, &terms, &self.state, &r, lambda)?;
-        let next = self.state.add_scaled(period, &dec.ctrl_rate);
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(dec.tau.as_slice())
-            && finite(next.e_int.as_slice())
-            && finite(next.c_hat.as_slice()))
-        {
-            return Err(not_finite(t, &dec.tau, &next));
-        }
+    ) -> Result<(OVector<f64, M>, Status)> {
+        let out = self.compute(t, q, qdot, lambda)?;
+        let next = self.state.add_scaled(period, &out.rate);
+        check_next(t, &next)?;
+        self.saturations += u64::from(out.status.saturated);
         self.state = next;
-        Ok(dec.tau)
+        self.pending = None;
+        Ok((out.tau, out.status))
     }
 
-    /// Back to the initial states.
+    /// Back to the initial states, with no torque pending and no saturation
+    /// counted.
     pub fn reset(&mut self) {
         self.state = self.initial.clone();
+        self.pending = None;
+        self.saturations = 0;
     }
 }
 
-/// The first non-finite entry of the torque or the next states, named.
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// A period is finite and >= 0.
+pub(crate) fn check_period(period: f64) -> Result<()> {
+    if period.is_finite() && period >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::Input {
+            what: "period".into(),
+            message: format!("{}: must be finite and >= 0", Num(period)),
+        })
+    }
+}
+
+fn check_next<C: Dim>(t: f64, next: &ControllerState<C>) -> Result<()>
+where
+    DefaultAllocator: Allocator<C> + Allocator<U5>,
+{
+    let (e, c) = (next.e_int.as_slice(), next.c_hat.as_slice());
+    if finite(e) && finite(c) {
+        Ok(())
+    } else {
+        Err(not_finite(
+            t,
+            &[("the next e_int", e), ("the next c_hat", c)],
+        ))
+    }
+}
+
+/// The first non-finite entry of `parts`, named.
 #[cold]
 #[inline(never)]
-fn not_finite<M: Dim, C: Dim>(t: f64, tau: &OVector<f64, M>, next: &ControllerState<C>) -> Error
-where
-    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<nalgebra::U5>,
-{
-    let parts: [(&str, &[f64]); 3] = [
-        ("tau", tau.as_slice()),
-        ("the next e_int", next.e_int.as_slice()),
-        ("the next c_hat", next.c_hat.as_slice()),
-    ];
+fn not_finite(t: f64, parts: &[(&str, &[f64])]) -> Error {
     let quantity = parts
         .iter()
         .find_map(|(name, v)| {

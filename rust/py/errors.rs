@@ -1,7 +1,7 @@
 //! The one place where core errors become Python exceptions. The classes
 //! live in `motionforce/errors.py`, all under `MotionForceError`.
 
-use crate::error::Error;
+use crate::error::{Error, Num, When};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyType;
@@ -11,6 +11,7 @@ static INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static SINGULAR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static DIVERGED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static MEMORY: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static DRIFT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 fn build(
     py: Python<'_>,
@@ -42,6 +43,12 @@ fn build(
             exc.setattr("t", *t)?;
             exc.setattr("quantity", quantity)?;
         }
+        Error::Drift { t, drift, tol } => {
+            exc.setattr("field", "q")?;
+            exc.setattr("t", *t)?;
+            exc.setattr("drift", *drift)?;
+            exc.setattr("tol", *tol)?;
+        }
         Error::Memory { bytes, .. } => {
             exc.setattr("bytes", *bytes)?;
         }
@@ -61,6 +68,24 @@ pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyEr
         Error::Singular { .. } => build(py, &SINGULAR, "SingularMatrixError", err, partial),
         Error::Diverged { .. } => build(py, &DIVERGED, "DivergenceError", err, partial),
         Error::Memory { .. } => build(py, &MEMORY, "AllocationError", err, partial),
+        Error::Drift { .. } => build(py, &DRIFT, "ConstraintDriftError", err, partial),
     };
     made.unwrap_or_else(|e| e)
+}
+
+static DRIFT_WARNING: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// Issues a `ConstraintDriftWarning`: the measured state at `t` is off the
+/// constraint by `drift`, more than `tol`. Raises where a warnings filter
+/// turns it into an error.
+pub fn warn_drift(py: Python<'_>, t: f64, drift: f64, tol: f64) -> PyResult<()> {
+    let ty = DRIFT_WARNING.import(py, "motionforce.errors", "ConstraintDriftWarning")?;
+    let message = format!(
+        "the measured state is off the constraint by {} {}, more than controller.drift_tol = {}",
+        Num(drift),
+        When(t),
+        Num(tol)
+    );
+    let message = std::ffi::CString::new(message).unwrap_or_default();
+    PyErr::warn(py, ty.as_any(), &message, 1)
 }

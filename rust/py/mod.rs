@@ -178,6 +178,7 @@ const MAX_N: usize = 8;
 mod _core {
     use super::*;
     use crate::config::Config;
+    use crate::controller::Status;
     use crate::sim::{self, DynController, Simulation};
 
     fn parse(py: Python<'_>, config_json: &str) -> PyResult<Config> {
@@ -426,6 +427,14 @@ mod _core {
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
+        /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to a
+        /// JSON value from the next step on, validating its section only.
+        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+            self.inner
+                .set_value(key, value_json)
+                .map_err(|e| map_err(py, &e, &self.callbacks, None))
+        }
+
         /// The signals recorded so far and the current instant, as `simulate` returns them.
         fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
             let rec = self
@@ -504,6 +513,51 @@ mod _core {
     struct Controller {
         inner: Box<dyn DynController>,
         callbacks: Option<std::sync::Arc<plant::Callbacks>>,
+        /// Room for the measurements read from Python, sized at construction:
+        /// `q`, `qdot` (n each), `lam` (c).
+        buf: Vec<f64>,
+    }
+
+    impl Controller {
+        /// Reads and checks `t` and the measurements into `self.buf`.
+        fn read(
+            &mut self,
+            t: f64,
+            q: &Bound<'_, PyAny>,
+            qdot: &Bound<'_, PyAny>,
+            lam: &Bound<'_, PyAny>,
+        ) -> Result<(), Error> {
+            if !t.is_finite() {
+                return Err(Error::Input {
+                    what: "t".into(),
+                    message: format!("{t} is not finite"),
+                });
+            }
+            let s = self.inner.sizes();
+            let (bq, rest) = self.buf.split_at_mut(s.n);
+            let (bqd, bl) = rest.split_at_mut(s.n);
+            read_any("q", q, bq)?;
+            read_any("qdot", qdot, bqd)?;
+            read_any("lam", lam, bl)
+        }
+
+        /// A torque as a numpy array, after the drift warning where one is due.
+        fn deliver<'py>(
+            &self,
+            py: Python<'py>,
+            t: f64,
+            tau: &[f64],
+            status: Status,
+        ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            if status.drifted {
+                errors::warn_drift(py, t, status.drift, self.inner.drift_tol())?;
+            }
+            Ok(PyArray1::from_slice(py, tau))
+        }
+
+        fn fail(&self, py: Python<'_>, e: &Error) -> PyErr {
+            map_err(py, e, &self.callbacks, None)
+        }
     }
 
     #[pymethods]
@@ -517,9 +571,12 @@ mod _core {
         ) -> PyResult<Self> {
             let cfg = parse(py, config_json)?;
             let (built, callbacks) = build_any(py, &cfg, plant, sim::Target::Controller)?;
+            let inner = built.controller();
+            let s = inner.sizes();
             Ok(Controller {
-                inner: built.controller(),
+                inner,
                 callbacks,
+                buf: vec![0.0; 2 * s.n + s.c],
             })
         }
 
@@ -536,34 +593,87 @@ mod _core {
             lam: &Bound<'py, PyAny>,
             period: Option<f64>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            let s = self.inner.sizes();
-            let mut buf = [0.0; 3 * MAX_N];
-            let (bq, rest) = buf.split_at_mut(MAX_N);
-            let (bqd, bl) = rest.split_at_mut(MAX_N);
-            let (bq, bqd, bl) = (&mut bq[..s.n], &mut bqd[..s.n], &mut bl[..s.c]);
-            let checked = (|| {
-                if !t.is_finite() {
-                    return Err(Error::Input {
-                        what: "t".into(),
-                        message: format!("{t} is not finite"),
-                    });
-                }
-                read_any("q", q, bq)?;
-                read_any("qdot", qdot, bqd)?;
-                read_any("lam", lam, bl)?;
+            let m = self.inner.sizes().m;
+            let mut tau = [0.0; MAX_N];
+            let mut big = Vec::new();
+            let out: &mut [f64] = if m <= MAX_N {
+                &mut tau[..m]
+            } else {
+                big.resize(m, 0.0);
+                &mut big
+            };
+            let status = (|| {
+                self.read(t, q, qdot, lam)?;
                 let period = period.unwrap_or_else(|| self.inner.period());
-                if !(period.is_finite() && period >= 0.0) {
-                    return Err(Error::Input {
-                        what: "period".into(),
-                        message: format!("{}: must be finite and >= 0", Num(period)),
-                    });
-                }
-                let mut tau = [0.0; MAX_N];
-                self.inner.update(t, bq, bqd, bl, period, &mut tau[..s.m])?;
-                Ok(tau)
-            })();
-            let tau = checked.map_err(|e| map_err(py, &e, &self.callbacks, None))?;
-            Ok(PyArray1::from_slice(py, &tau[..s.m]))
+                let n = self.inner.sizes().n;
+                let (bq, rest) = self.buf.split_at(n);
+                let (bqd, bl) = rest.split_at(n);
+                self.inner.update(t, bq, bqd, bl, period, out)
+            })()
+            .map_err(|e| self.fail(py, &e))?;
+            self.deliver(py, t, out, status)
+        }
+
+        /// The torque of `update` without advancing the states (calling it twice
+        /// gives the same torque); `advance(period)` then advances them by the
+        /// rates of this torque.
+        fn torque<'py>(
+            &mut self,
+            py: Python<'py>,
+            t: f64,
+            q: &Bound<'py, PyAny>,
+            qdot: &Bound<'py, PyAny>,
+            lam: &Bound<'py, PyAny>,
+        ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            let mut out = vec![0.0; self.inner.sizes().m];
+            let status = (|| {
+                self.read(t, q, qdot, lam)?;
+                let n = self.inner.sizes().n;
+                let (bq, rest) = self.buf.split_at(n);
+                let (bqd, bl) = rest.split_at(n);
+                self.inner.torque(t, bq, bqd, bl, &mut out)
+            })()
+            .map_err(|e| self.fail(py, &e))?;
+            self.deliver(py, t, &out, status)
+        }
+
+        /// Advances the states by forward Euler over `period` (s; default: the
+        /// configured control period) at the rates of the last `torque`. Raises
+        /// InputError when no torque was computed since the last advance.
+        #[pyo3(signature = (period = None))]
+        fn advance(&mut self, py: Python<'_>, period: Option<f64>) -> PyResult<()> {
+            let period = period.unwrap_or_else(|| self.inner.period());
+            self.inner.advance(period).map_err(|e| self.fail(py, &e))
+        }
+
+        /// `(tau, e_int_rate, c_hat_rate)`: the torque and the rates of the
+        /// controller's states (`d/dt int e_lambda dt`, `d/dt c_hat`; zero while
+        /// the torque is saturated), for a host that integrates the states
+        /// itself. Changes nothing.
+        #[allow(clippy::type_complexity)]
+        fn rates<'py>(
+            &mut self,
+            py: Python<'py>,
+            t: f64,
+            q: &Bound<'py, PyAny>,
+            qdot: &Bound<'py, PyAny>,
+            lam: &Bound<'py, PyAny>,
+        ) -> PyResult<(
+            Bound<'py, PyArray1<f64>>,
+            Bound<'py, PyArray1<f64>>,
+            Bound<'py, PyArray1<f64>>,
+        )> {
+            let s = self.inner.sizes();
+            let (mut tau, mut e, mut c) = (vec![0.0; s.m], vec![0.0; s.c], [0.0; 5]);
+            let status = (|| {
+                self.read(t, q, qdot, lam)?;
+                let (bq, rest) = self.buf.split_at(s.n);
+                let (bqd, bl) = rest.split_at(s.n);
+                self.inner.rates(t, bq, bqd, bl, &mut tau, &mut e, &mut c)
+            })()
+            .map_err(|e| self.fail(py, &e))?;
+            let tau = self.deliver(py, t, &tau, status)?;
+            Ok((tau, PyArray1::from_vec(py, e), PyArray1::from_slice(py, &c)))
         }
 
         /// Back to the initial states.
@@ -571,16 +681,31 @@ mod _core {
             self.inner.reset();
         }
 
-        /// Takes the law, gains and reference of a JSON configuration.
+        /// Takes the law, gains, limits and reference of a JSON configuration.
         fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
             let cfg = parse(py, config_json)?;
             self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
+        }
+
+        /// Sets one `controller.*` or `reference.*` key to a JSON value,
+        /// validating its section only; the states are kept.
+        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+            self.inner
+                .set_value(key, value_json)
+                .map_err(|e| err(py, &e))
         }
 
         /// The default period (s).
         #[getter]
         fn period(&self) -> f64 {
             self.inner.period()
+        }
+
+        /// Control periods advanced under a saturated torque since the start
+        /// or `reset()`.
+        #[getter]
+        fn saturations(&self) -> u64 {
+            self.inner.saturations()
         }
 
         /// The bound estimates `c_hat` (5 entries); settable.

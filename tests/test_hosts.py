@@ -1,0 +1,188 @@
+"""The standalone controller in other hosts: the pure torque and the explicit
+advance, the state rates, the checks of the measured state, torque limits, and
+live changes of one key."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+
+SCENARIOS = ["paper-holonomic", "paper-nonholonomic", "knife-edge", "n-link-wall"]
+Q_ON = np.array([1.0, np.pi / 2])
+QD, LAM = np.array([0.3, 0.0]), np.array([8.0])
+
+
+def sampled(name, duration=0.3):
+    return mf.scenario(name).replace(duration=duration, mode="sampled", control_period=1e-3)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_torque_then_advance_is_update_and_the_simulators_torque(name):
+    cfg = sampled(name)
+    sim = mf.Simulator(cfg)
+    split, whole, host = (mf.StandaloneController(cfg) for _ in range(3))
+    h = cfg.control_period
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a simulator's state is on the constraint
+        for _ in range(sim.total_steps):
+            x = (sim.t, sim.q, sim.qdot, sim.lam)
+            a = split.torque(*x)
+            assert np.array_equal(split.torque(*x), a)
+            split.advance()
+            b = whole.update(*x)
+            c, e_rate, c_rate = host.rates(*x)
+            host.e_int, host.c_hat = host.e_int + e_rate * h, host.c_hat + c_rate * h
+            sim.step()
+            assert a.tobytes() == b.tobytes() == sim.tau.tobytes() == c.tobytes()
+            for ctrl in (split, host):
+                assert ctrl.c_hat.tobytes() == whole.c_hat.tobytes()
+                assert ctrl.e_int.tobytes() == whole.e_int.tobytes()
+
+
+def test_torque_changes_nothing_and_a_second_advance_is_refused():
+    ctrl = mf.StandaloneController(sampled("paper-holonomic"))
+    with pytest.raises(mf.InputError, match="call torque first") as info:
+        ctrl.advance()
+    assert info.value.field == "advance"
+    tau = ctrl.torque(0.1, Q_ON, QD, LAM)
+    before = ctrl.c_hat.copy(), ctrl.e_int.copy()
+    assert np.array_equal(ctrl.torque(0.1, Q_ON, QD, LAM), tau)
+    assert np.array_equal(ctrl.c_hat, before[0]) and np.array_equal(ctrl.e_int, before[1])
+    ctrl.advance(1e-3)
+    moved = ctrl.c_hat.copy()
+    assert not np.array_equal(moved, before[0])
+    with pytest.raises(mf.InputError):
+        ctrl.advance(1e-3)
+    assert np.array_equal(ctrl.c_hat, moved)
+    ctrl.torque(0.1, Q_ON, QD, LAM)
+    for bad in (float("nan"), -1.0):
+        with pytest.raises(mf.InputError, match="period"):
+            ctrl.advance(bad)
+    ctrl.advance(1e-3)
+
+
+def test_non_finite_inputs_raise_and_leave_the_states():
+    ctrl = mf.StandaloneController(sampled("paper-holonomic"))
+    ctrl.update(0.0, Q_ON, QD, LAM)
+    before = ctrl.c_hat.copy(), ctrl.e_int.copy()
+    for call in (ctrl.torque, ctrl.rates, ctrl.update):
+        with pytest.raises(mf.InputError) as info:
+            call(0.1, np.array([1.0, np.nan]), QD, LAM)
+        assert info.value.field == "q[1]"
+        with pytest.raises(mf.InputError):
+            call(float("inf"), Q_ON, QD, LAM)
+    with pytest.raises(mf.DivergenceError):
+        ctrl.update(0.1, Q_ON, QD, LAM, period=1e308)
+    assert np.array_equal(ctrl.c_hat, before[0]) and np.array_equal(ctrl.e_int, before[1])
+
+
+def off_the_circle(on_drift, tol=1e-6):
+    cfg = sampled("paper-holonomic")
+    cfg.controller.on_drift = on_drift
+    cfg.controller.drift_tol = tol
+    return mf.StandaloneController(cfg), Q_ON + np.array([0.0, 1e-3])
+
+
+def test_a_state_off_the_constraint_warns_by_default():
+    ctrl, q = off_the_circle("warn")
+    with pytest.warns(mf.ConstraintDriftWarning, match="off the constraint") as record:
+        tau = ctrl.update(0.0, q, QD, LAM)
+    assert issubclass(record[0].category, mf.MotionForceWarning)
+    on = mf.StandaloneController(sampled("paper-holonomic"))
+    assert np.array_equal(tau, on.update(0.0, Q_ON, QD, LAM))
+    for call in (ctrl.torque, ctrl.rates):
+        with pytest.warns(mf.ConstraintDriftWarning):
+            call(0.0, q, QD, LAM)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        off_the_circle("warn", tol=1e-2)[0].update(0.0, q, QD, LAM)
+        off_the_circle("ignore")[0].update(0.0, q, QD, LAM)
+
+
+def test_a_state_off_the_constraint_raises_when_asked_and_changes_nothing():
+    ctrl, q = off_the_circle("raise")
+    with pytest.raises(mf.ConstraintDriftError) as info:
+        ctrl.update(0.0, q, QD, LAM)
+    err = info.value
+    assert isinstance(err, mf.InputError) and err.tol == 1e-6 and err.t == 0.0
+    assert err.drift == pytest.approx(1e-3 / (1 + np.hypot(1.0, q[1])), rel=1e-12)
+    assert np.array_equal(ctrl.c_hat, np.zeros(5))
+    with pytest.raises(mf.ConstraintDriftError):
+        ctrl.update(0.0, Q_ON, np.array([0.3, 1e-3]), LAM)  # q2' off the circle too
+
+
+def test_torque_limits_saturate_hold_the_states_and_count():
+    cfg = sampled("paper-holonomic")
+    cfg.controller.tau_max = [5.0, 3.0]
+    ctrl, free = mf.StandaloneController(cfg), mf.StandaloneController(sampled("paper-holonomic"))
+    far = np.array([40.0])
+    want = free.update(0.5, Q_ON, QD, far)
+    tau = ctrl.update(0.5, Q_ON, QD, far)
+    assert np.array_equal(tau, np.clip(want, [-5.0, -3.0], [5.0, 3.0]))
+    assert ctrl.saturations == 1
+    assert np.array_equal(ctrl.c_hat, np.zeros(5)) and np.array_equal(ctrl.e_int, [0.0])
+    _, e_rate, c_rate = ctrl.rates(0.5, Q_ON, QD, far)
+    assert not e_rate.any() and not c_rate.any()
+    ctrl.reset()
+    assert ctrl.saturations == 0
+    with pytest.raises(mf.ConfigError) as info:
+        mf.Simulator(cfg)
+    assert info.value.field == "controller.tau_max"
+    bad = sampled("paper-holonomic")
+    bad.controller.tau_max = [1.0, -1.0]
+    with pytest.raises(mf.ConfigError) as info:
+        mf.StandaloneController(bad)
+    assert info.value.field == "controller.tau_max[1]"
+
+
+def test_a_live_set_is_a_whole_reconfiguration_with_that_key():
+    cfg = sampled("paper-holonomic")
+    for key, value in [
+        ("controller.K_I", [2.5]),
+        ("controller.K_I", np.array([2.5])),
+        ("controller.delta.scale", 0.5),
+        ("controller.K", [[2.0, 0.0], [0.0, 1.0]]),
+        ("reference.lambda_d", [12.0]),
+        ("controller.tau_max", [100.0, 100.0]),
+    ]:
+        live, whole = mf.StandaloneController(cfg), mf.StandaloneController(cfg)
+        for c in (live, whole):
+            c.update(0.0, Q_ON, QD, LAM)
+        live.set(key, value)
+        whole.reconfigure(cfg.with_value(key, value).to_json())
+        a, b = live.update(0.1, Q_ON, QD, LAM), whole.update(0.1, Q_ON, QD, LAM)
+        assert a.tobytes() == b.tobytes(), key
+        assert live.config == cfg.with_value(key, value), key
+    sim = mf.Simulator(cfg)
+    sim.set("controller.K_I", [5.0])
+    sim.set("disturbance.amplitude", [0.1, 0.2])
+    sim.set("disturbance.kind", "constant")
+    assert sim.config.controller.K_I == [5.0]
+    assert sim.config.disturbance.kind == "constant"
+    sim.step()
+
+
+def test_a_refused_live_set_changes_nothing_and_names_the_key():
+    cfg = sampled("paper-holonomic")
+    sim = mf.Simulator(cfg)
+    for key, value, field in [
+        ("controller.K", [[1.0, 0.0], [0.0, -1.0]], "controller.K"),
+        ("controller.K_I", [-1.0], "controller.K_I[0]"),
+        ("controller.K_I", 2.0, "controller.K_I"),
+        ("controller.K_I", [float("nan")], "controller.K_I"),
+        ("controller.nope", 1, "controller.nope"),
+        ("controller.tau_max", [1.0, 1.0], "controller.tau_max"),
+        ("dt", 1e-5, "dt"),
+    ]:
+        with pytest.raises(mf.ConfigError) as info:
+            sim.set(key, value)
+        assert info.value.field == field, key
+    assert sim.config == cfg
+    ctrl = mf.StandaloneController(cfg)
+    with pytest.raises(mf.ConfigError):
+        ctrl.set("disturbance.kind", "constant")
+    assert ctrl.config == cfg
