@@ -9,7 +9,8 @@
 //! - [`controller`]: the laws (7), (14), (15)-(16), (20)-(21) and PI force feedback;
 //! - [`integrator`]: fixed-step Euler, semi-implicit Euler and RK4;
 //! - [`closed_loop`]: the continuous and the sampled loop;
-//! - [`config`] and [`sim`]: from a configuration to a run.
+//! - [`config`] and [`sim`]: from a configuration to a run;
+//! - [`capi`]: the standalone controller for C and C++ (`include/motionforce.h`).
 //!
 //! ```
 //! use motionforce::plant::{Plant, TwoLink, TwoLinkCircle};
@@ -27,6 +28,7 @@
 // values; the suggested `partial_cmp` form hides that.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod capi;
 pub mod closed_loop;
 pub mod config;
 pub mod controller;

@@ -138,3 +138,57 @@ fn controller_update_and_loop_step_allocate_nothing() {
     }
 }
 
+#[test]
+fn the_c_interface_allocates_nothing_per_update() {
+    use motionforce::capi::*;
+    let mut cfg = scenario("paper-holonomic");
+    // Saturated half of the time, and off the constraint (a drift warning).
+    cfg.controller.tau_max = vec![20.0, 20.0];
+    let text = std::ffi::CString::new(toml::to_string(&cfg).unwrap()).unwrap();
+    let ctrl = unsafe { mf_controller_new(text.as_ptr(), std::ptr::null_mut(), 0) };
+    assert!(!ctrl.is_null());
+    let (q, qdot, lam) = ([0.3, 0.3], [0.1, 0.1], [1.0]);
+    let mut tau = [0.0; 2];
+    let mut flags = 0;
+    let n = allocations_during(|| {
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            let lam = [lam[0] + (k % 2) as f64 * 100.0];
+            let rc = unsafe {
+                mf_controller_update(
+                    ctrl,
+                    t,
+                    1e-3,
+                    q.as_ptr(),
+                    2,
+                    qdot.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    tau.as_mut_ptr(),
+                    2,
+                )
+            };
+            assert!(rc >= 0, "status {rc}");
+            flags |= rc;
+            let rc = unsafe {
+                mf_controller_torque(
+                    ctrl,
+                    t,
+                    q.as_ptr(),
+                    2,
+                    qdot.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    tau.as_mut_ptr(),
+                    2,
+                )
+            };
+            assert!(rc >= 0 && unsafe { mf_controller_advance(ctrl, 1e-3) } == MF_OK);
+        }
+    });
+    assert_eq!(n, 0, "the C update allocated {n} times");
+    assert_eq!(flags, MF_DRIFT | MF_SATURATED, "both paths were taken");
+    unsafe { mf_controller_free(ctrl) };
+}

@@ -1,0 +1,626 @@
+//! The C interface: the standalone controller for C and C++ real-time
+//! loops, declared in `include/motionforce.h` (generated from this file by
+//! cbindgen; `tests/capi_header.rs` fails when the two differ).
+//!
+//! A controller is built from the TOML text of a whole configuration (what
+//! `Config.to_toml()` writes, or a scenario file) with
+//! [`mf_controller_new`], called with [`mf_controller_update`] (or
+//! [`mf_controller_torque`] then [`mf_controller_advance`]) and freed with
+//! [`mf_controller_free`]. Every function returns a status: 0 or a
+//! combination of the positive flags [`MF_DRIFT`] and [`MF_SATURATED`] when
+//! a torque was written, a negative `MF_ERR_*` code otherwise, with the
+//! message from [`mf_controller_last_error`]. On error no output is written
+//! and the controller's states are left as they were.
+//!
+//! An update takes no lock and, for the built-in plants (fixed sizes, up to
+//! six links), allocates nothing on success (`tests/alloc.rs`); an error
+//! formats its message. No panic crosses the boundary: every entry point
+//! catches one, and a controller that panicked refuses every later call
+//! with [`MF_ERR_PANIC`]. A controller may move between threads but is
+//! called from one at a time.
+
+use crate::config::Config;
+use crate::controller::Status;
+use crate::error::Error;
+use crate::sim::{self, DynController, Sizes};
+use std::ffi::{c_char, c_int, CStr};
+use std::fmt::Write;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Success.
+pub const MF_OK: c_int = 0;
+/// Flag: the measured state is off the constraint by more than
+/// `controller.drift_tol` (with `on_drift = "warn"`); the torque was written.
+pub const MF_DRIFT: c_int = 1;
+/// Flag: the torque was clamped to `controller.tau_max`; the states hold.
+pub const MF_SATURATED: c_int = 2;
+/// A pointer argument is NULL.
+pub const MF_ERR_NULL: c_int = -1;
+/// An array has another length than the plant's size for it.
+pub const MF_ERR_SIZE: c_int = -2;
+/// A measurement or the time is NaN or infinite.
+pub const MF_ERR_NOT_FINITE: c_int = -3;
+/// Another bad argument: a period that is negative or not finite, an advance
+/// with no torque computed since the last one, text that is not UTF-8.
+pub const MF_ERR_INPUT: c_int = -4;
+/// The torque or the next states would not be finite.
+pub const MF_ERR_DIVERGED: c_int = -5;
+/// A matrix the law inverts is singular at this state.
+pub const MF_ERR_SINGULAR: c_int = -6;
+/// The measured state is off the constraint by more than
+/// `controller.drift_tol` (with `on_drift = "raise"`).
+pub const MF_ERR_DRIFT: c_int = -7;
+/// A configuration (or a live change of one key) is invalid.
+pub const MF_ERR_CONFIG: c_int = -8;
+/// A panic inside the library (a bug): the controller refuses every later call.
+pub const MF_ERR_PANIC: c_int = -9;
+/// Any other failure.
+pub const MF_ERR_OTHER: c_int = -10;
+
+/// The sizes of the controller's plant.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct mf_sizes {
+    /// Generalized coordinates: the length of `q` and `qdot`.
+    pub n: usize,
+    /// Inputs: the length of `tau`.
+    pub m: usize,
+    /// Reduced (tracked) coordinates.
+    pub r: usize,
+    /// Constraints: the length of `lam` and of `e_int`.
+    pub c: usize,
+}
+
+/// A standalone controller (opaque).
+#[allow(non_camel_case_types)]
+pub struct mf_controller {
+    inner: Box<dyn DynController>,
+    sizes: Sizes,
+    /// The message of the last failure, its room reserved when built.
+    last_error: String,
+    poisoned: bool,
+}
+
+/// A failure: its status code and its message.
+struct Failure(c_int, String);
+
+impl From<Error> for Failure {
+    #[cold]
+    fn from(e: Error) -> Self {
+        let code = match e {
+            Error::Config { .. } => MF_ERR_CONFIG,
+            Error::Input { .. } => MF_ERR_INPUT,
+            Error::Singular { .. } => MF_ERR_SINGULAR,
+            Error::Diverged { .. } => MF_ERR_DIVERGED,
+            Error::Drift { .. } => MF_ERR_DRIFT,
+            Error::Callback { .. } | Error::Memory { .. } => MF_ERR_OTHER,
+        };
+        Failure(code, e.to_string())
+    }
+}
+
+#[cold]
+fn fail(code: c_int, message: impl Into<String>) -> Failure {
+    Failure(code, message.into())
+}
+
+fn flags(s: Status) -> c_int {
+    (if s.drifted { MF_DRIFT } else { 0 }) | (if s.saturated { MF_SATURATED } else { 0 })
+}
+
+/// The `len` values at `p`; NULL is refused unless `len` is 0.
+///
+/// # Safety
+/// `p` points to `len` readable values, or is NULL.
+#[inline]
+unsafe fn input<'a>(p: *const f64, len: usize, what: &str) -> Result<&'a [f64], Failure> {
+    if len == 0 {
+        Ok(&[])
+    } else if p.is_null() {
+        Err(fail(MF_ERR_NULL, format!("{what} is NULL")))
+    } else {
+        // SAFETY: the caller's promise.
+        Ok(unsafe { std::slice::from_raw_parts(p, len) })
+    }
+}
+
+/// Room for `len` values at `p`; NULL is refused unless `len` is 0.
+///
+/// # Safety
+/// `p` points to `len` writable values, or is NULL.
+#[inline]
+unsafe fn output<'a>(p: *mut f64, len: usize, what: &str) -> Result<&'a mut [f64], Failure> {
+    if len == 0 {
+        Ok(&mut [])
+    } else if p.is_null() {
+        Err(fail(MF_ERR_NULL, format!("{what} is NULL")))
+    } else {
+        // SAFETY: the caller's promise.
+        Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
+    }
+}
+
+#[inline]
+fn sized(what: &str, len: usize, want: usize) -> Result<(), Failure> {
+    if len == want {
+        Ok(())
+    } else {
+        Err(fail(
+            MF_ERR_SIZE,
+            format!("{what}: has {len} entries, needs {want}"),
+        ))
+    }
+}
+
+#[inline]
+fn finite(what: &str, v: &[f64]) -> Result<(), Failure> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(fail(
+            MF_ERR_NOT_FINITE,
+            format!("{what}[{i}]: {} is not finite", v[i]),
+        )),
+    }
+}
+
+/// The measurements at `q`, `qdot`, `lam`, their sizes and values checked.
+struct Measured<'a> {
+    t: f64,
+    q: &'a [f64],
+    qdot: &'a [f64],
+    lam: &'a [f64],
+}
+
+impl mf_controller {
+    /// Checks and reads the measurements.
+    ///
+    /// # Safety
+    /// Each pointer points to its count of values, or is NULL.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    unsafe fn measured<'a>(
+        &self,
+        t: f64,
+        q: *const f64,
+        n_q: usize,
+        qdot: *const f64,
+        n_qdot: usize,
+        lam: *const f64,
+        n_lam: usize,
+    ) -> Result<Measured<'a>, Failure> {
+        let s = self.sizes;
+        sized("q", n_q, s.n)?;
+        sized("qdot", n_qdot, s.n)?;
+        sized("lam", n_lam, s.c)?;
+        // SAFETY: the caller's promise.
+        let (q, qdot, lam) = unsafe {
+            (
+                input(q, n_q, "q")?,
+                input(qdot, n_qdot, "qdot")?,
+                input(lam, n_lam, "lam")?,
+            )
+        };
+        if !t.is_finite() {
+            return Err(fail(MF_ERR_NOT_FINITE, format!("t: {t} is not finite")));
+        }
+        finite("q", q)?;
+        finite("qdot", qdot)?;
+        finite("lam", lam)?;
+        Ok(Measured { t, q, qdot, lam })
+    }
+
+    #[cold]
+    fn record(&mut self, f: Failure) -> c_int {
+        self.last_error.clear();
+        let _ = self.last_error.write_str(&f.1);
+        f.0
+    }
+}
+
+/// Runs `f` on the controller behind `ctrl`, catching a panic; the status.
+///
+/// # Safety
+/// `ctrl` is NULL or a controller from [`mf_controller_new`] not yet freed.
+#[inline]
+unsafe fn entry(
+    ctrl: *mut mf_controller,
+    f: impl FnOnce(&mut mf_controller) -> Result<c_int, Failure>,
+) -> c_int {
+    if ctrl.is_null() {
+        return MF_ERR_NULL;
+    }
+    // SAFETY (here and below): the caller's promise; each borrow is taken
+    // afresh from `ctrl` and ends before the next.
+    if unsafe { (*ctrl).poisoned } {
+        return MF_ERR_PANIC;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *ctrl }))) {
+        Ok(Ok(code)) => code,
+        Ok(Err(failure)) => unsafe { (*ctrl).record(failure) },
+        Err(_) => {
+            let c = unsafe { &mut *ctrl };
+            c.poisoned = true;
+            c.record(fail(
+                MF_ERR_PANIC,
+                "the controller panicked (a bug in motionforce); it refuses every later call",
+            ))
+        }
+    }
+}
+
+/// [`entry`] for what only reads the controller.
+///
+/// # Safety
+/// As [`entry`].
+#[inline]
+unsafe fn entry_ref(
+    ctrl: *const mf_controller,
+    f: impl FnOnce(&mf_controller) -> Result<c_int, Failure>,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    let Some(c) = (unsafe { ctrl.as_ref() }) else {
+        return MF_ERR_NULL;
+    };
+    if c.poisoned {
+        return MF_ERR_PANIC;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(c))) {
+        Ok(Ok(code)) => code,
+        Ok(Err(Failure(code, _))) => code,
+        Err(_) => MF_ERR_PANIC,
+    }
+}
+
+/// Copies `text` into `buf` (`len` bytes), truncated and NUL-terminated;
+/// the length of `text`.
+///
+/// # Safety
+/// `buf` points to `len` writable bytes, or is NULL.
+unsafe fn write_c(text: &str, buf: *mut c_char, len: usize) -> usize {
+    if !buf.is_null() && len > 0 {
+        let k = text.len().min(len - 1);
+        // SAFETY: `k + 1 <= len` bytes at `buf`, the caller's promise.
+        unsafe {
+            std::ptr::copy_nonoverlapping(text.as_ptr().cast::<c_char>(), buf, k);
+            *buf.add(k) = 0;
+        }
+    }
+    text.len()
+}
+
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
+unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, Failure> {
+    if p.is_null() {
+        return Err(fail(MF_ERR_NULL, format!("{what} is NULL")));
+    }
+    // SAFETY: the caller's promise.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|e| fail(MF_ERR_INPUT, format!("{what} is not UTF-8: {e}")))
+}
+
+/// A controller of the configuration in the TOML text `toml` (every key
+/// given; a Python plant cannot be built here), or NULL with the reason
+/// written into `err` (`err_len` bytes, NUL-terminated; `err` may be NULL).
+///
+/// # Safety
+/// `toml` is NULL or a NUL-terminated string; `err` is NULL or points to
+/// `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_new(
+    toml: *const c_char,
+    err: *mut c_char,
+    err_len: usize,
+) -> *mut mf_controller {
+    let built = catch_unwind(|| -> Result<mf_controller, Failure> {
+        // SAFETY: the caller's promise.
+        let text = unsafe { text(toml, "toml") }?;
+        let cfg = Config::from_toml(text)?;
+        let inner = sim::build_controller(&cfg)?;
+        let sizes = inner.sizes();
+        Ok(mf_controller {
+            inner,
+            sizes,
+            last_error: String::with_capacity(1024),
+            poisoned: false,
+        })
+    });
+    let message = match built {
+        Ok(Ok(c)) => return Box::into_raw(Box::new(c)),
+        Ok(Err(Failure(_, message))) => message,
+        Err(_) => "building the controller panicked (a bug in motionforce)".to_string(),
+    };
+    // SAFETY: the caller's promise.
+    unsafe { write_c(&message, err, err_len) };
+    std::ptr::null_mut()
+}
+
+/// Frees a controller (NULL is ignored).
+///
+/// # Safety
+/// `ctrl` is NULL or a controller from [`mf_controller_new`], not used after.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_free(ctrl: *mut mf_controller) {
+    if !ctrl.is_null() {
+        // SAFETY: the caller's promise: it came from Box::into_raw.
+        let owned = unsafe { Box::from_raw(ctrl) };
+        let _ = catch_unwind(AssertUnwindSafe(move || drop(owned)));
+    }
+}
+
+/// Writes the plant's sizes into `out`.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_sizes(
+    ctrl: *const mf_controller,
+    out: *mut mf_sizes,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry_ref(ctrl, |c| {
+            let out = out
+                .as_mut()
+                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))?;
+            let s = c.sizes;
+            *out = mf_sizes {
+                n: s.n,
+                m: s.m,
+                r: s.r,
+                c: s.c,
+            };
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// Writes the configured control period (s) into `out`.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_period(ctrl: *const mf_controller, out: *mut f64) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry_ref(ctrl, |c| {
+            *out.as_mut()
+                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))? = c.inner.period();
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// The torque at time `t` (s) for the measured `q`, `qdot` (`n` each) and
+/// constraint force `lam` (`c`), written into `tau_out` (`m`); the
+/// controller's states then advance by forward Euler over `period` (s,
+/// finite and >= 0). The `n_*` arguments are the arrays' lengths.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; each array pointer is NULL or points
+/// to its count of values.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_update(
+    ctrl: *mut mf_controller,
+    t: f64,
+    period: f64,
+    q: *const f64,
+    n_q: usize,
+    qdot: *const f64,
+    n_qdot: usize,
+    lam: *const f64,
+    n_lam: usize,
+    tau_out: *mut f64,
+    n_tau: usize,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
+            sized("tau_out", n_tau, c.sizes.m)?;
+            let tau = output(tau_out, n_tau, "tau_out")?;
+            let status = c.inner.update(x.t, x.q, x.qdot, x.lam, period, tau)?;
+            Ok(flags(status))
+        })
+    }
+}
+
+/// The torque of [`mf_controller_update`] without advancing the states (a
+/// pure output: calling it twice writes the same torque); its state rates
+/// are kept for [`mf_controller_advance`].
+///
+/// # Safety
+/// As [`mf_controller_update`].
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_torque(
+    ctrl: *mut mf_controller,
+    t: f64,
+    q: *const f64,
+    n_q: usize,
+    qdot: *const f64,
+    n_qdot: usize,
+    lam: *const f64,
+    n_lam: usize,
+    tau_out: *mut f64,
+    n_tau: usize,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
+            sized("tau_out", n_tau, c.sizes.m)?;
+            let tau = output(tau_out, n_tau, "tau_out")?;
+            Ok(flags(c.inner.torque(x.t, x.q, x.qdot, x.lam, tau)?))
+        })
+    }
+}
+
+/// Advances the states by forward Euler over `period` (s, finite and >= 0)
+/// at the rates of the last [`mf_controller_torque`]: torque then advance
+/// is [`mf_controller_update`], bit for bit. [`MF_ERR_INPUT`] when no torque
+/// was computed since the last advance (or update, reset).
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_advance(ctrl: *mut mf_controller, period: f64) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            c.inner.advance(period)?;
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// The torque (`m` values into `tau_out`) and the rates of the controller's
+/// states, `d/dt int e_lambda dt` (`c` into `e_int_rate`) and `d/dt c_hat`
+/// (5 into `c_hat_rate`; both zero while the torque is saturated), for a
+/// host that integrates the states itself. Changes nothing.
+///
+/// # Safety
+/// As [`mf_controller_update`].
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_rates(
+    ctrl: *mut mf_controller,
+    t: f64,
+    q: *const f64,
+    n_q: usize,
+    qdot: *const f64,
+    n_qdot: usize,
+    lam: *const f64,
+    n_lam: usize,
+    tau_out: *mut f64,
+    n_tau: usize,
+    e_int_rate: *mut f64,
+    n_e_int_rate: usize,
+    c_hat_rate: *mut f64,
+    n_c_hat_rate: usize,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
+            sized("tau_out", n_tau, c.sizes.m)?;
+            sized("e_int_rate", n_e_int_rate, c.sizes.c)?;
+            sized("c_hat_rate", n_c_hat_rate, 5)?;
+            let tau = output(tau_out, n_tau, "tau_out")?;
+            let e = output(e_int_rate, n_e_int_rate, "e_int_rate")?;
+            let ch = output(c_hat_rate, n_c_hat_rate, "c_hat_rate")?;
+            Ok(flags(c.inner.rates(x.t, x.q, x.qdot, x.lam, tau, e, ch)?))
+        })
+    }
+}
+
+/// Back to the initial states, no torque pending, no saturation counted.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_reset(ctrl: *mut mf_controller) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            c.inner.reset();
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// Writes the states: `int e_lambda dt` (`c` values) and `c_hat` (5).
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; each array pointer is NULL or points
+/// to its count of writable values.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_state(
+    ctrl: *mut mf_controller,
+    e_int: *mut f64,
+    n_e_int: usize,
+    c_hat: *mut f64,
+    n_c_hat: usize,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            sized("e_int", n_e_int, c.sizes.c)?;
+            sized("c_hat", n_c_hat, 5)?;
+            let e = output(e_int, n_e_int, "e_int")?;
+            let ch = output(c_hat, n_c_hat, "c_hat")?;
+            c.inner.state_into(e, ch)?;
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// Writes into `out` the number of periods advanced under a saturated
+/// torque since the start or the last reset.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_saturations(
+    ctrl: *const mf_controller,
+    out: *mut u64,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry_ref(ctrl, |c| {
+            *out.as_mut()
+                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))? = c.inner.saturations();
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`) to the
+/// JSON text `value_json` (`"[2.0]"`), validating its section only; the
+/// states are kept. It allocates: call it between updates, not inside a
+/// hard real-time period.
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; `key` and `value_json` are NULL or
+/// NUL-terminated strings.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_set(
+    ctrl: *mut mf_controller,
+    key: *const c_char,
+    value_json: *const c_char,
+) -> c_int {
+    // SAFETY: the caller's promise.
+    unsafe {
+        entry(ctrl, |c| {
+            let key = text(key, "key")?;
+            let value = text(value_json, "value_json")?;
+            c.inner.set_value(key, value)?;
+            Ok(MF_OK)
+        })
+    }
+}
+
+/// Copies the message of the last failure into `buf` (`len` bytes,
+/// truncated and NUL-terminated; `buf` may be NULL) and returns its full
+/// length in bytes, as `snprintf` does (0: no failure yet, or `ctrl` is NULL).
+///
+/// # Safety
+/// `ctrl` is NULL or a live controller; `buf` is NULL or points to `len`
+/// writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn mf_controller_last_error(
+    ctrl: *const mf_controller,
+    buf: *mut c_char,
+    len: usize,
+) -> usize {
+    // SAFETY: the caller's promise.
+    match unsafe { ctrl.as_ref() } {
+        Some(c) => unsafe { write_c(&c.last_error, buf, len) },
+        None => unsafe { write_c("", buf, len) },
+    }
+}
+
+/// The library's version, a static NUL-terminated string.
+#[no_mangle]
+pub extern "C" fn mf_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
+}
