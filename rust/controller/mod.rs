@@ -9,12 +9,15 @@
 //! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
 
 mod bounds;
+mod guard;
 pub mod law;
 mod standalone;
 
 pub use bounds::bounding_functions;
+pub use guard::{drift, Guard, OnDrift, Status, DRIFT_TOL};
 pub use law::{ControlLaw, Law};
-pub use standalone::Standalone;
+pub(crate) use standalone::check_period;
+pub use standalone::{Output, Standalone};
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
