@@ -96,6 +96,45 @@ where
     Some(x)
 }
 
+/// Whether every eigenvalue of the symmetric matrix `a` exceeds `mu`: an
+/// LDL^T factorization of `a - mu I` (no square root; for sizes 1 and 2 no
+/// division either), cheaper than the eigenvalues for a yes or no. Only the
+/// lower triangle of `a` is read.
+pub fn eigenvalues_above<R: Dim>(a: &OMatrix<f64, R, R>, mu: f64) -> bool
+where
+    DefaultAllocator: Allocator<R, R>,
+{
+    let r = a.nrows();
+    if r == 1 {
+        return a[(0, 0)] - mu > 0.0;
+    }
+    if r == 2 {
+        // The second pivot times the first, without the division.
+        let (p, q, o) = (a[(0, 0)] - mu, a[(1, 1)] - mu, a[(1, 0)]);
+        return p > 0.0 && p * q - o * o > 0.0;
+    }
+    // l holds L below the diagonal and D on it.
+    let mut l = a.clone();
+    for j in 0..r {
+        let mut d = a[(j, j)] - mu;
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)] * l[(k, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        l[(j, j)] = d;
+        for i in j + 1..r {
+            let mut x = a[(i, j)];
+            for k in 0..j {
+                x -= l[(i, k)] * l[(j, k)] * l[(k, k)];
+            }
+            l[(i, j)] = x / d;
+        }
+    }
+    true
+}
+
 /// Eigenvalues of the symmetric matrix `a`, in ascending order.
 ///
 /// Closed forms for sizes 1 and 2, cyclic Jacobi rotations above; only the
@@ -205,6 +244,38 @@ where
 mod tests {
     use super::*;
     use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+
+    /// The shifted factorization says what the smallest eigenvalue says,
+    /// on either side of it, for sizes 1 to 4.
+    #[test]
+    fn eigenvalues_above_agrees_with_the_smallest_eigenvalue() {
+        let a1 = nalgebra::Matrix1::new(0.5);
+        assert!(eigenvalues_above(&a1, 0.4999) && !eigenvalues_above(&a1, 0.5));
+        let a2 = nalgebra::Matrix2::new(2.0, 1.0, 1.0, 2.0); // 1 and 3
+        assert!(eigenvalues_above(&a2, 0.999) && !eigenvalues_above(&a2, 1.001));
+        let a3 = Matrix3::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 1.0);
+        let a4 = Matrix4::new(
+            5.0, 1.0, 0.0, 0.3, 1.0, 4.0, 0.2, 0.0, 0.0, 0.2, 2.0, 0.1, 0.3, 0.0, 0.1, 0.7,
+        );
+        let lo3 = sym_eigenvalues(&a3)[0];
+        let lo4 = sym_eigenvalues(&a4)[0];
+        for (lo, above, below) in [
+            (
+                lo3,
+                eigenvalues_above(&a3, lo3 * (1.0 - 1e-9)),
+                eigenvalues_above(&a3, lo3 * (1.0 + 1e-9)),
+            ),
+            (
+                lo4,
+                eigenvalues_above(&a4, lo4 * (1.0 - 1e-9)),
+                eigenvalues_above(&a4, lo4 * (1.0 + 1e-9)),
+            ),
+        ] {
+            assert!(above && !below, "lambda_min {lo}");
+        }
+        let dynamic = nalgebra::DMatrix::from_row_slice(3, 3, a3.as_slice());
+        assert!(eigenvalues_above(&dynamic, 0.0) && !eigenvalues_above(&dynamic, 10.0));
+    }
 
     #[test]
     fn solve_matches_inverse() {

@@ -29,8 +29,10 @@ from .errors import (
     FileError,
     InputError,
     MotionForceError,
+    MotionForceWarning,
     NotRecordedError,
     SingularMatrixError,
+    StiffnessWarning,
 )
 from .result import Result
 from .scenarios import scenario, scenarios
@@ -51,6 +53,7 @@ __all__ = [
     "InputError",
     "KnifeEdge",
     "MotionForceError",
+    "MotionForceWarning",
     "NLinkArm",
     "NotRecordedError",
     "PlantConfig",
@@ -61,6 +64,7 @@ __all__ = [
     "SingularMatrixError",
     "Simulator",
     "StandaloneController",
+    "StiffnessWarning",
     "Study",
     "StudyResult",
     "Trolley",

@@ -20,6 +20,7 @@ import re
 import sys
 import time
 import typing
+import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -28,7 +29,7 @@ import numpy as np
 
 from . import _core
 from .config import Config, parse_assignment, with_line
-from .errors import ConfigError, MotionForceError
+from .errors import ConfigError, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenario_text, scenarios
 from .simulation import simulate
@@ -155,7 +156,9 @@ def _run(args: argparse.Namespace) -> int:
         cfg.validate()
     start = time.perf_counter()
     failure: MotionForceError | None = None
-    with source.locating():
+    with source.locating(), warnings.catch_warnings():
+        # The summary says it, on stdout with the rest.
+        warnings.simplefilter("ignore", StiffnessWarning)
         try:
             result = simulate(cfg)
         except MotionForceError as err:
@@ -190,6 +193,8 @@ def _run(args: argparse.Namespace) -> int:
         )
     if len(result):
         lines.append(summary(result, end, cfg.holonomic))
+    if result.stiffness_warning is not None:
+        lines.append(f"  warning: {result.stiffness_warning}")
     lines += written
     if failure is None:
         print("\n".join(lines))

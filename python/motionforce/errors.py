@@ -102,3 +102,74 @@ class AllocationError(MotionForceError, MemoryError):
     exceeds a stated limit. ``bytes`` is the size asked for (0 where unknown)."""
 
     bytes: int = 0
+
+
+class MotionForceWarning(UserWarning):
+    """Base class of every warning motionforce issues."""
+
+
+class StiffnessWarning(MotionForceWarning):
+    """A run's step was too coarse for the robust term somewhere: its gain ``G``
+    made ``G h / lambda_min(W^T D W)`` exceed the stability limit of what
+    integrates the loop over the step ``h`` (docs/theory.md, "The stiffness
+    ratio"). Issued once per run, for the first such instant, by
+    :func:`motionforce.simulate`, :func:`motionforce.simulate_many`,
+    :meth:`motionforce.Simulator.result` and :func:`motionforce.study`; also
+    before the exception of a run that fails later.
+
+    In continuous mode ``h`` is ``dt`` and the limit the integrator's (RK4 2.785,
+    explicit and semi-implicit Euler 2): beyond it the recorded torque is wrong
+    while the ratio stays above the limit, though the states may stay close. In
+    sampled mode ``h`` is the control period and the limit the zero-order hold's,
+    2: the held torque then chatters from period to period.
+
+    Attributes: ``t`` (s), the first instant; ``ratio`` there; ``limit``;
+    ``method`` (``"rk4"``, ``"euler"``, ``"semi-implicit-euler"`` or
+    ``"zero-order hold"``); ``step`` (s), the step the ratio is for; and
+    ``stable_step`` (s), ``step * limit / ratio``, the largest step that would
+    have been stable there.
+    """
+
+    t: float = float("nan")
+    ratio: float = float("nan")
+    limit: float = float("nan")
+    method: str = ""
+    step: float = float("nan")
+    stable_step: float = float("nan")
+
+    @classmethod
+    def of(
+        cls, t: float, ratio: float, limit: float, method: str, step: float, stable_step: float
+    ) -> StiffnessWarning:
+        """The warning of a crossing, with its message."""
+        if method == "zero-order hold":
+            what = f"G T / lambda_min(D_W) = {ratio:.3g} with the control period T = {step:g} s"
+            effect = (
+                "the held torque chatters from period to period; "
+                f"a control period of at most {stable_step:.3g} s holds it"
+            )
+        else:
+            what = f"G dt / lambda_min(D_W) = {ratio:.3g} with dt = {step:g} s"
+            effect = f"the torque is wrong there; dt <= {stable_step:.3g} s is stable"
+        name = _METHOD_NAMES.get(method, method)
+        w = cls(
+            f"step too coarse for the robust term from t = {t:.6g} s: {what}, beyond "
+            f"{name}'s stability limit {limit:.4g}; {effect}"
+        )
+        w.t, w.ratio, w.limit, w.method, w.step, w.stable_step = (
+            t,
+            ratio,
+            limit,
+            method,
+            step,
+            stable_step,
+        )
+        return w
+
+
+_METHOD_NAMES = {
+    "rk4": "RK4",
+    "euler": "explicit Euler",
+    "semi-implicit-euler": "semi-implicit Euler",
+    "zero-order hold": "the zero-order hold",
+}

@@ -14,7 +14,7 @@ import numpy.typing as npt
 
 from ._files import atomic_open, check_writable, open_for_reading
 from .config import SIGNALS, Config
-from .errors import FileError, NotRecordedError
+from .errors import FileError, NotRecordedError, StiffnessWarning
 
 Array = npt.NDArray[np.float64]
 
@@ -61,7 +61,21 @@ class Result:
       ``W^T K W`` where configured;
     - ``delta_bar`` (k,): the additive term of ``V' <= -nu V + delta_bar``: delta(t)
       for the robust laws, ``delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`` for
-      the adaptive laws with known true bounds, NaN otherwise.
+      the adaptive laws with known true bounds, NaN otherwise;
+    - ``stiffness`` (k,): the stiffness ratio ``G h / lambda_min(W^T D W)`` of the
+      robust term's gain ``G`` (``r = G s``: ``Phi^2 / (|s| Phi + delta)`` for the
+      robust laws, ``sum c_hat_i Phi_i^2 / (|s| Phi_i + delta)`` for the adaptive
+      ones, 0 for the baselines) over the step ``h``: ``dt`` in continuous mode,
+      ``control_period`` in sampled mode. Above the stability limit (RK4 2.785,
+      Euler and semi-implicit Euler 2, the sampled mode's zero-order hold 2) the
+      step is too coarse for the robust term (docs/theory.md).
+
+    Rows are recorded every ``record_every`` steps: steps of ``dt`` in continuous
+    mode, control periods in sampled mode.
+
+    :attr:`stiffness_warning` is the :class:`~motionforce.StiffnessWarning` of the
+    first instant the step was too coarse, or None; the run checks at every step,
+    whether or not it records ``stiffness``. :meth:`save` does not keep it.
     """
 
     if TYPE_CHECKING:
@@ -83,13 +97,18 @@ class Result:
         delta: Array
         nu: Array
         delta_bar: Array
+        stiffness: Array
 
     config: Config | None
+    stiffness_warning: StiffnessWarning | None
+    """The first instant the step was too coarse for the robust term, or None."""
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
         if "t" not in arrays:
             raise ValueError("a Result needs the time signal t")
-        unknown = sorted(set(arrays) - set(SIGNALS))
+        # The core adds the first stiffness crossing, when there is one, to the signals.
+        crossing = arrays.get(_CROSSING)
+        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING})
         if unknown:
             raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
         # The recorded signals are plain attributes; __getattr__ only sees the others.
@@ -97,6 +116,7 @@ class Result:
             if name in arrays:
                 setattr(self, name, np.asarray(arrays[name]))
         self.config = config
+        self.stiffness_warning = None if crossing is None else StiffnessWarning.of(*crossing)
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
@@ -131,7 +151,8 @@ class Result:
 
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, Any], config: Config | None = None) -> Result:
-        """The result of the named arrays (``t`` and any of :data:`SIGNALS`)."""
+        """The result of the named arrays (``t`` and any of :data:`SIGNALS`; the
+        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`)."""
         return cls(arrays, config)
 
     def __len__(self) -> int:
@@ -200,6 +221,10 @@ class Result:
         data = _read_csv(path) if suffix == ".csv" else _read_npz(path)
         return cls.from_arrays(_checked(path, data))
 
+
+_CROSSING = "stiffness_crossing"
+"""The key under which the core hands over a run's first stiffness crossing:
+``(t, ratio, limit, method, step, stable_step)``."""
 
 SUFFIXES = (".npz", ".csv")
 """The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -24,6 +25,15 @@ def _check_config(config: object, where: str) -> None:
         raise ConfigError.at(where, f"expected a Config, got {type(config).__name__}{hint}")
 
 
+def warn_stiffness(result: Any, stacklevel: int = 2) -> None:
+    """Issues ``result``'s :class:`~motionforce.StiffnessWarning`, if it has one
+    (a :class:`Result`, or anything else, which has none). ``stacklevel`` as for
+    :func:`warnings.warn`, counted from the caller."""
+    warning = getattr(result, "stiffness_warning", None)
+    if warning is not None:
+        warnings.warn(warning, stacklevel=stacklevel + 1)
+
+
 def simulate(config: Config) -> Result:
     """Runs ``config`` in the Rust core (the GIL is released while it runs).
 
@@ -31,7 +41,9 @@ def simulate(config: Config) -> Result:
     configuration, :class:`~motionforce.SingularMatrixError` or
     :class:`~motionforce.DivergenceError` for a run that fails; a failed run's
     exception carries the rows recorded before the failure as ``err.partial``,
-    a :class:`Result`.
+    a :class:`Result`. A run whose step was too coarse for the robust term
+    somewhere issues one :class:`~motionforce.StiffnessWarning` (before the
+    exception, for a run that fails later).
     """
     _check_config(config, "config")
     try:
@@ -39,6 +51,7 @@ def simulate(config: Config) -> Result:
     except MotionForceError as err:
         if isinstance(err.partial, Result):
             err.partial.config = config
+            warn_stiffness(err.partial)
         raise
     except Exception as err:
         # an exception from a Python plant's callback: the core attached what
@@ -46,8 +59,11 @@ def simulate(config: Config) -> Result:
         partial = getattr(err, "partial", None)
         if isinstance(partial, dict):
             err.partial = Result.from_arrays(partial, config)  # type: ignore[attr-defined]
+            warn_stiffness(err.partial)  # type: ignore[attr-defined]
         raise
-    return Result.from_arrays(arrays, config)
+    result = Result.from_arrays(arrays, config)
+    warn_stiffness(result)
+    return result
 
 
 def simulate_many(
@@ -68,7 +84,9 @@ def simulate_many(
     raised once all runs have ended. Ctrl-C stops every run, and a
     ``BaseException`` that is not an ``Exception`` (``KeyboardInterrupt``,
     ``SystemExit``) raised in a Python plant's callback propagates as itself.
-    ``threads`` is 1 to 1024 (``ConfigError`` otherwise).
+    ``threads`` is 1 to 1024 (``ConfigError`` otherwise). Each run whose step was
+    too coarse for the robust term issues its :class:`~motionforce.StiffnessWarning`,
+    in the order of the runs.
     """
     if errors not in ("raise", "return"):
         raise ConfigError.at("errors", f"{errors!r}: one of 'raise', 'return'")
@@ -104,9 +122,12 @@ def simulate_many(
                 out.partial = Result.from_arrays(partial, cfg)  # type: ignore[attr-defined]
             elif isinstance(partial, Result):
                 partial.config = cfg
+            warn_stiffness(getattr(out, "partial", None))
             results.append(out)
         else:
-            results.append(Result.from_arrays(out, cfg))
+            result = Result.from_arrays(out, cfg)
+            warn_stiffness(result)
+            results.append(result)
     if errors == "raise":
         for r in results:
             if isinstance(r, Exception):

@@ -9,7 +9,7 @@ from . import _core
 from .config import Config, Reference
 from .errors import ConfigError
 from .result import Result
-from .simulation import _check_config
+from .simulation import _check_config, warn_stiffness
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller.", "reference.", "disturbance.")
@@ -31,6 +31,7 @@ class Simulator(_core.Simulator):
     """
 
     config: Config
+    _stiffness_warned: bool = False
 
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
@@ -63,8 +64,20 @@ class Simulator(_core.Simulator):
         self.config = cfg
 
     def result(self) -> Result:  # type: ignore[override]
-        """The signals recorded so far plus the current instant."""
-        return Result.from_arrays(super().result(), self.config)
+        """The signals recorded so far plus the current instant. The first call
+        after the run's step was too coarse for the robust term issues its
+        :class:`~motionforce.StiffnessWarning` (once per run: again after
+        :meth:`reset`)."""
+        result = Result.from_arrays(super().result(), self.config)
+        if result.stiffness_warning is not None and not self._stiffness_warned:
+            self._stiffness_warned = True
+            warn_stiffness(result)
+        return result
+
+    def reset(self) -> None:
+        """Back to time 0 and the initial state; the record is emptied."""
+        super().reset()
+        self._stiffness_warned = False
 
     def run(self) -> Result:
         """Steps to the end of the configured duration; returns :meth:`result`."""

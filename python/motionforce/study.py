@@ -24,6 +24,7 @@ import math
 import os
 import re
 import sys
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
@@ -35,7 +36,7 @@ import numpy as np
 from . import _core
 from ._files import atomic_open, check_writable, read_text
 from .config import SIGNALS, Config, PythonPlant, tomllib, with_line
-from .errors import ConfigError, FileError, MotionForceError
+from .errors import ConfigError, FileError, MotionForceError, StiffnessWarning
 from .result import Result
 from .scenarios import scenario, scenarios
 from .theory import lyapunov_margin, theorem_margin
@@ -830,14 +831,20 @@ _CHUNK = 4 * (os.cpu_count() or 1)
 """Runs per call of the core within a batch: their records exist at once."""
 
 
+Row = tuple[str, str, dict[str, float], np.ndarray, np.ndarray, tuple[Any, ...] | None]
+"""What :func:`run_batch` returns per run."""
+
+
 def run_batch(
     config_jsons: list[str], windows: list[tuple[float, float]], grid: list[float]
-) -> list[tuple[str, str, dict[str, float], np.ndarray, np.ndarray]]:
+) -> list[Row]:
     """Runs one batch (in whatever process it lands) and returns per run
-    (status, error, metrics, |e| on the grid, |tau| on the grid). Importable at
-    top level so that process pools and Dask can ship it. A run that fails is
-    ``("failed", "Class: message", ...)``; a ``BaseException`` that is not an
-    ``Exception`` (``KeyboardInterrupt``) propagates."""
+    (status, error, metrics, |e| on the grid, |tau| on the grid, stiffness
+    crossing): the last is the run's first instant with a step too coarse for
+    the robust term, ``(t, ratio, limit, method, step, stable_step)``, or None.
+    Importable at top level so that process pools and Dask can ship it. A run
+    that fails is ``("failed", "Class: message", ...)``; a ``BaseException``
+    that is not an ``Exception`` (``KeyboardInterrupt``) propagates."""
     rows = []
     t = np.asarray(grid, dtype=float)
     for start in range(0, len(config_jsons), _CHUNK):
@@ -848,9 +855,7 @@ def run_batch(
     return rows
 
 
-def _row(
-    text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray
-) -> tuple[str, str, dict[str, float], np.ndarray, np.ndarray]:
+def _row(text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray) -> Row:
     if isinstance(out, BaseException) and not isinstance(out, Exception):
         raise out
     cfg = Config.from_dict(json.loads(text))
@@ -873,7 +878,13 @@ def _row(
         tau_grid = np.where(t <= end, np.interp(t, partial.t, tau), np.nan)
     else:
         e_grid, tau_grid = np.full(len(t), np.nan), np.full(len(t), np.nan)
-    return status, error, metrics, e_grid, tau_grid
+    # The warning itself is issued where the study runs, not in a worker.
+    warning = getattr(partial, "stiffness_warning", None)
+    crossing = None
+    if warning is not None:
+        w = warning
+        crossing = (w.t, w.ratio, w.limit, w.method, w.step, w.stable_step)
+    return status, error, metrics, e_grid, tau_grid, crossing
 
 
 def study(
@@ -921,11 +932,15 @@ def study(
 
     def store(start: int, rows: list[Any]) -> None:
         nonlocal done
-        for i, (status, error, metrics, e_row, tau_row) in enumerate(rows, start):
+        for i, (status, error, metrics, e_row, tau_row, crossing) in enumerate(rows, start):
             table["status"][i], table["error"][i] = status, error
             for name, value in metrics.items():
                 table[name][i] = value
             e[i], tau[i] = e_row, tau_row
+            if crossing is not None:
+                warning = StiffnessWarning.of(*crossing)
+                warning.args = (f"run {i}: {warning}",)
+                warnings.warn(warning, stacklevel=3)
         done += len(rows)
         if report:
             report(done, runs)

@@ -35,6 +35,11 @@ where
     pub(crate) fn check_finite(&self, t: f64) -> Result<()> {
         self.applied.check_finite(t)
     }
+
+    /// The plant terms of the stage and the gain of the law's robust term.
+    pub(crate) fn stiffness_inputs(&self) -> (&Terms<N, M, R, C>, f64) {
+        (&self.terms, self.motion.robust_gain)
+    }
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>

@@ -11,7 +11,7 @@
 //!   forward Euler over the period.
 //!
 //! [`Run`] steps either and records [`Sample`]s; [`checks`] holds what a run
-//! checks as it goes. Time is always `k * step` from an integer count.
+//! checks as it goes, [`stiffness`] whether the step suits the robust term. Time is always `k * step` from an integer count.
 
 mod checks;
 mod continuous;
@@ -19,11 +19,13 @@ mod run;
 mod sample;
 mod sampled;
 mod state;
+mod stiffness;
 
 pub use continuous::StageOutput;
 pub use run::Run;
 pub use sample::Sample;
 pub use state::LoopState;
+pub use stiffness::{stability_limit, EULER_LIMIT, RK4_LIMIT};
 
 use crate::controller::{Controller, Motion};
 use crate::dims::LoopAllocator;
@@ -197,6 +199,11 @@ where
             },
             delta_bar: if want(Signal::DeltaBar) {
                 self.controller.delta_bar(t)
+            } else {
+                f64::NAN
+            },
+            stiffness: if want(Signal::Stiffness) {
+                self.stiffness_ratio(terms, mo.robust_gain)
             } else {
                 f64::NAN
             },

@@ -10,8 +10,12 @@ use crate::controller::Decision;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
 use crate::plant::{Plant, Terms};
-use crate::recorder::Record;
+use crate::recorder::{Record, StiffnessCrossing};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+
+/// A sampling instant's decision, the plant's first-stage rate under it, and
+/// the stiffness crossing there, if one is looked for and found.
+type Decided<M, C, P, R> = (Decision<M, C>, PlantRate<P, R>, Option<StiffnessCrossing>);
 
 /// A closed loop being run: its state and step count.
 ///
@@ -38,6 +42,9 @@ where
     /// Sampled mode: what the plant precomputed at `x` with `terms` (from
     /// the same sines and cosines), for the stages of the next step.
     base: Pl::Precomputed,
+    /// The first step whose start had the robust term's gain beyond the
+    /// step's stability limit; checked at every step until it is found.
+    stiffness: Option<StiffnessCrossing>,
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
@@ -59,6 +66,7 @@ where
             lam_meas: OVector::zeros_generic(dims.c, U1),
             tau_held: OVector::zeros_generic(dims.m, U1),
             base,
+            stiffness: None,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
@@ -118,15 +126,22 @@ where
         &self.tau_held
     }
 
-    /// The controller's decision at the current sampling instant and the
-    /// first-stage rate of the plant under it; if `want`, the sample is built
-    /// and handed to `sink` there and then.
+    /// The first instant the step was too coarse for the robust term
+    /// (`G h / lambda_min(W^T D W)` above the limit), among the steps taken.
+    pub fn stiffness(&self) -> Option<StiffnessCrossing> {
+        self.stiffness
+    }
+
+    /// The controller's decision at the current sampling instant, the
+    /// first-stage rate of the plant under it and, until the run has one, a
+    /// stiffness crossing there; if `want`, the sample is built and handed to
+    /// `sink` there and then.
     #[inline(always)]
     fn decide(
         &self,
         want: bool,
         sink: impl SampleSink<Sample<N, M, R, C>>,
-    ) -> Result<(Decision<M, C>, PlantRate<P, R>)> {
+    ) -> Result<Decided<M, C, P, R>> {
         let lp = &self.closed_loop;
         let t = self.time();
         let fresh;
@@ -153,10 +168,14 @@ where
             lam_sensed: self.lam_meas.clone(),
         };
         applied.check_finite(t)?;
+        let stiff = match self.stiffness {
+            None => lp.stiffness_check(t, terms, mo.robust_gain),
+            Some(_) => None,
+        };
         if want {
             sink.take(&lp.sample(t, terms, &self.x, applied, r, &mo)?)?;
         }
-        Ok((dec, first))
+        Ok((dec, first, stiff))
     }
 
     /// Everything at the current instant, as the next step would record it.
@@ -215,12 +234,16 @@ where
                 } else {
                     stage.check_finite(t)?;
                 }
+                if self.stiffness.is_none() {
+                    let (terms, gain) = stage.stiffness_inputs();
+                    self.stiffness = lp.stiffness_check(t, terms, gain);
+                }
                 self.x = x;
                 self.k += 1;
                 Ok(())
             }
             Mode::Sampled { substeps } => {
-                let (dec, first) = self.decide(want, sink)?;
+                let (dec, first, stiff) = self.decide(want, sink)?;
                 let base = self.k * substeps as u64;
                 let start = self.x.plant_part();
                 let mut held = HeldTorque {
@@ -262,6 +285,9 @@ where
                 self.tau_held = dec.tau;
                 self.terms = Some(terms);
                 self.lam_meas = lam;
+                if stiff.is_some() {
+                    self.stiffness = stiff;
+                }
                 self.k += 1;
                 Ok(())
             }
@@ -271,6 +297,9 @@ where
     /// Advances `steps` steps, appending to `rec` the instants whose step
     /// count is a multiple of `record_every` (counted from time 0, so that
     /// stepping in pieces records what one run would).
+    ///
+    /// The record takes the run's first stiffness crossing, if any, also
+    /// when a step fails.
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
         // Steps to go until the next recorded instant: a countdown rather
@@ -280,10 +309,12 @@ where
             let rows = rec.len();
             if let Err(e) = self.step_inner(due == 0, &mut *rec) {
                 rec.truncate(rows);
+                rec.stiffness = rec.stiffness.or(self.stiffness);
                 return Err(e);
             }
             due = if due == 0 { every - 1 } else { due - 1 };
         }
+        rec.stiffness = rec.stiffness.or(self.stiffness);
         Ok(())
     }
 

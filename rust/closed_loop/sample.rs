@@ -50,6 +50,8 @@ where
     pub nu: f64,
     /// `delta_bar(t)` ([`crate::controller::Controller::delta_bar`]; NaN where unknown).
     pub delta_bar: f64,
+    /// `G h / lambda_min(W^T D W)` ([`super::ClosedLoop::stiffness_ratio`]).
+    pub stiffness: f64,
 }
 
 impl<N: Dim, M: Dim, R: Dim, C: Dim> Sample<N, M, R, C>
@@ -78,6 +80,7 @@ where
             delta: self.delta,
             nu: self.nu,
             delta_bar: self.delta_bar,
+            stiffness: self.stiffness,
         })
     }
 }

@@ -9,7 +9,6 @@
 use crate::dims::TermsAllocator;
 use crate::linalg::{norm, spectral_norm};
 use crate::plant::Terms;
-use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
 /// `[Phi_1, ..., Phi_5]` at `terms` for reference velocity `nu_r` and its
@@ -65,21 +64,6 @@ where
     ]
 }
 
-/// The robust term `s Phi^2 / (|s| Phi + delta)` for one bounding function
-/// `phi` (`norm_s = |s|`); zero when `phi = 0`.
-#[inline]
-pub fn robust_term<R: Dim>(
-    s: &OVector<f64, R>,
-    norm_s: f64,
-    phi: f64,
-    delta: f64,
-) -> OVector<f64, R>
-where
-    DefaultAllocator: Allocator<R>,
-{
-    s * weight(norm_s, phi, delta)
-}
-
 /// `Phi^2 / (|s| Phi + delta)`, and zero when `phi = 0` or `|s| = 0`, where
 /// the robust term `s Phi^2 / (|s| Phi + delta)` and the adaptation's
 /// `|s|^2 Phi^2 / (|s| Phi + delta)` are zero whatever `delta` is.
@@ -106,12 +90,12 @@ mod tests {
     fn the_robust_term_is_zero_at_s_zero_whatever_delta() {
         for delta in [0.0, 5e-324, 1e-300, 1.0] {
             assert_eq!(weight(0.0, 2.0, delta), 0.0, "delta {delta}");
-            let term = robust_term(&nalgebra::Vector2::zeros(), 0.0, 2.0, delta);
+            let term = nalgebra::Vector2::<f64>::zeros() * weight(0.0, 2.0, delta);
             assert!(term.iter().all(|x| *x == 0.0), "delta {delta}: {term}");
         }
         // Off s = 0 with delta = 0: the sliding-mode limit Phi s / |s|.
         let s = nalgebra::Vector2::new(3.0, 4.0);
-        assert_eq!(robust_term(&s, 5.0, 2.0, 0.0), s * (2.0 / 5.0));
+        assert_eq!(s * weight(5.0, 2.0, 0.0), s * (2.0 / 5.0));
         // An underflowing |s| Phi with delta = 0 is no division by zero.
         assert_eq!(weight(1e-200, 1e-200, 0.0), 0.0);
     }

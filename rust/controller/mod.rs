@@ -100,6 +100,9 @@ where
     pub s: OVector<f64, R>,
     /// `d/dt c_hat` from (16)/(21) (zero for the other laws).
     pub c_hat_rate: OVector<f64, U5>,
+    /// The gain `G` of the law's robust term `G s` (1/s times the reduced
+    /// inertia's unit: N m s/rad for the arm); 0 for a law without one.
+    pub robust_gain: f64,
 }
 
 /// A motion/force controller for a plant with `N` coordinates, `R` reduced
@@ -183,7 +186,7 @@ where
         if let Some(model) = law.model {
             u += model;
         }
-        let robust = law.robust;
+        let robust = law.robust_gain.map(|g| &s * g);
         let c_hat_rate = law.c_hat_rate;
         let reduced = match (&self.k_reduced, robust) {
             (Some(kz), Some(rr)) => Some(kz * &s + rr),
@@ -206,6 +209,7 @@ where
             e,
             s,
             c_hat_rate,
+            robust_gain: law.robust_gain.unwrap_or(0.0),
         })
     }
 

@@ -46,7 +46,9 @@ fn view<'py>(
 
 /// The record as a dict of numpy arrays, moved without a copy: `t` and the
 /// signals the run recorded, each a view of the record's memory (which the
-/// arrays keep alive between them).
+/// arrays keep alive between them); and, when the step was too coarse for the
+/// robust term somewhere, `stiffness_crossing`: `(t, ratio, limit, method,
+/// step, stable_step)` of the first such instant.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let owner = Bound::new(py, RecordMemory(rec))?;
     let rec = &owner.get().0;
@@ -55,6 +57,10 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     d.set_item("t", view(&owner, rec.t(), rows, None)?)?;
     for (name, data, width) in rec.columns() {
         d.set_item(name, view(&owner, data, rows, width)?)?;
+    }
+    if let Some(c) = rec.stiffness {
+        let fields = (c.t, c.ratio, c.limit, c.method, c.step, c.stable_step);
+        d.set_item("stiffness_crossing", fields)?;
     }
     Ok(d)
 }

@@ -11,7 +11,7 @@ use block::Block;
 
 /// The signals a record can hold besides `t`, which it always holds; their
 /// names are those of the Python `Result`.
-pub const SIGNAL_NAMES: [&str; 17] = [
+pub const SIGNAL_NAMES: [&str; SIGNAL_COUNT] = [
     "q",
     "qdot",
     "qddot",
@@ -29,7 +29,11 @@ pub const SIGNAL_NAMES: [&str; 17] = [
     "delta",
     "nu",
     "delta_bar",
+    "stiffness",
 ];
+
+/// How many signals [`SIGNAL_NAMES`] lists.
+pub const SIGNAL_COUNT: usize = 18;
 
 /// One signal of [`SIGNAL_NAMES`], by position.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +56,7 @@ pub enum Signal {
     Delta,
     Nu,
     DeltaBar,
+    Stiffness,
 }
 
 /// A set of signals to record. Default: all of them.
@@ -118,8 +123,8 @@ impl Signals {
 
     /// Numbers per row of each signal for plants of these sizes, in the order
     /// of [`SIGNAL_NAMES`].
-    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; 17] {
-        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1, 1]
+    fn widths(n: usize, m: usize, r: usize, c: usize) -> [usize; SIGNAL_COUNT] {
+        [n, n, n, m, c, c, c, c, r, r, r, 5, 1, 1, 1, 1, 1, 1]
     }
 }
 
@@ -163,6 +168,34 @@ pub struct Row<'a> {
     pub nu: f64,
     /// `delta_bar(t)` of `V' <= -nu V + delta_bar` (NaN where unknown).
     pub delta_bar: f64,
+    /// The stiffness ratio `G h / lambda_min(W^T D W)` of the robust term's
+    /// gain `G` over the step `h` (see [`StiffnessCrossing`]).
+    pub stiffness: f64,
+}
+
+/// The first instant of a run at which the robust term's gain `G` made the
+/// step too coarse: `G h / lambda_min(W^T D W)` above the stability limit of
+/// what integrates the loop over `h` (docs/theory.md, "The stiffness ratio").
+/// A record carries it whatever signals it holds, and keeps it when the run
+/// fails later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StiffnessCrossing {
+    /// The instant (s): the start of the step whose ratio crossed the limit.
+    pub t: f64,
+    /// `G h / lambda_min(W^T D W)` there (dimensionless).
+    pub ratio: f64,
+    /// The limit it crossed: 2.785 for RK4, 2 for both Euler methods and for
+    /// the zero-order hold of sampled mode.
+    pub limit: f64,
+    /// What the limit is of: `"rk4"`, `"euler"`, `"semi-implicit-euler"`
+    /// (continuous mode) or `"zero-order hold"` (sampled mode).
+    pub method: &'static str,
+    /// The step `h` the ratio is for (s): `dt` in continuous mode, the
+    /// control period in sampled mode.
+    pub step: f64,
+    /// The largest step (s) at which the ratio there would have been at the
+    /// limit, `h limit / ratio`.
+    pub stable_step: f64,
 }
 
 /// The recorded signals of one run, in one [`Block`]: column after column,
@@ -182,10 +215,13 @@ pub struct Record {
     pub c: usize,
     rows: usize,
     capacity: usize,
+    /// The first instant the step was too coarse for the robust term, if
+    /// any (whether or not `stiffness` is recorded).
+    pub stiffness: Option<StiffnessCrossing>,
     /// Numbers a row of each signal, 0 for one not recorded.
-    widths: [usize; 17],
+    widths: [usize; SIGNAL_COUNT],
     /// Where each signal's column starts in `block`; `t`'s starts at 0.
-    starts: [usize; 17],
+    starts: [usize; SIGNAL_COUNT],
     block: Block,
     /// Whether a large block goes on huge pages (see [`Record::on_small_pages`]).
     huge_pages: bool,
@@ -202,8 +238,9 @@ impl Default for Record {
             c: 0,
             rows: 0,
             capacity: 0,
-            widths: [0; 17],
-            starts: [0; 17],
+            stiffness: None,
+            widths: [0; SIGNAL_COUNT],
+            starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
             huge_pages: true,
         }
@@ -235,8 +272,9 @@ impl Record {
             c,
             rows: 0,
             capacity: 0,
+            stiffness: None,
             widths,
-            starts: [0; 17],
+            starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
             huge_pages: true,
         };
@@ -266,7 +304,7 @@ impl Record {
     /// [`Error::Memory`], and the record keeps its old block and rows.
     fn relocate(&mut self, capacity: usize) -> Result<()> {
         let capacity = capacity.max(self.rows);
-        let mut starts = [0; 17];
+        let mut starts = [0; SIGNAL_COUNT];
         // Each column starts a cache line (8 numbers) further from the
         // previous one's end: with a capacity of a power of two rows, the
         // columns' rows would otherwise lie a multiple of a large power of
@@ -379,6 +417,7 @@ impl Record {
         put(Signal::Delta, std::slice::from_ref(&row.delta));
         put(Signal::Nu, std::slice::from_ref(&row.nu));
         put(Signal::DeltaBar, std::slice::from_ref(&row.delta_bar));
+        put(Signal::Stiffness, std::slice::from_ref(&row.stiffness));
         block.write(k, &[row.t]);
         self.rows = k + 1;
         Ok(())
@@ -400,7 +439,7 @@ impl Record {
         let mut rec = Record {
             rows: 0,
             capacity: 0,
-            starts: [0; 17],
+            starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
             ..*self
         };
@@ -416,12 +455,12 @@ impl Record {
     /// The recorded signals in the order of [`SIGNAL_NAMES`]: `(name, data,
     /// width)`, data row-major, `len()` rows of `width` numbers; `width` is
     /// `None` for the signals of one number a row (`V`, `residual`, `delta`,
-    /// `nu`, `delta_bar`), which have no second dimension.
+    /// `nu`, `delta_bar`, `stiffness`), which have no second dimension.
     pub fn columns(&self) -> impl Iterator<Item = (&'static str, &[f64], Option<usize>)> {
         (0..SIGNAL_NAMES.len())
             .filter(|&k| self.signals.0 & (1 << k) != 0)
             .map(|k| {
-                // V, residual, delta, nu and delta_bar come last.
+                // V, residual, delta, nu, delta_bar and stiffness come last.
                 let width = (k < Signal::V as usize).then_some(self.widths[k]);
                 (SIGNAL_NAMES[k], self.column(k), width)
             })
@@ -464,6 +503,7 @@ impl PartialEq for Record {
     fn eq(&self, other: &Self) -> bool {
         (self.signals, self.n, self.m, self.r, self.c)
             == (other.signals, other.n, other.m, other.r, other.c)
+            && self.stiffness == other.stiffness
             && self.t() == other.t()
             && (0..SIGNAL_NAMES.len()).all(|k| self.column(k) == other.column(k))
     }
@@ -489,7 +529,7 @@ mod tests {
         let signals = Signals::parse(&["t", "q", "V"]).unwrap();
         assert_eq!(signals.names(), ["q", "V"]);
         assert_eq!(Record::row_bytes(2, 2, 1, 1, signals), 8 * (1 + 2 + 1));
-        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 26);
+        assert_eq!(Record::row_bytes(2, 2, 1, 1, Signals::ALL), 8 * 27);
         let mut rec = Record::with_capacity(2, 2, 1, 1, signals, 4).unwrap();
         let (two, one, five) = ([1.0, 2.0], [3.0], [0.5; 5]);
         rec.push(Row {
@@ -511,6 +551,7 @@ mod tests {
             delta: 9.0,
             nu: 10.0,
             delta_bar: 11.0,
+            stiffness: 12.0,
         })
         .unwrap();
         assert_eq!((rec.t(), rec.get(Signal::Q)), (&[0.1][..], &[1.0, 2.0][..]));
@@ -533,7 +574,7 @@ mod tests {
     }
 
     /// A row whose every signal holds `k` plus its position in the row.
-    fn row_of(k: usize, buf: &mut [f64; 26]) -> Row<'_> {
+    fn row_of(k: usize, buf: &mut [f64; 27]) -> Row<'_> {
         for (i, x) in buf.iter_mut().enumerate() {
             *x = (k * 100 + i) as f64;
         }
@@ -562,13 +603,14 @@ mod tests {
             delta: rest[8],
             nu: rest[9],
             delta_bar: rest[10],
+            stiffness: rest[11],
         }
     }
 
     #[test]
     fn rows_outlive_growth_copies_and_truncation() {
         let signals = Signals::parse(&["q", "lam", "c_hat", "nu"]).unwrap();
-        let mut buf = [0.0; 26];
+        let mut buf = [0.0; 27];
         let mut small = Record::with_capacity(2, 2, 1, 1, signals, 3).unwrap();
         // Enough rows to grow past a huge page.
         let rows = 2 * HUGE_PAGE / (8 * 9);
@@ -604,7 +646,7 @@ mod tests {
         expected = "a row of sizes (n, m, r, c) = (1, 2, 1, 1) in a record of (2, 2, 1, 1)"
     )]
     fn a_row_of_the_wrong_width_is_refused() {
-        let mut buf = [0.0; 26];
+        let mut buf = [0.0; 27];
         let mut rec = Record::with_capacity(2, 2, 1, 1, Signals::ALL, 4).unwrap();
         let mut row = row_of(0, &mut buf);
         row.q = &row.q[..1];
@@ -613,7 +655,7 @@ mod tests {
 
     #[test]
     fn a_record_moved_to_small_pages_keeps_its_rows_and_stays_there() {
-        let mut buf = [0.0; 26];
+        let mut buf = [0.0; 27];
         let rows = HUGE_PAGE / 8; // of 25 numbers: a huge block
         let mut huge = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();
         let mut small = Record::with_capacity(2, 2, 1, 1, Signals::ALL, rows).unwrap();

@@ -27,10 +27,7 @@ impl ControlLaw for Adaptive {
     }
 
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-    ) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -45,12 +42,12 @@ impl ControlLaw for Adaptive {
             wc[i] = w * at.c_hat[i];
             c_hat_rate[i] = -at.sigma * at.c_hat[i] + self.gamma[i] * w * ns * ns;
         }
-        // The robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta),
-        // summed in pairs: the torque waits for this sum (and the next state
-        // for the torque), so its additions are not made one after another.
+        // The gain of the robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i +
+        // delta), summed in pairs: the torque waits for this sum (and the next
+        // state for the torque), so its additions are not made one after another.
         LawTerms {
             model: None,
-            robust: Some(at.s * (((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4])),
+            robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
             c_hat_rate,
         }
     }

@@ -11,17 +11,14 @@ pub struct ComputedTorque;
 
 impl ControlLaw for ComputedTorque {
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-    ) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let t = at.terms;
         LawTerms {
             model: Some(&t.d * (&t.w * at.nu_r_dot + &t.w_dot * &t.nu) + &t.c * &t.qdot + &t.g),
-            robust: None,
+            robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
     }

@@ -45,14 +45,16 @@ where
 }
 
 /// What a law adds to the motion command.
-pub struct LawTerms<N: Dim, R: Dim>
+pub struct LawTerms<N: Dim>
 where
-    DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<R>,
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
 {
     /// A term in generalized forces added to `u` (computed torque's model).
     pub model: Option<OVector<f64, N>>,
-    /// The robust term `r` in reduced coordinates (`u -= W^+ r`).
-    pub robust: Option<OVector<f64, R>>,
+    /// The gain `G` of the robust term `r = G s` in reduced coordinates
+    /// (`u -= W^+ r`): `Phi^2 / (|s| Phi + delta)` for (7)/(14), `sum_i c_hat_i
+    /// Phi_i^2 / (|s| Phi_i + delta)` for (15)/(20); `None` for a law without one.
+    pub robust_gain: Option<f64>,
     /// `d/dt c_hat` (zero for the laws that do not adapt).
     pub c_hat_rate: OVector<f64, U5>,
 }
@@ -65,10 +67,7 @@ pub trait ControlLaw {
     }
 
     /// The law's terms at one instant.
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-    ) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>;
 
@@ -125,10 +124,7 @@ impl ControlLaw for Law {
     }
 
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-    ) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {

@@ -10,13 +10,13 @@ pub struct Pd;
 
 impl ControlLaw for Pd {
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, _: &LawInputs<'_, N, M, R, C>) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, _: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         LawTerms {
             model: None,
-            robust: None,
+            robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
     }

@@ -1,6 +1,6 @@
 //! The robust laws (7) (holonomic) and (14) (nonholonomic): the robust term
-//! `r = s Phi^2 / (|s| Phi + delta)` with `Phi = sum_i c_i Phi_i` from known
-//! bounds `c1..c5` of Property 2 (Theorems 1 and 2).
+//! `r = G s` of gain `G = Phi^2 / (|s| Phi + delta)` with `Phi = sum_i c_i
+//! Phi_i` from known bounds `c1..c5` of Property 2 (Theorems 1 and 2).
 
 use super::{ControlLaw, LawInputs, LawTerms};
 use crate::controller::bounds;
@@ -18,10 +18,7 @@ pub struct Robust {
 
 impl ControlLaw for Robust {
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-    ) -> LawTerms<N, R>
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -29,7 +26,7 @@ impl ControlLaw for Robust {
         let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
         LawTerms {
             model: None,
-            robust: Some(bounds::robust_term(at.s, norm(at.s), total, at.delta)),
+            robust_gain: Some(bounds::weight(norm(at.s), total, at.delta)),
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
     }
