@@ -17,6 +17,10 @@ fn scenario(name: &str) -> Config {
     toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// The scenario in `mode` at `dt = 1e-4` (1 kHz sampled), whatever its own `dt`
+/// (2e-5 for the trolley): the figures are per step, and stay comparable from
+/// build to build; the trolley's run at 1e-4 passes RK4's limit for its robust
+/// term at 0.124 s (docs/theory.md), which changes its torque, not the cost of a step.
 fn with_mode(mut cfg: Config, mode: ModeKind) -> Config {
     cfg.mode = mode;
     cfg.control_period = 1e-3;

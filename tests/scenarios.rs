@@ -1,6 +1,7 @@
 //! The built-in scenario files, run from Rust: the same TOML the Python
 //! package ships, parsed by the same schema.
 
+use motionforce::closed_loop::RK4_LIMIT;
 use motionforce::config::Config;
 use motionforce::recorder::Signal;
 use motionforce::sim;
@@ -108,4 +109,35 @@ fn the_adaptive_law_records_v_with_c_tilde_only_when_the_true_bounds_are_given()
     known.controller.bounds[1] = -1.0;
     let err = sim::build(&known).err().unwrap().to_string();
     assert!(err.contains("controller.bounds[1]"), "{err}");
+}
+
+/// The trolley at `dt = 1e-4` passes RK4's limit for its robust term at
+/// 0.124 s: the record carries the first crossing whatever it records, and
+/// keeps it when the run fails later; at the scenario's `dt` there is none.
+#[test]
+fn a_step_too_coarse_for_the_robust_term_is_carried_by_the_record() {
+    let mut cfg = short(scenario("paper-nonholonomic"), 0.3);
+    cfg.dt = 1e-4;
+    cfg.record_every = 10;
+    cfg.signals = vec!["q".into()];
+    let (rec, err) = sim::build(&cfg).unwrap().run_to_end();
+    assert!(err.is_none(), "{err:?}");
+    let c = rec.stiffness.expect("a crossing");
+    assert!((0.12..0.126).contains(&c.t), "{c:?}");
+    assert_eq!((c.method, c.step, c.limit), ("rk4", 1e-4, RK4_LIMIT));
+    assert!(c.ratio > c.limit && c.stable_step == c.step * c.limit / c.ratio);
+    // theta_d = 2 sin t takes theta past pi/2, where the run diverges.
+    cfg.duration = 2.0;
+    cfg.reference.amplitude = vec![1.0, 2.0];
+    let (rec, err) = sim::build(&cfg).unwrap().run_to_end();
+    assert!(err.is_some());
+    assert!(
+        rec.stiffness.is_some_and(|c| c.t < 0.13),
+        "{:?}",
+        rec.stiffness
+    );
+    let (rec, _) = sim::build(&short(scenario("paper-nonholonomic"), 0.3))
+        .unwrap()
+        .run_to_end();
+    assert_eq!(rec.stiffness, None);
 }

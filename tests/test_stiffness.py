@@ -43,6 +43,32 @@ def test_the_warning_fires_for_the_trolley_at_dt_1e4_once():
     assert np.nanmax(r.stiffness) > RK4_LIMIT
 
 
+# the largest ratio of each scenario at its dt over its duration (docs/theory.md)
+LARGEST = {
+    "paper-holonomic": 2.06,
+    "paper-holonomic-robust": 1.48,
+    "paper-nonholonomic": 0.71,
+    "paper-nonholonomic-robust": 0.028,
+    "knife-edge": 0.22,
+    "n-link-wall": 0.20,
+}
+
+
+@pytest.mark.parametrize("name", sorted(LARGEST))
+def test_no_warning_at_the_scenarios_dt_over_its_duration(name):
+    assert set(mf.scenarios()) == set(LARGEST)
+    r, ws = run_warned(mf.scenario(name).replace(signals=["stiffness"]))
+    assert ws == [] and r.stiffness_warning is None
+    assert np.max(r.stiffness) == pytest.approx(LARGEST[name], rel=0.02)
+
+
+def test_the_n_link_wall_runs_sampled_at_1_khz():
+    cfg = mf.scenario("n-link-wall").replace(mode="sampled", control_period=1e-3)
+    r, ws = run_warned(cfg)
+    assert ws == [] and r.t[-1] == cfg.duration
+    assert np.max(r.stiffness) < 2.0 and r.max_abs("e", 6.0, 10.0) < 0.25
+
+
 def test_the_check_runs_whatever_is_recorded():
     r, ws = run_warned(trolley_at_1e4(signals=["q"]))
     assert len(ws) == 1 and "stiffness" not in r.signals
