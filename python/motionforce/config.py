@@ -77,7 +77,15 @@ class Schedule:
 @dataclass
 class TwoLinkCircle:
     """The paper's two-link arm (section V-A) with its end effector on a circle of
-    radius ``r`` about the first joint. The circle fixes the elbow angle q2."""
+    radius ``r`` about the first joint. The circle fixes the elbow angle q2.
+
+    Joint angles: ``q1`` from the horizontal, ``q2`` relative to link 1; ``p`` is the
+    tip's position from the first joint. Constraint ``h(q) = l1^2 + l2^2 + 2 l1 l2 cos
+    q2 - r^2 = |p|^2 - r^2`` (m^2), ``J = [0, -2 l1 l2 sin q2]`` (m^2/rad; ``[0, -2]``
+    on the paper's circle, where ``q2 = pi/2``). ``f = J^T lambda`` is the constraint's
+    force on the arm, so ``lambda`` is in N/m and the force on the tip is ``2 lambda
+    p``, away from the centre for ``lambda > 0``: the paper's ``lambda_d = 10`` is a
+    radial push of 28.3 N (docs/conventions.md)."""
 
     kind: str = "two-link-circle"
     m1: float = 1.0
@@ -103,7 +111,11 @@ class TwoLinkCircle:
 class Trolley:
     """The paper's wheeled trolley (section V-B): q = [x, y, theta], it cannot slide
     sideways (x' cos theta + y' sin theta = 0); outputs z = [y, theta]. Torques
-    tau1, tau2 of the two wheel motors. Nonholonomic: no force control."""
+    tau1, tau2 of the two wheel motors. Nonholonomic: no force control.
+
+    No ``h``: the constraint is ``J q' = 0`` with ``J = [cos theta, sin theta, 0]``, and
+    ``lambda`` (N) is the ground's sideways force on the trolley, ``lambda (cos theta,
+    sin theta)`` (``f = J^T lambda`` on the trolley; docs/conventions.md)."""
 
     kind: str = "trolley"
     m: float = 0.5
@@ -124,7 +136,11 @@ class Trolley:
 class KnifeEdge:
     """A knife edge on the plane: q = [x, y, phi], it moves only along its heading
     (x' sin phi - y' cos phi = 0); outputs z = [x, phi]; inputs: a force along the
-    heading (N) and a torque (N m)."""
+    heading (N) and a torque (N m).
+
+    No ``h``: the constraint is ``J q' = 0`` with ``J = [sin phi, -cos phi, 0]``, and
+    ``lambda`` (N) is the plane's sideways force on the edge, ``lambda (sin phi, -cos
+    phi)`` (``f = J^T lambda`` on the edge; docs/conventions.md)."""
 
     kind: str = "knife-edge"
     m: float = 1.0
@@ -143,7 +159,16 @@ class NLinkArm:
     link ends, its end effector held on a line or a circle. Tracked: the first n-1
     joints; the last follows from the constraint. Up to six links the core's sizes
     are fixed at compile time (the fastest path); beyond, they are chosen at run
-    time (docs/performance.md compares the two)."""
+    time (docs/performance.md compares the two).
+
+    Joint angles relative, each to the previous link (``q1`` from the x axis); ``p`` is
+    the end effector's position from the base, ``J_p`` its 2 x n Jacobian. A line:
+    ``h = n . p - offset`` (m) with ``n = (cos normal_angle, sin normal_angle)``, ``J =
+    n^T J_p``, ``lambda`` in N, the force on the tip ``lambda n`` (on the wall ``x =
+    offset``, reached from ``x < offset``, ``lambda_d = -5`` presses with 5 N). A circle:
+    ``h = |p - center|^2 - radius^2`` (m^2), ``J = 2 (p - center)^T J_p``, ``lambda`` in
+    N/m, the force on the tip ``2 lambda (p - center)``. ``f = J^T lambda`` is the
+    constraint's force on the arm (docs/conventions.md)."""
 
     kind: str = "n-link-arm"
     masses: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
@@ -328,16 +353,25 @@ class Config:
     duration: float = 30.0
     """Simulated time (s), a whole number of steps. Default 30."""
     dt: float = 1e-4
-    """Integration step (continuous) or plant substep (sampled), s. Default 1e-4."""
+    """Integration step (continuous) or plant substep (sampled), s. Default 1e-4. In
+    continuous mode the robust term's gain needs ``G dt / lambda_min(D_W)`` within the
+    integrator's stability limit (a :class:`~motionforce.StiffnessWarning` says when
+    it is not, and which ``dt`` would do; docs/theory.md)."""
     mode: str = "continuous"
-    """``continuous`` (controller inside the ODE, exact algebraic force loop) or
-    ``sampled`` (zero-order hold at ``control_period``). Default ``continuous``."""
+    """``continuous`` (controller inside the ODE, exact algebraic force loop: the
+    controller reads the force its own torque produces) or ``sampled`` (zero-order
+    hold at ``control_period``: at ``t_k`` the controller reads ``lambda(t_k-)``, the
+    force under the torque held over the previous period, zero torque before the
+    start, and the result's ``lam`` is ``lambda(t_k+)`` under the new torque; see
+    docs/conventions.md). Default ``continuous``."""
     control_period: float = 1e-3
     """Control period (s) in sampled mode, a multiple of dt. Default 1e-3."""
     integrator: str = "rk4"
     """``euler``, ``semi-implicit-euler`` or ``rk4``. Default ``rk4``."""
     record_every: int = 10
-    """Record every k-th step, and always the last instant. Default 10."""
+    """Record every k-th step, and always the last instant: steps of ``dt`` in
+    continuous mode, control periods in sampled mode (10 is every 1 ms at ``dt =
+    1e-4``, every 10 ms at a 1 kHz control period). Default 10."""
     signals: list[str] = field(default_factory=lambda: list(SIGNALS[1:]))
     """The signals to record besides ``t``, by their :class:`Result` names. Those left
     out are neither stored nor computed: ``["q", "tau", "lam"]`` records a long run in a

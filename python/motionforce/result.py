@@ -36,12 +36,16 @@ class Result:
       from (1) under the recorded torque;
     - ``tau`` (k, m): torque applied from that instant on;
     - ``lam``, ``e_lam``, ``e_lam_int`` (k, l): the exact constraint multiplier lambda
-      from (1) under the recorded torque, ``e_lambda = lambda - lambda_d`` and the
-      controller's integral of ``lam_sensed - lambda_d``;
-    - ``lam_sensed`` (k, l): the force the controller read: in sampled mode
-      ``lambda(t_k-)``, produced by the torque held over the previous period (zero
-      torque before the start), so ``lam`` is ``lambda(t_k+)``; in continuous mode
-      the same as ``lam``;
+      from (1) under the recorded torque (``f = J^T lambda`` is the constraint's force
+      on the plant; its unit and sign per plant in docs/conventions.md),
+      ``e_lambda = lambda - lambda_d`` and the controller's integral of ``lam_sensed -
+      lambda_d``;
+    - ``lam_sensed`` (k, l): the force the controller read. In sampled mode
+      ``lambda(t_k-)``, produced by the torque held over the previous period, while
+      ``lam`` is ``lambda(t_k+)``, under the torque decided at ``t_k``: they differ
+      wherever the torque changes (by 11 N/m at the start of the paper's arm at 1 kHz).
+      The first reading is ``lambda(0)`` under zero torque, not zero (8.12 N/m for the
+      paper's arm at rest). In continuous mode the same as ``lam``;
     - ``desired``, ``e``, ``s`` (k, n-l): the reference of the tracked
       coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
     - ``c_hat`` (k, 5): the bound estimates (adaptive laws);

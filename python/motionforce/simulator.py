@@ -21,7 +21,9 @@ class Simulator(_core.Simulator):
     ``step()`` advances one period (the controller reads ``q``, ``q'`` and the force
     ``lambda(t-)``, holds its torque, the plant advances by its substeps), ``step(n)``
     n periods. Between steps read ``t``, ``q``, ``qdot``, ``lam`` (what the sensor
-    reads now), ``tau`` (the torque held over the last period), ``e_int`` and
+    reads now: ``lambda(t-)``, under the torque held over the last period; before the
+    first step ``lambda(0)`` under zero torque, 8.12 N/m for the paper's arm, not zero),
+    ``tau`` (the torque held over the last period), ``e_int`` and
     ``c_hat``; change gains, the reference or the disturbance with :meth:`set` or
     :meth:`set_reference`; they take effect at the next step. ``result()`` is what
     :func:`motionforce.simulate` returns for the same configuration in sampled mode,
@@ -95,6 +97,12 @@ class StandaloneController(_core.Controller):
     own states (``e_int``, ``c_hat``; both readable and settable) by forward Euler
     over ``period`` (default: the configured ``control_period``). Fed a simulator's
     own measurements it returns the simulator's torque exactly.
+
+    ``lam`` is the force sensed just before the new torque is applied: under the
+    torque the previous call returned (zero torque at the first call), what a
+    :class:`Simulator` reads as ``lam`` between steps and records as ``lam_sensed``;
+    in the plant's unit of ``lambda`` (N/m for the two-link arm on its circle;
+    docs/conventions.md).
     """
 
     config: Config
