@@ -34,6 +34,7 @@ from .errors import (
     MotionForceWarning,
     NotRecordedError,
     SingularMatrixError,
+    StiffnessWarning,
 )
 from .property2 import BoundsEstimate, bounds
 from .result import Result
@@ -76,6 +77,7 @@ __all__ = [
     "SingularMatrixError",
     "Simulator",
     "StandaloneController",
+    "StiffnessWarning",
     "Study",
     "StudyResult",
     "Trolley",

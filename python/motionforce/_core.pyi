@@ -50,6 +50,7 @@ def estimate_bounds(
 ) -> tuple[list[float], list[float], int, int]:
     """Property 2's c1..c4 of the plant over seeded states: (bounds, largest
     values met, states evaluated, states skipped)."""
+
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""
 

@@ -361,16 +361,25 @@ class Config:
     duration: float = 30.0
     """Simulated time (s), a whole number of steps. Default 30."""
     dt: float = 1e-4
-    """Integration step (continuous) or plant substep (sampled), s. Default 1e-4."""
+    """Integration step (continuous) or plant substep (sampled), s. Default 1e-4. In
+    continuous mode the robust term's gain needs ``G dt / lambda_min(D_W)`` within the
+    integrator's stability limit (a :class:`~motionforce.StiffnessWarning` says when
+    it is not, and which ``dt`` would do; docs/theory.md)."""
     mode: str = "continuous"
-    """``continuous`` (controller inside the ODE, exact algebraic force loop) or
-    ``sampled`` (zero-order hold at ``control_period``). Default ``continuous``."""
+    """``continuous`` (controller inside the ODE, exact algebraic force loop: the
+    controller reads the force its own torque produces) or ``sampled`` (zero-order
+    hold at ``control_period``: at ``t_k`` the controller reads ``lambda(t_k-)``, the
+    force under the torque held over the previous period, zero torque before the
+    start, and the result's ``lam`` is ``lambda(t_k+)`` under the new torque; see
+    docs/conventions.md). Default ``continuous``."""
     control_period: float = 1e-3
     """Control period (s) in sampled mode, a multiple of dt. Default 1e-3."""
     integrator: str = "rk4"
     """``euler``, ``semi-implicit-euler`` or ``rk4``. Default ``rk4``."""
     record_every: int = 10
-    """Record every k-th step, and always the last instant. Default 10."""
+    """Record every k-th step, and always the last instant: steps of ``dt`` in
+    continuous mode, control periods in sampled mode (10 is every 1 ms at ``dt =
+    1e-4``, every 10 ms at a 1 kHz control period). Default 10."""
     signals: list[str] = field(default_factory=lambda: list(SIGNALS[1:]))
     """The signals to record besides ``t``, by their :class:`Result` names. Those left
     out are neither stored nor computed: ``["q", "tau", "lam"]`` records a long run in a

@@ -11,7 +11,7 @@ from . import _core
 from .config import Config, Reference, _from_numpy, check_key
 from .errors import ConfigError
 from .result import Result
-from .simulation import _check_config
+from .simulation import _check_config, warn_stiffness
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller.", "reference.", "disturbance.")
@@ -77,15 +77,19 @@ class Simulator(_Live, _core.Simulator):
     ``lambda(t-)``, holds its torque, the plant advances by its substeps), ``step(n)``
     n periods (a whole number >= 0, an int or a numpy integer; a bool, a float or a
     string is an :class:`InputError`). Between steps read ``t``, ``q``, ``qdot``,
-    ``lam`` (what the sensor reads now), ``tau`` (the torque held over the last
-    period), ``e_int`` and ``c_hat``; change gains, the reference or the disturbance
-    with :meth:`set` or :meth:`set_reference`; they take effect at the next step.
+    ``lam`` (what the sensor reads now: ``lambda(t-)``, under the torque held over the
+    last period; before the first step ``lambda(0)`` under zero torque, 8.12 N/m for
+    the paper's arm, not zero), ``tau`` (the torque held over the last period),
+    ``e_int`` and ``c_hat``; change gains, the reference or the disturbance with
+    :meth:`set` or :meth:`set_reference`; they take effect at the next step.
     ``result()`` is what :func:`motionforce.simulate` returns for the same
     configuration in sampled mode, bit for bit, once the configured duration has been
     stepped.
 
     ``step`` is the Rust method itself: no Python frame is added to the call.
     """
+
+    _stiffness_warned: bool = False
 
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
@@ -117,8 +121,20 @@ class Simulator(_Live, _core.Simulator):
         self._replace_config(cfg)
 
     def result(self) -> Result:  # type: ignore[override]
-        """The signals recorded so far plus the current instant."""
-        return Result.from_arrays(super().result(), self.config)
+        """The signals recorded so far plus the current instant. The first call
+        after the run's step was too coarse for the robust term issues its
+        :class:`~motionforce.StiffnessWarning` (once per run: again after
+        :meth:`reset`)."""
+        result = Result.from_arrays(super().result(), self.config)
+        if result.stiffness_warning is not None and not self._stiffness_warned:
+            self._stiffness_warned = True
+            warn_stiffness(result)
+        return result
+
+    def reset(self) -> None:
+        """Back to time 0 and the initial state; the record is emptied."""
+        super().reset()
+        self._stiffness_warned = False
 
     def run(self) -> Result:
         """Steps to the end of the configured duration; returns :meth:`result`."""
@@ -136,6 +152,12 @@ class StandaloneController(_Live, _core.Controller):
     own states (``e_int``, ``c_hat``; both readable and settable) by forward Euler
     over ``period`` (default: the configured ``control_period``). Fed a simulator's
     own measurements it returns the simulator's torque exactly.
+
+    ``lam`` is the force sensed just before the new torque is applied: under the
+    torque the previous call returned (zero torque at the first call), what a
+    :class:`Simulator` reads as ``lam`` between steps and records as ``lam_sensed``;
+    in the plant's unit of ``lambda`` (N/m for the two-link arm on its circle;
+    docs/conventions.md).
 
     ``update`` is ``torque`` (the output alone; it changes no state) then
     ``advance(period)`` (the states by the rates of that torque; refused with

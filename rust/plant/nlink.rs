@@ -552,12 +552,19 @@ pub const MAX_LINKS: usize = 100;
 
 plant_table! {
     /// An n-link planar arm (2 to 100 links) in a vertical plane, point
-    /// masses at the link ends, its end effector held on a line
-    /// (`h = n . p - offset`, m; `lambda` in N along the normal) or a circle
-    /// (`h = |p - center|^2 - radius^2`, m^2; `lambda` in N/m). Tracked: the
-    /// first n-1 joints; the last follows from the constraint. Up to six
-    /// links the sizes are fixed at compile time, beyond they are chosen at
-    /// run time.
+    /// masses at the link ends, its end effector held on a line or a circle.
+    /// Tracked: the first n-1 joints; the last follows from the constraint.
+    /// Up to six links the sizes are fixed at compile time (the fastest
+    /// path), beyond they are chosen at run time. Joint angles relative, each
+    /// to the previous link (`q1` from the x axis); `p` is the end effector's
+    /// position from the base, `J_p` its 2 x n Jacobian. A line: `h = n . p -
+    /// offset` (m) with `n = (cos normal_angle, sin normal_angle)`, `J = n^T
+    /// J_p`, `lambda` in N, the force on the tip `lambda n` (on the wall `x =
+    /// offset`, reached from `x < offset`, `lambda_d = -5` presses with 5 N).
+    /// A circle: `h = |p - center|^2 - radius^2` (m^2), `J = 2 (p -
+    /// center)^T J_p`, `lambda` in N/m, the force on the tip `2 lambda (p -
+    /// center)`. `f = J^T lambda` is the constraint's force on the arm
+    /// (docs/conventions.md).
     pub struct NLinkArmTable {
         /// Point mass at the end of each link (kg); n entries. Default [1, 1, 1].
         pub masses: Vec<f64> = vec![1.0, 1.0, 1.0],

@@ -361,9 +361,15 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
 
 plant_table! {
     /// The paper's two-link arm (section V-A) with its end effector on a
-    /// circle of radius `r` about the first joint, `h(q) = |p|^2 - r^2` (so
-    /// `lambda` is in N/m and the force on the tip is `2 lambda p`). The
-    /// circle fixes the elbow angle q2; q1 is tracked.
+    /// circle of radius `r` about the first joint. The circle fixes the elbow
+    /// angle q2; q1 is tracked. Joint angles: `q1` from the horizontal, `q2`
+    /// relative to link 1; `p` is the tip's position from the first joint.
+    /// Constraint `h(q) = l1^2 + l2^2 + 2 l1 l2 cos q2 - r^2 = |p|^2 - r^2`
+    /// (m^2), `J = [0, -2 l1 l2 sin q2]` (m^2/rad; `[0, -2]` on the paper's
+    /// circle, where `q2 = pi/2`). `f = J^T lambda` is the constraint's force
+    /// on the arm, so `lambda` is in N/m and the force on the tip is `2 lambda
+    /// p`, away from the centre for `lambda > 0`: the paper's `lambda_d = 10`
+    /// is a radial push of 28.3 N (docs/conventions.md).
     pub struct TwoLinkCircleTable {
         /// Mass of link 1 (kg). Default 1.
         pub m1: f64 = 1.0,

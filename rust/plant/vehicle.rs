@@ -256,10 +256,12 @@ fn reduce_vehicle(
 
 plant_table! {
     /// The paper's wheeled trolley (section V-B): q = [x, y, theta], it
-    /// cannot slide sideways, `J q' = x' cos theta + y' sin theta = 0`;
-    /// outputs z = [y, theta]; torques tau1, tau2 of the two wheel motors.
-    /// Nonholonomic: no force control (`lambda`, in N, is the lateral force
-    /// the wheels take).
+    /// cannot slide sideways; outputs z = [y, theta]; torques tau1, tau2 of
+    /// the two wheel motors. Nonholonomic: no force control. No `h`: the
+    /// constraint is `J q' = 0` with `J = [cos theta, sin theta, 0]`, and
+    /// `lambda` (N) is the ground's sideways force on the trolley, `lambda
+    /// (cos theta, sin theta)` (`f = J^T lambda` on the trolley;
+    /// docs/conventions.md).
     pub struct TrolleyTable {
         /// Mass (kg). Default 0.5.
         pub m: f64 = 0.5,
@@ -296,8 +298,11 @@ impl PlantTable for TrolleyTable {
 
 plant_table! {
     /// A knife edge on the plane: q = [x, y, phi], it moves only along its
-    /// heading, `J q' = x' sin phi - y' cos phi = 0`; outputs z = [x, phi];
-    /// inputs: a force along the heading (N) and a torque (N m).
+    /// heading; outputs z = [x, phi]; inputs: a force along the heading (N)
+    /// and a torque (N m). No `h`: the constraint is `J q' = 0` with `J =
+    /// [sin phi, -cos phi, 0]`, and `lambda` (N) is the plane's sideways
+    /// force on the edge, `lambda (sin phi, -cos phi)` (`f = J^T lambda` on
+    /// the edge; docs/conventions.md).
     pub struct KnifeEdgeTable {
         /// Mass (kg). Default 1.
         pub m: f64 = 1.0,
