@@ -51,6 +51,7 @@ LARGEST = {
     "paper-nonholonomic-robust": 0.028,
     "knife-edge": 0.22,
     "n-link-wall": 0.20,
+    "cart-on-rail": 0.040,
 }
 
 
