@@ -1,7 +1,7 @@
 """Every bad input gets a clear error: one table of cases across configuration,
 TOML, the command line, and arrays passed to the Simulator and controllers.
 Each case names the exception class and the start of the message it must
-raise. The README lists the cases (a test below keeps the two in step)."""
+raise. docs/errors.md lists the cases (a test below keeps the two in step)."""
 
 from __future__ import annotations
 
@@ -1851,7 +1851,7 @@ def test_debug_shows_the_traceback():
         main(["--debug", "run", "paper-holonomic", "--set", "dt=-1"])
 
 
-def test_readme_lists_every_case():
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    missing = [c.id for c in CASES if f"`{c.id}`" not in readme]
+def test_the_docs_list_every_case():
+    page = (Path(__file__).resolve().parents[1] / "docs" / "errors.md").read_text()
+    missing = [c.id for c in CASES if f"`{c.id}`" not in page]
     assert not missing, missing
