@@ -15,6 +15,8 @@ __all__ = [
     "RigidBodyModel",
     "Simulator",
     "__version__",
+    "estimate_bounds",
+    "plant_schemas",
     "simulate",
     "simulate_many",
     "validate",
