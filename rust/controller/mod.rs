@@ -165,7 +165,11 @@ where
         // the bounding functions and W^+.
         let orthonormal =
             terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(rd, rd);
-        let delta = self.delta.at(t);
+        let delta = if self.law.reads_delta() {
+            self.delta.at(t)
+        } else {
+            f64::NAN
+        };
         // The paper takes sigma_i = delta_i: the same schedule is not
         // evaluated twice (a comparison costs less than its division).
         let sigma = if !self.law.adapts() {

@@ -8,7 +8,7 @@
 //! `D = diag(m, m, I)`, `C = 0`, `G = (0, m g, 0)`, `J = [0, 1, 0]`,
 //! `L = [[1, 0], [0, 0], [0, 1]]`, `L' = 0`.
 
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, positive, Config};
 use crate::dims::Dims;
@@ -113,10 +113,6 @@ plant_table! {
 
 impl PlantTable for CartOnRailTable {
     const HOLONOMIC: Option<bool> = Some(true);
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let plant = CartOnRail {

@@ -3,7 +3,7 @@
 //! configuration through the bindings, which build it on the dynamic-size
 //! path.
 
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::sim::{Assembled, Target};
@@ -30,10 +30,6 @@ plant_table! {
 
 impl PlantTable for PythonPlantTable {
     const HOLONOMIC: Option<bool> = None;
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, _cfg: &Config, _target: Target) -> Result<Assembled> {
         Err(Error::config(

@@ -11,7 +11,7 @@
 //! The arm has any number of links: `NLinkArm<Const<N>, Const<N - 1>>` of a
 //! size fixed at compile time, `NLinkArm<Dyn, Dyn>` of one chosen at run time.
 
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, positive, vector, Config};
 use crate::dims::{Dims, LoopAllocator};
@@ -591,10 +591,6 @@ plant_table! {
 
 impl PlantTable for NLinkArmTable {
     const HOLONOMIC: Option<bool> = Some(true);
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let curve = match self.curve {

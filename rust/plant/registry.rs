@@ -45,14 +45,18 @@ pub struct PlantSchema {
     pub table: TableSchema,
 }
 
+/// A configuration table declared with [`plant_table!`], which implements
+/// this: its schema.
+pub trait DeclaredTable {
+    /// The table's doc and its fields with their docs and defaults.
+    fn table_schema() -> TableSchema;
+}
+
 /// A plant kind's table: its validation and its assembly into what `target`
 /// asks for.
-pub trait PlantTable {
+pub trait PlantTable: DeclaredTable {
     /// Whether the kind's constraint is holonomic (`None`: a field says).
     const HOLONOMIC: Option<bool>;
-
-    /// The table's schema (from [`plant_table!`]).
-    fn schema() -> TableSchema;
 
     /// Validates the table and builds what `target` asks for around the
     /// plant, everything else from `cfg`. Errors name `plant.<field>`.
@@ -97,9 +101,8 @@ macro_rules! plant_table {
             }
         }
 
-        impl $name {
-            /// The table's schema: its doc, its fields with their docs and defaults.
-            pub fn table_schema() -> $crate::plant::registry::TableSchema {
+        impl $crate::plant::registry::DeclaredTable for $name {
+            fn table_schema() -> $crate::plant::registry::TableSchema {
                 let defaults = Self::default();
                 $crate::plant::registry::TableSchema {
                     doc: $crate::plant::registry::doc_text(&[$($doc),*]),
@@ -157,13 +160,13 @@ macro_rules! plant_registry {
 
         /// Every plant kind's schema, in the registry's order.
         pub fn plant_schemas() -> Vec<$crate::plant::registry::PlantSchema> {
-            use $crate::plant::registry::PlantTable;
+            use $crate::plant::registry::{DeclaredTable, PlantTable};
             vec![$(
                 $crate::plant::registry::PlantSchema {
                     kind: $kind,
                     class_name: stringify!($variant),
                     holonomic: <$table as PlantTable>::HOLONOMIC,
-                    table: <$table as PlantTable>::schema(),
+                    table: <$table as DeclaredTable>::table_schema(),
                 },
             )*]
         }

@@ -1,7 +1,7 @@
 //! The paper's two-link planar arm (section V-A), and the arm with its end
 //! effector held on a circle centred on the first joint.
 
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, positive, Config};
 use crate::dims::Dims;
@@ -393,10 +393,6 @@ plant_table! {
 
 impl PlantTable for TwoLinkCircleTable {
     const HOLONOMIC: Option<bool> = Some(true);
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let arm = TwoLink {

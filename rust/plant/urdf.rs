@@ -11,7 +11,7 @@
 //! polarization (`J'(q, a) b` is symmetric in `a`, `b`: `J = dh/dq`).
 
 use super::completion::Completion;
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
@@ -238,11 +238,11 @@ impl UrdfPlant {
                 full[k] = q_ordered[q1.len() + i];
             }
             // kinematics only: the position and the Jacobian at full
-            let jp = self.model.tip_jacobian(&full, ws)?.clone();
+            self.model.tip_jacobian(&full, ws)?;
             let p = *ws.tip_position();
             let mut h = vec![0.0; l];
             self.surface.h(&p, &mut h);
-            let j = self.surface.jacobian(&p, &jp);
+            let j = self.surface.jacobian(&p, ws.tip_jacobian());
             let ordered = DMatrix::from_fn(l, n, |a, b| {
                 let k = if b < q1.len() {
                     self.independent[b]
@@ -535,10 +535,6 @@ plant_table! {
 
 impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = Some(true);
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         if self.path.is_empty() {

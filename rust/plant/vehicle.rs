@@ -7,7 +7,7 @@
 //! breaks down where the heading is perpendicular to the tracked
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
-use super::registry::{plant_table, PlantTable, TableSchema};
+use super::registry::{plant_table, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{positive, Config};
 use crate::dims::Dims;
@@ -281,10 +281,6 @@ plant_table! {
 impl PlantTable for TrolleyTable {
     const HOLONOMIC: Option<bool> = Some(false);
 
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
-
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let plant = Trolley {
             m: positive(self.m, "plant.m")?,
@@ -317,10 +313,6 @@ plant_table! {
 
 impl PlantTable for KnifeEdgeTable {
     const HOLONOMIC: Option<bool> = Some(false);
-
-    fn schema() -> TableSchema {
-        Self::table_schema()
-    }
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let plant = KnifeEdge {

@@ -22,6 +22,10 @@ pub struct Adaptive {
 }
 
 impl ControlLaw for Adaptive {
+    fn reads_delta(&self) -> bool {
+        true
+    }
+
     fn adapts(&self) -> bool {
         true
     }

@@ -38,7 +38,7 @@ where
     pub orthonormal: bool,
     /// The estimates `c_hat`.
     pub c_hat: &'a OVector<f64, U5>,
-    /// `delta(t)` and `sigma(t)` of the law's schedules.
+    /// `delta(t)` (NaN for a law that does not read it).
     pub delta: f64,
     /// `sigma(t)` (adaptive laws).
     pub sigma: f64,
@@ -63,6 +63,12 @@ where
 pub trait ControlLaw {
     /// Whether the law reads `sigma(t)` (the adaptive laws).
     fn adapts(&self) -> bool {
+        false
+    }
+
+    /// Whether the law reads `delta(t)` (the robust and adaptive laws; the
+    /// baselines do not, and their steps do not evaluate it).
+    fn reads_delta(&self) -> bool {
         false
     }
 
@@ -121,6 +127,10 @@ macro_rules! each_law {
 impl ControlLaw for Law {
     fn adapts(&self) -> bool {
         each_law!(self, l => l.adapts())
+    }
+
+    fn reads_delta(&self) -> bool {
+        each_law!(self, l => l.reads_delta())
     }
 
     #[inline(always)]

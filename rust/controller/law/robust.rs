@@ -17,6 +17,10 @@ pub struct Robust {
 }
 
 impl ControlLaw for Robust {
+    fn reads_delta(&self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
