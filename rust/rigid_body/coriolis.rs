@@ -22,10 +22,10 @@ fn subtree_b(model: &Model, ws: &mut Workspace) {
     for k in 0..model.nq() {
         let y = &ws.body_inertia[k];
         let v = &ws.velocity[k];
-        let i = y.matrix();
-        let vx = v.cross_matrix();
-        // v ×* is -(v ×)ᵀ.
-        ws.coriolis_b[k] = (-(vx.transpose() * i) - i * vx + y.apply(v).cross_matrix_bar()) * 0.5;
+        // With v ×* = -(v ×)ᵀ and I symmetric, `v ×* I - I v×` is `X + Xᵀ`
+        // for `X = v ×* I`: one 6 x 6 product rather than two.
+        let x = -(v.cross_matrix().transpose() * y.matrix());
+        ws.coriolis_b[k] = (x + x.transpose() + y.apply(v).cross_matrix_bar()) * 0.5;
     }
     for k in (0..model.nq()).rev() {
         if let Some(p) = model.parent[k] {

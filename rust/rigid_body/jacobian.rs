@@ -7,7 +7,7 @@ use super::workspace::Workspace;
 use crate::error::Result;
 use nalgebra::{Matrix3xX, Vector3};
 
-/// The tip's position, after [`kinematics::positions`].
+/// The tip's position, after [`kinematics::placements`].
 pub(super) fn fill_position(model: &Model, ws: &mut Workspace) {
     ws.position = match model.tip.body {
         Some(b) => ws.placement[b].point(&model.tip.point),
@@ -65,7 +65,7 @@ impl Model {
     pub fn tip_position<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w Vector3<f64>> {
         self.check("q", q)?;
         ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
+        kinematics::placements(self, q, ws);
         fill_position(self, ws);
         Ok(&ws.position)
     }
@@ -75,7 +75,7 @@ impl Model {
     pub fn tip_jacobian<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w Matrix3xX<f64>> {
         self.check("q", q)?;
         ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
+        kinematics::placements(self, q, ws);
         fill_position(self, ws);
         fill_jacobian(self, ws);
         Ok(&ws.jacobian)
@@ -92,7 +92,7 @@ impl Model {
         self.check("q", q)?;
         self.check("qdot", qdot)?;
         ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
+        kinematics::placements(self, q, ws);
         kinematics::velocities(self, qdot, ws);
         fill_position(self, ws);
         fill_jdot_qdot(self, ws);
@@ -105,7 +105,7 @@ impl Model {
         self.check("q", q)?;
         self.check("qdot", qdot)?;
         ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
+        kinematics::placements(self, q, ws);
         kinematics::velocities(self, qdot, ws);
         fill_position(self, ws);
         fill_jacobian(self, ws);

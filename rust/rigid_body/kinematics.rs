@@ -9,6 +9,27 @@ use nalgebra::Vector3;
 
 /// Placements, axes and world inertias at `q` (checked by the caller).
 pub(super) fn positions(model: &Model, q: &[f64], ws: &mut Workspace) {
+    placements(model, q, ws);
+    if !ws.inertias_at_placements {
+        for k in 0..model.nq() {
+            ws.body_inertia[k] = ws.placement[k].inertia(&model.inertia[k]);
+        }
+        ws.inertias_at_placements = true;
+    }
+}
+
+/// Placements and axes alone at `q`, what the kinematics of the tip needs
+/// (checked by the caller); the world inertias are left as they were.
+pub(super) fn placements(model: &Model, q: &[f64], ws: &mut Workspace) {
+    if let Some((id, at)) = &ws.placed {
+        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+        if *id == model.id && at.len() == q.len() && at.iter().zip(q).all(|(a, b)| same(a, b)) {
+            return;
+        }
+    }
+    ws.inertias_at_placements = false;
+    // Marked stale while it is written: a panic midway leaves no cache.
+    let mut at = ws.placed.take().map(|(_, at)| at).unwrap_or_default();
     for (k, &qk) in q.iter().enumerate() {
         let local = model.placement[k].compose(&model.motion[k].transform(qk));
         let world = match model.parent[k] {
@@ -28,8 +49,10 @@ pub(super) fn positions(model: &Model, q: &[f64], ws: &mut Workspace) {
         };
         ws.placement[k] = world;
         ws.axis[k] = world.motion(&axis);
-        ws.body_inertia[k] = world.inertia(&model.inertia[k]);
     }
+    at.clear();
+    at.extend_from_slice(q);
+    ws.placed = Some((model.id, at));
 }
 
 /// Twists, axis rates and accelerations at `q'' = 0` (without gravity) at

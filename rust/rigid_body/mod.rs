@@ -65,4 +65,55 @@ impl Model {
         jacobian::fill_jdot_qdot(self, ws);
         Ok(())
     }
+
+    /// The first half of an evaluation whose velocity follows from the
+    /// position's Jacobian (a constrained robot's `q' = L(q) nu`): at `q`,
+    /// the placements, world inertias, and the tip's position and Jacobian.
+    /// [`Model::evaluate_velocity`] completes it.
+    pub fn evaluate_position(&self, q: &[f64], ws: &mut Workspace) -> Result<()> {
+        self.check("q", q)?;
+        ws.check(self.nq())?;
+        kinematics::positions(self, q, ws);
+        jacobian::fill_position(self, ws);
+        jacobian::fill_jacobian(self, ws);
+        Ok(())
+    }
+
+    /// The second half, at `qdot` after [`Model::evaluate_position`]: `D`,
+    /// `C`, `G`, the tip's `J'(q, q')` and `J' q'` (the bias `C q' + G` is
+    /// left as it was). Fails if no position pass precedes it.
+    pub fn evaluate_velocity(&self, qdot: &[f64], ws: &mut Workspace) -> Result<()> {
+        self.velocity_pass(qdot, ws)?;
+        rnea::fill_gravity(self, ws);
+        coriolis::fill_coriolis(self, ws);
+        Ok(())
+    }
+
+    /// [`Model::evaluate_velocity`] with the bias `C q' + G` by Newton-Euler
+    /// in place of `C` and `G`, which are left as they were: what the motion
+    /// (1) needs, at a fraction of the cost of `C`.
+    pub fn evaluate_velocity_bias(&self, qdot: &[f64], ws: &mut Workspace) -> Result<()> {
+        self.velocity_pass(qdot, ws)?;
+        rnea::fill_bias(self, ws);
+        Ok(())
+    }
+
+    /// The part of both second halves they share: the velocities, `D` and
+    /// the tip's Jacobian rate.
+    fn velocity_pass(&self, qdot: &[f64], ws: &mut Workspace) -> Result<()> {
+        self.check("qdot", qdot)?;
+        ws.check(self.nq())?;
+        if !ws.inertias_at_placements {
+            return Err(crate::error::Error::Input {
+                what: "workspace".into(),
+                message: "holds no position pass of the whole model to continue from".into(),
+            });
+        }
+        kinematics::velocities(self, qdot, ws);
+        crba::composite_inertias(self, ws);
+        crba::fill_inertia(self, ws);
+        jacobian::fill_jacobian_rate(self, ws);
+        jacobian::fill_jdot_qdot(self, ws);
+        Ok(())
+    }
 }

@@ -91,7 +91,13 @@ pub struct Model {
     /// Gravity in the base frame (m/s²).
     pub(super) gravity: Vector3<f64>,
     pub(super) tip: Tip,
+    /// This model's number among those built by the process: a workspace
+    /// keeps the placements it last computed only for the model they are of.
+    pub(super) id: u64,
 }
+
+/// The next [`Model`]'s `id`.
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 fn finite3(field: &str, x: [f64; 3]) -> Result<Vector3<f64>> {
     match x.iter().position(|v| !v.is_finite()) {
@@ -129,6 +135,7 @@ impl Model {
             inertia: Vec::new(),
             gravity,
             tip: Tip { body: None, point },
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         };
         // Where each link is: the body it is welded to (None: the base) and
         // its frame in that body's frame.

@@ -40,6 +40,14 @@ pub struct Workspace {
     pub(super) jacobian: Matrix3xX<f64>,
     pub(super) jdot_qdot: Vector3<f64>,
     pub(super) jacobian_rate: Matrix3xX<f64>,
+    /// Whether `body_inertia` belongs to the current placements (a pass of
+    /// placements alone leaves them behind).
+    pub(super) inertias_at_placements: bool,
+    /// The model and the `q` of the current placements, so that a pass at
+    /// the same `q` (bit for bit) of the same model reuses them: a completion
+    /// by Newton ends at the point it last evaluated, and the dynamics there
+    /// start from its placements.
+    pub(super) placed: Option<(u64, Vec<f64>)>,
 }
 
 impl Workspace {
@@ -64,6 +72,8 @@ impl Workspace {
             jacobian: Matrix3xX::zeros(n),
             jdot_qdot: Vector3::zeros(),
             jacobian_rate: Matrix3xX::zeros(n),
+            inertias_at_placements: false,
+            placed: None,
         }
     }
 
