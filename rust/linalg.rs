@@ -6,7 +6,7 @@
 //! they allocate nothing.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Relative pivot size below which a matrix counts as singular.
 pub const SINGULAR_TOL: f64 = 1e-12;
@@ -96,6 +96,75 @@ where
     Some(x)
 }
 
+/// Solves `a X = B` for every column of `B` with one elimination of `a`:
+/// each column's arithmetic is [`solve`]'s, so that the result is `solve`
+/// column by column, to the bit. `None` as for `solve`.
+pub fn solve_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let scale = a.amax();
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let tol = scale * SINGULAR_TOL;
+    let mut x = b.clone();
+    if n == 1 {
+        x.row_mut(0).apply(|v| *v /= a[(0, 0)]);
+        return Some(x);
+    }
+    if n == 2 {
+        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        if !(det.abs() > tol * scale) {
+            return None;
+        }
+        for c in 0..b.ncols() {
+            x[(0, c)] = (b[(0, c)] * a[(1, 1)] - a[(0, 1)] * b[(1, c)]) / det;
+            x[(1, c)] = (a[(0, 0)] * b[(1, c)] - b[(0, c)] * a[(1, 0)]) / det;
+        }
+        return Some(x);
+    }
+    let mut m = a.clone();
+    for k in 0..n {
+        let mut p = k;
+        let mut best = m[(k, k)].abs();
+        for i in k + 1..n {
+            let v = m[(i, k)].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best <= tol {
+            return None;
+        }
+        if p != k {
+            m.swap_rows(k, p);
+            x.swap_rows(k, p);
+        }
+        let pivot = m[(k, k)];
+        for i in k + 1..n {
+            let f = m[(i, k)] / pivot;
+            if f != 0.0 {
+                for j in k + 1..n {
+                    m[(i, j)] -= f * m[(k, j)];
+                }
+                for c in 0..x.ncols() {
+                    x[(i, c)] -= f * x[(k, c)];
+                }
+            }
+        }
+    }
+    for c in 0..x.ncols() {
+        for k in (0..n).rev() {
+            let mut acc = x[(k, c)];
+            for j in k + 1..n {
+                acc -= m[(k, j)] * x[(j, c)];
+            }
+            x[(k, c)] = acc / m[(k, k)];
+        }
+    }
+    Some(x)
+}
+
 /// Whether every eigenvalue of the symmetric matrix `a` exceeds `mu`: an
 /// LDL^T factorization of `a - mu I` (no square root; for sizes 1 and 2 no
 /// division either), cheaper than the eigenvalues for a yes or no. Only the
@@ -134,6 +203,40 @@ where
     }
     true
 }
+
+/// The rows of `w` (n x r) other than r rows that are the unit rows `e_0`
+/// .. `e_{r-1}` in order (a reduction `L` with an identity row for each
+/// tracked coordinate, wherever they sit), or `None` when there are no such
+/// rows or the others are not `c` in number. At most [`MAX_OTHER_ROWS`].
+fn identity_rows<N: Dim, R: Dim, C: Dim>(
+    w: &OMatrix<f64, N, R>,
+    c: C,
+) -> Option<[usize; MAX_OTHER_ROWS]>
+where
+    DefaultAllocator: Allocator<N, R>,
+{
+    let (n, r) = w.shape();
+    if n != r + c.value() || c.value() > MAX_OTHER_ROWS {
+        return None;
+    }
+    let mut rest = [0; MAX_OTHER_ROWS];
+    let (mut next, mut others) = (0, 0);
+    for i in 0..n {
+        let unit = next < r && (0..r).all(|j| w[(i, j)] == f64::from(u8::from(j == next)));
+        if unit {
+            next += 1;
+        } else if others < c.value() {
+            rest[others] = i;
+            others += 1;
+        } else {
+            return None;
+        }
+    }
+    (next == r).then_some(rest)
+}
+
+/// The most rows besides the identity [`spectral_norm`] takes its shortcut for.
+const MAX_OTHER_ROWS: usize = 8;
 
 /// Eigenvalues of the symmetric matrix `a`, in ascending order.
 ///
@@ -223,15 +326,13 @@ where
         + Allocator<R>
         + Allocator<C>,
 {
-    let (rows, r) = w.shape_generic();
-    let (n, rv) = (rows.value(), r.value());
+    let (_, r) = w.shape_generic();
+    let rv = r.value();
     if rv == 1 {
         return norm(&w.column(0).into_owned());
     }
-    let identity_on_top = n == rv + c.value()
-        && (0..rv).all(|i| (0..rv).all(|j| w[(i, j)] == f64::from(u8::from(i == j))));
-    if identity_on_top {
-        let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rv + i, j)]);
+    if let Some(rest) = identity_rows(w, c) {
+        let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rest[i], j)]);
         let aat = &a * a.transpose();
         let top = sym_eigenvalues(&aat)[c.value() - 1];
         return (1.0 + top.max(0.0)).sqrt();
@@ -322,5 +423,16 @@ mod tests {
         );
         let want = l.singular_values().max();
         assert!((spectral_norm(&l, nalgebra::U2) - want).abs() < 1e-13 * want);
+        // The identity rows anywhere (a robot's tracked joints among its
+        // dependent ones), and a W with a unit row that is not the identity's.
+        let rows = [0, 3, 1, 4, 2];
+        let mixed = nalgebra::DMatrix::from_fn(5, 3, |i, j| l[(rows[i], j)]);
+        assert!(identity_rows(&mixed, nalgebra::Dyn(2)).is_some());
+        assert!((spectral_norm(&mixed, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
+        let mut not_l = mixed.clone();
+        not_l[(2, 2)] = 0.5;
+        assert!(identity_rows(&not_l, nalgebra::Dyn(2)).is_none());
+        let want = not_l.singular_values().max();
+        assert!((spectral_norm(&not_l, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
     }
 }
