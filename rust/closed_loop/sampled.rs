@@ -103,7 +103,7 @@ where
         let terms = self
             .lp
             .plant
-            .evaluate_near(&self.base, &x.pos, &x.nu)
+            .evaluate_motion(&self.base, &x.pos, &x.nu)
             .map_err(|e| e.at(t))?;
         self.lp.held_rate(&terms, t, &x.nu, &self.tau)
     }

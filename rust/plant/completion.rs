@@ -21,13 +21,27 @@ pub const NEWTON_TOL: f64 = 1e-14;
 #[derive(Debug)]
 pub struct Completion {
     last: Mutex<Vec<f64>>,
+    slope: Mutex<Slope>,
     start: Vec<f64>,
+}
+
+/// The slope `dq2/dq1 = -J2^{-1} J1` at the last solution and its `q1`, when
+/// the caller gives it ([`Completion::set_slope`]): [`Completion::solve_into`]
+/// then starts from the tangent's prediction, which leaves Newton one
+/// iteration fewer to go.
+#[derive(Clone, Debug, Default)]
+struct Slope {
+    /// The `q1` of the last solution; empty when no slope is known.
+    q1: Vec<f64>,
+    /// `dq2/dq1`, l x r, column by column.
+    dq2_dq1: Vec<f64>,
 }
 
 impl Clone for Completion {
     fn clone(&self) -> Self {
         Completion {
             last: Mutex::new(self.last_q2()),
+            slope: Mutex::new(self.slope.lock().unwrap_or_else(|p| p.into_inner()).clone()),
             start: self.start.clone(),
         }
     }
@@ -38,6 +52,7 @@ impl Completion {
     pub fn new(q2_start: Vec<f64>) -> Self {
         Completion {
             last: Mutex::new(q2_start.clone()),
+            slope: Mutex::new(Slope::default()),
             start: q2_start,
         }
     }
@@ -47,10 +62,30 @@ impl Completion {
         self.last.lock().unwrap_or_else(|p| p.into_inner()).clone()
     }
 
-    /// Back to the initial `q2`.
+    /// Back to the initial `q2`, with no slope.
     pub fn reset(&self) {
         let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
         last.clone_from(&self.start);
+        self.slope
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .q1
+            .clear();
+    }
+
+    /// Records `dq2/dq1` (l x r, `dq2_dq1(a, b)` its entries) at the solution
+    /// the last solve found for `q1`, for the next solve to start from.
+    pub fn set_slope(&self, q1: &[f64], dq2_dq1: impl Fn(usize, usize) -> f64) {
+        let l = self.start.len();
+        let mut slope = self.slope.lock().unwrap_or_else(|p| p.into_inner());
+        slope.q1.clear();
+        slope.q1.extend_from_slice(q1);
+        slope.dq2_dq1.clear();
+        slope.dq2_dq1.extend(
+            (0..q1.len())
+                .flat_map(|b| (0..l).map(move |a| (a, b)))
+                .map(|(a, b)| dq2_dq1(a, b)),
+        );
     }
 
     /// `q = (q1, q2)` with `h(q) = 0`, by Newton on `q2` from the last solution;
@@ -80,6 +115,62 @@ impl Completion {
             if step.amax() <= NEWTON_TOL * (1.0 + q.amax()) {
                 last.copy_from_slice(&q.as_slice()[r..]);
                 return Ok(q);
+            }
+        }
+        Err(Error::Singular {
+            matrix: "h(q1, q2) = 0 (Newton did not converge)",
+            t: f64::NAN,
+        })
+    }
+}
+
+impl Completion {
+    /// [`Completion::solve`] without allocating, for a caller that keeps its
+    /// own buffers: `q2` (l entries) receives the solution, `step` (l
+    /// entries) is scratch, and `newton_step(q2, step)` writes the Newton
+    /// step `(dh/dq2)^{-1} h` at `(q1, q2)` into `step` (failing with
+    /// [`Error::Singular`] where `dh/dq2` is singular). The iteration and its
+    /// stopping rule are `solve`'s; it starts from the last solution moved
+    /// along the slope, where one is set ([`Completion::set_slope`]).
+    pub fn solve_into(
+        &self,
+        q1: &[f64],
+        q2: &mut [f64],
+        step: &mut [f64],
+        mut newton_step: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+    ) -> Result<()> {
+        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+        q2.copy_from_slice(&last);
+        let slope = self.slope.lock().unwrap_or_else(|p| p.into_inner());
+        if slope.q1.len() == q1.len() {
+            let l = q2.len();
+            for (b, (x, x0)) in q1.iter().zip(&slope.q1).enumerate() {
+                let dq1 = x - x0;
+                for (a, y) in q2.iter_mut().enumerate() {
+                    *y += slope.dq2_dq1[b * l + a] * dq1;
+                }
+            }
+        }
+        drop(slope);
+        // A NaN anywhere makes the largest entry NaN, so that it never passes.
+        let amax = |v: &[f64]| {
+            v.iter().fold(0.0f64, |m, x| {
+                if m.is_nan() || x.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(x.abs())
+                }
+            })
+        };
+        let q1_max = amax(q1);
+        for _ in 0..MAX_NEWTON_STEPS {
+            newton_step(q2, step)?;
+            for (x, s) in q2.iter_mut().zip(step.iter()) {
+                *x -= s;
+            }
+            if amax(step) <= NEWTON_TOL * (1.0 + q1_max.max(amax(q2))) {
+                last.copy_from_slice(q2);
+                return Ok(());
             }
         }
         Err(Error::Singular {

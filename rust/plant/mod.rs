@@ -144,6 +144,22 @@ where
         self.evaluate(pos, nu)
     }
 
+    /// [`Plant::evaluate_near`] for the plant's motion alone, under a torque
+    /// no controller computes from these terms (the later stages of a
+    /// sampled-mode substep): only `C q' + G` of the dynamics matters, and a
+    /// plant for which `C` itself is costly may return `c` zero with `g`
+    /// holding the whole `C q' + G`, so that (1) gives the same `nu'` and
+    /// `lambda`. The default is `evaluate_near`.
+    #[inline]
+    fn evaluate_motion(
+        &self,
+        base: &Self::Precomputed,
+        pos: &OVector<f64, P>,
+        nu: &OVector<f64, R>,
+    ) -> Result<Terms<N, M, R, C>> {
+        self.evaluate_near(base, pos, nu)
+    }
+
     /// All model terms at position `pos` and reduced velocity `nu`.
     ///
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction

@@ -16,11 +16,11 @@ use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
-use crate::linalg::solve;
+use crate::linalg::{solve, solve_columns};
 use crate::rigid_body::{Model, Options, Workspace};
 use crate::schema::declared_table;
 use crate::sim::{assemble, Assembled, Target};
-use nalgebra::{DMatrix, DVector, Dyn, Vector3};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Vector1, Vector3};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
@@ -66,6 +66,17 @@ impl Surface {
         }
     }
 
+    /// One column of `J = dh/dp Jp` (its first l entries) from the matching
+    /// column `jp` of the tip's Jacobian, at `p`: [`Surface::jacobian`]'s
+    /// arithmetic.
+    fn column(&self, p: &Vector3<f64>, jp: &Vector3<f64>) -> [f64; 3] {
+        match self {
+            Surface::Plane { normal, .. } => [normal.dot(jp), 0.0, 0.0],
+            Surface::Sphere { center, .. } => [(p - center).normalize().dot(jp), 0.0, 0.0],
+            Surface::Point { .. } => [jp.x, jp.y, jp.z],
+        }
+    }
+
     /// `J = dh/dp Jp` (l x n) from the tip's Jacobian `jp` (3 x n) at `p`.
     fn jacobian(&self, p: &Vector3<f64>, jp: &nalgebra::Matrix3xX<f64>) -> DMatrix<f64> {
         match self {
@@ -106,6 +117,18 @@ impl Surface {
             Surface::Point { .. } => DMatrix::from_fn(3, jp.ncols(), |i, k| jp_rate[(i, k)]),
         }
     }
+}
+
+/// What a singular `dh/dq2` means for the user.
+const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)";
+
+/// Which of the dynamics an evaluation computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Dynamics {
+    /// `D`, `C` and `G`.
+    Full,
+    /// `D` and the bias `C q' + G` alone (in place of `G`, with `C = 0`).
+    Bias,
 }
 
 /// A URDF robot with its tip on a [`Surface`].
@@ -245,65 +268,14 @@ impl UrdfPlant {
         &self.dependent
     }
 
-    /// The full `q` of the tracked joints `q1`: `q2` by Newton on `h = 0`.
-    fn complete(&self, q1: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
-        let n = self.model.nq();
-        let l = self.dependent.len();
-        let mut full = vec![0.0; n];
-        let q = self.completion.solve(q1, |q_ordered| {
-            // the completion orders (q1, q2); the model takes URDF order
-            for (i, &k) in self.independent.iter().enumerate() {
-                full[k] = q_ordered[i];
-            }
-            for (i, &k) in self.dependent.iter().enumerate() {
-                full[k] = q_ordered[q1.len() + i];
-            }
-            // kinematics only: the position and the Jacobian at full
-            self.model.tip_jacobian(&full, ws)?;
-            let p = *ws.tip_position();
-            let mut h = vec![0.0; l];
-            self.surface.h(&p, &mut h);
-            let j = self.surface.jacobian(&p, ws.tip_jacobian());
-            let ordered = DMatrix::from_fn(l, n, |a, b| {
-                let k = if b < q1.len() {
-                    self.independent[b]
-                } else {
-                    self.dependent[b - q1.len()]
-                };
-                j[(a, k)]
-            });
-            Ok((DVector::from_vec(h), ordered))
-        });
-        let q = q.map_err(|e| match e {
-            Error::Singular { .. } => Error::Singular {
-                matrix: "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)",
-                t: f64::NAN,
-            },
-            other => other,
-        })?;
-        let mut out = DVector::zeros(n);
-        for (i, &k) in self.independent.iter().enumerate() {
-            out[k] = q[i];
-        }
-        for (i, &k) in self.dependent.iter().enumerate() {
-            out[k] = q[q1.len() + i];
-        }
-        Ok(out)
-    }
-}
-
-impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
-    const KIND: ConstraintKind = ConstraintKind::Holonomic;
-
-    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
-        self.dims
-    }
-
-    type Precomputed = ();
-
-    fn precompute(&self, _: &DVector<f64>) {}
-
-    fn evaluate(&self, q1: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+    /// The terms at `(q1, nu)`, with `C` and `G` or, for the motion alone,
+    /// `C = 0` and the bias `C q' + G` in `G` ([`Plant::evaluate_motion`]).
+    fn terms(
+        &self,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        dynamics: Dynamics,
+    ) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
         let (n, r, l) = (
             self.model.nq(),
             self.independent.len(),
@@ -321,51 +293,58 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         }
         let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
         let q = self.complete(q1.as_slice(), &mut ws)?;
-        let jp = self.model.tip_jacobian(q.as_slice(), &mut ws)?.clone();
+        // One pass of the whole model at q, then one at q' = L nu.
+        self.model.evaluate_position(q.as_slice(), &mut ws)?;
         let p = *ws.tip_position();
-        let j = self.surface.jacobian(&p, &jp);
+        let j = self.surface.jacobian(&p, ws.tip_jacobian());
         let j1 = DMatrix::from_fn(l, r, |a, b| j[(a, self.independent[b])]);
         let j2 = DMatrix::from_fn(l, l, |a, b| j[(a, self.dependent[b])]);
+        let singular = Error::Singular {
+            matrix: DEPENDENT_SINGULAR,
+            t: f64::NAN,
+        };
+        let x = solve_columns(&j2, &j1).ok_or(singular.clone())?;
+        self.completion.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
         let mut w = DMatrix::<f64>::zeros(n, r);
         for (i, &k) in self.independent.iter().enumerate() {
             w[(k, i)] = 1.0;
         }
         for c in 0..r {
-            let x = solve(&j2, &j1.column(c).into_owned()).ok_or(Error::Singular {
-                matrix: "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)",
-                t: f64::NAN,
-            })?;
             for (a, &k) in self.dependent.iter().enumerate() {
-                w[(k, c)] = -x[a];
+                w[(k, c)] = -x[(a, c)];
             }
         }
         let qdot = &w * nu;
-        // J' W from the rate of the tip's Jacobian, in one velocity pass
-        self.model
-            .tip_jacobian_and_rate(q.as_slice(), qdot.as_slice(), &mut ws)?;
+        // D, C, G and the rate of the tip's Jacobian at (q, q')
+        match dynamics {
+            Dynamics::Full => self.model.evaluate_velocity(qdot.as_slice(), &mut ws)?,
+            Dynamics::Bias => self
+                .model
+                .evaluate_velocity_bias(qdot.as_slice(), &mut ws)?,
+        }
         let pv = ws.tip_jacobian() * &qdot;
         let pv = Vector3::new(pv[0], pv[1], pv[2]);
         let jdot = self
             .surface
             .jacobian_rate(&p, &pv, ws.tip_jacobian(), ws.tip_jacobian_rate());
         let jdot_w = jdot * &w;
+        let x = solve_columns(&j2, &jdot_w).ok_or(singular)?;
         let mut w_dot = DMatrix::<f64>::zeros(n, r);
         for c in 0..r {
-            let x = solve(&j2, &jdot_w.column(c).into_owned()).ok_or(Error::Singular {
-                matrix: "dh/dq2",
-                t: f64::NAN,
-            })?;
             for (a, &k) in self.dependent.iter().enumerate() {
-                w_dot[(k, c)] = -x[a];
+                w_dot[(k, c)] = -x[(a, c)];
             }
         }
-        // D, C, G at (q, q')
-        self.model
-            .evaluate(q.as_slice(), qdot.as_slice(), &mut ws)?;
         Ok(Terms {
             d: ws.inertia().clone(),
-            c: ws.coriolis().clone(),
-            g: ws.gravity_torque().clone(),
+            c: match dynamics {
+                Dynamics::Full => ws.coriolis().clone(),
+                Dynamics::Bias => DMatrix::zeros(n, n),
+            },
+            g: match dynamics {
+                Dynamics::Full => ws.gravity_torque().clone(),
+                Dynamics::Bias => ws.bias().clone(),
+            },
             b: DMatrix::identity(n, n),
             j,
             w,
@@ -375,6 +354,89 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
             q,
             qdot,
         })
+    }
+
+    /// The full `q` of the tracked joints `q1`: `q2` by Newton on `h = 0`
+    /// from the last solution, on the tip's kinematics alone.
+    fn complete(&self, q1: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
+        let l = self.dependent.len();
+        let mut q = DVector::zeros(self.model.nq());
+        for (i, &k) in self.independent.iter().enumerate() {
+            q[k] = q1[i];
+        }
+        let (mut q2, mut step) = ([0.0; 3], [0.0; 3]);
+        self.completion
+            .solve_into(q1, &mut q2[..l], &mut step[..l], |q2, step| {
+                for (a, &k) in self.dependent.iter().enumerate() {
+                    q[k] = q2[a];
+                }
+                self.model.tip_jacobian(q.as_slice(), ws)?;
+                self.newton_step(ws, step)
+            })
+            .map_err(|e| match e {
+                Error::Singular { .. } => Error::Singular {
+                    matrix: DEPENDENT_SINGULAR,
+                    t: f64::NAN,
+                },
+                other => other,
+            })?;
+        for (a, &k) in self.dependent.iter().enumerate() {
+            q[k] = q2[a];
+        }
+        Ok(q)
+    }
+
+    /// The Newton step `J2^{-1} h` at the tip kinematics in `ws` (`J2` the
+    /// surface's Jacobian on the dependent joints), into `step`.
+    fn newton_step(&self, ws: &Workspace, step: &mut [f64]) -> Result<()> {
+        let p = *ws.tip_position();
+        let jp = ws.tip_jacobian();
+        let mut h = [0.0; 3];
+        self.surface.h(&p, &mut h[..step.len()]);
+        let column = |b: usize| {
+            self.surface
+                .column(&p, &jp.column(self.dependent[b]).into_owned())
+        };
+        let x = match step.len() {
+            1 => solve(&Matrix1::new(column(0)[0]), &Vector1::new(h[0])).map(|x| [x[0], 0.0, 0.0]),
+            3 => {
+                let cols = [column(0), column(1), column(2)];
+                solve(&Matrix3::from_fn(|a, b| cols[b][a]), &Vector3::from(h)).map(|x| x.into())
+            }
+            l => unreachable!("a surface of {l} constraints"),
+        };
+        let x = x.ok_or(Error::Singular {
+            matrix: DEPENDENT_SINGULAR,
+            t: f64::NAN,
+        })?;
+        step.copy_from_slice(&x[..step.len()]);
+        Ok(())
+    }
+}
+
+impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
+        self.dims
+    }
+
+    type Precomputed = ();
+
+    fn precompute(&self, _: &DVector<f64>) {}
+
+    fn evaluate(&self, q1: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+        self.terms(q1, nu, Dynamics::Full)
+    }
+
+    /// `C` is the costly term, and the motion alone needs only `C q' + G`.
+    fn evaluate_motion(
+        &self,
+        _: &(),
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+    ) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+        self.terms(q1, nu, Dynamics::Bias)
     }
 
     fn position_rate(&self, _terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
