@@ -1,7 +1,9 @@
 """The core's rigid-body model (``motionforce._core.RigidBodyModel``) against
-Pinocchio at 1000 random states of each of three robots: the UR5 and the Panda
-(its fingers locked) of example-robot-data, and tests/data/seven_joint.urdf (a
-tree with prismatic and continuous joints).
+Pinocchio at 1000 random states of each of four robots: the UR5, the Panda (its
+fingers locked) and Talos (a humanoid of 30 joints, its root link fixed and its
+grippers locked: a tree of two legs, a torso, two arms and a head) of
+example-robot-data, and tests/data/seven_joint.urdf (a tree with prismatic and
+continuous joints).
 
 Agreement is asked to ``|a - b|_max <= 1e-12 (1 + |b|_max)`` for each term:
 ``D``, ``C q' + G``, ``G``, ``C``, the tip point's position, its world-frame
@@ -130,6 +132,22 @@ def relative_error(a, b):
     return float(np.max(np.abs(a - b)) / (1.0 + np.max(np.abs(b))))
 
 
+TALOS_GRIPPERS = {
+    f"gripper_{side}_{joint}": 0.0
+    for side in ("left", "right")
+    for joint in (
+        "joint",
+        "motor_single_joint",
+        "inner_single_joint",
+        "inner_double_joint",
+        "fingertip_1_joint",
+        "fingertip_2_joint",
+        "fingertip_3_joint",
+    )
+}
+"""Talos's gripper joints, 7 a hand, 12 of them mimic joints (which the reader,
+as Pinocchio by default, takes as independent): locked shut."""
+
 ROBOTS = {
     "ur5": dict(
         urdf=lambda: example_robot("ur_description/urdf/ur5_robot.urdf"),
@@ -144,6 +162,13 @@ ROBOTS = {
         point=(0.0, 0.01, -0.02),
         gravity=(0.0, 0.0, -9.81),
         locked={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.035},
+    ),
+    "talos": dict(
+        urdf=lambda: example_robot("talos_data/robots/talos_full_v2.urdf"),
+        tip="gripper_right_base_link",
+        point=(0.02, 0.01, -0.1),
+        gravity=(0.0, 0.0, -9.81),
+        locked=TALOS_GRIPPERS,
     ),
     "seven_joint": dict(
         urdf=lambda: DATA / "seven_joint.urdf",
@@ -202,6 +227,24 @@ def test_a_changed_inertia_is_seen(tmp_path):
     worst = compare(model, reference, 20, seed=1)
     assert worst["D"] > 1e-8 and worst["C"] > 1e-8 and worst["bias"] > 1e-8
     assert worst["J"] < RTOL and worst["position"] < RTOL
+
+
+def test_a_changed_inertia_on_another_branch_is_seen(tmp_path):
+    # Talos's tip is on its right hand: a product of inertia of its left knee's
+    # link, changed in our copy, shows in D and C q' + G, and the hand's
+    # kinematics, on another branch of the tree, stay as they were.
+    relative = "talos_data/robots/talos_full_v2.urdf"
+    text = example_robot(relative).read_text()
+    changed = text.replace('ixy="0.00043705397"', 'ixy="0.00053705397"', 1)
+    assert changed != text
+    path = tmp_path / "talos.urdf"
+    path.write_text(changed)
+    spec = ROBOTS["talos"]
+    args = (spec["tip"], spec["point"], spec["gravity"], spec["locked"])
+    model = RigidBodyModel(str(path), *args)
+    worst = compare(model, Reference(example_robot(relative), *args), 20, seed=1)
+    assert worst["D"] > 1e-6 and worst["C"] > 1e-6 and worst["bias"] > 1e-6
+    assert worst["J"] < RTOL and worst["position"] < RTOL and worst["Jdot_qdot"] < RTOL
 
 
 def test_bad_arguments_raise_the_projects_errors(tmp_path):

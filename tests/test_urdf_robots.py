@@ -1,8 +1,9 @@
 """Other robots as URDF plants in a closed loop: the Panda with its fingers locked
 and tests/data/seven_joint.urdf (prismatic and continuous joints), each holding its
-tip point on the horizontal plane through its start under computed torque. Along
-the runs the tip stays on the plane and Pinocchio's equations of motion (1) hold
-with the recorded q'', tau and lambda."""
+tip point on the horizontal plane through its start under computed torque, and
+Talos (30 joints, a tree) holding its right hand there under the adaptive law
+(15)-(16). Along the runs the tip stays on the plane and Pinocchio's equations of
+motion (1) hold with the recorded q'', tau and lambda."""
 
 from __future__ import annotations
 
@@ -18,6 +19,15 @@ from motionforce._core import RigidBodyModel
 START = {
     "panda": [0.1, -0.6, 0.05, -2.2, 0.05, 1.7, 0.8],
     "seven_joint": [0.3, 0.47, 0.64, 0.81, 0.98, 0.15, 0.25],
+    # legs, torso, left arm, right arm (its shoulder and elbow bent), head
+    "talos": [
+        *(0.3, -0.262, 0.0, 0.654, -0.4, 0.262),
+        *(-0.131, -0.262, 0.0, 0.654, -0.4, 0.262),
+        *(0.3, 0.013),
+        *(0.196, 0.724, -0.4, -0.556, 0.3, -0.4, 0.34),
+        *(0.3, -0.724, 0.5, -0.556, -0.4, 0.5, 0.3),
+        *(0.039, 0.5),
+    ],
 }
 """Starting postures, over the moving joints in URDF order."""
 
@@ -57,15 +67,11 @@ def on_a_plane(name: str, law: str = "computed-torque", duration: float = 0.5):
     return cfg, Reference(urdf, *args), z
 
 
-@pytest.mark.parametrize("name", ["panda", "seven_joint"])
-def test_the_tip_stays_on_the_plane_and_obeys_pinocchios_equations(name):
+def equations_of_motion_error(r, ref, z):
+    """The largest relative residual of Pinocchio's equations of motion (1), D q''
+    + C q' + G = tau + J^T lambda, at some 40 rows of run ``r``, the tip checked
+    on the plane z at each."""
     pin = pytest.importorskip("pinocchio")
-    cfg, ref, z = on_a_plane(name)
-    r = mf.simulate(cfg)
-    assert r.t[-1] == pytest.approx(cfg.duration)
-    assert np.max(r.residual) < 1e-9
-    # computed torque with the exact model: the tracked joints follow the reference
-    assert r.max_abs("e") < 1e-6
     worst = 0.0
     for i in range(0, len(r), max(1, len(r) // 40)):
         q, v, a = r.q[i], r.qdot[i], r.qddot[i]
@@ -76,6 +82,33 @@ def test_the_tip_stays_on_the_plane_and_obeys_pinocchios_equations(name):
         worst = max(worst, float(np.max(np.abs(lhs - rhs)) / (1 + np.max(np.abs(rhs)))))
         pin.framesForwardKinematics(ref.model, ref.data, qp)
         assert abs(ref.data.oMf[ref.frame].translation[2] - z) < 1e-10
+    return worst
+
+
+@pytest.mark.parametrize("name", ["panda", "seven_joint"])
+def test_the_tip_stays_on_the_plane_and_obeys_pinocchios_equations(name):
+    pytest.importorskip("pinocchio")
+    cfg, ref, z = on_a_plane(name)
+    r = mf.simulate(cfg)
+    assert r.t[-1] == pytest.approx(cfg.duration)
+    assert np.max(r.residual) < 1e-9
+    # computed torque with the exact model: the tracked joints follow the reference
+    assert r.max_abs("e") < 1e-6
+    worst = equations_of_motion_error(r, ref, z)
+    assert worst < 1e-10, worst
+
+
+def test_talos_holds_its_hand_on_a_plane_under_the_adaptive_law():
+    # A tree: the right hand's constraint couples the arm, the legs and the head
+    # only through D and C q' + G, which the equations below check in full.
+    pytest.importorskip("pinocchio")
+    cfg, ref, z = on_a_plane("talos", "adaptive", duration=0.2)
+    r = mf.simulate(cfg)
+    assert r.t[-1] == pytest.approx(cfg.duration)
+    assert np.all(np.isfinite(r.tau)) and np.max(np.abs(r.qdot)) > 1e-2
+    # the hand stays on the plane to rounding
+    assert np.max(r.residual) < 1e-14
+    worst = equations_of_motion_error(r, ref, z)
     assert worst < 1e-10, worst
 
 
