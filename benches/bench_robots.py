@@ -2,9 +2,11 @@
 under the adaptive law (15)-(16), one RK4 step per 0.1 ms control period, against
 the same plant stepped in Python with Pinocchio and against MuJoCo's mj_step with
 its RK4 integrator on the same robot; then the cost per step against the number of
-joints of generated serial chains.
+joints, of robots of example-robot-data (arms, quadrupeds, humanoids, their root
+link fixed) and of generated serial chains of as many joints.
 
-    python benches/bench_robots.py [--steps 4000] [--repeat 5]
+    python benches/bench_robots.py [--steps 4000] [--repeat 5] [--sweep-steps 1000]
+    python benches/bench_robots.py --sweep-only     # the cost against the joints only
 
 - motionforce: ``motionforce.simulate`` of the closed loop (controller and plant),
   ``q`` and ``tau`` recorded at every step.
@@ -20,24 +22,37 @@ joints of generated serial chains.
   (MuJoCo's equality constraints act through its solver's soft impedance, not as
   the exact ``h(q) = 0`` here), so it does less per step than the others.
 
+- The sweep: each robot of :data:`ROBOT_SWEEP` holds its tip (a hand, a foot or a
+  tool) on the horizontal plane through its start under the same law, from
+  :func:`posture`, with ``K = k I`` of :func:`stable_gain`; each run is checked
+  once, untimed, to keep the tip on the plane to rounding with finite torques
+  and no ``StiffnessWarning``. A robot that does not load or whose check fails is
+  listed with the reason, not timed. Each joint count's robots and chain are
+  timed interleaved; the table printed last is Markdown.
+
 Median of ``--repeat`` interleaved rounds; per step in microseconds.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import functools
 import re
 import statistics
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
 import motionforce as mf
 from motionforce import _core, robots
+from motionforce.errors import MotionForceError
 
 DT = 1e-4
 PANDA_START = [0.1, -0.6, 0.05, -2.2, 0.05, 1.7, 0.8]
@@ -45,8 +60,16 @@ LOCKED = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
 TIP = "panda_hand_tcp"
 
 
-def on_a_plane(urdf: str, tip: str, q0: list[float], locked: dict[str, float], steps: int):
-    """The closed loop of (15)-(16) holding ``tip`` on the plane z = its start."""
+def on_a_plane(
+    urdf: str,
+    tip: str,
+    q0: list[float],
+    locked: dict[str, float],
+    steps: int,
+    gain: float = 10.0,
+):
+    """The closed loop of (15)-(16) holding ``tip`` on the plane z = its start,
+    ``K = gain I`` (1/s)."""
     model = _core.RigidBodyModel(urdf, tip, locked=locked or None)
     z = float(model.tip_position(q0)[2])
     plant = mf.UrdfRobot(  # type: ignore[attr-defined]
@@ -61,7 +84,7 @@ def on_a_plane(urdf: str, tip: str, q0: list[float], locked: dict[str, float], s
     r = len(tracked)
     ctrl = mf.Controller(
         law="adaptive",
-        K=(10.0 * np.eye(len(q0))).tolist(),
+        K=(gain * np.eye(len(q0))).tolist(),
         rho=[5.0] * r,
         K_lambda=[0.1],
         K_I=[1.0],
@@ -216,6 +239,205 @@ def chain_urdf(joints: int) -> str:
     return "".join(parts)
 
 
+@dataclasses.dataclass(frozen=True)
+class SweepRobot:
+    """A robot of example-robot-data in the sweep, its root link fixed (a URDF
+    has no floating joint: the parser welds the root to the world)."""
+
+    name: str
+    file: str
+    """The file, as :func:`motionforce.robots.path` takes it."""
+    tip: str
+    """The tip frame held on the plane: a hand, a foot or a tool."""
+    locked: dict[str, float] = dataclasses.field(default_factory=dict)
+    locked_prefix: str = ""
+    """Joints whose names start with this are locked at 0 too (a gripper's)."""
+    q0: tuple[float, ...] = ()
+    """The start; default :func:`posture`."""
+    note: str = ""
+
+
+TALOS_GRIPPERS = "gripper_"
+ROBOT_SWEEP = (
+    SweepRobot("ur5", "ur5", "tool0"),
+    SweepRobot("kinova", "kinova", "j2s6s200_end_effector"),
+    SweepRobot("panda", "panda", TIP, LOCKED, q0=tuple(PANDA_START), note="fingers locked"),
+    SweepRobot("xarm7", "xarm_description/urdf/xarm7.urdf", "link_eef"),
+    SweepRobot("solo12", "solo_description/robots/solo12.urdf", "FL_FOOT"),
+    SweepRobot("anymal", "anymal_b_simple_description/robots/anymal.urdf", "LF_FOOT"),
+    SweepRobot("hyq", "hyq_description/robots/hyq_no_sensors.urdf", "lf_foot"),
+    SweepRobot(
+        "tiago (no hand)",
+        "tiago_description/robots/tiago_no_hand.urdf",
+        "arm_tool_link",
+        note="the file's base_antenna_left_link inertia is indefinite (ixy > ixx, iyy)",
+    ),
+    SweepRobot(
+        "anymal-kinova",
+        "anymal_b_simple_description/robots/anymal-kinova.urdf",
+        "j2s6s200_end_effector",
+    ),
+    SweepRobot("b1-z1", "b1_description/urdf/b1-z1.urdf", "gripperMover"),
+    SweepRobot("alex", "alex_description/urdf/alex_nub_hands.urdf", "rightNub"),
+    SweepRobot("g1", "g1_description/urdf/g1_29dof_rev_1_0.urdf", "right_rubber_hand"),
+    SweepRobot(
+        "simple humanoid", "simple_humanoid_description/urdf/simple_humanoid.urdf", "r_wrist"
+    ),
+    SweepRobot(
+        "talos",
+        "talos_data/robots/talos_full_v2.urdf",
+        "gripper_right_base_link",
+        locked_prefix=TALOS_GRIPPERS,
+        note="its 14 gripper joints locked (12 of them mimic joints)",
+    ),
+    SweepRobot("romeo (small)", "romeo_description/urdf/romeo_small.urdf", "r_gripper"),
+    SweepRobot(
+        "talos (reduced)", "talos_data/robots/talos_reduced.urdf", "gripper_right_base_link"
+    ),
+    SweepRobot(
+        "icub",
+        "icub_description/robots/icub.urdf",
+        "r_gripper",
+        note="the reader rejects its <texture/> without a filename and six inertias that "
+        "are zero but for rounding (1e-35 to 1e-18 kg m^2); its head, of zero rotational "
+        "inertia, leaves lambda_min(D) near 3e-8 kg m^2, too stiff for 0.1 ms anyway",
+    ),
+    SweepRobot("human", "human_description/robots/human.urdf", "right_hand"),
+    SweepRobot("centauro", "centauro_description/urdf/centauro.urdf", "arm1_8"),
+)
+"""The robots of the sweep: arms, quadrupeds, a quadruped with an arm and
+humanoids, from 6 to 39 moving joints. A ``note`` on a robot that does not load
+says why."""
+
+CHAIN_JOINTS = (6, 10, 15, 20, 25, 30)
+
+
+def joint_limits(urdf: str) -> dict[str, tuple[float, float]]:
+    """The ``<limit lower upper>`` of each revolute or prismatic joint."""
+    out = {}
+    for joint in ElementTree.parse(urdf).getroot().iter("joint"):
+        limit = joint.find("limit")
+        if joint.get("type") in ("revolute", "prismatic") and limit is not None:
+            out[joint.get("name", "")] = (
+                float(limit.get("lower", "0")),
+                float(limit.get("upper", "0")),
+            )
+    return out
+
+
+def posture(urdf: str, joints: list[str]) -> list[float]:
+    """A bent posture, away from the straight singular ones: 0.3, -0.4, 0.5 rad
+    in turn, each brought into the middle half of its joint's range."""
+    limits = joint_limits(urdf)
+    q0 = []
+    for k, name in enumerate(joints):
+        value = (0.3, -0.4, 0.5)[k % 3]
+        lower, upper = limits.get(name, (0.0, 0.0))
+        if upper > lower:
+            quarter = (upper - lower) / 4
+            value = min(max(value, lower + quarter), upper - quarter)
+        q0.append(value)
+    return q0
+
+
+def stable_gain(model: _core.RigidBodyModel, q0: list[float]) -> float:
+    """``k`` of ``K = k I``: 10 1/s, or less so that ``k T / lambda_min(D(q0))``
+    is at most 0.5. The held torque's linear part damps ``nu`` at the rate ``k /
+    lambda_min(D_W)`` per control period ``T``, stable below 2 (docs/theory.md),
+    and ``lambda_min(D_W) >= lambda_min(D)`` since ``W^T W >= I``; the light feet
+    and wrists of the smaller robots (``lambda_min`` some 1e-4 kg m^2) diverge at
+    10."""
+    smallest = float(np.linalg.eigvalsh(model.inertia(q0)).min())
+    return min(10.0, 0.5 * smallest / DT)
+
+
+class NotRun(Exception):
+    """A run of the sweep that left the plane or warned of its step."""
+
+
+@dataclasses.dataclass
+class SweepCase:
+    """One robot or chain of the sweep, ready to time."""
+
+    joints: int
+    name: str
+    tip: str
+    cfg: mf.Config
+    detail: str
+
+
+def prepare(urdf: str, name: str, tip: str, locked: dict[str, float], q0, steps: int):
+    """The closed loop on a plane, checked once (untimed): the tip on the plane to
+    rounding, every torque finite, no StiffnessWarning. Raises MotionForceError
+    where the robot does not load or its run fails, NotRun where the check does."""
+    model = _core.RigidBodyModel(urdf, tip, locked=locked or None)
+    q0 = list(q0) or posture(urdf, model.joint_names)
+    gain = stable_gain(model, q0)
+    cfg, _, dependent, _ = on_a_plane(urdf, tip, q0, locked, steps, gain)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", mf.StiffnessWarning)
+        check = mf.simulate(cfg.replace(signals=["tau", "residual"]))
+    residual = float(np.max(check.residual))
+    if caught or not residual < 1e-12 or not np.all(np.isfinite(check.tau)):
+        why = caught[0].message if caught else f"constraint residual {residual:.1e}"
+        raise NotRun(f"{name}: {why}")
+    detail = (
+        f"{name}: {model.nq} joints, tip {tip}, dependent {model.joint_names[dependent[0]]}, "
+        f"K = {gain:.3g} I, max residual {residual:.1e}"
+    )
+    return SweepCase(model.nq, name, tip, cfg, detail)
+
+
+def sweep(steps: int, repeat: int) -> None:
+    """Cost per step against the number of joints: the robots of
+    :data:`ROBOT_SWEEP` and generated serial chains of as many joints (and of
+    :data:`CHAIN_JOINTS`), each count's robots and chain interleaved. Prints a
+    table to paste as it is."""
+    cases: list[SweepCase] = []
+    print(f"\nThe robots of the sweep ({steps} steps):")
+    for robot in ROBOT_SWEEP:
+        urdf = robot.file
+        try:
+            urdf = str(robots.path(robot.file))
+            locked = dict(robot.locked)
+            if robot.locked_prefix:
+                every = _core.RigidBodyModel(urdf, robot.tip).joint_names
+                locked |= {j: 0.0 for j in every if j.startswith(robot.locked_prefix)}
+            case = prepare(urdf, robot.name, robot.tip, locked, robot.q0, steps)
+        except (MotionForceError, NotRun) as e:
+            note = f" ({robot.note})" if robot.note else ""
+            print(f"  {robot.name}: not run{note}: {str(e).replace(urdf, robot.file)}")
+            continue
+        note = f"; {robot.note}" if robot.note else ""
+        print(f"  {case.detail}{note}")
+        cases.append(case)
+    counts = sorted({c.joints for c in cases} | set(CHAIN_JOINTS))
+    chains: dict[int, SweepCase] = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for joints in counts:
+            path = Path(folder) / f"chain{joints}.urdf"
+            path.write_text(chain_urdf(joints))
+            q0 = [0.3 if k % 2 else 0.2 for k in range(joints)]
+            chains[joints] = prepare(str(path), f"chain {joints}", "tip", {}, q0, steps)
+        per_step: dict[str, float] = {}
+        for joints in counts:
+            group = [c for c in cases if c.joints == joints] + [chains[joints]]
+            runs: dict[str, Callable[[], object]] = {
+                c.name: functools.partial(mf.simulate, c.cfg) for c in group
+            }
+            for name, seconds in interleaved(runs, repeat).items():
+                per_step[name] = 1e6 * seconds / steps
+    print("\n| joints | robot (tip) | us per step | serial chain, us per step |")
+    print("|---|---|---|---|")
+    for joints in counts:
+        chain = f"{per_step[chains[joints].name]:.1f}"
+        group = [c for c in cases if c.joints == joints]
+        for c in group:
+            print(f"| {joints} | {c.name} (`{c.tip}`) | {per_step[c.name]:.1f} | {chain} |")
+        if not group:
+            print(f"| {joints} | | | {chain} |")
+
+
 def interleaved(runs: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
     """The median seconds of each run over ``repeat`` rounds, each round running
     each once (a change in the shared machine's load falls on all alike)."""
@@ -235,7 +457,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--python-steps", type=int, default=400)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--sweep-steps", type=int, default=1000)
+    parser.add_argument(
+        "--sweep-only", action="store_true", help="only the cost against the number of joints"
+    )
     args = parser.parse_args(argv)
+    if args.sweep_only:
+        sweep(args.sweep_steps, args.repeat)
+        return 0
     urdf = str(robots.path("panda"))
     cfg, tracked, dependent, z = on_a_plane(urdf, TIP, PANDA_START, LOCKED, args.steps)
     result = mf.simulate(cfg)
@@ -274,16 +503,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, us in per.items():
         print(f"  {name:12s} {us:9.2f}   x{us / per['motionforce']:.2f} of motionforce")
 
-    print("\nSerial chains on a plane, (15)-(16), RK4 (us per step):")
-    print("  joints  motionforce")
-    with tempfile.TemporaryDirectory() as folder:
-        for joints in (6, 10, 15, 20, 25, 30):
-            path = Path(folder) / f"chain{joints}.urdf"
-            path.write_text(chain_urdf(joints))
-            q0 = [0.3 if k % 2 else 0.2 for k in range(joints)]
-            chain, *_ = on_a_plane(str(path), "tip", q0, {}, args.steps // 4)
-            chain_seconds = interleaved({"m": lambda c=chain: mf.simulate(c)}, args.repeat)["m"]
-            print(f"  {joints:6d}  {1e6 * chain_seconds / (args.steps // 4):10.2f}")
+    sweep(args.sweep_steps, args.repeat)
     return 0
 
 
