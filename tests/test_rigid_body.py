@@ -247,6 +247,46 @@ def test_a_changed_inertia_on_another_branch_is_seen(tmp_path):
     assert worst["J"] < RTOL and worst["position"] < RTOL and worst["Jdot_qdot"] < RTOL
 
 
+def one_joint_urdf(inertia: str, visual: str = "") -> str:
+    """A revolute joint carrying link ``b`` of 1.3 kg, its ``<inertia>``
+    attributes and ``<visual>`` as given."""
+    return (
+        "<robot name='x'><link name='a'/><link name='b'><inertial>"
+        f"<origin xyz='0.1 0 0'/><mass value='1.3'/><inertia {inertia}/></inertial>{visual}"
+        "</link><joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+        "<axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+        "</robot>"
+    )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the reader (urdf-rs 0.10) requires <texture filename>; urdfdom, Pinocchio's "
+    "reader, does not, and example-robot-data's icub has <texture/> in its materials",
+)
+def test_a_texture_without_a_filename_is_read(tmp_path):
+    path = tmp_path / "textured.urdf"
+    inertia = "ixx='1e-3' iyy='1e-3' izz='1e-3' ixy='0' ixz='0' iyz='0'"
+    visual = "<visual><geometry><box size='0.1 0.1 0.1'/></geometry><material name='m'>"
+    visual += "<texture/></material></visual>"
+    path.write_text(one_joint_urdf(inertia, visual))
+    assert RigidBodyModel(str(path), "b").nq == 1
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the positive semi-definite check is relative to the link's own largest "
+    "moment, so an inertia that is zero but for rounding (icub's head: ixz = 2.4e-35 "
+    "kg m^2, the rest 0) is rejected as negative",
+)
+def test_an_inertia_zero_but_for_rounding_is_a_point_mass(tmp_path):
+    path = tmp_path / "point_mass.urdf"
+    path.write_text(one_joint_urdf("ixx='0' iyy='0' izz='0' ixy='0' ixz='2.40741e-35' iyz='0'"))
+    model = RigidBodyModel(str(path), "b")
+    # a point mass of 1.3 kg at 0.1 m from the axis
+    assert model.inertia([0.0])[0, 0] == pytest.approx(1.3 * 0.1**2, rel=1e-12)
+
+
 def test_bad_arguments_raise_the_projects_errors(tmp_path):
     urdf = str(DATA / "seven_joint.urdf")
     with pytest.raises(errors.FileError) as e:
