@@ -6,7 +6,7 @@ joints, of robots of example-robot-data (arms, quadrupeds, humanoids, their root
 link fixed) and of generated serial chains of as many joints.
 
     python benches/bench_robots.py [--steps 4000] [--repeat 5] [--sweep-steps 1000]
-    python benches/bench_robots.py --sweep-only     # the cost against the joints only
+    python benches/bench_robots.py --sweep-only [--law computed-torque]   # the joints only
 
 - motionforce: ``motionforce.simulate`` of the closed loop (controller and plant),
   ``q`` and ``tau`` recorded at every step.
@@ -67,9 +67,10 @@ def on_a_plane(
     locked: dict[str, float],
     steps: int,
     gain: float = 10.0,
+    law: str = "adaptive",
 ):
-    """The closed loop of (15)-(16) holding ``tip`` on the plane z = its start,
-    ``K = gain I`` (1/s)."""
+    """The closed loop of (15)-(16) (or ``law``) holding ``tip`` on the plane z =
+    its start, ``K = gain I`` (1/s)."""
     model = _core.RigidBodyModel(urdf, tip, locked=locked or None)
     z = float(model.tip_position(q0)[2])
     plant = mf.UrdfRobot(  # type: ignore[attr-defined]
@@ -83,7 +84,7 @@ def on_a_plane(
     tracked, dependent = _core.urdf_joints(mf.Config(plant=plant).to_json())
     r = len(tracked)
     ctrl = mf.Controller(
-        law="adaptive",
+        law=law,
         K=(gain * np.eye(len(q0))).tolist(),
         rho=[5.0] * r,
         K_lambda=[0.1],
@@ -366,14 +367,14 @@ class SweepCase:
     detail: str
 
 
-def prepare(urdf: str, name: str, tip: str, locked: dict[str, float], q0, steps: int):
+def prepare(urdf: str, name: str, tip: str, locked: dict[str, float], q0, steps: int, law: str):
     """The closed loop on a plane, checked once (untimed): the tip on the plane to
     rounding, every torque finite, no StiffnessWarning. Raises MotionForceError
     where the robot does not load or its run fails, NotRun where the check does."""
     model = _core.RigidBodyModel(urdf, tip, locked=locked or None)
     q0 = list(q0) or posture(urdf, model.joint_names)
     gain = stable_gain(model, q0)
-    cfg, _, dependent, _ = on_a_plane(urdf, tip, q0, locked, steps, gain)
+    cfg, _, dependent, _ = on_a_plane(urdf, tip, q0, locked, steps, gain, law)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", mf.StiffnessWarning)
         check = mf.simulate(cfg.replace(signals=["tau", "residual"]))
@@ -388,13 +389,14 @@ def prepare(urdf: str, name: str, tip: str, locked: dict[str, float], q0, steps:
     return SweepCase(model.nq, name, tip, cfg, detail)
 
 
-def sweep(steps: int, repeat: int) -> None:
+def sweep(steps: int, repeat: int, law: str = "adaptive") -> None:
     """Cost per step against the number of joints: the robots of
     :data:`ROBOT_SWEEP` and generated serial chains of as many joints (and of
     :data:`CHAIN_JOINTS`), each count's robots and chain interleaved. Prints a
-    table to paste as it is."""
+    table to paste as it is. ``law``: the controller's law (``computed-torque``
+    shows what the plant costs with a controller that adds little)."""
     cases: list[SweepCase] = []
-    print(f"\nThe robots of the sweep ({steps} steps):")
+    print(f"\nThe robots of the sweep ({steps} steps, the {law} law):")
     for robot in ROBOT_SWEEP:
         urdf = robot.file
         try:
@@ -403,7 +405,7 @@ def sweep(steps: int, repeat: int) -> None:
             if robot.locked_prefix:
                 every = _core.RigidBodyModel(urdf, robot.tip).joint_names
                 locked |= {j: 0.0 for j in every if j.startswith(robot.locked_prefix)}
-            case = prepare(urdf, robot.name, robot.tip, locked, robot.q0, steps)
+            case = prepare(urdf, robot.name, robot.tip, locked, robot.q0, steps, law)
         except (MotionForceError, NotRun) as e:
             note = f" ({robot.note})" if robot.note else ""
             print(f"  {robot.name}: not run{note}: {str(e).replace(urdf, robot.file)}")
@@ -418,7 +420,7 @@ def sweep(steps: int, repeat: int) -> None:
             path = Path(folder) / f"chain{joints}.urdf"
             path.write_text(chain_urdf(joints))
             q0 = [0.3 if k % 2 else 0.2 for k in range(joints)]
-            chains[joints] = prepare(str(path), f"chain {joints}", "tip", {}, q0, steps)
+            chains[joints] = prepare(str(path), f"chain {joints}", "tip", {}, q0, steps, law)
         per_step: dict[str, float] = {}
         for joints in counts:
             group = [c for c in cases if c.joints == joints] + [chains[joints]]
@@ -461,9 +463,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--sweep-only", action="store_true", help="only the cost against the number of joints"
     )
+    parser.add_argument(
+        "--law",
+        default="adaptive",
+        choices=["adaptive", "computed-torque"],
+        help="the law of the sweep (default adaptive, (15)-(16))",
+    )
     args = parser.parse_args(argv)
     if args.sweep_only:
-        sweep(args.sweep_steps, args.repeat)
+        sweep(args.sweep_steps, args.repeat, args.law)
         return 0
     urdf = str(robots.path("panda"))
     cfg, tracked, dependent, z = on_a_plane(urdf, TIP, PANDA_START, LOCKED, args.steps)
@@ -503,7 +511,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, us in per.items():
         print(f"  {name:12s} {us:9.2f}   x{us / per['motionforce']:.2f} of motionforce")
 
-    sweep(args.sweep_steps, args.repeat)
+    sweep(args.sweep_steps, args.repeat, args.law)
     return 0
 
 
