@@ -96,33 +96,39 @@ where
     Some(x)
 }
 
-/// Solves `a X = B` for every column of `B` with one elimination of `a`:
-/// each column's arithmetic is [`solve`]'s, so that the result is `solve`
-/// column by column, to the bit. `None` as for `solve`.
-pub fn solve_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+/// Solves `a X = B` for every column of `B` with one elimination of `a`,
+/// into `x` (the shape of `B`), with `m` (the shape of `a`) for the
+/// elimination: each column's arithmetic is [`solve`]'s, so that the result
+/// is `solve` column by column, to the bit. `false` where `solve` gives `None`.
+pub fn solve_columns_into(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    m: &mut DMatrix<f64>,
+    x: &mut DMatrix<f64>,
+) -> bool {
     let n = a.nrows();
     let scale = a.amax();
     if !(scale.is_finite() && scale > 0.0) {
-        return None;
+        return false;
     }
     let tol = scale * SINGULAR_TOL;
-    let mut x = b.clone();
+    x.copy_from(b);
     if n == 1 {
         x.row_mut(0).apply(|v| *v /= a[(0, 0)]);
-        return Some(x);
+        return true;
     }
     if n == 2 {
         let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
         if !(det.abs() > tol * scale) {
-            return None;
+            return false;
         }
         for c in 0..b.ncols() {
             x[(0, c)] = (b[(0, c)] * a[(1, 1)] - a[(0, 1)] * b[(1, c)]) / det;
             x[(1, c)] = (a[(0, 0)] * b[(1, c)] - b[(0, c)] * a[(1, 0)]) / det;
         }
-        return Some(x);
+        return true;
     }
-    let mut m = a.clone();
+    m.copy_from(a);
     for k in 0..n {
         let mut p = k;
         let mut best = m[(k, k)].abs();
@@ -134,7 +140,7 @@ pub fn solve_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>>
             }
         }
         if best <= tol {
-            return None;
+            return false;
         }
         if p != k {
             m.swap_rows(k, p);
@@ -162,7 +168,7 @@ pub fn solve_columns(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<DMatrix<f64>>
             x[(k, c)] = acc / m[(k, k)];
         }
     }
-    Some(x)
+    true
 }
 
 /// Whether every eigenvalue of the symmetric matrix `a` exceeds `mu`: an
@@ -331,7 +337,17 @@ where
     if rv == 1 {
         return norm(&w.column(0).into_owned());
     }
-    if let Some(rest) = identity_rows(w, c) {
+    // Below three columns the Gram matrix's eigenvalue has a closed form as
+    // cheap as the shortcut: there only the identity on top takes it, which
+    // keeps the rounding the small plants have always had.
+    let shortcut = identity_rows(w, c).filter(|rest| {
+        rv > 2
+            || rest[..c.value()]
+                .iter()
+                .enumerate()
+                .all(|(i, &row)| row == rv + i)
+    });
+    if let Some(rest) = shortcut {
         let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rest[i], j)]);
         let aat = &a * a.transpose();
         let top = sym_eigenvalues(&aat)[c.value() - 1];

@@ -16,11 +16,11 @@ use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
-use crate::linalg::{solve, solve_columns};
+use crate::linalg::{solve, solve_columns_into};
 use crate::rigid_body::{Model, Options, Workspace};
 use crate::schema::declared_table;
 use crate::sim::{assemble, Assembled, Target};
-use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Vector1, Vector3};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 
@@ -78,43 +78,57 @@ impl Surface {
     }
 
     /// `J = dh/dp Jp` (l x n) from the tip's Jacobian `jp` (3 x n) at `p`.
-    fn jacobian(&self, p: &Vector3<f64>, jp: &nalgebra::Matrix3xX<f64>) -> DMatrix<f64> {
+    fn jacobian(&self, p: &Vector3<f64>, jp: &Matrix3xX<f64>) -> DMatrix<f64> {
+        let mut j = DMatrix::zeros(self.count(), jp.ncols());
+        self.jacobian_into(p, jp, &mut j);
+        j
+    }
+
+    /// [`Surface::jacobian`] into `j` (l x n).
+    fn jacobian_into(&self, p: &Vector3<f64>, jp: &Matrix3xX<f64>, j: &mut DMatrix<f64>) {
         match self {
             Surface::Plane { normal, .. } => {
-                DMatrix::from_fn(1, jp.ncols(), |_, k| normal.dot(&jp.column(k).into_owned()))
+                for k in 0..jp.ncols() {
+                    j[(0, k)] = normal.dot(&jp.column(k));
+                }
             }
             Surface::Sphere { center, .. } => {
                 let u = (p - center).normalize();
-                DMatrix::from_fn(1, jp.ncols(), |_, k| u.dot(&jp.column(k).into_owned()))
+                for k in 0..jp.ncols() {
+                    j[(0, k)] = u.dot(&jp.column(k));
+                }
             }
-            Surface::Point { .. } => DMatrix::from_fn(3, jp.ncols(), |i, k| jp[(i, k)]),
+            Surface::Point { .. } => j.copy_from(jp),
         }
     }
 
     /// `J'(q, q')` (l x n) from the tip's velocity `pv = Jp q'`, Jacobian
-    /// `jp` and its rate `jp_rate` at `p`.
-    fn jacobian_rate(
+    /// `jp` and its rate `jp_rate` at `p`, into `jdot`.
+    fn jacobian_rate_into(
         &self,
         p: &Vector3<f64>,
         pv: &Vector3<f64>,
-        jp: &nalgebra::Matrix3xX<f64>,
-        jp_rate: &nalgebra::Matrix3xX<f64>,
-    ) -> DMatrix<f64> {
+        jp: &Matrix3xX<f64>,
+        jp_rate: &Matrix3xX<f64>,
+        jdot: &mut DMatrix<f64>,
+    ) {
         match self {
-            Surface::Plane { normal, .. } => DMatrix::from_fn(1, jp.ncols(), |_, k| {
-                normal.dot(&jp_rate.column(k).into_owned())
-            }),
+            Surface::Plane { normal, .. } => {
+                for k in 0..jp.ncols() {
+                    jdot[(0, k)] = normal.dot(&jp_rate.column(k));
+                }
+            }
             Surface::Sphere { center, .. } => {
                 // d/dt (u^T Jp) with u = (p - c)/|p - c|, u' = (pv - u (u . pv))/|p - c|
                 let w = p - center;
                 let dist = w.norm();
                 let u = w / dist;
                 let u_rate = (pv - u * u.dot(pv)) / dist;
-                DMatrix::from_fn(1, jp.ncols(), |_, k| {
-                    u_rate.dot(&jp.column(k).into_owned()) + u.dot(&jp_rate.column(k).into_owned())
-                })
+                for k in 0..jp.ncols() {
+                    jdot[(0, k)] = u_rate.dot(&jp.column(k)) + u.dot(&jp_rate.column(k));
+                }
             }
-            Surface::Point { .. } => DMatrix::from_fn(3, jp.ncols(), |i, k| jp_rate[(i, k)]),
+            Surface::Point { .. } => jdot.copy_from(jp_rate),
         }
     }
 }
@@ -140,19 +154,53 @@ pub struct UrdfPlant {
     /// Joints the constraint solves (`q2`), in the order given.
     dependent: Vec<usize>,
     completion: Completion,
-    workspace: Mutex<Workspace>,
+    scratch: Mutex<Scratch>,
     dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
+}
+
+/// What one evaluation writes besides its terms, made once for the robot so
+/// that an evaluation allocates nothing.
+#[derive(Clone, Debug)]
+struct Scratch {
+    ws: Workspace,
+    /// `J1`, `J2`: the surface's Jacobian on the tracked and the dependent
+    /// joints (l x r, l x l).
+    j1: DMatrix<f64>,
+    j2: DMatrix<f64>,
+    /// `J2^{-1} J1`, then `J2^{-1} J' L` (l x r).
+    x: DMatrix<f64>,
+    /// `J'` (l x n) and `J' L` (l x r).
+    jdot: DMatrix<f64>,
+    jdot_w: DMatrix<f64>,
+    /// The elimination's copy of `J2` (l x l).
+    elimination: DMatrix<f64>,
+}
+
+impl Scratch {
+    fn new(ws: Workspace, n: usize, l: usize) -> Self {
+        let r = n - l;
+        Scratch {
+            ws,
+            j1: DMatrix::zeros(l, r),
+            j2: DMatrix::zeros(l, l),
+            x: DMatrix::zeros(l, r),
+            jdot: DMatrix::zeros(l, n),
+            jdot_w: DMatrix::zeros(l, r),
+            elimination: DMatrix::zeros(l, l),
+        }
+    }
 }
 
 impl Clone for UrdfPlant {
     fn clone(&self) -> Self {
+        let (n, l) = (self.model.nq(), self.dependent.len());
         UrdfPlant {
             model: self.model.clone(),
             surface: self.surface,
             independent: self.independent.clone(),
             dependent: self.dependent.clone(),
             completion: self.completion.clone(),
-            workspace: Mutex::new(self.model.workspace()),
+            scratch: Mutex::new(Scratch::new(self.model.workspace(), n, l)),
             dims: self.dims,
         }
     }
@@ -217,7 +265,7 @@ impl UrdfPlant {
             independent,
             dependent,
             completion: Completion::new(q2),
-            workspace: Mutex::new(workspace),
+            scratch: Mutex::new(Scratch::new(workspace, n, l)),
             dims: Dims {
                 n: Dyn(n),
                 m: Dyn(n),
@@ -281,6 +329,32 @@ impl UrdfPlant {
             self.independent.len(),
             self.dependent.len(),
         );
+        let mut out = Terms {
+            q: DVector::zeros(n),
+            qdot: DVector::zeros(n),
+            d: DMatrix::zeros(n, n),
+            c: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            b: DMatrix::identity(n, n),
+            j: DMatrix::zeros(l, n),
+            w: DMatrix::zeros(n, r),
+            w_dot: DMatrix::zeros(n, r),
+            y: DVector::zeros(r),
+            nu: DVector::zeros(r),
+        };
+        self.fill_terms(q1, nu, dynamics, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`UrdfPlant::terms`] into `out`, whose shapes are the plant's (its
+    /// `b`, the identity, is left as it is): nothing is allocated.
+    fn fill_terms(
+        &self,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        dynamics: Dynamics,
+        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+    ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
         for (name, v) in [("position", q1), ("velocity", nu)] {
@@ -291,76 +365,87 @@ impl UrdfPlant {
                 });
             }
         }
-        let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
-        let q = self.complete(q1.as_slice(), &mut ws)?;
+        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        let Scratch {
+            ws,
+            j1,
+            j2,
+            x,
+            jdot,
+            jdot_w,
+            elimination,
+        } = &mut *scratch;
+        self.complete(q1.as_slice(), ws, &mut out.q)?;
         // One pass of the whole model at q, then one at q' = L nu.
-        self.model.evaluate_position(q.as_slice(), &mut ws)?;
+        self.model.evaluate_position(out.q.as_slice(), ws)?;
         let p = *ws.tip_position();
-        let j = self.surface.jacobian(&p, ws.tip_jacobian());
-        let j1 = DMatrix::from_fn(l, r, |a, b| j[(a, self.independent[b])]);
-        let j2 = DMatrix::from_fn(l, l, |a, b| j[(a, self.dependent[b])]);
+        self.surface
+            .jacobian_into(&p, ws.tip_jacobian(), &mut out.j);
+        for (b, &k) in self.independent.iter().enumerate() {
+            j1.set_column(b, &out.j.column(k));
+        }
+        for (b, &k) in self.dependent.iter().enumerate() {
+            j2.set_column(b, &out.j.column(k));
+        }
         let singular = Error::Singular {
             matrix: DEPENDENT_SINGULAR,
             t: f64::NAN,
         };
-        let x = solve_columns(&j2, &j1).ok_or(singular.clone())?;
-        self.completion.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
-        let mut w = DMatrix::<f64>::zeros(n, r);
-        for (i, &k) in self.independent.iter().enumerate() {
-            w[(k, i)] = 1.0;
+        if !solve_columns_into(j2, j1, elimination, x) {
+            return Err(singular);
         }
-        for c in 0..r {
+        self.completion.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
+        self.reduction_into(x, &mut out.w, true);
+        out.qdot.gemv(1.0, &out.w, nu, 0.0);
+        // D, C, G and the rate of the tip's Jacobian at (q, q')
+        match dynamics {
+            Dynamics::Full => self.model.evaluate_velocity(out.qdot.as_slice(), ws)?,
+            Dynamics::Bias => self.model.evaluate_velocity_bias(out.qdot.as_slice(), ws)?,
+        }
+        let pv: Vector3<f64> = ws.tip_jacobian() * &out.qdot;
+        self.surface
+            .jacobian_rate_into(&p, &pv, ws.tip_jacobian(), ws.tip_jacobian_rate(), jdot);
+        jdot_w.gemm(1.0, jdot, &out.w, 0.0);
+        if !solve_columns_into(j2, jdot_w, elimination, x) {
+            return Err(singular);
+        }
+        self.reduction_into(x, &mut out.w_dot, false);
+        out.d.copy_from(ws.inertia());
+        match dynamics {
+            Dynamics::Full => {
+                out.c.copy_from(ws.coriolis());
+                out.g.copy_from(ws.gravity_torque());
+            }
+            Dynamics::Bias => {
+                out.c.fill(0.0);
+                out.g.copy_from(ws.bias());
+            }
+        }
+        out.y.copy_from(q1);
+        out.nu.copy_from(nu);
+        Ok(())
+    }
+
+    /// `[I; -x]` spread over the joints (`identity`: `L` from `x = J2^{-1}
+    /// J1`) or `[0; -x]` (`L'` from `x = J2^{-1} J' L`), into `w`.
+    fn reduction_into(&self, x: &DMatrix<f64>, w: &mut DMatrix<f64>, identity: bool) {
+        w.fill(0.0);
+        if identity {
+            for (i, &k) in self.independent.iter().enumerate() {
+                w[(k, i)] = 1.0;
+            }
+        }
+        for c in 0..w.ncols() {
             for (a, &k) in self.dependent.iter().enumerate() {
                 w[(k, c)] = -x[(a, c)];
             }
         }
-        let qdot = &w * nu;
-        // D, C, G and the rate of the tip's Jacobian at (q, q')
-        match dynamics {
-            Dynamics::Full => self.model.evaluate_velocity(qdot.as_slice(), &mut ws)?,
-            Dynamics::Bias => self
-                .model
-                .evaluate_velocity_bias(qdot.as_slice(), &mut ws)?,
-        }
-        let pv = ws.tip_jacobian() * &qdot;
-        let pv = Vector3::new(pv[0], pv[1], pv[2]);
-        let jdot = self
-            .surface
-            .jacobian_rate(&p, &pv, ws.tip_jacobian(), ws.tip_jacobian_rate());
-        let jdot_w = jdot * &w;
-        let x = solve_columns(&j2, &jdot_w).ok_or(singular)?;
-        let mut w_dot = DMatrix::<f64>::zeros(n, r);
-        for c in 0..r {
-            for (a, &k) in self.dependent.iter().enumerate() {
-                w_dot[(k, c)] = -x[(a, c)];
-            }
-        }
-        Ok(Terms {
-            d: ws.inertia().clone(),
-            c: match dynamics {
-                Dynamics::Full => ws.coriolis().clone(),
-                Dynamics::Bias => DMatrix::zeros(n, n),
-            },
-            g: match dynamics {
-                Dynamics::Full => ws.gravity_torque().clone(),
-                Dynamics::Bias => ws.bias().clone(),
-            },
-            b: DMatrix::identity(n, n),
-            j,
-            w,
-            w_dot,
-            y: q1.clone(),
-            nu: nu.clone(),
-            q,
-            qdot,
-        })
     }
 
-    /// The full `q` of the tracked joints `q1`: `q2` by Newton on `h = 0`
-    /// from the last solution, on the tip's kinematics alone.
-    fn complete(&self, q1: &[f64], ws: &mut Workspace) -> Result<DVector<f64>> {
+    /// The full `q` of the tracked joints `q1`, into `q`: `q2` by Newton on
+    /// `h = 0` from the last solution, on the tip's kinematics alone.
+    fn complete(&self, q1: &[f64], ws: &mut Workspace, q: &mut DVector<f64>) -> Result<()> {
         let l = self.dependent.len();
-        let mut q = DVector::zeros(self.model.nq());
         for (i, &k) in self.independent.iter().enumerate() {
             q[k] = q1[i];
         }
@@ -383,7 +468,7 @@ impl UrdfPlant {
         for (a, &k) in self.dependent.iter().enumerate() {
             q[k] = q2[a];
         }
-        Ok(q)
+        Ok(())
     }
 
     /// The Newton step `J2^{-1} h` at the tip kinematics in `ws` (`J2` the
@@ -493,8 +578,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
     }
 
     fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
-        let mut ws = self.workspace.lock().unwrap_or_else(|p| p.into_inner());
-        let p = *self.model.tip_position(terms.q.as_slice(), &mut ws)?;
+        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        let p = *self
+            .model
+            .tip_position(terms.q.as_slice(), &mut scratch.ws)?;
         let mut h = vec![0.0; self.dependent.len()];
         self.surface.h(&p, &mut h);
         let hmax = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
