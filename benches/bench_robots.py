@@ -299,9 +299,8 @@ ROBOT_SWEEP = (
         "icub",
         "icub_description/robots/icub.urdf",
         "r_gripper",
-        note="the reader rejects its <texture/> without a filename and six inertias that "
-        "are zero but for rounding (1e-35 to 1e-18 kg m^2); its head, of zero rotational "
-        "inertia, leaves lambda_min(D) near 3e-8 kg m^2, too stiff for 0.1 ms anyway",
+        note="its head, of zero rotational inertia, leaves lambda_min(D) near 3e-8 kg m^2, "
+        "which 0.1 ms steps cannot hold",
     ),
     SweepRobot("human", "human_description/robots/human.urdf", "right_hand"),
     SweepRobot("centauro", "centauro_description/urdf/centauro.urdf", "arm1_8"),

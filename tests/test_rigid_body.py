@@ -170,6 +170,15 @@ ROBOTS = {
         gravity=(0.0, 0.0, -9.81),
         locked=TALOS_GRIPPERS,
     ),
+    # A tree whose file has textures without a file and point-mass links
+    # written with rounding noise (1e-35 kg m^2), as urdfdom reads them.
+    "icub": dict(
+        urdf=lambda: example_robot("icub_description/robots/icub.urdf"),
+        tip="r_hand",
+        point=(0.01, 0.0, -0.05),
+        gravity=(0.0, 0.0, -9.81),
+        locked={},
+    ),
     "seven_joint": dict(
         urdf=lambda: DATA / "seven_joint.urdf",
         tip="tool_tip",
@@ -259,11 +268,6 @@ def one_joint_urdf(inertia: str, visual: str = "") -> str:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the reader (urdf-rs 0.10) requires <texture filename>; urdfdom, Pinocchio's "
-    "reader, does not, and example-robot-data's icub has <texture/> in its materials",
-)
 def test_a_texture_without_a_filename_is_read(tmp_path):
     path = tmp_path / "textured.urdf"
     inertia = "ixx='1e-3' iyy='1e-3' izz='1e-3' ixy='0' ixz='0' iyz='0'"
@@ -273,12 +277,6 @@ def test_a_texture_without_a_filename_is_read(tmp_path):
     assert RigidBodyModel(str(path), "b").nq == 1
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the positive semi-definite check is relative to the link's own largest "
-    "moment, so an inertia that is zero but for rounding (icub's head: ixz = 2.4e-35 "
-    "kg m^2, the rest 0) is rejected as negative",
-)
 def test_an_inertia_zero_but_for_rounding_is_a_point_mass(tmp_path):
     path = tmp_path / "point_mass.urdf"
     path.write_text(one_joint_urdf("ixx='0' iyy='0' izz='0' ixy='0' ixz='2.40741e-35' iyz='0'"))

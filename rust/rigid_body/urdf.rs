@@ -89,8 +89,47 @@ pub fn read_file(path: &Path) -> Result<Description> {
 
 /// Reads a URDF document.
 pub fn read_str(xml: &str) -> Result<Description> {
-    let robot = urdf_rs::read_from_string(xml).map_err(|e| bad(format!("not a URDF: {e}")))?;
+    let xml = without_empty_textures(xml);
+    let robot = urdf_rs::read_from_string(&xml).map_err(|e| bad(format!("not a URDF: {e}")))?;
     from_robot(&robot)
+}
+
+/// `xml` without its `<texture>` elements that name no file: urdfdom (and
+/// so Pinocchio) reads them as no texture, the parser here would refuse the
+/// document, and a material plays no part in the dynamics.
+fn without_empty_textures(xml: &str) -> std::borrow::Cow<'_, str> {
+    if !xml.contains("<texture") {
+        return xml.into();
+    }
+    let mut out = String::with_capacity(xml.len());
+    let mut rest = xml;
+    while let Some(start) = rest.find("<texture") {
+        let after = &rest[start + "<texture".len()..];
+        let is_tag = after.starts_with(|c: char| c.is_whitespace() || c == '/' || c == '>');
+        let Some(close) = after.find('>') else { break };
+        let tag = &after[..close];
+        let end = if !is_tag || tag.contains("filename") {
+            None
+        } else if tag.ends_with('/') {
+            Some(close + 1)
+        } else {
+            after[close..]
+                .find("</texture>")
+                .map(|k| close + k + "</texture>".len())
+        };
+        match end {
+            Some(end) => {
+                out.push_str(&rest[..start]);
+                rest = &after[end..];
+            }
+            None => {
+                out.push_str(&rest[..start + "<texture".len()]);
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out.into()
 }
 
 fn finite(what: &str, values: &[f64]) -> Result<()> {
@@ -124,9 +163,11 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
         t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
     );
     // A rotational inertia is positive semi-definite; the tolerance allows
-    // for the rounding of the six numbers written in the file.
+    // for the rounding of the six numbers written in the file, relative to
+    // the largest moment or to the mass's moment at 1 m (m x 1 m^2), so that a point
+    // mass written with rounding noise (1e-35 kg m^2) is one.
     let eigen = about_com_local.symmetric_eigenvalues();
-    let scale = eigen.amax();
+    let scale = eigen.amax().max(m);
     if eigen.min() < -1e-12 * scale.max(f64::MIN_POSITIVE) {
         return Err(bad(format!(
             "{what}: the rotational inertia has a negative principal moment ({})",
@@ -329,6 +370,19 @@ mod tests {
             }
             other => panic!("expected a config error, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn textures_without_a_file_are_dropped_and_others_kept() {
+        let xml = concat!(
+            "<a><texture/><texture /><texture></texture><texture filename='t.png'/>",
+            "<textures/><texture\n/></a>"
+        );
+        assert_eq!(
+            without_empty_textures(xml),
+            "<a><texture filename='t.png'/><textures/></a>"
+        );
+        assert_eq!(without_empty_textures("<a><texture"), "<a><texture");
     }
 
     #[test]
