@@ -5,8 +5,7 @@
 #
 #   benches/compare_builds.sh REV [ROUNDS] [CRITERION FILTER]
 #
-# e.g. `benches/compare_builds.sh b38af9d 2` (the figures of docs/performance.md), or
-# `benches/compare_builds.sh HEAD~1 3 n-link`.
+# e.g. `benches/compare_builds.sh HEAD~1 3 n-link` (docs/performance.md).
 set -euo pipefail
 rev=${1:?usage: benches/compare_builds.sh REV [ROUNDS] [FILTER]}
 rounds=${2:-2}
