@@ -98,6 +98,9 @@ def test_simulate_from_several_python_threads_matches_alone():
 INTERRUPT = textwrap.dedent(
     """
     import os, signal, threading, motionforce as mf
+    # A shell starts a background job with SIGINT ignored, and Python then
+    # keeps it ignored: the user's Ctrl-C is what is tested, whatever the parent.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     cfg = mf.scenario("paper-holonomic").replace(duration=100000.0, record_every=100000)
     threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     try:
