@@ -25,6 +25,23 @@ where
     }
 }
 
+/// `out = a b`, column by column (a matrix-vector product each): the
+/// numbers nalgebra's product gives for fixed sizes and for dynamic ones of
+/// up to five rows or columns, bit for bit, without the packing buffer that
+/// its larger dynamic products allocate at every call.
+#[inline]
+pub fn mul_to<R1: Dim, C1: Dim, C2: Dim>(
+    a: &OMatrix<f64, R1, C1>,
+    b: &OMatrix<f64, C1, C2>,
+    out: &mut OMatrix<f64, R1, C2>,
+) where
+    DefaultAllocator: Allocator<R1, C1> + Allocator<C1, C2> + Allocator<R1, C2>,
+{
+    for j in 0..b.ncols() {
+        out.column_mut(j).gemv(1.0, a, &b.column(j), 0.0);
+    }
+}
+
 /// Solves `a x = b` by Gaussian elimination with partial pivoting.
 ///
 /// Returns `None` when a pivot falls below [`SINGULAR_TOL`] times the largest
@@ -33,31 +50,41 @@ pub fn solve<N: Dim>(a: &OMatrix<f64, N, N>, b: &OVector<f64, N>) -> Option<OVec
 where
     DefaultAllocator: Allocator<N, N> + Allocator<N>,
 {
-    let n = a.nrows();
-    let scale = a.amax();
+    let mut m = a.clone();
+    let mut x = b.clone();
+    solve_in_place(&mut m, &mut x).then_some(x)
+}
+
+/// [`solve`] in place, allocating nothing on any size: `x` holds `b` on entry
+/// and the solution on return, `a` is overwritten by its elimination. Returns
+/// `false` (leaving both undefined) where `solve` returns `None`.
+#[inline]
+pub fn solve_in_place<N: Dim>(m: &mut OMatrix<f64, N, N>, x: &mut OVector<f64, N>) -> bool
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N>,
+{
+    let n = m.nrows();
+    let scale = m.amax();
     if !(scale.is_finite() && scale > 0.0) {
-        return None;
+        return false;
     }
     let tol = scale * SINGULAR_TOL;
     // The loop's own systems are 1 x 1 to 3 x 3 for the paper's plants: a
     // division and Cramer's rule there, with the same relative singularity test.
     if n == 1 {
-        let mut x = b.clone();
-        x[0] = b[0] / a[(0, 0)];
-        return Some(x);
+        x[0] /= m[(0, 0)];
+        return true;
     }
     if n == 2 {
-        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+        let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
         if !(det.abs() > tol * scale) {
-            return None;
+            return false;
         }
-        let mut x = b.clone();
-        x[0] = (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det;
-        x[1] = (a[(0, 0)] * b[1] - b[0] * a[(1, 0)]) / det;
-        return Some(x);
+        let (b0, b1) = (x[0], x[1]);
+        x[0] = (b0 * m[(1, 1)] - m[(0, 1)] * b1) / det;
+        x[1] = (m[(0, 0)] * b1 - b0 * m[(1, 0)]) / det;
+        return true;
     }
-    let mut m = a.clone();
-    let mut x = b.clone();
     for k in 0..n {
         let mut p = k;
         let mut best = m[(k, k)].abs();
@@ -69,7 +96,7 @@ where
             }
         }
         if best <= tol {
-            return None;
+            return false;
         }
         if p != k {
             m.swap_rows(k, p);
@@ -93,7 +120,7 @@ where
         }
         x[k] = acc / m[(k, k)];
     }
-    Some(x)
+    true
 }
 
 /// Whether every eigenvalue of the symmetric matrix `a` exceeds `mu`: an
@@ -101,6 +128,20 @@ where
 /// division either), cheaper than the eigenvalues for a yes or no. Only the
 /// lower triangle of `a` is read.
 pub fn eigenvalues_above<R: Dim>(a: &OMatrix<f64, R, R>, mu: f64) -> bool
+where
+    DefaultAllocator: Allocator<R, R>,
+{
+    eigenvalues_above_with(a, mu, &mut a.clone())
+}
+
+/// [`eigenvalues_above`] with the factorization written into `l`, a matrix
+/// of `a`'s size: nothing is allocated.
+#[inline]
+pub fn eigenvalues_above_with<R: Dim>(
+    a: &OMatrix<f64, R, R>,
+    mu: f64,
+    l: &mut OMatrix<f64, R, R>,
+) -> bool
 where
     DefaultAllocator: Allocator<R, R>,
 {
@@ -114,7 +155,7 @@ where
         return p > 0.0 && p * q - o * o > 0.0;
     }
     // l holds L below the diagonal and D on it.
-    let mut l = a.clone();
+    l.copy_from(a);
     for j in 0..r {
         let mut d = a[(j, j)] - mu;
         for k in 0..j {
@@ -145,7 +186,26 @@ where
 {
     let (r, _) = a.shape_generic();
     let mut out = OVector::<f64, R>::zeros_generic(r, U1);
-    let r = r.value();
+    let mut m = if r.value() > 2 {
+        a.clone()
+    } else {
+        OMatrix::<f64, R, R>::zeros_generic(r, r)
+    };
+    sym_eigenvalues_into(a, &mut m, &mut out);
+    out
+}
+
+/// [`sym_eigenvalues`] into `out`, rotating a copy of `a` in `m` (both of
+/// `a`'s size): nothing is allocated.
+pub fn sym_eigenvalues_into<R: Dim>(
+    a: &OMatrix<f64, R, R>,
+    m: &mut OMatrix<f64, R, R>,
+    out: &mut OVector<f64, R>,
+) where
+    DefaultAllocator: Allocator<R, R> + Allocator<R>,
+{
+    out.fill(0.0);
+    let r = a.nrows();
     match r {
         0 => {}
         1 => out[0] = a[(0, 0)],
@@ -158,7 +218,11 @@ where
             out[1] = mean + rad;
         }
         _ => {
-            let mut m = 0.5 * (a + a.transpose());
+            for i in 0..r {
+                for j in 0..r {
+                    m[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
+                }
+            }
             for _sweep in 0..64 {
                 let mut off = 0.0;
                 for i in 0..r {
@@ -199,10 +263,11 @@ where
                 out[i] = m[(i, i)];
             }
             let s = out.as_mut_slice();
-            s.sort_by(|x, y| x.total_cmp(y));
+            // Equal under total_cmp is equal bit for bit: the unstable sort gives
+            // the stable one's order, without its buffer.
+            s.sort_unstable_by(|x, y| x.total_cmp(y));
         }
     }
-    out
 }
 
 /// Induced 2-norm (largest singular value) of `w`, `n x r` with `c = n - r`.
@@ -238,6 +303,98 @@ where
     }
     let gram = w.transpose() * w;
     sym_eigenvalues(&gram)[rv - 1].max(0.0).sqrt()
+}
+
+/// The buffers of [`spectral_norm_with`] for an `n x r` matrix with `c = n - r`.
+#[derive(Clone, Debug)]
+pub struct SpectralWorkspace<N: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: Allocator<R, N>
+        + Allocator<R, R>
+        + Allocator<C, R>
+        + Allocator<R, C>
+        + Allocator<C, C>
+        + Allocator<R>
+        + Allocator<C>,
+{
+    a: OMatrix<f64, C, R>,
+    at: OMatrix<f64, R, C>,
+    aat: OMatrix<f64, C, C>,
+    rot_c: OMatrix<f64, C, C>,
+    eig_c: OVector<f64, C>,
+    wt: OMatrix<f64, R, N>,
+    gram: OMatrix<f64, R, R>,
+    rot_r: OMatrix<f64, R, R>,
+    eig_r: OVector<f64, R>,
+}
+
+impl<N: Dim, R: Dim, C: Dim> SpectralWorkspace<N, R, C>
+where
+    DefaultAllocator: Allocator<R, N>
+        + Allocator<R, R>
+        + Allocator<C, R>
+        + Allocator<R, C>
+        + Allocator<C, C>
+        + Allocator<R>
+        + Allocator<C>,
+{
+    /// The buffers for an `n x r` matrix with `c = n - r`.
+    pub fn new(n: N, r: R, c: C) -> Self {
+        SpectralWorkspace {
+            a: OMatrix::zeros_generic(c, r),
+            at: OMatrix::zeros_generic(r, c),
+            aat: OMatrix::zeros_generic(c, c),
+            rot_c: OMatrix::zeros_generic(c, c),
+            eig_c: OVector::zeros_generic(c, U1),
+            wt: OMatrix::zeros_generic(r, n),
+            gram: OMatrix::zeros_generic(r, r),
+            rot_r: OMatrix::zeros_generic(r, r),
+            eig_r: OVector::zeros_generic(r, U1),
+        }
+    }
+}
+
+/// [`spectral_norm`] with the buffers of `ws`: the same number, nothing
+/// allocated.
+pub fn spectral_norm_with<N: Dim, R: Dim, C: Dim>(
+    w: &OMatrix<f64, N, R>,
+    ws: &mut SpectralWorkspace<N, R, C>,
+) -> f64
+where
+    DefaultAllocator: Allocator<N, R>
+        + Allocator<R, N>
+        + Allocator<R, R>
+        + Allocator<C, R>
+        + Allocator<R, C>
+        + Allocator<C, C>
+        + Allocator<N>
+        + Allocator<R>
+        + Allocator<C>,
+{
+    let (n, rv) = w.shape();
+    let c = ws.a.nrows();
+    if rv == 1 {
+        let col = w.column(0);
+        return if n == 1 { col[0].abs() } else { col.norm() };
+    }
+    let identity_on_top =
+        n == rv + c && (0..rv).all(|i| (0..rv).all(|j| w[(i, j)] == f64::from(u8::from(i == j))));
+    if identity_on_top {
+        for j in 0..rv {
+            for i in 0..c {
+                ws.a[(i, j)] = w[(rv + i, j)];
+            }
+        }
+        ws.a.transpose_to(&mut ws.at);
+        mul_to(&ws.a, &ws.at, &mut ws.aat);
+        sym_eigenvalues_into(&ws.aat, &mut ws.rot_c, &mut ws.eig_c);
+        let top = ws.eig_c[c - 1];
+        return (1.0 + top.max(0.0)).sqrt();
+    }
+    w.transpose_to(&mut ws.wt);
+    mul_to(&ws.wt, w, &mut ws.gram);
+    sym_eigenvalues_into(&ws.gram, &mut ws.rot_r, &mut ws.eig_r);
+    ws.eig_r[rv - 1].max(0.0).sqrt()
 }
 
 #[cfg(test)]
