@@ -108,6 +108,41 @@ where
         }
     }
 
+    /// [`Disturbance::subtract_from`] in place: `f -= d(t)`, the same
+    /// numbers, nothing allocated.
+    #[inline]
+    pub fn subtract_in_place(&self, t: f64, f: &mut OVector<f64, N>) {
+        match self {
+            Disturbance::None => {}
+            Disturbance::Constant(v) => {
+                for i in 0..f.nrows() {
+                    f[i] -= v[i];
+                }
+            }
+            Disturbance::Sinusoid {
+                amplitude,
+                omega,
+                phase,
+            } => {
+                for i in 0..f.nrows() {
+                    f[i] -= amplitude[i] * (omega[i] * t + phase[i]).sin();
+                }
+            }
+            Disturbance::Random {
+                amplitude,
+                components,
+            } => {
+                for i in 0..f.nrows() {
+                    let mut d = 0.0;
+                    for [w, om, ph] in components {
+                        d += w[i] * (om[i] * t + ph[i]).sin();
+                    }
+                    f[i] -= d * amplitude[i];
+                }
+            }
+        }
+    }
+
     /// A bound on `sup_t |d(t)|` (the constant `c5`).
     pub fn bound(&self) -> f64 {
         match self {

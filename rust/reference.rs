@@ -101,6 +101,35 @@ where
             lambda: self.lambda.clone(),
         }
     }
+
+    /// [`Reference::at`] into `out`, a sample of the reference's sizes:
+    /// the same numbers, nothing allocated.
+    #[inline]
+    pub fn at_into(&self, t: f64, out: &mut RefSample<R, C>) {
+        match &self.trajectory {
+            Trajectory::Sinusoid {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => {
+                out.y.copy_from(offset);
+                for i in 0..offset.nrows() {
+                    let (s, c) = crate::sincos::sin_cos(omega[i] * t + phase[i]);
+                    out.y[i] += amplitude[i] * s;
+                    out.ydot[i] = amplitude[i] * omega[i] * c;
+                    out.yddot[i] = -amplitude[i] * omega[i] * omega[i] * s;
+                }
+            }
+            Trajectory::Constant(v) => {
+                out.y.copy_from(v);
+                out.ydot.fill(0.0);
+                out.yddot.fill(0.0);
+            }
+            Trajectory::Table(s) => s.at_into(t, &mut out.y, &mut out.ydot, &mut out.yddot),
+        }
+        out.lambda.copy_from(&self.lambda);
+    }
 }
 
 /// A natural cubic spline per coordinate through `(times[k], values[k])`.
@@ -196,6 +225,44 @@ where
         let yd = (y1 - y0) / h + (m1 * (3.0 * b * b - 1.0) - m0 * (3.0 * a * a - 1.0)) * (h / 6.0);
         let ydd = m0 * a + m1 * b;
         (y, yd, ydd)
+    }
+
+    /// [`Spline::at`] into `y`, `yd` and `ydd`: the same numbers, nothing
+    /// allocated.
+    pub fn at_into(
+        &self,
+        t: f64,
+        y: &mut OVector<f64, R>,
+        yd: &mut OVector<f64, R>,
+        ydd: &mut OVector<f64, R>,
+    ) {
+        let n = self.times.len();
+        let end = if t <= self.times[0] {
+            Some(0)
+        } else if t >= self.times[n - 1] {
+            Some(n - 1)
+        } else {
+            None
+        };
+        if let Some(k) = end {
+            y.copy_from(&self.values[k]);
+            yd.fill(0.0);
+            ydd.fill(0.0);
+            return;
+        }
+        let k = self.times.partition_point(|&x| x <= t) - 1;
+        let h = self.times[k + 1] - self.times[k];
+        let a = (self.times[k + 1] - t) / h;
+        let b = (t - self.times[k]) / h;
+        let (y0, y1) = (&self.values[k], &self.values[k + 1]);
+        let (m0, m1) = (&self.m[k], &self.m[k + 1]);
+        let (ca, cb, hh) = (a * a * a - a, b * b * b - b, h * h / 6.0);
+        let (da, db, h6) = (3.0 * a * a - 1.0, 3.0 * b * b - 1.0, h / 6.0);
+        for i in 0..y.nrows() {
+            y[i] = y0[i] * a + y1[i] * b + (m0[i] * ca + m1[i] * cb) * hh;
+            yd[i] = (y1[i] - y0[i]) / h + (m1[i] * db - m0[i] * da) * h6;
+            ydd[i] = m0[i] * a + m1[i] * b;
+        }
     }
 }
 

@@ -40,7 +40,8 @@ registry::plant_registry! {
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;
-use crate::linalg::solve;
+use crate::linalg::{solve, solve_in_place};
+use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
@@ -85,6 +86,75 @@ where
     pub y: OVector<f64, R>,
     /// The reduced velocity `nu` (`q1'` or `z'`), the rate of `y`.
     pub nu: OVector<f64, R>,
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> Terms<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// Terms of the sizes `dims` with every entry zero: the buffer a plant
+    /// evaluates into ([`Plant::evaluate_into`]).
+    pub fn zeros<P: Dim>(dims: &Dims<N, M, R, C, P>) -> Self {
+        let (n, m, r, c) = (dims.n, dims.m, dims.r, dims.c);
+        Terms {
+            q: OVector::zeros_generic(n, U1),
+            qdot: OVector::zeros_generic(n, U1),
+            d: OMatrix::zeros_generic(n, n),
+            c: OMatrix::zeros_generic(n, n),
+            g: OVector::zeros_generic(n, U1),
+            b: OMatrix::zeros_generic(n, m),
+            j: OMatrix::zeros_generic(c, n),
+            w: OMatrix::zeros_generic(n, r),
+            w_dot: OMatrix::zeros_generic(n, r),
+            y: OVector::zeros_generic(r, U1),
+            nu: OVector::zeros_generic(r, U1),
+        }
+    }
+}
+
+/// Where an evaluation may start from: nothing, or what was precomputed at a
+/// position ([`Plant::precompute`]), either that very position
+/// ([`Plant::evaluate_precomputed`]) or one near it ([`Plant::evaluate_near`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Base<'a, T> {
+    /// A fresh evaluation, [`Plant::evaluate`].
+    Fresh,
+    /// At the position `T` was precomputed at.
+    At(&'a T),
+    /// Near the position `T` was precomputed at.
+    Near(&'a T),
+}
+
+/// The buffers of [`constrained_motion_into`]: the system's matrix and
+/// right-hand side and the products that build them, of a plant's sizes.
+#[derive(Clone, Debug)]
+pub struct MotionWorkspace<N: Dim, R: Dim>
+where
+    DefaultAllocator: Allocator<N> + Allocator<N, N> + Allocator<N, R>,
+{
+    a: OMatrix<f64, N, N>,
+    dw: OMatrix<f64, N, R>,
+    rhs: OVector<f64, N>,
+    wdnu: OVector<f64, N>,
+    dwdnu: OVector<f64, N>,
+    cqdot: OVector<f64, N>,
+}
+
+impl<N: Dim, R: Dim> MotionWorkspace<N, R>
+where
+    DefaultAllocator: Allocator<N> + Allocator<N, N> + Allocator<N, R>,
+{
+    /// The buffers for `n` coordinates and `r` reduced ones.
+    pub fn new(n: N, r: R) -> Self {
+        MotionWorkspace {
+            a: OMatrix::zeros_generic(n, n),
+            dw: OMatrix::zeros_generic(n, r),
+            rhs: OVector::zeros_generic(n, U1),
+            wdnu: OVector::zeros_generic(n, U1),
+            dwdnu: OVector::zeros_generic(n, U1),
+            cqdot: OVector::zeros_generic(n, U1),
+        }
+    }
 }
 
 /// The terms of a plant of fixed size.
@@ -149,6 +219,66 @@ where
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction
     /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley.
     fn evaluate(&self, pos: &OVector<f64, P>, nu: &OVector<f64, R>) -> Result<Terms<N, M, R, C>>;
+
+    /// [`Plant::evaluate`] (or its `_precomputed` and `_near` forms, as
+    /// `base` says) into `out`, a buffer of the plant's sizes: a plant of
+    /// dynamic size overrides it to evaluate in place, without allocating,
+    /// and to the same terms bit for bit. The default assigns what the
+    /// by-value form returns. On error `out` is left undefined.
+    #[inline]
+    fn evaluate_into(
+        &self,
+        base: Base<'_, Self::Precomputed>,
+        pos: &OVector<f64, P>,
+        nu: &OVector<f64, R>,
+        out: &mut Terms<N, M, R, C>,
+    ) -> Result<()> {
+        *out = match base {
+            Base::Fresh => self.evaluate(pos, nu)?,
+            Base::At(b) => self.evaluate_precomputed(b, pos, nu)?,
+            Base::Near(b) => self.evaluate_near(b, pos, nu)?,
+        };
+        Ok(())
+    }
+
+    /// [`Plant::position_rate`] into `out`; the default assigns it.
+    #[inline]
+    fn position_rate_into(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        nu: &OVector<f64, R>,
+        out: &mut OVector<f64, P>,
+    ) {
+        *out = self.position_rate(terms, nu);
+    }
+
+    /// [`Plant::input_force`] into `out`; the default assigns it.
+    #[inline]
+    fn input_force_into(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        tau: &OVector<f64, M>,
+        out: &mut OVector<f64, N>,
+    ) {
+        *out = self.input_force(terms, tau);
+    }
+
+    /// [`Plant::constrained_motion`] into `nu_dot` and `lambda`, with the
+    /// buffers of `ws`; `false` where it returns `None`. The default is
+    /// [`constrained_motion_into`]; a plant that overrides
+    /// `constrained_motion` with a closed form overrides this one too.
+    #[inline]
+    fn constrained_motion_into(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        f: &OVector<f64, N>,
+        feed: &OVector<f64, C>,
+        ws: &mut MotionWorkspace<N, R>,
+        nu_dot: &mut OVector<f64, R>,
+        lambda: &mut OVector<f64, C>,
+    ) -> bool {
+        constrained_motion_into(terms, f, feed, ws, nu_dot, lambda)
+    }
 
     /// The rate of the position state for velocity `nu` at the position that
     /// produced `terms`: `nu` itself (holonomic) or `W nu` (nonholonomic).
@@ -238,4 +368,48 @@ where
         OVector::from_fn_generic(r, U1, |i, _| x[i]),
         OVector::from_fn_generic(c, U1, |i, _| x[rv + i]),
     ))
+}
+
+/// [`constrained_motion`] into `nu_dot` and `lambda`, with the buffers of
+/// `ws`: the same arithmetic in the same order, so the same numbers bit for
+/// bit, and nothing allocated. `false` where it returns `None`.
+#[inline]
+pub fn constrained_motion_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    terms: &Terms<N, M, R, C>,
+    f: &OVector<f64, N>,
+    feed: &OVector<f64, C>,
+    ws: &mut MotionWorkspace<N, R>,
+    nu_dot: &mut OVector<f64, R>,
+    lambda: &mut OVector<f64, C>,
+) -> bool
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let (n, rv) = terms.w.shape();
+    crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
+    for j in 0..n {
+        for i in 0..n {
+            ws.a[(i, j)] = if j < rv {
+                ws.dw[(i, j)]
+            } else {
+                -terms.j[(j - rv, i)] * feed[j - rv]
+            };
+        }
+    }
+    terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
+    terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
+    terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
+    for i in 0..n {
+        ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
+    }
+    if !solve_in_place(&mut ws.a, &mut ws.rhs) {
+        return false;
+    }
+    for i in 0..rv {
+        nu_dot[i] = ws.rhs[i];
+    }
+    for i in 0..lambda.nrows() {
+        lambda[i] = ws.rhs[rv + i];
+    }
+    true
 }

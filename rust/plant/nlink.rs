@@ -12,7 +12,7 @@
 //! size fixed at compile time, `NLinkArm<Dyn, Dyn>` of one chosen at run time.
 
 use super::registry::PlantTable;
-use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, positive, vector, Config};
 use crate::dims::{Dims, LoopAllocator};
 use crate::error::{Error, Result};
@@ -62,6 +62,7 @@ where
     /// a circle).
     normal: Vector2<f64>,
     dims: Dims<N, N, R, U1, R>,
+    scratch: ScratchCell<N>,
 }
 
 /// `(D, C, G)` of the unconstrained arm.
@@ -77,6 +78,95 @@ where
 {
     s: OVector<f64, N>,
     c: OVector<f64, N>,
+}
+
+impl<N: Dim> Chain<N>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+{
+    fn zeros(n: N) -> Self {
+        Chain {
+            s: OVector::zeros_generic(n, U1),
+            c: OVector::zeros_generic(n, U1),
+        }
+    }
+}
+
+/// The shapes of [`Scratch`].
+trait ScratchAllocator<N: Dim>:
+    nalgebra::allocator::Allocator<N>
+    + nalgebra::allocator::Allocator<N, N>
+    + nalgebra::allocator::Allocator<U1, N>
+{
+}
+
+impl<T, N: Dim> ScratchAllocator<N> for T where
+    T: nalgebra::allocator::Allocator<N>
+        + nalgebra::allocator::Allocator<N, N>
+        + nalgebra::allocator::Allocator<U1, N>
+{
+}
+
+/// What one evaluation computes on the way to the terms: the chain, the
+/// point masses' Jacobians and their rates, and the absolute angles' rates.
+struct Scratch<N: Dim>
+where
+    DefaultAllocator: ScratchAllocator<N>,
+{
+    ch: Chain<N>,
+    t: Jacobians<N>,
+    u: Jacobians<N>,
+    phidot: OVector<f64, N>,
+    jdot: OMatrix<f64, U1, N>,
+}
+
+impl<N: Dim> Scratch<N>
+where
+    DefaultAllocator: ScratchAllocator<N>,
+{
+    fn new(n: N) -> Self {
+        Scratch {
+            ch: Chain::zeros(n),
+            t: Jacobians::from_element_generic(n, n, Vector2::zeros()),
+            u: Jacobians::from_element_generic(n, n, Vector2::zeros()),
+            phidot: OVector::zeros_generic(n, U1),
+            jdot: OMatrix::zeros_generic(U1, n),
+        }
+    }
+}
+
+/// The arm's [`Scratch`], kept between evaluations so that evaluating into a
+/// buffer allocates nothing; a plant's clone starts with its own.
+struct ScratchCell<N: Dim>(std::sync::Mutex<Option<Scratch<N>>>)
+where
+    DefaultAllocator: ScratchAllocator<N>;
+
+impl<N: Dim> Clone for ScratchCell<N>
+where
+    DefaultAllocator: ScratchAllocator<N>,
+{
+    fn clone(&self) -> Self {
+        ScratchCell(std::sync::Mutex::new(None))
+    }
+}
+
+impl<N: Dim> PartialEq for ScratchCell<N>
+where
+    DefaultAllocator: ScratchAllocator<N>,
+{
+    /// What an evaluation leaves behind is not part of the arm.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl<N: Dim> std::fmt::Debug for ScratchCell<N>
+where
+    DefaultAllocator: ScratchAllocator<N>,
+{
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ScratchCell")
+    }
 }
 
 impl<const N: usize, const R: usize> NLinkArm<Const<N>, Const<R>> {
@@ -161,6 +251,7 @@ where
             branch: 1.0,
             reference: q0.get(n - 1).copied().unwrap_or(0.0),
             dims,
+            scratch: ScratchCell(std::sync::Mutex::new(None)),
         };
         if q0.len() == n {
             let q1 = OVector::<f64, R>::from_fn_generic(dims.r, U1, |i, _| q0[i]);
@@ -191,11 +282,13 @@ where
     /// [`NLinkArm::partial_chain`], and the sines and cosines of links
     /// 1..n-1 in a chain whose last entry is left for link n.
     fn partial_chain_with(&self, q1: &OVector<f64, R>) -> (f64, Vector2<f64>, Chain<N>) {
-        let n = self.dims.n;
-        let mut ch = Chain {
-            s: OVector::zeros_generic(n, U1),
-            c: OVector::zeros_generic(n, U1),
-        };
+        let mut ch = Chain::zeros(self.dims.n);
+        let (phi, p) = self.partial_chain_into(q1, &mut ch);
+        (phi, p, ch)
+    }
+
+    /// [`NLinkArm::partial_chain_with`] into the chain `ch`.
+    fn partial_chain_into(&self, q1: &OVector<f64, R>, ch: &mut Chain<N>) -> (f64, Vector2<f64>) {
         let mut phi = 0.0;
         let mut p = Vector2::zeros();
         for j in 0..self.dims.r.value() {
@@ -203,7 +296,7 @@ where
             (ch.s[j], ch.c[j]) = crate::sincos::sin_cos(phi);
             p += Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j];
         }
-        (phi, p, ch)
+        (phi, p)
     }
 
     /// For the end of link n-1 at `p`: `(base, kappa)` with the last link's
@@ -235,8 +328,21 @@ where
     /// first n-1 links kept from the completion itself (the same sums of
     /// the same angles as [`NLinkArm::chain`] takes).
     fn complete_with_chain(&self, q1: &OVector<f64, R>) -> Result<(OVector<f64, N>, Chain<N>)> {
+        let mut q = OVector::zeros_generic(self.dims.n, U1);
+        let mut ch = Chain::zeros(self.dims.n);
+        self.complete_into(q1, &mut q, &mut ch)?;
+        Ok((q, ch))
+    }
+
+    /// [`NLinkArm::complete_with_chain`] into `q` and `ch`.
+    fn complete_into(
+        &self,
+        q1: &OVector<f64, R>,
+        q: &mut OVector<f64, N>,
+        ch: &mut Chain<N>,
+    ) -> Result<()> {
         let (n, r) = (self.links(), self.dims.r.value());
-        let (phi_prev, p_prev, mut ch) = self.partial_chain_with(q1);
+        let (phi_prev, p_prev) = self.partial_chain_into(q1, ch);
         let (base, kappa) = self.reach(&p_prev);
         if !(kappa.abs() < 1.0) {
             return Err(Error::Singular {
@@ -250,8 +356,10 @@ where
             qn = f64::NAN;
         }
         (ch.s[n - 1], ch.c[n - 1]) = crate::sincos::sin_cos(phi_prev + qn);
-        let q = OVector::from_fn_generic(self.dims.n, U1, |i, _| if i < r { q1[i] } else { qn });
-        Ok((q, ch))
+        for i in 0..n {
+            q[i] = if i < r { q1[i] } else { qn };
+        }
+        Ok(())
     }
 
     /// `h(q)` (m for a line, m^2 for a circle).
@@ -267,22 +375,25 @@ where
 
     /// End point of link `N` (m).
     pub fn end_point(&self, q: &OVector<f64, N>) -> Vector2<f64> {
-        let ch = self.chain(q);
-        (0..self.links())
-            .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
-            .sum()
+        // The chain's sums, taken as they come (no chain is kept).
+        let mut phi = 0.0;
+        let mut p = Vector2::zeros();
+        for j in 0..self.links() {
+            phi += q[j];
+            let (s, c) = crate::sincos::sin_cos(phi);
+            p += Vector2::new(c, s) * self.lengths[j];
+        }
+        p
     }
 
     fn chain(&self, q: &OVector<f64, N>) -> Chain<N> {
-        let n = self.dims.n;
-        let mut s = OVector::zeros_generic(n, U1);
-        let mut c = OVector::zeros_generic(n, U1);
+        let mut ch = Chain::zeros(self.dims.n);
         let mut phi = 0.0;
-        for j in 0..n.value() {
+        for j in 0..self.links() {
             phi += q[j];
-            (s[j], c[j]) = crate::sincos::sin_cos(phi);
+            (ch.s[j], ch.c[j]) = crate::sincos::sin_cos(phi);
         }
-        Chain { s, c }
+        ch
     }
 
     /// `D(q)`, `C(q, q')`, `G(q)` of the unconstrained arm.
@@ -298,9 +409,25 @@ where
         let mut d = OMatrix::<f64, N, N>::zeros_generic(n, n);
         let mut c = OMatrix::<f64, N, N>::zeros_generic(n, n);
         let mut g = OVector::<f64, N>::zeros_generic(n, U1);
+        self.mass_terms_into(t, u, &mut d, &mut c, &mut g);
+        (d, c, g)
+    }
+
+    /// [`NLinkArm::mass_terms`] into `d`, `c` and `g`.
+    fn mass_terms_into(
+        &self,
+        t: &Jacobians<N>,
+        u: &Jacobians<N>,
+        d: &mut OMatrix<f64, N, N>,
+        c: &mut OMatrix<f64, N, N>,
+        g: &mut OVector<f64, N>,
+    ) {
+        d.fill(0.0);
+        c.fill(0.0);
+        g.fill(0.0);
         // Point mass i moves with p_i' = sum_k T[i][k] q_k', so D = sum m_i T_i^T T_i,
         // C = sum m_i T_i^T T_i' (then D' - 2C is skew) and G = grad of sum m_i g y_i.
-        for i in 0..n.value() {
+        for i in 0..self.links() {
             let mi = self.masses[i];
             for k in 0..=i {
                 g[k] += mi * self.g * t[(i, k)][1];
@@ -310,7 +437,6 @@ where
                 }
             }
         }
-        (d, c, g)
     }
 
     /// `T[i][k] = dp_i/dq_k` and its time derivative `U[i][k]` (zero for k > i).
@@ -326,6 +452,13 @@ where
     /// `T[i][k] = dp_i/dq_k = sum_{j=k..i} l_j (-sin phi_j, cos phi_j)`.
     fn position_jacobians(&self, ch: &Chain<N>) -> Jacobians<N> {
         let mut t = self.zero_jacobians();
+        self.position_jacobians_into(ch, &mut t);
+        t
+    }
+
+    /// [`NLinkArm::position_jacobians`] into `t` (whose entries for k > i
+    /// are zero and stay so).
+    fn position_jacobians_into(&self, ch: &Chain<N>, t: &mut Jacobians<N>) {
         for i in 0..self.links() {
             let mut acc = Vector2::zeros();
             for k in (0..=i).rev() {
@@ -333,19 +466,31 @@ where
                 t[(i, k)] = acc;
             }
         }
-        t
     }
 
     /// `U[i][k] = d/dt T[i][k] = -sum_{j=k..i} l_j phi_j' (cos phi_j, sin phi_j)`.
     fn rate_jacobians(&self, ch: &Chain<N>, qdot: &OVector<f64, N>) -> Jacobians<N> {
-        let n = self.links();
         let mut phidot = OVector::<f64, N>::zeros_generic(self.dims.n, U1);
+        let mut u = self.zero_jacobians();
+        self.rate_jacobians_into(ch, qdot, &mut phidot, &mut u);
+        u
+    }
+
+    /// [`NLinkArm::rate_jacobians`] into `u` (zero for k > i, as it stays),
+    /// with the absolute angles' rates written into `phidot`.
+    fn rate_jacobians_into(
+        &self,
+        ch: &Chain<N>,
+        qdot: &OVector<f64, N>,
+        phidot: &mut OVector<f64, N>,
+        u: &mut Jacobians<N>,
+    ) {
+        let n = self.links();
         let mut sum = 0.0;
         for j in 0..n {
             sum += qdot[j];
             phidot[j] = sum;
         }
-        let mut u = self.zero_jacobians();
         for i in 0..n {
             let mut acc = Vector2::zeros();
             for k in (0..=i).rev() {
@@ -353,7 +498,6 @@ where
                 u[(i, k)] = acc;
             }
         }
-        u
     }
 
     /// `J = dh/dq` and its time derivative `J'` at `(q, q')`.
@@ -376,32 +520,120 @@ where
         u: &Jacobians<N>,
         qdot: &OVector<f64, N>,
     ) -> (OMatrix<f64, U1, N>, OMatrix<f64, U1, N>) {
-        let (nd, n) = (self.dims.n, self.links());
+        let nd = self.dims.n;
+        let mut j = OMatrix::zeros_generic(U1, nd);
+        let mut jdot = OMatrix::zeros_generic(U1, nd);
+        self.jacobian_into(ch, t, &mut j);
+        self.jacobian_rate_into(ch, t, u, qdot, &mut jdot);
+        (j, jdot)
+    }
+
+    /// The circle's `w = p - center`, from the chain.
+    fn end_from_center(&self, ch: &Chain<N>, center: [f64; 2]) -> Vector2<f64> {
+        let p: Vector2<f64> = (0..self.links())
+            .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
+            .sum();
+        p - Vector2::new(center[0], center[1])
+    }
+
+    /// `J` of [`NLinkArm::constraint_terms`] into `j`.
+    fn jacobian_into(&self, ch: &Chain<N>, t: &Jacobians<N>, j: &mut OMatrix<f64, U1, N>) {
+        let n = self.links();
+        let last = n - 1;
+        match self.curve {
+            Curve::Line { .. } => {
+                for k in 0..n {
+                    j[(0, k)] = self.normal.dot(&t[(last, k)]);
+                }
+            }
+            Curve::Circle { center, .. } => {
+                let w = self.end_from_center(ch, center);
+                for k in 0..n {
+                    j[(0, k)] = 2.0 * w.dot(&t[(last, k)]);
+                }
+            }
+        }
+    }
+
+    /// `J'` of [`NLinkArm::constraint_terms`] into `jdot`.
+    fn jacobian_rate_into(
+        &self,
+        ch: &Chain<N>,
+        t: &Jacobians<N>,
+        u: &Jacobians<N>,
+        qdot: &OVector<f64, N>,
+        jdot: &mut OMatrix<f64, U1, N>,
+    ) {
+        let n = self.links();
         let last = n - 1;
         let tn = |k: usize| t[(last, k)];
         let un = |k: usize| u[(last, k)];
         match self.curve {
             Curve::Line { .. } => {
-                let a = self.normal;
-                (
-                    OMatrix::from_fn_generic(U1, nd, |_, k| a.dot(&tn(k))),
-                    OMatrix::from_fn_generic(U1, nd, |_, k| a.dot(&un(k))),
-                )
+                for k in 0..n {
+                    jdot[(0, k)] = self.normal.dot(&un(k));
+                }
             }
             Curve::Circle { center, .. } => {
-                let p: Vector2<f64> = (0..n)
-                    .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
-                    .sum();
-                let w = p - Vector2::new(center[0], center[1]);
+                let w = self.end_from_center(ch, center);
                 let pdot: Vector2<f64> = (0..n).map(|k| tn(k) * qdot[k]).sum();
-                (
-                    OMatrix::from_fn_generic(U1, nd, |_, k| 2.0 * w.dot(&tn(k))),
-                    OMatrix::from_fn_generic(U1, nd, |_, k| {
-                        2.0 * (pdot.dot(&tn(k)) + w.dot(&un(k)))
-                    }),
-                )
+                for k in 0..n {
+                    jdot[(0, k)] = 2.0 * (pdot.dot(&tn(k)) + w.dot(&un(k)));
+                }
             }
         }
+    }
+
+    /// [`Plant::evaluate`] into `out`, with the chain and Jacobians written
+    /// into `sc`: the same terms bit for bit.
+    fn evaluate_with(
+        &self,
+        q1: &OVector<f64, R>,
+        nu: &OVector<f64, R>,
+        out: &mut Terms<N, N, R, U1>,
+        sc: &mut Scratch<N>,
+    ) -> Result<()> {
+        let (n, r) = (self.links(), self.dims.r.value());
+        self.complete_into(q1, &mut out.q, &mut sc.ch)?;
+        self.position_jacobians_into(&sc.ch, &mut sc.t);
+        self.jacobian_into(&sc.ch, &sc.t, &mut out.j);
+        let j = &out.j;
+        let jn = j[(0, n - 1)];
+        if !(jn.abs() > 1e-12 * j.norm()) {
+            return Err(Error::Singular {
+                matrix: "dh/dq_n",
+                t: f64::NAN,
+            });
+        }
+        // L = [I; -J_1 / J_n]: q' = L q1' and J L = 0.
+        for k in 0..r {
+            for i in 0..n {
+                out.w[(i, k)] = match (i < r, i == k) {
+                    (true, true) => 1.0,
+                    (true, false) => 0.0,
+                    (false, _) => -j[(0, k)] / jn,
+                };
+            }
+        }
+        out.w.mul_to(nu, &mut out.qdot);
+        self.rate_jacobians_into(&sc.ch, &out.qdot, &mut sc.phidot, &mut sc.u);
+        self.jacobian_rate_into(&sc.ch, &sc.t, &sc.u, &out.qdot, &mut sc.jdot);
+        let jdot = &sc.jdot;
+        let jdn = jdot[(0, n - 1)];
+        for k in 0..r {
+            for i in 0..n {
+                out.w_dot[(i, k)] = if i < r {
+                    0.0
+                } else {
+                    -(jdot[(0, k)] * jn - j[(0, k)] * jdn) / (jn * jn)
+                };
+            }
+        }
+        self.mass_terms_into(&sc.t, &sc.u, &mut out.d, &mut out.c, &mut out.g);
+        out.b.fill_with_identity();
+        out.y.copy_from(q1);
+        out.nu.copy_from(nu);
+        Ok(())
     }
 }
 
@@ -477,6 +709,43 @@ where
             y: q1.clone(),
             nu: nu.clone(),
         })
+    }
+
+    /// In place: the chain and Jacobians are kept in the arm between
+    /// evaluations (one arm evaluated from several threads at once gives the
+    /// others fresh ones).
+    fn evaluate_into(
+        &self,
+        _base: Base<'_, ()>,
+        q1: &OVector<f64, R>,
+        nu: &OVector<f64, R>,
+        out: &mut Terms<N, N, R, U1>,
+    ) -> Result<()> {
+        match self.scratch.0.try_lock() {
+            Ok(mut kept) => {
+                let sc = kept.get_or_insert_with(|| Scratch::new(self.dims.n));
+                self.evaluate_with(q1, nu, out, sc)
+            }
+            Err(_) => self.evaluate_with(q1, nu, out, &mut Scratch::new(self.dims.n)),
+        }
+    }
+
+    fn input_force_into(
+        &self,
+        _terms: &Terms<N, N, R, U1>,
+        tau: &OVector<f64, N>,
+        out: &mut OVector<f64, N>,
+    ) {
+        out.copy_from(tau);
+    }
+
+    fn position_rate_into(
+        &self,
+        _terms: &Terms<N, N, R, U1>,
+        nu: &OVector<f64, R>,
+        out: &mut OVector<f64, R>,
+    ) {
+        out.copy_from(nu);
     }
 
     /// `B = I`.
