@@ -6,8 +6,9 @@
 //! `Phi_3 = |W| |q'| |W nu_r|`, `Phi_4 = Phi_5 = |W|`. The robust laws (7)
 //! and (14) use `Phi = sum_i c_i Phi_i`.
 
+use super::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
-use crate::linalg::{norm, spectral_norm};
+use crate::linalg::{norm, spectral_norm, spectral_norm_with};
 use crate::plant::Terms;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
@@ -57,6 +58,39 @@ where
     let nv = norm(&v_r);
     [
         norm_w * norm(&a_r),
+        norm_w * nv,
+        norm_w * norm(&terms.qdot) * nv,
+        norm_w,
+        norm_w,
+    ]
+}
+
+/// [`bounding_functions_with`] with the buffers of `ws`: the same numbers,
+/// nothing allocated.
+#[inline]
+pub(crate) fn bounding_functions_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    terms: &Terms<N, M, R, C>,
+    nu_r: &OVector<f64, R>,
+    nu_r_dot: &OVector<f64, R>,
+    orthonormal: bool,
+    ws: &mut LawWorkspace<N, M, R, C>,
+) -> [f64; 5]
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    if orthonormal && terms.w_dot.iter().all(|x| *x == 0.0) {
+        let nv = norm(nu_r);
+        return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
+    }
+    let norm_w = spectral_norm_with(&terms.w, &mut ws.spectral);
+    let [v_r, a_r, wa, _] = &mut ws.full;
+    terms.w.mul_to(nu_r, v_r);
+    terms.w_dot.mul_to(nu_r, a_r);
+    terms.w.mul_to(nu_r_dot, wa);
+    *a_r += &*wa;
+    let nv = norm(v_r);
+    [
+        norm_w * norm(a_r),
         norm_w * nv,
         norm_w * norm(&terms.qdot) * nv,
         norm_w,

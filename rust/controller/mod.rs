@@ -12,16 +12,18 @@ mod bounds;
 mod guard;
 pub mod law;
 mod standalone;
+mod workspace;
 
 pub use bounds::bounding_functions;
 pub use guard::{drift, Guard, OnDrift, Status, DRIFT_TOL};
 pub use law::{ControlLaw, Law};
 pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};
+pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace};
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
-use crate::linalg::solve;
+use crate::linalg::{mul_to, solve, solve_in_place};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
@@ -251,6 +253,264 @@ where
         ))
     }
 
+    /// [`Controller::motion`] into `mo`, in the buffers of `ws`: the same
+    /// numbers, bit for bit, and nothing allocated.
+    #[inline]
+    pub fn motion_into<M: Dim>(
+        &self,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        state: &ControllerState<C>,
+        r: &RefSample<R, C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+        mo: &mut Motion<N, R>,
+    ) -> Result<()>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let rv = terms.w.ncols();
+        let (e, s) = (&mut mo.e, &mut mo.s);
+        for i in 0..rv {
+            e[i] = terms.y[i] - r.y[i];
+            ws.e_dot[i] = terms.nu[i] - r.ydot[i];
+            s[i] = ws.e_dot[i] + self.rho[i] * e[i];
+            ws.nu_r[i] = r.ydot[i] - self.rho[i] * e[i];
+            ws.nu_r_dot[i] = r.yddot[i] - self.rho[i] * ws.e_dot[i];
+        }
+        let u = &mut mo.u;
+        match &self.k_reduced {
+            Some(_) => u.fill(0.0),
+            None => {
+                terms.w.mul_to(s, &mut ws.full[0]);
+                self.k.mul_to(&ws.full[0], u);
+                u.neg_mut();
+            }
+        }
+        terms.w.transpose_to(&mut ws.wt[0]);
+        mul_to(&ws.wt[0], &terms.w, &mut ws.gram[0]);
+        let gram = &ws.gram[0];
+        let orthonormal =
+            (0..rv).all(|j| (0..rv).all(|i| gram[(i, j)] == f64::from(u8::from(i == j))));
+        let delta = if self.law.reads_delta() {
+            self.delta.at(t)
+        } else {
+            f64::NAN
+        };
+        let sigma = if !self.law.adapts() {
+            f64::NAN
+        } else if self.sigma == self.delta {
+            delta
+        } else {
+            self.sigma.at(t)
+        };
+        let law = self.law.terms_into(
+            &LawInputs {
+                t,
+                terms,
+                s,
+                nu_r: &ws.nu_r,
+                nu_r_dot: &ws.nu_r_dot,
+                orthonormal,
+                c_hat: &state.c_hat,
+                delta,
+                sigma,
+            },
+            &mut ws.law,
+        );
+        if self.law.writes_model() {
+            *u += &ws.law.model;
+        }
+        let [rr, x] = &mut ws.red;
+        let reduced = match (&self.k_reduced, law.robust_gain) {
+            (Some(kz), g) => {
+                kz.mul_to(s, rr);
+                if let Some(g) = g {
+                    for i in 0..rv {
+                        rr[i] += s[i] * g;
+                    }
+                }
+                true
+            }
+            (None, Some(g)) => {
+                for i in 0..rv {
+                    rr[i] = s[i] * g;
+                }
+                true
+            }
+            (None, None) => false,
+        };
+        if reduced {
+            x.copy_from(rr);
+            if !orthonormal {
+                let [gram, lu] = &mut ws.gram;
+                lu.copy_from(gram);
+                if !solve_in_place(lu, x) {
+                    return Err(Error::Singular { matrix: "W^T W", t });
+                }
+            }
+            terms.w.mul_to(x, &mut ws.full[1]);
+            *u -= &ws.full[1];
+        }
+        mo.c_hat_rate = law.c_hat_rate;
+        mo.robust_gain = law.robust_gain.unwrap_or(0.0);
+        Ok(())
+    }
+
+    /// [`Controller::decide`] into `dec` and `mo`, in the buffers of `ws`:
+    /// the same numbers, nothing allocated.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn decide_into<M: Dim>(
+        &self,
+        kind: ConstraintKind,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        state: &ControllerState<C>,
+        r: &RefSample<R, C>,
+        lambda: &OVector<f64, C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+        dec: &mut Decision<M, C>,
+        mo: &mut Motion<N, R>,
+    ) -> Result<()>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        self.motion_into(t, terms, state, r, ws, mo)?;
+        let [lam_c, e_lam] = &mut ws.force;
+        match &self.force {
+            Some(f) => {
+                for i in 0..lam_c.nrows() {
+                    e_lam[i] = lambda[i] - r.lambda[i];
+                    lam_c[i] = r.lambda[i] - f.k_lambda[i] * e_lam[i] - f.k_i[i] * state.e_int[i];
+                }
+                dec.ctrl_rate.e_int.copy_from(e_lam);
+            }
+            None => {
+                lam_c.fill(0.0);
+                dec.ctrl_rate.e_int.fill(0.0);
+            }
+        }
+        dec.ctrl_rate.c_hat = mo.c_hat_rate;
+        actuate_into(
+            kind,
+            terms,
+            &mo.u,
+            &ws.force[0],
+            t,
+            &mut ws.act,
+            &mut dec.tau,
+        )
+    }
+
+    /// `W^T D W` at `terms` into `ws.gram[0]`.
+    fn reduced_inertia_into<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+    ) where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let [wt, wtd] = &mut ws.wt;
+        terms.w.transpose_to(wt);
+        mul_to(wt, &terms.d, wtd);
+        mul_to(wtd, &terms.w, &mut ws.gram[0]);
+    }
+
+    /// [`Controller::lyapunov`] in the buffers of `ws`: the same number,
+    /// nothing allocated.
+    pub fn lyapunov_into<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        s: &OVector<f64, R>,
+        state: &ControllerState<C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        self.reduced_inertia_into(terms, ws);
+        ws.gram[0].mul_to(s, &mut ws.red[0]);
+        let v = 0.5 * s.dot(&ws.red[0]);
+        if self.law.adapts() {
+            v + self.law.estimates_energy(&state.c_hat)
+        } else {
+            v
+        }
+    }
+
+    /// [`Controller::rate_bound`] in the buffers of `ws`: the same number,
+    /// nothing allocated.
+    pub fn rate_bound_into<M: Dim>(
+        &self,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let rv = terms.w.ncols();
+        match &self.k_reduced {
+            Some(kz) => {
+                for j in 0..rv {
+                    for i in 0..rv {
+                        ws.gram[0][(i, j)] = 0.5 * (kz[(i, j)] + kz[(j, i)]);
+                    }
+                }
+            }
+            None => {
+                let [wt, wtk] = &mut ws.wt;
+                terms.w.transpose_to(wt);
+                mul_to(wt, &self.k, wtk);
+                mul_to(wtk, &terms.w, &mut ws.gram[0]);
+            }
+        }
+        let [gram, rot] = &mut ws.gram;
+        crate::linalg::sym_eigenvalues_into(gram, rot, &mut ws.eig);
+        let lk = ws.eig[0];
+        self.reduced_inertia_into(terms, ws);
+        let [gram, rot] = &mut ws.gram;
+        crate::linalg::sym_eigenvalues_into(gram, rot, &mut ws.eig);
+        let ld = ws.eig[rv - 1];
+        let sigma = if self.law.adapts() {
+            self.sigma.at(t)
+        } else {
+            f64::NAN
+        };
+        self.law.rate_bound(lk, ld, sigma)
+    }
+
+    /// `lambda_min(W^T D W)` at `terms`, in the buffers of `ws`.
+    pub(crate) fn min_reduced_inertia_into<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        self.reduced_inertia_into(terms, ws);
+        let [gram, rot] = &mut ws.gram;
+        crate::linalg::sym_eigenvalues_into(gram, rot, &mut ws.eig);
+        ws.eig[0]
+    }
+
+    /// Whether every eigenvalue of `W^T D W` at `terms` exceeds `mu`, in
+    /// the buffers of `ws`.
+    pub(crate) fn reduced_inertia_above<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        mu: f64,
+        ws: &mut ControllerWorkspace<N, M, R, C>,
+    ) -> bool
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        self.reduced_inertia_into(terms, ws);
+        let [dw, l] = &mut ws.gram;
+        crate::linalg::eigenvalues_above_with(dw, mu, l)
+    }
+
     /// `d/dt int e_lambda = lambda - lambda_d` for the sensed force (zero
     /// when the plant has no force control).
     #[inline]
@@ -299,6 +559,29 @@ where
                     OVector::zeros_generic(c, U1),
                     OVector::repeat_generic(c, U1, 1.0),
                 )
+            }
+        }
+    }
+
+    /// [`Controller::force_affine`] into `a` and `feed`.
+    #[inline]
+    pub fn force_affine_into(
+        &self,
+        r: &RefSample<R, C>,
+        state: &ControllerState<C>,
+        a: &mut OVector<f64, C>,
+        feed: &mut OVector<f64, C>,
+    ) {
+        match &self.force {
+            Some(f) => {
+                for i in 0..a.nrows() {
+                    a[i] = r.lambda[i] + f.k_lambda[i] * r.lambda[i] - f.k_i[i] * state.e_int[i];
+                    feed[i] = f.k_lambda[i] + 1.0;
+                }
+            }
+            None => {
+                a.fill(0.0);
+                feed.fill(1.0);
             }
         }
     }
@@ -366,6 +649,60 @@ where
             v + self.law.estimates_energy(&state.c_hat)
         } else {
             v
+        }
+    }
+}
+
+/// [`actuate`] into `tau`, in the buffers of `ws`: the same numbers, nothing
+/// allocated.
+#[inline]
+pub fn actuate_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    kind: ConstraintKind,
+    terms: &Terms<N, M, R, C>,
+    u: &OVector<f64, N>,
+    lambda_c: &OVector<f64, C>,
+    t: f64,
+    ws: &mut ActuateWorkspace<N, M, R, C>,
+    tau: &mut OVector<f64, M>,
+) -> Result<()>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    let (n, m) = terms.b.shape();
+    match kind {
+        ConstraintKind::Holonomic => {
+            terms.j.transpose_to(&mut ws.jt);
+            ws.jt.mul_to(lambda_c, &mut ws.jtl);
+            for i in 0..m {
+                tau[i] = u[i] - ws.jtl[i];
+            }
+            let identity = n == m
+                && (0..m).all(|j| (0..n).all(|i| terms.b[(i, j)] == f64::from(u8::from(i == j))));
+            if identity {
+                return Ok(());
+            }
+            for j in 0..m {
+                for i in 0..m {
+                    ws.square[(i, j)] = terms.b[(i, j)];
+                }
+            }
+            solve_in_place(&mut ws.square, tau)
+                .then_some(())
+                .ok_or(Error::Singular { matrix: "B", t })
+        }
+        ConstraintKind::Nonholonomic => {
+            terms.w.transpose_to(&mut ws.wt);
+            mul_to(&ws.wt, &terms.b, &mut ws.wtb);
+            ws.wt.mul_to(u, &mut ws.wtu);
+            for j in 0..m {
+                for i in 0..m {
+                    ws.square[(i, j)] = ws.wtb[(i, j)];
+                }
+                tau[j] = ws.wtu[j];
+            }
+            solve_in_place(&mut ws.square, tau)
+                .then_some(())
+                .ok_or(Error::Singular { matrix: "H^T B", t })
         }
     }
 }

@@ -5,6 +5,7 @@
 
 use super::{ControlLaw, LawInputs, LawTerms};
 use crate::controller::bounds;
+use crate::controller::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
 use crate::linalg::norm;
 use nalgebra::{DefaultAllocator, Dim, OVector, U5};
@@ -21,21 +22,17 @@ pub struct Adaptive {
     pub true_bounds: Option<[f64; 5]>,
 }
 
-impl ControlLaw for Adaptive {
-    fn reads_delta(&self) -> bool {
-        true
-    }
-
-    fn adapts(&self) -> bool {
-        true
-    }
-
+impl Adaptive {
+    /// The terms from the bounding functions `phi` at `at`.
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
+    fn terms_of_bounds<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        phi: [f64; 5],
+    ) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
         let ns = norm(at.s);
         let mut wc = [0.0; 5];
         let mut c_hat_rate = OVector::<f64, U5>::zeros();
@@ -54,6 +51,39 @@ impl ControlLaw for Adaptive {
             robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
             c_hat_rate,
         }
+    }
+}
+
+impl ControlLaw for Adaptive {
+    fn reads_delta(&self) -> bool {
+        true
+    }
+
+    fn adapts(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
+        self.terms_of_bounds(at, phi)
+    }
+
+    #[inline(always)]
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        ws: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let phi =
+            bounds::bounding_functions_into(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal, ws);
+        self.terms_of_bounds(at, phi)
     }
 
     /// Theorems 3 and 4: `min{lambda_min(W^T K W), sigma / (2 gamma_i)} /

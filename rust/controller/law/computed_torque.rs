@@ -2,6 +2,7 @@
 //! model cancellation (the disturbance is not known to it), a baseline.
 
 use super::{ControlLaw, LawInputs, LawTerms};
+use crate::controller::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U5};
 
@@ -21,5 +22,37 @@ impl ControlLaw for ComputedTorque {
             robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
+    }
+
+    /// The model term, product by product in the buffers, in the order the
+    /// expression of [`ControlLaw::terms`] takes.
+    #[inline(always)]
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        ws: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let t = at.terms;
+        let [wa, wdnu, dacc, cq] = &mut ws.full;
+        t.w.mul_to(at.nu_r_dot, wa);
+        t.w_dot.mul_to(&t.nu, wdnu);
+        *wa += &*wdnu;
+        t.d.mul_to(wa, dacc);
+        t.c.mul_to(&t.qdot, cq);
+        for i in 0..ws.model.nrows() {
+            ws.model[i] = dacc[i] + cq[i] + t.g[i];
+        }
+        LawTerms {
+            model: None,
+            robust_gain: None,
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
+
+    fn writes_model(&self) -> bool {
+        true
     }
 }

@@ -15,6 +15,7 @@ pub use computed_torque::ComputedTorque;
 pub use pd::Pd;
 pub use robust::Robust;
 
+use super::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
 use crate::plant::Terms;
 use nalgebra::{DefaultAllocator, Dim, OVector, U5};
@@ -76,6 +77,22 @@ pub trait ControlLaw {
     fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>;
+
+    /// [`ControlLaw::terms`] in the buffers of `ws`, allocating nothing: the
+    /// same numbers, with a model term written into `ws.model` (and `None`
+    /// in the terms returned) for a law that [`ControlLaw::writes_model`].
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        ws: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>;
+
+    /// Whether the law has a model term (computed torque).
+    fn writes_model(&self) -> bool {
+        false
+    }
 
     /// The rate `nu` of the law's theorem from `lambda_min(W^T K W)` and
     /// `lambda_max(W^T D W)` at `sigma(t)`: Theorems 1 and 2 by default.
@@ -139,6 +156,22 @@ impl ControlLaw for Law {
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         each_law!(self, l => l.terms(at))
+    }
+
+    #[inline(always)]
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        ws: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        each_law!(self, l => l.terms_into(at, ws))
+    }
+
+    fn writes_model(&self) -> bool {
+        each_law!(self, l => l.writes_model())
     }
 
     fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {

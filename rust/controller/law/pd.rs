@@ -1,6 +1,7 @@
 //! `u = -K W s`: the robust law (7) without its robust term, a baseline.
 
 use super::{ControlLaw, LawInputs, LawTerms};
+use crate::controller::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U5};
 
@@ -19,5 +20,17 @@ impl ControlLaw for Pd {
             robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
+    }
+
+    #[inline(always)]
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        _: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        self.terms(at)
     }
 }

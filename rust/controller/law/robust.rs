@@ -4,6 +4,7 @@
 
 use super::{ControlLaw, LawInputs, LawTerms};
 use crate::controller::bounds;
+use crate::controller::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
 use crate::linalg::norm;
 use nalgebra::{DefaultAllocator, Dim, OVector, U5};
@@ -14,6 +15,26 @@ pub struct Robust {
     /// `[c1, c2, c3, c4, c5]` of Property 2 (c1 in kg m^2, c2, c3 in kg m^2/s
     /// per unit velocity, c4, c5 in N m).
     pub bounds: [f64; 5],
+}
+
+impl Robust {
+    /// The terms from the bounding functions `phi` at `at`.
+    #[inline(always)]
+    fn terms_of_bounds<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        phi: [f64; 5],
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
+        LawTerms {
+            model: None,
+            robust_gain: Some(bounds::weight(norm(at.s), total, at.delta)),
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
 }
 
 impl ControlLaw for Robust {
@@ -27,12 +48,21 @@ impl ControlLaw for Robust {
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
-        let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
-        LawTerms {
-            model: None,
-            robust_gain: Some(bounds::weight(norm(at.s), total, at.delta)),
-            c_hat_rate: OVector::<f64, U5>::zeros(),
-        }
+        self.terms_of_bounds(at, phi)
+    }
+
+    #[inline(always)]
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        at: &LawInputs<'_, N, M, R, C>,
+        ws: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms<N>
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let phi =
+            bounds::bounding_functions_into(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal, ws);
+        self.terms_of_bounds(at, phi)
     }
 
     /// Theorems 1 and 2: `delta_bar = delta(t)`.
