@@ -9,6 +9,37 @@ pub trait OdeState: Clone {
     fn add_scaled(&self, h: f64, k: &Self) -> Self;
 }
 
+/// A state the integrators can combine in place, into buffers of its size.
+pub trait OdeStateMut {
+    /// `self = x + h * k`, the numbers of [`OdeState::add_scaled`].
+    fn set_scaled(&mut self, x: &Self, h: f64, k: &Self);
+    /// `self += h * k`, the numbers of `self.add_scaled(h, k)`.
+    fn add_scaled_mut(&mut self, h: f64, k: &Self);
+}
+
+/// The buffers of [`Integrator::step_in_place`]: the stages' rates, the
+/// first stage's kick, and the state a stage is evaluated at.
+#[derive(Clone, Debug)]
+pub struct Stages<S> {
+    /// `k1..k4` (only `k1` for the one-stage methods).
+    pub k: [S; 4],
+    /// The first stage's kick ([`Rate::kick`]).
+    pub kick: S,
+    /// The state of the stage being evaluated.
+    pub at: S,
+}
+
+impl<S: Clone> Stages<S> {
+    /// Buffers shaped like `x`.
+    pub fn like(x: &S) -> Self {
+        Stages {
+            k: [x.clone(), x.clone(), x.clone(), x.clone()],
+            kick: x.clone(),
+            at: x.clone(),
+        }
+    }
+}
+
 /// Which fixed-step method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Integrator {
@@ -122,6 +153,51 @@ impl Integrator {
                 Ok((next, k1.out))
             }
         }
+    }
+}
+
+impl Integrator {
+    /// [`Integrator::step_from`] in place: `st.k[0]` and `st.kick` hold the
+    /// first stage's rate at `(t, x)`, `rate(t, x, dx)` writes a later
+    /// stage's into `dx`, and the new state is written into `next`. The
+    /// same numbers bit for bit, and nothing allocated beyond what `rate`
+    /// does. On error `next` is left undefined.
+    #[inline(always)]
+    pub fn step_in_place<S: OdeStateMut, F>(
+        self,
+        t: f64,
+        h: f64,
+        x: &S,
+        st: &mut Stages<S>,
+        next: &mut S,
+        mut rate: F,
+    ) -> Result<()>
+    where
+        F: FnMut(f64, &S, &mut S) -> Result<()>,
+    {
+        let [k1, k2, k3, k4] = &mut st.k;
+        match self {
+            Integrator::Euler => next.set_scaled(x, h, k1),
+            Integrator::SemiImplicitEuler => {
+                next.set_scaled(x, h, k1);
+                next.add_scaled_mut(h * h, &st.kick);
+            }
+            Integrator::Rk4 => {
+                let half = 0.5 * h;
+                st.at.set_scaled(x, half, k1);
+                rate(t + half, &st.at, k2)?;
+                st.at.set_scaled(x, half, k2);
+                rate(t + half, &st.at, k3)?;
+                st.at.set_scaled(x, h, k3);
+                rate(t + h, &st.at, k4)?;
+                let sixth = h / 6.0;
+                next.set_scaled(x, sixth, k1);
+                next.add_scaled_mut(2.0 * sixth, k2);
+                next.add_scaled_mut(2.0 * sixth, k3);
+                next.add_scaled_mut(sixth, k4);
+            }
+        }
+        Ok(())
     }
 }
 

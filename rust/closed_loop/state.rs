@@ -3,7 +3,7 @@
 //! substep, over which the controller's states stay put).
 
 use crate::controller::ControllerState;
-use crate::integrator::OdeState;
+use crate::integrator::{OdeState, OdeStateMut};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
 
@@ -40,6 +40,53 @@ where
             nu: &self.nu + &k.nu * h,
             ctrl: self.ctrl.add_scaled(h, &k.ctrl),
         }
+    }
+}
+
+/// `y = x + h k`, component by component: the numbers of `&x + &k * h`.
+#[inline(always)]
+pub(crate) fn set_scaled<D: Dim>(
+    y: &mut OVector<f64, D>,
+    x: &OVector<f64, D>,
+    h: f64,
+    k: &OVector<f64, D>,
+) where
+    DefaultAllocator: Allocator<D>,
+{
+    for i in 0..y.nrows() {
+        y[i] = x[i] + k[i] * h;
+    }
+}
+
+/// `y += h k`, component by component: the numbers of `&y + &k * h`.
+#[inline(always)]
+pub(crate) fn add_scaled<D: Dim>(y: &mut OVector<f64, D>, h: f64, k: &OVector<f64, D>)
+where
+    DefaultAllocator: Allocator<D>,
+{
+    for i in 0..y.nrows() {
+        y[i] += k[i] * h;
+    }
+}
+
+impl<P: Dim, R: Dim, C: Dim> OdeStateMut for LoopState<P, R, C>
+where
+    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+{
+    #[inline(always)]
+    fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
+        set_scaled(&mut self.pos, &x.pos, h, &k.pos);
+        set_scaled(&mut self.nu, &x.nu, h, &k.nu);
+        set_scaled(&mut self.ctrl.e_int, &x.ctrl.e_int, h, &k.ctrl.e_int);
+        self.ctrl.c_hat = x.ctrl.c_hat + k.ctrl.c_hat * h;
+    }
+
+    #[inline(always)]
+    fn add_scaled_mut(&mut self, h: f64, k: &Self) {
+        add_scaled(&mut self.pos, h, &k.pos);
+        add_scaled(&mut self.nu, h, &k.nu);
+        add_scaled(&mut self.ctrl.e_int, h, &k.ctrl.e_int);
+        self.ctrl.c_hat += k.ctrl.c_hat * h;
     }
 }
 
@@ -92,5 +139,22 @@ where
             pos: &self.pos + &k.pos * h,
             nu: &self.nu + &k.nu * h,
         }
+    }
+}
+
+impl<P: Dim, R: Dim> OdeStateMut for PlantState<P, R>
+where
+    DefaultAllocator: Allocator<P> + Allocator<R>,
+{
+    #[inline(always)]
+    fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
+        set_scaled(&mut self.pos, &x.pos, h, &k.pos);
+        set_scaled(&mut self.nu, &x.nu, h, &k.nu);
+    }
+
+    #[inline(always)]
+    fn add_scaled_mut(&mut self, h: f64, k: &Self) {
+        add_scaled(&mut self.pos, h, &k.pos);
+        add_scaled(&mut self.nu, h, &k.nu);
     }
 }
