@@ -15,6 +15,7 @@
 
 mod checks;
 mod continuous;
+mod in_place;
 mod run;
 mod sample;
 mod sampled;

@@ -2,7 +2,8 @@
 
 use super::checks::check_state;
 use super::continuous::NearStart;
-use super::sample::{Actuation, SampleSink};
+use super::in_place::{in_place, Buffers, Workspace};
+use super::sample::{Actuation, SampleSink, SampleSinkInPlace};
 use super::sampled::HeldTorque;
 use super::state::{count, PlantRate};
 use super::{ClosedLoop, LoopState, Mode, Sample};
@@ -31,20 +32,22 @@ where
     /// The loop.
     pub closed_loop: ClosedLoop<Pl, N, M, R, C, P>,
     x0: LoopState<P, R, C>,
-    x: LoopState<P, R, C>,
-    k: u64,
+    pub(super) x: LoopState<P, R, C>,
+    pub(super) k: u64,
     /// Sampled mode: the plant terms at `x`.
-    terms: Option<Terms<N, M, R, C>>,
+    pub(super) terms: Option<Terms<N, M, R, C>>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
-    lam_meas: OVector<f64, C>,
+    pub(super) lam_meas: OVector<f64, C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
-    tau_held: OVector<f64, M>,
+    pub(super) tau_held: OVector<f64, M>,
     /// Sampled mode: what the plant precomputed at `x` with `terms` (from
     /// the same sines and cosines), for the stages of the next step.
-    base: Pl::Precomputed,
+    pub(super) base: Pl::Precomputed,
     /// The first step whose start had the robust term's gain beyond the
     /// step's stability limit; checked at every step until it is found.
-    stiffness: Option<StiffnessCrossing>,
+    pub(super) stiffness: Option<StiffnessCrossing>,
+    /// A plant of dynamic size: the buffers its steps compute in.
+    ws: Buffers<N, M, R, C, P>,
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
@@ -57,6 +60,7 @@ where
         closed_loop.check_sizes()?;
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
+        let ws = in_place::<N>().then(|| Box::new(Workspace::new(&dims, &x0)));
         let mut run = Run {
             closed_loop,
             x: x0.clone(),
@@ -67,6 +71,7 @@ where
             tau_held: OVector::zeros_generic(dims.m, U1),
             base,
             stiffness: None,
+            ws,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
@@ -78,6 +83,15 @@ where
             run.terms = Some(terms);
         }
         Ok(run)
+    }
+
+    /// The run stepped by value, as a plant of fixed size is, whatever the
+    /// plant's size: the same numbers as in place, for tests and benchmarks
+    /// to compare the two with.
+    #[doc(hidden)]
+    pub fn by_value(mut self) -> Self {
+        self.ws = None;
+        self
     }
 
     /// Back to the initial state at time 0 (keeping the current controller,
@@ -208,7 +222,19 @@ where
     /// Inlined so that the large values of a step stay in registers rather
     /// than being moved around.
     #[inline(always)]
-    fn step_inner(&mut self, want: bool, sink: impl SampleSink<Sample<N, M, R, C>>) -> Result<()> {
+    fn step_inner(&mut self, want: bool, sink: impl SampleSinkInPlace<N, M, R, C>) -> Result<()> {
+        if in_place::<N>() {
+            if let Some(mut ws) = self.ws.take() {
+                let done = match self.closed_loop.mode {
+                    Mode::Continuous => self.continuous_in_place(&mut ws, want, sink),
+                    Mode::Sampled { substeps } => {
+                        self.sampled_in_place(&mut ws, substeps, want, sink)
+                    }
+                };
+                self.ws = Some(ws);
+                return done;
+            }
+        }
         let lp = &self.closed_loop;
         let t = self.time();
         let t_next = count(self.k + 1) * lp.step_len();

@@ -61,6 +61,12 @@ where
     #[inline(always)]
     pub(crate) fn push_to(&self, rec: &mut Record) -> Result<()> {
         let e_lam = &self.lam - &self.reference.lambda;
+        self.push_row(rec, &e_lam)
+    }
+
+    /// Appends the sample to `rec`, with `e_lam = lambda - lambda_d`.
+    #[inline(always)]
+    fn push_row(&self, rec: &mut Record, e_lam: &OVector<f64, C>) -> Result<()> {
         rec.push(Row {
             t: self.t,
             q: self.q.as_slice(),
@@ -85,11 +91,63 @@ where
     }
 }
 
+impl<N: Dim, M: Dim, R: Dim, C: Dim> Sample<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// A sample of the sizes `d`, every number zero: a buffer to build
+    /// samples in.
+    pub(crate) fn zeros<P: Dim>(d: &crate::dims::Dims<N, M, R, C, P>) -> Self {
+        macro_rules! z {
+            ($d:expr) => {
+                OVector::zeros_generic($d, nalgebra::U1)
+            };
+        }
+        Sample {
+            t: 0.0,
+            q: z!(d.n),
+            qdot: z!(d.n),
+            qddot: z!(d.n),
+            tau: z!(d.m),
+            lam: z!(d.c),
+            lam_sensed: z!(d.c),
+            reference: RefSample {
+                y: z!(d.r),
+                ydot: z!(d.r),
+                yddot: z!(d.r),
+                lambda: z!(d.c),
+            },
+            e: z!(d.r),
+            s: z!(d.r),
+            ctrl: ControllerState {
+                e_int: z!(d.c),
+                c_hat: OVector::<f64, nalgebra::U5>::zeros(),
+            },
+            v: 0.0,
+            residual: 0.0,
+            delta: 0.0,
+            nu: 0.0,
+            delta_bar: 0.0,
+            stiffness: 0.0,
+        }
+    }
+}
+
 /// Where a step hands the sample of the instant it starts from: a record
 /// appends it, an `Option` holds it. A trait rather than a closure so that
 /// the push is inlined into the loop (closures cannot be marked so).
 pub(crate) trait SampleSink<S> {
     fn take(self, s: &S) -> Result<()>;
+}
+
+/// A [`SampleSink`] of [`Sample`]s that can take one without allocating: a
+/// record computes `lambda - lambda_d` into `e_lam`, a buffer of `C`.
+pub(crate) trait SampleSinkInPlace<N: Dim, M: Dim, R: Dim, C: Dim>:
+    SampleSink<Sample<N, M, R, C>>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    fn take_with(self, s: &Sample<N, M, R, C>, e_lam: &mut OVector<f64, C>) -> Result<()>;
 }
 
 impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<Sample<N, M, R, C>> for &mut Record
@@ -99,6 +157,31 @@ where
     #[inline(always)]
     fn take(self, s: &Sample<N, M, R, C>) -> Result<()> {
         s.push_to(self)
+    }
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSinkInPlace<N, M, R, C> for &mut Record
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    #[inline(always)]
+    fn take_with(self, s: &Sample<N, M, R, C>, e_lam: &mut OVector<f64, C>) -> Result<()> {
+        for i in 0..e_lam.nrows() {
+            e_lam[i] = s.lam[i] - s.reference.lambda[i];
+        }
+        s.push_row(self, e_lam)
+    }
+}
+
+/// An `Option` takes a copy: what a caller asks for by value.
+impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSinkInPlace<N, M, R, C>
+    for &mut Option<Sample<N, M, R, C>>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    #[inline(always)]
+    fn take_with(self, s: &Sample<N, M, R, C>, _: &mut OVector<f64, C>) -> Result<()> {
+        SampleSink::take(self, s)
     }
 }
 

@@ -87,7 +87,7 @@ where
 
 #[cold]
 #[inline(never)]
-fn crossing(
+pub(super) fn crossing(
     t: f64,
     ratio: f64,
     (limit, method): (f64, &'static str),

@@ -1,0 +1,180 @@
+//! A step of a plant of dynamic size allocates nothing: the n-link arm on the
+//! dynamic-size path (`NLinkArm<Dyn, Dyn>`, 8 and 32 links) under computed
+//! torque, (7) and (15)-(16), in both loop modes, recording every step or
+//! none, counted by a global allocator of this test binary alone.
+//!
+//! The count is per thread, as in `tests/alloc.rs`: the harness's other
+//! threads allocate whenever they like.
+
+use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind, PlantConfig};
+use motionforce::plant::{Curve, NLinkArm, NLinkArmTable};
+use motionforce::sim;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    // Const-initialised and without a destructor, so the allocator may touch
+    // it at any time, even while a thread is being torn down.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count_one();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count_one();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count_one();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+/// The arm of `n` links on the vertical line through its end point, tracking
+/// small sinusoids about its start and pressing on the line, under `law`
+/// with small gains; a sinusoidal disturbance on every joint, so that its
+/// path is taken too.
+fn arm_config(n: usize, law: LawKind, mode: ModeKind) -> Config {
+    let mut cfg = Config::default();
+    // Curled by 2.4 rad in all, whatever the number of links.
+    let bend = -2.4 / n as f64;
+    let q0: Vec<f64> = (0..n).map(|i| if i == 0 { 0.9 } else { bend }).collect();
+    let mut phi = 0.0;
+    let offset = q0
+        .iter()
+        .map(|q| {
+            phi += q;
+            0.6 * f64::cos(phi)
+        })
+        .sum();
+    cfg.plant = PlantConfig::NLinkArm(NLinkArmTable {
+        masses: vec![1.0; n],
+        lengths: vec![0.6; n],
+        // Without gravity, so that the laws without a model (which a long
+        // arm's weight would pull off the wall at these gains) keep it there
+        // for the steps counted; the gravity vector is still computed.
+        g: 0.0,
+        curve: CurveKind::Line,
+        normal_angle: 0.0,
+        offset,
+        center: vec![0.0, 0.0],
+        radius: 1.0,
+        q0: q0.clone(),
+        qdot0: vec![0.0; n],
+    });
+    let c = &mut cfg.controller;
+    c.law = law;
+    c.k = (0..n)
+        .map(|i| (0..n).map(|j| if i == j { 2.0 } else { 0.0 }).collect())
+        .collect();
+    c.rho = vec![5.0; n - 1];
+    // Small bounds: a robust term within the zero-order hold's stability limit.
+    c.bounds = vec![0.01, 0.01, 0.01, 0.1, 0.1];
+    c.c_hat0 = vec![0.0; 5];
+    c.gamma = vec![1e-4; 5];
+    c.k_lambda = vec![0.1];
+    c.k_i = vec![1.0];
+    let r = &mut cfg.reference;
+    r.amplitude = vec![0.05; n - 1];
+    r.omega = vec![1.0; n - 1];
+    r.phase = vec![0.0; n - 1];
+    r.offset = q0[..n - 1].to_vec();
+    r.lambda_d = vec![-5.0];
+    let d = &mut cfg.disturbance;
+    d.kind = DisturbanceKind::Sinusoid;
+    d.amplitude = vec![0.01; n];
+    d.omega = vec![3.0; n];
+    d.phase = vec![0.0; n];
+    cfg.mode = mode;
+    // Sampled at 5 kHz, two substeps a period.
+    cfg.control_period = 2e-4;
+    cfg.dt = 1e-4;
+    cfg.duration = 1.0;
+    cfg
+}
+
+/// The simulation of `cfg` on the dynamic-size path, whatever its size (the
+/// configuration sends arms of up to six links to the fixed-size one).
+fn dynamic_arm(cfg: &Config) -> Box<dyn sim::Simulation> {
+    let PlantConfig::NLinkArm(t) = &cfg.plant else {
+        unreachable!("an n-link arm")
+    };
+    let curve = Curve::Line {
+        normal_angle: t.normal_angle,
+        offset: t.offset,
+    };
+    let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+    sim::assemble(cfg, arm, &t.q0, &t.qdot0, sim::Target::Simulation)
+        .unwrap()
+        .simulation()
+}
+
+/// Allocations over 100 steps after 5 to warm up, recording every
+/// `record_every`-th instant with `signals`.
+fn step_allocations(mut cfg: Config, record_every: u64, signals: &[&str]) -> usize {
+    cfg.record_every = record_every;
+    cfg.signals = signals.iter().map(|s| s.to_string()).collect();
+    let mut s = dynamic_arm(&cfg);
+    let case = format!(
+        "n = {}, {:?}, {:?}",
+        cfg.controller.rho.len() + 1,
+        cfg.controller.law,
+        cfg.mode
+    );
+    s.step(5).unwrap_or_else(|e| panic!("{case}: {e}"));
+    let n = allocations_during(|| s.step(100).unwrap_or_else(|e| panic!("{case}: {e}")));
+    let rec = s.result().unwrap();
+    assert!(rec.t().len() > 1 && rec.t().iter().all(|t| t.is_finite()));
+    n
+}
+
+#[test]
+fn a_dynamic_size_step_allocates_nothing() {
+    // The counter counts: building a simulation allocates.
+    let cfg = arm_config(8, LawKind::ComputedTorque, ModeKind::Sampled);
+    assert!(allocations_during(|| drop(dynamic_arm(&cfg))) > 0);
+    let all: Vec<&str> = motionforce::recorder::SIGNAL_NAMES.to_vec();
+    let mut failures = Vec::new();
+    for n in [8, 32] {
+        for law in [LawKind::ComputedTorque, LawKind::Robust, LawKind::Adaptive] {
+            for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+                for (every, signals) in [(1 << 40, &["q"][..]), (1, &all[..])] {
+                    let cfg = arm_config(n, law, mode);
+                    let count = step_allocations(cfg, every, signals);
+                    if count != 0 {
+                        failures.push(format!(
+                            "n = {n}, {law:?}, {mode:?}, recording every {every}: {count}"
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "allocations in 100 steps:\n{}",
+        failures.join("\n")
+    );
+}
