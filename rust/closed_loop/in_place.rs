@@ -490,6 +490,13 @@ where
         sink: impl SampleSinkInPlace<N, M, R, C>,
     ) -> Result<()> {
         let t = self.time();
+        if self.terms.is_none() {
+            // A run started in continuous mode keeps no terms: a fresh
+            // evaluation, as the by-value step makes.
+            let x = &self.x;
+            let fresh = self.closed_loop.plant.evaluate(&x.pos, &x.nu);
+            self.terms = Some(fresh.map_err(|e| e.at(t))?);
+        }
         let lp = &self.closed_loop;
         let plant = &lp.plant;
         let t_next = count(self.k + 1) * lp.step_len();
@@ -509,10 +516,9 @@ where
             qddot,
             ..
         } = ws;
-        let terms = self
-            .terms
-            .as_ref()
-            .expect("a sampled run keeps the terms at its state");
+        let Some(terms) = self.terms.as_ref() else {
+            unreachable!("evaluated above")
+        };
         // The decision at t_k, from the terms there and the force sensed.
         lp.reference.at_into(t, &mut first.r);
         lp.controller.decide_into(
