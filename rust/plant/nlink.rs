@@ -523,21 +523,28 @@ where
         let nd = self.dims.n;
         let mut j = OMatrix::zeros_generic(U1, nd);
         let mut jdot = OMatrix::zeros_generic(U1, nd);
-        self.jacobian_into(ch, t, &mut j);
-        self.jacobian_rate_into(ch, t, u, qdot, &mut jdot);
+        let w = self.end_from_center(ch);
+        self.jacobian_into(&w, t, &mut j);
+        self.jacobian_rate_into(&w, t, u, qdot, &mut jdot);
         (j, jdot)
     }
 
-    /// The circle's `w = p - center`, from the chain.
-    fn end_from_center(&self, ch: &Chain<N>, center: [f64; 2]) -> Vector2<f64> {
-        let p: Vector2<f64> = (0..self.links())
-            .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
-            .sum();
-        p - Vector2::new(center[0], center[1])
+    /// The circle's `w = p - center` from the chain (zero for a line).
+    fn end_from_center(&self, ch: &Chain<N>) -> Vector2<f64> {
+        match self.curve {
+            Curve::Line { .. } => Vector2::zeros(),
+            Curve::Circle { center, .. } => {
+                let p: Vector2<f64> = (0..self.links())
+                    .map(|j| Vector2::new(ch.c[j], ch.s[j]) * self.lengths[j])
+                    .sum();
+                p - Vector2::new(center[0], center[1])
+            }
+        }
     }
 
-    /// `J` of [`NLinkArm::constraint_terms`] into `j`.
-    fn jacobian_into(&self, ch: &Chain<N>, t: &Jacobians<N>, j: &mut OMatrix<f64, U1, N>) {
+    /// `J` of [`NLinkArm::constraint_terms`] into `j`, with `w` of
+    /// [`NLinkArm::end_from_center`].
+    fn jacobian_into(&self, w: &Vector2<f64>, t: &Jacobians<N>, j: &mut OMatrix<f64, U1, N>) {
         let n = self.links();
         let last = n - 1;
         match self.curve {
@@ -546,8 +553,7 @@ where
                     j[(0, k)] = self.normal.dot(&t[(last, k)]);
                 }
             }
-            Curve::Circle { center, .. } => {
-                let w = self.end_from_center(ch, center);
+            Curve::Circle { .. } => {
                 for k in 0..n {
                     j[(0, k)] = 2.0 * w.dot(&t[(last, k)]);
                 }
@@ -555,10 +561,11 @@ where
         }
     }
 
-    /// `J'` of [`NLinkArm::constraint_terms`] into `jdot`.
+    /// `J'` of [`NLinkArm::constraint_terms`] into `jdot`, with `w` of
+    /// [`NLinkArm::end_from_center`].
     fn jacobian_rate_into(
         &self,
-        ch: &Chain<N>,
+        w: &Vector2<f64>,
         t: &Jacobians<N>,
         u: &Jacobians<N>,
         qdot: &OVector<f64, N>,
@@ -574,8 +581,7 @@ where
                     jdot[(0, k)] = self.normal.dot(&un(k));
                 }
             }
-            Curve::Circle { center, .. } => {
-                let w = self.end_from_center(ch, center);
+            Curve::Circle { .. } => {
                 let pdot: Vector2<f64> = (0..n).map(|k| tn(k) * qdot[k]).sum();
                 for k in 0..n {
                     jdot[(0, k)] = 2.0 * (pdot.dot(&tn(k)) + w.dot(&un(k)));
@@ -596,7 +602,8 @@ where
         let (n, r) = (self.links(), self.dims.r.value());
         self.complete_into(q1, &mut out.q, &mut sc.ch)?;
         self.position_jacobians_into(&sc.ch, &mut sc.t);
-        self.jacobian_into(&sc.ch, &sc.t, &mut out.j);
+        let w = self.end_from_center(&sc.ch);
+        self.jacobian_into(&w, &sc.t, &mut out.j);
         let j = &out.j;
         let jn = j[(0, n - 1)];
         if !(jn.abs() > 1e-12 * j.norm()) {
@@ -617,7 +624,7 @@ where
         }
         out.w.mul_to(nu, &mut out.qdot);
         self.rate_jacobians_into(&sc.ch, &out.qdot, &mut sc.phidot, &mut sc.u);
-        self.jacobian_rate_into(&sc.ch, &sc.t, &sc.u, &out.qdot, &mut sc.jdot);
+        self.jacobian_rate_into(&w, &sc.t, &sc.u, &out.qdot, &mut sc.jdot);
         let jdot = &sc.jdot;
         let jdn = jdot[(0, n - 1)];
         for k in 0..r {
