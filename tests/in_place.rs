@@ -8,29 +8,28 @@ use motionforce::config::{build_run, Config, CurveKind, DisturbanceKind, LawKind
 use motionforce::plant::{Curve, NLinkArm, NLinkArmTable};
 use motionforce::recorder::{Record, Signal};
 
-/// The arm of `n` links on the vertical line through its end point, tracking
-/// sinusoids about its start and pressing on the line, under a sinusoidal
-/// disturbance.
-fn arm_config(n: usize, law: LawKind, mode: ModeKind) -> Config {
+/// The arm of `n` links on the vertical line through its end point (or the
+/// circle about its base through it), tracking sinusoids about its start and
+/// pressing on the curve, under a sinusoidal disturbance.
+fn arm_config(n: usize, curve: CurveKind, law: LawKind, mode: ModeKind) -> Config {
     let mut cfg = Config::default();
     let q0: Vec<f64> = (0..n).map(|i| if i == 0 { 0.9 } else { -0.3 }).collect();
-    let mut phi = 0.0;
-    let offset = q0
-        .iter()
-        .map(|q| {
-            phi += q;
-            0.6 * f64::cos(phi)
-        })
-        .sum();
+    let (mut phi, mut end) = (0.0, [0.0, 0.0]);
+    for q in &q0 {
+        phi += q;
+        end[0] += 0.6 * f64::cos(phi);
+        end[1] += 0.6 * f64::sin(phi);
+    }
     cfg.plant = PlantConfig::NLinkArm(NLinkArmTable {
         masses: vec![1.0; n],
         lengths: vec![0.6; n],
         g: 9.8,
-        curve: CurveKind::Line,
+        curve,
         normal_angle: 0.0,
-        offset,
+        offset: end[0],
+        // The circle about the base through the end point.
         center: vec![0.0, 0.0],
-        radius: 1.0,
+        radius: f64::hypot(end[0], end[1]),
         q0: q0.clone(),
         qdot0: vec![0.0; n],
     });
@@ -65,9 +64,15 @@ fn run(cfg: &Config, in_place: bool) -> (Record, Option<String>) {
     let PlantConfig::NLinkArm(t) = &cfg.plant else {
         unreachable!("an n-link arm")
     };
-    let curve = Curve::Line {
-        normal_angle: t.normal_angle,
-        offset: t.offset,
+    let curve = match t.curve {
+        CurveKind::Line => Curve::Line {
+            normal_angle: t.normal_angle,
+            offset: t.offset,
+        },
+        CurveKind::Circle => Curve::Circle {
+            center: [t.center[0], t.center[1]],
+            radius: t.radius,
+        },
     };
     let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
     let (run, steps) = build_run(cfg, arm, &t.q0, &t.qdot0).unwrap();
@@ -103,7 +108,15 @@ fn relative_difference(a: &[f64], b: &[f64], floor: f64) -> f64 {
 /// loop does not): the runs then agree to rounding.
 #[test]
 fn in_place_steps_are_the_by_value_steps() {
-    for (n, tol) in [(2, 0.0), (3, 0.0), (5, 0.0), (8, 1e-10)] {
+    let cases = [
+        (2, CurveKind::Line, 0.0),
+        (3, CurveKind::Line, 0.0),
+        (3, CurveKind::Circle, 0.0),
+        (5, CurveKind::Line, 0.0),
+        (8, CurveKind::Line, 1e-10),
+        (8, CurveKind::Circle, 1e-10),
+    ];
+    for (n, curve, tol) in cases {
         for law in [
             LawKind::ComputedTorque,
             LawKind::Robust,
@@ -111,10 +124,10 @@ fn in_place_steps_are_the_by_value_steps() {
             LawKind::Pd,
         ] {
             for mode in [ModeKind::Sampled, ModeKind::Continuous] {
-                let cfg = arm_config(n, law, mode);
+                let cfg = arm_config(n, curve, law, mode);
                 let (a, ea) = run(&cfg, true);
                 let (b, eb) = run(&cfg, false);
-                let case = format!("n = {n}, {law:?}, {mode:?}");
+                let case = format!("n = {n}, {curve:?}, {law:?}, {mode:?}");
                 assert_eq!(ea, eb, "{case}");
                 assert!(a.len() > 100, "{case}: {} rows, {ea:?}", a.len());
                 assert_eq!(a.len(), b.len(), "{case}");
