@@ -12,7 +12,7 @@
 
 use super::completion::Completion;
 use super::registry::PlantTable;
-use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
@@ -346,8 +346,8 @@ impl UrdfPlant {
         Ok(out)
     }
 
-    /// [`UrdfPlant::terms`] into `out`, whose shapes are the plant's (its
-    /// `b`, the identity, is left as it is): nothing is allocated.
+    /// [`UrdfPlant::terms`] into `out`, whose shapes are the plant's: nothing
+    /// is allocated.
     fn fill_terms(
         &self,
         q1: &DVector<f64>,
@@ -421,6 +421,7 @@ impl UrdfPlant {
                 out.g.copy_from(ws.bias());
             }
         }
+        out.b.fill_with_identity();
         out.y.copy_from(q1);
         out.nu.copy_from(nu);
         Ok(())
@@ -514,6 +515,44 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         self.terms(q1, nu, Dynamics::Full)
     }
 
+    fn evaluate_into(
+        &self,
+        base: Base<'_, ()>,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+    ) -> Result<()> {
+        let dynamics = match base {
+            Base::Motion(_) => Dynamics::Bias,
+            Base::Fresh | Base::At(_) | Base::Near(_) => Dynamics::Full,
+        };
+        // A buffer of another robot's sizes (or a first use) is given them.
+        let (n, r, l) = (
+            self.model.nq(),
+            self.independent.len(),
+            self.dependent.len(),
+        );
+        if out.d.shape() != (n, n) || out.j.shape() != (l, n) || out.w.shape() != (n, r) {
+            *out = self.terms(q1, nu, dynamics)?;
+            return Ok(());
+        }
+        self.fill_terms(q1, nu, dynamics, out)
+    }
+
+    /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
+    fn input_force(&self, _: &Terms<Dyn, Dyn, Dyn, Dyn>, tau: &DVector<f64>) -> DVector<f64> {
+        tau.clone()
+    }
+
+    fn input_force_into(
+        &self,
+        _: &Terms<Dyn, Dyn, Dyn, Dyn>,
+        tau: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) {
+        out.copy_from(tau);
+    }
+
     /// `C` is the costly term, and the motion alone needs only `C q' + G`.
     fn evaluate_motion(
         &self,
@@ -526,6 +565,15 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn position_rate(&self, _terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
         nu.clone()
+    }
+
+    fn position_rate_into(
+        &self,
+        _: &Terms<Dyn, Dyn, Dyn, Dyn>,
+        nu: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) {
+        out.copy_from(nu);
     }
 
     fn measure(
