@@ -1,13 +1,15 @@
 //! A step of a plant of dynamic size allocates nothing: the n-link arm on the
-//! dynamic-size path (`NLinkArm<Dyn, Dyn>`, 8 and 32 links) under computed
-//! torque, (7) and (15)-(16), in both loop modes, recording every step or
-//! none, counted by a global allocator of this test binary alone.
+//! dynamic-size path (`NLinkArm<Dyn, Dyn>`, 8 and 32 links) and a URDF robot
+//! with its tip on a plane, under computed torque, (7) and (15)-(16), in both
+//! loop modes, recording every step or none, counted by a global allocator of
+//! this test binary alone.
 //!
 //! The count is per thread, as in `tests/alloc.rs`: the harness's other
 //! threads allocate whenever they like.
 
 use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind, PlantConfig};
-use motionforce::plant::{Curve, NLinkArm, NLinkArmTable};
+use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, SurfaceTable, UrdfTable};
+use motionforce::rigid_body::{Model, Options};
 use motionforce::sim;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -168,6 +170,87 @@ fn a_dynamic_size_step_allocates_nothing() {
                             "n = {n}, {law:?}, {mode:?}, recording every {every}: {count}"
                         ));
                     }
+                }
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "allocations in 100 steps:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// The test robot of seven joints holding its tool tip on the plane through
+/// its start, tracking sinusoids about it.
+fn urdf_config(law: LawKind, mode: ModeKind) -> Config {
+    let path = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));
+    let q0 = vec![0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4];
+    let model = Model::from_urdf_file(&path, &Options::new("tool_tip")).unwrap();
+    let mut ws = model.workspace();
+    let z0 = model.tip_position(&q0, &mut ws).unwrap()[2];
+    let mut cfg = arm_config(8, law, mode);
+    let table = UrdfTable {
+        path,
+        tip: "tool_tip".into(),
+        surface: SurfaceTable::Plane {
+            normal: vec![0.0, 0.0, 1.0],
+            offset: z0,
+        },
+        q0: q0.clone(),
+        qdot0: vec![0.0; 7],
+        ..UrdfTable::default()
+    };
+    let tracked: Vec<f64> = table
+        .plant()
+        .unwrap()
+        .independent()
+        .iter()
+        .map(|&k| q0[k])
+        .collect();
+    cfg.plant = PlantConfig::UrdfRobot(table);
+    // The light wrist (some 1e-3 kg m^2) takes short steps.
+    cfg.control_period = 2e-5;
+    cfg.dt = 1e-5;
+    let c = &mut cfg.controller;
+    c.k = (0..7)
+        .map(|i| (0..7).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+        .collect();
+    c.rho = vec![2.0; 6];
+    let r = &mut cfg.reference;
+    r.amplitude = vec![0.02; 6];
+    r.omega = vec![1.0; 6];
+    r.phase = vec![0.0; 6];
+    r.offset = tracked;
+    r.lambda_d = vec![5.0];
+    let d = &mut cfg.disturbance;
+    d.amplitude = vec![0.01; 7];
+    d.omega = vec![3.0; 7];
+    d.phase = vec![0.0; 7];
+    cfg
+}
+
+#[test]
+fn a_urdf_robots_step_allocates_nothing() {
+    let all: Vec<&str> = motionforce::recorder::SIGNAL_NAMES.to_vec();
+    let mut failures = Vec::new();
+    for law in [LawKind::ComputedTorque, LawKind::Robust, LawKind::Adaptive] {
+        for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+            for (every, signals) in [(1 << 40, &["q"][..]), (1, &all[..])] {
+                let mut cfg = urdf_config(law, mode);
+                cfg.record_every = every;
+                cfg.signals = signals.iter().map(|s| s.to_string()).collect();
+                let mut s = sim::build(&cfg).unwrap_or_else(|e| panic!("{law:?}, {mode:?}: {e}"));
+                s.step(5)
+                    .unwrap_or_else(|e| panic!("{law:?}, {mode:?}: {e}"));
+                let count = allocations_during(|| {
+                    s.step(100)
+                        .unwrap_or_else(|e| panic!("{law:?}, {mode:?}: {e}"))
+                });
+                if count != 0 {
+                    failures.push(format!(
+                        "{law:?}, {mode:?}, recording every {every}: {count}"
+                    ));
                 }
             }
         }

@@ -630,10 +630,14 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         let p = *self
             .model
             .tip_position(terms.q.as_slice(), &mut scratch.ws)?;
-        let mut h = vec![0.0; self.dependent.len()];
-        self.surface.h(&p, &mut h);
+        let l = self.dependent.len();
+        let (mut h, mut jq) = ([0.0; 3], Vector3::zeros());
+        self.surface.h(&p, &mut h[..l]);
+        for a in 0..l {
+            jq[a] = terms.j.row(a).tr_dot(&terms.qdot);
+        }
         let hmax = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        Ok(hmax + (&terms.j * &terms.qdot).norm())
+        Ok(hmax + jq.norm())
     }
 }
 
