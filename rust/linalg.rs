@@ -85,6 +85,9 @@ where
         x[1] = (m[(0, 0)] * b1 - b0 * m[(1, 0)]) / det;
         return true;
     }
+    if N::try_to_usize().is_none() {
+        return eliminate_by_columns(m.as_mut_slice(), x.as_mut_slice(), n, tol);
+    }
     for k in 0..n {
         let mut p = k;
         let mut best = m[(k, k)].abs();
@@ -119,6 +122,61 @@ where
             acc -= m[(k, j)] * x[j];
         }
         x[k] = acc / m[(k, k)];
+    }
+    true
+}
+
+/// [`solve_in_place`]'s elimination on a matrix of dynamic size, `m` column
+/// by column as it is stored (`m[i + j n]`): the factors are kept below the
+/// diagonal and each column updated in one contiguous pass, which applies to
+/// each entry the very operations of the row-by-row loop, in the same order,
+/// so that the result is the same to the bit.
+fn eliminate_by_columns(m: &mut [f64], x: &mut [f64], n: usize, tol: f64) -> bool {
+    for k in 0..n {
+        let (mut p, mut best) = (k, m[k + k * n].abs());
+        for i in k + 1..n {
+            let v = m[i + k * n].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best <= tol {
+            return false;
+        }
+        if p != k {
+            for j in 0..n {
+                m.swap(k + j * n, p + j * n);
+            }
+            x.swap(k, p);
+        }
+        let pivot = m[k + k * n];
+        for f in &mut m[k * n + k + 1..(k + 1) * n] {
+            *f /= pivot;
+        }
+        let (left, right) = m.split_at_mut((k + 1) * n);
+        let factors = &left[k * n + k + 1..];
+        for column in right.chunks_exact_mut(n) {
+            let mkj = column[k];
+            for (mij, &f) in column[k + 1..].iter_mut().zip(factors) {
+                if f != 0.0 {
+                    *mij -= f * mkj;
+                }
+            }
+        }
+        let xk = x[k];
+        for (xi, &f) in x[k + 1..].iter_mut().zip(factors) {
+            if f != 0.0 {
+                *xi -= f * xk;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let mut acc = x[k];
+        for j in k + 1..n {
+            acc -= m[k + j * n] * x[j];
+        }
+        x[k] = acc / m[k + k * n];
     }
     true
 }
@@ -518,6 +576,51 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dynamic-size elimination is the fixed-size one, to the bit, with
+    /// pivoting and zero factors on the way.
+    #[test]
+    fn by_columns_is_the_row_by_row_elimination() {
+        fn check<const K: usize>(seed: &mut u64) {
+            let mut next = || {
+                *seed ^= *seed << 13;
+                *seed ^= *seed >> 7;
+                *seed ^= *seed << 17;
+                let x = (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                // about one entry in five exactly zero
+                if (*seed >> 3) % 5 == 0 {
+                    0.0
+                } else {
+                    x
+                }
+            };
+            for _ in 0..200 {
+                let a = nalgebra::SMatrix::<f64, K, K>::from_fn(|_, _| next());
+                let b = nalgebra::SVector::<f64, K>::from_fn(|_, _| next());
+                let fixed = solve(&a, &b);
+                let dynamic = solve(
+                    &DMatrix::from_column_slice(K, K, a.as_slice()),
+                    &nalgebra::DVector::from_column_slice(b.as_slice()),
+                );
+                match (fixed, dynamic) {
+                    (Some(f), Some(d)) => assert!(
+                        f.iter()
+                            .zip(d.iter())
+                            .all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "{K}: {f} vs {d}"
+                    ),
+                    (None, None) => {}
+                    (f, d) => panic!("{K}: {f:?} vs {d:?}"),
+                }
+            }
+        }
+        let mut seed = 0x9e37_79b9_7f4a_7c15;
+        check::<3>(&mut seed);
+        check::<4>(&mut seed);
+        check::<5>(&mut seed);
+        check::<7>(&mut seed);
+        check::<8>(&mut seed);
+    }
     use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
     /// The shifted factorization says what the smallest eigenvalue says,

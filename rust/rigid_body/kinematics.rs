@@ -21,15 +21,13 @@ pub(super) fn positions(model: &Model, q: &[f64], ws: &mut Workspace) {
 /// Placements and axes alone at `q`, what the kinematics of the tip needs
 /// (checked by the caller); the world inertias are left as they were.
 pub(super) fn placements(model: &Model, q: &[f64], ws: &mut Workspace) {
-    if let Some((id, at)) = &ws.placed {
-        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
-        if *id == model.id && at.len() == q.len() && at.iter().zip(q).all(|(a, b)| same(a, b)) {
-            return;
-        }
+    let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+    if ws.placed_model == Some(model.id) && ws.placed_q.iter().zip(q).all(|(a, b)| same(a, b)) {
+        return;
     }
     ws.inertias_at_placements = false;
     // Marked stale while it is written: a panic midway leaves no cache.
-    let mut at = ws.placed.take().map(|(_, at)| at).unwrap_or_default();
+    ws.placed_model = None;
     for (k, &qk) in q.iter().enumerate() {
         let local = model.placement[k].compose(&model.motion[k].transform(qk));
         let world = match model.parent[k] {
@@ -50,9 +48,8 @@ pub(super) fn placements(model: &Model, q: &[f64], ws: &mut Workspace) {
         ws.placement[k] = world;
         ws.axis[k] = world.motion(&axis);
     }
-    at.clear();
-    at.extend_from_slice(q);
-    ws.placed = Some((model.id, at));
+    ws.placed_q.copy_from_slice(q);
+    ws.placed_model = Some(model.id);
 }
 
 /// Twists, axis rates and accelerations at `q'' = 0` (without gravity) at

@@ -47,7 +47,8 @@ pub struct Workspace {
     /// the same `q` (bit for bit) of the same model reuses them: a completion
     /// by Newton ends at the point it last evaluated, and the dynamics there
     /// start from its placements.
-    pub(super) placed: Option<(u64, Vec<f64>)>,
+    pub(super) placed_model: Option<u64>,
+    pub(super) placed_q: Vec<f64>,
 }
 
 impl Workspace {
@@ -73,7 +74,8 @@ impl Workspace {
             jdot_qdot: Vector3::zeros(),
             jacobian_rate: Matrix3xX::zeros(n),
             inertias_at_placements: false,
-            placed: None,
+            placed_model: None,
+            placed_q: vec![0.0; n],
         }
     }
 
