@@ -588,7 +588,7 @@ mod tests {
                 *seed ^= *seed << 17;
                 let x = (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
                 // about one entry in five exactly zero
-                if (*seed >> 3) % 5 == 0 {
+                if (*seed >> 3).is_multiple_of(5) {
                     0.0
                 } else {
                     x
