@@ -37,8 +37,25 @@ pub fn mul_to<R1: Dim, C1: Dim, C2: Dim>(
 ) where
     DefaultAllocator: Allocator<R1, C1> + Allocator<C1, C2> + Allocator<R1, C2>,
 {
+    // nalgebra's column is `a_0 b_0j`, then `+ a_k b_kj` for k = 1, 2, ...
+    // (its factors of 1 are exact): the same sums, over contiguous columns
+    // the compiler vectorizes.
+    let rows = a.nrows();
+    if rows == 0 {
+        return;
+    }
+    let a = a.as_slice();
     for j in 0..b.ncols() {
-        out.column_mut(j).gemv(1.0, a, &b.column(j), 0.0);
+        let y = &mut out.as_mut_slice()[j * rows..(j + 1) * rows];
+        let bj = b.column(j);
+        let mut cols = a.chunks_exact(rows).zip(bj.iter());
+        match cols.next() {
+            Some((a0, &c)) => y.iter_mut().zip(a0).for_each(|(y, x)| *y = x * c),
+            None => y.fill(0.0),
+        }
+        for (ak, &c) in cols {
+            y.iter_mut().zip(ak).for_each(|(y, x)| *y += x * c);
+        }
     }
 }
 
@@ -432,6 +449,27 @@ mod tests {
         }
         let dynamic = nalgebra::DMatrix::from_row_slice(3, 3, a3.as_slice());
         assert!(eigenvalues_above(&dynamic, 0.0) && !eigenvalues_above(&dynamic, 10.0));
+    }
+
+    /// The product by columns is nalgebra's, bit for bit, where nalgebra
+    /// multiplies by columns too (fixed sizes, dynamic ones up to five).
+    #[test]
+    fn mul_to_is_nalgebras_product() {
+        let entry =
+            |i: usize, j: usize| ((i * 7 + j * 3) as f64 * 0.37).sin() * 10f64.powi((i % 3) as i32);
+        let a = nalgebra::DMatrix::from_fn(5, 4, entry);
+        let b = nalgebra::DMatrix::from_fn(4, 3, |i, j| entry(j + 2, i));
+        let mut out = nalgebra::DMatrix::zeros(5, 3);
+        mul_to(&a, &b, &mut out);
+        let want = &a * &b;
+        assert!(out
+            .iter()
+            .zip(want.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        let f = Matrix4::from_fn(entry);
+        let mut g = Matrix4::zeros();
+        mul_to(&f, &f.transpose(), &mut g);
+        assert_eq!(g, f * f.transpose());
     }
 
     #[test]
