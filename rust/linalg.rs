@@ -44,20 +44,61 @@ pub fn mul_to<R1: Dim, C1: Dim, C2: Dim>(
     if rows == 0 {
         return;
     }
-    let a = a.as_slice();
-    for j in 0..b.ncols() {
-        let y = &mut out.as_mut_slice()[j * rows..(j + 1) * rows];
-        let bj = b.column(j);
-        let mut cols = a.chunks_exact(rows).zip(bj.iter());
-        match cols.next() {
-            Some((a0, &c)) => y.iter_mut().zip(a0).for_each(|(y, x)| *y = x * c),
-            None => y.fill(0.0),
+    let inner = a.ncols();
+    if inner == 0 {
+        out.fill(0.0);
+        return;
+    }
+    let (a, b_cols) = (a.as_slice(), b.ncols());
+    let b = b.as_slice();
+    let y = out.as_mut_slice();
+    // Tiles of 4 x 4 entries summed in registers, each entry's sum in
+    // nalgebra's order over k: the same numbers, a quarter of the loads.
+    let (full_rows, full_cols) = (rows - rows % TILE, b_cols - b_cols % TILE);
+    for j0 in (0..full_cols).step_by(TILE) {
+        for i0 in (0..full_rows).step_by(TILE) {
+            let column = |k: usize| -> [f64; TILE] {
+                a[k * rows + i0..k * rows + i0 + TILE]
+                    .try_into()
+                    .expect("a tile's column")
+            };
+            let bj = |jj: usize| &b[(j0 + jj) * inner..(j0 + jj + 1) * inner];
+            let (b0, b1, b2, b3) = (bj(0), bj(1), bj(2), bj(3));
+            let a0 = column(0);
+            let mut acc = [[0.0; TILE]; TILE];
+            for (acc_j, c) in acc.iter_mut().zip([b0[0], b1[0], b2[0], b3[0]]) {
+                for (e, x) in acc_j.iter_mut().zip(a0) {
+                    *e = x * c;
+                }
+            }
+            for k in 1..inner {
+                let ak = column(k);
+                for (acc_j, c) in acc.iter_mut().zip([b0[k], b1[k], b2[k], b3[k]]) {
+                    for (e, x) in acc_j.iter_mut().zip(ak) {
+                        *e += x * c;
+                    }
+                }
+            }
+            for (jj, acc_j) in acc.iter().enumerate() {
+                y[(j0 + jj) * rows + i0..(j0 + jj) * rows + i0 + TILE].copy_from_slice(acc_j);
+            }
         }
-        for (ak, &c) in cols {
-            y.iter_mut().zip(ak).for_each(|(y, x)| *y += x * c);
+    }
+    // The rows and columns left over, one entry at a time in the same order.
+    for j in 0..b_cols {
+        let rows_done = if j < full_cols { full_rows } else { 0 };
+        for i in rows_done..rows {
+            let mut e = a[i] * b[j * inner];
+            for k in 1..inner {
+                e += a[k * rows + i] * b[j * inner + k];
+            }
+            y[j * rows + i] = e;
         }
     }
 }
+
+/// The side of [`mul_to`]'s tiles.
+const TILE: usize = 4;
 
 /// Solves `a x = b` by Gaussian elimination with partial pivoting.
 ///
@@ -691,6 +732,27 @@ mod tests {
         let mut g = Matrix4::zeros();
         mul_to(&f, &f.transpose(), &mut g);
         assert_eq!(g, f * f.transpose());
+        // Beyond five, where nalgebra takes another kernel: its sums one
+        // entry at a time, across the tiles and the rows and columns left.
+        for (m, k, n) in [(8, 8, 8), (7, 9, 6), (31, 31, 30), (13, 1, 5), (4, 6, 9)] {
+            let a = nalgebra::DMatrix::from_fn(m, k, entry);
+            let b = nalgebra::DMatrix::from_fn(k, n, |i, j| entry(j + 2, i));
+            let mut out = nalgebra::DMatrix::zeros(m, n);
+            mul_to(&a, &b, &mut out);
+            for i in 0..m {
+                for j in 0..n {
+                    let mut e = a[(i, 0)] * b[(0, j)];
+                    for l in 1..k {
+                        e += a[(i, l)] * b[(l, j)];
+                    }
+                    assert_eq!(
+                        out[(i, j)].to_bits(),
+                        e.to_bits(),
+                        "{m}x{k}x{n} at ({i}, {j})"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
