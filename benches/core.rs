@@ -4,7 +4,7 @@
 //! cost of one step of the n-link arm against n.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use motionforce::config::{build_run, Config, CurveKind, ModeKind, PlantConfig};
+use motionforce::config::{build_run, Config, CurveKind, LawKind, ModeKind, PlantConfig};
 use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, Trolley, TwoLinkCircle};
 use motionforce::sim;
 use std::hint::black_box;
@@ -248,5 +248,45 @@ fn nlink_scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pieces, whole_runs, nlink_scaling);
+/// 20 steps of one run of the dynamic-size arm, in place (as it runs) and by
+/// value ([`motionforce::closed_loop::Run::by_value`], the loop a plant of
+/// fixed size takes): a run stepped on, its buffers warm, where the per-step
+/// figures above start each step from a run of its own. Under computed
+/// torque, which holds the long arms on the wall for the 0.02 s at these gains
+/// (the adaptive law does not).
+fn nlink_in_place(c: &mut Criterion) {
+    let mut group = c.benchmark_group("n-link arm, dynamic: 20 sampled RK4 steps");
+    for n in [2, 8, 16, 32] {
+        let mut cfg = nlink_config(n);
+        cfg.controller.law = LawKind::ComputedTorque;
+        let PlantConfig::NLinkArm(t) = &cfg.plant else {
+            unreachable!("an n-link arm")
+        };
+        for in_place in [true, false] {
+            let setup = || {
+                let curve = Curve::Line {
+                    normal_angle: 0.0,
+                    offset: t.offset,
+                };
+                let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+                let (run, _) = build_run(&cfg, arm, &t.q0, &t.qdot0).unwrap();
+                let mut run = if in_place { run } else { run.by_value() };
+                let mut rec = run.new_record(200, 1 << 40).unwrap();
+                run.advance(1, 1 << 40, &mut rec).unwrap();
+                (run, rec)
+            };
+            let name = if in_place { "in place" } else { "by value" };
+            group.bench_function(format!("{name}, n = {n}"), |b| {
+                b.iter_batched_ref(
+                    setup,
+                    |(run, rec)| run.advance(black_box(20), 1 << 40, rec).unwrap(),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pieces, whole_runs, nlink_scaling, nlink_in_place);
 criterion_main!(benches);
