@@ -6,7 +6,7 @@
 //! they allocate nothing.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 /// Relative pivot size below which a matrix counts as singular.
 pub const SINGULAR_TOL: f64 = 1e-12;
@@ -235,81 +235,6 @@ fn eliminate_by_columns(m: &mut [f64], x: &mut [f64], n: usize, tol: f64) -> boo
             acc -= m[k + j * n] * x[j];
         }
         x[k] = acc / m[k + k * n];
-    }
-    true
-}
-
-/// Solves `a X = B` for every column of `B` with one elimination of `a`,
-/// into `x` (the shape of `B`), with `m` (the shape of `a`) for the
-/// elimination: each column's arithmetic is [`solve`]'s, so that the result
-/// is `solve` column by column, to the bit. `false` where `solve` gives `None`.
-pub fn solve_columns_into(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    m: &mut DMatrix<f64>,
-    x: &mut DMatrix<f64>,
-) -> bool {
-    let n = a.nrows();
-    let scale = a.amax();
-    if !(scale.is_finite() && scale > 0.0) {
-        return false;
-    }
-    let tol = scale * SINGULAR_TOL;
-    x.copy_from(b);
-    if n == 1 {
-        x.row_mut(0).apply(|v| *v /= a[(0, 0)]);
-        return true;
-    }
-    if n == 2 {
-        let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
-        if !(det.abs() > tol * scale) {
-            return false;
-        }
-        for c in 0..b.ncols() {
-            x[(0, c)] = (b[(0, c)] * a[(1, 1)] - a[(0, 1)] * b[(1, c)]) / det;
-            x[(1, c)] = (a[(0, 0)] * b[(1, c)] - b[(0, c)] * a[(1, 0)]) / det;
-        }
-        return true;
-    }
-    m.copy_from(a);
-    for k in 0..n {
-        let mut p = k;
-        let mut best = m[(k, k)].abs();
-        for i in k + 1..n {
-            let v = m[(i, k)].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best <= tol {
-            return false;
-        }
-        if p != k {
-            m.swap_rows(k, p);
-            x.swap_rows(k, p);
-        }
-        let pivot = m[(k, k)];
-        for i in k + 1..n {
-            let f = m[(i, k)] / pivot;
-            if f != 0.0 {
-                for j in k + 1..n {
-                    m[(i, j)] -= f * m[(k, j)];
-                }
-                for c in 0..x.ncols() {
-                    x[(i, c)] -= f * x[(k, c)];
-                }
-            }
-        }
-    }
-    for c in 0..x.ncols() {
-        for k in (0..n).rev() {
-            let mut acc = x[(k, c)];
-            for j in k + 1..n {
-                acc -= m[(k, j)] * x[(j, c)];
-            }
-            x[(k, c)] = acc / m[(k, k)];
-        }
     }
     true
 }
@@ -657,7 +582,7 @@ mod tests {
                 let b = nalgebra::SVector::<f64, K>::from_fn(|_, _| next());
                 let fixed = solve(&a, &b);
                 let dynamic = solve(
-                    &DMatrix::from_column_slice(K, K, a.as_slice()),
+                    &nalgebra::DMatrix::from_column_slice(K, K, a.as_slice()),
                     &nalgebra::DVector::from_column_slice(b.as_slice()),
                 );
                 match (fixed, dynamic) {

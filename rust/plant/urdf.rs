@@ -16,7 +16,7 @@ use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
-use crate::linalg::{solve, solve_columns_into};
+use crate::linalg::{solve, solve_in_place};
 use crate::rigid_body::{Model, Options, Workspace};
 use crate::schema::declared_table;
 use crate::sim::{assemble, Assembled, Target};
@@ -133,6 +133,27 @@ impl Surface {
     }
 }
 
+/// `x = a^{-1} b` column by column with [`solve_in_place`] (`a` is `l x l`,
+/// `l` at most 3), in the buffers `m` and `column`; `false` where `a` is
+/// singular.
+fn solve_columns(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    m: &mut DMatrix<f64>,
+    column: &mut DVector<f64>,
+    x: &mut DMatrix<f64>,
+) -> bool {
+    for c in 0..b.ncols() {
+        m.copy_from(a);
+        column.copy_from(&b.column(c));
+        if !solve_in_place(m, column) {
+            return false;
+        }
+        x.set_column(c, column);
+    }
+    true
+}
+
 /// What a singular `dh/dq2` means for the user.
 const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)";
 
@@ -172,8 +193,9 @@ struct Scratch {
     /// `J'` (l x n) and `J' L` (l x r).
     jdot: DMatrix<f64>,
     jdot_w: DMatrix<f64>,
-    /// The elimination's copy of `J2` (l x l).
+    /// The elimination's copy of `J2` (l x l) and the column it solves for.
     elimination: DMatrix<f64>,
+    column: DVector<f64>,
 }
 
 impl Scratch {
@@ -187,6 +209,7 @@ impl Scratch {
             jdot: DMatrix::zeros(l, n),
             jdot_w: DMatrix::zeros(l, r),
             elimination: DMatrix::zeros(l, l),
+            column: DVector::zeros(l),
         }
     }
 }
@@ -374,6 +397,7 @@ impl UrdfPlant {
             jdot,
             jdot_w,
             elimination,
+            column,
         } = &mut *scratch;
         self.complete(q1.as_slice(), ws, &mut out.q)?;
         // One pass of the whole model at q, then one at q' = L nu.
@@ -391,7 +415,7 @@ impl UrdfPlant {
             matrix: DEPENDENT_SINGULAR,
             t: f64::NAN,
         };
-        if !solve_columns_into(j2, j1, elimination, x) {
+        if !solve_columns(j2, j1, elimination, column, x) {
             return Err(singular);
         }
         self.completion.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
@@ -406,7 +430,7 @@ impl UrdfPlant {
         self.surface
             .jacobian_rate_into(&p, &pv, ws.tip_jacobian(), ws.tip_jacobian_rate(), jdot);
         jdot_w.gemm(1.0, jdot, &out.w, 0.0);
-        if !solve_columns_into(j2, jdot_w, elimination, x) {
+        if !solve_columns(j2, jdot_w, elimination, column, x) {
             return Err(singular);
         }
         self.reduction_into(x, &mut out.w_dot, false);
