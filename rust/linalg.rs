@@ -323,6 +323,28 @@ where
     (next == r).then_some(rest)
 }
 
+/// The rows `A` of `w = [I; A]` (identity rows anywhere) when [`spectral_norm`]
+/// and [`spectral_norm_with`] take the `A A^T` shortcut. Below three columns
+/// the Gram matrix's eigenvalue has a closed form as cheap as the shortcut:
+/// there only the identity on top takes it, which keeps the rounding the
+/// small plants have always had.
+fn shortcut_rows<N: Dim, R: Dim, C: Dim>(
+    w: &OMatrix<f64, N, R>,
+    c: C,
+) -> Option<[usize; MAX_OTHER_ROWS]>
+where
+    DefaultAllocator: Allocator<N, R>,
+{
+    let r = w.ncols();
+    identity_rows(w, c).filter(|rest| {
+        r > 2
+            || rest[..c.value()]
+                .iter()
+                .enumerate()
+                .all(|(i, &row)| row == r + i)
+    })
+}
+
 /// The most rows besides the identity [`spectral_norm`] takes its shortcut for.
 const MAX_OTHER_ROWS: usize = 8;
 
@@ -443,17 +465,7 @@ where
     if rv == 1 {
         return norm(&w.column(0).into_owned());
     }
-    // Below three columns the Gram matrix's eigenvalue has a closed form as
-    // cheap as the shortcut: there only the identity on top takes it, which
-    // keeps the rounding the small plants have always had.
-    let shortcut = identity_rows(w, c).filter(|rest| {
-        rv > 2
-            || rest[..c.value()]
-                .iter()
-                .enumerate()
-                .all(|(i, &row)| row == rv + i)
-    });
-    if let Some(rest) = shortcut {
+    if let Some(rest) = shortcut_rows(w, c) {
         let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rest[i], j)]);
         let aat = &a * a.transpose();
         let top = sym_eigenvalues(&aat)[c.value() - 1];
@@ -535,10 +547,7 @@ where
         let col = w.column(0);
         return if n == 1 { col[0].abs() } else { col.norm() };
     }
-    // spectral_norm's choice of the shortcut, to the bit.
-    let shortcut = identity_rows(w, Dyn(c))
-        .filter(|rest| rv > 2 || rest[..c].iter().enumerate().all(|(i, &row)| row == rv + i));
-    if let Some(rest) = shortcut {
+    if let Some(rest) = shortcut_rows(w, Dyn(c)) {
         for j in 0..rv {
             for i in 0..c {
                 ws.a[(i, j)] = w[(rest[i], j)];
