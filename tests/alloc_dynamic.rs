@@ -197,8 +197,8 @@ fn urdf_config(law: LawKind, mode: ModeKind) -> Config {
             normal: vec![0.0, 0.0, 1.0],
             offset: z0,
         },
-        q0: q0.clone(),
-        qdot0: vec![0.0; 7],
+        q0: q0.clone().into(),
+        qdot0: vec![0.0; 7].into(),
         ..UrdfTable::default()
     };
     let tracked: Vec<f64> = table

@@ -41,7 +41,8 @@ class UrdfTerms:
     """A URDF robot's tip on its surface: ``h`` is ``n . p - offset`` (m) for a
     plane, ``|p - center| - radius`` (m) for a sphere, ``p - position`` (m) for a
     point; ``J = dh/dp J_p`` with ``J_p`` the tip point's 3 x n Jacobian; ``lambda``
-    in N. The coordinates are the moving joints in URDF order."""
+    in N. The coordinates are the moving joints in the order of ``q``
+    (``joint_names``)."""
 
     def __init__(self, plant: dict[str, Any]) -> None:
         # ``plant`` is the table as the core reads it: ``robot:NAME`` resolved.

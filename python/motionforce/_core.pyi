@@ -25,7 +25,9 @@ __all__ = [
     "toml_line",
     "toml_loads",
     "toml_value",
+    "urdf_joint_names",
     "urdf_joints",
+    "urdf_start",
     "validate",
 ]
 __version__: str
@@ -87,8 +89,14 @@ def estimate_bounds(
     """Property 2's c1..c4 of the plant over seeded states: (bounds, largest
     values met, states evaluated, states skipped)."""
 
+def urdf_joint_names(config_json: str) -> list[str]:
+    """A URDF plant's moving joints' names, in the order of q."""
+
 def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""
+
+def urdf_start(config_json: str) -> tuple[list[float], list[float]]:
+    """A URDF plant's (q0, qdot0) in the order of q, its tables by joint name resolved."""
 
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""

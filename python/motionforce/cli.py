@@ -29,7 +29,7 @@ import numpy as np
 
 from . import _core
 from .config import Config, parse_assignment, with_line
-from .errors import ConfigError, MotionForceError, StiffnessWarning
+from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
 from .simulation import simulate
@@ -160,6 +160,7 @@ def _run(args: argparse.Namespace) -> int:
     with source.locating(), warnings.catch_warnings():
         # The summary says it, on stdout with the rest.
         warnings.simplefilter("ignore", StiffnessWarning)
+        warnings.simplefilter("ignore", JointLimitWarning)
         try:
             result = simulate(cfg)
         except MotionForceError as err:
@@ -206,6 +207,7 @@ def _run(args: argparse.Namespace) -> int:
         lines.append(summary(result, end, cfg.holonomic))
     if result.stiffness_warning is not None:
         lines.append(f"  warning: {result.stiffness_warning}")
+    lines += [f"  warning: {w}" for w in result.limit_warnings]
     lines += written
     if failure is None:
         print("\n".join(lines))
@@ -247,6 +249,12 @@ def _realtime(args: argparse.Namespace) -> int:
     sys.stdout.flush()
     report = realtime(sim, rate, steps * period)
     print(report.summary())
+    with warnings.catch_warnings():
+        # The summary says it, on stdout with the rest.
+        warnings.simplefilter("ignore", JointLimitWarning)
+        limit_warnings = sim.result().limit_warnings
+    for w in limit_warnings:
+        print(f"  warning: {w}")
     return 0
 
 

@@ -214,6 +214,11 @@ whether it is ``holonomic`` (``None``: its ``holonomic`` field says), and its
 ``table`` (``doc``, and ``fields`` with ``name``, ``doc``, Rust type ``ty`` and
 ``default``)."""
 
+JointValues = list[float] | dict[str, float]
+"""A URDF plant's ``q0`` or ``qdot0``: a list over the moving joints in the order
+of ``q`` (:attr:`UrdfRobot.joint_names`), or a dict of joint name to value naming
+each moving joint once (the core resolves the names)."""
+
 _PYTHON_TYPES: dict[str, Any] = {
     "f64": float,
     "usize": int,
@@ -224,6 +229,7 @@ _PYTHON_TYPES: dict[str, Any] = {
     "Vec<String>": list[str],
     "BTreeMap<String, f64>": dict[str, float],
     "SurfaceTable": dict[str, Any],
+    "JointValues": JointValues,
 }
 """The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
 
@@ -238,6 +244,34 @@ def _table_docstring(table: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+class _UrdfJoints:
+    """What a URDF plant's class adds to its fields: the order of ``q`` and its
+    initial state, both from the core."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The moving joints' names in the order of ``q``: depth-first from the
+        root link, a link's child joints in the order of their names (Pinocchio's
+        order), the locked joints left out. Reads the URDF file."""
+        return tuple(_core.urdf_joint_names(Config(plant=self).to_json()))  # type: ignore[arg-type]
+
+    def start(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(q0, qdot0)`` as arrays in the order of ``q``, from the lists or the
+        tables by joint name; :class:`ConfigError` naming ``plant.q0`` or
+        ``plant.qdot0`` and the joint for a table that does not name each
+        moving joint once."""
+        q0, qdot0 = _core.urdf_start(Config(plant=self).to_json())  # type: ignore[arg-type]
+        return np.asarray(q0, dtype=float), np.asarray(qdot0, dtype=float)
+
+
+def initial_state(plant: Any) -> tuple[np.ndarray, np.ndarray]:
+    """A plant configuration's ``(q0, qdot0)`` as arrays in the order of ``q``
+    (a URDF plant's tables by joint name resolved by the core)."""
+    if isinstance(plant, _UrdfJoints):
+        return plant.start()
+    return np.asarray(plant.q0, dtype=float), np.asarray(plant.qdot0, dtype=float)
+
+
 def _plant_class(schema: dict[str, Any]) -> type:
     """A dataclass for a plant kind from its schema alone."""
     fields: list[tuple[str, Any, Any]] = [("kind", str, field(default=schema["kind"]))]
@@ -249,7 +283,8 @@ def _plant_class(schema: dict[str, Any]) -> type:
             else field(default=default)
         )
         fields.append((f["name"], _PYTHON_TYPES.get(f["ty"], str), spec))
-    cls = dataclasses.make_dataclass(schema["class_name"], fields)
+    bases = (_UrdfJoints,) if schema["kind"] == "urdf" else ()
+    cls = dataclasses.make_dataclass(schema["class_name"], fields, bases=bases)
     cls.__module__ = __name__
     return cls
 
@@ -844,6 +879,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         if not isinstance(value, (list, tuple)):
             raise ConfigError.at(path, f"expected a list, got {value!r}")
         return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]
+    if tp == JointValues:
+        # a list in the order of q, or a table by joint name (resolved in the core)
+        if isinstance(value, dict):
+            return _coerce(value, dict[str, float], path)
+        return _coerce(value, list[float], path)
     if origin in (Union, types.UnionType):
         # the plant: a tagged union, selected by its ``kind`` key
         members = typing.get_args(tp)

@@ -214,6 +214,60 @@ class StiffnessWarning(MotionForceWarning):
         return w
 
 
+class JointLimitWarning(MotionForceWarning):
+    """A run took a joint of a URDF robot outside its ``<limit>`` interval (a
+    revolute or prismatic joint; a continuous joint has none). The limits are not
+    constraints of the dynamics: the run goes on, as the robot's own joints would
+    not. Issued once per joint and run, by :func:`motionforce.simulate`,
+    :func:`motionforce.simulate_many`, :meth:`motionforce.Simulator.result` (and the command line's ``run`` and
+    ``realtime``, in their summaries); also before the exception of a run that
+    fails later. The run checks ``q`` at the start of every step and at its last instant,
+    whatever it records; :attr:`motionforce.Result.limit_warnings` keeps them.
+
+    Attributes: ``joint``, its name; ``t`` (s), the first instant it was beyond a
+    limit, and ``value`` (rad or m) there; ``lower`` and ``upper``, its limits
+    (rad or m); ``worst`` (rad or m), the value farthest beyond them, at
+    ``t_worst`` (s).
+    """
+
+    joint: str = ""
+    t: float = float("nan")
+    value: float = float("nan")
+    lower: float = float("nan")
+    upper: float = float("nan")
+    worst: float = float("nan")
+    t_worst: float = float("nan")
+
+    @classmethod
+    def of(
+        cls,
+        joint: str,
+        t: float,
+        value: float,
+        lower: float,
+        upper: float,
+        worst: float,
+        t_worst: float,
+    ) -> JointLimitWarning:
+        """The warning of a joint's crossing, with its message."""
+        limit = "lower" if value < lower else "upper"
+        w = cls(
+            f"joint {joint!r} left its URDF limits [{lower:.6g}, {upper:.6g}] at t = {t:.6g} s "
+            f"(value {value:.6g}, past the {limit} limit); it went as far as {worst:.6g} "
+            f"at t = {t_worst:.6g} s"
+        )
+        w.joint, w.t, w.value, w.lower, w.upper, w.worst, w.t_worst = (
+            joint,
+            t,
+            value,
+            lower,
+            upper,
+            worst,
+            t_worst,
+        )
+        return w
+
+
 _METHOD_NAMES = {
     "rk4": "RK4",
     "euler": "explicit Euler",

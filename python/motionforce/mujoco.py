@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from ._constraint import terms_for
 from ._mjcf import model_for
-from .config import Config
+from .config import Config, initial_state
 from .errors import ConfigError, InputError
 from .result import Result
 from .simulation import _check_config
@@ -280,7 +280,7 @@ def simulate(
     bridge = Bridge(model, config, joints=joints, constraint=constraint, actuation=actuation)
     data = mujoco.MjData(model)
     plant = config.plant
-    q0, qdot0 = np.asarray(plant.q0, dtype=float), np.asarray(plant.qdot0, dtype=float)
+    q0, qdot0 = initial_state(plant)
     data.qpos[bridge._qadr], data.qvel[bridge._dofadr] = q0, qdot0
     steps = round(config.duration / bridge.period)
     every = max(1, int(config.record_every))

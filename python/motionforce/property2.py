@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from .config import Config, PlantConfig, PythonPlant
+from .config import Config, PlantConfig, PythonPlant, initial_state
 from .errors import ConfigError
 
 __all__ = ["BoundsEstimate", "bounds"]
@@ -73,7 +73,7 @@ def bounds(
     :class:`ConfigError` naming the argument for a bad request."""
     config = model if isinstance(model, Config) else Config(plant=model)
     plant = config.plant
-    q0 = list(plant.q0)
+    q0 = list(initial_state(plant)[0])
     if isinstance(plant, PythonPlant):
         reduced = len(q0) - plant.l if plant.holonomic else len(q0)
     else:

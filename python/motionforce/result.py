@@ -17,7 +17,7 @@ import numpy.typing as npt
 from ._files import as_path, atomic_open, check_writable, open_for_reading
 from ._optional import require
 from .config import SIGNAL_SCHEMAS, SIGNALS, Config
-from .errors import FileError, InputError, NotRecordedError, StiffnessWarning
+from .errors import FileError, InputError, JointLimitWarning, NotRecordedError, StiffnessWarning
 
 Array = npt.NDArray[np.float64]
 
@@ -82,7 +82,10 @@ class Result:
 
     :attr:`stiffness_warning` is the :class:`~motionforce.StiffnessWarning` of the
     first instant the step was too coarse, or None; the run checks at every step,
-    whether or not it records ``stiffness``. :meth:`save` does not keep it.
+    whether or not it records ``stiffness``. :attr:`limit_warnings` holds a
+    :class:`~motionforce.JointLimitWarning` for each joint of a URDF robot the run
+    took outside its limits, in the order they first did. :meth:`save` keeps
+    neither.
     """
 
     if TYPE_CHECKING:
@@ -109,13 +112,16 @@ class Result:
     config: Config | None
     stiffness_warning: StiffnessWarning | None
     """The first instant the step was too coarse for the robust term, or None."""
+    limit_warnings: tuple[JointLimitWarning, ...]
+    """Each joint the run took outside its URDF limits: where it first did and how
+    far it went (empty for none)."""
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
         if "t" not in arrays:
             raise ValueError("a Result needs the time signal t")
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
-        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING})
+        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING, _LIMITS})
         if unknown:
             raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
         # The recorded signals are plain attributes; __getattr__ only sees the others.
@@ -124,6 +130,7 @@ class Result:
                 setattr(self, name, np.asarray(arrays[name]))
         self.config = config
         self.stiffness_warning = None if crossing is None else StiffnessWarning.of(*crossing)
+        self.limit_warnings = tuple(JointLimitWarning.of(*c) for c in arrays.get(_LIMITS, ()))
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
@@ -257,7 +264,8 @@ class Result:
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, Any], config: Config | None = None) -> Result:
         """The result of the named arrays (``t`` and any of :data:`SIGNALS`; the
-        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`)."""
+        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`,
+        and its ``limit_crossings``, :attr:`limit_warnings`)."""
         return cls(arrays, config)
 
     def __len__(self) -> int:
@@ -371,6 +379,10 @@ def _attrs(config: Config | None) -> dict[str, Any]:
 _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
 ``(t, ratio, limit, method, step, stable_step)``."""
+
+_LIMITS = "limit_crossings"
+"""The key under which the core hands over the joints a run took outside their
+limits: ``(joint, t, value, lower, upper, worst, t_worst)`` each."""
 
 SUFFIXES = (".npz", ".csv")
 """The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""

@@ -34,11 +34,25 @@ def _check_config(config: object, where: str) -> None:
 
 def warn_stiffness(result: Any, stacklevel: int = 2) -> None:
     """Issues ``result``'s :class:`~motionforce.StiffnessWarning`, if it has one
-    (a :class:`Result`, or anything else, which has none). ``stacklevel`` as for
-    :func:`warnings.warn`, counted from the caller."""
+    (a :class:`Result`, or anything else, which has none), then its
+    :class:`~motionforce.JointLimitWarning` of each joint (:func:`warn_limits`).
+    ``stacklevel`` as for :func:`warnings.warn`, counted from the caller."""
     warning = getattr(result, "stiffness_warning", None)
     if warning is not None:
         warnings.warn(warning, stacklevel=stacklevel + 1)
+    warn_limits(result, stacklevel=stacklevel + 1)
+
+
+def warn_limits(result: Any, stacklevel: int = 2, skip: Iterable[str] = ()) -> list[str]:
+    """Issues ``result``'s :class:`~motionforce.JointLimitWarning` of each joint
+    not in ``skip``; returns the joints warned of."""
+    skip = set(skip)
+    warned = []
+    for warning in getattr(result, "limit_warnings", ()):
+        if warning.joint not in skip:
+            warnings.warn(warning, stacklevel=stacklevel + 1)
+            warned.append(warning.joint)
+    return warned
 
 
 def simulate(config: Config, progress: bool | None = None) -> Result:

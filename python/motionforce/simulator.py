@@ -6,13 +6,14 @@ import dataclasses
 import json
 import math
 import typing
+import warnings
 from typing import Any
 
 from . import _core
 from .config import Config, Reference, _from_numpy, _plain, check_key
 from .errors import ConfigError
 from .result import Result
-from .simulation import _check_config, warn_stiffness
+from .simulation import _check_config, warn_limits
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller", "reference", "disturbance")
@@ -96,6 +97,7 @@ class Simulator(_Live, _core.Simulator):
     """
 
     _stiffness_warned: bool = False
+    _limits_warned: frozenset[str] = frozenset()
 
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
@@ -133,17 +135,22 @@ class Simulator(_Live, _core.Simulator):
         """The signals recorded so far plus the current instant. The first call
         after the run's step was too coarse for the robust term issues its
         :class:`~motionforce.StiffnessWarning` (once per run: again after
-        :meth:`reset`)."""
+        :meth:`reset`), and the :class:`~motionforce.JointLimitWarning` of each joint
+        that has left its limits since the last call that warned of it."""
         result = Result.from_arrays(super().result(), self.config)
         if result.stiffness_warning is not None and not self._stiffness_warned:
             self._stiffness_warned = True
-            warn_stiffness(result)
+            warnings.warn(result.stiffness_warning, stacklevel=2)
+        self._limits_warned = self._limits_warned | set(
+            warn_limits(result, stacklevel=2, skip=self._limits_warned)
+        )
         return result
 
     def reset(self) -> None:
         """Back to time 0 and the initial state; the record is emptied."""
         super().reset()
         self._stiffness_warned = False
+        self._limits_warned = frozenset()
 
     def run(self) -> Result:
         """Steps to the end of the configured duration; returns :meth:`result`."""

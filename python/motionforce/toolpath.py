@@ -187,9 +187,9 @@ def complete(
     model: Config | PlantConfig, q1: np.ndarray, tol: float = 1e-13
 ) -> tuple[np.ndarray, np.ndarray]:
     """The joints the surface solves for, given the tracked joints ``q1`` (rad or
-    m, one row per instant, the plant's tracked joints in URDF order): Newton on
+    m, one row per instant, the plant's tracked joints in the order of ``q``): Newton on
     ``h(q) = 0`` for the dependent joints from the previous row's solution (the
-    first from ``q0``). Returns ``(q, p)``: all joints (URDF order) and the tip
+    first from ``q0``). Returns ``(q, p)``: all joints (the order of ``q``) and the tip
     point (m) per row. Raises :class:`InputError` naming the row where Newton
     does not bring ``|h|`` below ``tol`` (m)."""
     robot = _robot(model)
@@ -230,7 +230,8 @@ def _robot(model: Config | PlantConfig) -> _Robot:
         gravity=plant.get("gravity"),
         locked=plant.get("locked") or None,
     )
-    return _Robot(robot_model, surface, np.asarray(plant["q0"], dtype=float), tracked, dependent)
+    q0 = np.asarray(_core.urdf_start(config.to_json())[0], dtype=float)
+    return _Robot(robot_model, surface, q0, tracked, dependent)
 
 
 def inverse_kinematics(
@@ -239,7 +240,7 @@ def inverse_kinematics(
     times: Sequence[float] | None = None,
     rest: Sequence[float] | None = None,
 ) -> np.ndarray:
-    """All joints (rad or m, one row per target, URDF order) that put the tip
+    """All joints (rad or m, one row per target, in the order of ``q``) that put the tip
     point on each of ``targets`` (m, rows of 3, each on the surface), the
     solution nearest ``rest`` (default the plant's ``q0``), each found from the
     previous one (the first from ``rest``). ``times`` (s) only label the
@@ -330,7 +331,7 @@ def tool_path_reference(
     lambda_d: Sequence[float] | None = None,
     rest: Sequence[float] | None = None,
 ) -> Reference:
-    """The joint reference ``q1_d(t)`` (the plant's tracked joints, in URDF order)
+    """The joint reference ``q1_d(t)`` (the plant's tracked joints, in the order of ``q``)
     that moves the tool along ``path`` on the surface: the inverse kinematics of
     :func:`inverse_kinematics` at ``times`` (s, strictly increasing, at least 2)
     as a ``table`` reference, with ``lambda_d`` (N; default

@@ -440,6 +440,11 @@ where
         plant
             .evaluate_into(Base::At(&base), &self.x.pos, &self.x.nu, &mut first.terms)
             .map_err(|e| e.at(t))?;
+        let limits = plant.joint_limits();
+        if !limits.is_empty() {
+            self.limits_changed |=
+                super::limits::watch(&mut self.limits, limits, t, first.terms.q.as_slice());
+        }
         lp.reference.at_into(t, &mut first.r);
         let (k1, kick) = (&mut full.k[0], &mut full.kick);
         lp.continuous_rate_into(t, &self.x, first, ctl, forces, k1, Some(kick))?;
@@ -519,6 +524,11 @@ where
         let Some(terms) = self.terms.as_ref() else {
             unreachable!("evaluated above")
         };
+        let limits = plant.joint_limits();
+        if !limits.is_empty() {
+            self.limits_changed |=
+                super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+        }
         // The decision at t_k, from the terms there and the force sensed.
         lp.reference.at_into(t, &mut first.r);
         lp.controller.decide_into(

@@ -16,6 +16,7 @@
 mod checks;
 mod continuous;
 mod in_place;
+mod limits;
 mod run;
 mod sample;
 mod sampled;
@@ -23,6 +24,7 @@ mod state;
 mod stiffness;
 
 pub use continuous::StageOutput;
+pub use limits::LIMIT_TOL;
 pub use run::Run;
 pub use sample::Sample;
 pub use state::LoopState;

@@ -11,7 +11,7 @@ use crate::controller::Decision;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
 use crate::plant::{Plant, Terms};
-use crate::recorder::{Record, StiffnessCrossing};
+use crate::recorder::{LimitCrossing, Record, StiffnessCrossing};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// A sampling instant's decision, the plant's first-stage rate under it, and
@@ -46,6 +46,10 @@ where
     /// The first step whose start had the robust term's gain beyond the
     /// step's stability limit; checked at every step until it is found.
     pub(super) stiffness: Option<StiffnessCrossing>,
+    /// The joints that have left their limits at a step's start, and
+    /// whether that changed since the record last took them.
+    pub(super) limits: Vec<LimitCrossing>,
+    pub(super) limits_changed: bool,
     /// A plant of dynamic size: the buffers its steps compute in.
     ws: Buffers<N, M, R, C, P>,
 }
@@ -71,6 +75,8 @@ where
             tau_held: OVector::zeros_generic(dims.m, U1),
             base,
             stiffness: None,
+            limits: Vec::new(),
+            limits_changed: false,
             ws,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
@@ -144,6 +150,20 @@ where
     /// (`G h / lambda_min(W^T D W)` above the limit), among the steps taken.
     pub fn stiffness(&self) -> Option<StiffnessCrossing> {
         self.stiffness
+    }
+
+    /// The joints that have left their limits (at the start of a step
+    /// taken), in the order they first did.
+    pub fn limit_crossings(&self) -> &[LimitCrossing] {
+        &self.limits
+    }
+
+    /// Hands the crossings to `rec` if they changed since it last took them.
+    fn limits_to(&mut self, rec: &mut Record) {
+        if self.limits_changed {
+            rec.limits.clone_from(&self.limits);
+            self.limits_changed = false;
+        }
     }
 
     /// The controller's decision at the current sampling instant, the
@@ -247,6 +267,11 @@ where
                     .plant
                     .evaluate_precomputed(&base, &self.x.pos, &self.x.nu)
                     .map_err(|e| e.at(t))?;
+                let limits = lp.plant.joint_limits();
+                if !limits.is_empty() {
+                    self.limits_changed |=
+                        super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+                }
                 let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
                 let mut near = NearStart {
                     lp,
@@ -269,6 +294,13 @@ where
                 Ok(())
             }
             Mode::Sampled { substeps } => {
+                if let Some(terms) = &self.terms {
+                    let limits = lp.plant.joint_limits();
+                    if !limits.is_empty() {
+                        self.limits_changed |=
+                            super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+                    }
+                }
                 let (dec, first, stiff) = self.decide(want, sink)?;
                 let base = self.k * substeps as u64;
                 let start = self.x.plant_part();
@@ -336,11 +368,13 @@ where
             if let Err(e) = self.step_inner(due == 0, &mut *rec) {
                 rec.truncate(rows);
                 rec.stiffness = rec.stiffness.or(self.stiffness);
+                self.limits_to(rec);
                 return Err(e);
             }
             due = if due == 0 { every - 1 } else { due - 1 };
         }
         rec.stiffness = rec.stiffness.or(self.stiffness);
+        self.limits_to(rec);
         Ok(())
     }
 
@@ -353,9 +387,13 @@ where
         Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)
     }
 
-    /// Appends the current instant to `rec`: the last row of a run.
+    /// Appends the current instant to `rec`: the last row of a run, whose
+    /// joints are watched for their limits too.
     pub fn finish(&self, rec: &mut Record) -> Result<()> {
-        self.current()?.push_to(rec)
+        let sample = self.current()?;
+        let limits = self.closed_loop.plant.joint_limits();
+        super::limits::watch(&mut rec.limits, limits, sample.t, sample.q.as_slice());
+        sample.push_to(rec)
     }
 
     /// Runs `steps` steps from the current state, recording every

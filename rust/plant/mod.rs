@@ -24,7 +24,7 @@ pub use check::check_plant;
 pub use external::PythonPlantTable;
 pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
-pub use urdf::{Surface, SurfaceTable, UrdfPlant, UrdfTable};
+pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
 pub use vehicle::{KnifeEdge, KnifeEdgeTable, PlanarVehicle, Trolley, TrolleyTable, HEADING_TOL};
 
 // The registry of the built-in plant kinds: one line each.
@@ -165,6 +165,22 @@ where
 pub type FixedTerms<const N: usize, const M: usize, const R: usize, const C: usize> =
     Terms<Const<N>, Const<M>, Const<R>, Const<C>>;
 
+/// The interval a coordinate of `q` is meant to stay in: a URDF joint's
+/// `<limit>`. A run that takes the coordinate outside records where
+/// ([`crate::recorder::LimitCrossing`]); it is not a constraint of the
+/// dynamics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimit {
+    /// The coordinate's index in `q`.
+    pub index: usize,
+    /// The joint's name.
+    pub name: String,
+    /// The lower limit (rad or m).
+    pub lower: f64,
+    /// The upper limit (rad or m).
+    pub upper: f64,
+}
+
 /// A mechanical system (1) under `C` constraints, evaluated on the constraint.
 ///
 /// `P` is the size of the position state: `R` for a holonomic plant (`q1`),
@@ -178,6 +194,12 @@ where
 
     /// The plant's dimensions.
     fn dims(&self) -> Dims<N, M, R, C, P>;
+
+    /// The limits of the coordinates of `q` that have them; none by default.
+    #[inline]
+    fn joint_limits(&self) -> &[JointLimit] {
+        &[]
+    }
 
     /// What the evaluations at and near one position can share, such as the
     /// sines and cosines of its angles; `()` for a plant that shares nothing.

@@ -5,14 +5,14 @@
 //! constraint is solved for the `dependent` joints `q2` by Newton from the
 //! last solution ([`super::completion`]), the others `q1` are tracked.
 //!
-//! `q` keeps the URDF's joint order. `W = L` has an identity row for each
+//! `q` is in the model's joint order ([`Model::joint_names`]). `W = L` has an identity row for each
 //! tracked joint and `-J2^{-1} J1` on the dependent ones; `L' = [0;
 //! -J2^{-1} J' L]`, with `J'(q, q')` from the rate of the tip's Jacobian,
 //! in one velocity pass.
 
 use super::completion::Completion;
 use super::registry::PlantTable;
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, JointLimit, Plant, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
@@ -154,6 +154,11 @@ fn solve_columns(
     true
 }
 
+/// `x` to 4 significant digits, for a message (0.49999999999999994 reads 0.5).
+fn rounded(x: f64) -> f64 {
+    format!("{x:.3e}").parse().unwrap_or(x)
+}
+
 /// What a singular `dh/dq2` means for the user.
 const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)";
 
@@ -170,11 +175,13 @@ enum Dynamics {
 pub struct UrdfPlant {
     model: Arc<Model>,
     surface: Surface,
-    /// Joints tracked (`q1`), in URDF order.
+    /// Joints tracked (`q1`), in the order of `q`.
     independent: Vec<usize>,
     /// Joints the constraint solves (`q2`), in the order given.
     dependent: Vec<usize>,
     completion: Completion,
+    /// The URDF limits of the joints that have them.
+    limits: Vec<JointLimit>,
     scratch: Mutex<Scratch>,
     dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
 }
@@ -223,6 +230,7 @@ impl Clone for UrdfPlant {
             independent: self.independent.clone(),
             dependent: self.dependent.clone(),
             completion: self.completion.clone(),
+            limits: self.limits.clone(),
             scratch: Mutex::new(Scratch::new(self.model.workspace(), n, l)),
             dims: self.dims,
         }
@@ -282,12 +290,27 @@ impl UrdfPlant {
         let independent = (0..n).filter(|k| !dependent.contains(k)).collect();
         let q2: Vec<f64> = dependent.iter().map(|&k| q0[k]).collect();
         let r = n - l;
+        let limits = model
+            .joint_names()
+            .iter()
+            .zip(model.joint_limits())
+            .enumerate()
+            .filter_map(|(index, (name, limits))| {
+                limits.map(|(lower, upper)| JointLimit {
+                    index,
+                    name: name.clone(),
+                    lower,
+                    upper,
+                })
+            })
+            .collect();
         Ok(UrdfPlant {
             model: Arc::new(model),
             surface,
             independent,
             dependent,
             completion: Completion::new(q2),
+            limits,
             scratch: Mutex::new(Scratch::new(workspace, n, l)),
             dims: Dims {
                 n: Dyn(n),
@@ -329,7 +352,85 @@ impl UrdfPlant {
         Ok(chosen)
     }
 
-    /// The tracked joints `q1`, as indices into `q` (URDF order).
+    /// How far the tip at `q` is off the surface (m): `|h(q)|`.
+    fn gap(&self, q: &[f64]) -> Result<f64> {
+        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        let p = *self.model.tip_position(q, &mut scratch.ws)?;
+        let l = self.dependent.len();
+        let mut h = [0.0; 3];
+        self.surface.h(&p, &mut h[..l]);
+        Ok(h[..l].iter().map(|x| x * x).sum::<f64>().sqrt())
+    }
+
+    /// Checks that the tip at `q0` lies on the surface: the surface's
+    /// solution for the dependent joints, by Newton from `q0`, is `q0`'s own
+    /// to 1e-6 rad. Else an error of `plant.q0` that says how far off the
+    /// tip is (m), however far that is, before what the solution did.
+    pub fn check_on_surface(&self, q0: &[f64]) -> Result<()> {
+        let n = self.model.nq();
+        if q0.len() != n {
+            return Err(Error::config(
+                "plant.q0",
+                format!("has {} entries, the robot has {n} moving joints", q0.len()),
+            ));
+        }
+        for (i, &x) in q0.iter().enumerate() {
+            finite(x, &format!("plant.q0[{i}]"))?;
+        }
+        let gap = self.gap(q0)?;
+        let q = DVector::from_column_slice(q0);
+        let q1 = DVector::from_iterator(
+            self.independent.len(),
+            self.independent.iter().map(|&k| q0[k]),
+        );
+        let names = || {
+            let names = self.model.joint_names();
+            self.dependent
+                .iter()
+                .map(|&k| names[k].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let off = |detail: String| {
+            Error::config(
+                "plant.q0",
+                format!("the tip is {} m off the surface{detail}", Num(rounded(gap))),
+            )
+        };
+        // Newton from q0's own dependent joints, as the run starts.
+        self.completion.reset();
+        let solved = self.evaluate(&q1, &DVector::zeros(q1.len()));
+        self.completion.reset();
+        match solved {
+            Ok(terms) => {
+                let moved = (&terms.q - &q).amax();
+                if !(moved <= 1e-6 * (1.0 + q.amax())) {
+                    return Err(off(format!(
+                        ": the dependent joints ({}) differ from the surface's solution by {} rad",
+                        names(),
+                        Num(moved)
+                    )));
+                }
+                Ok(())
+            }
+            // A tip off the surface is the cause of a completion that fails
+            // from there, whatever the completion's own error says.
+            Err(Error::Singular { .. } | Error::Config { .. })
+                if !(gap <= INITIAL_STATE_TOL) =>
+            {
+                Err(off(format!(
+                    "; from q0 the dependent joints ({}) do not bring it onto the surface",
+                    names()
+                )))
+            }
+            Err(e @ (Error::Singular { .. } | Error::Config { .. })) => {
+                Err(Error::config("plant.q0", e.to_string()))
+            }
+            Err(other) => Err(other),
+        }
+    }
+
+    /// The tracked joints `q1`, as indices into `q` (the order of `q`).
     pub fn independent(&self) -> &[usize] {
         &self.independent
     }
@@ -531,6 +632,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         self.dims
     }
 
+    fn joint_limits(&self) -> &[JointLimit] {
+        &self.limits
+    }
+
     type Precomputed = ();
 
     fn precompute(&self, _: &DVector<f64>) {}
@@ -619,21 +724,11 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         q: &DVector<f64>,
         qdot: &DVector<f64>,
     ) -> Result<(DVector<f64>, DVector<f64>)> {
+        self.check_on_surface(q.as_slice())?;
         let (q1, nu) = self.measure(q, qdot)?;
-        let at_q0 = |e: Error| match e {
-            Error::Singular { .. } | Error::Config { .. } => {
-                Error::config("plant.q0", e.to_string())
-            }
-            other => other,
-        };
-        let terms = self.evaluate(&q1, &nu).map_err(at_q0)?;
-        let off = (&terms.q - q).amax();
-        if !(off <= 1e-6 * (1.0 + q.amax())) {
-            return Err(Error::config(
-                "plant.q0",
-                format!("the tip is off the surface: the dependent joints differ from the surface's solution by {} rad", Num(off)),
-            ));
-        }
+        let terms = self
+            .evaluate(&q1, &nu)
+            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
         let slip = (&terms.j * qdot).amax();
         if !(slip <= INITIAL_STATE_TOL * (1.0 + qdot.amax())) {
             return Err(Error::config(
@@ -734,10 +829,144 @@ impl SurfaceTable {
     }
 }
 
+/// Values of a URDF robot's moving joints (rad or m): a list in the order
+/// of `q` (see [`UrdfTable`]), or a table keyed by joint name that names each
+/// moving joint once.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointValues {
+    /// One value per moving joint, in the order of `q`.
+    List(Vec<f64>),
+    /// `(joint, value)` pairs, as written (a repeated name is kept, to be
+    /// refused by [`JointValues::resolve`]).
+    Named(Vec<(String, f64)>),
+}
+
+impl From<Vec<f64>> for JointValues {
+    fn from(v: Vec<f64>) -> Self {
+        JointValues::List(v)
+    }
+}
+
+impl Default for JointValues {
+    fn default() -> Self {
+        JointValues::List(Vec::new())
+    }
+}
+
+impl serde::Serialize for JointValues {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            JointValues::List(v) => v.serialize(s),
+            JointValues::Named(pairs) => {
+                let mut map = s.serialize_map(Some(pairs.len()))?;
+                for (k, v) in pairs {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for JointValues {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = JointValues;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a list of numbers in the order of q, or a table of joint = number")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<JointValues, A::Error> {
+                let mut v = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(JointValues::List(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<JointValues, A::Error> {
+                let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(0).min(1024));
+                while let Some((k, v)) = map.next_entry::<String, f64>()? {
+                    pairs.push((k, v));
+                }
+                Ok(JointValues::Named(pairs))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl JointValues {
+    /// The values over the moving joints `names` (the order of `q`), for the
+    /// key `field` (`plant.q0`): a list as it is (its length is checked
+    /// where it is used), a table with every moving joint named once. A
+    /// name that is no moving joint, a joint named twice and a joint left
+    /// out are errors naming `field` and the joint; `locked` (the joints
+    /// held fixed) says why a locked joint does not belong.
+    pub fn resolve(
+        &self,
+        names: &[String],
+        locked: &BTreeMap<String, f64>,
+        field: &str,
+    ) -> Result<Vec<f64>> {
+        let pairs = match self {
+            JointValues::List(v) => return Ok(v.clone()),
+            JointValues::Named(pairs) => pairs,
+        };
+        let mut out = vec![f64::NAN; names.len()];
+        let mut given = vec![false; names.len()];
+        for (name, x) in pairs {
+            let key = format!("{field}.{name}");
+            let Some(k) = names.iter().position(|n| n == name) else {
+                let why = if locked.contains_key(name) {
+                    "is a locked joint (plant.locked holds it); the table gives the moving joints"
+                        .to_string()
+                } else {
+                    "is not a moving joint of the robot".to_string()
+                };
+                return Err(Error::config(
+                    key,
+                    format!("{name:?} {why} (moving joints, in the order of q: {})", names.join(", ")),
+                ));
+            };
+            if given[k] {
+                return Err(Error::config(key, format!("joint {name:?} is given twice")));
+            }
+            out[k] = finite(*x, &key)?;
+            given[k] = true;
+        }
+        let missing: Vec<&str> = names
+            .iter()
+            .zip(&given)
+            .filter(|(_, g)| !**g)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        if !missing.is_empty() {
+            return Err(Error::config(
+                field,
+                format!(
+                    "the table gives no value for joint{} {}; it names each moving joint once",
+                    if missing.len() == 1 { "" } else { "s" },
+                    missing.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+        Ok(out)
+    }
+}
+
 declared_table! {
     /// A robot read from a URDF file (revolute, continuous, prismatic and
     /// fixed joints; a fixed base) whose tip point is held on a surface:
-    /// q is its moving joints in URDF order (rad or m), the `dependent`
+    /// q is its moving joints (rad or m) in depth-first order from the root
+    /// link, a link's child joints in the order of their names (Pinocchio's
+    /// order; `joint_names` gives it), the `dependent`
     /// joints q2 follow from the surface, the others q1 are tracked;
     /// `lambda` is the surface's force on the tip in N (the normal force of
     /// a plane, the radial force of a sphere, three components for a point).
@@ -763,16 +992,20 @@ declared_table! {
         /// A point mass (kg) at the tip point, carried with the tip frame: a
         /// payload the tool holds. Default 0.
         pub payload: f64 = 0.0,
-        /// Initial joint values over the moving joints in URDF order, the tip on the surface.
-        pub q0: Vec<f64> = Vec::new(),
-        /// Initial joint velocities, the tip on the surface.
-        pub qdot0: Vec<f64> = Vec::new(),
+        /// Initial joint values (rad or m), the tip on the surface: a list
+        /// over the moving joints in the order of q, or a table of joint = value
+        /// naming each moving joint once.
+        pub q0: JointValues = JointValues::default(),
+        /// Initial joint velocities (rad/s or m/s), the tip on the surface: a
+        /// list in the order of q, or a table of joint = value.
+        pub qdot0: JointValues = JointValues::default(),
     }
 }
 
 impl UrdfTable {
-    /// The plant this table describes, at `q0` (not yet checked there).
-    pub fn plant(&self) -> Result<UrdfPlant> {
+    /// The robot's model: the URDF file read with the table's tip, point,
+    /// gravity, locked joints and payload.
+    pub fn model(&self) -> Result<Model> {
         if self.path.is_empty() {
             return Err(Error::config("plant.path", "names no URDF file"));
         }
@@ -786,14 +1019,36 @@ impl UrdfTable {
             locked: self.locked.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };
-        let model = Model::from_urdf_file(&self.path, &options).map_err(|e| match e {
+        Model::from_urdf_file(&self.path, &options).map_err(|e| match e {
             Error::Config { field, message } if !field.starts_with("plant.") => {
                 Error::config(format!("plant.{field}"), message)
             }
             other => other,
-        })?;
+        })
+    }
+
+    /// The initial state `(q0, q0')` over the moving joints `names` (the
+    /// order of `q`), read from a list or a table by joint name.
+    pub fn start(&self, names: &[String]) -> Result<(Vec<f64>, Vec<f64>)> {
+        Ok((
+            self.q0.resolve(names, &self.locked, "plant.q0")?,
+            self.qdot0.resolve(names, &self.locked, "plant.qdot0")?,
+        ))
+    }
+
+    /// The plant this table describes and its initial state `(q0, q0')` (not
+    /// yet checked there).
+    pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
+        let model = self.model()?;
+        let (q0, qdot0) = self.start(model.joint_names())?;
         let surface = self.surface.build()?;
-        UrdfPlant::new(model, surface, &self.dependent, &self.q0)
+        let plant = UrdfPlant::new(model, surface, &self.dependent, &q0)?;
+        Ok((plant, q0, qdot0))
+    }
+
+    /// The plant this table describes, at `q0` (not yet checked there).
+    pub fn plant(&self) -> Result<UrdfPlant> {
+        Ok(self.plant_and_start()?.0)
     }
 }
 
@@ -801,18 +1056,19 @@ impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
-        let plant = self.plant()?;
+        let (plant, q0, qdot0) = self.plant_and_start()?;
+        plant.check_on_surface(&q0)?;
         super::check_plant(
             &plant,
             &plant
                 .measure(
-                    &DVector::from_column_slice(&self.q0),
-                    &DVector::zeros(self.q0.len()),
+                    &DVector::from_column_slice(&q0),
+                    &DVector::zeros(q0.len()),
                 )?
                 .0,
             &DVector::zeros(plant.independent.len()),
         )?;
         plant.reset();
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assemble(cfg, plant, &q0, &qdot0, target)
     }
 }

@@ -51,7 +51,9 @@ fn view<'py>(
 /// signals the run recorded, each a view of the record's memory (which the
 /// arrays keep alive between them); and, when the step was too coarse for the
 /// robust term somewhere, `stiffness_crossing`: `(t, ratio, limit, method,
-/// step, stable_step)` of the first such instant.
+/// step, stable_step)` of the first such instant; when joints left their
+/// limits, `limit_crossings`: `(joint, t, value, lower, upper, worst,
+/// t_worst)` for each.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let owner = Bound::new(py, RecordMemory(rec))?;
     let rec = &owner.get().0;
@@ -64,6 +66,14 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     if let Some(c) = rec.stiffness {
         let fields = (c.t, c.ratio, c.limit, c.method, c.step, c.stable_step);
         d.set_item("stiffness_crossing", fields)?;
+    }
+    if !rec.limits.is_empty() {
+        let crossings: Vec<_> = rec
+            .limits
+            .iter()
+            .map(|c| (c.joint.clone(), c.t, c.value, c.lower, c.upper, c.worst, c.t_worst))
+            .collect();
+        d.set_item("limit_crossings", crossings)?;
     }
     Ok(d)
 }
@@ -383,22 +393,51 @@ mod _core {
             .map_err(|e| err(py, &Error::config("signals", e.to_string())))
     }
 
+    /// The URDF plant of a configuration's table, or an error naming `plant.kind`.
+    fn urdf_table<'a>(
+        py: Python<'_>,
+        cfg: &'a Config,
+        what: &str,
+    ) -> PyResult<&'a crate::plant::UrdfTable> {
+        match &cfg.plant {
+            crate::plant::PlantConfig::UrdfRobot(table) => Ok(table),
+            _ => Err(err(
+                py,
+                &Error::config("plant.kind", format!("{what} needs a plant of kind \"urdf\"")),
+            )),
+        }
+    }
+
+    /// The moving joints' names of a URDF plant's configuration, in the
+    /// order of `q` (depth-first from the root link, a link's child joints
+    /// in the order of their names).
+    #[pyfunction]
+    fn urdf_joint_names(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_joint_names")?;
+        let model = table.model().map_err(|e| err(py, &e))?;
+        Ok(model.joint_names().to_vec())
+    }
+
+    /// The initial state `(q0, qdot0)` of a URDF plant's configuration, in
+    /// the order of `q`, from its lists or its tables by joint name.
+    #[pyfunction]
+    fn urdf_start(py: Python<'_>, config_json: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_start")?;
+        let model = table.model().map_err(|e| err(py, &e))?;
+        table.start(model.joint_names()).map_err(|e| err(py, &e))
+    }
+
     /// The joints of a URDF plant's configuration: `(tracked, dependent)`,
-    /// indices into `q` (URDF order) of `q1` and of the joints `q2` the
+    /// indices into `q` (the order of `urdf_joint_names`) of `q1` and of the joints `q2` the
     /// surface solves for (the configured `dependent`, or the rule's at `q0`).
     #[pyfunction]
     fn urdf_joints(py: Python<'_>, config_json: &str) -> PyResult<(Vec<usize>, Vec<usize>)> {
         let cfg = parse(py, config_json)?;
-        match &cfg.plant {
-            crate::plant::PlantConfig::UrdfRobot(table) => {
-                let plant = table.plant().map_err(|e| err(py, &e))?;
-                Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
-            }
-            _ => Err(err(
-                py,
-                &Error::config("plant.kind", "urdf_joints needs a plant of kind \"urdf\""),
-            )),
-        }
+        let table = urdf_table(py, &cfg, "urdf_joints")?;
+        let plant = table.plant().map_err(|e| err(py, &e))?;
+        Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
     }
 
     /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the

@@ -80,6 +80,39 @@ impl Signals {
     }
 }
 
+/// A joint of a run that left its limits (a URDF `<limit>`): where it
+/// first did, and how far it went. A record carries one per joint that
+/// crossed, whatever signals it holds, and keeps them when the run fails
+/// later.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitCrossing {
+    /// The joint's name.
+    pub joint: String,
+    /// Its index in `q`.
+    pub index: usize,
+    /// Its lower and upper limits (rad or m).
+    pub lower: f64,
+    /// See `lower`.
+    pub upper: f64,
+    /// The first instant (s) the joint was beyond a limit, and its value
+    /// there (rad or m).
+    pub t: f64,
+    /// See `t`.
+    pub value: f64,
+    /// The value farthest beyond the limits over the run's steps (rad or m),
+    /// and its instant (s).
+    pub worst: f64,
+    /// See `worst`.
+    pub t_worst: f64,
+}
+
+impl LimitCrossing {
+    /// How far `value` lies beyond the limits (rad or m; 0 within them).
+    pub fn excess(&self, value: f64) -> f64 {
+        (self.lower - value).max(value - self.upper).max(0.0)
+    }
+}
+
 /// The first instant of a run at which the robust term's gain `G` made the
 /// step too coarse: `G h / lambda_min(W^T D W)` above the stability limit of
 /// what integrates the loop over `h` (docs/theory.md, "The stiffness ratio").
@@ -125,6 +158,8 @@ pub struct Record {
     /// The first instant the step was too coarse for the robust term, if
     /// any (whether or not `stiffness` is recorded).
     pub stiffness: Option<StiffnessCrossing>,
+    /// The joints that left their limits, in the order they first did.
+    pub limits: Vec<LimitCrossing>,
     /// Numbers a row of each signal, 0 for one not recorded.
     widths: [usize; SIGNAL_COUNT],
     /// Where each signal's column starts in `block`; `t`'s starts at 0.
@@ -146,6 +181,7 @@ impl Default for Record {
             rows: 0,
             capacity: 0,
             stiffness: None,
+            limits: Vec::new(),
             widths: [0; SIGNAL_COUNT],
             starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
@@ -180,6 +216,7 @@ impl Record {
             rows: 0,
             capacity: 0,
             stiffness: None,
+            limits: Vec::new(),
             widths,
             starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
@@ -318,6 +355,7 @@ impl Record {
             capacity: 0,
             starts: [0; SIGNAL_COUNT],
             block: Block::empty(),
+            limits: self.limits.clone(),
             ..*self
         };
         rec.relocate(self.rows.saturating_add(extra))?;
@@ -376,6 +414,7 @@ impl PartialEq for Record {
         (self.signals, self.n, self.m, self.r, self.c)
             == (other.signals, other.n, other.m, other.r, other.c)
             && self.stiffness == other.stiffness
+            && self.limits == other.limits
             && self.t() == other.t()
             && (0..SIGNAL_NAMES.len()).all(|k| self.column(k) == other.column(k))
     }

@@ -81,6 +81,9 @@ pub(super) struct Tip {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     pub(super) joint_names: Vec<String>,
+    /// Each moving joint's URDF `<limit>` interval (rad or m), `None` where
+    /// it has none (a continuous joint).
+    pub(super) joint_limits: Vec<Option<(f64, f64)>>,
     /// Each body's parent body; `None` for a body on the fixed base.
     pub(super) parent: Vec<Option<usize>>,
     /// Each joint's frame in its parent body's frame.
@@ -129,6 +132,7 @@ impl Model {
 
         let mut model = Model {
             joint_names: Vec::new(),
+            joint_limits: Vec::new(),
             parent: Vec::new(),
             placement: Vec::new(),
             motion: Vec::new(),
@@ -156,6 +160,7 @@ impl Model {
                 (Some(m), None) => {
                     owner[c] = Some(model.parent.len());
                     model.joint_names.push(joint.name.clone());
+                    model.joint_limits.push(joint.limits);
                     model.parent.push(owner[p]);
                     model.placement.push(at);
                     model.motion.push(m);
@@ -224,6 +229,12 @@ impl Model {
     /// The moving joints' names, in the order of `q`.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// The moving joints' URDF limits `(lower, upper)` (rad or m), in the
+    /// order of `q`; `None` for a joint without limits (continuous).
+    pub fn joint_limits(&self) -> &[Option<(f64, f64)>] {
+        &self.joint_limits
     }
 
     /// Gravity in the base frame (m/s²).

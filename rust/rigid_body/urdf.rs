@@ -53,6 +53,10 @@ pub struct Joint {
     pub parent: usize,
     /// Index of the child link.
     pub child: usize,
+    /// `(lower, upper)` of a revolute or prismatic joint's `<limit>` (rad or
+    /// m); `None` for a continuous or fixed joint, or limits that bound no
+    /// interval (`lower >= upper`, as a `<limit>` without them reads).
+    pub limits: Option<(f64, f64)>,
 }
 
 /// A checked robot description: links, joints and the tree they form. Only
@@ -197,6 +201,15 @@ fn joint_kind(j: &urdf_rs::Joint) -> Result<JointKind> {
     }
 }
 
+/// A joint's `<limit>` interval, where it bounds one ([`Joint::limits`]).
+fn joint_limits(j: &urdf_rs::Joint, kind: JointKind) -> Option<(f64, f64)> {
+    let (lower, upper) = (j.limit.lower, j.limit.upper);
+    let bounded = lower.is_finite() && upper.is_finite() && lower < upper;
+    matches!(kind, JointKind::Revolute | JointKind::Prismatic)
+        .then_some((lower, upper))
+        .filter(|_| bounded)
+}
+
 fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
     if robot.links.is_empty() {
         return Err(bad("the robot has no link"));
@@ -252,6 +265,7 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
             axis: if norm > 0.0 { axis / norm } else { axis },
             parent,
             child,
+            limits: joint_limits(j, kind),
         });
     }
     let roots: Vec<usize> = (0..links.len())
