@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from motionforce import _core
 from motionforce.cli import main
 from motionforce.config import parse_assignment
 from motionforce.realtime import pace, realtime
@@ -1893,8 +1894,86 @@ RUNTIME_CASES: list[Case] = [
     ),
 ]
 
+SEVEN_JOINT = Path(__file__).resolve().parent / "data" / "seven_joint.urdf"
+"""A small tree (a branch off the shoulder): its joints' order in q is not the file's."""
+
+
+def seven_joint(surface_gap: float = 0.0, **plant: Any) -> mf.Config:
+    """The seven-joint tree's tool_tip on the plane through it (raised by
+    ``surface_gap``, m), under computed torque."""
+    from motionforce import _core
+
+    q0 = [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4]
+    z = float(_core.RigidBodyModel(str(SEVEN_JOINT), "tool_tip").tip_position(q0)[2])
+    base = paper()
+    robot = mf.UrdfRobot(
+        path=str(SEVEN_JOINT),
+        tip="tool_tip",
+        surface={"kind": "plane", "offset": z + surface_gap},
+        q0=q0,
+        qdot0=[0.0] * 7,
+    )
+    robot = dataclasses.replace(robot, **plant)
+    ctrl = dataclasses.replace(
+        base.controller, law="computed-torque", K=np.eye(7).tolist(), rho=[5.0] * 6
+    )
+    ref = dataclasses.replace(
+        base.reference, amplitude=[0.0] * 6, omega=[1.0] * 6, phase=[0.0] * 6, offset=[0.0] * 6
+    )
+    return base.replace(plant=robot, controller=ctrl, reference=ref, duration=0.01)
+
+
+SEVEN_NAMES = ["shoulder_yaw", "shoulder_pitch", "elbow", "forearm_slide", "wrist"]
+SEVEN_NAMES += ["z_branch_slide", "z_branch_twist"]
+SEVEN_Q0 = dict(zip(SEVEN_NAMES, [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4], strict=True))
+
+URDF_CASES = [
+    Case(
+        "urdf-q0-unknown-joint",
+        lambda: seven_joint(q0={**SEVEN_Q0, "knee": 0.0}).validate(),
+        mf.ConfigError,
+        r'plant\.q0\.knee: "knee" is not a moving joint of the robot '
+        r"\(moving joints, in the order of q: shoulder_yaw, ",
+    ),
+    Case(
+        "urdf-q0-missing-joint",
+        lambda: seven_joint(q0={k: v for k, v in SEVEN_Q0.items() if k != "wrist"}).validate(),
+        mf.ConfigError,
+        r'plant\.q0: the table gives no value for joint "wrist"',
+    ),
+    Case(
+        "urdf-q0-locked-joint",
+        lambda: seven_joint(locked={"wrist": 0.0}, q0=SEVEN_Q0, qdot0=[0.0] * 6).validate(),
+        mf.ConfigError,
+        r'plant\.q0\.wrist: "wrist" is a locked joint',
+    ),
+    Case(
+        "urdf-qdot0-twice",
+        lambda: _core.validate(
+            seven_joint(qdot0={"wrist": 0.0})
+            .to_json()
+            .replace('{"wrist": 0.0}', '{"wrist": 0.0, "wrist": 0.0}')
+        ),
+        mf.ConfigError,
+        r'plant\.qdot0\.wrist: joint "wrist" is given twice',
+    ),
+    Case(
+        "urdf-tip-far-off",
+        lambda: seven_joint(surface_gap=0.5).validate(),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 0\.5 m off the surface",
+    ),
+]
+
 CASES = (
-    CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES + FILE_CASES + STUDY_CASES + RUNTIME_CASES
+    CONFIG_CASES
+    + TOML_CASES
+    + CLI_CASES
+    + ARRAY_CASES
+    + FILE_CASES
+    + STUDY_CASES
+    + RUNTIME_CASES
+    + URDF_CASES
 )
 
 

@@ -80,3 +80,212 @@ def test_a_run_that_blows_up_is_a_divergence_not_a_bad_input():
     with pytest.warns(mf.StiffnessWarning), pytest.raises(mf.DivergenceError) as info:
         mf.simulate(cfg)
     assert 0.0 < info.value.t < 0.2
+
+
+# --- the order of q, and q0 by joint name ---------------------------------------------
+
+B1_Z1 = "b1_description/urdf/b1-z1.urdf"
+"""A tree: a quadruped's four legs and an arm on its base, 18 moving joints."""
+
+
+def b1_z1_on_a_plane(duration: float = 0.02) -> tuple[mf.Config, list[str], np.ndarray]:
+    """The b1-z1's arm tip (link06) on the plane through it at a posture within the
+    limits, under computed torque; the gripper locked. Returns the configuration
+    (q0 a list in the order of q), the joint names and q0."""
+    from motionforce import _core
+
+    path = robots.path(B1_Z1)
+    locked = {"jointGripper": 0.0}
+    model = _core.RigidBodyModel(str(path), "link06", locked=locked)
+    names = list(model.joint_names)
+    q0 = np.zeros(len(names))
+    posture = {"joint2": 1.2, "joint3": -1.0, "joint4": 0.3, "joint5": 0.2, "FR_thigh_joint": 0.7}
+    for leg in ("FL", "FR", "RL", "RR"):
+        posture[f"{leg}_calf_joint"] = -1.5
+    for name, value in posture.items():
+        q0[names.index(name)] = value
+    z = float(model.tip_position(q0)[2])
+    n = len(names)
+    plant = mf.UrdfRobot(
+        path=f"robot:{B1_Z1}",
+        tip="link06",
+        locked=locked,
+        surface={"kind": "plane", "offset": z},
+        q0=list(q0),
+        qdot0=[0.0] * n,
+    )
+    base = mf.scenario("paper-holonomic")
+    tracked, _ = _core.urdf_joints(base.replace(plant=plant).to_json())
+    ctrl = dataclasses.replace(
+        base.controller, law="computed-torque", K=(10.0 * np.eye(n)).tolist(), rho=[5.0] * (n - 1)
+    )
+    ref = dataclasses.replace(
+        base.reference,
+        amplitude=[0.05] * (n - 1),
+        omega=[1.0] * (n - 1),
+        phase=[np.pi / 2] * (n - 1),
+        offset=[q0[k] - 0.05 for k in tracked],
+        lambda_d=[10.0],
+    )
+    cfg = base.replace(plant=plant, controller=ctrl, reference=ref, duration=duration, dt=1e-4)
+    return cfg, names, q0
+
+
+def test_a_trees_joint_names_are_the_order_of_q_and_q0_by_name_is_the_same_run():
+    cfg, names, q0 = b1_z1_on_a_plane()
+    plant = cfg.plant
+    assert plant.joint_names == tuple(names)
+    # depth-first, a link's child joints by name: FL before FR, though the file
+    # writes FR first
+    text = robots.path(B1_Z1).read_text()
+    assert text.index('"FR_hip_joint"') < text.index('"FL_hip_joint"')
+    assert names[:6] == [f"F{s}_{p}_joint" for s in "LR" for p in ("hip", "thigh", "calf")]
+    pin = pytest.importorskip("pinocchio")
+    model = pin.buildModelFromUrdf(str(robots.path(B1_Z1)))
+    assert [n for n in model.names[1:] if n != "jointGripper"] == names
+    listed = mf.simulate(cfg)
+    np.testing.assert_array_equal(listed.q[0], q0)  # q in the order of joint_names
+    assert listed.q[0, names.index("FR_thigh_joint")] == 0.7
+    by_name = dict(zip(reversed(names), reversed(q0.tolist()), strict=True))
+    named = cfg.replace(
+        plant=dataclasses.replace(plant, q0=by_name, qdot0=dict.fromkeys(names, 0.0))
+    )
+    assert named.plant.start()[0].tolist() == q0.tolist()
+    again = mf.simulate(named)
+    for signal in ("q", "qdot", "tau", "lam"):
+        np.testing.assert_array_equal(getattr(again, signal), getattr(listed, signal))
+    # the same table in TOML, and set with with_value, is the same run
+    text = named.to_toml()
+    assert "[plant.q0]" in text
+    from_toml = mf.Config.from_toml(text)
+    np.testing.assert_array_equal(mf.simulate(from_toml).q, listed.q)
+    with_value = cfg.with_value("plant.q0", by_name)
+    np.testing.assert_array_equal(mf.simulate(with_value).q, listed.q)
+
+
+def test_a_q0_table_names_each_moving_joint_once():
+    cfg, names, q0 = b1_z1_on_a_plane()
+    table = dict(zip(names, q0.tolist(), strict=True))
+    without_joint4 = {k: v for k, v in table.items() if k != "joint4"}
+    cases = [
+        ({**table, "knee": 0.0}, r"plant\.q0\.knee: \"knee\" is not a moving joint"),
+        ({**table, "jointGripper": 0.0}, r"plant\.q0\.jointGripper: \"jointGripper\" is a locked"),
+        (without_joint4, r"plant\.q0: the table gives no value for joint \"joint4\""),
+        ({**table, "joint2": float("nan")}, r"plant\.q0\.joint2: NaN"),
+    ]
+    for q0_table, message in cases:
+        bad = cfg.replace(plant=dataclasses.replace(cfg.plant, q0=q0_table))
+        with pytest.raises(mf.ConfigError, match=message):
+            bad.validate()
+    # a name given twice (JSON can hold it; TOML and a dict cannot)
+    from motionforce import _core
+
+    text = cfg.replace(plant=dataclasses.replace(cfg.plant, qdot0={"joint2": 0.0})).to_json()
+    text = text.replace('{"joint2": 0.0}', '{"joint2": 0.0, "joint2": 1.0}')
+    with pytest.raises(
+        mf.ConfigError, match=r"plant\.qdot0\.joint2: joint \"joint2\" is given twice"
+    ):
+        _core.validate(text)
+
+
+# --- the start on the surface ------------------------------------------------------
+
+
+@pytest.mark.parametrize("gap", [1e-3, 0.05, 0.5, 5.0])
+@pytest.mark.parametrize("kind", ["plane", "sphere", "point"])
+def test_a_tip_off_the_surface_says_how_far_whatever_the_distance_and_surface(kind, gap):
+    cfg, _ = ur5_on_a_plane("computed-torque")
+    from motionforce import _core
+
+    tip = np.asarray(
+        _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(cfg.plant.q0)
+    )
+    above = (tip + [0.0, 0.0, 0.3 + gap]).tolist()
+    surface = {
+        "plane": {"kind": "plane", "offset": float(tip[2]) + gap},
+        "sphere": {"kind": "sphere", "center": above, "radius": 0.3},
+        "point": {"kind": "point", "position": (tip + [gap, 0.0, 0.0]).tolist()},
+    }[kind]
+    bad = cfg.replace(plant=dataclasses.replace(cfg.plant, surface=surface))
+    if kind == "point":  # three constraints: three tracked joints
+        bad = bad.replace(
+            controller=dataclasses.replace(bad.controller, rho=[5.0] * 3),
+            reference=dataclasses.replace(
+                bad.reference, amplitude=[0.0] * 3, omega=[1.0] * 3, phase=[0.0] * 3,
+                offset=[0.0] * 3, lambda_d=[0.0] * 3,
+            ),
+        )  # fmt: skip
+    shown = f"{gap:.3e}".rstrip("0").rstrip(".").replace(".e", "e")
+    with pytest.raises(mf.ConfigError) as info:
+        mf.simulate(bad)
+    message = str(info.value)
+    assert message.startswith("plant.q0: the tip is "), message
+    assert abs(float(message.split()[4]) - gap) <= 1e-3 * gap, (message, shown)
+    assert " m off the surface" in message
+
+
+# --- joint limits -----------------------------------------------------------------
+
+
+def ur5_with_a_tight_pan_limit(tmp_path, law: str = "computed-torque", duration: float = 1.0):
+    """The UR5 on its plane, from a copy of its URDF whose shoulder pan joint may go
+    down to -0.01 rad only: the reference takes it from 0 to 0.05 (cos t - 1)."""
+    text = robots.path("ur5").read_text()
+    pan = text.index('name="shoulder_pan_joint"')
+    at = text.index('lower="-6.28318530718"', pan)
+    text = text[:at] + 'lower="-0.01"' + text[at + len('lower="-6.28318530718"') :]
+    path = tmp_path / "ur5_tight.urdf"
+    path.write_text(text)
+    cfg, tracked = ur5_on_a_plane(law, duration=duration)
+    return cfg.replace(plant=dataclasses.replace(cfg.plant, path=str(path))), tracked
+
+
+def test_a_run_past_a_joint_limit_warns_once_per_joint_and_keeps_it_on_the_result(tmp_path):
+    cfg, _ = ur5_with_a_tight_pan_limit(tmp_path)
+    with pytest.warns(mf.JointLimitWarning) as caught:
+        r = mf.simulate(cfg)
+    limit_warnings = [w.message for w in caught if isinstance(w.message, mf.JointLimitWarning)]
+    assert len(limit_warnings) == 1
+    (w,) = r.limit_warnings
+    assert w.joint == "shoulder_pan_joint" and (w.lower, w.upper) == (-0.01, 6.28318530718)
+    # the pan joint follows 0.05 (cos t - 1) closely: it passes -0.01 near t = 0.644 s
+    assert 0.6 < w.t < 0.7 and w.value < -0.01
+    pan = r.q[:, 0]
+    first = np.argmax(pan < -0.01 - 1e-9)
+    assert r.t[first - 1] <= w.t <= r.t[first]
+    assert w.worst == pytest.approx(pan.min(), abs=1e-6) and w.t_worst == pytest.approx(1.0)
+    assert "shoulder_pan_joint" in str(w) and "-0.01" in str(w)
+    # within its limits, no warning
+    loose, _ = ur5_on_a_plane("computed-torque")
+    assert mf.simulate(loose).limit_warnings == ()
+
+
+def test_stepping_warns_of_each_joint_once_and_the_command_line_prints_it(tmp_path, capsys):
+    cfg, _ = ur5_with_a_tight_pan_limit(tmp_path)
+    sim = mf.Simulator(cfg)
+    sim.step(sim.total_steps // 4)  # t = 0.25 s: within the limit
+    assert sim.result().limit_warnings == ()
+    sim.step(sim.total_steps - sim.steps_taken)
+    with pytest.warns(mf.JointLimitWarning, match="shoulder_pan_joint"):
+        assert [w.joint for w in sim.result().limit_warnings] == ["shoulder_pan_joint"]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mf.JointLimitWarning)
+        sim.result()  # warned of once
+    sim.reset()
+    with pytest.warns(mf.JointLimitWarning):  # a new run warns again
+        sim.run()
+    from motionforce.cli import main
+
+    toml = tmp_path / "tight.toml"
+    cfg.save(toml)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mf.JointLimitWarning)
+        assert main(["run", str(toml)]) == 0
+    out = capsys.readouterr().out
+    assert "warning: joint 'shoulder_pan_joint' left its URDF limits" in out
+    short = cfg.replace(duration=0.7)
+    short.save(toml)
+    assert main(["realtime", str(toml), "--rate", "1000", "--duration", "0.7"]) == 0
+    assert "warning: joint 'shoulder_pan_joint' left its URDF limits" in capsys.readouterr().out

@@ -124,3 +124,88 @@ fn named_dependent_joints_are_checked() {
         Err(motionforce::Error::Singular { .. })
     ));
 }
+
+/// The seven-joint tree's configuration text, its `q0` written as `q0` (a
+/// list, or a `[plant.q0]` table added at the end), the tip on the plane
+/// through it.
+fn seven_joint_toml(q0: &[f64], q0_line: &str, table: &str) -> String {
+    let (_, z0) = on_a_plane(q0);
+    let file = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));
+    let eye: Vec<String> = (0..7)
+        .map(|i| {
+            let row: Vec<&str> = (0..7).map(|j| if i == j { "1.0" } else { "0.0" }).collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    format!(
+        "duration = 0.01\ndt = 1e-4\n\
+         [controller]\nlaw = \"computed-torque\"\nK = [{}]\nrho = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]\n\
+         [reference]\namplitude = [0.05, 0.05, 0.05, 0.05, 0.05, 0.05]\nomega = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n\
+         phase = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\noffset = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\nlambda_d = [1.0]\n\
+         [plant]\nkind = \"urdf\"\npath = {file:?}\ntip = \"tool_tip\"\n\
+         surface = {{ kind = \"plane\", offset = {z0:?} }}\nqdot0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n{q0_line}\n{table}",
+        eye.join(", ")
+    )
+}
+
+#[test]
+fn a_q0_table_by_joint_name_is_the_list_in_the_order_of_q_in_the_configuration_text() {
+    use motionforce::config::Config;
+    let m = model();
+    let q0 = [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4];
+    // the tree's order: the branch off the shoulder comes after the chain
+    // (z_ sorts after the others), not where the file writes it
+    assert_eq!(
+        m.joint_names(),
+        [
+            "shoulder_yaw",
+            "shoulder_pitch",
+            "elbow",
+            "forearm_slide",
+            "wrist",
+            "z_branch_slide",
+            "z_branch_twist"
+        ]
+    );
+    let list = format!("q0 = {q0:?}");
+    // the table in another order than q's
+    let mut table = String::from("[plant.q0]\n");
+    for (name, x) in m.joint_names().iter().zip(q0).rev() {
+        table += &format!("{name} = {x:?}\n");
+    }
+    let run = |text: &str| {
+        let cfg = Config::from_toml(text).unwrap();
+        let (rec, err) = motionforce::sim::build(&cfg).unwrap().run_to_end();
+        assert!(err.is_none(), "{err:?}");
+        rec
+    };
+    let by_list = run(&seven_joint_toml(&q0, &list, ""));
+    let by_name = run(&seven_joint_toml(&q0, "", &table));
+    assert_eq!(by_list, by_name);
+    // the C interface reads the same text
+    for text in [
+        seven_joint_toml(&q0, &list, ""),
+        seven_joint_toml(&q0, "", &table),
+    ] {
+        let text = std::ffi::CString::new(text).unwrap();
+        let mut err = [0 as std::ffi::c_char; 512];
+        // SAFETY: a NUL-terminated text and a buffer of its stated length.
+        let c = unsafe {
+            motionforce::capi::mf_controller_new(text.as_ptr(), err.as_mut_ptr(), err.len())
+        };
+        // SAFETY: err is NUL-terminated by mf_controller_new.
+        let message = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) };
+        assert!(!c.is_null(), "{message:?}");
+        // SAFETY: made by mf_controller_new above.
+        unsafe { motionforce::capi::mf_controller_free(c) };
+    }
+    // a joint left out names the key and the joint
+    let short: String = table
+        .lines()
+        .filter(|l| !l.starts_with("wrist"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let cfg = Config::from_toml(&seven_joint_toml(&q0, "", &short)).unwrap();
+    let e = motionforce::sim::build(&cfg).err().unwrap().to_string();
+    assert!(e.contains("plant.q0") && e.contains("\"wrist\""), "{e}");
+}

@@ -52,6 +52,7 @@ _RUST_TYPES = {
     "Vec<String>": "list of strings",
     "BTreeMap<String, f64>": "table of floats",
     "SurfaceTable": "table",
+    "JointValues": "list of floats, or table of joint = float",
     "Vec<Vec<f64>>": "matrix (list of rows)",
 }
 

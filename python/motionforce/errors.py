@@ -219,10 +219,11 @@ class JointLimitWarning(MotionForceWarning):
     revolute or prismatic joint; a continuous joint has none). The limits are not
     constraints of the dynamics: the run goes on, as the robot's own joints would
     not. Issued once per joint and run, by :func:`motionforce.simulate`,
-    :func:`motionforce.simulate_many`, :meth:`motionforce.Simulator.result` (and the command line's ``run`` and
-    ``realtime``, in their summaries); also before the exception of a run that
-    fails later. The run checks ``q`` at the start of every step and at its last instant,
-    whatever it records; :attr:`motionforce.Result.limit_warnings` keeps them.
+    :func:`motionforce.simulate_many`, :meth:`motionforce.Simulator.result` (and
+    the command line's ``run`` and ``realtime``, in their summaries); also before
+    the exception of a run that fails later. The run checks ``q`` at the start of
+    every step and at its last instant, whatever it records;
+    :attr:`motionforce.Result.limit_warnings` keeps them.
 
     Attributes: ``joint``, its name; ``t`` (s), the first instant it was beyond a
     limit, and ``value`` (rad or m) there; ``lower`` and ``upper``, its limits

@@ -415,9 +415,7 @@ impl UrdfPlant {
             }
             // A tip off the surface is the cause of a completion that fails
             // from there, whatever the completion's own error says.
-            Err(Error::Singular { .. } | Error::Config { .. })
-                if !(gap <= INITIAL_STATE_TOL) =>
-            {
+            Err(Error::Singular { .. } | Error::Config { .. }) if !(gap <= INITIAL_STATE_TOL) => {
                 Err(off(format!(
                     "; from q0 the dependent joints ({}) do not bring it onto the surface",
                     names()
@@ -932,7 +930,10 @@ impl JointValues {
                 };
                 return Err(Error::config(
                     key,
-                    format!("{name:?} {why} (moving joints, in the order of q: {})", names.join(", ")),
+                    format!(
+                        "{name:?} {why} (moving joints, in the order of q: {})",
+                        names.join(", ")
+                    ),
                 ));
             };
             if given[k] {
@@ -953,7 +954,11 @@ impl JointValues {
                 format!(
                     "the table gives no value for joint{} {}; it names each moving joint once",
                     if missing.len() == 1 { "" } else { "s" },
-                    missing.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ")
+                    missing
+                        .iter()
+                        .map(|n| format!("{n:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         }
@@ -1061,10 +1066,7 @@ impl PlantTable for UrdfTable {
         super::check_plant(
             &plant,
             &plant
-                .measure(
-                    &DVector::from_column_slice(&q0),
-                    &DVector::zeros(q0.len()),
-                )?
+                .measure(&DVector::from_column_slice(&q0), &DVector::zeros(q0.len()))?
                 .0,
             &DVector::zeros(plant.independent.len()),
         )?;

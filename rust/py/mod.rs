@@ -71,7 +71,17 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
         let crossings: Vec<_> = rec
             .limits
             .iter()
-            .map(|c| (c.joint.clone(), c.t, c.value, c.lower, c.upper, c.worst, c.t_worst))
+            .map(|c| {
+                (
+                    c.joint.clone(),
+                    c.t,
+                    c.value,
+                    c.lower,
+                    c.upper,
+                    c.worst,
+                    c.t_worst,
+                )
+            })
             .collect();
         d.set_item("limit_crossings", crossings)?;
     }
@@ -403,7 +413,10 @@ mod _core {
             crate::plant::PlantConfig::UrdfRobot(table) => Ok(table),
             _ => Err(err(
                 py,
-                &Error::config("plant.kind", format!("{what} needs a plant of kind \"urdf\"")),
+                &Error::config(
+                    "plant.kind",
+                    format!("{what} needs a plant of kind \"urdf\""),
+                ),
             )),
         }
     }
