@@ -29,7 +29,8 @@ START = {
         *(0.039, 0.5),
     ],
 }
-"""Starting postures, over the moving joints in URDF order."""
+"""Starting postures, over the moving joints in the order of q (depth-first, a link's
+child joints by name: RigidBodyModel.joint_names)."""
 
 
 def on_a_plane(name: str, law: str = "computed-torque", duration: float = 0.5):

@@ -181,7 +181,19 @@ fn a_q0_table_by_joint_name_is_the_list_in_the_order_of_q_in_the_configuration_t
     };
     let by_list = run(&seven_joint_toml(&q0, &list, ""));
     let by_name = run(&seven_joint_toml(&q0, "", &table));
-    assert_eq!(by_list, by_name);
+    // bit for bit (delta_bar is NaN for computed torque, which == would not match)
+    let bits = |rec: &motionforce::recorder::Record| -> Vec<(String, Vec<u64>)> {
+        let mut out = vec![(
+            "t".to_string(),
+            rec.t().iter().map(|x| x.to_bits()).collect(),
+        )];
+        for (name, data, _) in rec.columns() {
+            out.push((name.to_string(), data.iter().map(|x| x.to_bits()).collect()));
+        }
+        out
+    };
+    assert_eq!(bits(&by_list), bits(&by_name));
+    assert_eq!(by_list.len(), 11);
     // the C interface reads the same text
     for text in [
         seven_joint_toml(&q0, &list, ""),

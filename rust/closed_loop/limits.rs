@@ -81,8 +81,8 @@ mod tests {
         assert!(watch(&mut c, &limits, 0.3, &[-0.48, 9.0, 1.5]));
         assert!(!watch(&mut c, &limits, 0.4, &[-0.2, 9.0, 1.2]));
         assert_eq!(c.len(), 2);
-        assert_eq!((c[0].joint.as_str(), c[0].t, c[0].value), ("a", 0.2, -0.1));
+        assert_eq!((&*c[0].joint, c[0].t, c[0].value), ("a", 0.2, -0.1));
         assert_eq!((c[0].worst, c[0].t_worst), (-0.48, 0.3));
-        assert_eq!((c[1].joint.as_str(), c[1].t, c[1].worst), ("b", 0.3, 1.5));
+        assert_eq!((&*c[1].joint, c[1].t, c[1].worst), ("b", 0.3, 1.5));
     }
 }

@@ -65,6 +65,7 @@ where
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
         let ws = in_place::<N>().then(|| Box::new(Workspace::new(&dims, &x0)));
+        let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
             closed_loop,
             x: x0.clone(),
@@ -75,7 +76,8 @@ where
             tau_held: OVector::zeros_generic(dims.m, U1),
             base,
             stiffness: None,
-            limits: Vec::new(),
+            // room for every limited joint: a crossing allocates nothing
+            limits: Vec::with_capacity(limited),
             limits_changed: false,
             ws,
         };
@@ -384,7 +386,12 @@ where
         // Room for all rows up front, up to a million (beyond, the columns grow).
         let rows = (steps / record_every.max(1) + 2).min(1 << 20);
         let d = self.closed_loop.plant.dims().sizes();
-        Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)
+        let mut rec =
+            Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)?;
+        // room for every limited joint: a first crossing allocates nothing
+        rec.limits
+            .reserve(self.closed_loop.plant.joint_limits().len());
+        Ok(rec)
     }
 
     /// Appends the current instant to `rec`: the last row of a run, whose

@@ -173,8 +173,8 @@ pub type FixedTerms<const N: usize, const M: usize, const R: usize, const C: usi
 pub struct JointLimit {
     /// The coordinate's index in `q`.
     pub index: usize,
-    /// The joint's name.
-    pub name: String,
+    /// The joint's name (shared, so that a crossing copies no text).
+    pub name: std::sync::Arc<str>,
     /// The lower limit (rad or m).
     pub lower: f64,
     /// The upper limit (rad or m).

@@ -298,7 +298,7 @@ impl UrdfPlant {
             .filter_map(|(index, (name, limits))| {
                 limits.map(|(lower, upper)| JointLimit {
                     index,
-                    name: name.clone(),
+                    name: name.as_str().into(),
                     lower,
                     upper,
                 })

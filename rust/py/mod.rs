@@ -73,7 +73,7 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
             .iter()
             .map(|c| {
                 (
-                    c.joint.clone(),
+                    c.joint.to_string(),
                     c.t,
                     c.value,
                     c.lower,

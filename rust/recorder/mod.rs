@@ -86,8 +86,8 @@ impl Signals {
 /// later.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LimitCrossing {
-    /// The joint's name.
-    pub joint: String,
+    /// The joint's name (shared: a copy of the crossing allocates nothing).
+    pub joint: std::sync::Arc<str>,
     /// Its index in `q`.
     pub index: usize,
     /// Its lower and upper limits (rad or m).
