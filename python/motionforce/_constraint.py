@@ -19,6 +19,15 @@ from .errors import ConfigError
 Array = npt.NDArray[np.float64]
 
 
+def direction(v: Any) -> Array:
+    """The unit vector along ``v``, a finite non-zero vector of any scale: scaled by
+    its largest entry first, so that ``[0, 0, 1e200]`` and ``[0, 0, 1e-200]`` neither
+    overflow nor underflow in the norm."""
+    v = np.asarray(v, dtype=float)
+    v = v / np.max(np.abs(v))
+    return np.asarray(v / np.linalg.norm(v), dtype=float)
+
+
 @dataclass(frozen=True)
 class TwoLinkTerms:
     """The two-link arm on the circle of radius ``r`` about its first joint:
@@ -53,8 +62,7 @@ class UrdfTerms:
         surface = dict(plant["surface"])
         self.kind = surface.get("kind", "plane")
         if self.kind == "plane":
-            normal = np.asarray(surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-            self.normal = normal / np.linalg.norm(normal)
+            self.normal = direction(surface.get("normal", [0.0, 0.0, 1.0]))
             self.offset = float(surface.get("offset", 0.0))
         elif self.kind == "sphere":
             self.center = np.asarray(surface["center"], dtype=float)

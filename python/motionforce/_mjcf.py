@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import xml.etree.ElementTree as ET
 from typing import Any
 
 import mujoco
 import numpy as np
 
+from ._constraint import direction
 from .config import Config, TwoLinkCircle
 from .errors import ConfigError, FileError
 
@@ -26,8 +28,97 @@ POINT_INERTIA = 1e-9
 positive one; this adds 1e-9 to D, which is 6 kg m^2 and more."""
 
 
+MAX_SUBSTEPS = 1_000_000
+"""The most MuJoCo steps a control period may hold (``control_period / timestep``)."""
+
+SOLIMP_DEFAULTS = (0.9, 0.95, 0.001, 0.5, 2.0)
+"""MuJoCo's own ``solimp`` (``dmin, dmax, width, midpoint, power``): the entries a
+shorter ``solimp`` leaves out are these."""
+
+# MuJoCo's bounds on an impedance (mjMINIMP, mjMAXIMP): it clamps others to them.
+_MIN_IMPEDANCE, _MAX_IMPEDANCE = 1e-4, 0.9999
+
+
 def _number(x: float) -> str:
     return repr(float(x))
+
+
+def _is_real(x: Any) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+
+
+def substeps_for(timestep: Any, period: float, field: str, error: Any = ConfigError) -> int:
+    """The MuJoCo steps of ``timestep`` (s) in a control ``period`` (s): a whole
+    number from 1 to :data:`MAX_SUBSTEPS`, within rounding (1e-9 of it); else
+    ``error`` (ConfigError or InputError) on ``field``."""
+    if not (_is_real(timestep) and math.isfinite(timestep) and timestep > 0):
+        raise error.at(field, f"{timestep!r}: a positive, finite number of seconds")
+    ratio = period / float(timestep)
+    if not ratio <= MAX_SUBSTEPS + 0.5:
+        raise error.at(
+            field,
+            f"{float(timestep):g} s makes {ratio:.3g} MuJoCo steps of the control period "
+            f"{period:g} s; at most {MAX_SUBSTEPS}",
+        )
+    steps = round(ratio)
+    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+        raise ConfigError.at(
+            "control_period",
+            f"{period:g} s is no whole multiple of the MuJoCo timestep {float(timestep):g} s",
+        )
+    return steps
+
+
+def _solref(value: Any) -> tuple[float, float]:
+    """``solref`` checked: MuJoCo's (time constant s, damping ratio), both positive, or
+    (-stiffness, -damping), the first negative and the second not positive."""
+    ref = _reals(value, "solref", 2, 2)
+    if not ((ref[0] > 0 and ref[1] > 0) or (ref[0] < 0 and ref[1] <= 0)):
+        raise ConfigError.at(
+            "solref",
+            f"{value!r}: (time constant > 0 s, damping ratio > 0), or (-stiffness < 0, "
+            "-damping <= 0), as MuJoCo reads it",
+        )
+    return ref[0], ref[1]
+
+
+def _solimp(value: Any) -> tuple[float, ...]:
+    """``solimp`` checked and completed from :data:`SOLIMP_DEFAULTS`: impedances
+    ``dmin``, ``dmax`` in MuJoCo's [0.0001, 0.9999], ``width`` >= 0 (m or rad),
+    ``midpoint`` in [0, 1], ``power`` >= 1."""
+    imp = _reals(value, "solimp", 2, 5)
+    imp = imp + SOLIMP_DEFAULTS[len(imp) :]
+    for i, name in enumerate(("dmin", "dmax")):
+        if not _MIN_IMPEDANCE <= imp[i] <= _MAX_IMPEDANCE:
+            raise ConfigError.at(
+                f"solimp[{i}]",
+                f"{imp[i]!r}: the impedance {name}, from {_MIN_IMPEDANCE} to {_MAX_IMPEDANCE}",
+            )
+    for i, what, ok in (
+        (2, "the width, >= 0", imp[2] >= 0),
+        (3, "the midpoint, from 0 to 1", 0 <= imp[3] <= 1),
+        (4, "the power, >= 1", imp[4] >= 1),
+    ):
+        if not ok:
+            raise ConfigError.at(f"solimp[{i}]", f"{imp[i]!r}: {what}")
+    return imp
+
+
+def _reals(value: Any, field: str, fewest: int, most: int) -> tuple[float, ...]:
+    """``value`` as ``fewest`` to ``most`` finite real numbers; else ConfigError."""
+    count = f"{fewest}" if fewest == most else f"{fewest} to {most}"
+    try:
+        items = list(value)
+    except TypeError:
+        items = None
+    if (
+        isinstance(value, (str, bytes))
+        or items is None
+        or not fewest <= len(items) <= most
+        or not all(_is_real(x) and math.isfinite(x) for x in items)
+    ):
+        raise ConfigError.at(field, f"{value!r}: {count} finite numbers")
+    return tuple(float(x) for x in items)
 
 
 def _two_link(plant: TwoLinkCircle, option: str, soft: str) -> str:
@@ -109,8 +200,7 @@ def _urdf(
         joint.armature = 0.0
         motor = spec.add_actuator(name=joint.name, target=joint.name)
         motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
-    normal = np.asarray(surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-    normal = normal / np.linalg.norm(normal)
+    normal = direction(surface.get("normal", [0.0, 0.0, 1.0]))
     offset = float(surface.get("offset", 0.0))
     contact = {"condim": 1, "solref": solref, "solimp": solimp}
     tip.add_geom(
@@ -120,14 +210,17 @@ def _urdf(
         pos=plant["point"],
         **contact,
     )
-    plane = spec.worldbody.add_geom(
+    # A plane geom faces along its local z axis: the rotation taking z to the normal.
+    quat = np.zeros(4)
+    mujoco.mju_quatZ2Vec(quat, normal)
+    spec.worldbody.add_geom(
         name="surface",
         type=mujoco.mjtGeom.mjGEOM_PLANE,
         size=[0, 0, 1],
         pos=(offset - TIP_RADIUS) * normal,
+        quat=quat,
         **contact,
     )
-    plane.alt.zaxis = normal
     return spec.compile()
 
 
@@ -147,29 +240,46 @@ def model_for(
     it, so ``data.ctrl`` is the plant's torque.
 
     ``timestep`` (s) is MuJoCo's step; default the configuration's ``dt``; it must
-    divide the control period. ``integrator``: ``RK4`` (default), ``Euler``,
-    ``implicit`` or ``implicitfast``. ``solref`` and ``solimp`` set the
-    constraint's softness (MuJoCo's own meaning); the defaults make it near
-    hard: a time constant of twice the step (the stiffest MuJoCo allows), critical
-    damping, and an impedance of 0.9999."""
+    divide the control period into at most :data:`MAX_SUBSTEPS` steps.
+    ``integrator``: ``RK4`` (default), ``Euler``, ``implicit`` or ``implicitfast``.
+    ``solref`` and ``solimp`` set the constraint's softness, in MuJoCo's own meaning:
+    ``solref`` two numbers, (time constant > 0 s, damping ratio > 0) or (-stiffness,
+    -damping); ``solimp`` 2 to 5 numbers (``dmin``, ``dmax`` from 0.0001 to 0.9999,
+    ``width`` >= 0, ``midpoint`` from 0 to 1, ``power`` >= 1), the rest MuJoCo's
+    defaults (:data:`SOLIMP_DEFAULTS`). The defaults make the constraint near hard: a
+    time constant of twice the step (the stiffest MuJoCo allows), critical damping,
+    and an impedance of 0.9999. A bad keyword raises :class:`ConfigError` naming it."""
     if not isinstance(config, Config):
         raise ConfigError.at("config", f"expected a Config, got {type(config).__name__}")
+    config.validate()
     step = config.dt if timestep is None else timestep
-    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-        raise ConfigError.at("timestep", f"{step!r}: a positive number of seconds")
-    if integrator not in ("RK4", "Euler", "implicit", "implicitfast"):
+    substeps_for(step, config.control_period, "timestep")
+    step = float(step)
+    if not isinstance(integrator, str) or integrator not in (
+        "RK4",
+        "Euler",
+        "implicit",
+        "implicitfast",
+    ):
         raise ConfigError.at(
             "integrator", f"{integrator!r}: one of RK4, Euler, implicit, implicitfast"
         )
-    ref = (2 * step, 1.0) if solref is None else tuple(solref)
+    ref = (2 * step, 1.0) if solref is None else _solref(solref)
+    imp = _solimp(solimp)
     plant = config.plant
-    if isinstance(plant, TwoLinkCircle):
-        option = f'timestep="{_number(step)}" integrator="{integrator}"'
-        soft = f'solref="{" ".join(map(_number, ref))}" solimp="{" ".join(map(_number, solimp))}"'
-        return mujoco.MjModel.from_xml_string(_two_link(plant, option, soft))
-    if getattr(plant, "kind", None) == "urdf":
-        core = json.loads(config.validate().to_json())["plant"]
-        return _urdf(core, step, integrator, list(ref), list(solimp))
+    try:
+        if isinstance(plant, TwoLinkCircle):
+            option = f'timestep="{_number(step)}" integrator="{integrator}"'
+            soft = f'solref="{" ".join(map(_number, ref))}" solimp="{" ".join(map(_number, imp))}"'
+            return mujoco.MjModel.from_xml_string(_two_link(plant, option, soft))
+        if getattr(plant, "kind", None) == "urdf":
+            core = json.loads(config.to_json())["plant"]
+            return _urdf(core, step, integrator, list(ref), list(imp))
+    except ValueError as e:
+        if isinstance(e, ConfigError):
+            raise
+        # MuJoCo's compiler refused what the plant's description gave it
+        raise ConfigError.at("plant", f"MuJoCo cannot compile the model: {e}") from e
     kind = getattr(plant, "kind", "python")
     raise ConfigError.at(
         "plant.kind", f"{kind!r}: model_for makes models of two-link-circle and urdf plants"
