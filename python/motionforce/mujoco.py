@@ -13,6 +13,9 @@ how, and what the conversion assumes.
 
 from __future__ import annotations
 
+import math
+import re
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -24,14 +27,22 @@ import numpy as np
 import numpy.typing as npt
 
 from ._constraint import terms_for
-from ._mjcf import model_for
-from .config import Config
-from .errors import ConfigError, InputError
+from ._mjcf import MAX_SUBSTEPS, model_for, substeps_for
+from .config import SIGNALS, Config
+from .errors import (
+    AllocationError,
+    ConfigError,
+    ConstraintDriftWarning,
+    DivergenceError,
+    InputError,
+    MotionForceError,
+    SingularMatrixError,
+)
 from .result import Result
 from .simulation import _check_config
 from .simulator import StandaloneController
 
-__all__ = ["Bridge", "model_for", "simulate"]
+__all__ = ["MAX_SUBSTEPS", "Bridge", "model_for", "simulate"]
 
 Array = npt.NDArray[np.float64]
 
@@ -40,6 +51,24 @@ _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 # pyramidal, elliptic.
 _CONTACT = int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS)
 _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+_JOINT_TRANSMISSIONS = (int(mujoco.mjtTrn.mjTRN_JOINT), int(mujoco.mjtTrn.mjTRN_JOINTINPARENT))
+
+_W = mujoco.mjtWarning
+# MuJoCo's warnings that make a run something other than the plant's: it reset the
+# state (bad position, velocity, acceleration), zeroed the controls (bad ctrl), found
+# its inertia matrix singular, or dropped constraints for want of room.
+_RESETS = {
+    int(_W.mjWARN_BADQPOS): ("qpos", "position"),
+    int(_W.mjWARN_BADQVEL): ("qvel", "velocity"),
+    int(_W.mjWARN_BADQACC): ("qacc", "acceleration"),
+}
+_BADCTRL = int(_W.mjWARN_BADCTRL)
+_INERTIA = int(_W.mjWARN_INERTIA)
+_FULL = {int(_W.mjWARN_CNSTRFULL): "constraint", int(_W.mjWARN_CONTACTFULL): "contact"}
+_WATCHED = (*_RESETS, _BADCTRL, _INERTIA, *_FULL)
+
+# The core's drift warning: "... off the constraint by {drift} at t = {t} s, ...".
+_DRIFT = re.compile(r"off the constraint by (\S+)")
 
 RECORDED = (
     "q",
@@ -57,6 +86,15 @@ RECORDED = (
 others of :data:`motionforce.SIGNALS` are the controller's internals, which a host
 does not see."""
 
+# What a bridge's Result says of the signals it cannot record, whatever the
+# configuration's signals ask for.
+_INTERNAL = {
+    name: "it is the controller's internal, which the MuJoCo bridge does not see "
+    "(it records motionforce.mujoco.RECORDED)"
+    for name in SIGNALS[1:]
+    if name not in RECORDED
+}
+
 
 class Bridge:
     """The controller of ``config`` driving the MuJoCo ``model``.
@@ -72,15 +110,26 @@ class Bridge:
       gain and no bias: ``data.ctrl = tau / (gain * gear)``), ``"qfrc_applied"``
       (the torque written to ``data.qfrc_applied`` of the joints' degrees of
       freedom, replacing what was there), or ``"auto"`` (default:
-      ``ctrl`` when every joint has a motor).
+      ``ctrl`` when every joint has a motor). The map is checked here: a motor
+      whose ``gain * gear`` is zero or not finite, or whose control or force range
+      is empty, and an actuator that adds a force of its own to a mapped joint (a
+      servo's bias), raise :class:`InputError` on ``actuation``.
 
     :meth:`step` runs one control period: ``mj_forward`` with the torque held
     over the last period (the force sensed is ``lambda(t_k-)``), the controller's
     ``update`` at ``data.time``, the new torque written, then ``substeps`` calls
     of ``mj_step``. The control period is the configuration's; MuJoCo's timestep
-    must divide it. ``controller`` is the :class:`StandaloneController` (its
-    ``drift_tol`` and ``on_drift`` apply: MuJoCo's constraints are soft, so the
-    measured state lies off the plant's constraint by their softness).
+    (``model.opt.timestep``, positive and finite) must divide it into a whole
+    number of steps, at most :data:`MAX_SUBSTEPS`. ``controller`` is the
+    :class:`StandaloneController` (its ``drift_tol`` and ``on_drift`` apply:
+    MuJoCo's constraints are soft, so the measured state lies off the plant's
+    constraint by their softness). A warning MuJoCo raises while stepping (it reset
+    the state, zeroed a non-finite control, or ran out of room for constraints)
+    raises :class:`DivergenceError` (:class:`AllocationError` for room).
+
+    ``drift_events`` lists ``(t, drift)`` for each period whose measured state was
+    off the constraint by more than ``controller.drift_tol``; :meth:`step` warns
+    (:class:`ConstraintDriftWarning`) at the first of them only.
     """
 
     def __init__(
@@ -103,17 +152,13 @@ class Bridge:
         self._qadr = np.array([model.jnt_qposadr[j] for j in self.joints])
         self._dofadr = np.array([model.jnt_dofadr[j] for j in self.joints])
         self.period = config.control_period
-        ratio = self.period / model.opt.timestep
-        self.substeps = round(ratio)
-        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-9 * ratio:
-            raise ConfigError.at(
-                "control_period",
-                f"{self.period:g} s is no whole multiple of the model's timestep "
-                f"{model.opt.timestep:g} s",
-            )
+        self.substeps = substeps_for(
+            float(model.opt.timestep), self.period, "model.opt.timestep", InputError
+        )
         self._rows = self._constraint_rows(constraint)
         self.actuation, self._gain, self._actuators = self._actuators_for(actuation)
         self.controller = StandaloneController(config)
+        self.drift_events: list[tuple[float, float]] = []
 
     def _map_joints(self, names: Sequence[str]) -> list[int]:
         model, want = self.model, self.terms.names
@@ -165,43 +210,104 @@ class Bridge:
             "constraint", f"{constraint!r} is no equality constraint or geom of the model"
         )
 
-    def _actuators_for(self, actuation: str) -> tuple[str, Array, Array]:
+    def _describe(self, a: int) -> str:
+        """An actuator for a message: its name (or number) and what it drives."""
         model = self.model
-        motors = []
-        for j in self.joints:
-            found = [
-                a
-                for a in range(model.nu)
-                if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
-                and model.actuator_trnid[a, 0] == j
-                and model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
-                and model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_NONE
-                and model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
-            ]
-            motors.append(found[0] if found else -1)
-        if actuation not in ("auto", "ctrl", "qfrc_applied"):
+        name = model.actuator(a).name or f"#{a}"
+        if int(model.actuator_trntype[a]) in _JOINT_TRANSMISSIONS:
+            return f"{name!r} (on joint {model.joint(int(model.actuator_trnid[a, 0])).name!r})"
+        return f"{name!r} (no joint transmission)"
+
+    def _actuators_for(self, actuation: str) -> tuple[str, Array, Array]:
+        if not isinstance(actuation, str) or actuation not in ("auto", "ctrl", "qfrc_applied"):
             raise InputError.at(
                 "actuation", f"{actuation!r}: one of 'auto', 'ctrl', 'qfrc_applied'"
             )
+        model = self.model
+        motors = [-1] * len(self.joints)
+        for a in range(model.nu):
+            if int(model.actuator_trntype[a]) not in _JOINT_TRANSMISSIONS:
+                continue
+            j = int(model.actuator_trnid[a, 0])
+            if j not in self.joints:
+                continue  # it drives a joint the bridge leaves to MuJoCo
+            i = self.joints.index(j)
+            bias = int(model.actuator_biastype[a])
+            if bias != int(mujoco.mjtBias.mjBIAS_NONE) and (
+                bias != int(mujoco.mjtBias.mjBIAS_AFFINE)
+                or np.any(model.actuator_biasprm[a, :3] != 0)
+            ):
+                raise InputError.at(
+                    "actuation",
+                    f"actuator {self._describe(a)} adds a force of its own (its bias, as a "
+                    "position or velocity servo's), which the plant's torque does not "
+                    "include; remove it from the model, or zero its biasprm",
+                )
+            plain = (
+                model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+                and model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+                and model.actuator_dyntype[a] == mujoco.mjtDyn.mjDYN_NONE
+            )
+            if plain and motors[i] < 0:
+                motors[i] = a
         if actuation == "auto":
             actuation = "ctrl" if min(motors) >= 0 else "qfrc_applied"
         if actuation == "qfrc_applied":
             return actuation, np.ones(len(motors)), np.array([], dtype=int)
         missing = [model.joint(j).name for j, a in zip(self.joints, motors, strict=True) if a < 0]
         if missing:
+            others = [self._describe(a) for a in range(model.nu) if a not in motors]
             raise InputError.at(
-                "actuation", f"'ctrl' needs a motor on each joint; none on {', '.join(missing)}"
+                "actuation",
+                f"'ctrl' needs a motor (a joint actuator with a fixed gain, no bias, no "
+                f"dynamics) on each mapped joint; none on {', '.join(missing)} (the model's "
+                f"other actuators: {', '.join(others) or 'none'}); use 'qfrc_applied'",
             )
         ids = np.array(motors)
         gain = model.actuator_gainprm[ids, 0] * model.actuator_gear[ids, 0]
+        for a, g in zip(motors, gain, strict=True):
+            if not (math.isfinite(g) and g != 0.0):
+                raise InputError.at(
+                    "actuation",
+                    f"motor {self._describe(a)} has gear {model.actuator_gear[a, 0]:g} and "
+                    f"gain {model.actuator_gainprm[a, 0]:g}: ctrl = tau / (gain * gear) needs "
+                    "a finite, non-zero product",
+                )
+            for kind in ("ctrl", "force"):
+                lo, hi = getattr(model, f"actuator_{kind}range")[a]
+                if getattr(model, f"actuator_{kind}limited")[a] and not lo < hi:
+                    raise InputError.at(
+                        "actuation",
+                        f"motor {self._describe(a)} has the {kind}range [{lo:g}, {hi:g}], "
+                        "which holds no torque but one",
+                    )
         return actuation, gain, ids
+
+    def _check_data(self, data: Any) -> None:
+        model = self.model
+        if not isinstance(data, mujoco.MjData):
+            raise InputError.at("data", f"expected a mujoco.MjData, got {type(data).__name__}")
+        if (data.qpos.size, data.qvel.size, data.ctrl.size) != (model.nq, model.nv, model.nu):
+            raise InputError.at(
+                "data",
+                f"an MjData of another model ({data.qpos.size} positions, {data.qvel.size} "
+                f"velocities, {data.ctrl.size} controls; the bridge's model has {model.nq}, "
+                f"{model.nv}, {model.nu}): make it with mujoco.MjData(bridge.model)",
+            )
 
     def lam(self, data: Any) -> Array:
         """The paper's ``lambda`` from the constraint force MuJoCo computed last
         (``data.efc_force``; call after ``mj_forward``): the generalized force
         ``f = efc_J^T efc_force`` of the selected rows on the plant's joints,
         then the least-squares ``lambda`` of ``J(q)^T lambda = f``, ``(J J^T)^-1 J f`` (a
-        part of ``f`` outside the range of ``J^T``, such as friction, is dropped)."""
+        part of ``f`` outside the range of ``J^T``, such as friction, is dropped).
+        Where ``J`` has not full row rank at the mapped joints' ``q`` (a state off the
+        plant's constraint, such as a fresh MjData's ``qpos0``),
+        :class:`SingularMatrixError`."""
+        self._check_data(data)
+        return self._lam(data)
+
+    def _lam(self, data: Any) -> Array:
         model = self.model
         kind, ident = self._rows
         types = data.efc_type
@@ -218,34 +324,165 @@ class Bridge:
         f = np.zeros(model.nv)
         if force.size:
             mujoco.mj_mulJacTVec(model, data, f, force)
-        q = data.qpos[self._qadr]
+        q, t = data.qpos[self._qadr], float(data.time)
+        if not np.isfinite(q).all():
+            raise _diverged(t, "q", f"MuJoCo's joint positions {q} are not finite")
         jac = self.terms.jacobian(q)
-        return np.asarray(np.linalg.solve(jac @ jac.T, jac @ f[self._dofadr]), dtype=float)
+        jjt = jac @ jac.T
+        # J of full row rank: one row not zero, or the smallest singular value of
+        # several above rounding of the largest.
+        if len(jjt) == 1:
+            full = bool(jjt[0, 0] > 0.0) and math.isfinite(jjt[0, 0])
+        else:
+            sv = np.linalg.svd(jac, compute_uv=False)
+            full = bool(np.isfinite(sv).all() and sv[-1] > 1e-12 * sv[0])
+        if not full:
+            err = SingularMatrixError(
+                f"J J^T is singular at t = {t:g} s, q = {np.array2string(q, precision=6)}: "
+                "the plant's constraint Jacobian J(q) has no full row rank there, so no "
+                "lambda gives MuJoCo's constraint force; set data.qpos of the mapped joints "
+                "to a state on the plant's constraint (its q0) before stepping"
+            )
+            err.matrix, err.t = "J J^T", t
+            raise err
+        lam = np.linalg.solve(jjt, jac @ f[self._dofadr])
+        if not np.isfinite(lam).all():
+            raise _diverged(t, "lam", f"MuJoCo's constraint force gives lambda = {lam}")
+        return np.asarray(lam, dtype=float)
 
     def state(self, data: Any) -> tuple[Array, Array]:
         """The plant's ``q`` and ``q'`` read from ``data``."""
+        self._check_data(data)
         return data.qpos[self._qadr].copy(), data.qvel[self._dofadr].copy()
 
-    def apply(self, data: Any, tau: Array) -> None:
-        """Writes the torque: ``data.ctrl`` of the motors, or ``qfrc_applied``."""
+    def _state(self, data: Any) -> tuple[Array, Array]:
+        return data.qpos[self._qadr].copy(), data.qvel[self._dofadr].copy()
+
+    def apply(self, data: Any, tau: Any) -> None:
+        """Writes the torque (one finite value per mapped joint, N m or N): ``data.ctrl``
+        of the motors, or ``qfrc_applied``."""
+        self._check_data(data)
+        try:
+            value = np.asarray(tau, dtype=float)
+        except (TypeError, ValueError):
+            value = None
+        if value is None or value.shape != (len(self.joints),) or not np.isfinite(value).all():
+            raise InputError.at(
+                "tau", f"{tau!r}: {len(self.joints)} finite numbers, one per mapped joint"
+            )
+        self._apply(data, value)
+
+    def _apply(self, data: Any, value: Array) -> None:
         if self.actuation == "ctrl":
-            data.ctrl[self._actuators] = tau / self._gain
+            data.ctrl[self._actuators] = value / self._gain
         else:
-            data.qfrc_applied[self._dofadr] = tau
+            data.qfrc_applied[self._dofadr] = value
 
     def sense(self, data: Any) -> tuple[float, Array, Array, Array]:
         """``mj_forward`` under the torque held now, then ``(t, q, q', lambda)``
         with ``lambda`` = ``lambda(t_k-)``, what the controller reads."""
-        mujoco.mj_forward(self.model, data)
-        q, qdot = self.state(data)
-        return float(data.time), q, qdot, self.lam(data)
+        self._check_data(data)
+        return self._sense(data)
+
+    def _sense(self, data: Any) -> tuple[float, Array, Array, Array]:
+        t = float(data.time)
+        self._mujoco(data, t)
+        q, qdot = self._state(data)
+        if not (np.isfinite(q).all() and np.isfinite(qdot).all()):
+            raise _diverged(t, "q", f"MuJoCo's state is not finite: q = {q}, q' = {qdot}")
+        return t, q, qdot, self._lam(data)
 
     def step(self, data: Any) -> Array:
         """One control period; returns the torque held over it."""
-        tau = self.controller.update(*self.sense(data))
-        self.apply(data, tau)
-        mujoco.mj_step(self.model, data, nstep=self.substeps)
+        self._check_data(data)
+        t, q, qdot, lam = self._sense(data)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ConstraintDriftWarning)
+            tau = self.controller.update(t, q, qdot, lam)
+        self._drifted(t, caught, warn=True)
+        self._apply(data, tau)
+        self._mujoco(data, t, self.substeps)
         return tau
+
+    def _drifted(self, t: float, caught: list[warnings.WarningMessage], *, warn: bool) -> None:
+        """Takes the warnings ``caught`` from the controller's ``update`` at ``t``
+        (s): its drift warnings go to :attr:`drift_events` (with ``warn``, the first
+        of a bridge's is issued), the others are issued as they were; ``caught`` is
+        emptied."""
+        for w in caught:
+            if not issubclass(w.category, ConstraintDriftWarning):
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+                continue
+            found = _DRIFT.search(str(w.message))
+            self.drift_events.append((t, float(found.group(1)) if found else math.nan))
+            if warn and len(self.drift_events) == 1:
+                warnings.warn(
+                    ConstraintDriftWarning(
+                        f"{w.message}; warned once per bridge: the later periods off it "
+                        "are listed in Bridge.drift_events"
+                    ),
+                    stacklevel=3,
+                )
+        caught.clear()
+
+    def _mujoco(self, data: Any, t: float, steps: int = 0) -> None:
+        """``mj_forward`` (``steps = 0``) or ``steps`` calls of ``mj_step`` from ``t``
+        (s), then raises where MuJoCo warned meanwhile: it reset the state or zeroed
+        the controls (:class:`DivergenceError`), found its inertia matrix singular
+        (:class:`SingularMatrixError`), or ran out of room for constraints
+        (:class:`AllocationError`)."""
+        counts = data.warning.number  # a view of MuJoCo's counters, one per warning
+        before = counts.copy()
+        if steps:
+            mujoco.mj_step(self.model, data, nstep=steps)
+        else:
+            mujoco.mj_forward(self.model, data)
+        if np.array_equal(counts, before):
+            return
+        stats = data.warning
+        for i in _WATCHED:
+            if counts[i] == before[i]:
+                continue
+            if steps:
+                end = t + steps * float(self.model.opt.timestep)
+                when = f"between t = {t:g} s and {end:g} s"
+            else:
+                when = f"at t = {t:g} s"
+            info, name = stats[i].lastinfo, mujoco.mjtWarning(i).name
+            if i in _RESETS:
+                what, word = _RESETS[i]
+                raise _diverged(
+                    t,
+                    what,
+                    f"MuJoCo reset its state {when}: a non-finite or huge {word} of its "
+                    f"degree of freedom {info} ({name})",
+                )
+            if i == _BADCTRL:
+                raise _diverged(
+                    t,
+                    "ctrl",
+                    f"MuJoCo zeroed the controls {when}: data.ctrl of its actuator {info} "
+                    f"was not finite or huge ({name})",
+                )
+            if i == _INERTIA:
+                err = SingularMatrixError(
+                    f"MuJoCo's inertia matrix is singular or nearly so {when}, at its degree "
+                    f"of freedom {info} ({name}): check the model's masses, inertias and "
+                    "armatures"
+                )
+                err.matrix, err.t = "MuJoCo's inertia matrix", t
+                raise err
+            raise AllocationError(
+                f"MuJoCo ran out of room for {_FULL[i]}s {when} ({name}) and left some "
+                "out: enlarge the model's memory (<size memory=.../>)"
+            )
+
+
+def _diverged(t: float, quantity: str, message: str) -> DivergenceError:
+    """A :class:`DivergenceError` at ``t`` (s) naming ``quantity``."""
+    err = DivergenceError(f"run diverged at t = {t:g} s: {message}")
+    err.t, err.quantity = t, quantity
+    return err
 
 
 def simulate(
@@ -266,7 +503,20 @@ def simulate(
     ``lam_sensed`` (``lambda(t_k-)``), ``e_lam = lam - lambda_d``, the controller's
     ``e_lam_int`` and ``c_hat`` at ``t``; ``residual = |h(q)| + |J q'|`` of the
     plant's constraint. The signals of :data:`RECORDED` that the configuration's
-    ``signals`` ask for are recorded; the others are the controller's internals.
+    ``signals`` ask for are recorded; the others are the controller's internals, and
+    asking the result for one raises :class:`NotRecordedError` saying so.
+
+    The periods whose measured state was off the constraint by more than
+    ``controller.drift_tol`` are the result's ``drift_events`` (``(t, drift)`` rows);
+    where there are any, one :class:`ConstraintDriftWarning` per run gives the first
+    time, the worst drift and the count (its attributes ``t``, ``drift``, ``t_worst``,
+    ``count``, ``tol``).
+
+    A run MuJoCo reset (a non-finite or huge state or control: its warnings
+    ``mjWARN_BADQPOS``, ``BADQVEL``, ``BADQACC``, ``BADCTRL``) raises
+    :class:`DivergenceError`, one that ran out of room for constraints
+    :class:`AllocationError`; every error of a run that started carries the rows
+    recorded before it as ``partial``.
 
     The MuJoCo model is the plant: a configured ``disturbance`` raises
     :class:`ConfigError` (apply one in the model, such as ``qfrc_applied`` of the
@@ -286,19 +536,57 @@ def simulate(
     every = max(1, int(config.record_every))
     wanted = [s for s in RECORDED if s in config.signals]
     rows: dict[str, list[Array]] = {s: [] for s in ("t", *wanted)}
+
+    def result() -> Result:
+        out = Result.from_arrays({s: np.array(v) for s, v in rows.items()}, config)
+        out._unrecorded = _INTERNAL
+        out.drift_events = np.array(bridge.drift_events, dtype=float).reshape(-1, 2)
+        return out
+
+    # One catch of the controller's warnings for the run: its drift warnings become
+    # drift_events, and one warning at the end.
+    failure: MotionForceError | None = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConstraintDriftWarning)
+        try:
+            _run(bridge, data, steps, every, rows, caught)
+        except MotionForceError as err:
+            bridge._drifted(float(data.time), caught, warn=False)
+            failure = err
+    _warn_drift(bridge, steps + 1)
+    if failure is not None:
+        if failure.partial is None:
+            failure.partial = result()
+        raise failure
+    return result()
+
+
+def _run(
+    bridge: Bridge,
+    data: Any,
+    steps: int,
+    every: int,
+    rows: dict[str, list[Array]],
+    caught: list[warnings.WarningMessage],
+) -> None:
+    """The loop of :func:`simulate`: ``steps`` control periods from ``data``, a row
+    into ``rows`` every ``every`` periods and at the end."""
+    config, ctrl = bridge.config, bridge.controller
+    wanted = [s for s in rows if s != "t"]
     lambda_d = np.asarray(config.reference.lambda_d, dtype=float)
-    ctrl = bridge.controller
     for k in range(steps + 1):
         data.time = k * bridge.period
-        t, q, qdot, sensed = bridge.sense(data)
+        t, q, qdot, sensed = bridge._sense(data)
         record = k % every == 0 or k == steps
         if record:
             e_int, c_hat = ctrl.e_int.copy(), ctrl.c_hat.copy()
         tau = ctrl.update(t, q, qdot, sensed)
-        bridge.apply(data, tau)
+        if caught:
+            bridge._drifted(t, caught, warn=False)
+        bridge._apply(data, tau)
         if record:
-            mujoco.mj_forward(model, data)
-            lam = bridge.lam(data)
+            bridge._mujoco(data, t)
+            lam = bridge._lam(data)
             jac = bridge.terms.jacobian(q)
             values = {
                 "q": q,
@@ -318,5 +606,21 @@ def simulate(
             for s in wanted:
                 rows[s].append(values[s])
         if k < steps:
-            mujoco.mj_step(model, data, nstep=bridge.substeps)
-    return Result.from_arrays({s: np.array(v) for s, v in rows.items()}, config)
+            bridge._mujoco(data, t, bridge.substeps)
+
+
+def _warn_drift(bridge: Bridge, periods: int) -> None:
+    """One :class:`ConstraintDriftWarning` for a run's :attr:`Bridge.drift_events`."""
+    events = bridge.drift_events
+    if not events:
+        return
+    tol = bridge.config.controller.drift_tol
+    first = events[0][0]
+    t_worst, worst = max(events, key=lambda e: -math.inf if math.isnan(e[1]) else e[1])
+    w = ConstraintDriftWarning(
+        f"the measured state was off the constraint by more than controller.drift_tol = "
+        f"{tol:g} in {len(events)} of {periods} control periods, first at t = {first:g} s; "
+        f"the worst by {worst:.3g} at t = {t_worst:g} s (the result's drift_events lists them)"
+    )
+    w.t, w.drift, w.t_worst, w.count, w.tol = first, worst, t_worst, len(events), tol  # type: ignore[attr-defined]
+    warnings.warn(w, stacklevel=3)

@@ -82,7 +82,9 @@ class Result:
 
     :attr:`stiffness_warning` is the :class:`~motionforce.StiffnessWarning` of the
     first instant the step was too coarse, or None; the run checks at every step,
-    whether or not it records ``stiffness``. :meth:`save` does not keep it.
+    whether or not it records ``stiffness``. :attr:`drift_events` lists the instants
+    a host's measured state lay off the constraint (:func:`motionforce.mujoco.simulate`;
+    None for the core's runs, which integrate on it). :meth:`save` keeps neither.
     """
 
     if TYPE_CHECKING:
@@ -109,6 +111,15 @@ class Result:
     config: Config | None
     stiffness_warning: StiffnessWarning | None
     """The first instant the step was too coarse for the robust term, or None."""
+    drift_events: Array | None = None
+    """``(k, 2)``: ``(t, drift)`` for each control period whose measured state was off
+    the constraint by more than ``controller.drift_tol`` (the controller's measure of
+    drift, docs/guide/controller.md), in time order; empty when none was. Set by
+    :func:`motionforce.mujoco.simulate`, whose soft constraints give; None for a run
+    of the core, which integrates on the constraint."""
+    _unrecorded: Mapping[str, str] = {}
+    # Why a signal is missing where its run could not record it at all (a host
+    # that does not see the controller's internals); asking for it says so.
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
         if "t" not in arrays:
@@ -127,10 +138,14 @@ class Result:
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
-            err = NotRecordedError(
-                f"the run did not record {name!r}; add it to the configuration's signals "
-                f"(recorded: {', '.join(self.signals)})"
-            )
+            recorded = ", ".join(self.signals)
+            if name in self._unrecorded:
+                why = f": {self._unrecorded[name]} (recorded: {recorded})"
+            elif name in getattr(self.__dict__.get("config"), "signals", ()):
+                why = f", though the configuration's signals name it (recorded: {recorded})"
+            else:
+                why = f"; add it to the configuration's signals (recorded: {recorded})"
+            err = NotRecordedError(f"the run did not record {name!r}{why}")
             err.signal = name
             raise err
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
