@@ -12,7 +12,7 @@ import pytest
 
 import motionforce as mf
 from conftest import Q0, arm_terms, ur5_on_a_plane
-from motionforce import _core, robots
+from motionforce import _core, _mjcf, robots
 
 mujoco = pytest.importorskip("mujoco")
 mfm = pytest.importorskip("motionforce.mujoco")
@@ -175,11 +175,47 @@ def test_bad_arguments_to_model_for_name_themselves():
     for kwargs, field in [
         ({"timestep": -1e-4}, "timestep"),
         ({"timestep": float("nan")}, "timestep"),
+        ({"timestep": True}, "timestep"),
+        ({"timestep": "1e-4"}, "timestep"),
+        ({"timestep": 3e-4}, "control_period"),
         ({"integrator": "leapfrog"}, "integrator"),
+        ({"integrator": None}, "integrator"),
+        ({"integrator": np.array(["RK4"])}, "integrator"),
+        ({"solimp": ("a",)}, "solimp"),
+        ({"solimp": (0.9,)}, "solimp"),
+        ({"solimp": 0.9}, "solimp"),
+        ({"solimp": "0.9 0.95"}, "solimp"),
+        ({"solimp": (0.9, 0.95, 0.001, 0.5, 2.0, 1.0)}, "solimp"),
+        ({"solimp": (0.9, np.nan)}, "solimp"),
+        ({"solimp": (0.0, 0.95)}, "solimp[0]"),
+        ({"solimp": (0.9, 1.5)}, "solimp[1]"),
+        ({"solimp": (0.9, 0.95, -1.0)}, "solimp[2]"),
+        ({"solimp": (0.9, 0.95, 0.001, 1.5)}, "solimp[3]"),
+        ({"solimp": (0.9, 0.95, 0.001, 0.5, 0.5)}, "solimp[4]"),
+        ({"solref": (np.nan, 1.0)}, "solref"),
+        ({"solref": (0.02, np.inf)}, "solref"),
+        ({"solref": (0.02,)}, "solref"),
+        ({"solref": (0.02, 1.0, 1.0)}, "solref"),
+        ({"solref": ("a", 1.0)}, "solref"),
+        ({"solref": (True, 1.0)}, "solref"),
+        ({"solref": 0.02}, "solref"),
+        ({"solref": (0.02, -1.0)}, "solref"),
+        ({"solref": (-100.0, 1.0)}, "solref"),
+        ({"solref": (0.0, 1.0)}, "solref"),
     ]:
         with pytest.raises(mf.ConfigError) as info:
             mfm.model_for(cfg, **kwargs)
-        assert info.value.field == field
+        assert info.value.field == field, kwargs
+    # what MuJoCo accepts is taken: a shorter solimp is completed by MuJoCo's own
+    # defaults, a negative solref is (-stiffness, -damping)
+    for kwargs in (
+        {"solimp": [0.9, 0.95]},
+        {"solref": np.array([0.02, 1.0])},
+        {"solref": (-1e4, -10)},
+    ):
+        assert isinstance(mfm.model_for(cfg, **kwargs), mujoco.MjModel)
+    short = mfm.model_for(cfg, solimp=(0.99, 0.995))
+    assert list(short.eq_solimp[0]) == [0.99, 0.995, 0.001, 0.5, 2.0]
     with pytest.raises(mf.ConfigError) as info:
         mfm.model_for("paper-holonomic")
     assert info.value.field == "config"
@@ -203,14 +239,244 @@ def test_a_surface_model_for_cannot_make_is_refused():
     assert info.value.field == "plant.surface.kind"
 
 
-def test_a_soft_constraint_trips_the_drift_check():
+def test_a_soft_constraint_warns_once_per_run_and_the_result_lists_each_period():
     """With MuJoCo's default softness the elbow gives under the force (3e-3 rad in
-    0.5 s), and the controller's drift check says so."""
+    0.5 s), and the controller's drift check says so: once per run, with the first
+    time, the worst drift and the count, the periods themselves on the result."""
     cfg = sampled(mf.scenario("paper-holonomic"), 0.5)
     soft = mfm.model_for(cfg, timestep=TIMESTEP, solref=(0.02, 1.0), solimp=(0.9, 0.95))
-    with pytest.warns(mf.ConstraintDriftWarning, match="off the constraint"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         result = mfm.simulate(soft, cfg)
+    drift = [w for w in caught if issubclass(w.category, mf.ConstraintDriftWarning)]
+    assert len(drift) == 1, [str(w.message) for w in drift[:3]]
+    w = drift[0].message
+    assert drift[0].filename == __file__  # it points at the caller
+    events = result.drift_events
+    assert events.ndim == 2 and events.shape[1] == 2 and len(events) > 100
+    assert np.all(np.diff(events[:, 0]) > 0) and np.all(events[:, 1] > cfg.controller.drift_tol)
+    assert (w.count, w.t, w.tol) == (len(events), events[0, 0], cfg.controller.drift_tol)
+    assert w.drift == np.max(events[:, 1]) and w.t_worst == events[np.argmax(events[:, 1]), 0]
+    assert f"in {len(events)} of 501 control periods" in str(w) and "drift_events" in str(w)
     assert np.max(np.abs(result.q[:, 1] - np.pi / 2)) > 1e-3
+    # the bridge in a loop of one's own warns at the first period off it, and lists all
+    bridge = mfm.Bridge(soft, cfg)
+    data = mujoco.MjData(soft)
+    data.qpos[:] = cfg.plant.q0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for _ in range(100):
+            bridge.step(data)
+    assert [w.category for w in caught] == [mf.ConstraintDriftWarning]
+    assert "Bridge.drift_events" in str(caught[0].message)
+    assert len(bridge.drift_events) == 99  # every period after the first
+    # the core's runs integrate on the constraint: nothing to list
+    assert mf.simulate(cfg.replace(duration=0.01)).drift_events is None
     cfg.controller.on_drift = "raise"
-    with pytest.raises(mf.ConstraintDriftError):
+    with pytest.raises(mf.ConstraintDriftError) as info:
         mfm.simulate(soft, cfg)
+    assert info.value.partial is not None and len(info.value.partial) == 1
+
+
+def test_the_bridge_result_says_truly_why_a_signal_is_missing():
+    """A host sees no controller internals: asking for one says so, whether or not
+    the configuration's signals name it; a host signal left out of them says to add it."""
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    assert "e" in cfg.signals
+    result = mfm.simulate(model, cfg)
+    for name in ("e", "s", "V", "desired", "stiffness"):
+        with pytest.raises(mf.NotRecordedError, match="the MuJoCo bridge does not see") as info:
+            getattr(result, name)
+        assert "add it" not in str(info.value) and info.value.signal == name
+    fewer = cfg.replace(signals=[s for s in cfg.signals if s != "tau"])
+    with pytest.raises(mf.NotRecordedError, match="add it to the configuration's signals"):
+        _ = mfm.simulate(model, fewer).tau
+
+
+@needs_ur5
+@pytest.mark.parametrize(
+    "normal",
+    [
+        (0.0, 0.0, 1.0),
+        (0.0, 0.0, -1.0),
+        (0.0, 0.1, 1.0),
+        (1.0, 1.0, 0.0),
+        (0.0, -3.0, 0.5),
+        (-1.0, 0.0, 0.0),
+        (3e150, 0.0, 1e150),
+        (0.0, 1e-150, 3e-150),
+    ],
+)
+def test_model_for_lays_the_plane_along_the_configured_normal(normal):
+    cfg = ur5_on_its_table(0.1)
+    tip = _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(Q0)
+    n = np.asarray(normal) / np.max(np.abs(normal))
+    n = n / np.linalg.norm(n)
+    surface = {"kind": "plane", "normal": list(normal), "offset": float(n @ tip)}
+    model = mfm.model_for(cfg.replace(plant=dataclasses.replace(cfg.plant, surface=surface)))
+    plane = model.geom("surface").id
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, model.geom_quat[plane])
+    # a plane geom faces along its z axis, and lies TIP_RADIUS below the surface
+    assert np.max(np.abs(mat.reshape(3, 3)[:, 2] - n)) < 1e-12
+    assert abs(n @ model.geom_pos[plane] - (n @ tip - _mjcf.TIP_RADIUS)) < 1e-12
+
+
+@needs_ur5
+def test_the_ur5_on_a_tilted_table_in_mujoco_tracks_as_the_sampled_simulation():
+    """The table tilted about x by atan(0.1); measured 7.4e-7 rad and 2.4e-3 N, as on
+    the level table (a plane left level gives 2.4 rad)."""
+    cfg = ur5_on_its_table(2.0)
+    tip = _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(Q0)
+    n = np.array([0.0, 0.1, 1.0]) / np.linalg.norm([0.0, 0.1, 1.0])
+    surface = {"kind": "plane", "normal": [0.0, 0.1, 1.0], "offset": float(n @ tip)}
+    cfg = cfg.replace(plant=dataclasses.replace(cfg.plant, surface=surface))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", mf.ConstraintDriftWarning)
+        mj = mfm.simulate(mfm.model_for(cfg, timestep=TIMESTEP), cfg, constraint="tip")
+    lib = library_run(cfg)
+    assert np.max(mj.residual) < 1e-6
+    assert np.max(np.abs(mj.q - lib.q)) < 1e-5
+    assert np.max(np.abs(mj.lam - lib.lam)) < 0.01
+    assert np.min(mj.lam) > 5.0
+
+
+def _arm_xml(cfg, actuators):
+    """The arm's MJCF as model_for writes it, with ``actuators`` in place of its motors."""
+    model_xml = _mjcf._two_link(
+        cfg.plant,
+        f'timestep="{TIMESTEP}" integrator="RK4"',
+        'solref="0.0002 1" solimp="0.9999 0.9999 0.001 0.5 2"',
+    )
+    start, end = model_xml.index("<actuator>"), model_xml.index("</actuator>")
+    return model_xml[:start] + f"<actuator>{actuators}" + model_xml[end:]
+
+
+def test_an_actuation_that_cannot_carry_the_torque_is_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where MuJoCo would write MUJOCO_LOG.TXT
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    for edit, what in [
+        (lambda m: m.actuator_gear.__setitem__((0, 0), 0.0), "'tau1' .*gear 0"),
+        (lambda m: m.actuator_gear.__setitem__((1, 0), np.nan), "'tau2' .*gear nan"),
+        (lambda m: m.actuator_gear.__setitem__((0, 0), np.inf), "gear inf"),
+        (lambda m: m.actuator_gainprm.__setitem__((1, 0), 0.0), "gain 0"),
+        (lambda m: m.actuator_gainprm.__setitem__((0, 0), np.nan), "gain nan"),
+    ]:
+        model = mfm.model_for(cfg, timestep=TIMESTEP)
+        edit(model)
+        for make in (mfm.Bridge, mfm.simulate):
+            with pytest.raises(mf.InputError, match=what) as info:
+                make(model, cfg)
+            assert info.value.field == "actuation"
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    model.actuator_ctrllimited[0] = 1
+    model.actuator_ctrlrange[0] = [0.0, 0.0]
+    with pytest.raises(mf.InputError, match="ctrlrange"):
+        mfm.Bridge(model, cfg)
+    # a motor on a joint the plant does not map, none on q2
+    xml = _arm_xml(cfg, '<motor name="m1" joint="q1"/><motor name="m2" joint="q1"/>')
+    other = mujoco.MjModel.from_xml_string(xml)
+    with pytest.raises(mf.InputError, match="none on q2") as info:
+        mfm.Bridge(other, cfg, actuation="ctrl")
+    assert info.value.field == "actuation"
+    assert mfm.Bridge(other, cfg).actuation == "qfrc_applied"
+    # a servo on a mapped joint adds a force of its own at any torque
+    servo = mujoco.MjModel.from_xml_string(
+        _arm_xml(cfg, '<motor joint="q1"/><motor joint="q2"/><position joint="q2" kp="50"/>')
+    )
+    for actuation in ("auto", "ctrl", "qfrc_applied"):
+        with pytest.raises(mf.InputError, match="adds a force of its own"):
+            mfm.Bridge(servo, cfg, actuation=actuation)
+
+
+def test_a_run_mujoco_resets_or_zeroes_is_no_success(tmp_path, monkeypatch):
+    """MuJoCo answers a non-finite or huge control, velocity or acceleration with a
+    warning and a reset (or zeroed controls) and steps on: the bridge raises,
+    with what was recorded."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT here
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    tiny = mfm.model_for(cfg, timestep=TIMESTEP)
+    tiny.actuator_gear[:, 0] = 1e-12  # ctrl = tau / 1e-12, beyond MuJoCo's 1e10
+    with pytest.raises(mf.DivergenceError, match="mjWARN_BADCTRL") as info:
+        mfm.simulate(tiny, cfg)
+    assert info.value.quantity == "ctrl" and isinstance(info.value.partial, mf.Result)
+    # gravity 1e5 times the arm's: the torque that holds it is beyond 1e10 a few
+    # periods in, after the first row
+    heavy = mfm.model_for(cfg, timestep=TIMESTEP)
+    heavy.opt.gravity[1] = -1e6
+    with pytest.raises(mf.DivergenceError, match="MuJoCo zeroed the controls") as info:
+        with pytest.warns(mf.ConstraintDriftWarning):  # the arm sags before
+            mfm.simulate(heavy, cfg)
+    assert len(info.value.partial) >= 1 and info.value.partial.t[0] == 0.0
+    assert 0.0 < info.value.t < 0.05
+    # a velocity of 1e9 rad/s makes MuJoCo's acceleration huge: it resets the state
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    for actuation in ("ctrl", "qfrc_applied"):
+        bridge = mfm.Bridge(model, cfg, actuation=actuation)
+        data = mujoco.MjData(model)
+        data.qpos[:] = cfg.plant.q0
+        bridge.step(data)
+        data.qvel[0] = 1e9
+        with pytest.raises(mf.DivergenceError, match="MuJoCo reset its state.*mjWARN_BADQ"):
+            bridge.step(data)
+    # a singular inertia matrix
+    massless = mfm.model_for(cfg, timestep=TIMESTEP)
+    massless.body_mass[:] = 0.0
+    massless.body_inertia[:] = 0.0
+    with pytest.raises(mf.SingularMatrixError, match="inertia matrix") as info:
+        mfm.simulate(massless, cfg)
+    assert isinstance(info.value.partial, mf.Result)
+
+
+@pytest.mark.parametrize("timestep", [0.0, np.nan, np.inf, -1e-4, 1e-300, 1e-12])
+def test_a_model_timestep_the_bridge_cannot_step_is_refused(timestep):
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    model.opt.timestep = timestep
+    for make in (mfm.Bridge, mfm.simulate):
+        with pytest.raises(mf.InputError) as info:
+            make(model, cfg)
+        assert info.value.field == "model.opt.timestep"
+    with pytest.raises(mf.ConfigError) as info:
+        mfm.model_for(cfg, timestep=timestep)
+    assert info.value.field == "timestep"
+
+
+def test_a_fresh_mjdata_off_the_constraint_is_named():
+    """A fresh MjData holds qpos0: the arm stretched, q2 = 0, where J = 0."""
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    bridge = mfm.Bridge(model, cfg)
+    for call in (bridge.step, bridge.sense, bridge.lam):
+        data = mujoco.MjData(model)
+        with pytest.raises(mf.SingularMatrixError, match="its q0") as info:
+            call(data)
+        assert info.value.matrix == "J J^T" and info.value.t == 0.0
+
+
+def test_bad_data_and_torques_given_to_the_bridge_name_themselves():
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    bridge = mfm.Bridge(model, cfg)
+    other = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body><joint/><geom size='.1'/></body></worldbody></mujoco>"
+    )
+    for data in (None, "data", model, mujoco.MjData(other)):
+        for call in (bridge.step, bridge.sense, bridge.lam, bridge.state):
+            with pytest.raises(mf.InputError) as info:
+                call(data)
+            assert info.value.field == "data"
+    data = mujoco.MjData(model)
+    for tau in ([1.0], [1.0, np.nan], ["a", "b"], object(), [[1.0, 2.0]], [1j, 2.0]):
+        with pytest.raises(mf.InputError) as info:
+            bridge.apply(data, tau)
+        assert info.value.field == "tau"
+    for kwargs, field in [
+        ({"actuation": ["ctrl"]}, "actuation"),
+        ({"actuation": np.array([1, 2])}, "actuation"),
+        ({"constraint": np.array([1, 2])}, "constraint"),
+    ]:
+        with pytest.raises(mf.InputError) as info:
+            mfm.Bridge(model, cfg, **kwargs)
+        assert info.value.field == field
