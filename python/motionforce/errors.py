@@ -152,7 +152,11 @@ class ConstraintDriftWarning(MotionForceWarning):
     """A measured state given to a :class:`motionforce.StandaloneController` (with
     the default ``on_drift = "warn"``) lies off the constraint by more than
     ``controller.drift_tol``; the torque was computed from the state on the
-    constraint that the plant reads off the measurement."""
+    constraint that the plant reads off the measurement.
+
+    :func:`motionforce.mujoco.simulate` issues one per run for all such periods, with
+    the attributes ``t`` (s, the first), ``drift`` (the worst), ``t_worst`` (s),
+    ``count`` and ``tol``; the periods are the result's ``drift_events``."""
 
 
 class StiffnessWarning(MotionForceWarning):
