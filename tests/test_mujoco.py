@@ -278,6 +278,25 @@ def test_a_soft_constraint_warns_once_per_run_and_the_result_lists_each_period()
     assert info.value.partial is not None and len(info.value.partial) == 1
 
 
+def test_other_warnings_in_a_run_pass_through_once_each(monkeypatch):
+    """The run catches the controller's drift warnings; any other warning issued
+    meanwhile reaches the caller as it was, once."""
+    from motionforce import _constraint
+
+    h = _constraint.TwoLinkTerms.h
+
+    def noisy_h(self, q):
+        warnings.warn("h evaluated", RuntimeWarning, stacklevel=2)
+        return h(self, q)
+
+    monkeypatch.setattr(_constraint.TwoLinkTerms, "h", noisy_h)
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = mfm.simulate(mfm.model_for(cfg, timestep=TIMESTEP), cfg)
+    assert [str(w.message) for w in caught] == ["h evaluated"] * len(result)
+
+
 def test_the_bridge_result_says_truly_why_a_signal_is_missing():
     """A host sees no controller internals: asking for one says so, whether or not
     the configuration's signals name it; a host signal left out of them says to add it."""

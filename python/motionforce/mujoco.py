@@ -399,19 +399,23 @@ class Bridge:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ConstraintDriftWarning)
             tau = self.controller.update(t, q, qdot, lam)
-        self._drifted(t, caught, warn=True)
+        _reissue(self._drifted(t, caught, warn=True))
         self._apply(data, tau)
         self._mujoco(data, t, self.substeps)
         return tau
 
-    def _drifted(self, t: float, caught: list[warnings.WarningMessage], *, warn: bool) -> None:
+    def _drifted(
+        self, t: float, caught: list[warnings.WarningMessage], *, warn: bool
+    ) -> list[warnings.WarningMessage]:
         """Takes the warnings ``caught`` from the controller's ``update`` at ``t``
-        (s): its drift warnings go to :attr:`drift_events` (with ``warn``, the first
-        of a bridge's is issued), the others are issued as they were; ``caught`` is
-        emptied."""
-        for w in caught:
+        (s), and empties it: its drift warnings go to :attr:`drift_events` (with
+        ``warn``, the first of a bridge's is issued); the others are returned, for
+        the caller to issue once it no longer catches them."""
+        items, others = list(caught), []
+        caught.clear()
+        for w in items:
             if not issubclass(w.category, ConstraintDriftWarning):
-                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+                others.append(w)
                 continue
             found = _DRIFT.search(str(w.message))
             self.drift_events.append((t, float(found.group(1)) if found else math.nan))
@@ -423,7 +427,7 @@ class Bridge:
                     ),
                     stacklevel=3,
                 )
-        caught.clear()
+        return others
 
     def _mujoco(self, data: Any, t: float, steps: int = 0) -> None:
         """``mj_forward`` (``steps = 0``) or ``steps`` calls of ``mj_step`` from ``t``
@@ -546,13 +550,15 @@ def simulate(
     # One catch of the controller's warnings for the run: its drift warnings become
     # drift_events, and one warning at the end.
     failure: MotionForceError | None = None
+    others: list[warnings.WarningMessage] = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ConstraintDriftWarning)
         try:
-            _run(bridge, data, steps, every, rows, caught)
+            _run(bridge, data, steps, every, rows, caught, others)
         except MotionForceError as err:
-            bridge._drifted(float(data.time), caught, warn=False)
             failure = err
+        others += bridge._drifted(float(data.time), caught, warn=False)
+    _reissue(others)
     _warn_drift(bridge, steps + 1)
     if failure is not None:
         if failure.partial is None:
@@ -568,9 +574,11 @@ def _run(
     every: int,
     rows: dict[str, list[Array]],
     caught: list[warnings.WarningMessage],
+    others: list[warnings.WarningMessage],
 ) -> None:
     """The loop of :func:`simulate`: ``steps`` control periods from ``data``, a row
-    into ``rows`` every ``every`` periods and at the end."""
+    into ``rows`` every ``every`` periods and at the end; the warnings ``caught``
+    meanwhile that are no drift warnings go to ``others``."""
     config, ctrl = bridge.config, bridge.controller
     wanted = [s for s in rows if s != "t"]
     lambda_d = np.asarray(config.reference.lambda_d, dtype=float)
@@ -582,7 +590,7 @@ def _run(
             e_int, c_hat = ctrl.e_int.copy(), ctrl.c_hat.copy()
         tau = ctrl.update(t, q, qdot, sensed)
         if caught:
-            bridge._drifted(t, caught, warn=False)
+            others += bridge._drifted(t, caught, warn=False)
         bridge._apply(data, tau)
         if record:
             bridge._mujoco(data, t)
@@ -607,6 +615,12 @@ def _run(
                 rows[s].append(values[s])
         if k < steps:
             bridge._mujoco(data, t, bridge.substeps)
+
+
+def _reissue(caught: list[warnings.WarningMessage]) -> None:
+    """Issues warnings caught before as they were first issued."""
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
 
 
 def _warn_drift(bridge: Bridge, periods: int) -> None:
