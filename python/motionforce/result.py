@@ -84,8 +84,10 @@ class Result:
     first instant the step was too coarse, or None; the run checks at every step,
     whether or not it records ``stiffness``. :attr:`limit_warnings` holds a
     :class:`~motionforce.JointLimitWarning` for each joint of a URDF robot the run
-    took outside its limits, in the order they first did. :meth:`save` keeps
-    neither.
+    took outside its limits, in the order they first did. :attr:`drift_events` lists
+    the instants a host's measured state lay off the constraint
+    (:func:`motionforce.mujoco.simulate`; None for the core's runs, which integrate on
+    it). :meth:`save` keeps none of them.
     """
 
     if TYPE_CHECKING:
@@ -115,6 +117,15 @@ class Result:
     limit_warnings: tuple[JointLimitWarning, ...]
     """Each joint the run took outside its URDF limits: where it first did and how
     far it went (empty for none)."""
+    drift_events: Array | None = None
+    """``(k, 2)``: ``(t, drift)`` for each control period whose measured state was off
+    the constraint by more than ``controller.drift_tol`` (the controller's measure of
+    drift, docs/guide/controller.md), in time order; empty when none was. Set by
+    :func:`motionforce.mujoco.simulate`, whose soft constraints give; None for a run
+    of the core, which integrates on the constraint."""
+    _unrecorded: Mapping[str, str] = {}
+    # Why a signal is missing where its run could not record it at all (a host
+    # that does not see the controller's internals); asking for it says so.
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
         if "t" not in arrays:
@@ -134,10 +145,14 @@ class Result:
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
-            err = NotRecordedError(
-                f"the run did not record {name!r}; add it to the configuration's signals "
-                f"(recorded: {', '.join(self.signals)})"
-            )
+            recorded = ", ".join(self.signals)
+            if name in self._unrecorded:
+                why = f": {self._unrecorded[name]} (recorded: {recorded})"
+            elif name in getattr(self.__dict__.get("config"), "signals", ()):
+                why = f", though the configuration's signals name it (recorded: {recorded})"
+            else:
+                why = f"; add it to the configuration's signals (recorded: {recorded})"
+            err = NotRecordedError(f"the run did not record {name!r}{why}")
             err.signal = name
             raise err
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
