@@ -17,7 +17,7 @@ import numpy.typing as npt
 from ._files import as_path, atomic_open, check_writable, open_for_reading
 from ._optional import require
 from .config import SIGNAL_SCHEMAS, SIGNALS, Config
-from .errors import FileError, InputError, NotRecordedError, StiffnessWarning
+from .errors import FileError, InputError, JointLimitWarning, NotRecordedError, StiffnessWarning
 
 Array = npt.NDArray[np.float64]
 
@@ -82,9 +82,12 @@ class Result:
 
     :attr:`stiffness_warning` is the :class:`~motionforce.StiffnessWarning` of the
     first instant the step was too coarse, or None; the run checks at every step,
-    whether or not it records ``stiffness``. :attr:`drift_events` lists the instants
-    a host's measured state lay off the constraint (:func:`motionforce.mujoco.simulate`;
-    None for the core's runs, which integrate on it). :meth:`save` keeps neither.
+    whether or not it records ``stiffness``. :attr:`limit_warnings` holds a
+    :class:`~motionforce.JointLimitWarning` for each joint of a URDF robot the run
+    took outside its limits, in the order they first did. :attr:`drift_events` lists
+    the instants a host's measured state lay off the constraint
+    (:func:`motionforce.mujoco.simulate`; None for the core's runs, which integrate on
+    it). :meth:`save` keeps none of them.
     """
 
     if TYPE_CHECKING:
@@ -111,6 +114,9 @@ class Result:
     config: Config | None
     stiffness_warning: StiffnessWarning | None
     """The first instant the step was too coarse for the robust term, or None."""
+    limit_warnings: tuple[JointLimitWarning, ...]
+    """Each joint the run took outside its URDF limits: where it first did and how
+    far it went (empty for none)."""
     drift_events: Array | None = None
     """``(k, 2)``: ``(t, drift)`` for each control period whose measured state was off
     the constraint by more than ``controller.drift_tol`` (the controller's measure of
@@ -126,7 +132,7 @@ class Result:
             raise ValueError("a Result needs the time signal t")
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
-        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING})
+        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING, _LIMITS})
         if unknown:
             raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
         # The recorded signals are plain attributes; __getattr__ only sees the others.
@@ -135,6 +141,7 @@ class Result:
                 setattr(self, name, np.asarray(arrays[name]))
         self.config = config
         self.stiffness_warning = None if crossing is None else StiffnessWarning.of(*crossing)
+        self.limit_warnings = tuple(JointLimitWarning.of(*c) for c in arrays.get(_LIMITS, ()))
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
@@ -272,7 +279,8 @@ class Result:
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, Any], config: Config | None = None) -> Result:
         """The result of the named arrays (``t`` and any of :data:`SIGNALS`; the
-        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`)."""
+        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`,
+        and its ``limit_crossings``, :attr:`limit_warnings`)."""
         return cls(arrays, config)
 
     def __len__(self) -> int:
@@ -386,6 +394,10 @@ def _attrs(config: Config | None) -> dict[str, Any]:
 _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
 ``(t, ratio, limit, method, step, stable_step)``."""
+
+_LIMITS = "limit_crossings"
+"""The key under which the core hands over the joints a run took outside their
+limits: ``(joint, t, value, lower, upper, worst, t_worst)`` each."""
 
 SUFFIXES = (".npz", ".csv")
 """The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""
