@@ -25,6 +25,26 @@ where
     }
 }
 
+/// `v / |v|`, the direction of `v`, computed as `u / |u|` with `u = v / s` and
+/// `s` the largest `|v_i|`: the squares in `|u|` neither underflow nor
+/// overflow, so every finite non-zero vector has its direction, to rounding
+/// (`[0, 0, 2e-162]` and `[0, 0, 1e160]` give `[0, 0, 1]`). `None` for a zero
+/// vector or one with a non-finite entry: it has no direction.
+pub fn direction<N: Dim>(v: &OVector<f64, N>) -> Option<OVector<f64, N>>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    if !v.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let s = v.amax();
+    if !(s > 0.0) {
+        return None;
+    }
+    let u = v / s;
+    Some(&u / u.norm())
+}
+
 /// `out = a b`, column by column (a matrix-vector product each): the
 /// numbers nalgebra's product gives for fixed sizes and for dynamic ones of
 /// up to five rows or columns, bit for bit, without the packing buffer that
@@ -568,6 +588,34 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Any finite non-zero vector has a unit direction, at every scale a
+    /// double holds; zero and non-finite vectors have none.
+    #[test]
+    fn a_direction_at_every_scale() {
+        use nalgebra::{DVector, Vector3};
+        for e in [-323, -310, -200, -162, -100, 0, 100, 160, 200, 307] {
+            let s = 10f64.powi(e);
+            for (v, want) in [
+                (Vector3::new(0.0, 0.0, 2.0 * s), Vector3::z()),
+                (Vector3::new(-3.0 * s, 0.0, 0.0), -Vector3::x()),
+                (Vector3::new(s, s, s), Vector3::repeat(1.0 / 3f64.sqrt())),
+            ] {
+                let u = direction(&v).unwrap_or_else(|| panic!("{v:?}"));
+                assert!((u - want).amax() < 4e-16, "{v:?} -> {u:?}");
+            }
+        }
+        let big = Vector3::new(f64::MAX, f64::MAX, 0.0);
+        let u = direction(&big).unwrap();
+        assert!((u.norm() - 1.0).abs() < 4e-16);
+        assert_eq!(direction(&Vector3::zeros()), None);
+        assert_eq!(direction(&Vector3::new(0.0, f64::NAN, 1.0)), None);
+        assert_eq!(direction(&Vector3::new(f64::INFINITY, 0.0, 0.0)), None);
+        assert_eq!(
+            direction(&DVector::from_vec(vec![0.0, 4e-300])),
+            Some(DVector::from_vec(vec![0.0, 1.0]))
+        );
+    }
 
     /// The dynamic-size elimination is the fixed-size one, to the bit, with
     /// pivoting and zero factors on the way.

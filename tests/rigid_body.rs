@@ -400,13 +400,13 @@ fn bad_construction_is_an_error_naming_what_is_wrong() {
         data("missing.urdf"),
         &Options::new("tool"),
     ));
-    assert_eq!(field, "urdf_path");
+    assert_eq!(field, "path");
     assert!(message.contains("missing.urdf"), "{message}");
     let (field, message) = config_error(Model::from_urdf_file(
         data("../rigid_body.rs"),
         &Options::new("tool"),
     ));
-    assert_eq!(field, "urdf_path");
+    assert_eq!(field, "path");
     assert!(message.contains("not a URDF"), "{message}");
 
     let planar = r#"<robot name="p"><link name="a"/><link name="b"/>

@@ -714,12 +714,11 @@ impl SurfaceTable {
         Ok(match self {
             SurfaceTable::Plane { normal, offset } => {
                 let n = vector3(normal, "plant.surface.normal")?;
-                let len = n.norm();
-                if !(len > 0.0) {
+                let Some(normal) = crate::linalg::direction(&n) else {
                     return Err(Error::config("plant.surface.normal", "must not be zero"));
-                }
+                };
                 Surface::Plane {
-                    normal: n / len,
+                    normal,
                     offset: finite(*offset, "plant.surface.offset")?,
                 }
             }

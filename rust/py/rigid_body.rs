@@ -94,8 +94,8 @@ impl RigidBodyModel {
         locked: Option<&Bound<'_, PyDict>>,
         payload: f64,
     ) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&urdf_path)
-            .map_err(|e| file_error(py, &urdf_path, e.to_string()))?;
+        let text = crate::rigid_body::urdf::read_text(&urdf_path)
+            .map_err(|why| file_error(py, &urdf_path, why))?;
         let mut options = Options::new(tip);
         options.payload = payload;
         if let Some(p) = point {

@@ -91,6 +91,9 @@ pub struct Model {
     /// Gravity in the base frame (m/s²).
     pub(super) gravity: Vector3<f64>,
     pub(super) tip: Tip,
+    /// What is physically wrong in the file's links that move (see
+    /// [`urdf::Link::inertia`]), one line each naming the link and the values.
+    pub(super) notes: Vec<String>,
     /// This model's number among those built by the process: a workspace
     /// keeps the placements it last computed only for the model they are of.
     pub(super) id: u64,
@@ -135,6 +138,7 @@ impl Model {
             inertia: Vec::new(),
             gravity,
             tip: Tip { body: None, point },
+            notes: Vec::new(),
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         };
         // Where each link is: the body it is welded to (None: the base) and
@@ -154,12 +158,14 @@ impl Model {
             };
             match (motion, locked.get(&j)) {
                 (Some(m), None) => {
+                    let judged = d.links[c].inertia()?;
+                    model.notes.extend(judged.note);
                     owner[c] = Some(model.parent.len());
                     model.joint_names.push(joint.name.clone());
                     model.parent.push(owner[p]);
                     model.placement.push(at);
                     model.motion.push(m);
-                    model.inertia.push(d.links[c].inertia);
+                    model.inertia.push(judged.inertia);
                 }
                 (m, value) => {
                     let welded = match (m, value) {
@@ -169,9 +175,12 @@ impl Model {
                     owner[c] = owner[p];
                     in_owner[c] = welded;
                     // Links welded to the base do not move: their inertia
-                    // plays no part.
+                    // plays no part, and is not judged (Pinocchio and
+                    // MuJoCo leave it out as well).
                     if let Some(b) = owner[p] {
-                        let y = welded.inertia(&d.links[c].inertia);
+                        let judged = d.links[c].inertia()?;
+                        model.notes.extend(judged.note);
+                        let y = welded.inertia(&judged.inertia);
                         model.inertia[b] = model.inertia[b].add(&y);
                     }
                 }
@@ -224,6 +233,14 @@ impl Model {
     /// The moving joints' names, in the order of `q`.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// What is physically wrong in the links that move, one line each
+    /// naming the link and the values (a principal moment that breaks the
+    /// triangle inequality): the model is built as the file says, as
+    /// Pinocchio and MuJoCo build it. Empty for a sound file.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// Gravity in the base frame (m/s²).
