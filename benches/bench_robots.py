@@ -267,12 +267,7 @@ ROBOT_SWEEP = (
     SweepRobot("solo12", "solo_description/robots/solo12.urdf", "FL_FOOT"),
     SweepRobot("anymal", "anymal_b_simple_description/robots/anymal.urdf", "LF_FOOT"),
     SweepRobot("hyq", "hyq_description/robots/hyq_no_sensors.urdf", "lf_foot"),
-    SweepRobot(
-        "tiago (no hand)",
-        "tiago_description/robots/tiago_no_hand.urdf",
-        "arm_tool_link",
-        note="the file's base_antenna_left_link inertia is indefinite (ixy > ixx, iyy)",
-    ),
+    SweepRobot("tiago (no hand)", "tiago_description/robots/tiago_no_hand.urdf", "arm_tool_link"),
     SweepRobot(
         "anymal-kinova",
         "anymal_b_simple_description/robots/anymal-kinova.urdf",

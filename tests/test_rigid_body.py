@@ -19,12 +19,14 @@ only (no Python module): they are found through the package's installed files.
 from __future__ import annotations
 
 import importlib.metadata
+import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from motionforce import errors
+from motionforce import _core, errors
 from motionforce._core import RigidBodyModel
 
 DATA = Path(__file__).parent / "data"
@@ -179,6 +181,16 @@ ROBOTS = {
         gravity=(0.0, 0.0, -9.81),
         locked={},
     ),
+    # 48 joints (wheels, torso, head, arm, a hand of 36), and a link bolted to
+    # the fixed base with an inertia negative in the file (the antenna's
+    # principal moment -3.5e-8 kg m^2): it never moves, so it plays no part.
+    "tiago": dict(
+        urdf=lambda: example_robot("tiago_description/robots/tiago.urdf"),
+        tip="arm_7_link",
+        point=(0.0, 0.02, 0.05),
+        gravity=(0.0, 0.0, -9.81),
+        locked={},
+    ),
     "seven_joint": dict(
         urdf=lambda: DATA / "seven_joint.urdf",
         tip="tool_tip",
@@ -328,3 +340,105 @@ def test_bad_arguments_raise_the_projects_errors(tmp_path):
     assert e.value.field == "qdot[2]"
     assert model.tip_jacobian(np.zeros(7)).shape == (3, 7)
     assert model.coriolis(np.zeros(7), np.ones(7)).shape == (7, 7)
+
+
+def example_robot_files() -> list[Path]:
+    """Every URDF file of the installed example-robot-data."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    files = [Path(str(dist.locate_file(f))) for f in dist.files or []]
+    return sorted(f for f in files if f.suffix == ".urdf" and "/robots/" in f.as_posix())
+
+
+def test_every_urdf_pinocchio_loads_loads():
+    # Each of example-robot-data's URDFs that Pinocchio reads (68 of 69 in
+    # version 6; one has no robot name) is a model here too, with Pinocchio's
+    # number of joints. Some 2 s in all.
+    pin = pinocchio()
+    loaded = 0
+    for path in example_robot_files():
+        try:
+            reference = pin.buildModelFromUrdf(str(path))
+        except Exception:  # noqa: BLE001 - Pinocchio refuses the file: not asked of us
+            continue
+        root = reference.frames[1].name  # the root link: always a valid tip
+        model = RigidBodyModel(str(path), root)
+        assert model.nq == reference.nv, path
+        q = np.linspace(-1.0, 1.0, model.nq)
+        d = model.inertia(q)
+        assert np.all(np.isfinite(d)) and np.allclose(d, d.T), path
+        loaded += 1
+    assert loaded >= 68
+
+
+def test_a_robots_root_and_the_links_bolted_to_it_are_not_judged(tmp_path):
+    # Romeo's root ``body`` has a principal moment of -0.021 kg m^2; it never
+    # moves on a fixed base. Its hips lie 0.56% of their scale below zero:
+    # clamped, and noted as physically wrong, as are a shoulder's and an elbow's
+    # principal moments, which break the triangle inequality.
+    path = example_robot("romeo_description/urdf/romeo_laas_small.urdf")
+    cfg = json.dumps({"plant": {"kind": "urdf", "path": str(path), "tip": "body"}})
+    notes = {n.split("'")[1]: n for n in _core.urdf_notes(cfg)}
+    assert sorted(notes) == [
+        "LElbowYaw_link",
+        "LHipPitch_link",
+        "LShoulderYaw_link",
+        "RHipPitch_link",
+    ], notes
+    assert "-0.00272" in notes["LHipPitch_link"], notes
+    assert "clamped to 0 (0.56% of the link's scale" in notes["LHipPitch_link"], notes
+    assert "triangle inequality" in notes["LElbowYaw_link"], notes
+    # the clamped hips: D positive semi-definite (to rounding) at any state
+    model = RigidBodyModel(str(path), "body")
+    for q in np.random.default_rng(3).uniform(-1, 1, (20, model.nq)):
+        mu = np.linalg.eigvalsh(model.inertia(q))
+        assert mu[0] >= -1e-12 * mu[-1]
+    # the same inertia on the moving link of a one-joint arm is refused, and on
+    # the root, or bolted to it, plays no part
+    bad = (
+        '<inertia ixx="0.0564204" ixy="7.26322e-05" ixz="-0.0575115" iyy="0.0521042" '
+        'iyz="-3.39086e-05" izz="0.021185"/>'
+    )
+    good = '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
+
+    def arm(base: str, bolted: str, moving: str) -> Path:
+        file = tmp_path / "arm.urdf"
+        file.write_text(
+            f"""<robot name="r">
+            <link name="base"><inertial><mass value="5"/>{base}</inertial></link>
+            <link name="plate"><inertial><mass value="1"/>{bolted}</inertial></link>
+            <link name="arm"><inertial><mass value="5"/>{moving}</inertial></link>
+            <joint name="bolt" type="fixed"><parent link="base"/><child link="plate"/></joint>
+            <joint name="j" type="continuous"><parent link="plate"/><child link="arm"/>
+              <origin xyz="0 0 0.1"/></joint></robot>"""
+        )
+        return file
+
+    assert RigidBodyModel(str(arm(bad, bad, good)), "arm").nq == 1
+    with pytest.raises(errors.ConfigError, match="link 'arm'.*negative at the link's scale"):
+        RigidBodyModel(str(arm(good, good, bad)), "arm")
+    model = RigidBodyModel(str(arm(good, good, bad)), "arm", locked={"j": 0.0})
+    assert model.nq == 0
+
+
+def test_axes_at_extreme_scales_are_the_same_joints(tmp_path):
+    # Every axis of the seven-joint tree scaled by 2e-162 (its squares
+    # underflow) or 1e160 (they overflow) gives the same model, term by term.
+    text = (DATA / "seven_joint.urdf").read_text()
+    model = RigidBodyModel(str(DATA / "seven_joint.urdf"), "tool_tip", point=(0.01, 0.0, 0.02))
+    rng = np.random.default_rng(7)
+    states = [(rng.uniform(-2, 2, model.nq), rng.uniform(-2, 2, model.nq)) for _ in range(20)]
+
+    def scaled(match: re.Match[str]) -> str:
+        return 'xyz="' + " ".join(repr(float(x) * factor) for x in match[1].split()) + '"'
+
+    for factor in (2e-162, 1e160, 5e-300, 1e300):
+        path = tmp_path / "scaled.urdf"
+        path.write_text(re.sub(r'(?<=<axis )xyz="([^"]*)"', scaled, text))
+        other = RigidBodyModel(str(path), "tool_tip", point=(0.01, 0.0, 0.02))
+        for q, v in states:
+            got, want = ours(other, q, v), ours(model, q, v)
+            for key in want:
+                assert relative_error(got[key], want[key]) < 1e-13, (factor, key)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,3 +82,104 @@ def test_a_run_that_blows_up_is_a_divergence_not_a_bad_input():
     with pytest.warns(mf.StiffnessWarning), pytest.raises(mf.DivergenceError) as info:
         mf.simulate(cfg)
     assert 0.0 < info.value.t < 0.2
+
+
+def _unblocking(fifo):
+    """A process that opens ``fifo`` for writing after a few seconds, so that a
+    reader that waits on it (the defect this guards against, with the GIL held)
+    fails rather than hangs the suite. Killed at the end."""
+    import subprocess
+
+    return subprocess.Popen(["sh", "-c", f"sleep 5; : > '{fifo}'"])
+
+
+def test_a_path_that_is_no_regular_file_is_refused_at_once(tmp_path):
+    # A FIFO (which would block every reader), a link to one, a device, a
+    # directory, a sparse file past the limit: each refused at once by every
+    # way in, naming plant.path and the file.
+    import os
+
+    pytest.importorskip("mujoco")
+    from motionforce import _core, _files, _mjcf
+
+    cfg, _ = ur5_on_a_plane("adaptive", duration=0.01)
+    fifo = tmp_path / "robot.urdf"
+    os.mkfifo(fifo)
+    link = tmp_path / "link.urdf"
+    link.symlink_to(fifo)
+    big = tmp_path / "big.urdf"
+    with open(big, "wb") as f:
+        f.truncate(_core.URDF_MAX_BYTES + 1)
+    assert _core.URDF_MAX_BYTES == 64 * 2**20
+    cases = [
+        (fifo, "not a regular file"),
+        (link, "not a regular file"),
+        ("/dev/null", "not a regular file"),
+        (tmp_path, "is a directory"),
+        (big, "more than 64 MiB, the most a URDF file may have"),
+    ]
+    writer = _unblocking(fifo)
+    try:
+        for path, reason in cases:
+            bad = cfg.replace(plant=dataclasses.replace(cfg.plant, path=str(path)))
+            for call in (
+                mf.simulate,
+                lambda c: c.validate(),
+                mf.Simulator,
+                lambda c: mf.bounds(c, samples=10),
+            ):
+                with pytest.raises(mf.ConfigError, match=re.escape(reason)) as e:
+                    call(bad)
+                assert e.value.field == "plant.path" and str(path) in str(e.value)
+            with pytest.raises(mf.FileError, match=re.escape(reason)):
+                _core.RigidBodyModel(str(path), "tool0")
+            with pytest.raises(mf.ConfigError, match=re.escape(reason)):
+                _mjcf.model_for(bad)  # checked by the core first
+            with pytest.raises(mf.FileError, match=re.escape(reason)):
+                _files.read_urdf(path)  # what model_for reads the file with
+    finally:
+        writer.kill()
+        writer.wait()
+
+
+def test_a_plane_normal_at_any_scale_is_the_same_plane():
+    # [0, 0, 1e200] (its square overflows) and [0, 0, 1e-200] (it underflows)
+    # are the normal [0, 0, 1]: the same run, to the bit.
+    cfg, _ = ur5_on_a_plane("adaptive", duration=0.02)
+    want = mf.simulate(cfg)
+    for scale in (1e200, 1e-200, 5e-324, 1.7e308):
+        surface = dict(cfg.plant.surface, normal=[0.0, 0.0, scale])
+        got = mf.simulate(cfg.replace(plant=dataclasses.replace(cfg.plant, surface=surface)))
+        assert np.array_equal(got.q, want.q), scale
+        assert np.array_equal(got.lam, want.lam), scale
+    for normal in ([0.0, 0.0, 0.0], [0.0, -0.0, 0.0]):
+        surface = dict(cfg.plant.surface, normal=normal)
+        with pytest.raises(mf.ConfigError, match="plant.surface.normal"):
+            mf.simulate(cfg.replace(plant=dataclasses.replace(cfg.plant, surface=surface)))
+
+
+def test_a_physically_wrong_link_warns_once_per_file(tmp_path):
+    # A moving link whose principal moments break the triangle inequality (1, 1
+    # and 3 kg m^2) is simulated as written, with one UrdfWarning per file
+    # naming the link and the values.
+    text = (Path(__file__).parent / "data" / "seven_joint.urdf").read_text()
+    wrong = text.replace(
+        '<inertia ixx="0.004" ixy="0.0002" ixz="-0.0003" iyy="0.012" iyz="0.0001" izz="0.011"/>',
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/>',
+    )
+    assert wrong != text
+    path = tmp_path / "wrong.urdf"
+    path.write_text(wrong)
+    plant = mf.UrdfRobot(path=str(path), tip="tool_tip", q0=[0.1] * 7, qdot0=[0.0] * 7)
+    cfg = mf.scenario("paper-holonomic").replace(plant=plant)
+    with pytest.warns(mf.UrdfWarning) as record:
+        cfg.to_json()
+    [w] = record
+    assert w.message.path == str(path)
+    assert "link 'link3'" in str(w.message) and "1, 1, 3 kg m^2" in str(w.message)
+    assert "triangle inequality" in str(w.message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cfg.to_json()  # once per file
+        sound = Path(__file__).parent / "data" / "seven_joint.urdf"
+        cfg.replace(plant=dataclasses.replace(plant, path=str(sound))).to_json()

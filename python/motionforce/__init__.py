@@ -36,6 +36,7 @@ from .errors import (
     NotRecordedError,
     SingularMatrixError,
     StiffnessWarning,
+    UrdfWarning,
 )
 from .property2 import BoundsEstimate, bounds
 from .result import Result
@@ -84,6 +85,7 @@ __all__ = [
     "StudyResult",
     "Trolley",
     "TwoLinkCircle",
+    "UrdfWarning",
     "bounds",
     "scenario",
     "scenarios",

@@ -53,8 +53,10 @@ class UrdfTerms:
         surface = dict(plant["surface"])
         self.kind = surface.get("kind", "plane")
         if self.kind == "plane":
-            normal = np.asarray(surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-            self.normal = normal / np.linalg.norm(normal)
+            unit = _core.direction(list(surface.get("normal", [0.0, 0.0, 1.0])))
+            if unit is None:
+                raise ConfigError.at("plant.surface.normal", "must not be zero")
+            self.normal = np.asarray(unit)
             self.offset = float(surface.get("offset", 0.0))
         elif self.kind == "sphere":
             self.center = np.asarray(surface["center"], dtype=float)

@@ -12,6 +12,7 @@ from typing_extensions import disjoint_base
 __all__ = [
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
+    "URDF_MAX_BYTES",
     "Controller",
     "RigidBodyModel",
     "Simulator",
@@ -25,7 +26,9 @@ __all__ = [
     "toml_line",
     "toml_loads",
     "toml_value",
+    "direction",
     "urdf_joints",
+    "urdf_notes",
     "validate",
 ]
 __version__: str
@@ -63,6 +66,8 @@ TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int
 """The deepest nesting of arrays and tables in a TOML text."""
+URDF_MAX_BYTES: int
+"""The largest URDF file read (bytes)."""
 
 def toml_loads(text: str) -> dict[str, Any]:
     """The TOML document ``text`` as a dict; ConfigError (with ``line``) where it
@@ -89,6 +94,12 @@ def estimate_bounds(
 
 def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""
+
+def urdf_notes(config_json: str) -> list[str]:
+    """What is physically wrong in a URDF plant's moving links, one line each."""
+
+def direction(v: Sequence[float]) -> list[float] | None:
+    """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
 
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""

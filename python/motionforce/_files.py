@@ -87,7 +87,13 @@ def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
     if st is not None and not stat.S_ISDIR(st.st_mode) and not stat.S_ISREG(st.st_mode):
         raise FileError.at(path, "not a regular file")
     try:
-        return p.open("rb")
+        # opened without blocking and checked again, so that a FIFO put in the
+        # file's place after the check above is refused rather than waited on
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            os.close(fd)
+            raise IsADirectoryError(path)
     except FileNotFoundError:
         raise FileError.at(path, "file not found") from None
     except IsADirectoryError:
@@ -95,6 +101,10 @@ def open_for_reading(path: str | Path, what: str = "") -> IO[bytes]:
         raise FileError.at(path, reason) from None
     except OSError as exc:
         raise FileError.at(path, exc.strerror or str(exc)) from None
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise FileError.at(path, "not a regular file")
+    return os.fdopen(fd, "rb")
 
 
 def read_text(path: str | Path, what: str = "", limit: int | None = None) -> str:
@@ -117,6 +127,24 @@ def read_text(path: str | Path, what: str = "", limit: int | None = None) -> str
         raise FileError.at(
             path, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
         ) from None
+
+
+def read_urdf(path: str | Path) -> bytes:
+    """The bytes of the URDF file ``path``: a regular file of at most
+    ``motionforce._core.URDF_MAX_BYTES`` (64 MiB; the core reads URDFs under the
+    same rules), read no further than that. :class:`FileError` naming it
+    otherwise."""
+    from . import _core
+
+    limit = _core.URDF_MAX_BYTES
+    with open_for_reading(path, "a URDF file") as f:
+        try:
+            data = f.read(limit + 1)
+        except OSError as exc:
+            raise FileError.at(path, exc.strerror or str(exc)) from None
+    if len(data) > limit:
+        raise FileError.at(path, f"more than {limit >> 20} MiB, the most a URDF file may have")
+    return data
 
 
 def too_large(limit: int) -> str:

@@ -13,6 +13,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from . import _core
+from ._files import read_urdf
 from .config import Config, TwoLinkCircle
 from .errors import ConfigError, FileError
 
@@ -83,8 +85,8 @@ def _urdf(
             "plant.locked", "model_for keeps every joint of the URDF moving; lock none"
         )
     try:
-        root = ET.parse(plant["path"]).getroot()
-    except (OSError, ET.ParseError) as e:
+        root = ET.fromstring(read_urdf(plant["path"]))
+    except ET.ParseError as e:
         raise FileError.at(plant["path"], f"cannot read the URDF: {e}") from e
     for link in root.iter("link"):
         for tag in ("visual", "collision"):
@@ -109,8 +111,10 @@ def _urdf(
         joint.armature = 0.0
         motor = spec.add_actuator(name=joint.name, target=joint.name)
         motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
-    normal = np.asarray(surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-    normal = normal / np.linalg.norm(normal)
+    unit = _core.direction(list(surface.get("normal", [0.0, 0.0, 1.0])))
+    if unit is None:
+        raise ConfigError.at("plant.surface.normal", "must not be zero")
+    normal = np.asarray(unit)
     offset = float(surface.get("offset", 0.0))
     contact = {"condim": 1, "solref": solref, "solimp": solimp}
     tip.add_geom(

@@ -19,6 +19,7 @@ import math
 import os
 import types
 import typing
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +30,7 @@ import tomli_w
 
 from . import _core
 from ._files import atomic_open, check_writable, read_text, too_large
-from .errors import ConfigError
+from .errors import ConfigError, MotionForceError, UrdfWarning
 
 __all__ = [
     "NONHOLONOMIC",
@@ -403,10 +404,13 @@ class Config:
 
                     plant[key] = str(robot_path(value[len(ROBOT_PREFIX) :]))
         try:
-            return json.dumps(data, allow_nan=False)
+            text = json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
             _check_plain(data, "", toml=False)  # raises, naming the key
             raise
+        if isinstance(plant, dict) and plant.get("kind") == "urdf":
+            _warn_urdf(text, plant)
+        return text
 
     def to_toml(self) -> str:
         """The configuration as TOML text. A value TOML cannot hold (``None``,
@@ -545,6 +549,39 @@ def _class_name(table: list[str]) -> str:
         return getattr(_table_class(table), "__name__", "")
     except (KeyError, TypeError):
         return ""
+
+
+_URDF_NOTES: dict[tuple[str, int, int, str], tuple[str, ...]] = {}
+"""What :func:`motionforce._core.urdf_notes` said of each URDF file, by its path,
+modification time, size and locked joints: a file is read once for them."""
+_URDF_WARNED: set[str] = set()
+"""The URDF files whose :class:`~motionforce.UrdfWarning` has been issued."""
+
+
+def _warn_urdf(config_json: str, plant: dict[str, Any]) -> None:
+    """Issues the :class:`~motionforce.UrdfWarning` of a URDF plant's file (what
+    is physically wrong in its moving links), once per file."""
+    path = plant.get("path")
+    if not isinstance(path, str) or not path:
+        return
+    try:
+        shown = os.path.abspath(path)
+        st = os.stat(path)
+    except (OSError, ValueError):  # the run says what is wrong with the path
+        return
+    if shown in _URDF_WARNED:
+        return
+    key = (shown, st.st_mtime_ns, st.st_size, json.dumps(plant.get("locked"), sort_keys=True))
+    notes = _URDF_NOTES.get(key)
+    if notes is None:
+        try:
+            notes = tuple(_core.urdf_notes(config_json))
+        except MotionForceError:  # the run says what is wrong with the configuration
+            notes = ()
+        _URDF_NOTES[key] = notes
+    if notes:
+        _URDF_WARNED.add(shown)
+        warnings.warn(UrdfWarning.of(path, notes), stacklevel=4)
 
 
 def locate(text: str, field: str) -> int | None:

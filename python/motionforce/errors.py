@@ -155,6 +155,29 @@ class ConstraintDriftWarning(MotionForceWarning):
     constraint that the plant reads off the measurement."""
 
 
+class UrdfWarning(MotionForceWarning):
+    """A URDF file is physically wrong in a link that moves: a principal moment
+    of inertia below zero by more than rounding (clamped to 0; up to 1% of the
+    link's scale, beyond which the file is refused), or principal moments that
+    break the triangle inequality. The model is built as the file says, as
+    Pinocchio and MuJoCo build it. Issued once per file, the first time a
+    configuration naming it is handed to the core.
+
+    Attributes: ``path``, the file; ``notes``, one line per link, naming the link
+    and the values.
+    """
+
+    path: str = ""
+    notes: tuple[str, ...] = ()
+
+    @classmethod
+    def of(cls, path: str, notes: tuple[str, ...]) -> UrdfWarning:
+        """The warning for the file ``path``, with its message."""
+        w = cls(f"{path}: " + "; ".join(notes))
+        w.path, w.notes = path, notes
+        return w
+
+
 class StiffnessWarning(MotionForceWarning):
     """A run's step was too coarse for the robust term somewhere: its gain ``G``
     made ``G h / lambda_min(W^T D W)`` exceed the stability limit of what

@@ -60,16 +60,23 @@ def _vector3(value: Sequence[float], name: str) -> np.ndarray:
     return v
 
 
+def _unit(v: np.ndarray, key: str) -> np.ndarray:
+    """The direction of ``v`` (any finite non-zero vector has one, at any scale);
+    :class:`InputError` naming ``key`` for a zero vector."""
+    u = _core.direction(np.asarray(v, dtype=float).tolist())
+    if u is None:
+        raise InputError.at(key, f"{np.asarray(v).tolist()}: a direction must not be zero")
+    return np.asarray(u)
+
+
 def _in_plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors spanning the plane of ``normal``: the first along the
     base x axis projected on the plane (base y where x is the normal), the
     second ``normal x first``, so a path turns counter-clockwise seen from the
     side the normal points to."""
-    n = normal / np.linalg.norm(normal)
+    n = _unit(normal, "path.normal")
     seed = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = seed - n * (n @ seed)
-    u /= np.linalg.norm(u)
-    return u, np.cross(n, u)
+    return (u := _unit(seed - n * (n @ seed), "path.normal")), np.cross(n, u)
 
 
 @dataclass(frozen=True)
@@ -168,8 +175,7 @@ class _Robot:
         """``h(p)`` (m) per point, one row per point."""
         kind = self.surface.get("kind", "plane")
         if kind == "plane":
-            n = np.asarray(self.surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-            n = n / np.linalg.norm(n)
+            n = _unit(self.surface.get("normal", [0.0, 0.0, 1.0]), "plant.surface.normal")
             return p @ n - float(self.surface.get("offset", 0.0))
         center = np.asarray(self.surface["center"], dtype=float)
         return np.linalg.norm(p - center, axis=1) - float(self.surface["radius"])
@@ -177,10 +183,8 @@ class _Robot:
     def normal(self, p: np.ndarray) -> np.ndarray:
         """The surface's unit normal at the point ``p`` (m)."""
         if self.surface.get("kind", "plane") == "plane":
-            n = np.asarray(self.surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-        else:
-            n = p - np.asarray(self.surface["center"], dtype=float)
-        return n / np.linalg.norm(n)
+            return _unit(self.surface.get("normal", [0.0, 0.0, 1.0]), "plant.surface.normal")
+        return _unit(p - np.asarray(self.surface["center"], dtype=float), "plant.surface.center")
 
 
 def complete(

@@ -401,6 +401,36 @@ mod _core {
         }
     }
 
+    /// What is physically wrong in the moving links of a URDF plant's file
+    /// (one line each, naming the link and the values; see
+    /// `rigid_body::Model::notes`), with its `locked` joints held; empty for
+    /// another plant, a sound file, or one that fails to load (the run says
+    /// why).
+    #[pyfunction]
+    fn urdf_notes(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
+        use crate::rigid_body::{urdf, Model, Options};
+        let cfg = parse(py, config_json)?;
+        let crate::plant::PlantConfig::UrdfRobot(table) = &cfg.plant else {
+            return Ok(Vec::new());
+        };
+        let notes = py.detach(|| {
+            let d = urdf::read_file(std::path::Path::new(&table.path)).ok()?;
+            let mut options = Options::new(d.links()[d.root()].name.clone());
+            options.locked = table.locked.iter().map(|(k, v)| (k.clone(), *v)).collect();
+            Model::new(&d, &options).ok().map(|m| m.notes().to_vec())
+        });
+        Ok(notes.unwrap_or_default())
+    }
+
+    /// The direction of `v`, `v / |v|` computed with scaling so that any
+    /// finite non-zero vector has one (`linalg::direction`); `None` for a
+    /// zero or non-finite vector.
+    #[pyfunction]
+    fn direction(v: Vec<f64>) -> Option<Vec<f64>> {
+        let v = nalgebra::DVector::from_vec(v);
+        crate::linalg::direction(&v).map(|u| u.as_slice().to_vec())
+    }
+
     /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the
     /// Python plant `plant`) over the position ranges `ranges` and speeds up
     /// to `velocity`, from `samples` seeded states; returns `(bounds,
@@ -965,6 +995,7 @@ mod _core {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("TOML_MAX_KEY_PARTS", crate::toml_text::MAX_KEY_PARTS)?;
-        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)
+        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)?;
+        m.add("URDF_MAX_BYTES", crate::rigid_body::urdf::MAX_FILE_BYTES)
     }
 }
