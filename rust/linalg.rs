@@ -595,7 +595,7 @@ mod tests {
     fn a_direction_at_every_scale() {
         use nalgebra::{DVector, Vector3};
         for e in [-323, -310, -200, -162, -100, 0, 100, 160, 200, 307] {
-            let s = 10f64.powi(e);
+            let s: f64 = format!("1e{e}").parse().unwrap();
             for (v, want) in [
                 (Vector3::new(0.0, 0.0, 2.0 * s), Vector3::z()),
                 (Vector3::new(-3.0 * s, 0.0, 0.0), -Vector3::x()),

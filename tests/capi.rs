@@ -202,3 +202,43 @@ fn the_ros2_control_shaped_example_compiles_and_runs() {
     assert!(out.contains("configured: n = 2, m = 2"), "{out}");
     assert!(out.contains("updates: 1000"), "{out}");
 }
+
+/// `mf_controller_new` on a URDF plant whose `path` names a FIFO, a device
+/// or a directory returns NULL at once (no reader waits on the FIFO), its
+/// error naming `plant.path` and the file.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_plant_path_that_is_no_regular_file_is_refused_at_once() {
+    use std::ffi::{CStr, CString};
+    let text = std::fs::read_to_string(root().join("python/motionforce/scenarios/ur5-table.toml"))
+        .unwrap();
+    let fifo = scratch("robot.urdf");
+    let _ = std::fs::remove_file(&fifo);
+    let c = CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: `c` is a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let dir = scratch("");
+    for (path, reason) in [
+        (fifo.to_str().unwrap(), "not a regular file"),
+        ("/dev/null", "not a regular file"),
+        (dir.to_str().unwrap(), "is a directory"),
+    ] {
+        let toml = text.replace("path = \"robot:ur5\"", &format!("path = {path:?}"));
+        assert_ne!(toml, text);
+        let toml = CString::new(toml).unwrap();
+        let mut err = vec![0 as std::ffi::c_char; 1024];
+        // SAFETY: a NUL-terminated text and a writable buffer of its length.
+        let ctrl = unsafe {
+            motionforce::capi::mf_controller_new(toml.as_ptr(), err.as_mut_ptr(), err.len())
+        };
+        assert!(ctrl.is_null());
+        // SAFETY: the error is NUL-terminated within the buffer.
+        let message = unsafe { CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+        assert!(message.contains("plant.path"), "{message}");
+        assert!(
+            message.contains(path) && message.contains(reason),
+            "{message}"
+        );
+    }
+    std::fs::remove_file(&fifo).unwrap();
+}

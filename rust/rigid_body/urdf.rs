@@ -655,9 +655,9 @@ mod tests {
         let _ = std::fs::remove_file(&link);
         std::os::unix::fs::symlink(&fifo, &link).unwrap();
         assert!(file_message(&link).contains("not a regular file"));
-        for device in ["/dev/zero", "/dev/null", "/dev/urandom"] {
-            assert!(file_message(Path::new(device)).contains("not a regular file"));
-        }
+        // A device, refused from its kind alone (as `/dev/zero` is: it is
+        // never read, so this test cannot fill memory if the check fails).
+        assert!(file_message(Path::new("/dev/null")).contains("not a regular file"));
         assert!(file_message(&dir).contains("is a directory"));
         // A sparse file one byte over the limit: refused without reading it.
         let big = dir.join("big.urdf");
