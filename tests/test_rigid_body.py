@@ -355,21 +355,26 @@ def example_robot_files() -> list[Path]:
 def test_every_urdf_pinocchio_loads_loads():
     # Each of example-robot-data's URDFs that Pinocchio reads (68 of 69 in
     # version 6; one has no robot name) is a model here too, with Pinocchio's
-    # number of joints. Some 2 s in all.
+    # number of joints and a symmetric D: one loop over the files, some 3 s in
+    # all (it reads each file twice and evaluates D once), every failure listed.
     pin = pinocchio()
-    loaded = 0
+    loaded, failed = 0, []
     for path in example_robot_files():
         try:
             reference = pin.buildModelFromUrdf(str(path))
         except Exception:  # noqa: BLE001 - Pinocchio refuses the file: not asked of us
             continue
         root = reference.frames[1].name  # the root link: always a valid tip
-        model = RigidBodyModel(str(path), root)
+        try:
+            model = RigidBodyModel(str(path), root)
+        except errors.MotionForceError as e:
+            failed.append(f"{path.name}: {e}")
+            continue
         assert model.nq == reference.nv, path
-        q = np.linspace(-1.0, 1.0, model.nq)
-        d = model.inertia(q)
+        d = model.inertia(np.linspace(-1.0, 1.0, model.nq))
         assert np.all(np.isfinite(d)) and np.allclose(d, d.T), path
         loaded += 1
+    assert not failed, "\n".join(failed)
     assert loaded >= 68
 
 
