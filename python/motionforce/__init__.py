@@ -37,6 +37,7 @@ from .errors import (
     NotRecordedError,
     SingularMatrixError,
     StiffnessWarning,
+    UrdfWarning,
 )
 from .property2 import BoundsEstimate, bounds
 from .result import Result
@@ -86,6 +87,7 @@ __all__ = [
     "StudyResult",
     "Trolley",
     "TwoLinkCircle",
+    "UrdfWarning",
     "bounds",
     "scenario",
     "scenarios",

@@ -19,13 +19,15 @@ from .errors import ConfigError
 Array = npt.NDArray[np.float64]
 
 
-def direction(v: Any) -> Array:
-    """The unit vector along ``v``, a finite non-zero vector of any scale: scaled by
-    its largest entry first, so that ``[0, 0, 1e200]`` and ``[0, 0, 1e-200]`` neither
-    overflow nor underflow in the norm."""
-    v = np.asarray(v, dtype=float)
-    v = v / np.max(np.abs(v))
-    return np.asarray(v / np.linalg.norm(v), dtype=float)
+def direction(v: Any, key: str = "plant.surface.normal") -> Array:
+    """The unit vector along ``v``, a finite non-zero vector of any scale, by the
+    core's ``direction`` (scaled by its largest entry first, so that
+    ``[0, 0, 1e200]`` and ``[0, 0, 1e-200]`` neither overflow nor underflow in the
+    norm); a zero or non-finite ``v`` is a ``ConfigError`` on ``key``."""
+    unit = _core.direction(np.asarray(v, dtype=float).tolist())
+    if unit is None:
+        raise ConfigError.at(key, "must not be zero")
+    return np.asarray(unit, dtype=float)
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,12 @@ from typing_extensions import disjoint_base
 __all__ = [
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
+    "URDF_MAX_BYTES",
     "Controller",
     "RigidBodyModel",
     "Simulator",
     "__version__",
+    "direction",
     "estimate_bounds",
     "plant_schemas",
     "signal_schemas",
@@ -27,6 +29,7 @@ __all__ = [
     "toml_value",
     "urdf_joint_names",
     "urdf_joints",
+    "urdf_notes",
     "urdf_start",
     "validate",
 ]
@@ -65,6 +68,8 @@ TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int
 """The deepest nesting of arrays and tables in a TOML text."""
+URDF_MAX_BYTES: int
+"""The largest URDF file read (bytes)."""
 
 def toml_loads(text: str) -> dict[str, Any]:
     """The TOML document ``text`` as a dict; ConfigError (with ``line``) where it
@@ -97,6 +102,12 @@ def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
 
 def urdf_start(config_json: str) -> tuple[list[float], list[float]]:
     """A URDF plant's (q0, qdot0) in the order of q, its tables by joint name resolved."""
+
+def urdf_notes(config_json: str) -> list[str]:
+    """What is physically wrong in a URDF plant's moving links, one line each."""
+
+def direction(v: Sequence[float]) -> list[float] | None:
+    """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
 
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""

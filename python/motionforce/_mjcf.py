@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from ._constraint import direction
+from ._files import read_urdf
 from .config import Config, TwoLinkCircle
 from .errors import ConfigError, FileError
 
@@ -174,8 +175,8 @@ def _urdf(
             "plant.locked", "model_for keeps every joint of the URDF moving; lock none"
         )
     try:
-        root = ET.parse(plant["path"]).getroot()
-    except (OSError, ET.ParseError) as e:
+        root = ET.fromstring(read_urdf(plant["path"]))
+    except ET.ParseError as e:
         raise FileError.at(plant["path"], f"cannot read the URDF: {e}") from e
     for link in root.iter("link"):
         for tag in ("visual", "collision"):
