@@ -43,6 +43,8 @@ plugins:
         python:
           paths: [python]
           options:
+            extensions:
+              - docs/hooks/griffe_runtime.py:RuntimeDocs
             docstring_style: sphinx
             show_source: false
             show_root_heading: true

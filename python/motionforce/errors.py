@@ -20,6 +20,8 @@ class MotionForceError(Exception):
 
     @property
     def partial(self) -> Any:
+        """What the failed run recorded before it failed (a
+        :class:`motionforce.Result`), or ``None``; settable."""
         # The core attaches the signals as a dict of arrays; they become a Result
         # on first access, so that every path (simulate, Simulator.step) hands
         # back the same type.
@@ -45,6 +47,7 @@ class ConfigError(MotionForceError, ValueError):
 
     @classmethod
     def at(cls, field: str, reason: str) -> ConfigError:
+        """The error for the key ``field`` (dotted), its message ``"field: reason"``."""
         err = cls(f"{field}: {reason}")
         err.field = field
         err.reason = reason
@@ -62,6 +65,7 @@ class InputError(MotionForceError, ValueError):
 
     @classmethod
     def at(cls, field: str, reason: str) -> InputError:
+        """The error for the argument ``field``, its message ``"field: reason"``."""
         err = cls(f"{field}: {reason}")
         err.field = field
         err.reason = reason
@@ -112,6 +116,7 @@ class FileError(MotionForceError, OSError):
 
     @classmethod
     def at(cls, path: str | object, reason: str) -> FileError:
+        """The error for the file ``path``, its message ``"path: reason"``."""
         err = cls(f"{path}: {reason}")
         err.path = str(path)
         return err
@@ -127,6 +132,8 @@ class MissingDependencyError(MotionForceError, ImportError):
 
     @classmethod
     def of(cls, package: str, extra: str, purpose: str) -> MissingDependencyError:
+        """The error for ``purpose`` (what needs the package), saying how to install
+        ``package`` (with the extra ``extra``)."""
         err = cls(
             f"{purpose} needs {package}, which is not installed: "
             f'pip install "motionforce[{extra}]" (or pip install {package})',

@@ -89,16 +89,22 @@ def _number(value: float, name: str) -> float:
 class Clock(Protocol):
     """What the pacing loop needs of a clock: seconds, monotonic."""
 
-    def now(self) -> float: ...
+    def now(self) -> float:
+        """The time now (s), from an arbitrary origin; it never goes back."""
+        ...
 
-    def sleep(self, seconds: float) -> None: ...
+    def sleep(self, seconds: float) -> None:
+        """Returns after ``seconds`` (s) or later."""
+        ...
 
 
 class WallClock:
     """``time.perf_counter`` and ``time.sleep``."""
 
     now = staticmethod(time.perf_counter)
+    """``time.perf_counter()`` (s)."""
     sleep = staticmethod(time.sleep)
+    """``time.sleep(seconds)``."""
 
 
 @dataclass(repr=False)
@@ -143,6 +149,9 @@ class RealtimeReport:
         )
 
     def summary(self) -> str:
+        """The report as the ``realtime`` command prints it: rate, steps and wall
+        time; median, p99 and largest compute time and wake-up jitter per step (us);
+        deadline misses."""
         c = self.stats(self.compute)
         j = self.stats(self.jitter)
         us = 1e6

@@ -54,7 +54,10 @@ class _Live:
 
     if typing.TYPE_CHECKING:
 
-        def set_value(self, key: str, value_json: str) -> None: ...  # the core's
+        def set_value(self, key: str, value_json: str) -> None:  # the core's
+            """Sets one key to a value given as JSON text, validating its section
+            only: what :meth:`set` calls, after turning its Python value into JSON;
+            the keys it takes are :meth:`set`'s."""
 
     def _set(self, key: str, value: Any) -> None:
         text = _value_json(key, value)

@@ -795,6 +795,8 @@ class StudyResult:
 
     @property
     def table(self) -> Any:
+        """The table as a pandas DataFrame where pandas is installed, else
+        :attr:`columns` (a dict of arrays)."""
         try:
             import pandas as pd  # type: ignore[import-untyped]
         except ImportError:
