@@ -9,6 +9,7 @@ import importlib.util
 import json
 import re
 import typing
+import unicodedata
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,108 @@ def test_every_relative_link_resolves_in_the_repository(path):
         target = (path.parent / link.split("#", 1)[0]).resolve()
         if not target.is_relative_to(ROOT) or not target.exists():
             broken.append(link)
+    assert not broken, broken
+
+
+SNIPPET = re.compile(r'^--8<-- "([^":]+)(?::[\w-]+)?"$', re.M)
+HEADING = re.compile(r"^#{1,6}\s+(.+?)\s*#*\s*$", re.M)
+
+
+def page_text(path: Path) -> str:
+    """A page as the site builds it: its snippets included, its generated
+    references (the configuration's, the signals') expanded."""
+    text = path.read_text(encoding="utf-8")
+    text = SNIPPET.sub(lambda m: (ROOT / m[1]).read_text(encoding="utf-8"), text)
+    return str(load_hook("config_reference").on_page_markdown(text))
+
+
+def slug(heading: str) -> str:
+    """A heading's anchor as Python-Markdown's toc makes it (GitHub's agrees for
+    the headings these pages have): the text of code spans and links, without
+    punctuation, lower case, runs of spaces and hyphens one hyphen."""
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", heading.replace("`", ""))
+    text = unicodedata.normalize("NFKD", text)
+    text = re.sub(r"[^\w\s-]", "", text).strip().lower()
+    return re.sub(r"[-\s]+", "-", text)
+
+
+def anchors(path: Path) -> set[str]:
+    """The anchors of a page's headings; a repeated heading's also with ``_1``,
+    ``_2``... (Python-Markdown) and ``-1``, ``-2``... (GitHub)."""
+    text = re.sub(r"^```.*?^```", "", page_text(path), flags=re.S | re.M)
+    out: set[str] = set()
+    for heading in HEADING.findall(text):
+        base = slug(heading)
+        n = 0
+        while (name := base if n == 0 else f"{base}_{n}") in out:
+            n += 1
+        out |= {name, name.replace("_", "-")}
+    return out
+
+
+def test_slugs_are_the_sites():
+    assert slug("Limits, and what it never returns") == "limits-and-what-it-never-returns"
+    assert slug('`kind = "urdf"`') == "kind-urdf"
+    assert slug("Section V-A: the arm on a circle") == "section-v-a-the-arm-on-a-circle"
+
+
+@pytest.mark.parametrize("path", TEXTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_link_anchor_is_a_heading_of_its_page(path):
+    broken = []
+    for link in LINK.findall(strip_code(page_text(path))):
+        if re.match(r"[a-z]+:", link) or "#" not in link:
+            continue
+        file, _, anchor = link.partition("#")
+        target = (path.parent / file).resolve() if file else path
+        if target.suffix == ".md" and target.exists() and anchor not in anchors(target):
+            broken.append(link)
+    assert not broken, broken
+
+
+# A section named in prose: the README's "Quick start in Python", docs/theory.md,
+# "The stiffness ratio", conventions.md's "...", "Soft constraints" below.
+SECTION_NAMED = re.compile(
+    r"""(?:the\s+(?P<readme>README)'s|(?P<file>[\w./-]+\.md)(?:,|'s))\s+"(?P<title>[^"]+)\""""
+    r"""|"(?P<here>[^"]+)"\s+(?:below|above)"""
+)
+SOURCES = sorted([*(ROOT / "python").rglob("*.py"), *(ROOT / "rust").rglob("*.rs")])
+
+
+def prose(path: Path) -> str:
+    """A file's text as one line of words, comment markers dropped (a section
+    named in a doc comment may be split across its lines)."""
+    text = path.read_text(encoding="utf-8")
+    if path.suffix == ".rs":
+        text = re.sub(r"^\s*//[/!]?", "", text, flags=re.M)
+    return " ".join(text.split())
+
+
+def cited_page(path: Path, name: str) -> Path | None:
+    """The page a citation names: beside the citing file, from the repository's
+    top (docs/theory.md) or inside docs/ (theory.md)."""
+    for base in (path.parent, ROOT, DOCS):
+        if (base / name).is_file():
+            return (base / name).resolve()
+    return None
+
+
+def test_prose_names_sections_to_check():
+    assert sum(len(SECTION_NAMED.findall(prose(p))) for p in [*TEXTS, *SOURCES]) >= 5
+
+
+@pytest.mark.parametrize("path", [*TEXTS, *SOURCES], ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_section_named_in_prose_exists(path):
+    broken = []
+    for m in SECTION_NAMED.finditer(prose(path)):
+        if m["here"]:
+            if path.suffix != ".md":
+                continue
+            target, title = path, m["here"]
+        else:
+            target = ROOT / "README.md" if m["readme"] else cited_page(path, m["file"])
+            title = m["title"]
+        if target is None or slug(title) not in anchors(target):
+            broken.append(m[0])
     assert not broken, broken
 
 
