@@ -76,22 +76,26 @@ def plant() -> object:
     )
 
 
-def base() -> tuple[mf.Config, toolpath.Circle]:
-    p = plant()
+def circle() -> toolpath.Circle:
+    """The tool's circle: it starts at the tool's start, its centre RADIUS back along x."""
     start = _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(Q0)
-    # the circle starts at the tool's start: its centre RADIUS back along x
-    circle = toolpath.Circle(
+    return toolpath.Circle(
         center=(start - [RADIUS, 0.0, 0.0]).tolist(),
         radius=RADIUS,
         frequency=FREQUENCY,
         ramp=RAMP,
     )
+
+
+def base() -> tuple[mf.Config, toolpath.Circle]:
+    p = plant()
+    path = circle()
     # the table runs a second past the runs: a spline held beyond its last time
     # would stop the reference there
     times = np.round(np.arange(0.0, DURATION + 1.0 + SAMPLE / 2, SAMPLE), 12)
     cfg = mf.Config(plant=p)  # type: ignore[arg-type]
-    ref = toolpath.tool_path_reference(cfg, circle, times, lambda_d=[10.0])
-    return cfg.replace(reference=ref, duration=DURATION), circle
+    ref = toolpath.tool_path_reference(cfg, path, times, lambda_d=[10.0])
+    return cfg.replace(reference=ref, duration=DURATION), path
 
 
 def write(name: str, cfg: mf.Config, header: list[str]) -> None:
@@ -158,7 +162,7 @@ high = {PAYLOADS[-1]}
 
 
 def main() -> None:
-    cfg, circle = base()
+    cfg, path = base()
     values = np.asarray(cfg.reference.values)
     ranges = [
         (float(lo) - MARGIN, float(hi) + MARGIN)
@@ -180,7 +184,7 @@ def main() -> None:
     write_study(robust, ranges)
     common = [
         f"Gains ours, not the paper's: K = 20 I, rho = 5, K_lambda = 0.1, K_I = {K_I} 1/s.",
-        f"The reference: the inverse kinematics of the circle (centre {circle.center[:2]}, radius "
+        f"The reference: the inverse kinematics of the circle (centre {path.center[:2]}, radius "
         f"{RADIUS} m, z = the plane) at every {SAMPLE} s (motionforce.toolpath), the angular speed",
         f"rising from 0 over the first {RAMP} s; the tool starts on the circle at rest.",
         "Written by tools/make_ur5_table.py (needs the robots extra); see docs/robots.md.",
