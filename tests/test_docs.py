@@ -8,6 +8,7 @@ import dataclasses
 import importlib.util
 import json
 import re
+import sys
 import typing
 import unicodedata
 from pathlib import Path
@@ -267,3 +268,36 @@ def test_reference_units_are_the_stated_ones():
     assert units["K"] == "N m s/rad" and units["rho"] == "1/s"
     assert units["bounds"] == "kg m^2, kg m^2/s, kg m^2, N m, N m"
     assert hook.unit("a count (10 of them). Default 10.") == ""
+
+
+# -- the install sizes --------------------------------------------------------------
+
+
+def test_getting_started_gives_the_measured_size_of_every_extra():
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"][
+        "optional-dependencies"
+    ]
+    text = (DOCS / "getting-started.md").read_text(encoding="utf-8")
+    assert "python tools/extra_sizes.py" in text
+    rows = dict(re.findall(r"^\| `\[([\w-]+)\]` adds \| (\d+) \|", text, re.M))
+    assert sorted(rows) == sorted(extras)
+    assert re.search(r"^\| `pip install \.`: the dependencies \| \d+ \|", text, re.M)
+
+
+def test_the_size_tool_follows_requirements_extras_and_markers():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from extra_sizes import closure
+
+    missing: set[str] = set()
+    assert {"pytest", "pluggy", "iniconfig"} <= closure(["pytest>=8"], missing)
+    # a marker false here pulls in nothing; an extra of a requirement pulls in its own
+    assert closure(['numpy; python_version < "3"'], missing) == set()
+    assert closure(["no-such-distribution-here"], missing) == set()
+    assert "no-such-distribution-here" in missing
+    pytest.importorskip("distributed")
+    assert "distributed" in closure(["dask[distributed]"], missing)
+    assert "distributed" not in closure(["dask"], missing)
