@@ -142,7 +142,7 @@ class RuntimeDocs(griffe.Extension):
             return
         _core_constants_docs(pkg, loader)
         for module in [pkg, *pkg.modules.values()]:
-            if module.is_alias or module.name.startswith("_") and module.name != "_core":
+            if module.is_alias or (module.name.startswith("_") and module.name != "_core"):
                 continue
             try:
                 runtime = importlib.import_module(module.path)
