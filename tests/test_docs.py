@@ -8,7 +8,9 @@ import dataclasses
 import importlib.util
 import json
 import re
+import sys
 import typing
+import unicodedata
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +56,108 @@ def test_every_relative_link_resolves_in_the_repository(path):
         target = (path.parent / link.split("#", 1)[0]).resolve()
         if not target.is_relative_to(ROOT) or not target.exists():
             broken.append(link)
+    assert not broken, broken
+
+
+SNIPPET = re.compile(r'^--8<-- "([^":]+)(?::[\w-]+)?"$', re.M)
+HEADING = re.compile(r"^#{1,6}\s+(.+?)\s*#*\s*$", re.M)
+
+
+def page_text(path: Path) -> str:
+    """A page as the site builds it: its snippets included, its generated
+    references (the configuration's, the signals') expanded."""
+    text = path.read_text(encoding="utf-8")
+    text = SNIPPET.sub(lambda m: (ROOT / m[1]).read_text(encoding="utf-8"), text)
+    return str(load_hook("config_reference").on_page_markdown(text))
+
+
+def slug(heading: str) -> str:
+    """A heading's anchor as Python-Markdown's toc makes it (GitHub's agrees for
+    the headings these pages have): the text of code spans and links, without
+    punctuation, lower case, runs of spaces and hyphens one hyphen."""
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", heading.replace("`", ""))
+    text = unicodedata.normalize("NFKD", text)
+    text = re.sub(r"[^\w\s-]", "", text).strip().lower()
+    return re.sub(r"[-\s]+", "-", text)
+
+
+def anchors(path: Path) -> set[str]:
+    """The anchors of a page's headings; a repeated heading's also with ``_1``,
+    ``_2``... (Python-Markdown) and ``-1``, ``-2``... (GitHub)."""
+    text = re.sub(r"^```.*?^```", "", page_text(path), flags=re.S | re.M)
+    out: set[str] = set()
+    for heading in HEADING.findall(text):
+        base = slug(heading)
+        n = 0
+        while (name := base if n == 0 else f"{base}_{n}") in out:
+            n += 1
+        out |= {name, name.replace("_", "-")}
+    return out
+
+
+def test_slugs_are_the_sites():
+    assert slug("Limits, and what it never returns") == "limits-and-what-it-never-returns"
+    assert slug('`kind = "urdf"`') == "kind-urdf"
+    assert slug("Section V-A: the arm on a circle") == "section-v-a-the-arm-on-a-circle"
+
+
+@pytest.mark.parametrize("path", TEXTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_link_anchor_is_a_heading_of_its_page(path):
+    broken = []
+    for link in LINK.findall(strip_code(page_text(path))):
+        if re.match(r"[a-z]+:", link) or "#" not in link:
+            continue
+        file, _, anchor = link.partition("#")
+        target = (path.parent / file).resolve() if file else path
+        if target.suffix == ".md" and target.exists() and anchor not in anchors(target):
+            broken.append(link)
+    assert not broken, broken
+
+
+# A section named in prose: the README's "Quick start in Python", docs/theory.md,
+# "The stiffness ratio", conventions.md's "...", "Soft constraints" below.
+SECTION_NAMED = re.compile(
+    r"""(?:the\s+(?P<readme>README)'s|(?P<file>[\w./-]+\.md)(?:,|'s))\s+"(?P<title>[^"]+)\""""
+    r"""|"(?P<here>[^"]+)"\s+(?:below|above)"""
+)
+SOURCES = sorted([*(ROOT / "python").rglob("*.py"), *(ROOT / "rust").rglob("*.rs")])
+
+
+def prose(path: Path) -> str:
+    """A file's text as one line of words, comment markers dropped (a section
+    named in a doc comment may be split across its lines)."""
+    text = path.read_text(encoding="utf-8")
+    if path.suffix == ".rs":
+        text = re.sub(r"^\s*//[/!]?", "", text, flags=re.M)
+    return " ".join(text.split())
+
+
+def cited_page(path: Path, name: str) -> Path | None:
+    """The page a citation names: beside the citing file, from the repository's
+    top (docs/theory.md) or inside docs/ (theory.md)."""
+    for base in (path.parent, ROOT, DOCS):
+        if (base / name).is_file():
+            return (base / name).resolve()
+    return None
+
+
+def test_prose_names_sections_to_check():
+    assert sum(len(SECTION_NAMED.findall(prose(p))) for p in [*TEXTS, *SOURCES]) >= 5
+
+
+@pytest.mark.parametrize("path", [*TEXTS, *SOURCES], ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_section_named_in_prose_exists(path):
+    broken = []
+    for m in SECTION_NAMED.finditer(prose(path)):
+        if m["here"]:
+            if path.suffix != ".md":
+                continue
+            target, title = path, m["here"]
+        else:
+            target = ROOT / "README.md" if m["readme"] else cited_page(path, m["file"])
+            title = m["title"]
+        if target is None or slug(title) not in anchors(target):
+            broken.append(m[0])
     assert not broken, broken
 
 
@@ -164,3 +268,36 @@ def test_reference_units_are_the_stated_ones():
     assert units["K"] == "N m s/rad" and units["rho"] == "1/s"
     assert units["bounds"] == "kg m^2, kg m^2/s, kg m^2, N m, N m"
     assert hook.unit("a count (10 of them). Default 10.") == ""
+
+
+# -- the install sizes --------------------------------------------------------------
+
+
+def test_getting_started_gives_the_measured_size_of_every_extra():
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"][
+        "optional-dependencies"
+    ]
+    text = (DOCS / "getting-started.md").read_text(encoding="utf-8")
+    assert "python tools/extra_sizes.py" in text
+    rows = dict(re.findall(r"^\| `\[([\w-]+)\]` adds \| (\d+) \|", text, re.M))
+    assert sorted(rows) == sorted(extras)
+    assert re.search(r"^\| `pip install \.`: the dependencies \| \d+ \|", text, re.M)
+
+
+def test_the_size_tool_follows_requirements_extras_and_markers():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from extra_sizes import closure
+
+    missing: set[str] = set()
+    assert {"pytest", "pluggy", "iniconfig"} <= closure(["pytest>=8"], missing)
+    # a marker false here pulls in nothing; an extra of a requirement pulls in its own
+    assert closure(['numpy; python_version < "3"'], missing) == set()
+    assert closure(["no-such-distribution-here"], missing) == set()
+    assert "no-such-distribution-here" in missing
+    pytest.importorskip("distributed")
+    assert "distributed" in closure(["dask[distributed]"], missing)
+    assert "distributed" not in closure(["dask"], missing)
