@@ -348,9 +348,27 @@ where
     /// that starts over. Most plants keep none.
     fn reset(&self) {}
 
+    /// The ranges the plant's description gives its position-state
+    /// coordinates and reduced velocities (a URDF's joint limits), which a
+    /// bounds estimate samples by default. Most plants give none.
+    fn state_limits(&self) -> StateLimits {
+        StateLimits::default()
+    }
+
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
     /// or `|J q'|` (nonholonomic). Zero to rounding along every run.
     fn residual(&self, terms: &Terms<N, M, R, C>) -> Result<f64>;
+}
+
+/// Limits a plant's description gives its state, per coordinate.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StateLimits {
+    /// Per position-state coordinate, `(low, high)` (rad or m) where the
+    /// description gives it; empty where it gives none at all.
+    pub position: Vec<Option<(f64, f64)>>,
+    /// Per reduced velocity, the largest `|nu_i|` (rad/s or m/s) where the
+    /// description gives it; empty where it gives none at all.
+    pub velocity: Vec<Option<f64>>,
 }
 
 /// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.

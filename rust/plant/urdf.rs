@@ -12,7 +12,7 @@
 
 use super::completion::Completion;
 use super::registry::PlantTable;
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
@@ -647,6 +647,24 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn reset(&self) {
         self.completion.reset();
+    }
+
+    /// The tracked joints' limits from the file: the position state is `q1`
+    /// and the reduced velocity `q1'`.
+    fn state_limits(&self) -> StateLimits {
+        let limits = self.model.joint_limits();
+        StateLimits {
+            position: self
+                .independent
+                .iter()
+                .map(|&k| limits[k].position)
+                .collect(),
+            velocity: self
+                .independent
+                .iter()
+                .map(|&k| limits[k].velocity)
+                .collect(),
+        }
     }
 
     fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {

@@ -41,6 +41,7 @@ pub mod urdf;
 mod workspace;
 
 pub use model::{Model, Options};
+pub use urdf::JointLimits;
 pub use workspace::Workspace;
 
 use crate::error::Result;

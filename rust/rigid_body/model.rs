@@ -9,7 +9,7 @@
 //! keeps the order of the others, as Pinocchio's `buildReducedModel` does.
 
 use super::spatial::{Inertia, Transform};
-use super::urdf::{self, Description, JointKind};
+use super::urdf::{self, Description, JointKind, JointLimits};
 use crate::error::{Error, Num, Result};
 use nalgebra::Vector3;
 use std::collections::HashMap;
@@ -81,6 +81,8 @@ pub(super) struct Tip {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     pub(super) joint_names: Vec<String>,
+    /// Each moving joint's limits from the file, in the order of `q`.
+    pub(super) joint_limits: Vec<JointLimits>,
     /// Each body's parent body; `None` for a body on the fixed base.
     pub(super) parent: Vec<Option<usize>>,
     /// Each joint's frame in its parent body's frame.
@@ -129,6 +131,7 @@ impl Model {
 
         let mut model = Model {
             joint_names: Vec::new(),
+            joint_limits: Vec::new(),
             parent: Vec::new(),
             placement: Vec::new(),
             motion: Vec::new(),
@@ -156,6 +159,7 @@ impl Model {
                 (Some(m), None) => {
                     owner[c] = Some(model.parent.len());
                     model.joint_names.push(joint.name.clone());
+                    model.joint_limits.push(joint.limits);
                     model.parent.push(owner[p]);
                     model.placement.push(at);
                     model.motion.push(m);
@@ -224,6 +228,11 @@ impl Model {
     /// The moving joints' names, in the order of `q`.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// The moving joints' limits as the file gives them, in the order of `q`.
+    pub fn joint_limits(&self) -> &[JointLimits] {
+        &self.joint_limits
     }
 
     /// Gravity in the base frame (m/s²).

@@ -37,6 +37,18 @@ pub struct Link {
     pub inertia: Inertia,
 }
 
+/// What a joint's `<limit>` element gives, where it gives it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLimits {
+    /// `(lower, upper)` of the coordinate (rad or m): a revolute or
+    /// prismatic joint's, where the file gives `lower < upper`; `None` for a
+    /// continuous joint (the URDF's position limits do not apply to it).
+    pub position: Option<(f64, f64)>,
+    /// The largest speed `|q'|` (rad/s or m/s), where the file gives a finite
+    /// `velocity > 0`.
+    pub velocity: Option<f64>,
+}
+
 /// One joint between two links.
 #[derive(Clone, Debug)]
 pub struct Joint {
@@ -53,6 +65,8 @@ pub struct Joint {
     pub parent: usize,
     /// Index of the child link.
     pub child: usize,
+    /// Its `<limit>`, where the file gives one.
+    pub limits: JointLimits,
 }
 
 /// A checked robot description: links, joints and the tree they form. Only
@@ -197,6 +211,20 @@ fn joint_kind(j: &urdf_rs::Joint) -> Result<JointKind> {
     }
 }
 
+/// The limits a `<limit>` element gives a joint of `kind`: urdf-rs reads a
+/// missing attribute as 0, so an empty range or a zero speed means none.
+fn joint_limits(kind: JointKind, limit: &urdf_rs::JointLimit) -> JointLimits {
+    let (lo, hi, v) = (limit.lower, limit.upper, limit.velocity);
+    JointLimits {
+        position: (matches!(kind, JointKind::Revolute | JointKind::Prismatic)
+            && lo.is_finite()
+            && hi.is_finite()
+            && lo < hi)
+            .then_some((lo, hi)),
+        velocity: (kind != JointKind::Fixed && v.is_finite() && v > 0.0).then_some(v),
+    }
+}
+
 fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
     if robot.links.is_empty() {
         return Err(bad("the robot has no link"));
@@ -252,6 +280,7 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
             axis: if norm > 0.0 { axis / norm } else { axis },
             parent,
             child,
+            limits: joint_limits(kind, &j.limit),
         });
     }
     let roots: Vec<usize> = (0..links.len())
@@ -360,6 +389,34 @@ mod tests {
         assert_eq!(names, ["y", "z", "x"]);
         assert_eq!(d.links[d.root].name, "a");
         assert!((d.joints[0].axis - Vector3::z()).amax() < 1e-15);
+    }
+
+    #[test]
+    fn limits_are_read_where_the_file_gives_them() {
+        let d = read_str(&chain()).unwrap();
+        let limits = |name: &str| d.joints.iter().find(|j| j.name == name).unwrap().limits;
+        let given = JointLimits {
+            position: Some((-1.0, 1.0)),
+            velocity: Some(1.0),
+        };
+        assert_eq!(limits("z"), given);
+        assert_eq!(limits("x"), given);
+        // a continuous joint without <limit>: urdf-rs reads zeros, which mean none
+        assert_eq!(limits("y"), JointLimits::default());
+        let continuous = read_str(&robot(&format!(
+            r#"<link name="a"/><link name="b">{LINK}</link>
+            <joint name="w" type="continuous"><parent link="a"/><child link="b"/>
+              <limit lower="-6" upper="6" effort="1" velocity="2"/></joint>"#
+        )))
+        .unwrap();
+        // the URDF's position limits do not apply to a continuous joint; its speed does
+        assert_eq!(
+            continuous.joints[0].limits,
+            JointLimits {
+                position: None,
+                velocity: Some(2.0)
+            }
+        );
     }
 
     fn message(xml: &str) -> String {
