@@ -67,3 +67,21 @@ def test_version_prints_the_package_version(capsys):
     assert main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"motionforce {mf.__version__}"
     assert mf.__version__ == mf._core.__version__
+
+
+def test_a_urdf_robots_figure_draws_without_matplotlib_warnings(tmp_path, capsys, caplog):
+    import logging
+
+    import pytest
+
+    from motionforce import robots
+
+    if "ur5" not in robots.available():
+        pytest.skip("example-robot-data is not installed")
+    fig = tmp_path / "ur5.png"
+    caplog.set_level(logging.WARNING)
+    # the tool path's equal aspect with the legend's room: no limits it must override
+    assert main(["run", "ur5-table", "--set", "duration=0.05", "--plot", str(fig)]) == 0
+    assert fig.stat().st_size > 10_000
+    assert not [r.getMessage() for r in caplog.records if r.name.startswith("matplotlib")]
+    assert "Ignoring" not in capsys.readouterr().err

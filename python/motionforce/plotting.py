@@ -417,11 +417,14 @@ def plot_tool_path(result: Result, ax: Any = None) -> Any:
     ax.plot(1e3 * asked[:, 0], 1e3 * asked[:, 1], "--", color="k", lw=1, label="reference")
     ax.plot(1e3 * tool[:, 0], 1e3 * tool[:, 1], lw=0.8, label="tool")
     ax.plot(1e3 * tool[0, 0], 1e3 * tool[0, 1], "o", label="start")
-    ax.set_aspect("equal", adjustable="datalim")
     ax.set_title(title)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    _legend(ax, ncol=3)
+    # room for the legend by a margin, not by fixed limits (_legend's), which the
+    # equal aspect, adjusting the data limits, would have to override
+    ax.margins(x=0.05, y=0.3)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="upper center", ncol=3, fontsize=8, frameon=False)
     return ax
 
 
