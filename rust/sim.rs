@@ -611,7 +611,14 @@ where
     Standalone<Pl, N, M, R, C, P>: Send + Sync,
 {
     if let Target::Bounds(request) = &target {
-        return Ok(Assembled::Bounds(estimate_bounds(&plant, request)?));
+        // the default region is centred on the position state of q0
+        let dims = plant.dims();
+        let q = vector(dims.n, q0, "plant.q0")?;
+        let qdot = OVector::<f64, N>::zeros_generic(dims.n, U1);
+        let (centre, _) = plant.measure(&q, &qdot)?;
+        return Ok(Assembled::Bounds(estimate_bounds(
+            &plant, request, &centre,
+        )?));
     }
     let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
     let rows = steps / cfg.record_every + 2;

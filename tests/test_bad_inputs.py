@@ -365,6 +365,64 @@ CLI_CASES = [
         int,  # filled in by the test with a temporary file
         r"motionforce: error: ConfigError: controller.K: not positive definite .*line 3\)$",
     ),
+    Case(
+        "cli-unknown-key-suggests",
+        lambda: main(["show", "paper-holonomic", "--set", "controller.KI=[2.0]"]),
+        int,
+        r"motionforce: error: ConfigError: controller.KI: no such key; did you mean K_I\?$",
+    ),
+    Case(
+        "cli-bounds-velocity-word",
+        lambda: main(["bounds", "paper-holonomic", "--velocity", "fast"]),
+        int,
+        r"motionforce: error: ConfigError: bounds.velocity: 'fast' is not a TOML value$",
+    ),
+    Case(
+        "cli-bounds-ranges-count",
+        lambda: main(["bounds", "paper-holonomic", "--ranges", "[[0, 1], [0, 1]]"]),
+        int,
+        r"motionforce: error: ConfigError: bounds.ranges: has 2 ranges, the position state has 1 "
+        r"coordinates$",
+    ),
+]
+
+BOUNDS_CASES = [
+    Case(
+        "bounds-velocity-word",
+        lambda: mf.bounds(paper(), velocity="fast"),
+        mf.ConfigError,
+        r"bounds.velocity: 'fast': needs a number",
+    ),
+    Case(
+        "bounds-safety-word",
+        lambda: mf.bounds(paper(), safety="x"),
+        mf.ConfigError,
+        r"bounds.safety: 'x': needs a number",
+    ),
+    Case(
+        "bounds-ranges-ragged",
+        lambda: mf.bounds(paper(), ranges=[(0.0,)]),
+        mf.ConfigError,
+        r"bounds.ranges\[0\]: has 1 entries: needs a \[low, high\] pair",
+    ),
+    Case(
+        "bounds-model-number",
+        lambda: mf.bounds(42),
+        mf.ConfigError,
+        r"bounds.model: int: needs a Config, a plant configuration, or a scenario's name",
+    ),
+    Case(
+        "bounds-scenario-unknown",
+        lambda: mf.bounds("ur5-tabel"),
+        mf.ConfigError,
+        r"scenario: unknown scenario 'ur5-tabel'",
+    ),
+    Case(
+        "bounds-velocity-overflows",
+        lambda: mf.bounds(paper(), velocity=1.7e308, samples=10),
+        mf.ConfigError,
+        r"bounds.velocity: the plant's terms overflow at every one of the 10 sampled states",
+    ),
 ]
 
 ARRAY_CASES = [
@@ -1894,7 +1952,14 @@ RUNTIME_CASES: list[Case] = [
 ]
 
 CASES = (
-    CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES + FILE_CASES + STUDY_CASES + RUNTIME_CASES
+    CONFIG_CASES
+    + TOML_CASES
+    + CLI_CASES
+    + BOUNDS_CASES
+    + ARRAY_CASES
+    + FILE_CASES
+    + STUDY_CASES
+    + RUNTIME_CASES
 )
 
 

@@ -57,10 +57,14 @@ def test_the_defaults_shown_are_the_ones_used(capsys):
     args = _parser().parse_args(["realtime", "paper-holonomic"])
     assert (args.rate, args.duration) == (1000.0, 5.0)
     bd = " ".join(help_text(capsys, "bounds").split())
-    for shown in ("(default: 1.0)", "(default: 2000)", "(default: 1.2)", "(default: 0)"):
+    for shown in ("(default: 2000)", "(default: 1.2)", "(default: 0)"):
         assert shown in bd
+    # the region's defaults come from the model: its URDF's limits, else pi and 1
+    assert "default: a URDF's velocity limits, else 1" in bd
+    assert "default: a URDF's joint limits, else pi" in bd
     args = _parser().parse_args(["bounds", "paper-holonomic"])
-    assert (args.velocity, args.samples, args.safety, args.seed) == (1.0, 2000, 1.2, 0)
+    assert (args.ranges, args.velocity) == (None, None)
+    assert (args.samples, args.safety, args.seed) == (2000, 1.2, 0)
 
 
 @pytest.mark.parametrize("argv", [(), *[(name,) for name in sorted(COMMANDS)]])

@@ -107,3 +107,46 @@ def test_a_python_plant_cannot_be_shown():
     cfg = mf.scenario("paper-holonomic").replace(plant=mf.PythonPlant())
     with pytest.raises(mf.ConfigError, match="plant: a Python plant"):
         commented_toml(cfg)
+
+
+def test_show_takes_the_same_set_as_run(capsys):
+    assert (
+        main(["show", "paper-holonomic", "--set", "controller.K_I=[2.5]", "--set", "dt=2e-4"]) == 0
+    )
+    text = capsys.readouterr().out
+    shown = mf.Config.from_toml(text, "show")
+    assert shown == mf.scenario("paper-holonomic").with_values(
+        [("controller.K_I", [2.5]), ("dt", 2e-4)]
+    )
+    # the scenario's opening comments stay
+    assert text.startswith("#")
+
+
+@pytest.mark.parametrize("command", ["show", "run", "bounds"])
+@pytest.mark.parametrize(
+    "key, meant",
+    [
+        ("controller.KI", "K_I"),
+        ("controller.k_i", "K_I"),
+        ("controller.K-I", "K_I"),
+        ("controller.klambda", "K_lambda"),
+        ("controller.Rho", "rho"),
+        ("controller.delta.Scale", "scale"),
+        ("Controller.rho", "controller"),
+        ("controller.kii", "K_I"),
+    ],
+)
+def test_an_unknown_key_suggests_the_key_it_may_mean(command, key, meant, capsys):
+    assert main([command, "paper-holonomic", "--set", f"{key}=[2.0]"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].endswith(f"did you mean {meant}?"), err
+
+
+def test_an_unknown_key_in_a_file_suggests_too():
+    with pytest.raises(mf.ConfigError, match=r"controller\.KI: unknown key; did you mean K_I\?"):
+        mf.Config.from_toml("[controller]\nKI = [1.0]\n", "bad.toml")
+    with pytest.raises(mf.ConfigError, match=r"Dt: unknown key; did you mean dt\?"):
+        mf.scenario("paper-holonomic").replace(Dt=1e-4)
+    # nothing close: no suggestion
+    with pytest.raises(mf.ConfigError, match=r"controller\.zzz: no such key$"):
+        mf.scenario("paper-holonomic").with_value("controller.zzz", 1)

@@ -77,15 +77,16 @@ def toml_line(text: str, path: str) -> int | None:
 
 def estimate_bounds(
     config_json: str,
-    ranges: list[tuple[float, float]],
-    velocity: float,
+    ranges: list[tuple[float, float]] | None,
+    velocity: list[float] | None,
     samples: int,
     safety: float,
     seed: int,
     plant: object | None = None,
-) -> tuple[list[float], list[float], int, int]:
-    """Property 2's c1..c4 of the plant over seeded states: (bounds, largest
-    values met, states evaluated, states skipped)."""
+) -> dict[str, Any]:
+    """Property 2's c1..c4 of the plant over seeded states: a dict of bounds,
+    largest, c3_upper, samples, unevaluable, overflow, first_error, safety,
+    ranges and velocity."""
 
 def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""

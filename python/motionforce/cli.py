@@ -305,7 +305,8 @@ def _study(args: argparse.Namespace) -> int:
 def _show(args: argparse.Namespace) -> int:
     from .config_text import commented_toml
 
-    cfg, text = resolve(args.scenario)
+    source = _Source(args.scenario, args.set)
+    cfg, text = source.config, source.text
     # a file's opening comments say what it is (a scenario's: its source and errata)
     lines = text.splitlines()
     opening = lines[: next((i for i, line in enumerate(lines) if not line.startswith("#")), 0)]
@@ -322,17 +323,32 @@ def _bounds(args: argparse.Namespace) -> int:
         source.config.validate()
     est = bounds(
         source.config,
-        velocity=args.velocity,
+        ranges=_toml_option("ranges", args.ranges),
+        velocity=_toml_option("velocity", args.velocity),
         samples=args.samples,
         safety=args.safety,
         seed=args.seed,
     )
     values = ", ".join(f"{c:.6g}" for c in est.c)
+    skipped = f" ({est.skipped_reasons()})" if est.skipped else ""
+    # one line, a TOML comment after the key: it can be pasted into a file as it is
     print(
-        f"controller.bounds = [{values}]  (c1..c4 estimated from {est.samples} states, "
-        f"{est.skipped} skipped, times {est.safety:g}; c5 from the disturbance)"
+        f"controller.bounds = [{values}]  # c1..c4 from {est.samples} states, "
+        f"{est.skipped} skipped{skipped}, times {est.safety:g}; c3's maximisation over "
+        f"directions found {est.largest[2]:.6g} of at most {est.c3_upper:.6g} at the "
+        "sampled positions; c5 from the disturbance"
     )
     return 0
+
+
+def _toml_option(name: str, text: str | None) -> Any:
+    """The TOML value of the option ``--name`` (``None`` when not given)."""
+    if text is None:
+        return None
+    value = _core.toml_value(text)
+    if value is None:
+        raise ConfigError.at(f"bounds.{name}", f"{text!r} is not a TOML value")
+    return value
 
 
 def _scenarios(args: argparse.Namespace) -> int:
@@ -445,7 +461,19 @@ def _parser() -> argparse.ArgumentParser:
     )
     bd = command("bounds")
     bd.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
-    bd.add_argument("--velocity", type=float, default=1.0, help="largest speed sampled")
+    bd.add_argument(
+        "--ranges",
+        metavar="TOML",
+        help="position ranges sampled, one [low, high] per position-state coordinate "
+        "(rad or m), e.g. '[[-1, 1], [0, 2]]' (default: a URDF's joint limits, else pi "
+        "either side of the initial state)",
+    )
+    bd.add_argument(
+        "--velocity",
+        metavar="TOML",
+        help="largest speed sampled (rad/s or m/s): one number, or a list of one per "
+        "reduced velocity (default: a URDF's velocity limits, else 1)",
+    )
     bd.add_argument("--samples", type=int, default=2000, help="states sampled")
     bd.add_argument("--safety", type=float, default=1.2, help="factor >= 1 on the estimates")
     bd.add_argument("--seed", type=int, default=0, help="seed of the sampler")
@@ -453,6 +481,7 @@ def _parser() -> argparse.ArgumentParser:
     command("scenarios")
     show = command("show")
     show.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
+    show.add_argument("--set", action="append", metavar="KEY=VALUE", help=_SET_HELP)
     return parser
 
 

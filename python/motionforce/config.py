@@ -487,7 +487,9 @@ class Config:
         names = _field_names(type(self)) or ()
         for key in changes:
             if key not in names:
-                raise ConfigError.at(key, f"unknown key; known: {', '.join(sorted(names))}")
+                raise ConfigError.at(
+                    key, f"unknown key{did_you_mean(key, names)}; known: {', '.join(sorted(names))}"
+                )
         return dataclasses.replace(copy.deepcopy(self), **changes)
 
     def with_value(self, key: str, value: Any) -> Config:
@@ -518,13 +520,16 @@ class Config:
             for i, part in enumerate(parts[:-1]):
                 child = node.get(part)
                 if not isinstance(child, dict):
-                    raise ConfigError.at(".".join(parts[: i + 1]), "no such table")
+                    hint = did_you_mean(part, (k for k, v in node.items() if isinstance(v, dict)))
+                    raise ConfigError.at(".".join(parts[: i + 1]), f"no such table{hint}")
                 node = child
             if parts == ["plant", "kind"]:
                 data["plant"] = {"kind": value}
                 continue
-            if parts[-1] not in node and parts[-1] not in _keys_of(parts[:-1], node):
-                raise ConfigError.at(key, "no such key")
+            known = _keys_of(parts[:-1], node)
+            if parts[-1] not in node and parts[-1] not in known:
+                hint = did_you_mean(parts[-1], {*node, *known})
+                raise ConfigError.at(key, f"no such key{hint}")
             node[parts[-1]] = value
         return Config.from_dict(data)
 
@@ -579,6 +584,26 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     out = ConfigError.at(err.field, f"{err.reason} ({source}, line {line})")
     out.line = line
     return out
+
+
+def _folded(name: str) -> str:
+    """``name`` without case, underscores or hyphens: ``KI``, ``k_i`` and ``K-I``
+    all fold to ``ki``."""
+    return name.replace("_", "").replace("-", "").casefold()
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``"; did you mean K_I?"`` for the known names ``name`` may have meant: those
+    equal to it but for case, underscores and hyphens, else the closest spellings;
+    ``""`` where none is close."""
+    import difflib
+
+    known = sorted(set(known))
+    same = [k for k in known if _folded(k) == _folded(name)]
+    if not same:
+        folded = {_folded(k): k for k in known}
+        same = [folded[k] for k in difflib.get_close_matches(_folded(name), folded, n=3)]
+    return f"; did you mean {' or '.join(same)}?" if same else ""
 
 
 def check_key(key: object) -> str:
@@ -882,7 +907,8 @@ def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
     for key in data:
         if key not in names:
             where = f"{prefix}.{key}" if prefix else key
-            raise ConfigError.at(where, f"unknown key; known: {', '.join(sorted(names))}")
+            hint = did_you_mean(key, names) if isinstance(key, str) else ""
+            raise ConfigError.at(where, f"unknown key{hint}; known: {', '.join(sorted(names))}")
     kinds = _KINDS.get(cls.__name__, {})
     kind = data.get("kind", getattr(cls, "kind", None))
     for key in data:

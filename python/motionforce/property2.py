@@ -2,22 +2,31 @@
 ``||C(q, q')|| <= c2 + c3 ||q'||``, ``||G(q)|| <= c4`` over a region of the
 constrained motion, and ``sup ||d(t)|| <= c5`` from the configured disturbance.
 
-The core evaluates the plant at seeded states drawn uniformly over the position
-ranges and speeds up to ``velocity`` (each state also at rest, for ``c2``) and
-keeps the largest values it meets. Sampling can only meet values up to the true
-suprema, so the estimate is multiplied by a stated safety factor; its check is a
-study of Theorem 1's bound with plants drawn within it (``motionforce study``).
+The core samples seeded positions uniformly over the position ranges. At each it
+computes ``||D||``, ``||C(q, 0)||`` and ``||G||`` exactly, and maximises ``c3``'s
+ratio ``||C(q, q') - C(q, 0)|| / ||q'||`` over the directions of the velocities the
+constraint allows (``C`` is linear in ``q'``: the ratio is the norm of a 3-tensor,
+found by a power iteration from several starts, beside a certified upper bound);
+one velocity drawn at random up to ``velocity`` is tried too. Sampling positions
+can only meet values up to the true suprema, so the estimate is multiplied by a
+stated safety factor; its check is a study of Theorem 1's bound with plants drawn
+within it (``motionforce study``).
 """
 
 from __future__ import annotations
 
 import math
+import numbers
+import os
+import typing
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from . import _core
-from .config import Config, PlantConfig, PythonPlant
+from .config import PLANTS, Config, PlantConfig, PythonPlant
 from .errors import ConfigError
 
 __all__ = ["BoundsEstimate", "bounds"]
@@ -32,19 +41,41 @@ class BoundsEstimate:
     c2 in kg m^2/s, c3 in kg m^2 per unit velocity, c4 and c5 in N m), ready for
     ``controller.bounds``; ``c5`` is the disturbance's bound, exact."""
     largest: tuple[float, float, float, float]
-    """``(||D||, ||C(q, 0)||, (||C|| - ||C(q, 0)||) / ||q'||, ||G||)``: the largest
-    met, before the safety factor."""
+    """``(||D||, ||C(q, 0)||, ||C(q, q') - C(q, 0)|| / ||q'||, ||G||)``: the largest
+    met, before the safety factor (the third maximised over the directions of
+    ``q'`` at each sampled position)."""
+    c3_upper: float
+    """A certified upper bound of the third ratio at the sampled positions (the
+    largest over them): how close the maximisation over directions came is
+    ``largest[2] / c3_upper`` (1 where it found the supremum at the worst position;
+    at most about ``sqrt(r)`` below it, ``r`` the reduced velocities)."""
     samples: int
     """States evaluated."""
     skipped: int
+    """Sampled states left out: ``unevaluable + overflow``."""
+    unevaluable: int
     """Sampled states where the plant cannot be evaluated (its reduction breaks down
-    there, or the constraint has no completion)."""
+    there, or the constraint has no completion: a surface the tip cannot reach)."""
+    overflow: int
+    """Sampled states where a term (``D``, ``C``, ``G``, ``W`` or ``q'``) is not
+    finite: the numbers overflow at that speed or position."""
+    first_error: str | None
+    """Why the first unevaluable state could not be evaluated."""
     safety: float
     """The factor applied."""
     ranges: tuple[tuple[float, float], ...]
     """The position ranges sampled (rad or m), per position-state coordinate."""
-    velocity: float
-    """The largest speed sampled per coordinate (rad/s or m/s)."""
+    velocity: tuple[float, ...]
+    """The largest speed sampled per reduced velocity (rad/s or m/s)."""
+
+    def skipped_reasons(self) -> str:
+        """The skipped states by reason, in words (``""`` when none was)."""
+        parts = []
+        if self.unevaluable:
+            parts.append(f"{self.unevaluable} where the plant cannot be evaluated")
+        if self.overflow:
+            parts.append(f"{self.overflow} where its terms overflow")
+        return ", ".join(parts)
 
 
 def _disturbance_bound(config: Config) -> float:
@@ -54,58 +85,117 @@ def _disturbance_bound(config: Config) -> float:
     return float(np.linalg.norm(np.asarray(d.amplitude, dtype=float)))
 
 
+def _number(name: str, value: Any) -> float:
+    """``value`` as a float, or ConfigError naming ``bounds.<name>``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a number")
+    return float(value)
+
+
+def _whole(name: str, value: Any) -> int:
+    """``value`` as an int, or ConfigError naming ``bounds.<name>``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a whole number >= 0")
+    return int(value)
+
+
+def _config(model: Any) -> Config:
+    """The configuration ``model`` names: a Config, a plant configuration (run with
+    the default configuration), or a built-in scenario's name or a TOML file's path
+    (as the command line resolves them)."""
+    if isinstance(model, Config):
+        return model
+    if isinstance(model, (PythonPlant, *PLANTS.values())):
+        return Config(plant=typing.cast(PlantConfig, model))
+    if isinstance(model, (str, os.PathLike)):
+        from .scenarios import resolve
+
+        return resolve(os.fspath(model))[0]
+    raise ConfigError.at(
+        "bounds.model",
+        f"{type(model).__name__}: needs a Config, a plant configuration, or a scenario's "
+        "name or a TOML file's path",
+    )
+
+
+def _ranges(ranges: Any) -> list[tuple[float, float]] | None:
+    if ranges is None:
+        return None
+    if isinstance(ranges, (str, bytes)) or not isinstance(ranges, (Sequence, np.ndarray)):
+        raise ConfigError.at("bounds.ranges", f"{ranges!r}: needs a list of [low, high] pairs")
+    pairs = []
+    for i, pair in enumerate(ranges):
+        if isinstance(pair, (str, bytes)) or not isinstance(pair, (Sequence, np.ndarray)):
+            raise ConfigError.at(f"bounds.ranges[{i}]", f"{pair!r}: needs a [low, high] pair")
+        if len(pair) != 2:
+            raise ConfigError.at(
+                f"bounds.ranges[{i}]", f"has {len(pair)} entries: needs a [low, high] pair"
+            )
+        lo, hi = (_number(f"ranges[{i}]", x) for x in pair)
+        pairs.append((lo, hi))
+    return pairs
+
+
+def _velocity(velocity: Any) -> list[float] | None:
+    if velocity is None:
+        return None
+    if isinstance(velocity, (Sequence, np.ndarray)) and not isinstance(velocity, (str, bytes)):
+        items = velocity.ravel().tolist() if isinstance(velocity, np.ndarray) else velocity
+        values = [_number(f"velocity[{i}]", v) for i, v in enumerate(items)]
+        if not values:
+            raise ConfigError.at("bounds.velocity", "is empty: give one speed, or one per velocity")
+        return values
+    return [_number("velocity", velocity)]
+
+
 def bounds(
-    model: Config | PlantConfig,
-    ranges: list[tuple[float, float]] | None = None,
-    velocity: float = 1.0,
+    model: Config | Any,
+    ranges: Sequence[tuple[float, float]] | None = None,
+    velocity: float | Sequence[float] | None = None,
     samples: int = 2000,
     safety: float = 1.2,
     seed: int = 0,
 ) -> BoundsEstimate:
-    """Estimates ``c1..c5`` for ``model`` (a :class:`Config`, or a plant
-    configuration run with the default one).
+    """Estimates ``c1..c5`` for ``model``: a :class:`Config`, a plant
+    configuration (run with the default one), or a built-in scenario's name or a
+    TOML file's path.
 
-    ``ranges`` gives ``[low, high]`` per position-state coordinate (``q1`` of a
-    holonomic plant, ``q`` of a nonholonomic one); default: ``pi`` either side of
-    the initial state. ``velocity`` (default 1) bounds each reduced velocity
-    sampled; ``samples`` states (default 2000) are drawn from ``seed``; the largest
-    values are multiplied by ``safety`` (default 1.2, at least 1). Raises
+    ``ranges`` gives ``[low, high]`` per position-state coordinate (``q1``, the
+    tracked joints, of a holonomic plant; ``q`` of a nonholonomic one); default: a
+    URDF robot's joint limits where its file gives them, else ``pi`` either side of
+    the initial state. ``velocity`` bounds each reduced velocity sampled (rad/s or
+    m/s; one number for all, or one per reduced velocity); default: a URDF's
+    velocity limits where its file gives them, else 1. ``samples`` states (default
+    2000) are drawn from ``seed``; the largest values are multiplied by ``safety``
+    (default 1.2, at least 1). States where the plant cannot be evaluated or its
+    terms overflow are skipped and counted (``skipped``). Raises
     :class:`ConfigError` naming the argument for a bad request."""
-    config = model if isinstance(model, Config) else Config(plant=model)
-    plant = config.plant
-    q0 = list(plant.q0)
-    if isinstance(plant, PythonPlant):
-        reduced = len(q0) - plant.l if plant.holonomic else len(q0)
-    else:
-        reduced = len(q0) - 1 if config.holonomic else len(q0)
-    if ranges is None:
-        ranges = [(q - math.pi, q + math.pi) for q in q0[:reduced]]
-    try:
-        pairs = tuple((float(lo), float(hi)) for lo, hi in ranges)
-    except (TypeError, ValueError) as e:
-        raise ConfigError.at("bounds.ranges", f"needs [low, high] pairs of numbers ({e})") from None
-    for name, value in (("samples", samples), ("seed", seed)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a whole number >= 0")
+    config = _config(model)
+    pairs = _ranges(ranges)
+    speeds = _velocity(velocity)
+    samples = _whole("samples", samples)
+    seed = _whole("seed", seed)
+    safety = _number("safety", safety)
     if seed >= 2**64:
         raise ConfigError.at("bounds.seed", f"{seed}: must be below 2^64")
-    if samples > 10_000_000:
+    if not 1 <= samples <= 10_000_000:
         raise ConfigError.at("bounds.samples", f"{samples}: must be 1 to 10000000")
-    c, largest, evaluated, skipped = _core.estimate_bounds(
-        config.to_json(),
-        list(pairs),
-        float(velocity),
-        samples,
-        float(safety),
-        seed,
-        config.python_plant(),
+    if not (math.isfinite(safety) and safety >= 1.0):
+        raise ConfigError.at("bounds.safety", f"{safety!r}: must be finite and >= 1")
+    out = _core.estimate_bounds(
+        config.to_json(), pairs, speeds, samples, safety, seed, config.python_plant()
     )
+    c, largest = out["bounds"], out["largest"]
     return BoundsEstimate(
         c=(c[0], c[1], c[2], c[3], _disturbance_bound(config)),
         largest=(largest[0], largest[1], largest[2], largest[3]),
-        samples=evaluated,
-        skipped=skipped,
-        safety=float(safety),
-        ranges=pairs,
-        velocity=float(velocity),
+        c3_upper=float(out["c3_upper"]),
+        samples=int(out["samples"]),
+        skipped=int(out["unevaluable"]) + int(out["overflow"]),
+        unevaluable=int(out["unevaluable"]),
+        overflow=int(out["overflow"]),
+        first_error=out["first_error"],
+        safety=float(out["safety"]),
+        ranges=tuple((float(lo), float(hi)) for lo, hi in out["ranges"]),
+        velocity=tuple(float(v) for v in out["velocity"]),
     )

@@ -403,21 +403,25 @@ mod _core {
 
     /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the
     /// Python plant `plant`) over the position ranges `ranges` and speeds up
-    /// to `velocity`, from `samples` seeded states; returns `(bounds,
-    /// largest, evaluated, skipped)`, `bounds` being `largest` times `safety`.
+    /// to `velocity` (one value, or one per reduced velocity; `None`: the
+    /// plant's limits where its description gives them), from `samples`
+    /// seeded states. Returns a dict: `bounds` (`largest` times `safety`),
+    /// `largest`, `c3_upper`, `samples` (evaluated), `unevaluable` and
+    /// `overflow` (states skipped, by reason), `first_error`, and the
+    /// `ranges` and `velocity` sampled.
     #[pyfunction]
     #[pyo3(signature = (config_json, ranges, velocity, samples, safety, seed, plant = None))]
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    #[allow(clippy::too_many_arguments)]
     fn estimate_bounds<'py>(
         py: Python<'py>,
         config_json: &str,
-        ranges: Vec<(f64, f64)>,
-        velocity: f64,
+        ranges: Option<Vec<(f64, f64)>>,
+        velocity: Option<Vec<f64>>,
         samples: usize,
         safety: f64,
         seed: u64,
         plant: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<([f64; 4], [f64; 4], usize, usize)> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let cfg = parse(py, config_json)?;
         let request = crate::plant::property2::BoundsRequest {
             ranges,
@@ -427,10 +431,22 @@ mod _core {
             seed,
         };
         let (built, _) = build_any(py, &cfg, plant, sim::Target::Bounds(request))?;
-        match built {
-            sim::Assembled::Bounds(b) => Ok((b.bounds, b.largest, b.samples, b.skipped)),
+        let b = match built {
+            sim::Assembled::Bounds(b) => b,
             _ => unreachable!("asked for bounds"),
-        }
+        };
+        let d = PyDict::new(py);
+        d.set_item("bounds", b.bounds)?;
+        d.set_item("largest", b.largest)?;
+        d.set_item("c3_upper", b.c3_upper)?;
+        d.set_item("samples", b.samples)?;
+        d.set_item("unevaluable", b.skipped.unevaluable)?;
+        d.set_item("overflow", b.skipped.overflow)?;
+        d.set_item("first_error", b.skipped.first_error)?;
+        d.set_item("safety", b.safety)?;
+        d.set_item("ranges", b.ranges)?;
+        d.set_item("velocity", b.velocity)?;
+        Ok(d)
     }
 
     /// Runs the simulation a JSON configuration describes and returns its
