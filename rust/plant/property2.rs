@@ -68,8 +68,9 @@ pub struct BoundsEstimate {
     /// A certified upper bound of `c3`'s ratio at the sampled positions: at
     /// each, the smaller of `sqrt(sum_k ||C(q, u_k)||^2)` and the largest
     /// singular value of `[vec C(q, u_1), ...]`, over an orthonormal basis
-    /// `u_k` of the velocities `W nu`; the largest over the positions. The
-    /// maximisation over directions found at least `largest[2]` of it.
+    /// `u_k` of the velocities `W nu` (for `C` linear in `q'`); the largest
+    /// over the positions, and never below `largest[2]`. Their ratio says how
+    /// close the maximisation over directions came.
     pub c3_upper: f64,
     /// States evaluated.
     pub samples: usize,
@@ -205,8 +206,8 @@ fn direction_max(a: &[DMatrix<f64>], w: &[DVector<f64>], rng: &mut Sampler) -> (
     let s = w.len();
     let mut q: Vec<DVector<f64>> = Vec::with_capacity(s);
     let mut t: Vec<DVector<f64>> = Vec::with_capacity(s);
-    for j in 0..s {
-        let (mut v, mut tj) = (w[j].clone(), DVector::from_fn(s, |i, _| f64::from(i == j)));
+    for (j, wj) in w.iter().enumerate() {
+        let (mut v, mut tj) = (wj.clone(), DVector::from_fn(s, |i, _| f64::from(i == j)));
         // twice, so that the basis stays orthogonal to rounding
         for _ in 0..2 {
             for (qi, ti) in q.iter().zip(&t) {
@@ -217,7 +218,7 @@ fn direction_max(a: &[DMatrix<f64>], w: &[DVector<f64>], rng: &mut Sampler) -> (
         }
         let norm = v.norm();
         // a column W_j within rounding of the others adds no direction
-        if norm > 1e-12 * w[j].norm() {
+        if norm > 1e-12 * wj.norm() {
             q.push(v / norm);
             t.push(tj / norm);
         }
@@ -276,6 +277,10 @@ fn direction_max(a: &[DMatrix<f64>], w: &[DVector<f64>], rng: &mut Sampler) -> (
     (scale * found.min(upper), scale * upper)
 }
 
+/// A region sampled: the position ranges (rad or m) and the largest speeds
+/// (rad/s or m/s), per coordinate.
+type Region = (Vec<(f64, f64)>, Vec<f64>);
+
 /// Why the plant cannot be evaluated at the sampled position state `pos`.
 fn unevaluable_at(e: &Error, pos: &[f64]) -> String {
     let at: Vec<String> = pos.iter().map(|&x| format!("{}", Num(x))).collect();
@@ -292,7 +297,7 @@ fn region<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     plant: &Pl,
     request: &BoundsRequest,
     centre: &OVector<f64, P>,
-) -> Result<(Vec<(f64, f64)>, Vec<f64>)>
+) -> Result<Region>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
