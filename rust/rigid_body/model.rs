@@ -9,7 +9,7 @@
 //! keeps the order of the others, as Pinocchio's `buildReducedModel` does.
 
 use super::spatial::{Inertia, Transform};
-use super::urdf::{self, Description, JointKind};
+use super::urdf::{self, Description, JointKind, JointLimits};
 use crate::error::{Error, Num, Result};
 use nalgebra::Vector3;
 use std::collections::HashMap;
@@ -81,9 +81,8 @@ pub(super) struct Tip {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     pub(super) joint_names: Vec<String>,
-    /// Each moving joint's URDF `<limit>` interval (rad or m), `None` where
-    /// it has none (a continuous joint).
-    pub(super) joint_limits: Vec<Option<(f64, f64)>>,
+    /// Each moving joint's limits from the file, in the order of `q`.
+    pub(super) joint_limits: Vec<JointLimits>,
     /// Each body's parent body; `None` for a body on the fixed base.
     pub(super) parent: Vec<Option<usize>>,
     /// Each joint's frame in its parent body's frame.
@@ -240,9 +239,8 @@ impl Model {
         &self.joint_names
     }
 
-    /// The moving joints' URDF limits `(lower, upper)` (rad or m), in the
-    /// order of `q`; `None` for a joint without limits (continuous).
-    pub fn joint_limits(&self) -> &[Option<(f64, f64)>] {
+    /// The moving joints' limits as the file gives them, in the order of `q`.
+    pub fn joint_limits(&self) -> &[JointLimits] {
         &self.joint_limits
     }
 
