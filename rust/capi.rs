@@ -23,6 +23,7 @@ use crate::config::Config;
 use crate::controller::Status;
 use crate::error::Error;
 use crate::sim::{self, DynController, Sizes};
+use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_int, CStr};
 use std::fmt::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -76,9 +77,11 @@ pub struct mf_sizes {
 pub struct mf_controller {
     inner: Box<dyn DynController>,
     sizes: Sizes,
-    /// The message of the last failure, its room reserved when built.
-    last_error: String,
-    poisoned: bool,
+    /// The message of the last failure, its room reserved when built; a
+    /// cell, so that a call that only reads the controller records its
+    /// failure too.
+    last_error: RefCell<String>,
+    poisoned: Cell<bool>,
 }
 
 /// A failure: its status code and its message.
@@ -210,10 +213,23 @@ impl mf_controller {
     }
 
     #[cold]
-    fn record(&mut self, f: Failure) -> c_int {
-        self.last_error.clear();
-        let _ = self.last_error.write_str(&f.1);
+    fn record(&self, f: Failure) -> c_int {
+        // a message being read (no call re-enters) is never borrowed here
+        if let Ok(mut message) = self.last_error.try_borrow_mut() {
+            message.clear();
+            let _ = message.write_str(&f.1);
+        }
         f.0
+    }
+
+    /// Refuses every later call after a panic, saying so.
+    #[cold]
+    fn poison(&self) -> c_int {
+        self.poisoned.set(true);
+        self.record(fail(
+            MF_ERR_PANIC,
+            "the controller panicked (a bug in motionforce); it refuses every later call",
+        ))
     }
 }
 
@@ -231,20 +247,13 @@ unsafe fn entry(
     }
     // SAFETY (here and below): the caller's promise; each borrow is taken
     // afresh from `ctrl` and ends before the next.
-    if unsafe { (*ctrl).poisoned } {
+    if unsafe { (*ctrl).poisoned.get() } {
         return MF_ERR_PANIC;
     }
     match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *ctrl }))) {
         Ok(Ok(code)) => code,
         Ok(Err(failure)) => unsafe { (*ctrl).record(failure) },
-        Err(_) => {
-            let c = unsafe { &mut *ctrl };
-            c.poisoned = true;
-            c.record(fail(
-                MF_ERR_PANIC,
-                "the controller panicked (a bug in motionforce); it refuses every later call",
-            ))
-        }
+        Err(_) => unsafe { (*ctrl).poison() },
     }
 }
 
@@ -261,13 +270,13 @@ unsafe fn entry_ref(
     let Some(c) = (unsafe { ctrl.as_ref() }) else {
         return MF_ERR_NULL;
     };
-    if c.poisoned {
+    if c.poisoned.get() {
         return MF_ERR_PANIC;
     }
     match catch_unwind(AssertUnwindSafe(|| f(c))) {
         Ok(Ok(code)) => code,
-        Ok(Err(Failure(code, _))) => code,
-        Err(_) => MF_ERR_PANIC,
+        Ok(Err(failure)) => c.record(failure),
+        Err(_) => c.poison(),
     }
 }
 
@@ -316,14 +325,14 @@ pub unsafe extern "C" fn mf_controller_new(
     let built = catch_unwind(|| -> Result<mf_controller, Failure> {
         // SAFETY: the caller's promise.
         let text = unsafe { text(toml, "toml") }?;
-        let cfg = Config::from_toml(text)?;
-        let inner = sim::build_controller(&cfg)?;
+        let (cfg, tree) = Config::from_toml_tree(text)?;
+        let inner = sim::build_controller(&cfg).map_err(|e| crate::config::with_line(e, &tree))?;
         let sizes = inner.sizes();
         Ok(mf_controller {
             inner,
             sizes,
-            last_error: String::with_capacity(1024),
-            poisoned: false,
+            last_error: RefCell::new(String::with_capacity(1024)),
+            poisoned: Cell::new(false),
         })
     });
     let message = match built {
@@ -614,7 +623,10 @@ pub unsafe extern "C" fn mf_controller_last_error(
 ) -> usize {
     // SAFETY: the caller's promise.
     match unsafe { ctrl.as_ref() } {
-        Some(c) => unsafe { write_c(&c.last_error, buf, len) },
+        Some(c) => match c.last_error.try_borrow() {
+            Ok(message) => unsafe { write_c(&message, buf, len) },
+            Err(_) => unsafe { write_c("", buf, len) },
+        },
         None => unsafe { write_c("", buf, len) },
     }
 }

@@ -15,7 +15,7 @@ pub use crate::plant::{CurveKind, PlantConfig};
 use crate::recorder::{Signals, SIGNAL_NAMES};
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
-use crate::schema::{check_kind, declared_table};
+use crate::schema::{check_kind, declared_table, split_path};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 use serde::{Deserialize, Serialize};
@@ -283,12 +283,8 @@ impl Config {
         let de = &mut serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            Error::config(field, serde_message(&e.into_inner()))
+            let (field, message) = split_path(&path, &serde_message(&e.into_inner()));
+            Error::config(config_field(field), message)
         })
     }
 
@@ -296,18 +292,26 @@ impl Config {
     /// defaults); errors name the key's path, or its line and column when
     /// the text is not TOML or breaks a limit of [`crate::toml_text`].
     pub fn from_toml(text: &str) -> Result<Config> {
-        crate::toml_text::parse(text)?;
+        Self::from_toml_tree(text).map(|(cfg, _)| cfg)
+    }
+
+    /// [`Config::from_toml`], and the text's tree (which knows the line of
+    /// every key: [`with_line`]).
+    pub fn from_toml_tree(text: &str) -> Result<(Config, crate::toml_text::Table)> {
+        let tree = crate::toml_text::parse(text)?;
         let de = toml::Deserializer::parse(text)
             .map_err(|e| Error::config("toml", e.to_string().trim_end().replace('\n', " ")))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            Error::config(field, e.into_inner().message().to_string())
-        })
+        match serde_path_to_error::deserialize(de) {
+            Ok(cfg) => Ok((cfg, tree)),
+            Err(e) => {
+                let path = e.path().to_string();
+                let (field, message) = split_path(&path, e.into_inner().message());
+                Err(with_line(
+                    Error::config(config_field(field), message),
+                    &tree,
+                ))
+            }
+        }
     }
 
     /// The number of steps of `duration`, and the loop mode.
@@ -341,6 +345,28 @@ impl Config {
             "a multiple of the step (dt, or control_period in sampled mode)",
         )?;
         Ok((steps, mode))
+    }
+}
+
+/// The field of an error at the dotted `path` (`.`: the whole configuration).
+fn config_field(path: String) -> String {
+    if path == "." {
+        "config".to_string()
+    } else {
+        path
+    }
+}
+
+/// `e` with the line of its key in the TOML text whose tree is `tree`
+/// appended (`plant.path: ... (line 3)`), where the key, or the nearest
+/// table or element enclosing it, is written there.
+pub fn with_line(e: Error, tree: &crate::toml_text::Table) -> Error {
+    match e {
+        Error::Config { field, message } => match tree.line(&field) {
+            Some(line) => Error::config(field, format!("{message} (line {line})")),
+            None => Error::config(field, message),
+        },
+        other => other,
     }
 }
 

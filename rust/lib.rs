@@ -44,6 +44,7 @@ pub mod plant;
 pub mod recorder;
 pub mod reference;
 pub mod rigid_body;
+pub mod robots;
 pub mod schedule;
 pub mod schema;
 pub mod sim;

@@ -48,6 +48,7 @@ impl Sections {
         value_json: &str,
         allowed: &[Section],
     ) -> Result<(Sections, Section)> {
+        check_key(key)?;
         let (head, rest) = key.split_once('.').unwrap_or((key, ""));
         let section = match head {
             "controller" => Section::Controller,
@@ -68,6 +69,18 @@ impl Sections {
         }
         Ok((out, section))
     }
+}
+
+/// A dotted key has no empty part (`controller.` is no key, `controller` the
+/// whole section): the rule the Python layer applies to every key it sets.
+pub fn check_key(key: &str) -> Result<()> {
+    if key.split('.').any(str::is_empty) {
+        return Err(Error::config(
+            key,
+            "not a dotted key (a name such as controller.K_I, no empty part)",
+        ));
+    }
+    Ok(())
 }
 
 #[cold]
@@ -200,5 +213,29 @@ mod tests {
             field("disturbance.kind", "\"none\"", &ALL[..2]),
             "disturbance.kind"
         );
+    }
+
+    #[test]
+    fn a_key_with_an_empty_part_is_refused() {
+        let s = paper();
+        for key in [
+            "controller.",
+            "",
+            ".",
+            "controller..K_I",
+            ".controller",
+            "reference.x.",
+        ] {
+            match s.with_value(key, "[2.0]", &ALL) {
+                Err(Error::Config { field, message }) => {
+                    assert_eq!(field, key);
+                    assert!(message.starts_with("not a dotted key"), "{key}: {message}");
+                }
+                other => panic!("{key}: {other:?}"),
+            }
+        }
+        // the whole section is a key of one part
+        let table = r#"{"kind": "constant", "amplitude": [1.0, 2.0]}"#;
+        assert!(s.with_value("disturbance", table, &ALL).is_ok());
     }
 }

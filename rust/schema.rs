@@ -154,3 +154,300 @@ macro_rules! declared_table {
 }
 
 pub(crate) use declared_table;
+
+/// A value of a tagged table held while its `kind` is looked for (the key
+/// may come anywhere in the table), then read again into the kind's table.
+/// serde's own tagged enums hold their content the same way but lose the
+/// path of a key inside it; this keeps it ([`tagged`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Content {
+    /// `null` (JSON only).
+    Unit,
+    /// A boolean.
+    Bool(bool),
+    /// A signed integer.
+    I64(i64),
+    /// An unsigned integer beyond `i64`.
+    U64(u64),
+    /// A float.
+    F64(f64),
+    /// A string.
+    Str(String),
+    /// A sequence.
+    Seq(Vec<Content>),
+    /// A table, its keys in their order.
+    Map(Vec<(String, Content)>),
+}
+
+impl<'de> serde::Deserialize<'de> for Content {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        de.deserialize_any(ContentVisitor)
+    }
+}
+
+struct ContentVisitor;
+
+impl<'de> serde::de::Visitor<'de> for ContentVisitor {
+    type Value = Content;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a configuration value")
+    }
+    fn visit_bool<E>(self, v: bool) -> std::result::Result<Content, E> {
+        Ok(Content::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> std::result::Result<Content, E> {
+        Ok(Content::I64(v))
+    }
+    fn visit_u64<E>(self, v: u64) -> std::result::Result<Content, E> {
+        Ok(i64::try_from(v).map_or(Content::U64(v), Content::I64))
+    }
+    fn visit_f64<E>(self, v: f64) -> std::result::Result<Content, E> {
+        Ok(Content::F64(v))
+    }
+    fn visit_str<E>(self, v: &str) -> std::result::Result<Content, E> {
+        Ok(Content::Str(v.to_string()))
+    }
+    fn visit_string<E>(self, v: String) -> std::result::Result<Content, E> {
+        Ok(Content::Str(v))
+    }
+    fn visit_unit<E>(self) -> std::result::Result<Content, E> {
+        Ok(Content::Unit)
+    }
+    fn visit_none<E>(self) -> std::result::Result<Content, E> {
+        Ok(Content::Unit)
+    }
+    fn visit_some<D: serde::Deserializer<'de>>(
+        self,
+        de: D,
+    ) -> std::result::Result<Content, D::Error> {
+        serde::Deserialize::deserialize(de)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Content, A::Error> {
+        let mut items = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(4096));
+        while let Some(item) = seq.next_element()? {
+            items.push(item);
+        }
+        Ok(Content::Seq(items))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Content, A::Error> {
+        let mut entries = Vec::with_capacity(map.size_hint().unwrap_or(0).min(4096));
+        while let Some(key) = map.next_key::<String>()? {
+            let value = map.next_value()?;
+            entries.push((key, value));
+        }
+        Ok(Content::Map(entries))
+    }
+}
+
+/// A deserializer reading a [`Content`], its errors of type `E`.
+pub struct ContentDeserializer<E> {
+    content: Content,
+    error: std::marker::PhantomData<E>,
+}
+
+impl<E> ContentDeserializer<E> {
+    /// Reads `content`.
+    pub fn new(content: Content) -> Self {
+        ContentDeserializer {
+            content,
+            error: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<'de, E: serde::de::Error> serde::de::IntoDeserializer<'de, E> for ContentDeserializer<E> {
+    type Deserializer = Self;
+    fn into_deserializer(self) -> Self {
+        self
+    }
+}
+
+impl<'de, E: serde::de::Error> serde::Deserializer<'de> for ContentDeserializer<E> {
+    type Error = E;
+
+    fn deserialize_any<V: serde::de::Visitor<'de>>(
+        self,
+        visitor: V,
+    ) -> std::result::Result<V::Value, E> {
+        use serde::de::value::{MapDeserializer, SeqDeserializer};
+        match self.content {
+            Content::Unit => visitor.visit_unit(),
+            Content::Bool(v) => visitor.visit_bool(v),
+            Content::I64(v) => visitor.visit_i64(v),
+            Content::U64(v) => visitor.visit_u64(v),
+            Content::F64(v) => visitor.visit_f64(v),
+            Content::Str(v) => visitor.visit_string(v),
+            Content::Seq(items) => {
+                let mut seq = SeqDeserializer::new(items.into_iter().map(ContentDeserializer::new));
+                let out = visitor.visit_seq(&mut seq)?;
+                seq.end()?;
+                Ok(out)
+            }
+            Content::Map(entries) => {
+                let mut map = MapDeserializer::new(
+                    entries
+                        .into_iter()
+                        .map(|(k, v)| (k, ContentDeserializer::new(v))),
+                );
+                let out = visitor.visit_map(&mut map)?;
+                map.end()?;
+                Ok(out)
+            }
+        }
+    }
+
+    fn deserialize_option<V: serde::de::Visitor<'de>>(
+        self,
+        visitor: V,
+    ) -> std::result::Result<V::Value, E> {
+        match self.content {
+            Content::Unit => visitor.visit_none(),
+            _ => visitor.visit_some(self),
+        }
+    }
+
+    fn deserialize_enum<V: serde::de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _variants: &'static [&'static str],
+        visitor: V,
+    ) -> std::result::Result<V::Value, E> {
+        match self.content {
+            // a kind's name: the unit variants of the configuration's enums
+            Content::Str(v) => {
+                use serde::de::IntoDeserializer;
+                visitor.visit_enum(v.into_deserializer())
+            }
+            other => ContentDeserializer::new(other).deserialize_any(visitor),
+        }
+    }
+
+    fn deserialize_newtype_struct<V: serde::de::Visitor<'de>>(
+        self,
+        _: &'static str,
+        visitor: V,
+    ) -> std::result::Result<V::Value, E> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+        bytes byte_buf unit unit_struct seq tuple tuple_struct map struct
+        identifier ignored_any
+    }
+}
+
+/// Marks the path inside a tagged table in an error's message: the
+/// deserializers' error types carry a message only, and the path of the
+/// key at fault has to come out through it ([`split_path`] takes it out).
+const PATH_MARK: char = '\u{1f}';
+
+/// A deserializer's error for the key at `path` (dotted, `[i]` for an
+/// element; `.` the table itself) inside a tagged table, `message` what is
+/// wrong (which may carry a path further in).
+fn error_at<E: serde::de::Error>(path: &str, message: &str) -> E {
+    let (inner, message) = split_path(".", message);
+    E::custom(format!(
+        "{PATH_MARK}{}{PATH_MARK}{message}",
+        join_path(path, &inner)
+    ))
+}
+
+/// `outer` and `inner` (dotted paths, `.` the root) joined.
+fn join_path(outer: &str, inner: &str) -> String {
+    match (outer, inner) {
+        (".", _) => inner.to_string(),
+        (_, ".") => outer.to_string(),
+        (_, i) if i.starts_with('[') => format!("{outer}{i}"),
+        _ => format!("{outer}.{inner}"),
+    }
+}
+
+/// The key's dotted path and the message of a deserializer's error found at
+/// `path`: the path inside a tagged table that its message carries, if any,
+/// appended to `path`.
+pub fn split_path(path: &str, message: &str) -> (String, String) {
+    if let Some(rest) = message.strip_prefix(PATH_MARK) {
+        if let Some((inner, message)) = rest.split_once(PATH_MARK) {
+            return (join_path(path, inner), message.to_string());
+        }
+    }
+    (path.to_string(), message.to_string())
+}
+
+/// What `content` is, for an error saying it is not what a key takes.
+fn unexpected(content: &Content) -> serde::de::Unexpected<'_> {
+    use serde::de::Unexpected;
+    match content {
+        Content::Unit => Unexpected::Unit,
+        Content::Bool(v) => Unexpected::Bool(*v),
+        Content::I64(v) => Unexpected::Signed(*v),
+        Content::U64(v) => Unexpected::Unsigned(*v),
+        Content::F64(v) => Unexpected::Float(*v),
+        Content::Str(v) => Unexpected::Str(v),
+        Content::Seq(_) => Unexpected::Seq,
+        Content::Map(_) => Unexpected::Map,
+    }
+}
+
+/// A tagged table's `kind` and its other keys: `kind` one of `kinds`,
+/// `default` where the table gives none (the rule of every tagged table of
+/// the configuration). An error names `kind`; read the kind's own table
+/// from the keys with [`kind_table`].
+pub fn tagged<'de, D: serde::Deserializer<'de>>(
+    de: D,
+    kinds: &'static [&'static str],
+    default: &'static str,
+) -> std::result::Result<(String, Content), D::Error> {
+    use serde::de::Error as _;
+    let mut entries = match <Content as serde::Deserialize>::deserialize(de)? {
+        Content::Map(entries) => entries,
+        other => return Err(D::Error::invalid_type(unexpected(&other), &"a table")),
+    };
+    let kind = match entries.iter().position(|(k, _)| k == "kind") {
+        None => default.to_string(),
+        Some(i) => {
+            let (_, value) = entries.remove(i);
+            let kind = match value {
+                Content::Str(kind) => kind,
+                other => {
+                    let e = D::Error::invalid_type(unexpected(&other), &"a kind's name");
+                    return Err(error_at("kind", e.to_string().trim_end()));
+                }
+            };
+            if !kinds.contains(&kind.as_str()) {
+                let e = D::Error::unknown_variant(&kind, kinds);
+                return Err(error_at("kind", e.to_string().trim_end()));
+            }
+            kind
+        }
+    };
+    Ok((kind, Content::Map(entries)))
+}
+
+/// The table `T` of a tagged table's kind from its other keys (what
+/// [`tagged`] gives); an error names the key at fault inside the table.
+pub fn kind_table<'de, T: serde::Deserialize<'de>, E: serde::de::Error>(
+    keys: Content,
+) -> std::result::Result<T, E> {
+    serde_path_to_error::deserialize(ContentDeserializer::<E>::new(keys)).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().to_string();
+        let message = message.trim_end();
+        // serde names a missing key in its message, at the table's path
+        match message
+            .strip_prefix("missing field `")
+            .and_then(|rest| rest.strip_suffix('`'))
+        {
+            Some(key) => error_at(&join_path(&path, key), message),
+            None => error_at(&path, message),
+        }
+    })
+}

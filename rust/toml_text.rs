@@ -190,10 +190,15 @@ impl fmt::Display for TomlError {
 impl std::error::Error for TomlError {}
 
 impl From<TomlError> for crate::Error {
+    /// The error of the key at fault (its reason and line; the key is the
+    /// error's field, written once), or of `toml` for the text itself.
     fn from(e: TomlError) -> Self {
-        match &e.key {
-            Some(key) => crate::Error::config(key.clone(), e.to_string()),
-            None => crate::Error::config("toml", e.to_string()),
+        match (&e.key, e.line) {
+            (Some(key), Some(line)) => {
+                crate::Error::config(key.clone(), format!("{} (line {line})", e.reason()))
+            }
+            (Some(key), None) => crate::Error::config(key.clone(), e.reason()),
+            (None, _) => crate::Error::config("toml", e.to_string()),
         }
     }
 }
@@ -675,6 +680,12 @@ mod tests {
         let e = crate::config::Config::from_toml(&format!("a = {}", "[".repeat(1000)));
         let message = "line 1: nested more than 32 deep".to_string();
         assert_eq!(e.unwrap_err(), crate::Error::config("toml", message));
+        let e = crate::config::Config::from_toml("a = 1979-05-27\n").unwrap_err();
+        let message = "a date-time, which no configuration key takes (line 1)";
+        assert_eq!(e, crate::Error::config("a", message));
+        assert_eq!(e.to_string(), format!("a: {message}"));
+        let e = crate::config::Config::from_toml("[t]\nl = [1, {d = 1979-05-27}]\n").unwrap_err();
+        assert!(e.to_string().starts_with("t.l[1].d: a date-time"), "{e}");
         let e = crate::config::Config::from_toml("dt = [1\n").unwrap_err();
         assert!(
             e.to_string()

@@ -202,3 +202,400 @@ fn the_ros2_control_shaped_example_compiles_and_runs() {
     assert!(out.contains("configured: n = 2, m = 2"), "{out}");
     assert!(out.contains("updates: 1000"), "{out}");
 }
+
+/// A controller of the TOML `text` through the C interface, or its error.
+fn c_controller(text: &str) -> Result<*mut motionforce::capi::mf_controller, String> {
+    use motionforce::capi::*;
+    let text = std::ffi::CString::new(text).unwrap();
+    let mut err = vec![0 as std::ffi::c_char; 4096];
+    let c = unsafe { mf_controller_new(text.as_ptr(), err.as_mut_ptr(), err.len()) };
+    if c.is_null() {
+        let message = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) };
+        Err(message.to_str().unwrap().to_string())
+    } else {
+        Ok(c)
+    }
+}
+
+/// The controller's last error message.
+fn last_error(c: *const motionforce::capi::mf_controller) -> String {
+    use motionforce::capi::*;
+    let mut buf = vec![0 as std::ffi::c_char; 4096];
+    let n = unsafe { mf_controller_last_error(c, buf.as_mut_ptr(), buf.len()) };
+    let message = unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) };
+    assert_eq!(n, message.to_bytes().len());
+    message.to_str().unwrap().to_string()
+}
+
+fn paper_text() -> String {
+    std::fs::read_to_string(root().join("python/motionforce/scenarios/paper-holonomic.toml"))
+        .unwrap()
+}
+
+#[test]
+fn every_failure_sets_last_error_null_arguments_included() {
+    use motionforce::capi::*;
+    use std::ptr::{null, null_mut};
+    let c = c_controller(&paper_text()).unwrap();
+    assert_eq!(last_error(c), "");
+    let (q, qd, lam) = ([1.0, std::f64::consts::FRAC_PI_2], [0.0; 2], [8.0]);
+    let mut tau = [0.0; 2];
+    let key = c"controller.K_I";
+    // each call fails in its own way; its message is its own, never the last one's
+    let calls: Vec<(&str, Box<dyn Fn() -> i32>)> = vec![
+        (
+            "out is NULL",
+            Box::new(|| unsafe { mf_controller_sizes(c, null_mut()) }),
+        ),
+        (
+            "q: has 1 entries, needs 2",
+            Box::new(move || unsafe {
+                mf_controller_update(
+                    c,
+                    0.0,
+                    1e-3,
+                    q.as_ptr(),
+                    1,
+                    qd.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    null_mut(),
+                    2,
+                )
+            }),
+        ),
+        (
+            "out is NULL",
+            Box::new(|| unsafe { mf_controller_period(c, null_mut()) }),
+        ),
+        (
+            "tau_out is NULL",
+            Box::new(move || unsafe {
+                mf_controller_update(
+                    c,
+                    0.0,
+                    1e-3,
+                    q.as_ptr(),
+                    2,
+                    qd.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    null_mut(),
+                    2,
+                )
+            }),
+        ),
+        (
+            "out is NULL",
+            Box::new(|| unsafe { mf_controller_saturations(c, null_mut()) }),
+        ),
+        (
+            "q is NULL",
+            Box::new(move || unsafe {
+                mf_controller_torque(
+                    c,
+                    0.0,
+                    null(),
+                    2,
+                    qd.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    tau.as_mut_ptr(),
+                    2,
+                )
+            }),
+        ),
+        (
+            "e_int is NULL",
+            Box::new(|| unsafe { mf_controller_state(c, null_mut(), 1, null_mut(), 5) }),
+        ),
+        (
+            "key is NULL",
+            Box::new(|| unsafe { mf_controller_set(c, null(), c"[1.0]".as_ptr()) }),
+        ),
+        (
+            "value_json is NULL",
+            Box::new(move || unsafe { mf_controller_set(c, key.as_ptr(), null()) }),
+        ),
+        (
+            "e_int_rate is NULL",
+            Box::new(move || unsafe {
+                mf_controller_rates(
+                    c,
+                    0.0,
+                    q.as_ptr(),
+                    2,
+                    qd.as_ptr(),
+                    2,
+                    lam.as_ptr(),
+                    1,
+                    tau.as_mut_ptr(),
+                    2,
+                    null_mut(),
+                    1,
+                    null_mut(),
+                    5,
+                )
+            }),
+        ),
+        (
+            "no torque",
+            Box::new(|| unsafe { mf_controller_advance(c, 1e-3) }),
+        ),
+    ];
+    for (want, call) in &calls {
+        let code = call();
+        assert!(code < 0, "{want}: {code}");
+        let message = last_error(c);
+        assert!(message.contains(want), "{want}: {message:?}");
+    }
+    // a NULL controller has no message to keep, and writes an empty one
+    assert_eq!(
+        unsafe { mf_controller_sizes(null(), null_mut()) },
+        MF_ERR_NULL
+    );
+    assert_eq!(last_error(null()), "");
+    unsafe { mf_controller_free(c) };
+}
+
+#[test]
+fn a_key_with_an_empty_part_is_refused_as_python_refuses_it() {
+    use motionforce::capi::*;
+    let c = c_controller(&paper_text()).unwrap();
+    for key in [
+        c"controller.",
+        c"controller..K_I",
+        c".controller",
+        c"",
+        c"reference.lambda_d.",
+    ] {
+        let code = unsafe { mf_controller_set(c, key.as_ptr(), c"[2.0]".as_ptr()) };
+        assert_eq!(code, MF_ERR_CONFIG, "{key:?}");
+        let message = last_error(c);
+        let want = format!(
+            "{}: not a dotted key (a name such as controller.K_I, no empty part)",
+            key.to_str().unwrap()
+        );
+        assert_eq!(message, want);
+    }
+    // a whole section is a key of one part
+    let table = c"{\"law\": \"robust\", \"bounds\": [1, 1, 1, 1, 1]}";
+    assert_eq!(
+        unsafe { mf_controller_set(c, c"controller".as_ptr(), table.as_ptr()) },
+        MF_OK
+    );
+    unsafe { mf_controller_free(c) };
+}
+
+#[test]
+fn a_datetime_error_names_its_key_once() {
+    for (text, want) in [
+        (
+            "a = 1979-05-27\n",
+            "a: a date-time, which no configuration key takes (line 1)",
+        ),
+        (
+            "dt = 1e-4\n[controller]\nK_I = [1979-05-27T07:32:00Z]\n",
+            "controller.K_I[0]: a date-time, which no configuration key takes (line 3)",
+        ),
+    ] {
+        assert_eq!(c_controller(text).unwrap_err(), want);
+    }
+}
+
+/// A bad value for a key of type `ty`: of another type than it takes.
+fn bad_value(ty: &str) -> &'static str {
+    match ty {
+        "String" => "5",
+        "Vec<String>" => "[5]",
+        _ => "\"bad\"",
+    }
+}
+
+#[test]
+fn a_bad_value_of_any_key_names_the_key_and_its_line() {
+    // every key of every table the schema declares, through the C interface
+    let mut cases: Vec<(String, String, usize)> = Vec::new();
+    let tables: Vec<_> = motionforce::config::table_schemas();
+    for (name, table) in &tables {
+        let header = match *name {
+            "Config" => "",
+            "Controller" => "[controller]\n",
+            "Schedule" => "[controller.delta]\n",
+            "Reference" => "[reference]\n",
+            "Disturbance" => "[disturbance]\n",
+            other => panic!("a table {other} this test does not know"),
+        };
+        let prefix = match *name {
+            "Config" => "",
+            "Controller" => "controller.",
+            "Schedule" => "controller.delta.",
+            "Reference" => "reference.",
+            _ => "disturbance.",
+        };
+        for f in &table.fields {
+            let text = format!("{header}{} = {}\n", f.name, bad_value(f.ty));
+            cases.push((
+                text,
+                format!("{prefix}{}", f.name),
+                header.lines().count() + 1,
+            ));
+        }
+    }
+    for plant in motionforce::plant::plant_schemas() {
+        for f in &plant.table.fields {
+            let text = format!(
+                "[plant]\nkind = \"{}\"\n{} = {}\n",
+                plant.kind,
+                f.name,
+                bad_value(f.ty)
+            );
+            cases.push((text, format!("plant.{}", f.name), 3));
+        }
+        // a table of no kind is of the first kind, the paper's arm
+        let text = format!("[plant]\nkind = \"{}\"\n", plant.kind);
+        if plant.kind != "python" {
+            assert!(!c_controller(&text).unwrap_err().starts_with("plant:"));
+        }
+    }
+    cases.push(("[plant]\nkind = \"bad\"\n".into(), "plant.kind".into(), 2));
+    cases.push(("[plant]\nkind = 5\n".into(), "plant.kind".into(), 2));
+    cases.push(("plant = 5\n".into(), "plant".into(), 1));
+    let surface =
+        |keys: &str| format!("[plant]\nkind = \"urdf\"\ntip = \"x\"\n\n[plant.surface]\n{keys}\n");
+    cases.push((surface("kind = \"sphre\""), "plant.surface.kind".into(), 6));
+    cases.push((
+        surface("kind = \"sphere\"\ncenter = [0, 0]\nradius = 1"),
+        "plant.surface.center".into(),
+        7,
+    ));
+    for (kind, keys) in [
+        ("plane", &["normal", "offset"][..]),
+        ("sphere", &["center", "radius"]),
+        ("point", &["position"]),
+    ] {
+        for key in keys {
+            let text = surface(&format!("kind = \"{kind}\"\n{key} = \"bad\""));
+            cases.push((text, format!("plant.surface.{key}"), 7));
+        }
+        let text = surface(&format!("kind = \"{kind}\"\nnone_such = 1"));
+        cases.push((text, "plant.surface.none_such".into(), 7));
+    }
+    cases.push((
+        surface("center = [0, 0, 1]"),
+        "plant.surface.center".into(),
+        6,
+    ));
+    cases.push((
+        "[plant]\nkind = \"urdf\"\nlocked = []\n".into(),
+        "plant.locked".into(),
+        3,
+    ));
+    cases.push((
+        "[plant]\nkind = \"urdf\"\nlocked = { a = \"x\" }\n".into(),
+        "plant.locked.a".into(),
+        3,
+    ));
+    cases.push((
+        "[plant]\nkind = \"urdf\"\ntip = \"x\"\n\npath = \"/nonexistent.urdf\"\n".into(),
+        "plant.path".into(),
+        5,
+    ));
+    for (text, key, line) in &cases {
+        let message = c_controller(text).unwrap_err();
+        assert!(
+            message.starts_with(&format!("{key}: "))
+                && message.ends_with(&format!("(line {line})")),
+            "{text:?}: {message}"
+        );
+    }
+    let message = c_controller("[plant]\nkind = \"urdf\"\nlocked = []\n").unwrap_err();
+    assert!(message.contains("a table of joint = angle"), "{message}");
+}
+
+#[test]
+fn a_plant_table_without_kind_is_the_paper_arm_as_in_python() {
+    let text = "[plant]\nm1 = 1.5\n";
+    let c = c_controller(text).unwrap();
+    let cfg = Config::from_toml(text).unwrap();
+    assert_eq!(cfg.plant.kind(), "two-link-circle");
+    match cfg.plant {
+        motionforce::config::PlantConfig::TwoLinkCircle(t) => assert_eq!(t.m1, 1.5),
+        other => panic!("{other:?}"),
+    }
+    unsafe { motionforce::capi::mf_controller_free(c) };
+}
+
+/// The robots' folder, where `robot:NAME` is read: `MOTIONFORCE_ROBOTS`, or
+/// what the installed Python package finds.
+fn robots_folder() -> Option<String> {
+    if let Ok(dir) = std::env::var(motionforce::robots::ENV) {
+        return Some(dir);
+    }
+    let out = Command::new("python3")
+        .args([
+            "-c",
+            "from motionforce import robots; print(robots.folder())",
+        ])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+#[test]
+fn every_shipped_scenario_text_builds_a_controller_through_the_c_interface() {
+    // `robot:ur5` is read in MOTIONFORCE_ROBOTS: where it is not set, this test
+    // runs again in a process of its own where it is
+    if std::env::var_os(motionforce::robots::ENV).is_none() {
+        let folder = robots_folder().expect(
+            "example-robot-data's robots/ folder: set MOTIONFORCE_ROBOTS, or pip install 'motionforce[robots]'",
+        );
+        let out = Command::new(std::env::current_exe().unwrap())
+            .args([
+                "every_shipped_scenario_text_builds_a_controller_through_the_c_interface",
+                "--exact",
+                "--nocapture",
+            ])
+            .env(motionforce::robots::ENV, folder)
+            .output()
+            .unwrap();
+        let shown = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success() && shown.contains("1 passed"),
+            "{shown}"
+        );
+        return;
+    }
+    let dir = root().join("python/motionforce/scenarios");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "{names:?}");
+    for path in names {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let c = c_controller(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut sizes = motionforce::capi::mf_sizes::default();
+        assert_eq!(
+            unsafe { motionforce::capi::mf_controller_sizes(c, &mut sizes) },
+            0
+        );
+        assert!(sizes.n >= 2, "{}", path.display());
+        unsafe { motionforce::capi::mf_controller_free(c) };
+    }
+    // a robot that is not there is named with the key and its line
+    let text = "[plant]\nkind = \"urdf\"\ntip = \"tool0\"\npath = \"robot:ur6\"\n";
+    let message = c_controller(text).unwrap_err();
+    assert!(
+        message.starts_with("plant.path: robot:ur6: no such robot in ")
+            && message.ends_with("(line 4)"),
+        "{message}"
+    );
+}

@@ -488,6 +488,23 @@ def load(name: str, data: bytes | str | dict[str, Any] | None):
     return lambda: mf.Result.load(path)
 
 
+_TWO_LINK_URDF = str(Path(__file__).resolve().parent / "data" / "two_link.urdf")
+
+
+def urdf(**fields):
+    """The paper's scenario on a URDF plant (the two-link file of tests/data,
+    tip ``tool``) with ``fields`` changed, validated."""
+    plant = mf.UrdfRobot(**{"path": _TWO_LINK_URDF, "tip": "tool", **fields})
+    return lambda: paper().replace(plant=plant).validate()
+
+
+def urdf_file(name: str, lines: str, path: str = _TWO_LINK_URDF):
+    """The command line run on a TOML file of a URDF plant (its ``path`` on line
+    4) with ``lines`` after."""
+    head = f'[plant]\nkind = "urdf"\ntip = "tool"\npath = "{path}"\n'
+    return cli("run", _file(name, head + lines))
+
+
 _RUN = mf.Result.from_arrays({"t": np.zeros(3), "lam": np.zeros((3, 1))})
 _GOOD_NPZ = _RUN.save(_FILES / "good.npz").read_bytes()
 _STUDY = str(Path(__file__).resolve().parents[1] / "examples" / "study-robust.toml")
@@ -566,6 +583,64 @@ FILE_CASES: list[Case] = [
         lambda: mf.Config.from_toml("duration = 1.0 # \ud800\n", "bad.toml"),
         mf.ConfigError,
         r"toml: bad.toml: not UTF-8 text: '\\ud800' at character 17$",
+    ),
+    # a URDF plant's keys are named as the file writes them, with their line
+    Case(
+        "urdf-path-missing",
+        urdf(path=str(_FILES / "none.urdf")),
+        mf.ConfigError,
+        r"plant\.path: .*none\.urdf",
+    ),
+    Case(
+        "urdf-path-not-utf-8",
+        urdf(path="/tmp/\udcff.urdf"),
+        mf.ConfigError,
+        r"plant\.path: not UTF-8 text: '\\udcff' at character 5$",
+    ),
+    Case(
+        "cli-set-urdf-path-not-utf-8",
+        cli(
+            "run", "paper-holonomic", "--set", "plant.kind=urdf", "--set", "plant.path=/tmp/\udcff"
+        ),
+        int,
+        r"motionforce: error: ConfigError: plant\.path: not UTF-8 text: '\\udcff' at character 0$",
+    ),
+    Case(
+        "urdf-surface-kind-unknown",
+        urdf(surface={"kind": "sphre"}),
+        mf.ConfigError,
+        r"plant\.surface\.kind: unknown variant `sphre`, expected one of `plane`, `sphere`",
+    ),
+    Case(
+        "urdf-surface-key-missing",
+        urdf(surface={"kind": "sphere", "radius": 1.0}),
+        mf.ConfigError,
+        r"plant\.surface\.center: missing field `center`",
+    ),
+    Case(
+        "urdf-surface-key-of-another-kind",
+        urdf(surface={"kind": "sphere", "center": [0, 0, 0], "radius": 1.0, "normal": [0, 0, 1]}),
+        mf.ConfigError,
+        r"plant\.surface\.normal: unknown field `normal`, expected `center` or `radius`",
+    ),
+    Case(
+        "urdf-locked-list",
+        urdf(locked=[]),
+        mf.ConfigError,
+        r"plant\.locked: expected a table of joint = angle",
+    ),
+    Case(
+        "cli-urdf-path-line",
+        urdf_file("urdf-path.toml", "", path=str(_FILES / "none.urdf")),
+        int,
+        r"motionforce: error: ConfigError: plant\.path: .*urdf-path\.toml, line 4\)$",
+    ),
+    Case(
+        "cli-urdf-surface-line",
+        urdf_file("urdf-surface.toml", '[plant.surface]\nkind = "sphere"\ncenter = "c"\n'),
+        int,
+        r"motionforce: error: ConfigError: plant\.surface\.center: .*urdf-surface\.toml, "
+        r"line 7\)$",
     ),
     Case(
         "array-of-another-kind",

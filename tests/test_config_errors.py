@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -188,3 +189,60 @@ def test_an_error_in_an_array_of_tables_names_its_line(tmp_path):
     assert locate(text, "windows[1].t0") == 8
     assert locate(text, "windows[1].t1") == 7
     assert locate(text, "windows[2]") == 4
+
+
+# -- every key of the schema is named, with its line ---------------------------
+
+
+def _bad_value(ty: str) -> str:
+    """A TOML value of another type than a key of Rust type ``ty`` takes."""
+    return {"String": "5", "Vec<String>": "[5]"}.get(ty, '"bad"')
+
+
+def _schema_cases() -> list[tuple[str, str, int]]:
+    """(text, key, line) for a bad value of each key the core declares, and for
+    the keys of a URDF plant's surface and its locked joints."""
+    from motionforce.config import PLANT_SCHEMAS, TABLE_SCHEMAS
+
+    headers = {
+        "Config": "",
+        "Controller": "controller",
+        "Schedule": "controller.delta",
+        "Reference": "reference",
+        "Disturbance": "disturbance",
+    }
+    cases = []
+    for name, table in TABLE_SCHEMAS.items():
+        head = headers[name]
+        for f in table["fields"]:
+            text = (f"[{head}]\n" if head else "") + f"{f['name']} = {_bad_value(f['ty'])}\n"
+            cases.append((text, f"{head}.{f['name']}" if head else f["name"], 2 if head else 1))
+    for kind, schema in PLANT_SCHEMAS.items():
+        if kind == "python":
+            continue  # built in Python, never from a file
+        for f in schema["table"]["fields"]:
+            text = f'[plant]\nkind = "{kind}"\n{f["name"]} = {_bad_value(f["ty"])}\n'
+            cases.append((text, f"plant.{f['name']}", 3))
+    surface = '[plant]\nkind = "urdf"\ntip = "t"\n\n[plant.surface]\n'
+    cases.append((surface + 'kind = "sphre"\n', "plant.surface.kind", 6))
+    for kind, keys in {"plane": ("normal", "offset"), "sphere": ("center", "radius")}.items():
+        for key in keys:
+            cases.append((surface + f'kind = "{kind}"\n{key} = "bad"\n', f"plant.surface.{key}", 7))
+    cases.append((surface + 'kind = "point"\nposition = "bad"\n', "plant.surface.position", 7))
+    cases.append(('[plant]\nkind = "urdf"\nlocked = []\n', "plant.locked", 3))
+    cases.append(('[plant]\nkind = "urdf"\n\nlocked = { a = "x" }\n', "plant.locked.a", 4))
+    return cases
+
+
+@pytest.mark.parametrize(("text", "key", "line"), _schema_cases(), ids=lambda v: str(v)[:40])
+def test_a_bad_value_of_any_key_names_the_key_and_its_line(text, key, line, tmp_path, capsys):
+    from motionforce.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["run", str(path)]) == 2
+    (message,) = capsys.readouterr().err.strip().splitlines()
+    head = re.escape(f"motionforce: error: ConfigError: {key}")
+    assert re.match(rf"{head}(\[0\])?: .*\({re.escape(str(path))}, line {line}\)$", message), (
+        message
+    )

@@ -13,9 +13,9 @@ from motionforce import robots
 
 @pytest.fixture
 def fresh_lookup():
-    robots._robots_folder.cache_clear()
+    robots._distribution_folder.cache_clear()
     yield
-    robots._robots_folder.cache_clear()
+    robots._distribution_folder.cache_clear()
 
 
 def test_a_missing_package_names_the_extra(fresh_lookup, monkeypatch):

@@ -5,11 +5,14 @@ writer of the text knows it, and the limits that keep it fast."""
 
 from __future__ import annotations
 
+import ctypes
 import datetime
 import math
 import sys
 import time
+from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -371,3 +374,106 @@ def test_pathological_texts_of_1_mib_are_read_or_refused(name):
     assert isinstance(got, (dict, mf.ConfigError))
     # and a line is found in each, or none, without failing
     assert locate(text, "a[0][0]") in (None, 1)
+
+
+# -- one text, one meaning: the C interface reads what Python reads -----------
+
+_SCENARIOS = sorted((Path(mf.__file__).parent / "scenarios").glob("*.toml"))
+
+
+class _Sizes(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_size_t) for name in ("n", "m", "r", "c")]
+
+
+def _c_library() -> ctypes.CDLL:
+    """The C interface, from the extension module (the same library exports it)."""
+    lib = ctypes.CDLL(_core.__file__)
+    lib.mf_controller_new.restype = ctypes.c_void_p
+    lib.mf_controller_new.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.mf_controller_free.argtypes = [ctypes.c_void_p]
+    lib.mf_controller_sizes.argtypes = [ctypes.c_void_p, ctypes.POINTER(_Sizes)]
+    lib.mf_controller_period.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)]
+    p, n = ctypes.POINTER(ctypes.c_double), ctypes.c_size_t
+    lib.mf_controller_torque.argtypes = [ctypes.c_void_p, ctypes.c_double, p, n, p, n, p, n, p, n]
+    return lib
+
+
+def _c_torque(text: str, q: np.ndarray, qdot: np.ndarray) -> tuple[_Sizes, float, np.ndarray]:
+    """The C interface's controller of ``text``: its sizes, period, and its
+    torque at t = 0 for ``q``, ``qdot`` and no force; ConfigError with its message."""
+    lib = _c_library()
+    err = ctypes.create_string_buffer(4096)
+    c = lib.mf_controller_new(text.encode(), err, len(err))
+    if not c:
+        raise mf.ConfigError(err.value.decode())
+    try:
+        sizes, period = _Sizes(), ctypes.c_double()
+        assert lib.mf_controller_sizes(c, ctypes.byref(sizes)) == 0
+        assert lib.mf_controller_period(c, ctypes.byref(period)) == 0
+        q, qdot = (np.ascontiguousarray(v, dtype=np.float64) for v in (q, qdot))
+        lam, tau = np.zeros(sizes.c), np.zeros(sizes.m)
+        ptr = lambda a: a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))  # noqa: E731
+        code = lib.mf_controller_torque(
+            c, 0.0, ptr(q), len(q), ptr(qdot), len(qdot), ptr(lam), len(lam), ptr(tau), len(tau)
+        )
+        assert code >= 0, code
+        return sizes, period.value, tau
+    finally:
+        lib.mf_controller_free(c)
+
+
+def _same_meaning(text: str) -> None:
+    """``text`` read by Python and by the C interface is one controller: the same
+    sizes, period and torque at the initial state."""
+    cfg = mf.Config.from_toml(text)
+    q, qdot = np.asarray(cfg.plant.q0, dtype=float), np.asarray(cfg.plant.qdot0, dtype=float)
+    sizes, period, tau = _c_torque(text, q, qdot)
+    ctrl = mf.StandaloneController(cfg)
+    assert period == ctrl.period
+    want = ctrl.torque(0.0, q, qdot, np.zeros(sizes.c))
+    assert tau.tobytes() == want.tobytes()
+
+
+@pytest.fixture
+def robots_for_c(monkeypatch):
+    """``robot:NAME`` found by the C interface as by Python: its folder named in
+    MOTIONFORCE_ROBOTS (which the C interface reads) where example-robot-data is
+    installed."""
+    from motionforce import robots
+
+    try:
+        monkeypatch.setenv(robots.ENV, str(robots.folder()))
+    except mf.FileError:
+        pytest.skip("example-robot-data is not installed")
+
+
+@pytest.mark.parametrize("path", _SCENARIOS, ids=lambda p: p.stem)
+def test_every_shipped_scenario_means_the_same_through_the_c_interface(path, robots_for_c):
+    _same_meaning(path.read_text())
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        # a plant table of no kind is the paper's arm
+        "[plant]\nm1 = 1.5\nq0 = [1.0, 1.5707963267948966]\n",
+        'duration = 2.0\n[controller]\nlaw = "robust"\nbounds = [1, 1, 1, 1, 1]\n',
+        "[controller.delta]\nscale = 2.0\n",
+    ],
+)
+def test_texts_python_accepts_the_core_accepts_with_the_same_meaning(text):
+    _same_meaning(text)
+
+
+def test_a_robot_file_is_found_through_the_environment_by_the_c_interface(
+    robots_for_c, monkeypatch
+):
+    text = (_SCENARIOS[0].parent / "ur5-table.toml").read_text()
+    _same_meaning(text)
+    # a surface of no kind is a plane, for both
+    plane = '[plant.surface]\nkind = "plane"\n'
+    assert plane in text
+    _same_meaning(text.replace(plane, "[plant.surface]\n"))
+    monkeypatch.setenv("MOTIONFORCE_ROBOTS", "/nonexistent/robots")
+    with pytest.raises(mf.ConfigError, match=r"^plant\.path: robot:ur5: MOTIONFORCE_ROBOTS = "):
+        _c_torque(text, np.zeros(6), np.zeros(6))

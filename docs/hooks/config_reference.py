@@ -50,7 +50,7 @@ _RUST_TYPES = {
     "String": "string",
     "Vec<f64>": "list of floats",
     "Vec<String>": "list of strings",
-    "BTreeMap<String, f64>": "table of floats",
+    "JointTable": "table of joint = value",
     "SurfaceTable": "table",
     "Vec<Vec<f64>>": "matrix (list of rows)",
 }

@@ -10,6 +10,8 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 __all__ = [
+    "ROBOTS",
+    "ROBOTS_ENV",
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
     "Controller",
@@ -18,6 +20,8 @@ __all__ = [
     "__version__",
     "estimate_bounds",
     "plant_schemas",
+    "robot_path",
+    "robots_folder",
     "signal_schemas",
     "table_schemas",
     "simulate",
@@ -63,6 +67,19 @@ TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int
 """The deepest nesting of arrays and tables in a TOML text."""
+
+ROBOTS: list[tuple[str, str]]
+"""Short names of robots of example-robot-data and their files under its robots/ folder."""
+ROBOTS_ENV: str
+"""The environment variable naming the robots' folder."""
+
+def robot_path(name: str, folders: list[str]) -> str:
+    """The file of robot ``name`` (a short name or a path under the robots'
+    folder), ``folders`` searched after ``ROBOTS_ENV``'s and before the
+    installation prefixes; FileError naming ``name`` where there is none."""
+
+def robots_folder(folders: list[str]) -> str | None:
+    """The robots' folder ``robot_path`` reads, or None."""
 
 def toml_loads(text: str) -> dict[str, Any]:
     """The TOML document ``text`` as a dict; ConfigError (with ``line``) where it

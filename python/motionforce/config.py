@@ -222,7 +222,7 @@ _PYTHON_TYPES: dict[str, Any] = {
     "Vec<f64>": list[float],
     "String": str,
     "Vec<String>": list[str],
-    "BTreeMap<String, f64>": dict[str, float],
+    "JointTable": dict[str, float],
     "SurfaceTable": dict[str, Any],
 }
 """The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
@@ -395,6 +395,7 @@ class Config:
         ``robot:NAME`` (a URDF's ``path``) is the file :func:`motionforce.robots.path`
         finds for ``NAME``."""
         data = self.to_dict()
+        _check_strings(data, "")
         plant = data.get("plant")
         if isinstance(plant, dict):
             for key, value in plant.items():
@@ -569,6 +570,22 @@ def _check_encodable(text: str, field: str, where: str = "") -> None:
         raise ConfigError.at(
             field, f"{where}not UTF-8 text: {text[exc.start : exc.end]!r} at character {exc.start}"
         ) from None
+
+
+def _check_strings(value: Any, path: str) -> None:
+    """Refuses, naming its key, a string under ``value`` that no UTF-8 text can
+    hold (a file name of bytes that are not UTF-8, as ``os.fsdecode`` gives it):
+    the message the command line gives for the same value."""
+    if isinstance(value, str):
+        _check_encodable(value, path)
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            where = f"{path}.{key}" if path else str(key)
+            _check_encodable(str(key), where)
+            _check_strings(item, where)
+    elif isinstance(value, list) and value and not isinstance(value[0], (int, float)):
+        for i, item in enumerate(value):
+            _check_strings(item, f"{path}[{i}]")
 
 
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
@@ -828,9 +845,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         return value
     if origin is dict:
         # a table of the core's (a URDF plant's locked joints or its surface)
-        if not isinstance(value, dict):
-            raise ConfigError.at(path, f"expected a table, got {shown(value)}")
         _, inner = typing.get_args(tp)
+        if not isinstance(value, dict):
+            # the core's words for its table of joints (a URDF plant's locked joints)
+            what = _JOINT_TABLE if inner is float else "a table"
+            raise ConfigError.at(path, f"expected {what}, got {shown(value)}")
         out: dict[str, Any] = {}
         for key, item in value.items():
             if not isinstance(key, str):
@@ -869,6 +888,10 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             raise ConfigError.at(path, f"expected a table, got {value!r}")
         return _build(tp, value, path)
     raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
+
+
+_JOINT_TABLE = "a table of joint = angle (rad, or m for a prismatic joint)"
+"""What a table of joint values (``plant.locked``) is, in the core's words."""
 
 
 def _quoted(kind: str) -> str:

@@ -38,8 +38,9 @@ pub trait PlantTable: DeclaredTable {
 /// The registry: one line per plant kind, `Variant = "kind" => Table`.
 macro_rules! plant_registry {
     ($($variant:ident = $kind:literal => $table:ty),* $(,)?) => {
-        /// The plant, tagged by `kind`: one of the registry's tables.
-        #[derive(Clone, Debug, serde::Deserialize, serde::Serialize, PartialEq)]
+        /// The plant, tagged by `kind`: one of the registry's tables; a
+        /// table without `kind` is of the first kind (the paper's arm).
+        #[derive(Clone, Debug, serde::Serialize, PartialEq)]
         #[serde(tag = "kind")]
         pub enum PlantConfig {
             $(
@@ -47,6 +48,19 @@ macro_rules! plant_registry {
                 #[serde(rename = $kind)]
                 $variant($table),
             )*
+        }
+
+        impl<'de> serde::Deserialize<'de> for PlantConfig {
+            fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+                const KINDS: &[&str] = &[$($kind),*];
+                let (kind, keys) = $crate::schema::tagged(de, KINDS, KINDS[0])?;
+                $(
+                    if kind == $kind {
+                        return $crate::schema::kind_table(keys).map(PlantConfig::$variant);
+                    }
+                )*
+                unreachable!("tagged() gives one of KINDS")
+            }
         }
 
         impl PlantConfig {

@@ -665,9 +665,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
     }
 }
 
-/// The surface of a URDF plant's table, tagged by `kind`.
-#[derive(Clone, Debug, serde::Deserialize, serde::Serialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+/// The surface of a URDF plant's table, tagged by `kind` (`plane` where not
+/// given).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SurfaceTable {
     /// `normal . p = offset`; `lambda` is the normal force (N).
     Plane {
@@ -690,6 +691,79 @@ pub enum SurfaceTable {
         /// The point held (m).
         position: Vec<f64>,
     },
+}
+
+/// A table of joint = value (rad or m), by joint name: what a value other
+/// than a table is told it should be.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[serde(transparent)]
+pub struct JointTable(pub BTreeMap<String, f64>);
+
+impl<'de> serde::Deserialize<'de> for JointTable {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Joints;
+        impl<'de> serde::de::Visitor<'de> for Joints {
+            type Value = JointTable;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a table of joint = angle (rad, or m for a prismatic joint)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<JointTable, A::Error> {
+                let mut out = BTreeMap::new();
+                while let Some((joint, value)) = map.next_entry::<String, f64>()? {
+                    out.insert(joint, value);
+                }
+                Ok(JointTable(out))
+            }
+        }
+        de.deserialize_map(Joints)
+    }
+}
+
+/// The keys of each kind of surface.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlaneKeys {
+    #[serde(default = "up")]
+    normal: Vec<f64>,
+    #[serde(default)]
+    offset: f64,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereKeys {
+    center: Vec<f64>,
+    radius: f64,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointKeys {
+    position: Vec<f64>,
+}
+
+impl<'de> serde::Deserialize<'de> for SurfaceTable {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        use crate::schema::{kind_table, tagged};
+        let (kind, keys) = tagged(de, &["plane", "sphere", "point"], "plane")?;
+        Ok(match kind.as_str() {
+            "sphere" => {
+                let SphereKeys { center, radius } = kind_table(keys)?;
+                SurfaceTable::Sphere { center, radius }
+            }
+            "point" => {
+                let PointKeys { position } = kind_table(keys)?;
+                SurfaceTable::Point { position }
+            }
+            _ => {
+                let PlaneKeys { normal, offset } = kind_table(keys)?;
+                SurfaceTable::Plane { normal, offset }
+            }
+        })
+    }
 }
 
 fn up() -> Vec<f64> {
@@ -742,7 +816,9 @@ declared_table! {
     /// `lambda` is the surface's force on the tip in N (the normal force of
     /// a plane, the radial force of a sphere, three components for a point).
     pub struct UrdfTable {
-        /// The URDF file (a path; relative to the working directory).
+        /// The URDF file: a path (relative to the working directory), or
+        /// `robot:NAME`, a robot of example-robot-data (docs/robots.md says
+        /// where its folder is found).
         pub path: String = String::new(),
         /// The link (or joint) whose frame carries the tip point.
         pub tip: String = String::new(),
@@ -756,7 +832,7 @@ declared_table! {
         pub dependent: Vec<String> = Vec::new(),
         /// Joints held fixed, by name, at their values (rad or m), such as a
         /// gripper's fingers. Default none.
-        pub locked: BTreeMap<String, f64> = BTreeMap::new(),
+        pub locked: JointTable = JointTable::default(),
         /// The surface: `kind = "plane"` (`normal`, `offset`), `"sphere"`
         /// (`center`, `radius`) or `"point"` (`position`). Default the plane z = 0.
         pub surface: SurfaceTable = SurfaceTable::Plane { normal: up(), offset: 0.0 },
@@ -783,10 +859,16 @@ impl UrdfTable {
             tip: self.tip.clone(),
             point: vector3(&self.point, "plant.point")?.into(),
             gravity: vector3(&self.gravity, "plant.gravity")?.into(),
-            locked: self.locked.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+            locked: self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };
-        let model = Model::from_urdf_file(&self.path, &options).map_err(|e| match e {
+        let path = crate::robots::resolve(&self.path, &[])
+            .map_err(|why| Error::config("plant.path", why))?;
+        let model = Model::from_urdf_file(&path, &options).map_err(|e| match e {
+            // the reader's argument is this table's `path`
+            Error::Config { field, message } if field == "urdf_path" => {
+                Error::config("plant.path", message)
+            }
             Error::Config { field, message } if !field.starts_with("plant.") => {
                 Error::config(format!("plant.{field}"), message)
             }

@@ -73,6 +73,17 @@ pub fn to_pyerr(py: Python<'_>, err: &Error, partial: Option<Py<PyAny>>) -> PyEr
     made.unwrap_or_else(|e| e)
 }
 
+/// A `FileError` for `path` (a file, or a robot's name), `reason` what is
+/// wrong with it.
+pub fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyErr {
+    let made = (|| {
+        let cls = py.import("motionforce.errors")?.getattr("FileError")?;
+        let exc = cls.call_method1("at", (path.display().to_string(), reason))?;
+        Ok::<_, PyErr>(PyErr::from_value(exc))
+    })();
+    made.unwrap_or_else(|e| e)
+}
+
 static DRIFT_WARNING: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// Issues a `ConstraintDriftWarning`: the measured state at `t` is off the

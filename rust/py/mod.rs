@@ -351,6 +351,26 @@ mod _core {
         super::toml_text::line(py, text, path)
     }
 
+    /// The file of the robot `name` of example-robot-data (a short name of
+    /// `ROBOTS`, or a path under its robots/ folder), the host's `folders`
+    /// searched after `MOTIONFORCE_ROBOTS` and before the installation
+    /// prefixes (`crate::robots`); FileError naming `name` where there is none.
+    #[pyfunction]
+    fn robot_path(
+        py: Python<'_>,
+        name: &str,
+        folders: Vec<std::path::PathBuf>,
+    ) -> PyResult<std::path::PathBuf> {
+        crate::robots::path(name, &folders)
+            .map_err(|why| errors::file_error(py, std::path::Path::new(name), why))
+    }
+
+    /// The robots' folder `robot_path` reads, or `None` where none is found.
+    #[pyfunction]
+    fn robots_folder(folders: Vec<std::path::PathBuf>) -> Option<std::path::PathBuf> {
+        crate::robots::folder(&folders).ok()
+    }
+
     /// The built-in plant kinds' schemas as JSON: per kind its `kind` key,
     /// Python class name, whether it is holonomic, and its table's doc and
     /// fields (name, doc, Rust type, default), as the core declares them.
@@ -965,6 +985,8 @@ mod _core {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("TOML_MAX_KEY_PARTS", crate::toml_text::MAX_KEY_PARTS)?;
-        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)
+        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)?;
+        m.add("ROBOTS", crate::robots::ROBOTS.to_vec())?;
+        m.add("ROBOTS_ENV", crate::robots::ENV)
     }
 }

@@ -1,6 +1,7 @@
 //! `RigidBodyModel`: the rigid-body terms of a URDF robot, for inspection and
 //! tests. Conversion only; the algorithms are in `crate::rigid_body`.
 
+use super::errors::file_error;
 use super::{err, read_any};
 use crate::error::Error;
 use crate::rigid_body::{Model, Options, Workspace};
@@ -34,16 +35,6 @@ fn matrix3x<'py>(py: Python<'py>, m: &Matrix3xX<f64>) -> Bound<'py, PyArray2<f64
         py,
         Array2::from_shape_fn((3, m.ncols()), |(i, j)| m[(i, j)]),
     )
-}
-
-/// A `FileError` for `path`.
-fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyErr {
-    let made = (|| {
-        let cls = py.import("motionforce.errors")?.getattr("FileError")?;
-        let exc = cls.call_method1("at", (path.display().to_string(), reason))?;
-        Ok::<_, PyErr>(PyErr::from_value(exc))
-    })();
-    made.unwrap_or_else(|e| e)
 }
 
 /// A constructor's 3-vector argument; a [`Error::Config`] for `field` if it
