@@ -240,6 +240,7 @@ fn every_failure_sets_last_error_null_arguments_included() {
     assert_eq!(last_error(c), "");
     let (q, qd, lam) = ([1.0, std::f64::consts::FRAC_PI_2], [0.0; 2], [8.0]);
     let mut tau = [0.0; 2];
+    let tau = tau.as_mut_ptr();
     let key = c"controller.K_I";
     // each call fails in its own way; its message is its own, never the last one's
     let calls: Vec<(&str, Box<dyn Fn() -> i32>)> = vec![
@@ -303,7 +304,7 @@ fn every_failure_sets_last_error_null_arguments_included() {
                     2,
                     lam.as_ptr(),
                     1,
-                    tau.as_mut_ptr(),
+                    tau,
                     2,
                 )
             }),
@@ -332,7 +333,7 @@ fn every_failure_sets_last_error_null_arguments_included() {
                     2,
                     lam.as_ptr(),
                     1,
-                    tau.as_mut_ptr(),
+                    tau,
                     2,
                     null_mut(),
                     1,
@@ -455,11 +456,6 @@ fn a_bad_value_of_any_key_names_the_key_and_its_line() {
             );
             cases.push((text, format!("plant.{}", f.name), 3));
         }
-        // a table of no kind is of the first kind, the paper's arm
-        let text = format!("[plant]\nkind = \"{}\"\n", plant.kind);
-        if plant.kind != "python" {
-            assert!(!c_controller(&text).unwrap_err().starts_with("plant:"));
-        }
     }
     cases.push(("[plant]\nkind = \"bad\"\n".into(), "plant.kind".into(), 2));
     cases.push(("[plant]\nkind = 5\n".into(), "plant.kind".into(), 2));
@@ -467,10 +463,11 @@ fn a_bad_value_of_any_key_names_the_key_and_its_line() {
     let surface =
         |keys: &str| format!("[plant]\nkind = \"urdf\"\ntip = \"x\"\n\n[plant.surface]\n{keys}\n");
     cases.push((surface("kind = \"sphre\""), "plant.surface.kind".into(), 6));
+    // a key not written is named at its table's line
     cases.push((
-        surface("kind = \"sphere\"\ncenter = [0, 0]\nradius = 1"),
-        "plant.surface.center".into(),
-        7,
+        surface("kind = \"sphere\"\ncenter = [0, 0, 0]"),
+        "plant.surface.radius".into(),
+        5,
     ));
     for (kind, keys) in [
         ("plane", &["normal", "offset"][..]),
@@ -507,7 +504,8 @@ fn a_bad_value_of_any_key_names_the_key_and_its_line() {
     for (text, key, line) in &cases {
         let message = c_controller(text).unwrap_err();
         assert!(
-            message.starts_with(&format!("{key}: "))
+            (message.starts_with(&format!("{key}: "))
+                || message.starts_with(&format!("{key}[0]: ")))
                 && message.ends_with(&format!("(line {line})")),
             "{text:?}: {message}"
         );

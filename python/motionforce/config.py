@@ -49,7 +49,8 @@ __all__ = [
 
 
 ROBOT_PREFIX = "robot:"
-"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra."""
+"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra
+(:mod:`motionforce.robots` says where its folder is found)."""
 
 SIGNAL_SCHEMAS: dict[str, dict[str, str]] = {
     s["name"]: s for s in json.loads(_core.signal_schemas())
@@ -397,12 +398,12 @@ class Config:
         data = self.to_dict()
         _check_strings(data, "")
         plant = data.get("plant")
-        if isinstance(plant, dict):
-            for key, value in plant.items():
-                if isinstance(value, str) and value.startswith(ROBOT_PREFIX):
-                    from .robots import path as robot_path
+        file = plant.get("path") if isinstance(plant, dict) else None
+        if isinstance(plant, dict) and isinstance(file, str) and file.startswith(ROBOT_PREFIX):
+            # the core's rule, with the folder of the installed distribution
+            from .robots import path as robot_path
 
-                    plant[key] = str(robot_path(value[len(ROBOT_PREFIX) :]))
+            plant["path"] = str(robot_path(file[len(ROBOT_PREFIX) :]))
         try:
             return json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
