@@ -297,11 +297,34 @@ impl Config {
 
     /// [`Config::from_toml`], and the text's tree (which knows the line of
     /// every key: [`with_line`]).
+    ///
+    /// A text is read as the Python layer reads it: of at most
+    /// [`crate::toml_text::MAX_BYTES`], a leading byte order mark dropped, at
+    /// least one key set, and a number written for a list of numbers a list
+    /// of one (`rho = 5`).
     pub fn from_toml_tree(text: &str) -> Result<(Config, crate::toml_text::Table)> {
+        use crate::toml_text::MAX_BYTES;
+        if text.len() > MAX_BYTES {
+            return Err(Error::config(
+                "toml",
+                format!(
+                    "more than {} MiB, the most a configuration or study file may have",
+                    MAX_BYTES >> 20
+                ),
+            ));
+        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let tree = crate::toml_text::parse(text)?;
-        let de = toml::Deserializer::parse(text)
+        if tree.entries.is_empty() {
+            return Err(Error::config(
+                "toml",
+                "empty, no key is set (for the defaults, set one: duration = 30.0)",
+            ));
+        }
+        let mut doc: toml::Table = toml::from_str(text)
             .map_err(|e| Error::config("toml", e.to_string().trim_end().replace('\n', " ")))?;
-        match serde_path_to_error::deserialize(de) {
+        lift_numbers(&mut doc);
+        match serde_path_to_error::deserialize(toml::Value::Table(doc)) {
             Ok(cfg) => Ok((cfg, tree)),
             Err(e) => {
                 let path = e.path().to_string();
@@ -345,6 +368,54 @@ impl Config {
             "a multiple of the step (dt, or control_period in sampled mode)",
         )?;
         Ok((steps, mode))
+    }
+}
+
+/// Each number written for a key of a list of numbers (`Vec<f64>`) in
+/// `doc` made a list of one, as the Python layer reads it (`rho = 5` is
+/// `rho = [5]`), through every table the schema declares.
+fn lift_numbers(doc: &mut toml::Table) {
+    use crate::schema::{DeclaredTable, TableSchema};
+    fn lift(table: &mut toml::Table, schema: &TableSchema) {
+        for f in schema.fields.iter().filter(|f| f.ty == "Vec<f64>") {
+            if let Some(v) = table.get_mut(f.name) {
+                if matches!(v, toml::Value::Integer(_) | toml::Value::Float(_)) {
+                    *v = toml::Value::Array(vec![v.clone()]);
+                }
+            }
+        }
+    }
+    fn sub<'t>(table: &'t mut toml::Table, key: &str) -> Option<&'t mut toml::Table> {
+        match table.get_mut(key) {
+            Some(toml::Value::Table(t)) => Some(t),
+            _ => None,
+        }
+    }
+    lift(doc, &Config::table_schema());
+    if let Some(c) = sub(doc, "controller") {
+        lift(c, &ControllerConfig::table_schema());
+        for name in ["delta", "sigma"] {
+            if let Some(s) = sub(c, name) {
+                lift(s, &ScheduleConfig::table_schema());
+            }
+        }
+    }
+    if let Some(r) = sub(doc, "reference") {
+        lift(r, &ReferenceConfig::table_schema());
+    }
+    if let Some(d) = sub(doc, "disturbance") {
+        lift(d, &DisturbanceConfig::table_schema());
+    }
+    if let Some(p) = sub(doc, "plant") {
+        let schemas = crate::plant::plant_schemas();
+        let kind = match p.get("kind") {
+            Some(toml::Value::String(kind)) => Some(kind.as_str()),
+            Some(_) => None,
+            None => schemas.first().map(|s| s.kind),
+        };
+        if let Some(schema) = schemas.iter().find(|s| Some(s.kind) == kind) {
+            lift(p, &schema.table);
+        }
     }
 }
 

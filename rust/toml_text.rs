@@ -27,6 +27,10 @@ pub const MAX_KEY_PARTS: usize = 32;
 /// key of `k` parts nests `k - 1` tables under its header's).
 pub const MAX_DEPTH: usize = 32;
 
+/// The longest text of a configuration or study (bytes): 1 MiB (the
+/// paper's scenario is 1.5 kB; a reference table of ten thousand rows fits).
+pub const MAX_BYTES: usize = 1 << 20;
+
 /// The most digits of an integer (Python's own limit on reading a decimal
 /// integer).
 pub const MAX_INTEGER_DIGITS: usize = 4300;

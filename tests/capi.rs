@@ -295,18 +295,7 @@ fn every_failure_sets_last_error_null_arguments_included() {
         (
             "q is NULL",
             Box::new(move || unsafe {
-                mf_controller_torque(
-                    c,
-                    0.0,
-                    null(),
-                    2,
-                    qd.as_ptr(),
-                    2,
-                    lam.as_ptr(),
-                    1,
-                    tau,
-                    2,
-                )
+                mf_controller_torque(c, 0.0, null(), 2, qd.as_ptr(), 2, lam.as_ptr(), 1, tau, 2)
             }),
         ),
         (

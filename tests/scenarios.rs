@@ -50,11 +50,10 @@ fn unknown_keys_and_wrong_types_name_the_path() {
     let mut value = serde_json::to_value(&cfg).unwrap();
     value["plant"]["m1"] = serde_json::json!("heavy");
     let err = Config::from_json(&value.to_string()).unwrap_err();
-    // The plant table is tagged by `kind`, which serde buffers: the path ends
-    // at the table (the Python layer names the key itself).
+    // The plant table is tagged by `kind`: the path goes on inside it.
     assert!(
         err.to_string()
-            .starts_with("plant: invalid type: string \"heavy\""),
+            .starts_with("plant.m1: invalid type: string \"heavy\""),
         "{err}"
     );
 }

@@ -603,7 +603,7 @@ FILE_CASES: list[Case] = [
             "run", "paper-holonomic", "--set", "plant.kind=urdf", "--set", "plant.path=/tmp/\udcff"
         ),
         int,
-        r"motionforce: error: ConfigError: plant\.path: not UTF-8 text: '\\udcff' at character 0$",
+        r"motionforce: error: ConfigError: plant\.path: not UTF-8 text: '\\udcff' at character 5$",
     ),
     Case(
         "urdf-surface-kind-unknown",
@@ -627,7 +627,7 @@ FILE_CASES: list[Case] = [
         "urdf-locked-list",
         urdf(locked=[]),
         mf.ConfigError,
-        r"plant\.locked: expected a table of joint = angle",
+        r"plant\.locked: .*expected a table of joint = angle",
     ),
     Case(
         "cli-urdf-path-line",

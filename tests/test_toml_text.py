@@ -459,10 +459,26 @@ def test_every_shipped_scenario_means_the_same_through_the_c_interface(path, rob
         "[plant]\nm1 = 1.5\nq0 = [1.0, 1.5707963267948966]\n",
         'duration = 2.0\n[controller]\nlaw = "robust"\nbounds = [1, 1, 1, 1, 1]\n',
         "[controller.delta]\nscale = 2.0\n",
+        # a number for a list of numbers is a list of one
+        "[controller]\nrho = 3\nK_I = 2\n[reference]\nlambda_d = 12\nomega = 0.5\n",
+        # a byte order mark is no part of the text
+        "\ufeffduration = 2.0\n",
     ],
 )
 def test_texts_python_accepts_the_core_accepts_with_the_same_meaning(text):
     _same_meaning(text)
+
+
+def test_texts_python_refuses_the_core_refuses_with_the_same_reason():
+    for text, reason in [
+        ("", "empty, no key is set"),
+        ("# only a comment\n", "empty, no key is set"),
+        ("duration = 2.0\n" + "#" * _core.TOML_MAX_BYTES, "more than 1 MiB"),
+    ]:
+        with pytest.raises(mf.ConfigError, match=reason):
+            mf.Config.from_toml(text)
+        with pytest.raises(mf.ConfigError, match=rf"^toml: {reason}"):
+            _c_torque(text, np.zeros(2), np.zeros(2))
 
 
 def test_a_robot_file_is_found_through_the_environment_by_the_c_interface(

@@ -12,6 +12,7 @@ from typing_extensions import disjoint_base
 __all__ = [
     "ROBOTS",
     "ROBOTS_ENV",
+    "TOML_MAX_BYTES",
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
     "Controller",
@@ -63,6 +64,8 @@ def signal_schemas() -> str:
     """The signals a record can hold besides ``t``, as the core declares them
     (JSON): name, row width, unit and doc of each, in the order records keep them."""
 
+TOML_MAX_BYTES: int
+"""The longest TOML text of a configuration or study (bytes)."""
 TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int

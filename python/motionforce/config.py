@@ -627,8 +627,8 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     return Config.from_toml(text, source), text
 
 
-MAX_TOML_BYTES = 2**20
-"""The largest TOML text (bytes) read: 1 MiB (the paper's scenario is 1.5 kB; a
+MAX_TOML_BYTES: int = _core.TOML_MAX_BYTES
+"""The largest TOML text (bytes) read, by the core's limit: 1 MiB (the paper's scenario is 1.5 kB; a
 reference table of ten thousand rows fits)."""
 
 MAX_KEY_PARTS: int = _core.TOML_MAX_KEY_PARTS
