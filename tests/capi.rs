@@ -243,7 +243,8 @@ fn every_failure_sets_last_error_null_arguments_included() {
     let tau = tau.as_mut_ptr();
     let key = c"controller.K_I";
     // each call fails in its own way; its message is its own, never the last one's
-    let calls: Vec<(&str, Box<dyn Fn() -> i32>)> = vec![
+    type Call<'a> = Box<dyn Fn() -> i32 + 'a>;
+    let calls: Vec<(&str, Call)> = vec![
         (
             "out is NULL",
             Box::new(|| unsafe { mf_controller_sizes(c, null_mut()) }),
