@@ -311,7 +311,10 @@ unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, Failure> {
 
 /// A controller of the configuration in the TOML text `toml` (the keys not
 /// given take their defaults; a Python plant cannot be built here), or NULL with the reason
-/// written into `err` (`err_len` bytes, NUL-terminated; `err` may be NULL).
+/// written into `err` (`err_len` bytes, NUL-terminated; `err` may be NULL):
+/// the key at fault and its line (`plant.path: ... (line 4)`). The text
+/// means what it means to Python; a plant's `robot:NAME` file is found as
+/// docs/robots.md says (in `MOTIONFORCE_ROBOTS` where that is set).
 ///
 /// # Safety
 /// `toml` is NULL or a NUL-terminated string; `err` is NULL or points to
@@ -583,9 +586,10 @@ pub unsafe extern "C" fn mf_controller_saturations(
     }
 }
 
-/// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`) to the
-/// JSON text `value_json` (`"[2.0]"`), validating its section only; the
-/// states are kept. It allocates: call it between updates, not inside a
+/// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`), or a
+/// whole section (`"controller"`), to the JSON text `value_json`
+/// (`"[2.0]"`), validating its section only; the states are kept. A key
+/// with an empty part (`"controller."`) is refused, as in Python. It allocates: call it between updates, not inside a
 /// hard real-time period.
 ///
 /// # Safety
@@ -611,6 +615,8 @@ pub unsafe extern "C" fn mf_controller_set(
 /// Copies the message of the last failure into `buf` (`len` bytes,
 /// truncated and NUL-terminated; `buf` may be NULL) and returns its full
 /// length in bytes, as `snprintf` does (0: no failure yet, or `ctrl` is NULL).
+/// Every call on `ctrl` that returns an error code records its message, a
+/// NULL argument's (`"out is NULL"`) included.
 ///
 /// # Safety
 /// `ctrl` is NULL or a live controller; `buf` is NULL or points to `len`
