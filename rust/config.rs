@@ -15,7 +15,7 @@ pub use crate::plant::{CurveKind, PlantConfig};
 use crate::recorder::{Signals, SIGNAL_NAMES};
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
-use crate::schema::{check_kind, declared_table};
+use crate::schema::{check_kind, declared_table, split_path};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 use serde::{Deserialize, Serialize};
@@ -283,12 +283,8 @@ impl Config {
         let de = &mut serde_json::Deserializer::from_str(text);
         serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            Error::config(field, serde_message(&e.into_inner()))
+            let (field, message) = split_path(&path, &serde_message(&e.into_inner()));
+            Error::config(config_field(field), message)
         })
     }
 
@@ -296,18 +292,49 @@ impl Config {
     /// defaults); errors name the key's path, or its line and column when
     /// the text is not TOML or breaks a limit of [`crate::toml_text`].
     pub fn from_toml(text: &str) -> Result<Config> {
-        crate::toml_text::parse(text)?;
-        let de = toml::Deserializer::parse(text)
+        Self::from_toml_tree(text).map(|(cfg, _)| cfg)
+    }
+
+    /// [`Config::from_toml`], and the text's tree (which knows the line of
+    /// every key: [`with_line`]).
+    ///
+    /// A text is read as the Python layer reads it: of at most
+    /// [`crate::toml_text::MAX_BYTES`], a leading byte order mark dropped, at
+    /// least one key set, and a number written for a list of numbers a list
+    /// of one (`rho = 5`).
+    pub fn from_toml_tree(text: &str) -> Result<(Config, crate::toml_text::Table)> {
+        use crate::toml_text::MAX_BYTES;
+        if text.len() > MAX_BYTES {
+            return Err(Error::config(
+                "toml",
+                format!(
+                    "more than {} MiB, the most a configuration or study file may have",
+                    MAX_BYTES >> 20
+                ),
+            ));
+        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let tree = crate::toml_text::parse(text)?;
+        if tree.entries.is_empty() {
+            return Err(Error::config(
+                "toml",
+                "empty, no key is set (for the defaults, set one: duration = 30.0)",
+            ));
+        }
+        let mut doc: toml::Table = toml::from_str(text)
             .map_err(|e| Error::config("toml", e.to_string().trim_end().replace('\n', " ")))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." {
-                "config".to_string()
-            } else {
-                path
-            };
-            Error::config(field, e.into_inner().message().to_string())
-        })
+        lift_numbers(&mut doc);
+        match serde_path_to_error::deserialize(toml::Value::Table(doc)) {
+            Ok(cfg) => Ok((cfg, tree)),
+            Err(e) => {
+                let path = e.path().to_string();
+                let (field, message) = split_path(&path, e.into_inner().message());
+                Err(with_line(
+                    Error::config(config_field(field), message),
+                    &tree,
+                ))
+            }
+        }
     }
 
     /// The number of steps of `duration`, and the loop mode.
@@ -341,6 +368,76 @@ impl Config {
             "a multiple of the step (dt, or control_period in sampled mode)",
         )?;
         Ok((steps, mode))
+    }
+}
+
+/// Each number written for a key of a list of numbers (`Vec<f64>`) in
+/// `doc` made a list of one, as the Python layer reads it (`rho = 5` is
+/// `rho = [5]`), through every table the schema declares.
+fn lift_numbers(doc: &mut toml::Table) {
+    use crate::schema::{DeclaredTable, TableSchema};
+    fn lift(table: &mut toml::Table, schema: &TableSchema) {
+        for f in schema.fields.iter().filter(|f| f.ty == "Vec<f64>") {
+            if let Some(v) = table.get_mut(f.name) {
+                if matches!(v, toml::Value::Integer(_) | toml::Value::Float(_)) {
+                    *v = toml::Value::Array(vec![v.clone()]);
+                }
+            }
+        }
+    }
+    fn sub<'t>(table: &'t mut toml::Table, key: &str) -> Option<&'t mut toml::Table> {
+        match table.get_mut(key) {
+            Some(toml::Value::Table(t)) => Some(t),
+            _ => None,
+        }
+    }
+    lift(doc, &Config::table_schema());
+    if let Some(c) = sub(doc, "controller") {
+        lift(c, &ControllerConfig::table_schema());
+        for name in ["delta", "sigma"] {
+            if let Some(s) = sub(c, name) {
+                lift(s, &ScheduleConfig::table_schema());
+            }
+        }
+    }
+    if let Some(r) = sub(doc, "reference") {
+        lift(r, &ReferenceConfig::table_schema());
+    }
+    if let Some(d) = sub(doc, "disturbance") {
+        lift(d, &DisturbanceConfig::table_schema());
+    }
+    if let Some(p) = sub(doc, "plant") {
+        let schemas = crate::plant::plant_schemas();
+        let kind = match p.get("kind") {
+            Some(toml::Value::String(kind)) => Some(kind.as_str()),
+            Some(_) => None,
+            None => schemas.first().map(|s| s.kind),
+        };
+        if let Some(schema) = schemas.iter().find(|s| Some(s.kind) == kind) {
+            lift(p, &schema.table);
+        }
+    }
+}
+
+/// The field of an error at the dotted `path` (`.`: the whole configuration).
+fn config_field(path: String) -> String {
+    if path == "." {
+        "config".to_string()
+    } else {
+        path
+    }
+}
+
+/// `e` with the line of its key in the TOML text whose tree is `tree`
+/// appended (`plant.path: ... (line 3)`), where the key, or the nearest
+/// table or element enclosing it, is written there.
+pub fn with_line(e: Error, tree: &crate::toml_text::Table) -> Error {
+    match e {
+        Error::Config { field, message } => match tree.line(&field) {
+            Some(line) => Error::config(field, format!("{message} (line {line})")),
+            None => Error::config(field, message),
+        },
+        other => other,
     }
 }
 

@@ -10,6 +10,9 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 __all__ = [
+    "ROBOTS",
+    "ROBOTS_ENV",
+    "TOML_MAX_BYTES",
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
     "URDF_MAX_BYTES",
@@ -20,6 +23,8 @@ __all__ = [
     "direction",
     "estimate_bounds",
     "plant_schemas",
+    "robot_path",
+    "robots_folder",
     "signal_schemas",
     "table_schemas",
     "simulate",
@@ -64,12 +69,27 @@ def signal_schemas() -> str:
     """The signals a record can hold besides ``t``, as the core declares them
     (JSON): name, row width, unit and doc of each, in the order records keep them."""
 
+TOML_MAX_BYTES: int
+"""The longest TOML text of a configuration or study (bytes)."""
 TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int
 """The deepest nesting of arrays and tables in a TOML text."""
 URDF_MAX_BYTES: int
 """The largest URDF file read (bytes)."""
+
+ROBOTS: list[tuple[str, str]]
+"""Short names of robots of example-robot-data and their files under its robots/ folder."""
+ROBOTS_ENV: str
+"""The environment variable naming the robots' folder."""
+
+def robot_path(name: str, folders: list[str]) -> str:
+    """The file of robot ``name`` (a short name or a path under the robots'
+    folder), ``folders`` searched after ``ROBOTS_ENV``'s and before the
+    installation prefixes; FileError naming ``name`` where there is none."""
+
+def robots_folder(folders: list[str]) -> str | None:
+    """The robots' folder ``robot_path`` reads, or None."""
 
 def toml_loads(text: str) -> dict[str, Any]:
     """The TOML document ``text`` as a dict; ConfigError (with ``line``) where it

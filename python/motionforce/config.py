@@ -50,7 +50,8 @@ __all__ = [
 
 
 ROBOT_PREFIX = "robot:"
-"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra."""
+"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra
+(:mod:`motionforce.robots` says where its folder is found)."""
 
 SIGNAL_SCHEMAS: dict[str, dict[str, str]] = {
     s["name"]: s for s in json.loads(_core.signal_schemas())
@@ -228,7 +229,7 @@ _PYTHON_TYPES: dict[str, Any] = {
     "Vec<f64>": list[float],
     "String": str,
     "Vec<String>": list[str],
-    "BTreeMap<String, f64>": dict[str, float],
+    "JointTable": dict[str, float],
     "SurfaceTable": dict[str, Any],
     "JointValues": JointValues,
 }
@@ -431,13 +432,14 @@ class Config:
         ``robot:NAME`` (a URDF's ``path``) is the file :func:`motionforce.robots.path`
         finds for ``NAME``."""
         data = self.to_dict()
+        _check_strings(data, "")
         plant = data.get("plant")
-        if isinstance(plant, dict):
-            for key, value in plant.items():
-                if isinstance(value, str) and value.startswith(ROBOT_PREFIX):
-                    from .robots import path as robot_path
+        file = plant.get("path") if isinstance(plant, dict) else None
+        if isinstance(plant, dict) and isinstance(file, str) and file.startswith(ROBOT_PREFIX):
+            # the core's rule, with the folder of the installed distribution
+            from .robots import path as robot_path
 
-                    plant[key] = str(robot_path(value[len(ROBOT_PREFIX) :]))
+            plant["path"] = str(robot_path(file[len(ROBOT_PREFIX) :]))
         try:
             text = json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
@@ -648,6 +650,22 @@ def _check_encodable(text: str, field: str, where: str = "") -> None:
         ) from None
 
 
+def _check_strings(value: Any, path: str) -> None:
+    """Refuses, naming its key, a string under ``value`` that no UTF-8 text can
+    hold (a file name of bytes that are not UTF-8, as ``os.fsdecode`` gives it):
+    the message the command line gives for the same value."""
+    if isinstance(value, str):
+        _check_encodable(value, path)
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            where = f"{path}.{key}" if path else str(key)
+            _check_encodable(str(key), where)
+            _check_strings(item, where)
+    elif isinstance(value, list) and value and not isinstance(value[0], (int, float)):
+        for i, item in enumerate(value):
+            _check_strings(item, f"{path}[{i}]")
+
+
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     """``err`` with the file and line of its key appended, where they are known."""
     line = locate(text, err.field)
@@ -706,8 +724,8 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     return Config.from_toml(text, source), text
 
 
-MAX_TOML_BYTES = 2**20
-"""The largest TOML text (bytes) read: 1 MiB (the paper's scenario is 1.5 kB; a
+MAX_TOML_BYTES: int = _core.TOML_MAX_BYTES
+"""The largest TOML text (bytes) read, by the core's limit: 1 MiB (the paper's scenario is 1.5 kB; a
 reference table of ten thousand rows fits)."""
 
 MAX_KEY_PARTS: int = _core.TOML_MAX_KEY_PARTS
@@ -925,9 +943,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         return value
     if origin is dict:
         # a table of the core's (a URDF plant's locked joints or its surface)
-        if not isinstance(value, dict):
-            raise ConfigError.at(path, f"expected a table, got {shown(value)}")
         _, inner = typing.get_args(tp)
+        if not isinstance(value, dict):
+            # the core's words for its table of joints (a URDF plant's locked joints)
+            what = _JOINT_TABLE if inner is float else "a table"
+            raise ConfigError.at(path, f"expected {what}, got {shown(value)}")
         out: dict[str, Any] = {}
         for key, item in value.items():
             if not isinstance(key, str):
@@ -971,6 +991,10 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             raise ConfigError.at(path, f"expected a table, got {value!r}")
         return _build(tp, value, path)
     raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
+
+
+_JOINT_TABLE = "a table of joint = angle (rad, or m for a prismatic joint)"
+"""What a table of joint values (``plant.locked``) is, in the core's words."""
 
 
 def _quoted(kind: str) -> str:
