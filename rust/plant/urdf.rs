@@ -1127,6 +1127,21 @@ impl UrdfTable {
         })
     }
 
+    /// What is physically wrong in the moving links of this table's file
+    /// (one line each, naming the link and the values; see
+    /// [`Model::notes`]), with its `locked` joints held; empty for a sound
+    /// file, or one that fails to load (building the plant says why).
+    pub fn notes(&self) -> Vec<String> {
+        let notes = || {
+            let path = crate::robots::resolve(&self.path, &[]).ok()?;
+            let d = crate::rigid_body::urdf::read_file(std::path::Path::new(&path)).ok()?;
+            let mut options = Options::new(d.links()[d.root()].name.clone());
+            options.locked = self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect();
+            Model::new(&d, &options).ok().map(|m| m.notes().to_vec())
+        };
+        notes().unwrap_or_default()
+    }
+
     /// The initial state `(q0, q0')` over the moving joints `names` (the
     /// order of `q`), read from a list or a table by joint name.
     pub fn start(&self, names: &[String]) -> Result<(Vec<f64>, Vec<f64>)> {

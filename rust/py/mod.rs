@@ -480,18 +480,11 @@ mod _core {
     /// why).
     #[pyfunction]
     fn urdf_notes(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
-        use crate::rigid_body::{urdf, Model, Options};
         let cfg = parse(py, config_json)?;
         let crate::plant::PlantConfig::UrdfRobot(table) = &cfg.plant else {
             return Ok(Vec::new());
         };
-        let notes = py.detach(|| {
-            let d = urdf::read_file(std::path::Path::new(&table.path)).ok()?;
-            let mut options = Options::new(d.links()[d.root()].name.clone());
-            options.locked = table.locked.iter().map(|(k, v)| (k.clone(), *v)).collect();
-            Model::new(&d, &options).ok().map(|m| m.notes().to_vec())
-        });
-        Ok(notes.unwrap_or_default())
+        Ok(py.detach(|| table.notes()))
     }
 
     /// The direction of `v`, `v / |v|` computed with scaling so that any
