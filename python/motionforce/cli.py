@@ -254,7 +254,7 @@ def _study(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
     from ._files import check_writable
-    from .study import Study, plot_study, study
+    from .study import Study, StudyResult, plot_study, study
 
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise ConfigError.at(
@@ -271,11 +271,17 @@ def _study(args: argparse.Namespace) -> int:
     plot_path = _check_plot(args.plot)
     spec = Study.load(args.spec)
     start = time.perf_counter()
-    if args.workers:
-        with ProcessPoolExecutor(args.workers) as pool:
-            result = study(spec, executor=pool)
-    else:
-        result = study(spec)
+    try:
+        if args.workers:
+            with ProcessPoolExecutor(args.workers) as pool:
+                result = study(spec, executor=pool)
+        else:
+            result = study(spec)
+    except MotionForceError as err:
+        # no run succeeded: the table of their errors is still written, then one line
+        if out is not None and isinstance(err.partial, StudyResult):
+            err.partial.save(out)
+        raise
     wall = time.perf_counter() - start
     written = []
     if out is not None:

@@ -282,7 +282,19 @@ class Study:
         except ConfigError as err:
             # the base is checked as a whole: name an override where one is at fault
             rest = err.field.removeprefix("base.")
-            if rest != err.field and any(_related(rest, k) for k, _ in _flatten(overrides, "")):
+            keys = [k for k, _ in _flatten(overrides, "")]
+            related = [k for k in keys if _related(rest, k)] or [
+                # a kind set by an override asks for keys of its own in its table
+                k
+                for k in keys
+                if k.endswith(".kind") and _within(rest, k.rpartition(".")[0])
+            ]
+            if rest != err.field and related:
+                if len(related) == 1 and not _within(rest, related[0]):
+                    # the core names the table (plant); the one override in it is at fault
+                    raise ConfigError.at(
+                        f"overrides.{related[0]}", f"{rest}: {err.reason}"
+                    ) from None
                 raise ConfigError.at(f"overrides.{rest}", err.reason) from None
             raise
         return study
@@ -484,15 +496,41 @@ class Study:
         return out
 
     def _check_base(self, plan: _Plan) -> None:
-        """The base must be valid where no draw changes it: else every run fails."""
+        """The base with its overrides, and each drawn key at a representative
+        value, must pass the core's validation before any run: an error that no
+        draw can cure would fail every run. A drawn value's own error (a range
+        that reaches past its field's limits) is left to the runs it fails."""
+        saved = [[t.container[s] for s in t.slots] for t in plan.targets]
+        candidates = [_candidates(t) for t in plan.targets]
+        tried = [0] * len(plan.targets)
         try:
-            self.base.validate()
-        except ConfigError as err:
-            if any(_related(err.field, t.key) for t in plan.targets):
-                return
-            raise ConfigError.at(
-                f"base.{err.field}", f"{err.reason} (the study's base, before any draw)"
-            ) from None
+            for t, values in zip(plan.targets, candidates, strict=True):
+                for slot in t.slots:
+                    t.container[slot] = values[0]
+            while True:
+                try:
+                    _core.validate(json.dumps(plan.data, allow_nan=False))
+                    return
+                except ConfigError as err:
+                    blamed = [i for i, t in enumerate(plan.targets) if _related(err.field, t.key)]
+                    untried = [i for i in blamed if tried[i] + 1 < len(candidates[i])]
+                    if untried:
+                        # another of its candidates may cure it: try that before blaming
+                        i = untried[0]
+                        tried[i] += 1
+                        for slot in plan.targets[i].slots:
+                            plan.targets[i].container[slot] = candidates[i][tried[i]]
+                        continue
+                    if any(_within(err.field, plan.targets[i].key) for i in blamed):
+                        return
+                    raise ConfigError.at(
+                        f"base.{err.field}",
+                        f"{err.reason} (the study's base, before any draw)",
+                    ) from None
+        finally:
+            for t, values in zip(plan.targets, saved, strict=True):
+                for slot, value in zip(t.slots, values, strict=True):
+                    t.container[slot] = value
 
     def _check_windows(self, duration_drawn: bool) -> None:
         if not isinstance(self.windows, (list, tuple)):
@@ -756,6 +794,30 @@ def _assign(data: dict[str, Any], key: str, value: Any) -> None:
     for index in indices[:-1]:
         node = node[index]
     node[indices[-1]] = value
+
+
+def _within(a: str, b: str) -> bool:
+    """Whether the key ``a`` is ``b`` or a key inside it (indices ignored)."""
+    a, b = re.sub(r"\[\d+\]", "", a), re.sub(r"\[\d+\]", "", b)
+    return a == b or a.startswith(b + ".")
+
+
+_CANDIDATES = 16
+"""The most values of one drawn key tried when the base is checked."""
+
+
+def _candidates(t: _Target) -> list[Any]:
+    """Values of ``t``'s draws to check the base with, the representative first:
+    the middle and the ends of a uniform range, the mean and one deviation
+    either side of a normal, a choice's values (the first few)."""
+    p = t.param
+    if p.dist == "uniform":
+        low, high = float(p.low), float(p.high)
+        return [low + (high - low) / 2, low, high]
+    if p.dist == "normal":
+        mean, std = float(p.mean), float(p.std)
+        return [mean, mean - std, mean + std]
+    return list(t.values[:_CANDIDATES])
 
 
 def _related(a: str, b: str) -> bool:
@@ -1053,7 +1115,9 @@ def study(
     batches submitted and not yet done (default: twice the executor's workers
     where it says, else 16). The configurations are drawn batch by batch as the
     runs go. A run that fails is a row with status ``failed`` and its error; the
-    study goes on.
+    study goes on. When no run succeeds, the study raises the first run's error
+    class (a :class:`MotionForceError`; ``DivergenceError`` when every run
+    diverged) saying so, with the whole table as the error's ``partial``.
 
     ``progress``: a progress bar (tqdm: a widget in a notebook) counting the runs
     done, drawn where someone sees it by default (``None``: stderr is a terminal
@@ -1123,7 +1187,27 @@ def study(
     finally:
         if bar is not None:
             bar.close()  # what is printed next (an error, "interrupted") gets its own line
-    return StudyResult(columns=table, t=grid, e=e, tau=tau, config=spec.base)
+    result = StudyResult(columns=table, t=grid, e=e, tau=tau, config=spec.base)
+    if not np.any(table["status"] == "ok"):
+        raise _no_run_succeeded(result)
+    return result
+
+
+def _no_run_succeeded(result: StudyResult) -> MotionForceError:
+    """The error of a study none of whose runs succeeded: of the first run's
+    error class (a :class:`MotionForceError` where that is no class of
+    motionforce), naming it, with the table as ``partial``."""
+    from . import errors
+
+    first = str(result.columns["error"][0])
+    name, _, _ = first.partition(":")
+    cls = getattr(errors, name, None)
+    if not (isinstance(cls, type) and issubclass(cls, MotionForceError)):
+        cls = MotionForceError
+    runs = len(result.columns["run"])
+    err = cls(f"no run of the study succeeded ({runs} of {runs} failed); run 0: {first}")
+    err.partial = result
+    return err
 
 
 def _run_batches(
