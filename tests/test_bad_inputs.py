@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from motionforce import toolpath
 from motionforce.cli import main
 from motionforce.config import parse_assignment
 from motionforce.realtime import pace, realtime
@@ -55,6 +56,21 @@ Q, QD, LAM = np.array([1.0, np.pi / 2]), np.zeros(2), np.array([8.0])
 
 def update(q=Q, qdot=QD, lam=LAM, t=0.0, **kw):
     return lambda: controller().update(t, q, qdot, lam, **kw)
+
+
+def advanced(period):
+    """``advance(period)`` after a torque, so that only the period is at fault."""
+    ctrl = controller()
+    ctrl.torque(0.0, Q, QD, LAM)
+    return ctrl.advance(period)
+
+
+def ur5():
+    return mf.scenario("ur5-table")
+
+
+def circle():
+    return toolpath.Circle(center=[0.533, 0.1092, 0.3003781076089552], radius=0.05, frequency=0.5)
 
 
 def simulator_set(key, value):
@@ -997,6 +1013,16 @@ def study_param(key, **spec):
     return study_spec(params={key: spec})
 
 
+def study_cli(text):
+    """``motionforce study`` of a study file holding ``text``, in a fresh folder."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "s.toml"
+        path.write_text(text)
+        return main(["study", str(path)])
+
+
 def study_file(name, data=None):
     """Study.load of a file ``name`` holding ``data`` (bytes) in a fresh folder;
     no file if ``data`` is None, the folder itself if ``name`` is empty."""
@@ -1368,6 +1394,51 @@ STUDY_CASES += [
         study_spec(overrides={"dt": 0.0}),
         SC,
         r"overrides.dt: 0: must be finite and > 0 \(the study's base, before any draw\)",
+    ),
+    Case(
+        "study-override-breaks-the-urdf-plant",
+        study_spec(
+            base="ur5-table",
+            overrides={"duration": 0.01, "plant": {"surface": {"kind": "sphere"}}},
+            params={"plant.payload": {"dist": "uniform", "low": 0.0, "high": 1.0}},
+        ),
+        SC,
+        r"overrides.plant.surface.kind: plant: unknown field `normal`, expected `center` or "
+        r"`radius` \(the study's base, before any draw\)$",
+    ),
+    Case(
+        "study-override-breaks-a-drawn-table",
+        study_spec(
+            overrides={"duration": 1.0, "record_every": 50, "reference": {"kind": "table"}},
+            params={"reference.lambda_d[0]": {"dist": "uniform", "low": 5.0, "high": 10.0}},
+        ),
+        SC,
+        r"overrides.reference.kind: reference.values: needs at least 2 samples",
+    ),
+    Case(
+        "study-no-run-succeeds",
+        study_spec(overrides={"duration": 0.5, "record_every": 50, "max_state": 1.0}),
+        mf.DivergenceError,
+        r"no run of the study succeeded \(4 of 4 failed\); run 0: DivergenceError: run diverged "
+        r"at t = ",
+    ),
+    Case(
+        "cli-study-no-run-succeeds",
+        lambda: study_cli(
+            "runs = 2\n[overrides]\nduration = 0.5\nrecord_every = 50\nmax_state = 1.0\n"
+        ),
+        int,
+        r"motionforce: error: DivergenceError: no run of the study succeeded \(2 of 2 failed\)",
+    ),
+    Case(
+        "cli-study-override-breaks-the-urdf-plant",
+        lambda: study_cli(
+            'base = "ur5-table"\nruns = 2\n[overrides]\nduration = 0.01\n'
+            'plant.surface.kind = "sphere"\n'
+        ),
+        int,
+        r"motionforce: error: ConfigError: overrides.plant.surface.kind: plant: unknown field "
+        r"`normal`.*s.toml, line 5\)$",
     ),
     Case(
         "study-override-signals",
@@ -1876,6 +1947,88 @@ RUNTIME_CASES: list[Case] = [
         lambda: realtime(None, 1000.0, 0.01),
         mf.ConfigError,
         r"sim: expected a motionforce.Simulator, got NoneType$",
+    ),
+    Case(
+        "toolpath-radius-a-string",
+        lambda: toolpath.Circle(center=[0.5, 0.1, 0.3], radius="5", frequency=0.5),
+        mf.InputError,
+        r"radius: '5': expected a number \(m\)$",
+    ),
+    Case(
+        "toolpath-normal-zero",
+        lambda: toolpath.Circle(
+            center=[0.5, 0.1, 0.3], radius=0.05, frequency=0.5, normal=[0, 0, 0]
+        ),
+        mf.InputError,
+        r"normal: \[0.0, 0.0, 0.0\]: needs a nonzero vector$",
+    ),
+    Case(
+        "toolpath-points-ragged",
+        lambda: toolpath.Points(times=[0.0, 1.0], points=[[0.5, 0.1, 0.3], [0.5, 0.1]]),
+        mf.InputError,
+        r"points: needs 2 rows \(one per time\) of three finite numbers \(m\): a ragged",
+    ),
+    Case(
+        "toolpath-times-strings",
+        lambda: toolpath.tool_path_reference(ur5(), circle(), times=["a"]),
+        mf.InputError,
+        r"times: needs at least 2 finite, strictly increasing times \(s\), got strings$",
+    ),
+    Case(
+        "toolpath-path-a-string",
+        lambda: toolpath.tool_path_reference(ur5(), "circle", times=[0.0, 0.01]),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a Circle, a Line or Points \(motionforce.toolpath\), got 'circle'$",
+    ),
+    Case(
+        "toolpath-model-a-string",
+        lambda: toolpath.tool_positions("ur5-table", circle(), [0.0]),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"model: expected a Config or a plant's configuration, got str",
+    ),
+    Case(
+        "inverse-kinematics-fewer-times-than-points",
+        lambda: toolpath.inverse_kinematics(
+            ur5(), toolpath.tool_positions(ur5(), circle(), [0.0, 0.5, 1.0]), times=[0.0]
+        ),
+        mf.InputError,
+        r"times: needs 3 finite times \(s\), one per target, got an array of shape \(1,\)$",
+    ),
+    Case(
+        "simulator-set-complex",
+        simulator_set("controller.rho", [1j]),
+        mf.ConfigError,
+        r"controller.rho\[0\]: expected a number, a string or a list, got 1j \(complex\)$",
+    ),
+    Case(
+        "simulator-set-object",
+        simulator_set("controller.rho", object()),
+        mf.ConfigError,
+        r"controller.rho: expected a number, a string or a list, got <object object",
+    ),
+    Case(
+        "controller-advance-period-a-string",
+        lambda: advanced("x"),
+        mf.InputError,
+        r"period: expected a number, got str$",
+    ),
+    Case(
+        "controller-rates-time-an-object",
+        lambda: controller().rates(object(), Q, QD, LAM),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t: expected a number, got object$",
+    ),
+    Case(
+        "controller-torque-time-a-string",
+        lambda: controller().torque("0", Q, QD, LAM),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t: expected a number, got str$",
+    ),
+    Case(
+        "scenario-name-not-a-string",
+        lambda: mf.scenario(3),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"scenario: expected a scenario name \(a string\), got 3; known: ",
     ),
     Case(
         "realtime-rate-not-the-control-rate",

@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .config import Config, load_toml_file
+from .config import Config, load_toml_file, shown
 from .errors import ConfigError
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
@@ -47,6 +47,11 @@ def is_scenario_name(name: str) -> bool:
 
 
 def _check_name(name: str) -> None:
+    if not isinstance(name, str):
+        raise ConfigError.at(
+            "scenario",
+            f"expected a scenario name (a string), got {shown(name)}; known: {', '.join(_names())}",
+        )
     if not is_scenario_name(name) or name not in _names():
         hint = name if name.endswith(".toml") else f"{name}.toml"
         raise ConfigError.at(

@@ -153,7 +153,7 @@ def simulate_many(
     the core in chunks of a few per thread, so that it can count them; the
     results are the same.
     """
-    if errors not in ("raise", "return"):
+    if not isinstance(errors, str) or errors not in ("raise", "return"):
         raise ConfigError.at("errors", f"{errors!r}: one of 'raise', 'return'")
     if threads is not None and (
         isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1

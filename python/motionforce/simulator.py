@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import typing
 from typing import Any
 
 from . import _core
-from .config import Config, Reference, _from_numpy, _plain, check_key
+from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
 from .errors import ConfigError
 from .result import Result
 from .simulation import _check_config, warn_stiffness
@@ -24,24 +23,32 @@ def _is_live(key: str, sections: tuple[str, ...]) -> bool:
 
 
 def _value_json(key: str, value: Any) -> str:
-    """``value`` as the JSON text the core reads; a non-finite number is refused
-    here, naming ``key`` (JSON has no NaN or infinity)."""
+    """``value`` as the JSON text the core reads; a value JSON cannot hold (a
+    non-finite number, a complex number, an object that is no number, string,
+    bool, list or table) is refused here, naming ``key``."""
 
     def plain(v: Any) -> Any:
-        v = _plain(v) if dataclasses.is_dataclass(v) else _from_numpy(v)
-        if isinstance(v, float) and not math.isfinite(v):
-            shown = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-            raise ConfigError.at(key, f"{shown}: must be finite")
+        v = _plain(v) if dataclasses.is_dataclass(v) and not isinstance(v, type) else v
+        v = _from_numpy(v)
         if isinstance(v, (list, tuple)):
             return [plain(x) for x in v]
         if isinstance(v, dict):
+            for k in v:
+                if not isinstance(k, str):
+                    raise ConfigError.at(key, f"expected string keys, got {shown(k)}")
             return {k: plain(x) for k, x in v.items()}
         return v
 
     try:
         return json.dumps(value, allow_nan=False)
-    except (ValueError, TypeError):
-        return json.dumps(plain(value), allow_nan=False)
+    except (ValueError, TypeError, RecursionError):
+        pass  # found and named below
+    try:
+        data = plain(value)
+        _check_plain(data, key, toml=False)
+        return json.dumps(data, allow_nan=False)
+    except RecursionError:
+        raise ConfigError.at(key, "nested too deeply") from None
 
 
 class _Live:

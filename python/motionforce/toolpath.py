@@ -26,11 +26,12 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from . import _core
-from .config import Config, PlantConfig, Reference
+from . import _args, _core
+from .config import PLANTS, Config, PlantConfig, Reference, shown
 from .errors import ConfigError, InputError
 
 __all__ = [
@@ -50,14 +51,18 @@ MAX_ITERATIONS = 100
 """Gauss-Newton iterations per time before a point counts as unreachable."""
 
 
-def _vector3(value: Sequence[float], name: str) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError.at(name, f"{value!r}: needs three numbers") from None
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError.at(name, f"{value!r}: needs three finite numbers")
-    return v
+def _vector3(value: Any, name: str) -> tuple[float, float, float]:
+    x, y, z = _args.floats(value, name, "three finite numbers (m)", (3,)).tolist()
+    return x, y, z
+
+
+def _times(value: Sequence[float], name: str, least: int) -> np.ndarray:
+    """Finite, strictly increasing times (s), at least ``least`` of them."""
+    what = f"at least {least} finite, strictly increasing times (s)"
+    t = _args.floats(value, name, what, (None,))
+    if len(t) < least or np.any(np.diff(t) <= 0):
+        raise InputError.at(name, f"needs {what}")
+    return t
 
 
 def _in_plane_axes(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -79,8 +84,11 @@ class Circle:
     default 0: the centre plus ``radius`` along the plane's first axis, the base
     x axis projected on the plane). ``ramp`` (s, default 0) brings the angular
     speed from 0 up to ``2 pi frequency`` as ``(1 - cos(pi t / ramp)) / 2``, so
-    a tool at rest starts on the path at rest. ``normal`` (default the plant's
-    plane normal) sets the circle's plane."""
+    a tool at rest starts on the path at rest. ``normal`` (a nonzero vector,
+    default the surface's normal where the tip starts) sets the circle's plane.
+
+    Each argument is checked here: a value of the wrong type, shape or range
+    raises :class:`InputError` naming it."""
 
     center: Sequence[float]
     radius: float
@@ -89,10 +97,24 @@ class Circle:
     ramp: float = 0.0
     normal: Sequence[float] | None = None
 
+    def __post_init__(self) -> None:
+        # frozen: the checked values are set through object's own __setattr__
+        set_ = object.__setattr__
+        set_(self, "center", _vector3(self.center, "center"))
+        set_(self, "radius", _args.positive(self.radius, "radius", "m"))
+        set_(self, "frequency", _args.number(self.frequency, "frequency", "Hz"))
+        set_(self, "phase", _args.number(self.phase, "phase", "rad"))
+        set_(self, "ramp", _args.number(self.ramp, "ramp", "s", least=0.0))
+        if self.normal is not None:
+            normal = _vector3(self.normal, "normal")
+            if not np.linalg.norm(normal) > 0:
+                raise InputError.at("normal", f"{list(normal)}: needs a nonzero vector")
+            set_(self, "normal", normal)
+
     def angle(self, t: np.ndarray) -> np.ndarray:
         """The angle (rad) along the circle at times ``t`` (s)."""
         w = 2.0 * math.pi * self.frequency
-        t = np.asarray(t, dtype=float)
+        t = _args.floats(t, "t", "times (s)")
         if self.ramp <= 0.0:
             return self.phase + w * t
         tau = self.ramp
@@ -100,14 +122,12 @@ class Circle:
         return self.phase + np.where(t < tau, inside, w * (t - tau / 2.0))
 
     def positions(self, t: np.ndarray, normal: np.ndarray) -> np.ndarray:
-        """The points (m), one row per time."""
-        if not (self.radius > 0.0 and math.isfinite(self.radius)):
-            raise InputError.at("path.radius", f"{self.radius!r}: needs a radius > 0 (m)")
-        if not (math.isfinite(self.frequency) and math.isfinite(self.ramp) and self.ramp >= 0):
-            raise InputError.at("path", "frequency and ramp need finite numbers, ramp >= 0")
-        axis = normal if self.normal is None else _vector3(self.normal, "path.normal")
+        """The points (m), one row per time ``t`` (s, 1-d)."""
+        t = _args.floats(t, "t", "times (s)", (None,))
+        given = normal if self.normal is None else self.normal
+        axis = np.array(_vector3(given, "normal"), dtype=float)
         u, v = _in_plane_axes(axis)
-        c = _vector3(self.center, "path.center")
+        c = np.asarray(self.center)
         a = self.angle(t)[:, None]
         return c + self.radius * (np.cos(a) * u + np.sin(a) * v)
 
@@ -116,38 +136,49 @@ class Circle:
 class Line:
     """The segment from ``start`` to ``end`` (m, both on the surface), travelled
     over ``duration`` (s) from ``t = 0`` with the smooth profile ``(1 - cos(pi t
-    / duration)) / 2`` (at rest at both ends), then held at ``end``."""
+    / duration)) / 2`` (at rest at both ends), then held at ``end``. Each
+    argument is checked here (:class:`InputError` naming it)."""
 
     start: Sequence[float]
     end: Sequence[float]
     duration: float
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", _vector3(self.start, "start"))
+        object.__setattr__(self, "end", _vector3(self.end, "end"))
+        object.__setattr__(self, "duration", _args.positive(self.duration, "duration", "s"))
+
     def positions(self, t: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """The points (m), one row per time."""
-        if not (self.duration > 0.0 and math.isfinite(self.duration)):
-            raise InputError.at("path.duration", f"{self.duration!r}: needs a duration > 0 (s)")
-        a, b = _vector3(self.start, "path.start"), _vector3(self.end, "path.end")
-        s = (1.0 - np.cos(math.pi * np.clip(np.asarray(t, dtype=float) / self.duration, 0, 1))) / 2
+        a, b = np.asarray(self.start), np.asarray(self.end)
+        t = _args.floats(t, "t", "times (s)", (None,))
+        s = (1.0 - np.cos(math.pi * np.clip(t / self.duration, 0, 1))) / 2
         return a + s[:, None] * (b - a)
 
 
 @dataclass(frozen=True)
 class Points:
     """Sampled points (m, one row per time, each on the surface) at ``times``
-    (s, strictly increasing): the reference passes through each."""
+    (s, finite and strictly increasing): the reference passes through each.
+    Both are checked here (:class:`InputError` naming the argument)."""
 
     times: Sequence[float]
     points: Sequence[Sequence[float]]
 
+    def __post_init__(self) -> None:
+        times = _times(self.times, "times", 1)
+        what = f"{len(times)} rows (one per time) of three finite numbers (m)"
+        points = _args.floats(self.points, "points", what, (len(times), 3))
+        object.__setattr__(self, "times", tuple(times.tolist()))
+        object.__setattr__(self, "points", tuple(map(tuple, points.tolist())))
+
     def positions(self, t: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """The points at ``t``, which must be the path's own times."""
         mine = np.asarray(self.times, dtype=float)
+        t = _args.floats(t, "t", "times (s)", (None,))
         if mine.shape != t.shape or not np.array_equal(mine, t):
             raise InputError.at("times", "a Points path is solved at its own times")
-        p = np.asarray(self.points, dtype=float)
-        if p.shape != (len(mine), 3) or not np.all(np.isfinite(p)):
-            raise InputError.at("path.points", f"needs {len(mine)} rows of 3 finite numbers")
-        return p
+        return np.asarray(self.points, dtype=float)
 
 
 ToolPath = Circle | Line | Points
@@ -193,9 +224,11 @@ def complete(
     point (m) per row. Raises :class:`InputError` naming the row where Newton
     does not bring ``|h|`` below ``tol`` (m)."""
     robot = _robot(model)
-    rows = np.atleast_2d(np.asarray(q1, dtype=float))
-    if rows.shape[1] != len(robot.tracked):
-        raise InputError.at("q1", f"needs {len(robot.tracked)} columns, the tracked joints")
+    what = f"rows of {len(robot.tracked)} finite numbers, the tracked joints"
+    rows = np.atleast_2d(_args.floats(q1, "q1", what))
+    if rows.ndim != 2 or rows.shape[1] != len(robot.tracked):
+        raise InputError.at("q1", f"needs {what}, got an array of shape {rows.shape}")
+    tol = _args.positive(tol, "tol", "m")
     q = robot.q0.copy()
     out_q = np.empty((len(rows), len(q)))
     out_p = np.empty((len(rows), 3))
@@ -215,6 +248,12 @@ def complete(
 
 
 def _robot(model: Config | PlantConfig) -> _Robot:
+    if not isinstance(model, (Config, *PLANTS.values())):
+        raise ConfigError.at(
+            "model",
+            f"expected a Config or a plant's configuration, got {type(model).__name__}; "
+            'mf.scenario("ur5-table") gives one',
+        )
     config = model if isinstance(model, Config) else Config(plant=model)
     plant = json.loads(config.to_json())["plant"]
     if plant.get("kind") != "urdf":
@@ -254,19 +293,22 @@ def _inverse_kinematics(
     times: Sequence[float] | np.ndarray | None,
     rest: Sequence[float] | None,
 ) -> np.ndarray:
-    x = np.asarray(targets, dtype=float)
-    if x.ndim != 2 or x.shape[1] != 3 or not np.all(np.isfinite(x)):
-        raise InputError.at("targets", "needs rows of three finite numbers (m)")
-    labels = np.arange(len(x), dtype=float) if times is None else np.asarray(times, dtype=float)
+    x = _args.floats(targets, "targets", "rows of three finite numbers (m)", (None, 3))
+    if times is None:
+        labels = np.arange(len(x), dtype=float)
+    else:
+        labels = _args.floats(
+            times, "times", f"{len(x)} finite times (s), one per target", (len(x),)
+        )
     off = np.abs(robot.on_surface(x))
     if len(x) and float(off.max()) > 1e-9:
         k = int(np.argmax(off))
         raise InputError.at(
             "path", f"the point at t = {labels[k]:g} s lies {off[k]:.3g} m off the surface"
         )
-    q_rest = robot.q0 if rest is None else np.asarray(rest, dtype=float)
-    if q_rest.shape != robot.q0.shape:
-        raise InputError.at("rest", f"needs {len(robot.q0)} joint values")
+    q_rest = robot.q0
+    if rest is not None:
+        q_rest = _args.floats(rest, "rest", f"{len(robot.q0)} finite joint values", robot.q0.shape)
     q = q_rest.copy()
     out = np.empty((len(x), len(q)))
     for i, target in enumerate(x):
@@ -315,10 +357,20 @@ def tool_positions(
     model: Config | PlantConfig, path: ToolPath, times: Sequence[float]
 ) -> np.ndarray:
     """The path's points (m, one row per time) at ``times`` (s)."""
-    return _tool_positions(_robot(model), path, np.asarray(times, dtype=float))
+    _check_path(path)
+    robot = _robot(model)
+    return _tool_positions(robot, path, _args.floats(times, "times", "finite times (s)", (None,)))
+
+
+def _check_path(path: object) -> None:
+    if not isinstance(path, (Circle, Line, Points)):
+        raise InputError.at(
+            "path", f"expected a Circle, a Line or Points (motionforce.toolpath), got {shown(path)}"
+        )
 
 
 def _tool_positions(robot: _Robot, path: ToolPath, t: np.ndarray) -> np.ndarray:
+    _check_path(path)
     # the surface's normal where the tip starts: a circle's plane by default
     return path.positions(t, robot.normal(robot.model.tip_position(robot.q0)))
 
@@ -336,9 +388,10 @@ def tool_path_reference(
     as a ``table`` reference, with ``lambda_d`` (N; default
     :class:`~motionforce.Reference`'s). Raises :class:`InputError` naming the
     time and the residual of a point off the surface or out of reach."""
-    t = np.asarray(times, dtype=float)
-    if t.ndim != 1 or len(t) < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise InputError.at("times", "needs at least 2 finite, strictly increasing times (s)")
+    _check_path(path)
+    t = _times(times, "times", 2)
+    if lambda_d is not None:
+        lambda_d = _args.floats(lambda_d, "lambda_d", "finite numbers (N)", (None,)).tolist()
     robot = _robot(model)
     q = _inverse_kinematics(robot, _tool_positions(robot, path, t), t, rest)
     values = q[:, robot.tracked]
