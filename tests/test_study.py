@@ -558,3 +558,94 @@ def test_bound_held_reports_theorem_3_for_adaptive_runs_with_the_true_bounds():
         {"duration": 10.0, "disturbance.kind": "constant", "disturbance.amplitude": [200.0, 0.0]}
     )
     assert np.all(mf.study(spec).columns["bound_held"] == 0.0)
+
+
+# -- a spec no draw can make run, and a study with no run that succeeds -------------
+
+
+def test_an_override_that_breaks_a_urdf_plant_is_refused_before_any_run(monkeypatch):
+    runs = []
+    monkeypatch.setattr(study_module, "run_batch", lambda *a: runs.append(a) or [])
+    spec = {
+        "base": "ur5-table",
+        "runs": 5,
+        "overrides": {"duration": 0.01, "plant.surface.kind": "sphere"},
+        "params": {"plant.payload": {"dist": "uniform", "low": 0.0, "high": 2.0}},
+    }
+    with pytest.raises(mf.ConfigError) as info:
+        mf.study(spec)
+    assert info.value.field == "overrides.plant.surface.kind"
+    assert "unknown field `normal`" in info.value.reason
+    assert runs == []
+    # without it the same spec is a study that runs
+    del spec["overrides"]["plant.surface.kind"]
+    Study.from_dict(spec).check()
+
+
+@pytest.mark.parametrize(
+    ("params", "field"),
+    [
+        # every drawn key at any of its values leaves the base broken where no draw reaches
+        ({"plant.m1": {"dist": "uniform", "low": 0.8, "high": 1.2}}, "overrides.dt"),
+        ({"plant.q0[0]": {"dist": "normal", "mean": 1.0, "std": 0.1}}, "overrides.dt"),
+        ({"controller.law": {"dist": "choice", "values": ["robust", "adaptive"]}}, "overrides.dt"),
+        ({}, "overrides.dt"),
+    ],
+)
+def test_an_override_no_draw_cures_is_refused_whatever_is_drawn(params, field):
+    spec = small_spec(params=params, overrides={"duration": 1.0, "dt": -1.0})
+    with pytest.raises(mf.ConfigError) as info:
+        Study.from_dict(spec)
+    assert info.value.field == field
+
+
+def test_a_base_a_draw_cures_is_not_refused():
+    # the base's m1 is refused, but every draw replaces it
+    spec = small_spec(runs=2, overrides={"duration": 0.1, "record_every": 50, "plant.m1": -1.0})
+    assert np.all(mf.study(spec).columns["status"] == "ok")
+
+
+def test_a_range_whose_middle_is_refused_is_tried_at_its_ends():
+    spec = small_spec(runs=12, params={"plant.m1": {"dist": "uniform", "low": -1.0, "high": 1.0}})
+    Study.from_dict(spec).check()  # its middle, 0, is refused; its upper end is not
+
+
+def test_a_study_whose_every_run_fails_raises_with_its_table():
+    spec = small_spec(runs=3, overrides={"duration": 0.5, "record_every": 50, "max_state": 1.0})
+    with pytest.raises(mf.DivergenceError) as info:
+        mf.study(spec)
+    err = info.value
+    assert str(err).startswith("no run of the study succeeded (3 of 3 failed); run 0: Divergence")
+    table = err.partial
+    assert isinstance(table, mf.StudyResult)
+    assert list(table.columns["status"]) == ["failed"] * 3
+    assert table.columns["error"][0] in str(err)
+    # one run that succeeds is a table, returned
+    ok = small_spec(runs=3, overrides={"duration": 0.5, "record_every": 50})
+    assert np.sum(mf.study(ok).columns["status"] == "ok") == 3
+
+
+def test_a_study_whose_runs_fail_with_no_class_of_the_library_raises_the_base_class(monkeypatch):
+    def failing(jsons, windows, grid):
+        return [("failed", "ValueError: x", {}, np.full(len(grid), np.nan),
+                 np.full(len(grid), np.nan), None) for _ in jsons]  # fmt: skip
+
+    monkeypatch.setattr(study_module, "run_batch", failing)
+    with pytest.raises(mf.MotionForceError) as info:
+        mf.study(small_spec(runs=2))
+    assert type(info.value) is mf.MotionForceError
+    assert str(info.value).endswith("run 0: ValueError: x")
+
+
+def test_the_command_line_writes_the_table_and_exits_2_when_no_run_succeeds(tmp_path, capsys):
+    from motionforce.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text("runs = 2\n[overrides]\nduration = 0.5\nrecord_every = 50\nmax_state = 1.0\n")
+    out = tmp_path / "s.csv"
+    assert main(["study", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no run of the study succeeded (2 of 2 failed)" in err[0]
+    with out.open() as f:
+        rows = list(csv.DictReader(f))
+    assert [r["status"] for r in rows] == ["failed", "failed"]
