@@ -2031,6 +2031,12 @@ RUNTIME_CASES: list[Case] = [
         r"scenario: expected a scenario name \(a string\), got 3; known: ",
     ),
     Case(
+        "realtime-clock-not-a-clock",
+        lambda: realtime(mf.Simulator(paper()), 1000.0, 0.01, clock=(1, 2)),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"clock: \(1, 2\): expected a clock, with now\(\) \(s\) and sleep\(seconds\)$",
+    ),
+    Case(
         "realtime-rate-not-the-control-rate",
         lambda: realtime(mf.Simulator(paper()), 777.0, 0.01),
         mf.ConfigError,

@@ -172,7 +172,12 @@ def pace(
     late by tens of microseconds), then spins. ``progress(k, steps, misses)`` is
     called about every ``progress_every`` seconds of clock time.
     """
-    clock = clock or WallClock()
+    if clock is None:
+        clock = WallClock()
+    elif not (callable(getattr(clock, "now", None)) and callable(getattr(clock, "sleep", None))):
+        raise ConfigError.at(
+            "clock", f"{shown(clock)}: expected a clock, with now() (s) and sleep(seconds)"
+        )
     rate = check_rate(rate)
     steps = check_steps(steps)
     for name, value in (("spin", spin), ("progress_every", progress_every)):
