@@ -16,7 +16,7 @@ use numpy::{
 use pyo3::exceptions::PyOverflowError;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 /// A finished record, kept alive by the numpy arrays that view its columns.
 #[pyclass(frozen, module = "motionforce._core")]
@@ -267,6 +267,20 @@ fn read_number(name: &str, obj: &Bound<'_, PyAny>) -> Result<f64, Error> {
             bad(format!("expected a number, got {}", type_name(obj)))
         }
     })
+}
+
+/// A text argument (a JSON configuration, a key): a `str` with no lone
+/// surrogate; anything else is an [`Error::Input`] naming it.
+fn read_text<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> Result<&'a str, Error> {
+    let bad = |message: String| Error::Input {
+        what: name.into(),
+        message,
+    };
+    let Ok(text) = obj.cast::<PyString>() else {
+        return Err(bad(format!("expected a string, got {}", type_name(obj))));
+    };
+    text.to_str()
+        .map_err(|_| bad("not UTF-8 text (a lone surrogate)".into()))
 }
 
 /// Largest stack buffer for one measured vector (plants have n <= 6).
@@ -638,8 +652,9 @@ mod _core {
 
         /// Takes the controller, reference and disturbance of a JSON
         /// configuration from the next step on (the controller keeps its states).
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
-            let cfg = parse(py, config_json)?;
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
+            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
+            let cfg = parse(py, text)?;
             self.inner
                 .reconfigure(&cfg)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
@@ -647,7 +662,14 @@ mod _core {
 
         /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to a
         /// JSON value from the next step on, validating its section only.
-        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+        fn set_value(
+            &mut self,
+            py: Python<'_>,
+            key: &Bound<'_, PyAny>,
+            value_json: &Bound<'_, PyAny>,
+        ) -> PyResult<()> {
+            let key = read_text("key", key).map_err(|e| err(py, &e))?;
+            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
             self.inner
                 .set_value(key, value_json)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
@@ -844,11 +866,12 @@ mod _core {
         fn torque<'py>(
             &mut self,
             py: Python<'py>,
-            t: f64,
+            t: &Bound<'py, PyAny>,
             q: &Bound<'py, PyAny>,
             qdot: &Bound<'py, PyAny>,
             lam: &Bound<'py, PyAny>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let mut out = vec![0.0; self.inner.sizes().m];
             let status = (|| {
                 self.read(t, q, qdot, lam)?;
@@ -865,8 +888,13 @@ mod _core {
         /// configured control period) at the rates of the last `torque`. Raises
         /// InputError when no torque was computed since the last advance.
         #[pyo3(signature = (period = None))]
-        fn advance(&mut self, py: Python<'_>, period: Option<f64>) -> PyResult<()> {
-            let period = period.unwrap_or_else(|| self.inner.period());
+        fn advance(&mut self, py: Python<'_>, period: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+            let period = match period {
+                Some(p) if !p.is_none() => {
+                    read_number("period", p).map_err(|e| self.fail(py, &e))?
+                }
+                _ => self.inner.period(),
+            };
             self.inner.advance(period).map_err(|e| self.fail(py, &e))
         }
 
@@ -878,7 +906,7 @@ mod _core {
         fn rates<'py>(
             &mut self,
             py: Python<'py>,
-            t: f64,
+            t: &Bound<'py, PyAny>,
             q: &Bound<'py, PyAny>,
             qdot: &Bound<'py, PyAny>,
             lam: &Bound<'py, PyAny>,
@@ -887,6 +915,7 @@ mod _core {
             Bound<'py, PyArray1<f64>>,
             Bound<'py, PyArray1<f64>>,
         )> {
+            let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let s = self.inner.sizes();
             let (mut tau, mut e, mut c) = (vec![0.0; s.m], vec![0.0; s.c], [0.0; 5]);
             let status = (|| {
@@ -906,14 +935,22 @@ mod _core {
         }
 
         /// Takes the law, gains, limits and reference of a JSON configuration.
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
-            let cfg = parse(py, config_json)?;
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
+            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
+            let cfg = parse(py, text)?;
             self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
         }
 
         /// Sets one `controller.*` or `reference.*` key to a JSON value,
         /// validating its section only; the states are kept.
-        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+        fn set_value(
+            &mut self,
+            py: Python<'_>,
+            key: &Bound<'_, PyAny>,
+            value_json: &Bound<'_, PyAny>,
+        ) -> PyResult<()> {
+            let key = read_text("key", key).map_err(|e| err(py, &e))?;
+            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
             self.inner
                 .set_value(key, value_json)
                 .map_err(|e| err(py, &e))
