@@ -13,7 +13,8 @@ class MotionForceError(Exception):
     """Base class of every motionforce error.
 
     ``partial`` holds what a failed run recorded before it failed (a
-    :class:`motionforce.Result`), or ``None``.
+    :class:`motionforce.Result`), the table of a study none of whose runs
+    succeeded (a :class:`motionforce.StudyResult`), or ``None``.
     """
 
     _partial: Any = None
