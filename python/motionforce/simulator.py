@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import typing
 from typing import Any
 
@@ -30,6 +31,9 @@ def _value_json(key: str, value: Any) -> str:
     def plain(v: Any) -> Any:
         v = _plain(v) if dataclasses.is_dataclass(v) and not isinstance(v, type) else v
         v = _from_numpy(v)
+        if isinstance(v, float) and not math.isfinite(v):
+            text = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+            raise ConfigError.at(key, f"{text}: must be finite")
         if isinstance(v, (list, tuple)):
             return [plain(x) for x in v]
         if isinstance(v, dict):
