@@ -285,6 +285,11 @@ CALLS = [
     ),
     Call("Config.from_dict", mf.Config.from_dict, {"data": {"duration": 1.0}}),
     Call("Config.from_toml", mf.Config.from_toml, {"text": "duration = 1.0", "source": "x"}),
+    Call(
+        "Result.from_arrays",
+        mf.Result.from_arrays,
+        {"arrays": {"t": [0.0, 0.1], "q": [[1.0, 2.0]] * 2}, "config": None},
+    ),
     Call("Result.max_abs", _result_call("max_abs"), {"signal": "e", "t0": 0.0, "t1": 0.01}),
     Call("Result.window", _result_call("window"), {"t0": 0.0, "t1": 0.01}),
     Call("Config.load", mf.Config.load, {"path": SCENARIO}),

@@ -2031,6 +2031,18 @@ RUNTIME_CASES: list[Case] = [
         r"scenario: expected a scenario name \(a string\), got 3; known: ",
     ),
     Case(
+        "result-from-ragged-arrays",
+        lambda: mf.Result.from_arrays({"t": [0.0, 1.0], "q": [[1.0], [1.0, 2.0]]}),
+        mf.InputError,
+        r"arrays: q: a ragged or unreadable array, expected real numbers$",
+    ),
+    Case(
+        "result-from-no-dict",
+        lambda: mf.Result.from_arrays(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"arrays: expected a dict of signal names to arrays, got NoneType$",
+    ),
+    Case(
         "realtime-clock-not-a-clock",
         lambda: realtime(mf.Simulator(paper()), 1000.0, 0.01, clock=(1, 2)),  # type: ignore[arg-type]
         mf.ConfigError,

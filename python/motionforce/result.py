@@ -7,7 +7,7 @@ import math
 import re
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -111,17 +111,25 @@ class Result:
     """The first instant the step was too coarse for the robust term, or None."""
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
-        if "t" not in arrays:
-            raise ValueError("a Result needs the time signal t")
+        if not isinstance(arrays, Mapping):
+            raise InputError.at(
+                "arrays", f"expected a dict of signal names to arrays, got {type(arrays).__name__}"
+            )
+        if not (config is None or isinstance(config, Config)):
+            raise InputError.at("config", f"expected a Config or None, got {type(config).__name__}")
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
-        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING})
-        if unknown:
-            raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
+        if crossing is not None and not (
+            isinstance(crossing, (tuple, list)) and len(crossing) == 6
+        ):
+            raise InputError.at(_CROSSING, "expected (t, ratio, limit, method, step, stable_step)")
+        signals = _signals(
+            {k: v for k, v in arrays.items() if k != _CROSSING},
+            lambda reason: InputError.at("arrays", reason),
+        )
         # The recorded signals are plain attributes; __getattr__ only sees the others.
-        for name in SIGNALS:
-            if name in arrays:
-                setattr(self, name, np.asarray(arrays[name]))
+        for name, arr in signals.items():
+            setattr(self, name, arr)
         self.config = config
         self.stiffness_warning = None if crossing is None else StiffnessWarning.of(*crossing)
 
@@ -556,36 +564,42 @@ def _bad_cell(numbered: list[tuple[int, str]]) -> str:
 
 
 def _checked(path: Path, data: dict[str, Any]) -> dict[str, Array]:
-    """``data`` as float arrays, if they are the signals of one run."""
-    unknown = sorted(set(data) - set(SIGNALS))
+    """``data`` as float arrays, if they are the signals of one run (a
+    :class:`FileError` naming ``path`` otherwise)."""
+    return _signals(data, lambda reason: FileError.at(path, reason))
+
+
+def _signals(data: Mapping[Any, Any], fail: Callable[[str], Exception]) -> dict[str, Array]:
+    """``data`` as float arrays, if they are the signals of one run; else the
+    error ``fail`` makes of what is wrong."""
+    unknown = sorted(str(k) for k in set(data) - set(SIGNALS))
     if unknown:
-        raise FileError.at(
-            path, f"not signals: {', '.join(unknown)}; the signals are {', '.join(SIGNALS)}"
-        )
+        raise fail(f"not signals: {', '.join(unknown)}; the signals are {', '.join(SIGNALS)}")
     if "t" not in data:
-        raise FileError.at(path, "has no time signal t")
+        raise fail("has no time signal t")
     out: dict[str, Array] = {}
     for name in SIGNALS:
         if name not in data:
             continue
-        arr = np.asarray(data[name])
+        try:
+            arr = np.asarray(data[name])
+        except (ValueError, TypeError, OverflowError):
+            raise fail(f"{name}: a ragged or unreadable array, expected real numbers") from None
         if arr.dtype.kind not in "fiu":
-            raise FileError.at(path, f"{name}: dtype {arr.dtype}, expected real numbers")
+            raise fail(f"{name}: dtype {arr.dtype}, expected real numbers")
         ndim = 1 if name in ONE_D else 2
         if arr.ndim != ndim:
-            raise FileError.at(
-                path, f"{name}: shape {list(arr.shape)}, expected {ndim} dimension(s)"
-            )
+            raise fail(f"{name}: shape {list(arr.shape)}, expected {ndim} dimension(s)")
         out[name] = arr.astype(np.float64, copy=False)
     rows = out["t"].shape[0]
     for name, arr in out.items():
         if arr.shape[0] != rows:
-            raise FileError.at(path, f"{name}: {arr.shape[0]} rows, t has {rows}")
+            raise fail(f"{name}: {arr.shape[0]} rows, t has {rows}")
         if name in _WIDTH and arr.shape[1] != _WIDTH[name]:
-            raise FileError.at(path, f"{name}: {arr.shape[1]} columns, expected {_WIDTH[name]}")
+            raise fail(f"{name}: {arr.shape[1]} columns, expected {_WIDTH[name]}")
     for group in _SAME_WIDTH:
         widths = {name: out[name].shape[1] for name in group if name in out}
         if len(set(widths.values())) > 1:
             shown = ", ".join(f"{k} {v}" for k, v in widths.items())
-            raise FileError.at(path, f"widths differ ({shown} columns)")
+            raise fail(f"widths differ ({shown} columns)")
     return out
