@@ -281,9 +281,10 @@ def inverse_kinematics(
     """All joints (rad or m, one row per target, URDF order) that put the tip
     point on each of ``targets`` (m, rows of 3, each on the surface), the
     solution nearest ``rest`` (default the plant's ``q0``), each found from the
-    previous one (the first from ``rest``). ``times`` (s) only label the
-    targets in errors. Raises :class:`InputError` naming the time and the
-    residual where a target is off the surface or out of reach."""
+    previous one (the first from ``rest``). ``times`` (s, one per target)
+    only label the targets in errors. Raises :class:`InputError` naming the
+    time and the residual where a target is off the surface or out of reach,
+    or the argument that is not what it says."""
     return _inverse_kinematics(_robot(model), targets, times, rest)
 
 
