@@ -1536,8 +1536,8 @@ STUDY_CASES += [
             params={"plant.payload": {"dist": "uniform", "low": 0.0, "high": 1.0}},
         ),
         SC,
-        r"overrides.plant.surface.kind: plant: unknown field `normal`, expected `center` or "
-        r"`radius` \(the study's base, before any draw\)$",
+        r"overrides.plant.surface.kind: plant.surface.normal: unknown field `normal`, "
+        r"expected `center` or `radius` \(the study's base, before any draw\)$",
     ),
     Case(
         "study-override-breaks-a-drawn-table",
@@ -1570,8 +1570,8 @@ STUDY_CASES += [
             'plant.surface.kind = "sphere"\n'
         ),
         int,
-        r"motionforce: error: ConfigError: overrides.plant.surface.kind: plant: unknown field "
-        r"`normal`.*s.toml, line 5\)$",
+        r"motionforce: error: ConfigError: overrides.plant.surface.kind: "
+        r"plant.surface.normal: unknown field `normal`.*s.toml, line 5\)$",
     ),
     Case(
         "study-override-signals",

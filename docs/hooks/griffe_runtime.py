@@ -89,7 +89,39 @@ def _class(value: type, loader: griffe.GriffeLoader) -> griffe.Class:
         cls.set_member(
             "__init__", griffe.Function("__init__", parameters=griffe.Parameters(*parameters))
         )
+    _methods(cls, value, loader)
     return cls
+
+
+def _methods(cls: griffe.Class, value: type, loader: griffe.GriffeLoader) -> None:
+    """The public methods and properties the package's source gives a class made at
+    run time (through a base class it defines), each with its docstring."""
+    for name in dir(value):
+        if name.startswith("_"):
+            continue
+        attr = inspect.getattr_static(value, name, None)
+        function = attr.fget if isinstance(attr, property) else attr
+        if not inspect.isfunction(function) or not function.__module__.startswith(PACKAGE):
+            continue
+        member: griffe.Object
+        if isinstance(attr, property):
+            member = griffe.Attribute(name)
+            member.labels.add("property")
+        else:
+            with contextlib.suppress(TypeError, ValueError):
+                signature = inspect.signature(function)
+            member = griffe.Function(
+                name,
+                parameters=griffe.Parameters(
+                    *(
+                        griffe.Parameter(p.name, kind=_parameter_kind(p.kind))
+                        for p in signature.parameters.values()
+                    )
+                ),
+            )
+        if doc := _runtime_doc(function):
+            member.docstring = _docstring(doc, member, loader)
+        cls.set_member(name, member)
 
 
 def _fill_docstrings(obj: griffe.Object, value: Any, loader: griffe.GriffeLoader) -> None:

@@ -38,7 +38,7 @@ from .errors import (
     MotionForceError,
     SingularMatrixError,
 )
-from .result import Result
+from .result import _WIDTH, ONE_D, Result
 from .simulation import _check_config
 from .simulator import StandaloneController
 
@@ -542,7 +542,12 @@ def simulate(
     rows: dict[str, list[Array]] = {s: [] for s in ("t", *wanted)}
 
     def result() -> Result:
-        out = Result.from_arrays({s: np.array(v) for s, v in rows.items()}, config)
+        # A run that failed before its first row still hands back its (empty) signals.
+        arrays = {
+            s: np.array(v) if v or s in ONE_D else np.empty((0, _WIDTH.get(s, 0)))
+            for s, v in rows.items()
+        }
+        out = Result.from_arrays(arrays, config)
         out._unrecorded = _INTERNAL
         out.drift_events = np.array(bridge.drift_events, dtype=float).reshape(-1, 2)
         return out
