@@ -292,6 +292,78 @@ where
     true
 }
 
+/// The largest eigenvalue `mu` of `a x = mu b x` (the largest generalized
+/// eigenvalue) for a symmetric `a` and a symmetric positive definite `b`:
+/// `lambda_max(L^{-1} a L^{-T})` with the Cholesky factor `b = L L^T`. NaN
+/// when `b` is not positive definite. Only the lower triangles of `a` and
+/// `b` are read; `l` and `c` (of `a`'s size) and `eig` (of its order) are
+/// scratch, so that nothing is allocated.
+pub fn generalized_max_eigenvalue_into<R: Dim>(
+    a: &OMatrix<f64, R, R>,
+    b: &OMatrix<f64, R, R>,
+    l: &mut OMatrix<f64, R, R>,
+    c: &mut OMatrix<f64, R, R>,
+    eig: &mut OVector<f64, R>,
+) -> f64
+where
+    DefaultAllocator: Allocator<R, R> + Allocator<R>,
+{
+    let r = a.nrows();
+    if r == 0 {
+        return f64::NAN;
+    }
+    if r == 1 {
+        return if b[(0, 0)] > 0.0 {
+            a[(0, 0)] / b[(0, 0)]
+        } else {
+            f64::NAN
+        };
+    }
+    // b = L L^T, L in the lower triangle of l.
+    l.fill(0.0);
+    for j in 0..r {
+        let mut d = b[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d > 0.0) {
+            return f64::NAN;
+        }
+        let ljj = d.sqrt();
+        l[(j, j)] = ljj;
+        for i in j + 1..r {
+            let mut x = b[(i, j)];
+            for k in 0..j {
+                x -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = x / ljj;
+        }
+    }
+    // c = L^{-1} a, then c = L^{-1} c^T = L^{-1} a L^{-T} (a symmetric).
+    for j in 0..r {
+        for i in 0..r {
+            c[(i, j)] = if i >= j { a[(i, j)] } else { a[(j, i)] };
+        }
+    }
+    for pass in 0..2 {
+        if pass == 1 {
+            c.transpose_mut();
+        }
+        for j in 0..r {
+            for i in 0..r {
+                let mut x = c[(i, j)];
+                for k in 0..i {
+                    x -= l[(i, k)] * c[(k, j)];
+                }
+                c[(i, j)] = x / l[(i, i)];
+            }
+        }
+    }
+    // l is free again: the rotations' copy.
+    sym_eigenvalues_into(c, l, eig);
+    eig[r - 1]
+}
+
 /// The rows of `w` (n x r) other than r rows that are the unit rows `e_0`
 /// .. `e_{r-1}` in order (a reduction `L` with an identity row for each
 /// tracked coordinate, wherever they sit), or `None` when there are no such

@@ -84,6 +84,17 @@ impl Schedule {
         Ok(())
     }
 
+    /// Whether the schedule tends to 0 as `t` grows (no floor, a decaying
+    /// shape): a gain that divides by it then grows without bound.
+    pub fn tends_to_zero(&self) -> bool {
+        self.floor == 0.0
+            && match self.shape {
+                Shape::InversePower { exponent } => exponent > 0.0,
+                Shape::Exponential { rate } => rate > 0.0,
+                Shape::Constant => false,
+            }
+    }
+
     /// The value at time `t` (s).
     #[inline]
     pub fn at(&self, t: f64) -> f64 {

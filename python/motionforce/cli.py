@@ -245,7 +245,17 @@ def _realtime(args: argparse.Namespace) -> int:
         sim = Simulator(cfg)
     print(f"{args.scenario}: {rate:g} Hz for {steps * period:g} s (plant dt {cfg.dt:g} s)")
     sys.stdout.flush()
-    report = realtime(sim, rate, steps * period)
+    with warnings.catch_warnings(record=True) as caught:
+        # The summary says it, on stdout with the rest.
+        warnings.simplefilter("always", StiffnessWarning)
+        try:
+            report = realtime(sim, rate, steps * period)
+        finally:
+            for w in caught:
+                if issubclass(w.category, StiffnessWarning):
+                    print(f"  warning: {w.message}")
+                else:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     print(report.summary())
     return 0
 

@@ -6,6 +6,7 @@ The Rust core maps each of its errors to one of these classes in one place
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 
@@ -156,25 +157,35 @@ class ConstraintDriftWarning(MotionForceWarning):
 
 
 class StiffnessWarning(MotionForceWarning):
-    """A run's step was too coarse for the robust term somewhere: its gain ``G``
-    made ``G h / lambda_min(W^T D W)`` exceed the stability limit of what
-    integrates the loop over the step ``h`` (docs/theory.md, "The stiffness
-    ratio"). Issued once per run, for the first such instant, by
+    """A run's step was too coarse for the loop's feedback somewhere: the ratio
+    ``h lambda_max(K_W + G I, D_W)`` (the largest generalized eigenvalue of the
+    feedback ``K_W = W^T K W``, or ``K_z``, plus the robust term's gain ``G``,
+    against the reduced inertia ``D_W = W^T D W``) exceeded the stability limit
+    of what integrates the loop over the step ``h`` (docs/theory.md, "The
+    stiffness ratio"). Every law has the ratio: PD and computed torque with
+    ``G = 0``. Issued once per run, for the first such instant, by
     :func:`motionforce.simulate`, :func:`motionforce.simulate_many`,
-    :meth:`motionforce.Simulator.result` and :func:`motionforce.study`; also
-    before the exception of a run that fails later.
+    :meth:`motionforce.Simulator.result`, :func:`motionforce.realtime` and
+    :func:`motionforce.study`; also before the exception of a run that fails
+    later (whose :class:`~motionforce.DivergenceError` names the crossing).
 
     In continuous mode ``h`` is ``dt`` and the limit the integrator's (RK4 2.785,
     explicit and semi-implicit Euler 2): beyond it the recorded torque is wrong
-    while the ratio stays above the limit, though the states may stay close. In
-    sampled mode ``h`` is the control period and the limit the zero-order hold's,
-    2: the held torque then chatters from period to period.
+    while the ratio stays above the limit, and the state may diverge. In sampled
+    mode ``h`` is the control period and the limit the zero-order hold's, 2: the
+    held torque then chatters from period to period.
 
     Attributes: ``t`` (s), the first instant; ``ratio`` there; ``limit``;
     ``method`` (``"rk4"``, ``"euler"``, ``"semi-implicit-euler"`` or
-    ``"zero-order hold"``); ``step`` (s), the step the ratio is for; and
+    ``"zero-order hold"``); ``step`` (s), the step the ratio is for;
     ``stable_step`` (s), ``step * limit / ratio``, the largest step that would
-    have been stable there.
+    have been stable there; ``feedback_ratio``, the ratio of the linear feedback
+    alone, ``h lambda_max(K_W, D_W)`` (no floor on ``delta`` helps where it is
+    beyond the limit); ``delta_floor``, the least ``controller.delta.floor`` that
+    holds the ratio within the limit at that state and step (NaN for a law with
+    no robust term, or where the linear feedback alone crosses); ``unbounded``,
+    whether ``delta(t) -> 0`` (no floor), so that the robust term's gain, about
+    ``1 / delta``, grows without bound and no step holds it for ever.
     """
 
     t: float = float("nan")
@@ -183,25 +194,56 @@ class StiffnessWarning(MotionForceWarning):
     method: str = ""
     step: float = float("nan")
     stable_step: float = float("nan")
+    feedback_ratio: float = float("nan")
+    delta_floor: float = float("nan")
+    unbounded: bool = False
 
     @classmethod
     def of(
-        cls, t: float, ratio: float, limit: float, method: str, step: float, stable_step: float
+        cls,
+        t: float,
+        ratio: float,
+        limit: float,
+        method: str,
+        step: float,
+        stable_step: float,
+        feedback_ratio: float = float("nan"),
+        delta_floor: float = float("nan"),
+        unbounded: bool = False,
     ) -> StiffnessWarning:
         """The warning of a crossing, with its message."""
+        shown_ratio, shown_limit = distinct(ratio, limit)
+        shown_stable, shown_step = distinct(stable_step, step)
         if method == "zero-order hold":
-            what = f"G T / lambda_min(D_W) = {ratio:.3g} with the control period T = {step:g} s"
-            effect = (
-                "the held torque chatters from period to period; "
-                f"a control period of at most {stable_step:.3g} s holds it"
+            what = f"with the control period T = {shown_step} s"
+            effect = "the held torque chatters from period to period"
+            a_step = "a control period"
+        else:
+            what = f"with dt = {shown_step} s"
+            effect = "the torque is wrong there and the state may diverge"
+            a_step = "a step dt"
+        name = _METHOD_NAMES.get(method, method)
+        if feedback_ratio >= limit:
+            advice = (
+                f"the linear feedback alone gives h lambda_max(K_W, D_W) = "
+                f"{distinct(feedback_ratio, limit)[0]} (controller.K against the reduced "
+                f"inertia): lower controller.K, or take {a_step} of at most {shown_stable} s"
+            )
+        elif unbounded:
+            floor = f"{_up(delta_floor)}" if math.isfinite(delta_floor) else "a positive value"
+            advice = (
+                "the robust term's gain grows as 1/delta(t) while delta(t) -> 0, so no step "
+                "holds it for ever (a shorter one only moves the crossing later); a floor "
+                f"controller.delta.floor >= {floor} holds it there at this step"
             )
         else:
-            what = f"G dt / lambda_min(D_W) = {ratio:.3g} with dt = {step:g} s"
-            effect = f"the torque is wrong there; dt <= {stable_step:.3g} s is stable"
-        name = _METHOD_NAMES.get(method, method)
+            advice = f"{a_step} of at most {shown_stable} s holds it there"
+            if math.isfinite(delta_floor):
+                advice += f", or a floor controller.delta.floor >= {_up(delta_floor)}"
         w = cls(
-            f"step too coarse for the robust term from t = {t:.6g} s: {what}, beyond "
-            f"{name}'s stability limit {limit:.4g}; {effect}"
+            f"step too coarse for the loop's feedback from t = {t:.6g} s: "
+            f"h lambda_max(K_W + G I, D_W) = {shown_ratio} {what}, beyond {name}'s "
+            f"stability limit {shown_limit}; {effect}; {advice}"
         )
         w.t, w.ratio, w.limit, w.method, w.step, w.stable_step = (
             t,
@@ -211,7 +253,31 @@ class StiffnessWarning(MotionForceWarning):
             step,
             stable_step,
         )
+        w.feedback_ratio, w.delta_floor, w.unbounded = feedback_ratio, delta_floor, bool(unbounded)
         return w
+
+
+def _significant(x: float, digits: int) -> str:
+    """``x`` with ``digits`` significant digits, trailing zeros dropped."""
+    return f"{x:.{digits}g}"
+
+
+def distinct(x: float, y: float) -> tuple[str, str]:
+    """``x`` and ``y`` with 4 significant digits, or more where 4 would print them
+    alike (so that a ratio just past its limit is not shown equal to it)."""
+    for digits in range(4, 18):
+        a, b = _significant(x, digits), _significant(y, digits)
+        if a != b or x == y:
+            return a, b
+    return repr(x), repr(y)
+
+
+def _up(x: float) -> str:
+    """``x`` rounded up to 4 significant digits: a floor at least ``x``."""
+    if not (math.isfinite(x) and x > 0):
+        return f"{x:g}"
+    scale = 10.0 ** (math.floor(math.log10(x)) - 3)
+    return f"{math.ceil(x / scale * (1 - 1e-12)) * scale:.4g}"
 
 
 _METHOD_NAMES = {

@@ -224,7 +224,11 @@ def realtime(
     ``progress`` draws a progress bar (tqdm) of the steps and misses, about four
     times a second: by default (``None``) where someone sees it (stderr is a
     terminal, or a Jupyter kernel runs), always with ``True``, never with
-    ``False``."""
+    ``False``.
+
+    A run whose control period was too coarse for the loop's feedback somewhere
+    issues its :class:`~motionforce.StiffnessWarning` once the paced steps end
+    (also when a step fails: before its exception)."""
     from .simulator import Simulator
 
     steps = steps_for(rate, duration)
@@ -255,4 +259,6 @@ def realtime(
     finally:
         if bar is not None:
             bar.close()  # what is printed next (an error, "interrupted") gets its own line
+        # after the paced steps, not inside them: the check costs no step its time
+        sim.warn_stiffness_once()
     return report

@@ -69,13 +69,14 @@ class Result:
     - ``delta_bar`` (k,): the additive term of ``V' <= -nu V + delta_bar``: delta(t)
       for the robust laws, ``delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`` for
       the adaptive laws with known true bounds, NaN otherwise;
-    - ``stiffness`` (k,): the stiffness ratio ``G h / lambda_min(W^T D W)`` of the
-      robust term's gain ``G`` (``r = G s``: ``Phi^2 / (|s| Phi + delta)`` for the
-      robust laws, ``sum c_hat_i Phi_i^2 / (|s| Phi_i + delta)`` for the adaptive
-      ones, 0 for the baselines) over the step ``h``: ``dt`` in continuous mode,
-      ``control_period`` in sampled mode. Above the stability limit (RK4 2.785,
-      Euler and semi-implicit Euler 2, the sampled mode's zero-order hold 2) the
-      step is too coarse for the robust term (docs/theory.md).
+    - ``stiffness`` (k,): the stiffness ratio ``h lambda_max(K_W + G I, D_W)``, the
+      largest generalized eigenvalue of the loop's feedback on ``s`` (``K_W = W^T K W``,
+      or ``K_z``, plus the robust term's gain ``G``: ``Phi^2 / (|s| Phi + delta)`` for
+      the robust laws, ``sum c_hat_i Phi_i^2 / (|s| Phi_i + delta)`` for the adaptive
+      ones, 0 for PD and computed torque) against ``D_W = W^T D W``, over the step
+      ``h``: ``dt`` in continuous mode, ``control_period`` in sampled mode. Above the
+      stability limit (RK4 2.785, Euler and semi-implicit Euler 2, the sampled mode's
+      zero-order hold 2) the step is too coarse for the feedback (docs/theory.md).
 
     Rows are recorded every ``record_every`` steps: steps of ``dt`` in continuous
     mode, control periods in sampled mode.
@@ -108,7 +109,7 @@ class Result:
 
     config: Config | None
     stiffness_warning: StiffnessWarning | None
-    """The first instant the step was too coarse for the robust term, or None."""
+    """The first instant the step was too coarse for the loop's feedback, or None."""
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
         if "t" not in arrays:
@@ -370,7 +371,8 @@ def _attrs(config: Config | None) -> dict[str, Any]:
 
 _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
-``(t, ratio, limit, method, step, stable_step)``."""
+``(t, ratio, limit, method, step, stable_step, feedback_ratio, delta_floor,
+unbounded)``, the arguments of :meth:`StiffnessWarning.of`."""
 
 SUFFIXES = (".npz", ".csv")
 """The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""

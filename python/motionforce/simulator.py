@@ -6,11 +6,12 @@ import dataclasses
 import json
 import math
 import typing
+import warnings
 from typing import Any
 
 from . import _core
 from .config import Config, Reference, _from_numpy, _plain, check_key
-from .errors import ConfigError
+from .errors import ConfigError, StiffnessWarning
 from .result import Result
 from .simulation import _check_config, warn_stiffness
 
@@ -139,6 +140,22 @@ class Simulator(_Live, _core.Simulator):
             self._stiffness_warned = True
             warn_stiffness(result)
         return result
+
+    @property
+    def stiffness_warning(self) -> StiffnessWarning | None:
+        """The :class:`~motionforce.StiffnessWarning` of the run's first instant
+        whose step was too coarse for the loop's feedback, among the steps taken
+        (read, not issued), or None."""
+        crossing = self.stiffness_crossing
+        return None if crossing is None else StiffnessWarning.of(*crossing)
+
+    def warn_stiffness_once(self) -> None:
+        """Issues :attr:`stiffness_warning`, if there is one and this run has not
+        issued it yet (once per run: again after :meth:`reset`)."""
+        warning = self.stiffness_warning
+        if warning is not None and not self._stiffness_warned:
+            self._stiffness_warned = True
+            warnings.warn(warning, stacklevel=2)
 
     def reset(self) -> None:
         """Back to time 0 and the initial state; the record is emptied."""

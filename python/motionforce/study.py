@@ -1036,7 +1036,17 @@ def _row(text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray)
     crossing = None
     if warning is not None:
         w = warning
-        crossing = (w.t, w.ratio, w.limit, w.method, w.step, w.stable_step)
+        crossing = (
+            w.t,
+            w.ratio,
+            w.limit,
+            w.method,
+            w.step,
+            w.stable_step,
+            w.feedback_ratio,
+            w.delta_floor,
+            w.unbounded,
+        )
     return status, error, metrics, e_grid, tau_grid, crossing
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import InputError
 from .result import Result
 
 __all__ = [
@@ -13,6 +14,7 @@ __all__ = [
     "lyapunov_margin",
     "theorem_bound",
     "theorem_margin",
+    "theorem_ratio",
 ]
 
 
@@ -36,9 +38,10 @@ def lyapunov_bound(r: Result) -> np.ndarray:
 
 
 def lyapunov_margin(r: Result) -> float:
-    """``min_t (bound - V)``: >= 0 (to rounding) where Theorem 1 or 2 (i) holds.
-    Meaningful for the robust laws (7) and (14) with bounds that hold."""
-    return float(np.min(lyapunov_bound(r) - r.V))
+    """``min (bound - V)`` over the recorded instants after ``t = 0`` (at ``t = 0``
+    the bound is ``V(0)`` itself): >= 0 (to rounding) where Theorem 1 or 2 (i)
+    holds. Meaningful for the robust laws (7) and (14) with bounds that hold."""
+    return _margin(lyapunov_bound(r), r)
 
 
 def adaptive_lyapunov_bound(r: Result) -> np.ndarray:
@@ -47,11 +50,13 @@ def adaptive_lyapunov_bound(r: Result) -> np.ndarray:
     ``nu(t)`` and ``delta_bar(t)`` as recorded (``r.nu``, ``r.delta_bar``). Both
     integrals are trapezoidal between recorded instants. For the adaptive laws
     (15)-(16) and (20)-(21) with the true bounds given (``controller.bounds``),
-    and ``V`` recorded with ``c_tilde = c_hat - c``; raises ``ValueError`` when
-    ``delta_bar`` is not finite (the true bounds are unknown)."""
+    and ``V`` recorded with ``c_tilde = c_hat - c``; raises
+    :class:`~motionforce.InputError` (a ``ValueError``) when ``delta_bar`` is not
+    finite (the true bounds are unknown)."""
     nu, db = np.asarray(r.nu), np.asarray(r.delta_bar)
     if not np.all(np.isfinite(db)):
-        raise ValueError(
+        raise InputError.at(
+            "r.delta_bar",
             "delta_bar is not known along this run: the adaptive laws' bound needs the "
             "true bounds c1..c5 in controller.bounds"
         )
@@ -73,7 +78,7 @@ def _law(r: Result, law: str | None) -> str:
     if law is not None:
         return law
     if r.config is None:
-        raise ValueError("the result has no configuration: name the law")
+        raise InputError.at("law", "the result has no configuration: name the law")
     return r.config.controller.law
 
 
@@ -87,10 +92,40 @@ def theorem_bound(r: Result, law: str | None = None) -> np.ndarray:
         return lyapunov_bound(r)
     if name == "adaptive":
         return adaptive_lyapunov_bound(r)
-    raise ValueError(f"no theorem bounds V for the law {name!r}")
+    raise InputError.at("law", f"no theorem bounds V for the law {name!r}")
 
 
 def theorem_margin(r: Result, law: str | None = None) -> float:
-    """``min_t (theorem_bound - V)``: >= 0 (to rounding) where the theorem's
-    (i) holds along the run."""
-    return float(np.min(theorem_bound(r, law) - r.V))
+    """``min (theorem_bound - V)`` over the recorded instants after ``t = 0`` (J,
+    the unit of ``V``): >= 0 (to rounding) where the theorem's (i) holds along
+    the run. At ``t = 0`` the bound is ``V(0)`` itself, so that instant is left
+    out; :func:`theorem_ratio` says how close ``V`` comes to the bound."""
+    return _margin(theorem_bound(r, law), r)
+
+
+def theorem_ratio(r: Result, law: str | None = None) -> float:
+    """``max V / theorem_bound`` over the recorded instants after ``t = 0``: how
+    much of the theorem's bound ``V`` uses at its closest. <= 1 (to rounding)
+    where the theorem's (i) holds along the run; near 1 the check is tight, near
+    0 the bound is loose (on the UR5 scenarios it is about 1e-3: docs/theory.md,
+    "How loose the bound is")."""
+    bound = theorem_bound(r, law)
+    _after_start(r)
+    v, b = np.asarray(r.V)[1:], bound[1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(b > 0, v / b, np.where(v > 0, np.inf, 0.0))
+    return float(np.max(ratio))
+
+
+def _after_start(r: Result) -> None:
+    """A check over ``t > 0`` needs a recorded instant after the first."""
+    if len(r.t) < 2:
+        raise InputError.at(
+            "r", "the check needs a recorded instant after t = 0 (at t = 0 the bound is V(0))"
+        )
+
+
+def _margin(bound: np.ndarray, r: Result) -> float:
+    """``min (bound - V)`` after ``t = 0``."""
+    _after_start(r)
+    return float(np.min(bound[1:] - np.asarray(r.V)[1:]))

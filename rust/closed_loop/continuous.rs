@@ -21,10 +21,10 @@ pub struct StageOutput<N: Dim, M: Dim, R: Dim, C: Dim>
 where
     DefaultAllocator: crate::dims::TermsAllocator<N, M, R, C>,
 {
-    terms: Terms<N, M, R, C>,
+    pub(super) terms: Terms<N, M, R, C>,
     applied: Actuation<M, R, C>,
-    reference: RefSample<R, C>,
-    motion: Motion<N, R>,
+    pub(super) reference: RefSample<R, C>,
+    pub(super) motion: Motion<N, R>,
 }
 
 impl<N: Dim, M: Dim, R: Dim, C: Dim> StageOutput<N, M, R, C>
@@ -34,11 +34,6 @@ where
     /// The torque and force of the stage are finite.
     pub(crate) fn check_finite(&self, t: f64) -> Result<()> {
         self.applied.check_finite(t)
-    }
-
-    /// The plant terms of the stage and the gain of the law's robust term.
-    pub(crate) fn stiffness_inputs(&self) -> (&Terms<N, M, R, C>, f64) {
-        (&self.terms, self.motion.robust_gain)
     }
 }
 

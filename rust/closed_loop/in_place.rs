@@ -9,14 +9,13 @@
 use super::checks::{check_finite, check_qddot, check_state};
 use super::sample::SampleSinkInPlace;
 use super::state::{count, PlantState};
-use super::stiffness::{crossing, stability_limit};
 use super::{ClosedLoop, LoopState, Run, Sample};
 use crate::controller::{actuate_into, ControllerState, ControllerWorkspace, Decision, Motion};
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
 use crate::plant::{Base, ConstraintKind, MotionWorkspace, Plant, Terms};
-use crate::recorder::{Signal, StiffnessCrossing};
+use crate::recorder::Signal;
 use crate::reference::RefSample;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 
@@ -288,47 +287,6 @@ where
         Ok(())
     }
 
-    /// [`ClosedLoop::stiffness_ratio`] in the buffers of `ctl`.
-    fn stiffness_ratio_into(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        gain: f64,
-        ctl: &mut ControllerWorkspace<N, M, R, C>,
-    ) -> f64 {
-        if gain == 0.0 {
-            return 0.0;
-        }
-        gain * self.step_len() / self.controller.min_reduced_inertia_into(terms, ctl)
-    }
-
-    /// [`ClosedLoop::stiffness_check`] in the buffers of `ctl`.
-    #[inline(always)]
-    fn stiffness_check_into(
-        &self,
-        t: f64,
-        terms: &Terms<N, M, R, C>,
-        gain: f64,
-        ctl: &mut ControllerWorkspace<N, M, R, C>,
-    ) -> Option<StiffnessCrossing> {
-        if !(gain > 0.0) {
-            return None;
-        }
-        let (limit, method) = stability_limit(self.integrator, self.mode);
-        let step = self.step_len();
-        if self
-            .controller
-            .reduced_inertia_above(terms, gain * step / limit, ctl)
-        {
-            return None;
-        }
-        crossing(
-            t,
-            self.stiffness_ratio_into(terms, gain, ctl),
-            (limit, method),
-            step,
-        )
-    }
-
     /// [`ClosedLoop::sample`] into `out`, in the buffers of `ctl` and `qd`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
@@ -396,7 +354,7 @@ where
             f64::NAN
         };
         out.stiffness = if want(Signal::Stiffness) {
-            self.stiffness_ratio_into(terms, mo.robust_gain, ctl)
+            self.stiffness_ratio_with(terms, mo.robust_gain, &mut ctl.stiff)
         } else {
             f64::NAN
         };
@@ -443,6 +401,15 @@ where
         lp.reference.at_into(t, &mut first.r);
         let (k1, kick) = (&mut full.k[0], &mut full.kick);
         lp.continuous_rate_into(t, &self.x, first, ctl, forces, k1, Some(kick))?;
+        // Checked before the step is taken, so that a step that then fails
+        // still has its crossing.
+        if self.stiffness.is_none() {
+            let (terms, ctrl, r) = (&first.terms, &self.x.ctrl, &first.r);
+            self.stiffness =
+                lp.stiffness_check_with(t, terms, first.mo.robust_gain, &mut ctl.stiff, || {
+                    lp.controller.gain_numerator(terms, ctrl, r)
+                });
+        }
         let mut reference_at = f64::NAN;
         lp.integrator
             .step_in_place(t, lp.dt, &self.x, full, next, |ts, xs, dx| {
@@ -471,9 +438,6 @@ where
                 qddot,
             )?;
             sink.take_with(sample, e_lam)?;
-        }
-        if self.stiffness.is_none() {
-            self.stiffness = lp.stiffness_check_into(t, &first.terms, first.mo.robust_gain, ctl);
         }
         std::mem::swap(&mut self.x, next);
         self.k += 1;
@@ -545,10 +509,13 @@ where
         plant.position_rate_into(terms, &first.nu_dot, &mut held.kick.pos);
         held.kick.nu.fill(0.0);
         check_finite(t, dec.tau.as_slice(), first.lam.as_slice())?;
-        let stiff = match self.stiffness {
-            None => lp.stiffness_check_into(t, terms, first.mo.robust_gain, ctl),
-            Some(_) => None,
-        };
+        if self.stiffness.is_none() {
+            let (ctrl, r) = (&self.x.ctrl, &first.r);
+            self.stiffness =
+                lp.stiffness_check_with(t, terms, first.mo.robust_gain, &mut ctl.stiff, || {
+                    lp.controller.gain_numerator(terms, ctrl, r)
+                });
+        }
         if want {
             let applied = (&dec.tau, &first.lam, &self.lam_meas, &first.nu_dot);
             lp.sample_into(
@@ -623,9 +590,6 @@ where
             std::mem::swap(kept, &mut first.terms);
         }
         std::mem::swap(&mut self.lam_meas, lam_next);
-        if stiff.is_some() {
-            self.stiffness = stiff;
-        }
         self.k += 1;
         Ok(())
     }

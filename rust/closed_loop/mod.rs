@@ -11,7 +11,7 @@
 //!   forward Euler over the period.
 //!
 //! [`Run`] steps either and records [`Sample`]s; [`checks`] holds what a run
-//! checks as it goes, [`stiffness`] whether the step suits the robust term. Time is always `k * step` from an integer count.
+//! checks as it goes, [`stiffness`] whether the step suits the loop's feedback. Time is always `k * step` from an integer count.
 
 mod checks;
 mod continuous;

@@ -43,8 +43,8 @@ where
     /// Sampled mode: what the plant precomputed at `x` with `terms` (from
     /// the same sines and cosines), for the stages of the next step.
     pub(super) base: Pl::Precomputed,
-    /// The first step whose start had the robust term's gain beyond the
-    /// step's stability limit; checked at every step until it is found.
+    /// The first step whose start had the loop's feedback beyond the step's
+    /// stability limit; checked at every step until it is found.
     pub(super) stiffness: Option<StiffnessCrossing>,
     /// A plant of dynamic size: the buffers its steps compute in.
     ws: Buffers<N, M, R, C, P>,
@@ -140,8 +140,9 @@ where
         &self.tau_held
     }
 
-    /// The first instant the step was too coarse for the robust term
-    /// (`G h / lambda_min(W^T D W)` above the limit), among the steps taken.
+    /// The first instant the step was too coarse for the loop's feedback
+    /// (`h lambda_max(K_W + G I, D_W)` above the limit), among the steps
+    /// taken (and the step that failed, if one did).
     pub fn stiffness(&self) -> Option<StiffnessCrossing> {
         self.stiffness
     }
@@ -183,7 +184,13 @@ where
         };
         applied.check_finite(t)?;
         let stiff = match self.stiffness {
-            None => lp.stiffness_check(t, terms, mo.robust_gain),
+            None => lp.stiffness_check_with(
+                t,
+                terms,
+                mo.robust_gain,
+                &mut lp.stiffness_workspace(),
+                || lp.controller.gain_numerator(terms, &self.x.ctrl, &r),
+            ),
             Some(_) => None,
         };
         if want {
@@ -221,8 +228,50 @@ where
     /// step): if the step then fails, the caller discards what `sink` did.
     /// Inlined so that the large values of a step stay in registers rather
     /// than being moved around.
+    ///
+    /// A step that fails after the run's stiffness crossing fails as a
+    /// divergence that names the crossing ([`Run::after_crossing`]).
     #[inline(always)]
     fn step_inner(&mut self, want: bool, sink: impl SampleSinkInPlace<N, M, R, C>) -> Result<()> {
+        match self.step_once(want, sink) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.after_crossing(e)),
+        }
+    }
+
+    /// A failure after the run's stiffness crossing, if it had one: a singular
+    /// matrix or a diverging state there is what a step too coarse for the
+    /// loop's feedback leads to, so it is an [`Error::Diverged`] that names
+    /// the crossing (its time, its ratio, the largest stable step), whatever
+    /// matrix it met. Other errors, and those of a run without a crossing,
+    /// are left as they are.
+    #[cold]
+    #[inline(never)]
+    fn after_crossing(&self, e: Error) -> Error {
+        let Some(c) = self.stiffness else {
+            return e;
+        };
+        let (t, what) = match e {
+            // The matrix's own advice (which joints to name) does not apply.
+            Error::Singular { matrix, t } => (
+                t,
+                format!(
+                    "{} became singular",
+                    matrix.split(" (").next().unwrap_or(matrix)
+                ),
+            ),
+            Error::Diverged { t, quantity } => (t, quantity),
+            other => return other,
+        };
+        Error::Diverged {
+            t,
+            quantity: format!("{what}, after {}", c.explained()),
+        }
+    }
+
+    /// [`Run::step_inner`] before its failure is explained.
+    #[inline(always)]
+    fn step_once(&mut self, want: bool, sink: impl SampleSinkInPlace<N, M, R, C>) -> Result<()> {
         if in_place::<N>() {
             if let Some(mut ws) = self.ws.take() {
                 let done = match self.closed_loop.mode {
@@ -248,6 +297,20 @@ where
                     .evaluate_precomputed(&base, &self.x.pos, &self.x.nu)
                     .map_err(|e| e.at(t))?;
                 let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
+                // Checked before the step is taken, so that a step that then
+                // fails still has its crossing.
+                if self.stiffness.is_none() {
+                    let (terms, gain, r) =
+                        (&k1.out.terms, k1.out.motion.robust_gain, &k1.out.reference);
+                    let ctrl = &self.x.ctrl;
+                    self.stiffness = lp.stiffness_check_with(
+                        t,
+                        terms,
+                        gain,
+                        &mut lp.stiffness_workspace(),
+                        || lp.controller.gain_numerator(terms, ctrl, r),
+                    );
+                }
                 let mut near = NearStart {
                     lp,
                     base,
@@ -260,16 +323,15 @@ where
                 } else {
                     stage.check_finite(t)?;
                 }
-                if self.stiffness.is_none() {
-                    let (terms, gain) = stage.stiffness_inputs();
-                    self.stiffness = lp.stiffness_check(t, terms, gain);
-                }
                 self.x = x;
                 self.k += 1;
                 Ok(())
             }
             Mode::Sampled { substeps } => {
                 let (dec, first, stiff) = self.decide(want, sink)?;
+                if stiff.is_some() {
+                    self.stiffness = stiff;
+                }
                 let base = self.k * substeps as u64;
                 let start = self.x.plant_part();
                 let mut held = HeldTorque {
@@ -311,9 +373,6 @@ where
                 self.tau_held = dec.tau;
                 self.terms = Some(terms);
                 self.lam_meas = lam;
-                if stiff.is_some() {
-                    self.stiffness = stiff;
-                }
                 self.k += 1;
                 Ok(())
             }

@@ -19,7 +19,7 @@ pub use guard::{drift, Guard, OnDrift, Status, DRIFT_TOL};
 pub use law::{ControlLaw, Law};
 pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};
-pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace};
+pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, StiffnessWorkspace};
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
@@ -480,35 +480,80 @@ where
         self.law.rate_bound(lk, ld, sigma)
     }
 
-    /// `lambda_min(W^T D W)` at `terms`, in the buffers of `ws`.
-    pub(crate) fn min_reduced_inertia_into<M: Dim>(
+    /// Whether `D_W - c (K_W + g I)` is positive definite at `terms`, with
+    /// `D_W = W^T D W` and `K_W = W^T K W` (`K_z` where configured; the
+    /// symmetric part of either): every generalized eigenvalue of
+    /// `(K_W + g I, D_W)` below `1 / c`. One factorization, in the buffers
+    /// of `ws`; with `K` in it, `W^T (D - c K) W` costs what `D_W` alone does.
+    pub(crate) fn feedback_within<M: Dim>(
         &self,
         terms: &Terms<N, M, R, C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        self.reduced_inertia_into(terms, ws);
-        let [gram, rot] = &mut ws.gram;
-        crate::linalg::sym_eigenvalues_into(gram, rot, &mut ws.eig);
-        ws.eig[0]
-    }
-
-    /// Whether every eigenvalue of `W^T D W` at `terms` exceeds `mu`, in
-    /// the buffers of `ws`.
-    pub(crate) fn reduced_inertia_above<M: Dim>(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        mu: f64,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
+        g: f64,
+        c: f64,
+        ws: &mut StiffnessWorkspace<N, R>,
     ) -> bool
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        self.reduced_inertia_into(terms, ws);
-        let [dw, l] = &mut ws.gram;
-        crate::linalg::eigenvalues_above_with(dw, mu, l)
+        let rv = terms.w.ncols();
+        let n = terms.w.nrows();
+        let reduced = self.k_reduced.as_ref();
+        for j in 0..n {
+            for i in 0..n {
+                ws.full[(i, j)] = match reduced {
+                    Some(_) => terms.d[(i, j)],
+                    None => terms.d[(i, j)] - c * 0.5 * (self.k[(i, j)] + self.k[(j, i)]),
+                };
+            }
+        }
+        let [wt, wtx] = &mut ws.wt;
+        terms.w.transpose_to(wt);
+        mul_to(wt, &ws.full, wtx);
+        let [m, l, ..] = &mut ws.red;
+        mul_to(wtx, &terms.w, m);
+        for j in 0..rv {
+            for i in j..rv {
+                let kz = reduced.map_or(0.0, |kz| 0.5 * (kz[(i, j)] + kz[(j, i)]));
+                let gi = if i == j { g } else { 0.0 };
+                m[(i, j)] -= c * (kz + gi);
+            }
+        }
+        crate::linalg::eigenvalues_above_with(m, 0.0, l)
+    }
+
+    /// The largest generalized eigenvalue of `(K_W + g I, D_W)` at `terms`
+    /// (1/s^2 times the step's: the fastest rate of the loop's feedback on
+    /// `s`), `K_W` as in [`Controller::feedback_within`]; NaN where `D_W`
+    /// is not positive definite. In the buffers of `ws`.
+    pub(crate) fn feedback_rate<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        g: f64,
+        ws: &mut StiffnessWorkspace<N, R>,
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let rv = terms.w.ncols();
+        let [wt, wtx] = &mut ws.wt;
+        let [dw, kw, l, c] = &mut ws.red;
+        terms.w.transpose_to(wt);
+        mul_to(wt, &terms.d, wtx);
+        mul_to(wtx, &terms.w, dw);
+        match &self.k_reduced {
+            Some(kz) => kw.copy_from(kz),
+            None => {
+                mul_to(wt, &self.k, wtx);
+                mul_to(wtx, &terms.w, kw);
+            }
+        }
+        for j in 0..rv {
+            for i in j..rv {
+                kw[(i, j)] = 0.5 * (kw[(i, j)] + kw[(j, i)]);
+            }
+            kw[(j, j)] += g;
+        }
+        crate::linalg::generalized_max_eigenvalue_into(kw, dw, l, c, &mut ws.eig)
     }
 
     /// `d/dt int e_lambda = lambda - lambda_d` for the sensed force (zero
@@ -601,6 +646,27 @@ where
             crate::linalg::sym_eigenvalues(&wkw)[0],
             crate::linalg::sym_eigenvalues(&dw)[terms.w.ncols() - 1],
         )
+    }
+
+    /// `P` with the robust term's gain `G <= P / delta(t)` at `terms`, the
+    /// controller's states and the reference sample `r`
+    /// ([`ControlLaw::gain_numerator`]; 0 for a law without a robust term):
+    /// the stiffness warning's `delta` floor. Cold: it allocates.
+    pub fn gain_numerator<M: Dim>(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        state: &ControllerState<C>,
+        r: &RefSample<R, C>,
+    ) -> f64
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let e = &terms.y - &r.y;
+        let e_dot = &terms.nu - &r.ydot;
+        let nu_r = &r.ydot - self.rho.component_mul(&e);
+        let nu_r_dot = &r.yddot - self.rho.component_mul(&e_dot);
+        let phi = bounds::bounding_functions(terms, &nu_r, &nu_r_dot);
+        self.law.gain_numerator(phi, &state.c_hat)
     }
 
     /// The rate `nu` of the theorems at `terms` and time `t`, taken at one

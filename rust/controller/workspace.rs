@@ -5,6 +5,7 @@
 
 use crate::dims::{Dims, TermsAllocator};
 use crate::linalg::SpectralWorkspace;
+use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// The controller's temporaries for `N` coordinates, `M` inputs, `R` reduced
@@ -30,6 +31,8 @@ where
     /// `lambda_c` and `lambda - lambda_d`.
     pub(crate) force: [OVector<f64, C>; 2],
     pub(crate) act: ActuateWorkspace<N, M, R, C>,
+    /// The stiffness monitor's.
+    pub(crate) stiff: StiffnessWorkspace<N, R>,
 }
 
 /// The temporaries of [`super::actuate_into`].
@@ -80,6 +83,39 @@ where
                 wtu: rv(),
                 square: OMatrix::zeros_generic(m, m),
             },
+            stiff: StiffnessWorkspace::new(n, r),
+        }
+    }
+}
+
+/// The temporaries of the stiffness monitor
+/// ([`super::Controller::feedback_within`], [`super::Controller::feedback_rate`]).
+#[derive(Clone, Debug)]
+pub struct StiffnessWorkspace<N: Dim, R: Dim>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<R, N> + Allocator<R, R> + Allocator<R>,
+{
+    /// `D - c K` (n x n).
+    pub(crate) full: OMatrix<f64, N, N>,
+    /// `W^T` and `W^T X`.
+    pub(crate) wt: [OMatrix<f64, R, N>; 2],
+    /// `D_W`, `K_W + G I` and two to factor or rotate in.
+    pub(crate) red: [OMatrix<f64, R, R>; 4],
+    pub(crate) eig: OVector<f64, R>,
+}
+
+impl<N: Dim, R: Dim> StiffnessWorkspace<N, R>
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<R, N> + Allocator<R, R> + Allocator<R>,
+{
+    /// The buffers for `n` coordinates and `r` reduced ones.
+    pub fn new(n: N, r: R) -> Self {
+        let rr = || OMatrix::zeros_generic(r, r);
+        StiffnessWorkspace {
+            full: OMatrix::zeros_generic(n, n),
+            wt: [OMatrix::zeros_generic(r, n), OMatrix::zeros_generic(r, n)],
+            red: [rr(), rr(), rr(), rr()],
+            eig: OVector::zeros_generic(r, U1),
         }
     }
 }

@@ -50,8 +50,8 @@ fn view<'py>(
 /// The record as a dict of numpy arrays, moved without a copy: `t` and the
 /// signals the run recorded, each a view of the record's memory (which the
 /// arrays keep alive between them); and, when the step was too coarse for the
-/// robust term somewhere, `stiffness_crossing`: `(t, ratio, limit, method,
-/// step, stable_step)` of the first such instant.
+/// loop's feedback somewhere, `stiffness_crossing` ([`crossing_fields`]) of
+/// the first such instant.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let owner = Bound::new(py, RecordMemory(rec))?;
     let rec = &owner.get().0;
@@ -62,10 +62,27 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
         d.set_item(name, view(&owner, data, rows, width)?)?;
     }
     if let Some(c) = rec.stiffness {
-        let fields = (c.t, c.ratio, c.limit, c.method, c.step, c.stable_step);
-        d.set_item("stiffness_crossing", fields)?;
+        d.set_item("stiffness_crossing", crossing_fields(&c))?;
     }
     Ok(d)
+}
+
+/// A stiffness crossing as Python receives it: `(t, ratio, limit, method,
+/// step, stable_step, feedback_ratio, delta_floor, unbounded)`.
+type CrossingFields = (f64, f64, f64, &'static str, f64, f64, f64, f64, bool);
+
+fn crossing_fields(c: &crate::recorder::StiffnessCrossing) -> CrossingFields {
+    (
+        c.t,
+        c.ratio,
+        c.limit,
+        c.method,
+        c.step,
+        c.stable_step,
+        c.feedback_ratio,
+        c.delta_floor,
+        c.unbounded,
+    )
 }
 
 fn err(py: Python<'_>, e: &Error) -> PyErr {
@@ -660,6 +677,13 @@ mod _core {
                 .result()
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))?;
             record_to_dict(py, rec)
+        }
+
+        /// The run's first stiffness crossing among the steps taken, as
+        /// `simulate` hands it over (`stiffness_crossing`), or None.
+        #[getter]
+        fn stiffness_crossing(&self) -> Option<CrossingFields> {
+            self.inner.record().stiffness.as_ref().map(crossing_fields)
         }
 
         /// Time (s): steps taken times the control period.

@@ -80,16 +80,17 @@ impl Signals {
     }
 }
 
-/// The first instant of a run at which the robust term's gain `G` made the
-/// step too coarse: `G h / lambda_min(W^T D W)` above the stability limit of
-/// what integrates the loop over `h` (docs/theory.md, "The stiffness ratio").
-/// A record carries it whatever signals it holds, and keeps it when the run
-/// fails later.
+/// The first instant of a run at which the loop's feedback made the step too
+/// coarse: `h lambda_max(K_W + G I, D_W)` (the largest generalized
+/// eigenvalue, `K_W = W^T K W` or `K_z`, `G` the robust term's gain) above
+/// the stability limit of what integrates the loop over `h` (docs/theory.md,
+/// "The stiffness ratio"). A record carries it whatever signals it holds,
+/// and keeps it when the run fails later.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StiffnessCrossing {
     /// The instant (s): the start of the step whose ratio crossed the limit.
     pub t: f64,
-    /// `G h / lambda_min(W^T D W)` there (dimensionless).
+    /// `h lambda_max(K_W + G I, D_W)` there (dimensionless).
     pub ratio: f64,
     /// The limit it crossed: 2.785 for RK4, 2 for both Euler methods and for
     /// the zero-order hold of sampled mode.
@@ -103,6 +104,79 @@ pub struct StiffnessCrossing {
     /// The largest step (s) at which the ratio there would have been at the
     /// limit, `h limit / ratio`.
     pub stable_step: f64,
+    /// `h lambda_max(K_W, D_W)` there: the ratio of the linear feedback
+    /// alone, without the robust term (dimensionless).
+    pub feedback_ratio: f64,
+    /// The least floor on `delta(t)` that holds the ratio at this state
+    /// within the limit at this step, from `G <= P / delta`
+    /// ([`crate::controller::ControlLaw::gain_numerator`]); NaN for a law
+    /// without a robust term, or where the linear feedback alone crosses.
+    pub delta_floor: f64,
+    /// Whether `delta(t)` tends to 0 (no floor): the robust term's gain then
+    /// grows without bound, and no step holds it for ever.
+    pub unbounded: bool,
+}
+
+impl StiffnessCrossing {
+    /// The crossing as a clause of an error message: "the step became too
+    /// coarse for the loop's feedback at t = ... s (h lambda_max(K_W + G I,
+    /// D_W) = ... beyond RK4's stability limit 2.785; a step of at most ... s
+    /// is stable there)", the numbers with the digits that tell them apart.
+    pub fn explained(&self) -> String {
+        let (ratio, limit) = distinct(self.ratio, self.limit);
+        let (stable, step) = distinct(self.stable_step, self.step);
+        let name = match self.method {
+            "rk4" => "RK4's",
+            "euler" => "explicit Euler's",
+            "semi-implicit-euler" => "semi-implicit Euler's",
+            _ => "the zero-order hold's",
+        };
+        format!(
+            "the step h = {step} s became too coarse for the loop's feedback at t = {} s \
+             (h lambda_max(K_W + G I, D_W) = {ratio}, beyond {name} stability limit {limit}; \
+             a step of at most {stable} s is stable there)",
+            crate::error::Num(self.t)
+        )
+    }
+}
+
+/// `x` with `p` significant digits, trailing zeros dropped; exponent form
+/// outside [1e-4, 1e16).
+fn significant(x: f64, p: usize) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() {
+        return format!("{x}");
+    }
+    if !(1e-4..1e16).contains(&a) {
+        let s = format!("{:.*e}", p - 1, x);
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
+    }
+    let magnitude = a.log10().floor() as i64;
+    let decimals = (p as i64 - 1 - magnitude).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// `x` and `y` with 4 significant digits, or more where 4 would print them
+/// alike (a ratio just past its limit is not shown equal to it).
+pub fn distinct(x: f64, y: f64) -> (String, String) {
+    for p in 4..=17 {
+        let (a, b) = (significant(x, p), significant(y, p));
+        if a != b || x == y {
+            return (a, b);
+        }
+    }
+    (format!("{x}"), format!("{y}"))
 }
 
 /// The recorded signals of one run, in one [`Block`]: column after column,

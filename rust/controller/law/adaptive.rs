@@ -86,6 +86,12 @@ impl ControlLaw for Adaptive {
         self.terms_of_bounds(at, phi)
     }
 
+    /// `sum_i max(c_hat_i, 0) Phi_i^2`: `G = sum_i c_hat_i Phi_i^2 / (|s|
+    /// Phi_i + delta)` is at most that over `delta` (at these estimates).
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
+        (0..5).map(|i| c_hat[i].max(0.0) * phi[i] * phi[i]).sum()
+    }
+
     /// Theorems 3 and 4: `min{lambda_min(W^T K W), sigma / (2 gamma_i)} /
     /// max{lambda_max(W^T D W), 1 / gamma_i}` over `i` (docs/theory.md).
     fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {

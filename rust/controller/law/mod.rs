@@ -114,6 +114,15 @@ pub trait ControlLaw {
         let _ = c_hat;
         0.0
     }
+
+    /// `P` with the robust term's gain `G <= P / delta` whatever `|s|` is,
+    /// from the bounding functions `phi` and the estimates `c_hat`: what
+    /// bounds `G` as `delta(t) -> 0` (0 for a law without a robust term, the
+    /// default).
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
+        let _ = (phi, c_hat);
+        0.0
+    }
 }
 
 /// Which control law, each one of the files of this module.
@@ -184,5 +193,9 @@ impl ControlLaw for Law {
 
     fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
         each_law!(self, l => l.estimates_energy(c_hat))
+    }
+
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
+        each_law!(self, l => l.gain_numerator(phi, c_hat))
     }
 }

@@ -65,6 +65,12 @@ impl ControlLaw for Robust {
         self.terms_of_bounds(at, phi)
     }
 
+    /// `Phi^2`: `G = Phi^2 / (|s| Phi + delta) <= Phi^2 / delta`.
+    fn gain_numerator(&self, phi: [f64; 5], _c_hat: &OVector<f64, U5>) -> f64 {
+        let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
+        total * total
+    }
+
     /// Theorems 1 and 2: `delta_bar = delta(t)`.
     fn delta_bar(&self, delta: f64, _sigma: f64) -> f64 {
         delta
