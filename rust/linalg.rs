@@ -641,6 +641,41 @@ where
 mod tests {
     use super::*;
 
+    /// The largest generalized eigenvalue is nalgebra's largest eigenvalue of
+    /// `L^{-1} A L^{-T}` (Cholesky `B = L L^T`), on sizes 1 to 7; NaN for a
+    /// `B` that is not positive definite.
+    #[test]
+    fn the_largest_generalized_eigenvalue_is_nalgebras() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for r in 1..=7 {
+            let x = nalgebra::DMatrix::from_fn(r, r, |_, _| next());
+            let y = nalgebra::DMatrix::from_fn(r, r, |_, _| next());
+            let a = &x * x.transpose() * 5.0;
+            let b = &y * y.transpose() + nalgebra::DMatrix::identity(r, r) * 1e-3;
+            let (mut l, mut c) = (a.clone(), a.clone());
+            let mut eig = nalgebra::DVector::zeros(r);
+            let mu = generalized_max_eigenvalue_into(&a, &b, &mut l, &mut c, &mut eig);
+            let lb = b.clone().cholesky().expect("positive definite").l();
+            let li = lb.clone().try_inverse().expect("invertible");
+            let m = &li * &a * li.transpose();
+            let m = (&m + m.transpose()) * 0.5;
+            let want = m.symmetric_eigen().eigenvalues.max();
+            assert!(
+                (mu - want).abs() <= 1e-9 * want.abs(),
+                "r = {r}: {mu} against {want}"
+            );
+            let not_pd = -b.clone();
+            let mu = generalized_max_eigenvalue_into(&a, &not_pd, &mut l, &mut c, &mut eig);
+            assert!(mu.is_nan(), "r = {r}: {mu}");
+        }
+    }
+
     /// The dynamic-size elimination is the fixed-size one, to the bit, with
     /// pivoting and zero factors on the way.
     #[test]

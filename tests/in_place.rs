@@ -143,3 +143,40 @@ fn in_place_steps_are_the_by_value_steps() {
         }
     }
 }
+
+/// The stiffness monitor is one implementation for both size paths: with a
+/// gain the step cannot hold, both find the same crossing, at the start, and
+/// fail (if they do) with the same divergence that names it.
+#[test]
+fn both_paths_find_the_same_stiffness_crossing() {
+    for law in [
+        LawKind::ComputedTorque,
+        LawKind::Robust,
+        LawKind::Adaptive,
+        LawKind::Pd,
+    ] {
+        for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+            let mut cfg = arm_config(3, CurveKind::Line, law, mode);
+            cfg.controller.k = (0..3)
+                .map(|i| (0..3).map(|j| if i == j { 2e4 } else { 0.0 }).collect())
+                .collect();
+            let (a, ea) = run(&cfg, true);
+            let (b, eb) = run(&cfg, false);
+            let case = format!("{law:?}, {mode:?}");
+            let crossing = a.stiffness.unwrap_or_else(|| panic!("{case}: no crossing"));
+            assert_eq!(a.stiffness, b.stiffness, "{case}");
+            assert_eq!(crossing.t, 0.0, "{case}");
+            assert!(
+                crossing.feedback_ratio > crossing.limit,
+                "{case}: {crossing:?}"
+            );
+            assert_eq!(ea, eb, "{case}");
+            if let Some(e) = ea {
+                assert!(
+                    e.contains("became too coarse for the loop's feedback at t = 0 s"),
+                    "{case}: {e}"
+                );
+            }
+        }
+    }
+}

@@ -58,7 +58,7 @@ def adaptive_lyapunov_bound(r: Result) -> np.ndarray:
         raise InputError.at(
             "r.delta_bar",
             "delta_bar is not known along this run: the adaptive laws' bound needs the "
-            "true bounds c1..c5 in controller.bounds"
+            "true bounds c1..c5 in controller.bounds",
         )
     bound = np.empty_like(r.V)
     bound[0] = r.V[0]
