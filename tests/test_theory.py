@@ -8,7 +8,8 @@ import pytest
 
 import motionforce as mf
 from conftest import arm_terms, lyapunov_margin, reported_windows
-from motionforce.theory import adaptive_lyapunov_bound, theorem_margin
+from motionforce import robots, theory
+from motionforce.theory import adaptive_lyapunov_bound, theorem_margin, theorem_ratio
 
 
 def final_state(cfg):
@@ -248,3 +249,74 @@ def test_paper_scenario_converges_as_docs_report(name):
     assert got[0] > got[1] > got[2]
     reported = reported_windows()[name]
     np.testing.assert_allclose(got, reported, rtol=5e-3)
+
+
+# -- how much of the bound V uses: theorem_ratio, over t > 0 ---------------------------
+
+
+def robust_arm(scale=1.0, duration=10.0):
+    """paper-holonomic-robust with its bounds c1..c5 times ``scale``."""
+    cfg = mf.scenario("paper-holonomic-robust").replace(
+        duration=duration, signals=["V", "nu", "delta", "delta_bar"]
+    )
+    return cfg.with_value("controller.bounds", [c * scale for c in cfg.controller.bounds])
+
+
+def test_the_margin_leaves_out_t_0_where_the_bound_is_v_0():
+    """At t = 0 the bound is V(0): a minimum over the whole run would be 0 on every
+    run the theorem holds for. Over t > 0 the margin is positive, and the ratio says
+    how close V comes to the bound."""
+    r = mf.simulate(robust_arm())
+    bound = theory.theorem_bound(r)
+    assert bound[0] == r.V[0]
+    assert theorem_margin(r) == pytest.approx(np.min((bound - r.V)[1:]), rel=1e-15)
+    assert theorem_margin(r) > 0.1
+    assert theorem_ratio(r) == pytest.approx(np.max(r.V[1:] / bound[1:]), rel=1e-15)
+    assert 0.98 < theorem_ratio(r) < 1.0  # the arm's bound is tight right after the start
+    assert theory.lyapunov_margin(r) == theorem_margin(r)
+    first = mf.Result.from_arrays(
+        {"t": r.t[:1], "V": r.V[:1], "nu": r.nu[:1], "delta": r.delta[:1]}
+    )
+    with pytest.raises(mf.InputError, match="after t = 0"):
+        theorem_ratio(first, "robust")
+
+
+def test_the_check_tells_near_its_edge_on_the_arm():
+    """Bounds times 0.9: V still under the bound (the ratio 0.991); times 0.7 the
+    robust term no longer dominates the uncertainty and V leaves the bound (1.35,
+    at 6.6 s)."""
+    held = mf.simulate(robust_arm(0.9))
+    assert theorem_ratio(held) < 1.0 and theorem_margin(held) > 0.0
+    broken = mf.simulate(robust_arm(0.7))
+    assert theorem_ratio(broken) > 1.2 and theorem_margin(broken) < 0.0
+
+
+def ur5_table(duration, **changes):
+    if "ur5" not in robots.available():
+        pytest.skip("the robots extra (example-robot-data) is not installed")
+    cfg = mf.scenario("ur5-table").replace(
+        duration=duration, signals=["V", "nu", "delta", "delta_bar"], **changes
+    )
+    return cfg
+
+
+def shoulder_push(newton_metres):
+    return mf.Disturbance(kind="constant", amplitude=[0.0, newton_metres, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_the_ur5_bound_is_loose_and_the_check_still_tells():
+    """On ur5-table (delta = 5 constant) V uses 0.3 % of the bound; with the bounds
+    divided by 10 it passes too (8 %). A constant push on the shoulder passes at
+    100 N m (81 %) and fails at 104 N m (108 %, at 3.7 s): the check tells near its
+    edge (docs/theory.md, "How loose the bound is")."""
+    nominal = mf.simulate(ur5_table(2.0))
+    assert theorem_ratio(nominal) < 0.01
+    cfg = ur5_table(2.0)
+    tenth = mf.simulate(
+        cfg.with_value("controller.bounds", [c / 10 for c in cfg.controller.bounds])
+    )
+    assert theorem_ratio(tenth) < 0.1
+    held = mf.simulate(ur5_table(4.0, disturbance=shoulder_push(100.0)))
+    assert 0.7 < theorem_ratio(held) < 1.0
+    broken = mf.simulate(ur5_table(4.0, disturbance=shoulder_push(104.0)))
+    assert theorem_ratio(broken) > 1.0 and theorem_margin(broken) < 0.0
