@@ -57,11 +57,11 @@ FLOOR = 0.05
 """The adaptive law's delta (W) and sigma (1/s): the paper's 1/(1+t)^2 down to
 this floor (Remark 1)."""
 DT = 2e-5
-"""The robust run's step (s): its stiffness ratio peaks at 1.6, under RK4's 2.785."""
+"""The robust run's step (s): its stiffness ratio peaks at 1.64, under RK4's 2.785."""
 DURATION_ROBUST = 6.0
 """Three turns: the robust run's 300000 steps."""
 DT_ADAPTIVE = 1e-4
-"""The adaptive run's step (s): its stiffness ratio peaks at 0.94 over 10 s."""
+"""The adaptive run's step (s): its stiffness ratio peaks at 1.06 over 10 s."""
 
 
 def plant() -> object:
@@ -196,7 +196,7 @@ def main() -> None:
             f"speeds up to {VELOCITY} rad/s), times a safety factor {SAFETY}. delta = {DELTA} W "
             f"constant (Remark 1's floor): with delta -> 0 the",
             "robust term's gain grows without bound and no step integrates it; dt = 2e-5 keeps",
-            "G dt / lambda_min(D_W) below RK4's 2.785 (it peaks at 1.61; docs/theory.md).",
+            "dt lambda_max(K_W + G I, D_W) below RK4's 2.785 (it peaks at 1.64; docs/theory.md).",
             *common,
         ],
     )
@@ -221,7 +221,7 @@ def main() -> None:
             "The UR5 holding tool0 on a table with 10 N while its tool traces a 10 cm circle "
             "at 0.5 Hz, adaptive law (15)-(16)",
             f"c_hat(0) = 0, gamma_i = {GAMMA}, sigma = delta = max(1/(1+t)^2, {FLOOR}) "
-            "(Remark 1's floor); dt = 1e-4 (the stiffness ratio peaks at 0.94);",
+            "(Remark 1's floor); dt = 1e-4 (the stiffness ratio peaks at 1.06);",
             "controller.bounds holds the estimated c1..c5 of ur5-table for the Theorem 3 check "
             "only (the law never reads them).",
             *common,
