@@ -85,8 +85,9 @@ impl Signals {
 /// eigenvalue, `K_W = W^T K W` or `K_z`, `G` the robust term's gain) above
 /// the stability limit of what integrates the loop over `h` (docs/theory.md,
 /// "The stiffness ratio"). A record carries it whatever signals it holds,
-/// and keeps it when the run fails later.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// and keeps it when the run fails later. Two are equal when every field is
+/// the same bit for bit (a `delta_floor` of NaN equals itself).
+#[derive(Clone, Copy, Debug)]
 pub struct StiffnessCrossing {
     /// The instant (s): the start of the step whose ratio crossed the limit.
     pub t: f64,
@@ -115,6 +116,26 @@ pub struct StiffnessCrossing {
     /// Whether `delta(t)` tends to 0 (no floor): the robust term's gain then
     /// grows without bound, and no step holds it for ever.
     pub unbounded: bool,
+}
+
+impl PartialEq for StiffnessCrossing {
+    fn eq(&self, other: &Self) -> bool {
+        let numbers = |c: &Self| {
+            [
+                c.t,
+                c.ratio,
+                c.limit,
+                c.step,
+                c.stable_step,
+                c.feedback_ratio,
+                c.delta_floor,
+            ]
+            .map(f64::to_bits)
+        };
+        numbers(self) == numbers(other)
+            && self.method == other.method
+            && self.unbounded == other.unbounded
+    }
 }
 
 impl StiffnessCrossing {
