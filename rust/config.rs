@@ -26,9 +26,9 @@ declared_table! {
         /// Simulated time (s), a whole number of steps. Default 30.
         pub duration: f64 = 30.0,
         /// Integration step (continuous) or plant substep (sampled) (s).
-        /// Default 1e-4. In continuous mode the robust term's gain needs
-        /// `G dt / lambda_min(D_W)` within the integrator's stability limit
-        /// (a StiffnessWarning says when it is not, and which `dt` would do).
+        /// Default 1e-4. In continuous mode the loop's feedback needs
+        /// `dt lambda_max(K_W + G I, D_W)` within the integrator's stability
+        /// limit (a StiffnessWarning says when it is not, and what holds it).
         pub dt: f64 = 1e-4,
         /// `continuous` (the controller inside the ODE) or `sampled` (a
         /// digital controller, its torque held over each `control_period`).

@@ -267,7 +267,7 @@ def distinct(x: float, y: float) -> tuple[str, str]:
     alike (so that a ratio just past its limit is not shown equal to it)."""
     for digits in range(4, 18):
         a, b = _significant(x, digits), _significant(y, digits)
-        if a != b or x == y:
+        if float(a) != float(b) or x == y:
             return a, b
     return repr(x), repr(y)
 

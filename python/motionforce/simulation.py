@@ -52,7 +52,7 @@ def simulate(config: Config, progress: bool | None = None) -> Result:
     configuration, :class:`~motionforce.SingularMatrixError` or
     :class:`~motionforce.DivergenceError` for a run that fails; a failed run's
     exception carries the rows recorded before the failure as ``err.partial``,
-    a :class:`Result`. A run whose step was too coarse for the robust term
+    a :class:`Result`. A run whose step was too coarse for the loop's feedback
     somewhere issues one :class:`~motionforce.StiffnessWarning` (before the
     exception, for a run that fails later).
     """
@@ -144,7 +144,7 @@ def simulate_many(
     ``BaseException`` that is not an ``Exception`` (``KeyboardInterrupt``,
     ``SystemExit``) raised in a Python plant's callback propagates as itself.
     ``threads`` is 1 to 1024 (``ConfigError`` otherwise). Each run whose step was
-    too coarse for the robust term issues its :class:`~motionforce.StiffnessWarning`,
+    too coarse for the loop's feedback issues its :class:`~motionforce.StiffnessWarning`,
     in the order of the runs.
 
     ``progress`` draws a progress bar (tqdm) counting the runs done: by default

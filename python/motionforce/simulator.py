@@ -132,7 +132,7 @@ class Simulator(_Live, _core.Simulator):
 
     def result(self) -> Result:  # type: ignore[override]
         """The signals recorded so far plus the current instant. The first call
-        after the run's step was too coarse for the robust term issues its
+        after the run's step was too coarse for the loop's feedback issues its
         :class:`~motionforce.StiffnessWarning` (once per run: again after
         :meth:`reset`)."""
         result = Result.from_arrays(super().result(), self.config)

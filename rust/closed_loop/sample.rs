@@ -50,7 +50,7 @@ where
     pub nu: f64,
     /// `delta_bar(t)` ([`crate::controller::Controller::delta_bar`]; NaN where unknown).
     pub delta_bar: f64,
-    /// `G h / lambda_min(W^T D W)` ([`super::ClosedLoop::stiffness_ratio`]).
+    /// `h lambda_max(K_W + G I, D_W)` ([`super::ClosedLoop::stiffness_ratio`]).
     pub stiffness: f64,
 }
 

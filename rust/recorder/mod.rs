@@ -193,7 +193,8 @@ fn significant(x: f64, p: usize) -> String {
 pub fn distinct(x: f64, y: f64) -> (String, String) {
     for p in 4..=17 {
         let (a, b) = (significant(x, p), significant(y, p));
-        if a != b || x == y {
+        // Compared as numbers: `1e-4` and `0.0001` print one value.
+        if a.parse::<f64>().ok() != b.parse::<f64>().ok() || x == y {
             return (a, b);
         }
     }
@@ -217,7 +218,7 @@ pub struct Record {
     pub c: usize,
     rows: usize,
     capacity: usize,
-    /// The first instant the step was too coarse for the robust term, if
+    /// The first instant the step was too coarse for the loop's feedback, if
     /// any (whether or not `stiffness` is recorded).
     pub stiffness: Option<StiffnessCrossing>,
     /// Numbers a row of each signal, 0 for one not recorded.
@@ -490,6 +491,40 @@ impl std::fmt::Debug for Record {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A ratio just past its limit, and a stable step just below the step, are
+    /// printed with the digits that tell them apart.
+    #[test]
+    fn a_crossing_prints_its_numbers_apart() {
+        assert_eq!(distinct(2.0000004, 2.0), ("2.0000004".into(), "2".into()));
+        assert_eq!(
+            distinct(3.5, 2.785293563405282),
+            ("3.5".into(), "2.785".into())
+        );
+        assert_eq!(
+            distinct(9.9996e-5, 1e-4),
+            ("9.9996e-5".into(), "0.0001".into())
+        );
+        let c = StiffnessCrossing {
+            t: 8.0974,
+            ratio: 2.785408136,
+            limit: 2.785293563405282,
+            method: "rk4",
+            step: 1e-4,
+            stable_step: 1e-4 * 2.785293563405282 / 2.785408136,
+            feedback_ratio: 1e-4,
+            delta_floor: f64::NAN,
+            unbounded: true,
+        };
+        let text = c.explained();
+        assert!(text.contains("at t = 8.0974 s"), "{text}");
+        assert!(
+            text.contains("= 2.7854, beyond RK4's stability limit 2.7853"),
+            "{text}"
+        );
+        assert!(text.contains("at most 9.9996e-5 s"), "{text}");
+        assert_eq!(c, c, "NaN and all");
+    }
 
     #[test]
     fn only_the_chosen_signals_are_kept() {

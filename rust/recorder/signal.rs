@@ -196,8 +196,8 @@ declare_signals! {
     Nu, nu, "nu", Scalar, "1/s";
     /// `delta_bar(t)` of `V' <= -nu V + delta_bar` (NaN where unknown).
     DeltaBar, delta_bar, "delta_bar", Scalar, "W";
-    /// The stiffness ratio `G h / lambda_min(W^T D W)` of the robust term's
-    /// gain `G` over the step `h`.
+    /// The stiffness ratio `h lambda_max(K_W + G I, D_W)` of the loop's
+    /// feedback (the linear gain and the robust term's `G`) over the step `h`.
     Stiffness, stiffness, "stiffness", Scalar, "1";
 }
 
