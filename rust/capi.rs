@@ -23,6 +23,7 @@ use crate::config::Config;
 use crate::controller::Status;
 use crate::error::Error;
 use crate::sim::{self, DynController, Sizes};
+use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_int, CStr};
 use std::fmt::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -76,9 +77,11 @@ pub struct mf_sizes {
 pub struct mf_controller {
     inner: Box<dyn DynController>,
     sizes: Sizes,
-    /// The message of the last failure, its room reserved when built.
-    last_error: String,
-    poisoned: bool,
+    /// The message of the last failure, its room reserved when built; a
+    /// cell, so that a call that only reads the controller records its
+    /// failure too.
+    last_error: RefCell<String>,
+    poisoned: Cell<bool>,
 }
 
 /// A failure: its status code and its message.
@@ -210,10 +213,23 @@ impl mf_controller {
     }
 
     #[cold]
-    fn record(&mut self, f: Failure) -> c_int {
-        self.last_error.clear();
-        let _ = self.last_error.write_str(&f.1);
+    fn record(&self, f: Failure) -> c_int {
+        // a message being read (no call re-enters) is never borrowed here
+        if let Ok(mut message) = self.last_error.try_borrow_mut() {
+            message.clear();
+            let _ = message.write_str(&f.1);
+        }
         f.0
+    }
+
+    /// Refuses every later call after a panic, saying so.
+    #[cold]
+    fn poison(&self) -> c_int {
+        self.poisoned.set(true);
+        self.record(fail(
+            MF_ERR_PANIC,
+            "the controller panicked (a bug in motionforce); it refuses every later call",
+        ))
     }
 }
 
@@ -231,20 +247,13 @@ unsafe fn entry(
     }
     // SAFETY (here and below): the caller's promise; each borrow is taken
     // afresh from `ctrl` and ends before the next.
-    if unsafe { (*ctrl).poisoned } {
+    if unsafe { (*ctrl).poisoned.get() } {
         return MF_ERR_PANIC;
     }
     match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *ctrl }))) {
         Ok(Ok(code)) => code,
         Ok(Err(failure)) => unsafe { (*ctrl).record(failure) },
-        Err(_) => {
-            let c = unsafe { &mut *ctrl };
-            c.poisoned = true;
-            c.record(fail(
-                MF_ERR_PANIC,
-                "the controller panicked (a bug in motionforce); it refuses every later call",
-            ))
-        }
+        Err(_) => unsafe { (*ctrl).poison() },
     }
 }
 
@@ -261,13 +270,13 @@ unsafe fn entry_ref(
     let Some(c) = (unsafe { ctrl.as_ref() }) else {
         return MF_ERR_NULL;
     };
-    if c.poisoned {
+    if c.poisoned.get() {
         return MF_ERR_PANIC;
     }
     match catch_unwind(AssertUnwindSafe(|| f(c))) {
         Ok(Ok(code)) => code,
-        Ok(Err(Failure(code, _))) => code,
-        Err(_) => MF_ERR_PANIC,
+        Ok(Err(failure)) => c.record(failure),
+        Err(_) => c.poison(),
     }
 }
 
@@ -302,7 +311,10 @@ unsafe fn text<'a>(p: *const c_char, what: &str) -> Result<&'a str, Failure> {
 
 /// A controller of the configuration in the TOML text `toml` (the keys not
 /// given take their defaults; a Python plant cannot be built here), or NULL with the reason
-/// written into `err` (`err_len` bytes, NUL-terminated; `err` may be NULL).
+/// written into `err` (`err_len` bytes, NUL-terminated; `err` may be NULL):
+/// the key at fault and its line (`plant.path: ... (line 4)`). The text
+/// means what it means to Python; a plant's `robot:NAME` file is found as
+/// docs/robots.md says (in `MOTIONFORCE_ROBOTS` where that is set).
 ///
 /// # Safety
 /// `toml` is NULL or a NUL-terminated string; `err` is NULL or points to
@@ -316,14 +328,14 @@ pub unsafe extern "C" fn mf_controller_new(
     let built = catch_unwind(|| -> Result<mf_controller, Failure> {
         // SAFETY: the caller's promise.
         let text = unsafe { text(toml, "toml") }?;
-        let cfg = Config::from_toml(text)?;
-        let inner = sim::build_controller(&cfg)?;
+        let (cfg, tree) = Config::from_toml_tree(text)?;
+        let inner = sim::build_controller(&cfg).map_err(|e| crate::config::with_line(e, &tree))?;
         let sizes = inner.sizes();
         Ok(mf_controller {
             inner,
             sizes,
-            last_error: String::with_capacity(1024),
-            poisoned: false,
+            last_error: RefCell::new(String::with_capacity(1024)),
+            poisoned: Cell::new(false),
         })
     });
     let message = match built {
@@ -574,9 +586,10 @@ pub unsafe extern "C" fn mf_controller_saturations(
     }
 }
 
-/// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`) to the
-/// JSON text `value_json` (`"[2.0]"`), validating its section only; the
-/// states are kept. It allocates: call it between updates, not inside a
+/// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`), or a
+/// whole section (`"controller"`), to the JSON text `value_json`
+/// (`"[2.0]"`), validating its section only; the states are kept. A key
+/// with an empty part (`"controller."`) is refused, as in Python. It allocates: call it between updates, not inside a
 /// hard real-time period.
 ///
 /// # Safety
@@ -602,6 +615,8 @@ pub unsafe extern "C" fn mf_controller_set(
 /// Copies the message of the last failure into `buf` (`len` bytes,
 /// truncated and NUL-terminated; `buf` may be NULL) and returns its full
 /// length in bytes, as `snprintf` does (0: no failure yet, or `ctrl` is NULL).
+/// Every call on `ctrl` that returns an error code records its message, a
+/// NULL argument's (`"out is NULL"`) included.
 ///
 /// # Safety
 /// `ctrl` is NULL or a live controller; `buf` is NULL or points to `len`
@@ -614,7 +629,10 @@ pub unsafe extern "C" fn mf_controller_last_error(
 ) -> usize {
     // SAFETY: the caller's promise.
     match unsafe { ctrl.as_ref() } {
-        Some(c) => unsafe { write_c(&c.last_error, buf, len) },
+        Some(c) => match c.last_error.try_borrow() {
+            Ok(message) => unsafe { write_c(&message, buf, len) },
+            Err(_) => unsafe { write_c("", buf, len) },
+        },
         None => unsafe { write_c("", buf, len) },
     }
 }

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from motionforce import _core, toolpath
 from motionforce.cli import main
 from motionforce.config import parse_assignment
 from motionforce.realtime import pace, realtime
@@ -55,6 +56,21 @@ Q, QD, LAM = np.array([1.0, np.pi / 2]), np.zeros(2), np.array([8.0])
 
 def update(q=Q, qdot=QD, lam=LAM, t=0.0, **kw):
     return lambda: controller().update(t, q, qdot, lam, **kw)
+
+
+def advanced(period):
+    """``advance(period)`` after a torque, so that only the period is at fault."""
+    ctrl = controller()
+    ctrl.torque(0.0, Q, QD, LAM)
+    return ctrl.advance(period)
+
+
+def ur5():
+    return mf.scenario("ur5-table")
+
+
+def circle():
+    return toolpath.Circle(center=[0.533, 0.1092, 0.3003781076089552], radius=0.05, frequency=0.5)
 
 
 def simulator_set(key, value):
@@ -365,6 +381,64 @@ CLI_CASES = [
         int,  # filled in by the test with a temporary file
         r"motionforce: error: ConfigError: controller.K: not positive definite .*line 3\)$",
     ),
+    Case(
+        "cli-unknown-key-suggests",
+        lambda: main(["show", "paper-holonomic", "--set", "controller.KI=[2.0]"]),
+        int,
+        r"motionforce: error: ConfigError: controller.KI: no such key; did you mean K_I\?$",
+    ),
+    Case(
+        "cli-bounds-velocity-word",
+        lambda: main(["bounds", "paper-holonomic", "--velocity", "fast"]),
+        int,
+        r"motionforce: error: ConfigError: bounds.velocity: 'fast' is not a TOML value$",
+    ),
+    Case(
+        "cli-bounds-ranges-count",
+        lambda: main(["bounds", "paper-holonomic", "--ranges", "[[0, 1], [0, 1]]"]),
+        int,
+        r"motionforce: error: ConfigError: bounds.ranges: has 2 ranges, the position state has 1 "
+        r"coordinates$",
+    ),
+]
+
+BOUNDS_CASES = [
+    Case(
+        "bounds-velocity-word",
+        lambda: mf.bounds(paper(), velocity="fast"),
+        mf.ConfigError,
+        r"bounds.velocity: 'fast': needs a number",
+    ),
+    Case(
+        "bounds-safety-word",
+        lambda: mf.bounds(paper(), safety="x"),
+        mf.ConfigError,
+        r"bounds.safety: 'x': needs a number",
+    ),
+    Case(
+        "bounds-ranges-ragged",
+        lambda: mf.bounds(paper(), ranges=[(0.0,)]),
+        mf.ConfigError,
+        r"bounds.ranges\[0\]: has 1 entries: needs a \[low, high\] pair",
+    ),
+    Case(
+        "bounds-model-number",
+        lambda: mf.bounds(42),
+        mf.ConfigError,
+        r"bounds.model: int: needs a Config, a plant configuration, or a scenario's name",
+    ),
+    Case(
+        "bounds-scenario-unknown",
+        lambda: mf.bounds("ur5-tabel"),
+        mf.ConfigError,
+        r"scenario: unknown scenario 'ur5-tabel'",
+    ),
+    Case(
+        "bounds-velocity-overflows",
+        lambda: mf.bounds(paper(), velocity=1.7e308, samples=10),
+        mf.ConfigError,
+        r"bounds.velocity: the plant's terms overflow at every one of the 10 sampled states",
+    ),
 ]
 
 ARRAY_CASES = [
@@ -488,6 +562,23 @@ def load(name: str, data: bytes | str | dict[str, Any] | None):
     return lambda: mf.Result.load(path)
 
 
+_TWO_LINK_URDF = str(Path(__file__).resolve().parent / "data" / "two_link.urdf")
+
+
+def urdf(**fields):
+    """The paper's scenario on a URDF plant (the two-link file of tests/data,
+    tip ``tool``) with ``fields`` changed, validated."""
+    plant = mf.UrdfRobot(**{"path": _TWO_LINK_URDF, "tip": "tool", **fields})
+    return lambda: paper().replace(plant=plant).validate()
+
+
+def urdf_file(name: str, lines: str, path: str = _TWO_LINK_URDF):
+    """The command line run on a TOML file of a URDF plant (its ``path`` on line
+    4) with ``lines`` after."""
+    head = f'[plant]\nkind = "urdf"\ntip = "tool"\npath = "{path}"\n'
+    return cli("run", _file(name, head + lines))
+
+
 _RUN = mf.Result.from_arrays({"t": np.zeros(3), "lam": np.zeros((3, 1))})
 _GOOD_NPZ = _RUN.save(_FILES / "good.npz").read_bytes()
 _STUDY = str(Path(__file__).resolve().parents[1] / "examples" / "study-robust.toml")
@@ -566,6 +657,64 @@ FILE_CASES: list[Case] = [
         lambda: mf.Config.from_toml("duration = 1.0 # \ud800\n", "bad.toml"),
         mf.ConfigError,
         r"toml: bad.toml: not UTF-8 text: '\\ud800' at character 17$",
+    ),
+    # a URDF plant's keys are named as the file writes them, with their line
+    Case(
+        "urdf-path-missing",
+        urdf(path=str(_FILES / "none.urdf")),
+        mf.ConfigError,
+        r"plant\.path: .*none\.urdf",
+    ),
+    Case(
+        "urdf-path-not-utf-8",
+        urdf(path="/tmp/\udcff.urdf"),
+        mf.ConfigError,
+        r"plant\.path: not UTF-8 text: '\\udcff' at character 5$",
+    ),
+    Case(
+        "cli-set-urdf-path-not-utf-8",
+        cli(
+            "run", "paper-holonomic", "--set", "plant.kind=urdf", "--set", "plant.path=/tmp/\udcff"
+        ),
+        int,
+        r"motionforce: error: ConfigError: plant\.path: not UTF-8 text: '\\udcff' at character 5$",
+    ),
+    Case(
+        "urdf-surface-kind-unknown",
+        urdf(surface={"kind": "sphre"}),
+        mf.ConfigError,
+        r"plant\.surface\.kind: unknown variant `sphre`, expected one of `plane`, `sphere`",
+    ),
+    Case(
+        "urdf-surface-key-missing",
+        urdf(surface={"kind": "sphere", "radius": 1.0}),
+        mf.ConfigError,
+        r"plant\.surface\.center: missing field `center`",
+    ),
+    Case(
+        "urdf-surface-key-of-another-kind",
+        urdf(surface={"kind": "sphere", "center": [0, 0, 0], "radius": 1.0, "normal": [0, 0, 1]}),
+        mf.ConfigError,
+        r"plant\.surface\.normal: unknown field `normal`, expected `center` or `radius`",
+    ),
+    Case(
+        "urdf-locked-list",
+        urdf(locked=[]),
+        mf.ConfigError,
+        r"plant\.locked: .*expected a table of joint = angle",
+    ),
+    Case(
+        "cli-urdf-path-line",
+        urdf_file("urdf-path.toml", "", path=str(_FILES / "none.urdf")),
+        int,
+        r"motionforce: error: ConfigError: plant\.path: .*urdf-path\.toml, line 4\)$",
+    ),
+    Case(
+        "cli-urdf-surface-line",
+        urdf_file("urdf-surface.toml", '[plant.surface]\nkind = "sphere"\ncenter = "c"\n'),
+        int,
+        r"motionforce: error: ConfigError: plant\.surface\.center: .*urdf-surface\.toml, "
+        r"line 7\)$",
     ),
     Case(
         "array-of-another-kind",
@@ -997,6 +1146,16 @@ def study_param(key, **spec):
     return study_spec(params={key: spec})
 
 
+def study_cli(text):
+    """``motionforce study`` of a study file holding ``text``, in a fresh folder."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "s.toml"
+        path.write_text(text)
+        return main(["study", str(path)])
+
+
 def study_file(name, data=None):
     """Study.load of a file ``name`` holding ``data`` (bytes) in a fresh folder;
     no file if ``data`` is None, the folder itself if ``name`` is empty."""
@@ -1368,6 +1527,51 @@ STUDY_CASES += [
         study_spec(overrides={"dt": 0.0}),
         SC,
         r"overrides.dt: 0: must be finite and > 0 \(the study's base, before any draw\)",
+    ),
+    Case(
+        "study-override-breaks-the-urdf-plant",
+        study_spec(
+            base="ur5-table",
+            overrides={"duration": 0.01, "plant": {"surface": {"kind": "sphere"}}},
+            params={"plant.payload": {"dist": "uniform", "low": 0.0, "high": 1.0}},
+        ),
+        SC,
+        r"overrides.plant.surface.kind: plant: unknown field `normal`, expected `center` or "
+        r"`radius` \(the study's base, before any draw\)$",
+    ),
+    Case(
+        "study-override-breaks-a-drawn-table",
+        study_spec(
+            overrides={"duration": 1.0, "record_every": 50, "reference": {"kind": "table"}},
+            params={"reference.lambda_d[0]": {"dist": "uniform", "low": 5.0, "high": 10.0}},
+        ),
+        SC,
+        r"overrides.reference.kind: reference.values: needs at least 2 samples",
+    ),
+    Case(
+        "study-no-run-succeeds",
+        study_spec(overrides={"duration": 0.5, "record_every": 50, "max_state": 1.0}),
+        mf.DivergenceError,
+        r"no run of the study succeeded \(4 of 4 failed\); run 0: DivergenceError: run diverged "
+        r"at t = ",
+    ),
+    Case(
+        "cli-study-no-run-succeeds",
+        lambda: study_cli(
+            "runs = 2\n[overrides]\nduration = 0.5\nrecord_every = 50\nmax_state = 1.0\n"
+        ),
+        int,
+        r"motionforce: error: DivergenceError: no run of the study succeeded \(2 of 2 failed\)",
+    ),
+    Case(
+        "cli-study-override-breaks-the-urdf-plant",
+        lambda: study_cli(
+            'base = "ur5-table"\nruns = 2\n[overrides]\nduration = 0.01\n'
+            'plant.surface.kind = "sphere"\n'
+        ),
+        int,
+        r"motionforce: error: ConfigError: overrides.plant.surface.kind: plant: unknown field "
+        r"`normal`.*s.toml, line 5\)$",
     ),
     Case(
         "study-override-signals",
@@ -1878,6 +2082,106 @@ RUNTIME_CASES: list[Case] = [
         r"sim: expected a motionforce.Simulator, got NoneType$",
     ),
     Case(
+        "toolpath-radius-a-string",
+        lambda: toolpath.Circle(center=[0.5, 0.1, 0.3], radius="5", frequency=0.5),
+        mf.InputError,
+        r"radius: '5': expected a number \(m\)$",
+    ),
+    Case(
+        "toolpath-normal-zero",
+        lambda: toolpath.Circle(
+            center=[0.5, 0.1, 0.3], radius=0.05, frequency=0.5, normal=[0, 0, 0]
+        ),
+        mf.InputError,
+        r"normal: \[0.0, 0.0, 0.0\]: needs a nonzero vector$",
+    ),
+    Case(
+        "toolpath-points-ragged",
+        lambda: toolpath.Points(times=[0.0, 1.0], points=[[0.5, 0.1, 0.3], [0.5, 0.1]]),
+        mf.InputError,
+        r"points: needs 2 rows \(one per time\) of three finite numbers \(m\): a ragged",
+    ),
+    Case(
+        "toolpath-times-strings",
+        lambda: toolpath.tool_path_reference(ur5(), circle(), times=["a"]),
+        mf.InputError,
+        r"times: needs at least 2 finite, strictly increasing times \(s\), got strings$",
+    ),
+    Case(
+        "toolpath-path-a-string",
+        lambda: toolpath.tool_path_reference(ur5(), "circle", times=[0.0, 0.01]),  # type: ignore[arg-type]
+        mf.InputError,
+        r"path: expected a Circle, a Line or Points \(motionforce.toolpath\), got 'circle'$",
+    ),
+    Case(
+        "toolpath-model-a-string",
+        lambda: toolpath.tool_positions("ur5-table", circle(), [0.0]),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"model: expected a Config or a plant's configuration, got str",
+    ),
+    Case(
+        "inverse-kinematics-fewer-times-than-points",
+        lambda: toolpath.inverse_kinematics(
+            ur5(), toolpath.tool_positions(ur5(), circle(), [0.0, 0.5, 1.0]), times=[0.0]
+        ),
+        mf.InputError,
+        r"times: needs 3 finite times \(s\), one per target, got an array of shape \(1,\)$",
+    ),
+    Case(
+        "simulator-set-complex",
+        simulator_set("controller.rho", [1j]),
+        mf.ConfigError,
+        r"controller.rho\[0\]: expected a number, a string or a list, got 1j \(complex\)$",
+    ),
+    Case(
+        "simulator-set-object",
+        simulator_set("controller.rho", object()),
+        mf.ConfigError,
+        r"controller.rho: expected a number, a string or a list, got <object object",
+    ),
+    Case(
+        "controller-advance-period-a-string",
+        lambda: advanced("x"),
+        mf.InputError,
+        r"period: expected a number, got str$",
+    ),
+    Case(
+        "controller-rates-time-an-object",
+        lambda: controller().rates(object(), Q, QD, LAM),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t: expected a number, got object$",
+    ),
+    Case(
+        "controller-torque-time-a-string",
+        lambda: controller().torque("0", Q, QD, LAM),  # type: ignore[arg-type]
+        mf.InputError,
+        r"t: expected a number, got str$",
+    ),
+    Case(
+        "scenario-name-not-a-string",
+        lambda: mf.scenario(3),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"scenario: expected a scenario name \(a string\), got 3; known: ",
+    ),
+    Case(
+        "result-from-ragged-arrays",
+        lambda: mf.Result.from_arrays({"t": [0.0, 1.0], "q": [[1.0], [1.0, 2.0]]}),
+        mf.InputError,
+        r"arrays: q: a ragged or unreadable array, expected real numbers$",
+    ),
+    Case(
+        "result-from-no-dict",
+        lambda: mf.Result.from_arrays(None),  # type: ignore[arg-type]
+        mf.InputError,
+        r"arrays: expected a dict of signal names to arrays, got NoneType$",
+    ),
+    Case(
+        "realtime-clock-not-a-clock",
+        lambda: realtime(mf.Simulator(paper()), 1000.0, 0.01, clock=(1, 2)),  # type: ignore[arg-type]
+        mf.ConfigError,
+        r"clock: \(1, 2\): expected a clock, with now\(\) \(s\) and sleep\(seconds\)$",
+    ),
+    Case(
         "realtime-rate-not-the-control-rate",
         lambda: realtime(mf.Simulator(paper()), 777.0, 0.01),
         mf.ConfigError,
@@ -1893,8 +2197,87 @@ RUNTIME_CASES: list[Case] = [
     ),
 ]
 
+SEVEN_JOINT = Path(__file__).resolve().parent / "data" / "seven_joint.urdf"
+"""A small tree (a branch off the shoulder): its joints' order in q is not the file's."""
+
+
+def seven_joint(surface_gap: float = 0.0, **plant: Any) -> mf.Config:
+    """The seven-joint tree's tool_tip on the plane through it (raised by
+    ``surface_gap``, m), under computed torque."""
+    from motionforce import _core
+
+    q0 = [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4]
+    z = float(_core.RigidBodyModel(str(SEVEN_JOINT), "tool_tip").tip_position(q0)[2])
+    base = paper()
+    robot = mf.UrdfRobot(
+        path=str(SEVEN_JOINT),
+        tip="tool_tip",
+        surface={"kind": "plane", "offset": z + surface_gap},
+        q0=q0,
+        qdot0=[0.0] * 7,
+    )
+    robot = dataclasses.replace(robot, **plant)
+    ctrl = dataclasses.replace(
+        base.controller, law="computed-torque", K=np.eye(7).tolist(), rho=[5.0] * 6
+    )
+    ref = dataclasses.replace(
+        base.reference, amplitude=[0.0] * 6, omega=[1.0] * 6, phase=[0.0] * 6, offset=[0.0] * 6
+    )
+    return base.replace(plant=robot, controller=ctrl, reference=ref, duration=0.01)
+
+
+SEVEN_NAMES = ["shoulder_yaw", "shoulder_pitch", "elbow", "forearm_slide", "wrist"]
+SEVEN_NAMES += ["z_branch_slide", "z_branch_twist"]
+SEVEN_Q0 = dict(zip(SEVEN_NAMES, [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4], strict=True))
+
+URDF_CASES = [
+    Case(
+        "urdf-q0-unknown-joint",
+        lambda: seven_joint(q0={**SEVEN_Q0, "knee": 0.0}).validate(),
+        mf.ConfigError,
+        r'plant\.q0\.knee: "knee" is not a moving joint of the robot '
+        r"\(moving joints, in the order of q: shoulder_yaw, ",
+    ),
+    Case(
+        "urdf-q0-missing-joint",
+        lambda: seven_joint(q0={k: v for k, v in SEVEN_Q0.items() if k != "wrist"}).validate(),
+        mf.ConfigError,
+        r'plant\.q0: the table gives no value for joint "wrist"',
+    ),
+    Case(
+        "urdf-q0-locked-joint",
+        lambda: seven_joint(locked={"wrist": 0.0}, q0=SEVEN_Q0, qdot0=[0.0] * 6).validate(),
+        mf.ConfigError,
+        r'plant\.q0\.wrist: "wrist" is a locked joint',
+    ),
+    Case(
+        "urdf-qdot0-twice",
+        lambda: _core.validate(
+            seven_joint(qdot0={"wrist": 0.0})
+            .to_json()
+            .replace('{"wrist": 0.0}', '{"wrist": 0.0, "wrist": 0.0}')
+        ),
+        mf.ConfigError,
+        r'plant\.qdot0\.wrist: joint "wrist" is given twice',
+    ),
+    Case(
+        "urdf-tip-far-off",
+        lambda: seven_joint(surface_gap=0.5).validate(),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 0\.5 m off the surface",
+    ),
+]
+
 CASES = (
-    CONFIG_CASES + TOML_CASES + CLI_CASES + ARRAY_CASES + FILE_CASES + STUDY_CASES + RUNTIME_CASES
+    CONFIG_CASES
+    + TOML_CASES
+    + CLI_CASES
+    + BOUNDS_CASES
+    + ARRAY_CASES
+    + FILE_CASES
+    + STUDY_CASES
+    + RUNTIME_CASES
+    + URDF_CASES
 )
 
 

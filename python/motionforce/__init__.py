@@ -30,12 +30,14 @@ from .errors import (
     DivergenceError,
     FileError,
     InputError,
+    JointLimitWarning,
     MissingDependencyError,
     MotionForceError,
     MotionForceWarning,
     NotRecordedError,
     SingularMatrixError,
     StiffnessWarning,
+    UrdfWarning,
 )
 from .property2 import BoundsEstimate, bounds
 from .result import Result
@@ -65,6 +67,7 @@ __all__ = [
     "DivergenceError",
     "FileError",
     "InputError",
+    "JointLimitWarning",
     "KnifeEdge",
     "MissingDependencyError",
     "MotionForceError",
@@ -84,6 +87,7 @@ __all__ = [
     "StudyResult",
     "Trolley",
     "TwoLinkCircle",
+    "UrdfWarning",
     "bounds",
     "scenario",
     "scenarios",

@@ -19,6 +19,17 @@ from .errors import ConfigError
 Array = npt.NDArray[np.float64]
 
 
+def direction(v: Any, key: str = "plant.surface.normal") -> Array:
+    """The unit vector along ``v``, a finite non-zero vector of any scale, by the
+    core's ``direction`` (scaled by its largest entry first, so that
+    ``[0, 0, 1e200]`` and ``[0, 0, 1e-200]`` neither overflow nor underflow in the
+    norm); a zero or non-finite ``v`` is a ``ConfigError`` on ``key``."""
+    unit = _core.direction(np.asarray(v, dtype=float).tolist())
+    if unit is None:
+        raise ConfigError.at(key, "must not be zero")
+    return np.asarray(unit, dtype=float)
+
+
 @dataclass(frozen=True)
 class TwoLinkTerms:
     """The two-link arm on the circle of radius ``r`` about its first joint:
@@ -41,7 +52,8 @@ class UrdfTerms:
     """A URDF robot's tip on its surface: ``h`` is ``n . p - offset`` (m) for a
     plane, ``|p - center| - radius`` (m) for a sphere, ``p - position`` (m) for a
     point; ``J = dh/dp J_p`` with ``J_p`` the tip point's 3 x n Jacobian; ``lambda``
-    in N. The coordinates are the moving joints in URDF order."""
+    in N. The coordinates are the moving joints in the order of ``q``
+    (``joint_names``)."""
 
     def __init__(self, plant: dict[str, Any]) -> None:
         # ``plant`` is the table as the core reads it: ``robot:NAME`` resolved.
@@ -53,8 +65,7 @@ class UrdfTerms:
         surface = dict(plant["surface"])
         self.kind = surface.get("kind", "plane")
         if self.kind == "plane":
-            normal = np.asarray(surface.get("normal", [0.0, 0.0, 1.0]), dtype=float)
-            self.normal = normal / np.linalg.norm(normal)
+            self.normal = direction(surface.get("normal", [0.0, 0.0, 1.0]))
             self.offset = float(surface.get("offset", 0.0))
         elif self.kind == "sphere":
             self.center = np.asarray(surface["center"], dtype=float)

@@ -10,14 +10,21 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 __all__ = [
+    "ROBOTS",
+    "ROBOTS_ENV",
+    "TOML_MAX_BYTES",
     "TOML_MAX_DEPTH",
     "TOML_MAX_KEY_PARTS",
+    "URDF_MAX_BYTES",
     "Controller",
     "RigidBodyModel",
     "Simulator",
     "__version__",
+    "direction",
     "estimate_bounds",
     "plant_schemas",
+    "robot_path",
+    "robots_folder",
     "signal_schemas",
     "table_schemas",
     "simulate",
@@ -25,7 +32,10 @@ __all__ = [
     "toml_line",
     "toml_loads",
     "toml_value",
+    "urdf_joint_names",
     "urdf_joints",
+    "urdf_notes",
+    "urdf_start",
     "validate",
 ]
 __version__: str
@@ -59,10 +69,27 @@ def signal_schemas() -> str:
     """The signals a record can hold besides ``t``, as the core declares them
     (JSON): name, row width, unit and doc of each, in the order records keep them."""
 
+TOML_MAX_BYTES: int
+"""The longest TOML text of a configuration or study (bytes)."""
 TOML_MAX_KEY_PARTS: int
 """The most dotted parts of a TOML key."""
 TOML_MAX_DEPTH: int
 """The deepest nesting of arrays and tables in a TOML text."""
+URDF_MAX_BYTES: int
+"""The largest URDF file read (bytes)."""
+
+ROBOTS: list[tuple[str, str]]
+"""Short names of robots of example-robot-data and their files under its robots/ folder."""
+ROBOTS_ENV: str
+"""The environment variable naming the robots' folder."""
+
+def robot_path(name: str, folders: list[str]) -> str:
+    """The file of robot ``name`` (a short name or a path under the robots'
+    folder), ``folders`` searched after ``ROBOTS_ENV``'s and before the
+    installation prefixes; FileError naming ``name`` where there is none."""
+
+def robots_folder(folders: list[str]) -> str | None:
+    """The robots' folder ``robot_path`` reads, or None."""
 
 def toml_loads(text: str) -> dict[str, Any]:
     """The TOML document ``text`` as a dict; ConfigError (with ``line``) where it
@@ -77,18 +104,31 @@ def toml_line(text: str, path: str) -> int | None:
 
 def estimate_bounds(
     config_json: str,
-    ranges: list[tuple[float, float]],
-    velocity: float,
+    ranges: list[tuple[float, float]] | None,
+    velocity: list[float] | None,
     samples: int,
     safety: float,
     seed: int,
     plant: object | None = None,
-) -> tuple[list[float], list[float], int, int]:
-    """Property 2's c1..c4 of the plant over seeded states: (bounds, largest
-    values met, states evaluated, states skipped)."""
+) -> dict[str, Any]:
+    """Property 2's c1..c4 of the plant over seeded states: a dict of bounds,
+    largest, c3_upper, samples, unevaluable, overflow, first_error, safety,
+    ranges and velocity."""
+
+def urdf_joint_names(config_json: str) -> list[str]:
+    """A URDF plant's moving joints' names, in the order of q."""
 
 def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""
+
+def urdf_start(config_json: str) -> tuple[list[float], list[float]]:
+    """A URDF plant's (q0, qdot0) in the order of q, its tables by joint name resolved."""
+
+def urdf_notes(config_json: str) -> list[str]:
+    """What is physically wrong in a URDF plant's moving links, one line each."""
+
+def direction(v: Sequence[float]) -> list[float] | None:
+    """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
 
 def validate(config_json: str) -> None:
     """Validates the JSON configuration without running it."""

@@ -29,7 +29,7 @@ import numpy as np
 
 from . import _core
 from .config import Config, parse_assignment, with_line
-from .errors import ConfigError, MotionForceError, StiffnessWarning
+from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
 from .simulation import simulate
@@ -160,6 +160,7 @@ def _run(args: argparse.Namespace) -> int:
     with source.locating(), warnings.catch_warnings():
         # The summary says it, on stdout with the rest.
         warnings.simplefilter("ignore", StiffnessWarning)
+        warnings.simplefilter("ignore", JointLimitWarning)
         try:
             result = simulate(cfg)
         except MotionForceError as err:
@@ -206,6 +207,7 @@ def _run(args: argparse.Namespace) -> int:
         lines.append(summary(result, end, cfg.holonomic))
     if result.stiffness_warning is not None:
         lines.append(f"  warning: {result.stiffness_warning}")
+    lines += [f"  warning: {w}" for w in result.limit_warnings]
     lines += written
     if failure is None:
         print("\n".join(lines))
@@ -257,6 +259,12 @@ def _realtime(args: argparse.Namespace) -> int:
                 else:
                     warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     print(report.summary())
+    with warnings.catch_warnings():
+        # The summary says it, on stdout with the rest.
+        warnings.simplefilter("ignore", JointLimitWarning)
+        limit_warnings = sim.result().limit_warnings
+    for w in limit_warnings:
+        print(f"  warning: {w}")
     return 0
 
 
@@ -264,7 +272,7 @@ def _study(args: argparse.Namespace) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
     from ._files import check_writable
-    from .study import Study, plot_study, study
+    from .study import Study, StudyResult, plot_study, study
 
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise ConfigError.at(
@@ -281,11 +289,17 @@ def _study(args: argparse.Namespace) -> int:
     plot_path = _check_plot(args.plot)
     spec = Study.load(args.spec)
     start = time.perf_counter()
-    if args.workers:
-        with ProcessPoolExecutor(args.workers) as pool:
-            result = study(spec, executor=pool)
-    else:
-        result = study(spec)
+    try:
+        if args.workers:
+            with ProcessPoolExecutor(args.workers) as pool:
+                result = study(spec, executor=pool)
+        else:
+            result = study(spec)
+    except MotionForceError as err:
+        # no run succeeded: the table of their errors is still written, then one line
+        if out is not None and isinstance(err.partial, StudyResult):
+            err.partial.save(out)
+        raise
     wall = time.perf_counter() - start
     written = []
     if out is not None:
@@ -315,7 +329,8 @@ def _study(args: argparse.Namespace) -> int:
 def _show(args: argparse.Namespace) -> int:
     from .config_text import commented_toml
 
-    cfg, text = resolve(args.scenario)
+    source = _Source(args.scenario, args.set)
+    cfg, text = source.config, source.text
     # a file's opening comments say what it is (a scenario's: its source and errata)
     lines = text.splitlines()
     opening = lines[: next((i for i, line in enumerate(lines) if not line.startswith("#")), 0)]
@@ -332,17 +347,32 @@ def _bounds(args: argparse.Namespace) -> int:
         source.config.validate()
     est = bounds(
         source.config,
-        velocity=args.velocity,
+        ranges=_toml_option("ranges", args.ranges),
+        velocity=_toml_option("velocity", args.velocity),
         samples=args.samples,
         safety=args.safety,
         seed=args.seed,
     )
     values = ", ".join(f"{c:.6g}" for c in est.c)
+    skipped = f" ({est.skipped_reasons()})" if est.skipped else ""
+    # one line, a TOML comment after the key: it can be pasted into a file as it is
     print(
-        f"controller.bounds = [{values}]  (c1..c4 estimated from {est.samples} states, "
-        f"{est.skipped} skipped, times {est.safety:g}; c5 from the disturbance)"
+        f"controller.bounds = [{values}]  # c1..c4 from {est.samples} states, "
+        f"{est.skipped} skipped{skipped}, times {est.safety:g}; c3's maximisation over "
+        f"directions found {est.largest[2]:.6g} of at most {est.c3_upper:.6g} at the "
+        "sampled positions; c5 from the disturbance"
     )
     return 0
+
+
+def _toml_option(name: str, text: str | None) -> Any:
+    """The TOML value of the option ``--name`` (``None`` when not given)."""
+    if text is None:
+        return None
+    value = _core.toml_value(text)
+    if value is None:
+        raise ConfigError.at(f"bounds.{name}", f"{text!r} is not a TOML value")
+    return value
 
 
 def _scenarios(args: argparse.Namespace) -> int:
@@ -455,7 +485,19 @@ def _parser() -> argparse.ArgumentParser:
     )
     bd = command("bounds")
     bd.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
-    bd.add_argument("--velocity", type=float, default=1.0, help="largest speed sampled")
+    bd.add_argument(
+        "--ranges",
+        metavar="TOML",
+        help="position ranges sampled, one [low, high] per position-state coordinate "
+        "(rad or m), e.g. '[[-1, 1], [0, 2]]' (default: a URDF's joint limits, else pi "
+        "either side of the initial state)",
+    )
+    bd.add_argument(
+        "--velocity",
+        metavar="TOML",
+        help="largest speed sampled (rad/s or m/s): one number, or a list of one per "
+        "reduced velocity (default: a URDF's velocity limits, else 1)",
+    )
     bd.add_argument("--samples", type=int, default=2000, help="states sampled")
     bd.add_argument("--safety", type=float, default=1.2, help="factor >= 1 on the estimates")
     bd.add_argument("--seed", type=int, default=0, help="seed of the sampler")
@@ -463,6 +505,7 @@ def _parser() -> argparse.ArgumentParser:
     command("scenarios")
     show = command("show")
     show.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
+    show.add_argument("--set", action="append", metavar="KEY=VALUE", help=_SET_HELP)
     return parser
 
 

@@ -19,6 +19,7 @@ import math
 import os
 import types
 import typing
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +30,7 @@ import tomli_w
 
 from . import _core
 from ._files import atomic_open, check_writable, read_text, too_large
-from .errors import ConfigError
+from .errors import ConfigError, MotionForceError, UrdfWarning
 
 __all__ = [
     "NONHOLONOMIC",
@@ -49,7 +50,8 @@ __all__ = [
 
 
 ROBOT_PREFIX = "robot:"
-"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra."""
+"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra
+(:mod:`motionforce.robots` says where its folder is found)."""
 
 SIGNAL_SCHEMAS: dict[str, dict[str, str]] = {
     s["name"]: s for s in json.loads(_core.signal_schemas())
@@ -214,6 +216,11 @@ whether it is ``holonomic`` (``None``: its ``holonomic`` field says), and its
 ``table`` (``doc``, and ``fields`` with ``name``, ``doc``, Rust type ``ty`` and
 ``default``)."""
 
+JointValues = list[float] | dict[str, float]
+"""A URDF plant's ``q0`` or ``qdot0``: a list over the moving joints in the order
+of ``q`` (:attr:`UrdfRobot.joint_names`), or a dict of joint name to value naming
+each moving joint once (the core resolves the names)."""
+
 _PYTHON_TYPES: dict[str, Any] = {
     "f64": float,
     "usize": int,
@@ -222,8 +229,9 @@ _PYTHON_TYPES: dict[str, Any] = {
     "Vec<f64>": list[float],
     "String": str,
     "Vec<String>": list[str],
-    "BTreeMap<String, f64>": dict[str, float],
+    "JointTable": dict[str, float],
     "SurfaceTable": dict[str, Any],
+    "JointValues": JointValues,
 }
 """The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
 
@@ -238,6 +246,34 @@ def _table_docstring(table: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+class _UrdfJoints:
+    """What a URDF plant's class adds to its fields: the order of ``q`` and its
+    initial state, both from the core."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The moving joints' names in the order of ``q``: depth-first from the
+        root link, a link's child joints in the order of their names (Pinocchio's
+        order), the locked joints left out. Reads the URDF file."""
+        return tuple(_core.urdf_joint_names(Config(plant=self).to_json()))  # type: ignore[arg-type]
+
+    def start(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(q0, qdot0)`` as arrays in the order of ``q``, from the lists or the
+        tables by joint name; :class:`ConfigError` naming ``plant.q0`` or
+        ``plant.qdot0`` and the joint for a table that does not name each
+        moving joint once."""
+        q0, qdot0 = _core.urdf_start(Config(plant=self).to_json())  # type: ignore[arg-type]
+        return np.asarray(q0, dtype=float), np.asarray(qdot0, dtype=float)
+
+
+def initial_state(plant: Any) -> tuple[np.ndarray, np.ndarray]:
+    """A plant configuration's ``(q0, qdot0)`` as arrays in the order of ``q``
+    (a URDF plant's tables by joint name resolved by the core)."""
+    if isinstance(plant, _UrdfJoints):
+        return plant.start()
+    return np.asarray(plant.q0, dtype=float), np.asarray(plant.qdot0, dtype=float)
+
+
 def _plant_class(schema: dict[str, Any]) -> type:
     """A dataclass for a plant kind from its schema alone."""
     fields: list[tuple[str, Any, Any]] = [("kind", str, field(default=schema["kind"]))]
@@ -249,7 +285,8 @@ def _plant_class(schema: dict[str, Any]) -> type:
             else field(default=default)
         )
         fields.append((f["name"], _PYTHON_TYPES.get(f["ty"], str), spec))
-    cls = dataclasses.make_dataclass(schema["class_name"], fields)
+    bases = (_UrdfJoints,) if schema["kind"] == "urdf" else ()
+    cls = dataclasses.make_dataclass(schema["class_name"], fields, bases=bases)
     cls.__module__ = __name__
     return cls
 
@@ -395,18 +432,22 @@ class Config:
         ``robot:NAME`` (a URDF's ``path``) is the file :func:`motionforce.robots.path`
         finds for ``NAME``."""
         data = self.to_dict()
+        _check_strings(data, "")
         plant = data.get("plant")
-        if isinstance(plant, dict):
-            for key, value in plant.items():
-                if isinstance(value, str) and value.startswith(ROBOT_PREFIX):
-                    from .robots import path as robot_path
+        file = plant.get("path") if isinstance(plant, dict) else None
+        if isinstance(plant, dict) and isinstance(file, str) and file.startswith(ROBOT_PREFIX):
+            # the core's rule, with the folder of the installed distribution
+            from .robots import path as robot_path
 
-                    plant[key] = str(robot_path(value[len(ROBOT_PREFIX) :]))
+            plant["path"] = str(robot_path(file[len(ROBOT_PREFIX) :]))
         try:
-            return json.dumps(data, allow_nan=False)
+            text = json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
             _check_plain(data, "", toml=False)  # raises, naming the key
             raise
+        if isinstance(plant, dict) and plant.get("kind") == "urdf":
+            _warn_urdf(text, plant)
+        return text
 
     def to_toml(self) -> str:
         """The configuration as TOML text. A value TOML cannot hold (``None``,
@@ -487,7 +528,9 @@ class Config:
         names = _field_names(type(self)) or ()
         for key in changes:
             if key not in names:
-                raise ConfigError.at(key, f"unknown key; known: {', '.join(sorted(names))}")
+                raise ConfigError.at(
+                    key, f"unknown key{did_you_mean(key, names)}; known: {', '.join(sorted(names))}"
+                )
         return dataclasses.replace(copy.deepcopy(self), **changes)
 
     def with_value(self, key: str, value: Any) -> Config:
@@ -518,13 +561,16 @@ class Config:
             for i, part in enumerate(parts[:-1]):
                 child = node.get(part)
                 if not isinstance(child, dict):
-                    raise ConfigError.at(".".join(parts[: i + 1]), "no such table")
+                    hint = did_you_mean(part, (k for k, v in node.items() if isinstance(v, dict)))
+                    raise ConfigError.at(".".join(parts[: i + 1]), f"no such table{hint}")
                 node = child
             if parts == ["plant", "kind"]:
                 data["plant"] = {"kind": value}
                 continue
-            if parts[-1] not in node and parts[-1] not in _keys_of(parts[:-1], node):
-                raise ConfigError.at(key, "no such key")
+            known = _keys_of(parts[:-1], node)
+            if parts[-1] not in node and parts[-1] not in known:
+                hint = did_you_mean(parts[-1], {*node, *known})
+                raise ConfigError.at(key, f"no such key{hint}")
             node[parts[-1]] = value
         return Config.from_dict(data)
 
@@ -545,6 +591,39 @@ def _class_name(table: list[str]) -> str:
         return getattr(_table_class(table), "__name__", "")
     except (KeyError, TypeError):
         return ""
+
+
+_URDF_NOTES: dict[tuple[str, int, int, str], tuple[str, ...]] = {}
+"""What :func:`motionforce._core.urdf_notes` said of each URDF file, by its path,
+modification time, size and locked joints: a file is read once for them."""
+_URDF_WARNED: set[str] = set()
+"""The URDF files whose :class:`~motionforce.UrdfWarning` has been issued."""
+
+
+def _warn_urdf(config_json: str, plant: dict[str, Any]) -> None:
+    """Issues the :class:`~motionforce.UrdfWarning` of a URDF plant's file (what
+    is physically wrong in its moving links), once per file."""
+    path = plant.get("path")
+    if not isinstance(path, str) or not path:
+        return
+    try:
+        shown = os.path.abspath(path)
+        st = os.stat(path)
+    except (OSError, ValueError):  # the run says what is wrong with the path
+        return
+    if shown in _URDF_WARNED:
+        return
+    key = (shown, st.st_mtime_ns, st.st_size, json.dumps(plant.get("locked"), sort_keys=True))
+    notes = _URDF_NOTES.get(key)
+    if notes is None:
+        try:
+            notes = tuple(_core.urdf_notes(config_json))
+        except MotionForceError:  # the run says what is wrong with the configuration
+            notes = ()
+        _URDF_NOTES[key] = notes
+    if notes:
+        _URDF_WARNED.add(shown)
+        warnings.warn(UrdfWarning.of(path, notes), stacklevel=4)
 
 
 def locate(text: str, field: str) -> int | None:
@@ -571,6 +650,22 @@ def _check_encodable(text: str, field: str, where: str = "") -> None:
         ) from None
 
 
+def _check_strings(value: Any, path: str) -> None:
+    """Refuses, naming its key, a string under ``value`` that no UTF-8 text can
+    hold (a file name of bytes that are not UTF-8, as ``os.fsdecode`` gives it):
+    the message the command line gives for the same value."""
+    if isinstance(value, str):
+        _check_encodable(value, path)
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            where = f"{path}.{key}" if path else str(key)
+            _check_encodable(str(key), where)
+            _check_strings(item, where)
+    elif isinstance(value, list) and value and not isinstance(value[0], (int, float)):
+        for i, item in enumerate(value):
+            _check_strings(item, f"{path}[{i}]")
+
+
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     """``err`` with the file and line of its key appended, where they are known."""
     line = locate(text, err.field)
@@ -579,6 +674,26 @@ def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     out = ConfigError.at(err.field, f"{err.reason} ({source}, line {line})")
     out.line = line
     return out
+
+
+def _folded(name: str) -> str:
+    """``name`` without case, underscores or hyphens: ``KI``, ``k_i`` and ``K-I``
+    all fold to ``ki``."""
+    return name.replace("_", "").replace("-", "").casefold()
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``"; did you mean K_I?"`` for the known names ``name`` may have meant: those
+    equal to it but for case, underscores and hyphens, else the closest spellings;
+    ``""`` where none is close."""
+    import difflib
+
+    known = sorted(set(known))
+    same = [k for k in known if _folded(k) == _folded(name)]
+    if not same:
+        folded = {_folded(k): k for k in known}
+        same = [folded[k] for k in difflib.get_close_matches(_folded(name), folded, n=3)]
+    return f"; did you mean {' or '.join(same)}?" if same else ""
 
 
 def check_key(key: object) -> str:
@@ -609,8 +724,8 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     return Config.from_toml(text, source), text
 
 
-MAX_TOML_BYTES = 2**20
-"""The largest TOML text (bytes) read: 1 MiB (the paper's scenario is 1.5 kB; a
+MAX_TOML_BYTES: int = _core.TOML_MAX_BYTES
+"""The largest TOML text (bytes) read, by the core's limit: 1 MiB (the paper's scenario is 1.5 kB; a
 reference table of ten thousand rows fits)."""
 
 MAX_KEY_PARTS: int = _core.TOML_MAX_KEY_PARTS
@@ -828,9 +943,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         return value
     if origin is dict:
         # a table of the core's (a URDF plant's locked joints or its surface)
-        if not isinstance(value, dict):
-            raise ConfigError.at(path, f"expected a table, got {shown(value)}")
         _, inner = typing.get_args(tp)
+        if not isinstance(value, dict):
+            # the core's words for its table of joints (a URDF plant's locked joints)
+            what = _JOINT_TABLE if inner is float else "a table"
+            raise ConfigError.at(path, f"expected {what}, got {shown(value)}")
         out: dict[str, Any] = {}
         for key, item in value.items():
             if not isinstance(key, str):
@@ -844,6 +961,11 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
         if not isinstance(value, (list, tuple)):
             raise ConfigError.at(path, f"expected a list, got {value!r}")
         return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]
+    if tp == JointValues:
+        # a list in the order of q, or a table by joint name (resolved in the core)
+        if isinstance(value, dict):
+            return _coerce(value, dict[str, float], path)
+        return _coerce(value, list[float], path)
     if origin in (Union, types.UnionType):
         # the plant: a tagged union, selected by its ``kind`` key
         members = typing.get_args(tp)
@@ -871,6 +993,10 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
     raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
 
 
+_JOINT_TABLE = "a table of joint = angle (rad, or m for a prismatic joint)"
+"""What a table of joint values (``plant.locked``) is, in the core's words."""
+
+
 def _quoted(kind: str) -> str:
     """A kind as the core's messages write it (JSON's double quotes)."""
     return json.dumps(kind)
@@ -882,7 +1008,8 @@ def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
     for key in data:
         if key not in names:
             where = f"{prefix}.{key}" if prefix else key
-            raise ConfigError.at(where, f"unknown key; known: {', '.join(sorted(names))}")
+            hint = did_you_mean(key, names) if isinstance(key, str) else ""
+            raise ConfigError.at(where, f"unknown key{hint}; known: {', '.join(sorted(names))}")
     kinds = _KINDS.get(cls.__name__, {})
     kind = data.get("kind", getattr(cls, "kind", None))
     for key in data:

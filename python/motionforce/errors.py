@@ -14,13 +14,16 @@ class MotionForceError(Exception):
     """Base class of every motionforce error.
 
     ``partial`` holds what a failed run recorded before it failed (a
-    :class:`motionforce.Result`), or ``None``.
+    :class:`motionforce.Result`), the table of a study none of whose runs
+    succeeded (a :class:`motionforce.StudyResult`), or ``None``.
     """
 
     _partial: Any = None
 
     @property
     def partial(self) -> Any:
+        """What the failed run recorded before it failed (a
+        :class:`motionforce.Result`), or ``None``; settable."""
         # The core attaches the signals as a dict of arrays; they become a Result
         # on first access, so that every path (simulate, Simulator.step) hands
         # back the same type.
@@ -46,6 +49,7 @@ class ConfigError(MotionForceError, ValueError):
 
     @classmethod
     def at(cls, field: str, reason: str) -> ConfigError:
+        """The error for the key ``field`` (dotted), its message ``"field: reason"``."""
         err = cls(f"{field}: {reason}")
         err.field = field
         err.reason = reason
@@ -63,6 +67,7 @@ class InputError(MotionForceError, ValueError):
 
     @classmethod
     def at(cls, field: str, reason: str) -> InputError:
+        """The error for the argument ``field``, its message ``"field: reason"``."""
         err = cls(f"{field}: {reason}")
         err.field = field
         err.reason = reason
@@ -113,6 +118,7 @@ class FileError(MotionForceError, OSError):
 
     @classmethod
     def at(cls, path: str | object, reason: str) -> FileError:
+        """The error for the file ``path``, its message ``"path: reason"``."""
         err = cls(f"{path}: {reason}")
         err.path = str(path)
         return err
@@ -128,6 +134,8 @@ class MissingDependencyError(MotionForceError, ImportError):
 
     @classmethod
     def of(cls, package: str, extra: str, purpose: str) -> MissingDependencyError:
+        """The error for ``purpose`` (what needs the package), saying how to install
+        ``package`` (with the extra ``extra``)."""
         err = cls(
             f"{purpose} needs {package}, which is not installed: "
             f'pip install "motionforce[{extra}]" (or pip install {package})',
@@ -153,7 +161,34 @@ class ConstraintDriftWarning(MotionForceWarning):
     """A measured state given to a :class:`motionforce.StandaloneController` (with
     the default ``on_drift = "warn"``) lies off the constraint by more than
     ``controller.drift_tol``; the torque was computed from the state on the
-    constraint that the plant reads off the measurement."""
+    constraint that the plant reads off the measurement.
+
+    :func:`motionforce.mujoco.simulate` issues one per run for all such periods, with
+    the attributes ``t`` (s, the first), ``drift`` (the worst), ``t_worst`` (s),
+    ``count`` and ``tol``; the periods are the result's ``drift_events``."""
+
+
+class UrdfWarning(MotionForceWarning):
+    """A URDF file is physically wrong in a link that moves: a principal moment
+    of inertia below zero by more than rounding (clamped to 0; up to 1% of the
+    link's scale, beyond which the file is refused), or principal moments that
+    break the triangle inequality. The model is built as the file says, as
+    Pinocchio and MuJoCo build it. Issued once per file, the first time a
+    configuration naming it is handed to the core.
+
+    Attributes: ``path``, the file; ``notes``, one line per link, naming the link
+    and the values.
+    """
+
+    path: str = ""
+    notes: tuple[str, ...] = ()
+
+    @classmethod
+    def of(cls, path: str, notes: tuple[str, ...]) -> UrdfWarning:
+        """The warning for the file ``path``, with its message."""
+        w = cls(f"{path}: " + "; ".join(notes))
+        w.path, w.notes = path, notes
+        return w
 
 
 class StiffnessWarning(MotionForceWarning):
@@ -278,6 +313,61 @@ def _up(x: float) -> str:
         return f"{x:g}"
     scale = 10.0 ** (math.floor(math.log10(x)) - 3)
     return f"{math.ceil(x / scale * (1 - 1e-12)) * scale:.4g}"
+
+
+class JointLimitWarning(MotionForceWarning):
+    """A run took a joint of a URDF robot outside its ``<limit>`` interval (a
+    revolute or prismatic joint; a continuous joint has none). The limits are not
+    constraints of the dynamics: the run goes on, as the robot's own joints would
+    not. Issued once per joint and run, by :func:`motionforce.simulate`,
+    :func:`motionforce.simulate_many`, :meth:`motionforce.Simulator.result` (and
+    the command line's ``run`` and ``realtime``, in their summaries); also before
+    the exception of a run that fails later. The run checks ``q`` at the start of
+    every step and at its last instant, whatever it records;
+    :attr:`motionforce.Result.limit_warnings` keeps them.
+
+    Attributes: ``joint``, its name; ``t`` (s), the first instant it was beyond a
+    limit, and ``value`` (rad or m) there; ``lower`` and ``upper``, its limits
+    (rad or m); ``worst`` (rad or m), the value farthest beyond them, at
+    ``t_worst`` (s).
+    """
+
+    joint: str = ""
+    t: float = float("nan")
+    value: float = float("nan")
+    lower: float = float("nan")
+    upper: float = float("nan")
+    worst: float = float("nan")
+    t_worst: float = float("nan")
+
+    @classmethod
+    def of(
+        cls,
+        joint: str,
+        t: float,
+        value: float,
+        lower: float,
+        upper: float,
+        worst: float,
+        t_worst: float,
+    ) -> JointLimitWarning:
+        """The warning of a joint's crossing, with its message."""
+        limit = "lower" if value < lower else "upper"
+        w = cls(
+            f"joint {joint!r} left its URDF limits [{lower:.6g}, {upper:.6g}] at t = {t:.6g} s "
+            f"(value {value:.6g}, past the {limit} limit); it went as far as {worst:.6g} "
+            f"at t = {t_worst:.6g} s"
+        )
+        w.joint, w.t, w.value, w.lower, w.upper, w.worst, w.t_worst = (
+            joint,
+            t,
+            value,
+            lower,
+            upper,
+            worst,
+            t_worst,
+        )
+        return w
 
 
 _METHOD_NAMES = {

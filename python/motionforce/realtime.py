@@ -89,16 +89,22 @@ def _number(value: float, name: str) -> float:
 class Clock(Protocol):
     """What the pacing loop needs of a clock: seconds, monotonic."""
 
-    def now(self) -> float: ...
+    def now(self) -> float:
+        """The time now (s), from an arbitrary origin; it never goes back."""
+        ...
 
-    def sleep(self, seconds: float) -> None: ...
+    def sleep(self, seconds: float) -> None:
+        """Returns after ``seconds`` (s) or later."""
+        ...
 
 
 class WallClock:
     """``time.perf_counter`` and ``time.sleep``."""
 
     now = staticmethod(time.perf_counter)
+    """``time.perf_counter()`` (s)."""
     sleep = staticmethod(time.sleep)
+    """``time.sleep(seconds)``."""
 
 
 @dataclass(repr=False)
@@ -143,6 +149,9 @@ class RealtimeReport:
         )
 
     def summary(self) -> str:
+        """The report as the ``realtime`` command prints it: rate, steps and wall
+        time; median, p99 and largest compute time and wake-up jitter per step (us);
+        deadline misses."""
         c = self.stats(self.compute)
         j = self.stats(self.jitter)
         us = 1e6
@@ -172,7 +181,12 @@ def pace(
     late by tens of microseconds), then spins. ``progress(k, steps, misses)`` is
     called about every ``progress_every`` seconds of clock time.
     """
-    clock = clock or WallClock()
+    if clock is None:
+        clock = WallClock()
+    elif not (callable(getattr(clock, "now", None)) and callable(getattr(clock, "sleep", None))):
+        raise ConfigError.at(
+            "clock", f"{shown(clock)}: expected a clock, with now() (s) and sleep(seconds)"
+        )
     rate = check_rate(rate)
     steps = check_steps(steps)
     for name, value in (("spin", spin), ("progress_every", progress_every)):

@@ -7,7 +7,7 @@ import math
 import re
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -17,7 +17,7 @@ import numpy.typing as npt
 from ._files import as_path, atomic_open, check_writable, open_for_reading
 from ._optional import require
 from .config import SIGNAL_SCHEMAS, SIGNALS, Config
-from .errors import FileError, InputError, NotRecordedError, StiffnessWarning
+from .errors import FileError, InputError, JointLimitWarning, NotRecordedError, StiffnessWarning
 
 Array = npt.NDArray[np.float64]
 
@@ -83,7 +83,12 @@ class Result:
 
     :attr:`stiffness_warning` is the :class:`~motionforce.StiffnessWarning` of the
     first instant the step was too coarse, or None; the run checks at every step,
-    whether or not it records ``stiffness``. :meth:`save` does not keep it.
+    whether or not it records ``stiffness``. :attr:`limit_warnings` holds a
+    :class:`~motionforce.JointLimitWarning` for each joint of a URDF robot the run
+    took outside its limits, in the order they first did. :attr:`drift_events` lists
+    the instants a host's measured state lay off the constraint
+    (:func:`motionforce.mujoco.simulate`; None for the core's runs, which integrate on
+    it). :meth:`save` keeps none of them.
     """
 
     if TYPE_CHECKING:
@@ -110,28 +115,57 @@ class Result:
     config: Config | None
     stiffness_warning: StiffnessWarning | None
     """The first instant the step was too coarse for the loop's feedback, or None."""
+    limit_warnings: tuple[JointLimitWarning, ...]
+    """Each joint the run took outside its URDF limits: where it first did and how
+    far it went (empty for none)."""
+    drift_events: Array | None = None
+    """``(k, 2)``: ``(t, drift)`` for each control period whose measured state was off
+    the constraint by more than ``controller.drift_tol`` (the controller's measure of
+    drift, docs/guide/controller.md), in time order; empty when none was. Set by
+    :func:`motionforce.mujoco.simulate`, whose soft constraints give; None for a run
+    of the core, which integrates on the constraint."""
+    _unrecorded: Mapping[str, str] = {}
+    # Why a signal is missing where its run could not record it at all (a host
+    # that does not see the controller's internals); asking for it says so.
 
     def __init__(self, arrays: Mapping[str, Any], config: Config | None = None) -> None:
-        if "t" not in arrays:
-            raise ValueError("a Result needs the time signal t")
+        if not isinstance(arrays, Mapping):
+            raise InputError.at(
+                "arrays", f"expected a dict of signal names to arrays, got {type(arrays).__name__}"
+            )
+        if not (config is None or isinstance(config, Config)):
+            raise InputError.at("config", f"expected a Config or None, got {type(config).__name__}")
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
-        unknown = sorted(set(arrays) - set(SIGNALS) - {_CROSSING})
-        if unknown:
-            raise ValueError(f"not signals: {', '.join(unknown)}; the signals are {SIGNALS}")
+        if crossing is not None and not (
+            isinstance(crossing, (tuple, list)) and len(crossing) in (6, 9)
+        ):
+            raise InputError.at(
+                _CROSSING,
+                "expected (t, ratio, limit, method, step, stable_step[, feedback_ratio, "
+                "delta_floor, unbounded])",
+            )
+        signals = _signals(
+            {k: v for k, v in arrays.items() if k not in (_CROSSING, _LIMITS)},
+            lambda reason: InputError.at("arrays", reason),
+        )
         # The recorded signals are plain attributes; __getattr__ only sees the others.
-        for name in SIGNALS:
-            if name in arrays:
-                setattr(self, name, np.asarray(arrays[name]))
+        for name, arr in signals.items():
+            setattr(self, name, arr)
         self.config = config
         self.stiffness_warning = None if crossing is None else StiffnessWarning.of(*crossing)
+        self.limit_warnings = tuple(JointLimitWarning.of(*c) for c in arrays.get(_LIMITS, ()))
 
     def __getattr__(self, name: str) -> Any:
         if name in SIGNALS:
-            err = NotRecordedError(
-                f"the run did not record {name!r}; add it to the configuration's signals "
-                f"(recorded: {', '.join(self.signals)})"
-            )
+            recorded = ", ".join(self.signals)
+            if name in self._unrecorded:
+                why = f": {self._unrecorded[name]} (recorded: {recorded})"
+            elif name in getattr(self.__dict__.get("config"), "signals", ()):
+                why = f", though the configuration's signals name it (recorded: {recorded})"
+            else:
+                why = f"; add it to the configuration's signals (recorded: {recorded})"
+            err = NotRecordedError(f"the run did not record {name!r}{why}")
             err.signal = name
             raise err
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
@@ -258,7 +292,8 @@ class Result:
     @classmethod
     def from_arrays(cls, arrays: Mapping[str, Any], config: Config | None = None) -> Result:
         """The result of the named arrays (``t`` and any of :data:`SIGNALS`; the
-        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`)."""
+        core's ``stiffness_crossing``, if there, becomes :attr:`stiffness_warning`,
+        and its ``limit_crossings``, :attr:`limit_warnings`)."""
         return cls(arrays, config)
 
     def __len__(self) -> int:
@@ -373,6 +408,10 @@ _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
 ``(t, ratio, limit, method, step, stable_step, feedback_ratio, delta_floor,
 unbounded)``, the arguments of :meth:`StiffnessWarning.of`."""
+
+_LIMITS = "limit_crossings"
+"""The key under which the core hands over the joints a run took outside their
+limits: ``(joint, t, value, lower, upper, worst, t_worst)`` each."""
 
 SUFFIXES = (".npz", ".csv")
 """The formats :meth:`Result.save` writes and :meth:`Result.load` reads."""
@@ -558,36 +597,42 @@ def _bad_cell(numbered: list[tuple[int, str]]) -> str:
 
 
 def _checked(path: Path, data: dict[str, Any]) -> dict[str, Array]:
-    """``data`` as float arrays, if they are the signals of one run."""
-    unknown = sorted(set(data) - set(SIGNALS))
+    """``data`` as float arrays, if they are the signals of one run (a
+    :class:`FileError` naming ``path`` otherwise)."""
+    return _signals(data, lambda reason: FileError.at(path, reason))
+
+
+def _signals(data: Mapping[Any, Any], fail: Callable[[str], Exception]) -> dict[str, Array]:
+    """``data`` as float arrays, if they are the signals of one run; else the
+    error ``fail`` makes of what is wrong."""
+    unknown = sorted(str(k) for k in set(data) - set(SIGNALS))
     if unknown:
-        raise FileError.at(
-            path, f"not signals: {', '.join(unknown)}; the signals are {', '.join(SIGNALS)}"
-        )
+        raise fail(f"not signals: {', '.join(unknown)}; the signals are {', '.join(SIGNALS)}")
     if "t" not in data:
-        raise FileError.at(path, "has no time signal t")
+        raise fail("has no time signal t")
     out: dict[str, Array] = {}
     for name in SIGNALS:
         if name not in data:
             continue
-        arr = np.asarray(data[name])
+        try:
+            arr = np.asarray(data[name])
+        except (ValueError, TypeError, OverflowError):
+            raise fail(f"{name}: a ragged or unreadable array, expected real numbers") from None
         if arr.dtype.kind not in "fiu":
-            raise FileError.at(path, f"{name}: dtype {arr.dtype}, expected real numbers")
+            raise fail(f"{name}: dtype {arr.dtype}, expected real numbers")
         ndim = 1 if name in ONE_D else 2
         if arr.ndim != ndim:
-            raise FileError.at(
-                path, f"{name}: shape {list(arr.shape)}, expected {ndim} dimension(s)"
-            )
+            raise fail(f"{name}: shape {list(arr.shape)}, expected {ndim} dimension(s)")
         out[name] = arr.astype(np.float64, copy=False)
     rows = out["t"].shape[0]
     for name, arr in out.items():
         if arr.shape[0] != rows:
-            raise FileError.at(path, f"{name}: {arr.shape[0]} rows, t has {rows}")
+            raise fail(f"{name}: {arr.shape[0]} rows, t has {rows}")
         if name in _WIDTH and arr.shape[1] != _WIDTH[name]:
-            raise FileError.at(path, f"{name}: {arr.shape[1]} columns, expected {_WIDTH[name]}")
+            raise fail(f"{name}: {arr.shape[1]} columns, expected {_WIDTH[name]}")
     for group in _SAME_WIDTH:
         widths = {name: out[name].shape[1] for name in group if name in out}
         if len(set(widths.values())) > 1:
             shown = ", ".join(f"{k} {v}" for k, v in widths.items())
-            raise FileError.at(path, f"widths differ ({shown} columns)")
+            raise fail(f"widths differ ({shown} columns)")
     return out

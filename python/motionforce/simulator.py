@@ -10,10 +10,10 @@ import warnings
 from typing import Any
 
 from . import _core
-from .config import Config, Reference, _from_numpy, _plain, check_key
+from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
 from .errors import ConfigError, StiffnessWarning
 from .result import Result
-from .simulation import _check_config, warn_stiffness
+from .simulation import _check_config, warn_limits
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller", "reference", "disturbance")
@@ -25,24 +25,35 @@ def _is_live(key: str, sections: tuple[str, ...]) -> bool:
 
 
 def _value_json(key: str, value: Any) -> str:
-    """``value`` as the JSON text the core reads; a non-finite number is refused
-    here, naming ``key`` (JSON has no NaN or infinity)."""
+    """``value`` as the JSON text the core reads; a value JSON cannot hold (a
+    non-finite number, a complex number, an object that is no number, string,
+    bool, list or table) is refused here, naming ``key``."""
 
     def plain(v: Any) -> Any:
-        v = _plain(v) if dataclasses.is_dataclass(v) else _from_numpy(v)
+        v = _plain(v) if dataclasses.is_dataclass(v) and not isinstance(v, type) else v
+        v = _from_numpy(v)
         if isinstance(v, float) and not math.isfinite(v):
-            shown = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-            raise ConfigError.at(key, f"{shown}: must be finite")
+            text = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+            raise ConfigError.at(key, f"{text}: must be finite")
         if isinstance(v, (list, tuple)):
             return [plain(x) for x in v]
         if isinstance(v, dict):
+            for k in v:
+                if not isinstance(k, str):
+                    raise ConfigError.at(key, f"expected string keys, got {shown(k)}")
             return {k: plain(x) for k, x in v.items()}
         return v
 
     try:
         return json.dumps(value, allow_nan=False)
-    except (ValueError, TypeError):
-        return json.dumps(plain(value), allow_nan=False)
+    except (ValueError, TypeError, RecursionError):
+        pass  # found and named below
+    try:
+        data = plain(value)
+        _check_plain(data, key, toml=False)
+        return json.dumps(data, allow_nan=False)
+    except RecursionError:
+        raise ConfigError.at(key, "nested too deeply") from None
 
 
 class _Live:
@@ -55,7 +66,10 @@ class _Live:
 
     if typing.TYPE_CHECKING:
 
-        def set_value(self, key: str, value_json: str) -> None: ...  # the core's
+        def set_value(self, key: str, value_json: str) -> None:  # the core's
+            """Sets one key to a value given as JSON text, validating its section
+            only: what :meth:`set` calls, after turning its Python value into JSON;
+            the keys it takes are :meth:`set`'s."""
 
     def _set(self, key: str, value: Any) -> None:
         text = _value_json(key, value)
@@ -97,6 +111,7 @@ class Simulator(_Live, _core.Simulator):
     """
 
     _stiffness_warned: bool = False
+    _limits_warned: frozenset[str] = frozenset()
 
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
@@ -134,11 +149,15 @@ class Simulator(_Live, _core.Simulator):
         """The signals recorded so far plus the current instant. The first call
         after the run's step was too coarse for the loop's feedback issues its
         :class:`~motionforce.StiffnessWarning` (once per run: again after
-        :meth:`reset`)."""
+        :meth:`reset`), and the :class:`~motionforce.JointLimitWarning` of each joint
+        that has left its limits since the last call that warned of it."""
         result = Result.from_arrays(super().result(), self.config)
         if result.stiffness_warning is not None and not self._stiffness_warned:
             self._stiffness_warned = True
-            warn_stiffness(result)
+            warnings.warn(result.stiffness_warning, stacklevel=2)
+        self._limits_warned = self._limits_warned | set(
+            warn_limits(result, stacklevel=2, skip=self._limits_warned)
+        )
         return result
 
     @property
@@ -161,6 +180,7 @@ class Simulator(_Live, _core.Simulator):
         """Back to time 0 and the initial state; the record is emptied."""
         super().reset()
         self._stiffness_warned = False
+        self._limits_warned = frozenset()
 
     def run(self) -> Result:
         """Steps to the end of the configured duration; returns :meth:`result`."""

@@ -11,7 +11,7 @@ use crate::controller::Decision;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
 use crate::plant::{Plant, Terms};
-use crate::recorder::{Record, StiffnessCrossing};
+use crate::recorder::{LimitCrossing, Record, StiffnessCrossing};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// A sampling instant's decision, the plant's first-stage rate under it, and
@@ -46,6 +46,10 @@ where
     /// The first step whose start had the loop's feedback beyond the step's
     /// stability limit; checked at every step until it is found.
     pub(super) stiffness: Option<StiffnessCrossing>,
+    /// The joints that have left their limits at a step's start, and
+    /// whether that changed since the record last took them.
+    pub(super) limits: Vec<LimitCrossing>,
+    pub(super) limits_changed: bool,
     /// A plant of dynamic size: the buffers its steps compute in.
     ws: Buffers<N, M, R, C, P>,
 }
@@ -61,6 +65,7 @@ where
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
         let ws = in_place::<N>().then(|| Box::new(Workspace::new(&dims, &x0)));
+        let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
             closed_loop,
             x: x0.clone(),
@@ -71,6 +76,9 @@ where
             tau_held: OVector::zeros_generic(dims.m, U1),
             base,
             stiffness: None,
+            // room for every limited joint: a crossing allocates nothing
+            limits: Vec::with_capacity(limited),
+            limits_changed: false,
             ws,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
@@ -145,6 +153,20 @@ where
     /// taken (and the step that failed, if one did).
     pub fn stiffness(&self) -> Option<StiffnessCrossing> {
         self.stiffness
+    }
+
+    /// The joints that have left their limits (at the start of a step
+    /// taken), in the order they first did.
+    pub fn limit_crossings(&self) -> &[LimitCrossing] {
+        &self.limits
+    }
+
+    /// Hands the crossings to `rec` if they changed since it last took them.
+    fn limits_to(&mut self, rec: &mut Record) {
+        if self.limits_changed {
+            rec.limits.clone_from(&self.limits);
+            self.limits_changed = false;
+        }
     }
 
     /// The controller's decision at the current sampling instant, the
@@ -296,6 +318,11 @@ where
                     .plant
                     .evaluate_precomputed(&base, &self.x.pos, &self.x.nu)
                     .map_err(|e| e.at(t))?;
+                let limits = lp.plant.joint_limits();
+                if !limits.is_empty() {
+                    self.limits_changed |=
+                        super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+                }
                 let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
                 // Checked before the step is taken, so that a step that then
                 // fails still has its crossing.
@@ -328,6 +355,13 @@ where
                 Ok(())
             }
             Mode::Sampled { substeps } => {
+                if let Some(terms) = &self.terms {
+                    let limits = lp.plant.joint_limits();
+                    if !limits.is_empty() {
+                        self.limits_changed |=
+                            super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+                    }
+                }
                 let (dec, first, stiff) = self.decide(want, sink)?;
                 if stiff.is_some() {
                     self.stiffness = stiff;
@@ -395,11 +429,13 @@ where
             if let Err(e) = self.step_inner(due == 0, &mut *rec) {
                 rec.truncate(rows);
                 rec.stiffness = rec.stiffness.or(self.stiffness);
+                self.limits_to(rec);
                 return Err(e);
             }
             due = if due == 0 { every - 1 } else { due - 1 };
         }
         rec.stiffness = rec.stiffness.or(self.stiffness);
+        self.limits_to(rec);
         Ok(())
     }
 
@@ -409,12 +445,21 @@ where
         // Room for all rows up front, up to a million (beyond, the columns grow).
         let rows = (steps / record_every.max(1) + 2).min(1 << 20);
         let d = self.closed_loop.plant.dims().sizes();
-        Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)
+        let mut rec =
+            Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)?;
+        // room for every limited joint: a first crossing allocates nothing
+        rec.limits
+            .reserve(self.closed_loop.plant.joint_limits().len());
+        Ok(rec)
     }
 
-    /// Appends the current instant to `rec`: the last row of a run.
+    /// Appends the current instant to `rec`: the last row of a run, whose
+    /// joints are watched for their limits too.
     pub fn finish(&self, rec: &mut Record) -> Result<()> {
-        self.current()?.push_to(rec)
+        let sample = self.current()?;
+        let limits = self.closed_loop.plant.joint_limits();
+        super::limits::watch(&mut rec.limits, limits, sample.t, sample.q.as_slice());
+        sample.push_to(rec)
     }
 
     /// Runs `steps` steps from the current state, recording every

@@ -5,14 +5,14 @@
 //! constraint is solved for the `dependent` joints `q2` by Newton from the
 //! last solution ([`super::completion`]), the others `q1` are tracked.
 //!
-//! `q` keeps the URDF's joint order. `W = L` has an identity row for each
+//! `q` is in the model's joint order ([`Model::joint_names`]). `W = L` has an identity row for each
 //! tracked joint and `-J2^{-1} J1` on the dependent ones; `L' = [0;
 //! -J2^{-1} J' L]`, with `J'(q, q')` from the rate of the tip's Jacobian,
 //! in one velocity pass.
 
 use super::completion::Completion;
 use super::registry::PlantTable;
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
@@ -154,6 +154,11 @@ fn solve_columns(
     true
 }
 
+/// `x` to 4 significant digits, for a message (0.49999999999999994 reads 0.5).
+fn rounded(x: f64) -> f64 {
+    format!("{x:.3e}").parse().unwrap_or(x)
+}
+
 /// What a singular `dh/dq2` means for the user.
 const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the tip across the surface; name other plant.dependent joints)";
 
@@ -170,11 +175,13 @@ enum Dynamics {
 pub struct UrdfPlant {
     model: Arc<Model>,
     surface: Surface,
-    /// Joints tracked (`q1`), in URDF order.
+    /// Joints tracked (`q1`), in the order of `q`.
     independent: Vec<usize>,
     /// Joints the constraint solves (`q2`), in the order given.
     dependent: Vec<usize>,
     completion: Completion,
+    /// The URDF limits of the joints that have them.
+    limits: Vec<JointLimit>,
     scratch: Mutex<Scratch>,
     dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
 }
@@ -223,6 +230,7 @@ impl Clone for UrdfPlant {
             independent: self.independent.clone(),
             dependent: self.dependent.clone(),
             completion: self.completion.clone(),
+            limits: self.limits.clone(),
             scratch: Mutex::new(Scratch::new(self.model.workspace(), n, l)),
             dims: self.dims,
         }
@@ -282,12 +290,27 @@ impl UrdfPlant {
         let independent = (0..n).filter(|k| !dependent.contains(k)).collect();
         let q2: Vec<f64> = dependent.iter().map(|&k| q0[k]).collect();
         let r = n - l;
+        let limits = model
+            .joint_names()
+            .iter()
+            .zip(model.joint_limits())
+            .enumerate()
+            .filter_map(|(index, (name, limits))| {
+                limits.position.map(|(lower, upper)| JointLimit {
+                    index,
+                    name: name.as_str().into(),
+                    lower,
+                    upper,
+                })
+            })
+            .collect();
         Ok(UrdfPlant {
             model: Arc::new(model),
             surface,
             independent,
             dependent,
             completion: Completion::new(q2),
+            limits,
             scratch: Mutex::new(Scratch::new(workspace, n, l)),
             dims: Dims {
                 n: Dyn(n),
@@ -329,7 +352,83 @@ impl UrdfPlant {
         Ok(chosen)
     }
 
-    /// The tracked joints `q1`, as indices into `q` (URDF order).
+    /// How far the tip at `q` is off the surface (m): `|h(q)|`.
+    fn gap(&self, q: &[f64]) -> Result<f64> {
+        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        let p = *self.model.tip_position(q, &mut scratch.ws)?;
+        let l = self.dependent.len();
+        let mut h = [0.0; 3];
+        self.surface.h(&p, &mut h[..l]);
+        Ok(h[..l].iter().map(|x| x * x).sum::<f64>().sqrt())
+    }
+
+    /// Checks that the tip at `q0` lies on the surface: the surface's
+    /// solution for the dependent joints, by Newton from `q0`, is `q0`'s own
+    /// to 1e-6 rad. Else an error of `plant.q0` that says how far off the
+    /// tip is (m), however far that is, before what the solution did.
+    pub fn check_on_surface(&self, q0: &[f64]) -> Result<()> {
+        let n = self.model.nq();
+        if q0.len() != n {
+            return Err(Error::config(
+                "plant.q0",
+                format!("has {} entries, the robot has {n} moving joints", q0.len()),
+            ));
+        }
+        for (i, &x) in q0.iter().enumerate() {
+            finite(x, &format!("plant.q0[{i}]"))?;
+        }
+        let gap = self.gap(q0)?;
+        let q = DVector::from_column_slice(q0);
+        let q1 = DVector::from_iterator(
+            self.independent.len(),
+            self.independent.iter().map(|&k| q0[k]),
+        );
+        let names = || {
+            let names = self.model.joint_names();
+            self.dependent
+                .iter()
+                .map(|&k| names[k].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let off = |detail: String| {
+            Error::config(
+                "plant.q0",
+                format!("the tip is {} m off the surface{detail}", Num(rounded(gap))),
+            )
+        };
+        // Newton from q0's own dependent joints, as the run starts.
+        self.completion.reset();
+        let solved = self.evaluate(&q1, &DVector::zeros(q1.len()));
+        self.completion.reset();
+        match solved {
+            Ok(terms) => {
+                let moved = (&terms.q - &q).amax();
+                if !(moved <= 1e-6 * (1.0 + q.amax())) {
+                    return Err(off(format!(
+                        ": the dependent joints ({}) differ from the surface's solution by {} rad",
+                        names(),
+                        Num(moved)
+                    )));
+                }
+                Ok(())
+            }
+            // A tip off the surface is the cause of a completion that fails
+            // from there, whatever the completion's own error says.
+            Err(Error::Singular { .. } | Error::Config { .. }) if !(gap <= INITIAL_STATE_TOL) => {
+                Err(off(format!(
+                    "; from q0 the dependent joints ({}) do not bring it onto the surface",
+                    names()
+                )))
+            }
+            Err(e @ (Error::Singular { .. } | Error::Config { .. })) => {
+                Err(Error::config("plant.q0", e.to_string()))
+            }
+            Err(other) => Err(other),
+        }
+    }
+
+    /// The tracked joints `q1`, as indices into `q` (the order of `q`).
     pub fn independent(&self) -> &[usize] {
         &self.independent
     }
@@ -531,6 +630,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         self.dims
     }
 
+    fn joint_limits(&self) -> &[JointLimit] {
+        &self.limits
+    }
+
     type Precomputed = ();
 
     fn precompute(&self, _: &DVector<f64>) {}
@@ -619,21 +722,11 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         q: &DVector<f64>,
         qdot: &DVector<f64>,
     ) -> Result<(DVector<f64>, DVector<f64>)> {
+        self.check_on_surface(q.as_slice())?;
         let (q1, nu) = self.measure(q, qdot)?;
-        let at_q0 = |e: Error| match e {
-            Error::Singular { .. } | Error::Config { .. } => {
-                Error::config("plant.q0", e.to_string())
-            }
-            other => other,
-        };
-        let terms = self.evaluate(&q1, &nu).map_err(at_q0)?;
-        let off = (&terms.q - q).amax();
-        if !(off <= 1e-6 * (1.0 + q.amax())) {
-            return Err(Error::config(
-                "plant.q0",
-                format!("the tip is off the surface: the dependent joints differ from the surface's solution by {} rad", Num(off)),
-            ));
-        }
+        let terms = self
+            .evaluate(&q1, &nu)
+            .map_err(|e| Error::config("plant.q0", e.to_string()))?;
         let slip = (&terms.j * qdot).amax();
         if !(slip <= INITIAL_STATE_TOL * (1.0 + qdot.amax())) {
             return Err(Error::config(
@@ -647,6 +740,24 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn reset(&self) {
         self.completion.reset();
+    }
+
+    /// The tracked joints' limits from the file: the position state is `q1`
+    /// and the reduced velocity `q1'`.
+    fn state_limits(&self) -> StateLimits {
+        let limits = self.model.joint_limits();
+        StateLimits {
+            position: self
+                .independent
+                .iter()
+                .map(|&k| limits[k].position)
+                .collect(),
+            velocity: self
+                .independent
+                .iter()
+                .map(|&k| limits[k].velocity)
+                .collect(),
+        }
     }
 
     fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
@@ -665,9 +776,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
     }
 }
 
-/// The surface of a URDF plant's table, tagged by `kind`.
-#[derive(Clone, Debug, serde::Deserialize, serde::Serialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+/// The surface of a URDF plant's table, tagged by `kind` (`plane` where not
+/// given).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SurfaceTable {
     /// `normal . p = offset`; `lambda` is the normal force (N).
     Plane {
@@ -692,6 +804,79 @@ pub enum SurfaceTable {
     },
 }
 
+/// A table of joint = value (rad or m), by joint name: what a value other
+/// than a table is told it should be.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[serde(transparent)]
+pub struct JointTable(pub BTreeMap<String, f64>);
+
+impl<'de> serde::Deserialize<'de> for JointTable {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Joints;
+        impl<'de> serde::de::Visitor<'de> for Joints {
+            type Value = JointTable;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a table of joint = angle (rad, or m for a prismatic joint)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<JointTable, A::Error> {
+                let mut out = BTreeMap::new();
+                while let Some((joint, value)) = map.next_entry::<String, f64>()? {
+                    out.insert(joint, value);
+                }
+                Ok(JointTable(out))
+            }
+        }
+        de.deserialize_map(Joints)
+    }
+}
+
+/// The keys of each kind of surface.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlaneKeys {
+    #[serde(default = "up")]
+    normal: Vec<f64>,
+    #[serde(default)]
+    offset: f64,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereKeys {
+    center: Vec<f64>,
+    radius: f64,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointKeys {
+    position: Vec<f64>,
+}
+
+impl<'de> serde::Deserialize<'de> for SurfaceTable {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        use crate::schema::{kind_table, tagged};
+        let (kind, keys) = tagged(de, &["plane", "sphere", "point"], "plane")?;
+        Ok(match kind.as_str() {
+            "sphere" => {
+                let SphereKeys { center, radius } = kind_table(keys)?;
+                SurfaceTable::Sphere { center, radius }
+            }
+            "point" => {
+                let PointKeys { position } = kind_table(keys)?;
+                SurfaceTable::Point { position }
+            }
+            _ => {
+                let PlaneKeys { normal, offset } = kind_table(keys)?;
+                SurfaceTable::Plane { normal, offset }
+            }
+        })
+    }
+}
+
 fn up() -> Vec<f64> {
     vec![0.0, 0.0, 1.0]
 }
@@ -714,12 +899,11 @@ impl SurfaceTable {
         Ok(match self {
             SurfaceTable::Plane { normal, offset } => {
                 let n = vector3(normal, "plant.surface.normal")?;
-                let len = n.norm();
-                if !(len > 0.0) {
+                let Some(normal) = crate::linalg::direction(&n) else {
                     return Err(Error::config("plant.surface.normal", "must not be zero"));
-                }
+                };
                 Surface::Plane {
-                    normal: n / len,
+                    normal,
                     offset: finite(*offset, "plant.surface.offset")?,
                 }
             }
@@ -734,15 +918,158 @@ impl SurfaceTable {
     }
 }
 
+/// Values of a URDF robot's moving joints (rad or m): a list in the order
+/// of `q` (see [`UrdfTable`]), or a table keyed by joint name that names each
+/// moving joint once.
+#[derive(Clone, Debug, PartialEq)]
+pub enum JointValues {
+    /// One value per moving joint, in the order of `q`.
+    List(Vec<f64>),
+    /// `(joint, value)` pairs, as written (a repeated name is kept, to be
+    /// refused by [`JointValues::resolve`]).
+    Named(Vec<(String, f64)>),
+}
+
+impl From<Vec<f64>> for JointValues {
+    fn from(v: Vec<f64>) -> Self {
+        JointValues::List(v)
+    }
+}
+
+impl Default for JointValues {
+    fn default() -> Self {
+        JointValues::List(Vec::new())
+    }
+}
+
+impl serde::Serialize for JointValues {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            JointValues::List(v) => v.serialize(s),
+            JointValues::Named(pairs) => {
+                let mut map = s.serialize_map(Some(pairs.len()))?;
+                for (k, v) in pairs {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for JointValues {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = JointValues;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a list of numbers in the order of q, or a table of joint = number")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<JointValues, A::Error> {
+                let mut v = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(JointValues::List(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<JointValues, A::Error> {
+                let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(0).min(1024));
+                while let Some((k, v)) = map.next_entry::<String, f64>()? {
+                    pairs.push((k, v));
+                }
+                Ok(JointValues::Named(pairs))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl JointValues {
+    /// The values over the moving joints `names` (the order of `q`), for the
+    /// key `field` (`plant.q0`): a list as it is (its length is checked
+    /// where it is used), a table with every moving joint named once. A
+    /// name that is no moving joint, a joint named twice and a joint left
+    /// out are errors naming `field` and the joint; `locked` (the joints
+    /// held fixed) says why a locked joint does not belong.
+    pub fn resolve(
+        &self,
+        names: &[String],
+        locked: &BTreeMap<String, f64>,
+        field: &str,
+    ) -> Result<Vec<f64>> {
+        let pairs = match self {
+            JointValues::List(v) => return Ok(v.clone()),
+            JointValues::Named(pairs) => pairs,
+        };
+        let mut out = vec![f64::NAN; names.len()];
+        let mut given = vec![false; names.len()];
+        for (name, x) in pairs {
+            let key = format!("{field}.{name}");
+            let Some(k) = names.iter().position(|n| n == name) else {
+                let why = if locked.contains_key(name) {
+                    "is a locked joint (plant.locked holds it); the table gives the moving joints"
+                        .to_string()
+                } else {
+                    "is not a moving joint of the robot".to_string()
+                };
+                return Err(Error::config(
+                    key,
+                    format!(
+                        "{name:?} {why} (moving joints, in the order of q: {})",
+                        names.join(", ")
+                    ),
+                ));
+            };
+            if given[k] {
+                return Err(Error::config(key, format!("joint {name:?} is given twice")));
+            }
+            out[k] = finite(*x, &key)?;
+            given[k] = true;
+        }
+        let missing: Vec<&str> = names
+            .iter()
+            .zip(&given)
+            .filter(|(_, g)| !**g)
+            .map(|(n, _)| n.as_str())
+            .collect();
+        if !missing.is_empty() {
+            return Err(Error::config(
+                field,
+                format!(
+                    "the table gives no value for joint{} {}; it names each moving joint once",
+                    if missing.len() == 1 { "" } else { "s" },
+                    missing
+                        .iter()
+                        .map(|n| format!("{n:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        Ok(out)
+    }
+}
+
 declared_table! {
     /// A robot read from a URDF file (revolute, continuous, prismatic and
     /// fixed joints; a fixed base) whose tip point is held on a surface:
-    /// q is its moving joints in URDF order (rad or m), the `dependent`
+    /// q is its moving joints (rad or m) in depth-first order from the root
+    /// link, a link's child joints in the order of their names (Pinocchio's
+    /// order; `joint_names` gives it), the `dependent`
     /// joints q2 follow from the surface, the others q1 are tracked;
     /// `lambda` is the surface's force on the tip in N (the normal force of
     /// a plane, the radial force of a sphere, three components for a point).
     pub struct UrdfTable {
-        /// The URDF file (a path; relative to the working directory).
+        /// The URDF file: a path (relative to the working directory), or
+        /// `robot:NAME`, a robot of example-robot-data (docs/robots.md says
+        /// where its folder is found).
         pub path: String = String::new(),
         /// The link (or joint) whose frame carries the tip point.
         pub tip: String = String::new(),
@@ -756,23 +1083,27 @@ declared_table! {
         pub dependent: Vec<String> = Vec::new(),
         /// Joints held fixed, by name, at their values (rad or m), such as a
         /// gripper's fingers. Default none.
-        pub locked: BTreeMap<String, f64> = BTreeMap::new(),
+        pub locked: JointTable = JointTable::default(),
         /// The surface: `kind = "plane"` (`normal`, `offset`), `"sphere"`
         /// (`center`, `radius`) or `"point"` (`position`). Default the plane z = 0.
         pub surface: SurfaceTable = SurfaceTable::Plane { normal: up(), offset: 0.0 },
         /// A point mass (kg) at the tip point, carried with the tip frame: a
         /// payload the tool holds. Default 0.
         pub payload: f64 = 0.0,
-        /// Initial joint values over the moving joints in URDF order, the tip on the surface.
-        pub q0: Vec<f64> = Vec::new(),
-        /// Initial joint velocities, the tip on the surface.
-        pub qdot0: Vec<f64> = Vec::new(),
+        /// Initial joint values (rad or m), the tip on the surface: a list
+        /// over the moving joints in the order of q, or a table of joint = value
+        /// naming each moving joint once.
+        pub q0: JointValues = JointValues::default(),
+        /// Initial joint velocities (rad/s or m/s), the tip on the surface: a
+        /// list in the order of q, or a table of joint = value.
+        pub qdot0: JointValues = JointValues::default(),
     }
 }
 
 impl UrdfTable {
-    /// The plant this table describes, at `q0` (not yet checked there).
-    pub fn plant(&self) -> Result<UrdfPlant> {
+    /// The robot's model: the URDF file read with the table's tip, point,
+    /// gravity, locked joints and payload.
+    pub fn model(&self) -> Result<Model> {
         if self.path.is_empty() {
             return Err(Error::config("plant.path", "names no URDF file"));
         }
@@ -783,17 +1114,56 @@ impl UrdfTable {
             tip: self.tip.clone(),
             point: vector3(&self.point, "plant.point")?.into(),
             gravity: vector3(&self.gravity, "plant.gravity")?.into(),
-            locked: self.locked.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+            locked: self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };
-        let model = Model::from_urdf_file(&self.path, &options).map_err(|e| match e {
+        let path = crate::robots::resolve(&self.path, &[])
+            .map_err(|why| Error::config("plant.path", why))?;
+        Model::from_urdf_file(&path, &options).map_err(|e| match e {
             Error::Config { field, message } if !field.starts_with("plant.") => {
                 Error::config(format!("plant.{field}"), message)
             }
             other => other,
-        })?;
+        })
+    }
+
+    /// What is physically wrong in the moving links of this table's file
+    /// (one line each, naming the link and the values; see
+    /// [`Model::notes`]), with its `locked` joints held; empty for a sound
+    /// file, or one that fails to load (building the plant says why).
+    pub fn notes(&self) -> Vec<String> {
+        let notes = || {
+            let path = crate::robots::resolve(&self.path, &[]).ok()?;
+            let d = crate::rigid_body::urdf::read_file(std::path::Path::new(&path)).ok()?;
+            let mut options = Options::new(d.links()[d.root()].name.clone());
+            options.locked = self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect();
+            Model::new(&d, &options).ok().map(|m| m.notes().to_vec())
+        };
+        notes().unwrap_or_default()
+    }
+
+    /// The initial state `(q0, q0')` over the moving joints `names` (the
+    /// order of `q`), read from a list or a table by joint name.
+    pub fn start(&self, names: &[String]) -> Result<(Vec<f64>, Vec<f64>)> {
+        Ok((
+            self.q0.resolve(names, &self.locked.0, "plant.q0")?,
+            self.qdot0.resolve(names, &self.locked.0, "plant.qdot0")?,
+        ))
+    }
+
+    /// The plant this table describes and its initial state `(q0, q0')` (not
+    /// yet checked there).
+    pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
+        let model = self.model()?;
+        let (q0, qdot0) = self.start(model.joint_names())?;
         let surface = self.surface.build()?;
-        UrdfPlant::new(model, surface, &self.dependent, &self.q0)
+        let plant = UrdfPlant::new(model, surface, &self.dependent, &q0)?;
+        Ok((plant, q0, qdot0))
+    }
+
+    /// The plant this table describes, at `q0` (not yet checked there).
+    pub fn plant(&self) -> Result<UrdfPlant> {
+        Ok(self.plant_and_start()?.0)
     }
 }
 
@@ -801,18 +1171,16 @@ impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
-        let plant = self.plant()?;
+        let (plant, q0, qdot0) = self.plant_and_start()?;
+        plant.check_on_surface(&q0)?;
         super::check_plant(
             &plant,
             &plant
-                .measure(
-                    &DVector::from_column_slice(&self.q0),
-                    &DVector::zeros(self.q0.len()),
-                )?
+                .measure(&DVector::from_column_slice(&q0), &DVector::zeros(q0.len()))?
                 .0,
             &DVector::zeros(plant.independent.len()),
         )?;
         plant.reset();
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assemble(cfg, plant, &q0, &qdot0, target)
     }
 }

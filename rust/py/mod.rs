@@ -16,7 +16,7 @@ use numpy::{
 use pyo3::exceptions::PyOverflowError;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 /// A finished record, kept alive by the numpy arrays that view its columns.
 #[pyclass(frozen, module = "motionforce._core")]
@@ -51,7 +51,8 @@ fn view<'py>(
 /// signals the run recorded, each a view of the record's memory (which the
 /// arrays keep alive between them); and, when the step was too coarse for the
 /// loop's feedback somewhere, `stiffness_crossing` ([`crossing_fields`]) of
-/// the first such instant.
+/// the first such instant; when joints left their limits, `limit_crossings`:
+/// `(joint, t, value, lower, upper, worst, t_worst)` for each.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let owner = Bound::new(py, RecordMemory(rec))?;
     let rec = &owner.get().0;
@@ -63,6 +64,24 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
     }
     if let Some(c) = rec.stiffness {
         d.set_item("stiffness_crossing", crossing_fields(&c))?;
+    }
+    if !rec.limits.is_empty() {
+        let crossings: Vec<_> = rec
+            .limits
+            .iter()
+            .map(|c| {
+                (
+                    c.joint.to_string(),
+                    c.t,
+                    c.value,
+                    c.lower,
+                    c.upper,
+                    c.worst,
+                    c.t_worst,
+                )
+            })
+            .collect();
+        d.set_item("limit_crossings", crossings)?;
     }
     Ok(d)
 }
@@ -286,6 +305,20 @@ fn read_number(name: &str, obj: &Bound<'_, PyAny>) -> Result<f64, Error> {
     })
 }
 
+/// A text argument (a JSON configuration, a key): a `str` with no lone
+/// surrogate; anything else is an [`Error::Input`] naming it.
+fn read_text<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> Result<&'a str, Error> {
+    let bad = |message: String| Error::Input {
+        what: name.into(),
+        message,
+    };
+    let Ok(text) = obj.cast::<PyString>() else {
+        return Err(bad(format!("expected a string, got {}", type_name(obj))));
+    };
+    text.to_str()
+        .map_err(|_| bad("not UTF-8 text (a lone surrogate)".into()))
+}
+
 /// Largest stack buffer for one measured vector (plants have n <= 6).
 const MAX_N: usize = 8;
 
@@ -368,6 +401,26 @@ mod _core {
         super::toml_text::line(py, text, path)
     }
 
+    /// The file of the robot `name` of example-robot-data (a short name of
+    /// `ROBOTS`, or a path under its robots/ folder), the host's `folders`
+    /// searched after `MOTIONFORCE_ROBOTS` and before the installation
+    /// prefixes (`crate::robots`); FileError naming `name` where there is none.
+    #[pyfunction]
+    fn robot_path(
+        py: Python<'_>,
+        name: &str,
+        folders: Vec<std::path::PathBuf>,
+    ) -> PyResult<std::path::PathBuf> {
+        crate::robots::path(name, &folders)
+            .map_err(|why| errors::file_error(py, std::path::Path::new(name), why))
+    }
+
+    /// The robots' folder `robot_path` reads, or `None` where none is found.
+    #[pyfunction]
+    fn robots_folder(folders: Vec<std::path::PathBuf>) -> Option<std::path::PathBuf> {
+        crate::robots::folder(&folders).ok()
+    }
+
     /// The built-in plant kinds' schemas as JSON: per kind its `kind` key,
     /// Python class name, whether it is holonomic, and its table's doc and
     /// fields (name, doc, Rust type, default), as the core declares them.
@@ -400,41 +453,100 @@ mod _core {
             .map_err(|e| err(py, &Error::config("signals", e.to_string())))
     }
 
-    /// The joints of a URDF plant's configuration: `(tracked, dependent)`,
-    /// indices into `q` (URDF order) of `q1` and of the joints `q2` the
-    /// surface solves for (the configured `dependent`, or the rule's at `q0`).
-    #[pyfunction]
-    fn urdf_joints(py: Python<'_>, config_json: &str) -> PyResult<(Vec<usize>, Vec<usize>)> {
-        let cfg = parse(py, config_json)?;
+    /// The URDF plant of a configuration's table, or an error naming `plant.kind`.
+    fn urdf_table<'a>(
+        py: Python<'_>,
+        cfg: &'a Config,
+        what: &str,
+    ) -> PyResult<&'a crate::plant::UrdfTable> {
         match &cfg.plant {
-            crate::plant::PlantConfig::UrdfRobot(table) => {
-                let plant = table.plant().map_err(|e| err(py, &e))?;
-                Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
-            }
+            crate::plant::PlantConfig::UrdfRobot(table) => Ok(table),
             _ => Err(err(
                 py,
-                &Error::config("plant.kind", "urdf_joints needs a plant of kind \"urdf\""),
+                &Error::config(
+                    "plant.kind",
+                    format!("{what} needs a plant of kind \"urdf\""),
+                ),
             )),
         }
     }
 
+    /// The moving joints' names of a URDF plant's configuration, in the
+    /// order of `q` (depth-first from the root link, a link's child joints
+    /// in the order of their names).
+    #[pyfunction]
+    fn urdf_joint_names(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_joint_names")?;
+        let model = table.model().map_err(|e| err(py, &e))?;
+        Ok(model.joint_names().to_vec())
+    }
+
+    /// The initial state `(q0, qdot0)` of a URDF plant's configuration, in
+    /// the order of `q`, from its lists or its tables by joint name.
+    #[pyfunction]
+    fn urdf_start(py: Python<'_>, config_json: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_start")?;
+        let model = table.model().map_err(|e| err(py, &e))?;
+        table.start(model.joint_names()).map_err(|e| err(py, &e))
+    }
+
+    /// The joints of a URDF plant's configuration: `(tracked, dependent)`,
+    /// indices into `q` (the order of `urdf_joint_names`) of `q1` and of the joints `q2` the
+    /// surface solves for (the configured `dependent`, or the rule's at `q0`).
+    #[pyfunction]
+    fn urdf_joints(py: Python<'_>, config_json: &str) -> PyResult<(Vec<usize>, Vec<usize>)> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_joints")?;
+        let plant = table.plant().map_err(|e| err(py, &e))?;
+        Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
+    }
+
+    /// What is physically wrong in the moving links of a URDF plant's file
+    /// (one line each, naming the link and the values; see
+    /// `rigid_body::Model::notes`), with its `locked` joints held; empty for
+    /// another plant, a sound file, or one that fails to load (the run says
+    /// why).
+    #[pyfunction]
+    fn urdf_notes(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
+        let cfg = parse(py, config_json)?;
+        let crate::plant::PlantConfig::UrdfRobot(table) = &cfg.plant else {
+            return Ok(Vec::new());
+        };
+        Ok(py.detach(|| table.notes()))
+    }
+
+    /// The direction of `v`, `v / |v|` computed with scaling so that any
+    /// finite non-zero vector has one (`linalg::direction`); `None` for a
+    /// zero or non-finite vector.
+    #[pyfunction]
+    fn direction(v: Vec<f64>) -> Option<Vec<f64>> {
+        let v = nalgebra::DVector::from_vec(v);
+        crate::linalg::direction(&v).map(|u| u.as_slice().to_vec())
+    }
+
     /// Estimates Property 2's bounds `c1..c4` of the configured plant (or the
     /// Python plant `plant`) over the position ranges `ranges` and speeds up
-    /// to `velocity`, from `samples` seeded states; returns `(bounds,
-    /// largest, evaluated, skipped)`, `bounds` being `largest` times `safety`.
+    /// to `velocity` (one value, or one per reduced velocity; `None`: the
+    /// plant's limits where its description gives them), from `samples`
+    /// seeded states. Returns a dict: `bounds` (`largest` times `safety`),
+    /// `largest`, `c3_upper`, `samples` (evaluated), `unevaluable` and
+    /// `overflow` (states skipped, by reason), `first_error`, and the
+    /// `ranges` and `velocity` sampled.
     #[pyfunction]
     #[pyo3(signature = (config_json, ranges, velocity, samples, safety, seed, plant = None))]
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    #[allow(clippy::too_many_arguments)]
     fn estimate_bounds<'py>(
         py: Python<'py>,
         config_json: &str,
-        ranges: Vec<(f64, f64)>,
-        velocity: f64,
+        ranges: Option<Vec<(f64, f64)>>,
+        velocity: Option<Vec<f64>>,
         samples: usize,
         safety: f64,
         seed: u64,
         plant: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<([f64; 4], [f64; 4], usize, usize)> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let cfg = parse(py, config_json)?;
         let request = crate::plant::property2::BoundsRequest {
             ranges,
@@ -444,10 +556,22 @@ mod _core {
             seed,
         };
         let (built, _) = build_any(py, &cfg, plant, sim::Target::Bounds(request))?;
-        match built {
-            sim::Assembled::Bounds(b) => Ok((b.bounds, b.largest, b.samples, b.skipped)),
+        let b = match built {
+            sim::Assembled::Bounds(b) => b,
             _ => unreachable!("asked for bounds"),
-        }
+        };
+        let d = PyDict::new(py);
+        d.set_item("bounds", b.bounds)?;
+        d.set_item("largest", b.largest)?;
+        d.set_item("c3_upper", b.c3_upper)?;
+        d.set_item("samples", b.samples)?;
+        d.set_item("unevaluable", b.skipped.unevaluable)?;
+        d.set_item("overflow", b.skipped.overflow)?;
+        d.set_item("first_error", b.skipped.first_error)?;
+        d.set_item("safety", b.safety)?;
+        d.set_item("ranges", b.ranges)?;
+        d.set_item("velocity", b.velocity)?;
+        Ok(d)
     }
 
     /// Runs the simulation a JSON configuration describes and returns its
@@ -655,8 +779,9 @@ mod _core {
 
         /// Takes the controller, reference and disturbance of a JSON
         /// configuration from the next step on (the controller keeps its states).
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
-            let cfg = parse(py, config_json)?;
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
+            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
+            let cfg = parse(py, text)?;
             self.inner
                 .reconfigure(&cfg)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
@@ -664,7 +789,14 @@ mod _core {
 
         /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to a
         /// JSON value from the next step on, validating its section only.
-        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+        fn set_value(
+            &mut self,
+            py: Python<'_>,
+            key: &Bound<'_, PyAny>,
+            value_json: &Bound<'_, PyAny>,
+        ) -> PyResult<()> {
+            let key = read_text("key", key).map_err(|e| err(py, &e))?;
+            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
             self.inner
                 .set_value(key, value_json)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
@@ -868,11 +1000,12 @@ mod _core {
         fn torque<'py>(
             &mut self,
             py: Python<'py>,
-            t: f64,
+            t: &Bound<'py, PyAny>,
             q: &Bound<'py, PyAny>,
             qdot: &Bound<'py, PyAny>,
             lam: &Bound<'py, PyAny>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let mut out = vec![0.0; self.inner.sizes().m];
             let status = (|| {
                 self.read(t, q, qdot, lam)?;
@@ -889,8 +1022,13 @@ mod _core {
         /// configured control period) at the rates of the last `torque`. Raises
         /// InputError when no torque was computed since the last advance.
         #[pyo3(signature = (period = None))]
-        fn advance(&mut self, py: Python<'_>, period: Option<f64>) -> PyResult<()> {
-            let period = period.unwrap_or_else(|| self.inner.period());
+        fn advance(&mut self, py: Python<'_>, period: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+            let period = match period {
+                Some(p) if !p.is_none() => {
+                    read_number("period", p).map_err(|e| self.fail(py, &e))?
+                }
+                _ => self.inner.period(),
+            };
             self.inner.advance(period).map_err(|e| self.fail(py, &e))
         }
 
@@ -902,7 +1040,7 @@ mod _core {
         fn rates<'py>(
             &mut self,
             py: Python<'py>,
-            t: f64,
+            t: &Bound<'py, PyAny>,
             q: &Bound<'py, PyAny>,
             qdot: &Bound<'py, PyAny>,
             lam: &Bound<'py, PyAny>,
@@ -911,6 +1049,7 @@ mod _core {
             Bound<'py, PyArray1<f64>>,
             Bound<'py, PyArray1<f64>>,
         )> {
+            let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let s = self.inner.sizes();
             let (mut tau, mut e, mut c) = (vec![0.0; s.m], vec![0.0; s.c], [0.0; 5]);
             let status = (|| {
@@ -930,14 +1069,22 @@ mod _core {
         }
 
         /// Takes the law, gains, limits and reference of a JSON configuration.
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &str) -> PyResult<()> {
-            let cfg = parse(py, config_json)?;
+        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
+            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
+            let cfg = parse(py, text)?;
             self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
         }
 
         /// Sets one `controller.*` or `reference.*` key to a JSON value,
         /// validating its section only; the states are kept.
-        fn set_value(&mut self, py: Python<'_>, key: &str, value_json: &str) -> PyResult<()> {
+        fn set_value(
+            &mut self,
+            py: Python<'_>,
+            key: &Bound<'_, PyAny>,
+            value_json: &Bound<'_, PyAny>,
+        ) -> PyResult<()> {
+            let key = read_text("key", key).map_err(|e| err(py, &e))?;
+            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
             self.inner
                 .set_value(key, value_json)
                 .map_err(|e| err(py, &e))
@@ -989,6 +1136,10 @@ mod _core {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("TOML_MAX_KEY_PARTS", crate::toml_text::MAX_KEY_PARTS)?;
-        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)
+        m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)?;
+        m.add("URDF_MAX_BYTES", crate::rigid_body::urdf::MAX_FILE_BYTES)?;
+        m.add("TOML_MAX_BYTES", crate::toml_text::MAX_BYTES)?;
+        m.add("ROBOTS", crate::robots::ROBOTS.to_vec())?;
+        m.add("ROBOTS_ENV", crate::robots::ENV)
     }
 }

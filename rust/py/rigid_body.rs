@@ -1,6 +1,7 @@
 //! `RigidBodyModel`: the rigid-body terms of a URDF robot, for inspection and
 //! tests. Conversion only; the algorithms are in `crate::rigid_body`.
 
+use super::errors::file_error;
 use super::{err, read_any};
 use crate::error::Error;
 use crate::rigid_body::{Model, Options, Workspace};
@@ -34,16 +35,6 @@ fn matrix3x<'py>(py: Python<'py>, m: &Matrix3xX<f64>) -> Bound<'py, PyArray2<f64
         py,
         Array2::from_shape_fn((3, m.ncols()), |(i, j)| m[(i, j)]),
     )
-}
-
-/// A `FileError` for `path`.
-fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyErr {
-    let made = (|| {
-        let cls = py.import("motionforce.errors")?.getattr("FileError")?;
-        let exc = cls.call_method1("at", (path.display().to_string(), reason))?;
-        Ok::<_, PyErr>(PyErr::from_value(exc))
-    })();
-    made.unwrap_or_else(|e| e)
 }
 
 /// A constructor's 3-vector argument; a [`Error::Config`] for `field` if it
@@ -94,8 +85,8 @@ impl RigidBodyModel {
         locked: Option<&Bound<'_, PyDict>>,
         payload: f64,
     ) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&urdf_path)
-            .map_err(|e| file_error(py, &urdf_path, e.to_string()))?;
+        let text = crate::rigid_body::urdf::read_text(&urdf_path)
+            .map_err(|why| file_error(py, &urdf_path, why))?;
         let mut options = Options::new(tip);
         options.payload = payload;
         if let Some(p) = point {
