@@ -253,11 +253,11 @@ def _realtime(args: argparse.Namespace) -> int:
         try:
             report = realtime(sim, rate, steps * period)
         finally:
-            for w in caught:
-                if issubclass(w.category, StiffnessWarning):
-                    print(f"  warning: {w.message}")
+            for seen in caught:
+                if issubclass(seen.category, StiffnessWarning):
+                    print(f"  warning: {seen.message}")
                 else:
-                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+                    warnings.showwarning(seen.message, seen.category, seen.filename, seen.lineno)
     print(report.summary())
     with warnings.catch_warnings():
         # The summary says it, on stdout with the rest.
