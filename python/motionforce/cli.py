@@ -247,7 +247,17 @@ def _realtime(args: argparse.Namespace) -> int:
         sim = Simulator(cfg)
     print(f"{args.scenario}: {rate:g} Hz for {steps * period:g} s (plant dt {cfg.dt:g} s)")
     sys.stdout.flush()
-    report = realtime(sim, rate, steps * period)
+    with warnings.catch_warnings(record=True) as caught:
+        # The summary says it, on stdout with the rest.
+        warnings.simplefilter("always", StiffnessWarning)
+        try:
+            report = realtime(sim, rate, steps * period)
+        finally:
+            for seen in caught:
+                if issubclass(seen.category, StiffnessWarning):
+                    print(f"  warning: {seen.message}")
+                else:
+                    warnings.showwarning(seen.message, seen.category, seen.filename, seen.lineno)
     print(report.summary())
     with warnings.catch_warnings():
         # The summary says it, on stdout with the rest.

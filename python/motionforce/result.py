@@ -69,13 +69,14 @@ class Result:
     - ``delta_bar`` (k,): the additive term of ``V' <= -nu V + delta_bar``: delta(t)
       for the robust laws, ``delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`` for
       the adaptive laws with known true bounds, NaN otherwise;
-    - ``stiffness`` (k,): the stiffness ratio ``G h / lambda_min(W^T D W)`` of the
-      robust term's gain ``G`` (``r = G s``: ``Phi^2 / (|s| Phi + delta)`` for the
-      robust laws, ``sum c_hat_i Phi_i^2 / (|s| Phi_i + delta)`` for the adaptive
-      ones, 0 for the baselines) over the step ``h``: ``dt`` in continuous mode,
-      ``control_period`` in sampled mode. Above the stability limit (RK4 2.785,
-      Euler and semi-implicit Euler 2, the sampled mode's zero-order hold 2) the
-      step is too coarse for the robust term (docs/theory.md).
+    - ``stiffness`` (k,): the stiffness ratio ``h lambda_max(K_W + G I, D_W)``, the
+      largest generalized eigenvalue of the loop's feedback on ``s`` (``K_W = W^T K W``,
+      or ``K_z``, plus the robust term's gain ``G``: ``Phi^2 / (|s| Phi + delta)`` for
+      the robust laws, ``sum c_hat_i Phi_i^2 / (|s| Phi_i + delta)`` for the adaptive
+      ones, 0 for PD and computed torque) against ``D_W = W^T D W``, over the step
+      ``h``: ``dt`` in continuous mode, ``control_period`` in sampled mode. Above the
+      stability limit (RK4 2.785, Euler and semi-implicit Euler 2, the sampled mode's
+      zero-order hold 2) the step is too coarse for the feedback (docs/theory.md).
 
     Rows are recorded every ``record_every`` steps: steps of ``dt`` in continuous
     mode, control periods in sampled mode.
@@ -113,7 +114,7 @@ class Result:
 
     config: Config | None
     stiffness_warning: StiffnessWarning | None
-    """The first instant the step was too coarse for the robust term, or None."""
+    """The first instant the step was too coarse for the loop's feedback, or None."""
     limit_warnings: tuple[JointLimitWarning, ...]
     """Each joint the run took outside its URDF limits: where it first did and how
     far it went (empty for none)."""
@@ -137,9 +138,13 @@ class Result:
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
         if crossing is not None and not (
-            isinstance(crossing, (tuple, list)) and len(crossing) == 6
+            isinstance(crossing, (tuple, list)) and len(crossing) in (6, 9)
         ):
-            raise InputError.at(_CROSSING, "expected (t, ratio, limit, method, step, stable_step)")
+            raise InputError.at(
+                _CROSSING,
+                "expected (t, ratio, limit, method, step, stable_step[, feedback_ratio, "
+                "delta_floor, unbounded])",
+            )
         signals = _signals(
             {k: v for k, v in arrays.items() if k not in (_CROSSING, _LIMITS)},
             lambda reason: InputError.at("arrays", reason),
@@ -401,7 +406,8 @@ def _attrs(config: Config | None) -> dict[str, Any]:
 
 _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
-``(t, ratio, limit, method, step, stable_step)``."""
+``(t, ratio, limit, method, step, stable_step, feedback_ratio, delta_floor,
+unbounded)``, the arguments of :meth:`StiffnessWarning.of`."""
 
 _LIMITS = "limit_crossings"
 """The key under which the core hands over the joints a run took outside their

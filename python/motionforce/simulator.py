@@ -11,7 +11,7 @@ from typing import Any
 
 from . import _core
 from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
-from .errors import ConfigError
+from .errors import ConfigError, StiffnessWarning
 from .result import Result
 from .simulation import _check_config, warn_limits
 
@@ -147,7 +147,7 @@ class Simulator(_Live, _core.Simulator):
 
     def result(self) -> Result:  # type: ignore[override]
         """The signals recorded so far plus the current instant. The first call
-        after the run's step was too coarse for the robust term issues its
+        after the run's step was too coarse for the loop's feedback issues its
         :class:`~motionforce.StiffnessWarning` (once per run: again after
         :meth:`reset`), and the :class:`~motionforce.JointLimitWarning` of each joint
         that has left its limits since the last call that warned of it."""
@@ -159,6 +159,22 @@ class Simulator(_Live, _core.Simulator):
             warn_limits(result, stacklevel=2, skip=self._limits_warned)
         )
         return result
+
+    @property
+    def stiffness_warning(self) -> StiffnessWarning | None:
+        """The :class:`~motionforce.StiffnessWarning` of the run's first instant
+        whose step was too coarse for the loop's feedback, among the steps taken
+        (read, not issued), or None."""
+        crossing = self.stiffness_crossing
+        return None if crossing is None else StiffnessWarning.of(*crossing)
+
+    def warn_stiffness_once(self) -> None:
+        """Issues :attr:`stiffness_warning`, if there is one and this run has not
+        issued it yet (once per run: again after :meth:`reset`)."""
+        warning = self.stiffness_warning
+        if warning is not None and not self._stiffness_warned:
+            self._stiffness_warned = True
+            warnings.warn(warning, stacklevel=2)
 
     def reset(self) -> None:
         """Back to time 0 and the initial state; the record is emptied."""

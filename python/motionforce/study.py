@@ -1058,7 +1058,7 @@ def run_batch(
     """Runs one batch (in whatever process it lands) and returns per run
     (status, error, metrics, |e| on the grid, |tau| on the grid, stiffness
     crossing): the last is the run's first instant with a step too coarse for
-    the robust term, ``(t, ratio, limit, method, step, stable_step)``, or None.
+    the loop's feedback, the arguments of :meth:`StiffnessWarning.of`, or None.
     Importable at top level so that process pools and Dask can ship it. A run
     that fails is ``("failed", "Class: message", ...)``; a ``BaseException``
     that is not an ``Exception`` (``KeyboardInterrupt``) propagates."""
@@ -1100,7 +1100,17 @@ def _row(text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray)
     crossing = None
     if warning is not None:
         w = warning
-        crossing = (w.t, w.ratio, w.limit, w.method, w.step, w.stable_step)
+        crossing = (
+            w.t,
+            w.ratio,
+            w.limit,
+            w.method,
+            w.step,
+            w.stable_step,
+            w.feedback_ratio,
+            w.delta_floor,
+            w.unbounded,
+        )
     return status, error, metrics, e_grid, tau_grid, crossing
 
 
