@@ -265,8 +265,10 @@ where
     /// matrix or a diverging state there is what a step too coarse for the
     /// loop's feedback leads to, so it is an [`Error::Diverged`] that names
     /// the crossing (its time, its ratio, the largest stable step), whatever
-    /// matrix it met. Other errors, and those of a run without a crossing,
-    /// are left as they are.
+    /// matrix it met. A vehicle's heading singularity stays what it is: the
+    /// reference drives the state there, and the crossing on the way is its
+    /// symptom (the run's StiffnessWarning still reports it). Other errors,
+    /// and those of a run without a crossing, are left as they are.
     #[cold]
     #[inline(never)]
     fn after_crossing(&self, e: Error) -> Error {
@@ -274,6 +276,9 @@ where
             return e;
         };
         let (t, what) = match e {
+            Error::Singular { matrix, .. } if crate::plant::heading_singularity(matrix) => {
+                return e
+            }
             // The matrix's own advice (which joints to name) does not apply.
             Error::Singular { matrix, t } => (
                 t,

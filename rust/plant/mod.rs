@@ -18,6 +18,7 @@ pub mod property2;
 mod two_link;
 mod urdf;
 mod vehicle;
+pub use vehicle::heading_singularity;
 
 pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;

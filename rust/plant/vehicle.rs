@@ -60,6 +60,14 @@ fn heading((s, c): (f64, f64), t_name: &'static str) -> Result<(f64, f64)> {
     Ok((s, c))
 }
 
+/// Whether `matrix` names a heading at which a vehicle's outputs make `H`
+/// singular: a configuration of the chosen outputs (Section III-B), which a
+/// reference can drive the vehicle into whatever the step, unlike the
+/// singular matrices a diverging state meets.
+pub fn heading_singularity(matrix: &str) -> bool {
+    matrix == Trolley::SINGULAR || matrix == KnifeEdge::SINGULAR
+}
+
 /// What distinguishes one planar Chaplygin vehicle from another: its inputs,
 /// its constraint and its choice of outputs; [`Plant`] is implemented once
 /// for all of them.
