@@ -39,6 +39,7 @@ from .errors import (
     StiffnessWarning,
     UrdfWarning,
 )
+from .kinematics import JointLimit, RigidBodyModel
 from .property2 import BoundsEstimate, bounds
 from .result import Result
 from .scenarios import scenario, scenarios
@@ -67,6 +68,7 @@ __all__ = [
     "DivergenceError",
     "FileError",
     "InputError",
+    "JointLimit",
     "JointLimitWarning",
     "KnifeEdge",
     "MissingDependencyError",
@@ -78,6 +80,7 @@ __all__ = [
     "PythonPlant",
     "Reference",
     "Result",
+    "RigidBodyModel",
     "Schedule",
     "SingularMatrixError",
     "Simulator",

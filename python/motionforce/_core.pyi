@@ -35,6 +35,7 @@ __all__ = [
     "urdf_joint_names",
     "urdf_joints",
     "urdf_notes",
+    "urdf_place",
     "urdf_start",
     "validate",
 ]
@@ -127,6 +128,9 @@ def urdf_start(config_json: str) -> tuple[list[float], list[float]]:
 def urdf_notes(config_json: str) -> list[str]:
     """What is physically wrong in a URDF plant's moving links, one line each."""
 
+def urdf_place(config_json: str) -> list[float]:
+    """A URDF plant's ``q0`` moved onto its surface along its dependent joints."""
+
 def direction(v: Sequence[float]) -> list[float] | None:
     """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
 
@@ -214,6 +218,8 @@ class RigidBodyModel:
     ) -> RigidBodyModel: ...
     @property
     def joint_names(self) -> list[str]: ...
+    @property
+    def limits(self) -> list[tuple[tuple[float, float] | None, float | None]]: ...
     @property
     def nq(self) -> int: ...
     def inertia(self, q: _ArrayLike) -> _Array: ...

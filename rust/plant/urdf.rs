@@ -428,6 +428,84 @@ impl UrdfPlant {
         }
     }
 
+    /// `q_guess` moved onto the surface along the dependent joints: the
+    /// tracked joints kept, `q2` by the completion's Newton from `q_guess`'s
+    /// own (the plant built at `q_guess` starts there). Else an error of
+    /// `plant.surface` saying how far (m) the tip is off it at `q_guess` and
+    /// the closest Newton's iterates came.
+    pub fn place(&self, q_guess: &[f64]) -> Result<Vec<f64>> {
+        let n = self.model.nq();
+        if q_guess.len() != n {
+            return Err(Error::config(
+                "plant.q0",
+                format!(
+                    "has {} entries, the robot has {n} moving joints",
+                    q_guess.len()
+                ),
+            ));
+        }
+        for (i, &x) in q_guess.iter().enumerate() {
+            finite(x, &format!("plant.q0[{i}]"))?;
+        }
+        let gap = self.gap(q_guess)?;
+        let l = self.dependent.len();
+        let q1: Vec<f64> = self.independent.iter().map(|&k| q_guess[k]).collect();
+        let mut q = DVector::from_column_slice(q_guess);
+        let mut closest = gap;
+        self.completion.reset();
+        let solved = {
+            let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+            let ws = &mut scratch.ws;
+            let (mut q2, mut step) = ([0.0; 3], [0.0; 3]);
+            let solved =
+                self.completion
+                    .solve_into(&q1, &mut q2[..l], &mut step[..l], |q2, step| {
+                        for (a, &k) in self.dependent.iter().enumerate() {
+                            q[k] = q2[a];
+                        }
+                        self.model.tip_jacobian(q.as_slice(), ws)?;
+                        let mut h = [0.0; 3];
+                        self.surface.h(ws.tip_position(), &mut h[..l]);
+                        let norm = h[..l].iter().map(|x| x * x).sum::<f64>().sqrt();
+                        if norm < closest {
+                            closest = norm;
+                        }
+                        self.newton_step(ws, step)
+                    });
+            for (a, &k) in self.dependent.iter().enumerate() {
+                q[k] = q2[a];
+            }
+            solved
+        };
+        self.completion.reset();
+        let names = || {
+            let names = self.model.joint_names();
+            self.dependent
+                .iter()
+                .map(|&k| names[k].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let reached = match solved {
+            Ok(()) => self.gap(q.as_slice())?,
+            Err(Error::Singular { .. }) => f64::INFINITY,
+            Err(other) => return Err(other),
+        };
+        // Newton's stop is on its step; the tip itself must be on the surface.
+        if reached <= 1e-9 && q.iter().all(|x| x.is_finite()) {
+            return Ok(q.as_slice().to_vec());
+        }
+        Err(Error::config(
+            "plant.surface",
+            format!(
+                "out of reach from q_guess: the tip is {} m off the surface there, and Newton on the dependent joints ({}) comes no closer than {} m; give a q_guess nearer the surface or other dependent joints",
+                Num(rounded(gap)),
+                names(),
+                Num(rounded(closest.min(gap)))
+            ),
+        ))
+    }
+
     /// The tracked joints `q1`, as indices into `q` (the order of `q`).
     pub fn independent(&self) -> &[usize] {
         &self.independent

@@ -487,6 +487,17 @@ mod _core {
         Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
     }
 
+    /// A URDF plant configuration's `q0` (the guess) moved onto its surface
+    /// along its dependent joints (`UrdfPlant::place`); all joints, in the
+    /// order of `urdf_joint_names`.
+    #[pyfunction]
+    fn urdf_place(py: Python<'_>, config_json: &str) -> PyResult<Vec<f64>> {
+        let cfg = parse(py, config_json)?;
+        let table = urdf_table(py, &cfg, "urdf_place")?;
+        let (plant, q0, _) = table.plant_and_start().map_err(|e| err(py, &e))?;
+        plant.place(&q0).map_err(|e| err(py, &e))
+    }
+
     /// What is physically wrong in the moving links of a URDF plant's file
     /// (one line each, naming the link and the values; see
     /// `rigid_body::Model::notes`), with its `locked` joints held; empty for

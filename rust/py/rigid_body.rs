@@ -129,6 +129,19 @@ impl RigidBodyModel {
         self.model.joint_names().to_vec()
     }
 
+    /// Per moving joint (the order of `q`), the file's `<limit>`:
+    /// `((lower, upper), velocity)`, the position range in rad or m (`None`
+    /// for a continuous joint or where the file gives no `lower < upper`) and
+    /// the largest speed in rad/s or m/s (`None` where it gives none).
+    #[getter]
+    fn limits(&self) -> Vec<(Option<(f64, f64)>, Option<f64>)> {
+        self.model
+            .joint_limits()
+            .iter()
+            .map(|l| (l.position, l.velocity))
+            .collect()
+    }
+
     /// The number of moving joints.
     #[getter]
     fn nq(&self) -> usize {
