@@ -82,9 +82,7 @@ def test_place_puts_the_tip_on_the_surface(name, kind):
     # one joint (the plant's default dependent one) moved, the tracked ones kept
     moved = np.flatnonzero(q0 != np.asarray(q_guess))
     assert len(moved) == 1
-    tracked, dependent = _core.urdf_joints(
-        mf.Config(plant=plant(name, surface, q0)).to_json()
-    )
+    tracked, dependent = _core.urdf_joints(mf.Config(plant=plant(name, surface, q0)).to_json())
     assert list(moved) == dependent
     # the plant starts there: its own check of q0 on the surface passes
     _core.urdf_place(mf.Config(plant=plant(name, surface, q0)).to_json())
@@ -168,16 +166,28 @@ def test_place_checks_its_arguments():
         (lambda: model.place("q", plane), mf.InputError, "q_guess"),
         (lambda: model.place(q, "plane"), mf.ConfigError, "surface"),
         (lambda: model.place(q, {"kind": "cube"}), mf.ConfigError, "surface.kind"),
-        (lambda: model.place(q, {"kind": "sphere", "center": [0, 0, 0]}), mf.ConfigError,
-         "surface.radius"),
-        (lambda: model.place(q, {"kind": "sphere", "center": [0, 0, 0], "radius": -1}),
-         mf.ConfigError, "surface.radius"),
-        (lambda: model.place(q, {"kind": "plane", "normal": [0, 0, 0]}), mf.ConfigError,
-         "surface.normal"),
+        (
+            lambda: model.place(q, {"kind": "sphere", "center": [0, 0, 0]}),
+            mf.ConfigError,
+            "surface.radius",
+        ),
+        (
+            lambda: model.place(q, {"kind": "sphere", "center": [0, 0, 0], "radius": -1}),
+            mf.ConfigError,
+            "surface.radius",
+        ),
+        (
+            lambda: model.place(q, {"kind": "plane", "normal": [0, 0, 0]}),
+            mf.ConfigError,
+            "surface.normal",
+        ),
         (lambda: model.place(q, plane, dependent=["nope"]), mf.ConfigError, "dependent[0]"),
         (lambda: model.place(q, plane, dependent="elbow_joint"), mf.ConfigError, "dependent"),
-        (lambda: model.place(q, plane, dependent=["elbow_joint", "wrist_1_joint"]),
-         mf.ConfigError, "dependent"),
+        (
+            lambda: model.place(q, plane, dependent=["elbow_joint", "wrist_1_joint"]),
+            mf.ConfigError,
+            "dependent",
+        ),
     ]
     for call, kind, field in cases:
         with pytest.raises(kind) as e:

@@ -18,13 +18,15 @@ from pathlib import Path
 import numpy as np
 
 import motionforce as mf
-from motionforce import _core, robots, toolpath
+from motionforce import toolpath
 from motionforce._files import atomic_open
 
 OUT = Path(__file__).resolve().parents[1] / "python" / "motionforce" / "scenarios"
 
 Q0 = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
 """A posture with tool0 pointing down over the table, 0.58 m out in front."""
+ROBOT = mf.RigidBodyModel("robot:ur5", "tool0")
+"""The UR5's kinematics: the table is the horizontal plane through tool0 at Q0."""
 RADIUS = 0.05
 """The circle's radius (m): 10 cm across."""
 FREQUENCY = 0.5
@@ -65,12 +67,10 @@ DT_ADAPTIVE = 1e-4
 
 
 def plant() -> object:
-    robot = _core.RigidBodyModel(str(robots.path("ur5")), "tool0")
-    z = float(robot.tip_position(Q0)[2])
     return mf.UrdfRobot(  # type: ignore[attr-defined]
         path="robot:ur5",
         tip="tool0",
-        surface={"kind": "plane", "normal": [0.0, 0.0, 1.0], "offset": z},
+        surface=ROBOT.plane_at(Q0),
         q0=Q0,
         qdot0=[0.0] * 6,
     )
@@ -78,7 +78,7 @@ def plant() -> object:
 
 def circle() -> toolpath.Circle:
     """The tool's circle: it starts at the tool's start, its centre RADIUS back along x."""
-    start = _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(Q0)
+    start = ROBOT.tip_position(Q0)
     return toolpath.Circle(
         center=(start - [RADIUS, 0.0, 0.0]).tolist(),
         radius=RADIUS,

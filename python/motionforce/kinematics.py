@@ -187,4 +187,3 @@ class RigidBodyModel:
             raise InputError.at("normal", "must not be zero")
         p = self.tip_position(q)
         return {"kind": "plane", "normal": list(unit), "offset": float(np.dot(unit, p))}
-
