@@ -125,6 +125,46 @@ fn named_dependent_joints_are_checked() {
     ));
 }
 
+#[test]
+fn place_moves_the_dependent_joints_onto_the_surface_or_says_how_far_it_is() {
+    let m = model();
+    let n = m.nq();
+    let q_guess: Vec<f64> = (0..n).map(|k| 0.3 + 0.17 * k as f64).collect();
+    let (_, z0) = on_a_plane(&q_guess);
+    let lower = Surface::Plane {
+        normal: Vector3::new(0.0, 0.0, 2.0).normalize(),
+        offset: z0 - 0.05,
+    };
+    let plant = UrdfPlant::new(model(), lower, &[], &q_guess).unwrap();
+    let q0 = plant.place(&q_guess).unwrap();
+    let (_, z) = on_a_plane(&q0);
+    assert!((z - (z0 - 0.05)).abs() < 1e-12, "{z} vs {}", z0 - 0.05);
+    for k in 0..n {
+        if !plant.dependent().contains(&k) {
+            assert_eq!(q0[k], q_guess[k], "tracked joint {k} moved");
+        }
+    }
+    // the plant starts there
+    plant.check_on_surface(&q0).unwrap();
+    // a plane 100 m up is out of reach, with how far it is
+    let far = Surface::Plane {
+        normal: Vector3::new(0.0, 0.0, 1.0),
+        offset: z0 + 100.0,
+    };
+    let plant = UrdfPlant::new(model(), far, &[], &q_guess).unwrap();
+    match plant.place(&q_guess) {
+        Err(motionforce::Error::Config { field, message }) => {
+            assert_eq!(field, "plant.surface");
+            assert!(
+                message.contains("the tip is 100 m off the surface"),
+                "{message}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(plant.place(&q_guess[1..]).is_err());
+}
+
 /// The seven-joint tree's configuration text, its `q0` written as `q0` (a
 /// list, or a `[plant.q0]` table added at the end), the tip on the plane
 /// through it.

@@ -12,6 +12,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
+/// A joint's `((lower, upper), velocity)` limits, as Python reads them.
+type JointLimitPair = (Option<(f64, f64)>, Option<f64>);
+
 /// The model of a fixed-base URDF robot: `D(q)`, `C(q, q')`, `G(q)` and the
 /// kinematics of a point fixed in the frame `tip`.
 #[pyclass(module = "motionforce._core")]
@@ -134,7 +137,7 @@ impl RigidBodyModel {
     /// for a continuous joint or where the file gives no `lower < upper`) and
     /// the largest speed in rad/s or m/s (`None` where it gives none).
     #[getter]
-    fn limits(&self) -> Vec<(Option<(f64, f64)>, Option<f64>)> {
+    fn limits(&self) -> Vec<JointLimitPair> {
         self.model
             .joint_limits()
             .iter()
