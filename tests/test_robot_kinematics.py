@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -315,10 +316,14 @@ def python_blocks(path: Path) -> list[str]:
     return re.findall(r"^```python\n(.*?)^```", path.read_text(), flags=re.S | re.M)
 
 
-def test_every_snippet_of_the_urdf_guide_runs():
+def test_every_snippet_of_the_urdf_guide_runs(tmp_path, monkeypatch):
+    # the blocks run in order in one namespace, as a reader pastes them
     blocks = python_blocks(ROOT / "docs" / "guide" / "urdf.md")
-    assert len(blocks) >= 2
-    namespace: dict = {}
-    for block in blocks:
-        assert "..." not in block, block
-        exec(compile(block, "docs/guide/urdf.md", "exec"), namespace)
+    assert len(blocks) >= 3
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "__urdf_guide__"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a warning in a guide's snippet would mislead
+        for block in blocks:
+            assert "..." not in block, block
+            exec(compile(block, str(ROOT / "docs" / "guide" / "urdf.md"), "exec"), namespace)
