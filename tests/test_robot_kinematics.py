@@ -197,7 +197,7 @@ def test_place_checks_its_arguments():
         assert str(e.value).startswith(f"{field}: "), str(e.value)
 
 
-def test_the_constructor_checks_its_arguments():
+def test_the_constructor_checks_its_arguments(tmp_path):
     cases = [
         (lambda: mf.RigidBodyModel("", "tool0"), mf.ConfigError),
         (lambda: mf.RigidBodyModel("robot:ur5", ""), mf.ConfigError),
@@ -211,6 +211,14 @@ def test_the_constructor_checks_its_arguments():
     for call, kind in cases:
         with pytest.raises(kind):
             call()
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="bad"><link name="a"/><joint/></robot>')
+    with pytest.raises(mf.ConfigError, match="^path: ") as e:
+        mf.RigidBodyModel(str(bad), "a")
+    assert e.value.field == "path"
+    with pytest.raises(mf.ConfigError, match="^tip: ") as e:
+        mf.RigidBodyModel("robot:ur5", "no_link")
+    assert e.value.field == "tip"
     model = robot("ur5")
     for call in [
         lambda: model.tip_position([0.0] * 5),

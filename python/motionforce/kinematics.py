@@ -89,14 +89,19 @@ class RigidBodyModel:
             file = str(robots.path(path.removeprefix("robot:")))
         else:
             file = path
-        self._model = _core.RigidBodyModel(
-            file,
-            tip,
-            point=self._keys.get("point"),
-            gravity=self._keys.get("gravity"),
-            locked=self._keys.get("locked"),
-            payload=payload,
-        )
+        try:
+            self._model = _core.RigidBodyModel(
+                file,
+                tip,
+                point=self._keys.get("point"),
+                gravity=self._keys.get("gravity"),
+                locked=self._keys.get("locked"),
+                payload=payload,
+            )
+        except ConfigError as e:
+            if e.field != "urdf_path":
+                raise
+            raise ConfigError.at("path", str(e).removeprefix("urdf_path: ")) from None
         self._nq = self._model.nq
 
     def __repr__(self) -> str:
