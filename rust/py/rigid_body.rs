@@ -12,6 +12,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
+/// A joint's `((lower, upper), velocity)` limits, as Python reads them.
+type JointLimitPair = (Option<(f64, f64)>, Option<f64>);
+
 /// The model of a fixed-base URDF robot: `D(q)`, `C(q, q')`, `G(q)` and the
 /// kinematics of a point fixed in the frame `tip`.
 #[pyclass(module = "motionforce._core")]
@@ -127,6 +130,19 @@ impl RigidBodyModel {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.model.joint_names().to_vec()
+    }
+
+    /// Per moving joint (the order of `q`), the file's `<limit>`:
+    /// `((lower, upper), velocity)`, the position range in rad or m (`None`
+    /// for a continuous joint or where the file gives no `lower < upper`) and
+    /// the largest speed in rad/s or m/s (`None` where it gives none).
+    #[getter]
+    fn limits(&self) -> Vec<JointLimitPair> {
+        self.model
+            .joint_limits()
+            .iter()
+            .map(|l| (l.position, l.velocity))
+            .collect()
     }
 
     /// The number of moving joints.
