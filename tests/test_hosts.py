@@ -92,6 +92,11 @@ def test_a_state_off_the_constraint_warns_by_default():
     with pytest.warns(mf.ConstraintDriftWarning, match="off the constraint") as record:
         tau = ctrl.update(0.0, q, QD, LAM)
     assert issubclass(record[0].category, mf.MotionForceWarning)
+    # Its numbers are attributes, as the text gives them (a host reads these).
+    w = record[0].message
+    assert isinstance(w, mf.ConstraintDriftWarning)
+    assert (w.t, w.tol) == (0.0, 1e-6) and w.drift > 1e-6
+    assert f"by {w.drift:.4g}"[:8] in str(w)
     on = mf.StandaloneController(sampled("paper-holonomic"))
     assert np.array_equal(tau, on.update(0.0, Q_ON, QD, LAM))
     for call in (ctrl.torque, ctrl.rates):

@@ -163,9 +163,25 @@ class ConstraintDriftWarning(MotionForceWarning):
     ``controller.drift_tol``; the torque was computed from the state on the
     constraint that the plant reads off the measurement.
 
+    Attributes: ``t`` (s), ``drift`` (the distance off the constraint, in the unit
+    of ``h``) and ``tol`` (``controller.drift_tol``).
     :func:`motionforce.mujoco.simulate` issues one per run for all such periods, with
-    the attributes ``t`` (s, the first), ``drift`` (the worst), ``t_worst`` (s),
-    ``count`` and ``tol``; the periods are the result's ``drift_events``."""
+    ``t`` the first, ``drift`` the worst, and also ``t_worst`` (s) and ``count``; the
+    periods are the result's ``drift_events``."""
+
+    t: float = math.nan
+    drift: float = math.nan
+    tol: float = math.nan
+    t_worst: float = math.nan
+    count: int = 1
+
+    @classmethod
+    def of(cls, message: str, t: float, drift: float, tol: float) -> ConstraintDriftWarning:
+        """The warning with ``message`` for one measured state at ``t`` off the
+        constraint by ``drift``, more than ``tol``."""
+        w = cls(message)
+        w.t, w.drift, w.tol, w.t_worst = t, drift, tol, t
+        return w
 
 
 class UrdfWarning(MotionForceWarning):

@@ -14,7 +14,6 @@ how, and what the conversion assumes.
 from __future__ import annotations
 
 import math
-import re
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -66,9 +65,6 @@ _BADCTRL = int(_W.mjWARN_BADCTRL)
 _INERTIA = int(_W.mjWARN_INERTIA)
 _FULL = {int(_W.mjWARN_CNSTRFULL): "constraint", int(_W.mjWARN_CONTACTFULL): "contact"}
 _WATCHED = (*_RESETS, _BADCTRL, _INERTIA, *_FULL)
-
-# The core's drift warning: "... off the constraint by {drift} at t = {t} s, ...".
-_DRIFT = re.compile(r"off the constraint by (\S+)")
 
 RECORDED = (
     "q",
@@ -417,8 +413,8 @@ class Bridge:
             if not issubclass(w.category, ConstraintDriftWarning):
                 others.append(w)
                 continue
-            found = _DRIFT.search(str(w.message))
-            self.drift_events.append((t, float(found.group(1)) if found else math.nan))
+            drift = getattr(w.message, "drift", math.nan)
+            self.drift_events.append((t, float(drift)))
             if warn and len(self.drift_events) == 1:
                 warnings.warn(
                     ConstraintDriftWarning(
@@ -636,10 +632,13 @@ def _warn_drift(bridge: Bridge, periods: int) -> None:
     tol = bridge.config.controller.drift_tol
     first = events[0][0]
     t_worst, worst = max(events, key=lambda e: -math.inf if math.isnan(e[1]) else e[1])
-    w = ConstraintDriftWarning(
+    w = ConstraintDriftWarning.of(
         f"the measured state was off the constraint by more than controller.drift_tol = "
         f"{tol:g} in {len(events)} of {periods} control periods, first at t = {first:g} s; "
-        f"the worst by {worst:.3g} at t = {t_worst:g} s (the result's drift_events lists them)"
+        f"the worst by {worst:.3g} at t = {t_worst:g} s (the result's drift_events lists them)",
+        first,
+        worst,
+        tol,
     )
-    w.t, w.drift, w.t_worst, w.count, w.tol = first, worst, t_worst, len(events), tol  # type: ignore[attr-defined]
+    w.t_worst, w.count = t_worst, len(events)
     warnings.warn(w, stacklevel=3)

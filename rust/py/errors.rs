@@ -97,6 +97,9 @@ pub fn warn_drift(py: Python<'_>, t: f64, drift: f64, tol: f64) -> PyResult<()> 
         When(t),
         Num(tol)
     );
-    let message = std::ffi::CString::new(message).unwrap_or_default();
-    PyErr::warn(py, ty.as_any(), &message, 1)
+    // The warning carries its numbers as attributes (ConstraintDriftWarning.of),
+    // so that a host reads them rather than the text.
+    let warning = ty.call_method1("of", (message, t, drift, tol))?;
+    py.import("warnings")?.getattr("warn")?.call1((warning,))?;
+    Ok(())
 }
