@@ -285,7 +285,7 @@ def test_a_scenario_name_or_a_file_names_the_model(tmp_path):
         ({"velocity": [1.0, "x"]}, r"bounds\.velocity\[1\]: 'x': needs a number"),
         ({"velocity": [1.0, 2.0]}, r"bounds\.velocity: has 2 entries"),
         ({"velocity": []}, r"bounds\.velocity: is empty"),
-        ({"velocity": -1.0}, r"bounds\.velocity: -1: must be finite and >= 0"),
+        ({"velocity": -1.0}, r"bounds\.velocity: -1: must be finite and > 0"),
         ({"velocity": math.inf}, r"bounds\.velocity: inf: must be finite"),
         ({"safety": "x"}, r"bounds\.safety: 'x': needs a number"),
         ({"safety": None}, r"bounds\.safety: None: needs a number"),

@@ -116,10 +116,18 @@ def _reals(value: Any, field: str, fewest: int, most: int) -> tuple[float, ...]:
         isinstance(value, (str, bytes))
         or items is None
         or not fewest <= len(items) <= most
-        or not all(_is_real(x) and math.isfinite(x) for x in items)
+        or not all(_is_real(x) and _finite(x) for x in items)
     ):
         raise ConfigError.at(field, f"{value!r}: {count} finite numbers")
     return tuple(float(x) for x in items)
+
+
+def _finite(x: Any) -> bool:
+    """Whether the real number ``x`` is a finite float (an int too large for one is not)."""
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
 
 
 def _two_link(plant: TwoLinkCircle, option: str, soft: str) -> str:

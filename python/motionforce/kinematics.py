@@ -72,7 +72,9 @@ class RigidBodyModel:
             raise ConfigError.at("path", f"{shown(path)}: names no URDF file or robot:NAME")
         if not isinstance(tip, str) or not tip:
             raise ConfigError.at("tip", f"{shown(tip)}: names no link")
-        if locked is not None and not isinstance(locked, Mapping):
+        if locked is not None and not (
+            isinstance(locked, Mapping) and all(isinstance(k, str) for k in locked)
+        ):
             raise ConfigError.at("locked", f"{shown(locked)}: expected a table of joint = value")
         payload = _args.number(payload, "payload", "kg", least=0.0)
         self._keys: dict[str, Any] = {"path": path, "tip": tip, "payload": payload}

@@ -89,7 +89,10 @@ def _number(name: str, value: Any) -> float:
     """``value`` as a float, or ConfigError naming ``bounds.<name>``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a number")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ConfigError.at(f"bounds.{name}", "is too large for a float") from None
 
 
 def _whole(name: str, value: Any) -> int:
@@ -186,6 +189,10 @@ def bounds(
         config.to_json(), pairs, speeds, samples, safety, seed, config.python_plant()
     )
     c, largest = out["bounds"], out["largest"]
+    if not all(math.isfinite(x) for x in c):
+        raise ConfigError.at(
+            "bounds.safety", f"{safety!r}: the largest values times it overflow ({list(c)})"
+        )
     return BoundsEstimate(
         c=(c[0], c[1], c[2], c[3], _disturbance_bound(config)),
         largest=(largest[0], largest[1], largest[2], largest[3]),

@@ -75,6 +75,10 @@ def adaptive_lyapunov_bound(r: Result) -> np.ndarray:
 
 
 def _law(r: Result, law: str | None) -> str:
+    if not isinstance(r, Result):
+        raise InputError.at("r", f"{type(r).__name__}: needs a Result")
+    if not (law is None or isinstance(law, str)):
+        raise InputError.at("law", f"{law!r}: needs a law's name or None")
     if law is not None:
         return law
     if r.config is None:
@@ -108,7 +112,11 @@ def theorem_ratio(r: Result, law: str | None = None) -> float:
     much of the theorem's bound ``V`` uses at its closest. <= 1 (to rounding)
     where the theorem's (i) holds along the run; near 1 the check is tight, near
     0 the bound is loose (on the UR5 scenarios it is about 1e-3: docs/theory.md,
-    "How loose the bound is")."""
+    "How loose the bound is"). The bound starts at ``V(0)``, so the ratio tends to 1
+    as ``t -> 0+``: with every step recorded its largest value sits at the first
+    instant after 0, whatever the run. Over a later part of the run, compare
+    ``r.V`` with :func:`theorem_bound` at the instants ``r.window(t0, t1)``
+    selects."""
     bound = theorem_bound(r, law)
     _after_start(r)
     v, b = np.asarray(r.V)[1:], bound[1:]

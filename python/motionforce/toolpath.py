@@ -114,7 +114,7 @@ class Circle:
         set_(self, "ramp", _args.number(self.ramp, "ramp", "s", least=0.0))
         if self.normal is not None:
             normal = _vector3(self.normal, "normal")
-            if not np.linalg.norm(normal) > 0:
+            if not np.any(np.asarray(normal) != 0.0):
                 raise InputError.at("normal", f"{list(normal)}: needs a nonzero vector")
             set_(self, "normal", normal)
 

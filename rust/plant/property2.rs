@@ -354,14 +354,16 @@ where
         }
     };
     for (i, &v) in velocity.iter().enumerate() {
-        if !(v.is_finite() && v >= 0.0) {
+        // A zero speed draws no velocity, and c3 bounds |C(q, q')| / |q'| over
+        // the velocities drawn.
+        if !(v.is_finite() && v > 0.0) {
             let field = match &request.velocity {
                 Some(given) if given.len() == 1 => "bounds.velocity".to_string(),
                 _ => format!("bounds.velocity[{i}]"),
             };
             return Err(Error::config(
                 field,
-                format!("{}: must be finite and >= 0", Num(v)),
+                format!("{}: must be finite and > 0 (rad/s or m/s)", Num(v)),
             ));
         }
     }
