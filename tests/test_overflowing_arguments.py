@@ -72,3 +72,14 @@ def test_a_rigid_body_models_locked_joints_are_named_by_strings():
     with pytest.raises(mf.ConfigError) as info:
         mf.RigidBodyModel("robot:ur5", "tool0", locked={1: 0.0})
     assert info.value.field == "locked"
+
+
+def test_with_values_takes_pairs_or_a_dict_and_names_anything_else():
+    base = mf.scenario("paper-holonomic")
+    by_dict = base.with_values({"duration": 2.0, "controller.K_I": [1.0]})
+    by_pairs = base.with_values([("duration", 2.0), ("controller.K_I", [1.0])])
+    assert by_dict == by_pairs and by_dict.duration == 2.0
+    for junk, field in ((3, "changes"), ("duration", "changes"), ([("duration",)], "changes[0]")):
+        with pytest.raises(mf.ConfigError) as info:
+            base.with_values(junk)
+        assert info.value.field == field

@@ -20,7 +20,7 @@ import os
 import types
 import typing
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Union
@@ -537,12 +537,19 @@ class Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
         return self.with_values([(key, value)])
 
-    def with_values(self, changes: Iterable[tuple[str, Any]]) -> Config:
-        """A copy with each dotted key of ``changes`` set to its value, all at once
-        and then validated as a whole: a tagged table's ``kind`` and that kind's
-        keys may come in any order (``reference.times``, ``reference.values``,
-        ``reference.kind = "table"``)."""
+    def with_values(self, changes: Iterable[tuple[str, Any]] | Mapping[str, Any]) -> Config:
+        """A copy with each dotted key of ``changes`` (pairs, or a dict of key to
+        value) set to its value, all at once and then validated as a whole: a tagged
+        table's ``kind`` and that kind's keys may come in any order
+        (``reference.times``, ``reference.values``, ``reference.kind = "table"``)."""
+        if isinstance(changes, Mapping):
+            changes = list(changes.items())
+        elif isinstance(changes, (str, bytes)) or not isinstance(changes, Iterable):
+            raise ConfigError.at("changes", f"{changes!r}: needs (key, value) pairs or a dict")
         changes = list(changes)
+        for i, change in enumerate(changes):
+            if not (isinstance(change, (tuple, list)) and len(change) == 2):
+                raise ConfigError.at(f"changes[{i}]", f"{change!r}: needs a (key, value) pair")
         for key, _ in changes:
             check_key(key)
         python_plant = self.python_plant()
