@@ -392,3 +392,15 @@ def test_a_physically_wrong_link_warns_once_per_file(tmp_path):
         cfg.to_json()  # once per file
         sound = Path(__file__).parent / "data" / "seven_joint.urdf"
         cfg.replace(plant=dataclasses.replace(plant, path=str(sound))).to_json()
+
+
+def test_locked_joints_that_leave_none_to_move_are_named():
+    """Locking joints until the tip's constraint leaves none to move is
+    plant.locked's doing, and the error names it, not the file."""
+    cfg = mf.scenario("ur5-table").replace(duration=0.01)
+    names = cfg.plant.joint_names
+    for held in (names, names[:-1]):
+        with pytest.raises(mf.ConfigError) as info:
+            mf.simulate(cfg.with_value("plant.locked", {n: 0.0 for n in held}))
+        assert info.value.field == "plant.locked", info.value
+        assert f"holds {len(held)} joints" in str(info.value)

@@ -1233,8 +1233,20 @@ impl UrdfTable {
     /// yet checked there).
     pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
         let model = self.model()?;
-        let (q0, qdot0) = self.start(model.joint_names())?;
         let surface = self.surface.build()?;
+        let (n, l) = (model.nq(), surface.count());
+        // Where the locked joints leave too few to move, they are what to change.
+        if n <= l && !self.locked.0.is_empty() {
+            return Err(Error::config(
+                "plant.locked",
+                format!(
+                    "holds {} joints and leaves the robot {n} moving joints; holding its tip \
+                     on the surface takes {l}, and leaves none to move",
+                    self.locked.0.len()
+                ),
+            ));
+        }
+        let (q0, qdot0) = self.start(model.joint_names())?;
         let plant = UrdfPlant::new(model, surface, &self.dependent, &q0)?;
         Ok((plant, q0, qdot0))
     }
