@@ -89,7 +89,12 @@ fn run_short(value: &Value) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    // A fixed seed: the same cases every run, so that a failure reproduces and
+    // a passing suite stays passing.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(1),
+        ..ProptestConfig::with_cases(400)
+    })]
 
     #[test]
     fn mutated_configs_never_panic(

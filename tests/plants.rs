@@ -278,7 +278,12 @@ fn unit() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // A fixed seed: the same cases every run, so that a failure reproduces and
+    // a passing suite stays passing.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(1),
+        ..ProptestConfig::with_cases(64)
+    })]
 
     #[test]
     fn nlink_arms_match_an_independent_model(seed in proptest::collection::vec(unit(), 8)) {

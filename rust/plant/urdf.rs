@@ -882,6 +882,18 @@ pub enum SurfaceTable {
     },
 }
 
+/// The entries of a table of joint = number, in the order written (a joint
+/// named twice is kept twice, for the reader to judge).
+fn joint_entries<'de, A: serde::de::MapAccess<'de>>(
+    map: &mut A,
+) -> std::result::Result<Vec<(String, f64)>, A::Error> {
+    let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(0).min(1024));
+    while let Some(entry) = map.next_entry::<String, f64>()? {
+        pairs.push(entry);
+    }
+    Ok(pairs)
+}
+
 /// A table of joint = value (rad or m), by joint name: what a value other
 /// than a table is told it should be.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -900,11 +912,7 @@ impl<'de> serde::Deserialize<'de> for JointTable {
                 self,
                 mut map: A,
             ) -> std::result::Result<JointTable, A::Error> {
-                let mut out = BTreeMap::new();
-                while let Some((joint, value)) = map.next_entry::<String, f64>()? {
-                    out.insert(joint, value);
-                }
-                Ok(JointTable(out))
+                Ok(JointTable(joint_entries(&mut map)?.into_iter().collect()))
             }
         }
         de.deserialize_map(Joints)
@@ -1058,11 +1066,7 @@ impl<'de> serde::Deserialize<'de> for JointValues {
                 self,
                 mut map: A,
             ) -> std::result::Result<JointValues, A::Error> {
-                let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(0).min(1024));
-                while let Some((k, v)) = map.next_entry::<String, f64>()? {
-                    pairs.push((k, v));
-                }
-                Ok(JointValues::Named(pairs))
+                Ok(JointValues::Named(joint_entries(&mut map)?))
             }
         }
         d.deserialize_any(Visitor)
