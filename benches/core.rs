@@ -4,9 +4,10 @@
 //! cost of one step of the n-link arm against n.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use motionforce::config::{build_run, Config, CurveKind, LawKind, ModeKind, PlantConfig};
+use motionforce::config::{Config, CurveKind, LawKind, ModeKind, PlantConfig};
 use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, Trolley, TwoLinkCircle};
 use motionforce::sim;
+use motionforce::sim::build_run;
 use std::hint::black_box;
 
 fn scenario(name: &str) -> Config {

@@ -10,74 +10,56 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{Dim, DimName, U5};
 
-/// Every matrix and vector shape of a plant's terms ([`crate::plant::Terms`])
-/// and the controller, as one bound: `DefaultAllocator: TermsAllocator<N, M,
-/// R, C>` stands for all of them (a where clause on a trait itself would have
-/// to be repeated at every use; a supertrait is implied).
-pub trait TermsAllocator<N: Dim, M: Dim, R: Dim, C: Dim>:
-    Allocator<N>
-    + Allocator<M>
-    + Allocator<R>
-    + Allocator<C>
-    + Allocator<U5>
-    + Allocator<N, N>
-    + Allocator<N, M>
-    + Allocator<N, R>
-    + Allocator<N, C>
-    + Allocator<M, N>
-    + Allocator<M, M>
-    + Allocator<M, R>
-    + Allocator<M, C>
-    + Allocator<R, N>
-    + Allocator<R, M>
-    + Allocator<R, R>
-    + Allocator<R, C>
-    + Allocator<C, N>
-    + Allocator<C, M>
-    + Allocator<C, R>
-    + Allocator<C, C>
-{
+/// Declares a bound that stands for `Allocator` of each listed shape, each
+/// buffer `Send + Sync`, as a trait with its blanket impl: one list, so the
+/// trait and its impl cannot disagree.
+macro_rules! allocator_bound {
+    ($(#[$doc:meta])* $name:ident<$($d:ident),*>: $($super:path)?; $([$($shape:ident),+]),* $(,)?) => {
+        $(#[$doc])*
+        pub trait $name<$($d: Dim),*>: $($super +)? $(Allocator<$($shape),+, Buffer<f64>: Send + Sync> +)* Sized {}
+
+        impl<T, $($d: Dim),*> $name<$($d),*> for T where
+            T: $($super +)? $(Allocator<$($shape),+, Buffer<f64>: Send + Sync> +)* Sized
+        {
+        }
+    };
 }
 
-impl<T, N: Dim, M: Dim, R: Dim, C: Dim> TermsAllocator<N, M, R, C> for T where
-    T: Allocator<N>
-        + Allocator<M>
-        + Allocator<R>
-        + Allocator<C>
-        + Allocator<U5>
-        + Allocator<N, N>
-        + Allocator<N, M>
-        + Allocator<N, R>
-        + Allocator<N, C>
-        + Allocator<M, N>
-        + Allocator<M, M>
-        + Allocator<M, R>
-        + Allocator<M, C>
-        + Allocator<R, N>
-        + Allocator<R, M>
-        + Allocator<R, R>
-        + Allocator<R, C>
-        + Allocator<C, N>
-        + Allocator<C, M>
-        + Allocator<C, R>
-        + Allocator<C, C>
-{
+allocator_bound! {
+    /// Every matrix and vector shape of a plant's terms
+    /// ([`crate::plant::Terms`]) and the controller, as one bound:
+    /// `DefaultAllocator: TermsAllocator<N, M, R, C>` stands for all of them
+    /// (a where clause on a trait itself would have to be repeated at every
+    /// use; a supertrait is implied). Each shape's buffer is `Send + Sync`, so
+    /// that a run of a `Send + Sync` plant is too, with no bound naming the
+    /// run's type.
+    TermsAllocator<N, M, R, C>: ;
+    [N], [M], [R], [C], [U5],
+    [N, N], [N, M], [N, R], [N, C],
+    [M, N], [M, M], [M, R], [M, C],
+    [R, N], [R, M], [R, R], [R, C],
+    [C, N], [C, M], [C, R], [C, C],
 }
 
-/// [`TermsAllocator`] and the shapes of the position state `P` besides: the
-/// one bound every closed-loop type carries.
-pub trait LoopAllocator<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>:
-    TermsAllocator<N, M, R, C> + Allocator<P> + Allocator<P, N> + Allocator<P, R> + Allocator<N, P>
-{
+allocator_bound! {
+    /// [`TermsAllocator`] and the shapes of the position state `P` besides:
+    /// the one bound every closed-loop type carries.
+    LoopAllocator<N, M, R, C, P>: TermsAllocator<N, M, R, C>;
+    [P], [P, N], [P, R], [N, P],
 }
 
-impl<T, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> LoopAllocator<N, M, R, C, P> for T where
-    T: TermsAllocator<N, M, R, C>
-        + Allocator<P>
-        + Allocator<P, N>
-        + Allocator<P, R>
-        + Allocator<N, P>
-{
+/// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced
+/// coordinates, `c = l` constraints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// Generalized coordinates.
+    pub n: usize,
+    /// Inputs.
+    pub m: usize,
+    /// Reduced coordinates.
+    pub r: usize,
+    /// Constraints.
+    pub c: usize,
 }
 
 /// The five dimensions of a plant, as values (a fixed dimension's value is
@@ -111,8 +93,8 @@ impl<N: DimName, M: DimName, R: DimName, C: DimName, P: DimName> Dims<N, M, R, C
 
 impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Dims<N, M, R, C, P> {
     /// The sizes as numbers.
-    pub fn sizes(&self) -> crate::sim::Sizes {
-        crate::sim::Sizes {
+    pub fn sizes(&self) -> Sizes {
+        Sizes {
             n: self.n.value(),
             m: self.m.value(),
             r: self.r.value(),

@@ -50,6 +50,7 @@ pub mod schema;
 pub mod sim;
 pub mod sincos;
 pub mod toml_text;
+pub mod validate;
 
 #[cfg(feature = "python")]
 mod py;

@@ -5,9 +5,10 @@
 //! capture, other tests) allocate whenever they like, and a global counter
 //! would count them too.
 
-use motionforce::config::{build_run, Config, ModeKind};
+use motionforce::config::{Config, ModeKind};
 use motionforce::plant::TwoLinkCircle;
 use motionforce::sim;
+use motionforce::sim::build_run;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

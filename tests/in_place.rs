@@ -4,9 +4,10 @@
 //! every law, with two substeps a period.
 
 use motionforce::config::PlantConfig;
-use motionforce::config::{build_run, Config, CurveKind, DisturbanceKind, LawKind, ModeKind};
+use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind};
 use motionforce::plant::{Curve, NLinkArm, NLinkArmTable};
 use motionforce::recorder::{Record, Signal};
+use motionforce::sim::build_run;
 
 /// The arm of `n` links on the vertical line through its end point (or the
 /// circle about its base through it), tracking sinusoids about its start and

@@ -8,13 +8,12 @@
 //! `D = diag(m, m, I)`, `C = 0`, `G = (0, m g, 0)`, `J = [0, 1, 0]`,
 //! `L = [[1, 0], [0, 0], [0, 1]]`, `L' = 0`.
 
-use super::registry::PlantTable;
+use super::registry::{Assembler, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::config::{finite, positive, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
-use crate::sim::{assemble, Assembled, Target};
+use crate::validate::{finite, positive};
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3, U1, U2, U3};
 
 /// The cart.
@@ -115,12 +114,12 @@ declared_table! {
 impl PlantTable for CartOnRailTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let plant = CartOnRail {
             m: positive(self.m, "plant.m")?,
             inertia: positive(self.inertia, "plant.inertia")?,
             g: finite(self.g, "plant.g")?,
         };
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }

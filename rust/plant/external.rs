@@ -3,11 +3,9 @@
 //! configuration through the bindings, which build it on the dynamic-size
 //! path.
 
-use super::registry::PlantTable;
-use crate::config::Config;
+use super::registry::{Assembler, PlantTable};
 use crate::error::{Error, Result};
 use crate::schema::declared_table;
-use crate::sim::{Assembled, Target};
 
 declared_table! {
     /// A plant written in Python: its sizes and initial state (its callbacks
@@ -32,7 +30,7 @@ declared_table! {
 impl PlantTable for PythonPlantTable {
     const HOLONOMIC: Option<bool> = None;
 
-    fn assemble(&self, _cfg: &Config, _target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, _assembler: A) -> Result<A::Output> {
         Err(Error::config(
             "plant.kind",
             "a python plant runs with its callbacks, through the Python package",

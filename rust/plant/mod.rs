@@ -24,6 +24,7 @@ pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
 pub use external::PythonPlantTable;
 pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
+pub use registry::Assembler;
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
 pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
 pub use vehicle::{KnifeEdge, KnifeEdgeTable, PlanarVehicle, Trolley, TrolleyTable, HEADING_TOL};

@@ -11,13 +11,12 @@
 //! The arm has any number of links: `NLinkArm<Const<N>, Const<N - 1>>` of a
 //! size fixed at compile time, `NLinkArm<Dyn, Dyn>` of one chosen at run time.
 
-use super::registry::PlantTable;
+use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::config::{finite, positive, vector, Config};
 use crate::dims::{Dims, LoopAllocator};
 use crate::error::{Error, Result};
 use crate::schema::declared_table;
-use crate::sim::{assemble, Assembled, Target};
+use crate::validate::{finite, positive, vector};
 use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, Vector2, U1, U2};
 
 /// The curve the end effector is held on.
@@ -869,7 +868,7 @@ declared_table! {
 impl PlantTable for NLinkArmTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let curve = match self.curve {
             CurveKind::Line => Curve::Line {
                 normal_angle: finite(self.normal_angle, "plant.normal_angle")?,
@@ -905,7 +904,7 @@ impl PlantTable for NLinkArmTable {
                 ms.copy_from_slice(masses);
                 ls.copy_from_slice(lengths);
                 let plant = NLinkArm::<Const<$n>, Const<$r>>::new(ms, ls, g, curve, q0)?;
-                assemble(cfg, plant, q0, qdot0, target)
+                assembler.assemble(plant, q0, qdot0)
             }};
         }
         match masses.len() {
@@ -916,7 +915,7 @@ impl PlantTable for NLinkArmTable {
             6 => fixed!(6, 5),
             n if (7..=MAX_LINKS).contains(&n) => {
                 let plant = NLinkArm::dynamic(masses, lengths, g, curve, q0)?;
-                assemble(cfg, plant, q0, qdot0, target)
+                assembler.assemble(plant, q0, qdot0)
             }
             n => Err(Error::config(
                 "plant.masses",

@@ -5,10 +5,11 @@
 //! tagged `[plant]` table, the dispatch and the schema the Python layer reads
 //! are derived.
 
-use crate::config::Config;
+use super::Plant;
+use crate::dims::LoopAllocator;
 use crate::error::Result;
 use crate::schema::{DeclaredTable, TableSchema};
-use crate::sim::{Assembled, Target};
+use nalgebra::{DefaultAllocator, Dim};
 use serde::Serialize;
 
 /// A plant kind of the registry.
@@ -24,15 +25,35 @@ pub struct PlantSchema {
     pub table: TableSchema,
 }
 
-/// A plant kind's table: its validation and its assembly into what `target`
-/// asks for.
+/// What a plant kind's table hands the plant it built to, with the plant's
+/// initial state: whatever the caller builds around a plant (a simulation, a
+/// controller, an estimate; `crate::sim::Assembly`). A plant's sizes are its
+/// type, so the table calls this once it knows them.
+pub trait Assembler {
+    /// What the assembly gives.
+    type Output;
+
+    /// Builds the output around `plant`, from `q0` and `qdot0` (full
+    /// coordinates, not yet checked).
+    fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+        self,
+        plant: Pl,
+        q0: &[f64],
+        qdot0: &[f64],
+    ) -> Result<Self::Output>
+    where
+        Pl: Plant<N, M, R, C, P> + 'static,
+        DefaultAllocator: LoopAllocator<N, M, R, C, P>;
+}
+
+/// A plant kind's table: its validation and the plant it builds.
 pub trait PlantTable: DeclaredTable {
     /// Whether the kind's constraint is holonomic (`None`: a field says).
     const HOLONOMIC: Option<bool>;
 
-    /// Validates the table and builds what `target` asks for around the
-    /// plant, everything else from `cfg`. Errors name `plant.<field>`.
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled>;
+    /// Validates the table, builds the plant and hands it to `assembler`.
+    /// Errors name `plant.<field>`.
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output>;
 }
 
 /// The registry: one line per plant kind, `Variant = "kind" => Table`.
@@ -71,15 +92,15 @@ macro_rules! plant_registry {
                 }
             }
 
-            /// Validates the table and builds what `target` asks for.
-            pub fn assemble(
+            /// Validates the table, builds the plant and hands it to
+            /// `assembler`.
+            pub fn build<A: $crate::plant::registry::Assembler>(
                 &self,
-                cfg: &$crate::config::Config,
-                target: $crate::sim::Target,
-            ) -> $crate::error::Result<$crate::sim::Assembled> {
+                assembler: A,
+            ) -> $crate::error::Result<A::Output> {
                 use $crate::plant::registry::PlantTable;
                 match self {
-                    $(PlantConfig::$variant(table) => table.assemble(cfg, target),)*
+                    $(PlantConfig::$variant(table) => table.build(assembler),)*
                 }
             }
         }

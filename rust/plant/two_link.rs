@@ -1,14 +1,13 @@
 //! The paper's two-link planar arm (section V-A), and the arm with its end
 //! effector held on a circle centred on the first joint.
 
-use super::registry::PlantTable;
+use super::registry::{Assembler, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::config::{finite, positive, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
-use crate::sim::{assemble, Assembled, Target};
 use crate::sincos::Angle;
+use crate::validate::{finite, positive};
 use nalgebra::{Const, Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
 /// A two-link planar arm moving in a vertical plane, joint angles `q1`
@@ -395,7 +394,7 @@ declared_table! {
 impl PlantTable for TwoLinkCircleTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let arm = TwoLink {
             m1: positive(self.m1, "plant.m1")?,
             m2: positive(self.m2, "plant.m2")?,
@@ -407,7 +406,7 @@ impl PlantTable for TwoLinkCircleTable {
         // the elbow's sign in q0 picks the branch of the circle
         let elbow = self.q0.get(1).copied().unwrap_or(1.0);
         let plant = TwoLinkCircle::new(arm, self.r, if elbow < 0.0 { -1.0 } else { 1.0 })?;
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }
 

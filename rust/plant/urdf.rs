@@ -11,15 +11,14 @@
 //! in one velocity pass.
 
 use super::completion::Completion;
-use super::registry::PlantTable;
+use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
-use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::linalg::{solve, solve_in_place};
 use crate::rigid_body::{Model, Options, Workspace};
 use crate::schema::declared_table;
-use crate::sim::{assemble, Assembled, Target};
+use crate::validate::finite;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -995,7 +994,7 @@ impl SurfaceTable {
             }
             SurfaceTable::Sphere { center, radius } => Surface::Sphere {
                 center: vector3(center, "plant.surface.center")?,
-                radius: crate::config::positive(*radius, "plant.surface.radius")?,
+                radius: crate::validate::positive(*radius, "plant.surface.radius")?,
             },
             SurfaceTable::Point { position } => Surface::Point {
                 position: vector3(position, "plant.surface.position")?,
@@ -1264,7 +1263,7 @@ impl UrdfTable {
 impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = Some(true);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let (plant, q0, qdot0) = self.plant_and_start()?;
         plant.check_on_surface(&q0)?;
         super::check_plant(
@@ -1275,6 +1274,6 @@ impl PlantTable for UrdfTable {
             &DVector::zeros(plant.independent.len()),
         )?;
         plant.reset();
-        assemble(cfg, plant, &q0, &qdot0, target)
+        assembler.assemble(plant, &q0, &qdot0)
     }
 }

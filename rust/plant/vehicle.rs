@@ -7,14 +7,13 @@
 //! breaks down where the heading is perpendicular to the tracked
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
-use super::registry::PlantTable;
+use super::registry::{Assembler, PlantTable};
 use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::config::{positive, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
-use crate::sim::{assemble, Assembled, Target};
 use crate::sincos::Angle;
+use crate::validate::positive;
 use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
@@ -290,14 +289,14 @@ declared_table! {
 impl PlantTable for TrolleyTable {
     const HOLONOMIC: Option<bool> = Some(false);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let plant = Trolley {
             m: positive(self.m, "plant.m")?,
             inertia: positive(self.inertia, "plant.inertia")?,
             wheel_radius: positive(self.wheel_radius, "plant.wheel_radius")?,
             half_width: positive(self.half_width, "plant.half_width")?,
         };
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }
 
@@ -323,12 +322,12 @@ declared_table! {
 impl PlantTable for KnifeEdgeTable {
     const HOLONOMIC: Option<bool> = Some(false);
 
-    fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let plant = KnifeEdge {
             m: positive(self.m, "plant.m")?,
             inertia: positive(self.inertia, "plant.inertia")?,
         };
-        assemble(cfg, plant, &self.q0, &self.qdot0, target)
+        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }
 

@@ -413,8 +413,8 @@ fn build_with<const HOLO: bool>(
     target: Target,
 ) -> Result<Assembled> {
     let n = plant.dims.n;
-    let q = crate::config::vector(n, q0, "plant.q0")?;
-    let qd = crate::config::vector(n, qdot0, "plant.qdot0")?;
+    let q = crate::validate::vector(n, q0, "plant.q0")?;
+    let qd = crate::validate::vector(n, qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q, &qd)?;
     check_plant(&plant, &pos, &nu)?;
     plant.reset();

@@ -1,0 +1,179 @@
+//! A plant kind's table to what a caller asks for around its plant: a
+//! simulation, a standalone controller or an estimate of Property 2's
+//! bounds. The plant files build plants; [`Assembly`] is what they hand them
+//! to, so that they import nothing above them.
+
+use super::parts::{build_run, no_limits_in_a_simulation};
+use super::{Ctrl, DynController, Sim, Simulation};
+use crate::config::Config;
+use crate::controller::Standalone;
+use crate::dims::LoopAllocator;
+use crate::error::{Error, Result};
+use crate::live::Sections;
+use crate::plant::property2::{estimate_bounds, BoundsEstimate, BoundsRequest};
+use crate::plant::{Assembler, Plant};
+use crate::recorder::Record;
+use crate::validate::{positive, vector};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+
+/// The largest record a run may ask for (bytes): 4 GiB.
+pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+
+/// What to build for a plant once its sizes are known.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Target {
+    /// A [`Simulation`].
+    Simulation,
+    /// A [`DynController`].
+    Controller,
+    /// An estimate of Property 2's bounds for the configured plant.
+    Bounds(BoundsRequest),
+}
+
+/// A simulation or a controller, behind its trait, or a bounds estimate.
+pub enum Assembled {
+    /// A simulation.
+    Simulation(Box<dyn Simulation>),
+    /// A standalone controller.
+    Controller(Box<dyn DynController>),
+    /// Property 2's bounds estimated for the plant.
+    Bounds(BoundsEstimate),
+}
+
+impl Assembled {
+    /// The simulation (a logic error to ask for it after building a controller).
+    pub fn simulation(self) -> Box<dyn Simulation> {
+        match self {
+            Assembled::Simulation(s) => s,
+            _ => unreachable!("asked for a simulation"),
+        }
+    }
+
+    /// The controller.
+    pub fn controller(self) -> Box<dyn DynController> {
+        match self {
+            Assembled::Controller(c) => c,
+            _ => unreachable!("asked for a controller"),
+        }
+    }
+}
+
+/// Builds what `target` asks for around `plant`, with everything but the plant
+/// from `cfg`: the one generic builder behind every plant kind (the bindings
+/// use it for plants written in Python).
+pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+    cfg: &Config,
+    plant: Pl,
+    q0: &[f64],
+    qdot0: &[f64],
+    target: Target,
+) -> Result<Assembled>
+where
+    Pl: Plant<N, M, R, C, P> + 'static,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    if let Target::Bounds(request) = &target {
+        // the default region is centred on the position state of q0
+        let dims = plant.dims();
+        let q = vector(dims.n, q0, "plant.q0")?;
+        let qdot = OVector::<f64, N>::zeros_generic(dims.n, U1);
+        let (centre, _) = plant.measure(&q, &qdot)?;
+        return Ok(Assembled::Bounds(estimate_bounds(
+            &plant, request, &centre,
+        )?));
+    }
+    let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
+    let rows = steps / cfg.record_every + 2;
+    let d = run.closed_loop.plant.dims().sizes();
+    let bytes = rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
+    if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
+        return Err(Error::config(
+            "record_every",
+            format!(
+                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
+                cfg.record_every,
+                bytes / (1u64 << 30) as f64,
+                MAX_RECORD_BYTES / (1u64 << 30) as f64
+            ),
+        ));
+    }
+    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m)?;
+    Ok(match target {
+        Target::Simulation => {
+            no_limits_in_a_simulation(&cfg.controller)?;
+            let record = run.new_record(steps, cfg.record_every)?;
+            Assembled::Simulation(Box::new(Sim {
+                run,
+                steps,
+                record_every: cfg.record_every,
+                record,
+                small_pages: false,
+                sections: Sections::of(cfg),
+            }))
+        }
+        Target::Bounds(_) => unreachable!("estimated above"),
+        Target::Controller => {
+            let period = positive(cfg.control_period, "control_period")?;
+            let state = run.state().ctrl.clone();
+            let lp = run.closed_loop;
+            let mut standalone =
+                Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
+            standalone.guard = guard;
+            Assembled::Controller(Box::new(Ctrl {
+                standalone,
+                sections: Sections::of(cfg),
+            }))
+        }
+    })
+}
+
+/// What a plant kind's table hands its plant to ([`Assembler`]): `target`
+/// built around the plant with everything else from `cfg`.
+pub struct Assembly<'a> {
+    /// The configuration of everything but the plant.
+    pub cfg: &'a Config,
+    /// What to build.
+    pub target: Target,
+}
+
+impl Assembler for Assembly<'_> {
+    type Output = Assembled;
+
+    fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+        self,
+        plant: Pl,
+        q0: &[f64],
+        qdot0: &[f64],
+    ) -> Result<Assembled>
+    where
+        Pl: Plant<N, M, R, C, P> + 'static,
+        DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    {
+        assemble(self.cfg, plant, q0, qdot0, self.target)
+    }
+}
+
+fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
+    cfg.plant.build(Assembly { cfg, target })
+}
+
+/// Builds the simulation `cfg` describes, validating every field.
+pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    Ok(dispatch(cfg, Target::Simulation)?.simulation())
+}
+
+/// Estimates Property 2's bounds `c1..c4` for the plant of `cfg` over the
+/// region of `request` (see [`estimate_bounds`]).
+pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<BoundsEstimate> {
+    match dispatch(cfg, Target::Bounds(request))? {
+        Assembled::Bounds(b) => Ok(b),
+        _ => unreachable!("asked for bounds"),
+    }
+}
+
+/// Builds the standalone controller of `cfg`: its law, gains, reference and
+/// initial states, with the configured plant as its model and
+/// `control_period` as its default period.
+pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
+    Ok(dispatch(cfg, Target::Controller)?.controller())
+}
