@@ -5,8 +5,8 @@
 
 use motionforce::dims::{LoopAllocator, TermsAllocator};
 use motionforce::plant::{
-    constrained_motion, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, Terms, Trolley, TwoLink,
-    TwoLinkCircle,
+    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, Terms, Trolley,
+    TwoLink, TwoLinkCircle,
 };
 use nalgebra::{
     Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
@@ -377,16 +377,16 @@ proptest! {
         let step = 0.1 * seed[5] * seed[5].abs().powi(3);
         let arm = TwoLinkCircle::paper();
         let (p, v) = (Vector1::new(seed[0] * 20.0), Vector1::new(seed[1] * 3.0));
-        let near = arm.evaluate_near(&arm.precompute(&p), &(p.add_scalar(step)), &v).unwrap();
+        let near = arm.terms_at(Base::Near(&arm.precompute(&p)), &(p.add_scalar(step)), &v, &mut ()).unwrap();
         let fresh = arm.evaluate(&p.add_scalar(step), &v).unwrap();
         prop_assert!(same_terms(&near, &fresh), "arm, step {step}: {:?} against {:?}", near.g, fresh.g);
         let q = SVector::<f64, 3>::new(seed[2], seed[3], seed[4] * 1.4);
         let (q2, nu) = (q + SVector::<f64, 3>::new(0.0, 0.0, step), SVector::<f64, 2>::new(seed[0], seed[1]));
         let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
-        let near = trolley.evaluate_near(&trolley.precompute(&q), &q2, &nu).unwrap();
+        let near = trolley.terms_at(Base::Near(&trolley.precompute(&q)), &q2, &nu, &mut ()).unwrap();
         prop_assert!(same_terms(&near, &trolley.evaluate(&q2, &nu).unwrap()), "trolley, step {step}");
         let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
-        let near = knife.evaluate_near(&knife.precompute(&q), &q2, &nu).unwrap();
+        let near = knife.terms_at(Base::Near(&knife.precompute(&q)), &q2, &nu, &mut ()).unwrap();
         prop_assert!(same_terms(&near, &knife.evaluate(&q2, &nu).unwrap()), "knife edge, step {step}");
     }
 }

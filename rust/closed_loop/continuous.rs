@@ -7,7 +7,7 @@ use crate::controller::{actuate, ControllerState, Motion};
 use crate::dims::LoopAllocator;
 use crate::error::Result;
 use crate::integrator::{Rate, RightHandSide};
-use crate::plant::{ConstraintKind, Plant, Terms};
+use crate::plant::{Base, ConstraintKind, Plant, Terms};
 use crate::reference::RefSample;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
@@ -141,6 +141,7 @@ where
 {
     pub lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
     pub base: Pl::Precomputed,
+    pub data: &'a mut Pl::Data,
     pub reference: Option<(f64, RefSample<R, C>)>,
 }
 
@@ -156,7 +157,7 @@ where
         let terms = self
             .lp
             .plant
-            .evaluate_near(&self.base, &x.pos, &x.nu)
+            .terms_at(Base::Near(&self.base), &x.pos, &x.nu, self.data)
             .map_err(|e| e.at(t))?;
         let r = match &self.reference {
             Some((at, r)) if *at == t => r.clone(),

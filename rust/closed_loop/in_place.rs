@@ -378,6 +378,7 @@ where
         let t = self.time();
         let lp = &self.closed_loop;
         let plant = &lp.plant;
+        let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
         let Workspace {
             first,
@@ -396,7 +397,13 @@ where
         // t + h/2 computed once for the two RK4 stages there.
         let base = plant.precompute(&self.x.pos);
         plant
-            .evaluate_into(Base::At(&base), &self.x.pos, &self.x.nu, &mut first.terms)
+            .evaluate_into(
+                Base::At(&base),
+                &self.x.pos,
+                &self.x.nu,
+                data,
+                &mut first.terms,
+            )
             .map_err(|e| e.at(t))?;
         let limits = plant.joint_limits();
         if !limits.is_empty() {
@@ -419,7 +426,7 @@ where
         lp.integrator
             .step_in_place(t, lp.dt, &self.x, full, next, |ts, xs, dx| {
                 plant
-                    .evaluate_into(Base::Near(&base), &xs.pos, &xs.nu, &mut stage.terms)
+                    .evaluate_into(Base::Near(&base), &xs.pos, &xs.nu, data, &mut stage.terms)
                     .map_err(|e| e.at(ts))?;
                 if reference_at != ts {
                     lp.reference.at_into(ts, &mut stage.r);
@@ -463,11 +470,13 @@ where
             // A run started in continuous mode keeps no terms: a fresh
             // evaluation, as the by-value step makes.
             let x = &self.x;
-            let fresh = self.closed_loop.plant.evaluate(&x.pos, &x.nu);
+            let fresh =
+                (self.closed_loop.plant).terms_at(Base::Fresh, &x.pos, &x.nu, &mut self.data);
             self.terms = Some(fresh.map_err(|e| e.at(t))?);
         }
         let lp = &self.closed_loop;
         let plant = &lp.plant;
+        let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
         let Workspace {
             first,
@@ -549,7 +558,13 @@ where
                 std::mem::swap(start, end);
                 base = plant.precompute(&start.pos);
                 plant
-                    .evaluate_into(Base::At(&base), &start.pos, &start.nu, &mut stage.terms)
+                    .evaluate_into(
+                        Base::At(&base),
+                        &start.pos,
+                        &start.nu,
+                        data,
+                        &mut stage.terms,
+                    )
                     .map_err(|e| e.at(tj))?;
                 let sv = &mut *stage;
                 lp.held_motion_into(&sv.terms, &dec.tau, tj, forces, &mut sv.nu_dot, &mut sv.lam)?;
@@ -562,7 +577,7 @@ where
             lp.integrator
                 .step_in_place(tj, lp.dt, start, held, end, |ts, xs, dx| {
                     plant
-                        .evaluate_into(Base::Motion(&base), &xs.pos, &xs.nu, &mut stage.terms)
+                        .evaluate_into(Base::Motion(&base), &xs.pos, &xs.nu, data, &mut stage.terms)
                         .map_err(|e| e.at(ts))?;
                     let sv = &mut *stage;
                     lp.held_motion_into(&sv.terms, tau, ts, forces, &mut sv.nu_dot, &mut sv.lam)?;
@@ -583,7 +598,13 @@ where
         // kept, so that on error the run stays at the last good step.
         let at_next = plant.precompute(&next.pos);
         plant
-            .evaluate_into(Base::At(&at_next), &next.pos, &next.nu, &mut first.terms)
+            .evaluate_into(
+                Base::At(&at_next),
+                &next.pos,
+                &next.nu,
+                data,
+                &mut first.terms,
+            )
             .map_err(|e| e.at(t_next))?;
         lp.held_motion_into(
             &first.terms,

@@ -10,7 +10,7 @@ use super::{ClosedLoop, LoopState, Mode, Sample};
 use crate::controller::Decision;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
-use crate::plant::{Plant, Terms};
+use crate::plant::{Base, Plant, Terms};
 use crate::recorder::{LimitCrossing, Record, StiffnessCrossing};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
@@ -52,6 +52,8 @@ where
     pub(super) limits_changed: bool,
     /// A plant of dynamic size: the buffers its steps compute in.
     ws: Buffers<N, M, R, C, P>,
+    /// What the plant's evaluations write besides the terms ([`Plant::Data`]).
+    pub(super) data: Pl::Data,
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
@@ -65,6 +67,7 @@ where
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
         let ws = in_place::<N>().then(|| Box::new(Workspace::new(&dims, &x0)));
+        let data = closed_loop.plant.data();
         let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
             closed_loop,
@@ -80,12 +83,13 @@ where
             limits: Vec::with_capacity(limited),
             limits_changed: false,
             ws,
+            data,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
             let terms = lp
                 .plant
-                .evaluate_precomputed(&base, &run.x0.pos, &run.x0.nu)
+                .terms_at(Base::At(&base), &run.x0.pos, &run.x0.nu, &mut run.data)
                 .map_err(|e| e.at(0.0))?;
             run.lam_meas = lp.sense(0.0, &terms, &run.tau_held)?;
             run.terms = Some(terms);
@@ -321,7 +325,7 @@ where
                 let base = lp.plant.precompute(&self.x.pos);
                 let terms = lp
                     .plant
-                    .evaluate_precomputed(&base, &self.x.pos, &self.x.nu)
+                    .terms_at(Base::At(&base), &self.x.pos, &self.x.nu, &mut self.data)
                     .map_err(|e| e.at(t))?;
                 let limits = lp.plant.joint_limits();
                 if !limits.is_empty() {
@@ -346,6 +350,7 @@ where
                 let mut near = NearStart {
                     lp,
                     base,
+                    data: &mut self.data,
                     reference: None,
                 };
                 let (x, stage) = lp.integrator.step_from(t, lp.dt, &self.x, k1, &mut near)?;
@@ -376,6 +381,7 @@ where
                 let mut held = HeldTorque {
                     lp,
                     base: self.base,
+                    data: &mut self.data,
                     tau: dec.tau.clone(),
                 };
                 let mut p = lp
@@ -404,7 +410,7 @@ where
                 let next = lp.plant.precompute(&x.pos);
                 let terms = lp
                     .plant
-                    .evaluate_precomputed(&next, &x.pos, &x.nu)
+                    .terms_at(Base::At(&next), &x.pos, &x.nu, &mut self.data)
                     .map_err(|e| e.at(t_next))?;
                 let lam = lp.sense(t_next, &terms, &dec.tau)?;
                 self.base = next;

@@ -6,7 +6,7 @@ use super::ClosedLoop;
 use crate::dims::LoopAllocator;
 use crate::error::Result;
 use crate::integrator::{Rate, RightHandSide};
-use crate::plant::{Plant, Terms};
+use crate::plant::{Base, Plant, Terms};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
@@ -89,6 +89,7 @@ where
 {
     pub lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
     pub base: Pl::Precomputed,
+    pub data: &'a mut Pl::Data,
     pub tau: OVector<f64, M>,
 }
 
@@ -103,7 +104,7 @@ where
         let terms = self
             .lp
             .plant
-            .evaluate_motion(&self.base, &x.pos, &x.nu)
+            .terms_at(Base::Motion(&self.base), &x.pos, &x.nu, self.data)
             .map_err(|e| e.at(t))?;
         self.lp.held_rate(&terms, t, &x.nu, &self.tau)
     }
@@ -121,7 +122,7 @@ where
         let plant = &self.lp.plant;
         self.base = plant.precompute(&x.pos);
         let terms = plant
-            .evaluate_precomputed(&self.base, &x.pos, &x.nu)
+            .terms_at(Base::At(&self.base), &x.pos, &x.nu, self.data)
             .map_err(|e| e.at(t))?;
         self.lp.held_rate(&terms, t, &x.nu, &self.tau)
     }

@@ -9,7 +9,7 @@
 //! `L = [[1, 0], [0, 0], [0, 1]]`, `L' = 0`.
 
 use super::registry::{Assembler, PlantTable};
-use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
@@ -38,8 +38,19 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
 
     fn precompute(&self, _: &Vector2<f64>) {}
 
-    fn evaluate(&self, q1: &Vector2<f64>, nu: &Vector2<f64>) -> Result<Terms<U3, U3, U2, U1>> {
-        Ok(Terms {
+    type Data = ();
+
+    fn data(&self) {}
+
+    fn evaluate_into(
+        &self,
+        _: Base<'_, ()>,
+        q1: &Vector2<f64>,
+        nu: &Vector2<f64>,
+        _: &mut (),
+        out: &mut Terms<U3, U3, U2, U1>,
+    ) -> Result<()> {
+        *out = Terms {
             q: Vector3::new(q1[0], 0.0, q1[1]),
             qdot: Vector3::new(nu[0], 0.0, nu[1]),
             d: Matrix3::from_diagonal(&Vector3::new(self.m, self.m, self.inertia)),
@@ -51,7 +62,8 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
             w_dot: Matrix3x2::zeros(),
             y: *q1,
             nu: *nu,
-        })
+        };
+        Ok(())
     }
 
     fn position_rate(&self, _terms: &Terms<U3, U3, U2, U1>, nu: &Vector2<f64>) -> Vector2<f64> {

@@ -23,7 +23,7 @@ pub use vehicle::heading_singularity;
 pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
 pub use external::PythonPlantTable;
-pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmTable, MAX_LINKS};
+pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS};
 pub use registry::Assembler;
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
 pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
@@ -114,20 +114,20 @@ where
     }
 }
 
-/// Where an evaluation may start from: nothing, or what was precomputed at a
-/// position ([`Plant::precompute`]), either that very position
-/// ([`Plant::evaluate_precomputed`]) or one near it ([`Plant::evaluate_near`],
-/// or [`Plant::evaluate_motion`] for the plant's motion alone).
+/// Where an evaluation ([`Plant::evaluate_into`]) may start from: nothing,
+/// or what was precomputed at a position ([`Plant::precompute`]), either that
+/// very position or one near it, for all the terms or for the plant's motion
+/// alone.
 #[derive(Clone, Copy, Debug)]
 pub enum Base<'a, T> {
-    /// A fresh evaluation, [`Plant::evaluate`].
+    /// A fresh evaluation.
     Fresh,
     /// At the position `T` was precomputed at.
     At(&'a T),
     /// Near the position `T` was precomputed at.
     Near(&'a T),
     /// Near it, for the motion alone under a torque no controller computes
-    /// from these terms ([`Plant::evaluate_motion`]).
+    /// from these terms (the later stages of a sampled-mode substep).
     Motion(&'a T),
 }
 
@@ -213,77 +213,59 @@ where
     /// starts there.
     fn precompute(&self, pos: &OVector<f64, P>) -> Self::Precomputed;
 
-    /// [`Plant::evaluate`] at the very position `base` was precomputed at,
-    /// from what it holds: the same terms, bit for bit, without computing its
-    /// sines and cosines again. The default is `evaluate`.
-    #[inline]
-    fn evaluate_precomputed(
-        &self,
-        base: &Self::Precomputed,
-        pos: &OVector<f64, P>,
-        nu: &OVector<f64, R>,
-    ) -> Result<Terms<N, M, R, C>> {
-        let _ = base;
-        self.evaluate(pos, nu)
-    }
+    /// What an evaluation writes besides the terms, and keeps from one
+    /// evaluation to the next (a warm start): Pinocchio's `Data` beside the
+    /// plant's `Model`. The run (or controller) that evaluates the plant owns
+    /// it, so the plant itself stays immutable and one plant can serve runs
+    /// on several threads; `()` for a plant that needs none.
+    type Data: Clone + std::fmt::Debug;
 
-    /// [`Plant::evaluate`] at a position near the one `base` was precomputed
-    /// at (one integrator step away), which may start from it: a rotation by
-    /// the step in place of a fresh `sin_cos`, within an ulp or so of
-    /// `evaluate`. The default is `evaluate`.
-    #[inline]
-    fn evaluate_near(
-        &self,
-        base: &Self::Precomputed,
-        pos: &OVector<f64, P>,
-        nu: &OVector<f64, R>,
-    ) -> Result<Terms<N, M, R, C>> {
-        let _ = base;
-        self.evaluate(pos, nu)
-    }
+    /// Fresh data for this plant, as at the start of a run.
+    fn data(&self) -> Self::Data;
 
-    /// [`Plant::evaluate_near`] for the plant's motion alone, under a torque
-    /// no controller computes from these terms (the later stages of a
-    /// sampled-mode substep): only `C q' + G` of the dynamics matters, and a
-    /// plant for which `C` itself is costly may return `c` zero with `g`
-    /// holding the whole `C q' + G`, so that (1) gives the same `nu'` and
-    /// `lambda`. The default is `evaluate_near`.
-    #[inline]
-    fn evaluate_motion(
-        &self,
-        base: &Self::Precomputed,
-        pos: &OVector<f64, P>,
-        nu: &OVector<f64, R>,
-    ) -> Result<Terms<N, M, R, C>> {
-        self.evaluate_near(base, pos, nu)
-    }
-
-    /// All model terms at position `pos` and reduced velocity `nu`.
+    /// The one evaluation: all model terms at position `pos` and reduced
+    /// velocity `nu`, written into `out` (a buffer of the plant's sizes,
+    /// [`Terms::zeros`]) with `data` as the evaluation's buffers.
+    ///
+    /// `base` is a hint of what was precomputed ([`Base`]): at the very
+    /// position (the same terms bit for bit, without computing its sines and
+    /// cosines again), near it (a rotation by the step in place of a fresh
+    /// `sin_cos`, within an ulp or so), or near it for the plant's motion
+    /// alone (only `C q' + G` matters: a plant for which `C` is costly may
+    /// write `c` zero with `g` holding the whole `C q' + G`, so that (1)
+    /// gives the same `nu'` and `lambda`). A plant may ignore the hint.
     ///
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction
-    /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley.
-    fn evaluate(&self, pos: &OVector<f64, P>, nu: &OVector<f64, R>) -> Result<Terms<N, M, R, C>>;
-
-    /// [`Plant::evaluate`] (or its `_precomputed` and `_near` forms, as
-    /// `base` says) into `out`, a buffer of the plant's sizes: a plant of
-    /// dynamic size overrides it to evaluate in place, without allocating,
-    /// and to the same terms bit for bit. The default assigns what the
-    /// by-value form returns. On error `out` is left undefined.
-    #[inline]
+    /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley. On
+    /// error `out` is left undefined.
     fn evaluate_into(
         &self,
         base: Base<'_, Self::Precomputed>,
         pos: &OVector<f64, P>,
         nu: &OVector<f64, R>,
+        data: &mut Self::Data,
         out: &mut Terms<N, M, R, C>,
-    ) -> Result<()> {
-        *out = match base {
-            Base::Fresh => self.evaluate(pos, nu)?,
-            Base::At(b) => self.evaluate_precomputed(b, pos, nu)?,
-            Base::Near(b) => self.evaluate_near(b, pos, nu)?,
-            Base::Motion(b) => self.evaluate_motion(b, pos, nu)?,
-        };
-        Ok(())
+    ) -> Result<()>;
+
+    /// [`Plant::evaluate_into`] by value: a new buffer of terms.
+    #[inline(always)]
+    fn terms_at(
+        &self,
+        base: Base<'_, Self::Precomputed>,
+        pos: &OVector<f64, P>,
+        nu: &OVector<f64, R>,
+        data: &mut Self::Data,
+    ) -> Result<Terms<N, M, R, C>> {
+        let mut out = Terms::zeros(&self.dims());
+        self.evaluate_into(base, pos, nu, data, &mut out)?;
+        Ok(out)
+    }
+
+    /// A fresh evaluation by value, with fresh [`Plant::Data`]: for a caller
+    /// that evaluates the plant now and then (a check, an estimate, a test).
+    /// A plant with a warm start starts from its initial state here.
+    fn evaluate(&self, pos: &OVector<f64, P>, nu: &OVector<f64, R>) -> Result<Terms<N, M, R, C>> {
+        self.terms_at(Base::Fresh, pos, nu, &mut self.data())
     }
 
     /// [`Plant::position_rate`] into `out`; the default assigns it.
@@ -368,8 +350,9 @@ where
         &terms.b * tau
     }
 
-    /// Forgets any state kept between evaluations (a warm start), for a run
-    /// that starts over. Most plants keep none.
+    /// Forgets any state the plant itself keeps between evaluations (a warm
+    /// start kept outside [`Plant::Data`]), for a run that starts over. Most
+    /// plants keep none.
     fn reset(&self) {}
 
     /// The ranges the plant's description gives its position-state

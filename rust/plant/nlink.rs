@@ -61,7 +61,6 @@ where
     /// a circle).
     normal: Vector2<f64>,
     dims: Dims<N, N, R, U1, R>,
-    scratch: ScratchCell<N>,
 }
 
 /// `(D, C, G)` of the unconstrained arm.
@@ -71,6 +70,7 @@ pub type Dynamics<N> = (OMatrix<f64, N, N>, OMatrix<f64, N, N>, OVector<f64, N>)
 type Jacobians<N> = OMatrix<Vector2<f64>, N, N>;
 
 /// Sines and cosines of the links' absolute angles.
+#[derive(Clone, Debug)]
 struct Chain<N: Dim>
 where
     DefaultAllocator: nalgebra::allocator::Allocator<N>,
@@ -91,15 +91,15 @@ where
     }
 }
 
-/// The shapes of [`Scratch`].
-trait ScratchAllocator<N: Dim>:
+/// The shapes of [`NLinkArmData`], as one bound.
+pub trait DataAllocator<N: Dim>:
     nalgebra::allocator::Allocator<N>
     + nalgebra::allocator::Allocator<N, N>
     + nalgebra::allocator::Allocator<U1, N>
 {
 }
 
-impl<T, N: Dim> ScratchAllocator<N> for T where
+impl<T, N: Dim> DataAllocator<N> for T where
     T: nalgebra::allocator::Allocator<N>
         + nalgebra::allocator::Allocator<N, N>
         + nalgebra::allocator::Allocator<U1, N>
@@ -107,10 +107,12 @@ impl<T, N: Dim> ScratchAllocator<N> for T where
 }
 
 /// What one evaluation computes on the way to the terms: the chain, the
-/// point masses' Jacobians and their rates, and the absolute angles' rates.
-struct Scratch<N: Dim>
+/// point masses' Jacobians and their rates, and the absolute angles' rates
+/// (the arm's [`Plant::Data`]).
+#[derive(Clone, Debug)]
+pub struct NLinkArmData<N: Dim>
 where
-    DefaultAllocator: ScratchAllocator<N>,
+    DefaultAllocator: DataAllocator<N>,
 {
     ch: Chain<N>,
     t: Jacobians<N>,
@@ -119,52 +121,18 @@ where
     jdot: OMatrix<f64, U1, N>,
 }
 
-impl<N: Dim> Scratch<N>
+impl<N: Dim> NLinkArmData<N>
 where
-    DefaultAllocator: ScratchAllocator<N>,
+    DefaultAllocator: DataAllocator<N>,
 {
     fn new(n: N) -> Self {
-        Scratch {
+        NLinkArmData {
             ch: Chain::zeros(n),
             t: Jacobians::from_element_generic(n, n, Vector2::zeros()),
             u: Jacobians::from_element_generic(n, n, Vector2::zeros()),
             phidot: OVector::zeros_generic(n, U1),
             jdot: OMatrix::zeros_generic(U1, n),
         }
-    }
-}
-
-/// The arm's [`Scratch`], kept between evaluations so that evaluating into a
-/// buffer allocates nothing; a plant's clone starts with its own.
-struct ScratchCell<N: Dim>(std::sync::Mutex<Option<Scratch<N>>>)
-where
-    DefaultAllocator: ScratchAllocator<N>;
-
-impl<N: Dim> Clone for ScratchCell<N>
-where
-    DefaultAllocator: ScratchAllocator<N>,
-{
-    fn clone(&self) -> Self {
-        ScratchCell(std::sync::Mutex::new(None))
-    }
-}
-
-impl<N: Dim> PartialEq for ScratchCell<N>
-where
-    DefaultAllocator: ScratchAllocator<N>,
-{
-    /// What an evaluation leaves behind is not part of the arm.
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-impl<N: Dim> std::fmt::Debug for ScratchCell<N>
-where
-    DefaultAllocator: ScratchAllocator<N>,
-{
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("ScratchCell")
     }
 }
 
@@ -212,7 +180,7 @@ impl NLinkArm<Dyn, Dyn> {
 
 impl<N: Dim, R: Dim> NLinkArm<N, R>
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R> + nalgebra::allocator::Allocator<N, N>,
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
 {
     fn with_dims(
         dims: Dims<N, N, R, U1, R>,
@@ -250,11 +218,10 @@ where
             branch: 1.0,
             reference: q0.get(n - 1).copied().unwrap_or(0.0),
             dims,
-            scratch: ScratchCell(std::sync::Mutex::new(None)),
         };
         if q0.len() == n {
             let q1 = OVector::<f64, R>::from_fn_generic(dims.r, U1, |i, _| q0[i]);
-            let (phi_prev, p_prev) = arm.partial_chain(&q1);
+            let (phi_prev, p_prev) = arm.partial_chain_into(&q1, &mut Chain::zeros(dims.n));
             let (base, _) = arm.reach(&p_prev);
             let phi_n = phi_prev + q0[n - 1];
             arm.branch = if wrap(phi_n - base) >= 0.0 { 1.0 } else { -1.0 };
@@ -272,21 +239,9 @@ where
         self.curve
     }
 
-    /// Absolute angle of link n-1 and the end point of link n-1.
-    fn partial_chain(&self, q1: &OVector<f64, R>) -> (f64, Vector2<f64>) {
-        let (phi, p, _) = self.partial_chain_with(q1);
-        (phi, p)
-    }
-
-    /// [`NLinkArm::partial_chain`], and the sines and cosines of links
-    /// 1..n-1 in a chain whose last entry is left for link n.
-    fn partial_chain_with(&self, q1: &OVector<f64, R>) -> (f64, Vector2<f64>, Chain<N>) {
-        let mut ch = Chain::zeros(self.dims.n);
-        let (phi, p) = self.partial_chain_into(q1, &mut ch);
-        (phi, p, ch)
-    }
-
-    /// [`NLinkArm::partial_chain_with`] into the chain `ch`.
+    /// Absolute angle of link n-1 and the end point of link n-1, with the
+    /// sines and cosines of links 1..n-1 written into `ch` (its last entry
+    /// is left for link n).
     fn partial_chain_into(&self, q1: &OVector<f64, R>, ch: &mut Chain<N>) -> (f64, Vector2<f64>) {
         let mut phi = 0.0;
         let mut p = Vector2::zeros();
@@ -318,22 +273,16 @@ where
         }
     }
 
-    /// The completion `q = (q1, v(q1))`.
+    /// The completion `q = (q1, v(q1))`, by value.
     pub fn complete(&self, q1: &OVector<f64, R>) -> Result<OVector<f64, N>> {
-        Ok(self.complete_with_chain(q1)?.0)
-    }
-
-    /// The completion and the chain's sines and cosines at it, those of the
-    /// first n-1 links kept from the completion itself (the same sums of
-    /// the same angles as [`NLinkArm::chain`] takes).
-    fn complete_with_chain(&self, q1: &OVector<f64, R>) -> Result<(OVector<f64, N>, Chain<N>)> {
         let mut q = OVector::zeros_generic(self.dims.n, U1);
-        let mut ch = Chain::zeros(self.dims.n);
-        self.complete_into(q1, &mut q, &mut ch)?;
-        Ok((q, ch))
+        self.complete_into(q1, &mut q, &mut Chain::zeros(self.dims.n))?;
+        Ok(q)
     }
 
-    /// [`NLinkArm::complete_with_chain`] into `q` and `ch`.
+    /// The completion into `q`, and the chain's sines and cosines at it into
+    /// `ch`, those of the first n-1 links kept from the completion itself
+    /// (the same sums of the same angles as [`NLinkArm::chain_into`] takes).
     fn complete_into(
         &self,
         q1: &OVector<f64, R>,
@@ -385,34 +334,38 @@ where
         p
     }
 
-    fn chain(&self, q: &OVector<f64, N>) -> Chain<N> {
-        let mut ch = Chain::zeros(self.dims.n);
+    /// The sines and cosines of the links' absolute angles at `q` into `ch`.
+    fn chain_into(&self, q: &OVector<f64, N>, ch: &mut Chain<N>) {
         let mut phi = 0.0;
         for j in 0..self.links() {
             phi += q[j];
             (ch.s[j], ch.c[j]) = crate::sincos::sin_cos(phi);
         }
-        ch
     }
 
-    /// `D(q)`, `C(q, q')`, `G(q)` of the unconstrained arm.
+    /// The chain and the point masses' Jacobians and their rates at
+    /// `(q, q')` in a new [`NLinkArmData`], for the by-value forms.
+    fn kinematics(&self, q: &OVector<f64, N>, qdot: &OVector<f64, N>) -> NLinkArmData<N> {
+        let mut sc = NLinkArmData::new(self.dims.n);
+        self.chain_into(q, &mut sc.ch);
+        self.position_jacobians_into(&sc.ch, &mut sc.t);
+        self.rate_jacobians_into(&sc.ch, qdot, &mut sc.phidot, &mut sc.u);
+        sc
+    }
+
+    /// `D(q)`, `C(q, q')`, `G(q)` of the unconstrained arm, by value.
     pub fn dynamics(&self, q: &OVector<f64, N>, qdot: &OVector<f64, N>) -> Dynamics<N> {
-        let ch = self.chain(q);
-        let (t, u) = self.jacobians(&ch, qdot);
-        self.mass_terms(&t, &u)
-    }
-
-    /// `D`, `C`, `G` from the point masses' Jacobians `T` and their rates `U`.
-    fn mass_terms(&self, t: &Jacobians<N>, u: &Jacobians<N>) -> Dynamics<N> {
+        let sc = self.kinematics(q, qdot);
         let n = self.dims.n;
         let mut d = OMatrix::<f64, N, N>::zeros_generic(n, n);
         let mut c = OMatrix::<f64, N, N>::zeros_generic(n, n);
         let mut g = OVector::<f64, N>::zeros_generic(n, U1);
-        self.mass_terms_into(t, u, &mut d, &mut c, &mut g);
+        self.mass_terms_into(&sc.t, &sc.u, &mut d, &mut c, &mut g);
         (d, c, g)
     }
 
-    /// [`NLinkArm::mass_terms`] into `d`, `c` and `g`.
+    /// `D`, `C`, `G` from the point masses' Jacobians `T` and their rates
+    /// `U`, into `d`, `c` and `g`.
     fn mass_terms_into(
         &self,
         t: &Jacobians<N>,
@@ -438,25 +391,8 @@ where
         }
     }
 
-    /// `T[i][k] = dp_i/dq_k` and its time derivative `U[i][k]` (zero for k > i).
-    fn jacobians(&self, ch: &Chain<N>, qdot: &OVector<f64, N>) -> (Jacobians<N>, Jacobians<N>) {
-        (self.position_jacobians(ch), self.rate_jacobians(ch, qdot))
-    }
-
-    fn zero_jacobians(&self) -> Jacobians<N> {
-        let n = self.dims.n;
-        Jacobians::from_element_generic(n, n, Vector2::zeros())
-    }
-
-    /// `T[i][k] = dp_i/dq_k = sum_{j=k..i} l_j (-sin phi_j, cos phi_j)`.
-    fn position_jacobians(&self, ch: &Chain<N>) -> Jacobians<N> {
-        let mut t = self.zero_jacobians();
-        self.position_jacobians_into(ch, &mut t);
-        t
-    }
-
-    /// [`NLinkArm::position_jacobians`] into `t` (whose entries for k > i
-    /// are zero and stay so).
+    /// `T[i][k] = dp_i/dq_k = sum_{j=k..i} l_j (-sin phi_j, cos phi_j)`
+    /// into `t` (whose entries for k > i are zero and stay so).
     fn position_jacobians_into(&self, ch: &Chain<N>, t: &mut Jacobians<N>) {
         for i in 0..self.links() {
             let mut acc = Vector2::zeros();
@@ -467,16 +403,9 @@ where
         }
     }
 
-    /// `U[i][k] = d/dt T[i][k] = -sum_{j=k..i} l_j phi_j' (cos phi_j, sin phi_j)`.
-    fn rate_jacobians(&self, ch: &Chain<N>, qdot: &OVector<f64, N>) -> Jacobians<N> {
-        let mut phidot = OVector::<f64, N>::zeros_generic(self.dims.n, U1);
-        let mut u = self.zero_jacobians();
-        self.rate_jacobians_into(ch, qdot, &mut phidot, &mut u);
-        u
-    }
-
-    /// [`NLinkArm::rate_jacobians`] into `u` (zero for k > i, as it stays),
-    /// with the absolute angles' rates written into `phidot`.
+    /// `U[i][k] = d/dt T[i][k] = -sum_{j=k..i} l_j phi_j' (cos phi_j, sin
+    /// phi_j)` into `u` (zero for k > i, as it stays), with the absolute
+    /// angles' rates written into `phidot`.
     fn rate_jacobians_into(
         &self,
         ch: &Chain<N>,
@@ -505,26 +434,13 @@ where
         q: &OVector<f64, N>,
         qdot: &OVector<f64, N>,
     ) -> (OMatrix<f64, U1, N>, OMatrix<f64, U1, N>) {
-        let ch = self.chain(q);
-        let (t, u) = self.jacobians(&ch, qdot);
-        self.constraint_terms(&ch, &t, &u, qdot)
-    }
-
-    /// `J` and `J'` from the chain, the end point's Jacobian `T[N-1]` and its
-    /// rate `U[N-1]`.
-    fn constraint_terms(
-        &self,
-        ch: &Chain<N>,
-        t: &Jacobians<N>,
-        u: &Jacobians<N>,
-        qdot: &OVector<f64, N>,
-    ) -> (OMatrix<f64, U1, N>, OMatrix<f64, U1, N>) {
+        let sc = self.kinematics(q, qdot);
         let nd = self.dims.n;
         let mut j = OMatrix::zeros_generic(U1, nd);
         let mut jdot = OMatrix::zeros_generic(U1, nd);
-        let w = self.end_from_center(ch);
-        self.jacobian_into(&w, t, &mut j);
-        self.jacobian_rate_into(&w, t, u, qdot, &mut jdot);
+        let w = self.end_from_center(&sc.ch);
+        self.jacobian_into(&w, &sc.t, &mut j);
+        self.jacobian_rate_into(&w, &sc.t, &sc.u, qdot, &mut jdot);
         (j, jdot)
     }
 
@@ -541,7 +457,7 @@ where
         }
     }
 
-    /// `J` of [`NLinkArm::constraint_terms`] into `j`, with `w` of
+    /// `J = dh/dq` from the end point's Jacobian `T[N-1]` into `j`, with `w` of
     /// [`NLinkArm::end_from_center`].
     fn jacobian_into(&self, w: &Vector2<f64>, t: &Jacobians<N>, j: &mut OMatrix<f64, U1, N>) {
         let n = self.links();
@@ -560,7 +476,7 @@ where
         }
     }
 
-    /// `J'` of [`NLinkArm::constraint_terms`] into `jdot`, with `w` of
+    /// `J'` from `T[N-1]` and its rate `U[N-1]` into `jdot`, with `w` of
     /// [`NLinkArm::end_from_center`].
     fn jacobian_rate_into(
         &self,
@@ -589,14 +505,14 @@ where
         }
     }
 
-    /// [`Plant::evaluate`] into `out`, with the chain and Jacobians written
-    /// into `sc`: the same terms bit for bit.
+    /// [`Plant::evaluate_into`]: the terms into `out`, with the chain and
+    /// Jacobians written into `sc`.
     fn evaluate_with(
         &self,
         q1: &OVector<f64, R>,
         nu: &OVector<f64, R>,
         out: &mut Terms<N, N, R, U1>,
-        sc: &mut Scratch<N>,
+        sc: &mut NLinkArmData<N>,
     ) -> Result<()> {
         let (n, r) = (self.links(), self.dims.r.value());
         self.complete_into(q1, &mut out.q, &mut sc.ch)?;
@@ -656,8 +572,7 @@ fn wrap(x: f64) -> f64 {
 
 impl<N: Dim, R: Dim> Plant<N, N, R, U1, R> for NLinkArm<N, R>
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R> + nalgebra::allocator::Allocator<N, N>,
-    NLinkArm<N, R>: Send + Sync,
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
 {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
@@ -669,71 +584,22 @@ where
 
     fn precompute(&self, _: &OVector<f64, R>) {}
 
-    fn evaluate(&self, q1: &OVector<f64, R>, nu: &OVector<f64, R>) -> Result<Terms<N, N, R, U1>> {
-        let (nd, rd) = (self.dims.n, self.dims.r);
-        let (n, r) = (nd.value(), rd.value());
-        // one pass over the chain serves J, J', D, C and G
-        let (q, ch) = self.complete_with_chain(q1)?;
-        let t = self.position_jacobians(&ch);
-        let zero = self.zero_jacobians();
-        let (j, _) = self.constraint_terms(&ch, &t, &zero, &OVector::zeros_generic(nd, U1));
-        let jn = j[(0, n - 1)];
-        if !(jn.abs() > 1e-12 * j.norm()) {
-            return Err(Error::Singular {
-                matrix: "dh/dq_n",
-                t: f64::NAN,
-            });
-        }
-        // L = [I; -J_1 / J_n]: q' = L q1' and J L = 0.
-        let w = OMatrix::<f64, N, R>::from_fn_generic(nd, rd, |i, k| match (i < r, i == k) {
-            (true, true) => 1.0,
-            (true, false) => 0.0,
-            (false, _) => -j[(0, k)] / jn,
-        });
-        let qdot = &w * nu;
-        let u = self.rate_jacobians(&ch, &qdot);
-        let (_, jdot) = self.constraint_terms(&ch, &t, &u, &qdot);
-        let jdn = jdot[(0, n - 1)];
-        let w_dot = OMatrix::<f64, N, R>::from_fn_generic(nd, rd, |i, k| {
-            if i < r {
-                0.0
-            } else {
-                -(jdot[(0, k)] * jn - j[(0, k)] * jdn) / (jn * jn)
-            }
-        });
-        let (d, c, g) = self.mass_terms(&t, &u);
-        Ok(Terms {
-            q,
-            qdot,
-            d,
-            c,
-            g,
-            b: OMatrix::identity_generic(nd, nd),
-            j,
-            w,
-            w_dot,
-            y: q1.clone(),
-            nu: nu.clone(),
-        })
+    /// The chain and Jacobians an evaluation computes on the way.
+    type Data = NLinkArmData<N>;
+
+    fn data(&self) -> NLinkArmData<N> {
+        NLinkArmData::new(self.dims.n)
     }
 
-    /// In place: the chain and Jacobians are kept in the arm between
-    /// evaluations (one arm evaluated from several threads at once gives the
-    /// others fresh ones).
     fn evaluate_into(
         &self,
         _base: Base<'_, ()>,
         q1: &OVector<f64, R>,
         nu: &OVector<f64, R>,
+        data: &mut NLinkArmData<N>,
         out: &mut Terms<N, N, R, U1>,
     ) -> Result<()> {
-        match self.scratch.0.try_lock() {
-            Ok(mut kept) => {
-                let sc = kept.get_or_insert_with(|| Scratch::new(self.dims.n));
-                self.evaluate_with(q1, nu, out, sc)
-            }
-            Err(_) => self.evaluate_with(q1, nu, out, &mut Scratch::new(self.dims.n)),
-        }
+        self.evaluate_with(q1, nu, out, data)
     }
 
     fn input_force_into(

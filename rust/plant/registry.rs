@@ -43,6 +43,7 @@ pub trait Assembler {
     ) -> Result<Self::Output>
     where
         Pl: Plant<N, M, R, C, P> + 'static,
+        Pl::Data: Send + Sync,
         DefaultAllocator: LoopAllocator<N, M, R, C, P>;
 }
 

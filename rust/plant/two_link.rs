@@ -2,7 +2,7 @@
 //! effector held on a circle centred on the first joint.
 
 use super::registry::{Assembler, PlantTable};
-use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
@@ -245,33 +245,26 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         Angle::new(pos[0])
     }
 
-    #[inline(always)]
-    fn evaluate(
-        &self,
-        pos: &Vector1<f64>,
-        nu: &Vector1<f64>,
-    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
-        Ok(self.terms(crate::sincos::sin_cos(pos[0]), pos, nu))
-    }
+    type Data = ();
+
+    fn data(&self) {}
 
     #[inline(always)]
-    fn evaluate_near(
+    fn evaluate_into(
         &self,
-        anchor: &Angle,
+        base: Base<'_, Angle>,
         pos: &Vector1<f64>,
         nu: &Vector1<f64>,
-    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
-        Ok(self.terms(anchor.sin_cos_at(pos[0]), pos, nu))
-    }
-
-    #[inline(always)]
-    fn evaluate_precomputed(
-        &self,
-        anchor: &Angle,
-        pos: &Vector1<f64>,
-        nu: &Vector1<f64>,
-    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
-        Ok(self.terms((anchor.sin, anchor.cos), pos, nu))
+        _: &mut (),
+        out: &mut Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+    ) -> Result<()> {
+        let sin_cos = match base {
+            Base::Fresh => crate::sincos::sin_cos(pos[0]),
+            Base::At(anchor) => (anchor.sin, anchor.cos),
+            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(pos[0]),
+        };
+        *out = self.terms(sin_cos, pos, nu);
+        Ok(())
     }
 
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)

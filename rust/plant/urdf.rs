@@ -715,15 +715,18 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn precompute(&self, _: &DVector<f64>) {}
 
-    fn evaluate(&self, q1: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
-        self.terms(q1, nu, Dynamics::Full)
-    }
+    type Data = ();
 
+    fn data(&self) {}
+
+    /// `C` is the costly term, and the motion alone ([`Base::Motion`]) needs
+    /// only `C q' + G`.
     fn evaluate_into(
         &self,
         base: Base<'_, ()>,
         q1: &DVector<f64>,
         nu: &DVector<f64>,
+        _: &mut (),
         out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
     ) -> Result<()> {
         let dynamics = match base {
@@ -755,16 +758,6 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         out: &mut DVector<f64>,
     ) {
         out.copy_from(tau);
-    }
-
-    /// `C` is the costly term, and the motion alone needs only `C q' + G`.
-    fn evaluate_motion(
-        &self,
-        _: &(),
-        q1: &DVector<f64>,
-        nu: &DVector<f64>,
-    ) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
-        self.terms(q1, nu, Dynamics::Bias)
     }
 
     fn position_rate(&self, _terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {

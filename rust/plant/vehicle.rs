@@ -8,7 +8,7 @@
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
 use super::registry::{Assembler, PlantTable};
-use super::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
@@ -173,33 +173,26 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         Angle::new(q[2])
     }
 
-    #[inline]
-    fn evaluate(
-        &self,
-        q: &Vector3<f64>,
-        nu: &Vector2<f64>,
-    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
-        vehicle_terms(self, crate::sincos::sin_cos(q[2]), q, nu)
-    }
+    type Data = ();
+
+    fn data(&self) {}
 
     #[inline]
-    fn evaluate_near(
+    fn evaluate_into(
         &self,
-        anchor: &Angle,
+        base: Base<'_, Angle>,
         q: &Vector3<f64>,
         nu: &Vector2<f64>,
-    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
-        vehicle_terms(self, anchor.sin_cos_at(q[2]), q, nu)
-    }
-
-    #[inline]
-    fn evaluate_precomputed(
-        &self,
-        anchor: &Angle,
-        q: &Vector3<f64>,
-        nu: &Vector2<f64>,
-    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
-        vehicle_terms(self, (anchor.sin, anchor.cos), q, nu)
+        _: &mut (),
+        out: &mut Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+    ) -> Result<()> {
+        let sin_cos = match base {
+            Base::Fresh => crate::sincos::sin_cos(q[2]),
+            Base::At(anchor) => (anchor.sin, anchor.cos),
+            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(q[2]),
+        };
+        *out = vehicle_terms(self, sin_cos, q, nu)?;
+        Ok(())
     }
 
     fn position_rate(

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::linalg::solve;
 use crate::plant::check_plant;
 use crate::plant::completion::{derivative_along, Completion};
-use crate::plant::{ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::plant::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::sim::{assemble, Assembled, Target};
 use nalgebra::{DMatrix, DVector, Dyn};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyUntypedArrayMethods};
@@ -294,7 +294,19 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
 
     fn precompute(&self, _: &DVector<f64>) {}
 
-    fn evaluate(&self, pos: &DVector<f64>, nu: &DVector<f64>) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
+    type Data = ();
+
+    fn data(&self) {}
+
+    /// The callbacks return new arrays, so the terms are assigned.
+    fn evaluate_into(
+        &self,
+        _: Base<'_, ()>,
+        pos: &DVector<f64>,
+        nu: &DVector<f64>,
+        _: &mut (),
+        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+    ) -> Result<()> {
         let (n, m, r, c) = self.sizes();
         let (q, w, y) = if HOLO {
             let q1 = DVector::<f64>::from_fn(r, |i, _| pos[i]);
@@ -314,7 +326,7 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         let w_dot = self.w_dot(pos.as_slice(), &rate, qdot.as_slice())?;
         let (qs, qds) = (q.as_slice(), qdot.as_slice());
         let cb = &self.cb;
-        Ok(Terms {
+        *out = Terms {
             d: cb.call("D(q)", &cb.d, &[qs], (n, n))?,
             c: cb.call("C(q, q')", &cb.c, &[qs, qds], (n, n))?,
             g: cb.call_vector("G(q)", &cb.g, &[qs], n)?,
@@ -326,7 +338,8 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
             w_dot,
             y,
             nu: nu.clone(),
-        })
+        };
+        Ok(())
     }
 
     fn position_rate(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {

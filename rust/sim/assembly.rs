@@ -70,6 +70,7 @@ pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
 ) -> Result<Assembled>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    Pl::Data: Send + Sync,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     if let Target::Bounds(request) = &target {
@@ -147,6 +148,7 @@ impl Assembler for Assembly<'_> {
     ) -> Result<Assembled>
     where
         Pl: Plant<N, M, R, C, P> + 'static,
+        Pl::Data: Send + Sync,
         DefaultAllocator: LoopAllocator<N, M, R, C, P>,
     {
         assemble(self.cfg, plant, q0, qdot0, self.target)

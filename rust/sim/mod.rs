@@ -177,6 +177,7 @@ where
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for Sim<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    Pl::Data: Send + Sync,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     fn sizes(&self) -> Sizes {
@@ -397,6 +398,7 @@ where
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> DynController for Ctrl<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
+    Pl::Data: Send + Sync,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     fn sizes(&self) -> Sizes {
