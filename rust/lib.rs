@@ -23,7 +23,7 @@
 //! let terms = plant.evaluate(&Vector1::new(1.0), &Vector1::new(0.0)).unwrap();
 //! // On the circle of radius sqrt(2) the elbow sits at a right angle.
 //! assert!((terms.q[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
-//! assert!(plant.residual(&terms).unwrap() < 1e-15);
+//! assert!(plant.residual(&terms, &mut ()).unwrap() < 1e-15);
 //! ```
 #![deny(missing_docs)]
 // `!(x > 0.0)` is how validation rejects NaN along with the out-of-range

@@ -220,7 +220,10 @@ where
         );
         assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
         let qd_max = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        assert!(arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd_max));
+        assert!(
+            arm.residual(&terms, &mut arm.data()).unwrap()
+                < 1e-11 * (1.0 + radius * radius) * (1.0 + qd_max)
+        );
         let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
         check_kkt(&terms, jdot * &terms.qdot, &vec_n(&tau));
         // L' is the time derivative of L along the motion.
@@ -537,7 +540,7 @@ fn the_cart_on_a_rail_obeys_its_equations_of_motion() {
         assert!((nu_dot[0] - f[0] / 2.0).abs() < 1e-15);
         assert!((nu_dot[1] - f[2] / 0.5).abs() < 1e-15);
         assert!((lam[0] - (2.0 * 9.8 - f[1])).abs() < 1e-13);
-        assert_eq!(cart.residual(&terms).unwrap(), 0.0);
+        assert_eq!(cart.residual(&terms, &mut ()).unwrap(), 0.0);
         check_kkt(&terms, SVector::zeros(), &f);
     }
     assert!(cart

@@ -56,7 +56,7 @@ fn the_tip_stays_on_its_plane_and_the_reduced_solve_is_the_full_one() {
             ws.tip_position()[2] - z0
         );
         assert!((&t.j * &t.w).amax() < 1e-12 * (1.0 + t.j.amax() * t.w.amax()));
-        assert!(plant.residual(&t).unwrap() < 1e-11);
+        assert!(plant.residual(&t, &mut plant.data()).unwrap() < 1e-11);
         // L' against central differences of L along the motion
         let eps = 1e-6;
         let wp = plant.evaluate(&(&pos + &nu * eps), &nu).unwrap().w;

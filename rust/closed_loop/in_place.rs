@@ -299,12 +299,13 @@ where
         r: &RefSample<R, C>,
         mo: &Motion<N, R>,
         ctl: &mut ControllerWorkspace<N, M, R, C>,
+        data: &mut Pl::Data,
         out: &mut Sample<N, M, R, C>,
         qd: &mut [OVector<f64, N>; 2],
     ) -> Result<()> {
         let want = |sig| self.signals.has(sig);
         out.residual = if want(Signal::Residual) {
-            self.plant.residual(terms).map_err(|e| e.at(t))?
+            self.plant.residual(terms, data).map_err(|e| e.at(t))?
         } else {
             f64::NAN
         };
@@ -446,6 +447,7 @@ where
                 &first.r,
                 &first.mo,
                 ctl,
+                data,
                 sample,
                 qddot,
             )?;
@@ -538,7 +540,7 @@ where
         if want {
             let applied = (&dec.tau, &first.lam, &self.lam_meas, &first.nu_dot);
             lp.sample_into(
-                t, terms, &self.x, applied, &first.r, &first.mo, ctl, sample, qddot,
+                t, terms, &self.x, applied, &first.r, &first.mo, ctl, data, sample, qddot,
             )?;
             sink.take_with(sample, e_lam)?;
         }

@@ -109,7 +109,6 @@ where
     /// Back to the initial state at time 0 (keeping the current controller,
     /// reference and disturbance).
     pub fn reset(&mut self) -> Result<()> {
-        self.closed_loop.plant.reset();
         *self = Run::new(self.closed_loop.clone(), self.x0.clone())?;
         Ok(())
     }

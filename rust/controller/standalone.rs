@@ -12,7 +12,7 @@ use super::guard::{drift, Guard, OnDrift, Status};
 use super::{Controller, ControllerState};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
-use crate::plant::Plant;
+use crate::plant::{Base, Plant};
 use crate::reference::Reference;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
@@ -28,6 +28,7 @@ use std::marker::PhantomData;
 #[derive(Clone, Debug)]
 pub struct Standalone<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
+    Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// The plant model.
@@ -49,6 +50,9 @@ where
     pending: Option<Pending<C>>,
     /// Periods advanced under a saturated torque since the start or `reset`.
     saturations: u64,
+    /// What the plant's evaluations keep ([`Plant::Data`]): a warm start
+    /// follows the measured states from one update to the next.
+    data: Pl::Data,
     _sizes: PhantomData<(M, P)>,
 }
 
@@ -92,6 +96,7 @@ where
         period: f64,
     ) -> Self {
         Standalone {
+            data: plant.data(),
             plant,
             controller,
             reference,
@@ -126,14 +131,68 @@ where
     /// `q'` and force `lambda`, without the check of the rates.
     #[inline(always)]
     fn compute(
+        &mut self,
+        t: f64,
+        q: &OVector<f64, N>,
+        qdot: &OVector<f64, N>,
+        lambda: &OVector<f64, C>,
+    ) -> Result<Output<M, C>> {
+        let parts = Computation {
+            plant: &self.plant,
+            controller: &self.controller,
+            reference: &self.reference,
+            guard: &self.guard,
+            state: &self.state,
+            _p: PhantomData,
+        };
+        parts.output(&mut self.data, t, q, qdot, lambda)
+    }
+}
+
+/// What an output of a [`Standalone`] reads, borrowed apart from the data it
+/// writes.
+struct Computation<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    plant: &'a Pl,
+    controller: &'a Controller<N, R, C>,
+    reference: &'a Reference<R, C>,
+    guard: &'a Guard<M>,
+    state: &'a ControllerState<C>,
+    _p: PhantomData<P>,
+}
+
+impl<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Computation<'a, Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    fn of(s: &'a Standalone<Pl, N, M, R, C, P>) -> Self {
+        Computation {
+            plant: &s.plant,
+            controller: &s.controller,
+            reference: &s.reference,
+            guard: &s.guard,
+            state: &s.state,
+            _p: PhantomData,
+        }
+    }
+
+    /// [`Standalone::compute`] with the plant's data `data`.
+    #[inline(always)]
+    fn output(
         &self,
+        data: &mut Pl::Data,
         t: f64,
         q: &OVector<f64, N>,
         qdot: &OVector<f64, N>,
         lambda: &OVector<f64, C>,
     ) -> Result<Output<M, C>> {
         let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
-        let terms = self.plant.evaluate(&pos, &nu).map_err(|e| e.at(t))?;
+        let terms = (self.plant)
+            .terms_at(Base::Fresh, &pos, &nu, data)
+            .map_err(|e| e.at(t))?;
         let g = &self.guard;
         let off = drift(q, qdot, &terms.q, &terms.qdot);
         // `!(<=)` counts a NaN drift (a non-finite measurement) as too far.
@@ -148,7 +207,7 @@ where
         let r = self.reference.at(t);
         let (dec, _) = self
             .controller
-            .decide(Pl::KIND, t, &terms, &self.state, &r, lambda)?;
+            .decide(Pl::KIND, t, &terms, self.state, &r, lambda)?;
         let mut tau = dec.tau;
         if !finite(tau.as_slice()) {
             return Err(not_finite(t, &[("tau", tau.as_slice())]));
@@ -173,7 +232,13 @@ where
             },
         })
     }
+}
 
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Standalone<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
     /// The torque at time `t` (s) for the measured `q`, `q'` and force
     /// `lambda` (the force under the torque held until now), and the rates of
     /// the controller's states, `d/dt int e_lambda dt` and `d/dt c_hat`
@@ -190,7 +255,8 @@ where
         qdot: &OVector<f64, N>,
         lambda: &OVector<f64, C>,
     ) -> Result<Output<M, C>> {
-        let out = self.compute(t, q, qdot, lambda)?;
+        // A query changes nothing, not even the warm start.
+        let out = Computation::of(self).output(&mut self.data.clone(), t, q, qdot, lambda)?;
         let (e, c) = (out.rate.e_int.as_slice(), out.rate.c_hat.as_slice());
         if !(finite(e) && finite(c)) {
             return Err(not_finite(
@@ -279,6 +345,7 @@ where
     /// Back to the initial states, with no torque pending and no saturation
     /// counted.
     pub fn reset(&mut self) {
+        self.data = self.plant.data();
         self.state = self.initial.clone();
         self.pending = None;
         self.saturations = 0;

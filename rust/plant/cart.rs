@@ -98,7 +98,7 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
         self.measure(q, qdot)
     }
 
-    fn residual(&self, terms: &Terms<U3, U3, U2, U1>) -> Result<f64> {
+    fn residual(&self, terms: &Terms<U3, U3, U2, U1>, _: &mut Self::Data) -> Result<f64> {
         Ok(terms.q[1].abs() + terms.qdot[1].abs())
     }
 }

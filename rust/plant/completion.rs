@@ -7,7 +7,6 @@
 use crate::error::{Error, Result};
 use crate::linalg::solve;
 use nalgebra::{DMatrix, DVector};
-use std::sync::Mutex;
 
 /// Newton iterations before the completion gives up.
 pub const MAX_NEWTON_STEPS: usize = 50;
@@ -15,21 +14,28 @@ pub const MAX_NEWTON_STEPS: usize = 50;
 /// A Newton step below this times `1 + |q|_max` ends the iteration.
 pub const NEWTON_TOL: f64 = 1e-14;
 
-/// The completion's warm start: the last `q2` found, where the next Newton
-/// iteration starts (consecutive evaluations of a run are a step apart), and
-/// the initial `q2`, where a run starts over.
-#[derive(Debug)]
+/// The completion's start: the initial `q2`, where a run's Newton starts
+/// ([`Completion::warm_start`]); the plant keeps it.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Completion {
-    last: Mutex<Vec<f64>>,
-    slope: Mutex<Slope>,
     start: Vec<f64>,
 }
 
+/// The completion's warm start, which a run owns (in its plant's
+/// [`crate::plant::Plant::Data`]): the last `q2` found, where the next
+/// Newton iteration starts (consecutive evaluations of a run are a step
+/// apart), and the slope there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WarmStart {
+    last: Vec<f64>,
+    slope: Slope,
+}
+
 /// The slope `dq2/dq1 = -J2^{-1} J1` at the last solution and its `q1`, when
-/// the caller gives it ([`Completion::set_slope`]): [`Completion::solve_into`]
+/// the caller gives it ([`WarmStart::set_slope`]): [`Completion::solve_into`]
 /// then starts from the tangent's prediction, which leaves Newton one
 /// iteration fewer to go.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 struct Slope {
     /// The `q1` of the last solution; empty when no slope is known.
     q1: Vec<f64>,
@@ -37,47 +43,32 @@ struct Slope {
     dq2_dq1: Vec<f64>,
 }
 
-impl Clone for Completion {
-    fn clone(&self) -> Self {
-        Completion {
-            last: Mutex::new(self.last_q2()),
-            slope: Mutex::new(self.slope.lock().unwrap_or_else(|p| p.into_inner()).clone()),
-            start: self.start.clone(),
+impl Completion {
+    /// A completion starting from `q2_start` (the initial state's `q2`).
+    pub fn new(q2_start: Vec<f64>) -> Self {
+        Completion { start: q2_start }
+    }
+
+    /// A warm start at the initial `q2`, with no slope: where a run starts.
+    pub fn warm_start(&self) -> WarmStart {
+        WarmStart {
+            last: self.start.clone(),
+            slope: Slope::default(),
         }
     }
 }
 
-impl Completion {
-    /// A completion starting from `q2_start` (the initial state's `q2`).
-    pub fn new(q2_start: Vec<f64>) -> Self {
-        Completion {
-            last: Mutex::new(q2_start.clone()),
-            slope: Mutex::new(Slope::default()),
-            start: q2_start,
-        }
-    }
-
+impl WarmStart {
     /// The last `q2` found.
-    pub fn last_q2(&self) -> Vec<f64> {
-        self.last.lock().unwrap_or_else(|p| p.into_inner()).clone()
-    }
-
-    /// Back to the initial `q2`, with no slope.
-    pub fn reset(&self) {
-        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
-        last.clone_from(&self.start);
-        self.slope
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .q1
-            .clear();
+    pub fn last_q2(&self) -> &[f64] {
+        &self.last
     }
 
     /// Records `dq2/dq1` (l x r, `dq2_dq1(a, b)` its entries) at the solution
     /// the last solve found for `q1`, for the next solve to start from.
-    pub fn set_slope(&self, q1: &[f64], dq2_dq1: impl Fn(usize, usize) -> f64) {
-        let l = self.start.len();
-        let mut slope = self.slope.lock().unwrap_or_else(|p| p.into_inner());
+    pub fn set_slope(&mut self, q1: &[f64], dq2_dq1: impl Fn(usize, usize) -> f64) {
+        let l = self.last.len();
+        let slope = &mut self.slope;
         slope.q1.clear();
         slope.q1.extend_from_slice(q1);
         slope.dq2_dq1.clear();
@@ -87,8 +78,11 @@ impl Completion {
                 .map(|(a, b)| dq2_dq1(a, b)),
         );
     }
+}
 
-    /// `q = (q1, q2)` with `h(q) = 0`, by Newton on `q2` from the last solution;
+impl Completion {
+    /// `q = (q1, q2)` with `h(q) = 0`, by Newton on `q2` from the last solution
+    /// in `warm` (which then holds this one);
     /// `h_and_j(q)` gives `h(q)` (l entries) and `J(q)` (l x n), whose last l
     /// columns are `dh/dq2`.
     ///
@@ -96,10 +90,11 @@ impl Completion {
     /// singular, or when Newton does not converge in [`MAX_NEWTON_STEPS`].
     pub fn solve(
         &self,
+        warm: &mut WarmStart,
         q1: &[f64],
         mut h_and_j: impl FnMut(&DVector<f64>) -> Result<(DVector<f64>, DMatrix<f64>)>,
     ) -> Result<DVector<f64>> {
-        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+        let last = &mut warm.last;
         let (r, l) = (q1.len(), last.len());
         let mut q = DVector::<f64>::from_iterator(r + l, q1.iter().chain(last.iter()).copied());
         for _ in 0..MAX_NEWTON_STEPS {
@@ -130,18 +125,19 @@ impl Completion {
     /// entries) is scratch, and `newton_step(q2, step)` writes the Newton
     /// step `(dh/dq2)^{-1} h` at `(q1, q2)` into `step` (failing with
     /// [`Error::Singular`] where `dh/dq2` is singular). The iteration and its
-    /// stopping rule are `solve`'s; it starts from the last solution moved
-    /// along the slope, where one is set ([`Completion::set_slope`]).
+    /// stopping rule are `solve`'s; it starts from the last solution in
+    /// `warm` moved along the slope, where one is set
+    /// ([`WarmStart::set_slope`]).
     pub fn solve_into(
         &self,
+        warm: &mut WarmStart,
         q1: &[f64],
         q2: &mut [f64],
         step: &mut [f64],
         mut newton_step: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
     ) -> Result<()> {
-        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
-        q2.copy_from_slice(&last);
-        let slope = self.slope.lock().unwrap_or_else(|p| p.into_inner());
+        q2.copy_from_slice(&warm.last);
+        let slope = &warm.slope;
         if slope.q1.len() == q1.len() {
             let l = q2.len();
             for (b, (x, x0)) in q1.iter().zip(&slope.q1).enumerate() {
@@ -151,7 +147,6 @@ impl Completion {
                 }
             }
         }
-        drop(slope);
         // A NaN anywhere makes the largest entry NaN, so that it never passes.
         let amax = |v: &[f64]| {
             v.iter().fold(0.0f64, |m, x| {
@@ -169,7 +164,7 @@ impl Completion {
                 *x -= s;
             }
             if amax(step) <= NEWTON_TOL * (1.0 + q1_max.max(amax(q2))) {
-                last.copy_from_slice(q2);
+                warm.last.copy_from_slice(q2);
                 return Ok(());
             }
         }
@@ -236,29 +231,29 @@ mod tests {
     #[test]
     fn newton_finds_the_branch_it_starts_on_and_l_is_tangent() {
         let c = Completion::new(vec![1.0]);
+        let mut warm = c.warm_start();
         let circle = |q: &DVector<f64>| {
             Ok((
                 DVector::from_element(1, q[0] * q[0] + q[1] * q[1] - 4.0),
                 DMatrix::from_row_slice(1, 2, &[2.0 * q[0], 2.0 * q[1]]),
             ))
         };
-        let q = c.solve(&[1.2], circle).unwrap();
+        let q = c.solve(&mut warm, &[1.2], circle).unwrap();
         assert!((q[1] - (4.0f64 - 1.44).sqrt()).abs() < 1e-14);
-        assert_eq!(c.last_q2(), vec![q[1]]);
+        assert_eq!(warm.last_q2(), &[q[1]]);
         let j = DMatrix::from_row_slice(1, 2, &[2.0 * q[0], 2.0 * q[1]]);
         let l = reduction_basis(&j).unwrap();
         assert!((&j * &l).amax() < 1e-15);
         // At q2 = 0 the constraint cannot be solved for q2.
         let c0 = Completion::new(vec![0.0]);
         assert!(matches!(
-            c0.solve(&[2.0], circle),
+            c0.solve(&mut c0.warm_start(), &[2.0], circle),
             Err(Error::Singular {
                 matrix: "dh/dq2",
                 ..
             })
         ));
-        c.reset();
-        assert_eq!(c.last_q2(), vec![1.0]);
+        assert_eq!(c.warm_start().last_q2(), &[1.0]);
     }
 
     #[test]

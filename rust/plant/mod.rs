@@ -350,11 +350,6 @@ where
         &terms.b * tau
     }
 
-    /// Forgets any state the plant itself keeps between evaluations (a warm
-    /// start kept outside [`Plant::Data`]), for a run that starts over. Most
-    /// plants keep none.
-    fn reset(&self) {}
-
     /// The ranges the plant's description gives its position-state
     /// coordinates and reduced velocities (a URDF's joint limits), which a
     /// bounds estimate samples by default. Most plants give none.
@@ -363,8 +358,9 @@ where
     }
 
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
-    /// or `|J q'|` (nonholonomic). Zero to rounding along every run.
-    fn residual(&self, terms: &Terms<N, M, R, C>) -> Result<f64>;
+    /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
+    /// along every run.
+    fn residual(&self, terms: &Terms<N, M, R, C>, data: &mut Self::Data) -> Result<f64>;
 }
 
 /// Limits a plant's description gives its state, per coordinate.

@@ -674,7 +674,7 @@ where
         Ok((q1, nu))
     }
 
-    fn residual(&self, terms: &Terms<N, N, R, U1>) -> Result<f64> {
+    fn residual(&self, terms: &Terms<N, N, R, U1>, _: &mut Self::Data) -> Result<f64> {
         Ok(self.h(&terms.q).abs() + (&terms.j * &terms.qdot).norm())
     }
 }

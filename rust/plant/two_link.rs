@@ -347,7 +347,11 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         self.measure(q, qdot)
     }
 
-    fn residual(&self, t: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>) -> Result<f64> {
+    fn residual(
+        &self,
+        t: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        _: &mut (),
+    ) -> Result<f64> {
         Ok(self.h(&t.q).abs() + (t.j * t.qdot).norm())
     }
 }
@@ -412,7 +416,7 @@ mod tests {
         let p = TwoLinkCircle::paper();
         assert!((p.q2_star() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         let t = p.evaluate(&Vector1::new(0.3), &Vector1::new(-1.2)).unwrap();
-        assert!(p.residual(&t).unwrap() < 1e-15);
+        assert!(p.residual(&t, &mut ()).unwrap() < 1e-15);
         assert!((t.j * t.w).norm() < 1e-15);
     }
 

@@ -10,7 +10,7 @@
 //! -J2^{-1} J' L]`, with `J'(q, q')` from the rate of the tip's Jacobian,
 //! in one velocity pass.
 
-use super::completion::Completion;
+use super::completion::{Completion, WarmStart};
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
@@ -21,7 +21,7 @@ use crate::schema::declared_table;
 use crate::validate::finite;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
 use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// The surface the tip is held on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -171,6 +171,7 @@ enum Dynamics {
 }
 
 /// A URDF robot with its tip on a [`Surface`].
+#[derive(Clone)]
 pub struct UrdfPlant {
     model: Arc<Model>,
     surface: Surface,
@@ -181,8 +182,16 @@ pub struct UrdfPlant {
     completion: Completion,
     /// The URDF limits of the joints that have them.
     limits: Vec<JointLimit>,
-    scratch: Mutex<Scratch>,
     dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
+}
+
+/// What an evaluation of the robot writes besides its terms, made once so
+/// that an evaluation allocates nothing, and the completion's warm start:
+/// the robot's [`Plant::Data`], which the run owns.
+#[derive(Clone, Debug)]
+pub struct UrdfData {
+    scratch: Scratch,
+    warm: WarmStart,
 }
 
 /// What one evaluation writes besides its terms, made once for the robot so
@@ -216,22 +225,6 @@ impl Scratch {
             jdot_w: DMatrix::zeros(l, r),
             elimination: DMatrix::zeros(l, l),
             column: DVector::zeros(l),
-        }
-    }
-}
-
-impl Clone for UrdfPlant {
-    fn clone(&self) -> Self {
-        let (n, l) = (self.model.nq(), self.dependent.len());
-        UrdfPlant {
-            model: self.model.clone(),
-            surface: self.surface,
-            independent: self.independent.clone(),
-            dependent: self.dependent.clone(),
-            completion: self.completion.clone(),
-            limits: self.limits.clone(),
-            scratch: Mutex::new(Scratch::new(self.model.workspace(), n, l)),
-            dims: self.dims,
         }
     }
 }
@@ -310,7 +303,6 @@ impl UrdfPlant {
             dependent,
             completion: Completion::new(q2),
             limits,
-            scratch: Mutex::new(Scratch::new(workspace, n, l)),
             dims: Dims {
                 n: Dyn(n),
                 m: Dyn(n),
@@ -353,8 +345,7 @@ impl UrdfPlant {
 
     /// How far the tip at `q` is off the surface (m): `|h(q)|`.
     fn gap(&self, q: &[f64]) -> Result<f64> {
-        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
-        let p = *self.model.tip_position(q, &mut scratch.ws)?;
+        let p = *self.model.tip_position(q, &mut self.model.workspace())?;
         let l = self.dependent.len();
         let mut h = [0.0; 3];
         self.surface.h(&p, &mut h[..l]);
@@ -397,9 +388,7 @@ impl UrdfPlant {
             )
         };
         // Newton from q0's own dependent joints, as the run starts.
-        self.completion.reset();
         let solved = self.evaluate(&q1, &DVector::zeros(q1.len()));
-        self.completion.reset();
         match solved {
             Ok(terms) => {
                 let moved = (&terms.q - &q).amax();
@@ -451,14 +440,13 @@ impl UrdfPlant {
         let q1: Vec<f64> = self.independent.iter().map(|&k| q_guess[k]).collect();
         let mut q = DVector::from_column_slice(q_guess);
         let mut closest = gap;
-        self.completion.reset();
         let solved = {
-            let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+            let UrdfData { scratch, warm } = &mut self.data();
             let ws = &mut scratch.ws;
             let (mut q2, mut step) = ([0.0; 3], [0.0; 3]);
             let solved =
                 self.completion
-                    .solve_into(&q1, &mut q2[..l], &mut step[..l], |q2, step| {
+                    .solve_into(warm, &q1, &mut q2[..l], &mut step[..l], |q2, step| {
                         for (a, &k) in self.dependent.iter().enumerate() {
                             q[k] = q2[a];
                         }
@@ -476,7 +464,6 @@ impl UrdfPlant {
             }
             solved
         };
-        self.completion.reset();
         let names = || {
             let names = self.model.joint_names();
             self.dependent
@@ -515,43 +502,15 @@ impl UrdfPlant {
         &self.dependent
     }
 
-    /// The terms at `(q1, nu)`, with `C` and `G` or, for the motion alone,
-    /// `C = 0` and the bias `C q' + G` in `G` ([`Plant::evaluate_motion`]).
-    fn terms(
-        &self,
-        q1: &DVector<f64>,
-        nu: &DVector<f64>,
-        dynamics: Dynamics,
-    ) -> Result<Terms<Dyn, Dyn, Dyn, Dyn>> {
-        let (n, r, l) = (
-            self.model.nq(),
-            self.independent.len(),
-            self.dependent.len(),
-        );
-        let mut out = Terms {
-            q: DVector::zeros(n),
-            qdot: DVector::zeros(n),
-            d: DMatrix::zeros(n, n),
-            c: DMatrix::zeros(n, n),
-            g: DVector::zeros(n),
-            b: DMatrix::identity(n, n),
-            j: DMatrix::zeros(l, n),
-            w: DMatrix::zeros(n, r),
-            w_dot: DMatrix::zeros(n, r),
-            y: DVector::zeros(r),
-            nu: DVector::zeros(r),
-        };
-        self.fill_terms(q1, nu, dynamics, &mut out)?;
-        Ok(out)
-    }
-
-    /// [`UrdfPlant::terms`] into `out`, whose shapes are the plant's: nothing
-    /// is allocated.
+    /// The terms at `(q1, nu)` into `out`, whose shapes are the plant's
+    /// (nothing is allocated): with `C` and `G` or, for the motion alone,
+    /// `C = 0` and the bias `C q' + G` in `G`.
     fn fill_terms(
         &self,
         q1: &DVector<f64>,
         nu: &DVector<f64>,
         dynamics: Dynamics,
+        data: &mut UrdfData,
         out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
     ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
@@ -564,7 +523,7 @@ impl UrdfPlant {
                 });
             }
         }
-        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+        let UrdfData { scratch, warm } = data;
         let Scratch {
             ws,
             j1,
@@ -574,8 +533,8 @@ impl UrdfPlant {
             jdot_w,
             elimination,
             column,
-        } = &mut *scratch;
-        self.complete(q1.as_slice(), ws, &mut out.q)?;
+        } = scratch;
+        self.complete(q1.as_slice(), ws, warm, &mut out.q)?;
         // One pass of the whole model at q, then one at q' = L nu.
         self.model.evaluate_position(out.q.as_slice(), ws)?;
         let p = *ws.tip_position();
@@ -594,7 +553,7 @@ impl UrdfPlant {
         if !solve_columns(j2, j1, elimination, column, x) {
             return Err(singular);
         }
-        self.completion.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
+        warm.set_slope(q1.as_slice(), |a, b| -x[(a, b)]);
         self.reduction_into(x, &mut out.w, true);
         out.qdot.gemv(1.0, &out.w, nu, 0.0);
         // D, C, G and the rate of the tip's Jacobian at (q, q')
@@ -645,14 +604,20 @@ impl UrdfPlant {
 
     /// The full `q` of the tracked joints `q1`, into `q`: `q2` by Newton on
     /// `h = 0` from the last solution, on the tip's kinematics alone.
-    fn complete(&self, q1: &[f64], ws: &mut Workspace, q: &mut DVector<f64>) -> Result<()> {
+    fn complete(
+        &self,
+        q1: &[f64],
+        ws: &mut Workspace,
+        warm: &mut WarmStart,
+        q: &mut DVector<f64>,
+    ) -> Result<()> {
         let l = self.dependent.len();
         for (i, &k) in self.independent.iter().enumerate() {
             q[k] = q1[i];
         }
         let (mut q2, mut step) = ([0.0; 3], [0.0; 3]);
         self.completion
-            .solve_into(q1, &mut q2[..l], &mut step[..l], |q2, step| {
+            .solve_into(warm, q1, &mut q2[..l], &mut step[..l], |q2, step| {
                 for (a, &k) in self.dependent.iter().enumerate() {
                     q[k] = q2[a];
                 }
@@ -715,9 +680,18 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn precompute(&self, _: &DVector<f64>) {}
 
-    type Data = ();
+    type Data = UrdfData;
 
-    fn data(&self) {}
+    fn data(&self) -> UrdfData {
+        UrdfData {
+            scratch: Scratch::new(
+                self.model.workspace(),
+                self.model.nq(),
+                self.dependent.len(),
+            ),
+            warm: self.completion.warm_start(),
+        }
+    }
 
     /// `C` is the costly term, and the motion alone ([`Base::Motion`]) needs
     /// only `C q' + G`.
@@ -726,7 +700,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         base: Base<'_, ()>,
         q1: &DVector<f64>,
         nu: &DVector<f64>,
-        _: &mut (),
+        data: &mut UrdfData,
         out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
     ) -> Result<()> {
         let dynamics = match base {
@@ -740,10 +714,9 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
             self.dependent.len(),
         );
         if out.d.shape() != (n, n) || out.j.shape() != (l, n) || out.w.shape() != (n, r) {
-            *out = self.terms(q1, nu, dynamics)?;
-            return Ok(());
+            *out = Terms::zeros(&self.dims);
         }
-        self.fill_terms(q1, nu, dynamics, out)
+        self.fill_terms(q1, nu, dynamics, data, out)
     }
 
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
@@ -804,12 +777,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
                 format!("moves the tip off the surface: J q0' = {}", Num(slip)),
             ));
         }
-        self.completion.reset();
         Ok((q1, nu))
-    }
-
-    fn reset(&self) {
-        self.completion.reset();
     }
 
     /// The tracked joints' limits from the file: the position state is `q1`
@@ -830,11 +798,10 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         }
     }
 
-    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
-        let mut scratch = self.scratch.lock().unwrap_or_else(|p| p.into_inner());
+    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, data: &mut UrdfData) -> Result<f64> {
         let p = *self
             .model
-            .tip_position(terms.q.as_slice(), &mut scratch.ws)?;
+            .tip_position(terms.q.as_slice(), &mut data.scratch.ws)?;
         let l = self.dependent.len();
         let (mut h, mut jq) = ([0.0; 3], Vector3::zeros());
         self.surface.h(&p, &mut h[..l]);
@@ -1266,7 +1233,6 @@ impl PlantTable for UrdfTable {
                 .0,
             &DVector::zeros(plant.independent.len()),
         )?;
-        plant.reset();
         assembler.assemble(plant, &q0, &qdot0)
     }
 }

@@ -220,7 +220,11 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 
-    fn residual(&self, terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>) -> Result<f64> {
+    fn residual(
+        &self,
+        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+        _: &mut (),
+    ) -> Result<f64> {
         Ok((terms.j * terms.qdot).norm())
     }
 }

@@ -7,7 +7,7 @@ use crate::dims::Dims;
 use crate::error::{Error, Result};
 use crate::linalg::solve;
 use crate::plant::check_plant;
-use crate::plant::completion::{derivative_along, Completion};
+use crate::plant::completion::{derivative_along, Completion, WarmStart};
 use crate::plant::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::sim::{assemble, Assembled, Target};
 use nalgebra::{DMatrix, DVector, Dyn};
@@ -260,7 +260,7 @@ impl<const HOLO: bool> PyPlant<HOLO> {
         derivative_along(pos, rate, self.cb.fd_step, (n, r), |p| self.w(p))
     }
 
-    fn complete(&self, q1: &DVector<f64>) -> Result<DVector<f64>> {
+    fn complete(&self, q1: &DVector<f64>, warm: &mut WarmStart) -> Result<DVector<f64>> {
         let (n, _, r, c) = self.sizes();
         if let Some(v) = &self.cb.v {
             let q2 = self.cb.call_vector("v(q1)", v, &[q1.as_slice()], c)?;
@@ -271,7 +271,7 @@ impl<const HOLO: bool> PyPlant<HOLO> {
         }
         // Newton on h(q1, q2) = 0 from the last solution, with dh/dq2 from J.
         let h = self.cb.h.as_ref().expect("checked at construction: v or h");
-        self.cb.completion.solve(q1.as_slice(), |q| {
+        self.cb.completion.solve(warm, q1.as_slice(), |q| {
             let res = self.cb.call_vector("h(q)", h, &[q.as_slice()], c)?;
             let j = self.cb.call("J(q)", &self.cb.j, &[q.as_slice()], (c, n))?;
             Ok((res, j))
@@ -294,9 +294,12 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
 
     fn precompute(&self, _: &DVector<f64>) {}
 
-    type Data = ();
+    /// The numerical completion's warm start (unused where `v` is given).
+    type Data = WarmStart;
 
-    fn data(&self) {}
+    fn data(&self) -> WarmStart {
+        self.cb.completion.warm_start()
+    }
 
     /// The callbacks return new arrays, so the terms are assigned.
     fn evaluate_into(
@@ -304,13 +307,13 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         _: Base<'_, ()>,
         pos: &DVector<f64>,
         nu: &DVector<f64>,
-        _: &mut (),
+        warm: &mut WarmStart,
         out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
     ) -> Result<()> {
         let (n, m, r, c) = self.sizes();
         let (q, w, y) = if HOLO {
             let q1 = DVector::<f64>::from_fn(r, |i, _| pos[i]);
-            (self.complete(&q1)?, self.w(pos.as_slice())?, q1)
+            (self.complete(&q1, warm)?, self.w(pos.as_slice())?, q1)
         } else {
             let q = DVector::<f64>::from_fn(n, |i, _| pos[i]);
             let z = self.cb.z.as_ref().expect("nonholonomic plants have z");
@@ -392,11 +395,7 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         Ok((pos, nu))
     }
 
-    fn reset(&self) {
-        self.cb.completion.reset();
-    }
-
-    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, _: &mut WarmStart) -> Result<f64> {
         let (_, _, _, c) = self.sizes();
         let h = match (&self.cb.h, HOLO) {
             (Some(h), true) => self
@@ -430,7 +429,6 @@ fn build_with<const HOLO: bool>(
     let qd = crate::validate::vector(n, qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q, &qd)?;
     check_plant(&plant, &pos, &nu)?;
-    plant.reset();
     assemble(cfg, plant, q0, qdot0, target)
 }
 

@@ -315,6 +315,7 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
 
 struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
+    Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     standalone: Standalone<Pl, N, M, R, C, P>,
