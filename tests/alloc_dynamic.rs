@@ -8,9 +8,13 @@
 //! threads allocate whenever they like.
 
 use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind, PlantConfig};
-use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, SurfaceTable, UrdfTable};
+use motionforce::plant::{
+    Base, Curve, NLinkArm, NLinkArmTable, Plant, SurfaceTable, Terms, UrdfTable,
+};
 use motionforce::rigid_body::{Model, Options};
 use motionforce::sim;
+use motionforce::dims::LoopAllocator;
+use nalgebra::{DVector, DefaultAllocator, Dim, Dyn};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -260,4 +264,76 @@ fn a_urdf_robots_step_allocates_nothing() {
         "allocations in 100 steps:\n{}",
         failures.join("\n")
     );
+}
+
+/// One plant evaluated from two threads at once, each with its own data
+/// ([`Plant::Data`]) and terms: the plant is shared and immutable, and
+/// neither thread allocates (a plant that kept its scratch behind a lock
+/// would make the thread that finds it taken allocate its own). The counts
+/// of the two threads.
+fn shared_plant_allocations<Pl, C: Dim>(
+    plant: &Pl,
+    pos: &DVector<f64>,
+    nu: &DVector<f64>,
+) -> Vec<usize>
+where
+    Pl: Plant<Dyn, Dyn, Dyn, C, Dyn>,
+    Pl::Data: Send,
+    DefaultAllocator: LoopAllocator<Dyn, Dyn, Dyn, C, Dyn>,
+{
+    let barrier = std::sync::Barrier::new(2);
+    std::thread::scope(|s| {
+        let threads: Vec<_> = (0..2)
+            .map(|k| {
+                let barrier = &barrier;
+                s.spawn(move || {
+                    let mut data = plant.data();
+                    let mut out = Terms::zeros(&plant.dims());
+                    let nu = nu.map(|x| x * (1.0 + k as f64));
+                    let positions: Vec<DVector<f64>> = (0..200)
+                        .map(|i| pos.map(|x| x + 1e-4 * i as f64))
+                        .collect();
+                    plant
+                        .evaluate_into(Base::Fresh, pos, &nu, &mut data, &mut out)
+                        .unwrap();
+                    // both threads evaluate at once from here
+                    barrier.wait();
+                    allocations_during(|| {
+                        for p in &positions {
+                            plant
+                                .evaluate_into(Base::Fresh, p, &nu, &mut data, &mut out)
+                                .unwrap();
+                            plant.residual(&out, &mut data).unwrap();
+                        }
+                    })
+                })
+            })
+            .collect();
+        threads.into_iter().map(|t| t.join().unwrap()).collect()
+    })
+}
+
+#[test]
+fn one_plant_evaluated_from_two_threads_allocates_nothing() {
+    let cfg = urdf_config(LawKind::Robust, ModeKind::Sampled);
+    let PlantConfig::UrdfRobot(table) = &cfg.plant else {
+        unreachable!("a URDF robot")
+    };
+    let robot = table.plant().unwrap();
+    let q0 = [0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4];
+    let q1 = DVector::from_iterator(6, robot.independent().iter().map(|&k| q0[k]));
+    let counts = shared_plant_allocations(&robot, &q1, &DVector::from_element(6, 0.1));
+    assert_eq!(counts, [0, 0], "the URDF robot");
+    let arm_cfg = arm_config(8, LawKind::Robust, ModeKind::Sampled);
+    let PlantConfig::NLinkArm(t) = &arm_cfg.plant else {
+        unreachable!("an n-link arm")
+    };
+    let curve = Curve::Line {
+        normal_angle: t.normal_angle,
+        offset: t.offset,
+    };
+    let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+    let q1 = DVector::from_column_slice(&t.q0[..7]);
+    let counts = shared_plant_allocations(&arm, &q1, &DVector::from_element(7, 0.1));
+    assert_eq!(counts, [0, 0], "the n-link arm");
 }
