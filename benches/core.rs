@@ -68,7 +68,7 @@ fn pieces(c: &mut Criterion) {
         b.iter(|| {
             black_box(
                 run.closed_loop
-                    .continuous_rate(black_box(0.5), &x)
+                    .continuous_rate(black_box(0.5), &x, &mut ())
                     .unwrap()
                     .dx,
             )
@@ -82,7 +82,7 @@ fn pieces(c: &mut Criterion) {
             black_box(
                 run_nh
                     .closed_loop
-                    .continuous_rate(black_box(0.5), &xn)
+                    .continuous_rate(black_box(0.5), &xn, &mut ())
                     .unwrap()
                     .dx,
             )

@@ -8,12 +8,12 @@
 //! threads allocate whenever they like.
 
 use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind, PlantConfig};
+use motionforce::dims::LoopAllocator;
 use motionforce::plant::{
     Base, Curve, NLinkArm, NLinkArmTable, Plant, SurfaceTable, Terms, UrdfTable,
 };
 use motionforce::rigid_body::{Model, Options};
 use motionforce::sim;
-use motionforce::dims::LoopAllocator;
 use nalgebra::{DVector, DefaultAllocator, Dim, Dyn};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -290,9 +290,8 @@ where
                     let mut data = plant.data();
                     let mut out = Terms::zeros(&plant.dims());
                     let nu = nu.map(|x| x * (1.0 + k as f64));
-                    let positions: Vec<DVector<f64>> = (0..200)
-                        .map(|i| pos.map(|x| x + 1e-4 * i as f64))
-                        .collect();
+                    let positions: Vec<DVector<f64>> =
+                        (0..200).map(|i| pos.map(|x| x + 1e-4 * i as f64)).collect();
                     plant
                         .evaluate_into(Base::Fresh, pos, &nu, &mut data, &mut out)
                         .unwrap();

@@ -60,14 +60,18 @@ where
         )
     }
 
-    /// The continuous closed loop's right-hand side at `(t, x)`.
+    /// The continuous closed loop's right-hand side at `(t, x)`, the plant
+    /// evaluated with `data`.
     #[inline]
     pub fn continuous_rate(
         &self,
         t: f64,
         x: &LoopState<P, R, C>,
+        data: &mut Pl::Data,
     ) -> Result<ContinuousRate<N, M, R, C, P>> {
-        let terms = self.plant.evaluate(&x.pos, &x.nu).map_err(|e| e.at(t))?;
+        let terms = (self.plant)
+            .terms_at(Base::Fresh, &x.pos, &x.nu, data)
+            .map_err(|e| e.at(t))?;
         self.continuous_rate_at(t, x, terms, self.reference.at(t))
     }
 

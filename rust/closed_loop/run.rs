@@ -131,12 +131,13 @@ where
     /// The plant terms at the current state: the cached evaluation in
     /// sampled mode, a fresh one in continuous mode.
     pub fn terms(&self) -> Result<Terms<N, M, R, C>> {
+        // On a copy of the run's data: its warm start, and nothing changed.
         match &self.terms {
             Some(t) => Ok(t.clone()),
             None => self
                 .closed_loop
                 .plant
-                .evaluate(&self.x.pos, &self.x.nu)
+                .terms_at(Base::Fresh, &self.x.pos, &self.x.nu, &mut self.data.clone())
                 .map_err(|e| e.at(self.time())),
         }
     }
@@ -190,7 +191,7 @@ where
             None => {
                 fresh = lp
                     .plant
-                    .evaluate(&self.x.pos, &self.x.nu)
+                    .terms_at(Base::Fresh, &self.x.pos, &self.x.nu, &mut self.data.clone())
                     .map_err(|e| e.at(t))?;
                 &fresh
             }
@@ -230,7 +231,8 @@ where
         match lp.mode {
             Mode::Continuous => {
                 let t = self.time();
-                lp.stage_sample(t, &self.x, &lp.continuous_rate(t, &self.x)?.out)
+                let rate = lp.continuous_rate(t, &self.x, &mut self.data.clone())?;
+                lp.stage_sample(t, &self.x, &rate.out)
             }
             Mode::Sampled { .. } => {
                 let mut out = None;
