@@ -21,6 +21,8 @@ pub struct FieldSchema {
     pub default: serde_json::Value,
     /// In a tagged table, the kinds the key belongs to; empty: every kind.
     pub kinds: &'static [&'static str],
+    /// Whether the key must be given (no default; `default` is `null`).
+    pub required: bool,
 }
 
 /// A configuration table: its documentation and fields.
@@ -130,6 +132,7 @@ macro_rules! declared_table {
                             default: serde_json::to_value(&defaults.$field)
                                 .unwrap_or(serde_json::Value::Null),
                             kinds: &[$($($kind),+)?],
+                            required: false,
                         },
                     )*],
                 }
@@ -154,6 +157,124 @@ macro_rules! declared_table {
 }
 
 pub(crate) use declared_table;
+
+/// One kind of a tagged table whose kinds are tables of their own (a URDF
+/// plant's surface): its `kind` and its keys.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KindSchema {
+    /// The `kind` key.
+    pub kind: &'static str,
+    /// Its keys, as [`kind_keys!`] declares them.
+    pub table: TableSchema,
+}
+
+/// A tagged table whose kinds are tables of their own: the kind taken where
+/// none is given, and each kind's keys.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TaggedSchema {
+    /// The kind of a table that gives none.
+    pub default_kind: &'static str,
+    /// The kinds, in their declaration's order.
+    pub kinds: Vec<KindSchema>,
+}
+
+/// A key of a [`kind_keys!`] table as read: the value given, else its
+/// default, else (a key with no default) serde's missing-field error.
+macro_rules! kind_key {
+    ($given:expr, $key:expr, $error:ty) => {
+        match $given {
+            Some(v) => v,
+            None => return Err(<$error as serde::de::Error>::missing_field($key)),
+        }
+    };
+    ($given:expr, $key:expr, $error:ty, $default:expr) => {
+        match $given {
+            Some(v) => v,
+            None => $default,
+        }
+    };
+}
+
+pub(crate) use kind_key;
+
+/// A key's default in a [`kind_keys!`] table's schema (`null`: none).
+macro_rules! kind_key_default {
+    () => {
+        serde_json::Value::Null
+    };
+    ($default:expr) => {
+        serde_json::to_value(&$default).unwrap_or(serde_json::Value::Null)
+    };
+}
+
+pub(crate) use kind_key_default;
+
+/// Declares the keys of one kind of a tagged table once: each with its doc
+/// (unit and meaning) and, where it may be left out, `= default`. It derives
+/// the reader (a key of no field an error; a key without default that is
+/// missing, serde's missing-field error) and `table_schema()`, the
+/// [`TableSchema`] the Python layer's classes are generated from.
+macro_rules! kind_keys {
+    (
+        $(#[doc = $doc:literal])*
+        struct $name:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident : $ty:ty $(= $default:expr)?
+            ),* $(,)?
+        }
+    ) => {
+        $(#[doc = $doc])*
+        struct $name {
+            $(
+                $(#[doc = $fdoc])*
+                $field: $ty,
+            )*
+        }
+
+        impl<'de> serde::Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+                #[derive(serde::Deserialize)]
+                #[serde(deny_unknown_fields)]
+                struct Keys {
+                    $(
+                        #[serde(default)]
+                        $field: Option<$ty>,
+                    )*
+                }
+                let keys = <Keys as serde::Deserialize>::deserialize(de)?;
+                Ok($name {
+                    $(
+                        $field: $crate::schema::kind_key!(
+                            keys.$field, stringify!($field), D::Error $(, $default)?
+                        ),
+                    )*
+                })
+            }
+        }
+
+        impl $name {
+            /// The kind's doc and keys.
+            fn table_schema() -> $crate::schema::TableSchema {
+                $crate::schema::TableSchema {
+                    doc: $crate::schema::doc_text(&[$($doc),*]),
+                    fields: vec![$(
+                        $crate::schema::FieldSchema {
+                            name: stringify!($field),
+                            doc: $crate::schema::doc_text(&[$($fdoc),*]),
+                            ty: stringify!($ty),
+                            default: $crate::schema::kind_key_default!($($default)?),
+                            kinds: &[],
+                            required: <[&str]>::is_empty(&[$(stringify!($default)),*]),
+                        },
+                    )*],
+                }
+            }
+        }
+    };
+}
+
+pub(crate) use kind_keys;
 
 /// A value of a tagged table held while its `kind` is looked for (the key
 /// may come anywhere in the table), then read again into the kind's table.

@@ -27,6 +27,7 @@ __all__ = [
     "robots_folder",
     "signal_schemas",
     "table_schemas",
+    "tagged_schemas",
     "simulate",
     "simulate_many",
     "toml_line",
@@ -65,6 +66,11 @@ def plant_schemas() -> str:
 def table_schemas() -> str:
     """The configuration's other tables (Config, Controller, Schedule, Reference,
     Disturbance) as the core declares them (JSON)."""
+
+def tagged_schemas() -> str:
+    """The tagged tables whose kinds are tables of their own (a URDF plant's
+    ``SurfaceTable``) as the core declares them (JSON): the default kind and each
+    kind's table."""
 
 def signal_schemas() -> str:
     """The signals a record can hold besides ``t``, as the core declares them

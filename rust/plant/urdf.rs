@@ -18,7 +18,7 @@ use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::linalg::{solve, solve_in_place};
 use crate::rigid_body::{Model, Options, Workspace};
-use crate::schema::declared_table;
+use crate::schema::{declared_table, kind_keys};
 use crate::sim::{assemble, Assembled, Target};
 use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
 use std::collections::BTreeMap;
@@ -919,33 +919,41 @@ impl<'de> serde::Deserialize<'de> for JointTable {
     }
 }
 
-/// The keys of each kind of surface.
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PlaneKeys {
-    #[serde(default = "up")]
-    normal: Vec<f64>,
-    #[serde(default)]
-    offset: f64,
+kind_keys! {
+    /// `normal . p = offset`; `lambda` is the normal force (N).
+    struct PlaneKeys {
+        /// The normal (normalized here). Default [0, 0, 1].
+        normal: Vec<f64> = up(),
+        /// Offset along the unit normal (m). Default 0.
+        offset: f64 = 0.0,
+    }
 }
 
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SphereKeys {
-    center: Vec<f64>,
-    radius: f64,
+kind_keys! {
+    /// `|p - center| = radius`; `lambda` is the radial force (N).
+    struct SphereKeys {
+        /// Centre (m).
+        center: Vec<f64>,
+        /// Radius (m).
+        radius: f64,
+    }
 }
 
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PointKeys {
-    position: Vec<f64>,
+kind_keys! {
+    /// `p = position`; `lambda` is the force on the tip (N, three entries).
+    struct PointKeys {
+        /// The point held (m).
+        position: Vec<f64>,
+    }
 }
+
+/// The surface's kinds, the first the default.
+const SURFACE_KINDS: &[&str] = &["plane", "sphere", "point"];
 
 impl<'de> serde::Deserialize<'de> for SurfaceTable {
     fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
         use crate::schema::{kind_table, tagged};
-        let (kind, keys) = tagged(de, &["plane", "sphere", "point"], "plane")?;
+        let (kind, keys) = tagged(de, SURFACE_KINDS, SURFACE_KINDS[0])?;
         Ok(match kind.as_str() {
             "sphere" => {
                 let SphereKeys { center, radius } = kind_table(keys)?;
@@ -981,6 +989,24 @@ fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
 }
 
 impl SurfaceTable {
+    /// The surface's kinds and each kind's keys, as declared above.
+    pub fn schema() -> crate::schema::TaggedSchema {
+        use crate::schema::KindSchema;
+        let tables = [
+            PlaneKeys::table_schema(),
+            SphereKeys::table_schema(),
+            PointKeys::table_schema(),
+        ];
+        crate::schema::TaggedSchema {
+            default_kind: SURFACE_KINDS[0],
+            kinds: SURFACE_KINDS
+                .iter()
+                .zip(tables)
+                .map(|(&kind, table)| KindSchema { kind, table })
+                .collect(),
+        }
+    }
+
     fn build(&self) -> Result<Surface> {
         Ok(match self {
             SurfaceTable::Plane { normal, offset } => {

@@ -444,6 +444,18 @@ mod _core {
         serde_json::to_string(&tables).map_err(|e| err(py, &Error::config("config", e.to_string())))
     }
 
+    /// The tagged tables whose kinds are tables of their own, as JSON: per
+    /// Rust type (`SurfaceTable`, a URDF plant's `surface`) the kind taken
+    /// where none is given and each kind's `kind` key and table (doc and
+    /// fields, a field without default marked `required`).
+    #[pyfunction]
+    fn tagged_schemas(py: Python<'_>) -> PyResult<String> {
+        let tables = serde_json::json!({
+            "SurfaceTable": crate::plant::SurfaceTable::schema(),
+        });
+        serde_json::to_string(&tables).map_err(|e| err(py, &Error::config("plant", e.to_string())))
+    }
+
     /// The signals a record can hold besides `t`, as JSON: per signal its
     /// name, row width (`coordinates`, `inputs`, `tracked`, `constraints`,
     /// `bounds` or `scalar`), unit and doc, in the order records keep them.
