@@ -10,6 +10,7 @@ nonholonomic mechanical systems.
 
 from . import _core
 from .config import (
+    CartOnRail,
     Config,
     Controller,
     Disturbance,
@@ -21,6 +22,7 @@ from .config import (
     Schedule,
     Trolley,
     TwoLinkCircle,
+    UrdfRobot,
 )
 from .errors import (
     AllocationError,
@@ -49,16 +51,10 @@ from .study import Study, StudyResult, study
 
 __version__ = _core.__version__
 
-# Plant kinds of the core's registry that have no class written out in config.py
-# get one made from their schema there; they are exported like the others.
-from .config import PLANTS as _PLANTS  # noqa: E402
-
-_MADE = {c.__name__: c for c in _PLANTS.values() if c.__name__ not in globals()}
-globals().update(_MADE)
-
 __all__ = [
     "AllocationError",
     "BoundsEstimate",
+    "CartOnRail",
     "Config",
     "ConfigError",
     "ConstraintDriftError",
@@ -90,6 +86,7 @@ __all__ = [
     "StudyResult",
     "Trolley",
     "TwoLinkCircle",
+    "UrdfRobot",
     "UrdfWarning",
     "bounds",
     "scenario",
@@ -97,5 +94,4 @@ __all__ = [
     "simulate",
     "simulate_many",
     "study",
-    *_MADE,
 ]

@@ -29,6 +29,31 @@ import numpy as np
 import tomli_w
 
 from . import _core
+from ._config_classes import (
+    PLANT_CLASSES,
+    PLANT_DEFAULT_KIND,
+    SURFACE_DEFAULT_KIND,
+    SURFACES,
+    CartOnRail,
+    ConfigTable,
+    Controller,
+    Disturbance,
+    JointValues,
+    KnifeEdge,
+    NLinkArm,
+    PlaneSurface,
+    PlantConfig,
+    PointSurface,
+    PythonPlantTable,
+    Reference,
+    Schedule,
+    SphereSurface,
+    SurfaceConfig,
+    Trolley,
+    TwoLinkCircle,
+    UrdfRobot,
+)
+from ._config_mixins import UrdfJoints
 from ._files import atomic_open, check_writable, read_text, too_large
 from .errors import ConfigError, MotionForceError, UrdfWarning
 
@@ -40,12 +65,20 @@ __all__ = [
     "PlantConfig",
     "Reference",
     "Schedule",
+    "CartOnRail",
     "KnifeEdge",
     "NLinkArm",
     "PythonPlant",
     "Trolley",
     "TwoLinkCircle",
+    "UrdfRobot",
+    "SurfaceConfig",
+    "PlaneSurface",
+    "SphereSurface",
+    "PointSurface",
+    "JointValues",
     "PLANTS",
+    "SURFACES",
 ]
 
 
@@ -79,77 +112,18 @@ _KINDS: dict[str, dict[str, list[str]]] = {
 """Per class name, the keys of a tagged table that belong to some kinds only."""
 
 
-@dataclass
-class Schedule:
-    """A positive gain schedule ``max(scale * shape(t), floor)`` for delta(t) or sigma(t)."""
-
-    kind: str = "inverse-power"
-    scale: float = 1.0
-    exponent: float = 2.0
-    rate: float = 1.0
-    floor: float = 0.0
-
-
-# The built-in plants' tables are declared once, in the core (each plant's Rust
-# file: fields, units, defaults, docs; ``PLANT_SCHEMAS`` below). The classes
-# written out here give those kinds static types; their fields and defaults are
-# held to the core's by tests/test_plant_schema.py, and their docstrings are the
-# core's. A kind with no class here gets one made from its schema.
-
-
-@dataclass
-class TwoLinkCircle:
-    kind: str = "two-link-circle"
-    m1: float = 1.0
-    m2: float = 2.0
-    l1: float = 1.0
-    l2: float = 1.0
-    r: float = math.sqrt(2.0)
-    g: float = 9.8
-    q0: list[float] = field(default_factory=lambda: [1.0, math.pi / 2])
-    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0])
-
-
-@dataclass
-class Trolley:
-    kind: str = "trolley"
-    m: float = 0.5
-    inertia: float = 0.5
-    wheel_radius: float = 1.0
-    half_width: float = 1.0
-    q0: list[float] = field(default_factory=lambda: [0.0, 4.0, 0.785])
-    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-
-
-@dataclass
-class KnifeEdge:
-    kind: str = "knife-edge"
-    m: float = 1.0
-    inertia: float = 0.2
-    q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.3])
-    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-
-
-@dataclass
-class NLinkArm:
-    kind: str = "n-link-arm"
-    masses: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
-    lengths: list[float] = field(default_factory=lambda: [0.6, 0.6, 0.6])
-    g: float = 9.8
-    curve: str = "line"
-    normal_angle: float = 0.0
-    offset: float = 1.2
-    center: list[float] = field(default_factory=lambda: [0.0, 0.0])
-    radius: float = 1.0
-    q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+# Every table's class (the plants', each kind of a URDF plant's surface, the
+# controller's, ...) is generated from the core's declaration of the tables into
+# _config_classes.py (tools/generate_config_classes.py): fields, types, defaults
+# and docs. What is written here adds behaviour: a Config's methods, a Python
+# plant's callbacks.
 
 
 Callback = Callable[..., Any]
 
 
 @dataclass
-class PythonPlant:
+class PythonPlant(PythonPlantTable):
     """A plant written in Python: callbacks returning numpy arrays, run by the
     library's controllers, integrators, loop modes, Simulator and results.
 
@@ -171,18 +145,6 @@ class PythonPlant:
     other fields (``n``, ``l``, ``q0``, ...) do go to the core.
     """
 
-    kind: str = "python"
-    n: int = 2
-    """Generalized coordinates."""
-    l: int = 1  # noqa: E741 - the paper's name for the number of constraints
-    """Constraints."""
-    holonomic: bool = True
-    q0: list[float] = field(default_factory=list)
-    """Initial q, on the constraint."""
-    qdot0: list[float] = field(default_factory=list)
-    """Initial q', on the constraint."""
-    fd_step: float = 1e-6
-    """Relative step of the central differences of L or H. Default 1e-6."""
     D: Callback | None = field(default=None, metadata={"callback": True})
     C: Callback | None = field(default=None, metadata={"callback": True})
     G: Callback | None = field(default=None, metadata={"callback": True})
@@ -205,9 +167,6 @@ class PythonPlant:
         }
 
 
-PlantConfig = TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlant
-"""Any plant configuration; the ``kind`` key selects the class."""
-
 PLANT_SCHEMAS: dict[str, dict[str, Any]] = {
     schema["kind"]: schema for schema in json.loads(_core.plant_schemas())
 }
@@ -216,147 +175,27 @@ whether it is ``holonomic`` (``None``: its ``holonomic`` field says), and its
 ``table`` (``doc``, and ``fields`` with ``name``, ``doc``, Rust type ``ty`` and
 ``default``)."""
 
-JointValues = list[float] | dict[str, float]
-"""A URDF plant's ``q0`` or ``qdot0``: a list over the moving joints in the order
-of ``q`` (:attr:`UrdfRobot.joint_names`), or a dict of joint name to value naming
-each moving joint once (the core resolves the names)."""
-
-_PYTHON_TYPES: dict[str, Any] = {
-    "f64": float,
-    "usize": int,
-    "u64": int,
-    "bool": bool,
-    "Vec<f64>": list[float],
-    "String": str,
-    "Vec<String>": list[str],
-    "JointTable": dict[str, float],
-    "SurfaceTable": dict[str, Any],
-    "JointValues": JointValues,
-}
-"""The Python type of each Rust type a plant table uses (an enum's is ``str``)."""
-
-
-def _table_docstring(table: dict[str, Any]) -> str:
-    """A class's docstring from its table's schema: the table's doc and each
-    field's, with the kinds a tagged table's field belongs to."""
-    lines = [table["doc"], "", "Fields (SI units):", ""]
-    for f in table["fields"]:
-        only = f" (kind {' or '.join(map(repr, f['kinds']))} only)" if f.get("kinds") else ""
-        lines.append(f"- ``{f['name']}``: {f['doc']}{only}")
-    return "\n".join(lines)
-
-
-class _UrdfJoints:
-    """What a URDF plant's class adds to its fields: the order of ``q`` and its
-    initial state, both from the core."""
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        """The moving joints' names in the order of ``q``: depth-first from the
-        root link, a link's child joints in the order of their names (Pinocchio's
-        order), the locked joints left out. Reads the URDF file."""
-        return tuple(_core.urdf_joint_names(Config(plant=self).to_json()))  # type: ignore[arg-type]
-
-    def start(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(q0, qdot0)`` as arrays in the order of ``q``, from the lists or the
-        tables by joint name; :class:`ConfigError` naming ``plant.q0`` or
-        ``plant.qdot0`` and the joint for a table that does not name each
-        moving joint once."""
-        q0, qdot0 = _core.urdf_start(Config(plant=self).to_json())  # type: ignore[arg-type]
-        return np.asarray(q0, dtype=float), np.asarray(qdot0, dtype=float)
+TAGGED_SCHEMAS: dict[str, dict[str, Any]] = json.loads(_core.tagged_schemas())
+"""The tagged tables whose kinds are tables of their own, by Rust type
+(``SurfaceTable``: a URDF plant's ``surface``) as the core declares them: the
+``default_kind`` and, per kind, its ``kind`` and ``table`` (``doc`` and ``fields``;
+a field without default is ``required``)."""
 
 
 def initial_state(plant: Any) -> tuple[np.ndarray, np.ndarray]:
     """A plant configuration's ``(q0, qdot0)`` as arrays in the order of ``q``
     (a URDF plant's tables by joint name resolved by the core)."""
-    if isinstance(plant, _UrdfJoints):
+    if isinstance(plant, UrdfJoints):
         return plant.start()
     return np.asarray(plant.q0, dtype=float), np.asarray(plant.qdot0, dtype=float)
 
 
-def _plant_class(schema: dict[str, Any]) -> type:
-    """A dataclass for a plant kind from its schema alone."""
-    fields: list[tuple[str, Any, Any]] = [("kind", str, field(default=schema["kind"]))]
-    for f in schema["table"]["fields"]:
-        default = f["default"]
-        spec = (
-            field(default_factory=functools.partial(copy.deepcopy, default))
-            if isinstance(default, (list, dict))
-            else field(default=default)
-        )
-        fields.append((f["name"], _PYTHON_TYPES.get(f["ty"], str), spec))
-    bases = (_UrdfJoints,) if schema["kind"] == "urdf" else ()
-    cls = dataclasses.make_dataclass(schema["class_name"], fields, bases=bases)
-    cls.__module__ = __name__
-    return cls
-
-
-_TYPED_PLANTS: tuple[type, ...] = (TwoLinkCircle, Trolley, KnifeEdge, NLinkArm)
-
-PLANTS: dict[str, type] = {}
+PLANTS: dict[str, type] = {k: c for k, c in PLANT_CLASSES.items() if k != "python"}
 """Plant configuration classes by ``kind`` (the Python plant aside), one per kind
 of the core's registry."""
 
-for _schema in PLANT_SCHEMAS.values():
-    if _schema["kind"] == "python":
-        continue
-    _cls = next((c for c in _TYPED_PLANTS if c.kind == _schema["kind"]), None)  # type: ignore[attr-defined]
-    if _cls is None:
-        _cls = _plant_class(_schema)
-        globals()[_cls.__name__] = _cls
-        __all__.append(_cls.__name__)
-    _cls.__doc__ = _table_docstring(_schema["table"])
-    PLANTS[_schema["kind"]] = _cls
-
 NONHOLONOMIC = frozenset(k for k, s in PLANT_SCHEMAS.items() if s["holonomic"] is False)
 """The built-in plant kinds with a nonholonomic constraint."""
-
-
-@dataclass
-class Controller:
-    """The motion/force controller. Defaults: the paper's (15)-(16) for the arm."""
-
-    law: str = "adaptive"
-    K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
-    K_z: list[list[float]] = field(default_factory=list)
-    rho: list[float] = field(default_factory=lambda: [5.0])
-    bounds: list[float] = field(default_factory=lambda: [0.0] * 5)
-    gamma: list[float] = field(default_factory=lambda: [0.1] * 5)
-    c_hat0: list[float] = field(default_factory=lambda: [0.0] * 5)
-    K_lambda: list[float] = field(default_factory=lambda: [0.1])
-    K_I: list[float] = field(default_factory=lambda: [1.0])
-    delta: Schedule = field(default_factory=Schedule)
-    sigma: Schedule = field(default_factory=Schedule)
-    tau_max: list[float] = field(default_factory=list)
-    drift_tol: float = 1e-6
-    on_drift: str = "warn"
-
-
-@dataclass
-class Reference:
-    """The desired trajectory of the tracked coordinates and the desired force."""
-
-    kind: str = "sinusoid"
-    amplitude: list[float] = field(default_factory=lambda: [1.0])
-    omega: list[float] = field(default_factory=lambda: [1.0])
-    phase: list[float] = field(default_factory=lambda: [0.0])
-    offset: list[float] = field(default_factory=lambda: [0.0])
-    times: list[float] = field(default_factory=list)
-    values: list[list[float]] = field(default_factory=list)
-    lambda_d: list[float] = field(default_factory=lambda: [10.0])
-
-
-@dataclass
-class Disturbance:
-    """The external disturbance d(t) of (1). The paper's scenarios use none."""
-
-    kind: str = "none"
-    amplitude: list[float] = field(default_factory=list)
-    omega: list[float] = field(default_factory=list)
-    phase: list[float] = field(default_factory=list)
-    max_omega: float = 10.0
-    components: int = 8
-    seed: int = 0
 
 
 def _facts(cfg: Config) -> list[tuple[str, str]]:
@@ -383,22 +222,8 @@ def _summary(cfg: Config) -> str:
         return ", ".join(f"{k}={getattr(cfg, k)!r}" for k in ("duration", "dt", "mode"))
 
 
-@dataclass
-class Config:
-    """A whole simulation. Defaults: the paper's section V-A scenario."""
-
-    duration: float = 30.0
-    dt: float = 1e-4
-    mode: str = "continuous"
-    control_period: float = 1e-3
-    integrator: str = "rk4"
-    record_every: int = 10
-    signals: list[str] = field(default_factory=lambda: list(SIGNALS[1:]))
-    max_state: float = 1e6
-    plant: PlantConfig = field(default_factory=TwoLinkCircle)
-    controller: Controller = field(default_factory=Controller)
-    reference: Reference = field(default_factory=Reference)
-    disturbance: Disturbance = field(default_factory=Disturbance)
+class Config(ConfigTable):
+    __doc__ = ConfigTable.__doc__
 
     def __repr__(self) -> str:
         """A few words: plant, law, loop mode and steps, duration, signals
@@ -561,35 +386,95 @@ class Config:
             out.plant = python_plant
             return out
         data = self.to_dict()
-        # kinds first: a new plant kind starts from its defaults, then takes its keys
-        for key, value in sorted(changes, key=lambda kv: kv[0].rpartition(".")[2] != "kind"):
+        # kinds first, outer before inner: a new kind of a tagged table (the plant,
+        # its surface) starts from that kind's defaults, then takes its keys
+        for key, value in sorted(
+            changes, key=lambda kv: (kv[0].rpartition(".")[2] != "kind", kv[0].count("."))
+        ):
             parts = key.split(".")
             node = data
             for i, part in enumerate(parts[:-1]):
                 child = node.get(part)
+                if isinstance(child, list) and _table_type(data, parts[: i + 1]) == JointValues:
+                    # a joint of a list in the order of q: the list as a table by joint name
+                    child = node[part] = self._by_joint(parts[: i + 1], child)
                 if not isinstance(child, dict):
                     hint = did_you_mean(part, (k for k, v in node.items() if isinstance(v, dict)))
                     raise ConfigError.at(".".join(parts[: i + 1]), f"no such table{hint}")
                 node = child
-            if parts == ["plant", "kind"]:
-                data["plant"] = {"kind": value}
+            if parts[-1] == "kind" and _is_tagged(_table_type(data, parts[:-1])):
+                node.clear()
+                node["kind"] = value
                 continue
-            known = _keys_of(parts[:-1], node)
-            if parts[-1] not in node and parts[-1] not in known:
-                hint = did_you_mean(parts[-1], {*node, *known})
+            if parts[-1] not in node and not _may_hold(data, parts[:-1], parts[-1]):
+                hint = did_you_mean(parts[-1], {*node, *_keys_of(data, parts[:-1])})
                 raise ConfigError.at(key, f"no such key{hint}")
             node[parts[-1]] = value
         return Config.from_dict(data)
 
+    def _by_joint(self, parts: list[str], values: list[Any]) -> dict[str, Any]:
+        """A URDF plant's ``q0`` or ``qdot0`` (the key ``parts``) given as a list in
+        the order of ``q``, as a table by joint name (read from the robot)."""
+        if not values:
+            return {}
+        plant = self.plant
+        names = plant.joint_names if isinstance(plant, UrdfJoints) else ()
+        if len(names) != len(values):
+            raise ConfigError.at(
+                ".".join(parts),
+                f"has {len(values)} entries for the robot's {len(names)} moving joints; "
+                "give it as a table of every moving joint to set one by name",
+            )
+        return dict(zip(names, values, strict=True))
 
-def _keys_of(table: list[str], node: dict[str, Any]) -> set[str]:
-    """The keys the table at the dotted path ``table`` (its data ``node``) may
-    hold besides those it holds: a tagged table's keys of other kinds, a new
-    plant kind's keys."""
-    if table == ["plant"]:
-        schema = PLANT_SCHEMAS.get(node.get("kind", ""))
-        return {f["name"] for f in schema["table"]["fields"]} if schema else set()
-    return set(_KINDS.get(_class_name(table), {}))
+
+def _table_type(data: dict[str, Any], parts: list[str]) -> Any:
+    """The type of the table or key at the dotted path ``parts`` of the
+    configuration ``data`` (a tagged table's fields those of the kind ``data``
+    gives it); None for no such key."""
+    tp: Any = Config
+    node: Any = data
+    for part in parts:
+        if _is_tagged(tp):
+            classes, default = _union_kinds(tp)
+            kind = node.get("kind", default) if isinstance(node, dict) else default
+            tp = classes.get(kind) if isinstance(kind, str) else None
+        if tp is None or not dataclasses.is_dataclass(tp):
+            return None
+        tp = typing.get_type_hints(tp).get(part)
+        node = node.get(part) if isinstance(node, dict) else None
+    return tp
+
+
+def _is_tagged(tp: Any) -> bool:
+    """Whether ``tp`` is the union of a tagged table's kinds (plant, surface)."""
+    return tp is not None and (tp == PlantConfig or tp == SurfaceConfig)
+
+
+def _may_hold(data: dict[str, Any], table: list[str], key: str) -> bool:
+    """Whether the table at the dotted path ``table`` may hold ``key``: a key of
+    its kind's or of another kind's (the core names the kind it belongs to), or
+    any name in a table of joints (the core checks the names)."""
+    tp = _table_type(data, table)
+    if tp == JointValues or typing.get_origin(tp) is dict:
+        return True
+    return key in _keys_of(data, table)
+
+
+def _keys_of(data: dict[str, Any], table: list[str]) -> set[str]:
+    """The keys the table at the dotted path ``table`` of ``data`` may hold: its
+    kind's (a tagged table's, the plant's or its surface's) and, in a table with
+    keys of some kinds only, those of the other kinds."""
+    tp = _table_type(data, table)
+    if _is_tagged(tp):
+        node: Any = data
+        for part in table:
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        classes, default = _union_kinds(tp)
+        kind = node.get("kind", default) if isinstance(node, dict) else default
+        tp = classes.get(kind) if isinstance(kind, str) else None
+    names = _field_names(tp) if isinstance(tp, type) else None
+    return set(names or ()) | set(_KINDS.get(_class_name(table), {}))
 
 
 def _class_name(table: list[str]) -> str:
@@ -828,6 +713,8 @@ def _plain(value: Any) -> Any:
     and scalars, which users assign all the time, become lists and numbers."""
     if isinstance(value, list):
         return [_plain(item) for item in value]
+    if isinstance(value, dict):
+        return {key: _plain(item) for key, item in value.items()}
     names = _field_names(type(value))
     if names is None:
         return _from_numpy(value)
@@ -974,23 +861,26 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             return _coerce(value, dict[str, float], path)
         return _coerce(value, list[float], path)
     if origin in (Union, types.UnionType):
-        # the plant: a tagged union, selected by its ``kind`` key
+        # a tagged table (the plant, a URDF plant's surface), its class by its ``kind``
         members = typing.get_args(tp)
         if isinstance(value, members):
             return value
+        classes, default = _union_kinds(tp)
         if not isinstance(value, dict):
             raise ConfigError.at(path, f"expected a table, got {value!r}")
-        kind = value.get("kind", "two-link-circle")
+        kind = value.get("kind", default)
         if not isinstance(kind, str):
             raise ConfigError.at(f"{path}.kind", f"expected a string, got {kind!r}")
-        if kind == "python":
+        if kind == "python" and classes is PLANT_CLASSES:
             raise ConfigError.at(
                 f"{path}.kind", "a Python plant is built in Python (motionforce.PythonPlant)"
             )
-        if kind not in PLANTS:
-            known = ", ".join(sorted(PLANTS))
-            raise ConfigError.at(f"{path}.kind", f"unknown plant {kind!r}; known: {known}")
-        return _build(PLANTS[kind], value, path)
+        if kind not in classes:
+            what = "plant" if classes is PLANT_CLASSES else "kind"
+            known = ", ".join(sorted(k for k in classes if k != "python"))
+            hint = did_you_mean(kind, classes)
+            raise ConfigError.at(f"{path}.kind", f"unknown {what} {kind!r}{hint}; known: {known}")
+        return _build(classes[kind], value, path)
     if dataclasses.is_dataclass(tp):
         if isinstance(value, typing.cast(type, tp)):
             return value
@@ -998,6 +888,16 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             raise ConfigError.at(path, f"expected a table, got {value!r}")
         return _build(tp, value, path)
     raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
+
+
+def _union_kinds(tp: Any) -> tuple[dict[str, type], str]:
+    """The classes by kind of the tagged table whose union is ``tp``, and the
+    kind a table that names none is."""
+    if tp == SurfaceConfig:
+        return SURFACES, SURFACE_DEFAULT_KIND
+    if tp == PlantConfig:
+        return PLANT_CLASSES, PLANT_DEFAULT_KIND
+    raise TypeError(f"unsupported type {_type_name(tp)}")
 
 
 _JOINT_TABLE = "a table of joint = angle (rad, or m for a prismatic joint)"
@@ -1035,11 +935,12 @@ def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
             )
     kwargs = {}
     for f in dataclasses.fields(cls):
+        where = f"{prefix}.{f.name}" if prefix else f.name
         if f.name in data:
-            where = f"{prefix}.{f.name}" if prefix else f.name
             kwargs[f.name] = _coerce(data[f.name], hints[f.name], where)
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise ConfigError.at(where, f"missing field `{f.name}`")  # the core's words
     return cls(**kwargs)
 
 
-for _table in (Config, Controller, Schedule, Reference, Disturbance):
-    _table.__doc__ = _table_docstring(TABLE_SCHEMAS[_table.__name__])
+

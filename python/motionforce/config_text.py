@@ -74,7 +74,7 @@ def _table(name: str, data: dict[str, Any], fields: list[dict[str, Any]]) -> lis
 
 # Keys whose values are tables written inline (a URDF plant's surface, its
 # locked joints), not sections of their own.
-_INLINE = {"plant": ("surface", "locked")}
+_INLINE = {"plant": ("surface", "locked", "q0", "qdot0")}
 
 
 def commented_toml(cfg: Config) -> str:
