@@ -941,6 +941,3 @@ def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ConfigError.at(where, f"missing field `{f.name}`")  # the core's words
     return cls(**kwargs)
-
-
-
