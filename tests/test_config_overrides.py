@@ -122,7 +122,12 @@ REFUSED = [
         "plant.surface.radios",
         "no such key; did you mean radius?",
     ),
-    ({"plant.surface.radius": 0.5}, "plant.surface.radius", "no such key"),
+    (
+        {"plant.surface.radius": 0.5},
+        "plant.surface.radius",
+        'belongs to kind "sphere", not to this table\'s kind "plane"; set plant.surface.kind',
+    ),
+    ({"plant.surface.bogus": 0.5}, "plant.surface.bogus", "no such key"),
     (
         {"plant.surface.kind": "sphere", "plant.surface.radius": 0.5},
         "plant.surface.center",

@@ -407,8 +407,7 @@ class Config(ConfigTable):
                 node["kind"] = value
                 continue
             if parts[-1] not in node and not _may_hold(data, parts[:-1], parts[-1]):
-                hint = did_you_mean(parts[-1], {*node, *_keys_of(data, parts[:-1])})
-                raise ConfigError.at(key, f"no such key{hint}")
+                raise ConfigError.at(key, _not_held(data, parts, node))
             node[parts[-1]] = value
         return Config.from_dict(data)
 
@@ -444,6 +443,24 @@ def _table_type(data: dict[str, Any], parts: list[str]) -> Any:
         tp = typing.get_type_hints(tp).get(part)
         node = node.get(part) if isinstance(node, dict) else None
     return tp
+
+
+def _not_held(data: dict[str, Any], parts: list[str], node: dict[str, Any]) -> str:
+    """Why the table at ``parts[:-1]`` (its data ``node``) may not hold the key
+    ``parts[-1]``: a key of other kinds of a tagged table (the plant, its surface)
+    names them, as the core does; another, the closest names."""
+    tp = _table_type(data, parts[:-1])
+    if _is_tagged(tp):
+        classes, default = _union_kinds(tp)
+        owners = [k for k, c in classes.items() if parts[-1] in (_field_names(c) or ())]
+        if owners:
+            kind = node.get("kind", default)
+            table = ".".join(parts[:-1])
+            return (
+                f"belongs to kind {' or '.join(map(_quoted, owners))}, not to this table's "
+                f"kind {_quoted(str(kind))}; set {table}.kind with it"
+            )
+    return f"no such key{did_you_mean(parts[-1], {*node, *_keys_of(data, parts[:-1])})}"
 
 
 def _is_tagged(tp: Any) -> bool:
