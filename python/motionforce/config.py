@@ -952,9 +952,12 @@ def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
             )
     kwargs = {}
     for f in dataclasses.fields(cls):
-        where = f"{prefix}.{f.name}" if prefix else f.name
         if f.name in data:
+            where = f"{prefix}.{f.name}" if prefix else f.name
             kwargs[f.name] = _coerce(data[f.name], hints[f.name], where)
-        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+    for f in dataclasses.fields(cls):
+        # a key that must be given, after the keys given (as the core reads them)
+        if f.name not in data and f.default is f.default_factory is dataclasses.MISSING:
+            where = f"{prefix}.{f.name}" if prefix else f.name
             raise ConfigError.at(where, f"missing field `{f.name}`")  # the core's words
     return cls(**kwargs)
