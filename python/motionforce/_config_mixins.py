@@ -15,7 +15,15 @@ from . import _core
 
 class UrdfJoints:
     """What a URDF plant's class adds to its fields: the order of ``q`` and its
-    initial state, both from the core."""
+    initial state, both from the core, and a surface given as a dict read as its
+    kind's class."""
+
+    def __post_init__(self) -> None:
+        surface = getattr(self, "surface", None)
+        if isinstance(surface, Mapping) and not dataclasses.is_dataclass(surface):
+            from .config import SurfaceConfig, _coerce
+
+            self.surface = _coerce(dict(surface), SurfaceConfig, "plant.surface")
 
     @property
     def joint_names(self) -> tuple[str, ...]:

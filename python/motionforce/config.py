@@ -896,7 +896,7 @@ def _coerce(value: Any, tp: Any, path: str) -> Any:
             what = "plant" if classes is PLANT_CLASSES else "kind"
             known = ", ".join(sorted(k for k in classes if k != "python"))
             hint = did_you_mean(kind, classes)
-            raise ConfigError.at(f"{path}.kind", f"unknown {what} {kind!r}{hint}; known: {known}")
+            raise ConfigError.at(f"{path}.kind", f"unknown {what} {kind!r}; known: {known}{hint}")
         return _build(classes[kind], value, path)
     if dataclasses.is_dataclass(tp):
         if isinstance(value, typing.cast(type, tp)):
