@@ -1536,8 +1536,7 @@ STUDY_CASES += [
             params={"plant.payload": {"dist": "uniform", "low": 0.0, "high": 1.0}},
         ),
         SC,
-        r"overrides.plant.surface.kind: plant.surface.normal: unknown field `normal`, "
-        r"expected `center` or `radius` \(the study's base, before any draw\)$",
+        r"overrides.plant.surface.kind: plant.surface.center: missing field `center`$",
     ),
     Case(
         "study-override-breaks-a-drawn-table",
@@ -1571,7 +1570,7 @@ STUDY_CASES += [
         ),
         int,
         r"motionforce: error: ConfigError: overrides.plant.surface.kind: "
-        r"plant.surface.normal: unknown field `normal`.*s.toml, line 5\)$",
+        r"plant.surface.center: missing field `center`.*s.toml, line 5\)$",
     ),
     Case(
         "study-override-signals",

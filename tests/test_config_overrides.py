@@ -151,7 +151,9 @@ def test_a_key_no_table_may_hold_is_still_refused(changes, field, words):
     text = f'base = "ur5-table"\nruns = 1\n[overrides]\nduration = 0.002\n{lines}\n'
     with pytest.raises(mf.ConfigError) as info:
         mf.Study.from_dict(mf.config.loads_toml(text, "s.toml")).check()
-    assert info.value.field == f"overrides.{field}"
+    # a key of a kind the overrides set, which they do not give: the kind's override
+    kind = "plant.surface.kind" if field not in changes and "plant.surface.kind" in changes else ""
+    assert info.value.field == f"overrides.{kind or field}"
 
 
 def test_a_q0_list_that_is_not_the_robots_joints_names_q0():

@@ -575,8 +575,8 @@ def test_an_override_that_breaks_a_urdf_plant_is_refused_before_any_run(monkeypa
     with pytest.raises(mf.ConfigError) as info:
         mf.study(spec)
     # a sphere starts from its own keys, of which the overrides give none
-    assert info.value.field == "overrides.plant.surface.center"
-    assert "missing field `center`" in info.value.reason
+    assert info.value.field == "overrides.plant.surface.kind"
+    assert "plant.surface.center: missing field `center`" in info.value.reason
     assert runs == []
     # without it the same spec is a study that runs
     del spec["overrides"]["plant.surface.kind"]

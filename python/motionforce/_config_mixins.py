@@ -4,6 +4,7 @@ tagged table's kind read like the dict it is written as."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from collections.abc import Iterator, Mapping
 from typing import Any
@@ -22,8 +23,11 @@ class UrdfJoints:
         surface = getattr(self, "surface", None)
         if isinstance(surface, Mapping) and not dataclasses.is_dataclass(surface):
             from .config import SurfaceConfig, _coerce
+            from .errors import ConfigError
 
-            self.surface = _coerce(dict(surface), SurfaceConfig, "plant.surface")
+            # a surface that is no table of a kind stays as given, for the run to name
+            with contextlib.suppress(ConfigError):
+                self.surface = _coerce(dict(surface), SurfaceConfig, "plant.surface")
 
     @property
     def joint_names(self) -> tuple[str, ...]:

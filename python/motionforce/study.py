@@ -244,6 +244,15 @@ class Study:
             # all at once: a tagged table's kind and its keys, in any order
             cfg = cfg.with_values(changes)
         except ConfigError as err:
+            keys = [k for k, _ in changes]
+            kinds = [
+                k for k in keys if k.endswith(".kind") and err.field.startswith(k[: -len("kind")])
+            ]
+            if err.field not in keys and kinds:
+                # a key the overrides do not give, of the kind they set: the kind's override
+                raise ConfigError.at(
+                    f"overrides.{kinds[-1]}", f"{err.field}: {err.reason}"
+                ) from None
             raise ConfigError.at(f"overrides.{err.field}", err.reason) from None
         specs = data.get("params", {})
         if not isinstance(specs, dict):
