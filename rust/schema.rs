@@ -572,3 +572,61 @@ pub fn kind_table<'de, T: serde::Deserialize<'de>, E: serde::de::Error>(
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    kind_keys! {
+        /// A kind for the test.
+        struct Keys {
+            /// Required (m).
+            must: f64,
+            /// Optional (m). Default 2.
+            may: f64 = 2.0,
+        }
+    }
+
+    fn read(json: &str) -> std::result::Result<Keys, String> {
+        let content: Content = serde_json::from_str(json).map_err(|e| e.to_string())?;
+        kind_table::<Keys, serde_json::Error>(content).map_err(|e| {
+            let (path, message) = split_path(".", &e.to_string());
+            format!("{path}: {message}")
+        })
+    }
+
+    #[test]
+    fn a_kinds_keys_take_their_defaults_and_name_a_missing_or_unknown_key() {
+        let keys = read(r#"{"must": 1.0}"#).unwrap();
+        assert_eq!((keys.must, keys.may), (1.0, 2.0));
+        assert_eq!(
+            read(r#"{"may": 1.0}"#).unwrap_err(),
+            "must: missing field `must`"
+        );
+        let unknown = read(r#"{"must": 1.0, "other": 1.0}"#).unwrap_err();
+        assert!(
+            unknown.starts_with("other: unknown field `other`"),
+            "{unknown}"
+        );
+        let wrong = read(r#"{"must": "x"}"#).unwrap_err();
+        assert!(wrong.starts_with("must: invalid type"), "{wrong}");
+    }
+
+    #[test]
+    fn a_kinds_schema_marks_the_keys_without_default_required() {
+        let schema = Keys::table_schema();
+        assert_eq!(schema.doc, "A kind for the test.");
+        let fields: Vec<_> = schema
+            .fields
+            .iter()
+            .map(|f| (f.name, f.required, f.default.clone()))
+            .collect();
+        assert_eq!(
+            fields,
+            vec![
+                ("must", true, serde_json::Value::Null),
+                ("may", false, serde_json::json!(2.0)),
+            ]
+        );
+    }
+}

@@ -1,11 +1,9 @@
 """A griffe extension: the API reference reads the source, but some of the public API
 is made when the package is imported, and this hands that part to it.
 
-- A class a module lists in ``__all__`` that its source does not define (the plant
-  classes ``config.py`` makes from the core's schemas, such as ``UrdfRobot``) gets an
+- A class a module lists in ``__all__`` that its source does not define gets an
   entry with its docstring and constructor signature.
-- An object whose source gives no docstring gets the one it has at run time (the
-  plant classes' docstrings come from the core's schemas).
+- An object whose source gives no docstring gets the one it has at run time.
 
 mkdocs.yml loads it for the mkdocstrings handler; ``tests/test_api_reference.py``
 builds the site and checks that every public name has its entry.

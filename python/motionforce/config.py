@@ -1,10 +1,12 @@
 """Configuration as typed dataclasses, loadable from and savable to TOML.
 
-The schema is the Rust core's (``rust/config.rs``): the same keys, nested the
-same way, so a TOML file, a :class:`Config` and the JSON the core receives are
-three views of one thing. The defaults here are the paper's section V-A
-scenario (``paper-holonomic``); validation of values happens once, in the core,
-and every error names the dotted key path.
+The schema is the Rust core's (``rust/config.rs``, the plants' files): the same
+keys, nested the same way, so a TOML file, a :class:`Config` and the JSON the core
+receives are three views of one thing. The classes of the tables are generated
+from the core's declaration of them (``_config_classes.py``); what is written here
+adds behaviour. The defaults are the paper's section V-A scenario
+(``paper-holonomic``); values are validated in the core, and every error names the
+dotted key path.
 
 Units are SI throughout: s, rad, m, kg, N, N m.
 """
