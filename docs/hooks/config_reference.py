@@ -3,7 +3,8 @@
 A page holding the line ``<!-- config-reference -->`` gets, in its place, one table per
 section of a configuration: every key with its type, default, unit and meaning, read
 from the core's declaration of each table: ``motionforce.config.TABLE_SCHEMAS`` and, for
-the plants, ``motionforce.config.PLANT_SCHEMAS``. So the reference cannot drift from the
+the plants, ``motionforce.config.PLANT_SCHEMAS`` (a URDF plant's surface,
+``TAGGED_SCHEMAS``). So the reference cannot drift from the
 code: a new key appears on the next build.
 
 ``reference()`` is also what ``tests/test_docs.py`` checks against ``Config()``.
@@ -88,7 +89,10 @@ def _cell(text: str) -> str:
 
 
 def _row(key: str, type_text: str, default: Any, doc: str) -> str:
-    default_text = f"`{_value_text(default)}`" if default is not None else "(the section)"
+    if default == "(required)":
+        default_text = default
+    else:
+        default_text = f"`{_value_text(default)}`" if default is not None else "(the section)"
     cells = [f"`{key}`", type_text, default_text, unit(doc), doc]
     return "| " + " | ".join(_cell(c) if i else c for i, c in enumerate(cells)) + " |"
 
@@ -128,7 +132,7 @@ def _plant_table(schema: dict[str, Any]) -> list[str]:
 
 def reference() -> str:
     """The whole configuration reference as Markdown."""
-    from motionforce.config import PLANT_SCHEMAS, TABLE_SCHEMAS
+    from motionforce.config import PLANT_SCHEMAS, TABLE_SCHEMAS, TAGGED_SCHEMAS
 
     def doc(name: str) -> str:
         return _prose(TABLE_SCHEMAS[name]["doc"])
@@ -157,6 +161,19 @@ def reference() -> str:
             continue
         out += ["", f'#### `kind = "{kind}"`', "", _prose(schema["table"]["doc"]), ""]
         out += _plant_table(schema)
+    surface = TAGGED_SCHEMAS["SurfaceTable"]
+    out += [
+        "",
+        "#### A URDF plant's `surface`",
+        "",
+        f"The `kind` key selects the surface (`{surface['default_kind']}` where none is given); "
+        "each kind has its own keys, those without a default required.",
+    ]
+    for k in surface["kinds"]:
+        out += ["", f'`kind = "{k["kind"]}"`: {_prose(k["table"]["doc"])}', "", _HEADER]
+        for f in k["table"]["fields"]:
+            default = "(required)" if f.get("required") else f["default"]
+            out.append(_row(f["name"], _RUST_TYPES.get(f["ty"], "string"), default, f["doc"]))
     return "\n".join(out) + "\n"
 
 
