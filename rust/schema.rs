@@ -225,6 +225,7 @@ macro_rules! kind_keys {
         }
     ) => {
         $(#[doc = $doc])*
+        #[derive(Debug)]
         struct $name {
             $(
                 $(#[doc = $fdoc])*
@@ -236,13 +237,13 @@ macro_rules! kind_keys {
             fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
                 #[derive(serde::Deserialize)]
                 #[serde(deny_unknown_fields)]
-                struct Keys {
+                struct Given {
                     $(
                         #[serde(default)]
                         $field: Option<$ty>,
                     )*
                 }
-                let keys = <Keys as serde::Deserialize>::deserialize(de)?;
+                let keys = <Given as serde::Deserialize>::deserialize(de)?;
                 Ok($name {
                     $(
                         $field: $crate::schema::kind_key!(
