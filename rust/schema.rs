@@ -21,6 +21,8 @@ pub struct FieldSchema {
     pub default: serde_json::Value,
     /// In a tagged table, the kinds the key belongs to; empty: every kind.
     pub kinds: &'static [&'static str],
+    /// Whether the key must be given (no default; `default` is `null`).
+    pub required: bool,
 }
 
 /// A configuration table: its documentation and fields.
@@ -130,6 +132,7 @@ macro_rules! declared_table {
                             default: serde_json::to_value(&defaults.$field)
                                 .unwrap_or(serde_json::Value::Null),
                             kinds: &[$($($kind),+)?],
+                            required: false,
                         },
                     )*],
                 }
@@ -154,6 +157,125 @@ macro_rules! declared_table {
 }
 
 pub(crate) use declared_table;
+
+/// One kind of a tagged table whose kinds are tables of their own (a URDF
+/// plant's surface): its `kind` and its keys.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KindSchema {
+    /// The `kind` key.
+    pub kind: &'static str,
+    /// Its keys, as [`kind_keys!`] declares them.
+    pub table: TableSchema,
+}
+
+/// A tagged table whose kinds are tables of their own: the kind taken where
+/// none is given, and each kind's keys.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TaggedSchema {
+    /// The kind of a table that gives none.
+    pub default_kind: &'static str,
+    /// The kinds, in their declaration's order.
+    pub kinds: Vec<KindSchema>,
+}
+
+/// A key of a [`kind_keys!`] table as read: the value given, else its
+/// default, else (a key with no default) serde's missing-field error.
+macro_rules! kind_key {
+    ($given:expr, $key:expr, $error:ty) => {
+        match $given {
+            Some(v) => v,
+            None => return Err(<$error as serde::de::Error>::missing_field($key)),
+        }
+    };
+    ($given:expr, $key:expr, $error:ty, $default:expr) => {
+        match $given {
+            Some(v) => v,
+            None => $default,
+        }
+    };
+}
+
+pub(crate) use kind_key;
+
+/// A key's default in a [`kind_keys!`] table's schema (`null`: none).
+macro_rules! kind_key_default {
+    () => {
+        serde_json::Value::Null
+    };
+    ($default:expr) => {
+        serde_json::to_value(&$default).unwrap_or(serde_json::Value::Null)
+    };
+}
+
+pub(crate) use kind_key_default;
+
+/// Declares the keys of one kind of a tagged table once: each with its doc
+/// (unit and meaning) and, where it may be left out, `= default`. It derives
+/// the reader (a key of no field an error; a key without default that is
+/// missing, serde's missing-field error) and `table_schema()`, the
+/// [`TableSchema`] the Python layer's classes are generated from.
+macro_rules! kind_keys {
+    (
+        $(#[doc = $doc:literal])*
+        struct $name:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident : $ty:ty $(= $default:expr)?
+            ),* $(,)?
+        }
+    ) => {
+        $(#[doc = $doc])*
+        #[derive(Debug)]
+        struct $name {
+            $(
+                $(#[doc = $fdoc])*
+                $field: $ty,
+            )*
+        }
+
+        impl<'de> serde::Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+                #[derive(serde::Deserialize)]
+                #[serde(deny_unknown_fields)]
+                struct Given {
+                    $(
+                        #[serde(default)]
+                        $field: Option<$ty>,
+                    )*
+                }
+                let keys = <Given as serde::Deserialize>::deserialize(de)?;
+                Ok($name {
+                    $(
+                        $field: $crate::schema::kind_key!(
+                            keys.$field, stringify!($field), D::Error $(, $default)?
+                        ),
+                    )*
+                })
+            }
+        }
+
+        impl $name {
+            /// The kind's doc and keys.
+            fn table_schema() -> $crate::schema::TableSchema {
+                $crate::schema::TableSchema {
+                    doc: $crate::schema::doc_text(&[$($doc),*]),
+                    fields: vec![$(
+                        $crate::schema::FieldSchema {
+                            name: stringify!($field),
+                            doc: $crate::schema::doc_text(&[$($fdoc),*]),
+                            ty: stringify!($ty),
+                            default: $crate::schema::kind_key_default!($($default)?),
+                            kinds: &[],
+                            required: <[&str]>::is_empty(&[$(stringify!($default)),*]),
+                        },
+                    )*],
+                }
+            }
+        }
+    };
+}
+
+pub(crate) use kind_keys;
 
 /// A value of a tagged table held while its `kind` is looked for (the key
 /// may come anywhere in the table), then read again into the kind's table.
@@ -450,4 +572,62 @@ pub fn kind_table<'de, T: serde::Deserialize<'de>, E: serde::de::Error>(
             None => error_at(&path, message),
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    kind_keys! {
+        /// A kind for the test.
+        struct Keys {
+            /// Required (m).
+            must: f64,
+            /// Optional (m). Default 2.
+            may: f64 = 2.0,
+        }
+    }
+
+    fn read(json: &str) -> std::result::Result<Keys, String> {
+        let content: Content = serde_json::from_str(json).map_err(|e| e.to_string())?;
+        kind_table::<Keys, serde_json::Error>(content).map_err(|e| {
+            let (path, message) = split_path(".", &e.to_string());
+            format!("{path}: {message}")
+        })
+    }
+
+    #[test]
+    fn a_kinds_keys_take_their_defaults_and_name_a_missing_or_unknown_key() {
+        let keys = read(r#"{"must": 1.0}"#).unwrap();
+        assert_eq!((keys.must, keys.may), (1.0, 2.0));
+        assert_eq!(
+            read(r#"{"may": 1.0}"#).unwrap_err(),
+            "must: missing field `must`"
+        );
+        let unknown = read(r#"{"must": 1.0, "other": 1.0}"#).unwrap_err();
+        assert!(
+            unknown.starts_with("other: unknown field `other`"),
+            "{unknown}"
+        );
+        let wrong = read(r#"{"must": "x"}"#).unwrap_err();
+        assert!(wrong.starts_with("must: invalid type"), "{wrong}");
+    }
+
+    #[test]
+    fn a_kinds_schema_marks_the_keys_without_default_required() {
+        let schema = Keys::table_schema();
+        assert_eq!(schema.doc, "A kind for the test.");
+        let fields: Vec<_> = schema
+            .fields
+            .iter()
+            .map(|f| (f.name, f.required, f.default.clone()))
+            .collect();
+        assert_eq!(
+            fields,
+            vec![
+                ("must", true, serde_json::Value::Null),
+                ("may", false, serde_json::json!(2.0)),
+            ]
+        );
+    }
 }
