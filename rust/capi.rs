@@ -525,7 +525,9 @@ pub unsafe extern "C" fn mf_controller_rates(
     }
 }
 
-/// Back to the initial states, no torque pending, no saturation counted.
+/// Back to the initial states, no torque pending, no saturation counted,
+/// the plant's warm start forgotten: the torques that follow are a fresh
+/// controller's, bit for bit.
 ///
 /// # Safety
 /// `ctrl` is NULL or a live controller.

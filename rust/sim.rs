@@ -4,7 +4,7 @@
 
 use crate::closed_loop::Run;
 use crate::config::{build_run, loop_parts, positive, vector, Config};
-use crate::controller::{check_period, ControllerState, Standalone, Status};
+use crate::controller::{check_period, ControllerState, DriftRecord, Standalone, Status};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
 use crate::live::{Section, Sections};
@@ -125,10 +125,10 @@ pub trait DynController: Send + Sync {
     /// (see [`Standalone::advance`]).
     fn advance(&mut self, period: f64) -> Result<()>;
     /// Writes the torque and the rates of the states (`c` and 5 entries)
-    /// and changes nothing (see [`Standalone::rates`]).
+    /// and changes nothing but the drift record (see [`Standalone::rates`]).
     #[allow(clippy::too_many_arguments)]
     fn rates(
-        &self,
+        &mut self,
         t: f64,
         q: &[f64],
         qdot: &[f64],
@@ -147,6 +147,9 @@ pub trait DynController: Send + Sync {
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()>;
     /// Periods advanced under a saturated torque since the start or reset.
     fn saturations(&self) -> u64;
+    /// The torques computed from a state off the constraint since the start
+    /// or reset (see [`Standalone::drift_record`]).
+    fn drift_record(&self) -> DriftRecord;
     /// The largest drift off the constraint accepted, `controller.drift_tol`.
     fn drift_tol(&self) -> f64;
     /// Replaces the law, gains, limits and reference with those of `cfg`.
@@ -450,7 +453,7 @@ where
     }
 
     fn rates(
-        &self,
+        &mut self,
         t: f64,
         q: &[f64],
         qdot: &[f64],
@@ -463,6 +466,7 @@ where
         sized("e_int_rate", e_int_rate, lam.len())?;
         sized("c_hat_rate", c_hat_rate, 5)?;
         let out = self.standalone.rates(t, &q, &qdot, &lam)?;
+        self.standalone.note_drift(t, &out.status);
         tau.copy_from_slice(out.tau.as_slice());
         e_int_rate.copy_from_slice(out.rate.e_int.as_slice());
         c_hat_rate.copy_from_slice(out.rate.c_hat.as_slice());
@@ -498,6 +502,10 @@ where
 
     fn saturations(&self) -> u64 {
         self.standalone.saturations()
+    }
+
+    fn drift_record(&self) -> DriftRecord {
+        *self.standalone.drift_record()
     }
 
     fn drift_tol(&self) -> f64 {

@@ -99,9 +99,9 @@ def test_a_state_off_the_constraint_warns_by_default():
     assert f"by {w.drift:.4g}"[:8] in str(w)
     on = mf.StandaloneController(sampled("paper-holonomic"))
     assert np.array_equal(tau, on.update(0.0, Q_ON, QD, LAM))
-    for call in (ctrl.torque, ctrl.rates):
+    for call in ("torque", "rates"):
         with pytest.warns(mf.ConstraintDriftWarning):
-            call(0.0, q, QD, LAM)
+            getattr(off_the_circle("warn")[0], call)(0.0, q, QD, LAM)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         off_the_circle("warn", tol=1e-2)[0].update(0.0, q, QD, LAM)
@@ -194,3 +194,67 @@ def test_a_refused_live_set_changes_nothing_and_names_the_key():
     with pytest.raises(mf.ConfigError):
         ctrl.set("disturbance.kind", "constant")
     assert ctrl.config == cfg
+
+
+@pytest.mark.parametrize("name", sorted(mf.scenarios()))
+def test_after_reset_a_controller_gives_a_fresh_ones_torques_bit_for_bit(name):
+    """Whatever a controller was fed before (here a state far off the run, which
+    moves a URDF arm's completion to another solution), reset() makes it a fresh
+    one: the same torques and states, to the bit, on every plant kind."""
+    cfg = sampled(name, duration=0.01)
+    sim = mf.Simulator(cfg)
+    inputs = []
+    for _ in range(5):
+        inputs.append((sim.t, sim.q.copy(), sim.qdot.copy(), sim.lam.copy()))
+        sim.step()
+    fresh, used = mf.StandaloneController(cfg), mf.StandaloneController(cfg)
+    want = [fresh.update(*x).tobytes() for x in inputs]
+    t, q, qdot, lam = inputs[2]
+    # On the UR5 the second takes the completion to the elbow's other solution
+    # (the shoulder's torque 4.26 N m becomes -4.26 N m after reset, unless reset
+    # forgets it).
+    shifts = [0.4, [0.0, 1.9, 1.1, -0.8, -0.9, 1.5, 0.0, 0.0], -0.9]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mf.ConstraintDriftWarning)
+        for shift in shifts:
+            far = np.resize(np.asarray(shift, dtype=float), q.shape)
+            try:
+                used.update(t, q + far, qdot + far, lam + 10 * far[0])
+            except mf.MotionForceError:
+                pass  # a state the plant cannot read is one more input before reset
+    used.reset()
+    assert [used.update(*x).tobytes() for x in inputs] == want
+    assert used.e_int.tobytes() == fresh.e_int.tobytes()
+    assert used.c_hat.tobytes() == fresh.c_hat.tobytes()
+    assert used.saturations == fresh.saturations == 0
+
+
+def test_a_controller_warns_of_drift_once_until_reset_and_keeps_the_worst():
+    """A stream of states off the constraint, each with its own drift, gives one
+    warning (Python's filter cannot fold messages that differ), not one a call;
+    the count and the largest drift are the controller's attributes."""
+    ctrl, q = off_the_circle("warn")
+    drifts = (1e-3, 4e-3, 2e-3)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for k, d in enumerate(drifts * 10):
+            ctrl.update(0.001 * k, Q_ON + np.array([0.0, d]), QD, LAM)
+    assert [w.category for w in caught] == [mf.ConstraintDriftWarning]
+    first = caught[0].message
+    assert "once per controller" in str(first) and first.t == 0.0
+    assert ctrl.drift_count == 30
+    summary = ctrl.drift_warning
+    assert summary is not None
+    assert ctrl.drift_worst == summary.drift == max(first.drift, ctrl.drift_worst)
+    assert summary.t_worst == 0.001 and summary.count == 30 and summary.t == 0.0
+    assert summary.drift > first.drift  # 4e-3 off, more than the first 1e-3
+    # torque and rates count too, without a second warning
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ctrl.torque(1.0, q, QD, LAM)
+        ctrl.rates(1.0, q, QD, LAM)
+    assert caught == [] and ctrl.drift_count == 32
+    ctrl.reset()
+    assert ctrl.drift_count == 0 and np.isnan(ctrl.drift_worst) and ctrl.drift_warning is None
+    with pytest.warns(mf.ConstraintDriftWarning):
+        ctrl.update(0.0, q, QD, LAM)

@@ -163,11 +163,16 @@ class ConstraintDriftWarning(MotionForceWarning):
     ``controller.drift_tol``; the torque was computed from the state on the
     constraint that the plant reads off the measurement.
 
+    A controller issues one, at the first such state since it was built or
+    reset; its ``drift_count`` and ``drift_worst`` follow the later ones.
+
     Attributes: ``t`` (s), ``drift`` (the distance off the constraint, in the unit
     of ``h``) and ``tol`` (``controller.drift_tol``).
     :func:`motionforce.mujoco.simulate` issues one per run for all such periods, with
     ``t`` the first, ``drift`` the worst, and also ``t_worst`` (s) and ``count``; the
-    periods are the result's ``drift_events``."""
+    periods are the result's ``drift_events``
+    (:attr:`motionforce.StandaloneController.drift_warning` is the same summary of a
+    controller's calls)."""
 
     t: float = math.nan
     drift: float = math.nan
@@ -181,6 +186,31 @@ class ConstraintDriftWarning(MotionForceWarning):
         constraint by ``drift``, more than ``tol``."""
         w = cls(message)
         w.t, w.drift, w.tol, w.t_worst = t, drift, tol, t
+        return w
+
+    @classmethod
+    def summary(
+        cls,
+        record: tuple[int, float, float, float, float, float, float],
+        tol: float,
+        of: str,
+        listed: str,
+    ) -> ConstraintDriftWarning:
+        """The one warning for a controller's ``drift_record`` (``count``, then
+        ``(t, drift)`` of the first, the worst and the last state off the constraint
+        by more than ``tol``): ``t`` the first time, ``drift`` the worst, ``t_worst``
+        and ``count``; ``of`` says out of what (\" of 501 control periods\"),
+        ``listed`` where the states are listed."""
+        count, first, _, t_worst, worst = record[:5]
+        w = cls.of(
+            f"the measured state was off the constraint by more than controller.drift_tol = "
+            f"{tol:g} in {count}{of}, first at t = {first:g} s; the worst by {worst:.3g} at "
+            f"t = {t_worst:g} s ({listed})",
+            first,
+            worst,
+            tol,
+        )
+        w.t_worst, w.count = t_worst, int(count)
         return w
 
 

@@ -66,6 +66,118 @@ _INERTIA = int(_W.mjWARN_INERTIA)
 _FULL = {int(_W.mjWARN_CNSTRFULL): "constraint", int(_W.mjWARN_CONTACTFULL): "contact"}
 _WATCHED = (*_RESETS, _BADCTRL, _INERTIA, *_FULL)
 
+# The model's real numbers that only draw it (cameras, lights, materials, skins,
+# colours), annotate it (user data, keyframes) or feed its sensors: the dynamics
+# read every other float array of an MjModel.
+_NOT_DYNAMICS = ("cam_", "light_", "mat_", "skin_", "tex", "key_", "sensor_", "numeric_")
+_OPTION_REALS = (
+    "timestep",
+    "gravity",
+    "wind",
+    "magnetic",
+    "density",
+    "viscosity",
+    "impratio",
+    "tolerance",
+    "ls_tolerance",
+    "noslip_tolerance",
+    "ccd_tolerance",
+    "o_margin",
+    "o_solref",
+    "o_solimp",
+    "o_friction",
+)
+# What one mj_forward computes that the next step integrates: a non-finite entry
+# in any (MuJoCo zeroes qacc rather than warn of a NaN mass) is a run gone wrong.
+# The inertia matrix is M in MuJoCo 4, qM before.
+_DYNAMICS = (
+    "M",
+    "qM",
+    "qfrc_bias",
+    "qfrc_passive",
+    "qfrc_actuator",
+    "qfrc_constraint",
+    "qacc_smooth",
+    "qacc",
+)
+
+
+def _model_reals(model: Any) -> list[tuple[str, Array]]:
+    """The real-valued arrays of ``model`` its dynamics read, each with its
+    name as a key (``model.body_mass``, ``model.opt.gravity``)."""
+    out = [
+        (f"model.opt.{name}", np.atleast_1d(np.asarray(getattr(model.opt, name), dtype=float)))
+        for name in _OPTION_REALS
+    ]
+    for name in dir(model):
+        if name.startswith("_") or name.startswith(_NOT_DYNAMICS):
+            continue
+        if name.endswith(("_rgba", "_user", "_texcoord")):
+            continue
+        value = getattr(model, name, None)
+        if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+            out.append((f"model.{name}", value))
+    return out
+
+
+def _check_model(model: Any) -> None:
+    """Every real number the dynamics of ``model`` read is finite, else
+    :class:`InputError` naming the first (``model.body_mass[1]``); and its
+    dynamics at its ``qpos0`` at rest are finite and within MuJoCo's bounds, else
+    :class:`InputError` on ``model``."""
+    for key, value in _model_reals(model):
+        bad = np.flatnonzero(~np.isfinite(value))
+        if bad.size:
+            index = np.unravel_index(int(bad[0]), value.shape)
+            where = ", ".join(str(int(i)) for i in index) if value.ndim > 1 else str(int(index[0]))
+            shown = value[index] if value.ndim else value
+            raise InputError.at(
+                f"{key}[{where}]",
+                f"{float(shown)!r}: MuJoCo's dynamics read it; every number of the model "
+                "must be finite",
+            )
+    probe = mujoco.MjData(model)
+    mujoco.mj_forward(model, probe)
+    bad = _bad_dynamics(probe, "at the model's qpos0, at rest")
+    if bad is not None:
+        raise InputError.at("model", bad[1])
+
+
+def _bad_dynamics(data: Any, when: str) -> tuple[str, str] | None:
+    """``(quantity, message)`` where what MuJoCo computed last (:data:`_DYNAMICS`)
+    is not finite or beyond MuJoCo's bound (``mjMAXVAL``) on an acceleration: a
+    model whose numbers overflow (a mass or gravity of 1e308), which MuJoCo itself
+    may pass over in silence; else None."""
+    for name in _DYNAMICS:
+        value = getattr(data, name, None)
+        if value is not None and not np.isfinite(value).all():
+            i = int(np.flatnonzero(~np.isfinite(value))[0])
+            return name, (
+                f"MuJoCo's {name}[{i}] = {value.flat[i]} {when}: the model's numbers "
+                "(masses, inertias, damping, gravity, gains) overflow there"
+            )
+    # MuJoCo's solver leaves qacc at 0 where the unconstrained one is this large.
+    for name in ("qacc_smooth", "qacc"):
+        value = getattr(data, name)
+        big = np.abs(value) > mujoco.mjMAXVAL
+        if big.any():
+            i = int(np.flatnonzero(big)[0])
+            return name, (
+                f"MuJoCo's {name}[{i}] = {value[i]:g} {when}, beyond its bound "
+                f"{mujoco.mjMAXVAL:g} on an acceleration: the model's numbers (masses, "
+                "inertias, damping, gravity, gains) are out of scale"
+            )
+    return None
+
+
+def _check_dynamics(data: Any, t: float, when: str) -> None:
+    """Raises :class:`DivergenceError` at ``t`` (s) where :func:`_bad_dynamics`
+    finds something."""
+    bad = _bad_dynamics(data, when)
+    if bad is not None:
+        raise _diverged(t, *bad)
+
+
 RECORDED = (
     "q",
     "qdot",
@@ -140,6 +252,7 @@ class Bridge:
         _check_config(config, "config")
         if not isinstance(model, mujoco.MjModel):
             raise InputError.at("model", f"expected a mujoco.MjModel, got {type(model).__name__}")
+        _check_model(model)
         self.model = model
         self.config = config
         self.terms = terms_for(config)
@@ -394,36 +507,36 @@ class Bridge:
         t, q, qdot, lam = self._sense(data)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ConstraintDriftWarning)
-            tau = self.controller.update(t, q, qdot, lam)
-        _reissue(self._drifted(t, caught, warn=True))
+            tau = self._update(t, q, qdot, lam)
+        for w in caught:
+            if issubclass(w.category, ConstraintDriftWarning):
+                # the controller's one drift warning, pointed at the caller
+                warnings.warn(
+                    ConstraintDriftWarning.of(
+                        f"{w.message}; the periods off it are listed in Bridge.drift_events",
+                        float(getattr(w.message, "t", t)),
+                        float(getattr(w.message, "drift", math.nan)),
+                        self.config.controller.drift_tol,
+                    ),
+                    stacklevel=2,
+                )
+            else:
+                _reissue([w])
         self._apply(data, tau)
         self._mujoco(data, t, self.substeps)
         return tau
 
-    def _drifted(
-        self, t: float, caught: list[warnings.WarningMessage], *, warn: bool
-    ) -> list[warnings.WarningMessage]:
-        """Takes the warnings ``caught`` from the controller's ``update`` at ``t``
-        (s), and empties it: its drift warnings go to :attr:`drift_events` (with
-        ``warn``, the first of a bridge's is issued); the others are returned, for
-        the caller to issue once it no longer catches them."""
-        items, others = list(caught), []
-        caught.clear()
-        for w in items:
-            if not issubclass(w.category, ConstraintDriftWarning):
-                others.append(w)
-                continue
-            drift = getattr(w.message, "drift", math.nan)
-            self.drift_events.append((t, float(drift)))
-            if warn and len(self.drift_events) == 1:
-                warnings.warn(
-                    ConstraintDriftWarning(
-                        f"{w.message}; warned once per bridge: the later periods off it "
-                        "are listed in Bridge.drift_events"
-                    ),
-                    stacklevel=3,
-                )
-        return others
+    def _update(self, t: float, q: Array, qdot: Array, lam: Array) -> Array:
+        """The controller's ``update``; a period whose state its drift record
+        counts (off the constraint by more than ``controller.drift_tol``) goes to
+        :attr:`drift_events`."""
+        ctrl = self.controller
+        count = ctrl.drift_record[0]
+        tau = ctrl.update(t, q, qdot, lam)
+        record = ctrl.drift_record
+        if record[0] != count:
+            self.drift_events.append((t, float(record[6])))
+        return tau
 
     def _mujoco(self, data: Any, t: float, steps: int = 0) -> None:
         """``mj_forward`` (``steps = 0``) or ``steps`` calls of ``mj_step`` from ``t``
@@ -432,22 +545,27 @@ class Bridge:
         (:class:`SingularMatrixError`), or ran out of room for constraints
         (:class:`AllocationError`)."""
         counts = data.warning.number  # a view of MuJoCo's counters, one per warning
+        # MuJoCo's reset (mj_resetData) zeroes the counters and then counts its
+        # own warning as 1: counted from zero here, a reset every step still shows.
         before = counts.copy()
+        counts[:] = 0
+        try:
+            if steps:
+                mujoco.mj_step(self.model, data, nstep=steps)
+            else:
+                mujoco.mj_forward(self.model, data)
+        finally:
+            raised = counts.copy()
+            counts[:] = before + raised
         if steps:
-            mujoco.mj_step(self.model, data, nstep=steps)
+            end = t + steps * float(self.model.opt.timestep)
+            when = f"between t = {t:g} s and {end:g} s"
         else:
-            mujoco.mj_forward(self.model, data)
-        if np.array_equal(counts, before):
-            return
+            when = f"at t = {t:g} s"
         stats = data.warning
         for i in _WATCHED:
-            if counts[i] == before[i]:
+            if raised[i] == 0:
                 continue
-            if steps:
-                end = t + steps * float(self.model.opt.timestep)
-                when = f"between t = {t:g} s and {end:g} s"
-            else:
-                when = f"at t = {t:g} s"
             info, name = stats[i].lastinfo, mujoco.mjtWarning(i).name
             if i in _RESETS:
                 what, word = _RESETS[i]
@@ -476,6 +594,7 @@ class Bridge:
                 f"MuJoCo ran out of room for {_FULL[i]}s {when} ({name}) and left some "
                 "out: enlarge the model's memory (<size memory=.../>)"
             )
+        _check_dynamics(data, t, when)
 
 
 def _diverged(t: float, quantity: str, message: str) -> DivergenceError:
@@ -548,18 +667,16 @@ def simulate(
         out.drift_events = np.array(bridge.drift_events, dtype=float).reshape(-1, 2)
         return out
 
-    # One catch of the controller's warnings for the run: its drift warnings become
-    # drift_events, and one warning at the end.
+    # One catch of the controller's warnings for the run: its drift record gives
+    # drift_events and one warning at the end, in place of its own.
     failure: MotionForceError | None = None
-    others: list[warnings.WarningMessage] = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ConstraintDriftWarning)
         try:
-            _run(bridge, data, steps, every, rows, caught, others)
+            _run(bridge, data, steps, every, rows)
         except MotionForceError as err:
             failure = err
-        others += bridge._drifted(float(data.time), caught, warn=False)
-    _reissue(others)
+    _reissue([w for w in caught if not issubclass(w.category, ConstraintDriftWarning)])
     _warn_drift(bridge, steps + 1)
     if failure is not None:
         if failure.partial is None:
@@ -574,12 +691,9 @@ def _run(
     steps: int,
     every: int,
     rows: dict[str, list[Array]],
-    caught: list[warnings.WarningMessage],
-    others: list[warnings.WarningMessage],
 ) -> None:
     """The loop of :func:`simulate`: ``steps`` control periods from ``data``, a row
-    into ``rows`` every ``every`` periods and at the end; the warnings ``caught``
-    meanwhile that are no drift warnings go to ``others``."""
+    into ``rows`` every ``every`` periods and at the end."""
     config, ctrl = bridge.config, bridge.controller
     wanted = [s for s in rows if s != "t"]
     lambda_d = np.asarray(config.reference.lambda_d, dtype=float)
@@ -589,9 +703,7 @@ def _run(
         record = k % every == 0 or k == steps
         if record:
             e_int, c_hat = ctrl.e_int.copy(), ctrl.c_hat.copy()
-        tau = ctrl.update(t, q, qdot, sensed)
-        if caught:
-            others += bridge._drifted(t, caught, warn=False)
+        tau = bridge._update(t, q, qdot, sensed)
         bridge._apply(data, tau)
         if record:
             bridge._mujoco(data, t)
@@ -625,20 +737,15 @@ def _reissue(caught: list[warnings.WarningMessage]) -> None:
 
 
 def _warn_drift(bridge: Bridge, periods: int) -> None:
-    """One :class:`ConstraintDriftWarning` for a run's :attr:`Bridge.drift_events`."""
-    events = bridge.drift_events
-    if not events:
+    """One :class:`ConstraintDriftWarning` for a run's periods off the constraint,
+    from its controller's drift record."""
+    record = bridge.controller.drift_record
+    if record[0] == 0:
         return
-    tol = bridge.config.controller.drift_tol
-    first = events[0][0]
-    t_worst, worst = max(events, key=lambda e: -math.inf if math.isnan(e[1]) else e[1])
-    w = ConstraintDriftWarning.of(
-        f"the measured state was off the constraint by more than controller.drift_tol = "
-        f"{tol:g} in {len(events)} of {periods} control periods, first at t = {first:g} s; "
-        f"the worst by {worst:.3g} at t = {t_worst:g} s (the result's drift_events lists them)",
-        first,
-        worst,
-        tol,
+    w = ConstraintDriftWarning.summary(
+        record,
+        bridge.config.controller.drift_tol,
+        f" of {periods} control periods",
+        "the result's drift_events lists them",
     )
-    w.t_worst, w.count = t_worst, len(events)
     warnings.warn(w, stacklevel=3)

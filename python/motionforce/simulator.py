@@ -11,7 +11,7 @@ from typing import Any
 
 from . import _core
 from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
-from .errors import ConfigError, StiffnessWarning
+from .errors import ConfigError, ConstraintDriftWarning, StiffnessWarning
 from .result import Result
 from .simulation import _check_config, warn_limits
 
@@ -212,9 +212,12 @@ class StandaloneController(_Live, _core.Controller):
     that integrates the states itself.
 
     A measured state off the constraint by more than ``controller.drift_tol`` warns
-    (:class:`ConstraintDriftWarning`), raises (:class:`ConstraintDriftError`) or
-    passes, as ``controller.on_drift`` says. With ``controller.tau_max`` the torque is
-    clamped to it, the states hold while it is (conditional integration), and
+    (:class:`ConstraintDriftWarning`, once per controller until :meth:`reset`; then
+    :attr:`drift_count`, :attr:`drift_worst` and :attr:`drift_warning` follow them),
+    raises (:class:`ConstraintDriftError`) or passes, as ``controller.on_drift`` says.
+    :meth:`reset` also forgets the plant model's warm start (a URDF arm's completion
+    starts again from ``q0``), so that the torques after it are a fresh controller's.
+    With ``controller.tau_max`` the torque is clamped to it, the states hold while it is (conditional integration), and
     ``saturations`` counts the periods advanced so.
     """
 
@@ -228,6 +231,35 @@ class StandaloneController(_Live, _core.Controller):
 
     def __init__(self, config: Config) -> None:
         pass
+
+    @property
+    def drift_count(self) -> int:
+        """The calls (``update``, ``torque``, ``rates``) since the start or
+        :meth:`reset` whose measured state was off the constraint by more than
+        ``controller.drift_tol`` (with ``on_drift = "warn"``); the first of them
+        issued the controller's one :class:`ConstraintDriftWarning`."""
+        return int(self.drift_record[0])
+
+    @property
+    def drift_worst(self) -> float:
+        """The largest drift off the constraint (in the unit of ``h``) among
+        :attr:`drift_count`'s calls; NaN while there are none."""
+        return float(self.drift_record[4])
+
+    @property
+    def drift_warning(self) -> ConstraintDriftWarning | None:
+        """The :class:`ConstraintDriftWarning` summing up :attr:`drift_count`'s
+        calls (read, not issued): ``t`` the first, ``drift`` the worst, ``t_worst``
+        (s), ``count``, ``tol``; None while there are none."""
+        record = self.drift_record
+        if record[0] == 0:
+            return None
+        return ConstraintDriftWarning.summary(
+            record,
+            self.config.controller.drift_tol,
+            " calls since the start or reset()",
+            "drift_count and drift_worst follow them",
+        )
 
     def set(self, key: str, value: Any) -> None:
         """Sets a controller or reference key, or a whole section (as

@@ -109,10 +109,68 @@ pub struct Status {
     pub saturated: bool,
 }
 
+/// The measured states a controller found off the constraint by more than
+/// its tolerance (with [`OnDrift::Warn`]) since it was built or reset: how
+/// many, and the first, the worst and the last, each as `(t, drift)` (s, the
+/// unit of `h`). A host warns once per controller, at the first, and reads
+/// the rest here.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriftRecord {
+    /// Calls that computed a torque from such a state.
+    pub count: u64,
+    /// `(t, drift)` of the first.
+    pub first: (f64, f64),
+    /// `(t, drift)` of the largest drift (a NaN drift, from a state that
+    /// overflows, counts as the largest).
+    pub worst: (f64, f64),
+    /// `(t, drift)` of the last.
+    pub last: (f64, f64),
+}
+
+impl DriftRecord {
+    /// Counts the call at `t` (s) whose computation reported `status`, if it
+    /// drifted; true when it is the first since the start or reset.
+    pub fn note(&mut self, t: f64, status: &Status) -> bool {
+        if !status.drifted {
+            return false;
+        }
+        let event = (t, status.drift);
+        self.count += 1;
+        if self.count == 1 {
+            self.first = event;
+        }
+        // `!(<=)` takes a NaN drift as the largest; once there, it stays.
+        if self.count == 1 || (!self.worst.1.is_nan() && !(status.drift <= self.worst.1)) {
+            self.worst = event;
+        }
+        self.last = event;
+        self.count == 1
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::Vector2;
+
+    #[test]
+    fn the_drift_record_keeps_the_first_the_worst_and_the_last() {
+        let mut r = DriftRecord::default();
+        let at = |drift, drifted| Status {
+            drift,
+            drifted,
+            saturated: false,
+        };
+        assert!(!r.note(0.0, &at(1e-9, false)));
+        assert!(r.note(0.1, &at(0.2, true)));
+        assert!(!r.note(0.2, &at(0.5, true)));
+        assert!(!r.note(0.3, &at(0.3, true)));
+        assert_eq!(r.count, 3);
+        assert_eq!(
+            (r.first, r.worst, r.last),
+            ((0.1, 0.2), (0.2, 0.5), (0.3, 0.3))
+        );
+    }
 
     #[test]
     fn saturation_clamps_each_input_to_its_own_limit() {

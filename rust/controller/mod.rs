@@ -15,7 +15,7 @@ mod standalone;
 mod workspace;
 
 pub use bounds::bounding_functions;
-pub use guard::{drift, Guard, OnDrift, Status, DRIFT_TOL};
+pub use guard::{drift, DriftRecord, Guard, OnDrift, Status, DRIFT_TOL};
 pub use law::{ControlLaw, Law};
 pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};

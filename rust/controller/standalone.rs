@@ -8,7 +8,7 @@
 //! [`Standalone::rates`] hands out those rates for a host that integrates
 //! them (a Drake `LeafSystem`, a python-control `nlsys`).
 
-use super::guard::{drift, Guard, OnDrift, Status};
+use super::guard::{drift, DriftRecord, Guard, OnDrift, Status};
 use super::{Controller, ControllerState};
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
@@ -49,6 +49,9 @@ where
     pending: Option<Pending<C>>,
     /// Periods advanced under a saturated torque since the start or `reset`.
     saturations: u64,
+    /// The torques computed from a state off the constraint since the start
+    /// or `reset`.
+    drift: DriftRecord,
     _sizes: PhantomData<(M, P)>,
 }
 
@@ -101,6 +104,7 @@ where
             period,
             pending: None,
             saturations: 0,
+            drift: DriftRecord::default(),
             _sizes: PhantomData,
         }
     }
@@ -120,6 +124,22 @@ where
     /// Periods advanced under a saturated torque since the start or `reset`.
     pub fn saturations(&self) -> u64 {
         self.saturations
+    }
+
+    /// The torques computed from a measured state off the constraint by
+    /// more than the tolerance (with [`OnDrift::Warn`]) since the start or
+    /// `reset`: [`Standalone::update`] and [`Standalone::torque`] count
+    /// theirs, [`Standalone::note_drift`] a host's.
+    pub fn drift_record(&self) -> &DriftRecord {
+        &self.drift
+    }
+
+    /// Counts the drift of a torque computed at `t` (s) with `status`
+    /// outside [`Standalone::update`] and [`Standalone::torque`] (by
+    /// [`Standalone::rates`], which changes nothing); true at the first since
+    /// the start or `reset`.
+    pub fn note_drift(&mut self, t: f64, status: &Status) -> bool {
+        self.drift.note(t, status)
     }
 
     /// The torque and the state rates at time `t` (s) for the measured `q`,
@@ -219,6 +239,7 @@ where
             rate: out.rate,
             saturated: out.status.saturated,
         });
+        self.drift.note(t, &out.status);
         Ok((out.tau, out.status))
     }
 
@@ -273,15 +294,20 @@ where
         self.saturations += u64::from(out.status.saturated);
         self.state = next;
         self.pending = None;
+        self.drift.note(t, &out.status);
         Ok((out.tau, out.status))
     }
 
-    /// Back to the initial states, with no torque pending and no saturation
-    /// counted.
+    /// Back to the initial states, with no torque pending, no saturation or
+    /// drift counted, and the plant's own warm start (a completion's last
+    /// solution) forgotten: the torques that follow are a fresh
+    /// controller's, bit for bit.
     pub fn reset(&mut self) {
         self.state = self.initial.clone();
         self.pending = None;
         self.saturations = 0;
+        self.drift = DriftRecord::default();
+        self.plant.reset();
     }
 }
 

@@ -86,13 +86,15 @@ pub fn file_error(py: Python<'_>, path: &std::path::Path, reason: String) -> PyE
 
 static DRIFT_WARNING: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
-/// Issues a `ConstraintDriftWarning`: the measured state at `t` is off the
-/// constraint by `drift`, more than `tol`. Raises where a warnings filter
-/// turns it into an error.
+/// Issues a controller's one `ConstraintDriftWarning` (until its reset): the
+/// measured state at `t` is off the constraint by `drift`, more than `tol`.
+/// Raises where a warnings filter turns it into an error.
 pub fn warn_drift(py: Python<'_>, t: f64, drift: f64, tol: f64) -> PyResult<()> {
     let ty = DRIFT_WARNING.import(py, "motionforce.errors", "ConstraintDriftWarning")?;
     let message = format!(
-        "the measured state is off the constraint by {} {}, more than controller.drift_tol = {}",
+        "the measured state is off the constraint by {} {}, more than controller.drift_tol = {}; \
+         warned once per controller (until reset()): its drift_count and drift_worst follow \
+         the later ones",
         Num(drift),
         When(t),
         Num(tol)

@@ -934,7 +934,9 @@ mod _core {
             tau: &[f64],
             status: Status,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            if status.drifted {
+            // Once per controller (until reset): the later drifts are counted
+            // in its drift record, not warned of.
+            if status.drifted && self.inner.drift_record().count == 1 {
                 errors::warn_drift(py, t, status.drift, self.inner.drift_tol())?;
             }
             Ok(PyArray1::from_slice(py, tau))
@@ -1074,7 +1076,8 @@ mod _core {
             Ok((tau, PyArray1::from_vec(py, e), PyArray1::from_slice(py, &c)))
         }
 
-        /// Back to the initial states.
+        /// Back to the initial states, no torque pending, no saturation or drift
+        /// counted, the plant's warm start forgotten: a fresh controller's torques.
         fn reset(&mut self) {
             self.inner.reset();
         }
@@ -1112,6 +1115,29 @@ mod _core {
         #[getter]
         fn saturations(&self) -> u64 {
             self.inner.saturations()
+        }
+
+        /// `(count, t_first, drift_first, t_worst, drift_worst, t_last,
+        /// drift_last)`: the calls since the start or `reset()` whose measured
+        /// state was off the constraint by more than `controller.drift_tol`
+        /// (with `on_drift = "warn"`), and the times (s) and drifts of the
+        /// first, the largest and the last (NaN while there are none).
+        #[getter]
+        fn drift_record(&self) -> (u64, f64, f64, f64, f64, f64, f64) {
+            let r = self.inner.drift_record();
+            if r.count == 0 {
+                return (
+                    0,
+                    f64::NAN,
+                    f64::NAN,
+                    f64::NAN,
+                    f64::NAN,
+                    f64::NAN,
+                    f64::NAN,
+                );
+            }
+            let ((t0, d0), (tw, dw), (tl, dl)) = (r.first, r.worst, r.last);
+            (r.count, t0, d0, tw, dw, tl, dl)
         }
 
         /// The bound estimates `c_hat` (5 entries); settable.
