@@ -375,19 +375,24 @@ def _arm_xml(cfg, actuators):
 def test_an_actuation_that_cannot_carry_the_torque_is_refused(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # where MuJoCo would write MUJOCO_LOG.TXT
     cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
-    for edit, what in [
-        (lambda m: m.actuator_gear.__setitem__((0, 0), 0.0), "'tau1' .*gear 0"),
-        (lambda m: m.actuator_gear.__setitem__((1, 0), np.nan), "'tau2' .*gear nan"),
-        (lambda m: m.actuator_gear.__setitem__((0, 0), np.inf), "gear inf"),
-        (lambda m: m.actuator_gainprm.__setitem__((1, 0), 0.0), "gain 0"),
-        (lambda m: m.actuator_gainprm.__setitem__((0, 0), np.nan), "gain nan"),
+    for edit, what, field in [
+        (lambda m: m.actuator_gear.__setitem__((0, 0), 0.0), "'tau1' .*gear 0", "actuation"),
+        (lambda m: m.actuator_gainprm.__setitem__((1, 0), 0.0), "gain 0", "actuation"),
+        # a number that is not finite is the model's, named where it is
+        (lambda m: m.actuator_gear.__setitem__((1, 0), np.nan), "nan", "model.actuator_gear[1, 0]"),
+        (lambda m: m.actuator_gear.__setitem__((0, 0), np.inf), "inf", "model.actuator_gear[0, 0]"),
+        (
+            lambda m: m.actuator_gainprm.__setitem__((0, 0), np.nan),
+            "nan",
+            "model.actuator_gainprm[0, 0]",
+        ),
     ]:
         model = mfm.model_for(cfg, timestep=TIMESTEP)
         edit(model)
         for make in (mfm.Bridge, mfm.simulate):
             with pytest.raises(mf.InputError, match=what) as info:
                 make(model, cfg)
-            assert info.value.field == "actuation"
+            assert info.value.field == field
     model = mfm.model_for(cfg, timestep=TIMESTEP)
     model.actuator_ctrllimited[0] = 1
     model.actuator_ctrlrange[0] = [0.0, 0.0]
@@ -437,7 +442,8 @@ def test_a_run_mujoco_resets_or_zeroes_is_no_success(tmp_path, monkeypatch):
         data.qpos[:] = cfg.plant.q0
         bridge.step(data)
         data.qvel[0] = 1e9
-        with pytest.raises(mf.DivergenceError, match="MuJoCo reset its state.*mjWARN_BADQ"):
+        # (seen in the acceleration mj_forward gives, before MuJoCo's step resets)
+        with pytest.raises(mf.DivergenceError, match="beyond its bound 1e\\+10.*resets the st"):
             bridge.step(data)
     # a singular inertia matrix
     massless = mfm.model_for(cfg, timestep=TIMESTEP)
@@ -499,3 +505,68 @@ def test_bad_data_and_torques_given_to_the_bridge_name_themselves():
         with pytest.raises(mf.InputError) as info:
             mfm.Bridge(model, cfg, **kwargs)
         assert info.value.field == field
+
+
+def _set(array, index, value):
+    array[index] = value
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (lambda m: _set(m.body_mass, 1, np.nan), "model.body_mass[1]"),
+        (lambda m: _set(m.body_inertia, (2, 1), np.nan), "model.body_inertia[2, 1]"),
+        (lambda m: _set(m.body_ipos, (1, 0), np.inf), "model.body_ipos[1, 0]"),
+        (lambda m: _set(m.dof_damping, 0, np.nan), "model.dof_damping[0]"),
+        (lambda m: _set(m.dof_armature, 1, np.nan), "model.dof_armature[1]"),
+        (lambda m: _set(m.dof_frictionloss, 0, np.nan), "model.dof_frictionloss[0]"),
+        (lambda m: _set(m.jnt_stiffness, 1, -np.inf), "model.jnt_stiffness[1]"),
+        (lambda m: _set(m.eq_solref, (0, 1), np.nan), "model.eq_solref[0, 1]"),
+        (lambda m: _set(m.opt.gravity, 1, np.nan), "model.opt.gravity[1]"),
+        (lambda m: _set(m.opt.wind, 0, np.nan), "model.opt.wind[0]"),
+        (lambda m: setattr(m.opt, "viscosity", np.nan), "model.opt.viscosity"),
+        # finite numbers whose dynamics overflow at rest
+        (lambda m: _set(m.body_mass, 1, 1e308), "model"),
+        (lambda m: _set(m.opt.gravity, 1, -1e308), "model"),
+        (lambda m: _set(m.opt.gravity, 1, -1e300), "model"),
+    ],
+)
+def test_a_model_whose_numbers_are_not_finite_or_overflow_is_refused(edit, field):
+    """MuJoCo steps such a model without a warning (it zeroes the acceleration of a
+    NaN mass), so a run of it would be a 'success' that never moved."""
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    edit(model)
+    for make in (mfm.Bridge, mfm.simulate):
+        with pytest.raises(mf.InputError) as info:
+            make(model, cfg)
+        assert info.value.field == field, str(info.value)
+
+
+def test_a_run_whose_dynamics_overflow_or_that_mujoco_resets_every_step_fails():
+    """What passes at rest and overflows once moving (a damping of 1e308) is a
+    DivergenceError with the rows before it; and a reset on every step is one
+    too, though MuJoCo's counter of it reads 1 before and after (its reset zeroes
+    the counters, then counts itself)."""
+    cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    model.dof_damping[0] = 1e308
+    with pytest.raises(mf.DivergenceError, match="beyond its bound") as info:
+        mfm.simulate(model, cfg)
+    assert info.value.quantity in ("qacc_smooth", "qacc", "qfrc_passive")
+    assert isinstance(info.value.partial, mf.Result) and len(info.value.partial) >= 1
+    model = mfm.model_for(cfg, timestep=TIMESTEP)
+    bridge = mfm.Bridge(model, cfg, actuation="qfrc_applied")
+    data = mujoco.MjData(model)
+    data.qpos[:] = cfg.plant.q0
+    bridge.step(data)
+    bad_qpos = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+    data.warning.number[bad_qpos] = 1  # as a reset in the period before leaves it
+    data.qpos[0] = 1e11  # beyond mjMAXVAL: MuJoCo's step resets the state
+    with (
+        pytest.raises(mf.DivergenceError, match="MuJoCo reset its state.*BADQPOS"),
+        warnings.catch_warnings(),
+    ):
+        warnings.simplefilter("ignore", mf.ConstraintDriftWarning)
+        bridge.step(data)
+    assert data.warning.number[bad_qpos] == 2  # the counters stay MuJoCo's

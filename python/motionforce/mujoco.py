@@ -106,7 +106,7 @@ def _model_reals(model: Any) -> list[tuple[str, Array]]:
     """The real-valued arrays of ``model`` its dynamics read, each with its
     name as a key (``model.body_mass``, ``model.opt.gravity``)."""
     out = [
-        (f"model.opt.{name}", np.atleast_1d(np.asarray(getattr(model.opt, name), dtype=float)))
+        (f"model.opt.{name}", np.asarray(getattr(model.opt, name), dtype=float))
         for name in _OPTION_REALS
     ]
     for name in dir(model):
@@ -129,12 +129,11 @@ def _check_model(model: Any) -> None:
         bad = np.flatnonzero(~np.isfinite(value))
         if bad.size:
             index = np.unravel_index(int(bad[0]), value.shape)
-            where = ", ".join(str(int(i)) for i in index) if value.ndim > 1 else str(int(index[0]))
-            shown = value[index] if value.ndim else value
+            where = f"[{', '.join(str(int(i)) for i in index)}]" if value.ndim else ""
             raise InputError.at(
-                f"{key}[{where}]",
-                f"{float(shown)!r}: MuJoCo's dynamics read it; every number of the model "
-                "must be finite",
+                f"{key}{where}",
+                f"{float(value[index])!r}: MuJoCo's dynamics read it; every number of the "
+                "model must be finite",
             )
     probe = mujoco.MjData(model)
     mujoco.mj_forward(model, probe)
@@ -164,8 +163,9 @@ def _bad_dynamics(data: Any, when: str) -> tuple[str, str] | None:
             i = int(np.flatnonzero(big)[0])
             return name, (
                 f"MuJoCo's {name}[{i}] = {value[i]:g} {when}, beyond its bound "
-                f"{mujoco.mjMAXVAL:g} on an acceleration: the model's numbers (masses, "
-                "inertias, damping, gravity, gains) are out of scale"
+                f"{mujoco.mjMAXVAL:g} on an acceleration (where it resets the state): the "
+                "state or the model's numbers (masses, inertias, damping, gravity, gains) "
+                "are out of scale"
             )
     return None
 

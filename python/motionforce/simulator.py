@@ -217,8 +217,8 @@ class StandaloneController(_Live, _core.Controller):
     raises (:class:`ConstraintDriftError`) or passes, as ``controller.on_drift`` says.
     :meth:`reset` also forgets the plant model's warm start (a URDF arm's completion
     starts again from ``q0``), so that the torques after it are a fresh controller's.
-    With ``controller.tau_max`` the torque is clamped to it, the states hold while it is (conditional integration), and
-    ``saturations`` counts the periods advanced so.
+    With ``controller.tau_max`` the torque is clamped to it, the states hold while it
+    is (conditional integration), and ``saturations`` counts the periods advanced so.
     """
 
     def __new__(cls, config: Config) -> StandaloneController:
