@@ -627,3 +627,120 @@ fn every_shipped_scenario_text_builds_a_controller_through_the_c_interface() {
         "{message}"
     );
 }
+
+/// Runs the test `name` again in a process of its own with
+/// `MOTIONFORCE_ROBOTS` set, where it is not set here (`robot:ur5` is read
+/// there); true when it did, and the caller returns.
+fn rerun_with_robots(name: &str) -> bool {
+    if std::env::var_os(motionforce::robots::ENV).is_some() {
+        return false;
+    }
+    let folder = robots_folder().expect(
+        "example-robot-data's robots/ folder: set MOTIONFORCE_ROBOTS, or pip install 'motionforce[robots]'",
+    );
+    let out = Command::new(std::env::current_exe().unwrap())
+        .args([name, "--exact", "--nocapture"])
+        .env(motionforce::robots::ENV, folder)
+        .output()
+        .unwrap();
+    let shown = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && shown.contains("1 passed"),
+        "{shown}"
+    );
+    true
+}
+
+/// `mf_controller_update` of the measurements `x`, its torque's bits.
+fn c_update(c: *mut motionforce::capi::mf_controller, x: &sim::Observation, m: usize) -> Vec<u64> {
+    let mut tau = vec![0.0; m];
+    let code = unsafe {
+        motionforce::capi::mf_controller_update(
+            c,
+            x.t,
+            1e-3,
+            x.q.as_ptr(),
+            x.q.len(),
+            x.qdot.as_ptr(),
+            x.qdot.len(),
+            x.lam.as_ptr(),
+            x.lam.len(),
+            tau.as_mut_ptr(),
+            m,
+        )
+    };
+    assert!(code >= 0, "{code}: {}", last_error(c));
+    tau.iter().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit() {
+    if rerun_with_robots("after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit") {
+        return;
+    }
+    let dir = root().join("python/motionforce/scenarios");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    names.sort();
+    assert!(
+        names.iter().any(|p| p.ends_with("ur5-table.toml")),
+        "{names:?}"
+    );
+    for path in names {
+        let mut cfg = Config::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        cfg.mode = ModeKind::Sampled;
+        cfg.duration = 0.005;
+        cfg.control_period = 1e-3;
+        let text = toml::to_string(&cfg).unwrap();
+        let mut run = sim::build(&cfg).unwrap();
+        let mut inputs = Vec::new();
+        for _ in 0..5 {
+            inputs.push(run.observe().unwrap());
+            run.step(1).unwrap();
+        }
+        let (fresh, used) = (c_controller(&text).unwrap(), c_controller(&text).unwrap());
+        let mut sizes = motionforce::capi::mf_sizes::default();
+        assert_eq!(
+            unsafe { motionforce::capi::mf_controller_sizes(fresh, &mut sizes) },
+            0
+        );
+        let want: Vec<_> = inputs.iter().map(|x| c_update(fresh, x, sizes.m)).collect();
+        // Far states (on the UR5 the second takes the completion to the
+        // elbow's other solution); one the plant cannot read just fails.
+        let shifts = [0.0, 1.9, 1.1, -0.8, -0.9, 1.5, 0.0, 0.0];
+        for k in 0..3 {
+            let mut far = inputs[2].clone();
+            for (i, (q, v)) in far.q.iter_mut().zip(far.qdot.iter_mut()).enumerate() {
+                let s = [0.4, shifts[i % shifts.len()], -0.9][k];
+                *q += s;
+                *v += s;
+            }
+            let mut tau = vec![0.0; sizes.m];
+            unsafe {
+                motionforce::capi::mf_controller_update(
+                    used,
+                    far.t,
+                    1e-3,
+                    far.q.as_ptr(),
+                    far.q.len(),
+                    far.qdot.as_ptr(),
+                    far.qdot.len(),
+                    far.lam.as_ptr(),
+                    far.lam.len(),
+                    tau.as_mut_ptr(),
+                    sizes.m,
+                )
+            };
+        }
+        assert_eq!(unsafe { motionforce::capi::mf_controller_reset(used) }, 0);
+        let got: Vec<_> = inputs.iter().map(|x| c_update(used, x, sizes.m)).collect();
+        assert_eq!(got, want, "{}", path.display());
+        unsafe {
+            motionforce::capi::mf_controller_free(fresh);
+            motionforce::capi::mf_controller_free(used);
+        }
+    }
+}

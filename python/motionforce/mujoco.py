@@ -137,9 +137,9 @@ def _check_model(model: Any) -> None:
             )
     probe = mujoco.MjData(model)
     mujoco.mj_forward(model, probe)
-    bad = _bad_dynamics(probe, "at the model's qpos0, at rest")
-    if bad is not None:
-        raise InputError.at("model", bad[1])
+    overflow = _bad_dynamics(probe, "at the model's qpos0, at rest")
+    if overflow is not None:
+        raise InputError.at("model", overflow[1])
 
 
 def _bad_dynamics(data: Any, when: str) -> tuple[str, str] | None:
