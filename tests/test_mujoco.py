@@ -531,9 +531,12 @@ def _set(array, index, value):
         (lambda m: _set(m.opt.gravity, 1, -1e300), "model"),
     ],
 )
-def test_a_model_whose_numbers_are_not_finite_or_overflow_is_refused(edit, field):
+def test_a_model_whose_numbers_are_not_finite_or_overflow_is_refused(
+    edit, field, tmp_path, monkeypatch
+):
     """MuJoCo steps such a model without a warning (it zeroes the acceleration of a
     NaN mass), so a run of it would be a 'success' that never moved."""
+    monkeypatch.chdir(tmp_path)  # where MuJoCo would write MUJOCO_LOG.TXT
     cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
     model = mfm.model_for(cfg, timestep=TIMESTEP)
     edit(model)
@@ -543,11 +546,14 @@ def test_a_model_whose_numbers_are_not_finite_or_overflow_is_refused(edit, field
         assert info.value.field == field, str(info.value)
 
 
-def test_a_run_whose_dynamics_overflow_or_that_mujoco_resets_every_step_fails():
+def test_a_run_whose_dynamics_overflow_or_that_mujoco_resets_every_step_fails(
+    tmp_path, monkeypatch
+):
     """What passes at rest and overflows once moving (a damping of 1e308) is a
     DivergenceError with the rows before it; and a reset on every step is one
     too, though MuJoCo's counter of it reads 1 before and after (its reset zeroes
     the counters, then counts itself)."""
+    monkeypatch.chdir(tmp_path)  # where MuJoCo would write MUJOCO_LOG.TXT
     cfg = sampled(mf.scenario("paper-holonomic"), 0.05)
     model = mfm.model_for(cfg, timestep=TIMESTEP)
     model.dof_damping[0] = 1e308
