@@ -4,7 +4,9 @@ live changes of one key."""
 
 from __future__ import annotations
 
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -196,12 +198,24 @@ def test_a_refused_live_set_changes_nothing_and_names_the_key():
     assert ctrl.config == cfg
 
 
-@pytest.mark.parametrize("name", sorted(mf.scenarios()))
+def _python_plant(name):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+    try:
+        import python_plants
+    finally:
+        sys.path.pop(0)
+    if name == "python-arm":
+        return sampled("paper-holonomic", 0.01).replace(plant=python_plants.arm_plant())
+    return sampled("paper-nonholonomic", 0.01).replace(plant=python_plants.trolley_plant())
+
+
+@pytest.mark.parametrize("name", [*sorted(mf.scenarios()), "python-arm", "python-trolley"])
 def test_after_reset_a_controller_gives_a_fresh_ones_torques_bit_for_bit(name):
     """Whatever a controller was fed before (here a state far off the run, which
     moves a URDF arm's completion to another solution), reset() makes it a fresh
-    one: the same torques and states, to the bit, on every plant kind."""
-    cfg = sampled(name, duration=0.01)
+    one: the same torques and states, to the bit, on every plant kind (a plant
+    written in Python, whose completion is the same Newton, too)."""
+    cfg = _python_plant(name) if name.startswith("python-") else sampled(name, duration=0.01)
     sim = mf.Simulator(cfg)
     inputs = []
     for _ in range(5):
