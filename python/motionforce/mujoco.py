@@ -233,7 +233,14 @@ class Bridge:
     MuJoCo's constraints are soft, so the measured state lies off the plant's
     constraint by their softness). A warning MuJoCo raises while stepping (it reset
     the state, zeroed a non-finite control, or ran out of room for constraints)
-    raises :class:`DivergenceError` (:class:`AllocationError` for room).
+    raises :class:`DivergenceError` (:class:`AllocationError` for room), and so do
+    dynamics MuJoCo computed that are not finite or beyond its bound ``mjMAXVAL`` on
+    an acceleration (which it may pass over in silence).
+
+    The model is checked here: a real number its dynamics read that is not finite
+    raises :class:`InputError` naming it (``model.body_mass[1]``), and dynamics that
+    overflow at its ``qpos0``, at rest (a mass or gravity of 1e308), InputError on
+    ``model``.
 
     ``drift_events`` lists ``(t, drift)`` for each period whose measured state was
     off the constraint by more than ``controller.drift_tol``; :meth:`step` warns
@@ -632,8 +639,10 @@ def simulate(
     ``count``, ``tol``).
 
     A run MuJoCo reset (a non-finite or huge state or control: its warnings
-    ``mjWARN_BADQPOS``, ``BADQVEL``, ``BADQACC``, ``BADCTRL``) raises
-    :class:`DivergenceError`, one that ran out of room for constraints
+    ``mjWARN_BADQPOS``, ``BADQVEL``, ``BADQACC``, ``BADCTRL``, counted afresh each
+    call, so that a reset on every step shows) or whose computed dynamics are not
+    finite or out of MuJoCo's bounds raises :class:`DivergenceError`, one that ran
+    out of room for constraints
     :class:`AllocationError`; every error of a run that started carries the rows
     recorded before it as ``partial``.
 
