@@ -214,11 +214,12 @@ class StiffnessWarning(MotionForceWarning):
     against the reduced inertia ``D_W = W^T D W``) exceeded the stability limit
     of what integrates the loop over the step ``h`` (docs/theory.md, "The
     stiffness ratio"). Every law has the ratio: PD and computed torque with
-    ``G = 0``. Issued once per run, for the first such instant, by
-    :func:`motionforce.simulate`, :func:`motionforce.simulate_many`,
-    :meth:`motionforce.Simulator.result`, :func:`motionforce.realtime` and
-    :func:`motionforce.study`; also before the exception of a run that fails
-    later (whose :class:`~motionforce.DivergenceError` names the crossing).
+    ``G = 0``. Issued once per run, at its end, for the first such instant and
+    what the run's later states needed, by :func:`motionforce.simulate`,
+    :func:`motionforce.simulate_many`, :meth:`motionforce.Simulator.result`,
+    :func:`motionforce.realtime` and :func:`motionforce.study`; also before the
+    exception of a run that fails later (whose
+    :class:`~motionforce.DivergenceError` names the crossing).
 
     In continuous mode ``h`` is ``dt`` and the limit the integrator's (RK4 2.785,
     explicit and semi-implicit Euler 2): beyond it the recorded torque is wrong
@@ -226,16 +227,26 @@ class StiffnessWarning(MotionForceWarning):
     mode ``h`` is the control period and the limit the zero-order hold's, 2: the
     held torque then chatters from period to period.
 
+    The advice (``stable_step``, ``delta_floor``) holds at every state the run
+    reached, up to its last step: it is a bound over those states, not over the
+    states of another run. A run at another step or with another floor reaches
+    other states, so no step and no floor can be promised from one run; the
+    tests check that following the advice removes the crossing on the cases they
+    try (docs/theory.md, "The stiffness ratio").
+
     Attributes: ``t`` (s), the first instant; ``ratio`` there; ``limit``;
     ``method`` (``"rk4"``, ``"euler"``, ``"semi-implicit-euler"`` or
     ``"zero-order hold"``); ``step`` (s), the step the ratio is for;
-    ``stable_step`` (s), ``step * limit / ratio``, the largest step that would
-    have been stable there; ``feedback_ratio``, the ratio of the linear feedback
-    alone, ``h lambda_max(K_W, D_W)`` (no floor on ``delta`` helps where it is
-    beyond the limit); ``delta_floor``, the least ``controller.delta.floor`` that
-    holds the ratio within the limit at that state and step (NaN for a law with
-    no robust term, or where the linear feedback alone crosses); ``unbounded``,
-    whether ``delta(t) -> 0`` (no floor), so that the robust term's gain, about
+    ``worst_ratio``, the largest ratio over the run, and ``worst_t`` (s), its
+    instant; ``stable_step`` (s), ``step * limit / worst_ratio``, the largest step
+    that would have been stable at every state the run reached;
+    ``feedback_ratio``, the largest ratio of the linear feedback alone,
+    ``h lambda_max(K_W, D_W)``, at the states whose ratio crossed (no floor on
+    ``delta`` helps where it is beyond the limit); ``delta_floor``, the least
+    ``controller.delta.floor`` that holds the ratio within the limit at this
+    step at every state the run reached (NaN for a law with no robust term, or
+    where the linear feedback alone crosses); ``unbounded``, whether
+    ``delta(t) -> 0`` (no floor), so that the robust term's gain, about
     ``1 / delta``, grows without bound and no step holds it for ever.
     """
 
@@ -248,6 +259,8 @@ class StiffnessWarning(MotionForceWarning):
     feedback_ratio: float = float("nan")
     delta_floor: float = float("nan")
     unbounded: bool = False
+    worst_ratio: float = float("nan")
+    worst_t: float = float("nan")
 
     @classmethod
     def of(
@@ -261,8 +274,13 @@ class StiffnessWarning(MotionForceWarning):
         feedback_ratio: float = float("nan"),
         delta_floor: float = float("nan"),
         unbounded: bool = False,
+        worst_ratio: float = float("nan"),
+        worst_t: float = float("nan"),
     ) -> StiffnessWarning:
-        """The warning of a crossing, with its message."""
+        """The warning of a crossing, with its message. ``worst_ratio`` and
+        ``worst_t`` default to the first crossing's ``ratio`` and ``t``."""
+        if not worst_ratio >= ratio:
+            worst_ratio, worst_t = ratio, t
         shown_ratio, shown_limit = distinct(ratio, limit)
         shown_stable, shown_step = distinct(stable_step, step)
         if method == "zero-order hold":
@@ -274,27 +292,33 @@ class StiffnessWarning(MotionForceWarning):
             effect = "the torque is wrong there and the state may diverge"
             a_step = "a step dt"
         name = _METHOD_NAMES.get(method, method)
+        largest = ""
+        if worst_ratio > ratio:
+            largest = f", {distinct(worst_ratio, ratio)[0]} at its largest (t = {worst_t:.6g} s)"
+        reached = "at the states this run reached"
         if feedback_ratio >= limit:
             advice = (
                 f"the linear feedback alone gives h lambda_max(K_W, D_W) = "
                 f"{distinct(feedback_ratio, limit)[0]} (controller.K against the reduced "
-                f"inertia): lower controller.K, or take {a_step} of at most {shown_stable} s"
+                f"inertia): lower controller.K, or take {a_step} of at most {shown_stable} s "
+                f"({reached})"
             )
         elif unbounded:
             floor = f"{_up(delta_floor)}" if math.isfinite(delta_floor) else "a positive value"
             advice = (
                 "the robust term's gain grows as 1/delta(t) while delta(t) -> 0, so no step "
                 "holds it for ever (a shorter one only moves the crossing later); a floor "
-                f"controller.delta.floor >= {floor} holds it there at this step"
+                f"controller.delta.floor >= {floor} holds it at this step {reached}"
             )
         else:
-            advice = f"{a_step} of at most {shown_stable} s holds it there"
+            advice = f"{a_step} of at most {shown_stable} s holds it {reached}"
             if math.isfinite(delta_floor):
                 advice += f", or a floor controller.delta.floor >= {_up(delta_floor)}"
         w = cls(
             f"step too coarse for the loop's feedback from t = {t:.6g} s: "
-            f"h lambda_max(K_W + G I, D_W) = {shown_ratio} {what}, beyond {name}'s "
-            f"stability limit {shown_limit}; {effect}; {advice}"
+            f"h lambda_max(K_W + G I, D_W) = {shown_ratio} {what}{largest}, beyond {name}'s "
+            f"stability limit {shown_limit}; {effect}; {advice} (another run reaches other "
+            "states)"
         )
         w.t, w.ratio, w.limit, w.method, w.step, w.stable_step = (
             t,
@@ -305,6 +329,7 @@ class StiffnessWarning(MotionForceWarning):
             stable_step,
         )
         w.feedback_ratio, w.delta_floor, w.unbounded = feedback_ratio, delta_floor, bool(unbounded)
+        w.worst_ratio, w.worst_t = worst_ratio, worst_t
         return w
 
 

@@ -138,12 +138,12 @@ class Result:
         # The core adds the first stiffness crossing, when there is one, to the signals.
         crossing = arrays.get(_CROSSING)
         if crossing is not None and not (
-            isinstance(crossing, (tuple, list)) and len(crossing) in (6, 9)
+            isinstance(crossing, (tuple, list)) and len(crossing) in (6, 9, 11)
         ):
             raise InputError.at(
                 _CROSSING,
                 "expected (t, ratio, limit, method, step, stable_step[, feedback_ratio, "
-                "delta_floor, unbounded])",
+                "delta_floor, unbounded[, worst_ratio, worst_t]])",
             )
         signals = _signals(
             {k: v for k, v in arrays.items() if k not in (_CROSSING, _LIMITS)},
@@ -407,7 +407,7 @@ def _attrs(config: Config | None) -> dict[str, Any]:
 _CROSSING = "stiffness_crossing"
 """The key under which the core hands over a run's first stiffness crossing:
 ``(t, ratio, limit, method, step, stable_step, feedback_ratio, delta_floor,
-unbounded)``, the arguments of :meth:`StiffnessWarning.of`."""
+unbounded, worst_ratio, worst_t)``, the arguments of :meth:`StiffnessWarning.of`."""
 
 _LIMITS = "limit_crossings"
 """The key under which the core hands over the joints a run took outside their

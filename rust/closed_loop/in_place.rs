@@ -408,12 +408,12 @@ where
         lp.continuous_rate_into(t, &self.x, first, ctl, forces, k1, Some(kick))?;
         // Checked before the step is taken, so that a step that then fails
         // still has its crossing.
-        if self.stiffness.is_none() {
+        {
             let (terms, ctrl, r) = (&first.terms, &self.x.ctrl, &first.r);
-            self.stiffness =
-                lp.stiffness_check_with(t, terms, first.mo.robust_gain, &mut ctl.stiff, || {
-                    lp.controller.gain_numerator(terms, ctrl, r)
-                });
+            let gain = first.mo.robust_gain;
+            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
+                lp.controller.gain_numerator(terms, ctrl, r)
+            });
         }
         let mut reference_at = f64::NAN;
         lp.integrator
@@ -519,12 +519,12 @@ where
         plant.position_rate_into(terms, &first.nu_dot, &mut held.kick.pos);
         held.kick.nu.fill(0.0);
         check_finite(t, dec.tau.as_slice(), first.lam.as_slice())?;
-        if self.stiffness.is_none() {
+        {
             let (ctrl, r) = (&self.x.ctrl, &first.r);
-            self.stiffness =
-                lp.stiffness_check_with(t, terms, first.mo.robust_gain, &mut ctl.stiff, || {
-                    lp.controller.gain_numerator(terms, ctrl, r)
-                });
+            let gain = first.mo.robust_gain;
+            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
+                lp.controller.gain_numerator(terms, ctrl, r)
+            });
         }
         if want {
             let applied = (&dec.tau, &first.lam, &self.lam_meas, &first.nu_dot);

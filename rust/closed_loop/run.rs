@@ -44,7 +44,8 @@ where
     /// the same sines and cosines), for the stages of the next step.
     pub(super) base: Pl::Precomputed,
     /// The first step whose start had the loop's feedback beyond the step's
-    /// stability limit; checked at every step until it is found.
+    /// stability limit, and what the later steps needed (the largest ratio,
+    /// the advice that holds at every state reached); checked at every step.
     pub(super) stiffness: Option<StiffnessCrossing>,
     /// The joints that have left their limits at a step's start, and
     /// whether that changed since the record last took them.
@@ -150,7 +151,8 @@ where
 
     /// The first instant the step was too coarse for the loop's feedback
     /// (`h lambda_max(K_W + G I, D_W)` above the limit), among the steps
-    /// taken (and the step that failed, if one did).
+    /// taken (and the step that failed, if one did), with the largest ratio
+    /// and the advice over the states reached since.
     pub fn stiffness(&self) -> Option<StiffnessCrossing> {
         self.stiffness
     }
@@ -170,8 +172,8 @@ where
     }
 
     /// The controller's decision at the current sampling instant, the
-    /// first-stage rate of the plant under it and, until the run has one, a
-    /// stiffness crossing there; if `want`, the sample is built and handed to
+    /// first-stage rate of the plant under it and the run's stiffness
+    /// crossing with this instant watched; if `want`, the sample is built and handed to
     /// `sink` there and then.
     #[inline(always)]
     fn decide(
@@ -205,16 +207,15 @@ where
             lam_sensed: self.lam_meas.clone(),
         };
         applied.check_finite(t)?;
-        let stiff = match self.stiffness {
-            None => lp.stiffness_check_with(
-                t,
-                terms,
-                mo.robust_gain,
-                &mut lp.stiffness_workspace(),
-                || lp.controller.gain_numerator(terms, &self.x.ctrl, &r),
-            ),
-            Some(_) => None,
-        };
+        let mut stiff = self.stiffness;
+        lp.stiffness_watch_with(
+            &mut stiff,
+            t,
+            terms,
+            mo.robust_gain,
+            &mut lp.stiffness_workspace(),
+            || lp.controller.gain_numerator(terms, &self.x.ctrl, &r),
+        );
         if want {
             sink.take(&lp.sample(t, terms, &self.x, applied, r, &mo)?)?;
         }
@@ -331,11 +332,12 @@ where
                 let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
                 // Checked before the step is taken, so that a step that then
                 // fails still has its crossing.
-                if self.stiffness.is_none() {
+                {
                     let (terms, gain, r) =
                         (&k1.out.terms, k1.out.motion.robust_gain, &k1.out.reference);
                     let ctrl = &self.x.ctrl;
-                    self.stiffness = lp.stiffness_check_with(
+                    lp.stiffness_watch_with(
+                        &mut self.stiffness,
                         t,
                         terms,
                         gain,
@@ -368,9 +370,7 @@ where
                     }
                 }
                 let (dec, first, stiff) = self.decide(want, sink)?;
-                if stiff.is_some() {
-                    self.stiffness = stiff;
-                }
+                self.stiffness = stiff;
                 let base = self.k * substeps as u64;
                 let start = self.x.plant_part();
                 let mut held = HeldTorque {
@@ -422,7 +422,7 @@ where
     /// count is a multiple of `record_every` (counted from time 0, so that
     /// stepping in pieces records what one run would).
     ///
-    /// The record takes the run's first stiffness crossing, if any, also
+    /// The record takes the run's stiffness crossing, if any, also
     /// when a step fails.
     pub fn advance(&mut self, steps: u64, record_every: u64, rec: &mut Record) -> Result<()> {
         let every = record_every.max(1);
@@ -433,13 +433,13 @@ where
             let rows = rec.len();
             if let Err(e) = self.step_inner(due == 0, &mut *rec) {
                 rec.truncate(rows);
-                rec.stiffness = rec.stiffness.or(self.stiffness);
+                rec.stiffness = self.stiffness.or(rec.stiffness);
                 self.limits_to(rec);
                 return Err(e);
             }
             due = if due == 0 { every - 1 } else { due - 1 };
         }
-        rec.stiffness = rec.stiffness.or(self.stiffness);
+        rec.stiffness = self.stiffness.or(rec.stiffness);
         self.limits_to(rec);
         Ok(())
     }

@@ -22,7 +22,9 @@
 //!
 //! Each step is checked by one factorization of `D_W - (h / limit)(K_W + G
 //! I)`; the ratio itself is computed only where it crosses (and where the
-//! `stiffness` signal is recorded). The one implementation serves both
+//! `stiffness` signal is recorded). After the first crossing every step is
+//! still watched, so that the advice (the stable step, the floor on `delta`)
+//! holds at every state the run reached, not only at the first crossing's. The one implementation serves both
 //! modes and both size paths, in a [`StiffnessWorkspace`].
 
 use super::{ClosedLoop, Mode};
@@ -83,6 +85,28 @@ where
         self.step_len() * self.controller.feedback_rate(terms, gain, ws)
     }
 
+    /// Watches the state at `(t, terms)` for the run whose crossing so far is
+    /// `seen`: until there is one, the check of
+    /// [`ClosedLoop::stiffness_check_with`]; after, what the later states
+    /// need ([`ClosedLoop::stiffness_track`]), so that the advice holds at
+    /// every state the run reaches. `numerator` gives the robust term's `P`
+    /// and is called only at a state whose ratio crosses.
+    #[inline(always)]
+    pub(crate) fn stiffness_watch_with(
+        &self,
+        seen: &mut Option<StiffnessCrossing>,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        gain: f64,
+        ws: &mut StiffnessWorkspace<N, R>,
+        numerator: impl FnOnce() -> f64,
+    ) {
+        match seen {
+            None => *seen = self.stiffness_check_with(t, terms, gain, ws, numerator),
+            Some(c) => self.stiffness_track(c, t, terms, gain, ws, numerator),
+        }
+    }
+
     /// The crossing at `(t, terms)` if the ratio there exceeds the limit, by
     /// a factorization of `D_W - (h / limit)(K_W + G I)` rather than its
     /// eigenvalues: the ratio is computed only where it crosses. `numerator`
@@ -128,27 +152,7 @@ where
         let feedback_ratio = self.stiffness_ratio_with(terms, 0.0, ws);
         let robust = self.controller.law.reads_delta();
         let delta_floor = if robust && feedback_ratio < limit {
-            // The largest gain the step holds here, by bisection on the
-            // factorization (it holds at 0 and fails at `gain`).
-            let c = step / limit;
-            let (mut lo, mut hi) = (0.0, gain);
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + hi);
-                if !(mid > lo && mid < hi) {
-                    break;
-                }
-                if self.controller.feedback_within(terms, mid, c, ws) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let p = numerator();
-            if lo > 0.0 && p > 0.0 {
-                p / lo
-            } else {
-                f64::NAN
-            }
+            self.floor_at(terms, gain, ws, numerator())
         } else {
             f64::NAN
         };
@@ -162,7 +166,115 @@ where
             feedback_ratio,
             delta_floor,
             unbounded: robust && gain > 0.0 && self.controller.delta.tends_to_zero(),
+            worst_ratio: ratio,
+            worst_t: t,
         })
+    }
+
+    /// After the run's first crossing `c`, the state at `(t, terms)`: a ratio
+    /// above `c.worst_ratio` becomes the run's largest (and sets the stable
+    /// step); where the ratio crosses, a linear feedback alone above
+    /// `c.feedback_ratio` becomes the largest, and a floor on `delta` above
+    /// `c.delta_floor` that this state needs becomes the run's floor. Each
+    /// question is one factorization; eigenvalues and the bisection are
+    /// computed only where the answer changes.
+    #[cold]
+    #[inline(never)]
+    fn stiffness_track(
+        &self,
+        c: &mut StiffnessCrossing,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        gain: f64,
+        ws: &mut StiffnessWorkspace<N, R>,
+        numerator: impl FnOnce() -> f64,
+    ) {
+        if !(gain >= 0.0) {
+            return;
+        }
+        let step = self.step_len();
+        if !self
+            .controller
+            .feedback_within(terms, gain, step / c.worst_ratio, ws)
+        {
+            let ratio = self.stiffness_ratio_with(terms, gain, ws);
+            if ratio > c.worst_ratio {
+                c.worst_ratio = ratio;
+                c.worst_t = t;
+                c.stable_step = step * c.limit / ratio;
+            }
+        }
+        // The floor is asked of the states whose ratio crosses: elsewhere
+        // the gain under a floor is no larger than the one that held.
+        if self
+            .controller
+            .feedback_within(terms, gain, step / c.limit, ws)
+        {
+            return;
+        }
+        let larger_feedback = if c.feedback_ratio > 0.0 {
+            !self
+                .controller
+                .feedback_within(terms, 0.0, step / c.feedback_ratio, ws)
+        } else {
+            true
+        };
+        if larger_feedback {
+            let feedback_ratio = self.stiffness_ratio_with(terms, 0.0, ws);
+            if feedback_ratio > c.feedback_ratio {
+                c.feedback_ratio = feedback_ratio;
+            }
+        }
+        if !self.controller.law.reads_delta() || !(c.feedback_ratio < c.limit) {
+            c.delta_floor = f64::NAN;
+            return;
+        }
+        let p = numerator();
+        // The gain under the run's floor so far: at most P / floor, and no
+        // more than the gain without it.
+        let held = c.delta_floor.is_finite()
+            && self
+                .controller
+                .feedback_within(terms, gain.min(p / c.delta_floor), step / c.limit, ws);
+        if !held {
+            let floor = self.floor_at(terms, gain, ws, p);
+            if floor > c.delta_floor || c.delta_floor.is_nan() {
+                c.delta_floor = floor;
+            }
+        }
+    }
+
+    /// The least floor on `delta` that holds the ratio within the limit at
+    /// `terms`, where the gain `gain` crosses and the linear feedback alone
+    /// does not: `P / G*`, with `G*` the largest gain the step holds there
+    /// (by bisection on the factorization: it holds at 0 and fails at
+    /// `gain`) and `p` the robust term's `P`; NaN where none is found.
+    fn floor_at(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        gain: f64,
+        ws: &mut StiffnessWorkspace<N, R>,
+        p: f64,
+    ) -> f64 {
+        let (limit, _) = stability_limit(self.integrator, self.mode);
+        let c = self.step_len() / limit;
+        let (mut lo, mut hi) = (0.0, gain);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if !(mid > lo && mid < hi) {
+                break;
+            }
+            if self.controller.feedback_within(terms, mid, c, ws) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo > 0.0 && p > 0.0 {
+            p / lo
+        } else {
+            f64::NAN
+        }
     }
 }
 

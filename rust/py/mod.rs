@@ -87,8 +87,21 @@ fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDi
 }
 
 /// A stiffness crossing as Python receives it: `(t, ratio, limit, method,
-/// step, stable_step, feedback_ratio, delta_floor, unbounded)`.
-type CrossingFields = (f64, f64, f64, &'static str, f64, f64, f64, f64, bool);
+/// step, stable_step, feedback_ratio, delta_floor, unbounded, worst_ratio,
+/// worst_t)`.
+type CrossingFields = (
+    f64,
+    f64,
+    f64,
+    &'static str,
+    f64,
+    f64,
+    f64,
+    f64,
+    bool,
+    f64,
+    f64,
+);
 
 fn crossing_fields(c: &crate::recorder::StiffnessCrossing) -> CrossingFields {
     (
@@ -101,6 +114,8 @@ fn crossing_fields(c: &crate::recorder::StiffnessCrossing) -> CrossingFields {
         c.feedback_ratio,
         c.delta_floor,
         c.unbounded,
+        c.worst_ratio,
+        c.worst_t,
     )
 }
 
@@ -822,7 +837,8 @@ mod _core {
             record_to_dict(py, rec)
         }
 
-        /// The run's first stiffness crossing among the steps taken, as
+        /// The run's stiffness crossing among the steps taken (the first, with
+        /// the largest ratio and the advice over the states since), as
         /// `simulate` hands it over (`stiffness_crossing`), or None.
         #[getter]
         fn stiffness_crossing(&self) -> Option<CrossingFields> {

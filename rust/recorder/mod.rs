@@ -117,9 +117,13 @@ impl LimitCrossing {
 /// coarse: `h lambda_max(K_W + G I, D_W)` (the largest generalized
 /// eigenvalue, `K_W = W^T K W` or `K_z`, `G` the robust term's gain) above
 /// the stability limit of what integrates the loop over `h` (docs/theory.md,
-/// "The stiffness ratio"). A record carries it whatever signals it holds,
-/// and keeps it when the run fails later. Two are equal when every field is
-/// the same bit for bit (a `delta_floor` of NaN equals itself).
+/// "The stiffness ratio"), and what the run's later steps needed: the
+/// largest ratio and the advice (`stable_step`, `delta_floor`) that holds at
+/// every state the run reached up to its last step. The advice is over those
+/// states only: a run at another step, or with another floor, reaches other
+/// states. A record carries it whatever signals it holds, and keeps it when
+/// the run fails later. Two are equal when every field is the same bit for
+/// bit (a `delta_floor` of NaN equals itself).
 #[derive(Clone, Copy, Debug)]
 pub struct StiffnessCrossing {
     /// The instant (s): the start of the step whose ratio crossed the limit.
@@ -135,20 +139,27 @@ pub struct StiffnessCrossing {
     /// The step `h` the ratio is for (s): `dt` in continuous mode, the
     /// control period in sampled mode.
     pub step: f64,
-    /// The largest step (s) at which the ratio there would have been at the
-    /// limit, `h limit / ratio`.
+    /// The largest step (s) at which the ratio at every state the run
+    /// reached would have been within the limit, `h limit / worst_ratio`.
     pub stable_step: f64,
-    /// `h lambda_max(K_W, D_W)` there: the ratio of the linear feedback
-    /// alone, without the robust term (dimensionless).
+    /// The largest `h lambda_max(K_W, D_W)` at the states whose ratio
+    /// crossed: the ratio of the linear feedback alone, without the robust
+    /// term (dimensionless).
     pub feedback_ratio: f64,
-    /// The least floor on `delta(t)` that holds the ratio at this state
-    /// within the limit at this step, from `G <= P / delta`
-    /// ([`crate::controller::ControlLaw::gain_numerator`]); NaN for a law
-    /// without a robust term, or where the linear feedback alone crosses.
+    /// The least floor on `delta(t)` that holds the ratio within the limit
+    /// at this step at every state the run reached whose ratio crossed, from
+    /// `G <= P / delta` ([`crate::controller::ControlLaw::gain_numerator`]);
+    /// NaN for a law without a robust term, or where the linear feedback
+    /// alone crosses at one of them.
     pub delta_floor: f64,
     /// Whether `delta(t)` tends to 0 (no floor): the robust term's gain then
     /// grows without bound, and no step holds it for ever.
     pub unbounded: bool,
+    /// The largest ratio over the run's steps (dimensionless), at least
+    /// `ratio`, and its instant (s).
+    pub worst_ratio: f64,
+    /// See `worst_ratio`.
+    pub worst_t: f64,
 }
 
 impl PartialEq for StiffnessCrossing {
@@ -162,6 +173,8 @@ impl PartialEq for StiffnessCrossing {
                 c.stable_step,
                 c.feedback_ratio,
                 c.delta_floor,
+                c.worst_ratio,
+                c.worst_t,
             ]
             .map(f64::to_bits)
         };
@@ -174,8 +187,9 @@ impl PartialEq for StiffnessCrossing {
 impl StiffnessCrossing {
     /// The crossing as a clause of an error message: "the step became too
     /// coarse for the loop's feedback at t = ... s (h lambda_max(K_W + G I,
-    /// D_W) = ... beyond RK4's stability limit 2.785; a step of at most ... s
-    /// is stable there)", the numbers with the digits that tell them apart.
+    /// D_W) = ... beyond RK4's stability limit 2.785, ... at its largest, at
+    /// t = ... s; a step of at most ... s is stable at the states the run
+    /// reached)", the numbers with the digits that tell them apart.
     pub fn explained(&self) -> String {
         let (ratio, limit) = distinct(self.ratio, self.limit);
         let (stable, step) = distinct(self.stable_step, self.step);
@@ -185,10 +199,20 @@ impl StiffnessCrossing {
             "semi-implicit-euler" => "semi-implicit Euler's",
             _ => "the zero-order hold's",
         };
+        let largest = if self.worst_ratio > self.ratio {
+            format!(
+                ", {} at its largest, at t = {} s",
+                distinct(self.worst_ratio, self.ratio).0,
+                crate::error::Num(self.worst_t)
+            )
+        } else {
+            String::new()
+        };
         format!(
             "the step h = {step} s became too coarse for the loop's feedback at t = {} s \
-             (h lambda_max(K_W + G I, D_W) = {ratio}, beyond {name} stability limit {limit}; \
-             a step of at most {stable} s is stable there)",
+             (h lambda_max(K_W + G I, D_W) = {ratio}, beyond {name} stability limit \
+             {limit}{largest}; a step of at most {stable} s is stable at the states the run \
+             reached)",
             crate::error::Num(self.t)
         )
     }
@@ -554,6 +578,8 @@ mod tests {
             feedback_ratio: 1e-4,
             delta_floor: f64::NAN,
             unbounded: true,
+            worst_ratio: 2.785408136,
+            worst_t: 8.0974,
         };
         let text = c.explained();
         assert!(text.contains("at t = 8.0974 s"), "{text}");
@@ -562,7 +588,17 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("at most 9.9996e-5 s"), "{text}");
+        assert!(!text.contains("at its largest"), "{text}");
         assert_eq!(c, c, "NaN and all");
+        let later = StiffnessCrossing {
+            worst_ratio: 5.5,
+            worst_t: 9.25,
+            stable_step: 1e-4 * 2.785293563405282 / 5.5,
+            ..c
+        };
+        let text = later.explained();
+        assert!(text.contains("limit 2.785, 5.5 at its largest, at t = 9.25 s"), "{text}");
+        assert!(text.contains("at most 5.064e-5 s is stable at the states"), "{text}");
     }
 
     #[test]
