@@ -262,17 +262,30 @@ def robust_arm(scale=1.0, duration=10.0):
     return cfg.with_value("controller.bounds", [c * scale for c in cfg.controller.bounds])
 
 
+def forced_share(r):
+    """numpy's (V - transient) / forced at each recorded instant after 0, the bound
+    being V(0) exp(-nu_min t) + int_0^t exp(-nu_min (t - s)) delta(s) ds."""
+    nu = float(np.min(r.nu))
+    t = np.asarray(r.t)
+    forced = np.array(
+        [np.trapezoid(np.exp(-nu * (t[k] - t[: k + 1])) * r.delta[: k + 1], t[: k + 1])
+         for k in range(len(t))]
+    )  # fmt: skip
+    return (r.V[1:] - r.V[0] * np.exp(-nu * t[1:])) / forced[1:]
+
+
 def test_the_margin_leaves_out_t_0_where_the_bound_is_v_0():
     """At t = 0 the bound is V(0): a minimum over the whole run would be 0 on every
-    run the theorem holds for. Over t > 0 the margin is positive, and the ratio says
-    how close V comes to the bound."""
-    r = mf.simulate(robust_arm())
+    run the theorem holds for. Over t > 0 the margin is positive; the ratio is the
+    share of the bound's forced part that V uses beyond the transient, numpy's."""
+    r = mf.simulate(robust_arm(duration=2.0).replace(record_every=1000))
     bound = theory.theorem_bound(r)
     assert bound[0] == r.V[0]
     assert theorem_margin(r) == pytest.approx(np.min((bound - r.V)[1:]), rel=1e-15)
     assert theorem_margin(r) > 0.1
-    assert theorem_ratio(r) == pytest.approx(np.max(r.V[1:] / bound[1:]), rel=1e-15)
-    assert 0.98 < theorem_ratio(r) < 1.0  # the arm's bound is tight right after the start
+    assert theorem_ratio(r) == pytest.approx(np.max(forced_share(r)), rel=1e-9)
+    # V falls below the transient V(0) e^{-nu t} alone: the bound's forced part is unused
+    assert theorem_ratio(r) < 0.0
     assert theory.lyapunov_margin(r) == theorem_margin(r)
     first = mf.Result.from_arrays(
         {"t": r.t[:1], "V": r.V[:1], "nu": r.nu[:1], "delta": r.delta[:1]}
@@ -281,14 +294,27 @@ def test_the_margin_leaves_out_t_0_where_the_bound_is_v_0():
         theorem_ratio(first, "robust")
 
 
+def test_the_ratio_does_not_depend_on_the_recording_grid():
+    """The same run recorded every step, every 10 and every 1000 steps (5e-6 s to
+    5 ms) gives the same ratio to 1e-4: it measures the theorem's slack, not the grid
+    (a V / bound ratio tends to 1 as t -> 0+, and so reads 0.99995, 0.9995, 0.953)."""
+    cfg = robust_arm()
+    got = [theorem_ratio(mf.simulate(cfg.replace(record_every=n))) for n in (1, 10, 1000)]
+    np.testing.assert_allclose(got, got[0], rtol=1e-4)
+    assert -30.0 < got[0] < -27.0
+
+
 def test_the_check_tells_near_its_edge_on_the_arm():
-    """Bounds times 0.9: V still under the bound (the ratio 0.991); times 0.7 the
-    robust term no longer dominates the uncertainty and V leaves the bound (1.35,
-    at 6.6 s)."""
-    held = mf.simulate(robust_arm(0.9))
-    assert theorem_ratio(held) < 1.0 and theorem_margin(held) > 0.0
-    broken = mf.simulate(robust_arm(0.7))
-    assert theorem_ratio(broken) > 1.2 and theorem_margin(broken) < 0.0
+    """Bounds times 0.9 and 0.75: V still under the bound (the ratio -28.5, -11.4);
+    times 0.7 the robust term no longer covers the uncertainty and V leaves the
+    bound (the ratio 13.1, at 6.6 s), on either recording grid."""
+    for every in (10, 1000):
+        held = mf.simulate(robust_arm(0.9).replace(record_every=every))
+        assert theorem_ratio(held) < 1.0 and theorem_margin(held) > 0.0
+        edge = mf.simulate(robust_arm(0.75).replace(record_every=every))
+        assert -12.0 < theorem_ratio(edge) < 1.0 and theorem_margin(edge) > 0.0
+        broken = mf.simulate(robust_arm(0.7).replace(record_every=every))
+        assert theorem_ratio(broken) > 12.0 and theorem_margin(broken) < 0.0
 
 
 def ur5_table(duration, **changes):
