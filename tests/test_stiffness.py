@@ -40,7 +40,8 @@ def test_the_warning_fires_for_the_trolley_at_dt_1e4_once():
     assert 0.12 < w.t < 0.126 and w.method == "rk4" and w.step == 1e-4
     assert w.limit == pytest.approx(RK4_LIMIT, rel=1e-15)
     assert 3.0 < w.ratio < 4.0
-    assert w.stable_step == pytest.approx(1e-4 * w.limit / w.ratio, rel=1e-15)
+    assert w.worst_ratio >= w.ratio
+    assert w.stable_step == pytest.approx(1e-4 * w.limit / w.worst_ratio, rel=1e-15)
     assert f"t = {w.t:.6g} s" in str(w) and "RK4" in str(w)
     assert r.stiffness_warning is not None and r.stiffness_warning.t == w.t
     # the recorded ratio crosses there too
@@ -405,7 +406,8 @@ def test_a_ratio_just_past_its_limit_is_not_printed_as_the_limit():
 def test_a_constant_delta_names_a_step_and_a_floor():
     """A bounded gain (delta constant): a step holds it, and so does a larger delta."""
     w = mf.StiffnessWarning.of(0.5, 3.0, 2.0, "zero-order hold", 1e-3, 2e-3 / 3, 0.5, 7.25, False)
-    assert "a control period of at most 0.0006667 s holds it there" in str(w)
+    held = "a control period of at most 0.0006667 s holds it at the states this run reached"
+    assert held in str(w)
     assert "or a floor controller.delta.floor >= 7.25" in str(w)
 
 

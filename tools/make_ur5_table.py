@@ -201,6 +201,10 @@ def main() -> None:
             f"constant (Remark 1's floor): with delta -> 0 the",
             "robust term's gain grows without bound and no step integrates it; dt = 2e-5 keeps",
             "dt lambda_max(K_W + G I, D_W) below RK4's 2.785 (it peaks at 1.64; docs/theory.md).",
+            "Under `motionforce realtime` (sampled at 1 kHz by default) it crosses the zero-order "
+            "hold's limit 2 at the",
+            "first period (44.8) and diverges at 15.5 ms (exit 2): its gain needs a period near "
+            "dt; a floor on delta holds it.",
             *common,
         ],
     )

@@ -233,9 +233,12 @@ where
         // The gain under the run's floor so far: at most P / floor, and no
         // more than the gain without it.
         let held = c.delta_floor.is_finite()
-            && self
-                .controller
-                .feedback_within(terms, gain.min(p / c.delta_floor), step / c.limit, ws);
+            && self.controller.feedback_within(
+                terms,
+                gain.min(p / c.delta_floor),
+                step / c.limit,
+                ws,
+            );
         if !held {
             let floor = self.floor_at(terms, gain, ws, p);
             if floor > c.delta_floor || c.delta_floor.is_nan() {

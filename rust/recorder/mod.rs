@@ -597,8 +597,14 @@ mod tests {
             ..c
         };
         let text = later.explained();
-        assert!(text.contains("limit 2.785, 5.5 at its largest, at t = 9.25 s"), "{text}");
-        assert!(text.contains("at most 5.064e-5 s is stable at the states"), "{text}");
+        assert!(
+            text.contains("limit 2.785, 5.5 at its largest, at t = 9.25 s"),
+            "{text}"
+        );
+        assert!(
+            text.contains("at most 5.064e-5 s is stable at the states"),
+            "{text}"
+        );
     }
 
     #[test]
