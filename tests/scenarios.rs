@@ -125,7 +125,7 @@ fn a_step_too_coarse_for_the_robust_term_is_carried_by_the_record() {
     assert!((0.12..0.126).contains(&c.t), "{c:?}");
     assert_eq!((c.method, c.step, c.limit), ("rk4", 1e-4, RK4_LIMIT));
     assert!(c.ratio > c.limit && c.worst_ratio >= c.ratio);
-    assert_eq!(c.stable_step, c.step * c.limit / c.worst_ratio);
+    assert!(c.stable_step <= c.step * c.limit / c.worst_ratio);
     // theta_d = 2 sin t takes theta past pi/2, where the run diverges.
     cfg.duration = 2.0;
     cfg.reference.amplitude = vec![1.0, 2.0];

@@ -41,7 +41,7 @@ def test_the_warning_fires_for_the_trolley_at_dt_1e4_once():
     assert w.limit == pytest.approx(RK4_LIMIT, rel=1e-15)
     assert 3.0 < w.ratio < 4.0
     assert w.worst_ratio >= w.ratio
-    assert w.stable_step == pytest.approx(1e-4 * w.limit / w.worst_ratio, rel=1e-15)
+    assert w.stable_step <= 1e-4 * w.limit / w.worst_ratio
     assert f"t = {w.t:.6g} s" in str(w) and "RK4" in str(w)
     assert r.stiffness_warning is not None and r.stiffness_warning.t == w.t
     # the recorded ratio crosses there too
@@ -337,7 +337,7 @@ def test_the_xarm7_warns_before_it_diverges_and_the_error_names_the_crossing(law
     w = ws[0]
     assert isinstance(err, mf.DivergenceError) and not isinstance(err, mf.SingularMatrixError)
     assert w.t == 0.0 < err.t < 3e-3
-    assert w.feedback_ratio == w.ratio > w.limit
+    assert w.feedback_ratio == w.worst_ratio >= w.ratio > w.limit  # G = 0: the feedback alone
     assert "lower controller.K" in str(w)
     assert "plant.dependent" not in str(err)
     assert f"at t = 0 s (h lambda_max(K_W + G I, D_W) = {w.ratio:.4g}" in str(err), str(err)

@@ -67,7 +67,8 @@ def test_the_advice_is_from_the_largest_ratio_the_run_reached():
     assert err is None
     assert 0.12 < w.t < 0.122 and 2.7 < w.ratio < 2.8
     assert 4.4 < w.worst_ratio < 4.5 and 2.5 < w.worst_t < 2.6
-    assert w.stable_step == pytest.approx(1e-3 * w.limit / w.worst_ratio, rel=1e-15)
+    # the step is over the robust gain's bound P / delta, at most the largest ratio's
+    assert w.stable_step <= 1e-3 * w.limit / w.worst_ratio
     assert f"{w.worst_ratio:.4g} at its largest (t = {w.worst_t:.6g} s)" in str(w), str(w)
     assert "at the states this run reached" in str(w)
 
@@ -101,16 +102,24 @@ def test_the_delta_floor_the_warning_names_removes_the_crossing(case):
     assert err is None and ws == [], ws
 
 
-@pytest.mark.parametrize("case", ["arm-sampled", "xarm-sampled", "xarm-continuous"])
+@pytest.mark.parametrize(
+    "case",
+    ["arm-sampled", "xarm-sampled", "xarm-continuous", "ur5-continuous", "ur5-sampled"],
+)
 def test_the_step_the_warning_names_removes_the_crossing(case):
     """At the step the warning names (rounded down to divide the duration), the
-    same run does not cross: the arm at 1 kHz, and the xarm7 under PD (sampled) and
+    same run does not cross: the arm at 1 kHz; the xarm7 under PD (sampled) and
     computed torque (continuous), whose K = 5 I alone crosses at 1e-4 and which
-    diverge there within 3 ms. (ur5-table's step is not among them: docs/theory.md,
-    "What the run checks".)"""
+    diverge there within 3 ms; ur5-table at dt = 1e-4 and sampled at 25 kHz, which
+    chatter (||s|| large keeps the robust gain below what a finer step reaches: the
+    largest ratio's step, 5.29e-5 s and 3.77e-5 s, crosses again)."""
     robot, mode = case.split("-")
     if robot == "arm":
         cfg, plant_dt = arm(mode), 1e-4
+    elif robot == "ur5":
+        cfg, plant_dt = ur5(mode), 2e-5
+        if mode == "sampled":
+            cfg = cfg.replace(control_period=4e-5, dt=2e-5, duration=2.0)
     else:
         law = "pd" if mode == "sampled" else "computed-torque"
         cfg, *_ = urdf_on_a_plane(*XARM, law, 5.0, 400, mode)
@@ -118,3 +127,13 @@ def test_the_step_the_warning_names_removes_the_crossing(case):
     _, _, (w,) = run(cfg)
     held, err, ws = run(at_step(cfg, w.stable_step, plant_dt))
     assert err is None and ws == [], ws
+
+
+def test_a_run_that_diverges_gives_the_step_of_the_states_it_reached():
+    """ur5-table at 1 kHz diverges at 15.5 ms: the states it reached are the
+    divergence's, and the step over them (with the robust gain at its bound P /
+    delta) is far below the 2.4e-5 s the continuous run's peak (1.64 at 2e-5 s)
+    asks for, so it holds, if uselessly; the floor is the advice to follow."""
+    _, err, (w,) = run(ur5("sampled"))
+    assert isinstance(err, mf.DivergenceError) and 0.015 < err.t < 0.016
+    assert w.limit == 2.0 and w.stable_step < w.limit * 2e-5 / 1.64 / 100

@@ -238,8 +238,11 @@ class StiffnessWarning(MotionForceWarning):
     ``method`` (``"rk4"``, ``"euler"``, ``"semi-implicit-euler"`` or
     ``"zero-order hold"``); ``step`` (s), the step the ratio is for;
     ``worst_ratio``, the largest ratio over the run, and ``worst_t`` (s), its
-    instant; ``stable_step`` (s), ``step * limit / worst_ratio``, the largest step
-    that would have been stable at every state the run reached;
+    instant; ``stable_step`` (s), the largest step that would have been stable at
+    every state the run reached since the crossing with the robust term's gain at
+    its bound ``P / delta(t)`` (what a finer step's smaller ``||s||`` approaches):
+    at most ``step * limit / worst_ratio``, and equal to it for PD and computed
+    torque;
     ``feedback_ratio``, the largest ratio of the linear feedback alone,
     ``h lambda_max(K_W, D_W)``, at the states whose ratio crossed (no floor on
     ``delta`` helps where it is beyond the limit); ``delta_floor``, the least

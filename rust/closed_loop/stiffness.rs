@@ -90,7 +90,7 @@ where
     /// [`ClosedLoop::stiffness_check_with`]; after, what the later states
     /// need ([`ClosedLoop::stiffness_track`]), so that the advice holds at
     /// every state the run reaches. `numerator` gives the robust term's `P`
-    /// and is called only at a state whose ratio crosses.
+    /// and is called only at a crossing and at the steps after it.
     #[inline(always)]
     pub(crate) fn stiffness_watch_with(
         &self,
@@ -151,10 +151,17 @@ where
         }
         let feedback_ratio = self.stiffness_ratio_with(terms, 0.0, ws);
         let robust = self.controller.law.reads_delta();
+        let p = if robust { numerator() } else { 0.0 };
         let delta_floor = if robust && feedback_ratio < limit {
-            self.floor_at(terms, gain, ws, numerator())
+            self.floor_at(terms, gain, ws, p)
         } else {
             f64::NAN
+        };
+        let bound = self.gain_bound(t, gain, p);
+        let stepped = if bound > gain {
+            self.stiffness_ratio_with(terms, bound, ws).max(ratio)
+        } else {
+            ratio
         };
         Some(StiffnessCrossing {
             t,
@@ -162,7 +169,7 @@ where
             limit,
             method,
             step,
-            stable_step: step * limit / ratio,
+            stable_step: step * limit / stepped,
             feedback_ratio,
             delta_floor,
             unbounded: robust && gain > 0.0 && self.controller.delta.tends_to_zero(),
@@ -172,8 +179,9 @@ where
     }
 
     /// After the run's first crossing `c`, the state at `(t, terms)`: a ratio
-    /// above `c.worst_ratio` becomes the run's largest (and sets the stable
-    /// step); where the ratio crosses, a linear feedback alone above
+    /// above `c.worst_ratio` becomes the run's largest; a ratio with the
+    /// robust gain at its bound `P / delta` above the stable step's sets the
+    /// stable step; where the ratio crosses, a linear feedback alone above
     /// `c.feedback_ratio` becomes the largest, and a floor on `delta` above
     /// `c.delta_floor` that this state needs becomes the run's floor. Each
     /// question is one factorization; eigenvalues and the bisection are
@@ -201,6 +209,20 @@ where
             if ratio > c.worst_ratio {
                 c.worst_ratio = ratio;
                 c.worst_t = t;
+            }
+        }
+        let robust = self.controller.law.reads_delta();
+        let p = if robust { numerator() } else { 0.0 };
+        // The step is asked of the gain's bound P / delta, which a finer
+        // step's smaller ||s|| approaches at the same state.
+        let bound = self.gain_bound(t, gain, p);
+        let stepped = step * c.limit / c.stable_step;
+        if !self
+            .controller
+            .feedback_within(terms, bound, step / stepped, ws)
+        {
+            let ratio = self.stiffness_ratio_with(terms, bound, ws);
+            if ratio > stepped {
                 c.stable_step = step * c.limit / ratio;
             }
         }
@@ -225,11 +247,10 @@ where
                 c.feedback_ratio = feedback_ratio;
             }
         }
-        if !self.controller.law.reads_delta() || !(c.feedback_ratio < c.limit) {
+        if !robust || !(c.feedback_ratio < c.limit) {
             c.delta_floor = f64::NAN;
             return;
         }
-        let p = numerator();
         // The gain under the run's floor so far: at most P / floor, and no
         // more than the gain without it.
         let held = c.delta_floor.is_finite()
@@ -244,6 +265,19 @@ where
             if floor > c.delta_floor || c.delta_floor.is_nan() {
                 c.delta_floor = floor;
             }
+        }
+    }
+
+    /// The robust term's gain at `t` with `||s|| = 0`, its largest over `s`:
+    /// `P / delta(t)` for the robust term's `P` (`p`), at least `gain` (and
+    /// `gain` where `delta(t)` is not positive or `P` not a number).
+    fn gain_bound(&self, t: f64, gain: f64, p: f64) -> f64 {
+        let delta = self.controller.delta.at(t);
+        let bound = p / delta;
+        if delta > 0.0 && bound.is_finite() && bound > gain {
+            bound
+        } else {
+            gain
         }
     }
 

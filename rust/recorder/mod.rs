@@ -140,7 +140,10 @@ pub struct StiffnessCrossing {
     /// control period in sampled mode.
     pub step: f64,
     /// The largest step (s) at which the ratio at every state the run
-    /// reached would have been within the limit, `h limit / worst_ratio`.
+    /// reached since the crossing would have been within the limit, with
+    /// the robust term's gain at its bound over `s`, `P / delta(t)` (what a
+    /// finer step's smaller `||s||` approaches): at most `h limit /
+    /// worst_ratio`, and equal to it for a law without a robust term.
     pub stable_step: f64,
     /// The largest `h lambda_max(K_W, D_W)` at the states whose ratio
     /// crossed: the ratio of the linear feedback alone, without the robust
