@@ -51,7 +51,7 @@ fn view<'py>(
 /// signals the run recorded, each a view of the record's memory (which the
 /// arrays keep alive between them); and, when the step was too coarse for the
 /// loop's feedback somewhere, `stiffness_crossing` ([`crossing_fields`]) of
-/// the first such instant; when joints left their limits, `limit_crossings`:
+/// the first such instant and the states after it; when joints left their limits, `limit_crossings`:
 /// `(joint, t, value, lower, upper, worst, t_worst)` for each.
 fn record_to_dict<'py>(py: Python<'py>, rec: Record) -> PyResult<Bound<'py, PyDict>> {
     let owner = Bound::new(py, RecordMemory(rec))?;
