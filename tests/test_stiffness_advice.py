@@ -104,11 +104,20 @@ def test_the_delta_floor_the_warning_names_removes_the_crossing(case):
 
 @pytest.mark.parametrize(
     "case",
-    ["arm-sampled", "xarm-sampled", "xarm-continuous", "ur5-continuous", "ur5-sampled"],
+    [
+        "arm-sampled",
+        "arm-continuous",
+        "xarm-sampled",
+        "xarm-continuous",
+        "ur5-continuous",
+        "ur5-sampled",
+    ],
 )
 def test_the_step_the_warning_names_removes_the_crossing(case):
     """At the step the warning names (rounded down to divide the duration), the
-    same run does not cross: the arm at 1 kHz; the xarm7 under PD (sampled) and
+    same run does not cross: the arm at 1 kHz and at dt = 1e-4 over its 10 s (delta
+    -> 0, so no step holds it for ever: the warning names the floor, and this step
+    only for the states the run reached); the xarm7 under PD (sampled) and
     computed torque (continuous), whose K = 5 I alone crosses at 1e-4 and which
     diverge there within 3 ms; ur5-table at dt = 1e-4 and sampled at 25 kHz, which
     chatter (||s|| large keeps the robust gain below what a finer step reaches: the
