@@ -601,7 +601,7 @@ mod tests {
         };
         let text = later.explained();
         assert!(
-            text.contains("limit 2.785, 5.5 at its largest, at t = 9.25 s"),
+            text.contains("limit 2.7853, 5.5 at its largest, at t = 9.25 s"),
             "{text}"
         );
         assert!(
