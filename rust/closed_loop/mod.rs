@@ -158,8 +158,8 @@ where
         let want = |sig| self.signals.has(sig);
         // What can fail comes first, so that the sample is built in the
         // place it is returned in (building it and then moving it into `Ok`
-        // copied all of it: 54 instructions a recorded step).
-        // The by-value loop is the fixed sizes', whose data is small or none.
+        // copies all of it). The by-value loop is the fixed sizes', whose
+        // data is small or none.
         let residual = if want(Signal::Residual) {
             (self.plant)
                 .residual(terms, &mut self.plant.data())

@@ -3,9 +3,9 @@
 //!
 //! A recorded run writes its record once, front to back, into memory it has
 //! just allocated. Each 4 KiB page of that memory is a page fault the first
-//! time it is written, which costs more than the row itself: about 20 ns a
-//! 48-byte row on this project's machines, against about 3 ns in a 2 MiB
-//! transparent huge page (one fault per 2 MiB). So a block of at least
+//! time it is written, which costs more than the row itself, where a 2 MiB
+//! transparent huge page takes one fault per 2 MiB (docs/performance.md has
+//! the figures). So a block of at least
 //! [`HUGE_PAGE`] is allocated on a huge-page boundary, its size rounded up
 //! to whole huge pages, and advised as such (`madvise(MADV_HUGEPAGE)`, the
 //! kernel's opt-in when transparent huge pages are set to `madvise`). As in
@@ -13,8 +13,7 @@
 //! are. What the rounding adds is less than one huge page a record (the
 //! block kept, below, may serve a record of half its size).
 //!
-//! Even on huge pages, the kernel zeroes each fresh page, about 6 ns a
-//! 48-byte row. So, as allocators keep freed memory for the next request,
+//! Even on huge pages, the kernel zeroes each fresh page. So, as allocators keep freed memory for the next request,
 //! the last huge block freed (of at most [`MAX_SPARE`] bytes) is kept for the
 //! next record that fits it, whose rows then go to memory already mapped:
 //! a program that runs one simulation after another pays for fresh pages

@@ -351,9 +351,8 @@ impl Record {
 
     /// Keeps the record off huge pages from now on, for a run stepped against
     /// a clock: a huge page is zeroed (and, in a virtual machine, often
-    /// backed by the host) all at once at its first write, which stalled one
-    /// step of a 10 kHz loop for 1 to 15 ms on this project's machines,
-    /// against 0.3 ms at most on small pages. Moves the rows there are; on
+    /// backed by the host) all at once at its first write, one long stall of
+    /// the step that writes it (docs/performance.md). Moves the rows there are; on
     /// [`Error::Memory`] the record stays as it was.
     pub fn on_small_pages(&mut self) -> Result<()> {
         if self.huge_pages {

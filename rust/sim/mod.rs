@@ -562,7 +562,7 @@ pub fn run_cancellable(
 }
 
 /// The most threads [`run_many`] starts: a pool far larger than the machine's
-/// cores only spends its time creating threads (100 000 took 107 s).
+/// cores only spends its time creating threads.
 pub const MAX_THREADS: usize = 1024;
 
 /// Checks a thread count for [`run_many`]: `None` (one per core) or 1 to
