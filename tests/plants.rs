@@ -158,6 +158,69 @@ fn expand(seed: &[f64], count: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The derivative at `t = 0` of a matrix-valued `f(t)` by Richardson's
+/// extrapolation of central differences (Ridders' tableau): steps `h0 / 2^k`
+/// down to 1e-11 of `h0`, each column cancelling the next power of `h^2`.
+/// Returns the entry whose error estimate is smallest relative to it, and
+/// that estimate: the entry's change from its two neighbours (truncation)
+/// plus twice the rounding noise of `f` (measured) over `h`. The step so suits the scale on
+/// which `f` varies, found from `f` itself, and a state close to a
+/// singularity (where that scale is small and `f` ill-conditioned) gets a
+/// small step and an honest, larger error. A step at which `f` fails on
+/// either side (past a singularity) restarts the tableau at smaller steps.
+fn richardson(f: impl Fn(f64) -> Option<DMatrix<f64>>, h0: f64) -> Option<(DMatrix<f64>, f64)> {
+    let f0 = f(0.0)?;
+    // The noise: fourth differences over steps of 1e-8 h0 (and up), so small
+    // that only rounding shows in them yet large enough (thousands of ulps
+    // of q1 for h0 = 1e-3) that the rounding errors of neighbours are apart.
+    let mut noise = f64::EPSILON * (1.0 + f0.amax());
+    for k in 1..=4 {
+        let e = f64::from(k) * 1e-8 * h0;
+        let at = |i: f64| f(i * e);
+        if let (Some(m2), Some(m1), Some(p1), Some(p2)) = (at(-2.0), at(-1.0), at(1.0), at(2.0)) {
+            noise = noise.max((m2 + p2 - (m1 + p1) * 4.0 + &f0 * 6.0).amax() / 4.0);
+        }
+    }
+    let mut best: Option<(DMatrix<f64>, f64)> = None;
+    let mut previous: Vec<DMatrix<f64>> = Vec::new();
+    let mut h = h0;
+    for _ in 0..37 {
+        let (Some(plus), Some(minus)) = (f(h), f(-h)) else {
+            previous.clear();
+            h /= 2.0;
+            continue;
+        };
+        let rounding = 2.0 * noise / h;
+        let mut row = vec![(plus - minus) / (2.0 * h)];
+        let mut factor = 4.0;
+        for (j, above) in previous.iter().enumerate() {
+            let next = (&row[j] * factor - above) / (factor - 1.0);
+            let err = (&next - &row[j]).amax().max((&next - above).amax()) + rounding;
+            let relative = err / (1.0 + next.amax());
+            if best
+                .as_ref()
+                .is_none_or(|b| relative <= b.1 / (1.0 + b.0.amax()))
+            {
+                best = Some((next.clone(), err));
+            }
+            row.push(next);
+            factor *= 4.0;
+        }
+        previous = row;
+        h /= 2.0;
+    }
+    best
+}
+
+/// An arm's parameters and state, and a torque.
+struct ArmState {
+    masses: Vec<f64>,
+    lengths: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    tau: Vec<f64>,
+}
+
 /// Checks the arm of `n` links at the state `seed` gives, on a line and on a
 /// circle through its end point, building it with `arm` (a fixed or a
 /// dynamic size); returns how many of the two were well posed enough to check.
@@ -171,72 +234,108 @@ where
     NLinkArm<N, R>: Plant<N, N, R, U1, R>,
 {
     let seed = expand(seed, 5 * n + 3);
-    let mut checked = 0;
-    let q: Vec<f64> = (0..n).map(|i| seed[i] * 2.0).collect();
-    let qd: Vec<f64> = (0..n).map(|i| seed[n + i] * 3.0).collect();
-    let masses: Vec<f64> = (0..n).map(|i| 0.5 + seed[2 * n + i].abs()).collect();
-    let lengths: Vec<f64> = (0..n).map(|i| 0.4 + seed[3 * n + i].abs()).collect();
-    let p = positions(&lengths, &q)[n - 1];
-    let tau: Vec<f64> = (0..n).map(|i| 5.0 * seed[4 * n + i]).collect();
+    let state = ArmState {
+        q: (0..n).map(|i| seed[i] * 2.0).collect(),
+        qd: (0..n).map(|i| seed[n + i] * 3.0).collect(),
+        masses: (0..n).map(|i| 0.5 + seed[2 * n + i].abs()).collect(),
+        lengths: (0..n).map(|i| 0.4 + seed[3 * n + i].abs()).collect(),
+        tau: (0..n).map(|i| 5.0 * seed[4 * n + i]).collect(),
+    };
+    let p = positions(&state.lengths, &state.q)[n - 1];
     let line0 = arm(
-        &masses,
-        &lengths,
+        &state.masses,
+        &state.lengths,
         Curve::Line {
             normal_angle: 0.0,
             offset: 0.0,
         },
-        &q,
+        &state.q,
     );
-    let dims = line0.dims();
-    let vec_n = |v: &[f64]| OVector::<f64, N>::from_column_slice_generic(dims.n, U1, v);
-    let vec_r = |v: &[f64]| OVector::<f64, R>::from_column_slice_generic(dims.r, U1, &v[..n - 1]);
-    check_lagrange(&line0, &vec_n(&q), &vec_n(&qd));
+    let vec_n = |v: &[f64]| OVector::<f64, N>::from_column_slice_generic(line0.dims().n, U1, v);
+    check_lagrange(&line0, &vec_n(&state.q), &vec_n(&state.qd));
     // Curves through the end point, so q lies on them.
     let angle = seed[5 * n] * 3.0;
     let center = [p[0] + seed[5 * n + 1], p[1] + seed[5 * n + 2]];
     let radius = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
-    for curve in [
+    [
         Curve::Line {
             normal_angle: angle,
             offset: angle.cos() * p[0] + angle.sin() * p[1],
         },
         Curve::Circle { center, radius },
-    ] {
-        let arm = arm(&masses, &lengths, curve, &q);
-        let (q1, nu) = (vec_r(&q), vec_r(&qd));
-        let Ok(terms) = arm.evaluate(&q1, &nu) else {
-            continue;
-        };
-        // Near a tangent last link (dh/dq_n -> 0) L and L' blow up and the
-        // finite differences below lose their digits: test well-posed states.
-        if terms.j[(0, n - 1)].abs() < 0.1 * terms.j.norm() {
-            continue;
-        }
-        let qv = vec_n(&q);
-        assert!(
-            (&terms.q - &qv).amax() < 1e-9,
-            "completion {} vs {qv}",
-            terms.q
-        );
-        assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
-        let qd_max = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        assert!(arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd_max));
-        let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
-        check_kkt(&terms, jdot * &terms.qdot, &vec_n(&tau));
-        // L' is the time derivative of L along the motion.
-        let eps = 1e-6;
-        let wp = arm.evaluate(&(&q1 + &nu * eps), &nu).unwrap().w;
-        let wm = arm.evaluate(&(&q1 - &nu * eps), &nu).unwrap().w;
-        let fd = (wp - wm) / (2.0 * eps);
-        assert!(
-            // central differences: O(eps^2) times the third derivative, large on tight circles
-            (&fd - &terms.w_dot).amax() < 1e-4 * (1.0 + terms.w_dot.amax()),
-            "{curve:?} n = {n}: fd {fd} vs {}",
-            terms.w_dot
-        );
-        checked += 1;
+    ]
+    .into_iter()
+    .filter(|&curve| nlink_state(&state, curve, &arm))
+    .count()
+}
+
+/// Checks the arm built by `arm` on `curve` (through the end point at
+/// `state.q`) at `state`: the completion, `h = 0`, the residual, the reduced
+/// solve against the KKT equations and `L'` against the rate of `L` along
+/// the motion. Returns whether the state was well posed enough to check.
+fn nlink_state<N: Dim, R: Dim>(
+    state: &ArmState,
+    curve: Curve,
+    arm: &impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<N, R>,
+) -> bool
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    NLinkArm<N, R>: Plant<N, N, R, U1, R>,
+{
+    let ArmState {
+        masses,
+        lengths,
+        q,
+        qd,
+        tau,
+    } = state;
+    let n = q.len();
+    let arm = arm(masses, lengths, curve, q);
+    let dims = arm.dims();
+    let vec_n = |v: &[f64]| OVector::<f64, N>::from_column_slice_generic(dims.n, U1, v);
+    let vec_r = |v: &[f64]| OVector::<f64, R>::from_column_slice_generic(dims.r, U1, &v[..n - 1]);
+    let (q1, nu) = (vec_r(q), vec_r(qd));
+    let Ok(terms) = arm.evaluate(&q1, &nu) else {
+        return false;
+    };
+    // Near a tangent last link (dh/dq_n -> 0) L and L' blow up and the KKT
+    // solve loses its digits: test well-posed states.
+    if terms.j[(0, n - 1)].abs() < 0.1 * terms.j.norm() {
+        return false;
     }
-    checked
+    let radius = match curve {
+        Curve::Circle { radius, .. } => radius,
+        Curve::Line { .. } => 0.0,
+    };
+    let qv = vec_n(q);
+    assert!(
+        (&terms.q - &qv).amax() < 1e-9,
+        "completion {} vs {qv}",
+        terms.q
+    );
+    assert!(arm.h(&terms.q).abs() < 1e-12 * (1.0 + radius * radius));
+    let qd_max = qd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(arm.residual(&terms).unwrap() < 1e-11 * (1.0 + radius * radius) * (1.0 + qd_max));
+    let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
+    check_kkt(&terms, jdot * &terms.qdot, &vec_n(tau));
+    // L' is the time derivative of L along the motion q1 + t nu. L varies on
+    // the scale of the distance to the nearest singularity (a fold of the
+    // constraint where dh/dq_n = 0, or a point where all of J vanishes: an
+    // outstretched or folded arm on a curve tangent to its reach), which can
+    // be far below any fixed difference step: the extrapolation finds its step.
+    let w_at = |t: f64| arm.evaluate(&(&q1 + &nu * t), &nu).ok().map(|x| dm(&x.w));
+    let (fd, err) = richardson(w_at, 1e-3).expect("L is defined about a well-posed state");
+    let scale = 1.0 + terms.w_dot.amax().max(fd.amax());
+    assert!(
+        err < 1e-3 * scale,
+        "{curve:?} n = {n}: the differences of L do not converge (error {err:e})"
+    );
+    assert!(
+        (&fd - dm(&terms.w_dot)).amax() < 1e-6 * scale + 4.0 * err,
+        "{curve:?} n = {n}: rate of L {fd} vs L' {}",
+        terms.w_dot
+    );
+    true
 }
 
 /// An arm of `N` links of a size fixed at compile time.
@@ -433,6 +532,85 @@ fn most_random_nlink_states_are_checked() {
         checked >= 1100,
         "only {checked} of 2200 states were checked"
     );
+}
+
+/// States close to the singularities of an arm's constraint, where `L`
+/// varies on a scale far below a fixed difference step of 1e-6 (against
+/// which `L'` missed its central difference by up to 2.8e4 times the
+/// tolerance, with `L'` right): each is checked, not skipped.
+#[test]
+fn nlink_states_near_a_singularity_are_checked() {
+    use std::f64::consts::PI;
+    let on_circle = |lengths: &[f64], q: &[f64], center: [f64; 2]| {
+        let p = positions(lengths, q)[q.len() - 1];
+        let radius = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+        Curve::Circle { center, radius }
+    };
+    // The end point's circle of centre `from + scale (p - from)` through p,
+    // `from` the base: tangent to the reach of the outstretched or folded arm.
+    let radial = |lengths: &[f64], q: &[f64], scale: f64| {
+        let p = positions(lengths, q)[q.len() - 1];
+        on_circle(lengths, q, [p[0] * scale, p[1] * scale])
+    };
+    let state = |lengths: &[f64], q: &[f64], qd: &[f64]| ArmState {
+        masses: (0..q.len()).map(|i| 1.0 + 0.5 * i as f64).collect(),
+        lengths: lengths.to_vec(),
+        q: q.to_vec(),
+        qd: qd.to_vec(),
+        tau: (0..q.len()).map(|i| 2.0 - i as f64).collect(),
+    };
+    // Two links 5e-5 rad short of outstretched, on a circle (centre [0.296,
+    // 2.276], radius 0.453) the outstretched arm touches from inside, where
+    // J = 0: L = 0, L' = 1.0e6, a fold 2e-6 s along the motion, and a central
+    // difference of 1e-6 off by 2.9e6 (2.8e4 times the tolerance).
+    let (l, q) = ([1.4, 1.348_167_097_171_965_6], [1.441_444_946_770_06, 5e-5]);
+    let outstretched = state(&l, &q, &[2.5, 0.0]);
+    let circle = on_circle(&l, &q, [0.296, 2.276]);
+    assert!(nlink_state(&outstretched, circle, &fixed::<2, 1>()));
+    assert!(nlink_state(&outstretched, circle, &dynamic));
+    // The same on the line tangent to the reach, on the circle the folded arm
+    // touches from outside its inner reach, and for three links outstretched.
+    let p = positions(&l, &q)[1];
+    let line = Curve::Line {
+        normal_angle: p[1].atan2(p[0]),
+        offset: p[0].hypot(p[1]),
+    };
+    assert!(nlink_state(&outstretched, line, &fixed::<2, 1>()));
+    let (l, q) = ([1.1, 0.7], [0.4, PI - 5e-5]);
+    let folded = state(&l, &q, &[-2.0, 0.0]);
+    assert!(nlink_state(&folded, radial(&l, &q, 1.5), &fixed::<2, 1>()));
+    let (l, q) = ([0.9, 0.6, 0.8], [-0.8, 4e-4, -3e-4]);
+    let three = state(&l, &q, &[1.5, -2.0, 0.0]);
+    assert!(nlink_state(&three, radial(&l, &q, 0.8), &fixed::<3, 2>()));
+    assert!(nlink_state(&three, radial(&l, &q, 0.8), &dynamic));
+    // Random states whose L' a central difference of 1e-6 missed (by 1.2 and
+    // 22 times the tolerance): four links on a circle of radius 0.027, 7e-5 s
+    // of the motion before the last link turns tangent to it (a fold), and
+    // two links all but outstretched along a line.
+    let near_fold = [
+        0.992_909_423_971_066_7,
+        -0.825_375_689_960_461_2,
+        0.922_116_638_970_393_4,
+        0.345_251_349_356_328_06,
+        0.953_643_581_138_442_3,
+        -0.148_080_904_208_31,
+        -0.660_202_146_299_735,
+        -0.978_073_164_150_735_2,
+    ];
+    assert_eq!(nlink_case(4, &near_fold, fixed::<4, 3>()), 2);
+    assert_eq!(nlink_case(4, &near_fold, dynamic), 2);
+    let outstretched_on_a_line = [
+        -0.898_102_466_503_161_4,
+        -0.908_684_137_605_572_3,
+        0.214_412_410_049_845_01,
+        -0.677_389_630_625_029_8,
+        -0.576_885_580_859_555_9,
+        -0.687_030_155_166_672_9,
+        0.188_840_527_866_712_02,
+        -0.137_273_617_804_416_27,
+    ];
+    assert_eq!(nlink_case(2, &outstretched_on_a_line, fixed::<2, 1>()), 2);
+    assert_eq!(nlink_case(2, &outstretched_on_a_line, dynamic), 2);
 }
 
 #[test]
