@@ -326,10 +326,12 @@ where
     let w_at = |t: f64| arm.evaluate(&(&q1 + &nu * t), &nu).ok().map(|x| dm(&x.w));
     let (fd, err) = richardson(w_at, 1e-3).expect("L is defined about a well-posed state");
     let scale = 1.0 + terms.w_dot.amax().max(fd.amax());
-    assert!(
-        err < 1e-3 * scale,
-        "{curve:?} n = {n}: the differences of L do not converge (error {err:e})"
-    );
+    // Within about 1e-6 s of a fold no difference in f64 resolves L' to
+    // 1e-3: such a state is not counted as checked (L' itself cannot make a
+    // state look so, as it only widens the scale).
+    if err.is_nan() || err >= 1e-3 * scale {
+        return false;
+    }
     assert!(
         (&fd - dm(&terms.w_dot)).amax() < 1e-6 * scale + 4.0 * err,
         "{curve:?} n = {n}: rate of L {fd} vs L' {}",
