@@ -2,7 +2,7 @@
 //! step lives in a [`Workspace`] allocated when the run starts, so that a
 //! step allocates nothing (where the plant evaluates in place,
 //! [`Plant::evaluate_into`]). The arithmetic is the by-value loop's
-//! ([`super::sampled`], [`super::continuous`]) operation for operation, so
+//! ([`super::sampled_mode`], [`super::continuous_mode`]) operation for operation, so
 //! the numbers are the same bit for bit. A plant of fixed size keeps the
 //! by-value loop, whose values the compiler keeps in registers.
 

@@ -1,10 +1,10 @@
 //! The closed loop: plant, controller, reference and disturbance, run in
 //! one of two modes.
 //!
-//! - continuous ([`continuous`]): the controller is part of the differential
+//! - continuous ([`continuous_mode`]): the controller is part of the differential
 //!   equation; the ideal force sensor makes `tau -> lambda -> tau` algebraic,
 //!   and the loop solves it exactly (it is linear in `lambda`);
-//! - sampled ([`sampled`]): at `t_k` the controller reads `q_k`, `q'_k` and
+//! - sampled ([`sampled_mode`]): at `t_k` the controller reads `q_k`, `q'_k` and
 //!   `lambda(t_k-)` (the force under the torque held over the previous
 //!   period; zero torque before the start), holds `tau_k` for one period
 //!   while the plant advances by substeps, and its own states advance by
@@ -14,16 +14,16 @@
 //! checks as it goes, [`stiffness`] whether the step suits the loop's feedback. Time is always `k * step` from an integer count.
 
 mod checks;
-mod continuous;
+mod continuous_mode;
 mod in_place;
 mod limits;
 mod run;
 mod sample;
-mod sampled;
+mod sampled_mode;
 mod state;
 mod stiffness;
 
-pub use continuous::StageOutput;
+pub use continuous_mode::StageOutput;
 pub use limits::LIMIT_TOL;
 pub use run::Run;
 pub use sample::Sample;

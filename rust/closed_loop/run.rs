@@ -1,10 +1,10 @@
 //! A closed loop being run: its state, its step count, and the record.
 
 use super::checks::check_state;
-use super::continuous::NearStart;
+use super::continuous_mode::NearStart;
 use super::in_place::{in_place, Buffers, Workspace};
 use super::sample::{Actuation, SampleSink, SampleSinkInPlace};
-use super::sampled::HeldTorque;
+use super::sampled_mode::HeldTorque;
 use super::state::{count, PlantRate};
 use super::{ClosedLoop, LoopState, Mode, Sample};
 use crate::controller::Decision;
