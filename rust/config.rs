@@ -349,6 +349,11 @@ impl Config {
             ModeKind::Continuous => (self.dt, Mode::Continuous),
             ModeKind::Sampled => {
                 positive(self.control_period, "control_period")?;
+                count(
+                    ("control_period", self.control_period),
+                    ("dt", self.dt),
+                    "substeps",
+                )?;
                 let substeps = whole(
                     self.control_period / self.dt,
                     "control_period",
@@ -362,6 +367,11 @@ impl Config {
                 )
             }
         };
+        let step_key = match self.mode {
+            ModeKind::Continuous => "dt",
+            ModeKind::Sampled => "control_period",
+        };
+        count(("duration", self.duration), (step_key, step), "steps")?;
         let steps = whole(
             self.duration / step,
             "duration",
@@ -369,6 +379,62 @@ impl Config {
         )?;
         Ok((steps, mode))
     }
+}
+
+/// The most steps (or substeps) a run may take, as [`whole`] has it.
+const MAX_COUNT: f64 = 1e15;
+
+/// How many `step`s of `(step key, s)` fit in `(span key, s)`, both
+/// positive and finite, when that count is from 1 to [`MAX_COUNT`]; else an
+/// error naming what is at fault: the step when it is longer than the span,
+/// the span when it is shorter than one step, and, for too many steps,
+/// whichever of the two lies further from 1 s (the message names both).
+fn count(span: (&str, f64), step: (&str, f64), what: &str) -> Result<f64> {
+    let ratio = span.1 / step.1;
+    if ratio >= 0.5 && ratio < MAX_COUNT {
+        return Ok(ratio);
+    }
+    let both = format!(
+        "{} = {} s, {} = {} s",
+        span.0,
+        Num(span.1),
+        step.0,
+        Num(step.1)
+    );
+    if ratio < 0.5 {
+        // the one of the two further from 1 s (in the log) is the odd one
+        let (field, why) = if span.1.ln().abs() > step.1.ln().abs() {
+            (span.0, format!("shorter than one step of {}", step.0))
+        } else {
+            (step.0, format!("longer than {}", span.0))
+        };
+        let value = if field == span.0 { span.1 } else { step.1 };
+        return Err(Error::config(
+            field,
+            format!("{} s: {why} ({both})", Num(value)),
+        ));
+    }
+    let shown = if ratio.is_finite() {
+        // three digits: the count's size is what matters
+        Num(format!("{ratio:.3e}").parse().unwrap_or(ratio)).to_string()
+    } else {
+        "more than 1e308".to_string()
+    };
+    let (field, value) = if span.1.ln().abs() > step.1.ln().abs() {
+        span
+    } else {
+        step
+    };
+    Err(Error::config(
+        field,
+        format!(
+            "{} s: {} / {} = {} {what}, more than the 1e15 a run may take ({both})",
+            Num(value),
+            span.0,
+            step.0,
+            shown
+        ),
+    ))
 }
 
 /// Each number written for a key of a list of numbers (`Vec<f64>`) in

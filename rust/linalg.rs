@@ -25,6 +25,26 @@ where
     }
 }
 
+/// The Euclidean norm computed as `s |v / s|`, `s` the largest `|v_i|`: the
+/// squares neither underflow nor overflow, so a finite `v` has a finite norm
+/// (`[1e200, 1e200, 0]` gives 1.414e200, not infinity). Infinity or NaN for a
+/// vector with such an entry. Off the hot path: it divides where
+/// [`norm`] does not.
+pub fn scaled_norm<N: Dim>(v: &OVector<f64, N>) -> f64
+where
+    DefaultAllocator: Allocator<N>,
+{
+    if !v.iter().all(|x| x.is_finite()) {
+        return v.norm();
+    }
+    let s = v.amax();
+    if s > 0.0 {
+        s * (v / s).norm()
+    } else {
+        0.0
+    }
+}
+
 /// `v / |v|`, the direction of `v`, computed as `u / |u|` with `u = v / s` and
 /// `s` the largest `|v_i|`: the squares in `|u|` neither underflow nor
 /// overflow, so every finite non-zero vector has its direction, to rounding

@@ -1102,6 +1102,12 @@ FILE_CASES: list[Case] = [
         mf.ConfigError,
         r"duration: 0.001 s at 10 Hz is no step",
     ),
+    Case(
+        "realtime-steps-overflow",
+        lambda: realtime(None, 1e6, 1.7e308),
+        mf.ConfigError,
+        r"duration: 1.7e\+308 s at 1e\+06 Hz is more than 1e308 steps; at most 10000000",
+    ),
 ]
 
 # Robustness studies: the spec, its draws, its table (study.py).
@@ -2268,6 +2274,131 @@ URDF_CASES = [
     ),
 ]
 
+
+def ur5_with(**changes: Any) -> Any:
+    """``validate`` of ur5-table with the dotted ``changes`` (``plant__payload``)."""
+    cfg = ur5()
+    for key, value in changes.items():
+        cfg = cfg.with_value(key.replace("__", "."), value)
+    return cfg.validate
+
+
+def bridge_with_timestep(timestep: float) -> Any:
+    """A MuJoCo bridge of the paper's arm (control period 1 ms) on a model whose
+    ``opt.timestep`` the caller changed to ``timestep`` (s)."""
+    from motionforce import mujoco as mfm
+
+    cfg = paper().replace(mode="sampled", duration=0.01)
+    model = mfm.model_for(cfg, timestep=1e-4)
+    model.opt.timestep = timestep
+    return mfm.Bridge(model, cfg)
+
+
+def surface_study(low: float, high: float) -> Any:
+    """A study of ur5-table drawing its plane's offset (m) from ``low`` to ``high``."""
+    spec = {
+        "base": "ur5-table",
+        "runs": 2,
+        "overrides": {"duration": 0.01},
+        "params": {"plant.surface.offset": {"dist": "uniform", "low": low, "high": high}},
+    }
+    return lambda: mf.study(spec)
+
+
+# Extreme finite values: the error names the key written, never a derived quantity
+# (D, the step count, the tip's distance), and its numbers do not overflow.
+KEY_CASES = [
+    Case(
+        "two-link-first-link-huge",
+        config(plant__l1=1e300),
+        mf.ConfigError,
+        r"plant\.r: 1\.414\d*: the circle is out of reach or at full stretch "
+        r"\(cos q2\* = -5e299\); the constraint needs \|l1 - l2\| < r < l1 \+ l2 "
+        r"\(l1 = 1e300, l2 = 1\)",
+    ),
+    Case(
+        "dt-too-fine-for-the-duration",
+        config(dt=1e-300),
+        mf.ConfigError,
+        r"dt: 1e-300 s: duration / dt = 3e301 steps, more than the 1e15 a run may take "
+        r"\(duration = 30 s, dt = 1e-300 s\)",
+    ),
+    Case(
+        "dt-longer-than-the-duration",
+        config(dt=1e300),
+        mf.ConfigError,
+        r"dt: 1e300 s: longer than duration \(duration = 30 s, dt = 1e300 s\)",
+    ),
+    Case(
+        "duration-shorter-than-a-step",
+        config(duration=1e-300),
+        mf.ConfigError,
+        r"duration: 1e-300 s: shorter than one step of dt",
+    ),
+    Case(
+        "duration-of-too-many-steps",
+        config(duration=1e300),
+        mf.ConfigError,
+        r"duration: 1e300 s: duration / dt = 1e304 steps, more than the 1e15",
+    ),
+    Case(
+        "control-period-of-too-many-substeps",
+        config(mode="sampled", duration=1e300, control_period=1e300),
+        mf.ConfigError,
+        r"control_period: 1e300 s: control_period / dt = 1e304 substeps, more than the 1e15",
+    ),
+    Case(
+        "urdf-payload-too-heavy",
+        ur5_with(plant__payload=1e300),
+        mf.ConfigError,
+        r"plant\.payload: 1e300 kg: with it, D is not positive definite at q = .*; without it, "
+        r"the robot passes: the payload's inertia swamps the robot's",
+    ),
+    Case(
+        "urdf-plane-far-away",
+        ur5_with(plant__surface__offset=1e300),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 1e300 m off the surface",
+    ),
+    Case(
+        "urdf-plane-far-below",
+        ur5_with(plant__surface__offset=-1e300),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 1e300 m off the surface",
+    ),
+    Case(
+        "urdf-sphere-centre-far-away",
+        ur5_with(plant__surface={"kind": "sphere", "center": [1e200, 0.0, 0.0], "radius": 1.0}),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 1e200 m off the surface",
+    ),
+    Case(
+        "urdf-sphere-huge",
+        ur5_with(plant__surface={"kind": "sphere", "center": [0.0, 0.0, 0.0], "radius": 1e300}),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 1e300 m off the surface",
+    ),
+    Case(
+        "urdf-tip-point-far-out",
+        ur5_with(plant__point=[1e300, 0.0, 0.0]),
+        mf.ConfigError,
+        r"plant\.q0: the tip is 7\.963e296 m off the surface",
+    ),
+    Case(
+        "mujoco-timestep-longer-than-the-period",
+        lambda: bridge_with_timestep(1e10),
+        mf.InputError,
+        r"model\.opt\.timestep: 1e\+10 s is longer than the control period 0\.001 s",
+    ),
+    Case(
+        "study-draws-the-surface-off-the-tip",
+        surface_study(0.5, 0.9),
+        mf.ConfigError,
+        r"params\.plant\.surface\.offset: every value tried \(0\.7, 0\.5, 0\.9\) fails, where "
+        r"the study's base passes: plant\.q0: the tip is 0\.3996 m off the surface",
+    ),
+]
+
 CASES = (
     CONFIG_CASES
     + TOML_CASES
@@ -2278,6 +2409,7 @@ CASES = (
     + STUDY_CASES
     + RUNTIME_CASES
     + URDF_CASES
+    + KEY_CASES
 )
 
 

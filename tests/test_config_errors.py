@@ -149,7 +149,18 @@ def test_to_dict_is_asdict_and_shares_nothing(name):
     data["controller"]["K"][0][0] = -1.0
     data["plant"]["kind"] = "changed"
     data["signals"].clear()
+    for table in (v for v in data["plant"].values() if isinstance(v, dict)):
+        # a URDF plant's surface and joint tables are dicts: copies too
+        table["changed"] = 1.0
     assert cfg == before
+
+
+def test_with_value_in_a_surface_leaves_the_original_alone():
+    cfg = mf.scenario("ur5-table")
+    offset = cfg.plant.surface["offset"]
+    moved = cfg.with_value("plant.surface.offset", 1.0)
+    assert moved.plant.surface["offset"] == 1.0
+    assert cfg.plant.surface["offset"] == offset
 
 
 # -- the line of a key, however the TOML writes it ----------------------------

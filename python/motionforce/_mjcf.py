@@ -62,7 +62,14 @@ def substeps_for(timestep: Any, period: float, field: str, error: Any = ConfigEr
             f"{period:g} s; at most {MAX_SUBSTEPS}",
         )
     steps = round(ratio)
-    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+    if steps < 1:
+        # a step longer than the period: the timestep is what is off
+        raise error.at(
+            field,
+            f"{float(timestep):g} s is longer than the control period {period:g} s; a "
+            "control period holds a whole number of MuJoCo steps, at least one",
+        )
+    if abs(ratio - steps) > 1e-9 * ratio:
         raise ConfigError.at(
             "control_period",
             f"{period:g} s is no whole multiple of the MuJoCo timestep {float(timestep):g} s",

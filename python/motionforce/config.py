@@ -828,6 +828,9 @@ def _plain(value: Any) -> Any:
     and scalars, which users assign all the time, become lists and numbers."""
     if isinstance(value, list):
         return [_plain(item) for item in value]
+    if isinstance(value, dict):
+        # a surface or a joint table: copied, so that a change to the copy stays there
+        return {key: _plain(item) for key, item in value.items()}
     names = _field_names(type(value))
     if names is None:
         return _from_numpy(value)

@@ -61,16 +61,19 @@ def steps_for(rate: float, duration: float, names: tuple[str, str] = ("rate", "d
     duration = _number(duration, names[1])
     if not (math.isfinite(duration) and duration > 0):
         raise ConfigError.at(names[1], f"{duration:g}: must be finite and > 0")
-    steps = round(duration * rate)
+    count = duration * rate
+    if not count < MAX_STEPS + 0.5:
+        # compared as a float: a count past 1e308 overflows to infinity, which no int holds
+        shown = str(round(count)) if math.isfinite(count) else "more than 1e308"
+        raise ConfigError.at(
+            names[1],
+            f"{duration:g} s at {rate:g} Hz is {shown} steps; at most {MAX_STEPS} "
+            f"(the timing of every step is kept)",
+        )
+    steps = round(count)
     if steps < 1:
         raise ConfigError.at(
             names[1], f"{duration:g} s at {rate:g} Hz is no step; needs at least one period"
-        )
-    if steps > MAX_STEPS:
-        raise ConfigError.at(
-            names[1],
-            f"{duration:g} s at {rate:g} Hz is {steps} steps; at most {MAX_STEPS} "
-            f"(the timing of every step is kept)",
         )
     return steps
 

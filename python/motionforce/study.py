@@ -523,6 +523,9 @@ class Study:
                         continue
                     if any(_within(err.field, plan.targets[i].key) for i in blamed):
                         return
+                    if not blamed:
+                        # an error on a key no draw writes (plant.q0) may still be the draws'
+                        self._blame_a_draw(plan, saved, candidates, err)
                     raise ConfigError.at(
                         f"base.{err.field}",
                         f"{err.reason} (the study's base, before any draw)",
@@ -531,6 +534,55 @@ class Study:
             for t, values in zip(plan.targets, saved, strict=True):
                 for slot, value in zip(t.slots, values, strict=True):
                     t.container[slot] = value
+
+    @staticmethod
+    def _blame_a_draw(
+        plan: _Plan, saved: list[list[Any]], candidates: list[list[Any]], err: ConfigError
+    ) -> None:
+        """For ``err``, which the base with the draws' first candidates raised on a
+        key no draw writes: returns where the base as written fails too (the base is
+        at fault); else finds the drawn key that cures it when put back to the base's
+        value and returns if another of its candidates passes (the runs it fails will
+        say so), or raises naming that key and the values tried."""
+
+        def put(t: _Target, values: list[Any]) -> None:
+            for slot, value in zip(t.slots, values, strict=True):
+                t.container[slot] = value
+
+        def passes() -> bool:
+            try:
+                _core.validate(json.dumps(plan.data, allow_nan=False))
+            except ConfigError:
+                return False
+            return True
+
+        current = [[t.container[s] for s in t.slots] for t in plan.targets]
+        try:
+            for t, values in zip(plan.targets, saved, strict=True):
+                put(t, values)
+            if not passes():
+                return
+            for t, values in zip(plan.targets, current, strict=True):
+                put(t, values)
+            for i, t in enumerate(plan.targets):
+                put(t, saved[i])
+                cured = passes()
+                put(t, current[i])
+                if not cured:
+                    continue
+                for value in candidates[i]:
+                    put(t, [value] * len(t.slots))
+                    if passes():
+                        return
+                tried = ", ".join(repr(v) for v in candidates[i])
+                raise ConfigError.at(
+                    f"params.{t.param.key}",
+                    f"every value tried ({tried}) fails, where the study's base passes: "
+                    f"{err.field}: {err.reason}",
+                ) from None
+        finally:
+            for t, values in zip(plan.targets, current, strict=True):
+                put(t, values)
 
     def _check_windows(self, duration_drawn: bool) -> None:
         if not isinstance(self.windows, (list, tuple)):

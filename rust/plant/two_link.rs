@@ -140,10 +140,16 @@ impl TwoLinkCircle {
     pub fn new(arm: TwoLink, r: f64, elbow: f64) -> Result<Self> {
         let cos_q2 = (r * r - arm.l1 * arm.l1 - arm.l2 * arm.l2) / (2.0 * arm.l1 * arm.l2);
         if !(cos_q2.abs() < 1.0) {
+            // the same quotient scaled, for the message, where its squares overflow
+            let shown = if cos_q2.is_finite() {
+                cos_q2
+            } else {
+                0.5 * (r / arm.l1 * (r / arm.l2) - arm.l1 / arm.l2 - arm.l2 / arm.l1)
+            };
             return Err(Error::config(
                 "plant.r",
                 format!(
-                    "{}: the circle is out of reach or at full stretch (cos q2* = {}); the constraint needs |l1 - l2| < r < l1 + l2", Num(r), Num(cos_q2)
+                    "{}: the circle is out of reach or at full stretch (cos q2* = {}); the constraint needs |l1 - l2| < r < l1 + l2 (l1 = {}, l2 = {})", Num(r), Num(shown), Num(arm.l1), Num(arm.l2)
                 ),
             ));
         }

@@ -16,7 +16,7 @@ use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL
 use crate::config::{finite, Config};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
-use crate::linalg::{solve, solve_in_place};
+use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::{Model, Options, Workspace};
 use crate::schema::declared_table;
 use crate::sim::{assemble, Assembled, Target};
@@ -61,7 +61,12 @@ impl Surface {
     fn h(&self, p: &Vector3<f64>, h: &mut [f64]) {
         match self {
             Surface::Plane { normal, offset } => h[0] = normal.dot(p) - offset,
-            Surface::Sphere { center, radius } => h[0] = (p - center).norm() - radius,
+            Surface::Sphere { center, radius } => {
+                let w = p - center;
+                let d = w.norm();
+                // scaled only where the plain norm overflows (a centre at 1e200 m)
+                h[0] = if d.is_finite() { d } else { scaled_norm(&w) } - radius;
+            }
             Surface::Point { position } => h.copy_from_slice((p - position).as_slice()),
         }
     }
@@ -359,7 +364,8 @@ impl UrdfPlant {
         let l = self.dependent.len();
         let mut h = [0.0; 3];
         self.surface.h(&p, &mut h[..l]);
-        Ok(h[..l].iter().map(|x| x * x).sum::<f64>().sqrt())
+        // scaled: a far surface (an offset of 1e300 m) is far, not infinitely so
+        Ok(scaled_norm(&DVector::from_column_slice(&h[..l])))
     }
 
     /// Checks that the tip at `q0` lies on the surface: the surface's
@@ -1267,14 +1273,60 @@ impl PlantTable for UrdfTable {
     fn assemble(&self, cfg: &Config, target: Target) -> Result<Assembled> {
         let (plant, q0, qdot0) = self.plant_and_start()?;
         plant.check_on_surface(&q0)?;
-        super::check_plant(
-            &plant,
-            &plant
-                .measure(&DVector::from_column_slice(&q0), &DVector::zeros(q0.len()))?
-                .0,
-            &DVector::zeros(plant.independent.len()),
-        )?;
+        self.check_dynamics(&plant, &q0)?;
         plant.reset();
         assemble(cfg, plant, &q0, &qdot0, target)
+    }
+}
+
+impl UrdfTable {
+    /// [`super::check_plant`] at `q0`, its errors (on `D`, `B` or `L`, which
+    /// the robot's file and the payload give, not a key) put on the key at
+    /// fault: `plant.payload` where the robot passes without it, else
+    /// `plant.path`, the file's inertias and axes.
+    fn check_dynamics(&self, plant: &UrdfPlant, q0: &[f64]) -> Result<()> {
+        let check = |plant: &UrdfPlant| -> Result<()> {
+            let q = DVector::from_column_slice(q0);
+            let pos = plant.measure(&q, &DVector::zeros(q0.len()))?.0;
+            super::check_plant(plant, &pos, &DVector::zeros(plant.independent.len()))
+        };
+        let (field, message) = match check(plant) {
+            Err(Error::Config { field, message })
+                if ["plant.D", "plant.B", "plant.L"].contains(&field.as_str()) =>
+            {
+                (field, message)
+            }
+            other => return other,
+        };
+        let what = if field == "plant.D" {
+            format!("D is {message}")
+        } else {
+            message
+        };
+        if self.payload > 0.0 {
+            let light = UrdfTable {
+                payload: 0.0,
+                ..self.clone()
+            };
+            let passes = light.plant_and_start().is_ok_and(|(p, q, _)| {
+                let ok = p.check_on_surface(&q).is_ok() && check(&p).is_ok();
+                p.reset();
+                ok
+            });
+            if passes {
+                return Err(Error::config(
+                    "plant.payload",
+                    format!(
+                        "{} kg: with it, {what}; without it, the robot passes: the payload's \
+                         inertia swamps the robot's beyond double precision",
+                        Num(self.payload)
+                    ),
+                ));
+            }
+        }
+        Err(Error::config(
+            "plant.path",
+            format!("the robot's dynamics from the file: {what}"),
+        ))
     }
 }
