@@ -391,7 +391,7 @@ const MAX_COUNT: f64 = 1e15;
 /// whichever of the two lies further from 1 s (the message names both).
 fn count(span: (&str, f64), step: (&str, f64), what: &str) -> Result<f64> {
     let ratio = span.1 / step.1;
-    if ratio >= 0.5 && ratio < MAX_COUNT {
+    if (0.5..MAX_COUNT).contains(&ratio) {
         return Ok(ratio);
     }
     let both = format!(

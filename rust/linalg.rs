@@ -497,15 +497,39 @@ pub fn sym_eigenvalues_into<R: Dim>(
             let (p, q) = (a[(0, 0)], a[(1, 1)]);
             let o = 0.5 * (a[(0, 1)] + a[(1, 0)]);
             let mean = 0.5 * (p + q);
-            let rad = (0.25 * (p - q) * (p - q) + o * o).sqrt();
-            out[0] = mean - rad;
-            out[1] = mean + rad;
+            let mut rad = (0.25 * (p - q) * (p - q) + o * o).sqrt();
+            if !rad.is_finite() {
+                // the squares overflowed (an entry past 1e154): the same radius, scaled
+                rad = (0.5 * (p - q)).hypot(o);
+            }
+            let (mut lo, mut hi) = (mean - rad, mean + rad);
+            // Where one of the two cancels to rounding (diag(1e300, 1) gives 0 for
+            // the 1), it is the determinant over the other.
+            let det = p * q - o * o;
+            if lo.abs() < 1e-8 * hi.abs() && (det / hi).is_finite() {
+                lo = det / hi;
+            } else if hi.abs() < 1e-8 * lo.abs() && (det / lo).is_finite() {
+                hi = det / lo;
+            }
+            out[0] = lo;
+            out[1] = hi;
         }
         _ => {
             for i in 0..r {
                 for j in 0..r {
                     m[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
                 }
+            }
+            // Entries so large (or small) that their squares overflow (or
+            // underflow) are scaled by a power of two, exactly, and back.
+            let big = m.amax();
+            let scale = if big.is_finite() && big > 0.0 && !(1e-150..=1e150).contains(&big) {
+                2f64.powi(-(big.log2().round() as i32))
+            } else {
+                1.0
+            };
+            if scale != 1.0 {
+                *m *= scale;
             }
             for _sweep in 0..64 {
                 let mut off = 0.0;
@@ -544,7 +568,7 @@ pub fn sym_eigenvalues_into<R: Dim>(
                 }
             }
             for i in 0..r {
-                out[i] = m[(i, i)];
+                out[i] = m[(i, i)] / scale;
             }
             let s = out.as_mut_slice();
             // Equal under total_cmp is equal bit for bit: the unstable sort gives
@@ -714,6 +738,36 @@ mod tests {
             let mu = generalized_max_eigenvalue_into(&a, &not_pd, &mut l, &mut c, &mut eig);
             assert!(mu.is_nan(), "r = {r}: {mu}");
         }
+    }
+
+    /// A finite vector has a finite norm, and a finite symmetric matrix its
+    /// eigenvalues, at every scale a double holds: the squares do not overflow.
+    #[test]
+    fn norms_and_eigenvalues_at_every_scale() {
+        use nalgebra::{Matrix2, Matrix3, Vector3};
+        for e in [-300, -200, -100, 0, 100, 200, 300] {
+            let s: f64 = format!("1e{e}").parse().unwrap();
+            let n = scaled_norm(&Vector3::new(3.0 * s, 4.0 * s, 0.0));
+            assert!((n / (5.0 * s) - 1.0).abs() < 4e-16, "{e}: {n}");
+            let eig = sym_eigenvalues(&Matrix3::from_diagonal(&Vector3::new(s, 2.0 * s, -s)));
+            let want = [-s, s, 2.0 * s];
+            for (x, w) in eig.iter().zip(want) {
+                assert!((x / w - 1.0).abs() < 1e-15, "{e}: {eig:?}");
+            }
+        }
+        // a large and a unit entry: both eigenvalues, neither -inf nor 0
+        for (m, want) in [
+            (Matrix2::new(1e300, 0.0, 0.0, 1.0), [1.0, 1e300]),
+            (Matrix2::new(-1e300, 0.0, 0.0, 1.0), [-1e300, 1.0]),
+            (Matrix2::new(1e-300, 0.0, 0.0, 1.0), [1e-300, 1.0]),
+        ] {
+            let eig = sym_eigenvalues(&m);
+            for (x, w) in eig.iter().zip(want) {
+                assert!((x / w - 1.0).abs() < 1e-15, "{m:?}: {eig:?}");
+            }
+        }
+        assert_eq!(scaled_norm(&Vector3::new(0.0, 0.0, 0.0)), 0.0);
+        assert!(scaled_norm(&Vector3::new(f64::INFINITY, 0.0, 0.0)).is_infinite());
     }
 
     /// Any finite non-zero vector has a unit direction, at every scale a

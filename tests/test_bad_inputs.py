@@ -2309,6 +2309,12 @@ def surface_study(low: float, high: float) -> Any:
 # (D, the step count, the tip's distance), and its numbers do not overflow.
 KEY_CASES = [
     Case(
+        "K-huge-negative-entry",
+        config(controller__K=[[-1e300, 0.0], [0.0, 1.0]]),
+        mf.ConfigError,
+        r"controller\.K: not positive definite \(eigenvalue -1e300\)",
+    ),
+    Case(
         "two-link-first-link-huge",
         config(plant__l1=1e300),
         mf.ConfigError,

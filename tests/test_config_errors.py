@@ -155,6 +155,12 @@ def test_to_dict_is_asdict_and_shares_nothing(name):
     assert cfg == before
 
 
+@pytest.mark.parametrize("scale", [1e-300, 1e300])
+def test_a_gain_positive_definite_at_any_scale_passes(paper, scale):
+    cfg = paper.with_value("controller.K", [[scale, 0.0], [0.0, 1.0]])
+    cfg.validate()
+
+
 def test_with_value_in_a_surface_leaves_the_original_alone():
     cfg = mf.scenario("ur5-table")
     offset = cfg.plant.surface["offset"]
