@@ -95,3 +95,59 @@ where
         ))
     }
 }
+
+/// The most steps (or substeps) a run may take, as [`whole`] has it.
+pub const MAX_COUNT: f64 = 1e15;
+
+/// How many `step`s of `(step key, s)` fit in `(span key, s)`, both
+/// positive and finite, when that count is from 1 to [`MAX_COUNT`]; else an
+/// error naming what is at fault: the step when it is longer than the span,
+/// the span when it is shorter than one step, and, for too many steps,
+/// whichever of the two lies further from 1 s (the message names both).
+pub fn count(span: (&str, f64), step: (&str, f64), what: &str) -> Result<f64> {
+    let ratio = span.1 / step.1;
+    if (0.5..MAX_COUNT).contains(&ratio) {
+        return Ok(ratio);
+    }
+    let both = format!(
+        "{} = {} s, {} = {} s",
+        span.0,
+        Num(span.1),
+        step.0,
+        Num(step.1)
+    );
+    if ratio < 0.5 {
+        // the one of the two further from 1 s (in the log) is the odd one
+        let (field, why) = if span.1.ln().abs() > step.1.ln().abs() {
+            (span.0, format!("shorter than one step of {}", step.0))
+        } else {
+            (step.0, format!("longer than {}", span.0))
+        };
+        let value = if field == span.0 { span.1 } else { step.1 };
+        return Err(Error::config(
+            field,
+            format!("{} s: {why} ({both})", Num(value)),
+        ));
+    }
+    let shown = if ratio.is_finite() {
+        // three digits: the count's size is what matters
+        Num(format!("{ratio:.3e}").parse().unwrap_or(ratio)).to_string()
+    } else {
+        "more than 1e308".to_string()
+    };
+    let (field, value) = if span.1.ln().abs() > step.1.ln().abs() {
+        span
+    } else {
+        step
+    };
+    Err(Error::config(
+        field,
+        format!(
+            "{} s: {} / {} = {} {what}, more than the 1e15 a run may take ({both})",
+            Num(value),
+            span.0,
+            step.0,
+            shown
+        ),
+    ))
+}

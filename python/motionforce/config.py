@@ -733,6 +733,7 @@ def _plain(value: Any) -> Any:
     if isinstance(value, list):
         return [_plain(item) for item in value]
     if isinstance(value, dict):
+        # a surface or a joint table: copied, so that a change to the copy stays there
         return {key: _plain(item) for key, item in value.items()}
     names = _field_names(type(value))
     if names is None:

@@ -19,7 +19,7 @@ use crate::recorder::Signals;
 use crate::reference::{Reference, Spline, Trajectory};
 use crate::schedule::{Schedule, Shape};
 use crate::schema::check_kind;
-use crate::validate::{array5, matrix, positive, positive_definite, vector, whole};
+use crate::validate::{array5, count, matrix, positive, positive_definite, vector, whole};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
 use serde::Serialize;
@@ -36,6 +36,11 @@ pub fn timing(cfg: &Config) -> Result<(u64, Mode)> {
         ModeKind::Continuous => (cfg.dt, Mode::Continuous),
         ModeKind::Sampled => {
             positive(cfg.control_period, "control_period")?;
+            count(
+                ("control_period", cfg.control_period),
+                ("dt", cfg.dt),
+                "substeps",
+            )?;
             let substeps = whole(
                 cfg.control_period / cfg.dt,
                 "control_period",
@@ -49,6 +54,11 @@ pub fn timing(cfg: &Config) -> Result<(u64, Mode)> {
             )
         }
     };
+    let step_key = match cfg.mode {
+        ModeKind::Continuous => "dt",
+        ModeKind::Sampled => "control_period",
+    };
+    count(("duration", cfg.duration), (step_key, step), "steps")?;
     let steps = whole(
         cfg.duration / step,
         "duration",
