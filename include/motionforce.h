@@ -172,7 +172,9 @@ int mf_controller_rates(struct mf_controller *ctrl,
                         double *c_hat_rate,
                         size_t n_c_hat_rate);
 
-// Back to the initial states, no torque pending, no saturation counted.
+// Back to the initial states, no torque pending, no saturation counted,
+// the plant's warm start forgotten: the torques that follow are a fresh
+// controller's, bit for bit.
 //
 // # Safety
 // `ctrl` is NULL or a live controller.
