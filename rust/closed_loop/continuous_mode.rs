@@ -3,7 +3,7 @@
 
 use super::sample::Actuation;
 use super::{ClosedLoop, LoopState, Sample};
-use crate::controller::{actuate, ControllerState, Motion};
+use crate::controller::{actuate, ControllerState, MotionCommand};
 use crate::dims::LoopAllocator;
 use crate::error::Result;
 use crate::integrator::{Rate, RightHandSide};
@@ -24,7 +24,7 @@ where
     pub(super) terms: Terms<N, M, R, C>,
     applied: Actuation<M, R, C>,
     pub(super) reference: RefSample<R, C>,
-    pub(super) motion: Motion<N, R>,
+    pub(super) motion: MotionCommand<N, R>,
 }
 
 impl<N: Dim, M: Dim, R: Dim, C: Dim> StageOutput<N, M, R, C>

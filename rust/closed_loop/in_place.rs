@@ -10,7 +10,9 @@ use super::checks::{check_finite, check_qddot, check_state};
 use super::sample::SampleSinkInPlace;
 use super::state::{count, PlantState};
 use super::{ClosedLoop, LoopState, Run, Sample};
-use crate::controller::{actuate_into, ControllerState, ControllerWorkspace, Decision, Motion};
+use crate::controller::{
+    actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
+};
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
@@ -28,7 +30,7 @@ where
 {
     terms: Terms<N, M, R, C>,
     r: RefSample<R, C>,
-    mo: Motion<N, R>,
+    mo: MotionCommand<N, R>,
     tau: OVector<f64, M>,
     lam: OVector<f64, C>,
     nu_dot: OVector<f64, R>,
@@ -47,7 +49,7 @@ where
                 yddot: OVector::zeros_generic(d.r, U1),
                 lambda: OVector::zeros_generic(d.c, U1),
             },
-            mo: Motion {
+            mo: MotionCommand {
                 u: OVector::zeros_generic(d.n, U1),
                 e: OVector::zeros_generic(d.r, U1),
                 s: OVector::zeros_generic(d.r, U1),
@@ -297,7 +299,7 @@ where
         x: &LoopState<P, R, C>,
         (tau, lam, lam_sensed, nu_dot): Applied<'_, M, R, C>,
         r: &RefSample<R, C>,
-        mo: &Motion<N, R>,
+        mo: &MotionCommand<N, R>,
         ctl: &mut ControllerWorkspace<N, M, R, C>,
         data: &mut Pl::Data,
         out: &mut Sample<N, M, R, C>,

@@ -30,7 +30,7 @@ pub use sample::Sample;
 pub use state::LoopState;
 pub use stiffness::{stability_limit, EULER_LIMIT, RK4_LIMIT};
 
-use crate::controller::{Controller, Motion};
+use crate::controller::{Controller, MotionCommand};
 use crate::dims::LoopAllocator;
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
@@ -152,7 +152,7 @@ where
         x: &LoopState<P, R, C>,
         applied: Actuation<M, R, C>,
         reference: RefSample<R, C>,
-        mo: &Motion<N, R>,
+        mo: &MotionCommand<N, R>,
     ) -> Result<Sample<N, M, R, C>> {
         // A signal left out of the record is not computed (NaN in its place).
         let want = |sig| self.signals.has(sig);

@@ -93,7 +93,7 @@ where
 
 /// What a law computes at one instant, before the force loop.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Motion<N: Dim, R: Dim>
+pub struct MotionCommand<N: Dim, R: Dim>
 where
     DefaultAllocator: Allocator<N> + Allocator<R> + Allocator<U5>,
 {
@@ -147,7 +147,7 @@ where
         terms: &Terms<N, M, R, C>,
         state: &ControllerState<C>,
         r: &RefSample<R, C>,
-    ) -> Result<Motion<N, R>>
+    ) -> Result<MotionCommand<N, R>>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -213,7 +213,7 @@ where
             };
             u -= &terms.w * x;
         }
-        Ok(Motion {
+        Ok(MotionCommand {
             u,
             e,
             s,
@@ -233,7 +233,7 @@ where
         state: &ControllerState<C>,
         r: &RefSample<R, C>,
         lambda: &OVector<f64, C>,
-    ) -> Result<(Decision<M, C>, Motion<N, R>)>
+    ) -> Result<(Decision<M, C>, MotionCommand<N, R>)>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -263,7 +263,7 @@ where
         state: &ControllerState<C>,
         r: &RefSample<R, C>,
         ws: &mut ControllerWorkspace<N, M, R, C>,
-        mo: &mut Motion<N, R>,
+        mo: &mut MotionCommand<N, R>,
     ) -> Result<()>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
@@ -370,7 +370,7 @@ where
         lambda: &OVector<f64, C>,
         ws: &mut ControllerWorkspace<N, M, R, C>,
         dec: &mut Decision<M, C>,
-        mo: &mut Motion<N, R>,
+        mo: &mut MotionCommand<N, R>,
     ) -> Result<()>
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
