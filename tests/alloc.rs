@@ -146,7 +146,7 @@ fn rigid_body_evaluations_allocate_nothing() {
     let mut options = Options::new("tool_tip");
     options.locked = vec![("z_branch_twist".into(), 0.3)];
     let model = Model::from_urdf_file(path, &options).unwrap();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let n = model.nq();
     let q: Vec<f64> = (0..n).map(|k| 0.3 * k as f64 - 0.5).collect();
     let qd: Vec<f64> = (0..n).map(|k| 0.7 - 0.2 * k as f64).collect();

@@ -191,7 +191,7 @@ fn urdf_config(law: LawKind, mode: ModeKind) -> Config {
     let path = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));
     let q0 = vec![0.1, -0.6, 0.3, -1.2, 0.2, 0.9, 0.4];
     let model = Model::from_urdf_file(&path, &Options::new("tool_tip")).unwrap();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let z0 = model.tip_position(&q0, &mut ws).unwrap()[2];
     let mut cfg = arm_config(8, law, mode);
     let table = UrdfTable {

@@ -112,7 +112,7 @@ fn the_two_link_arm_has_its_closed_form_terms() {
         two_link("link2", [0.8, 0.0, 0.0]),
     ] {
         assert_eq!(model.joint_names(), ["shoulder", "elbow"]);
-        let mut ws = model.workspace();
+        let mut ws = model.data();
         let mut rng = Rng(7);
         for _ in 0..100 {
             let q = Vector2::from_vec(rng.vector(2, 3.0));
@@ -162,8 +162,8 @@ fn the_two_link_arm_has_its_closed_form_terms() {
 #[test]
 fn each_term_alone_is_the_term_of_the_whole_pass() {
     let model = seven_joint();
-    let mut ws = model.workspace();
-    let mut one = model.workspace();
+    let mut ws = model.data();
+    let mut one = model.data();
     let mut rng = Rng(11);
     let q = rng.vector(7, 2.0);
     let qd = rng.vector(7, 2.0);
@@ -220,7 +220,7 @@ fn step(q: &[f64], dir: &[f64], h: f64) -> Vec<f64> {
 #[test]
 fn d_is_symmetric_positive_definite_and_d_dot_minus_2c_is_skew() {
     let model = seven_joint();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let mut rng = Rng(3);
     let h = 1e-6;
     for _ in 0..50 {
@@ -255,14 +255,14 @@ fn c_depends_on_the_velocity_linearly_and_d_gives_the_kinetic_energy_rate() {
     // d/dt (q'ᵀ D q' / 2) = q'ᵀ (tau - G) with tau = D q'' + C q' + G, at
     // q'' = 0: q'ᵀ D' q' / 2 = q'ᵀ C q' (the skew part drops out).
     let model = seven_joint();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let mut rng = Rng(5);
     let h = 1e-6;
     for _ in 0..20 {
         let q = rng.vector(7, 3.0);
         let qd = rng.vector(7, 2.0);
         let v = DVector::from_column_slice(&qd);
-        let energy = |ws: &mut motionforce::rigid_body::Workspace, q: &[f64]| {
+        let energy = |ws: &mut motionforce::rigid_body::RigidBodyData, q: &[f64]| {
             let d = model.inertia(q, ws).unwrap();
             0.5 * v.dot(&(d * &v))
         };
@@ -278,7 +278,7 @@ fn c_depends_on_the_velocity_linearly_and_d_gives_the_kinetic_energy_rate() {
 #[test]
 fn the_jacobian_and_j_dot_q_dot_are_the_derivatives_of_the_tip_motion() {
     let model = seven_joint();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let mut rng = Rng(9);
     let h = 1e-6;
     for _ in 0..50 {
@@ -323,7 +323,7 @@ fn a_locked_joint_is_a_joint_held_at_its_value() {
     );
     let keep = [0, 1, 3, 4, 6];
     let mut rng = Rng(13);
-    let (mut ws_full, mut ws) = (full.workspace(), locked.workspace());
+    let (mut ws_full, mut ws) = (full.data(), locked.data());
     for _ in 0..20 {
         let q = rng.vector(5, 3.0);
         let qd = rng.vector(5, 2.0);
@@ -422,7 +422,7 @@ fn bad_construction_is_an_error_naming_what_is_wrong() {
 #[test]
 fn bad_arguments_are_input_errors() {
     let model = seven_joint();
-    let mut ws = model.workspace();
+    let mut ws = model.data();
     let input = |r: motionforce::Result<()>| match r {
         Err(Error::Input { what, message }) => format!("{what}: {message}"),
         other => panic!("expected an input error, got {other:?}"),
@@ -441,8 +441,8 @@ fn bad_arguments_are_input_errors() {
     );
     assert!(model.inertia(&nan, &mut ws).is_err());
     let other = two_link("tool", [0.0; 3]);
-    let mut small = other.workspace();
-    assert!(input(model.evaluate(&ok, &ok, &mut small)).starts_with("workspace: was made for"));
+    let mut small = other.data();
+    assert!(input(model.evaluate(&ok, &ok, &mut small)).starts_with("data: was made for"));
 }
 
 #[test]
@@ -451,11 +451,11 @@ fn the_jacobian_rate_is_the_jacobians_time_derivative() {
     let n = m.nq();
     let q: Vec<f64> = (0..n).map(|k| 0.4 - 0.23 * k as f64).collect();
     let v: Vec<f64> = (0..n).map(|k| 0.7 + 0.31 * k as f64).collect();
-    let mut ws = m.workspace();
+    let mut ws = m.data();
     m.tip_jacobian_and_rate(&q, &v, &mut ws).unwrap();
     let rate = ws.tip_jacobian_rate().clone();
     let jdot_qdot = *ws.tip_jdot_qdot();
-    let mut ws2 = m.workspace();
+    let mut ws2 = m.data();
     assert_eq!(ws.tip_jacobian(), m.tip_jacobian(&q, &mut ws2).unwrap());
     // J' q' is the tip's acceleration at q'' = 0
     let vv = DVector::from_column_slice(&v);

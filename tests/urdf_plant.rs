@@ -15,7 +15,7 @@ fn model() -> Model {
 /// A state with the tip at height `z0`, and the plane z = z0 through it.
 fn on_a_plane(q: &[f64]) -> (Surface, f64) {
     let m = model();
-    let mut ws = m.workspace();
+    let mut ws = m.data();
     m.evaluate(q, &vec![0.0; q.len()], &mut ws).unwrap();
     let z0 = ws.tip_position()[2];
     (
@@ -47,7 +47,7 @@ fn the_tip_stays_on_its_plane_and_the_reduced_solve_is_the_full_one() {
             continue;
         };
         // on the plane, moving along it
-        let mut ws = m.workspace();
+        let mut ws = m.data();
         m.evaluate(t.q.as_slice(), t.qdot.as_slice(), &mut ws)
             .unwrap();
         assert!(

@@ -16,7 +16,7 @@ use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
-use crate::rigid_body::{Model, Options, Workspace};
+use crate::rigid_body::{Model, Options, RigidBodyData};
 use crate::schema::{declared_table, kind_keys};
 use crate::validate::finite;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
@@ -203,7 +203,7 @@ pub struct UrdfData {
 /// that an evaluation allocates nothing.
 #[derive(Clone, Debug)]
 struct Scratch {
-    ws: Workspace,
+    ws: RigidBodyData,
     /// `J1`, `J2`: the surface's Jacobian on the tracked and the dependent
     /// joints (l x r, l x l).
     j1: DMatrix<f64>,
@@ -219,7 +219,7 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(ws: Workspace, n: usize, l: usize) -> Self {
+    fn new(ws: RigidBodyData, n: usize, l: usize) -> Self {
         let r = n - l;
         Scratch {
             ws,
@@ -252,7 +252,7 @@ impl UrdfPlant {
                 format!("has {} entries, the robot has {n} moving joints", q0.len()),
             ));
         }
-        let mut workspace = model.workspace();
+        let mut workspace = model.data();
         let dependent = if dependent.is_empty() {
             Self::default_dependent(&model, &surface, q0, &mut workspace)?
         } else {
@@ -326,7 +326,7 @@ impl UrdfPlant {
         model: &Model,
         surface: &Surface,
         q0: &[f64],
-        ws: &mut Workspace,
+        ws: &mut RigidBodyData,
     ) -> Result<Vec<usize>> {
         let jp = model.tip_jacobian(q0, ws)?.clone();
         let j = surface.jacobian(ws.tip_position(), &jp);
@@ -350,7 +350,7 @@ impl UrdfPlant {
 
     /// How far the tip at `q` is off the surface (m): `|h(q)|`.
     fn gap(&self, q: &[f64]) -> Result<f64> {
-        let p = *self.model.tip_position(q, &mut self.model.workspace())?;
+        let p = *self.model.tip_position(q, &mut self.model.data())?;
         let l = self.dependent.len();
         let mut h = [0.0; 3];
         self.surface.h(&p, &mut h[..l]);
@@ -613,7 +613,7 @@ impl UrdfPlant {
     fn complete(
         &self,
         q1: &[f64],
-        ws: &mut Workspace,
+        ws: &mut RigidBodyData,
         warm: &mut WarmStart,
         q: &mut DVector<f64>,
     ) -> Result<()> {
@@ -645,7 +645,7 @@ impl UrdfPlant {
 
     /// The Newton step `J2^{-1} h` at the tip kinematics in `ws` (`J2` the
     /// surface's Jacobian on the dependent joints), into `step`.
-    fn newton_step(&self, ws: &Workspace, step: &mut [f64]) -> Result<()> {
+    fn newton_step(&self, ws: &RigidBodyData, step: &mut [f64]) -> Result<()> {
         let p = *ws.tip_position();
         let jp = ws.tip_jacobian();
         let mut h = [0.0; 3];
@@ -690,11 +690,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
 
     fn data(&self) -> UrdfData {
         UrdfData {
-            scratch: Scratch::new(
-                self.model.workspace(),
-                self.model.nq(),
-                self.dependent.len(),
-            ),
+            scratch: Scratch::new(self.model.data(), self.model.nq(), self.dependent.len()),
             warm: self.completion.warm_start(),
         }
     }

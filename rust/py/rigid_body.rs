@@ -4,7 +4,7 @@
 use super::errors::file_error;
 use super::{err, read_any};
 use crate::error::Error;
-use crate::rigid_body::{Model, Options, Workspace};
+use crate::rigid_body::{Model, Options, RigidBodyData};
 use nalgebra::{DMatrix, Matrix3xX};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
@@ -20,7 +20,7 @@ type JointLimitPair = (Option<(f64, f64)>, Option<f64>);
 #[pyclass(module = "motionforce._core")]
 pub struct RigidBodyModel {
     model: Model,
-    ws: Workspace,
+    data: RigidBodyData,
     /// Scratch for `q` and `qdot`, read from Python.
     q: Vec<f64>,
     qdot: Vec<f64>,
@@ -119,7 +119,7 @@ impl RigidBodyModel {
         })?;
         let n = model.nq();
         Ok(RigidBodyModel {
-            ws: model.workspace(),
+            data: model.data(),
             model,
             q: vec![0.0; n],
             qdot: vec![0.0; n],
@@ -160,7 +160,7 @@ impl RigidBodyModel {
         self.read(py, q)?;
         let d = self
             .model
-            .inertia(&self.q, &mut self.ws)
+            .inertia(&self.q, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(matrix(py, d))
     }
@@ -175,7 +175,7 @@ impl RigidBodyModel {
         self.read_both(py, q, qdot)?;
         let b = self
             .model
-            .bias(&self.q, &self.qdot, &mut self.ws)
+            .bias(&self.q, &self.qdot, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(PyArray1::from_slice(py, b.as_slice()))
     }
@@ -189,7 +189,7 @@ impl RigidBodyModel {
         self.read(py, q)?;
         let g = self
             .model
-            .gravity_torque(&self.q, &mut self.ws)
+            .gravity_torque(&self.q, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(PyArray1::from_slice(py, g.as_slice()))
     }
@@ -204,7 +204,7 @@ impl RigidBodyModel {
         self.read_both(py, q, qdot)?;
         let c = self
             .model
-            .coriolis(&self.q, &self.qdot, &mut self.ws)
+            .coriolis(&self.q, &self.qdot, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(matrix(py, c))
     }
@@ -218,7 +218,7 @@ impl RigidBodyModel {
         self.read(py, q)?;
         let x = self
             .model
-            .tip_position(&self.q, &mut self.ws)
+            .tip_position(&self.q, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(PyArray1::from_slice(py, x.as_slice()))
     }
@@ -232,7 +232,7 @@ impl RigidBodyModel {
         self.read(py, q)?;
         let j = self
             .model
-            .tip_jacobian(&self.q, &mut self.ws)
+            .tip_jacobian(&self.q, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(matrix3x(py, j))
     }
@@ -247,7 +247,7 @@ impl RigidBodyModel {
         self.read_both(py, q, qdot)?;
         let a = self
             .model
-            .tip_jdot_qdot(&self.q, &self.qdot, &mut self.ws)
+            .tip_jdot_qdot(&self.q, &self.qdot, &mut self.data)
             .map_err(|e| err(py, &e))?;
         Ok(PyArray1::from_slice(py, a.as_slice()))
     }

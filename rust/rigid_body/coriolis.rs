@@ -10,48 +10,48 @@
 //! strictly above `j`, and 0 for joints on different branches.
 
 use super::crba;
+use super::data::RigidBodyData;
 use super::kinematics;
 use super::model::Model;
 use super::spatial::Force;
-use super::workspace::Workspace;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
 /// Each subtree's `B`, after both kinematic passes.
-fn subtree_b(model: &Model, ws: &mut Workspace) {
+fn subtree_b(model: &Model, data: &mut RigidBodyData) {
     for k in 0..model.nq() {
-        let y = &ws.body_inertia[k];
-        let v = &ws.velocity[k];
+        let y = &data.body_inertia[k];
+        let v = &data.velocity[k];
         // With v ×* = -(v ×)ᵀ and I symmetric, `v ×* I - I v×` is `X + Xᵀ`
         // for `X = v ×* I`: one 6 x 6 product rather than two.
         let x = -(v.cross_matrix().transpose() * y.matrix());
-        ws.coriolis_b[k] = (x + x.transpose() + y.apply(v).cross_matrix_bar()) * 0.5;
+        data.coriolis_b[k] = (x + x.transpose() + y.apply(v).cross_matrix_bar()) * 0.5;
     }
     for k in (0..model.nq()).rev() {
         if let Some(p) = model.parent[k] {
-            let child = ws.coriolis_b[k];
-            ws.coriolis_b[p] += child;
+            let child = data.coriolis_b[k];
+            data.coriolis_b[p] += child;
         }
     }
 }
 
 /// `C`, after both kinematic passes and [`crba::composite_inertias`].
-pub(super) fn fill_coriolis(model: &Model, ws: &mut Workspace) {
-    subtree_b(model, ws);
-    ws.c.fill(0.0);
+pub(super) fn fill_coriolis(model: &Model, data: &mut RigidBodyData) {
+    subtree_b(model, data);
+    data.c.fill(0.0);
     for j in 0..model.nq() {
-        let s = ws.axis[j].to_vector();
-        let b = &ws.coriolis_b[j];
-        let column = ws.composite[j]
-            .apply(&ws.axis_rate[j])
+        let s = data.axis[j].to_vector();
+        let b = &data.coriolis_b[j];
+        let column = data.composite[j]
+            .apply(&data.axis_rate[j])
             .add(&Force::from_vector(&(b * s)));
         for i in model.chain(j) {
-            ws.c[(i, j)] = ws.axis[i].dot(&column);
+            data.c[(i, j)] = data.axis[i].dot(&column);
         }
-        let momentum = ws.composite[j].apply(&ws.axis[j]);
+        let momentum = data.composite[j].apply(&data.axis[j]);
         let row = Force::from_vector(&(b.transpose() * s));
         for i in model.chain(j).skip(1) {
-            ws.c[(j, i)] = ws.axis_rate[i].dot(&momentum) + ws.axis[i].dot(&row);
+            data.c[(j, i)] = data.axis_rate[i].dot(&momentum) + data.axis[i].dot(&row);
         }
     }
 }
@@ -63,15 +63,15 @@ impl Model {
         &self,
         q: &[f64],
         qdot: &[f64],
-        ws: &'w mut Workspace,
+        data: &'w mut RigidBodyData,
     ) -> Result<&'w DMatrix<f64>> {
         self.check("q", q)?;
         self.check("qdot", qdot)?;
-        ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
-        kinematics::velocities(self, qdot, ws);
-        crba::composite_inertias(self, ws);
-        fill_coriolis(self, ws);
-        Ok(&ws.c)
+        data.check(self.nq())?;
+        kinematics::positions(self, q, data);
+        kinematics::velocities(self, qdot, data);
+        crba::composite_inertias(self, data);
+        fill_coriolis(self, data);
+        Ok(&data.c)
     }
 }

@@ -96,7 +96,7 @@ pub struct Model {
     /// What is physically wrong in the file's links that move (see
     /// [`urdf::Link::inertia`]), one line each naming the link and the values.
     pub(super) notes: Vec<String>,
-    /// This model's number among those built by the process: a workspace
+    /// This model's number among those built by the process: a `RigidBodyData`
     /// keeps the placements it last computed only for the model they are of.
     pub(super) id: u64,
 }

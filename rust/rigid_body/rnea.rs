@@ -3,10 +3,10 @@
 //! alone. Gravity enters as an upward acceleration `-g` of the base.
 
 use super::crba;
+use super::data::RigidBodyData;
 use super::kinematics;
 use super::model::Model;
 use super::spatial::Motion;
-use super::workspace::Workspace;
 use crate::error::Result;
 use nalgebra::{DVector, Vector3};
 
@@ -19,30 +19,30 @@ fn base_acceleration(model: &Model) -> Motion {
 }
 
 /// The bias torques, after both kinematic passes.
-pub(super) fn fill_bias(model: &Model, ws: &mut Workspace) {
+pub(super) fn fill_bias(model: &Model, data: &mut RigidBodyData) {
     let a0 = base_acceleration(model);
     for k in 0..model.nq() {
-        let y = &ws.body_inertia[k];
-        let v = &ws.velocity[k];
+        let y = &data.body_inertia[k];
+        let v = &data.velocity[k];
         // f = I a + v ×* I v: the force that gives the body its acceleration.
-        ws.force[k] = y
-            .apply(&ws.acceleration[k].add(&a0))
+        data.force[k] = y
+            .apply(&data.acceleration[k].add(&a0))
             .add(&v.cross_force(&y.apply(v)));
     }
     for k in (0..model.nq()).rev() {
-        ws.bias[k] = ws.axis[k].dot(&ws.force[k]);
+        data.bias[k] = data.axis[k].dot(&data.force[k]);
         if let Some(p) = model.parent[k] {
-            ws.force[p] = ws.force[p].add(&ws.force[k]);
+            data.force[p] = data.force[p].add(&data.force[k]);
         }
     }
 }
 
 /// The gravity torques, after [`crba::composite_inertias`]: each joint holds
 /// the weight of all the bodies it carries.
-pub(super) fn fill_gravity(model: &Model, ws: &mut Workspace) {
+pub(super) fn fill_gravity(model: &Model, data: &mut RigidBodyData) {
     let a0 = base_acceleration(model);
     for k in 0..model.nq() {
-        ws.g[k] = ws.axis[k].dot(&ws.composite[k].apply(&a0));
+        data.g[k] = data.axis[k].dot(&data.composite[k].apply(&a0));
     }
 }
 
@@ -53,24 +53,28 @@ impl Model {
         &self,
         q: &[f64],
         qdot: &[f64],
-        ws: &'w mut Workspace,
+        data: &'w mut RigidBodyData,
     ) -> Result<&'w DVector<f64>> {
         self.check("q", q)?;
         self.check("qdot", qdot)?;
-        ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
-        kinematics::velocities(self, qdot, ws);
-        fill_bias(self, ws);
-        Ok(&ws.bias)
+        data.check(self.nq())?;
+        kinematics::positions(self, q, data);
+        kinematics::velocities(self, qdot, data);
+        fill_bias(self, data);
+        Ok(&data.bias)
     }
 
     /// The gravity torques `G(q)` (N m, or N for a prismatic joint).
-    pub fn gravity_torque<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w DVector<f64>> {
+    pub fn gravity_torque<'w>(
+        &self,
+        q: &[f64],
+        data: &'w mut RigidBodyData,
+    ) -> Result<&'w DVector<f64>> {
         self.check("q", q)?;
-        ws.check(self.nq())?;
-        kinematics::positions(self, q, ws);
-        crba::composite_inertias(self, ws);
-        fill_gravity(self, ws);
-        Ok(&ws.g)
+        data.check(self.nq())?;
+        kinematics::positions(self, q, data);
+        crba::composite_inertias(self, data);
+        fill_gravity(self, data);
+        Ok(&data.g)
     }
 }

@@ -7,11 +7,11 @@ use super::spatial::{Force, Inertia, Motion, Transform};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector, Matrix3xX, Matrix6, Vector3};
 
-/// Buffers for one model's evaluations: make one with [`Model::workspace`]
-/// (or [`Workspace::new`]) and pass it to every call. Each body's quantities
+/// Buffers for one model's evaluations: make one with [`Model::data`]
+/// (or [`RigidBodyData::new`]) and pass it to every call. Each body's quantities
 /// are in the base (world) frame, at its origin.
 #[derive(Clone, Debug)]
-pub struct Workspace {
+pub struct RigidBodyData {
     /// Each body's frame in the world.
     pub(super) placement: Vec<Transform>,
     /// Each joint's motion subspace (its unit twist) in the world frame:
@@ -51,11 +51,11 @@ pub struct Workspace {
     pub(super) placed_q: Vec<f64>,
 }
 
-impl Workspace {
+impl RigidBodyData {
     /// Buffers for `model`.
     pub fn new(model: &Model) -> Self {
         let n = model.nq();
-        Workspace {
+        RigidBodyData {
             placement: vec![Transform::identity(); n],
             axis: vec![Motion::zero(); n],
             velocity: vec![Motion::zero(); n],
@@ -79,13 +79,13 @@ impl Workspace {
         }
     }
 
-    /// Checks that this workspace was made for a model of `n` joints.
+    /// Checks that this data was made for a model of `n` joints.
     pub(super) fn check(&self, n: usize) -> Result<()> {
         if self.placement.len() == n {
             Ok(())
         } else {
             Err(Error::Input {
-                what: "workspace".into(),
+                what: "data".into(),
                 message: format!(
                     "was made for a model of {} joints, this one has {n}",
                     self.placement.len()
@@ -132,7 +132,7 @@ impl Workspace {
     }
 }
 
-impl Workspace {
+impl RigidBodyData {
     /// `J'(q, q')` (3 x n): the rate of the tip's Jacobian, as last computed.
     pub fn tip_jacobian_rate(&self) -> &Matrix3xX<f64> {
         &self.jacobian_rate
@@ -141,7 +141,7 @@ impl Workspace {
 
 impl Model {
     /// Buffers for this model's evaluations.
-    pub fn workspace(&self) -> Workspace {
-        Workspace::new(self)
+    pub fn data(&self) -> RigidBodyData {
+        RigidBodyData::new(self)
     }
 }
