@@ -1,5 +1,5 @@
 //! The loop of a plant of dynamic size, stepped in place: every value of a
-//! step lives in a [`Workspace`] allocated when the run starts, so that a
+//! step lives in a [`StepBuffers`] allocated when the run starts, so that a
 //! step allocates nothing (where the plant evaluates in place,
 //! [`Plant::evaluate_into`]). The arithmetic is the by-value loop's
 //! ([`super::sampled_mode`], [`super::continuous_mode`]) operation for operation, so
@@ -84,7 +84,7 @@ where
 /// Everything a step of a plant of dynamic size computes, allocated when
 /// its run starts.
 #[derive(Clone, Debug)]
-pub(crate) struct Workspace<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub(crate) struct StepBuffers<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
@@ -111,14 +111,14 @@ where
     qddot: [OVector<f64, N>; 2],
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Workspace<N, M, R, C, P>
+impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StepBuffers<N, M, R, C, P>
 where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// The buffers for a plant of dimensions `d` and states shaped like `x`.
     pub(crate) fn new(d: &Dims<N, M, R, C, P>, x: &LoopState<P, R, C>) -> Self {
         let plant = x.plant_part();
-        Workspace {
+        StepBuffers {
             first: StageValues::new(d),
             stage: StageValues::new(d),
             ctl: ControllerWorkspace::new(d),
@@ -156,8 +156,8 @@ where
     }
 }
 
-/// A run's [`Workspace`], where it has one.
-pub(crate) type Buffers<N, M, R, C, P> = Option<Box<Workspace<N, M, R, C, P>>>;
+/// A run's [`StepBuffers`], where it has one.
+pub(crate) type Buffers<N, M, R, C, P> = Option<Box<StepBuffers<N, M, R, C, P>>>;
 
 /// The torque of an instant, the force under it, the force sensed and the
 /// acceleration: what a sample records of the actuation.
@@ -374,7 +374,7 @@ where
     #[inline(always)]
     pub(super) fn continuous_in_place(
         &mut self,
-        ws: &mut Workspace<N, M, R, C, P>,
+        ws: &mut StepBuffers<N, M, R, C, P>,
         want: bool,
         sink: impl SampleSinkInPlace<N, M, R, C>,
     ) -> Result<()> {
@@ -383,7 +383,7 @@ where
         let plant = &lp.plant;
         let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
-        let Workspace {
+        let StepBuffers {
             first,
             stage,
             ctl,
@@ -464,7 +464,7 @@ where
     #[inline(always)]
     pub(super) fn sampled_in_place(
         &mut self,
-        ws: &mut Workspace<N, M, R, C, P>,
+        ws: &mut StepBuffers<N, M, R, C, P>,
         substeps: usize,
         want: bool,
         sink: impl SampleSinkInPlace<N, M, R, C>,
@@ -482,7 +482,7 @@ where
         let plant = &lp.plant;
         let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
-        let Workspace {
+        let StepBuffers {
             first,
             stage,
             ctl,

@@ -2,7 +2,7 @@
 
 use super::checks::check_state;
 use super::continuous_mode::NearStart;
-use super::in_place::{in_place, Buffers, Workspace};
+use super::in_place::{in_place, Buffers, StepBuffers};
 use super::sample::{Actuation, SampleSink, SampleSinkInPlace};
 use super::sampled_mode::HeldTorque;
 use super::state::{count, PlantRate};
@@ -67,7 +67,7 @@ where
         closed_loop.check_sizes()?;
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
-        let ws = in_place::<N>().then(|| Box::new(Workspace::new(&dims, &x0)));
+        let ws = in_place::<N>().then(|| Box::new(StepBuffers::new(&dims, &x0)));
         let data = closed_loop.plant.data();
         let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
