@@ -1203,7 +1203,7 @@ impl UrdfTable {
     pub fn notes(&self) -> Vec<String> {
         let notes = || {
             let path = crate::robots::resolve(&self.path, &[]).ok()?;
-            let d = crate::rigid_body::urdf::read_file(std::path::Path::new(&path)).ok()?;
+            let d = crate::rigid_body::urdf_reader::read_file(std::path::Path::new(&path)).ok()?;
             let mut options = Options::new(d.links()[d.root()].name.clone());
             options.locked = self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect();
             Model::new(&d, &options).ok().map(|m| m.notes().to_vec())

@@ -1202,7 +1202,10 @@ mod _core {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("TOML_MAX_KEY_PARTS", crate::toml_text::MAX_KEY_PARTS)?;
         m.add("TOML_MAX_DEPTH", crate::toml_text::MAX_DEPTH)?;
-        m.add("URDF_MAX_BYTES", crate::rigid_body::urdf::MAX_FILE_BYTES)?;
+        m.add(
+            "URDF_MAX_BYTES",
+            crate::rigid_body::urdf_reader::MAX_FILE_BYTES,
+        )?;
         m.add("TOML_MAX_BYTES", crate::toml_text::MAX_BYTES)?;
         m.add("ROBOTS", crate::robots::ROBOTS.to_vec())?;
         m.add("ROBOTS_ENV", crate::robots::ENV)

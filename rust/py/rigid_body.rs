@@ -88,7 +88,7 @@ impl RigidBodyModel {
         locked: Option<&Bound<'_, PyDict>>,
         payload: f64,
     ) -> PyResult<Self> {
-        let text = crate::rigid_body::urdf::read_text(&urdf_path)
+        let text = crate::rigid_body::urdf_reader::read_text(&urdf_path)
             .map_err(|why| file_error(py, &urdf_path, why))?;
         let mut options = Options::new(tip);
         options.payload = payload;

@@ -3,7 +3,7 @@
 //! them: the terms of the model (1), `D(q) q'' + C(q, q') q' + G(q) = tau`,
 //! and the kinematics of one tip point.
 //!
-//! - [`urdf`]: reading and checking the description;
+//! - [`urdf_reader`]: reading and checking the description;
 //! - [`model`]: the tree of bodies (fixed and locked joints merged);
 //! - [`spatial`]: motion and force vectors, transforms, inertias;
 //! - `crba`, `rnea`, `coriolis`, `jacobian`: `D`, `C q' + G` and `G`, `C`,
@@ -38,11 +38,11 @@ mod kinematics;
 pub mod model;
 mod rnea;
 pub mod spatial;
-pub mod urdf;
+pub mod urdf_reader;
 
 pub use data::RigidBodyData;
 pub use model::{Model, Options};
-pub use urdf::JointLimits;
+pub use urdf_reader::JointLimits;
 
 use crate::error::Result;
 

@@ -9,7 +9,7 @@
 //! keeps the order of the others, as Pinocchio's `buildReducedModel` does.
 
 use super::spatial::{Inertia, Transform};
-use super::urdf::{self, Description, JointKind, JointLimits};
+use super::urdf_reader::{self, Description, JointKind, JointLimits};
 use crate::error::{Error, Num, Result};
 use nalgebra::Vector3;
 use std::collections::HashMap;
@@ -94,7 +94,7 @@ pub struct Model {
     pub(super) gravity: Vector3<f64>,
     pub(super) tip: Tip,
     /// What is physically wrong in the file's links that move (see
-    /// [`urdf::Link::inertia`]), one line each naming the link and the values.
+    /// [`urdf_reader::Link::inertia`]), one line each naming the link and the values.
     pub(super) notes: Vec<String>,
     /// This model's number among those built by the process: a `RigidBodyData`
     /// keeps the placements it last computed only for the model they are of.
@@ -117,12 +117,12 @@ fn finite3(field: &str, x: [f64; 3]) -> Result<Vector3<f64>> {
 impl Model {
     /// Reads the URDF file at `path` and builds its model.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &Options) -> Result<Self> {
-        Self::new(&urdf::read_file(path.as_ref())?, options)
+        Self::new(&urdf_reader::read_file(path.as_ref())?, options)
     }
 
     /// Builds the model of a URDF document.
     pub fn from_urdf_str(xml: &str, options: &Options) -> Result<Self> {
-        Self::new(&urdf::read_str(xml)?, options)
+        Self::new(&urdf_reader::read_str(xml)?, options)
     }
 
     /// Builds the model of a checked description.
