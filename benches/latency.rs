@@ -75,7 +75,7 @@ fn main() {
                 .unwrap();
             black_box(&tau);
         });
-        report(&format!("{name}: update (DynController)"), &mut ns);
+        report(&format!("{name}: update (StandaloneController)"), &mut ns);
         ctrl.reset();
         timed(&mut ns, |k| {
             let t = k as f64 * 1e-3;

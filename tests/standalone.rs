@@ -4,7 +4,7 @@
 
 use motionforce::config::{Config, ModeKind};
 use motionforce::controller::{OnDrift, Status};
-use motionforce::sim::{self, DynController};
+use motionforce::sim::{self, StandaloneController};
 use motionforce::Error;
 
 const SCENARIOS: [&str; 6] = [
@@ -48,7 +48,7 @@ fn along_a_run(cfg: &Config, mut f: impl FnMut(f64, &[f64], &[f64], &[f64], &[f6
     }
 }
 
-fn state_bits(c: &dyn DynController) -> (Vec<u64>, Vec<u64>) {
+fn state_bits(c: &dyn StandaloneController) -> (Vec<u64>, Vec<u64>) {
     let (e, c) = c.state();
     (bits(&e), bits(&c))
 }
@@ -182,7 +182,7 @@ fn bad_inputs_are_refused_and_leave_the_state_alone() {
     assert_eq!(state_bits(&*ctrl), before);
 }
 
-fn off_the_circle(on_drift: OnDrift, tol: f64) -> (Box<dyn DynController>, [f64; 2]) {
+fn off_the_circle(on_drift: OnDrift, tol: f64) -> (Box<dyn StandaloneController>, [f64; 2]) {
     let mut cfg = sampled("paper-holonomic", 1.0);
     cfg.controller.on_drift = on_drift;
     cfg.controller.drift_tol = tol;

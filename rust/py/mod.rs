@@ -345,7 +345,7 @@ mod _core {
     use super::rigid_body::RigidBodyModel;
     use crate::config::Config;
     use crate::controller::Status;
-    use crate::sim::{self, DynController, Simulation};
+    use crate::sim::{self, Simulation, StandaloneController};
 
     fn parse(py: Python<'_>, config_json: &str) -> PyResult<Config> {
         Config::from_json(config_json).map_err(|e| err(py, &e))
@@ -924,7 +924,7 @@ mod _core {
     /// A controller called from the user's own loop.
     #[pyclass(subclass, dict, module = "motionforce._core")]
     struct Controller {
-        inner: Box<dyn DynController>,
+        inner: Box<dyn StandaloneController>,
         callbacks: Option<std::sync::Arc<plant::Callbacks>>,
         /// Room for the measurements read from Python, sized at construction:
         /// `q`, `qdot` (n each), `lam` (c).

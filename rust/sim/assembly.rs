@@ -4,7 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation};
-use super::{Ctrl, DynController, Sim, Simulation};
+use super::{Ctrl, Sim, Simulation, StandaloneController};
 use crate::config::Config;
 use crate::controller::Standalone;
 use crate::dims::LoopAllocator;
@@ -24,7 +24,7 @@ pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 pub enum Target {
     /// A [`Simulation`].
     Simulation,
-    /// A [`DynController`].
+    /// A [`StandaloneController`].
     Controller,
     /// An estimate of Property 2's bounds for the configured plant.
     Bounds(BoundsRequest),
@@ -35,7 +35,7 @@ pub enum Assembled {
     /// A simulation.
     Simulation(Box<dyn Simulation>),
     /// A standalone controller.
-    Controller(Box<dyn DynController>),
+    Controller(Box<dyn StandaloneController>),
     /// Property 2's bounds estimated for the plant.
     Bounds(BoundsEstimate),
 }
@@ -50,7 +50,7 @@ impl Assembled {
     }
 
     /// The controller.
-    pub fn controller(self) -> Box<dyn DynController> {
+    pub fn controller(self) -> Box<dyn StandaloneController> {
         match self {
             Assembled::Controller(c) => c,
             _ => unreachable!("asked for a controller"),
@@ -176,6 +176,6 @@ pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<Bou
 /// Builds the standalone controller of `cfg`: its law, gains, reference and
 /// initial states, with the configured plant as its model and
 /// `control_period` as its default period.
-pub fn build_controller(cfg: &Config) -> Result<Box<dyn DynController>> {
+pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
     Ok(dispatch(cfg, Target::Controller)?.controller())
 }

@@ -91,7 +91,7 @@ pub trait Simulation: Send + Sync {
 ///
 /// Slices of other sizes than the plant's are an [`Error::Input`]; on any
 /// error the controller's states are left as they were.
-pub trait DynController: Send + Sync {
+pub trait StandaloneController: Send + Sync {
     /// The plant's sizes.
     fn sizes(&self) -> Sizes;
     /// The default period (s).
@@ -399,7 +399,7 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> DynController for Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneController for Ctrl<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
     Pl::Data: Send + Sync,
