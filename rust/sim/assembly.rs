@@ -4,7 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation};
-use super::{Ctrl, Sim, Simulation, StandaloneController};
+use super::{Ctrl, Simulation, SimulationOf, StandaloneController};
 use crate::config::Config;
 use crate::controller::Standalone;
 use crate::dims::LoopAllocator;
@@ -103,7 +103,7 @@ where
         Target::Simulation => {
             no_limits_in_a_simulation(&cfg.controller)?;
             let record = run.new_record(steps, cfg.record_every)?;
-            Assembled::Simulation(Box::new(Sim {
+            Assembled::Simulation(Box::new(SimulationOf {
                 run,
                 steps,
                 record_every: cfg.record_every,

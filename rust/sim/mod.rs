@@ -156,7 +156,8 @@ pub trait StandaloneController: Send + Sync {
     fn set_value(&mut self, key: &str, value: &str) -> Result<()>;
 }
 
-struct Sim<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+/// The [`Simulation`] of a run of the plant type `Pl`, at its sizes.
+struct SimulationOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -177,7 +178,7 @@ where
     Pl::KIND == ConstraintKind::Holonomic
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for Sim<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for SimulationOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
     Pl::Data: Send + Sync,
