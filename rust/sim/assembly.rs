@@ -4,7 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation};
-use super::{Ctrl, Simulation, SimulationOf, StandaloneController};
+use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
 use crate::dims::LoopAllocator;
@@ -120,7 +120,7 @@ where
             let mut standalone =
                 Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
             standalone.guard = guard;
-            Assembled::Controller(Box::new(Ctrl {
+            Assembled::Controller(Box::new(StandaloneControllerOf {
                 standalone,
                 sections: Sections::of(cfg),
             }))

@@ -317,7 +317,8 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
     }
 }
 
-struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+/// The [`StandaloneController`] of the plant type `Pl`, at its sizes.
+struct StandaloneControllerOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -366,7 +367,7 @@ fn not_finite_input(what: &str, i: usize, x: f64) -> Error {
 /// `(q, q', lambda)` as vectors.
 type Measured<N, C> = (OVector<f64, N>, OVector<f64, N>, OVector<f64, C>);
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneControllerOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -400,7 +401,8 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneController for Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneController
+    for StandaloneControllerOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
     Pl::Data: Send + Sync,
