@@ -9,6 +9,7 @@ nonholonomic mechanical systems.
 """
 
 from . import _core
+from .batch import simulate, simulate_many
 from .config import (
     CartOnRail,
     Config,
@@ -45,7 +46,6 @@ from .kinematics import JointLimit, RigidBodyModel
 from .property2 import BoundsEstimate, bounds
 from .result import Result
 from .scenarios import scenario, scenarios
-from .simulation import simulate, simulate_many
 from .simulator import Simulator, StandaloneController
 from .study import Study, StudyResult, study
 

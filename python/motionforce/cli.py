@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .batch import simulate
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
-from .simulation import simulate
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130

@@ -27,6 +27,7 @@ import numpy.typing as npt
 
 from ._constraint import terms_for
 from ._mjcf import MAX_SUBSTEPS, model_for, substeps_for
+from .batch import _check_config
 from .config import SIGNALS, Config, initial_state
 from .errors import (
     AllocationError,
@@ -38,7 +39,6 @@ from .errors import (
     SingularMatrixError,
 )
 from .result import _WIDTH, ONE_D, Result
-from .simulation import _check_config
 from .simulator import StandaloneController
 
 __all__ = ["MAX_SUBSTEPS", "Bridge", "model_for", "simulate"]

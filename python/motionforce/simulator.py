@@ -10,10 +10,10 @@ import warnings
 from typing import Any
 
 from . import _core
+from .batch import _check_config, warn_limits
 from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
 from .errors import ConfigError, ConstraintDriftWarning, StiffnessWarning
 from .result import Result
-from .simulation import _check_config, warn_limits
 
 # The parts of a configuration that may change between steps.
 _LIVE = ("controller", "reference", "disturbance")

@@ -1,4 +1,5 @@
-"""Running a configuration."""
+"""Batch runs: a configuration run to its end (:func:`simulate`), or many at once
+(:func:`simulate_many`)."""
 
 from __future__ import annotations
 
