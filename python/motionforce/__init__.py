@@ -46,7 +46,7 @@ from .kinematics import JointLimit, RigidBodyModel
 from .property2 import BoundsEstimate, bounds
 from .result import Result
 from .scenarios import scenario, scenarios
-from .simulator import Simulator, StandaloneController
+from .stepping import Simulator, StandaloneController
 from .study import Study, StudyResult, study
 
 __version__ = _core.__version__

@@ -226,7 +226,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _realtime(args: argparse.Namespace) -> int:
     from .realtime import realtime, steps_for
-    from .simulator import Simulator
+    from .stepping import Simulator
 
     steps = steps_for(args.rate, args.duration, ("--rate", "--duration"))
     rate = float(args.rate)

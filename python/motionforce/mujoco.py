@@ -39,7 +39,7 @@ from .errors import (
     SingularMatrixError,
 )
 from .result import _WIDTH, ONE_D, Result
-from .simulator import StandaloneController
+from .stepping import StandaloneController
 
 __all__ = ["MAX_SUBSTEPS", "Bridge", "model_for", "simulate"]
 

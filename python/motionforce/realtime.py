@@ -246,7 +246,7 @@ def realtime(
     A run whose control period was too coarse for the loop's feedback somewhere
     issues its :class:`~motionforce.StiffnessWarning` once the paced steps end
     (also when a step fails: before its exception)."""
-    from .simulator import Simulator
+    from .stepping import Simulator
 
     steps = steps_for(rate, duration)
     rate = float(rate)
