@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .batch import simulate
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
-from .simulation import simulate
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -226,7 +226,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _realtime(args: argparse.Namespace) -> int:
     from .realtime import realtime, steps_for
-    from .simulator import Simulator
+    from .stepping import Simulator
 
     steps = steps_for(args.rate, args.duration, ("--rate", "--duration"))
     rate = float(args.rate)

@@ -1,5 +1,5 @@
 //! The loop of a plant of dynamic size, stepped in place: every value of a
-//! step lives in a [`Workspace`] allocated when the run starts, so that a
+//! step lives in a [`StepBuffers`] allocated when the run starts, so that a
 //! step allocates nothing (where the plant evaluates in place,
 //! [`Plant::evaluate_into`]). The arithmetic is the by-value loop's
 //! ([`super::sampled_mode`], [`super::continuous_mode`]) operation for operation, so
@@ -10,7 +10,9 @@ use super::checks::{check_finite, check_qddot, check_state};
 use super::sample::SampleSinkInPlace;
 use super::state::{count, PlantState};
 use super::{ClosedLoop, LoopState, Run, Sample};
-use crate::controller::{actuate_into, ControllerState, ControllerWorkspace, Decision, Motion};
+use crate::controller::{
+    actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
+};
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
@@ -28,7 +30,7 @@ where
 {
     terms: Terms<N, M, R, C>,
     r: RefSample<R, C>,
-    mo: Motion<N, R>,
+    mo: MotionCommand<N, R>,
     tau: OVector<f64, M>,
     lam: OVector<f64, C>,
     nu_dot: OVector<f64, R>,
@@ -47,7 +49,7 @@ where
                 yddot: OVector::zeros_generic(d.r, U1),
                 lambda: OVector::zeros_generic(d.c, U1),
             },
-            mo: Motion {
+            mo: MotionCommand {
                 u: OVector::zeros_generic(d.n, U1),
                 e: OVector::zeros_generic(d.r, U1),
                 s: OVector::zeros_generic(d.r, U1),
@@ -82,7 +84,7 @@ where
 /// Everything a step of a plant of dynamic size computes, allocated when
 /// its run starts.
 #[derive(Clone, Debug)]
-pub(crate) struct Workspace<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub(crate) struct StepBuffers<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
@@ -109,14 +111,14 @@ where
     qddot: [OVector<f64, N>; 2],
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Workspace<N, M, R, C, P>
+impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StepBuffers<N, M, R, C, P>
 where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     /// The buffers for a plant of dimensions `d` and states shaped like `x`.
     pub(crate) fn new(d: &Dims<N, M, R, C, P>, x: &LoopState<P, R, C>) -> Self {
         let plant = x.plant_part();
-        Workspace {
+        StepBuffers {
             first: StageValues::new(d),
             stage: StageValues::new(d),
             ctl: ControllerWorkspace::new(d),
@@ -154,8 +156,8 @@ where
     }
 }
 
-/// A run's [`Workspace`], where it has one.
-pub(crate) type Buffers<N, M, R, C, P> = Option<Box<Workspace<N, M, R, C, P>>>;
+/// A run's [`StepBuffers`], where it has one.
+pub(crate) type Buffers<N, M, R, C, P> = Option<Box<StepBuffers<N, M, R, C, P>>>;
 
 /// The torque of an instant, the force under it, the force sensed and the
 /// acceleration: what a sample records of the actuation.
@@ -297,7 +299,7 @@ where
         x: &LoopState<P, R, C>,
         (tau, lam, lam_sensed, nu_dot): Applied<'_, M, R, C>,
         r: &RefSample<R, C>,
-        mo: &Motion<N, R>,
+        mo: &MotionCommand<N, R>,
         ctl: &mut ControllerWorkspace<N, M, R, C>,
         data: &mut Pl::Data,
         out: &mut Sample<N, M, R, C>,
@@ -372,7 +374,7 @@ where
     #[inline(always)]
     pub(super) fn continuous_in_place(
         &mut self,
-        ws: &mut Workspace<N, M, R, C, P>,
+        ws: &mut StepBuffers<N, M, R, C, P>,
         want: bool,
         sink: impl SampleSinkInPlace<N, M, R, C>,
     ) -> Result<()> {
@@ -381,7 +383,7 @@ where
         let plant = &lp.plant;
         let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
-        let Workspace {
+        let StepBuffers {
             first,
             stage,
             ctl,
@@ -462,7 +464,7 @@ where
     #[inline(always)]
     pub(super) fn sampled_in_place(
         &mut self,
-        ws: &mut Workspace<N, M, R, C, P>,
+        ws: &mut StepBuffers<N, M, R, C, P>,
         substeps: usize,
         want: bool,
         sink: impl SampleSinkInPlace<N, M, R, C>,
@@ -480,7 +482,7 @@ where
         let plant = &lp.plant;
         let data = &mut self.data;
         let t_next = count(self.k + 1) * lp.step_len();
-        let Workspace {
+        let StepBuffers {
             first,
             stage,
             ctl,

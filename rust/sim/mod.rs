@@ -91,7 +91,7 @@ pub trait Simulation: Send + Sync {
 ///
 /// Slices of other sizes than the plant's are an [`Error::Input`]; on any
 /// error the controller's states are left as they were.
-pub trait DynController: Send + Sync {
+pub trait StandaloneController: Send + Sync {
     /// The plant's sizes.
     fn sizes(&self) -> Sizes;
     /// The default period (s).
@@ -156,7 +156,8 @@ pub trait DynController: Send + Sync {
     fn set_value(&mut self, key: &str, value: &str) -> Result<()>;
 }
 
-struct Sim<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+/// The [`Simulation`] of a run of the plant type `Pl`, at its sizes.
+struct SimulationOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -177,7 +178,7 @@ where
     Pl::KIND == ConstraintKind::Holonomic
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for Sim<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for SimulationOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
     Pl::Data: Send + Sync,
@@ -316,7 +317,8 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
     }
 }
 
-struct Ctrl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+/// The [`StandaloneController`] of the plant type `Pl`, at its sizes.
+struct StandaloneControllerOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -365,7 +367,7 @@ fn not_finite_input(what: &str, i: usize, x: f64) -> Error {
 /// `(q, q', lambda)` as vectors.
 type Measured<N, C> = (OVector<f64, N>, OVector<f64, N>, OVector<f64, C>);
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneControllerOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
@@ -399,7 +401,8 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> DynController for Ctrl<Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneController
+    for StandaloneControllerOf<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
     Pl::Data: Send + Sync,
