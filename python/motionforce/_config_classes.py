@@ -565,8 +565,37 @@ class UrdfRobot(UrdfJoints):
     """
 
 
+@dataclass
+class RollingDisk:
+    """A vertical disk rolling without slipping on the plane (section III-B): q = [x, y, theta, phi]
+    (contact point m, m; heading rad; rolling angle rad); outputs z = [phi, theta]; inputs: the
+    rolling and steering torques (N m). D = diag(m, m, m R^2/4, m R^2/2) (a uniform disk), C = 0,
+    G = 0. No `h`: the constraints are `J q' = 0` with `J = [[1, 0, 0, -R cos theta], [0, 1, 0,
+    -R sin theta]]`, and `lambda` (N) is the ground's horizontal force on the disk at the
+    contact, in the plane's x and y (`f = J^T lambda` on the disk; docs/conventions.md).
+
+    Fields (SI units):
+
+    - ``m``: Mass (kg). Default 1.
+    - ``radius``: Radius R (m); the moments of inertia follow from m and R. Default 0.3.
+    - ``q0``: Initial [x, y, theta, phi] (m, m, rad, rad). Default 0.
+    - ``qdot0``: Initial velocities, rolling without slipping. Default 0.
+    """
+
+    kind: str = "rolling-disk"
+    """The table's kind."""
+    m: float = 1.0
+    """Mass (kg). Default 1."""
+    radius: float = 0.3
+    """Radius R (m); the moments of inertia follow from m and R. Default 0.3."""
+    q0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+    """Initial [x, y, theta, phi] (m, m, rad, rad). Default 0."""
+    qdot0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+    """Initial velocities, rolling without slipping. Default 0."""
+
+
 PlantConfig = (
-    TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlantTable | CartOnRail | UrdfRobot
+    TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlantTable | CartOnRail | UrdfRobot | RollingDisk
 )
 """Any plant configuration; the ``kind`` key selects the class ("two-link-circle" where none is
 given).
@@ -580,6 +609,7 @@ PLANT_CLASSES: dict[str, type] = {
     "python": PythonPlantTable,
     "cart-on-rail": CartOnRail,
     "urdf": UrdfRobot,
+    "rolling-disk": RollingDisk,
 }
 """The plant classes by ``kind``."""
 PLANT_DEFAULT_KIND = "two-link-circle"

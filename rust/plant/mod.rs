@@ -12,6 +12,7 @@ pub mod registry;
 mod cart;
 mod check;
 pub mod completion;
+mod disk;
 mod external;
 mod nlink;
 pub mod property2;
@@ -22,6 +23,7 @@ pub use vehicle::heading_singularity;
 
 pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
+pub use disk::{RollingDisk, RollingDiskTable};
 pub use external::PythonPlantTable;
 pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS};
 pub use registry::Assembler;
@@ -38,6 +40,7 @@ registry::plant_registry! {
     PythonPlant = "python" => PythonPlantTable,
     CartOnRail = "cart-on-rail" => CartOnRailTable,
     UrdfRobot = "urdf" => UrdfTable,
+    RollingDisk = "rolling-disk" => RollingDiskTable,
 }
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};

@@ -1,0 +1,215 @@
+//! The vertical rolling disk, the first of the Chaplygin systems section
+//! III-B names: "a vertical wheel rolling without slipping on a plane
+//! surface".
+//!
+//! A uniform disk of radius `R` (m) and mass `m` (kg) stays upright and rolls
+//! without slipping: `q = (x, y, theta, phi)` is its contact point (m, m),
+//! its heading (rad, from the x axis) and its rolling angle (rad, positive
+//! rolling forward along the heading). The two constraints
+//! `x' = R cos(theta) phi'`, `y' = R sin(theta) phi'` are `J q' = 0` with
+//! `J = [[1, 0, 0, -R cos theta], [0, 1, 0, -R sin theta]]`.
+//!
+//! Outputs `z = (phi, theta)` (rad, rad), the rolling angle and the heading:
+//! the two angles its motors drive, from which the path follows; `z' =
+//! (phi', theta')` and `q' = H(q) z'` with
+//! `H = [[R cos theta, 0], [R sin theta, 0], [0, 1], [1, 0]]` (no
+//! singularity). Inputs `tau = (tau_roll, tau_steer)` (N m) about the axle
+//! and about the vertical: `B = [[0, 0], [0, 0], [0, 1], [1, 0]]`, so
+//! `H^T B = I` and Assumption 2 holds everywhere.
+//!
+//! `D = diag(m, m, I_steer, I_roll)` with the uniform disk's own moments,
+//! derived from `m` and `R`: `I_roll = m R^2 / 2` about its axle and
+//! `I_steer = m R^2 / 4` about its vertical diameter. `D` is constant, so
+//! `C = 0`; `G = 0`, since the centre of mass stays at height `R` above the
+//! plane (the potential `m g R` is constant; the ground's normal force
+//! carries the weight and does no work). `lambda = (lambda_x, lambda_y)` (N)
+//! is the ground's horizontal force on the disk at the contact, in the plane's
+//! axes: `f = J^T lambda = (lambda_x, lambda_y, 0, -R (cos theta lambda_x +
+//! sin theta lambda_y))`, the force and its torque about the axle.
+
+use super::registry::{Assembler, PlantTable};
+use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::dims::Dims;
+use crate::error::{Error, Num, Result};
+use crate::schema::declared_table;
+use crate::sincos::Angle;
+use crate::validate::positive;
+use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector4, U2, U4};
+
+/// The disk: a uniform thin disk of radius `radius` and mass `m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollingDisk {
+    /// Mass (kg).
+    pub m: f64,
+    /// Radius `R` (m).
+    pub radius: f64,
+}
+
+impl RollingDisk {
+    /// `(I_steer, I_roll)` (kg m^2): the uniform disk's moments about its
+    /// vertical diameter, `m R^2 / 4`, and about its axle, `m R^2 / 2`.
+    pub fn moments(&self) -> (f64, f64) {
+        let mr2 = self.m * self.radius * self.radius;
+        (0.25 * mr2, 0.5 * mr2)
+    }
+
+    /// `J(q)` from `(sin, cos)` of the heading.
+    fn constraint(&self, s: f64, c: f64) -> Matrix2x4<f64> {
+        let r = self.radius;
+        Matrix2x4::new(1.0, 0.0, 0.0, -r * c, 0.0, 1.0, 0.0, -r * s)
+    }
+}
+
+type DiskTerms = Terms<U4, U2, U2, U2>;
+
+impl Plant<U4, U2, U2, U2, U4> for RollingDisk {
+    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
+
+    fn dims(&self) -> Dims<U4, U2, U2, U2, U4> {
+        Dims::fixed()
+    }
+
+    /// The heading with its sine and cosine.
+    type Precomputed = Angle;
+
+    #[inline(always)]
+    fn precompute(&self, q: &Vector4<f64>) -> Angle {
+        Angle::new(q[2])
+    }
+
+    type Data = ();
+
+    fn data(&self) {}
+
+    #[inline]
+    fn evaluate_into(
+        &self,
+        base: Base<'_, Angle>,
+        q: &Vector4<f64>,
+        nu: &Vector2<f64>,
+        _: &mut (),
+        out: &mut DiskTerms,
+    ) -> Result<()> {
+        let (s, c) = match base {
+            Base::Fresh => crate::sincos::sin_cos(q[2]),
+            Base::At(anchor) => (anchor.sin, anchor.cos),
+            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(q[2]),
+        };
+        let r = self.radius;
+        let (i_steer, i_roll) = self.moments();
+        // z = (phi, theta): the contact point moves with R phi' along the heading.
+        let w = Matrix4x2::new(r * c, 0.0, r * s, 0.0, 0.0, 1.0, 1.0, 0.0);
+        // H' along the motion: d/dt (R cos theta, R sin theta) = R theta' (-sin, cos).
+        let w_dot = Matrix4x2::new(-r * s * nu[1], 0.0, r * c * nu[1], 0.0, 0.0, 0.0, 0.0, 0.0);
+        *out = Terms {
+            q: *q,
+            qdot: w * nu,
+            d: Matrix4::from_diagonal(&Vector4::new(self.m, self.m, i_steer, i_roll)),
+            c: Matrix4::zeros(),
+            g: Vector4::zeros(),
+            b: Matrix4x2::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0),
+            j: self.constraint(s, c),
+            w,
+            w_dot,
+            y: Vector2::new(q[3], q[2]),
+            nu: *nu,
+        };
+        Ok(())
+    }
+
+    fn position_rate(&self, terms: &DiskTerms, nu: &Vector2<f64>) -> Vector4<f64> {
+        terms.w * nu
+    }
+
+    fn measure(
+        &self,
+        q: &Vector4<f64>,
+        qdot: &Vector4<f64>,
+    ) -> Result<(Vector4<f64>, Vector2<f64>)> {
+        Ok((*q, Vector2::new(qdot[3], qdot[2])))
+    }
+
+    fn reduce(
+        &self,
+        q: &Vector4<f64>,
+        qdot: &Vector4<f64>,
+    ) -> Result<(Vector4<f64>, Vector2<f64>)> {
+        let (s, c) = crate::sincos::sin_cos(q[2]);
+        let jq = self.constraint(s, c) * qdot;
+        if !(jq.norm() <= INITIAL_STATE_TOL) {
+            return Err(Error::config(
+                "plant.qdot0",
+                format!(
+                    "[{}, {}, {}, {}] slips: J q0' = [{:e}, {:e}] (needs x' = R cos(theta) phi', \
+                     y' = R sin(theta) phi')",
+                    Num(qdot[0]),
+                    Num(qdot[1]),
+                    Num(qdot[2]),
+                    Num(qdot[3]),
+                    jq[0],
+                    jq[1]
+                ),
+            ));
+        }
+        self.measure(q, qdot)
+    }
+
+    fn residual(&self, terms: &DiskTerms, _: &mut ()) -> Result<f64> {
+        Ok((terms.j * terms.qdot).norm())
+    }
+}
+
+declared_table! {
+    /// A vertical disk rolling without slipping on the plane (section
+    /// III-B): q = [x, y, theta, phi] (contact point m, m; heading rad;
+    /// rolling angle rad); outputs z = [phi, theta]; inputs: the rolling and
+    /// steering torques (N m). D = diag(m, m, m R^2/4, m R^2/2) (a uniform
+    /// disk), C = 0, G = 0. No `h`: the constraints are `J q' = 0` with `J =
+    /// [[1, 0, 0, -R cos theta], [0, 1, 0, -R sin theta]]`, and `lambda` (N)
+    /// is the ground's horizontal force on the disk at the contact, in the
+    /// plane's x and y (`f = J^T lambda` on the disk; docs/conventions.md).
+    pub struct RollingDiskTable {
+        /// Mass (kg). Default 1.
+        pub m: f64 = 1.0,
+        /// Radius R (m); the moments of inertia follow from m and R. Default 0.3.
+        pub radius: f64 = 0.3,
+        /// Initial [x, y, theta, phi] (m, m, rad, rad). Default 0.
+        pub q0: Vec<f64> = vec![0.0, 0.0, 0.0, 0.0],
+        /// Initial velocities, rolling without slipping. Default 0.
+        pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0, 0.0],
+    }
+}
+
+impl PlantTable for RollingDiskTable {
+    const HOLONOMIC: Option<bool> = Some(false);
+
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+        let plant = RollingDisk {
+            m: positive(self.m, "plant.m")?,
+            radius: positive(self.radius, "plant.radius")?,
+        };
+        assembler.assemble(plant, &self.q0, &self.qdot0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn h_spans_the_null_space_of_j_and_h_t_b_is_the_identity() {
+        let disk = RollingDisk {
+            m: 1.3,
+            radius: 0.4,
+        };
+        let q = Vector4::new(0.3, -1.0, 0.6, 2.0);
+        let nu = Vector2::new(0.7, -1.3);
+        let terms = disk.evaluate(&q, &nu).unwrap();
+        assert!((terms.j * terms.w).norm() < 1e-15);
+        assert_eq!(terms.w.transpose() * terms.b, nalgebra::Matrix2::identity());
+        let eps = 1e-6;
+        let at = |q: Vector4<f64>| disk.evaluate(&q, &nu).unwrap().w;
+        let w_dot = (at(q + terms.qdot * eps) - at(q - terms.qdot * eps)) / (2.0 * eps);
+        assert!((w_dot - terms.w_dot).norm() < 1e-8);
+    }
+}
