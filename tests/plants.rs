@@ -5,8 +5,8 @@
 
 use motionforce::dims::{LoopAllocator, TermsAllocator};
 use motionforce::plant::{
-    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, Terms, Trolley,
-    TwoLink, TwoLinkCircle,
+    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, RollingDisk, Terms,
+    Trolley, TwoLink, TwoLinkCircle,
 };
 use nalgebra::{
     Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
@@ -471,6 +471,28 @@ proptest! {
             let n = dh_dot - terms.w.transpose() * c2 * 2.0;
             prop_assert!((n + n.transpose()).amax() < 1e-6 * (1.0 + n.amax()));
         }
+    }
+
+    #[test]
+    fn the_rolling_disk_matches_the_full_equations(seed in proptest::collection::vec(unit(), 9)) {
+        let disk = RollingDisk { m: 1.3, radius: 0.4 };
+        let q = SVector::<f64, 4>::new(seed[0], seed[1], seed[2] * 4.0, seed[3] * 10.0);
+        let nu = SVector::<f64, 2>::new(seed[4] * 3.0, seed[5] * 3.0);
+        let tau = SVector::<f64, 2>::new(seed[6], seed[7]);
+        let terms = disk.evaluate(&q, &nu).unwrap();
+        // J' for J = [[1, 0, 0, -R cos th], [0, 1, 0, -R sin th]]: d/dt along theta' = nu[1]
+        let (th, r) = (q[2], disk.radius);
+        let jdot = SMatrix::<f64, 2, 4>::new(
+            0.0, 0.0, 0.0, r * th.sin() * nu[1],
+            0.0, 0.0, 0.0, -r * th.cos() * nu[1],
+        );
+        check_kkt(&terms, jdot * terms.qdot, &tau);
+        prop_assert_eq!(disk.residual(&terms, &mut ()).unwrap(), 0.0);
+        // what the sampled loop's stages compute, from an anchor up to 0.1 rad away
+        let step = 0.1 * seed[8] * seed[8].abs().powi(3);
+        let q2 = q + SVector::<f64, 4>::new(0.0, 0.0, step, 0.0);
+        let near = disk.terms_at(Base::Near(&disk.precompute(&q)), &q2, &nu, &mut ()).unwrap();
+        prop_assert!(same_terms(&near, &disk.evaluate(&q2, &nu).unwrap()), "disk, step {step}");
     }
 
     #[test]

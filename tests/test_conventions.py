@@ -108,3 +108,33 @@ def test_at_a_point_lambda_is_the_force_on_the_tip(ur5):
     for k in (len(r) // 2, len(r) - 1):
         force, _ = force_on_tip(ur5, r, k)
         assert np.allclose(force, r.lam[k], atol=1e-8 * (1 + np.max(np.abs(r.lam[k]))))
+
+
+def test_on_the_rolling_disk_lambda_is_the_grounds_horizontal_force_at_the_contact():
+    """The ``rolling-disk`` row: on a run, Pinocchio's ``D q'' + C q' + G - B tau`` (the
+    planar base with a wheel of tests/test_rolling_disk.py) is the generalized force of
+    the force ``(lambda_x, lambda_y, 0)`` (N, the plane's axes) at the wheel's point in
+    contact, R below its centre."""
+    from test_rolling_disk import pinocchio_disk
+
+    cfg = mf.scenario("rolling-disk").replace(duration=5.0)
+    r = mf.simulate(cfg)
+    model, data, wheel = pinocchio_disk(cfg.plant.m, cfg.plant.radius)
+    b = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    below = np.array([0.0, 0.0, -cfg.plant.radius])
+    skew = np.array([[0.0, -below[2], below[1]], [below[2], 0.0, -below[0]], [-below[1], below[0], 0.0]])
+    signs = set()
+    for k in range(1, len(r), len(r) // 50):
+        q, v, a = r.q[k], r.qdot[k], r.qddot[k]
+        f = pin.rnea(model, data, q, v, a) - b @ r.tau[k]
+        pin.computeJointJacobians(model, data, q)
+        jac = pin.getJointJacobian(model, data, wheel, pin.LOCAL_WORLD_ALIGNED)
+        # the velocity of the wheel's point at the contact: v_centre + omega x below
+        contact = jac[:3] - skew @ jac[3:]
+        force, *_ = np.linalg.lstsq(contact.T, f, rcond=None)
+        assert np.allclose(contact.T @ force, f, atol=1e-9 * (1 + np.max(np.abs(f))))
+        lam = r.lam[k]
+        assert np.allclose(force, [lam[0], lam[1], 0.0], atol=1e-9 * (1 + np.max(np.abs(lam))))
+        signs.add(bool(lam[0] > 0))
+    # the run has both signs of lambda_x, so a flipped sign cannot pass
+    assert signs == {True, False}

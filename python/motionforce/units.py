@@ -84,6 +84,11 @@ def plant_units(config: Any) -> PlantUnits:
         return PlantUnits(
             ("x", "y", "phi"), _MRR, ("x", "phi"), ("m", "rad"), ("N", "N m"), "N", "m/s", False
         )
+    if kind == "rolling-disk":
+        return PlantUnits(
+            ("x", "y", "theta", "phi"), ("m", "m", "rad", "rad"), ("phi", "theta"), ("rad", "rad"),
+            ("N m", "N m"), "N", "m/s", False,
+        )  # fmt: skip
     if kind == "cart-on-rail":
         return PlantUnits(
             ("x", "y", "theta"), _MRR, ("x", "theta"), ("m", "rad"), ("N", "N", "N m"), "N", "m",
