@@ -43,6 +43,14 @@ def config(**changes):
     return lambda: mf.simulate(cfg)
 
 
+def disk(**plant):
+    """A run of ``rolling-disk`` with ``plant``'s keys changed."""
+    cfg = mf.scenario("rolling-disk").replace(duration=0.01)
+    for key, value in plant.items():
+        cfg = cfg.with_value(f"plant.{key}", value)
+    return lambda: mf.simulate(cfg)
+
+
 def toml(text):
     return lambda: mf.Config.from_toml(text, "bad.toml")
 
@@ -251,6 +259,23 @@ CONFIG_CASES = [
         ),
         mf.ConfigError,
         r"plant.q0: heading 1.57",
+    ),
+    Case("disk-radius-zero", disk(radius=0.0), mf.ConfigError, r"plant.radius: 0: must be finite and > 0"),
+    Case("disk-radius-negative", disk(radius=-0.3), mf.ConfigError, r"plant.radius: -0.3: must be finite"),
+    Case("disk-radius-inf", disk(radius=math.inf), mf.ConfigError, r"plant.radius: inf: must be finite"),
+    Case("disk-mass-zero", disk(m=0.0), mf.ConfigError, r"plant.m: 0: must be finite and > 0"),
+    Case("disk-mass-nan", disk(m=math.nan), mf.ConfigError, r"plant.m: NaN: must be finite"),
+    Case(
+        "disk-heading-nan",
+        disk(q0=[0.0, 0.0, math.nan, 0.0]),
+        mf.ConfigError,
+        r"plant.q0\[2\]: NaN: must be finite",
+    ),
+    Case(
+        "disk-slips",
+        disk(qdot0=[0.1, 0.0, 0.0, 0.0]),
+        mf.ConfigError,
+        r"plant.qdot0: \[0.1, 0, 0, 0\] slips: J q0' = \[0.1, 0\]",
     ),
 ]
 

@@ -57,6 +57,7 @@ LARGEST = {
     "knife-edge": 0.22,
     "n-link-wall": 0.25,
     "cart-on-rail": 0.040,
+    "rolling-disk": 1.28,
     "ur5-table": 1.64,
     "ur5-table-adaptive": 1.06,
 }

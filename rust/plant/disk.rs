@@ -140,14 +140,14 @@ impl Plant<U4, U2, U2, U2, U4> for RollingDisk {
             return Err(Error::config(
                 "plant.qdot0",
                 format!(
-                    "[{}, {}, {}, {}] slips: J q0' = [{:e}, {:e}] (needs x' = R cos(theta) phi', \
+                    "[{}, {}, {}, {}] slips: J q0' = [{}, {}] (needs x' = R cos(theta) phi', \
                      y' = R sin(theta) phi')",
                     Num(qdot[0]),
                     Num(qdot[1]),
                     Num(qdot[2]),
                     Num(qdot[3]),
-                    jq[0],
-                    jq[1]
+                    Num(jq[0]),
+                    Num(jq[1])
                 ),
             ));
         }
