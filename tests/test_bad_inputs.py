@@ -260,9 +260,24 @@ CONFIG_CASES = [
         mf.ConfigError,
         r"plant.q0: heading 1.57",
     ),
-    Case("disk-radius-zero", disk(radius=0.0), mf.ConfigError, r"plant.radius: 0: must be finite and > 0"),
-    Case("disk-radius-negative", disk(radius=-0.3), mf.ConfigError, r"plant.radius: -0.3: must be finite"),
-    Case("disk-radius-inf", disk(radius=math.inf), mf.ConfigError, r"plant.radius: inf: must be finite"),
+    Case(
+        "disk-radius-zero",
+        disk(radius=0.0),
+        mf.ConfigError,
+        r"plant.radius: 0: must be finite and > 0",
+    ),
+    Case(
+        "disk-radius-negative",
+        disk(radius=-0.3),
+        mf.ConfigError,
+        r"plant.radius: -0.3: must be finite",
+    ),
+    Case(
+        "disk-radius-inf",
+        disk(radius=math.inf),
+        mf.ConfigError,
+        r"plant.radius: inf: must be finite",
+    ),
     Case("disk-mass-zero", disk(m=0.0), mf.ConfigError, r"plant.m: 0: must be finite and > 0"),
     Case("disk-mass-nan", disk(m=math.nan), mf.ConfigError, r"plant.m: NaN: must be finite"),
     Case(

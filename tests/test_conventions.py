@@ -122,7 +122,9 @@ def test_on_the_rolling_disk_lambda_is_the_grounds_horizontal_force_at_the_conta
     model, data, wheel = pinocchio_disk(cfg.plant.m, cfg.plant.radius)
     b = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
     below = np.array([0.0, 0.0, -cfg.plant.radius])
-    skew = np.array([[0.0, -below[2], below[1]], [below[2], 0.0, -below[0]], [-below[1], below[0], 0.0]])
+    skew = np.array(
+        [[0.0, -below[2], below[1]], [below[2], 0.0, -below[0]], [-below[1], below[0], 0.0]]
+    )
     signs = set()
     for k in range(1, len(r), len(r) // 50):
         q, v, a = r.q[k], r.qdot[k], r.qddot[k]

@@ -63,7 +63,10 @@ def runs():
 def recorded():
     out = {}
     for law, cfg in runs().items():
-        out[law] = (cfg, mf.simulate(cfg.replace(signals=["q", "qdot", "qddot", "tau", "lam", "residual", "e"])))
+        out[law] = (
+            cfg,
+            mf.simulate(cfg.replace(signals=["q", "qdot", "qddot", "tau", "lam", "residual", "e"])),
+        )
     return out
 
 
@@ -138,7 +141,14 @@ def test_both_laws_converge_on_the_rolling_disk(recorded, law):
 
 @pytest.mark.parametrize(
     "key, value",
-    [("m", 0.0), ("m", -1.0), ("m", float("nan")), ("radius", 0.0), ("radius", -0.3), ("radius", float("inf"))],
+    [
+        ("m", 0.0),
+        ("m", -1.0),
+        ("m", float("nan")),
+        ("radius", 0.0),
+        ("radius", -0.3),
+        ("radius", float("inf")),
+    ],
 )
 def test_bad_disk_inputs_name_their_keys(key, value):
     cfg = mf.scenario("rolling-disk").with_value(f"plant.{key}", value)

@@ -137,11 +137,15 @@ def literal(value: Any) -> str:
 
 
 def union_line(name: str, classes: list[str]) -> list[str]:
-    """``name = A | B | ...``, in parentheses where it is over 100 columns."""
+    """``name = A | B | ...``, laid out as ruff format does: in parentheses where it is
+    over 100 columns, one class a line where the parenthesised line is too."""
     line = f"{name} = {' | '.join(classes)}"
     if len(line) <= 100:
         return [line]
-    return [f"{name} = (", f"    {' | '.join(classes)}", ")"]
+    inner = f"    {' | '.join(classes)}"
+    if len(inner) <= 100:
+        return [f"{name} = (", inner, ")"]
+    return [f"{name} = (", f"    {classes[0]}", *(f"    | {c}" for c in classes[1:]), ")"]
 
 
 class Writer:

@@ -595,7 +595,14 @@ class RollingDisk:
 
 
 PlantConfig = (
-    TwoLinkCircle | Trolley | KnifeEdge | NLinkArm | PythonPlantTable | CartOnRail | UrdfRobot | RollingDisk
+    TwoLinkCircle
+    | Trolley
+    | KnifeEdge
+    | NLinkArm
+    | PythonPlantTable
+    | CartOnRail
+    | UrdfRobot
+    | RollingDisk
 )
 """Any plant configuration; the ``kind`` key selects the class ("two-link-circle" where none is
 given).
