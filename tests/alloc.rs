@@ -91,7 +91,12 @@ fn controller_update_and_loop_step_allocate_nothing() {
         allocations_during(|| drop(sim::build_controller(&scenario("paper-holonomic")).unwrap()))
             > 0
     );
-    for name in ["paper-holonomic", "paper-nonholonomic", "n-link-wall", "rolling-disk"] {
+    for name in [
+        "paper-holonomic",
+        "paper-nonholonomic",
+        "n-link-wall",
+        "rolling-disk",
+    ] {
         let cfg = scenario(name);
         let mut ctrl = sim::build_controller(&cfg).unwrap();
         let s = ctrl.sizes();
