@@ -90,11 +90,7 @@ impl Plant<U4, U2, U2, U2, U4> for RollingDisk {
         _: &mut (),
         out: &mut DiskTerms,
     ) -> Result<()> {
-        let (s, c) = match base {
-            Base::Fresh => crate::sincos::sin_cos(q[2]),
-            Base::At(anchor) => (anchor.sin, anchor.cos),
-            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(q[2]),
-        };
+        let (s, c) = base.sin_cos(q[2]);
         let r = self.radius;
         let (i_steer, i_roll) = self.moments();
         // z = (phi, theta): the contact point moves with R phi' along the heading.

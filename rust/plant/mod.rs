@@ -46,6 +46,7 @@ registry::plant_registry! {
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;
 use crate::linalg::{solve, solve_in_place};
+use crate::sincos::Angle;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
@@ -132,6 +133,20 @@ pub enum Base<'a, T> {
     /// Near it, for the motion alone under a torque no controller computes
     /// from these terms (the later stages of a sampled-mode substep).
     Motion(&'a T),
+}
+
+impl Base<'_, Angle> {
+    /// The sine and cosine of `angle` as the hint gives them: afresh, the
+    /// ones precomputed at this very angle, or a rotation from them to an
+    /// angle near it.
+    #[inline(always)]
+    pub fn sin_cos(self, angle: f64) -> (f64, f64) {
+        match self {
+            Base::Fresh => crate::sincos::sin_cos(angle),
+            Base::At(anchor) => (anchor.sin, anchor.cos),
+            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(angle),
+        }
+    }
 }
 
 /// The buffers of [`constrained_motion_into`]: the system's matrix and

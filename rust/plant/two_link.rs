@@ -264,11 +264,7 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         _: &mut (),
         out: &mut Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
     ) -> Result<()> {
-        let sin_cos = match base {
-            Base::Fresh => crate::sincos::sin_cos(pos[0]),
-            Base::At(anchor) => (anchor.sin, anchor.cos),
-            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(pos[0]),
-        };
+        let sin_cos = base.sin_cos(pos[0]);
         *out = self.terms(sin_cos, pos, nu);
         Ok(())
     }

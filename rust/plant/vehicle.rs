@@ -186,11 +186,7 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         _: &mut (),
         out: &mut Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
     ) -> Result<()> {
-        let sin_cos = match base {
-            Base::Fresh => crate::sincos::sin_cos(q[2]),
-            Base::At(anchor) => (anchor.sin, anchor.cos),
-            Base::Near(anchor) | Base::Motion(anchor) => anchor.sin_cos_at(q[2]),
-        };
+        let sin_cos = base.sin_cos(q[2]);
         *out = vehicle_terms(self, sin_cos, q, nu)?;
         Ok(())
     }
