@@ -265,7 +265,9 @@ where
         out: &mut Terms<N, M, R, C>,
     ) -> Result<()>;
 
-    /// [`Plant::evaluate_into`] by value: a new buffer of terms.
+    /// [`Plant::evaluate_into`] by value: a new buffer of terms. A plant of
+    /// fixed size with a closed form may return it here directly (the same
+    /// terms), sparing the loop a buffer filled and copied.
     #[inline(always)]
     fn terms_at(
         &self,
