@@ -504,15 +504,48 @@ where
             }
         }
     }
+}
 
-    /// [`Plant::evaluate_into`]: the terms into `out`, with the chain and
-    /// Jacobians written into `sc`.
-    fn evaluate_with(
+/// `x` wrapped into `(-pi, pi]`.
+fn wrap(x: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let y = x - tau * (x / tau).round();
+    if y <= -std::f64::consts::PI {
+        y + tau
+    } else {
+        y
+    }
+}
+
+impl<N: Dim, R: Dim> Plant<N, N, R, U1, R> for NLinkArm<N, R>
+where
+    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+{
+    const KIND: ConstraintKind = ConstraintKind::Holonomic;
+
+    fn dims(&self) -> Dims<N, N, R, U1, R> {
+        self.dims
+    }
+
+    type Precomputed = ();
+
+    fn precompute(&self, _: &OVector<f64, R>) {}
+
+    /// The chain and Jacobians an evaluation computes on the way.
+    type Data = NLinkArmData<N>;
+
+    fn data(&self) -> NLinkArmData<N> {
+        NLinkArmData::new(self.dims.n)
+    }
+
+    /// The chain and the point masses' Jacobians go into `sc`, the arm's data.
+    fn evaluate_into(
         &self,
+        _base: Base<'_, ()>,
         q1: &OVector<f64, R>,
         nu: &OVector<f64, R>,
-        out: &mut Terms<N, N, R, U1>,
         sc: &mut NLinkArmData<N>,
+        out: &mut Terms<N, N, R, U1>,
     ) -> Result<()> {
         let (n, r) = (self.links(), self.dims.r.value());
         self.complete_into(q1, &mut out.q, &mut sc.ch)?;
@@ -556,50 +589,6 @@ where
         out.y.copy_from(q1);
         out.nu.copy_from(nu);
         Ok(())
-    }
-}
-
-/// `x` wrapped into `(-pi, pi]`.
-fn wrap(x: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let y = x - tau * (x / tau).round();
-    if y <= -std::f64::consts::PI {
-        y + tau
-    } else {
-        y
-    }
-}
-
-impl<N: Dim, R: Dim> Plant<N, N, R, U1, R> for NLinkArm<N, R>
-where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
-{
-    const KIND: ConstraintKind = ConstraintKind::Holonomic;
-
-    fn dims(&self) -> Dims<N, N, R, U1, R> {
-        self.dims
-    }
-
-    type Precomputed = ();
-
-    fn precompute(&self, _: &OVector<f64, R>) {}
-
-    /// The chain and Jacobians an evaluation computes on the way.
-    type Data = NLinkArmData<N>;
-
-    fn data(&self) -> NLinkArmData<N> {
-        NLinkArmData::new(self.dims.n)
-    }
-
-    fn evaluate_into(
-        &self,
-        _base: Base<'_, ()>,
-        q1: &OVector<f64, R>,
-        nu: &OVector<f64, R>,
-        data: &mut NLinkArmData<N>,
-        out: &mut Terms<N, N, R, U1>,
-    ) -> Result<()> {
-        self.evaluate_with(q1, nu, out, data)
     }
 
     fn input_force_into(
