@@ -2322,6 +2322,16 @@ def ur5_with(**changes: Any) -> Any:
     return cfg.validate
 
 
+def scenario_with(name: str, **changes: Any) -> Any:
+    """A short run of the scenario ``name`` with the dotted ``changes``
+    (``plant__m``)."""
+    cfg = mf.scenario(name)
+    cfg = cfg.replace(duration=10 * cfg.dt)
+    for key, value in changes.items():
+        cfg = cfg.with_value(key.replace("__", "."), value)
+    return lambda: mf.simulate(cfg)
+
+
 def bridge_with_timestep(timestep: float) -> Any:
     """A MuJoCo bridge of the paper's arm (control period 1 ms) on a model whose
     ``opt.timestep`` the caller changed to ``timestep`` (s)."""
@@ -2441,6 +2451,86 @@ KEY_CASES = [
         mf.ConfigError,
         r"params\.plant\.surface\.offset: every value tried \(0\.7, 0\.5, 0\.9\) fails, where "
         r"the study's base passes: plant\.q0: the tip is 0\.3996 m off the surface",
+    ),
+    Case(
+        "trolley-mass-huge",
+        scenario_with("paper-nonholonomic", plant__m=1e300),
+        mf.ConfigError,
+        r"plant\.m: 1e300: out of scale: with it the run fails at its start \(\[D W, -J\^T "
+        r"\(1 \+ K_lambda\)\] is singular at t = 0 s\); with plant\.m = 1 it does not",
+    ),
+    Case(
+        "trolley-inertia-tiny",
+        scenario_with("paper-nonholonomic", plant__inertia=1e-300),
+        mf.ConfigError,
+        r"plant\.inertia: 1e-300: out of scale: with it the run fails at its start",
+    ),
+    Case(
+        "knife-edge-mass-tiny",
+        scenario_with("knife-edge", plant__m=1e-300),
+        mf.ConfigError,
+        r"plant\.m: 1e-300: out of scale: with it the run fails at its start",
+    ),
+    Case(
+        "cart-inertia-huge",
+        scenario_with("cart-on-rail", plant__inertia=1e300),
+        mf.ConfigError,
+        r"plant\.inertia: 1e300: out of scale: with it the run fails at its start",
+    ),
+    Case(
+        "nlink-first-mass-huge",
+        scenario_with("n-link-wall", plant__masses=[1e300, 1.0, 1.0, 1.0]),
+        mf.ConfigError,
+        r"plant\.masses\[0\]: 1e300: out of scale: with it the run fails at its start",
+    ),
+    Case(
+        "K-lambda-huge",
+        scenario_with("cart-on-rail", controller__K_lambda=[1e300]),
+        mf.ConfigError,
+        r"controller\.K_lambda\[0\]: 1e300: out of scale: with it the run fails at its start "
+        r"\(\[D W, -J\^T \(1 \+ K_lambda\)\] is singular at t = 0 s\)",
+    ),
+    Case(
+        "trolley-wheel-radius-huge",
+        scenario_with("paper-nonholonomic", plant__wheel_radius=1e300),
+        mf.ConfigError,
+        r"plant\.wheel_radius: 1e300: out of scale: with it the run fails at its start "
+        r"\(H\^T B is singular at t = 0 s\)",
+    ),
+    Case(
+        "trolley-half-width-tiny",
+        scenario_with("paper-nonholonomic", plant__half_width=1e-300),
+        mf.ConfigError,
+        r"plant\.half_width: 1e-300: out of scale: with it the run fails at its start",
+    ),
+    Case(
+        "gain-huge-overflows",
+        config(controller__rho=[1e300]),
+        mf.ConfigError,
+        r"controller\.rho\[0\]: 1e300: out of scale: with it the run fails at its start "
+        r"\(run diverged at t = ",
+    ),
+    Case(
+        "controller-wheel-radius-huge",
+        lambda: mf.StandaloneController(
+            mf.scenario("paper-nonholonomic").with_value("plant.wheel_radius", 1e300)
+        ),
+        mf.ConfigError,
+        r"plant\.wheel_radius: 1e300: out of scale: with it the controller's torque at the "
+        r"configured initial state fails \(H\^T B is singular",
+    ),
+    Case(
+        "initial-state-beyond-max-state",
+        scenario_with("paper-nonholonomic", plant__q0=[1e300, 4.0, 0.785]),
+        mf.ConfigError,
+        r"plant\.q0: gives the initial state 1e300, beyond max_state = 1000000: a run stops as "
+        r"diverged where a state component exceeds it",
+    ),
+    Case(
+        "c-hat0-beyond-max-state",
+        config(controller__c_hat0=[1e300, 0.0, 0.0, 0.0, 0.0]),
+        mf.ConfigError,
+        r"controller\.c_hat0: gives the initial state 1e300, beyond max_state",
     ),
 ]
 

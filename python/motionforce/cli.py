@@ -164,7 +164,9 @@ def _run(args: argparse.Namespace) -> int:
         try:
             result = simulate(cfg)
         except MotionForceError as err:
-            if not isinstance(err.partial, Result):
+            # a key's error (a number out of scale, found when the run failed at
+            # its start) is the configuration's: raised here, with its file line
+            if isinstance(err, ConfigError) or not isinstance(err.partial, Result):
                 raise
             result, failure = err.partial, err
     wall = time.perf_counter() - start
@@ -247,7 +249,7 @@ def _realtime(args: argparse.Namespace) -> int:
         sim = Simulator(cfg)
     print(f"{args.scenario}: {rate:g} Hz for {steps * period:g} s (plant dt {cfg.dt:g} s)")
     sys.stdout.flush()
-    with warnings.catch_warnings(record=True) as caught:
+    with source.locating(), warnings.catch_warnings(record=True) as caught:
         # The summary says it, on stdout with the rest.
         warnings.simplefilter("always", StiffnessWarning)
         try:

@@ -3,7 +3,7 @@
 //! bounds. The plant files build plants; [`Assembly`] is what they hand them
 //! to, so that they import nothing above them.
 
-use super::parts::{build_run, no_limits_in_a_simulation};
+use super::parts::{build_run, no_limits_in_a_simulation, within_max_state};
 use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
@@ -102,6 +102,13 @@ where
     Ok(match target {
         Target::Simulation => {
             no_limits_in_a_simulation(&cfg.controller)?;
+            let x = run.state();
+            within_max_state(
+                cfg.max_state,
+                x.pos.as_slice(),
+                x.nu.as_slice(),
+                x.ctrl.c_hat.as_slice(),
+            )?;
             let record = run.new_record(steps, cfg.record_every)?;
             Assembled::Simulation(Box::new(SimulationOf {
                 run,
@@ -116,6 +123,11 @@ where
         Target::Controller => {
             let period = positive(cfg.control_period, "control_period")?;
             let state = run.state().ctrl.clone();
+            let dims = run.closed_loop.plant.dims();
+            let start = (
+                vector(dims.n, q0, "plant.q0")?,
+                vector(dims.n, qdot0, "plant.qdot0")?,
+            );
             let lp = run.closed_loop;
             let mut standalone =
                 Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
@@ -123,6 +135,7 @@ where
             Assembled::Controller(Box::new(StandaloneControllerOf {
                 standalone,
                 sections: Sections::of(cfg),
+                start,
             }))
         }
     })
@@ -159,8 +172,15 @@ fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
     cfg.plant.build(Assembly { cfg, target })
 }
 
-/// Builds the simulation `cfg` describes, validating every field.
+/// Builds the simulation `cfg` describes, validating every field. A failure
+/// at the run's start while a key is out of scale names the key
+/// ([`super::scale`]).
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    super::scale::diagnosed(cfg, build_plain(cfg))
+}
+
+/// [`build`] without the diagnosis of a failure at the start.
+pub(super) fn build_plain(cfg: &Config) -> Result<Box<dyn Simulation>> {
     Ok(dispatch(cfg, Target::Simulation)?.simulation())
 }
 
@@ -176,6 +196,13 @@ pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<Bou
 /// Builds the standalone controller of `cfg`: its law, gains, reference and
 /// initial states, with the configured plant as its model and
 /// `control_period` as its default period.
+/// A failure of its first call while a key is out of scale names the key
+/// ([`super::scale`]).
 pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
+    super::scale::diagnosed_controller(cfg, build_controller_plain(cfg))
+}
+
+/// [`build_controller`] without the diagnosis of a failure at the start.
+pub(super) fn build_controller_plain(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
     Ok(dispatch(cfg, Target::Controller)?.controller())
 }

@@ -4,6 +4,7 @@
 
 mod assembly;
 mod parts;
+pub mod scale;
 
 pub use assembly::{
     assemble, build, build_controller, estimate_plant_bounds, Assembled, Assembly, Target,
@@ -154,6 +155,9 @@ pub trait StandaloneController: Send + Sync {
     /// Sets one `controller.*` or `reference.*` key to the JSON text
     /// `value`, validating its section only; the states are kept.
     fn set_value(&mut self, key: &str, value: &str) -> Result<()>;
+    /// Whether a torque can be computed at the configured initial state
+    /// (`plant.q0`, `plant.qdot0`, a zero force), on a copy: nothing changes.
+    fn torque_at_start(&self) -> Result<()>;
 }
 
 /// The [`Simulation`] of a run of the plant type `Pl`, at its sizes.
@@ -325,6 +329,8 @@ where
 {
     standalone: Standalone<Pl, N, M, R, C, P>,
     sections: Sections,
+    /// The configured initial state `(q0, q0')`.
+    start: (OVector<f64, N>, OVector<f64, N>),
 }
 
 /// A slice of `want` entries, or an [`Error::Input`] naming it.
@@ -543,6 +549,15 @@ where
         }
         self.sections = sections;
         Ok(())
+    }
+
+    fn torque_at_start(&self) -> Result<()> {
+        let (q, qdot) = &self.start;
+        let lam = OVector::zeros_generic(self.standalone.plant.dims().c, U1);
+        self.standalone
+            .clone()
+            .torque(0.0, q, qdot, &lam)
+            .map(|_| ())
     }
 }
 

@@ -372,6 +372,32 @@ where
     Ok((run, steps))
 }
 
+/// A run stops as diverged where a state component exceeds `max_state`: an
+/// initial state beyond it is the key's error, before any step. The position
+/// state comes from `plant.q0`, the reduced velocity from `plant.qdot0`, the
+/// estimates from `controller.c_hat0`.
+pub(super) fn within_max_state(bound: f64, pos: &[f64], nu: &[f64], c_hat: &[f64]) -> Result<()> {
+    let parts = [
+        ("plant.q0", pos),
+        ("plant.qdot0", nu),
+        ("controller.c_hat0", c_hat),
+    ];
+    for (key, v) in parts {
+        if let Some(&x) = v.iter().find(|x| !(x.abs() <= bound)) {
+            return Err(Error::config(
+                key,
+                format!(
+                    "gives the initial state {}, beyond max_state = {}: a run stops as \
+                     diverged where a state component exceeds it",
+                    Num(x),
+                    Num(bound)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The simulated loop applies no torque limits: `controller.tau_max` is the
 /// standalone controller's, and a simulation refuses it rather than run
 /// without the limits it was given.
