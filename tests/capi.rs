@@ -744,3 +744,24 @@ fn after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn a_number_out_of_scale_names_its_key_and_line_when_the_controller_is_built() {
+    // the trolley's H^T B at a wheel radius of 1e300 cannot be told from
+    // singular; the key is named, with its line, not the derived matrix
+    let text = std::fs::read_to_string(
+        root().join("python/motionforce/scenarios/paper-nonholonomic.toml"),
+    )
+    .unwrap()
+    .replace("wheel_radius = 1.0", "wheel_radius = 1e300");
+    let line = 1 + text
+        .lines()
+        .position(|l| l == "wheel_radius = 1e300")
+        .unwrap();
+    let message = c_controller(&text).map(|_| ()).unwrap_err();
+    assert!(
+        message.starts_with("plant.wheel_radius: 1e300: out of scale: with it the controller's torque at the configured initial state fails (H^T B is singular"),
+        "{message}"
+    );
+    assert!(message.ends_with(&format!("(line {line})")), "{message}");
+}
