@@ -8,13 +8,13 @@
 
 use super::workspace::LawWorkspace;
 use crate::dims::TermsAllocator;
-use crate::linalg::{norm, spectral_norm, spectral_norm_with};
+use crate::linalg::{norm, spectral_norm_with};
 use crate::plant::Terms;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
 /// `[Phi_1, ..., Phi_5]` at `terms` for reference velocity `nu_r` and its
-/// rate `nu_r_dot = y_d'' - rho e'` (no measured acceleration enters).
-#[inline]
+/// rate `nu_r_dot = y_d'' - rho e'` (no measured acceleration enters):
+/// [`bounding_functions_into`] in buffers allocated here.
 pub fn bounding_functions<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
     nu_r: &OVector<f64, R>,
@@ -26,11 +26,13 @@ where
     let r = terms.w.shape_generic().1;
     let orthonormal =
         terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(r, r);
-    bounding_functions_with(terms, nu_r, nu_r_dot, orthonormal)
+    let mut ws = LawWorkspace::for_terms(terms);
+    bounding_functions_into(terms, nu_r, nu_r_dot, orthonormal, &mut ws)
 }
 
 /// [`bounding_functions`] when it is known whether `W` has orthonormal
-/// columns (`W^T W = I`, which the controller tests anyway for `W^+`).
+/// columns (`W^T W = I`, which the controller tests anyway for `W^+`), with
+/// the buffers of `ws`: nothing allocated.
 ///
 /// Such a `W` keeps lengths, and with `W' = 0` (the arms' `W = L = (1, 0,
 /// ...)`) the norms need no square root: `|W| = 1`, `|d/dt[W nu_r]| =
@@ -38,35 +40,6 @@ where
 /// underflows these are the general formulas' values bit for bit
 /// (`sqrt(x^2) = |x|` in IEEE arithmetic), and they take the square roots off
 /// the chain the torque waits for.
-#[inline]
-pub fn bounding_functions_with<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    nu_r: &OVector<f64, R>,
-    nu_r_dot: &OVector<f64, R>,
-    orthonormal: bool,
-) -> [f64; 5]
-where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
-{
-    if orthonormal && terms.w_dot.iter().all(|x| *x == 0.0) {
-        let nv = norm(nu_r);
-        return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
-    }
-    let norm_w = spectral_norm(&terms.w, terms.j.shape_generic().0);
-    let v_r = &terms.w * nu_r;
-    let a_r = &terms.w_dot * nu_r + &terms.w * nu_r_dot;
-    let nv = norm(&v_r);
-    [
-        norm_w * norm(&a_r),
-        norm_w * nv,
-        norm_w * norm(&terms.qdot) * nv,
-        norm_w,
-        norm_w,
-    ]
-}
-
-/// [`bounding_functions_with`] with the buffers of `ws`: the same numbers,
-/// nothing allocated.
 #[inline]
 pub(crate) fn bounding_functions_into<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
@@ -156,8 +129,9 @@ mod tests {
                 .evaluate(&Vector1::new(next()), &Vector1::new(next()))
                 .unwrap();
             let (nu_r, nu_r_dot) = (Vector1::new(next()), Vector1::new(next()));
-            let fast = bounding_functions_with(&terms, &nu_r, &nu_r_dot, true);
-            let general = bounding_functions_with(&terms, &nu_r, &nu_r_dot, false);
+            let mut ws = LawWorkspace::for_terms(&terms);
+            let fast = bounding_functions_into(&terms, &nu_r, &nu_r_dot, true, &mut ws);
+            let general = bounding_functions_into(&terms, &nu_r, &nu_r_dot, false, &mut ws);
             assert_eq!(fast, general, "nu = {}, nu_r = {nu_r}", terms.nu);
             assert_eq!(bounding_functions(&terms, &nu_r, &nu_r_dot), fast);
         }

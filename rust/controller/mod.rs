@@ -23,7 +23,7 @@ pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, Stiffne
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
-use crate::linalg::{mul_to, solve, solve_in_place};
+use crate::linalg::{mul_to, solve_in_place};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
@@ -69,13 +69,22 @@ where
         }
     }
 
-    /// `self + h * rate`: a forward Euler step of the controller's states.
+    /// `self + h * rate`: a forward Euler step of the controller's states
+    /// ([`ControllerState::set_scaled`] into a new state).
     #[inline]
     pub fn add_scaled(&self, h: f64, rate: &Self) -> Self {
-        ControllerState {
-            e_int: &self.e_int + &rate.e_int * h,
-            c_hat: self.c_hat + rate.c_hat * h,
+        let mut next = self.clone();
+        next.set_scaled(self, h, rate);
+        next
+    }
+
+    /// `self = x + h * rate`, component by component.
+    #[inline(always)]
+    pub fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
+        for i in 0..self.e_int.nrows() {
+            self.e_int[i] = x.e_int[i] + rate.e_int[i] * h;
         }
+        self.c_hat = x.c_hat + rate.c_hat * h;
     }
 }
 
@@ -110,6 +119,44 @@ where
     pub robust_gain: f64,
 }
 
+impl<M: Dim, C: Dim> Decision<M, C>
+where
+    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+{
+    /// A decision of the sizes of `terms`, every number zero: a buffer to
+    /// decide into.
+    pub fn zeros<N: Dim, R: Dim>(terms: &Terms<N, M, R, C>) -> Self
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        Decision {
+            tau: OVector::zeros_generic(terms.b.shape_generic().1, U1),
+            ctrl_rate: ControllerState::new(terms.j.shape_generic().0, [0.0; 5]),
+        }
+    }
+}
+
+impl<N: Dim, R: Dim> MotionCommand<N, R>
+where
+    DefaultAllocator: Allocator<N> + Allocator<R> + Allocator<U5>,
+{
+    /// A motion command of the sizes of `terms`, every number zero: a buffer
+    /// to compute into.
+    pub fn zeros<M: Dim, C: Dim>(terms: &Terms<N, M, R, C>) -> Self
+    where
+        DefaultAllocator: TermsAllocator<N, M, R, C>,
+    {
+        let (n, r) = terms.w.shape_generic();
+        MotionCommand {
+            u: OVector::zeros_generic(n, U1),
+            e: OVector::zeros_generic(r, U1),
+            s: OVector::zeros_generic(r, U1),
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+            robust_gain: 0.0,
+        }
+    }
+}
+
 /// A motion/force controller for a plant with `N` coordinates, `R` reduced
 /// coordinates and `C` constraints.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,8 +186,8 @@ impl<N: Dim, R: Dim, C: Dim> Controller<N, R, C>
 where
     DefaultAllocator: Allocator<N, N> + Allocator<R, R> + Allocator<R> + Allocator<C>,
 {
-    /// The motion command at `terms` for the reference sample `r` at time `t`.
-    #[inline(always)]
+    /// [`Controller::motion_into`] by value: its own buffers, allocated here
+    /// (on the stack for a plant of fixed size).
     pub fn motion<M: Dim>(
         &self,
         t: f64,
@@ -151,80 +198,15 @@ where
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let (n, rd) = terms.w.shape_generic();
-        let e = &terms.y - &r.y;
-        let e_dot = &terms.nu - &r.ydot;
-        let s = &e_dot + self.rho.component_mul(&e);
-        let nu_r = &r.ydot - self.rho.component_mul(&e);
-        let nu_r_dot = &r.yddot - self.rho.component_mul(&e_dot);
-        // With a reduced gain the whole command goes through W^+:
-        // W^T u = -K_z s - r, in place of -W^T K W s - r.
-        let mut u = match &self.k_reduced {
-            Some(_) => OVector::<f64, N>::zeros_generic(n, U1),
-            None => -(&self.k * (&terms.w * &s)),
-        };
-        // Orthonormal columns (the arms' W = L = (1, 0, ...)) simplify both
-        // the bounding functions and W^+.
-        let orthonormal =
-            terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(rd, rd);
-        let delta = if self.law.reads_delta() {
-            self.delta.at(t)
-        } else {
-            f64::NAN
-        };
-        // The paper takes sigma_i = delta_i: the same schedule is not
-        // evaluated twice (a comparison costs less than its division).
-        let sigma = if !self.law.adapts() {
-            f64::NAN
-        } else if self.sigma == self.delta {
-            delta
-        } else {
-            self.sigma.at(t)
-        };
-        let law = self.law.terms(&LawInputs {
-            t,
-            terms,
-            s: &s,
-            nu_r: &nu_r,
-            nu_r_dot: &nu_r_dot,
-            orthonormal,
-            c_hat: &state.c_hat,
-            delta,
-            sigma,
-        });
-        if let Some(model) = law.model {
-            u += model;
-        }
-        let robust = law.robust_gain.map(|g| &s * g);
-        let c_hat_rate = law.c_hat_rate;
-        let reduced = match (&self.k_reduced, robust) {
-            (Some(kz), Some(rr)) => Some(kz * &s + rr),
-            (Some(kz), None) => Some(kz * &s),
-            (None, rr) => rr,
-        };
-        if let Some(rr) = reduced {
-            // W^+ r = W (W^T W)^{-1} r; orthonormal columns (the arms' W =
-            // L = (1, 0, ...)) need no solve.
-            let x = if orthonormal {
-                rr
-            } else {
-                let gram = terms.w.transpose() * &terms.w;
-                solve(&gram, &rr).ok_or(Error::Singular { matrix: "W^T W", t })?
-            };
-            u -= &terms.w * x;
-        }
-        Ok(MotionCommand {
-            u,
-            e,
-            s,
-            c_hat_rate,
-            robust_gain: law.robust_gain.unwrap_or(0.0),
-        })
+        let mut ws = ControllerWorkspace::for_terms(terms);
+        let mut mo = MotionCommand::zeros(terms);
+        self.motion_into(t, terms, state, r, &mut ws, &mut mo)?;
+        Ok(mo)
     }
 
-    /// The sampled controller at one instant: torque and state rates from the
-    /// plant terms, the reference and the measured force `lambda`.
-    #[inline(always)]
+    /// [`Controller::decide_into`] by value: the torque and state rates from
+    /// the plant terms, the reference and the measured force `lambda`, in
+    /// buffers allocated here (on the stack for a plant of fixed size).
     pub fn decide<M: Dim>(
         &self,
         kind: ConstraintKind,
@@ -237,24 +219,15 @@ where
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let mo = self.motion(t, terms, state, r)?;
-        let lam_c = self.force_command(lambda, r, state);
-        let tau = actuate(kind, terms, &mo.u, &lam_c, t)?;
-        let e_int = self.integral_rate(lambda, r);
-        Ok((
-            Decision {
-                tau,
-                ctrl_rate: ControllerState {
-                    e_int,
-                    c_hat: mo.c_hat_rate,
-                },
-            },
-            mo,
-        ))
+        let mut ws = ControllerWorkspace::for_terms(terms);
+        let mut dec = Decision::zeros(terms);
+        let mut mo = MotionCommand::zeros(terms);
+        self.decide_into(kind, t, terms, state, r, lambda, &mut ws, &mut dec, &mut mo)?;
+        Ok((dec, mo))
     }
 
-    /// [`Controller::motion`] into `mo`, in the buffers of `ws`: the same
-    /// numbers, bit for bit, and nothing allocated.
+    /// The motion command at `terms` for the reference sample `r` at time
+    /// `t`, into `mo`, in the buffers of `ws`: nothing allocated.
     #[inline]
     pub fn motion_into<M: Dim>(
         &self,
@@ -356,8 +329,9 @@ where
         Ok(())
     }
 
-    /// [`Controller::decide`] into `dec` and `mo`, in the buffers of `ws`:
-    /// the same numbers, nothing allocated.
+    /// The sampled controller at one instant: torque and state rates from the
+    /// plant terms, the reference and the measured force `lambda`, into `dec`
+    /// and `mo`, in the buffers of `ws`: nothing allocated.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn decide_into<M: Dim>(
@@ -416,8 +390,10 @@ where
         mul_to(wtd, &terms.w, &mut ws.gram[0]);
     }
 
-    /// [`Controller::lyapunov`] in the buffers of `ws`: the same number,
-    /// nothing allocated.
+    /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus for the adaptive
+    /// laws `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when
+    /// the true bounds `c` are known (erratum 11), else the printed (18),
+    /// `sum_i c_hat_i^2 / (2 gamma_i)`; in the buffers of `ws`.
     pub fn lyapunov_into<M: Dim>(
         &self,
         terms: &Terms<N, M, R, C>,
@@ -438,8 +414,14 @@ where
         }
     }
 
-    /// [`Controller::rate_bound`] in the buffers of `ws`: the same number,
-    /// nothing allocated.
+    /// The rate `nu` of the theorems at `terms` and time `t`, taken at one
+    /// instant, in the buffers of `ws`. Robust laws and the baselines:
+    /// Theorems 1 and 2, `lambda_min(W^T K W) / lambda_max(W^T D W)` (its
+    /// minimum along a run is the constant the proofs need). Adaptive laws:
+    /// Theorems 3 and 4, `min{lambda_min(W^T K W), sigma(t) / (2 gamma_i)} /
+    /// max{lambda_max(W^T D W), 1 / gamma_i}` over `i` (the paper's form;
+    /// docs/theory.md derives it). `K_z` in place of `W^T K W` when it is
+    /// configured.
     pub fn rate_bound_into<M: Dim>(
         &self,
         t: f64,
@@ -631,23 +613,6 @@ where
         }
     }
 
-    /// `(lambda_min(W^T K W), lambda_max(W^T D W))` at `terms` (`K_z` in
-    /// place of `W^T K W` when it is configured).
-    fn gain_and_inertia<M: Dim>(&self, terms: &Terms<N, M, R, C>) -> (f64, f64)
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let wkw = match &self.k_reduced {
-            Some(kz) => 0.5 * (kz + kz.transpose()),
-            None => terms.w.transpose() * &self.k * &terms.w,
-        };
-        let dw = terms.w.transpose() * &terms.d * &terms.w;
-        (
-            crate::linalg::sym_eigenvalues(&wkw)[0],
-            crate::linalg::sym_eigenvalues(&dw)[terms.w.ncols() - 1],
-        )
-    }
-
     /// `P` with the robust term's gain `G <= P / delta(t)` at `terms`, the
     /// controller's states and the reference sample `r`
     /// ([`ControlLaw::gain_numerator`]; 0 for a law without a robust term):
@@ -669,23 +634,12 @@ where
         self.law.gain_numerator(phi, &state.c_hat)
     }
 
-    /// The rate `nu` of the theorems at `terms` and time `t`, taken at one
-    /// instant. Robust laws and the baselines: Theorems 1 and 2,
-    /// `lambda_min(W^T K W) / lambda_max(W^T D W)` (its minimum along a run is
-    /// the constant the proofs need). Adaptive laws: Theorems 3 and 4,
-    /// `min{lambda_min(W^T K W), sigma(t) / (2 gamma_i)} / max{lambda_max(W^T D W),
-    /// 1 / gamma_i}` over `i` (the paper's form; docs/theory.md derives it).
+    /// [`Controller::rate_bound_into`] in buffers allocated here.
     pub fn rate_bound<M: Dim>(&self, t: f64, terms: &Terms<N, M, R, C>) -> f64
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let (lk, ld) = self.gain_and_inertia(terms);
-        let sigma = if self.law.adapts() {
-            self.sigma.at(t)
-        } else {
-            f64::NAN
-        };
-        self.law.rate_bound(lk, ld, sigma)
+        self.rate_bound_into(t, terms, &mut ControllerWorkspace::for_terms(terms))
     }
 
     /// The additive term `delta_bar(t)` of `V' <= -nu V + delta_bar`: `delta(t)`
@@ -696,10 +650,7 @@ where
         self.law.delta_bar(self.delta.at(t), self.sigma.at(t))
     }
 
-    /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus for the adaptive
-    /// laws `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when
-    /// the true bounds `c` are known (erratum 11), else the printed (18),
-    /// `sum_i c_hat_i^2 / (2 gamma_i)`.
+    /// [`Controller::lyapunov_into`] in buffers allocated here.
     pub fn lyapunov<M: Dim>(
         &self,
         terms: &Terms<N, M, R, C>,
@@ -709,18 +660,16 @@ where
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let dw = terms.w.transpose() * &terms.d * &terms.w;
-        let v = 0.5 * s.dot(&(dw * s));
-        if self.law.adapts() {
-            v + self.law.estimates_energy(&state.c_hat)
-        } else {
-            v
-        }
+        self.lyapunov_into(terms, s, state, &mut ControllerWorkspace::for_terms(terms))
     }
 }
 
-/// [`actuate`] into `tau`, in the buffers of `ws`: the same numbers, nothing
-/// allocated.
+/// The torque `tau` that gives the generalized force `B tau` a controller
+/// asks for, given the motion command `u` and the commanded force
+/// `lambda_c`, into `tau`, in the buffers of `ws`.
+///
+/// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
+/// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
 #[inline]
 pub fn actuate_into<N: Dim, M: Dim, R: Dim, C: Dim>(
     kind: ConstraintKind,
@@ -773,12 +722,7 @@ where
     }
 }
 
-/// The generalized force `B tau` a controller asks for, given the motion
-/// command `u` and the commanded force `lambda_c`; solved for `tau`.
-///
-/// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
-/// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
-#[inline]
+/// [`actuate_into`] by value, in buffers allocated here.
 pub fn actuate<N: Dim, M: Dim, R: Dim, C: Dim>(
     kind: ConstraintKind,
     terms: &Terms<N, M, R, C>,
@@ -789,24 +733,8 @@ pub fn actuate<N: Dim, M: Dim, R: Dim, C: Dim>(
 where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
-    let (n, m) = terms.b.shape_generic();
-    match kind {
-        ConstraintKind::Holonomic => {
-            let rhs = u - terms.j.transpose() * lambda_c;
-            let rhs = OVector::<f64, M>::from_fn_generic(m, U1, |i, _| rhs[i]);
-            // Joint torques on every coordinate (B = I) are the common case.
-            if terms.b == OMatrix::<f64, N, M>::identity_generic(n, m) {
-                return Ok(rhs);
-            }
-            let b = OMatrix::<f64, M, M>::from_fn_generic(m, m, |i, j| terms.b[(i, j)]);
-            solve(&b, &rhs).ok_or(Error::Singular { matrix: "B", t })
-        }
-        ConstraintKind::Nonholonomic => {
-            let wtb = terms.w.transpose() * &terms.b;
-            let wtu = terms.w.transpose() * u;
-            let a = OMatrix::<f64, M, M>::from_fn_generic(m, m, |i, j| wtb[(i, j)]);
-            let rhs = OVector::<f64, M>::from_fn_generic(m, U1, |i, _| wtu[i]);
-            solve(&a, &rhs).ok_or(Error::Singular { matrix: "H^T B", t })
-        }
-    }
+    let mut ws = ActuateWorkspace::for_terms(terms);
+    let mut tau = OVector::zeros_generic(terms.b.shape_generic().1, U1);
+    actuate_into(kind, terms, u, lambda_c, t, &mut ws, &mut tau)?;
+    Ok(tau)
 }

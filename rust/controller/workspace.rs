@@ -5,6 +5,7 @@
 
 use crate::dims::{Dims, TermsAllocator};
 use crate::linalg::SpectralWorkspace;
+use crate::plant::Terms;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
@@ -55,7 +56,18 @@ where
 {
     /// The buffers for a plant of dimensions `d`.
     pub fn new<P: Dim>(d: &Dims<N, M, R, C, P>) -> Self {
-        let (n, m, r, c) = (d.n, d.m, d.r, d.c);
+        Self::sized(d.n, d.m, d.r, d.c)
+    }
+
+    /// The buffers for a plant of the sizes of `terms`.
+    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+        let (n, m) = terms.b.shape_generic();
+        Self::sized(n, m, terms.w.shape_generic().1, terms.j.shape_generic().0)
+    }
+
+    /// The buffers for `n` coordinates, `m` inputs, `r` reduced coordinates
+    /// and `c` constraints.
+    fn sized(n: N, m: M, r: R, c: C) -> Self {
         let rv = || OVector::zeros_generic(r, U1);
         let nv = || OVector::zeros_generic(n, U1);
         let cv = || OVector::zeros_generic(c, U1);
@@ -68,22 +80,56 @@ where
             wt: [OMatrix::zeros_generic(r, n), OMatrix::zeros_generic(r, n)],
             gram: [OMatrix::zeros_generic(r, r), OMatrix::zeros_generic(r, r)],
             eig: rv(),
-            law: LawWorkspace {
-                full: [nv(), nv(), nv(), nv()],
-                model: nv(),
-                spectral: SpectralWorkspace::new(n, r, c),
-                _m: std::marker::PhantomData,
-            },
+            law: LawWorkspace::sized(n, r, c),
             force: [cv(), cv()],
-            act: ActuateWorkspace {
-                jt: OMatrix::zeros_generic(n, c),
-                jtl: nv(),
-                wt: OMatrix::zeros_generic(r, n),
-                wtb: OMatrix::zeros_generic(r, m),
-                wtu: rv(),
-                square: OMatrix::zeros_generic(m, m),
-            },
+            act: ActuateWorkspace::sized(n, m, r, c),
             stiff: StiffnessWorkspace::new(n, r),
+        }
+    }
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> ActuateWorkspace<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// The buffers for a plant of the sizes of `terms`.
+    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+        let (n, m) = terms.b.shape_generic();
+        Self::sized(n, m, terms.w.shape_generic().1, terms.j.shape_generic().0)
+    }
+
+    fn sized(n: N, m: M, r: R, c: C) -> Self {
+        ActuateWorkspace {
+            jt: OMatrix::zeros_generic(n, c),
+            jtl: OVector::zeros_generic(n, U1),
+            wt: OMatrix::zeros_generic(r, n),
+            wtb: OMatrix::zeros_generic(r, m),
+            wtu: OVector::zeros_generic(r, U1),
+            square: OMatrix::zeros_generic(m, m),
+        }
+    }
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> LawWorkspace<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    /// The buffers for a plant of the sizes of `terms`.
+    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+        Self::sized(
+            terms.w.shape_generic().0,
+            terms.w.shape_generic().1,
+            terms.j.shape_generic().0,
+        )
+    }
+
+    fn sized(n: N, r: R, c: C) -> Self {
+        let nv = || OVector::zeros_generic(n, U1);
+        LawWorkspace {
+            full: [nv(), nv(), nv(), nv()],
+            model: nv(),
+            spectral: SpectralWorkspace::new(n, r, c),
+            _m: std::marker::PhantomData,
         }
     }
 }

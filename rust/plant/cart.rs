@@ -66,10 +66,6 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
         Ok(())
     }
 
-    fn position_rate(&self, _terms: &Terms<U3, U3, U2, U1>, nu: &Vector2<f64>) -> Vector2<f64> {
-        *nu
-    }
-
     fn measure(
         &self,
         q: &Vector3<f64>,

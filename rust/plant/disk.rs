@@ -113,10 +113,6 @@ impl Plant<U4, U2, U2, U2, U4> for RollingDisk {
         Ok(())
     }
 
-    fn position_rate(&self, terms: &DiskTerms, nu: &Vector2<f64>) -> Vector4<f64> {
-        terms.w * nu
-    }
-
     fn measure(
         &self,
         q: &Vector4<f64>,

@@ -45,7 +45,7 @@ registry::plant_registry! {
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;
-use crate::linalg::{solve, solve_in_place};
+use crate::linalg::solve_in_place;
 use crate::sincos::Angle;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
@@ -288,33 +288,72 @@ where
         self.terms_at(Base::Fresh, pos, nu, &mut self.data())
     }
 
-    /// [`Plant::position_rate`] into `out`; the default assigns it.
-    #[inline]
+    /// The rate of the position state for velocity `nu` at the position that
+    /// produced `terms`, into `out`: `nu` itself (holonomic) or `W nu`
+    /// (nonholonomic), which is the default.
+    #[inline(always)]
     fn position_rate_into(
         &self,
         terms: &Terms<N, M, R, C>,
         nu: &OVector<f64, R>,
         out: &mut OVector<f64, P>,
     ) {
-        *out = self.position_rate(terms, nu);
+        match Self::KIND {
+            ConstraintKind::Holonomic => {
+                for i in 0..out.nrows() {
+                    out[i] = nu[i];
+                }
+            }
+            // nalgebra's order: `w_i0 nu_0`, then `+ w_ij nu_j`.
+            ConstraintKind::Nonholonomic => {
+                let w = &terms.w;
+                for i in 0..out.nrows() {
+                    let mut acc = w[(i, 0)] * nu[0];
+                    for j in 1..nu.nrows() {
+                        acc += w[(i, j)] * nu[j];
+                    }
+                    out[i] = acc;
+                }
+            }
+        }
     }
 
-    /// [`Plant::input_force`] into `out`; the default assigns it.
-    #[inline]
+    /// [`Plant::position_rate_into`] by value.
+    #[inline(always)]
+    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &OVector<f64, R>) -> OVector<f64, P> {
+        let mut out = OVector::zeros_generic(self.dims().p, U1);
+        self.position_rate_into(terms, nu, &mut out);
+        out
+    }
+
+    /// The generalized force `B tau` of the input `tau` at `terms`, into
+    /// `out`. A plant whose `B` is the identity copies `tau` (IEEE
+    /// arithmetic cannot drop the products with its zeros on its own).
+    #[inline(always)]
     fn input_force_into(
         &self,
         terms: &Terms<N, M, R, C>,
         tau: &OVector<f64, M>,
         out: &mut OVector<f64, N>,
     ) {
-        *out = self.input_force(terms, tau);
+        terms.b.mul_to(tau, out);
     }
 
-    /// [`Plant::constrained_motion`] into `nu_dot` and `lambda`, with the
-    /// buffers of `ws`; `false` where it returns `None`. The default is
-    /// [`constrained_motion_into`]; a plant that overrides
-    /// `constrained_motion` with a closed form overrides this one too.
-    #[inline]
+    /// [`Plant::input_force_into`] by value.
+    #[inline(always)]
+    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &OVector<f64, M>) -> OVector<f64, N> {
+        let mut out = OVector::zeros_generic(terms.b.shape_generic().0, U1);
+        self.input_force_into(terms, tau, &mut out);
+        out
+    }
+
+    /// `(nu', lambda)` of (1) on the constraint at `terms`, into `nu_dot` and
+    /// `lambda` with the buffers of `ws`; `false` where the system is
+    /// singular. The default is the free function
+    /// [`constrained_motion_into`]; a plant whose `W`, `W'` and `J` have
+    /// known zeros overrides it with the closed form (IEEE arithmetic cannot
+    /// drop a product with a zero on its own).
+    #[inline(always)]
     fn constrained_motion_into(
         &self,
         terms: &Terms<N, M, R, C>,
@@ -327,9 +366,22 @@ where
         constrained_motion_into(terms, f, feed, ws, nu_dot, lambda)
     }
 
-    /// The rate of the position state for velocity `nu` at the position that
-    /// produced `terms`: `nu` itself (holonomic) or `W nu` (nonholonomic).
-    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &OVector<f64, R>) -> OVector<f64, P>;
+    /// [`Plant::constrained_motion_into`] by value, in buffers allocated
+    /// here; `None` where the system is singular.
+    #[inline(always)]
+    fn constrained_motion(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        f: &OVector<f64, N>,
+        feed: &OVector<f64, C>,
+    ) -> Option<(OVector<f64, R>, OVector<f64, C>)> {
+        let (n, r) = terms.w.shape_generic();
+        let mut ws = MotionWorkspace::new(n, r);
+        let mut nu_dot = OVector::zeros_generic(r, U1);
+        let mut lambda = OVector::zeros_generic(feed.shape_generic().0, U1);
+        self.constrained_motion_into(terms, f, feed, &mut ws, &mut nu_dot, &mut lambda)
+            .then_some((nu_dot, lambda))
+    }
 
     /// The reduced state read off a measured full state `(q, q')`, without
     /// checking the constraint (a controller on real hardware reads what its
@@ -347,28 +399,6 @@ where
         q: &OVector<f64, N>,
         qdot: &OVector<f64, N>,
     ) -> Result<(OVector<f64, P>, OVector<f64, R>)>;
-
-    /// `(nu', lambda)` of (1) on the constraint at `terms`: what the free
-    /// function [`constrained_motion`] computes, which is the default. A plant
-    /// whose `W`, `W'` and `J` have known zeros overrides it with the closed
-    /// form (IEEE arithmetic cannot drop a product with a zero on its own).
-    #[inline]
-    fn constrained_motion(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        f: &OVector<f64, N>,
-        feed: &OVector<f64, C>,
-    ) -> Option<(OVector<f64, R>, OVector<f64, C>)> {
-        constrained_motion(terms, f, feed)
-    }
-
-    /// The generalized force `B tau` of the input `tau` at `terms`. A plant
-    /// whose `B` is the identity returns `tau` (IEEE arithmetic cannot drop
-    /// the products with its zeros on its own).
-    #[inline(always)]
-    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &OVector<f64, M>) -> OVector<f64, N> {
-        &terms.b * tau
-    }
 
     /// The ranges the plant's description gives its position-state
     /// coordinates and reduced velocities (a URDF's joint limits), which a
@@ -397,14 +427,8 @@ pub struct StateLimits {
 /// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.
 pub const INITIAL_STATE_TOL: f64 = 1e-9;
 
-/// Solves (1) on the constraint for the reduced acceleration `nu'` and the
-/// multiplier `lambda`, given the applied generalized force
-/// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
-/// `feed = 1 + K_lambda`: the continuous loop's force feedback):
-/// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`.
-///
-/// `None` when that matrix is singular. Requires `R + C = N`.
-#[inline]
+/// [`constrained_motion_into`] by value, in buffers allocated here; `None`
+/// where its matrix is singular.
 pub fn constrained_motion<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,
     f: &OVector<f64, N>,
@@ -414,27 +438,21 @@ where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
     let (n, r) = terms.w.shape_generic();
-    let (c, _) = terms.j.shape_generic();
-    let rv = r.value();
-    let dw = &terms.d * &terms.w;
-    let a = OMatrix::<f64, N, N>::from_fn_generic(n, n, |i, j| {
-        if j < rv {
-            dw[(i, j)]
-        } else {
-            -terms.j[(j - rv, i)] * feed[j - rv]
-        }
-    });
-    let rhs = f - &terms.d * (&terms.w_dot * &terms.nu) - &terms.c * &terms.qdot - &terms.g;
-    let x = solve(&a, &rhs)?;
-    Some((
-        OVector::from_fn_generic(r, U1, |i, _| x[i]),
-        OVector::from_fn_generic(c, U1, |i, _| x[rv + i]),
-    ))
+    let mut ws = MotionWorkspace::new(n, r);
+    let mut nu_dot = OVector::zeros_generic(r, U1);
+    let mut lambda = OVector::zeros_generic(feed.shape_generic().0, U1);
+    constrained_motion_into(terms, f, feed, &mut ws, &mut nu_dot, &mut lambda)
+        .then_some((nu_dot, lambda))
 }
 
-/// [`constrained_motion`] into `nu_dot` and `lambda`, with the buffers of
-/// `ws`: the same arithmetic in the same order, so the same numbers bit for
-/// bit, and nothing allocated. `false` where it returns `None`.
+/// Solves (1) on the constraint for the reduced acceleration `nu'` and the
+/// multiplier `lambda`, given the applied generalized force
+/// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
+/// `feed = 1 + K_lambda`: the continuous loop's force feedback):
+/// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
+/// `nu_dot` and `lambda` with the buffers of `ws`, nothing allocated.
+///
+/// `false` when that matrix is singular. Requires `R + C = N`.
 #[inline]
 pub fn constrained_motion_into<N: Dim, M: Dim, R: Dim, C: Dim>(
     terms: &Terms<N, M, R, C>,

@@ -600,25 +600,6 @@ where
         out.copy_from(tau);
     }
 
-    fn position_rate_into(
-        &self,
-        _terms: &Terms<N, N, R, U1>,
-        nu: &OVector<f64, R>,
-        out: &mut OVector<f64, R>,
-    ) {
-        out.copy_from(nu);
-    }
-
-    /// `B = I`.
-    #[inline(always)]
-    fn input_force(&self, _terms: &Terms<N, N, R, U1>, tau: &OVector<f64, N>) -> OVector<f64, N> {
-        tau.clone()
-    }
-
-    fn position_rate(&self, _terms: &Terms<N, N, R, U1>, nu: &OVector<f64, R>) -> OVector<f64, R> {
-        nu.clone()
-    }
-
     fn measure(
         &self,
         q: &OVector<f64, N>,

@@ -2,7 +2,7 @@
 //! effector held on a circle centred on the first joint.
 
 use super::registry::{Assembler, PlantTable};
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, MotionWorkspace, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
@@ -284,42 +284,37 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
     /// gives `q1''` alone and the second then `lambda`; `terms` must come
     /// from this plant (its `D` and `J` are the constants kept here).
-    #[inline]
-    fn constrained_motion(
+    #[inline(always)]
+    fn constrained_motion_into(
         &self,
         terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
         f: &Vector2<f64>,
         feed: &Vector1<f64>,
-    ) -> Option<(Vector1<f64>, Vector1<f64>)> {
+        _: &mut MotionWorkspace<Const<2>, Const<1>>,
+        nu_dot: &mut Vector1<f64>,
+        lambda: &mut Vector1<f64>,
+    ) -> bool {
         // C q' = (0, h q1'^2): with q2' = 0 the first row of C q' vanishes
         // exactly (its entries are multiples of q2').
         let (c, g, nu) = (&terms.c, &terms.g, terms.nu[0]);
         let b0 = f[0] - g[0];
         let b1 = f[1] - c[(1, 0)] * nu - g[1];
-        let q1ddot = b0 * self.inv_d11;
+        nu_dot[0] = b0 * self.inv_d11;
         // lambda from b0 directly rather than from q1'', so that the two
         // products run side by side.
-        let lam = (self.d21_d11 * b0 - b1) * self.inv_j2 / feed[0];
-        Some((Vector1::new(q1ddot), Vector1::new(lam)))
+        lambda[0] = (self.d21_d11 * b0 - b1) * self.inv_j2 / feed[0];
+        true
     }
 
     /// `B = I`.
     #[inline(always)]
-    fn input_force(
+    fn input_force_into(
         &self,
         _terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
         tau: &Vector2<f64>,
-    ) -> Vector2<f64> {
-        *tau
-    }
-
-    #[inline]
-    fn position_rate(
-        &self,
-        _terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
-        nu: &Vector1<f64>,
-    ) -> Vector1<f64> {
-        *nu
+        out: &mut Vector2<f64>,
+    ) {
+        *out = *tau;
     }
 
     fn measure(

@@ -722,10 +722,6 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
     }
 
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
-    fn input_force(&self, _: &Terms<Dyn, Dyn, Dyn, Dyn>, tau: &DVector<f64>) -> DVector<f64> {
-        tau.clone()
-    }
-
     fn input_force_into(
         &self,
         _: &Terms<Dyn, Dyn, Dyn, Dyn>,
@@ -733,19 +729,6 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         out: &mut DVector<f64>,
     ) {
         out.copy_from(tau);
-    }
-
-    fn position_rate(&self, _terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
-        nu.clone()
-    }
-
-    fn position_rate_into(
-        &self,
-        _: &Terms<Dyn, Dyn, Dyn, Dyn>,
-        nu: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) {
-        out.copy_from(nu);
     }
 
     fn measure(

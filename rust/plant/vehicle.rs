@@ -203,14 +203,6 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         vehicle_terms(self, base.sin_cos(q[2]), q, nu)
     }
 
-    fn position_rate(
-        &self,
-        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
-        nu: &Vector2<f64>,
-    ) -> Vector3<f64> {
-        terms.w * nu
-    }
-
     fn measure(
         &self,
         q: &Vector3<f64>,

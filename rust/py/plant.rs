@@ -345,14 +345,6 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         Ok(())
     }
 
-    fn position_rate(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, nu: &DVector<f64>) -> DVector<f64> {
-        if HOLO {
-            nu.clone()
-        } else {
-            &terms.w * nu
-        }
-    }
-
     fn measure(
         &self,
         q: &DVector<f64>,

@@ -29,7 +29,7 @@ impl Adaptive {
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         phi: [f64; 5],
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -47,7 +47,6 @@ impl Adaptive {
         // delta), summed in pairs: the torque waits for this sum (and the next
         // state for the torque), so its additions are not made one after another.
         LawTerms {
-            model: None,
             robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
             c_hat_rate,
         }
@@ -64,20 +63,11 @@ impl ControlLaw for Adaptive {
     }
 
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
-        self.terms_of_bounds(at, phi)
-    }
-
-    #[inline(always)]
     fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {

@@ -11,27 +11,14 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U5};
 pub struct ComputedTorque;
 
 impl ControlLaw for ComputedTorque {
-    #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let t = at.terms;
-        LawTerms {
-            model: Some(&t.d * (&t.w * at.nu_r_dot + &t.w_dot * &t.nu) + &t.c * &t.qdot + &t.g),
-            robust_gain: None,
-            c_hat_rate: OVector::<f64, U5>::zeros(),
-        }
-    }
-
-    /// The model term, product by product in the buffers, in the order the
-    /// expression of [`ControlLaw::terms`] takes.
+    /// The model term `D (W nu_r' + W' nu) + C q' + G`, product by product
+    /// in the buffers.
     #[inline(always)]
     fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
@@ -46,7 +33,6 @@ impl ControlLaw for ComputedTorque {
             ws.model[i] = dacc[i] + cq[i] + t.g[i];
         }
         LawTerms {
-            model: None,
             robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }

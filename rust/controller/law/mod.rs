@@ -45,13 +45,9 @@ where
     pub sigma: f64,
 }
 
-/// What a law adds to the motion command.
-pub struct LawTerms<N: Dim>
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
-{
-    /// A term in generalized forces added to `u` (computed torque's model).
-    pub model: Option<OVector<f64, N>>,
+/// What a law adds to the motion command besides a model term (which it
+/// writes into its workspace, [`ControlLaw::writes_model`]).
+pub struct LawTerms {
     /// The gain `G` of the robust term `r = G s` in reduced coordinates
     /// (`u -= W^+ r`): `Phi^2 / (|s| Phi + delta)` for (7)/(14), `sum_i c_hat_i
     /// Phi_i^2 / (|s| Phi_i + delta)` for (15)/(20); `None` for a law without one.
@@ -73,19 +69,14 @@ pub trait ControlLaw {
         false
     }
 
-    /// The law's terms at one instant.
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>;
-
-    /// [`ControlLaw::terms`] in the buffers of `ws`, allocating nothing: the
-    /// same numbers, with a model term written into `ws.model` (and `None`
-    /// in the terms returned) for a law that [`ControlLaw::writes_model`].
+    /// The law's terms at one instant, in the buffers of `ws`, allocating
+    /// nothing; a law that [`ControlLaw::writes_model`] writes its model term
+    /// into `ws.model`.
     fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>;
 
@@ -160,19 +151,11 @@ impl ControlLaw for Law {
     }
 
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        each_law!(self, l => l.terms(at))
-    }
-
-    #[inline(always)]
     fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {

@@ -11,26 +11,17 @@ pub struct Pd;
 
 impl ControlLaw for Pd {
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, _: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
+    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+        &self,
+        _: &LawInputs<'_, N, M, R, C>,
+        _: &mut LawWorkspace<N, M, R, C>,
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         LawTerms {
-            model: None,
             robust_gain: None,
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
-    }
-
-    #[inline(always)]
-    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-        _: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        self.terms(at)
     }
 }

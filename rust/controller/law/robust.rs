@@ -24,13 +24,12 @@ impl Robust {
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         phi: [f64; 5],
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
         LawTerms {
-            model: None,
             robust_gain: Some(bounds::weight(norm(at.s), total, at.delta)),
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
@@ -43,20 +42,11 @@ impl ControlLaw for Robust {
     }
 
     #[inline(always)]
-    fn terms<N: Dim, M: Dim, R: Dim, C: Dim>(&self, at: &LawInputs<'_, N, M, R, C>) -> LawTerms<N>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let phi = bounds::bounding_functions_with(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal);
-        self.terms_of_bounds(at, phi)
-    }
-
-    #[inline(always)]
     fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
         &self,
         at: &LawInputs<'_, N, M, R, C>,
         ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms<N>
+    ) -> LawTerms
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
