@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use motionforce::config::{Config, CurveKind, LawKind, ModeKind, PlantConfig};
-use motionforce::plant::{Curve, NLinkArm, NLinkArmTable, Trolley, TwoLinkCircle};
+use motionforce::plant::{Curve, NLinkArm, NLinkArmTable};
 use motionforce::sim;
 use motionforce::sim::build_run;
 use std::hint::black_box;
@@ -44,50 +44,8 @@ const MODES: [(&str, ModeKind); 2] = [
     ("sampled 1 kHz", ModeKind::Sampled),
 ];
 
-fn paper_trolley() -> Trolley {
-    Trolley {
-        m: 0.5,
-        inertia: 0.5,
-        wheel_radius: 1.0,
-        half_width: 1.0,
-    }
-}
-
 fn pieces(c: &mut Criterion) {
     let mut group = c.benchmark_group("pieces");
-    let cfg = scenario("paper-holonomic");
-    let (run, _) = build_run(
-        &cfg,
-        TwoLinkCircle::paper(),
-        &[1.0, std::f64::consts::FRAC_PI_2],
-        &[0.0, 0.0],
-    )
-    .unwrap();
-    let x = run.state().clone();
-    group.bench_function("holonomic: right-hand side (continuous)", |b| {
-        b.iter(|| {
-            black_box(
-                run.closed_loop
-                    .continuous_rate(black_box(0.5), &x, &mut ())
-                    .unwrap()
-                    .dx,
-            )
-        })
-    });
-    let cfg = scenario("paper-nonholonomic");
-    let (run_nh, _) = build_run(&cfg, paper_trolley(), &[0.0, 4.0, 0.785], &[0.0; 3]).unwrap();
-    let xn = run_nh.state().clone();
-    group.bench_function("nonholonomic: right-hand side (continuous)", |b| {
-        b.iter(|| {
-            black_box(
-                run_nh
-                    .closed_loop
-                    .continuous_rate(black_box(0.5), &xn, &mut ())
-                    .unwrap()
-                    .dx,
-            )
-        })
-    });
     for (name, plant_kind) in [
         ("holonomic", "paper-holonomic"),
         ("nonholonomic", "paper-nonholonomic"),
@@ -249,13 +207,11 @@ fn nlink_scaling(c: &mut Criterion) {
     group.finish();
 }
 
-/// 20 steps of one run of the dynamic-size arm, in place (as it runs) and by
-/// value ([`motionforce::closed_loop::Run::by_value`], the loop a plant of
-/// fixed size takes): a run stepped on, its buffers warm, where the per-step
-/// figures above start each step from a run of its own. Under computed
-/// torque, which holds the long arms on the wall for the 0.02 s at these gains
-/// (the adaptive law does not).
-fn nlink_in_place(c: &mut Criterion) {
+/// 20 steps of one run of the dynamic-size arm: a run stepped on, its
+/// buffers warm, where the per-step figures above start each step from a run
+/// of its own. Under computed torque, which holds the long arms on the wall
+/// for the 0.02 s at these gains (the adaptive law does not).
+fn nlink_warm(c: &mut Criterion) {
     let mut group = c.benchmark_group("n-link arm, dynamic: 20 sampled RK4 steps");
     for n in [2, 8, 16, 32] {
         let mut cfg = nlink_config(n);
@@ -263,31 +219,27 @@ fn nlink_in_place(c: &mut Criterion) {
         let PlantConfig::NLinkArm(t) = &cfg.plant else {
             unreachable!("an n-link arm")
         };
-        for in_place in [true, false] {
-            let setup = || {
-                let curve = Curve::Line {
-                    normal_angle: 0.0,
-                    offset: t.offset,
-                };
-                let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
-                let (run, _) = build_run(&cfg, arm, &t.q0, &t.qdot0).unwrap();
-                let mut run = if in_place { run } else { run.by_value() };
-                let mut rec = run.new_record(200, 1 << 40).unwrap();
-                run.advance(1, 1 << 40, &mut rec).unwrap();
-                (run, rec)
+        let setup = || {
+            let curve = Curve::Line {
+                normal_angle: 0.0,
+                offset: t.offset,
             };
-            let name = if in_place { "in place" } else { "by value" };
-            group.bench_function(format!("{name}, n = {n}"), |b| {
-                b.iter_batched_ref(
-                    setup,
-                    |(run, rec)| run.advance(black_box(20), 1 << 40, rec).unwrap(),
-                    BatchSize::LargeInput,
-                )
-            });
-        }
+            let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+            let (mut run, _) = build_run(&cfg, arm, &t.q0, &t.qdot0).unwrap();
+            let mut rec = run.new_record(200, 1 << 40).unwrap();
+            run.advance(1, 1 << 40, &mut rec).unwrap();
+            (run, rec)
+        };
+        group.bench_function(format!("in place, n = {n}"), |b| {
+            b.iter_batched_ref(
+                setup,
+                |(run, rec)| run.advance(black_box(20), 1 << 40, rec).unwrap(),
+                BatchSize::LargeInput,
+            )
+        });
     }
     group.finish();
 }
 
-criterion_group!(benches, pieces, whole_runs, nlink_scaling, nlink_in_place);
+criterion_group!(benches, pieces, whole_runs, nlink_scaling, nlink_warm);
 criterion_main!(benches);

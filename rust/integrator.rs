@@ -3,27 +3,23 @@
 
 use crate::error::Result;
 
-/// A state the integrators can combine: `x + h k`.
-pub trait OdeState: Clone {
-    /// `self + h * k`.
-    fn add_scaled(&self, h: f64, k: &Self) -> Self;
-}
-
-/// A state the integrators can combine in place, into buffers of its size.
-pub trait OdeStateMut {
-    /// `self = x + h * k`, the numbers of [`OdeState::add_scaled`].
+/// A state the integrators combine in place, into buffers of its size.
+pub trait OdeState {
+    /// `self = x + h * k`.
     fn set_scaled(&mut self, x: &Self, h: f64, k: &Self);
-    /// `self += h * k`, the numbers of `self.add_scaled(h, k)`.
+    /// `self += h * k`.
     fn add_scaled_mut(&mut self, h: f64, k: &Self);
 }
 
-/// The buffers of [`Integrator::step_in_place`]: the stages' rates, the
-/// first stage's kick, and the state a stage is evaluated at.
+/// The buffers of [`Integrator::step`]: the stages' rates, the first
+/// stage's kick, and the state a stage is evaluated at.
 #[derive(Clone, Debug)]
 pub struct Stages<S> {
     /// `k1..k4` (only `k1` for the one-stage methods).
     pub k: [S; 4],
-    /// The first stage's kick ([`Rate::kick`]).
+    /// The first stage's kick: zero but for the position part, which holds
+    /// `A(pos) nu'` where the position rate is `A(pos) nu`; adding `h^2
+    /// kick` to an Euler step turns it into semi-implicit Euler.
     pub kick: S,
     /// The state of the stage being evaluated.
     pub at: S,
@@ -40,6 +36,23 @@ impl<S: Clone> Stages<S> {
     }
 }
 
+/// A later stage's rate `f(t, x)`, written into `dx`: any closure of that
+/// shape, or a type whose `rate` is marked `#[inline(always)]`, so that the
+/// three later RK4 stages are inlined into the step (a closure cannot be
+/// marked so, and LLVM keeps a large one out of line, its values passed
+/// through memory).
+pub trait StageRate<S> {
+    /// The rate at `(t, x)` into `dx`.
+    fn rate(&mut self, t: f64, x: &S, dx: &mut S) -> Result<()>;
+}
+
+impl<S, F: FnMut(f64, &S, &mut S) -> Result<()>> StageRate<S> for F {
+    #[inline]
+    fn rate(&mut self, t: f64, x: &S, dx: &mut S) -> Result<()> {
+        self(t, x, dx)
+    }
+}
+
 /// Which fixed-step method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Integrator {
@@ -47,38 +60,10 @@ pub enum Integrator {
     Euler,
     /// Velocities first, positions with the new velocities:
     /// `x + h f(x) + h^2 kick(x)`, where `kick` holds the position rate of
-    /// the velocity increment (see [`Rate::kick`]).
+    /// the velocity increment (see [`Stages::kick`]).
     SemiImplicitEuler,
     /// The classical fourth-order Runge-Kutta method.
     Rk4,
-}
-
-/// What the right-hand side returns at one state.
-pub struct Rate<S, O> {
-    /// `dx/dt`.
-    pub dx: S,
-    /// Zero but for the position part, which holds `A(pos) nu'` where the
-    /// position rate is `A(pos) nu`: adding `h^2 kick` to an Euler step turns
-    /// it into semi-implicit Euler.
-    pub kick: S,
-    /// Outputs computed on the way (torques, forces), recorded at stage 1.
-    pub out: O,
-}
-
-/// A right-hand side `f(t, x)`: any closure of that shape, or a type whose
-/// `rate` is marked `#[inline(always)]`, so that its three later RK4 stages
-/// are inlined into the step (a closure cannot be marked so, and LLVM keeps a
-/// large one out of line, its rates passed through memory).
-pub trait RightHandSide<S, O> {
-    /// The rate at `(t, x)`.
-    fn rate(&mut self, t: f64, x: &S) -> Result<Rate<S, O>>;
-}
-
-impl<S, O, F: FnMut(f64, &S) -> Result<Rate<S, O>>> RightHandSide<S, O> for F {
-    #[inline]
-    fn rate(&mut self, t: f64, x: &S) -> Result<Rate<S, O>> {
-        self(t, x)
-    }
 }
 
 impl Integrator {
@@ -90,90 +75,24 @@ impl Integrator {
         }
     }
 
-    /// One step of size `h` (s) from `(t, x)`; returns the new state and the
-    /// outputs of the first stage, which are those at `(t, x)`.
-    #[inline]
-    pub fn step<S: OdeState, O, F>(self, t: f64, h: f64, x: &S, mut f: F) -> Result<(S, O)>
-    where
-        F: RightHandSide<S, O>,
-    {
-        let k1 = f.rate(t, x)?;
-        self.step_from(t, h, x, k1, f)
-    }
-
-    /// [`Integrator::step`] with the first stage `k1 = f(t, x)` already known.
-    #[inline]
-    pub fn step_from<S: OdeState, O, O2, F>(
-        self,
-        t: f64,
-        h: f64,
-        x: &S,
-        k1: Rate<S, O>,
-        f: F,
-    ) -> Result<(S, O)>
-    where
-        F: RightHandSide<S, O2>,
-    {
-        self.step_from_inlined(t, h, x, k1, f)
-    }
-
-    /// [`Integrator::step_from`], always inlined into its caller: for a step
-    /// with a small right-hand side (the sampled loop's plant under a held
-    /// torque), whose state then stays in registers from stage to stage. A
-    /// large one (the continuous loop's, with the controller in it) is better
-    /// left to LLVM, which keeps the step out of line.
+    /// One step of size `h` (s) from `(t, x)` into `next`: `st.k[0]` and
+    /// `st.kick` hold the first stage's rate at `(t, x)` (which the caller
+    /// computes with what else it needs there), `f.rate(t, x, dx)` writes a
+    /// later stage's into `dx` ([`StageRate`]). Nothing allocated beyond what
+    /// `f` does.
+    /// On error `next` is left undefined.
     #[inline(always)]
-    pub fn step_from_inlined<S: OdeState, O, O2, F>(
-        self,
-        t: f64,
-        h: f64,
-        x: &S,
-        k1: Rate<S, O>,
-        mut f: F,
-    ) -> Result<(S, O)>
-    where
-        F: RightHandSide<S, O2>,
-    {
-        match self {
-            Integrator::Euler => Ok((x.add_scaled(h, &k1.dx), k1.out)),
-            Integrator::SemiImplicitEuler => {
-                Ok((x.add_scaled(h, &k1.dx).add_scaled(h * h, &k1.kick), k1.out))
-            }
-            Integrator::Rk4 => {
-                let half = 0.5 * h;
-                let k2 = f.rate(t + half, &x.add_scaled(half, &k1.dx))?;
-                let k3 = f.rate(t + half, &x.add_scaled(half, &k2.dx))?;
-                let k4 = f.rate(t + h, &x.add_scaled(h, &k3.dx))?;
-                let sixth = h / 6.0;
-                let next = x
-                    .add_scaled(sixth, &k1.dx)
-                    .add_scaled(2.0 * sixth, &k2.dx)
-                    .add_scaled(2.0 * sixth, &k3.dx)
-                    .add_scaled(sixth, &k4.dx);
-                Ok((next, k1.out))
-            }
-        }
-    }
-}
-
-impl Integrator {
-    /// [`Integrator::step_from`] in place: `st.k[0]` and `st.kick` hold the
-    /// first stage's rate at `(t, x)`, `rate(t, x, dx)` writes a later
-    /// stage's into `dx`, and the new state is written into `next`. The
-    /// same numbers bit for bit, and nothing allocated beyond what `rate`
-    /// does. On error `next` is left undefined.
-    #[inline(always)]
-    pub fn step_in_place<S: OdeStateMut, F>(
+    pub fn step<S: OdeState, F>(
         self,
         t: f64,
         h: f64,
         x: &S,
         st: &mut Stages<S>,
         next: &mut S,
-        mut rate: F,
+        mut f: F,
     ) -> Result<()>
     where
-        F: FnMut(f64, &S, &mut S) -> Result<()>,
+        F: StageRate<S>,
     {
         let [k1, k2, k3, k4] = &mut st.k;
         match self {
@@ -185,11 +104,11 @@ impl Integrator {
             Integrator::Rk4 => {
                 let half = 0.5 * h;
                 st.at.set_scaled(x, half, k1);
-                rate(t + half, &st.at, k2)?;
+                f.rate(t + half, &st.at, k2)?;
                 st.at.set_scaled(x, half, k2);
-                rate(t + half, &st.at, k3)?;
+                f.rate(t + half, &st.at, k3)?;
                 st.at.set_scaled(x, h, k3);
-                rate(t + h, &st.at, k4)?;
+                f.rate(t + h, &st.at, k4)?;
                 let sixth = h / 6.0;
                 next.set_scaled(x, sixth, k1);
                 next.add_scaled_mut(2.0 * sixth, k2);
@@ -208,8 +127,11 @@ mod tests {
     #[derive(Clone, Copy)]
     struct Osc([f64; 2]);
     impl OdeState for Osc {
-        fn add_scaled(&self, h: f64, k: &Self) -> Self {
-            Osc([self.0[0] + h * k.0[0], self.0[1] + h * k.0[1]])
+        fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
+            *self = Osc([x.0[0] + h * k.0[0], x.0[1] + h * k.0[1]]);
+        }
+        fn add_scaled_mut(&mut self, h: f64, k: &Self) {
+            *self = Osc([self.0[0] + h * k.0[0], self.0[1] + h * k.0[1]]);
         }
     }
 
@@ -217,18 +139,27 @@ mod tests {
         // Harmonic oscillator x'' = -x over [0, 1] (not a whole period, where
         // symplectic Euler's errors would cancel to second order).
         let h = 1.0 / n as f64;
+        let rate = |s: &Osc| Osc([s.0[1], -s.0[0]]);
         let mut x = Osc([1.0, 0.0]);
+        let mut st = Stages::like(&x);
+        let mut next = x;
         for k in 0..n {
-            let (nx, ()) = method
-                .step(k as f64 * h, h, &x, |_, s: &Osc| {
-                    Ok(Rate {
-                        dx: Osc([s.0[1], -s.0[0]]),
-                        kick: Osc([-s.0[0], 0.0]),
-                        out: (),
-                    })
-                })
+            st.k[0] = rate(&x);
+            st.kick = Osc([-x.0[0], 0.0]);
+            method
+                .step(
+                    k as f64 * h,
+                    h,
+                    &x,
+                    &mut st,
+                    &mut next,
+                    |_, s: &Osc, dx: &mut Osc| {
+                        *dx = rate(s);
+                        Ok(())
+                    },
+                )
                 .unwrap();
-            x = nx;
+            x = next;
         }
         ((x.0[0] - 1f64.cos()).powi(2) + (x.0[1] + 1f64.sin()).powi(2)).sqrt()
     }

@@ -104,7 +104,7 @@ where
 
     /// [`Reference::at`] into `out`, a sample of the reference's sizes:
     /// the same numbers, nothing allocated.
-    #[inline]
+    #[inline(always)]
     pub fn at_into(&self, t: f64, out: &mut RefSample<R, C>) {
         match &self.trajectory {
             Trajectory::Sinusoid {

@@ -5,8 +5,8 @@
 
 use motionforce::dims::{LoopAllocator, TermsAllocator};
 use motionforce::plant::{
-    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, NLinkArm, Plant, RollingDisk, Terms,
-    Trolley, TwoLink, TwoLinkCircle,
+    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, MotionWorkspace, NLinkArm, Plant,
+    RollingDisk, Terms, Trolley, TwoLink, TwoLinkCircle,
 };
 use nalgebra::{
     Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
@@ -396,7 +396,7 @@ proptest! {
 
     #[test]
     fn the_circle_arms_closed_form_is_the_general_solve(seed in proptest::collection::vec(unit(), 5)) {
-        // TwoLinkCircle overrides Plant::constrained_motion with its closed form.
+        // TwoLinkCircle overrides Plant::constrained_motion_into with its closed form.
         let arm = TwoLinkCircle::new(
             TwoLink { m1: 1.0 + seed[4].abs(), m2: 2.0, l1: 1.0, l2: 0.7, g: 9.8 },
             1.3,
@@ -408,7 +408,9 @@ proptest! {
             .unwrap();
         let f = SVector::<f64, 2>::new(seed[2] * 20.0, seed[3] * 20.0);
         let feed = SVector::<f64, 1>::new(1.0 + 0.9 * seed[4]);
-        let (a, la) = arm.constrained_motion(&terms, &f, &feed).unwrap();
+        let (mut a, mut la) = (SVector::<f64, 1>::zeros(), SVector::<f64, 1>::zeros());
+        let mut ws = MotionWorkspace::new(nalgebra::Const::<2>, nalgebra::Const::<1>);
+        prop_assert!(arm.constrained_motion_into(&terms, &f, &feed, &mut ws, &mut a, &mut la));
         let (b, lb) = constrained_motion(&terms, &f, &feed).unwrap();
         let scale = 1.0 + b.amax() + lb.amax();
         prop_assert!((a - b).amax() < 1e-13 * scale && (la - lb).amax() < 1e-13 * scale,

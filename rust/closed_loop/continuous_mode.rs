@@ -1,176 +1,206 @@
 //! Continuous mode: the controller inside the differential equation, the
-//! force loop `tau -> lambda -> tau` solved exactly at every stage.
+//! force loop `tau -> lambda -> tau` solved exactly at every stage
+//! ([`ClosedLoop::continuous_rate_into`]).
 
-use super::sample::Actuation;
-use super::{ClosedLoop, LoopState, Sample};
-use crate::controller::{actuate, ControllerState, MotionCommand};
+use super::checks::{check_finite, check_state};
+use super::sample::SampleSink;
+use super::state::count;
+use super::step::{Forces, StageOut, StageValues, StepBuffers};
+use super::{ClosedLoop, LoopState, Run};
+use crate::controller::ControllerWorkspace;
 use crate::dims::LoopAllocator;
 use crate::error::Result;
-use crate::integrator::{Rate, RightHandSide};
-use crate::plant::{Base, ConstraintKind, Plant, Terms};
-use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
-
-/// The continuous right-hand side's rate and its [`StageOutput`].
-pub type ContinuousRate<N, M, R, C, P> = Rate<LoopState<P, R, C>, StageOutput<N, M, R, C>>;
-
-/// What the continuous right-hand side computes at one state besides the
-/// rate: enough to build the [`Sample`] of a recorded instant.
-#[derive(Clone, Debug)]
-pub struct StageOutput<N: Dim, M: Dim, R: Dim, C: Dim>
-where
-    DefaultAllocator: crate::dims::TermsAllocator<N, M, R, C>,
-{
-    pub(super) terms: Terms<N, M, R, C>,
-    applied: Actuation<M, R, C>,
-    pub(super) reference: RefSample<R, C>,
-    pub(super) motion: MotionCommand<N, R>,
-}
-
-impl<N: Dim, M: Dim, R: Dim, C: Dim> StageOutput<N, M, R, C>
-where
-    DefaultAllocator: crate::dims::TermsAllocator<N, M, R, C>,
-{
-    /// The torque and force of the stage are finite.
-    pub(crate) fn check_finite(&self, t: f64) -> Result<()> {
-        self.applied.check_finite(t)
-    }
-}
+use crate::integrator::StageRate;
+use crate::plant::{Base, Plant};
+use nalgebra::{DefaultAllocator, Dim};
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
-    /// The sample of a continuous-loop stage at `(t, x)`.
-    pub(crate) fn stage_sample(
+    /// The first stage of a continuous-mode step at `(t, x)`, from the plant
+    /// terms there in `ws.first`: the reference, and the rate and kick into
+    /// `ws.full`.
+    #[inline(always)]
+    pub(super) fn continuous_first(
         &self,
         t: f64,
         x: &LoopState<P, R, C>,
-        st: &StageOutput<N, M, R, C>,
-    ) -> Result<Sample<N, M, R, C>> {
-        st.check_finite(t)?;
-        self.sample(
-            t,
-            &st.terms,
-            x,
-            st.applied.clone(),
-            st.reference.clone(),
-            &st.motion,
-        )
+        ws: &mut StepBuffers<N, M, R, C, P>,
+    ) -> Result<()> {
+        let StepBuffers {
+            first,
+            ctl,
+            forces,
+            full,
+            ..
+        } = ws;
+        self.reference.at_into(t, &mut first.r);
+        let (k1, kick) = (&mut full.k[0], &mut full.kick);
+        let out = StageOut {
+            mo: &mut first.mo,
+            tau: &mut first.tau,
+            lam: &mut first.lam,
+            nu_dot: &mut first.nu_dot,
+        };
+        let at = (&first.terms, &first.r);
+        self.continuous_rate_into(t, x, at, out, ctl, forces, k1, Some(kick))
     }
 
-    /// The continuous closed loop's right-hand side at `(t, x)`, the plant
-    /// evaluated with `data`.
-    #[inline]
-    pub fn continuous_rate(
+    /// The sample of the first stage in `ws` (at `(t, x)`) into `ws.sample`.
+    #[inline(always)]
+    pub(super) fn continuous_sample(
         &self,
         t: f64,
         x: &LoopState<P, R, C>,
         data: &mut Pl::Data,
-    ) -> Result<ContinuousRate<N, M, R, C, P>> {
-        let terms = (self.plant)
-            .terms_at(Base::Fresh, &x.pos, &x.nu, data)
-            .map_err(|e| e.at(t))?;
-        self.continuous_rate_at(t, x, terms, self.reference.at(t))
-    }
-
-    /// [`ClosedLoop::continuous_rate`] from the plant terms at `x` and the
-    /// reference at `t`.
-    #[inline(always)]
-    pub(crate) fn continuous_rate_at(
-        &self,
-        t: f64,
-        x: &LoopState<P, R, C>,
-        terms: Terms<N, M, R, C>,
-        r: RefSample<R, C>,
-    ) -> Result<ContinuousRate<N, M, R, C, P>> {
-        let mo = self.controller.motion(t, &terms, &x.ctrl, &r)?;
-        let c = r.lambda.shape_generic().0;
-        let (tau, nu_dot, lam) = match Pl::KIND {
-            ConstraintKind::Holonomic => {
-                let (a, feed) = self.controller.force_affine(&r, &x.ctrl);
-                let bt0 = &mo.u - terms.j.transpose() * &a;
-                let (nu_dot, lam) = self.accelerations(&terms, bt0, &feed, t)?;
-                let lam_c = a - (feed.add_scalar(-1.0)).component_mul(&lam);
-                (actuate(Pl::KIND, &terms, &mo.u, &lam_c, t)?, nu_dot, lam)
-            }
-            ConstraintKind::Nonholonomic => {
-                let zero = OVector::zeros_generic(c, U1);
-                let tau = actuate(Pl::KIND, &terms, &mo.u, &zero, t)?;
-                let (nu_dot, lam) = self.accelerations(
-                    &terms,
-                    self.plant.input_force(&terms, &tau),
-                    &OVector::repeat_generic(c, U1, 1.0),
-                    t,
-                )?;
-                (tau, nu_dot, lam)
-            }
-        };
-        let e_int_rate = self.controller.integral_rate(&lam, &r);
-        let mut kick = x.zeros_like();
-        kick.pos = self.plant.position_rate(&terms, &nu_dot);
-        Ok(Rate {
-            dx: LoopState {
-                pos: self.plant.position_rate(&terms, &x.nu),
-                nu: nu_dot.clone(),
-                ctrl: ControllerState {
-                    e_int: e_int_rate,
-                    c_hat: mo.c_hat_rate,
-                },
-            },
-            kick,
-            out: StageOutput {
-                terms,
-                applied: Actuation {
-                    tau,
-                    lam_sensed: lam.clone(),
-                    lam,
-                    nu_dot,
-                },
-                reference: r,
-                motion: mo,
-            },
-        })
+        ws: &mut StepBuffers<N, M, R, C, P>,
+    ) -> Result<()> {
+        let StepBuffers {
+            first,
+            ctl,
+            sample,
+            qddot,
+            ..
+        } = ws;
+        check_finite(t, first.tau.as_slice(), first.lam.as_slice())?;
+        let applied = (&first.tau, &first.lam, &first.lam, &first.nu_dot);
+        self.sample_into(
+            t,
+            &first.terms,
+            x,
+            applied,
+            &first.r,
+            &first.mo,
+            ctl,
+            data,
+            sample,
+            qddot,
+        )
     }
 }
 
-/// The later stages of a continuous-mode step: the plant evaluated near the
-/// step's start (from what was precomputed there), and the reference at
-/// `t + h/2` computed once for the two RK4 stages there.
-pub(crate) struct NearStart<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
-    pub lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
-    pub base: Pl::Precomputed,
-    pub data: &'a mut Pl::Data,
-    pub reference: Option<(f64, RefSample<R, C>)>,
+    /// A continuous-mode step.
+    #[inline(always)]
+    pub(super) fn continuous_step(
+        &mut self,
+        ws: &mut StepBuffers<N, M, R, C, P>,
+        want: bool,
+        sink: impl SampleSink<N, M, R, C>,
+    ) -> Result<()> {
+        let t = self.time();
+        let lp = &self.closed_loop;
+        let plant = &lp.plant;
+        let t_next = count(self.k + 1) * lp.step_len();
+        // The first stage is the instant itself, evaluated afresh; the later
+        // ones near it, from what was precomputed there, and the reference at
+        // t + h/2 computed once for the two RK4 stages there.
+        let base = plant.precompute(&self.x.pos);
+        let (x, terms) = (&self.x, &mut ws.first.terms);
+        (plant.evaluate_into(Base::At(&base), &x.pos, &x.nu, &mut self.data, terms))
+            .map_err(|e| e.at(t))?;
+        let limits = plant.joint_limits();
+        if !limits.is_empty() {
+            self.limits_changed |=
+                super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+        }
+        lp.continuous_first(t, &self.x, ws)?;
+        let data = &mut self.data;
+        let StepBuffers {
+            first,
+            stage,
+            ctl,
+            forces,
+            full,
+            next,
+            ..
+        } = &mut *ws;
+        // Checked before the step is taken, so that a step that then fails
+        // still has its crossing.
+        {
+            let (terms, c_hat) = (&first.terms, &self.x.ctrl.c_hat);
+            let gain = first.mo.robust_gain;
+            let parts = (&ctl.nu_r, &ctl.nu_r_dot, &ctl.gram[0], &mut ctl.law);
+            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
+                lp.controller.gain_numerator_in(terms, c_hat, parts)
+            });
+        }
+        let mut near = NearStart {
+            lp,
+            base: &base,
+            data: &mut *data,
+            stage,
+            ctl,
+            forces,
+            reference_at: f64::NAN,
+        };
+        lp.integrator
+            .step(t, lp.dt, &self.x, full, next, &mut near)?;
+        check_state(next, lp.max_state, t_next)?;
+        if want {
+            lp.continuous_sample(t, &self.x, data, ws)?;
+            sink.take_with(&ws.sample, &mut ws.e_lam)?;
+        } else {
+            check_finite(t, ws.first.tau.as_slice(), ws.first.lam.as_slice())?;
+        }
+        std::mem::swap(&mut self.x, &mut ws.next);
+        self.k += 1;
+        Ok(())
+    }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
-    RightHandSide<LoopState<P, R, C>, StageOutput<N, M, R, C>>
+/// A later stage of a continuous-mode step: the plant evaluated near the
+/// step's start (from what was precomputed there), and the reference at
+/// `t + h/2` computed once for the two RK4 stages there.
+struct NearStart<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    base: &'a Pl::Precomputed,
+    data: &'a mut Pl::Data,
+    stage: &'a mut StageValues<N, M, R, C>,
+    ctl: &'a mut ControllerWorkspace<N, M, R, C>,
+    forces: &'a mut Forces<N, M, R, C>,
+    /// The time of the reference in `stage`.
+    reference_at: f64,
+}
+
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StageRate<LoopState<P, R, C>>
     for &mut NearStart<'_, Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     #[inline(always)]
-    fn rate(&mut self, t: f64, x: &LoopState<P, R, C>) -> Result<ContinuousRate<N, M, R, C, P>> {
-        let terms = self
-            .lp
-            .plant
-            .terms_at(Base::Near(&self.base), &x.pos, &x.nu, self.data)
-            .map_err(|e| e.at(t))?;
-        let r = match &self.reference {
-            Some((at, r)) if *at == t => r.clone(),
-            _ => {
-                let r = self.lp.reference.at(t);
-                self.reference = Some((t, r.clone()));
-                r
-            }
+    fn rate(&mut self, t: f64, x: &LoopState<P, R, C>, dx: &mut LoopState<P, R, C>) -> Result<()> {
+        let (lp, sv) = (self.lp, &mut *self.stage);
+        (lp.plant.evaluate_into(
+            Base::Near(self.base),
+            &x.pos,
+            &x.nu,
+            self.data,
+            &mut sv.terms,
+        ))
+        .map_err(|e| e.at(t))?;
+        if self.reference_at != t {
+            lp.reference.at_into(t, &mut sv.r);
+            self.reference_at = t;
+        }
+        let out = StageOut {
+            mo: &mut sv.mo,
+            tau: &mut sv.tau,
+            lam: &mut sv.lam,
+            nu_dot: &mut sv.nu_dot,
         };
-        self.lp.continuous_rate_at(t, x, terms, r)
+        let at = (&sv.terms, &sv.r);
+        lp.continuous_rate_into(t, x, at, out, self.ctl, self.forces, dx, None)
     }
 }

@@ -10,36 +10,35 @@
 //!   while the plant advances by substeps, and its own states advance by
 //!   forward Euler over the period.
 //!
-//! [`Run`] steps either and records [`Sample`]s; [`checks`] holds what a run
-//! checks as it goes, [`stiffness`] whether the step suits the loop's feedback. Time is always `k * step` from an integer count.
+//! [`Run`] steps either and records [`Sample`]s, in the buffers of [`step`]
+//! (one path for every size); [`checks`] holds what a run checks as it goes,
+//! [`stiffness`] whether the step suits the loop's feedback. Time is always
+//! `k * step` from an integer count.
 
 mod checks;
 mod continuous_mode;
-mod in_place;
 mod limits;
 mod run;
 mod sample;
 mod sampled_mode;
 mod state;
+mod step;
 mod stiffness;
 
-pub use continuous_mode::StageOutput;
 pub use limits::LIMIT_TOL;
 pub use run::Run;
 pub use sample::Sample;
 pub use state::LoopState;
 pub use stiffness::{stability_limit, EULER_LIMIT, RK4_LIMIT};
 
-use crate::controller::{Controller, MotionCommand};
+use crate::controller::Controller;
 use crate::dims::LoopAllocator;
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::Integrator;
-use crate::plant::{ConstraintKind, Plant, Terms};
-use crate::recorder::{Signal, Signals};
-use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, Dim, OVector};
-use sample::Actuation;
+use crate::plant::{ConstraintKind, Plant};
+use crate::recorder::Signals;
+use nalgebra::{DefaultAllocator, Dim};
 use state::count;
 
 /// How the controller meets the plant.
@@ -121,98 +120,5 @@ where
             Mode::Continuous => self.dt,
             Mode::Sampled { substeps } => self.dt * count(substeps as u64),
         }
-    }
-
-    /// `(nu', lambda)` under the generalized force `bt0` (before the
-    /// disturbance), at time `t`.
-    #[inline(always)]
-    fn accelerations(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        bt0: OVector<f64, N>,
-        feed: &OVector<f64, C>,
-        t: f64,
-    ) -> Result<(OVector<f64, R>, OVector<f64, C>)> {
-        let f = self.disturbance.subtract_from(t, bt0);
-        self.plant
-            .constrained_motion(terms, &f, feed)
-            .ok_or(Error::Singular {
-                matrix: "[D W, -J^T (1 + K_lambda)]",
-                t,
-            })
-    }
-
-    /// The sample at `(t, x)` with the plant terms there, the actuation, the
-    /// reference and the law's motion.
-    #[inline(always)]
-    fn sample(
-        &self,
-        t: f64,
-        terms: &Terms<N, M, R, C>,
-        x: &LoopState<P, R, C>,
-        applied: Actuation<M, R, C>,
-        reference: RefSample<R, C>,
-        mo: &MotionCommand<N, R>,
-    ) -> Result<Sample<N, M, R, C>> {
-        // A signal left out of the record is not computed (NaN in its place).
-        let want = |sig| self.signals.has(sig);
-        // What can fail comes first, so that the sample is built in the
-        // place it is returned in (building it and then moving it into `Ok`
-        // copies all of it). The by-value loop is the fixed sizes', whose
-        // data is small or none.
-        let residual = if want(Signal::Residual) {
-            (self.plant)
-                .residual(terms, &mut self.plant.data())
-                .map_err(|e| e.at(t))?
-        } else {
-            f64::NAN
-        };
-        let qddot = if want(Signal::Qddot) {
-            let qddot = &terms.w * &applied.nu_dot + &terms.w_dot * &terms.nu;
-            // tau and lambda were checked where they were computed.
-            checks::check_qddot(t, &qddot)?;
-            qddot
-        } else {
-            OVector::repeat_generic(terms.q.shape_generic().0, nalgebra::U1, f64::NAN)
-        };
-        Ok(Sample {
-            t,
-            q: terms.q.clone(),
-            qdot: terms.qdot.clone(),
-            qddot,
-            tau: applied.tau,
-            lam: applied.lam,
-            lam_sensed: applied.lam_sensed,
-            reference,
-            e: mo.e.clone(),
-            s: mo.s.clone(),
-            ctrl: x.ctrl.clone(),
-            v: if want(Signal::V) {
-                self.controller.lyapunov(terms, &mo.s, &x.ctrl)
-            } else {
-                f64::NAN
-            },
-            residual,
-            delta: if want(Signal::Delta) {
-                self.controller.delta.at(t)
-            } else {
-                f64::NAN
-            },
-            nu: if want(Signal::Nu) {
-                self.controller.rate_bound(t, terms)
-            } else {
-                f64::NAN
-            },
-            delta_bar: if want(Signal::DeltaBar) {
-                self.controller.delta_bar(t)
-            } else {
-                f64::NAN
-            },
-            stiffness: if want(Signal::Stiffness) {
-                self.stiffness_ratio(terms, mo.robust_gain)
-            } else {
-                f64::NAN
-            },
-        })
     }
 }

@@ -1,22 +1,14 @@
 //! A closed loop being run: its state, its step count, and the record.
 
-use super::checks::check_state;
-use super::continuous_mode::NearStart;
-use super::in_place::{in_place, Buffers, StepBuffers};
-use super::sample::{Actuation, SampleSink, SampleSinkInPlace};
-use super::sampled_mode::HeldTorque;
-use super::state::{count, PlantRate};
+use super::sample::SampleSink;
+use super::state::count;
+use super::step::{Buffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Mode, Sample};
-use crate::controller::Decision;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Result};
 use crate::plant::{Base, Plant, Terms};
 use crate::recorder::{LimitCrossing, Record, StiffnessCrossing};
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
-
-/// A sampling instant's decision, the plant's first-stage rate under it, and
-/// the stiffness crossing there, if one is looked for and found.
-type Decided<M, C, P, R> = (Decision<M, C>, PlantRate<P, R>, Option<StiffnessCrossing>);
 
 /// A closed loop being run: its state and step count.
 ///
@@ -51,8 +43,8 @@ where
     /// whether that changed since the record last took them.
     pub(super) limits: Vec<LimitCrossing>,
     pub(super) limits_changed: bool,
-    /// A plant of dynamic size: the buffers its steps compute in.
-    ws: Buffers<N, M, R, C, P>,
+    /// The buffers its steps compute in (out of the run during a step).
+    ws: Option<Buffers<N, M, R, C, P>>,
     /// What the plant's evaluations write besides the terms ([`Plant::Data`]).
     pub(super) data: Pl::Data,
 }
@@ -67,7 +59,7 @@ where
         closed_loop.check_sizes()?;
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
-        let ws = in_place::<N>().then(|| Box::new(StepBuffers::new(&dims, &x0)));
+        let ws = Some(Box::new(StepBuffers::new(&dims, &x0)));
         let data = closed_loop.plant.data();
         let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
@@ -88,23 +80,20 @@ where
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
-            let terms = lp
-                .plant
-                .terms_at(Base::At(&base), &run.x0.pos, &run.x0.nu, &mut run.data)
-                .map_err(|e| e.at(0.0))?;
-            run.lam_meas = lp.sense(0.0, &terms, &run.tau_held)?;
+            let mut terms = Terms::zeros(&dims);
+            let (x0, data) = (&run.x0, &mut run.data);
+            (lp.plant
+                .evaluate_into(Base::At(&base), &x0.pos, &x0.nu, data, &mut terms))
+            .map_err(|e| e.at(0.0))?;
+            let mut ws = run.ws.take().expect("made above");
+            let (fs, nu_dot) = (&mut ws.forces, &mut ws.first.nu_dot);
+            let done =
+                lp.held_motion_into(&terms, &run.tau_held, 0.0, fs, nu_dot, &mut run.lam_meas);
+            run.ws = Some(ws);
+            done?;
             run.terms = Some(terms);
         }
         Ok(run)
-    }
-
-    /// The run stepped by value, as a plant of fixed size is, whatever the
-    /// plant's size: the same numbers as in place, for tests and benchmarks
-    /// to compare the two with.
-    #[doc(hidden)]
-    pub fn by_value(mut self) -> Self {
-        self.ws = None;
-        self
     }
 
     /// Back to the initial state at time 0 (keeping the current controller,
@@ -175,72 +164,33 @@ where
         }
     }
 
-    /// The controller's decision at the current sampling instant, the
-    /// first-stage rate of the plant under it and the run's stiffness
-    /// crossing with this instant watched; if `want`, the sample is built and handed to
-    /// `sink` there and then.
-    #[inline(always)]
-    fn decide(
-        &self,
-        want: bool,
-        sink: impl SampleSink<Sample<N, M, R, C>>,
-    ) -> Result<Decided<M, C, P, R>> {
-        let lp = &self.closed_loop;
-        let t = self.time();
-        let fresh;
-        let terms = match &self.terms {
-            Some(terms) => terms,
-            None => {
-                fresh = lp
-                    .plant
-                    .terms_at(Base::Fresh, &self.x.pos, &self.x.nu, &mut self.data.clone())
-                    .map_err(|e| e.at(t))?;
-                &fresh
-            }
-        };
-        let r = lp.reference.at(t);
-        let (dec, mo) =
-            lp.controller
-                .decide(Pl::KIND, t, terms, &self.x.ctrl, &r, &self.lam_meas)?;
-        let (nu_dot, lam) = lp.held_motion(terms, &dec.tau, t)?;
-        let first = lp.plant_rate(terms, &self.x.nu, &nu_dot);
-        let applied = Actuation {
-            tau: dec.tau.clone(),
-            lam,
-            nu_dot,
-            lam_sensed: self.lam_meas.clone(),
-        };
-        applied.check_finite(t)?;
-        let mut stiff = self.stiffness;
-        lp.stiffness_watch_with(
-            &mut stiff,
-            t,
-            terms,
-            mo.robust_gain,
-            &mut lp.stiffness_workspace(),
-            || lp.controller.gain_numerator(terms, &self.x.ctrl, &r),
-        );
-        if want {
-            sink.take(&lp.sample(t, terms, &self.x, applied, r, &mo)?)?;
-        }
-        Ok((dec, first, stiff))
-    }
-
     /// Everything at the current instant, as the next step would record it.
     pub fn current(&self) -> Result<Sample<N, M, R, C>> {
+        // In copies of the run's buffers and data: nothing of the run changes.
         let lp = &self.closed_loop;
+        let t = self.time();
+        let mut ws = match &self.ws {
+            Some(ws) => ws.clone(),
+            None => Box::new(StepBuffers::new(&lp.plant.dims(), &self.x)),
+        };
+        let mut data = self.data.clone();
+        let x = &self.x;
         match lp.mode {
             Mode::Continuous => {
-                let t = self.time();
-                let rate = lp.continuous_rate(t, &self.x, &mut self.data.clone())?;
-                lp.stage_sample(t, &self.x, &rate.out)
+                let terms = &mut ws.first.terms;
+                (lp.plant
+                    .evaluate_into(Base::Fresh, &x.pos, &x.nu, &mut data, terms))
+                .map_err(|e| e.at(t))?;
+                lp.continuous_first(t, x, &mut ws)?;
+                lp.continuous_sample(t, x, &mut data, &mut ws)?;
             }
             Mode::Sampled { .. } => {
-                let mut out = None;
-                self.decide(true, &mut out)?;
-                Ok(out.expect("asked for the sample"))
+                let terms = self.terms()?;
+                lp.sampled_first(t, &terms, x, &self.lam_meas, &mut ws)?;
+                lp.sampled_sample(t, &terms, x, &self.lam_meas, &mut data, &mut ws)?;
             }
         }
+        Ok(ws.sample)
     }
 
     /// Advances one step (one `dt`, or one control period); returns what
@@ -260,7 +210,7 @@ where
     /// A step that fails after the run's stiffness crossing fails as a
     /// divergence that names the crossing ([`Run::after_crossing`]).
     #[inline(always)]
-    fn step_inner(&mut self, want: bool, sink: impl SampleSinkInPlace<N, M, R, C>) -> Result<()> {
+    fn step_inner(&mut self, want: bool, sink: impl SampleSink<N, M, R, C>) -> Result<()> {
         match self.step_once(want, sink) {
             Ok(()) => Ok(()),
             Err(e) => Err(self.after_crossing(e)),
@@ -304,125 +254,19 @@ where
 
     /// [`Run::step_inner`] before its failure is explained.
     #[inline(always)]
-    fn step_once(&mut self, want: bool, sink: impl SampleSinkInPlace<N, M, R, C>) -> Result<()> {
-        if in_place::<N>() {
-            if let Some(mut ws) = self.ws.take() {
-                let done = match self.closed_loop.mode {
-                    Mode::Continuous => self.continuous_in_place(&mut ws, want, sink),
-                    Mode::Sampled { substeps } => {
-                        self.sampled_in_place(&mut ws, substeps, want, sink)
-                    }
-                };
-                self.ws = Some(ws);
-                return done;
-            }
-        }
-        let lp = &self.closed_loop;
-        let t = self.time();
-        let t_next = count(self.k + 1) * lp.step_len();
-        match lp.mode {
-            Mode::Continuous => {
-                // The first stage is the instant itself, evaluated afresh;
-                // the later ones near it, from what was precomputed there.
-                let base = lp.plant.precompute(&self.x.pos);
-                let terms = lp
-                    .plant
-                    .terms_at(Base::At(&base), &self.x.pos, &self.x.nu, &mut self.data)
-                    .map_err(|e| e.at(t))?;
-                let limits = lp.plant.joint_limits();
-                if !limits.is_empty() {
-                    self.limits_changed |=
-                        super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
-                }
-                let k1 = lp.continuous_rate_at(t, &self.x, terms, lp.reference.at(t))?;
-                // Checked before the step is taken, so that a step that then
-                // fails still has its crossing.
-                {
-                    let (terms, gain, r) =
-                        (&k1.out.terms, k1.out.motion.robust_gain, &k1.out.reference);
-                    let ctrl = &self.x.ctrl;
-                    lp.stiffness_watch_with(
-                        &mut self.stiffness,
-                        t,
-                        terms,
-                        gain,
-                        &mut lp.stiffness_workspace(),
-                        || lp.controller.gain_numerator(terms, ctrl, r),
-                    );
-                }
-                let mut near = NearStart {
-                    lp,
-                    base,
-                    data: &mut self.data,
-                    reference: None,
-                };
-                let (x, stage) = lp.integrator.step_from(t, lp.dt, &self.x, k1, &mut near)?;
-                check_state(&x, lp.max_state, t_next)?;
-                if want {
-                    sink.take(&lp.stage_sample(t, &self.x, &stage)?)?;
-                } else {
-                    stage.check_finite(t)?;
-                }
-                self.x = x;
-                self.k += 1;
-                Ok(())
-            }
-            Mode::Sampled { substeps } => {
-                if let Some(terms) = &self.terms {
-                    let limits = lp.plant.joint_limits();
-                    if !limits.is_empty() {
-                        self.limits_changed |=
-                            super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
-                    }
-                }
-                let (dec, first, stiff) = self.decide(want, sink)?;
-                self.stiffness = stiff;
-                let base = self.k * substeps as u64;
-                let start = self.x.plant_part();
-                let mut held = HeldTorque {
-                    lp,
-                    base: self.base,
-                    data: &mut self.data,
-                    tau: dec.tau.clone(),
-                };
-                let mut p = lp
-                    .integrator
-                    .step_from_inlined(t, lp.dt, &start, first, &mut held)?
-                    .0;
-                for j in 1..substeps as u64 {
-                    let tj = count(base + j) * lp.dt;
-                    let k1 = held.start(tj, &p)?;
-                    p = lp
-                        .integrator
-                        .step_from_inlined(tj, lp.dt, &p, k1, &mut held)?
-                        .0;
-                }
-                let x = LoopState {
-                    pos: p.pos,
-                    nu: p.nu,
-                    ctrl: self.x.ctrl.add_scaled(lp.step_len(), &dec.ctrl_rate),
-                };
-                check_state(&x, lp.max_state, t_next)?;
-                // Everything of the next instant is computed before any of it is
-                // kept, so that on error the run stays at the last good step.
-                // The next decision reads a fresh evaluation, what a
-                // controller given the measured state computes; what is
-                // precomputed there serves the next step's stages.
-                let next = lp.plant.precompute(&x.pos);
-                let terms = lp
-                    .plant
-                    .terms_at(Base::At(&next), &x.pos, &x.nu, &mut self.data)
-                    .map_err(|e| e.at(t_next))?;
-                let lam = lp.sense(t_next, &terms, &dec.tau)?;
-                self.base = next;
-                self.x = x;
-                self.tau_held = dec.tau;
-                self.terms = Some(terms);
-                self.lam_meas = lam;
-                self.k += 1;
-                Ok(())
-            }
-        }
+    fn step_once(&mut self, want: bool, sink: impl SampleSink<N, M, R, C>) -> Result<()> {
+        // The buffers out of the run for the step, so that the step borrows
+        // the run's other fields beside them.
+        let mut ws = match self.ws.take() {
+            Some(ws) => ws,
+            None => Box::new(StepBuffers::new(&self.closed_loop.plant.dims(), &self.x)),
+        };
+        let done = match self.closed_loop.mode {
+            Mode::Continuous => self.continuous_step(&mut ws, want, sink),
+            Mode::Sampled { substeps } => self.sampled_step(&mut ws, substeps, want, sink),
+        };
+        self.ws = Some(ws);
+        done
     }
 
     /// Advances `steps` steps, appending to `rec` the instants whose step

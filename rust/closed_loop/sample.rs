@@ -5,7 +5,6 @@ use crate::dims::TermsAllocator;
 use crate::error::Result;
 use crate::recorder::{Record, Row};
 use crate::reference::RefSample;
-use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// Everything recorded at one instant; a signal the loop does not record
@@ -133,34 +132,19 @@ where
     }
 }
 
-/// Where a step hands the sample of the instant it starts from: a record
-/// appends it, an `Option` holds it. A trait rather than a closure so that
-/// the push is inlined into the loop (closures cannot be marked so).
-pub(crate) trait SampleSink<S> {
-    fn take(self, s: &S) -> Result<()>;
-}
-
-/// A [`SampleSink`] of [`Sample`]s that can take one without allocating: a
-/// record computes `lambda - lambda_d` into `e_lam`, a buffer of `C`.
-pub(crate) trait SampleSinkInPlace<N: Dim, M: Dim, R: Dim, C: Dim>:
-    SampleSink<Sample<N, M, R, C>>
+/// Where a step hands the sample of the instant it starts from, without
+/// allocating: a record appends it (computing `lambda - lambda_d` into
+/// `e_lam`, a buffer of `C`), an `Option` holds a copy (what a caller asks
+/// for by value). A trait rather than a closure so that the push is inlined
+/// into the loop (closures cannot be marked so).
+pub(crate) trait SampleSink<N: Dim, M: Dim, R: Dim, C: Dim>
 where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
     fn take_with(self, s: &Sample<N, M, R, C>, e_lam: &mut OVector<f64, C>) -> Result<()>;
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<Sample<N, M, R, C>> for &mut Record
-where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
-{
-    #[inline(always)]
-    fn take(self, s: &Sample<N, M, R, C>) -> Result<()> {
-        s.push_to(self)
-    }
-}
-
-impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSinkInPlace<N, M, R, C> for &mut Record
+impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<N, M, R, C> for &mut Record
 where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
@@ -173,45 +157,13 @@ where
     }
 }
 
-/// An `Option` takes a copy: what a caller asks for by value.
-impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSinkInPlace<N, M, R, C>
-    for &mut Option<Sample<N, M, R, C>>
+impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<N, M, R, C> for &mut Option<Sample<N, M, R, C>>
 where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
     #[inline(always)]
     fn take_with(self, s: &Sample<N, M, R, C>, _: &mut OVector<f64, C>) -> Result<()> {
-        SampleSink::take(self, s)
-    }
-}
-
-impl<S: Clone> SampleSink<S> for &mut Option<S> {
-    #[inline(always)]
-    fn take(self, s: &S) -> Result<()> {
         *self = Some(s.clone());
         Ok(())
-    }
-}
-
-/// The torque applied at an instant and what it produces there.
-#[derive(Clone, Debug)]
-pub(crate) struct Actuation<M: Dim, R: Dim, C: Dim>
-where
-    DefaultAllocator: Allocator<M> + Allocator<R> + Allocator<C>,
-{
-    pub tau: OVector<f64, M>,
-    pub lam: OVector<f64, C>,
-    pub nu_dot: OVector<f64, R>,
-    /// The force the controller read: `lambda(t_k-)` sampled, `lam` continuous.
-    pub lam_sensed: OVector<f64, C>,
-}
-
-impl<M: Dim, R: Dim, C: Dim> Actuation<M, R, C>
-where
-    DefaultAllocator: Allocator<M> + Allocator<R> + Allocator<C>,
-{
-    /// The torque and force are finite.
-    pub(crate) fn check_finite(&self, t: f64) -> Result<()> {
-        super::checks::check_finite(t, self.tau.as_slice(), self.lam.as_slice())
     }
 }

@@ -1,129 +1,283 @@
-//! Sampled mode: the plant alone under the torque held over a control
-//! period, and the force its sensor reads.
+//! Sampled mode: at `t_k` the controller decides from the plant terms there
+//! and the force sensed; the plant alone then runs under the torque held
+//! over the control period, and its sensor reads the force at the next
+//! instant.
 
-use super::state::{PlantRate, PlantState};
-use super::ClosedLoop;
+use super::checks::{check_finite, check_state};
+use super::sample::SampleSink;
+use super::state::count;
+use super::state::PlantState;
+use super::step::{Forces, StageValues, StepBuffers};
+use super::{ClosedLoop, LoopState, Run};
 use crate::dims::LoopAllocator;
 use crate::error::Result;
-use crate::integrator::{Rate, RightHandSide};
+use crate::integrator::StageRate;
 use crate::plant::{Base, Plant, Terms};
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
-    /// The plant alone under a held torque `tau`, at `terms` (whose reduced
-    /// velocity is `nu`): the right-hand side of a sampled-mode substep.
+    /// The controller's decision at the sampling instant `(t, x)` from the
+    /// plant terms there and the force sensed `lam_meas`, into `ws.dec`; the
+    /// plant's motion under it into `ws.first` and its first-stage rate and
+    /// kick into `ws.held`.
     #[inline(always)]
-    fn held_rate(
+    pub(super) fn sampled_first(
         &self,
-        terms: &Terms<N, M, R, C>,
         t: f64,
-        nu: &OVector<f64, R>,
-        tau: &OVector<f64, M>,
-    ) -> Result<PlantRate<P, R>> {
-        let (nu_dot, _) = self.held_motion(terms, tau, t)?;
-        Ok(self.plant_rate(terms, nu, &nu_dot))
+        terms: &Terms<N, M, R, C>,
+        x: &LoopState<P, R, C>,
+        lam_meas: &OVector<f64, C>,
+        ws: &mut StepBuffers<N, M, R, C, P>,
+    ) -> Result<()> {
+        let StepBuffers {
+            first,
+            ctl,
+            forces,
+            dec,
+            held,
+            ..
+        } = ws;
+        let plant = &self.plant;
+        self.reference.at_into(t, &mut first.r);
+        (self.controller).decide_into(
+            Pl::KIND,
+            t,
+            terms,
+            &x.ctrl,
+            &first.r,
+            lam_meas,
+            ctl,
+            dec,
+            &mut first.mo,
+        )?;
+        let (nu_dot, lam) = (&mut first.nu_dot, &mut first.lam);
+        self.held_motion_into(terms, &dec.tau, t, forces, nu_dot, lam)?;
+        plant.position_rate_into(terms, &x.nu, &mut held.k[0].pos);
+        held.k[0].nu.copy_from(nu_dot);
+        plant.position_rate_into(terms, nu_dot, &mut held.kick.pos);
+        held.kick.nu.fill(0.0);
+        check_finite(t, dec.tau.as_slice(), lam.as_slice())
     }
 
-    /// `(nu', lambda)` of the plant at `terms` under the held torque `tau`.
+    /// The sample of the decision in `ws` (at `(t, x)`, the plant terms
+    /// `terms`, the force sensed `lam_meas`) into `ws.sample`.
     #[inline(always)]
-    pub(crate) fn held_motion(
+    pub(super) fn sampled_sample(
         &self,
-        terms: &Terms<N, M, R, C>,
-        tau: &OVector<f64, M>,
         t: f64,
-    ) -> Result<(OVector<f64, R>, OVector<f64, C>)> {
-        let c = terms.j.shape_generic().0;
-        self.accelerations(
-            terms,
-            self.plant.input_force(terms, tau),
-            &OVector::repeat_generic(c, U1, 1.0),
-            t,
+        terms: &Terms<N, M, R, C>,
+        x: &LoopState<P, R, C>,
+        lam_meas: &OVector<f64, C>,
+        data: &mut Pl::Data,
+        ws: &mut StepBuffers<N, M, R, C, P>,
+    ) -> Result<()> {
+        let StepBuffers {
+            first,
+            ctl,
+            dec,
+            sample,
+            qddot,
+            ..
+        } = ws;
+        let applied = (&dec.tau, &first.lam, lam_meas, &first.nu_dot);
+        self.sample_into(
+            t, terms, x, applied, &first.r, &first.mo, ctl, data, sample, qddot,
         )
     }
+}
 
-    /// The rate of the plant's state (and its semi-implicit kick) at `terms`.
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// A sampled-mode step: the decision at `t_k`, the substeps under the
+    /// held torque, and the force sensed at the next instant.
     #[inline(always)]
-    pub(crate) fn plant_rate(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        nu: &OVector<f64, R>,
-        nu_dot: &OVector<f64, R>,
-    ) -> PlantRate<P, R> {
-        Rate {
-            dx: PlantState {
-                pos: self.plant.position_rate(terms, nu),
-                nu: nu_dot.clone(),
-            },
-            kick: PlantState {
-                pos: self.plant.position_rate(terms, nu_dot),
-                nu: OVector::zeros_generic(nu.shape_generic().0, U1),
-            },
-            out: (),
+    pub(super) fn sampled_step(
+        &mut self,
+        ws: &mut StepBuffers<N, M, R, C, P>,
+        substeps: usize,
+        want: bool,
+        sink: impl SampleSink<N, M, R, C>,
+    ) -> Result<()> {
+        let t = self.time();
+        if self.terms.is_none() {
+            // A run started in continuous mode keeps no terms: a fresh
+            // evaluation.
+            let x = &self.x;
+            let fresh =
+                (self.closed_loop.plant).terms_at(Base::Fresh, &x.pos, &x.nu, &mut self.data);
+            self.terms = Some(fresh.map_err(|e| e.at(t))?);
         }
-    }
-
-    /// The force the sensor reads at `terms` (time `t`) under the torque
-    /// `tau` held before `t`.
-    #[inline(always)]
-    pub(crate) fn sense(
-        &self,
-        t: f64,
-        terms: &Terms<N, M, R, C>,
-        tau: &OVector<f64, M>,
-    ) -> Result<OVector<f64, C>> {
-        Ok(self.held_motion(terms, tau, t)?.1)
+        let lp = &self.closed_loop;
+        let plant = &lp.plant;
+        let data = &mut self.data;
+        let t_next = count(self.k + 1) * lp.step_len();
+        let Some(terms) = self.terms.as_ref() else {
+            unreachable!("evaluated above")
+        };
+        let limits = plant.joint_limits();
+        if !limits.is_empty() {
+            self.limits_changed |=
+                super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
+        }
+        // The decision at t_k, from the terms there and the force sensed.
+        lp.sampled_first(t, terms, &self.x, &self.lam_meas, ws)?;
+        {
+            let c_hat = &self.x.ctrl.c_hat;
+            let gain = ws.first.mo.robust_gain;
+            let ctl = &mut ws.ctl;
+            let parts = (&ctl.nu_r, &ctl.nu_r_dot, &ctl.gram[0], &mut ctl.law);
+            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
+                lp.controller.gain_numerator_in(terms, c_hat, parts)
+            });
+        }
+        if want {
+            lp.sampled_sample(t, terms, &self.x, &self.lam_meas, data, ws)?;
+            sink.take_with(&ws.sample, &mut ws.e_lam)?;
+        }
+        let StepBuffers {
+            first,
+            stage,
+            forces,
+            dec,
+            held,
+            start,
+            end,
+            next,
+            lam_next,
+            ..
+        } = ws;
+        // The substeps under the held torque, each from what is precomputed
+        // at its start.
+        start.pos.copy_from(&self.x.pos);
+        start.nu.copy_from(&self.x.nu);
+        let mut base = self.base;
+        let first_substep = self.k * substeps as u64;
+        for j in 0..substeps as u64 {
+            let tj = if j == 0 {
+                t
+            } else {
+                count(first_substep + j) * lp.dt
+            };
+            if j > 0 {
+                std::mem::swap(start, end);
+                base = plant.precompute(&start.pos);
+                plant
+                    .evaluate_into(
+                        Base::At(&base),
+                        &start.pos,
+                        &start.nu,
+                        data,
+                        &mut stage.terms,
+                    )
+                    .map_err(|e| e.at(tj))?;
+                let sv = &mut *stage;
+                lp.held_motion_into(&sv.terms, &dec.tau, tj, forces, &mut sv.nu_dot, &mut sv.lam)?;
+                plant.position_rate_into(&sv.terms, &start.nu, &mut held.k[0].pos);
+                held.k[0].nu.copy_from(&sv.nu_dot);
+                plant.position_rate_into(&sv.terms, &sv.nu_dot, &mut held.kick.pos);
+                held.kick.nu.fill(0.0);
+            }
+            let mut held_stage = HeldStage {
+                lp,
+                base: &base,
+                data: &mut *data,
+                stage: &mut *stage,
+                forces: &mut *forces,
+                tau: &dec.tau,
+            };
+            lp.integrator
+                .step(tj, lp.dt, start, held, end, &mut held_stage)?;
+        }
+        let h = lp.step_len();
+        next.pos.copy_from(&end.pos);
+        next.nu.copy_from(&end.nu);
+        next.ctrl.set_scaled(&self.x.ctrl, h, &dec.ctrl_rate);
+        check_state(next, lp.max_state, t_next)?;
+        // Everything of the next instant is computed before any of it is
+        // kept, so that on error the run stays at the last good step. The
+        // next decision reads a fresh evaluation, what a controller given the
+        // measured state computes; what is precomputed there serves the next
+        // step's stages.
+        let at_next = plant.precompute(&next.pos);
+        plant
+            .evaluate_into(
+                Base::At(&at_next),
+                &next.pos,
+                &next.nu,
+                data,
+                &mut first.terms,
+            )
+            .map_err(|e| e.at(t_next))?;
+        lp.held_motion_into(
+            &first.terms,
+            &dec.tau,
+            t_next,
+            forces,
+            &mut stage.nu_dot,
+            lam_next,
+        )?;
+        self.base = at_next;
+        std::mem::swap(&mut self.x, next);
+        std::mem::swap(&mut self.tau_held, &mut dec.tau);
+        if let Some(kept) = self.terms.as_mut() {
+            std::mem::swap(kept, &mut first.terms);
+        }
+        std::mem::swap(&mut self.lam_meas, lam_next);
+        self.k += 1;
+        Ok(())
     }
 }
 
-/// The right-hand side of a sampled-mode substep: the plant under the held
-/// torque, its later stages evaluated near the substep's start (from what
-/// was precomputed there).
-pub(crate) struct HeldTorque<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+/// A later stage of a sampled-mode substep: the plant under the held torque,
+/// evaluated near the substep's start (for its motion alone).
+struct HeldStage<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
-    pub lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
-    pub base: Pl::Precomputed,
-    pub data: &'a mut Pl::Data,
-    pub tau: OVector<f64, M>,
+    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    base: &'a Pl::Precomputed,
+    data: &'a mut Pl::Data,
+    stage: &'a mut StageValues<N, M, R, C>,
+    forces: &'a mut Forces<N, M, R, C>,
+    tau: &'a OVector<f64, M>,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> RightHandSide<PlantState<P, R>, ()>
-    for &mut HeldTorque<'_, Pl, N, M, R, C, P>
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StageRate<PlantState<P, R>>
+    for &mut HeldStage<'_, Pl, N, M, R, C, P>
 where
     Pl: Plant<N, M, R, C, P>,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     #[inline(always)]
-    fn rate(&mut self, t: f64, x: &PlantState<P, R>) -> Result<PlantRate<P, R>> {
-        let terms = self
-            .lp
-            .plant
-            .terms_at(Base::Motion(&self.base), &x.pos, &x.nu, self.data)
-            .map_err(|e| e.at(t))?;
-        self.lp.held_rate(&terms, t, &x.nu, &self.tau)
-    }
-}
-
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> HeldTorque<'_, Pl, N, M, R, C, P>
-where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
-{
-    /// The first stage of a later substep, at its start `x`: the substep's
-    /// base is precomputed there, and the stage evaluated from it.
-    #[inline(always)]
-    pub(crate) fn start(&mut self, t: f64, x: &PlantState<P, R>) -> Result<PlantRate<P, R>> {
-        let plant = &self.lp.plant;
-        self.base = plant.precompute(&x.pos);
-        let terms = plant
-            .terms_at(Base::At(&self.base), &x.pos, &x.nu, self.data)
-            .map_err(|e| e.at(t))?;
-        self.lp.held_rate(&terms, t, &x.nu, &self.tau)
+    fn rate(&mut self, t: f64, x: &PlantState<P, R>, dx: &mut PlantState<P, R>) -> Result<()> {
+        let (lp, sv) = (self.lp, &mut *self.stage);
+        let plant = &lp.plant;
+        (plant.evaluate_into(
+            Base::Motion(self.base),
+            &x.pos,
+            &x.nu,
+            self.data,
+            &mut sv.terms,
+        ))
+        .map_err(|e| e.at(t))?;
+        lp.held_motion_into(
+            &sv.terms,
+            self.tau,
+            t,
+            self.forces,
+            &mut sv.nu_dot,
+            &mut sv.lam,
+        )?;
+        plant.position_rate_into(&sv.terms, &x.nu, &mut dx.pos);
+        dx.nu.copy_from(&sv.nu_dot);
+        Ok(())
     }
 }

@@ -3,9 +3,9 @@
 //! substep, over which the controller's states stay put).
 
 use crate::controller::ControllerState;
-use crate::integrator::{OdeState, OdeStateMut};
+use crate::integrator::OdeState;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector, U5};
 
 /// A step or substep count as a float, the same value as `k as f64` for every
 /// count a run reaches (below 2^63): through `i64`, which x86-64 converts in
@@ -29,21 +29,7 @@ where
     pub ctrl: ControllerState<C>,
 }
 
-impl<P: Dim, R: Dim, C: Dim> OdeState for LoopState<P, R, C>
-where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
-{
-    #[inline]
-    fn add_scaled(&self, h: f64, k: &Self) -> Self {
-        LoopState {
-            pos: &self.pos + &k.pos * h,
-            nu: &self.nu + &k.nu * h,
-            ctrl: self.ctrl.add_scaled(h, &k.ctrl),
-        }
-    }
-}
-
-/// `y = x + h k`, component by component: the numbers of `&x + &k * h`.
+/// `y = x + h k`, component by component.
 #[inline(always)]
 pub(crate) fn set_scaled<D: Dim>(
     y: &mut OVector<f64, D>,
@@ -58,7 +44,7 @@ pub(crate) fn set_scaled<D: Dim>(
     }
 }
 
-/// `y += h k`, component by component: the numbers of `&y + &k * h`.
+/// `y += h k`, component by component.
 #[inline(always)]
 pub(crate) fn add_scaled<D: Dim>(y: &mut OVector<f64, D>, h: f64, k: &OVector<f64, D>)
 where
@@ -69,7 +55,7 @@ where
     }
 }
 
-impl<P: Dim, R: Dim, C: Dim> OdeStateMut for LoopState<P, R, C>
+impl<P: Dim, R: Dim, C: Dim> OdeState for LoopState<P, R, C>
 where
     DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
 {
@@ -77,8 +63,7 @@ where
     fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
         set_scaled(&mut self.pos, &x.pos, h, &k.pos);
         set_scaled(&mut self.nu, &x.nu, h, &k.nu);
-        set_scaled(&mut self.ctrl.e_int, &x.ctrl.e_int, h, &k.ctrl.e_int);
-        self.ctrl.c_hat = x.ctrl.c_hat + k.ctrl.c_hat * h;
+        self.ctrl.set_scaled(&x.ctrl, h, &k.ctrl);
     }
 
     #[inline(always)]
@@ -94,18 +79,6 @@ impl<P: Dim, R: Dim, C: Dim> LoopState<P, R, C>
 where
     DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
 {
-    /// A state of the same sizes with every component zero.
-    pub(crate) fn zeros_like(&self) -> Self {
-        LoopState {
-            pos: OVector::zeros_generic(self.pos.shape_generic().0, U1),
-            nu: OVector::zeros_generic(self.nu.shape_generic().0, U1),
-            ctrl: ControllerState {
-                e_int: OVector::zeros_generic(self.ctrl.e_int.shape_generic().0, U1),
-                c_hat: OVector::<f64, U5>::zeros(),
-            },
-        }
-    }
-
     /// The plant's part.
     pub(crate) fn plant_part(&self) -> PlantState<P, R> {
         PlantState {
@@ -114,9 +87,6 @@ where
         }
     }
 }
-
-/// The rate of a sampled-mode substep.
-pub(crate) type PlantRate<P, R> = crate::integrator::Rate<PlantState<P, R>, ()>;
 
 /// The plant's part of the state: what a sampled-mode substep integrates
 /// (the controller's states stay put over the period).
@@ -130,19 +100,6 @@ where
 }
 
 impl<P: Dim, R: Dim> OdeState for PlantState<P, R>
-where
-    DefaultAllocator: Allocator<P> + Allocator<R>,
-{
-    #[inline]
-    fn add_scaled(&self, h: f64, k: &Self) -> Self {
-        PlantState {
-            pos: &self.pos + &k.pos * h,
-            nu: &self.nu + &k.nu * h,
-        }
-    }
-}
-
-impl<P: Dim, R: Dim> OdeStateMut for PlantState<P, R>
 where
     DefaultAllocator: Allocator<P> + Allocator<R>,
 {

@@ -27,7 +27,6 @@ use crate::linalg::{mul_to, solve_in_place};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
-use law::LawInputs;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
 
@@ -157,6 +156,26 @@ where
     }
 }
 
+/// What [`Controller::motion_into`] leaves in its workspace for
+/// [`Controller::gain_numerator_in`]: `nu_r`, `nu_r'`, `W^T W`, and the law's
+/// buffers.
+pub(crate) type MotionParts<'a, N, M, R, C> = (
+    &'a OVector<f64, R>,
+    &'a OVector<f64, R>,
+    &'a OMatrix<f64, R, R>,
+    &'a mut LawWorkspace<N, M, R, C>,
+);
+
+/// Whether the square matrix `a` is the identity, entry by entry.
+#[inline(always)]
+fn identity<R: Dim>(a: &OMatrix<f64, R, R>) -> bool
+where
+    DefaultAllocator: Allocator<R, R>,
+{
+    let rv = a.nrows();
+    (0..rv).all(|j| (0..rv).all(|i| a[(i, j)] == f64::from(u8::from(i == j))))
+}
+
 /// A motion/force controller for a plant with `N` coordinates, `R` reduced
 /// coordinates and `C` constraints.
 #[derive(Clone, Debug, PartialEq)]
@@ -228,7 +247,7 @@ where
 
     /// The motion command at `terms` for the reference sample `r` at time
     /// `t`, into `mo`, in the buffers of `ws`: nothing allocated.
-    #[inline]
+    #[inline(always)]
     pub fn motion_into<M: Dim>(
         &self,
         t: f64,
@@ -261,9 +280,7 @@ where
         }
         terms.w.transpose_to(&mut ws.wt[0]);
         mul_to(&ws.wt[0], &terms.w, &mut ws.gram[0]);
-        let gram = &ws.gram[0];
-        let orthonormal =
-            (0..rv).all(|j| (0..rv).all(|i| gram[(i, j)] == f64::from(u8::from(i == j))));
+        let orthonormal = identity(&ws.gram[0]);
         let delta = if self.law.reads_delta() {
             self.delta.at(t)
         } else {
@@ -276,21 +293,16 @@ where
         } else {
             self.sigma.at(t)
         };
-        let law = self.law.terms_into(
-            &LawInputs {
-                t,
-                terms,
-                s,
-                nu_r: &ws.nu_r,
-                nu_r_dot: &ws.nu_r_dot,
-                orthonormal,
-                c_hat: &state.c_hat,
-                delta,
-                sigma,
-            },
-            &mut ws.law,
-        );
-        if self.law.writes_model() {
+        let law = if self.law.reads_delta() {
+            let (nu_r, nu_r_dot) = (&ws.nu_r, &ws.nu_r_dot);
+            let phi =
+                bounds::bounding_functions_into(terms, nu_r, nu_r_dot, orthonormal, &mut ws.law);
+            (self.law).robust_terms(phi, crate::linalg::norm(s), delta, sigma, &state.c_hat)
+        } else {
+            law::LawTerms::none()
+        };
+        if let Law::ComputedTorque(ct) = &self.law {
+            ct.model_into(terms, &ws.nu_r_dot, &mut ws.law);
             *u += &ws.law.model;
         }
         let [rr, x] = &mut ws.red;
@@ -332,7 +344,7 @@ where
     /// The sampled controller at one instant: torque and state rates from the
     /// plant terms, the reference and the measured force `lambda`, into `dec`
     /// and `mo`, in the buffers of `ws`: nothing allocated.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn decide_into<M: Dim>(
         &self,
@@ -538,59 +550,10 @@ where
         crate::linalg::generalized_max_eigenvalue_into(kw, dw, l, c, &mut ws.eig)
     }
 
-    /// `d/dt int e_lambda = lambda - lambda_d` for the sensed force (zero
-    /// when the plant has no force control).
-    #[inline]
-    pub fn integral_rate(&self, lambda: &OVector<f64, C>, r: &RefSample<R, C>) -> OVector<f64, C> {
-        match self.force {
-            Some(_) => lambda - &r.lambda,
-            None => OVector::zeros_generic(lambda.shape_generic().0, U1),
-        }
-    }
-
-    /// Commanded force `lambda_c` for measured `lambda` (zero when the plant
-    /// has no force control).
-    #[inline]
-    pub fn force_command(
-        &self,
-        lambda: &OVector<f64, C>,
-        r: &RefSample<R, C>,
-        state: &ControllerState<C>,
-    ) -> OVector<f64, C> {
-        match &self.force {
-            Some(f) => {
-                let e_lam = lambda - &r.lambda;
-                &r.lambda - f.k_lambda.component_mul(&e_lam) - f.k_i.component_mul(&state.e_int)
-            }
-            None => OVector::zeros_generic(lambda.shape_generic().0, U1),
-        }
-    }
-
-    /// `lambda_c` as an affine function of the measured force:
-    /// `lambda_c = a - diag(K_lambda) lambda`; returns `(a, 1 + K_lambda)`.
-    /// The continuous loop uses it to solve the algebraic force loop exactly.
-    #[inline]
-    pub fn force_affine(
-        &self,
-        r: &RefSample<R, C>,
-        state: &ControllerState<C>,
-    ) -> (OVector<f64, C>, OVector<f64, C>) {
-        match &self.force {
-            Some(f) => (
-                &r.lambda + f.k_lambda.component_mul(&r.lambda) - f.k_i.component_mul(&state.e_int),
-                f.k_lambda.add_scalar(1.0),
-            ),
-            None => {
-                let c = r.lambda.shape_generic().0;
-                (
-                    OVector::zeros_generic(c, U1),
-                    OVector::repeat_generic(c, U1, 1.0),
-                )
-            }
-        }
-    }
-
-    /// [`Controller::force_affine`] into `a` and `feed`.
+    /// `lambda_c` as an affine function of the measured force,
+    /// `lambda_c = a - diag(K_lambda) lambda`: `a` and `1 + K_lambda` into `a`
+    /// and `feed` (zero and one without force control). The continuous loop uses it to
+    /// solve the algebraic force loop exactly.
     #[inline]
     pub fn force_affine_into(
         &self,
@@ -613,25 +576,23 @@ where
         }
     }
 
-    /// `P` with the robust term's gain `G <= P / delta(t)` at `terms`, the
-    /// controller's states and the reference sample `r`
-    /// ([`ControlLaw::gain_numerator`]; 0 for a law without a robust term):
-    /// the stiffness warning's `delta` floor. Cold: it allocates.
-    pub fn gain_numerator<M: Dim>(
+    /// `P` with the robust term's gain `G <= P / delta(t)` at `terms` and the
+    /// estimates `c_hat` ([`ControlLaw::gain_numerator`]; 0 for a law without
+    /// a robust term): the stiffness warning's `delta` floor. From what
+    /// [`Controller::motion_into`] left in `ws` at these terms (the reference
+    /// velocity `nu_r`, its rate and `W^T W`), with `ws.law` as buffers.
+    pub(crate) fn gain_numerator_in<M: Dim>(
         &self,
         terms: &Terms<N, M, R, C>,
-        state: &ControllerState<C>,
-        r: &RefSample<R, C>,
+        c_hat: &OVector<f64, U5>,
+        ws: MotionParts<'_, N, M, R, C>,
     ) -> f64
     where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
-        let e = &terms.y - &r.y;
-        let e_dot = &terms.nu - &r.ydot;
-        let nu_r = &r.ydot - self.rho.component_mul(&e);
-        let nu_r_dot = &r.yddot - self.rho.component_mul(&e_dot);
-        let phi = bounds::bounding_functions(terms, &nu_r, &nu_r_dot);
-        self.law.gain_numerator(phi, &state.c_hat)
+        let (nu_r, nu_r_dot, gram, law_ws) = ws;
+        let phi = bounds::bounding_functions_into(terms, nu_r, nu_r_dot, identity(gram), law_ws);
+        self.law.gain_numerator(phi, c_hat)
     }
 
     /// [`Controller::rate_bound_into`] in buffers allocated here.
@@ -670,7 +631,7 @@ where
 ///
 /// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
 /// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
-#[inline]
+#[inline(always)]
 pub fn actuate_into<N: Dim, M: Dim, R: Dim, C: Dim>(
     kind: ConstraintKind,
     terms: &Terms<N, M, R, C>,

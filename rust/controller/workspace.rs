@@ -166,7 +166,8 @@ where
     }
 }
 
-/// A law's temporaries ([`super::ControlLaw::terms_into`]).
+/// A law's temporaries: the bounding functions' and computed torque's
+/// model term's.
 #[derive(Clone, Debug)]
 pub struct LawWorkspace<N: Dim, M: Dim, R: Dim, C: Dim>
 where

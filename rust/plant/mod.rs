@@ -265,9 +265,7 @@ where
         out: &mut Terms<N, M, R, C>,
     ) -> Result<()>;
 
-    /// [`Plant::evaluate_into`] by value: a new buffer of terms. A plant of
-    /// fixed size with a closed form may return it here directly (the same
-    /// terms), sparing the loop a buffer filled and copied.
+    /// [`Plant::evaluate_into`] by value: a new buffer of terms.
     #[inline(always)]
     fn terms_at(
         &self,
@@ -318,14 +316,6 @@ where
         }
     }
 
-    /// [`Plant::position_rate_into`] by value.
-    #[inline(always)]
-    fn position_rate(&self, terms: &Terms<N, M, R, C>, nu: &OVector<f64, R>) -> OVector<f64, P> {
-        let mut out = OVector::zeros_generic(self.dims().p, U1);
-        self.position_rate_into(terms, nu, &mut out);
-        out
-    }
-
     /// The generalized force `B tau` of the input `tau` at `terms`, into
     /// `out`. A plant whose `B` is the identity copies `tau` (IEEE
     /// arithmetic cannot drop the products with its zeros on its own).
@@ -337,14 +327,6 @@ where
         out: &mut OVector<f64, N>,
     ) {
         terms.b.mul_to(tau, out);
-    }
-
-    /// [`Plant::input_force_into`] by value.
-    #[inline(always)]
-    fn input_force(&self, terms: &Terms<N, M, R, C>, tau: &OVector<f64, M>) -> OVector<f64, N> {
-        let mut out = OVector::zeros_generic(terms.b.shape_generic().0, U1);
-        self.input_force_into(terms, tau, &mut out);
-        out
     }
 
     /// `(nu', lambda)` of (1) on the constraint at `terms`, into `nu_dot` and
@@ -364,23 +346,6 @@ where
         lambda: &mut OVector<f64, C>,
     ) -> bool {
         constrained_motion_into(terms, f, feed, ws, nu_dot, lambda)
-    }
-
-    /// [`Plant::constrained_motion_into`] by value, in buffers allocated
-    /// here; `None` where the system is singular.
-    #[inline(always)]
-    fn constrained_motion(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        f: &OVector<f64, N>,
-        feed: &OVector<f64, C>,
-    ) -> Option<(OVector<f64, R>, OVector<f64, C>)> {
-        let (n, r) = terms.w.shape_generic();
-        let mut ws = MotionWorkspace::new(n, r);
-        let mut nu_dot = OVector::zeros_generic(r, U1);
-        let mut lambda = OVector::zeros_generic(feed.shape_generic().0, U1);
-        self.constrained_motion_into(terms, f, feed, &mut ws, &mut nu_dot, &mut lambda)
-            .then_some((nu_dot, lambda))
     }
 
     /// The reduced state read off a measured full state `(q, q')`, without

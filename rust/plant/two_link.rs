@@ -268,19 +268,6 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         Ok(())
     }
 
-    /// Straight from the closed form: the same terms, with no buffer filled
-    /// and copied (the evaluation of the loop a plant of fixed size takes).
-    #[inline(always)]
-    fn terms_at(
-        &self,
-        base: Base<'_, Angle>,
-        pos: &Vector1<f64>,
-        nu: &Vector1<f64>,
-        _: &mut (),
-    ) -> Result<Terms<Const<2>, Const<2>, Const<1>, Const<1>>> {
-        Ok(self.terms(base.sin_cos(pos[0]), pos, nu))
-    }
-
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
     /// gives `q1''` alone and the second then `lambda`; `terms` must come
     /// from this plant (its `D` and `J` are the constants kept here).

@@ -190,19 +190,6 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         Ok(())
     }
 
-    /// Straight from the closed form: the same terms, with no buffer filled
-    /// and copied (the evaluation of the loop a plant of fixed size takes).
-    #[inline(always)]
-    fn terms_at(
-        &self,
-        base: Base<'_, Angle>,
-        q: &Vector3<f64>,
-        nu: &Vector2<f64>,
-        _: &mut (),
-    ) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
-        vehicle_terms(self, base.sin_cos(q[2]), q, nu)
-    }
-
     fn measure(
         &self,
         q: &Vector3<f64>,

@@ -3,12 +3,9 @@
 //! c_hat_i + gamma_i |s|^2 Phi_i^2 / (|s| Phi_i + delta)`, and the robust
 //! term is `s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta)` (Theorems 3 and 4).
 
-use super::{ControlLaw, LawInputs, LawTerms};
+use super::{ControlLaw, LawTerms};
 use crate::controller::bounds;
-use crate::controller::workspace::LawWorkspace;
-use crate::dims::TermsAllocator;
-use crate::linalg::norm;
-use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+use nalgebra::{OVector, U5};
 
 /// The adaptive law with its adaptation gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,37 +19,6 @@ pub struct Adaptive {
     pub true_bounds: Option<[f64; 5]>,
 }
 
-impl Adaptive {
-    /// The terms from the bounding functions `phi` at `at`.
-    #[inline(always)]
-    fn terms_of_bounds<N: Dim, M: Dim, R: Dim, C: Dim>(
-        &self,
-        at: &LawInputs<'_, N, M, R, C>,
-        phi: [f64; 5],
-    ) -> LawTerms
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let ns = norm(at.s);
-        let mut wc = [0.0; 5];
-        let mut c_hat_rate = OVector::<f64, U5>::zeros();
-        for i in 0..5 {
-            // One division serves both (16) and the robust term: both carry
-            // Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
-            let w = bounds::weight(ns, phi[i], at.delta);
-            wc[i] = w * at.c_hat[i];
-            c_hat_rate[i] = -at.sigma * at.c_hat[i] + self.gamma[i] * w * ns * ns;
-        }
-        // The gain of the robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i +
-        // delta), summed in pairs: the torque waits for this sum (and the next
-        // state for the torque), so its additions are not made one after another.
-        LawTerms {
-            robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
-            c_hat_rate,
-        }
-    }
-}
-
 impl ControlLaw for Adaptive {
     fn reads_delta(&self) -> bool {
         true
@@ -63,17 +29,30 @@ impl ControlLaw for Adaptive {
     }
 
     #[inline(always)]
-    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    fn robust_terms(
         &self,
-        at: &LawInputs<'_, N, M, R, C>,
-        ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        let phi =
-            bounds::bounding_functions_into(at.terms, at.nu_r, at.nu_r_dot, at.orthonormal, ws);
-        self.terms_of_bounds(at, phi)
+        phi: [f64; 5],
+        ns: f64,
+        delta: f64,
+        sigma: f64,
+        c_hat: &OVector<f64, U5>,
+    ) -> LawTerms {
+        let mut wc = [0.0; 5];
+        let mut c_hat_rate = OVector::<f64, U5>::zeros();
+        for i in 0..5 {
+            // One division serves both (16) and the robust term: both carry
+            // Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
+            let w = bounds::weight(ns, phi[i], delta);
+            wc[i] = w * c_hat[i];
+            c_hat_rate[i] = -sigma * c_hat[i] + self.gamma[i] * w * ns * ns;
+        }
+        // The gain of the robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i +
+        // delta), summed in pairs: the torque waits for this sum (and the next
+        // state for the torque), so its additions are not made one after another.
+        LawTerms {
+            robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
+            c_hat_rate,
+        }
     }
 
     /// `sum_i max(c_hat_i, 0) Phi_i^2`: `G = sum_i c_hat_i Phi_i^2 / (|s|

@@ -15,38 +15,9 @@ pub use computed_torque::ComputedTorque;
 pub use pd::Pd;
 pub use robust::Robust;
 
-use super::workspace::LawWorkspace;
-use crate::dims::TermsAllocator;
-use crate::plant::Terms;
-use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+use nalgebra::{OVector, U5};
 
-/// What a law reads at one instant.
-pub struct LawInputs<'a, N: Dim, M: Dim, R: Dim, C: Dim>
-where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
-{
-    /// Time (s).
-    pub t: f64,
-    /// The plant's terms.
-    pub terms: &'a Terms<N, M, R, C>,
-    /// The sliding variable `s = e' + rho e`.
-    pub s: &'a OVector<f64, R>,
-    /// The reference velocity `nu_r = y_d' - rho e` and its rate `nu_r'`.
-    pub nu_r: &'a OVector<f64, R>,
-    /// `nu_r' = y_d'' - rho e'`.
-    pub nu_r_dot: &'a OVector<f64, R>,
-    /// Whether `W` has orthonormal columns (`W^T W = I`).
-    pub orthonormal: bool,
-    /// The estimates `c_hat`.
-    pub c_hat: &'a OVector<f64, U5>,
-    /// `delta(t)` (NaN for a law that does not read it).
-    pub delta: f64,
-    /// `sigma(t)` (adaptive laws).
-    pub sigma: f64,
-}
-
-/// What a law adds to the motion command besides a model term (which it
-/// writes into its workspace, [`ControlLaw::writes_model`]).
+/// What a law's robust term and adaptation add to the motion command.
 pub struct LawTerms {
     /// The gain `G` of the robust term `r = G s` in reduced coordinates
     /// (`u -= W^+ r`): `Phi^2 / (|s| Phi + delta)` for (7)/(14), `sum_i c_hat_i
@@ -56,33 +27,46 @@ pub struct LawTerms {
     pub c_hat_rate: OVector<f64, U5>,
 }
 
-/// A control law of the paper or a baseline.
+impl LawTerms {
+    /// No robust term, no adaptation: the baselines'.
+    pub fn none() -> Self {
+        LawTerms {
+            robust_gain: None,
+            c_hat_rate: OVector::<f64, U5>::zeros(),
+        }
+    }
+}
+
+/// A control law of the paper or a baseline. The motion command they share
+/// is [`super::Controller::motion_into`]'s; a law adds to it its robust term
+/// from the bounding functions, or (computed torque) a model term
+/// ([`ComputedTorque::model_into`]).
 pub trait ControlLaw {
     /// Whether the law reads `sigma(t)` (the adaptive laws).
     fn adapts(&self) -> bool {
         false
     }
 
-    /// Whether the law reads `delta(t)` (the robust and adaptive laws; the
-    /// baselines do not, and their steps do not evaluate it).
+    /// Whether the law reads `delta(t)` and the bounding functions (the
+    /// robust and adaptive laws; the baselines do not, and their steps do
+    /// not evaluate them).
     fn reads_delta(&self) -> bool {
         false
     }
 
-    /// The law's terms at one instant, in the buffers of `ws`, allocating
-    /// nothing; a law that [`ControlLaw::writes_model`] writes its model term
-    /// into `ws.model`.
-    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    /// The law's robust term and adaptation at one instant, from the
+    /// bounding functions `phi`, `|s|`, `delta(t)`, `sigma(t)` and the
+    /// estimates `c_hat`; none by default.
+    fn robust_terms(
         &self,
-        at: &LawInputs<'_, N, M, R, C>,
-        ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>;
-
-    /// Whether the law has a model term (computed torque).
-    fn writes_model(&self) -> bool {
-        false
+        phi: [f64; 5],
+        norm_s: f64,
+        delta: f64,
+        sigma: f64,
+        c_hat: &OVector<f64, U5>,
+    ) -> LawTerms {
+        let _ = (phi, norm_s, delta, sigma, c_hat);
+        LawTerms::none()
     }
 
     /// The rate `nu` of the law's theorem from `lambda_min(W^T K W)` and
@@ -151,19 +135,15 @@ impl ControlLaw for Law {
     }
 
     #[inline(always)]
-    fn terms_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    fn robust_terms(
         &self,
-        at: &LawInputs<'_, N, M, R, C>,
-        ws: &mut LawWorkspace<N, M, R, C>,
-    ) -> LawTerms
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
-        each_law!(self, l => l.terms_into(at, ws))
-    }
-
-    fn writes_model(&self) -> bool {
-        each_law!(self, l => l.writes_model())
+        phi: [f64; 5],
+        norm_s: f64,
+        delta: f64,
+        sigma: f64,
+        c_hat: &OVector<f64, U5>,
+    ) -> LawTerms {
+        each_law!(self, l => l.robust_terms(phi, norm_s, delta, sigma, c_hat))
     }
 
     fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {

@@ -1,0 +1,375 @@
+//! What a step computes in, and the parts both modes share: every value of
+//! a step lives in a [`StepBuffers`] allocated when the run starts, so that a
+//! step allocates nothing (where the plant evaluates in place,
+//! [`Plant::evaluate_into`]). One path for every size: a plant of fixed size
+//! has its buffers of nalgebra's stack storage, a plant of dynamic size on the
+//! heap.
+
+use super::checks::check_qddot;
+use super::state::PlantState;
+use super::{ClosedLoop, LoopState, Sample};
+use crate::controller::{
+    actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
+};
+use crate::dims::{Dims, LoopAllocator, TermsAllocator};
+use crate::error::{Error, Result};
+use crate::integrator::Stages;
+use crate::plant::{ConstraintKind, MotionWorkspace, Plant, Terms};
+use crate::recorder::Signal;
+use crate::reference::RefSample;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
+
+/// One stage's values: the plant terms, the reference, the law's motion,
+/// and the torque with the acceleration and force it produces.
+#[derive(Clone, Debug)]
+pub(crate) struct StageValues<N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    pub(super) terms: Terms<N, M, R, C>,
+    pub(super) r: RefSample<R, C>,
+    pub(super) mo: MotionCommand<N, R>,
+    pub(super) tau: OVector<f64, M>,
+    pub(super) lam: OVector<f64, C>,
+    pub(super) nu_dot: OVector<f64, R>,
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim> StageValues<N, M, R, C>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    pub(super) fn new<P: Dim>(d: &Dims<N, M, R, C, P>) -> Self {
+        StageValues {
+            terms: Terms::zeros(d),
+            r: RefSample {
+                y: OVector::zeros_generic(d.r, U1),
+                ydot: OVector::zeros_generic(d.r, U1),
+                yddot: OVector::zeros_generic(d.r, U1),
+                lambda: OVector::zeros_generic(d.c, U1),
+            },
+            mo: MotionCommand {
+                u: OVector::zeros_generic(d.n, U1),
+                e: OVector::zeros_generic(d.r, U1),
+                s: OVector::zeros_generic(d.r, U1),
+                c_hat_rate: OVector::<f64, U5>::zeros(),
+                robust_gain: 0.0,
+            },
+            tau: OVector::zeros_generic(d.m, U1),
+            lam: OVector::zeros_generic(d.c, U1),
+            nu_dot: OVector::zeros_generic(d.r, U1),
+        }
+    }
+}
+
+/// What a continuous-mode stage writes: the law's motion, the torque, the
+/// force and the acceleration.
+pub(super) struct StageOut<'a, N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    pub(super) mo: &'a mut MotionCommand<N, R>,
+    pub(super) tau: &'a mut OVector<f64, M>,
+    pub(super) lam: &'a mut OVector<f64, C>,
+    pub(super) nu_dot: &'a mut OVector<f64, R>,
+}
+
+/// The buffers of the force balance: the generalized force, the continuous
+/// loop's affine force command, and the constrained solve's.
+#[derive(Clone, Debug)]
+pub(crate) struct Forces<N: Dim, M: Dim, R: Dim, C: Dim>
+where
+    DefaultAllocator: TermsAllocator<N, M, R, C>,
+{
+    pub(super) f: OVector<f64, N>,
+    pub(super) jt: OMatrix<f64, N, C>,
+    pub(super) jta: OVector<f64, N>,
+    pub(super) a: OVector<f64, C>,
+    pub(super) feed: OVector<f64, C>,
+    pub(super) ones: OVector<f64, C>,
+    pub(super) lam_c: OVector<f64, C>,
+    pub(super) motion: MotionWorkspace<N, R>,
+    pub(super) _m: std::marker::PhantomData<M>,
+}
+
+/// Everything a step computes, allocated when its run starts.
+#[derive(Clone, Debug)]
+pub(crate) struct StepBuffers<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// The instant's values (continuous mode's first stage; in sampled mode
+    /// its terms are those of the next instant, until they are kept).
+    pub(super) first: StageValues<N, M, R, C>,
+    /// A later stage's.
+    pub(super) stage: StageValues<N, M, R, C>,
+    pub(super) ctl: ControllerWorkspace<N, M, R, C>,
+    pub(super) forces: Forces<N, M, R, C>,
+    pub(super) dec: Decision<M, C>,
+    /// Sampled mode: a substep's stages, its start and its end.
+    pub(super) held: Stages<PlantState<P, R>>,
+    pub(super) start: PlantState<P, R>,
+    pub(super) end: PlantState<P, R>,
+    /// Continuous mode: a step's stages.
+    pub(super) full: Stages<LoopState<P, R, C>>,
+    /// The state a step ends at.
+    pub(super) next: LoopState<P, R, C>,
+    /// Sampled mode: the force sensed at the next instant.
+    pub(super) lam_next: OVector<f64, C>,
+    pub(super) sample: Sample<N, M, R, C>,
+    pub(super) e_lam: OVector<f64, C>,
+    pub(super) qddot: [OVector<f64, N>; 2],
+}
+
+impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StepBuffers<N, M, R, C, P>
+where
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// The buffers for a plant of dimensions `d` and states shaped like `x`.
+    pub(crate) fn new(d: &Dims<N, M, R, C, P>, x: &LoopState<P, R, C>) -> Self {
+        let plant = x.plant_part();
+        StepBuffers {
+            first: StageValues::new(d),
+            stage: StageValues::new(d),
+            ctl: ControllerWorkspace::new(d),
+            forces: Forces {
+                f: OVector::zeros_generic(d.n, U1),
+                jt: OMatrix::zeros_generic(d.n, d.c),
+                jta: OVector::zeros_generic(d.n, U1),
+                a: OVector::zeros_generic(d.c, U1),
+                feed: OVector::zeros_generic(d.c, U1),
+                ones: OVector::repeat_generic(d.c, U1, 1.0),
+                lam_c: OVector::zeros_generic(d.c, U1),
+                motion: MotionWorkspace::new(d.n, d.r),
+                _m: std::marker::PhantomData,
+            },
+            dec: Decision {
+                tau: OVector::zeros_generic(d.m, U1),
+                ctrl_rate: ControllerState {
+                    e_int: OVector::zeros_generic(d.c, U1),
+                    c_hat: OVector::<f64, U5>::zeros(),
+                },
+            },
+            held: Stages::like(&plant),
+            start: plant.clone(),
+            end: plant,
+            full: Stages::like(x),
+            next: x.clone(),
+            lam_next: OVector::zeros_generic(d.c, U1),
+            sample: Sample::zeros(d),
+            e_lam: OVector::zeros_generic(d.c, U1),
+            qddot: [
+                OVector::zeros_generic(d.n, U1),
+                OVector::zeros_generic(d.n, U1),
+            ],
+        }
+    }
+}
+
+/// A run's [`StepBuffers`], boxed: a run of a plant of dynamic size moves
+/// as a pointer.
+pub(crate) type Buffers<N, M, R, C, P> = Box<StepBuffers<N, M, R, C, P>>;
+
+/// The torque of an instant, the force under it, the force sensed and the
+/// acceleration: what a sample records of the actuation.
+pub(super) type Applied<'a, M, R, C> = (
+    &'a OVector<f64, M>,
+    &'a OVector<f64, C>,
+    &'a OVector<f64, C>,
+    &'a OVector<f64, R>,
+);
+
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// `(nu', lambda)` under the generalized force `f` (before the
+    /// disturbance, which is subtracted from it) at time `t`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_motion(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        t: f64,
+        f: &mut OVector<f64, N>,
+        feed: &OVector<f64, C>,
+        ws: &mut MotionWorkspace<N, R>,
+        nu_dot: &mut OVector<f64, R>,
+        lam: &mut OVector<f64, C>,
+    ) -> Result<()> {
+        self.disturbance.subtract_in_place(t, f);
+        if self
+            .plant
+            .constrained_motion_into(terms, f, feed, ws, nu_dot, lam)
+        {
+            Ok(())
+        } else {
+            Err(Error::Singular {
+                matrix: "[D W, -J^T (1 + K_lambda)]",
+                t,
+            })
+        }
+    }
+
+    /// `(nu', lambda)` of the plant at `terms` under the held torque `tau`,
+    /// into `nu_dot` and `lam`: also the force the sensor reads at `terms`
+    /// (time `t`) under the torque held before `t`.
+    #[inline(always)]
+    pub(super) fn held_motion_into(
+        &self,
+        terms: &Terms<N, M, R, C>,
+        tau: &OVector<f64, M>,
+        t: f64,
+        fs: &mut Forces<N, M, R, C>,
+        nu_dot: &mut OVector<f64, R>,
+        lam: &mut OVector<f64, C>,
+    ) -> Result<()> {
+        self.plant.input_force_into(terms, tau, &mut fs.f);
+        self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)
+    }
+
+    /// The continuous closed loop's right-hand side at `(t, x)`: from the
+    /// plant terms and the reference there, the law's motion and the
+    /// actuation into `out` (the force loop `tau -> lambda -> tau` solved
+    /// exactly), the rate into `dx` and, for a first stage, the kick into
+    /// `kick`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn continuous_rate_into(
+        &self,
+        t: f64,
+        x: &LoopState<P, R, C>,
+        (terms, r): (&Terms<N, M, R, C>, &RefSample<R, C>),
+        out: StageOut<'_, N, M, R, C>,
+        ctl: &mut ControllerWorkspace<N, M, R, C>,
+        fs: &mut Forces<N, M, R, C>,
+        dx: &mut LoopState<P, R, C>,
+        kick: Option<&mut LoopState<P, R, C>>,
+    ) -> Result<()> {
+        let StageOut {
+            mo,
+            tau,
+            lam,
+            nu_dot,
+        } = out;
+        self.controller.motion_into(t, terms, &x.ctrl, r, ctl, mo)?;
+        match Pl::KIND {
+            ConstraintKind::Holonomic => {
+                self.controller
+                    .force_affine_into(r, &x.ctrl, &mut fs.a, &mut fs.feed);
+                terms.j.transpose_to(&mut fs.jt);
+                fs.jt.mul_to(&fs.a, &mut fs.jta);
+                for i in 0..fs.f.nrows() {
+                    fs.f[i] = mo.u[i] - fs.jta[i];
+                }
+                self.solve_motion(terms, t, &mut fs.f, &fs.feed, &mut fs.motion, nu_dot, lam)?;
+                for i in 0..lam.nrows() {
+                    fs.lam_c[i] = fs.a[i] - (fs.feed[i] + -1.0) * lam[i];
+                }
+                actuate_into(Pl::KIND, terms, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
+            }
+            ConstraintKind::Nonholonomic => {
+                fs.lam_c.fill(0.0);
+                actuate_into(Pl::KIND, terms, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
+                self.plant.input_force_into(terms, tau, &mut fs.f);
+                self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)?;
+            }
+        }
+        match self.controller.force {
+            Some(_) => {
+                for i in 0..lam.nrows() {
+                    dx.ctrl.e_int[i] = lam[i] - r.lambda[i];
+                }
+            }
+            None => dx.ctrl.e_int.fill(0.0),
+        }
+        dx.ctrl.c_hat = mo.c_hat_rate;
+        self.plant.position_rate_into(terms, &x.nu, &mut dx.pos);
+        dx.nu.copy_from(nu_dot);
+        if let Some(kick) = kick {
+            kick.nu.fill(0.0);
+            kick.ctrl.e_int.fill(0.0);
+            kick.ctrl.c_hat.fill(0.0);
+            self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
+        }
+        Ok(())
+    }
+
+    /// The sample at `(t, x)` into `out`, from the plant terms there, the
+    /// actuation, the reference and the law's motion, in the buffers of
+    /// `ctl` and `qd`. A signal left out of the record is not computed (NaN
+    /// in its place).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn sample_into(
+        &self,
+        t: f64,
+        terms: &Terms<N, M, R, C>,
+        x: &LoopState<P, R, C>,
+        (tau, lam, lam_sensed, nu_dot): Applied<'_, M, R, C>,
+        r: &RefSample<R, C>,
+        mo: &MotionCommand<N, R>,
+        ctl: &mut ControllerWorkspace<N, M, R, C>,
+        data: &mut Pl::Data,
+        out: &mut Sample<N, M, R, C>,
+        qd: &mut [OVector<f64, N>; 2],
+    ) -> Result<()> {
+        let want = |sig| self.signals.has(sig);
+        out.residual = if want(Signal::Residual) {
+            self.plant.residual(terms, data).map_err(|e| e.at(t))?
+        } else {
+            f64::NAN
+        };
+        if want(Signal::Qddot) {
+            let [wa, wdnu] = qd;
+            terms.w.mul_to(nu_dot, wa);
+            terms.w_dot.mul_to(&terms.nu, wdnu);
+            for i in 0..out.qddot.nrows() {
+                out.qddot[i] = wa[i] + wdnu[i];
+            }
+            check_qddot(t, &out.qddot)?;
+        } else {
+            out.qddot.fill(f64::NAN);
+        }
+        out.t = t;
+        out.q.copy_from(&terms.q);
+        out.qdot.copy_from(&terms.qdot);
+        out.tau.copy_from(tau);
+        out.lam.copy_from(lam);
+        out.lam_sensed.copy_from(lam_sensed);
+        out.reference.y.copy_from(&r.y);
+        out.reference.ydot.copy_from(&r.ydot);
+        out.reference.yddot.copy_from(&r.yddot);
+        out.reference.lambda.copy_from(&r.lambda);
+        out.e.copy_from(&mo.e);
+        out.s.copy_from(&mo.s);
+        out.ctrl.e_int.copy_from(&x.ctrl.e_int);
+        out.ctrl.c_hat = x.ctrl.c_hat;
+        out.v = if want(Signal::V) {
+            self.controller.lyapunov_into(terms, &mo.s, &x.ctrl, ctl)
+        } else {
+            f64::NAN
+        };
+        out.delta = if want(Signal::Delta) {
+            self.controller.delta.at(t)
+        } else {
+            f64::NAN
+        };
+        out.nu = if want(Signal::Nu) {
+            self.controller.rate_bound_into(t, terms, ctl)
+        } else {
+            f64::NAN
+        };
+        out.delta_bar = if want(Signal::DeltaBar) {
+            self.controller.delta_bar(t)
+        } else {
+            f64::NAN
+        };
+        out.stiffness = if want(Signal::Stiffness) {
+            self.stiffness_ratio_with(terms, mo.robust_gain, &mut ctl.stiff)
+        } else {
+            f64::NAN
+        };
+        Ok(())
+    }
+}
