@@ -62,48 +62,25 @@ impl<R: Dim, C: Dim> Reference<R, C>
 where
     DefaultAllocator: Allocator<R> + Allocator<C>,
 {
-    /// The reference at time `t` (s).
-    #[inline(always)]
+    /// [`Reference::at_into`] by value, in a sample allocated here.
     pub fn at(&self, t: f64) -> RefSample<R, C> {
-        let (y, ydot, yddot) = match &self.trajectory {
-            Trajectory::Sinusoid {
-                amplitude,
-                omega,
-                phase,
-                offset,
-            } => {
-                let r = offset.shape_generic().0;
-                let mut y = offset.clone();
-                let mut yd = OVector::zeros_generic(r, U1);
-                let mut ydd = OVector::zeros_generic(r, U1);
-                for i in 0..r.value() {
-                    let (s, c) = crate::sincos::sin_cos(omega[i] * t + phase[i]);
-                    y[i] += amplitude[i] * s;
-                    yd[i] = amplitude[i] * omega[i] * c;
-                    ydd[i] = -amplitude[i] * omega[i] * omega[i] * s;
-                }
-                (y, yd, ydd)
-            }
-            Trajectory::Constant(v) => {
-                let r = v.shape_generic().0;
-                (
-                    v.clone(),
-                    OVector::zeros_generic(r, U1),
-                    OVector::zeros_generic(r, U1),
-                )
-            }
-            Trajectory::Table(s) => s.at(t),
+        let r = match &self.trajectory {
+            Trajectory::Sinusoid { offset, .. } => offset.shape_generic().0,
+            Trajectory::Constant(v) => v.shape_generic().0,
+            Trajectory::Table(s) => s.values[0].shape_generic().0,
         };
-        RefSample {
-            y,
-            ydot,
-            yddot,
+        let mut out = RefSample {
+            y: OVector::zeros_generic(r, U1),
+            ydot: OVector::zeros_generic(r, U1),
+            yddot: OVector::zeros_generic(r, U1),
             lambda: self.lambda.clone(),
-        }
+        };
+        self.at_into(t, &mut out);
+        out
     }
 
-    /// [`Reference::at`] into `out`, a sample of the reference's sizes:
-    /// the same numbers, nothing allocated.
+    /// The reference at time `t` (s), into `out`, a sample of the
+    /// reference's sizes: nothing allocated.
     #[inline(always)]
     pub fn at_into(&self, t: f64, out: &mut RefSample<R, C>) {
         match &self.trajectory {
@@ -204,31 +181,17 @@ where
         Ok(Spline { times, values, m })
     }
 
-    /// Value, first and second derivative at `t`.
+    /// [`Spline::at_into`] by value.
     pub fn at(&self, t: f64) -> (OVector<f64, R>, OVector<f64, R>, OVector<f64, R>) {
-        let n = self.times.len();
         let r = self.values[0].shape_generic().0;
         let zero = || OVector::zeros_generic(r, U1);
-        if t <= self.times[0] {
-            return (self.values[0].clone(), zero(), zero());
-        }
-        if t >= self.times[n - 1] {
-            return (self.values[n - 1].clone(), zero(), zero());
-        }
-        let k = self.times.partition_point(|&x| x <= t) - 1;
-        let h = self.times[k + 1] - self.times[k];
-        let a = (self.times[k + 1] - t) / h;
-        let b = (t - self.times[k]) / h;
-        let (y0, y1) = (&self.values[k], &self.values[k + 1]);
-        let (m0, m1) = (&self.m[k], &self.m[k + 1]);
-        let y = y0 * a + y1 * b + (m0 * (a * a * a - a) + m1 * (b * b * b - b)) * (h * h / 6.0);
-        let yd = (y1 - y0) / h + (m1 * (3.0 * b * b - 1.0) - m0 * (3.0 * a * a - 1.0)) * (h / 6.0);
-        let ydd = m0 * a + m1 * b;
+        let (mut y, mut yd, mut ydd) = (zero(), zero(), zero());
+        self.at_into(t, &mut y, &mut yd, &mut ydd);
         (y, yd, ydd)
     }
 
-    /// [`Spline::at`] into `y`, `yd` and `ydd`: the same numbers, nothing
-    /// allocated.
+    /// Value, first and second derivative at `t`, into `y`, `yd` and `ydd`:
+    /// nothing allocated.
     pub fn at_into(
         &self,
         t: f64,

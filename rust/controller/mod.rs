@@ -297,7 +297,13 @@ where
             let (nu_r, nu_r_dot) = (&ws.nu_r, &ws.nu_r_dot);
             let phi =
                 bounds::bounding_functions_into(terms, nu_r, nu_r_dot, orthonormal, &mut ws.law);
-            (self.law).robust_terms(phi, crate::linalg::norm(s), delta, sigma, &state.c_hat)
+            self.law.robust_terms(&law::RobustInputs {
+                phi,
+                norm_s: crate::linalg::norm(s),
+                delta,
+                sigma,
+                c_hat: &state.c_hat,
+            })
         } else {
             law::LawTerms::none()
         };

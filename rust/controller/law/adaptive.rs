@@ -3,7 +3,7 @@
 //! c_hat_i + gamma_i |s|^2 Phi_i^2 / (|s| Phi_i + delta)`, and the robust
 //! term is `s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta)` (Theorems 3 and 4).
 
-use super::{ControlLaw, LawTerms};
+use super::{ControlLaw, LawTerms, RobustInputs};
 use crate::controller::bounds;
 use nalgebra::{OVector, U5};
 
@@ -29,14 +29,8 @@ impl ControlLaw for Adaptive {
     }
 
     #[inline(always)]
-    fn robust_terms(
-        &self,
-        phi: [f64; 5],
-        ns: f64,
-        delta: f64,
-        sigma: f64,
-        c_hat: &OVector<f64, U5>,
-    ) -> LawTerms {
+    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
+        let (phi, ns, delta, sigma, c_hat) = (at.phi, at.norm_s, at.delta, at.sigma, at.c_hat);
         let mut wc = [0.0; 5];
         let mut c_hat_rate = OVector::<f64, U5>::zeros();
         for i in 0..5 {

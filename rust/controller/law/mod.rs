@@ -37,6 +37,20 @@ impl LawTerms {
     }
 }
 
+/// What a law's robust term reads at one instant.
+pub struct RobustInputs<'a> {
+    /// The bounding functions `Phi_1..Phi_5` ([`super::bounds`]).
+    pub phi: [f64; 5],
+    /// `|s|`.
+    pub norm_s: f64,
+    /// `delta(t)`.
+    pub delta: f64,
+    /// `sigma(t)` (NaN for a law that does not adapt).
+    pub sigma: f64,
+    /// The estimates `c_hat`.
+    pub c_hat: &'a OVector<f64, U5>,
+}
+
 /// A control law of the paper or a baseline. The motion command they share
 /// is [`super::Controller::motion_into`]'s; a law adds to it its robust term
 /// from the bounding functions, or (computed torque) a model term
@@ -54,18 +68,9 @@ pub trait ControlLaw {
         false
     }
 
-    /// The law's robust term and adaptation at one instant, from the
-    /// bounding functions `phi`, `|s|`, `delta(t)`, `sigma(t)` and the
-    /// estimates `c_hat`; none by default.
-    fn robust_terms(
-        &self,
-        phi: [f64; 5],
-        norm_s: f64,
-        delta: f64,
-        sigma: f64,
-        c_hat: &OVector<f64, U5>,
-    ) -> LawTerms {
-        let _ = (phi, norm_s, delta, sigma, c_hat);
+    /// The law's robust term and adaptation at one instant; none by default.
+    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
+        let _ = at;
         LawTerms::none()
     }
 
@@ -135,15 +140,8 @@ impl ControlLaw for Law {
     }
 
     #[inline(always)]
-    fn robust_terms(
-        &self,
-        phi: [f64; 5],
-        norm_s: f64,
-        delta: f64,
-        sigma: f64,
-        c_hat: &OVector<f64, U5>,
-    ) -> LawTerms {
-        each_law!(self, l => l.robust_terms(phi, norm_s, delta, sigma, c_hat))
+    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
+        each_law!(self, l => l.robust_terms(at))
     }
 
     fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {

@@ -2,7 +2,7 @@
 //! `r = G s` of gain `G = Phi^2 / (|s| Phi + delta)` with `Phi = sum_i c_i
 //! Phi_i` from known bounds `c1..c5` of Property 2 (Theorems 1 and 2).
 
-use super::{ControlLaw, LawTerms};
+use super::{ControlLaw, LawTerms, RobustInputs};
 use crate::controller::bounds;
 use nalgebra::{OVector, U5};
 
@@ -20,17 +20,10 @@ impl ControlLaw for Robust {
     }
 
     #[inline(always)]
-    fn robust_terms(
-        &self,
-        phi: [f64; 5],
-        norm_s: f64,
-        delta: f64,
-        _sigma: f64,
-        _c_hat: &OVector<f64, U5>,
-    ) -> LawTerms {
-        let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
+    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
+        let total: f64 = (0..5).map(|i| self.bounds[i] * at.phi[i]).sum();
         LawTerms {
-            robust_gain: Some(bounds::weight(norm_s, total, delta)),
+            robust_gain: Some(bounds::weight(at.norm_s, total, at.delta)),
             c_hat_rate: OVector::<f64, U5>::zeros(),
         }
     }
