@@ -10,7 +10,7 @@
 //!   while the plant advances by substeps, and its own states advance by
 //!   forward Euler over the period.
 //!
-//! [`Run`] steps either and records [`Sample`]s, in the buffers of [`step`]
+//! [`Run`] steps either and records [`Sample`]s, in the buffers of `step`
 //! (one path for every size); [`checks`] holds what a run checks as it goes,
 //! [`stiffness`] whether the step suits the loop's feedback. Time is always
 //! `k * step` from an integer count.

@@ -110,7 +110,7 @@ where
     /// The crossing at `(t, terms)` if the ratio there exceeds the limit, by
     /// a factorization of `D_W - (h / limit)(K_W + G I)` rather than its
     /// eigenvalues: the ratio is computed only where it crosses. `numerator`
-    /// gives the robust term's `P` ([`crate::controller::Controller::gain_numerator`])
+    /// gives the robust term's `P` (the controller's `gain_numerator_in`)
     /// for the advice, and is called only there.
     #[inline(always)]
     pub(crate) fn stiffness_check_with(

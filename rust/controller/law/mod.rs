@@ -2,7 +2,7 @@
 //! the motion command `u = -K W s - W^+ r` (its robust term `r`, or a model
 //! term), how its estimates adapt, and the terms of its Lyapunov function and
 //! theorem. The sliding variable `s`, the reference velocity `nu_r` and the
-//! bounding functions are shared ([`super::Controller::motion`],
+//! bounding functions are shared ([`super::Controller::motion_into`],
 //! [`super::bounds`]), as sections III and IV of the paper share them.
 
 mod adaptive;
