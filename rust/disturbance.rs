@@ -95,21 +95,9 @@ where
         }
     }
 
-    /// `f - d(t)`: with no disturbance, `f` itself (subtracting zeros would
-    /// still cost one subtraction per coordinate in every stage).
-    #[inline(always)]
-    pub fn subtract_from(&self, t: f64, f: OVector<f64, N>) -> OVector<f64, N> {
-        match self {
-            Disturbance::None => f,
-            _ => {
-                let n = f.shape_generic().0;
-                f - self.at(t, n)
-            }
-        }
-    }
-
-    /// [`Disturbance::subtract_from`] in place: `f -= d(t)`, the same
-    /// numbers, nothing allocated.
+    /// `f -= d(t)` in place, nothing allocated; with no disturbance `f` is
+    /// left as it is (subtracting zeros would still cost one subtraction per
+    /// coordinate in every stage).
     #[inline]
     pub fn subtract_in_place(&self, t: f64, f: &mut OVector<f64, N>) {
         match self {
