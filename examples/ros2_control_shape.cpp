@@ -6,12 +6,17 @@
 // (which stays on the circle the scenario's arm is constrained to) stands in
 // for the hardware.
 //
-//     cargo build --release --lib
-//     g++ -std=c++17 -I include examples/ros2_control_shape.cpp -L target/release
-//         -lmotionforce -Wl,-rpath,target/release -o shape   (one line)
-//     ./shape python/motionforce/scenarios/paper-holonomic.toml
+// Built with CMake against the C library the Python package installs
+// (examples/CMakeLists.txt: find_package(motionforce CONFIG)):
 //
-// tests/capi.rs compiles and runs it.
+//     cmake -S examples -B build -Dmotionforce_DIR="$(python -m motionforce.c --cmake-dir)"
+//     cmake --build build
+//     ./build/ros2_control_shape python/motionforce/scenarios/paper-holonomic.toml
+//
+// or with the flags it prints: g++ -std=c++17 examples/ros2_control_shape.cpp
+// $(python -m motionforce.c --include --libs) -o shape. tests/capi.rs compiles
+// and runs it against the crate's own build, tests/test_c_library.py through
+// CMake against an installed package, its last torque checked bit for bit.
 #include "motionforce.h"
 
 #include <cstdio>
@@ -123,5 +128,7 @@ int main(int argc, char** argv) {
   }
   std::printf("updates: %ld, drift warnings: %ld, last tau = [%g, %g]\n", updates,
               c.drift_warnings(), c.tau()[0], c.tau()[1]);
+  // every bit of it (C's %a: hexadecimal, exact)
+  std::printf("last tau exactly: %a %a\n", c.tau()[0], c.tau()[1]);
   return 0;
 }
