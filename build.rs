@@ -41,16 +41,10 @@ fn build_c_library() -> Result<(), String> {
     let mut build = Command::new(&cargo);
     build
         .current_dir(&root)
-        .args([
-            "rustc",
-            "-p",
-            "motionforce-c",
-            "--lib",
-            "--crate-type",
-            "cdylib",
-        ])
+        .args(["rustc", "--lib", "--crate-type", "cdylib"])
+        // by its own manifest: a source distribution has no workspace
         .arg("--manifest-path")
-        .arg(root.join("Cargo.toml"))
+        .arg(root.join("c/Cargo.toml"))
         .arg("--target-dir")
         .arg(&target_dir);
     if profile == "release" {

@@ -131,7 +131,7 @@ def _check_c(installed: Installed, exe: Path) -> None:
     out_dir = installed.tmp / "reference"
     for name in SCENARIOS:
         printed = _run(
-            [exe, out_dir / f"{name}.toml", out_dir / f"{name}.txt"], env=installed.env
+            [exe, out_dir / f"{name}.toml", out_dir / f"{name}.txt", "update"], env=installed.env
         ).splitlines()
         got = [line for line in printed if line.startswith(("tau", "state", "c_hat"))]
         want = (out_dir / f"{name}.expected").read_text().splitlines()

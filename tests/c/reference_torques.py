@@ -4,8 +4,8 @@ installed package's StandaloneController (this script runs in that installation)
     python reference_torques.py OUT
 
 For each scenario (the paper's arm, the UR5 on its table), OUT/NAME.toml is its
-configuration in sampled mode, OUT/NAME.txt a simulator's measurements with periods
-that vary (each line t, period, q, qdot, lam as the hex bits of doubles, as
+configuration (0.2 s of it), OUT/NAME.txt its run's states at each control period,
+with periods that vary (each line t, period, q, qdot, lam as the hex bits of doubles, as
 tests/c/test_controller.c reads them) and OUT/NAME.expected the torques of
 StandaloneController.update and the final states, as that program prints them.
 OUT/shape.expected is what examples/ros2_control_shape.cpp's loop ends with: its
@@ -29,16 +29,16 @@ def bits(values: Iterable[float]) -> str:
 
 
 def scenario(name: str, out: Path) -> None:
-    cfg = mf.scenario(name).replace(mode="sampled", duration=0.2)
-    sim = mf.Simulator(cfg)
+    cfg = mf.scenario(name)
+    # 0.2 s of the run, its state recorded at every control period
+    cfg = cfg.replace(duration=0.2, record_every=round(cfg.control_period / cfg.dt))
+    run = mf.simulate(cfg)
     ctrl = mf.StandaloneController(cfg)
     inputs, want = [], []
-    for k in range(sim.total_steps):
-        t, q, qdot, lam = sim.t, sim.q, sim.qdot, sim.lam
+    for k, (t, q, qdot, lam) in enumerate(zip(run.t, run.q, run.qdot, run.lam, strict=True)):
         period = cfg.control_period * (1.0 + 0.25 * (k % 3))
         inputs.append(bits([t, period]) + bits(q) + bits(qdot) + bits(lam))
         want.append("tau" + bits(ctrl.update(t, q, qdot, lam, period)))
-        sim.step(1)
     want.append("state" + bits(ctrl.e_int))
     want.append("c_hat" + bits(ctrl.c_hat))
     (out / f"{name}.toml").write_text(cfg.to_toml())

@@ -2,12 +2,13 @@
  * built library, runs it and compares what it prints with the Rust API's
  * torques for the same inputs, bit for bit.
  *
- *     test_controller CONFIG.toml INPUTS.txt
+ *     test_controller CONFIG.toml INPUTS.txt [update]
  *
  * Each line of INPUTS.txt holds t, period, q (n), qdot (n) and lam (c) as the
  * hexadecimal bits of doubles. For each line it prints "tau" and the torque's
  * bits: even lines through mf_controller_update, odd lines through
- * mf_controller_torque (twice, which must agree) then mf_controller_advance.
+ * mf_controller_torque (twice, which must agree) then mf_controller_advance;
+ * with "update", every line through mf_controller_update.
  * Then the states ("state"), and "check NAME CODE" for the error paths. */
 #include "motionforce.h"
 
@@ -63,10 +64,11 @@ static void print_bits(const char *tag, const double *v, size_t k) {
 static void check(const char *name, int code) { printf("check %s %d\n", name, code); }
 
 int main(int argc, char **argv) {
-    if (argc != 3) {
-        fprintf(stderr, "usage: %s CONFIG.toml INPUTS.txt\n", argv[0]);
+    if (argc != 3 && !(argc == 4 && strcmp(argv[3], "update") == 0)) {
+        fprintf(stderr, "usage: %s CONFIG.toml INPUTS.txt [update]\n", argv[0]);
         return 2;
     }
+    int every_update = argc == 4;
     char err[512];
     char *toml = read_file(argv[1]);
     if (!toml) {
@@ -95,7 +97,7 @@ int main(int argc, char **argv) {
             !read_doubles(in, lam, s.c))
             return 2;
         int rc;
-        if (line % 2 == 0) {
+        if (every_update || line % 2 == 0) {
             rc = mf_controller_update(ctrl, tp[0], tp[1], q, s.n, qdot, s.n, lam, s.c, tau, s.m);
         } else {
             rc = mf_controller_torque(ctrl, tp[0], q, s.n, qdot, s.n, lam, s.c, tau, s.m);
