@@ -8,20 +8,22 @@ use std::env;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::{Duration, SystemTime};
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     if env::var_os("CARGO_FEATURE_C_LIBRARY").is_none() {
         return;
     }
-    if let Err(message) = build_c_library() {
+    let started = SystemTime::now();
+    if let Err(message) = build_c_library(started) {
         // cargo shows a build script's stderr; a plain message beats a panic's
         eprintln!("motionforce build script: {message}");
         std::process::exit(1);
     }
 }
 
-fn build_c_library() -> Result<(), String> {
+fn build_c_library(started: SystemTime) -> Result<(), String> {
     let root = PathBuf::from(env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?);
     // What the C library is built from: the core's sources and the C crate.
     for path in ["rust", "c", "include", "Cargo.toml", "Cargo.lock"] {
@@ -83,30 +85,45 @@ fn build_c_library() -> Result<(), String> {
     let built = built_dir.join("libmotionforce_c.so");
     let dest = root.join("python/motionforce/c");
     let version = env::var("CARGO_PKG_VERSION").map_err(|e| e.to_string())?;
-    copy(&built, &dest.join("lib/libmotionforce_c.so"))?;
-    copy(
-        &root.join("include/motionforce.h"),
-        &dest.join("include/motionforce.h"),
-    )?;
-    write(
-        &dest.join("lib/cmake/motionforce/motionforceConfigVersion.cmake"),
-        &config_version(&version),
-    )?;
-    write(
-        &dest.join("lib/pkgconfig/motionforce.pc"),
-        &pkg_config(&version),
-    )?;
+    let outputs = [
+        dest.join("lib/libmotionforce_c.so"),
+        dest.join("include/motionforce.h"),
+        dest.join("lib/cmake/motionforce/motionforceConfigVersion.cmake"),
+        dest.join("lib/pkgconfig/motionforce.pc"),
+    ];
+    copy(&built, &outputs[0])?;
+    copy(&root.join("include/motionforce.h"), &outputs[1])?;
+    write(&outputs[2], &config_version(&version))?;
+    write(&outputs[3], &pkg_config(&version))?;
+    // A layout deleted, or written by another build (another target directory
+    // or profile), runs this script again. cargo compares their times with this
+    // run's start, so they are dated before it: else every build would run it.
+    let before = started - Duration::from_secs(60);
+    for path in &outputs {
+        println!("cargo:rerun-if-changed={}", path.display());
+        fs::File::open(path)
+            .and_then(|f| f.set_modified(before))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     Ok(())
 }
 
 /// Copies `from` to `to` through a temporary file and a rename, so that a
-/// program running on the old library keeps its file (a new inode replaces it).
+/// program running on the old library keeps its file (a new inode replaces
+/// it); a `to` that holds `from`'s bytes already is left as it is.
 fn copy(from: &Path, to: &Path) -> Result<(), String> {
+    let bytes = fs::read(from).map_err(|e| format!("{}: {e}", from.display()))?;
+    if fs::read(to).is_ok_and(|old| old == bytes) {
+        return Ok(());
+    }
     let parent = to.parent().expect("a file's folder");
     fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     let partial = to.with_extension("partial");
-    fs::copy(from, &partial)
-        .map_err(|e| format!("{} -> {}: {e}", from.display(), partial.display()))?;
+    fs::write(&partial, &bytes).map_err(|e| format!("{}: {e}", partial.display()))?;
+    // the source's mode: the library's executable bits, the header's none
+    let mode = fs::metadata(from).map_err(|e| format!("{}: {e}", from.display()))?;
+    fs::set_permissions(&partial, mode.permissions())
+        .map_err(|e| format!("{}: {e}", partial.display()))?;
     fs::rename(&partial, to).map_err(|e| format!("{}: {e}", to.display()))
 }
 
