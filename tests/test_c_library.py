@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from motionforce import robots
+from motionforce.errors import FileError
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ("paper-holonomic", "ur5-table")
@@ -200,3 +201,20 @@ def test_c_and_cmake_programs_compute_the_installed_controllers_torques_bit_for_
     # reinstalled over itself, the library replaced: the programs run on
     installed.install("--force-reinstall", "--no-deps", str(ROOT))
     check_all()
+
+
+def test_a_missing_library_is_one_line_and_status_2(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import motionforce.c
+    from motionforce.c.__main__ import main
+
+    monkeypatch.setattr(motionforce.c, "_HERE", tmp_path)  # an installation without it
+    for flags in (["--libs"], ["--include"], ["--cmake-dir"], ["--pkgconfig-dir"]):
+        assert main(flags) == 2
+        out = capsys.readouterr()
+        assert out.out == "" and len(out.err.splitlines()) == 1, out
+        assert out.err.startswith("motionforce.c: error: FileError: "), out.err
+        assert "not installed" in out.err
+    with pytest.raises(FileError):
+        motionforce.c.library()
