@@ -29,6 +29,15 @@ fn build_c_library(started: SystemTime) -> Result<(), String> {
     for path in ["rust", "c", "include", "Cargo.toml", "Cargo.lock"] {
         println!("cargo:rerun-if-changed={}", root.join(path).display());
     }
+    // A source distribution has no workspace: the C crate is a root of its own
+    // there, and takes the core's lock file, so that both builds use the same
+    // versions of every crate.
+    let manifest = fs::read_to_string(root.join("Cargo.toml")).map_err(|e| e.to_string())?;
+    let c_lock = root.join("c/Cargo.lock");
+    if !manifest.contains("[workspace]") && !c_lock.exists() && root.join("Cargo.lock").exists() {
+        copy(&root.join("Cargo.lock"), &c_lock)?;
+        backdate(&c_lock, started)?;
+    }
     let out_dir = PathBuf::from(env::var("OUT_DIR").map_err(|e| e.to_string())?);
     // OUT_DIR is <target>/<profile>/build/motionforce-HASH/out: the C build
     // gets a target directory of its own beside the profile's (cargo locks the
@@ -98,14 +107,18 @@ fn build_c_library(started: SystemTime) -> Result<(), String> {
     // A layout deleted, or written by another build (another target directory
     // or profile), runs this script again. cargo compares their times with this
     // run's start, so they are dated before it: else every build would run it.
-    let before = started - Duration::from_secs(60);
     for path in &outputs {
         println!("cargo:rerun-if-changed={}", path.display());
-        fs::File::open(path)
-            .and_then(|f| f.set_modified(before))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        backdate(path, started)?;
     }
     Ok(())
+}
+
+/// Dates `path` a minute before `started`, the start of this run.
+fn backdate(path: &Path, started: SystemTime) -> Result<(), String> {
+    fs::File::open(path)
+        .and_then(|f| f.set_modified(started - Duration::from_secs(60)))
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Copies `from` to `to` through a temporary file and a rename, so that a
