@@ -45,6 +45,26 @@ def test_torque_then_advance_is_update_and_the_simulators_torque(name):
                 assert ctrl.e_int.tobytes() == whole.e_int.tobytes()
 
 
+@pytest.mark.parametrize("name", sorted(mf.scenarios()))
+def test_torque_twice_is_the_same_and_then_advance_is_update_on_every_plant(name):
+    """The torque is a query: twice from the same inputs it gives the same bits,
+    also on a plant that carries a warm start from one evaluation to the next (a
+    URDF arm's completion), and torque then advance is update, to the bit."""
+    base = mf.scenario(name)
+    cfg = base.replace(duration=0.01, mode="sampled", control_period=base.dt)
+    sim = mf.Simulator(cfg)
+    split, whole = mf.StandaloneController(cfg), mf.StandaloneController(cfg)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in range(sim.total_steps):
+            x = (sim.t, sim.q, sim.qdot, sim.lam)
+            a = split.torque(*x)
+            assert split.torque(*x).tobytes() == a.tobytes(), f"t = {sim.t}"
+            split.advance()
+            assert whole.update(*x).tobytes() == a.tobytes(), f"t = {sim.t}"
+            sim.step()
+
+
 def test_torque_changes_nothing_and_a_second_advance_is_refused():
     ctrl = mf.StandaloneController(sampled("paper-holonomic"))
     with pytest.raises(mf.InputError, match="call torque first") as info:

@@ -56,6 +56,11 @@ where
     /// What the plant's evaluations keep ([`Plant::Data`]): a warm start
     /// follows the measured states from one update to the next.
     data: Pl::Data,
+    /// The data of a query ([`Standalone::torque`], [`Standalone::rates`]),
+    /// which starts from `data`'s warm start and leaves `data` as it was:
+    /// a query twice gives the same torque, and `advance` keeps the
+    /// torque's warm start as `update` would.
+    query: Pl::Data,
     _sizes: PhantomData<(M, P)>,
 }
 
@@ -100,6 +105,7 @@ where
     ) -> Self {
         Standalone {
             data: plant.data(),
+            query: plant.data(),
             plant,
             controller,
             reference,
@@ -148,15 +154,23 @@ where
     }
 
     /// The torque and the state rates at time `t` (s) for the measured `q`,
-    /// `q'` and force `lambda`, without the check of the rates.
+    /// `q'` and force `lambda`, without the check of the rates: with the
+    /// run's data (an update), or with the query's from the same start.
     #[inline(always)]
     fn compute(
         &mut self,
+        query: bool,
         t: f64,
         q: &OVector<f64, N>,
         qdot: &OVector<f64, N>,
         lambda: &OVector<f64, C>,
     ) -> Result<Output<M, C>> {
+        let data = if query {
+            self.plant.carry(&self.data, &mut self.query);
+            &mut self.query
+        } else {
+            &mut self.data
+        };
         let parts = Computation {
             plant: &self.plant,
             controller: &self.controller,
@@ -165,7 +179,7 @@ where
             state: &self.state,
             _p: PhantomData,
         };
-        parts.output(&mut self.data, t, q, qdot, lambda)
+        parts.output(data, t, q, qdot, lambda)
     }
 }
 
@@ -299,7 +313,7 @@ where
         lambda: &OVector<f64, C>,
     ) -> Result<(OVector<f64, M>, Status)> {
         self.pending = None;
-        let out = self.compute(t, q, qdot, lambda)?;
+        let out = self.compute(true, t, q, qdot, lambda)?;
         self.pending = Some(Pending {
             t,
             rate: out.rate,
@@ -334,6 +348,9 @@ where
         self.saturations += u64::from(p.saturated);
         self.state = next;
         self.pending = None;
+        // The torque's evaluation moved the query's warm start on, as an
+        // update moves the run's.
+        std::mem::swap(&mut self.data, &mut self.query);
         Ok(())
     }
 
@@ -354,7 +371,7 @@ where
         lambda: &OVector<f64, C>,
         period: f64,
     ) -> Result<(OVector<f64, M>, Status)> {
-        let out = self.compute(t, q, qdot, lambda)?;
+        let out = self.compute(false, t, q, qdot, lambda)?;
         let next = self.state.add_scaled(period, &out.rate);
         check_next(t, &next)?;
         self.saturations += u64::from(out.status.saturated);

@@ -25,7 +25,7 @@ pub struct Completion {
 /// [`crate::plant::Plant::Data`]): the last `q2` found, where the next
 /// Newton iteration starts (consecutive evaluations of a run are a step
 /// apart), and the slope there.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct WarmStart {
     last: Vec<f64>,
     slope: Slope,
@@ -35,12 +35,42 @@ pub struct WarmStart {
 /// the caller gives it ([`WarmStart::set_slope`]): [`Completion::solve_into`]
 /// then starts from the tangent's prediction, which leaves Newton one
 /// iteration fewer to go.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 struct Slope {
     /// The `q1` of the last solution; empty when no slope is known.
     q1: Vec<f64>,
     /// `dq2/dq1`, l x r, column by column.
     dq2_dq1: Vec<f64>,
+}
+
+// Written out so that `clone_from` reuses the buffers: a controller copies
+// its warm start before every query.
+impl Clone for WarmStart {
+    fn clone(&self) -> Self {
+        WarmStart {
+            last: self.last.clone(),
+            slope: self.slope.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, from: &Self) {
+        self.last.clone_from(&from.last);
+        self.slope.clone_from(&from.slope);
+    }
+}
+
+impl Clone for Slope {
+    fn clone(&self) -> Self {
+        Slope {
+            q1: self.q1.clone(),
+            dq2_dq1: self.dq2_dq1.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, from: &Self) {
+        self.q1.clone_from(&from.q1);
+        self.dq2_dq1.clone_from(&from.dq2_dq1);
+    }
 }
 
 impl Completion {

@@ -241,6 +241,16 @@ where
     /// Fresh data for this plant, as at the start of a run.
     fn data(&self) -> Self::Data;
 
+    /// Copies into `to` what a fresh evaluation ([`Base::Fresh`]) with
+    /// `from` would read (a warm start), allocating nothing where `to`
+    /// already has the plant's sizes: so that a query evaluates from the
+    /// same start as the update it mirrors. The default clones the whole
+    /// data.
+    #[inline]
+    fn carry(&self, from: &Self::Data, to: &mut Self::Data) {
+        to.clone_from(from);
+    }
+
     /// The one evaluation: all model terms at position `pos` and reduced
     /// velocity `nu`, written into `out` (a buffer of the plant's sizes,
     /// [`Terms::zeros`]) with `data` as the evaluation's buffers.

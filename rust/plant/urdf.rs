@@ -695,6 +695,12 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         }
     }
 
+    /// A fresh evaluation writes the scratch before it reads it: only the
+    /// warm start is carried.
+    fn carry(&self, from: &UrdfData, to: &mut UrdfData) {
+        to.warm.clone_from(&from.warm);
+    }
+
     /// `C` is the costly term, and the motion alone ([`Base::Motion`]) needs
     /// only `C q' + G`.
     fn evaluate_into(
