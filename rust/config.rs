@@ -6,7 +6,9 @@ use crate::controller::{OnDrift, DRIFT_TOL};
 use crate::error::{Error, Result};
 pub use crate::plant::{CurveKind, PlantConfig};
 use crate::recorder::SIGNAL_NAMES;
-use crate::schema::{declared_table, split_path};
+use crate::schema::{
+    check_kind, declared_table, split_path, Content, ContentDeserializer, KeyError,
+};
 use serde::{Deserialize, Serialize};
 
 declared_table! {
@@ -267,14 +269,51 @@ declared_table! {
 }
 
 impl Config {
-    /// Parses the JSON the Python layer sends; errors name the key's path.
+    /// Parses the JSON of a configuration (the keys not given take their
+    /// defaults); errors name the key's path, as [`Config::from_content`].
     pub fn from_json(text: &str) -> Result<Config> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(de).map_err(|e| {
+        let content: Content = serde_json::from_str(text).map_err(|e| {
+            Error::config("config", format!("not JSON: {}", e.to_string().trim_end()))
+        })?;
+        Config::from_content(content)
+    }
+
+    /// Reads a configuration from its tree of values (what a TOML text, a
+    /// JSON text or the Python layer's dicts and lists hold; NaN and the
+    /// infinities kept, so that the checks of a run name their key). This
+    /// is the one reader of a configuration: the keys not given take their
+    /// defaults, a number written for a list of numbers is a list of one
+    /// (`rho = 5`), and every error names the key's dotted path in the
+    /// configuration's words ([`crate::schema::KeyError`]): an unknown key,
+    /// a value of the wrong type, a key of another kind of a tagged table.
+    /// The values themselves are checked when a run is built.
+    pub fn from_content(mut content: Content) -> Result<Config> {
+        if let Content::Map(entries) = &mut content {
+            lift_numbers(entries);
+        }
+        let de = ContentDeserializer::<KeyError>::new(content);
+        let cfg: Config = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            let (field, message) = split_path(&path, &serde_message(&e.into_inner()));
+            let (field, message) = split_path(&path, &e.into_inner().to_string());
             Error::config(config_field(field), message)
-        })
+        })?;
+        cfg.check_kinds()?;
+        Ok(cfg)
+    }
+
+    /// Every tagged table's keys belong to its kind (a key of another kind
+    /// held at its default is what files written in full hold).
+    pub fn check_kinds(&self) -> Result<()> {
+        let c = &self.controller;
+        check_kind(&c.delta, &kind_name(&c.delta.kind), "controller.delta")?;
+        check_kind(&c.sigma, &kind_name(&c.sigma.kind), "controller.sigma")?;
+        check_kind(
+            &self.reference,
+            &kind_name(&self.reference.kind),
+            "reference",
+        )?;
+        let d = &self.disturbance;
+        check_kind(d, &kind_name(&d.kind), "disturbance")
     }
 
     /// Parses a configuration in TOML (the keys not given take their
@@ -285,67 +324,115 @@ impl Config {
     }
 
     /// [`Config::from_toml`], and the text's tree (which knows the line of
-    /// every key: [`with_line`]).
+    /// every key: [`with_line`]); an error names its key and the key's line
+    /// (`(line 3)`), as [`Config::from_toml_located`] finds them.
+    pub fn from_toml_tree(text: &str) -> Result<(Config, crate::toml_text::Table)> {
+        Config::from_toml_located(text).map_err(Located::into_error)
+    }
+
+    /// [`Config::from_toml_tree`], an error with its line apart.
     ///
     /// A text is read as the Python layer reads it: of at most
     /// [`crate::toml_text::MAX_BYTES`], a leading byte order mark dropped, at
-    /// least one key set, and a number written for a list of numbers a list
-    /// of one (`rho = 5`).
-    pub fn from_toml_tree(text: &str) -> Result<(Config, crate::toml_text::Table)> {
+    /// least one key set (an empty text would run the defaults), and read by
+    /// [`Config::from_content`].
+    pub fn from_toml_located(
+        text: &str,
+    ) -> std::result::Result<(Config, crate::toml_text::Table), Located> {
         use crate::toml_text::MAX_BYTES;
+        let whole = |message: String| Located {
+            error: Error::config("toml", message),
+            line: None,
+        };
         if text.len() > MAX_BYTES {
-            return Err(Error::config(
-                "toml",
-                format!(
-                    "more than {} MiB, the most a configuration or study file may have",
-                    MAX_BYTES >> 20
-                ),
-            ));
+            return Err(whole(format!(
+                "more than {} MiB, the most a configuration or study file may have",
+                MAX_BYTES >> 20
+            )));
         }
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let tree = crate::toml_text::parse(text)?;
+        let tree = crate::toml_text::parse(text).map_err(|e| Located {
+            error: match &e.key {
+                Some(key) => Error::config(key.clone(), e.reason()),
+                None => Error::config("toml", e.to_string()),
+            },
+            line: e.line,
+        })?;
         if tree.entries.is_empty() {
-            return Err(Error::config(
-                "toml",
-                "empty, no key is set (for the defaults, set one: duration = 30.0)",
+            return Err(whole(
+                "empty, no key is set (for the defaults, set one: duration = 30.0)".into(),
             ));
         }
-        let mut doc: toml::Table = toml::from_str(text)
-            .map_err(|e| Error::config("toml", e.to_string().trim_end().replace('\n', " ")))?;
-        lift_numbers(&mut doc);
-        match serde_path_to_error::deserialize(toml::Value::Table(doc)) {
+        match Config::from_content(tree.to_content()) {
             Ok(cfg) => Ok((cfg, tree)),
-            Err(e) => {
-                let path = e.path().to_string();
-                let (field, message) = split_path(&path, e.into_inner().message());
-                Err(with_line(
-                    Error::config(config_field(field), message),
-                    &tree,
-                ))
+            Err(error) => {
+                let line = match &error {
+                    Error::Config { field, .. } => tree.line(field),
+                    _ => None,
+                };
+                Err(Located { error, line })
             }
         }
     }
 }
 
-/// Each number written for a key of a list of numbers (`Vec<f64>`) in
-/// `doc` made a list of one, as the Python layer reads it (`rho = 5` is
-/// `rho = [5]`), through every table the schema declares.
-fn lift_numbers(doc: &mut toml::Table) {
+/// An error reading a configuration's text, and the line it is on (of the
+/// key at fault; for the text itself, the line is in the message).
+#[derive(Clone, Debug)]
+pub struct Located {
+    /// What is wrong, naming the key (`toml` for the text itself).
+    pub error: Error,
+    /// The 1-based line, where known.
+    pub line: Option<usize>,
+}
+
+impl Located {
+    /// The error with its line appended to a key's message (`(line 3)`).
+    pub fn into_error(self) -> Error {
+        match (self.error, self.line) {
+            (Error::Config { field, message }, Some(line)) if field != "toml" => {
+                Error::config(field, format!("{message} (line {line})"))
+            }
+            (error, _) => error,
+        }
+    }
+}
+
+/// The kebab-case name of a `kind` enum's value, as a table writes it.
+pub(crate) fn kind_name<K: Serialize>(kind: &K) -> String {
+    match serde_json::to_value(kind) {
+        Ok(serde_json::Value::String(name)) => name,
+        _ => String::new(),
+    }
+}
+
+/// Each number written for a key of a list of numbers (`Vec<f64>`) in the
+/// configuration's `entries` made a list of one (`rho = 5` is `rho = [5]`),
+/// through every table the schema declares.
+fn lift_numbers(doc: &mut [(String, Content)]) {
     use crate::schema::{DeclaredTable, TableSchema};
-    fn lift(table: &mut toml::Table, schema: &TableSchema) {
-        for f in schema.fields.iter().filter(|f| f.ty == "Vec<f64>") {
-            if let Some(v) = table.get_mut(f.name) {
-                if matches!(v, toml::Value::Integer(_) | toml::Value::Float(_)) {
-                    *v = toml::Value::Array(vec![v.clone()]);
-                }
+    fn lift(table: &mut [(String, Content)], schema: &TableSchema) {
+        for (key, v) in table.iter_mut() {
+            let listed = schema
+                .fields
+                .iter()
+                .any(|f| f.name == key && f.ty == "Vec<f64>");
+            if listed && matches!(v, Content::I64(_) | Content::U64(_) | Content::F64(_)) {
+                *v = Content::Seq(vec![std::mem::replace(v, Content::Unit)]);
             }
         }
     }
-    fn sub<'t>(table: &'t mut toml::Table, key: &str) -> Option<&'t mut toml::Table> {
-        match table.get_mut(key) {
-            Some(toml::Value::Table(t)) => Some(t),
-            _ => None,
-        }
+    fn sub<'t>(
+        table: &'t mut [(String, Content)],
+        key: &str,
+    ) -> Option<&'t mut Vec<(String, Content)>> {
+        table
+            .iter_mut()
+            .find(|(k, _)| k == key)
+            .and_then(|(_, v)| match v {
+                Content::Map(t) => Some(t),
+                _ => None,
+            })
     }
     lift(doc, &Config::table_schema());
     if let Some(c) = sub(doc, "controller") {
@@ -364,8 +451,8 @@ fn lift_numbers(doc: &mut toml::Table) {
     }
     if let Some(p) = sub(doc, "plant") {
         let schemas = crate::plant::plant_schemas();
-        let kind = match p.get("kind") {
-            Some(toml::Value::String(kind)) => Some(kind.as_str()),
+        let kind = match p.iter().find(|(k, _)| k == "kind").map(|(_, v)| v) {
+            Some(Content::Str(kind)) => Some(kind.as_str()),
             Some(_) => None,
             None => schemas.first().map(|s| s.kind),
         };
@@ -395,35 +482,6 @@ pub fn with_line(e: Error, tree: &crate::toml_text::Table) -> Error {
         },
         other => other,
     }
-}
-
-/// serde's message for a value that does not fit its key, in the words of
-/// the configuration: without the position in the JSON text (which the user
-/// never wrote), and with an integer too large for its key called what it is
-/// (JSON integers beyond 64 bits reach the parser as floating point).
-fn serde_message(e: &serde_json::Error) -> String {
-    let mut text = e.to_string();
-    if e.line() > 0 {
-        let suffix = format!(" at line {} column {}", e.line(), e.column());
-        if let Some(stripped) = text.strip_suffix(&suffix) {
-            text = stripped.to_string();
-        }
-    }
-    if let Some(rest) = text.strip_prefix("invalid type: floating point `") {
-        if let Some((value, expected)) = rest.split_once("`, expected ") {
-            if matches!(expected, "u64" | "usize" | "u32" | "u16" | "u8") {
-                return format!("{value}: expected an integer from 0 to {}", u64::MAX);
-            }
-        }
-    }
-    if let Some(rest) = text.strip_prefix("invalid value: integer `") {
-        if let Some((value, expected)) = rest.split_once("`, expected ") {
-            if matches!(expected, "u64" | "usize" | "u32" | "u16" | "u8") {
-                return format!("{value}: expected an integer from 0 to {}", u64::MAX);
-            }
-        }
-    }
-    text
 }
 
 /// The configuration's tables besides the plants' ([`crate::plant::plant_schemas`]),

@@ -299,6 +299,15 @@ pub enum Content {
     Seq(Vec<Content>),
     /// A table, its keys in their order.
     Map(Vec<(String, Content)>),
+    /// An integer beyond 64 bits, as its order of magnitude: `-1e400` is
+    /// `Big { negative: true, exponent: 400 }` (no key takes one; the error
+    /// says so, [`KeyError`]).
+    Big {
+        /// Whether it is below zero.
+        negative: bool,
+        /// The power of ten at or below its magnitude.
+        exponent: usize,
+    },
 }
 
 impl<'de> serde::Deserialize<'de> for Content {
@@ -406,6 +415,14 @@ impl<'de, E: serde::de::Error> serde::Deserializer<'de> for ContentDeserializer<
             Content::U64(v) => visitor.visit_u64(v),
             Content::F64(v) => visitor.visit_f64(v),
             Content::Str(v) => visitor.visit_string(v),
+            Content::Big { negative, exponent } => {
+                let sign = if negative { "-" } else { "" };
+                let shown = format!("{BIG_MARK}{sign}1e{exponent}");
+                Err(E::invalid_type(
+                    serde::de::Unexpected::Other(&shown),
+                    &visitor,
+                ))
+            }
             Content::Seq(items) => {
                 let mut seq = SeqDeserializer::new(items.into_iter().map(ContentDeserializer::new));
                 let out = visitor.visit_seq(&mut seq)?;
@@ -504,21 +521,6 @@ pub fn split_path(path: &str, message: &str) -> (String, String) {
     (path.to_string(), message.to_string())
 }
 
-/// What `content` is, for an error saying it is not what a key takes.
-fn unexpected(content: &Content) -> serde::de::Unexpected<'_> {
-    use serde::de::Unexpected;
-    match content {
-        Content::Unit => Unexpected::Unit,
-        Content::Bool(v) => Unexpected::Bool(*v),
-        Content::I64(v) => Unexpected::Signed(*v),
-        Content::U64(v) => Unexpected::Unsigned(*v),
-        Content::F64(v) => Unexpected::Float(*v),
-        Content::Str(v) => Unexpected::Str(v),
-        Content::Seq(_) => Unexpected::Seq,
-        Content::Map(_) => Unexpected::Map,
-    }
-}
-
 /// A tagged table's `kind` and its other keys: `kind` one of `kinds`,
 /// `default` where the table gives none (the rule of every tagged table of
 /// the configuration). An error names `kind`; read the kind's own table
@@ -528,10 +530,27 @@ pub fn tagged<'de, D: serde::Deserializer<'de>>(
     kinds: &'static [&'static str],
     default: &'static str,
 ) -> std::result::Result<(String, Content), D::Error> {
+    tagged_named(de, kinds, default, None)
+}
+
+/// [`tagged`], an unknown kind called an unknown `noun` (`unknown plant
+/// 'pendulum'; known: ...`) where one is given, serde's unknown variant
+/// otherwise.
+pub fn tagged_named<'de, D: serde::Deserializer<'de>>(
+    de: D,
+    kinds: &'static [&'static str],
+    default: &'static str,
+    noun: Option<&str>,
+) -> std::result::Result<(String, Content), D::Error> {
     use serde::de::Error as _;
     let mut entries = match <Content as serde::Deserialize>::deserialize(de)? {
         Content::Map(entries) => entries,
-        other => return Err(D::Error::invalid_type(unexpected(&other), &"a table")),
+        other => {
+            return Err(D::Error::custom(format!(
+                "expected a table, got {}",
+                repr(&other)
+            )))
+        }
     };
     let kind = match entries.iter().position(|(k, _)| k == "kind") {
         None => default.to_string(),
@@ -540,13 +559,28 @@ pub fn tagged<'de, D: serde::Deserializer<'de>>(
             let kind = match value {
                 Content::Str(kind) => kind,
                 other => {
-                    let e = D::Error::invalid_type(unexpected(&other), &"a kind's name");
-                    return Err(error_at("kind", e.to_string().trim_end()));
+                    let message = format!("expected a string, got {}", repr(&other));
+                    return Err(error_at("kind", &message));
                 }
             };
             if !kinds.contains(&kind.as_str()) {
-                let e = D::Error::unknown_variant(&kind, kinds);
-                return Err(error_at("kind", e.to_string().trim_end()));
+                let message = match noun {
+                    Some(noun) => {
+                        let mut known = kinds.to_vec();
+                        known.sort_unstable();
+                        format!(
+                            "unknown {noun} {}; known: {}{}",
+                            quoted(&kind),
+                            known.join(", "),
+                            did_you_mean(&kind, kinds)
+                        )
+                    }
+                    None => D::Error::unknown_variant(&kind, kinds)
+                        .to_string()
+                        .trim_end()
+                        .to_string(),
+                };
+                return Err(error_at("kind", &message));
             }
             kind
         }
@@ -574,9 +608,343 @@ pub fn kind_table<'de, T: serde::Deserialize<'de>, E: serde::de::Error>(
     })
 }
 
+/// Marks a [`Content::Big`] in an error's "unexpected" text, for
+/// [`KeyError`] to say what no key takes.
+const BIG_MARK: char = '\u{1e}';
+
+/// `s` as Python's `repr` writes a string: single quotes, or double where
+/// it holds a single quote and no double one.
+pub fn quoted(s: &str) -> String {
+    let q = if s.contains('\'') && !s.contains('"') {
+        '"'
+    } else {
+        '\''
+    };
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push(q);
+    for c in s.chars() {
+        match c {
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c == q => {
+                out.push('\\');
+                out.push(c);
+            }
+            c if c.is_control() => out.push_str(&c.escape_unicode().to_string()),
+            c => out.push(c),
+        }
+    }
+    out.push(q);
+    out
+}
+
+/// A value as an error message shows it (as Python writes it, the language
+/// most configurations come from), cut to 40 characters.
+pub fn repr(c: &Content) -> String {
+    fn write(c: &Content, out: &mut String) {
+        use std::fmt::Write as _;
+        if out.len() > 64 {
+            return;
+        }
+        match c {
+            Content::Unit => out.push_str("None"),
+            Content::Bool(true) => out.push_str("True"),
+            Content::Bool(false) => out.push_str("False"),
+            Content::I64(v) => {
+                let _ = write!(out, "{v}");
+            }
+            Content::U64(v) => {
+                let _ = write!(out, "{v}");
+            }
+            Content::F64(v) => out.push_str(&float(*v)),
+            Content::Str(s) => out.push_str(&quoted(s)),
+            Content::Big { negative, exponent } => {
+                let sign = if *negative { "-" } else { "" };
+                let _ = write!(out, "about {sign}1e{exponent}");
+            }
+            Content::Seq(items) => {
+                out.push('[');
+                for (i, item) in items.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    write(item, out);
+                }
+                out.push(']');
+            }
+            Content::Map(entries) => {
+                out.push('{');
+                for (i, (k, v)) in entries.iter().enumerate() {
+                    if i > 0 {
+                        out.push_str(", ");
+                    }
+                    out.push_str(&quoted(k));
+                    out.push_str(": ");
+                    write(v, out);
+                }
+                out.push('}');
+            }
+        }
+    }
+    let mut text = String::new();
+    write(c, &mut text);
+    let chars = text.chars().count();
+    if chars <= 40 {
+        text
+    } else {
+        let head: String = text.chars().take(20).collect();
+        format!("{head}... (more than 40 characters)")
+    }
+}
+
+/// A float as Python's `repr` writes it (`1.0`, `0.001`, `1e+20`, `nan`).
+fn float(v: f64) -> String {
+    if v.is_nan() {
+        return "nan".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e16).contains(&a) {
+        let text = format!("{v}");
+        if text.contains('.') {
+            text
+        } else {
+            format!("{text}.0")
+        }
+    } else {
+        let text = format!("{v:e}");
+        match text.split_once('e') {
+            Some((m, e)) if !e.starts_with('-') => format!("{m}e+{e:0>2}"),
+            Some((m, e)) => format!("{m}e-{:0>2}", &e[1..]),
+            None => text,
+        }
+    }
+}
+
+/// What a key of Rust type `expected` (serde's description) takes, in the
+/// configuration's words.
+fn noun(expected: &str) -> &str {
+    match expected {
+        "f64" | "f32" => "a number",
+        "u64" | "u32" | "u16" | "u8" | "usize" | "i64" | "i32" => "an integer",
+        "a string" | "a kind's name" | "variant identifier" | "a borrowed string" => "a string",
+        "a sequence" => "a list",
+        "a boolean" => "true or false",
+        "a table" | "a map" => "a table",
+        e if e.starts_with("struct ") => "a table",
+        e if e.starts_with("enum ") => "a string",
+        e => e,
+    }
+}
+
+/// A deserializer's error in the configuration's words: a wrong type is
+/// `expected a number, got 'fast'`, an unknown key names the known ones and
+/// the one it may have meant, an integer key says its range. The one reader
+/// of a configuration ([`crate::config::Config::from_content`]) reads with it,
+/// whatever the text or objects it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyError(String);
+
+impl std::fmt::Display for KeyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for KeyError {}
+
+/// The range of an integer key, in a message.
+fn integer_range() -> String {
+    format!("expected an integer from 0 to {}", u64::MAX)
+}
+
+impl serde::de::Error for KeyError {
+    fn custom<T: std::fmt::Display>(msg: T) -> Self {
+        KeyError(msg.to_string())
+    }
+
+    fn invalid_type(unexp: serde::de::Unexpected<'_>, exp: &dyn serde::de::Expected) -> Self {
+        use serde::de::Unexpected as U;
+        let expected = exp.to_string();
+        let what = noun(&expected);
+        let got = match unexp {
+            U::Other(text) if text.starts_with(BIG_MARK) => {
+                let shown = &text[BIG_MARK.len_utf8()..];
+                return KeyError(match what {
+                    "a number" => format!("about {shown}: too large for a float"),
+                    "an integer" => format!("{shown}: {}", integer_range()),
+                    _ => format!("expected {what}, got about {shown}"),
+                });
+            }
+            U::Bool(b) => repr(&Content::Bool(b)),
+            U::Unsigned(v) => v.to_string(),
+            U::Signed(v) => v.to_string(),
+            U::Float(v) => float(v),
+            U::Str(s) => quoted(s),
+            U::Unit | U::Option => "None".to_string(),
+            U::Seq => "a list".to_string(),
+            U::Map => "a table".to_string(),
+            other => other.to_string(),
+        };
+        KeyError(format!("expected {what}, got {got}"))
+    }
+
+    fn invalid_value(unexp: serde::de::Unexpected<'_>, exp: &dyn serde::de::Expected) -> Self {
+        use serde::de::Unexpected as U;
+        let expected = exp.to_string();
+        match (unexp, noun(&expected)) {
+            (U::Signed(v), "an integer") => KeyError(format!("{v}: {}", integer_range())),
+            (U::Unsigned(v), "an integer") => KeyError(format!("{v}: {}", integer_range())),
+            (unexp, _) => KeyError(format!("invalid value: {unexp}, expected {expected}")),
+        }
+    }
+
+    fn unknown_variant(variant: &str, expected: &'static [&'static str]) -> Self {
+        let list = |names: &[&str]| {
+            names
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let options = match expected {
+            [] => "there are no variants".to_string(),
+            [one] => format!("expected `{one}`"),
+            [a, b] => format!("expected `{a}` or `{b}`"),
+            names => format!("expected one of {}", list(names)),
+        };
+        KeyError(format!(
+            "unknown variant `{variant}`, {options}{}",
+            did_you_mean(variant, expected)
+        ))
+    }
+
+    fn unknown_field(field: &str, expected: &'static [&'static str]) -> Self {
+        let mut known = expected.to_vec();
+        known.sort_unstable();
+        KeyError(format!(
+            "unknown key{}; known: {}",
+            did_you_mean(field, expected),
+            known.join(", ")
+        ))
+    }
+}
+
+/// `name` without case, underscores or hyphens: `KI`, `k_i` and `K-I` all
+/// fold to `ki`.
+fn folded(name: &str) -> String {
+    name.chars()
+        .filter(|c| *c != '_' && *c != '-')
+        .flat_map(char::to_lowercase)
+        .collect()
+}
+
+/// Ratcliff and Obershelp's similarity of `a` and `b`, `2 M / (|a| + |b|)`
+/// with M the characters of their matching blocks (Python's
+/// `difflib.SequenceMatcher.ratio`, without its junk heuristic, which only
+/// acts on texts of 200 characters or more).
+fn similarity(a: &[char], b: &[char]) -> f64 {
+    fn matched(a: &[char], b: &[char]) -> usize {
+        // the longest common block, the earliest in a, then in b
+        let (mut best, mut at_a, mut at_b) = (0, 0, 0);
+        for i in 0..a.len() {
+            for j in 0..b.len() {
+                let mut k = 0;
+                while i + k < a.len() && j + k < b.len() && a[i + k] == b[j + k] {
+                    k += 1;
+                }
+                if k > best {
+                    (best, at_a, at_b) = (k, i, j);
+                }
+            }
+        }
+        if best == 0 {
+            return 0;
+        }
+        best + matched(&a[..at_a], &b[..at_b]) + matched(&a[at_a + best..], &b[at_b + best..])
+    }
+    let total = a.len() + b.len();
+    if total == 0 {
+        return 1.0;
+    }
+    2.0 * matched(a, b) as f64 / total as f64
+}
+
+/// `"; did you mean K_I?"` for the `known` names `name` may have meant:
+/// those equal to it but for case, underscores and hyphens, else the (at
+/// most three) closest spellings of similarity 0.6 or more (Python's
+/// `difflib.get_close_matches`); `""` where none is close.
+pub fn did_you_mean(name: &str, known: &[&str]) -> String {
+    if name.chars().count() > 200 {
+        return String::new();
+    }
+    let mut known: Vec<&str> = known.to_vec();
+    known.sort_unstable();
+    known.dedup();
+    let target = folded(name);
+    let mut same: Vec<&str> = known
+        .iter()
+        .copied()
+        .filter(|k| folded(k) == target)
+        .collect();
+    if same.is_empty() {
+        let target: Vec<char> = target.chars().collect();
+        // by folded name, the last known name of each (as a dict keeps it)
+        let mut by_fold: Vec<(String, &str)> = Vec::new();
+        for k in &known {
+            let f = folded(k);
+            match by_fold.iter_mut().find(|(g, _)| *g == f) {
+                Some(slot) => slot.1 = k,
+                None => by_fold.push((f, k)),
+            }
+        }
+        let mut scored: Vec<(f64, &String, &str)> = by_fold
+            .iter()
+            .map(|(f, k)| (similarity(&target, &f.chars().collect::<Vec<_>>()), f, *k))
+            .filter(|(score, _, _)| *score >= 0.6)
+            .collect();
+        scored.sort_by(|x, y| y.0.total_cmp(&x.0).then_with(|| y.1.cmp(x.1)));
+        same = scored.into_iter().take(3).map(|(_, _, k)| k).collect();
+    }
+    if same.is_empty() {
+        String::new()
+    } else {
+        format!("; did you mean {}?", same.join(" or "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_close_name_is_suggested_as_python_suggests_it() {
+        let known = ["K", "K_I", "K_lambda", "rho", "delta"];
+        assert_eq!(did_you_mean("KI", &known), "; did you mean K_I?");
+        assert_eq!(did_you_mean("kii", &known), "; did you mean K_I?");
+        assert_eq!(did_you_mean("Rho", &known), "; did you mean rho?");
+        assert_eq!(did_you_mean("zzz", &known), "");
+        assert_eq!(
+            did_you_mean("radios", &["center", "radius"]),
+            "; did you mean radius?"
+        );
+    }
+
+    #[test]
+    fn values_are_shown_as_python_writes_them() {
+        assert_eq!(repr(&Content::Str("fast".into())), "'fast'");
+        assert_eq!(repr(&Content::Str("it's".into())), "\"it's\"");
+        assert_eq!(repr(&Content::Seq(vec![Content::I64(1)])), "[1]");
+        assert_eq!(repr(&Content::Bool(true)), "True");
+        assert_eq!(float(1e20), "1e+20");
+        assert_eq!(float(1.5), "1.5");
+        assert_eq!(float(2.0), "2.0");
+        assert_eq!(float(1e-5), "1e-05");
+    }
 
     kind_keys! {
         /// A kind for the test.

@@ -113,7 +113,54 @@ impl Table {
     }
 }
 
+impl Table {
+    /// The table as the configuration's reader takes it
+    /// ([`crate::config::Config::from_content`]): keys in the text's order,
+    /// an integer beyond 64 bits as its order of magnitude.
+    pub fn to_content(&self) -> crate::schema::Content {
+        crate::schema::Content::Map(
+            self.entries
+                .iter()
+                .map(|e| (e.key.clone(), e.value.to_content()))
+                .collect(),
+        )
+    }
+}
+
 impl Value {
+    /// The value as the configuration's reader takes it ([`Table::to_content`]).
+    pub fn to_content(&self) -> crate::schema::Content {
+        use crate::schema::Content;
+        match self {
+            Value::String(s) => Content::Str(s.clone()),
+            Value::Integer(n) => Content::I64(*n),
+            Value::BigInteger { digits, radix } => {
+                let negative = digits.starts_with('-');
+                let digits = digits
+                    .trim_start_matches(['-', '+'])
+                    .trim_start_matches('0');
+                if let (false, Ok(v)) = (negative, u64::from_str_radix(digits, *radix)) {
+                    return Content::U64(v);
+                }
+                // the leading digits' value, and a power of the radix for the rest
+                let lead: String = digits.chars().take(12).collect();
+                let lead = u64::from_str_radix(&lead, *radix).unwrap_or(1).max(1) as f64;
+                let rest = digits.chars().count().saturating_sub(12) as f64;
+                let magnitude = lead.log10() + rest * f64::from(*radix).log10();
+                Content::Big {
+                    negative,
+                    exponent: magnitude.floor() as usize,
+                }
+            }
+            Value::Float(x) => Content::F64(*x),
+            Value::Boolean(b) => Content::Bool(*b),
+            Value::Array(items) => {
+                Content::Seq(items.iter().map(|i| i.value.to_content()).collect())
+            }
+            Value::Table(t) => t.to_content(),
+        }
+    }
+
     /// The line of `rest` (`.key...` or `[i]...`) inside this value.
     fn line_within(&self, rest: &str) -> Option<usize> {
         match self {

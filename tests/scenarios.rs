@@ -51,9 +51,9 @@ fn unknown_keys_and_wrong_types_name_the_path() {
     value["plant"]["m1"] = serde_json::json!("heavy");
     let err = Config::from_json(&value.to_string()).unwrap_err();
     // The plant table is tagged by `kind`: the path goes on inside it.
-    assert!(
-        err.to_string()
-            .starts_with("plant.m1: invalid type: string \"heavy\""),
+    assert_eq!(
+        err.to_string(),
+        "plant.m1: expected a number, got 'heavy'",
         "{err}"
     );
 }

@@ -37,18 +37,28 @@ def paper():
 
 
 def config(**changes):
-    cfg = paper()
-    for key, value in changes.items():
-        cfg = cfg.with_value(key.replace("__", "."), value)
-    return lambda: mf.simulate(cfg)
+    """A run of the paper's scenario with ``changes``: the core refuses a value of
+    the wrong type as the change is made, another as the run is built."""
+
+    def run():
+        cfg = paper()
+        for key, value in changes.items():
+            cfg = cfg.with_value(key.replace("__", "."), value)
+        return mf.simulate(cfg)
+
+    return run
 
 
 def disk(**plant):
     """A run of ``rolling-disk`` with ``plant``'s keys changed."""
-    cfg = mf.scenario("rolling-disk").replace(duration=0.01)
-    for key, value in plant.items():
-        cfg = cfg.with_value(f"plant.{key}", value)
-    return lambda: mf.simulate(cfg)
+
+    def run():
+        cfg = mf.scenario("rolling-disk").replace(duration=0.01)
+        for key, value in plant.items():
+            cfg = cfg.with_value(f"plant.{key}", value)
+        return mf.simulate(cfg)
+
+    return run
 
 
 def toml(text):
@@ -735,7 +745,7 @@ FILE_CASES: list[Case] = [
         "urdf-surface-key-of-another-kind",
         urdf(surface={"kind": "sphere", "center": [0, 0, 0], "radius": 1.0, "normal": [0, 0, 1]}),
         mf.ConfigError,
-        r"plant\.surface\.normal: unknown field `normal`, expected `center` or `radius`",
+        r"plant\.surface\.normal: unknown key; known: center, radius$",
     ),
     Case(
         "urdf-locked-list",
@@ -1963,7 +1973,7 @@ RUNTIME_CASES: list[Case] = [
         "no-json-position",
         lambda: mf.simulate(paper().replace(duration="fast")),
         mf.ConfigError,
-        r'duration: invalid type: string "fast", expected f64$',
+        r"duration: expected a number, got 'fast'$",
     ),
     Case(
         "number-in-exponent-form",

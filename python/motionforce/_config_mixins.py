@@ -22,12 +22,11 @@ class UrdfJoints:
     def __post_init__(self) -> None:
         surface = getattr(self, "surface", None)
         if isinstance(surface, Mapping) and not dataclasses.is_dataclass(surface):
-            from .config import SurfaceConfig, _coerce
-            from .errors import ConfigError
+            from .config import SurfaceConfig, _made
 
-            # a surface that is no table of a kind stays as given, for the run to name
-            with contextlib.suppress(ConfigError):
-                self.surface = _coerce(dict(surface), SurfaceConfig, "plant.surface")
+            # a surface that is no table of a kind stays as given, for the core to name
+            with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
+                self.surface = _made(dict(surface), SurfaceConfig)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -36,7 +35,7 @@ class UrdfJoints:
         order), the locked joints left out. Reads the URDF file."""
         from .config import Config
 
-        return tuple(_core.urdf_joint_names(Config(plant=self).to_json()))  # type: ignore[arg-type]
+        return tuple(_core.urdf_joint_names(Config(plant=self)._for_core()))  # type: ignore[arg-type]
 
     def start(self) -> tuple[np.ndarray, np.ndarray]:
         """``(q0, qdot0)`` as arrays in the order of ``q``, from the lists or the
@@ -45,7 +44,7 @@ class UrdfJoints:
         moving joint once."""
         from .config import Config
 
-        q0, qdot0 = _core.urdf_start(Config(plant=self).to_json())  # type: ignore[arg-type]
+        q0, qdot0 = _core.urdf_start(Config(plant=self)._for_core())  # type: ignore[arg-type]
         return np.asarray(q0, dtype=float), np.asarray(qdot0, dtype=float)
 
 

@@ -20,6 +20,8 @@ __all__ = [
     "RigidBodyModel",
     "Simulator",
     "__version__",
+    "check_config",
+    "config_toml",
     "direction",
     "estimate_bounds",
     "plant_schemas",
@@ -46,7 +48,7 @@ _Array: TypeAlias = npt.NDArray[np.float64]
 _ArrayLike: TypeAlias = npt.ArrayLike
 
 def simulate(
-    config_json: str,
+    config: dict[str, Any] | str,
     plant: object | None = None,
     progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, _Array]:
@@ -54,7 +56,7 @@ def simulate(
     ``progress(done, total)`` after each chunk of steps."""
 
 def simulate_many(
-    config_jsons: list[str],
+    configs: list[dict[str, Any] | str],
     threads: int | None = None,
     plants: Sequence[object | None] | None = None,
 ) -> list[dict[str, _Array] | Exception]:
@@ -110,7 +112,7 @@ def toml_line(text: str, path: str) -> int | None:
     enclosing key or element written there."""
 
 def estimate_bounds(
-    config_json: str,
+    config: dict[str, Any] | str,
     ranges: list[tuple[float, float]] | None,
     velocity: list[float] | None,
     samples: int,
@@ -122,35 +124,41 @@ def estimate_bounds(
     largest, c3_upper, samples, unevaluable, overflow, first_error, safety,
     ranges and velocity."""
 
-def urdf_joint_names(config_json: str) -> list[str]:
+def urdf_joint_names(config: dict[str, Any] | str) -> list[str]:
     """A URDF plant's moving joints' names, in the order of q."""
 
-def urdf_joints(config_json: str) -> tuple[list[int], list[int]]:
+def urdf_joints(config: dict[str, Any] | str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""
 
-def urdf_start(config_json: str) -> tuple[list[float], list[float]]:
+def urdf_start(config: dict[str, Any] | str) -> tuple[list[float], list[float]]:
     """A URDF plant's (q0, qdot0) in the order of q, its tables by joint name resolved."""
 
-def urdf_notes(config_json: str) -> list[str]:
+def urdf_notes(config: dict[str, Any] | str) -> list[str]:
     """What is physically wrong in a URDF plant's moving links, one line each."""
 
-def urdf_place(config_json: str) -> list[float]:
+def urdf_place(config: dict[str, Any] | str) -> list[float]:
     """A URDF plant's ``q0`` moved onto its surface along its dependent joints."""
 
 def direction(v: Sequence[float]) -> list[float] | None:
     """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
 
-def validate(config_json: str) -> None:
-    """Validates the JSON configuration without running it."""
+def check_config(config: dict[str, Any] | str) -> None:
+    """The configuration's tables as the core reads them, without building a run."""
+
+def config_toml(text: str, source: str) -> dict[str, Any]:
+    """The TOML text of a configuration, checked, as a dict."""
+
+def validate(config: dict[str, Any] | str) -> None:
+    """Validates the configuration (its tables, or its JSON text) without running it."""
 
 @disjoint_base
 class Simulator:
     """A closed loop stepped one control period at a time."""
 
-    def __new__(cls, config_json: str, plant: object | None = None) -> Simulator: ...
+    def __new__(cls, config: dict[str, Any] | str, plant: object | None = None) -> Simulator: ...
     def step(self, n: int = 1) -> None: ...
     def reset(self) -> None: ...
-    def reconfigure(self, config_json: str) -> None: ...
+    def reconfigure(self, config: dict[str, Any] | str) -> None: ...
     def set_value(self, key: str, value_json: str) -> None: ...
     def result(self) -> dict[str, _Array]: ...
     @property
@@ -180,7 +188,7 @@ class Simulator:
 class Controller:
     """A controller called from the user's own loop."""
 
-    def __new__(cls, config_json: str, plant: object | None = None) -> Controller: ...
+    def __new__(cls, config: dict[str, Any] | str, plant: object | None = None) -> Controller: ...
     def update(
         self,
         t: float,
@@ -195,7 +203,7 @@ class Controller:
         self, t: float, q: _ArrayLike, qdot: _ArrayLike, lam: _ArrayLike
     ) -> tuple[_Array, _Array, _Array]: ...
     def reset(self) -> None: ...
-    def reconfigure(self, config_json: str) -> None: ...
+    def reconfigure(self, config: dict[str, Any] | str) -> None: ...
     def set_value(self, key: str, value_json: str) -> None: ...
     @property
     def period(self) -> float: ...

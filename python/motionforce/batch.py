@@ -74,7 +74,7 @@ def simulate(config: Config, progress: bool | None = None) -> Result:
     _check_config(config, "config")
     counter = _StepCounter() if _progress.wanted(progress) else None
     try:
-        arrays = _core.simulate(config.to_json(), config.python_plant(), counter)
+        arrays = _core.simulate(config._for_core(), config.python_plant(), counter)
     except MotionForceError as err:
         if isinstance(err.partial, Result):
             err.partial.config = config
@@ -116,9 +116,10 @@ class _StepCounter:
 
 
 def _run_many(
-    jsons: list[str], threads: int | None, plants: list[Any], progress: bool | None
+    jsons: list[Any], threads: int | None, plants: list[Any], progress: bool | None
 ) -> list[Any]:
-    """The core's ``simulate_many`` over ``jsons``: in one call, or with a progress
+    """The core's ``simulate_many`` over ``jsons`` (configurations as the core
+    reads them): in one call, or with a progress
     bar in chunks of :data:`CHUNK_PER_THREAD` runs per thread."""
     bar = _progress.bar(len(jsons), "simulate_many", "run", progress)
     if bar is None:
@@ -191,7 +192,7 @@ def simulate_many(
     jsons = []
     for i, c in enumerate(configs):
         try:
-            jsons.append(c.to_json())
+            jsons.append(c._for_core())
         except ConfigError as err:
             raise ConfigError.at(f"configs[{i}].{err.field}", err.reason) from None
     outs = _run_many(jsons, None if threads is None else int(threads), plants, progress)

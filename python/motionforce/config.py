@@ -1,12 +1,14 @@
 """Configuration as typed dataclasses, loadable from and savable to TOML.
 
 The schema is the Rust core's (``rust/config.rs``, the plants' files): the same
-keys, nested the same way, so a TOML file, a :class:`Config` and the JSON the core
-receives are three views of one thing. The classes of the tables are generated
-from the core's declaration of them (``_config_classes.py``); what is written here
-adds behaviour. The defaults are the paper's section V-A scenario
-(``paper-holonomic``); values are validated in the core, and every error names the
-dotted key path.
+keys, nested the same way, so a TOML file, a :class:`Config` and the tables the core
+reads are three views of one thing. The classes of the tables are generated from
+the core's declaration of them (``_config_classes.py``); what is written here adds
+behaviour. The defaults are the paper's section V-A scenario (``paper-holonomic``).
+A configuration is validated once, in the core: a dict or a TOML text goes to the
+core as it is (numpy arrays and scalars read as lists and numbers, NaN kept), the
+core's error names the dotted key path (and, in a TOML text, the key's line), and
+the classes are built from what the core accepted.
 
 Units are SI throughout: s, rad, m, kg, N, N m.
 """
@@ -254,14 +256,12 @@ class Config(ConfigTable):
             data["plant"] = self.plant.to_core()
         return data
 
-    def to_json(self) -> str:
-        """The JSON the Rust core reads. JSON has no NaN or infinity, so a
-        non-finite number is refused here, naming its key, as is a value that is
-        no number, string, bool or list (``duration=1j``). A plant's file named
-        ``robot:NAME`` (a URDF's ``path``) is the file :func:`motionforce.robots.path`
-        finds for ``NAME``."""
+    def _for_core(self) -> dict[str, Any]:
+        """The configuration as the core reads it (:meth:`to_dict`'s tables; the
+        core checks every key): a plant's file named ``robot:NAME`` (a URDF's
+        ``path``) is the file :func:`motionforce.robots.path` finds for ``NAME``,
+        and a URDF plant's file's :class:`~motionforce.UrdfWarning` is issued."""
         data = self.to_dict()
-        _check_strings(data, "")
         plant = data.get("plant")
         file = plant.get("path") if isinstance(plant, dict) else None
         if isinstance(plant, dict) and isinstance(file, str) and file.startswith(ROBOT_PREFIX):
@@ -269,14 +269,22 @@ class Config(ConfigTable):
             from .robots import path as robot_path
 
             plant["path"] = str(robot_path(file[len(ROBOT_PREFIX) :]))
+        if isinstance(plant, dict) and plant.get("kind") == "urdf":
+            _warn_urdf(data, plant)
+        return data
+
+    def to_json(self) -> str:
+        """The configuration as JSON text (:meth:`to_dict`'s tables, a plant's
+        file named ``robot:NAME`` resolved as the core resolves it). JSON has no
+        NaN or infinity, so a non-finite number is refused here, naming its key,
+        as is a value that is no number, string, bool or list (``duration=1j``)."""
+        data = self._for_core()
+        _check_strings(data, "")
         try:
-            text = json.dumps(data, allow_nan=False)
+            return json.dumps(data, allow_nan=False)
         except (TypeError, ValueError):
             _check_plain(data, "", toml=False)  # raises, naming the key
             raise
-        if isinstance(plant, dict) and plant.get("kind") == "urdf":
-            _warn_urdf(text, plant)
-        return text
 
     def to_toml(self) -> str:
         """The configuration as TOML text. A value TOML cannot hold (``None``,
@@ -296,7 +304,8 @@ class Config(ConfigTable):
             raise ConfigError.at(
                 "config", f"expected a table (a dict of keys), got {type(data).__name__}"
             )
-        return _build(cls, data, "")
+        _core.check_config(data)
+        return _made_table(cls, data)
 
     @classmethod
     def from_toml(cls, text: str, source: str = "<toml>") -> Config:
@@ -312,11 +321,9 @@ class Config(ConfigTable):
                 got += "; decode it, or read the file with Config.load"
             raise ConfigError.at("toml", f"{source}: expected the TOML text as a str, got {got}")
         text = text.removeprefix(BOM)
-        data = loads_toml(text, source)
-        try:
-            return cls.from_dict(data)
-        except ConfigError as err:
-            raise with_line(err, text, source) from None
+        check_toml_size(text, source)
+        _check_encodable(text, "toml", f"{source}: ")
+        return _made_table(cls, _core.config_toml(text, source))
 
     @classmethod
     def load(cls, path: str | Path) -> Config:
@@ -348,7 +355,7 @@ class Config(ConfigTable):
 
     def validate(self) -> Config:
         """Checks every value in the core, without running; returns ``self``."""
-        _core.validate(self.to_json())
+        _core.validate(self._for_core())
         return self
 
     def replace(self, **changes: Any) -> Config:
@@ -513,7 +520,7 @@ _URDF_WARNED: set[str] = set()
 """The URDF files whose :class:`~motionforce.UrdfWarning` has been issued."""
 
 
-def _warn_urdf(config_json: str, plant: dict[str, Any]) -> None:
+def _warn_urdf(config: dict[str, Any], plant: dict[str, Any]) -> None:
     """Issues the :class:`~motionforce.UrdfWarning` of a URDF plant's file (what
     is physically wrong in its moving links), once per file."""
     path = plant.get("path")
@@ -530,7 +537,7 @@ def _warn_urdf(config_json: str, plant: dict[str, Any]) -> None:
     notes = _URDF_NOTES.get(key)
     if notes is None:
         try:
-            notes = tuple(_core.urdf_notes(config_json))
+            notes = tuple(_core.urdf_notes(config))
         except MotionForceError:  # the run says what is wrong with the configuration
             notes = ()
         _URDF_NOTES[key] = notes
@@ -832,84 +839,55 @@ def _check_plain(value: Any, path: str, toml: bool) -> None:
     )
 
 
-# -- building dataclasses from plain data -----------------------------------
+# -- building dataclasses from what the core accepted --------------------
+
+
+@functools.cache
+def _hints(cls: type) -> dict[str, Any]:
+    """The field types of the dataclass ``cls``."""
+    return typing.get_type_hints(cls)
+
+
+def _made(value: Any, tp: Any) -> Any:
+    """``value``, which the core has accepted for a key of type ``tp``, as the
+    configuration holds it: tables as their classes (a tagged table's by its
+    ``kind``), numbers as floats where the key takes one, a number given for a
+    list of numbers a list of one, numpy arrays and tuples as lists."""
+    value = _from_numpy(value)
+    if tp is float:
+        return float(value)
+    if tp is int or tp is str or tp is bool or tp is Any:
+        return value
+    origin = typing.get_origin(tp)
+    if origin is list:
+        (inner,) = typing.get_args(tp)
+        if not isinstance(value, list):
+            return [_made(value, inner)]
+        return [_made(item, inner) for item in value]
+    if origin is dict:
+        _, inner = typing.get_args(tp)
+        return {key: _made(item, inner) for key, item in value.items()}
+    if tp == JointValues:
+        # a list in the order of q, or a table by joint name (resolved in the core)
+        return _made(value, dict[str, float] if isinstance(value, dict) else list[float])
+    if origin in (Union, types.UnionType):
+        if isinstance(value, typing.get_args(tp)):
+            return value
+        classes, default = _union_kinds(tp)
+        return _made_table(classes[value.get("kind", default)], value)
+    if isinstance(value, typing.cast(type, tp)):
+        return value
+    return _made_table(tp, value)
+
+
+def _made_table(cls: Any, data: dict[str, Any]) -> Any:
+    """The table ``cls`` of ``data``, which the core has accepted."""
+    hints = _hints(cls)
+    return cls(**{key: _made(value, hints[key]) for key, value in data.items()})
 
 
 def _type_name(tp: Any) -> str:
     return getattr(tp, "__name__", str(tp))
-
-
-def _coerce(value: Any, tp: Any, path: str) -> Any:
-    value = _from_numpy(value)
-    origin = typing.get_origin(tp)
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError.at(path, f"expected a number, got {shown(value)}")
-        try:
-            return float(value)
-        except OverflowError:
-            raise ConfigError.at(path, f"{shown(value)}: too large for a float") from None
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError.at(path, f"expected an integer, got {value!r}")
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise ConfigError.at(path, f"expected a string, got {value!r}")
-        return value
-    if origin is dict:
-        # a table of the core's (a URDF plant's locked joints or its surface)
-        _, inner = typing.get_args(tp)
-        if not isinstance(value, dict):
-            # the core's words for its table of joints (a URDF plant's locked joints)
-            what = _JOINT_TABLE if inner is float else "a table"
-            raise ConfigError.at(path, f"expected {what}, got {shown(value)}")
-        out: dict[str, Any] = {}
-        for key, item in value.items():
-            if not isinstance(key, str):
-                raise ConfigError.at(path, f"expected string keys, got {shown(key)}")
-            out[key] = item if inner is Any else _coerce(item, inner, f"{path}.{key}")
-        return out
-    if origin is list:
-        (inner,) = typing.get_args(tp)
-        if inner is float and isinstance(value, (int, float)) and not isinstance(value, bool):
-            return [_coerce(value, float, path)]
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError.at(path, f"expected a list, got {value!r}")
-        return [_coerce(v, inner, f"{path}[{i}]") for i, v in enumerate(value)]
-    if tp == JointValues:
-        # a list in the order of q, or a table by joint name (resolved in the core)
-        if isinstance(value, dict):
-            return _coerce(value, dict[str, float], path)
-        return _coerce(value, list[float], path)
-    if origin in (Union, types.UnionType):
-        # a tagged table (the plant, a URDF plant's surface), its class by its ``kind``
-        members = typing.get_args(tp)
-        if isinstance(value, members):
-            return value
-        classes, default = _union_kinds(tp)
-        if not isinstance(value, dict):
-            raise ConfigError.at(path, f"expected a table, got {value!r}")
-        kind = value.get("kind", default)
-        if not isinstance(kind, str):
-            raise ConfigError.at(f"{path}.kind", f"expected a string, got {kind!r}")
-        if kind == "python" and classes is PLANT_CLASSES:
-            raise ConfigError.at(
-                f"{path}.kind", "a Python plant is built in Python (motionforce.PythonPlant)"
-            )
-        if kind not in classes:
-            what = "plant" if classes is PLANT_CLASSES else "kind"
-            known = ", ".join(sorted(k for k in classes if k != "python"))
-            hint = did_you_mean(kind, classes)
-            raise ConfigError.at(f"{path}.kind", f"unknown {what} {kind!r}; known: {known}{hint}")
-        return _build(classes[kind], value, path)
-    if dataclasses.is_dataclass(tp):
-        if isinstance(value, typing.cast(type, tp)):
-            return value
-        if not isinstance(value, dict):
-            raise ConfigError.at(path, f"expected a table, got {value!r}")
-        return _build(tp, value, path)
-    raise TypeError(f"unsupported type {_type_name(tp)} at {path}")
 
 
 def _union_kinds(tp: Any) -> tuple[dict[str, type], str]:
@@ -922,47 +900,6 @@ def _union_kinds(tp: Any) -> tuple[dict[str, type], str]:
     raise TypeError(f"unsupported type {_type_name(tp)}")
 
 
-_JOINT_TABLE = "a table of joint = angle (rad, or m for a prismatic joint)"
-"""What a table of joint values (``plant.locked``) is, in the core's words."""
-
-
 def _quoted(kind: str) -> str:
     """A kind as the core's messages write it (JSON's double quotes)."""
     return json.dumps(kind)
-
-
-def _build(cls: Any, data: dict[str, Any], prefix: str) -> Any:
-    hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    for key in data:
-        if key not in names:
-            where = f"{prefix}.{key}" if prefix else key
-            hint = did_you_mean(key, names) if isinstance(key, str) else ""
-            raise ConfigError.at(where, f"unknown key{hint}; known: {', '.join(sorted(names))}")
-    kinds = _KINDS.get(cls.__name__, {})
-    kind = data.get("kind", getattr(cls, "kind", None))
-    for key in data:
-        # a key of another kind at its default is what files written in full hold
-        if (
-            key in kinds
-            and isinstance(kind, str)
-            and kind not in kinds[key]
-            and _plain(data[key]) != _defaults(cls)[key]
-        ):
-            where = f"{prefix}.{key}" if prefix else key
-            raise ConfigError.at(
-                where,
-                f"belongs to kind {' or '.join(map(_quoted, kinds[key]))}, "
-                f"not to this table's kind {_quoted(kind)}",
-            )
-    kwargs = {}
-    for f in dataclasses.fields(cls):
-        if f.name in data:
-            where = f"{prefix}.{f.name}" if prefix else f.name
-            kwargs[f.name] = _coerce(data[f.name], hints[f.name], where)
-    for f in dataclasses.fields(cls):
-        # a key that must be given, after the keys given (as the core reads them)
-        if f.name not in data and f.default is f.default_factory is dataclasses.MISSING:
-            where = f"{prefix}.{f.name}" if prefix else f.name
-            raise ConfigError.at(where, f"missing field `{f.name}`")  # the core's words
-    return cls(**kwargs)

@@ -186,7 +186,7 @@ def bounds(
     if not (math.isfinite(safety) and safety >= 1.0):
         raise ConfigError.at("bounds.safety", f"{safety!r}: must be finite and >= 1")
     out = _core.estimate_bounds(
-        config.to_json(), pairs, speeds, samples, safety, seed, config.python_plant()
+        config._for_core(), pairs, speeds, samples, safety, seed, config.python_plant()
     )
     c, largest = out["bounds"], out["largest"]
     if not all(math.isfinite(x) for x in c):

@@ -117,7 +117,7 @@ class Simulator(_Live, _core.Simulator):
         _check_config(config, "config")
         sampled = config.replace(mode="sampled")
         self = typing.cast(
-            Simulator, super().__new__(cls, sampled.to_json(), sampled.python_plant())
+            Simulator, super().__new__(cls, sampled._for_core(), sampled.python_plant())
         )
         self._replace_config(sampled)
         return self
@@ -142,7 +142,7 @@ class Simulator(_Live, _core.Simulator):
     def set_reference(self, reference: Reference) -> None:
         """Replaces the reference from the next step on."""
         cfg = self.config.replace(reference=reference)
-        self.reconfigure(cfg.to_json())
+        self.reconfigure(cfg._for_core())
         self._replace_config(cfg)
 
     def result(self) -> Result:  # type: ignore[override]
@@ -224,7 +224,7 @@ class StandaloneController(_Live, _core.Controller):
     def __new__(cls, config: Config) -> StandaloneController:
         _check_config(config, "config")
         self = typing.cast(
-            StandaloneController, super().__new__(cls, config.to_json(), config.python_plant())
+            StandaloneController, super().__new__(cls, config._for_core(), config.python_plant())
         )
         self._replace_config(config)
         return self

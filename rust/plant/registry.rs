@@ -75,7 +75,8 @@ macro_rules! plant_registry {
         impl<'de> serde::Deserialize<'de> for PlantConfig {
             fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
                 const KINDS: &[&str] = &[$($kind),*];
-                let (kind, keys) = $crate::schema::tagged(de, KINDS, KINDS[0])?;
+                let (kind, keys) =
+                    $crate::schema::tagged_named(de, KINDS, KINDS[0], Some("plant"))?;
                 $(
                     if kind == $kind {
                         return $crate::schema::kind_table(keys).map(PlantConfig::$variant);

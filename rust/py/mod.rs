@@ -1,6 +1,7 @@
 //! Python bindings (feature `python`): the module `motionforce._core`.
 //! Nothing but conversion lives here.
 
+mod content;
 mod errors;
 mod plant;
 mod rigid_body;
@@ -347,8 +348,61 @@ mod _core {
     use crate::controller::Status;
     use crate::sim::{self, Simulation, StandaloneController};
 
-    fn parse(py: Python<'_>, config_json: &str) -> PyResult<Config> {
-        Config::from_json(config_json).map_err(|e| err(py, &e))
+    /// The configuration `config` (its tables as dicts, lists and numbers,
+    /// or its JSON text) read by the core's one reader.
+    fn parse(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Config> {
+        read_config(config).map_err(|e| err(py, &e))
+    }
+
+    fn read_config(config: &Bound<'_, PyAny>) -> Result<Config, Error> {
+        match config.cast::<pyo3::types::PyString>() {
+            Ok(_) => Config::from_json(read_text("config", config)?),
+            Err(_) => Config::from_content(super::content::content_of(config)?),
+        }
+    }
+
+    /// The configuration's tables as the core reads them, without building a
+    /// run; raises ConfigError naming the key at fault (an unknown key, a
+    /// value of the wrong type, a key of another kind, a plant of kind
+    /// `python` given as a table).
+    #[pyfunction]
+    fn check_config(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
+        let cfg = parse(py, config)?;
+        python_plant_table(&cfg).map_err(|e| err(py, &e))
+    }
+
+    /// A plant of kind `python` read from a table, which cannot hold its
+    /// callbacks, is an error naming `plant.kind`.
+    fn python_plant_table(cfg: &Config) -> Result<(), Error> {
+        match cfg.plant {
+            crate::plant::PlantConfig::PythonPlant(_) => Err(Error::config(
+                "plant.kind",
+                "a Python plant is built in Python (motionforce.PythonPlant)",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The TOML text `text` of a configuration, checked as [`check_config`]
+    /// checks a table, as a dict (tables in the text's order). Raises
+    /// ConfigError naming the key, `source` and the key's line (`line` set),
+    /// or for the text itself `toml` and where in `source` it is wrong.
+    #[pyfunction]
+    fn config_toml<'py>(py: Python<'py>, text: &str, source: &str) -> PyResult<Bound<'py, PyDict>> {
+        let read = py.detach(|| {
+            let (cfg, tree) = Config::from_toml_located(text)?;
+            match python_plant_table(&cfg) {
+                Ok(()) => Ok(tree),
+                Err(error) => Err(crate::config::Located {
+                    line: tree.line("plant.kind"),
+                    error,
+                }),
+            }
+        });
+        match read {
+            Ok(tree) => super::toml_text::table(py, &tree),
+            Err(located) => Err(super::toml_text::located(py, located, source)),
+        }
     }
 
     /// Steps per chunk of a long run: between chunks the GIL is taken back
@@ -502,8 +556,8 @@ mod _core {
     /// order of `q` (depth-first from the root link, a link's child joints
     /// in the order of their names).
     #[pyfunction]
-    fn urdf_joint_names(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
-        let cfg = parse(py, config_json)?;
+    fn urdf_joint_names(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+        let cfg = parse(py, config)?;
         let table = urdf_table(py, &cfg, "urdf_joint_names")?;
         let model = table.model().map_err(|e| err(py, &e))?;
         Ok(model.joint_names().to_vec())
@@ -512,8 +566,8 @@ mod _core {
     /// The initial state `(q0, qdot0)` of a URDF plant's configuration, in
     /// the order of `q`, from its lists or its tables by joint name.
     #[pyfunction]
-    fn urdf_start(py: Python<'_>, config_json: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
-        let cfg = parse(py, config_json)?;
+    fn urdf_start(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let cfg = parse(py, config)?;
         let table = urdf_table(py, &cfg, "urdf_start")?;
         let model = table.model().map_err(|e| err(py, &e))?;
         table.start(model.joint_names()).map_err(|e| err(py, &e))
@@ -523,8 +577,11 @@ mod _core {
     /// indices into `q` (the order of `urdf_joint_names`) of `q1` and of the joints `q2` the
     /// surface solves for (the configured `dependent`, or the rule's at `q0`).
     #[pyfunction]
-    fn urdf_joints(py: Python<'_>, config_json: &str) -> PyResult<(Vec<usize>, Vec<usize>)> {
-        let cfg = parse(py, config_json)?;
+    fn urdf_joints(
+        py: Python<'_>,
+        config: &Bound<'_, PyAny>,
+    ) -> PyResult<(Vec<usize>, Vec<usize>)> {
+        let cfg = parse(py, config)?;
         let table = urdf_table(py, &cfg, "urdf_joints")?;
         let plant = table.plant().map_err(|e| err(py, &e))?;
         Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
@@ -534,8 +591,8 @@ mod _core {
     /// along its dependent joints (`UrdfPlant::place`); all joints, in the
     /// order of `urdf_joint_names`.
     #[pyfunction]
-    fn urdf_place(py: Python<'_>, config_json: &str) -> PyResult<Vec<f64>> {
-        let cfg = parse(py, config_json)?;
+    fn urdf_place(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let cfg = parse(py, config)?;
         let table = urdf_table(py, &cfg, "urdf_place")?;
         let (plant, q0, _) = table.plant_and_start().map_err(|e| err(py, &e))?;
         plant.place(&q0).map_err(|e| err(py, &e))
@@ -547,8 +604,8 @@ mod _core {
     /// another plant, a sound file, or one that fails to load (the run says
     /// why).
     #[pyfunction]
-    fn urdf_notes(py: Python<'_>, config_json: &str) -> PyResult<Vec<String>> {
-        let cfg = parse(py, config_json)?;
+    fn urdf_notes(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+        let cfg = parse(py, config)?;
         let crate::plant::PlantConfig::UrdfRobot(table) = &cfg.plant else {
             return Ok(Vec::new());
         };
@@ -573,11 +630,11 @@ mod _core {
     /// `overflow` (states skipped, by reason), `first_error`, and the
     /// `ranges` and `velocity` sampled.
     #[pyfunction]
-    #[pyo3(signature = (config_json, ranges, velocity, samples, safety, seed, plant = None))]
+    #[pyo3(signature = (config, ranges, velocity, samples, safety, seed, plant = None))]
     #[allow(clippy::too_many_arguments)]
     fn estimate_bounds<'py>(
         py: Python<'py>,
-        config_json: &str,
+        config: &Bound<'_, PyAny>,
         ranges: Option<Vec<(f64, f64)>>,
         velocity: Option<Vec<f64>>,
         samples: usize,
@@ -585,7 +642,7 @@ mod _core {
         seed: u64,
         plant: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let cfg = parse(py, config_json)?;
+        let cfg = parse(py, config)?;
         let request = crate::plant::property2::BoundsRequest {
             ranges,
             velocity,
@@ -622,14 +679,14 @@ mod _core {
     /// `(steps done, steps in all)` after each chunk; an exception it raises
     /// stops the run, as Ctrl-C does.
     #[pyfunction]
-    #[pyo3(signature = (config_json, plant = None, progress = None))]
+    #[pyo3(signature = (config, plant = None, progress = None))]
     fn simulate<'py>(
         py: Python<'py>,
-        config_json: &str,
+        config: &Bound<'_, PyAny>,
         plant: Option<&Bound<'py, PyAny>>,
         progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let cfg = parse(py, config_json)?;
+        let cfg = parse(py, config)?;
         let (built, cb) = build_any(py, &cfg, plant, sim::Target::Simulation)?;
         let mut s = built.simulation();
         loop {
@@ -655,22 +712,22 @@ mod _core {
         }
     }
 
-    /// Runs many JSON configurations on `threads` threads (default: one per
+    /// Runs many configurations (tables, or JSON texts) on `threads` threads (default: one per
     /// core) with the GIL released. Returns, in order, a dict of signals per
     /// run, or the exception a failed run raises (with `partial`). A bad
     /// configuration raises before anything runs; Ctrl-C stops all runs.
     #[pyfunction]
-    #[pyo3(signature = (config_jsons, threads = None, plants = None))]
+    #[pyo3(signature = (configs, threads = None, plants = None))]
     fn simulate_many<'py>(
         py: Python<'py>,
-        config_jsons: Vec<String>,
+        configs: Vec<Bound<'py, PyAny>>,
         threads: Option<usize>,
         plants: Option<Vec<Bound<'py, PyAny>>>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         sim::check_threads(threads).map_err(|e| err(py, &e))?;
-        let mut sims = Vec::with_capacity(config_jsons.len());
-        let mut callbacks = Vec::with_capacity(config_jsons.len());
-        for (i, text) in config_jsons.iter().enumerate() {
+        let mut sims = Vec::with_capacity(configs.len());
+        let mut callbacks = Vec::with_capacity(configs.len());
+        for (i, config) in configs.iter().enumerate() {
             let index = |e: Error| match e {
                 Error::Config { field, message } => Error::Config {
                     field: format!("configs[{i}].{field}"),
@@ -678,7 +735,7 @@ mod _core {
                 },
                 other => other,
             };
-            let cfg = Config::from_json(text)
+            let cfg = read_config(config)
                 .map_err(index)
                 .map_err(|e| err(py, &e))?;
             let obj = plants.as_ref().and_then(|p| p.get(i));
@@ -741,10 +798,10 @@ mod _core {
         Ok(out)
     }
 
-    /// Validates a JSON configuration without running it.
+    /// Validates a configuration (its tables, or its JSON text) without running it: every key, and the run it would build.
     #[pyfunction]
-    fn validate(py: Python<'_>, config_json: &str) -> PyResult<()> {
-        let cfg = parse(py, config_json)?;
+    fn validate(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
+        let cfg = parse(py, config)?;
         sim::build(&cfg).map(|_| ()).map_err(|e| err(py, &e))
     }
 
@@ -758,13 +815,13 @@ mod _core {
     #[pymethods]
     impl Simulator {
         #[new]
-        #[pyo3(signature = (config_json, plant = None))]
+        #[pyo3(signature = (config, plant = None))]
         fn new(
             py: Python<'_>,
-            config_json: &str,
+            config: &Bound<'_, PyAny>,
             plant: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
-            let cfg = parse(py, config_json)?;
+            let cfg = parse(py, config)?;
             let (built, callbacks) = build_any(py, &cfg, plant, sim::Target::Simulation)?;
             let mut inner = built.simulation();
             // Stepped, perhaps against a clock: no step may wait for a huge page.
@@ -815,11 +872,10 @@ mod _core {
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
-        /// Takes the controller, reference and disturbance of a JSON
+        /// Takes the controller, reference and disturbance of a configuration
         /// configuration from the next step on (the controller keeps its states).
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
-            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
-            let cfg = parse(py, text)?;
+        fn reconfigure(&mut self, py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
+            let cfg = parse(py, config)?;
             self.inner
                 .reconfigure(&cfg)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
@@ -978,13 +1034,13 @@ mod _core {
     #[pymethods]
     impl Controller {
         #[new]
-        #[pyo3(signature = (config_json, plant = None))]
+        #[pyo3(signature = (config, plant = None))]
         fn new(
             py: Python<'_>,
-            config_json: &str,
+            config: &Bound<'_, PyAny>,
             plant: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Self> {
-            let cfg = parse(py, config_json)?;
+            let cfg = parse(py, config)?;
             let (built, callbacks) = build_any(py, &cfg, plant, sim::Target::Controller)?;
             let inner = built.controller();
             let s = inner.sizes();
@@ -1110,10 +1166,9 @@ mod _core {
             self.inner.reset();
         }
 
-        /// Takes the law, gains, limits and reference of a JSON configuration.
-        fn reconfigure(&mut self, py: Python<'_>, config_json: &Bound<'_, PyAny>) -> PyResult<()> {
-            let text = read_text("config_json", config_json).map_err(|e| err(py, &e))?;
-            let cfg = parse(py, text)?;
+        /// Takes the law, gains, limits and reference of a configuration.
+        fn reconfigure(&mut self, py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
+            let cfg = parse(py, config)?;
             self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
         }
 

@@ -22,7 +22,8 @@ fn error(py: Python<'_>, e: &TomlError, located: bool) -> PyErr {
     }
 }
 
-fn table<'py>(py: Python<'py>, t: &Table) -> PyResult<Bound<'py, PyDict>> {
+/// The table `t` as a dict, in the text's order.
+pub fn table<'py>(py: Python<'py>, t: &Table) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for entry in &t.entries {
         d.set_item(&entry.key, value(py, &entry.value)?)?;
@@ -74,4 +75,25 @@ pub fn value_of<'py>(py: Python<'py>, text: &str) -> PyResult<Option<Bound<'py, 
 /// or element written there; `None` where there is none or `text` is not TOML.
 pub fn line(py: Python<'_>, text: &str, path: &str) -> Option<usize> {
     py.detach(|| toml_text::parse(text).ok()?.line(path))
+}
+
+/// The ConfigError of a configuration's text `source` read with an error
+/// ([`crate::config::Config::from_toml_located`]): a key's reason followed
+/// by `(source, line N)`, the text's own error after `source: `; `line` set.
+pub fn located(py: Python<'_>, e: crate::config::Located, source: &str) -> PyErr {
+    let error = match e.error {
+        crate::Error::Config { field, message } if field == "toml" => {
+            crate::Error::config(field, format!("{source}: {message}"))
+        }
+        crate::Error::Config { field, message } => match e.line {
+            Some(line) => crate::Error::config(field, format!("{message} ({source}, line {line})")),
+            None => crate::Error::config(field, message),
+        },
+        other => other,
+    };
+    let err = super::errors::to_pyerr(py, &error, None);
+    match err.value(py).setattr("line", e.line) {
+        Ok(()) => err,
+        Err(other) => other,
+    }
 }

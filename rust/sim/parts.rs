@@ -5,8 +5,8 @@
 
 use crate::closed_loop::{ClosedLoop, LoopState, Mode, Run};
 use crate::config::{
-    Config, ControllerConfig, DisturbanceConfig, DisturbanceKind, IntegratorKind, LawKind,
-    ModeKind, ReferenceConfig, ReferenceKind, ScheduleConfig, ScheduleKind,
+    kind_name, Config, ControllerConfig, DisturbanceConfig, DisturbanceKind, IntegratorKind,
+    LawKind, ModeKind, ReferenceConfig, ReferenceKind, ScheduleConfig, ScheduleKind,
 };
 use crate::controller::law::{Adaptive, ComputedTorque, Pd, Robust};
 use crate::controller::{Controller, ControllerState, ForcePi, Guard, Law};
@@ -22,7 +22,6 @@ use crate::schema::check_kind;
 use crate::validate::{array5, count, matrix, positive, positive_definite, vector, whole};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
-use serde::Serialize;
 
 /// The number of steps of `cfg.duration`, and the loop mode.
 pub fn timing(cfg: &Config) -> Result<(u64, Mode)> {
@@ -65,14 +64,6 @@ pub fn timing(cfg: &Config) -> Result<(u64, Mode)> {
         "a multiple of the step (dt, or control_period in sampled mode)",
     )?;
     Ok((steps, mode))
-}
-
-/// The kebab-case name of a `kind` enum's value, as a table writes it.
-fn kind_name<K: Serialize>(kind: &K) -> String {
-    match serde_json::to_value(kind) {
-        Ok(serde_json::Value::String(name)) => name,
-        _ => String::new(),
-    }
 }
 
 impl ScheduleConfig {

@@ -1,0 +1,175 @@
+"""A configuration is validated once, in the core: Python hands it the tables
+as Python objects (NaN and the infinities kept, numpy arrays and scalars read
+as lists and numbers), reports the core's error, and builds its classes from
+what the core accepted; a TOML text's errors name the key and its line, found
+by the core; each operation crosses into the core once."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+from motionforce import _core
+
+DATA = Path(__file__).parent / "data"
+
+# the core's entry points that read a configuration (or a text of one)
+ENTRIES = (
+    "check_config",
+    "config_toml",
+    "validate",
+    "simulate",
+    "simulate_many",
+    "toml_loads",
+    "toml_line",
+    "toml_value",
+    "urdf_joint_names",
+    "urdf_start",
+    "urdf_notes",
+)
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """The calls into the core's configuration entry points, by name."""
+    seen: Counter[str] = Counter()
+    for name in ENTRIES:
+        real = getattr(_core, name)
+
+        def counted(*args, _real=real, _name=name, **kwargs):
+            seen[_name] += 1
+            return _real(*args, **kwargs)
+
+        monkeypatch.setattr(_core, name, counted)
+    return seen
+
+
+PAPER = mf.scenario("paper-holonomic").replace(duration=0.01)
+
+
+def test_each_operation_crosses_into_the_core_once(calls):
+    data = PAPER.to_dict()
+    cfg = mf.Config.from_dict(data)
+    assert calls == {"check_config": 1}
+    calls.clear()
+    text = PAPER.to_toml()
+    assert mf.Config.from_toml(text, "p.toml") == cfg
+    assert calls == {"config_toml": 1}
+    calls.clear()
+    mf.scenario("paper-holonomic")
+    assert calls == {"config_toml": 1}
+    calls.clear()
+    cfg.validate()
+    assert calls == {"validate": 1}
+    calls.clear()
+    mf.simulate(cfg)
+    assert calls == {"simulate": 1}
+    calls.clear()
+    with pytest.raises(mf.ConfigError):
+        mf.Config.from_toml('dt = "fast"\n', "p.toml")
+    assert calls == {"config_toml": 1}  # the line too comes from that one call
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"dt": math.nan}, r"dt: NaN: must be finite"),
+        ({"duration": -math.inf}, r"duration: -inf: must be finite"),
+        (
+            {"controller": {"K": np.array([[1.0, 0.0], [0.0, np.nan]])}},
+            r"controller.K\[1\]\[1\]: NaN: must be finite",
+        ),
+        ({"controller": {"rho": np.float64(math.inf)}}, r"controller.rho\[0\]: inf: must be"),
+    ],
+)
+def test_a_non_finite_value_is_named_by_the_core(changes, message):
+    # the tables cross as Python objects, so the core sees the NaN itself
+    cfg = mf.Config.from_dict(changes)
+    with pytest.raises(mf.ConfigError, match=message):
+        cfg.validate()
+    with pytest.raises(mf.ConfigError, match=message):
+        _core.validate(changes)
+
+
+def test_numpy_values_are_read_as_lists_and_numbers():
+    cfg = mf.Config.from_dict(
+        {
+            "dt": np.float64(1e-4),
+            "record_every": np.int64(5),
+            "controller": {"rho": np.array([5.0]), "K": np.eye(2), "K_I": (1.5,)},
+            "reference": {"lambda_d": 8},
+        }
+    )
+    assert type(cfg.dt) is float and cfg.dt == 1e-4
+    assert cfg.record_every == 5
+    assert cfg.controller.rho == [5.0] and type(cfg.controller.rho) is list
+    assert cfg.controller.K == [[1.0, 0.0], [0.0, 1.0]]
+    assert cfg.controller.K_I == [1.5]
+    assert cfg.reference.lambda_d == [8.0] and type(cfg.reference.lambda_d[0]) is float
+    cfg.validate()
+
+
+@pytest.mark.parametrize(
+    ("data", "field", "reason"),
+    [
+        ({"dt": "fast"}, "dt", "expected a number, got 'fast'"),
+        ({"duration": True}, "duration", "expected a number, got True"),
+        ({"duration": None}, "duration", "expected a number, got None"),
+        ({"record_every": 1.5}, "record_every", "expected an integer, got 1.5"),
+        ({"record_every": -1}, "record_every", "-1: expected an integer from 0 to"),
+        ({"duration": 10**400}, "duration", "about 1e400: too large for a float"),
+        ({"controller": {"rho": "five"}}, "controller.rho", "expected a list, got 'five'"),
+        ({"controller": {"KI": [1.0]}}, "controller.KI", "unknown key; did you mean K_I?; known"),
+        ({"controller": 3}, "controller", "expected a table, got 3"),
+        ({"plant": {"kind": "pendulum"}}, "plant.kind", "unknown plant 'pendulum'; known: "),
+        ({"plant": {"kind": [1]}}, "plant.kind", "expected a string, got [1]"),
+        ({"plant": {"kind": "python"}}, "plant.kind", "a Python plant is built in Python"),
+        ({"mode": "sampeld"}, "mode", "unknown variant `sampeld`, expected `continuous` or"),
+        ({"duration": 1j}, "duration", "expected a number, a string or a list, got 1j (complex)"),
+        ({"plant": {"path": "/tmp/\udcff"}}, "plant.path", "not UTF-8 text: '\\udcff' at"),
+        ({"reference": {"kind": "constant", "omega": [2.0]}}, "reference.omega", "belongs to"),
+        ({1: 2}, "config", "expected string keys, got 1"),
+    ],
+)
+def test_the_core_names_the_key_of_a_table_it_refuses(data, field, reason):
+    if "path" in data.get("plant", {}):
+        data["plant"]["kind"] = "urdf"
+    with pytest.raises(mf.ConfigError) as info:
+        mf.Config.from_dict(data)
+    assert info.value.field == field
+    assert reason in info.value.reason, info.value.reason
+
+
+def test_a_close_kind_is_suggested():
+    with pytest.raises(
+        mf.ConfigError, match=r"plant.kind: unknown plant .*did you mean n-link-arm"
+    ):
+        mf.Config.from_dict({"plant": {"kind": "n_link_arm"}})
+
+
+@pytest.mark.parametrize(
+    ("text", "field", "line", "reason"),
+    [
+        ('dt = "fast"\n', "dt", 1, "expected a number, got 'fast'"),
+        ("dt = 1e-4\n[controller]\nrho = 'five'\n", "controller.rho", 3, "expected a list"),
+        ("[plant]\nkind = 'n-link-arm'\nmases = [1.0]\n", "plant.mases", 3, "unknown key"),
+        ("[reference]\nkind = 'constant'\n\namplitude = [0.5]\n", "reference.amplitude", 4, ""),
+        ("duration = 1" + "0" * 400 + "\n", "duration", 1, "about 1e400: too large"),
+        ("[plant]\nkind = 'python'\n", "plant.kind", 2, "a Python plant is built in Python"),
+    ],
+)
+def test_a_toml_error_names_its_key_and_the_line_the_core_found(text, field, line, reason):
+    with pytest.raises(mf.ConfigError) as info:
+        _core.config_toml(text, "f.toml")
+    err = info.value
+    assert (err.field, err.line) == (field, line)
+    assert err.reason.endswith(f" (f.toml, line {line})"), err.reason
+    assert reason in err.reason
+    with pytest.raises(mf.ConfigError) as again:
+        mf.Config.from_toml(text, "f.toml")
+    assert (again.value.field, again.value.line, again.value.reason) == (field, line, err.reason)
