@@ -508,8 +508,10 @@ class UrdfRobot(UrdfJoints):
 
     Fields (SI units):
 
-    - ``path``: The URDF file: a path (relative to the working directory), or `robot:NAME`, a
-      robot of example-robot-data (docs/robots.md says where its folder is found).
+    - ``path``: The URDF file: a path (a relative one read relative to the TOML file it is
+      written in, or to the working directory where no file holds the configuration), or
+      `robot:NAME`, a robot of example-robot-data (docs/robots.md says where its folder is
+      found).
     - ``tip``: The link (or joint) whose frame carries the tip point.
     - ``point``: The tip point in the tip frame (m). Default [0, 0, 0].
     - ``gravity``: Gravity in the base frame (m/s^2). Default [0, 0, -9.81].
@@ -530,7 +532,8 @@ class UrdfRobot(UrdfJoints):
     kind: str = "urdf"
     """The table's kind."""
     path: str = ""
-    """The URDF file: a path (relative to the working directory), or `robot:NAME`, a robot of
+    """The URDF file: a path (a relative one read relative to the TOML file it is written in, or to
+    the working directory where no file holds the configuration), or `robot:NAME`, a robot of
     example-robot-data (docs/robots.md says where its folder is found).
     """
     tip: str = ""

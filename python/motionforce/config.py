@@ -329,7 +329,8 @@ class Config(ConfigTable):
     def load(cls, path: str | Path) -> Config:
         """Reads a TOML file. A file that cannot be read (missing, a directory,
         unreadable, not UTF-8) raises :class:`FileError`; its content,
-        :class:`ConfigError` naming the key and its line."""
+        :class:`ConfigError` naming the key and its line. A URDF plant's relative
+        ``path`` is read relative to the file's folder."""
         return load_toml_file(path)[0]
 
     def save(self, path: str | Path) -> Path:
@@ -641,7 +642,25 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     locating errors found later)."""
     text = read_toml(path)
     source = os.fsdecode(path) if isinstance(path, bytes) else str(path)
-    return Config.from_toml(text, source), text
+    cfg = Config.from_toml(text, source)
+    _beside(cfg, Path(source).parent)
+    return cfg, text
+
+
+def _beside(cfg: Config, folder: Path) -> None:
+    """A URDF plant's relative ``path``, written in a file in ``folder``, made
+    the path of the file beside it (``robot:NAME`` and absolute paths kept)."""
+    plant = cfg.plant
+    file = getattr(plant, "path", None)
+    if (
+        isinstance(plant, UrdfRobot)
+        and folder != Path(".")
+        and isinstance(file, str)
+        and file
+        and not file.startswith(ROBOT_PREFIX)
+        and not os.path.isabs(file)
+    ):
+        plant.path = os.path.join(folder, file)
 
 
 MAX_TOML_BYTES: int = _core.TOML_MAX_BYTES

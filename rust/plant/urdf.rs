@@ -1136,7 +1136,9 @@ declared_table! {
     /// `lambda` is the surface's force on the tip in N (the normal force of
     /// a plane, the radial force of a sphere, three components for a point).
     pub struct UrdfTable {
-        /// The URDF file: a path (relative to the working directory), or
+        /// The URDF file: a path (a relative one read relative to the TOML
+        /// file it is written in, or to the working directory where no file
+        /// holds the configuration), or
         /// `robot:NAME`, a robot of example-robot-data (docs/robots.md says
         /// where its folder is found).
         pub path: String = String::new(),
