@@ -4,7 +4,9 @@
 
 use crate::config::{Config, ControllerConfig, DisturbanceConfig, ReferenceConfig};
 use crate::error::{Error, Result};
+use crate::schema::{split_path, Content, ContentDeserializer, KeyError};
 use serde::de::DeserializeOwned;
+use serde::Deserialize;
 use serde::Serialize;
 
 /// The sections of a configuration that change while a loop runs.
@@ -122,14 +124,21 @@ fn set<T: Serialize + DeserializeOwned>(
     }
     *node = serde_json::from_str(value_json)
         .map_err(|e| Error::config(&full, format!("not a JSON value: {e}")))?;
-    serde_path_to_error::deserialize(tree).map_err(|e| {
+    // the common case, a value the section takes, read straight from the tree
+    if let Ok(section) = T::deserialize(&tree) {
+        return Ok(section);
+    }
+    // a refusal read again as a whole configuration's table is: the same words
+    let content = Content::deserialize(&tree).map_err(internal)?;
+    serde_path_to_error::deserialize(ContentDeserializer::<KeyError>::new(content)).map_err(|e| {
         let path = e.path().to_string();
+        let (path, message) = split_path(&path, &e.into_inner().to_string());
         let field = if path == "." {
             prefix.to_string()
         } else {
             format!("{prefix}.{path}")
         };
-        Error::config(field, e.into_inner().to_string())
+        Error::config(field, message)
     })
 }
 

@@ -173,3 +173,21 @@ def test_a_toml_error_names_its_key_and_the_line_the_core_found(text, field, lin
     with pytest.raises(mf.ConfigError) as again:
         mf.Config.from_toml(text, "f.toml")
     assert (again.value.field, again.value.line, again.value.reason) == (field, line, err.reason)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "data"),
+    [
+        ("controller.rho", "x", {"controller": {"rho": "x"}}),
+        ("controller.delta.scale", True, {"controller": {"delta": {"scale": True}}}),
+        ("controller", {"KI": [1.0]}, {"controller": {"KI": [1.0]}}),
+        ("reference.kind", "sine", {"reference": {"kind": "sine"}}),
+    ],
+)
+def test_a_live_set_is_refused_in_the_words_of_a_whole_configuration(key, value, data):
+    with pytest.raises(mf.ConfigError) as whole:
+        mf.Config.from_dict(data)
+    sim = mf.Simulator(PAPER)
+    with pytest.raises(mf.ConfigError) as live:
+        sim.set(key, value)
+    assert (live.value.field, live.value.reason) == (whole.value.field, whole.value.reason)
