@@ -218,7 +218,7 @@ CALLS = [
         {"reference": paper().reference},
     ),
     Call(
-        "Simulator.reconfigure", _simulator_call("reconfigure"), {"config_json": paper().to_json()}
+        "Simulator.reconfigure", _simulator_call("reconfigure"), {"config": paper().to_json()}
     ),
     Call(
         "Simulator.set_value",
@@ -238,7 +238,7 @@ CALLS = [
     Call(
         "StandaloneController.reconfigure",
         _controller_call("reconfigure"),
-        {"config_json": paper().to_json()},
+        {"config": paper().to_json()},
     ),
     Call(
         "StandaloneController.c_hat",

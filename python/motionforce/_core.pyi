@@ -145,7 +145,7 @@ def direction(v: Sequence[float]) -> list[float] | None:
 def check_config(config: dict[str, Any] | str) -> None:
     """The configuration's tables as the core reads them, without building a run."""
 
-def config_toml(text: str, source: str) -> dict[str, Any]:
+def config_toml(text: str, source: object) -> dict[str, Any]:
     """The TOML text of a configuration, checked, as a dict."""
 
 def validate(config: dict[str, Any] | str) -> None:

@@ -388,7 +388,14 @@ mod _core {
     /// ConfigError naming the key, `source` and the key's line (`line` set),
     /// or for the text itself `toml` and where in `source` it is wrong.
     #[pyfunction]
-    fn config_toml<'py>(py: Python<'py>, text: &str, source: &str) -> PyResult<Bound<'py, PyDict>> {
+    fn config_toml<'py>(
+        py: Python<'py>,
+        text: &Bound<'py, PyAny>,
+        source: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let text = read_text("text", text).map_err(|e| err(py, &e))?;
+        let source = source.str()?.to_string_lossy().into_owned();
+        let source = source.as_str();
         let read = py.detach(|| {
             let (cfg, tree) = Config::from_toml_located(text)?;
             match python_plant_table(&cfg) {
