@@ -217,9 +217,7 @@ CALLS = [
         _simulator_call("set_reference"),
         {"reference": paper().reference},
     ),
-    Call(
-        "Simulator.reconfigure", _simulator_call("reconfigure"), {"config": paper().to_json()}
-    ),
+    Call("Simulator.reconfigure", _simulator_call("reconfigure"), {"config": paper().to_json()}),
     Call(
         "Simulator.set_value",
         _simulator_call("set_value"),
