@@ -172,14 +172,8 @@ fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
     cfg.plant.build(Assembly { cfg, target })
 }
 
-/// Builds the simulation `cfg` describes, validating every field. A failure
-/// at the run's start while a key is out of scale names the key
-/// ([`super::scale`]).
-pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    super::scale::diagnosed(cfg, build_plain(cfg))
-}
-
-/// [`build`] without the diagnosis of a failure at the start.
+/// The simulation `cfg` describes, every field validated, without the
+/// diagnosis of a failure at its start (the diagnosed `build` adds it).
 pub(super) fn build_plain(cfg: &Config) -> Result<Box<dyn Simulation>> {
     Ok(dispatch(cfg, Target::Simulation)?.simulation())
 }
@@ -193,16 +187,8 @@ pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<Bou
     }
 }
 
-/// Builds the standalone controller of `cfg`: its law, gains, reference and
-/// initial states, with the configured plant as its model and
-/// `control_period` as its default period.
-/// A failure of its first call while a key is out of scale names the key
-/// ([`super::scale`]).
-pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
-    super::scale::diagnosed_controller(cfg, build_controller_plain(cfg))
-}
-
-/// [`build_controller`] without the diagnosis of a failure at the start.
+/// The standalone controller of `cfg`, without the diagnosis of its first
+/// call (the diagnosed `build_controller` adds it).
 pub(super) fn build_controller_plain(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
     Ok(dispatch(cfg, Target::Controller)?.controller())
 }

@@ -7,11 +7,11 @@ mod parts;
 pub mod scale;
 
 pub use assembly::{
-    assemble, build, build_controller, estimate_plant_bounds, Assembled, Assembly, Target,
-    MAX_RECORD_BYTES,
+    assemble, estimate_plant_bounds, Assembled, Assembly, Target, MAX_RECORD_BYTES,
 };
 use parts::no_limits_in_a_simulation;
 pub use parts::{build_run, loop_parts, timing, LoopParts, RunAndSteps};
+pub use scale::{build, build_controller};
 
 use crate::closed_loop::Run;
 use crate::config::Config;

@@ -197,6 +197,20 @@ fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> boo
     err
 }
 
+/// Builds the simulation `cfg` describes, validating every field. A failure
+/// at the run's start while a key is out of scale names the key.
+pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    diagnosed(cfg, super::assembly::build_plain(cfg))
+}
+
+/// Builds the standalone controller of `cfg`: its law, gains, reference and
+/// initial states, with the configured plant as its model and
+/// `control_period` as its default period.
+/// A failure of its first call while a key is out of scale names the key.
+pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
+    diagnosed_controller(cfg, super::assembly::build_controller_plain(cfg))
+}
+
 /// Whether the run of `cfg` builds and takes its first `steps` steps (its
 /// last instant too, where that is all of them).
 fn run_passes(mut cfg: Config, steps: u64) -> bool {
