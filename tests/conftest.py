@@ -10,8 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import motionforce as mf
+
+# The property tests draw the same examples on every run (a test that fails one
+# run in sixty would block a landing); new draws come from changing the tests.
+settings.register_profile("motionforce", derandomize=True, database=None)
+settings.load_profile("motionforce")
 
 
 def arm_terms(q, qd, p):

@@ -155,6 +155,27 @@ def test_a_failure_no_key_causes_keeps_its_error():
     assert errors[0].startswith("run diverged at t = 0.001 s: position[2] = ")
 
 
+def test_a_tiny_value_that_acts_as_zero_is_not_blamed():
+    # A trolley whose coarse Euler step diverges within its first steps, started
+    # 2.2e-308 m off the x axis: the same run from 0 diverges just the same, so
+    # the tiny y is no cause, and the divergence keeps its own error (a run
+    # from y = 1 happens to pass, which once put the blame on plant.q0[1]).
+    cfg = mf.scenario("paper-nonholonomic").replace(
+        dt=0.005, control_period=0.005, duration=0.05, integrator="euler", mode="continuous"
+    )
+    c = cfg.controller
+    c.law, c.rho, c.bounds = "adaptive", [1.0, 13.0], [0.0] * 5
+    c.K = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    errors = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for y in (0.0, 2.2250738585072014e-308):
+            with pytest.raises(mf.DivergenceError) as info:
+                mf.simulate(cfg.with_value("plant.q0", [0.0, y, 1.25]))
+            errors.append(str(info.value))
+    assert errors[0] == errors[1]
+
+
 def test_the_simulator_names_the_key_when_built():
     # a Simulator runs the sampled loop, whose first evaluation is made when it is built
     cfg = _short(mf.scenario("paper-nonholonomic"), "sampled").with_value("plant.m", 1e300)

@@ -7,9 +7,11 @@
 //! The rule: when a run (or a standalone controller's first call) fails
 //! within its first [`START_STEPS`] steps with a singular matrix or a
 //! divergence, each plant or controller number beyond [`SCALE`] in magnitude
-//! (or below its inverse, zero aside) is set to 1 in turn (a list of them
-//! divided by its largest entry), most extreme first; the first change with
-//! which the same steps pass is named in a [`Error::Config`]. Where none
+//! (or below its inverse, zero aside) is set to 1 in turn (a list whose
+//! largest entry is one divided by it), most extreme first; the first change
+//! with which the same steps pass is named in a [`Error::Config`]. A tiny
+//! number with which the run, at zero, is valid and fails alike is no
+//! suspect: it acts as the zero it nearly is. Where none
 //! does, the failure is genuine and its error is kept as it is (the
 //! trolley's heading singularity, say). A run that works is never touched:
 //! the diagnosis runs only on a failure, on copies.
@@ -40,6 +42,10 @@ struct Suspect {
     value: String,
     change: String,
     extremity: f64,
+    /// For a tiny suspect, the key at zero: where the run fails just the
+    /// same with it, the value acts as the zero it nearly is (a position
+    /// 1e-300 off the origin) and its scale is not the cause.
+    zero: Option<Value>,
 }
 
 /// How far `x` is from 1 in orders of magnitude; 0 for zero.
@@ -101,6 +107,7 @@ fn collect(v: &Value, key: &str, pointer: &str, out: &mut Vec<Suspect>) {
                     value: Num(x).to_string(),
                     change: format!("{key} = {}", x.signum()),
                     extremity: extremity(x),
+                    zero: (x.abs() < 1.0).then(|| Value::from(0.0)),
                 });
             }
         }
@@ -134,7 +141,9 @@ fn collect(v: &Value, key: &str, pointer: &str, out: &mut Vec<Suspect>) {
                     collect(item, &format!("{key}[{i}]"), &format!("{pointer}/{i}"), out);
                 }
             }
-            if items.len() > 1 || !flat {
+            // The whole list out of scale; a moderate list with one extreme
+            // entry has that entry as its suspect.
+            if (items.len() > 1 || !flat) && is_suspect(largest) {
                 let scale = largest.abs();
                 out.push(Suspect {
                     key: key.to_string(),
@@ -143,6 +152,8 @@ fn collect(v: &Value, key: &str, pointer: &str, out: &mut Vec<Suspect>) {
                     value: format!("its largest entry {}", Num(largest)),
                     change: format!("{key} divided by {}", Num(scale)),
                     extremity: xs.iter().map(|&x| extremity(x)).fold(0.0, f64::max),
+                    // every entry divided by infinity: the list at zero
+                    zero: (scale < 1.0).then(|| divided(v, f64::INFINITY)),
                 });
             }
         }
@@ -166,23 +177,35 @@ fn suspects(root: &Value) -> Vec<Suspect> {
 /// `err`, or the [`Error::Config`] naming the key whose change to a moderate
 /// value lets `passes` succeed (see the module's rule). `what` says what
 /// failed ("the run fails at its start").
-fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> bool) -> Error {
+fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> Result<()>) -> Error {
     if !matches!(err, Error::Singular { .. } | Error::Diverged { .. }) {
         return err;
     }
     let Ok(root) = serde_json::to_value(cfg) else {
         return err;
     };
-    for s in suspects(&root) {
+    let with = |pointer: &str, value: &Value| {
         let mut changed = root.clone();
-        match changed.pointer_mut(&s.pointer) {
-            Some(slot) => *slot = s.replacement.clone(),
-            None => continue,
+        *changed.pointer_mut(pointer)? = value.clone();
+        Config::from_json(&changed.to_string()).ok()
+    };
+    for s in suspects(&root) {
+        if let Some(zero) = &s.zero {
+            // valid at zero, and failing there as a run does (not refused)
+            let alike = |c| {
+                matches!(
+                    passes(c),
+                    Err(Error::Singular { .. } | Error::Diverged { .. })
+                )
+            };
+            if with(&s.pointer, zero).is_some_and(alike) {
+                continue;
+            }
         }
-        let Ok(candidate) = Config::from_json(&changed.to_string()) else {
+        let Some(candidate) = with(&s.pointer, &s.replacement) else {
             continue;
         };
-        if passes(candidate) {
+        if passes(candidate).is_ok() {
             return Error::config(
                 s.key,
                 format!(
@@ -212,16 +235,18 @@ pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
 }
 
 /// Whether the run of `cfg` builds and takes its first `steps` steps (its
-/// last instant too, where that is all of them).
-fn run_passes(mut cfg: Config, steps: u64) -> bool {
+/// last instant too, where that is all of them), or the error that stops it.
+fn run_passes(mut cfg: Config, steps: u64) -> Result<()> {
     // a record of a few rows: only whether the steps pass matters
     cfg.record_every = u64::MAX / 4;
-    let Ok(mut sim) = super::assembly::build_plain(&cfg) else {
-        return false;
-    };
+    let mut sim = super::assembly::build_plain(&cfg)?;
     let total = sim.progress().1;
     let steps = steps.min(total);
-    sim.step(steps).is_ok() && (steps < total || sim.finish(None).1.is_none())
+    sim.step(steps)?;
+    match steps < total {
+        true => Ok(()),
+        false => sim.finish(None).1.map_or(Ok(()), Err),
+    }
 }
 
 /// A [`Simulation`] whose failures at its start are diagnosed against its
@@ -358,7 +383,7 @@ pub(super) fn diagnosed_controller(
 ) -> Result<Box<dyn StandaloneController>> {
     let inner = built.map_err(|e| {
         diagnose(cfg, e, CONTROLLER_BUILD, |c| {
-            super::assembly::build_controller_plain(&c).is_ok()
+            super::assembly::build_controller_plain(&c).map(|_| ())
         })
     })?;
     // A torque at the configured initial state that a key's scale breaks is
@@ -366,9 +391,7 @@ pub(super) fn diagnosed_controller(
     // other failure there is left to the first call.
     if let Err(e) = inner.torque_at_start() {
         let e = diagnose(cfg, e, CONTROLLER_START, |c| {
-            super::assembly::build_controller_plain(&c)
-                .and_then(|k| k.torque_at_start())
-                .is_ok()
+            super::assembly::build_controller_plain(&c).and_then(|k| k.torque_at_start())
         });
         if let Error::Config { .. } = e {
             return Err(e);
@@ -399,7 +422,7 @@ impl DiagnosedController {
                 Some(cfg) if !self.started => Err(diagnose(cfg, e, CONTROLLER, |c| {
                     super::assembly::build_controller_plain(&c)
                         .and_then(|mut k| call(k.as_mut()))
-                        .is_ok()
+                        .map(|_| ())
                 })),
                 _ => Err(e),
             },
