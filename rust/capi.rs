@@ -22,7 +22,7 @@
 use crate::config::Config;
 use crate::controller::Status;
 use crate::error::Error;
-use crate::sim::{self, Sizes, StandaloneController};
+use crate::sim::{self, Counts, StandaloneController};
 use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_int, CStr};
 use std::fmt::Write;
@@ -76,7 +76,7 @@ pub struct mf_sizes {
 #[allow(non_camel_case_types)]
 pub struct mf_controller {
     inner: Box<dyn StandaloneController>,
-    sizes: Sizes,
+    sizes: Counts,
     /// The message of the last failure, its room reserved when built; a
     /// cell, so that a call that only reads the controller records its
     /// failure too.

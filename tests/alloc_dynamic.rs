@@ -8,13 +8,13 @@
 //! threads allocate whenever they like.
 
 use motionforce::config::{Config, CurveKind, DisturbanceKind, LawKind, ModeKind, PlantConfig};
-use motionforce::dims::LoopAllocator;
+use motionforce::dims::{Sizes, SizesAllocator};
 use motionforce::plant::{
     Base, Curve, NLinkArm, NLinkArmTable, Plant, SurfaceTable, Terms, UrdfTable,
 };
 use motionforce::rigid_body::{Model, Options};
 use motionforce::sim;
-use nalgebra::{DVector, DefaultAllocator, Dim, Dyn};
+use nalgebra::{DVector, DefaultAllocator, OVector};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -271,15 +271,15 @@ fn a_urdf_robots_step_allocates_nothing() {
 /// neither thread allocates (a plant that kept its scratch behind a lock
 /// would make the thread that finds it taken allocate its own). The counts
 /// of the two threads.
-fn shared_plant_allocations<Pl, C: Dim>(
+fn shared_plant_allocations<Pl, S: Sizes>(
     plant: &Pl,
-    pos: &DVector<f64>,
-    nu: &DVector<f64>,
+    pos: &OVector<f64, S::P>,
+    nu: &OVector<f64, S::R>,
 ) -> Vec<usize>
 where
-    Pl: Plant<Dyn, Dyn, Dyn, C, Dyn>,
+    Pl: Plant<S>,
     Pl::Data: Send,
-    DefaultAllocator: LoopAllocator<Dyn, Dyn, Dyn, C, Dyn>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let barrier = std::sync::Barrier::new(2);
     std::thread::scope(|s| {
@@ -290,7 +290,7 @@ where
                     let mut data = plant.data();
                     let mut out = Terms::zeros(&plant.dims());
                     let nu = nu.map(|x| x * (1.0 + k as f64));
-                    let positions: Vec<DVector<f64>> =
+                    let positions: Vec<OVector<f64, S::P>> =
                         (0..200).map(|i| pos.map(|x| x + 1e-4 * i as f64)).collect();
                     plant
                         .evaluate_into(Base::Fresh, pos, &nu, &mut data, &mut out)

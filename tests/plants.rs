@@ -3,10 +3,10 @@
 //! `G` from Lagrange's equations by finite differences, Property 4, and the
 //! reduced solve against the full constrained (KKT) equations of (1).
 
-use motionforce::dims::{LoopAllocator, TermsAllocator};
+use motionforce::dims::{Sizes, SizesAllocator};
 use motionforce::plant::{
-    constrained_motion, Base, Curve, FixedTerms, KnifeEdge, MotionWorkspace, NLinkArm, Plant,
-    RollingDisk, Terms, Trolley, TwoLink, TwoLinkCircle,
+    constrained_motion, ArmAllocator, ArmSizes, Base, Curve, FixedTerms, KnifeEdge,
+    MotionWorkspace, NLinkArm, Plant, RollingDisk, Terms, Trolley, TwoLink, TwoLinkCircle,
 };
 use nalgebra::{
     Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
@@ -61,7 +61,7 @@ fn energy_inertia(masses: &[f64], lengths: &[f64], q: &DVector<f64>) -> DMatrix<
 /// finite differences, and Property 4 (unreduced) for the free arm at `(q, q')`.
 fn check_lagrange<N: Dim, R: Dim>(arm: &NLinkArm<N, R>, q: &OVector<f64, N>, qd: &OVector<f64, N>)
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
 {
     let n = q.len();
     let dynamics = |qq: &DVector<f64>| {
@@ -109,15 +109,12 @@ where
 
 /// The reduced solve against the full constrained equations
 /// `[D, -J^T; J, 0] [q''; lambda] = [tau - C q' - G; -J' q']`, solved densely.
-fn check_kkt<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    jdot_qdot: OVector<f64, C>,
-    tau: &OVector<f64, M>,
-) where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+fn check_kkt<S: Sizes>(terms: &Terms<S>, jdot_qdot: OVector<f64, S::C>, tau: &OVector<f64, S::M>)
+where
+    DefaultAllocator: SizesAllocator<S>,
 {
     let f = &terms.b * tau;
-    let feed = OVector::<f64, C>::repeat_generic(jdot_qdot.shape_generic().0, U1, 1.0);
+    let feed = OVector::<f64, S::C>::repeat_generic(jdot_qdot.shape_generic().0, U1, 1.0);
     let (nu_dot, lam) = constrained_motion(terms, &f, &feed).unwrap();
     let qdd = dm(&(&terms.w * nu_dot + &terms.w_dot * &terms.nu));
     let (n, c) = (terms.q.len(), jdot_qdot.len());
@@ -230,8 +227,8 @@ fn nlink_case<N: Dim, R: Dim>(
     arm: impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<N, R>,
 ) -> usize
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
-    NLinkArm<N, R>: Plant<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
+    NLinkArm<N, R>: Plant<ArmSizes<N, R>>,
 {
     let seed = expand(seed, 5 * n + 3);
     let state = ArmState {
@@ -279,8 +276,8 @@ fn nlink_state<N: Dim, R: Dim>(
     arm: &impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<N, R>,
 ) -> bool
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
-    NLinkArm<N, R>: Plant<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
+    NLinkArm<N, R>: Plant<ArmSizes<N, R>>,
 {
     let ArmState {
         masses,
@@ -460,7 +457,7 @@ proptest! {
             check_kkt(&terms, jdot * terms.qdot, &tau);
             // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
             let eps = 1e-6;
-            let dh = |qq: &SVector<f64, 3>, t: &FixedTerms<3, 2, 2, 1>| -> SMatrix<f64, 2, 2> {
+            let dh = |qq: &SVector<f64, 3>, t: &FixedTerms<3, 2, 2, 1, 3>| -> SMatrix<f64, 2, 2> {
                 let w = if is_trolley {
                     SMatrix::<f64, 3, 2>::new(1.0, 0.0, qq[2].tan(), 0.0, 0.0, 1.0)
                 } else {
@@ -521,10 +518,10 @@ proptest! {
 
 /// Terms equal to a few ulps of their largest entries: what two evaluations
 /// whose sines and cosines differ by an ulp give.
-fn same_terms<const N: usize, const M: usize, const R: usize, const C: usize>(
-    a: &FixedTerms<N, M, R, C>,
-    b: &FixedTerms<N, M, R, C>,
-) -> bool {
+fn same_terms<S: Sizes>(a: &Terms<S>, b: &Terms<S>) -> bool
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
     let close = |x: &[f64], y: &[f64]| {
         let scale = x.iter().chain(y).fold(1.0f64, |m, v| m.max(v.abs()));
         x.iter()

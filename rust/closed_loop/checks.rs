@@ -3,20 +3,17 @@
 //! the first offending component and the time.
 
 use super::state::LoopState;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// Inlined: the test runs on the state where the step left it, in registers;
 /// the culprit is looked up out of line, only when there is one.
 #[inline(always)]
-pub(crate) fn check_state<P: Dim, R: Dim, C: Dim>(
-    x: &LoopState<P, R, C>,
-    bound: f64,
-    t: f64,
-) -> Result<()>
+pub(crate) fn check_state<S: Sizes>(x: &LoopState<S>, bound: f64, t: f64) -> Result<()>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     // One branch-free pass on the way through (`<=` is false for NaN).
     let within = |v: &[f64]| v.iter().fold(true, |o, xi| o & (xi.abs() <= bound));
@@ -33,9 +30,9 @@ where
 
 #[cold]
 #[inline(never)]
-fn out_of_bounds<P: Dim, R: Dim, C: Dim>(x: &LoopState<P, R, C>, bound: f64, t: f64) -> Error
+fn out_of_bounds<S: Sizes>(x: &LoopState<S>, bound: f64, t: f64) -> Error
 where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let parts: [(&str, &[f64]); 4] = [
         ("position", x.pos.as_slice()),

@@ -8,16 +8,16 @@ use super::state::count;
 use super::step::{Forces, StageOut, StageValues, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
 use crate::controller::ControllerWorkspace;
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::integrator::StageRate;
 use crate::plant::{Base, Plant};
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::DefaultAllocator;
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The first stage of a continuous-mode step at `(t, x)`, from the plant
     /// terms there in `ws.first`: the reference, and the rate and kick into
@@ -26,8 +26,8 @@ where
     pub(super) fn continuous_first(
         &self,
         t: f64,
-        x: &LoopState<P, R, C>,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        x: &LoopState<S>,
+        ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
@@ -53,9 +53,9 @@ where
     pub(super) fn continuous_sample(
         &self,
         t: f64,
-        x: &LoopState<P, R, C>,
+        x: &LoopState<S>,
         data: &mut Pl::Data,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
@@ -81,18 +81,18 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Run<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A continuous-mode step.
     #[inline(always)]
     pub(super) fn continuous_step(
         &mut self,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        ws: &mut StepBuffers<S>,
         want: bool,
-        sink: impl SampleSink<N, M, R, C>,
+        sink: impl SampleSink<S>,
     ) -> Result<()> {
         let t = self.time();
         let lp = &self.closed_loop;
@@ -158,29 +158,28 @@ where
 /// A later stage of a continuous-mode step: the plant evaluated near the
 /// step's start (from what was precomputed there), and the reference at
 /// `t + h/2` computed once for the two RK4 stages there.
-struct NearStart<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+struct NearStart<'a, Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    lp: &'a ClosedLoop<Pl, S>,
     base: &'a Pl::Precomputed,
     data: &'a mut Pl::Data,
-    stage: &'a mut StageValues<N, M, R, C>,
-    ctl: &'a mut ControllerWorkspace<N, M, R, C>,
-    forces: &'a mut Forces<N, M, R, C>,
+    stage: &'a mut StageValues<S>,
+    ctl: &'a mut ControllerWorkspace<S>,
+    forces: &'a mut Forces<S>,
     /// The time of the reference in `stage`.
     reference_at: f64,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StageRate<LoopState<P, R, C>>
-    for &mut NearStart<'_, Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> StageRate<LoopState<S>> for &mut NearStart<'_, Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn rate(&mut self, t: f64, x: &LoopState<P, R, C>, dx: &mut LoopState<P, R, C>) -> Result<()> {
+    fn rate(&mut self, t: f64, x: &LoopState<S>, dx: &mut LoopState<S>) -> Result<()> {
         let (lp, sv) = (self.lp, &mut *self.stage);
         (lp.plant.evaluate_into(
             Base::Near(self.base),

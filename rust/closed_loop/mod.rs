@@ -32,13 +32,13 @@ pub use state::LoopState;
 pub use stiffness::{stability_limit, EULER_LIMIT, RK4_LIMIT};
 
 use crate::controller::Controller;
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Result};
 use crate::integrator::Integrator;
 use crate::plant::{ConstraintKind, Plant};
 use crate::recorder::Signals;
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::DefaultAllocator;
 use state::count;
 
 /// How the controller meets the plant.
@@ -56,18 +56,18 @@ pub enum Mode {
 
 /// A plant under a controller, with its reference and disturbance.
 #[derive(Clone, Debug)]
-pub struct ClosedLoop<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub struct ClosedLoop<Pl, S: Sizes>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The plant.
     pub plant: Pl,
     /// The controller.
-    pub controller: Controller<N, R, C>,
+    pub controller: Controller<S>,
     /// The reference.
-    pub reference: crate::reference::Reference<R, C>,
+    pub reference: crate::reference::Reference<S::R, S::C>,
     /// The disturbance `d(t)` of (1).
-    pub disturbance: Disturbance<N>,
+    pub disturbance: Disturbance<S::N>,
     /// The integrator.
     pub integrator: Integrator,
     /// Integration step (continuous) or plant substep (sampled), s.
@@ -81,17 +81,17 @@ where
     /// computed either (`V`, `residual` and `nu` cost the most).
     pub signals: Signals,
     /// `M` and `P` appear only in the plant's type.
-    pub(crate) _dims: std::marker::PhantomData<(M, P)>,
+    pub(crate) _dims: std::marker::PhantomData<(S::M, S::P)>,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Checks that the sizes fit the constraint kind.
     pub fn check_sizes(&self) -> Result<()> {
-        let d = self.plant.dims().sizes();
+        let d = self.plant.dims().counts();
         let ok = d.r + d.c == d.n
             && match Pl::KIND {
                 ConstraintKind::Holonomic => d.m == d.n && self.controller.force.is_some(),

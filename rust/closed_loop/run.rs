@@ -4,11 +4,11 @@ use super::sample::SampleSink;
 use super::state::count;
 use super::step::{Buffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Mode, Sample};
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::plant::{Base, Plant, Terms};
 use crate::recorder::{LimitCrossing, Record, StiffnessCrossing};
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+use nalgebra::{DefaultAllocator, OVector, U1};
 
 /// A closed loop being run: its state and step count.
 ///
@@ -16,22 +16,22 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 /// force the sensor reads at `t_k` and the controller's decision there use
 /// the same evaluation, and so does the first stage of the first substep.
 #[derive(Clone, Debug)]
-pub struct Run<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub struct Run<Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The loop.
-    pub closed_loop: ClosedLoop<Pl, N, M, R, C, P>,
-    x0: LoopState<P, R, C>,
-    pub(super) x: LoopState<P, R, C>,
+    pub closed_loop: ClosedLoop<Pl, S>,
+    x0: LoopState<S>,
+    pub(super) x: LoopState<S>,
     pub(super) k: u64,
     /// Sampled mode: the plant terms at `x`.
-    pub(super) terms: Option<Terms<N, M, R, C>>,
+    pub(super) terms: Option<Terms<S>>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
-    pub(super) lam_meas: OVector<f64, C>,
+    pub(super) lam_meas: OVector<f64, S::C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
-    pub(super) tau_held: OVector<f64, M>,
+    pub(super) tau_held: OVector<f64, S::M>,
     /// Sampled mode: what the plant precomputed at `x` with `terms` (from
     /// the same sines and cosines), for the stages of the next step.
     pub(super) base: Pl::Precomputed,
@@ -44,18 +44,18 @@ where
     pub(super) limits: Vec<LimitCrossing>,
     pub(super) limits_changed: bool,
     /// The buffers its steps compute in (out of the run during a step).
-    ws: Option<Buffers<N, M, R, C, P>>,
+    ws: Option<Buffers<S>>,
     /// What the plant's evaluations write besides the terms ([`Plant::Data`]).
     pub(super) data: Pl::Data,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Run<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Starts a run at `x0`, time 0.
-    pub fn new(closed_loop: ClosedLoop<Pl, N, M, R, C, P>, x0: LoopState<P, R, C>) -> Result<Self> {
+    pub fn new(closed_loop: ClosedLoop<Pl, S>, x0: LoopState<S>) -> Result<Self> {
         closed_loop.check_sizes()?;
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
@@ -68,8 +68,8 @@ where
             x0,
             k: 0,
             terms: None,
-            lam_meas: OVector::zeros_generic(dims.c, U1),
-            tau_held: OVector::zeros_generic(dims.m, U1),
+            lam_meas: OVector::zeros_generic(dims.c(), U1),
+            tau_held: OVector::zeros_generic(dims.m(), U1),
             base,
             stiffness: None,
             // room for every limited joint: a crossing allocates nothing
@@ -114,13 +114,13 @@ where
     }
 
     /// The current state.
-    pub fn state(&self) -> &LoopState<P, R, C> {
+    pub fn state(&self) -> &LoopState<S> {
         &self.x
     }
 
     /// The plant terms at the current state: the cached evaluation in
     /// sampled mode, a fresh one in continuous mode.
-    pub fn terms(&self) -> Result<Terms<N, M, R, C>> {
+    pub fn terms(&self) -> Result<Terms<S>> {
         // On a copy of the run's data: its warm start, and nothing changed.
         match &self.terms {
             Some(t) => Ok(t.clone()),
@@ -133,12 +133,12 @@ where
     }
 
     /// Sampled mode: what the force sensor reads now, `lambda(t_k-)`.
-    pub fn measured_force(&self) -> &OVector<f64, C> {
+    pub fn measured_force(&self) -> &OVector<f64, S::C> {
         &self.lam_meas
     }
 
     /// Sampled mode: the torque held over the last period.
-    pub fn held_torque(&self) -> &OVector<f64, M> {
+    pub fn held_torque(&self) -> &OVector<f64, S::M> {
         &self.tau_held
     }
 
@@ -165,7 +165,7 @@ where
     }
 
     /// Everything at the current instant, as the next step would record it.
-    pub fn current(&self) -> Result<Sample<N, M, R, C>> {
+    pub fn current(&self) -> Result<Sample<S>> {
         // In copies of the run's buffers and data: nothing of the run changes.
         let lp = &self.closed_loop;
         let t = self.time();
@@ -195,7 +195,7 @@ where
 
     /// Advances one step (one `dt`, or one control period); returns what
     /// held at the start of the step. On error the state is left unchanged.
-    pub fn step(&mut self) -> Result<Sample<N, M, R, C>> {
+    pub fn step(&mut self) -> Result<Sample<S>> {
         let mut out = None;
         self.step_inner(true, &mut out)?;
         Ok(out.expect("asked for the sample"))
@@ -210,7 +210,7 @@ where
     /// A step that fails after the run's stiffness crossing fails as a
     /// divergence that names the crossing ([`Run::after_crossing`]).
     #[inline(always)]
-    fn step_inner(&mut self, want: bool, sink: impl SampleSink<N, M, R, C>) -> Result<()> {
+    fn step_inner(&mut self, want: bool, sink: impl SampleSink<S>) -> Result<()> {
         match self.step_once(want, sink) {
             Ok(()) => Ok(()),
             Err(e) => Err(self.after_crossing(e)),
@@ -254,7 +254,7 @@ where
 
     /// [`Run::step_inner`] before its failure is explained.
     #[inline(always)]
-    fn step_once(&mut self, want: bool, sink: impl SampleSink<N, M, R, C>) -> Result<()> {
+    fn step_once(&mut self, want: bool, sink: impl SampleSink<S>) -> Result<()> {
         // The buffers out of the run for the step, so that the step borrows
         // the run's other fields beside them.
         let mut ws = match self.ws.take() {
@@ -300,7 +300,7 @@ where
     pub fn new_record(&self, steps: u64, record_every: u64) -> Result<Record> {
         // Room for all rows up front, up to a million (beyond, the columns grow).
         let rows = (steps / record_every.max(1) + 2).min(1 << 20);
-        let d = self.closed_loop.plant.dims().sizes();
+        let d = self.closed_loop.plant.dims().counts();
         let mut rec =
             Record::with_capacity(d.n, d.m, d.r, d.c, self.closed_loop.signals, rows as usize)?;
         // room for every limited joint: a first crossing allocates nothing

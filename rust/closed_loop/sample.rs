@@ -1,42 +1,42 @@
 //! What a run records at one instant, and where a step hands it.
 
 use crate::controller::ControllerState;
-use crate::dims::TermsAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::recorder::{Record, Row};
 use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, Dim, OVector};
+use nalgebra::{DefaultAllocator, OVector};
 
 /// Everything recorded at one instant; a signal the loop does not record
 /// ([`super::ClosedLoop::signals`]) is NaN.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Sample<N: Dim, M: Dim, R: Dim, C: Dim>
+pub struct Sample<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Time (s).
     pub t: f64,
     /// `q`.
-    pub q: OVector<f64, N>,
+    pub q: OVector<f64, S::N>,
     /// `q'`.
-    pub qdot: OVector<f64, N>,
+    pub qdot: OVector<f64, S::N>,
     /// `q''` from (1).
-    pub qddot: OVector<f64, N>,
+    pub qddot: OVector<f64, S::N>,
     /// Torque applied from this instant on.
-    pub tau: OVector<f64, M>,
+    pub tau: OVector<f64, S::M>,
     /// Exact constraint force multiplier under `tau`.
-    pub lam: OVector<f64, C>,
+    pub lam: OVector<f64, S::C>,
     /// The force the controller read: `lambda(t-)` under the torque held
     /// before this instant (sampled mode); `lam` in continuous mode.
-    pub lam_sensed: OVector<f64, C>,
+    pub lam_sensed: OVector<f64, S::C>,
     /// Reference at this instant.
-    pub reference: RefSample<R, C>,
+    pub reference: RefSample<S::R, S::C>,
     /// Tracking error `e`.
-    pub e: OVector<f64, R>,
+    pub e: OVector<f64, S::R>,
     /// Filtered error `s`.
-    pub s: OVector<f64, R>,
+    pub s: OVector<f64, S::R>,
     /// Controller state at this instant.
-    pub ctrl: ControllerState<C>,
+    pub ctrl: ControllerState<S>,
     /// Lyapunov function.
     pub v: f64,
     /// Constraint residual.
@@ -53,9 +53,9 @@ where
     pub stiffness: f64,
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> Sample<N, M, R, C>
+impl<S: Sizes> Sample<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
     pub(crate) fn push_to(&self, rec: &mut Record) -> Result<()> {
@@ -65,7 +65,7 @@ where
 
     /// Appends the sample to `rec`, with `e_lam = lambda - lambda_d`.
     #[inline(always)]
-    fn push_row(&self, rec: &mut Record, e_lam: &OVector<f64, C>) -> Result<()> {
+    fn push_row(&self, rec: &mut Record, e_lam: &OVector<f64, S::C>) -> Result<()> {
         rec.push(Row {
             t: self.t,
             q: self.q.as_slice(),
@@ -90,13 +90,13 @@ where
     }
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> Sample<N, M, R, C>
+impl<S: Sizes> Sample<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A sample of the sizes `d`, every number zero: a buffer to build
     /// samples in.
-    pub(crate) fn zeros<P: Dim>(d: &crate::dims::Dims<N, M, R, C, P>) -> Self {
+    pub(crate) fn zeros(d: &S) -> Self {
         macro_rules! z {
             ($d:expr) => {
                 OVector::zeros_generic($d, nalgebra::U1)
@@ -104,22 +104,22 @@ where
         }
         Sample {
             t: 0.0,
-            q: z!(d.n),
-            qdot: z!(d.n),
-            qddot: z!(d.n),
-            tau: z!(d.m),
-            lam: z!(d.c),
-            lam_sensed: z!(d.c),
+            q: z!(d.n()),
+            qdot: z!(d.n()),
+            qddot: z!(d.n()),
+            tau: z!(d.m()),
+            lam: z!(d.c()),
+            lam_sensed: z!(d.c()),
             reference: RefSample {
-                y: z!(d.r),
-                ydot: z!(d.r),
-                yddot: z!(d.r),
-                lambda: z!(d.c),
+                y: z!(d.r()),
+                ydot: z!(d.r()),
+                yddot: z!(d.r()),
+                lambda: z!(d.c()),
             },
-            e: z!(d.r),
-            s: z!(d.r),
+            e: z!(d.r()),
+            s: z!(d.r()),
             ctrl: ControllerState {
-                e_int: z!(d.c),
+                e_int: z!(d.c()),
                 c_hat: OVector::<f64, nalgebra::U5>::zeros(),
             },
             v: 0.0,
@@ -137,19 +137,19 @@ where
 /// `e_lam`, a buffer of `C`), an `Option` holds a copy (what a caller asks
 /// for by value). A trait rather than a closure so that the push is inlined
 /// into the loop (closures cannot be marked so).
-pub(crate) trait SampleSink<N: Dim, M: Dim, R: Dim, C: Dim>
+pub(crate) trait SampleSink<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    fn take_with(self, s: &Sample<N, M, R, C>, e_lam: &mut OVector<f64, C>) -> Result<()>;
+    fn take_with(self, s: &Sample<S>, e_lam: &mut OVector<f64, S::C>) -> Result<()>;
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<N, M, R, C> for &mut Record
+impl<S: Sizes> SampleSink<S> for &mut Record
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn take_with(self, s: &Sample<N, M, R, C>, e_lam: &mut OVector<f64, C>) -> Result<()> {
+    fn take_with(self, s: &Sample<S>, e_lam: &mut OVector<f64, S::C>) -> Result<()> {
         for i in 0..e_lam.nrows() {
             e_lam[i] = s.lam[i] - s.reference.lambda[i];
         }
@@ -157,12 +157,12 @@ where
     }
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> SampleSink<N, M, R, C> for &mut Option<Sample<N, M, R, C>>
+impl<S: Sizes> SampleSink<S> for &mut Option<Sample<S>>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn take_with(self, s: &Sample<N, M, R, C>, _: &mut OVector<f64, C>) -> Result<()> {
+    fn take_with(self, s: &Sample<S>, _: &mut OVector<f64, S::C>) -> Result<()> {
         *self = Some(s.clone());
         Ok(())
     }

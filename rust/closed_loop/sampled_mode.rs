@@ -9,16 +9,16 @@ use super::state::count;
 use super::state::PlantState;
 use super::step::{Forces, StageValues, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::integrator::StageRate;
 use crate::plant::{Base, Plant, Terms};
-use nalgebra::{DefaultAllocator, Dim, OVector};
+use nalgebra::{DefaultAllocator, OVector};
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The controller's decision at the sampling instant `(t, x)` from the
     /// plant terms there and the force sensed `lam_meas`, into `ws.dec`; the
@@ -28,10 +28,10 @@ where
     pub(super) fn sampled_first(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        x: &LoopState<P, R, C>,
-        lam_meas: &OVector<f64, C>,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        terms: &Terms<S>,
+        x: &LoopState<S>,
+        lam_meas: &OVector<f64, S::C>,
+        ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
@@ -69,11 +69,11 @@ where
     pub(super) fn sampled_sample(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        x: &LoopState<P, R, C>,
-        lam_meas: &OVector<f64, C>,
+        terms: &Terms<S>,
+        x: &LoopState<S>,
+        lam_meas: &OVector<f64, S::C>,
         data: &mut Pl::Data,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
@@ -90,20 +90,20 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Run<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Run<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A sampled-mode step: the decision at `t_k`, the substeps under the
     /// held torque, and the force sensed at the next instant.
     #[inline(always)]
     pub(super) fn sampled_step(
         &mut self,
-        ws: &mut StepBuffers<N, M, R, C, P>,
+        ws: &mut StepBuffers<S>,
         substeps: usize,
         want: bool,
-        sink: impl SampleSink<N, M, R, C>,
+        sink: impl SampleSink<S>,
     ) -> Result<()> {
         let t = self.time();
         if self.terms.is_none() {
@@ -237,27 +237,26 @@ where
 
 /// A later stage of a sampled-mode substep: the plant under the held torque,
 /// evaluated near the substep's start (for its motion alone).
-struct HeldStage<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+struct HeldStage<'a, Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    lp: &'a ClosedLoop<Pl, N, M, R, C, P>,
+    lp: &'a ClosedLoop<Pl, S>,
     base: &'a Pl::Precomputed,
     data: &'a mut Pl::Data,
-    stage: &'a mut StageValues<N, M, R, C>,
-    forces: &'a mut Forces<N, M, R, C>,
-    tau: &'a OVector<f64, M>,
+    stage: &'a mut StageValues<S>,
+    forces: &'a mut Forces<S>,
+    tau: &'a OVector<f64, S::M>,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StageRate<PlantState<P, R>>
-    for &mut HeldStage<'_, Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> StageRate<PlantState<S>> for &mut HeldStage<'_, Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn rate(&mut self, t: f64, x: &PlantState<P, R>, dx: &mut PlantState<P, R>) -> Result<()> {
+    fn rate(&mut self, t: f64, x: &PlantState<S>, dx: &mut PlantState<S>) -> Result<()> {
         let (lp, sv) = (self.lp, &mut *self.stage);
         let plant = &lp.plant;
         (plant.evaluate_into(

@@ -3,9 +3,10 @@
 //! substep, over which the controller's states stay put).
 
 use crate::controller::ControllerState;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::integrator::OdeState;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// A step or substep count as a float, the same value as `k as f64` for every
 /// count a run reaches (below 2^63): through `i64`, which x86-64 converts in
@@ -17,16 +18,16 @@ pub(crate) fn count(k: u64) -> f64 {
 
 /// The integrated state: the plant's reduced state and the controller's own.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LoopState<P: Dim, R: Dim, C: Dim>
+pub struct LoopState<S: Sizes>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Position state (`q1`, or `q`).
-    pub pos: OVector<f64, P>,
+    pub pos: OVector<f64, S::P>,
     /// Reduced velocity (`q1'`, or `z'`).
-    pub nu: OVector<f64, R>,
+    pub nu: OVector<f64, S::R>,
     /// Force integral and bound estimates.
-    pub ctrl: ControllerState<C>,
+    pub ctrl: ControllerState<S>,
 }
 
 /// `y = x + h k`, component by component.
@@ -55,9 +56,9 @@ where
     }
 }
 
-impl<P: Dim, R: Dim, C: Dim> OdeState for LoopState<P, R, C>
+impl<S: Sizes> OdeState for LoopState<S>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
     fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
@@ -75,12 +76,12 @@ where
     }
 }
 
-impl<P: Dim, R: Dim, C: Dim> LoopState<P, R, C>
+impl<S: Sizes> LoopState<S>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The plant's part.
-    pub(crate) fn plant_part(&self) -> PlantState<P, R> {
+    pub(crate) fn plant_part(&self) -> PlantState<S> {
         PlantState {
             pos: self.pos.clone(),
             nu: self.nu.clone(),
@@ -91,17 +92,17 @@ where
 /// The plant's part of the state: what a sampled-mode substep integrates
 /// (the controller's states stay put over the period).
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct PlantState<P: Dim, R: Dim>
+pub(crate) struct PlantState<S: Sizes>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub pos: OVector<f64, P>,
-    pub nu: OVector<f64, R>,
+    pub pos: OVector<f64, S::P>,
+    pub nu: OVector<f64, S::R>,
 }
 
-impl<P: Dim, R: Dim> OdeState for PlantState<P, R>
+impl<S: Sizes> OdeState for PlantState<S>
 where
-    DefaultAllocator: Allocator<P> + Allocator<R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
     fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {

@@ -11,141 +11,141 @@ use super::{ClosedLoop, LoopState, Sample};
 use crate::controller::{
     actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
 };
-use crate::dims::{Dims, LoopAllocator, TermsAllocator};
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
 use crate::plant::{ConstraintKind, MotionWorkspace, Plant, Terms};
 use crate::recorder::Signal;
 use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, OMatrix, OVector, U1, U5};
 
 /// One stage's values: the plant terms, the reference, the law's motion,
 /// and the torque with the acceleration and force it produces.
 #[derive(Clone, Debug)]
-pub(crate) struct StageValues<N: Dim, M: Dim, R: Dim, C: Dim>
+pub(crate) struct StageValues<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) terms: Terms<N, M, R, C>,
-    pub(super) r: RefSample<R, C>,
-    pub(super) mo: MotionCommand<N, R>,
-    pub(super) tau: OVector<f64, M>,
-    pub(super) lam: OVector<f64, C>,
-    pub(super) nu_dot: OVector<f64, R>,
+    pub(super) terms: Terms<S>,
+    pub(super) r: RefSample<S::R, S::C>,
+    pub(super) mo: MotionCommand<S>,
+    pub(super) tau: OVector<f64, S::M>,
+    pub(super) lam: OVector<f64, S::C>,
+    pub(super) nu_dot: OVector<f64, S::R>,
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> StageValues<N, M, R, C>
+impl<S: Sizes> StageValues<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) fn new<P: Dim>(d: &Dims<N, M, R, C, P>) -> Self {
+    pub(super) fn new(d: &S) -> Self {
         StageValues {
             terms: Terms::zeros(d),
             r: RefSample {
-                y: OVector::zeros_generic(d.r, U1),
-                ydot: OVector::zeros_generic(d.r, U1),
-                yddot: OVector::zeros_generic(d.r, U1),
-                lambda: OVector::zeros_generic(d.c, U1),
+                y: OVector::zeros_generic(d.r(), U1),
+                ydot: OVector::zeros_generic(d.r(), U1),
+                yddot: OVector::zeros_generic(d.r(), U1),
+                lambda: OVector::zeros_generic(d.c(), U1),
             },
             mo: MotionCommand {
-                u: OVector::zeros_generic(d.n, U1),
-                e: OVector::zeros_generic(d.r, U1),
-                s: OVector::zeros_generic(d.r, U1),
+                u: OVector::zeros_generic(d.n(), U1),
+                e: OVector::zeros_generic(d.r(), U1),
+                s: OVector::zeros_generic(d.r(), U1),
                 c_hat_rate: OVector::<f64, U5>::zeros(),
                 robust_gain: 0.0,
             },
-            tau: OVector::zeros_generic(d.m, U1),
-            lam: OVector::zeros_generic(d.c, U1),
-            nu_dot: OVector::zeros_generic(d.r, U1),
+            tau: OVector::zeros_generic(d.m(), U1),
+            lam: OVector::zeros_generic(d.c(), U1),
+            nu_dot: OVector::zeros_generic(d.r(), U1),
         }
     }
 }
 
 /// What a continuous-mode stage writes: the law's motion, the torque, the
 /// force and the acceleration.
-pub(super) struct StageOut<'a, N: Dim, M: Dim, R: Dim, C: Dim>
+pub(super) struct StageOut<'a, S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) mo: &'a mut MotionCommand<N, R>,
-    pub(super) tau: &'a mut OVector<f64, M>,
-    pub(super) lam: &'a mut OVector<f64, C>,
-    pub(super) nu_dot: &'a mut OVector<f64, R>,
+    pub(super) mo: &'a mut MotionCommand<S>,
+    pub(super) tau: &'a mut OVector<f64, S::M>,
+    pub(super) lam: &'a mut OVector<f64, S::C>,
+    pub(super) nu_dot: &'a mut OVector<f64, S::R>,
 }
 
 /// The buffers of the force balance: the generalized force, the continuous
 /// loop's affine force command, and the constrained solve's.
 #[derive(Clone, Debug)]
-pub(crate) struct Forces<N: Dim, M: Dim, R: Dim, C: Dim>
+pub(crate) struct Forces<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) f: OVector<f64, N>,
-    pub(super) jt: OMatrix<f64, N, C>,
-    pub(super) jta: OVector<f64, N>,
-    pub(super) a: OVector<f64, C>,
-    pub(super) feed: OVector<f64, C>,
-    pub(super) ones: OVector<f64, C>,
-    pub(super) lam_c: OVector<f64, C>,
-    pub(super) motion: MotionWorkspace<N, R>,
-    pub(super) _m: std::marker::PhantomData<M>,
+    pub(super) f: OVector<f64, S::N>,
+    pub(super) jt: OMatrix<f64, S::N, S::C>,
+    pub(super) jta: OVector<f64, S::N>,
+    pub(super) a: OVector<f64, S::C>,
+    pub(super) feed: OVector<f64, S::C>,
+    pub(super) ones: OVector<f64, S::C>,
+    pub(super) lam_c: OVector<f64, S::C>,
+    pub(super) motion: MotionWorkspace<S>,
+    pub(super) _m: std::marker::PhantomData<S::M>,
 }
 
 /// Everything a step computes, allocated when its run starts.
 #[derive(Clone, Debug)]
-pub(crate) struct StepBuffers<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub(crate) struct StepBuffers<S: Sizes>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The instant's values (continuous mode's first stage; in sampled mode
     /// its terms are those of the next instant, until they are kept).
-    pub(super) first: StageValues<N, M, R, C>,
+    pub(super) first: StageValues<S>,
     /// A later stage's.
-    pub(super) stage: StageValues<N, M, R, C>,
-    pub(super) ctl: ControllerWorkspace<N, M, R, C>,
-    pub(super) forces: Forces<N, M, R, C>,
-    pub(super) dec: Decision<M, C>,
+    pub(super) stage: StageValues<S>,
+    pub(super) ctl: ControllerWorkspace<S>,
+    pub(super) forces: Forces<S>,
+    pub(super) dec: Decision<S>,
     /// Sampled mode: a substep's stages, its start and its end.
-    pub(super) held: Stages<PlantState<P, R>>,
-    pub(super) start: PlantState<P, R>,
-    pub(super) end: PlantState<P, R>,
+    pub(super) held: Stages<PlantState<S>>,
+    pub(super) start: PlantState<S>,
+    pub(super) end: PlantState<S>,
     /// Continuous mode: a step's stages.
-    pub(super) full: Stages<LoopState<P, R, C>>,
+    pub(super) full: Stages<LoopState<S>>,
     /// The state a step ends at.
-    pub(super) next: LoopState<P, R, C>,
+    pub(super) next: LoopState<S>,
     /// Sampled mode: the force sensed at the next instant.
-    pub(super) lam_next: OVector<f64, C>,
-    pub(super) sample: Sample<N, M, R, C>,
-    pub(super) e_lam: OVector<f64, C>,
-    pub(super) qddot: [OVector<f64, N>; 2],
+    pub(super) lam_next: OVector<f64, S::C>,
+    pub(super) sample: Sample<S>,
+    pub(super) e_lam: OVector<f64, S::C>,
+    pub(super) qddot: [OVector<f64, S::N>; 2],
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StepBuffers<N, M, R, C, P>
+impl<S: Sizes> StepBuffers<S>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for a plant of dimensions `d` and states shaped like `x`.
-    pub(crate) fn new(d: &Dims<N, M, R, C, P>, x: &LoopState<P, R, C>) -> Self {
+    pub(crate) fn new(d: &S, x: &LoopState<S>) -> Self {
         let plant = x.plant_part();
         StepBuffers {
             first: StageValues::new(d),
             stage: StageValues::new(d),
             ctl: ControllerWorkspace::new(d),
             forces: Forces {
-                f: OVector::zeros_generic(d.n, U1),
-                jt: OMatrix::zeros_generic(d.n, d.c),
-                jta: OVector::zeros_generic(d.n, U1),
-                a: OVector::zeros_generic(d.c, U1),
-                feed: OVector::zeros_generic(d.c, U1),
-                ones: OVector::repeat_generic(d.c, U1, 1.0),
-                lam_c: OVector::zeros_generic(d.c, U1),
-                motion: MotionWorkspace::new(d.n, d.r),
+                f: OVector::zeros_generic(d.n(), U1),
+                jt: OMatrix::zeros_generic(d.n(), d.c()),
+                jta: OVector::zeros_generic(d.n(), U1),
+                a: OVector::zeros_generic(d.c(), U1),
+                feed: OVector::zeros_generic(d.c(), U1),
+                ones: OVector::repeat_generic(d.c(), U1, 1.0),
+                lam_c: OVector::zeros_generic(d.c(), U1),
+                motion: MotionWorkspace::new(d.n(), d.r()),
                 _m: std::marker::PhantomData,
             },
             dec: Decision {
-                tau: OVector::zeros_generic(d.m, U1),
+                tau: OVector::zeros_generic(d.m(), U1),
                 ctrl_rate: ControllerState {
-                    e_int: OVector::zeros_generic(d.c, U1),
+                    e_int: OVector::zeros_generic(d.c(), U1),
                     c_hat: OVector::<f64, U5>::zeros(),
                 },
             },
@@ -154,12 +154,12 @@ where
             end: plant,
             full: Stages::like(x),
             next: x.clone(),
-            lam_next: OVector::zeros_generic(d.c, U1),
+            lam_next: OVector::zeros_generic(d.c(), U1),
             sample: Sample::zeros(d),
-            e_lam: OVector::zeros_generic(d.c, U1),
+            e_lam: OVector::zeros_generic(d.c(), U1),
             qddot: [
-                OVector::zeros_generic(d.n, U1),
-                OVector::zeros_generic(d.n, U1),
+                OVector::zeros_generic(d.n(), U1),
+                OVector::zeros_generic(d.n(), U1),
             ],
         }
     }
@@ -167,21 +167,21 @@ where
 
 /// A run's [`StepBuffers`], boxed: a run of a plant of dynamic size moves
 /// as a pointer.
-pub(crate) type Buffers<N, M, R, C, P> = Box<StepBuffers<N, M, R, C, P>>;
+pub(crate) type Buffers<S> = Box<StepBuffers<S>>;
 
 /// The torque of an instant, the force under it, the force sensed and the
 /// acceleration: what a sample records of the actuation.
-pub(super) type Applied<'a, M, R, C> = (
-    &'a OVector<f64, M>,
-    &'a OVector<f64, C>,
-    &'a OVector<f64, C>,
-    &'a OVector<f64, R>,
+pub(super) type Applied<'a, S> = (
+    &'a OVector<f64, <S as Sizes>::M>,
+    &'a OVector<f64, <S as Sizes>::C>,
+    &'a OVector<f64, <S as Sizes>::C>,
+    &'a OVector<f64, <S as Sizes>::R>,
 );
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// `(nu', lambda)` under the generalized force `f` (before the
     /// disturbance, which is subtracted from it) at time `t`.
@@ -189,13 +189,13 @@ where
     #[allow(clippy::too_many_arguments)]
     fn solve_motion(
         &self,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         t: f64,
-        f: &mut OVector<f64, N>,
-        feed: &OVector<f64, C>,
-        ws: &mut MotionWorkspace<N, R>,
-        nu_dot: &mut OVector<f64, R>,
-        lam: &mut OVector<f64, C>,
+        f: &mut OVector<f64, S::N>,
+        feed: &OVector<f64, S::C>,
+        ws: &mut MotionWorkspace<S>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lam: &mut OVector<f64, S::C>,
     ) -> Result<()> {
         self.disturbance.subtract_in_place(t, f);
         if self
@@ -217,12 +217,12 @@ where
     #[inline(always)]
     pub(super) fn held_motion_into(
         &self,
-        terms: &Terms<N, M, R, C>,
-        tau: &OVector<f64, M>,
+        terms: &Terms<S>,
+        tau: &OVector<f64, S::M>,
         t: f64,
-        fs: &mut Forces<N, M, R, C>,
-        nu_dot: &mut OVector<f64, R>,
-        lam: &mut OVector<f64, C>,
+        fs: &mut Forces<S>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lam: &mut OVector<f64, S::C>,
     ) -> Result<()> {
         self.plant.input_force_into(terms, tau, &mut fs.f);
         self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)
@@ -238,13 +238,13 @@ where
     pub(super) fn continuous_rate_into(
         &self,
         t: f64,
-        x: &LoopState<P, R, C>,
-        (terms, r): (&Terms<N, M, R, C>, &RefSample<R, C>),
-        out: StageOut<'_, N, M, R, C>,
-        ctl: &mut ControllerWorkspace<N, M, R, C>,
-        fs: &mut Forces<N, M, R, C>,
-        dx: &mut LoopState<P, R, C>,
-        kick: Option<&mut LoopState<P, R, C>>,
+        x: &LoopState<S>,
+        (terms, r): (&Terms<S>, &RefSample<S::R, S::C>),
+        out: StageOut<'_, S>,
+        ctl: &mut ControllerWorkspace<S>,
+        fs: &mut Forces<S>,
+        dx: &mut LoopState<S>,
+        kick: Option<&mut LoopState<S>>,
     ) -> Result<()> {
         let StageOut {
             mo,
@@ -304,15 +304,15 @@ where
     pub(super) fn sample_into(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        x: &LoopState<P, R, C>,
-        (tau, lam, lam_sensed, nu_dot): Applied<'_, M, R, C>,
-        r: &RefSample<R, C>,
-        mo: &MotionCommand<N, R>,
-        ctl: &mut ControllerWorkspace<N, M, R, C>,
+        terms: &Terms<S>,
+        x: &LoopState<S>,
+        (tau, lam, lam_sensed, nu_dot): Applied<'_, S>,
+        r: &RefSample<S::R, S::C>,
+        mo: &MotionCommand<S>,
+        ctl: &mut ControllerWorkspace<S>,
         data: &mut Pl::Data,
-        out: &mut Sample<N, M, R, C>,
-        qd: &mut [OVector<f64, N>; 2],
+        out: &mut Sample<S>,
+        qd: &mut [OVector<f64, S::N>; 2],
     ) -> Result<()> {
         let want = |sig| self.signals.has(sig);
         out.residual = if want(Signal::Residual) {

@@ -29,12 +29,11 @@
 
 use super::{ClosedLoop, Mode};
 use crate::controller::{ControlLaw, StiffnessWorkspace};
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::integrator::Integrator;
 use crate::plant::{Plant, Terms};
 use crate::recorder::StiffnessCrossing;
 use nalgebra::DefaultAllocator;
-use nalgebra::Dim;
 
 /// RK4's stability limit on the negative real axis: the root of
 /// `1 + z + z^2/2 + z^3/6 + z^4/24 = 1` at `z = -2.785293563...`.
@@ -56,31 +55,31 @@ pub fn stability_limit(integrator: Integrator, mode: Mode) -> (f64, &'static str
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> ClosedLoop<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers of the monitor for this loop's plant.
-    pub(crate) fn stiffness_workspace(&self) -> StiffnessWorkspace<N, R> {
+    pub(crate) fn stiffness_workspace(&self) -> StiffnessWorkspace<S> {
         let d = self.plant.dims();
-        StiffnessWorkspace::new(d.n, d.r)
+        StiffnessWorkspace::new(d.n(), d.r())
     }
 
     /// The stiffness ratio `h lambda_max(K_W + G I, D_W)` at `terms` for the
     /// robust term's gain `gain` (0 for a law without one) and the loop's
     /// step `h` ([`ClosedLoop::step_len`]), dimensionless; NaN where `D_W`
     /// is not positive definite.
-    pub fn stiffness_ratio(&self, terms: &Terms<N, M, R, C>, gain: f64) -> f64 {
+    pub fn stiffness_ratio(&self, terms: &Terms<S>, gain: f64) -> f64 {
         self.stiffness_ratio_with(terms, gain, &mut self.stiffness_workspace())
     }
 
     /// [`ClosedLoop::stiffness_ratio`] in the buffers of `ws`.
     pub(crate) fn stiffness_ratio_with(
         &self,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
+        ws: &mut StiffnessWorkspace<S>,
     ) -> f64 {
         self.step_len() * self.controller.feedback_rate(terms, gain, ws)
     }
@@ -96,9 +95,9 @@ where
         &self,
         seen: &mut Option<StiffnessCrossing>,
         t: f64,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
+        ws: &mut StiffnessWorkspace<S>,
         numerator: impl FnOnce() -> f64,
     ) {
         match seen {
@@ -116,9 +115,9 @@ where
     pub(crate) fn stiffness_check_with(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
+        ws: &mut StiffnessWorkspace<S>,
         numerator: impl FnOnce() -> f64,
     ) -> Option<StiffnessCrossing> {
         let (limit, _) = stability_limit(self.integrator, self.mode);
@@ -138,9 +137,9 @@ where
     fn crossing(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
+        ws: &mut StiffnessWorkspace<S>,
         numerator: impl FnOnce() -> f64,
     ) -> Option<StiffnessCrossing> {
         let (limit, method) = stability_limit(self.integrator, self.mode);
@@ -192,9 +191,9 @@ where
         &self,
         c: &mut StiffnessCrossing,
         t: f64,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
+        ws: &mut StiffnessWorkspace<S>,
         numerator: impl FnOnce() -> f64,
     ) {
         if !(gain >= 0.0) {
@@ -286,13 +285,7 @@ where
     /// does not: `P / G*`, with `G*` the largest gain the step holds there
     /// (by bisection on the factorization: it holds at 0 and fails at
     /// `gain`) and `p` the robust term's `P`; NaN where none is found.
-    fn floor_at(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        gain: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
-        p: f64,
-    ) -> f64 {
+    fn floor_at(&self, terms: &Terms<S>, gain: f64, ws: &mut StiffnessWorkspace<S>, p: f64) -> f64 {
         let (limit, _) = stability_limit(self.integrator, self.mode);
         let c = self.step_len() / limit;
         let (mut lo, mut hi) = (0.0, gain);

@@ -7,25 +7,25 @@
 //! and (14) use `Phi = sum_i c_i Phi_i`.
 
 use super::workspace::LawWorkspace;
-use crate::dims::TermsAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::linalg::{norm, spectral_norm_with};
 use crate::plant::Terms;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
+use nalgebra::{DefaultAllocator, OMatrix, OVector};
 
 /// `[Phi_1, ..., Phi_5]` at `terms` for reference velocity `nu_r` and its
 /// rate `nu_r_dot = y_d'' - rho e'` (no measured acceleration enters):
 /// [`bounding_functions_into`] in buffers allocated here.
-pub fn bounding_functions<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    nu_r: &OVector<f64, R>,
-    nu_r_dot: &OVector<f64, R>,
+pub fn bounding_functions<S: Sizes>(
+    terms: &Terms<S>,
+    nu_r: &OVector<f64, S::R>,
+    nu_r_dot: &OVector<f64, S::R>,
 ) -> [f64; 5]
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let r = terms.w.shape_generic().1;
     let orthonormal =
-        terms.w.transpose() * &terms.w == OMatrix::<f64, R, R>::identity_generic(r, r);
+        terms.w.transpose() * &terms.w == OMatrix::<f64, S::R, S::R>::identity_generic(r, r);
     let mut ws = LawWorkspace::for_terms(terms);
     bounding_functions_into(terms, nu_r, nu_r_dot, orthonormal, &mut ws)
 }
@@ -41,15 +41,15 @@ where
 /// (`sqrt(x^2) = |x|` in IEEE arithmetic), and they take the square roots off
 /// the chain the torque waits for.
 #[inline]
-pub(crate) fn bounding_functions_into<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    nu_r: &OVector<f64, R>,
-    nu_r_dot: &OVector<f64, R>,
+pub(crate) fn bounding_functions_into<S: Sizes>(
+    terms: &Terms<S>,
+    nu_r: &OVector<f64, S::R>,
+    nu_r_dot: &OVector<f64, S::R>,
     orthonormal: bool,
-    ws: &mut LawWorkspace<N, M, R, C>,
+    ws: &mut LawWorkspace<S>,
 ) -> [f64; 5]
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     if orthonormal && terms.w_dot.iter().all(|x| *x == 0.0) {
         let nv = norm(nu_r);

@@ -21,7 +21,7 @@ pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};
 pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, StiffnessWorkspace};
 
-use crate::dims::TermsAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::linalg::{mul_to, solve_in_place};
 use crate::plant::{ConstraintKind, Terms};
@@ -46,22 +46,22 @@ where
 
 /// The controller's own states, integrated with the plant.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ControllerState<C: Dim>
+pub struct ControllerState<S: Sizes>
 where
-    DefaultAllocator: Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// `int e_lambda dt` (N s).
-    pub e_int: OVector<f64, C>,
+    pub e_int: OVector<f64, S::C>,
     /// The estimates `c_hat_1..c_hat_5` (adaptive laws; zero otherwise).
     pub c_hat: OVector<f64, U5>,
 }
 
-impl<C: Dim> ControllerState<C>
+impl<S: Sizes> ControllerState<S>
 where
-    DefaultAllocator: Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Zero integral over `c` constraints, estimates `c_hat0`.
-    pub fn new(c: C, c_hat0: [f64; 5]) -> Self {
+    pub fn new(c: S::C, c_hat0: [f64; 5]) -> Self {
         ControllerState {
             e_int: OVector::zeros_generic(c, U1),
             c_hat: OVector::<f64, U5>::from(c_hat0),
@@ -89,28 +89,28 @@ where
 
 /// What a digital controller decides at one sampling instant.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Decision<M: Dim, C: Dim>
+pub struct Decision<S: Sizes>
 where
-    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The torque to hold until the next instant.
-    pub tau: OVector<f64, M>,
+    pub tau: OVector<f64, S::M>,
     /// The rates of the controller's own states, for forward Euler over the period.
-    pub ctrl_rate: ControllerState<C>,
+    pub ctrl_rate: ControllerState<S>,
 }
 
 /// What a law computes at one instant, before the force loop.
 #[derive(Clone, Debug, PartialEq)]
-pub struct MotionCommand<N: Dim, R: Dim>
+pub struct MotionCommand<S: Sizes>
 where
-    DefaultAllocator: Allocator<N> + Allocator<R> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Motion command `u` in generalized forces.
-    pub u: OVector<f64, N>,
+    pub u: OVector<f64, S::N>,
     /// Tracking error `e = y - y_d`.
-    pub e: OVector<f64, R>,
+    pub e: OVector<f64, S::R>,
     /// Filtered error `s = e' + rho e`.
-    pub s: OVector<f64, R>,
+    pub s: OVector<f64, S::R>,
     /// `d/dt c_hat` from (16)/(21) (zero for the other laws).
     pub c_hat_rate: OVector<f64, U5>,
     /// The gain `G` of the law's robust term `G s` (1/s times the reduced
@@ -118,16 +118,13 @@ where
     pub robust_gain: f64,
 }
 
-impl<M: Dim, C: Dim> Decision<M, C>
+impl<S: Sizes> Decision<S>
 where
-    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A decision of the sizes of `terms`, every number zero: a buffer to
     /// decide into.
-    pub fn zeros<N: Dim, R: Dim>(terms: &Terms<N, M, R, C>) -> Self
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+    pub fn zeros(terms: &Terms<S>) -> Self {
         Decision {
             tau: OVector::zeros_generic(terms.b.shape_generic().1, U1),
             ctrl_rate: ControllerState::new(terms.j.shape_generic().0, [0.0; 5]),
@@ -135,16 +132,13 @@ where
     }
 }
 
-impl<N: Dim, R: Dim> MotionCommand<N, R>
+impl<S: Sizes> MotionCommand<S>
 where
-    DefaultAllocator: Allocator<N> + Allocator<R> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A motion command of the sizes of `terms`, every number zero: a buffer
     /// to compute into.
-    pub fn zeros<M: Dim, C: Dim>(terms: &Terms<N, M, R, C>) -> Self
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+    pub fn zeros(terms: &Terms<S>) -> Self {
         let (n, r) = terms.w.shape_generic();
         MotionCommand {
             u: OVector::zeros_generic(n, U1),
@@ -159,11 +153,11 @@ where
 /// What [`Controller::motion_into`] leaves in its workspace for
 /// [`Controller::gain_numerator_in`]: `nu_r`, `nu_r'`, `W^T W`, and the law's
 /// buffers.
-pub(crate) type MotionParts<'a, N, M, R, C> = (
-    &'a OVector<f64, R>,
-    &'a OVector<f64, R>,
-    &'a OMatrix<f64, R, R>,
-    &'a mut LawWorkspace<N, M, R, C>,
+pub(crate) type MotionParts<'a, S> = (
+    &'a OVector<f64, <S as Sizes>::R>,
+    &'a OVector<f64, <S as Sizes>::R>,
+    &'a OMatrix<f64, <S as Sizes>::R, <S as Sizes>::R>,
+    &'a mut LawWorkspace<S>,
 );
 
 /// Whether the square matrix `a` is the identity, entry by entry.
@@ -179,44 +173,41 @@ where
 /// A motion/force controller for a plant with `N` coordinates, `R` reduced
 /// coordinates and `C` constraints.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Controller<N: Dim, R: Dim, C: Dim>
+pub struct Controller<S: Sizes>
 where
-    DefaultAllocator: Allocator<N, N> + Allocator<R, R> + Allocator<R> + Allocator<C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The law.
     pub law: Law,
     /// Gain `K`, n x n, positive definite; paper: identity.
-    pub k: OMatrix<f64, N, N>,
+    pub k: OMatrix<f64, S::N, S::N>,
     /// A reduced gain `K_z`, (n-l) x (n-l), used in place of `W^T K W`
     /// (docs/conventions.md); `None`: `K` as the paper writes it.
-    pub k_reduced: Option<OMatrix<f64, R, R>>,
+    pub k_reduced: Option<OMatrix<f64, S::R, S::R>>,
     /// `rho` (diagonal), 1/s, positive; paper: 5 (arm), 2 (trolley).
-    pub rho: OVector<f64, R>,
+    pub rho: OVector<f64, S::R>,
     /// `delta(t)` of (7), (14)-(16), (20)-(21); paper: 1/(1+t)^2.
     pub delta: Schedule,
     /// `sigma(t)` of (16), (21); paper: 1/(1+t)^2.
     pub sigma: Schedule,
     /// Force feedback; `None` for nonholonomic plants, whose force is not
     /// controlled.
-    pub force: Option<ForcePi<C>>,
+    pub force: Option<ForcePi<S::C>>,
 }
 
-impl<N: Dim, R: Dim, C: Dim> Controller<N, R, C>
+impl<S: Sizes> Controller<S>
 where
-    DefaultAllocator: Allocator<N, N> + Allocator<R, R> + Allocator<R> + Allocator<C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// [`Controller::motion_into`] by value: its own buffers, allocated here
     /// (on the stack for a plant of fixed size).
-    pub fn motion<M: Dim>(
+    pub fn motion(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        state: &ControllerState<C>,
-        r: &RefSample<R, C>,
-    ) -> Result<MotionCommand<N, R>>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        state: &ControllerState<S>,
+        r: &RefSample<S::R, S::C>,
+    ) -> Result<MotionCommand<S>> {
         let mut ws = ControllerWorkspace::for_terms(terms);
         let mut mo = MotionCommand::zeros(terms);
         self.motion_into(t, terms, state, r, &mut ws, &mut mo)?;
@@ -226,18 +217,15 @@ where
     /// [`Controller::decide_into`] by value: the torque and state rates from
     /// the plant terms, the reference and the measured force `lambda`, in
     /// buffers allocated here (on the stack for a plant of fixed size).
-    pub fn decide<M: Dim>(
+    pub fn decide(
         &self,
         kind: ConstraintKind,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        state: &ControllerState<C>,
-        r: &RefSample<R, C>,
-        lambda: &OVector<f64, C>,
-    ) -> Result<(Decision<M, C>, MotionCommand<N, R>)>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        state: &ControllerState<S>,
+        r: &RefSample<S::R, S::C>,
+        lambda: &OVector<f64, S::C>,
+    ) -> Result<(Decision<S>, MotionCommand<S>)> {
         let mut ws = ControllerWorkspace::for_terms(terms);
         let mut dec = Decision::zeros(terms);
         let mut mo = MotionCommand::zeros(terms);
@@ -248,18 +236,15 @@ where
     /// The motion command at `terms` for the reference sample `r` at time
     /// `t`, into `mo`, in the buffers of `ws`: nothing allocated.
     #[inline(always)]
-    pub fn motion_into<M: Dim>(
+    pub fn motion_into(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        state: &ControllerState<C>,
-        r: &RefSample<R, C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-        mo: &mut MotionCommand<N, R>,
-    ) -> Result<()>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        state: &ControllerState<S>,
+        r: &RefSample<S::R, S::C>,
+        ws: &mut ControllerWorkspace<S>,
+        mo: &mut MotionCommand<S>,
+    ) -> Result<()> {
         let rv = terms.w.ncols();
         let (e, s) = (&mut mo.e, &mut mo.s);
         for i in 0..rv {
@@ -352,21 +337,18 @@ where
     /// and `mo`, in the buffers of `ws`: nothing allocated.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn decide_into<M: Dim>(
+    pub fn decide_into(
         &self,
         kind: ConstraintKind,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        state: &ControllerState<C>,
-        r: &RefSample<R, C>,
-        lambda: &OVector<f64, C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-        dec: &mut Decision<M, C>,
-        mo: &mut MotionCommand<N, R>,
-    ) -> Result<()>
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        state: &ControllerState<S>,
+        r: &RefSample<S::R, S::C>,
+        lambda: &OVector<f64, S::C>,
+        ws: &mut ControllerWorkspace<S>,
+        dec: &mut Decision<S>,
+        mo: &mut MotionCommand<S>,
+    ) -> Result<()> {
         self.motion_into(t, terms, state, r, ws, mo)?;
         let [lam_c, e_lam] = &mut ws.force;
         match &self.force {
@@ -395,13 +377,7 @@ where
     }
 
     /// `W^T D W` at `terms` into `ws.gram[0]`.
-    fn reduced_inertia_into<M: Dim>(
-        &self,
-        terms: &Terms<N, M, R, C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-    ) where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+    fn reduced_inertia_into(&self, terms: &Terms<S>, ws: &mut ControllerWorkspace<S>) {
         let [wt, wtd] = &mut ws.wt;
         terms.w.transpose_to(wt);
         mul_to(wt, &terms.d, wtd);
@@ -412,16 +388,13 @@ where
     /// laws `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when
     /// the true bounds `c` are known (erratum 11), else the printed (18),
     /// `sum_i c_hat_i^2 / (2 gamma_i)`; in the buffers of `ws`.
-    pub fn lyapunov_into<M: Dim>(
+    pub fn lyapunov_into(
         &self,
-        terms: &Terms<N, M, R, C>,
-        s: &OVector<f64, R>,
-        state: &ControllerState<C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        s: &OVector<f64, S::R>,
+        state: &ControllerState<S>,
+        ws: &mut ControllerWorkspace<S>,
+    ) -> f64 {
         self.reduced_inertia_into(terms, ws);
         ws.gram[0].mul_to(s, &mut ws.red[0]);
         let v = 0.5 * s.dot(&ws.red[0]);
@@ -440,15 +413,12 @@ where
     /// max{lambda_max(W^T D W), 1 / gamma_i}` over `i` (the paper's form;
     /// docs/theory.md derives it). `K_z` in place of `W^T K W` when it is
     /// configured.
-    pub fn rate_bound_into<M: Dim>(
+    pub fn rate_bound_into(
         &self,
         t: f64,
-        terms: &Terms<N, M, R, C>,
-        ws: &mut ControllerWorkspace<N, M, R, C>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        ws: &mut ControllerWorkspace<S>,
+    ) -> f64 {
         let rv = terms.w.ncols();
         match &self.k_reduced {
             Some(kz) => {
@@ -485,16 +455,13 @@ where
     /// symmetric part of either): every generalized eigenvalue of
     /// `(K_W + g I, D_W)` below `1 / c`. One factorization, in the buffers
     /// of `ws`; with `K` in it, `W^T (D - c K) W` costs what `D_W` alone does.
-    pub(crate) fn feedback_within<M: Dim>(
+    pub(crate) fn feedback_within(
         &self,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         g: f64,
         c: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
-    ) -> bool
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        ws: &mut StiffnessWorkspace<S>,
+    ) -> bool {
         let rv = terms.w.ncols();
         let n = terms.w.nrows();
         let reduced = self.k_reduced.as_ref();
@@ -525,15 +492,12 @@ where
     /// (1/s^2 times the step's: the fastest rate of the loop's feedback on
     /// `s`), `K_W` as in [`Controller::feedback_within`]; NaN where `D_W`
     /// is not positive definite. In the buffers of `ws`.
-    pub(crate) fn feedback_rate<M: Dim>(
+    pub(crate) fn feedback_rate(
         &self,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         g: f64,
-        ws: &mut StiffnessWorkspace<N, R>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        ws: &mut StiffnessWorkspace<S>,
+    ) -> f64 {
         let rv = terms.w.ncols();
         let [wt, wtx] = &mut ws.wt;
         let [dw, kw, l, c] = &mut ws.red;
@@ -563,10 +527,10 @@ where
     #[inline]
     pub fn force_affine_into(
         &self,
-        r: &RefSample<R, C>,
-        state: &ControllerState<C>,
-        a: &mut OVector<f64, C>,
-        feed: &mut OVector<f64, C>,
+        r: &RefSample<S::R, S::C>,
+        state: &ControllerState<S>,
+        a: &mut OVector<f64, S::C>,
+        feed: &mut OVector<f64, S::C>,
     ) {
         match &self.force {
             Some(f) => {
@@ -587,25 +551,19 @@ where
     /// a robust term): the stiffness warning's `delta` floor. From what
     /// [`Controller::motion_into`] left in `ws` at these terms (the reference
     /// velocity `nu_r`, its rate and `W^T W`), with `ws.law` as buffers.
-    pub(crate) fn gain_numerator_in<M: Dim>(
+    pub(crate) fn gain_numerator_in(
         &self,
-        terms: &Terms<N, M, R, C>,
+        terms: &Terms<S>,
         c_hat: &OVector<f64, U5>,
-        ws: MotionParts<'_, N, M, R, C>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        ws: MotionParts<'_, S>,
+    ) -> f64 {
         let (nu_r, nu_r_dot, gram, law_ws) = ws;
         let phi = bounds::bounding_functions_into(terms, nu_r, nu_r_dot, identity(gram), law_ws);
         self.law.gain_numerator(phi, c_hat)
     }
 
     /// [`Controller::rate_bound_into`] in buffers allocated here.
-    pub fn rate_bound<M: Dim>(&self, t: f64, terms: &Terms<N, M, R, C>) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+    pub fn rate_bound(&self, t: f64, terms: &Terms<S>) -> f64 {
         self.rate_bound_into(t, terms, &mut ControllerWorkspace::for_terms(terms))
     }
 
@@ -618,15 +576,12 @@ where
     }
 
     /// [`Controller::lyapunov_into`] in buffers allocated here.
-    pub fn lyapunov<M: Dim>(
+    pub fn lyapunov(
         &self,
-        terms: &Terms<N, M, R, C>,
-        s: &OVector<f64, R>,
-        state: &ControllerState<C>,
-    ) -> f64
-    where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
-    {
+        terms: &Terms<S>,
+        s: &OVector<f64, S::R>,
+        state: &ControllerState<S>,
+    ) -> f64 {
         self.lyapunov_into(terms, s, state, &mut ControllerWorkspace::for_terms(terms))
     }
 }
@@ -638,17 +593,17 @@ where
 /// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
 /// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
 #[inline(always)]
-pub fn actuate_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+pub fn actuate_into<S: Sizes>(
     kind: ConstraintKind,
-    terms: &Terms<N, M, R, C>,
-    u: &OVector<f64, N>,
-    lambda_c: &OVector<f64, C>,
+    terms: &Terms<S>,
+    u: &OVector<f64, S::N>,
+    lambda_c: &OVector<f64, S::C>,
     t: f64,
-    ws: &mut ActuateWorkspace<N, M, R, C>,
-    tau: &mut OVector<f64, M>,
+    ws: &mut ActuateWorkspace<S>,
+    tau: &mut OVector<f64, S::M>,
 ) -> Result<()>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let (n, m) = terms.b.shape();
     match kind {
@@ -690,15 +645,15 @@ where
 }
 
 /// [`actuate_into`] by value, in buffers allocated here.
-pub fn actuate<N: Dim, M: Dim, R: Dim, C: Dim>(
+pub fn actuate<S: Sizes>(
     kind: ConstraintKind,
-    terms: &Terms<N, M, R, C>,
-    u: &OVector<f64, N>,
-    lambda_c: &OVector<f64, C>,
+    terms: &Terms<S>,
+    u: &OVector<f64, S::N>,
+    lambda_c: &OVector<f64, S::C>,
     t: f64,
-) -> Result<OVector<f64, M>>
+) -> Result<OVector<f64, S::M>>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let mut ws = ActuateWorkspace::for_terms(terms);
     let mut tau = OVector::zeros_generic(terms.b.shape_generic().1, U1);

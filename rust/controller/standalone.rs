@@ -10,12 +10,11 @@
 
 use super::guard::{drift, DriftRecord, Guard, OnDrift, Status};
 use super::{Controller, ControllerState};
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::plant::{Base, Plant};
 use crate::reference::Reference;
-use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, OVector, U1, U5};
 use std::marker::PhantomData;
 
 /// A sampled controller with its own states, its reference and a model of
@@ -26,28 +25,28 @@ use std::marker::PhantomData;
 /// fed the loop's own measurements it returns the loop's torque, and it
 /// allocates nothing (plants of fixed size).
 #[derive(Clone, Debug)]
-pub struct Standalone<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+pub struct Standalone<Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The plant model.
     pub plant: Pl,
     /// The law and its gains.
-    pub controller: Controller<N, R, C>,
+    pub controller: Controller<S>,
     /// The reference.
-    pub reference: Reference<R, C>,
+    pub reference: Reference<S::R, S::C>,
     /// Torque limits and the tolerance for a measured state off the constraint.
-    pub guard: Guard<M>,
+    pub guard: Guard<S::M>,
     /// Force integral and bound estimates.
-    state: ControllerState<C>,
+    state: ControllerState<S>,
     /// The state `reset` returns to.
-    pub initial: ControllerState<C>,
+    pub initial: ControllerState<S>,
     /// Default period (s) over which the states advance per update.
     pub period: f64,
     /// The last torque not yet advanced over: its time, state rates and
     /// whether it was saturated.
-    pending: Option<Pending<C>>,
+    pending: Option<Pending<S>>,
     /// Periods advanced under a saturated torque since the start or `reset`.
     saturations: u64,
     /// The torques computed from a state off the constraint since the start
@@ -61,46 +60,46 @@ where
     /// a query twice gives the same torque, and `advance` keeps the
     /// torque's warm start as `update` would.
     query: Pl::Data,
-    _sizes: PhantomData<(M, P)>,
+    _sizes: PhantomData<(S::M, S::P)>,
 }
 
 #[derive(Clone, Debug)]
-struct Pending<C: Dim>
+struct Pending<S: Sizes>
 where
-    DefaultAllocator: Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     t: f64,
-    rate: ControllerState<C>,
+    rate: ControllerState<S>,
     saturated: bool,
 }
 
 /// A torque, the rates of the controller's states under it, and what the
 /// computation reports.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Output<M: Dim, C: Dim>
+pub struct Output<S: Sizes>
 where
-    DefaultAllocator: Allocator<M> + Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The torque, within its limits.
-    pub tau: OVector<f64, M>,
+    pub tau: OVector<f64, S::M>,
     /// `d/dt (int e_lambda dt, c_hat)`; zero while the torque is saturated.
-    pub rate: ControllerState<C>,
+    pub rate: ControllerState<S>,
     /// Drift and saturation.
     pub status: Status,
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Standalone<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Standalone<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// A controller starting from `state`, advancing its states by `period` (s)
     /// per update, with no torque limits.
     pub fn new(
         plant: Pl,
-        controller: Controller<N, R, C>,
-        reference: Reference<R, C>,
-        state: ControllerState<C>,
+        controller: Controller<S>,
+        reference: Reference<S::R, S::C>,
+        state: ControllerState<S>,
         period: f64,
     ) -> Self {
         Standalone {
@@ -121,13 +120,13 @@ where
     }
 
     /// The force integral and the bound estimates now.
-    pub fn state(&self) -> &ControllerState<C> {
+    pub fn state(&self) -> &ControllerState<S> {
         &self.state
     }
 
     /// Sets the states; a torque computed before is no longer advanced over
     /// (its rates were those of the old states).
-    pub fn set_state(&mut self, state: ControllerState<C>) {
+    pub fn set_state(&mut self, state: ControllerState<S>) {
         self.state = state;
         self.pending = None;
     }
@@ -161,10 +160,10 @@ where
         &mut self,
         query: bool,
         t: f64,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-        lambda: &OVector<f64, C>,
-    ) -> Result<Output<M, C>> {
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+        lambda: &OVector<f64, S::C>,
+    ) -> Result<Output<S>> {
         let data = if query {
             self.plant.carry(&self.data, &mut self.query);
             &mut self.query
@@ -185,24 +184,24 @@ where
 
 /// What an output of a [`Standalone`] reads, borrowed apart from the data it
 /// writes.
-struct Computation<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+struct Computation<'a, Pl, S: Sizes>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     plant: &'a Pl,
-    controller: &'a Controller<N, R, C>,
-    reference: &'a Reference<R, C>,
-    guard: &'a Guard<M>,
-    state: &'a ControllerState<C>,
-    _p: PhantomData<P>,
+    controller: &'a Controller<S>,
+    reference: &'a Reference<S::R, S::C>,
+    guard: &'a Guard<S::M>,
+    state: &'a ControllerState<S>,
+    _p: PhantomData<S::P>,
 }
 
-impl<'a, Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Computation<'a, Pl, N, M, R, C, P>
+impl<'a, Pl, S: Sizes> Computation<'a, Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    fn of(s: &'a Standalone<Pl, N, M, R, C, P>) -> Self {
+    fn of(s: &'a Standalone<Pl, S>) -> Self {
         Computation {
             plant: &s.plant,
             controller: &s.controller,
@@ -219,10 +218,10 @@ where
         &self,
         data: &mut Pl::Data,
         t: f64,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-        lambda: &OVector<f64, C>,
-    ) -> Result<Output<M, C>> {
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+        lambda: &OVector<f64, S::C>,
+    ) -> Result<Output<S>> {
         let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
         let terms = (self.plant)
             .terms_at(Base::Fresh, &pos, &nu, data)
@@ -268,10 +267,10 @@ where
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Standalone<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Standalone<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The torque at time `t` (s) for the measured `q`, `q'` and force
     /// `lambda` (the force under the torque held until now), and the rates of
@@ -285,10 +284,10 @@ where
     pub fn rates(
         &self,
         t: f64,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-        lambda: &OVector<f64, C>,
-    ) -> Result<Output<M, C>> {
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+        lambda: &OVector<f64, S::C>,
+    ) -> Result<Output<S>> {
         // A query changes nothing, not even the warm start.
         let out = Computation::of(self).output(&mut self.data.clone(), t, q, qdot, lambda)?;
         let (e, c) = (out.rate.e_int.as_slice(), out.rate.c_hat.as_slice());
@@ -308,10 +307,10 @@ where
     pub fn torque(
         &mut self,
         t: f64,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-        lambda: &OVector<f64, C>,
-    ) -> Result<(OVector<f64, M>, Status)> {
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+        lambda: &OVector<f64, S::C>,
+    ) -> Result<(OVector<f64, S::M>, Status)> {
         self.pending = None;
         let out = self.compute(true, t, q, qdot, lambda)?;
         self.pending = Some(Pending {
@@ -366,11 +365,11 @@ where
     pub fn update(
         &mut self,
         t: f64,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-        lambda: &OVector<f64, C>,
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+        lambda: &OVector<f64, S::C>,
         period: f64,
-    ) -> Result<(OVector<f64, M>, Status)> {
+    ) -> Result<(OVector<f64, S::M>, Status)> {
         let out = self.compute(false, t, q, qdot, lambda)?;
         let next = self.state.add_scaled(period, &out.rate);
         check_next(t, &next)?;
@@ -410,9 +409,9 @@ pub(crate) fn check_period(period: f64) -> Result<()> {
     }
 }
 
-fn check_next<C: Dim>(t: f64, next: &ControllerState<C>) -> Result<()>
+fn check_next<S: Sizes>(t: f64, next: &ControllerState<S>) -> Result<()>
 where
-    DefaultAllocator: Allocator<C> + Allocator<U5>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let (e, c) = (next.e_int.as_slice(), next.c_hat.as_slice());
     if finite(e) && finite(c) {

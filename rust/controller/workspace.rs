@@ -3,71 +3,70 @@
 //! plant's sizes, allocated once so that a step of a plant of dynamic size
 //! allocates nothing.
 
-use crate::dims::{Dims, TermsAllocator};
+use crate::dims::{Sizes, SizesAllocator};
 use crate::linalg::SpectralWorkspace;
 use crate::plant::Terms;
-use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
 
 /// The controller's temporaries for `N` coordinates, `M` inputs, `R` reduced
 /// coordinates and `C` constraints.
 #[derive(Clone, Debug)]
-pub struct ControllerWorkspace<N: Dim, M: Dim, R: Dim, C: Dim>
+pub struct ControllerWorkspace<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(crate) e_dot: OVector<f64, R>,
-    pub(crate) nu_r: OVector<f64, R>,
-    pub(crate) nu_r_dot: OVector<f64, R>,
+    pub(crate) e_dot: OVector<f64, S::R>,
+    pub(crate) nu_r: OVector<f64, S::R>,
+    pub(crate) nu_r_dot: OVector<f64, S::R>,
     /// `R`-sized products: `W^T u`, the reduced robust term, its `W^+` image.
-    pub(crate) red: [OVector<f64, R>; 2],
+    pub(crate) red: [OVector<f64, S::R>; 2],
     /// `N`-sized products.
-    pub(crate) full: [OVector<f64, N>; 2],
+    pub(crate) full: [OVector<f64, S::N>; 2],
     /// `W^T` and `W^T D`.
-    pub(crate) wt: [OMatrix<f64, R, N>; 2],
+    pub(crate) wt: [OMatrix<f64, S::R, S::N>; 2],
     /// `W^T W` (or `W^T D W`), and a copy to factor or rotate.
-    pub(crate) gram: [OMatrix<f64, R, R>; 2],
-    pub(crate) eig: OVector<f64, R>,
-    pub(crate) law: LawWorkspace<N, M, R, C>,
+    pub(crate) gram: [OMatrix<f64, S::R, S::R>; 2],
+    pub(crate) eig: OVector<f64, S::R>,
+    pub(crate) law: LawWorkspace<S>,
     /// `lambda_c` and `lambda - lambda_d`.
-    pub(crate) force: [OVector<f64, C>; 2],
-    pub(crate) act: ActuateWorkspace<N, M, R, C>,
+    pub(crate) force: [OVector<f64, S::C>; 2],
+    pub(crate) act: ActuateWorkspace<S>,
     /// The stiffness monitor's.
-    pub(crate) stiff: StiffnessWorkspace<N, R>,
+    pub(crate) stiff: StiffnessWorkspace<S>,
 }
 
 /// The temporaries of [`super::actuate_into`].
 #[derive(Clone, Debug)]
-pub struct ActuateWorkspace<N: Dim, M: Dim, R: Dim, C: Dim>
+pub struct ActuateWorkspace<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    pub(crate) jt: OMatrix<f64, N, C>,
-    pub(crate) jtl: OVector<f64, N>,
-    pub(crate) wt: OMatrix<f64, R, N>,
-    pub(crate) wtb: OMatrix<f64, R, M>,
-    pub(crate) wtu: OVector<f64, R>,
-    pub(crate) square: OMatrix<f64, M, M>,
+    pub(crate) jt: OMatrix<f64, S::N, S::C>,
+    pub(crate) jtl: OVector<f64, S::N>,
+    pub(crate) wt: OMatrix<f64, S::R, S::N>,
+    pub(crate) wtb: OMatrix<f64, S::R, S::M>,
+    pub(crate) wtu: OVector<f64, S::R>,
+    pub(crate) square: OMatrix<f64, S::M, S::M>,
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> ControllerWorkspace<N, M, R, C>
+impl<S: Sizes> ControllerWorkspace<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for a plant of dimensions `d`.
-    pub fn new<P: Dim>(d: &Dims<N, M, R, C, P>) -> Self {
-        Self::sized(d.n, d.m, d.r, d.c)
+    pub fn new(d: &S) -> Self {
+        Self::sized(d.n(), d.m(), d.r(), d.c())
     }
 
     /// The buffers for a plant of the sizes of `terms`.
-    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+    pub fn for_terms(terms: &Terms<S>) -> Self {
         let (n, m) = terms.b.shape_generic();
         Self::sized(n, m, terms.w.shape_generic().1, terms.j.shape_generic().0)
     }
 
     /// The buffers for `n` coordinates, `m` inputs, `r` reduced coordinates
     /// and `c` constraints.
-    fn sized(n: N, m: M, r: R, c: C) -> Self {
+    fn sized(n: S::N, m: S::M, r: S::R, c: S::C) -> Self {
         let rv = || OVector::zeros_generic(r, U1);
         let nv = || OVector::zeros_generic(n, U1);
         let cv = || OVector::zeros_generic(c, U1);
@@ -88,17 +87,17 @@ where
     }
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> ActuateWorkspace<N, M, R, C>
+impl<S: Sizes> ActuateWorkspace<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for a plant of the sizes of `terms`.
-    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+    pub fn for_terms(terms: &Terms<S>) -> Self {
         let (n, m) = terms.b.shape_generic();
         Self::sized(n, m, terms.w.shape_generic().1, terms.j.shape_generic().0)
     }
 
-    fn sized(n: N, m: M, r: R, c: C) -> Self {
+    fn sized(n: S::N, m: S::M, r: S::R, c: S::C) -> Self {
         ActuateWorkspace {
             jt: OMatrix::zeros_generic(n, c),
             jtl: OVector::zeros_generic(n, U1),
@@ -110,12 +109,12 @@ where
     }
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> LawWorkspace<N, M, R, C>
+impl<S: Sizes> LawWorkspace<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for a plant of the sizes of `terms`.
-    pub fn for_terms(terms: &Terms<N, M, R, C>) -> Self {
+    pub fn for_terms(terms: &Terms<S>) -> Self {
         Self::sized(
             terms.w.shape_generic().0,
             terms.w.shape_generic().1,
@@ -123,7 +122,7 @@ where
         )
     }
 
-    fn sized(n: N, r: R, c: C) -> Self {
+    fn sized(n: S::N, r: S::R, c: S::C) -> Self {
         let nv = || OVector::zeros_generic(n, U1);
         LawWorkspace {
             full: [nv(), nv(), nv(), nv()],
@@ -137,25 +136,25 @@ where
 /// The temporaries of the stiffness monitor
 /// ([`super::Controller::feedback_within`], [`super::Controller::feedback_rate`]).
 #[derive(Clone, Debug)]
-pub struct StiffnessWorkspace<N: Dim, R: Dim>
+pub struct StiffnessWorkspace<S: Sizes>
 where
-    DefaultAllocator: Allocator<N, N> + Allocator<R, N> + Allocator<R, R> + Allocator<R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// `D - c K` (n x n).
-    pub(crate) full: OMatrix<f64, N, N>,
+    pub(crate) full: OMatrix<f64, S::N, S::N>,
     /// `W^T` and `W^T X`.
-    pub(crate) wt: [OMatrix<f64, R, N>; 2],
+    pub(crate) wt: [OMatrix<f64, S::R, S::N>; 2],
     /// `D_W`, `K_W + G I` and two to factor or rotate in.
-    pub(crate) red: [OMatrix<f64, R, R>; 4],
-    pub(crate) eig: OVector<f64, R>,
+    pub(crate) red: [OMatrix<f64, S::R, S::R>; 4],
+    pub(crate) eig: OVector<f64, S::R>,
 }
 
-impl<N: Dim, R: Dim> StiffnessWorkspace<N, R>
+impl<S: Sizes> StiffnessWorkspace<S>
 where
-    DefaultAllocator: Allocator<N, N> + Allocator<R, N> + Allocator<R, R> + Allocator<R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for `n` coordinates and `r` reduced ones.
-    pub fn new(n: N, r: R) -> Self {
+    pub fn new(n: S::N, r: S::R) -> Self {
         let rr = || OMatrix::zeros_generic(r, r);
         StiffnessWorkspace {
             full: OMatrix::zeros_generic(n, n),
@@ -169,14 +168,14 @@ where
 /// A law's temporaries: the bounding functions' and computed torque's
 /// model term's.
 #[derive(Clone, Debug)]
-pub struct LawWorkspace<N: Dim, M: Dim, R: Dim, C: Dim>
+pub struct LawWorkspace<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// `N`-sized products.
-    pub(crate) full: [OVector<f64, N>; 4],
+    pub(crate) full: [OVector<f64, S::N>; 4],
     /// The law's model term in generalized forces (computed torque's).
-    pub(crate) model: OVector<f64, N>,
-    pub(crate) spectral: SpectralWorkspace<N, R, C>,
-    pub(crate) _m: std::marker::PhantomData<M>,
+    pub(crate) model: OVector<f64, S::N>,
+    pub(crate) spectral: SpectralWorkspace<S::N, S::R, S::C>,
+    pub(crate) _m: std::marker::PhantomData<S::M>,
 }

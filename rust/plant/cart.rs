@@ -10,11 +10,11 @@
 
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::Dims;
+use crate::dims::{Dims, Fixed};
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
 use crate::validate::{finite, positive};
-use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3, U1, U2, U3};
+use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// The cart.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,10 +27,10 @@ pub struct CartOnRail {
     pub g: f64,
 }
 
-impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
+impl Plant<Fixed<3, 3, 2, 1, 2>> for CartOnRail {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
-    fn dims(&self) -> Dims<U3, U3, U2, U1, U2> {
+    fn dims(&self) -> Fixed<3, 3, 2, 1, 2> {
         Dims::fixed()
     }
 
@@ -48,7 +48,7 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
         q1: &Vector2<f64>,
         nu: &Vector2<f64>,
         _: &mut (),
-        out: &mut Terms<U3, U3, U2, U1>,
+        out: &mut Terms<Fixed<3, 3, 2, 1, 2>>,
     ) -> Result<()> {
         *out = Terms {
             q: Vector3::new(q1[0], 0.0, q1[1]),
@@ -94,7 +94,7 @@ impl Plant<U3, U3, U2, U1, U2> for CartOnRail {
         self.measure(q, qdot)
     }
 
-    fn residual(&self, terms: &Terms<U3, U3, U2, U1>, _: &mut Self::Data) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Fixed<3, 3, 2, 1, 2>>, _: &mut Self::Data) -> Result<f64> {
         Ok(terms.q[1].abs() + terms.qdot[1].abs())
     }
 }

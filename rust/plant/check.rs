@@ -4,30 +4,30 @@
 //! invertible where the laws invert it, and `J W = 0`.
 
 use super::{ConstraintKind, Plant};
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::linalg::{solve, sym_eigenvalues};
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
 
 /// Checks `plant` at `(pos0, nu0)` and three deterministic states near it;
 /// errors name the field that failed (`plant.D`, `plant.B`, `plant.L` or
 /// `plant.H`) and the state.
-pub fn check_plant<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+pub fn check_plant<Pl, S: Sizes>(
     plant: &Pl,
-    pos0: &OVector<f64, P>,
-    nu0: &OVector<f64, R>,
+    pos0: &OVector<f64, S::P>,
+    nu0: &OVector<f64, S::R>,
 ) -> Result<()>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let dims = plant.dims();
     let holonomic = Pl::KIND == ConstraintKind::Holonomic;
     for k in 0..4 {
-        let pos = OVector::<f64, P>::from_fn_generic(dims.p, U1, |i, _| {
+        let pos = OVector::<f64, S::P>::from_fn_generic(dims.p(), U1, |i, _| {
             pos0[i] + 0.01 * (k as f64) * ((i as f64 + 1.0) * 0.7).sin()
         });
-        let nu = OVector::<f64, R>::from_fn_generic(dims.r, U1, |i, _| {
+        let nu = OVector::<f64, S::R>::from_fn_generic(dims.r(), U1, |i, _| {
             nu0[i] + 0.1 * (k as f64) * ((i as f64 + 2.0) * 1.3).cos()
         });
         let t = plant.evaluate(&pos, &nu)?;
@@ -48,12 +48,12 @@ where
         }
         // What the laws invert: B (holonomic, square) or H^T B (nonholonomic).
         let square = if holonomic {
-            OMatrix::<f64, M, M>::from_fn_generic(dims.m, dims.m, |i, j| t.b[(i, j)])
+            OMatrix::<f64, S::M, S::M>::from_fn_generic(dims.m(), dims.m(), |i, j| t.b[(i, j)])
         } else {
             let wtb = t.w.transpose() * &t.b;
-            OMatrix::<f64, M, M>::from_fn_generic(dims.m, dims.m, |i, j| wtb[(i, j)])
+            OMatrix::<f64, S::M, S::M>::from_fn_generic(dims.m(), dims.m(), |i, j| wtb[(i, j)])
         };
-        if solve(&square, &OVector::repeat_generic(dims.m, U1, 1.0)).is_none() {
+        if solve(&square, &OVector::repeat_generic(dims.m(), U1, 1.0)).is_none() {
             let name = if holonomic { "B" } else { "H^T B" };
             return Err(Error::config(
                 "plant.B",

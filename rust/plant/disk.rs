@@ -29,12 +29,12 @@
 
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::Dims;
+use crate::dims::{Dims, Fixed};
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
 use crate::sincos::Angle;
 use crate::validate::positive;
-use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector4, U2, U4};
+use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector4};
 
 /// The disk: a uniform thin disk of radius `radius` and mass `m`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,12 +60,12 @@ impl RollingDisk {
     }
 }
 
-type DiskTerms = Terms<U4, U2, U2, U2>;
+type DiskTerms = Terms<Fixed<4, 2, 2, 2, 4>>;
 
-impl Plant<U4, U2, U2, U2, U4> for RollingDisk {
+impl Plant<Fixed<4, 2, 2, 2, 4>> for RollingDisk {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
-    fn dims(&self) -> Dims<U4, U2, U2, U2, U4> {
+    fn dims(&self) -> Fixed<4, 2, 2, 2, 4> {
         Dims::fixed()
     }
 

@@ -25,7 +25,9 @@ pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
 pub use disk::{RollingDisk, RollingDiskTable};
 pub use external::PythonPlantTable;
-pub use nlink::{Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS};
+pub use nlink::{
+    ArmAllocator, ArmSizes, Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS,
+};
 pub use registry::Assembler;
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
 pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
@@ -43,12 +45,11 @@ registry::plant_registry! {
     RollingDisk = "rolling-disk" => RollingDiskTable,
 }
 
-use crate::dims::{Dims, LoopAllocator, TermsAllocator};
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::linalg::solve_in_place;
 use crate::sincos::Angle;
-use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
 /// turns its motion command into torques.
@@ -66,42 +67,42 @@ pub enum ConstraintKind {
 /// `N` generalized coordinates, `M` inputs, `R = N - C` reduced coordinates,
 /// `C` constraints (fixed or dynamic dimensions, see [`crate::dims`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Terms<N: Dim, M: Dim, R: Dim, C: Dim>
+pub struct Terms<S: Sizes>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Generalized coordinates `q`.
-    pub q: OVector<f64, N>,
+    pub q: OVector<f64, S::N>,
     /// Generalized velocities `q' = W nu`.
-    pub qdot: OVector<f64, N>,
+    pub qdot: OVector<f64, S::N>,
     /// Inertia matrix `D(q)`, symmetric positive definite.
-    pub d: OMatrix<f64, N, N>,
+    pub d: OMatrix<f64, S::N, S::N>,
     /// Coriolis and centripetal matrix `C(q, q')`, with `D' - 2C` skew.
-    pub c: OMatrix<f64, N, N>,
+    pub c: OMatrix<f64, S::N, S::N>,
     /// Gravity vector `G(q)`.
-    pub g: OVector<f64, N>,
+    pub g: OVector<f64, S::N>,
     /// Input matrix `B(q)`.
-    pub b: OMatrix<f64, N, M>,
+    pub b: OMatrix<f64, S::N, S::M>,
     /// Constraint Jacobian `J(q)`, full row rank.
-    pub j: OMatrix<f64, C, N>,
+    pub j: OMatrix<f64, S::C, S::N>,
     /// `W = L(q1)` (holonomic) or `H(q)` (nonholonomic): `q' = W nu`, `J W = 0`.
-    pub w: OMatrix<f64, N, R>,
+    pub w: OMatrix<f64, S::N, S::R>,
     /// The time derivative `W'` along the motion.
-    pub w_dot: OMatrix<f64, N, R>,
+    pub w_dot: OMatrix<f64, S::N, S::R>,
     /// The tracked output: `q1` (holonomic) or `z(q)` (nonholonomic).
-    pub y: OVector<f64, R>,
+    pub y: OVector<f64, S::R>,
     /// The reduced velocity `nu` (`q1'` or `z'`), the rate of `y`.
-    pub nu: OVector<f64, R>,
+    pub nu: OVector<f64, S::R>,
 }
 
-impl<N: Dim, M: Dim, R: Dim, C: Dim> Terms<N, M, R, C>
+impl<S: Sizes> Terms<S>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// Terms of the sizes `dims` with every entry zero: the buffer a plant
     /// evaluates into ([`Plant::evaluate_into`]).
-    pub fn zeros<P: Dim>(dims: &Dims<N, M, R, C, P>) -> Self {
-        let (n, m, r, c) = (dims.n, dims.m, dims.r, dims.c);
+    pub fn zeros(dims: &S) -> Self {
+        let (n, m, r, c) = (dims.n(), dims.m(), dims.r(), dims.c());
         Terms {
             q: OVector::zeros_generic(n, U1),
             qdot: OVector::zeros_generic(n, U1),
@@ -152,24 +153,24 @@ impl Base<'_, Angle> {
 /// The buffers of [`constrained_motion_into`]: the system's matrix and
 /// right-hand side and the products that build them, of a plant's sizes.
 #[derive(Clone, Debug)]
-pub struct MotionWorkspace<N: Dim, R: Dim>
+pub struct MotionWorkspace<S: Sizes>
 where
-    DefaultAllocator: Allocator<N> + Allocator<N, N> + Allocator<N, R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    a: OMatrix<f64, N, N>,
-    dw: OMatrix<f64, N, R>,
-    rhs: OVector<f64, N>,
-    wdnu: OVector<f64, N>,
-    dwdnu: OVector<f64, N>,
-    cqdot: OVector<f64, N>,
+    a: OMatrix<f64, S::N, S::N>,
+    dw: OMatrix<f64, S::N, S::R>,
+    rhs: OVector<f64, S::N>,
+    wdnu: OVector<f64, S::N>,
+    dwdnu: OVector<f64, S::N>,
+    cqdot: OVector<f64, S::N>,
 }
 
-impl<N: Dim, R: Dim> MotionWorkspace<N, R>
+impl<S: Sizes> MotionWorkspace<S>
 where
-    DefaultAllocator: Allocator<N> + Allocator<N, N> + Allocator<N, R>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The buffers for `n` coordinates and `r` reduced ones.
-    pub fn new(n: N, r: R) -> Self {
+    pub fn new(n: S::N, r: S::R) -> Self {
         MotionWorkspace {
             a: OMatrix::zeros_generic(n, n),
             dw: OMatrix::zeros_generic(n, r),
@@ -182,8 +183,13 @@ where
 }
 
 /// The terms of a plant of fixed size.
-pub type FixedTerms<const N: usize, const M: usize, const R: usize, const C: usize> =
-    Terms<Const<N>, Const<M>, Const<R>, Const<C>>;
+pub type FixedTerms<
+    const N: usize,
+    const M: usize,
+    const R: usize,
+    const C: usize,
+    const P: usize,
+> = Terms<crate::dims::Fixed<N, M, R, C, P>>;
 
 /// The interval a coordinate of `q` is meant to stay in: a URDF joint's
 /// `<limit>`. A run that takes the coordinate outside records where
@@ -205,15 +211,15 @@ pub struct JointLimit {
 ///
 /// `P` is the size of the position state: `R` for a holonomic plant (`q1`),
 /// `N` for a nonholonomic one (`q`).
-pub trait Plant<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>: Clone + Send + Sync
+pub trait Plant<S: Sizes>: Clone + Send + Sync
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The constraint kind.
     const KIND: ConstraintKind;
 
     /// The plant's dimensions.
-    fn dims(&self) -> Dims<N, M, R, C, P>;
+    fn dims(&self) -> S;
 
     /// The limits of the coordinates of `q` that have them; none by default.
     #[inline]
@@ -229,7 +235,7 @@ where
     /// instant it evaluates afresh (the instants a controller reads, and the
     /// start of each later substep), for the stages of the substep that
     /// starts there.
-    fn precompute(&self, pos: &OVector<f64, P>) -> Self::Precomputed;
+    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed;
 
     /// What an evaluation writes besides the terms, and keeps from one
     /// evaluation to the next (a warm start): Pinocchio's `Data` beside the
@@ -269,10 +275,10 @@ where
     fn evaluate_into(
         &self,
         base: Base<'_, Self::Precomputed>,
-        pos: &OVector<f64, P>,
-        nu: &OVector<f64, R>,
+        pos: &OVector<f64, S::P>,
+        nu: &OVector<f64, S::R>,
         data: &mut Self::Data,
-        out: &mut Terms<N, M, R, C>,
+        out: &mut Terms<S>,
     ) -> Result<()>;
 
     /// [`Plant::evaluate_into`] by value: a new buffer of terms.
@@ -280,10 +286,10 @@ where
     fn terms_at(
         &self,
         base: Base<'_, Self::Precomputed>,
-        pos: &OVector<f64, P>,
-        nu: &OVector<f64, R>,
+        pos: &OVector<f64, S::P>,
+        nu: &OVector<f64, S::R>,
         data: &mut Self::Data,
-    ) -> Result<Terms<N, M, R, C>> {
+    ) -> Result<Terms<S>> {
         let mut out = Terms::zeros(&self.dims());
         self.evaluate_into(base, pos, nu, data, &mut out)?;
         Ok(out)
@@ -292,7 +298,7 @@ where
     /// A fresh evaluation by value, with fresh [`Plant::Data`]: for a caller
     /// that evaluates the plant now and then (a check, an estimate, a test).
     /// A plant with a warm start starts from its initial state here.
-    fn evaluate(&self, pos: &OVector<f64, P>, nu: &OVector<f64, R>) -> Result<Terms<N, M, R, C>> {
+    fn evaluate(&self, pos: &OVector<f64, S::P>, nu: &OVector<f64, S::R>) -> Result<Terms<S>> {
         self.terms_at(Base::Fresh, pos, nu, &mut self.data())
     }
 
@@ -302,9 +308,9 @@ where
     #[inline(always)]
     fn position_rate_into(
         &self,
-        terms: &Terms<N, M, R, C>,
-        nu: &OVector<f64, R>,
-        out: &mut OVector<f64, P>,
+        terms: &Terms<S>,
+        nu: &OVector<f64, S::R>,
+        out: &mut OVector<f64, S::P>,
     ) {
         match Self::KIND {
             ConstraintKind::Holonomic => {
@@ -332,9 +338,9 @@ where
     #[inline(always)]
     fn input_force_into(
         &self,
-        terms: &Terms<N, M, R, C>,
-        tau: &OVector<f64, M>,
-        out: &mut OVector<f64, N>,
+        terms: &Terms<S>,
+        tau: &OVector<f64, S::M>,
+        out: &mut OVector<f64, S::N>,
     ) {
         terms.b.mul_to(tau, out);
     }
@@ -348,12 +354,12 @@ where
     #[inline(always)]
     fn constrained_motion_into(
         &self,
-        terms: &Terms<N, M, R, C>,
-        f: &OVector<f64, N>,
-        feed: &OVector<f64, C>,
-        ws: &mut MotionWorkspace<N, R>,
-        nu_dot: &mut OVector<f64, R>,
-        lambda: &mut OVector<f64, C>,
+        terms: &Terms<S>,
+        f: &OVector<f64, S::N>,
+        feed: &OVector<f64, S::C>,
+        ws: &mut MotionWorkspace<S>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
     ) -> bool {
         constrained_motion_into(terms, f, feed, ws, nu_dot, lambda)
     }
@@ -363,17 +369,17 @@ where
     /// sensors give): `(q1, q1')` or `(q, z')`.
     fn measure(
         &self,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-    ) -> Result<(OVector<f64, P>, OVector<f64, R>)>;
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+    ) -> Result<(OVector<f64, S::P>, OVector<f64, S::R>)>;
 
     /// The reduced state of a full initial state `(q, q')`, checking that it
     /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.
     fn reduce(
         &self,
-        q: &OVector<f64, N>,
-        qdot: &OVector<f64, N>,
-    ) -> Result<(OVector<f64, P>, OVector<f64, R>)>;
+        q: &OVector<f64, S::N>,
+        qdot: &OVector<f64, S::N>,
+    ) -> Result<(OVector<f64, S::P>, OVector<f64, S::R>)>;
 
     /// The ranges the plant's description gives its position-state
     /// coordinates and reduced velocities (a URDF's joint limits), which a
@@ -385,7 +391,7 @@ where
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
     /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
     /// along every run.
-    fn residual(&self, terms: &Terms<N, M, R, C>, data: &mut Self::Data) -> Result<f64>;
+    fn residual(&self, terms: &Terms<S>, data: &mut Self::Data) -> Result<f64>;
 }
 
 /// Limits a plant's description gives its state, per coordinate.
@@ -404,13 +410,13 @@ pub const INITIAL_STATE_TOL: f64 = 1e-9;
 
 /// [`constrained_motion_into`] by value, in buffers allocated here; `None`
 /// where its matrix is singular.
-pub fn constrained_motion<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    f: &OVector<f64, N>,
-    feed: &OVector<f64, C>,
-) -> Option<(OVector<f64, R>, OVector<f64, C>)>
+pub fn constrained_motion<S: Sizes>(
+    terms: &Terms<S>,
+    f: &OVector<f64, S::N>,
+    feed: &OVector<f64, S::C>,
+) -> Option<(OVector<f64, S::R>, OVector<f64, S::C>)>
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let (n, r) = terms.w.shape_generic();
     let mut ws = MotionWorkspace::new(n, r);
@@ -429,16 +435,16 @@ where
 ///
 /// `false` when that matrix is singular. Requires `R + C = N`.
 #[inline]
-pub fn constrained_motion_into<N: Dim, M: Dim, R: Dim, C: Dim>(
-    terms: &Terms<N, M, R, C>,
-    f: &OVector<f64, N>,
-    feed: &OVector<f64, C>,
-    ws: &mut MotionWorkspace<N, R>,
-    nu_dot: &mut OVector<f64, R>,
-    lambda: &mut OVector<f64, C>,
+pub fn constrained_motion_into<S: Sizes>(
+    terms: &Terms<S>,
+    f: &OVector<f64, S::N>,
+    feed: &OVector<f64, S::C>,
+    ws: &mut MotionWorkspace<S>,
+    nu_dot: &mut OVector<f64, S::R>,
+    lambda: &mut OVector<f64, S::C>,
 ) -> bool
 where
-    DefaultAllocator: TermsAllocator<N, M, R, C>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let (n, rv) = terms.w.shape();
     crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);

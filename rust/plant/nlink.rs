@@ -13,10 +13,11 @@
 
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::{Dims, LoopAllocator};
+use crate::dims::{Dims, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::schema::declared_table;
 use crate::validate::{finite, positive, vector};
+use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, Vector2, U1, U2};
 
 /// The curve the end effector is held on.
@@ -42,7 +43,7 @@ pub enum Curve {
 #[derive(Clone, Debug, PartialEq)]
 pub struct NLinkArm<N: Dim, R: Dim>
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
 {
     /// Point mass at the end of each link (kg).
     pub masses: OVector<f64, N>,
@@ -60,8 +61,12 @@ where
     /// A line's unit normal `(cos angle, sin angle)`, computed once (zero for
     /// a circle).
     normal: Vector2<f64>,
-    dims: Dims<N, N, R, U1, R>,
+    dims: ArmSizes<N, R>,
 }
+
+/// The shape of an arm of `N` links: `N` inputs, one constraint, `R = N - 1`
+/// reduced coordinates, which are its position state.
+pub type ArmSizes<N, R> = Dims<N, N, R, U1, R>;
 
 /// `(D, C, G)` of the unconstrained arm.
 pub type Dynamics<N> = (OMatrix<f64, N, N>, OMatrix<f64, N, N>, OVector<f64, N>);
@@ -73,7 +78,7 @@ type Jacobians<N> = OMatrix<Vector2<f64>, N, N>;
 #[derive(Clone, Debug)]
 struct Chain<N: Dim>
 where
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+    DefaultAllocator: Allocator<N>,
 {
     s: OVector<f64, N>,
     c: OVector<f64, N>,
@@ -81,7 +86,7 @@ where
 
 impl<N: Dim> Chain<N>
 where
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+    DefaultAllocator: Allocator<N>,
 {
     fn zeros(n: N) -> Self {
         Chain {
@@ -91,20 +96,37 @@ where
     }
 }
 
-/// The shapes of [`NLinkArmData`], as one bound.
-pub trait DataAllocator<N: Dim>:
-    nalgebra::allocator::Allocator<N>
-    + nalgebra::allocator::Allocator<N, N>
-    + nalgebra::allocator::Allocator<U1, N>
+/// The shapes an arm's own code builds by its dimensions `N` and `R`, beside
+/// [`SizesAllocator`] of [`ArmSizes`], which names them through the
+/// projections of [`Sizes`] (Rust does not normalize those in a where clause).
+pub trait ArmAllocator<N: Dim, R: Dim>:
+    Allocator<N>
+    + Allocator<R>
+    + Allocator<N, N>
+    + Allocator<N, R>
+    + Allocator<R, N>
+    + Allocator<R, R>
+    + Allocator<U1, N>
+    + Allocator<U1, R>
 {
 }
 
-impl<T, N: Dim> DataAllocator<N> for T where
-    T: nalgebra::allocator::Allocator<N>
-        + nalgebra::allocator::Allocator<N, N>
-        + nalgebra::allocator::Allocator<U1, N>
+impl<T, N: Dim, R: Dim> ArmAllocator<N, R> for T where
+    T: Allocator<N>
+        + Allocator<R>
+        + Allocator<N, N>
+        + Allocator<N, R>
+        + Allocator<R, N>
+        + Allocator<R, R>
+        + Allocator<U1, N>
+        + Allocator<U1, R>
 {
 }
+
+/// The shapes of [`NLinkArmData`], as one bound.
+pub trait DataAllocator<N: Dim>: Allocator<N> + Allocator<N, N> + Allocator<U1, N> {}
+
+impl<T, N: Dim> DataAllocator<N> for T where T: Allocator<N> + Allocator<N, N> + Allocator<U1, N> {}
 
 /// What one evaluation computes on the way to the terms: the chain, the
 /// point masses' Jacobians and their rates, and the absolute angles' rates
@@ -180,10 +202,10 @@ impl NLinkArm<Dyn, Dyn> {
 
 impl<N: Dim, R: Dim> NLinkArm<N, R>
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
 {
     fn with_dims(
-        dims: Dims<N, N, R, U1, R>,
+        dims: ArmSizes<N, R>,
         masses: &[f64],
         lengths: &[f64],
         g: f64,
@@ -517,13 +539,13 @@ fn wrap(x: f64) -> f64 {
     }
 }
 
-impl<N: Dim, R: Dim> Plant<N, N, R, U1, R> for NLinkArm<N, R>
+impl<N: Dim, R: Dim> Plant<ArmSizes<N, R>> for NLinkArm<N, R>
 where
-    DefaultAllocator: LoopAllocator<N, N, R, U1, R>,
+    DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
 {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
-    fn dims(&self) -> Dims<N, N, R, U1, R> {
+    fn dims(&self) -> ArmSizes<N, R> {
         self.dims
     }
 
@@ -545,7 +567,7 @@ where
         q1: &OVector<f64, R>,
         nu: &OVector<f64, R>,
         sc: &mut NLinkArmData<N>,
-        out: &mut Terms<N, N, R, U1>,
+        out: &mut Terms<ArmSizes<N, R>>,
     ) -> Result<()> {
         let (n, r) = (self.links(), self.dims.r.value());
         self.complete_into(q1, &mut out.q, &mut sc.ch)?;
@@ -593,7 +615,7 @@ where
 
     fn input_force_into(
         &self,
-        _terms: &Terms<N, N, R, U1>,
+        _terms: &Terms<ArmSizes<N, R>>,
         tau: &OVector<f64, N>,
         out: &mut OVector<f64, N>,
     ) {
@@ -644,7 +666,7 @@ where
         Ok((q1, nu))
     }
 
-    fn residual(&self, terms: &Terms<N, N, R, U1>, _: &mut Self::Data) -> Result<f64> {
+    fn residual(&self, terms: &Terms<ArmSizes<N, R>>, _: &mut Self::Data) -> Result<f64> {
         Ok(self.h(&terms.q).abs() + (&terms.j * &terms.qdot).norm())
     }
 }

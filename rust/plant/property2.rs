@@ -12,7 +12,7 @@
 //! study of Theorem 1's bound with plants drawn within it.
 
 use super::Plant;
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::linalg::sym_eigenvalues;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector, U1};
@@ -293,17 +293,17 @@ fn unevaluable_at(e: &Error, pos: &[f64]) -> String {
 
 /// The region sampled: `request`'s, or the plant's limits where its
 /// description gives them, else `pi` either side of `centre` and speeds up to 1.
-fn region<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+fn region<Pl, S: Sizes>(
     plant: &Pl,
     request: &BoundsRequest,
-    centre: &OVector<f64, P>,
+    centre: &OVector<f64, S::P>,
 ) -> Result<Region>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let dims = plant.dims();
-    let (p, r) = (dims.p.value(), dims.r.value());
+    let (p, r) = (dims.p().value(), dims.r().value());
     let limits = plant.state_limits();
     let ranges = match &request.ranges {
         Some(ranges) => ranges.clone(),
@@ -377,14 +377,14 @@ where
 /// (and at one velocity drawn at random), `c4` from `||G||`, each the
 /// largest met times the safety factor. States where the plant cannot be
 /// evaluated, or where its terms overflow, are skipped and counted by reason.
-pub fn estimate_bounds<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+pub fn estimate_bounds<Pl, S: Sizes>(
     plant: &Pl,
     request: &BoundsRequest,
-    centre: &OVector<f64, P>,
+    centre: &OVector<f64, S::P>,
 ) -> Result<BoundsEstimate>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let dims = plant.dims();
     if !(1..=MAX_SAMPLES).contains(&request.samples) {
@@ -406,13 +406,13 @@ where
     let mut evaluated = 0;
     let mut skipped = Skipped::default();
     let mut overflow_at_rest = false;
-    let zero = OVector::<f64, R>::zeros_generic(dims.r, U1);
+    let zero = OVector::<f64, S::R>::zeros_generic(dims.r(), U1);
     for _ in 0..request.samples {
-        let pos = OVector::<f64, P>::from_fn_generic(dims.p, U1, |i, _| {
+        let pos = OVector::<f64, S::P>::from_fn_generic(dims.p(), U1, |i, _| {
             let (lo, hi) = ranges[i];
             lo + (hi - lo) * rng.unit()
         });
-        let nu = OVector::<f64, R>::from_fn_generic(dims.r, U1, |i, _| {
+        let nu = OVector::<f64, S::R>::from_fn_generic(dims.r(), U1, |i, _| {
             velocity[i] * (2.0 * rng.unit() - 1.0)
         });
         let evaluations = plant.evaluate(&pos, &zero).and_then(|still| {

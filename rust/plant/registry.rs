@@ -6,10 +6,10 @@
 //! are derived.
 
 use super::Plant;
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::schema::{DeclaredTable, TableSchema};
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::DefaultAllocator;
 use serde::Serialize;
 
 /// A plant kind of the registry.
@@ -35,16 +35,11 @@ pub trait Assembler {
 
     /// Builds the output around `plant`, from `q0` and `qdot0` (full
     /// coordinates, not yet checked).
-    fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
-        self,
-        plant: Pl,
-        q0: &[f64],
-        qdot0: &[f64],
-    ) -> Result<Self::Output>
+    fn assemble<Pl, S: Sizes>(self, plant: Pl, q0: &[f64], qdot0: &[f64]) -> Result<Self::Output>
     where
-        Pl: Plant<N, M, R, C, P> + 'static,
+        Pl: Plant<S> + 'static,
         Pl::Data: Send + Sync,
-        DefaultAllocator: LoopAllocator<N, M, R, C, P>;
+        DefaultAllocator: SizesAllocator<S>;
 }
 
 /// A plant kind's table: its validation and the plant it builds.

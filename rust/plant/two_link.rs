@@ -3,12 +3,12 @@
 
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, MotionWorkspace, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::Dims;
+use crate::dims::{Dims, Fixed};
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
 use crate::sincos::Angle;
 use crate::validate::{finite, positive};
-use nalgebra::{Const, Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
+use nalgebra::{Matrix1x2, Matrix2, SMatrix, Vector1, Vector2};
 
 /// A two-link planar arm moving in a vertical plane, joint angles `q1`
 /// (from the horizontal) and `q2` (relative), point masses at the link ends.
@@ -214,7 +214,7 @@ impl TwoLinkCircle {
         sc1: (f64, f64),
         pos: &Vector1<f64>,
         nu: &Vector1<f64>,
-    ) -> Terms<Const<2>, Const<2>, Const<1>, Const<1>> {
+    ) -> Terms<Fixed<2, 2, 1, 1, 1>> {
         let q = Vector2::new(pos[0], self.q2_star);
         let qdot = Vector2::new(nu[0], 0.0);
         Terms {
@@ -236,10 +236,10 @@ impl TwoLinkCircle {
     }
 }
 
-impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
+impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
-    fn dims(&self) -> Dims<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> {
+    fn dims(&self) -> Fixed<2, 2, 1, 1, 1> {
         Dims::fixed()
     }
 
@@ -262,7 +262,7 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         pos: &Vector1<f64>,
         nu: &Vector1<f64>,
         _: &mut (),
-        out: &mut Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        out: &mut Terms<Fixed<2, 2, 1, 1, 1>>,
     ) -> Result<()> {
         *out = self.terms(base.sin_cos(pos[0]), pos, nu);
         Ok(())
@@ -274,10 +274,10 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
     #[inline(always)]
     fn constrained_motion_into(
         &self,
-        terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        terms: &Terms<Fixed<2, 2, 1, 1, 1>>,
         f: &Vector2<f64>,
         feed: &Vector1<f64>,
-        _: &mut MotionWorkspace<Const<2>, Const<1>>,
+        _: &mut MotionWorkspace<Fixed<2, 2, 1, 1, 1>>,
         nu_dot: &mut Vector1<f64>,
         lambda: &mut Vector1<f64>,
     ) -> bool {
@@ -297,7 +297,7 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
     #[inline(always)]
     fn input_force_into(
         &self,
-        _terms: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
+        _terms: &Terms<Fixed<2, 2, 1, 1, 1>>,
         tau: &Vector2<f64>,
         out: &mut Vector2<f64>,
     ) {
@@ -343,11 +343,7 @@ impl Plant<Const<2>, Const<2>, Const<1>, Const<1>, Const<1>> for TwoLinkCircle {
         self.measure(q, qdot)
     }
 
-    fn residual(
-        &self,
-        t: &Terms<Const<2>, Const<2>, Const<1>, Const<1>>,
-        _: &mut (),
-    ) -> Result<f64> {
+    fn residual(&self, t: &Terms<Fixed<2, 2, 1, 1, 1>>, _: &mut ()) -> Result<f64> {
         Ok(self.h(&t.q).abs() + (t.j * t.qdot).norm())
     }
 }

@@ -13,7 +13,7 @@
 use super::completion::{Completion, WarmStart};
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
-use crate::dims::Dims;
+use crate::dims::{Dims, Dynamic};
 use crate::error::{Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::{Model, Options, RigidBodyData};
@@ -187,7 +187,7 @@ pub struct UrdfPlant {
     completion: Completion,
     /// The URDF limits of the joints that have them.
     limits: Vec<JointLimit>,
-    dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
+    dims: Dynamic,
 }
 
 /// What an evaluation of the robot writes besides its terms, made once so
@@ -517,7 +517,7 @@ impl UrdfPlant {
         nu: &DVector<f64>,
         dynamics: Dynamics,
         data: &mut UrdfData,
-        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+        out: &mut Terms<Dynamic>,
     ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
@@ -671,10 +671,10 @@ impl UrdfPlant {
     }
 }
 
-impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
+impl Plant<Dynamic> for UrdfPlant {
     const KIND: ConstraintKind = ConstraintKind::Holonomic;
 
-    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
+    fn dims(&self) -> Dynamic {
         self.dims
     }
 
@@ -709,7 +709,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         q1: &DVector<f64>,
         nu: &DVector<f64>,
         data: &mut UrdfData,
-        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+        out: &mut Terms<Dynamic>,
     ) -> Result<()> {
         let dynamics = match base {
             Base::Motion(_) => Dynamics::Bias,
@@ -728,12 +728,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
     }
 
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
-    fn input_force_into(
-        &self,
-        _: &Terms<Dyn, Dyn, Dyn, Dyn>,
-        tau: &DVector<f64>,
-        out: &mut DVector<f64>,
-    ) {
+    fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
         out.copy_from(tau);
     }
 
@@ -789,7 +784,7 @@ impl Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for UrdfPlant {
         }
     }
 
-    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, data: &mut UrdfData) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Dynamic>, data: &mut UrdfData) -> Result<f64> {
         let p = *self
             .model
             .tip_position(terms.q.as_slice(), &mut data.scratch.ws)?;

@@ -9,12 +9,12 @@
 
 use super::registry::{Assembler, PlantTable};
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::Dims;
+use crate::dims::{Dims, Fixed};
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
 use crate::sincos::Angle;
 use crate::validate::positive;
-use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
 pub const HEADING_TOL: f64 = 1e-3;
@@ -130,7 +130,7 @@ fn vehicle_terms<V: PlanarVehicle>(
     sc: (f64, f64),
     q: &Vector3<f64>,
     nu: &Vector2<f64>,
-) -> Result<Terms<Const<3>, Const<2>, Const<2>, Const<1>>> {
+) -> Result<Terms<Fixed<3, 2, 2, 1, 3>>> {
     let (s, c) = heading(sc, V::SINGULAR)?;
     // H: the tracked coordinate moves with z'_1, the other with
     // SIGN tan(heading) z'_1, the heading with z'_2.
@@ -158,10 +158,10 @@ fn vehicle_terms<V: PlanarVehicle>(
     })
 }
 
-impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> for V {
+impl<V: PlanarVehicle> Plant<Fixed<3, 2, 2, 1, 3>> for V {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
-    fn dims(&self) -> Dims<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> {
+    fn dims(&self) -> Fixed<3, 2, 2, 1, 3> {
         Dims::fixed()
     }
 
@@ -184,7 +184,7 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         q: &Vector3<f64>,
         nu: &Vector2<f64>,
         _: &mut (),
-        out: &mut Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+        out: &mut Terms<Fixed<3, 2, 2, 1, 3>>,
     ) -> Result<()> {
         *out = vehicle_terms(self, base.sin_cos(q[2]), q, nu)?;
         Ok(())
@@ -207,11 +207,7 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
         reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
     }
 
-    fn residual(
-        &self,
-        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
-        _: &mut (),
-    ) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Fixed<3, 2, 2, 1, 3>>, _: &mut ()) -> Result<f64> {
         Ok((terms.j * terms.qdot).norm())
     }
 }
@@ -351,10 +347,7 @@ mod tests {
         }
     }
 
-    fn trolley_or_knife_w(
-        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
-        q: &Vector3<f64>,
-    ) -> Matrix3x2<f64> {
+    fn trolley_or_knife_w(terms: &Terms<Fixed<3, 2, 2, 1, 3>>, q: &Vector3<f64>) -> Matrix3x2<f64> {
         let tan = q[2].tan();
         if terms.w[(0, 0)] == 1.0 {
             Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0)

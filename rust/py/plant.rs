@@ -3,7 +3,7 @@
 //! callback is kept here and raised in place of the core's error.
 
 use crate::config::{Config, PlantConfig};
-use crate::dims::Dims;
+use crate::dims::{Dims, Dynamic, Sizes};
 use crate::error::{Error, Result};
 use crate::linalg::solve;
 use crate::plant::check_plant;
@@ -228,12 +228,12 @@ fn real_numbers<'py>(
 #[derive(Clone)]
 pub struct PyPlant<const HOLO: bool> {
     cb: Arc<Callbacks>,
-    dims: Dims<Dyn, Dyn, Dyn, Dyn, Dyn>,
+    dims: Dynamic,
 }
 
 impl<const HOLO: bool> PyPlant<HOLO> {
     fn sizes(&self) -> (usize, usize, usize, usize) {
-        let d = self.dims.sizes();
+        let d = self.dims.counts();
         (d.n, d.m, d.r, d.c)
     }
 
@@ -279,14 +279,14 @@ impl<const HOLO: bool> PyPlant<HOLO> {
     }
 }
 
-impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
+impl<const HOLO: bool> Plant<Dynamic> for PyPlant<HOLO> {
     const KIND: ConstraintKind = if HOLO {
         ConstraintKind::Holonomic
     } else {
         ConstraintKind::Nonholonomic
     };
 
-    fn dims(&self) -> Dims<Dyn, Dyn, Dyn, Dyn, Dyn> {
+    fn dims(&self) -> Dynamic {
         self.dims
     }
 
@@ -308,7 +308,7 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         pos: &DVector<f64>,
         nu: &DVector<f64>,
         warm: &mut WarmStart,
-        out: &mut Terms<Dyn, Dyn, Dyn, Dyn>,
+        out: &mut Terms<Dynamic>,
     ) -> Result<()> {
         let (n, m, r, c) = self.sizes();
         let (q, w, y) = if HOLO {
@@ -387,7 +387,7 @@ impl<const HOLO: bool> Plant<Dyn, Dyn, Dyn, Dyn, Dyn> for PyPlant<HOLO> {
         Ok((pos, nu))
     }
 
-    fn residual(&self, terms: &Terms<Dyn, Dyn, Dyn, Dyn>, _: &mut WarmStart) -> Result<f64> {
+    fn residual(&self, terms: &Terms<Dynamic>, _: &mut WarmStart) -> Result<f64> {
         let (_, _, _, c) = self.sizes();
         let h = match (&self.cb.h, HOLO) {
             (Some(h), true) => self

@@ -7,14 +7,14 @@ use super::parts::{build_run, no_limits_in_a_simulation, within_max_state};
 use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
-use crate::dims::LoopAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::live::Sections;
 use crate::plant::property2::{estimate_bounds, BoundsEstimate, BoundsRequest};
 use crate::plant::{Assembler, Plant};
 use crate::recorder::Record;
 use crate::validate::{positive, vector};
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+use nalgebra::{DefaultAllocator, OVector, U1};
 
 /// The largest record a run may ask for (bytes): 4 GiB.
 pub const MAX_RECORD_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
@@ -61,7 +61,7 @@ impl Assembled {
 /// Builds what `target` asks for around `plant`, with everything but the plant
 /// from `cfg`: the one generic builder behind every plant kind (the bindings
 /// use it for plants written in Python).
-pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+pub fn assemble<Pl, S: Sizes>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
@@ -69,15 +69,15 @@ pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     target: Target,
 ) -> Result<Assembled>
 where
-    Pl: Plant<N, M, R, C, P> + 'static,
+    Pl: Plant<S> + 'static,
     Pl::Data: Send + Sync,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     if let Target::Bounds(request) = &target {
         // the default region is centred on the position state of q0
         let dims = plant.dims();
-        let q = vector(dims.n, q0, "plant.q0")?;
-        let qdot = OVector::<f64, N>::zeros_generic(dims.n, U1);
+        let q = vector(dims.n(), q0, "plant.q0")?;
+        let qdot = OVector::<f64, S::N>::zeros_generic(dims.n(), U1);
         let (centre, _) = plant.measure(&q, &qdot)?;
         return Ok(Assembled::Bounds(estimate_bounds(
             &plant, request, &centre,
@@ -85,7 +85,7 @@ where
     }
     let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
     let rows = steps / cfg.record_every + 2;
-    let d = run.closed_loop.plant.dims().sizes();
+    let d = run.closed_loop.plant.dims().counts();
     let bytes = rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
     if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
         return Err(Error::config(
@@ -98,7 +98,7 @@ where
             ),
         ));
     }
-    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m)?;
+    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m())?;
     Ok(match target {
         Target::Simulation => {
             no_limits_in_a_simulation(&cfg.controller)?;
@@ -125,8 +125,8 @@ where
             let state = run.state().ctrl.clone();
             let dims = run.closed_loop.plant.dims();
             let start = (
-                vector(dims.n, q0, "plant.q0")?,
-                vector(dims.n, qdot0, "plant.qdot0")?,
+                vector(dims.n(), q0, "plant.q0")?,
+                vector(dims.n(), qdot0, "plant.qdot0")?,
             );
             let lp = run.closed_loop;
             let mut standalone =
@@ -153,16 +153,11 @@ pub struct Assembly<'a> {
 impl Assembler for Assembly<'_> {
     type Output = Assembled;
 
-    fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
-        self,
-        plant: Pl,
-        q0: &[f64],
-        qdot0: &[f64],
-    ) -> Result<Assembled>
+    fn assemble<Pl, S: Sizes>(self, plant: Pl, q0: &[f64], qdot0: &[f64]) -> Result<Assembled>
     where
-        Pl: Plant<N, M, R, C, P> + 'static,
+        Pl: Plant<S> + 'static,
         Pl::Data: Send + Sync,
-        DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+        DefaultAllocator: SizesAllocator<S>,
     {
         assemble(self.cfg, plant, q0, qdot0, self.target)
     }

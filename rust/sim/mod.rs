@@ -16,8 +16,8 @@ pub use scale::{build, build_controller};
 use crate::closed_loop::Run;
 use crate::config::Config;
 use crate::controller::{check_period, ControllerState, DriftRecord, Standalone, Status};
-use crate::dims::LoopAllocator;
-pub use crate::dims::Sizes;
+pub use crate::dims::Counts;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::live::{Section, Sections};
 use crate::plant::{ConstraintKind, Plant};
@@ -48,7 +48,7 @@ pub struct Observation {
 /// A run of any plant, behind one interface.
 pub trait Simulation: Send + Sync {
     /// The plant's sizes.
-    fn sizes(&self) -> Sizes;
+    fn sizes(&self) -> Counts;
     /// Runs the rest of the configured duration and returns everything
     /// recorded (the record is moved out). A failure stops the run; the rows
     /// recorded up to it come back with the error.
@@ -94,7 +94,7 @@ pub trait Simulation: Send + Sync {
 /// error the controller's states are left as they were.
 pub trait StandaloneController: Send + Sync {
     /// The plant's sizes.
-    fn sizes(&self) -> Sizes;
+    fn sizes(&self) -> Counts;
     /// The default period (s).
     fn period(&self) -> f64;
     /// Writes the torque for time `t` and the measurements into `tau`, then
@@ -161,12 +161,12 @@ pub trait StandaloneController: Send + Sync {
 }
 
 /// The [`Simulation`] of a run of the plant type `Pl`, at its sizes.
-struct SimulationOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+struct SimulationOf<Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    run: Run<Pl, N, M, R, C, P>,
+    run: Run<Pl, S>,
     steps: u64,
     record_every: u64,
     record: Record,
@@ -174,22 +174,22 @@ where
     sections: Sections,
 }
 
-fn is_holonomic<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>() -> bool
+fn is_holonomic<Pl, S: Sizes>() -> bool
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     Pl::KIND == ConstraintKind::Holonomic
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for SimulationOf<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> Simulation for SimulationOf<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P> + 'static,
+    Pl: Plant<S> + 'static,
     Pl::Data: Send + Sync,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    fn sizes(&self) -> Sizes {
-        self.run.closed_loop.plant.dims().sizes()
+    fn sizes(&self) -> Counts {
+        self.run.closed_loop.plant.dims().counts()
     }
 
     fn run_to_end(&mut self) -> (Record, Option<Error>) {
@@ -255,7 +255,7 @@ where
         no_limits_in_a_simulation(&cfg.controller)?;
         let lp = &mut self.run.closed_loop;
         let (controller, _, reference, disturbance) =
-            loop_parts(cfg, is_holonomic::<Pl, N, M, R, C, P>(), lp.plant.dims())?;
+            loop_parts(cfg, is_holonomic::<Pl, S>(), lp.plant.dims())?;
         lp.controller = controller;
         lp.reference = reference;
         lp.disturbance = disturbance;
@@ -271,17 +271,17 @@ where
         ];
         let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
         let lp = &mut self.run.closed_loop;
-        let force = is_holonomic::<Pl, N, M, R, C, P>();
+        let force = is_holonomic::<Pl, S>();
         let d = lp.plant.dims();
         match which {
             Section::Controller => {
                 no_limits_in_a_simulation(&sections.controller)?;
-                let (controller, _) = sections.controller.build(force, (d.n, d.r, d.c))?;
-                sections.controller.guard(d.m)?;
+                let (controller, _) = sections.controller.build(force, d)?;
+                sections.controller.guard(d.m())?;
                 lp.controller = controller;
             }
-            Section::Reference => lp.reference = sections.reference.build(force, (d.r, d.c))?,
-            Section::Disturbance => lp.disturbance = sections.disturbance.build(d.n)?,
+            Section::Reference => lp.reference = sections.reference.build(force, (d.r(), d.c()))?,
+            Section::Disturbance => lp.disturbance = sections.disturbance.build(d.n())?,
         }
         self.sections = sections;
         Ok(())
@@ -322,15 +322,15 @@ fn past_the_duration(n: u64, taken: u64, total: u64, t: f64) -> Error {
 }
 
 /// The [`StandaloneController`] of the plant type `Pl`, at its sizes.
-struct StandaloneControllerOf<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>
+struct StandaloneControllerOf<Pl, S: Sizes>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    standalone: Standalone<Pl, N, M, R, C, P>,
+    standalone: Standalone<Pl, S>,
     sections: Sections,
     /// The configured initial state `(q0, q0')`.
-    start: (OVector<f64, N>, OVector<f64, N>),
+    start: (OVector<f64, S::N>, OVector<f64, S::N>),
 }
 
 /// A slice of `want` entries, or an [`Error::Input`] naming it.
@@ -371,12 +371,16 @@ fn not_finite_input(what: &str, i: usize, x: f64) -> Error {
 }
 
 /// `(q, q', lambda)` as vectors.
-type Measured<N, C> = (OVector<f64, N>, OVector<f64, N>, OVector<f64, C>);
+type Measured<S> = (
+    OVector<f64, <S as Sizes>::N>,
+    OVector<f64, <S as Sizes>::N>,
+    OVector<f64, <S as Sizes>::C>,
+);
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneControllerOf<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> StandaloneControllerOf<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     /// The measurements as vectors, their sizes checked.
     #[inline(always)]
@@ -387,7 +391,7 @@ where
         qdot: &[f64],
         lam: &[f64],
         tau: &[f64],
-    ) -> Result<Measured<N, C>> {
+    ) -> Result<Measured<S>> {
         let d = self.standalone.plant.dims();
         if !t.is_finite() {
             return Err(Error::Input {
@@ -395,27 +399,26 @@ where
                 message: format!("{} is not finite", Num(t)),
             });
         }
-        measured("q", q, d.n.value())?;
-        measured("qdot", qdot, d.n.value())?;
-        measured("lam", lam, d.c.value())?;
-        sized("tau", tau, d.m.value())?;
+        measured("q", q, d.n().value())?;
+        measured("qdot", qdot, d.n().value())?;
+        measured("lam", lam, d.c().value())?;
+        sized("tau", tau, d.m().value())?;
         Ok((
-            OVector::from_column_slice_generic(d.n, U1, q),
-            OVector::from_column_slice_generic(d.n, U1, qdot),
-            OVector::from_column_slice_generic(d.c, U1, lam),
+            OVector::from_column_slice_generic(d.n(), U1, q),
+            OVector::from_column_slice_generic(d.n(), U1, qdot),
+            OVector::from_column_slice_generic(d.c(), U1, lam),
         ))
     }
 }
 
-impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> StandaloneController
-    for StandaloneControllerOf<Pl, N, M, R, C, P>
+impl<Pl, S: Sizes> StandaloneController for StandaloneControllerOf<Pl, S>
 where
-    Pl: Plant<N, M, R, C, P> + 'static,
+    Pl: Plant<S> + 'static,
     Pl::Data: Send + Sync,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    fn sizes(&self) -> Sizes {
-        self.standalone.plant.dims().sizes()
+    fn sizes(&self) -> Counts {
+        self.standalone.plant.dims().counts()
     }
 
     fn period(&self) -> f64 {
@@ -500,7 +503,7 @@ where
 
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
         let state = ControllerState {
-            e_int: vector(self.standalone.plant.dims().c, e_int, "e_int")?,
+            e_int: vector(self.standalone.plant.dims().c(), e_int, "e_int")?,
             c_hat: vector(U5, c_hat, "c_hat")?,
         };
         self.standalone.set_state(state);
@@ -521,9 +524,8 @@ where
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
         let d = self.standalone.plant.dims();
-        let (controller, _, reference, _) =
-            loop_parts(cfg, is_holonomic::<Pl, N, M, R, C, P>(), d)?;
-        let guard = cfg.controller.guard(d.m)?;
+        let (controller, _, reference, _) = loop_parts(cfg, is_holonomic::<Pl, S>(), d)?;
+        let guard = cfg.controller.guard(d.m())?;
         let s = &mut self.standalone;
         s.controller = controller;
         s.reference = reference;
@@ -535,16 +537,16 @@ where
     fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
         const LIVE: [Section; 2] = [Section::Controller, Section::Reference];
         let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
-        let force = is_holonomic::<Pl, N, M, R, C, P>();
+        let force = is_holonomic::<Pl, S>();
         let d = self.standalone.plant.dims();
         let s = &mut self.standalone;
         match which {
             Section::Controller => {
-                let (controller, _) = sections.controller.build(force, (d.n, d.r, d.c))?;
-                s.guard = sections.controller.guard(d.m)?;
+                let (controller, _) = sections.controller.build(force, d)?;
+                s.guard = sections.controller.guard(d.m())?;
                 s.controller = controller;
             }
-            Section::Reference => s.reference = sections.reference.build(force, (d.r, d.c))?,
+            Section::Reference => s.reference = sections.reference.build(force, (d.r(), d.c()))?,
             Section::Disturbance => unreachable!("refused by with_value"),
         }
         self.sections = sections;
@@ -553,7 +555,7 @@ where
 
     fn torque_at_start(&self) -> Result<()> {
         let (q, qdot) = &self.start;
-        let lam = OVector::zeros_generic(self.standalone.plant.dims().c, U1);
+        let lam = OVector::zeros_generic(self.standalone.plant.dims().c(), U1);
         self.standalone
             .clone()
             .torque(0.0, q, qdot, &lam)

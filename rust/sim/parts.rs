@@ -10,7 +10,7 @@ use crate::config::{
 };
 use crate::controller::law::{Adaptive, ComputedTorque, Pd, Robust};
 use crate::controller::{Controller, ControllerState, ForcePi, Guard, Law};
-use crate::dims::{Dims, LoopAllocator};
+use crate::dims::{Sizes, SizesAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Num, Result};
 use crate::integrator::Integrator;
@@ -21,7 +21,7 @@ use crate::schedule::{Schedule, Shape};
 use crate::schema::check_kind;
 use crate::validate::{array5, count, matrix, positive, positive_definite, vector, whole};
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// The number of steps of `cfg.duration`, and the loop mode.
 pub fn timing(cfg: &Config) -> Result<(u64, Mode)> {
@@ -90,19 +90,15 @@ impl ScheduleConfig {
 impl ControllerConfig {
     /// The validated controller; `force` says whether the plant's contact
     /// force is controlled (holonomic).
-    pub fn build<N: Dim, R: Dim, C: Dim>(
+    pub fn build<S: Sizes>(
         &self,
         force: bool,
-        (n, r, c): (N, R, C),
-    ) -> Result<(Controller<N, R, C>, ControllerState<C>)>
+        dims: S,
+    ) -> Result<(Controller<S>, ControllerState<S>)>
     where
-        DefaultAllocator: Allocator<N, N>
-            + Allocator<N>
-            + Allocator<R, R>
-            + Allocator<R>
-            + Allocator<C>
-            + Allocator<U5>,
+        DefaultAllocator: SizesAllocator<S>,
     {
+        let (n, r, c) = (dims.n(), dims.r(), dims.c());
         let k = matrix(n, &self.k, "controller.K")?;
         positive_definite(&k, "controller.K")?;
         let k_reduced = if self.k_z.is_empty() {
@@ -290,50 +286,46 @@ impl DisturbanceConfig {
 
 /// The parts of a closed loop a configuration gives besides the plant: the
 /// controller and its initial state, the reference, the disturbance.
-pub type LoopParts<N, R, C> = (
-    Controller<N, R, C>,
-    ControllerState<C>,
-    Reference<R, C>,
-    Disturbance<N>,
+pub type LoopParts<S> = (
+    Controller<S>,
+    ControllerState<S>,
+    Reference<<S as Sizes>::R, <S as Sizes>::C>,
+    Disturbance<<S as Sizes>::N>,
 );
 
 /// The validated controller, reference and disturbance of `cfg`; `force`
 /// says whether the plant's contact force is controlled (holonomic).
-pub fn loop_parts<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
-    cfg: &Config,
-    force: bool,
-    dims: Dims<N, M, R, C, P>,
-) -> Result<LoopParts<N, R, C>>
+pub fn loop_parts<S: Sizes>(cfg: &Config, force: bool, dims: S) -> Result<LoopParts<S>>
 where
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    DefaultAllocator: SizesAllocator<S>,
 {
-    let (controller, ctrl0) = cfg.controller.build(force, (dims.n, dims.r, dims.c))?;
-    let reference = cfg.reference.build(force, (dims.r, dims.c))?;
-    let disturbance = cfg.disturbance.build(dims.n)?;
+    let (controller, ctrl0) = cfg.controller.build(force, dims)?;
+    let reference = cfg.reference.build(force, (dims.r(), dims.c()))?;
+    let disturbance = cfg.disturbance.build(dims.n())?;
     Ok((controller, ctrl0, reference, disturbance))
 }
 
 /// A run and the number of steps its configured duration takes.
-pub type RunAndSteps<Pl, N, M, R, C, P> = (Run<Pl, N, M, R, C, P>, u64);
+pub type RunAndSteps<Pl, S> = (Run<Pl, S>, u64);
 
 /// A validated run of `plant` under `cfg`, with its initial full state, and
 /// the number of steps `cfg.duration` takes.
-pub fn build_run<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+pub fn build_run<Pl, S: Sizes>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
     qdot0: &[f64],
-) -> Result<RunAndSteps<Pl, N, M, R, C, P>>
+) -> Result<RunAndSteps<Pl, S>>
 where
-    Pl: Plant<N, M, R, C, P>,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
 {
     let (steps, mode) = timing(cfg)?;
     let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
     let dims = plant.dims();
     let (controller, ctrl0, reference, disturbance) = loop_parts(cfg, force, dims)?;
-    let q0 = vector(dims.n, q0, "plant.q0")?;
-    let qdot0 = vector(dims.n, qdot0, "plant.qdot0")?;
+    let q0 = vector(dims.n(), q0, "plant.q0")?;
+    let qdot0 = vector(dims.n(), qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q0, &qdot0)?;
     let integrator = match cfg.integrator {
         IntegratorKind::Euler => Integrator::Euler,

@@ -16,7 +16,7 @@
 //! trolley's heading singularity, say). A run that works is never touched:
 //! the diagnosis runs only on a failure, on copies.
 
-use super::{Observation, Simulation, Sizes, StandaloneController};
+use super::{Counts, Observation, Simulation, StandaloneController};
 use crate::config::Config;
 use crate::controller::{DriftRecord, Status};
 use crate::error::{Error, Num, Result};
@@ -287,7 +287,7 @@ impl Diagnosed {
 }
 
 impl Simulation for Diagnosed {
-    fn sizes(&self) -> Sizes {
+    fn sizes(&self) -> Counts {
         self.inner.sizes()
     }
     fn run_to_end(&mut self) -> (Record, Option<Error>) {
@@ -431,7 +431,7 @@ impl DiagnosedController {
 }
 
 impl StandaloneController for DiagnosedController {
-    fn sizes(&self) -> Sizes {
+    fn sizes(&self) -> Counts {
         self.inner.sizes()
     }
     fn period(&self) -> f64 {

@@ -3,9 +3,9 @@
 
 use super::ControlLaw;
 use crate::controller::workspace::LawWorkspace;
-use crate::dims::TermsAllocator;
+use crate::dims::{Sizes, SizesAllocator};
 use crate::plant::Terms;
-use nalgebra::{DefaultAllocator, Dim, OVector};
+use nalgebra::{DefaultAllocator, OVector};
 
 /// The computed-torque baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,13 +18,13 @@ impl ComputedTorque {
     /// reference velocity's rate `nu_r_dot`, product by product into
     /// `ws.model`.
     #[inline(always)]
-    pub fn model_into<N: Dim, M: Dim, R: Dim, C: Dim>(
+    pub fn model_into<S: Sizes>(
         &self,
-        t: &Terms<N, M, R, C>,
-        nu_r_dot: &OVector<f64, R>,
-        ws: &mut LawWorkspace<N, M, R, C>,
+        t: &Terms<S>,
+        nu_r_dot: &OVector<f64, S::R>,
+        ws: &mut LawWorkspace<S>,
     ) where
-        DefaultAllocator: TermsAllocator<N, M, R, C>,
+        DefaultAllocator: SizesAllocator<S>,
     {
         let [wa, wdnu, dacc, cq] = &mut ws.full;
         t.w.mul_to(nu_r_dot, wa);
