@@ -3,10 +3,10 @@
 //! `G` from Lagrange's equations by finite differences, Property 4, and the
 //! reduced solve against the full constrained (KKT) equations of (1).
 
-use motionforce::dims::{Sizes, SizesAllocator};
+use motionforce::dims::{Fixed, Sizes, SizesAllocator};
 use motionforce::plant::{
-    constrained_motion, ArmAllocator, ArmSizes, Base, Curve, FixedTerms, KnifeEdge,
-    MotionWorkspace, NLinkArm, Plant, RollingDisk, Terms, Trolley, TwoLink, TwoLinkCircle,
+    constrained_motion, ArmAllocator, ArmSizes, Base, Curve, KnifeEdge, MotionWorkspace, NLinkArm,
+    Plant, RollingDisk, Terms, Trolley, TwoLink, TwoLinkCircle,
 };
 use nalgebra::{
     Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix, OVector, RawStorage, SMatrix,
@@ -457,7 +457,7 @@ proptest! {
             check_kkt(&terms, jdot * terms.qdot, &tau);
             // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
             let eps = 1e-6;
-            let dh = |qq: &SVector<f64, 3>, t: &FixedTerms<3, 2, 2, 1, 3>| -> SMatrix<f64, 2, 2> {
+            let dh = |qq: &SVector<f64, 3>, t: &Terms<Fixed<3, 2, 2, 1, 3>>| -> SMatrix<f64, 2, 2> {
                 let w = if is_trolley {
                     SMatrix::<f64, 3, 2>::new(1.0, 0.0, qq[2].tan(), 0.0, 0.0, 1.0)
                 } else {

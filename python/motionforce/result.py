@@ -51,7 +51,7 @@ class Result:
       paper's arm at rest). In continuous mode the same as ``lam``;
     - ``desired``, ``e``, ``s`` (k, n-l): the reference of the tracked
       coordinates, the error ``e = y - y_d`` and ``s = e' + rho e``;
-    - ``c_hat`` (k, 5): the bound estimates (adaptive laws);
+    - ``c_hat`` (k, 5): the bound estimates (adaptive laws; zero for the others);
     - ``V`` (k,): the Lyapunov function: (10), ``s^T D_W s / 2``, for the robust laws
       and the baselines; for the adaptive laws ``s^T D_W s / 2 + sum c_tilde_i^2 /
       (2 gamma_i)`` with ``c_tilde = c_hat - c`` when the configuration gives the true

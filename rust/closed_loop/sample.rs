@@ -79,7 +79,7 @@ where
             desired: self.reference.y.as_slice(),
             e: self.e.as_slice(),
             s: self.s.as_slice(),
-            c_hat: self.ctrl.c_hat.as_slice(),
+            c_hat: &self.ctrl.c_hat.bounds(),
             v: self.v,
             residual: self.residual,
             delta: self.delta,
@@ -94,9 +94,9 @@ impl<S: Sizes> Sample<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// A sample of the sizes `d`, every number zero: a buffer to build
-    /// samples in.
-    pub(crate) fn zeros(d: &S) -> Self {
+    /// A sample of the sizes `d` under a law of `estimates` estimates, every
+    /// number zero: a buffer to build samples in.
+    pub(crate) fn zeros(d: &S, estimates: usize) -> Self {
         macro_rules! z {
             ($d:expr) => {
                 OVector::zeros_generic($d, nalgebra::U1)
@@ -120,7 +120,7 @@ where
             s: z!(d.r()),
             ctrl: ControllerState {
                 e_int: z!(d.c()),
-                c_hat: OVector::<f64, nalgebra::U5>::zeros(),
+                c_hat: crate::controller::Estimates::zeros(estimates),
             },
             v: 0.0,
             residual: 0.0,

@@ -72,7 +72,7 @@ where
         add_scaled(&mut self.pos, h, &k.pos);
         add_scaled(&mut self.nu, h, &k.nu);
         add_scaled(&mut self.ctrl.e_int, h, &k.ctrl.e_int);
-        self.ctrl.c_hat += k.ctrl.c_hat * h;
+        self.ctrl.c_hat.add_scaled(h, &k.ctrl.c_hat);
     }
 }
 

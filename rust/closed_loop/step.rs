@@ -9,7 +9,7 @@ use super::checks::check_qddot;
 use super::state::PlantState;
 use super::{ClosedLoop, LoopState, Sample};
 use crate::controller::{
-    actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
+    actuate_into, ControllerState, ControllerWorkspace, Decision, Estimates, MotionCommand,
 };
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
@@ -17,7 +17,7 @@ use crate::integrator::Stages;
 use crate::plant::{ConstraintKind, MotionWorkspace, Plant, Terms};
 use crate::recorder::Signal;
 use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
 
 /// One stage's values: the plant terms, the reference, the law's motion,
 /// and the torque with the acceleration and force it produces.
@@ -38,7 +38,9 @@ impl<S: Sizes> StageValues<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) fn new(d: &S) -> Self {
+    /// The values of a plant of sizes `d` under a law of `estimates`
+    /// estimates, every number zero.
+    pub(super) fn new(d: &S, estimates: usize) -> Self {
         StageValues {
             terms: Terms::zeros(d),
             r: RefSample {
@@ -51,7 +53,7 @@ where
                 u: OVector::zeros_generic(d.n(), U1),
                 e: OVector::zeros_generic(d.r(), U1),
                 s: OVector::zeros_generic(d.r(), U1),
-                c_hat_rate: OVector::<f64, U5>::zeros(),
+                c_hat_rate: Estimates::zeros(estimates),
                 robust_gain: 0.0,
             },
             tau: OVector::zeros_generic(d.m(), U1),
@@ -127,9 +129,10 @@ where
     /// The buffers for a plant of dimensions `d` and states shaped like `x`.
     pub(crate) fn new(d: &S, x: &LoopState<S>) -> Self {
         let plant = x.plant_part();
+        let estimates = x.ctrl.c_hat.len();
         StepBuffers {
-            first: StageValues::new(d),
-            stage: StageValues::new(d),
+            first: StageValues::new(d, estimates),
+            stage: StageValues::new(d, estimates),
             ctl: ControllerWorkspace::new(d),
             forces: Forces {
                 f: OVector::zeros_generic(d.n(), U1),
@@ -146,7 +149,7 @@ where
                 tau: OVector::zeros_generic(d.m(), U1),
                 ctrl_rate: ControllerState {
                     e_int: OVector::zeros_generic(d.c(), U1),
-                    c_hat: OVector::<f64, U5>::zeros(),
+                    c_hat: Estimates::zeros(estimates),
                 },
             },
             held: Stages::like(&plant),
@@ -155,7 +158,7 @@ where
             full: Stages::like(x),
             next: x.clone(),
             lam_next: OVector::zeros_generic(d.c(), U1),
-            sample: Sample::zeros(d),
+            sample: Sample::zeros(d, estimates),
             e_lam: OVector::zeros_generic(d.c(), U1),
             qddot: [
                 OVector::zeros_generic(d.n(), U1),
@@ -289,7 +292,7 @@ where
         if let Some(kick) = kick {
             kick.nu.fill(0.0);
             kick.ctrl.e_int.fill(0.0);
-            kick.ctrl.c_hat.fill(0.0);
+            kick.ctrl.c_hat = Estimates::zeros(kick.ctrl.c_hat.len());
             self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
         }
         Ok(())

@@ -16,7 +16,7 @@ mod workspace;
 
 pub use bounds::bounding_functions;
 pub use guard::{drift, DriftRecord, Guard, OnDrift, Status, DRIFT_TOL};
-pub use law::{ControlLaw, Law};
+pub use law::{ControlLaw, Estimates, Law};
 pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};
 pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, StiffnessWorkspace};
@@ -28,7 +28,7 @@ use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// PI force feedback `lambda_c = lambda_d - K_lambda e_lambda - K_I int e_lambda`
 /// with diagonal gains (holonomic plants only).
@@ -52,19 +52,22 @@ where
 {
     /// `int e_lambda dt` (N s).
     pub e_int: OVector<f64, S::C>,
-    /// The estimates `c_hat_1..c_hat_5` (adaptive laws; zero otherwise).
-    pub c_hat: OVector<f64, U5>,
+    /// The estimates `c_hat`, as many as the law adapts
+    /// ([`law::ControlLaw::estimates`]: `c_hat_1..c_hat_5` for the adaptive
+    /// laws, none for the others).
+    pub c_hat: Estimates,
 }
 
 impl<S: Sizes> ControllerState<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// Zero integral over `c` constraints, estimates `c_hat0`.
-    pub fn new(c: S::C, c_hat0: [f64; 5]) -> Self {
+    /// Zero integral over `c` constraints, estimates `c_hat0` (as many as
+    /// the law adapts).
+    pub fn new(c: S::C, c_hat0: &[f64]) -> Self {
         ControllerState {
             e_int: OVector::zeros_generic(c, U1),
-            c_hat: OVector::<f64, U5>::from(c_hat0),
+            c_hat: Estimates::from_slice(c_hat0),
         }
     }
 
@@ -83,7 +86,7 @@ where
         for i in 0..self.e_int.nrows() {
             self.e_int[i] = x.e_int[i] + rate.e_int[i] * h;
         }
-        self.c_hat = x.c_hat + rate.c_hat * h;
+        self.c_hat.set_scaled(&x.c_hat, h, &rate.c_hat);
     }
 }
 
@@ -111,8 +114,9 @@ where
     pub e: OVector<f64, S::R>,
     /// Filtered error `s = e' + rho e`.
     pub s: OVector<f64, S::R>,
-    /// `d/dt c_hat` from (16)/(21) (zero for the other laws).
-    pub c_hat_rate: OVector<f64, U5>,
+    /// `d/dt c_hat` from (16)/(21), as many as the law adapts (none for the
+    /// other laws).
+    pub c_hat_rate: Estimates,
     /// The gain `G` of the law's robust term `G s` (1/s times the reduced
     /// inertia's unit: N m s/rad for the arm); 0 for a law without one.
     pub robust_gain: f64,
@@ -122,12 +126,15 @@ impl<S: Sizes> Decision<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// A decision of the sizes of `terms`, every number zero: a buffer to
-    /// decide into.
-    pub fn zeros(terms: &Terms<S>) -> Self {
+    /// A decision of the sizes of `terms` for a law of `estimates`
+    /// estimates, every number zero: a buffer to decide into.
+    pub fn zeros(terms: &Terms<S>, estimates: usize) -> Self {
         Decision {
             tau: OVector::zeros_generic(terms.b.shape_generic().1, U1),
-            ctrl_rate: ControllerState::new(terms.j.shape_generic().0, [0.0; 5]),
+            ctrl_rate: ControllerState {
+                e_int: OVector::zeros_generic(terms.j.shape_generic().0, U1),
+                c_hat: Estimates::zeros(estimates),
+            },
         }
     }
 }
@@ -136,15 +143,15 @@ impl<S: Sizes> MotionCommand<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// A motion command of the sizes of `terms`, every number zero: a buffer
-    /// to compute into.
-    pub fn zeros(terms: &Terms<S>) -> Self {
+    /// A motion command of the sizes of `terms` for a law of `estimates`
+    /// estimates, every number zero: a buffer to compute into.
+    pub fn zeros(terms: &Terms<S>, estimates: usize) -> Self {
         let (n, r) = terms.w.shape_generic();
         MotionCommand {
             u: OVector::zeros_generic(n, U1),
             e: OVector::zeros_generic(r, U1),
             s: OVector::zeros_generic(r, U1),
-            c_hat_rate: OVector::<f64, U5>::zeros(),
+            c_hat_rate: Estimates::zeros(estimates),
             robust_gain: 0.0,
         }
     }
@@ -209,7 +216,7 @@ where
         r: &RefSample<S::R, S::C>,
     ) -> Result<MotionCommand<S>> {
         let mut ws = ControllerWorkspace::for_terms(terms);
-        let mut mo = MotionCommand::zeros(terms);
+        let mut mo = MotionCommand::zeros(terms, self.law.estimates());
         self.motion_into(t, terms, state, r, &mut ws, &mut mo)?;
         Ok(mo)
     }
@@ -227,8 +234,9 @@ where
         lambda: &OVector<f64, S::C>,
     ) -> Result<(Decision<S>, MotionCommand<S>)> {
         let mut ws = ControllerWorkspace::for_terms(terms);
-        let mut dec = Decision::zeros(terms);
-        let mut mo = MotionCommand::zeros(terms);
+        let estimates = self.law.estimates();
+        let mut dec = Decision::zeros(terms, estimates);
+        let mut mo = MotionCommand::zeros(terms, estimates);
         self.decide_into(kind, t, terms, state, r, lambda, &mut ws, &mut dec, &mut mo)?;
         Ok((dec, mo))
     }
@@ -278,26 +286,28 @@ where
         } else {
             self.sigma.at(t)
         };
-        let law = if self.law.reads_delta() {
+        let robust_gain = if self.law.reads_delta() {
             let (nu_r, nu_r_dot) = (&ws.nu_r, &ws.nu_r_dot);
             let phi =
                 bounds::bounding_functions_into(terms, nu_r, nu_r_dot, orthonormal, &mut ws.law);
-            self.law.robust_terms(&law::RobustInputs {
+            let at = law::RobustInputs {
                 phi,
                 norm_s: crate::linalg::norm(s),
                 delta,
                 sigma,
-                c_hat: &state.c_hat,
-            })
+                c_hat: state.c_hat.as_slice(),
+            };
+            self.law.robust_terms(&at, mo.c_hat_rate.as_mut_slice())
         } else {
-            law::LawTerms::none()
+            mo.c_hat_rate = Estimates::zeros(mo.c_hat_rate.len());
+            None
         };
         if let Law::ComputedTorque(ct) = &self.law {
             ct.model_into(terms, &ws.nu_r_dot, &mut ws.law);
             *u += &ws.law.model;
         }
         let [rr, x] = &mut ws.red;
-        let reduced = match (&self.k_reduced, law.robust_gain) {
+        let reduced = match (&self.k_reduced, robust_gain) {
             (Some(kz), g) => {
                 kz.mul_to(s, rr);
                 if let Some(g) = g {
@@ -327,8 +337,7 @@ where
             terms.w.mul_to(x, &mut ws.full[1]);
             *u -= &ws.full[1];
         }
-        mo.c_hat_rate = law.c_hat_rate;
-        mo.robust_gain = law.robust_gain.unwrap_or(0.0);
+        mo.robust_gain = robust_gain.unwrap_or(0.0);
         Ok(())
     }
 
@@ -399,7 +408,7 @@ where
         ws.gram[0].mul_to(s, &mut ws.red[0]);
         let v = 0.5 * s.dot(&ws.red[0]);
         if self.law.adapts() {
-            v + self.law.estimates_energy(&state.c_hat)
+            v + self.law.estimates_energy(state.c_hat.as_slice())
         } else {
             v
         }
@@ -554,12 +563,12 @@ where
     pub(crate) fn gain_numerator_in(
         &self,
         terms: &Terms<S>,
-        c_hat: &OVector<f64, U5>,
+        c_hat: &Estimates,
         ws: MotionParts<'_, S>,
     ) -> f64 {
         let (nu_r, nu_r_dot, gram, law_ws) = ws;
         let phi = bounds::bounding_functions_into(terms, nu_r, nu_r_dot, identity(gram), law_ws);
-        self.law.gain_numerator(phi, c_hat)
+        self.law.gain_numerator(phi, c_hat.as_slice())
     }
 
     /// [`Controller::rate_bound_into`] in buffers allocated here.

@@ -14,7 +14,7 @@ use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::plant::{Base, Plant};
 use crate::reference::Reference;
-use nalgebra::{DefaultAllocator, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, OVector};
 use std::marker::PhantomData;
 
 /// A sampled controller with its own states, its reference and a model of
@@ -247,14 +247,11 @@ where
         }
         let saturated = g.saturate(&mut tau);
         // Conditional integration: under a saturated torque the states hold.
-        let rate = if saturated {
-            ControllerState {
-                e_int: OVector::zeros_generic(lambda.shape_generic().0, U1),
-                c_hat: OVector::<f64, U5>::zeros(),
-            }
-        } else {
-            dec.ctrl_rate
-        };
+        let mut rate = dec.ctrl_rate;
+        if saturated {
+            rate.e_int.fill(0.0);
+            rate.c_hat = super::Estimates::zeros(rate.c_hat.len());
+        }
         Ok(Output {
             tau,
             rate,

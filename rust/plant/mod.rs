@@ -64,8 +64,9 @@ pub enum ConstraintKind {
 /// Everything the closed loop and the controllers need at one state, in SI
 /// units (rad, m, kg, N, N m, s).
 ///
-/// `N` generalized coordinates, `M` inputs, `R = N - C` reduced coordinates,
-/// `C` constraints (fixed or dynamic dimensions, see [`crate::dims`]).
+/// Of the sizes `S`: `S::N` generalized coordinates, `S::M` inputs, `S::R =
+/// N - C` reduced coordinates, `S::C` constraints (fixed or dynamic
+/// dimensions, see [`crate::dims`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Terms<S: Sizes>
 where
@@ -182,15 +183,6 @@ where
     }
 }
 
-/// The terms of a plant of fixed size.
-pub type FixedTerms<
-    const N: usize,
-    const M: usize,
-    const R: usize,
-    const C: usize,
-    const P: usize,
-> = Terms<crate::dims::Fixed<N, M, R, C, P>>;
-
 /// The interval a coordinate of `q` is meant to stay in: a URDF joint's
 /// `<limit>`. A run that takes the coordinate outside records where
 /// ([`crate::recorder::LimitCrossing`]); it is not a constraint of the
@@ -209,8 +201,9 @@ pub struct JointLimit {
 
 /// A mechanical system (1) under `C` constraints, evaluated on the constraint.
 ///
-/// `P` is the size of the position state: `R` for a holonomic plant (`q1`),
-/// `N` for a nonholonomic one (`q`).
+/// Of the sizes `S` ([`crate::dims::Sizes`]); `S::P` is the size of the
+/// position state: `S::R` for a holonomic plant (`q1`), `S::N` for a
+/// nonholonomic one (`q`).
 pub trait Plant<S: Sizes>: Clone + Send + Sync
 where
     DefaultAllocator: SizesAllocator<S>,

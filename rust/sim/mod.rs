@@ -15,7 +15,9 @@ pub use scale::{build, build_controller};
 
 use crate::closed_loop::Run;
 use crate::config::Config;
-use crate::controller::{check_period, ControllerState, DriftRecord, Standalone, Status};
+use crate::controller::{
+    check_period, ControlLaw, ControllerState, DriftRecord, Standalone, Status,
+};
 pub use crate::dims::Counts;
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
@@ -23,7 +25,7 @@ use crate::live::{Section, Sections};
 use crate::plant::{ConstraintKind, Plant};
 use crate::recorder::Record;
 use crate::validate::vector;
-use nalgebra::{DefaultAllocator, Dim, OVector, U1, U5};
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What can be read off a simulation between steps.
@@ -234,7 +236,7 @@ where
             tau: self.run.held_torque().as_slice().to_vec(),
             lam: self.run.measured_force().as_slice().to_vec(),
             e_int: x.ctrl.e_int.as_slice().to_vec(),
-            c_hat: x.ctrl.c_hat.into(),
+            c_hat: x.ctrl.c_hat.bounds(),
         })
     }
 
@@ -479,7 +481,7 @@ where
         self.standalone.note_drift(t, &out.status);
         tau.copy_from_slice(out.tau.as_slice());
         e_int_rate.copy_from_slice(out.rate.e_int.as_slice());
-        c_hat_rate.copy_from_slice(out.rate.c_hat.as_slice());
+        c_hat_rate.copy_from_slice(&out.rate.c_hat.bounds());
         Ok(out.status)
     }
 
@@ -489,7 +491,7 @@ where
 
     fn state(&self) -> (Vec<f64>, [f64; 5]) {
         let x = self.standalone.state();
-        (x.e_int.as_slice().to_vec(), x.c_hat.into())
+        (x.e_int.as_slice().to_vec(), x.c_hat.bounds())
     }
 
     fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()> {
@@ -497,14 +499,31 @@ where
         sized("e_int", e_int, x.e_int.len())?;
         sized("c_hat", c_hat, 5)?;
         e_int.copy_from_slice(x.e_int.as_slice());
-        c_hat.copy_from_slice(x.c_hat.as_slice());
+        c_hat.copy_from_slice(&x.c_hat.bounds());
         Ok(())
     }
 
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
+        // The law's estimates; a bound it does not estimate reads 0 and
+        // cannot be set to anything else.
+        let estimates = self
+            .standalone
+            .controller
+            .law
+            .estimates()
+            .min(crate::controller::law::BOUNDS);
+        if let Some(i) = (estimates..c_hat.len()).find(|&i| c_hat[i] != 0.0) {
+            return Err(Error::Input {
+                what: format!("c_hat[{i}]"),
+                message: format!(
+                    "{}: the controller's law adapts {estimates} estimates, so c_hat[{i}] is 0",
+                    Num(c_hat[i])
+                ),
+            });
+        }
         let state = ControllerState {
             e_int: vector(self.standalone.plant.dims().c(), e_int, "e_int")?,
-            c_hat: vector(U5, c_hat, "c_hat")?,
+            c_hat: crate::controller::Estimates::from_slice(&c_hat[..estimates]),
         };
         self.standalone.set_state(state);
         Ok(())

@@ -9,7 +9,7 @@ use crate::config::{
     LawKind, ModeKind, ReferenceConfig, ReferenceKind, ScheduleConfig, ScheduleKind,
 };
 use crate::controller::law::{Adaptive, ComputedTorque, Pd, Robust};
-use crate::controller::{Controller, ControllerState, ForcePi, Guard, Law};
+use crate::controller::{ControlLaw, Controller, ControllerState, ForcePi, Guard, Law};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Num, Result};
@@ -179,7 +179,9 @@ impl ControllerConfig {
             sigma: self.sigma.build("controller.sigma")?,
             force,
         };
-        Ok((ctrl, ControllerState::new(c, c_hat0)))
+        // The state holds as many estimates as the law adapts.
+        let estimates = &c_hat0[..ctrl.law.estimates().min(crate::controller::law::BOUNDS)];
+        Ok((ctrl, ControllerState::new(c, estimates)))
     }
 }
 

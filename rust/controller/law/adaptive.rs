@@ -3,9 +3,8 @@
 //! c_hat_i + gamma_i |s|^2 Phi_i^2 / (|s| Phi_i + delta)`, and the robust
 //! term is `s sum_i c_hat_i Phi_i^2 / (|s| Phi_i + delta)` (Theorems 3 and 4).
 
-use super::{ControlLaw, LawTerms, RobustInputs};
+use super::{ControlLaw, RobustInputs};
 use crate::controller::bounds;
-use nalgebra::{OVector, U5};
 
 /// The adaptive law with its adaptation gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,15 +23,23 @@ impl ControlLaw for Adaptive {
         true
     }
 
-    fn adapts(&self) -> bool {
-        true
+    /// One estimate per bound `c1..c5`.
+    fn estimates(&self) -> usize {
+        5
     }
 
     #[inline(always)]
-    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
-        let (phi, ns, delta, sigma, c_hat) = (at.phi, at.norm_s, at.delta, at.sigma, at.c_hat);
+    fn robust_terms(&self, at: &RobustInputs<'_>, c_hat_rate: &mut [f64]) -> Option<f64> {
+        let (phi, ns, delta, sigma) = (at.phi, at.norm_s, at.delta, at.sigma);
+        // Five of each by construction (`estimates`): as arrays, the loop
+        // below is unrolled with no bounds checks.
+        let (Ok(c_hat), Ok(c_hat_rate)) = (
+            <&[f64; 5]>::try_from(at.c_hat),
+            <&mut [f64; 5]>::try_from(c_hat_rate),
+        ) else {
+            return None;
+        };
         let mut wc = [0.0; 5];
-        let mut c_hat_rate = OVector::<f64, U5>::zeros();
         for i in 0..5 {
             // One division serves both (16) and the robust term: both carry
             // Phi_i^2 / (|s| Phi_i + delta), zero when Phi_i is.
@@ -43,16 +50,13 @@ impl ControlLaw for Adaptive {
         // The gain of the robust term s sum_i c_hat_i Phi_i^2 / (|s| Phi_i +
         // delta), summed in pairs: the torque waits for this sum (and the next
         // state for the torque), so its additions are not made one after another.
-        LawTerms {
-            robust_gain: Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4]),
-            c_hat_rate,
-        }
+        Some(((wc[0] + wc[1]) + (wc[2] + wc[3])) + wc[4])
     }
 
     /// `sum_i max(c_hat_i, 0) Phi_i^2`: `G = sum_i c_hat_i Phi_i^2 / (|s|
     /// Phi_i + delta)` is at most that over `delta` (at these estimates).
-    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
-        (0..5).map(|i| c_hat[i].max(0.0) * phi[i] * phi[i]).sum()
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &[f64]) -> f64 {
+        c_hat.iter().zip(phi).map(|(c, p)| c.max(0.0) * p * p).sum()
     }
 
     /// Theorems 3 and 4: `min{lambda_min(W^T K W), sigma / (2 gamma_i)} /
@@ -80,12 +84,15 @@ impl ControlLaw for Adaptive {
     /// `sum_i c_tilde_i^2 / (2 gamma_i)` with `c_tilde = c_hat - c` when the
     /// true bounds `c` are known (erratum 11), else the printed (18)'s
     /// `sum_i c_hat_i^2 / (2 gamma_i)`.
-    fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
+    fn estimates_energy(&self, c_hat: &[f64]) -> f64 {
         let c = self.true_bounds.unwrap_or([0.0; 5]);
-        (0..5)
-            .map(|i| {
-                let ct = c_hat[i] - c[i];
-                ct * ct / (2.0 * self.gamma[i])
+        c_hat
+            .iter()
+            .zip(c)
+            .zip(self.gamma)
+            .map(|((c_hat, c), gamma)| {
+                let ct = c_hat - c;
+                ct * ct / (2.0 * gamma)
             })
             .sum::<f64>()
     }

@@ -15,24 +15,83 @@ pub use computed_torque::ComputedTorque;
 pub use pd::Pd;
 pub use robust::Robust;
 
-use nalgebra::{OVector, U5};
+/// How many bounds Property 2 gives, `c1..c5`: the most estimates a law can
+/// adapt, one per bound.
+pub const BOUNDS: usize = 5;
 
-/// What a law's robust term and adaptation add to the motion command.
-pub struct LawTerms {
-    /// The gain `G` of the robust term `r = G s` in reduced coordinates
-    /// (`u -= W^+ r`): `Phi^2 / (|s| Phi + delta)` for (7)/(14), `sum_i c_hat_i
-    /// Phi_i^2 / (|s| Phi_i + delta)` for (15)/(20); `None` for a law without one.
-    pub robust_gain: Option<f64>,
-    /// `d/dt c_hat` (zero for the laws that do not adapt).
-    pub c_hat_rate: OVector<f64, U5>,
+/// The estimates `c_hat` a law adapts, as many as [`ControlLaw::estimates`]
+/// says (the adaptive laws all five bounds', the others none). They are held
+/// inline, with room for [`BOUNDS`], so that a controller's state is copied
+/// without a heap and its by-value forms (the standalone controller's
+/// update, a test's evaluation) allocate nothing; the room past the law's
+/// count stays zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimates {
+    values: [f64; BOUNDS],
+    len: usize,
 }
 
-impl LawTerms {
-    /// No robust term, no adaptation: the baselines'.
-    pub fn none() -> Self {
-        LawTerms {
-            robust_gain: None,
-            c_hat_rate: OVector::<f64, U5>::zeros(),
+impl Estimates {
+    /// `len` estimates (at most [`BOUNDS`]), every one zero.
+    pub fn zeros(len: usize) -> Self {
+        Estimates {
+            values: [0.0; BOUNDS],
+            len: len.min(BOUNDS),
+        }
+    }
+
+    /// The estimates `values` (the first [`BOUNDS`] of them).
+    pub fn from_slice(values: &[f64]) -> Self {
+        let mut out = Estimates::zeros(values.len());
+        let len = out.len;
+        out.values[..len].copy_from_slice(&values[..len]);
+        out
+    }
+
+    /// How many there are.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the law adapts none.
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The estimates.
+    #[inline(always)]
+    pub fn as_slice(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+
+    /// The estimates, to write.
+    #[inline(always)]
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        &mut self.values[..self.len]
+    }
+
+    /// The estimates of the five bounds `c1..c5`, zero for a bound the law
+    /// does not estimate: what a record, a host and the bindings read.
+    #[inline(always)]
+    pub fn bounds(&self) -> [f64; BOUNDS] {
+        self.values
+    }
+
+    /// `self = x + h * rate`, estimate by estimate.
+    #[inline(always)]
+    pub fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
+        for i in 0..self.len {
+            self.values[i] = x.values[i] + rate.values[i] * h;
+        }
+    }
+
+    /// `self += h * rate`, estimate by estimate.
+    #[inline(always)]
+    pub fn add_scaled(&mut self, h: f64, rate: &Self) {
+        for i in 0..self.len {
+            self.values[i] += rate.values[i] * h;
         }
     }
 }
@@ -47,8 +106,9 @@ pub struct RobustInputs<'a> {
     pub delta: f64,
     /// `sigma(t)` (NaN for a law that does not adapt).
     pub sigma: f64,
-    /// The estimates `c_hat`.
-    pub c_hat: &'a OVector<f64, U5>,
+    /// The estimates `c_hat`, as many as the law adapts
+    /// ([`ControlLaw::estimates`]).
+    pub c_hat: &'a [f64],
 }
 
 /// A control law of the paper or a baseline. The motion command they share
@@ -56,9 +116,15 @@ pub struct RobustInputs<'a> {
 /// from the bounding functions, or (computed torque) a model term
 /// ([`ComputedTorque::model_into`]).
 pub trait ControlLaw {
-    /// Whether the law reads `sigma(t)` (the adaptive laws).
+    /// How many estimates `c_hat` the law adapts: the length of its state
+    /// `c_hat` and of its rate; 0 by default.
+    fn estimates(&self) -> usize {
+        0
+    }
+
+    /// Whether the law reads `sigma(t)`: whether it adapts any estimate.
     fn adapts(&self) -> bool {
-        false
+        self.estimates() > 0
     }
 
     /// Whether the law reads `delta(t)` and the bounding functions (the
@@ -68,10 +134,15 @@ pub trait ControlLaw {
         false
     }
 
-    /// The law's robust term and adaptation at one instant; none by default.
-    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
-        let _ = at;
-        LawTerms::none()
+    /// The law's robust term and adaptation at one instant: the gain `G`
+    /// of the robust term `r = G s` in reduced coordinates (`u -= W^+ r`),
+    /// `Phi^2 / (|s| Phi + delta)` for (7)/(14), `sum_i c_hat_i Phi_i^2 /
+    /// (|s| Phi_i + delta)` for (15)/(20), and `d/dt c_hat` written into
+    /// `c_hat_rate` (as long as `at.c_hat`). `None` (the default) for a law
+    /// without a robust term.
+    fn robust_terms(&self, at: &RobustInputs<'_>, c_hat_rate: &mut [f64]) -> Option<f64> {
+        let _ = (at, c_hat_rate);
+        None
     }
 
     /// The rate `nu` of the law's theorem from `lambda_min(W^T K W)` and
@@ -90,7 +161,7 @@ pub trait ControlLaw {
 
     /// The part of the Lyapunov function beyond `s^T D_W s / 2` (the
     /// estimates' for the adaptive laws; zero by default).
-    fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
+    fn estimates_energy(&self, c_hat: &[f64]) -> f64 {
         let _ = c_hat;
         0.0
     }
@@ -99,7 +170,7 @@ pub trait ControlLaw {
     /// from the bounding functions `phi` and the estimates `c_hat`: what
     /// bounds `G` as `delta(t) -> 0` (0 for a law without a robust term, the
     /// default).
-    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &[f64]) -> f64 {
         let _ = (phi, c_hat);
         0.0
     }
@@ -131,6 +202,10 @@ macro_rules! each_law {
 }
 
 impl ControlLaw for Law {
+    fn estimates(&self) -> usize {
+        each_law!(self, l => l.estimates())
+    }
+
     fn adapts(&self) -> bool {
         each_law!(self, l => l.adapts())
     }
@@ -140,8 +215,8 @@ impl ControlLaw for Law {
     }
 
     #[inline(always)]
-    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
-        each_law!(self, l => l.robust_terms(at))
+    fn robust_terms(&self, at: &RobustInputs<'_>, c_hat_rate: &mut [f64]) -> Option<f64> {
+        each_law!(self, l => l.robust_terms(at, c_hat_rate))
     }
 
     fn rate_bound(&self, gain: f64, inertia: f64, sigma: f64) -> f64 {
@@ -152,11 +227,11 @@ impl ControlLaw for Law {
         each_law!(self, l => l.delta_bar(delta, sigma))
     }
 
-    fn estimates_energy(&self, c_hat: &OVector<f64, U5>) -> f64 {
+    fn estimates_energy(&self, c_hat: &[f64]) -> f64 {
         each_law!(self, l => l.estimates_energy(c_hat))
     }
 
-    fn gain_numerator(&self, phi: [f64; 5], c_hat: &OVector<f64, U5>) -> f64 {
+    fn gain_numerator(&self, phi: [f64; 5], c_hat: &[f64]) -> f64 {
         each_law!(self, l => l.gain_numerator(phi, c_hat))
     }
 }

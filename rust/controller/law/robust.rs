@@ -2,9 +2,8 @@
 //! `r = G s` of gain `G = Phi^2 / (|s| Phi + delta)` with `Phi = sum_i c_i
 //! Phi_i` from known bounds `c1..c5` of Property 2 (Theorems 1 and 2).
 
-use super::{ControlLaw, LawTerms, RobustInputs};
+use super::{ControlLaw, RobustInputs};
 use crate::controller::bounds;
-use nalgebra::{OVector, U5};
 
 /// The robust law with its bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,16 +19,13 @@ impl ControlLaw for Robust {
     }
 
     #[inline(always)]
-    fn robust_terms(&self, at: &RobustInputs<'_>) -> LawTerms {
+    fn robust_terms(&self, at: &RobustInputs<'_>, _c_hat_rate: &mut [f64]) -> Option<f64> {
         let total: f64 = (0..5).map(|i| self.bounds[i] * at.phi[i]).sum();
-        LawTerms {
-            robust_gain: Some(bounds::weight(at.norm_s, total, at.delta)),
-            c_hat_rate: OVector::<f64, U5>::zeros(),
-        }
+        Some(bounds::weight(at.norm_s, total, at.delta))
     }
 
     /// `Phi^2`: `G = Phi^2 / (|s| Phi + delta) <= Phi^2 / delta`.
-    fn gain_numerator(&self, phi: [f64; 5], _c_hat: &OVector<f64, U5>) -> f64 {
+    fn gain_numerator(&self, phi: [f64; 5], _c_hat: &[f64]) -> f64 {
         let total: f64 = (0..5).map(|i| self.bounds[i] * phi[i]).sum();
         total * total
     }
