@@ -80,8 +80,6 @@ where
     /// The signals a run records; default all. Those left out are not
     /// computed either (`V`, `residual` and `nu` cost the most).
     pub signals: Signals,
-    /// `M` and `P` appear only in the plant's type.
-    pub(crate) _dims: std::marker::PhantomData<(S::M, S::P)>,
 }
 
 impl<Pl, S: Sizes> ClosedLoop<Pl, S>

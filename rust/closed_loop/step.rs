@@ -90,7 +90,6 @@ where
     pub(super) ones: OVector<f64, S::C>,
     pub(super) lam_c: OVector<f64, S::C>,
     pub(super) motion: MotionWorkspace<S>,
-    pub(super) _m: std::marker::PhantomData<S::M>,
 }
 
 /// Everything a step computes, allocated when its run starts.
@@ -143,7 +142,6 @@ where
                 ones: OVector::repeat_generic(d.c(), U1, 1.0),
                 lam_c: OVector::zeros_generic(d.c(), U1),
                 motion: MotionWorkspace::new(d.n(), d.r()),
-                _m: std::marker::PhantomData,
             },
             dec: Decision {
                 tau: OVector::zeros_generic(d.m(), U1),

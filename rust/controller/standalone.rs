@@ -15,7 +15,6 @@ use crate::error::{Error, Num, Result};
 use crate::plant::{Base, Plant};
 use crate::reference::Reference;
 use nalgebra::{DefaultAllocator, OVector};
-use std::marker::PhantomData;
 
 /// A sampled controller with its own states, its reference and a model of
 /// the plant's kinematics and dynamics (for `W`, `J`, `B`, and for computed
@@ -60,7 +59,6 @@ where
     /// a query twice gives the same torque, and `advance` keeps the
     /// torque's warm start as `update` would.
     query: Pl::Data,
-    _sizes: PhantomData<(S::M, S::P)>,
 }
 
 #[derive(Clone, Debug)]
@@ -115,7 +113,6 @@ where
             pending: None,
             saturations: 0,
             drift: DriftRecord::default(),
-            _sizes: PhantomData,
         }
     }
 
@@ -176,7 +173,6 @@ where
             reference: &self.reference,
             guard: &self.guard,
             state: &self.state,
-            _p: PhantomData,
         };
         parts.output(data, t, q, qdot, lambda)
     }
@@ -193,7 +189,6 @@ where
     reference: &'a Reference<S::R, S::C>,
     guard: &'a Guard<S::M>,
     state: &'a ControllerState<S>,
-    _p: PhantomData<S::P>,
 }
 
 impl<'a, Pl, S: Sizes> Computation<'a, Pl, S>
@@ -208,7 +203,6 @@ where
             reference: &s.reference,
             guard: &s.guard,
             state: &s.state,
-            _p: PhantomData,
         }
     }
 

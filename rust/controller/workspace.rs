@@ -128,7 +128,6 @@ where
             full: [nv(), nv(), nv(), nv()],
             model: nv(),
             spectral: SpectralWorkspace::new(n, r, c),
-            _m: std::marker::PhantomData,
         }
     }
 }
@@ -177,5 +176,4 @@ where
     /// The law's model term in generalized forces (computed torque's).
     pub(crate) model: OVector<f64, S::N>,
     pub(crate) spectral: SpectralWorkspace<S::N, S::R, S::C>,
-    pub(crate) _m: std::marker::PhantomData<S::M>,
 }

@@ -516,7 +516,7 @@ where
             return Err(Error::Input {
                 what: format!("c_hat[{i}]"),
                 message: format!(
-                    "{}: the controller's law adapts {estimates} estimates, so c_hat[{i}] is 0",
+                    "{}: the controller's law adapts {estimates} of the five estimates; the others stay 0",
                     Num(c_hat[i])
                 ),
             });

@@ -344,7 +344,6 @@ where
         mode,
         max_state: cfg.max_state,
         signals: Signals::parse(&cfg.signals)?,
-        _dims: std::marker::PhantomData,
     };
     let run = Run::new(
         lp,
