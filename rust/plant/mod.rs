@@ -199,6 +199,12 @@ pub struct JointLimit {
     pub upper: f64,
 }
 
+/// A reduced state `(pos, nu)`: `(q1, q1')` or `(q, z')`.
+pub type ReducedState<S> = (OVector<f64, <S as Sizes>::P>, OVector<f64, <S as Sizes>::R>);
+
+/// `(nu', lambda)` of (1) on the constraint.
+pub type AccelerationAndForce<S> = (OVector<f64, <S as Sizes>::R>, OVector<f64, <S as Sizes>::C>);
+
 /// A mechanical system (1) under `C` constraints, evaluated on the constraint.
 ///
 /// Of the sizes `S` ([`crate::dims::Sizes`]); `S::P` is the size of the
@@ -360,19 +366,12 @@ where
     /// The reduced state read off a measured full state `(q, q')`, without
     /// checking the constraint (a controller on real hardware reads what its
     /// sensors give): `(q1, q1')` or `(q, z')`.
-    fn measure(
-        &self,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-    ) -> Result<(OVector<f64, S::P>, OVector<f64, S::R>)>;
+    fn measure(&self, q: &OVector<f64, S::N>, qdot: &OVector<f64, S::N>)
+        -> Result<ReducedState<S>>;
 
     /// The reduced state of a full initial state `(q, q')`, checking that it
     /// lies on the constraint. Errors name the fields `plant.q0`, `plant.qdot0`.
-    fn reduce(
-        &self,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-    ) -> Result<(OVector<f64, S::P>, OVector<f64, S::R>)>;
+    fn reduce(&self, q: &OVector<f64, S::N>, qdot: &OVector<f64, S::N>) -> Result<ReducedState<S>>;
 
     /// The ranges the plant's description gives its position-state
     /// coordinates and reduced velocities (a URDF's joint limits), which a
@@ -407,7 +406,7 @@ pub fn constrained_motion<S: Sizes>(
     terms: &Terms<S>,
     f: &OVector<f64, S::N>,
     feed: &OVector<f64, S::C>,
-) -> Option<(OVector<f64, S::R>, OVector<f64, S::C>)>
+) -> Option<AccelerationAndForce<S>>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
