@@ -118,7 +118,8 @@ declared_table! {
         /// Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law.
         /// Default 0.1.
         pub gamma: Vec<f64> = vec![0.1; 5],
-        /// Initial estimates c_hat_1..c_hat_5. Default 0.
+        /// Initial estimates c_hat_1..c_hat_5 for the adaptive law (the other
+        /// laws adapt none: their c_hat reads 0). Default 0.
         pub c_hat0: Vec<f64> = vec![0.0; 5],
         /// Proportional force gains, one per constraint, > -1. Default [0.1].
         pub k_lambda ("K_lambda"): Vec<f64> = vec![0.1],

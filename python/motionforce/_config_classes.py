@@ -130,7 +130,8 @@ class Controller:
       c) and delta_bar for the Theorem 3/4 check; the law never reads them. Default zeros (for
       the adaptive law: unknown, V is the printed (18)).
     - ``gamma``: Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law. Default 0.1.
-    - ``c_hat0``: Initial estimates c_hat_1..c_hat_5. Default 0.
+    - ``c_hat0``: Initial estimates c_hat_1..c_hat_5 for the adaptive law (the other laws adapt
+      none: their c_hat reads 0). Default 0.
     - ``K_lambda``: Proportional force gains, one per constraint, > -1. Default [0.1].
     - ``K_I``: Integral force gains (1/s), one per constraint, >= 0. Default [1].
     - ``delta``: delta(t) (W: it adds to |s| Phi, torque times velocity, and to V'). Default
@@ -169,7 +170,9 @@ class Controller:
     gamma: list[float] = field(default_factory=lambda: [0.1, 0.1, 0.1, 0.1, 0.1])
     """Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law. Default 0.1."""
     c_hat0: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0])
-    """Initial estimates c_hat_1..c_hat_5. Default 0."""
+    """Initial estimates c_hat_1..c_hat_5 for the adaptive law (the other laws adapt none: their
+    c_hat reads 0). Default 0.
+    """
     K_lambda: list[float] = field(default_factory=lambda: [0.1])
     """Proportional force gains, one per constraint, > -1. Default [0.1]."""
     K_I: list[float] = field(default_factory=lambda: [1.0])
