@@ -108,32 +108,25 @@ pub struct Dims<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> {
     pub p: P,
 }
 
+/// Each accessor of [`Sizes`] as the field of its name.
+macro_rules! field_accessors {
+    ($($field:ident: $dim:ident),*) => {
+        $(
+            #[inline(always)]
+            fn $field(&self) -> $dim {
+                self.$field
+            }
+        )*
+    };
+}
+
 impl<N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Sizes for Dims<N, M, R, C, P> {
     type N = N;
     type M = M;
     type R = R;
     type C = C;
     type P = P;
-    #[inline(always)]
-    fn n(&self) -> N {
-        self.n
-    }
-    #[inline(always)]
-    fn m(&self) -> M {
-        self.m
-    }
-    #[inline(always)]
-    fn r(&self) -> R {
-        self.r
-    }
-    #[inline(always)]
-    fn c(&self) -> C {
-        self.c
-    }
-    #[inline(always)]
-    fn p(&self) -> P {
-        self.p
-    }
+    field_accessors!(n: N, m: M, r: R, c: C, p: P);
 }
 
 /// The shape of a plant of fixed size: `N` coordinates, `M` inputs, `R`
