@@ -111,20 +111,28 @@ fn flags(s: Status) -> c_int {
     (if s.drifted { MF_DRIFT } else { 0 }) | (if s.saturated { MF_SATURATED } else { 0 })
 }
 
+/// Whether there are `len` values to read or write at `p`: none for a
+/// `len` of 0, whatever `p`; NULL is refused otherwise.
+#[inline]
+fn present(null: bool, len: usize, what: &str) -> Result<bool, Failure> {
+    match (len, null) {
+        (0, _) => Ok(false),
+        (_, true) => Err(fail(MF_ERR_NULL, format!("{what} is NULL"))),
+        _ => Ok(true),
+    }
+}
+
 /// The `len` values at `p`; NULL is refused unless `len` is 0.
 ///
 /// # Safety
 /// `p` points to `len` readable values, or is NULL.
 #[inline]
 unsafe fn input<'a>(p: *const f64, len: usize, what: &str) -> Result<&'a [f64], Failure> {
-    if len == 0 {
-        Ok(&[])
-    } else if p.is_null() {
-        Err(fail(MF_ERR_NULL, format!("{what} is NULL")))
-    } else {
+    Ok(match present(p.is_null(), len, what)? {
         // SAFETY: the caller's promise.
-        Ok(unsafe { std::slice::from_raw_parts(p, len) })
-    }
+        true => unsafe { std::slice::from_raw_parts(p, len) },
+        false => &[],
+    })
 }
 
 /// Room for `len` values at `p`; NULL is refused unless `len` is 0.
@@ -133,14 +141,22 @@ unsafe fn input<'a>(p: *const f64, len: usize, what: &str) -> Result<&'a [f64], 
 /// `p` points to `len` writable values, or is NULL.
 #[inline]
 unsafe fn output<'a>(p: *mut f64, len: usize, what: &str) -> Result<&'a mut [f64], Failure> {
-    if len == 0 {
-        Ok(&mut [])
-    } else if p.is_null() {
-        Err(fail(MF_ERR_NULL, format!("{what} is NULL")))
-    } else {
+    Ok(match present(p.is_null(), len, what)? {
         // SAFETY: the caller's promise.
-        Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
-    }
+        true => unsafe { std::slice::from_raw_parts_mut(p, len) },
+        false => &mut [],
+    })
+}
+
+/// Writes `value` into `out`, refusing NULL; [`MF_OK`].
+///
+/// # Safety
+/// `out` is NULL or writable.
+#[inline]
+unsafe fn put<T>(out: *mut T, value: T) -> Result<c_int, Failure> {
+    // SAFETY: the caller's promise.
+    *unsafe { out.as_mut() }.ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))? = value;
+    Ok(MF_OK)
 }
 
 #[inline]
@@ -166,16 +182,18 @@ fn finite(what: &str, v: &[f64]) -> Result<(), Failure> {
     }
 }
 
-/// The measurements at `q`, `qdot`, `lam`, their sizes and values checked.
+/// The measurements at `q`, `qdot`, `lam`, their sizes and values checked,
+/// and the room for the torque.
 struct Measured<'a> {
     t: f64,
     q: &'a [f64],
     qdot: &'a [f64],
     lam: &'a [f64],
+    tau: &'a mut [f64],
 }
 
 impl mf_controller {
-    /// Checks and reads the measurements.
+    /// Checks and reads the measurements, and the room for the torque.
     ///
     /// # Safety
     /// Each pointer points to its count of values, or is NULL.
@@ -190,6 +208,8 @@ impl mf_controller {
         n_qdot: usize,
         lam: *const f64,
         n_lam: usize,
+        tau: *mut f64,
+        n_tau: usize,
     ) -> Result<Measured<'a>, Failure> {
         let s = self.sizes;
         sized("q", n_q, s.n)?;
@@ -209,7 +229,16 @@ impl mf_controller {
         finite("q", q)?;
         finite("qdot", qdot)?;
         finite("lam", lam)?;
-        Ok(Measured { t, q, qdot, lam })
+        sized("tau_out", n_tau, s.m)?;
+        // SAFETY: the caller's promise.
+        let tau = unsafe { output(tau, n_tau, "tau_out")? };
+        Ok(Measured {
+            t,
+            q,
+            qdot,
+            lam,
+            tau,
+        })
     }
 
     #[cold]
@@ -233,14 +262,15 @@ impl mf_controller {
     }
 }
 
-/// Runs `f` on the controller behind `ctrl`, catching a panic; the status.
+/// Runs `f` on the controller at `ctrl` (refusing NULL and a poisoned
+/// controller), catching a panic; the status, a failure recorded.
 ///
 /// # Safety
 /// `ctrl` is NULL or a controller from [`mf_controller_new`] not yet freed.
 #[inline]
-unsafe fn entry(
+unsafe fn guarded(
     ctrl: *mut mf_controller,
-    f: impl FnOnce(&mut mf_controller) -> Result<c_int, Failure>,
+    f: impl FnOnce(*mut mf_controller) -> Result<c_int, Failure>,
 ) -> c_int {
     if ctrl.is_null() {
         return MF_ERR_NULL;
@@ -250,34 +280,37 @@ unsafe fn entry(
     if unsafe { (*ctrl).poisoned.get() } {
         return MF_ERR_PANIC;
     }
-    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *ctrl }))) {
+    match catch_unwind(AssertUnwindSafe(|| f(ctrl))) {
         Ok(Ok(code)) => code,
         Ok(Err(failure)) => unsafe { (*ctrl).record(failure) },
         Err(_) => unsafe { (*ctrl).poison() },
     }
 }
 
-/// [`entry`] for what only reads the controller.
+/// [`guarded`] for what changes the controller.
 ///
 /// # Safety
-/// As [`entry`].
+/// As [`guarded`].
+#[inline]
+unsafe fn entry(
+    ctrl: *mut mf_controller,
+    f: impl FnOnce(&mut mf_controller) -> Result<c_int, Failure>,
+) -> c_int {
+    // SAFETY: the caller's promise; `guarded` refused NULL.
+    unsafe { guarded(ctrl, |c| f(&mut *c)) }
+}
+
+/// [`guarded`] for what only reads the controller: no `&mut` is made.
+///
+/// # Safety
+/// As [`guarded`].
 #[inline]
 unsafe fn entry_ref(
     ctrl: *const mf_controller,
     f: impl FnOnce(&mf_controller) -> Result<c_int, Failure>,
 ) -> c_int {
-    // SAFETY: the caller's promise.
-    let Some(c) = (unsafe { ctrl.as_ref() }) else {
-        return MF_ERR_NULL;
-    };
-    if c.poisoned.get() {
-        return MF_ERR_PANIC;
-    }
-    match catch_unwind(AssertUnwindSafe(|| f(c))) {
-        Ok(Ok(code)) => code,
-        Ok(Err(failure)) => c.record(failure),
-        Err(_) => c.poison(),
-    }
+    // SAFETY: the caller's promise; `guarded` refused NULL.
+    unsafe { guarded(ctrl.cast_mut(), |c| f(&*c)) }
 }
 
 /// Copies `text` into `buf` (`len` bytes), truncated and NUL-terminated;
@@ -373,17 +406,14 @@ pub unsafe extern "C" fn mf_controller_sizes(
     // SAFETY: the caller's promise.
     unsafe {
         entry_ref(ctrl, |c| {
-            let out = out
-                .as_mut()
-                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))?;
             let s = c.sizes;
-            *out = mf_sizes {
+            let sizes = mf_sizes {
                 n: s.n,
                 m: s.m,
                 r: s.r,
                 c: s.c,
             };
-            Ok(MF_OK)
+            put(out, sizes)
         })
     }
 }
@@ -395,13 +425,7 @@ pub unsafe extern "C" fn mf_controller_sizes(
 #[no_mangle]
 pub unsafe extern "C" fn mf_controller_period(ctrl: *const mf_controller, out: *mut f64) -> c_int {
     // SAFETY: the caller's promise.
-    unsafe {
-        entry_ref(ctrl, |c| {
-            *out.as_mut()
-                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))? = c.inner.period();
-            Ok(MF_OK)
-        })
-    }
+    unsafe { entry_ref(ctrl, |c| put(out, c.inner.period())) }
 }
 
 /// The torque at time `t` (s) for the measured `q`, `qdot` (`n` each) and
@@ -429,10 +453,8 @@ pub unsafe extern "C" fn mf_controller_update(
     // SAFETY: the caller's promise.
     unsafe {
         entry(ctrl, |c| {
-            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
-            sized("tau_out", n_tau, c.sizes.m)?;
-            let tau = output(tau_out, n_tau, "tau_out")?;
-            let status = c.inner.update(x.t, x.q, x.qdot, x.lam, period, tau)?;
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam, tau_out, n_tau)?;
+            let status = c.inner.update(x.t, x.q, x.qdot, x.lam, period, x.tau)?;
             Ok(flags(status))
         })
     }
@@ -460,10 +482,8 @@ pub unsafe extern "C" fn mf_controller_torque(
     // SAFETY: the caller's promise.
     unsafe {
         entry(ctrl, |c| {
-            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
-            sized("tau_out", n_tau, c.sizes.m)?;
-            let tau = output(tau_out, n_tau, "tau_out")?;
-            Ok(flags(c.inner.torque(x.t, x.q, x.qdot, x.lam, tau)?))
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam, tau_out, n_tau)?;
+            Ok(flags(c.inner.torque(x.t, x.q, x.qdot, x.lam, x.tau)?))
         })
     }
 }
@@ -513,14 +533,12 @@ pub unsafe extern "C" fn mf_controller_rates(
     // SAFETY: the caller's promise.
     unsafe {
         entry(ctrl, |c| {
-            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam)?;
-            sized("tau_out", n_tau, c.sizes.m)?;
+            let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam, tau_out, n_tau)?;
             sized("e_int_rate", n_e_int_rate, c.sizes.c)?;
             sized("c_hat_rate", n_c_hat_rate, 5)?;
-            let tau = output(tau_out, n_tau, "tau_out")?;
             let e = output(e_int_rate, n_e_int_rate, "e_int_rate")?;
             let ch = output(c_hat_rate, n_c_hat_rate, "c_hat_rate")?;
-            Ok(flags(c.inner.rates(x.t, x.q, x.qdot, x.lam, tau, e, ch)?))
+            Ok(flags(c.inner.rates(x.t, x.q, x.qdot, x.lam, x.tau, e, ch)?))
         })
     }
 }
@@ -579,13 +597,7 @@ pub unsafe extern "C" fn mf_controller_saturations(
     out: *mut u64,
 ) -> c_int {
     // SAFETY: the caller's promise.
-    unsafe {
-        entry_ref(ctrl, |c| {
-            *out.as_mut()
-                .ok_or_else(|| fail(MF_ERR_NULL, "out is NULL"))? = c.inner.saturations();
-            Ok(MF_OK)
-        })
-    }
+    unsafe { entry_ref(ctrl, |c| put(out, c.inner.saturations())) }
 }
 
 /// Sets one `controller.*` or `reference.*` key (`"controller.K_I"`), or a
