@@ -1,6 +1,7 @@
 //! External disturbances `d(t)` added to the plant as in (1). The paper's
 //! scenarios use none (docs/errata.md, erratum 8).
 
+use crate::splitmix::SplitMix64;
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
@@ -140,25 +141,6 @@ where
                 amplitude.norm()
             }
         }
-    }
-}
-
-/// SplitMix64: a tiny, portable, seedable generator (no dependency, the
-/// same stream on every platform).
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 }
 

@@ -49,6 +49,7 @@ pub mod schedule;
 pub mod schema;
 pub mod sim;
 pub mod sincos;
+pub mod splitmix;
 pub mod toml_text;
 pub mod validate;
 

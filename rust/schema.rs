@@ -356,24 +356,15 @@ impl<'de> serde::de::Visitor<'de> for ContentVisitor {
     }
     fn visit_seq<A: serde::de::SeqAccess<'de>>(
         self,
-        mut seq: A,
+        seq: A,
     ) -> std::result::Result<Content, A::Error> {
-        let mut items = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(4096));
-        while let Some(item) = seq.next_element()? {
-            items.push(item);
-        }
-        Ok(Content::Seq(items))
+        Ok(Content::Seq(seq_items(seq)?))
     }
     fn visit_map<A: serde::de::MapAccess<'de>>(
         self,
-        mut map: A,
+        map: A,
     ) -> std::result::Result<Content, A::Error> {
-        let mut entries = Vec::with_capacity(map.size_hint().unwrap_or(0).min(4096));
-        while let Some(key) = map.next_key::<String>()? {
-            let value = map.next_value()?;
-            entries.push((key, value));
-        }
-        Ok(Content::Map(entries))
+        Ok(Content::Map(map_entries(map)?))
     }
 }
 
@@ -915,6 +906,32 @@ pub fn did_you_mean(name: &str, known: &[&str]) -> String {
     } else {
         format!("; did you mean {}?", same.join(" or "))
     }
+}
+
+/// Room reserved for a sequence or map at most, whatever length it announces.
+const ROOM: usize = 4096;
+
+/// The items of a sequence being deserialized.
+pub fn seq_items<'de, A: serde::de::SeqAccess<'de>, T: serde::Deserialize<'de>>(
+    mut seq: A,
+) -> std::result::Result<Vec<T>, A::Error> {
+    let mut items = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(ROOM));
+    while let Some(item) = seq.next_element()? {
+        items.push(item);
+    }
+    Ok(items)
+}
+
+/// The entries of a map being deserialized, in the order written (a key
+/// written twice is kept twice, for the reader to judge).
+pub fn map_entries<'de, A: serde::de::MapAccess<'de>, V: serde::Deserialize<'de>>(
+    mut map: A,
+) -> std::result::Result<Vec<(String, V)>, A::Error> {
+    let mut entries = Vec::with_capacity(map.size_hint().unwrap_or(0).min(ROOM));
+    while let Some(entry) = map.next_entry()? {
+        entries.push(entry);
+    }
+    Ok(entries)
 }
 
 #[cfg(test)]

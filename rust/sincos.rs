@@ -201,12 +201,10 @@ mod tests {
 
     /// A SplitMix64 stream mapped to `[-1, 1)`.
     fn uniform(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = *seed;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        let mut g = crate::splitmix::SplitMix64(*seed);
+        let x = 2.0 * g.unit() - 1.0;
+        *seed = g.0;
+        x
     }
 
     #[test]

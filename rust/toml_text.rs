@@ -205,6 +205,22 @@ pub struct TomlError {
 }
 
 impl TomlError {
+    /// An error of the text at `line` and `column`, where known.
+    fn in_text(kind: ErrorKind, line: Option<usize>, column: Option<usize>) -> Self {
+        TomlError {
+            kind,
+            key: None,
+            line,
+            column,
+        }
+    }
+
+    /// An error of the text at the byte `offset`, with its line and column.
+    fn at(kind: ErrorKind, lines: &Lines<'_>, offset: usize) -> Self {
+        let (line, column) = lines.at(offset);
+        Self::in_text(kind, Some(line), Some(column))
+    }
+
     /// What is wrong, without where.
     pub fn reason(&self) -> String {
         match &self.kind {
@@ -259,18 +275,10 @@ pub fn parse(text: &str) -> Result<Table, TomlError> {
     let lines = Lines::new(text);
     check_limits(text, &lines)?;
     let doc = DeTable::parse(text).map_err(|e| {
-        let (line, column) = match e.span() {
-            Some(span) => {
-                let (line, column) = lines.at(span.start);
-                (Some(line), Some(column))
-            }
-            None => (None, None),
-        };
-        TomlError {
-            kind: ErrorKind::Syntax(e.message().to_string()),
-            key: None,
-            line,
-            column,
+        let kind = ErrorKind::Syntax(e.message().to_string());
+        match e.span() {
+            Some(span) => TomlError::at(kind, &lines, span.start),
+            None => TomlError::in_text(kind, None, None),
         }
     })?;
     table(doc.into_inner(), &lines, 0, None)
@@ -279,12 +287,11 @@ pub fn parse(text: &str) -> Result<Table, TomlError> {
 /// Reads one TOML value written on one line (what may follow `key =`).
 pub fn parse_value(text: &str) -> Result<Value, TomlError> {
     if text.contains(['\n', '\r']) {
-        return Err(TomlError {
-            kind: ErrorKind::Syntax("a line break in a value of one line".to_string()),
-            key: None,
-            line: None,
-            column: None,
-        });
+        return Err(TomlError::in_text(
+            ErrorKind::Syntax("a line break in a value of one line".to_string()),
+            None,
+            None,
+        ));
     }
     let mut doc = parse(&format!("v = {text}")).map_err(|mut e| {
         // the value's own path, without the `v` it was read under
@@ -293,12 +300,11 @@ pub fn parse_value(text: &str) -> Result<Value, TomlError> {
     })?;
     match doc.entries.pop() {
         Some(entry) if doc.entries.is_empty() && entry.key == "v" => Ok(entry.value),
-        _ => Err(TomlError {
-            kind: ErrorKind::Syntax("more than one value".to_string()),
-            key: None,
-            line: None,
-            column: None,
-        }),
+        _ => Err(TomlError::in_text(
+            ErrorKind::Syntax("more than one value".to_string()),
+            None,
+            None,
+        )),
     }
 }
 
@@ -433,12 +439,7 @@ fn check_limits(text: &str, lines: &Lines<'_>) -> Result<(), TomlError> {
     toml_parser::parser::parse_document(&tokens, &mut limits, &mut ());
     match limits.broken {
         None => Ok(()),
-        Some((kind, offset)) => Err(TomlError {
-            kind,
-            key: None,
-            line: Some(lines.line(offset)),
-            column: None,
-        }),
+        Some((kind, offset)) => Err(TomlError::in_text(kind, Some(lines.line(offset)), None)),
     }
 }
 
@@ -473,12 +474,7 @@ impl Step<'_> {
 }
 
 fn too_deep(lines: &Lines<'_>, offset: usize) -> TomlError {
-    TomlError {
-        kind: ErrorKind::TooDeep,
-        key: None,
-        line: Some(lines.line(offset)),
-        column: None,
-    }
+    TomlError::in_text(ErrorKind::TooDeep, Some(lines.line(offset)), None)
 }
 
 /// `de` as a [`Table`] at `depth` containers below the document.
@@ -529,22 +525,11 @@ fn value(
                         std::num::IntErrorKind::PosOverflow | std::num::IntErrorKind::NegOverflow
                     ) =>
                 {
-                    let (line, column) = lines.at(offset);
-                    return Err(TomlError {
-                        kind: ErrorKind::Syntax(format!("invalid integer {:?}", i.as_str())),
-                        key: None,
-                        line: Some(line),
-                        column: Some(column),
-                    });
+                    let kind = ErrorKind::Syntax(format!("invalid integer {:?}", i.as_str()));
+                    return Err(TomlError::at(kind, lines, offset));
                 }
                 Err(_) if digits.len() > MAX_INTEGER_DIGITS => {
-                    let (line, column) = lines.at(offset);
-                    return Err(TomlError {
-                        kind: ErrorKind::LongInteger,
-                        key: None,
-                        line: Some(line),
-                        column: Some(column),
-                    });
+                    return Err(TomlError::at(ErrorKind::LongInteger, lines, offset));
                 }
                 Err(_) => Value::BigInteger {
                     digits: digits.to_string(),
@@ -556,13 +541,8 @@ fn value(
             Ok(x) => Value::Float(x),
             // the parser checked the literal; this is a float it cannot hold
             Err(e) => {
-                let (line, column) = lines.at(offset);
-                return Err(TomlError {
-                    kind: ErrorKind::Syntax(format!("{}: {e}", x.as_str())),
-                    key: None,
-                    line: Some(line),
-                    column: Some(column),
-                });
+                let kind = ErrorKind::Syntax(format!("{}: {e}", x.as_str()));
+                return Err(TomlError::at(kind, lines, offset));
             }
         },
         DeValue::Datetime(_) => {

@@ -15,6 +15,7 @@ use super::Plant;
 use crate::dims::LoopAllocator;
 use crate::error::{Error, Num, Result};
 use crate::linalg::sym_eigenvalues;
+use crate::splitmix::SplitMix64;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Where and how densely to sample.
@@ -126,19 +127,6 @@ fn all_finite(ms: &[&DMatrix<f64>]) -> bool {
     ms.iter().all(|m| m.iter().all(|x| x.is_finite()))
 }
 
-/// SplitMix64, uniform in `[0, 1)`: portable and seedable.
-struct Sampler(u64);
-
-impl Sampler {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
 /// The largest meaningful sample count: enough for any model, few enough to
 /// finish.
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -201,7 +189,7 @@ fn power_iteration(b: &[DMatrix<f64>], u0: &DVector<f64>) -> f64 {
 /// sampled. Returns `(found, upper)`: the largest ratio the power iteration
 /// found from its starts, and a certified upper bound of the supremum (for
 /// `C` linear in `q'`).
-fn direction_max(a: &[DMatrix<f64>], w: &[DVector<f64>], rng: &mut Sampler) -> (f64, f64) {
+fn direction_max(a: &[DMatrix<f64>], w: &[DVector<f64>], rng: &mut SplitMix64) -> (f64, f64) {
     // q' = sum_j W_j nu_j in an orthonormal basis of span(W_j): Q = W T.
     let s = w.len();
     let mut q: Vec<DVector<f64>> = Vec::with_capacity(s);
@@ -397,10 +385,10 @@ where
         return Err(Error::config("bounds.safety", "must be finite and >= 1"));
     }
     let (ranges, velocity) = region(plant, request, centre)?;
-    let mut rng = Sampler(request.seed);
+    let mut rng = SplitMix64(request.seed);
     // the power iteration's random starts, drawn apart so that the states
     // sampled stay those of the seed
-    let mut starts = Sampler(request.seed ^ 0x5DEE_CE66_D1CE_4E5B);
+    let mut starts = SplitMix64(request.seed ^ 0x5DEE_CE66_D1CE_4E5B);
     let mut largest = [0.0f64; 4];
     let mut c3_upper = 0.0f64;
     let mut evaluated = 0;
@@ -575,7 +563,7 @@ mod tests {
             DVector::from_vec(vec![1.0, 0.0]),
             DVector::from_vec(vec![0.0, 1.0]),
         ];
-        let (found, upper) = direction_max(&[b1.clone(), b2.clone()], &w, &mut Sampler(0));
+        let (found, upper) = direction_max(&[b1.clone(), b2.clone()], &w, &mut SplitMix64(0));
         assert!((found - exact).abs() < 1e-12, "{found} {exact}");
         assert!(upper >= found && upper <= 2f64.sqrt() * found, "{upper}");
         // with W's columns scaled and sheared, the same velocities: the same ratio
@@ -584,7 +572,7 @@ mod tests {
             DVector::from_vec(vec![1.0, 3.0]),
         ];
         let a = [&b1 * 2.0, &b1 + &b2 * 3.0];
-        let (again, _) = direction_max(&a, &sheared, &mut Sampler(0));
+        let (again, _) = direction_max(&a, &sheared, &mut SplitMix64(0));
         assert!((again - found).abs() < 1e-12 * found, "{again} {found}");
     }
 

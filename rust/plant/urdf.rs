@@ -17,7 +17,7 @@ use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::{Model, Options, RigidBodyData};
-use crate::schema::{declared_table, kind_keys};
+use crate::schema::{declared_table, kind_keys, map_entries, seq_items};
 use crate::validate::finite;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
 use std::collections::BTreeMap;
@@ -348,6 +348,16 @@ impl UrdfPlant {
         Ok(chosen)
     }
 
+    /// The names of the joints the constraint solves for, comma-separated.
+    fn dependent_names(&self) -> String {
+        let names = self.model.joint_names();
+        self.dependent
+            .iter()
+            .map(|&k| names[k].as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// How far the tip at `q` is off the surface (m): `|h(q)|`.
     fn gap(&self, q: &[f64]) -> Result<f64> {
         let p = *self.model.tip_position(q, &mut self.model.data())?;
@@ -379,14 +389,6 @@ impl UrdfPlant {
             self.independent.len(),
             self.independent.iter().map(|&k| q0[k]),
         );
-        let names = || {
-            let names = self.model.joint_names();
-            self.dependent
-                .iter()
-                .map(|&k| names[k].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         let off = |detail: String| {
             Error::config(
                 "plant.q0",
@@ -401,7 +403,7 @@ impl UrdfPlant {
                 if !(moved <= 1e-6 * (1.0 + q.amax())) {
                     return Err(off(format!(
                         ": the dependent joints ({}) differ from the surface's solution by {} rad",
-                        names(),
+                        self.dependent_names(),
                         Num(moved)
                     )));
                 }
@@ -412,7 +414,7 @@ impl UrdfPlant {
             Err(Error::Singular { .. } | Error::Config { .. }) if !(gap <= INITIAL_STATE_TOL) => {
                 Err(off(format!(
                     "; from q0 the dependent joints ({}) do not bring it onto the surface",
-                    names()
+                    self.dependent_names()
                 )))
             }
             Err(e @ (Error::Singular { .. } | Error::Config { .. })) => {
@@ -470,14 +472,6 @@ impl UrdfPlant {
             }
             solved
         };
-        let names = || {
-            let names = self.model.joint_names();
-            self.dependent
-                .iter()
-                .map(|&k| names[k].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         let reached = match solved {
             Ok(()) => self.gap(q.as_slice())?,
             Err(Error::Singular { .. }) => f64::INFINITY,
@@ -492,7 +486,7 @@ impl UrdfPlant {
             format!(
                 "out of reach from q_guess: the tip is {} m off the surface there, and Newton on the dependent joints ({}) comes no closer than {} m; give a q_guess nearer the surface or other dependent joints",
                 Num(rounded(gap)),
-                names(),
+                self.dependent_names(),
                 Num(rounded(closest.min(gap)))
             ),
         ))
@@ -832,16 +826,37 @@ pub enum SurfaceTable {
     },
 }
 
-/// The entries of a table of joint = number, in the order written (a joint
-/// named twice is kept twice, for the reader to judge).
-fn joint_entries<'de, A: serde::de::MapAccess<'de>>(
-    map: &mut A,
-) -> std::result::Result<Vec<(String, f64)>, A::Error> {
-    let mut pairs = Vec::with_capacity(map.size_hint().unwrap_or(0).min(1024));
-    while let Some(entry) = map.next_entry::<String, f64>()? {
-        pairs.push(entry);
+/// The visitor of a joint table, and of a list in the order of `q` where
+/// `list` is set: what the value is told it should be is `expecting`.
+struct JointsVisitor {
+    expecting: &'static str,
+    list: bool,
+}
+
+impl<'de> serde::de::Visitor<'de> for JointsVisitor {
+    type Value = JointValues;
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.expecting)
     }
-    Ok(pairs)
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        seq: A,
+    ) -> std::result::Result<JointValues, A::Error> {
+        match self.list {
+            true => Ok(JointValues::List(seq_items(seq)?)),
+            // what serde says of a list where a visitor takes none
+            false => Err(serde::de::Error::invalid_type(
+                serde::de::Unexpected::Seq,
+                &self,
+            )),
+        }
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        map: A,
+    ) -> std::result::Result<JointValues, A::Error> {
+        Ok(JointValues::Named(map_entries(map)?))
+    }
 }
 
 /// A table of joint = value (rad or m), by joint name: what a value other
@@ -852,20 +867,17 @@ pub struct JointTable(pub BTreeMap<String, f64>);
 
 impl<'de> serde::Deserialize<'de> for JointTable {
     fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
-        struct Joints;
-        impl<'de> serde::de::Visitor<'de> for Joints {
-            type Value = JointTable;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a table of joint = angle (rad, or m for a prismatic joint)")
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> std::result::Result<JointTable, A::Error> {
-                Ok(JointTable(joint_entries(&mut map)?.into_iter().collect()))
-            }
+        let visitor = || JointsVisitor {
+            expecting: "a table of joint = angle (rad, or m for a prismatic joint)",
+            list: false,
+        };
+        match de.deserialize_map(visitor())? {
+            JointValues::Named(pairs) => Ok(JointTable(pairs.into_iter().collect())),
+            JointValues::List(_) => Err(serde::de::Error::invalid_type(
+                serde::de::Unexpected::Seq,
+                &visitor(),
+            )),
         }
-        de.deserialize_map(Joints)
     }
 }
 
@@ -1022,30 +1034,10 @@ impl serde::Serialize for JointValues {
 
 impl<'de> serde::Deserialize<'de> for JointValues {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        struct Visitor;
-        impl<'de> serde::de::Visitor<'de> for Visitor {
-            type Value = JointValues;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a list of numbers in the order of q, or a table of joint = number")
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> std::result::Result<JointValues, A::Error> {
-                let mut v = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1024));
-                while let Some(x) = seq.next_element::<f64>()? {
-                    v.push(x);
-                }
-                Ok(JointValues::List(v))
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> std::result::Result<JointValues, A::Error> {
-                Ok(JointValues::Named(joint_entries(&mut map)?))
-            }
-        }
-        d.deserialize_any(Visitor)
+        d.deserialize_any(JointsVisitor {
+            expecting: "a list of numbers in the order of q, or a table of joint = number",
+            list: true,
+        })
     }
 }
 

@@ -9,11 +9,10 @@
 //! to the base, `C[j][i] = S'_i · I^c_j S_j + S_i · (B^c_j)ᵀ S_j` for `i`
 //! strictly above `j`, and 0 for joints on different branches.
 
-use super::crba;
 use super::data::RigidBodyData;
-use super::kinematics;
 use super::model::Model;
 use super::spatial::Force;
+use super::Step;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
@@ -27,12 +26,7 @@ fn subtree_b(model: &Model, data: &mut RigidBodyData) {
         let x = -(v.cross_matrix().transpose() * y.matrix());
         data.coriolis_b[k] = (x + x.transpose() + y.apply(v).cross_matrix_bar()) * 0.5;
     }
-    for k in (0..model.nq()).rev() {
-        if let Some(p) = model.parent[k] {
-            let child = data.coriolis_b[k];
-            data.coriolis_b[p] += child;
-        }
-    }
+    model.sum_subtrees(&mut data.coriolis_b, |p, k| *p += k);
 }
 
 /// `C`, after both kinematic passes and [`crba::composite_inertias`].
@@ -65,13 +59,8 @@ impl Model {
         qdot: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w DMatrix<f64>> {
-        self.check("q", q)?;
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        kinematics::velocities(self, qdot, data);
-        crba::composite_inertias(self, data);
-        fill_coriolis(self, data);
+        use Step::*;
+        self.pass(data, &[Positions(q), Velocities(qdot), Composite, Coriolis])?;
         Ok(&data.c)
     }
 }

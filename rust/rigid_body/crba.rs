@@ -4,20 +4,15 @@
 //! where `I^c_j` is the inertia of body `j` with every body it carries.
 
 use super::data::RigidBodyData;
-use super::kinematics;
 use super::model::Model;
+use super::Step;
 use crate::error::Result;
 use nalgebra::DMatrix;
 
 /// Each body's composite inertia, after [`kinematics::positions`].
 pub(super) fn composite_inertias(model: &Model, data: &mut RigidBodyData) {
     data.composite.copy_from_slice(&data.body_inertia);
-    // Children come after their parents: summing from the leaves up.
-    for k in (0..model.nq()).rev() {
-        if let Some(p) = model.parent[k] {
-            data.composite[p] = data.composite[p].add(&data.composite[k]);
-        }
-    }
+    model.sum_subtrees(&mut data.composite, |p, k| *p = p.add(k));
 }
 
 /// `D` from the composite inertias.
@@ -37,11 +32,7 @@ impl Model {
     /// The joint-space inertia matrix `D(q)` (symmetric positive definite for
     /// a model whose every joint moves some mass).
     pub fn inertia<'w>(&self, q: &[f64], data: &'w mut RigidBodyData) -> Result<&'w DMatrix<f64>> {
-        self.check("q", q)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        composite_inertias(self, data);
-        fill_inertia(self, data);
+        self.pass(data, &[Step::Positions(q), Step::Composite, Step::Inertia])?;
         Ok(&data.d)
     }
 }

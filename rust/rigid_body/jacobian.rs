@@ -2,12 +2,12 @@
 //! (3 x n) and `J'(q, q') q'`, its acceleration when `q'' = 0`.
 
 use super::data::RigidBodyData;
-use super::kinematics;
 use super::model::Model;
+use super::Step;
 use crate::error::Result;
 use nalgebra::{Matrix3xX, Vector3};
 
-/// The tip's position, after [`kinematics::placements`].
+/// The tip's position, after [`super::kinematics::placements`].
 pub(super) fn fill_position(model: &Model, data: &mut RigidBodyData) {
     data.position = match model.tip.body {
         Some(b) => data.placement[b].point(&model.tip.point),
@@ -68,10 +68,7 @@ impl Model {
         q: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w Vector3<f64>> {
-        self.check("q", q)?;
-        data.check(self.nq())?;
-        kinematics::placements(self, q, data);
-        fill_position(self, data);
+        self.pass(data, &[Step::Placements(q), Step::TipPosition])?;
         Ok(&data.position)
     }
 
@@ -82,11 +79,8 @@ impl Model {
         q: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w Matrix3xX<f64>> {
-        self.check("q", q)?;
-        data.check(self.nq())?;
-        kinematics::placements(self, q, data);
-        fill_position(self, data);
-        fill_jacobian(self, data);
+        use Step::*;
+        self.pass(data, &[Placements(q), TipPosition, Jacobian])?;
         Ok(&data.jacobian)
     }
 
@@ -98,13 +92,11 @@ impl Model {
         qdot: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w Vector3<f64>> {
-        self.check("q", q)?;
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        kinematics::placements(self, q, data);
-        kinematics::velocities(self, qdot, data);
-        fill_position(self, data);
-        fill_jdot_qdot(self, data);
+        use Step::*;
+        self.pass(
+            data,
+            &[Placements(q), Velocities(qdot), TipPosition, JdotQdot],
+        )?;
         Ok(&data.jdot_qdot)
     }
 
@@ -116,15 +108,17 @@ impl Model {
         qdot: &[f64],
         data: &mut RigidBodyData,
     ) -> Result<()> {
-        self.check("q", q)?;
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        kinematics::placements(self, q, data);
-        kinematics::velocities(self, qdot, data);
-        fill_position(self, data);
-        fill_jacobian(self, data);
-        fill_jacobian_rate(self, data);
-        fill_jdot_qdot(self, data);
-        Ok(())
+        use Step::*;
+        self.pass(
+            data,
+            &[
+                Placements(q),
+                Velocities(qdot),
+                TipPosition,
+                Jacobian,
+                JacobianRate,
+                JdotQdot,
+            ],
+        )
     }
 }

@@ -44,27 +44,100 @@ pub use data::RigidBodyData;
 pub use model::{Model, Options};
 pub use urdf_reader::JointLimits;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
+
+/// One step of an evaluation, with the coordinates it reads; a pass runs
+/// its steps in the order given, each after those its function names.
+#[derive(Clone, Copy, Debug)]
+enum Step<'a> {
+    /// Placements and axes at `q` ([`kinematics::placements`]).
+    Placements(&'a [f64]),
+    /// Placements, axes and world inertias at `q` ([`kinematics::positions`]).
+    Positions(&'a [f64]),
+    /// Twists, axis rates and accelerations at `q'` ([`kinematics::velocities`]).
+    Velocities(&'a [f64]),
+    /// The composite inertias.
+    Composite,
+    /// `D`.
+    Inertia,
+    /// `C q' + G`.
+    Bias,
+    /// `G`.
+    Gravity,
+    /// `C`.
+    Coriolis,
+    /// The tip's position.
+    TipPosition,
+    /// The tip's Jacobian.
+    Jacobian,
+    /// The tip's `J'(q, q')`.
+    JacobianRate,
+    /// The tip's `J' q'`.
+    JdotQdot,
+}
 
 impl Model {
+    /// Checks the coordinates the steps read and `data`, then runs `steps`
+    /// into `data`: the one sequence behind every evaluation. A pass with
+    /// no position step continues from the position pass `data` holds.
+    fn pass(&self, data: &mut RigidBodyData, steps: &[Step]) -> Result<()> {
+        let mut placed = false;
+        for step in steps {
+            match *step {
+                Step::Placements(q) | Step::Positions(q) => {
+                    self.check("q", q)?;
+                    placed = true;
+                }
+                Step::Velocities(qdot) => self.check("qdot", qdot)?,
+                _ => {}
+            }
+        }
+        data.check(self.nq())?;
+        if !placed && !data.inertias_at_placements {
+            return Err(Error::Input {
+                what: "data".into(),
+                message: "holds no position pass of the whole model to continue from".into(),
+            });
+        }
+        for step in steps {
+            match *step {
+                Step::Placements(q) => kinematics::placements(self, q, data),
+                Step::Positions(q) => kinematics::positions(self, q, data),
+                Step::Velocities(qdot) => kinematics::velocities(self, qdot, data),
+                Step::Composite => crba::composite_inertias(self, data),
+                Step::Inertia => crba::fill_inertia(self, data),
+                Step::Bias => rnea::fill_bias(self, data),
+                Step::Gravity => rnea::fill_gravity(self, data),
+                Step::Coriolis => coriolis::fill_coriolis(self, data),
+                Step::TipPosition => jacobian::fill_position(self, data),
+                Step::Jacobian => jacobian::fill_jacobian(self, data),
+                Step::JacobianRate => jacobian::fill_jacobian_rate(self, data),
+                Step::JdotQdot => jacobian::fill_jdot_qdot(self, data),
+            }
+        }
+        Ok(())
+    }
+
     /// Every term at `(q, q')` in one pass, into `data`: `D`, `C`, `C q' + G`,
     /// `G`, and the tip's position, Jacobian and `J' q'` (read them with the
     /// data.s accessors).
     pub fn evaluate(&self, q: &[f64], qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        self.check("q", q)?;
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        kinematics::velocities(self, qdot, data);
-        crba::composite_inertias(self, data);
-        crba::fill_inertia(self, data);
-        rnea::fill_bias(self, data);
-        rnea::fill_gravity(self, data);
-        coriolis::fill_coriolis(self, data);
-        jacobian::fill_position(self, data);
-        jacobian::fill_jacobian(self, data);
-        jacobian::fill_jdot_qdot(self, data);
-        Ok(())
+        use Step::*;
+        self.pass(
+            data,
+            &[
+                Positions(q),
+                Velocities(qdot),
+                Composite,
+                Inertia,
+                Bias,
+                Gravity,
+                Coriolis,
+                TipPosition,
+                Jacobian,
+                JdotQdot,
+            ],
+        )
     }
 
     /// The first half of an evaluation whose velocity follows from the
@@ -72,49 +145,44 @@ impl Model {
     /// the placements, world inertias, and the tip's position and Jacobian.
     /// [`Model::evaluate_velocity`] completes it.
     pub fn evaluate_position(&self, q: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        self.check("q", q)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        jacobian::fill_position(self, data);
-        jacobian::fill_jacobian(self, data);
-        Ok(())
+        use Step::*;
+        self.pass(data, &[Positions(q), TipPosition, Jacobian])
     }
 
     /// The second half, at `qdot` after [`Model::evaluate_position`]: `D`,
     /// `C`, `G`, the tip's `J'(q, q')` and `J' q'` (the bias `C q' + G` is
     /// left as it was). Fails if no position pass precedes it.
     pub fn evaluate_velocity(&self, qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        self.velocity_pass(qdot, data)?;
-        rnea::fill_gravity(self, data);
-        coriolis::fill_coriolis(self, data);
-        Ok(())
+        use Step::*;
+        self.pass(
+            data,
+            &[
+                Velocities(qdot),
+                Composite,
+                Inertia,
+                JacobianRate,
+                JdotQdot,
+                Gravity,
+                Coriolis,
+            ],
+        )
     }
 
     /// [`Model::evaluate_velocity`] with the bias `C q' + G` by Newton-Euler
     /// in place of `C` and `G`, which are left as they were: what the motion
     /// (1) needs, at a fraction of the cost of `C`.
     pub fn evaluate_velocity_bias(&self, qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        self.velocity_pass(qdot, data)?;
-        rnea::fill_bias(self, data);
-        Ok(())
-    }
-
-    /// The part of both second halves they share: the velocities, `D` and
-    /// the tip's Jacobian rate.
-    fn velocity_pass(&self, qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        if !data.inertias_at_placements {
-            return Err(crate::error::Error::Input {
-                what: "data".into(),
-                message: "holds no position pass of the whole model to continue from".into(),
-            });
-        }
-        kinematics::velocities(self, qdot, data);
-        crba::composite_inertias(self, data);
-        crba::fill_inertia(self, data);
-        jacobian::fill_jacobian_rate(self, data);
-        jacobian::fill_jdot_qdot(self, data);
-        Ok(())
+        use Step::*;
+        self.pass(
+            data,
+            &[
+                Velocities(qdot),
+                Composite,
+                Inertia,
+                JacobianRate,
+                JdotQdot,
+                Bias,
+            ],
+        )
     }
 }

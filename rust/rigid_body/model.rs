@@ -282,6 +282,18 @@ impl Model {
     pub(super) fn chain(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
         std::iter::successors(Some(k), move |&i| self.parent[i])
     }
+
+    /// Adds each body's entry of `x` into its parent's with `add`, from the
+    /// leaves up (children come after their parents): each entry becomes
+    /// the sum over its body's subtree.
+    pub(super) fn sum_subtrees<T>(&self, x: &mut [T], add: impl Fn(&mut T, &T)) {
+        for k in (0..self.nq()).rev() {
+            if let Some(p) = self.parent[k] {
+                let (above, below) = x.split_at_mut(k);
+                add(&mut above[p], &below[0]);
+            }
+        }
+    }
 }
 
 /// The locked joints by index in the description, each checked.

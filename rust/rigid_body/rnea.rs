@@ -2,11 +2,10 @@
 //! (Featherstone, ch. 5) with `q'' = 0`, and the gravity torques `G(q)`
 //! alone. Gravity enters as an upward acceleration `-g` of the base.
 
-use super::crba;
 use super::data::RigidBodyData;
-use super::kinematics;
 use super::model::Model;
 use super::spatial::Motion;
+use super::Step;
 use crate::error::Result;
 use nalgebra::{DVector, Vector3};
 
@@ -29,11 +28,10 @@ pub(super) fn fill_bias(model: &Model, data: &mut RigidBodyData) {
             .apply(&data.acceleration[k].add(&a0))
             .add(&v.cross_force(&y.apply(v)));
     }
-    for k in (0..model.nq()).rev() {
+    // each joint transmits the force of every body it carries
+    model.sum_subtrees(&mut data.force, |p, k| *p = p.add(k));
+    for k in 0..model.nq() {
         data.bias[k] = data.axis[k].dot(&data.force[k]);
-        if let Some(p) = model.parent[k] {
-            data.force[p] = data.force[p].add(&data.force[k]);
-        }
     }
 }
 
@@ -55,12 +53,8 @@ impl Model {
         qdot: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w DVector<f64>> {
-        self.check("q", q)?;
-        self.check("qdot", qdot)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        kinematics::velocities(self, qdot, data);
-        fill_bias(self, data);
+        use Step::*;
+        self.pass(data, &[Positions(q), Velocities(qdot), Bias])?;
         Ok(&data.bias)
     }
 
@@ -70,11 +64,8 @@ impl Model {
         q: &[f64],
         data: &'w mut RigidBodyData,
     ) -> Result<&'w DVector<f64>> {
-        self.check("q", q)?;
-        data.check(self.nq())?;
-        kinematics::positions(self, q, data);
-        crba::composite_inertias(self, data);
-        fill_gravity(self, data);
+        use Step::*;
+        self.pass(data, &[Positions(q), Composite, Gravity])?;
         Ok(&data.g)
     }
 }

@@ -33,12 +33,48 @@ pub struct Force {
     pub angular: Vector3<f64>,
 }
 
-impl Motion {
-    /// The zero motion.
-    pub fn zero() -> Self {
-        Self::default()
-    }
+/// What a motion and a force share as (linear, angular) pairs: one
+/// definition for both types.
+macro_rules! linear_angular_pair {
+    ($t:ident, $what:literal) => {
+        impl $t {
+            #[doc = concat!("The zero ", $what, ".")]
+            pub fn zero() -> Self {
+                Self::default()
+            }
 
+            /// The sum `self + x`.
+            #[inline]
+            pub fn add(&self, x: &$t) -> $t {
+                $t {
+                    linear: self.linear + x.linear,
+                    angular: self.angular + x.angular,
+                }
+            }
+
+            /// As a 6-vector, linear part first.
+            #[inline]
+            pub fn to_vector(&self) -> Vector6<f64> {
+                let (l, a) = (&self.linear, &self.angular);
+                Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z)
+            }
+
+            /// From a 6-vector, linear part first.
+            #[inline]
+            pub fn from_vector(v: &Vector6<f64>) -> $t {
+                $t {
+                    linear: Vector3::new(v[0], v[1], v[2]),
+                    angular: Vector3::new(v[3], v[4], v[5]),
+                }
+            }
+        }
+    };
+}
+
+linear_angular_pair!(Motion, "motion");
+linear_angular_pair!(Force, "force");
+
+impl Motion {
     /// `self × m`, the motion cross product (the rate of change of `m`, fixed
     /// in a body moving with `self`).
     #[inline]
@@ -74,28 +110,6 @@ impl Motion {
         }
     }
 
-    /// The sum `self + m`.
-    #[inline]
-    pub fn add(&self, m: &Motion) -> Motion {
-        Motion {
-            linear: self.linear + m.linear,
-            angular: self.angular + m.angular,
-        }
-    }
-
-    /// As a 6-vector, linear part first.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
     /// The matrix of `m ↦ self × m` on 6-vectors.
     pub fn cross_matrix(&self) -> Matrix6<f64> {
         let w = skew(&self.angular);
@@ -109,42 +123,6 @@ impl Motion {
 }
 
 impl Force {
-    /// The zero force.
-    pub fn zero() -> Self {
-        Self::default()
-    }
-
-    /// The sum `self + f`.
-    #[inline]
-    pub fn add(&self, f: &Force) -> Force {
-        Force {
-            linear: self.linear + f.linear,
-            angular: self.angular + f.angular,
-        }
-    }
-
-    /// As a 6-vector, linear part first.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-        )
-    }
-
-    /// From a 6-vector, linear part first.
-    #[inline]
-    pub fn from_vector(v: &Vector6<f64>) -> Force {
-        Force {
-            linear: Vector3::new(v[0], v[1], v[2]),
-            angular: Vector3::new(v[3], v[4], v[5]),
-        }
-    }
-
     /// The matrix of `m ↦ m ×* self` on 6-vectors (Featherstone's `self ×̄`).
     /// It is skew-symmetric, which is what makes `D' - 2C` skew.
     pub fn cross_matrix_bar(&self) -> Matrix6<f64> {
@@ -281,7 +259,7 @@ impl Transform {
 /// A spatial inertia in the additive form `(m, h, Ī)`: mass, first moment
 /// `h = m c` (c the centre of mass) and rotational inertia `Ī` about the
 /// frame's origin. Sums of bodies are sums of the three parts.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Inertia {
     /// Mass (kg).
     pub mass: f64,
@@ -291,20 +269,10 @@ pub struct Inertia {
     pub rotational: Matrix3<f64>,
 }
 
-impl Default for Inertia {
-    fn default() -> Self {
-        Self::zero()
-    }
-}
-
 impl Inertia {
     /// No mass.
     pub fn zero() -> Self {
-        Inertia {
-            mass: 0.0,
-            first_moment: Vector3::zeros(),
-            rotational: Matrix3::zeros(),
-        }
+        Self::default()
     }
 
     /// A body of `mass` (kg) with its centre at `com` (m) and rotational
