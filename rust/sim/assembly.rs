@@ -4,6 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation, within_max_state};
+use super::scale::Diagnosis;
 use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
@@ -60,13 +61,30 @@ impl Assembled {
 
 /// Builds what `target` asks for around `plant`, with everything but the plant
 /// from `cfg`: the one generic builder behind every plant kind (the bindings
-/// use it for plants written in Python).
+/// use it for plants written in Python, whose failures are not diagnosed).
 pub fn assemble<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
     cfg: &Config,
     plant: Pl,
     q0: &[f64],
     qdot0: &[f64],
     target: Target,
+) -> Result<Assembled>
+where
+    Pl: Plant<N, M, R, C, P> + 'static,
+    Pl::Data: Send + Sync,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    assemble_with(cfg, plant, q0, qdot0, target, Diagnosis::none())
+}
+
+/// [`assemble`], a failure at the start explained by `diagnosis`.
+fn assemble_with<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
+    cfg: &Config,
+    plant: Pl,
+    q0: &[f64],
+    qdot0: &[f64],
+    target: Target,
+    diagnosis: Diagnosis,
 ) -> Result<Assembled>
 where
     Pl: Plant<N, M, R, C, P> + 'static,
@@ -117,6 +135,7 @@ where
                 record,
                 small_pages: false,
                 sections: Sections::of(cfg),
+                diagnosis,
             }))
         }
         Target::Bounds(_) => unreachable!("estimated above"),
@@ -136,6 +155,7 @@ where
                 standalone,
                 sections: Sections::of(cfg),
                 start,
+                diagnosis,
             }))
         }
     })
@@ -148,6 +168,8 @@ pub struct Assembly<'a> {
     pub cfg: &'a Config,
     /// What to build.
     pub target: Target,
+    /// How a failure at its start is explained.
+    diagnosis: Diagnosis,
 }
 
 impl Assembler for Assembly<'_> {
@@ -164,31 +186,38 @@ impl Assembler for Assembly<'_> {
         Pl::Data: Send + Sync,
         DefaultAllocator: LoopAllocator<N, M, R, C, P>,
     {
-        assemble(self.cfg, plant, q0, qdot0, self.target)
+        assemble_with(self.cfg, plant, q0, qdot0, self.target, self.diagnosis)
     }
 }
 
-fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
-    cfg.plant.build(Assembly { cfg, target })
+fn dispatch(cfg: &Config, target: Target, diagnosis: Diagnosis) -> Result<Assembled> {
+    cfg.plant.build(Assembly {
+        cfg,
+        target,
+        diagnosis,
+    })
 }
 
-/// The simulation `cfg` describes, every field validated, without the
-/// diagnosis of a failure at its start (the diagnosed `build` adds it).
-pub(super) fn build_plain(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    Ok(dispatch(cfg, Target::Simulation)?.simulation())
+/// The simulation `cfg` describes, every field validated, its failures at
+/// the start explained by `diagnosis` (see [`super::build`]).
+pub(super) fn build_simulation(cfg: &Config, diagnosis: Diagnosis) -> Result<Box<dyn Simulation>> {
+    Ok(dispatch(cfg, Target::Simulation, diagnosis)?.simulation())
 }
 
 /// Estimates Property 2's bounds `c1..c4` for the plant of `cfg` over the
 /// region of `request` (see [`estimate_bounds`]).
 pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<BoundsEstimate> {
-    match dispatch(cfg, Target::Bounds(request))? {
+    match dispatch(cfg, Target::Bounds(request), Diagnosis::none())? {
         Assembled::Bounds(b) => Ok(b),
         _ => unreachable!("asked for bounds"),
     }
 }
 
-/// The standalone controller of `cfg`, without the diagnosis of its first
-/// call (the diagnosed `build_controller` adds it).
-pub(super) fn build_controller_plain(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
-    Ok(dispatch(cfg, Target::Controller)?.controller())
+/// The standalone controller of `cfg`, its failures at the start explained
+/// by `diagnosis` (see [`super::build_controller`]).
+pub(super) fn build_standalone(
+    cfg: &Config,
+    diagnosis: Diagnosis,
+) -> Result<Box<dyn StandaloneController>> {
+    Ok(dispatch(cfg, Target::Controller, diagnosis)?.controller())
 }

@@ -172,6 +172,7 @@ where
     record: Record,
     small_pages: bool,
     sections: Sections,
+    diagnosis: scale::Diagnosis,
 }
 
 fn is_holonomic<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>() -> bool
@@ -180,6 +181,20 @@ where
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
     Pl::KIND == ConstraintKind::Holonomic
+}
+
+impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> SimulationOf<Pl, N, M, R, C, P>
+where
+    Pl: Plant<N, M, R, C, P>,
+    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
+{
+    /// `e`, diagnosed where the run failed within its first steps (see
+    /// [`scale`]): the one place a run's failure is explained.
+    #[cold]
+    fn failed(&self, e: Error) -> Error {
+        self.diagnosis
+            .run_error(e, self.run.steps_taken(), &self.sections)
+    }
 }
 
 impl<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim> Simulation for SimulationOf<Pl, N, M, R, C, P>
@@ -202,20 +217,28 @@ where
         if n > total - taken {
             return Err(past_the_duration(n, taken, total, self.run.time()));
         }
-        self.run.advance(n, self.record_every, &mut self.record)
+        self.run
+            .advance(n, self.record_every, &mut self.record)
+            .map_err(|e| self.failed(e))
     }
 
     fn advance_chunk(&mut self, n: u64) -> Result<bool> {
         let remaining = self.steps.saturating_sub(self.run.steps_taken());
         let n = n.min(remaining);
-        self.run.advance(n, self.record_every, &mut self.record)?;
+        self.run
+            .advance(n, self.record_every, &mut self.record)
+            .map_err(|e| self.failed(e))?;
         Ok(n == remaining)
     }
 
     fn finish(&mut self, error: Option<Error>) -> (Record, Option<Error>) {
         let error = match error {
             Some(e) => Some(e),
-            None => self.run.finish(&mut self.record).err(),
+            None => self
+                .run
+                .finish(&mut self.record)
+                .err()
+                .map(|e| self.failed(e)),
         };
         (std::mem::take(&mut self.record), error)
     }
@@ -243,7 +266,7 @@ where
     }
 
     fn reset(&mut self) -> Result<()> {
-        self.run.reset()?;
+        self.run.reset().map_err(|e| self.failed(e))?;
         self.record = self.run.new_record(self.steps, self.record_every)?;
         if self.small_pages {
             self.record.on_small_pages()?;
@@ -331,6 +354,7 @@ where
     sections: Sections,
     /// The configured initial state `(q0, q0')`.
     start: (OVector<f64, N>, OVector<f64, N>),
+    diagnosis: scale::Diagnosis,
 }
 
 /// A slice of `want` entries, or an [`Error::Input`] naming it.
@@ -432,9 +456,14 @@ where
         period: f64,
         tau: &mut [f64],
     ) -> Result<Status> {
-        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
+        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
         check_period(period)?;
-        let (out, status) = self.standalone.update(t, &q, &qdot, &lam, period)?;
+        let out = self.standalone.update(t, &qv, &qdotv, &lamv, period);
+        let m = tau.len();
+        // the candidates' buffers are made only where a first call failed
+        let (out, status) = self.diagnosis.controller_call(out, &self.sections, |k| {
+            k.update(t, q, qdot, lam, period, &mut vec![0.0; m])
+        })?;
         tau.copy_from_slice(out.as_slice());
         Ok(status)
     }
@@ -448,8 +477,12 @@ where
         lam: &[f64],
         tau: &mut [f64],
     ) -> Result<Status> {
-        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
-        let (out, status) = self.standalone.torque(t, &q, &qdot, &lam)?;
+        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
+        let out = self.standalone.torque(t, &qv, &qdotv, &lamv);
+        let m = tau.len();
+        let (out, status) = self.diagnosis.controller_call(out, &self.sections, |k| {
+            k.torque(t, q, qdot, lam, &mut vec![0.0; m])
+        })?;
         tau.copy_from_slice(out.as_slice());
         Ok(status)
     }
@@ -469,10 +502,15 @@ where
         e_int_rate: &mut [f64],
         c_hat_rate: &mut [f64],
     ) -> Result<Status> {
-        let (q, qdot, lam) = self.inputs(t, q, qdot, lam, tau)?;
-        sized("e_int_rate", e_int_rate, lam.len())?;
+        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
+        sized("e_int_rate", e_int_rate, lamv.len())?;
         sized("c_hat_rate", c_hat_rate, 5)?;
-        let out = self.standalone.rates(t, &q, &qdot, &lam)?;
+        let out = self.standalone.rates(t, &qv, &qdotv, &lamv);
+        let (m, c) = (tau.len(), e_int_rate.len());
+        let out = self.diagnosis.controller_call(out, &self.sections, |k| {
+            let (mut a, mut b, mut r) = (vec![0.0; m], vec![0.0; c], [0.0; 5]);
+            k.rates(t, q, qdot, lam, &mut a, &mut b, &mut r)
+        })?;
         self.standalone.note_drift(t, &out.status);
         tau.copy_from_slice(out.tau.as_slice());
         e_int_rate.copy_from_slice(out.rate.e_int.as_slice());
@@ -482,6 +520,7 @@ where
 
     fn reset(&mut self) {
         self.standalone.reset();
+        self.diagnosis.restart();
     }
 
     fn state(&self) -> (Vec<f64>, [f64; 5]) {

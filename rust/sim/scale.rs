@@ -16,11 +16,10 @@
 //! trolley's heading singularity, say). A run that works is never touched:
 //! the diagnosis runs only on a failure, on copies.
 
-use super::{Observation, Simulation, Sizes, StandaloneController};
+use super::{Simulation, StandaloneController};
 use crate::config::Config;
-use crate::controller::{DriftRecord, Status};
 use crate::error::{Error, Num, Result};
-use crate::recorder::Record;
+use crate::live::Sections;
 use serde_json::Value;
 
 /// A failure within this many steps (or control periods) of the start is
@@ -223,15 +222,32 @@ fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> Res
 /// Builds the simulation `cfg` describes, validating every field. A failure
 /// at the run's start while a key is out of scale names the key.
 pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    diagnosed(cfg, super::assembly::build_plain(cfg))
+    super::assembly::build_simulation(cfg, Diagnosis::of(cfg))
+        .map_err(|e| diagnose(cfg, e, RUN, |c| run_passes(c, 1)))
 }
 
 /// Builds the standalone controller of `cfg`: its law, gains, reference and
 /// initial states, with the configured plant as its model and
 /// `control_period` as its default period.
-/// A failure of its first call while a key is out of scale names the key.
+/// A failure of its first call while a key is out of scale names the key;
+/// so does a failure to build it, or to compute a torque at the configured
+/// initial state.
 pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
-    diagnosed_controller(cfg, super::assembly::build_controller_plain(cfg))
+    let plain = |c: &Config| super::assembly::build_standalone(c, Diagnosis::none());
+    let inner = super::assembly::build_standalone(cfg, Diagnosis::of(cfg))
+        .map_err(|e| diagnose(cfg, e, CONTROLLER_BUILD, |c| plain(&c).map(|_| ())))?;
+    // A torque at the configured initial state that a key's scale breaks is
+    // that key's error now, where a file's line can still be given; any
+    // other failure there is left to the first call.
+    if let Err(e) = inner.torque_at_start() {
+        let e = diagnose(cfg, e, CONTROLLER_START, |c| {
+            plain(&c).and_then(|k| k.torque_at_start())
+        });
+        if let Error::Config { .. } = e {
+            return Err(e);
+        }
+    }
+    Ok(inner)
 }
 
 /// Whether the run of `cfg` builds and takes its first `steps` steps (its
@@ -239,7 +255,7 @@ pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
 fn run_passes(mut cfg: Config, steps: u64) -> Result<()> {
     // a record of a few rows: only whether the steps pass matters
     cfg.record_every = u64::MAX / 4;
-    let mut sim = super::assembly::build_plain(&cfg)?;
+    let mut sim = super::assembly::build_simulation(&cfg, Diagnosis::none())?;
     let total = sim.progress().1;
     let steps = steps.min(total);
     sim.step(steps)?;
@@ -249,284 +265,104 @@ fn run_passes(mut cfg: Config, steps: u64) -> Result<()> {
     }
 }
 
-/// A [`Simulation`] whose failures at its start are diagnosed against its
-/// configuration.
-pub(super) struct Diagnosed {
-    inner: Box<dyn Simulation>,
-    /// `None` once a live change could not be followed: no diagnosis then.
-    cfg: Option<Config>,
-}
-
 const RUN: &str = "the run fails at its start";
-
-/// The simulation of `cfg`, its failures at the start diagnosed; a failure
-/// to build (the first evaluation in sampled mode) is diagnosed here.
-pub(super) fn diagnosed(
-    cfg: &Config,
-    built: Result<Box<dyn Simulation>>,
-) -> Result<Box<dyn Simulation>> {
-    match built {
-        Ok(inner) => Ok(Box::new(Diagnosed {
-            inner,
-            cfg: Some(cfg.clone()),
-        })),
-        Err(e) => Err(diagnose(cfg, e, RUN, |c| run_passes(c, 1))),
-    }
-}
-
-impl Diagnosed {
-    /// `e`, diagnosed where the run failed within its first steps.
-    #[cold]
-    fn explain(&self, e: Error) -> Error {
-        let taken = self.inner.progress().0;
-        match &self.cfg {
-            Some(cfg) if taken < START_STEPS => diagnose(cfg, e, RUN, |c| run_passes(c, taken + 1)),
-            _ => e,
-        }
-    }
-}
-
-impl Simulation for Diagnosed {
-    fn sizes(&self) -> Sizes {
-        self.inner.sizes()
-    }
-    fn run_to_end(&mut self) -> (Record, Option<Error>) {
-        let (rec, e) = self.inner.run_to_end();
-        (rec, e.map(|e| self.explain(e)))
-    }
-    fn step(&mut self, n: u64) -> Result<()> {
-        self.inner.step(n).map_err(|e| self.explain(e))
-    }
-    fn advance_chunk(&mut self, n: u64) -> Result<bool> {
-        self.inner.advance_chunk(n).map_err(|e| self.explain(e))
-    }
-    fn finish(&mut self, error: Option<Error>) -> (Record, Option<Error>) {
-        // an error handed in was explained where it arose
-        let handed = error.is_some();
-        let (rec, e) = self.inner.finish(error);
-        match e {
-            Some(e) if !handed => (rec, Some(self.explain(e))),
-            e => (rec, e),
-        }
-    }
-    fn progress(&self) -> (u64, u64) {
-        self.inner.progress()
-    }
-    fn observe(&self) -> Result<Observation> {
-        self.inner.observe()
-    }
-    fn time(&self) -> f64 {
-        self.inner.time()
-    }
-    fn reset(&mut self) -> Result<()> {
-        self.inner.reset().map_err(|e| self.explain(e))
-    }
-    fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
-        self.inner.reconfigure(cfg)?;
-        self.cfg = self.cfg.take().map(|old| Config {
-            controller: cfg.controller.clone(),
-            reference: cfg.reference.clone(),
-            disturbance: cfg.disturbance.clone(),
-            ..old
-        });
-        Ok(())
-    }
-    fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
-        self.inner.set_value(key, value)?;
-        // the configuration the diagnosis reruns follows the live change
-        self.cfg = self
-            .cfg
-            .take()
-            .and_then(|old| with_json_value(&old, key, value).ok());
-        Ok(())
-    }
-    fn result(&self) -> Result<Record> {
-        self.inner.result()
-    }
-    fn record(&self) -> &Record {
-        self.inner.record()
-    }
-    fn on_small_pages(&mut self) -> Result<()> {
-        self.inner.on_small_pages()
-    }
-}
-
-/// `cfg` with the dotted `key` set to the JSON text `value`.
-fn with_json_value(cfg: &Config, key: &str, value: &str) -> Result<Config> {
-    let bad = || Error::config(key, "not a key of the configuration");
-    let mut root = serde_json::to_value(cfg).map_err(|_| bad())?;
-    let value: Value = serde_json::from_str(value).map_err(|_| bad())?;
-    let pointer: String = key.split('.').map(|k| format!("/{}", escaped(k))).collect();
-    *root.pointer_mut(&pointer).ok_or_else(bad)? = value;
-    Config::from_json(&root.to_string())
-}
-
-/// A [`StandaloneController`] whose first call's failure (since it was built
-/// or reset) is diagnosed against its configuration.
-pub(super) struct DiagnosedController {
-    inner: Box<dyn StandaloneController>,
-    /// `None` once a live change could not be followed: no diagnosis then.
-    cfg: Option<Config>,
-    started: bool,
-}
-
 const CONTROLLER: &str = "the controller's first torque fails";
 const CONTROLLER_BUILD: &str = "the controller cannot be built";
 const CONTROLLER_START: &str = "the controller's torque at the configured initial state fails";
 
-/// The standalone controller of `cfg`, its first call diagnosed; a failure
-/// to build, or to compute a torque at the configured initial state, is
-/// diagnosed here.
-pub(super) fn diagnosed_controller(
-    cfg: &Config,
-    built: Result<Box<dyn StandaloneController>>,
-) -> Result<Box<dyn StandaloneController>> {
-    let inner = built.map_err(|e| {
-        diagnose(cfg, e, CONTROLLER_BUILD, |c| {
-            super::assembly::build_controller_plain(&c).map(|_| ())
-        })
-    })?;
-    // A torque at the configured initial state that a key's scale breaks is
-    // that key's error now, where a file's line can still be given; any
-    // other failure there is left to the first call.
-    if let Err(e) = inner.torque_at_start() {
-        let e = diagnose(cfg, e, CONTROLLER_START, |c| {
-            super::assembly::build_controller_plain(&c).and_then(|k| k.torque_at_start())
-        });
-        if let Error::Config { .. } = e {
-            return Err(e);
-        }
-    }
-    Ok(Box::new(DiagnosedController {
-        inner,
-        cfg: Some(cfg.clone()),
-        started: false,
-    }))
+/// What a run or a standalone controller keeps to diagnose a failure at its
+/// start: the configuration it was built from, whose live sections are
+/// those it holds when it fails.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Diagnosis {
+    /// `None` where there is no diagnosis: a candidate the diagnosis
+    /// itself builds, or a plant written in Python (which it cannot build).
+    cfg: Option<Box<Config>>,
+    /// Whether a controller's call succeeded since it was built or reset.
+    started: bool,
 }
 
-impl DiagnosedController {
-    /// The outcome of a call, diagnosed if it is the first and failed:
-    /// `call` is made again on a fresh controller of each candidate.
+impl Diagnosis {
+    /// No diagnosis.
+    pub(super) fn none() -> Self {
+        Diagnosis {
+            cfg: None,
+            started: false,
+        }
+    }
+
+    /// The diagnosis of what is built from `cfg`.
+    fn of(cfg: &Config) -> Self {
+        Diagnosis {
+            cfg: Some(Box::new(cfg.clone())),
+            started: false,
+        }
+    }
+
+    /// `e` of a run that failed with `taken` steps taken and the live
+    /// sections `live`, diagnosed where that is within its first steps.
+    #[cold]
+    pub(super) fn run_error(&self, e: Error, taken: u64, live: &Sections) -> Error {
+        match &self.cfg {
+            Some(cfg) if taken < START_STEPS => {
+                let cfg = Config {
+                    controller: live.controller.clone(),
+                    reference: live.reference.clone(),
+                    disturbance: live.disturbance.clone(),
+                    ..(**cfg).clone()
+                };
+                diagnose(&cfg, e, RUN, |c| run_passes(c, taken + 1))
+            }
+            _ => e,
+        }
+    }
+
+    /// The outcome of a standalone controller's call with the live sections
+    /// `live`, diagnosed if it is the first and failed: `call` is made again
+    /// on a fresh controller of each candidate.
     #[inline]
-    fn checked<T>(
+    pub(super) fn controller_call<T, U>(
         &mut self,
         out: Result<T>,
-        call: impl Fn(&mut dyn StandaloneController) -> Result<T>,
+        live: &Sections,
+        call: impl Fn(&mut dyn StandaloneController) -> Result<U>,
     ) -> Result<T> {
         match out {
             Ok(v) => {
                 self.started = true;
                 Ok(v)
             }
-            Err(e) => match &self.cfg {
-                Some(cfg) if !self.started => Err(diagnose(cfg, e, CONTROLLER, |c| {
-                    super::assembly::build_controller_plain(&c)
-                        .and_then(|mut k| call(k.as_mut()))
-                        .map(|_| ())
-                })),
-                _ => Err(e),
-            },
+            Err(e) => Err(self.controller_error(e, live, call)),
         }
     }
-}
 
-impl StandaloneController for DiagnosedController {
-    fn sizes(&self) -> Sizes {
-        self.inner.sizes()
+    #[cold]
+    fn controller_error<U>(
+        &self,
+        e: Error,
+        live: &Sections,
+        call: impl Fn(&mut dyn StandaloneController) -> Result<U>,
+    ) -> Error {
+        match &self.cfg {
+            Some(cfg) if !self.started => {
+                // a controller has no disturbance: the configured one stays
+                let cfg = Config {
+                    controller: live.controller.clone(),
+                    reference: live.reference.clone(),
+                    ..(**cfg).clone()
+                };
+                diagnose(&cfg, e, CONTROLLER, |c| {
+                    super::assembly::build_standalone(&c, Diagnosis::none())
+                        .and_then(|mut k| call(k.as_mut()))
+                        .map(|_| ())
+                })
+            }
+            _ => e,
+        }
     }
-    fn period(&self) -> f64 {
-        self.inner.period()
-    }
-    fn update(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        qdot: &[f64],
-        lam: &[f64],
-        period: f64,
-        tau: &mut [f64],
-    ) -> Result<Status> {
-        let out = self.inner.update(t, q, qdot, lam, period, tau);
-        let m = tau.len();
-        // the candidates' buffers are made only where a first call failed
-        self.checked(out, |k| {
-            k.update(t, q, qdot, lam, period, &mut vec![0.0; m])
-        })
-    }
-    fn torque(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        qdot: &[f64],
-        lam: &[f64],
-        tau: &mut [f64],
-    ) -> Result<Status> {
-        let out = self.inner.torque(t, q, qdot, lam, tau);
-        let m = tau.len();
-        self.checked(out, |k| k.torque(t, q, qdot, lam, &mut vec![0.0; m]))
-    }
-    fn advance(&mut self, period: f64) -> Result<()> {
-        self.inner.advance(period)
-    }
-    fn rates(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        qdot: &[f64],
-        lam: &[f64],
-        tau: &mut [f64],
-        e_int_rate: &mut [f64],
-        c_hat_rate: &mut [f64],
-    ) -> Result<Status> {
-        let out = self
-            .inner
-            .rates(t, q, qdot, lam, tau, e_int_rate, c_hat_rate);
-        let (m, c) = (tau.len(), e_int_rate.len());
-        self.checked(out, |k| {
-            let (mut a, mut b, mut r) = (vec![0.0; m], vec![0.0; c], [0.0; 5]);
-            k.rates(t, q, qdot, lam, &mut a, &mut b, &mut r)
-        })
-    }
-    fn reset(&mut self) {
-        self.inner.reset();
+
+    /// A controller back at its start: its next call is a first one again.
+    pub(super) fn restart(&mut self) {
         self.started = false;
-    }
-    fn state(&self) -> (Vec<f64>, [f64; 5]) {
-        self.inner.state()
-    }
-    fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()> {
-        self.inner.state_into(e_int, c_hat)
-    }
-    fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()> {
-        self.inner.set_state(e_int, c_hat)
-    }
-    fn saturations(&self) -> u64 {
-        self.inner.saturations()
-    }
-    fn drift_record(&self) -> DriftRecord {
-        self.inner.drift_record()
-    }
-    fn drift_tol(&self) -> f64 {
-        self.inner.drift_tol()
-    }
-    fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
-        self.inner.reconfigure(cfg)?;
-        self.cfg = self.cfg.take().map(|old| Config {
-            controller: cfg.controller.clone(),
-            reference: cfg.reference.clone(),
-            ..old
-        });
-        Ok(())
-    }
-    fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
-        self.inner.set_value(key, value)?;
-        self.cfg = self
-            .cfg
-            .take()
-            .and_then(|old| with_json_value(&old, key, value).ok());
-        Ok(())
-    }
-    fn torque_at_start(&self) -> Result<()> {
-        self.inner.torque_at_start()
     }
 }
