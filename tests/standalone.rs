@@ -413,3 +413,21 @@ fn a_live_change_is_a_reconfiguration_with_that_key() {
     fresh.update(0.0, &q, &qd, &lam, 1e-3, &mut b).unwrap();
     assert_eq!(bits(&a), bits(&b));
 }
+
+#[test]
+fn a_run_failing_at_its_start_after_a_live_change_names_the_changed_key() {
+    // The diagnosis reruns the configuration the run holds when it fails,
+    // live changes included: the gain set live is the one blamed.
+    let mut cfg = scenario("cart-on-rail");
+    cfg.mode = ModeKind::Continuous;
+    cfg.duration = 0.01;
+    let mut run = sim::build(&cfg).unwrap();
+    run.set_value("controller.K_lambda", "[1e300]").unwrap();
+    match run.step(1) {
+        Err(Error::Config { field, message }) => {
+            assert_eq!(field, "controller.K_lambda[0]");
+            assert!(message.contains("out of scale"), "{message}");
+        }
+        other => panic!("expected the changed key named, got {other:?}"),
+    }
+}

@@ -74,91 +74,13 @@ where
     Pl::Data: Send + Sync,
     DefaultAllocator: LoopAllocator<N, M, R, C, P>,
 {
-    assemble_with(cfg, plant, q0, qdot0, target, Diagnosis::none())
-}
-
-/// [`assemble`], a failure at the start explained by `diagnosis`.
-fn assemble_with<Pl, N: Dim, M: Dim, R: Dim, C: Dim, P: Dim>(
-    cfg: &Config,
-    plant: Pl,
-    q0: &[f64],
-    qdot0: &[f64],
-    target: Target,
-    diagnosis: Diagnosis,
-) -> Result<Assembled>
-where
-    Pl: Plant<N, M, R, C, P> + 'static,
-    Pl::Data: Send + Sync,
-    DefaultAllocator: LoopAllocator<N, M, R, C, P>,
-{
-    if let Target::Bounds(request) = &target {
-        // the default region is centred on the position state of q0
-        let dims = plant.dims();
-        let q = vector(dims.n, q0, "plant.q0")?;
-        let qdot = OVector::<f64, N>::zeros_generic(dims.n, U1);
-        let (centre, _) = plant.measure(&q, &qdot)?;
-        return Ok(Assembled::Bounds(estimate_bounds(
-            &plant, request, &centre,
-        )?));
+    let diagnosis = Diagnosis::none();
+    Assembly {
+        cfg,
+        target,
+        diagnosis,
     }
-    let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
-    let rows = steps / cfg.record_every + 2;
-    let d = run.closed_loop.plant.dims().sizes();
-    let bytes = rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
-    if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
-        return Err(Error::config(
-            "record_every",
-            format!(
-                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
-                cfg.record_every,
-                bytes / (1u64 << 30) as f64,
-                MAX_RECORD_BYTES / (1u64 << 30) as f64
-            ),
-        ));
-    }
-    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m)?;
-    Ok(match target {
-        Target::Simulation => {
-            no_limits_in_a_simulation(&cfg.controller)?;
-            let x = run.state();
-            within_max_state(
-                cfg.max_state,
-                x.pos.as_slice(),
-                x.nu.as_slice(),
-                x.ctrl.c_hat.as_slice(),
-            )?;
-            let record = run.new_record(steps, cfg.record_every)?;
-            Assembled::Simulation(Box::new(SimulationOf {
-                run,
-                steps,
-                record_every: cfg.record_every,
-                record,
-                small_pages: false,
-                sections: Sections::of(cfg),
-                diagnosis,
-            }))
-        }
-        Target::Bounds(_) => unreachable!("estimated above"),
-        Target::Controller => {
-            let period = positive(cfg.control_period, "control_period")?;
-            let state = run.state().ctrl.clone();
-            let dims = run.closed_loop.plant.dims();
-            let start = (
-                vector(dims.n, q0, "plant.q0")?,
-                vector(dims.n, qdot0, "plant.qdot0")?,
-            );
-            let lp = run.closed_loop;
-            let mut standalone =
-                Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
-            standalone.guard = guard;
-            Assembled::Controller(Box::new(StandaloneControllerOf {
-                standalone,
-                sections: Sections::of(cfg),
-                start,
-                diagnosis,
-            }))
-        }
-    })
+    .assemble(plant, q0, qdot0)
 }
 
 /// What a plant kind's table hands its plant to ([`Assembler`]): `target`
@@ -186,7 +108,80 @@ impl Assembler for Assembly<'_> {
         Pl::Data: Send + Sync,
         DefaultAllocator: LoopAllocator<N, M, R, C, P>,
     {
-        assemble_with(self.cfg, plant, q0, qdot0, self.target, self.diagnosis)
+        let Assembly {
+            cfg,
+            target,
+            diagnosis,
+        } = self;
+        if let Target::Bounds(request) = &target {
+            // the default region is centred on the position state of q0
+            let dims = plant.dims();
+            let q = vector(dims.n, q0, "plant.q0")?;
+            let qdot = OVector::<f64, N>::zeros_generic(dims.n, U1);
+            let (centre, _) = plant.measure(&q, &qdot)?;
+            return Ok(Assembled::Bounds(estimate_bounds(
+                &plant, request, &centre,
+            )?));
+        }
+        let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
+        let rows = steps / cfg.record_every + 2;
+        let d = run.closed_loop.plant.dims().sizes();
+        let bytes =
+            rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
+        if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
+            return Err(Error::config(
+                    "record_every",
+                    format!(
+                        "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
+                        cfg.record_every,
+                        bytes / (1u64 << 30) as f64,
+                        MAX_RECORD_BYTES / (1u64 << 30) as f64
+                    ),
+                ));
+        }
+        let guard = cfg.controller.guard(run.closed_loop.plant.dims().m)?;
+        Ok(match target {
+            Target::Simulation => {
+                no_limits_in_a_simulation(&cfg.controller)?;
+                let x = run.state();
+                within_max_state(
+                    cfg.max_state,
+                    x.pos.as_slice(),
+                    x.nu.as_slice(),
+                    x.ctrl.c_hat.as_slice(),
+                )?;
+                let record = run.new_record(steps, cfg.record_every)?;
+                Assembled::Simulation(Box::new(SimulationOf {
+                    run,
+                    steps,
+                    record_every: cfg.record_every,
+                    record,
+                    small_pages: false,
+                    sections: Sections::of(cfg),
+                    diagnosis,
+                }))
+            }
+            Target::Bounds(_) => unreachable!("estimated above"),
+            Target::Controller => {
+                let period = positive(cfg.control_period, "control_period")?;
+                let state = run.state().ctrl.clone();
+                let dims = run.closed_loop.plant.dims();
+                let start = (
+                    vector(dims.n, q0, "plant.q0")?,
+                    vector(dims.n, qdot0, "plant.qdot0")?,
+                );
+                let lp = run.closed_loop;
+                let mut standalone =
+                    Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
+                standalone.guard = guard;
+                Assembled::Controller(Box::new(StandaloneControllerOf {
+                    standalone,
+                    sections: Sections::of(cfg),
+                    start,
+                    diagnosis,
+                }))
+            }
+        })
     }
 }
 
