@@ -4,6 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation, within_max_state};
+use super::scale::Diagnosis;
 use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
@@ -60,7 +61,7 @@ impl Assembled {
 
 /// Builds what `target` asks for around `plant`, with everything but the plant
 /// from `cfg`: the one generic builder behind every plant kind (the bindings
-/// use it for plants written in Python).
+/// use it for plants written in Python, whose failures are not diagnosed).
 pub fn assemble<Pl, S: Sizes>(
     cfg: &Config,
     plant: Pl,
@@ -73,72 +74,13 @@ where
     Pl::Data: Send + Sync,
     DefaultAllocator: SizesAllocator<S>,
 {
-    if let Target::Bounds(request) = &target {
-        // the default region is centred on the position state of q0
-        let dims = plant.dims();
-        let q = vector(dims.n(), q0, "plant.q0")?;
-        let qdot = OVector::<f64, S::N>::zeros_generic(dims.n(), U1);
-        let (centre, _) = plant.measure(&q, &qdot)?;
-        return Ok(Assembled::Bounds(estimate_bounds(
-            &plant, request, &centre,
-        )?));
+    let diagnosis = Diagnosis::none();
+    Assembly {
+        cfg,
+        target,
+        diagnosis,
     }
-    let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
-    let rows = steps / cfg.record_every + 2;
-    let d = run.closed_loop.plant.dims().counts();
-    let bytes = rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
-    if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
-        return Err(Error::config(
-            "record_every",
-            format!(
-                "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
-                cfg.record_every,
-                bytes / (1u64 << 30) as f64,
-                MAX_RECORD_BYTES / (1u64 << 30) as f64
-            ),
-        ));
-    }
-    let guard = cfg.controller.guard(run.closed_loop.plant.dims().m())?;
-    Ok(match target {
-        Target::Simulation => {
-            no_limits_in_a_simulation(&cfg.controller)?;
-            let x = run.state();
-            within_max_state(
-                cfg.max_state,
-                x.pos.as_slice(),
-                x.nu.as_slice(),
-                x.ctrl.c_hat.as_slice(),
-            )?;
-            let record = run.new_record(steps, cfg.record_every)?;
-            Assembled::Simulation(Box::new(SimulationOf {
-                run,
-                steps,
-                record_every: cfg.record_every,
-                record,
-                small_pages: false,
-                sections: Sections::of(cfg),
-            }))
-        }
-        Target::Bounds(_) => unreachable!("estimated above"),
-        Target::Controller => {
-            let period = positive(cfg.control_period, "control_period")?;
-            let state = run.state().ctrl.clone();
-            let dims = run.closed_loop.plant.dims();
-            let start = (
-                vector(dims.n(), q0, "plant.q0")?,
-                vector(dims.n(), qdot0, "plant.qdot0")?,
-            );
-            let lp = run.closed_loop;
-            let mut standalone =
-                Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
-            standalone.guard = guard;
-            Assembled::Controller(Box::new(StandaloneControllerOf {
-                standalone,
-                sections: Sections::of(cfg),
-                start,
-            }))
-        }
-    })
+    .assemble(plant, q0, qdot0)
 }
 
 /// What a plant kind's table hands its plant to ([`Assembler`]): `target`
@@ -148,6 +90,8 @@ pub struct Assembly<'a> {
     pub cfg: &'a Config,
     /// What to build.
     pub target: Target,
+    /// How a failure at its start is explained.
+    diagnosis: Diagnosis,
 }
 
 impl Assembler for Assembly<'_> {
@@ -159,31 +103,111 @@ impl Assembler for Assembly<'_> {
         Pl::Data: Send + Sync,
         DefaultAllocator: SizesAllocator<S>,
     {
-        assemble(self.cfg, plant, q0, qdot0, self.target)
+        let Assembly {
+            cfg,
+            target,
+            diagnosis,
+        } = self;
+        if let Target::Bounds(request) = &target {
+            // the default region is centred on the position state of q0
+            let dims = plant.dims();
+            let q = vector(dims.n(), q0, "plant.q0")?;
+            let qdot = OVector::<f64, S::N>::zeros_generic(dims.n(), U1);
+            let (centre, _) = plant.measure(&q, &qdot)?;
+            return Ok(Assembled::Bounds(estimate_bounds(
+                &plant, request, &centre,
+            )?));
+        }
+        let (run, steps) = build_run(cfg, plant, q0, qdot0)?;
+        let rows = steps / cfg.record_every + 2;
+        let d = run.closed_loop.plant.dims().counts();
+        let bytes =
+            rows as f64 * Record::row_bytes(d.n, d.m, d.r, d.c, run.closed_loop.signals) as f64;
+        if matches!(target, Target::Simulation) && bytes > MAX_RECORD_BYTES {
+            return Err(Error::config(
+                    "record_every",
+                    format!(
+                        "{}: the run would record {rows} rows ({:.1} GiB, more than {:.0} GiB); record less often, or fewer signals",
+                        cfg.record_every,
+                        bytes / (1u64 << 30) as f64,
+                        MAX_RECORD_BYTES / (1u64 << 30) as f64
+                    ),
+                ));
+        }
+        let guard = cfg.controller.guard(run.closed_loop.plant.dims().m())?;
+        Ok(match target {
+            Target::Simulation => {
+                no_limits_in_a_simulation(&cfg.controller)?;
+                let x = run.state();
+                within_max_state(
+                    cfg.max_state,
+                    x.pos.as_slice(),
+                    x.nu.as_slice(),
+                    x.ctrl.c_hat.as_slice(),
+                )?;
+                let record = run.new_record(steps, cfg.record_every)?;
+                Assembled::Simulation(Box::new(SimulationOf {
+                    run,
+                    steps,
+                    record_every: cfg.record_every,
+                    record,
+                    small_pages: false,
+                    sections: Sections::of(cfg),
+                    diagnosis,
+                }))
+            }
+            Target::Bounds(_) => unreachable!("estimated above"),
+            Target::Controller => {
+                let period = positive(cfg.control_period, "control_period")?;
+                let state = run.state().ctrl.clone();
+                let dims = run.closed_loop.plant.dims();
+                let start = (
+                    vector(dims.n(), q0, "plant.q0")?,
+                    vector(dims.n(), qdot0, "plant.qdot0")?,
+                );
+                let lp = run.closed_loop;
+                let mut standalone =
+                    Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
+                standalone.guard = guard;
+                Assembled::Controller(Box::new(StandaloneControllerOf {
+                    standalone,
+                    sections: Sections::of(cfg),
+                    start,
+                    diagnosis,
+                }))
+            }
+        })
     }
 }
 
-fn dispatch(cfg: &Config, target: Target) -> Result<Assembled> {
-    cfg.plant.build(Assembly { cfg, target })
+fn dispatch(cfg: &Config, target: Target, diagnosis: Diagnosis) -> Result<Assembled> {
+    cfg.plant.build(Assembly {
+        cfg,
+        target,
+        diagnosis,
+    })
 }
 
-/// The simulation `cfg` describes, every field validated, without the
-/// diagnosis of a failure at its start (the diagnosed `build` adds it).
-pub(super) fn build_plain(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    Ok(dispatch(cfg, Target::Simulation)?.simulation())
+/// The simulation `cfg` describes, every field validated, its failures at
+/// the start explained by `diagnosis` (see [`super::build`]).
+pub(super) fn build_simulation(cfg: &Config, diagnosis: Diagnosis) -> Result<Box<dyn Simulation>> {
+    Ok(dispatch(cfg, Target::Simulation, diagnosis)?.simulation())
 }
 
 /// Estimates Property 2's bounds `c1..c4` for the plant of `cfg` over the
 /// region of `request` (see [`estimate_bounds`]).
 pub fn estimate_plant_bounds(cfg: &Config, request: BoundsRequest) -> Result<BoundsEstimate> {
-    match dispatch(cfg, Target::Bounds(request))? {
+    match dispatch(cfg, Target::Bounds(request), Diagnosis::none())? {
         Assembled::Bounds(b) => Ok(b),
         _ => unreachable!("asked for bounds"),
     }
 }
 
-/// The standalone controller of `cfg`, without the diagnosis of its first
-/// call (the diagnosed `build_controller` adds it).
-pub(super) fn build_controller_plain(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
-    Ok(dispatch(cfg, Target::Controller)?.controller())
+/// The standalone controller of `cfg`, its failures at the start explained
+/// by `diagnosis` (see [`super::build_controller`]).
+pub(super) fn build_standalone(
+    cfg: &Config,
+    diagnosis: Diagnosis,
+) -> Result<Box<dyn StandaloneController>> {
+    Ok(dispatch(cfg, Target::Controller, diagnosis)?.controller())
 }
