@@ -700,7 +700,7 @@ pub fn repr(c: &Content) -> String {
 }
 
 /// A float as Python's `repr` writes it (`1.0`, `0.001`, `1e+20`, `nan`).
-fn float(v: f64) -> String {
+pub(crate) fn float(v: f64) -> String {
     if v.is_nan() {
         return "nan".into();
     }

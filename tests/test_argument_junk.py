@@ -221,7 +221,7 @@ CALLS = [
     Call(
         "Simulator.set_value",
         _simulator_call("set_value"),
-        {"key": "controller.rho", "value_json": "[5.0]"},
+        {"key": "controller.rho", "value": [5.0]},
     ),
     Call("StandaloneController", mf.StandaloneController, {"config": paper()}),
     Call("StandaloneController.update", _controller_call("update"), dict(STATE, period=1e-3)),

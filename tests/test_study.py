@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import importlib
+import json
 import re
 import threading
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
@@ -224,9 +225,9 @@ def test_csv_round_trips_any_string(tmp_path):
 def test_a_failed_runs_error_is_one_line_of_the_table():
     # an error whose text breaks lines (U+2028 too) is one line in the table, so one
     # row of the CSV is one line of the file for any reader
-    text = mf.scenario("paper-holonomic").to_json()
+    table = mf.scenario("paper-holonomic")._for_core()
     grid = np.linspace(0.0, 1.0, 5)
-    status, error, *_ = study_module._row(text, mf.ConfigError("a\nb\u2028c\r\nd"), [], grid)
+    status, error, *_ = study_module._row(table, mf.ConfigError("a\nb\u2028c\r\nd"), [], grid)
     assert (status, error) == ("failed", "ConfigError: a b c d")
 
 
@@ -332,7 +333,7 @@ def test_streamed_draws_equal_the_old_all_at_once_draws(batch):
     jsons, columns = old_draws(spec)
     streamed = list(spec.batches())
     assert [len(b[1]) for b in streamed][:1] == [min(batch, 300)]
-    assert [text for _, texts, _ in streamed for text in texts] == jsons
+    assert [json.dumps(t) for _, tables, _ in streamed for t in tables] == jsons
     for name, values in columns.items():
         assert np.array_equal(np.concatenate([b[2][name] for b in streamed]), values), name
     configs, drawn = spec.configs()
@@ -517,17 +518,17 @@ def test_a_relative_base_is_found_beside_the_study_file(tmp_path, monkeypatch):
 
 
 def test_run_batch_lets_a_keyboard_interrupt_through_and_keeps_errors_as_rows(monkeypatch):
-    text = mf.scenario("paper-holonomic").replace(duration=0.01).to_json()
+    table = mf.scenario("paper-holonomic").replace(duration=0.01)._for_core()
     monkeypatch.setattr(
-        study_module._core, "simulate_many", lambda jsons, threads: [ValueError("x, y")]
+        study_module._core, "simulate_many", lambda tables, threads: [ValueError("x, y")]
     )
-    (row,) = run_batch([text], [(0.0, 0.01)], [0.0, 0.01])
+    (row,) = run_batch([table], [(0.0, 0.01)], [0.0, 0.01])
     assert row[:2] == ("failed", "ValueError: x, y")
     monkeypatch.setattr(
-        study_module._core, "simulate_many", lambda jsons, threads: [KeyboardInterrupt()]
+        study_module._core, "simulate_many", lambda tables, threads: [KeyboardInterrupt()]
     )
     with pytest.raises(KeyboardInterrupt):
-        run_batch([text], [(0.0, 0.01)], [0.0, 0.01])
+        run_batch([table], [(0.0, 0.01)], [0.0, 0.01])
 
 
 @pytest.mark.parametrize("where", ["locally", "in a thread pool"])

@@ -5,7 +5,6 @@ docs/conventions.md. The MuJoCo bridge converts the host's constraint force to
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Any
 
@@ -106,7 +105,9 @@ def terms_for(config: Config) -> ConstraintTerms:
     if isinstance(plant, TwoLinkCircle):
         return TwoLinkTerms(plant)
     if kind == "urdf":
-        return UrdfTerms(json.loads(config.validate().to_json())["plant"])
+        data = config._for_core()
+        _core.validate(data)
+        return UrdfTerms(data["plant"])
     raise ConfigError.at(
         "plant.kind",
         f"{kind!r}: a host bridge knows the constraint of {', '.join(SUPPORTED)} plants",

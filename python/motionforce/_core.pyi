@@ -21,6 +21,8 @@ __all__ = [
     "Simulator",
     "__version__",
     "check_config",
+    "check_toml_values",
+    "config_json",
     "config_toml",
     "direction",
     "estimate_bounds",
@@ -39,6 +41,7 @@ __all__ = [
     "urdf_joints",
     "urdf_notes",
     "urdf_place",
+    "urdf_robot",
     "urdf_start",
     "validate",
 ]
@@ -133,6 +136,11 @@ def urdf_joints(config: dict[str, Any] | str) -> tuple[list[int], list[int]]:
 def urdf_start(config: dict[str, Any] | str) -> tuple[list[float], list[float]]:
     """A URDF plant's (q0, qdot0) in the order of q, its tables by joint name resolved."""
 
+def urdf_robot(
+    config: dict[str, Any] | str,
+) -> tuple[RigidBodyModel, list[int], list[int], list[float], list[float]]:
+    """A URDF plant read once: its model, (tracked, dependent) joints and (q0, qdot0)."""
+
 def urdf_notes(config: dict[str, Any] | str) -> list[str]:
     """What is physically wrong in a URDF plant's moving links, one line each."""
 
@@ -141,6 +149,12 @@ def urdf_place(config: dict[str, Any] | str) -> list[float]:
 
 def direction(v: Sequence[float]) -> list[float] | None:
     """``v / |v|`` computed with scaling; ``None`` for a zero or non-finite ``v``."""
+
+def config_json(config: dict[str, Any]) -> str:
+    """The configuration's tables as JSON text, as ``json.dumps`` writes them."""
+
+def check_toml_values(config: dict[str, Any]) -> None:
+    """Refuses, naming its key, a value of the tables that TOML cannot hold."""
 
 def check_config(config: dict[str, Any] | str) -> None:
     """The configuration's tables as the core reads them, without building a run."""
@@ -159,7 +173,7 @@ class Simulator:
     def step(self, n: int = 1) -> None: ...
     def reset(self) -> None: ...
     def reconfigure(self, config: dict[str, Any] | str) -> None: ...
-    def set_value(self, key: str, value_json: str) -> None: ...
+    def set_value(self, key: str, value: Any) -> None: ...
     def result(self) -> dict[str, _Array]: ...
     @property
     def stiffness_crossing(
@@ -204,7 +218,7 @@ class Controller:
     ) -> tuple[_Array, _Array, _Array]: ...
     def reset(self) -> None: ...
     def reconfigure(self, config: dict[str, Any] | str) -> None: ...
-    def set_value(self, key: str, value_json: str) -> None: ...
+    def set_value(self, key: str, value: Any) -> None: ...
     @property
     def period(self) -> float: ...
     @property

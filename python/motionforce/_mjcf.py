@@ -5,7 +5,6 @@ file, with its tip held on the plane by a contact. Used by
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 import xml.etree.ElementTree as ET
@@ -14,6 +13,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from . import _core
 from ._constraint import direction
 from ._files import read_urdf
 from .config import Config, TwoLinkCircle
@@ -289,8 +289,9 @@ def model_for(
             soft = f'solref="{" ".join(map(_number, ref))}" solimp="{" ".join(map(_number, imp))}"'
             return mujoco.MjModel.from_xml_string(_two_link(plant, option, soft))
         if getattr(plant, "kind", None) == "urdf":
-            core = json.loads(config.to_json())["plant"]
-            return _urdf(core, step, integrator, list(ref), list(imp))
+            data = config._for_core()
+            _core.validate(data)  # the core names a key it refuses
+            return _urdf(data["plant"], step, integrator, list(ref), list(imp))
     except ValueError as e:
         if isinstance(e, ConfigError):
             raise

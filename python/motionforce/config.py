@@ -275,26 +275,19 @@ class Config(ConfigTable):
 
     def to_json(self) -> str:
         """The configuration as JSON text (:meth:`to_dict`'s tables, a plant's
-        file named ``robot:NAME`` resolved as the core resolves it). JSON has no
-        NaN or infinity, so a non-finite number is refused here, naming its key,
-        as is a value that is no number, string, bool or list (``duration=1j``)."""
-        data = self._for_core()
-        _check_strings(data, "")
-        try:
-            return json.dumps(data, allow_nan=False)
-        except (TypeError, ValueError):
-            _check_plain(data, "", toml=False)  # raises, naming the key
-            raise
+        file named ``robot:NAME`` resolved as the core resolves it), written by
+        the core in the form of ``json.dumps``: an export, or a text for another
+        process. JSON has no NaN or infinity, so the core refuses a non-finite
+        number, naming its key, as it does a value that is no number, string,
+        bool or list (``duration=1j``)."""
+        return _core.config_json(self._for_core())
 
     def to_toml(self) -> str:
         """The configuration as TOML text. A value TOML cannot hold (``None``,
-        ``1j``) raises :class:`ConfigError` naming its key."""
+        ``1j``) raises :class:`ConfigError` naming its key (the core's check)."""
         data = self.to_dict()
-        try:
-            return tomli_w.dumps(data)
-        except (TypeError, ValueError):
-            _check_plain(data, "", toml=True)
-            raise
+        _core.check_toml_values(data)
+        return tomli_w.dumps(data)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Config:
@@ -571,22 +564,6 @@ def _check_encodable(text: str, field: str, where: str = "") -> None:
         ) from None
 
 
-def _check_strings(value: Any, path: str) -> None:
-    """Refuses, naming its key, a string under ``value`` that no UTF-8 text can
-    hold (a file name of bytes that are not UTF-8, as ``os.fsdecode`` gives it):
-    the message the command line gives for the same value."""
-    if isinstance(value, str):
-        _check_encodable(value, path)
-    elif isinstance(value, dict):
-        for key, item in value.items():
-            where = f"{path}.{key}" if path else str(key)
-            _check_encodable(str(key), where)
-            _check_strings(item, where)
-    elif isinstance(value, list) and value and not isinstance(value[0], (int, float)):
-        for i, item in enumerate(value):
-            _check_strings(item, f"{path}[{i}]")
-
-
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     """``err`` with the file and line of its key appended, where they are known."""
     line = locate(text, err.field)
@@ -828,34 +805,6 @@ def shown(value: Any) -> str:
         return f"about {'-' if value < 0 else ''}1e{math.floor(math.log10(abs(value)))}"
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
-
-
-def _check_plain(value: Any, path: str, toml: bool) -> None:
-    """Raises :class:`ConfigError` naming the first value under ``value`` that is
-    not a number, string, bool, list or table (or, for JSON, ``None``), that is
-    not finite (JSON), or that is an integer too long to write."""
-    if isinstance(value, dict):
-        for key, item in value.items():
-            _check_plain(item, f"{path}.{key}" if path else str(key), toml)
-        return
-    if isinstance(value, list):
-        for i, item in enumerate(value):
-            _check_plain(item, f"{path}[{i}]", toml)
-        return
-    if isinstance(value, int) and value.bit_length() > 14_000:  # over 4300 digits
-        raise ConfigError.at(path, f"{shown(value)}: an integer of over 4300 digits")
-    if isinstance(value, (bool, int, str)):
-        return
-    if isinstance(value, float):
-        if not toml:
-            _check_finite(value, path)
-        return
-    if value is None and not toml:
-        return  # the core names it
-    raise ConfigError.at(
-        path,
-        f"expected a number, a string or a list, got {shown(value)} ({type(value).__name__})",
-    )
 
 
 # -- building dataclasses from what the core accepted --------------------

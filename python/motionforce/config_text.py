@@ -12,7 +12,8 @@ import math
 import re
 from typing import Any
 
-from .config import PLANT_SCHEMAS, TABLE_SCHEMAS, Config, _check_plain
+from . import _core
+from .config import PLANT_SCHEMAS, TABLE_SCHEMAS, Config
 from .errors import ConfigError
 
 __all__ = ["commented_toml"]
@@ -86,7 +87,7 @@ def commented_toml(cfg: Config) -> str:
     if cfg.python_plant() is not None:
         raise ConfigError.at("plant", "a Python plant is built in Python and cannot be written")
     data = cfg.to_dict()
-    _check_plain(data, "", toml=True)
+    _core.check_toml_values(data)
     plant = data["plant"]
     sections = [
         _table("", data, TABLE_SCHEMAS["Config"]["fields"]),

@@ -180,7 +180,7 @@ class RigidBodyModel:
             keys["dependent"] = list(dependent)
         try:
             plant = PLANTS["urdf"](**keys)
-            return np.asarray(_core.urdf_place(Config(plant=plant).to_json()), dtype=float)
+            return np.asarray(_core.urdf_place(Config(plant=plant)._for_core()), dtype=float)
         except ConfigError as e:
             raise _renamed(e) from None
 

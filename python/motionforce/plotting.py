@@ -380,7 +380,7 @@ def _tracked(cfg: Any) -> list[int]:
     """The tracked joints of a URDF plant's configuration (indices into q)."""
     from . import _core
 
-    return list(_core.urdf_joints(cfg.to_json())[0])
+    return list(_core.urdf_joints(cfg._for_core())[0])
 
 
 def plot_joint_errors(result: Result, ax: Any = None) -> Any:

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-import json
-import math
 import typing
 import warnings
 from typing import Any
 
 from . import _core
 from .batch import _check_config, warn_limits
-from .config import Config, Reference, _check_plain, _from_numpy, _plain, check_key, shown
+from .config import Config, Reference, _plain, check_key
 from .errors import ConfigError, ConstraintDriftWarning, StiffnessWarning
 from .result import Result
 
@@ -24,57 +22,29 @@ def _is_live(key: str, sections: tuple[str, ...]) -> bool:
     return key in sections or key.startswith(tuple(f"{s}." for s in sections))
 
 
-def _value_json(key: str, value: Any) -> str:
-    """``value`` as the JSON text the core reads; a value JSON cannot hold (a
-    non-finite number, a complex number, an object that is no number, string,
-    bool, list or table) is refused here, naming ``key``."""
-
-    def plain(v: Any) -> Any:
-        v = _plain(v) if dataclasses.is_dataclass(v) and not isinstance(v, type) else v
-        v = _from_numpy(v)
-        if isinstance(v, float) and not math.isfinite(v):
-            text = "NaN" if math.isnan(v) else ("inf" if v > 0 else "-inf")
-            raise ConfigError.at(key, f"{text}: must be finite")
-        if isinstance(v, (list, tuple)):
-            return [plain(x) for x in v]
-        if isinstance(v, dict):
-            for k in v:
-                if not isinstance(k, str):
-                    raise ConfigError.at(key, f"expected string keys, got {shown(k)}")
-            return {k: plain(x) for k, x in v.items()}
-        return v
-
-    try:
-        return json.dumps(value, allow_nan=False)
-    except (ValueError, TypeError, RecursionError):
-        pass  # found and named below
-    try:
-        data = plain(value)
-        _check_plain(data, key, toml=False)
-        return json.dumps(data, allow_nan=False)
-    except RecursionError:
-        raise ConfigError.at(key, "nested too deeply") from None
-
-
 class _Live:
     """A live ``set`` validated and applied in the core, one key at a time; the
     ``config`` attribute catches up with the changes when it is read (rebuilding a
     whole configuration per change would cost far more than a step)."""
 
     _config: Config
-    _pending: list[tuple[str, str]]
+    _pending: list[tuple[str, Any]]
 
     if typing.TYPE_CHECKING:
 
-        def set_value(self, key: str, value_json: str) -> None:  # the core's
-            """Sets one key to a value given as JSON text, validating its section
-            only: what :meth:`set` calls, after turning its Python value into JSON;
-            the keys it takes are :meth:`set`'s."""
+        def set_value(self, key: str, value: Any) -> None:  # the core's
+            """Sets one key to a value (a number, list or table, as a
+            configuration's tables hold it), validating its section only: what
+            :meth:`set` calls; the keys it takes are :meth:`set`'s."""
 
     def _set(self, key: str, value: Any) -> None:
-        text = _value_json(key, value)
-        self.set_value(key, text)
-        self._pending.append((key, text))
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            value = _plain(value)
+        # the core reads the value itself and names a key inside it that is wrong
+        self.set_value(key, value)
+        # kept for ``config``, as a copy: the caller may change its list later
+        kept = value if isinstance(value, (float, int, str)) else _plain(value)
+        self._pending.append((key, kept))
 
     def _replace_config(self, cfg: Config) -> None:
         self._config = cfg
@@ -85,8 +55,8 @@ class _Live:
         """The configuration, with every change made by ``set`` so far."""
         if self._pending:
             cfg = self._config
-            for key, text in self._pending:
-                cfg = cfg.with_value(key, json.loads(text))
+            for key, value in self._pending:
+                cfg = cfg.with_value(key, value)
             self._replace_config(cfg)
         return self._config
 

@@ -23,6 +23,7 @@ import json
 import math
 import os
 import re
+import sys
 import warnings
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
@@ -40,7 +41,9 @@ from .config import (
     SIGNALS,
     Config,
     PythonPlant,
+    _check_finite,
     _class_name,
+    _made_table,
     _table_class,
     loads_toml,
     read_toml,
@@ -355,10 +358,9 @@ class Study:
         return plan
 
     def _base_data(self) -> dict[str, Any]:
-        """The base configuration as the core reads it: a plant's ``robot:NAME``
-        file is the installed robot's path (:meth:`Config.to_json`)."""
-        data: dict[str, Any] = json.loads(self.base.to_json())
-        return data
+        """The base configuration's tables as the core reads them: a plant's
+        ``robot:NAME`` file is the installed robot's path."""
+        return self.base._for_core()
 
     def _targets(self) -> _Plan:
         data = self._base_data()
@@ -496,7 +498,7 @@ class Study:
                 data = self._base_data()
                 _assign(data, p.key, v)
                 try:
-                    _core.validate(json.dumps(data))
+                    _core.validate(data)
                 except ConfigError as err:
                     if _related(err.field, p.key):
                         raise ConfigError.at(
@@ -518,7 +520,7 @@ class Study:
                     t.container[slot] = values[0]
             while True:
                 try:
-                    _core.validate(json.dumps(plan.data, allow_nan=False))
+                    _core.validate(plan.data)
                     return
                 except ConfigError as err:
                     blamed = [i for i, t in enumerate(plan.targets) if _related(err.field, t.key)]
@@ -560,7 +562,7 @@ class Study:
 
         def passes() -> bool:
             try:
-                _core.validate(json.dumps(plan.data, allow_nan=False))
+                _core.validate(plan.data)
             except ConfigError:
                 return False
             return True
@@ -640,7 +642,7 @@ class Study:
         per_run += np.dtype("<U6").itemsize + 8  # status, and error (an object)
         per_run += 8 * 2 * self.trace_points  # |e| and |tau| on the grid
         table = self.runs * per_run
-        config_bytes = len(json.dumps(plan.data)) + 64
+        config_bytes = _bytes_of(plan.data)
         per_run_in_flight = config_bytes + 2 * (8 * 2 * self.trace_points) + 1024
         return table + in_flight * min(self.batch, self.runs) * per_run_in_flight, table
 
@@ -662,43 +664,63 @@ class Study:
             f"{total / 2**30:.1f} GiB, more than {limit}; use a smaller batch",
         )
 
-    def batches(self) -> Iterator[tuple[int, list[str], dict[str, np.ndarray]]]:
-        """The runs' configurations, ``batch`` at a time, as ``(first run, JSON
-        texts, drawn values by column)``; the draws come in order from the seed,
-        so they do not depend on the batch size."""
+    def batches(self) -> Iterator[tuple[int, list[dict[str, Any]], dict[str, np.ndarray]]]:
+        """The runs' configurations, ``batch`` at a time, as ``(first run, their
+        tables as the core reads them, drawn values by column)``; the draws come
+        in order from the seed, so they do not depend on the batch size. A drawn
+        number that is not finite raises :class:`ConfigError` naming its key."""
         return self._batches(self._plan())
 
-    def _batches(self, plan: _Plan) -> Iterator[tuple[int, list[str], dict[str, np.ndarray]]]:
+    def _batches(
+        self, plan: _Plan
+    ) -> Iterator[tuple[int, list[dict[str, Any]], dict[str, np.ndarray]]]:
         rng = np.random.default_rng(self.seed)
         draws = [_drawer(t, rng) for t in plan.targets]
         data = plan.data
         for start in range(0, self.runs, self.batch):
             n = min(self.batch, self.runs - start)
             columns = {name: np.empty(n, dtype=dt) for name, dt in plan.dtypes.items()}
-            jsons = []
+            tables = []
             for row in range(n):
                 for t, draw in zip(plan.targets, draws, strict=True):
                     for slot, column in zip(t.slots, t.columns, strict=True):
                         v = draw()
+                        if isinstance(v, float) and not math.isfinite(v):
+                            _check_finite(v, column)
                         t.container[slot] = v
                         columns[column][row] = v
-                try:
-                    jsons.append(json.dumps(data, allow_nan=False))
-                except ValueError:
-                    _raise_non_finite(data)
-                    raise
-            yield start, jsons, columns
+                tables.append(_copy(data))
+            yield start, tables, columns
 
     def configs(self) -> tuple[list[Config], dict[str, np.ndarray]]:
         """All the runs' configurations and the drawn values, by column (at
         once: for looking at a small study; :func:`study` streams them)."""
         configs: list[Config] = []
         parts: list[dict[str, np.ndarray]] = []
-        for _, jsons, columns in self.batches():
-            configs.extend(Config.from_dict(json.loads(text)) for text in jsons)
+        for _, tables, columns in self.batches():
+            configs.extend(_made_table(Config, table) for table in tables)
             parts.append(columns)
         names = parts[0] if parts else {}
         return configs, {k: np.concatenate([p[k] for p in parts]) for k in names}
+
+
+def _copy(value: Any) -> Any:
+    """A configuration's tables (dicts, lists and plain values), sharing nothing."""
+    if isinstance(value, dict):
+        return {k: _copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_copy(v) for v in value]
+    return value
+
+
+def _bytes_of(value: Any) -> int:
+    """The memory (bytes) a configuration's tables hold, their values included."""
+    size = sys.getsizeof(value)
+    if isinstance(value, dict):
+        return size + sum(sys.getsizeof(k) + _bytes_of(v) for k, v in value.items())
+    if isinstance(value, list):
+        return size + sum(_bytes_of(v) for v in value)
+    return size
 
 
 def _check_int(name: str, value: Any, least: int) -> None:
@@ -741,12 +763,6 @@ def _drawer(t: _Target, rng: np.random.Generator) -> Callable[[], Any]:
         return lambda: float(rng.normal(mean, std))
     values, n = t.values, len(t.values)
     return lambda: values[int(rng.integers(n))]
-
-
-def _raise_non_finite(data: dict[str, Any]) -> None:
-    from .config import _check_finite
-
-    _check_finite(data, "")
 
 
 def _read_text(path: str | Path, what: str = "a study file") -> str:
@@ -1080,14 +1096,15 @@ def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict
 _INDEXED = re.compile(r"^configs\[(\d+)\]\.(.*)$")
 
 
-def _simulate(config_jsons: list[str]) -> list[Any]:
-    """``simulate_many`` over the configurations, a dict or an exception per run;
-    a configuration the core refuses is that run's ConfigError, not the batch's."""
-    outs: list[Any] = [None] * len(config_jsons)
-    pending = list(range(len(config_jsons)))
+def _simulate(configs: list[dict[str, Any]]) -> list[Any]:
+    """``simulate_many`` over the configurations' tables, a dict or an exception
+    per run; a configuration the core refuses is that run's ConfigError, not the
+    batch's."""
+    outs: list[Any] = [None] * len(configs)
+    pending = list(range(len(configs)))
     while pending:
         try:
-            done = _core.simulate_many([config_jsons[i] for i in pending], None)
+            done = _core.simulate_many([configs[i] for i in pending], None)
         except MotionForceError as err:
             m = _INDEXED.match(getattr(err, "field", "") or "")
             if isinstance(err, ConfigError) and m and int(m[1]) < len(pending):
@@ -1097,7 +1114,7 @@ def _simulate(config_jsons: list[str]) -> list[Any]:
                 outs[pending[0]] = err
                 return outs
             for i in pending:  # which one is not known: each on its own
-                outs[i] = _simulate([config_jsons[i]])[0]
+                outs[i] = _simulate([configs[i]])[0]
             return outs
         for i, out in zip(pending, done, strict=True):
             outs[i] = out
@@ -1114,9 +1131,10 @@ Row = tuple[str, str, dict[str, float], np.ndarray, np.ndarray, tuple[Any, ...] 
 
 
 def run_batch(
-    config_jsons: list[str], windows: list[tuple[float, float]], grid: list[float]
+    configs: list[dict[str, Any]], windows: list[tuple[float, float]], grid: list[float]
 ) -> list[Row]:
-    """Runs one batch (in whatever process it lands) and returns per run
+    """Runs one batch of configurations' tables (:meth:`Study.batches`; they
+    pickle, for whatever process the batch lands in) and returns per run
     (status, error, metrics, |e| on the grid, |tau| on the grid, stiffness
     crossing): the last is the run's first instant with a step too coarse for
     the loop's feedback, the arguments of :meth:`StiffnessWarning.of`, or None.
@@ -1125,18 +1143,19 @@ def run_batch(
     that is not an ``Exception`` (``KeyboardInterrupt``) propagates."""
     rows = []
     t = np.asarray(grid, dtype=float)
-    for start in range(0, len(config_jsons), _CHUNK):
-        chunk = config_jsons[start : start + _CHUNK]
+    for start in range(0, len(configs), _CHUNK):
+        chunk = configs[start : start + _CHUNK]
         outs = _simulate(chunk)
-        for text, out in zip(chunk, outs, strict=True):
-            rows.append(_row(text, out, windows, t))
+        for table, out in zip(chunk, outs, strict=True):
+            rows.append(_row(table, out, windows, t))
     return rows
 
 
-def _row(text: str, out: Any, windows: list[tuple[float, float]], t: np.ndarray) -> Row:
+def _row(table: dict[str, Any], out: Any, windows: list[tuple[float, float]], t: np.ndarray) -> Row:
     if isinstance(out, BaseException) and not isinstance(out, Exception):
         raise out
-    cfg = Config.from_dict(json.loads(text))
+    # the core has read these tables in the run: they become the classes unchecked
+    cfg = _made_table(Config, table)
     metrics: dict[str, float] = {}
     if isinstance(out, Exception):
         partial = getattr(out, "partial", None)
@@ -1298,10 +1317,10 @@ def _run_batches(
     to ``store``."""
     batches = spec._batches(plan)
     if executor is None:
-        for start, jsons, drawn in batches:
+        for start, tables, drawn in batches:
             for k, v in drawn.items():
-                table[k][start : start + len(jsons)] = v
-            store(start, run_batch(jsons, windows, grid_list))
+                table[k][start : start + len(tables)] = v
+            store(start, run_batch(tables, windows, grid_list))
         return
     pending: dict[Future[Any], int] = {}
 
@@ -1311,12 +1330,12 @@ def _run_batches(
             store(pending.pop(fut), fut.result())
 
     try:
-        for start, jsons, drawn in batches:
+        for start, tables, drawn in batches:
             for k, v in drawn.items():
-                table[k][start : start + len(jsons)] = v
+                table[k][start : start + len(tables)] = v
             while len(pending) >= window:
                 collect()
-            pending[executor.submit(run_batch, jsons, windows, grid_list)] = start
+            pending[executor.submit(run_batch, tables, windows, grid_list)] = start
         while pending:
             collect()
     except BaseException:

@@ -22,7 +22,6 @@ time's solution with the posture's pull projected on the task's null space.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -259,22 +258,16 @@ def _robot(model: Config | PlantConfig) -> _Robot:
             'mf.scenario("ur5-table") gives one',
         )
     config = model if isinstance(model, Config) else Config(plant=model)
-    plant = json.loads(config.to_json())["plant"]
+    data = config._for_core()
+    plant = data["plant"]
     if plant.get("kind") != "urdf":
         raise ConfigError.at("plant.kind", "a tool path needs a plant of kind 'urdf'")
     surface = plant.get("surface", {"kind": "plane"})
     if surface.get("kind", "plane") == "point":
         raise ConfigError.at("plant.surface.kind", "a tool held at a point follows no path")
-    tracked, dependent = _core.urdf_joints(config.to_json())
-    robot_model = _core.RigidBodyModel(
-        plant["path"],
-        plant["tip"],
-        point=plant.get("point"),
-        gravity=plant.get("gravity"),
-        locked=plant.get("locked") or None,
-    )
-    q0 = np.asarray(_core.urdf_start(config.to_json())[0], dtype=float)
-    return _Robot(robot_model, surface, q0, tracked, dependent)
+    # one crossing: the core reads the table once for the model, the joints and q0
+    robot_model, tracked, dependent, q0, _ = _core.urdf_robot(data)
+    return _Robot(robot_model, surface, np.asarray(q0, dtype=float), tracked, dependent)
 
 
 def inverse_kinematics(

@@ -16,6 +16,166 @@ pub fn content_of(obj: &Bound<'_, PyAny>) -> Result<Content, Error> {
     value(obj, &mut String::new(), 0)
 }
 
+/// `obj` as the tree of the value at the dotted key `key` (a live change's
+/// `controller.rho`); an error names the key inside it (`controller.rho[0]`).
+pub fn content_at(obj: &Bound<'_, PyAny>, key: &str) -> Result<Content, Error> {
+    value(obj, &mut key.to_string(), 0)
+}
+
+/// A NaN or an infinity as an error's value shows it.
+fn non_finite(x: f64) -> &'static str {
+    if x.is_nan() {
+        "NaN"
+    } else if x > 0.0 {
+        "inf"
+    } else {
+        "-inf"
+    }
+}
+
+/// `c`, the tree at the dotted key `path`, as the JSON text Python's
+/// `json.dumps(..., allow_nan=False)` writes for it (`", "` and `": "`
+/// between items, floats as `repr` writes them, non-ASCII as `\u` escapes),
+/// so that an export reads the same whichever side wrote it. JSON has no
+/// NaN or infinity, and no configuration holds an integer beyond 64 bits:
+/// either is an error naming its key.
+pub fn json_text(c: &Content, path: &str) -> Result<String, Error> {
+    let mut out = String::new();
+    write_json(c, &mut path.to_string(), &mut out)?;
+    Ok(out)
+}
+
+// Depth is bounded by MAX_DEPTH: the tree came from `content_of` or a reader.
+fn write_json(c: &Content, path: &mut String, out: &mut String) -> Result<(), Error> {
+    use std::fmt::Write as _;
+    match c {
+        Content::Unit => out.push_str("null"),
+        Content::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
+        Content::I64(v) => {
+            let _ = write!(out, "{v}");
+        }
+        Content::U64(v) => {
+            let _ = write!(out, "{v}");
+        }
+        Content::F64(x) if !x.is_finite() => {
+            return Err(Error::config(
+                at(path),
+                format!("{}: must be finite", non_finite(*x)),
+            ));
+        }
+        Content::F64(x) => out.push_str(&crate::schema::float(*x)),
+        Content::Str(s) => json_string(s, out),
+        Content::Big { .. } => {
+            return Err(Error::config(
+                at(path),
+                format!(
+                    "{}: an integer beyond 64 bits, which no key holds",
+                    crate::schema::repr(c)
+                ),
+            ));
+        }
+        Content::Seq(items) => {
+            out.push('[');
+            for (i, item) in items.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                let len = path.len();
+                let _ = write!(path, "[{i}]");
+                write_json(item, path, out)?;
+                path.truncate(len);
+            }
+            out.push(']');
+        }
+        Content::Map(entries) => {
+            out.push('{');
+            for (i, (k, v)) in entries.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                json_string(k, out);
+                out.push_str(": ");
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                write_json(v, path, out)?;
+                path.truncate(len);
+            }
+            out.push('}');
+        }
+    }
+    Ok(())
+}
+
+/// `s` as a JSON string the way Python's `json` module writes one by default
+/// (`ensure_ascii`): what is not printable ASCII as `\uXXXX` (UTF-16 units).
+fn json_string(s: &str, out: &mut String) {
+    use std::fmt::Write as _;
+    out.push('"');
+    for ch in s.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            '\u{8}' => out.push_str("\\b"),
+            '\u{c}' => out.push_str("\\f"),
+            ' '..='~' => out.push(ch),
+            _ => {
+                let mut units = [0u16; 2];
+                for unit in ch.encode_utf16(&mut units) {
+                    let _ = write!(out, "\\u{unit:04x}");
+                }
+            }
+        }
+    }
+    out.push('"');
+}
+
+/// Refuses, naming its key, a value of the tree `c` that TOML cannot hold:
+/// `None` (TOML has no null) and an integer beyond 64 bits.
+pub fn toml_values(c: &Content, path: &mut String) -> Result<(), Error> {
+    use std::fmt::Write as _;
+    match c {
+        Content::Unit => Err(Error::config(
+            at(path),
+            "expected a number, a string or a list, got None (NoneType)",
+        )),
+        Content::Big { .. } => Err(Error::config(
+            at(path),
+            format!(
+                "{}: an integer beyond 64 bits, which TOML does not hold",
+                crate::schema::repr(c)
+            ),
+        )),
+        Content::Seq(items) => {
+            for (i, item) in items.iter().enumerate() {
+                let len = path.len();
+                let _ = write!(path, "[{i}]");
+                toml_values(item, path)?;
+                path.truncate(len);
+            }
+            Ok(())
+        }
+        Content::Map(entries) => {
+            for (k, v) in entries {
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                toml_values(v, path)?;
+                path.truncate(len);
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The dotted path `path` as an error's field (`config` for the top).
 fn at(path: &str) -> String {
     if path.is_empty() {

@@ -371,6 +371,29 @@ mod _core {
         python_plant_table(&cfg).map_err(|e| err(py, &e))
     }
 
+    /// The configuration's tables `config` as JSON text, written as Python's
+    /// `json.dumps` writes them (an export, and a text for another thread or
+    /// process); ConfigError naming the key of a value JSON cannot hold (NaN,
+    /// an infinity) or no configuration holds (`1j`, a string that is not
+    /// UTF-8). The values are not otherwise checked: `validate` does that.
+    #[pyfunction]
+    fn config_json(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<String> {
+        super::content::content_of(config)
+            .and_then(|c| super::content::json_text(&c, ""))
+            .map_err(|e| err(py, &e))
+    }
+
+    /// Refuses, with ConfigError naming its key, a value of the
+    /// configuration's tables `config` that TOML cannot hold (`None`, an
+    /// integer beyond 64 bits) or no configuration holds (`1j`); what
+    /// `Config.to_toml` asks before writing.
+    #[pyfunction]
+    fn check_toml_values(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
+        super::content::content_of(config)
+            .and_then(|c| super::content::toml_values(&c, &mut String::new()))
+            .map_err(|e| err(py, &e))
+    }
+
     /// A plant of kind `python` read from a table, which cannot hold its
     /// callbacks, is an error naming `plant.kind`.
     fn python_plant_table(cfg: &Config) -> Result<(), Error> {
@@ -605,6 +628,29 @@ mod _core {
         plant.place(&q0).map_err(|e| err(py, &e))
     }
 
+    /// A URDF plant's configuration read once, for a tool path: `(model,
+    /// tracked, dependent, q0, qdot0)`, the robot's `RigidBodyModel` (its
+    /// tip point, gravity, locked joints and payload as configured), the
+    /// indices into `q` of `urdf_joints` and the initial state of `urdf_start`.
+    #[pyfunction]
+    #[allow(clippy::type_complexity)]
+    fn urdf_robot(
+        py: Python<'_>,
+        config: &Bound<'_, PyAny>,
+    ) -> PyResult<(RigidBodyModel, Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>)> {
+        let cfg = parse(py, config)?;
+        let table = urdf_table(py, &cfg, "urdf_robot")?;
+        let (plant, q0, qdot0) = table.plant_and_start().map_err(|e| err(py, &e))?;
+        let model = table.model().map_err(|e| err(py, &e))?;
+        Ok((
+            RigidBodyModel::from_model(model),
+            plant.independent().to_vec(),
+            plant.dependent().to_vec(),
+            q0,
+            qdot0,
+        ))
+    }
+
     /// What is physically wrong in the moving links of a URDF plant's file
     /// (one line each, naming the link and the values; see
     /// `rigid_body::Model::notes`), with its `locked` joints held; empty for
@@ -805,6 +851,17 @@ mod _core {
         Ok(out)
     }
 
+    /// A live change's key and its value as the text the core's live change
+    /// reads; an error names the key (or the entry inside its value) at fault.
+    fn live_value<'a>(
+        key: &'a Bound<'_, PyAny>,
+        value: &Bound<'_, PyAny>,
+    ) -> Result<(&'a str, String), Error> {
+        let key = read_text("key", key)?;
+        let tree = super::content::content_at(value, key)?;
+        Ok((key, super::content::json_text(&tree, key)?))
+    }
+
     /// Validates a configuration (its tables, or its JSON text) without running it: every key, and the run it would build.
     #[pyfunction]
     fn validate(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -888,18 +945,18 @@ mod _core {
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
-        /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to a
-        /// JSON value from the next step on, validating its section only.
+        /// Sets one `controller.*`, `reference.*` or `disturbance.*` key to
+        /// `value` (a number, list or table, as in a configuration's tables)
+        /// from the next step on, validating its section only.
         fn set_value(
             &mut self,
             py: Python<'_>,
             key: &Bound<'_, PyAny>,
-            value_json: &Bound<'_, PyAny>,
+            value: &Bound<'_, PyAny>,
         ) -> PyResult<()> {
-            let key = read_text("key", key).map_err(|e| err(py, &e))?;
-            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
+            let (key, text) = live_value(key, value).map_err(|e| err(py, &e))?;
             self.inner
-                .set_value(key, value_json)
+                .set_value(key, &text)
                 .map_err(|e| map_err(py, &e, &self.callbacks, None))
         }
 
@@ -1179,19 +1236,17 @@ mod _core {
             self.inner.reconfigure(&cfg).map_err(|e| err(py, &e))
         }
 
-        /// Sets one `controller.*` or `reference.*` key to a JSON value,
-        /// validating its section only; the states are kept.
+        /// Sets one `controller.*` or `reference.*` key to `value` (as in a
+        /// configuration's tables), validating its section only; the states
+        /// are kept.
         fn set_value(
             &mut self,
             py: Python<'_>,
             key: &Bound<'_, PyAny>,
-            value_json: &Bound<'_, PyAny>,
+            value: &Bound<'_, PyAny>,
         ) -> PyResult<()> {
-            let key = read_text("key", key).map_err(|e| err(py, &e))?;
-            let value_json = read_text("value_json", value_json).map_err(|e| err(py, &e))?;
-            self.inner
-                .set_value(key, value_json)
-                .map_err(|e| err(py, &e))
+            let (key, text) = live_value(key, value).map_err(|e| err(py, &e))?;
+            self.inner.set_value(key, &text).map_err(|e| err(py, &e))
         }
 
         /// The default period (s).

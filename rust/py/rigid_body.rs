@@ -55,6 +55,17 @@ fn three(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; 
 }
 
 impl RigidBodyModel {
+    /// The Python handle of `model`, with its data and scratch.
+    pub(super) fn from_model(model: Model) -> Self {
+        let n = model.nq();
+        RigidBodyModel {
+            data: model.data(),
+            model,
+            q: vec![0.0; n],
+            qdot: vec![0.0; n],
+        }
+    }
+
     fn read(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
         read_any("q", q, &mut self.q).map_err(|e| err(py, &e))
     }
@@ -117,13 +128,7 @@ impl RigidBodyModel {
             };
             err(py, &e)
         })?;
-        let n = model.nq();
-        Ok(RigidBodyModel {
-            data: model.data(),
-            model,
-            q: vec![0.0; n],
-            qdot: vec![0.0; n],
-        })
+        Ok(Self::from_model(model))
     }
 
     /// The moving joints' names, in the order of `q`.
