@@ -6,6 +6,7 @@ by the core; each operation crosses into the core once."""
 
 from __future__ import annotations
 
+import json
 import math
 from collections import Counter
 from pathlib import Path
@@ -18,31 +19,40 @@ from motionforce import _core
 
 DATA = Path(__file__).parent / "data"
 
-# the core's entry points that read a configuration (or a text of one)
-ENTRIES = (
+# the core's entry points that read a configuration's tables (or a JSON text of them)
+CONFIG_ENTRIES = (
     "check_config",
-    "config_toml",
+    "check_toml_values",
+    "config_json",
     "validate",
     "simulate",
     "simulate_many",
-    "toml_loads",
-    "toml_line",
-    "toml_value",
     "urdf_joint_names",
+    "urdf_joints",
     "urdf_start",
+    "urdf_place",
+    "urdf_robot",
     "urdf_notes",
 )
+# and those that read TOML text
+ENTRIES = (*CONFIG_ENTRIES, "config_toml", "toml_loads", "toml_line", "toml_value")
 
 
 @pytest.fixture
 def calls(monkeypatch):
-    """The calls into the core's configuration entry points, by name."""
+    """The calls into the core's configuration entry points, by name; a
+    configuration handed over as JSON text (serialized in Python) counts as
+    ``NAME(text)``."""
     seen: Counter[str] = Counter()
     for name in ENTRIES:
         real = getattr(_core, name)
 
         def counted(*args, _real=real, _name=name, **kwargs):
-            seen[_name] += 1
+            texts = _name in CONFIG_ENTRIES and any(
+                isinstance(a, str) or (isinstance(a, list) and a and isinstance(a[0], str))
+                for a in args[:1]
+            )
+            seen[f"{_name}(text)" if texts else _name] += 1
             return _real(*args, **kwargs)
 
         monkeypatch.setattr(_core, name, counted)
@@ -58,6 +68,8 @@ def test_each_operation_crosses_into_the_core_once(calls):
     assert calls == {"check_config": 1}
     calls.clear()
     text = PAPER.to_toml()
+    assert calls == {"check_toml_values": 1}  # the core refuses what TOML cannot hold
+    calls.clear()
     assert mf.Config.from_toml(text, "p.toml") == cfg
     assert calls == {"config_toml": 1}
     calls.clear()
@@ -191,3 +203,116 @@ def test_a_live_set_is_refused_in_the_words_of_a_whole_configuration(key, value,
     with pytest.raises(mf.ConfigError) as live:
         sim.set(key, value)
     assert (live.value.field, live.value.reason) == (whole.value.field, whole.value.reason)
+
+
+def test_the_core_writes_json_and_checks_toml(calls):
+    text = PAPER.to_json()
+    assert calls == {"config_json": 1}
+    assert text == json.dumps(PAPER._for_core())  # the form of json.dumps, whoever writes it
+    calls.clear()
+    assert mf.Config.from_toml(PAPER.to_toml()) == PAPER
+    assert calls == {"check_toml_values": 1, "config_toml": 1}
+    calls.clear()
+    for bad, message in [
+        (PAPER.replace(dt=math.nan), r"^dt: NaN: must be finite$"),
+        (PAPER.replace(signals=["t", math.inf]), r"^signals\[1\]: inf: must be finite$"),
+        (PAPER.replace(duration=1j), r"^duration: expected a number, a string or a list"),
+        (PAPER.replace(duration=10**30), r"^duration: about 1e30: an integer beyond 64 bits"),
+    ]:
+        with pytest.raises(mf.ConfigError, match=message):
+            bad.to_json()
+    assert calls == {"config_json": 4}
+    calls.clear()
+    with pytest.raises(mf.ConfigError, match=r"^record_every: expected a number, .* got None"):
+        PAPER.replace(record_every=None).to_toml()
+    assert PAPER.replace(dt=math.inf).to_toml()  # TOML holds an infinity
+    assert calls == {"check_toml_values": 2}
+
+
+@pytest.mark.parametrize(
+    "value", ['plain "quoted" \\ \n\t\b\f\x01\x7f', "é ü ∞", "emoji \U0001f600", ""]
+)
+def test_the_core_writes_strings_and_floats_as_json_dumps_does(value):
+    floats = [
+        0.0,
+        -0.0,
+        1.0,
+        0.1,
+        1e-4,
+        1e-5,
+        123456789.125,
+        1e15,
+        1e16,
+        1.5e16,
+        -2.5e-300,
+        5e-324,
+        1.7976931348623157e308,
+        2.0**0.5,
+        1 / 3,
+    ]
+    rng = np.random.default_rng(7)
+    floats += (rng.standard_normal(200) * 10.0 ** rng.integers(-30, 30, 200)).tolist()
+    table = {"name": value, value or "k": floats, "n": [0, -1, 2**63 - 1, 2**64 - 1], "t": True}
+    table["none"] = None
+    assert _core.config_json(table) == json.dumps(table)
+
+
+def test_a_study_crosses_once_per_batch(calls):
+    def spec(runs):
+        return {
+            "base": "paper-holonomic",
+            "overrides": {"duration": 0.01},
+            "runs": runs,
+            "batch": 3,
+            "params": {"plant.m1": {"dist": "uniform", "low": 0.9, "high": 1.1}},
+        }
+
+    mf.study(spec(6))
+    six = Counter(calls)
+    calls.clear()
+    mf.study(spec(12))
+    # the base is checked before any run, as often for any number of runs; then
+    # one crossing per batch of tables (a batch of more runs than study._CHUNK
+    # goes in chunks), none per run
+    assert six["simulate_many"] == 2
+    assert calls - six == {"simulate_many": 2}
+    assert six - calls == {}
+
+
+def test_a_tool_path_kinematics_and_a_plot_cross_once(calls):
+    from motionforce import plotting, toolpath
+
+    cfg = mf.scenario("ur5-table")
+    tracked = plotting._tracked(cfg)  # reads the file's notes too, once per file
+    calls.clear()
+    assert plotting._tracked(cfg) == tracked
+    assert calls == {"urdf_joints": 1}
+    calls.clear()
+    q, _ = toolpath.complete(cfg, np.asarray(cfg.plant.q0)[None, tracked])
+    assert calls == {"urdf_robot": 1}
+    assert np.allclose(q[0], cfg.plant.q0, atol=1e-9)
+    calls.clear()
+    model = mf.RigidBodyModel("robot:ur5", "tool0")
+    surface = {"kind": "plane", "normal": [0.0, 0.0, 1.0], "offset": 0.0}
+    model.place(cfg.plant.q0, surface)
+    assert calls == {"urdf_place": 1}
+
+
+def test_a_simulator_and_its_live_set_cross_with_tables(calls, monkeypatch):
+    sent = []
+    real = mf.Simulator.set_value
+
+    def recorded(self, key, value):
+        sent.append((key, value))
+        return real(self, key, value)
+
+    monkeypatch.setattr(mf.Simulator, "set_value", recorded)
+    sim = mf.Simulator(PAPER)
+    assert calls == {}  # the constructor itself is the one crossing
+    sim.set("controller.rho", [6.0])
+    sim.set("controller.K_I", np.array([2.0]))
+    assert sent == [("controller.rho", [6.0]), ("controller.K_I", [2.0])]
+    with pytest.raises(mf.ConfigError, match=r"^controller.rho\[0\]: NaN: must be finite$"):
+        sim.set("controller.rho", [math.nan])
+    sim.step()
+    assert sim.config.controller.rho == [6.0] and sim.config.controller.K_I == [2.0]
