@@ -203,7 +203,7 @@ def test_a_refused_live_set_changes_nothing_and_names_the_key():
         ("controller.K", [[1.0, 0.0], [0.0, -1.0]], "controller.K"),
         ("controller.K_I", [-1.0], "controller.K_I[0]"),
         ("controller.K_I", 2.0, "controller.K_I"),
-        ("controller.K_I", [float("nan")], "controller.K_I"),
+        ("controller.K_I", [float("nan")], "controller.K_I[0]"),  # as a whole config names it
         ("controller.nope", 1, "controller.nope"),
         ("controller.tau_max", [1.0, 1.0], "controller.tau_max"),
         ("dt", 1e-5, "dt"),

@@ -75,37 +75,49 @@ fn write_json(c: &Content, path: &mut String, out: &mut String) -> Result<(), Er
             ));
         }
         Content::Seq(items) => {
-            out.push('[');
-            for (i, item) in items.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
+            let mut i = 0;
+            joined(out, "[]", items, |item, out| {
                 let len = path.len();
                 let _ = write!(path, "[{i}]");
+                i += 1;
                 write_json(item, path, out)?;
                 path.truncate(len);
-            }
-            out.push(']');
+                Ok(())
+            })?;
         }
-        Content::Map(entries) => {
-            out.push('{');
-            for (i, (k, v)) in entries.iter().enumerate() {
-                if i > 0 {
-                    out.push_str(", ");
-                }
-                json_string(k, out);
-                out.push_str(": ");
-                let len = path.len();
-                if !path.is_empty() {
-                    path.push('.');
-                }
-                path.push_str(k);
-                write_json(v, path, out)?;
-                path.truncate(len);
+        Content::Map(entries) => joined(out, "{}", entries, |(k, v), out| {
+            json_string(k, out);
+            out.push_str(": ");
+            let len = path.len();
+            if !path.is_empty() {
+                path.push('.');
             }
-            out.push('}');
-        }
+            path.push_str(k);
+            write_json(v, path, out)?;
+            path.truncate(len);
+            Ok(())
+        })?,
     }
+    Ok(())
+}
+
+/// `items` written by `each` between the two characters of `brackets`,
+/// `", "` between them (JSON's form in Python).
+fn joined<'a, T: 'a>(
+    out: &mut String,
+    brackets: &str,
+    items: impl IntoIterator<Item = &'a T>,
+    mut each: impl FnMut(&'a T, &mut String) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let (open, close) = brackets.split_at(1);
+    out.push_str(open);
+    for (i, item) in items.into_iter().enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        each(item, out)?;
+    }
+    out.push_str(close);
     Ok(())
 }
 

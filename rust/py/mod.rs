@@ -998,41 +998,50 @@ mod _core {
         /// `q` now.
         #[getter]
         fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(py, self.observed(py)?.q))
+            self.part(py, |o| o.q)
         }
 
         /// `q'` now.
         #[getter]
         fn qdot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(py, self.observed(py)?.qdot))
+            self.part(py, |o| o.qdot)
         }
 
         /// The torque held over the last period.
         #[getter]
         fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(py, self.observed(py)?.tau))
+            self.part(py, |o| o.tau)
         }
 
         /// The force the sensor reads now, `lambda(t-)`.
         #[getter]
         fn lam<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(py, self.observed(py)?.lam))
+            self.part(py, |o| o.lam)
         }
 
         /// The force controller's integral `int e_lambda dt`.
         #[getter]
         fn e_int<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_vec(py, self.observed(py)?.e_int))
+            self.part(py, |o| o.e_int)
         }
 
         /// The bound estimates `c_hat`.
         #[getter]
         fn c_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-            Ok(PyArray1::from_slice(py, &self.observed(py)?.c_hat))
+            self.part(py, |o| o.c_hat.to_vec())
         }
     }
 
     impl Simulator {
+        /// One part of the current state, as a numpy array.
+        fn part<'py>(
+            &self,
+            py: Python<'py>,
+            pick: impl FnOnce(sim::Observation) -> Vec<f64>,
+        ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+            Ok(PyArray1::from_vec(py, pick(self.observed(py)?)))
+        }
+
         /// The current state, with a Python plant's exception mapped.
         fn observed(&self, py: Python<'_>) -> PyResult<sim::Observation> {
             self.inner

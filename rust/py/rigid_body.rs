@@ -66,18 +66,20 @@ impl RigidBodyModel {
         }
     }
 
-    fn read(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
-        read_any("q", q, &mut self.q).map_err(|e| err(py, &e))
-    }
-
-    fn read_both(
+    /// Reads `q` (and `qdot` where given) and evaluates `f` on the model at
+    /// them, its result converted by `f` while it borrows the data.
+    fn eval<T>(
         &mut self,
         py: Python<'_>,
         q: &Bound<'_, PyAny>,
-        qdot: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        self.read(py, q)?;
-        read_any("qdot", qdot, &mut self.qdot).map_err(|e| err(py, &e))
+        qdot: Option<&Bound<'_, PyAny>>,
+        f: impl FnOnce(&Model, &[f64], &[f64], &mut RigidBodyData) -> Result<T, Error>,
+    ) -> PyResult<T> {
+        read_any("q", q, &mut self.q).map_err(|e| err(py, &e))?;
+        if let Some(qdot) = qdot {
+            read_any("qdot", qdot, &mut self.qdot).map_err(|e| err(py, &e))?;
+        }
+        f(&self.model, &self.q, &self.qdot, &mut self.data).map_err(|e| err(py, &e))
     }
 }
 
@@ -162,12 +164,9 @@ impl RigidBodyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.read(py, q)?;
-        let d = self
-            .model
-            .inertia(&self.q, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(matrix(py, d))
+        self.eval(py, q, None, |m, q, _, d| {
+            m.inertia(q, d).map(|x| matrix(py, x))
+        })
     }
 
     /// `C(q, q') q' + G(q)`, n entries.
@@ -177,12 +176,10 @@ impl RigidBodyModel {
         q: &Bound<'py, PyAny>,
         qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.read_both(py, q, qdot)?;
-        let b = self
-            .model
-            .bias(&self.q, &self.qdot, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(PyArray1::from_slice(py, b.as_slice()))
+        self.eval(py, q, Some(qdot), |m, q, v, d| {
+            m.bias(q, v, d)
+                .map(|x| PyArray1::from_slice(py, x.as_slice()))
+        })
     }
 
     /// `G(q)`, n entries.
@@ -191,12 +188,10 @@ impl RigidBodyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.read(py, q)?;
-        let g = self
-            .model
-            .gravity_torque(&self.q, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(PyArray1::from_slice(py, g.as_slice()))
+        self.eval(py, q, None, |m, q, _, d| {
+            m.gravity_torque(q, d)
+                .map(|x| PyArray1::from_slice(py, x.as_slice()))
+        })
     }
 
     /// `C(q, q')`, n x n, with `D' - 2C` skew-symmetric.
@@ -206,12 +201,9 @@ impl RigidBodyModel {
         q: &Bound<'py, PyAny>,
         qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.read_both(py, q, qdot)?;
-        let c = self
-            .model
-            .coriolis(&self.q, &self.qdot, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(matrix(py, c))
+        self.eval(py, q, Some(qdot), |m, q, v, d| {
+            m.coriolis(q, v, d).map(|x| matrix(py, x))
+        })
     }
 
     /// The tip point's world position (m), 3 entries.
@@ -220,12 +212,10 @@ impl RigidBodyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.read(py, q)?;
-        let x = self
-            .model
-            .tip_position(&self.q, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(PyArray1::from_slice(py, x.as_slice()))
+        self.eval(py, q, None, |m, q, _, d| {
+            m.tip_position(q, d)
+                .map(|x| PyArray1::from_slice(py, x.as_slice()))
+        })
     }
 
     /// The tip point's world-frame linear Jacobian, 3 x n.
@@ -234,12 +224,9 @@ impl RigidBodyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.read(py, q)?;
-        let j = self
-            .model
-            .tip_jacobian(&self.q, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(matrix3x(py, j))
+        self.eval(py, q, None, |m, q, _, d| {
+            m.tip_jacobian(q, d).map(|x| matrix3x(py, x))
+        })
     }
 
     /// `J'(q, q') q'` (m/s²): the tip point's acceleration at `q'' = 0`.
@@ -249,11 +236,9 @@ impl RigidBodyModel {
         q: &Bound<'py, PyAny>,
         qdot: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.read_both(py, q, qdot)?;
-        let a = self
-            .model
-            .tip_jdot_qdot(&self.q, &self.qdot, &mut self.data)
-            .map_err(|e| err(py, &e))?;
-        Ok(PyArray1::from_slice(py, a.as_slice()))
+        self.eval(py, q, Some(qdot), |m, q, v, d| {
+            m.tip_jdot_qdot(q, v, d)
+                .map(|x| PyArray1::from_slice(py, x.as_slice()))
+        })
     }
 }
