@@ -116,21 +116,21 @@ class _StepCounter:
 
 
 def _run_many(
-    jsons: list[Any], threads: int | None, plants: list[Any], progress: bool | None
+    tables: list[Any], threads: int | None, plants: list[Any], progress: bool | None
 ) -> list[Any]:
-    """The core's ``simulate_many`` over ``jsons`` (configurations as the core
-    reads them): in one call, or with a progress
+    """The core's ``simulate_many`` over ``tables`` (the configurations' tables
+    as the core reads them): in one call, or with a progress
     bar in chunks of :data:`CHUNK_PER_THREAD` runs per thread."""
-    bar = _progress.bar(len(jsons), "simulate_many", "run", progress)
+    bar = _progress.bar(len(tables), "simulate_many", "run", progress)
     if bar is None:
-        return _core.simulate_many(jsons, threads, plants if any(plants) else None)
+        return _core.simulate_many(tables, threads, plants if any(plants) else None)
     chunk = CHUNK_PER_THREAD * (threads or os.cpu_count() or 1)
     outs: list[Any] = []
     try:
-        for start in range(0, len(jsons), chunk):
+        for start in range(0, len(tables), chunk):
             part = plants[start : start + chunk]
             outs += _core.simulate_many(
-                jsons[start : start + chunk], threads, part if any(part) else None
+                tables[start : start + chunk], threads, part if any(part) else None
             )
             bar.update_to(len(outs))
             if any(isinstance(o, BaseException) and not isinstance(o, Exception) for o in outs):
@@ -189,13 +189,13 @@ def simulate_many(
     for i, cfg in enumerate(configs):
         _check_config(cfg, f"configs[{i}]")
     plants = [c.python_plant() for c in configs]
-    jsons = []
+    tables = []
     for i, c in enumerate(configs):
         try:
-            jsons.append(c._for_core())
+            tables.append(c._for_core())
         except ConfigError as err:
             raise ConfigError.at(f"configs[{i}].{err.field}", err.reason) from None
-    outs = _run_many(jsons, None if threads is None else int(threads), plants, progress)
+    outs = _run_many(tables, None if threads is None else int(threads), plants, progress)
     results: list[Result | Exception] = []
     for out in outs:
         # A KeyboardInterrupt, SystemExit or other BaseException raised in a
