@@ -316,3 +316,32 @@ def test_a_simulator_and_its_live_set_cross_with_tables(calls, monkeypatch):
         sim.set("controller.rho", [math.nan])
     sim.step()
     assert sim.config.controller.rho == [6.0] and sim.config.controller.K_I == [2.0]
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "field"),
+    [
+        ("q0", [math.nan] * 6, "plant.q0[0]"),
+        ("q0", [0.0, math.inf, 1.6, -1.87, -1.57, 0.0], "plant.q0[1]"),
+        ("qdot0", [0.0] * 5 + [math.nan], "plant.qdot0[5]"),
+        ("gravity", [0.0, 0.0, math.nan], "plant.gravity[2]"),
+        ("surface", {"kind": "plane", "offset": math.inf}, "plant.surface.offset"),
+    ],
+)
+def test_a_urdf_plants_non_finite_value_is_named_by_every_operation(key, value, field):
+    # a list of q0 as a table by joint name is: before anything reads it as q
+    import dataclasses
+
+    from motionforce import toolpath
+
+    cfg = mf.scenario("ur5-table")
+    bad = cfg.replace(plant=dataclasses.replace(cfg.plant, **{key: value}))
+    for operation in (
+        bad.validate,
+        lambda: toolpath.complete(bad, np.zeros((1, 5))),
+        lambda: _core.urdf_joints(bad._for_core()),
+        lambda: mf.simulate(bad.replace(duration=1e-4)),
+    ):
+        with pytest.raises(mf.ConfigError) as info:
+            operation()
+        assert info.value.field == field

@@ -1063,7 +1063,13 @@ impl JointValues {
         field: &str,
     ) -> Result<Vec<f64>> {
         let pairs = match self {
-            JointValues::List(v) => return Ok(v.clone()),
+            JointValues::List(v) => {
+                // named as a table's entries are, before any evaluation reads them as `q`
+                for (i, &x) in v.iter().enumerate() {
+                    finite(x, &format!("{field}[{i}]"))?;
+                }
+                return Ok(v.clone());
+            }
             JointValues::Named(pairs) => pairs,
         };
         let mut out = vec![f64::NAN; names.len()];
