@@ -55,15 +55,15 @@ def simulate(
     plant: object | None = None,
     progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, _Array]:
-    """Runs the JSON configuration; returns the recorded signals by name;
-    ``progress(done, total)`` after each chunk of steps."""
+    """Runs the configuration (its tables, or a JSON text of them); returns the
+    recorded signals by name; ``progress(done, total)`` after each chunk of steps."""
 
 def simulate_many(
     configs: list[dict[str, Any] | str],
     threads: int | None = None,
     plants: Sequence[object | None] | None = None,
 ) -> list[dict[str, _Array] | Exception]:
-    """Runs many JSON configurations in parallel; a dict or an exception per run."""
+    """Runs many configurations (tables, or JSON texts) in parallel; a dict or an exception per run."""
 
 def plant_schemas() -> str:
     """The built-in plant kinds' tables as the core declares them (JSON)."""

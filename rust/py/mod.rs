@@ -321,7 +321,7 @@ fn read_number(name: &str, obj: &Bound<'_, PyAny>) -> Result<f64, Error> {
     })
 }
 
-/// A text argument (a JSON configuration, a key): a `str` with no lone
+/// A text argument (a key, a configuration's JSON text): a `str` with no lone
 /// surrogate; anything else is an [`Error::Input`] naming it.
 fn read_text<'a>(name: &str, obj: &'a Bound<'_, PyAny>) -> Result<&'a str, Error> {
     let bad = |message: String| Error::Input {
@@ -722,8 +722,8 @@ mod _core {
         Ok(d)
     }
 
-    /// Runs the simulation a JSON configuration describes and returns its
-    /// signals as a dict of numpy arrays. The run releases the GIL; Ctrl-C
+    /// Runs the simulation a configuration (its tables, or a JSON text of them)
+    /// describes and returns its signals as a dict of numpy arrays. The run releases the GIL; Ctrl-C
     /// stops it within a chunk with KeyboardInterrupt.
     ///
     /// Raises ConfigError for a bad configuration, SingularMatrixError or
