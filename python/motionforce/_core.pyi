@@ -63,7 +63,8 @@ def simulate_many(
     threads: int | None = None,
     plants: Sequence[object | None] | None = None,
 ) -> list[dict[str, _Array] | Exception]:
-    """Runs many configurations (tables, or JSON texts) in parallel; a dict or an exception per run."""
+    """Runs many configurations (tables, or JSON texts) in parallel; a dict or an
+    exception per run."""
 
 def plant_schemas() -> str:
     """The built-in plant kinds' tables as the core declares them (JSON)."""
