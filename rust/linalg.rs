@@ -8,6 +8,8 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
+pub mod structured;
+
 /// Relative pivot size below which a matrix counts as singular.
 pub const SINGULAR_TOL: f64 = 1e-12;
 
@@ -596,19 +598,8 @@ where
         + Allocator<R>
         + Allocator<C>,
 {
-    let (_, r) = w.shape_generic();
-    let rv = r.value();
-    if rv == 1 {
-        return norm(&w.column(0).into_owned());
-    }
-    if let Some(rest) = shortcut_rows(w, c) {
-        let a = OMatrix::<f64, C, R>::from_fn_generic(c, r, |i, j| w[(rest[i], j)]);
-        let aat = &a * a.transpose();
-        let top = sym_eigenvalues(&aat)[c.value() - 1];
-        return (1.0 + top.max(0.0)).sqrt();
-    }
-    let gram = w.transpose() * w;
-    sym_eigenvalues(&gram)[rv - 1].max(0.0).sqrt()
+    let (n, r) = w.shape_generic();
+    spectral_norm_with(w, &mut SpectralWorkspace::new(n, r, c))
 }
 
 /// The buffers of [`spectral_norm_with`] for an `n x r` matrix with `c = n - r`.
