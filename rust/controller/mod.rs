@@ -23,7 +23,7 @@ pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, Stiffne
 
 use crate::dims::TermsAllocator;
 use crate::error::{Error, Result};
-use crate::linalg::{mul_to, solve_in_place};
+use crate::linalg::{mul_to, solve_in_place, structured};
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
@@ -278,8 +278,7 @@ where
                 u.neg_mut();
             }
         }
-        terms.w.transpose_to(&mut ws.wt[0]);
-        mul_to(&ws.wt[0], &terms.w, &mut ws.gram[0]);
+        structured::gram_into(&terms.w, &mut ws.wt[0], &mut ws.gram[0]);
         let orthonormal = identity(&ws.gram[0]);
         let delta = if self.law.reads_delta() {
             self.delta.at(t)
@@ -335,7 +334,17 @@ where
             if !orthonormal {
                 let [gram, lu] = &mut ws.gram;
                 lu.copy_from(gram);
-                if !solve_in_place(lu, x) {
+                // W^T W is positive definite: Cholesky, but for the closed
+                // forms of one and two columns
+                let solved = if rv <= 2 {
+                    solve_in_place(lu, x)
+                } else if structured::cholesky_in_place(lu) {
+                    structured::cholesky_solve_in_place(lu, x);
+                    true
+                } else {
+                    false
+                };
+                if !solved {
                     return Err(Error::Singular { matrix: "W^T W", t });
                 }
             }
@@ -403,9 +412,7 @@ where
         DefaultAllocator: TermsAllocator<N, M, R, C>,
     {
         let [wt, wtd] = &mut ws.wt;
-        terms.w.transpose_to(wt);
-        mul_to(wt, &terms.d, wtd);
-        mul_to(wtd, &terms.w, &mut ws.gram[0]);
+        structured::congruence_into(&terms.d, &terms.w, wt, wtd, &mut ws.gram[0]);
     }
 
     /// The Lyapunov function (10) `V = s^T D_W s / 2`, plus for the adaptive
@@ -460,9 +467,7 @@ where
             }
             None => {
                 let [wt, wtk] = &mut ws.wt;
-                terms.w.transpose_to(wt);
-                mul_to(wt, &self.k, wtk);
-                mul_to(wtk, &terms.w, &mut ws.gram[0]);
+                structured::congruence_into(&self.k, &terms.w, wt, wtk, &mut ws.gram[0]);
             }
         }
         let [gram, rot] = &mut ws.gram;
@@ -507,10 +512,8 @@ where
             }
         }
         let [wt, wtx] = &mut ws.wt;
-        terms.w.transpose_to(wt);
-        mul_to(wt, &ws.full, wtx);
         let [m, l, ..] = &mut ws.red;
-        mul_to(wtx, &terms.w, m);
+        structured::congruence_into(&ws.full, &terms.w, wt, wtx, m);
         for j in 0..rv {
             for i in j..rv {
                 let kz = reduced.map_or(0.0, |kz| 0.5 * (kz[(i, j)] + kz[(j, i)]));
@@ -537,15 +540,10 @@ where
         let rv = terms.w.ncols();
         let [wt, wtx] = &mut ws.wt;
         let [dw, kw, l, c] = &mut ws.red;
-        terms.w.transpose_to(wt);
-        mul_to(wt, &terms.d, wtx);
-        mul_to(wtx, &terms.w, dw);
+        structured::congruence_into(&terms.d, &terms.w, wt, wtx, dw);
         match &self.k_reduced {
             Some(kz) => kw.copy_from(kz),
-            None => {
-                mul_to(wt, &self.k, wtx);
-                mul_to(wtx, &terms.w, kw);
-            }
+            None => structured::congruence_into(&self.k, &terms.w, wt, wtx, kw),
         }
         for j in 0..rv {
             for i in j..rv {

@@ -45,7 +45,7 @@ registry::plant_registry! {
 
 use crate::dims::{Dims, LoopAllocator, TermsAllocator};
 use crate::error::Result;
-use crate::linalg::solve_in_place;
+use crate::linalg::{solve_in_place, structured};
 use crate::sincos::Angle;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U1};
@@ -427,6 +427,11 @@ where
 /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
 /// `nu_dot` and `lambda` with the buffers of `ws`, nothing allocated.
 ///
+/// Where `W = [I; A]` (a holonomic reduction), through the Cholesky factor of
+/// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
+/// (`O(n^3 / 6 + n^2 l)`, [`structured::operational_space_solve`]); otherwise,
+/// or where `D` is not positive definite, by elimination of that matrix.
+///
 /// `false` when that matrix is singular. Requires `R + C = N`.
 #[inline]
 pub fn constrained_motion_into<N: Dim, M: Dim, R: Dim, C: Dim>(
@@ -441,6 +446,32 @@ where
     DefaultAllocator: TermsAllocator<N, M, R, C>,
 {
     let (n, rv) = terms.w.shape();
+    terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
+    terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
+    terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
+    for i in 0..n {
+        ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
+    }
+    // W = [I; A]: D by Cholesky and the l x l operational-space system, in
+    // place of the n x n elimination (the elimination where that fails).
+    if let Some(blocks) = structured::Blocks::of(&terms.w) {
+        ws.a.copy_from(&terms.d);
+        if structured::cholesky_in_place(&mut ws.a) {
+            ws.wdnu.copy_from(&ws.rhs);
+            let (a, y, x) = (&ws.a, &mut ws.dw, &mut ws.wdnu);
+            if structured::operational_space_solve(a, &terms.j, feed, x, y, lambda) {
+                let mut k = 0;
+                for (i, &xi) in x.iter().enumerate() {
+                    if blocks.rest().get(k) == Some(&i) {
+                        k += 1;
+                    } else {
+                        nu_dot[i - k] = xi;
+                    }
+                }
+                return true;
+            }
+        }
+    }
     crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
     for j in 0..n {
         for i in 0..n {
@@ -450,12 +481,6 @@ where
                 -terms.j[(j - rv, i)] * feed[j - rv]
             };
         }
-    }
-    terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
-    terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
-    terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
-    for i in 0..n {
-        ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
     }
     if !solve_in_place(&mut ws.a, &mut ws.rhs) {
         return false;

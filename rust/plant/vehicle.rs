@@ -8,13 +8,13 @@
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
 use super::registry::{Assembler, PlantTable};
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use super::{Base, ConstraintKind, MotionWorkspace, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::Dims;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
 use crate::sincos::Angle;
 use crate::validate::positive;
-use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Const, Matrix1x3, Matrix3, Matrix3x2, Vector1, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
 pub const HEADING_TOL: f64 = 1e-3;
@@ -188,6 +188,38 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
     ) -> Result<()> {
         *out = vehicle_terms(self, base.sin_cos(q[2]), q, nu)?;
         Ok(())
+    }
+
+    /// The closed form of the operational-space solve: `D = diag(m, m, I)` is
+    /// constant and `C = G = 0`, so `D^-1` is two reciprocals and `J D^-1
+    /// J^T` a scalar; only the entry `(other, 0)` of `W'` is not zero.
+    /// `terms` must come from this plant.
+    #[inline(always)]
+    fn constrained_motion_into(
+        &self,
+        terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
+        f: &Vector3<f64>,
+        feed: &Vector1<f64>,
+        _: &mut MotionWorkspace<Const<3>, Const<2>>,
+        nu_dot: &mut Vector2<f64>,
+        lambda: &mut Vector1<f64>,
+    ) -> bool {
+        let (m, i) = self.mass();
+        let (inv_m, inv_i) = (1.0 / m, 1.0 / i);
+        let other = 1 - V::TRACKED;
+        let mut x = [f[0] * inv_m, f[1] * inv_m];
+        x[other] = (f[other] - m * (terms.w_dot[(other, 0)] * terms.nu[0])) * inv_m;
+        let (j0, j1) = (terms.j[(0, 0)], terms.j[(0, 1)]);
+        let s = (j0 * j0 + j1 * j1) * inv_m * feed[0];
+        if !(s.abs() > 0.0) {
+            return false;
+        }
+        let lam = -(j0 * x[0] + j1 * x[1]) / s;
+        let g = lam * feed[0] * inv_m;
+        nu_dot[0] = x[V::TRACKED] + [j0, j1][V::TRACKED] * g;
+        nu_dot[1] = f[2] * inv_i;
+        lambda[0] = lam;
+        true
     }
 
     fn measure(
