@@ -427,7 +427,7 @@ where
 /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
 /// `nu_dot` and `lambda` with the buffers of `ws`, nothing allocated.
 ///
-/// Where `W = [I; A]` (a holonomic reduction), through the Cholesky factor of
+/// Where `W = [I; A]` (a holonomic reduction) and `n > 3`, through the Cholesky factor of
 /// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
 /// (`O(n^3 / 6 + n^2 l)`, [`structured::operational_space_solve`]); otherwise,
 /// or where `D` is not positive definite, by elimination of that matrix.
@@ -453,8 +453,9 @@ where
         ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
     }
     // W = [I; A]: D by Cholesky and the l x l operational-space system, in
-    // place of the n x n elimination (the elimination where that fails).
-    if let Some(blocks) = structured::Blocks::of(&terms.w) {
+    // place of the n x n elimination (the elimination where that fails, and
+    // below four coordinates, where it costs no more).
+    if let Some(blocks) = structured::Blocks::of(&terms.w).filter(|_| n > 3) {
         ws.a.copy_from(&terms.d);
         if structured::cholesky_in_place(&mut ws.a) {
             ws.wdnu.copy_from(&ws.rhs);
