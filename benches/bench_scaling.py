@@ -21,8 +21,8 @@ Per robot, per step, in microseconds:
   LU solve of the n x n constrained system, three stages' ``nonLinearEffects``
   and one stage's Coriolis matrix and gravity apart.
 
-A motionforce run's setup (parsing the URDF, checks) is taken out by timing two
-runs, of ``steps`` and ``steps / 5`` steps, and dividing their difference. Each
+A motionforce column times one ``Simulator.step(steps)`` of a fresh simulator
+(its setup, parsing the URDF and the checks, untimed). Each
 pass times every robot's every column once, interleaved, so that a change in the
 shared machine's load falls on all; the table gives the median of ``--repeat``
 passes, then the ratios and the growth ``n^k`` of each column from 6 to 30 joints
@@ -32,6 +32,7 @@ passes, then the ratios and the growth ``n^k`` of each column from 6 to 30 joint
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import re
 import statistics
@@ -139,15 +140,7 @@ class Case:
         self.mj, self.mjd, self.mujoco = mj, mujoco.MjData(mj), mujoco
 
     def motionforce(self, mode: str) -> float:
-        short = max(self.steps // 5, 1)
-        cfg = self.cfg.replace(mode=mode)
-        times = []
-        for steps in (short, self.steps):
-            run = cfg.replace(duration=steps * DT)
-            start = time.perf_counter()
-            mf.simulate(run)
-            times.append(time.perf_counter() - start)
-        return (times[1] - times[0]) / (self.steps - short)
+        return per_step(self.cfg.replace(mode=mode), self.steps)
 
     def mujoco_rk4(self) -> float:
         d = self.mjd
@@ -167,6 +160,18 @@ class Case:
         return 1e-6 * float(out.stdout.split()[0])
 
 
+def per_step(cfg: mf.Config, steps: int) -> float:
+    """Seconds per step of ``steps`` steps of a fresh ``Simulator`` of ``cfg``,
+    taken in Rust by one ``step(steps)`` (its setup untimed)."""
+    sim = mf.Simulator(cfg.replace(duration=(steps + 1) * DT))
+    start = time.perf_counter()
+    sim.step(steps)
+    seconds = time.perf_counter() - start
+    if sim.steps_taken != steps:
+        raise RuntimeError(f"{sim.steps_taken} steps taken of {steps}")
+    return seconds / steps
+
+
 def paper_pair(steps: int) -> dict[str, Callable[[], float]]:
     """The paper's arm and trolley, one RK4 step of 1e-4 s, sampled at that
     period and continuous: seconds per step, setup taken out. ``steps`` stays
@@ -179,18 +184,7 @@ def paper_pair(steps: int) -> dict[str, Callable[[], float]]:
             dt=DT, control_period=DT, record_every=10**9, integrator="rk4"
         )
         for mode in ("sampled", "continuous"):
-            cfg = base.replace(mode=mode)
-
-            def per_step(cfg: mf.Config = cfg) -> float:
-                short = steps // 5
-                times = []
-                for n in (short, steps):
-                    start = time.perf_counter()
-                    mf.simulate(cfg.replace(duration=n * DT))
-                    times.append(time.perf_counter() - start)
-                return (times[1] - times[0]) / (steps - short)
-
-            out[f"{plant} {mode}"] = per_step
+            out[f"{plant} {mode}"] = functools.partial(per_step, base.replace(mode=mode), steps)
     return out
 
 
