@@ -54,6 +54,32 @@ impl Blocks {
     }
 }
 
+/// Whether the columns `D W` and `J^T diag(feed)` of the constrained system
+/// are within 1e8 of each other in scale (`D`'s largest diagonal entry bounds
+/// its entries where it is positive definite): where they are not, only the
+/// elimination of the whole system tells a singular one.
+pub fn comparable_scales<N: Dim, R: Dim, C: Dim>(
+    d: &OMatrix<f64, N, N>,
+    w: &OMatrix<f64, N, R>,
+    b: &Blocks,
+    j: &OMatrix<f64, C, N>,
+    feed: &OVector<f64, C>,
+) -> bool
+where
+    DefaultAllocator: Allocator<N, N> + Allocator<N, R> + Allocator<C, N> + Allocator<C>,
+{
+    let n = d.nrows();
+    let dmax = (0..n).fold(0.0_f64, |s, i| s.max(d[(i, i)].abs()));
+    let wmax = b.rest().iter().fold(1.0_f64, |s, &row| {
+        (0..w.ncols()).fold(s, |s, c| s.max(w[(row, c)].abs()))
+    });
+    let jmax = (0..j.nrows()).fold(0.0_f64, |s, i| {
+        (0..n).fold(s, |s, c| s.max((j[(i, c)] * feed[i]).abs()))
+    });
+    let (x, y) = (dmax * wmax, jmax);
+    x <= y * 1e8 && y <= x * 1e8
+}
+
 /// Factors the symmetric positive definite `m` as `L L^T` in place: its lower
 /// triangle becomes `L` (only the lower triangle is read; the strict upper one
 /// is left as it was). `false` where a pivot is not above [`SINGULAR_TOL`]

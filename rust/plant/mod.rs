@@ -453,9 +453,12 @@ where
         ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
     }
     // W = [I; A]: D by Cholesky and the l x l operational-space system, in
-    // place of the n x n elimination (the elimination where that fails, and
-    // below four coordinates, where it costs no more).
-    if let Some(blocks) = structured::Blocks::of(&terms.w).filter(|_| n > 3) {
+    // place of the n x n elimination (the elimination where that fails, below
+    // four coordinates, where it costs no more, and where D W and J^T are far
+    // apart in scale, where its relative pivot test says what is singular).
+    let blocks = structured::Blocks::of(&terms.w)
+        .filter(|b| n > 3 && structured::comparable_scales(&terms.d, &terms.w, b, &terms.j, feed));
+    if let Some(blocks) = blocks {
         ws.a.copy_from(&terms.d);
         if structured::cholesky_in_place(&mut ws.a) {
             ws.wdnu.copy_from(&ws.rhs);

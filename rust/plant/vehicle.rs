@@ -193,20 +193,28 @@ impl<V: PlanarVehicle> Plant<Const<3>, Const<2>, Const<2>, Const<1>, Const<3>> f
     /// The closed form of the operational-space solve: `D = diag(m, m, I)` is
     /// constant and `C = G = 0`, so `D^-1` is two reciprocals and `J D^-1
     /// J^T` a scalar; only the entry `(other, 0)` of `W'` is not zero.
-    /// `terms` must come from this plant.
+    /// `terms` must come from this plant. Masses, inertias and gains more
+    /// than 1e8 apart take the elimination.
     #[inline(always)]
     fn constrained_motion_into(
         &self,
         terms: &Terms<Const<3>, Const<2>, Const<2>, Const<1>>,
         f: &Vector3<f64>,
         feed: &Vector1<f64>,
-        _: &mut MotionWorkspace<Const<3>, Const<2>>,
+        ws: &mut MotionWorkspace<Const<3>, Const<2>>,
         nu_dot: &mut Vector2<f64>,
         lambda: &mut Vector1<f64>,
     ) -> bool {
         let (m, i) = self.mass();
-        let (inv_m, inv_i) = (1.0 / m, 1.0 / i);
         let other = 1 - V::TRACKED;
+        // Numbers far apart in scale go to the elimination, whose relative
+        // pivot test says where the system is singular to working precision.
+        let w = terms.w[(other, 0)].abs().max(1.0);
+        let (lo, hi) = (m.min(i).min(feed[0]), (m * w).max(i).max(feed[0]));
+        if !(hi <= lo * 1e8) {
+            return super::constrained_motion_into(terms, f, feed, ws, nu_dot, lambda);
+        }
+        let (inv_m, inv_i) = (1.0 / m, 1.0 / i);
         let mut x = [f[0] * inv_m, f[1] * inv_m];
         x[other] = (f[other] - m * (terms.w_dot[(other, 0)] * terms.nu[0])) * inv_m;
         let (j0, j1) = (terms.j[(0, 0)], terms.j[(0, 1)]);
