@@ -254,13 +254,15 @@ fn small_solve(
         }
         s.swap(k, p);
         t.swap(k, p);
-        for i in k + 1..l {
-            let f = s[i][k] / s[k][k];
+        let (top, below) = s.split_at_mut(k + 1);
+        let pivot_row = &top[k];
+        for (ii, row) in below[..l - k - 1].iter_mut().enumerate() {
+            let f = row[k] / pivot_row[k];
             if f != 0.0 {
-                for c in k + 1..l {
-                    s[i][c] -= f * s[k][c];
+                for (x, &y) in row[k + 1..l].iter_mut().zip(&pivot_row[k + 1..l]) {
+                    *x -= f * y;
                 }
-                t[i] -= f * t[k];
+                t[k + 1 + ii] -= f * t[k];
             }
         }
     }
