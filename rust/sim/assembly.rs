@@ -4,7 +4,7 @@
 //! to, so that they import nothing above them.
 
 use super::parts::{build_run, no_limits_in_a_simulation, within_max_state};
-use super::scale::Diagnosis;
+use super::scale::{diagnose, run_passes, Diagnosis, CONTROLLER_BUILD, CONTROLLER_START, RUN};
 use super::{Simulation, SimulationOf, StandaloneController, StandaloneControllerOf};
 use crate::config::Config;
 use crate::controller::Standalone;
@@ -210,4 +210,46 @@ pub(super) fn build_standalone(
     diagnosis: Diagnosis,
 ) -> Result<Box<dyn StandaloneController>> {
     Ok(dispatch(cfg, Target::Controller, diagnosis)?.controller())
+}
+
+/// A run of `cfg` without a diagnosis of its own: a candidate that a
+/// diagnosis tries.
+pub(super) fn plain_simulation(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    build_simulation(cfg, Diagnosis::none())
+}
+
+/// A standalone controller of `cfg` without a diagnosis of its own.
+pub(super) fn plain_standalone(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
+    build_standalone(cfg, Diagnosis::none())
+}
+
+/// Builds the simulation `cfg` describes, validating every field. A failure
+/// at the run's start while a key is out of scale names the key.
+pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
+    build_simulation(cfg, Diagnosis::of(cfg))
+        .map_err(|e| diagnose(cfg, e, RUN, |c| run_passes(c, 1, plain_simulation)))
+}
+
+/// Builds the standalone controller of `cfg`: its law, gains, reference and
+/// initial states, with the configured plant as its model and
+/// `control_period` as its default period.
+/// A failure of its first call while a key is out of scale names the key;
+/// so does a failure to build it, or to compute a torque at the configured
+/// initial state.
+pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
+    let plain = plain_standalone;
+    let inner = build_standalone(cfg, Diagnosis::of(cfg))
+        .map_err(|e| diagnose(cfg, e, CONTROLLER_BUILD, |c| plain(&c).map(|_| ())))?;
+    // A torque at the configured initial state that a key's scale breaks is
+    // that key's error now, where a file's line can still be given; any
+    // other failure there is left to the first call.
+    if let Err(e) = inner.torque_at_start() {
+        let e = diagnose(cfg, e, CONTROLLER_START, |c| {
+            plain(&c).and_then(|k| k.torque_at_start())
+        });
+        if let Error::Config { .. } = e {
+            return Err(e);
+        }
+    }
+    Ok(inner)
 }

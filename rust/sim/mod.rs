@@ -7,11 +7,11 @@ mod parts;
 pub mod scale;
 
 pub use assembly::{
-    assemble, estimate_plant_bounds, Assembled, Assembly, Target, MAX_RECORD_BYTES,
+    assemble, build, build_controller, estimate_plant_bounds, Assembled, Assembly, Target,
+    MAX_RECORD_BYTES,
 };
 use parts::no_limits_in_a_simulation;
 pub use parts::{build_run, loop_parts, timing, LoopParts, RunAndSteps};
-pub use scale::{build, build_controller};
 
 use crate::closed_loop::Run;
 use crate::config::Config;
@@ -194,8 +194,12 @@ where
     /// [`scale`]): the one place a run's failure is explained.
     #[cold]
     fn failed(&self, e: Error) -> Error {
-        self.diagnosis
-            .run_error(e, self.run.steps_taken(), &self.sections)
+        self.diagnosis.run_error(
+            e,
+            self.run.steps_taken(),
+            &self.sections,
+            assembly::plain_simulation,
+        )
     }
 }
 
@@ -466,9 +470,12 @@ where
         let out = self.standalone.update(t, &qv, &qdotv, &lamv, period);
         let m = tau.len();
         // the candidates' buffers are made only where a first call failed
-        let (out, status) = self.diagnosis.controller_call(out, &self.sections, |k| {
-            k.update(t, q, qdot, lam, period, &mut vec![0.0; m])
-        })?;
+        let (out, status) = self.diagnosis.controller_call(
+            out,
+            &self.sections,
+            assembly::plain_standalone,
+            |k| k.update(t, q, qdot, lam, period, &mut vec![0.0; m]),
+        )?;
         tau.copy_from_slice(out.as_slice());
         Ok(status)
     }
@@ -485,9 +492,12 @@ where
         let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
         let out = self.standalone.torque(t, &qv, &qdotv, &lamv);
         let m = tau.len();
-        let (out, status) = self.diagnosis.controller_call(out, &self.sections, |k| {
-            k.torque(t, q, qdot, lam, &mut vec![0.0; m])
-        })?;
+        let (out, status) = self.diagnosis.controller_call(
+            out,
+            &self.sections,
+            assembly::plain_standalone,
+            |k| k.torque(t, q, qdot, lam, &mut vec![0.0; m]),
+        )?;
         tau.copy_from_slice(out.as_slice());
         Ok(status)
     }
@@ -512,10 +522,15 @@ where
         sized("c_hat_rate", c_hat_rate, 5)?;
         let out = self.standalone.rates(t, &qv, &qdotv, &lamv);
         let (m, c) = (tau.len(), e_int_rate.len());
-        let out = self.diagnosis.controller_call(out, &self.sections, |k| {
-            let (mut a, mut b, mut r) = (vec![0.0; m], vec![0.0; c], [0.0; 5]);
-            k.rates(t, q, qdot, lam, &mut a, &mut b, &mut r)
-        })?;
+        let out = self.diagnosis.controller_call(
+            out,
+            &self.sections,
+            assembly::plain_standalone,
+            |k| {
+                let (mut a, mut b, mut r) = (vec![0.0; m], vec![0.0; c], [0.0; 5]);
+                k.rates(t, q, qdot, lam, &mut a, &mut b, &mut r)
+            },
+        )?;
         self.standalone.note_drift(t, &out.status);
         tau.copy_from_slice(out.tau.as_slice());
         e_int_rate.copy_from_slice(out.rate.e_int.as_slice());

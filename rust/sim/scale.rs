@@ -176,7 +176,12 @@ fn suspects(root: &Value) -> Vec<Suspect> {
 /// `err`, or the [`Error::Config`] naming the key whose change to a moderate
 /// value lets `passes` succeed (see the module's rule). `what` says what
 /// failed ("the run fails at its start").
-fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> Result<()>) -> Error {
+pub(super) fn diagnose(
+    cfg: &Config,
+    err: Error,
+    what: &str,
+    passes: impl Fn(Config) -> Result<()>,
+) -> Error {
     if !matches!(err, Error::Singular { .. } | Error::Diverged { .. }) {
         return err;
     }
@@ -219,43 +224,21 @@ fn diagnose(cfg: &Config, err: Error, what: &str, passes: impl Fn(Config) -> Res
     err
 }
 
-/// Builds the simulation `cfg` describes, validating every field. A failure
-/// at the run's start while a key is out of scale names the key.
-pub fn build(cfg: &Config) -> Result<Box<dyn Simulation>> {
-    super::assembly::build_simulation(cfg, Diagnosis::of(cfg))
-        .map_err(|e| diagnose(cfg, e, RUN, |c| run_passes(c, 1)))
-}
+/// Builds a run of a configuration without a diagnosis of its own: the
+/// assembly's, handed in by the caller, so that this module imports nothing
+/// that holds a diagnosis.
+pub(super) type BuildRun = fn(&Config) -> Result<Box<dyn Simulation>>;
 
-/// Builds the standalone controller of `cfg`: its law, gains, reference and
-/// initial states, with the configured plant as its model and
-/// `control_period` as its default period.
-/// A failure of its first call while a key is out of scale names the key;
-/// so does a failure to build it, or to compute a torque at the configured
-/// initial state.
-pub fn build_controller(cfg: &Config) -> Result<Box<dyn StandaloneController>> {
-    let plain = |c: &Config| super::assembly::build_standalone(c, Diagnosis::none());
-    let inner = super::assembly::build_standalone(cfg, Diagnosis::of(cfg))
-        .map_err(|e| diagnose(cfg, e, CONTROLLER_BUILD, |c| plain(&c).map(|_| ())))?;
-    // A torque at the configured initial state that a key's scale breaks is
-    // that key's error now, where a file's line can still be given; any
-    // other failure there is left to the first call.
-    if let Err(e) = inner.torque_at_start() {
-        let e = diagnose(cfg, e, CONTROLLER_START, |c| {
-            plain(&c).and_then(|k| k.torque_at_start())
-        });
-        if let Error::Config { .. } = e {
-            return Err(e);
-        }
-    }
-    Ok(inner)
-}
+/// Builds a standalone controller without a diagnosis of its own (as
+/// [`BuildRun`]).
+pub(super) type BuildController = fn(&Config) -> Result<Box<dyn StandaloneController>>;
 
-/// Whether the run of `cfg` builds and takes its first `steps` steps (its
+/// Whether the run of `cfg` (built by `build`) builds and takes its first `steps` steps (its
 /// last instant too, where that is all of them), or the error that stops it.
-fn run_passes(mut cfg: Config, steps: u64) -> Result<()> {
+pub(super) fn run_passes(mut cfg: Config, steps: u64, build: BuildRun) -> Result<()> {
     // a record of a few rows: only whether the steps pass matters
     cfg.record_every = u64::MAX / 4;
-    let mut sim = super::assembly::build_simulation(&cfg, Diagnosis::none())?;
+    let mut sim = build(&cfg)?;
     let total = sim.progress().1;
     let steps = steps.min(total);
     sim.step(steps)?;
@@ -265,10 +248,11 @@ fn run_passes(mut cfg: Config, steps: u64) -> Result<()> {
     }
 }
 
-const RUN: &str = "the run fails at its start";
+pub(super) const RUN: &str = "the run fails at its start";
 const CONTROLLER: &str = "the controller's first torque fails";
-const CONTROLLER_BUILD: &str = "the controller cannot be built";
-const CONTROLLER_START: &str = "the controller's torque at the configured initial state fails";
+pub(super) const CONTROLLER_BUILD: &str = "the controller cannot be built";
+pub(super) const CONTROLLER_START: &str =
+    "the controller's torque at the configured initial state fails";
 
 /// What a run or a standalone controller keeps to diagnose a failure at its
 /// start: the configuration it was built from, whose live sections are
@@ -292,7 +276,7 @@ impl Diagnosis {
     }
 
     /// The diagnosis of what is built from `cfg`.
-    fn of(cfg: &Config) -> Self {
+    pub(super) fn of(cfg: &Config) -> Self {
         Diagnosis {
             cfg: Some(Box::new(cfg.clone())),
             started: false,
@@ -300,9 +284,16 @@ impl Diagnosis {
     }
 
     /// `e` of a run that failed with `taken` steps taken and the live
-    /// sections `live`, diagnosed where that is within its first steps.
+    /// sections `live`, diagnosed where that is within its first steps, on
+    /// candidates built by `build`.
     #[cold]
-    pub(super) fn run_error(&self, e: Error, taken: u64, live: &Sections) -> Error {
+    pub(super) fn run_error(
+        &self,
+        e: Error,
+        taken: u64,
+        live: &Sections,
+        build: BuildRun,
+    ) -> Error {
         match &self.cfg {
             Some(cfg) if taken < START_STEPS => {
                 let cfg = Config {
@@ -311,7 +302,7 @@ impl Diagnosis {
                     disturbance: live.disturbance.clone(),
                     ..(**cfg).clone()
                 };
-                diagnose(&cfg, e, RUN, |c| run_passes(c, taken + 1))
+                diagnose(&cfg, e, RUN, |c| run_passes(c, taken + 1, build))
             }
             _ => e,
         }
@@ -319,12 +310,13 @@ impl Diagnosis {
 
     /// The outcome of a standalone controller's call with the live sections
     /// `live`, diagnosed if it is the first and failed: `call` is made again
-    /// on a fresh controller of each candidate.
+    /// on a fresh controller of each candidate, built by `build`.
     #[inline]
     pub(super) fn controller_call<T, U>(
         &mut self,
         out: Result<T>,
         live: &Sections,
+        build: BuildController,
         call: impl Fn(&mut dyn StandaloneController) -> Result<U>,
     ) -> Result<T> {
         match out {
@@ -332,7 +324,7 @@ impl Diagnosis {
                 self.started = true;
                 Ok(v)
             }
-            Err(e) => Err(self.controller_error(e, live, call)),
+            Err(e) => Err(self.controller_error(e, live, build, call)),
         }
     }
 
@@ -341,6 +333,7 @@ impl Diagnosis {
         &self,
         e: Error,
         live: &Sections,
+        build: BuildController,
         call: impl Fn(&mut dyn StandaloneController) -> Result<U>,
     ) -> Error {
         match &self.cfg {
@@ -352,9 +345,7 @@ impl Diagnosis {
                     ..(**cfg).clone()
                 };
                 diagnose(&cfg, e, CONTROLLER, |c| {
-                    super::assembly::build_standalone(&c, Diagnosis::none())
-                        .and_then(|mut k| call(k.as_mut()))
-                        .map(|_| ())
+                    build(&c).and_then(|mut k| call(k.as_mut())).map(|_| ())
                 })
             }
             _ => e,
