@@ -172,7 +172,8 @@ fn one_step_in_dynamic(cfg: &Config) -> Box<dyn sim::Simulation> {
         normal_angle: 0.0,
         offset: *offset,
     };
-    let arm = NLinkArm::dynamic(masses, lengths, *g, curve, q0).unwrap();
+    let arm =
+        NLinkArm::<nalgebra::Dyn, nalgebra::Dyn>::new(masses, lengths, *g, curve, q0).unwrap();
     let (q0, qdot0) = (q0.clone(), qdot0.clone());
     let mut s = sim::assemble(&cfg, arm, &q0, &qdot0, sim::Target::Simulation)
         .unwrap()
@@ -224,7 +225,10 @@ fn nlink_warm(c: &mut Criterion) {
                 normal_angle: 0.0,
                 offset: t.offset,
             };
-            let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+            let arm = NLinkArm::<nalgebra::Dyn, nalgebra::Dyn>::new(
+                &t.masses, &t.lengths, t.g, curve, &t.q0,
+            )
+            .unwrap();
             let (mut run, _) = build_run(&cfg, arm, &t.q0, &t.qdot0).unwrap();
             let mut rec = run.new_record(200, 1 << 40).unwrap();
             run.advance(1, 1 << 40, &mut rec).unwrap();

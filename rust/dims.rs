@@ -9,7 +9,6 @@
 //! position states (`R` for a holonomic plant, `N` for a nonholonomic one).
 //! Its value ([`Dims`]) carries the sizes of the dynamic ones.
 
-use nalgebra::allocator::Allocator;
 use nalgebra::{Const, Dim, DimName, Dyn};
 
 /// The five dimensions of a plant, as types and (for a dynamic one) values:
@@ -46,20 +45,23 @@ pub trait Sizes: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'static {
     }
 }
 
-/// Declares a bound that stands for `Allocator` of each listed shape of the
-/// dimensions of `S`, each buffer `Send + Sync`, as a trait with its blanket
-/// impl: one list, so the trait and its impl cannot disagree.
+/// Declares a bound that stands for `Allocator` of each listed shape, each
+/// buffer `Send + Sync`, as a trait generic over the named dimensions (or
+/// sizes) with its blanket impl: one list, so the trait and its impl cannot
+/// disagree.
 macro_rules! allocator_bound {
-    ($(#[$doc:meta])* $name:ident; $([$($shape:ident),+]),* $(,)?) => {
+    ($(#[$doc:meta])* $name:ident<$($p:ident: $bound:path),+>; $([$($shape:ty),+]),* $(,)?) => {
         $(#[$doc])*
-        pub trait $name<S: Sizes>: $(Allocator<$(S::$shape),+, Buffer<f64>: Send + Sync> +)* Sized {}
+        pub trait $name<$($p: $bound),+>:
+            $(nalgebra::allocator::Allocator<$($shape),+, Buffer<f64>: Send + Sync> +)* Sized {}
 
-        impl<T, S: Sizes> $name<S> for T where
-            T: $(Allocator<$(S::$shape),+, Buffer<f64>: Send + Sync> +)* Sized
+        impl<T, $($p: $bound),+> $name<$($p),+> for T where
+            T: $(nalgebra::allocator::Allocator<$($shape),+, Buffer<f64>: Send + Sync> +)* Sized
         {
         }
     };
 }
+pub(crate) use allocator_bound;
 
 allocator_bound! {
     /// Every matrix and vector shape of a plant's terms
@@ -69,13 +71,13 @@ allocator_bound! {
     /// use, as Rust implies only a trait's supertraits). Each shape's buffer
     /// is `Send + Sync`, so that a run of a `Send + Sync` plant is too, with
     /// no bound naming the run's type.
-    SizesAllocator;
-    [N], [M], [R], [C], [P],
-    [N, N], [N, M], [N, R], [N, C], [N, P],
-    [M, N], [M, M], [M, R], [M, C],
-    [R, N], [R, M], [R, R], [R, C],
-    [C, N], [C, M], [C, R], [C, C],
-    [P, N], [P, R],
+    SizesAllocator<S: Sizes>;
+    [S::N], [S::M], [S::R], [S::C], [S::P],
+    [S::N, S::N], [S::N, S::M], [S::N, S::R], [S::N, S::C], [S::N, S::P],
+    [S::M, S::N], [S::M, S::M], [S::M, S::R], [S::M, S::C],
+    [S::R, S::N], [S::R, S::M], [S::R, S::R], [S::R, S::C],
+    [S::C, S::N], [S::C, S::M], [S::C, S::R], [S::C, S::C],
+    [S::P, S::N], [S::P, S::R],
 }
 
 /// The sizes of a plant: `n` coordinates, `m` inputs, `r = n - l` reduced

@@ -131,7 +131,9 @@ fn dynamic_arm(cfg: &Config) -> Box<dyn sim::Simulation> {
         normal_angle: t.normal_angle,
         offset: t.offset,
     };
-    let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+    let arm =
+        NLinkArm::<nalgebra::Dyn, nalgebra::Dyn>::new(&t.masses, &t.lengths, t.g, curve, &t.q0)
+            .unwrap();
     sim::assemble(cfg, arm, &t.q0, &t.qdot0, sim::Target::Simulation)
         .unwrap()
         .simulation()
@@ -331,7 +333,9 @@ fn one_plant_evaluated_from_two_threads_allocates_nothing() {
         normal_angle: t.normal_angle,
         offset: t.offset,
     };
-    let arm = NLinkArm::dynamic(&t.masses, &t.lengths, t.g, curve, &t.q0).unwrap();
+    let arm =
+        NLinkArm::<nalgebra::Dyn, nalgebra::Dyn>::new(&t.masses, &t.lengths, t.g, curve, &t.q0)
+            .unwrap();
     let q1 = DVector::from_column_slice(&t.q0[..7]);
     let counts = shared_plant_allocations(&arm, &q1, &DVector::from_element(7, 0.1));
     assert_eq!(counts, [0, 0], "the n-link arm");

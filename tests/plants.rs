@@ -343,21 +343,12 @@ where
 /// An arm of `N` links of a size fixed at compile time.
 fn fixed<const N: usize, const R: usize>(
 ) -> impl Fn(&[f64], &[f64], Curve, &[f64]) -> NLinkArm<Const<N>, Const<R>> {
-    |m, l, curve, q0| {
-        NLinkArm::new(
-            m.try_into().unwrap(),
-            l.try_into().unwrap(),
-            9.81,
-            curve,
-            q0,
-        )
-        .unwrap()
-    }
+    |m, l, curve, q0| NLinkArm::new(m, l, 9.81, curve, q0).unwrap()
 }
 
 /// An arm of a size chosen at run time.
 fn dynamic(m: &[f64], l: &[f64], curve: Curve, q0: &[f64]) -> NLinkArm<Dyn, Dyn> {
-    NLinkArm::dynamic(m, l, 9.81, curve, q0).unwrap()
+    NLinkArm::new(m, l, 9.81, curve, q0).unwrap()
 }
 
 /// Every arm size the checks run on: the fixed sizes, the same sizes through
@@ -490,7 +481,7 @@ proptest! {
         // what the sampled loop's stages compute, from an anchor up to 0.1 rad away
         let step = 0.1 * seed[8] * seed[8].abs().powi(3);
         let q2 = q + SVector::<f64, 4>::new(0.0, 0.0, step, 0.0);
-        let near = disk.terms_at(Base::Near(&disk.precompute(&q)), &q2, &nu, &mut ()).unwrap();
+        let near = evaluated_near(&disk, &q, &q2, &nu);
         prop_assert!(same_terms(&near, &disk.evaluate(&q2, &nu).unwrap()), "disk, step {step}");
     }
 
@@ -502,18 +493,36 @@ proptest! {
         let step = 0.1 * seed[5] * seed[5].abs().powi(3);
         let arm = TwoLinkCircle::paper();
         let (p, v) = (Vector1::new(seed[0] * 20.0), Vector1::new(seed[1] * 3.0));
-        let near = arm.terms_at(Base::Near(&arm.precompute(&p)), &(p.add_scalar(step)), &v, &mut ()).unwrap();
+        let near = evaluated_near(&arm, &p, &p.add_scalar(step), &v);
         let fresh = arm.evaluate(&p.add_scalar(step), &v).unwrap();
         prop_assert!(same_terms(&near, &fresh), "arm, step {step}: {:?} against {:?}", near.g, fresh.g);
         let q = SVector::<f64, 3>::new(seed[2], seed[3], seed[4] * 1.4);
         let (q2, nu) = (q + SVector::<f64, 3>::new(0.0, 0.0, step), SVector::<f64, 2>::new(seed[0], seed[1]));
         let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
-        let near = trolley.terms_at(Base::Near(&trolley.precompute(&q)), &q2, &nu, &mut ()).unwrap();
+        let near = evaluated_near(&trolley, &q, &q2, &nu);
         prop_assert!(same_terms(&near, &trolley.evaluate(&q2, &nu).unwrap()), "trolley, step {step}");
         let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
-        let near = knife.terms_at(Base::Near(&knife.precompute(&q)), &q2, &nu, &mut ()).unwrap();
+        let near = evaluated_near(&knife, &q, &q2, &nu);
         prop_assert!(same_terms(&near, &knife.evaluate(&q2, &nu).unwrap()), "knife edge, step {step}");
     }
+}
+
+/// `plant` evaluated at `pos` near what it precomputed at `anchor`, by value.
+fn evaluated_near<S: Sizes, Pl: Plant<S, Data = ()>>(
+    plant: &Pl,
+    anchor: &OVector<f64, S::P>,
+    pos: &OVector<f64, S::P>,
+    nu: &OVector<f64, S::R>,
+) -> Terms<S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    let mut out = Terms::zeros(&plant.dims());
+    let base = Base::Near(&plant.precompute(anchor));
+    plant
+        .evaluate_into(base, pos, nu, &mut (), &mut out)
+        .unwrap();
+    out
 }
 
 /// Terms equal to a few ulps of their largest entries: what two evaluations
@@ -644,8 +653,8 @@ fn two_link_nlink_is_the_paper_arm() {
     let paper = TwoLinkCircle::paper();
     let q0 = [0.3, std::f64::consts::FRAC_PI_2];
     let general = NLinkArm::<Const<2>, Const<1>>::new(
-        [1.0, 2.0],
-        [1.0, 1.0],
+        &[1.0, 2.0],
+        &[1.0, 1.0],
         9.8,
         Curve::Circle {
             center: [0.0, 0.0],

@@ -64,8 +64,8 @@ fn a_plants_sizes_are_one_type_fixed_or_dynamic() {
     };
     let q0 = [0.3, 0.4, 0.5];
     let fixed =
-        NLinkArm::<nalgebra::U3, nalgebra::U2>::new([1.0; 3], [0.5; 3], 9.81, line, &q0).unwrap();
-    let dynamic = NLinkArm::dynamic(&[1.0; 3], &[0.5; 3], 9.81, line, &q0).unwrap();
+        NLinkArm::<nalgebra::U3, nalgebra::U2>::new(&[1.0; 3], &[0.5; 3], 9.81, line, &q0).unwrap();
+    let dynamic = NLinkArm::<Dyn, Dyn>::new(&[1.0; 3], &[0.5; 3], 9.81, line, &q0).unwrap();
     let _: ArmSizes<Dyn, Dyn> = dynamic.dims();
     assert_eq!(counts(&fixed), counts(&dynamic));
     assert_eq!(

@@ -127,7 +127,7 @@ where
             None => self
                 .closed_loop
                 .plant
-                .terms_at(Base::Fresh, &self.x.pos, &self.x.nu, &mut self.data.clone())
+                .terms_at(&self.x.pos, &self.x.nu, &mut self.data.clone())
                 .map_err(|e| e.at(self.time())),
         }
     }

@@ -110,8 +110,7 @@ where
             // A run started in continuous mode keeps no terms: a fresh
             // evaluation.
             let x = &self.x;
-            let fresh =
-                (self.closed_loop.plant).terms_at(Base::Fresh, &x.pos, &x.nu, &mut self.data);
+            let fresh = (self.closed_loop.plant).terms_at(&x.pos, &x.nu, &mut self.data);
             self.terms = Some(fresh.map_err(|e| e.at(t))?);
         }
         let lp = &self.closed_loop;

@@ -12,7 +12,7 @@ use super::guard::{drift, DriftRecord, Guard, OnDrift, Status};
 use super::{Controller, ControllerState};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
-use crate::plant::{Base, Plant};
+use crate::plant::Plant;
 use crate::reference::Reference;
 use nalgebra::{DefaultAllocator, OVector};
 
@@ -218,7 +218,7 @@ where
     ) -> Result<Output<S>> {
         let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
         let terms = (self.plant)
-            .terms_at(Base::Fresh, &pos, &nu, data)
+            .terms_at(&pos, &nu, data)
             .map_err(|e| e.at(t))?;
         let g = &self.guard;
         let off = drift(q, qdot, &terms.q, &terms.qdot);

@@ -24,22 +24,16 @@ pub struct Completion {
 /// The completion's warm start, which a run owns (in its plant's
 /// [`crate::plant::Plant::Data`]): the last `q2` found, where the next
 /// Newton iteration starts (consecutive evaluations of a run are a step
-/// apart), and the slope there.
+/// apart), and the slope there, `dq2/dq1 = -J2^{-1} J1`, when the caller
+/// gives it ([`WarmStart::set_slope`]): [`Completion::solve_into`] then
+/// starts from the tangent's prediction, which leaves Newton one iteration
+/// fewer to go.
 #[derive(Debug, PartialEq)]
 pub struct WarmStart {
     last: Vec<f64>,
-    slope: Slope,
-}
-
-/// The slope `dq2/dq1 = -J2^{-1} J1` at the last solution and its `q1`, when
-/// the caller gives it ([`WarmStart::set_slope`]): [`Completion::solve_into`]
-/// then starts from the tangent's prediction, which leaves Newton one
-/// iteration fewer to go.
-#[derive(Debug, Default, PartialEq)]
-struct Slope {
     /// The `q1` of the last solution; empty when no slope is known.
-    q1: Vec<f64>,
-    /// `dq2/dq1`, l x r, column by column.
+    slope_q1: Vec<f64>,
+    /// `dq2/dq1` at `slope_q1`, l x r, column by column.
     dq2_dq1: Vec<f64>,
 }
 
@@ -49,26 +43,14 @@ impl Clone for WarmStart {
     fn clone(&self) -> Self {
         WarmStart {
             last: self.last.clone(),
-            slope: self.slope.clone(),
-        }
-    }
-
-    fn clone_from(&mut self, from: &Self) {
-        self.last.clone_from(&from.last);
-        self.slope.clone_from(&from.slope);
-    }
-}
-
-impl Clone for Slope {
-    fn clone(&self) -> Self {
-        Slope {
-            q1: self.q1.clone(),
+            slope_q1: self.slope_q1.clone(),
             dq2_dq1: self.dq2_dq1.clone(),
         }
     }
 
     fn clone_from(&mut self, from: &Self) {
-        self.q1.clone_from(&from.q1);
+        self.last.clone_from(&from.last);
+        self.slope_q1.clone_from(&from.slope_q1);
         self.dq2_dq1.clone_from(&from.dq2_dq1);
     }
 }
@@ -83,7 +65,8 @@ impl Completion {
     pub fn warm_start(&self) -> WarmStart {
         WarmStart {
             last: self.start.clone(),
-            slope: Slope::default(),
+            slope_q1: Vec::new(),
+            dq2_dq1: Vec::new(),
         }
     }
 }
@@ -98,11 +81,10 @@ impl WarmStart {
     /// the last solve found for `q1`, for the next solve to start from.
     pub fn set_slope(&mut self, q1: &[f64], dq2_dq1: impl Fn(usize, usize) -> f64) {
         let l = self.last.len();
-        let slope = &mut self.slope;
-        slope.q1.clear();
-        slope.q1.extend_from_slice(q1);
-        slope.dq2_dq1.clear();
-        slope.dq2_dq1.extend(
+        self.slope_q1.clear();
+        self.slope_q1.extend_from_slice(q1);
+        self.dq2_dq1.clear();
+        self.dq2_dq1.extend(
             (0..q1.len())
                 .flat_map(|b| (0..l).map(move |a| (a, b)))
                 .map(|(a, b)| dq2_dq1(a, b)),
@@ -167,13 +149,12 @@ impl Completion {
         mut newton_step: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
     ) -> Result<()> {
         q2.copy_from_slice(&warm.last);
-        let slope = &warm.slope;
-        if slope.q1.len() == q1.len() {
+        if warm.slope_q1.len() == q1.len() {
             let l = q2.len();
-            for (b, (x, x0)) in q1.iter().zip(&slope.q1).enumerate() {
+            for (b, (x, x0)) in q1.iter().zip(&warm.slope_q1).enumerate() {
                 let dq1 = x - x0;
                 for (a, y) in q2.iter_mut().enumerate() {
-                    *y += slope.dq2_dq1[b * l + a] * dq1;
+                    *y += warm.dq2_dq1[b * l + a] * dq1;
                 }
             }
         }

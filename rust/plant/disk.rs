@@ -27,12 +27,11 @@
 //! axes: `f = J^T lambda = (lambda_x, lambda_y, 0, -R (cos theta lambda_x +
 //! sin theta lambda_y))`, the force and its torque about the axle.
 
+use super::planar::{PlanarChaplygin, PlanarSizes};
 use super::registry::{Assembler, PlantTable};
-use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::{Dims, Fixed};
-use crate::error::{Error, Num, Result};
+use super::Terms;
+use crate::error::Result;
 use crate::schema::declared_table;
-use crate::sincos::Angle;
 use crate::validate::positive;
 use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector4};
 
@@ -52,102 +51,35 @@ impl RollingDisk {
         let mr2 = self.m * self.radius * self.radius;
         (0.25 * mr2, 0.5 * mr2)
     }
+}
 
-    /// `J(q)` from `(sin, cos)` of the heading.
+impl PlanarChaplygin<4, 2> for RollingDisk {
+    const OUTPUTS: [usize; 2] = [3, 2];
+    const OFF: &'static str = "slips";
+    const NEEDS: &'static str = "x' = R cos(theta) phi', y' = R sin(theta) phi'";
+
     fn constraint(&self, s: f64, c: f64) -> Matrix2x4<f64> {
         let r = self.radius;
         Matrix2x4::new(1.0, 0.0, 0.0, -r * c, 0.0, 1.0, 0.0, -r * s)
     }
-}
-
-type DiskTerms = Terms<Fixed<4, 2, 2, 2, 4>>;
-
-impl Plant<Fixed<4, 2, 2, 2, 4>> for RollingDisk {
-    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
-
-    fn dims(&self) -> Fixed<4, 2, 2, 2, 4> {
-        Dims::fixed()
-    }
-
-    /// The heading with its sine and cosine.
-    type Precomputed = Angle;
 
     #[inline(always)]
-    fn precompute(&self, q: &Vector4<f64>) -> Angle {
-        Angle::new(q[2])
-    }
-
-    type Data = ();
-
-    fn data(&self) {}
-
-    #[inline]
-    fn evaluate_into(
+    fn reduction_into(
         &self,
-        base: Base<'_, Angle>,
-        q: &Vector4<f64>,
+        (s, c): (f64, f64),
         nu: &Vector2<f64>,
-        _: &mut (),
-        out: &mut DiskTerms,
+        out: &mut Terms<PlanarSizes<4, 2>>,
     ) -> Result<()> {
-        let (s, c) = base.sin_cos(q[2]);
         let r = self.radius;
         let (i_steer, i_roll) = self.moments();
         // z = (phi, theta): the contact point moves with R phi' along the heading.
-        let w = Matrix4x2::new(r * c, 0.0, r * s, 0.0, 0.0, 1.0, 1.0, 0.0);
+        out.w = Matrix4x2::new(r * c, 0.0, r * s, 0.0, 0.0, 1.0, 1.0, 0.0);
         // H' along the motion: d/dt (R cos theta, R sin theta) = R theta' (-sin, cos).
-        let w_dot = Matrix4x2::new(-r * s * nu[1], 0.0, r * c * nu[1], 0.0, 0.0, 0.0, 0.0, 0.0);
-        *out = Terms {
-            q: *q,
-            qdot: w * nu,
-            d: Matrix4::from_diagonal(&Vector4::new(self.m, self.m, i_steer, i_roll)),
-            c: Matrix4::zeros(),
-            g: Vector4::zeros(),
-            b: Matrix4x2::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0),
-            j: self.constraint(s, c),
-            w,
-            w_dot,
-            y: Vector2::new(q[3], q[2]),
-            nu: *nu,
-        };
+        out.w_dot = Matrix4x2::new(-r * s * nu[1], 0.0, r * c * nu[1], 0.0, 0.0, 0.0, 0.0, 0.0);
+        out.d = Matrix4::from_diagonal(&Vector4::new(self.m, self.m, i_steer, i_roll));
+        out.b = Matrix4x2::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0);
+        out.j = self.constraint(s, c);
         Ok(())
-    }
-
-    fn measure(
-        &self,
-        q: &Vector4<f64>,
-        qdot: &Vector4<f64>,
-    ) -> Result<(Vector4<f64>, Vector2<f64>)> {
-        Ok((*q, Vector2::new(qdot[3], qdot[2])))
-    }
-
-    fn reduce(
-        &self,
-        q: &Vector4<f64>,
-        qdot: &Vector4<f64>,
-    ) -> Result<(Vector4<f64>, Vector2<f64>)> {
-        let (s, c) = crate::sincos::sin_cos(q[2]);
-        let jq = self.constraint(s, c) * qdot;
-        if !(jq.norm() <= INITIAL_STATE_TOL) {
-            return Err(Error::config(
-                "plant.qdot0",
-                format!(
-                    "[{}, {}, {}, {}] slips: J q0' = [{}, {}] (needs x' = R cos(theta) phi', \
-                     y' = R sin(theta) phi')",
-                    Num(qdot[0]),
-                    Num(qdot[1]),
-                    Num(qdot[2]),
-                    Num(qdot[3]),
-                    Num(jq[0]),
-                    Num(jq[1])
-                ),
-            ));
-        }
-        self.measure(q, qdot)
-    }
-
-    fn residual(&self, terms: &DiskTerms, _: &mut ()) -> Result<f64> {
-        Ok((terms.j * terms.qdot).norm())
     }
 }
 
@@ -187,6 +119,7 @@ impl PlantTable for RollingDiskTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::Plant;
 
     #[test]
     fn h_spans_the_null_space_of_j_and_h_t_b_is_the_identity() {

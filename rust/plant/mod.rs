@@ -15,6 +15,7 @@ pub mod completion;
 mod disk;
 mod external;
 mod nlink;
+mod planar;
 pub mod property2;
 mod two_link;
 mod urdf;
@@ -28,6 +29,7 @@ pub use external::PythonPlantTable;
 pub use nlink::{
     ArmAllocator, ArmSizes, Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS,
 };
+pub use planar::{PlanarChaplygin, PlanarSizes};
 pub use registry::Assembler;
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
 pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
@@ -280,17 +282,18 @@ where
         out: &mut Terms<S>,
     ) -> Result<()>;
 
-    /// [`Plant::evaluate_into`] by value: a new buffer of terms.
+    /// A fresh evaluation ([`Base::Fresh`]) by value, a new buffer of terms,
+    /// with `data` as the evaluation's buffers (its warm start): the hints
+    /// of [`Plant::evaluate_into`] serve the loop's in-place path alone.
     #[inline(always)]
     fn terms_at(
         &self,
-        base: Base<'_, Self::Precomputed>,
         pos: &OVector<f64, S::P>,
         nu: &OVector<f64, S::R>,
         data: &mut Self::Data,
     ) -> Result<Terms<S>> {
         let mut out = Terms::zeros(&self.dims());
-        self.evaluate_into(base, pos, nu, data, &mut out)?;
+        self.evaluate_into(Base::Fresh, pos, nu, data, &mut out)?;
         Ok(out)
     }
 
@@ -298,7 +301,7 @@ where
     /// that evaluates the plant now and then (a check, an estimate, a test).
     /// A plant with a warm start starts from its initial state here.
     fn evaluate(&self, pos: &OVector<f64, S::P>, nu: &OVector<f64, S::R>) -> Result<Terms<S>> {
-        self.terms_at(Base::Fresh, pos, nu, &mut self.data())
+        self.terms_at(pos, nu, &mut self.data())
     }
 
     /// The rate of the position state for velocity `nu` at the position that
@@ -346,8 +349,8 @@ where
 
     /// `(nu', lambda)` of (1) on the constraint at `terms`, into `nu_dot` and
     /// `lambda` with the buffers of `ws`; `false` where the system is
-    /// singular. The default is the free function
-    /// [`constrained_motion_into`]; a plant whose `W`, `W'` and `J` have
+    /// singular. The default is the general solve
+    /// [`MotionWorkspace::solve`]; a plant whose `W`, `W'` and `J` have
     /// known zeros overrides it with the closed form (IEEE arithmetic cannot
     /// drop a product with a zero on its own).
     #[inline(always)]
@@ -360,7 +363,7 @@ where
         nu_dot: &mut OVector<f64, S::R>,
         lambda: &mut OVector<f64, S::C>,
     ) -> bool {
-        constrained_motion_into(terms, f, feed, ws, nu_dot, lambda)
+        ws.solve(terms, f, feed, nu_dot, lambda)
     }
 
     /// The reduced state read off a measured full state `(q, q')`, without
@@ -400,7 +403,7 @@ pub struct StateLimits {
 /// Largest allowed `|h(q0)|`, `|J q0'|` of an initial state.
 pub const INITIAL_STATE_TOL: f64 = 1e-9;
 
-/// [`constrained_motion_into`] by value, in buffers allocated here; `None`
+/// [`MotionWorkspace::solve`] by value, in buffers allocated here; `None`
 /// where its matrix is singular.
 pub fn constrained_motion<S: Sizes>(
     terms: &Terms<S>,
@@ -414,84 +417,89 @@ where
     let mut ws = MotionWorkspace::new(n, r);
     let mut nu_dot = OVector::zeros_generic(r, U1);
     let mut lambda = OVector::zeros_generic(feed.shape_generic().0, U1);
-    constrained_motion_into(terms, f, feed, &mut ws, &mut nu_dot, &mut lambda)
+    ws.solve(terms, f, feed, &mut nu_dot, &mut lambda)
         .then_some((nu_dot, lambda))
 }
 
-/// Solves (1) on the constraint for the reduced acceleration `nu'` and the
-/// multiplier `lambda`, given the applied generalized force
-/// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
-/// `feed = 1 + K_lambda`: the continuous loop's force feedback):
-/// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
-/// `nu_dot` and `lambda` with the buffers of `ws`, nothing allocated.
-///
-/// Where `W = [I; A]` (a holonomic reduction) and `n > 3`, through the Cholesky factor of
-/// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
-/// (`O(n^3 / 6 + n^2 l)`, [`structured::operational_space_solve`]); otherwise,
-/// or where `D` is not positive definite, by elimination of that matrix.
-///
-/// `false` when that matrix is singular. Requires `R + C = N`.
-#[inline]
-pub fn constrained_motion_into<S: Sizes>(
-    terms: &Terms<S>,
-    f: &OVector<f64, S::N>,
-    feed: &OVector<f64, S::C>,
-    ws: &mut MotionWorkspace<S>,
-    nu_dot: &mut OVector<f64, S::R>,
-    lambda: &mut OVector<f64, S::C>,
-) -> bool
+impl<S: Sizes> MotionWorkspace<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    let (n, rv) = terms.w.shape();
-    terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
-    terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
-    terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
-    for i in 0..n {
-        ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
-    }
-    // W = [I; A]: D by Cholesky and the l x l operational-space system, in
-    // place of the n x n elimination (the elimination where that fails, below
-    // four coordinates, where it costs no more, and where D W and J^T are far
-    // apart in scale, where its relative pivot test says what is singular).
-    let blocks = structured::Blocks::of(&terms.w)
-        .filter(|b| n > 3 && structured::comparable_scales(&terms.d, &terms.w, b, &terms.j, feed));
-    if let Some(blocks) = blocks {
-        ws.a.copy_from(&terms.d);
-        if structured::cholesky_in_place(&mut ws.a) {
-            ws.wdnu.copy_from(&ws.rhs);
-            let (a, y, x) = (&ws.a, &mut ws.dw, &mut ws.wdnu);
-            if structured::operational_space_solve(a, &terms.j, feed, x, y, lambda) {
-                let mut k = 0;
-                for (i, &xi) in x.iter().enumerate() {
-                    if blocks.rest().get(k) == Some(&i) {
-                        k += 1;
-                    } else {
-                        nu_dot[i - k] = xi;
+    /// Solves (1) on the constraint for the reduced acceleration `nu'` and the
+    /// multiplier `lambda`, given the applied generalized force
+    /// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
+    /// `feed = 1 + K_lambda`: the continuous loop's force feedback):
+    /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
+    /// `nu_dot` and `lambda` with these buffers, nothing allocated.
+    ///
+    /// Where `W = [I; A]` (a holonomic reduction) and `n > 3`, through the Cholesky factor of
+    /// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
+    /// (`O(n^3 / 6 + n^2 l)`, [`structured::operational_space_solve`]); otherwise,
+    /// or where `D` is not positive definite, by elimination of that matrix.
+    ///
+    /// `false` when that matrix is singular. Requires `R + C = N`.
+    #[inline]
+    pub fn solve(
+        &mut self,
+        terms: &Terms<S>,
+        f: &OVector<f64, S::N>,
+        feed: &OVector<f64, S::C>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
+    ) -> bool {
+        // the workspace's buffers, by the names the steps below use
+        let ws = self;
+        let (n, rv) = terms.w.shape();
+        terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
+        terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
+        terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
+        for i in 0..n {
+            ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
+        }
+        // W = [I; A]: D by Cholesky and the l x l operational-space system, in
+        // place of the n x n elimination (the elimination where that fails, below
+        // four coordinates, where it costs no more, and where D W and J^T are far
+        // apart in scale, where its relative pivot test says what is singular).
+        let blocks = structured::Blocks::of(&terms.w).filter(|b| {
+            n > 3 && structured::comparable_scales(&terms.d, &terms.w, b, &terms.j, feed)
+        });
+        if let Some(blocks) = blocks {
+            ws.a.copy_from(&terms.d);
+            if structured::cholesky_in_place(&mut ws.a) {
+                ws.wdnu.copy_from(&ws.rhs);
+                let (a, y, x) = (&ws.a, &mut ws.dw, &mut ws.wdnu);
+                if structured::operational_space_solve(a, &terms.j, feed, x, y, lambda) {
+                    let mut k = 0;
+                    for (i, &xi) in x.iter().enumerate() {
+                        if blocks.rest().get(k) == Some(&i) {
+                            k += 1;
+                        } else {
+                            nu_dot[i - k] = xi;
+                        }
                     }
+                    return true;
                 }
-                return true;
             }
         }
-    }
-    crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
-    for j in 0..n {
-        for i in 0..n {
-            ws.a[(i, j)] = if j < rv {
-                ws.dw[(i, j)]
-            } else {
-                -terms.j[(j - rv, i)] * feed[j - rv]
-            };
+        crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
+        for j in 0..n {
+            for i in 0..n {
+                ws.a[(i, j)] = if j < rv {
+                    ws.dw[(i, j)]
+                } else {
+                    -terms.j[(j - rv, i)] * feed[j - rv]
+                };
+            }
         }
+        if !solve_in_place(&mut ws.a, &mut ws.rhs) {
+            return false;
+        }
+        for i in 0..rv {
+            nu_dot[i] = ws.rhs[i];
+        }
+        for i in 0..lambda.nrows() {
+            lambda[i] = ws.rhs[rv + i];
+        }
+        true
     }
-    if !solve_in_place(&mut ws.a, &mut ws.rhs) {
-        return false;
-    }
-    for i in 0..rv {
-        nu_dot[i] = ws.rhs[i];
-    }
-    for i in 0..lambda.nrows() {
-        lambda[i] = ws.rhs[rv + i];
-    }
-    true
 }

@@ -96,37 +96,20 @@ where
     }
 }
 
-/// The shapes an arm's own code builds by its dimensions `N` and `R`, beside
-/// [`SizesAllocator`] of [`ArmSizes`], which names them through the
-/// projections of [`Sizes`] (Rust does not normalize those in a where clause).
-pub trait ArmAllocator<N: Dim, R: Dim>:
-    Allocator<N>
-    + Allocator<R>
-    + Allocator<N, N>
-    + Allocator<N, R>
-    + Allocator<R, N>
-    + Allocator<R, R>
-    + Allocator<U1, N>
-    + Allocator<U1, R>
-{
+crate::dims::allocator_bound! {
+    /// The shapes an arm's own code builds by its dimensions `N` and `R`,
+    /// beside [`SizesAllocator`] of [`ArmSizes`], which names them through the
+    /// projections of [`crate::dims::Sizes`] (Rust does not normalize those in
+    /// a where clause).
+    ArmAllocator<N: Dim, R: Dim>;
+    [N], [R], [N, N], [N, R], [R, N], [R, R], [U1, N], [U1, R],
 }
 
-impl<T, N: Dim, R: Dim> ArmAllocator<N, R> for T where
-    T: Allocator<N>
-        + Allocator<R>
-        + Allocator<N, N>
-        + Allocator<N, R>
-        + Allocator<R, N>
-        + Allocator<R, R>
-        + Allocator<U1, N>
-        + Allocator<U1, R>
-{
+crate::dims::allocator_bound! {
+    /// The shapes of [`NLinkArmData`], as one bound.
+    DataAllocator<N: Dim>;
+    [N], [N, N], [U1, N],
 }
-
-/// The shapes of [`NLinkArmData`], as one bound.
-pub trait DataAllocator<N: Dim>: Allocator<N> + Allocator<N, N> + Allocator<U1, N> {}
-
-impl<T, N: Dim> DataAllocator<N> for T where T: Allocator<N> + Allocator<N, N> + Allocator<U1, N> {}
 
 /// What one evaluation computes on the way to the terms: the chain, the
 /// point masses' Jacobians and their rates, and the absolute angles' rates
@@ -158,61 +141,25 @@ where
     }
 }
 
-impl<const N: usize, const R: usize> NLinkArm<Const<N>, Const<R>> {
-    /// The arm of `N` links, a size fixed at compile time; the completion
-    /// branch is taken from the initial `q0`.
-    pub fn new(
-        masses: [f64; N],
-        lengths: [f64; N],
-        g: f64,
-        curve: Curve,
-        q0: &[f64],
-    ) -> Result<Self> {
-        Self::with_dims(Dims::fixed(), &masses, &lengths, g, curve, q0)
-    }
-}
-
-impl NLinkArm<Dyn, Dyn> {
-    /// The arm of `masses.len()` links (at least 2), a size chosen at run
-    /// time; the completion branch is taken from the initial `q0`.
-    pub fn dynamic(
-        masses: &[f64],
-        lengths: &[f64],
-        g: f64,
-        curve: Curve,
-        q0: &[f64],
-    ) -> Result<Self> {
-        let n = masses.len();
-        if n < 2 {
-            return Err(Error::config(
-                "plant.masses",
-                format!("has {n} entries: the arm has at least 2 links"),
-            ));
-        }
-        let dims = Dims {
-            n: Dyn(n),
-            m: Dyn(n),
-            r: Dyn(n - 1),
-            c: U1,
-            p: Dyn(n - 1),
-        };
-        Self::with_dims(dims, masses, lengths, g, curve, q0)
-    }
-}
-
 impl<N: Dim, R: Dim> NLinkArm<N, R>
 where
     DefaultAllocator: SizesAllocator<ArmSizes<N, R>> + ArmAllocator<N, R>,
 {
-    fn with_dims(
-        dims: ArmSizes<N, R>,
-        masses: &[f64],
-        lengths: &[f64],
-        g: f64,
-        curve: Curve,
-        q0: &[f64],
-    ) -> Result<Self> {
-        let (n, r) = (dims.n.value(), dims.r.value());
+    /// The arm of `masses.len()` links (at least 2): of the size fixed at
+    /// compile time (`NLinkArm<Const<N>, Const<N - 1>>`, which must be the
+    /// masses' count), or chosen at run time (`NLinkArm<Dyn, Dyn>`). The
+    /// completion branch is taken from the initial `q0`.
+    pub fn new(masses: &[f64], lengths: &[f64], g: f64, curve: Curve, q0: &[f64]) -> Result<Self> {
+        let links = masses.len();
+        if links < 2 {
+            return Err(Error::config(
+                "plant.masses",
+                format!("has {links} entries: the arm has at least 2 links"),
+            ));
+        }
+        // a fixed size is the type's, a dynamic one the masses'
+        let n = N::try_to_usize().unwrap_or(links);
+        let r = R::try_to_usize().unwrap_or(links - 1);
         if r + 1 != n || masses.len() != n || lengths.len() != n {
             return Err(Error::config(
                 "plant.masses",
@@ -224,6 +171,13 @@ where
                 ),
             ));
         }
+        let dims = Dims {
+            n: N::from_usize(n),
+            m: N::from_usize(n),
+            r: R::from_usize(r),
+            c: U1,
+            p: R::from_usize(r),
+        };
         let normal = match curve {
             Curve::Line { normal_angle, .. } => {
                 let (s, c) = normal_angle.sin_cos();
@@ -757,11 +711,7 @@ impl PlantTable for NLinkArmTable {
         // live in registers); beyond, they are chosen at run time.
         macro_rules! fixed {
             ($n:literal, $r:literal) => {{
-                let mut ms = [0.0; $n];
-                let mut ls = [0.0; $n];
-                ms.copy_from_slice(masses);
-                ls.copy_from_slice(lengths);
-                let plant = NLinkArm::<Const<$n>, Const<$r>>::new(ms, ls, g, curve, q0)?;
+                let plant = NLinkArm::<Const<$n>, Const<$r>>::new(masses, lengths, g, curve, q0)?;
                 assembler.assemble(plant, q0, qdot0)
             }};
         }
@@ -772,7 +722,7 @@ impl PlantTable for NLinkArmTable {
             5 => fixed!(5, 4),
             6 => fixed!(6, 5),
             n if (7..=MAX_LINKS).contains(&n) => {
-                let plant = NLinkArm::dynamic(masses, lengths, g, curve, q0)?;
+                let plant = NLinkArm::<Dyn, Dyn>::new(masses, lengths, g, curve, q0)?;
                 assembler.assemble(plant, q0, qdot0)
             }
             n => Err(Error::config(

@@ -11,7 +11,7 @@
 //! true suprema: an estimate, made safer by a stated factor. Its check is a
 //! study of Theorem 1's bound with plants drawn within it.
 
-use super::Plant;
+use super::{Plant, StateLimits};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::linalg::sym_eigenvalues;
@@ -279,20 +279,17 @@ fn unevaluable_at(e: &Error, pos: &[f64]) -> String {
     }
 }
 
-/// The region sampled: `request`'s, or the plant's limits where its
-/// description gives them, else `pi` either side of `centre` and speeds up to 1.
-fn region<Pl, S: Sizes>(
-    plant: &Pl,
+/// The region sampled around the position state `centre` with `r` reduced
+/// velocities: `request`'s, or the `limits` the plant's description gives,
+/// else `pi` either side of `centre` and speeds up to 1. Of no plant's sizes,
+/// so that it is compiled once.
+fn region(
+    limits: &StateLimits,
     request: &BoundsRequest,
-    centre: &OVector<f64, S::P>,
-) -> Result<Region>
-where
-    Pl: Plant<S>,
-    DefaultAllocator: SizesAllocator<S>,
-{
-    let dims = plant.dims();
-    let (p, r) = (dims.p().value(), dims.r().value());
-    let limits = plant.state_limits();
+    centre: &[f64],
+    r: usize,
+) -> Result<Region> {
+    let p = centre.len();
     let ranges = match &request.ranges {
         Some(ranges) => ranges.clone(),
         None => (0..p)
@@ -384,7 +381,8 @@ where
     if !(request.safety.is_finite() && request.safety >= 1.0) {
         return Err(Error::config("bounds.safety", "must be finite and >= 1"));
     }
-    let (ranges, velocity) = region(plant, request, centre)?;
+    let limits = plant.state_limits();
+    let (ranges, velocity) = region(&limits, request, centre.as_slice(), dims.r().value())?;
     let mut rng = SplitMix64(request.seed);
     // the power iteration's random starts, drawn apart so that the states
     // sampled stay those of the seed

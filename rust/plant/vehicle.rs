@@ -7,12 +7,11 @@
 //! breaks down where the heading is perpendicular to the tracked
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
+use super::planar::{PlanarChaplygin, PlanarSizes};
 use super::registry::{Assembler, PlantTable};
-use super::{Base, ConstraintKind, MotionWorkspace, Plant, Terms, INITIAL_STATE_TOL};
-use crate::dims::{Dims, Fixed};
+use super::Terms;
 use crate::error::{Error, Num, Result};
 use crate::schema::declared_table;
-use crate::sincos::Angle;
 use crate::validate::positive;
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector1, Vector2, Vector3};
 
@@ -67,9 +66,9 @@ pub fn heading_singularity(matrix: &str) -> bool {
     matrix == Trolley::SINGULAR || matrix == KnifeEdge::SINGULAR
 }
 
-/// What distinguishes one planar Chaplygin vehicle from another: its inputs,
-/// its constraint and its choice of outputs; [`Plant`] is implemented once
-/// for all of them.
+/// What distinguishes one planar vehicle from another: its inputs, its
+/// constraint and its choice of outputs; [`PlanarChaplygin`] (and so
+/// [`super::Plant`]) is implemented once for all of them.
 pub trait PlanarVehicle: Clone + Send + Sync {
     /// The name of `H^T B` where the heading makes `H` singular.
     const SINGULAR: &'static str;
@@ -84,12 +83,15 @@ pub trait PlanarVehicle: Clone + Send + Sync {
     fn input(&self, s: f64, c: f64) -> Matrix3x2<f64>;
     /// `J(q)` from `(sin, cos)` of the heading.
     fn constraint(s: f64, c: f64) -> Matrix1x3<f64>;
+    /// The constraint `J q' = 0`, in words.
+    const NEEDS: &'static str;
 }
 
 impl PlanarVehicle for Trolley {
     const SINGULAR: &'static str = "H^T B (tan theta at theta = +-pi/2)";
     const TRACKED: usize = 1;
     const SIGN: f64 = -1.0;
+    const NEEDS: &'static str = "x' cos(theta) + y' sin(theta) = 0";
 
     fn mass(&self) -> (f64, f64) {
         (self.m, self.inertia)
@@ -109,6 +111,7 @@ impl PlanarVehicle for KnifeEdge {
     const SINGULAR: &'static str = "H^T B (tan phi at phi = +-pi/2)";
     const TRACKED: usize = 0;
     const SIGN: f64 = 1.0;
+    const NEEDS: &'static str = "x' sin(phi) - y' cos(phi) = 0";
 
     fn mass(&self) -> (f64, f64) {
         (self.m, self.inertia)
@@ -123,88 +126,53 @@ impl PlanarVehicle for KnifeEdge {
     }
 }
 
-/// The terms of vehicle `v` at `q`, `nu`, from `(sin, cos)` of the heading.
-#[inline(always)]
-fn vehicle_terms<V: PlanarVehicle>(
-    v: &V,
-    sc: (f64, f64),
-    q: &Vector3<f64>,
-    nu: &Vector2<f64>,
-) -> Result<Terms<Fixed<3, 2, 2, 1, 3>>> {
-    let (s, c) = heading(sc, V::SINGULAR)?;
-    // H: the tracked coordinate moves with z'_1, the other with
-    // SIGN tan(heading) z'_1, the heading with z'_2.
-    let other = 1 - V::TRACKED;
-    let mut w = Matrix3x2::zeros();
-    w[(V::TRACKED, 0)] = 1.0;
-    w[(other, 0)] = V::SIGN * s / c;
-    w[(2, 1)] = 1.0;
-    // d/dt tan(heading) = heading' / cos^2(heading)
-    let mut w_dot = Matrix3x2::zeros();
-    w_dot[(other, 0)] = V::SIGN * nu[1] / (c * c);
-    let (m, i) = v.mass();
-    Ok(Terms {
-        q: *q,
-        qdot: w * nu,
-        d: Matrix3::from_diagonal(&Vector3::new(m, m, i)),
-        c: Matrix3::zeros(),
-        g: Vector3::zeros(),
-        b: v.input(s, c),
-        j: V::constraint(s, c),
-        w,
-        w_dot,
-        y: Vector2::new(q[V::TRACKED], q[2]),
-        nu: *nu,
-    })
-}
+impl<V: PlanarVehicle> PlanarChaplygin<3, 1> for V {
+    const OUTPUTS: [usize; 2] = [V::TRACKED, 2];
+    const OFF: &'static str = "is off the constraint";
+    const NEEDS: &'static str = V::NEEDS;
 
-impl<V: PlanarVehicle> Plant<Fixed<3, 2, 2, 1, 3>> for V {
-    const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
-
-    fn dims(&self) -> Fixed<3, 2, 2, 1, 3> {
-        Dims::fixed()
+    fn constraint(&self, s: f64, c: f64) -> Matrix1x3<f64> {
+        V::constraint(s, c)
     }
-
-    /// The heading with its sine and cosine.
-    type Precomputed = Angle;
 
     #[inline(always)]
-    fn precompute(&self, q: &Vector3<f64>) -> Angle {
-        Angle::new(q[2])
-    }
-
-    type Data = ();
-
-    fn data(&self) {}
-
-    #[inline]
-    fn evaluate_into(
+    fn reduction_into(
         &self,
-        base: Base<'_, Angle>,
-        q: &Vector3<f64>,
+        sc: (f64, f64),
         nu: &Vector2<f64>,
-        _: &mut (),
-        out: &mut Terms<Fixed<3, 2, 2, 1, 3>>,
+        out: &mut Terms<PlanarSizes<3, 1>>,
     ) -> Result<()> {
-        *out = vehicle_terms(self, base.sin_cos(q[2]), q, nu)?;
+        let (s, c) = heading(sc, V::SINGULAR)?;
+        // H: the tracked coordinate moves with z'_1, the other with
+        // SIGN tan(heading) z'_1, the heading with z'_2.
+        let other = 1 - V::TRACKED;
+        let mut w = Matrix3x2::zeros();
+        w[(V::TRACKED, 0)] = 1.0;
+        w[(other, 0)] = V::SIGN * s / c;
+        w[(2, 1)] = 1.0;
+        // d/dt tan(heading) = heading' / cos^2(heading)
+        let mut w_dot = Matrix3x2::zeros();
+        w_dot[(other, 0)] = V::SIGN * nu[1] / (c * c);
+        let (m, i) = self.mass();
+        out.d = Matrix3::from_diagonal(&Vector3::new(m, m, i));
+        out.b = self.input(s, c);
+        out.j = V::constraint(s, c);
+        out.w = w;
+        out.w_dot = w_dot;
         Ok(())
     }
 
     /// The closed form of the operational-space solve: `D = diag(m, m, I)` is
     /// constant and `C = G = 0`, so `D^-1` is two reciprocals and `J D^-1
     /// J^T` a scalar; only the entry `(other, 0)` of `W'` is not zero.
-    /// `terms` must come from this plant. Masses, inertias and gains more
-    /// than 1e8 apart take the elimination.
+    /// Masses, inertias and gains more than 1e8 apart take the elimination.
     #[inline(always)]
-    fn constrained_motion_into(
+    fn closed_form_motion(
         &self,
-        terms: &Terms<Fixed<3, 2, 2, 1, 3>>,
+        terms: &Terms<PlanarSizes<3, 1>>,
         f: &Vector3<f64>,
         feed: &Vector1<f64>,
-        ws: &mut MotionWorkspace<Fixed<3, 2, 2, 1, 3>>,
-        nu_dot: &mut Vector2<f64>,
-        lambda: &mut Vector1<f64>,
-    ) -> bool {
+    ) -> Option<Option<(Vector2<f64>, Vector1<f64>)>> {
         let (m, i) = self.mass();
         let other = 1 - V::TRACKED;
         // Numbers far apart in scale go to the elimination, whose relative
@@ -212,7 +180,7 @@ impl<V: PlanarVehicle> Plant<Fixed<3, 2, 2, 1, 3>> for V {
         let w = terms.w[(other, 0)].abs().max(1.0);
         let (lo, hi) = (m.min(i).min(feed[0]), (m * w).max(i).max(feed[0]));
         if !(hi <= lo * 1e8) {
-            return super::constrained_motion_into(terms, f, feed, ws, nu_dot, lambda);
+            return None;
         }
         let (inv_m, inv_i) = (1.0 / m, 1.0 / i);
         let mut x = [f[0] * inv_m, f[1] * inv_m];
@@ -220,66 +188,26 @@ impl<V: PlanarVehicle> Plant<Fixed<3, 2, 2, 1, 3>> for V {
         let (j0, j1) = (terms.j[(0, 0)], terms.j[(0, 1)]);
         let s = (j0 * j0 + j1 * j1) * inv_m * feed[0];
         if !(s.abs() > 0.0) {
-            return false;
+            return Some(None);
         }
         let lam = -(j0 * x[0] + j1 * x[1]) / s;
         let g = lam * feed[0] * inv_m;
-        nu_dot[0] = x[V::TRACKED] + [j0, j1][V::TRACKED] * g;
-        nu_dot[1] = f[2] * inv_i;
-        lambda[0] = lam;
-        true
+        let nu_dot = Vector2::new(x[V::TRACKED] + [j0, j1][V::TRACKED] * g, f[2] * inv_i);
+        Some(Some((nu_dot, Vector1::new(lam))))
     }
 
-    fn measure(
-        &self,
-        q: &Vector3<f64>,
-        qdot: &Vector3<f64>,
-    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        Ok((*q, Vector2::new(qdot[V::TRACKED], qdot[2])))
+    fn check_start(&self, q: &Vector3<f64>) -> Result<()> {
+        if q[2].cos().abs() < HEADING_TOL {
+            return Err(Error::config(
+                "plant.q0",
+                format!(
+                    "heading {} is where H (tan) is singular; start away from +-pi/2",
+                    Num(q[2])
+                ),
+            ));
+        }
+        Ok(())
     }
-
-    fn reduce(
-        &self,
-        q: &Vector3<f64>,
-        qdot: &Vector3<f64>,
-    ) -> Result<(Vector3<f64>, Vector2<f64>)> {
-        let (s, c) = crate::sincos::sin_cos(q[2]);
-        reduce_vehicle(q, qdot, V::constraint(s, c), self.measure(q, qdot)?.1)
-    }
-
-    fn residual(&self, terms: &Terms<Fixed<3, 2, 2, 1, 3>>, _: &mut ()) -> Result<f64> {
-        Ok((terms.j * terms.qdot).norm())
-    }
-}
-
-fn reduce_vehicle(
-    q: &Vector3<f64>,
-    qdot: &Vector3<f64>,
-    j: Matrix1x3<f64>,
-    nu: Vector2<f64>,
-) -> Result<(Vector3<f64>, Vector2<f64>)> {
-    if q[2].cos().abs() < HEADING_TOL {
-        return Err(Error::config(
-            "plant.q0",
-            format!(
-                "heading {} is where H (tan) is singular; start away from +-pi/2",
-                Num(q[2])
-            ),
-        ));
-    }
-    let jq = (j * qdot)[0];
-    if !(jq.abs() <= INITIAL_STATE_TOL) {
-        return Err(Error::config(
-            "plant.qdot0",
-            format!(
-                "[{}, {}, {}] is off the constraint: J q0' = {jq:e}",
-                Num(qdot[0]),
-                Num(qdot[1]),
-                Num(qdot[2])
-            ),
-        ));
-    }
-    Ok((*q, nu))
 }
 
 declared_table! {
@@ -354,6 +282,7 @@ impl PlantTable for KnifeEdgeTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::Plant;
 
     fn trolley() -> Trolley {
         Trolley {
@@ -387,7 +316,7 @@ mod tests {
         }
     }
 
-    fn trolley_or_knife_w(terms: &Terms<Fixed<3, 2, 2, 1, 3>>, q: &Vector3<f64>) -> Matrix3x2<f64> {
+    fn trolley_or_knife_w(terms: &Terms<PlanarSizes<3, 1>>, q: &Vector3<f64>) -> Matrix3x2<f64> {
         let tan = q[2].tan();
         if terms.w[(0, 0)] == 1.0 {
             Matrix3x2::new(1.0, 0.0, tan, 0.0, 0.0, 1.0)
