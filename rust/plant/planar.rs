@@ -46,7 +46,6 @@ pub trait PlanarChaplygin<const N: usize, const C: usize>: Clone + Send + Sync {
     /// this plant), where one holds for these numbers: `Some` of its
     /// solution (`None` where the system is singular). `None` leaves it to
     /// the general solve, which is the default.
-    #[inline(always)]
     fn closed_form_motion(
         &self,
         _terms: &Terms<PlanarSizes<N, C>>,
