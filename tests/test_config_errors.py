@@ -12,7 +12,8 @@ import pytest
 
 import motionforce as mf
 from motionforce import robots
-from motionforce.config import _KINDS, locate, parse_assignment
+from motionforce._tables import KINDS
+from motionforce.config import locate, parse_assignment
 
 
 def test_toml_round_trip(paper, tmp_path):
@@ -122,7 +123,7 @@ def test_divergence_keeps_what_was_recorded(paper, mode):
 
 def _without_other_kinds(table: dict, cls: str) -> dict:
     """A tagged table's keys that belong to its kind."""
-    kinds = _KINDS[cls]
+    kinds = KINDS[cls]
     return {k: v for k, v in table.items() if k not in kinds or table["kind"] in kinds[k]}
 
 

@@ -117,6 +117,25 @@ def test_a_urdf_plants_surface_is_a_typed_class_per_kind():
     assert info.value.field == "plant.surface.radius"
 
 
+def test_a_tagged_union_lists_its_default_kind_first_and_dicts_read_as_their_kind():
+    """A table naming no kind is its union's first member (the rule the tables'
+    reader follows), and a dict given for a surface reads as its kind's class."""
+    from motionforce import _tables
+
+    for union, default in (
+        (mf.config.SurfaceConfig, _config_classes.SURFACE_DEFAULT_KIND),
+        (mf.PlantConfig, _config_classes.PLANT_DEFAULT_KIND),
+    ):
+        classes, first = _tables.union_kinds(union)
+        assert first == default
+        assert set(classes) == set(
+            _config_classes.SURFACES if union is mf.config.SurfaceConfig else mf.config.PLANTS
+        ) | ({"python"} if union is mf.PlantConfig else set())
+    plant = mf.UrdfRobot(surface={"kind": "point", "position": [0.1, 0.0, 0.2]})
+    assert isinstance(plant.surface, mf.config.PointSurface)
+    assert isinstance(mf.UrdfRobot(surface={"offset": 0.3}).surface, mf.config.PlaneSurface)
+
+
 def test_a_key_that_is_not_the_kinds_is_refused_by_the_core():
     cfg = mf.scenario("paper-holonomic")
     text = cfg.to_toml().replace("[plant]\n", "[plant]\nwheel_radius = 1.0\n")

@@ -263,7 +263,9 @@ class Writer:
                 classes[k["kind"]] = cls
             self.kind_classes[ty] = classes
             default = schema["default_kind"]
-            self.lines += ["", "", *union_line(union, list(classes.values()))]
+            # the default kind first: a table that names no kind is the union's first member
+            members = [classes[default], *(c for k, c in classes.items() if k != default)]
+            self.lines += ["", "", *union_line(union, members)]
             self.lines += docstring(
                 f"{what}: one class per kind, selected by its ``kind`` key "
                 f"({json.dumps(default)} where none is given).",

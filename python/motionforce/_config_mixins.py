@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import typing
 from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
 
-from . import _core
+import motionforce._core as _core
+
+from ._tables import core_form, made, plain
 
 
 class UrdfJoints:
@@ -22,29 +25,23 @@ class UrdfJoints:
     def __post_init__(self) -> None:
         surface = getattr(self, "surface", None)
         if isinstance(surface, Mapping) and not dataclasses.is_dataclass(surface):
-            from .config import SurfaceConfig, _made
-
             # a surface that is no table of a kind stays as given, for the core to name
             with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
-                self.surface = _made(dict(surface), SurfaceConfig)
+                self.surface = made(dict(surface), typing.get_type_hints(type(self))["surface"])
 
     @property
     def joint_names(self) -> tuple[str, ...]:
         """The moving joints' names in the order of ``q``: depth-first from the
         root link, a link's child joints in the order of their names (Pinocchio's
         order), the locked joints left out. Reads the URDF file."""
-        from .config import Config
-
-        return tuple(_core.urdf_joint_names(Config(plant=self)._for_core()))  # type: ignore[arg-type]
+        return tuple(_core.urdf_joint_names(core_form({"plant": plain(self)})))
 
     def start(self) -> tuple[np.ndarray, np.ndarray]:
         """``(q0, qdot0)`` as arrays in the order of ``q``, from the lists or the
         tables by joint name; :class:`ConfigError` naming ``plant.q0`` or
         ``plant.qdot0`` and the joint for a table that does not name each
         moving joint once."""
-        from .config import Config
-
-        q0, qdot0 = _core.urdf_start(Config(plant=self)._for_core())  # type: ignore[arg-type]
+        q0, qdot0 = _core.urdf_start(core_form({"plant": plain(self)}))
         return np.asarray(q0, dtype=float), np.asarray(qdot0, dtype=float)
 
 

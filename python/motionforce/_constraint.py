@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import _core
+import motionforce._core as _core
+
 from .config import Config, TwoLinkCircle
 from .errors import ConfigError
 

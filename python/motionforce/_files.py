@@ -134,7 +134,7 @@ def read_urdf(path: str | Path) -> bytes:
     ``motionforce._core.URDF_MAX_BYTES`` (64 MiB; the core reads URDFs under the
     same rules), read no further than that. :class:`FileError` naming it
     otherwise."""
-    from . import _core
+    import motionforce._core as _core
 
     limit = _core.URDF_MAX_BYTES
     with open_for_reading(path, "a URDF file") as f:

@@ -13,7 +13,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from . import _core
+import motionforce._core as _core
+
 from ._constraint import direction
 from ._files import read_urdf
 from .config import Config, TwoLinkCircle

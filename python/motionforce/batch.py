@@ -10,7 +10,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import _core, _progress
+import motionforce._core as _core
+
+from . import _progress
 from .config import Config, shown
 from .errors import ConfigError, MotionForceError
 from .result import Result

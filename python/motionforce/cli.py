@@ -27,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+import motionforce._core as _core
+
 from .batch import simulate
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning

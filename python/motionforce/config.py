@@ -17,26 +17,22 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import functools
 import json
 import math
 import os
-import types
 import typing
-import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 import tomli_w
 
-from . import _core
+import motionforce._core as _core
+
 from ._config_classes import (
     PLANT_CLASSES,
-    PLANT_DEFAULT_KIND,
-    SURFACE_DEFAULT_KIND,
     SURFACES,
     CartOnRail,
     ConfigTable,
@@ -60,7 +56,17 @@ from ._config_classes import (
 )
 from ._config_mixins import UrdfJoints
 from ._files import atomic_open, check_writable, read_text, too_large
-from .errors import ConfigError, MotionForceError, UrdfWarning
+from ._tables import (
+    KINDS,
+    ROBOT_PREFIX,
+    TABLE_SCHEMAS,
+    core_form,
+    field_names,
+    made_table,
+    plain,
+    union_kinds,
+)
+from .errors import ConfigError
 
 __all__ = [
     "NONHOLONOMIC",
@@ -85,12 +91,9 @@ __all__ = [
     "JointValues",
     "PLANTS",
     "SURFACES",
+    "TABLE_SCHEMAS",
 ]
 
-
-ROBOT_PREFIX = "robot:"
-"""A plant's file named ``robot:ur5`` is a robot of the ``robots`` extra
-(:mod:`motionforce.robots` says where its folder is found)."""
 
 SIGNAL_SCHEMAS: dict[str, dict[str, str]] = {
     s["name"]: s for s in json.loads(_core.signal_schemas())
@@ -102,20 +105,6 @@ SIGNAL_SCHEMAS: dict[str, dict[str, str]] = {
 
 SIGNALS: tuple[str, ...] = ("t", *SIGNAL_SCHEMAS)
 """The recorded signals, in the order :meth:`Result.save` writes them."""
-
-TABLE_SCHEMAS: dict[str, dict[str, Any]] = json.loads(_core.table_schemas())
-"""The configuration's tables besides the plants' (:data:`PLANT_SCHEMAS`) as the
-core declares them, by class name (``Config``, ``Controller``, ``Schedule``,
-``Reference``, ``Disturbance``): each table's ``doc`` and ``fields`` (``name``,
-``doc``, Rust type ``ty``, ``default``, and ``kinds``: in a tagged table, the
-kinds a key belongs to, empty for every kind). The classes below are held to it
-by tests/test_plant_schema.py; their docstrings are the core's."""
-
-_KINDS: dict[str, dict[str, list[str]]] = {
-    name: {f["name"]: f["kinds"] for f in table["fields"] if f["kinds"]}
-    for name, table in TABLE_SCHEMAS.items()
-}
-"""Per class name, the keys of a tagged table that belong to some kinds only."""
 
 
 # Every table's class (the plants', each kind of a URDF plant's surface, the
@@ -251,7 +240,7 @@ class Config(ConfigTable):
     def to_dict(self) -> dict[str, Any]:
         """The configuration as nested plain dicts and lists (a Python plant's
         callbacks stay out)."""
-        data = _plain(self)
+        data = plain(self)
         if isinstance(self.plant, PythonPlant):
             data["plant"] = self.plant.to_core()
         return data
@@ -261,17 +250,7 @@ class Config(ConfigTable):
         core checks every key): a plant's file named ``robot:NAME`` (a URDF's
         ``path``) is the file :func:`motionforce.robots.path` finds for ``NAME``,
         and a URDF plant's file's :class:`~motionforce.UrdfWarning` is issued."""
-        data = self.to_dict()
-        plant = data.get("plant")
-        file = plant.get("path") if isinstance(plant, dict) else None
-        if isinstance(plant, dict) and isinstance(file, str) and file.startswith(ROBOT_PREFIX):
-            # the core's rule, with the folder of the installed distribution
-            from .robots import path as robot_path
-
-            plant["path"] = str(robot_path(file[len(ROBOT_PREFIX) :]))
-        if isinstance(plant, dict) and plant.get("kind") == "urdf":
-            _warn_urdf(data, plant)
-        return data
+        return core_form(self.to_dict())
 
     def to_json(self) -> str:
         """The configuration as JSON text (:meth:`to_dict`'s tables, a plant's
@@ -298,7 +277,7 @@ class Config(ConfigTable):
                 "config", f"expected a table (a dict of keys), got {type(data).__name__}"
             )
         _core.check_config(data)
-        return _made_table(cls, data)
+        return made_table(cls, data)
 
     @classmethod
     def from_toml(cls, text: str, source: str = "<toml>") -> Config:
@@ -316,7 +295,7 @@ class Config(ConfigTable):
         text = text.removeprefix(BOM)
         check_toml_size(text, source)
         _check_encodable(text, "toml", f"{source}: ")
-        return _made_table(cls, _core.config_toml(text, source))
+        return made_table(cls, _core.config_toml(text, source))
 
     @classmethod
     def load(cls, path: str | Path) -> Config:
@@ -355,7 +334,7 @@ class Config(ConfigTable):
     def replace(self, **changes: Any) -> Config:
         """A deep copy with top-level fields replaced (editing the copy's nested
         tables leaves ``self`` alone). An unknown field raises :class:`ConfigError`."""
-        names = _field_names(type(self)) or ()
+        names = field_names(type(self)) or ()
         for key in changes:
             if key not in names:
                 raise ConfigError.at(
@@ -440,7 +419,7 @@ def _table_type(data: dict[str, Any], parts: list[str]) -> Any:
     node: Any = data
     for part in parts:
         if _is_tagged(tp):
-            classes, default = _union_kinds(tp)
+            classes, default = union_kinds(tp)
             kind = node.get("kind", default) if isinstance(node, dict) else default
             tp = classes.get(kind) if isinstance(kind, str) else None
         if tp is None or not dataclasses.is_dataclass(tp):
@@ -456,8 +435,8 @@ def _not_held(data: dict[str, Any], parts: list[str], node: dict[str, Any]) -> s
     names them, as the core does; another, the closest names."""
     tp = _table_type(data, parts[:-1])
     if _is_tagged(tp):
-        classes, default = _union_kinds(tp)
-        owners = [k for k, c in classes.items() if parts[-1] in (_field_names(c) or ())]
+        classes, default = union_kinds(tp)
+        owners = [k for k, c in classes.items() if parts[-1] in (field_names(c) or ())]
         if owners:
             kind = node.get("kind", default)
             table = ".".join(parts[:-1])
@@ -492,11 +471,11 @@ def _keys_of(data: dict[str, Any], table: list[str]) -> set[str]:
         node: Any = data
         for part in table:
             node = node.get(part, {}) if isinstance(node, dict) else {}
-        classes, default = _union_kinds(tp)
+        classes, default = union_kinds(tp)
         kind = node.get("kind", default) if isinstance(node, dict) else default
         tp = classes.get(kind) if isinstance(kind, str) else None
-    names = _field_names(tp) if isinstance(tp, type) else None
-    return set(names or ()) | set(_KINDS.get(_class_name(table), {}))
+    names = field_names(tp) if isinstance(tp, type) else None
+    return set(names or ()) | set(KINDS.get(_class_name(table), {}))
 
 
 def _class_name(table: list[str]) -> str:
@@ -505,39 +484,6 @@ def _class_name(table: list[str]) -> str:
         return getattr(_table_class(table), "__name__", "")
     except (KeyError, TypeError):
         return ""
-
-
-_URDF_NOTES: dict[tuple[str, int, int, str], tuple[str, ...]] = {}
-"""What :func:`motionforce._core.urdf_notes` said of each URDF file, by its path,
-modification time, size and locked joints: a file is read once for them."""
-_URDF_WARNED: set[str] = set()
-"""The URDF files whose :class:`~motionforce.UrdfWarning` has been issued."""
-
-
-def _warn_urdf(config: dict[str, Any], plant: dict[str, Any]) -> None:
-    """Issues the :class:`~motionforce.UrdfWarning` of a URDF plant's file (what
-    is physically wrong in its moving links), once per file."""
-    path = plant.get("path")
-    if not isinstance(path, str) or not path:
-        return
-    try:
-        shown = os.path.abspath(path)
-        st = os.stat(path)
-    except (OSError, ValueError):  # the run says what is wrong with the path
-        return
-    if shown in _URDF_WARNED:
-        return
-    key = (shown, st.st_mtime_ns, st.st_size, json.dumps(plant.get("locked"), sort_keys=True))
-    notes = _URDF_NOTES.get(key)
-    if notes is None:
-        try:
-            notes = tuple(_core.urdf_notes(config))
-        except MotionForceError:  # the run says what is wrong with the configuration
-            notes = ()
-        _URDF_NOTES[key] = notes
-    if notes:
-        _URDF_WARNED.add(shown)
-        warnings.warn(UrdfWarning.of(path, notes), stacklevel=4)
 
 
 def locate(text: str, field: str) -> int | None:
@@ -718,72 +664,12 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     return (key, raw) if value is None else (key, value)
 
 
-_FIELD_NAMES: dict[type, tuple[str, ...] | None] = {}
-
-
-def _field_names(cls: type) -> tuple[str, ...] | None:
-    """The field names of a dataclass ``cls``, ``None`` for any other type."""
-    if cls not in _FIELD_NAMES:
-        is_dc = dataclasses.is_dataclass(cls)
-        _FIELD_NAMES[cls] = tuple(f.name for f in dataclasses.fields(cls)) if is_dc else None
-    return _FIELD_NAMES[cls]
-
-
-def _plain(value: Any) -> Any:
-    """``value`` as nested plain dicts and lists, sharing nothing with it: what
-    ``dataclasses.asdict`` returns for a configuration, without its deep copy of
-    every number (a configuration holds only dataclasses, lists, numbers, strings
-    and, in a Python plant, callables, which the caller replaces). numpy arrays
-    and scalars, which users assign all the time, become lists and numbers."""
-    if isinstance(value, list):
-        return [_plain(item) for item in value]
-    if isinstance(value, dict):
-        # a surface or a joint table: copied, so that a change to the copy stays there
-        return {key: _plain(item) for key, item in value.items()}
-    names = _field_names(type(value))
-    if names is None:
-        return _from_numpy(value)
-    kinds = _KINDS.get(type(value).__name__, {})
-    if kinds:
-        # a tagged table leaves out the keys of other kinds that hold their defaults
-        kind = getattr(value, "kind", None)
-        defaults = _defaults(typing.cast(type, type(value)))
-        names = tuple(
-            name
-            for name in names
-            if name not in kinds
-            or kind in kinds[name]
-            or _plain(getattr(value, name)) != defaults[name]
-        )
-    return {name: _plain(getattr(value, name)) for name in names}
-
-
 def _table_class(parts: list[str]) -> type:
     """The class of the table at the dotted path ``parts`` below :class:`Config`."""
     cls: type = Config
     for part in parts:
         cls = typing.get_type_hints(cls)[part]
     return cls
-
-
-@functools.cache
-def _defaults(cls: type) -> dict[str, Any]:
-    """The default of each field of the dataclass ``cls``."""
-    return {
-        name: _plain(getattr(cls(), name)) for name in (f.name for f in dataclasses.fields(cls))
-    }
-
-
-def _from_numpy(value: Any) -> Any:
-    """A numpy array as nested lists, a numpy scalar as the Python number (or
-    bool, string) it holds; anything else as it is."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, tuple):
-        return [_plain(item) for item in value]
-    return value
 
 
 def _check_finite(value: Any, path: str) -> None:
@@ -805,67 +691,6 @@ def shown(value: Any) -> str:
         return f"about {'-' if value < 0 else ''}1e{math.floor(math.log10(abs(value)))}"
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
-
-
-# -- building dataclasses from what the core accepted --------------------
-
-
-@functools.cache
-def _hints(cls: type) -> dict[str, Any]:
-    """The field types of the dataclass ``cls``."""
-    return typing.get_type_hints(cls)
-
-
-def _made(value: Any, tp: Any) -> Any:
-    """``value``, which the core has accepted for a key of type ``tp``, as the
-    configuration holds it: tables as their classes (a tagged table's by its
-    ``kind``), numbers as floats where the key takes one, a number given for a
-    list of numbers a list of one, numpy arrays and tuples as lists."""
-    value = _from_numpy(value)
-    if tp is float:
-        return float(value)
-    if tp is int or tp is str or tp is bool or tp is Any:
-        return value
-    origin = typing.get_origin(tp)
-    if origin is list:
-        (inner,) = typing.get_args(tp)
-        if not isinstance(value, list):
-            return [_made(value, inner)]
-        return [_made(item, inner) for item in value]
-    if origin is dict:
-        _, inner = typing.get_args(tp)
-        return {key: _made(item, inner) for key, item in value.items()}
-    if tp == JointValues:
-        # a list in the order of q, or a table by joint name (resolved in the core)
-        return _made(value, dict[str, float] if isinstance(value, dict) else list[float])
-    if origin in (Union, types.UnionType):
-        if isinstance(value, typing.get_args(tp)):
-            return value
-        classes, default = _union_kinds(tp)
-        return _made_table(classes[value.get("kind", default)], value)
-    if isinstance(value, typing.cast(type, tp)):
-        return value
-    return _made_table(tp, value)
-
-
-def _made_table(cls: Any, data: dict[str, Any]) -> Any:
-    """The table ``cls`` of ``data``, which the core has accepted."""
-    hints = _hints(cls)
-    return cls(**{key: _made(value, hints[key]) for key, value in data.items()})
-
-
-def _type_name(tp: Any) -> str:
-    return getattr(tp, "__name__", str(tp))
-
-
-def _union_kinds(tp: Any) -> tuple[dict[str, type], str]:
-    """The classes by kind of the tagged table whose union is ``tp``, and the
-    kind a table that names none is."""
-    if tp == SurfaceConfig:
-        return SURFACES, SURFACE_DEFAULT_KIND
-    if tp == PlantConfig:
-        return PLANT_CLASSES, PLANT_DEFAULT_KIND
-    raise TypeError(f"unsupported type {_type_name(tp)}")
 
 
 def _quoted(kind: str) -> str:

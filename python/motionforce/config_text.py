@@ -12,7 +12,8 @@ import math
 import re
 from typing import Any
 
-from . import _core
+import motionforce._core as _core
+
 from .config import PLANT_SCHEMAS, TABLE_SCHEMAS, Config
 from .errors import ConfigError
 

@@ -7,6 +7,7 @@ The Rust core maps each of its errors to one of these classes in one place
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 
@@ -20,6 +21,10 @@ class MotionForceError(Exception):
 
     _partial: Any = None
 
+    _record: Callable[[dict[str, Any]], Any] | None = None
+    """What turns a dict of recorded arrays into a :class:`motionforce.Result`:
+    set by :mod:`motionforce.result`, which stands above this module."""
+
     @property
     def partial(self) -> Any:
         """What the failed run recorded before it failed (a
@@ -27,10 +32,8 @@ class MotionForceError(Exception):
         # The core attaches the signals as a dict of arrays; they become a Result
         # on first access, so that every path (simulate, Simulator.step) hands
         # back the same type.
-        if isinstance(self._partial, dict):
-            from .result import Result
-
-            self._partial = Result.from_arrays(self._partial)
+        if isinstance(self._partial, dict) and MotionForceError._record is not None:
+            self._partial = MotionForceError._record(self._partial)
         return self._partial
 
     @partial.setter

@@ -378,7 +378,7 @@ def plot_holonomic(
 
 def _tracked(cfg: Any) -> list[int]:
     """The tracked joints of a URDF plant's configuration (indices into q)."""
-    from . import _core
+    import motionforce._core as _core
 
     return list(_core.urdf_joints(cfg._for_core())[0])
 

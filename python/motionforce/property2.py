@@ -25,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
+import motionforce._core as _core
+
 from .config import PLANTS, Config, PlantConfig, PythonPlant
 from .errors import ConfigError
 

@@ -17,7 +17,14 @@ import numpy.typing as npt
 from ._files import as_path, atomic_open, check_writable, open_for_reading
 from ._optional import require
 from .config import SIGNAL_SCHEMAS, SIGNALS, Config
-from .errors import FileError, InputError, JointLimitWarning, NotRecordedError, StiffnessWarning
+from .errors import (
+    FileError,
+    InputError,
+    JointLimitWarning,
+    MotionForceError,
+    NotRecordedError,
+    StiffnessWarning,
+)
 
 Array = npt.NDArray[np.float64]
 
@@ -526,6 +533,9 @@ def _read_npz(path: Path) -> dict[str, Any]:
         except MemoryError:
             raise FileError.at(path, "too large to load into memory") from None
 
+
+# A failed run's exception hands back its record as a Result (errors.py stands below).
+MotionForceError._record = Result.from_arrays
 
 _COLUMN = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
 _LINE_END = re.compile(r"\r\n|\n|\r")

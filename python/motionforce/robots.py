@@ -14,7 +14,8 @@ import os
 from importlib import metadata
 from pathlib import Path
 
-from . import _core
+import motionforce._core as _core
+
 from .errors import FileError
 
 __all__ = ["ENV", "ROBOTS", "available", "folder", "path"]

@@ -7,9 +7,11 @@ import typing
 import warnings
 from typing import Any
 
-from . import _core
+import motionforce._core as _core
+
+from ._tables import plain
 from .batch import _check_config, warn_limits
-from .config import Config, Reference, _plain, check_key
+from .config import Config, Reference, check_key
 from .errors import ConfigError, ConstraintDriftWarning, StiffnessWarning
 from .result import Result
 
@@ -39,11 +41,11 @@ class _Live:
 
     def _set(self, key: str, value: Any) -> None:
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            value = _plain(value)
+            value = plain(value)
         # the core reads the value itself and names a key inside it that is wrong
         self.set_value(key, value)
         # kept for ``config``, as a copy: the caller may change its list later
-        kept = value if isinstance(value, (float, int, str)) else _plain(value)
+        kept = value if isinstance(value, (float, int, str)) else plain(value)
         self._pending.append((key, kept))
 
     def _replace_config(self, cfg: Config) -> None:

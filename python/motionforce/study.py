@@ -33,17 +33,18 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, _progress
+import motionforce._core as _core
+
+from . import _progress
 from ._files import as_path, atomic_open, check_writable
 from ._optional import require
+from ._tables import KINDS, made_table
 from .config import (
-    _KINDS,
     SIGNALS,
     Config,
     PythonPlant,
     _check_finite,
     _class_name,
-    _made_table,
     _table_class,
     loads_toml,
     read_toml,
@@ -399,7 +400,7 @@ class Study:
                 raise ConfigError.at(
                     where, "the plant's kind cannot be drawn (each kind has its own fields)"
                 )
-            if path[-1] == "kind" and _KINDS.get(_class_name(path[:-1])):
+            if path[-1] == "kind" and KINDS.get(_class_name(path[:-1])):
                 raise ConfigError.at(
                     where,
                     f"the kind of {'.'.join(path[:-1])} cannot be drawn (each kind has its own "
@@ -698,7 +699,7 @@ class Study:
         configs: list[Config] = []
         parts: list[dict[str, np.ndarray]] = []
         for _, tables, columns in self.batches():
-            configs.extend(_made_table(Config, table) for table in tables)
+            configs.extend(made_table(Config, table) for table in tables)
             parts.append(columns)
         names = parts[0] if parts else {}
         return configs, {k: np.concatenate([p[k] for p in parts]) for k in names}
@@ -847,7 +848,7 @@ def _kinds_of(table: list[str], key: str) -> str | None:
         cls = _table_class(table)
     except (KeyError, TypeError):
         return None
-    kinds = _KINDS.get(getattr(cls, "__name__", ""), {}).get(key)
+    kinds = KINDS.get(getattr(cls, "__name__", ""), {}).get(key)
     return " or ".join(map(json.dumps, kinds)) if kinds else None
 
 
@@ -1155,7 +1156,7 @@ def _row(table: dict[str, Any], out: Any, windows: list[tuple[float, float]], t:
     if isinstance(out, BaseException) and not isinstance(out, Exception):
         raise out
     # the core has read these tables in the run: they become the classes unchecked
-    cfg = _made_table(Config, table)
+    cfg = made_table(Config, table)
     metrics: dict[str, float] = {}
     if isinstance(out, Exception):
         partial = getattr(out, "partial", None)
