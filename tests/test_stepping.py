@@ -261,3 +261,15 @@ def test_python_plant_example_tracks():
     err = np.abs(z - zd).max(axis=1)
     assert err[0] == pytest.approx(4.0)
     assert err[t >= 8.0].max() < 2e-2 and err[-1] < 1e-3
+
+
+def test_a_step_that_fails_hands_back_what_the_run_recorded_as_a_result():
+    """``Simulator.step`` is the core's method; its error's ``partial`` is still a
+    :class:`motionforce.Result`, the same type ``simulate`` hands back."""
+    cfg = mf.scenario("paper-holonomic").replace(duration=1.0, max_state=1.2, signals=["q"])
+    sim = mf.Simulator(cfg)
+    with pytest.raises(mf.DivergenceError) as info:
+        sim.step(1000)
+    partial = info.value.partial
+    assert isinstance(partial, mf.Result) and partial.signals == ("t", "q")
+    assert len(partial) > 0 and partial.t[-1] <= info.value.t
