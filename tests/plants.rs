@@ -774,7 +774,7 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
     let disk = RollingDisk { m: 1.0, radius: 0.3 };
     let q = SVector::<f64, 3>::zeros();
     assert_eq!(
-        config_error(trolley.reduce(&q, &SVector::new(0.5, 0.0, 0.0))),
+        config_error(trolley.reduce(&q, &nalgebra::Vector3::new(0.5, 0.0, 0.0))),
         (
             "plant.qdot0".into(),
             "[0.5, 0, 0] is off the constraint: J q0' = [0.5] \
@@ -783,7 +783,7 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
         )
     );
     assert_eq!(
-        config_error(knife.reduce(&q, &SVector::new(0.0, 0.5, 0.0))),
+        config_error(knife.reduce(&q, &nalgebra::Vector3::new(0.0, 0.5, 0.0))),
         (
             "plant.qdot0".into(),
             "[0, 0.5, 0] is off the constraint: J q0' = [-0.5] \
@@ -792,7 +792,7 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
         )
     );
     assert_eq!(
-        config_error(disk.reduce(&SVector::zeros(), &SVector::new(0.1, 0.0, 0.0, 0.0))),
+        config_error(disk.reduce(&SVector::zeros(), &nalgebra::Vector4::new(0.1, 0.0, 0.0, 0.0))),
         (
             "plant.qdot0".into(),
             "[0.1, 0, 0, 0] slips: J q0' = [0.1, 0] \
@@ -802,11 +802,11 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
     );
     // a heading where H is singular is the position's fault, before the velocity's
     let across = SVector::<f64, 3>::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-    assert_eq!(config_error(trolley.reduce(&across, &SVector::new(0.5, 0.0, 0.0))).0, "plant.q0");
+    assert_eq!(config_error(trolley.reduce(&across, &nalgebra::Vector3::new(0.5, 0.0, 0.0))).0, "plant.q0");
     // on the constraint, the outputs' rates
-    let on = trolley.reduce(&q, &SVector::new(0.0, 0.7, -0.2)).unwrap();
+    let on = trolley.reduce(&q, &nalgebra::Vector3::new(0.0, 0.7, -0.2)).unwrap();
     assert_eq!(on.1, SVector::<f64, 2>::new(0.7, -0.2));
-    let on = disk.reduce(&SVector::zeros(), &SVector::new(0.3, 0.0, 0.5, 1.0)).unwrap();
+    let on = disk.reduce(&SVector::zeros(), &nalgebra::Vector4::new(0.3, 0.0, 0.5, 1.0)).unwrap();
     assert_eq!(on.1, SVector::<f64, 2>::new(1.0, 0.5));
 }
 
