@@ -769,9 +769,20 @@ fn config_error<T: std::fmt::Debug>(r: motionforce::Result<T>) -> (String, Strin
 #[test]
 fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
     // The trolley, the knife edge and the rolling disk check an initial state by one rule.
-    let trolley = Trolley { m: 0.5, inertia: 0.5, wheel_radius: 1.0, half_width: 1.0 };
-    let knife = KnifeEdge { m: 1.3, inertia: 0.2 };
-    let disk = RollingDisk { m: 1.0, radius: 0.3 };
+    let trolley = Trolley {
+        m: 0.5,
+        inertia: 0.5,
+        wheel_radius: 1.0,
+        half_width: 1.0,
+    };
+    let knife = KnifeEdge {
+        m: 1.3,
+        inertia: 0.2,
+    };
+    let disk = RollingDisk {
+        m: 1.0,
+        radius: 0.3,
+    };
     let q = SVector::<f64, 3>::zeros();
     assert_eq!(
         config_error(trolley.reduce(&q, &nalgebra::Vector3::new(0.5, 0.0, 0.0))),
@@ -792,7 +803,10 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
         )
     );
     assert_eq!(
-        config_error(disk.reduce(&SVector::zeros(), &nalgebra::Vector4::new(0.1, 0.0, 0.0, 0.0))),
+        config_error(disk.reduce(
+            &SVector::zeros(),
+            &nalgebra::Vector4::new(0.1, 0.0, 0.0, 0.0)
+        )),
         (
             "plant.qdot0".into(),
             "[0.1, 0, 0, 0] slips: J q0' = [0.1, 0] \
@@ -802,17 +816,30 @@ fn a_planar_plant_started_off_its_constraint_says_what_the_constraint_needs() {
     );
     // a heading where H is singular is the position's fault, before the velocity's
     let across = SVector::<f64, 3>::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-    assert_eq!(config_error(trolley.reduce(&across, &nalgebra::Vector3::new(0.5, 0.0, 0.0))).0, "plant.q0");
+    assert_eq!(
+        config_error(trolley.reduce(&across, &nalgebra::Vector3::new(0.5, 0.0, 0.0))).0,
+        "plant.q0"
+    );
     // on the constraint, the outputs' rates
-    let on = trolley.reduce(&q, &nalgebra::Vector3::new(0.0, 0.7, -0.2)).unwrap();
+    let on = trolley
+        .reduce(&q, &nalgebra::Vector3::new(0.0, 0.7, -0.2))
+        .unwrap();
     assert_eq!(on.1, SVector::<f64, 2>::new(0.7, -0.2));
-    let on = disk.reduce(&SVector::zeros(), &nalgebra::Vector4::new(0.3, 0.0, 0.5, 1.0)).unwrap();
+    let on = disk
+        .reduce(
+            &SVector::zeros(),
+            &nalgebra::Vector4::new(0.3, 0.0, 0.5, 1.0),
+        )
+        .unwrap();
     assert_eq!(on.1, SVector::<f64, 2>::new(1.0, 0.5));
 }
 
 #[test]
 fn one_constructor_builds_an_arm_of_either_size_and_rejects_a_count_that_does_not_fit() {
-    let line = Curve::Line { normal_angle: 0.0, offset: 1.0 };
+    let line = Curve::Line {
+        normal_angle: 0.0,
+        offset: 1.0,
+    };
     let q0 = [0.3, 0.4, 0.5];
     let (m, l) = ([1.0, 2.0, 3.0], [0.5, 0.6, 0.7]);
     let fixed = NLinkArm::<Const<3>, Const<2>>::new(&m, &l, 9.81, line, &q0).unwrap();
@@ -821,8 +848,9 @@ fn one_constructor_builds_an_arm_of_either_size_and_rejects_a_count_that_does_no
     assert_eq!(dm(&fixed.lengths), dm(&dynamic.lengths));
     assert_eq!(fixed.branch, dynamic.branch);
     // a fixed size that is not the masses' count is an error, not a panic
-    let (field, message) =
-        config_error(NLinkArm::<Const<3>, Const<2>>::new(&[1.0; 4], &[0.5; 4], 9.81, line, &q0));
+    let (field, message) = config_error(NLinkArm::<Const<3>, Const<2>>::new(
+        &[1.0; 4], &[0.5; 4], 9.81, line, &q0,
+    ));
     assert_eq!(field, "plant.masses");
     assert!(message.contains("an arm of 3 links"), "{message}");
     let (field, message) = config_error(NLinkArm::<Dyn, Dyn>::new(&[1.0], &[0.5], 9.81, line, &q0));
