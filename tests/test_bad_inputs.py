@@ -302,6 +302,17 @@ CONFIG_CASES = [
         mf.ConfigError,
         r"plant.qdot0: \[0.1, 0, 0, 0\] slips: J q0' = \[0.1, 0\]",
     ),
+    Case(
+        "trolley-slides",
+        lambda: mf.simulate(
+            mf.scenario("paper-nonholonomic")
+            .replace(duration=0.01)
+            .with_value("plant.qdot0", [0.5, 0.0, 0.0])
+        ),
+        mf.ConfigError,
+        r"plant.qdot0: \[0.5, 0, 0\] is off the constraint: J q0' = \[0.3536\d*\] "
+        r"\(needs x' cos\(theta\) \+ y' sin\(theta\) = 0\)",
+    ),
 ]
 
 TOML_CASES = [
