@@ -21,6 +21,22 @@ where
     pub lambda: OVector<f64, C>,
 }
 
+impl<R: Dim, C: Dim> RefSample<R, C>
+where
+    DefaultAllocator: Allocator<R> + Allocator<C>,
+{
+    /// A sample of `r` outputs and `c` multipliers, every number zero: a
+    /// buffer to sample into.
+    pub fn zeros(r: R, c: C) -> Self {
+        RefSample {
+            y: OVector::zeros_generic(r, U1),
+            ydot: OVector::zeros_generic(r, U1),
+            yddot: OVector::zeros_generic(r, U1),
+            lambda: OVector::zeros_generic(c, U1),
+        }
+    }
+}
+
 /// The shape of `y_d(t)`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Trajectory<R: Dim>
@@ -69,12 +85,7 @@ where
             Trajectory::Constant(v) => v.shape_generic().0,
             Trajectory::Table(s) => s.values[0].shape_generic().0,
         };
-        let mut out = RefSample {
-            y: OVector::zeros_generic(r, U1),
-            ydot: OVector::zeros_generic(r, U1),
-            yddot: OVector::zeros_generic(r, U1),
-            lambda: self.lambda.clone(),
-        };
+        let mut out = RefSample::zeros(r, self.lambda.shape_generic().0);
         self.at_into(t, &mut out);
         out
     }

@@ -5,7 +5,7 @@
 use super::checks::{check_finite, check_state};
 use super::sample::SampleSink;
 use super::state::count;
-use super::step::{Forces, StageOut, StageValues, StepBuffers};
+use super::step::{LaterStage, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
 use crate::controller::ControllerWorkspace;
 use crate::dims::{Sizes, SizesAllocator};
@@ -38,13 +38,7 @@ where
         } = ws;
         self.reference.at_into(t, &mut first.r);
         let (k1, kick) = (&mut full.k[0], &mut full.kick);
-        let out = StageOut {
-            mo: &mut first.mo,
-            tau: &mut first.tau,
-            lam: &mut first.lam,
-            nu_dot: &mut first.nu_dot,
-        };
-        let at = (&first.terms, &first.r);
+        let (at, out) = first.split();
         self.continuous_rate_into(t, x, at, out, ctl, forces, k1, Some(kick))
     }
 
@@ -105,11 +99,12 @@ where
         let (x, terms) = (&self.x, &mut ws.first.terms);
         (plant.evaluate_into(Base::At(&base), &x.pos, &x.nu, &mut self.data, terms))
             .map_err(|e| e.at(t))?;
-        let limits = plant.joint_limits();
-        if !limits.is_empty() {
-            self.limits_changed |=
-                super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
-        }
+        self.limits_changed |= super::limits::watch(
+            &mut self.limits,
+            plant.joint_limits(),
+            t,
+            terms.q.as_slice(),
+        );
         lp.continuous_first(t, &self.x, ws)?;
         let data = &mut self.data;
         let StepBuffers {
@@ -123,22 +118,18 @@ where
         } = &mut *ws;
         // Checked before the step is taken, so that a step that then fails
         // still has its crossing.
-        {
-            let (terms, c_hat) = (&first.terms, &self.x.ctrl.c_hat);
-            let gain = first.mo.robust_gain;
-            let parts = (&ctl.nu_r, &ctl.nu_r_dot, &ctl.gram[0], &mut ctl.law);
-            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
-                lp.controller.gain_numerator_in(terms, c_hat, parts)
-            });
-        }
-        let mut near = NearStart {
+        let at = (&self.x.ctrl.c_hat, first.mo.robust_gain);
+        lp.stiffness_watch(&mut self.stiffness, t, &first.terms, at, ctl);
+        let mut near = LaterStage {
             lp,
             base: &base,
             data: &mut *data,
             stage,
-            ctl,
             forces,
-            reference_at: f64::NAN,
+            mode: NearStart {
+                ctl,
+                reference_at: f64::NAN,
+            },
         };
         lp.integrator
             .step(t, lp.dt, &self.x, full, next, &mut near)?;
@@ -155,51 +146,33 @@ where
     }
 }
 
-/// A later stage of a continuous-mode step: the plant evaluated near the
-/// step's start (from what was precomputed there), and the reference at
-/// `t + h/2` computed once for the two RK4 stages there.
-struct NearStart<'a, Pl, S: Sizes>
+/// What a later stage of a continuous-mode step adds: the controller's
+/// buffers, and the time of the reference in the stage's buffers (the
+/// reference at `t + h/2` is computed once for the two RK4 stages there).
+struct NearStart<'a, S: Sizes>
 where
-    Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
-    lp: &'a ClosedLoop<Pl, S>,
-    base: &'a Pl::Precomputed,
-    data: &'a mut Pl::Data,
-    stage: &'a mut StageValues<S>,
     ctl: &'a mut ControllerWorkspace<S>,
-    forces: &'a mut Forces<S>,
-    /// The time of the reference in `stage`.
     reference_at: f64,
 }
 
-impl<Pl, S: Sizes> StageRate<LoopState<S>> for &mut NearStart<'_, Pl, S>
+/// A later stage of a continuous-mode step: the plant evaluated near the
+/// step's start (from what was precomputed there).
+impl<Pl, S: Sizes> StageRate<LoopState<S>> for &mut LaterStage<'_, Pl, S, NearStart<'_, S>>
 where
     Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
     fn rate(&mut self, t: f64, x: &LoopState<S>, dx: &mut LoopState<S>) -> Result<()> {
-        let (lp, sv) = (self.lp, &mut *self.stage);
-        (lp.plant.evaluate_into(
-            Base::Near(self.base),
-            &x.pos,
-            &x.nu,
-            self.data,
-            &mut sv.terms,
-        ))
-        .map_err(|e| e.at(t))?;
-        if self.reference_at != t {
+        self.evaluate(false, t, &x.pos, &x.nu)?;
+        let (lp, sv, near) = (self.lp, &mut *self.stage, &mut self.mode);
+        if near.reference_at != t {
             lp.reference.at_into(t, &mut sv.r);
-            self.reference_at = t;
+            near.reference_at = t;
         }
-        let out = StageOut {
-            mo: &mut sv.mo,
-            tau: &mut sv.tau,
-            lam: &mut sv.lam,
-            nu_dot: &mut sv.nu_dot,
-        };
-        let at = (&sv.terms, &sv.r);
-        lp.continuous_rate_into(t, x, at, out, self.ctl, self.forces, dx, None)
+        let (at, out) = sv.split();
+        lp.continuous_rate_into(t, x, at, out, near.ctl, self.forces, dx, None)
     }
 }

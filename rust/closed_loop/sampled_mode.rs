@@ -7,13 +7,14 @@ use super::checks::{check_finite, check_state};
 use super::sample::SampleSink;
 use super::state::count;
 use super::state::PlantState;
-use super::step::{Forces, StageValues, StepBuffers};
+use super::step::{LaterStage, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::integrator::StageRate;
 use crate::plant::{Base, Plant, Terms};
-use nalgebra::{DefaultAllocator, OVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
@@ -41,7 +42,6 @@ where
             held,
             ..
         } = ws;
-        let plant = &self.plant;
         self.reference.at_into(t, &mut first.r);
         (self.controller).decide_into(
             Pl::KIND,
@@ -54,13 +54,10 @@ where
             dec,
             &mut first.mo,
         )?;
-        let (nu_dot, lam) = (&mut first.nu_dot, &mut first.lam);
-        self.held_motion_into(terms, &dec.tau, t, forces, nu_dot, lam)?;
-        plant.position_rate_into(terms, &x.nu, &mut held.k[0].pos);
-        held.k[0].nu.copy_from(nu_dot);
-        plant.position_rate_into(terms, nu_dot, &mut held.kick.pos);
-        held.kick.nu.fill(0.0);
-        check_finite(t, dec.tau.as_slice(), lam.as_slice())
+        let out = (&mut first.nu_dot, &mut first.lam);
+        let (k1, kick) = (&mut held.k[0], Some(&mut held.kick));
+        self.held_rate_into(terms, &dec.tau, t, &x.nu, forces, out, k1, kick)?;
+        check_finite(t, dec.tau.as_slice(), first.lam.as_slice())
     }
 
     /// The sample of the decision in `ws` (at `(t, x)`, the plant terms
@@ -121,22 +118,16 @@ where
         let Some(terms) = self.terms.as_ref() else {
             unreachable!("evaluated above")
         };
-        let limits = plant.joint_limits();
-        if !limits.is_empty() {
-            self.limits_changed |=
-                super::limits::watch(&mut self.limits, limits, t, terms.q.as_slice());
-        }
+        self.limits_changed |= super::limits::watch(
+            &mut self.limits,
+            plant.joint_limits(),
+            t,
+            terms.q.as_slice(),
+        );
         // The decision at t_k, from the terms there and the force sensed.
         lp.sampled_first(t, terms, &self.x, &self.lam_meas, ws)?;
-        {
-            let c_hat = &self.x.ctrl.c_hat;
-            let gain = ws.first.mo.robust_gain;
-            let ctl = &mut ws.ctl;
-            let parts = (&ctl.nu_r, &ctl.nu_r_dot, &ctl.gram[0], &mut ctl.law);
-            lp.stiffness_watch_with(&mut self.stiffness, t, terms, gain, &mut ctl.stiff, || {
-                lp.controller.gain_numerator_in(terms, c_hat, parts)
-            });
-        }
+        let at = (&self.x.ctrl.c_hat, ws.first.mo.robust_gain);
+        lp.stiffness_watch(&mut self.stiffness, t, terms, at, &mut ws.ctl);
         if want {
             lp.sampled_sample(t, terms, &self.x, &self.lam_meas, data, ws)?;
             sink.take_with(&ws.sample, &mut ws.e_lam)?;
@@ -178,19 +169,17 @@ where
                     )
                     .map_err(|e| e.at(tj))?;
                 let sv = &mut *stage;
-                lp.held_motion_into(&sv.terms, &dec.tau, tj, forces, &mut sv.nu_dot, &mut sv.lam)?;
-                plant.position_rate_into(&sv.terms, &start.nu, &mut held.k[0].pos);
-                held.k[0].nu.copy_from(&sv.nu_dot);
-                plant.position_rate_into(&sv.terms, &sv.nu_dot, &mut held.kick.pos);
-                held.kick.nu.fill(0.0);
+                let out = (&mut sv.nu_dot, &mut sv.lam);
+                let (k1, kick) = (&mut held.k[0], Some(&mut held.kick));
+                lp.held_rate_into(&sv.terms, &dec.tau, tj, &start.nu, forces, out, k1, kick)?;
             }
-            let mut held_stage = HeldStage {
+            let mut held_stage = LaterStage {
                 lp,
                 base: &base,
                 data: &mut *data,
                 stage: &mut *stage,
                 forces: &mut *forces,
-                tau: &dec.tau,
+                mode: Held(&dec.tau),
             };
             lp.integrator
                 .step(tj, lp.dt, start, held, end, &mut held_stage)?;
@@ -235,48 +224,23 @@ where
     }
 }
 
+/// What a later stage of a sampled-mode substep adds: the held torque.
+struct Held<'a, M: Dim>(&'a OVector<f64, M>)
+where
+    DefaultAllocator: Allocator<M>;
+
 /// A later stage of a sampled-mode substep: the plant under the held torque,
 /// evaluated near the substep's start (for its motion alone).
-struct HeldStage<'a, Pl, S: Sizes>
-where
-    Pl: Plant<S>,
-    DefaultAllocator: SizesAllocator<S>,
-{
-    lp: &'a ClosedLoop<Pl, S>,
-    base: &'a Pl::Precomputed,
-    data: &'a mut Pl::Data,
-    stage: &'a mut StageValues<S>,
-    forces: &'a mut Forces<S>,
-    tau: &'a OVector<f64, S::M>,
-}
-
-impl<Pl, S: Sizes> StageRate<PlantState<S>> for &mut HeldStage<'_, Pl, S>
+impl<Pl, S: Sizes> StageRate<PlantState<S>> for &mut LaterStage<'_, Pl, S, Held<'_, S::M>>
 where
     Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
     fn rate(&mut self, t: f64, x: &PlantState<S>, dx: &mut PlantState<S>) -> Result<()> {
-        let (lp, sv) = (self.lp, &mut *self.stage);
-        let plant = &lp.plant;
-        (plant.evaluate_into(
-            Base::Motion(self.base),
-            &x.pos,
-            &x.nu,
-            self.data,
-            &mut sv.terms,
-        ))
-        .map_err(|e| e.at(t))?;
-        lp.held_motion_into(
-            &sv.terms,
-            self.tau,
-            t,
-            self.forces,
-            &mut sv.nu_dot,
-            &mut sv.lam,
-        )?;
-        plant.position_rate_into(&sv.terms, &x.nu, &mut dx.pos);
-        dx.nu.copy_from(&sv.nu_dot);
-        Ok(())
+        self.evaluate(true, t, &x.pos, &x.nu)?;
+        let sv = &mut *self.stage;
+        let out = (&mut sv.nu_dot, &mut sv.lam);
+        (self.lp).held_rate_into(&sv.terms, self.mode.0, t, &x.nu, self.forces, out, dx, None)
     }
 }

@@ -14,7 +14,7 @@ use crate::controller::{
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
-use crate::plant::{ConstraintKind, MotionWorkspace, Plant, Terms};
+use crate::plant::{Base, ConstraintKind, MotionWorkspace, Plant, Terms};
 use crate::recorder::Signal;
 use crate::reference::RefSample;
 use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
@@ -41,25 +41,78 @@ where
     /// The values of a plant of sizes `d` under a law of `estimates`
     /// estimates, every number zero.
     pub(super) fn new(d: &S, estimates: usize) -> Self {
+        let terms = Terms::zeros(d);
         StageValues {
-            terms: Terms::zeros(d),
-            r: RefSample {
-                y: OVector::zeros_generic(d.r(), U1),
-                ydot: OVector::zeros_generic(d.r(), U1),
-                yddot: OVector::zeros_generic(d.r(), U1),
-                lambda: OVector::zeros_generic(d.c(), U1),
-            },
-            mo: MotionCommand {
-                u: OVector::zeros_generic(d.n(), U1),
-                e: OVector::zeros_generic(d.r(), U1),
-                s: OVector::zeros_generic(d.r(), U1),
-                c_hat_rate: Estimates::zeros(estimates),
-                robust_gain: 0.0,
-            },
+            r: RefSample::zeros(d.r(), d.c()),
+            mo: MotionCommand::zeros(&terms, estimates),
+            terms,
             tau: OVector::zeros_generic(d.m(), U1),
             lam: OVector::zeros_generic(d.c(), U1),
             nu_dot: OVector::zeros_generic(d.r(), U1),
         }
+    }
+}
+
+impl<S: Sizes> StageValues<S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// What a continuous-mode stage reads (the terms and the reference) and
+    /// what it writes ([`StageOut`]), borrowed apart.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    pub(super) fn split(&mut self) -> ((&Terms<S>, &RefSample<S::R, S::C>), StageOut<'_, S>) {
+        let out = StageOut {
+            mo: &mut self.mo,
+            tau: &mut self.tau,
+            lam: &mut self.lam,
+            nu_dot: &mut self.nu_dot,
+        };
+        ((&self.terms, &self.r), out)
+    }
+}
+
+/// A later stage of either mode: the loop, what was precomputed at the
+/// start of its step (or substep), the plant's data, the stage's buffers,
+/// and what the mode adds (`E`: a continuous stage's controller buffers and
+/// reference time, a sampled substep's held torque).
+pub(super) struct LaterStage<'a, Pl, S: Sizes, E>
+where
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    pub(super) lp: &'a ClosedLoop<Pl, S>,
+    pub(super) base: &'a Pl::Precomputed,
+    pub(super) data: &'a mut Pl::Data,
+    pub(super) stage: &'a mut StageValues<S>,
+    pub(super) forces: &'a mut Forces<S>,
+    pub(super) mode: E,
+}
+
+impl<Pl, S: Sizes, E> LaterStage<'_, Pl, S, E>
+where
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// The plant terms at `(pos, nu)` (time `t`) into the stage's buffers,
+    /// near what was precomputed at the start ([`Base::Near`]; with
+    /// `motion_only`, [`Base::Motion`]: for the motion alone).
+    #[inline(always)]
+    pub(super) fn evaluate(
+        &mut self,
+        motion_only: bool,
+        t: f64,
+        pos: &OVector<f64, S::P>,
+        nu: &OVector<f64, S::R>,
+    ) -> Result<()> {
+        let hint = if motion_only {
+            Base::Motion(self.base)
+        } else {
+            Base::Near(self.base)
+        };
+        (self.lp.plant)
+            .evaluate_into(hint, pos, nu, self.data, &mut self.stage.terms)
+            .map_err(|e| e.at(t))
     }
 }
 
@@ -145,10 +198,7 @@ where
             },
             dec: Decision {
                 tau: OVector::zeros_generic(d.m(), U1),
-                ctrl_rate: ControllerState {
-                    e_int: OVector::zeros_generic(d.c(), U1),
-                    c_hat: Estimates::zeros(estimates),
-                },
+                ctrl_rate: ControllerState::zeros(d.c(), estimates),
             },
             held: Stages::like(&plant),
             start: plant.clone(),
@@ -177,6 +227,12 @@ pub(super) type Applied<'a, S> = (
     &'a OVector<f64, <S as Sizes>::C>,
     &'a OVector<f64, <S as Sizes>::C>,
     &'a OVector<f64, <S as Sizes>::R>,
+);
+
+/// Where the plant's motion goes: its acceleration `nu'` and force `lambda`.
+pub(super) type MotionOut<'a, S> = (
+    &'a mut OVector<f64, <S as Sizes>::R>,
+    &'a mut OVector<f64, <S as Sizes>::C>,
 );
 
 impl<Pl, S: Sizes> ClosedLoop<Pl, S>
@@ -227,6 +283,33 @@ where
     ) -> Result<()> {
         self.plant.input_force_into(terms, tau, &mut fs.f);
         self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)
+    }
+
+    /// The plant's rate at `terms` (velocity `nu`, time `t`) under the held
+    /// torque `tau` into `dx`, its acceleration and force into `nu_dot` and
+    /// `lam` ([`ClosedLoop::held_motion_into`]), and, for a substep's first
+    /// stage, the kick into `kick`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn held_rate_into(
+        &self,
+        terms: &Terms<S>,
+        tau: &OVector<f64, S::M>,
+        t: f64,
+        nu: &OVector<f64, S::R>,
+        fs: &mut Forces<S>,
+        (nu_dot, lam): MotionOut<'_, S>,
+        dx: &mut PlantState<S>,
+        kick: Option<&mut PlantState<S>>,
+    ) -> Result<()> {
+        self.held_motion_into(terms, tau, t, fs, nu_dot, lam)?;
+        self.plant.position_rate_into(terms, nu, &mut dx.pos);
+        dx.nu.copy_from(nu_dot);
+        if let Some(kick) = kick {
+            self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
+            kick.nu.fill(0.0);
+        }
+        Ok(())
     }
 
     /// The continuous closed loop's right-hand side at `(t, x)`: from the

@@ -28,7 +28,7 @@
 //! modes and both size paths, in a [`StiffnessWorkspace`].
 
 use super::{ClosedLoop, Mode};
-use crate::controller::{ControlLaw, StiffnessWorkspace};
+use crate::controller::{ControlLaw, ControllerWorkspace, Estimates, StiffnessWorkspace};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::integrator::Integrator;
 use crate::plant::{Plant, Terms};
@@ -84,53 +84,41 @@ where
         self.step_len() * self.controller.feedback_rate(terms, gain, ws)
     }
 
-    /// Watches the state at `(t, terms)` for the run whose crossing so far is
-    /// `seen`: until there is one, the check of
-    /// [`ClosedLoop::stiffness_check_with`]; after, what the later states
-    /// need ([`ClosedLoop::stiffness_track`]), so that the advice holds at
-    /// every state the run reaches. `numerator` gives the robust term's `P`
-    /// and is called only at a crossing and at the steps after it.
+    /// Watches the state at `(t, terms)` (estimates `c_hat`, the robust
+    /// term's gain `gain`) for the run whose crossing so far is `seen`, in
+    /// the buffers of `ctl`: until there is one, whether `D_W - (h /
+    /// limit)(K_W + G I)` still factors (the ratio itself is computed only
+    /// where it does not); after, what the later states need
+    /// ([`ClosedLoop::stiffness_track`]), so that the advice holds at every
+    /// state the run reaches. The robust term's `P` for the advice is
+    /// computed only at a crossing and at the steps after it.
     #[inline(always)]
-    pub(crate) fn stiffness_watch_with(
+    pub(super) fn stiffness_watch(
         &self,
         seen: &mut Option<StiffnessCrossing>,
         t: f64,
         terms: &Terms<S>,
-        gain: f64,
-        ws: &mut StiffnessWorkspace<S>,
-        numerator: impl FnOnce() -> f64,
+        (c_hat, gain): (&Estimates, f64),
+        ctl: &mut ControllerWorkspace<S>,
     ) {
+        let parts = (&ctl.nu_r, &ctl.nu_r_dot, &ctl.gram[0], &mut ctl.law);
+        let numerator = || self.controller.gain_numerator_in(terms, c_hat, parts);
+        let ws = &mut ctl.stiff;
         match seen {
-            None => *seen = self.stiffness_check_with(t, terms, gain, ws, numerator),
+            None => {
+                let (limit, _) = stability_limit(self.integrator, self.mode);
+                let c = self.step_len() / limit;
+                // A gain that is not a number is no stiffness to report (the
+                // step's own checks stop the run).
+                if gain >= 0.0 && !self.controller.feedback_within(terms, gain, c, ws) {
+                    *seen = self.crossing(t, terms, gain, ws, numerator);
+                }
+            }
             Some(c) => self.stiffness_track(c, t, terms, gain, ws, numerator),
         }
     }
 
-    /// The crossing at `(t, terms)` if the ratio there exceeds the limit, by
-    /// a factorization of `D_W - (h / limit)(K_W + G I)` rather than its
-    /// eigenvalues: the ratio is computed only where it crosses. `numerator`
-    /// gives the robust term's `P` (the controller's `gain_numerator_in`)
-    /// for the advice, and is called only there.
-    #[inline(always)]
-    pub(crate) fn stiffness_check_with(
-        &self,
-        t: f64,
-        terms: &Terms<S>,
-        gain: f64,
-        ws: &mut StiffnessWorkspace<S>,
-        numerator: impl FnOnce() -> f64,
-    ) -> Option<StiffnessCrossing> {
-        let (limit, _) = stability_limit(self.integrator, self.mode);
-        let c = self.step_len() / limit;
-        // A gain that is not a number is no stiffness to report (the step's
-        // own checks stop the run).
-        if !(gain >= 0.0) || self.controller.feedback_within(terms, gain, c, ws) {
-            return None;
-        }
-        self.crossing(t, terms, gain, ws, numerator)
-    }
-
-    /// The crossing found by [`ClosedLoop::stiffness_check_with`], with its
+    /// The crossing found by [`ClosedLoop::stiffness_watch`], with its
     /// advice; `None` where `D_W` is not positive definite (a broken plant).
     #[cold]
     #[inline(never)]

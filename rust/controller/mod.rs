@@ -71,6 +71,15 @@ where
         }
     }
 
+    /// Zero integral over `c` constraints and `estimates` zero estimates: a
+    /// buffer of state rates.
+    pub fn zeros(c: S::C, estimates: usize) -> Self {
+        ControllerState {
+            e_int: OVector::zeros_generic(c, U1),
+            c_hat: Estimates::zeros(estimates),
+        }
+    }
+
     /// `self + h * rate`: a forward Euler step of the controller's states
     /// ([`ControllerState::set_scaled`] into a new state).
     #[inline]
@@ -131,10 +140,7 @@ where
     pub fn zeros(terms: &Terms<S>, estimates: usize) -> Self {
         Decision {
             tau: OVector::zeros_generic(terms.b.shape_generic().1, U1),
-            ctrl_rate: ControllerState {
-                e_int: OVector::zeros_generic(terms.j.shape_generic().0, U1),
-                c_hat: Estimates::zeros(estimates),
-            },
+            ctrl_rate: ControllerState::zeros(terms.j.shape_generic().0, estimates),
         }
     }
 }
