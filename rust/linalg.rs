@@ -438,7 +438,7 @@ where
 }
 
 /// The rows `A` of `w = [I; A]` (identity rows anywhere) when [`spectral_norm`]
-/// and [`spectral_norm_with`] take the `A A^T` shortcut. Below three columns
+/// takes the `A A^T` shortcut. Below three columns
 /// the Gram matrix's eigenvalue has a closed form as cheap as the shortcut:
 /// there only the identity on top takes it, which keeps the rounding the
 /// small plants have always had.
@@ -580,29 +580,7 @@ pub fn sym_eigenvalues_into<R: Dim>(
     }
 }
 
-/// Induced 2-norm (largest singular value) of `w`, `n x r` with `c = n - r`.
-///
-/// A `w = [I; A]` (what a holonomic reduction `L` is) has `w^T w = I + A^T A`,
-/// whose largest eigenvalue is `1 + lambda_max(A A^T)`: a `c x c` problem in
-/// place of an `r x r` one, which keeps the cost of the robust laws' `|W|` at
-/// the size of the constraint for arms of many joints.
-pub fn spectral_norm<N: Dim, R: Dim, C: Dim>(w: &OMatrix<f64, N, R>, c: C) -> f64
-where
-    DefaultAllocator: Allocator<N, R>
-        + Allocator<R, N>
-        + Allocator<R, R>
-        + Allocator<C, R>
-        + Allocator<R, C>
-        + Allocator<C, C>
-        + Allocator<N>
-        + Allocator<R>
-        + Allocator<C>,
-{
-    let (n, r) = w.shape_generic();
-    spectral_norm_with(w, &mut SpectralWorkspace::new(n, r, c))
-}
-
-/// The buffers of [`spectral_norm_with`] for an `n x r` matrix with `c = n - r`.
+/// The buffers of [`spectral_norm`] for an `n x r` matrix with `c = n - r`.
 #[derive(Clone, Debug)]
 pub struct SpectralWorkspace<N: Dim, R: Dim, C: Dim>
 where
@@ -651,9 +629,14 @@ where
     }
 }
 
-/// [`spectral_norm`] with the buffers of `ws`: the same number, nothing
-/// allocated.
-pub fn spectral_norm_with<N: Dim, R: Dim, C: Dim>(
+/// Induced 2-norm (largest singular value) of `w`, `n x r` with `c = n - r`.
+///
+/// A `w = [I; A]` (what a holonomic reduction `L` is) has `w^T w = I + A^T A`,
+/// whose largest eigenvalue is `1 + lambda_max(A A^T)`: a `c x c` problem in
+/// place of an `r x r` one, which keeps the cost of the robust laws' `|W|` at
+/// the size of the constraint for arms of many joints.
+/// In the buffers of `ws`: nothing allocated.
+pub fn spectral_norm<N: Dim, R: Dim, C: Dim>(
     w: &OMatrix<f64, N, R>,
     ws: &mut SpectralWorkspace<N, R, C>,
 ) -> f64
@@ -945,25 +928,32 @@ mod tests {
 
     #[test]
     fn spectral_norm_is_largest_singular_value() {
+        // in buffers made here, `c = n - r`
+        macro_rules! norm_of {
+            ($w:expr, $c:expr) => {{
+                let (n, r) = $w.shape_generic();
+                spectral_norm(&$w, &mut SpectralWorkspace::new(n, r, $c))
+            }};
+        }
         let w = nalgebra::Matrix3x2::new(-1.0, 0.0, 1.0, 0.0, 0.0, 1.0);
         let want = w.singular_values().max();
-        assert!((spectral_norm(&w, nalgebra::U1) - want).abs() < 1e-14);
+        assert!((norm_of!(w, nalgebra::U1) - want).abs() < 1e-14);
         // [I; A], as a holonomic reduction L is: through the small A A^T.
         let l = nalgebra::Matrix5x3::new(
             1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.3, -2.0, 0.7, -1.1, 0.4, 2.5,
         );
         let want = l.singular_values().max();
-        assert!((spectral_norm(&l, nalgebra::U2) - want).abs() < 1e-13 * want);
+        assert!((norm_of!(l, nalgebra::U2) - want).abs() < 1e-13 * want);
         // The identity rows anywhere (a robot's tracked joints among its
         // dependent ones), and a W with a unit row that is not the identity's.
         let rows = [0, 3, 1, 4, 2];
         let mixed = nalgebra::DMatrix::from_fn(5, 3, |i, j| l[(rows[i], j)]);
         assert!(identity_rows(&mixed, nalgebra::Dyn(2)).is_some());
-        assert!((spectral_norm(&mixed, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
+        assert!((norm_of!(mixed, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
         let mut not_l = mixed.clone();
         not_l[(2, 2)] = 0.5;
         assert!(identity_rows(&not_l, nalgebra::Dyn(2)).is_none());
         let want = not_l.singular_values().max();
-        assert!((spectral_norm(&not_l, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
+        assert!((norm_of!(not_l, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
     }
 }

@@ -8,7 +8,7 @@
 
 use super::workspace::LawWorkspace;
 use crate::dims::{Sizes, SizesAllocator};
-use crate::linalg::{norm, spectral_norm_with};
+use crate::linalg::{norm, spectral_norm};
 use crate::plant::Terms;
 use nalgebra::{DefaultAllocator, OMatrix, OVector};
 
@@ -55,7 +55,7 @@ where
         let nv = norm(nu_r);
         return [norm(nu_r_dot), nv, norm(&terms.nu) * nv, 1.0, 1.0];
     }
-    let norm_w = spectral_norm_with(&terms.w, &mut ws.spectral);
+    let norm_w = spectral_norm(&terms.w, &mut ws.spectral);
     let [v_r, a_r, wa, _] = &mut ws.full;
     terms.w.mul_to(nu_r, v_r);
     terms.w_dot.mul_to(nu_r, a_r);
