@@ -276,47 +276,42 @@ fn small_solve(
     true
 }
 
-/// `out = M W` by blocks, `W = [I; A]` with the blocks `b`: column `j` is
-/// `M`'s column of the `j`-th tracked coordinate plus `M`'s columns of `A`'s
-/// rows weighted by `A`'s column `j`; `O(n r (l + 1))`.
-pub fn mul_by_blocks<N: Dim, R: Dim>(
-    m: &OMatrix<f64, N, N>,
+/// `out = X W` by blocks for `X` of `k x n` (`W = [I; A]`, blocks `b`):
+/// `X`'s column of the `j`-th tracked coordinate plus its columns of `A`'s
+/// rows weighted by `A`'s column `j`; `O(k r (l + 1))`.
+pub fn mul_by_blocks<K: Dim, N: Dim, R: Dim>(
+    x: &OMatrix<f64, K, N>,
     w: &OMatrix<f64, N, R>,
     b: &Blocks,
-    out: &mut OMatrix<f64, N, R>,
+    out: &mut OMatrix<f64, K, R>,
 ) where
-    DefaultAllocator: Allocator<N, N> + Allocator<N, R>,
+    DefaultAllocator: Allocator<K, N> + Allocator<N, R> + Allocator<K, R>,
 {
-    let n = m.nrows();
-    let ms = m.as_slice();
-    let os = out.as_mut_slice();
-    for (jc, t) in b.tracked(n).enumerate() {
-        let col = &mut os[jc * n..(jc + 1) * n];
-        col.copy_from_slice(&ms[t * n..(t + 1) * n]);
-        for &row in b.rest() {
-            let a = w[(row, jc)];
-            if a != 0.0 {
-                for (o, &v) in col.iter_mut().zip(&ms[row * n..(row + 1) * n]) {
-                    *o += v * a;
-                }
+    let (k, n) = x.shape();
+    for (j, t) in b.tracked(n).enumerate() {
+        for i in 0..k {
+            let mut e = x[(i, t)];
+            for &row in b.rest() {
+                e += x[(i, row)] * w[(row, j)];
             }
+            out[(i, j)] = e;
         }
     }
 }
 
-/// `out = W^T X` by blocks for `X` of `n x r` (`W = [I; A]`, blocks `b`):
-/// `X`'s tracked rows plus `A^T` times its rows of `A`; `O(r^2 l)`. With
-/// `X = M W` ([`mul_by_blocks`]) this is `W^T M W`.
-pub fn transpose_mul_by_blocks<N: Dim, R: Dim>(
+/// `out = W^T X` by blocks for `X` of `n x k` (`W = [I; A]`, blocks `b`):
+/// `X`'s tracked rows plus `A^T` times its rows of `A`; `O(r k l)`. With
+/// `X = M` and then [`mul_by_blocks`] this is `W^T M W`.
+pub fn transpose_mul_by_blocks<N: Dim, R: Dim, K: Dim>(
     w: &OMatrix<f64, N, R>,
-    x: &OMatrix<f64, N, R>,
+    x: &OMatrix<f64, N, K>,
     b: &Blocks,
-    out: &mut OMatrix<f64, R, R>,
+    out: &mut OMatrix<f64, R, K>,
 ) where
-    DefaultAllocator: Allocator<N, R> + Allocator<R, R>,
+    DefaultAllocator: Allocator<N, R> + Allocator<N, K> + Allocator<R, K>,
 {
-    let (n, r) = w.shape();
-    for jc in 0..r {
+    let (n, k) = x.shape();
+    for jc in 0..k {
         for (i, t) in b.tracked(n).enumerate() {
             let mut e = x[(t, jc)];
             for &row in b.rest() {
@@ -366,25 +361,8 @@ pub fn congruence_into<N: Dim, R: Dim>(
         super::mul_to(wtm, w, out);
         return;
     };
-    let (n, r) = w.shape();
-    for c in 0..n {
-        for (i, t) in b.tracked(n).enumerate() {
-            let mut e = m[(t, c)];
-            for &row in b.rest() {
-                e += w[(row, i)] * m[(row, c)];
-            }
-            wtm[(i, c)] = e;
-        }
-    }
-    for (j, t) in b.tracked(n).enumerate() {
-        for i in 0..r {
-            let mut e = wtm[(i, t)];
-            for &row in b.rest() {
-                e += wtm[(i, row)] * w[(row, j)];
-            }
-            out[(i, j)] = e;
-        }
-    }
+    transpose_mul_by_blocks(w, m, &b, wtm);
+    mul_by_blocks(wtm, w, &b, out);
 }
 
 /// `out = W^T W`: `I + A^T A` by blocks where `W = [I; A]`
