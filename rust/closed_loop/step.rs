@@ -450,7 +450,7 @@ where
             f64::NAN
         };
         out.stiffness = if want(Signal::Stiffness) {
-            self.stiffness_ratio_with(terms, mo.robust_gain, &mut ctl.stiff)
+            self.stiffness_ratio(terms, mo.robust_gain, &mut ctl.stiff)
         } else {
             f64::NAN
         };

@@ -60,22 +60,11 @@ where
     Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// The buffers of the monitor for this loop's plant.
-    pub(crate) fn stiffness_workspace(&self) -> StiffnessWorkspace<S> {
-        let d = self.plant.dims();
-        StiffnessWorkspace::new(d.n(), d.r())
-    }
-
     /// The stiffness ratio `h lambda_max(K_W + G I, D_W)` at `terms` for the
     /// robust term's gain `gain` (0 for a law without one) and the loop's
     /// step `h` ([`ClosedLoop::step_len`]), dimensionless; NaN where `D_W`
-    /// is not positive definite.
-    pub fn stiffness_ratio(&self, terms: &Terms<S>, gain: f64) -> f64 {
-        self.stiffness_ratio_with(terms, gain, &mut self.stiffness_workspace())
-    }
-
-    /// [`ClosedLoop::stiffness_ratio`] in the buffers of `ws`.
-    pub(crate) fn stiffness_ratio_with(
+    /// is not positive definite. In the buffers of `ws`.
+    pub(crate) fn stiffness_ratio(
         &self,
         terms: &Terms<S>,
         gain: f64,
@@ -132,11 +121,11 @@ where
     ) -> Option<StiffnessCrossing> {
         let (limit, method) = stability_limit(self.integrator, self.mode);
         let step = self.step_len();
-        let ratio = self.stiffness_ratio_with(terms, gain, ws);
+        let ratio = self.stiffness_ratio(terms, gain, ws);
         if !(ratio > limit) {
             return None;
         }
-        let feedback_ratio = self.stiffness_ratio_with(terms, 0.0, ws);
+        let feedback_ratio = self.stiffness_ratio(terms, 0.0, ws);
         let robust = self.controller.law.reads_delta();
         let p = if robust { numerator() } else { 0.0 };
         let delta_floor = if robust && feedback_ratio < limit {
@@ -146,7 +135,7 @@ where
         };
         let bound = self.gain_bound(t, gain, p);
         let stepped = if bound > gain {
-            self.stiffness_ratio_with(terms, bound, ws).max(ratio)
+            self.stiffness_ratio(terms, bound, ws).max(ratio)
         } else {
             ratio
         };
@@ -192,7 +181,7 @@ where
             .controller
             .feedback_within(terms, gain, step / c.worst_ratio, ws)
         {
-            let ratio = self.stiffness_ratio_with(terms, gain, ws);
+            let ratio = self.stiffness_ratio(terms, gain, ws);
             if ratio > c.worst_ratio {
                 c.worst_ratio = ratio;
                 c.worst_t = t;
@@ -208,7 +197,7 @@ where
             .controller
             .feedback_within(terms, bound, step / stepped, ws)
         {
-            let ratio = self.stiffness_ratio_with(terms, bound, ws);
+            let ratio = self.stiffness_ratio(terms, bound, ws);
             if ratio > stepped {
                 c.stable_step = step * c.limit / ratio;
             }
@@ -229,7 +218,7 @@ where
             true
         };
         if larger_feedback {
-            let feedback_ratio = self.stiffness_ratio_with(terms, 0.0, ws);
+            let feedback_ratio = self.stiffness_ratio(terms, 0.0, ws);
             if feedback_ratio > c.feedback_ratio {
                 c.feedback_ratio = feedback_ratio;
             }

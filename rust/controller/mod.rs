@@ -212,21 +212,6 @@ impl<S: Sizes> Controller<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// [`Controller::motion_into`] by value: its own buffers, allocated here
-    /// (on the stack for a plant of fixed size).
-    pub fn motion(
-        &self,
-        t: f64,
-        terms: &Terms<S>,
-        state: &ControllerState<S>,
-        r: &RefSample<S::R, S::C>,
-    ) -> Result<MotionCommand<S>> {
-        let mut ws = ControllerWorkspace::for_terms(terms);
-        let mut mo = MotionCommand::zeros(terms, self.law.estimates());
-        self.motion_into(t, terms, state, r, &mut ws, &mut mo)?;
-        Ok(mo)
-    }
-
     /// [`Controller::decide_into`] by value: the torque and state rates from
     /// the plant terms, the reference and the measured force `lambda`, in
     /// buffers allocated here (on the stack for a plant of fixed size).
@@ -575,27 +560,12 @@ where
         self.law.gain_numerator(phi, c_hat.as_slice())
     }
 
-    /// [`Controller::rate_bound_into`] in buffers allocated here.
-    pub fn rate_bound(&self, t: f64, terms: &Terms<S>) -> f64 {
-        self.rate_bound_into(t, terms, &mut ControllerWorkspace::for_terms(terms))
-    }
-
     /// The additive term `delta_bar(t)` of `V' <= -nu V + delta_bar`: `delta(t)`
     /// for the robust laws (Theorems 1 and 2); for the adaptive laws with known
     /// true bounds `c`, `delta(t) sum c_i + sigma(t) sum c_i^2 / (2 gamma_i)`
     /// (Theorems 3 and 4, docs/theory.md); NaN otherwise (no bound is known).
     pub fn delta_bar(&self, t: f64) -> f64 {
         self.law.delta_bar(self.delta.at(t), self.sigma.at(t))
-    }
-
-    /// [`Controller::lyapunov_into`] in buffers allocated here.
-    pub fn lyapunov(
-        &self,
-        terms: &Terms<S>,
-        s: &OVector<f64, S::R>,
-        state: &ControllerState<S>,
-    ) -> f64 {
-        self.lyapunov_into(terms, s, state, &mut ControllerWorkspace::for_terms(terms))
     }
 }
 
@@ -655,21 +625,4 @@ where
                 .ok_or(Error::Singular { matrix: "H^T B", t })
         }
     }
-}
-
-/// [`actuate_into`] by value, in buffers allocated here.
-pub fn actuate<S: Sizes>(
-    kind: ConstraintKind,
-    terms: &Terms<S>,
-    u: &OVector<f64, S::N>,
-    lambda_c: &OVector<f64, S::C>,
-    t: f64,
-) -> Result<OVector<f64, S::M>>
-where
-    DefaultAllocator: SizesAllocator<S>,
-{
-    let mut ws = ActuateWorkspace::for_terms(terms);
-    let mut tau = OVector::zeros_generic(terms.b.shape_generic().1, U1);
-    actuate_into(kind, terms, u, lambda_c, t, &mut ws, &mut tau)?;
-    Ok(tau)
 }
