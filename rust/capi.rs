@@ -148,6 +148,23 @@ unsafe fn output<'a>(p: *mut f64, len: usize, what: &str) -> Result<&'a mut [f64
     })
 }
 
+/// Room for `want` values at `p`, which has `len`: another length is
+/// [`MF_ERR_SIZE`], NULL is refused unless `len` is 0.
+///
+/// # Safety
+/// `p` points to `len` writable values, or is NULL.
+#[inline]
+unsafe fn output_of<'a>(
+    p: *mut f64,
+    len: usize,
+    want: usize,
+    what: &str,
+) -> Result<&'a mut [f64], Failure> {
+    sized(what, len, want)?;
+    // SAFETY: the caller's promise.
+    unsafe { output(p, len, what) }
+}
+
 /// Writes `value` into `out`, refusing NULL; [`MF_OK`].
 ///
 /// # Safety
@@ -229,9 +246,8 @@ impl mf_controller {
         finite("q", q)?;
         finite("qdot", qdot)?;
         finite("lam", lam)?;
-        sized("tau_out", n_tau, s.m)?;
         // SAFETY: the caller's promise.
-        let tau = unsafe { output(tau, n_tau, "tau_out")? };
+        let tau = unsafe { output_of(tau, n_tau, s.m, "tau_out")? };
         Ok(Measured {
             t,
             q,
@@ -534,10 +550,8 @@ pub unsafe extern "C" fn mf_controller_rates(
     unsafe {
         entry(ctrl, |c| {
             let x = c.measured(t, q, n_q, qdot, n_qdot, lam, n_lam, tau_out, n_tau)?;
-            sized("e_int_rate", n_e_int_rate, c.sizes.c)?;
-            sized("c_hat_rate", n_c_hat_rate, 5)?;
-            let e = output(e_int_rate, n_e_int_rate, "e_int_rate")?;
-            let ch = output(c_hat_rate, n_c_hat_rate, "c_hat_rate")?;
+            let e = output_of(e_int_rate, n_e_int_rate, c.sizes.c, "e_int_rate")?;
+            let ch = output_of(c_hat_rate, n_c_hat_rate, 5, "c_hat_rate")?;
             Ok(flags(c.inner.rates(x.t, x.q, x.qdot, x.lam, x.tau, e, ch)?))
         })
     }
@@ -576,10 +590,8 @@ pub unsafe extern "C" fn mf_controller_state(
     // SAFETY: the caller's promise.
     unsafe {
         entry(ctrl, |c| {
-            sized("e_int", n_e_int, c.sizes.c)?;
-            sized("c_hat", n_c_hat, 5)?;
-            let e = output(e_int, n_e_int, "e_int")?;
-            let ch = output(c_hat, n_c_hat, "c_hat")?;
+            let e = output_of(e_int, n_e_int, c.sizes.c, "e_int")?;
+            let ch = output_of(c_hat, n_c_hat, 5, "c_hat")?;
             c.inner.state_into(e, ch)?;
             Ok(MF_OK)
         })

@@ -441,6 +441,48 @@ where
     }
 }
 
+impl<Pl, S: Sizes> StandaloneControllerOf<Pl, S>
+where
+    Pl: Plant<S> + 'static,
+    Pl::Data: Send + Sync,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// The torque for time `t` and the measurements `(q, q', lambda)` into
+    /// `tau`, the states then advanced over `period` where one is given
+    /// ([`StandaloneController::update`]; without,
+    /// [`StandaloneController::torque`]).
+    #[inline(always)]
+    fn torque_then(
+        &mut self,
+        t: f64,
+        (q, qdot, lam): (&[f64], &[f64], &[f64]),
+        period: Option<f64>,
+        tau: &mut [f64],
+    ) -> Result<Status> {
+        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
+        let out = match period {
+            Some(period) => {
+                check_period(period)?;
+                self.standalone.update(t, &qv, &qdotv, &lamv, period)
+            }
+            None => self.standalone.torque(t, &qv, &qdotv, &lamv),
+        };
+        let m = tau.len();
+        // the candidates' buffers are made only where a first call failed
+        let (out, status) = self.diagnosis.controller_call(
+            out,
+            &self.sections,
+            assembly::plain_standalone,
+            |k| match period {
+                Some(period) => k.update(t, q, qdot, lam, period, &mut vec![0.0; m]),
+                None => k.torque(t, q, qdot, lam, &mut vec![0.0; m]),
+            },
+        )?;
+        tau.copy_from_slice(out.as_slice());
+        Ok(status)
+    }
+}
+
 impl<Pl, S: Sizes> StandaloneController for StandaloneControllerOf<Pl, S>
 where
     Pl: Plant<S> + 'static,
@@ -465,19 +507,7 @@ where
         period: f64,
         tau: &mut [f64],
     ) -> Result<Status> {
-        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
-        check_period(period)?;
-        let out = self.standalone.update(t, &qv, &qdotv, &lamv, period);
-        let m = tau.len();
-        // the candidates' buffers are made only where a first call failed
-        let (out, status) = self.diagnosis.controller_call(
-            out,
-            &self.sections,
-            assembly::plain_standalone,
-            |k| k.update(t, q, qdot, lam, period, &mut vec![0.0; m]),
-        )?;
-        tau.copy_from_slice(out.as_slice());
-        Ok(status)
+        self.torque_then(t, (q, qdot, lam), Some(period), tau)
     }
 
     #[inline]
@@ -489,17 +519,7 @@ where
         lam: &[f64],
         tau: &mut [f64],
     ) -> Result<Status> {
-        let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
-        let out = self.standalone.torque(t, &qv, &qdotv, &lamv);
-        let m = tau.len();
-        let (out, status) = self.diagnosis.controller_call(
-            out,
-            &self.sections,
-            assembly::plain_standalone,
-            |k| k.torque(t, q, qdot, lam, &mut vec![0.0; m]),
-        )?;
-        tau.copy_from_slice(out.as_slice());
-        Ok(status)
+        self.torque_then(t, (q, qdot, lam), None, tau)
     }
 
     #[inline]
