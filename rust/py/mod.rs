@@ -1102,6 +1102,37 @@ mod _core {
         fn fail(&self, py: Python<'_>, e: &Error) -> PyErr {
             map_err(py, e, &self.callbacks, None)
         }
+
+        /// `period` (s) read, or the configured control period where it is
+        /// not given.
+        fn period_or_default(
+            &self,
+            py: Python<'_>,
+            period: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<f64> {
+            match period {
+                Some(p) if !p.is_none() => read_number("period", p).map_err(|e| self.fail(py, &e)),
+                _ => Ok(self.inner.period()),
+            }
+        }
+
+        /// Reads and checks the measurements at time `t` (s), then calls `f`
+        /// on the controller with them (`q`, `qdot`, `lam`).
+        fn measured<T>(
+            &mut self,
+            py: Python<'_>,
+            t: f64,
+            (q, qdot, lam): (&Bound<'_, PyAny>, &Bound<'_, PyAny>, &Bound<'_, PyAny>),
+            f: impl FnOnce(&mut dyn StandaloneController, &[f64], &[f64], &[f64]) -> Result<T, Error>,
+        ) -> PyResult<T> {
+            let out = self.read(t, q, qdot, lam).and_then(|()| {
+                let n = self.inner.sizes().n;
+                let (bq, rest) = self.buf.split_at(n);
+                let (bqd, bl) = rest.split_at(n);
+                f(&mut *self.inner, bq, bqd, bl)
+            });
+            out.map_err(|e| self.fail(py, &e))
+        }
     }
 
     #[pymethods]
@@ -1138,12 +1169,7 @@ mod _core {
             period: Option<&Bound<'py, PyAny>>,
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
             let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
-            let period = match period {
-                Some(p) if !p.is_none() => {
-                    read_number("period", p).map_err(|e| self.fail(py, &e))?
-                }
-                _ => self.inner.period(),
-            };
+            let period = self.period_or_default(py, period)?;
             let m = self.inner.sizes().m;
             let mut tau = [0.0; MAX_N];
             let mut big = Vec::new();
@@ -1153,14 +1179,9 @@ mod _core {
                 big.resize(m, 0.0);
                 &mut big
             };
-            let status = (|| {
-                self.read(t, q, qdot, lam)?;
-                let n = self.inner.sizes().n;
-                let (bq, rest) = self.buf.split_at(n);
-                let (bqd, bl) = rest.split_at(n);
-                self.inner.update(t, bq, bqd, bl, period, out)
-            })()
-            .map_err(|e| self.fail(py, &e))?;
+            let status = self.measured(py, t, (q, qdot, lam), |c, q, qdot, lam| {
+                c.update(t, q, qdot, lam, period, &mut *out)
+            })?;
             self.deliver(py, t, out, status)
         }
 
@@ -1177,14 +1198,9 @@ mod _core {
         ) -> PyResult<Bound<'py, PyArray1<f64>>> {
             let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let mut out = vec![0.0; self.inner.sizes().m];
-            let status = (|| {
-                self.read(t, q, qdot, lam)?;
-                let n = self.inner.sizes().n;
-                let (bq, rest) = self.buf.split_at(n);
-                let (bqd, bl) = rest.split_at(n);
-                self.inner.torque(t, bq, bqd, bl, &mut out)
-            })()
-            .map_err(|e| self.fail(py, &e))?;
+            let status = self.measured(py, t, (q, qdot, lam), |c, q, qdot, lam| {
+                c.torque(t, q, qdot, lam, &mut out)
+            })?;
             self.deliver(py, t, &out, status)
         }
 
@@ -1193,12 +1209,7 @@ mod _core {
         /// InputError when no torque was computed since the last advance.
         #[pyo3(signature = (period = None))]
         fn advance(&mut self, py: Python<'_>, period: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-            let period = match period {
-                Some(p) if !p.is_none() => {
-                    read_number("period", p).map_err(|e| self.fail(py, &e))?
-                }
-                _ => self.inner.period(),
-            };
+            let period = self.period_or_default(py, period)?;
             self.inner.advance(period).map_err(|e| self.fail(py, &e))
         }
 
@@ -1222,13 +1233,9 @@ mod _core {
             let t = read_number("t", t).map_err(|e| self.fail(py, &e))?;
             let s = self.inner.sizes();
             let (mut tau, mut e, mut c) = (vec![0.0; s.m], vec![0.0; s.c], [0.0; 5]);
-            let status = (|| {
-                self.read(t, q, qdot, lam)?;
-                let (bq, rest) = self.buf.split_at(s.n);
-                let (bqd, bl) = rest.split_at(s.n);
-                self.inner.rates(t, bq, bqd, bl, &mut tau, &mut e, &mut c)
-            })()
-            .map_err(|e| self.fail(py, &e))?;
+            let status = self.measured(py, t, (q, qdot, lam), |k, q, qdot, lam| {
+                k.rates(t, q, qdot, lam, &mut tau, &mut e, &mut c)
+            })?;
             let tau = self.deliver(py, t, &tau, status)?;
             Ok((tau, PyArray1::from_vec(py, e), PyArray1::from_slice(py, &c)))
         }

@@ -5,7 +5,7 @@ use super::errors::file_error;
 use super::{err, read_any};
 use crate::error::Error;
 use crate::rigid_body::{Model, Options, RigidBodyData};
-use nalgebra::{DMatrix, Matrix3xX};
+use nalgebra::{DMatrix, DVector, Dim, Matrix, Matrix3xX, RawStorage, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -26,18 +26,54 @@ pub struct RigidBodyModel {
     qdot: Vec<f64>,
 }
 
-fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+/// A Python argument, read as an array.
+type Arg<'py> = Bound<'py, PyAny>;
+type PyVector<'py> = Bound<'py, PyArray1<f64>>;
+type PyMatrix<'py> = Bound<'py, PyArray2<f64>>;
+
+/// A term of the model as a new numpy array.
+trait Numpy {
+    type Array;
+    fn numpy<'py>(&self, py: Python<'py>) -> Bound<'py, Self::Array>;
+}
+
+/// The rows and columns of `m` as a new numpy array.
+fn matrix<'py, R: Dim, C: Dim, St: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, St>,
+) -> PyMatrix<'py> {
     PyArray2::from_owned_array(
         py,
         Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]),
     )
 }
 
-fn matrix3x<'py>(py: Python<'py>, m: &Matrix3xX<f64>) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(
-        py,
-        Array2::from_shape_fn((3, m.ncols()), |(i, j)| m[(i, j)]),
-    )
+impl Numpy for DMatrix<f64> {
+    type Array = PyArray2<f64>;
+    fn numpy<'py>(&self, py: Python<'py>) -> PyMatrix<'py> {
+        matrix(py, self)
+    }
+}
+
+impl Numpy for Matrix3xX<f64> {
+    type Array = PyArray2<f64>;
+    fn numpy<'py>(&self, py: Python<'py>) -> PyMatrix<'py> {
+        matrix(py, self)
+    }
+}
+
+impl Numpy for DVector<f64> {
+    type Array = PyArray1<f64>;
+    fn numpy<'py>(&self, py: Python<'py>) -> PyVector<'py> {
+        PyArray1::from_slice(py, self.as_slice())
+    }
+}
+
+impl Numpy for Vector3<f64> {
+    type Array = PyArray1<f64>;
+    fn numpy<'py>(&self, py: Python<'py>) -> PyVector<'py> {
+        PyArray1::from_slice(py, self.as_slice())
+    }
 }
 
 /// A constructor's 3-vector argument; a [`Error::Config`] for `field` if it
@@ -80,6 +116,28 @@ impl RigidBodyModel {
             read_any("qdot", qdot, &mut self.qdot).map_err(|e| err(py, &e))?;
         }
         f(&self.model, &self.q, &self.qdot, &mut self.data).map_err(|e| err(py, &e))
+    }
+
+    /// The term `f` computes at `q`, as a numpy array.
+    fn term_at<'py, T: Numpy>(
+        &mut self,
+        py: Python<'py>,
+        q: &Arg<'py>,
+        f: impl for<'w> FnOnce(&Model, &[f64], &'w mut RigidBodyData) -> Result<&'w T, Error>,
+    ) -> PyResult<Bound<'py, T::Array>> {
+        self.eval(py, q, None, |m, q, _, d| f(m, q, d).map(|x| x.numpy(py)))
+    }
+
+    /// The term `f` computes at `(q, qdot)`, as a numpy array.
+    fn term_with<'py, T: Numpy>(
+        &mut self,
+        py: Python<'py>,
+        (q, qdot): (&Arg<'py>, &Arg<'py>),
+        f: impl for<'w> FnOnce(&Model, &[f64], &[f64], &'w mut RigidBodyData) -> Result<&'w T, Error>,
+    ) -> PyResult<Bound<'py, T::Array>> {
+        self.eval(py, q, Some(qdot), |m, q, v, d| {
+            f(m, q, v, d).map(|x| x.numpy(py))
+        })
     }
 }
 
@@ -159,86 +217,52 @@ impl RigidBodyModel {
     }
 
     /// `D(q)`, n x n.
-    fn inertia<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(py, q, None, |m, q, _, d| {
-            m.inertia(q, d).map(|x| matrix(py, x))
-        })
+    fn inertia<'py>(&mut self, py: Python<'py>, q: &Arg<'py>) -> PyResult<PyMatrix<'py>> {
+        self.term_at(py, q, Model::inertia)
     }
 
     /// `C(q, q') q' + G(q)`, n entries.
     fn bias<'py>(
         &mut self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qdot: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(py, q, Some(qdot), |m, q, v, d| {
-            m.bias(q, v, d)
-                .map(|x| PyArray1::from_slice(py, x.as_slice()))
-        })
+        q: &Arg<'py>,
+        qdot: &Arg<'py>,
+    ) -> PyResult<PyVector<'py>> {
+        self.term_with(py, (q, qdot), Model::bias)
     }
 
     /// `G(q)`, n entries.
-    fn gravity_torque<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(py, q, None, |m, q, _, d| {
-            m.gravity_torque(q, d)
-                .map(|x| PyArray1::from_slice(py, x.as_slice()))
-        })
+    fn gravity_torque<'py>(&mut self, py: Python<'py>, q: &Arg<'py>) -> PyResult<PyVector<'py>> {
+        self.term_at(py, q, Model::gravity_torque)
     }
 
     /// `C(q, q')`, n x n, with `D' - 2C` skew-symmetric.
     fn coriolis<'py>(
         &mut self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qdot: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(py, q, Some(qdot), |m, q, v, d| {
-            m.coriolis(q, v, d).map(|x| matrix(py, x))
-        })
+        q: &Arg<'py>,
+        qdot: &Arg<'py>,
+    ) -> PyResult<PyMatrix<'py>> {
+        self.term_with(py, (q, qdot), Model::coriolis)
     }
 
     /// The tip point's world position (m), 3 entries.
-    fn tip_position<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(py, q, None, |m, q, _, d| {
-            m.tip_position(q, d)
-                .map(|x| PyArray1::from_slice(py, x.as_slice()))
-        })
+    fn tip_position<'py>(&mut self, py: Python<'py>, q: &Arg<'py>) -> PyResult<PyVector<'py>> {
+        self.term_at(py, q, Model::tip_position)
     }
 
     /// The tip point's world-frame linear Jacobian, 3 x n.
-    fn tip_jacobian<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(py, q, None, |m, q, _, d| {
-            m.tip_jacobian(q, d).map(|x| matrix3x(py, x))
-        })
+    fn tip_jacobian<'py>(&mut self, py: Python<'py>, q: &Arg<'py>) -> PyResult<PyMatrix<'py>> {
+        self.term_at(py, q, Model::tip_jacobian)
     }
 
     /// `J'(q, q') q'` (m/s²): the tip point's acceleration at `q'' = 0`.
     fn tip_jdot_qdot<'py>(
         &mut self,
         py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qdot: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(py, q, Some(qdot), |m, q, v, d| {
-            m.tip_jdot_qdot(q, v, d)
-                .map(|x| PyArray1::from_slice(py, x.as_slice()))
-        })
+        q: &Arg<'py>,
+        qdot: &Arg<'py>,
+    ) -> PyResult<PyVector<'py>> {
+        self.term_with(py, (q, qdot), Model::tip_jdot_qdot)
     }
 }
