@@ -537,9 +537,29 @@ mod tests {
                 (&gram - &want).amax() <= 1e-13 * want.amax(),
                 "n = {n}: W^T W"
             );
+            // X of other shapes than n x n: W^T X for X n x 3, X W for X 3 x n.
+            let x = DMatrix::from_fn(n, 3, |_, _| rng(&mut seed));
+            let mut wtx = DMatrix::zeros(r, 3);
+            transpose_mul_by_blocks(&w, &x, &b, &mut wtx);
+            let want = w.transpose() * &x;
+            assert!(
+                (&wtx - &want).amax() <= 1e-13 * want.amax(),
+                "n = {n}: W^T X"
+            );
+            let xt = x.transpose();
+            let mut xw = DMatrix::zeros(3, r);
+            mul_by_blocks(&xt, &w, &b, &mut xw);
+            let want = &xt * &w;
+            assert!((&xw - &want).amax() <= 1e-13 * want.amax(), "n = {n}: X W");
             let (mut wt, mut wtm) = (DMatrix::zeros(r, n), DMatrix::zeros(r, n));
             let mut out = DMatrix::zeros(r, r);
             congruence_into(&d, &w, &mut wt, &mut wtm, &mut out);
+            // the congruence is the two products by blocks, to the bit
+            let mut wtd = DMatrix::zeros(r, n);
+            transpose_mul_by_blocks(&w, &d, &b, &mut wtd);
+            let mut wdw_blocks = DMatrix::zeros(r, r);
+            mul_by_blocks(&wtd, &w, &b, &mut wdw_blocks);
+            assert_eq!(out, wdw_blocks, "n = {n}: congruence by blocks");
             let want = w.transpose() * &d * &w;
             assert!(
                 (&out - &want).amax() <= 1e-13 * want.amax(),
