@@ -469,3 +469,105 @@ fn the_jacobian_rate_is_the_jacobians_time_derivative() {
     let err = (&fd - &rate).amax();
     assert!(err < 1e-8 * (1.0 + rate.amax()), "{err}");
 }
+
+/// A file of example-robot-data's robots: under `MOTIONFORCE_ROBOTS`, or
+/// under the folder of the distribution the Python of the tests has.
+fn robot_file(file: &str) -> String {
+    let distribution = std::process::Command::new("python3")
+        .args([
+            "-c",
+            "import importlib.metadata as m; \
+             print(m.distribution('example-robot-data').locate_file('cmeel.prefix/share/example-robot-data/robots'))",
+        ])
+        .output()
+        .ok()
+        .filter(|out| out.status.success())
+        .map(|out| String::from_utf8_lossy(&out.stdout).trim().into());
+    let extra: Vec<std::path::PathBuf> = distribution.into_iter().collect();
+    let path = motionforce::robots::path(file, &extra).unwrap_or_else(|why| {
+        panic!("{why}: set MOTIONFORCE_ROBOTS, or pip install example-robot-data")
+    });
+    path.to_string_lossy().into_owned()
+}
+
+/// UR5, the Panda with its fingers locked and Solo12 with its root fixed.
+fn real_robots() -> Vec<(&'static str, Model)> {
+    let panda = Options {
+        locked: vec![
+            ("panda_finger_joint1".into(), 0.02),
+            ("panda_finger_joint2".into(), 0.02),
+        ],
+        ..Options::new("panda_hand_tcp")
+    };
+    [
+        ("ur5", "ur5", Options::new("tool0")),
+        ("panda", "panda", panda),
+        (
+            "solo12",
+            "solo_description/robots/solo12.urdf",
+            Options::new("FL_FOOT"),
+        ),
+    ]
+    .into_iter()
+    .map(|(name, file, options)| {
+        let model = Model::from_urdf_file(robot_file(file), &options).unwrap();
+        (name, model)
+    })
+    .collect()
+}
+
+#[test]
+fn the_coriolis_product_by_newton_euler_is_the_matrix_times_the_vector() {
+    for (name, model) in real_robots() {
+        let n = model.nq();
+        let mut ws = model.data();
+        let mut rng = Rng(11);
+        for trial in 0..100 {
+            // Each scale apart once, then all together: the product is linear
+            // in x, quadratic in no argument, and every term counts.
+            let (sv, sx) = [(2.0, 2.0), (1e-3, 5.0), (10.0, 1e-2)][trial % 3];
+            let q = rng.vector(n, 3.0);
+            let qd = rng.vector(n, sv);
+            let x = rng.vector(n, sx);
+            let c = model.coriolis(&q, &qd, &mut ws).unwrap().clone();
+            let expected = &c * DVector::from_column_slice(&x);
+            let product = model.coriolis_product(&q, &qd, &x, &mut ws).unwrap();
+            let scale = c.amax() * x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let error = (product - &expected).amax();
+            assert!(
+                error <= 1e-13 * scale,
+                "{name}, trial {trial}: |C x - product| = {error:e} at scale {scale:e}"
+            );
+            // With x = q' it is the bias without gravity, from another pass.
+            let at_qd = model
+                .coriolis_product(&q, &qd, &qd, &mut ws)
+                .unwrap()
+                .clone();
+            let g = model.gravity_torque(&q, &mut ws).unwrap().clone();
+            let bias = model.bias(&q, &qd, &mut ws).unwrap();
+            let error = (&at_qd + &g - bias).amax();
+            assert!(
+                error <= 1e-13 * (bias.amax() + g.amax()),
+                "{name}, trial {trial}: |C q' + G - bias| = {error:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_coriolis_product_refuses_a_vector_of_another_size_or_not_finite() {
+    let model = seven_joint();
+    let mut ws = model.data();
+    let (q, qd) = (vec![0.1; 7], vec![0.2; 7]);
+    let err = model
+        .coriolis_product(&q, &qd, &[1.0; 6], &mut ws)
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("has 6 entries, the model has 7"),
+        "{err}"
+    );
+    let mut x = vec![1.0; 7];
+    x[3] = f64::NAN;
+    let err = model.coriolis_product(&q, &qd, &x, &mut ws).unwrap_err();
+    assert!(err.to_string().contains("x[3]"), "{err}");
+}

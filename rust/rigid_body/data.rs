@@ -27,6 +27,10 @@ pub struct RigidBodyData {
     pub(super) body_inertia: Vec<Inertia>,
     /// The inertia of each body with all the bodies it carries.
     pub(super) composite: Vec<Inertia>,
+    /// Each body's twist `J_k x` and `J_k' x` for the `x` of a product `C x`
+    /// ([`Model::coriolis_product`]).
+    pub(super) velocity_x: Vec<Motion>,
+    pub(super) acceleration_x: Vec<Motion>,
     /// The force each joint transmits (Newton-Euler's backward pass).
     pub(super) force: Vec<Force>,
     /// The Coriolis recursion's `B` of each body's subtree (Echeandia and
@@ -35,6 +39,7 @@ pub struct RigidBodyData {
     pub(super) d: DMatrix<f64>,
     pub(super) c: DMatrix<f64>,
     pub(super) bias: DVector<f64>,
+    pub(super) coriolis_product: DVector<f64>,
     pub(super) g: DVector<f64>,
     pub(super) position: Vector3<f64>,
     pub(super) jacobian: Matrix3xX<f64>,
@@ -63,11 +68,14 @@ impl RigidBodyData {
             acceleration: vec![Motion::zero(); n],
             body_inertia: vec![Inertia::zero(); n],
             composite: vec![Inertia::zero(); n],
+            velocity_x: vec![Motion::zero(); n],
+            acceleration_x: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
             coriolis_b: vec![Matrix6::zeros(); n],
             d: DMatrix::zeros(n, n),
             c: DMatrix::zeros(n, n),
             bias: DVector::zeros(n),
+            coriolis_product: DVector::zeros(n),
             g: DVector::zeros(n),
             position: Vector3::zeros(),
             jacobian: Matrix3xX::zeros(n),
@@ -108,6 +116,11 @@ impl RigidBodyData {
     /// `C(q, q') q' + G(q)` (N m or N), as last computed.
     pub fn bias(&self) -> &DVector<f64> {
         &self.bias
+    }
+
+    /// `C(q, q') x` (N m or N), as last computed ([`Model::coriolis_product`]).
+    pub fn coriolis_product(&self) -> &DVector<f64> {
+        &self.coriolis_product
     }
 
     /// The gravity torques `G(q)` (N m or N), as last computed.

@@ -6,8 +6,9 @@
 //! - [`urdf_reader`]: reading and checking the description;
 //! - [`model`]: the tree of bodies (fixed and locked joints merged);
 //! - [`spatial`]: motion and force vectors, transforms, inertias;
-//! - `crba`, `rnea`, `coriolis`, `jacobian`: `D`, `C q' + G` and `G`, `C`,
-//!   and the tip's position, Jacobian and `J' q'`.
+//! - `crba`, `rnea`, `coriolis`, `jacobian`: `D`, `C q' + G`, `G` and the
+//!   product `C x` without the matrix, `C`, and the tip's position, Jacobian
+//!   and `J' q'`.
 //!
 //! Every evaluation writes into a [`RigidBodyData`] made once for the model and
 //! allocates nothing; [`Model::evaluate`] fills every term in one pass.
@@ -66,6 +67,8 @@ enum Step<'a> {
     Gravity,
     /// `C`.
     Coriolis,
+    /// `C x` for the `x` given, without `C` ([`rnea::fill_coriolis_product`]).
+    CoriolisProduct(&'a [f64]),
     /// The tip's position.
     TipPosition,
     /// The tip's Jacobian.
@@ -89,6 +92,7 @@ impl Model {
                     placed = true;
                 }
                 Step::Velocities(qdot) => self.check("qdot", qdot)?,
+                Step::CoriolisProduct(x) => self.check("x", x)?,
                 _ => {}
             }
         }
@@ -109,6 +113,7 @@ impl Model {
                 Step::Bias => rnea::fill_bias(self, data),
                 Step::Gravity => rnea::fill_gravity(self, data),
                 Step::Coriolis => coriolis::fill_coriolis(self, data),
+                Step::CoriolisProduct(x) => rnea::fill_coriolis_product(self, x, data),
                 Step::TipPosition => jacobian::fill_position(self, data),
                 Step::Jacobian => jacobian::fill_jacobian(self, data),
                 Step::JacobianRate => jacobian::fill_jacobian_rate(self, data),
