@@ -261,3 +261,58 @@ fn a_q0_table_by_joint_name_is_the_list_in_the_order_of_q_in_the_configuration_t
     let e = motionforce::sim::build(&cfg).err().unwrap().to_string();
     assert!(e.contains("plant.q0") && e.contains("\"wrist\""), "{e}");
 }
+
+#[test]
+fn the_plants_coriolis_product_is_the_fresh_matrix_times_the_vector_and_the_loop_reads_no_matrix() {
+    use motionforce::plant::Base;
+    let m = model();
+    let n = m.nq();
+    let q0: Vec<f64> = (0..n).map(|k| 0.3 + 0.17 * k as f64).collect();
+    let (plane, _) = on_a_plane(&q0);
+    let plant = UrdfPlant::new(model(), plane, &[], &q0).unwrap();
+    let r = n - 1;
+    let pos0 = plant
+        .measure(&DVector::from_column_slice(&q0), &DVector::zeros(n))
+        .unwrap()
+        .0;
+    let mut data = plant.data();
+    let mut looped = motionforce::plant::Terms::zeros(&plant.dims());
+    let mut checked = 0;
+    for k in 0..10 {
+        let pos = DVector::from_fn(r, |i, _| pos0[i] + 0.02 * ((k * r + i) as f64).sin());
+        let nu = DVector::from_fn(r, |i, _| 0.7 * ((k + 3 * i) as f64).cos());
+        let Ok(fresh) = plant.evaluate(&pos, &nu) else {
+            continue;
+        };
+        let x = DVector::from_fn(n, |i, _| ((k + 5 * i) as f64).sin());
+        let mut product = DVector::zeros(n);
+        plant
+            .coriolis_product_into(&fresh, &x, &mut data, &mut product)
+            .unwrap();
+        let expected = &fresh.c * &x;
+        let scale = fresh.c.amax() * x.amax();
+        assert!(
+            (&product - &expected).amax() <= 1e-13 * scale,
+            "{product} {expected}"
+        );
+        // The loop's evaluations give C q' + G in G and no matrix, and the
+        // product does not read it.
+        plant
+            .evaluate_into(Base::At(&()), &pos, &nu, &mut data, &mut looped)
+            .unwrap();
+        assert!(looped.c.iter().all(|c| *c == 0.0));
+        let bias = &fresh.c * &fresh.qdot + &fresh.g;
+        assert!((&looped.g - &bias).amax() <= 1e-13 * (1.0 + bias.amax()));
+        let mut again = DVector::zeros(n);
+        plant
+            .coriolis_product_into(&looped, &x, &mut data, &mut again)
+            .unwrap();
+        // (the completion of q from another warm start moves it by rounding)
+        assert!(
+            (&again - &product).amax() <= 1e-13 * scale,
+            "{again} {product}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 5);
+}

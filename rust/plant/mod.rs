@@ -264,9 +264,14 @@ where
     /// position (the same terms bit for bit, without computing its sines and
     /// cosines again), near it (a rotation by the step in place of a fresh
     /// `sin_cos`, within an ulp or so), or near it for the plant's motion
-    /// alone (only `C q' + G` matters: a plant for which `C` is costly may
-    /// write `c` zero with `g` holding the whole `C q' + G`, so that (1)
-    /// gives the same `nu'` and `lambda`). A plant may ignore the hint.
+    /// alone. A plant may ignore the hint.
+    ///
+    /// The closed loop reads `C` only through `C q'` (in (1) and computed
+    /// torque's model term) and `G` only in `C q' + G`, and it evaluates
+    /// with every base but [`Base::Fresh`]: there a plant for which `C` is
+    /// costly may write `c` zero with `g` holding the whole `C q' + G`, so
+    /// that (1) gives the same `nu'` and `lambda` to rounding. A fresh
+    /// evaluation, whose caller may read the matrix, writes `C` and `G`.
     ///
     /// Fails with [`crate::Error::Singular`] (time unset) where the reduction
     /// breaks down, such as `H(q)` at `theta = pi/2` for the trolley. On
@@ -279,6 +284,26 @@ where
         data: &mut Self::Data,
         out: &mut Terms<S>,
     ) -> Result<()>;
+
+    /// `C(q, q') x` at the state `terms` was evaluated at (N m or N for `x`
+    /// in rad/s or m/s), into `out`, with `data` as buffers: for a reader of
+    /// a product of the Coriolis matrix (Slotine and Li's `C q'_r`), which
+    /// needs no matrix. The default multiplies `terms.c`, and so asks for
+    /// terms of a fresh evaluation ([`Base::Fresh`]); a plant whose `C`
+    /// costs more than the product overrides it (a URDF robot: Newton-Euler
+    /// with two velocities, `O(n)` against the matrix's `O(n^2)`).
+    #[inline]
+    fn coriolis_product_into(
+        &self,
+        terms: &Terms<S>,
+        x: &OVector<f64, S::N>,
+        data: &mut Self::Data,
+        out: &mut OVector<f64, S::N>,
+    ) -> Result<()> {
+        let _ = data;
+        terms.c.mul_to(x, out);
+        Ok(())
+    }
 
     /// [`Plant::evaluate_into`] by value: a new buffer of terms.
     #[inline(always)]

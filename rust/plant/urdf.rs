@@ -695,8 +695,10 @@ impl Plant<Dynamic> for UrdfPlant {
         to.warm.clone_from(&from.warm);
     }
 
-    /// `C` is the costly term, and the motion alone ([`Base::Motion`]) needs
-    /// only `C q' + G`.
+    /// `C` is the costly term, and the closed loop reads it only through `C
+    /// q'` (the motion (1), computed torque's model term): every evaluation
+    /// but a fresh one writes `C = 0` with the Newton-Euler bias `C q' + G`
+    /// in `G`, and a fresh one (a caller who may read the matrix) both.
     fn evaluate_into(
         &self,
         base: Base<'_, ()>,
@@ -706,8 +708,8 @@ impl Plant<Dynamic> for UrdfPlant {
         out: &mut Terms<Dynamic>,
     ) -> Result<()> {
         let dynamics = match base {
-            Base::Motion(_) => Dynamics::Bias,
-            Base::Fresh | Base::At(_) | Base::Near(_) => Dynamics::Full,
+            Base::Fresh => Dynamics::Full,
+            Base::At(_) | Base::Near(_) | Base::Motion(_) => Dynamics::Bias,
         };
         // A buffer of another robot's sizes (or a first use) is given them.
         let (n, r, l) = (
@@ -724,6 +726,22 @@ impl Plant<Dynamic> for UrdfPlant {
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
     fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
         out.copy_from(tau);
+    }
+
+    /// By Newton-Euler with two velocities at the terms' `(q, q')`: no
+    /// matrix, and `terms.c` is not read (it is zero but after a fresh
+    /// evaluation).
+    fn coriolis_product_into(
+        &self,
+        terms: &Terms<Dynamic>,
+        x: &DVector<f64>,
+        data: &mut UrdfData,
+        out: &mut DVector<f64>,
+    ) -> Result<()> {
+        let (q, qdot) = (terms.q.as_slice(), terms.qdot.as_slice());
+        let ws = &mut data.scratch.ws;
+        out.copy_from(self.model.coriolis_product(q, qdot, x.as_slice(), ws)?);
+        Ok(())
     }
 
     fn measure(
