@@ -56,15 +56,26 @@ pub(super) fn placements(model: &Model, q: &[f64], data: &mut RigidBodyData) {
 /// `qdot`, after [`positions`].
 pub(super) fn velocities(model: &Model, qdot: &[f64], data: &mut RigidBodyData) {
     for (k, &qdk) in qdot.iter().enumerate() {
-        let (v_parent, a_parent) = match model.parent[k] {
-            Some(p) => (data.velocity[p], data.acceleration[p]),
-            None => (Motion::zero(), Motion::zero()),
-        };
+        let (v_parent, a_parent) = parents(model, k, &data.velocity, &data.acceleration);
         let v = v_parent.add(&data.axis[k].scale(qdk));
         // A world-frame axis turns with its body: d/dt S_k = v_k × S_k.
         let rate = v.cross(&data.axis[k]);
         data.velocity[k] = v;
         data.axis_rate[k] = rate;
         data.acceleration[k] = a_parent.add(&rate.scale(qdk));
+    }
+}
+
+/// Body `k`'s parent's entries of a forward recursion's twists and
+/// accelerations, zero at the base (which is at rest).
+pub(super) fn parents(
+    model: &Model,
+    k: usize,
+    twist: &[Motion],
+    accel: &[Motion],
+) -> (Motion, Motion) {
+    match model.parent[k] {
+        Some(p) => (twist[p], accel[p]),
+        None => (Motion::zero(), Motion::zero()),
     }
 }

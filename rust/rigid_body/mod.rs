@@ -155,39 +155,32 @@ impl Model {
     }
 
     /// The second half, at `qdot` after [`Model::evaluate_position`]: `D`,
-    /// `C`, `G`, the tip's `J'(q, q')` and `J' q'` (the bias `C q' + G` is
-    /// left as it was). Fails if no position pass precedes it.
+    /// `C q' + G`, `G`, `C`, the tip's `J'(q, q')` and `J' q'`. Fails if no
+    /// position pass precedes it.
     pub fn evaluate_velocity(&self, qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
-        use Step::*;
-        self.pass(
-            data,
-            &[
-                Velocities(qdot),
-                Composite,
-                Inertia,
-                JacobianRate,
-                JdotQdot,
-                Gravity,
-                Coriolis,
-            ],
-        )
+        self.pass(data, &Self::velocity_steps(qdot))
     }
 
     /// [`Model::evaluate_velocity`] with the bias `C q' + G` by Newton-Euler
-    /// in place of `C` and `G`, which are left as they were: what the motion
-    /// (1) needs, at a fraction of the cost of `C`.
+    /// alone, `C` and `G` left as they were: what the motion (1) needs, at a
+    /// fraction of the cost of `C`.
     pub fn evaluate_velocity_bias(&self, qdot: &[f64], data: &mut RigidBodyData) -> Result<()> {
+        self.pass(data, &Self::velocity_steps(qdot)[..6])
+    }
+
+    /// The steps of the second half: those of the motion (1) first, then `G`
+    /// and `C`.
+    fn velocity_steps(qdot: &[f64]) -> [Step<'_>; 8] {
         use Step::*;
-        self.pass(
-            data,
-            &[
-                Velocities(qdot),
-                Composite,
-                Inertia,
-                JacobianRate,
-                JdotQdot,
-                Bias,
-            ],
-        )
+        [
+            Velocities(qdot),
+            Composite,
+            Inertia,
+            JacobianRate,
+            JdotQdot,
+            Bias,
+            Gravity,
+            Coriolis,
+        ]
     }
 }

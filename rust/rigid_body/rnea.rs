@@ -58,10 +58,8 @@ fn backward_pass(model: &Model, force: &mut [Force], axis: &[Motion], out: &mut 
 /// `x = q'`, `f_k` is the bias's `I_k a_k + v_k ×* I_k v_k` without gravity.
 pub(super) fn fill_coriolis_product(model: &Model, x: &[f64], data: &mut RigidBodyData) {
     for (k, &xk) in x.iter().enumerate() {
-        let (u_parent, a_parent) = match model.parent[k] {
-            Some(p) => (data.velocity_x[p], data.acceleration_x[p]),
-            None => (Motion::zero(), Motion::zero()),
-        };
+        let (u_parent, a_parent) =
+            super::kinematics::parents(model, k, &data.velocity_x, &data.acceleration_x);
         let u = u_parent.add(&data.axis[k].scale(xk));
         let a = a_parent.add(&data.axis_rate[k].scale(xk));
         let y = &data.body_inertia[k];
