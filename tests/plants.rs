@@ -295,6 +295,19 @@ where
     let Ok(terms) = arm.evaluate(&q1, &nu) else {
         return false;
     };
+    // C x without the matrix is the matrix times x, to the rounding of C's
+    // entries, sums of terms of the size of |D| |q'| that cancel near a
+    // stretched arm.
+    let x = vec_n(tau);
+    let mut product = vec_n(q);
+    arm.coriolis_product_into(&terms, &x, &mut arm.data(), &mut product)
+        .unwrap();
+    let scale = terms.d.amax() * terms.qdot.amax() * x.amax();
+    let expected = &terms.c * &x;
+    assert!(
+        (&product - &expected).amax() <= 1e-13 * scale,
+        "{product} against {expected}"
+    );
     // Near a tangent last link (dh/dq_n -> 0) L and L' blow up and the KKT
     // solve loses its digits: test well-posed states.
     if terms.j[(0, n - 1)].abs() < 0.1 * terms.j.norm() {

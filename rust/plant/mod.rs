@@ -291,7 +291,8 @@ where
     /// needs no matrix. The default multiplies `terms.c`, and so asks for
     /// terms of a fresh evaluation ([`Base::Fresh`]); a plant whose `C`
     /// costs more than the product overrides it (a URDF robot: Newton-Euler
-    /// with two velocities, `O(n)` against the matrix's `O(n^2)`).
+    /// with two velocities, `O(n)` against the matrix's `O(n^2)`; the n-link
+    /// arm: from its point masses' Jacobians, `O(n^2)` against `O(n^3)`).
     #[inline]
     fn coriolis_product_into(
         &self,

@@ -622,6 +622,31 @@ where
         out.copy_from(tau);
     }
 
+    /// `sum_i m_i T_i^T (U_i x)` from the point masses' Jacobians at the
+    /// terms' `(q, q')`, without the matrix.
+    fn coriolis_product_into(
+        &self,
+        terms: &Terms<ArmSizes<N, R>>,
+        x: &OVector<f64, N>,
+        sc: &mut NLinkArmData<N>,
+        out: &mut OVector<f64, N>,
+    ) -> Result<()> {
+        self.chain_into(&terms.q, &mut sc.ch);
+        self.position_jacobians_into(&sc.ch, &mut sc.t);
+        self.rate_jacobians_into(&sc.ch, &terms.qdot, &mut sc.phidot, &mut sc.u);
+        out.fill(0.0);
+        for i in 0..self.links() {
+            let mut ux = Vector2::zeros();
+            for l in 0..=i {
+                ux += sc.u[(i, l)] * x[l];
+            }
+            for k in 0..=i {
+                out[k] += self.masses[i] * sc.t[(i, k)].dot(&ux);
+            }
+        }
+        Ok(())
+    }
+
     fn measure(
         &self,
         q: &OVector<f64, N>,
