@@ -49,6 +49,7 @@ SCALARS = {
     "Vec<f64>": "list[float]",
     "Vec<Vec<f64>>": "list[list[float]]",
     "Vec<String>": "list[str]",
+    "Option<f64>": "float | None",
     "JointTable": "dict[str, float]",
     "JointValues": "JointValues",
     "PlantConfig": "PlantConfig",
@@ -59,11 +60,15 @@ kind enum's is ``str``)."""
 MIXINS = {
     "UrdfRobot": "UrdfJoints",
     "SurfaceTable": "TableMapping",
+    "BaseTable": "TableMapping",
 }
 """The hand-written base (motionforce._config_mixins) of a plant class, by class
 name, or of every kind of a tagged table, by Rust type."""
 
-TAGGED = {"SurfaceTable": ("SurfaceConfig", "SURFACES", "Surface", "A URDF plant's surface")}
+TAGGED = {
+    "SurfaceTable": ("SurfaceConfig", "SURFACES", "Surface", "A URDF plant's surface"),
+    "BaseTable": ("BaseConfig", "BASES", "Base", "A URDF plant's base"),
+}
 """Per tagged table of the core: the name of its union, of its dict of classes by
 kind, the suffix of its classes' names (``sphere``: ``SphereSurface``) and what
 it is."""

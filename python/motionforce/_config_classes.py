@@ -17,6 +17,65 @@ core resolves the names)."""
 
 
 @dataclass
+class FixedBase(TableMapping):
+    """The root link is fixed: the robot as the file has it.
+
+    Fields (SI units):
+
+    """
+
+    kind: str = "fixed"
+    """The table's kind."""
+
+
+@dataclass(kw_only=True)
+class DifferentialDriveBase(TableMapping):
+    """A differential-drive base: a planar root (x, y, theta) in front of the file's joints, the two
+    wheels rolling without slipping and the axle not sliding sideways (three constraints);
+    `lambda` is the ground's lateral force on the axle and its longitudinal forces on the left
+    and the right wheel (N).
+
+    Fields (SI units):
+
+    - ``left``: The left wheel's joint (continuous or revolute), by name. Required.
+    - ``right``: The right wheel's joint (continuous or revolute), by name. Required.
+    - ``radius``: The wheels' radius (m). Default: the radius of the left wheel link's first
+      `<collision>` cylinder.
+    - ``track``: The distance between the wheels (m). Default: the distance between the wheel
+      joints' origins on the floor.
+    """
+
+    kind: str = "differential-drive"
+    """The table's kind."""
+    left: str
+    """The left wheel's joint (continuous or revolute), by name."""
+    right: str
+    """The right wheel's joint (continuous or revolute), by name."""
+    radius: float | None = None
+    """The wheels' radius (m). Default: the radius of the left wheel link's first `<collision>`
+    cylinder.
+    """
+    track: float | None = None
+    """The distance between the wheels (m). Default: the distance between the wheel joints' origins
+    on the floor.
+    """
+
+
+BaseConfig = FixedBase | DifferentialDriveBase
+"""A URDF plant's base: one class per kind, selected by its ``kind`` key ("fixed" where none is
+given).
+"""
+
+BASES: dict[str, type] = {
+    "fixed": FixedBase,
+    "differential-drive": DifferentialDriveBase,
+}
+"""The base classes by ``kind``."""
+BASE_DEFAULT_KIND = "fixed"
+"""The kind of a base table that names none."""
+
+
+@dataclass
 class PlaneSurface(TableMapping):
     """`normal . p = offset`; `lambda` is the normal force (N).
 
@@ -526,6 +585,10 @@ class UrdfRobot(UrdfJoints):
       `radius`) or `"point"` (`position`). Default the plane z = 0.
     - ``payload``: A point mass (kg) at the tip point, carried with the tip frame: a payload the
       tool holds. Default 0.
+    - ``base``: The base: `kind = "fixed"` (the root link does not move) or
+      `"differential-drive"` (`left`, `right`, `radius`, `track`: q starts with the planar base
+      x, y, theta (m, m, rad), the root link rolls on two wheels and the robot holds no surface;
+      docs/robots.md). Default fixed.
     - ``q0``: Initial joint values (rad or m), the tip on the surface: a list over the moving
       joints in the order of q, or a table of joint = value naming each moving joint once.
     - ``qdot0``: Initial joint velocities (rad/s or m/s), the tip on the surface: a list in the
@@ -560,6 +623,11 @@ class UrdfRobot(UrdfJoints):
     payload: float = 0.0
     """A point mass (kg) at the tip point, carried with the tip frame: a payload the tool holds.
     Default 0.
+    """
+    base: BaseConfig = field(default_factory=FixedBase)
+    """The base: `kind = "fixed"` (the root link does not move) or `"differential-drive"` (`left`,
+    `right`, `radius`, `track`: q starts with the planar base x, y, theta (m, m, rad), the root
+    link rolls on two wheels and the robot holds no surface; docs/robots.md). Default fixed.
     """
     q0: JointValues = field(default_factory=list)
     """Initial joint values (rad or m), the tip on the surface: a list over the moving joints in the

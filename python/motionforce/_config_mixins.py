@@ -27,6 +27,12 @@ class UrdfJoints:
             # a surface that is no table of a kind stays as given, for the core to name
             with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
                 self.surface = _made(dict(surface), SurfaceConfig)
+        base = getattr(self, "base", None)
+        if isinstance(base, Mapping) and not dataclasses.is_dataclass(base):
+            from .config import BaseConfig, _made
+
+            with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
+                self.base = _made(dict(base), BaseConfig)
 
     @property
     def joint_names(self) -> tuple[str, ...]:

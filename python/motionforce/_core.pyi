@@ -38,6 +38,7 @@ __all__ = [
     "toml_loads",
     "toml_value",
     "urdf_joint_names",
+    "urdf_base",
     "urdf_joints",
     "urdf_notes",
     "urdf_place",
@@ -130,6 +131,10 @@ def estimate_bounds(
 
 def urdf_joint_names(config: dict[str, Any] | str) -> list[str]:
     """A URDF plant's moving joints' names, in the order of q."""
+
+def urdf_base(config: dict[str, Any] | str) -> str:
+    """A URDF plant's differential-drive base as JSON (wheels, sign, radius, track, mid, axle,
+    outputs)."""
 
 def urdf_joints(config: dict[str, Any] | str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""

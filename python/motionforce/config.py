@@ -34,14 +34,19 @@ import tomli_w
 
 from . import _core
 from ._config_classes import (
+    BASE_DEFAULT_KIND,
+    BASES,
     PLANT_CLASSES,
     PLANT_DEFAULT_KIND,
     SURFACE_DEFAULT_KIND,
     SURFACES,
+    BaseConfig,
     CartOnRail,
     ConfigTable,
     Controller,
+    DifferentialDriveBase,
     Disturbance,
+    FixedBase,
     JointValues,
     KnifeEdge,
     NLinkArm,
@@ -58,7 +63,7 @@ from ._config_classes import (
     TwoLinkCircle,
     UrdfRobot,
 )
-from ._config_mixins import UrdfJoints
+from ._config_mixins import TableMapping, UrdfJoints
 from ._files import atomic_open, check_writable, read_text, too_large
 from .errors import ConfigError, MotionForceError, UrdfWarning
 
@@ -82,9 +87,13 @@ __all__ = [
     "PlaneSurface",
     "SphereSurface",
     "PointSurface",
+    "BaseConfig",
+    "FixedBase",
+    "DifferentialDriveBase",
     "JointValues",
     "PLANTS",
     "SURFACES",
+    "BASES",
 ]
 
 
@@ -340,6 +349,9 @@ class Config(ConfigTable):
         """Whether the plant's constraint is holonomic (its force is controlled)."""
         if isinstance(self.plant, PythonPlant):
             return self.plant.holonomic
+        if isinstance(self.plant, UrdfRobot):
+            # a robot on a moving base rolls (nonholonomic) and holds no surface
+            return getattr(self.plant.base, "kind", "fixed") == "fixed"
         return self.plant.kind not in NONHOLONOMIC
 
     def python_plant(self) -> PythonPlant | None:
@@ -470,7 +482,7 @@ def _not_held(data: dict[str, Any], parts: list[str], node: dict[str, Any]) -> s
 
 def _is_tagged(tp: Any) -> bool:
     """Whether ``tp`` is the union of a tagged table's kinds (plant, surface)."""
-    return tp is not None and (tp == PlantConfig or tp == SurfaceConfig)
+    return tp is not None and (tp == PlantConfig or tp == SurfaceConfig or tp == BaseConfig)
 
 
 def _may_hold(data: dict[str, Any], table: list[str], key: str) -> bool:
@@ -755,6 +767,9 @@ def _plain(value: Any) -> Any:
             or kind in kinds[name]
             or _plain(getattr(value, name)) != defaults[name]
         )
+    if isinstance(value, TableMapping):
+        # a key left at its default None (a wheel's radius from the file) is not written
+        names = tuple(name for name in names if getattr(value, name) is not None)
     return {name: _plain(getattr(value, name)) for name in names}
 
 
@@ -863,6 +878,8 @@ def _union_kinds(tp: Any) -> tuple[dict[str, type], str]:
     kind a table that names none is."""
     if tp == SurfaceConfig:
         return SURFACES, SURFACE_DEFAULT_KIND
+    if tp == BaseConfig:
+        return BASES, BASE_DEFAULT_KIND
     if tp == PlantConfig:
         return PLANT_CLASSES, PLANT_DEFAULT_KIND
     raise TypeError(f"unsupported type {_type_name(tp)}")

@@ -19,6 +19,7 @@ pub mod property2;
 mod two_link;
 mod urdf;
 mod vehicle;
+mod wheeled;
 pub use vehicle::heading_singularity;
 
 pub use cart::{CartOnRail, CartOnRailTable};
@@ -32,6 +33,7 @@ pub use registry::Assembler;
 pub use two_link::{TwoLink, TwoLinkCircle, TwoLinkCircleTable};
 pub use urdf::{JointValues, Surface, SurfaceTable, UrdfPlant, UrdfTable};
 pub use vehicle::{KnifeEdge, KnifeEdgeTable, PlanarVehicle, Trolley, TrolleyTable, HEADING_TOL};
+pub use wheeled::{BaseTable, DifferentialDrive, WheeledPlant};
 
 // The registry of the built-in plant kinds: one line each.
 registry::plant_registry! {

@@ -11,11 +11,13 @@
 //! in one velocity pass.
 
 use super::completion::{Completion, WarmStart};
-use super::registry::{Assembler, PlantTable};
+use super::registry::Assembler;
+use super::wheeled::BaseTable;
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
+use crate::rigid_body::urdf_reader::Description;
 use crate::rigid_body::{Model, Options, RigidBodyData};
 use crate::schema::{declared_table, kind_keys, map_entries, seq_items};
 use crate::validate::finite;
@@ -932,6 +934,14 @@ fn up() -> Vec<f64> {
     vec![0.0, 0.0, 1.0]
 }
 
+/// The surface of a table that gives none: the plane z = 0.
+pub(super) fn default_surface() -> SurfaceTable {
+    SurfaceTable::Plane {
+        normal: up(),
+        offset: 0.0,
+    }
+}
+
 fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
     if v.len() != 3 {
         return Err(Error::config(
@@ -1143,6 +1153,12 @@ declared_table! {
         /// A point mass (kg) at the tip point, carried with the tip frame: a
         /// payload the tool holds. Default 0.
         pub payload: f64 = 0.0,
+        /// The base: `kind = "fixed"` (the root link does not move) or
+        /// `"differential-drive"` (`left`, `right`, `radius`, `track`: q
+        /// starts with the planar base x, y, theta (m, m, rad), the root link
+        /// rolls on two wheels and the robot holds no surface; docs/robots.md).
+        /// Default fixed.
+        pub base: BaseTable = BaseTable::Fixed,
         /// Initial joint values (rad or m), the tip on the surface: a list
         /// over the moving joints in the order of q, or a table of joint = value
         /// naming each moving joint once.
@@ -1155,29 +1171,50 @@ declared_table! {
 
 impl UrdfTable {
     /// The robot's model: the URDF file read with the table's tip, point,
-    /// gravity, locked joints and payload.
+    /// gravity, locked joints and payload, behind the planar base where the
+    /// base moves.
     pub fn model(&self) -> Result<Model> {
+        Ok(self.model_and_description()?.0)
+    }
+
+    /// [`UrdfTable::model`] and the file's description it is built from
+    /// (with the planar root where the base moves). With a moving base the
+    /// tip defaults to the root link.
+    pub fn model_and_description(&self) -> Result<(Model, Description)> {
         if self.path.is_empty() {
             return Err(Error::config("plant.path", "names no URDF file"));
         }
-        if self.tip.is_empty() {
+        if self.tip.is_empty() && !self.base.moves() {
             return Err(Error::config("plant.tip", "names no link"));
         }
+        let path = crate::robots::resolve(&self.path, &[])
+            .map_err(|why| Error::config("plant.path", why))?;
+        let in_plant = |e: Error| match e {
+            Error::Config { field, message } if !field.starts_with("plant.") => {
+                Error::config(format!("plant.{field}"), message)
+            }
+            other => other,
+        };
+        let mut description =
+            crate::rigid_body::urdf_reader::read_file(std::path::Path::new(&path))
+                .map_err(in_plant)?;
+        let tip = if self.tip.is_empty() {
+            description.links()[description.root()].name.clone()
+        } else {
+            self.tip.clone()
+        };
+        if self.base.moves() {
+            description = description.with_planar_root().map_err(in_plant)?;
+        }
         let options = Options {
-            tip: self.tip.clone(),
+            tip,
             point: vector3(&self.point, "plant.point")?.into(),
             gravity: vector3(&self.gravity, "plant.gravity")?.into(),
             locked: self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };
-        let path = crate::robots::resolve(&self.path, &[])
-            .map_err(|why| Error::config("plant.path", why))?;
-        Model::from_urdf_file(&path, &options).map_err(|e| match e {
-            Error::Config { field, message } if !field.starts_with("plant.") => {
-                Error::config(format!("plant.{field}"), message)
-            }
-            other => other,
-        })
+        let model = Model::new(&description, &options).map_err(in_plant)?;
+        Ok((model, description))
     }
 
     /// What is physically wrong in the moving links of this table's file
@@ -1207,6 +1244,12 @@ impl UrdfTable {
     /// The plant this table describes and its initial state `(q0, q0')` (not
     /// yet checked there).
     pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
+        if self.base.moves() {
+            return Err(Error::config(
+                "plant.base",
+                "a robot on a differential-drive base holds no surface: it has no tracked and dependent joints",
+            ));
+        }
         let model = self.model()?;
         let surface = self.surface.build()?;
         let (n, l) = (model.nq(), surface.count());
@@ -1232,10 +1275,9 @@ impl UrdfTable {
     }
 }
 
-impl PlantTable for UrdfTable {
-    const HOLONOMIC: Option<bool> = Some(true);
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+impl UrdfTable {
+    /// The build of a table whose base is fixed: the robot's tip on its surface.
+    pub(super) fn build_fixed<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let (plant, q0, qdot0) = self.plant_and_start()?;
         plant.check_on_surface(&q0)?;
         self.check_dynamics(&plant, &q0)?;

@@ -551,6 +551,7 @@ mod _core {
     fn tagged_schemas(py: Python<'_>) -> PyResult<String> {
         let tables = serde_json::json!({
             "SurfaceTable": crate::plant::SurfaceTable::schema(),
+            "BaseTable": crate::plant::BaseTable::schema(),
         });
         serde_json::to_string(&tables).map_err(|e| err(py, &Error::config("plant", e.to_string())))
     }
@@ -615,6 +616,35 @@ mod _core {
         let table = urdf_table(py, &cfg, "urdf_joints")?;
         let plant = table.plant().map_err(|e| err(py, &e))?;
         Ok((plant.independent().to_vec(), plant.dependent().to_vec()))
+    }
+
+    /// The differential-drive base of a URDF plant's configuration, as JSON:
+    /// `wheels` (left, right: indices into `q`), `sign` (each wheel axis's
+    /// sign along the axle), `radius` and `track` (m), `mid` (the axle's
+    /// midpoint in the root link's frame, m), `axle` (its unit direction,
+    /// right wheel to left) and `outputs` (per output `z_j`, its index in `q`).
+    #[pyfunction]
+    fn urdf_base(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<String> {
+        let cfg = parse(py, config)?;
+        let table = urdf_table(py, &cfg, "urdf_base")?;
+        if !table.base.moves() {
+            return Err(err(
+                py,
+                &Error::config("plant.base.kind", "is \"fixed\": the robot has no wheels"),
+            ));
+        }
+        let (plant, _, _) = table.wheeled_plant_and_start().map_err(|e| err(py, &e))?;
+        let d = plant.drive();
+        let json = serde_json::json!({
+            "wheels": d.wheels,
+            "sign": d.sign,
+            "radius": d.radius,
+            "track": d.track,
+            "mid": [d.mid.x, d.mid.y],
+            "axle": [d.u.x, d.u.y],
+            "outputs": plant.outputs(),
+        });
+        Ok(json.to_string())
     }
 
     /// A URDF plant configuration's `q0` (the guess) moved onto its surface

@@ -36,6 +36,7 @@ mod data;
 mod jacobian;
 mod kinematics;
 pub mod model;
+pub mod planar;
 mod rnea;
 pub mod spatial;
 pub mod urdf_reader;

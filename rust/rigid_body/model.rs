@@ -182,7 +182,14 @@ impl Model {
                     // plays no part, and is not judged (Pinocchio and
                     // MuJoCo leave it out as well).
                     if let Some(b) = owner[p] {
-                        let judged = d.links[c].inertia()?;
+                        // part of body b: judged at the body's scale (an
+                        // antenna of 1e-7 kg m^2 on a 30 kg base)
+                        let body = model.inertia[b]
+                            .rotational
+                            .symmetric_eigen()
+                            .eigenvalues
+                            .max();
+                        let judged = d.links[c].inertia_at(body.max(0.0))?;
                         model.notes.extend(judged.note);
                         let y = welded.inertia(&judged.inertia);
                         model.inertia[b] = model.inertia[b].add(&y);

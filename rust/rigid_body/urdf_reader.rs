@@ -67,6 +67,9 @@ pub struct Link {
     /// origin to its centre of mass and to its child joints' origins, and of
     /// its own joint's offset from its parent's frame.
     pub size: f64,
+    /// The radius (m) of its first `<collision>` cylinder, where it has one
+    /// (a wheel's rolling radius by default).
+    pub cylinder_radius: Option<f64>,
 }
 
 /// A link's rotational inertia, judged: as written, clamped from rounding,
@@ -96,15 +99,22 @@ impl Link {
     /// at the link's own scale. Principal moments that break the triangle
     /// inequality (`I1 + I2 >= I3`) beyond rounding are kept, with a note.
     pub fn inertia(&self) -> Result<Judged> {
+        self.inertia_at(0.0)
+    }
+
+    /// [`Link::inertia`] judged at the larger of the link's scale and
+    /// `floor` (kg m^2): a link welded to a moving body is part of that
+    /// body, and its inertia is judged at the body's scale.
+    pub fn inertia_at(&self, floor: f64) -> Result<Judged> {
         let eigen = self.about_com.symmetric_eigen();
         let mu = eigen.eigenvalues;
-        let scale = self.scale(&mu);
+        let scale = self.scale(&mu).max(floor);
         let lowest = mu.min();
         if lowest < -INERTIA_RTOL * scale {
             return Err(bad(format!(
                 "link '{}': the rotational inertia has a principal moment of {} kg m^2, \
                  negative at the link's scale ({} kg m^2: its largest moment, or its \
-                 mass times its length {} m squared)",
+                 mass times its length {} m squared, or the moving body's it is welded to)",
                 self.name,
                 Num(lowest),
                 Num(scale),
@@ -358,6 +368,10 @@ fn link_of(link: &urdf_rs::Link) -> Result<Link> {
             t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
         ),
         size: frame.translation.norm(),
+        cylinder_radius: link.collision.iter().find_map(|c| match c.geometry {
+            urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
+            _ => None,
+        }),
     })
 }
 
