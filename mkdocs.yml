@@ -71,6 +71,7 @@ nav:
       - The controller in MuJoCo, Drake and python-control: mujoco.md
       - Your own plant: guide/own-plant.md
       - A robot from its URDF: guide/urdf.md
+      - A robot on a wheeled base: guide/wheeled-base.md
       - "Real robots: tool paths, the UR5 on a table, speed": robots.md
       - The command line: guide/cli.md
   - Theory:

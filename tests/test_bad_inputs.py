@@ -2324,6 +2324,76 @@ URDF_CASES = [
 ]
 
 
+TWO_WHEELS = Path(__file__).resolve().parent / "data" / "two_wheels.urdf"
+
+
+def two_wheels(**base: Any) -> Any:
+    """``validate`` of a box on two wheels (tests/data/two_wheels.urdf), the base's
+    keys ``base`` changed, the plant's ``surface`` or ``qdot0`` given as
+    ``plant_surface``, ``plant_qdot0``."""
+    surface = base.pop("plant_surface", None)
+    qdot0 = base.pop("plant_qdot0", [0.0] * 8)
+    keys = {"kind": "differential-drive", "left": "wheel_left", "right": "wheel_right", **base}
+    robot = mf.UrdfRobot(path=str(TWO_WHEELS), base=keys, q0=[0.0] * 8, qdot0=qdot0)
+    if surface is not None:
+        robot = dataclasses.replace(robot, surface=surface)
+    return lambda: mf.Config(plant=robot).validate()
+
+
+BASE_CASES = [
+    Case(
+        "base-wheel-prismatic",
+        two_wheels(left="lift"),
+        mf.ConfigError,
+        r'plant\.base\.left: "lift" is prismatic; a wheel turns on a continuous or revolute joint',
+    ),
+    Case(
+        "base-wheel-fixed",
+        two_wheels(right="caster_joint"),
+        mf.ConfigError,
+        r'plant\.base\.right: "caster_joint" is a fixed joint; a wheel turns on a continuous',
+    ),
+    Case(
+        "base-wheel-unknown",
+        two_wheels(right="wheel_middle"),
+        mf.ConfigError,
+        r'plant\.base\.right: "wheel_middle" is not a joint of the robot \(moving joints: '
+        r"lift, arm, tilted_wheel, wheel_left, wheel_right\)$",
+    ),
+    Case(
+        "base-wheel-axes-not-parallel",
+        two_wheels(right="tilted_wheel"),
+        mf.ConfigError,
+        r"plant\.base\.right: the wheel axes are not parallel: left \[0, 1, 0\], right \[0\.0995",
+    ),
+    Case(
+        "base-radius-not-positive",
+        two_wheels(radius=0.0),
+        mf.ConfigError,
+        r"plant\.base\.radius: 0: must be finite and > 0",
+    ),
+    Case(
+        "base-track-not-positive",
+        two_wheels(track=-0.4),
+        mf.ConfigError,
+        r"plant\.base\.track: -0\.4: must be finite and > 0",
+    ),
+    Case(
+        "base-with-a-surface",
+        two_wheels(plant_surface={"kind": "plane", "offset": 0.5}),
+        mf.ConfigError,
+        r"plant\.surface: a robot on a differential-drive base holds no surface \(a base with a "
+        r"surface is not supported\)",
+    ),
+    Case(
+        "base-qdot0-slips",
+        two_wheels(plant_qdot0=[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        mf.ConfigError,
+        r"plant\.qdot0: makes the wheels slip: J q0' = 1 ",
+    ),
+]
+
+
 def ur5_with(**changes: Any) -> Any:
     """``validate`` of ur5-table with the dotted ``changes`` (``plant__payload``)."""
     cfg = ur5()
@@ -2554,6 +2624,7 @@ CASES = (
     + STUDY_CASES
     + RUNTIME_CASES
     + URDF_CASES
+    + BASE_CASES
     + KEY_CASES
 )
 

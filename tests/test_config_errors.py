@@ -139,6 +139,9 @@ def test_to_dict_is_asdict_and_shares_nothing(name):
         full["controller"][schedule] = _without_other_kinds(
             full["controller"][schedule], "Schedule"
         )
+    if "base" in full["plant"]:
+        # a base's key left at None (a wheel's radius from the file) is not written
+        full["plant"]["base"] = {k: v for k, v in full["plant"]["base"].items() if v is not None}
     assert data == full
     path = full["plant"].get("path", "")
     if path.startswith("robot:"):

@@ -60,13 +60,14 @@ LARGEST = {
     "rolling-disk": 1.28,
     "ur5-table": 1.64,
     "ur5-table-adaptive": 1.06,
+    "tiago-base": 1.06,
 }
 
 
 @pytest.mark.parametrize("name", sorted(LARGEST))
 def test_no_warning_at_the_scenarios_dt_over_its_duration(name):
     assert set(mf.scenarios()) == set(LARGEST)
-    if name.startswith("ur5") and "ur5" not in robots.available():
+    if name.startswith(("ur5", "tiago")) and "ur5" not in robots.available():
         pytest.skip("the robots extra (example-robot-data) is not installed")
     r, ws = run_warned(mf.scenario(name).replace(signals=["stiffness"]))
     assert ws == [] and r.stiffness_warning is None

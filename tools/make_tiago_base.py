@@ -56,9 +56,9 @@ def plant() -> mf.UrdfRobot:
     fixed = mf.UrdfRobot(path=PATH, tip="base_footprint")  # type: ignore[attr-defined]
     locked = {n: 0.0 for n in fixed.joint_names if n not in WHEELS}
     base = DifferentialDriveBase(left=WHEELS[0], right=WHEELS[1])
-    q0 = {"x": 0.0, "y": 0.0, "theta": 0.0, WHEELS[0]: 0.0, WHEELS[1]: 0.0}
+    # q = [x, y, theta, wheel_left_joint, wheel_right_joint]: the base at the origin, facing x
     return mf.UrdfRobot(  # type: ignore[attr-defined]
-        path=PATH, locked=locked, base=base, q0=q0, qdot0={k: 0.0 for k in q0}
+        path=PATH, locked=locked, base=base, q0=[0.0] * 5, qdot0=[0.0] * 5
     )
 
 

@@ -74,9 +74,9 @@ def _table(name: str, data: dict[str, Any], fields: list[dict[str, Any]]) -> lis
     return lines
 
 
-# Keys whose values are tables written inline (a URDF plant's surface, its
+# Keys whose values are tables written inline (a URDF plant's surface and base, its
 # locked joints), not sections of their own.
-_INLINE = {"plant": ("surface", "locked", "q0", "qdot0")}
+_INLINE = {"plant": ("surface", "base", "locked", "q0", "qdot0")}
 
 
 def commented_toml(cfg: Config) -> str:

@@ -631,7 +631,7 @@ impl super::UrdfTable {
         if self.surface != super::urdf::default_surface() {
             return Err(Error::config(
                 "plant.surface",
-                "a robot on a differential-drive base holds no surface here; leave plant.surface out",
+                "a robot on a differential-drive base holds no surface (a base with a surface is not supported); leave plant.surface out",
             ));
         }
         let (model, description) = self.model_and_description()?;
