@@ -66,7 +66,7 @@ def config() -> mf.Config:
     cfg = mf.Config(plant=plant())  # type: ignore[arg-type]
     times = np.round(np.arange(0.0, DURATION + 1.0 + SAMPLE / 2, SAMPLE), 12)
     ref = basepath.base_path_reference(
-        cfg, basepath.Circle(radius=RADIUS, speed=SPEED, ramp=RAMP), times
+        cfg, basepath.Circle(radius=RADIUS, speed=SPEED, ramp=RAMP), times.tolist()
     )
     controller = mf.Controller(
         law="adaptive",

@@ -29,6 +29,7 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -135,9 +136,8 @@ class Points:
         p = np.asarray(self.points, dtype=float)
         # second order at the ends too (where there are three points): the start's
         # heading is checked against the base's
-        d = np.gradient(
-            p, np.asarray(self.times, dtype=float), axis=0, edge_order=min(2, len(p) - 1)
-        )
+        order: Literal[1, 2] = 2 if len(p) > 2 else 1
+        d = np.gradient(p, np.asarray(self.times, dtype=float), axis=0, edge_order=order)
         return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
 
     def arc(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
