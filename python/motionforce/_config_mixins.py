@@ -28,6 +28,10 @@ class UrdfJoints:
             # a surface that is no table of a kind stays as given, for the core to name
             with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
                 self.surface = made(dict(surface), typing.get_type_hints(type(self))["surface"])
+        base = getattr(self, "base", None)
+        if isinstance(base, Mapping) and not dataclasses.is_dataclass(base):
+            with contextlib.suppress(TypeError, ValueError, KeyError, AttributeError):
+                self.base = made(dict(base), typing.get_type_hints(type(self))["base"])
 
     @property
     def joint_names(self) -> tuple[str, ...]:

@@ -15,6 +15,7 @@ import os
 import types
 import typing
 import warnings
+from collections.abc import Mapping
 from typing import Any, Union
 
 import numpy as np
@@ -81,6 +82,9 @@ def plain(value: Any) -> Any:
             or kind in kinds[name]
             or plain(getattr(value, name)) != defaults[name]
         )
+    if isinstance(value, Mapping):
+        # a kind's key left at None (a wheel's radius from the file) is not written
+        names = tuple(name for name in names if getattr(value, name) is not None)
     return {name: plain(getattr(value, name)) for name in names}
 
 

@@ -32,12 +32,16 @@ import tomli_w
 import motionforce._core as _core
 
 from ._config_classes import (
+    BASES,
     PLANT_CLASSES,
     SURFACES,
+    BaseConfig,
     CartOnRail,
     ConfigTable,
     Controller,
+    DifferentialDriveBase,
     Disturbance,
+    FixedBase,
     JointValues,
     KnifeEdge,
     NLinkArm,
@@ -88,9 +92,13 @@ __all__ = [
     "PlaneSurface",
     "SphereSurface",
     "PointSurface",
+    "BaseConfig",
+    "FixedBase",
+    "DifferentialDriveBase",
     "JointValues",
     "PLANTS",
     "SURFACES",
+    "BASES",
     "TABLE_SCHEMAS",
 ]
 
@@ -319,6 +327,9 @@ class Config(ConfigTable):
         """Whether the plant's constraint is holonomic (its force is controlled)."""
         if isinstance(self.plant, PythonPlant):
             return self.plant.holonomic
+        if isinstance(self.plant, UrdfRobot):
+            # a robot on a moving base rolls (nonholonomic) and holds no surface
+            return getattr(self.plant.base, "kind", "fixed") == "fixed"
         return self.plant.kind not in NONHOLONOMIC
 
     def python_plant(self) -> PythonPlant | None:
@@ -449,7 +460,7 @@ def _not_held(data: dict[str, Any], parts: list[str], node: dict[str, Any]) -> s
 
 def _is_tagged(tp: Any) -> bool:
     """Whether ``tp`` is the union of a tagged table's kinds (plant, surface)."""
-    return tp is not None and (tp == PlantConfig or tp == SurfaceConfig)
+    return tp is not None and (tp == PlantConfig or tp == SurfaceConfig or tp == BaseConfig)
 
 
 def _may_hold(data: dict[str, Any], table: list[str], key: str) -> bool:
