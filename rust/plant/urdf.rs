@@ -11,8 +11,8 @@
 //! in one velocity pass.
 
 use super::completion::{Completion, WarmStart};
-use super::registry::Assembler;
-use super::wheeled::BaseTable;
+use super::registry::{Assembler, PlantTable};
+use super::wheeled::{self, BaseTable, DifferentialDrive, WheeledPlant};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{Error, Num, Result};
@@ -1295,11 +1295,40 @@ impl UrdfTable {
 
 impl UrdfTable {
     /// The build of a table whose base is fixed: the robot's tip on its surface.
-    pub(super) fn build_fixed<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+    fn build_fixed<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let (plant, q0, qdot0) = self.plant_and_start()?;
         plant.check_on_surface(&q0)?;
         self.check_dynamics(&plant, &q0)?;
         assembler.assemble(plant, &q0, &qdot0)
+    }
+
+    /// The wheeled plant this table describes (its base moves) and its
+    /// initial state `(q0, q0')` over `x, y, theta` and the moving joints.
+    pub fn wheeled_plant_and_start(&self) -> Result<(WheeledPlant, Vec<f64>, Vec<f64>)> {
+        if self.surface != default_surface() {
+            return Err(Error::config(
+                "plant.surface",
+                "a robot on a differential-drive base holds no surface (a base with a surface is not supported); leave plant.surface out",
+            ));
+        }
+        let (model, description) = self.model_and_description()?;
+        let locked: Vec<String> = self.locked.0.keys().cloned().collect();
+        let drive = DifferentialDrive::new(&model, &description, &locked, &self.base)?;
+        let (q0, qdot0) = self.start(model.joint_names())?;
+        Ok((WheeledPlant::new(model, drive), q0, qdot0))
+    }
+}
+
+impl PlantTable for UrdfTable {
+    const HOLONOMIC: Option<bool> = None;
+
+    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+        if self.base.moves() {
+            let (plant, q0, qdot0) = self.wheeled_plant_and_start()?;
+            wheeled::build(plant, &q0, &qdot0, assembler)
+        } else {
+            self.build_fixed(assembler)
+        }
     }
 }
 

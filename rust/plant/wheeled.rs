@@ -23,7 +23,7 @@
 //! singular); the base's `x, y, theta` follow from the wheels, with no
 //! feedback on them.
 
-use super::registry::{Assembler, PlantTable};
+use super::registry::Assembler;
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{Error, Num, Result};
@@ -603,12 +603,16 @@ impl Plant<Dynamic> for WheeledPlant {
     }
 }
 
-/// Builds the wheeled plant of a URDF table whose base moves, hands it to
-/// `assembler` with the table's initial state.
-pub(super) fn build<A: Assembler>(table: &super::UrdfTable, assembler: A) -> Result<A::Output> {
-    let (plant, q0, qdot0) = table.wheeled_plant_and_start()?;
-    let q = DVector::from_column_slice(&q0);
-    let qd = DVector::from_column_slice(&qdot0);
+/// Checks the wheeled plant `plant` at its initial state `(q0, q0')` (over
+/// `x, y, theta` and the moving joints) and hands it to `assembler`.
+pub(super) fn build<A: Assembler>(
+    plant: WheeledPlant,
+    q0: &[f64],
+    qdot0: &[f64],
+    assembler: A,
+) -> Result<A::Output> {
+    let q = DVector::from_column_slice(q0);
+    let qd = DVector::from_column_slice(qdot0);
     if q.len() == plant.model.nq() && qd.len() == q.len() {
         let (pos, nu) = plant.reduce(&q, &qd)?;
         super::check_plant(&plant, &pos, &nu).map_err(|e| match e {
@@ -621,37 +625,7 @@ pub(super) fn build<A: Assembler>(table: &super::UrdfTable, assembler: A) -> Res
             other => other,
         })?;
     }
-    assembler.assemble(plant, &q0, &qdot0)
-}
-
-impl super::UrdfTable {
-    /// The wheeled plant this table describes (its base moves) and its
-    /// initial state `(q0, q0')` over `x, y, theta` and the moving joints.
-    pub fn wheeled_plant_and_start(&self) -> Result<(WheeledPlant, Vec<f64>, Vec<f64>)> {
-        if self.surface != super::urdf::default_surface() {
-            return Err(Error::config(
-                "plant.surface",
-                "a robot on a differential-drive base holds no surface (a base with a surface is not supported); leave plant.surface out",
-            ));
-        }
-        let (model, description) = self.model_and_description()?;
-        let locked: Vec<String> = self.locked.0.keys().cloned().collect();
-        let drive = DifferentialDrive::new(&model, &description, &locked, &self.base)?;
-        let (q0, qdot0) = self.start(model.joint_names())?;
-        Ok((WheeledPlant::new(model, drive), q0, qdot0))
-    }
-}
-
-impl PlantTable for super::UrdfTable {
-    const HOLONOMIC: Option<bool> = None;
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        if self.base.moves() {
-            build(self, assembler)
-        } else {
-            self.build_fixed(assembler)
-        }
-    }
+    assembler.assemble(plant, q0, qdot0)
 }
 
 #[cfg(test)]
