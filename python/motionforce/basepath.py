@@ -33,7 +33,9 @@ from typing import Literal
 
 import numpy as np
 
-from . import _args, _core
+import motionforce._core as _core
+
+from . import _args
 from .config import Config, PlantConfig, Reference
 from .errors import InputError
 

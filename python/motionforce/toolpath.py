@@ -29,7 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _args, _core
+import motionforce._core as _core
+
+from . import _args
 from .config import PLANTS, Config, PlantConfig, Reference, shown
 from .errors import ConfigError, InputError
 
