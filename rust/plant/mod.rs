@@ -203,6 +203,27 @@ pub struct JointLimit {
     pub upper: f64,
 }
 
+impl JointLimit {
+    /// The position limits of a rigid-body model's coordinates that have
+    /// them (a URDF's revolute and prismatic joints), in the order of `q`.
+    pub fn of_model(model: &crate::rigid_body::Model) -> Vec<JointLimit> {
+        model
+            .joint_names()
+            .iter()
+            .zip(model.joint_limits())
+            .enumerate()
+            .filter_map(|(index, (name, limits))| {
+                limits.position.map(|(lower, upper)| JointLimit {
+                    index,
+                    name: name.as_str().into(),
+                    lower,
+                    upper,
+                })
+            })
+            .collect()
+    }
+}
+
 /// A reduced state `(pos, nu)`: `(q1, q1')` or `(q, z')`.
 pub type ReducedState<S> = (OVector<f64, <S as Sizes>::P>, OVector<f64, <S as Sizes>::R>);
 

@@ -289,20 +289,7 @@ impl UrdfPlant {
         let independent = (0..n).filter(|k| !dependent.contains(k)).collect();
         let q2: Vec<f64> = dependent.iter().map(|&k| q0[k]).collect();
         let r = n - l;
-        let limits = model
-            .joint_names()
-            .iter()
-            .zip(model.joint_limits())
-            .enumerate()
-            .filter_map(|(index, (name, limits))| {
-                limits.position.map(|(lower, upper)| JointLimit {
-                    index,
-                    name: name.as_str().into(),
-                    lower,
-                    upper,
-                })
-            })
-            .collect();
+        let limits = JointLimit::of_model(&model);
         Ok(UrdfPlant {
             model: Arc::new(model),
             surface,

@@ -404,20 +404,7 @@ impl WheeledPlant {
         let n = model.nq();
         let mut order = drive.wheels.to_vec();
         order.extend((3..n).filter(|k| !drive.wheels.contains(k)));
-        let limits = model
-            .joint_names()
-            .iter()
-            .zip(model.joint_limits())
-            .enumerate()
-            .filter_map(|(index, (name, limits))| {
-                limits.position.map(|(lower, upper)| JointLimit {
-                    index,
-                    name: name.as_str().into(),
-                    lower,
-                    upper,
-                })
-            })
-            .collect();
+        let limits = JointLimit::of_model(&model);
         let k = n - 3;
         WheeledPlant {
             model: Arc::new(model),
