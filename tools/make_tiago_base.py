@@ -11,16 +11,13 @@ extra installed:
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
+from scenario_file import write
 
 import motionforce as mf
 from motionforce import basepath
-from motionforce._files import atomic_open
 from motionforce.config import DifferentialDriveBase
-
-OUT = Path(__file__).resolve().parents[1] / "python" / "motionforce" / "scenarios"
 
 PATH = "robot:tiago_description/robots/tiago.urdf"
 WHEELS = ("wheel_left_joint", "wheel_right_joint")
@@ -88,20 +85,6 @@ def config() -> mf.Config:
         dt=DT,
         record_every=round(0.01 / DT),
     )
-
-
-def write(name: str, cfg: mf.Config, header: list[str]) -> None:
-    text = cfg.replace(reference=dataclasses.replace(cfg.reference, times=[], values=[])).to_toml()
-    times = "times = [" + ", ".join(repr(t) for t in cfg.reference.times) + "]"
-    rows = ",\n".join(
-        "    [" + ", ".join(repr(v) for v in row) + "]" for row in cfg.reference.values
-    )
-    text = text.replace("times = []", times, 1).replace("values = []", f"values = [\n{rows},\n]", 1)
-    body = "".join(f"# {line}\n" if line else "#\n" for line in header) + text
-    mf.Config.from_toml(body)  # the file reads back
-    with atomic_open(OUT / f"{name}.toml", "w", encoding="utf-8") as f:
-        f.write(body)
-    print("wrote", OUT / f"{name}.toml")
 
 
 def main() -> None:

@@ -16,12 +16,11 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from scenario_file import write
 
 import motionforce as mf
 from motionforce import toolpath
 from motionforce._files import atomic_open
-
-OUT = Path(__file__).resolve().parents[1] / "python" / "motionforce" / "scenarios"
 
 Q0 = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
 """A posture with tool0 pointing down over the table, 0.58 m out in front."""
@@ -96,20 +95,6 @@ def base() -> tuple[mf.Config, toolpath.Circle]:
     cfg = mf.Config(plant=p)  # type: ignore[arg-type]
     ref = toolpath.tool_path_reference(cfg, path, times, lambda_d=[10.0])
     return cfg.replace(reference=ref, duration=DURATION), path
-
-
-def write(name: str, cfg: mf.Config, header: list[str]) -> None:
-    text = cfg.replace(reference=dataclasses.replace(cfg.reference, times=[], values=[])).to_toml()
-    times = "times = [" + ", ".join(repr(t) for t in cfg.reference.times) + "]"
-    rows = ",\n".join(
-        "    [" + ", ".join(repr(v) for v in row) + "]" for row in cfg.reference.values
-    )
-    text = text.replace("times = []", times, 1).replace("values = []", f"values = [\n{rows},\n]", 1)
-    body = "".join(f"# {line}\n" if line else "#\n" for line in header) + text
-    mf.Config.from_toml(body)  # the file reads back
-    with atomic_open(OUT / f"{name}.toml", "w", encoding="utf-8") as f:
-        f.write(body)
-    print("wrote", OUT / f"{name}.toml")
 
 
 PAYLOADS = (0.0, 0.5, 1.0, 1.5, 2.0)

@@ -1,0 +1,28 @@
+"""Writes a scenario file of python/motionforce/scenarios/ from a configuration whose
+reference is a table: its times on one line and each row of values on its own, under a
+comment header, read back before it is written. Shared by the tools that make scenarios
+(make_ur5_table.py, make_tiago_base.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import motionforce as mf
+from motionforce._files import atomic_open
+
+OUT = Path(__file__).resolve().parents[1] / "python" / "motionforce" / "scenarios"
+
+
+def write(name: str, cfg: mf.Config, header: list[str]) -> None:
+    text = cfg.replace(reference=dataclasses.replace(cfg.reference, times=[], values=[])).to_toml()
+    times = "times = [" + ", ".join(repr(t) for t in cfg.reference.times) + "]"
+    rows = ",\n".join(
+        "    [" + ", ".join(repr(v) for v in row) + "]" for row in cfg.reference.values
+    )
+    text = text.replace("times = []", times, 1).replace("values = []", f"values = [\n{rows},\n]", 1)
+    body = "".join(f"# {line}\n" if line else "#\n" for line in header) + text
+    mf.Config.from_toml(body)  # the file reads back
+    with atomic_open(OUT / f"{name}.toml", "w", encoding="utf-8") as f:
+        f.write(body)
+    print("wrote", OUT / f"{name}.toml")
