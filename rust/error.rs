@@ -91,6 +91,21 @@ impl Error {
     }
 }
 
+/// A divergence at `t` (s) naming the first entry of the named slices that
+/// is not finite (`name[i] = x`); `Ok` where every entry is finite.
+#[inline]
+pub fn finite_or_diverged(t: f64, parts: &[(&str, &[f64])]) -> Result<()> {
+    for (name, v) in parts {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Diverged {
+                t,
+                quantity: format!("{name}[{i}] = {}", Num(*x)),
+            });
+        }
+    }
+    Ok(())
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -6,7 +6,7 @@
 //! they allocate nothing.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 pub mod structured;
 
@@ -185,52 +185,14 @@ where
         x[1] = (m[(0, 0)] * b1 - b0 * m[(1, 0)]) / det;
         return true;
     }
-    if N::try_to_usize().is_none() {
-        return eliminate_by_columns(m.as_mut_slice(), x.as_mut_slice(), n, tol);
-    }
-    for k in 0..n {
-        let mut p = k;
-        let mut best = m[(k, k)].abs();
-        for i in k + 1..n {
-            let v = m[(i, k)].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best <= tol {
-            return false;
-        }
-        if p != k {
-            m.swap_rows(k, p);
-            x.swap_rows(k, p);
-        }
-        let pivot = m[(k, k)];
-        for i in k + 1..n {
-            let f = m[(i, k)] / pivot;
-            if f != 0.0 {
-                for j in k + 1..n {
-                    m[(i, j)] -= f * m[(k, j)];
-                }
-                x[i] -= f * x[k];
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let mut acc = x[k];
-        for j in k + 1..n {
-            acc -= m[(k, j)] * x[j];
-        }
-        x[k] = acc / m[(k, k)];
-    }
-    true
+    eliminate_by_columns(m.as_mut_slice(), x.as_mut_slice(), n, tol)
 }
 
-/// [`solve_in_place`]'s elimination on a matrix of dynamic size, `m` column
-/// by column as it is stored (`m[i + j n]`): the factors are kept below the
-/// diagonal and each column updated in one contiguous pass, which applies to
-/// each entry the very operations of the row-by-row loop, in the same order,
-/// so that the result is the same to the bit.
+/// [`solve_in_place`]'s elimination and back substitution, `m` column by
+/// column as it is stored (`m[i + j n]`): the factors are kept below the
+/// diagonal and each column updated in one contiguous pass. Inlined, so that
+/// a fixed size's loops have their bounds known.
+#[inline(always)]
 fn eliminate_by_columns(m: &mut [f64], x: &mut [f64], n: usize, tol: f64) -> bool {
     for k in 0..n {
         let (mut p, mut best) = (k, m[k + k * n].abs());
@@ -410,15 +372,15 @@ where
 /// .. `e_{r-1}` in order (a reduction `L` with an identity row for each
 /// tracked coordinate, wherever they sit), or `None` when there are no such
 /// rows or the others are not `c` in number. At most [`MAX_OTHER_ROWS`].
-fn identity_rows<N: Dim, R: Dim, C: Dim>(
+fn identity_rows<N: Dim, R: Dim>(
     w: &OMatrix<f64, N, R>,
-    c: C,
+    c: usize,
 ) -> Option<[usize; MAX_OTHER_ROWS]>
 where
     DefaultAllocator: Allocator<N, R>,
 {
     let (n, r) = w.shape();
-    if n != r + c.value() || c.value() > MAX_OTHER_ROWS {
+    if n != r + c || c > MAX_OTHER_ROWS {
         return None;
     }
     let mut rest = [0; MAX_OTHER_ROWS];
@@ -427,7 +389,7 @@ where
         let unit = next < r && (0..r).all(|j| w[(i, j)] == f64::from(u8::from(j == next)));
         if unit {
             next += 1;
-        } else if others < c.value() {
+        } else if others < c {
             rest[others] = i;
             others += 1;
         } else {
@@ -435,28 +397,6 @@ where
         }
     }
     (next == r).then_some(rest)
-}
-
-/// The rows `A` of `w = [I; A]` (identity rows anywhere) when [`spectral_norm`]
-/// takes the `A A^T` shortcut. Below three columns
-/// the Gram matrix's eigenvalue has a closed form as cheap as the shortcut:
-/// there only the identity on top takes it, which keeps the rounding the
-/// small plants have always had.
-fn shortcut_rows<N: Dim, R: Dim, C: Dim>(
-    w: &OMatrix<f64, N, R>,
-    c: C,
-) -> Option<[usize; MAX_OTHER_ROWS]>
-where
-    DefaultAllocator: Allocator<N, R>,
-{
-    let r = w.ncols();
-    identity_rows(w, c).filter(|rest| {
-        r > 2
-            || rest[..c.value()]
-                .iter()
-                .enumerate()
-                .all(|(i, &row)| row == r + i)
-    })
 }
 
 /// The most rows besides the identity [`spectral_norm`] takes its shortcut for.
@@ -580,17 +520,18 @@ pub fn sym_eigenvalues_into<R: Dim>(
     }
 }
 
+crate::dims::allocator_bound! {
+    /// The shapes [`spectral_norm`] and its buffers take, for an `n x r`
+    /// matrix with `c = n - r`, as one bound.
+    SpectralAllocator<N: Dim, R: Dim, C: Dim>;
+    [N], [R], [C], [N, R], [R, N], [R, R], [C, R], [R, C], [C, C],
+}
+
 /// The buffers of [`spectral_norm`] for an `n x r` matrix with `c = n - r`.
 #[derive(Clone, Debug)]
 pub struct SpectralWorkspace<N: Dim, R: Dim, C: Dim>
 where
-    DefaultAllocator: Allocator<R, N>
-        + Allocator<R, R>
-        + Allocator<C, R>
-        + Allocator<R, C>
-        + Allocator<C, C>
-        + Allocator<R>
-        + Allocator<C>,
+    DefaultAllocator: SpectralAllocator<N, R, C>,
 {
     a: OMatrix<f64, C, R>,
     at: OMatrix<f64, R, C>,
@@ -605,13 +546,7 @@ where
 
 impl<N: Dim, R: Dim, C: Dim> SpectralWorkspace<N, R, C>
 where
-    DefaultAllocator: Allocator<R, N>
-        + Allocator<R, R>
-        + Allocator<C, R>
-        + Allocator<R, C>
-        + Allocator<C, C>
-        + Allocator<R>
-        + Allocator<C>,
+    DefaultAllocator: SpectralAllocator<N, R, C>,
 {
     /// The buffers for an `n x r` matrix with `c = n - r`.
     pub fn new(n: N, r: R, c: C) -> Self {
@@ -641,15 +576,7 @@ pub fn spectral_norm<N: Dim, R: Dim, C: Dim>(
     ws: &mut SpectralWorkspace<N, R, C>,
 ) -> f64
 where
-    DefaultAllocator: Allocator<N, R>
-        + Allocator<R, N>
-        + Allocator<R, R>
-        + Allocator<C, R>
-        + Allocator<R, C>
-        + Allocator<C, C>
-        + Allocator<N>
-        + Allocator<R>
-        + Allocator<C>,
+    DefaultAllocator: SpectralAllocator<N, R, C>,
 {
     let (n, rv) = w.shape();
     let c = ws.a.nrows();
@@ -657,7 +584,12 @@ where
         let col = w.column(0);
         return if n == 1 { col[0].abs() } else { col.norm() };
     }
-    if let Some(rest) = shortcut_rows(w, Dyn(c)) {
+    // Below three columns the Gram matrix's eigenvalue has a closed form as
+    // cheap as the shortcut: there only the identity on top takes it, which
+    // keeps the rounding the small plants have always had.
+    let shortcut = identity_rows(w, c)
+        .filter(|rest| rv > 2 || rest[..c].iter().enumerate().all(|(i, &row)| row == rv + i));
+    if let Some(rest) = shortcut {
         for j in 0..rv {
             for i in 0..c {
                 ws.a[(i, j)] = w[(rest[i], j)];
@@ -948,11 +880,11 @@ mod tests {
         // dependent ones), and a W with a unit row that is not the identity's.
         let rows = [0, 3, 1, 4, 2];
         let mixed = nalgebra::DMatrix::from_fn(5, 3, |i, j| l[(rows[i], j)]);
-        assert!(identity_rows(&mixed, nalgebra::Dyn(2)).is_some());
+        assert!(identity_rows(&mixed, 2).is_some());
         assert!((norm_of!(mixed, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
         let mut not_l = mixed.clone();
         not_l[(2, 2)] = 0.5;
-        assert!(identity_rows(&not_l, nalgebra::Dyn(2)).is_none());
+        assert!(identity_rows(&not_l, 2).is_none());
         let want = not_l.singular_values().max();
         assert!((norm_of!(not_l, nalgebra::Dyn(2)) - want).abs() < 1e-13 * want);
     }

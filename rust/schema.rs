@@ -178,6 +178,21 @@ pub struct TaggedSchema {
     pub kinds: Vec<KindSchema>,
 }
 
+impl TaggedSchema {
+    /// The schema of the kinds `kinds` (the first the default), each with
+    /// its table, in the same order.
+    pub fn of(kinds: &[&'static str], tables: impl IntoIterator<Item = TableSchema>) -> Self {
+        TaggedSchema {
+            default_kind: kinds[0],
+            kinds: kinds
+                .iter()
+                .zip(tables)
+                .map(|(&kind, table)| KindSchema { kind, table })
+                .collect(),
+        }
+    }
+}
+
 /// A key of a [`kind_keys!`] table as read: the value given, else its
 /// default, else (a key with no default) serde's missing-field error.
 macro_rules! kind_key {

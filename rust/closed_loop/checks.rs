@@ -4,7 +4,7 @@
 
 use super::state::LoopState;
 use crate::dims::{Sizes, SizesAllocator};
-use crate::error::{Error, Num, Result};
+use crate::error::{finite_or_diverged, Error, Num, Result};
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
@@ -59,15 +59,7 @@ where
 
 /// The torque `tau` and force `lambda` applied at `t` are finite.
 pub(crate) fn check_finite(t: f64, tau: &[f64], lambda: &[f64]) -> Result<()> {
-    for (name, v) in [("tau", tau), ("lambda", lambda)] {
-        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(Error::Diverged {
-                t,
-                quantity: format!("{name}[{i}] = {}", Num(*x)),
-            });
-        }
-    }
-    Ok(())
+    finite_or_diverged(t, &[("tau", tau), ("lambda", lambda)])
 }
 
 /// The acceleration `q''` recorded at `t` is finite.
@@ -75,11 +67,5 @@ pub(crate) fn check_qddot<N: Dim>(t: f64, qddot: &OVector<f64, N>) -> Result<()>
 where
     DefaultAllocator: Allocator<N>,
 {
-    if let Some((i, x)) = qddot.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(Error::Diverged {
-            t,
-            quantity: format!("qddot[{i}] = {}", Num(*x)),
-        });
-    }
-    Ok(())
+    finite_or_diverged(t, &[("qddot", qddot.as_slice())])
 }

@@ -212,26 +212,6 @@ impl<S: Sizes> Controller<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// [`Controller::decide_into`] by value: the torque and state rates from
-    /// the plant terms, the reference and the measured force `lambda`, in
-    /// buffers allocated here (on the stack for a plant of fixed size).
-    pub fn decide(
-        &self,
-        kind: ConstraintKind,
-        t: f64,
-        terms: &Terms<S>,
-        state: &ControllerState<S>,
-        r: &RefSample<S::R, S::C>,
-        lambda: &OVector<f64, S::C>,
-    ) -> Result<(Decision<S>, MotionCommand<S>)> {
-        let mut ws = ControllerWorkspace::for_terms(terms);
-        let estimates = self.law.estimates();
-        let mut dec = Decision::zeros(terms, estimates);
-        let mut mo = MotionCommand::zeros(terms, estimates);
-        self.decide_into(kind, t, terms, state, r, lambda, &mut ws, &mut dec, &mut mo)?;
-        Ok((dec, mo))
-    }
-
     /// The motion command at `terms` for the reference sample `r` at time
     /// `t`, into `mo`, in the buffers of `ws`: nothing allocated.
     #[inline(always)]

@@ -9,7 +9,9 @@
 //! them (a Drake `LeafSystem`, a python-control `nlsys`).
 
 use super::guard::{drift, DriftRecord, Guard, OnDrift, Status};
-use super::{Controller, ControllerState};
+use super::{
+    ControlLaw, Controller, ControllerState, ControllerWorkspace, Decision, MotionCommand,
+};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::plant::Plant;
@@ -232,9 +234,23 @@ where
             });
         }
         let r = self.reference.at(t);
-        let (dec, _) = self
-            .controller
-            .decide(Pl::KIND, t, &terms, self.state, &r, lambda)?;
+        // Buffers of this call (on the stack for a plant of fixed size).
+        let mut ws = ControllerWorkspace::for_terms(&terms);
+        let estimates = self.controller.law.estimates();
+        let mut dec = Decision::zeros(&terms, estimates);
+        let mut mo = MotionCommand::zeros(&terms, estimates);
+        let c = &self.controller;
+        c.decide_into(
+            Pl::KIND,
+            t,
+            &terms,
+            self.state,
+            &r,
+            lambda,
+            &mut ws,
+            &mut dec,
+            &mut mo,
+        )?;
         let mut tau = dec.tau;
         if !finite(tau.as_slice()) {
             return Err(not_finite(t, &[("tau", tau.as_slice())]));

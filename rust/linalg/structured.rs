@@ -30,7 +30,7 @@ impl Blocks {
     {
         let (n, r) = w.shape();
         let l = n.checked_sub(r)?;
-        identity_rows(w, nalgebra::Dyn(l)).map(|rest| Blocks { rest, l })
+        identity_rows(w, l).map(|rest| Blocks { rest, l })
     }
 
     /// The rows of `A` in `W`.

@@ -15,7 +15,7 @@ use super::registry::{Assembler, PlantTable};
 use super::wheeled::{self, BaseTable, DifferentialDrive, WheeledPlant};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
-use crate::error::{Error, Num, Result};
+use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::urdf_reader::Description;
 use crate::rigid_body::{Model, Options, RigidBodyData};
@@ -504,14 +504,10 @@ impl UrdfPlant {
     ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
-        for (name, v) in [("position", q1), ("velocity", nu)] {
-            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(Error::Diverged {
-                    t: f64::NAN,
-                    quantity: format!("{name}[{i}] = {}", crate::error::Num(*x)),
-                });
-            }
-        }
+        finite_or_diverged(
+            f64::NAN,
+            &[("position", q1.as_slice()), ("velocity", nu.as_slice())],
+        )?;
         let UrdfData { scratch, warm } = data;
         let Scratch {
             ws,
@@ -963,20 +959,12 @@ fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
 impl SurfaceTable {
     /// The surface's kinds and each kind's keys, as declared above.
     pub fn schema() -> crate::schema::TaggedSchema {
-        use crate::schema::KindSchema;
         let tables = [
             PlaneKeys::table_schema(),
             SphereKeys::table_schema(),
             PointKeys::table_schema(),
         ];
-        crate::schema::TaggedSchema {
-            default_kind: SURFACE_KINDS[0],
-            kinds: SURFACE_KINDS
-                .iter()
-                .zip(tables)
-                .map(|(&kind, table)| KindSchema { kind, table })
-                .collect(),
-        }
+        crate::schema::TaggedSchema::of(SURFACE_KINDS, tables)
     }
 
     fn build(&self) -> Result<Surface> {

@@ -26,7 +26,7 @@
 use super::registry::Assembler;
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
-use crate::error::{Error, Num, Result};
+use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::rigid_body::urdf_reader::{Description, JointKind};
 use crate::rigid_body::{Model, RigidBodyData};
 use crate::schema::kind_keys;
@@ -126,19 +126,11 @@ impl<'de> serde::Deserialize<'de> for BaseTable {
 impl BaseTable {
     /// The base's kinds and each kind's keys, as declared above.
     pub fn schema() -> crate::schema::TaggedSchema {
-        use crate::schema::KindSchema;
         let tables = [
             FixedKeys::table_schema(),
             DifferentialDriveKeys::table_schema(),
         ];
-        crate::schema::TaggedSchema {
-            default_kind: BASE_KINDS[0],
-            kinds: BASE_KINDS
-                .iter()
-                .zip(tables)
-                .map(|(&kind, table)| KindSchema { kind, table })
-                .collect(),
-        }
+        crate::schema::TaggedSchema::of(BASE_KINDS, tables)
     }
 
     /// Whether the root link moves on the floor.
@@ -486,14 +478,10 @@ impl Plant<Dynamic> for WheeledPlant {
         ws: &mut RigidBodyData,
         out: &mut Terms<Dynamic>,
     ) -> Result<()> {
-        for (name, v) in [("position", q), ("velocity", nu)] {
-            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(Error::Diverged {
-                    t: f64::NAN,
-                    quantity: format!("{name}[{i}] = {}", Num(*x)),
-                });
-            }
-        }
+        finite_or_diverged(
+            f64::NAN,
+            &[("position", q.as_slice()), ("velocity", nu.as_slice())],
+        )?;
         let (n, k) = (self.model.nq(), self.order.len());
         if out.d.shape() != (n, n) || out.j.shape() != (3, n) || out.w.shape() != (n, k) {
             *out = Terms::zeros(&self.dims);
