@@ -12,8 +12,6 @@
 use super::data::RigidBodyData;
 use super::model::Model;
 use super::spatial::Force;
-use super::Step;
-use crate::error::Result;
 use nalgebra::DMatrix;
 
 /// Each subtree's `B`, after both kinematic passes.
@@ -50,17 +48,8 @@ pub(super) fn fill_coriolis(model: &Model, data: &mut RigidBodyData) {
     }
 }
 
-impl Model {
+model_terms! {
     /// The Coriolis matrix `C(q, q')`: `C q'` is the velocity part of
     /// [`Model::bias`], and `D' - 2C` is skew-symmetric.
-    pub fn coriolis<'w>(
-        &self,
-        q: &[f64],
-        qdot: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w DMatrix<f64>> {
-        use Step::*;
-        self.pass(data, &[Positions(q), Velocities(qdot), Composite, Coriolis])?;
-        Ok(&data.c)
-    }
+    pub fn coriolis(q, qdot) -> DMatrix<f64> = [Positions(q), Velocities(qdot), Composite, Coriolis] => c;
 }

@@ -5,8 +5,6 @@
 
 use super::data::RigidBodyData;
 use super::model::Model;
-use super::Step;
-use crate::error::Result;
 use nalgebra::DMatrix;
 
 /// Each body's composite inertia, after [`kinematics::positions`].
@@ -28,11 +26,8 @@ pub(super) fn fill_inertia(model: &Model, data: &mut RigidBodyData) {
     }
 }
 
-impl Model {
+model_terms! {
     /// The joint-space inertia matrix `D(q)` (symmetric positive definite for
     /// a model whose every joint moves some mass).
-    pub fn inertia<'w>(&self, q: &[f64], data: &'w mut RigidBodyData) -> Result<&'w DMatrix<f64>> {
-        self.pass(data, &[Step::Positions(q), Step::Composite, Step::Inertia])?;
-        Ok(&data.d)
-    }
+    pub fn inertia(q) -> DMatrix<f64> = [Positions(q), Composite, Inertia] => d;
 }

@@ -61,45 +61,21 @@ pub(super) fn fill_jacobian_rate(model: &Model, data: &mut RigidBodyData) {
     }
 }
 
-impl Model {
+model_terms! {
     /// The tip point's world position (m).
-    pub fn tip_position<'w>(
-        &self,
-        q: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w Vector3<f64>> {
-        self.pass(data, &[Step::Placements(q), Step::TipPosition])?;
-        Ok(&data.position)
-    }
+    pub fn tip_position(q) -> Vector3<f64> = [Placements(q), TipPosition] => position;
 
     /// The tip point's linear Jacobian in the world frame (3 x n): its
     /// velocity is `J q'`.
-    pub fn tip_jacobian<'w>(
-        &self,
-        q: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w Matrix3xX<f64>> {
-        use Step::*;
-        self.pass(data, &[Placements(q), TipPosition, Jacobian])?;
-        Ok(&data.jacobian)
-    }
+    pub fn tip_jacobian(q) -> Matrix3xX<f64> = [Placements(q), TipPosition, Jacobian] => jacobian;
 
     /// `J'(q, q') q'` (m/s²): the tip point's acceleration when `q'' = 0`, so
     /// that its acceleration is `J q'' + J' q'`.
-    pub fn tip_jdot_qdot<'w>(
-        &self,
-        q: &[f64],
-        qdot: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w Vector3<f64>> {
-        use Step::*;
-        self.pass(
-            data,
-            &[Placements(q), Velocities(qdot), TipPosition, JdotQdot],
-        )?;
-        Ok(&data.jdot_qdot)
-    }
+    pub fn tip_jdot_qdot(q, qdot) -> Vector3<f64> =
+        [Placements(q), Velocities(qdot), TipPosition, JdotQdot] => jdot_qdot;
+}
 
+impl Model {
     /// The tip's Jacobian and its rate `J'(q, q')` (3 x n each, m/rad and
     /// m/(rad s)) in one pass, with `J' q'` (m/s²); read them from `data`.
     pub fn tip_jacobian_and_rate(

@@ -31,6 +31,32 @@
 //! assert!((data.gravity_torque()[0] - 2.0 * 9.81 * 0.5f64.sin()).abs() < 1e-14);
 //! ```
 
+/// Declares terms of [`Model`], each one pass of the [`Step`]s it needs with
+/// `data` as the buffers, read off the field of `data` the pass fills: `pub
+/// fn name(coordinates) -> Type = [steps] => field;`, each coordinate a slice
+/// the steps read.
+macro_rules! model_terms {
+    ($(
+        $(#[doc = $doc:literal])*
+        pub fn $name:ident($($arg:ident),*) -> $ty:ty = [$($step:expr),* $(,)?] => $field:ident;
+    )*) => {
+        impl $crate::rigid_body::Model {
+            $(
+                $(#[doc = $doc])*
+                pub fn $name<'w>(
+                    &self,
+                    $($arg: &[f64],)*
+                    data: &'w mut $crate::rigid_body::RigidBodyData,
+                ) -> $crate::error::Result<&'w $ty> {
+                    use $crate::rigid_body::Step::*;
+                    self.pass(data, &[$($step),*])?;
+                    Ok(&data.$field)
+                }
+            )*
+        }
+    };
+}
+
 mod coriolis;
 mod crba;
 mod data;

@@ -9,8 +9,6 @@ use super::data::RigidBodyData;
 use super::model::Model;
 use super::spatial::Force;
 use super::spatial::Motion;
-use super::Step;
-use crate::error::Result;
 use nalgebra::{DVector, Vector3};
 
 /// The base's fictitious acceleration that stands for gravity.
@@ -87,19 +85,10 @@ pub(super) fn fill_gravity(model: &Model, data: &mut RigidBodyData) {
     }
 }
 
-impl Model {
+model_terms! {
     /// `C(q, q') q' + G(q)`: the joint torques (N m, or N for a prismatic
     /// joint) that hold the robot at `q'' = 0`.
-    pub fn bias<'w>(
-        &self,
-        q: &[f64],
-        qdot: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w DVector<f64>> {
-        use Step::*;
-        self.pass(data, &[Positions(q), Velocities(qdot), Bias])?;
-        Ok(&data.bias)
-    }
+    pub fn bias(q, qdot) -> DVector<f64> = [Positions(q), Velocities(qdot), Bias] => bias;
 
     /// `C(q, q') x` (N m, or N for a prismatic joint, for `x` in rad/s or
     /// m/s) without the matrix: by Newton-Euler with two velocities, `O(n)`
@@ -107,26 +96,9 @@ impl Model {
     /// product with `x` to rounding. With `x = q'` it is the velocity part
     /// of [`Model::bias`]; with Slotine and Li's reference velocity `x =
     /// q'_r` it is the `C q'_r` of a passivity-based law.
-    pub fn coriolis_product<'w>(
-        &self,
-        q: &[f64],
-        qdot: &[f64],
-        x: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w DVector<f64>> {
-        use Step::*;
-        self.pass(data, &[Positions(q), Velocities(qdot), CoriolisProduct(x)])?;
-        Ok(&data.coriolis_product)
-    }
+    pub fn coriolis_product(q, qdot, x) -> DVector<f64> =
+        [Positions(q), Velocities(qdot), CoriolisProduct(x)] => coriolis_product;
 
     /// The gravity torques `G(q)` (N m, or N for a prismatic joint).
-    pub fn gravity_torque<'w>(
-        &self,
-        q: &[f64],
-        data: &'w mut RigidBodyData,
-    ) -> Result<&'w DVector<f64>> {
-        use Step::*;
-        self.pass(data, &[Positions(q), Composite, Gravity])?;
-        Ok(&data.g)
-    }
+    pub fn gravity_torque(q) -> DVector<f64> = [Positions(q), Composite, Gravity] => g;
 }
