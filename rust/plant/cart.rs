@@ -8,12 +8,10 @@
 //! `D = diag(m, m, I)`, `C = 0`, `G = (0, m g, 0)`, `J = [0, 1, 0]`,
 //! `L = [[1, 0], [0, 0], [0, 1]]`, `L' = 0`.
 
-use super::registry::{Assembler, PlantTable};
+use super::registry::plant_table;
 use super::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Fixed};
 use crate::error::{Error, Num, Result};
-use crate::schema::declared_table;
-use crate::validate::{finite, positive};
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// The cart.
@@ -99,35 +97,23 @@ impl Plant<Fixed<3, 3, 2, 1, 2>> for CartOnRail {
     }
 }
 
-declared_table! {
+plant_table! {
     /// A fully actuated cart on a horizontal rail (y = 0) in a vertical
     /// plane: q = [x, y, theta] (m, m, rad); the rail h(q) = y holds y at 0,
     /// so q1 = [x, theta] is tracked and lambda is the rail's normal force
     /// on the cart (N, positive upwards); inputs: forces f_x, f_y (N) and a
     /// torque (N m), B = I.
+    #[plant(CartOnRail, holonomic = true)]
     pub struct CartOnRailTable {
         /// Mass (kg). Default 2.
-        pub m: f64 = 2.0,
+        pub m: f64 = 2.0 => positive,
         /// Moment of inertia about the reference point (kg m^2). Default 0.5.
-        pub inertia: f64 = 0.5,
+        pub inertia: f64 = 0.5 => positive,
         /// Gravitational acceleration (m/s^2), along -y. Default 9.8.
-        pub g: f64 = 9.8,
+        pub g: f64 = 9.8 => finite,
         /// Initial [x, y, theta] (m, m, rad), on the rail (y = 0). Default 0.
         pub q0: Vec<f64> = vec![0.0, 0.0, 0.0],
         /// Initial velocities, along the rail (y' = 0). Default 0.
         pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0],
-    }
-}
-
-impl PlantTable for CartOnRailTable {
-    const HOLONOMIC: Option<bool> = Some(true);
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        let plant = CartOnRail {
-            m: positive(self.m, "plant.m")?,
-            inertia: positive(self.inertia, "plant.inertia")?,
-            g: finite(self.g, "plant.g")?,
-        };
-        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }

@@ -28,11 +28,9 @@
 //! sin theta lambda_y))`, the force and its torque about the axle.
 
 use super::planar::{PlanarChaplygin, PlanarSizes};
-use super::registry::{Assembler, PlantTable};
+use super::registry::plant_table;
 use super::Terms;
 use crate::error::Result;
-use crate::schema::declared_table;
-use crate::validate::positive;
 use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector4};
 
 /// The disk: a uniform thin disk of radius `radius` and mass `m`.
@@ -83,7 +81,7 @@ impl PlanarChaplygin<4, 2> for RollingDisk {
     }
 }
 
-declared_table! {
+plant_table! {
     /// A vertical disk rolling without slipping on the plane (section
     /// III-B): q = [x, y, theta, phi] (contact point m, m; heading rad;
     /// rolling angle rad); outputs z = [phi, theta]; inputs: the rolling and
@@ -92,27 +90,16 @@ declared_table! {
     /// [[1, 0, 0, -R cos theta], [0, 1, 0, -R sin theta]]`, and `lambda` (N)
     /// is the ground's horizontal force on the disk at the contact, in the
     /// plane's x and y (`f = J^T lambda` on the disk; docs/conventions.md).
+    #[plant(RollingDisk, holonomic = false)]
     pub struct RollingDiskTable {
         /// Mass (kg). Default 1.
-        pub m: f64 = 1.0,
+        pub m: f64 = 1.0 => positive,
         /// Radius R (m); the moments of inertia follow from m and R. Default 0.3.
-        pub radius: f64 = 0.3,
+        pub radius: f64 = 0.3 => positive,
         /// Initial [x, y, theta, phi] (m, m, rad, rad). Default 0.
         pub q0: Vec<f64> = vec![0.0, 0.0, 0.0, 0.0],
         /// Initial velocities, rolling without slipping. Default 0.
         pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0, 0.0],
-    }
-}
-
-impl PlantTable for RollingDiskTable {
-    const HOLONOMIC: Option<bool> = Some(false);
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        let plant = RollingDisk {
-            m: positive(self.m, "plant.m")?,
-            radius: positive(self.radius, "plant.radius")?,
-        };
-        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }
 

@@ -52,6 +52,57 @@ pub trait PlantTable: DeclaredTable {
     fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output>;
 }
 
+/// Declares a plant kind's table ([`crate::schema::declared_table!`])
+/// together with the plant it builds, for a kind whose plant struct is its
+/// table's checked numbers: `#[plant(Type, holonomic = bool)]` names the
+/// struct, and a field written `= default => check` is read through
+/// `crate::validate::check` (`positive`, `finite`; errors name
+/// `plant.<field>`, in the fields' order) into the struct's field of the same
+/// name. `q0` and `qdot0`, the initial state, go to the assembler.
+macro_rules! plant_table {
+    (
+        $(#[doc = $doc:literal])*
+        #[plant($plant:ident, holonomic = $holonomic:literal)]
+        pub struct $name:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                pub $field:ident : $ty:ty = $default:expr $(=> $check:ident)?
+            ),* $(,)?
+        }
+    ) => {
+        $crate::schema::declared_table! {
+            $(#[doc = $doc])*
+            pub struct $name {
+                $(
+                    $(#[doc = $fdoc])*
+                    pub $field: $ty = $default,
+                )*
+            }
+        }
+
+        impl $crate::plant::registry::PlantTable for $name {
+            const HOLONOMIC: Option<bool> = Some($holonomic);
+
+            fn build<A: $crate::plant::registry::Assembler>(
+                &self,
+                assembler: A,
+            ) -> $crate::error::Result<A::Output> {
+                let plant = $plant {
+                    $($(
+                        $field: $crate::validate::$check(
+                            self.$field,
+                            concat!("plant.", stringify!($field)),
+                        )?,
+                    )?)*
+                };
+                assembler.assemble(plant, &self.q0, &self.qdot0)
+            }
+        }
+    };
+}
+
+pub(crate) use plant_table;
+
 /// The registry: one line per plant kind, `Variant = "kind" => Table`.
 macro_rules! plant_registry {
     ($($variant:ident = $kind:literal => $table:ty),* $(,)?) => {
@@ -119,3 +170,77 @@ macro_rules! plant_registry {
 }
 
 pub(crate) use plant_registry;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Error;
+    use crate::plant::{CartOnRailTable, PlantConfig, TrolleyTable};
+
+    /// An assembler that takes any plant and gives nothing.
+    struct Accept;
+
+    impl Assembler for Accept {
+        type Output = ();
+
+        fn assemble<Pl, S: Sizes>(self, _: Pl, _: &[f64], _: &[f64]) -> Result<()>
+        where
+            Pl: Plant<S> + 'static,
+            Pl::Data: Send + Sync,
+            DefaultAllocator: SizesAllocator<S>,
+        {
+            Ok(())
+        }
+    }
+
+    fn field_of(result: Result<()>) -> String {
+        match result {
+            Err(Error::Config { field, .. }) => field,
+            other => format!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_plant_table_checks_each_field_it_builds_under_its_key() {
+        let positive = [
+            ("cart-on-rail", "m"),
+            ("cart-on-rail", "inertia"),
+            ("trolley", "m"),
+            ("trolley", "inertia"),
+            ("trolley", "wheel_radius"),
+            ("trolley", "half_width"),
+            ("knife-edge", "m"),
+            ("knife-edge", "inertia"),
+            ("rolling-disk", "m"),
+            ("rolling-disk", "radius"),
+        ];
+        let build = |table: serde_json::Value| {
+            let cfg: PlantConfig = serde_json::from_value(table).unwrap();
+            field_of(cfg.build(Accept))
+        };
+        for (kind, key) in positive {
+            assert_eq!(build(serde_json::json!({ "kind": kind })), "Ok(())");
+            for x in [0.0, -1.0] {
+                let named = build(serde_json::json!({ "kind": kind, key: x }));
+                assert_eq!(named, format!("plant.{key}"), "{kind} {x}");
+            }
+        }
+        // `g` is checked finite only: a negative one is a plant upside down.
+        assert_eq!(
+            build(serde_json::json!({ "kind": "cart-on-rail", "g": -9.8 })),
+            "Ok(())"
+        );
+        let nan = CartOnRailTable {
+            g: f64::NAN,
+            ..Default::default()
+        };
+        assert_eq!(field_of(nan.build(Accept)), "plant.g");
+        // The first bad field in the table's order is the one named.
+        let two = TrolleyTable {
+            inertia: 0.0,
+            half_width: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(field_of(two.build(Accept)), "plant.inertia");
+    }
+}

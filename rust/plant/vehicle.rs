@@ -8,11 +8,9 @@
 //! coordinate; there `evaluate` fails with a singular-matrix error.
 
 use super::planar::{PlanarChaplygin, PlanarSizes};
-use super::registry::{Assembler, PlantTable};
+use super::registry::plant_table;
 use super::Terms;
 use crate::error::{Error, Num, Result};
-use crate::schema::declared_table;
-use crate::validate::positive;
 use nalgebra::{Matrix1x3, Matrix3, Matrix3x2, Vector1, Vector2, Vector3};
 
 /// `|cos theta|` below which `H` is taken as singular.
@@ -210,7 +208,7 @@ impl<V: PlanarVehicle> PlanarChaplygin<3, 1> for V {
     }
 }
 
-declared_table! {
+plant_table! {
     /// The paper's wheeled trolley (section V-B): q = [x, y, theta], it
     /// cannot slide sideways; outputs z = [y, theta]; torques tau1, tau2 of
     /// the two wheel motors. Nonholonomic: no force control. No `h`: the
@@ -218,15 +216,16 @@ declared_table! {
     /// `lambda` (N) is the ground's sideways force on the trolley, `lambda
     /// (cos theta, sin theta)` (`f = J^T lambda` on the trolley;
     /// docs/conventions.md).
+    #[plant(Trolley, holonomic = false)]
     pub struct TrolleyTable {
         /// Mass (kg). Default 0.5.
-        pub m: f64 = 0.5,
+        pub m: f64 = 0.5 => positive,
         /// Moment of inertia about the vertical axis (kg m^2). Default 0.5.
-        pub inertia: f64 = 0.5,
+        pub inertia: f64 = 0.5 => positive,
         /// Wheel radius P (m). Default 1.
-        pub wheel_radius: f64 = 1.0,
+        pub wheel_radius: f64 = 1.0 => positive,
         /// Half the distance between the wheels, L (m). Default 1.
-        pub half_width: f64 = 1.0,
+        pub half_width: f64 = 1.0 => positive,
         /// Initial [x, y, theta] (m, m, rad). Default [0, 4, 0.785].
         pub q0: Vec<f64> = vec![0.0, 4.0, 0.785],
         /// Initial velocities, on the constraint. Default 0.
@@ -234,48 +233,23 @@ declared_table! {
     }
 }
 
-impl PlantTable for TrolleyTable {
-    const HOLONOMIC: Option<bool> = Some(false);
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        let plant = Trolley {
-            m: positive(self.m, "plant.m")?,
-            inertia: positive(self.inertia, "plant.inertia")?,
-            wheel_radius: positive(self.wheel_radius, "plant.wheel_radius")?,
-            half_width: positive(self.half_width, "plant.half_width")?,
-        };
-        assembler.assemble(plant, &self.q0, &self.qdot0)
-    }
-}
-
-declared_table! {
+plant_table! {
     /// A knife edge on the plane: q = [x, y, phi], it moves only along its
     /// heading; outputs z = [x, phi]; inputs: a force along the heading (N)
     /// and a torque (N m). No `h`: the constraint is `J q' = 0` with `J =
     /// [sin phi, -cos phi, 0]`, and `lambda` (N) is the plane's sideways
     /// force on the edge, `lambda (sin phi, -cos phi)` (`f = J^T lambda` on
     /// the edge; docs/conventions.md).
+    #[plant(KnifeEdge, holonomic = false)]
     pub struct KnifeEdgeTable {
         /// Mass (kg). Default 1.
-        pub m: f64 = 1.0,
+        pub m: f64 = 1.0 => positive,
         /// Moment of inertia about the contact point (kg m^2). Default 0.2.
-        pub inertia: f64 = 0.2,
+        pub inertia: f64 = 0.2 => positive,
         /// Initial [x, y, phi] (m, m, rad). Default [0, 0, 0.3].
         pub q0: Vec<f64> = vec![0.0, 0.0, 0.3],
         /// Initial velocities, on the constraint. Default 0.
         pub qdot0: Vec<f64> = vec![0.0, 0.0, 0.0],
-    }
-}
-
-impl PlantTable for KnifeEdgeTable {
-    const HOLONOMIC: Option<bool> = Some(false);
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        let plant = KnifeEdge {
-            m: positive(self.m, "plant.m")?,
-            inertia: positive(self.inertia, "plant.inertia")?,
-        };
-        assembler.assemble(plant, &self.q0, &self.qdot0)
     }
 }
 
