@@ -39,21 +39,28 @@ pub fn positive(x: f64, field: &str) -> Result<f64> {
     }
 }
 
+/// Whether `v` has `n` entries, each finite: errors name `field` (`field[i]`
+/// for an entry), and `mismatch` says what a slice of another length should
+/// hold.
+pub fn entries(v: &[f64], n: usize, field: &str, mismatch: impl FnOnce() -> String) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::config(field, mismatch()));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        finite(x, &format!("{field}[{i}]"))?;
+    }
+    Ok(())
+}
+
 /// A vector of exactly `k` finite entries.
 pub fn vector<K: Dim>(k: K, v: &[f64], field: &str) -> Result<OVector<f64, K>>
 where
     DefaultAllocator: Allocator<K>,
 {
     let want = k.value();
-    if v.len() != want {
-        return Err(Error::config(
-            field,
-            format!("has {} entries, needs {want}", v.len()),
-        ));
-    }
-    for (i, &x) in v.iter().enumerate() {
-        finite(x, &format!("{field}[{i}]"))?;
-    }
+    entries(v, want, field, || {
+        format!("has {} entries, needs {want}", v.len())
+    })?;
     Ok(OVector::from_column_slice_generic(k, U1, v))
 }
 

@@ -20,8 +20,8 @@ use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::urdf_reader::Description;
 use crate::rigid_body::{Model, Options, RigidBodyData};
 use crate::schema::{declared_table, kind_keys, map_entries, seq_items};
-use crate::validate::finite;
-use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
+use crate::validate::{entries, finite, vector};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3, U3};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -362,16 +362,7 @@ impl UrdfPlant {
     /// to 1e-6 rad. Else an error of `plant.q0` that says how far off the
     /// tip is (m), however far that is, before what the solution did.
     pub fn check_on_surface(&self, q0: &[f64]) -> Result<()> {
-        let n = self.model.nq();
-        if q0.len() != n {
-            return Err(Error::config(
-                "plant.q0",
-                format!("has {} entries, the robot has {n} moving joints", q0.len()),
-            ));
-        }
-        for (i, &x) in q0.iter().enumerate() {
-            finite(x, &format!("plant.q0[{i}]"))?;
-        }
+        self.check_q0_entries(q0)?;
         let gap = self.gap(q0)?;
         let q = DVector::from_column_slice(q0);
         let q1 = DVector::from_iterator(
@@ -413,25 +404,21 @@ impl UrdfPlant {
         }
     }
 
+    /// Whether `q0` has an entry for each moving joint, each finite.
+    fn check_q0_entries(&self, q0: &[f64]) -> Result<()> {
+        let n = self.model.nq();
+        entries(q0, n, "plant.q0", || {
+            format!("has {} entries, the robot has {n} moving joints", q0.len())
+        })
+    }
+
     /// `q_guess` moved onto the surface along the dependent joints: the
     /// tracked joints kept, `q2` by the completion's Newton from `q_guess`'s
     /// own (the plant built at `q_guess` starts there). Else an error of
     /// `plant.surface` saying how far (m) the tip is off it at `q_guess` and
     /// the closest Newton's iterates came.
     pub fn place(&self, q_guess: &[f64]) -> Result<Vec<f64>> {
-        let n = self.model.nq();
-        if q_guess.len() != n {
-            return Err(Error::config(
-                "plant.q0",
-                format!(
-                    "has {} entries, the robot has {n} moving joints",
-                    q_guess.len()
-                ),
-            ));
-        }
-        for (i, &x) in q_guess.iter().enumerate() {
-            finite(x, &format!("plant.q0[{i}]"))?;
-        }
+        self.check_q0_entries(q_guess)?;
         let gap = self.gap(q_guess)?;
         let l = self.dependent.len();
         let q1: Vec<f64> = self.independent.iter().map(|&k| q_guess[k]).collect();
@@ -943,19 +930,6 @@ pub(super) fn default_surface() -> SurfaceTable {
     }
 }
 
-fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
-    if v.len() != 3 {
-        return Err(Error::config(
-            field,
-            format!("has {} entries, needs 3", v.len()),
-        ));
-    }
-    for (i, &x) in v.iter().enumerate() {
-        finite(x, &format!("{field}[{i}]"))?;
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
-}
-
 impl SurfaceTable {
     /// The surface's kinds and each kind's keys, as declared above.
     pub fn schema() -> crate::schema::TaggedSchema {
@@ -970,7 +944,7 @@ impl SurfaceTable {
     fn build(&self) -> Result<Surface> {
         Ok(match self {
             SurfaceTable::Plane { normal, offset } => {
-                let n = vector3(normal, "plant.surface.normal")?;
+                let n = vector(U3, normal, "plant.surface.normal")?;
                 let Some(normal) = crate::linalg::direction(&n) else {
                     return Err(Error::config("plant.surface.normal", "must not be zero"));
                 };
@@ -980,11 +954,11 @@ impl SurfaceTable {
                 }
             }
             SurfaceTable::Sphere { center, radius } => Surface::Sphere {
-                center: vector3(center, "plant.surface.center")?,
+                center: vector(U3, center, "plant.surface.center")?,
                 radius: crate::validate::positive(*radius, "plant.surface.radius")?,
             },
             SurfaceTable::Point { position } => Surface::Point {
-                position: vector3(position, "plant.surface.position")?,
+                position: vector(U3, position, "plant.surface.position")?,
             },
         })
     }
@@ -1201,8 +1175,8 @@ impl UrdfTable {
         }
         let options = Options {
             tip,
-            point: vector3(&self.point, "plant.point")?.into(),
-            gravity: vector3(&self.gravity, "plant.gravity")?.into(),
+            point: vector(U3, &self.point, "plant.point")?.into(),
+            gravity: vector(U3, &self.gravity, "plant.gravity")?.into(),
             locked: self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };

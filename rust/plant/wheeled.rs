@@ -30,7 +30,7 @@ use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::rigid_body::urdf_reader::{Description, JointKind};
 use crate::rigid_body::{Model, RigidBodyData};
 use crate::schema::kind_keys;
-use crate::validate::{finite, positive};
+use crate::validate::{entries, positive};
 use nalgebra::{DMatrix, DVector, Dyn, Vector2};
 use std::sync::Arc;
 
@@ -430,20 +430,13 @@ impl WheeledPlant {
 
     fn check_len(&self, v: &DVector<f64>, field: &str) -> Result<()> {
         let n = self.model.nq();
-        if v.len() != n {
-            return Err(Error::config(
-                field,
-                format!(
-                    "has {} entries; q has {n}: x, y, theta, then the robot's {} moving joints",
-                    v.len(),
-                    n - 3
-                ),
-            ));
-        }
-        for (i, &x) in v.iter().enumerate() {
-            finite(x, &format!("{field}[{i}]"))?;
-        }
-        Ok(())
+        entries(v.as_slice(), n, field, || {
+            format!(
+                "has {} entries; q has {n}: x, y, theta, then the robot's {} moving joints",
+                v.len(),
+                n - 3
+            )
+        })
     }
 }
 
