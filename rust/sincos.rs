@@ -146,6 +146,14 @@ pub struct Angle {
     pub cos: f64,
 }
 
+/// The angle 0: what a plant that precomputes angles shares before any
+/// position ([`crate::plant::Plant::precompute`]'s default).
+impl Default for Angle {
+    fn default() -> Self {
+        Angle::new(0.0)
+    }
+}
+
 impl Angle {
     /// `x` with [`sin_cos`] of it.
     #[inline(always)]

@@ -34,8 +34,6 @@ impl Plant<Fixed<3, 3, 2, 1, 2>> for CartOnRail {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &Vector2<f64>) {}
-
     type Data = ();
 
     fn data(&self) {}

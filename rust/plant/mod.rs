@@ -253,13 +253,18 @@ where
 
     /// What the evaluations at and near one position can share, such as the
     /// sines and cosines of its angles; `()` for a plant that shares nothing.
-    type Precomputed: Copy + std::fmt::Debug + Send + Sync;
+    type Precomputed: Copy + Default + std::fmt::Debug + Send + Sync;
 
     /// What is shared at `pos`. The sampled loop precomputes it at each
     /// instant it evaluates afresh (the instants a controller reads, and the
     /// start of each later substep), for the stages of the substep that
-    /// starts there.
-    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed;
+    /// starts there. The default shares nothing (`Precomputed::default()`),
+    /// for a plant whose `Precomputed` is `()`.
+    #[inline(always)]
+    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed {
+        let _ = pos;
+        Self::Precomputed::default()
+    }
 
     /// What an evaluation writes besides the terms, and keeps from one
     /// evaluation to the next (a warm start): Pinocchio's `Data` beside the

@@ -505,8 +505,6 @@ where
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &OVector<f64, R>) {}
-
     /// The chain and Jacobians an evaluation computes on the way.
     type Data = NLinkArmData<N>;
 

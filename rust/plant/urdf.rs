@@ -650,8 +650,6 @@ impl Plant<Dynamic> for UrdfPlant {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &DVector<f64>) {}
-
     type Data = UrdfData;
 
     fn data(&self) -> UrdfData {

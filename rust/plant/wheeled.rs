@@ -453,8 +453,6 @@ impl Plant<Dynamic> for WheeledPlant {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &DVector<f64>) {}
-
     type Data = RigidBodyData;
 
     fn data(&self) -> RigidBodyData {

@@ -292,8 +292,6 @@ impl<const HOLO: bool> Plant<Dynamic> for PyPlant<HOLO> {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &DVector<f64>) {}
-
     /// The numerical completion's warm start (unused where `v` is given).
     type Data = WarmStart;
 
