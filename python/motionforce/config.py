@@ -324,12 +324,15 @@ class Config(ConfigTable):
 
     @property
     def holonomic(self) -> bool:
-        """Whether the plant's constraint is holonomic (its force is controlled)."""
+        """Whether the plant has a holonomic constraint, whose force is controlled
+        (for a robot on a moving base with its tip on a surface, a mixed plant, the
+        surface's)."""
         if isinstance(self.plant, PythonPlant):
             return self.plant.holonomic
         if isinstance(self.plant, UrdfRobot):
-            # a robot on a moving base rolls (nonholonomic) and holds no surface
-            return getattr(self.plant.base, "kind", "fixed") == "fixed"
+            # a robot on a moving base rolls; with a tip it also holds a surface
+            fixed = getattr(self.plant.base, "kind", "fixed") == "fixed"
+            return fixed or bool(self.plant.tip)
         return self.plant.kind not in NONHOLONOMIC
 
     def python_plant(self) -> PythonPlant | None:

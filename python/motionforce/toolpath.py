@@ -319,18 +319,28 @@ def _inverse_kinematics(
 
 
 def _solve_one(
-    model: _core.RigidBodyModel, target: np.ndarray, q: np.ndarray, rest: np.ndarray, t: float
+    model: _core.RigidBodyModel,
+    target: np.ndarray,
+    q: np.ndarray,
+    rest: np.ndarray,
+    t: float,
+    free: Sequence[int] | None = None,
 ) -> np.ndarray:
     """Gauss-Newton on ``p(q) = target`` from ``q``, with the pull toward
     ``rest`` in the null space of the tip's Jacobian; a step that does not
-    reduce the distance is halved (up to 30 times)."""
+    reduce the distance is halved (up to 30 times). Only the joints ``free``
+    (indices into ``q``; default all) move: a robot's arm on a base held where
+    its path puts it."""
     q = q.copy()
+    cols = np.arange(len(q)) if free is None else np.asarray(free, dtype=int)
     err = target - model.tip_position(q)
     for _ in range(MAX_ITERATIONS):
-        jac = model.tip_jacobian(q)
+        jac = model.tip_jacobian(q)[:, cols]
         pinv = np.linalg.pinv(jac, rcond=1e-10)
-        null = (np.eye(len(q)) - pinv @ jac) @ (rest - q)
-        step = pinv @ err + null
+        null = np.zeros(len(q))
+        null[cols] = (np.eye(len(cols)) - pinv @ jac) @ (rest - q)[cols]
+        step = null.copy()
+        step[cols] += pinv @ err
         dist = float(np.linalg.norm(err))
         for _halving in range(30):
             trial = q + step

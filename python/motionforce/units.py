@@ -98,6 +98,10 @@ def plant_units(config: Any) -> PlantUnits:
     if kind == "urdf":
         surface = getattr(plant, "surface", None) or {}
         constraints = 3 if isinstance(surface, dict) and surface.get("kind") == "point" else 1
+        if plant.tip and getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed":
+            # a mixed plant: the surface's constraints, then the base's three rolling ones
+            units = _generic(n, n - 3, constraints + 3, True, "rad or m", "N m or N")
+            return replace(units, lam="N", h="m")
         return replace(_generic(n, n, constraints, True, "rad or m", "N m or N"), lam="N", h="m")
     holonomic = bool(getattr(plant, "holonomic", True))
     constraints = int(getattr(plant, "l", 1))

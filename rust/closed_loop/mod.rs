@@ -94,6 +94,9 @@ where
             && match Pl::KIND {
                 ConstraintKind::Holonomic => d.m == d.n && self.controller.force.is_some(),
                 ConstraintKind::Nonholonomic => d.m == d.r && self.controller.force.is_none(),
+                ConstraintKind::Mixed { rolling } => {
+                    rolling < d.c && d.m + rolling >= d.n && self.controller.force.is_some()
+                }
             };
         if ok {
             Ok(())

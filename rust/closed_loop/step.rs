@@ -338,7 +338,11 @@ where
         } = out;
         self.controller.motion_into(t, terms, &x.ctrl, r, ctl, mo)?;
         match Pl::KIND {
-            ConstraintKind::Holonomic => {
+            // A mixed plant: the force loop solved with `u - J^T a` in place of
+            // `B tau = u - J_h^T lambda_c - J_n^T w` (the rolling rows' `a` is 0
+            // and their feed 1) gives the same `nu'` and `lambda_h`, and the
+            // rolling rows `lambda_n - w`, whose `w` the actuation gives.
+            ConstraintKind::Holonomic | ConstraintKind::Mixed { .. } => {
                 self.controller
                     .force_affine_into(r, &x.ctrl, &mut fs.a, &mut fs.feed);
                 terms.j.transpose_to(&mut fs.jt);
@@ -351,6 +355,12 @@ where
                     fs.lam_c[i] = fs.a[i] - (fs.feed[i] + -1.0) * lam[i];
                 }
                 actuate_into(Pl::KIND, terms, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
+                if let ConstraintKind::Mixed { .. } = Pl::KIND {
+                    let held = Pl::KIND.held(lam.nrows());
+                    for (k, w) in ctl.act.ground_share(tau.nrows()).iter().enumerate() {
+                        lam[held + k] += w;
+                    }
+                }
             }
             ConstraintKind::Nonholonomic => {
                 fs.lam_c.fill(0.0);
@@ -361,8 +371,10 @@ where
         }
         match self.controller.force {
             Some(_) => {
+                // the rolling rows' force is recorded, not held: no integral
+                let held = Pl::KIND.held(lam.nrows());
                 for i in 0..lam.nrows() {
-                    dx.ctrl.e_int[i] = lam[i] - r.lambda[i];
+                    dx.ctrl.e_int[i] = if i < held { lam[i] - r.lambda[i] } else { 0.0 };
                 }
             }
             None => dx.ctrl.e_int.fill(0.0),

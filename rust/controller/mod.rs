@@ -24,6 +24,7 @@ pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, Stiffne
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::linalg::{mul_to, solve_in_place, structured};
+use crate::plant::actuation::solve_rolling_actuation_into;
 use crate::plant::{ConstraintKind, Terms};
 use crate::reference::RefSample;
 use crate::schedule::Schedule;
@@ -366,7 +367,11 @@ where
                     e_lam[i] = lambda[i] - r.lambda[i];
                     lam_c[i] = r.lambda[i] - f.k_lambda[i] * e_lam[i] - f.k_i[i] * state.e_int[i];
                 }
-                dec.ctrl_rate.e_int.copy_from(e_lam);
+                // the rolling rows' force (a mixed plant's) is recorded, not held
+                let held = kind.held(lam_c.nrows());
+                for i in 0..lam_c.nrows() {
+                    dec.ctrl_rate.e_int[i] = if i < held { e_lam[i] } else { 0.0 };
+                }
             }
             None => {
                 lam_c.fill(0.0);
@@ -573,8 +578,16 @@ where
 /// asks for, given the motion command `u` and the commanded force
 /// `lambda_c`, into `tau`, in the buffers of `ws`.
 ///
-/// Holonomic: `B tau = u - J^T lambda_c` (`B` square). Nonholonomic:
-/// `(W^T B) tau = W^T u` (`W^T B` square, Assumption 2).
+/// One rule for the three kinds: with `J = [J_h; J_n]` (`l_h` holonomic
+/// rows, whose force is held, then `l_n` rolling ones), solve `[B, J_n^T]
+/// (tau; w) = u - J_h^T lambda_c` (the sign (7) gives it), where `w` is the
+/// part the ground's reaction carries; least squares of minimum norm where
+/// the matrix is not square. Its two pure forms are computed as the
+/// reduction gives them: holonomic (`l_n = 0`), `B tau = u - J^T lambda_c`
+/// (`B` square); nonholonomic (`l_h = 0`), `W^T` times the system, which
+/// `W^T J_n^T = 0` turns into `(W^T B) tau = W^T u` (`W^T B` square,
+/// Assumption 2). A mixed plant solves the system itself
+/// ([`crate::plant::actuation`]).
 #[inline(always)]
 pub fn actuate_into<S: Sizes>(
     kind: ConstraintKind,
@@ -623,6 +636,27 @@ where
             solve_in_place(&mut ws.square, tau)
                 .then_some(())
                 .ok_or(Error::Singular { matrix: "H^T B", t })
+        }
+        ConstraintKind::Mixed { rolling } => {
+            let held = kind.held(terms.j.nrows());
+            for i in 0..n {
+                let mut acc = 0.0;
+                for a in 0..held {
+                    acc += terms.j[(a, i)] * lambda_c[a];
+                }
+                ws.jtl[i] = u[i] - acc;
+            }
+            let (a, rhs, x) = &mut ws.rolling;
+            if !solve_rolling_actuation_into(terms, rolling, &ws.jtl, a, rhs, x) {
+                return Err(Error::Singular {
+                    matrix: "[B, J_n^T]",
+                    t,
+                });
+            }
+            for j in 0..m {
+                tau[j] = x[j];
+            }
+            Ok(())
         }
     }
 }

@@ -47,6 +47,26 @@ where
     pub(crate) wtb: OMatrix<f64, S::R, S::M>,
     pub(crate) wtu: OVector<f64, S::R>,
     pub(crate) square: OMatrix<f64, S::M, S::M>,
+    /// A mixed plant's `[B, J_n^T]`, its right-hand side and its solution
+    /// `(tau; w)`: empty until the first mixed actuation sizes them.
+    pub(crate) rolling: (
+        nalgebra::DMatrix<f64>,
+        nalgebra::DVector<f64>,
+        nalgebra::DVector<f64>,
+    ),
+}
+
+impl<S: Sizes> ActuateWorkspace<S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// The ground's share `w` of the last mixed actuation (N): `B tau = F -
+    /// J_n^T w`, so that the rolling rows of a force solved with `F` in
+    /// place of `B tau` are `lambda_n - w`. Empty for the other kinds.
+    pub(crate) fn ground_share(&self, m: usize) -> &[f64] {
+        let x = self.rolling.2.as_slice();
+        x.get(m..).unwrap_or(&[])
+    }
 }
 
 impl<S: Sizes> ControllerWorkspace<S>
@@ -105,6 +125,7 @@ where
             wtb: OMatrix::zeros_generic(r, m),
             wtu: OVector::zeros_generic(r, U1),
             square: OMatrix::zeros_generic(m, m),
+            rolling: Default::default(),
         }
     }
 }

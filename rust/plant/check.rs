@@ -3,11 +3,12 @@
 //! states near it, `D` symmetric positive definite, the input matrix
 //! invertible where the laws invert it, and `J W = 0`.
 
+use super::actuation::solve_rolling_actuation_into;
 use super::{ConstraintKind, Plant};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::linalg::{solve, sym_eigenvalues};
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::{DMatrix, DVector, DefaultAllocator, OMatrix, OVector, U1};
 
 /// Checks `plant` at `(pos0, nu0)` and three deterministic states near it;
 /// errors name the field that failed (`plant.D`, `plant.B`, `plant.L` or
@@ -46,14 +47,27 @@ where
                 format!("not positive definite {} (eigenvalue {lo:e})", at()),
             ));
         }
-        // What the laws invert: B (holonomic, square) or H^T B (nonholonomic).
-        let square = if holonomic {
+        // What the laws invert: B (holonomic, square), H^T B (nonholonomic)
+        // or [B, J_n^T] (mixed).
+        if let ConstraintKind::Mixed { rolling } = Pl::KIND {
+            let f = OVector::<f64, S::N>::repeat_generic(dims.n(), U1, 1.0);
+            let (mut a, mut rhs, mut x) =
+                (DMatrix::zeros(0, 0), DVector::zeros(0), DVector::zeros(0));
+            if !solve_rolling_actuation_into(&t, rolling, &f, &mut a, &mut rhs, &mut x) {
+                return Err(Error::config(
+                    "plant.B",
+                    format!("[B, J_n^T] is singular {}", at()),
+                ));
+            }
+        }
+        let square = if holonomic || Pl::KIND != ConstraintKind::Nonholonomic {
             OMatrix::<f64, S::M, S::M>::from_fn_generic(dims.m(), dims.m(), |i, j| t.b[(i, j)])
         } else {
             let wtb = t.w.transpose() * &t.b;
             OMatrix::<f64, S::M, S::M>::from_fn_generic(dims.m(), dims.m(), |i, j| wtb[(i, j)])
         };
-        if solve(&square, &OVector::repeat_generic(dims.m(), U1, 1.0)).is_none() {
+        let mixed = matches!(Pl::KIND, ConstraintKind::Mixed { .. });
+        if !mixed && solve(&square, &OVector::repeat_generic(dims.m(), U1, 1.0)).is_none() {
             let name = if holonomic { "B" } else { "H^T B" };
             return Err(Error::config(
                 "plant.B",
@@ -64,6 +78,8 @@ where
         if !(jw <= 1e-8 * (1.0 + t.j.amax() * t.w.amax())) {
             let (field, name) = if holonomic {
                 ("plant.L", "L^T J^T")
+            } else if mixed {
+                ("plant.W", "J W")
             } else {
                 ("plant.H", "J H")
             };

@@ -7,6 +7,7 @@
 //! the full `q`. The velocity is always the reduced `nu` (`q1'` or `z'`),
 //! with `q' = W nu` where `W` is `L(q1)` or `H(q)`.
 
+pub mod actuation;
 pub mod registry;
 
 mod cart;
@@ -14,6 +15,7 @@ mod check;
 pub mod completion;
 mod disk;
 mod external;
+mod mixed;
 mod nlink;
 mod planar;
 pub mod property2;
@@ -27,6 +29,7 @@ pub use cart::{CartOnRail, CartOnRailTable};
 pub use check::check_plant;
 pub use disk::{RollingDisk, RollingDiskTable};
 pub use external::PythonPlantTable;
+pub use mixed::MixedPlant;
 pub use nlink::{
     ArmAllocator, ArmSizes, Curve, CurveKind, NLinkArm, NLinkArmData, NLinkArmTable, MAX_LINKS,
 };
@@ -63,6 +66,33 @@ pub enum ConstraintKind {
     Holonomic,
     /// `J(q) q' = 0`, not integrable: torques through `(H^T B)^{-1}` (14).
     Nonholonomic,
+    /// Both (the project's extension of the paper): `J = [J_h; J_n]`, the
+    /// first `c - rolling` rows `dh/dq` of a holonomic constraint whose force
+    /// is controlled, the last `rolling` rows a nonholonomic `J_n q' = 0`
+    /// whose force is recorded; torques from `[B, J_n^T] (tau; w) = u -
+    /// J_h^T lambda_c` ([`crate::controller::actuate_into`]).
+    Mixed {
+        /// The nonholonomic rows `l_n`, the last of `J`.
+        rolling: usize,
+    },
+}
+
+impl ConstraintKind {
+    /// Of `c` constraints, the nonholonomic ones `l_n` (the last rows of
+    /// `J`): none (holonomic), all (nonholonomic), or the mixed plant's.
+    pub const fn rolling(self, c: usize) -> usize {
+        match self {
+            ConstraintKind::Holonomic => 0,
+            ConstraintKind::Nonholonomic => c,
+            ConstraintKind::Mixed { rolling } => rolling,
+        }
+    }
+
+    /// Of `c` constraints, the holonomic ones `l_h` (the first rows of
+    /// `J`), whose force the controller holds.
+    pub const fn held(self, c: usize) -> usize {
+        c - self.rolling(c)
+    }
 }
 
 /// Everything the closed loop and the controllers need at one state, in SI
@@ -355,7 +385,10 @@ where
 
     /// The rate of the position state for velocity `nu` at the position that
     /// produced `terms`, into `out`: `nu` itself (holonomic) or `W nu`
-    /// (nonholonomic), which is the default.
+    /// (nonholonomic), which is the default. A mixed plant, whose position
+    /// is `q` without the coordinates its holonomic constraint completes,
+    /// says which rows of `W nu` those are (the default writes NaN, which
+    /// stops a run as diverged).
     #[inline(always)]
     fn position_rate_into(
         &self,
@@ -380,6 +413,7 @@ where
                     out[i] = acc;
                 }
             }
+            ConstraintKind::Mixed { .. } => out.fill(f64::NAN),
         }
     }
 

@@ -170,7 +170,7 @@ const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the t
 
 /// Which of the dynamics an evaluation computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Dynamics {
+pub(super) enum Dynamics {
     /// `D`, `C` and `G`.
     Full,
     /// `D` and the bias `C q' + G` alone (in place of `G`, with `C = 0`).
@@ -481,6 +481,11 @@ impl UrdfPlant {
         ))
     }
 
+    /// The robot's rigid-body model.
+    pub(super) fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// The tracked joints `q1`, as indices into `q` (the order of `q`).
     pub fn independent(&self) -> &[usize] {
         &self.independent
@@ -494,7 +499,7 @@ impl UrdfPlant {
     /// The terms at `(q1, nu)` into `out`, whose shapes are the plant's
     /// (nothing is allocated): with `C` and `G` or, for the motion alone,
     /// `C = 0` and the bias `C q' + G` in `G`.
-    fn fill_terms(
+    pub(super) fn fill_terms(
         &self,
         q1: &DVector<f64>,
         nu: &DVector<f64>,
@@ -1247,12 +1252,14 @@ impl UrdfTable {
     }
 
     /// The plant this table describes and its initial state `(q0, q0')` (not
-    /// yet checked there).
+    /// yet checked there). For a moving base with a tip, the robot's tip on
+    /// its surface with the base's `x, y, theta` among the tracked
+    /// coordinates: the holonomic part of the mixed plant.
     pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
-        if self.base.moves() {
+        if self.base.moves() && self.tip.is_empty() {
             return Err(Error::config(
                 "plant.base",
-                "a robot on a differential-drive base holds no surface: it has no tracked and dependent joints",
+                "a robot on a differential-drive base holds a surface with its tip, and plant.tip names none: it has no tracked and dependent joints",
             ));
         }
         let model = self.model()?;
@@ -1295,7 +1302,7 @@ impl UrdfTable {
         if self.surface != default_surface() {
             return Err(Error::config(
                 "plant.surface",
-                "a robot on a differential-drive base holds no surface (a base with a surface is not supported); leave plant.surface out",
+                "a robot on a differential-drive base holds a surface with its tip: name plant.tip (or leave plant.surface out for the base alone)",
             ));
         }
         let (model, description) = self.model_and_description()?;
@@ -1306,11 +1313,23 @@ impl UrdfTable {
     }
 }
 
+impl UrdfTable {
+    /// The mixed plant this table describes (its base moves and its tip is
+    /// on the surface) and its initial state `(q0, q0')` over `x, y, theta`
+    /// and the moving joints, not yet checked there.
+    pub fn mixed_plant_and_start(&self) -> Result<(super::MixedPlant, Vec<f64>, Vec<f64>)> {
+        super::mixed::plant_and_start(self)
+    }
+}
+
 impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = None;
 
     fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        if self.base.moves() {
+        if self.base.moves() && !self.tip.is_empty() {
+            let (plant, q0, qdot0) = self.mixed_plant_and_start()?;
+            super::mixed::build(plant, &q0, &qdot0, assembler)
+        } else if self.base.moves() {
             let (plant, q0, qdot0) = self.wheeled_plant_and_start()?;
             wheeled::build(plant, &q0, &qdot0, assembler)
         } else {

@@ -347,7 +347,7 @@ impl DifferentialDrive {
 
     /// The forward speed of the axle's midpoint (m/s) and the turn rate
     /// (rad/s) per unit rate of each wheel: `(alpha, beta)`.
-    fn rates(&self) -> ([f64; 2], [f64; 2]) {
+    pub(super) fn rates(&self) -> ([f64; 2], [f64; 2]) {
         let r = self.radius;
         (
             [0.5 * self.sign[0] * r, 0.5 * self.sign[1] * r],
@@ -361,7 +361,7 @@ impl DifferentialDrive {
     /// The base rows of `H` (rows 0..3, the wheels' columns 0 and 1) at
     /// heading `(s, c)`, and of `H'` for the turn rate `omega`, into `w`
     /// and `w_dot` (whose other entries are left as they are).
-    fn base_rows_into(
+    pub(super) fn base_rows_into(
         &self,
         s: f64,
         c: f64,

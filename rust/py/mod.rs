@@ -633,8 +633,15 @@ mod _core {
                 &Error::config("plant.base.kind", "is \"fixed\": the robot has no wheels"),
             ));
         }
-        let (plant, _, _) = table.wheeled_plant_and_start().map_err(|e| err(py, &e))?;
-        let d = plant.drive();
+        // with a tip on a surface, the mixed plant's outputs: the wheels, then the arm's tracked joints
+        let (d, outputs) = if table.tip.is_empty() {
+            let (plant, _, _) = table.wheeled_plant_and_start().map_err(|e| err(py, &e))?;
+            (*plant.drive(), plant.outputs().to_vec())
+        } else {
+            let (plant, _, _) = table.mixed_plant_and_start().map_err(|e| err(py, &e))?;
+            (*plant.drive(), plant.outputs())
+        };
+        let d = &d;
         let json = serde_json::json!({
             "wheels": d.wheels,
             "sign": d.sign,
@@ -642,7 +649,7 @@ mod _core {
             "track": d.track,
             "mid": [d.mid.x, d.mid.y],
             "axle": [d.u.x, d.u.y],
-            "outputs": plant.outputs(),
+            "outputs": outputs,
         });
         Ok(json.to_string())
     }

@@ -22,7 +22,7 @@ pub use crate::dims::Counts;
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Num, Result};
 use crate::live::{Section, Sections};
-use crate::plant::{ConstraintKind, Plant};
+use crate::plant::Plant;
 use crate::recorder::Record;
 use crate::validate::vector;
 use nalgebra::{DefaultAllocator, Dim, OVector, U1};
@@ -177,12 +177,15 @@ where
     diagnosis: scale::Diagnosis,
 }
 
-fn is_holonomic<Pl, S: Sizes>() -> bool
+/// Of the `c` constraints of a plant of type `Pl`, the holonomic ones whose
+/// force the controller holds (all for a holonomic plant, none for a
+/// nonholonomic one).
+fn held<Pl, S: Sizes>(c: usize) -> usize
 where
     Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
-    Pl::KIND == ConstraintKind::Holonomic
+    Pl::KIND.held(c)
 }
 
 impl<Pl, S: Sizes> SimulationOf<Pl, S>
@@ -283,8 +286,11 @@ where
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
         no_limits_in_a_simulation(&cfg.controller)?;
         let lp = &mut self.run.closed_loop;
-        let (controller, _, reference, disturbance) =
-            loop_parts(cfg, is_holonomic::<Pl, S>(), lp.plant.dims())?;
+        let (controller, _, reference, disturbance) = loop_parts(
+            cfg,
+            held::<Pl, S>(lp.plant.dims().c().value()),
+            lp.plant.dims(),
+        )?;
         lp.controller = controller;
         lp.reference = reference;
         lp.disturbance = disturbance;
@@ -300,8 +306,8 @@ where
         ];
         let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
         let lp = &mut self.run.closed_loop;
-        let force = is_holonomic::<Pl, S>();
         let d = lp.plant.dims();
+        let force = held::<Pl, S>(d.c().value());
         match which {
             Section::Controller => {
                 no_limits_in_a_simulation(&sections.controller)?;
@@ -617,7 +623,7 @@ where
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
         let d = self.standalone.plant.dims();
-        let (controller, _, reference, _) = loop_parts(cfg, is_holonomic::<Pl, S>(), d)?;
+        let (controller, _, reference, _) = loop_parts(cfg, held::<Pl, S>(d.c().value()), d)?;
         let guard = cfg.controller.guard(d.m())?;
         let s = &mut self.standalone;
         s.controller = controller;
@@ -630,8 +636,8 @@ where
     fn set_value(&mut self, key: &str, value: &str) -> Result<()> {
         const LIVE: [Section; 2] = [Section::Controller, Section::Reference];
         let (sections, which) = self.sections.with_value(key, value, &LIVE)?;
-        let force = is_holonomic::<Pl, S>();
         let d = self.standalone.plant.dims();
+        let force = held::<Pl, S>(d.c().value());
         let s = &mut self.standalone;
         match which {
             Section::Controller => {

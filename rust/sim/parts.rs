@@ -88,11 +88,13 @@ impl ScheduleConfig {
 }
 
 impl ControllerConfig {
-    /// The validated controller; `force` says whether the plant's contact
-    /// force is controlled (holonomic).
+    /// The validated controller; `held` is how many of the plant's
+    /// constraints (the first rows of `J`) have their force controlled: all
+    /// (holonomic), none (nonholonomic) or the surface's of a mixed plant,
+    /// whose rolling rows get zero gains.
     pub fn build<S: Sizes>(
         &self,
-        force: bool,
+        held: usize,
         dims: S,
     ) -> Result<(Controller<S>, ControllerState<S>)>
     where
@@ -149,10 +151,10 @@ impl ControllerConfig {
         } else {
             array5(&self.c_hat0, "controller.c_hat0")?
         };
-        let force = if force {
-            let k_lambda = vector(c, &self.k_lambda, "controller.K_lambda")?;
-            let k_i = vector(c, &self.k_i, "controller.K_I")?;
-            for i in 0..c.value() {
+        let force = if held > 0 {
+            let k_lambda = held_rows(c, held, &self.k_lambda, "controller.K_lambda")?;
+            let k_i = held_rows(c, held, &self.k_i, "controller.K_I")?;
+            for i in 0..held {
                 if !(k_lambda[i] > -1.0) {
                     return Err(Error::config(
                         format!("controller.K_lambda[{i}]"),
@@ -183,6 +185,22 @@ impl ControllerConfig {
         let estimates = &c_hat0[..ctrl.law.estimates().min(crate::controller::law::BOUNDS)];
         Ok((ctrl, ControllerState::new(c, estimates)))
     }
+}
+
+/// A vector over the `c` constraints from `values`, given for the first
+/// `held` of them (all: [`vector`]'s check; fewer: the rolling rows of a
+/// mixed plant, zero), for the key `field`.
+fn held_rows<C: Dim>(c: C, held: usize, values: &[f64], field: &str) -> Result<OVector<f64, C>>
+where
+    DefaultAllocator: Allocator<C>,
+{
+    if held == c.value() {
+        return vector(c, values, field);
+    }
+    let given = vector::<nalgebra::Dyn>(nalgebra::Dyn(held), values, field)?;
+    Ok(OVector::from_fn_generic(c, U1, |i, _| {
+        given.as_slice().get(i).copied().unwrap_or(0.0)
+    }))
 }
 
 impl ControllerConfig {
@@ -216,8 +234,9 @@ impl ControllerConfig {
 }
 
 impl ReferenceConfig {
-    /// The validated reference.
-    pub fn build<R: Dim, C: Dim>(&self, force: bool, (r, c): (R, C)) -> Result<Reference<R, C>>
+    /// The validated reference; `held` as for [`ControllerConfig::build`]
+    /// (the desired force is over the held constraints).
+    pub fn build<R: Dim, C: Dim>(&self, held: usize, (r, c): (R, C)) -> Result<Reference<R, C>>
     where
         DefaultAllocator: Allocator<R> + Allocator<C>,
     {
@@ -240,8 +259,8 @@ impl ReferenceConfig {
                 Trajectory::Table(Spline::new(self.times.clone(), rows, "reference")?)
             }
         };
-        let lambda = if force {
-            vector(c, &self.lambda_d, "reference.lambda_d")?
+        let lambda = if held > 0 {
+            held_rows(c, held, &self.lambda_d, "reference.lambda_d")?
         } else {
             OVector::zeros_generic(c, U1)
         };
@@ -295,14 +314,15 @@ pub type LoopParts<S> = (
     Disturbance<<S as Sizes>::N>,
 );
 
-/// The validated controller, reference and disturbance of `cfg`; `force`
-/// says whether the plant's contact force is controlled (holonomic).
-pub fn loop_parts<S: Sizes>(cfg: &Config, force: bool, dims: S) -> Result<LoopParts<S>>
+/// The validated controller, reference and disturbance of `cfg`; `held`
+/// counts the plant's constraints whose force is controlled
+/// ([`ControllerConfig::build`]).
+pub fn loop_parts<S: Sizes>(cfg: &Config, held: usize, dims: S) -> Result<LoopParts<S>>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    let (controller, ctrl0) = cfg.controller.build(force, dims)?;
-    let reference = cfg.reference.build(force, (dims.r(), dims.c()))?;
+    let (controller, ctrl0) = cfg.controller.build(held, dims)?;
+    let reference = cfg.reference.build(held, (dims.r(), dims.c()))?;
     let disturbance = cfg.disturbance.build(dims.n())?;
     Ok((controller, ctrl0, reference, disturbance))
 }
@@ -323,9 +343,9 @@ where
     DefaultAllocator: SizesAllocator<S>,
 {
     let (steps, mode) = timing(cfg)?;
-    let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
     let dims = plant.dims();
-    let (controller, ctrl0, reference, disturbance) = loop_parts(cfg, force, dims)?;
+    let held = Pl::KIND.held(dims.c().value());
+    let (controller, ctrl0, reference, disturbance) = loop_parts(cfg, held, dims)?;
     let q0 = vector(dims.n(), q0, "plant.q0")?;
     let qdot0 = vector(dims.n(), qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q0, &qdot0)?;
