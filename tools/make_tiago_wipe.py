@@ -61,11 +61,17 @@ SAMPLE = 0.01
 FORCE = 10.0
 """The normal force (N) the table pushes back with."""
 DT = 1e-4
-K = 20.0
+K = 100.0
+"""The gain K (N m s/rad): the arm's tracking error under gravity, which the law
+meets with no model, is about 0.1 rad with it (0.19 rad with K = 50)."""
 RHO = 5.0
 K_I = 20.0
 GAMMA = 1.0
+DELTA_FLOOR = 2.0
+"""delta's floor (W) (Remark 1): the robust term's gain grows as 1/delta, and with a
+floor of 0.05 it crosses RK4's limit at dt = 1e-4 from t = 2.6 s."""
 FLOOR = 0.05
+"""sigma's floor (1/s)."""
 MARGIN = 0.1
 """The bounds' position ranges: each tracked coordinate's range over the reference widened
 by this much (rad, m) either side."""
@@ -149,7 +155,7 @@ def config() -> mf.Config:
         bounds=[0.0] * 5,
         K_lambda=[0.1],
         K_I=[K_I],
-        delta=mf.Schedule(floor=FLOOR),
+        delta=mf.Schedule(floor=DELTA_FLOOR),
         sigma=mf.Schedule(floor=FLOOR),
     )
     return cfg.replace(
@@ -200,7 +206,8 @@ def main() -> None:
             "kinematics of the hand's circle relative to the moving base (motionforce.toolpath, "
             f"the base where its path puts it), its angular speed rising over {RAMP} s.",
             f"Gains ours: K = {K} I, rho = {RHO}, K_lambda = 0.1, K_I = {K_I} 1/s, gamma_i = "
-            f"{GAMMA}, delta = sigma = max(1/(1+t)^2, {FLOOR}) (Remark 1's floor); dt = {DT}.",
+            f"{GAMMA}, delta = max(1/(1+t)^2, {DELTA_FLOOR}), sigma = max(1/(1+t)^2, {FLOOR}) "
+            f"(Remark 1's floors); dt = {DT}.",
             f"controller.bounds = {c}: motionforce.bounds over {SAMPLES} states times {SAFETY}; "
             "the law never reads them: they are for the Theorem 3 check only.",
             "Written by tools/make_tiago_wipe.py (needs the robots extra); see "
