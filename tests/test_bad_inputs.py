@@ -2340,12 +2340,13 @@ TWO_WHEELS = Path(__file__).resolve().parent / "data" / "two_wheels.urdf"
 
 def two_wheels(**base: Any) -> Any:
     """``validate`` of a box on two wheels (tests/data/two_wheels.urdf), the base's
-    keys ``base`` changed, the plant's ``surface`` or ``qdot0`` given as
-    ``plant_surface``, ``plant_qdot0``."""
+    keys ``base`` changed, the plant's keys (``surface``, ``qdot0``, ``tip``, ...)
+    given as ``plant_surface``, ``plant_qdot0``, ``plant_tip``."""
     surface = base.pop("plant_surface", None)
     qdot0 = base.pop("plant_qdot0", [0.0] * 8)
+    arm = {k[6:]: base.pop(k) for k in list(base) if k.startswith("plant_")}
     keys = {"kind": "differential-drive", "left": "wheel_left", "right": "wheel_right", **base}
-    robot = mf.UrdfRobot(path=str(TWO_WHEELS), base=keys, q0=[0.0] * 8, qdot0=qdot0)
+    robot = mf.UrdfRobot(path=str(TWO_WHEELS), base=keys, q0=[0.0] * 8, qdot0=qdot0, **arm)
     if surface is not None:
         robot = dataclasses.replace(robot, surface=surface)
     return lambda: mf.Config(plant=robot).validate()
@@ -2390,11 +2391,24 @@ BASE_CASES = [
         r"plant\.base\.track: -0\.4: must be finite and > 0",
     ),
     Case(
-        "base-with-a-surface",
+        "base-surface-without-a-tip",
         two_wheels(plant_surface={"kind": "plane", "offset": 0.5}),
         mf.ConfigError,
-        r"plant\.surface: a robot on a differential-drive base holds no surface \(a base with a "
-        r"surface is not supported\)",
+        r"plant\.surface: a robot on a differential-drive base holds a surface with its tip: "
+        r"name plant\.tip \(or leave plant\.surface out for the base alone\)",
+    ),
+    Case(
+        "base-surface-out-of-reach",
+        two_wheels(
+            plant_surface={"kind": "sphere", "center": [5.0, 0.0, 0.4], "radius": 0.1},
+            plant_tip="arm_link",
+            plant_point=[0.4, 0.0, 0.0],
+            plant_dependent=["arm"],
+        ),
+        mf.ConfigError,
+        r"plant\.surface: out of the arm's reach with the base where plant\.q0 puts it: the tip "
+        r"is 4\.5 m off the surface there, and Newton on the dependent joints \(arm\) comes no "
+        r"closer than 4\.5 m; move the base \(plant\.q0\) or the surface",
     ),
     Case(
         "base-qdot0-slips",

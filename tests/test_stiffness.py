@@ -61,6 +61,7 @@ LARGEST = {
     "ur5-table": 1.64,
     "ur5-table-adaptive": 1.06,
     "tiago-base": 1.06,
+    "tiago-wipe": 1.34,
 }
 
 
