@@ -8,6 +8,8 @@
 //! `B tau = u - J^T lambda_c` (7); a nonholonomic one
 //! `tau = (W^T B)^{-1} W^T u`, which is (14) since `W^T W^+ = I`.
 
+#[cfg(test)]
+mod actuation_tests;
 mod bounds;
 mod guard;
 pub mod law;

@@ -148,6 +148,33 @@ impl MixedPlant {
         self.drive.base_rows_into(s, c, omega, h1, h1_dot);
     }
 
+    /// That the torque rule has a solution at `terms`: `[B, J_n^T]` (the
+    /// inputs and the ground's reaction together) reaches every generalized
+    /// force. Else an error of `plant.base` naming the coordinates of `q`
+    /// along which neither pushes.
+    pub fn check_actuation(&self, terms: &Terms<Dynamic>) -> Result<()> {
+        let away = super::actuation::unreachable_directions(terms, ROLLING);
+        if away.is_empty() {
+            return Ok(());
+        }
+        let big = away.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let names = self.arm.model().joint_names();
+        let along: Vec<&str> = away
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| x.abs() > 1e-6 * big)
+            .map(|(k, _)| names[k].as_str())
+            .collect();
+        Err(Error::config(
+            "plant.base",
+            format!(
+                "[B, J_n^T] is singular at q0: neither the joints' torques nor the wheels' \
+                 ground forces push along {} (the torque rule has no solution)",
+                along.join(", ")
+            ),
+        ))
+    }
+
     fn check_len(&self, v: &DVector<f64>, field: &str) -> Result<()> {
         let n = self.dims.n.0;
         if v.len() != n {
@@ -405,12 +432,13 @@ pub(super) fn build<A: Assembler>(
     let q = DVector::from_column_slice(q0);
     let qd = DVector::from_column_slice(qdot0);
     let (pos, nu) = plant.reduce(&q, &qd)?;
+    plant.check_actuation(&plant.evaluate(&pos, &nu)?)?;
     super::check_plant(&plant, &pos, &nu)?;
     assembler.assemble(plant, q0, qdot0)
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::plant::Surface;
     use crate::rigid_body::{Model, Options};
@@ -446,7 +474,7 @@ mod tests {
 
     /// The plant with the tip on the plane z = `offset`, `lift` dependent,
     /// and a start on it.
-    fn plant(offset: f64) -> (MixedPlant, DVector<f64>) {
+    pub(crate) fn plant(offset: f64) -> (MixedPlant, DVector<f64>) {
         let d = crate::rigid_body::urdf_reader::read_str(&robot())
             .unwrap()
             .with_planar_root()
@@ -492,6 +520,24 @@ mod tests {
         for (j, &k) in plant.outputs().iter().enumerate() {
             assert_eq!(t.qdot[k], nu[j]);
         }
+    }
+
+    #[test]
+    fn a_singular_actuation_is_refused_naming_the_coordinates() {
+        let (plant, q0) = plant(0.2);
+        let q1 = plant.measure(&q0, &DVector::zeros(8)).unwrap().0;
+        let mut t = plant.evaluate(&q1, &DVector::zeros(4)).unwrap();
+        assert!(plant.check_actuation(&t).is_ok());
+        // the ground no longer resists sideways slip: nothing pushes the base across
+        let l_h = 1;
+        t.j.row_mut(l_h).fill(0.0);
+        let err = plant.check_actuation(&t).err().unwrap().to_string();
+        assert!(
+            err.starts_with("plant.base: [B, J_n^T] is singular"),
+            "{err}"
+        );
+        assert!(err.contains("push along x, y"), "{err}");
+        assert!(!err.contains("yaw"), "{err}");
     }
 
     #[test]

@@ -15,7 +15,7 @@ mod check;
 pub mod completion;
 mod disk;
 mod external;
-mod mixed;
+pub(crate) mod mixed;
 mod nlink;
 mod planar;
 pub mod property2;
