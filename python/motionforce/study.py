@@ -200,11 +200,26 @@ class _Plan:
     """The drawn columns and their numpy dtypes, in table order."""
 
 
+@dataclass(frozen=True)
+class RunMetrics:
+    """Metrics of a run beyond :data:`METRICS`, one column each in a study's
+    table: ``compute(result, config)`` returns a number per name in ``names``
+    (a name it leaves out is NaN). It runs where the run ran (a process pool's
+    worker, a Dask worker), so it is a module-level function that pickles; an
+    error it raises makes the run's row ``failed``."""
+
+    names: tuple[str, ...]
+    compute: Callable[[Result, Config], dict[str, float]]
+
+
 @dataclass
 class Study:
     """A study: ``base`` (a Config), the ``params`` to draw, ``runs``, ``seed``,
     the ``windows`` (s) of the max-|e| metrics, and ``batch``: runs per task
-    sent to an executor (and per call of the core locally).
+    sent to an executor (and per call of the core locally). ``prepare`` and
+    ``metrics`` are for programs built on studies (``motionforce compare``):
+    a function setting each run's values that follow from its draws, and
+    further per-run metrics.
 
     A study is refused (:class:`ConfigError`) when its table, traces and batches
     in flight would take more than :data:`MEMORY_LIMIT` (2 GiB)."""
@@ -217,6 +232,13 @@ class Study:
     batch: int = 25
     trace_points: int = 200
     """Points of the common time grid on which e(t) and tau(t) are kept per run."""
+    prepare: Callable[[dict[str, Any]], None] | None = None
+    """Called on each run's configuration (its tables as the core reads them, to
+    change in place) after its draws, in the calling process, before the run:
+    for values that follow from the drawn ones (a start moved onto a drawn
+    surface). Default none."""
+    metrics: RunMetrics | None = None
+    """Further per-run metrics, columns after :data:`METRICS`. Default none."""
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], root: str | Path | None = None) -> Study:
@@ -355,8 +377,23 @@ class Study:
         plan = self._targets()
         self._check_base(plan)
         self._check_windows(any(t.key == "duration" for t in plan.targets))
+        self._check_hooks(plan)
         self._check_memory(plan, in_flight)
         return plan
+
+    def _check_hooks(self, plan: _Plan) -> None:
+        if self.prepare is not None and not callable(self.prepare):
+            raise ConfigError.at("prepare", f"{shown(self.prepare)}: a function or None")
+        if self.metrics is None:
+            return
+        if not isinstance(self.metrics, RunMetrics):
+            raise ConfigError.at("metrics", f"{shown(self.metrics)}: a RunMetrics or None")
+        windows = (f"max_e[{a:g},{b:g}]" for a, b in self.windows)
+        taken = {*_FIXED, *plan.dtypes, *windows}
+        for name in self.metrics.names:
+            if not isinstance(name, str) or name in taken:
+                raise ConfigError.at("metrics", f"{name!r}: a column of its own is needed")
+            taken.add(name)
 
     def _base_data(self) -> dict[str, Any]:
         """The base configuration's tables as the core reads them: a plant's
@@ -639,6 +676,7 @@ class Study:
     def _memory(self, plan: _Plan, in_flight: int) -> tuple[int, int]:
         """(everything, the table and traces alone), bytes."""
         columns = 1 + len(self.windows) + len(METRICS) - 1  # run and the metrics
+        columns += len(self.metrics.names) if self.metrics is not None else 0
         per_run = 8 * columns + sum(dt.itemsize for dt in plan.dtypes.values())
         per_run += np.dtype("<U6").itemsize + 8  # status, and error (an object)
         per_run += 8 * 2 * self.trace_points  # |e| and |tau| on the grid
@@ -690,7 +728,10 @@ class Study:
                             _check_finite(v, column)
                         t.container[slot] = v
                         columns[column][row] = v
-                tables.append(_copy(data))
+                table = _copy(data)
+                if self.prepare is not None:
+                    self.prepare(table)
+                tables.append(table)
             yield start, tables, columns
 
     def configs(self) -> tuple[list[Config], dict[str, np.ndarray]]:
@@ -1033,29 +1074,34 @@ class StudyResult:
         round-trip text) or ``.parquet`` (needs pandas and pyarrow). Any other extension, a
         missing folder or a missing library raises :class:`FileError` before
         anything is written."""
-        path = check_writable(path, SAVE_SUFFIXES)
-        if path.suffix.lower() == ".parquet":
-            try:
-                import pandas as pd  # type: ignore[import-untyped]  # noqa: F401
-                import pyarrow  # type: ignore[import-untyped]  # noqa: F401
-            except ImportError as exc:
-                raise FileError.at(
-                    path, f"writing .parquet needs pandas and pyarrow ({exc})"
-                ) from None
-            frame = self.frame()
-            with atomic_open(path, "wb") as f:
-                frame.to_parquet(f)
-            return path
-        names = list(self.columns)
-        n = len(next(iter(self.columns.values()))) if names else 0
-        with atomic_open(path, "w", newline="", encoding="utf-8") as f:
-            # minimal quoting would leave a carriage return (not in the line
-            # terminator) or a leading # bare: text is always quoted
-            writer = csv.writer(f, lineterminator="\n", quoting=csv.QUOTE_NONNUMERIC)
-            writer.writerow(names)
-            for i in range(n):
-                writer.writerow([_cell(self.columns[k][i]) for k in names])
+        return save_columns(self.columns, path)
+
+
+def save_columns(columns: dict[str, np.ndarray], path: str | Path) -> Path:
+    """Writes a table (a dict of equally long arrays) as :meth:`StudyResult.save`
+    does: ``.csv`` or ``.parquet``, atomically, checked before anything is
+    written. Returns the path."""
+    path = check_writable(path, SAVE_SUFFIXES)
+    if path.suffix.lower() == ".parquet":
+        try:
+            import pandas as pd  # type: ignore[import-untyped]
+            import pyarrow  # type: ignore[import-untyped]  # noqa: F401
+        except ImportError as exc:
+            raise FileError.at(path, f"writing .parquet needs pandas and pyarrow ({exc})") from None
+        frame = pd.DataFrame(columns)
+        with atomic_open(path, "wb") as f:
+            frame.to_parquet(f)
         return path
+    names = list(columns)
+    n = len(next(iter(columns.values()))) if names else 0
+    with atomic_open(path, "w", newline="", encoding="utf-8") as f:
+        # minimal quoting would leave a carriage return (not in the line
+        # terminator) or a leading # bare: text is always quoted
+        writer = csv.writer(f, lineterminator="\n", quoting=csv.QUOTE_NONNUMERIC)
+        writer.writerow(names)
+        for i in range(n):
+            writer.writerow([_cell(columns[k][i]) for k in names])
+    return path
 
 
 def _cell(x: Any) -> float | int | str:
@@ -1085,13 +1131,21 @@ def _metrics(r: Result, cfg: Config, windows: list[tuple[float, float]]) -> dict
     out["chattering"] = float(np.abs(np.diff(r.tau, axis=0)).sum()) if len(r) > 1 else 0.0
     if cfg.controller.law == "robust":
         out["bound_held"] = float(lyapunov_margin(r) >= -1e-9 * (1.0 + float(r.V[0])))
-    elif cfg.controller.law == "adaptive" and any(c != 0.0 for c in cfg.controller.bounds):
+    elif states_bound(cfg):
         # Theorems 3 and 4 with the true bounds given (V recorded with c_tilde).
         margin = theorem_margin(r, "adaptive")
         out["bound_held"] = float(margin >= -1e-9 * (1.0 + float(r.V[0])))
     else:
         out["bound_held"] = math.nan
     return out
+
+
+def states_bound(cfg: Config) -> bool:
+    """Whether a run of ``cfg`` has a stated bound that ``bound_held`` checks: the
+    robust laws' Theorem 1 or 2, the adaptive laws' Theorem 3 or 4 where the true
+    bounds are given (``controller.bounds``); the other laws state none."""
+    law = cfg.controller.law
+    return law == "robust" or (law == "adaptive" and any(c != 0.0 for c in cfg.controller.bounds))
 
 
 _INDEXED = re.compile(r"^configs\[(\d+)\]\.(.*)$")
@@ -1132,7 +1186,10 @@ Row = tuple[str, str, dict[str, float], np.ndarray, np.ndarray, tuple[Any, ...] 
 
 
 def run_batch(
-    configs: list[dict[str, Any]], windows: list[tuple[float, float]], grid: list[float]
+    configs: list[dict[str, Any]],
+    windows: list[tuple[float, float]],
+    grid: list[float],
+    metrics: RunMetrics | None = None,
 ) -> list[Row]:
     """Runs one batch of configurations' tables (:meth:`Study.batches`; they
     pickle, for whatever process the batch lands in) and returns per run
@@ -1148,11 +1205,17 @@ def run_batch(
         chunk = configs[start : start + _CHUNK]
         outs = _simulate(chunk)
         for table, out in zip(chunk, outs, strict=True):
-            rows.append(_row(table, out, windows, t))
+            rows.append(_row(table, out, windows, t, metrics))
     return rows
 
 
-def _row(table: dict[str, Any], out: Any, windows: list[tuple[float, float]], t: np.ndarray) -> Row:
+def _row(
+    table: dict[str, Any],
+    out: Any,
+    windows: list[tuple[float, float]],
+    t: np.ndarray,
+    extra: RunMetrics | None = None,
+) -> Row:
     if isinstance(out, BaseException) and not isinstance(out, Exception):
         raise out
     # the core has read these tables in the run: they become the classes unchecked
@@ -1167,6 +1230,9 @@ def _row(table: dict[str, Any], out: Any, windows: list[tuple[float, float]], t:
         if status == "ok":
             try:
                 metrics = _metrics(partial, cfg, windows)
+                if extra is not None:
+                    found = extra.compute(partial, cfg)
+                    metrics.update((k, float(found[k])) for k in extra.names if k in found)
             except MotionForceError as err:
                 status, error = "failed", _one_line(f"{type(err).__name__}: {err}")
         e = np.abs(partial.e).max(axis=1)
@@ -1244,6 +1310,7 @@ def study(
     runs, windows = spec.runs, list(spec.windows)
     grid = np.linspace(0.0, spec.base.duration, spec.trace_points)
     names = [f"max_e[{a:g},{b:g}]" for a, b in windows] + list(METRICS[1:])
+    names += list(spec.metrics.names) if spec.metrics is not None else []
     table: dict[str, np.ndarray] = {"run": np.arange(runs)}
     table.update({k: np.empty(runs, dtype=dt) for k, dt in plan.dtypes.items()})
     table["status"] = np.full(runs, "", dtype="<U6")
@@ -1317,11 +1384,13 @@ def _run_batches(
     flight), filling the drawn columns of ``table`` and handing each batch's rows
     to ``store``."""
     batches = spec._batches(plan)
+    # the further metrics only where asked for: run_batch's three arguments otherwise
+    extra: tuple[Any, ...] = () if spec.metrics is None else (spec.metrics,)
     if executor is None:
         for start, tables, drawn in batches:
             for k, v in drawn.items():
                 table[k][start : start + len(tables)] = v
-            store(start, run_batch(tables, windows, grid_list))
+            store(start, run_batch(tables, windows, grid_list, *extra))
         return
     pending: dict[Future[Any], int] = {}
 
@@ -1336,7 +1405,7 @@ def _run_batches(
                 table[k][start : start + len(tables)] = v
             while len(pending) >= window:
                 collect()
-            pending[executor.submit(run_batch, tables, windows, grid_list)] = start
+            pending[executor.submit(run_batch, tables, windows, grid_list, *extra)] = start
         while pending:
             collect()
     except BaseException:

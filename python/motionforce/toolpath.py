@@ -43,6 +43,7 @@ __all__ = [
     "complete",
     "inverse_kinematics",
     "tool_path_reference",
+    "tool_points",
     "tool_positions",
 ]
 
@@ -250,6 +251,17 @@ def complete(
             raise InputError.at("q1", f"row {i}: the surface has no solution near the last one")
         out_q[i], out_p[i] = q, robot.model.tip_position(q)
     return out_q, out_p
+
+
+def tool_points(model: Config | PlantConfig, q: np.ndarray) -> np.ndarray:
+    """The tip point (m, one row per row of ``q``) of a URDF plant at the joints
+    ``q`` (rad or m, rows in the order of ``q``): the plant's forward kinematics."""
+    robot = _robot(model)
+    what = f"rows of {len(robot.q0)} finite numbers, the joints"
+    rows = np.atleast_2d(_args.floats(q, "q", what))
+    if rows.ndim != 2 or rows.shape[1] != len(robot.q0):
+        raise InputError.at("q", f"needs {what}, got an array of shape {rows.shape}")
+    return np.array([robot.model.tip_position(row) for row in rows]).reshape(len(rows), 3)
 
 
 def _robot(model: Config | PlantConfig) -> _Robot:
