@@ -1,4 +1,4 @@
-"""The command line: ``motionforce run|realtime|study|bounds|scenarios|show``.
+"""The command line: ``motionforce run|realtime|study|compare|bounds|scenarios|show``.
 
 ``NAME`` is a built-in scenario if it has no path separator and no ``.toml``
 suffix, else a file path. Output paths (``--out``, ``--plot``) are checked
@@ -30,6 +30,7 @@ import numpy as np
 import motionforce._core as _core
 
 from .batch import simulate
+from .compare import RUNS
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
@@ -329,6 +330,57 @@ def _study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from ._files import check_writable
+    from .compare import compare
+
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise ConfigError.at("--workers", f"{args.workers}: must be 1 to {MAX_WORKERS}")
+    for flag, value, least in (("--runs", args.runs, 1), ("--seed", args.seed, 0)):
+        if value < least:
+            raise ConfigError.at(flag, f"{value}: must be at least {least}")
+    out = check_writable(args.out, (".csv", ".parquet")) if args.out else None
+    if out is not None and out.suffix.lower() == ".parquet":
+        try:
+            import pandas  # type: ignore[import-untyped]  # noqa: F401
+            import pyarrow  # type: ignore[import-untyped]  # noqa: F401
+        except ImportError:
+            raise ConfigError.at("--out", ".parquet needs pandas and pyarrow installed") from None
+    plot_path = _check_plot(args.plot)
+    source = _Source(args.scenario, args.set)
+    with source.locating():
+        source.config.validate()
+    start = time.perf_counter()
+    try:
+        with source.locating():
+            result = compare(
+                source.config,
+                laws=args.laws,
+                runs=args.runs,
+                seed=args.seed,
+                workers=args.workers,
+                study_duration=args.duration,
+                name=args.scenario,
+            )
+    except ConfigError as err:
+        flag = {"laws": "--laws", "study_duration": "--duration"}.get(err.field)
+        if flag is None:
+            raise
+        raise ConfigError.at(flag, err.reason) from None
+    wall = time.perf_counter() - start
+    written = []
+    if out is not None:
+        written.append(f"wrote {result.save(out)}")
+    if plot_path is not None:
+        result.plot(plot_path)
+        written.append(f"wrote {plot_path}")
+    print(f"{args.scenario}: {len(result.columns['law'])} laws compared in {wall:.1f} s")
+    print(result.text())
+    for line in written:
+        print(line)
+    return 0
+
+
 def _show(args: argparse.Namespace) -> int:
     from .config_text import commented_toml
 
@@ -432,6 +484,7 @@ _COMMANDS_HELP = {
     "run": "run a scenario or a TOML file and summarise it",
     "realtime": "pace a scenario against the wall clock and report its timing",
     "study": "run a robustness study described in a TOML file",
+    "compare": "compare the control laws on a scenario's task and over the same draws",
     "bounds": "estimate Property 2's bounds c1..c5 of a model",
     "scenarios": "list the built-in scenarios",
     "show": "print a configuration as commented TOML, every key with its meaning and unit",
@@ -486,6 +539,31 @@ def _parser() -> argparse.ArgumentParser:
         help="run the batches on a process pool of N >= 1 workers (without it: threads, "
         "one per core)",
     )
+    cp = command("compare")
+    cp.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
+    cp.add_argument(
+        "--laws",
+        metavar="LAWS",
+        help="the laws compared, comma-separated (without it: every law of controller.law)",
+    )
+    cp.add_argument("--runs", type=int, default=RUNS, help="the study's runs per law")
+    cp.add_argument("--seed", type=int, default=0, help="the study's seed (the same draws per law)")
+    cp.add_argument(
+        "--duration",
+        type=float,
+        metavar="S",
+        help="each study run's duration (s) (without it: a third of the scenario's)",
+    )
+    cp.add_argument("--out", metavar="FILE", help="write the table (.csv or .parquet)")
+    cp.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
+    cp.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="run the studies on a process pool of N >= 1 workers, the task runs on N "
+        "threads (without it: threads, one per core)",
+    )
+    cp.add_argument("--set", action="append", metavar="KEY=VALUE", help=_SET_HELP)
     bd = command("bounds")
     bd.add_argument("scenario", metavar="NAME", help=_NAME_HELP)
     bd.add_argument(
@@ -516,6 +594,7 @@ COMMANDS = {
     "run": _run,
     "realtime": _realtime,
     "study": _study,
+    "compare": _compare,
     "bounds": _bounds,
     "scenarios": _scenarios,
     "show": _show,

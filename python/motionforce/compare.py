@@ -522,9 +522,9 @@ def compare(
     offset = _check_number("offset", offset)
     cfg.validate()
     duration = cfg.duration / 3.0 if study_duration is None else study_duration
-    duration = _check_number("study_duration", duration)
-    if not 0.0 < duration:
-        raise ConfigError.at("study_duration", f"{duration!r}: must be > 0")
+    if _check_number("study_duration", duration) <= 0.0:
+        raise ConfigError.at("study_duration", f"{duration!r}: must be > 0 (s)")
+    duration = float(duration)
     signals = list(dict.fromkeys([*cfg.signals, *SIGNALS]))
     cfg = cfg.replace(signals=signals)
     unc = _uncertainty(cfg)

@@ -558,7 +558,7 @@ class Study:
                     t.container[slot] = values[0]
             while True:
                 try:
-                    _core.validate(plan.data)
+                    self._validate(plan.data)
                     return
                 except ConfigError as err:
                     blamed = [i for i, t in enumerate(plan.targets) if _related(err.field, t.key)]
@@ -574,7 +574,7 @@ class Study:
                         return
                     if not blamed:
                         # an error on a key no draw writes (plant.q0) may still be the draws'
-                        self._blame_a_draw(plan, saved, candidates, err)
+                        self._blame_a_draw(plan, saved, candidates, err, self._validate)
                     raise ConfigError.at(
                         f"base.{err.field}",
                         f"{err.reason} (the study's base, before any draw)",
@@ -584,9 +584,23 @@ class Study:
                 for slot, value in zip(t.slots, values, strict=True):
                     t.container[slot] = value
 
+    def _validate(self, data: dict[str, Any]) -> None:
+        """The core's validation of a run's tables, as :attr:`prepare` leaves them."""
+        if self.prepare is not None:
+            data = _copy(data)
+            try:
+                self.prepare(data)
+            except MotionForceError:
+                pass  # what it could not prepare, the core names
+        _core.validate(data)
+
     @staticmethod
     def _blame_a_draw(
-        plan: _Plan, saved: list[list[Any]], candidates: list[list[Any]], err: ConfigError
+        plan: _Plan,
+        saved: list[list[Any]],
+        candidates: list[list[Any]],
+        err: ConfigError,
+        validate: Callable[[dict[str, Any]], None],
     ) -> None:
         """For ``err``, which the base with the draws' first candidates raised on a
         key no draw writes: returns where the base as written fails too (the base is
@@ -600,7 +614,7 @@ class Study:
 
         def passes() -> bool:
             try:
-                _core.validate(plan.data)
+                validate(plan.data)
             except ConfigError:
                 return False
             return True
@@ -730,7 +744,10 @@ class Study:
                         columns[column][row] = v
                 table = _copy(data)
                 if self.prepare is not None:
-                    self.prepare(table)
+                    try:
+                        self.prepare(table)
+                    except MotionForceError:
+                        pass  # the run fails where its start is, and the core says why
                 tables.append(table)
             yield start, tables, columns
 
