@@ -50,6 +50,8 @@ def test_compare_prints_one_table_and_writes_its_file_and_figure(tmp_path, capsy
         (["compare", "paper-holonomic", "--plot", "f.gif"], ".gif"),
         (["compare", "paper-holonomic", "--set", "dt=-1"], "dt"),
         (["compare", "paper-holonomic", "--runs", "x"], "--runs"),
+        (["compare", "paper-holonomic", "--periods", "1e-3,x"], "--periods: 'x' is not a number"),
+        (["compare", "paper-holonomic", "--periods", "0"], "--periods"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path, monkeypatch):

@@ -6,6 +6,7 @@ the table's file."""
 from __future__ import annotations
 
 import csv
+import importlib
 import math
 
 import numpy as np
@@ -13,8 +14,10 @@ import pytest
 
 import motionforce as mf
 import motionforce._core as _core
-from motionforce import compare as cmp
 from motionforce.study import Param, RunMetrics, Study
+
+# the module (motionforce.compare, the attribute, is the function)
+cmp = importlib.import_module("motionforce.compare")
 
 # short runs: the paper's arm over 1.2 s, the study's runs 0.6 s
 PAPER = mf.scenario("paper-holonomic").replace(duration=1.2, record_every=20)
@@ -209,3 +212,21 @@ def test_a_studys_further_metrics_need_columns_of_their_own():
     spec = Study(base=PAPER, runs=1, metrics=RunMetrics(("rms_e",), cmp.run_metrics))
     with pytest.raises(mf.ConfigError, match="rms_e"):
         spec.check()
+
+
+def test_the_sampled_runs_at_each_control_period():
+    res = small(laws="pd,computed-torque", runs=1, periods=[1e-3, 2e-3])
+    assert res.periods == (1e-3, 2e-3)
+    assert list(res.sampled["law"]) == ["pd", "computed-torque"]
+    for i, law in enumerate(["pd", "computed-torque"]):
+        for p in res.periods:
+            cfg = PAPER.with_value("controller.law", law).replace(
+                mode="sampled", control_period=p, duration=0.6, signals=res.runs[law].config.signals
+            )
+            run = mf.simulate(cfg)
+            assert res.sampled[f"status@{p:g}"][i] == "ok"
+            assert res.sampled[f"max_e@{p:g}"][i] == cmp.run_metrics(run, cfg)["surface_max"]
+    assert "sampled mode" in res.text() and "0.002" in res.text()
+    with pytest.raises(mf.ConfigError) as info:
+        small(periods=[1e-3, -1.0])
+    assert info.value.field == "periods"

@@ -10,6 +10,7 @@ nonholonomic mechanical systems.
 
 from . import _core
 from .batch import simulate, simulate_many
+from .compare import CompareResult, compare
 from .config import (
     CartOnRail,
     Config,
@@ -56,6 +57,7 @@ __all__ = [
     "AllocationError",
     "BoundsEstimate",
     "CartOnRail",
+    "CompareResult",
     "Config",
     "ConfigError",
     "ConstraintDriftError",
@@ -91,6 +93,7 @@ __all__ = [
     "UrdfRobot",
     "UrdfWarning",
     "bounds",
+    "compare",
     "scenario",
     "scenarios",
     "simulate",

@@ -229,7 +229,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _realtime(args: argparse.Namespace) -> int:
-    from .realtime import realtime, steps_for
+    from .realtime import plant_step, realtime, steps_for
     from .stepping import Simulator
 
     steps = steps_for(args.rate, args.duration, ("--rate", "--duration"))
@@ -242,9 +242,9 @@ def _realtime(args: argparse.Namespace) -> int:
     changes["duration"] = steps * period
     dt = source.config.dt
     if isinstance(dt, float) and math.isfinite(dt) and dt > 0:  # else validation names it
-        substeps = max(1, math.ceil(period / dt - 1e-9))
-        if not math.isclose(substeps * dt, period, rel_tol=1e-9):
-            changes["dt"] = period / substeps
+        step = plant_step(dt, period)
+        if step != dt:
+            changes["dt"] = step
     cfg = source.replace(**changes)
     with source.locating():
         cfg.validate()
@@ -347,6 +347,7 @@ def _compare(args: argparse.Namespace) -> int:
         except ImportError:
             raise ConfigError.at("--out", ".parquet needs pandas and pyarrow installed") from None
     plot_path = _check_plot(args.plot)
+    periods = _periods(args.periods)
     source = _Source(args.scenario, args.set)
     with source.locating():
         source.config.validate()
@@ -361,12 +362,15 @@ def _compare(args: argparse.Namespace) -> int:
                 workers=args.workers,
                 study_duration=args.duration,
                 name=args.scenario,
+                periods=periods,
             )
     except ConfigError as err:
-        flag = {"laws": "--laws", "study_duration": "--duration"}.get(err.field)
-        if flag is None:
+        option = {"laws": "--laws", "study_duration": "--duration", "periods": "--periods"}.get(
+            err.field
+        )
+        if option is None:
             raise
-        raise ConfigError.at(flag, err.reason) from None
+        raise ConfigError.at(option, err.reason) from None
     wall = time.perf_counter() - start
     written = []
     if out is not None:
@@ -379,6 +383,21 @@ def _compare(args: argparse.Namespace) -> int:
     for line in written:
         print(line)
     return 0
+
+
+def _periods(text: str | None) -> list[float]:
+    """``--periods``' control periods (s), comma-separated."""
+    if text is None:
+        return []
+    out = []
+    for item in text.split(","):
+        try:
+            out.append(float(item))
+        except ValueError:
+            raise ConfigError.at(
+                "--periods", f"{item.strip()!r} is not a number: periods (s), e.g. 1e-3,5e-4"
+            ) from None
+    return out
 
 
 def _show(args: argparse.Namespace) -> int:
@@ -553,6 +572,12 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         metavar="S",
         help="each study run's duration (s) (without it: a third of the scenario's)",
+    )
+    cp.add_argument(
+        "--periods",
+        metavar="P1,P2",
+        help="also run each law's task in the sampled mode at these control periods (s), "
+        "over a study run's duration",
     )
     cp.add_argument("--out", metavar="FILE", help="write the table (.csv or .parquet)")
     cp.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")

@@ -32,6 +32,7 @@ from . import toolpath
 from .batch import simulate_many
 from .config import Config, Controller, PythonPlant, shown
 from .errors import ConfigError, DivergenceError, MotionForceError, StiffnessWarning
+from .realtime import plant_step
 from .result import Result
 from .study import Param, RunMetrics, Study, StudyResult, save_columns, states_bound, study
 from .units import plant_units, signal_units
@@ -148,7 +149,7 @@ def _uncertainty(cfg: Config) -> _Uncertainty:
             "the circle's radius plant.r (the elbow q2 follows it)",
         )
     if kind == "n-link-arm":
-        last = len(plant.masses) - 1  # type: ignore[attr-defined]
+        last = len(getattr(plant, "masses", [])) - 1
         return _Uncertainty(
             f"plant.masses[{last}]",
             f"the last link's mass plant.masses[{last}]",
@@ -189,7 +190,7 @@ def _force_scale(cfg: Config) -> tuple[float, str]:
     where lambda is in N; the paper's circle's ``2 r`` (its lambda is in N/m and
     the force on the tip is ``2 lambda p``)."""
     if cfg.plant.kind == "two-link-circle":
-        return 2.0 * float(cfg.plant.r), "N"  # type: ignore[attr-defined]
+        return 2.0 * float(getattr(cfg.plant, "r", math.nan)), "N"
     unit = signal_units(cfg)["e_lam"][0]
     return 1.0, unit
 
@@ -211,7 +212,8 @@ def _surface_error(result: Result, cfg: Config) -> tuple[np.ndarray, str]:
     if kind == "two-link-circle":
         # the tip's polar angle is q1 + atan2(l2 sin q2, l1 + l2 cos q2), q2 held by the
         # circle: the arc between the tip and the reference's is r |e|
-        return 1e3 * float(cfg.plant.r) * np.abs(result.e[:, 0]), "mm"  # type: ignore[attr-defined]
+        radius = float(getattr(cfg.plant, "r", math.nan))
+        return 1e3 * radius * np.abs(result.e[:, 0]), "mm"
     unit = signal_units(cfg)["e"][0]
     return np.abs(result.e).max(axis=1), unit
 
@@ -276,6 +278,13 @@ class CompareResult:
     """The unit of the force columns."""
     notes: list[str] = field(default_factory=list)
     """What the study drew and what it could not, what the core lacks, warnings."""
+    periods: tuple[float, ...] = ()
+    """The control periods (s) of the sampled runs, if asked for."""
+    sampled: dict[str, np.ndarray] = field(default_factory=dict)
+    """Per period ``p``, the column ``max_e@p``: each law's max |e| on the surface
+    (``surface_unit``) in the sampled mode at that period, over a study run's
+    duration, without the study's uncertainty; NaN where the run failed, and
+    ``status@p`` says how (``ok``, ``diverged``, ``failed``)."""
 
     def __repr__(self) -> str:
         laws_ = ", ".join(str(x) for x in self.columns["law"])
@@ -344,8 +353,25 @@ class CompareResult:
             "  units: tau rms N m, chatter N m/s (mean |d tau/dt|); in bounds: the fraction "
             "of runs whose theorem's bound held"
         )
+        lines += self._sampled_lines()
         lines += [f"  {note}" for note in self.notes]
         return "\n".join(lines)
+
+    def _sampled_lines(self) -> list[str]:
+        if not self.periods:
+            return []
+        lines = [
+            f"sampled mode, max|e| {self.surface_unit} at each control period (s):",
+            f"{'law':16s}" + "".join(f"  {p:>10g}" for p in self.periods),
+        ]
+        for i, law in enumerate(self.sampled["law"]):
+            cells = []
+            for p in self.periods:
+                status = str(self.sampled[f"status@{p:g}"][i])
+                v = float(self.sampled[f"max_e@{p:g}"][i])
+                cells.append(f"  {v:>10.3g}" if status == "ok" else f"  {status:>10s}")
+            lines.append(f"{law!s:16s}" + "".join(cells))
+        return lines
 
     def plot(self, path: str | Path | None = None, title: str | None = None) -> Any:
         """The figure: the force error (N) and the surface error (mm) over time of
@@ -478,6 +504,7 @@ def compare(
     offset: float = OFFSET,
     executor: Executor | None = None,
     name: str | None = None,
+    periods: Sequence[float] = (),
 ) -> CompareResult:
     """Compares the control laws on ``scenario`` (a :class:`Config`, a built-in
     scenario's name or a TOML file's path; its plant holonomic, so that its force
@@ -489,7 +516,10 @@ def compare(
     task's), over the same draws from ``seed`` for every law: a payload uniform in
     [0, ``payload``] kg, a disturbance torque bounded by ``disturbance`` (N m) per
     coordinate, a surface moved uniformly within ``offset`` (m) either side. A
-    law that reads a model keeps the base values in it. ``workers`` runs the
+    law that reads a model keeps the base values in it. ``periods`` (s): each
+    law runs the task in the sampled mode at each control period too, over a
+    study run's duration (:attr:`CompareResult.sampled`), the plant's step the
+    configured ``dt`` or the largest below it that divides the period. ``workers`` runs the
     studies on a process pool of that many workers (and the task runs on as many
     threads); ``executor`` (any ``concurrent.futures.Executor``) instead. The
     table is the same for any of them. Raises :class:`ConfigError` naming the
@@ -537,6 +567,7 @@ def compare(
         except ConfigError as err:
             reason = f"{err.reason} (under controller.law = {law!r})"
             raise ConfigError.at(err.field, reason) from None
+    periods = _check_periods(periods)
     params, drawn = _params(cfg, unc, payload, offset)
     notes = [
         f"study: {runs} runs a law, {duration:g} s each, seed {seed}; drawn: " + "; ".join(drawn)
@@ -554,8 +585,16 @@ def compare(
         ("disturbance.amplitude", [disturbance] * n),
     ]
     place = _PLACE.get(cfg.plant.kind) if unc.offset is not None and offset > 0 else None
+    sampled_configs = [
+        c.replace(mode="sampled", control_period=p, dt=plant_step(c.dt, p), duration=duration)
+        for c in configs.values()
+        for p in periods
+    ]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", StiffnessWarning)
+        sampled_runs = simulate_many(
+            sampled_configs, threads=workers, errors="return", progress=False
+        )
         task = simulate_many(
             list(configs.values()), threads=workers, errors="return", progress=False
         )
@@ -591,7 +630,37 @@ def compare(
     result = _table(cfg, configs, models, runs_by_law, studies, runs)
     result.scenario = label
     result.notes = notes + _warned(caught)
+    result.periods = tuple(periods)
+    result.sampled = _sampled(names, periods, sampled_runs)
     return result
+
+
+def _check_periods(periods: Any) -> list[float]:
+    if not isinstance(periods, (list, tuple)):
+        raise ConfigError.at("periods", f"{shown(periods)}: a list of control periods (s)")
+    out = [_check_number("periods", p) for p in periods]
+    if any(p <= 0 for p in out) or len(set(out)) != len(out):
+        raise ConfigError.at("periods", f"{list(periods)!r}: distinct periods > 0 (s)")
+    return out
+
+
+def _sampled(
+    names: list[str], periods: list[float], runs: list[Result | Exception]
+) -> dict[str, np.ndarray]:
+    """The sampled runs' columns, laws by rows (the runs come law by law, period by period)."""
+    if not periods:
+        return {}
+    cols: dict[str, np.ndarray] = {"law": np.array(names, dtype=object)}
+    for j, p in enumerate(periods):
+        values, status = np.full(len(names), math.nan), np.full(len(names), "", dtype=object)
+        for i in range(len(names)):
+            run = runs[i * len(periods) + j]
+            if isinstance(run, Result) and run.config is not None:
+                values[i], status[i] = run_metrics(run, run.config)["surface_max"], "ok"
+            else:
+                status[i] = "diverged" if isinstance(run, DivergenceError) else "failed"
+        cols[f"max_e@{p:g}"], cols[f"status@{p:g}"] = values, status
+    return cols
 
 
 def _warned(caught: list[warnings.WarningMessage]) -> list[str]:
@@ -659,7 +728,9 @@ def _table(
             cols["chattering"][i] = m["chattering_rate"]
         res = studies[law]
         table = (
-            res.columns if isinstance(res, StudyResult) else getattr(res.partial, "columns", None)
+            res.columns
+            if isinstance(res, StudyResult)
+            else getattr(getattr(res, "partial", None), "columns", None)
         )
         if table is None:
             continue

@@ -78,6 +78,14 @@ def steps_for(rate: float, duration: float, names: tuple[str, str] = ("rate", "d
     return steps
 
 
+def plant_step(dt: float, period: float) -> float:
+    """The plant's substep (s) for a control ``period`` (s) in the sampled mode:
+    ``dt`` if it divides the period, else the largest step below it that does
+    (the period itself if ``dt`` is longer)."""
+    substeps = max(1, math.ceil(period / dt - 1e-9))
+    return dt if math.isclose(substeps * dt, period, rel_tol=1e-9) else period / substeps
+
+
 def _number(value: float, name: str) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(
         value, (int, float, np.integer, np.floating)
