@@ -66,6 +66,7 @@ nav:
       - Results and files: guide/files.md
       - Tables, figures and progress: results.md
       - Studies: guide/studies.md
+      - "Which law to pick: the laws compared": comparison.md
       - Stepping in real time: guide/realtime.md
       - The controller as a component: guide/controller.md
       - The controller in MuJoCo, Drake and python-control: mujoco.md

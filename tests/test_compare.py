@@ -230,3 +230,33 @@ def test_the_sampled_runs_at_each_control_period():
     with pytest.raises(mf.ConfigError) as info:
         small(periods=[1e-3, -1.0])
     assert info.value.field == "periods"
+
+
+def test_the_pages_tables_come_from_the_commands_printed_above_them():
+    """docs/comparison.md: each table follows the command that printed it, a command
+    the command line takes, whose figure is the page's; its rows are laws of the core."""
+    import shlex
+    import sys
+    from pathlib import Path
+
+    from motionforce.cli import _parser
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "tools"))
+    try:
+        make = importlib.import_module("make_comparison")
+    finally:
+        sys.path.pop(0)
+    page = (root / "docs" / "comparison.md").read_text(encoding="utf-8")
+    blocks = make.commands(page)
+    assert len(blocks) == 2
+    assert {shlex.split(c)[2] for c, _ in blocks} == {"ur5-table", "paper-holonomic-robust"}
+    for command, printed in blocks:
+        args = _parser().parse_args(shlex.split(command)[1:])
+        assert args.command == "compare" and args.plot
+        assert (root / args.plot).is_file() and f"]({Path(args.plot).name})" in page
+        lines = printed.splitlines()
+        assert lines[0].startswith(f"{args.scenario}: ") and "task run" in lines[1]
+        rows = [line.split()[0] for line in lines[3:] if not line.startswith(" ")]
+        rows = rows[: rows.index("sampled")] if "sampled" in rows else rows
+        assert rows and set(rows) <= set(cmp.laws()), rows

@@ -383,7 +383,10 @@ class CompareResult:
             path = check_figure_path(path)
         fig = new_figure((10.0, 6.5), for_file=path is not None)
         force_ax, path_ax = fig.subplots(2, 1, sharex=True)
-        for law, run in self.runs.items():
+        styles = ("-", "--", ":", "-.")
+        for i, (law, run) in enumerate(self.runs.items()):
+            # a line style per law: laws that track alike stay apart
+            style = {"ls": styles[i % len(styles)], "lw": 1.2}
             result = run if isinstance(run, Result) else getattr(run, "partial", None)
             if not isinstance(result, Result) or len(result) == 0:
                 continue
@@ -392,8 +395,8 @@ class CompareResult:
             scale, _ = _force_scale(cfg)
             surface, _ = _surface_error(result, cfg)
             label = law if isinstance(run, Result) else f"{law} (failed)"
-            force_ax.plot(result.t, scale * result.e_lam[:, 0], label=label, lw=1.0)
-            path_ax.plot(result.t, surface, label=label, lw=1.0)
+            force_ax.plot(result.t, scale * result.e_lam[:, 0], label=label, **style)
+            path_ax.plot(result.t, surface, label=label, **style)
         force_ax.set_ylabel(f"force error ({self.force_unit})")
         force_ax.set_title("force error lambda - lambda_d of each law's task run")
         path_ax.set_ylabel(f"|e| on the surface ({self.surface_unit})")
