@@ -449,13 +449,16 @@ def _model_of(cfg: Config, law: str, nominal: dict[str, Any]) -> str:
         return "exact"
     data = cfg._for_core()
     data["controller"]["law"] = law
-    data["controller"]["model"] = {"kind": "nominal", "plant": nominal}
+    data["controller"]["model"] = {"kind": "nominal"}
     try:
         _core.validate(data)
     except ConfigError as err:
         if err.field.startswith("controller.model"):
             return "none"
         raise
+    # the drawn keys' base values: an error here is the model's, not the law's
+    data["controller"]["model"]["plant"] = nominal
+    _core.validate(data)
     return "nominal"
 
 
