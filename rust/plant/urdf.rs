@@ -1154,8 +1154,9 @@ declared_table! {
         /// The base: `kind = "fixed"` (the root link does not move) or
         /// `"differential-drive"` (`left`, `right`, `radius`, `track`: q
         /// starts with the planar base x, y, theta (m, m, rad), the root link
-        /// rolls on two wheels and the robot holds no surface; docs/robots.md).
-        /// Default fixed.
+        /// rolls on two wheels; with a `tip` the tip holds the surface while
+        /// the base rolls, else the robot holds none;
+        /// docs/guide/wheeled-base.md). Default fixed.
         pub base: BaseTable = BaseTable::Fixed,
         /// Initial joint values (rad or m), the tip on the surface: a list
         /// over the moving joints in the order of q, or a table of joint = value
