@@ -108,7 +108,7 @@ where
             // evaluation.
             let x = &self.x;
             let fresh = (self.closed_loop.plant).terms_at(&x.pos, &x.nu, &mut self.data);
-            self.terms = Some(fresh.map_err(|e| e.at(t))?);
+            self.terms = Some(Box::new(fresh.map_err(|e| e.at(t))?));
         }
         let lp = &self.closed_loop;
         let plant = &lp.plant;

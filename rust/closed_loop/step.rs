@@ -26,7 +26,9 @@ pub(crate) struct StageValues<S: Sizes>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    pub(super) terms: Terms<S>,
+    /// Boxed, so that the sampled loop keeps a next instant's terms by
+    /// swapping two pointers rather than the terms themselves.
+    pub(super) terms: Box<Terms<S>>,
     pub(super) r: RefSample<S::R, S::C>,
     pub(super) mo: MotionCommand<S>,
     pub(super) tau: OVector<f64, S::M>,
@@ -41,7 +43,7 @@ where
     /// The values of a plant of sizes `d` under a law of `estimates`
     /// estimates, every number zero.
     pub(super) fn new(d: &S, estimates: usize) -> Self {
-        let terms = Terms::zeros(d);
+        let terms = Box::new(Terms::zeros(d));
         StageValues {
             r: RefSample::zeros(d.r(), d.c()),
             mo: MotionCommand::zeros(&terms, estimates),
@@ -68,7 +70,7 @@ where
             lam: &mut self.lam,
             nu_dot: &mut self.nu_dot,
         };
-        ((&self.terms, &self.r), out)
+        ((&*self.terms, &self.r), out)
     }
 }
 

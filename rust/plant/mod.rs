@@ -137,7 +137,8 @@ pub enum Base<'a, T> {
     /// Near the position `T` was precomputed at.
     Near(&'a T),
     /// Near it, for the motion alone under a torque no controller computes
-    /// from these terms (the later stages of a sampled-mode substep).
+    /// from these terms (the later stages of a sampled-mode substep): only
+    /// the plant's own motion, input force and position rate read them.
     Motion(&'a T),
 }
 
@@ -289,7 +290,10 @@ where
     /// position (the same terms bit for bit, without computing its sines and
     /// cosines again), near it (a rotation by the step in place of a fresh
     /// `sin_cos`, within an ulp or so), or near it for the plant's motion
-    /// alone. A plant may ignore the hint.
+    /// alone: there a plant may leave unwritten, as the buffer held them,
+    /// the terms its own [`Plant::constrained_motion_into`],
+    /// [`Plant::input_force_into`] and [`Plant::position_rate_into`] do not
+    /// read. A plant may ignore the hint.
     ///
     /// The closed loop reads `C` only through `C q'` (in (1) and computed
     /// torque's model term) and `G` only in `C q' + G`, and it evaluates

@@ -264,7 +264,19 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
         _: &mut (),
         out: &mut Terms<Fixed<2, 2, 1, 1, 1>>,
     ) -> Result<()> {
-        *out = self.terms(base.sin_cos(pos[0]), pos, nu);
+        let terms = self.terms(base.sin_cos(pos[0]), pos, nu);
+        if let Base::Motion(_) = base {
+            // The motion alone reads none of the constant D, B, J, W and W'
+            // (constrained_motion_into keeps its own): they are not written.
+            out.q = terms.q;
+            out.qdot = terms.qdot;
+            out.c = terms.c;
+            out.g = terms.g;
+            out.y = terms.y;
+            out.nu = terms.nu;
+        } else {
+            *out = terms;
+        }
         Ok(())
     }
 
@@ -423,6 +435,53 @@ mod tests {
             matches!(err, Error::Config { ref field, .. } if field == "plant.q0"),
             "{err}"
         );
+    }
+
+    /// The motion-only evaluation leaves the constant terms as the buffer
+    /// held them (it does not write them), and the motion from it is the
+    /// full evaluation's, bit for bit, whatever those entries hold.
+    #[test]
+    fn motion_only_evaluation_skips_the_constants() {
+        let p = TwoLinkCircle::paper();
+        let anchor = Angle::new(0.3);
+        let mut motion = Terms::zeros(&p.dims());
+        motion.d.fill(f64::NAN);
+        motion.b.fill(f64::NAN);
+        motion.j.fill(f64::NAN);
+        motion.w.fill(f64::NAN);
+        motion.w_dot.fill(f64::NAN);
+        let mut full = Terms::zeros(&p.dims());
+        let (pos, nu) = (Vector1::new(0.3 + 1e-5), Vector1::new(-1.2));
+        p.evaluate_into(Base::Motion(&anchor), &pos, &nu, &mut (), &mut motion)
+            .unwrap();
+        p.evaluate_into(Base::Near(&anchor), &pos, &nu, &mut (), &mut full)
+            .unwrap();
+        assert!(motion.d.iter().chain(&motion.b).all(|x| x.is_nan()));
+        assert!(motion.j.iter().chain(&motion.w).all(|x| x.is_nan()));
+        assert!(motion.w_dot.iter().all(|x| x.is_nan()));
+        assert_eq!(
+            (
+                motion.q,
+                motion.qdot,
+                motion.c,
+                motion.g,
+                motion.y,
+                motion.nu
+            ),
+            (full.q, full.qdot, full.c, full.g, full.y, full.nu)
+        );
+        let (f, feed) = (Vector2::new(3.0, -40.0), Vector1::new(1.1));
+        let mut ws = MotionWorkspace::new(nalgebra::Const::<2>, nalgebra::Const::<1>);
+        let solve = |terms: &Terms<_>, ws: &mut MotionWorkspace<_>| {
+            let (mut nu_dot, mut lam) = (Vector1::zeros(), Vector1::zeros());
+            assert!(p.constrained_motion_into(terms, &f, &feed, ws, &mut nu_dot, &mut lam));
+            let mut rate = Vector1::zeros();
+            p.position_rate_into(terms, &nu, &mut rate);
+            let mut force = Vector2::zeros();
+            p.input_force_into(terms, &f, &mut force);
+            (nu_dot, lam, rate, force)
+        };
+        assert_eq!(solve(&motion, &mut ws), solve(&full, &mut ws));
     }
 
     #[test]
