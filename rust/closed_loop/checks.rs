@@ -20,7 +20,8 @@ where
     let ok = within(x.pos.as_slice())
         & within(x.nu.as_slice())
         & within(x.ctrl.e_int.as_slice())
-        & within(x.ctrl.c_hat.as_slice());
+        // all the room, past the count zero: five numbers, unrolled
+        & within(&x.ctrl.c_hat.bounds());
     if ok {
         Ok(())
     } else {

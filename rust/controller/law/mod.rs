@@ -82,16 +82,31 @@ impl Estimates {
     /// `self = x + h * rate`, estimate by estimate.
     #[inline(always)]
     pub fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
-        for i in 0..self.len {
-            self.values[i] = x.values[i] + rate.values[i] * h;
+        // All five of the adaptive laws' in a loop of constant length
+        // (unrolled), where one of `len` is not.
+        if self.len == BOUNDS {
+            for i in 0..BOUNDS {
+                self.values[i] = x.values[i] + rate.values[i] * h;
+            }
+        } else {
+            for i in 0..self.len {
+                self.values[i] = x.values[i] + rate.values[i] * h;
+            }
         }
     }
 
     /// `self += h * rate`, estimate by estimate.
     #[inline(always)]
     pub fn add_scaled(&mut self, h: f64, rate: &Self) {
-        for i in 0..self.len {
-            self.values[i] += rate.values[i] * h;
+        // As in `set_scaled`.
+        if self.len == BOUNDS {
+            for i in 0..BOUNDS {
+                self.values[i] += rate.values[i] * h;
+            }
+        } else {
+            for i in 0..self.len {
+                self.values[i] += rate.values[i] * h;
+            }
         }
     }
 }
