@@ -52,6 +52,9 @@ def test_compare_prints_one_table_and_writes_its_file_and_figure(tmp_path, capsy
         (["compare", "paper-holonomic", "--runs", "x"], "--runs"),
         (["compare", "paper-holonomic", "--periods", "1e-3,x"], "--periods: 'x' is not a number"),
         (["compare", "paper-holonomic", "--periods", "0"], "--periods"),
+        (["compare", "paper-holonomic", "--payload", "-1"], "--payload: -1.0"),
+        (["compare", "paper-holonomic", "--disturbance", "nan"], "--disturbance: nan"),
+        (["compare", "paper-holonomic", "--offset", "inf"], "--offset: inf"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path, monkeypatch):

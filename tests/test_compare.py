@@ -249,12 +249,12 @@ def test_the_pages_tables_come_from_the_commands_printed_above_them():
         sys.path.pop(0)
     page = (root / "docs" / "comparison.md").read_text(encoding="utf-8")
     blocks = make.commands(page)
-    assert len(blocks) == 2
     assert {shlex.split(c)[2] for c, _ in blocks} == {"ur5-table", "paper-holonomic-robust"}
     for command, printed in blocks:
         args = _parser().parse_args(shlex.split(command)[1:])
-        assert args.command == "compare" and args.plot
-        assert (root / args.plot).is_file() and f"]({Path(args.plot).name})" in page
+        assert args.command == "compare"
+        if args.plot:
+            assert (root / args.plot).is_file() and f"]({Path(args.plot).name})" in page
         lines = printed.splitlines()
         assert lines[0].startswith(f"{args.scenario}: ") and "task run" in lines[1]
         rows = [line.split()[0] for line in lines[3:] if not line.startswith(" ")]

@@ -30,7 +30,7 @@ import numpy as np
 import motionforce._core as _core
 
 from .batch import simulate
-from .compare import RUNS
+from .compare import DISTURBANCE, OFFSET, PAYLOAD, RUNS
 from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
@@ -363,11 +363,13 @@ def _compare(args: argparse.Namespace) -> int:
                 study_duration=args.duration,
                 name=args.scenario,
                 periods=periods,
+                payload=args.payload,
+                disturbance=args.disturbance,
+                offset=args.offset,
             )
     except ConfigError as err:
-        option = {"laws": "--laws", "study_duration": "--duration", "periods": "--periods"}.get(
-            err.field
-        )
+        options = ("laws", "periods", "payload", "disturbance", "offset")
+        option = {"study_duration": "--duration", **{k: f"--{k}" for k in options}}.get(err.field)
         if option is None:
             raise
         raise ConfigError.at(option, err.reason) from None
@@ -572,6 +574,21 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         metavar="S",
         help="each study run's duration (s) (without it: a third of the scenario's)",
+    )
+    cp.add_argument("--payload", type=float, default=PAYLOAD, help="the largest payload drawn (kg)")
+    cp.add_argument(
+        "--disturbance",
+        type=float,
+        default=DISTURBANCE,
+        metavar="NM",
+        help="the disturbance's bound per joint (N m, N for a prismatic one)",
+    )
+    cp.add_argument(
+        "--offset",
+        type=float,
+        default=OFFSET,
+        metavar="M",
+        help="the largest offset of the surface drawn, either side (m)",
     )
     cp.add_argument(
         "--periods",
