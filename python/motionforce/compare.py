@@ -131,6 +131,13 @@ class _Uncertainty:
 def _uncertainty(cfg: Config) -> _Uncertainty:
     plant = cfg.plant
     kind = plant.kind
+    if kind == "urdf" and _rolls(cfg):
+        return _Uncertainty(
+            "plant.payload",
+            "a point mass at the tip (plant.payload)",
+            None,
+            "none: the start of a robot on a wheeled base is its own",
+        )
     if kind == "urdf":
         surface = getattr(plant, "surface", None)
         surface_kind = getattr(surface, "kind", "plane")
@@ -159,6 +166,22 @@ def _uncertainty(cfg: Config) -> _Uncertainty:
     if kind == "cart-on-rail":
         return _Uncertainty("plant.m", "the cart's mass plant.m", None, "none: the rail is fixed")
     return _Uncertainty(None, f"none: no payload key for a {kind} plant", None, "none")
+
+
+def _rolls(cfg: Config) -> bool:
+    """Whether a URDF plant stands on a moving base (a mixed plant: its tool's place
+    depends on the base's, which the tracked joints do not give)."""
+    return getattr(getattr(cfg.plant, "base", None), "kind", "fixed") != "fixed"
+
+
+def _on_a_path(cfg: Config) -> bool:
+    """Whether the surface error is the tool's distance (mm): a fixed URDF robot on a
+    plane or a sphere, and the paper's arm on its circle."""
+    if cfg.plant.kind == "two-link-circle":
+        return True
+    if cfg.plant.kind != "urdf" or _rolls(cfg):
+        return False
+    return getattr(getattr(cfg.plant, "surface", None), "kind", "plane") in ("plane", "sphere")
 
 
 def _place_urdf(table: dict[str, Any]) -> None:
@@ -197,18 +220,15 @@ def _force_scale(cfg: Config) -> tuple[float, str]:
 
 def _surface_error(result: Result, cfg: Config) -> tuple[np.ndarray, str]:
     """The tool's distance from the reference's tool point per row, and its unit:
-    mm for a URDF plant (the plant's forward kinematics at q and at the reference's
-    joints completed onto the surface) and for the paper's arm (the arc length on
-    its circle), else max_i |e_i| in the tracked coordinates' unit."""
+    mm for a URDF plant on a fixed base and a plane or a sphere (the plant's
+    forward kinematics at q and at the reference's joints completed onto the
+    surface) and for the paper's arm (the arc length on its circle), else
+    max_i |e_i| in the tracked coordinates' unit."""
     kind = cfg.plant.kind
-    if kind == "urdf":
-        try:
-            _, reference = toolpath.complete(cfg, result.desired)
-        except ConfigError:
-            pass  # a surface that is a point: no path, the joints' error below
-        else:
-            tool = toolpath.tool_points(cfg, result.q)
-            return 1e3 * np.linalg.norm(tool - reference, axis=1), "mm"
+    if kind == "urdf" and _on_a_path(cfg):
+        _, reference = toolpath.complete(cfg, result.desired)
+        tool = toolpath.tool_points(cfg, result.q)
+        return 1e3 * np.linalg.norm(tool - reference, axis=1), "mm"
     if kind == "two-link-circle":
         # the tip's polar angle is q1 + atan2(l2 sin q2, l1 + l2 cos q2), q2 held by the
         # circle: the arc between the tip and the reference's is r |e|
@@ -753,12 +773,7 @@ def _table(
         if states_bound(configs[law]):
             # a run that diverged or failed did not stay within its bound
             cols["within_bounds"][i] = float(np.sum(table["bound_held"] == 1.0)) / len(status)
-    unit = "mm" if cfg.plant.kind in ("urdf", "two-link-circle") else signal_units(cfg)["e"][0]
-    if (
-        cfg.plant.kind == "urdf"
-        and getattr(getattr(cfg.plant, "surface", None), "kind", "") == "point"
-    ):
-        unit = signal_units(cfg)["e"][0]
+    unit = "mm" if _on_a_path(cfg) else signal_units(cfg)["e"][0]
     return CompareResult(
         columns=cols,
         runs=task,
