@@ -29,13 +29,15 @@
 //! The inputs `tau` are the file's moving joints' torques, `B = [0; I]`.
 
 use super::registry::Assembler;
+use super::row_times;
 use super::urdf::{Dynamics, UrdfData, UrdfTable};
+use super::wheeled::base_takes_no_input;
 use super::{
     Base, ConstraintKind, DifferentialDrive, JointLimit, Plant, StateLimits, Terms, UrdfPlant,
     INITIAL_STATE_TOL,
 };
 use crate::dims::{Dims, Dynamic};
-use crate::error::{Error, Num, Result};
+use crate::error::{finite_or_diverged, Error, Num, Result};
 use nalgebra::{DMatrix, DVector, Dyn};
 
 /// The nonholonomic rows of a differential drive: the axle's lateral slip
@@ -204,8 +206,6 @@ impl Plant<Dynamic> for MixedPlant {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &DVector<f64>) {}
-
     type Data = MixedData;
 
     fn data(&self) -> MixedData {
@@ -236,12 +236,7 @@ impl Plant<Dynamic> for MixedPlant {
         data: &mut MixedData,
         out: &mut Terms<Dynamic>,
     ) -> Result<()> {
-        if let Some((i, x)) = nu.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(Error::Diverged {
-                t: f64::NAN,
-                quantity: format!("velocity[{i}] = {}", Num(*x)),
-            });
-        }
+        finite_or_diverged(f64::NAN, &[("velocity", nu.as_slice())])?;
         let dynamics = match base {
             Base::Fresh => Dynamics::Full,
             Base::At(_) | Base::Near(_) | Base::Motion(_) => Dynamics::Bias,
@@ -306,22 +301,14 @@ impl Plant<Dynamic> for MixedPlant {
         nu: &DVector<f64>,
         out: &mut DVector<f64>,
     ) {
-        let w = &terms.w;
         for (i, &k) in self.arm.independent().iter().enumerate() {
-            let mut acc = w[(k, 0)] * nu[0];
-            for j in 1..nu.nrows() {
-                acc += w[(k, j)] * nu[j];
-            }
-            out[i] = acc;
+            out[i] = row_times(&terms.w, k, nu);
         }
     }
 
     /// `B = [0; I]`: the base's coordinates take no input.
     fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
-        out.fill(0.0);
-        for (j, &t) in tau.iter().enumerate() {
-            out[3 + j] = t;
-        }
+        base_takes_no_input(tau, out);
     }
 
     fn measure(

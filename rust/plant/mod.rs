@@ -56,7 +56,8 @@ use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::linalg::{solve_in_place, structured};
 use crate::sincos::Angle;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
 /// turns its motion command into torques.
@@ -407,15 +408,9 @@ where
                     out[i] = nu[i];
                 }
             }
-            // nalgebra's order: `w_i0 nu_0`, then `+ w_ij nu_j`.
             ConstraintKind::Nonholonomic => {
-                let w = &terms.w;
                 for i in 0..out.nrows() {
-                    let mut acc = w[(i, 0)] * nu[0];
-                    for j in 1..nu.nrows() {
-                        acc += w[(i, j)] * nu[j];
-                    }
-                    out[i] = acc;
+                    out[i] = row_times(&terms.w, i, nu);
                 }
             }
             ConstraintKind::Mixed { .. } => out.fill(f64::NAN),
@@ -475,6 +470,25 @@ where
     /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
     /// along every run.
     fn residual(&self, terms: &Terms<S>, data: &mut Self::Data) -> Result<f64>;
+}
+
+/// Row `k` of `w` times `nu` in nalgebra's order (`w_k0 nu_0`, then `+ w_kj
+/// nu_j`), so that a row of `W nu` computed alone is the product's, to the
+/// bit.
+#[inline(always)]
+pub(crate) fn row_times<N: Dim, R: Dim>(
+    w: &OMatrix<f64, N, R>,
+    k: usize,
+    nu: &OVector<f64, R>,
+) -> f64
+where
+    DefaultAllocator: Allocator<N, R> + Allocator<R>,
+{
+    let mut acc = w[(k, 0)] * nu[0];
+    for j in 1..nu.nrows() {
+        acc += w[(k, j)] * nu[j];
+    }
+    acc
 }
 
 /// Limits a plant's description gives its state, per coordinate.

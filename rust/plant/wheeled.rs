@@ -440,6 +440,15 @@ impl WheeledPlant {
     }
 }
 
+/// `B tau` for `B = [0; I]`, a robot on a planar base whose `x, y, theta`
+/// (the first three coordinates) take no input: `tau` itself below them.
+pub(super) fn base_takes_no_input(tau: &DVector<f64>, out: &mut DVector<f64>) {
+    out.fill(0.0);
+    for (j, &t) in tau.iter().enumerate() {
+        out[3 + j] = t;
+    }
+}
+
 impl Plant<Dynamic> for WheeledPlant {
     const KIND: ConstraintKind = ConstraintKind::Nonholonomic;
 
@@ -517,10 +526,7 @@ impl Plant<Dynamic> for WheeledPlant {
 
     /// `B = [0; I]`: the base's coordinates take no input.
     fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
-        out.fill(0.0);
-        for (j, &t) in tau.iter().enumerate() {
-            out[3 + j] = t;
-        }
+        base_takes_no_input(tau, out);
     }
 
     fn measure(
