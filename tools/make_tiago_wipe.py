@@ -10,7 +10,8 @@ relative to the moving base (motionforce.toolpath, the base held at each time
 where its path puts it); the torso lift is the joint the surface solves for. Run
 from the repository's root with the robots extra installed:
 
-    python tools/make_tiago_wipe.py
+    python tools/make_tiago_wipe.py           # the scenario
+    python tools/make_tiago_wipe.py --study   # examples/study-tiago-wipe-payload.toml
 """
 
 from __future__ import annotations
@@ -18,12 +19,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 from scenario_file import write
 
 import motionforce as mf
 from motionforce import _core, basepath, toolpath
+from motionforce._files import atomic_open
 from motionforce.config import DifferentialDriveBase
 
 PATH = "robot:tiago_description/robots/tiago.urdf"
@@ -167,6 +171,56 @@ def config() -> mf.Config:
     )
 
 
+PAYLOADS = (0.0, 0.5, 1.0)
+"""The payloads (kg) in the hand the study's bounds cover: the bounds are the largest of
+the estimates at each."""
+STUDY = Path(__file__).resolve().parents[1] / "examples" / "study-tiago-wipe-payload.toml"
+STUDY_DURATION = 2.0
+"""Each study run's duration (s): the start's transient, the circle and the drive under way."""
+
+
+def write_study(cfg: mf.Config, ranges: list[tuple[float, float]]) -> None:
+    """The study of Theorem 3 along tiago-wipe with an unknown payload in the hand."""
+    ests = [
+        mf.bounds(
+            cfg.replace(plant=dataclasses.replace(cfg.plant, payload=m)),
+            ranges=ranges,
+            velocity=VELOCITY,
+            samples=SAMPLES,
+            safety=SAFETY,
+        )
+        for m in PAYLOADS
+    ]
+    c = [float(f"{max(e.c[i] for e in ests):.4g}") for i in range(5)]
+    text = f"""# Theorem 3 along tiago-wipe with an unknown payload in the hand, drawn within the
+# bounds:
+# the adaptive law (15)-(16) (it never reads the bounds) with the true bounds c1..c5 = {c}, the
+# largest of motionforce.bounds' estimates ({SAMPLES} states each, safety factor {SAFETY}, the
+# ranges of tiago-wipe) at the payloads {list(PAYLOADS)} kg, for the check of V against its bound;
+# each run's payload is drawn uniformly in [0, {PAYLOADS[-1]}] kg.
+# Written by tools/make_tiago_wipe.py.
+#   motionforce study examples/study-tiago-wipe-payload.toml --out study-tiago.csv
+base = "tiago-wipe"
+runs = 50
+seed = 29
+batch = 10
+windows = [[0.0, 1.0], [1.0, {STUDY_DURATION}]]
+
+[overrides]
+duration = {STUDY_DURATION}
+controller.bounds = {c}
+
+[params."plant.payload"]
+dist = "uniform"
+low = 0.0
+high = {PAYLOADS[-1]}
+"""
+    with atomic_open(STUDY, "w", encoding="utf-8") as f:
+        f.write(text)
+    mf.Study.load(STUDY)  # the study reads back
+    print("wrote", STUDY)
+
+
 def main() -> None:
     cfg = config()
     values = np.asarray(cfg.reference.values)
@@ -186,6 +240,9 @@ def main() -> None:
             ranges.append((float(col.min()) - MARGIN, float(col.max()) + MARGIN))
         else:
             ranges.append((float(q0[k]) - MARGIN, float(q0[k]) + MARGIN))
+    if "--study" in sys.argv[1:]:
+        write_study(cfg, ranges)
+        return
     est = mf.bounds(cfg, ranges=ranges, velocity=VELOCITY, samples=SAMPLES, safety=SAFETY)
     c = [float(f"{x:.4g}") for x in est.c]
     cfg = cfg.replace(controller=dataclasses.replace(cfg.controller, bounds=c))
