@@ -260,3 +260,15 @@ def test_the_pages_tables_come_from_the_commands_printed_above_them():
         rows = [line.split()[0] for line in lines[3:] if not line.startswith(" ")]
         rows = rows[: rows.index("sampled")] if "sampled" in rows else rows
         assert rows and set(rows) <= set(cmp.laws()), rows
+
+
+def test_a_robot_on_a_wheeled_base_is_compared_in_its_joints():
+    """A mixed plant's tool moves with its base, which the tracked joints do not give:
+    its error is the joints', and its start (the base's) stays where it is."""
+    cfg = mf.scenario("tiago-wipe")
+    assert cfg.holonomic and cmp._rolls(cfg) and not cmp._on_a_path(cfg)
+    unc = cmp._uncertainty(cfg)
+    assert unc.payload == "plant.payload" and unc.offset is None
+    fixed = mf.scenario("ur5-table")
+    assert not cmp._rolls(fixed) and cmp._on_a_path(fixed)
+    assert cmp._uncertainty(fixed).offset == "plant.surface.offset"

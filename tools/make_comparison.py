@@ -3,8 +3,9 @@
 repository's root, and puts what it printed in the ``text`` block under it (its
 ``--plot`` writes the figure the page shows).
 
-    python tools/make_comparison.py            # every command of the page
-    python tools/make_comparison.py ur5-table  # those whose scenario is named
+    python tools/make_comparison.py                # every command of the page
+    python tools/make_comparison.py ur5-table      # those whose scenario is named
+    python tools/make_comparison.py "--payload 0"  # or which hold this text
 
 Each command takes a few minutes on two cores; CI runs none of them
 (tests/test_compare.py checks the page's commands parse and their figures exist).
@@ -50,7 +51,8 @@ def main(names: list[str]) -> None:
 
     def replace(m: re.Match[str]) -> str:
         command = m[1]
-        if names and shlex.split(command)[2] not in names:
+        words = shlex.split(command)
+        if names and not any(n == words[2] or n in command for n in names):
             return m[0]
         print(command, file=sys.stderr)
         return f"```sh\n{command}\n```\n\n```text\n{run(command)}```"
