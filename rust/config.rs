@@ -92,15 +92,107 @@ pub enum LawKind {
     ComputedTorque,
     /// PD on `s`.
     Pd,
+    /// Impedance (Hogan 1985): stiffness and damping along and across the
+    /// surface, gravity compensated by the controller's model.
+    Impedance,
+    /// Admittance (ros2_controllers' structure): a virtual mass-spring-damper
+    /// turns the force error into a normal offset an inner loop tracks.
+    Admittance,
+    /// Hybrid position/force (Raibert and Craig 1981, Khatib 1987): computed
+    /// torque with the model along the surface, PI force along its normal.
+    Hybrid,
+    /// Parallel force/position (Chiaverini and Sciavicco 1993): PD on
+    /// position plus PI on force, the force loop dominating along the normal.
+    Parallel,
+}
+
+/// Which model of the plant a controller's law reads.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// The plant's own model.
+    Exact,
+    /// The plant's table with `mass_scale`, `inertia_scale` and the
+    /// overrides of `[controller.model.plant]`.
+    Nominal,
+}
+
+/// The keys of the plant's own table whose nominal value differs from the
+/// plant's (`[controller.model.plant]`), as given: checked against the
+/// plant's kind when the model is built.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct PlantOverrides(pub serde_json::Map<String, serde_json::Value>);
+
+declared_table! {
+    /// The model of the plant a controller's law reads (computed torque,
+    /// impedance, admittance, hybrid, parallel; the paper's laws and PD read
+    /// none, only bounds or their estimates).
+    pub struct ModelConfig {
+        /// `exact` (the plant's own model) or `nominal` (the plant's table with
+        /// the scalings and overrides below). Default `exact`.
+        pub kind: ModelKind = ModelKind::Exact,
+        /// Nominal: every body's mass scaled by this (> 0). Default 1.
+        pub mass_scale: f64 = 1.0,
+        /// Nominal: every body's rotational inertia about its centre of mass
+        /// scaled by this (> 0). Default 1.
+        pub inertia_scale: f64 = 1.0,
+        /// Nominal: keys of the plant's own table whose nominal value differs
+        /// from the plant's (`payload`, `surface.offset`, `m2`, ...), checked as
+        /// keys of the plant's kind. A URDF plant's nominal `payload` is 0
+        /// unless given here. Default empty.
+        pub plant: PlantOverrides = PlantOverrides::default(),
+    }
 }
 
 declared_table! {
     /// The motion/force controller. Defaults: the paper's (15)-(16) for the arm.
     pub struct ControllerConfig {
         /// `robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21),
-        /// `computed-torque` (exact model), `pd` (7 without its robust
-        /// term). Default `adaptive`.
+        /// `computed-torque` (with the controller's model), `pd` (7 without
+        /// its robust term), and the classical contact laws `impedance`,
+        /// `admittance`, `hybrid`, `parallel` (holonomic plants;
+        /// docs/theory/laws.md). Default `adaptive`.
         pub law: LawKind = LawKind::Adaptive,
+        /// The model the law reads (`[controller.model]`). Default `exact`.
+        pub model: ModelConfig = ModelConfig::default(),
+        /// The classical laws' bandwidth omega (rad/s, > 0): their default
+        /// gains give every law this closed-loop bandwidth with the model's
+        /// inertia at the start (docs/theory/laws.md). Default 10.
+        pub bandwidth: f64 = 10.0,
+        /// The classical laws' damping ratio zeta (> 0). Default 1.
+        pub damping_ratio: f64 = 1.0,
+        /// Stiffness along the surface K_t, (n-l) x (n-l), positive definite,
+        /// on e (N m/rad for joints): impedance, admittance, parallel. Default
+        /// empty: omega^2 W^T D W at the start.
+        pub k_t ("K_t"): Vec<Vec<f64>> = Vec::new(),
+        /// Damping along the surface D_t, (n-l) x (n-l), positive definite, on
+        /// e' (N m s/rad for joints). Default empty: 2 zeta omega W^T D W at
+        /// the start.
+        pub d_t ("D_t"): Vec<Vec<f64>> = Vec::new(),
+        /// Stiffness across the surface K_n, one per constraint, > 0, on phi
+        /// (N per unit of phi: N/m for a URDF plane): impedance, admittance,
+        /// parallel. Default empty: omega^2 Lambda, Lambda = (J D^-1 J^T)^-1
+        /// at the start (its diagonal).
+        pub k_n ("K_n"): Vec<f64> = Vec::new(),
+        /// Damping across the surface D_n, one per constraint, >= 0, on phi'
+        /// (N s per unit of phi). Default empty: 2 zeta omega Lambda.
+        pub d_n ("D_n"): Vec<f64> = Vec::new(),
+        /// Impedance: command the desired force as a feedforward, the
+        /// stiffness's set point on the model's surface (`lambda_c = lambda_d +
+        /// K_n phi + D_n phi'`), in place of a set point inside it (`phi_d =
+        /// -lambda_d / K_n`). Default false.
+        pub force_feedforward: bool = false,
+        /// Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of
+        /// phi). Default empty: Lambda at the start.
+        pub m_a ("M_a"): Vec<f64> = Vec::new(),
+        /// Admittance: virtual damping D_a per constraint, > 0 (N s per unit
+        /// of phi). Default empty: 2 zeta omega Lambda.
+        pub d_a ("D_a"): Vec<f64> = Vec::new(),
+        /// Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit
+        /// of phi). Default 0: the offset integrates the force error until
+        /// it vanishes.
+        pub k_a ("K_a"): Vec<f64> = Vec::new(),
         /// Gain K, n x n rows, positive definite (N m s/rad). Default identity.
         pub k ("K"): Vec<Vec<f64>> = vec![vec![1.0, 0.0], vec![0.0, 1.0]],
         /// Optional reduced gain K_z, (n-l) x (n-l), positive definite, used
@@ -487,13 +579,14 @@ pub fn with_line(e: Error, tree: &crate::toml_text::Table) -> Error {
 
 /// The configuration's tables besides the plants' ([`crate::plant::plant_schemas`]),
 /// each by the name of its Python class: `Config` (the top level),
-/// `Controller`, `Schedule` (`controller.delta` and `controller.sigma`),
+/// `Controller`, `ControllerModel` (`controller.model`), `Schedule` (`controller.delta` and `controller.sigma`),
 /// `Reference` and `Disturbance`.
 pub fn table_schemas() -> Vec<(&'static str, crate::schema::TableSchema)> {
     use crate::schema::DeclaredTable;
     vec![
         ("Config", Config::table_schema()),
         ("Controller", ControllerConfig::table_schema()),
+        ("ControllerModel", ModelConfig::table_schema()),
         ("Schedule", ScheduleConfig::table_schema()),
         ("Reference", ReferenceConfig::table_schema()),
         ("Disturbance", DisturbanceConfig::table_schema()),

@@ -145,6 +145,48 @@ fn controller_update_and_loop_step_allocate_nothing() {
 }
 
 #[test]
+fn the_classical_laws_and_a_nominal_model_allocate_nothing_in_a_step() {
+    use motionforce::config::{LawKind, ModelKind};
+    for law in [
+        LawKind::Impedance,
+        LawKind::Hybrid,
+        LawKind::Parallel,
+        LawKind::ComputedTorque,
+    ] {
+        let mut cfg = scenario("paper-holonomic");
+        cfg.controller.law = law;
+        cfg.controller.model.kind = ModelKind::Nominal;
+        cfg.controller.model.mass_scale = 0.8;
+        let mut ctrl = sim::build_controller(&cfg).unwrap();
+        let (q, qdot, lam) = ([0.3, 1.5], [0.1, 0.0], [1.0]);
+        let mut tau = [0.0; 2];
+        let n = allocations_during(|| {
+            for k in 0..1000 {
+                ctrl.update(k as f64 * 1e-3, &q, &qdot, &lam, 1e-3, &mut tau)
+                    .unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{law:?}: controller update allocated {n} times");
+        for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+            cfg.mode = mode;
+            let (mut run, _) = build_run(
+                &cfg,
+                TwoLinkCircle::paper(),
+                &[1.0, std::f64::consts::FRAC_PI_2],
+                &[0.0, 0.0],
+            )
+            .unwrap();
+            let n = allocations_during(|| {
+                for _ in 0..1000 {
+                    run.step().unwrap();
+                }
+            });
+            assert_eq!(n, 0, "{law:?}, {mode:?}: a step allocated {n} times");
+        }
+    }
+}
+
+#[test]
 fn rigid_body_evaluations_allocate_nothing() {
     use motionforce::rigid_body::{Model, Options};
     let path = format!("{}/tests/data/seven_joint.urdf", env!("CARGO_MANIFEST_DIR"));

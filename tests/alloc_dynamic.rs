@@ -240,10 +240,37 @@ fn urdf_config(law: LawKind, mode: ModeKind) -> Config {
 fn a_urdf_robots_step_allocates_nothing() {
     let all: Vec<&str> = motionforce::recorder::SIGNAL_NAMES.to_vec();
     let mut failures = Vec::new();
-    for law in [LawKind::ComputedTorque, LawKind::Robust, LawKind::Adaptive] {
+    let laws = [
+        LawKind::ComputedTorque,
+        LawKind::Robust,
+        LawKind::Adaptive,
+        LawKind::Impedance,
+        LawKind::Hybrid,
+        LawKind::Parallel,
+    ];
+    // the classical laws also with a nominal model: lighter, its plane 1 mm
+    // off the plant's (its J at its own completion, not the plant's)
+    let nominal = [false, true];
+    for (law, nominal) in laws.iter().flat_map(|l| nominal.map(|n| (*l, n))) {
+        if nominal && matches!(law, LawKind::Robust | LawKind::Adaptive) {
+            continue;
+        }
         for mode in [ModeKind::Sampled, ModeKind::Continuous] {
             for (every, signals) in [(1 << 40, &["q"][..]), (1, &all[..])] {
                 let mut cfg = urdf_config(law, mode);
+                if nominal {
+                    let m = &mut cfg.controller.model;
+                    m.kind = motionforce::config::ModelKind::Nominal;
+                    m.mass_scale = 0.9;
+                    let PlantConfig::UrdfRobot(t) = &cfg.plant else {
+                        unreachable!("a URDF plant")
+                    };
+                    let SurfaceTable::Plane { offset, .. } = &t.surface else {
+                        unreachable!("a plane")
+                    };
+                    let surface = serde_json::json!({ "offset": offset + 1e-3 });
+                    m.plant.0.insert("surface".into(), surface);
+                }
                 cfg.record_every = every;
                 cfg.signals = signals.iter().map(|s| s.to_string()).collect();
                 let mut s = sim::build(&cfg).unwrap_or_else(|e| panic!("{law:?}, {mode:?}: {e}"));

@@ -184,6 +184,65 @@ CONFIG_CASES = [
         r"controller.rho\[0\]: 0: must be finite and > 0",
     ),
     Case(
+        "bandwidth-zero",
+        config(controller__law="impedance", controller__bandwidth=0.0),
+        mf.ConfigError,
+        r"controller.bandwidth: 0: must be finite and > 0",
+    ),
+    Case(
+        "K-n-negative",
+        config(controller__law="parallel", controller__K_n=[-5.0]),
+        mf.ConfigError,
+        r"controller.K_n\[0\]: -5: must be finite and > 0",
+    ),
+    Case(
+        "K-t-not-pd",
+        config(controller__law="impedance", controller__K_t=[[-1.0]]),
+        mf.ConfigError,
+        r"controller.K_t: not positive definite",
+    ),
+    Case(
+        "model-nominal-for-a-law-without-one",
+        config(controller__law="robust", controller__model__kind="nominal"),
+        mf.ConfigError,
+        r'controller.model: kind = "nominal", but the law "robust" reads no model of the plant',
+    ),
+    Case(
+        "model-scale-of-the-exact-model",
+        config(controller__law="hybrid", controller__model__mass_scale=0.5),
+        mf.ConfigError,
+        r"controller.model.mass_scale: belongs to a nominal model: set "
+        r'controller.model.kind = "nominal"',
+    ),
+    Case(
+        "model-override-not-a-plant-key",
+        config(
+            controller__law="hybrid",
+            controller__model__kind="nominal",
+            controller__model__plant={"payload": 1.0},
+        ),
+        mf.ConfigError,
+        r"controller.model.plant.payload: ",
+    ),
+    Case(
+        "model-scale-zero",
+        config(
+            controller__law="computed-torque",
+            controller__model__kind="nominal",
+            controller__model__mass_scale=0.0,
+        ),
+        mf.ConfigError,
+        r"controller.model.mass_scale: 0: must be finite and > 0",
+    ),
+    Case(
+        "law-across-a-nonholonomic-constraint",
+        lambda: mf.simulate(
+            mf.scenario("paper-nonholonomic").with_value("controller.law", "impedance")
+        ),
+        mf.ConfigError,
+        r'controller.law: "impedance" controls the force across a holonomic constraint',
+    ),
+    Case(
         "gamma-zero",
         config(controller__gamma=[0.1, 0.1, 0.0, 0.1, 0.1]),
         mf.ConfigError,

@@ -31,13 +31,14 @@ COMMAND = "python tools/generate_config_classes.py"
 
 TABLE_CLASSES = {
     "ScheduleConfig": "Schedule",
+    "ModelConfig": "ControllerModel",
     "ControllerConfig": "Controller",
     "ReferenceConfig": "Reference",
     "DisturbanceConfig": "Disturbance",
 }
 """The Python class of each nested table of the core, by Rust type."""
 
-TABLE_ORDER = ("Schedule", "Controller", "Reference", "Disturbance")
+TABLE_ORDER = ("Schedule", "ControllerModel", "Controller", "Reference", "Disturbance")
 """The tables other than Config, in the order written (a table before its users)."""
 
 SCALARS = {
@@ -51,6 +52,7 @@ SCALARS = {
     "Vec<String>": "list[str]",
     "Option<f64>": "float | None",
     "JointTable": "dict[str, float]",
+    "PlantOverrides": "dict[str, object]",
     "JointValues": "JointValues",
     "PlantConfig": "PlantConfig",
 }

@@ -172,13 +172,72 @@ class Schedule:
 
 
 @dataclass
+class ControllerModel:
+    """The model of the plant a controller's law reads (computed torque, impedance, admittance,
+    hybrid, parallel; the paper's laws and PD read none, only bounds or their estimates).
+
+    Fields (SI units):
+
+    - ``kind``: `exact` (the plant's own model) or `nominal` (the plant's table with the scalings
+      and overrides below). Default `exact`.
+    - ``mass_scale``: Nominal: every body's mass scaled by this (> 0). Default 1.
+    - ``inertia_scale``: Nominal: every body's rotational inertia about its centre of mass scaled
+      by this (> 0). Default 1.
+    - ``plant``: Nominal: keys of the plant's own table whose nominal value differs from the
+      plant's (`payload`, `surface.offset`, `m2`, ...), checked as keys of the plant's kind. A
+      URDF plant's nominal `payload` is 0 unless given here. Default empty.
+    """
+
+    kind: str = "exact"
+    """`exact` (the plant's own model) or `nominal` (the plant's table with the scalings and
+    overrides below). Default `exact`.
+    """
+    mass_scale: float = 1.0
+    """Nominal: every body's mass scaled by this (> 0). Default 1."""
+    inertia_scale: float = 1.0
+    """Nominal: every body's rotational inertia about its centre of mass scaled by this (> 0).
+    Default 1.
+    """
+    plant: dict[str, object] = field(default_factory=dict)
+    """Nominal: keys of the plant's own table whose nominal value differs from the plant's
+    (`payload`, `surface.offset`, `m2`, ...), checked as keys of the plant's kind. A URDF plant's
+    nominal `payload` is 0 unless given here. Default empty.
+    """
+
+
+@dataclass
 class Controller:
     """The motion/force controller. Defaults: the paper's (15)-(16) for the arm.
 
     Fields (SI units):
 
-    - ``law``: `robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (exact
-      model), `pd` (7 without its robust term). Default `adaptive`.
+    - ``law``: `robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (with the
+      controller's model), `pd` (7 without its robust term), and the classical contact laws
+      `impedance`, `admittance`, `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md).
+      Default `adaptive`.
+    - ``model``: The model the law reads (`[controller.model]`). Default `exact`.
+    - ``bandwidth``: The classical laws' bandwidth omega (rad/s, > 0): their default gains give
+      every law this closed-loop bandwidth with the model's inertia at the start
+      (docs/theory/laws.md). Default 10.
+    - ``damping_ratio``: The classical laws' damping ratio zeta (> 0). Default 1.
+    - ``K_t``: Stiffness along the surface K_t, (n-l) x (n-l), positive definite, on e (N m/rad
+      for joints): impedance, admittance, parallel. Default empty: omega^2 W^T D W at the start.
+    - ``D_t``: Damping along the surface D_t, (n-l) x (n-l), positive definite, on e' (N m s/rad
+      for joints). Default empty: 2 zeta omega W^T D W at the start.
+    - ``K_n``: Stiffness across the surface K_n, one per constraint, > 0, on phi (N per unit of
+      phi: N/m for a URDF plane): impedance, admittance, parallel. Default empty: omega^2 Lambda,
+      Lambda = (J D^-1 J^T)^-1 at the start (its diagonal).
+    - ``D_n``: Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of
+      phi). Default empty: 2 zeta omega Lambda.
+    - ``force_feedforward``: Impedance: command the desired force as a feedforward, the
+      stiffness's set point on the model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`),
+      in place of a set point inside it (`phi_d = -lambda_d / K_n`). Default false.
+    - ``M_a``: Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default
+      empty: Lambda at the start.
+    - ``D_a``: Admittance: virtual damping D_a per constraint, > 0 (N s per unit of phi). Default
+      empty: 2 zeta omega Lambda.
+    - ``K_a``: Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit of phi).
+      Default 0: the offset integrates the force error until it vanishes.
     - ``K``: Gain K, n x n rows, positive definite (N m s/rad). Default identity.
     - ``K_z``: Optional reduced gain K_z, (n-l) x (n-l), positive definite, used in place of W^T
       K W (W = L or H): the command becomes -W^+ (K_z s + robust term). Default empty: K as the
@@ -208,8 +267,53 @@ class Controller:
     """
 
     law: str = "adaptive"
-    """`robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (exact model), `pd` (7
-    without its robust term). Default `adaptive`.
+    """`robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (with the controller's
+    model), `pd` (7 without its robust term), and the classical contact laws `impedance`,
+    `admittance`, `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md). Default
+    `adaptive`.
+    """
+    model: ControllerModel = field(default_factory=ControllerModel)
+    """The model the law reads (`[controller.model]`). Default `exact`."""
+    bandwidth: float = 10.0
+    """The classical laws' bandwidth omega (rad/s, > 0): their default gains give every law this
+    closed-loop bandwidth with the model's inertia at the start (docs/theory/laws.md). Default
+    10.
+    """
+    damping_ratio: float = 1.0
+    """The classical laws' damping ratio zeta (> 0). Default 1."""
+    K_t: list[list[float]] = field(default_factory=list)
+    """Stiffness along the surface K_t, (n-l) x (n-l), positive definite, on e (N m/rad for joints):
+    impedance, admittance, parallel. Default empty: omega^2 W^T D W at the start.
+    """
+    D_t: list[list[float]] = field(default_factory=list)
+    """Damping along the surface D_t, (n-l) x (n-l), positive definite, on e' (N m s/rad for
+    joints). Default empty: 2 zeta omega W^T D W at the start.
+    """
+    K_n: list[float] = field(default_factory=list)
+    """Stiffness across the surface K_n, one per constraint, > 0, on phi (N per unit of phi: N/m for
+    a URDF plane): impedance, admittance, parallel. Default empty: omega^2 Lambda, Lambda = (J
+    D^-1 J^T)^-1 at the start (its diagonal).
+    """
+    D_n: list[float] = field(default_factory=list)
+    """Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of phi).
+    Default empty: 2 zeta omega Lambda.
+    """
+    force_feedforward: bool = False
+    """Impedance: command the desired force as a feedforward, the stiffness's set point on the
+    model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`), in place of a set point inside
+    it (`phi_d = -lambda_d / K_n`). Default false.
+    """
+    M_a: list[float] = field(default_factory=list)
+    """Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default empty:
+    Lambda at the start.
+    """
+    D_a: list[float] = field(default_factory=list)
+    """Admittance: virtual damping D_a per constraint, > 0 (N s per unit of phi). Default empty: 2
+    zeta omega Lambda.
+    """
+    K_a: list[float] = field(default_factory=list)
+    """Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit of phi). Default 0: the
+    offset integrates the force error until it vanishes.
     """
     K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
     """Gain K, n x n rows, positive definite (N m s/rad). Default identity."""
@@ -585,6 +689,11 @@ class UrdfRobot(UrdfJoints):
       `radius`) or `"point"` (`position`). Default the plane z = 0.
     - ``payload``: A point mass (kg) at the tip point, carried with the tip frame: a payload the
       tool holds. Default 0.
+    - ``mass_scale``: Every link's mass scaled by this (> 0; the payload not): a robot heavier or
+      lighter than its file, or a controller's nominal model (`controller.model.mass_scale`).
+      Default 1.
+    - ``inertia_scale``: Every link's rotational inertia about its centre of mass scaled by this
+      (> 0). Default 1.
     - ``base``: The base: `kind = "fixed"` (the root link does not move) or
       `"differential-drive"` (`left`, `right`, `radius`, `track`: q starts with the planar base
       x, y, theta (m, m, rad), the root link rolls on two wheels and the robot holds no surface;
@@ -624,6 +733,12 @@ class UrdfRobot(UrdfJoints):
     """A point mass (kg) at the tip point, carried with the tip frame: a payload the tool holds.
     Default 0.
     """
+    mass_scale: float = 1.0
+    """Every link's mass scaled by this (> 0; the payload not): a robot heavier or lighter than its
+    file, or a controller's nominal model (`controller.model.mass_scale`). Default 1.
+    """
+    inertia_scale: float = 1.0
+    """Every link's rotational inertia about its centre of mass scaled by this (> 0). Default 1."""
     base: BaseConfig = field(default_factory=FixedBase)
     """The base: `kind = "fixed"` (the root link does not move) or `"differential-drive"` (`left`,
     `right`, `radius`, `track`: q starts with the planar base x, y, theta (m, m, rad), the root

@@ -5,7 +5,7 @@
 use super::checks::{check_finite, check_state};
 use super::sample::SampleSink;
 use super::state::count;
-use super::step::{LaterStage, StepBuffers};
+use super::step::{LaterStage, ModelBuffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
 use crate::controller::ControllerWorkspace;
 use crate::dims::{Sizes, SizesAllocator};
@@ -27,6 +27,7 @@ where
         &self,
         t: f64,
         x: &LoopState<S>,
+        model: Option<&mut ModelBuffers<Pl, S>>,
         ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
@@ -39,7 +40,7 @@ where
         self.reference.at_into(t, &mut first.r);
         let (k1, kick) = (&mut full.k[0], &mut full.kick);
         let (at, out) = first.split();
-        self.continuous_rate_into(t, x, at, out, ctl, forces, k1, Some(kick))
+        self.continuous_rate_into(t, x, at, out, ctl, model, forces, k1, Some(kick))
     }
 
     /// The sample of the first stage in `ws` (at `(t, x)`) into `ws.sample`.
@@ -105,7 +106,7 @@ where
             t,
             terms.q.as_slice(),
         );
-        lp.continuous_first(t, &self.x, ws)?;
+        lp.continuous_first(t, &self.x, self.model.as_mut(), ws)?;
         let data = &mut self.data;
         let StepBuffers {
             first,
@@ -128,6 +129,7 @@ where
             forces,
             mode: NearStart {
                 ctl,
+                model: self.model.as_mut(),
                 reference_at: f64::NAN,
             },
         };
@@ -149,17 +151,19 @@ where
 /// What a later stage of a continuous-mode step adds: the controller's
 /// buffers, and the time of the reference in the stage's buffers (the
 /// reference at `t + h/2` is computed once for the two RK4 stages there).
-struct NearStart<'a, S: Sizes>
+struct NearStart<'a, Pl, S: Sizes>
 where
+    Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
 {
     ctl: &'a mut ControllerWorkspace<S>,
+    model: Option<&'a mut ModelBuffers<Pl, S>>,
     reference_at: f64,
 }
 
 /// A later stage of a continuous-mode step: the plant evaluated near the
 /// step's start (from what was precomputed there).
-impl<Pl, S: Sizes> StageRate<LoopState<S>> for &mut LaterStage<'_, Pl, S, NearStart<'_, S>>
+impl<Pl, S: Sizes> StageRate<LoopState<S>> for &mut LaterStage<'_, Pl, S, NearStart<'_, Pl, S>>
 where
     Pl: Plant<S>,
     DefaultAllocator: SizesAllocator<S>,
@@ -173,6 +177,7 @@ where
             near.reference_at = t;
         }
         let (at, out) = sv.split();
-        lp.continuous_rate_into(t, x, at, out, near.ctl, self.forces, dx, None)
+        let model = near.model.as_deref_mut();
+        lp.continuous_rate_into(t, x, at, out, near.ctl, model, self.forces, dx, None)
     }
 }

@@ -62,6 +62,10 @@ where
 {
     /// The plant.
     pub plant: Pl,
+    /// The model the controller reads apart from the plant, of its type
+    /// (a nominal model, or a copy of the plant for a law that reads `G`
+    /// alone); `None`: the controller reads the plant's own terms.
+    pub model: Option<Pl>,
     /// The controller.
     pub controller: Controller<S>,
     /// The reference.

@@ -2,7 +2,7 @@
 
 use super::sample::SampleSink;
 use super::state::count;
-use super::step::{Buffers, StepBuffers};
+use super::step::{Buffers, ModelBuffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Mode, Sample};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
@@ -47,6 +47,9 @@ where
     ws: Option<Buffers<S>>,
     /// What the plant's evaluations write besides the terms ([`Plant::Data`]).
     pub(super) data: Pl::Data,
+    /// The controller's model's evaluation, where the loop has a model of
+    /// its own ([`ClosedLoop::model`]).
+    pub(super) model: Option<ModelBuffers<Pl, S>>,
 }
 
 impl<Pl, S: Sizes> Run<Pl, S>
@@ -61,6 +64,7 @@ where
         let base = closed_loop.plant.precompute(&x0.pos);
         let ws = Some(Box::new(StepBuffers::new(&dims, &x0)));
         let data = closed_loop.plant.data();
+        let model = closed_loop.model.as_ref().map(ModelBuffers::new);
         let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
             closed_loop,
@@ -77,6 +81,7 @@ where
             limits_changed: false,
             ws,
             data,
+            model,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
@@ -174,6 +179,7 @@ where
             None => Box::new(StepBuffers::new(&lp.plant.dims(), &self.x)),
         };
         let mut data = self.data.clone();
+        let mut model = self.model.clone();
         let x = &self.x;
         match lp.mode {
             Mode::Continuous => {
@@ -181,12 +187,12 @@ where
                 (lp.plant
                     .evaluate_into(Base::Fresh, &x.pos, &x.nu, &mut data, terms))
                 .map_err(|e| e.at(t))?;
-                lp.continuous_first(t, x, &mut ws)?;
+                lp.continuous_first(t, x, model.as_mut(), &mut ws)?;
                 lp.continuous_sample(t, x, &mut data, &mut ws)?;
             }
             Mode::Sampled { .. } => {
                 let terms = self.terms()?;
-                lp.sampled_first(t, &terms, x, &self.lam_meas, &mut ws)?;
+                lp.sampled_first(t, &terms, x, &self.lam_meas, model.as_mut(), &mut ws)?;
                 lp.sampled_sample(t, &terms, x, &self.lam_meas, &mut data, &mut ws)?;
             }
         }

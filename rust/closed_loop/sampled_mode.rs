@@ -7,7 +7,7 @@ use super::checks::{check_finite, check_state};
 use super::sample::SampleSink;
 use super::state::count;
 use super::state::PlantState;
-use super::step::{LaterStage, StepBuffers};
+use super::step::{LaterStage, ModelBuffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Run};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
@@ -32,6 +32,7 @@ where
         terms: &Terms<S>,
         x: &LoopState<S>,
         lam_meas: &OVector<f64, S::C>,
+        model: Option<&mut ModelBuffers<Pl, S>>,
         ws: &mut StepBuffers<S>,
     ) -> Result<()> {
         let StepBuffers {
@@ -43,10 +44,11 @@ where
             ..
         } = ws;
         self.reference.at_into(t, &mut first.r);
+        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, &mut ctl.phi)?;
         (self.controller).decide_into(
             Pl::KIND,
             t,
-            terms,
+            mt,
             &x.ctrl,
             &first.r,
             lam_meas,
@@ -124,7 +126,7 @@ where
             terms.q.as_slice(),
         );
         // The decision at t_k, from the terms there and the force sensed.
-        lp.sampled_first(t, terms, &self.x, &self.lam_meas, ws)?;
+        lp.sampled_first(t, terms, &self.x, &self.lam_meas, self.model.as_mut(), ws)?;
         let at = (&self.x.ctrl.c_hat, ws.first.mo.robust_gain);
         lp.stiffness_watch(&mut self.stiffness, t, terms, at, &mut ws.ctl);
         if want {

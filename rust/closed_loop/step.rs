@@ -116,6 +116,32 @@ where
     }
 }
 
+/// The run's evaluation of the controller's model apart from the plant
+/// ([`ClosedLoop::model`]): its terms at the measured state and its data.
+#[derive(Clone, Debug)]
+pub(crate) struct ModelBuffers<Pl, S: Sizes>
+where
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    pub(super) terms: Terms<S>,
+    pub(super) data: Pl::Data,
+}
+
+impl<Pl, S: Sizes> ModelBuffers<Pl, S>
+where
+    Pl: Plant<S>,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// The buffers of `model`, as at the start of a run.
+    pub(super) fn new(model: &Pl) -> Self {
+        ModelBuffers {
+            terms: Terms::zeros(&model.dims()),
+            data: model.data(),
+        }
+    }
+}
+
 /// What a continuous-mode stage writes: the law's motion, the torque, the
 /// force and the acceleration.
 pub(super) struct StageOut<'a, S: Sizes>
@@ -143,6 +169,9 @@ where
     pub(super) ones: OVector<f64, S::C>,
     pub(super) lam_c: OVector<f64, S::C>,
     pub(super) motion: MotionWorkspace<S>,
+    /// The force loop's directions `J^T + J_m^T diag(feed - 1)` where the
+    /// controller's model's `J_m` is not the plant's.
+    pub(super) along: OMatrix<f64, S::N, S::C>,
 }
 
 /// Everything a step computes, allocated when its run starts.
@@ -195,6 +224,7 @@ where
                 ones: OVector::repeat_generic(d.c(), U1, 1.0),
                 lam_c: OVector::zeros_generic(d.c(), U1),
                 motion: MotionWorkspace::new(d.n(), d.r()),
+                along: OMatrix::zeros_generic(d.n(), d.c()),
             },
             dec: Decision {
                 tau: OVector::zeros_generic(d.m(), U1),
@@ -312,11 +342,38 @@ where
         Ok(())
     }
 
+    /// The terms the controller reads at the state `(pos, nu)` whose plant
+    /// terms are `terms`: the plant's own, or where the loop has a model of
+    /// its own ([`ClosedLoop::model`]), the model's there (a fresh
+    /// evaluation, into `mb`) with its constraint value at the plant's `q`
+    /// into `phi`.
+    #[inline(always)]
+    pub(super) fn controller_terms<'t>(
+        &self,
+        t: f64,
+        (pos, nu): (&OVector<f64, S::P>, &OVector<f64, S::R>),
+        terms: &'t Terms<S>,
+        mb: Option<&'t mut ModelBuffers<Pl, S>>,
+        phi: &mut OVector<f64, S::C>,
+    ) -> Result<&'t Terms<S>> {
+        match (&self.model, mb) {
+            (Some(model), Some(mb)) => {
+                (model.evaluate_measured_into(&terms.q, pos, nu, &mut mb.data, &mut mb.terms))
+                    .map_err(|e| e.at(t))?;
+                (model.constraint_value_into(&terms.q, &mb.terms, &mut mb.data, phi))
+                    .map_err(|e| e.at(t))?;
+                Ok(&mb.terms)
+            }
+            _ => Ok(terms),
+        }
+    }
+
     /// The continuous closed loop's right-hand side at `(t, x)`: from the
-    /// plant terms and the reference there, the law's motion and the
-    /// actuation into `out` (the force loop `tau -> lambda -> tau` solved
-    /// exactly), the rate into `dx` and, for a first stage, the kick into
-    /// `kick`.
+    /// plant terms and the reference there (and the controller's model's,
+    /// evaluated into `model` where the loop has one), the law's motion and
+    /// the actuation into `out` (the force loop `tau -> lambda -> tau`
+    /// solved exactly), the rate into `dx` and, for a first stage, the kick
+    /// into `kick`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn continuous_rate_into(
@@ -326,6 +383,7 @@ where
         (terms, r): (&Terms<S>, &RefSample<S::R, S::C>),
         out: StageOut<'_, S>,
         ctl: &mut ControllerWorkspace<S>,
+        model: Option<&mut ModelBuffers<Pl, S>>,
         fs: &mut Forces<S>,
         dx: &mut LoopState<S>,
         kick: Option<&mut LoopState<S>>,
@@ -336,25 +394,44 @@ where
             lam,
             nu_dot,
         } = out;
-        self.controller.motion_into(t, terms, &x.ctrl, r, ctl, mo)?;
+        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, &mut ctl.phi)?;
+        self.controller.motion_into(t, mt, &x.ctrl, r, ctl, mo)?;
         match Pl::KIND {
             ConstraintKind::Holonomic => {
                 self.controller
-                    .force_affine_into(r, &x.ctrl, &mut fs.a, &mut fs.feed);
-                terms.j.transpose_to(&mut fs.jt);
+                    .force_affine_into(r, &x.ctrl, ctl, &mut fs.a, &mut fs.feed);
+                mt.j.transpose_to(&mut fs.jt);
                 fs.jt.mul_to(&fs.a, &mut fs.jta);
                 for i in 0..fs.f.nrows() {
                     fs.f[i] = mo.u[i] - fs.jta[i];
                 }
-                self.solve_motion(terms, t, &mut fs.f, &fs.feed, &mut fs.motion, nu_dot, lam)?;
+                if std::ptr::eq(mt, terms) || mt.j == terms.j {
+                    self.solve_motion(terms, t, &mut fs.f, &fs.feed, &mut fs.motion, nu_dot, lam)?;
+                } else {
+                    // B tau = u - J_m^T (a - (feed - 1) lambda) with the
+                    // model's J_m: the multiplier acts along J^T + J_m^T
+                    // diag(feed - 1), still linear in it.
+                    for k in 0..lam.nrows() {
+                        for i in 0..fs.f.nrows() {
+                            fs.along[(i, k)] = terms.j[(k, i)] + fs.jt[(i, k)] * (fs.feed[k] - 1.0);
+                        }
+                    }
+                    self.disturbance.subtract_in_place(t, &mut fs.f);
+                    if !(fs.motion).solve_along(terms, &fs.f, &fs.along, nu_dot, lam) {
+                        return Err(Error::Singular {
+                            matrix: "[D W, -(J^T + J_m^T K_lambda)]",
+                            t,
+                        });
+                    }
+                }
                 for i in 0..lam.nrows() {
                     fs.lam_c[i] = fs.a[i] - (fs.feed[i] + -1.0) * lam[i];
                 }
-                actuate_into(Pl::KIND, terms, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
+                actuate_into(Pl::KIND, mt, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
             }
             ConstraintKind::Nonholonomic => {
                 fs.lam_c.fill(0.0);
-                actuate_into(Pl::KIND, terms, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
+                actuate_into(Pl::KIND, mt, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
                 self.plant.input_force_into(terms, tau, &mut fs.f);
                 self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)?;
             }

@@ -16,7 +16,7 @@ mod workspace;
 
 pub use bounds::bounding_functions;
 pub use guard::{drift, DriftRecord, Guard, OnDrift, Status, DRIFT_TOL};
-pub use law::{ControlLaw, Estimates, Law};
+pub use law::{ControlLaw, Estimates, GivenGains, Law, TaskGains};
 pub(crate) use standalone::check_period;
 pub use standalone::{Output, Standalone};
 pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, StiffnessWorkspace};
@@ -206,25 +206,68 @@ where
     /// Force feedback; `None` for nonholonomic plants, whose force is not
     /// controlled.
     pub force: Option<ForcePi<S::C>>,
+    /// The classical contact laws' gains (impedance, hybrid, parallel);
+    /// `None` for the other laws.
+    pub task: Option<TaskGains<S>>,
 }
 
 impl<S: Sizes> Controller<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
+    /// Fills the classical laws' default gains from the model's `terms` at
+    /// the start ([`TaskGains::inertia_at`]); nothing for the other laws.
+    /// Fails where the model's `D` or `J D^-1 J^T` is singular there.
+    pub fn start_at(&mut self, terms: &Terms<S>) -> Result<()> {
+        let hybrid = matches!(self.law, Law::Hybrid(_));
+        if let Some(g) = self.task.as_mut() {
+            let (dw, lambda) = TaskGains::inertia_at(terms).ok_or(Error::Singular {
+                matrix: "the model's D or J D^-1 J^T at the start",
+                t: 0.0,
+            })?;
+            g.set_start(dw, lambda);
+            if hybrid {
+                g.monitor_hybrid();
+            }
+        }
+        Ok(())
+    }
+
+    /// Takes the model's inertia at the start from `old` (a controller
+    /// replaced during a run): whether it had it, or this law needs none.
+    pub fn start_from(&mut self, old: &Controller<S>) -> bool {
+        let hybrid = matches!(self.law, Law::Hybrid(_));
+        let start = old.task.as_ref().and_then(|g| g.start.clone());
+        match (self.task.as_mut(), start) {
+            (None, _) => true,
+            (Some(g), Some((dw, lambda))) => {
+                g.set_start(dw, lambda);
+                if hybrid {
+                    g.monitor_hybrid();
+                }
+                true
+            }
+            (Some(_), None) => false,
+        }
+    }
+
     /// [`Controller::decide_into`] by value: the torque and state rates from
-    /// the plant terms, the reference and the measured force `lambda`, in
-    /// buffers allocated here (on the stack for a plant of fixed size).
+    /// the model's terms, its constraint value `phi` at the measured
+    /// position, the reference and the measured force `lambda`, in buffers
+    /// allocated here (on the stack for a plant of fixed size).
+    #[allow(clippy::too_many_arguments)]
     pub fn decide(
         &self,
         kind: ConstraintKind,
         t: f64,
         terms: &Terms<S>,
+        phi: &OVector<f64, S::C>,
         state: &ControllerState<S>,
         r: &RefSample<S::R, S::C>,
         lambda: &OVector<f64, S::C>,
     ) -> Result<(Decision<S>, MotionCommand<S>)> {
         let mut ws = ControllerWorkspace::for_terms(terms);
+        ws.phi.copy_from(phi);
         let estimates = self.law.estimates();
         let mut dec = Decision::zeros(terms, estimates);
         let mut mo = MotionCommand::zeros(terms, estimates);
@@ -252,6 +295,9 @@ where
             s[i] = ws.e_dot[i] + self.rho[i] * e[i];
             ws.nu_r[i] = r.ydot[i] - self.rho[i] * e[i];
             ws.nu_r_dot[i] = r.yddot[i] - self.rho[i] * ws.e_dot[i];
+        }
+        if let Some(g) = self.task.as_ref().filter(|_| self.law.in_task_space()) {
+            return self.task_motion_into(g, t, terms, r, ws, mo);
         }
         let u = &mut mo.u;
         match &self.k_reduced {
@@ -317,28 +363,67 @@ where
         };
         if reduced {
             x.copy_from(rr);
-            if !orthonormal {
-                let [gram, lu] = &mut ws.gram;
-                lu.copy_from(gram);
-                // W^T W is positive definite: Cholesky, but for the closed
-                // forms of one and two columns
-                let solved = if rv <= 2 {
-                    solve_in_place(lu, x)
-                } else if structured::cholesky_in_place(lu) {
-                    structured::cholesky_solve_in_place(lu, x);
-                    true
-                } else {
-                    false
-                };
-                if !solved {
-                    return Err(Error::Singular { matrix: "W^T W", t });
-                }
-            }
-            terms.w.mul_to(x, &mut ws.full[1]);
+            w_plus_into(terms, orthonormal, t, ws)?;
             *u -= &ws.full[1];
         }
         mo.robust_gain = robust_gain.unwrap_or(0.0);
         Ok(())
+    }
+
+    /// The motion command of a classical contact law at the model's `terms`
+    /// into `mo.u`, and its own part of the commanded force into
+    /// `ws.lam_task`, from the errors [`Controller::motion_into`] computed
+    /// and `ws.phi`.
+    #[inline(always)]
+    fn task_motion_into(
+        &self,
+        g: &TaskGains<S>,
+        t: f64,
+        terms: &Terms<S>,
+        r: &RefSample<S::R, S::C>,
+        ws: &mut ControllerWorkspace<S>,
+        mo: &mut MotionCommand<S>,
+    ) -> Result<()> {
+        mo.c_hat_rate = Estimates::zeros(mo.c_hat_rate.len());
+        mo.robust_gain = 0.0;
+        law::task::normal_rate_into(terms, &mut ws.phi_dot);
+        match &self.law {
+            Law::Hybrid(h) => {
+                h.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);
+                mo.u.copy_from(&ws.law.model);
+                ws.lam_task.fill(0.0);
+            }
+            law => {
+                // u = G + W^+ f_t
+                law::task::tangential_into(g, &mo.e, &ws.e_dot, &mut ws.red[1]);
+                structured::gram_into(&terms.w, &mut ws.wt[0], &mut ws.gram[0]);
+                let orthonormal = identity(&ws.gram[0]);
+                w_plus_into(terms, orthonormal, t, ws)?;
+                for i in 0..mo.u.nrows() {
+                    mo.u[i] = terms.g[i] + ws.full[1][i];
+                }
+                match law {
+                    Law::Impedance(l) => {
+                        l.force_into(g, &ws.phi, &ws.phi_dot, &r.lambda, &mut ws.lam_task)
+                    }
+                    Law::Parallel(p) => {
+                        p.position_force_into(g, &ws.phi, &ws.phi_dot, &mut ws.lam_task)
+                    }
+                    _ => ws.lam_task.fill(0.0),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The reduced velocity feedback the stiffness monitor reads in place of
+    /// `W^T K W`: the classical laws' ([`TaskGains::monitor`]), else `K_z`
+    /// where configured.
+    fn monitor_gain(&self) -> Option<&OMatrix<f64, S::R, S::R>> {
+        match &self.task {
+            Some(g) if self.law.in_task_space() => Some(&g.monitor),
+            _ => self.k_reduced.as_ref(),
+        }
     }
 
     /// The sampled controller at one instant: torque and state rates from the
@@ -360,11 +445,20 @@ where
     ) -> Result<()> {
         self.motion_into(t, terms, state, r, ws, mo)?;
         let [lam_c, e_lam] = &mut ws.force;
+        let (pi, task) = (self.law.reads_force(), &ws.lam_task);
+        let parallel = matches!(self.law, Law::Parallel(_));
         match &self.force {
             Some(f) => {
                 for i in 0..lam_c.nrows() {
                     e_lam[i] = lambda[i] - r.lambda[i];
-                    lam_c[i] = r.lambda[i] - f.k_lambda[i] * e_lam[i] - f.k_i[i] * state.e_int[i];
+                    let pi_i = r.lambda[i] - f.k_lambda[i] * e_lam[i] - f.k_i[i] * state.e_int[i];
+                    lam_c[i] = if !pi {
+                        task[i]
+                    } else if parallel {
+                        pi_i + task[i]
+                    } else {
+                        pi_i
+                    };
                 }
                 dec.ctrl_rate.e_int.copy_from(e_lam);
             }
@@ -469,7 +563,7 @@ where
     ) -> bool {
         let rv = terms.w.ncols();
         let n = terms.w.nrows();
-        let reduced = self.k_reduced.as_ref();
+        let reduced = self.monitor_gain();
         for j in 0..n {
             for i in 0..n {
                 ws.full[(i, j)] = match reduced {
@@ -505,7 +599,7 @@ where
         let [wt, wtx] = &mut ws.wt;
         let [dw, kw, l, c] = &mut ws.red;
         structured::congruence_into(&terms.d, &terms.w, wt, wtx, dw);
-        match &self.k_reduced {
+        match self.monitor_gain() {
             Some(kz) => kw.copy_from(kz),
             None => structured::congruence_into(&self.k, &terms.w, wt, wtx, kw),
         }
@@ -520,17 +614,31 @@ where
 
     /// `lambda_c` as an affine function of the measured force,
     /// `lambda_c = a - diag(K_lambda) lambda`: `a` and `1 + K_lambda` into `a`
-    /// and `feed` (zero and one without force control). The continuous loop uses it to
-    /// solve the algebraic force loop exactly.
+    /// and `feed` (zero and one without force control), with the law's own
+    /// part `lam_task` of [`Controller::motion_into`] (impedance's whole
+    /// command, `K_lambda = 0`; parallel control's position loop, added).
+    /// The continuous loop uses it to solve the algebraic force loop exactly.
     #[inline]
     pub fn force_affine_into(
         &self,
         r: &RefSample<S::R, S::C>,
         state: &ControllerState<S>,
+        ws: &ControllerWorkspace<S>,
         a: &mut OVector<f64, S::C>,
         feed: &mut OVector<f64, S::C>,
     ) {
         match &self.force {
+            Some(_) if !self.law.reads_force() => {
+                a.copy_from(&ws.lam_task);
+                feed.fill(1.0);
+            }
+            Some(f) if matches!(self.law, Law::Parallel(_)) => {
+                for i in 0..a.nrows() {
+                    a[i] = r.lambda[i] + f.k_lambda[i] * r.lambda[i] - f.k_i[i] * state.e_int[i]
+                        + ws.lam_task[i];
+                    feed[i] = f.k_lambda[i] + 1.0;
+                }
+            }
             Some(f) => {
                 for i in 0..a.nrows() {
                     a[i] = r.lambda[i] + f.k_lambda[i] * r.lambda[i] - f.k_i[i] * state.e_int[i];
@@ -567,6 +675,42 @@ where
     pub fn delta_bar(&self, t: f64) -> f64 {
         self.law.delta_bar(self.delta.at(t), self.sigma.at(t))
     }
+}
+
+/// `W^+ x = W (W^T W)^{-1} x` at `terms` for `x` in `ws.red[1]` (solved in
+/// place with `W^T W` of `ws.gram[0]`, untouched where `orthonormal`), into
+/// `ws.full[1]`.
+#[inline(always)]
+fn w_plus_into<S: Sizes>(
+    terms: &Terms<S>,
+    orthonormal: bool,
+    t: f64,
+    ws: &mut ControllerWorkspace<S>,
+) -> Result<()>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    let rv = terms.w.ncols();
+    let x = &mut ws.red[1];
+    if !orthonormal {
+        let [gram, lu] = &mut ws.gram;
+        lu.copy_from(gram);
+        // W^T W is positive definite: Cholesky, but for the closed
+        // forms of one and two columns
+        let solved = if rv <= 2 {
+            solve_in_place(lu, x)
+        } else if structured::cholesky_in_place(lu) {
+            structured::cholesky_solve_in_place(lu, x);
+            true
+        } else {
+            false
+        };
+        if !solved {
+            return Err(Error::Singular { matrix: "W^T W", t });
+        }
+    }
+    terms.w.mul_to(x, &mut ws.full[1]);
+    Ok(())
 }
 
 /// The torque `tau` that gives the generalized force `B tau` a controller

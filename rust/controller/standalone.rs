@@ -17,8 +17,9 @@ use crate::reference::Reference;
 use nalgebra::{DefaultAllocator, OVector};
 
 /// A sampled controller with its own states, its reference and a model of
-/// the plant's kinematics and dynamics (for `W`, `J`, `B`, and for computed
-/// torque, `D`, `C`, `G`).
+/// the plant's kinematics and dynamics (for `W`, `J`, `B`, and for the laws
+/// that read a model, `D`, `C`, `G` and the surface's `phi`): the plant's
+/// own, or the nominal model of `controller.model`.
 ///
 /// [`Standalone::update`] is exactly the controller of the sampled loop:
 /// fed the loop's own measurements it returns the loop's torque, and it
@@ -232,9 +233,17 @@ where
             });
         }
         let r = self.reference.at(t);
+        // The model's constraint value at the measured q, for a law that
+        // acts across its surface (the measurement need not lie on it).
+        let mut phi = OVector::zeros_generic(terms.j.shape_generic().0, nalgebra::U1);
+        if self.controller.law.in_task_space() {
+            (self.plant)
+                .constraint_value_into(q, &terms, data, &mut phi)
+                .map_err(|e| e.at(t))?;
+        }
         let (dec, _) = self
             .controller
-            .decide(Pl::KIND, t, &terms, self.state, &r, lambda)?;
+            .decide(Pl::KIND, t, &terms, &phi, self.state, &r, lambda)?;
         let mut tau = dec.tau;
         if !finite(tau.as_slice()) {
             return Err(not_finite(t, &[("tau", tau.as_slice())]));

@@ -30,6 +30,15 @@ where
     pub(crate) law: LawWorkspace<S>,
     /// `lambda_c` and `lambda - lambda_d`.
     pub(crate) force: [OVector<f64, S::C>; 2],
+    /// The signed constraint value `phi` of the controller's model at the
+    /// measured position, set by the caller before the law runs (zero while
+    /// the model is the plant's own, whose constraint the state holds).
+    pub phi: OVector<f64, S::C>,
+    /// `phi' = J q'` of the model.
+    pub(crate) phi_dot: OVector<f64, S::C>,
+    /// The classical laws' own part of the commanded force (impedance's
+    /// whole command, parallel control's position loop across the surface).
+    pub(crate) lam_task: OVector<f64, S::C>,
     pub(crate) act: ActuateWorkspace<S>,
     /// The stiffness monitor's.
     pub(crate) stiff: StiffnessWorkspace<S>,
@@ -81,6 +90,9 @@ where
             eig: rv(),
             law: LawWorkspace::sized(n, r, c),
             force: [cv(), cv()],
+            phi: cv(),
+            phi_dot: cv(),
+            lam_task: cv(),
             act: ActuateWorkspace::sized(n, m, r, c),
             stiff: StiffnessWorkspace::new(n, r),
         }

@@ -432,6 +432,53 @@ where
         StateLimits::default()
     }
 
+    /// The terms at a measured full position `q` that need not lie on the
+    /// plant's constraint, with the reduced state `(pos, nu)` read off it
+    /// ([`Plant::measure`]), into `out`: a controller's model of another
+    /// plant (its surface off the robot's) evaluated where the robot is.
+    /// The default evaluates afresh at `(pos, nu)`, completing `q` on the
+    /// plant's own constraint; a plant whose terms are defined off it
+    /// overrides it to evaluate at `q` itself (`W` then spans the null space
+    /// of `J(q)`).
+    fn evaluate_measured_into(
+        &self,
+        q: &OVector<f64, S::N>,
+        pos: &OVector<f64, S::P>,
+        nu: &OVector<f64, S::R>,
+        data: &mut Self::Data,
+        out: &mut Terms<S>,
+    ) -> Result<()> {
+        let _ = q;
+        self.evaluate_into(Base::Fresh, pos, nu, data, out)
+    }
+
+    /// The signed value `h(q)` of the plant's holonomic constraint at a full
+    /// position `q` that need not lie on it (a measured position, for a
+    /// controller whose model's surface is not the robot's), into `out`, in
+    /// the unit of `h` (m for a URDF plane, m^2 for the two-link arm's
+    /// circle); `terms` are this plant's terms at the reduced state read off
+    /// `q` ([`Plant::measure`]), `data` buffers. The default is the first
+    /// order `J(q_c) (q - q_c)` about the plant's own completion `q_c =
+    /// terms.q`, exact for a linear constraint and zero for a nonholonomic
+    /// plant (whose `q_c` is `q`); a plant with `h` in closed form overrides it.
+    fn constraint_value_into(
+        &self,
+        q: &OVector<f64, S::N>,
+        terms: &Terms<S>,
+        data: &mut Self::Data,
+        out: &mut OVector<f64, S::C>,
+    ) -> Result<()> {
+        let _ = data;
+        for a in 0..out.nrows() {
+            let mut acc = 0.0;
+            for i in 0..q.nrows() {
+                acc += terms.j[(a, i)] * (q[i] - terms.q[i]);
+            }
+            out[a] = acc;
+        }
+        Ok(())
+    }
+
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
     /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
     /// along every run.
@@ -498,7 +545,7 @@ where
     ) -> bool {
         // the workspace's buffers, by the names the steps below use
         let ws = self;
-        let (n, rv) = terms.w.shape();
+        let n = terms.w.nrows();
         terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
         terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
         terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
@@ -530,13 +577,52 @@ where
                 }
             }
         }
+        ws.eliminate(terms, |i, k| -terms.j[(k, i)] * feed[k], nu_dot, lambda)
+    }
+
+    /// [`MotionWorkspace::solve`] where the force loop acts along other
+    /// directions than `J^T`: `[D W, -g] [nu'; lambda] = f - D W' nu - C q' -
+    /// G`, the multiplier's generalized force `g lambda` (`g = J^T + J_m^T
+    /// diag(feed - 1)` for a controller whose model's `J_m` is not the
+    /// plant's), by elimination; `false` where the matrix is singular.
+    pub fn solve_along(
+        &mut self,
+        terms: &Terms<S>,
+        f: &OVector<f64, S::N>,
+        g: &OMatrix<f64, S::N, S::C>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
+    ) -> bool {
+        let ws = self;
+        terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
+        terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
+        terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
+        for i in 0..f.nrows() {
+            ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
+        }
+        ws.eliminate(terms, |i, k| -g[(i, k)], nu_dot, lambda)
+    }
+
+    /// Solves `[D W, col] x = rhs` (the right-hand side in `self.rhs`, the
+    /// multiplier's columns `col(i, k)`) by elimination into `nu_dot` and
+    /// `lambda`.
+    #[inline(always)]
+    fn eliminate(
+        &mut self,
+        terms: &Terms<S>,
+        col: impl Fn(usize, usize) -> f64,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
+    ) -> bool {
+        let ws = self;
+        let (n, rv) = terms.w.shape();
         crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
         for j in 0..n {
             for i in 0..n {
                 ws.a[(i, j)] = if j < rv {
                     ws.dw[(i, j)]
                 } else {
-                    -terms.j[(j - rv, i)] * feed[j - rv]
+                    col(i, j - rv)
                 };
             }
         }

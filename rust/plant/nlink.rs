@@ -645,6 +645,18 @@ where
         Ok((q1, nu))
     }
 
+    /// `h(q)`: `n . p - offset` (m) on a line, `|p - c|^2 - r^2` (m^2) on a circle.
+    fn constraint_value_into(
+        &self,
+        q: &OVector<f64, N>,
+        _terms: &Terms<ArmSizes<N, R>>,
+        _: &mut Self::Data,
+        out: &mut OVector<f64, nalgebra::U1>,
+    ) -> Result<()> {
+        out[0] = self.h(q);
+        Ok(())
+    }
+
     fn residual(&self, terms: &Terms<ArmSizes<N, R>>, _: &mut Self::Data) -> Result<f64> {
         Ok(self.h(&terms.q).abs() + (&terms.j * &terms.qdot).norm())
     }

@@ -50,6 +50,14 @@ pub trait PlantTable: DeclaredTable {
     /// Validates the table, builds the plant and hands it to `assembler`.
     /// Errors name `plant.<field>`.
     fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output>;
+
+    /// [`PlantTable::build`] for a controller's model of another plant: the
+    /// initial state, the plant's, need not lie on the model's own
+    /// constraint (a model whose surface is off the plant's), and is not
+    /// checked there. The default is the build itself.
+    fn build_model<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+        self.build(assembler)
+    }
 }
 
 /// The registry: one line per plant kind, `Variant = "kind" => Table`.
@@ -98,6 +106,18 @@ macro_rules! plant_registry {
                 use $crate::plant::registry::PlantTable;
                 match self {
                     $(PlantConfig::$variant(table) => table.build(assembler),)*
+                }
+            }
+
+            /// [`PlantConfig::build`] for a controller's model of another
+            /// plant ([`PlantTable::build_model`]).
+            pub fn build_model<A: $crate::plant::registry::Assembler>(
+                &self,
+                assembler: A,
+            ) -> $crate::error::Result<A::Output> {
+                use $crate::plant::registry::PlantTable;
+                match self {
+                    $(PlantConfig::$variant(table) => table.build_model(assembler),)*
                 }
             }
         }

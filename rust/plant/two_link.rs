@@ -268,6 +268,27 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
         Ok(())
     }
 
+    /// At `q` itself: `D`, `C`, `G`, `J` at its elbow angle, `W = (1, 0)`
+    /// and `W' = 0` (the circle's `J` has no first column at any `q2`).
+    fn evaluate_measured_into(
+        &self,
+        q: &Vector2<f64>,
+        pos: &Vector1<f64>,
+        nu: &Vector1<f64>,
+        _: &mut (),
+        out: &mut Terms<Fixed<2, 2, 1, 1, 1>>,
+    ) -> Result<()> {
+        *out = self.terms(Base::<Angle>::Fresh.sin_cos(pos[0]), pos, nu);
+        let qdot = Vector2::new(nu[0], 0.0);
+        let (d, c, g) = self.arm.dynamics(q, &qdot);
+        out.q = *q;
+        out.d = d;
+        out.c = c;
+        out.g = g;
+        out.j = Matrix1x2::new(0.0, -2.0 * self.arm.l1 * self.arm.l2 * q[1].sin());
+        Ok(())
+    }
+
     /// With `W = (1, 0)`, `W' = 0` and `J = (0, j2)` the first row of (1)
     /// gives `q1''` alone and the second then `lambda`; `terms` must come
     /// from this plant (its `D` and `J` are the constants kept here).
@@ -341,6 +362,18 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
             ));
         }
         self.measure(q, qdot)
+    }
+
+    /// `h(q) = |p|^2 - r^2` (m^2).
+    fn constraint_value_into(
+        &self,
+        q: &Vector2<f64>,
+        _terms: &Terms<Fixed<2, 2, 1, 1, 1>>,
+        _: &mut (),
+        out: &mut nalgebra::Vector1<f64>,
+    ) -> Result<()> {
+        out[0] = self.h(q);
+        Ok(())
     }
 
     fn residual(&self, t: &Terms<Fixed<2, 2, 1, 1, 1>>, _: &mut ()) -> Result<f64> {

@@ -502,6 +502,20 @@ impl UrdfPlant {
         data: &mut UrdfData,
         out: &mut Terms<Dynamic>,
     ) -> Result<()> {
+        self.fill_terms_at(None, q1, nu, dynamics, data, out)
+    }
+
+    /// [`UrdfPlant::fill_terms`] at the full position `at` where it is given,
+    /// in place of the completion of `q1`.
+    fn fill_terms_at(
+        &self,
+        at: Option<&DVector<f64>>,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        dynamics: Dynamics,
+        data: &mut UrdfData,
+        out: &mut Terms<Dynamic>,
+    ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
         for (name, v) in [("position", q1), ("velocity", nu)] {
@@ -523,7 +537,10 @@ impl UrdfPlant {
             elimination,
             column,
         } = scratch;
-        self.complete(q1.as_slice(), ws, warm, &mut out.q)?;
+        match at {
+            Some(q) => out.q.copy_from(q),
+            None => self.complete(q1.as_slice(), ws, warm, &mut out.q)?,
+        }
         // One pass of the whole model at q, then one at q' = L nu.
         self.model.evaluate_position(out.q.as_slice(), ws)?;
         let p = *ws.tip_position();
@@ -712,6 +729,26 @@ impl Plant<Dynamic> for UrdfPlant {
         self.fill_terms(q1, nu, dynamics, data, out)
     }
 
+    /// At `q` itself: `W` from `J(q)`, `D`, `C`, `G` there.
+    fn evaluate_measured_into(
+        &self,
+        q: &DVector<f64>,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        data: &mut UrdfData,
+        out: &mut Terms<Dynamic>,
+    ) -> Result<()> {
+        let (n, r, l) = (
+            self.model.nq(),
+            self.independent.len(),
+            self.dependent.len(),
+        );
+        if out.d.shape() != (n, n) || out.j.shape() != (l, n) || out.w.shape() != (n, r) {
+            *out = Terms::zeros(&self.dims);
+        }
+        self.fill_terms_at(Some(q), q1, nu, Dynamics::Full, data, out)
+    }
+
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
     fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
         out.copy_from(tau);
@@ -783,6 +820,22 @@ impl Plant<Dynamic> for UrdfPlant {
                 .map(|&k| limits[k].velocity)
                 .collect(),
         }
+    }
+
+    /// The surface's `h` at the tip of `q` (m; `|p - c| - r` for a sphere,
+    /// the components of `p - position` for a point).
+    fn constraint_value_into(
+        &self,
+        q: &DVector<f64>,
+        _terms: &Terms<Dynamic>,
+        data: &mut UrdfData,
+        out: &mut DVector<f64>,
+    ) -> Result<()> {
+        let p = *self
+            .model
+            .tip_position(q.as_slice(), &mut data.scratch.ws)?;
+        self.surface.h(&p, out.as_mut_slice());
+        Ok(())
     }
 
     fn residual(&self, terms: &Terms<Dynamic>, data: &mut UrdfData) -> Result<f64> {
@@ -1158,6 +1211,13 @@ declared_table! {
         /// A point mass (kg) at the tip point, carried with the tip frame: a
         /// payload the tool holds. Default 0.
         pub payload: f64 = 0.0,
+        /// Every link's mass scaled by this (> 0; the payload not): a robot
+        /// heavier or lighter than its file, or a controller's nominal model
+        /// (`controller.model.mass_scale`). Default 1.
+        pub mass_scale: f64 = 1.0,
+        /// Every link's rotational inertia about its centre of mass scaled
+        /// by this (> 0). Default 1.
+        pub inertia_scale: f64 = 1.0,
         /// The base: `kind = "fixed"` (the root link does not move) or
         /// `"differential-drive"` (`left`, `right`, `radius`, `track`: q
         /// starts with the planar base x, y, theta (m, m, rad), the root link
@@ -1210,6 +1270,11 @@ impl UrdfTable {
         };
         if self.base.moves() {
             description = description.with_planar_root().map_err(in_plant)?;
+        }
+        let mass_scale = crate::validate::positive(self.mass_scale, "plant.mass_scale")?;
+        let inertia_scale = crate::validate::positive(self.inertia_scale, "plant.inertia_scale")?;
+        if mass_scale != 1.0 || inertia_scale != 1.0 {
+            description.scale_links(mass_scale, inertia_scale);
         }
         let options = Options {
             tip,
@@ -1316,6 +1381,16 @@ impl PlantTable for UrdfTable {
         } else {
             self.build_fixed(assembler)
         }
+    }
+
+    /// A fixed base's plant, its dependent joints chosen at `q0`, the tip
+    /// not checked on the surface there.
+    fn build_model<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+        if self.base.moves() {
+            return self.build(assembler);
+        }
+        let (plant, q0, qdot0) = self.plant_and_start()?;
+        assembler.assemble(plant, &q0, &qdot0)
     }
 }
 

@@ -524,6 +524,16 @@ fn from_robot(robot: &urdf_rs::Robot) -> Result<Description> {
 }
 
 impl Description {
+    /// Every link's mass scaled by `mass` and its rotational inertia about
+    /// its centre of mass by `inertia` (a nominal model's, or a plant
+    /// heavier than its file).
+    pub fn scale_links(&mut self, mass: f64, inertia: f64) {
+        for link in &mut self.links {
+            link.mass *= mass;
+            link.about_com *= inertia;
+        }
+    }
+
     /// The links, in file order.
     pub fn links(&self) -> &[Link] {
         &self.links

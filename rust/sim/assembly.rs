@@ -166,8 +166,10 @@ impl Assembler for Assembly<'_> {
                     vector(dims.n(), qdot0, "plant.qdot0")?,
                 );
                 let lp = run.closed_loop;
+                // The controller's model, where it has one of its own.
+                let model = lp.model.unwrap_or(lp.plant);
                 let mut standalone =
-                    Standalone::new(lp.plant, lp.controller, lp.reference, state, period);
+                    Standalone::new(model, lp.controller, lp.reference, state, period);
                 standalone.guard = guard;
                 Assembled::Controller(Box::new(StandaloneControllerOf {
                     standalone,

@@ -177,6 +177,35 @@ where
     diagnosis: scale::Diagnosis,
 }
 
+/// A controller `new` of the table `table` to replace `old` during a run
+/// built with the model table `model` (and a model of its own where `has`):
+/// the model stays the one the run was built with, and the classical laws'
+/// default gains keep its inertia at the start.
+fn replacing<S: Sizes>(
+    new: &mut crate::controller::Controller<S>,
+    old: &crate::controller::Controller<S>,
+    (model, has): (&crate::config::ModelConfig, bool),
+    table: &crate::config::ControllerConfig,
+) -> Result<()>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    if &table.model != model {
+        return Err(Error::config(
+            "controller.model",
+            "the controller's model is built with the run: build a new one to change it",
+        ));
+    }
+    if (new.law.in_task_space() && !has) || !new.start_from(old) {
+        return Err(Error::config(
+            "controller.law",
+            "a classical contact law reads a model of the plant this run was built without: \
+             build a new run with it",
+        ));
+    }
+    Ok(())
+}
+
 fn is_holonomic<Pl, S: Sizes>() -> bool
 where
     Pl: Plant<S>,
@@ -283,8 +312,10 @@ where
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
         no_limits_in_a_simulation(&cfg.controller)?;
         let lp = &mut self.run.closed_loop;
-        let (controller, _, reference, disturbance) =
+        let (mut controller, _, reference, disturbance) =
             loop_parts(cfg, is_holonomic::<Pl, S>(), lp.plant.dims())?;
+        let same = (&self.sections.controller.model, lp.model.is_some());
+        replacing(&mut controller, &lp.controller, same, &cfg.controller)?;
         lp.controller = controller;
         lp.reference = reference;
         lp.disturbance = disturbance;
@@ -305,8 +336,10 @@ where
         match which {
             Section::Controller => {
                 no_limits_in_a_simulation(&sections.controller)?;
-                let (controller, _) = sections.controller.build(force, d)?;
+                let (mut controller, _) = sections.controller.build(force, d)?;
                 sections.controller.guard(d.m())?;
+                let same = (&self.sections.controller.model, lp.model.is_some());
+                replacing(&mut controller, &lp.controller, same, &sections.controller)?;
                 lp.controller = controller;
             }
             Section::Reference => lp.reference = sections.reference.build(force, (d.r(), d.c()))?,
@@ -617,8 +650,15 @@ where
 
     fn reconfigure(&mut self, cfg: &Config) -> Result<()> {
         let d = self.standalone.plant.dims();
-        let (controller, _, reference, _) = loop_parts(cfg, is_holonomic::<Pl, S>(), d)?;
+        let (mut controller, _, reference, _) = loop_parts(cfg, is_holonomic::<Pl, S>(), d)?;
         let guard = cfg.controller.guard(d.m())?;
+        let same = (&self.sections.controller.model, true);
+        replacing(
+            &mut controller,
+            &self.standalone.controller,
+            same,
+            &cfg.controller,
+        )?;
         let s = &mut self.standalone;
         s.controller = controller;
         s.reference = reference;
@@ -635,8 +675,10 @@ where
         let s = &mut self.standalone;
         match which {
             Section::Controller => {
-                let (controller, _) = sections.controller.build(force, d)?;
+                let (mut controller, _) = sections.controller.build(force, d)?;
                 s.guard = sections.controller.guard(d.m())?;
+                let same = (&self.sections.controller.model, true);
+                replacing(&mut controller, &s.controller, same, &sections.controller)?;
                 s.controller = controller;
             }
             Section::Reference => s.reference = sections.reference.build(force, (d.r(), d.c()))?,

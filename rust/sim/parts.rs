@@ -8,8 +8,11 @@ use crate::config::{
     kind_name, Config, ControllerConfig, DisturbanceConfig, DisturbanceKind, IntegratorKind,
     LawKind, ModeKind, ReferenceConfig, ReferenceKind, ScheduleConfig, ScheduleKind,
 };
-use crate::controller::law::{Adaptive, ComputedTorque, Pd, Robust};
-use crate::controller::{ControlLaw, Controller, ControllerState, ForcePi, Guard, Law};
+use crate::config::{ModelKind, PlantConfig};
+use crate::controller::law::{Adaptive, ComputedTorque, Hybrid, Impedance, Parallel, Pd, Robust};
+use crate::controller::{
+    ControlLaw, Controller, ControllerState, ForcePi, GivenGains, Guard, Law, TaskGains,
+};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::disturbance::Disturbance;
 use crate::error::{Error, Num, Result};
@@ -143,6 +146,42 @@ impl ControllerConfig {
             }
             LawKind::ComputedTorque => Law::ComputedTorque(ComputedTorque),
             LawKind::Pd => Law::Pd(Pd),
+            LawKind::Impedance => Law::Impedance(Impedance {
+                feedforward: self.force_feedforward,
+            }),
+            LawKind::Hybrid => Law::Hybrid(Hybrid),
+            LawKind::Parallel => Law::Parallel(Parallel),
+            LawKind::Admittance => {
+                return Err(Error::config(
+                    "controller.law",
+                    "\"admittance\" is not built yet; use impedance, hybrid or parallel",
+                ))
+            }
+        };
+        if self.model.kind == ModelKind::Nominal && !law.reads_model() {
+            return Err(Error::config(
+                "controller.model",
+                format!(
+                    "kind = \"nominal\", but the law {:?} reads no model of the plant (the paper's \
+                     laws and PD use only bounds or their estimates): leave the model exact",
+                    kind_name(&self.law)
+                ),
+            ));
+        }
+        if law.in_task_space() && !force {
+            return Err(Error::config(
+                "controller.law",
+                format!(
+                    "{:?} controls the force across a holonomic constraint; this plant's \
+                     constraint is nonholonomic (its force is not controlled)",
+                    kind_name(&self.law)
+                ),
+            ));
+        }
+        let task = if law.in_task_space() {
+            Some(self.task_gains(dims)?)
+        } else {
+            None
         };
         let c_hat0 = if self.c_hat0.is_empty() {
             [0.0; 5]
@@ -178,6 +217,7 @@ impl ControllerConfig {
             delta: self.delta.build("controller.delta")?,
             sigma: self.sigma.build("controller.sigma")?,
             force,
+            task,
         };
         // The state holds as many estimates as the law adapts.
         let estimates = &c_hat0[..ctrl.law.estimates().min(crate::controller::law::BOUNDS)];
@@ -186,6 +226,53 @@ impl ControllerConfig {
 }
 
 impl ControllerConfig {
+    /// The classical laws' validated gains for a plant of sizes `dims`: the
+    /// rule's defaults are filled when the model's inertia at the start is
+    /// known ([`TaskGains::set_start`]).
+    fn task_gains<S: Sizes>(&self, dims: S) -> Result<TaskGains<S>>
+    where
+        DefaultAllocator: SizesAllocator<S>,
+    {
+        let (r, c) = (dims.r(), dims.c());
+        let omega = positive(self.bandwidth, "controller.bandwidth")?;
+        let zeta = positive(self.damping_ratio, "controller.damping_ratio")?;
+        let along = |rows: &[Vec<f64>], key: &str| -> Result<Option<_>> {
+            if rows.is_empty() {
+                return Ok(None);
+            }
+            let m = matrix(r, rows, key)?;
+            positive_definite(&m, key)?;
+            Ok(Some(m))
+        };
+        let across = |v: &[f64], key: &str, zero_ok: bool| -> Result<Option<_>> {
+            if v.is_empty() {
+                return Ok(None);
+            }
+            let x = vector(c, v, key)?;
+            for (i, &xi) in x.iter().enumerate() {
+                let ok = xi.is_finite() && (xi > 0.0 || (zero_ok && xi == 0.0));
+                if !ok {
+                    let want = if zero_ok { ">= 0" } else { "> 0" };
+                    return Err(Error::config(
+                        format!("{key}[{i}]"),
+                        format!("{}: must be finite and {want}", Num(xi)),
+                    ));
+                }
+            }
+            Ok(Some(x))
+        };
+        let given = GivenGains {
+            k_t: along(&self.k_t, "controller.K_t")?,
+            d_t: along(&self.d_t, "controller.D_t")?,
+            k_n: across(&self.k_n, "controller.K_n", false)?,
+            d_n: across(&self.d_n, "controller.D_n", true)?,
+            m_a: across(&self.m_a, "controller.M_a", false)?,
+            d_a: across(&self.d_a, "controller.D_a", false)?,
+            k_a: across(&self.k_a, "controller.K_a", true)?,
+        };
+        Ok(TaskGains::new(omega, zeta, given, r, c))
+    }
+
     /// The validated limits and drift tolerance of a standalone controller
     /// with `m` inputs.
     pub fn guard<M: Dim>(&self, m: M) -> Result<Guard<M>>
@@ -319,16 +406,17 @@ pub fn build_run<Pl, S: Sizes>(
     qdot0: &[f64],
 ) -> Result<RunAndSteps<Pl, S>>
 where
-    Pl: Plant<S>,
+    Pl: Plant<S> + 'static,
     DefaultAllocator: SizesAllocator<S>,
 {
     let (steps, mode) = timing(cfg)?;
     let force = Pl::KIND == crate::plant::ConstraintKind::Holonomic;
     let dims = plant.dims();
-    let (controller, ctrl0, reference, disturbance) = loop_parts(cfg, force, dims)?;
+    let (mut controller, ctrl0, reference, disturbance) = loop_parts(cfg, force, dims)?;
     let q0 = vector(dims.n(), q0, "plant.q0")?;
     let qdot0 = vector(dims.n(), qdot0, "plant.qdot0")?;
     let (pos, nu) = plant.reduce(&q0, &qdot0)?;
+    let model = controller_model(cfg, &plant, &mut controller, (&q0, &qdot0), (&pos, &nu))?;
     let integrator = match cfg.integrator {
         IntegratorKind::Euler => Integrator::Euler,
         IntegratorKind::SemiImplicitEuler => Integrator::SemiImplicitEuler,
@@ -336,6 +424,7 @@ where
     };
     let lp = ClosedLoop {
         plant,
+        model,
         controller,
         reference,
         disturbance,
@@ -354,6 +443,81 @@ where
         },
     )?;
     Ok((run, steps))
+}
+
+/// A plant of any kind, as the registry builds it: the nominal model, before
+/// it is known to be of the run's plant's type.
+struct Captured;
+
+impl crate::plant::Assembler for Captured {
+    type Output = Box<dyn std::any::Any>;
+
+    fn assemble<Pl, S: Sizes>(self, plant: Pl, _: &[f64], _: &[f64]) -> Result<Self::Output>
+    where
+        Pl: Plant<S> + 'static,
+        Pl::Data: Send + Sync,
+        DefaultAllocator: SizesAllocator<S>,
+    {
+        Ok(Box::new(plant))
+    }
+}
+
+/// The model the controller of `cfg` reads, apart from the plant: the
+/// nominal model ([`nominal_plant`]), built by the same registry as `plant`
+/// and of its type; the plant itself (a copy, evaluated afresh) for a
+/// classical law with the exact model; `None` where the controller reads the
+/// plant's own terms (the paper's laws, PD, computed torque with the exact
+/// model). The classical laws' default gains are filled from it at the start
+/// `(q0, q0')`, whose reduced state `start` it must share.
+pub fn controller_model<Pl, S: Sizes>(
+    cfg: &Config,
+    plant: &Pl,
+    controller: &mut Controller<S>,
+    (q0, qdot0): (&OVector<f64, S::N>, &OVector<f64, S::N>),
+    start: (&OVector<f64, S::P>, &OVector<f64, S::R>),
+) -> Result<Option<Pl>>
+where
+    Pl: Plant<S> + 'static,
+    DefaultAllocator: SizesAllocator<S>,
+{
+    let model = match nominal_plant(cfg)? {
+        Some(table) => {
+            let built = table.build_model(Captured).map_err(|e| match e {
+                Error::Config { field, message } => {
+                    let field = field.strip_prefix("plant.").unwrap_or(&field).to_string();
+                    Error::config(format!("controller.model.plant.{field}"), message)
+                }
+                other => other,
+            })?;
+            let model = built.downcast::<Pl>().map_err(|_| {
+                Error::config(
+                    "controller.model.plant",
+                    "gives a plant of other sizes than the plant's: a nominal model differs                      in its parameters, not in its coordinates",
+                )
+            })?;
+            Some(*model)
+        }
+        None if controller.law.in_task_space() => Some(plant.clone()),
+        None => None,
+    };
+    let Some(model) = model else {
+        return Ok(None);
+    };
+    let (pos, nu) = model.measure(q0, qdot0)?;
+    if (&pos, &nu) != start {
+        return Err(Error::config(
+            "controller.model.plant",
+            "the nominal model tracks other coordinates than the plant (a URDF plant's              dependent joints differ at q0): name them in plant.dependent",
+        ));
+    }
+    let terms = model.evaluate(&pos, &nu).map_err(|e| {
+        Error::config(
+            "controller.model",
+            format!("the model cannot be evaluated at the plant's start: {e}"),
+        )
+    })?;
+    controller.start_at(&terms)?;
+    Ok(Some(model))
 }
 
 /// A run stops as diverged where a state component exceeds `max_state`: an
@@ -395,4 +559,124 @@ pub(crate) fn no_limits_in_a_simulation(c: &ControllerConfig) -> Result<()> {
              controller (leave it empty in a simulation)",
         ))
     }
+}
+
+/// The table of the controller's nominal model: the plant's own, its keys
+/// overridden by `[controller.model.plant]` (a URDF plant's `payload` 0
+/// unless given there), every body's mass and rotational inertia scaled by
+/// `controller.model`'s `mass_scale` and `inertia_scale`; `None` for the
+/// exact model (the plant itself). Errors name `controller.model.*`.
+pub fn nominal_plant(cfg: &Config) -> Result<Option<PlantConfig>> {
+    let m = &cfg.controller.model;
+    let mass = positive(m.mass_scale, "controller.model.mass_scale")?;
+    let inertia = positive(m.inertia_scale, "controller.model.inertia_scale")?;
+    if m.kind == ModelKind::Exact {
+        let key = if mass != 1.0 {
+            Some("mass_scale")
+        } else if inertia != 1.0 {
+            Some("inertia_scale")
+        } else if !m.plant.0.is_empty() {
+            Some("plant")
+        } else {
+            None
+        };
+        return match key {
+            Some(key) => Err(Error::config(
+                format!("controller.model.{key}"),
+                "belongs to a nominal model: set controller.model.kind = \"nominal\"",
+            )),
+            None => Ok(None),
+        };
+    }
+    let mut table =
+        serde_json::to_value(&cfg.plant).map_err(|e| Error::config("plant", e.to_string()))?;
+    let kind = cfg.plant.kind();
+    if let serde_json::Value::Object(t) = &mut table {
+        if kind == "urdf" {
+            t.insert("payload".into(), 0.0.into());
+        }
+        for (key, value) in &m.plant.0 {
+            if key == "kind" {
+                return Err(Error::config(
+                    "controller.model.plant.kind",
+                    "a nominal model is of the plant's own kind",
+                ));
+            }
+            merge(
+                t.entry(key.clone()).or_insert(serde_json::Value::Null),
+                value,
+            );
+        }
+    }
+    let text = serde_json::json!({ "plant": table }).to_string();
+    let mut plant = Config::from_json(&text)
+        .map_err(|e| match e {
+            Error::Config { field, message } => Error::config(
+                format!("controller.model.{field}"),
+                format!("{message} (a key of the nominal model's plant table, kind {kind:?})"),
+            ),
+            other => other,
+        })?
+        .plant;
+    scale_bodies(&mut plant, mass, inertia)?;
+    Ok(Some(plant))
+}
+
+/// `value` written over `into`, a table key by key (so that `surface.offset`
+/// keeps the surface's other keys).
+fn merge(into: &mut serde_json::Value, value: &serde_json::Value) {
+    match (into, value) {
+        (serde_json::Value::Object(a), serde_json::Value::Object(b)) => {
+            for (k, v) in b {
+                merge(a.entry(k.clone()).or_insert(serde_json::Value::Null), v);
+            }
+        }
+        (slot, v) => *slot = v.clone(),
+    }
+}
+
+/// Every body's mass scaled by `mass` and its rotational inertia by
+/// `inertia` in the plant table `p` (a point mass has none to scale).
+fn scale_bodies(p: &mut PlantConfig, mass: f64, inertia: f64) -> Result<()> {
+    if mass == 1.0 && inertia == 1.0 {
+        return Ok(());
+    }
+    match p {
+        PlantConfig::TwoLinkCircle(t) => {
+            t.m1 *= mass;
+            t.m2 *= mass;
+        }
+        PlantConfig::NLinkArm(t) => t.masses.iter_mut().for_each(|m| *m *= mass),
+        PlantConfig::CartOnRail(t) => {
+            t.m *= mass;
+            t.inertia *= inertia;
+        }
+        PlantConfig::Trolley(t) => {
+            t.m *= mass;
+            t.inertia *= inertia;
+        }
+        PlantConfig::KnifeEdge(t) => {
+            t.m *= mass;
+            t.inertia *= inertia;
+        }
+        PlantConfig::UrdfRobot(t) => {
+            t.mass_scale *= mass;
+            t.inertia_scale *= inertia;
+        }
+        PlantConfig::RollingDisk(t) if inertia == mass => t.m *= mass,
+        PlantConfig::RollingDisk(_) => {
+            return Err(Error::config(
+                "controller.model.inertia_scale",
+                "the rolling disk's moments of inertia follow from its mass and radius: scale \
+                 both alike, or give the nominal m in controller.model.plant",
+            ))
+        }
+        PlantConfig::PythonPlant(_) => {
+            return Err(Error::config(
+                "controller.model.mass_scale",
+                "a python plant's masses are its callbacks': give its model as a plant of its own",
+            ))
+        }
+    }
+    Ok(())
 }

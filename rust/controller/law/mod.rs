@@ -7,13 +7,21 @@
 
 mod adaptive;
 mod computed_torque;
+mod hybrid;
+mod impedance;
+mod parallel;
 mod pd;
 mod robust;
+pub mod task;
 
 pub use adaptive::Adaptive;
 pub use computed_torque::ComputedTorque;
+pub use hybrid::Hybrid;
+pub use impedance::Impedance;
+pub use parallel::Parallel;
 pub use pd::Pd;
 pub use robust::Robust;
+pub use task::{GivenGains, TaskGains};
 
 /// How many bounds Property 2 gives, `c1..c5`: the most estimates a law can
 /// adapt, one per bound.
@@ -187,6 +195,33 @@ pub enum Law {
     ComputedTorque(ComputedTorque),
     /// (7) without its robust term (a baseline).
     Pd(Pd),
+    /// Impedance control (Hogan 1985).
+    Impedance(Impedance),
+    /// Hybrid position/force control (Raibert and Craig 1981, Khatib 1987).
+    Hybrid(Hybrid),
+    /// Parallel force/position control (Chiaverini and Sciavicco 1993).
+    Parallel(Parallel),
+}
+
+impl Law {
+    /// Whether the law reads a model of the plant (`D`, `C q'`, `G`, the
+    /// surface's `phi`): computed torque and the classical contact laws. The
+    /// paper's laws and PD read none, only bounds or their estimates.
+    pub fn reads_model(&self) -> bool {
+        !matches!(self, Law::Robust(_) | Law::Adaptive(_) | Law::Pd(_))
+    }
+
+    /// Whether the law acts in the task space of the surface, with the gains
+    /// of [`TaskGains`]: impedance, hybrid and parallel control.
+    pub fn in_task_space(&self) -> bool {
+        matches!(self, Law::Impedance(_) | Law::Hybrid(_) | Law::Parallel(_))
+    }
+
+    /// Whether the commanded force holds the PI force law
+    /// ([`crate::controller::ForcePi`]): every law but impedance control.
+    pub fn reads_force(&self) -> bool {
+        !matches!(self, Law::Impedance(_))
+    }
 }
 
 /// Calls the same method on whichever law `$law` is.
@@ -197,6 +232,9 @@ macro_rules! each_law {
             Law::Adaptive($l) => $body,
             Law::ComputedTorque($l) => $body,
             Law::Pd($l) => $body,
+            Law::Impedance($l) => $body,
+            Law::Hybrid($l) => $body,
+            Law::Parallel($l) => $body,
         }
     };
 }
