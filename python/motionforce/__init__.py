@@ -10,6 +10,7 @@ nonholonomic mechanical systems.
 
 from . import _core
 from .batch import simulate, simulate_many
+from .compare import CompareResult, compare
 from .config import (
     CartOnRail,
     Config,
@@ -57,6 +58,7 @@ __all__ = [
     "AllocationError",
     "BoundsEstimate",
     "CartOnRail",
+    "CompareResult",
     "Config",
     "ConfigError",
     "ConstraintDriftError",
@@ -93,6 +95,7 @@ __all__ = [
     "UrdfRobot",
     "UrdfWarning",
     "bounds",
+    "compare",
     "scenario",
     "scenarios",
     "simulate",

@@ -15,7 +15,7 @@ use super::registry::{Assembler, PlantTable};
 use super::wheeled::{self, BaseTable, DifferentialDrive, WheeledPlant};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
-use crate::error::{Error, Num, Result};
+use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::urdf_reader::Description;
 use crate::rigid_body::{Model, Options, RigidBodyData};
@@ -170,7 +170,7 @@ const DEPENDENT_SINGULAR: &str = "dh/dq2 (the dependent joints cannot move the t
 
 /// Which of the dynamics an evaluation computes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Dynamics {
+pub(super) enum Dynamics {
     /// `D`, `C` and `G`.
     Full,
     /// `D` and the bias `C q' + G` alone (in place of `G`, with `C = 0`).
@@ -481,6 +481,11 @@ impl UrdfPlant {
         ))
     }
 
+    /// The robot's rigid-body model.
+    pub(super) fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// The tracked joints `q1`, as indices into `q` (the order of `q`).
     pub fn independent(&self) -> &[usize] {
         &self.independent
@@ -494,7 +499,7 @@ impl UrdfPlant {
     /// The terms at `(q1, nu)` into `out`, whose shapes are the plant's
     /// (nothing is allocated): with `C` and `G` or, for the motion alone,
     /// `C = 0` and the bias `C q' + G` in `G`.
-    fn fill_terms(
+    pub(super) fn fill_terms(
         &self,
         q1: &DVector<f64>,
         nu: &DVector<f64>,
@@ -518,14 +523,10 @@ impl UrdfPlant {
     ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
-        for (name, v) in [("position", q1), ("velocity", nu)] {
-            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(Error::Diverged {
-                    t: f64::NAN,
-                    quantity: format!("{name}[{i}] = {}", crate::error::Num(*x)),
-                });
-            }
-        }
+        finite_or_diverged(
+            f64::NAN,
+            &[("position", q1.as_slice()), ("velocity", nu.as_slice())],
+        )?;
         let UrdfData { scratch, warm } = data;
         let Scratch {
             ws,
@@ -1016,20 +1017,12 @@ fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
 impl SurfaceTable {
     /// The surface's kinds and each kind's keys, as declared above.
     pub fn schema() -> crate::schema::TaggedSchema {
-        use crate::schema::KindSchema;
         let tables = [
             PlaneKeys::table_schema(),
             SphereKeys::table_schema(),
             PointKeys::table_schema(),
         ];
-        crate::schema::TaggedSchema {
-            default_kind: SURFACE_KINDS[0],
-            kinds: SURFACE_KINDS
-                .iter()
-                .zip(tables)
-                .map(|(&kind, table)| KindSchema { kind, table })
-                .collect(),
-        }
+        crate::schema::TaggedSchema::of(SURFACE_KINDS, tables)
     }
 
     fn build(&self) -> Result<Surface> {
@@ -1221,8 +1214,9 @@ declared_table! {
         /// The base: `kind = "fixed"` (the root link does not move) or
         /// `"differential-drive"` (`left`, `right`, `radius`, `track`: q
         /// starts with the planar base x, y, theta (m, m, rad), the root link
-        /// rolls on two wheels and the robot holds no surface; docs/robots.md).
-        /// Default fixed.
+        /// rolls on two wheels; with a `tip` the tip holds the surface while
+        /// the base rolls, else the robot holds none;
+        /// docs/guide/wheeled-base.md). Default fixed.
         pub base: BaseTable = BaseTable::Fixed,
         /// Initial joint values (rad or m), the tip on the surface: a list
         /// over the moving joints in the order of q, or a table of joint = value
@@ -1312,12 +1306,14 @@ impl UrdfTable {
     }
 
     /// The plant this table describes and its initial state `(q0, q0')` (not
-    /// yet checked there).
+    /// yet checked there). For a moving base with a tip, the robot's tip on
+    /// its surface with the base's `x, y, theta` among the tracked
+    /// coordinates: the holonomic part of the mixed plant.
     pub fn plant_and_start(&self) -> Result<(UrdfPlant, Vec<f64>, Vec<f64>)> {
-        if self.base.moves() {
+        if self.base.moves() && self.tip.is_empty() {
             return Err(Error::config(
                 "plant.base",
-                "a robot on a differential-drive base holds no surface: it has no tracked and dependent joints",
+                "a robot on a differential-drive base holds a surface with its tip, and plant.tip names none: it has no tracked and dependent joints",
             ));
         }
         let model = self.model()?;
@@ -1360,7 +1356,7 @@ impl UrdfTable {
         if self.surface != default_surface() {
             return Err(Error::config(
                 "plant.surface",
-                "a robot on a differential-drive base holds no surface (a base with a surface is not supported); leave plant.surface out",
+                "a robot on a differential-drive base holds a surface with its tip: name plant.tip (or leave plant.surface out for the base alone)",
             ));
         }
         let (model, description) = self.model_and_description()?;
@@ -1371,11 +1367,23 @@ impl UrdfTable {
     }
 }
 
+impl UrdfTable {
+    /// The mixed plant this table describes (its base moves and its tip is
+    /// on the surface) and its initial state `(q0, q0')` over `x, y, theta`
+    /// and the moving joints, not yet checked there.
+    pub fn mixed_plant_and_start(&self) -> Result<(super::MixedPlant, Vec<f64>, Vec<f64>)> {
+        super::mixed::plant_and_start(self)
+    }
+}
+
 impl PlantTable for UrdfTable {
     const HOLONOMIC: Option<bool> = None;
 
     fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        if self.base.moves() {
+        if self.base.moves() && !self.tip.is_empty() {
+            let (plant, q0, qdot0) = self.mixed_plant_and_start()?;
+            super::mixed::build(plant, &q0, &qdot0, assembler)
+        } else if self.base.moves() {
             let (plant, q0, qdot0) = self.wheeled_plant_and_start()?;
             wheeled::build(plant, &q0, &qdot0, assembler)
         } else {

@@ -154,14 +154,13 @@ where
         };
         along(&g.k_t, w * w, &mut self.k_t);
         along(&g.d_t, 2.0 * z * w, &mut self.d_t);
-        let across =
-            |given: &Option<OVector<f64, S::C>>, scale: f64, out: &mut OVector<f64, S::C>| match (
-                given, start,
-            ) {
-                (Some(v), _) => out.copy_from(v),
-                (None, Some((_, l))) => out.copy_from(&(l * scale)),
-                (None, None) => out.fill(0.0),
-            };
+        let across = |given: &Option<OVector<f64, S::C>>,
+                      scale: f64,
+                      out: &mut OVector<f64, S::C>| match (given, start) {
+            (Some(v), _) => out.copy_from(v),
+            (None, Some((_, l))) => out.copy_from(&(l * scale)),
+            (None, None) => out.fill(0.0),
+        };
         across(&g.k_n, w * w, &mut self.k_n);
         across(&g.d_n, 2.0 * z * w, &mut self.d_n);
         across(&g.m_a, 1.0, &mut self.m_a);
