@@ -587,8 +587,9 @@ class UrdfRobot(UrdfJoints):
       tool holds. Default 0.
     - ``base``: The base: `kind = "fixed"` (the root link does not move) or
       `"differential-drive"` (`left`, `right`, `radius`, `track`: q starts with the planar base
-      x, y, theta (m, m, rad), the root link rolls on two wheels and the robot holds no surface;
-      docs/robots.md). Default fixed.
+      x, y, theta (m, m, rad), the root link rolls on two wheels; with a `tip` the tip holds the
+      surface while the base rolls, else the robot holds none; docs/guide/wheeled-base.md).
+      Default fixed.
     - ``q0``: Initial joint values (rad or m), the tip on the surface: a list over the moving
       joints in the order of q, or a table of joint = value naming each moving joint once.
     - ``qdot0``: Initial joint velocities (rad/s or m/s), the tip on the surface: a list in the
@@ -627,7 +628,8 @@ class UrdfRobot(UrdfJoints):
     base: BaseConfig = field(default_factory=FixedBase)
     """The base: `kind = "fixed"` (the root link does not move) or `"differential-drive"` (`left`,
     `right`, `radius`, `track`: q starts with the planar base x, y, theta (m, m, rad), the root
-    link rolls on two wheels and the robot holds no surface; docs/robots.md). Default fixed.
+    link rolls on two wheels; with a `tip` the tip holds the surface while the base rolls, else
+    the robot holds none; docs/guide/wheeled-base.md). Default fixed.
     """
     q0: JointValues = field(default_factory=list)
     """Initial joint values (rad or m), the tip on the surface: a list over the moving joints in the
