@@ -272,3 +272,16 @@ def test_a_robot_on_a_wheeled_base_is_compared_in_its_joints():
     fixed = mf.scenario("ur5-table")
     assert not cmp._rolls(fixed) and cmp._on_a_path(fixed)
     assert cmp._uncertainty(fixed).offset == "plant.surface.offset"
+
+
+def test_a_law_the_core_lists_but_refuses_for_the_plant_is_left_out_with_a_note(monkeypatch):
+    monkeypatch.setattr(cmp, "laws", lambda: ("pd", "not-built"))
+    res = cmp.compare(PAPER, runs=1, study_duration=0.3)
+    assert list(res.columns["law"]) == ["pd"]
+    assert any(n.startswith("not compared, refused for this plant: not-built (") for n in res.notes)
+    with pytest.raises(mf.ConfigError) as info:  # named, it is an error
+        cmp.compare(PAPER, laws="not-built", runs=1)
+    assert info.value.field == "controller.law"
+    monkeypatch.setattr(cmp, "laws", lambda: ("not-built",))
+    with pytest.raises(mf.ConfigError, match="no law of the core runs on this plant"):
+        cmp.compare(PAPER, runs=1)

@@ -585,14 +585,24 @@ def compare(
     cfg = cfg.replace(signals=signals)
     unc = _uncertainty(cfg)
     nominal = _model_keys(cfg, unc)
-    models = {law: _model_of(cfg, law, nominal) for law in names}
-    configs = {law: _law_config(cfg, law, models[law], nominal) for law in names}
-    for law, c in configs.items():
+    models: dict[str, str] = {}
+    configs: dict[str, Config] = {}
+    refused: list[str] = []
+    for law in names:
         try:
-            c.validate()
+            models[law] = _model_of(cfg, law, nominal)
+            configs[law] = _law_config(cfg, law, models[law], nominal)
+            configs[law].validate()
         except ConfigError as err:
+            if laws is None and err.field == "controller.law":
+                # a law of the core this plant cannot run: every law was asked for
+                refused.append(f"{law} ({err.reason})")
+                continue
             reason = f"{err.reason} (under controller.law = {law!r})"
             raise ConfigError.at(err.field, reason) from None
+    names = list(configs)
+    if not names:
+        raise ConfigError.at("laws", "no law of the core runs on this plant: " + "; ".join(refused))
     periods = _check_periods(periods)
     params, drawn = _params(cfg, unc, payload, offset)
     notes = [
@@ -604,6 +614,8 @@ def compare(
     )
     if not _models():
         notes.append("this core has no controller.model: each law runs with the plant's own model")
+    if refused:
+        notes.append("not compared, refused for this plant: " + "; ".join(refused))
     n = len(plant_units(cfg).coordinates)
     overrides: list[tuple[str, Any]] = [
         ("duration", duration),
