@@ -727,14 +727,16 @@ def _params(
         params.append(Param(key=unc.payload, dist="uniform", low=low, high=low + payload))
         drawn.append(f"payload 0 to {payload:g} kg: {unc.payload_text}")
     else:
-        drawn.append(f"payload {unc.payload_text if unc.payload is None else 'none'}")
+        drawn.append("no payload" if unc.payload is not None else f"payload {unc.payload_text}")
     params.append(Param(key="disturbance.seed", dist="choice", values=list(range(SEEDS))))
     if unc.offset is not None and offset > 0:
         mid = base(unc.offset)
         params.append(Param(key=unc.offset, dist="uniform", low=mid - offset, high=mid + offset))
         drawn.append(f"surface offset within {1e3 * offset:g} mm: {unc.offset_text}")
     else:
-        drawn.append(f"surface offset {unc.offset_text if unc.offset is None else 'none'}")
+        drawn.append(
+            "no surface offset" if unc.offset is not None else f"surface offset {unc.offset_text}"
+        )
     return params, drawn
 
 
