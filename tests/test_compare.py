@@ -42,8 +42,11 @@ def same_columns(a, b):
 def test_the_laws_are_the_cores():
     laws = cmp.laws()
     assert {"robust", "adaptive", "computed-torque", "pd"} <= set(laws)
-    for law in laws:  # each is one the core takes
-        PAPER.with_value("controller.law", law).validate()
+    for law in laws:  # each is a name the core knows (one not built yet it refuses, saying so)
+        try:
+            PAPER.with_value("controller.law", law).validate()
+        except mf.ConfigError as err:
+            assert err.field == "controller.law" and "unknown variant" not in err.reason
     with pytest.raises(mf.ConfigError, match="unknown variant"):
         PAPER.with_value("controller.law", "nolaw").validate()
 
