@@ -407,11 +407,48 @@ pub(super) fn plant_and_start(table: &UrdfTable) -> Result<(MixedPlant, Vec<f64>
 /// the surface within the arm's reach from there: else an error of
 /// `plant.surface`) and hands it to `assembler`.
 pub(super) fn build<A: Assembler>(
+    table: &UrdfTable,
     plant: MixedPlant,
     q0: &[f64],
     qdot0: &[f64],
     assembler: A,
 ) -> Result<A::Output> {
+    match check_start(&plant, q0, qdot0) {
+        // D, B and W come from the file and the payload, not a key of their own
+        Err(Error::Config { field, message })
+            if ["plant.D", "plant.B", "plant.W"].contains(&field.as_str()) =>
+        {
+            let light = UrdfTable {
+                payload: 0.0,
+                ..table.clone()
+            };
+            let passes = table.payload > 0.0
+                && light
+                    .mixed_plant_and_start()
+                    .is_ok_and(|(p, q, qd)| check_start(&p, &q, &qd).is_ok());
+            Err(if passes {
+                Error::config(
+                    "plant.payload",
+                    format!(
+                        "{} kg: with it, {field}: {message}; without it, the robot passes: the \
+                         payload's inertia swamps the robot's beyond double precision",
+                        Num(table.payload)
+                    ),
+                )
+            } else {
+                Error::config(
+                    "plant.path",
+                    format!("the robot's dynamics from the file: {field}: {message}"),
+                )
+            })
+        }
+        Err(e) => Err(e),
+        Ok(()) => assembler.assemble(plant, q0, qdot0),
+    }
+}
+
+/// The checks of a mixed plant at its start (see [`build`]).
+fn check_start(plant: &MixedPlant, q0: &[f64], qdot0: &[f64]) -> Result<()> {
     if let Err(e) = plant.arm.check_on_surface(q0) {
         // out of reach is the surface's fault; a reachable one, q0's
         return Err(match plant.arm.place(q0) {
@@ -433,8 +470,7 @@ pub(super) fn build<A: Assembler>(
     let qd = DVector::from_column_slice(qdot0);
     let (pos, nu) = plant.reduce(&q, &qd)?;
     plant.check_actuation(&plant.evaluate(&pos, &nu)?)?;
-    super::check_plant(&plant, &pos, &nu)?;
-    assembler.assemble(plant, q0, qdot0)
+    super::check_plant(plant, &pos, &nu)
 }
 
 #[cfg(test)]

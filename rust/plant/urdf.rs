@@ -1317,7 +1317,7 @@ impl PlantTable for UrdfTable {
     fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         if self.base.moves() && !self.tip.is_empty() {
             let (plant, q0, qdot0) = self.mixed_plant_and_start()?;
-            super::mixed::build(plant, &q0, &qdot0, assembler)
+            super::mixed::build(self, plant, &q0, &qdot0, assembler)
         } else if self.base.moves() {
             let (plant, q0, qdot0) = self.wheeled_plant_and_start()?;
             wheeled::build(plant, &q0, &qdot0, assembler)
