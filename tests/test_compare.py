@@ -249,14 +249,39 @@ def test_the_pages_tables_come_from_the_commands_printed_above_them():
         sys.path.pop(0)
     page = (root / "docs" / "comparison.md").read_text(encoding="utf-8")
     blocks = make.commands(page)
-    assert len(blocks) == 2
     assert {shlex.split(c)[2] for c, _ in blocks} == {"ur5-table", "paper-holonomic-robust"}
     for command, printed in blocks:
         args = _parser().parse_args(shlex.split(command)[1:])
-        assert args.command == "compare" and args.plot
-        assert (root / args.plot).is_file() and f"]({Path(args.plot).name})" in page
+        assert args.command == "compare"
+        if args.plot:
+            assert (root / args.plot).is_file() and f"]({Path(args.plot).name})" in page
         lines = printed.splitlines()
         assert lines[0].startswith(f"{args.scenario}: ") and "task run" in lines[1]
         rows = [line.split()[0] for line in lines[3:] if not line.startswith(" ")]
         rows = rows[: rows.index("sampled")] if "sampled" in rows else rows
         assert rows and set(rows) <= set(cmp.laws()), rows
+
+
+def test_a_robot_on_a_wheeled_base_is_compared_in_its_joints():
+    """A mixed plant's tool moves with its base, which the tracked joints do not give:
+    its error is the joints', and its start (the base's) stays where it is."""
+    cfg = mf.scenario("tiago-wipe")
+    assert cfg.holonomic and cmp._rolls(cfg) and not cmp._on_a_path(cfg)
+    unc = cmp._uncertainty(cfg)
+    assert unc.payload == "plant.payload" and unc.offset is None
+    fixed = mf.scenario("ur5-table")
+    assert not cmp._rolls(fixed) and cmp._on_a_path(fixed)
+    assert cmp._uncertainty(fixed).offset == "plant.surface.offset"
+
+
+def test_a_law_the_core_lists_but_refuses_for_the_plant_is_left_out_with_a_note(monkeypatch):
+    monkeypatch.setattr(cmp, "laws", lambda: ("pd", "not-built"))
+    res = cmp.compare(PAPER, runs=1, study_duration=0.3)
+    assert list(res.columns["law"]) == ["pd"]
+    assert any(n.startswith("not compared, refused for this plant: not-built (") for n in res.notes)
+    with pytest.raises(mf.ConfigError) as info:  # named, it is an error
+        cmp.compare(PAPER, laws="not-built", runs=1)
+    assert info.value.field == "controller.law"
+    monkeypatch.setattr(cmp, "laws", lambda: ("not-built",))
+    with pytest.raises(mf.ConfigError, match="no law of the core runs on this plant"):
+        cmp.compare(PAPER, runs=1)

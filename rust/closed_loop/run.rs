@@ -2,7 +2,7 @@
 
 use super::sample::SampleSink;
 use super::state::count;
-use super::step::{Buffers, StepBuffers};
+use super::step::{Buffers, ModelBuffers, StepBuffers};
 use super::{ClosedLoop, LoopState, Mode, Sample};
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
@@ -26,8 +26,9 @@ where
     x0: LoopState<S>,
     pub(super) x: LoopState<S>,
     pub(super) k: u64,
-    /// Sampled mode: the plant terms at `x`.
-    pub(super) terms: Option<Terms<S>>,
+    /// Sampled mode: the plant terms at `x` (boxed, as a step's buffers
+    /// hold them).
+    pub(super) terms: Option<Box<Terms<S>>>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
     pub(super) lam_meas: OVector<f64, S::C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
@@ -47,6 +48,9 @@ where
     ws: Option<Buffers<S>>,
     /// What the plant's evaluations write besides the terms ([`Plant::Data`]).
     pub(super) data: Pl::Data,
+    /// The controller's model's evaluation, where the loop has a model of
+    /// its own ([`ClosedLoop::model`]).
+    pub(super) model: Option<ModelBuffers<Pl, S>>,
 }
 
 impl<Pl, S: Sizes> Run<Pl, S>
@@ -61,6 +65,7 @@ where
         let base = closed_loop.plant.precompute(&x0.pos);
         let ws = Some(Box::new(StepBuffers::new(&dims, &x0)));
         let data = closed_loop.plant.data();
+        let model = closed_loop.model.as_ref().map(ModelBuffers::new);
         let limited = closed_loop.plant.joint_limits().len();
         let mut run = Run {
             closed_loop,
@@ -77,6 +82,7 @@ where
             limits_changed: false,
             ws,
             data,
+            model,
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
@@ -91,7 +97,7 @@ where
                 lp.held_motion_into(&terms, &run.tau_held, 0.0, fs, nu_dot, &mut run.lam_meas);
             run.ws = Some(ws);
             done?;
-            run.terms = Some(terms);
+            run.terms = Some(Box::new(terms));
         }
         Ok(run)
     }
@@ -123,7 +129,7 @@ where
     pub fn terms(&self) -> Result<Terms<S>> {
         // On a copy of the run's data: its warm start, and nothing changed.
         match &self.terms {
-            Some(t) => Ok(t.clone()),
+            Some(t) => Ok((**t).clone()),
             None => self
                 .closed_loop
                 .plant
@@ -174,6 +180,7 @@ where
             None => Box::new(StepBuffers::new(&lp.plant.dims(), &self.x)),
         };
         let mut data = self.data.clone();
+        let mut model = self.model.clone();
         let x = &self.x;
         match lp.mode {
             Mode::Continuous => {
@@ -181,12 +188,12 @@ where
                 (lp.plant
                     .evaluate_into(Base::Fresh, &x.pos, &x.nu, &mut data, terms))
                 .map_err(|e| e.at(t))?;
-                lp.continuous_first(t, x, &mut ws)?;
+                lp.continuous_first(t, x, model.as_mut(), &mut ws)?;
                 lp.continuous_sample(t, x, &mut data, &mut ws)?;
             }
             Mode::Sampled { .. } => {
                 let terms = self.terms()?;
-                lp.sampled_first(t, &terms, x, &self.lam_meas, &mut ws)?;
+                lp.sampled_first(t, &terms, x, &self.lam_meas, model.as_mut(), &mut ws)?;
                 lp.sampled_sample(t, &terms, x, &self.lam_meas, &mut data, &mut ws)?;
             }
         }

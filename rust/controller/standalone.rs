@@ -19,8 +19,9 @@ use crate::reference::Reference;
 use nalgebra::{DefaultAllocator, OVector};
 
 /// A sampled controller with its own states, its reference and a model of
-/// the plant's kinematics and dynamics (for `W`, `J`, `B`, and for computed
-/// torque, `D`, `C`, `G`).
+/// the plant's kinematics and dynamics (for `W`, `J`, `B`, and for the laws
+/// that read a model, `D`, `C`, `G` and the surface's `phi`): the plant's
+/// own, or the nominal model of `controller.model`.
 ///
 /// [`Standalone::update`] is exactly the controller of the sampled loop:
 /// fed the loop's own measurements it returns the loop's torque, and it
@@ -236,6 +237,13 @@ where
         let r = self.reference.at(t);
         // Buffers of this call (on the stack for a plant of fixed size).
         let mut ws = ControllerWorkspace::for_terms(&terms);
+        // The model's constraint value at the measured q, for a law that
+        // acts across its surface (the measurement need not lie on it).
+        if self.controller.law.in_task_space() {
+            (self.plant)
+                .constraint_value_into(q, &terms, data, &mut ws.phi)
+                .map_err(|e| e.at(t))?;
+        }
         let estimates = self.controller.law.estimates();
         let mut dec = Decision::zeros(&terms, estimates);
         let mut mo = MotionCommand::zeros(&terms, estimates);

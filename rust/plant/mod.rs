@@ -56,7 +56,8 @@ use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::linalg::{solve_in_place, structured};
 use crate::sincos::Angle;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
 /// turns its motion command into torques.
@@ -167,7 +168,8 @@ pub enum Base<'a, T> {
     /// Near the position `T` was precomputed at.
     Near(&'a T),
     /// Near it, for the motion alone under a torque no controller computes
-    /// from these terms (the later stages of a sampled-mode substep).
+    /// from these terms (the later stages of a sampled-mode substep): only
+    /// the plant's own motion, input force and position rate read them.
     Motion(&'a T),
 }
 
@@ -283,13 +285,18 @@ where
 
     /// What the evaluations at and near one position can share, such as the
     /// sines and cosines of its angles; `()` for a plant that shares nothing.
-    type Precomputed: Copy + std::fmt::Debug + Send + Sync;
+    type Precomputed: Copy + Default + std::fmt::Debug + Send + Sync;
 
     /// What is shared at `pos`. The sampled loop precomputes it at each
     /// instant it evaluates afresh (the instants a controller reads, and the
     /// start of each later substep), for the stages of the substep that
-    /// starts there.
-    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed;
+    /// starts there. The default shares nothing (`Precomputed::default()`),
+    /// for a plant whose `Precomputed` is `()`.
+    #[inline(always)]
+    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed {
+        let _ = pos;
+        Self::Precomputed::default()
+    }
 
     /// What an evaluation writes besides the terms, and keeps from one
     /// evaluation to the next (a warm start): Pinocchio's `Data` beside the
@@ -319,7 +326,10 @@ where
     /// position (the same terms bit for bit, without computing its sines and
     /// cosines again), near it (a rotation by the step in place of a fresh
     /// `sin_cos`, within an ulp or so), or near it for the plant's motion
-    /// alone. A plant may ignore the hint.
+    /// alone: there a plant may leave unwritten, as the buffer held them,
+    /// the terms its own [`Plant::constrained_motion_into`],
+    /// [`Plant::input_force_into`] and [`Plant::position_rate_into`] do not
+    /// read. A plant may ignore the hint.
     ///
     /// The closed loop reads `C` only through `C q'` (in (1) and computed
     /// torque's model term) and `G` only in `C q' + G`, and it evaluates
@@ -402,15 +412,9 @@ where
                     out[i] = nu[i];
                 }
             }
-            // nalgebra's order: `w_i0 nu_0`, then `+ w_ij nu_j`.
             ConstraintKind::Nonholonomic => {
-                let w = &terms.w;
                 for i in 0..out.nrows() {
-                    let mut acc = w[(i, 0)] * nu[0];
-                    for j in 1..nu.nrows() {
-                        acc += w[(i, j)] * nu[j];
-                    }
-                    out[i] = acc;
+                    out[i] = row_times(&terms.w, i, nu);
                 }
             }
             ConstraintKind::Mixed { .. } => out.fill(f64::NAN),
@@ -466,10 +470,76 @@ where
         StateLimits::default()
     }
 
+    /// The terms at a measured full position `q` that need not lie on the
+    /// plant's constraint, with the reduced state `(pos, nu)` read off it
+    /// ([`Plant::measure`]), into `out`: a controller's model of another
+    /// plant (its surface off the robot's) evaluated where the robot is.
+    /// The default evaluates afresh at `(pos, nu)`, completing `q` on the
+    /// plant's own constraint; a plant whose terms are defined off it
+    /// overrides it to evaluate at `q` itself (`W` then spans the null space
+    /// of `J(q)`).
+    fn evaluate_measured_into(
+        &self,
+        q: &OVector<f64, S::N>,
+        pos: &OVector<f64, S::P>,
+        nu: &OVector<f64, S::R>,
+        data: &mut Self::Data,
+        out: &mut Terms<S>,
+    ) -> Result<()> {
+        let _ = q;
+        self.evaluate_into(Base::Fresh, pos, nu, data, out)
+    }
+
+    /// The signed value `h(q)` of the plant's holonomic constraint at a full
+    /// position `q` that need not lie on it (a measured position, for a
+    /// controller whose model's surface is not the robot's), into `out`, in
+    /// the unit of `h` (m for a URDF plane, m^2 for the two-link arm's
+    /// circle); `terms` are this plant's terms at the reduced state read off
+    /// `q` ([`Plant::measure`]), `data` buffers. The default is the first
+    /// order `J(q_c) (q - q_c)` about the plant's own completion `q_c =
+    /// terms.q`, exact for a linear constraint and zero for a nonholonomic
+    /// plant (whose `q_c` is `q`); a plant with `h` in closed form overrides it.
+    fn constraint_value_into(
+        &self,
+        q: &OVector<f64, S::N>,
+        terms: &Terms<S>,
+        data: &mut Self::Data,
+        out: &mut OVector<f64, S::C>,
+    ) -> Result<()> {
+        let _ = data;
+        for a in 0..out.nrows() {
+            let mut acc = 0.0;
+            for i in 0..q.nrows() {
+                acc += terms.j[(a, i)] * (q[i] - terms.q[i]);
+            }
+            out[a] = acc;
+        }
+        Ok(())
+    }
+
     /// How far `terms` is off the constraint: `|h(q)| + |J q'|` (holonomic)
     /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
     /// along every run.
     fn residual(&self, terms: &Terms<S>, data: &mut Self::Data) -> Result<f64>;
+}
+
+/// Row `k` of `w` times `nu` in nalgebra's order (`w_k0 nu_0`, then `+ w_kj
+/// nu_j`), so that a row of `W nu` computed alone is the product's, to the
+/// bit.
+#[inline(always)]
+pub(crate) fn row_times<N: Dim, R: Dim>(
+    w: &OMatrix<f64, N, R>,
+    k: usize,
+    nu: &OVector<f64, R>,
+) -> f64
+where
+    DefaultAllocator: Allocator<N, R> + Allocator<R>,
+{
+    let mut acc = w[(k, 0)] * nu[0];
+    for j in 1..nu.nrows() {
+        acc += w[(k, j)] * nu[j];
+    }
+    acc
 }
 
 /// Limits a plant's description gives its state, per coordinate.
@@ -532,7 +602,7 @@ where
     ) -> bool {
         // the workspace's buffers, by the names the steps below use
         let ws = self;
-        let (n, rv) = terms.w.shape();
+        let n = terms.w.nrows();
         terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
         terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
         terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
@@ -564,13 +634,52 @@ where
                 }
             }
         }
+        ws.eliminate(terms, |i, k| -terms.j[(k, i)] * feed[k], nu_dot, lambda)
+    }
+
+    /// [`MotionWorkspace::solve`] where the force loop acts along other
+    /// directions than `J^T`: `[D W, -g] [nu'; lambda] = f - D W' nu - C q' -
+    /// G`, the multiplier's generalized force `g lambda` (`g = J^T + J_m^T
+    /// diag(feed - 1)` for a controller whose model's `J_m` is not the
+    /// plant's), by elimination; `false` where the matrix is singular.
+    pub fn solve_along(
+        &mut self,
+        terms: &Terms<S>,
+        f: &OVector<f64, S::N>,
+        g: &OMatrix<f64, S::N, S::C>,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
+    ) -> bool {
+        let ws = self;
+        terms.w_dot.mul_to(&terms.nu, &mut ws.wdnu);
+        terms.d.mul_to(&ws.wdnu, &mut ws.dwdnu);
+        terms.c.mul_to(&terms.qdot, &mut ws.cqdot);
+        for i in 0..f.nrows() {
+            ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
+        }
+        ws.eliminate(terms, |i, k| -g[(i, k)], nu_dot, lambda)
+    }
+
+    /// Solves `[D W, col] x = rhs` (the right-hand side in `self.rhs`, the
+    /// multiplier's columns `col(i, k)`) by elimination into `nu_dot` and
+    /// `lambda`.
+    #[inline(always)]
+    fn eliminate(
+        &mut self,
+        terms: &Terms<S>,
+        col: impl Fn(usize, usize) -> f64,
+        nu_dot: &mut OVector<f64, S::R>,
+        lambda: &mut OVector<f64, S::C>,
+    ) -> bool {
+        let ws = self;
+        let (n, rv) = terms.w.shape();
         crate::linalg::mul_to(&terms.d, &terms.w, &mut ws.dw);
         for j in 0..n {
             for i in 0..n {
                 ws.a[(i, j)] = if j < rv {
                     ws.dw[(i, j)]
                 } else {
-                    -terms.j[(j - rv, i)] * feed[j - rv]
+                    col(i, j - rv)
                 };
             }
         }

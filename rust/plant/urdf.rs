@@ -20,8 +20,8 @@ use crate::linalg::{scaled_norm, solve, solve_in_place};
 use crate::rigid_body::urdf_reader::Description;
 use crate::rigid_body::{Model, Options, RigidBodyData};
 use crate::schema::{declared_table, kind_keys, map_entries, seq_items};
-use crate::validate::finite;
-use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3};
+use crate::validate::{entries, finite, vector};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix1, Matrix3, Matrix3xX, Vector1, Vector3, U3};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -362,16 +362,7 @@ impl UrdfPlant {
     /// to 1e-6 rad. Else an error of `plant.q0` that says how far off the
     /// tip is (m), however far that is, before what the solution did.
     pub fn check_on_surface(&self, q0: &[f64]) -> Result<()> {
-        let n = self.model.nq();
-        if q0.len() != n {
-            return Err(Error::config(
-                "plant.q0",
-                format!("has {} entries, the robot has {n} moving joints", q0.len()),
-            ));
-        }
-        for (i, &x) in q0.iter().enumerate() {
-            finite(x, &format!("plant.q0[{i}]"))?;
-        }
+        self.check_q0_entries(q0)?;
         let gap = self.gap(q0)?;
         let q = DVector::from_column_slice(q0);
         let q1 = DVector::from_iterator(
@@ -413,25 +404,21 @@ impl UrdfPlant {
         }
     }
 
+    /// Whether `q0` has an entry for each moving joint, each finite.
+    fn check_q0_entries(&self, q0: &[f64]) -> Result<()> {
+        let n = self.model.nq();
+        entries(q0, n, "plant.q0", || {
+            format!("has {} entries, the robot has {n} moving joints", q0.len())
+        })
+    }
+
     /// `q_guess` moved onto the surface along the dependent joints: the
     /// tracked joints kept, `q2` by the completion's Newton from `q_guess`'s
     /// own (the plant built at `q_guess` starts there). Else an error of
     /// `plant.surface` saying how far (m) the tip is off it at `q_guess` and
     /// the closest Newton's iterates came.
     pub fn place(&self, q_guess: &[f64]) -> Result<Vec<f64>> {
-        let n = self.model.nq();
-        if q_guess.len() != n {
-            return Err(Error::config(
-                "plant.q0",
-                format!(
-                    "has {} entries, the robot has {n} moving joints",
-                    q_guess.len()
-                ),
-            ));
-        }
-        for (i, &x) in q_guess.iter().enumerate() {
-            finite(x, &format!("plant.q0[{i}]"))?;
-        }
+        self.check_q0_entries(q_guess)?;
         let gap = self.gap(q_guess)?;
         let l = self.dependent.len();
         let q1: Vec<f64> = self.independent.iter().map(|&k| q_guess[k]).collect();
@@ -507,6 +494,20 @@ impl UrdfPlant {
         data: &mut UrdfData,
         out: &mut Terms<Dynamic>,
     ) -> Result<()> {
+        self.fill_terms_at(None, q1, nu, dynamics, data, out)
+    }
+
+    /// [`UrdfPlant::fill_terms`] at the full position `at` where it is given,
+    /// in place of the completion of `q1`.
+    fn fill_terms_at(
+        &self,
+        at: Option<&DVector<f64>>,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        dynamics: Dynamics,
+        data: &mut UrdfData,
+        out: &mut Terms<Dynamic>,
+    ) -> Result<()> {
         // A state the loop has driven to infinity is its divergence, not a
         // bad input of the user's: say so before the model refuses it.
         finite_or_diverged(
@@ -524,7 +525,10 @@ impl UrdfPlant {
             elimination,
             column,
         } = scratch;
-        self.complete(q1.as_slice(), ws, warm, &mut out.q)?;
+        match at {
+            Some(q) => out.q.copy_from(q),
+            None => self.complete(q1.as_slice(), ws, warm, &mut out.q)?,
+        }
         // One pass of the whole model at q, then one at q' = L nu.
         self.model.evaluate_position(out.q.as_slice(), ws)?;
         let p = *ws.tip_position();
@@ -668,8 +672,6 @@ impl Plant<Dynamic> for UrdfPlant {
 
     type Precomputed = ();
 
-    fn precompute(&self, _: &DVector<f64>) {}
-
     type Data = UrdfData;
 
     fn data(&self) -> UrdfData {
@@ -711,6 +713,26 @@ impl Plant<Dynamic> for UrdfPlant {
             *out = Terms::zeros(&self.dims);
         }
         self.fill_terms(q1, nu, dynamics, data, out)
+    }
+
+    /// At `q` itself: `W` from `J(q)`, `D`, `C`, `G` there.
+    fn evaluate_measured_into(
+        &self,
+        q: &DVector<f64>,
+        q1: &DVector<f64>,
+        nu: &DVector<f64>,
+        data: &mut UrdfData,
+        out: &mut Terms<Dynamic>,
+    ) -> Result<()> {
+        let (n, r, l) = (
+            self.model.nq(),
+            self.independent.len(),
+            self.dependent.len(),
+        );
+        if out.d.shape() != (n, n) || out.j.shape() != (l, n) || out.w.shape() != (n, r) {
+            *out = Terms::zeros(&self.dims);
+        }
+        self.fill_terms_at(Some(q), q1, nu, Dynamics::Full, data, out)
     }
 
     /// Every joint is driven: `B = I`, and `B tau` is `tau` itself.
@@ -784,6 +806,22 @@ impl Plant<Dynamic> for UrdfPlant {
                 .map(|&k| limits[k].velocity)
                 .collect(),
         }
+    }
+
+    /// The surface's `h` at the tip of `q` (m; `|p - c| - r` for a sphere,
+    /// the components of `p - position` for a point).
+    fn constraint_value_into(
+        &self,
+        q: &DVector<f64>,
+        _terms: &Terms<Dynamic>,
+        data: &mut UrdfData,
+        out: &mut DVector<f64>,
+    ) -> Result<()> {
+        let p = *self
+            .model
+            .tip_position(q.as_slice(), &mut data.scratch.ws)?;
+        self.surface.h(&p, out.as_mut_slice());
+        Ok(())
     }
 
     fn residual(&self, terms: &Terms<Dynamic>, data: &mut UrdfData) -> Result<f64> {
@@ -948,19 +986,6 @@ pub(super) fn default_surface() -> SurfaceTable {
     }
 }
 
-fn vector3(v: &[f64], field: &str) -> Result<Vector3<f64>> {
-    if v.len() != 3 {
-        return Err(Error::config(
-            field,
-            format!("has {} entries, needs 3", v.len()),
-        ));
-    }
-    for (i, &x) in v.iter().enumerate() {
-        finite(x, &format!("{field}[{i}]"))?;
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
-}
-
 impl SurfaceTable {
     /// The surface's kinds and each kind's keys, as declared above.
     pub fn schema() -> crate::schema::TaggedSchema {
@@ -975,7 +1000,7 @@ impl SurfaceTable {
     fn build(&self) -> Result<Surface> {
         Ok(match self {
             SurfaceTable::Plane { normal, offset } => {
-                let n = vector3(normal, "plant.surface.normal")?;
+                let n = vector(U3, normal, "plant.surface.normal")?;
                 let Some(normal) = crate::linalg::direction(&n) else {
                     return Err(Error::config("plant.surface.normal", "must not be zero"));
                 };
@@ -985,11 +1010,11 @@ impl SurfaceTable {
                 }
             }
             SurfaceTable::Sphere { center, radius } => Surface::Sphere {
-                center: vector3(center, "plant.surface.center")?,
+                center: vector(U3, center, "plant.surface.center")?,
                 radius: crate::validate::positive(*radius, "plant.surface.radius")?,
             },
             SurfaceTable::Point { position } => Surface::Point {
-                position: vector3(position, "plant.surface.position")?,
+                position: vector(U3, position, "plant.surface.position")?,
             },
         })
     }
@@ -1151,6 +1176,13 @@ declared_table! {
         /// A point mass (kg) at the tip point, carried with the tip frame: a
         /// payload the tool holds. Default 0.
         pub payload: f64 = 0.0,
+        /// Every link's mass scaled by this (> 0; the payload not): a robot
+        /// heavier or lighter than its file, or a controller's nominal model
+        /// (`controller.model.mass_scale`). Default 1.
+        pub mass_scale: f64 = 1.0,
+        /// Every link's rotational inertia about its centre of mass scaled
+        /// by this (> 0). Default 1.
+        pub inertia_scale: f64 = 1.0,
         /// The base: `kind = "fixed"` (the root link does not move) or
         /// `"differential-drive"` (`left`, `right`, `radius`, `track`: q
         /// starts with the planar base x, y, theta (m, m, rad), the root link
@@ -1205,10 +1237,15 @@ impl UrdfTable {
         if self.base.moves() {
             description = description.with_planar_root().map_err(in_plant)?;
         }
+        let mass_scale = crate::validate::positive(self.mass_scale, "plant.mass_scale")?;
+        let inertia_scale = crate::validate::positive(self.inertia_scale, "plant.inertia_scale")?;
+        if mass_scale != 1.0 || inertia_scale != 1.0 {
+            description.scale_links(mass_scale, inertia_scale);
+        }
         let options = Options {
             tip,
-            point: vector3(&self.point, "plant.point")?.into(),
-            gravity: vector3(&self.gravity, "plant.gravity")?.into(),
+            point: vector(U3, &self.point, "plant.point")?.into(),
+            gravity: vector(U3, &self.gravity, "plant.gravity")?.into(),
             locked: self.locked.0.iter().map(|(k, v)| (k.clone(), *v)).collect(),
             payload: self.payload,
         };
@@ -1324,6 +1361,16 @@ impl PlantTable for UrdfTable {
         } else {
             self.build_fixed(assembler)
         }
+    }
+
+    /// A fixed base's plant, its dependent joints chosen at `q0`, the tip
+    /// not checked on the surface there.
+    fn build_model<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+        if self.base.moves() {
+            return self.build(assembler);
+        }
+        let (plant, q0, qdot0) = self.plant_and_start()?;
+        assembler.assemble(plant, &q0, &qdot0)
     }
 }
 
