@@ -228,6 +228,7 @@ def _schema_cases() -> list[tuple[str, str, int]]:
     headers = {
         "Config": "",
         "Controller": "controller",
+        "ControllerModel": "controller.model",
         "Schedule": "controller.delta",
         "Reference": "reference",
         "Disturbance": "disturbance",

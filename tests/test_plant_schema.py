@@ -146,6 +146,7 @@ def test_a_key_that_is_not_the_kinds_is_refused_by_the_core():
 TABLE_CLASSES = {
     "Config": mf.Config,
     "Controller": mf.Controller,
+    "ControllerModel": mf.ControllerModel,
     "Schedule": mf.Schedule,
     "Reference": mf.Reference,
     "Disturbance": mf.Disturbance,

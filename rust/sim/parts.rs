@@ -153,12 +153,6 @@ impl ControllerConfig {
             }),
             LawKind::Hybrid => Law::Hybrid(Hybrid),
             LawKind::Parallel => Law::Parallel(Parallel),
-            LawKind::Admittance => {
-                return Err(Error::config(
-                    "controller.law",
-                    "\"admittance\" is not built yet; use impedance, hybrid or parallel",
-                ))
-            }
         };
         if self.model.kind == ModelKind::Nominal && !law.reads_model() {
             return Err(Error::config(
@@ -284,9 +278,6 @@ impl ControllerConfig {
             d_t: along(&self.d_t, "controller.D_t")?,
             k_n: across(&self.k_n, "controller.K_n", false)?,
             d_n: across(&self.d_n, "controller.D_n", true)?,
-            m_a: across(&self.m_a, "controller.M_a", false)?,
-            d_a: across(&self.d_a, "controller.D_a", false)?,
-            k_a: across(&self.k_a, "controller.K_a", true)?,
         };
         Ok(TaskGains::new(omega, zeta, given, r, c))
     }

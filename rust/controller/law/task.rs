@@ -10,7 +10,7 @@ use crate::plant::Terms;
 use nalgebra::Dim;
 use nalgebra::{DefaultAllocator, OMatrix, OVector};
 
-/// The gains of the classical laws (impedance, admittance, hybrid, parallel),
+/// The gains of the classical laws (impedance, hybrid, parallel),
 /// each as configured or, where not, by the rule: `K_t = omega^2 D_W0`,
 /// `D_t = 2 zeta omega D_W0` along the surface and `K_n = omega^2 Lambda0`,
 /// `D_n = 2 zeta omega Lambda0` across it, with `D_W0 = W^T D W` and
@@ -34,12 +34,6 @@ where
     pub k_n: OVector<f64, S::C>,
     /// Damping across the surface `D_n` (on `phi'`).
     pub d_n: OVector<f64, S::C>,
-    /// Admittance: the virtual mass `M_a`, damping `D_a` and stiffness `K_a`.
-    pub m_a: OVector<f64, S::C>,
-    /// See `m_a`.
-    pub d_a: OVector<f64, S::C>,
-    /// See `m_a`.
-    pub k_a: OVector<f64, S::C>,
     /// The reduced velocity feedback the stiffness monitor reads in place of
     /// `W^T K W`: `D_t`, or for hybrid control `2 zeta omega D_W0`.
     pub monitor: OMatrix<f64, S::R, S::R>,
@@ -61,12 +55,6 @@ where
     pub k_n: Option<OVector<f64, S::C>>,
     /// `D_n`.
     pub d_n: Option<OVector<f64, S::C>>,
-    /// `M_a`.
-    pub m_a: Option<OVector<f64, S::C>>,
-    /// `D_a`.
-    pub d_a: Option<OVector<f64, S::C>>,
-    /// `K_a` (default 0).
-    pub k_a: Option<OVector<f64, S::C>>,
 }
 
 impl<S: Sizes> TaskGains<S>
@@ -87,9 +75,6 @@ where
             d_t: rr(),
             k_n: cv(),
             d_n: cv(),
-            m_a: cv(),
-            d_a: cv(),
-            k_a: cv(),
             monitor: rr(),
             start: None,
         };
@@ -163,12 +148,6 @@ where
         };
         across(&g.k_n, w * w, &mut self.k_n);
         across(&g.d_n, 2.0 * z * w, &mut self.d_n);
-        across(&g.m_a, 1.0, &mut self.m_a);
-        across(&g.d_a, 2.0 * z * w, &mut self.d_a);
-        match &g.k_a {
-            Some(v) => self.k_a.copy_from(v),
-            None => self.k_a.fill(0.0),
-        }
         self.monitor.copy_from(&self.d_t);
     }
 
@@ -183,7 +162,7 @@ where
     }
 }
 
-/// The tangential command of impedance, admittance and parallel control,
+/// The tangential command of impedance and parallel control,
 /// `f_t = -K_t e - D_t e'` (reduced generalized force), into `out`.
 #[inline(always)]
 pub fn tangential_into<S: Sizes>(
