@@ -348,6 +348,7 @@ where
     /// evaluation, into `mb`) with its constraint value at the plant's `q`
     /// into `phi`.
     #[inline(always)]
+    #[allow(clippy::type_complexity)]
     pub(super) fn controller_terms<'t>(
         &self,
         t: f64,

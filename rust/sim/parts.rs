@@ -480,6 +480,7 @@ impl crate::plant::Assembler for Captured {
 /// plant's own terms (the paper's laws, PD, computed torque with the exact
 /// model). The classical laws' default gains are filled from it at the start
 /// `(q0, q0')`, whose reduced state `start` it must share.
+#[allow(clippy::type_complexity)]
 pub fn controller_model<Pl, S: Sizes>(
     cfg: &Config,
     plant: &Pl,

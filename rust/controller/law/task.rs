@@ -10,6 +10,13 @@ use crate::plant::Terms;
 use nalgebra::Dim;
 use nalgebra::{DefaultAllocator, OMatrix, OVector};
 
+/// The model's inertia at the start the gains' rule reads: `(D_W0,
+/// Lambda0)`, `W^T D W` and the diagonal of `(J D^-1 J^T)^-1`.
+pub type StartInertia<S> = (
+    OMatrix<f64, <S as Sizes>::R, <S as Sizes>::R>,
+    OVector<f64, <S as Sizes>::C>,
+);
+
 /// The gains of the classical laws (impedance, hybrid, parallel),
 /// each as configured or, where not, by the rule: `K_t = omega^2 D_W0`,
 /// `D_t = 2 zeta omega D_W0` along the surface and `K_n = omega^2 Lambda0`,
@@ -38,7 +45,7 @@ where
     /// `W^T K W`: `D_t`, or for hybrid control `2 zeta omega D_W0`.
     pub monitor: OMatrix<f64, S::R, S::R>,
     /// `(D_W0, Lambda0)`, the model's inertia at the start the rule reads.
-    pub start: Option<(OMatrix<f64, S::R, S::R>, OVector<f64, S::C>)>,
+    pub start: Option<StartInertia<S>>,
 }
 
 /// The gains a configuration gives (`None`: by the rule).
@@ -84,7 +91,7 @@ where
 
     /// `D_W0` and `Lambda0` of the model's `terms` at the start; `None`
     /// where `D` or `J D^-1 J^T` is singular there.
-    pub fn inertia_at(terms: &Terms<S>) -> Option<(OMatrix<f64, S::R, S::R>, OVector<f64, S::C>)> {
+    pub fn inertia_at(terms: &Terms<S>) -> Option<StartInertia<S>> {
         let (n, r) = terms.w.shape_generic();
         let c = terms.j.shape_generic().0;
         let mut wt = OMatrix::zeros_generic(r, n);
