@@ -56,7 +56,8 @@ use crate::dims::{Sizes, SizesAllocator};
 use crate::error::Result;
 use crate::linalg::{solve_in_place, structured};
 use crate::sincos::Angle;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Which kind of constraint a plant carries; it decides how a controller
 /// turns its motion command into torques.
@@ -167,7 +168,8 @@ pub enum Base<'a, T> {
     /// Near the position `T` was precomputed at.
     Near(&'a T),
     /// Near it, for the motion alone under a torque no controller computes
-    /// from these terms (the later stages of a sampled-mode substep).
+    /// from these terms (the later stages of a sampled-mode substep): only
+    /// the plant's own motion, input force and position rate read them.
     Motion(&'a T),
 }
 
@@ -283,13 +285,18 @@ where
 
     /// What the evaluations at and near one position can share, such as the
     /// sines and cosines of its angles; `()` for a plant that shares nothing.
-    type Precomputed: Copy + std::fmt::Debug + Send + Sync;
+    type Precomputed: Copy + Default + std::fmt::Debug + Send + Sync;
 
     /// What is shared at `pos`. The sampled loop precomputes it at each
     /// instant it evaluates afresh (the instants a controller reads, and the
     /// start of each later substep), for the stages of the substep that
-    /// starts there.
-    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed;
+    /// starts there. The default shares nothing (`Precomputed::default()`),
+    /// for a plant whose `Precomputed` is `()`.
+    #[inline(always)]
+    fn precompute(&self, pos: &OVector<f64, S::P>) -> Self::Precomputed {
+        let _ = pos;
+        Self::Precomputed::default()
+    }
 
     /// What an evaluation writes besides the terms, and keeps from one
     /// evaluation to the next (a warm start): Pinocchio's `Data` beside the
@@ -319,7 +326,10 @@ where
     /// position (the same terms bit for bit, without computing its sines and
     /// cosines again), near it (a rotation by the step in place of a fresh
     /// `sin_cos`, within an ulp or so), or near it for the plant's motion
-    /// alone. A plant may ignore the hint.
+    /// alone: there a plant may leave unwritten, as the buffer held them,
+    /// the terms its own [`Plant::constrained_motion_into`],
+    /// [`Plant::input_force_into`] and [`Plant::position_rate_into`] do not
+    /// read. A plant may ignore the hint.
     ///
     /// The closed loop reads `C` only through `C q'` (in (1) and computed
     /// torque's model term) and `G` only in `C q' + G`, and it evaluates
@@ -402,15 +412,9 @@ where
                     out[i] = nu[i];
                 }
             }
-            // nalgebra's order: `w_i0 nu_0`, then `+ w_ij nu_j`.
             ConstraintKind::Nonholonomic => {
-                let w = &terms.w;
                 for i in 0..out.nrows() {
-                    let mut acc = w[(i, 0)] * nu[0];
-                    for j in 1..nu.nrows() {
-                        acc += w[(i, j)] * nu[j];
-                    }
-                    out[i] = acc;
+                    out[i] = row_times(&terms.w, i, nu);
                 }
             }
             ConstraintKind::Mixed { .. } => out.fill(f64::NAN),
@@ -517,6 +521,25 @@ where
     /// or `|J q'|` (nonholonomic), with `data` as buffers. Zero to rounding
     /// along every run.
     fn residual(&self, terms: &Terms<S>, data: &mut Self::Data) -> Result<f64>;
+}
+
+/// Row `k` of `w` times `nu` in nalgebra's order (`w_k0 nu_0`, then `+ w_kj
+/// nu_j`), so that a row of `W nu` computed alone is the product's, to the
+/// bit.
+#[inline(always)]
+pub(crate) fn row_times<N: Dim, R: Dim>(
+    w: &OMatrix<f64, N, R>,
+    k: usize,
+    nu: &OVector<f64, R>,
+) -> f64
+where
+    DefaultAllocator: Allocator<N, R> + Allocator<R>,
+{
+    let mut acc = w[(k, 0)] * nu[0];
+    for j in 1..nu.nrows() {
+        acc += w[(k, j)] * nu[j];
+    }
+    acc
 }
 
 /// Limits a plant's description gives its state, per coordinate.

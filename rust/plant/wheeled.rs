@@ -30,7 +30,7 @@ use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::rigid_body::urdf_reader::{Description, JointKind};
 use crate::rigid_body::{Model, RigidBodyData};
 use crate::schema::kind_keys;
-use crate::validate::{finite, positive};
+use crate::validate::{entries, positive};
 use nalgebra::{DMatrix, DVector, Dyn, Vector2};
 use std::sync::Arc;
 
@@ -430,20 +430,22 @@ impl WheeledPlant {
 
     fn check_len(&self, v: &DVector<f64>, field: &str) -> Result<()> {
         let n = self.model.nq();
-        if v.len() != n {
-            return Err(Error::config(
-                field,
-                format!(
-                    "has {} entries; q has {n}: x, y, theta, then the robot's {} moving joints",
-                    v.len(),
-                    n - 3
-                ),
-            ));
-        }
-        for (i, &x) in v.iter().enumerate() {
-            finite(x, &format!("{field}[{i}]"))?;
-        }
-        Ok(())
+        entries(v.as_slice(), n, field, || {
+            format!(
+                "has {} entries; q has {n}: x, y, theta, then the robot's {} moving joints",
+                v.len(),
+                n - 3
+            )
+        })
+    }
+}
+
+/// `B tau` for `B = [0; I]`, a robot on a planar base whose `x, y, theta`
+/// (the first three coordinates) take no input: `tau` itself below them.
+pub(super) fn base_takes_no_input(tau: &DVector<f64>, out: &mut DVector<f64>) {
+    out.fill(0.0);
+    for (j, &t) in tau.iter().enumerate() {
+        out[3 + j] = t;
     }
 }
 
@@ -459,8 +461,6 @@ impl Plant<Dynamic> for WheeledPlant {
     }
 
     type Precomputed = ();
-
-    fn precompute(&self, _: &DVector<f64>) {}
 
     type Data = RigidBodyData;
 
@@ -526,10 +526,7 @@ impl Plant<Dynamic> for WheeledPlant {
 
     /// `B = [0; I]`: the base's coordinates take no input.
     fn input_force_into(&self, _: &Terms<Dynamic>, tau: &DVector<f64>, out: &mut DVector<f64>) {
-        out.fill(0.0);
-        for (j, &t) in tau.iter().enumerate() {
-            out[3 + j] = t;
-        }
+        base_takes_no_input(tau, out);
     }
 
     fn measure(
