@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from motionforce.config import PLANT_SCHEMAS, Config, Schedule
+from motionforce.config import PLANT_SCHEMAS, Config, ControllerModel, Schedule
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -226,6 +226,7 @@ def expected_sections() -> dict[str, tuple[type, Any]]:
     return {
         "Top level": (Config, cfg),
         "`[controller]`": (type(cfg.controller), cfg.controller),
+        "`[controller.model]`": (ControllerModel, ControllerModel()),
         "`[controller.delta]` and `[controller.sigma]`": (Schedule, Schedule()),
         "`[reference]`": (type(cfg.reference), cfg.reference),
         "`[disturbance]`": (type(cfg.disturbance), cfg.disturbance),
@@ -237,13 +238,13 @@ def test_reference_lists_every_key_with_its_default():
     for heading, (cls, instance) in expected_sections().items():
         hints = typing.get_type_hints(cls)
         got = {row["key"]: row for row in table[heading]}
-        keys = [f.name for f in dataclasses.fields(cls) if f.name != "plant"]
+        keys = [f.name for f in dataclasses.fields(cls)]
         if cls is Config:  # its tables have sections of their own, checked here too
-            keys = [k for k in keys if not dataclasses.is_dataclass(hints[k])]
+            keys = [k for k in keys if k != "plant" and not dataclasses.is_dataclass(hints[k])]
         assert sorted(got) == sorted(keys), heading
         for key in keys:
-            if hints[key] is Schedule:
-                continue  # delta and sigma: the Schedule section
+            if hints[key] in (Schedule, ControllerModel):
+                continue  # delta, sigma and model: sections of their own
             assert default_of(got[key]["default"]) == getattr(instance, key), key
 
 

@@ -53,6 +53,7 @@ _RUST_TYPES = {
     "Vec<String>": "list of strings",
     "JointTable": "table of joint = value",
     "SurfaceTable": "table",
+    "PlantOverrides": "table of plant keys",
     "JointValues": "list of floats, or table of joint = float",
     "Vec<Vec<f64>>": "matrix (list of rows)",
 }
@@ -114,7 +115,7 @@ def _schema_table(name: str) -> list[str]:
     for f in TABLE_SCHEMAS[name]["fields"]:
         if f["ty"] in _TABLES:
             continue  # a section of its own, below
-        if f["ty"] == "ScheduleConfig":
+        if f["ty"] in ("ScheduleConfig", "ModelConfig"):
             rows.append(_row(f["name"], "table", None, _field_doc(f)))
             continue
         rows.append(
@@ -142,6 +143,8 @@ def reference() -> str:
     out += _schema_table("Config")
     out += ["", "### `[controller]`", ""]
     out += _schema_table("Controller")
+    out += ["", "### `[controller.model]`", "", doc("ControllerModel"), ""]
+    out += _schema_table("ControllerModel")
     out += ["", "### `[controller.delta]` and `[controller.sigma]`", "", doc("Schedule"), ""]
     out += _schema_table("Schedule")
     out += ["", "### `[reference]`", "", doc("Reference"), ""]
