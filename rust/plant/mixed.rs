@@ -410,9 +410,7 @@ pub(super) fn build<A: Assembler>(
                 ..table.clone()
             };
             let passes = table.payload > 0.0
-                && light
-                    .mixed_plant_and_start()
-                    .is_ok_and(|(p, q, qd)| check_start(&p, &q, &qd).is_ok());
+                && plant_and_start(&light).is_ok_and(|(p, q, qd)| check_start(&p, &q, &qd).is_ok());
             Err(if passes {
                 Error::config(
                     "plant.payload",

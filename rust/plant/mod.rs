@@ -21,6 +21,7 @@ mod planar;
 pub mod property2;
 mod two_link;
 mod urdf;
+mod urdf_build;
 mod vehicle;
 mod wheeled;
 pub use vehicle::heading_singularity;

@@ -11,8 +11,8 @@
 //! in one velocity pass.
 
 use super::completion::{Completion, WarmStart};
-use super::registry::{Assembler, PlantTable};
-use super::wheeled::{self, BaseTable, DifferentialDrive, WheeledPlant};
+use super::registry::Assembler;
+use super::wheeled::{BaseTable, DifferentialDrive, WheeledPlant};
 use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{finite_or_diverged, Error, Num, Result};
@@ -1315,7 +1315,7 @@ impl UrdfTable {
 
 impl UrdfTable {
     /// The build of a table whose base is fixed: the robot's tip on its surface.
-    fn build_fixed<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
+    pub(super) fn build_fixed<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
         let (plant, q0, qdot0) = self.plant_and_start()?;
         plant.check_on_surface(&q0)?;
         self.check_dynamics(&plant, &q0)?;
@@ -1336,41 +1336,6 @@ impl UrdfTable {
         let drive = DifferentialDrive::new(&model, &description, &locked, &self.base)?;
         let (q0, qdot0) = self.start(model.joint_names())?;
         Ok((WheeledPlant::new(model, drive), q0, qdot0))
-    }
-}
-
-impl UrdfTable {
-    /// The mixed plant this table describes (its base moves and its tip is
-    /// on the surface) and its initial state `(q0, q0')` over `x, y, theta`
-    /// and the moving joints, not yet checked there.
-    pub fn mixed_plant_and_start(&self) -> Result<(super::MixedPlant, Vec<f64>, Vec<f64>)> {
-        super::mixed::plant_and_start(self)
-    }
-}
-
-impl PlantTable for UrdfTable {
-    const HOLONOMIC: Option<bool> = None;
-
-    fn build<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        if self.base.moves() && !self.tip.is_empty() {
-            let (plant, q0, qdot0) = self.mixed_plant_and_start()?;
-            super::mixed::build(self, plant, &q0, &qdot0, assembler)
-        } else if self.base.moves() {
-            let (plant, q0, qdot0) = self.wheeled_plant_and_start()?;
-            wheeled::build(plant, &q0, &qdot0, assembler)
-        } else {
-            self.build_fixed(assembler)
-        }
-    }
-
-    /// A fixed base's plant, its dependent joints chosen at `q0`, the tip
-    /// not checked on the surface there.
-    fn build_model<A: Assembler>(&self, assembler: A) -> Result<A::Output> {
-        if self.base.moves() {
-            return self.build(assembler);
-        }
-        let (plant, q0, qdot0) = self.plant_and_start()?;
-        assembler.assemble(plant, &q0, &qdot0)
     }
 }
 
