@@ -95,6 +95,9 @@ pub enum LawKind {
     /// Impedance (Hogan 1985): stiffness and damping along and across the
     /// surface, gravity compensated by the controller's model.
     Impedance,
+    /// Admittance (ros2_controllers' structure): a virtual mass-spring-damper
+    /// turns the force error into a normal offset an inner loop tracks.
+    Admittance,
     /// Hybrid position/force (Raibert and Craig 1981, Khatib 1987): computed
     /// torque with the model along the surface, PI force along its normal.
     Hybrid,
@@ -123,7 +126,7 @@ pub struct PlantOverrides(pub serde_json::Map<String, serde_json::Value>);
 
 declared_table! {
     /// The model of the plant a controller's law reads (computed torque,
-    /// impedance, hybrid, parallel; the paper's laws and PD read
+    /// impedance, admittance, hybrid, parallel; the paper's laws and PD read
     /// none, only bounds or their estimates).
     pub struct ModelConfig {
         /// `exact` (the plant's own model) or `nominal` (the plant's table with
@@ -148,7 +151,7 @@ declared_table! {
         /// `robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21),
         /// `computed-torque` (with the controller's model), `pd` (7 without
         /// its robust term), and the classical contact laws `impedance`,
-        /// `hybrid`, `parallel` (holonomic plants;
+        /// `admittance`, `hybrid`, `parallel` (holonomic plants;
         /// docs/theory/laws.md). Default `adaptive`.
         pub law: LawKind = LawKind::Adaptive,
         /// The model the law reads (`[controller.model]`). Default `exact`.
@@ -168,7 +171,8 @@ declared_table! {
         /// the start.
         pub d_t ("D_t"): Vec<Vec<f64>> = Vec::new(),
         /// Stiffness across the surface K_n, one per constraint, > 0, on phi
-        /// (N per unit of phi: N/m for a URDF plane): impedance, parallel.
+        /// (N per unit of phi: N/m for a URDF plane): impedance, admittance,
+        /// parallel.
         /// Default empty: omega^2 Lambda, Lambda = (J D^-1 J^T)^-1
         /// at the start (its diagonal).
         pub k_n ("K_n"): Vec<f64> = Vec::new(),
@@ -180,7 +184,18 @@ declared_table! {
         /// K_n phi + D_n phi'`), in place of a set point inside it (`phi_d =
         /// -lambda_d / K_n`). Default false.
         pub force_feedforward: bool = false,
-
+        /// Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of
+        /// phi). Default empty: 4 Lambda at the start (the outer loop's
+        /// bandwidth omega / 2 with the default K_n).
+        pub m_a ("M_a"): Vec<f64> = Vec::new(),
+        /// Admittance: virtual damping D_a per constraint, > 0 (N s per unit
+        /// of phi). Default empty: 2 zeta omega Lambda (with the default D_n,
+        /// damping ratio zeta at omega / 2).
+        pub d_a ("D_a"): Vec<f64> = Vec::new(),
+        /// Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit
+        /// of phi). Default 0: the offset integrates the force error until
+        /// it vanishes.
+        pub k_a ("K_a"): Vec<f64> = Vec::new(),
         /// Gain K, n x n rows, positive definite (N m s/rad). Default identity.
         pub k ("K"): Vec<Vec<f64>> = vec![vec![1.0, 0.0], vec![0.0, 1.0]],
         /// Optional reduced gain K_z, (n-l) x (n-l), positive definite, used

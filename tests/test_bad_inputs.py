@@ -196,6 +196,18 @@ CONFIG_CASES = [
         r"controller.K_n\[0\]: -5: must be finite and > 0",
     ),
     Case(
+        "M-a-zero",
+        config(controller__law="admittance", controller__M_a=[0.0]),
+        mf.ConfigError,
+        r"controller.M_a\[0\]: 0: must be finite and > 0",
+    ),
+    Case(
+        "K-a-negative",
+        config(controller__law="admittance", controller__K_a=[-1.0]),
+        mf.ConfigError,
+        r"controller.K_a\[0\]: -1: must be finite and >= 0",
+    ),
+    Case(
         "K-t-not-pd",
         config(controller__law="impedance", controller__K_t=[[-1.0]]),
         mf.ConfigError,

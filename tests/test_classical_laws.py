@@ -1,7 +1,7 @@
-"""The classical contact laws (impedance, hybrid, parallel) and the controller's model
-(docs/theory/laws.md): each law's torque against numpy implementations of its printed
-equations, the decay the bandwidth gives, impedance's steady-state force error, and the
-two loop modes' agreement."""
+"""The classical contact laws (impedance, admittance, hybrid, parallel) and the
+controller's model (docs/theory/laws.md): each law's torque against numpy implementations
+of its printed equations, the decay the bandwidth gives, impedance's steady-state force
+error, admittance's force settling, and the two loop modes' agreement."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import motionforce as mf
 from conftest import arm_terms
 from motionforce import _core
 
-LAWS = ("impedance", "hybrid", "parallel")
+LAWS = ("impedance", "admittance", "hybrid", "parallel")
 OMEGA, ZETA = 6.0, 0.8
 
 
@@ -42,9 +42,10 @@ def q2_on(p):
     return np.arccos((p.r**2 - p.l1**2 - p.l2**2) / (2 * p.l1 * p.l2))
 
 
-def arm_torque(law, cfg, model, t, q, qdot, lam, e_int):
+def arm_torque(law, cfg, model, t, q, qdot, lam, e_int, offset=(0.0, 0.0)):
     """The torque of ``law`` by its printed equations, from the numpy model of the
-    two-link table ``model`` (the controller's): W = [1, 0]^T, W' = 0 on the circle."""
+    two-link table ``model`` (the controller's): W = [1, 0]^T, W' = 0 on the circle;
+    ``offset`` is admittance's (x_a, x_a')."""
     p = cfg.plant
     c = cfg.controller
     qm = np.array([q[0], q2_on(model)])
@@ -61,10 +62,11 @@ def arm_torque(law, cfg, model, t, q, qdot, lam, e_int):
     phi = p.l1**2 + p.l2**2 + 2 * p.l1 * p.l2 * np.cos(q[1]) - model.r**2
     phi_dot = J @ qm_dot
     pi = lam_d - np.array(c.K_lambda) * (lam - lam_d) - np.array(c.K_I) * e_int
-    if law == "hybrid":
+    if law in ("hybrid", "admittance"):
         a = -2 * z * w * e_dot - w * w * e
         u = D @ (W @ a) + C @ qm_dot + G
-        lam_c = pi
+        x_a, x_a_dot = offset
+        lam_c = pi if law == "hybrid" else k_n * (phi - x_a) + d_n * (phi_dot - x_a_dot)
     elif law == "computed-torque":
         rho = np.array(c.rho)
         s = e_dot + rho * e
@@ -110,8 +112,13 @@ def test_each_law_on_the_arm_is_its_printed_equations(law, model):
         lam = np.array([rng.uniform(0, 20)])
         e_int = np.array([rng.uniform(-1, 1)])
         ctrl.e_int = e_int
+        offset = (rng.uniform(-0.01, 0.01), rng.uniform(-0.1, 0.1))
+        if law == "admittance":
+            ctrl.x_a, ctrl.x_a_dot = [offset[0]], [offset[1]]
+        else:
+            offset = (0.0, 0.0)
         tau = ctrl.torque(t, q, qdot, lam)
-        want = arm_torque(law, cfg, nominal, t, q, qdot, lam, e_int)
+        want = arm_torque(law, cfg, nominal, t, q, qdot, lam, e_int, offset)
         assert np.allclose(tau, want, rtol=1e-12, atol=1e-12 * np.max(np.abs(want))), (tau, want)
 
 
@@ -155,9 +162,10 @@ class Ur5Model:
         return D, self.rb.bias(q, qdot), self.rb.gravity_torque(q), J, W, wdnu, phi
 
 
-def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd):
+def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset=(0.0, 0.0)):
     """The torque of ``law`` by its printed equations from the numpy ``model``
-    (:class:`Ur5Model`), the reference ``yd`` = (y_d, y_d', y_d'')."""
+    (:class:`Ur5Model`), the reference ``yd`` = (y_d, y_d', y_d''), admittance's
+    ``offset`` (x_a, x_a')."""
     c = cfg.controller
     D, bias, G, J, W, wdnu, phi = model.terms(q, qdot)
     D0, _, _, J0, W0, _, _ = model.terms(*start)
@@ -169,14 +177,15 @@ def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd):
     lam_d = np.array(cfg.reference.lambda_d)
     pi = lam_d - np.array(c.K_lambda) * (lam - lam_d) - np.array(c.K_I) * e_int
     phi_dot = J @ qdot
-    if law == "hybrid":
+    k_n, d_n = w * w * lam0, 2 * z * w * lam0
+    if law in ("hybrid", "admittance"):
         a = yd[2] - 2 * z * w * e_dot - w * w * e
         u = D @ (W @ a + wdnu) + bias
-        lam_c = pi
+        x_a, x_a_dot = offset
+        lam_c = pi if law == "hybrid" else k_n * (phi - x_a) + d_n * (phi_dot - x_a_dot)
     else:
         f_t = -(w * w * dw0) @ e - (2 * z * w * dw0) @ e_dot
         u = G + W @ np.linalg.solve(W.T @ W, f_t)
-        k_n, d_n = w * w * lam0, 2 * z * w * lam0
         if law == "impedance":
             lam_c = k_n * (phi + lam_d / k_n) + d_n * phi_dot
         else:
@@ -214,8 +223,13 @@ def test_each_law_on_the_ur5_table_is_its_printed_equations(law, payload, ur5_st
         lam = np.array([rng.uniform(0, 20)])
         e_int = np.array([rng.uniform(-1, 1)])
         ctrl.e_int = e_int
+        offset = (rng.uniform(-0.01, 0.01), rng.uniform(-0.1, 0.1))
+        if law == "admittance":
+            ctrl.x_a, ctrl.x_a_dot = [offset[0]], [offset[1]]
+        else:
+            offset = (0.0, 0.0)
         tau = ctrl.torque(t, q, qdot, lam)
-        want = ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd)
+        want = ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset)
         assert np.allclose(tau, want, rtol=1e-12, atol=1e-12 * np.max(np.abs(want))), (
             np.max(np.abs(tau - want)),
             want,
@@ -312,3 +326,58 @@ def test_a_nominal_model_in_both_modes_agrees(law):
         cont = mf.simulate(base)
         r = mf.simulate(base.replace(mode="sampled", control_period=1e-4))
     assert np.max(np.abs(cont.q[:, 0] - r.q[:, 0])) < 1e-3
+
+
+def test_admittance_with_the_exact_model_settles_the_force_at_half_the_bandwidth():
+    """On a rigid surface lambda = -K_n x_a - D_n x_a' and the default M_a = 4 Lambda0,
+    D_a = 2 zeta omega Lambda0 give M_a x_a'' + (D_a + D_n) x_a' + K_n x_a = -lambda_d
+    its double root -omega / 2 at zeta = 1: the force error decays as exp(-omega t / 2)
+    from -lambda_d, to lambda_d (K_a = 0)."""
+    cfg = arm("admittance", **{"controller.damping_ratio": 1.0}).replace(duration=3.0)
+    r = mf.simulate(cfg)
+    lam_d = cfg.reference.lambda_d[0]
+    err = r.lam[:, 0] - lam_d
+    w = (r.t >= 0.3) & (r.t <= 2.5)
+    rate = -np.polyfit(r.t[w], np.log(np.abs(err[w])), 1)[0]
+    assert abs(rate - OMEGA / 2) < 0.01 * OMEGA / 2, rate
+    assert abs(err[-1]) < 1e-3 * lam_d, err[-1]
+
+
+def test_admittance_with_a_virtual_stiffness_holds_the_force_it_gives():
+    """With K_a > 0 the offset stops where K_a x_a = lambda - lambda_d, and lambda =
+    -K_n x_a: the force settles to K_n lambda_d / (K_n + K_a)."""
+    k_n, k_a = 200.0, 50.0
+    cfg = arm("admittance", **{"controller.K_n": [k_n], "controller.K_a": [k_a]})
+    r = mf.simulate(cfg.replace(duration=6.0))
+    want = k_n * cfg.reference.lambda_d[0] / (k_n + k_a)
+    assert abs(r.lam[-1, 0] - want) < 1e-3 * want, (r.lam[-1, 0], want)
+
+
+def test_the_standalone_admittance_advances_its_offset_like_the_integral():
+    """One period h from rest: x_a' = h (lambda - lambda_d) / M_a, x_a unchanged (forward
+    Euler), e_int = h (lambda - lambda_d); the torque reads the new offset."""
+    m_a, h = 2.5, 1e-3
+    cfg = arm("admittance", **{"controller.M_a": [m_a]}).replace(mode="sampled")
+    cfg = cfg.replace(control_period=h)
+    ctrl = mf.StandaloneController(cfg)
+    q, qdot, lam = np.array([0.7, np.pi / 2]), np.zeros(2), np.array([14.0])
+    e_lam = lam[0] - cfg.reference.lambda_d[0]
+    ctrl.update(0.0, q, qdot, lam)
+    assert ctrl.x_a[0] == 0.0
+    assert abs(ctrl.x_a_dot[0] - h * e_lam / m_a) < 1e-15
+    assert abs(ctrl.e_int[0] - h * e_lam) < 1e-15
+    ctrl.update(h, q, qdot, lam)
+    assert abs(ctrl.x_a[0] - h * h * e_lam / m_a) < 1e-15
+
+
+def test_admittance_state_is_refused_for_another_law():
+    ctrl = mf.StandaloneController(arm("hybrid"))
+    ctrl.x_a = [0.0]
+    with pytest.raises(mf.MotionForceError, match="x_a: 0.5: only the admittance law"):
+        ctrl.x_a = [0.5]
+
+
+def test_admittance_is_refused_on_a_nonholonomic_plant():
+    cfg = mf.scenario("paper-nonholonomic").with_value("controller.law", "admittance")
+    with pytest.raises(mf.ConfigError, match='"admittance" controls the force across a holonomic'):
+        mf.simulate(cfg)

@@ -173,8 +173,8 @@ class Schedule:
 
 @dataclass
 class ControllerModel:
-    """The model of the plant a controller's law reads (computed torque, impedance, hybrid,
-    parallel; the paper's laws and PD read none, only bounds or their estimates).
+    """The model of the plant a controller's law reads (computed torque, impedance, admittance,
+    hybrid, parallel; the paper's laws and PD read none, only bounds or their estimates).
 
     Fields (SI units):
 
@@ -213,8 +213,8 @@ class Controller:
 
     - ``law``: `robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (with the
       controller's model), `pd` (7 without its robust term), and the classical contact laws
-      `impedance`, `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md). Default
-      `adaptive`.
+      `impedance`, `admittance`, `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md).
+      Default `adaptive`.
     - ``model``: The model the law reads (`[controller.model]`). Default `exact`.
     - ``bandwidth``: The classical laws' bandwidth omega (rad/s, > 0): their default gains give
       every law this closed-loop bandwidth with the model's inertia at the start
@@ -225,13 +225,19 @@ class Controller:
     - ``D_t``: Damping along the surface D_t, (n-l) x (n-l), positive definite, on e' (N m s/rad
       for joints). Default empty: 2 zeta omega W^T D W at the start.
     - ``K_n``: Stiffness across the surface K_n, one per constraint, > 0, on phi (N per unit of
-      phi: N/m for a URDF plane): impedance, parallel. Default empty: omega^2 Lambda, Lambda = (J
-      D^-1 J^T)^-1 at the start (its diagonal).
+      phi: N/m for a URDF plane): impedance, admittance, parallel. Default empty: omega^2 Lambda,
+      Lambda = (J D^-1 J^T)^-1 at the start (its diagonal).
     - ``D_n``: Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of
       phi). Default empty: 2 zeta omega Lambda.
     - ``force_feedforward``: Impedance: command the desired force as a feedforward, the
       stiffness's set point on the model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`),
       in place of a set point inside it (`phi_d = -lambda_d / K_n`). Default false.
+    - ``M_a``: Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default
+      empty: 4 Lambda at the start (the outer loop's bandwidth omega / 2 with the default K_n).
+    - ``D_a``: Admittance: virtual damping D_a per constraint, > 0 (N s per unit of phi). Default
+      empty: 2 zeta omega Lambda (with the default D_n, damping ratio zeta at omega / 2).
+    - ``K_a``: Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit of phi).
+      Default 0: the offset integrates the force error until it vanishes.
     - ``K``: Gain K, n x n rows, positive definite (N m s/rad). Default identity.
     - ``K_z``: Optional reduced gain K_z, (n-l) x (n-l), positive definite, used in place of W^T
       K W (W = L or H): the command becomes -W^+ (K_z s + robust term). Default empty: K as the
@@ -263,7 +269,8 @@ class Controller:
     law: str = "adaptive"
     """`robust` (7)/(14), `adaptive` (15)-(16)/(20)-(21), `computed-torque` (with the controller's
     model), `pd` (7 without its robust term), and the classical contact laws `impedance`,
-    `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md). Default `adaptive`.
+    `admittance`, `hybrid`, `parallel` (holonomic plants; docs/theory/laws.md). Default
+    `adaptive`.
     """
     model: ControllerModel = field(default_factory=ControllerModel)
     """The model the law reads (`[controller.model]`). Default `exact`."""
@@ -284,8 +291,8 @@ class Controller:
     """
     K_n: list[float] = field(default_factory=list)
     """Stiffness across the surface K_n, one per constraint, > 0, on phi (N per unit of phi: N/m for
-    a URDF plane): impedance, parallel. Default empty: omega^2 Lambda, Lambda = (J D^-1 J^T)^-1
-    at the start (its diagonal).
+    a URDF plane): impedance, admittance, parallel. Default empty: omega^2 Lambda, Lambda = (J
+    D^-1 J^T)^-1 at the start (its diagonal).
     """
     D_n: list[float] = field(default_factory=list)
     """Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of phi).
@@ -295,6 +302,18 @@ class Controller:
     """Impedance: command the desired force as a feedforward, the stiffness's set point on the
     model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`), in place of a set point inside
     it (`phi_d = -lambda_d / K_n`). Default false.
+    """
+    M_a: list[float] = field(default_factory=list)
+    """Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default empty: 4
+    Lambda at the start (the outer loop's bandwidth omega / 2 with the default K_n).
+    """
+    D_a: list[float] = field(default_factory=list)
+    """Admittance: virtual damping D_a per constraint, > 0 (N s per unit of phi). Default empty: 2
+    zeta omega Lambda (with the default D_n, damping ratio zeta at omega / 2).
+    """
+    K_a: list[float] = field(default_factory=list)
+    """Admittance: virtual stiffness K_a per constraint, >= 0 (N per unit of phi). Default 0: the
+    offset integrates the force error until it vanishes.
     """
     K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
     """Gain K, n x n rows, positive definite (N m s/rad). Default identity."""

@@ -71,8 +71,7 @@ where
     fn add_scaled_mut(&mut self, h: f64, k: &Self) {
         add_scaled(&mut self.pos, h, &k.pos);
         add_scaled(&mut self.nu, h, &k.nu);
-        add_scaled(&mut self.ctrl.e_int, h, &k.ctrl.e_int);
-        self.ctrl.c_hat.add_scaled(h, &k.ctrl.c_hat);
+        self.ctrl.add_scaled_mut(h, &k.ctrl);
     }
 }
 

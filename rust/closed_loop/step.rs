@@ -459,12 +459,15 @@ where
             }
             None => dx.ctrl.e_int.fill(0.0),
         }
+        self.controller.offset_rates_into(&x.ctrl, &mut dx.ctrl);
         dx.ctrl.c_hat = mo.c_hat_rate;
         self.plant.position_rate_into(terms, &x.nu, &mut dx.pos);
         dx.nu.copy_from(nu_dot);
         if let Some(kick) = kick {
             kick.nu.fill(0.0);
             kick.ctrl.e_int.fill(0.0);
+            kick.ctrl.x_a.fill(0.0);
+            kick.ctrl.x_a_dot.fill(0.0);
             kick.ctrl.c_hat = Estimates::zeros(kick.ctrl.c_hat.len());
             self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
         }
@@ -520,6 +523,8 @@ where
         out.e.copy_from(&mo.e);
         out.s.copy_from(&mo.s);
         out.ctrl.e_int.copy_from(&x.ctrl.e_int);
+        out.ctrl.x_a.copy_from(&x.ctrl.x_a);
+        out.ctrl.x_a_dot.copy_from(&x.ctrl.x_a_dot);
         out.ctrl.c_hat = x.ctrl.c_hat;
         out.v = if want(Signal::V) {
             self.controller.lyapunov_into(terms, &mo.s, &x.ctrl, ctl)

@@ -59,6 +59,11 @@ where
     /// ([`law::ControlLaw::estimates`]: `c_hat_1..c_hat_5` for the adaptive
     /// laws, none for the others).
     pub c_hat: Estimates,
+    /// Admittance: the offset `x_a` of the normal position reference, one
+    /// per constraint (units of `phi`); zero for every other law.
+    pub x_a: OVector<f64, S::C>,
+    /// Admittance: its rate `x_a'` (units of `phi` per second).
+    pub x_a_dot: OVector<f64, S::C>,
 }
 
 impl<S: Sizes> ControllerState<S>
@@ -71,6 +76,8 @@ where
         ControllerState {
             e_int: OVector::zeros_generic(c, U1),
             c_hat: Estimates::from_slice(c_hat0),
+            x_a: OVector::zeros_generic(c, U1),
+            x_a_dot: OVector::zeros_generic(c, U1),
         }
     }
 
@@ -80,6 +87,8 @@ where
         ControllerState {
             e_int: OVector::zeros_generic(c, U1),
             c_hat: Estimates::zeros(estimates),
+            x_a: OVector::zeros_generic(c, U1),
+            x_a_dot: OVector::zeros_generic(c, U1),
         }
     }
 
@@ -97,8 +106,21 @@ where
     pub fn set_scaled(&mut self, x: &Self, h: f64, rate: &Self) {
         for i in 0..self.e_int.nrows() {
             self.e_int[i] = x.e_int[i] + rate.e_int[i] * h;
+            self.x_a[i] = x.x_a[i] + rate.x_a[i] * h;
+            self.x_a_dot[i] = x.x_a_dot[i] + rate.x_a_dot[i] * h;
         }
         self.c_hat.set_scaled(&x.c_hat, h, &rate.c_hat);
+    }
+
+    /// `self += h * rate`, component by component.
+    #[inline(always)]
+    pub fn add_scaled_mut(&mut self, h: f64, rate: &Self) {
+        for i in 0..self.e_int.nrows() {
+            self.e_int[i] += rate.e_int[i] * h;
+            self.x_a[i] += rate.x_a[i] * h;
+            self.x_a_dot[i] += rate.x_a_dot[i] * h;
+        }
+        self.c_hat.add_scaled(h, &rate.c_hat);
     }
 }
 
@@ -222,7 +244,7 @@ where
     /// the start ([`TaskGains::inertia_at`]); nothing for the other laws.
     /// Fails where the model's `D` or `J D^-1 J^T` is singular there.
     pub fn start_at(&mut self, terms: &Terms<S>) -> Result<()> {
-        let hybrid = matches!(self.law, Law::Hybrid(_));
+        let hybrid = self.law.computes_torque_along();
         if let Some(g) = self.task.as_mut() {
             let (dw, lambda) = TaskGains::inertia_at(terms).ok_or(Error::Singular {
                 matrix: "the model's D or J D^-1 J^T at the start",
@@ -239,7 +261,7 @@ where
     /// Takes the model's inertia at the start from `old` (a controller
     /// replaced during a run): whether it had it, or this law needs none.
     pub fn start_from(&mut self, old: &Controller<S>) -> bool {
-        let hybrid = matches!(self.law, Law::Hybrid(_));
+        let hybrid = self.law.computes_torque_along();
         let start = old.task.as_ref().and_then(|g| g.start.clone());
         match (self.task.as_mut(), start) {
             (None, _) => true,
@@ -276,7 +298,7 @@ where
             ws.nu_r_dot[i] = r.yddot[i] - self.rho[i] * ws.e_dot[i];
         }
         if let Some(g) = self.task.as_ref().filter(|_| self.law.in_task_space()) {
-            return self.task_motion_into(g, t, terms, r, ws, mo);
+            return self.task_motion_into(g, t, terms, state, r, ws, mo);
         }
         let u = &mut mo.u;
         match &self.k_reduced {
@@ -354,11 +376,13 @@ where
     /// `ws.lam_task`, from the errors [`Controller::motion_into`] computed
     /// and `ws.phi`.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn task_motion_into(
         &self,
         g: &TaskGains<S>,
         t: f64,
         terms: &Terms<S>,
+        state: &ControllerState<S>,
         r: &RefSample<S::R, S::C>,
         ws: &mut ControllerWorkspace<S>,
         mo: &mut MotionCommand<S>,
@@ -371,6 +395,13 @@ where
                 h.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);
                 mo.u.copy_from(&ws.law.model);
                 ws.lam_task.fill(0.0);
+            }
+            Law::Admittance(a) => {
+                // along the surface hybrid control's computed torque
+                law::Hybrid.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);
+                mo.u.copy_from(&ws.law.model);
+                let offset = (&state.x_a, &state.x_a_dot);
+                a.force_into(g, (&ws.phi, &ws.phi_dot), offset, &mut ws.lam_task);
             }
             law => {
                 // u = G + W^+ f_t
@@ -450,6 +481,7 @@ where
                 dec.ctrl_rate.e_int.fill(0.0);
             }
         }
+        self.offset_rates_into(state, &mut dec.ctrl_rate);
         dec.ctrl_rate.c_hat = mo.c_hat_rate;
         actuate_into(
             kind,
@@ -460,6 +492,28 @@ where
             &mut ws.act,
             &mut dec.tau,
         )
+    }
+
+    /// The admittance's rates `(x_a', x_a'')` into `rate` from the states
+    /// and the force errors `e_lambda = lambda - lambda_d` already in
+    /// `rate.e_int` (the integral's rate, zero where the force is not held);
+    /// zero for every other law.
+    #[inline(always)]
+    pub fn offset_rates_into(&self, state: &ControllerState<S>, rate: &mut ControllerState<S>) {
+        match (&self.law, &self.task) {
+            (Law::Admittance(_), Some(g)) => {
+                for a in 0..rate.x_a.nrows() {
+                    let (x, v) = (state.x_a[a], state.x_a_dot[a]);
+                    let (xd, vd) = law::Admittance::rates(g, a, rate.e_int[a], x, v);
+                    rate.x_a[a] = xd;
+                    rate.x_a_dot[a] = vd;
+                }
+            }
+            _ => {
+                rate.x_a.fill(0.0);
+                rate.x_a_dot.fill(0.0);
+            }
+        }
     }
 
     /// `W^T D W` at `terms` into `ws.gram[0]`.

@@ -268,6 +268,8 @@ where
         let mut rate = dec.ctrl_rate;
         if saturated {
             rate.e_int.fill(0.0);
+            rate.x_a.fill(0.0);
+            rate.x_a_dot.fill(0.0);
             rate.c_hat = super::Estimates::zeros(rate.c_hat.len());
         }
         Ok(Output {

@@ -1365,6 +1365,36 @@ mod _core {
             read_any("e_int", value, &mut e).map_err(|er| err(py, &er))?;
             self.inner.set_state(&e, &c).map_err(|er| err(py, &er))
         }
+
+        /// Admittance: the offset `x_a` of the normal position reference (l
+        /// entries, units of phi; zero for every other law); settable.
+        #[getter]
+        fn get_x_a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            PyArray1::from_vec(py, self.inner.offset().0)
+        }
+
+        #[setter]
+        fn set_x_a(&mut self, py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+            let (_, v) = self.inner.offset();
+            let mut x = vec![0.0; self.inner.sizes().c];
+            read_any("x_a", value, &mut x).map_err(|er| err(py, &er))?;
+            self.inner.set_offset(&x, &v).map_err(|er| err(py, &er))
+        }
+
+        /// Admittance: the offset's rate `x_a'` (l entries, units of phi per
+        /// second; zero for every other law); settable.
+        #[getter]
+        fn get_x_a_dot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            PyArray1::from_vec(py, self.inner.offset().1)
+        }
+
+        #[setter]
+        fn set_x_a_dot(&mut self, py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
+            let (x, _) = self.inner.offset();
+            let mut v = vec![0.0; self.inner.sizes().c];
+            read_any("x_a_dot", value, &mut v).map_err(|er| err(py, &er))?;
+            self.inner.set_offset(&x, &v).map_err(|er| err(py, &er))
+        }
     }
 
     #[pymodule_init]

@@ -16,7 +16,7 @@ pub use parts::{build_run, loop_parts, timing, LoopParts, RunAndSteps};
 use crate::closed_loop::Run;
 use crate::config::Config;
 use crate::controller::{
-    check_period, ControlLaw, ControllerState, DriftRecord, Standalone, Status,
+    check_period, ControlLaw, ControllerState, DriftRecord, Law, Standalone, Status,
 };
 pub use crate::dims::Counts;
 use crate::dims::{Sizes, SizesAllocator};
@@ -145,6 +145,12 @@ pub trait StandaloneController: Send + Sync {
     fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()>;
     /// Sets the states; `e_int` must have `c` entries.
     fn set_state(&mut self, e_int: &[f64], c_hat: &[f64; 5]) -> Result<()>;
+    /// Admittance: the offset `(x_a, x_a')`, `c` entries each (zero for
+    /// every other law).
+    fn offset(&self) -> (Vec<f64>, Vec<f64>);
+    /// Admittance: sets the offset `(x_a, x_a')`, `c` entries each; refused
+    /// for another law unless zero.
+    fn set_offset(&mut self, x_a: &[f64], x_a_dot: &[f64]) -> Result<()>;
     /// Periods advanced under a saturated torque since the start or reset.
     fn saturations(&self) -> u64;
     /// The torques computed from a state off the constraint since the start
@@ -634,10 +640,43 @@ where
                 ),
             });
         }
+        let old = self.standalone.state();
         let state = ControllerState {
             e_int: vector(self.standalone.plant.dims().c(), e_int, "e_int")?,
             c_hat: crate::controller::Estimates::from_slice(&c_hat[..estimates]),
+            x_a: old.x_a.clone(),
+            x_a_dot: old.x_a_dot.clone(),
         };
+        self.standalone.set_state(state);
+        Ok(())
+    }
+
+    fn offset(&self) -> (Vec<f64>, Vec<f64>) {
+        let x = self.standalone.state();
+        (x.x_a.as_slice().to_vec(), x.x_a_dot.as_slice().to_vec())
+    }
+
+    fn set_offset(&mut self, x_a: &[f64], x_a_dot: &[f64]) -> Result<()> {
+        let c = self.standalone.plant.dims().c();
+        let (x, v) = (vector(c, x_a, "x_a")?, vector(c, x_a_dot, "x_a_dot")?);
+        let admittance = matches!(self.standalone.controller.law, Law::Admittance(_));
+        if !admittance {
+            if let Some((what, xi)) = [("x_a", &x), ("x_a_dot", &v)]
+                .into_iter()
+                .find_map(|(w, y)| y.iter().find(|&&yi| yi != 0.0).map(|&yi| (w, yi)))
+            {
+                return Err(Error::Input {
+                    what: what.to_string(),
+                    message: format!(
+                        "{}: only the admittance law has this state; the others keep it 0",
+                        Num(xi)
+                    ),
+                });
+            }
+        }
+        let mut state = self.standalone.state().clone();
+        state.x_a = x;
+        state.x_a_dot = v;
         self.standalone.set_state(state);
         Ok(())
     }

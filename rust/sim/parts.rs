@@ -9,7 +9,9 @@ use crate::config::{
     LawKind, ModeKind, ReferenceConfig, ReferenceKind, ScheduleConfig, ScheduleKind,
 };
 use crate::config::{ModelKind, PlantConfig};
-use crate::controller::law::{Adaptive, ComputedTorque, Hybrid, Impedance, Parallel, Pd, Robust};
+use crate::controller::law::{
+    Adaptive, Admittance, ComputedTorque, Hybrid, Impedance, Parallel, Pd, Robust,
+};
 use crate::controller::{
     ControlLaw, Controller, ControllerState, ForcePi, GivenGains, Guard, Law, TaskGains,
 };
@@ -152,6 +154,7 @@ impl ControllerConfig {
                 feedforward: self.force_feedforward,
             }),
             LawKind::Hybrid => Law::Hybrid(Hybrid),
+            LawKind::Admittance => Law::Admittance(Admittance),
             LawKind::Parallel => Law::Parallel(Parallel),
         };
         if self.model.kind == ModelKind::Nominal && !law.reads_model() {
@@ -278,6 +281,9 @@ impl ControllerConfig {
             d_t: along(&self.d_t, "controller.D_t")?,
             k_n: across(&self.k_n, "controller.K_n", false)?,
             d_n: across(&self.d_n, "controller.D_n", true)?,
+            m_a: across(&self.m_a, "controller.M_a", false)?,
+            d_a: across(&self.d_a, "controller.D_a", false)?,
+            k_a: across(&self.k_a, "controller.K_a", true)?,
         };
         Ok(TaskGains::new(omega, zeta, given, r, c))
     }

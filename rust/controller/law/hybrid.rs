@@ -74,6 +74,9 @@ mod tests {
             d_t: None,
             k_n: None,
             d_n: None,
+            m_a: None,
+            d_a: None,
+            k_a: None,
         };
         let g = TaskGains::<S>::new(3.0, 1.0, given, Const, Const);
         let mut r = RefSample::zeros(Const::<1>, Const::<1>);

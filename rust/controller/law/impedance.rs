@@ -61,6 +61,9 @@ mod tests {
             d_t: None,
             k_n: Some(Vector1::new(400.0)),
             d_n: Some(Vector1::new(30.0)),
+            m_a: None,
+            d_a: None,
+            k_a: None,
         };
         TaskGains::new(10.0, 1.0, given, Const, Const)
     }

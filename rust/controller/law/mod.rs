@@ -6,6 +6,7 @@
 //! [`super::bounds`]), as sections III and IV of the paper share them.
 
 mod adaptive;
+mod admittance;
 mod computed_torque;
 mod hybrid;
 mod impedance;
@@ -15,6 +16,7 @@ mod robust;
 pub mod task;
 
 pub use adaptive::Adaptive;
+pub use admittance::Admittance;
 pub use computed_torque::ComputedTorque;
 pub use hybrid::Hybrid;
 pub use impedance::Impedance;
@@ -212,6 +214,8 @@ pub enum Law {
     Pd(Pd),
     /// Impedance control (Hogan 1985).
     Impedance(Impedance),
+    /// Admittance control (ros2_controllers' structure).
+    Admittance(Admittance),
     /// Hybrid position/force control (Raibert and Craig 1981, Khatib 1987).
     Hybrid(Hybrid),
     /// Parallel force/position control (Chiaverini and Sciavicco 1993).
@@ -227,15 +231,26 @@ impl Law {
     }
 
     /// Whether the law acts in the task space of the surface, with the gains
-    /// of [`TaskGains`]: impedance, hybrid and parallel control.
+    /// of [`TaskGains`]: impedance, admittance, hybrid and parallel control.
     pub fn in_task_space(&self) -> bool {
-        matches!(self, Law::Impedance(_) | Law::Hybrid(_) | Law::Parallel(_))
+        matches!(
+            self,
+            Law::Impedance(_) | Law::Admittance(_) | Law::Hybrid(_) | Law::Parallel(_)
+        )
     }
 
     /// Whether the commanded force holds the PI force law
-    /// ([`crate::controller::ForcePi`]): every law but impedance control.
+    /// ([`crate::controller::ForcePi`]): every law but impedance and
+    /// admittance control (whose force error reaches the command only
+    /// through the admittance's states).
     pub fn reads_force(&self) -> bool {
-        !matches!(self, Law::Impedance(_))
+        !matches!(self, Law::Impedance(_) | Law::Admittance(_))
+    }
+
+    /// Whether the law's tangential motion is computed torque with the
+    /// model (hybrid and admittance control).
+    pub fn computes_torque_along(&self) -> bool {
+        matches!(self, Law::Hybrid(_) | Law::Admittance(_))
     }
 }
 
@@ -248,6 +263,7 @@ macro_rules! each_law {
             Law::ComputedTorque($l) => $body,
             Law::Pd($l) => $body,
             Law::Impedance($l) => $body,
+            Law::Admittance($l) => $body,
             Law::Hybrid($l) => $body,
             Law::Parallel($l) => $body,
         }

@@ -51,6 +51,9 @@ mod tests {
             d_t: None,
             k_n: Some(Vector1::new(200.0)),
             d_n: Some(Vector1::new(20.0)),
+            m_a: None,
+            d_a: None,
+            k_a: None,
         };
         let g = TaskGains::new(10.0, 1.0, given, Const, Const);
         let mut out = Vector1::zeros();

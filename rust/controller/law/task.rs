@@ -17,7 +17,7 @@ pub type StartInertia<S> = (
     OVector<f64, <S as Sizes>::C>,
 );
 
-/// The gains of the classical laws (impedance, hybrid, parallel),
+/// The gains of the classical laws (impedance, admittance, hybrid, parallel),
 /// each as configured or, where not, by the rule: `K_t = omega^2 D_W0`,
 /// `D_t = 2 zeta omega D_W0` along the surface and `K_n = omega^2 Lambda0`,
 /// `D_n = 2 zeta omega Lambda0` across it, with `D_W0 = W^T D W` and
@@ -41,6 +41,13 @@ where
     pub k_n: OVector<f64, S::C>,
     /// Damping across the surface `D_n` (on `phi'`).
     pub d_n: OVector<f64, S::C>,
+    /// Admittance: the virtual mass `M_a` (default `4 Lambda0`), damping
+    /// `D_a` (default `2 zeta omega Lambda0`) and stiffness `K_a` (default 0).
+    pub m_a: OVector<f64, S::C>,
+    /// See `m_a`.
+    pub d_a: OVector<f64, S::C>,
+    /// See `m_a`.
+    pub k_a: OVector<f64, S::C>,
     /// The reduced velocity feedback the stiffness monitor reads in place of
     /// `W^T K W`: `D_t`, or for hybrid control `2 zeta omega D_W0`.
     pub monitor: OMatrix<f64, S::R, S::R>,
@@ -62,6 +69,12 @@ where
     pub k_n: Option<OVector<f64, S::C>>,
     /// `D_n`.
     pub d_n: Option<OVector<f64, S::C>>,
+    /// `M_a`.
+    pub m_a: Option<OVector<f64, S::C>>,
+    /// `D_a`.
+    pub d_a: Option<OVector<f64, S::C>>,
+    /// `K_a` (default 0).
+    pub k_a: Option<OVector<f64, S::C>>,
 }
 
 impl<S: Sizes> TaskGains<S>
@@ -82,6 +95,9 @@ where
             d_t: rr(),
             k_n: cv(),
             d_n: cv(),
+            m_a: cv(),
+            d_a: cv(),
+            k_a: cv(),
             monitor: rr(),
             start: None,
         };
@@ -155,6 +171,14 @@ where
         };
         across(&g.k_n, w * w, &mut self.k_n);
         across(&g.d_n, 2.0 * z * w, &mut self.d_n);
+        // the outer loop at half the bandwidth: M_a s^2 + (D_a + D_n) s + K_n
+        // has the double root -omega / 2 at zeta = 1 with the defaults
+        across(&g.m_a, 4.0, &mut self.m_a);
+        across(&g.d_a, 2.0 * z * w, &mut self.d_a);
+        match &g.k_a {
+            Some(v) => self.k_a.copy_from(v),
+            None => self.k_a.fill(0.0),
+        }
         self.monitor.copy_from(&self.d_t);
     }
 
