@@ -149,6 +149,7 @@ fn the_classical_laws_and_a_nominal_model_allocate_nothing_in_a_step() {
     use motionforce::config::{LawKind, ModelKind};
     for law in [
         LawKind::Impedance,
+        LawKind::Admittance,
         LawKind::Hybrid,
         LawKind::Parallel,
         LawKind::ComputedTorque,

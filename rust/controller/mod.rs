@@ -231,8 +231,8 @@ where
     /// Force feedback; `None` for nonholonomic plants, whose force is not
     /// controlled.
     pub force: Option<ForcePi<S::C>>,
-    /// The classical contact laws' gains (impedance, hybrid, parallel);
-    /// `None` for the other laws.
+    /// The classical contact laws' gains (impedance, admittance, hybrid,
+    /// parallel); `None` for the other laws.
     pub task: Option<TaskGains<S>>,
 }
 
