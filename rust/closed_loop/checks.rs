@@ -20,6 +20,8 @@ where
     let ok = within(x.pos.as_slice())
         & within(x.nu.as_slice())
         & within(x.ctrl.e_int.as_slice())
+        & within(x.ctrl.x_a.as_slice())
+        & within(x.ctrl.x_a_dot.as_slice())
         // all the room, past the count zero: five numbers, unrolled
         & within(&x.ctrl.c_hat.bounds());
     if ok {
@@ -35,11 +37,13 @@ fn out_of_bounds<S: Sizes>(x: &LoopState<S>, bound: f64, t: f64) -> Error
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    let parts: [(&str, &[f64]); 4] = [
+    let parts: [(&str, &[f64]); 6] = [
         ("position", x.pos.as_slice()),
         ("velocity", x.nu.as_slice()),
         ("force integral", x.ctrl.e_int.as_slice()),
         ("c_hat", x.ctrl.c_hat.as_slice()),
+        ("x_a", x.ctrl.x_a.as_slice()),
+        ("x_a_dot", x.ctrl.x_a_dot.as_slice()),
     ];
     for (name, v) in parts {
         for (i, &xi) in v.iter().enumerate() {

@@ -431,12 +431,18 @@ where
     DefaultAllocator: SizesAllocator<S>,
 {
     let (e, c) = (next.e_int.as_slice(), next.c_hat.as_slice());
-    if finite(e) && finite(c) {
+    let (x, v) = (next.x_a.as_slice(), next.x_a_dot.as_slice());
+    if finite(e) && finite(c) && finite(x) && finite(v) {
         Ok(())
     } else {
         Err(not_finite(
             t,
-            &[("the next e_int", e), ("the next c_hat", c)],
+            &[
+                ("the next e_int", e),
+                ("the next c_hat", c),
+                ("the next x_a", x),
+                ("the next x_a_dot", v),
+            ],
         ))
     }
 }
