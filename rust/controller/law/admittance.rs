@@ -14,6 +14,12 @@ use super::ControlLaw;
 use crate::dims::{Sizes, SizesAllocator};
 use nalgebra::{DefaultAllocator, OVector};
 
+/// A value per constraint and its rate: `(phi, phi')` or `(x_a, x_a')`.
+pub type WithRate<'a, S> = (
+    &'a OVector<f64, <S as Sizes>::C>,
+    &'a OVector<f64, <S as Sizes>::C>,
+);
+
 /// Admittance control.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Admittance;
@@ -28,8 +34,8 @@ impl Admittance {
     pub fn force_into<S: Sizes>(
         &self,
         g: &TaskGains<S>,
-        (phi, phi_dot): (&OVector<f64, S::C>, &OVector<f64, S::C>),
-        (x_a, x_a_dot): (&OVector<f64, S::C>, &OVector<f64, S::C>),
+        (phi, phi_dot): WithRate<'_, S>,
+        (x_a, x_a_dot): WithRate<'_, S>,
         out: &mut OVector<f64, S::C>,
     ) where
         DefaultAllocator: SizesAllocator<S>,
