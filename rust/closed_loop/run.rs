@@ -63,7 +63,7 @@ where
         closed_loop.check_sizes()?;
         let dims = closed_loop.plant.dims();
         let base = closed_loop.plant.precompute(&x0.pos);
-        let ws = Some(Box::new(StepBuffers::new(&dims, &x0)));
+        let ws = Some(Box::new(StepBuffers::new(&dims, &x0, Pl::KIND)));
         let data = closed_loop.plant.data();
         let model = closed_loop.model.as_ref().map(ModelBuffers::new);
         let limited = closed_loop.plant.joint_limits().len();
@@ -177,7 +177,7 @@ where
         let t = self.time();
         let mut ws = match &self.ws {
             Some(ws) => ws.clone(),
-            None => Box::new(StepBuffers::new(&lp.plant.dims(), &self.x)),
+            None => Box::new(StepBuffers::new(&lp.plant.dims(), &self.x, Pl::KIND)),
         };
         let mut data = self.data.clone();
         let mut model = self.model.clone();
@@ -266,7 +266,11 @@ where
         // the run's other fields beside them.
         let mut ws = match self.ws.take() {
             Some(ws) => ws,
-            None => Box::new(StepBuffers::new(&self.closed_loop.plant.dims(), &self.x)),
+            None => Box::new(StepBuffers::new(
+                &self.closed_loop.plant.dims(),
+                &self.x,
+                Pl::KIND,
+            )),
         };
         let done = match self.closed_loop.mode {
             Mode::Continuous => self.continuous_step(&mut ws, want, sink),

@@ -17,7 +17,7 @@ use crate::integrator::Stages;
 use crate::plant::{Base, ConstraintKind, MotionWorkspace, Plant, Terms};
 use crate::recorder::Signal;
 use crate::reference::RefSample;
-use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// One stage's values: the plant terms, the reference, the law's motion,
 /// and the torque with the acceleration and force it produces.
@@ -209,14 +209,17 @@ impl<S: Sizes> StepBuffers<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// The buffers for a plant of dimensions `d` and states shaped like `x`.
-    pub(crate) fn new(d: &S, x: &LoopState<S>) -> Self {
+    /// The buffers for a plant of dimensions `d` and constraint kind `kind`,
+    /// and states shaped like `x`.
+    pub(crate) fn new(d: &S, x: &LoopState<S>, kind: ConstraintKind) -> Self {
         let plant = x.plant_part();
         let estimates = x.ctrl.c_hat.len();
+        let mut ctl = ControllerWorkspace::new(d);
+        ctl.act.size_for(kind, d.n().value(), d.m().value());
         StepBuffers {
             first: StageValues::new(d, estimates),
             stage: StageValues::new(d, estimates),
-            ctl: ControllerWorkspace::new(d),
+            ctl,
             forces: Forces {
                 f: OVector::zeros_generic(d.n(), U1),
                 jt: OMatrix::zeros_generic(d.n(), d.c()),

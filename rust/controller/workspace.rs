@@ -5,7 +5,7 @@
 
 use crate::dims::{Sizes, SizesAllocator};
 use crate::linalg::SpectralWorkspace;
-use crate::plant::Terms;
+use crate::plant::{ConstraintKind, Terms};
 use nalgebra::{DefaultAllocator, OMatrix, OVector, U1};
 
 /// The controller's temporaries for `N` coordinates, `M` inputs, `R` reduced
@@ -57,7 +57,8 @@ where
     pub(crate) wtu: OVector<f64, S::R>,
     pub(crate) square: OMatrix<f64, S::M, S::M>,
     /// A mixed plant's `[B, J_n^T]`, its right-hand side and its solution
-    /// `(tau; w)`: empty until the first mixed actuation sizes them.
+    /// `(tau; w)`: sized by [`ActuateWorkspace::size_for`] (a run's step
+    /// allocates nothing), else by the first mixed actuation.
     pub(crate) rolling: (
         nalgebra::DMatrix<f64>,
         nalgebra::DVector<f64>,
@@ -69,6 +70,18 @@ impl<S: Sizes> ActuateWorkspace<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
+    /// Sizes the mixed actuation's buffers for a plant of kind `kind` with
+    /// `n` coordinates and `m` inputs (nothing for the other kinds).
+    pub(crate) fn size_for(&mut self, kind: ConstraintKind, n: usize, m: usize) {
+        if let ConstraintKind::Mixed { rolling } = kind {
+            self.rolling = (
+                nalgebra::DMatrix::zeros(n, m + rolling),
+                nalgebra::DVector::zeros(n),
+                nalgebra::DVector::zeros(m + rolling),
+            );
+        }
+    }
+
     /// The ground's share `w` of the last mixed actuation (N): `B tau = F -
     /// J_n^T w`, so that the rolling rows of a force solved with `F` in
     /// place of `B tau` are `lambda_n - w`. Empty for the other kinds.

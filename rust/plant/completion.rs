@@ -72,6 +72,15 @@ impl Completion {
 }
 
 impl WarmStart {
+    /// This warm start with room for the slope at `r` independent
+    /// coordinates, so that recording it ([`WarmStart::set_slope`]) allocates
+    /// nothing, from a run's first step on.
+    pub fn with_slope_room(mut self, r: usize) -> Self {
+        self.slope_q1.reserve(r);
+        self.dq2_dq1.reserve(self.last.len() * r);
+        self
+    }
+
     /// The last `q2` found.
     pub fn last_q2(&self) -> &[f64] {
         &self.last

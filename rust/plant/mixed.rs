@@ -67,6 +67,8 @@ pub struct MixedData {
     h1_dot: DMatrix<f64>,
     nu1: DVector<f64>,
     jn: DMatrix<f64>,
+    /// `L H1'` (n x r), `W'`'s second term.
+    l_h1_dot: DMatrix<f64>,
 }
 
 impl MixedPlant {
@@ -217,6 +219,7 @@ impl Plant<Dynamic> for MixedPlant {
             h1_dot: DMatrix::zeros(p, r),
             nu1: DVector::zeros(p),
             jn: DMatrix::zeros(ROLLING, n),
+            l_h1_dot: DMatrix::zeros(n, r),
         }
     }
 
@@ -252,6 +255,7 @@ impl Plant<Dynamic> for MixedPlant {
             h1_dot,
             nu1,
             jn,
+            l_h1_dot,
         } = data;
         // a diverged position is the surface's evaluation's to report
         let theta = if q1[2].is_finite() { q1[2] } else { 0.0 };
@@ -259,8 +263,10 @@ impl Plant<Dynamic> for MixedPlant {
         h1.mul_to(nu, nu1);
         self.arm.fill_terms(q1, nu1, dynamics, arm, terms)?;
         crate::linalg::mul_to(&terms.w, h1, &mut out.w);
+        // by `mul_to`: nalgebra's products of these sizes allocate a buffer
         crate::linalg::mul_to(&terms.w_dot, h1, &mut out.w_dot);
-        out.w_dot.gemm(1.0, &terms.w, h1_dot, 1.0);
+        crate::linalg::mul_to(&terms.w, h1_dot, l_h1_dot);
+        out.w_dot += &*l_h1_dot;
         let (s, c) = crate::sincos::sin_cos(q1[2]);
         self.drive.constraint_into(s, c, jn);
         let l_h = terms.j.nrows();

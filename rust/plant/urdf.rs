@@ -677,7 +677,8 @@ impl Plant<Dynamic> for UrdfPlant {
     fn data(&self) -> UrdfData {
         UrdfData {
             scratch: Scratch::new(self.model.data(), self.model.nq(), self.dependent.len()),
-            warm: self.completion.warm_start(),
+            warm: (self.completion.warm_start())
+                .with_slope_room(self.model.nq() - self.dependent.len()),
         }
     }
 
