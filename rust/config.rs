@@ -175,11 +175,6 @@ declared_table! {
         /// Damping across the surface D_n, one per constraint, >= 0, on phi'
         /// (N s per unit of phi). Default empty: 2 zeta omega Lambda.
         pub d_n ("D_n"): Vec<f64> = Vec::new(),
-        /// Impedance: command the desired force as a feedforward, the
-        /// stiffness's set point on the model's surface (`lambda_c = lambda_d +
-        /// K_n phi + D_n phi'`), in place of a set point inside it (`phi_d =
-        /// -lambda_d / K_n`). Default false.
-        pub force_feedforward: bool = false,
 
         /// Gain K, n x n rows, positive definite (N m s/rad). Default identity.
         pub k ("K"): Vec<Vec<f64>> = vec![vec![1.0, 0.0], vec![0.0, 1.0]],

@@ -229,9 +229,6 @@ class Controller:
       D^-1 J^T)^-1 at the start (its diagonal).
     - ``D_n``: Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of
       phi). Default empty: 2 zeta omega Lambda.
-    - ``force_feedforward``: Impedance: command the desired force as a feedforward, the
-      stiffness's set point on the model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`),
-      in place of a set point inside it (`phi_d = -lambda_d / K_n`). Default false.
     - ``K``: Gain K, n x n rows, positive definite (N m s/rad). Default identity.
     - ``K_z``: Optional reduced gain K_z, (n-l) x (n-l), positive definite, used in place of W^T
       K W (W = L or H): the command becomes -W^+ (K_z s + robust term). Default empty: K as the
@@ -290,11 +287,6 @@ class Controller:
     D_n: list[float] = field(default_factory=list)
     """Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of phi).
     Default empty: 2 zeta omega Lambda.
-    """
-    force_feedforward: bool = False
-    """Impedance: command the desired force as a feedforward, the stiffness's set point on the
-    model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`), in place of a set point inside
-    it (`phi_d = -lambda_d / K_n`). Default false.
     """
     K: list[list[float]] = field(default_factory=lambda: [[1.0, 0.0], [0.0, 1.0]])
     """Gain K, n x n rows, positive definite (N m s/rad). Default identity."""

@@ -148,9 +148,7 @@ impl ControllerConfig {
             }
             LawKind::ComputedTorque => Law::ComputedTorque(ComputedTorque),
             LawKind::Pd => Law::Pd(Pd),
-            LawKind::Impedance => Law::Impedance(Impedance {
-                feedforward: self.force_feedforward,
-            }),
+            LawKind::Impedance => Law::Impedance(Impedance),
             LawKind::Hybrid => Law::Hybrid(Hybrid),
             LawKind::Parallel => Law::Parallel(Parallel),
         };
@@ -504,7 +502,8 @@ where
             let model = built.downcast::<Pl>().map_err(|_| {
                 Error::config(
                     "controller.model.plant",
-                    "gives a plant of other sizes than the plant's: a nominal model differs                      in its parameters, not in its coordinates",
+                    "gives a plant of other sizes than the plant's: a nominal model differs \
+                     in its parameters, not in its coordinates",
                 )
             })?;
             Some(*model)
@@ -519,7 +518,8 @@ where
     if (&pos, &nu) != start {
         return Err(Error::config(
             "controller.model.plant",
-            "the nominal model tracks other coordinates than the plant (a URDF plant's              dependent joints differ at q0): name them in plant.dependent",
+            "the nominal model tracks other coordinates than the plant (a URDF plant's \
+             dependent joints differ at q0): name them in plant.dependent",
         ));
     }
     let terms = model.evaluate(&pos, &nu).map_err(|e| {

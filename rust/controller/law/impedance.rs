@@ -3,9 +3,9 @@
 //! `phi` of the controller's model, with gravity compensated by the model:
 //! `u = G_m + W^+ f_t`, `f_t = -K_t e - D_t e'`, and the commanded force
 //! `lambda_c = K_n (phi - phi_d) + D_n phi'` from the set point `phi_d =
-//! -lambda_d / K_n` inside the surface, or with the force feedforward
-//! `lambda_c = lambda_d + K_n phi + D_n phi'` (the set point on the surface).
-//! No force is measured.
+//! -lambda_d / K_n` inside the surface. That is `lambda_d + K_n phi + D_n
+//! phi'`, the force feedforward with the set point on the surface: the two
+//! forms are one command. No force is measured.
 
 use super::task::TaskGains;
 use super::ControlLaw;
@@ -14,11 +14,7 @@ use nalgebra::{DefaultAllocator, OVector};
 
 /// Impedance control.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Impedance {
-    /// Command `lambda_d` as a feedforward with the stiffness's set point on
-    /// the model's surface, in place of a set point inside it.
-    pub feedforward: bool,
-}
+pub struct Impedance;
 
 impl ControlLaw for Impedance {}
 
@@ -37,13 +33,8 @@ impl Impedance {
         DefaultAllocator: SizesAllocator<S>,
     {
         for a in 0..out.nrows() {
-            let spring = if self.feedforward {
-                lambda_d[a] + g.k_n[a] * phi[a]
-            } else {
-                let phi_d = -lambda_d[a] / g.k_n[a];
-                g.k_n[a] * (phi[a] - phi_d)
-            };
-            out[a] = spring + g.d_n[a] * phi_dot[a];
+            let phi_d = -lambda_d[a] / g.k_n[a];
+            out[a] = g.k_n[a] * (phi[a] - phi_d) + g.d_n[a] * phi_dot[a];
         }
     }
 }
@@ -65,14 +56,14 @@ mod tests {
         TaskGains::new(10.0, 1.0, given, Const, Const)
     }
 
-    /// On the surface at rest the command is the desired force, with or
-    /// without the feedforward; off it, the spring's `K_n phi` more.
+    /// On the surface at rest the command is the desired force; off it, the
+    /// spring's `K_n phi` and the damper's `D_n phi'` more.
     #[test]
     fn the_set_point_inside_the_surface_commands_the_desired_force() {
         let g = gains();
         let lambda_d = Vector1::new(10.0);
-        for feedforward in [false, true] {
-            let law = Impedance { feedforward };
+        {
+            let law = Impedance;
             let mut out = Vector1::zeros();
             law.force_into(
                 &g,
