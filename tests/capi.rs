@@ -456,6 +456,7 @@ fn a_bad_value_of_any_key_names_the_key_and_its_line() {
             "Config" => "",
             "Controller" => "[controller]\n",
             "Schedule" => "[controller.delta]\n",
+            "ControllerModel" => "[controller.model]\n",
             "Reference" => "[reference]\n",
             "Disturbance" => "[disturbance]\n",
             other => panic!("a table {other} this test does not know"),
@@ -464,6 +465,7 @@ fn a_bad_value_of_any_key_names_the_key_and_its_line() {
             "Config" => "",
             "Controller" => "controller.",
             "Schedule" => "controller.delta.",
+            "ControllerModel" => "controller.model.",
             "Reference" => "reference.",
             _ => "disturbance.",
         };
