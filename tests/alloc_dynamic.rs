@@ -18,6 +18,8 @@ use nalgebra::{DVector, DefaultAllocator, OVector};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod common;
+
 struct Counting;
 
 thread_local! {
@@ -368,46 +370,13 @@ fn one_plant_evaluated_from_two_threads_allocates_nothing() {
     assert_eq!(counts, [0, 0], "the n-link arm");
 }
 
-/// The robots' folder, where `robot:NAME` is read: `MOTIONFORCE_ROBOTS`, or
-/// what the installed Python package finds.
-fn robots_folder() -> Option<String> {
-    if let Ok(dir) = std::env::var(motionforce::robots::ENV) {
-        return Some(dir);
-    }
-    let out = std::process::Command::new("python3")
-        .args([
-            "-c",
-            "from motionforce import robots; print(robots.folder())",
-        ])
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
-}
-
 /// A mixed plant's step (TIAGo's `tiago-wipe`: a rolling base, its hand on
 /// a table) allocates nothing from the first step on, in both loop modes:
 /// the actuation's `[B, J_n^T]` buffers are sized with the run.
 #[test]
 fn a_mixed_plants_step_allocates_nothing_from_the_first() {
     const NAME: &str = "a_mixed_plants_step_allocates_nothing_from_the_first";
-    // `robot:tiago` is read in MOTIONFORCE_ROBOTS: where it is not set, this
-    // test runs again in a process of its own where it is
-    if std::env::var_os(motionforce::robots::ENV).is_none() {
-        let folder = robots_folder().expect(
-            "example-robot-data's robots/ folder: set MOTIONFORCE_ROBOTS, or pip install 'motionforce[robots]'",
-        );
-        let out = std::process::Command::new(std::env::current_exe().unwrap())
-            .args([NAME, "--exact", "--nocapture"])
-            .env(motionforce::robots::ENV, folder)
-            .output()
-            .unwrap();
-        let shown = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success() && shown.contains("1 passed"),
-            "{shown}"
-        );
+    if common::rerun_with_robots(NAME) {
         return;
     }
     let path = format!(

@@ -10,6 +10,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
@@ -559,46 +561,11 @@ fn a_plant_table_without_kind_is_the_paper_arm_as_in_python() {
     unsafe { motionforce::capi::mf_controller_free(c) };
 }
 
-/// The robots' folder, where `robot:NAME` is read: `MOTIONFORCE_ROBOTS`, or
-/// what the installed Python package finds.
-fn robots_folder() -> Option<String> {
-    if let Ok(dir) = std::env::var(motionforce::robots::ENV) {
-        return Some(dir);
-    }
-    let out = Command::new("python3")
-        .args([
-            "-c",
-            "from motionforce import robots; print(robots.folder())",
-        ])
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
-}
-
 #[test]
 fn every_shipped_scenario_text_builds_a_controller_through_the_c_interface() {
-    // `robot:ur5` is read in MOTIONFORCE_ROBOTS: where it is not set, this test
-    // runs again in a process of its own where it is
-    if std::env::var_os(motionforce::robots::ENV).is_none() {
-        let folder = robots_folder().expect(
-            "example-robot-data's robots/ folder: set MOTIONFORCE_ROBOTS, or pip install 'motionforce[robots]'",
-        );
-        let out = Command::new(std::env::current_exe().unwrap())
-            .args([
-                "every_shipped_scenario_text_builds_a_controller_through_the_c_interface",
-                "--exact",
-                "--nocapture",
-            ])
-            .env(motionforce::robots::ENV, folder)
-            .output()
-            .unwrap();
-        let shown = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success() && shown.contains("1 passed"),
-            "{shown}"
-        );
+    if common::rerun_with_robots(
+        "every_shipped_scenario_text_builds_a_controller_through_the_c_interface",
+    ) {
         return;
     }
     let dir = root().join("python/motionforce/scenarios");
@@ -630,29 +597,6 @@ fn every_shipped_scenario_text_builds_a_controller_through_the_c_interface() {
     );
 }
 
-/// Runs the test `name` again in a process of its own with
-/// `MOTIONFORCE_ROBOTS` set, where it is not set here (`robot:ur5` is read
-/// there); true when it did, and the caller returns.
-fn rerun_with_robots(name: &str) -> bool {
-    if std::env::var_os(motionforce::robots::ENV).is_some() {
-        return false;
-    }
-    let folder = robots_folder().expect(
-        "example-robot-data's robots/ folder: set MOTIONFORCE_ROBOTS, or pip install 'motionforce[robots]'",
-    );
-    let out = Command::new(std::env::current_exe().unwrap())
-        .args([name, "--exact", "--nocapture"])
-        .env(motionforce::robots::ENV, folder)
-        .output()
-        .unwrap();
-    let shown = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success() && shown.contains("1 passed"),
-        "{shown}"
-    );
-    true
-}
-
 /// `mf_controller_update` of the measurements `x`, its torque's bits.
 fn c_update(c: *mut motionforce::capi::mf_controller, x: &sim::Observation, m: usize) -> Vec<u64> {
     let mut tau = vec![0.0; m];
@@ -677,7 +621,9 @@ fn c_update(c: *mut motionforce::capi::mf_controller, x: &sim::Observation, m: u
 
 #[test]
 fn after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit() {
-    if rerun_with_robots("after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit") {
+    if common::rerun_with_robots(
+        "after_reset_a_c_controller_gives_a_fresh_ones_torques_bit_for_bit",
+    ) {
         return;
     }
     let dir = root().join("python/motionforce/scenarios");
