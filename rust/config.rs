@@ -179,11 +179,6 @@ declared_table! {
         /// Damping across the surface D_n, one per constraint, >= 0, on phi'
         /// (N s per unit of phi). Default empty: 2 zeta omega Lambda.
         pub d_n ("D_n"): Vec<f64> = Vec::new(),
-        /// Impedance: command the desired force as a feedforward, the
-        /// stiffness's set point on the model's surface (`lambda_c = lambda_d +
-        /// K_n phi + D_n phi'`), in place of a set point inside it (`phi_d =
-        /// -lambda_d / K_n`). Default false.
-        pub force_feedforward: bool = false,
         /// Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of
         /// phi). Default empty: 4 Lambda at the start (the outer loop's
         /// bandwidth omega / 2 with the default K_n).

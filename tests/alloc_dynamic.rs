@@ -18,6 +18,8 @@ use nalgebra::{DVector, DefaultAllocator, OVector};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod common;
+
 struct Counting;
 
 thread_local! {
@@ -366,4 +368,39 @@ fn one_plant_evaluated_from_two_threads_allocates_nothing() {
     let q1 = DVector::from_column_slice(&t.q0[..7]);
     let counts = shared_plant_allocations(&arm, &q1, &DVector::from_element(7, 0.1));
     assert_eq!(counts, [0, 0], "the n-link arm");
+}
+
+/// A mixed plant's step (TIAGo's `tiago-wipe`: a rolling base, its hand on
+/// a table) allocates nothing from the first step on, in both loop modes:
+/// the actuation's `[B, J_n^T]` buffers are sized with the run.
+#[test]
+fn a_mixed_plants_step_allocates_nothing_from_the_first() {
+    const NAME: &str = "a_mixed_plants_step_allocates_nothing_from_the_first";
+    if common::rerun_with_robots(NAME) {
+        return;
+    }
+    let path = format!(
+        "{}/python/motionforce/scenarios/tiago-wipe.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut failures = Vec::new();
+    for mode in [ModeKind::Sampled, ModeKind::Continuous] {
+        let mut cfg = Config::from_toml(&text).unwrap();
+        cfg.mode = mode;
+        // sampled at its own step: the scenario's gains want it
+        cfg.control_period = cfg.dt;
+        cfg.record_every = 1 << 40;
+        cfg.signals = vec!["q".into()];
+        let mut s = sim::build(&cfg).unwrap_or_else(|e| panic!("{mode:?}: {e}"));
+        let count = allocations_during(|| s.step(20).unwrap_or_else(|e| panic!("{mode:?}: {e}")));
+        if count != 0 {
+            failures.push(format!("{mode:?}: {count}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "allocations in the first 20 steps:\n{}",
+        failures.join("\n")
+    );
 }

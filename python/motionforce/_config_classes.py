@@ -229,9 +229,6 @@ class Controller:
       Lambda = (J D^-1 J^T)^-1 at the start (its diagonal).
     - ``D_n``: Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of
       phi). Default empty: 2 zeta omega Lambda.
-    - ``force_feedforward``: Impedance: command the desired force as a feedforward, the
-      stiffness's set point on the model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`),
-      in place of a set point inside it (`phi_d = -lambda_d / K_n`). Default false.
     - ``M_a``: Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default
       empty: 4 Lambda at the start (the outer loop's bandwidth omega / 2 with the default K_n).
     - ``D_a``: Admittance: virtual damping D_a per constraint, > 0 (N s per unit of phi). Default
@@ -297,11 +294,6 @@ class Controller:
     D_n: list[float] = field(default_factory=list)
     """Damping across the surface D_n, one per constraint, >= 0, on phi' (N s per unit of phi).
     Default empty: 2 zeta omega Lambda.
-    """
-    force_feedforward: bool = False
-    """Impedance: command the desired force as a feedforward, the stiffness's set point on the
-    model's surface (`lambda_c = lambda_d + K_n phi + D_n phi'`), in place of a set point inside
-    it (`phi_d = -lambda_d / K_n`). Default false.
     """
     M_a: list[float] = field(default_factory=list)
     """Admittance: virtual mass M_a per constraint, > 0 (N s^2 per unit of phi). Default empty: 4
