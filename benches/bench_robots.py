@@ -7,6 +7,7 @@ link fixed) and of generated serial chains of as many joints.
 
     python benches/bench_robots.py [--steps 4000] [--repeat 5] [--sweep-steps 1000]
     python benches/bench_robots.py --sweep-only [--law computed-torque]   # the joints only
+    python benches/bench_robots.py --tiago-wipe [--steps 4000]   # a mobile manipulator
 
 - motionforce: ``motionforce.simulate`` of the closed loop (controller and plant),
   ``q`` and ``tau`` recorded at every step.
@@ -21,6 +22,10 @@ link fixed) and of generated serial chains of as many joints.
   ``mj_step`` with ``integrator = RK4`` and the same step; no constraint is held
   (MuJoCo's equality constraints act through its solver's soft impedance, not as
   the exact ``h(q) = 0`` here), so it does less per step than the others.
+
+- ``--tiago-wipe``: one RK4 step of the scenario tiago-wipe (its continuous loop)
+  against ``mj_step`` with RK4 on ``motionforce.mujoco.model_for``'s model of it,
+  which holds the wheels on the floor and the tool on the table by contacts.
 
 - The sweep: each robot of :data:`ROBOT_SWEEP` holds its tip (a hand, a foot or a
   tool) on the horizontal plane through its start under the same law, from
@@ -448,6 +453,48 @@ def interleaved(runs: dict[str, Callable[[], object]], repeat: int) -> dict[str,
     return {name: statistics.median(t) for name, t in times.items()}
 
 
+def tiago_wipe(steps: int, repeat: int) -> None:
+    """One RK4 step of tiago-wipe (base, torso, 7-joint arm; the table's constraint
+    and the three rolling ones) in the library, the continuous loop as the scenario
+    runs it, against ``mj_step`` with RK4 at the same step on the model
+    :func:`motionforce.mujoco.model_for` makes of it (the wheels on the floor and the
+    tool on the table by contact), the library's torques replayed as its controls."""
+    import mujoco
+
+    from motionforce import mujoco as mfm
+    from motionforce.config import initial_state
+
+    cfg = mf.scenario("tiago-wipe")
+    cfg = cfg.replace(duration=steps * cfg.dt, record_every=1, signals=["q", "tau"])
+    result = mf.simulate(cfg)
+    model = mfm.model_for(cfg)  # RK4 at the configuration's dt
+    bridge = mfm.Bridge(model, cfg)
+    data = mujoco.MjData(model)
+    controls = []
+    for tau in result.tau[:steps]:
+        bridge.apply(data, tau)
+        controls.append(data.ctrl.copy())
+    q0, _ = initial_state(cfg.plant)
+    start = data.qpos.copy()
+    start[bridge._qadr] = q0
+
+    def mujoco_run() -> None:
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = start
+        for ctrl in controls:
+            data.ctrl[:] = ctrl
+            mujoco.mj_step(model, data)
+
+    seconds = interleaved({"motionforce": lambda: mf.simulate(cfg), "mujoco": mujoco_run}, repeat)
+    per = {name: 1e6 * t / steps for name, t in seconds.items()}
+    print(
+        f"\ntiago-wipe, one RK4 step of {cfg.dt:g} s ({model.nv} MuJoCo degrees of freedom, "
+        f"{model.nbody} bodies), us per step over {steps} steps:"
+    )
+    for name, us in per.items():
+        print(f"  {name:12s} {us:9.2f}   x{us / per['motionforce']:.2f} of motionforce")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=4000)
@@ -463,7 +510,15 @@ def main(argv: list[str] | None = None) -> int:
         choices=["adaptive", "computed-torque"],
         help="the law of the sweep (default adaptive, (15)-(16))",
     )
+    parser.add_argument(
+        "--tiago-wipe",
+        action="store_true",
+        help="only tiago-wipe's RK4 step against MuJoCo's mj_step on model_for's model",
+    )
     args = parser.parse_args(argv)
+    if args.tiago_wipe:
+        tiago_wipe(args.steps, args.repeat)
+        return 0
     if args.sweep_only:
         sweep(args.sweep_steps, args.repeat, args.law)
         return 0

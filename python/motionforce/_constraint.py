@@ -1,10 +1,12 @@
-"""A holonomic plant's constraint in numpy, for hosts outside the core: the names of
-its coordinates, ``h(q)`` and ``J(q)`` with the signs and units of
+"""A plant's constraint in numpy, for hosts outside the core: the names of its
+coordinates, those that take a torque, ``h(q)`` and ``J(q)`` with the signs and units of
 docs/conventions.md. The MuJoCo bridge converts the host's constraint force to
 ``lambda`` with ``J`` and records the residual with ``h``."""
 
 from __future__ import annotations
 
+import json
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,10 +36,11 @@ def direction(v: Any, key: str = "plant.surface.normal") -> Array:
 class TwoLinkTerms:
     """The two-link arm on the circle of radius ``r`` about its first joint:
     ``h = l1^2 + l2^2 + 2 l1 l2 cos q2 - r^2`` (m^2), ``J = [0, -2 l1 l2 sin q2]``
-    (m^2/rad), ``lambda`` in N/m."""
+    (m^2/rad), ``lambda`` in N/m. Both joints take a torque."""
 
     plant: TwoLinkCircle
     names: tuple[str, ...] = ("q1", "q2")
+    inputs: tuple[int, ...] = (0, 1)
 
     def h(self, q: Array) -> Array:
         p = self.plant
@@ -53,15 +56,35 @@ class UrdfTerms:
     plane, ``|p - center| - radius`` (m) for a sphere, ``p - position`` (m) for a
     point; ``J = dh/dp J_p`` with ``J_p`` the tip point's 3 x n Jacobian; ``lambda``
     in N. The coordinates are the moving joints in the order of ``q``
-    (``joint_names``)."""
+    (``joint_names``), each taking a torque.
 
-    def __init__(self, plant: dict[str, Any]) -> None:
-        # ``plant`` is the table as the core reads it: ``robot:NAME`` resolved.
+    On a differential-drive base ``q`` starts with the planar root's ``x, y, theta``,
+    which take none (``inputs`` are the others), and ``J`` ends with the three rolling
+    rows ``J_n`` (``lambda_n`` in N, docs/guide/wheeled-base.md) under the surface's,
+    if the tip holds one; ``h`` is the surface's alone (the rolling rows bound no
+    position)."""
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        # ``data`` is the configuration as the core reads it: ``robot:NAME`` resolved.
+        plant = data["plant"]
         self.plant = plant
-        self.model = _core.RigidBodyModel(
-            plant["path"], plant["tip"], plant["point"], plant["gravity"], plant["locked"]
-        )
-        self.names: tuple[str, ...] = tuple(self.model.joint_names)
+        self.names: tuple[str, ...] = tuple(_core.urdf_joint_names(data))
+        n = len(self.names)
+        self.rolling: Array | None = None
+        if (plant.get("base") or {}).get("kind", "fixed") == "differential-drive":
+            # J_n's x, y coefficients are directions on the floor, turning with theta;
+            # its other entries are constant: the core's rows at theta = 0, turned
+            self.rolling = np.asarray(json.loads(_core.urdf_base(data))["rolling"], dtype=float)
+        self.inputs: tuple[int, ...] = tuple(range(0 if self.rolling is None else 3, n))
+        self.kind = "none"
+        if not plant.get("tip"):
+            return  # a base alone: no surface
+        if self.rolling is None:
+            self.model = _core.RigidBodyModel(
+                plant["path"], plant["tip"], plant["point"], plant["gravity"], plant["locked"]
+            )
+        else:
+            self.model = _core.urdf_robot(data)[0]  # with the planar root in front
         surface = dict(plant["surface"])
         self.kind = surface.get("kind", "plane")
         if self.kind == "plane":
@@ -74,6 +97,8 @@ class UrdfTerms:
             self.position = np.asarray(surface["position"], dtype=float)
 
     def h(self, q: Array) -> Array:
+        if self.kind == "none":
+            return np.zeros(0)
         p = self.model.tip_position(q)
         if self.kind == "plane":
             return np.array([self.normal @ p - self.offset])
@@ -82,6 +107,15 @@ class UrdfTerms:
         return np.asarray(p - self.position, dtype=float)
 
     def jacobian(self, q: Array) -> Array:
+        rows = [self._surface_jacobian(q)] if self.kind != "none" else []
+        if self.rolling is not None:
+            c, s = math.cos(q[2]), math.sin(q[2])
+            rolling = self.rolling.copy()
+            rolling[:, :2] = self.rolling[:, :2] @ np.array([[c, s], [-s, c]])
+            rows.append(rolling)
+        return np.vstack(rows)
+
+    def _surface_jacobian(self, q: Array) -> Array:
         jp = self.model.tip_jacobian(q)
         if self.kind == "plane":
             return np.asarray(self.normal @ jp, dtype=float)[None, :]
@@ -99,8 +133,8 @@ SUPPORTED = ("two-link-circle", "urdf")
 
 def terms_for(config: Config) -> ConstraintTerms:
     """The constraint of ``config``'s plant; :class:`ConfigError` for a kind not
-    in :data:`SUPPORTED` (its inputs must be joint torques and its constraint
-    holonomic)."""
+    in :data:`SUPPORTED` (its inputs must be joint torques: on every coordinate, or
+    on all but a rolling base's ``x, y, theta``)."""
     plant = config.plant
     kind = getattr(plant, "kind", "python")
     if isinstance(plant, TwoLinkCircle):
@@ -108,7 +142,7 @@ def terms_for(config: Config) -> ConstraintTerms:
     if kind == "urdf":
         data = config._for_core()
         _core.validate(data)
-        return UrdfTerms(data["plant"])
+        return UrdfTerms(data)
     raise ConfigError.at(
         "plant.kind",
         f"{kind!r}: a host bridge knows the constraint of {', '.join(SUPPORTED)} plants",

@@ -134,7 +134,7 @@ def urdf_joint_names(config: dict[str, Any] | str) -> list[str]:
 
 def urdf_base(config: dict[str, Any] | str) -> str:
     """A URDF plant's differential-drive base as JSON (wheels, sign, radius, track, mid, axle,
-    outputs)."""
+    outputs, rolling: the rolling rows J_n at theta = 0)."""
 
 def urdf_joints(config: dict[str, Any] | str) -> tuple[list[int], list[int]]:
     """A URDF plant's (tracked, dependent) joints, as indices into q."""

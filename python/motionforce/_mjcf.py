@@ -5,6 +5,7 @@ file, with its tip held on the plane by a contact. Used by
 
 from __future__ import annotations
 
+import json
 import math
 import numbers
 import xml.etree.ElementTree as ET
@@ -36,6 +37,17 @@ MAX_SUBSTEPS = 1_000_000
 SOLIMP_DEFAULTS = (0.9, 0.95, 0.001, 0.5, 2.0)
 """MuJoCo's own ``solimp`` (``dmin, dmax, width, midpoint, power``): the entries a
 shorter ``solimp`` leaves out are these."""
+
+HARD_IMPEDANCE = 0.9999
+"""``model_for``'s default impedance (``solimp``'s ``dmin`` and ``dmax``): MuJoCo's
+largest, the constraint near hard."""
+
+ROLLING_IMPEDANCE = 0.999
+"""``model_for``'s default impedance for a robot on a differential-drive base. At
+0.9999 a contact's penetration at rest is ~1e-11 m, which the tool's motion on the
+table crosses: tiago-wipe's tool, stepped every 1e-4 s, lets go of the table for one
+step in a few hundred and its force drops to 0 N. At 0.999 it rests ten times deeper
+and stays on (the force falls 0.1 % short of the rigid one)."""
 
 # MuJoCo's bounds on an impedance (mjMINIMP, mjMAXIMP): it clamps others to them.
 _MIN_IMPEDANCE, _MAX_IMPEDANCE = 1e-4, 0.9999
@@ -171,25 +183,13 @@ def _two_link(plant: TwoLinkCircle, option: str, soft: str) -> str:
 </mujoco>"""
 
 
-def _urdf(
-    plant: dict[str, Any], timestep: float, integrator: str, solref: Any, solimp: Any
-) -> mujoco.MjModel:
-    """The robot as MuJoCo reads its URDF (meshes left out: the plant has no
-    collisions but the tip's; fixed links kept as bodies, so the tip's frame is
-    there), no joint damping, friction or armature (the plant has none), gravity
-    the plant's, a motor on each moving joint, and the plane as a frictionless
-    contact with a sphere of :data:`TIP_RADIUS` about the tip point."""
-    surface = plant["surface"]
-    if surface.get("kind", "plane") != "plane":
-        raise ConfigError.at(
-            "plant.surface.kind",
-            f"{surface.get('kind')!r}: model_for makes a plane; for another surface build "
-            "the MuJoCo model yourself and name its constraint to the Bridge",
-        )
-    if plant.get("locked"):
-        raise ConfigError.at(
-            "plant.locked", "model_for keeps every joint of the URDF moving; lock none"
-        )
+def _urdf_spec(plant: dict[str, Any]) -> Any:
+    """The robot's URDF as MuJoCo reads it, meshes and collisions left out (the plant
+    has none), fixed links kept as bodies (the tip's frame is one). A welded link whose
+    inertia is no physical one (a negative principal moment, as TIAGo's antennas of
+    1e-6 kg have), which MuJoCo refuses and the core has judged negligible against
+    the moving body it is welded to, gets the isotropic inertia of the mean of its
+    principal moments' sizes."""
     try:
         root = ET.fromstring(read_urdf(plant["path"]))
     except ET.ParseError as e:
@@ -202,30 +202,138 @@ def _urdf(
     ET.SubElement(
         ext,
         "compiler",
-        {"fusestatic": "false", "balanceinertia": "false", "inertiafromgeom": "false"},
+        {"fusestatic": "true", "balanceinertia": "false", "inertiafromgeom": "false"},
     )
     spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
-    spec.option.timestep = timestep
-    spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator}")
-    spec.option.gravity = plant["gravity"]
+    for body in spec.bodies:
+        full = np.asarray(body.fullinertia, dtype=float)
+        if not np.isfinite(full).all():
+            continue
+        i = np.array(
+            [[full[0], full[3], full[4]], [full[3], full[1], full[5]], [full[4], full[5], full[2]]]
+        )
+        moments = np.linalg.eigvalsh(i)
+        if moments[0] <= 0.0:
+            mean = float(np.mean(np.abs(moments)))
+            body.fullinertia = [mean, mean, mean, 0.0, 0.0, 0.0]
+    return spec
+
+
+def _lock(spec: Any, locked: dict[str, float]) -> None:
+    """The ``locked`` joints (name: rad or m) welded where the plant holds them: each
+    joint removed and its body moved to the joint's value, so its link is part of its
+    parent as in the plant."""
+    for name, value in locked.items():
+        joint = spec.joint(name)
+        if joint is None:
+            raise ConfigError.at(f"plant.locked.{name}", "is no joint of the URDF")
+        body = joint.parent
+        quat = np.asarray(body.quat, dtype=float)
+        axis = np.asarray(joint.axis, dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        shift = np.zeros(3)
+        if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+            turn = np.zeros(4)
+            mujoco.mju_axisAngle2Quat(turn, axis, float(value))
+            # about the joint's point p: the body's origin goes to p - R p
+            pivot = np.asarray(joint.pos, dtype=float)
+            turned = np.zeros(3)
+            mujoco.mju_rotVecQuat(turned, pivot, turn)
+            mujoco.mju_rotVecQuat(shift, pivot - turned, quat)
+            new = np.zeros(4)
+            mujoco.mju_mulQuat(new, quat, turn)
+            body.quat = new
+        else:
+            mujoco.mju_rotVecQuat(shift, axis * float(value), quat)
+        body.pos = np.asarray(body.pos, dtype=float) + shift
+        spec.delete(joint)
+
+
+FLOOR, TABLE = 1, 2
+"""The contact bits (``contype``, ``conaffinity``): the wheels touch the floor only,
+the tip the table only (a plane is a half-space: the table's would hold every body
+beneath it)."""
+
+WHEEL_HALF_WIDTH = 0.02
+"""Half the width (m) of a wheel's ellipsoid, along its axle: it only draws the wheel
+(one point of its mid-plane touches the floor)."""
+
+
+def _rolling_base(
+    spec: Any, data: dict[str, Any], contact: dict[str, Any]
+) -> tuple[list[str], float]:
+    """The differential-drive base: the root link on slides along the floor's ``x``,
+    ``y`` and ``z`` and a hinge ``theta`` about ``z`` (the plant's ``x, y, theta``;
+    ``z`` is MuJoCo's alone: the wheels' contacts hold the base up, and with no hinge
+    about the floor's ``x``, ``y`` axes nothing tips it, as in the plant's planar root,
+    so the casters need no contact); each wheel a cylinder of the base's radius about
+    its joint's axis, with friction on the floor plane (``condim = 3``), so that
+    rolling without slipping comes from the contact. Returns the wheels' joint names
+    (left, right) and their radius (m)."""
+    info = json.loads(_core.urdf_base(data))
+    names = _core.urdf_joint_names(data)
+    root = spec.worldbody.first_body()
+    for name, kind, axis in (
+        (names[0], mujoco.mjtJoint.mjJNT_SLIDE, [1.0, 0.0, 0.0]),
+        (names[1], mujoco.mjtJoint.mjJNT_SLIDE, [0.0, 1.0, 0.0]),
+        ("z", mujoco.mjtJoint.mjJNT_SLIDE, [0.0, 0.0, 1.0]),
+        (names[2], mujoco.mjtJoint.mjJNT_HINGE, [0.0, 0.0, 1.0]),
+    ):
+        root.add_joint(name=name, type=kind, axis=axis)
+    radius = float(info["radius"])
+    friction = {**contact, "condim": 3, "friction": [1.0, 0.005, 0.0001]}
+    wheels = [names[k] for k in info["wheels"]]
+    for wheel in wheels:
+        joint = spec.joint(wheel)
+        quat = np.zeros(4)
+        axis = np.asarray(joint.axis, dtype=float)
+        mujoco.mju_quatZ2Vec(quat, axis / np.linalg.norm(axis))
+        joint.parent.add_geom(
+            name=wheel,
+            type=mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+            size=[radius, radius, WHEEL_HALF_WIDTH],
+            pos=joint.pos,
+            quat=quat,
+            contype=FLOOR,
+            conaffinity=0,
+            **friction,
+        )
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 1],
+        contype=0,
+        conaffinity=FLOOR,
+        **friction,
+    )
+    return wheels, radius
+
+
+def _tip_contact(spec: Any, plant: dict[str, Any], contact: dict[str, Any]) -> None:
+    """The plane as a frictionless contact (``condim = 1``) of a sphere of
+    :data:`TIP_RADIUS` about the tip point with the plane geom ``surface``, laid
+    :data:`TIP_RADIUS` below the surface."""
+    surface = plant["surface"]
+    if surface.get("kind", "plane") != "plane":
+        raise ConfigError.at(
+            "plant.surface.kind",
+            f"{surface.get('kind')!r}: model_for makes a plane; for another surface build "
+            "the MuJoCo model yourself and name its constraint to the Bridge",
+        )
     tip = spec.body(plant["tip"])
     if tip is None:
         raise ConfigError.at("plant.tip", f"{plant['tip']!r} is no link of the URDF")
-    for joint in spec.joints:
-        joint.damping = np.zeros_like(np.asarray(joint.damping))
-        joint.frictionloss = 0.0
-        joint.armature = 0.0
-        motor = spec.add_actuator(name=joint.name, target=joint.name)
-        motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
     normal = direction(surface.get("normal", [0.0, 0.0, 1.0]))
     offset = float(surface.get("offset", 0.0))
-    contact = {"condim": 1, "solref": solref, "solimp": solimp}
+    frictionless = {**contact, "condim": 1}
     tip.add_geom(
         name="tip",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[TIP_RADIUS, 0, 0],
         pos=plant["point"],
-        **contact,
+        contype=TABLE,
+        conaffinity=0,
+        **frictionless,
     )
     # A plane geom faces along its local z axis: the rotation taking z to the normal.
     quat = np.zeros(4)
@@ -236,9 +344,50 @@ def _urdf(
         size=[0, 0, 1],
         pos=(offset - TIP_RADIUS) * normal,
         quat=quat,
-        **contact,
+        contype=0,
+        conaffinity=TABLE,
+        **frictionless,
     )
-    return spec.compile()
+
+
+def _urdf(
+    data: dict[str, Any], timestep: float, integrator: str, solref: Any, solimp: Any
+) -> mujoco.MjModel:
+    """The robot as MuJoCo reads its URDF (:func:`_urdf_spec`), its locked joints
+    welded (:func:`_lock`), no joint damping, friction, armature or limits (the plant
+    has none), gravity the plant's, a motor on each moving joint; a tip on a plane
+    (:func:`_tip_contact`); a differential-drive base on its wheels
+    (:func:`_rolling_base`), the floor laid where the wheels touch it at ``qpos0``."""
+    plant = data["plant"]
+    spec = _urdf_spec(plant)
+    spec.option.timestep = timestep
+    spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator}")
+    spec.option.gravity = plant["gravity"]
+    _lock(spec, plant.get("locked") or {})
+    for joint in spec.joints:
+        joint.damping = np.zeros_like(np.asarray(joint.damping))
+        joint.frictionloss = 0.0
+        joint.armature = 0.0
+        joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        motor = spec.add_actuator(name=joint.name, target=joint.name)
+        motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    contact = {"solref": solref, "solimp": solimp}
+    rolling = (plant.get("base") or {}).get("kind", "fixed") == "differential-drive"
+    floor = _rolling_base(spec, data, contact) if rolling else None
+    if plant.get("tip"):
+        _tip_contact(spec, plant, contact)
+    model = spec.compile()
+    if floor is not None:
+        # the floor touches the wheels at qpos0: their centres' height less the radius
+        probe = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, probe)
+        wheels, radius = floor
+        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in wheels]
+        height = float(np.mean(probe.xanchor[ids, 2]))
+        model.geom_pos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"), 2] = (
+            height - radius
+        )
+    return model
 
 
 def model_for(
@@ -247,14 +396,28 @@ def model_for(
     timestep: float | None = None,
     integrator: str = "RK4",
     solref: tuple[float, float] | None = None,
-    solimp: tuple[float, ...] = (0.9999, 0.9999, 0.001, 0.5, 2.0),
+    solimp: tuple[float, ...] | None = None,
 ) -> mujoco.MjModel:
     """A MuJoCo model of ``config``'s plant, made from the same description: the
     two-link arm on its circle (kind ``two-link-circle``: joints ``q1``, ``q2``,
     the circle a joint equality named ``circle``) or a URDF robot (kind ``urdf``:
     its joints by their URDF names, the plane a contact of the geom ``tip`` with
     the geom ``surface``). Each moving joint has a motor of gear 1 named after
-    it, so ``data.ctrl`` is the plant's torque.
+    it, so ``data.ctrl`` is the plant's torque; locked joints are welded where the
+    plant holds them.
+
+    A URDF robot on a differential-drive base (``[plant.base]``) stands on the floor
+    plane ``floor`` on its two wheels, each an ellipsoid of the base's radius in the
+    wheel's plane (one point below its centre touches the floor: a lying cylinder
+    touches it at both rims, which scrub against each other when the base turns)
+    with friction (``condim = 3``, coefficient 1), so the wheels roll without
+    slipping by their contact, not by an equality. The root link moves on slides
+    ``x``, ``y``, ``z`` and a hinge ``theta`` about the vertical: ``x, y, theta`` are
+    the plant's planar root, ``z`` MuJoCo's alone (the wheels hold the base up), and
+    with no hinge about a horizontal axis the base cannot tip, so the casters need no
+    contact, as in the plant, whose planar root carries the weight. A tip on a plane
+    (``[plant.surface]``) touches it as for a fixed base; the table touches the tip
+    only, the floor the wheels only.
 
     ``timestep`` (s) is MuJoCo's step; default the configuration's ``dt``; it must
     divide the control period into at most :data:`MAX_SUBSTEPS` steps.
@@ -265,7 +428,8 @@ def model_for(
     ``width`` >= 0, ``midpoint`` from 0 to 1, ``power`` >= 1), the rest MuJoCo's
     defaults (:data:`SOLIMP_DEFAULTS`). The defaults make the constraint near hard: a
     time constant of twice the step (the stiffest MuJoCo allows), critical damping,
-    and an impedance of 0.9999. A bad keyword raises :class:`ConfigError` naming it."""
+    and an impedance of 0.9999 (0.999 on a rolling base, :data:`ROLLING_IMPEDANCE`).
+    A bad keyword raises :class:`ConfigError` naming it."""
     if not isinstance(config, Config):
         raise ConfigError.at("config", f"expected a Config, got {type(config).__name__}")
     config.validate()
@@ -282,8 +446,12 @@ def model_for(
             "integrator", f"{integrator!r}: one of RK4, Euler, implicit, implicitfast"
         )
     ref = (2 * step, 1.0) if solref is None else _solref(solref)
-    imp = _solimp(solimp)
     plant = config.plant
+    if solimp is None:
+        rolling = getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed"
+        d = ROLLING_IMPEDANCE if rolling else HARD_IMPEDANCE
+        solimp = (d, d, 0.001, 0.5, 2.0)
+    imp = _solimp(solimp)
     try:
         if isinstance(plant, TwoLinkCircle):
             option = f'timestep="{_number(step)}" integrator="{integrator}"'
@@ -292,7 +460,7 @@ def model_for(
         if getattr(plant, "kind", None) == "urdf":
             data = config._for_core()
             _core.validate(data)  # the core names a key it refuses
-            return _urdf(data["plant"], step, integrator, list(ref), list(imp))
+            return _urdf(data, step, integrator, list(ref), list(imp))
     except ValueError as e:
         if isinstance(e, ConfigError):
             raise

@@ -209,8 +209,11 @@ class Bridge:
 
     - ``joints``: the model's joint names, one per coordinate of the plant, in the
       plant's order; default the plant's own names (``q1``, ``q2`` for the
-      two-link arm, the URDF's moving joints). Each must be a hinge or a slide
-      joint of the model; extra joints of the model are left alone.
+      two-link arm, the URDF's moving joints, behind ``x``, ``y``, ``theta`` on a
+      differential-drive base). Each must be a hinge or a slide joint of the model;
+      extra joints of the model (such as :func:`model_for`'s vertical slide ``z``
+      of a wheeled base) are left alone. The torque drives the joints that take one:
+      every joint, or all but a wheeled base's ``x``, ``y``, ``theta``.
     - ``constraint``: the rows of MuJoCo's constraint force that are the plant's
       constraint: the name of an equality constraint, or of a geom (its
       contacts); default every equality constraint and contact.
@@ -267,6 +270,8 @@ class Bridge:
         self.joints = self._map_joints(names)
         self._qadr = np.array([model.jnt_qposadr[j] for j in self.joints])
         self._dofadr = np.array([model.jnt_dofadr[j] for j in self.joints])
+        # the coordinates that take a torque: all, or all but a rolling base's x, y, theta
+        self._inputs = np.array(self.terms.inputs, dtype=int)
         self.period = config.control_period
         self.substeps = substeps_for(
             float(model.opt.timestep), self.period, "model.opt.timestep", InputError
@@ -340,14 +345,23 @@ class Bridge:
                 "actuation", f"{actuation!r}: one of 'auto', 'ctrl', 'qfrc_applied'"
             )
         model = self.model
-        motors = [-1] * len(self.joints)
+        driven = [self.joints[i] for i in self._inputs]
+        motors = [-1] * len(driven)
         for a in range(model.nu):
             if int(model.actuator_trntype[a]) not in _JOINT_TRANSMISSIONS:
                 continue
             j = int(model.actuator_trnid[a, 0])
             if j not in self.joints:
                 continue  # it drives a joint the bridge leaves to MuJoCo
-            i = self.joints.index(j)
+            if j not in driven:
+                # a rolling base's x, y, theta: the plant pushes nothing along them
+                raise InputError.at(
+                    "actuation",
+                    f"actuator {self._describe(a)} drives a coordinate the plant's torque "
+                    "does not (a rolling base's x, y, theta move by the wheels' contacts); "
+                    "remove it from the model",
+                )
+            i = driven.index(j)
             bias = int(model.actuator_biastype[a])
             if bias != int(mujoco.mjtBias.mjBIAS_NONE) and (
                 bias != int(mujoco.mjtBias.mjBIAS_AFFINE)
@@ -370,7 +384,7 @@ class Bridge:
             actuation = "ctrl" if min(motors) >= 0 else "qfrc_applied"
         if actuation == "qfrc_applied":
             return actuation, np.ones(len(motors)), np.array([], dtype=int)
-        missing = [model.joint(j).name for j, a in zip(self.joints, motors, strict=True) if a < 0]
+        missing = [model.joint(j).name for j, a in zip(driven, motors, strict=True) if a < 0]
         if missing:
             others = [self._describe(a) for a in range(model.nu) if a not in motors]
             raise InputError.at(
@@ -475,16 +489,18 @@ class Bridge:
         return data.qpos[self._qadr].copy(), data.qvel[self._dofadr].copy()
 
     def apply(self, data: Any, tau: Any) -> None:
-        """Writes the torque (one finite value per mapped joint, N m or N): ``data.ctrl``
-        of the motors, or ``qfrc_applied``."""
+        """Writes the torque (one finite value per mapped joint that takes one, N m or
+        N: every joint, or all but a rolling base's ``x, y, theta``): ``data.ctrl`` of
+        the motors, or ``qfrc_applied``."""
         self._check_data(data)
         try:
             value = np.asarray(tau, dtype=float)
         except (TypeError, ValueError):
             value = None
-        if value is None or value.shape != (len(self.joints),) or not np.isfinite(value).all():
+        m = len(self._inputs)
+        if value is None or value.shape != (m,) or not np.isfinite(value).all():
             raise InputError.at(
-                "tau", f"{tau!r}: {len(self.joints)} finite numbers, one per mapped joint"
+                "tau", f"{tau!r}: {m} finite numbers, one per mapped joint that takes a torque"
             )
         self._apply(data, value)
 
@@ -492,7 +508,7 @@ class Bridge:
         if self.actuation == "ctrl":
             data.ctrl[self._actuators] = value / self._gain
         else:
-            data.qfrc_applied[self._dofadr] = value
+            data.qfrc_applied[self._dofadr[self._inputs]] = value
 
     def sense(self, data: Any) -> tuple[float, Array, Array, Array]:
         """``mj_forward`` under the torque held now, then ``(t, q, q', lambda)``

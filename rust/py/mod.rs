@@ -622,7 +622,9 @@ mod _core {
     /// `wheels` (left, right: indices into `q`), `sign` (each wheel axis's
     /// sign along the axle), `radius` and `track` (m), `mid` (the axle's
     /// midpoint in the root link's frame, m), `axle` (its unit direction,
-    /// right wheel to left) and `outputs` (per output `z_j`, its index in `q`).
+    /// right wheel to left), `outputs` (per output `z_j`, its index in `q`) and
+    /// `rolling` (the rolling rows `J_n` at `theta = 0`, 3 lists of `n`: a host
+    /// turns their `x, y` columns with the heading, the rest is constant).
     #[pyfunction]
     fn urdf_base(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<String> {
         let cfg = parse(py, config)?;
@@ -642,6 +644,10 @@ mod _core {
             (*plant.drive(), plant.outputs())
         };
         let d = &d;
+        let n = table.model().map_err(|e| err(py, &e))?.nq();
+        let mut rolling = nalgebra::DMatrix::zeros(3, n);
+        d.constraint_into(0.0, 1.0, &mut rolling);
+        let rows: Vec<Vec<f64>> = rolling.row_iter().map(|r| r.iter().copied().collect()).collect();
         let json = serde_json::json!({
             "wheels": d.wheels,
             "sign": d.sign,
@@ -650,6 +656,7 @@ mod _core {
             "mid": [d.mid.x, d.mid.y],
             "axle": [d.u.x, d.u.y],
             "outputs": outputs,
+            "rolling": rows,
         });
         Ok(json.to_string())
     }

@@ -1,0 +1,159 @@
+"""The controller driving MuJoCo models of TIAGo on its wheels, made by model_for:
+the wheels roll on the floor by their contacts' friction, and the base follows the
+path of the library's own run; the mixed plant's tool holds the table as the
+library's does."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import warnings
+from functools import cache
+
+import numpy as np
+import pytest
+
+import motionforce as mf
+from motionforce import _core, _mjcf, robots
+
+mujoco = pytest.importorskip("mujoco")
+mfm = pytest.importorskip("motionforce.mujoco")
+
+TIAGO = "tiago_description/robots/tiago.urdf"
+
+
+def _has_tiago() -> bool:
+    try:
+        return (robots.folder() / TIAGO).is_file()
+    except mf.MotionForceError:
+        return False
+
+
+needs_tiago = pytest.mark.skipif(
+    not _has_tiago(), reason="the robots extra (example-robot-data) is not installed"
+)
+
+
+def quiet_run(run, *args):
+    """A run whose controller's drift record and stiffness warnings are not what
+    is tested (MuJoCo's contacts give by their softness)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mf.ConstraintDriftWarning)
+        warnings.simplefilter("ignore", mf.StiffnessWarning)
+        return run(*args)
+
+
+@cache
+def tiago_base():
+    """tiago-base over 10 s, sampled at its 1 kHz control period: MuJoCo's run (RK4 at
+    the configuration's dt, 5e-4 s), the library's sampled run and its continuous
+    one (the scenario as it is)."""
+    cfg = mf.scenario("tiago-base").replace(duration=10.0)
+    sampled = cfg.replace(mode="sampled")
+    mj = quiet_run(mfm.simulate, mfm.model_for(sampled), sampled)
+    return mj, quiet_run(mf.simulate, sampled), quiet_run(mf.simulate, cfg)
+
+
+@needs_tiago
+def test_tiago_base_in_mujoco_follows_the_librarys_path_within_a_centimetre():
+    mj, lib, continuous = tiago_base()
+    assert np.array_equal(mj.t, lib.t)
+    # measured: 1.6e-4 m at 10 s (the wheels' contacts creep by their softness)
+    assert np.max(np.linalg.norm(mj.q[:, :2] - lib.q[:, :2], axis=1)) < 0.01
+    assert np.max(np.abs(mj.q[:, 2] - lib.q[:, 2])) < 1e-3
+    # the continuous run records every 20 steps of 5e-4 s, the sampled every 20
+    # periods of 1e-3 s: every other row of the first is a row of the second
+    same = continuous.q[::2]
+    assert np.allclose(continuous.t[::2], mj.t, rtol=0, atol=1e-12)
+    assert np.max(np.linalg.norm(mj.q[:, :2] - same[:, :2], axis=1)) < 0.01
+    # the base has moved: a good part of the circle
+    assert np.linalg.norm(mj.q[-1, :2]) > 1.0
+
+
+@needs_tiago
+def test_tiago_base_in_mujoco_rolls_without_slipping_by_contact():
+    mj, lib, _ = tiago_base()
+    # |J_n q'| of the plant's rolling rows along MuJoCo's run: the contacts' creep,
+    # measured up to 2.3e-5 m/s
+    assert np.max(mj.residual) < 1e-4
+    # the ground's forces converted from the contacts: the lateral one on the axle,
+    # M v^2 / R ~ 2.8 N at 0.2 m/s on the circle, as the library's, before the
+    # sampled loop's held torque chatters at 8.7 s (both hosts)
+    settled = (mj.t > 4.0) & (mj.t < 8.0)
+    assert np.max(np.abs(mj.lam[settled, 0] - lib.lam[settled, 0])) < 0.05
+
+
+@needs_tiago
+def test_tiago_wipe_in_mujoco_holds_the_table_as_the_library():
+    """1.5 s of tiago-wipe sampled at its dt (1e-4 s): the sampled loop at the
+    scenario's 1 kHz control period is unstable in either host (the wrist's light
+    links: docs/theory.md, the stiffness ratio), so the period is the step."""
+    cfg = mf.scenario("tiago-wipe").replace(
+        mode="sampled", control_period=1e-4, duration=1.5, record_every=100
+    )
+    mj = quiet_run(mfm.simulate, mfm.model_for(cfg), cfg)
+    lib = quiet_run(mf.simulate, cfg)
+    # measured: the base's path within 2.1e-7 m, its heading 3.8e-6 rad
+    assert np.max(np.linalg.norm(mj.q[:, :2] - lib.q[:, :2], axis=1)) < 1e-5
+    assert np.max(np.abs(mj.q[:, 2] - lib.q[:, 2])) < 1e-4
+    # the normal force after the first second: 9.98 to 10.15 N in both, within
+    # 0.02 N of the library's (the soft contact's 0.1 % and the wheels' give)
+    after = mj.t >= 1.0
+    assert np.count_nonzero(after) > 10
+    assert np.max(np.abs(mj.lam[after, 0] - lib.lam[after, 0])) < 0.05
+    assert np.min(mj.lam[after, 0]) > 9.5
+    # and the ground's forces on the wheels within 0.05 N
+    assert np.max(np.abs(mj.lam[after, 1:] - lib.lam[after, 1:])) < 0.1
+
+
+@needs_tiago
+def test_locked_joints_are_welded_where_the_plant_holds_them():
+    """TIAGo's torso (a slide) and arm_4_joint (a hinge) locked away from 0: MuJoCo's
+    hand is where the library's kinematics with those joints held put it."""
+    path = str(robots.folder() / TIAGO)
+    locked = {"torso_lift_joint": 0.15, "arm_4_joint": 0.8, "arm_6_joint": -0.5}
+    robot = _core.RigidBodyModel(path, "hand_tool_link", None, None, locked)
+    spec = _mjcf._urdf_spec({"path": path})
+    spec.body("hand_tool_link").add_site(name="probe")
+    _mjcf._lock(spec, locked)
+    model = spec.compile()
+    names = [model.joint(j).name for j in range(model.njnt)]
+    assert not set(locked) & set(names)
+    data = mujoco.MjData(model)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "probe")
+    adr = [model.jnt_qposadr[names.index(name)] for name in robot.joint_names]
+    for k in range(3):
+        q = 0.3 * np.sin(np.arange(robot.nq) + k)
+        data.qpos[adr] = q
+        mujoco.mj_kinematics(model, data)
+        assert np.allclose(data.site_xpos[site], robot.tip_position(q), atol=1e-12)
+
+
+def urdf_without_left_wheel_collision(tmp_path):
+    text = (robots.folder() / TIAGO).read_text()
+    start = text.index('<link name="wheel_left_link">')
+    end = text.index("</link>", start)
+    link = re.sub(r"<collision>.*?</collision>", "", text[start:end], flags=re.S)
+    path = tmp_path / "tiago.urdf"
+    path.write_text(text[:start] + link + text[end:])
+    return path
+
+
+@needs_tiago
+def test_a_wheel_without_a_cylinder_or_radius_is_refused_by_name(tmp_path):
+    cfg = mf.scenario("tiago-base")
+    path = urdf_without_left_wheel_collision(tmp_path)
+    bare = cfg.replace(plant=dataclasses.replace(cfg.plant, path=str(path)))
+    with pytest.raises(mf.ConfigError) as info:
+        mfm.model_for(bare)
+    assert info.value.field == "plant.base.radius"
+    # given, the radius is the wheels'
+    given = dataclasses.replace(bare.plant.base, radius=0.0985)
+    model = mfm.model_for(bare.replace(plant=dataclasses.replace(bare.plant, base=given)))
+    wheel = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wheel_left_joint")
+    assert model.geom_size[wheel, 0] == 0.0985
+    for key, value in (("radius", -0.1), ("track", 0.0), ("left", "torso_lift_joint")):
+        bad = dataclasses.replace(cfg.plant.base, **{key: value})
+        with pytest.raises(mf.ConfigError) as info:
+            mfm.model_for(cfg.replace(plant=dataclasses.replace(cfg.plant, base=bad)))
+        assert info.value.field.startswith("plant."), info.value.field
