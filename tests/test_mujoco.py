@@ -84,7 +84,7 @@ def test_the_ur5_on_its_table_in_mujoco_tracks_as_the_sampled_simulation():
     # MuJoCo's contact is soft: the tool sinks into the table by the residual
     # (at most 1.1e-8 m with model_for's near-hard solref, solimp), and the
     # joints move by that over the tip's lever (~0.1-0.5 m), ~1e-7 rad. The
-    # tolerance allows a hundred times that: measured 6.8e-7 rad, 2.4e-3 N.
+    # tolerance allows a hundred times that: measured 6.9e-7 rad, 2.3e-3 N.
     assert np.max(mj.residual) < 1e-6
     assert np.max(np.abs(mj.q - lib.q)) < 1e-5
     assert np.max(np.abs(mj.lam - lib.lam)) < 0.01
@@ -344,7 +344,7 @@ def test_model_for_lays_the_plane_along_the_configured_normal(normal):
 
 @needs_ur5
 def test_the_ur5_on_a_tilted_table_in_mujoco_tracks_as_the_sampled_simulation():
-    """The table tilted about x by atan(0.1); measured 7.4e-7 rad and 2.4e-3 N, as on
+    """The table tilted about x by atan(0.1); measured 7.5e-7 rad and 2.2e-3 N, as on
     the level table (a plane left level gives 2.4 rad)."""
     cfg = ur5_on_its_table(2.0)
     tip = _core.RigidBodyModel(str(robots.path("ur5")), "tool0").tip_position(Q0)

@@ -42,12 +42,14 @@ HARD_IMPEDANCE = 0.9999
 """``model_for``'s default impedance (``solimp``'s ``dmin`` and ``dmax``): MuJoCo's
 largest, the constraint near hard."""
 
-ROLLING_IMPEDANCE = 0.999
-"""``model_for``'s default impedance for a robot on a differential-drive base. At
-0.9999 a contact's penetration at rest is ~1e-11 m, which the tool's motion on the
-table crosses: tiago-wipe's tool, stepped every 1e-4 s, lets go of the table for one
-step in a few hundred and its force drops to 0 N. At 0.999 it rests ten times deeper
-and stays on (the force falls 0.1 % short of the rigid one)."""
+ROLLING_IMPEDANCE = 0.99
+"""``model_for``'s default impedance for a robot on a differential-drive base. A
+contact's penetration at rest is about ``(1 - d)`` times the step's own scale (1e-11
+m at 0.9999), and the tool's motion on the table crosses so shallow a rest:
+tiago-wipe's tool, stepped every 1e-4 s, lets go of the table for one step in a few
+hundred at 0.9999 (its force drops to 0 N, then overshoots to 15 N), and still once
+in 3 s at 0.999. At 0.99 it stays on over the scenario's 10 s, its force within
+0.009 N of the library's (the force loop meets the contact's give)."""
 
 # MuJoCo's bounds on an impedance (mjMINIMP, mjMAXIMP): it clamps others to them.
 _MIN_IMPEDANCE, _MAX_IMPEDANCE = 1e-4, 0.9999
@@ -409,7 +411,8 @@ def model_for(
     A URDF robot on a differential-drive base (``[plant.base]``) stands on the floor
     plane ``floor`` on its two wheels, each an ellipsoid of the base's radius in the
     wheel's plane (one point below its centre touches the floor: a lying cylinder
-    touches it at both rims, which scrub against each other when the base turns)
+    touches it at both rims, which scrub against each other when the base turns; with
+    the file's 4 cm cylinders tiago-base ends 0.45 m off the library's path in 10 s)
     with friction (``condim = 3``, coefficient 1), so the wheels roll without
     slipping by their contact, not by an equality. The root link moves on slides
     ``x``, ``y``, ``z`` and a hinge ``theta`` about the vertical: ``x, y, theta`` are
@@ -428,7 +431,7 @@ def model_for(
     ``width`` >= 0, ``midpoint`` from 0 to 1, ``power`` >= 1), the rest MuJoCo's
     defaults (:data:`SOLIMP_DEFAULTS`). The defaults make the constraint near hard: a
     time constant of twice the step (the stiffest MuJoCo allows), critical damping,
-    and an impedance of 0.9999 (0.999 on a rolling base, :data:`ROLLING_IMPEDANCE`).
+    and an impedance of 0.9999 (0.99 on a rolling base, :data:`ROLLING_IMPEDANCE`).
     A bad keyword raises :class:`ConfigError` naming it."""
     if not isinstance(config, Config):
         raise ConfigError.at("config", f"expected a Config, got {type(config).__name__}")
