@@ -23,9 +23,10 @@ link fixed) and of generated serial chains of as many joints.
   (MuJoCo's equality constraints act through its solver's soft impedance, not as
   the exact ``h(q) = 0`` here), so it does less per step than the others.
 
-- ``--tiago-wipe``: one RK4 step of the scenario tiago-wipe (its continuous loop)
-  against ``mj_step`` with RK4 on ``motionforce.mujoco.model_for``'s model of it,
-  which holds the wheels on the floor and the tool on the table by contacts.
+- ``--tiago-wipe``: one RK4 step of the scenario tiago-wipe (``Simulator.step`` with
+  one step per control period: the controller and the plant) against ``mj_step``
+  with RK4 on ``motionforce.mujoco.model_for``'s model of it, which holds the wheels
+  on the floor and the tool on the table by contacts.
 
 - The sweep: each robot of :data:`ROBOT_SWEEP` holds its tip (a hand, a foot or a
   tool) on the horizontal plane through its start under the same law, from
@@ -455,28 +456,35 @@ def interleaved(runs: dict[str, Callable[[], object]], repeat: int) -> dict[str,
 
 def tiago_wipe(steps: int, repeat: int) -> None:
     """One RK4 step of tiago-wipe (base, torso, 7-joint arm; the table's constraint
-    and the three rolling ones) in the library, the continuous loop as the scenario
-    runs it, against ``mj_step`` with RK4 at the same step on the model
-    :func:`motionforce.mujoco.model_for` makes of it (the wheels on the floor and the
-    tool on the table by contact), the library's torques replayed as its controls."""
+    and the three rolling ones) in the library, through the stepping API with one
+    step per control period (``control_period = dt``, the controller and one RK4
+    step of the plant, the scenario's recording), against ``mj_step`` with RK4 at the
+    same step on the model :func:`motionforce.mujoco.model_for` makes of it (the
+    wheels on the floor and the tool on the table by contact), the library's torques
+    replayed as its controls. Building either is left out of the time."""
     import mujoco
 
     from motionforce import mujoco as mfm
     from motionforce.config import initial_state
 
     cfg = mf.scenario("tiago-wipe")
-    cfg = cfg.replace(duration=steps * cfg.dt, record_every=1, signals=["q", "tau"])
-    result = mf.simulate(cfg)
+    cfg = cfg.replace(mode="sampled", control_period=cfg.dt, duration=steps * cfg.dt)
+    sim = mf.Simulator(cfg)
+    torques = mf.simulate(cfg.replace(record_every=1, signals=["q", "tau"])).tau[:steps]
     model = mfm.model_for(cfg)  # RK4 at the configuration's dt
     bridge = mfm.Bridge(model, cfg)
     data = mujoco.MjData(model)
     controls = []
-    for tau in result.tau[:steps]:
+    for tau in torques:
         bridge.apply(data, tau)
         controls.append(data.ctrl.copy())
     q0, _ = initial_state(cfg.plant)
     start = data.qpos.copy()
     start[bridge._qadr] = q0
+
+    def library_run() -> None:
+        sim.reset()
+        sim.step(steps)
 
     def mujoco_run() -> None:
         mujoco.mj_resetData(model, data)
@@ -485,7 +493,7 @@ def tiago_wipe(steps: int, repeat: int) -> None:
             data.ctrl[:] = ctrl
             mujoco.mj_step(model, data)
 
-    seconds = interleaved({"motionforce": lambda: mf.simulate(cfg), "mujoco": mujoco_run}, repeat)
+    seconds = interleaved({"motionforce": library_run, "mujoco": mujoco_run}, repeat)
     per = {name: 1e6 * t / steps for name, t in seconds.items()}
     print(
         f"\ntiago-wipe, one RK4 step of {cfg.dt:g} s ({model.nv} MuJoCo degrees of freedom, "
@@ -493,6 +501,7 @@ def tiago_wipe(steps: int, repeat: int) -> None:
     )
     for name, us in per.items():
         print(f"  {name:12s} {us:9.2f}   x{us / per['motionforce']:.2f} of motionforce")
+    print(f"  mujoco / motionforce = {per['mujoco'] / per['motionforce']:.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
