@@ -275,13 +275,13 @@ def _rolling_base(
     info = json.loads(_core.urdf_base(data))
     names = _core.urdf_joint_names(data)
     root = spec.worldbody.first_body()
-    for name, kind, axis in (
+    for name, kind, along in (
         (names[0], mujoco.mjtJoint.mjJNT_SLIDE, [1.0, 0.0, 0.0]),
         (names[1], mujoco.mjtJoint.mjJNT_SLIDE, [0.0, 1.0, 0.0]),
         ("z", mujoco.mjtJoint.mjJNT_SLIDE, [0.0, 0.0, 1.0]),
         (names[2], mujoco.mjtJoint.mjJNT_HINGE, [0.0, 0.0, 1.0]),
     ):
-        root.add_joint(name=name, type=kind, axis=axis)
+        root.add_joint(name=name, type=kind, axis=along)
     radius = float(info["radius"])
     friction = {**contact, "condim": 3, "friction": [1.0, 0.005, 0.0001]}
     wheels = [names[k] for k in info["wheels"]]

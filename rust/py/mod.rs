@@ -647,7 +647,10 @@ mod _core {
         let n = table.model().map_err(|e| err(py, &e))?.nq();
         let mut rolling = nalgebra::DMatrix::zeros(3, n);
         d.constraint_into(0.0, 1.0, &mut rolling);
-        let rows: Vec<Vec<f64>> = rolling.row_iter().map(|r| r.iter().copied().collect()).collect();
+        let rows: Vec<Vec<f64>> = rolling
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect();
         let json = serde_json::json!({
             "wheels": d.wheels,
             "sign": d.sign,
