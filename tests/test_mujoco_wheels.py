@@ -154,8 +154,30 @@ def test_a_wheel_without_a_cylinder_or_radius_is_refused_by_name(tmp_path):
     model = mfm.model_for(bare.replace(plant=dataclasses.replace(bare.plant, base=given)))
     wheel = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wheel_left_joint")
     assert model.geom_size[wheel, 0] == 0.0985
-    for key, value in (("radius", -0.1), ("track", 0.0), ("left", "torso_lift_joint")):
+    # the core's own checks, before MuJoCo sees the file
+    for key, value in (
+        ("radius", -0.1),
+        ("track", 0.0),
+        ("left", "torso_lift_joint"),  # locked
+        ("right", "no_such_joint"),
+    ):
         bad = dataclasses.replace(cfg.plant.base, **{key: value})
         with pytest.raises(mf.ConfigError) as info:
             mfm.model_for(cfg.replace(plant=dataclasses.replace(cfg.plant, base=bad)))
-        assert info.value.field.startswith("plant."), info.value.field
+        assert info.value.field == f"plant.base.{key}"
+
+
+@needs_tiago
+def test_an_actuator_on_the_bases_planar_root_is_refused():
+    """x, y, theta move by the wheels' contacts; the plant's torque drives the rest."""
+    cfg = mf.scenario("tiago-base").replace(mode="sampled")
+    model = mfm.model_for(cfg)
+    assert [model.actuator(a).name for a in range(model.nu)] == [
+        "wheel_right_joint",
+        "wheel_left_joint",
+    ]
+    model.actuator_trnid[0, 0] = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "theta")
+    with pytest.raises(mf.InputError) as info:
+        mfm.Bridge(model, cfg)
+    assert info.value.field == "actuation"
+    assert "theta" in str(info.value)
