@@ -1,6 +1,7 @@
 """MuJoCo models made from a plant's own description: the two-link arm on its
 circle as MJCF written from its parameters, a URDF robot as MuJoCo reads the same
-file, with its tip held on the plane by a contact. Used by
+file, with its tip held on the plane by a contact and its differential-drive base,
+if it has one, on its wheels on a floor. Used by
 :func:`motionforce.mujoco.model_for`."""
 
 from __future__ import annotations
@@ -187,7 +188,8 @@ def _two_link(plant: TwoLinkCircle, option: str, soft: str) -> str:
 
 def _urdf_spec(plant: dict[str, Any]) -> Any:
     """The robot's URDF as MuJoCo reads it, meshes and collisions left out (the plant
-    has none), fixed links kept as bodies (the tip's frame is one). A welded link whose
+    has none), fixed links fused into the moving body they are welded to (MuJoCo's
+    ``fusestatic``: the geoms and sites added to them go along). A welded link whose
     inertia is no physical one (a negative principal moment, as TIAGo's antennas of
     1e-6 kg have), which MuJoCo refuses and the core has judged negligible against
     the moving body it is welded to, gets the isotropic inertia of the mean of its
@@ -268,8 +270,9 @@ def _rolling_base(
     ``y`` and ``z`` and a hinge ``theta`` about ``z`` (the plant's ``x, y, theta``;
     ``z`` is MuJoCo's alone: the wheels' contacts hold the base up, and with no hinge
     about the floor's ``x``, ``y`` axes nothing tips it, as in the plant's planar root,
-    so the casters need no contact); each wheel a cylinder of the base's radius about
-    its joint's axis, with friction on the floor plane (``condim = 3``), so that
+    so the casters need no contact); each wheel an ellipsoid of the base's radius in
+    the plane normal to its joint's axis, touching the floor plane at one point below
+    its centre as the plant's wheel does, with friction (``condim = 3``), so that
     rolling without slipping comes from the contact. Returns the wheels' joint names
     (left, right) and their radius (m)."""
     info = json.loads(_core.urdf_base(data))
