@@ -265,7 +265,7 @@ WHEEL_HALF_WIDTH = 0.02
 
 def _rolling_base(
     spec: Any, data: dict[str, Any], contact: dict[str, Any]
-) -> tuple[list[str], float]:
+) -> tuple[list[str], dict[str, Any]]:
     """The differential-drive base: the root link on slides along the floor's ``x``,
     ``y`` and ``z`` and a hinge ``theta`` about ``z`` (the plant's ``x, y, theta``;
     ``z`` is MuJoCo's alone: the wheels' contacts hold the base up, and with no hinge
@@ -274,7 +274,7 @@ def _rolling_base(
     the plane normal to its joint's axis, touching the floor plane at one point below
     its centre as the plant's wheel does, with friction (``condim = 3``), so that
     rolling without slipping comes from the contact. Returns the wheels' joint names
-    (left, right) and their radius (m)."""
+    (left, right) and the core's description of the base (``urdf_base``)."""
     info = json.loads(_core.urdf_base(data))
     names = _core.urdf_joint_names(data)
     root = spec.worldbody.first_body()
@@ -311,7 +311,7 @@ def _rolling_base(
         conaffinity=FLOOR,
         **friction,
     )
-    return wheels, radius
+    return wheels, info
 
 
 def _tip_contact(spec: Any, plant: dict[str, Any], contact: dict[str, Any]) -> None:
@@ -383,16 +383,34 @@ def _urdf(
         _tip_contact(spec, plant, contact)
     model = spec.compile()
     if floor is not None:
-        # the floor touches the wheels at qpos0: their centres' height less the radius
-        probe = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, probe)
-        wheels, radius = floor
-        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, w) for w in wheels]
-        height = float(np.mean(probe.xanchor[ids, 2]))
-        model.geom_pos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"), 2] = (
-            height - radius
-        )
+        # the wheels' placement reads the compiled kinematics; MuJoCo fixes a geom's
+        # frame when it compiles (a geom in its body's frame follows the body), so the
+        # places go into the spec and it compiles again
+        _place_wheels(spec, model, *floor)
+        model = spec.compile()
     return model
+
+
+def _place_wheels(spec: Any, model: Any, wheels: list[str], info: dict[str, Any]) -> None:
+    """The wheels where the plant's rolling rows have them, at ``qpos0`` of ``model``
+    (the root link on the floor's origin): each centred on its axle at ``track / 2``
+    from the axle's midpoint (the joints' origins, unless ``plant.base.track`` is
+    given), and the floor at their centres' height less the radius; set in ``spec``."""
+    probe = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, probe)
+    mid, axle = np.asarray(info["mid"], dtype=float), np.asarray(info["axle"], dtype=float)
+    half = 0.5 * float(info["track"])
+    heights = []
+    for wheel, side in zip(wheels, (1.0, -1.0), strict=True):
+        anchor = probe.xanchor[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, wheel)]
+        centre = np.append(mid + side * half * axle, anchor[2])
+        # along the axle, which the wheel turns about: its body's frame carries it
+        geom = spec.geom(wheel)
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, geom.parent.name)
+        rotation = probe.xmat[body].reshape(3, 3)
+        geom.pos = np.asarray(geom.pos, dtype=float) + rotation.T @ (centre - anchor)
+        heights.append(anchor[2])
+    spec.geom("floor").pos = [0.0, 0.0, float(np.mean(heights)) - float(info["radius"])]
 
 
 def model_for(
