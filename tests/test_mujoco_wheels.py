@@ -107,6 +107,51 @@ def test_a_base_given_its_track_radius_or_place_rolls_as_the_librarys(base, q0):
     assert np.linalg.norm(lib.q[-1, :2] - lib.q[0, :2]) > 0.3
 
 
+BOT = """<robot name="bot">
+  <link name="base"><inertial><origin xyz="-0.05 0 0.1"/><mass value="5"/>
+    <inertia ixx="0.1" iyy="0.12" izz="0.15" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="lw"><inertial><mass value="0.3"/>
+    <inertia ixx="0.001" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin rpy="1.5708 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.02"/></geometry></collision></link>
+  <link name="rw"><inertial><mass value="0.3"/>
+    <inertia ixx="0.001" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><origin rpy="1.5708 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.02"/></geometry></collision></link>
+  <joint name="lj" type="continuous"><parent link="base"/><child link="lw"/>
+    <origin xyz="0.02 0.15 0.05"/><axis xyz="0 1 0"/></joint>
+  <joint name="rj" type="continuous"><parent link="base"/><child link="rw"/>
+    <origin xyz="0.02 -0.15 0.05"/><axis xyz="0 -1 0"/></joint>
+</robot>"""
+"""A 5.6 kg robot on two wheels of 5 cm whose axes point opposite ways (the right
+one's along -y), its root link on the floor, its centre of mass behind the axle."""
+
+
+def test_a_small_robot_on_two_wheels_rolls_as_the_librarys(tmp_path):
+    """Not TIAGo: any URDF's differential-drive base, placed off the origin, on a
+    circle of 0.5 m at 0.2 m/s; the loop at 2 kHz (at tiago-base's 1 kHz this light
+    robot's loop is too stiff for the held torque in either host)."""
+    from motionforce import basepath
+
+    path = tmp_path / "bot.urdf"
+    path.write_text(BOT)
+    cfg = mf.scenario("tiago-base")
+    base = dataclasses.replace(cfg.plant.base, left="lj", right="rj")
+    plant = dataclasses.replace(
+        cfg.plant, path=str(path), locked={}, base=base, q0=[0.3, 0.2, 0.4, 0.0, 0.0]
+    )
+    cfg = cfg.replace(plant=plant, mode="sampled", duration=3.0, dt=2.5e-4, control_period=5e-4)
+    times = [k * 0.02 for k in range(200)]
+    circle = basepath.Circle(radius=0.5, speed=0.2, ramp=1.0)
+    cfg = cfg.replace(reference=basepath.base_path_reference(cfg, circle, times), record_every=40)
+    mj = quiet_run(mfm.simulate, mfm.model_for(cfg), cfg)
+    lib = quiet_run(mf.simulate, cfg)
+    # measured: 4.6e-5 m and 1.8e-6 rad
+    assert np.max(np.linalg.norm(mj.q[:, :2] - lib.q[:, :2], axis=1)) < 1e-3
+    assert np.max(np.abs(mj.q[:, 2] - lib.q[:, 2])) < 1e-4
+    assert np.linalg.norm(lib.q[-1, :2] - lib.q[0, :2]) > 0.3
+
+
 @needs_tiago
 def test_tiago_wipe_in_mujoco_holds_the_table_as_the_library():
     """2.5 s of tiago-wipe sampled at its dt (1e-4 s): the sampled loop at the
