@@ -238,3 +238,22 @@ def test_the_torque_rule_is_one_for_the_three_kinds():
     r = run()
     assert np.all(np.asarray(r.e_lam_int)[:, 1:] == 0.0)
     assert np.abs(np.asarray(r.e_lam_int)[:, 0]).max() > 0.0
+
+
+def test_the_command_lines_summary_keeps_the_wheels_forces_apart():
+    """The rolling rows have no desired force: the summary's max|e_lambda| is the
+    surface's, and the wheels' forces are max|lambda_n|, each per third of the run."""
+    from motionforce.cli import summary
+    from motionforce.units import plant_units
+
+    r = run()
+    rolling = plant_units(mf.scenario("tiago-wipe")).rolling
+    assert rolling == 3
+    lines = summary(r, DURATION, True, rolling).splitlines()
+    t, e_lam, lam = np.asarray(r.t), np.asarray(r.e_lam), np.asarray(r.lam)
+    for line, (t0, t1) in zip(lines, ((0.0, 1.0), (1.0, 2.0), (2.0, 3.0)), strict=False):
+        rows = (t >= t0) & (t <= t1)
+        assert f"max|e_lambda| = {np.abs(e_lam[rows, 0]).max():.3e}" in line
+        assert f"max|lambda_n| = {np.abs(lam[rows, 1:]).max():.3e}" in line
+    # a fixed-base arm has no rolling rows
+    assert plant_units(mf.scenario("ur5-table")).rolling == 0

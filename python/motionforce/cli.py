@@ -35,6 +35,7 @@ from .config import Config, parse_assignment, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
+from .units import plant_units
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -50,23 +51,38 @@ def _windows(duration: float) -> list[tuple[float, float]]:
     return [(float(edges[i]), float(edges[i + 1])) for i in range(3)]
 
 
-def summary(result: Result, duration: float, holonomic: bool = True) -> str:
+def summary(result: Result, duration: float, holonomic: bool = True, rolling: int = 0) -> str:
     """A short report per third of the run: max |e|, max |e_lambda| (holonomic) or
     max |lambda| (nonholonomic, whose force is not controlled), max |tau|, and the
-    largest constraint residual; each only if the run recorded it."""
+    largest constraint residual; each only if the run recorded it. ``rolling`` is
+    the number of rolling rows at the end of ``lambda`` (three for a mixed plant):
+    they have no desired force, so they are reported as max |lambda_n| apart from
+    the surface's max |e_lambda|."""
     force, label = ("e_lam", "e_lambda") if holonomic else ("lam", "lambda")
     shown = [(name, text) for name, text in (("e", "e"), (force, label), ("tau", "tau"))]
     shown = [(name, text) for name, text in shown if name in result.signals]
     lines = []
     if shown:
         for t0, t1 in _windows(duration):
-            parts = [f"max|{text}| = {result.max_abs(name, t0, t1):.3e}" for name, text in shown]
+            parts = []
+            for name, text in shown:
+                if name == "e_lam" and rolling:
+                    rows = result.window(t0, t1)
+                    surface, wheels = result.e_lam[rows, :-rolling], result.lam[rows, -rolling:]
+                    parts.append(f"max|{text}| = {_max_abs(surface):.3e}")
+                    parts.append(f"max|lambda_n| = {_max_abs(wheels):.3e}")
+                else:
+                    parts.append(f"max|{text}| = {result.max_abs(name, t0, t1):.3e}")
             lines.append(f"  t in [{t0:g}, {t1:g}] s: " + ", ".join(parts))
     if "residual" in result.signals and len(result):
         lines.append(f"  max constraint residual = {float(np.max(result.residual)):.2e}")
     if not lines:
         lines.append(f"  (recorded: {', '.join(result.signals)}; nothing to summarise)")
     return "\n".join(lines)
+
+
+def _max_abs(rows: np.ndarray) -> float:
+    return float(np.max(np.abs(rows))) if rows.size else float("nan")
 
 
 # -- configurations, overrides and where an error comes from -------------------
@@ -208,7 +224,7 @@ def _run(args: argparse.Namespace) -> int:
             f"{len(result)} rows recorded in {wall:.3f} s"
         )
     if len(result):
-        lines.append(summary(result, end, cfg.holonomic))
+        lines.append(summary(result, end, cfg.holonomic, plant_units(cfg).rolling))
     if result.stiffness_warning is not None:
         lines.append(f"  warning: {result.stiffness_warning}")
     lines += [f"  warning: {w}" for w in result.limit_warnings]

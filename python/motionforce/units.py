@@ -36,6 +36,9 @@ class PlantUnits:
     h: str
     """The unit of ``h(q)`` (a holonomic constraint) or of ``J q'`` (a velocity one)."""
     holonomic: bool
+    rolling: int = 0
+    """The number of rolling rows at the end of ``lambda``, the wheels' forces of
+    a mixed plant's base, which have no desired value (0 for every other plant)."""
 
 
 def _arm(n: int, lam: str, h: str) -> PlantUnits:
@@ -101,7 +104,7 @@ def plant_units(config: Any) -> PlantUnits:
         if plant.tip and getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed":
             # a mixed plant: the surface's constraints, then the base's three rolling ones
             units = _generic(n, n - 3, constraints + 3, True, "rad or m", "N m or N")
-            return replace(units, lam="N", h="m")
+            return replace(units, lam="N", h="m", rolling=3)
         return replace(_generic(n, n, constraints, True, "rad or m", "N m or N"), lam="N", h="m")
     holonomic = bool(getattr(plant, "holonomic", True))
     constraints = int(getattr(plant, "l", 1))
