@@ -23,11 +23,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scenario_file import write
+from scenario_file import payload_bounds, save_study, write
 
 import motionforce as mf
 from motionforce import _core, basepath, toolpath
-from motionforce._files import atomic_open
 from motionforce.config import DifferentialDriveBase
 
 PATH = "robot:tiago_description/robots/tiago.urdf"
@@ -181,17 +180,7 @@ STUDY_DURATION = 2.0
 
 def write_study(cfg: mf.Config, ranges: list[tuple[float, float]]) -> None:
     """The study of Theorem 3 along tiago-wipe with an unknown payload in the hand."""
-    ests = [
-        mf.bounds(
-            cfg.replace(plant=dataclasses.replace(cfg.plant, payload=m)),
-            ranges=ranges,
-            velocity=VELOCITY,
-            samples=SAMPLES,
-            safety=SAFETY,
-        )
-        for m in PAYLOADS
-    ]
-    c = [float(f"{max(e.c[i] for e in ests):.4g}") for i in range(5)]
+    c = payload_bounds(cfg, PAYLOADS, ranges, VELOCITY, SAMPLES, SAFETY)
     text = f"""# Theorem 3 along tiago-wipe with an unknown payload in the hand, drawn within the
 # bounds:
 # the adaptive law (15)-(16) (it never reads the bounds) with the true bounds c1..c5 = {c}, the
@@ -215,10 +204,7 @@ dist = "uniform"
 low = 0.0
 high = {PAYLOADS[-1]}
 """
-    with atomic_open(STUDY, "w", encoding="utf-8") as f:
-        f.write(text)
-    mf.Study.load(STUDY)  # the study reads back
-    print("wrote", STUDY)
+    save_study(STUDY, text)
 
 
 def main() -> None:

@@ -16,11 +16,10 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-from scenario_file import write
+from scenario_file import payload_bounds, save_study, write
 
 import motionforce as mf
 from motionforce import toolpath
-from motionforce._files import atomic_open
 
 Q0 = [0.0, -1.3, 1.6, -1.87, -1.57, 0.0]
 """A posture with tool0 pointing down over the table, 0.58 m out in front."""
@@ -105,17 +104,7 @@ STUDY = Path(__file__).resolve().parents[1] / "examples" / "study-ur5-payload.to
 
 def write_study(cfg: mf.Config, ranges: list[tuple[float, float]]) -> None:
     """The study of Theorem 1 on the UR5 with a payload drawn in [0, 2] kg."""
-    ests = [
-        mf.bounds(
-            cfg.replace(plant=dataclasses.replace(cfg.plant, payload=m)),
-            ranges=ranges,
-            velocity=VELOCITY,
-            samples=SAMPLES,
-            safety=SAFETY,
-        )
-        for m in PAYLOADS
-    ]
-    c = [float(f"{max(e.c[i] for e in ests):.4g}") for i in range(5)]
+    c = payload_bounds(cfg, PAYLOADS, ranges, VELOCITY, SAMPLES, SAFETY)
     text = f"""# Theorem 1 on the UR5 of ur5-table with a payload at tool0 drawn within the bounds:
 # the robust law (7) with c1..c5 = {c}, the largest of motionforce.bounds'
 # estimates ({SAMPLES} states each, safety factor {SAFETY}, the ranges of ur5-table) at the
@@ -140,10 +129,7 @@ dist = "uniform"
 low = 0.0
 high = {PAYLOADS[-1]}
 """
-    with atomic_open(STUDY, "w", encoding="utf-8") as f:
-        f.write(text)
-    mf.Study.load(STUDY)  # the study reads back
-    print("wrote", STUDY)
+    save_study(STUDY, text)
 
 
 def main() -> None:

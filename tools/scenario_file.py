@@ -1,11 +1,13 @@
 """Writes a scenario file of python/motionforce/scenarios/ from a configuration whose
 reference is a table: its times on one line and each row of values on its own, under a
-comment header, read back before it is written. Shared by the tools that make scenarios
-(make_ur5_table.py, make_tiago_base.py)."""
+comment header, read back before it is written; and a payload study of examples/ with the
+bounds that cover its payloads. Shared by the tools that make scenarios
+(make_ur5_table.py, make_tiago_base.py, make_tiago_wipe.py)."""
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from pathlib import Path
 
 import motionforce as mf
@@ -26,3 +28,34 @@ def write(name: str, cfg: mf.Config, header: list[str]) -> None:
     with atomic_open(OUT / f"{name}.toml", "w", encoding="utf-8") as f:
         f.write(body)
     print("wrote", OUT / f"{name}.toml")
+
+
+def payload_bounds(
+    cfg: mf.Config,
+    payloads: Sequence[float],
+    ranges: list[tuple[float, float]],
+    velocity: float,
+    samples: int,
+    safety: float,
+) -> list[float]:
+    """The bounds c1..c5 that cover every payload (kg) of ``payloads``: the largest of
+    motionforce.bounds' estimates at each, to four significant digits."""
+    ests = [
+        mf.bounds(
+            cfg.replace(plant=dataclasses.replace(cfg.plant, payload=m)),
+            ranges=ranges,
+            velocity=velocity,
+            samples=samples,
+            safety=safety,
+        )
+        for m in payloads
+    ]
+    return [float(f"{max(e.c[i] for e in ests):.4g}") for i in range(5)]
+
+
+def save_study(path: Path, text: str) -> None:
+    """Writes the study file ``text`` at ``path``, read back first."""
+    with atomic_open(path, "w", encoding="utf-8") as f:
+        f.write(text)
+    mf.Study.load(path)  # the study reads back
+    print("wrote", path)
