@@ -129,3 +129,18 @@ def ur5_on_a_plane(law: str, duration: float = 1.0) -> tuple[mf.Config, list[int
     )
     cfg = base.replace(plant=plant, controller=ctrl, reference=ref, duration=duration)
     return cfg, tracked
+
+
+def on_a_planar_root(urdf: Path, keep: tuple[str, ...]):
+    """Pinocchio's model of the robot ``urdf`` with prismatic x, prismatic y and
+    revolute z in front of its root (a wheeled base on the floor), every joint but
+    ``keep`` locked at 0: the oracle of the wheeled and the mixed plants."""
+    import pinocchio as pin
+
+    root = pin.JointModelComposite(pin.JointModelPX())
+    root.addJoint(pin.JointModelPY())
+    root.addJoint(pin.JointModelRZ())
+    full = pin.buildModelFromUrdf(str(urdf), root)
+    kept = {"universe", "root_joint", *keep}
+    lock = [full.getJointId(n) for n in full.names if n not in kept]
+    return pin.buildReducedModel(full, lock, pin.neutral(full))

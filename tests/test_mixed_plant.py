@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from conftest import on_a_planar_root
 from motionforce import _core, basepath, robots, theory
 
 pin = pytest.importorskip("pinocchio")
@@ -51,13 +52,7 @@ def run() -> mf.Result:
 def pinocchio_model():
     """TIAGo in Pinocchio with prismatic x, y and revolute z in front, every joint
     but the torso, the arm and the wheels locked at 0."""
-    root = pin.JointModelComposite(pin.JointModelPX())
-    root.addJoint(pin.JointModelPY())
-    root.addJoint(pin.JointModelRZ())
-    full = pin.buildModelFromUrdf(str(robots.folder() / TIAGO), root)
-    keep = {"universe", "root_joint", *ARM, *WHEELS}
-    lock = [full.getJointId(n) for n in full.names if n not in keep]
-    return pin.buildReducedModel(full, lock, pin.neutral(full))
+    return on_a_planar_root(robots.folder() / TIAGO, (*ARM, *WHEELS))
 
 
 @cache

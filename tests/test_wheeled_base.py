@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from conftest import on_a_planar_root
 from motionforce import _core, basepath, robots, theory
 
 pin = pytest.importorskip("pinocchio")
@@ -48,13 +49,7 @@ def run() -> mf.Result:
 def pinocchio_model():
     """TIAGo in Pinocchio with prismatic x, prismatic y and revolute z in front,
     every joint but the wheels locked at 0."""
-    root = pin.JointModelComposite(pin.JointModelPX())
-    root.addJoint(pin.JointModelPY())
-    root.addJoint(pin.JointModelRZ())
-    full = pin.buildModelFromUrdf(str(robots.folder() / TIAGO), root)
-    keep = {"universe", "root_joint", *WHEELS}
-    lock = [full.getJointId(n) for n in full.names if n not in keep]
-    model = pin.buildReducedModel(full, lock, pin.neutral(full))
+    model = on_a_planar_root(robots.folder() / TIAGO, WHEELS)
     assert list(model.names) == ["universe", "root_joint", *WHEELS]
     return model
 
