@@ -162,10 +162,11 @@ class Ur5Model:
         return D, self.rb.bias(q, qdot), self.rb.gravity_torque(q), J, W, wdnu, phi
 
 
-def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset=(0.0, 0.0)):
+def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset=(0.0, 0.0), measured=None):
     """The torque of ``law`` by its printed equations from the numpy ``model``
     (:class:`Ur5Model`), the reference ``yd`` = (y_d, y_d', y_d''), admittance's
-    ``offset`` (x_a, x_a')."""
+    ``offset`` (x_a, x_a'); ``phi' = J q'`` with the ``measured`` velocity (default
+    ``qdot``)."""
     c = cfg.controller
     D, bias, G, J, W, wdnu, phi = model.terms(q, qdot)
     D0, _, _, J0, W0, _, _ = model.terms(*start)
@@ -176,7 +177,7 @@ def ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset=(0.0, 0.0
     e, e_dot = y - yd[0], nu - yd[1]
     lam_d = np.array(cfg.reference.lambda_d)
     pi = lam_d - np.array(c.K_lambda) * (lam - lam_d) - np.array(c.K_I) * e_int
-    phi_dot = J @ qdot
+    phi_dot = J @ (qdot if measured is None else measured)
     k_n, d_n = w * w * lam0, 2 * z * w * lam0
     if law in ("hybrid", "admittance"):
         a = yd[2] - 2 * z * w * e_dot - w * w * e
@@ -228,8 +229,13 @@ def test_each_law_on_the_ur5_table_is_its_printed_equations(law, payload, ur5_st
             ctrl.x_a, ctrl.x_a_dot = [offset[0]], [offset[1]]
         else:
             offset = (0.0, 0.0)
-        tau = ctrl.torque(t, q, qdot, lam)
-        want = ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset)
+        # every other state's measured velocity off the surface: the controller
+        # completes it on the surface, but phi' = J q' reads it as measured
+        # (along a dependent joint: the tracked joints' rates, which it reads, stay)
+        measured = qdot.copy()
+        measured[model.dep] += rng.uniform(-0.2, 0.2) * (k % 2)
+        tau = ctrl.torque(t, q, measured, lam)
+        want = ur5_torque(law, cfg, model, start, q, qdot, lam, e_int, yd, offset, measured)
         assert np.allclose(tau, want, rtol=1e-12, atol=1e-12 * np.max(np.abs(want))), (
             np.max(np.abs(tau - want)),
             want,
@@ -381,3 +387,57 @@ def test_admittance_is_refused_on_a_nonholonomic_plant():
     cfg = mf.scenario("paper-nonholonomic").with_value("controller.law", "admittance")
     with pytest.raises(mf.ConfigError, match='"admittance" controls the force across a holonomic'):
         mf.simulate(cfg)
+
+
+@pytest.mark.parametrize("law", ("impedance", "parallel"))
+def test_the_damping_across_a_tilted_model_surface_acts_on_phi_dot(law):
+    """The model's table tilted 3 degrees from the plant's: the plant's velocity, along
+    its own table, crosses the model's (phi' = J_m q' != 0), so D_n phi' enters the
+    recorded torque, which is the printed law's at every recorded state. (The
+    standalone controller completes its state on the model's surface, where phi' = 0.)"""
+    tilt = np.radians(3.0)
+    normal = [np.sin(tilt), 0.0, np.cos(tilt)]
+    gains = {"K_t": 30.0, "D_t": 4.0, "K_n": 800.0, "D_n": 60.0}
+    cfg = ur5_at_rest(ur5(law)).replace(duration=0.3, dt=1e-4, record_every=20)
+    q0, _ = _core.urdf_start(cfg._for_core())
+    indep, _ = _core.urdf_joints(cfg._for_core())
+    # the model's table through the plant's tip at the start, so phi starts at zero
+    tilted = Ur5Model(cfg)
+    tilted.normal = np.asarray(normal)
+    tilted.offset = float(tilted.normal @ tilted.rb.tip_position(np.asarray(q0)))
+    surface = {"normal": normal, "offset": tilted.offset}
+    cfg = cfg.with_value("controller.model.kind", "nominal")
+    cfg = cfg.with_value("controller.model.plant", {"surface": surface})
+    k = len(indep)
+    cfg = cfg.with_value("controller.K_t", (gains["K_t"] * np.eye(k)).tolist())
+    cfg = cfg.with_value("controller.D_t", (gains["D_t"] * np.eye(k)).tolist())
+    cfg = cfg.with_value("controller.K_n", [gains["K_n"]])
+    cfg = cfg.with_value("controller.D_n", [gains["D_n"]])
+    # the tracked joints pushed off their hold, so the arm moves
+    y_d = np.asarray(cfg.reference.offset) + 0.05
+    cfg = cfg.with_value("reference.offset", list(y_d))
+    r = mf.simulate(cfg)
+    c, lam_d = cfg.controller, np.asarray(cfg.reference.lambda_d)
+    damping = []
+    for i in range(1, len(r)):
+        q, qdot = r.q[i], r.qdot[i]
+        _, _, G, J, W, _, phi = tilted.terms(q, qdot)
+        e, e_dot = q[indep] - y_d, qdot[indep]
+        phi_dot = J @ qdot
+        damping.append(abs(gains["D_n"] * phi_dot[0]))
+        lam = r.lam_sensed[i]
+        f_t = -gains["K_t"] * e - gains["D_t"] * e_dot
+        u = G + W @ np.linalg.solve(W.T @ W, f_t)
+        if law == "impedance":
+            lam_c = gains["K_n"] * phi + lam_d + gains["D_n"] * phi_dot
+        else:
+            pi = lam_d - np.asarray(c.K_lambda) * (lam - lam_d) - np.asarray(c.K_I) * r.e_lam_int[i]
+            lam_c = pi + gains["K_n"] * phi + gains["D_n"] * phi_dot
+        want = u - J.T @ lam_c
+        assert np.allclose(r.tau[i], want, rtol=1e-10, atol=1e-10 * np.max(np.abs(want))), (
+            i,
+            np.max(np.abs(r.tau[i] - want)),
+            want,
+        )
+    # the term is there to be checked: a tenth of a newton and more
+    assert max(damping) > 0.1, max(damping)

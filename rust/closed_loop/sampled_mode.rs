@@ -44,7 +44,7 @@ where
             ..
         } = ws;
         self.reference.at_into(t, &mut first.r);
-        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, &mut ctl.phi)?;
+        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, ctl.normal())?;
         (self.controller).decide_into(
             Pl::KIND,
             t,

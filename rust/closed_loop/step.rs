@@ -351,7 +351,9 @@ where
     /// terms are `terms`: the plant's own, or where the loop has a model of
     /// its own ([`ClosedLoop::model`]), the model's there (a fresh
     /// evaluation, into `mb`) with its constraint value at the plant's `q`
-    /// into `phi`.
+    /// into `phi`. `phi_dot` gets `J q'` with the controller's `J` and the
+    /// plant's true `q'`, which crosses a model's surface where that is not
+    /// the plant's.
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     pub(super) fn controller_terms<'t>(
@@ -360,18 +362,20 @@ where
         (pos, nu): (&OVector<f64, S::P>, &OVector<f64, S::R>),
         terms: &'t Terms<S>,
         mb: Option<&'t mut ModelBuffers<Pl, S>>,
-        phi: &mut OVector<f64, S::C>,
+        (phi, phi_dot): (&mut OVector<f64, S::C>, &mut OVector<f64, S::C>),
     ) -> Result<&'t Terms<S>> {
-        match (&self.model, mb) {
+        let mt = match (&self.model, mb) {
             (Some(model), Some(mb)) => {
                 (model.evaluate_measured_into(&terms.q, pos, nu, &mut mb.data, &mut mb.terms))
                     .map_err(|e| e.at(t))?;
                 (model.constraint_value_into(&terms.q, &mb.terms, &mut mb.data, phi))
                     .map_err(|e| e.at(t))?;
-                Ok(&mb.terms)
+                &mb.terms
             }
-            _ => Ok(terms),
-        }
+            _ => terms,
+        };
+        crate::controller::law::task::normal_rate_into(mt, &terms.qdot, phi_dot);
+        Ok(mt)
     }
 
     /// The continuous closed loop's right-hand side at `(t, x)`: from the
@@ -400,7 +404,7 @@ where
             lam,
             nu_dot,
         } = out;
-        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, &mut ctl.phi)?;
+        let mt = self.controller_terms(t, (&x.pos, &x.nu), terms, model, ctl.normal())?;
         self.controller.motion_into(t, mt, &x.ctrl, r, ctl, mo)?;
         match Pl::KIND {
             // A mixed plant: the force loop solved with `u - J^T a` in place of

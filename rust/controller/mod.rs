@@ -374,7 +374,7 @@ where
     /// The motion command of a classical contact law at the model's `terms`
     /// into `mo.u`, and its own part of the commanded force into
     /// `ws.lam_task`, from the errors [`Controller::motion_into`] computed
-    /// and `ws.phi`.
+    /// and the caller's `ws.phi` and `ws.phi_dot` (at the measured state).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn task_motion_into(
@@ -389,7 +389,6 @@ where
     ) -> Result<()> {
         mo.c_hat_rate = Estimates::zeros(mo.c_hat_rate.len());
         mo.robust_gain = 0.0;
-        law::task::normal_rate_into(terms, &mut ws.phi_dot);
         match &self.law {
             Law::Hybrid(h) => {
                 h.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);

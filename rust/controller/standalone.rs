@@ -237,12 +237,13 @@ where
         let r = self.reference.at(t);
         // Buffers of this call (on the stack for a plant of fixed size).
         let mut ws = ControllerWorkspace::for_terms(&terms);
-        // The model's constraint value at the measured q, for a law that
-        // acts across its surface (the measurement need not lie on it).
+        // The model's constraint value and rate at the measured q and q', for
+        // a law that acts across its surface (the measurement need not lie on it).
         if self.controller.law.in_task_space() {
             (self.plant)
                 .constraint_value_into(q, &terms, data, &mut ws.phi)
                 .map_err(|e| e.at(t))?;
+            super::law::task::normal_rate_into(&terms, qdot, &mut ws.phi_dot);
         }
         let estimates = self.controller.law.estimates();
         let mut dec = Decision::zeros(&terms, estimates);

@@ -34,7 +34,8 @@ where
     /// measured position, set by the caller before the law runs (zero while
     /// the model is the plant's own, whose constraint the state holds).
     pub phi: OVector<f64, S::C>,
-    /// `phi' = J q'` of the model.
+    /// `phi' = J q'`: the model's `J` and the measured `q'`, set by the
+    /// caller with `phi`.
     pub(crate) phi_dot: OVector<f64, S::C>,
     /// The classical laws' own part of the commanded force (impedance's
     /// whole command, parallel control's position loop across the surface).
@@ -95,6 +96,12 @@ impl<S: Sizes> ControllerWorkspace<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
+    /// `phi` and `phi'`, for the caller to set at the measured state.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn normal(&mut self) -> (&mut OVector<f64, S::C>, &mut OVector<f64, S::C>) {
+        (&mut self.phi, &mut self.phi_dot)
+    }
+
     /// The buffers for a plant of dimensions `d`.
     pub fn new(d: &S) -> Self {
         Self::sized(d.n(), d.m(), d.r(), d.c())

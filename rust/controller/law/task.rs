@@ -214,11 +214,15 @@ pub fn tangential_into<S: Sizes>(
     }
 }
 
-/// `phi' = J q'` at `terms`, into `out`.
+/// `phi' = J q'` with the controller's `J` (at `terms`) and a measured
+/// velocity `qdot`, into `out`.
 #[inline(always)]
-pub fn normal_rate_into<S: Sizes>(terms: &Terms<S>, out: &mut OVector<f64, S::C>)
-where
+pub fn normal_rate_into<S: Sizes>(
+    terms: &Terms<S>,
+    qdot: &OVector<f64, S::N>,
+    out: &mut OVector<f64, S::C>,
+) where
     DefaultAllocator: SizesAllocator<S>,
 {
-    terms.j.mul_to(&terms.qdot, out);
+    terms.j.mul_to(qdot, out);
 }
