@@ -394,7 +394,7 @@ def test_the_damping_across_a_tilted_model_surface_acts_on_phi_dot(law):
     """The model's table tilted 3 degrees from the plant's: the plant's velocity, along
     its own table, crosses the model's (phi' = J_m q' != 0), so D_n phi' enters the
     recorded torque, which is the printed law's at every recorded state. (The
-    standalone controller completes its state on the model's surface, where phi' = 0.)"""
+    standalone controller reads phi' = J_m q' with the measured q' likewise.)"""
     tilt = np.radians(3.0)
     normal = [np.sin(tilt), 0.0, np.cos(tilt)]
     gains = {"K_t": 30.0, "D_t": 4.0, "K_n": 800.0, "D_n": 60.0}

@@ -252,3 +252,12 @@ def test_the_command_lines_summary_keeps_the_wheels_forces_apart():
         assert f"max|lambda_n| = {np.abs(lam[rows, 1:]).max():.3e}" in line
     # a fixed-base arm has no rolling rows
     assert plant_units(mf.scenario("ur5-table")).rolling == 0
+
+
+def test_the_summary_needs_no_more_than_e_lam(capsys):
+    """A run recording e_lam and not lam is summarised all the same."""
+    from motionforce.cli import main
+
+    args = ["run", "tiago-wipe", "--set", "duration=0.03", "--set", 'signals=["e", "e_lam", "tau"]']
+    assert main(args) == 0
+    assert "max|lambda_n| = " in capsys.readouterr().out

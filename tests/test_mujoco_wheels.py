@@ -74,7 +74,7 @@ def test_tiago_base_in_mujoco_follows_the_librarys_path_within_a_centimetre():
 def test_tiago_base_in_mujoco_rolls_without_slipping_by_contact():
     mj, lib, _ = tiago_base()
     # |J_n q'| of the plant's rolling rows along MuJoCo's run: the contacts' creep,
-    # measured up to 2.3e-5 m/s
+    # measured up to 2.4e-5 m/s
     assert np.max(mj.residual) < 1e-4
     # the ground's forces converted from the contacts: the lateral one on the axle,
     # M v^2 / R ~ 2.8 N at 0.2 m/s on the circle, as the library's, before the
@@ -100,7 +100,7 @@ def test_a_base_given_its_track_radius_or_place_rolls_as_the_librarys(base, q0):
     cfg = cfg.replace(plant=dataclasses.replace(cfg.plant, base=given, q0=q0))
     mj = quiet_run(mfm.simulate, mfm.model_for(cfg), cfg)
     lib = quiet_run(mf.simulate, cfg)
-    # measured: within 7.3e-5 m and 9.1e-6 rad over 4 s (each 1.7 cm and more off
+    # measured: within 4.9e-5 m and 9.1e-6 rad over 3 s (each 1.7 cm and more off
     # with the wheels at the file's places)
     assert np.max(np.linalg.norm(mj.q[:, :2] - lib.q[:, :2], axis=1)) < 1e-3
     assert np.max(np.abs(mj.q[:, 2] - lib.q[:, 2])) < 1e-4
@@ -175,6 +175,10 @@ def test_tiago_wipe_in_mujoco_holds_the_table_as_the_library():
     assert np.min(mj.lam[after, 0]) > 9.5
     # the ground's forces on the wheels: within 3.4e-4 N over 10 s
     assert np.max(np.abs(mj.lam[after, 1:] - lib.lam[after, 1:])) < 5e-3
+    # the rolling rows have no desired force: e_lam is lambda_n there, as in the library
+    assert np.array_equal(mj.e_lam[:, 1:], mj.lam[:, 1:])
+    assert np.array_equal(lib.e_lam[:, 1:], lib.lam[:, 1:])
+    assert np.allclose(mj.e_lam[:, 0], mj.lam[:, 0] - cfg.reference.lambda_d[0])
 
 
 @needs_tiago

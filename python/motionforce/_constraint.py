@@ -15,7 +15,7 @@ import numpy.typing as npt
 
 import motionforce._core as _core
 
-from .config import Config, TwoLinkCircle
+from .config import Config, TwoLinkCircle, rolling_base
 from .errors import ConfigError
 
 Array = npt.NDArray[np.float64]
@@ -71,7 +71,7 @@ class UrdfTerms:
         self.names: tuple[str, ...] = tuple(_core.urdf_joint_names(data))
         n = len(self.names)
         self.rolling: Array | None = None
-        if (plant.get("base") or {}).get("kind", "fixed") == "differential-drive":
+        if rolling_base(plant):
             # J_n's x, y coefficients are directions on the floor, turning with theta;
             # its other entries are constant: the core's rows at theta = 0, turned
             self.rolling = np.asarray(json.loads(_core.urdf_base(data))["rolling"], dtype=float)

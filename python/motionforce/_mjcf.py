@@ -19,7 +19,7 @@ import motionforce._core as _core
 
 from ._constraint import direction
 from ._files import read_urdf
-from .config import Config, TwoLinkCircle
+from .config import Config, TwoLinkCircle, rolling_base
 from .errors import ConfigError, FileError
 
 TIP_RADIUS = 0.01
@@ -377,7 +377,7 @@ def _urdf(
         motor = spec.add_actuator(name=joint.name, target=joint.name)
         motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
     contact = {"solref": solref, "solimp": solimp}
-    rolling = (plant.get("base") or {}).get("kind", "fixed") == "differential-drive"
+    rolling = rolling_base(plant)
     floor = _rolling_base(spec, data, contact) if rolling else None
     if plant.get("tip"):
         _tip_contact(spec, plant, contact)
@@ -472,7 +472,7 @@ def model_for(
     ref = (2 * step, 1.0) if solref is None else _solref(solref)
     plant = config.plant
     if solimp is None:
-        rolling = getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed"
+        rolling = rolling_base(plant)
         d = ROLLING_IMPEDANCE if rolling else HARD_IMPEDANCE
         solimp = (d, d, 0.001, 0.5, 2.0)
     imp = _solimp(solimp)

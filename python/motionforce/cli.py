@@ -67,8 +67,9 @@ def summary(result: Result, duration: float, holonomic: bool = True, rolling: in
             parts = []
             for name, text in shown:
                 if name == "e_lam" and rolling:
-                    rows = result.window(t0, t1)
-                    surface, wheels = result.e_lam[rows, :-rolling], result.lam[rows, -rolling:]
+                    # e_lam's rolling rows are lambda_n itself (no desired force)
+                    rows = result.e_lam[result.window(t0, t1)]
+                    surface, wheels = rows[:, :-rolling], rows[:, -rolling:]
                     parts.append(f"max|{text}| = {_max_abs(surface):.3e}")
                     parts.append(f"max|lambda_n| = {_max_abs(wheels):.3e}")
                 else:
@@ -82,6 +83,7 @@ def summary(result: Result, duration: float, holonomic: bool = True, rolling: in
 
 
 def _max_abs(rows: np.ndarray) -> float:
+    """``max |rows|``, NaN if there are none (as :meth:`Result.max_abs`)."""
     return float(np.max(np.abs(rows))) if rows.size else float("nan")
 
 

@@ -30,7 +30,7 @@ import motionforce._core as _core
 
 from . import toolpath
 from .batch import simulate_many
-from .config import Config, Controller, PythonPlant, shown
+from .config import Config, Controller, PythonPlant, rolling_base, shown
 from .errors import ConfigError, DivergenceError, MotionForceError, StiffnessWarning
 from .realtime import plant_step
 from .result import Result
@@ -171,7 +171,7 @@ def _uncertainty(cfg: Config) -> _Uncertainty:
 def _rolls(cfg: Config) -> bool:
     """Whether a URDF plant stands on a moving base (a mixed plant: its tool's place
     depends on the base's, which the tracked joints do not give)."""
-    return getattr(getattr(cfg.plant, "base", None), "kind", "fixed") != "fixed"
+    return rolling_base(cfg.plant)
 
 
 def _on_a_path(cfg: Config) -> bool:

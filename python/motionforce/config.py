@@ -200,6 +200,21 @@ PLANTS: dict[str, type] = {k: c for k, c in PLANT_CLASSES.items() if k != "pytho
 of the core's registry."""
 
 NONHOLONOMIC = frozenset(k for k, s in PLANT_SCHEMAS.items() if s["holonomic"] is False)
+
+
+ROLLING_ROWS = 3
+"""A rolling base's constraints, the last rows of ``lambda``: no sideways slip at the
+axle, and each of the two wheels rolls without slipping."""
+
+
+def rolling_base(plant: Any) -> bool:
+    """Whether ``plant`` (a plant table, or its core form as a dict) stands on a base
+    that rolls: a URDF plant whose ``[plant.base]`` is of another kind than ``fixed``."""
+    base = plant.get("base") if isinstance(plant, Mapping) else getattr(plant, "base", None)
+    kind = base.get("kind") if isinstance(base, Mapping) else getattr(base, "kind", None)
+    return (kind or "fixed") != "fixed"
+
+
 """The built-in plant kinds with a nonholonomic constraint."""
 
 
@@ -333,8 +348,7 @@ class Config(ConfigTable):
             return self.plant.holonomic
         if isinstance(self.plant, UrdfRobot):
             # a robot on a moving base rolls; with a tip it also holds a surface
-            fixed = getattr(self.plant.base, "kind", "fixed") == "fixed"
-            return fixed or bool(self.plant.tip)
+            return not rolling_base(self.plant) or bool(self.plant.tip)
         return self.plant.kind not in NONHOLONOMIC
 
     def python_plant(self) -> PythonPlant | None:

@@ -733,6 +733,9 @@ def _run(
         if record:
             bridge._mujoco(data, t)
             lam = bridge._lam(data)
+            if len(lambda_d) < len(lam):
+                # a mixed plant's rolling rows have no desired force: e_lam is lambda_n there
+                lambda_d = np.concatenate([lambda_d, np.zeros(len(lam) - len(lambda_d))])
             jac = bridge.terms.jacobian(q)
             values = {
                 "q": q,

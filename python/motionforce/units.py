@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+from .config import ROLLING_ROWS, rolling_base
+
 __all__ = ["PlantUnits", "plant_units", "signal_units", "unit_of", "unit_text"]
 
 
@@ -101,10 +103,12 @@ def plant_units(config: Any) -> PlantUnits:
     if kind == "urdf":
         surface = getattr(plant, "surface", None) or {}
         constraints = 3 if isinstance(surface, dict) and surface.get("kind") == "point" else 1
-        if plant.tip and getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed":
-            # a mixed plant: the surface's constraints, then the base's three rolling ones
-            units = _generic(n, n - 3, constraints + 3, True, "rad or m", "N m or N")
-            return replace(units, lam="N", h="m", rolling=3)
+        if plant.tip and rolling_base(plant):
+            # a mixed plant: the surface's constraints, then the base's rolling ones; no
+            # input on the planar root's x, y, theta
+            rows = ROLLING_ROWS
+            units = _generic(n, n - 3, constraints + rows, True, "rad or m", "N m or N")
+            return replace(units, lam="N", h="m", rolling=rows)
         return replace(_generic(n, n, constraints, True, "rad or m", "N m or N"), lam="N", h="m")
     holonomic = bool(getattr(plant, "holonomic", True))
     constraints = int(getattr(plant, "l", 1))
