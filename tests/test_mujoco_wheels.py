@@ -254,3 +254,30 @@ def test_an_actuator_on_the_bases_planar_root_is_refused():
         mfm.Bridge(model, cfg)
     assert info.value.field == "actuation"
     assert "theta" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("link", "inertia"),
+    [
+        ("lw", 'ixx="0.001" iyy="0.001" izz="0.003"'),  # against the triangle inequality
+        ("lw", 'ixx="0.001" iyy="-0.002" izz="0.001"'),  # a negative moment
+        ("base", 'ixx="0.1" iyy="0.1" izz="0.3"'),  # the rolling base's own link
+    ],
+)
+def test_a_moving_link_whose_inertia_no_body_has_is_refused_by_name(tmp_path, link, inertia):
+    """MuJoCo refuses such an inertia: on a welded link it is replaced (the link is
+    part of the moving body it is welded to), on a moving one it is an error."""
+    start = BOT.index(f'<link name="{link}">')
+    old = BOT[BOT.index("<inertia ", start) : BOT.index("/>", BOT.index("<inertia ", start))]
+    path = tmp_path / "bot.urdf"
+    path.write_text(BOT.replace(old, f'<inertia {inertia} ixy="0" ixz="0" iyz="0"', 1))
+    plant = {"path": str(path), "base": {"kind": "differential-drive"}}
+    with pytest.raises(mf.ConfigError, match=rf"link '{link}' moves") as err:
+        _mjcf._urdf_spec(plant)
+    assert err.value.field == "plant.path"
+    # welded: the left wheel locked, or the base on a fixed base
+    locked = {"path": str(path), "locked": {"lj": 0.0}}
+    if link == "lw":
+        _mjcf._urdf_spec(locked).compile()
+    else:
+        _mjcf._urdf_spec({"path": str(path)}).compile()

@@ -54,8 +54,14 @@ def payload_bounds(
 
 
 def save_study(path: Path, text: str) -> None:
-    """Writes the study file ``text`` at ``path``, read back first."""
+    """Writes the study file ``text`` at ``path`` once it reads back as a study (from
+    a file beside it, so that its base and paths resolve as they will)."""
+    trial = path.with_name(f".{path.name}.trial")
+    try:
+        trial.write_text(text, encoding="utf-8")
+        mf.Study.load(trial)
+    finally:
+        trial.unlink(missing_ok=True)
     with atomic_open(path, "w", encoding="utf-8") as f:
         f.write(text)
-    mf.Study.load(path)  # the study reads back
     print("wrote", path)

@@ -191,9 +191,10 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
     has none), fixed links fused into the moving body they are welded to (MuJoCo's
     ``fusestatic``: the geoms and sites added to them go along). A welded link whose
     inertia is no physical one (a negative principal moment, as TIAGo's antennas of
-    1e-6 kg have), which MuJoCo refuses and the core has judged negligible against
-    the moving body it is welded to, gets the isotropic inertia of the mean of its
-    principal moments' sizes."""
+    1e-6 kg have, or moments against the triangle inequality), which MuJoCo refuses
+    and the core has judged negligible against the moving body it is welded to, gets
+    the isotropic inertia of the mean of its principal moments' sizes; a moving link
+    with such an inertia is a :class:`ConfigError` of ``plant.path`` naming it."""
     try:
         root = ET.fromstring(read_urdf(plant["path"]))
     except ET.ParseError as e:
@@ -209,6 +210,8 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
         {"fusestatic": "true", "balanceinertia": "false", "inertiafromgeom": "false"},
     )
     spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    base = spec.bodies[1] if len(spec.bodies) > 1 else None  # the URDF's root link
+    locked = set(plant.get("locked") or {})
     for body in spec.bodies:
         full = np.asarray(body.fullinertia, dtype=float)
         if not np.isfinite(full).all():
@@ -217,9 +220,19 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
             [[full[0], full[3], full[4]], [full[3], full[1], full[5]], [full[4], full[5], full[2]]]
         )
         moments = np.linalg.eigvalsh(i)
-        if moments[0] <= 0.0:
-            mean = float(np.mean(np.abs(moments)))
-            body.fullinertia = [mean, mean, mean, 0.0, 0.0, 0.0]
+        # MuJoCo refuses a negative moment and moments against the triangle inequality
+        if moments[0] > 0.0 and moments[0] + moments[1] >= moments[2]:
+            continue
+        moves = any(j.name not in locked for j in body.joints)  # locked ones are welded
+        if moves or (body is base and rolling_base(plant)):
+            raise ConfigError.at(
+                "plant.path",
+                f"link {body.name!r} moves and its inertia has principal moments "
+                f"{', '.join(f'{m:.3g}' for m in moments)} kg m^2, which no rigid body has "
+                "(MuJoCo refuses them)",
+            )
+        mean = float(np.mean(np.abs(moments)))
+        body.fullinertia = [mean, mean, mean, 0.0, 0.0, 0.0]
     return spec
 
 
