@@ -376,6 +376,21 @@ def test_the_standalone_admittance_advances_its_offset_like_the_integral():
     assert abs(ctrl.x_a[0] - h * h * e_lam / m_a) < 1e-15
 
 
+def test_the_standalone_admittance_gives_no_rates_without_its_offsets():
+    """A host that integrates the states itself would leave x_a at 0 and run PD on phi:
+    rates refuses the law, naming it; update still runs it."""
+    ctrl = mf.StandaloneController(arm("admittance"))
+    q, qdot, lam = np.array([0.7, np.pi / 2]), np.zeros(2), np.array([14.0])
+    with pytest.raises(mf.ConfigError, match="admittance") as err:
+        ctrl.rates(0.0, q, qdot, lam)
+    assert err.value.field == "controller.law"
+    ctrl.update(0.0, q, qdot, lam)
+    assert ctrl.x_a_dot[0] != 0.0
+    # another law's rates are given
+    tau, e_rate, c_rate = mf.StandaloneController(arm("hybrid")).rates(0.0, q, qdot, lam)
+    assert np.all(np.isfinite(tau)) and e_rate.shape == (1,)
+
+
 def test_admittance_state_is_refused_for_another_law():
     ctrl = mf.StandaloneController(arm("hybrid"))
     ctrl.x_a = [0.0]

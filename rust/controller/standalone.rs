@@ -298,7 +298,9 @@ where
     ///
     /// A non-finite torque or rate is an [`Error::Diverged`] naming it; a
     /// state off the constraint by more than the tolerance with
-    /// [`OnDrift::Raise`] an [`Error::Drift`].
+    /// [`OnDrift::Raise`] an [`Error::Drift`]. The admittance law is an
+    /// [`Error::Config`] of `controller.law`: its offset `x_a`, a state too,
+    /// has no rate here, and a host that left it at 0 would run another law.
     pub fn rates(
         &self,
         t: f64,
@@ -306,6 +308,13 @@ where
         qdot: &OVector<f64, S::N>,
         lambda: &OVector<f64, S::C>,
     ) -> Result<Output<S>> {
+        if matches!(self.controller.law, super::law::Law::Admittance(_)) {
+            return Err(Error::config(
+                "controller.law",
+                "\"admittance\": rates gives no rates of its offset x_a, x_a', so a host \
+                 cannot integrate its states itself; update, or torque then advance, advance them",
+            ));
+        }
         // A query changes nothing, not even the warm start.
         let out = Computation::of(self).output(&mut self.data.clone(), t, q, qdot, lambda)?;
         let (e, c) = (out.rate.e_int.as_slice(), out.rate.c_hat.as_slice());
