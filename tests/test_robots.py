@@ -12,7 +12,10 @@ from motionforce import robots
 
 
 @pytest.fixture
-def fresh_lookup():
+def fresh_lookup(monkeypatch):
+    """The installed package's robots looked up afresh, the environment's folder
+    (``MOTIONFORCE_ROBOTS``, which wins over the package) left out."""
+    monkeypatch.delenv(robots.ENV, raising=False)
     robots._distribution_folder.cache_clear()
     yield
     robots._distribution_folder.cache_clear()
