@@ -149,26 +149,17 @@ macro_rules! plant_registry {
             }
 
             /// Validates the table, builds the plant and hands it to
-            /// `assembler`.
+            /// `assembler`: the run's plant, or where `model` a controller's
+            /// model of another plant ([`PlantTable::build_model`]).
             pub fn build<A: $crate::plant::registry::Assembler>(
                 &self,
                 assembler: A,
+                model: bool,
             ) -> $crate::error::Result<A::Output> {
                 use $crate::plant::registry::PlantTable;
                 match self {
-                    $(PlantConfig::$variant(table) => table.build(assembler),)*
-                }
-            }
-
-            /// [`PlantConfig::build`] for a controller's model of another
-            /// plant ([`PlantTable::build_model`]).
-            pub fn build_model<A: $crate::plant::registry::Assembler>(
-                &self,
-                assembler: A,
-            ) -> $crate::error::Result<A::Output> {
-                use $crate::plant::registry::PlantTable;
-                match self {
-                    $(PlantConfig::$variant(table) => table.build_model(assembler),)*
+                    $(PlantConfig::$variant(table) if model => table.build_model(assembler),
+                    PlantConfig::$variant(table) => table.build(assembler),)*
                 }
             }
         }
@@ -236,7 +227,7 @@ mod tests {
         ];
         let build = |table: serde_json::Value| {
             let cfg: PlantConfig = serde_json::from_value(table).unwrap();
-            field_of(cfg.build(Accept))
+            field_of(cfg.build(Accept, false))
         };
         for (kind, key) in positive {
             assert_eq!(build(serde_json::json!({ "kind": kind })), "Ok(())");

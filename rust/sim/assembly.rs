@@ -183,11 +183,12 @@ impl Assembler for Assembly<'_> {
 }
 
 fn dispatch(cfg: &Config, target: Target, diagnosis: Diagnosis) -> Result<Assembled> {
-    cfg.plant.build(Assembly {
+    let assembly = Assembly {
         cfg,
         target,
         diagnosis,
-    })
+    };
+    cfg.plant.build(assembly, false)
 }
 
 /// The simulation `cfg` describes, every field validated, its failures at

@@ -498,7 +498,7 @@ where
 {
     let model = match nominal_plant(cfg)? {
         Some(table) => {
-            let built = table.build_model(Captured).map_err(|e| match e {
+            let built = table.build(Captured, true).map_err(|e| match e {
                 Error::Config { field, message } => {
                     let field = field.strip_prefix("plant.").unwrap_or(&field).to_string();
                     Error::config(format!("controller.model.plant.{field}"), message)
