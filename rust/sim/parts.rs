@@ -659,28 +659,21 @@ fn scale_bodies(p: &mut PlantConfig, mass: f64, inertia: f64) -> Result<()> {
     if mass == 1.0 && inertia == 1.0 {
         return Ok(());
     }
+    // a body's mass and its moment of inertia (or their scales)
+    let body = |m: &mut f64, i: &mut f64| {
+        *m *= mass;
+        *i *= inertia;
+    };
     match p {
         PlantConfig::TwoLinkCircle(t) => {
             t.m1 *= mass;
             t.m2 *= mass;
         }
         PlantConfig::NLinkArm(t) => t.masses.iter_mut().for_each(|m| *m *= mass),
-        PlantConfig::CartOnRail(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::Trolley(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::KnifeEdge(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::UrdfRobot(t) => {
-            t.mass_scale *= mass;
-            t.inertia_scale *= inertia;
-        }
+        PlantConfig::CartOnRail(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::Trolley(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::KnifeEdge(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::UrdfRobot(t) => body(&mut t.mass_scale, &mut t.inertia_scale),
         PlantConfig::RollingDisk(t) if inertia == mass => t.m *= mass,
         PlantConfig::RollingDisk(_) => {
             return Err(Error::config(
