@@ -352,26 +352,16 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
     ) -> Result<(Vector1<f64>, Vector1<f64>)> {
         let h = self.h(q);
         if !(h.abs() <= INITIAL_STATE_TOL) || !((q[1] - self.q2_star).abs() <= INITIAL_STATE_TOL) {
-            return Err(Error::config(
-                "plant.q0",
-                format!(
-                    "[{}, {}] is off the constraint: h(q0) = {h:e}, q2 must be {} (the circle fixes the elbow)",
-                    Num(q[0]),
-                    Num(q[1]),
-                    Num(self.q2_star)
-                ),
-            ));
+            let why = format!(
+                "h(q0) = {h:e}, q2 must be {} (the circle fixes the elbow)",
+                Num(self.q2_star)
+            );
+            return Err(off_the_constraint("plant.q0", q, why));
         }
         if !(qdot[1].abs() <= INITIAL_STATE_TOL) {
-            return Err(Error::config(
-                "plant.qdot0",
-                format!(
-                    "[{}, {}] is off the constraint: J q0' = {:e}, q2' must be 0",
-                    Num(qdot[0]),
-                    Num(qdot[1]),
-                    -2.0 * self.arm.l1 * self.arm.l2 * self.q2_star.sin() * qdot[1]
-                ),
-            ));
+            let jq = -2.0 * self.arm.l1 * self.arm.l2 * self.q2_star.sin() * qdot[1];
+            let why = format!("J q0' = {jq:e}, q2' must be 0");
+            return Err(off_the_constraint("plant.qdot0", qdot, why));
         }
         self.measure(q, qdot)
     }
@@ -423,6 +413,14 @@ declared_table! {
         /// Initial joint velocities (rad/s), on the constraint (q2' = 0). Default 0.
         pub qdot0: Vec<f64> = vec![0.0, 0.0],
     }
+}
+
+/// The error of an initial state `plant.q0` or `plant.qdot0`, the pair `v`,
+/// off the circle, saying `why`.
+#[cold]
+fn off_the_constraint(field: &str, v: &Vector2<f64>, why: String) -> Error {
+    let at = format!("[{}, {}]", Num(v[0]), Num(v[1]));
+    Error::config(field, format!("{at} is off the constraint: {why}"))
 }
 
 impl PlantTable for TwoLinkCircleTable {
