@@ -298,7 +298,8 @@ where
             ws.nu_r_dot[i] = r.yddot[i] - self.rho[i] * ws.e_dot[i];
         }
         if let Some(g) = self.task.as_ref().filter(|_| self.law.in_task_space()) {
-            return self.task_motion_into(g, t, terms, state, r, ws, mo);
+            let offset = (&state.x_a, &state.x_a_dot);
+            return self.task_motion_into(g, t, terms, offset, r, ws, mo);
         }
         let u = &mut mo.u;
         match &self.k_reduced {
@@ -374,7 +375,8 @@ where
     /// The motion command of a classical contact law at the model's `terms`
     /// into `mo.u`, and its own part of the commanded force into
     /// `ws.lam_task`, from the errors [`Controller::motion_into`] computed
-    /// and `ws.phi`.
+    /// and `ws.phi`; `offset` is the admittance's `(x_a, x_a')` of the
+    /// controller's states.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn task_motion_into(
@@ -382,7 +384,7 @@ where
         g: &TaskGains<S>,
         t: f64,
         terms: &Terms<S>,
-        state: &ControllerState<S>,
+        offset: law::task::WithRate<'_, S>,
         r: &RefSample<S::R, S::C>,
         ws: &mut ControllerWorkspace<S>,
         mo: &mut MotionCommand<S>,
@@ -396,12 +398,14 @@ where
                 mo.u.copy_from(&ws.law.model);
                 ws.lam_task.fill(0.0);
             }
-            Law::Admittance(a) => {
+            Law::Admittance(_) => {
                 // along the surface hybrid control's computed torque
                 law::Hybrid.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);
                 mo.u.copy_from(&ws.law.model);
-                let offset = (&state.x_a, &state.x_a_dot);
-                a.force_into(g, (&ws.phi, &ws.phi_dot), offset, &mut ws.lam_task);
+                // the PD toward the offset x_a
+                let (x_a, x_a_dot) = offset;
+                let offset = |a: usize| (x_a[a], x_a_dot[a]);
+                law::task::normal_into(g, (&ws.phi, &ws.phi_dot), offset, &mut ws.lam_task);
             }
             law => {
                 // u = G + W^+ f_t
@@ -412,12 +416,15 @@ where
                 for i in 0..mo.u.nrows() {
                     mo.u[i] = terms.g[i] + ws.full[1][i];
                 }
+                let phi = (&ws.phi, &ws.phi_dot);
                 match law {
-                    Law::Impedance(l) => {
-                        l.force_into(g, &ws.phi, &ws.phi_dot, &r.lambda, &mut ws.lam_task)
+                    Law::Impedance(_) => {
+                        let set_point = |a: usize| law::Impedance::set_point(g.k_n[a], r.lambda[a]);
+                        law::task::normal_into(g, phi, set_point, &mut ws.lam_task)
                     }
-                    Law::Parallel(p) => {
-                        p.position_force_into(g, &ws.phi, &ws.phi_dot, &mut ws.lam_task)
+                    // toward the model's surface, at rest
+                    Law::Parallel(_) => {
+                        law::task::normal_into(g, phi, |_| (0.0, 0.0), &mut ws.lam_task)
                     }
                     _ => ws.lam_task.fill(0.0),
                 }

@@ -69,15 +69,7 @@ mod tests {
         terms.g = Vector2::new(1.0, 0.5);
         terms.w = nalgebra::Matrix2x1::new(1.0, 0.0);
         terms.j = nalgebra::Matrix1x2::new(0.0, -2.0);
-        let given = super::super::task::GivenGains {
-            k_t: None,
-            d_t: None,
-            k_n: None,
-            d_n: None,
-            m_a: None,
-            d_a: None,
-            k_a: None,
-        };
+        let given = super::super::task::GivenGains::default();
         let g = TaskGains::<S>::new(3.0, 1.0, given, Const, Const);
         let mut r = RefSample::zeros(Const::<1>, Const::<1>);
         r.yddot = Vector1::new(0.5);

@@ -77,6 +77,24 @@ where
     pub k_a: Option<OVector<f64, S::C>>,
 }
 
+impl<S: Sizes> Default for GivenGains<S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// No gain given: every one by the rule.
+    fn default() -> Self {
+        GivenGains {
+            k_t: None,
+            d_t: None,
+            k_n: None,
+            d_n: None,
+            m_a: None,
+            d_a: None,
+            k_a: None,
+        }
+    }
+}
+
 impl<S: Sizes> TaskGains<S>
 where
     DefaultAllocator: SizesAllocator<S>,
@@ -214,6 +232,31 @@ pub fn tangential_into<S: Sizes>(
     }
 }
 
+/// A value per constraint and its rate: `(phi, phi')` or `(x_a, x_a')`.
+pub type WithRate<'a, S> = (
+    &'a OVector<f64, <S as Sizes>::C>,
+    &'a OVector<f64, <S as Sizes>::C>,
+);
+
+/// The normal command of impedance, admittance and parallel control, a PD on
+/// the model's constraint value toward a normal reference, `lambda_c = K_n
+/// (phi - phi_ref) + D_n (phi' - phi_ref')` (N, as `lambda`), with
+/// `(phi_ref, phi_ref')` of constraint `a` from `reference(a)`, into `out`.
+#[inline(always)]
+pub fn normal_into<S: Sizes>(
+    g: &TaskGains<S>,
+    (phi, phi_dot): WithRate<'_, S>,
+    reference: impl Fn(usize) -> (f64, f64),
+    out: &mut OVector<f64, S::C>,
+) where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    for a in 0..out.nrows() {
+        let (phi_ref, phi_ref_dot) = reference(a);
+        out[a] = g.k_n[a] * (phi[a] - phi_ref) + g.d_n[a] * (phi_dot[a] - phi_ref_dot);
+    }
+}
+
 /// `phi' = J q'` at `terms`, into `out`.
 #[inline(always)]
 pub fn normal_rate_into<S: Sizes>(terms: &Terms<S>, out: &mut OVector<f64, S::C>)
@@ -221,4 +264,29 @@ where
     DefaultAllocator: SizesAllocator<S>,
 {
     terms.j.mul_to(&terms.qdot, out);
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::dims::Fixed;
+    use nalgebra::{Const, Vector1};
+
+    /// The gains of one constraint at the two-link arm's sizes (`omega` 10,
+    /// `zeta` 1): `K_n` and `D_n` given, and the admittance's `(M_a, D_a)`
+    /// where given.
+    pub(crate) fn one_constraint(
+        k_n: f64,
+        d_n: f64,
+        admittance: Option<(f64, f64)>,
+    ) -> TaskGains<Fixed<2, 2, 1, 1, 1>> {
+        let given = GivenGains {
+            k_n: Some(Vector1::new(k_n)),
+            d_n: Some(Vector1::new(d_n)),
+            m_a: admittance.map(|(m, _)| Vector1::new(m)),
+            d_a: admittance.map(|(_, d)| Vector1::new(d)),
+            ..GivenGains::default()
+        };
+        TaskGains::new(10.0, 1.0, given, Const, Const)
+    }
 }
