@@ -33,8 +33,8 @@ use super::row_times;
 use super::urdf::{Dynamics, UrdfData, UrdfTable};
 use super::wheeled::base_takes_no_input;
 use super::{
-    Base, ConstraintKind, DifferentialDrive, JointLimit, Plant, StateLimits, Terms, UrdfPlant,
-    INITIAL_STATE_TOL,
+    Base, ConstraintKind, DifferentialDrive, JointLimit, Plant, ReducedState, StateLimits, Terms,
+    UrdfPlant, INITIAL_STATE_TOL,
 };
 use crate::dims::{Dims, Dynamic};
 use crate::error::{finite_or_diverged, Error, Num, Result};
@@ -317,21 +317,13 @@ impl Plant<Dynamic> for MixedPlant {
         base_takes_no_input(tau, out);
     }
 
-    fn measure(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn measure(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         let (q1, q1dot) = self.arm.measure(q, qdot)?;
         let nu = DVector::from_iterator(self.outputs.len(), self.outputs.iter().map(|&i| q1dot[i]));
         Ok((q1, nu))
     }
 
-    fn reduce(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn reduce(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         self.check_len(q, "plant.q0")?;
         self.check_len(qdot, "plant.qdot0")?;
         self.arm.check_on_surface(q.as_slice())?;

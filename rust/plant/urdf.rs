@@ -13,7 +13,9 @@
 use super::completion::{Completion, WarmStart};
 use super::registry::Assembler;
 use super::wheeled::{BaseTable, DifferentialDrive, WheeledPlant};
-use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
+use super::{
+    Base, ConstraintKind, JointLimit, Plant, ReducedState, StateLimits, Terms, INITIAL_STATE_TOL,
+};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::linalg::{scaled_norm, solve, solve_in_place};
@@ -757,11 +759,7 @@ impl Plant<Dynamic> for UrdfPlant {
         Ok(())
     }
 
-    fn measure(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn measure(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         let pick = |v: &DVector<f64>| {
             DVector::from_iterator(
                 self.independent.len(),
@@ -771,11 +769,7 @@ impl Plant<Dynamic> for UrdfPlant {
         Ok((pick(q), pick(qdot)))
     }
 
-    fn reduce(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn reduce(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         self.check_on_surface(q.as_slice())?;
         let (q1, nu) = self.measure(q, qdot)?;
         let terms = self

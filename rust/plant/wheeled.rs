@@ -24,7 +24,9 @@
 //! feedback on them.
 
 use super::registry::Assembler;
-use super::{Base, ConstraintKind, JointLimit, Plant, StateLimits, Terms, INITIAL_STATE_TOL};
+use super::{
+    Base, ConstraintKind, JointLimit, Plant, ReducedState, StateLimits, Terms, INITIAL_STATE_TOL,
+};
 use crate::dims::{Dims, Dynamic};
 use crate::error::{finite_or_diverged, Error, Num, Result};
 use crate::rigid_body::urdf_reader::{Description, JointKind};
@@ -529,19 +531,11 @@ impl Plant<Dynamic> for WheeledPlant {
         base_takes_no_input(tau, out);
     }
 
-    fn measure(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn measure(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         Ok((q.clone(), self.pick(qdot)))
     }
 
-    fn reduce(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn reduce(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         self.check_len(q, "plant.q0")?;
         self.check_len(qdot, "plant.qdot0")?;
         let (s, c) = crate::sincos::sin_cos(q[2]);

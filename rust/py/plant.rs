@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::linalg::solve;
 use crate::plant::check_plant;
 use crate::plant::completion::{derivative_along, Completion, WarmStart};
-use crate::plant::{Base, ConstraintKind, Plant, Terms, INITIAL_STATE_TOL};
+use crate::plant::{Base, ConstraintKind, Plant, ReducedState, Terms, INITIAL_STATE_TOL};
 use crate::sim::{assemble, Assembled, Target};
 use nalgebra::{DMatrix, DVector, Dyn};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2, PyUntypedArrayMethods};
@@ -343,11 +343,7 @@ impl<const HOLO: bool> Plant<Dynamic> for PyPlant<HOLO> {
         Ok(())
     }
 
-    fn measure(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn measure(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         let (_, _, r, _) = self.sizes();
         if HOLO {
             return Ok((q.rows(0, r).into_owned(), qdot.rows(0, r).into_owned()));
@@ -361,11 +357,7 @@ impl<const HOLO: bool> Plant<Dynamic> for PyPlant<HOLO> {
         Ok((q.clone(), nu))
     }
 
-    fn reduce(
-        &self,
-        q: &DVector<f64>,
-        qdot: &DVector<f64>,
-    ) -> Result<(DVector<f64>, DVector<f64>)> {
+    fn reduce(&self, q: &DVector<f64>, qdot: &DVector<f64>) -> Result<ReducedState<Dynamic>> {
         let (pos, nu) = self.measure(q, qdot).map_err(at_q0)?;
         let terms = self.evaluate(&pos, &nu).map_err(at_q0)?;
         let off = (&terms.q - q).amax();
