@@ -20,7 +20,7 @@ pub use bounds::bounding_functions;
 pub use guard::{drift, DriftRecord, Guard, OnDrift, Status, DRIFT_TOL};
 pub use law::{ControlLaw, Estimates, GivenGains, Law, TaskGains};
 pub(crate) use standalone::check_period;
-pub use standalone::{Output, Standalone};
+pub use standalone::{Measurement, Output, Standalone};
 pub use workspace::{ActuateWorkspace, ControllerWorkspace, LawWorkspace, StiffnessWorkspace};
 
 use crate::dims::{Sizes, SizesAllocator};

@@ -74,17 +74,24 @@ where
     saturated: bool,
 }
 
-/// A torque, the rates of the controller's states under it, and what the
-/// computation reports.
+/// The measured `(q, q', lambda)`: the coordinates (rad or m), their rates
+/// and the constraint force (the unit of `lambda`, docs/conventions.md).
+pub type Measurement<'a, S> = (
+    &'a OVector<f64, <S as Sizes>::N>,
+    &'a OVector<f64, <S as Sizes>::N>,
+    &'a OVector<f64, <S as Sizes>::C>,
+);
+
+/// A decision and what the computation reports.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Output<S: Sizes>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// The torque, within its limits.
-    pub tau: OVector<f64, S::M>,
-    /// `d/dt (int e_lambda dt, c_hat)`; zero while the torque is saturated.
-    pub rate: ControllerState<S>,
+    /// The torque, within its limits, and the rates of the controller's
+    /// states under it (`d/dt (int e_lambda dt, c_hat)`; zero while the
+    /// torque is saturated).
+    pub decision: Decision<S>,
     /// Drift and saturation.
     pub status: Status,
 }
@@ -156,14 +163,7 @@ where
     /// `q'` and force `lambda`, without the check of the rates: with the
     /// run's data (an update), or with the query's from the same start.
     #[inline(always)]
-    fn compute(
-        &mut self,
-        query: bool,
-        t: f64,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-        lambda: &OVector<f64, S::C>,
-    ) -> Result<Output<S>> {
+    fn compute(&mut self, query: bool, t: f64, x: Measurement<'_, S>) -> Result<Output<S>> {
         let data = if query {
             self.plant.carry(&self.data, &mut self.query);
             &mut self.query
@@ -177,7 +177,7 @@ where
             guard: &self.guard,
             state: &self.state,
         };
-        parts.output(data, t, q, qdot, lambda)
+        parts.output(data, t, x)
     }
 }
 
@@ -215,9 +215,7 @@ where
         &self,
         data: &mut Pl::Data,
         t: f64,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-        lambda: &OVector<f64, S::C>,
+        (q, qdot, lambda): Measurement<'_, S>,
     ) -> Result<Output<S>> {
         let (pos, nu) = self.plant.measure(q, qdot).map_err(|e| e.at(t))?;
         let terms = (self.plant)
@@ -259,22 +257,20 @@ where
             &mut dec,
             &mut mo,
         )?;
-        let mut tau = dec.tau;
-        if !finite(tau.as_slice()) {
-            return Err(not_finite(t, &[("tau", tau.as_slice())]));
+        if !finite(dec.tau.as_slice()) {
+            return Err(not_finite(t, &[("tau", dec.tau.as_slice())]));
         }
-        let saturated = g.saturate(&mut tau);
+        let saturated = g.saturate(&mut dec.tau);
         // Conditional integration: under a saturated torque the states hold.
-        let mut rate = dec.ctrl_rate;
         if saturated {
+            let rate = &mut dec.ctrl_rate;
             rate.e_int.fill(0.0);
             rate.x_a.fill(0.0);
             rate.x_a_dot.fill(0.0);
             rate.c_hat = super::Estimates::zeros(rate.c_hat.len());
         }
         Ok(Output {
-            tau,
-            rate,
+            decision: dec,
             status: Status {
                 drift: off,
                 drifted: over,
@@ -298,16 +294,11 @@ where
     /// A non-finite torque or rate is an [`Error::Diverged`] naming it; a
     /// state off the constraint by more than the tolerance with
     /// [`OnDrift::Raise`] an [`Error::Drift`].
-    pub fn rates(
-        &self,
-        t: f64,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-        lambda: &OVector<f64, S::C>,
-    ) -> Result<Output<S>> {
+    pub fn rates(&self, t: f64, x: Measurement<'_, S>) -> Result<Output<S>> {
         // A query changes nothing, not even the warm start.
-        let out = Computation::of(self).output(&mut self.data.clone(), t, q, qdot, lambda)?;
-        let (e, c) = (out.rate.e_int.as_slice(), out.rate.c_hat.as_slice());
+        let out = Computation::of(self).output(&mut self.data.clone(), t, x)?;
+        let rate = &out.decision.ctrl_rate;
+        let (e, c) = (rate.e_int.as_slice(), rate.c_hat.as_slice());
         if !(finite(e) && finite(c)) {
             return Err(not_finite(
                 t,
@@ -324,19 +315,17 @@ where
     pub fn torque(
         &mut self,
         t: f64,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-        lambda: &OVector<f64, S::C>,
+        x: Measurement<'_, S>,
     ) -> Result<(OVector<f64, S::M>, Status)> {
         self.pending = None;
-        let out = self.compute(true, t, q, qdot, lambda)?;
+        let out = self.compute(true, t, x)?;
         self.pending = Some(Pending {
             t,
-            rate: out.rate,
+            rate: out.decision.ctrl_rate,
             saturated: out.status.saturated,
         });
         self.drift.note(t, &out.status);
-        Ok((out.tau, out.status))
+        Ok((out.decision.tau, out.status))
     }
 
     /// Advances the states by forward Euler over `period` (s, finite, not
@@ -382,19 +371,17 @@ where
     pub fn update(
         &mut self,
         t: f64,
-        q: &OVector<f64, S::N>,
-        qdot: &OVector<f64, S::N>,
-        lambda: &OVector<f64, S::C>,
+        x: Measurement<'_, S>,
         period: f64,
     ) -> Result<(OVector<f64, S::M>, Status)> {
-        let out = self.compute(false, t, q, qdot, lambda)?;
-        let next = self.state.add_scaled(period, &out.rate);
+        let out = self.compute(false, t, x)?;
+        let next = self.state.add_scaled(period, &out.decision.ctrl_rate);
         check_next(t, &next)?;
         self.saturations += u64::from(out.status.saturated);
         self.state = next;
         self.pending = None;
         self.drift.note(t, &out.status);
-        Ok((out.tau, out.status))
+        Ok((out.decision.tau, out.status))
     }
 
     /// Back to the initial states, with no torque pending, no saturation or

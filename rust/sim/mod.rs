@@ -508,9 +508,9 @@ where
         let out = match period {
             Some(period) => {
                 check_period(period)?;
-                self.standalone.update(t, &qv, &qdotv, &lamv, period)
+                self.standalone.update(t, (&qv, &qdotv, &lamv), period)
             }
-            None => self.standalone.torque(t, &qv, &qdotv, &lamv),
+            None => self.standalone.torque(t, (&qv, &qdotv, &lamv)),
         };
         let m = tau.len();
         // the candidates' buffers are made only where a first call failed
@@ -585,7 +585,7 @@ where
         let (qv, qdotv, lamv) = self.inputs(t, q, qdot, lam, tau)?;
         sized("e_int_rate", e_int_rate, lamv.len())?;
         sized("c_hat_rate", c_hat_rate, 5)?;
-        let out = self.standalone.rates(t, &qv, &qdotv, &lamv);
+        let out = self.standalone.rates(t, (&qv, &qdotv, &lamv));
         let (m, c) = (tau.len(), e_int_rate.len());
         let out = self.diagnosis.controller_call(
             out,
@@ -597,9 +597,10 @@ where
             },
         )?;
         self.standalone.note_drift(t, &out.status);
-        tau.copy_from_slice(out.tau.as_slice());
-        e_int_rate.copy_from_slice(out.rate.e_int.as_slice());
-        c_hat_rate.copy_from_slice(&out.rate.c_hat.bounds());
+        let dec = &out.decision;
+        tau.copy_from_slice(dec.tau.as_slice());
+        e_int_rate.copy_from_slice(dec.ctrl_rate.e_int.as_slice());
+        c_hat_rate.copy_from_slice(&dec.ctrl_rate.c_hat.bounds());
         Ok(out.status)
     }
 
@@ -738,7 +739,7 @@ where
         let lam = OVector::zeros_generic(self.standalone.plant.dims().c(), U1);
         self.standalone
             .clone()
-            .torque(0.0, q, qdot, &lam)
+            .torque(0.0, (q, qdot, &lam))
             .map(|_| ())
     }
 }
