@@ -16,9 +16,10 @@ pub(crate) fn count(k: u64) -> f64 {
     k as i64 as f64
 }
 
-/// The integrated state: the plant's reduced state and the controller's own.
+/// The integrated state: the plant's reduced state and the controller's own
+/// (`Ctrl`; `()` in the plant's part alone, [`PlantState`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct LoopState<S: Sizes>
+pub struct LoopState<S: Sizes, Ctrl = ControllerState<S>>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
@@ -27,7 +28,7 @@ where
     /// Reduced velocity (`q1'`, or `z'`).
     pub nu: OVector<f64, S::R>,
     /// Force integral and bound estimates.
-    pub ctrl: ControllerState<S>,
+    pub ctrl: Ctrl,
 }
 
 /// `y = x + h k`, component by component.
@@ -56,7 +57,7 @@ where
     }
 }
 
-impl<S: Sizes> OdeState for LoopState<S>
+impl<S: Sizes, Ctrl: OdeState> OdeState for LoopState<S, Ctrl>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
@@ -75,43 +76,45 @@ where
     }
 }
 
+/// The controller's part, by its own methods.
+impl<S: Sizes> OdeState for ControllerState<S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    #[inline(always)]
+    fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
+        ControllerState::set_scaled(self, x, h, k);
+    }
+
+    #[inline(always)]
+    fn add_scaled_mut(&mut self, h: f64, k: &Self) {
+        ControllerState::add_scaled_mut(self, h, k);
+    }
+}
+
+/// No controller's part: nothing to integrate.
+impl OdeState for () {
+    #[inline(always)]
+    fn set_scaled(&mut self, _: &(), _: f64, _: &()) {}
+
+    #[inline(always)]
+    fn add_scaled_mut(&mut self, _: f64, _: &()) {}
+}
+
 impl<S: Sizes> LoopState<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
     /// The plant's part.
     pub(crate) fn plant_part(&self) -> PlantState<S> {
-        PlantState {
+        LoopState {
             pos: self.pos.clone(),
             nu: self.nu.clone(),
+            ctrl: (),
         }
     }
 }
 
 /// The plant's part of the state: what a sampled-mode substep integrates
 /// (the controller's states stay put over the period).
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct PlantState<S: Sizes>
-where
-    DefaultAllocator: SizesAllocator<S>,
-{
-    pub pos: OVector<f64, S::P>,
-    pub nu: OVector<f64, S::R>,
-}
-
-impl<S: Sizes> OdeState for PlantState<S>
-where
-    DefaultAllocator: SizesAllocator<S>,
-{
-    #[inline(always)]
-    fn set_scaled(&mut self, x: &Self, h: f64, k: &Self) {
-        set_scaled(&mut self.pos, &x.pos, h, &k.pos);
-        set_scaled(&mut self.nu, &x.nu, h, &k.nu);
-    }
-
-    #[inline(always)]
-    fn add_scaled_mut(&mut self, h: f64, k: &Self) {
-        add_scaled(&mut self.pos, h, &k.pos);
-        add_scaled(&mut self.nu, h, &k.nu);
-    }
-}
+pub(crate) type PlantState<S> = LoopState<S, ()>;
