@@ -691,3 +691,38 @@ fn scale_bodies(p: &mut PlantConfig, mass: f64, inertia: f64) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{CartOnRailTable, KnifeEdgeTable, TrolleyTable, UrdfTable};
+
+    /// `(m, inertia)` of a plant of one body, or the URDF's scales of both.
+    fn body(p: &PlantConfig) -> (f64, f64) {
+        match p {
+            PlantConfig::CartOnRail(t) => (t.m, t.inertia),
+            PlantConfig::Trolley(t) => (t.m, t.inertia),
+            PlantConfig::KnifeEdge(t) => (t.m, t.inertia),
+            PlantConfig::UrdfRobot(t) => (t.mass_scale, t.inertia_scale),
+            _ => unreachable!("a plant of one body"),
+        }
+    }
+
+    /// A controller's model scales each body's mass by `mass_scale` and its
+    /// moment of inertia by `inertia_scale`, not one by the other's.
+    #[test]
+    fn the_model_scales_reach_each_body_s_mass_and_inertia() {
+        let plants = [
+            PlantConfig::CartOnRail(CartOnRailTable::default()),
+            PlantConfig::Trolley(TrolleyTable::default()),
+            PlantConfig::KnifeEdge(KnifeEdgeTable::default()),
+            PlantConfig::UrdfRobot(UrdfTable::default()),
+        ];
+        for plant in plants {
+            let mut scaled = plant.clone();
+            scale_bodies(&mut scaled, 2.0, 3.0).unwrap();
+            let ((m, i), (m2, i2)) = (body(&plant), body(&scaled));
+            assert_eq!((m2, i2), (2.0 * m, 3.0 * i), "{}", plant.kind());
+        }
+    }
+}
