@@ -17,7 +17,7 @@ pub(crate) fn count(k: u64) -> f64 {
 }
 
 /// The integrated state: the plant's reduced state and the controller's own
-/// (`Ctrl`; `()` in the plant's part alone, [`PlantState`]).
+/// (`Ctrl`; `()` in the plant's part alone, `PlantState`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoopState<S: Sizes, Ctrl = ControllerState<S>>
 where
@@ -27,7 +27,8 @@ where
     pub pos: OVector<f64, S::P>,
     /// Reduced velocity (`q1'`, or `z'`).
     pub nu: OVector<f64, S::R>,
-    /// Force integral and bound estimates.
+    /// The controller's states (force integral, bound estimates, the
+    /// admittance's offset); `()` in the plant's part alone.
     pub ctrl: Ctrl,
 }
 
