@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from conftest import on_a_planar_root
 from motionforce import _core, basepath, robots, theory
 
 pin = pytest.importorskip("pinocchio")
@@ -51,13 +52,7 @@ def run() -> mf.Result:
 def pinocchio_model():
     """TIAGo in Pinocchio with prismatic x, y and revolute z in front, every joint
     but the torso, the arm and the wheels locked at 0."""
-    root = pin.JointModelComposite(pin.JointModelPX())
-    root.addJoint(pin.JointModelPY())
-    root.addJoint(pin.JointModelRZ())
-    full = pin.buildModelFromUrdf(str(robots.folder() / TIAGO), root)
-    keep = {"universe", "root_joint", *ARM, *WHEELS}
-    lock = [full.getJointId(n) for n in full.names if n not in keep]
-    return pin.buildReducedModel(full, lock, pin.neutral(full))
+    return on_a_planar_root(robots.folder() / TIAGO, (*ARM, *WHEELS))
 
 
 @cache
@@ -238,3 +233,31 @@ def test_the_torque_rule_is_one_for_the_three_kinds():
     r = run()
     assert np.all(np.asarray(r.e_lam_int)[:, 1:] == 0.0)
     assert np.abs(np.asarray(r.e_lam_int)[:, 0]).max() > 0.0
+
+
+def test_the_command_lines_summary_keeps_the_wheels_forces_apart():
+    """The rolling rows have no desired force: the summary's max|e_lambda| is the
+    surface's, and the wheels' forces are max|lambda_n|, each per third of the run."""
+    from motionforce.cli import summary
+    from motionforce.units import plant_units
+
+    r = run()
+    rolling = plant_units(mf.scenario("tiago-wipe")).rolling
+    assert rolling == 3
+    lines = summary(r, DURATION, True, rolling).splitlines()
+    t, e_lam, lam = np.asarray(r.t), np.asarray(r.e_lam), np.asarray(r.lam)
+    for line, (t0, t1) in zip(lines, ((0.0, 1.0), (1.0, 2.0), (2.0, 3.0)), strict=False):
+        rows = (t >= t0) & (t <= t1)
+        assert f"max|e_lambda| = {np.abs(e_lam[rows, 0]).max():.3e}" in line
+        assert f"max|lambda_n| = {np.abs(lam[rows, 1:]).max():.3e}" in line
+    # a fixed-base arm has no rolling rows
+    assert plant_units(mf.scenario("ur5-table")).rolling == 0
+
+
+def test_the_summary_needs_no_more_than_e_lam(capsys):
+    """A run recording e_lam and not lam is summarised all the same."""
+    from motionforce.cli import main
+
+    args = ["run", "tiago-wipe", "--set", "duration=0.03", "--set", 'signals=["e", "e_lam", "tau"]']
+    assert main(args) == 0
+    assert "max|lambda_n| = " in capsys.readouterr().out

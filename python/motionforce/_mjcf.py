@@ -19,7 +19,7 @@ import motionforce._core as _core
 
 from ._constraint import direction
 from ._files import read_urdf
-from .config import Config, TwoLinkCircle
+from .config import Config, TwoLinkCircle, rolling_base
 from .errors import ConfigError, FileError
 
 TIP_RADIUS = 0.01
@@ -191,9 +191,10 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
     has none), fixed links fused into the moving body they are welded to (MuJoCo's
     ``fusestatic``: the geoms and sites added to them go along). A welded link whose
     inertia is no physical one (a negative principal moment, as TIAGo's antennas of
-    1e-6 kg have), which MuJoCo refuses and the core has judged negligible against
-    the moving body it is welded to, gets the isotropic inertia of the mean of its
-    principal moments' sizes."""
+    1e-6 kg have, or moments against the triangle inequality), which MuJoCo refuses
+    and the core has judged negligible against the moving body it is welded to, gets
+    the isotropic inertia of the mean of its principal moments' sizes; a moving link
+    with such an inertia is a :class:`ConfigError` of ``plant.path`` naming it."""
     try:
         root = ET.fromstring(read_urdf(plant["path"]))
     except ET.ParseError as e:
@@ -209,6 +210,8 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
         {"fusestatic": "true", "balanceinertia": "false", "inertiafromgeom": "false"},
     )
     spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    base = spec.bodies[1] if len(spec.bodies) > 1 else None  # the URDF's root link
+    locked = set(plant.get("locked") or {})
     for body in spec.bodies:
         full = np.asarray(body.fullinertia, dtype=float)
         if not np.isfinite(full).all():
@@ -217,9 +220,19 @@ def _urdf_spec(plant: dict[str, Any]) -> Any:
             [[full[0], full[3], full[4]], [full[3], full[1], full[5]], [full[4], full[5], full[2]]]
         )
         moments = np.linalg.eigvalsh(i)
-        if moments[0] <= 0.0:
-            mean = float(np.mean(np.abs(moments)))
-            body.fullinertia = [mean, mean, mean, 0.0, 0.0, 0.0]
+        # MuJoCo refuses a negative moment and moments against the triangle inequality
+        if moments[0] > 0.0 and moments[0] + moments[1] >= moments[2]:
+            continue
+        moves = any(j.name not in locked for j in body.joints)  # locked ones are welded
+        if moves or (body is base and rolling_base(plant)):
+            raise ConfigError.at(
+                "plant.path",
+                f"link {body.name!r} moves and its inertia has principal moments "
+                f"{', '.join(f'{m:.3g}' for m in moments)} kg m^2, which no rigid body has "
+                "(MuJoCo refuses them)",
+            )
+        mean = float(np.mean(np.abs(moments)))
+        body.fullinertia = [mean, mean, mean, 0.0, 0.0, 0.0]
     return spec
 
 
@@ -377,7 +390,7 @@ def _urdf(
         motor = spec.add_actuator(name=joint.name, target=joint.name)
         motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
     contact = {"solref": solref, "solimp": solimp}
-    rolling = (plant.get("base") or {}).get("kind", "fixed") == "differential-drive"
+    rolling = rolling_base(plant)
     floor = _rolling_base(spec, data, contact) if rolling else None
     if plant.get("tip"):
         _tip_contact(spec, plant, contact)
@@ -472,7 +485,7 @@ def model_for(
     ref = (2 * step, 1.0) if solref is None else _solref(solref)
     plant = config.plant
     if solimp is None:
-        rolling = getattr(getattr(plant, "base", None), "kind", "fixed") != "fixed"
+        rolling = rolling_base(plant)
         d = ROLLING_IMPEDANCE if rolling else HARD_IMPEDANCE
         solimp = (d, d, 0.001, 0.5, 2.0)
     imp = _solimp(solimp)

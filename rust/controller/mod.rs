@@ -375,8 +375,8 @@ where
     /// The motion command of a classical contact law at the model's `terms`
     /// into `mo.u`, and its own part of the commanded force into
     /// `ws.lam_task`, from the errors [`Controller::motion_into`] computed
-    /// and `ws.phi`; `offset` is the admittance's `(x_a, x_a')` of the
-    /// controller's states.
+    /// and the caller's `ws.phi` and `ws.phi_dot` (at the measured state);
+    /// `offset` is the admittance's `(x_a, x_a')` of the controller's states.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn task_motion_into(
@@ -391,7 +391,6 @@ where
     ) -> Result<()> {
         mo.c_hat_rate = Estimates::zeros(mo.c_hat_rate.len());
         mo.robust_gain = 0.0;
-        law::task::normal_rate_into(terms, &mut ws.phi_dot);
         match &self.law {
             Law::Hybrid(h) => {
                 h.motion_into(g, terms, r, &mo.e, &ws.e_dot, &mut ws.red[0], &mut ws.law);

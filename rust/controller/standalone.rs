@@ -235,12 +235,13 @@ where
         let r = self.reference.at(t);
         // Buffers of this call (on the stack for a plant of fixed size).
         let mut ws = ControllerWorkspace::for_terms(&terms);
-        // The model's constraint value at the measured q, for a law that
-        // acts across its surface (the measurement need not lie on it).
+        // The model's constraint value and rate at the measured q and q', for
+        // a law that acts across its surface (the measurement need not lie on it).
         if self.controller.law.in_task_space() {
             (self.plant)
                 .constraint_value_into(q, &terms, data, &mut ws.phi)
                 .map_err(|e| e.at(t))?;
+            super::law::task::normal_rate_into(&terms, qdot, &mut ws.phi_dot);
         }
         let estimates = self.controller.law.estimates();
         let mut dec = Decision::zeros(&terms, estimates);
@@ -293,8 +294,17 @@ where
     ///
     /// A non-finite torque or rate is an [`Error::Diverged`] naming it; a
     /// state off the constraint by more than the tolerance with
-    /// [`OnDrift::Raise`] an [`Error::Drift`].
+    /// [`OnDrift::Raise`] an [`Error::Drift`]. The admittance law is an
+    /// [`Error::Config`] of `controller.law`: its offset `x_a`, a state too,
+    /// has no rate here, and a host that left it at 0 would run another law.
     pub fn rates(&self, t: f64, x: Measurement<'_, S>) -> Result<Output<S>> {
+        if matches!(self.controller.law, super::law::Law::Admittance(_)) {
+            return Err(Error::config(
+                "controller.law",
+                "\"admittance\": rates gives no rates of its offset x_a, x_a', so a host \
+                 cannot integrate its states itself; update, or torque then advance, advance them",
+            ));
+        }
         // A query changes nothing, not even the warm start.
         let out = Computation::of(self).output(&mut self.data.clone(), t, x)?;
         let rate = &out.decision.ctrl_rate;
