@@ -498,7 +498,7 @@ where
 {
     let model = match nominal_plant(cfg)? {
         Some(table) => {
-            let built = table.build_model(Captured).map_err(|e| match e {
+            let built = table.build(Captured, true).map_err(|e| match e {
                 Error::Config { field, message } => {
                     let field = field.strip_prefix("plant.").unwrap_or(&field).to_string();
                     Error::config(format!("controller.model.plant.{field}"), message)
@@ -659,28 +659,21 @@ fn scale_bodies(p: &mut PlantConfig, mass: f64, inertia: f64) -> Result<()> {
     if mass == 1.0 && inertia == 1.0 {
         return Ok(());
     }
+    // a body's mass and its moment of inertia (or their scales)
+    let body = |m: &mut f64, i: &mut f64| {
+        *m *= mass;
+        *i *= inertia;
+    };
     match p {
         PlantConfig::TwoLinkCircle(t) => {
             t.m1 *= mass;
             t.m2 *= mass;
         }
         PlantConfig::NLinkArm(t) => t.masses.iter_mut().for_each(|m| *m *= mass),
-        PlantConfig::CartOnRail(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::Trolley(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::KnifeEdge(t) => {
-            t.m *= mass;
-            t.inertia *= inertia;
-        }
-        PlantConfig::UrdfRobot(t) => {
-            t.mass_scale *= mass;
-            t.inertia_scale *= inertia;
-        }
+        PlantConfig::CartOnRail(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::Trolley(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::KnifeEdge(t) => body(&mut t.m, &mut t.inertia),
+        PlantConfig::UrdfRobot(t) => body(&mut t.mass_scale, &mut t.inertia_scale),
         PlantConfig::RollingDisk(t) if inertia == mass => t.m *= mass,
         PlantConfig::RollingDisk(_) => {
             return Err(Error::config(
@@ -697,4 +690,39 @@ fn scale_bodies(p: &mut PlantConfig, mass: f64, inertia: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{CartOnRailTable, KnifeEdgeTable, TrolleyTable, UrdfTable};
+
+    /// `(m, inertia)` of a plant of one body, or the URDF's scales of both.
+    fn body(p: &PlantConfig) -> (f64, f64) {
+        match p {
+            PlantConfig::CartOnRail(t) => (t.m, t.inertia),
+            PlantConfig::Trolley(t) => (t.m, t.inertia),
+            PlantConfig::KnifeEdge(t) => (t.m, t.inertia),
+            PlantConfig::UrdfRobot(t) => (t.mass_scale, t.inertia_scale),
+            _ => unreachable!("a plant of one body"),
+        }
+    }
+
+    /// A controller's model scales each body's mass by `mass_scale` and its
+    /// moment of inertia by `inertia_scale`, not one by the other's.
+    #[test]
+    fn the_model_scales_reach_each_body_s_mass_and_inertia() {
+        let plants = [
+            PlantConfig::CartOnRail(CartOnRailTable::default()),
+            PlantConfig::Trolley(TrolleyTable::default()),
+            PlantConfig::KnifeEdge(KnifeEdgeTable::default()),
+            PlantConfig::UrdfRobot(UrdfTable::default()),
+        ];
+        for plant in plants {
+            let mut scaled = plant.clone();
+            scale_bodies(&mut scaled, 2.0, 3.0).unwrap();
+            let ((m, i), (m2, i2)) = (body(&plant), body(&scaled));
+            assert_eq!((m2, i2), (2.0 * m, 3.0 * i), "{}", plant.kind());
+        }
+    }
 }
