@@ -144,3 +144,17 @@ def on_a_planar_root(urdf: Path, keep: tuple[str, ...]):
     kept = {"universe", "root_joint", *keep}
     lock = [full.getJointId(n) for n in full.names if n not in kept]
     return pin.buildReducedModel(full, lock, pin.neutral(full))
+
+
+def needs_robot(path: str) -> pytest.MarkDecorator:
+    """Skips a test (or a module, as ``pytestmark``) where example-robot-data's
+    ``path`` (under its robots/ folder) is not installed."""
+    from motionforce import robots
+
+    try:
+        there = (robots.folder() / path).is_file()
+    except mf.MotionForceError:
+        there = False
+    return pytest.mark.skipif(
+        not there, reason="the robots extra (example-robot-data) is not installed"
+    )

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
+from conftest import needs_robot
 from motionforce import _core, _mjcf, robots
 
 mujoco = pytest.importorskip("mujoco")
@@ -22,16 +23,7 @@ mfm = pytest.importorskip("motionforce.mujoco")
 TIAGO = "tiago_description/robots/tiago.urdf"
 
 
-def _has_tiago() -> bool:
-    try:
-        return (robots.folder() / TIAGO).is_file()
-    except mf.MotionForceError:
-        return False
-
-
-needs_tiago = pytest.mark.skipif(
-    not _has_tiago(), reason="the robots extra (example-robot-data) is not installed"
-)
+needs_tiago = needs_robot(TIAGO)
 
 
 def quiet_run(run, *args):

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import motionforce as mf
-from conftest import on_a_planar_root
+from conftest import needs_robot, on_a_planar_root
 from motionforce import _core, basepath, robots, theory
 
 pin = pytest.importorskip("pinocchio")
@@ -27,16 +27,7 @@ RADIUS = 0.0985
 """The wheels' collision cylinders (m): the default radius."""
 
 
-def _has_tiago() -> bool:
-    try:
-        return (robots.folder() / TIAGO).is_file()
-    except mf.MotionForceError:
-        return False
-
-
-pytestmark = pytest.mark.skipif(
-    not _has_tiago(), reason="the robots extra (example-robot-data) is not installed"
-)
+pytestmark = needs_robot(TIAGO)
 
 
 @cache
