@@ -214,12 +214,16 @@ where
             lam_next,
         )?;
         self.base = at_next;
-        std::mem::swap(&mut self.x, next);
-        std::mem::swap(&mut self.tau_held, &mut dec.tau);
+        // Copied rather than swapped: a swap of a fixed-size state moves it
+        // twice, and every buffer copied from is written afresh next step.
+        self.x.pos.copy_from(&next.pos);
+        self.x.nu.copy_from(&next.nu);
+        self.x.ctrl.copy_from(&next.ctrl);
+        self.tau_held.copy_from(&dec.tau);
         if let Some(kept) = self.terms.as_mut() {
             std::mem::swap(kept, &mut first.terms);
         }
-        std::mem::swap(&mut self.lam_meas, lam_next);
+        self.lam_meas.copy_from(lam_next);
         self.k += 1;
         Ok(())
     }

@@ -529,10 +529,7 @@ where
         out.reference.lambda.copy_from(&r.lambda);
         out.e.copy_from(&mo.e);
         out.s.copy_from(&mo.s);
-        out.ctrl.e_int.copy_from(&x.ctrl.e_int);
-        out.ctrl.x_a.copy_from(&x.ctrl.x_a);
-        out.ctrl.x_a_dot.copy_from(&x.ctrl.x_a_dot);
-        out.ctrl.c_hat = x.ctrl.c_hat;
+        out.ctrl.copy_from(&x.ctrl);
         out.v = if want(Signal::V) {
             self.controller.lyapunov_into(terms, &mo.s, &x.ctrl, ctl)
         } else {

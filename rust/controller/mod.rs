@@ -92,6 +92,15 @@ where
         }
     }
 
+    /// `self = other`, in place: nothing allocated.
+    #[inline(always)]
+    pub fn copy_from(&mut self, other: &Self) {
+        self.e_int.copy_from(&other.e_int);
+        self.c_hat = other.c_hat;
+        self.x_a.copy_from(&other.x_a);
+        self.x_a_dot.copy_from(&other.x_a_dot);
+    }
+
     /// `self + h * rate`: a forward Euler step of the controller's states
     /// ([`ControllerState::set_scaled`] into a new state).
     #[inline]
@@ -606,23 +615,29 @@ where
     ) -> bool {
         let rv = terms.w.ncols();
         let n = terms.w.nrows();
-        let reduced = self.monitor_gain();
-        for j in 0..n {
-            for i in 0..n {
-                ws.full[(i, j)] = match reduced {
-                    Some(_) => terms.d[(i, j)],
-                    None => terms.d[(i, j)] - c * 0.5 * (self.k[(i, j)] + self.k[(j, i)]),
-                };
-            }
-        }
         let [wt, wtx] = &mut ws.wt;
         let [m, l, ..] = &mut ws.red;
-        structured::congruence_into(&ws.full, &terms.w, wt, wtx, m);
-        for j in 0..rv {
-            for i in j..rv {
-                let kz = reduced.map_or(0.0, |kz| 0.5 * (kz[(i, j)] + kz[(j, i)]));
-                let gi = if i == j { g } else { 0.0 };
-                m[(i, j)] -= c * (kz + gi);
+        match self.monitor_gain() {
+            Some(kz) => {
+                structured::congruence_into(&terms.d, &terms.w, wt, wtx, m);
+                for j in 0..rv {
+                    for i in j..rv {
+                        let gi = if i == j { g } else { 0.0 };
+                        m[(i, j)] -= c * (0.5 * (kz[(i, j)] + kz[(j, i)]) + gi);
+                    }
+                }
+            }
+            None => {
+                for j in 0..n {
+                    for i in 0..n {
+                        ws.full[(i, j)] =
+                            terms.d[(i, j)] - c * 0.5 * (self.k[(i, j)] + self.k[(j, i)]);
+                    }
+                }
+                structured::congruence_into(&ws.full, &terms.w, wt, wtx, m);
+                for j in 0..rv {
+                    m[(j, j)] -= c * g;
+                }
             }
         }
         crate::linalg::eigenvalues_above_with(m, 0.0, l)

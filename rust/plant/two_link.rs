@@ -266,13 +266,11 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
     ) -> Result<()> {
         let terms = self.terms(base.sin_cos(pos[0]), pos, nu);
         if let Base::Motion(_) = base {
-            // The motion alone reads none of the constant D, B, J, W and W'
-            // (constrained_motion_into keeps its own): they are not written.
-            out.q = terms.q;
-            out.qdot = terms.qdot;
-            out.c = terms.c;
+            // The motion alone (constrained_motion_into, which keeps its own
+            // constant D and J) reads C's one entry that multiplies q1', G
+            // and nu: nothing else is written.
+            out.c[(1, 0)] = terms.c[(1, 0)];
             out.g = terms.g;
-            out.y = terms.y;
             out.nu = terms.nu;
         } else {
             *out = terms;
