@@ -320,7 +320,10 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
         nu_dot[0] = b0 * self.inv_d11;
         // lambda from b0 directly rather than from q1'', so that the two
         // products run side by side.
-        lambda[0] = (self.d21_d11 * b0 - b1) * self.inv_j2 / feed[0];
+        let x = (self.d21_d11 * b0 - b1) * self.inv_j2;
+        // A held torque's feed is 1 (the sensor's reading and the sampled
+        // substeps): the same number without a division.
+        lambda[0] = if feed[0] == 1.0 { x } else { x / feed[0] };
         true
     }
 
