@@ -266,13 +266,11 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
     ) -> Result<()> {
         let terms = self.terms(base.sin_cos(pos[0]), pos, nu);
         if let Base::Motion(_) = base {
-            // The motion alone reads none of the constant D, B, J, W and W'
-            // (constrained_motion_into keeps its own): they are not written.
-            out.q = terms.q;
-            out.qdot = terms.qdot;
-            out.c = terms.c;
+            // The motion alone (constrained_motion_into, which keeps its own
+            // constant D and J) reads C's one entry that multiplies q1', G
+            // and nu: nothing else is written.
+            out.c[(1, 0)] = terms.c[(1, 0)];
             out.g = terms.g;
-            out.y = terms.y;
             out.nu = terms.nu;
         } else {
             *out = terms;
@@ -322,7 +320,10 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
         nu_dot[0] = b0 * self.inv_d11;
         // lambda from b0 directly rather than from q1'', so that the two
         // products run side by side.
-        lambda[0] = (self.d21_d11 * b0 - b1) * self.inv_j2 / feed[0];
+        let x = (self.d21_d11 * b0 - b1) * self.inv_j2;
+        // A held torque's feed is 1 (the sensor's reading and the sampled
+        // substeps): the same number without a division.
+        lambda[0] = if feed[0] == 1.0 { x } else { x / feed[0] };
         true
     }
 
