@@ -469,39 +469,49 @@ mod tests {
         );
     }
 
-    /// The motion-only evaluation leaves the constant terms as the buffer
-    /// held them (it does not write them), and the motion from it is the
-    /// full evaluation's, bit for bit, whatever those entries hold.
+    /// The motion-only evaluation writes what the arm's own motion reads
+    /// (`C`'s entry that multiplies `q1'`, `G` and `nu`) and leaves every other
+    /// term as the buffer held it; the motion from it is the full
+    /// evaluation's, bit for bit, whatever those entries hold.
     #[test]
     fn motion_only_evaluation_skips_the_constants() {
         let p = TwoLinkCircle::paper();
         let anchor = Angle::new(0.3);
         let mut motion = Terms::zeros(&p.dims());
+        motion.q.fill(f64::NAN);
+        motion.qdot.fill(f64::NAN);
         motion.d.fill(f64::NAN);
+        motion.c.fill(f64::NAN);
+        motion.g.fill(f64::NAN);
         motion.b.fill(f64::NAN);
         motion.j.fill(f64::NAN);
         motion.w.fill(f64::NAN);
         motion.w_dot.fill(f64::NAN);
+        motion.y.fill(f64::NAN);
+        motion.nu.fill(f64::NAN);
         let mut full = Terms::zeros(&p.dims());
         let (pos, nu) = (Vector1::new(0.3 + 1e-5), Vector1::new(-1.2));
         p.evaluate_into(Base::Motion(&anchor), &pos, &nu, &mut (), &mut motion)
             .unwrap();
         p.evaluate_into(Base::Near(&anchor), &pos, &nu, &mut (), &mut full)
             .unwrap();
-        assert!(motion.d.iter().chain(&motion.b).all(|x| x.is_nan()));
-        assert!(motion.j.iter().chain(&motion.w).all(|x| x.is_nan()));
-        assert!(motion.w_dot.iter().all(|x| x.is_nan()));
         assert_eq!(
-            (
-                motion.q,
-                motion.qdot,
-                motion.c,
-                motion.g,
-                motion.y,
-                motion.nu
-            ),
-            (full.q, full.qdot, full.c, full.g, full.y, full.nu)
+            (motion.c[(1, 0)], motion.g, motion.nu),
+            (full.c[(1, 0)], full.g, full.nu)
         );
+        let untouched = [
+            motion.q.as_slice(),
+            motion.qdot.as_slice(),
+            motion.d.as_slice(),
+            &motion.c.as_slice()[..1],
+            &motion.c.as_slice()[2..],
+            motion.b.as_slice(),
+            motion.j.as_slice(),
+            motion.w.as_slice(),
+            motion.w_dot.as_slice(),
+            motion.y.as_slice(),
+        ];
+        assert!(untouched.iter().all(|v| v.iter().all(|x| x.is_nan())));
         let (f, feed) = (Vector2::new(3.0, -40.0), Vector1::new(1.1));
         let mut ws = MotionWorkspace::new(nalgebra::Const::<2>, nalgebra::Const::<1>);
         let solve = |terms: &Terms<_>, ws: &mut MotionWorkspace<_>| {
