@@ -9,7 +9,7 @@ use super::checks::check_qddot;
 use super::state::PlantState;
 use super::{ClosedLoop, LoopState, Sample};
 use crate::controller::{
-    actuate_into, ControllerState, ControllerWorkspace, Decision, Estimates, MotionCommand,
+    actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
 };
 use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
@@ -472,10 +472,7 @@ where
         dx.nu.copy_from(nu_dot);
         if let Some(kick) = kick {
             kick.nu.fill(0.0);
-            kick.ctrl.e_int.fill(0.0);
-            kick.ctrl.x_a.fill(0.0);
-            kick.ctrl.x_a_dot.fill(0.0);
-            kick.ctrl.c_hat = Estimates::zeros(kick.ctrl.c_hat.len());
+            kick.ctrl.set_zero();
             self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
         }
         Ok(())

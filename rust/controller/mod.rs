@@ -101,6 +101,16 @@ where
         self.x_a_dot.copy_from(&other.x_a_dot);
     }
 
+    /// Every state (or rate) zero, its estimates' count kept: nothing
+    /// allocated.
+    #[inline(always)]
+    pub fn set_zero(&mut self) {
+        self.e_int.fill(0.0);
+        self.c_hat = Estimates::zeros(self.c_hat.len());
+        self.x_a.fill(0.0);
+        self.x_a_dot.fill(0.0);
+    }
+
     /// `self + h * rate`: a forward Euler step of the controller's states
     /// ([`ControllerState::set_scaled`] into a new state).
     #[inline]

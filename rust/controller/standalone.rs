@@ -264,11 +264,7 @@ where
         let saturated = g.saturate(&mut dec.tau);
         // Conditional integration: under a saturated torque the states hold.
         if saturated {
-            let rate = &mut dec.ctrl_rate;
-            rate.e_int.fill(0.0);
-            rate.x_a.fill(0.0);
-            rate.x_a_dot.fill(0.0);
-            rate.c_hat = super::Estimates::zeros(rate.c_hat.len());
+            dec.ctrl_rate.set_zero();
         }
         Ok(Output {
             decision: dec,
