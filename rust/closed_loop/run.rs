@@ -26,9 +26,8 @@ where
     x0: LoopState<S>,
     pub(super) x: LoopState<S>,
     pub(super) k: u64,
-    /// Sampled mode: the plant terms at `x` (boxed, as a step's buffers
-    /// hold them).
-    pub(super) terms: Option<Box<Terms<S>>>,
+    /// Sampled mode: the plant terms at `x`.
+    pub(super) terms: Option<Terms<S>>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
     pub(super) lam_meas: OVector<f64, S::C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
@@ -97,7 +96,7 @@ where
                 lp.held_motion_into(&terms, &run.tau_held, 0.0, fs, nu_dot, &mut run.lam_meas);
             run.ws = Some(ws);
             done?;
-            run.terms = Some(Box::new(terms));
+            run.terms = Some(terms);
         }
         Ok(run)
     }
@@ -129,7 +128,7 @@ where
     pub fn terms(&self) -> Result<Terms<S>> {
         // On a copy of the run's data: its warm start, and nothing changed.
         match &self.terms {
-            Some(t) => Ok((**t).clone()),
+            Some(t) => Ok(t.clone()),
             None => self
                 .closed_loop
                 .plant

@@ -110,7 +110,7 @@ where
             // evaluation.
             let x = &self.x;
             let fresh = (self.closed_loop.plant).terms_at(&x.pos, &x.nu, &mut self.data);
-            self.terms = Some(Box::new(fresh.map_err(|e| e.at(t))?));
+            self.terms = Some(fresh.map_err(|e| e.at(t))?);
         }
         let lp = &self.closed_loop;
         let plant = &lp.plant;
@@ -215,13 +215,14 @@ where
         )?;
         self.base = at_next;
         // Copied rather than swapped: a swap of a fixed-size state moves it
-        // twice, and every buffer copied from is written afresh next step.
+        // twice, and every buffer copied from is written afresh next step
+        // (the terms too, which the step's buffers hold in place).
         self.x.pos.copy_from(&next.pos);
         self.x.nu.copy_from(&next.nu);
         self.x.ctrl.copy_from(&next.ctrl);
         self.tau_held.copy_from(&dec.tau);
         if let Some(kept) = self.terms.as_mut() {
-            std::mem::swap(kept, &mut first.terms);
+            kept.copy_from(&first.terms);
         }
         self.lam_meas.copy_from(lam_next);
         self.k += 1;

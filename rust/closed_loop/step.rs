@@ -26,9 +26,11 @@ pub(crate) struct StageValues<S: Sizes>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// Boxed, so that the sampled loop keeps a next instant's terms by
-    /// swapping two pointers rather than the terms themselves.
-    pub(super) terms: Box<Terms<S>>,
+    /// Held in the step's buffers themselves rather than boxed apart: a
+    /// stage's terms are then buffers the compiler knows from the force
+    /// buffers written between a stage's evaluation and its motion, so that
+    /// it hands the terms to the motion in registers.
+    pub(super) terms: Terms<S>,
     pub(super) r: RefSample<S::R, S::C>,
     pub(super) mo: MotionCommand<S>,
     pub(super) tau: OVector<f64, S::M>,
@@ -43,7 +45,7 @@ where
     /// The values of a plant of sizes `d` under a law of `estimates`
     /// estimates, every number zero.
     pub(super) fn new(d: &S, estimates: usize) -> Self {
-        let terms = Box::new(Terms::zeros(d));
+        let terms = Terms::zeros(d);
         StageValues {
             r: RefSample::zeros(d.r(), d.c()),
             mo: MotionCommand::zeros(&terms, estimates),
@@ -70,7 +72,7 @@ where
             lam: &mut self.lam,
             nu_dot: &mut self.nu_dot,
         };
-        ((&*self.terms, &self.r), out)
+        ((&self.terms, &self.r), out)
     }
 }
 
