@@ -221,9 +221,8 @@ where
         self.x.nu.copy_from(&next.nu);
         self.x.ctrl.copy_from(&next.ctrl);
         self.tau_held.copy_from(&dec.tau);
-        if let Some(kept) = self.terms.as_mut() {
-            kept.copy_from(&first.terms);
-        }
+        let kept = self.terms.as_mut().expect("evaluated at the step's start");
+        kept.copy_from(&first.terms);
         self.lam_meas.copy_from(lam_next);
         self.k += 1;
         Ok(())

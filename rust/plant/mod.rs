@@ -155,21 +155,40 @@ where
         }
     }
 
-    /// `self = other`, entry by entry into the buffers `self` holds (which
-    /// must be of `other`'s sizes): nothing allocated.
+    /// `self = other`, entry by entry into the buffers `self` holds:
+    /// nothing allocated.
+    ///
+    /// # Panics
+    ///
+    /// Where `other` is not of `self`'s sizes.
     #[inline(always)]
     pub fn copy_from(&mut self, other: &Self) {
-        self.q.copy_from(&other.q);
-        self.qdot.copy_from(&other.qdot);
-        self.d.copy_from(&other.d);
-        self.c.copy_from(&other.c);
-        self.g.copy_from(&other.g);
-        self.b.copy_from(&other.b);
-        self.j.copy_from(&other.j);
-        self.w.copy_from(&other.w);
-        self.w_dot.copy_from(&other.w_dot);
-        self.y.copy_from(&other.y);
-        self.nu.copy_from(&other.nu);
+        // Destructured, so that a term added to the struct and not here
+        // stops the build.
+        let Terms {
+            q,
+            qdot,
+            d,
+            c,
+            g,
+            b,
+            j,
+            w,
+            w_dot,
+            y,
+            nu,
+        } = self;
+        q.copy_from(&other.q);
+        qdot.copy_from(&other.qdot);
+        d.copy_from(&other.d);
+        c.copy_from(&other.c);
+        g.copy_from(&other.g);
+        b.copy_from(&other.b);
+        j.copy_from(&other.j);
+        w.copy_from(&other.w);
+        w_dot.copy_from(&other.w_dot);
+        y.copy_from(&other.y);
+        nu.copy_from(&other.nu);
     }
 }
 
