@@ -43,7 +43,7 @@ where
         self.continuous_rate_into(t, x, at, out, ctl, model, forces, k1, Some(kick))
     }
 
-    /// The sample of the first stage in `ws` (at `(t, x)`) into `ws.sample`.
+    /// The sample of the first stage in `ws` (at `(t, x)`), handed to `sink`.
     #[inline(always)]
     pub(super) fn continuous_sample(
         &self,
@@ -51,28 +51,20 @@ where
         x: &LoopState<S>,
         data: &mut Pl::Data,
         ws: &mut StepBuffers<S>,
+        sink: impl SampleSink<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
             ctl,
-            sample,
+            e_lam,
             qddot,
             ..
         } = ws;
         check_finite(t, first.tau.as_slice(), first.lam.as_slice())?;
         let applied = (&first.tau, &first.lam, &first.lam, &first.nu_dot);
-        self.sample_into(
-            t,
-            &first.terms,
-            x,
-            applied,
-            &first.r,
-            &first.mo,
-            ctl,
-            data,
-            sample,
-            qddot,
-        )
+        let (terms, r, mo) = (&first.terms, &first.r, &first.mo);
+        let view = self.sample_into(t, terms, x, applied, r, mo, ctl, data, qddot)?;
+        sink.take_with(view, e_lam)
     }
 }
 
@@ -137,8 +129,7 @@ where
             .step(t, lp.dt, &self.x, full, next, &mut near)?;
         check_state(next, lp.max_state, t_next)?;
         if want {
-            lp.continuous_sample(t, &self.x, data, ws)?;
-            sink.take_with(&ws.sample, &mut ws.e_lam)?;
+            lp.continuous_sample(t, &self.x, data, ws, sink)?;
         } else {
             check_finite(t, ws.first.tau.as_slice(), ws.first.lam.as_slice())?;
         }

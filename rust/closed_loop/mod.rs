@@ -17,6 +17,7 @@
 
 mod checks;
 mod continuous_mode;
+mod instant;
 mod limits;
 mod run;
 mod sample;

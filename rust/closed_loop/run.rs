@@ -1,5 +1,6 @@
 //! A closed loop being run: its state, its step count, and the record.
 
+use super::instant::InstantTerms;
 use super::sample::SampleSink;
 use super::state::count;
 use super::step::{Buffers, ModelBuffers, StepBuffers};
@@ -26,8 +27,9 @@ where
     x0: LoopState<S>,
     pub(super) x: LoopState<S>,
     pub(super) k: u64,
-    /// Sampled mode: the plant terms at `x`.
-    pub(super) terms: Option<Terms<S>>,
+    /// Sampled mode: the plant terms at `x`, beside the buffer the next
+    /// instant's are evaluated into.
+    pub(super) instant: InstantTerms<S>,
     /// Sampled mode: `lambda(t_k-)`, what the sensor reads at `t_k`.
     pub(super) lam_meas: OVector<f64, S::C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
@@ -71,7 +73,7 @@ where
             x: x0.clone(),
             x0,
             k: 0,
-            terms: None,
+            instant: InstantTerms::new(&dims),
             lam_meas: OVector::zeros_generic(dims.c(), U1),
             tau_held: OVector::zeros_generic(dims.m(), U1),
             base,
@@ -85,18 +87,16 @@ where
         };
         if let Mode::Sampled { .. } = run.closed_loop.mode {
             let lp = &run.closed_loop;
-            let mut terms = Terms::zeros(&dims);
             let (x0, data) = (&run.x0, &mut run.data);
-            (lp.plant
-                .evaluate_into(Base::At(&base), &x0.pos, &x0.nu, data, &mut terms))
-            .map_err(|e| e.at(0.0))?;
-            let mut ws = run.ws.take().expect("made above");
+            let ws = run.ws.as_mut().expect("made above");
             let (fs, nu_dot) = (&mut ws.forces, &mut ws.first.nu_dot);
-            let done =
-                lp.held_motion_into(&terms, &run.tau_held, 0.0, fs, nu_dot, &mut run.lam_meas);
-            run.ws = Some(ws);
-            done?;
-            run.terms = Some(terms);
+            let (tau, lam) = (&run.tau_held, &mut run.lam_meas);
+            run.instant.keep_with(|terms| {
+                (lp.plant)
+                    .evaluate_into(Base::At(&base), &x0.pos, &x0.nu, data, terms)
+                    .map_err(|e| e.at(0.0))?;
+                lp.held_motion_into(terms, tau, 0.0, fs, nu_dot, lam)
+            })?;
         }
         Ok(run)
     }
@@ -127,7 +127,7 @@ where
     /// sampled mode, a fresh one in continuous mode.
     pub fn terms(&self) -> Result<Terms<S>> {
         // On a copy of the run's data: its warm start, and nothing changed.
-        match &self.terms {
+        match self.instant.current() {
             Some(t) => Ok(t.clone()),
             None => self
                 .closed_loop
@@ -180,6 +180,7 @@ where
         };
         let mut data = self.data.clone();
         let mut model = self.model.clone();
+        let mut out = None;
         let x = &self.x;
         match lp.mode {
             Mode::Continuous => {
@@ -188,15 +189,16 @@ where
                     .evaluate_into(Base::Fresh, &x.pos, &x.nu, &mut data, terms))
                 .map_err(|e| e.at(t))?;
                 lp.continuous_first(t, x, model.as_mut(), &mut ws)?;
-                lp.continuous_sample(t, x, &mut data, &mut ws)?;
+                lp.continuous_sample(t, x, &mut data, &mut ws, &mut out)?;
             }
             Mode::Sampled { .. } => {
                 let terms = self.terms()?;
-                lp.sampled_first(t, &terms, x, &self.lam_meas, model.as_mut(), &mut ws)?;
-                lp.sampled_sample(t, &terms, x, &self.lam_meas, &mut data, &mut ws)?;
+                let lam = &self.lam_meas;
+                lp.sampled_first(t, &terms, x, lam, model.as_mut(), &mut ws)?;
+                lp.sampled_sample(t, &terms, x, lam, &mut data, &mut ws, &mut out)?;
             }
         }
-        Ok(ws.sample)
+        Ok(out.expect("asked for the sample"))
     }
 
     /// Advances one step (one `dt`, or one control period); returns what

@@ -57,20 +57,112 @@ impl<S: Sizes> Sample<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
+    /// The sample as a view of its own numbers.
+    #[inline(always)]
+    pub(crate) fn view(&self) -> SampleView<'_, S> {
+        SampleView {
+            t: self.t,
+            q: &self.q,
+            qdot: &self.qdot,
+            tau: &self.tau,
+            lam: &self.lam,
+            lam_sensed: &self.lam_sensed,
+            reference: &self.reference,
+            e: &self.e,
+            s: &self.s,
+            ctrl: &self.ctrl,
+            derived: Derived {
+                qddot: &self.qddot,
+                v: self.v,
+                residual: self.residual,
+                delta: self.delta,
+                nu: self.nu,
+                delta_bar: self.delta_bar,
+                stiffness: self.stiffness,
+            },
+        }
+    }
+
     #[inline(always)]
     pub(crate) fn push_to(&self, rec: &mut Record) -> Result<()> {
+        let view = self.view();
         let e_lam = &self.lam - &self.reference.lambda;
-        self.push_row(rec, &e_lam)
+        view.push_row(rec, &e_lam)
+    }
+}
+
+/// What a sample computes beyond the values its step holds anyway: `q''`
+/// (in a buffer of the step's) and the scalar signals, NaN where not recorded.
+pub(crate) struct Derived<'a, S: Sizes>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    pub(crate) qddot: &'a OVector<f64, S::N>,
+    pub(crate) v: f64,
+    pub(crate) residual: f64,
+    pub(crate) delta: f64,
+    pub(crate) nu: f64,
+    pub(crate) delta_bar: f64,
+    pub(crate) stiffness: f64,
+}
+
+/// One instant's sample as views of the numbers a step holds: handed to a
+/// record, it is written there without first being copied into a
+/// [`Sample`]. The fields are [`Sample`]'s.
+pub(crate) struct SampleView<'a, S: Sizes>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    pub(crate) t: f64,
+    pub(crate) q: &'a OVector<f64, S::N>,
+    pub(crate) qdot: &'a OVector<f64, S::N>,
+    pub(crate) tau: &'a OVector<f64, S::M>,
+    pub(crate) lam: &'a OVector<f64, S::C>,
+    pub(crate) lam_sensed: &'a OVector<f64, S::C>,
+    pub(crate) reference: &'a RefSample<S::R, S::C>,
+    pub(crate) e: &'a OVector<f64, S::R>,
+    pub(crate) s: &'a OVector<f64, S::R>,
+    pub(crate) ctrl: &'a ControllerState<S>,
+    pub(crate) derived: Derived<'a, S>,
+}
+
+impl<S: Sizes> SampleView<'_, S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// The sample these numbers make, as a value of its own.
+    pub(crate) fn to_sample(&self) -> Sample<S> {
+        let d = &self.derived;
+        Sample {
+            t: self.t,
+            q: self.q.clone(),
+            qdot: self.qdot.clone(),
+            qddot: d.qddot.clone(),
+            tau: self.tau.clone(),
+            lam: self.lam.clone(),
+            lam_sensed: self.lam_sensed.clone(),
+            reference: self.reference.clone(),
+            e: self.e.clone(),
+            s: self.s.clone(),
+            ctrl: self.ctrl.clone(),
+            v: d.v,
+            residual: d.residual,
+            delta: d.delta,
+            nu: d.nu,
+            delta_bar: d.delta_bar,
+            stiffness: d.stiffness,
+        }
     }
 
     /// Appends the sample to `rec`, with `e_lam = lambda - lambda_d`.
     #[inline(always)]
     fn push_row(&self, rec: &mut Record, e_lam: &OVector<f64, S::C>) -> Result<()> {
+        let d = &self.derived;
         rec.push(Row {
             t: self.t,
             q: self.q.as_slice(),
             qdot: self.qdot.as_slice(),
-            qddot: self.qddot.as_slice(),
+            qddot: d.qddot.as_slice(),
             tau: self.tau.as_slice(),
             lam: self.lam.as_slice(),
             e_lam: e_lam.as_slice(),
@@ -80,47 +172,13 @@ where
             e: self.e.as_slice(),
             s: self.s.as_slice(),
             c_hat: &self.ctrl.c_hat.bounds(),
-            v: self.v,
-            residual: self.residual,
-            delta: self.delta,
-            nu: self.nu,
-            delta_bar: self.delta_bar,
-            stiffness: self.stiffness,
+            v: d.v,
+            residual: d.residual,
+            delta: d.delta,
+            nu: d.nu,
+            delta_bar: d.delta_bar,
+            stiffness: d.stiffness,
         })
-    }
-}
-
-impl<S: Sizes> Sample<S>
-where
-    DefaultAllocator: SizesAllocator<S>,
-{
-    /// A sample of the sizes `d` under a law of `estimates` estimates, every
-    /// number zero: a buffer to build samples in.
-    pub(crate) fn zeros(d: &S, estimates: usize) -> Self {
-        macro_rules! z {
-            ($d:expr) => {
-                OVector::zeros_generic($d, nalgebra::U1)
-            };
-        }
-        Sample {
-            t: 0.0,
-            q: z!(d.n()),
-            qdot: z!(d.n()),
-            qddot: z!(d.n()),
-            tau: z!(d.m()),
-            lam: z!(d.c()),
-            lam_sensed: z!(d.c()),
-            reference: RefSample::zeros(d.r(), d.c()),
-            e: z!(d.r()),
-            s: z!(d.r()),
-            ctrl: ControllerState::zeros(d.c(), estimates),
-            v: 0.0,
-            residual: 0.0,
-            delta: 0.0,
-            nu: 0.0,
-            delta_bar: 0.0,
-            stiffness: 0.0,
-        }
     }
 }
 
@@ -133,7 +191,7 @@ pub(crate) trait SampleSink<S: Sizes>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    fn take_with(self, s: &Sample<S>, e_lam: &mut OVector<f64, S::C>) -> Result<()>;
+    fn take_with(self, s: SampleView<'_, S>, e_lam: &mut OVector<f64, S::C>) -> Result<()>;
 }
 
 impl<S: Sizes> SampleSink<S> for &mut Record
@@ -141,7 +199,7 @@ where
     DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn take_with(self, s: &Sample<S>, e_lam: &mut OVector<f64, S::C>) -> Result<()> {
+    fn take_with(self, s: SampleView<'_, S>, e_lam: &mut OVector<f64, S::C>) -> Result<()> {
         for i in 0..e_lam.nrows() {
             e_lam[i] = s.lam[i] - s.reference.lambda[i];
         }
@@ -154,8 +212,8 @@ where
     DefaultAllocator: SizesAllocator<S>,
 {
     #[inline(always)]
-    fn take_with(self, s: &Sample<S>, _: &mut OVector<f64, S::C>) -> Result<()> {
-        *self = Some(s.clone());
+    fn take_with(self, s: SampleView<'_, S>, _: &mut OVector<f64, S::C>) -> Result<()> {
+        *self = Some(s.to_sample());
         Ok(())
     }
 }

@@ -63,8 +63,9 @@ where
     }
 
     /// The sample of the decision in `ws` (at `(t, x)`, the plant terms
-    /// `terms`, the force sensed `lam_meas`) into `ws.sample`.
+    /// `terms`, the force sensed `lam_meas`), handed to `sink`.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn sampled_sample(
         &self,
         t: f64,
@@ -73,19 +74,20 @@ where
         lam_meas: &OVector<f64, S::C>,
         data: &mut Pl::Data,
         ws: &mut StepBuffers<S>,
+        sink: impl SampleSink<S>,
     ) -> Result<()> {
         let StepBuffers {
             first,
             ctl,
             dec,
-            sample,
+            e_lam,
             qddot,
             ..
         } = ws;
         let applied = (&dec.tau, &first.lam, lam_meas, &first.nu_dot);
-        self.sample_into(
-            t, terms, x, applied, &first.r, &first.mo, ctl, data, sample, qddot,
-        )
+        let r = &first.r;
+        let view = self.sample_into(t, terms, x, applied, r, &first.mo, ctl, data, qddot)?;
+        sink.take_with(view, e_lam)
     }
 }
 
@@ -105,20 +107,19 @@ where
         sink: impl SampleSink<S>,
     ) -> Result<()> {
         let t = self.time();
-        if self.terms.is_none() {
-            // A run started in continuous mode keeps no terms: a fresh
-            // evaluation.
-            let x = &self.x;
-            let fresh = (self.closed_loop.plant).terms_at(&x.pos, &x.nu, &mut self.data);
-            self.terms = Some(fresh.map_err(|e| e.at(t))?);
-        }
         let lp = &self.closed_loop;
         let plant = &lp.plant;
         let data = &mut self.data;
+        if self.instant.current().is_none() {
+            // A run started in continuous mode keeps no terms: a fresh
+            // evaluation.
+            let x = &self.x;
+            self.instant.keep_with(|terms| {
+                (plant.evaluate_into(Base::Fresh, &x.pos, &x.nu, data, terms)).map_err(|e| e.at(t))
+            })?;
+        }
         let t_next = count(self.k + 1) * lp.step_len();
-        let Some(terms) = self.terms.as_ref() else {
-            unreachable!("evaluated above")
-        };
+        let (terms, next_terms) = self.instant.current_and_next();
         self.limits_changed |= super::limits::watch(
             &mut self.limits,
             plant.joint_limits(),
@@ -130,11 +131,9 @@ where
         let at = (&self.x.ctrl.c_hat, ws.first.mo.robust_gain);
         lp.stiffness_watch(&mut self.stiffness, t, terms, at, &mut ws.ctl);
         if want {
-            lp.sampled_sample(t, terms, &self.x, &self.lam_meas, data, ws)?;
-            sink.take_with(&ws.sample, &mut ws.e_lam)?;
+            lp.sampled_sample(t, terms, &self.x, &self.lam_meas, data, ws, sink)?;
         }
         let StepBuffers {
-            first,
             stage,
             forces,
             dec,
@@ -197,16 +196,10 @@ where
         // step's stages.
         let at_next = plant.precompute(&next.pos);
         plant
-            .evaluate_into(
-                Base::At(&at_next),
-                &next.pos,
-                &next.nu,
-                data,
-                &mut first.terms,
-            )
+            .evaluate_into(Base::At(&at_next), &next.pos, &next.nu, data, next_terms)
             .map_err(|e| e.at(t_next))?;
         lp.held_motion_into(
-            &first.terms,
+            next_terms,
             &dec.tau,
             t_next,
             forces,
@@ -215,14 +208,13 @@ where
         )?;
         self.base = at_next;
         // Copied rather than swapped: a swap of a fixed-size state moves it
-        // twice, and every buffer copied from is written afresh next step
-        // (the terms too, which the step's buffers hold in place).
+        // twice, and every buffer copied from is written afresh next step.
+        // The terms are not copied: their next buffer becomes the current.
         self.x.pos.copy_from(&next.pos);
         self.x.nu.copy_from(&next.nu);
         self.x.ctrl.copy_from(&next.ctrl);
         self.tau_held.copy_from(&dec.tau);
-        let kept = self.terms.as_mut().expect("evaluated at the step's start");
-        kept.copy_from(&first.terms);
+        self.instant.advance();
         self.lam_meas.copy_from(lam_next);
         self.k += 1;
         Ok(())

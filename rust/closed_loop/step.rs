@@ -6,8 +6,9 @@
 //! heap.
 
 use super::checks::check_qddot;
+use super::sample::{Derived, SampleView};
 use super::state::PlantState;
-use super::{ClosedLoop, LoopState, Sample};
+use super::{ClosedLoop, LoopState};
 use crate::controller::{
     actuate_into, ControllerState, ControllerWorkspace, Decision, MotionCommand,
 };
@@ -202,9 +203,9 @@ where
     pub(super) next: LoopState<S>,
     /// Sampled mode: the force sensed at the next instant.
     pub(super) lam_next: OVector<f64, S::C>,
-    pub(super) sample: Sample<S>,
     pub(super) e_lam: OVector<f64, S::C>,
-    pub(super) qddot: [OVector<f64, S::N>; 2],
+    /// A sample's buffers: two products and `q''`.
+    pub(super) qddot: [OVector<f64, S::N>; 3],
 }
 
 impl<S: Sizes> StepBuffers<S>
@@ -243,9 +244,9 @@ where
             full: Stages::like(x),
             next: x.clone(),
             lam_next: OVector::zeros_generic(d.c(), U1),
-            sample: Sample::zeros(d, estimates),
             e_lam: OVector::zeros_generic(d.c(), U1),
             qddot: [
+                OVector::zeros_generic(d.n(), U1),
                 OVector::zeros_generic(d.n(), U1),
                 OVector::zeros_generic(d.n(), U1),
             ],
@@ -480,80 +481,87 @@ where
         Ok(())
     }
 
-    /// The sample at `(t, x)` into `out`, from the plant terms there, the
-    /// actuation, the reference and the law's motion, in the buffers of
-    /// `ctl` and `qd`. A signal left out of the record is not computed (NaN
-    /// in its place).
+    /// The sample at `(t, x)`, from the plant terms there, the actuation,
+    /// the reference and the law's motion, as a view of them with what it
+    /// computes besides (`q''` into `qd[2]`, in the buffers of `ctl` and
+    /// `qd`). A signal left out of the record is not computed (NaN in its
+    /// place).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn sample_into(
+    pub(super) fn sample_into<'a>(
         &self,
         t: f64,
-        terms: &Terms<S>,
-        x: &LoopState<S>,
-        (tau, lam, lam_sensed, nu_dot): Applied<'_, S>,
-        r: &RefSample<S::R, S::C>,
-        mo: &MotionCommand<S>,
+        terms: &'a Terms<S>,
+        x: &'a LoopState<S>,
+        (tau, lam, lam_sensed, nu_dot): Applied<'a, S>,
+        r: &'a RefSample<S::R, S::C>,
+        mo: &'a MotionCommand<S>,
         ctl: &mut ControllerWorkspace<S>,
         data: &mut Pl::Data,
-        out: &mut Sample<S>,
-        qd: &mut [OVector<f64, S::N>; 2],
-    ) -> Result<()> {
+        qd: &'a mut [OVector<f64, S::N>; 3],
+    ) -> Result<SampleView<'a, S>> {
         let want = |sig| self.signals.has(sig);
-        out.residual = if want(Signal::Residual) {
+        let residual = if want(Signal::Residual) {
             self.plant.residual(terms, data).map_err(|e| e.at(t))?
         } else {
             f64::NAN
         };
+        let [wa, wdnu, qddot] = qd;
         if want(Signal::Qddot) {
-            let [wa, wdnu] = qd;
             terms.w.mul_to(nu_dot, wa);
             terms.w_dot.mul_to(&terms.nu, wdnu);
-            for i in 0..out.qddot.nrows() {
-                out.qddot[i] = wa[i] + wdnu[i];
+            for i in 0..qddot.nrows() {
+                qddot[i] = wa[i] + wdnu[i];
             }
-            check_qddot(t, &out.qddot)?;
+            check_qddot(t, qddot)?;
         } else {
-            out.qddot.fill(f64::NAN);
+            qddot.fill(f64::NAN);
         }
-        out.t = t;
-        out.q.copy_from(&terms.q);
-        out.qdot.copy_from(&terms.qdot);
-        out.tau.copy_from(tau);
-        out.lam.copy_from(lam);
-        out.lam_sensed.copy_from(lam_sensed);
-        out.reference.y.copy_from(&r.y);
-        out.reference.ydot.copy_from(&r.ydot);
-        out.reference.yddot.copy_from(&r.yddot);
-        out.reference.lambda.copy_from(&r.lambda);
-        out.e.copy_from(&mo.e);
-        out.s.copy_from(&mo.s);
-        out.ctrl.copy_from(&x.ctrl);
-        out.v = if want(Signal::V) {
+        let v = if want(Signal::V) {
             self.controller.lyapunov_into(terms, &mo.s, &x.ctrl, ctl)
         } else {
             f64::NAN
         };
-        out.delta = if want(Signal::Delta) {
+        let delta = if want(Signal::Delta) {
             self.controller.delta.at(t)
         } else {
             f64::NAN
         };
-        out.nu = if want(Signal::Nu) {
+        let nu = if want(Signal::Nu) {
             self.controller.rate_bound_into(t, terms, ctl)
         } else {
             f64::NAN
         };
-        out.delta_bar = if want(Signal::DeltaBar) {
+        let delta_bar = if want(Signal::DeltaBar) {
             self.controller.delta_bar(t)
         } else {
             f64::NAN
         };
-        out.stiffness = if want(Signal::Stiffness) {
+        let stiffness = if want(Signal::Stiffness) {
             self.stiffness_ratio(terms, mo.robust_gain, &mut ctl.stiff)
         } else {
             f64::NAN
         };
-        Ok(())
+        Ok(SampleView {
+            t,
+            q: &terms.q,
+            qdot: &terms.qdot,
+            tau,
+            lam,
+            lam_sensed,
+            reference: r,
+            e: &mo.e,
+            s: &mo.s,
+            ctrl: &x.ctrl,
+            derived: Derived {
+                qddot,
+                v,
+                residual,
+                delta,
+                nu,
+                delta_bar,
+                stiffness,
+            },
+        })
     }
 }

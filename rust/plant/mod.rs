@@ -154,42 +154,6 @@ where
             nu: OVector::zeros_generic(r, U1),
         }
     }
-
-    /// `self = other`, entry by entry into the buffers `self` holds:
-    /// nothing allocated.
-    ///
-    /// # Panics
-    ///
-    /// Where `other` is not of `self`'s sizes.
-    #[inline(always)]
-    pub fn copy_from(&mut self, other: &Self) {
-        // Destructured, so that a term added to the struct and not here
-        // stops the build.
-        let Terms {
-            q,
-            qdot,
-            d,
-            c,
-            g,
-            b,
-            j,
-            w,
-            w_dot,
-            y,
-            nu,
-        } = self;
-        q.copy_from(&other.q);
-        qdot.copy_from(&other.qdot);
-        d.copy_from(&other.d);
-        c.copy_from(&other.c);
-        g.copy_from(&other.g);
-        b.copy_from(&other.b);
-        j.copy_from(&other.j);
-        w.copy_from(&other.w);
-        w_dot.copy_from(&other.w_dot);
-        y.copy_from(&other.y);
-        nu.copy_from(&other.nu);
-    }
 }
 
 /// Where an evaluation ([`Plant::evaluate_into`]) may start from: nothing,
@@ -730,46 +694,5 @@ where
             lambda[i] = ws.rhs[rv + i];
         }
         true
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::dims::{Dims, Dynamic};
-    use nalgebra::Dyn;
-
-    #[test]
-    fn terms_copy_from_copies_every_term() {
-        let dims: Dynamic = Dims {
-            n: Dyn(3),
-            m: Dyn(2),
-            r: Dyn(2),
-            c: Dyn(1),
-            p: Dyn(2),
-        };
-        // Every entry of every term a different number.
-        let mut from = Terms::zeros(&dims);
-        let mut next = 1.0;
-        let mut fill = |m: &mut [f64]| {
-            for x in m {
-                *x = next;
-                next += 1.0;
-            }
-        };
-        fill(from.q.as_mut_slice());
-        fill(from.qdot.as_mut_slice());
-        fill(from.d.as_mut_slice());
-        fill(from.c.as_mut_slice());
-        fill(from.g.as_mut_slice());
-        fill(from.b.as_mut_slice());
-        fill(from.j.as_mut_slice());
-        fill(from.w.as_mut_slice());
-        fill(from.w_dot.as_mut_slice());
-        fill(from.y.as_mut_slice());
-        fill(from.nu.as_mut_slice());
-        let mut to = Terms::zeros(&dims);
-        to.copy_from(&from);
-        assert_eq!(to, from);
     }
 }
