@@ -244,13 +244,9 @@ where
                 return e
             }
             // The matrix's own advice (which joints to name) does not apply.
-            Error::Singular { matrix, t } => (
-                t,
-                format!(
-                    "{} became singular",
-                    matrix.split(" (").next().unwrap_or(matrix)
-                ),
-            ),
+            Error::Singular { matrix, t } => {
+                (t, format!("{} became singular", without_advice(matrix)))
+            }
             Error::Diverged { t, quantity } => (t, quantity),
             other => return other,
         };
@@ -342,5 +338,58 @@ where
             .advance(steps, record_every, &mut rec)
             .and_then(|()| self.finish(&mut rec));
         (rec, outcome.err())
+    }
+}
+
+/// A singular matrix's name without the advice that may follow it in
+/// parentheses (`"dh/dq_n (the last link cannot reach the curve...)"` is
+/// `"dh/dq_n"`); parentheses inside the name, as in `"[D W, -J^T (1 +
+/// K_lambda)]"`, are the name's own.
+fn without_advice(matrix: &str) -> &str {
+    let Some(body) = matrix.strip_suffix(')') else {
+        return matrix;
+    };
+    // The '(' that the last ')' closes.
+    let mut depth = 0usize;
+    for (i, ch) in body.char_indices().rev() {
+        match ch {
+            ')' => depth += 1,
+            '(' if depth > 0 => depth -= 1,
+            '(' => {
+                return match body[..i].strip_suffix(' ') {
+                    Some(name) if !name.is_empty() => name,
+                    _ => matrix,
+                };
+            }
+            _ => {}
+        }
+    }
+    matrix
+}
+
+#[cfg(test)]
+mod tests {
+    use super::without_advice;
+
+    #[test]
+    fn a_matrix_name_loses_its_advice_and_keeps_its_own_parentheses() {
+        let cases = [
+            (
+                "dh/dq_n (the last link cannot reach the curve, or is tangent to it)",
+                "dh/dq_n",
+            ),
+            ("h(q1, q2) = 0 (Newton did not converge)", "h(q1, q2) = 0"),
+            ("[D W, -J^T (1 + K_lambda)]", "[D W, -J^T (1 + K_lambda)]"),
+            (
+                "[D W, -(J^T + J_m^T K_lambda)]",
+                "[D W, -(J^T + J_m^T K_lambda)]",
+            ),
+            ("W^T W", "W^T W"),
+            ("f(x)", "f(x)"),
+            ("(x)", "(x)"),
+        ];
+        for (matrix, name) in cases {
+            assert_eq!(without_advice(matrix), name, "{matrix}");
+        }
     }
 }
