@@ -382,10 +382,12 @@ impl Config {
         if let Content::Map(entries) = &mut content {
             lift_numbers(entries);
         }
+        let kinds = PlantKinds::of(&content);
         let de = ContentDeserializer::<KeyError>::new(content);
         let cfg: Config = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let (field, message) = split_path(&path, &e.into_inner().to_string());
+            let message = kinds.other_kinds_key(&field, &message).unwrap_or(message);
             Error::config(config_field(field), message)
         })?;
         cfg.check_kinds()?;
@@ -553,6 +555,89 @@ fn lift_numbers(doc: &mut [(String, Content)]) {
     }
 }
 
+/// The kinds a configuration's plant tables are of (the plant, its surface
+/// and its base: the tagged tables whose kinds are tables of their own), as
+/// its tree gives them or by default.
+struct PlantKinds {
+    plant: String,
+    surface: String,
+    base: String,
+}
+
+impl PlantKinds {
+    fn of(content: &Content) -> Self {
+        let plant = entry(content, "plant");
+        let kind =
+            |table: Option<&Content>, default: &str| match table.and_then(|t| entry(t, "kind")) {
+                Some(Content::Str(kind)) => kind.clone(),
+                _ => default.to_string(),
+            };
+        let default_plant = crate::plant::plant_schemas().first().map_or("", |s| s.kind);
+        PlantKinds {
+            plant: kind(plant, default_plant),
+            surface: kind(
+                plant.and_then(|p| entry(p, "surface")),
+                crate::plant::SurfaceTable::schema().default_kind,
+            ),
+            base: kind(
+                plant.and_then(|p| entry(p, "base")),
+                crate::plant::BaseTable::schema().default_kind,
+            ),
+        }
+    }
+
+    /// For an unknown key `field` (`message` says so) of one of these tables
+    /// that belongs to other kinds of it, the message that names them, as
+    /// for the other tagged tables ([`check_kind`]).
+    fn other_kinds_key(&self, field: &str, message: &str) -> Option<String> {
+        if !message.starts_with("unknown key") {
+            return None;
+        }
+        let (table, key) = field.rsplit_once('.')?;
+        let (kind, owners): (&str, Vec<&'static str>) = match table {
+            "plant" => (
+                &self.plant,
+                crate::plant::plant_schemas()
+                    .into_iter()
+                    .filter(|s| s.table.fields.iter().any(|f| f.name == key))
+                    .map(|s| s.kind)
+                    .collect(),
+            ),
+            "plant.surface" | "plant.base" => {
+                let (kind, schema) = if table == "plant.surface" {
+                    (&self.surface, crate::plant::SurfaceTable::schema())
+                } else {
+                    (&self.base, crate::plant::BaseTable::schema())
+                };
+                let owners = schema
+                    .kinds
+                    .into_iter()
+                    .filter(|k| k.table.fields.iter().any(|f| f.name == key))
+                    .map(|k| k.kind)
+                    .collect();
+                (kind, owners)
+            }
+            _ => return None,
+        };
+        if owners.is_empty() {
+            return None;
+        }
+        let names: Vec<String> = owners.iter().map(|k| format!("{k:?}")).collect();
+        Some(format!(
+            "belongs to kind {}, not to this table's kind {kind:?}; set {table}.kind with it",
+            names.join(" or ")
+        ))
+    }
+}
+
+/// The value of `key` in the table `content`, if it is a table holding it.
+fn entry<'c>(content: &'c Content, key: &str) -> Option<&'c Content> {
+    match content {
+        Content::Map(entries) => entries.iter().find(|(k, _)| k == key).map(|(_, v)| v),
+        _ => None,
+    }
+}
+
 /// The field of an error at the dotted `path` (`.`: the whole configuration).
 fn config_field(path: String) -> String {
     if path == "." {
@@ -589,4 +674,43 @@ pub fn table_schemas() -> Vec<(&'static str, crate::schema::TableSchema)> {
         ("Reference", ReferenceConfig::table_schema()),
         ("Disturbance", DisturbanceConfig::table_schema()),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn message(text: &str) -> String {
+        match Config::from_toml(text) {
+            Err(Error::Config { field, message }) => format!("{field}: {message}"),
+            other => panic!("{text}: expected a configuration error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_plant_key_of_another_kind_names_the_kinds_it_belongs_to() {
+        let disk = "[plant]\nkind = \"rolling-disk\"\nlengths = [1.0]\n";
+        assert_eq!(
+            message(disk),
+            "plant.lengths: belongs to kind \"n-link-arm\", not to this table's kind \
+             \"rolling-disk\"; set plant.kind with it (line 3)"
+        );
+        // the default kind, the paper's arm, has no `radius`; the disk has
+        let arm = "[plant]\nradius = 0.3\n";
+        let m = message(arm);
+        assert!(
+            m.starts_with("plant.radius: belongs to kind") && m.contains("\"rolling-disk\""),
+            "{m}"
+        );
+        let plane = "[plant]\nkind = \"urdf\"\npath = \"a.urdf\"\ntip = \"t\"\n\
+                     [plant.surface]\nkind = \"plane\"\nradius = 1.0\n";
+        assert_eq!(
+            message(plane),
+            "plant.surface.radius: belongs to kind \"sphere\", not to this table's kind \
+             \"plane\"; set plant.surface.kind with it (line 7)"
+        );
+        // a key of no kind is unknown, with the known ones
+        let unknown = "[plant]\nkind = \"rolling-disk\"\nwheels = 3\n";
+        assert!(message(unknown).starts_with("plant.wheels: unknown key"));
+    }
 }

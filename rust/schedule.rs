@@ -49,16 +49,13 @@ impl Schedule {
     /// rate 0, a floor, a constant) is allowed: it is Remark 1's trade of
     /// asymptotic convergence for ultimate boundedness, not an error.
     pub fn validate(&self, field: &str) -> Result<()> {
-        let finite = self.scale.is_finite() && self.floor.is_finite();
-        if !finite || self.scale < 0.0 || self.floor < 0.0 {
-            return Err(Error::config(
-                field,
-                format!(
-                    "scale = {}, floor = {}: both must be finite and >= 0",
-                    Num(self.scale),
-                    Num(self.floor)
-                ),
-            ));
+        for (key, value) in [("scale", self.scale), ("floor", self.floor)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::config(
+                    format!("{field}.{key}"),
+                    format!("{}: must be finite and >= 0", Num(value)),
+                ));
+            }
         }
         match self.shape {
             Shape::InversePower { exponent } if !(exponent.is_finite() && exponent >= 0.0) => {

@@ -827,7 +827,8 @@ FILE_CASES: list[Case] = [
         "urdf-surface-key-of-another-kind",
         urdf(surface={"kind": "sphere", "center": [0, 0, 0], "radius": 1.0, "normal": [0, 0, 1]}),
         mf.ConfigError,
-        r"plant\.surface\.normal: unknown key; known: center, radius$",
+        r'plant\.surface\.normal: belongs to kind "plane", not to this table\'s kind "sphere"; '
+        r"set plant\.surface\.kind with it$",
     ),
     Case(
         "urdf-locked-list",
