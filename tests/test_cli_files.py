@@ -560,3 +560,30 @@ def test_one_d_signals_are_those_the_core_returns_flat():
     for name in ("paper-holonomic", "paper-nonholonomic"):
         r = mf.simulate(mf.scenario(name).replace(duration=0.01))
         assert {s for s, a in r.arrays().items() if a.ndim == 1} == ONE_D
+
+
+@pytest.mark.parametrize("flag", ["--out", "--plot"])
+def test_an_empty_file_name_is_refused(flag, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "paper-holonomic", "--set", "duration=0.01", flag, ""]) == 2
+    err = capsys.readouterr().err
+    assert err == "motionforce: error: FileError: '': an empty path: give a file's name\n", err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_error_not_foreseen_is_one_line_and_debug_raises_it(monkeypatch, capsys):
+    """A bug of ours (here a plot that raises) prints one line and exits 2; with
+    --debug the exception itself goes on."""
+    import motionforce.cli as cli
+
+    def broken(*args, **kwargs):
+        raise IndexError("index 9 is out of bounds")
+
+    monkeypatch.setattr(cli, "_run", broken)
+    monkeypatch.setitem(cli.COMMANDS, "run", broken)
+    assert main(["run", "paper-holonomic"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("motionforce: error: internal error IndexError: index 9 is out of bounds")
+    assert err.count("\n") == 1 and "--debug" in err
+    with pytest.raises(IndexError):
+        main(["--debug", "run", "paper-holonomic"])

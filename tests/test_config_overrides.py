@@ -161,3 +161,14 @@ def test_a_q0_list_that_is_not_the_robots_joints_names_q0():
     with pytest.raises(mf.ConfigError, match="2 entries for the robot's 6 moving joints") as info:
         cfg.with_value("plant.q0.shoulder_pan_joint", 0.3)
     assert info.value.field == "plant.q0"
+
+
+def test_replace_reads_a_table_given_as_a_dict():
+    """replace(plant={...}) gives the plant's class, as from_dict does; a dict the
+    core refuses raises ConfigError naming its key."""
+    cfg = mf.Config().replace(plant={"kind": "trolley", "m": 0.7}, reference={"kind": "constant"})
+    assert isinstance(cfg.plant, mf.config.Trolley) and cfg.plant.m == 0.7
+    assert cfg.reference.kind == "constant" and not cfg.holonomic
+    assert "trolley" in repr(cfg)
+    with pytest.raises(mf.ConfigError, match=r"^plant\.mass: unknown key"):
+        mf.Config().replace(plant={"kind": "trolley", "mass": 0.7})

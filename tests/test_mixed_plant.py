@@ -252,3 +252,27 @@ def test_the_summary_needs_no_more_than_e_lam(capsys):
     args = ["run", "tiago-wipe", "--set", "duration=0.03", "--set", 'signals=["e", "e_lam", "tau"]']
     assert main(args) == 0
     assert "max|lambda_n| = " in capsys.readouterr().out
+
+
+def test_the_figure_of_a_robot_on_a_rolling_base(tmp_path):
+    """plot() draws a mixed plant's run (the base's path, the tracked
+    coordinates' errors, the forces, the torques), and so does the command line;
+    a fixed-base robot's figure would index the arm's joints into e, whose
+    columns are the wheels' angles and the arm's tracked joints."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from motionforce.cli import main
+    from motionforce.units import plant_units
+
+    result = mf.simulate(mf.scenario("tiago-wipe").replace(duration=0.02))
+    fig = result.plot(tmp_path / "wipe.png")
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles[0] == "the base's path on the floor"
+    assert titles[1] == "tracking error"
+    tracked = plant_units(result.config).tracked
+    assert len(fig.axes[1].get_lines()) == result.e.shape[1] == len(tracked)
+    assert (tmp_path / "wipe.png").stat().st_size > 0
+    args = ["run", "tiago-wipe", "--set", "duration=0.02", "--plot", str(tmp_path / "cli.png")]
+    assert main(args) == 0
+    assert (tmp_path / "cli.png").stat().st_size > 0

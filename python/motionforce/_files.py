@@ -168,6 +168,8 @@ def check_writable(path: str | Path, suffixes: tuple[str, ...] | None = None) ->
     """Checks, before any work, that ``path`` can be written: its folder exists
     and is writable, it is not a directory, and (if ``suffixes`` is given) its
     extension is one of them. Raises :class:`FileError` naming the path."""
+    if isinstance(path, str) and not path:
+        raise FileError.at("''", "an empty path: give a file's name")
     path = as_path(path)
     check_name_length(path)
     st = _stat(path)

@@ -13,7 +13,7 @@ import numpy as np
 import motionforce._core as _core
 
 from . import _progress
-from .config import Config, shown
+from .config import Config, located, shown
 from .errors import ConfigError, MotionForceError
 from .result import Result
 
@@ -76,7 +76,8 @@ def simulate(config: Config, progress: bool | None = None) -> Result:
     _check_config(config, "config")
     counter = _StepCounter() if _progress.wanted(progress) else None
     try:
-        arrays = _core.simulate(config._for_core(), config.python_plant(), counter)
+        with located(config):
+            arrays = _core.simulate(config._for_core(), config.python_plant(), counter)
     except MotionForceError as err:
         if isinstance(err.partial, Result):
             err.partial.config = config

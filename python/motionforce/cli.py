@@ -31,7 +31,7 @@ import motionforce._core as _core
 
 from .batch import simulate
 from .compare import DISTURBANCE, OFFSET, PAYLOAD, RUNS
-from .config import Config, parse_assignment, with_line
+from .config import Config, parse_assignment, relative_to_folder, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
@@ -166,7 +166,7 @@ def _write_plot(result: Result, path: Path, title: str) -> Path:
 def _run(args: argparse.Namespace) -> int:
     from ._files import check_name_length, check_writable
 
-    out = check_writable(args.out, SUFFIXES) if args.out else None
+    out = check_writable(args.out, SUFFIXES) if args.out is not None else None
     plot_path = _check_plot(args.plot)
     for path in (out, plot_path):
         if path is not None:  # where a failed run's record would go must be a name too
@@ -301,7 +301,7 @@ def _study(args: argparse.Namespace) -> int:
             "--workers",
             f"{args.workers}: must be 1 to {MAX_WORKERS} (without it, the runs use all cores here)",
         )
-    out = check_writable(args.out, (".csv", ".parquet")) if args.out else None
+    out = check_writable(args.out, (".csv", ".parquet")) if args.out is not None else None
     if out is not None and out.suffix.lower() == ".parquet":
         try:
             import pandas  # type: ignore[import-untyped]  # noqa: F401
@@ -357,7 +357,7 @@ def _compare(args: argparse.Namespace) -> int:
     for flag, value, least in (("--runs", args.runs, 1), ("--seed", args.seed, 0)):
         if value < least:
             raise ConfigError.at(flag, f"{value}: must be at least {least}")
-    out = check_writable(args.out, (".csv", ".parquet")) if args.out else None
+    out = check_writable(args.out, (".csv", ".parquet")) if args.out is not None else None
     if out is not None and out.suffix.lower() == ".parquet":
         try:
             import pandas  # type: ignore[import-untyped]  # noqa: F401
@@ -428,7 +428,8 @@ def _show(args: argparse.Namespace) -> int:
     # a file's opening comments say what it is (a scenario's: its source and errata)
     lines = text.splitlines()
     opening = lines[: next((i for i, line in enumerate(lines) if not line.startswith("#")), 0)]
-    body = commented_toml(cfg)
+    # a relative URDF path absolute: the text printed is read from wherever it is saved
+    body = commented_toml(relative_to_folder(cfg, None))
     print("\n".join(opening) + "\n\n" + body if opening else body, end="")
     return 0
 
@@ -699,7 +700,8 @@ def _error(message: str) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default ``sys.argv[1:]``); returns the exit
-    status: 0, 2 for an error, 130 when interrupted, 141 when stdout was closed."""
+    status: 0, 2 for an error (one line on stderr; ``--debug`` raises it instead),
+    130 when interrupted, 141 when stdout was closed."""
     debug = False
     for name in ("stdout", "stderr"):
         if getattr(sys, name) is None:  # started with the stream closed (>&-)
@@ -733,6 +735,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         if debug:
             raise
         _error(f"error: cannot write the output: {err.strerror or err}")
+        return EXIT_ERROR
+    except Exception as err:  # a bug of ours: one line still, the traceback on --debug
+        if debug:
+            raise
+        _error(
+            f"error: internal error {type(err).__name__}: {err} "
+            "(a bug in motionforce: run again with --debug for the traceback, and report it)"
+        )
         return EXIT_ERROR
 
 

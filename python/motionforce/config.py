@@ -15,13 +15,14 @@ Units are SI throughout: s, rad, m, kg, N, N m.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import json
 import math
 import os
 import typing
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -320,7 +321,9 @@ class Config(ConfigTable):
         text = text.removeprefix(BOM)
         check_toml_size(text, source)
         _check_encodable(text, "toml", f"{source}: ")
-        return made_table(cls, _core.config_toml(text, source))
+        cfg = made_table(cls, _core.config_toml(text, source))
+        remember_source(cfg, text, source)
+        return cfg
 
     @classmethod
     def load(cls, path: str | Path) -> Config:
@@ -332,9 +335,12 @@ class Config(ConfigTable):
 
     def save(self, path: str | Path) -> Path:
         """Writes the configuration as TOML, atomically (an interrupted save leaves
-        the old file as it was); returns the path."""
+        the old file as it was); returns the path. A URDF plant's relative ``path``
+        (held relative to the working directory, as :meth:`load` makes it) is
+        written relative to the file's folder, so that loading the file finds the
+        same URDF."""
         path = check_writable(path)
-        text = self.to_toml()
+        text = relative_to_folder(self, path.parent).to_toml()
         with atomic_open(path, "w", encoding="utf-8") as f:
             f.write(text)
         return path
@@ -357,20 +363,33 @@ class Config(ConfigTable):
         return self.plant if isinstance(self.plant, PythonPlant) else None
 
     def validate(self) -> Config:
-        """Checks every value in the core, without running; returns ``self``."""
-        _core.validate(self._for_core())
+        """Checks every value in the core, without running; returns ``self``. For a
+        configuration read from TOML, an error names the line of its key there
+        (:func:`located`)."""
+        with located(self):
+            _core.validate(self._for_core())
         return self
 
     def replace(self, **changes: Any) -> Config:
         """A deep copy with top-level fields replaced (editing the copy's nested
-        tables leaves ``self`` alone). An unknown field raises :class:`ConfigError`."""
+        tables leaves ``self`` alone). A table may be given as its class or as a
+        dict (``plant={"kind": "trolley"}``), which the core reads as it reads
+        :meth:`from_dict`'s. An unknown field raises :class:`ConfigError`."""
         names = field_names(type(self)) or ()
         for key in changes:
             if key not in names:
                 raise ConfigError.at(
                     key, f"unknown key{did_you_mean(key, names)}; known: {', '.join(sorted(names))}"
                 )
-        return dataclasses.replace(copy.deepcopy(self), **changes)
+        tables = {k: v for k, v in changes.items() if isinstance(v, Mapping)}
+        if tables:
+            data = self.replace(plant=TwoLinkCircle()).to_dict() if self.python_plant() else None
+            data = {**(data or self.to_dict()), **{k: dict(v) for k, v in tables.items()}}
+            read = Config.from_dict(data)
+            changes = {**changes, **{k: getattr(read, k) for k in tables}}
+        out = dataclasses.replace(copy.deepcopy(self), **changes)
+        carry_source(self, out)
+        return out
 
     def with_value(self, key: str, value: Any) -> Config:
         """A copy with the dotted ``key`` (``controller.K_I``) set to ``value``."""
@@ -423,7 +442,9 @@ class Config(ConfigTable):
             if parts[-1] not in node and not _may_hold(data, parts[:-1], parts[-1]):
                 raise ConfigError.at(key, _not_held(data, parts, node))
             node[parts[-1]] = value
-        return Config.from_dict(data)
+        out = Config.from_dict(data)
+        carry_source(self, out)
+        return out
 
     def _by_joint(self, parts: list[str], values: list[Any]) -> dict[str, Any]:
         """A URDF plant's ``q0`` or ``qdot0`` (the key ``parts``) given as a list in
@@ -540,6 +561,66 @@ def _check_encodable(text: str, field: str, where: str = "") -> None:
         ) from None
 
 
+_SOURCE = "_toml_source"
+"""The attribute of a configuration read from TOML that holds the text, its
+source's name and the configuration's tables as read (:func:`located`)."""
+
+
+def remember_source(cfg: Config, text: str, source: str) -> None:
+    """Notes on ``cfg`` that it was read from ``text`` (of ``source``), as it is now."""
+    object.__setattr__(cfg, _SOURCE, (text, source, cfg.to_dict()))
+
+
+def carry_source(old: Config, new: Config) -> None:
+    """Gives ``new``, a changed copy of ``old``, the TOML text ``old`` was read
+    from: an error of a key whose value the change left as the text gave it
+    still names its line there."""
+    source = getattr(old, _SOURCE, None)
+    if source is not None:
+        object.__setattr__(new, _SOURCE, source)
+
+
+@contextlib.contextmanager
+def located(cfg: Any) -> Iterator[None]:
+    """Gives a :class:`ConfigError` raised inside the block the file and line of
+    its key, where ``cfg`` was read from a TOML text (:meth:`Config.load`,
+    :meth:`Config.from_toml`) and still holds the value the text gave that key."""
+    try:
+        yield
+    except ConfigError as err:
+        source = getattr(cfg, _SOURCE, None)
+        if err.line is not None or source is None or not isinstance(cfg, Config):
+            raise
+        text, name, read = source
+        try:
+            same = _value_at(read, err.field) == _value_at(cfg.to_dict(), err.field)
+        except (KeyError, IndexError, TypeError, ValueError):
+            same = False
+        if not same:
+            raise
+        raise with_line(err, text, name) from None
+
+
+_MISSING = object()
+
+
+def _value_at(data: Any, field: str) -> Any:
+    """The value at the dotted key ``field`` (``controller.K[0][1]``) of nested
+    tables, or a marker where no table holds it (a default the text left out)."""
+    node = data
+    for part in field.split("."):
+        name, _, rest = part.partition("[")
+        if name:
+            if not isinstance(node, Mapping) or name not in node:
+                return _MISSING
+            node = node[name]
+        for index in filter(None, rest.replace("]", "").split("[")) if rest else ():
+            if not isinstance(node, list):
+                return _MISSING
+            node = node[int(index)]
+    return node
+
+
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
     """``err`` with the file and line of its key appended, where they are known."""
     line = locate(text, err.field)
@@ -597,6 +678,7 @@ def load_toml_file(path: str | Path) -> tuple[Config, str]:
     source = os.fsdecode(path) if isinstance(path, bytes) else str(path)
     cfg = Config.from_toml(text, source)
     _beside(cfg, Path(source).parent)
+    remember_source(cfg, text, source)
     return cfg, text
 
 
@@ -614,6 +696,34 @@ def _beside(cfg: Config, folder: Path) -> None:
         and not os.path.isabs(file)
     ):
         plant.path = os.path.join(folder, file)
+
+
+def relative_to_folder(cfg: Config, folder: Path | None) -> Config:
+    """``cfg``, or a copy of it whose URDF plant's relative ``path`` (relative to
+    the working directory) is written relative to ``folder`` instead: what a
+    TOML file in ``folder`` says to name the same file (the inverse of what
+    :meth:`Config.load` does); ``folder`` None, for a text that no file holds
+    yet, writes it absolute. ``robot:NAME`` and absolute paths are kept."""
+    plant = cfg.plant
+    file = getattr(plant, "path", None)
+    if not (
+        isinstance(plant, UrdfRobot)
+        and isinstance(file, str)
+        and file
+        and not file.startswith(ROBOT_PREFIX)
+        and not os.path.isabs(file)
+    ):
+        return cfg
+    written = os.path.abspath(file)
+    if folder is not None:
+        try:
+            written = os.path.relpath(written, os.path.abspath(folder))
+        except ValueError:  # on another drive than the folder (Windows)
+            pass
+    out = copy.deepcopy(cfg)
+    assert isinstance(out.plant, UrdfRobot)
+    out.plant.path = written
+    return out
 
 
 MAX_TOML_BYTES: int = _core.TOML_MAX_BYTES

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._files import atomic_open, check_writable
+from .config import rolling_base
 from .errors import ConfigError
 from .result import Result
 from .units import plant_units, signal_units, unit_of, unit_text
@@ -341,6 +342,8 @@ def plot(
     if cfg is not None and not cfg.holonomic:
         return plot_nonholonomic(result, path, title, fig=fig)
     if cfg is not None and cfg.plant.kind == "urdf":
+        if rolling_base(cfg.plant):
+            return plot_tool_on_moving_base(result, path, title, fig=fig)
         return plot_tool_on_surface(result, path, title, fig=fig)
     return plot_holonomic(result, path, title, fig=fig)
 
@@ -391,7 +394,10 @@ def plot_joint_errors(result: Result, ax: Any = None) -> Any:
     if _not_recorded(ax, title, _missing(result, "e")):
         return ax
     cfg = result.config
-    joints = _tracked(cfg) if cfg is not None else list(range(result.e.shape[1]))
+    joints = _tracked(cfg) if cfg is not None else []
+    if len(joints) != result.e.shape[1]:
+        # a record without its configuration, or a base whose rolling is tracked
+        joints = list(range(result.e.shape[1]))
     for i, k in enumerate(joints):
         ax.plot(result.t, 1e3 * result.e[:, i], lw=0.8, label=f"$q_{{{k + 1}}}$")
     ax.set_title(title)
@@ -457,6 +463,27 @@ def plot_tool_on_surface(
         plot_torques(result, axes[1, 1]).set_title("joint torques")  # no figure of the paper's
     else:
         plot_torques(result, axes[1, 1])
+    return _finish(fig, path, title)
+
+
+def plot_tool_on_moving_base(
+    result: Result, path: str | Path | None = None, title: str | None = None, fig: Any = None
+) -> Any:
+    """A URDF robot on a rolling base with its tool on a surface (a mixed plant):
+    the base's path on the floor, the tracking error of each tracked coordinate
+    (the wheels' angles and the arm's joints), the constraint forces (the
+    surface's normal force against lambda_d, then the ground's on the wheels),
+    and the torques, on ``fig`` (default a new one); writes ``path`` if given;
+    returns the Figure."""
+    fig, axes = _grid(fig, 2, 2, (11.0, 7.0), path)
+    plot_path(result, axes[0, 0]).set_title("the base's path on the floor")
+    plot_tracking_error(result, axes[0, 1])
+    ax = plot_normal_force(result, axes[1, 0])
+    if "lam" in result.signals:
+        ax.set_title(r"constraint forces $\lambda$ (the surface's first)")
+    ax = plot_torques(result, axes[1, 1])
+    if "tau" in result.signals:
+        ax.set_title("wheel and joint torques")  # no figure of the paper's
     return _finish(fig, path, title)
 
 

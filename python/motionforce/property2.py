@@ -27,7 +27,7 @@ import numpy as np
 
 import motionforce._core as _core
 
-from .config import PLANTS, Config, PlantConfig, PythonPlant
+from .config import PLANTS, Config, PlantConfig, PythonPlant, located
 from .errors import ConfigError
 
 __all__ = ["BoundsEstimate", "bounds"]
@@ -96,11 +96,15 @@ def _number(name: str, value: Any) -> float:
         raise ConfigError.at(f"bounds.{name}", "is too large for a float") from None
 
 
-def _whole(name: str, value: Any) -> int:
-    """``value`` as an int, or ConfigError naming ``bounds.<name>``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
-        raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a whole number >= 0")
-    return int(value)
+def _whole(name: str, value: Any, low: int, high: int, shown: str) -> int:
+    """``value`` as an int from ``low`` to ``high`` (``shown``: that range in the
+    message), or ConfigError naming ``bounds.<name>``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a whole number {shown}")
+    whole = int(value)
+    if not low <= whole <= high:
+        raise ConfigError.at(f"bounds.{name}", f"{whole}: must be a whole number {shown}")
+    return whole
 
 
 def _config(model: Any) -> Config:
@@ -177,18 +181,15 @@ def bounds(
     config = _config(model)
     pairs = _ranges(ranges)
     speeds = _velocity(velocity)
-    samples = _whole("samples", samples)
-    seed = _whole("seed", seed)
+    samples = _whole("samples", samples, 1, 10_000_000, "from 1 to 10000000")
+    seed = _whole("seed", seed, 0, 2**64 - 1, "from 0 to 2^64 - 1")
     safety = _number("safety", safety)
-    if seed >= 2**64:
-        raise ConfigError.at("bounds.seed", f"{seed}: must be below 2^64")
-    if not 1 <= samples <= 10_000_000:
-        raise ConfigError.at("bounds.samples", f"{samples}: must be 1 to 10000000")
     if not (math.isfinite(safety) and safety >= 1.0):
         raise ConfigError.at("bounds.safety", f"{safety!r}: must be finite and >= 1")
-    out = _core.estimate_bounds(
-        config._for_core(), pairs, speeds, samples, safety, seed, config.python_plant()
-    )
+    with located(config):
+        out = _core.estimate_bounds(
+            config._for_core(), pairs, speeds, samples, safety, seed, config.python_plant()
+        )
     c, largest = out["bounds"], out["largest"]
     if not all(math.isfinite(x) for x in c):
         raise ConfigError.at(

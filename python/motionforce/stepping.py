@@ -11,7 +11,7 @@ import motionforce._core as _core
 
 from ._tables import plain
 from .batch import _check_config, warn_limits
-from .config import Config, Reference, check_key
+from .config import Config, Reference, check_key, located
 from .errors import ConfigError, ConstraintDriftWarning, StiffnessWarning
 from .result import Result
 
@@ -88,9 +88,10 @@ class Simulator(_Live, _core.Simulator):
     def __new__(cls, config: Config) -> Simulator:
         _check_config(config, "config")
         sampled = config.replace(mode="sampled")
-        self = typing.cast(
-            Simulator, super().__new__(cls, sampled._for_core(), sampled.python_plant())
-        )
+        with located(sampled):
+            self = typing.cast(
+                Simulator, super().__new__(cls, sampled._for_core(), sampled.python_plant())
+            )
         self._replace_config(sampled)
         return self
 
@@ -195,9 +196,11 @@ class StandaloneController(_Live, _core.Controller):
 
     def __new__(cls, config: Config) -> StandaloneController:
         _check_config(config, "config")
-        self = typing.cast(
-            StandaloneController, super().__new__(cls, config._for_core(), config.python_plant())
-        )
+        with located(config):
+            self = typing.cast(
+                StandaloneController,
+                super().__new__(cls, config._for_core(), config.python_plant()),
+            )
         self._replace_config(config)
         return self
 
