@@ -85,3 +85,15 @@ def test_a_urdf_robots_figure_draws_without_matplotlib_warnings(tmp_path, capsys
     assert fig.stat().st_size > 10_000
     assert not [r.getMessage() for r in caplog.records if r.name.startswith("matplotlib")]
     assert "Ignoring" not in capsys.readouterr().err
+
+
+def test_a_run_that_recorded_its_start_alone_is_summarised_once():
+    from motionforce.cli import summary
+
+    result = mf.simulate(mf.scenario("paper-holonomic").replace(duration=0.0001, dt=0.0001))
+    one = result.window(0.0, 0.0)
+    start = mf.Result.from_arrays({k: v[one] for k, v in result.arrays().items()}, result.config)
+    lines = summary(start, 0.0).splitlines()
+    assert [line for line in lines if line.startswith("  t in")] == [
+        lines[0]
+    ] and lines[0].startswith("  t in [0, 0] s: max|e| = ")

@@ -46,7 +46,10 @@ MAX_WORKERS = 1024
 
 
 def _windows(duration: float) -> list[tuple[float, float]]:
-    """Three equal windows of the run, [0, T/3], [T/3, 2T/3], [2T/3, T]."""
+    """Three equal windows of the run, [0, T/3], [T/3, 2T/3], [2T/3, T]; one,
+    [0, 0], for a run that recorded its start alone (failed in its first step)."""
+    if not duration > 0.0:
+        return [(0.0, 0.0)]
     edges = np.linspace(0.0, duration, 4)
     return [(float(edges[i]), float(edges[i + 1])) for i in range(3)]
 
