@@ -555,34 +555,26 @@ fn lift_numbers(doc: &mut [(String, Content)]) {
     }
 }
 
-/// The kinds a configuration's plant tables are of (the plant, its surface
-/// and its base: the tagged tables whose kinds are tables of their own), as
-/// its tree gives them or by default.
+/// The kinds a configuration's plant tables give (the plant, its surface and
+/// its base: the tagged tables whose kinds are tables of their own), read off
+/// its tree before it is read; `None` where a table gives none.
 struct PlantKinds {
-    plant: String,
-    surface: String,
-    base: String,
+    plant: Option<String>,
+    surface: Option<String>,
+    base: Option<String>,
 }
 
 impl PlantKinds {
     fn of(content: &Content) -> Self {
         let plant = entry(content, "plant");
-        let kind =
-            |table: Option<&Content>, default: &str| match table.and_then(|t| entry(t, "kind")) {
-                Some(Content::Str(kind)) => kind.clone(),
-                _ => default.to_string(),
-            };
-        let default_plant = crate::plant::plant_schemas().first().map_or("", |s| s.kind);
+        let kind = |table: Option<&Content>| match table.and_then(|t| entry(t, "kind")) {
+            Some(Content::Str(kind)) => Some(kind.clone()),
+            _ => None,
+        };
         PlantKinds {
-            plant: kind(plant, default_plant),
-            surface: kind(
-                plant.and_then(|p| entry(p, "surface")),
-                crate::plant::SurfaceTable::schema().default_kind,
-            ),
-            base: kind(
-                plant.and_then(|p| entry(p, "base")),
-                crate::plant::BaseTable::schema().default_kind,
-            ),
+            plant: kind(plant),
+            surface: kind(plant.and_then(|p| entry(p, "surface"))),
+            base: kind(plant.and_then(|p| entry(p, "base"))),
         }
     }
 
@@ -590,25 +582,32 @@ impl PlantKinds {
     /// that belongs to other kinds of it, the message that names them, as
     /// for the other tagged tables ([`check_kind`]).
     fn other_kinds_key(&self, field: &str, message: &str) -> Option<String> {
-        if !message.starts_with("unknown key") {
+        if !message.starts_with(crate::schema::UNKNOWN_KEY) {
             return None;
         }
         let (table, key) = field.rsplit_once('.')?;
-        let (kind, owners): (&str, Vec<&'static str>) = match table {
-            "plant" => (
-                &self.plant,
-                crate::plant::plant_schemas()
+        let (kind, owners): (String, Vec<&'static str>) = match table {
+            "plant" => {
+                let schemas = crate::plant::plant_schemas();
+                // the registry's first kind is the one a table that names none is of
+                let default = schemas.first().map_or("", |s| s.kind);
+                let kind = self.plant.clone().unwrap_or_else(|| default.to_string());
+                let owners = schemas
                     .into_iter()
                     .filter(|s| s.table.fields.iter().any(|f| f.name == key))
                     .map(|s| s.kind)
-                    .collect(),
-            ),
+                    .collect();
+                (kind, owners)
+            }
             "plant.surface" | "plant.base" => {
                 let (kind, schema) = if table == "plant.surface" {
                     (&self.surface, crate::plant::SurfaceTable::schema())
                 } else {
                     (&self.base, crate::plant::BaseTable::schema())
                 };
+                let kind = kind
+                    .clone()
+                    .unwrap_or_else(|| schema.default_kind.to_string());
                 let owners = schema
                     .kinds
                     .into_iter()

@@ -747,6 +747,9 @@ fn noun(expected: &str) -> &str {
     }
 }
 
+/// How the message of a key no table of its kind declares starts.
+pub const UNKNOWN_KEY: &str = "unknown key";
+
 /// A deserializer's error in the configuration's words: a wrong type is
 /// `expected a number, got 'fast'`, an unknown key names the known ones and
 /// the one it may have meant, an integer key says its range. The one reader
@@ -833,7 +836,7 @@ impl serde::de::Error for KeyError {
         let mut known = expected.to_vec();
         known.sort_unstable();
         KeyError(format!(
-            "unknown key{}; known: {}",
+            "{UNKNOWN_KEY}{}; known: {}",
             did_you_mean(field, expected),
             known.join(", ")
         ))

@@ -94,6 +94,6 @@ def test_a_run_that_recorded_its_start_alone_is_summarised_once():
     one = result.window(0.0, 0.0)
     start = mf.Result.from_arrays({k: v[one] for k, v in result.arrays().items()}, result.config)
     lines = summary(start, 0.0).splitlines()
-    assert [line for line in lines if line.startswith("  t in")] == [
-        lines[0]
-    ] and lines[0].startswith("  t in [0, 0] s: max|e| = ")
+    assert [line for line in lines if line.startswith("  t in")] == [lines[0]] and lines[
+        0
+    ].startswith("  t in [0, 0] s: max|e| = ")

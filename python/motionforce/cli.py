@@ -31,7 +31,7 @@ import motionforce._core as _core
 
 from .batch import simulate
 from .compare import DISTURBANCE, OFFSET, PAYLOAD, RUNS
-from .config import Config, parse_assignment, relative_to_folder, with_line
+from .config import Config, forget_source, parse_assignment, relative_to_folder, with_line
 from .errors import ConfigError, JointLimitWarning, MotionForceError, StiffnessWarning
 from .result import SUFFIXES, Result
 from .scenarios import resolve, scenarios
@@ -120,6 +120,8 @@ class _Source:
         self.config, self.text = resolve(name)
         changes = [parse_assignment(item) for item in assignments or []]
         self.config = self.config.with_values(changes)
+        # the lines of its errors are named here (locating), keys set by --set apart
+        forget_source(self.config)
         self.keys: set[str] = {key for key, _ in changes}
 
     def replace(self, **changes: Any) -> Config:
@@ -739,14 +741,24 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         _error(f"error: cannot write the output: {err.strerror or err}")
         return EXIT_ERROR
+    except Warning as warning:  # one made an error (python -W error)
+        if debug:
+            raise
+        _error(f"error: {type(warning).__name__}: {_one_line(warning)}")
+        return EXIT_ERROR
     except Exception as err:  # a bug of ours: one line still, the traceback on --debug
         if debug:
             raise
         _error(
-            f"error: internal error {type(err).__name__}: {err} "
+            f"error: internal error {type(err).__name__}: {_one_line(err)} "
             "(a bug in motionforce: run again with --debug for the traceback, and report it)"
         )
         return EXIT_ERROR
+
+
+def _one_line(err: BaseException) -> str:
+    """``str(err)`` with its lines joined, for the one line an error gets."""
+    return " ".join(str(err).split("\n"))
 
 
 if __name__ == "__main__":

@@ -383,9 +383,10 @@ class Config(ConfigTable):
                 )
         tables = {k: v for k, v in changes.items() if isinstance(v, Mapping)}
         if tables:
-            data = self.replace(plant=TwoLinkCircle()).to_dict() if self.python_plant() else None
-            data = {**(data or self.to_dict()), **{k: dict(v) for k, v in tables.items()}}
-            read = Config.from_dict(data)
+            # the dicts read in the configuration they join (a Python plant, whose
+            # callbacks no dict holds, stands aside as the paper's arm)
+            base = self.replace(plant=TwoLinkCircle()) if self.python_plant() else self
+            read = Config.from_dict({**base.to_dict(), **{k: dict(v) for k, v in tables.items()}})
             changes = {**changes, **{k: getattr(read, k) for k in tables}}
         out = dataclasses.replace(copy.deepcopy(self), **changes)
         carry_source(self, out)
@@ -584,7 +585,8 @@ def carry_source(old: Config, new: Config) -> None:
 def located(cfg: Any) -> Iterator[None]:
     """Gives a :class:`ConfigError` raised inside the block the file and line of
     its key, where ``cfg`` was read from a TOML text (:meth:`Config.load`,
-    :meth:`Config.from_toml`) and still holds the value the text gave that key."""
+    :meth:`Config.from_toml`) and still holds the value the text gave that key,
+    in tables of the kinds the text gave them."""
     try:
         yield
     except ConfigError as err:
@@ -593,32 +595,38 @@ def located(cfg: Any) -> Iterator[None]:
             raise
         text, name, read = source
         try:
-            same = _value_at(read, err.field) == _value_at(cfg.to_dict(), err.field)
-        except (KeyError, IndexError, TypeError, ValueError):
-            same = False
-        if not same:
+            as_read, now = _trail(read, err.field), _trail(cfg.to_dict(), err.field)
+        except (IndexError, TypeError, ValueError):
+            raise err from None
+        if as_read is None or as_read != now:
             raise
         raise with_line(err, text, name) from None
 
 
-_MISSING = object()
+def forget_source(cfg: Config) -> None:
+    """Drops the TOML text ``cfg`` remembers, for a caller that names the lines
+    of its errors by rules of its own (the command line's ``--set``)."""
+    if hasattr(cfg, _SOURCE):
+        object.__delattr__(cfg, _SOURCE)
 
 
-def _value_at(data: Any, field: str) -> Any:
-    """The value at the dotted key ``field`` (``controller.K[0][1]``) of nested
-    tables, or a marker where no table holds it (a default the text left out)."""
-    node = data
+def _trail(data: Any, field: str) -> tuple[Any, ...] | None:
+    """The ``kind`` of each table on the way to the dotted key ``field``
+    (``controller.K[0][1]``) of nested tables, then its value; None where no
+    table holds it (a default the text left out)."""
+    node, kinds = data, []
     for part in field.split("."):
         name, _, rest = part.partition("[")
         if name:
             if not isinstance(node, Mapping) or name not in node:
-                return _MISSING
+                return None
+            kinds.append(node.get("kind"))
             node = node[name]
         for index in filter(None, rest.replace("]", "").split("[")) if rest else ():
             if not isinstance(node, list):
-                return _MISSING
+                return None
             node = node[int(index)]
-    return node
+    return (*kinds, node)
 
 
 def with_line(err: ConfigError, text: str, source: str) -> ConfigError:
@@ -717,7 +725,9 @@ def relative_to_folder(cfg: Config, folder: Path | None) -> Config:
     written = os.path.abspath(file)
     if folder is not None:
         try:
-            written = os.path.relpath(written, os.path.abspath(folder))
+            # through the folders' links, as the OS resolves the path when it is read
+            relative = os.path.relpath(os.path.realpath(file), os.path.realpath(folder))
+            written = Path(relative).as_posix()
         except ValueError:  # on another drive than the folder (Windows)
             pass
     out = copy.deepcopy(cfg)

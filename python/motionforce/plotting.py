@@ -335,9 +335,11 @@ def plot_force(result: Result, ax: Any = None) -> Any:
 def plot(
     result: Result, path: str | Path | None = None, title: str | None = None, fig: Any = None
 ) -> Any:
-    """The paper's figure for the result's plant: :func:`plot_holonomic` or
-    :func:`plot_nonholonomic`. Draws on ``fig`` (an empty Figure) if given, writes
-    ``path`` if given; returns the Figure."""
+    """The figure for the result's plant: the paper's, :func:`plot_holonomic` or
+    :func:`plot_nonholonomic`, and for a URDF robot with its tool on a surface
+    :func:`plot_tool_on_surface` (a fixed base) or :func:`plot_tool_on_moving_base`
+    (a rolling base). Draws on ``fig`` (an empty Figure) if given, writes ``path``
+    if given; returns the Figure."""
     cfg = result.config
     if cfg is not None and not cfg.holonomic:
         return plot_nonholonomic(result, path, title, fig=fig)

@@ -96,14 +96,15 @@ def _number(name: str, value: Any) -> float:
         raise ConfigError.at(f"bounds.{name}", "is too large for a float") from None
 
 
-def _whole(name: str, value: Any, low: int, high: int, shown: str) -> int:
-    """``value`` as an int from ``low`` to ``high`` (``shown``: that range in the
-    message), or ConfigError naming ``bounds.<name>``."""
+def _whole(name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as an int from ``low`` to ``high``, or ConfigError naming
+    ``bounds.<name>`` and the range."""
+    shown = f"from {low} to {'2^64 - 1' if high == 2**64 - 1 else high}"
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ConfigError.at(f"bounds.{name}", f"{value!r}: needs a whole number {shown}")
     whole = int(value)
     if not low <= whole <= high:
-        raise ConfigError.at(f"bounds.{name}", f"{whole}: must be a whole number {shown}")
+        raise ConfigError.at(f"bounds.{name}", f"{whole}: needs a whole number {shown}")
     return whole
 
 
@@ -181,8 +182,8 @@ def bounds(
     config = _config(model)
     pairs = _ranges(ranges)
     speeds = _velocity(velocity)
-    samples = _whole("samples", samples, 1, 10_000_000, "from 1 to 10000000")
-    seed = _whole("seed", seed, 0, 2**64 - 1, "from 0 to 2^64 - 1")
+    samples = _whole("samples", samples, 1, 10_000_000)
+    seed = _whole("seed", seed, 0, 2**64 - 1)
     safety = _number("safety", safety)
     if not (math.isfinite(safety) and safety >= 1.0):
         raise ConfigError.at("bounds.safety", f"{safety!r}: must be finite and >= 1")

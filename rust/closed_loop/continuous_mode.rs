@@ -57,13 +57,13 @@ where
             first,
             ctl,
             e_lam,
-            qddot,
+            sample_scratch,
             ..
         } = ws;
         check_finite(t, first.tau.as_slice(), first.lam.as_slice())?;
         let applied = (&first.tau, &first.lam, &first.lam, &first.nu_dot);
         let (terms, r, mo) = (&first.terms, &first.r, &first.mo);
-        let view = self.sample_into(t, terms, x, applied, r, mo, ctl, data, qddot)?;
+        let view = self.sample_view(t, terms, x, applied, r, mo, ctl, data, sample_scratch)?;
         sink.take_with(view, e_lam)
     }
 }

@@ -1,7 +1,7 @@
 //! The plant terms a sampled run keeps at its current instant, beside the
 //! buffer the next instant's are evaluated into: a step that succeeds makes
-//! the one the current, so nothing is copied between them, and a step that
-//! fails leaves the current as it was.
+//! the next buffer the current one, so nothing is copied between them, and a
+//! step that fails leaves the current as it was.
 
 use crate::dims::{Sizes, SizesAllocator};
 use crate::plant::Terms;
@@ -16,7 +16,8 @@ where
     buffers: [Terms<S>; 2],
     /// Which buffer holds the current instant's terms.
     current: usize,
-    /// Whether it holds them: a run in continuous mode keeps none.
+    /// Whether it holds them: a run started in continuous mode keeps none
+    /// until its first sampled step (continuous steps do not update them).
     kept: bool,
 }
 

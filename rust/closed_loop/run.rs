@@ -34,8 +34,9 @@ where
     pub(super) lam_meas: OVector<f64, S::C>,
     /// Sampled mode: the torque held over the last period (zero before the start).
     pub(super) tau_held: OVector<f64, S::M>,
-    /// Sampled mode: what the plant precomputed at `x` with `terms` (from
-    /// the same sines and cosines), for the stages of the next step.
+    /// Sampled mode: what the plant precomputed at `x` with the current
+    /// terms of `instant` (from the same sines and cosines), for the stages
+    /// of the next step.
     pub(super) base: Pl::Precomputed,
     /// The first step whose start had the loop's feedback beyond the step's
     /// stability limit, and what the later steps needed (the largest ratio,

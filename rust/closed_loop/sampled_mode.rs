@@ -81,12 +81,22 @@ where
             ctl,
             dec,
             e_lam,
-            qddot,
+            sample_scratch,
             ..
         } = ws;
         let applied = (&dec.tau, &first.lam, lam_meas, &first.nu_dot);
         let r = &first.r;
-        let view = self.sample_into(t, terms, x, applied, r, &first.mo, ctl, data, qddot)?;
+        let view = self.sample_view(
+            t,
+            terms,
+            x,
+            applied,
+            r,
+            &first.mo,
+            ctl,
+            data,
+            sample_scratch,
+        )?;
         sink.take_with(view, e_lam)
     }
 }

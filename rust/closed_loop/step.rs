@@ -204,8 +204,8 @@ where
     /// Sampled mode: the force sensed at the next instant.
     pub(super) lam_next: OVector<f64, S::C>,
     pub(super) e_lam: OVector<f64, S::C>,
-    /// A sample's buffers: two products and `q''`.
-    pub(super) qddot: [OVector<f64, S::N>; 3],
+    /// A sample's buffers: `W nu'`, `W' nu` and their sum `q''`.
+    pub(super) sample_scratch: [OVector<f64, S::N>; 3],
 }
 
 impl<S: Sizes> StepBuffers<S>
@@ -245,7 +245,7 @@ where
             next: x.clone(),
             lam_next: OVector::zeros_generic(d.c(), U1),
             e_lam: OVector::zeros_generic(d.c(), U1),
-            qddot: [
+            sample_scratch: [
                 OVector::zeros_generic(d.n(), U1),
                 OVector::zeros_generic(d.n(), U1),
                 OVector::zeros_generic(d.n(), U1),
@@ -488,7 +488,7 @@ where
     /// place).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn sample_into<'a>(
+    pub(super) fn sample_view<'a>(
         &self,
         t: f64,
         terms: &'a Terms<S>,
