@@ -50,6 +50,7 @@ __all__ = [
     "plot_outputs",
     "plot_path",
     "plot_study",
+    "plot_tool_on_moving_base",
     "plot_tool_on_surface",
     "plot_tool_path",
     "plot_torques",
