@@ -19,7 +19,8 @@ pub struct Stages<S> {
     pub k: [S; 4],
     /// The first stage's kick: zero but for the position part, which holds
     /// `A(pos) nu'` where the position rate is `A(pos) nu`; adding `h^2
-    /// kick` to an Euler step turns it into semi-implicit Euler.
+    /// kick` to an Euler step turns it into semi-implicit Euler (the one
+    /// method that reads it, [`Stages::first_stage`]).
     pub kick: S,
     /// The state of the stage being evaluated.
     pub at: S,
@@ -33,6 +34,17 @@ impl<S: Clone> Stages<S> {
             kick: x.clone(),
             at: x.clone(),
         }
+    }
+}
+
+impl<S> Stages<S> {
+    /// Where the first stage's rate goes, and its kick where `method` reads
+    /// one (semi-implicit Euler alone): a method that does not is spared
+    /// computing it.
+    #[inline(always)]
+    pub fn first_stage(&mut self, method: Integrator) -> (&mut S, Option<&mut S>) {
+        let kick = (method == Integrator::SemiImplicitEuler).then_some(&mut self.kick);
+        (&mut self.k[0], kick)
     }
 }
 

@@ -23,7 +23,7 @@ where
         & within(x.ctrl.x_a.as_slice())
         & within(x.ctrl.x_a_dot.as_slice())
         // all the room, past the count zero: five numbers, unrolled
-        & within(&x.ctrl.c_hat.bounds());
+        & within(x.ctrl.c_hat.bounds());
     if ok {
         Ok(())
     } else {

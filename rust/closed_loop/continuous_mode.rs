@@ -38,9 +38,9 @@ where
             ..
         } = ws;
         self.reference.at_into(t, &mut first.r);
-        let (k1, kick) = (&mut full.k[0], &mut full.kick);
+        let (k1, kick) = full.first_stage(self.integrator);
         let (at, out) = first.split();
-        self.continuous_rate_into(t, x, at, out, ctl, model, forces, k1, Some(kick))
+        self.continuous_rate_into(t, x, at, out, ctl, model, forces, k1, kick)
     }
 
     /// The sample of the first stage in `ws` (at `(t, x)`), handed to `sink`.

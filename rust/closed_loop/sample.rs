@@ -106,6 +106,25 @@ where
     pub(crate) stiffness: f64,
 }
 
+impl<'a, S: Sizes> Derived<'a, S>
+where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    /// Nothing computed: `qddot` (NaN) and every scalar NaN.
+    #[inline(always)]
+    pub(crate) fn none(qddot: &'a OVector<f64, S::N>) -> Self {
+        Derived {
+            qddot,
+            v: f64::NAN,
+            residual: f64::NAN,
+            delta: f64::NAN,
+            nu: f64::NAN,
+            delta_bar: f64::NAN,
+            stiffness: f64::NAN,
+        }
+    }
+}
+
 /// One instant's sample as views of the numbers a step holds: handed to a
 /// record, it is written there without first being copied into a
 /// [`Sample`]. The fields are [`Sample`]'s.
@@ -171,7 +190,7 @@ where
             desired: self.reference.y.as_slice(),
             e: self.e.as_slice(),
             s: self.s.as_slice(),
-            c_hat: &self.ctrl.c_hat.bounds(),
+            c_hat: self.ctrl.c_hat.bounds(),
             v: d.v,
             residual: d.residual,
             delta: d.delta,

@@ -56,9 +56,8 @@ where
             dec,
             &mut first.mo,
         )?;
-        let out = (&mut first.nu_dot, &mut first.lam);
-        let (k1, kick) = (&mut held.k[0], Some(&mut held.kick));
-        self.held_rate_into(terms, &dec.tau, t, &x.nu, forces, out, k1, kick)?;
+        let (k1, kick) = held.first_stage(self.integrator);
+        self.held_rate_into(terms, &dec.tau, t, &x.nu, forces, &mut first.lam, k1, kick)?;
         check_finite(t, dec.tau.as_slice(), first.lam.as_slice())
     }
 
@@ -80,11 +79,13 @@ where
             first,
             ctl,
             dec,
+            held,
             e_lam,
             sample_scratch,
             ..
         } = ws;
-        let applied = (&dec.tau, &first.lam, lam_meas, &first.nu_dot);
+        // the first stage's acceleration, in its rate
+        let applied = (&dec.tau, &first.lam, lam_meas, &held.k[0].nu);
         let r = &first.r;
         let view = self.sample_view(
             t,
@@ -179,9 +180,17 @@ where
                     )
                     .map_err(|e| e.at(tj))?;
                 let sv = &mut *stage;
-                let out = (&mut sv.nu_dot, &mut sv.lam);
-                let (k1, kick) = (&mut held.k[0], Some(&mut held.kick));
-                lp.held_rate_into(&sv.terms, &dec.tau, tj, &start.nu, forces, out, k1, kick)?;
+                let (k1, kick) = held.first_stage(lp.integrator);
+                lp.held_rate_into(
+                    &sv.terms,
+                    &dec.tau,
+                    tj,
+                    &start.nu,
+                    forces,
+                    &mut sv.lam,
+                    k1,
+                    kick,
+                )?;
             }
             let mut held_stage = LaterStage {
                 lp,
@@ -247,7 +256,7 @@ where
     fn rate(&mut self, t: f64, x: &PlantState<S>, dx: &mut PlantState<S>) -> Result<()> {
         self.evaluate(true, t, &x.pos, &x.nu)?;
         let sv = &mut *self.stage;
-        let out = (&mut sv.nu_dot, &mut sv.lam);
-        (self.lp).held_rate_into(&sv.terms, self.mode.0, t, &x.nu, self.forces, out, dx, None)
+        let lam = &mut sv.lam;
+        (self.lp).held_rate_into(&sv.terms, self.mode.0, t, &x.nu, self.forces, lam, dx, None)
     }
 }

@@ -16,9 +16,20 @@ use crate::dims::{Sizes, SizesAllocator};
 use crate::error::{Error, Result};
 use crate::integrator::Stages;
 use crate::plant::{Base, ConstraintKind, MotionWorkspace, Plant, Terms};
-use crate::recorder::Signal;
+use crate::recorder::{Signal, Signals};
 use crate::reference::RefSample;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
+
+/// The signals a sample computes rather than reads off the step's buffers.
+pub(crate) const COMPUTED: Signals = Signals::of(&[
+    Signal::Qddot,
+    Signal::V,
+    Signal::Residual,
+    Signal::Delta,
+    Signal::Nu,
+    Signal::DeltaBar,
+    Signal::Stiffness,
+]);
 
 /// One stage's values: the plant terms, the reference, the law's motion,
 /// and the torque with the acceleration and force it produces.
@@ -267,12 +278,6 @@ pub(super) type Applied<'a, S> = (
     &'a OVector<f64, <S as Sizes>::R>,
 );
 
-/// Where the plant's motion goes: its acceleration `nu'` and force `lambda`.
-pub(super) type MotionOut<'a, S> = (
-    &'a mut OVector<f64, <S as Sizes>::R>,
-    &'a mut OVector<f64, <S as Sizes>::C>,
-);
-
 impl<Pl, S: Sizes> ClosedLoop<Pl, S>
 where
     Pl: Plant<S>,
@@ -324,9 +329,10 @@ where
     }
 
     /// The plant's rate at `terms` (velocity `nu`, time `t`) under the held
-    /// torque `tau` into `dx`, its acceleration and force into `nu_dot` and
-    /// `lam` ([`ClosedLoop::held_motion_into`]), and, for a substep's first
-    /// stage, the kick into `kick`.
+    /// torque `tau` into `dx` (its acceleration `nu'` into `dx.nu`, where the
+    /// integrator reads it), its force into `lam`
+    /// ([`ClosedLoop::held_motion_into`]), and, for a substep's first stage
+    /// of a method that reads it, the kick into `kick`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn held_rate_into(
@@ -336,15 +342,14 @@ where
         t: f64,
         nu: &OVector<f64, S::R>,
         fs: &mut Forces<S>,
-        (nu_dot, lam): MotionOut<'_, S>,
+        lam: &mut OVector<f64, S::C>,
         dx: &mut PlantState<S>,
         kick: Option<&mut PlantState<S>>,
     ) -> Result<()> {
-        self.held_motion_into(terms, tau, t, fs, nu_dot, lam)?;
+        self.held_motion_into(terms, tau, t, fs, &mut dx.nu, lam)?;
         self.plant.position_rate_into(terms, nu, &mut dx.pos);
-        dx.nu.copy_from(nu_dot);
         if let Some(kick) = kick {
-            self.plant.position_rate_into(terms, nu_dot, &mut kick.pos);
+            self.plant.position_rate_into(terms, &dx.nu, &mut kick.pos);
             kick.nu.fill(0.0);
         }
         Ok(())
@@ -500,6 +505,45 @@ where
         data: &mut Pl::Data,
         qd: &'a mut [OVector<f64, S::N>; 3],
     ) -> Result<SampleView<'a, S>> {
+        let derived = if self.signals.meets(COMPUTED) {
+            self.computed_into(t, terms, x, nu_dot, mo, ctl, data, qd)?
+        } else {
+            // What a record of the step's own numbers asks: one test, not
+            // one a signal.
+            let qddot = &mut qd[2];
+            qddot.fill(f64::NAN);
+            Derived::none(qddot)
+        };
+        Ok(SampleView {
+            t,
+            q: &terms.q,
+            qdot: &terms.qdot,
+            tau,
+            lam,
+            lam_sensed,
+            reference: r,
+            e: &mo.e,
+            s: &mo.s,
+            ctrl: &x.ctrl,
+            derived,
+        })
+    }
+
+    /// The signals of [`COMPUTED`] the loop records at `(t, x)`, NaN for the
+    /// others; `q''` into `qd[2]` (`W nu'` and `W' nu` into the others).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn computed_into<'a>(
+        &self,
+        t: f64,
+        terms: &Terms<S>,
+        x: &LoopState<S>,
+        nu_dot: &OVector<f64, S::R>,
+        mo: &MotionCommand<S>,
+        ctl: &mut ControllerWorkspace<S>,
+        data: &mut Pl::Data,
+        qd: &'a mut [OVector<f64, S::N>; 3],
+    ) -> Result<Derived<'a, S>> {
         let want = |sig| self.signals.has(sig);
         let residual = if want(Signal::Residual) {
             self.plant.residual(terms, data).map_err(|e| e.at(t))?
@@ -542,26 +586,14 @@ where
         } else {
             f64::NAN
         };
-        Ok(SampleView {
-            t,
-            q: &terms.q,
-            qdot: &terms.qdot,
-            tau,
-            lam,
-            lam_sensed,
-            reference: r,
-            e: &mo.e,
-            s: &mo.s,
-            ctrl: &x.ctrl,
-            derived: Derived {
-                qddot,
-                v,
-                residual,
-                delta,
-                nu,
-                delta_bar,
-                stiffness,
-            },
+        Ok(Derived {
+            qddot,
+            v,
+            residual,
+            delta,
+            nu,
+            delta_bar,
+            stiffness,
         })
     }
 }

@@ -176,8 +176,20 @@ impl Block {
     #[inline(always)]
     pub fn write(&mut self, at: usize, x: &[f64]) {
         assert!(at <= self.len && x.len() <= self.len - at);
-        // SAFETY: in bounds (checked above); `x` cannot overlap a block
-        // borrowed mutably.
+        // SAFETY: in bounds (checked above).
+        unsafe { self.write_unchecked(at, x) }
+    }
+
+    /// Writes `x` from position `at` on, without checking the bounds: for a
+    /// caller whose layout already keeps every write inside.
+    ///
+    /// # Safety
+    /// `at + x.len()` must be at most the block's length.
+    #[inline(always)]
+    pub unsafe fn write_unchecked(&mut self, at: usize, x: &[f64]) {
+        debug_assert!(at <= self.len && x.len() <= self.len - at);
+        // SAFETY: in bounds (the caller's promise); `x` cannot overlap a
+        // block borrowed mutably.
         unsafe { std::ptr::copy_nonoverlapping(x.as_ptr(), self.ptr.as_ptr().add(at), x.len()) }
     }
 

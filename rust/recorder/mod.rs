@@ -63,6 +63,23 @@ impl Signals {
         self.0 & (1 << s as u32) != 0
     }
 
+    /// The set of `signals`.
+    pub const fn of(signals: &[Signal]) -> Self {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < signals.len() {
+            bits |= 1 << signals[i] as u32;
+            i += 1;
+        }
+        Signals(bits)
+    }
+
+    /// Whether the set holds any signal of `other`.
+    #[inline(always)]
+    pub fn meets(self, other: Signals) -> bool {
+        self.0 & other.0 != 0
+    }
+
     /// The names in the set, in the order of [`SIGNAL_NAMES`].
     pub fn names(self) -> Vec<&'static str> {
         SIGNAL_NAMES
@@ -449,12 +466,17 @@ impl Record {
             wrong_sizes(row, (self.n, self.m, self.r, self.c));
         }
         let (starts, block) = (&self.starts, &mut self.block);
+        // SAFETY: `relocate` lays out `t`'s column as `capacity` numbers
+        // from 0 and signal `s`'s as `capacity * widths[s]` from
+        // `starts[s]`, all inside the block; `k < capacity` (grown above),
+        // and a recorded signal's slice is `widths[s]` long (`has_sizes`).
+        // One check a row, not one a signal, on the hot path.
         row.each(|s, x| {
             if on.has(s) {
-                block.write(starts[s as usize] + k * x.len(), x);
+                unsafe { block.write_unchecked(starts[s as usize] + k * x.len(), x) };
             }
         });
-        block.write(k, &[row.t]);
+        unsafe { block.write_unchecked(k, &[row.t]) };
         self.rows = k + 1;
         Ok(())
     }

@@ -301,7 +301,7 @@ where
             tau: self.run.held_torque().as_slice().to_vec(),
             lam: self.run.measured_force().as_slice().to_vec(),
             e_int: x.ctrl.e_int.as_slice().to_vec(),
-            c_hat: x.ctrl.c_hat.bounds(),
+            c_hat: *x.ctrl.c_hat.bounds(),
         })
     }
 
@@ -600,7 +600,7 @@ where
         let dec = &out.decision;
         tau.copy_from_slice(dec.tau.as_slice());
         e_int_rate.copy_from_slice(dec.ctrl_rate.e_int.as_slice());
-        c_hat_rate.copy_from_slice(&dec.ctrl_rate.c_hat.bounds());
+        c_hat_rate.copy_from_slice(dec.ctrl_rate.c_hat.bounds());
         Ok(out.status)
     }
 
@@ -611,7 +611,7 @@ where
 
     fn state(&self) -> (Vec<f64>, [f64; 5]) {
         let x = self.standalone.state();
-        (x.e_int.as_slice().to_vec(), x.c_hat.bounds())
+        (x.e_int.as_slice().to_vec(), *x.c_hat.bounds())
     }
 
     fn state_into(&self, e_int: &mut [f64], c_hat: &mut [f64]) -> Result<()> {
@@ -619,7 +619,7 @@ where
         sized("e_int", e_int, x.e_int.len())?;
         sized("c_hat", c_hat, 5)?;
         e_int.copy_from_slice(x.e_int.as_slice());
-        c_hat.copy_from_slice(&x.c_hat.bounds());
+        c_hat.copy_from_slice(x.c_hat.bounds());
         Ok(())
     }
 

@@ -85,8 +85,8 @@ impl Estimates {
     /// The estimates of the five bounds `c1..c5`, zero for a bound the law
     /// does not estimate: what a record, a host and the bindings read.
     #[inline(always)]
-    pub fn bounds(&self) -> [f64; BOUNDS] {
-        self.values
+    pub fn bounds(&self) -> &[f64; BOUNDS] {
+        &self.values
     }
 
     /// `self = x + h * rate`, estimate by estimate.
