@@ -49,6 +49,18 @@ def config(**changes):
     return run
 
 
+def vehicle(name, **keys):
+    """A short run of the scenario ``name`` with ``keys`` (dotted) set."""
+
+    def run():
+        cfg = mf.scenario(name).replace(duration=0.01)
+        for key, value in keys.items():
+            cfg = cfg.with_value(key, value)
+        return mf.simulate(cfg)
+
+    return run
+
+
 def disk(**plant):
     """A run of ``rolling-disk`` with ``plant``'s keys changed."""
 
@@ -361,6 +373,24 @@ CONFIG_CASES = [
     ),
     Case("disk-mass-zero", disk(m=0.0), mf.ConfigError, r"plant.m: 0: must be finite and > 0"),
     Case("disk-mass-nan", disk(m=math.nan), mf.ConfigError, r"plant.m: NaN: must be finite"),
+    Case(
+        "vehicle-force-gain",
+        vehicle("paper-nonholonomic", **{"controller.K_lambda": [0.5]}),
+        mf.ConfigError,
+        r"controller.K_lambda: given, but this plant's constraints are all nonholonomic",
+    ),
+    Case(
+        "vehicle-force-integral",
+        vehicle("rolling-disk", **{"controller.K_I": [2.0, 2.0]}),
+        mf.ConfigError,
+        r"controller.K_I: given, but this plant's constraints are all nonholonomic",
+    ),
+    Case(
+        "vehicle-desired-force",
+        vehicle("knife-edge", **{"reference.lambda_d": [3.0]}),
+        mf.ConfigError,
+        r"reference.lambda_d: given, but this plant's constraints are all nonholonomic",
+    ),
     Case(
         "disk-heading-nan",
         disk(q0=[0.0, 0.0, math.nan, 0.0]),

@@ -204,6 +204,9 @@ impl ControllerConfig {
             }
             Some(ForcePi { k_lambda, k_i })
         } else {
+            let default = ControllerConfig::default();
+            unread_force_key("controller.K_lambda", &self.k_lambda, &default.k_lambda)?;
+            unread_force_key("controller.K_I", &self.k_i, &default.k_i)?;
             None
         };
         let ctrl = Controller {
@@ -220,6 +223,21 @@ impl ControllerConfig {
         let estimates = &c_hat0[..ctrl.law.estimates().min(crate::controller::law::BOUNDS)];
         Ok((ctrl, ControllerState::new(c, estimates)))
     }
+}
+
+/// The force key `key` of a plant none of whose constraints holds a force
+/// (nonholonomic alone), which the loop does not read: passed left empty or
+/// at its default (what a file written in full holds, as for a key of
+/// another kind), an error otherwise, rather than a value dropped unread.
+fn unread_force_key(key: &str, given: &[f64], default: &[f64]) -> Result<()> {
+    if given.is_empty() || given == default {
+        return Ok(());
+    }
+    Err(Error::config(
+        key,
+        "given, but this plant's constraints are all nonholonomic (rolling): it holds no \
+         force to control, so the key is not read; leave it out or []",
+    ))
 }
 
 /// A vector over the `c` constraints from `values`, given for the first
@@ -344,6 +362,8 @@ impl ReferenceConfig {
         let lambda = if held > 0 {
             held_rows(c, held, &self.lambda_d, "reference.lambda_d")?
         } else {
+            let default = ReferenceConfig::default().lambda_d;
+            unread_force_key("reference.lambda_d", &self.lambda_d, &default)?;
             OVector::zeros_generic(c, U1)
         };
         Ok(Reference { trajectory, lambda })
