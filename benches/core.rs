@@ -245,5 +245,32 @@ fn nlink_warm(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pieces, whole_runs, nlink_scaling, nlink_warm);
+/// 20 steps of one run of the arm on the path its configuration takes (the
+/// fixed-size one up to six links): a run stepped on, its buffers warm, where
+/// the figures of `nlink_scaling` time a step from a run of its own, its
+/// buffers out of the cache. Under computed torque, as `nlink_warm`.
+fn nlink_warm_fixed(c: &mut Criterion) {
+    let mut group = c.benchmark_group("n-link arm, fixed: 20 sampled RK4 steps");
+    for n in 2..=6 {
+        let mut cfg = nlink_config(n);
+        cfg.controller.law = LawKind::ComputedTorque;
+        group.bench_function(format!("n = {n}"), |b| {
+            b.iter_batched_ref(
+                || one_step_in(&cfg),
+                |s| s.step(black_box(20)).unwrap(),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    pieces,
+    whole_runs,
+    nlink_scaling,
+    nlink_warm,
+    nlink_warm_fixed
+);
 criterion_main!(benches);
