@@ -283,16 +283,13 @@ pub fn distinct(x: f64, y: f64) -> (String, String) {
 /// widths given by `n`, `m`, `r`, `c`). A signal not in `signals` takes no
 /// room and reads as empty.
 pub struct Record {
-    /// The signals recorded (`t` always is).
-    pub signals: Signals,
-    /// Number of generalized coordinates.
-    pub n: usize,
-    /// Number of inputs.
-    pub m: usize,
-    /// Number of reduced (tracked) coordinates.
-    pub r: usize,
-    /// Number of constraints.
-    pub c: usize,
+    // The signals and the sizes the block is laid out for, fixed when the
+    // record is made: `push` writes unchecked on their word.
+    signals: Signals,
+    n: usize,
+    m: usize,
+    r: usize,
+    c: usize,
     rows: usize,
     capacity: usize,
     /// The first instant the step was too coarse for the loop's feedback, if
@@ -433,6 +430,17 @@ impl Record {
         unsafe { self.block.slice(self.starts[k], self.rows * self.widths[k]) }
     }
 
+    /// The signals recorded (`t` always is).
+    pub fn signals(&self) -> Signals {
+        self.signals
+    }
+
+    /// The plant's sizes the record holds rows of: `(n, m, r, c)`, its
+    /// generalized coordinates, inputs, tracked coordinates and constraints.
+    pub fn sizes(&self) -> (usize, usize, usize, usize) {
+        (self.n, self.m, self.r, self.c)
+    }
+
     /// Time (s) of each row.
     pub fn t(&self) -> &[f64] {
         // SAFETY: as in `column`.
@@ -469,8 +477,9 @@ impl Record {
         // SAFETY: `relocate` lays out `t`'s column as `capacity` numbers
         // from 0 and signal `s`'s as `capacity * widths[s]` from
         // `starts[s]`, all inside the block; `k < capacity` (grown above),
-        // and a recorded signal's slice is `widths[s]` long (`has_sizes`).
-        // One check a row, not one a signal, on the hot path.
+        // and a recorded signal's slice is `widths[s]` long (`has_sizes`,
+        // with the sizes and signals `widths` was made from, private and
+        // fixed since). One check a row, not one a signal, on the hot path.
         row.each(|s, x| {
             if on.has(s) {
                 unsafe { block.write_unchecked(starts[s as usize] + k * x.len(), x) };
