@@ -586,7 +586,7 @@ where
     /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
     /// `nu_dot` and `lambda` with these buffers, nothing allocated.
     ///
-    /// Where `W = [I; A]` (a holonomic reduction) and `n > 3`, through the Cholesky factor of
+    /// Where `W = [I; A]` (a holonomic reduction) and `n > 6`, through the Cholesky factor of
     /// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
     /// (`O(n^3 / 6 + n^2 l)`, [`structured::operational_space_solve`]); otherwise,
     /// or where `D` is not positive definite, by elimination of that matrix.
@@ -611,11 +611,11 @@ where
             ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
         }
         // W = [I; A]: D by Cholesky and the l x l operational-space system, in
-        // place of the n x n elimination (the elimination where that fails, below
-        // four coordinates, where it costs no more, and where D W and J^T are far
+        // place of the n x n elimination (the elimination where that fails, up to
+        // six coordinates, where it costs less, and where D W and J^T are far
         // apart in scale, where its relative pivot test says what is singular).
         let blocks = structured::Blocks::of(&terms.w).filter(|b| {
-            n > 3 && structured::comparable_scales(&terms.d, &terms.w, b, &terms.j, feed)
+            n > 6 && structured::comparable_scales(&terms.d, &terms.w, b, &terms.j, feed)
         });
         if let Some(blocks) = blocks {
             ws.a.copy_from(&terms.d);
