@@ -63,6 +63,15 @@ def test_tiago_base_in_mujoco_follows_the_librarys_path_within_a_centimetre():
 
 
 @needs_tiago
+def test_tiago_base_in_mujoco_records_the_force_as_the_library():
+    """A base whose tip holds nothing controls no force: its e_lam is lambda itself,
+    in MuJoCo's record as in the library's (lambda_d, at its default, is not read)."""
+    mj, lib, _ = tiago_base()
+    assert np.array_equal(mj.e_lam, mj.lam)
+    assert np.array_equal(lib.e_lam, lib.lam)
+
+
+@needs_tiago
 def test_tiago_base_in_mujoco_rolls_without_slipping_by_contact():
     mj, lib, _ = tiago_base()
     # |J_n q'| of the plant's rolling rows along MuJoCo's run: the contacts' creep,
