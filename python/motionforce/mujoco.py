@@ -28,7 +28,7 @@ import numpy.typing as npt
 from ._constraint import terms_for
 from ._mjcf import MAX_SUBSTEPS, model_for, substeps_for
 from .batch import _check_config
-from .config import SIGNALS, Config, UrdfRobot, initial_state
+from .config import SIGNALS, Config, initial_state
 from .errors import (
     AllocationError,
     ConfigError,
@@ -722,10 +722,9 @@ def _run(
     config, ctrl = bridge.config, bridge.controller
     wanted = [s for s in rows if s != "t"]
     lambda_d = np.asarray(config.reference.lambda_d, dtype=float)
-    plant = config.plant
-    if isinstance(plant, UrdfRobot) and plant.base.kind != "fixed" and not plant.tip:
-        # a robot rolling with its tip on nothing holds no force: the library reads no
-        # lambda_d there and records e_lam = lambda, as the rolling rows below
+    if not config.holonomic:
+        # a plant that holds no force (a robot rolling with its tip on nothing): the
+        # library reads no lambda_d there and records e_lam = lambda, as the rolling rows below
         lambda_d = np.zeros(0)
     for k in range(steps + 1):
         data.time = k * bridge.period

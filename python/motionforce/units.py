@@ -103,6 +103,12 @@ def plant_units(config: Any) -> PlantUnits:
     if kind == "urdf":
         surface = getattr(plant, "surface", None) or {}
         constraints = 3 if isinstance(surface, dict) and surface.get("kind") == "point" else 1
+        if rolling_base(plant) and not plant.tip:
+            # a robot on a wheeled base alone: the base's three rolling rows, no input on
+            # the planar root's x, y, theta, outputs z (the wheels', then the other joints')
+            rows = ROLLING_ROWS
+            units = _generic(n, n - 3, rows, False, "rad or m", "N m or N")
+            return replace(units, lam="N", h="m/s")
         if plant.tip and rolling_base(plant):
             # a mixed plant: the surface's constraints, then the base's rolling ones; no
             # input on the planar root's x, y, theta
