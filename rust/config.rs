@@ -211,9 +211,13 @@ declared_table! {
         /// Initial estimates c_hat_1..c_hat_5 for the adaptive law (the other
         /// laws adapt none: their c_hat reads 0). Default 0.
         pub c_hat0: Vec<f64> = vec![0.0; 5],
-        /// Proportional force gains, one per constraint, > -1. Default [0.1].
+        /// Proportional force gains, one per held (holonomic) constraint,
+        /// > -1; a plant whose constraints all roll reads none (leave it out
+        /// or []). Default [0.1].
         pub k_lambda ("K_lambda"): Vec<f64> = vec![0.1],
-        /// Integral force gains (1/s), one per constraint, >= 0. Default [1].
+        /// Integral force gains (1/s), one per held (holonomic) constraint,
+        /// >= 0; a plant whose constraints all roll reads none (leave it out
+        /// or []). Default [1].
         pub k_i ("K_I"): Vec<f64> = vec![1.0],
         /// delta(t) (W: it adds to |s| Phi, torque times velocity, and to V').
         /// Default 1/(1+t)^2.
@@ -311,9 +315,11 @@ declared_table! {
         /// coordinate. Default empty.
         #[kinds("table")]
         pub values: Vec<Vec<f64>> = Vec::new(),
-        /// Desired multiplier lambda_d (N/m or N), one per constraint, in
-        /// the unit of the plant's lambda (N/m on the arm's circle, N on a
-        /// line or a URDF robot's surface; docs/conventions.md). Default [10].
+        /// Desired multiplier lambda_d (N/m or N), one per held (holonomic)
+        /// constraint, in the unit of the plant's lambda (N/m on the arm's
+        /// circle, N on a line or a URDF robot's surface;
+        /// docs/conventions.md); a plant whose constraints all roll reads
+        /// none (leave it out or []). Default [10].
         pub lambda_d: Vec<f64> = vec![10.0],
     }
 }

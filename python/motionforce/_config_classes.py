@@ -247,8 +247,10 @@ class Controller:
     - ``gamma``: Adaptation gains gamma_1..gamma_5 > 0 for the adaptive law. Default 0.1.
     - ``c_hat0``: Initial estimates c_hat_1..c_hat_5 for the adaptive law (the other laws adapt
       none: their c_hat reads 0). Default 0.
-    - ``K_lambda``: Proportional force gains, one per constraint, > -1. Default [0.1].
-    - ``K_I``: Integral force gains (1/s), one per constraint, >= 0. Default [1].
+    - ``K_lambda``: Proportional force gains, one per held (holonomic) constraint, > -1; a plant
+      whose constraints all roll reads none (leave it out or []). Default [0.1].
+    - ``K_I``: Integral force gains (1/s), one per held (holonomic) constraint, >= 0; a plant
+      whose constraints all roll reads none (leave it out or []). Default [1].
     - ``delta``: delta(t) (W: it adds to |s| Phi, torque times velocity, and to V'). Default
       1/(1+t)^2.
     - ``sigma``: sigma(t) (1/s) of the adaptation law. Default 1/(1+t)^2.
@@ -329,9 +331,13 @@ class Controller:
     c_hat reads 0). Default 0.
     """
     K_lambda: list[float] = field(default_factory=lambda: [0.1])
-    """Proportional force gains, one per constraint, > -1. Default [0.1]."""
+    """Proportional force gains, one per held (holonomic) constraint, > -1; a plant whose
+    constraints all roll reads none (leave it out or []). Default [0.1].
+    """
     K_I: list[float] = field(default_factory=lambda: [1.0])
-    """Integral force gains (1/s), one per constraint, >= 0. Default [1]."""
+    """Integral force gains (1/s), one per held (holonomic) constraint, >= 0; a plant whose
+    constraints all roll reads none (leave it out or []). Default [1].
+    """
     delta: Schedule = field(default_factory=Schedule)
     """delta(t) (W: it adds to |s| Phi, torque times velocity, and to V'). Default 1/(1+t)^2."""
     sigma: Schedule = field(default_factory=Schedule)
@@ -369,9 +375,10 @@ class Reference:
     - ``times``: Table sample times (s), strictly increasing. Default empty. (kind 'table' only)
     - ``values``: Table rows (rad or m), one per time, one column per tracked coordinate. Default
       empty. (kind 'table' only)
-    - ``lambda_d``: Desired multiplier lambda_d (N/m or N), one per constraint, in the unit of
-      the plant's lambda (N/m on the arm's circle, N on a line or a URDF robot's surface;
-      docs/conventions.md). Default [10].
+    - ``lambda_d``: Desired multiplier lambda_d (N/m or N), one per held (holonomic) constraint,
+      in the unit of the plant's lambda (N/m on the arm's circle, N on a line or a URDF robot's
+      surface; docs/conventions.md); a plant whose constraints all roll reads none (leave it out
+      or []). Default [10].
     """
 
     kind: str = "sinusoid"
@@ -391,8 +398,9 @@ class Reference:
     values: list[list[float]] = field(default_factory=list)
     """Table rows (rad or m), one per time, one column per tracked coordinate. Default empty."""
     lambda_d: list[float] = field(default_factory=lambda: [10.0])
-    """Desired multiplier lambda_d (N/m or N), one per constraint, in the unit of the plant's lambda
-    (N/m on the arm's circle, N on a line or a URDF robot's surface; docs/conventions.md).
+    """Desired multiplier lambda_d (N/m or N), one per held (holonomic) constraint, in the unit of
+    the plant's lambda (N/m on the arm's circle, N on a line or a URDF robot's surface;
+    docs/conventions.md); a plant whose constraints all roll reads none (leave it out or []).
     Default [10].
     """
 
