@@ -331,6 +331,8 @@ where
     );
     let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
     check_kkt(&terms, jdot * &terms.qdot, &vec_n(tau));
+    let feed = terms.y.rows_generic(0, dims.c).map(|x| 1.5 + x.sin());
+    motion_alone_is_the_full_solves(&arm, &terms, &vec_n(tau), &feed);
     // L' is the time derivative of L along the motion q1 + t nu. L varies on
     // the scale of the distance to the nearest singularity (a fold of the
     // constraint where dh/dq_n = 0, or a point where all of J vanishes: an
@@ -351,6 +353,37 @@ where
         terms.w_dot
     );
     true
+}
+
+/// The motion alone (`lambda = None`, a later stage of a held step) is the
+/// motion of the solve that also gives the force, bit for bit, under the
+/// force `f` with the feed 1 (a held torque) and `feed`; the plant's own
+/// closed form or the general solve (elimination, or Cholesky past six
+/// coordinates), whichever it takes.
+fn motion_alone_is_the_full_solves<S: Sizes, Pl: Plant<S>>(
+    plant: &Pl,
+    terms: &Terms<S>,
+    f: &OVector<f64, S::N>,
+    feed: &OVector<f64, S::C>,
+) where
+    DefaultAllocator: SizesAllocator<S>,
+{
+    let (n, r) = terms.w.shape_generic();
+    let ones = feed.map(|_| 1.0);
+    for feed in [&ones, feed] {
+        let mut ws = MotionWorkspace::new(n, r);
+        let mut full = OVector::<f64, S::R>::zeros_generic(r, U1);
+        let mut lambda = feed.clone();
+        let solved =
+            plant.constrained_motion_into(terms, f, feed, &mut ws, &mut full, Some(&mut lambda));
+        let mut alone = full.map(|_| f64::NAN);
+        let again = plant.constrained_motion_into(terms, f, feed, &mut ws, &mut alone, None);
+        assert_eq!(solved, again);
+        assert!(
+            !solved || alone == full,
+            "motion alone {alone} against {full}"
+        );
+    }
 }
 
 /// An arm of `N` links of a size fixed at compile time.
@@ -411,13 +444,14 @@ proptest! {
         let feed = SVector::<f64, 1>::new(1.0 + 0.9 * seed[4]);
         let (mut a, mut la) = (SVector::<f64, 1>::zeros(), SVector::<f64, 1>::zeros());
         let mut ws = MotionWorkspace::new(nalgebra::Const::<2>, nalgebra::Const::<1>);
-        prop_assert!(arm.constrained_motion_into(&terms, &f, &feed, &mut ws, &mut a, &mut la));
+        prop_assert!(arm.constrained_motion_into(&terms, &f, &feed, &mut ws, &mut a, Some(&mut la)));
         let (b, lb) = constrained_motion(&terms, &f, &feed).unwrap();
         let scale = 1.0 + b.amax() + lb.amax();
         prop_assert!((a - b).amax() < 1e-13 * scale && (la - lb).amax() < 1e-13 * scale,
             "closed form ({a}, {la}) against ({b}, {lb})");
         // and both against the full equations (J' q' = 0: q2 stays at q2*)
         check_kkt(&terms, SVector::zeros(), &f);
+        motion_alone_is_the_full_solves(&arm, &terms, &f, &feed);
     }
 
     #[test]
@@ -459,6 +493,13 @@ proptest! {
                 SMatrix::<f64, 1, 3>::new(th.cos(), th.sin(), 0.0) * nu[1]
             };
             check_kkt(&terms, jdot * terms.qdot, &tau);
+            let f = SVector::<f64, 3>::new(seed[5], seed[6], seed[7]);
+            let feed = SVector::<f64, 1>::new(1.0 + 0.5 * seed[7]);
+            if is_trolley {
+                motion_alone_is_the_full_solves(&trolley, &terms, &f, &feed);
+            } else {
+                motion_alone_is_the_full_solves(&knife, &terms, &f, &feed);
+            }
             // Property 4, reduced: D_H' - 2 H^T C2 is skew, C2 = D H' + C H.
             let eps = 1e-6;
             let dh = |qq: &SVector<f64, 3>, t: &Terms<Fixed<3, 2, 2, 1, 3>>| -> SMatrix<f64, 2, 2> {
@@ -490,6 +531,8 @@ proptest! {
             0.0, 0.0, 0.0, -r * th.cos() * nu[1],
         );
         check_kkt(&terms, jdot * terms.qdot, &tau);
+        let f = SVector::<f64, 4>::new(seed[6], seed[7], seed[8], seed[0]);
+        motion_alone_is_the_full_solves(&disk, &terms, &f, &SVector::<f64, 2>::new(1.2, 0.7));
         prop_assert_eq!(disk.residual(&terms, &mut ()).unwrap(), 0.0);
         // what the sampled loop's stages compute, from an anchor up to 0.1 rad away
         let step = 0.1 * seed[8] * seed[8].abs().powi(3);

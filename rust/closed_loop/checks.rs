@@ -62,8 +62,21 @@ where
     }
 }
 
-/// The torque `tau` and force `lambda` applied at `t` are finite.
+/// The torque `tau` and force `lambda` applied at `t` are finite. Inlined
+/// as [`check_state`] is: one branch-free pass, the culprit named out of line.
+#[inline(always)]
 pub(crate) fn check_finite(t: f64, tau: &[f64], lambda: &[f64]) -> Result<()> {
+    let finite = |v: &[f64]| v.iter().fold(true, |o, x| o & x.is_finite());
+    if finite(tau) & finite(lambda) {
+        Ok(())
+    } else {
+        not_finite(t, tau, lambda)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_finite(t: f64, tau: &[f64], lambda: &[f64]) -> Result<()> {
     finite_or_diverged(t, &[("tau", tau), ("lambda", lambda)])
 }
 

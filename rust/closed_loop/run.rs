@@ -96,7 +96,7 @@ where
                 (lp.plant)
                     .evaluate_into(Base::At(&base), &x0.pos, &x0.nu, data, terms)
                     .map_err(|e| e.at(0.0))?;
-                lp.held_motion_into(terms, tau, 0.0, fs, nu_dot, lam)
+                lp.held_motion_into(terms, tau, 0.0, fs, nu_dot, Some(lam))
             })?;
         }
         Ok(run)

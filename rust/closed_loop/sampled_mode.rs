@@ -57,7 +57,8 @@ where
             &mut first.mo,
         )?;
         let (k1, kick) = held.first_stage(self.integrator);
-        self.held_rate_into(terms, &dec.tau, t, &x.nu, forces, &mut first.lam, k1, kick)?;
+        let lam = Some(&mut first.lam);
+        self.held_rate_into(terms, &dec.tau, t, &x.nu, forces, lam, k1, kick)?;
         check_finite(t, dec.tau.as_slice(), first.lam.as_slice())
     }
 
@@ -182,14 +183,9 @@ where
                 let sv = &mut *stage;
                 let (k1, kick) = held.first_stage(lp.integrator);
                 lp.held_rate_into(
-                    &sv.terms,
-                    &dec.tau,
-                    tj,
-                    &start.nu,
-                    forces,
-                    &mut sv.lam,
-                    k1,
-                    kick,
+                    &sv.terms, &dec.tau, tj, &start.nu, forces,
+                    // a substep's force after the first is read by nothing
+                    None, k1, kick,
                 )?;
             }
             let mut held_stage = LaterStage {
@@ -223,7 +219,7 @@ where
             t_next,
             forces,
             &mut stage.nu_dot,
-            lam_next,
+            Some(lam_next),
         )?;
         self.base = at_next;
         // Copied rather than swapped: a swap of a fixed-size state moves it
@@ -255,8 +251,8 @@ where
     #[inline(always)]
     fn rate(&mut self, t: f64, x: &PlantState<S>, dx: &mut PlantState<S>) -> Result<()> {
         self.evaluate(true, t, &x.pos, &x.nu)?;
-        let sv = &mut *self.stage;
-        let lam = &mut sv.lam;
-        (self.lp).held_rate_into(&sv.terms, self.mode.0, t, &x.nu, self.forces, lam, dx, None)
+        // the force of a later stage is read by nothing: the motion alone
+        let terms = &self.stage.terms;
+        (self.lp).held_rate_into(terms, self.mode.0, t, &x.nu, self.forces, None, dx, None)
     }
 }

@@ -295,7 +295,7 @@ where
         feed: &OVector<f64, S::C>,
         ws: &mut MotionWorkspace<S>,
         nu_dot: &mut OVector<f64, S::R>,
-        lam: &mut OVector<f64, S::C>,
+        lam: Option<&mut OVector<f64, S::C>>,
     ) -> Result<()> {
         self.disturbance.subtract_in_place(t, f);
         if self
@@ -312,8 +312,8 @@ where
     }
 
     /// `(nu', lambda)` of the plant at `terms` under the held torque `tau`,
-    /// into `nu_dot` and `lam`: also the force the sensor reads at `terms`
-    /// (time `t`) under the torque held before `t`.
+    /// into `nu_dot` and `lam` (`None`: the motion alone): also the force the
+    /// sensor reads at `terms` (time `t`) under the torque held before `t`.
     #[inline(always)]
     pub(super) fn held_motion_into(
         &self,
@@ -322,7 +322,7 @@ where
         t: f64,
         fs: &mut Forces<S>,
         nu_dot: &mut OVector<f64, S::R>,
-        lam: &mut OVector<f64, S::C>,
+        lam: Option<&mut OVector<f64, S::C>>,
     ) -> Result<()> {
         self.plant.input_force_into(terms, tau, &mut fs.f);
         self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)
@@ -342,7 +342,7 @@ where
         t: f64,
         nu: &OVector<f64, S::R>,
         fs: &mut Forces<S>,
-        lam: &mut OVector<f64, S::C>,
+        lam: Option<&mut OVector<f64, S::C>>,
         dx: &mut PlantState<S>,
         kick: Option<&mut PlantState<S>>,
     ) -> Result<()> {
@@ -428,6 +428,7 @@ where
                     fs.f[i] = mo.u[i] - fs.jta[i];
                 }
                 if std::ptr::eq(mt, terms) || mt.j == terms.j {
+                    let lam = Some(&mut *lam);
                     self.solve_motion(terms, t, &mut fs.f, &fs.feed, &mut fs.motion, nu_dot, lam)?;
                 } else {
                     // B tau = u - J_m^T (a - (feed - 1) lambda) with the
@@ -461,6 +462,7 @@ where
                 fs.lam_c.fill(0.0);
                 actuate_into(Pl::KIND, mt, &mo.u, &fs.lam_c, t, &mut ctl.act, tau)?;
                 self.plant.input_force_into(terms, tau, &mut fs.f);
+                let lam = Some(&mut *lam);
                 self.solve_motion(terms, t, &mut fs.f, &fs.ones, &mut fs.motion, nu_dot, lam)?;
             }
         }

@@ -616,6 +616,7 @@ where
     /// symmetric part of either): every generalized eigenvalue of
     /// `(K_W + g I, D_W)` below `1 / c`. One factorization, in the buffers
     /// of `ws`; with `K` in it, `W^T (D - c K) W` costs what `D_W` alone does.
+    #[inline(always)]
     pub(crate) fn feedback_within(
         &self,
         terms: &Terms<S>,

@@ -346,6 +346,7 @@ pub fn gram_by_blocks<N: Dim, R: Dim>(
 /// by blocks where `W = [I; A]` (`W^T M` as `M`'s tracked rows plus `A^T`
 /// times its rows of `A`, then the same on the right, `O(n r l)`), by dense
 /// products otherwise.
+#[inline]
 pub fn congruence_into<N: Dim, R: Dim>(
     m: &OMatrix<f64, N, N>,
     w: &OMatrix<f64, N, R>,

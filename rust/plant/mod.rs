@@ -201,13 +201,16 @@ where
     wdnu: OVector<f64, S::N>,
     dwdnu: OVector<f64, S::N>,
     cqdot: OVector<f64, S::N>,
+    /// The multiplier of a solve asked for the motion alone.
+    lambda: OVector<f64, S::C>,
 }
 
 impl<S: Sizes> MotionWorkspace<S>
 where
     DefaultAllocator: SizesAllocator<S>,
 {
-    /// The buffers for `n` coordinates and `r` reduced ones.
+    /// The buffers for `n` coordinates and `r` reduced ones (`n - r`
+    /// constraints).
     pub fn new(n: S::N, r: S::R) -> Self {
         MotionWorkspace {
             a: OMatrix::zeros_generic(n, n),
@@ -216,6 +219,7 @@ where
             wdnu: OVector::zeros_generic(n, U1),
             dwdnu: OVector::zeros_generic(n, U1),
             cqdot: OVector::zeros_generic(n, U1),
+            lambda: OVector::zeros_generic(S::C::from_usize(n.value() - r.value()), U1),
         }
     }
 }
@@ -437,8 +441,10 @@ where
 
     /// `(nu', lambda)` of (1) on the constraint at `terms`, into `nu_dot` and
     /// `lambda` with the buffers of `ws`; `false` where the system is
-    /// singular. The default is the general solve
-    /// [`MotionWorkspace::solve`]; a plant whose `W`, `W'` and `J` have
+    /// singular. `lambda = None` asks for the motion alone (a later stage of
+    /// a step under a held torque, whose force nothing reads), which a
+    /// closed form computes without the force. The default is the general
+    /// solve [`MotionWorkspace::solve`]; a plant whose `W`, `W'` and `J` have
     /// known zeros overrides it with the closed form (IEEE arithmetic cannot
     /// drop a product with a zero on its own).
     #[inline(always)]
@@ -449,7 +455,7 @@ where
         feed: &OVector<f64, S::C>,
         ws: &mut MotionWorkspace<S>,
         nu_dot: &mut OVector<f64, S::R>,
-        lambda: &mut OVector<f64, S::C>,
+        lambda: Option<&mut OVector<f64, S::C>>,
     ) -> bool {
         ws.solve(terms, f, feed, nu_dot, lambda)
     }
@@ -571,7 +577,7 @@ where
     let mut ws = MotionWorkspace::new(n, r);
     let mut nu_dot = OVector::zeros_generic(r, U1);
     let mut lambda = OVector::zeros_generic(feed.shape_generic().0, U1);
-    ws.solve(terms, f, feed, &mut nu_dot, &mut lambda)
+    ws.solve(terms, f, feed, &mut nu_dot, Some(&mut lambda))
         .then_some((nu_dot, lambda))
 }
 
@@ -584,7 +590,8 @@ where
     /// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
     /// `feed = 1 + K_lambda`: the continuous loop's force feedback):
     /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
-    /// `nu_dot` and `lambda` with these buffers, nothing allocated.
+    /// `nu_dot` and `lambda` (`None`: into a buffer of its own, for a caller
+    /// that asks for the motion alone) with these buffers, nothing allocated.
     ///
     /// Where `W = [I; A]` (a holonomic reduction) and `n > 6`, through the Cholesky factor of
     /// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`
@@ -599,7 +606,7 @@ where
         f: &OVector<f64, S::N>,
         feed: &OVector<f64, S::C>,
         nu_dot: &mut OVector<f64, S::R>,
-        lambda: &mut OVector<f64, S::C>,
+        mut lambda: Option<&mut OVector<f64, S::C>>,
     ) -> bool {
         // the workspace's buffers, by the names the steps below use
         let ws = self;
@@ -622,7 +629,11 @@ where
             if structured::cholesky_in_place(&mut ws.a) {
                 ws.wdnu.copy_from(&ws.rhs);
                 let (a, y, x) = (&ws.a, &mut ws.dw, &mut ws.wdnu);
-                if structured::operational_space_solve(a, &terms.j, feed, x, y, lambda) {
+                let lam = match lambda.as_deref_mut() {
+                    Some(lam) => lam,
+                    None => &mut ws.lambda,
+                };
+                if structured::operational_space_solve(a, &terms.j, feed, x, y, lam) {
                     let mut k = 0;
                     for (i, &xi) in x.iter().enumerate() {
                         if blocks.rest().get(k) == Some(&i) {
@@ -658,19 +669,19 @@ where
         for i in 0..f.nrows() {
             ws.rhs[i] = f[i] - ws.dwdnu[i] - ws.cqdot[i] - terms.g[i];
         }
-        ws.eliminate(terms, |i, k| -g[(i, k)], nu_dot, lambda)
+        ws.eliminate(terms, |i, k| -g[(i, k)], nu_dot, Some(lambda))
     }
 
     /// Solves `[D W, col] x = rhs` (the right-hand side in `self.rhs`, the
     /// multiplier's columns `col(i, k)`) by elimination into `nu_dot` and
-    /// `lambda`.
+    /// `lambda`, where one is given.
     #[inline(always)]
     fn eliminate(
         &mut self,
         terms: &Terms<S>,
         col: impl Fn(usize, usize) -> f64,
         nu_dot: &mut OVector<f64, S::R>,
-        lambda: &mut OVector<f64, S::C>,
+        lambda: Option<&mut OVector<f64, S::C>>,
     ) -> bool {
         let ws = self;
         let (n, rv) = terms.w.shape();
@@ -690,8 +701,10 @@ where
         for i in 0..rv {
             nu_dot[i] = ws.rhs[i];
         }
-        for i in 0..lambda.nrows() {
-            lambda[i] = ws.rhs[rv + i];
+        if let Some(lambda) = lambda {
+            for i in 0..lambda.nrows() {
+                lambda[i] = ws.rhs[rv + i];
+            }
         }
         true
     }

@@ -118,11 +118,14 @@ where
         feed: &SVector<f64, C>,
         ws: &mut MotionWorkspace<PlanarSizes<N, C>>,
         nu_dot: &mut Vector2<f64>,
-        lambda: &mut SVector<f64, C>,
+        lambda: Option<&mut SVector<f64, C>>,
     ) -> bool {
         match self.closed_form_motion(terms, f, feed) {
             Some(Some((a, l))) => {
-                (*nu_dot, *lambda) = (a, l);
+                *nu_dot = a;
+                if let Some(lambda) = lambda {
+                    *lambda = l;
+                }
                 true
             }
             Some(None) => false,

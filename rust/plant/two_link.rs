@@ -310,20 +310,22 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
         feed: &Vector1<f64>,
         _: &mut MotionWorkspace<Fixed<2, 2, 1, 1, 1>>,
         nu_dot: &mut Vector1<f64>,
-        lambda: &mut Vector1<f64>,
+        lambda: Option<&mut Vector1<f64>>,
     ) -> bool {
         // C q' = (0, h q1'^2): with q2' = 0 the first row of C q' vanishes
         // exactly (its entries are multiples of q2').
         let (c, g, nu) = (&terms.c, &terms.g, terms.nu[0]);
         let b0 = f[0] - g[0];
-        let b1 = f[1] - c[(1, 0)] * nu - g[1];
         nu_dot[0] = b0 * self.inv_d11;
-        // lambda from b0 directly rather than from q1'', so that the two
-        // products run side by side.
-        let x = (self.d21_d11 * b0 - b1) * self.inv_j2;
-        // A held torque's feed is 1 (the sensor's reading and the sampled
-        // substeps): the same number without a division.
-        lambda[0] = if feed[0] == 1.0 { x } else { x / feed[0] };
+        if let Some(lambda) = lambda {
+            let b1 = f[1] - c[(1, 0)] * nu - g[1];
+            // lambda from b0 directly rather than from q1'', so that the two
+            // products run side by side.
+            let x = (self.d21_d11 * b0 - b1) * self.inv_j2;
+            // A held torque's feed is 1 (the sensor's reading and the sampled
+            // substeps): the same number without a division.
+            lambda[0] = if feed[0] == 1.0 { x } else { x / feed[0] };
+        }
         true
     }
 
@@ -516,7 +518,7 @@ mod tests {
         let mut ws = MotionWorkspace::new(nalgebra::Const::<2>, nalgebra::Const::<1>);
         let solve = |terms: &Terms<_>, ws: &mut MotionWorkspace<_>| {
             let (mut nu_dot, mut lam) = (Vector1::zeros(), Vector1::zeros());
-            assert!(p.constrained_motion_into(terms, &f, &feed, ws, &mut nu_dot, &mut lam));
+            assert!(p.constrained_motion_into(terms, &f, &feed, ws, &mut nu_dot, Some(&mut lam)));
             let mut rate = Vector1::zeros();
             p.position_rate_into(terms, &nu, &mut rate);
             let mut force = Vector2::zeros();
