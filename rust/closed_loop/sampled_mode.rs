@@ -180,13 +180,10 @@ where
                         &mut stage.terms,
                     )
                     .map_err(|e| e.at(tj))?;
-                let sv = &mut *stage;
                 let (k1, kick) = held.first_stage(lp.integrator);
-                lp.held_rate_into(
-                    &sv.terms, &dec.tau, tj, &start.nu, forces,
-                    // a substep's force after the first is read by nothing
-                    None, k1, kick,
-                )?;
+                // the force of a substep after the first is read by nothing
+                let terms = &stage.terms;
+                lp.held_rate_into(terms, &dec.tau, tj, &start.nu, forces, None, k1, kick)?;
             }
             let mut held_stage = LaterStage {
                 lp,

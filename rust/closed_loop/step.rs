@@ -330,8 +330,9 @@ where
 
     /// The plant's rate at `terms` (velocity `nu`, time `t`) under the held
     /// torque `tau` into `dx` (its acceleration `nu'` into `dx.nu`, where the
-    /// integrator reads it), its force into `lam`
-    /// ([`ClosedLoop::held_motion_into`]), and, for a substep's first stage
+    /// integrator reads it), its force into `lam` where one is given (`None`:
+    /// the motion alone; [`ClosedLoop::held_motion_into`]), and, for a
+    /// substep's first stage
     /// of a method that reads it, the kick into `kick`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]

@@ -442,8 +442,9 @@ where
     /// `(nu', lambda)` of (1) on the constraint at `terms`, into `nu_dot` and
     /// `lambda` with the buffers of `ws`; `false` where the system is
     /// singular. `lambda = None` asks for the motion alone (a later stage of
-    /// a step under a held torque, whose force nothing reads), which a
-    /// closed form computes without the force. The default is the general
+    /// a step under a held torque, and the first stage of a substep after
+    /// the first: nothing reads their force), which a closed form may
+    /// compute without the force. The default is the general
     /// solve [`MotionWorkspace::solve`]; a plant whose `W`, `W'` and `J` have
     /// known zeros overrides it with the closed form (IEEE arithmetic cannot
     /// drop a product with a zero on its own).
@@ -590,8 +591,9 @@ where
     /// `f + J^T diag(feed - 1) lambda` (`feed = 1`: a known force `f = B tau - d`;
     /// `feed = 1 + K_lambda`: the continuous loop's force feedback):
     /// `[D W, -J^T diag(feed)] [nu'; lambda] = f - D W' nu - C q' - G`, into
-    /// `nu_dot` and `lambda` (`None`: into a buffer of its own, for a caller
-    /// that asks for the motion alone) with these buffers, nothing allocated.
+    /// `nu_dot` and `lambda` (`None`, for a caller that asks for the motion
+    /// alone: the force is not kept, the Cholesky path computing it into a
+    /// buffer of its own) with these buffers, nothing allocated.
     ///
     /// Where `W = [I; A]` (a holonomic reduction) and `n > 6`, through the Cholesky factor of
     /// `D` and the `l x l` operational-space system `J D^-1 J^T diag(feed)`

@@ -266,9 +266,10 @@ impl Plant<Fixed<2, 2, 1, 1, 1>> for TwoLinkCircle {
     ) -> Result<()> {
         let terms = self.terms(base.sin_cos(pos[0]), pos, nu);
         if let Base::Motion(_) = base {
-            // The motion alone (constrained_motion_into, which keeps its own
-            // constant D and J) reads C's one entry that multiplies q1', G
-            // and nu: nothing else is written.
+            // The motion (constrained_motion_into, which keeps its own
+            // constant D and J) reads G, and its force, where one is asked,
+            // C's one entry that multiplies q1' and nu: nothing else is
+            // written.
             out.c[(1, 0)] = terms.c[(1, 0)];
             out.g = terms.g;
             out.nu = terms.nu;
