@@ -332,8 +332,7 @@ where
     /// torque `tau` into `dx` (its acceleration `nu'` into `dx.nu`, where the
     /// integrator reads it), its force into `lam` where one is given (`None`:
     /// the motion alone; [`ClosedLoop::held_motion_into`]), and, for a
-    /// substep's first stage
-    /// of a method that reads it, the kick into `kick`.
+    /// substep's first stage of a method that reads it, the kick into `kick`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn held_rate_into(
