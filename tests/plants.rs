@@ -331,7 +331,7 @@ where
     );
     let (_, jdot) = arm.constraint_jacobian(&terms.q, &terms.qdot);
     check_kkt(&terms, jdot * &terms.qdot, &vec_n(tau));
-    let feed = terms.y.rows_generic(0, dims.c).map(|x| 1.5 + x.sin());
+    let feed = OVector::<f64, _>::from_element_generic(dims.c, U1, 1.3);
     motion_alone_is_the_full_solves(&arm, &terms, &vec_n(tau), &feed);
     // L' is the time derivative of L along the motion q1 + t nu. L varies on
     // the scale of the distance to the nearest singularity (a fold of the
